@@ -1,0 +1,7 @@
+//! Suspension Workbench engine: quarter-car simulation and the frequency- and time-domain
+//! evaluation methodology for passive and semi-active suspensions.
+//!
+//! This library never depends on a GUI toolkit; the desktop application (`app`) and the
+//! command line only call it.
+
+pub mod project;

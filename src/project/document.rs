@@ -1,0 +1,419 @@
+//! The project document: what a `.ron` project file holds.
+//!
+//! Everything is in SI units (m, s, kg, N/m, N·s/m, Hz). The document holds inputs only;
+//! no result is ever stored in it.
+
+use serde::{Deserialize, Serialize};
+
+/// Format version written by this program. Older versions load through `project::migrate`.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Standard gravity used for the tire normal load, m/s².
+pub const GRAVITY: f64 = 9.81;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Project {
+    /// File format version.
+    pub version: u32,
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub vehicles: Vec<Vehicle>,
+    pub variants: Vec<Variant>,
+    #[serde(default)]
+    pub settings: Settings,
+}
+
+/// Quarter-car parameters (methods.md §1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vehicle {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Sprung (chassis) mass `M`, kg.
+    pub m_body_kg: f64,
+    /// Unsprung (wheel) mass `m`, kg.
+    pub m_wheel_kg: f64,
+    /// Suspension spring stiffness `k`, N/m.
+    pub k_spring_n_per_m: f64,
+    /// Vertical tire stiffness `kt`, N/m.
+    pub k_tire_n_per_m: f64,
+    /// Lower limit of the free stroke `zdef_min` (negative: compression), m.
+    pub stroke_min_m: f64,
+    /// Upper limit of the free stroke `zdef_max` (positive: extension), m.
+    pub stroke_max_m: f64,
+    /// End-stop stiffness `k_es` added outside the free stroke, N/m. `None`: no end-stop,
+    /// the spring stays linear (the free stroke is then only used by the stroke check).
+    #[serde(default)]
+    pub end_stop_n_per_m: Option<f64>,
+    /// Unilateral tire contact: the tire cannot pull the wheel towards the road.
+    #[serde(default)]
+    pub tire_lift_off: bool,
+}
+
+/// One configuration under study: a vehicle, a damper and its control law.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    pub name: String,
+    /// Name of one of the project's vehicles.
+    pub vehicle: String,
+    /// Plot colour, sRGB.
+    #[serde(default = "default_color")]
+    pub color: [u8; 3],
+    /// Shown in plots (a display preference kept with the variant).
+    #[serde(default = "default_true")]
+    pub visible: bool,
+    pub damper: Damper,
+}
+
+fn default_color() -> [u8; 3] {
+    [31, 119, 180]
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// Damper model and, for a semi-active damper, its control law (methods.md §2–3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Damper {
+    /// Linear passive damper `Fd = c·żdef`.
+    Passive {
+        /// Damping coefficient, N·s/m.
+        c: f64,
+    },
+    /// Ideal semi-active damper `Fd = c(t)·żdef`, `c(t) ∈ [c_min, c_max]`.
+    SemiActive {
+        /// Lowest coefficient, N·s/m.
+        c_min: f64,
+        /// Highest coefficient, N·s/m.
+        c_max: f64,
+        /// Bandwidth of a first-order lag on the coefficient, Hz. `None`: ideal, instantaneous.
+        #[serde(default)]
+        actuator_hz: Option<f64>,
+        /// Controller sample rate, Hz. `None`: once per integration step.
+        #[serde(default)]
+        controller_rate_hz: Option<f64>,
+        law: ControlLaw,
+    },
+}
+
+/// Semi-active control laws of methods.md §3.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ControlLaw {
+    /// Two-state skyhook: `c_max` if `ż·żdef > 0`, else `c_min`.
+    Skyhook,
+    /// Skyhook linear approximation.
+    SkyhookLa {
+        /// Blend between skyhook (1) and passive-like (0) behaviour, in [0, 1].
+        alpha: f64,
+        /// Skyhook gain, N·s/m; `None` means `c_max`.
+        #[serde(default)]
+        c_sky: Option<f64>,
+    },
+    /// Two-state groundhook: `c_max` if `-żt·żdef > 0`, else `c_min`.
+    Groundhook,
+    /// `β·c_SH + (1-β)·c_GH`.
+    Hybrid {
+        /// Weight of skyhook, in [0, 1].
+        beta: f64,
+    },
+    /// Acceleration driven damper: `c_max` if `z̈·żdef > 0`, else `c_min`.
+    Add,
+    /// Mixed skyhook / ADD, switching at `α = 2π·f_cross`.
+    ShAdd {
+        /// Cross-over frequency, Hz; `None`: where the linear `c_min` and `c_max` chassis
+        /// acceleration responses cross (first crossing above 0.5 Hz).
+        #[serde(default)]
+        f_cross_hz: Option<f64>,
+    },
+    /// Power driven damper: `clamp(-k·zdef/żdef)`.
+    Pdd,
+}
+
+/// Which Algorithm 1 estimator feeds the plots and the frequency indexes (methods.md §5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+pub enum Estimator {
+    /// `var(y)/var(zr)` over the recorded window: counts every harmonic.
+    #[default]
+    VarianceGain,
+    /// `|Y(f)|²/|U(f)|²` at the excitation bin.
+    FirstHarmonic,
+}
+
+/// What is integrated in the frequency indexes (methods.md §6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+pub enum Integrand {
+    /// `|X|² = F`: the H2-like energy `∫|H|² df` (default).
+    #[default]
+    GainSquared,
+    /// `|X|² = F²`: the chapter's literal reading, `∫|H|⁴ df`.
+    VarianceGainSquared,
+}
+
+/// Analysis settings. Every field has the default of methods.md.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Settings {
+    /// Name of the variant every normalised index is relative to.
+    pub reference: String,
+    pub estimator: Estimator,
+    pub integrand: Integrand,
+    /// Integration time step, s.
+    pub dt_s: f64,
+    /// Upper frequency of the comfort index `J̃c`, Hz.
+    pub comfort_band_hz: f64,
+    /// Upper frequency of the road-holding index `J̃rh`, Hz.
+    pub roadholding_band_hz: f64,
+    pub sine_sweep: SineSweep,
+    pub noise: NoiseTest,
+    pub bump: BumpTest,
+    pub tradeoff: TradeoffSweep,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            reference: "passive-cnom".into(),
+            estimator: Estimator::default(),
+            integrand: Integrand::default(),
+            dt_s: 1e-4,
+            comfort_band_hz: 20.0,
+            roadholding_band_hz: 30.0,
+            sine_sweep: SineSweep::default(),
+            noise: NoiseTest::default(),
+            bump: BumpTest::default(),
+            tradeoff: TradeoffSweep::default(),
+        }
+    }
+}
+
+/// Algorithm 1: one sine per grid frequency.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SineSweep {
+    pub f_min_hz: f64,
+    pub f_max_hz: f64,
+    /// Number of log-spaced grid points.
+    pub points: usize,
+    /// Road amplitude `A`, m.
+    pub amplitude_m: f64,
+    /// Recorded periods `P`.
+    pub periods: u32,
+    /// The settling time is at least this many periods…
+    pub settle_min_periods: u32,
+    /// …and at least this long, s (rounded up to whole periods).
+    pub settle_min_s: f64,
+}
+
+impl Default for SineSweep {
+    fn default() -> Self {
+        SineSweep {
+            f_min_hz: 0.1,
+            f_max_hz: 30.0,
+            points: 100,
+            amplitude_m: 0.01,
+            periods: 10,
+            settle_min_periods: 5,
+            settle_min_s: 5.0,
+        }
+    }
+}
+
+/// The broad-band random road: Algorithm 2 and the time indexes `Jc`, `Jrh`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoiseTest {
+    pub duration_s: f64,
+    /// Transient discarded before any estimate, s.
+    pub skip_s: f64,
+    /// RMS road height after scaling, m.
+    pub rms_m: f64,
+    /// Corner of the leaky integrator shaping the white noise, Hz.
+    pub corner_hz: f64,
+    pub seed: u64,
+    /// Welch frequency resolution, Hz.
+    pub welch_resolution_hz: f64,
+    /// Highest frequency reported by Algorithm 2, Hz.
+    pub f_max_hz: f64,
+}
+
+impl Default for NoiseTest {
+    fn default() -> Self {
+        NoiseTest {
+            duration_s: 60.0,
+            skip_s: 10.0,
+            rms_m: 0.003,
+            corner_hz: 0.1,
+            seed: 1,
+            welch_resolution_hz: 0.1,
+            f_max_hz: 30.0,
+        }
+    }
+}
+
+/// Raised-cosine bump.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BumpTest {
+    pub height_m: f64,
+    pub start_s: f64,
+    pub length_s: f64,
+    pub duration_s: f64,
+}
+
+impl Default for BumpTest {
+    fn default() -> Self {
+        BumpTest {
+            height_m: 0.05,
+            start_s: 0.5,
+            length_s: 0.1,
+            duration_s: 2.0,
+        }
+    }
+}
+
+/// The passive trade-off sweep (methods.md §7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TradeoffSweep {
+    pub c_low: f64,
+    pub c_high: f64,
+    pub points: usize,
+}
+
+impl Default for TradeoffSweep {
+    fn default() -> Self {
+        TradeoffSweep {
+            c_low: 100.0,
+            c_high: 10_000.0,
+            points: 50,
+        }
+    }
+}
+
+/// Built-in vehicle presets (methods.md §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Preset {
+    MotorcycleFront,
+    Car,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 2] = [Preset::MotorcycleFront, Preset::Car];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Preset::MotorcycleFront => "motorcycle front (approximate)",
+            Preset::Car => "car (Renault Mégane Coupé)",
+        }
+    }
+
+    pub fn vehicle(self) -> Vehicle {
+        match self {
+            Preset::MotorcycleFront => Vehicle {
+                name: "motorcycle".into(),
+                description: "Motorcycle front corner, approximate values chosen so that the \
+                    landmarks of the reference study hold (stiff damping best below about 2 Hz, \
+                    soft between about 2 and 10 Hz, stiff best for road holding above about \
+                    11 Hz); not the book's own table."
+                    .into(),
+                m_body_kg: 100.0,
+                m_wheel_kg: 20.0,
+                k_spring_n_per_m: 10_000.0,
+                k_tire_n_per_m: 150_000.0,
+                stroke_min_m: -0.06,
+                stroke_max_m: 0.06,
+                end_stop_n_per_m: None,
+                tire_lift_off: false,
+            },
+            Preset::Car => Vehicle {
+                name: "car".into(),
+                description: "Renault Mégane Coupé quarter car (Poussot-Vassal, Sename et al.)."
+                    .into(),
+                m_body_kg: 315.0,
+                m_wheel_kg: 37.5,
+                k_spring_n_per_m: 29_500.0,
+                k_tire_n_per_m: 210_000.0,
+                stroke_min_m: -0.08,
+                stroke_max_m: 0.08,
+                end_stop_n_per_m: None,
+                tire_lift_off: false,
+            },
+        }
+    }
+}
+
+impl Damper {
+    /// Short controller identifier used in CSV files.
+    pub fn controller_id(&self) -> &'static str {
+        match self {
+            Damper::Passive { .. } => "passive",
+            Damper::SemiActive { law, .. } => law.id(),
+        }
+    }
+
+    /// `(c_min, c_max)` of a semi-active damper.
+    pub fn bounds(&self) -> Option<(f64, f64)> {
+        match *self {
+            Damper::Passive { .. } => None,
+            Damper::SemiActive { c_min, c_max, .. } => Some((c_min, c_max)),
+        }
+    }
+}
+
+impl ControlLaw {
+    pub const ALL_IDS: [&'static str; 7] = [
+        "skyhook",
+        "skyhook-la",
+        "groundhook",
+        "hybrid",
+        "add",
+        "sh-add",
+        "pdd",
+    ];
+
+    pub fn id(&self) -> &'static str {
+        match self {
+            ControlLaw::Skyhook => "skyhook",
+            ControlLaw::SkyhookLa { .. } => "skyhook-la",
+            ControlLaw::Groundhook => "groundhook",
+            ControlLaw::Hybrid { .. } => "hybrid",
+            ControlLaw::Add => "add",
+            ControlLaw::ShAdd { .. } => "sh-add",
+            ControlLaw::Pdd => "pdd",
+        }
+    }
+
+    pub fn label(&self) -> &'static str {
+        match self {
+            ControlLaw::Skyhook => "Skyhook (two-state)",
+            ControlLaw::SkyhookLa { .. } => "Skyhook, linear approximation",
+            ControlLaw::Groundhook => "Groundhook",
+            ControlLaw::Hybrid { .. } => "Hybrid skyhook-groundhook",
+            ControlLaw::Add => "ADD (acceleration driven)",
+            ControlLaw::ShAdd { .. } => "Mixed SH-ADD",
+            ControlLaw::Pdd => "PDD (power driven)",
+        }
+    }
+}
+
+impl Project {
+    pub fn vehicle(&self, name: &str) -> Option<&Vehicle> {
+        self.vehicles.iter().find(|v| v.name == name)
+    }
+
+    pub fn variant(&self, name: &str) -> Option<&Variant> {
+        self.variants.iter().find(|v| v.name == name)
+    }
+
+    pub fn reference_variant(&self) -> Option<&Variant> {
+        self.variant(&self.settings.reference)
+    }
+}
