@@ -5,3 +5,4 @@
 //! command line only call it.
 
 pub mod project;
+pub mod app;

@@ -1,0 +1,408 @@
+//! Everything the user can do, as values. Panels push commands while drawing; the app
+//! applies them in one place per frame, which is also where undo/redo and the dirty flag
+//! live.
+
+use std::path::PathBuf;
+
+use egui::{Key, KeyboardShortcut, Modifiers};
+
+use crate::project::{ControlLaw, Damper, Preset, Project, Settings, Variant, Vehicle};
+
+/// What the editor shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Selection {
+    Project,
+    Settings,
+    Vehicle(usize),
+    Variant(usize),
+}
+
+/// A change of the project document (undoable).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Edit {
+    AddVariant,
+    DuplicateVariant(usize),
+    DeleteVariant(usize),
+    MoveVariant(usize, isize),
+    RenameVariant(usize, String),
+    SetVariantVehicle(usize, String),
+    SetVariantColor(usize, [u8; 3]),
+    SetVariantVisible(usize, bool),
+    SetDamper(usize, Damper),
+    SetReference(String),
+    AddVehicle(Preset),
+    DuplicateVehicle(usize),
+    DeleteVehicle(usize),
+    MoveVehicle(usize, isize),
+    RenameVehicle(usize, String),
+    /// All parameters but the name.
+    SetVehicle(usize, Box<Vehicle>),
+    SetSettings(Box<Settings>),
+    SetProjectInfo { name: String, description: String },
+}
+
+/// Colours given to new variants, in order (matplotlib's tab10, readable on both themes).
+pub const PALETTE: [[u8; 3]; 10] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+    [188, 189, 34],
+    [23, 190, 207],
+];
+
+fn unique_name(base: &str, taken: impl Fn(&str) -> bool) -> String {
+    if !taken(base) {
+        return base.to_string();
+    }
+    (2..)
+        .map(|i| format!("{base}-{i}"))
+        .find(|n| !taken(n))
+        .unwrap_or_else(|| base.to_string())
+}
+
+fn next_color(p: &Project) -> [u8; 3] {
+    PALETTE
+        .iter()
+        .find(|c| !p.variants.iter().any(|v| v.color == **c))
+        .copied()
+        .unwrap_or(PALETTE[p.variants.len() % PALETTE.len()])
+}
+
+impl Edit {
+    pub fn label(&self) -> String {
+        match self {
+            Edit::AddVariant => "add variant".into(),
+            Edit::DuplicateVariant(_) => "duplicate variant".into(),
+            Edit::DeleteVariant(_) => "delete variant".into(),
+            Edit::MoveVariant(..) => "move variant".into(),
+            Edit::RenameVariant(..) => "rename variant".into(),
+            Edit::SetVariantVehicle(..) => "change variant vehicle".into(),
+            Edit::SetVariantColor(..) => "change colour".into(),
+            Edit::SetVariantVisible(..) => "show/hide variant".into(),
+            Edit::SetDamper(..) => "edit damper".into(),
+            Edit::SetReference(_) => "change reference".into(),
+            Edit::AddVehicle(_) => "add vehicle".into(),
+            Edit::DuplicateVehicle(_) => "duplicate vehicle".into(),
+            Edit::DeleteVehicle(_) => "delete vehicle".into(),
+            Edit::MoveVehicle(..) => "move vehicle".into(),
+            Edit::RenameVehicle(..) => "rename vehicle".into(),
+            Edit::SetVehicle(..) => "edit vehicle".into(),
+            Edit::SetSettings(_) => "edit analysis settings".into(),
+            Edit::SetProjectInfo { .. } => "edit project description".into(),
+        }
+    }
+
+    /// Consecutive edits with the same key (one drag of one field group) form one undo step.
+    pub fn merge_key(&self) -> Option<String> {
+        match self {
+            Edit::RenameVariant(i, _) => Some(format!("rename-variant-{i}")),
+            Edit::SetVariantColor(i, _) => Some(format!("color-{i}")),
+            Edit::SetDamper(i, _) => Some(format!("damper-{i}")),
+            Edit::RenameVehicle(i, _) => Some(format!("rename-vehicle-{i}")),
+            Edit::SetVehicle(i, _) => Some(format!("vehicle-{i}")),
+            Edit::SetSettings(_) => Some("settings".into()),
+            Edit::SetProjectInfo { .. } => Some("info".into()),
+            _ => None,
+        }
+    }
+
+    /// Apply to `p`. Returns what to select afterwards, or why the edit is refused.
+    pub fn apply(self, p: &mut Project) -> Result<Option<Selection>, String> {
+        let nv = p.variants.len();
+        let nh = p.vehicles.len();
+        let bad = |what: &str| Err(format!("no {what} at that position"));
+        match self {
+            Edit::AddVariant => {
+                let vehicle = match p.vehicles.first() {
+                    Some(v) => v.name.clone(),
+                    None => return Err("add a vehicle first".into()),
+                };
+                let name = unique_name("skyhook", |n| p.variant(n).is_some());
+                let color = next_color(p);
+                p.variants.push(Variant {
+                    name,
+                    vehicle,
+                    color,
+                    visible: true,
+                    damper: Damper::SemiActive {
+                        c_min: 900.0,
+                        c_max: 4300.0,
+                        actuator_hz: None,
+                        controller_rate_hz: None,
+                        law: ControlLaw::Skyhook,
+                    },
+                });
+                Ok(Some(Selection::Variant(p.variants.len() - 1)))
+            }
+            Edit::DuplicateVariant(i) => {
+                let Some(v) = p.variants.get(i) else { return bad("variant") };
+                let mut copy = v.clone();
+                copy.name = unique_name(&format!("{}-copy", v.name), |n| p.variant(n).is_some());
+                copy.color = next_color(p);
+                p.variants.insert(i + 1, copy);
+                Ok(Some(Selection::Variant(i + 1)))
+            }
+            Edit::DeleteVariant(i) => {
+                if i >= nv {
+                    return bad("variant");
+                }
+                p.variants.remove(i);
+                let sel = if p.variants.is_empty() {
+                    Selection::Project
+                } else {
+                    Selection::Variant(i.min(p.variants.len() - 1))
+                };
+                Ok(Some(sel))
+            }
+            Edit::MoveVariant(i, d) => {
+                let j = i as isize + d;
+                if i >= nv || j < 0 || j as usize >= nv {
+                    return Ok(None);
+                }
+                p.variants.swap(i, j as usize);
+                Ok(Some(Selection::Variant(j as usize)))
+            }
+            Edit::RenameVariant(i, name) => {
+                let Some(old) = p.variants.get(i).map(|v| v.name.clone()) else {
+                    return bad("variant");
+                };
+                if name != old && p.variant(&name).is_some() {
+                    return Err(format!("another variant is already called \"{name}\""));
+                }
+                if p.settings.reference == old {
+                    p.settings.reference = name.clone();
+                }
+                p.variants[i].name = name;
+                Ok(None)
+            }
+            Edit::SetVariantVehicle(i, name) => {
+                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                v.vehicle = name;
+                Ok(None)
+            }
+            Edit::SetVariantColor(i, c) => {
+                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                v.color = c;
+                Ok(None)
+            }
+            Edit::SetVariantVisible(i, b) => {
+                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                v.visible = b;
+                Ok(None)
+            }
+            Edit::SetDamper(i, d) => {
+                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                v.damper = d;
+                Ok(None)
+            }
+            Edit::SetReference(name) => {
+                p.settings.reference = name;
+                Ok(None)
+            }
+            Edit::AddVehicle(preset) => {
+                let mut v = preset.vehicle();
+                v.name = unique_name(&v.name, |n| p.vehicle(n).is_some());
+                p.vehicles.push(v);
+                Ok(Some(Selection::Vehicle(p.vehicles.len() - 1)))
+            }
+            Edit::DuplicateVehicle(i) => {
+                let Some(v) = p.vehicles.get(i) else { return bad("vehicle") };
+                let mut copy = v.clone();
+                copy.name = unique_name(&format!("{}-copy", v.name), |n| p.vehicle(n).is_some());
+                p.vehicles.insert(i + 1, copy);
+                Ok(Some(Selection::Vehicle(i + 1)))
+            }
+            Edit::DeleteVehicle(i) => {
+                let Some(v) = p.vehicles.get(i) else { return bad("vehicle") };
+                let users: Vec<&str> = p
+                    .variants
+                    .iter()
+                    .filter(|x| x.vehicle == v.name)
+                    .map(|x| x.name.as_str())
+                    .collect();
+                if !users.is_empty() {
+                    return Err(format!(
+                        "vehicle \"{}\" is used by {}; change or delete those variants first",
+                        v.name,
+                        users.join(", ")
+                    ));
+                }
+                p.vehicles.remove(i);
+                let sel = if p.vehicles.is_empty() {
+                    Selection::Project
+                } else {
+                    Selection::Vehicle(i.min(p.vehicles.len() - 1))
+                };
+                Ok(Some(sel))
+            }
+            Edit::MoveVehicle(i, d) => {
+                let j = i as isize + d;
+                if i >= nh || j < 0 || j as usize >= nh {
+                    return Ok(None);
+                }
+                p.vehicles.swap(i, j as usize);
+                Ok(Some(Selection::Vehicle(j as usize)))
+            }
+            Edit::RenameVehicle(i, name) => {
+                let Some(old) = p.vehicles.get(i).map(|v| v.name.clone()) else {
+                    return bad("vehicle");
+                };
+                if name != old && p.vehicle(&name).is_some() {
+                    return Err(format!("another vehicle is already called \"{name}\""));
+                }
+                for v in &mut p.variants {
+                    if v.vehicle == old {
+                        v.vehicle = name.clone();
+                    }
+                }
+                p.vehicles[i].name = name;
+                Ok(None)
+            }
+            Edit::SetVehicle(i, v) => {
+                let Some(slot) = p.vehicles.get_mut(i) else { return bad("vehicle") };
+                let name = std::mem::take(&mut slot.name);
+                *slot = *v;
+                slot.name = name;
+                Ok(None)
+            }
+            Edit::SetSettings(s) => {
+                p.settings = *s;
+                Ok(None)
+            }
+            Edit::SetProjectInfo { name, description } => {
+                p.name = name;
+                p.description = description;
+                Ok(None)
+            }
+        }
+    }
+}
+
+/// Tabs of the central area.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+pub enum Tab {
+    #[default]
+    ComfortFr,
+    RoadHoldingFr,
+    TimeBump,
+    TimeNoise,
+    Indexes,
+    Tradeoff,
+    Checks,
+}
+
+impl Tab {
+    pub const ALL: [Tab; 7] = [
+        Tab::ComfortFr,
+        Tab::RoadHoldingFr,
+        Tab::TimeBump,
+        Tab::TimeNoise,
+        Tab::Indexes,
+        Tab::Tradeoff,
+        Tab::Checks,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Tab::ComfortFr => "Comfort FR",
+            Tab::RoadHoldingFr => "Road-holding FR",
+            Tab::TimeBump => "Time: bump",
+            Tab::TimeNoise => "Time: random road",
+            Tab::Indexes => "Indexes",
+            Tab::Tradeoff => "Trade-off",
+            Tab::Checks => "Checks",
+        }
+    }
+
+    /// File-name friendly identifier for exports.
+    pub fn slug(self) -> &'static str {
+        match self {
+            Tab::ComfortFr => "comfort-fr",
+            Tab::RoadHoldingFr => "roadholding-fr",
+            Tab::TimeBump => "time-bump",
+            Tab::TimeNoise => "time-random-road",
+            Tab::Indexes => "indexes",
+            Tab::Tradeoff => "tradeoff",
+            Tab::Checks => "checks",
+        }
+    }
+}
+
+/// Every user action.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    Edit(Edit),
+    Undo,
+    Redo,
+    Select(Selection),
+    SetTab(Tab),
+    New,
+    Open,
+    OpenPath(PathBuf),
+    Save,
+    SaveAs,
+    SaveTo(PathBuf),
+    RunAll,
+    RunSelected,
+    Cancel,
+    ExportWindowPng,
+    ExportPlotPng,
+    ExportCsv,
+    ToggleTheme,
+    Quit,
+}
+
+/// One entry of the command table: menus and key handling both read it.
+pub struct Action {
+    pub command: Command,
+    pub label: &'static str,
+    pub shortcut: Option<KeyboardShortcut>,
+}
+
+const fn sc(m: Modifiers, k: Key) -> Option<KeyboardShortcut> {
+    Some(KeyboardShortcut::new(m, k))
+}
+
+const CMD_SHIFT: Modifiers = Modifiers {
+    alt: false,
+    ctrl: false,
+    shift: true,
+    mac_cmd: false,
+    command: true,
+};
+
+/// The command table.
+pub fn actions() -> Vec<Action> {
+    use Command as C;
+    let a = |command, label, shortcut| Action {
+        command,
+        label,
+        shortcut,
+    };
+    vec![
+        a(C::New, "New project", sc(Modifiers::COMMAND, Key::N)),
+        a(C::Open, "Open...", sc(Modifiers::COMMAND, Key::O)),
+        a(C::SaveAs, "Save As...", sc(CMD_SHIFT, Key::S)),
+        a(C::Save, "Save", sc(Modifiers::COMMAND, Key::S)),
+        a(C::Quit, "Quit", sc(Modifiers::COMMAND, Key::Q)),
+        a(C::Redo, "Redo", sc(CMD_SHIFT, Key::Z)),
+        a(C::Undo, "Undo", sc(Modifiers::COMMAND, Key::Z)),
+        a(C::RunAll, "Run all", sc(Modifiers::NONE, Key::F5)),
+        a(C::RunSelected, "Run selected", sc(Modifiers::SHIFT, Key::F5)),
+        a(C::Cancel, "Cancel run", sc(Modifiers::NONE, Key::Escape)),
+        a(C::ExportWindowPng, "Export window as PNG...", sc(CMD_SHIFT, Key::E)),
+        a(C::ExportPlotPng, "Export plot as PNG...", sc(Modifiers::COMMAND, Key::E)),
+        a(C::ExportCsv, "Export plot data as CSV...", None),
+        a(C::ToggleTheme, "Toggle dark/light theme", None),
+    ]
+}
+
+/// The action entry of a command, for menus.
+pub fn action_of(table: &[Action], c: &Command) -> Option<usize> {
+    table.iter().position(|a| &a.command == c)
+}

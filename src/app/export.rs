@@ -1,0 +1,106 @@
+//! PNG export through the viewport screenshot: the whole window, or the current plot alone
+//! (cropped to its rect). Cropping and PNG encoding run on a worker thread.
+
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, Sender, channel};
+
+use egui::{ColorImage, Rect};
+
+struct Pending {
+    path: PathBuf,
+    crop: Option<Rect>,
+    /// Frames to wait so that closed dialogs and menus are gone from the picture.
+    wait: u8,
+}
+
+pub struct Exporter {
+    tx: Sender<Result<PathBuf, String>>,
+    rx: Receiver<Result<PathBuf, String>>,
+    pending: Option<Pending>,
+    /// A screenshot was requested and its callback has not run yet.
+    pub in_flight: bool,
+}
+
+impl Default for Exporter {
+    fn default() -> Self {
+        let (tx, rx) = channel();
+        Exporter {
+            tx,
+            rx,
+            pending: None,
+            in_flight: false,
+        }
+    }
+}
+
+impl Exporter {
+    pub fn busy(&self) -> bool {
+        self.pending.is_some() || self.in_flight
+    }
+
+    /// Export the next clean frame to `path`, cropped to `crop` (points) if given.
+    pub fn request(&mut self, path: PathBuf, crop: Option<Rect>) {
+        self.pending = Some(Pending { path, crop, wait: 2 });
+    }
+
+    /// Call once per frame.
+    pub fn tick(&mut self, ctx: &egui::Context) {
+        let Some(p) = &mut self.pending else {
+            return;
+        };
+        if p.wait > 0 {
+            p.wait -= 1;
+            ctx.request_repaint();
+            return;
+        }
+        let Some(p) = self.pending.take() else {
+            return;
+        };
+        self.in_flight = true;
+        let tx = self.tx.clone();
+        let ctx2 = ctx.clone();
+        let ppp = ctx.pixels_per_point();
+        ctx.request_screenshot(move |image| {
+            std::thread::spawn(move || {
+                let r = encode(&image, p.crop, ppp, &p.path).map(|_| p.path.clone());
+                let _ = tx.send(r);
+                ctx2.request_repaint();
+            });
+        });
+        ctx.request_repaint();
+    }
+
+    pub fn poll(&mut self) -> Vec<Result<PathBuf, String>> {
+        let out: Vec<_> = self.rx.try_iter().collect();
+        if !out.is_empty() {
+            self.in_flight = false;
+        }
+        out
+    }
+}
+
+/// Crop `image` to `crop` (in points, `ppp` pixels per point) and write it as PNG.
+pub fn encode(image: &ColorImage, crop: Option<Rect>, ppp: f32, path: &std::path::Path) -> Result<(), String> {
+    let [w, h] = image.size;
+    let (x0, y0, x1, y1) = match crop {
+        Some(r) => (
+            ((r.min.x * ppp).floor().max(0.0) as usize).min(w),
+            ((r.min.y * ppp).floor().max(0.0) as usize).min(h),
+            ((r.max.x * ppp).ceil().max(0.0) as usize).min(w),
+            ((r.max.y * ppp).ceil().max(0.0) as usize).min(h),
+        ),
+        None => (0, 0, w, h),
+    };
+    if x1 <= x0 || y1 <= y0 {
+        return Err("nothing to export: the plot is not visible".into());
+    }
+    let mut buf = image::RgbaImage::new((x1 - x0) as u32, (y1 - y0) as u32);
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let c = image.pixels[y * w + x];
+            buf.put_pixel((x - x0) as u32, (y - y0) as u32, image::Rgba(c.to_srgba_unmultiplied()));
+        }
+    }
+    buf.save_with_format(path, image::ImageFormat::Png)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}

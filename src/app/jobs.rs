@@ -1,0 +1,334 @@
+//! Background simulation jobs.
+//!
+//! Every analysis runs on the rayon pool, never on the UI thread. A run is a set of small
+//! tasks (one Algorithm 1 frequency, one time test, one trade-off damping); each sends its
+//! result through a channel as soon as it is computed, so a frequency response fills in
+//! while it runs. A run has a generation number and a cancel flag: cancelling sets the flag
+//! (the engine checks it inside its loops) and bumps the generation, so late messages of
+//! the old run are dropped.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, OnceLock};
+use std::time::{Duration, Instant};
+
+use super::engine::{self, FrPoint, Model, NoiseOutcome, NoiseRoad, SimError, TimeTest};
+use super::results::PreparedTime;
+use crate::project::{Settings, Vehicle};
+
+/// One result of a worker.
+pub enum JobMsg {
+    Alg1Point {
+        key: u64,
+        index: usize,
+        point: FrPoint,
+    },
+    Noise {
+        key: u64,
+        outcome: Arc<NoiseOutcome>,
+        prepared: Arc<PreparedTime>,
+    },
+    Bump {
+        key: u64,
+        test: Arc<TimeTest>,
+        prepared: Arc<PreparedTime>,
+    },
+    TradeoffPoint {
+        key: u64,
+        index: usize,
+        energies: (f64, f64),
+    },
+    Failed {
+        key: u64,
+        what: String,
+        error: String,
+    },
+}
+
+struct Envelope {
+    generation: u64,
+    msg: Option<JobMsg>,
+    /// Work done by the task that sent this, in the units of `RunProgress::total_cost`.
+    cost: f64,
+    label: Arc<str>,
+}
+
+/// What a run is doing, for the progress bar.
+#[derive(Clone, Debug)]
+pub struct RunProgress {
+    pub started: Instant,
+    pub total_cost: f64,
+    pub done_cost: f64,
+    pub tasks_total: usize,
+    pub tasks_done: usize,
+    /// Analysis and variant of the last finished task, e.g. "Algorithm 1 · skyhook".
+    pub current: String,
+}
+
+impl RunProgress {
+    pub fn fraction(&self) -> f32 {
+        if self.total_cost <= 0.0 {
+            return 1.0;
+        }
+        (self.done_cost / self.total_cost).clamp(0.0, 1.0) as f32
+    }
+
+    /// Estimated time left, from the rate so far.
+    pub fn time_left(&self) -> Option<Duration> {
+        let f = self.fraction() as f64;
+        if f <= 0.02 {
+            return None;
+        }
+        let elapsed = self.started.elapsed().as_secs_f64();
+        Some(Duration::from_secs_f64(elapsed * (1.0 - f) / f))
+    }
+}
+
+/// A planned task, before it is spawned.
+pub enum Task {
+    Alg1 {
+        key: u64,
+        variant: String,
+        model: Arc<Model>,
+        index: usize,
+        f_hz: f64,
+    },
+    Noise {
+        key: u64,
+        variant: String,
+        model: Arc<Model>,
+    },
+    Bump {
+        key: u64,
+        variant: String,
+        model: Arc<Model>,
+    },
+    Tradeoff {
+        key: u64,
+        vehicle: Arc<Vehicle>,
+        index: usize,
+        c: f64,
+    },
+}
+
+impl Task {
+    /// Simulated seconds, a proxy for the work (the integrator cost is linear in it).
+    fn cost(&self, s: &Settings) -> f64 {
+        match self {
+            Task::Alg1 { f_hz, .. } => alg1_cost(s, *f_hz),
+            Task::Noise { .. } => s.noise.duration_s.max(0.1),
+            Task::Bump { .. } => s.bump.duration_s.max(0.1),
+            Task::Tradeoff { .. } => 0.05 * s.sine_sweep.points.max(1) as f64,
+        }
+    }
+
+    fn label(&self) -> String {
+        match self {
+            Task::Alg1 { variant, .. } => format!("Algorithm 1 · {variant}"),
+            Task::Noise { variant, .. } => format!("Random road · {variant}"),
+            Task::Bump { variant, .. } => format!("Bump · {variant}"),
+            Task::Tradeoff { vehicle, .. } => format!("Trade-off · {}", vehicle.name),
+        }
+    }
+}
+
+fn alg1_cost(s: &Settings, f_hz: f64) -> f64 {
+    let f = f_hz.max(1e-3);
+    let settle = (s.sine_sweep.settle_min_periods as f64 / f).max(s.sine_sweep.settle_min_s);
+    settle + s.sine_sweep.periods as f64 / f
+}
+
+pub struct Jobs {
+    tx: Sender<Envelope>,
+    rx: Receiver<Envelope>,
+    generation: u64,
+    cancel: Arc<AtomicBool>,
+    pub progress: Option<RunProgress>,
+    ctx: egui::Context,
+}
+
+impl Jobs {
+    pub fn new(ctx: egui::Context) -> Jobs {
+        let (tx, rx) = channel();
+        Jobs {
+            tx,
+            rx,
+            generation: 0,
+            cancel: Arc::new(AtomicBool::new(false)),
+            progress: None,
+            ctx,
+        }
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.progress.is_some()
+    }
+
+    /// Stop the current run: workers see the flag within one engine check, queued tasks
+    /// return at once, and anything they still send is dropped.
+    pub fn cancel(&mut self) {
+        self.cancel.store(true, Ordering::Relaxed);
+        self.generation += 1;
+        self.progress = None;
+    }
+
+    /// Start a run of `tasks`, cancelling any run in progress.
+    pub fn start(&mut self, tasks: Vec<Task>, settings: &Settings) {
+        self.cancel();
+        if tasks.is_empty() {
+            return;
+        }
+        let cancel = Arc::new(AtomicBool::new(false));
+        self.cancel = cancel.clone();
+        let generation = self.generation;
+        let settings = Arc::new(settings.clone());
+        let road: Arc<OnceLock<Arc<NoiseRoad>>> = Arc::new(OnceLock::new());
+        let total_cost: f64 = tasks.iter().map(|t| t.cost(&settings)).sum();
+        self.progress = Some(RunProgress {
+            started: Instant::now(),
+            total_cost,
+            done_cost: 0.0,
+            tasks_total: tasks.len(),
+            tasks_done: 0,
+            current: "starting".into(),
+        });
+        // Long time tests first so that they overlap with the many short sine points.
+        let mut tasks = tasks;
+        tasks.sort_by_key(|t| match t {
+            Task::Noise { .. } => 0,
+            Task::Bump { .. } => 1,
+            Task::Alg1 { .. } => 2,
+            Task::Tradeoff { .. } => 3,
+        });
+        for task in tasks {
+            let tx = self.tx.clone();
+            let ctx = self.ctx.clone();
+            let cancel = cancel.clone();
+            let settings = settings.clone();
+            let road = road.clone();
+            let cost = task.cost(&settings);
+            let label: Arc<str> = task.label().into();
+            rayon::spawn(move || {
+                if cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                let msg = run_task(task, &settings, &road, &cancel);
+                if matches!(msg, Err(SimError::Cancelled)) || cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                let msg = match msg {
+                    Ok(m) => Some(m),
+                    Err(_) => None,
+                };
+                let _ = tx.send(Envelope {
+                    generation,
+                    msg,
+                    cost,
+                    label,
+                });
+                ctx.request_repaint();
+            });
+        }
+    }
+
+    /// Messages of the current run that arrived since the last call. Never blocks.
+    pub fn poll(&mut self) -> Vec<JobMsg> {
+        let mut out = Vec::new();
+        while let Ok(env) = self.rx.try_recv() {
+            if env.generation != self.generation {
+                continue;
+            }
+            if let Some(p) = &mut self.progress {
+                p.done_cost += env.cost;
+                p.tasks_done += 1;
+                p.current = env.label.to_string();
+            }
+            if let Some(m) = env.msg {
+                out.push(m);
+            }
+        }
+        if let Some(p) = &self.progress
+            && p.tasks_done >= p.tasks_total
+        {
+            self.progress = None;
+        }
+        out
+    }
+}
+
+fn run_task(
+    task: Task,
+    settings: &Settings,
+    road: &OnceLock<Arc<NoiseRoad>>,
+    cancel: &AtomicBool,
+) -> Result<JobMsg, SimError> {
+    let failed = |key: u64, what: String, e: SimError| {
+        if e == SimError::Cancelled {
+            Err(e)
+        } else {
+            Ok(JobMsg::Failed {
+                key,
+                what,
+                error: e.to_string(),
+            })
+        }
+    };
+    match task {
+        Task::Alg1 {
+            key,
+            variant,
+            model,
+            index,
+            f_hz,
+        } => match engine::alg1_point(&model, settings, f_hz, cancel) {
+            Ok(point) => Ok(JobMsg::Alg1Point { key, index, point }),
+            Err(e) => failed(key, format!("{variant}: Algorithm 1 at {f_hz:.3} Hz"), e),
+        },
+        Task::Noise {
+            key,
+            variant,
+            model,
+        } => {
+            let road = road.get_or_init(|| Arc::new(engine::noise_road(settings)));
+            match engine::noise_test(&model, road, settings, cancel) {
+                Ok(outcome) => {
+                    let prepared = Arc::new(PreparedTime::from_series(&outcome.test.series));
+                    Ok(JobMsg::Noise {
+                        key,
+                        outcome: Arc::new(outcome),
+                        prepared,
+                    })
+                }
+                Err(e) => failed(key, format!("{variant}: random road"), e),
+            }
+        }
+        Task::Bump {
+            key,
+            variant,
+            model,
+        } => match engine::bump_test(&model, settings, cancel) {
+            Ok(test) => {
+                let prepared = Arc::new(PreparedTime::from_series(&test.series));
+                Ok(JobMsg::Bump {
+                    key,
+                    test: Arc::new(test),
+                    prepared,
+                })
+            }
+            Err(e) => failed(key, format!("{variant}: bump"), e),
+        },
+        Task::Tradeoff {
+            key,
+            vehicle,
+            index,
+            c,
+        } => match engine::tradeoff_point(&vehicle, c, settings, cancel) {
+            Ok(energies) => Ok(JobMsg::TradeoffPoint {
+                key,
+                index,
+                energies,
+            }),
+            Err(e) => failed(key, format!("trade-off at c = {c:.0} N·s/m"), e),
+        },
+    }
+}

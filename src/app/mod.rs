@@ -1,0 +1,986 @@
+//! The desktop workbench (egui/eframe). Everything egui lives in this module; the engine
+//! is only called, through `engine`, from background jobs.
+//!
+//! Data flows one way: project document -> jobs -> results -> plots. Panels push
+//! `Command`s while drawing and `WorkbenchApp::apply_queue` applies them once per frame;
+//! that is where undo/redo and the dirty flag live.
+
+pub mod commands;
+pub mod defaults;
+mod engine_stub;
+pub mod export;
+pub mod files;
+pub mod jobs;
+pub mod panels;
+pub mod plots;
+pub mod results;
+pub mod widgets;
+
+/// The engine the GUI calls (switch point between the stand-in and `crate::analysis`).
+pub mod engine {
+    pub use super::engine_stub::*;
+}
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use egui::{Button, Color32, RichText, Ui, ViewportCommand};
+
+use commands::{Action, Command, Edit, Selection, Tab, action_of, actions};
+use files::{Dialogs, Purpose};
+use jobs::Jobs;
+use plots::{TabOutput, ViewOptions};
+use results::Results;
+
+use crate::project::{self, Project, ValidationIssue};
+
+/// Preferences kept by eframe between sessions (never the project itself).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Prefs {
+    pub recent: Vec<PathBuf>,
+    pub dark: bool,
+    pub auto_run: bool,
+    pub tab: Tab,
+    pub view: ViewOptions,
+}
+
+impl Default for Prefs {
+    fn default() -> Self {
+        Prefs {
+            recent: Vec::new(),
+            dark: true,
+            auto_run: false,
+            tab: Tab::ComfortFr,
+            view: ViewOptions::default(),
+        }
+    }
+}
+
+const MAX_RECENT: usize = 10;
+
+/// How the app starts.
+#[derive(Clone, Debug, Default)]
+pub struct Startup {
+    /// Open this file (errors are shown, the default project stays).
+    pub path: Option<PathBuf>,
+    /// Start on this project instead of the default one.
+    pub project: Option<Project>,
+    /// Ignore stored preferences (tests).
+    pub fresh_prefs: bool,
+}
+
+struct UndoEntry {
+    project: Project,
+    label: String,
+    merge: Option<String>,
+    at: Instant,
+}
+
+/// An action waiting for the answer to "save changes first?".
+#[derive(Clone, Debug, PartialEq)]
+enum AfterConfirm {
+    New,
+    Open,
+    OpenPath(PathBuf),
+    Quit,
+}
+
+pub struct WorkbenchApp {
+    project: Project,
+    /// The project as last loaded or saved; dirty = different from it.
+    saved: Project,
+    path: Option<PathBuf>,
+    undo: Vec<UndoEntry>,
+    redo: Vec<UndoEntry>,
+    selection: Selection,
+    results: Results,
+    jobs: Jobs,
+    issues: Vec<ValidationIssue>,
+    prefs: Prefs,
+    queue: Vec<Command>,
+    status: String,
+    error: Option<(String, String)>,
+    confirm: Option<AfterConfirm>,
+    /// Continue with this once the pending Save As succeeds.
+    after_save: Option<AfterConfirm>,
+    dialogs: Dialogs,
+    exporter: export::Exporter,
+    allow_close: bool,
+    title: String,
+    actions: Vec<Action>,
+    tab_output: TabOutput,
+    run_started: Option<Instant>,
+    /// Wall time of building the last frame's UI, ms.
+    pub frame_ms: f32,
+}
+
+impl WorkbenchApp {
+    pub fn new(cc: &eframe::CreationContext<'_>, startup: Startup) -> WorkbenchApp {
+        let prefs: Prefs = if startup.fresh_prefs {
+            Prefs::default()
+        } else {
+            cc.storage
+                .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+                .unwrap_or_default()
+        };
+        let project = startup.project.unwrap_or_else(defaults::default_project);
+        let mut app = WorkbenchApp {
+            saved: project.clone(),
+            issues: project::validate(&project),
+            project,
+            path: None,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            selection: Selection::Project,
+            results: Results::default(),
+            jobs: Jobs::new(cc.egui_ctx.clone()),
+            prefs,
+            queue: Vec::new(),
+            status: "Ready. Press F5 to run every analysis.".into(),
+            error: None,
+            confirm: None,
+            after_save: None,
+            dialogs: Dialogs::new(),
+            exporter: export::Exporter::default(),
+            allow_close: false,
+            title: String::new(),
+            actions: actions(),
+            tab_output: TabOutput::default(),
+            run_started: None,
+            frame_ms: 0.0,
+        };
+        if !app.project.variants.is_empty() {
+            app.selection = Selection::Variant(0);
+        }
+        cc.egui_ctx.set_theme(if app.prefs.dark { egui::Theme::Dark } else { egui::Theme::Light });
+        if let Some(p) = startup.path {
+            app.open_now(&p);
+        }
+        app
+    }
+
+    // --- read access (tests, CLI helpers) -------------------------------------------
+
+    pub fn project(&self) -> &Project {
+        &self.project
+    }
+    pub fn path(&self) -> Option<&Path> {
+        self.path.as_deref()
+    }
+    pub fn results(&self) -> &Results {
+        &self.results
+    }
+    pub fn is_running(&self) -> bool {
+        self.jobs.is_running()
+    }
+    pub fn is_dirty(&self) -> bool {
+        self.project != self.saved
+    }
+    pub fn error_message(&self) -> Option<&str> {
+        self.error.as_ref().map(|e| e.1.as_str())
+    }
+    pub fn status(&self) -> &str {
+        &self.status
+    }
+    pub fn tab_output(&self) -> &TabOutput {
+        &self.tab_output
+    }
+    pub fn tab(&self) -> Tab {
+        self.prefs.tab
+    }
+    pub fn selection(&self) -> Selection {
+        self.selection
+    }
+    pub fn issues(&self) -> &[ValidationIssue] {
+        &self.issues
+    }
+    pub fn view_options_mut(&mut self) -> &mut ViewOptions {
+        &mut self.prefs.view
+    }
+    pub fn set_auto_run(&mut self, on: bool) {
+        self.prefs.auto_run = on;
+    }
+    pub fn progress(&self) -> Option<&jobs::RunProgress> {
+        self.jobs.progress.as_ref()
+    }
+
+    /// Queue a command; it is applied at the end of the next frame.
+    pub fn push(&mut self, c: Command) {
+        self.queue.push(c);
+    }
+
+    // --- files -----------------------------------------------------------------------
+
+    fn file_label(&self) -> String {
+        self.path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map(|f| f.to_string_lossy().to_string())
+            .unwrap_or_else(|| "Untitled".into())
+    }
+
+    fn suggested_path(&self, purpose: Purpose) -> PathBuf {
+        let dir = self
+            .path
+            .as_ref()
+            .and_then(|p| p.parent().map(Path::to_path_buf))
+            .or_else(|| std::env::current_dir().ok())
+            .unwrap_or_default();
+        let stem = self
+            .path
+            .as_ref()
+            .and_then(|p| p.file_stem())
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "project".into());
+        let name = match purpose {
+            Purpose::Open => String::new(),
+            Purpose::SaveAs => format!("{stem}.ron"),
+            Purpose::ExportWindowPng => format!("{stem}-window.png"),
+            Purpose::ExportPlotPng => format!("{stem}-{}.png", self.prefs.tab.slug()),
+            Purpose::ExportCsv => format!("{stem}-{}.csv", self.prefs.tab.slug()),
+        };
+        dir.join(name)
+    }
+
+    fn remember_recent(&mut self, p: &Path) {
+        let p = p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+        self.prefs.recent.retain(|x| x != &p);
+        self.prefs.recent.insert(0, p);
+        self.prefs.recent.truncate(MAX_RECENT);
+    }
+
+    /// Load `path`, replacing the project; on failure show why and keep the project.
+    fn open_now(&mut self, path: &Path) {
+        match project::load_file(path) {
+            Ok(p) => {
+                self.jobs.cancel();
+                self.issues = project::validate(&p);
+                self.saved = p.clone();
+                self.project = p;
+                self.path = Some(path.to_path_buf());
+                self.undo.clear();
+                self.redo.clear();
+                self.selection = if self.project.variants.is_empty() {
+                    Selection::Project
+                } else {
+                    Selection::Variant(0)
+                };
+                self.remember_recent(path);
+                self.status = if self.issues.is_empty() {
+                    format!("Opened {}.", path.display())
+                } else {
+                    format!("Opened {}: {} problem(s) to fix before running.", path.display(), self.issues.len())
+                };
+                if self.prefs.auto_run {
+                    self.start_run(None);
+                }
+            }
+            Err(e) => {
+                self.error = Some(("Could not open the project".into(), e.to_string()));
+                self.status = format!("Could not open {}; the current project is unchanged.", path.display());
+            }
+        }
+    }
+
+    fn save_to(&mut self, path: &Path) -> bool {
+        match project::save_file(&self.project, path) {
+            Ok(()) => {
+                self.saved = self.project.clone();
+                self.path = Some(path.to_path_buf());
+                self.remember_recent(path);
+                self.status = format!("Saved {}.", path.display());
+                true
+            }
+            Err(e) => {
+                self.error = Some(("Could not save the project".into(), e.to_string()));
+                false
+            }
+        }
+    }
+
+    fn export_csv(&mut self, path: &Path) {
+        let text = plots::tab_csv(self.prefs.tab, &self.project, &self.results, &self.prefs.view);
+        match std::fs::write(path, text) {
+            Ok(()) => self.status = format!("Exported {}.", path.display()),
+            Err(e) => self.error = Some(("Could not export".into(), format!("{}: {e}", path.display()))),
+        }
+    }
+
+    fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {
+        match purpose {
+            Purpose::Open => self.open_now(&path),
+            Purpose::SaveAs => {
+                if self.save_to(&path)
+                    && let Some(next) = self.after_save.take()
+                {
+                    self.continue_after_confirm(next);
+                }
+            }
+            Purpose::ExportWindowPng => {
+                self.exporter.request(path, None);
+            }
+            Purpose::ExportPlotPng => {
+                let rect = self.tab_output.rect;
+                if rect.is_none() {
+                    self.error = Some(("Nothing to export".into(), "This tab has no plot to export.".into()));
+                } else {
+                    self.exporter.request(path, rect);
+                }
+            }
+            Purpose::ExportCsv => self.export_csv(&path),
+        }
+    }
+
+    fn ask_path(&mut self, purpose: Purpose, ctx: &egui::Context) {
+        let suggested = self.suggested_path(purpose);
+        self.dialogs.request(purpose, &suggested, ctx);
+    }
+
+    fn continue_after_confirm(&mut self, a: AfterConfirm) {
+        match a {
+            AfterConfirm::New => self.replace_project(defaults::new_project()),
+            AfterConfirm::Open => self.queue.push(Command::Open),
+            AfterConfirm::OpenPath(p) => self.open_now(&p),
+            AfterConfirm::Quit => {
+                self.allow_close = true;
+                self.queue.push(Command::Quit);
+            }
+        }
+    }
+
+    fn replace_project(&mut self, p: Project) {
+        self.jobs.cancel();
+        self.issues = project::validate(&p);
+        self.saved = p.clone();
+        self.project = p;
+        self.path = None;
+        self.undo.clear();
+        self.redo.clear();
+        self.selection = Selection::Project;
+        self.status = "New project.".into();
+    }
+
+    /// Ask "save changes?" first when the project is dirty.
+    fn guarded(&mut self, a: AfterConfirm) {
+        if self.is_dirty() && !self.allow_close {
+            self.confirm = Some(a);
+        } else {
+            self.continue_after_confirm(a);
+        }
+    }
+
+    // --- running ---------------------------------------------------------------------
+
+    /// Run what is missing for every variant (`None`) or one variant.
+    fn start_run(&mut self, only: Option<usize>) {
+        let candidates: Vec<usize> = match only {
+            Some(i) if i < self.project.variants.len() => vec![i],
+            Some(_) => Vec::new(),
+            None => (0..self.project.variants.len()).collect(),
+        };
+        let mut skipped = Vec::new();
+        let runnable: Vec<usize> = candidates
+            .into_iter()
+            .filter(|i| {
+                let pre = format!("variants[{i}]");
+                let bad = self.issues.iter().any(|x| x.path == pre || x.path.starts_with(&format!("{pre}.")));
+                if bad {
+                    skipped.push(self.project.variants[*i].name.clone());
+                }
+                !bad
+            })
+            .collect();
+        let settings_bad = self.issues.iter().any(|x| x.path.starts_with("settings") || x.path.starts_with("vehicles"));
+        if settings_bad {
+            self.status = "Fix the problems marked in red before running.".into();
+            return;
+        }
+        let (tasks, problems) = self.results.plan(&self.project, &runnable, only.is_none());
+        let n = tasks.len();
+        self.jobs.start(tasks, &self.project.settings);
+        self.run_started = Some(Instant::now());
+        let mut msg = if n == 0 {
+            "Every result is up to date.".to_string()
+        } else {
+            format!("Running {n} simulation task(s)...")
+        };
+        if !skipped.is_empty() {
+            msg.push_str(&format!(" Skipped (invalid): {}.", skipped.join(", ")));
+        }
+        if !problems.is_empty() {
+            msg.push_str(&format!(" {}", problems.join("; ")));
+        }
+        self.status = msg;
+    }
+
+    fn selected_variant(&self) -> Option<usize> {
+        match self.selection {
+            Selection::Variant(i) => Some(i),
+            _ => None,
+        }
+    }
+
+    // --- commands --------------------------------------------------------------------
+
+    fn apply_edit(&mut self, e: Edit) {
+        let before = self.project.clone();
+        let merge = e.merge_key();
+        let label = e.label();
+        match e.apply(&mut self.project) {
+            Err(msg) => {
+                self.project = before;
+                self.status = msg;
+            }
+            Ok(sel) => {
+                if let Some(s) = sel {
+                    self.selection = s;
+                }
+                if self.project == before {
+                    return;
+                }
+                let now = Instant::now();
+                let merged = match self.undo.last_mut() {
+                    Some(u) if merge.is_some() && u.merge == merge && u.at.elapsed() < Duration::from_millis(1500) => {
+                        u.at = now;
+                        true
+                    }
+                    _ => false,
+                };
+                if !merged {
+                    self.undo.push(UndoEntry {
+                        project: before,
+                        label,
+                        merge,
+                        at: now,
+                    });
+                }
+                self.redo.clear();
+                self.after_change();
+            }
+        }
+    }
+
+    fn after_change(&mut self) {
+        self.issues = project::validate(&self.project);
+        self.clamp_selection();
+        if self.prefs.auto_run {
+            self.start_run(None);
+        }
+    }
+
+    fn clamp_selection(&mut self) {
+        self.selection = match self.selection {
+            Selection::Variant(i) if i >= self.project.variants.len() => {
+                if self.project.variants.is_empty() {
+                    Selection::Project
+                } else {
+                    Selection::Variant(self.project.variants.len() - 1)
+                }
+            }
+            Selection::Vehicle(i) if i >= self.project.vehicles.len() => Selection::Project,
+            s => s,
+        };
+    }
+
+    fn undo_redo(&mut self, undo: bool) {
+        let (from, to) = if undo { (&mut self.undo, &mut self.redo) } else { (&mut self.redo, &mut self.undo) };
+        let Some(entry) = from.pop() else {
+            return;
+        };
+        let current = std::mem::replace(&mut self.project, entry.project);
+        to.push(UndoEntry {
+            project: current,
+            label: entry.label.clone(),
+            merge: None,
+            at: Instant::now(),
+        });
+        self.status = format!("{} {}.", if undo { "Undid" } else { "Redid" }, entry.label);
+        self.after_change();
+    }
+
+    fn apply_queue(&mut self, ctx: &egui::Context) {
+        let queue = std::mem::take(&mut self.queue);
+        for c in queue {
+            match c {
+                Command::Edit(e) => self.apply_edit(e),
+                Command::Undo => self.undo_redo(true),
+                Command::Redo => self.undo_redo(false),
+                Command::Select(s) => self.selection = s,
+                Command::SetTab(t) => self.prefs.tab = t,
+                Command::New => self.guarded(AfterConfirm::New),
+                Command::Open => {
+                    if self.is_dirty() && self.confirm.is_none() && self.after_save.is_none() && !self.allow_close {
+                        self.confirm = Some(AfterConfirm::Open);
+                    } else {
+                        self.ask_path(Purpose::Open, ctx);
+                    }
+                }
+                Command::OpenPath(p) => self.guarded(AfterConfirm::OpenPath(p)),
+                Command::Save => match self.path.clone() {
+                    Some(p) => {
+                        self.save_to(&p);
+                    }
+                    None => self.ask_path(Purpose::SaveAs, ctx),
+                },
+                Command::SaveAs => self.ask_path(Purpose::SaveAs, ctx),
+                Command::SaveTo(p) => {
+                    self.save_to(&p);
+                }
+                Command::RunAll => self.start_run(None),
+                Command::RunSelected => match self.selected_variant() {
+                    Some(i) => self.start_run(Some(i)),
+                    None => self.status = "Select a variant to run it alone.".into(),
+                },
+                Command::Cancel => {
+                    if self.jobs.is_running() {
+                        self.jobs.cancel();
+                        self.status = "Run cancelled; finished results are kept.".into();
+                    }
+                }
+                Command::ExportWindowPng => self.ask_path(Purpose::ExportWindowPng, ctx),
+                Command::ExportPlotPng => self.ask_path(Purpose::ExportPlotPng, ctx),
+                Command::ExportCsv => self.ask_path(Purpose::ExportCsv, ctx),
+                Command::ToggleTheme => {
+                    self.prefs.dark = !self.prefs.dark;
+                    ctx.set_theme(if self.prefs.dark { egui::Theme::Dark } else { egui::Theme::Light });
+                }
+                Command::Quit => {
+                    if self.is_dirty() && !self.allow_close {
+                        self.confirm = Some(AfterConfirm::Quit);
+                    } else {
+                        self.allow_close = true;
+                        ctx.send_viewport_cmd(ViewportCommand::Close);
+                    }
+                }
+            }
+        }
+    }
+
+    // --- background results ---------------------------------------------------------
+
+    fn poll_background(&mut self) {
+        let was_running = self.jobs.is_running();
+        for m in self.jobs.poll() {
+            self.results.apply(m);
+        }
+        if was_running && !self.jobs.is_running() {
+            let secs = self.run_started.map(|t| t.elapsed().as_secs_f64()).unwrap_or(0.0);
+            let failures: Vec<&String> = self.results.errors.values().collect();
+            self.status = if failures.is_empty() {
+                format!("Run finished in {secs:.1} s.")
+            } else {
+                format!("Run finished in {secs:.1} s with {} failure(s): {}", failures.len(), failures[0])
+            };
+        }
+        let all = [
+            Purpose::Open,
+            Purpose::SaveAs,
+            Purpose::ExportWindowPng,
+            Purpose::ExportPlotPng,
+            Purpose::ExportCsv,
+        ];
+        let paths: Vec<(Purpose, PathBuf)> = all.iter().map(|p| (*p, self.suggested_path(*p))).collect();
+        let suggested = |p: Purpose| {
+            paths
+                .iter()
+                .find(|(q, _)| *q == p)
+                .map(|(_, path)| path.clone())
+                .unwrap_or_default()
+        };
+        if let Some((purpose, path)) = self.dialogs.poll(&suggested) {
+            self.on_path_chosen(purpose, path);
+        }
+        for r in self.exporter.poll() {
+            match r {
+                Ok(p) => self.status = format!("Exported {}.", p.display()),
+                Err(e) => self.error = Some(("Could not export".into(), e)),
+            }
+        }
+    }
+
+    fn modal_open(&self) -> bool {
+        self.confirm.is_some() || self.error.is_some() || self.dialogs.prompt.is_some()
+    }
+
+    fn handle_input(&mut self, ctx: &egui::Context) {
+        // Files dropped on the window.
+        let dropped: Vec<PathBuf> = ctx.input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).collect());
+        if let Some(p) = dropped
+            .into_iter()
+            .find(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("ron")))
+        {
+            self.queue.push(Command::OpenPath(p));
+        }
+        // Closing the window with unsaved changes asks first.
+        if ctx.input(|i| i.viewport().close_requested()) && self.is_dirty() && !self.allow_close {
+            ctx.send_viewport_cmd(ViewportCommand::CancelClose);
+            self.confirm = Some(AfterConfirm::Quit);
+        }
+        if self.modal_open() {
+            return;
+        }
+        let typing = ctx.egui_wants_keyboard_input();
+        for a in &self.actions {
+            let Some(sc) = a.shortcut else { continue };
+            let skip = match a.command {
+                Command::Undo | Command::Redo => typing,
+                Command::Cancel => !self.jobs.is_running(),
+                _ => false,
+            };
+            if skip {
+                continue;
+            }
+            if ctx.input_mut(|i| i.consume_shortcut(&sc)) {
+                self.queue.push(a.command.clone());
+            }
+        }
+    }
+
+    // --- drawing ---------------------------------------------------------------------
+
+    fn action_button(&mut self, ui: &mut Ui, c: Command, enabled: bool) {
+        let Some(i) = action_of(&self.actions, &c) else {
+            return;
+        };
+        let a = &self.actions[i];
+        let mut b = Button::new(a.label);
+        if let Some(sc) = &a.shortcut {
+            b = b.shortcut_text(ui.ctx().format_shortcut(sc));
+        }
+        if ui.add_enabled(enabled, b).clicked() {
+            self.queue.push(c);
+            ui.close();
+        }
+    }
+
+    fn menu_bar(&mut self, ui: &mut Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                self.action_button(ui, Command::New, true);
+                self.action_button(ui, Command::Open, true);
+                ui.menu_button("Open recent", |ui| {
+                    if self.prefs.recent.is_empty() {
+                        ui.label(RichText::new("(none)").weak());
+                    }
+                    for p in self.prefs.recent.clone() {
+                        if ui.button(p.display().to_string()).clicked() {
+                            self.queue.push(Command::OpenPath(p));
+                            ui.close();
+                        }
+                    }
+                });
+                ui.separator();
+                self.action_button(ui, Command::Save, true);
+                self.action_button(ui, Command::SaveAs, true);
+                ui.separator();
+                self.action_button(ui, Command::ExportWindowPng, true);
+                self.action_button(ui, Command::ExportPlotPng, self.tab_output.rect.is_some());
+                self.action_button(ui, Command::ExportCsv, true);
+                ui.separator();
+                self.action_button(ui, Command::Quit, true);
+            });
+            ui.menu_button("Edit", |ui| {
+                let undo = !self.undo.is_empty();
+                let redo = !self.redo.is_empty();
+                self.action_button(ui, Command::Undo, undo);
+                self.action_button(ui, Command::Redo, redo);
+                if let Some(u) = self.undo.last() {
+                    ui.label(RichText::new(format!("last change: {}", u.label)).weak());
+                }
+            });
+            ui.menu_button("Run", |ui| {
+                let running = self.jobs.is_running();
+                self.action_button(ui, Command::RunAll, true);
+                let sel = self.selected_variant().is_some();
+                self.action_button(ui, Command::RunSelected, sel);
+                self.action_button(ui, Command::Cancel, running);
+                ui.separator();
+                ui.checkbox(&mut self.prefs.auto_run, "Auto-run on edit");
+            });
+            ui.menu_button("View", |ui| {
+                for t in Tab::ALL {
+                    if ui.selectable_label(self.prefs.tab == t, t.label()).clicked() {
+                        self.queue.push(Command::SetTab(t));
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                ui.checkbox(&mut self.prefs.view.db, "Gains in dB");
+                ui.checkbox(&mut self.prefs.view.alg2, "Algorithm 2 overlay");
+                self.action_button(ui, Command::ToggleTheme, true);
+            });
+            ui.menu_button("Help", |ui| {
+                ui.label("Suspension Workbench: quarter-car comfort and road-holding evaluation.");
+                ui.label("Plots: drag to pan, scroll to zoom, double-click to reset,");
+                ui.label("click a legend entry to hide or show a variant.");
+                ui.separator();
+                for a in &self.actions {
+                    if let Some(sc) = &a.shortcut {
+                        ui.label(format!("{:<28} {}", a.label, ui.ctx().format_shortcut(sc)));
+                    }
+                }
+            });
+        });
+    }
+
+    fn toolbar(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            let running = self.jobs.is_running();
+            if ui.button("Run all").on_hover_text("Run every analysis that is not up to date (F5)").clicked() {
+                self.queue.push(Command::RunAll);
+            }
+            let sel = self.selected_variant();
+            if ui
+                .add_enabled(sel.is_some(), Button::new("Run selected"))
+                .on_hover_text("Run the selected variant only (Shift+F5)")
+                .clicked()
+            {
+                self.queue.push(Command::RunSelected);
+            }
+            if ui.add_enabled(running, Button::new("Cancel")).on_hover_text("Stop the run (Esc)").clicked() {
+                self.queue.push(Command::Cancel);
+            }
+            ui.checkbox(&mut self.prefs.auto_run, "Auto-run on edit")
+                .on_hover_text("Re-run what changed after every edit");
+            ui.separator();
+            if let Some(p) = &self.jobs.progress {
+                let left = p
+                    .time_left()
+                    .map(|d| format!(", about {} left", fmt_duration(d)))
+                    .unwrap_or_default();
+                let text = format!(
+                    "{} - {:.0} % ({}/{} tasks){left}",
+                    p.current,
+                    p.fraction() * 100.0,
+                    p.tasks_done,
+                    p.tasks_total
+                );
+                ui.add(egui::ProgressBar::new(p.fraction()).text(text).desired_width(ui.available_width() - 10.0));
+                ui.ctx().request_repaint_after(Duration::from_millis(200));
+            } else {
+                let n = self.project.variants.len();
+                let fresh = (0..n)
+                    .filter(|i| results::PER_VARIANT.iter().all(|a| self.results.is_fresh(&self.project, *i, *a)))
+                    .count();
+                ui.label(format!("{fresh}/{n} variants up to date"));
+            }
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            let err = widgets::error_color(ui);
+            ui.label(&self.status);
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                ui.label(RichText::new(format!("frame {:.1} ms", self.frame_ms)).weak());
+                if !self.issues.is_empty() {
+                    ui.label(RichText::new(format!("{} problem(s) in the project", self.issues.len())).color(err))
+                        .on_hover_text(
+                            self.issues.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("\n"),
+                        );
+                }
+            });
+        });
+    }
+
+    fn left_panel(&mut self, ui: &mut Ui) {
+        let mut out = Vec::new();
+        egui::ScrollArea::vertical().id_salt("project-scroll").show(ui, |ui| {
+            let p = &self.project;
+            let r = &self.results;
+            let status_of = |i: usize| {
+                let fresh = results::PER_VARIANT.iter().all(|a| r.is_fresh(p, i, *a));
+                let stale = results::PER_VARIANT
+                    .iter()
+                    .any(|a| r.shown(p, i, *a).is_some_and(|s| s.stale));
+                (fresh, stale)
+            };
+            panels::project_tree(ui, p, self.selection, &self.issues, &status_of, &mut out);
+            if let Some(i) = self.selected_variant()
+                && let Some(e) = self.results.error_of(p, i)
+            {
+                ui.label(RichText::new(e).color(widgets::error_color(ui)));
+            }
+            ui.separator();
+            panels::editor(ui, p, self.selection, &self.issues, &mut out);
+        });
+        self.queue.extend(out);
+    }
+
+    fn central(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            for t in Tab::ALL {
+                if ui.selectable_label(self.prefs.tab == t, t.label()).clicked() {
+                    self.queue.push(Command::SetTab(t));
+                }
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if ui.button("CSV").on_hover_text("Export the data of this tab as CSV").clicked() {
+                    self.queue.push(Command::ExportCsv);
+                }
+                if ui.button("PNG").on_hover_text("Export this plot as PNG (Ctrl+E)").clicked() {
+                    self.queue.push(Command::ExportPlotPng);
+                }
+            });
+        });
+        ui.separator();
+        self.tab_output = plots::tab(ui, self.prefs.tab, &self.project, &self.results, &mut self.prefs.view);
+    }
+
+    fn modals(&mut self, ctx: &egui::Context) {
+        if let Some(a) = self.confirm.clone() {
+            let mut answer = None;
+            egui::Modal::new(egui::Id::unique("confirm-unsaved")).show(ctx, |ui| {
+                ui.set_width(420.0);
+                ui.heading("Unsaved changes");
+                ui.label(format!("Save the changes to {} first?", self.file_label()));
+                ui.horizontal(|ui| {
+                    if ui.button("Save").clicked() {
+                        answer = Some(0);
+                    }
+                    if ui.button("Discard").clicked() {
+                        answer = Some(1);
+                    }
+                    if ui.button("Cancel").clicked() || ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+                        answer = Some(2);
+                    }
+                });
+            });
+            match answer {
+                Some(0) => {
+                    self.confirm = None;
+                    match self.path.clone() {
+                        Some(p) => {
+                            if self.save_to(&p) {
+                                self.continue_after_confirm(a);
+                            }
+                        }
+                        None => {
+                            self.after_save = Some(a);
+                            self.ask_path(Purpose::SaveAs, ctx);
+                        }
+                    }
+                }
+                Some(1) => {
+                    self.confirm = None;
+                    if a == AfterConfirm::Quit {
+                        self.allow_close = true;
+                    }
+                    // Discarding: continue as if clean.
+                    let saved = std::mem::replace(&mut self.saved, self.project.clone());
+                    self.continue_after_confirm(a.clone());
+                    if a == AfterConfirm::Open {
+                        // The project stays until a file is chosen; keep it marked dirty.
+                        self.saved = saved;
+                        self.allow_close = true;
+                    }
+                }
+                Some(_) => self.confirm = None,
+                None => {}
+            }
+        }
+        if let Some((title, msg)) = self.error.clone() {
+            let mut close = false;
+            egui::Modal::new(egui::Id::unique("error")).show(ctx, |ui| {
+                ui.set_max_width(560.0);
+                ui.heading(RichText::new(title).color(widgets::error_color(ui)));
+                egui::ScrollArea::vertical().max_height(300.0).show(ui, |ui| {
+                    ui.label(RichText::new(msg).monospace());
+                });
+                if ui.button("OK").clicked() || ui.input(|i| i.key_pressed(egui::Key::Enter) || i.key_pressed(egui::Key::Escape)) {
+                    close = true;
+                }
+            });
+            if close {
+                self.error = None;
+            }
+        }
+        if let Some((purpose, path)) = self.dialogs.prompt_ui(ctx) {
+            self.on_path_chosen(purpose, path);
+        }
+    }
+
+    fn update_title(&mut self, ctx: &egui::Context) {
+        let t = format!(
+            "{}{} - Suspension Workbench",
+            self.file_label(),
+            if self.is_dirty() { " *" } else { "" }
+        );
+        if t != self.title {
+            ctx.send_viewport_cmd(ViewportCommand::Title(t.clone()));
+            self.title = t;
+        }
+    }
+
+    /// The window title as last set.
+    pub fn title(&self) -> &str {
+        &self.title
+    }
+}
+
+fn fmt_duration(d: Duration) -> String {
+    let s = d.as_secs();
+    if s >= 60 {
+        format!("{}:{:02} min", s / 60, s % 60)
+    } else {
+        format!("{} s", s.max(1))
+    }
+}
+
+impl eframe::App for WorkbenchApp {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        let t0 = Instant::now();
+        let ctx = ui.ctx().clone();
+        self.poll_background();
+        self.handle_input(&ctx);
+        egui::Panel::top("menu-bar").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("status-bar").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("project-panel")
+            .resizable(true)
+            .default_size(380.0)
+            .size_range(260.0..=700.0)
+            .show(ui, |ui| self.left_panel(ui));
+        egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        self.modals(&ctx);
+        self.apply_queue(&ctx);
+        self.exporter.tick(&ctx);
+        self.update_title(&ctx);
+        self.frame_ms = t0.elapsed().as_secs_f32() * 1e3;
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.prefs);
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        let c: Color32 = visuals.panel_fill;
+        egui::Rgba::from(c).to_array()
+    }
+}
+
+/// Start the GUI on `path` (or the default project) and block until the window closes.
+pub fn run_native(path: Option<PathBuf>) -> eframe::Result {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1500.0, 920.0])
+            .with_min_inner_size([900.0, 600.0])
+            .with_title("Suspension Workbench")
+            .with_drag_and_drop(true),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "Suspension Workbench",
+        options,
+        Box::new(move |cc| {
+            Ok(Box::new(WorkbenchApp::new(
+                cc,
+                Startup {
+                    path,
+                    ..Default::default()
+                },
+            )))
+        }),
+    )
+}

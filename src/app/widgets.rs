@@ -1,0 +1,200 @@
+//! Parameter fields: a label with a tooltip, a drag field with its unit and range, and the
+//! validation message for that field path right under it.
+
+use std::ops::RangeInclusive;
+
+use egui::{Color32, DragValue, RichText, Ui};
+
+use crate::project::ValidationIssue;
+
+pub fn error_color(ui: &Ui) -> Color32 {
+    if ui.visuals().dark_mode {
+        Color32::from_rgb(255, 110, 100)
+    } else {
+        Color32::from_rgb(190, 20, 20)
+    }
+}
+
+/// Issues whose path is exactly `path`.
+pub fn issues_at<'a>(issues: &'a [ValidationIssue], path: &'a str) -> impl Iterator<Item = &'a ValidationIssue> {
+    issues.iter().filter(move |i| i.path == path)
+}
+
+/// Show messages of `path` in the second column of a two-column grid.
+pub fn issue_rows(ui: &mut Ui, issues: &[ValidationIssue], path: &str) {
+    for issue in issues_at(issues, path) {
+        ui.label("");
+        ui.label(RichText::new(&issue.message).color(error_color(ui)).small());
+        ui.end_row();
+    }
+}
+
+/// How a SI value is shown: `shown = si * scale`, in `unit`, limited to `range` (shown units).
+pub struct Spec<'a> {
+    pub label: &'a str,
+    pub tooltip: &'a str,
+    pub unit: &'a str,
+    pub scale: f64,
+    pub range: RangeInclusive<f64>,
+    pub decimals: usize,
+}
+
+impl<'a> Spec<'a> {
+    pub fn new(label: &'a str, unit: &'a str, range: RangeInclusive<f64>, tooltip: &'a str) -> Self {
+        Spec {
+            label,
+            tooltip,
+            unit,
+            scale: 1.0,
+            range,
+            decimals: 3,
+        }
+    }
+
+    pub fn scale(mut self, scale: f64) -> Self {
+        self.scale = scale;
+        self
+    }
+
+    pub fn decimals(mut self, d: usize) -> Self {
+        self.decimals = d;
+        self
+    }
+}
+
+fn range_text(spec: &Spec) -> String {
+    format!(
+        "{}\nRange: {} to {} {}",
+        spec.tooltip,
+        trim(*spec.range.start()),
+        trim(*spec.range.end()),
+        spec.unit
+    )
+}
+
+fn trim(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Response {
+    let span = spec.range.end() - spec.range.start();
+    let speed = if span.is_finite() && span > 0.0 { span / 500.0 } else { 0.01 };
+    let mut dv = DragValue::new(shown)
+        .range(spec.range.clone())
+        .clamp_existing_to_range(false)
+        .speed(speed)
+        .max_decimals(spec.decimals)
+        .min_decimals(0);
+    if !spec.unit.is_empty() {
+        dv = dv.suffix(format!(" {}", spec.unit));
+    }
+    let r = ui.add(dv);
+    if invalid {
+        ui.painter().rect_stroke(
+            r.rect.expand(1.0),
+            2.0,
+            egui::Stroke::new(1.5, error_color(ui)),
+            egui::StrokeKind::Outside,
+        );
+    }
+    r
+}
+
+/// A grid row for a SI `f64`; returns true when the user changed it.
+pub fn num_row(ui: &mut Ui, issues: &[ValidationIssue], path: &str, spec: Spec, value: &mut f64) -> bool {
+    let tip = range_text(&spec);
+    ui.label(spec.label).on_hover_text(&tip);
+    let mut shown = *value * spec.scale;
+    let invalid = issues_at(issues, path).next().is_some();
+    let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
+    ui.end_row();
+    issue_rows(ui, issues, path);
+    if r.changed() && shown.is_finite() {
+        *value = shown / spec.scale;
+        return true;
+    }
+    false
+}
+
+/// A grid row for an optional value: a checkbox that turns it on, then the field.
+pub fn opt_row(
+    ui: &mut Ui,
+    issues: &[ValidationIssue],
+    path: &str,
+    spec: Spec,
+    default_si: f64,
+    value: &mut Option<f64>,
+) -> bool {
+    let tip = range_text(&spec);
+    let mut on = value.is_some();
+    let mut changed = false;
+    if ui.checkbox(&mut on, spec.label).on_hover_text(&tip).changed() {
+        *value = on.then_some(value.unwrap_or(default_si));
+        changed = true;
+    }
+    if let Some(v) = value {
+        let mut shown = *v * spec.scale;
+        let invalid = issues_at(issues, path).next().is_some();
+        let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
+        if r.changed() && shown.is_finite() {
+            *v = shown / spec.scale;
+            changed = true;
+        }
+    } else {
+        ui.label(RichText::new("off").weak());
+    }
+    ui.end_row();
+    issue_rows(ui, issues, path);
+    changed
+}
+
+/// A grid row for an integer.
+pub fn int_row<T: egui::emath::Numeric>(
+    ui: &mut Ui,
+    issues: &[ValidationIssue],
+    path: &str,
+    label: &str,
+    unit: &str,
+    tooltip: &str,
+    range: RangeInclusive<T>,
+    value: &mut T,
+) -> bool {
+    let tip = format!(
+        "{tooltip}\nRange: {} to {} {unit}",
+        range.start().to_f64(),
+        range.end().to_f64()
+    );
+    ui.label(label).on_hover_text(&tip);
+    let mut dv = DragValue::new(value)
+        .range(range)
+        .clamp_existing_to_range(false)
+        .speed(0.2);
+    if !unit.is_empty() {
+        dv = dv.suffix(format!(" {unit}"));
+    }
+    let invalid = issues_at(issues, path).next().is_some();
+    let r = ui.add(dv).on_hover_text(&tip);
+    if invalid {
+        ui.painter().rect_stroke(
+            r.rect.expand(1.0),
+            2.0,
+            egui::Stroke::new(1.5, error_color(ui)),
+            egui::StrokeKind::Outside,
+        );
+    }
+    ui.end_row();
+    issue_rows(ui, issues, path);
+    r.changed()
+}
+
+/// Messages under `prefix` that no field showed (e.g. whole-object problems).
+pub fn leftover_issues(ui: &mut Ui, issues: &[ValidationIssue], prefix: &str, shown: &[String]) {
+    for i in issues.iter().filter(|i| {
+        (i.path == prefix || i.path.starts_with(&format!("{prefix}.")) || i.path.starts_with(&format!("{prefix}[")))
+            && !shown.iter().any(|s| s == &i.path)
+    }) {
+        ui.label(RichText::new(format!("{}: {}", i.path, i.message)).color(error_color(ui)).small());
+    }
+}
