@@ -4,4 +4,10 @@
 //! This library never depends on a GUI toolkit; the desktop application (`app`) and the
 //! command line only call it.
 
+pub mod analysis;
+pub mod control;
+pub mod model;
 pub mod project;
+pub mod road;
+pub mod runner;
+pub mod sim;

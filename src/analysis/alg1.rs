@@ -1,0 +1,224 @@
+//! Algorithm 1: the nonlinear frequency response, one sine frequency at a time
+//! (methods.md §5).
+//!
+//! Each frequency is simulated from rest; a settling time of whole periods is discarded and
+//! exactly `P` periods are recorded. Nothing is stored: the variance and the DFT bin at the
+//! excitation frequency are accumulated on the fly.
+//!
+//! The integration step is shrunk (never enlarged) to the nearest value that divides the
+//! period into a whole number of steps, so the recorded window is exactly `P` periods and the
+//! excitation falls exactly on a DFT bin.
+//!
+//! A passive damper on a linear plant is linear time-invariant, and so is the sine (the
+//! output of an undamped oscillator): that pair is stepped exactly with one matrix
+//! exponential of the augmented six-state system, 64 steps per period, and the settling
+//! periods are jumped over by repeated squaring. This is exact, not an approximation, and
+//! is what makes the 50-point trade-off sweep cheap.
+
+use std::f64::consts::TAU;
+use std::sync::atomic::AtomicBool;
+
+use nalgebra::{SMatrix, SVector};
+
+use super::{FR_OUTPUTS, FrPoint};
+use crate::model::LinearModel;
+use crate::project::{Settings, SineSweep};
+use crate::road::SineRoad;
+use crate::sim::{DamperModel, Model, SimError, Simulator};
+
+/// Steps per period of the exact LTI stepping.
+pub const EXACT_STEPS_PER_PERIOD: u64 = 64;
+
+/// The log-spaced frequency grid, Hz.
+pub fn sine_grid(s: &SineSweep) -> Vec<f64> {
+    log_grid(s.f_min_hz, s.f_max_hz, s.points)
+}
+
+/// `n` log-spaced values from `lo` to `hi` inclusive.
+pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    match n {
+        0 => Vec::new(),
+        1 => vec![lo],
+        _ => {
+            let r = (hi / lo).ln() / (n - 1) as f64;
+            (0..n)
+                .map(|i| {
+                    if i == n - 1 {
+                        hi
+                    } else {
+                        lo * (r * i as f64).exp()
+                    }
+                })
+                .collect()
+        }
+    }
+}
+
+/// Whole settling periods at `f_hz`: at least `settle_min_periods` and at least
+/// `settle_min_s` seconds.
+pub fn settle_periods(s: &SineSweep, f_hz: f64) -> u64 {
+    let by_time = (s.settle_min_s * f_hz - 1e-9).ceil().max(0.0) as u64;
+    by_time.max(s.settle_min_periods as u64)
+}
+
+/// Integration steps per period at `f_hz` for a nominal step `dt`.
+pub fn steps_per_period(dt: f64, f_hz: f64) -> u64 {
+    ((1.0 / (f_hz * dt)) - 1e-9).ceil().max(1.0) as u64
+}
+
+/// Integration steps Algorithm 1 takes at `f_hz` (a cost estimate for scheduling).
+pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
+    let s = &settings.sine_sweep;
+    let periods = settle_periods(s, f_hz) + s.periods as u64;
+    if model.is_lti() {
+        s.periods as u64 * EXACT_STEPS_PER_PERIOD / 8 + 50
+    } else {
+        periods * steps_per_period(settings.dt_s, f_hz)
+    }
+}
+
+/// Running variance and excitation-bin DFT of the road and the four outputs.
+///
+/// Plain sums are enough here: every signal oscillates about the static equilibrium, so
+/// `Σy²/n - mean²` loses no significant digits.
+struct Window {
+    n: f64,
+    sum: [f64; 5],
+    sumsq: [f64; 5],
+    re: [f64; 5],
+    im: [f64; 5],
+}
+
+impl Window {
+    fn new() -> Window {
+        Window {
+            n: 0.0,
+            sum: [0.0; 5],
+            sumsq: [0.0; 5],
+            re: [0.0; 5],
+            im: [0.0; 5],
+        }
+    }
+
+    fn variance(&self, i: usize) -> f64 {
+        let mean = self.sum[i] / self.n;
+        self.sumsq[i] / self.n - mean * mean
+    }
+
+    /// `y = [zr, z, z̈, zdeft, zdef]`; `(s, c)` the sine and cosine of the excitation phase.
+    #[inline(always)]
+    fn push(&mut self, y: [f64; 5], s: f64, c: f64) {
+        self.n += 1.0;
+        for i in 0..5 {
+            self.sum[i] += y[i];
+            self.sumsq[i] += y[i] * y[i];
+            self.re[i] += y[i] * c;
+            self.im[i] -= y[i] * s;
+        }
+    }
+
+    fn point(&self, f_hz: f64) -> FrPoint {
+        let power = |i: usize| self.re[i] * self.re[i] + self.im[i] * self.im[i];
+        let mut variance_gain = [0.0; 4];
+        let mut first_harmonic = [0.0; 4];
+        for o in 0..FR_OUTPUTS.len() {
+            variance_gain[o] = self.variance(o + 1) / self.variance(0);
+            first_harmonic[o] = power(o + 1) / power(0);
+        }
+        FrPoint {
+            f_hz,
+            variance_gain,
+            first_harmonic,
+        }
+    }
+}
+
+/// Algorithm 1 at one frequency.
+pub fn alg1_point(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    match model.damper {
+        DamperModel::Passive { c } if model.is_lti() => Ok(exact_point(model, c, settings, f_hz)),
+        _ => integrated_point(model, settings, f_hz, cancel),
+    }
+}
+
+fn integrated_point(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    let s = &settings.sine_sweep;
+    let n = steps_per_period(settings.dt_s, f_hz);
+    let h = 1.0 / (f_hz * n as f64);
+    let mut sim = Simulator::new(model, h);
+    let mut road = SineRoad::new(s.amplitude_m, n);
+    for _ in 0..settle_periods(s, f_hz) * n {
+        let (z0, zm, z1) = road.advance();
+        sim.step(z0, zm, z1);
+        sim.check(cancel)?;
+    }
+    let mut w = Window::new();
+    for _ in 0..s.periods as u64 * n {
+        let (z0, zm, z1) = road.advance();
+        sim.step(z0, zm, z1);
+        let p = sim.sample(z1);
+        let (sn, cs) = road.phase();
+        w.push([z1, p.z, p.z_ddot, p.zdeft(), p.zdef()], sn, cs);
+        sim.check(cancel)?;
+    }
+    sim.check_now(cancel)?;
+    Ok(w.point(f_hz))
+}
+
+type Mat6 = SMatrix<f64, 6, 6>;
+
+fn exact_point(model: &Model, c: f64, settings: &Settings, f_hz: f64) -> FrPoint {
+    let s = &settings.sine_sweep;
+    let lin = LinearModel::new(&model.plant, c);
+    let w = TAU * f_hz;
+    let amp = s.amplitude_m;
+    // Augmented state [z, ż, zt, żt, sin ωt, cos ωt], zr = A·sin ωt.
+    let mut a = Mat6::zeros();
+    a.fixed_view_mut::<4, 4>(0, 0).copy_from(&lin.a);
+    for i in 0..4 {
+        a[(i, 4)] = lin.b[i] * amp;
+    }
+    a[(4, 5)] = w;
+    a[(5, 4)] = -w;
+    let h = 1.0 / (f_hz * EXACT_STEPS_PER_PERIOD as f64);
+    let step = (a * h).exp();
+    let mut period = step;
+    let mut k = 1;
+    while k < EXACT_STEPS_PER_PERIOD {
+        period = period * period;
+        k *= 2;
+    }
+    let mut x = SVector::<f64, 6>::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    x = matrix_power(period, settle_periods(s, f_hz)) * x;
+    let mut win = Window::new();
+    for _ in 0..s.periods as u64 * EXACT_STEPS_PER_PERIOD {
+        x = step * x;
+        let zr = amp * x[4];
+        let xs = x.fixed_rows::<4>(0);
+        let y = lin.c * xs + lin.d * zr;
+        win.push([zr, y[0], y[1], y[2], y[3]], x[4], x[5]);
+    }
+    win.point(f_hz)
+}
+
+fn matrix_power(mut m: Mat6, mut n: u64) -> Mat6 {
+    let mut r = Mat6::identity();
+    while n > 0 {
+        if n & 1 == 1 {
+            r *= m;
+        }
+        m = m * m;
+        n >>= 1;
+    }
+    r
+}

@@ -1,0 +1,82 @@
+//! The three specification checks of the chapter (§4.1, methods.md §8).
+
+use super::timetest::TimeSummary;
+use super::{FR_Z, FrPoint};
+use crate::project::{Settings, Vehicle};
+
+/// Largest road amplitude for which the comfort check applies, m.
+pub const COMFORT_CHECK_MAX_AMPLITUDE_M: f64 = 0.03;
+/// Limit of the chassis displacement gain between 1 and 5 Hz.
+pub const COMFORT_GAIN_LIMIT: f64 = 1.8;
+
+/// Outcome of one check.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Check {
+    /// `comfort`, `road-holding` or `stroke`.
+    pub name: &'static str,
+    /// What was measured (see `description`).
+    pub value: f64,
+    pub limit: f64,
+    pub pass: bool,
+    /// What `value` and `limit` are.
+    pub description: String,
+}
+
+/// The checks that the available results allow:
+/// - comfort: max `sqrt(F_z)` over 1–5 Hz (Algorithm 1, `A <= 3 cm`) below 1.8;
+/// - road holding: the tire keeps contact in the time tests (`min Fn > 0`);
+/// - stroke: `zdef` stays inside the free stroke in the time tests (the value is the
+///   largest fraction of the available stroke used, limit 1).
+pub fn checks(
+    vehicle: &Vehicle,
+    settings: &Settings,
+    alg1: Option<&[FrPoint]>,
+    time_tests: &[&TimeSummary],
+) -> Vec<Check> {
+    let mut out = Vec::new();
+    if let Some(points) = alg1 {
+        if settings.sine_sweep.amplitude_m <= COMFORT_CHECK_MAX_AMPLITUDE_M {
+            let peak = points
+                .iter()
+                .filter(|p| (1.0..=5.0).contains(&p.f_hz))
+                .map(|p| p.gain(settings.estimator, FR_Z).sqrt())
+                .fold(f64::NAN, f64::max);
+            if peak.is_finite() {
+                out.push(Check {
+                    name: "comfort",
+                    value: peak,
+                    limit: COMFORT_GAIN_LIMIT,
+                    pass: peak < COMFORT_GAIN_LIMIT,
+                    description: "largest chassis displacement gain |z/zr| between 1 and 5 Hz"
+                        .into(),
+                });
+            }
+        }
+    }
+    if !time_tests.is_empty() {
+        let min_fn = time_tests
+            .iter()
+            .map(|s| s.min_fn_n)
+            .fold(f64::INFINITY, f64::min);
+        out.push(Check {
+            name: "road-holding",
+            value: min_fn,
+            limit: 0.0,
+            pass: min_fn > 0.0,
+            description: "smallest tire normal load in the time tests, N (must stay above 0)"
+                .into(),
+        });
+        let used = time_tests
+            .iter()
+            .map(|s| (s.zdef_max_m / vehicle.stroke_max_m).max(s.zdef_min_m / vehicle.stroke_min_m))
+            .fold(f64::NEG_INFINITY, f64::max);
+        out.push(Check {
+            name: "stroke",
+            value: used,
+            limit: 1.0,
+            pass: used <= 1.0,
+            description: "largest fraction of the free stroke used in the time tests".into(),
+        });
+    }
+    out
+}

@@ -1,0 +1,286 @@
+//! Time tests (chapter §4.3): the bump and the broad-band random road. The random-road
+//! run also yields Algorithm 2 (Welch) and the energies of the time indexes `Jc`, `Jrh`.
+
+use std::sync::atomic::AtomicBool;
+
+use super::welch::Welch;
+use super::{Alg2Curve, Signal};
+use crate::project::Settings;
+use crate::road::{NoiseRoad, bump_height};
+use crate::sim::{Model, Sample, SimError, Simulator};
+
+/// Highest rate of the recorded (plotted and exported) time series, Hz.
+pub const OUTPUT_RATE_HZ: f64 = 1000.0;
+
+/// Signals with peak and RMS figures in a `TimeSummary`, in its array order.
+pub const SUMMARY_SIGNALS: [Signal; 5] = [
+    Signal::Z,
+    Signal::Zdd,
+    Signal::Zdeft,
+    Signal::Zdef,
+    Signal::Force,
+];
+
+/// A time response decimated to at most `OUTPUT_RATE_HZ`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TimeSeries {
+    pub t_s: Vec<f64>,
+    /// One vector per `Signal::ALL` entry.
+    pub signals: [Vec<f64>; 9],
+}
+
+impl TimeSeries {
+    pub fn get(&self, s: Signal) -> &[f64] {
+        &self.signals[s.index()]
+    }
+
+    fn push(&mut self, p: &Sample) {
+        self.t_s.push(p.t);
+        let values = [
+            p.zr,
+            p.z,
+            p.z_ddot,
+            p.zt,
+            p.zdeft(),
+            p.zdef(),
+            p.force,
+            p.c,
+            p.normal_load,
+        ];
+        for (v, s) in values.into_iter().zip(self.signals.iter_mut()) {
+            s.push(v);
+        }
+    }
+}
+
+/// Summary figures of a time test (over the evaluated window).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeSummary {
+    /// Largest absolute value of each `SUMMARY_SIGNALS` entry.
+    pub peak: [f64; 5],
+    /// RMS of each `SUMMARY_SIGNALS` entry.
+    pub rms: [f64; 5],
+    /// Smallest tire normal load, N.
+    pub min_fn_n: f64,
+    /// Time with `Fn <= 0`, s.
+    pub lift_off_s: f64,
+    /// Time outside the free stroke (on an end-stop), s.
+    pub end_stop_s: f64,
+    /// Extremes of the suspension deflection, m.
+    pub zdef_min_m: f64,
+    pub zdef_max_m: f64,
+    /// Length of the evaluated window, s.
+    pub window_s: f64,
+}
+
+impl TimeSummary {
+    pub fn peak_of(&self, s: Signal) -> Option<f64> {
+        SUMMARY_SIGNALS
+            .iter()
+            .position(|&x| x == s)
+            .map(|i| self.peak[i])
+    }
+
+    pub fn rms_of(&self, s: Signal) -> Option<f64> {
+        SUMMARY_SIGNALS
+            .iter()
+            .position(|&x| x == s)
+            .map(|i| self.rms[i])
+    }
+}
+
+struct SummaryAcc {
+    peak: [f64; 5],
+    sumsq: [f64; 5],
+    n: u64,
+    min_fn: f64,
+    lift_off: u64,
+    end_stop: u64,
+    zdef_min: f64,
+    zdef_max: f64,
+    stroke: (f64, f64),
+}
+
+impl SummaryAcc {
+    fn new(model: &Model) -> SummaryAcc {
+        SummaryAcc {
+            peak: [0.0; 5],
+            sumsq: [0.0; 5],
+            n: 0,
+            min_fn: f64::INFINITY,
+            lift_off: 0,
+            end_stop: 0,
+            zdef_min: f64::INFINITY,
+            zdef_max: f64::NEG_INFINITY,
+            stroke: (model.plant.stroke_min, model.plant.stroke_max),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, p: &Sample) {
+        let zdef = p.zdef();
+        let v = [p.z, p.z_ddot, p.zdeft(), zdef, p.force];
+        for i in 0..5 {
+            self.peak[i] = self.peak[i].max(v[i].abs());
+            self.sumsq[i] += v[i] * v[i];
+        }
+        self.n += 1;
+        self.min_fn = self.min_fn.min(p.normal_load);
+        if p.normal_load <= 0.0 {
+            self.lift_off += 1;
+        }
+        if zdef < self.stroke.0 || zdef > self.stroke.1 {
+            self.end_stop += 1;
+        }
+        self.zdef_min = self.zdef_min.min(zdef);
+        self.zdef_max = self.zdef_max.max(zdef);
+    }
+
+    fn finish(&self, dt: f64) -> TimeSummary {
+        let n = self.n.max(1) as f64;
+        TimeSummary {
+            peak: self.peak,
+            rms: self.sumsq.map(|s| (s / n).sqrt()),
+            min_fn_n: self.min_fn,
+            lift_off_s: self.lift_off as f64 * dt,
+            end_stop_s: self.end_stop as f64 * dt,
+            zdef_min_m: self.zdef_min,
+            zdef_max_m: self.zdef_max,
+            window_s: self.n as f64 * dt,
+        }
+    }
+}
+
+/// A time test's recorded series and summary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeTest {
+    pub series: TimeSeries,
+    pub summary: TimeSummary,
+}
+
+/// The random-road test: time test, Algorithm 2 and the time-index energies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NoiseOutcome {
+    pub test: TimeTest,
+    pub alg2: Alg2Curve,
+    /// `∫ z̈² dt` over the window after the skipped transient.
+    pub energy_zdd: f64,
+    /// `∫ zdeft² dt` over the same window.
+    pub energy_zdeft: f64,
+}
+
+/// Record every `decimation(dt)`-th sample.
+pub fn decimation(dt: f64) -> u64 {
+    ((1.0 / (OUTPUT_RATE_HZ * dt)) - 1e-9).ceil().max(1.0) as u64
+}
+
+/// The bump test: the raised-cosine bump from rest, summary over the whole duration.
+pub fn bump_test(
+    model: &Model,
+    settings: &Settings,
+    cancel: &AtomicBool,
+) -> Result<TimeTest, SimError> {
+    let dt = settings.dt_s;
+    let b = &settings.bump;
+    let steps = (b.duration_s / dt).round() as u64;
+    let dec = decimation(dt);
+    let mut sim = Simulator::new(model, dt);
+    let mut series = TimeSeries::default();
+    let mut acc = SummaryAcc::new(model);
+    series.push(&sim.sample(0.0));
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let z1 = bump_height(b, t + dt);
+        sim.step(bump_height(b, t), bump_height(b, t + 0.5 * dt), z1);
+        let p = sim.sample(z1);
+        acc.push(&p);
+        if (k + 1) % dec == 0 {
+            series.push(&p);
+        }
+        sim.check(cancel)?;
+    }
+    sim.check_now(cancel)?;
+    Ok(TimeTest {
+        series,
+        summary: acc.finish(dt),
+    })
+}
+
+/// The broad-band random-road test on `road` (which must have been generated with
+/// `settings`): summary and energies over the window after `skip_s`, Algorithm 2 on the
+/// same window.
+pub fn noise_test(
+    model: &Model,
+    road: &NoiseRoad,
+    settings: &Settings,
+    cancel: &AtomicBool,
+) -> Result<NoiseOutcome, SimError> {
+    let dt = road.dt;
+    let n = &settings.noise;
+    let steps = road.steps() as u64;
+    let skip = ((n.skip_s / dt).round() as u64).min(steps);
+    let dec = decimation(dt);
+    let keep = (steps - skip) as usize;
+    let mut rec: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(keep));
+    let mut sim = Simulator::new(model, dt);
+    let mut series = TimeSeries::default();
+    let mut acc = SummaryAcc::new(model);
+    let (mut e_zdd, mut e_zdeft) = (0.0, 0.0);
+    let r = &road.samples;
+    series.push(&sim.sample(r[0]));
+    for k in 0..steps as usize {
+        let (z0, z1) = (r[k], r[k + 1]);
+        sim.step(z0, 0.5 * (z0 + z1), z1);
+        let p = sim.sample(z1);
+        if (k as u64) >= skip {
+            acc.push(&p);
+            e_zdd += p.z_ddot * p.z_ddot;
+            e_zdeft += p.zdeft() * p.zdeft();
+            for (v, dst) in [z1, p.z, p.z_ddot, p.zdeft(), p.zdef()]
+                .into_iter()
+                .zip(rec.iter_mut())
+            {
+                dst.push(v);
+            }
+        }
+        if (k as u64 + 1) % dec == 0 {
+            series.push(&p);
+        }
+        sim.check(cancel)?;
+    }
+    sim.check_now(cancel)?;
+    let alg2 = welch_gains(&rec, dt, settings);
+    Ok(NoiseOutcome {
+        test: TimeTest {
+            series,
+            summary: acc.finish(dt),
+        },
+        alg2,
+        energy_zdd: e_zdd * dt,
+        energy_zdeft: e_zdeft * dt,
+    })
+}
+
+/// Algorithm 2 from the recorded `[zr, z, z̈, zdeft, zdef]`.
+fn welch_gains(rec: &[Vec<f64>; 5], dt: f64, settings: &Settings) -> Alg2Curve {
+    let n = &settings.noise;
+    let len = ((1.0 / (n.welch_resolution_hz * dt)).round() as usize).clamp(8, rec[0].len().max(8));
+    let df = 1.0 / (len as f64 * dt);
+    let kmax = ((n.f_max_hz / df) + 1e-9).floor() as usize;
+    let bins = kmax + 1;
+    let welch = Welch::new(len);
+    let (pu, pz) = welch.power_pair(&rec[0], &rec[1], bins);
+    let (pzdd, pzdeft) = welch.power_pair(&rec[2], &rec[3], bins);
+    let (pzdef, _) = welch.power_pair(&rec[4], &rec[4], bins);
+    let mut out = Alg2Curve::default();
+    for k in 1..pu.len() {
+        if pu[k] <= 0.0 {
+            continue;
+        }
+        out.f_hz.push(k as f64 * df);
+        for (o, p) in [&pz, &pzdd, &pzdeft, &pzdef].into_iter().enumerate() {
+            out.gain[o].push(p[k] / pu[k]);
+        }
+    }
+    out
+}

@@ -1,0 +1,118 @@
+//! Semi-active control laws (methods.md §3), resolved to the numbers the inner loop needs.
+
+use crate::model::{Plant, acceleration_crossover_hz};
+use crate::project::ControlLaw;
+
+/// Below this suspension velocity (m/s) the division-based laws (SH-LA, PDD) fall back to
+/// `c_min`: the ratio is meaningless when `żdef` is at rounding level.
+pub const MIN_DEFLECTION_RATE: f64 = 1e-9;
+
+/// Lower search bound of the automatic SH-ADD cross-over frequency, Hz.
+pub const SH_ADD_SEARCH_FROM_HZ: f64 = 0.5;
+
+/// What a control law measures at a sample instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Measurement {
+    /// Chassis velocity `ż`.
+    pub z_dot: f64,
+    /// Wheel velocity `żt`.
+    pub zt_dot: f64,
+    /// Suspension deflection `zdef`.
+    pub zdef: f64,
+    /// Suspension deflection rate `żdef`.
+    pub zdef_dot: f64,
+    /// Chassis acceleration `z̈` as an accelerometer reads it (with the coefficient applied
+    /// until this instant).
+    pub z_ddot: f64,
+}
+
+/// A control law with every parameter resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    Skyhook,
+    SkyhookLa {
+        alpha: f64,
+        c_sky: f64,
+    },
+    Groundhook,
+    Hybrid {
+        beta: f64,
+    },
+    Add,
+    /// `alpha = 2π·f_cross`, rad/s.
+    ShAdd {
+        alpha: f64,
+    },
+    /// `k`: suspension spring stiffness, N/m.
+    Pdd {
+        k: f64,
+    },
+}
+
+impl Law {
+    /// Resolve the document's law for a damper on `[c_min, c_max]` fitted to `plant`.
+    pub fn resolve(law: &ControlLaw, plant: &Plant, c_min: f64, c_max: f64) -> Law {
+        match *law {
+            ControlLaw::Skyhook => Law::Skyhook,
+            ControlLaw::SkyhookLa { alpha, c_sky } => Law::SkyhookLa {
+                alpha,
+                c_sky: c_sky.unwrap_or(c_max),
+            },
+            ControlLaw::Groundhook => Law::Groundhook,
+            ControlLaw::Hybrid { beta } => Law::Hybrid { beta },
+            ControlLaw::Add => Law::Add,
+            ControlLaw::ShAdd { f_cross_hz } => {
+                let f = f_cross_hz
+                    .or_else(|| {
+                        acceleration_crossover_hz(plant, c_min, c_max, SH_ADD_SEARCH_FROM_HZ)
+                    })
+                    // Without a crossing the responses never swap order: any switch point
+                    // then behaves like pure skyhook at low and ADD at high frequencies.
+                    .unwrap_or(plant.body_mode_hz() * 1.5);
+                Law::ShAdd {
+                    alpha: std::f64::consts::TAU * f,
+                }
+            }
+            ControlLaw::Pdd => Law::Pdd { k: plant.k },
+        }
+    }
+
+    /// Reference coefficient in `[c_min, c_max]`.
+    #[inline(always)]
+    pub fn decide(&self, m: &Measurement, c_min: f64, c_max: f64) -> f64 {
+        let two_state = |on: bool| if on { c_max } else { c_min };
+        let skyhook = || two_state(m.z_dot * m.zdef_dot > 0.0);
+        let groundhook = || two_state(-m.zt_dot * m.zdef_dot > 0.0);
+        let add = || two_state(m.z_ddot * m.zdef_dot > 0.0);
+        let clamp = |c: f64| c.clamp(c_min, c_max);
+        match *self {
+            Law::Skyhook => skyhook(),
+            Law::SkyhookLa { alpha, c_sky } => {
+                if m.z_dot * m.zdef_dot > 0.0 && m.zdef_dot.abs() > MIN_DEFLECTION_RATE {
+                    clamp(
+                        (alpha * c_sky * m.z_dot + (1.0 - alpha) * c_sky * m.zdef_dot) / m.zdef_dot,
+                    )
+                } else {
+                    c_min
+                }
+            }
+            Law::Groundhook => groundhook(),
+            Law::Hybrid { beta } => beta * skyhook() + (1.0 - beta) * groundhook(),
+            Law::Add => add(),
+            Law::ShAdd { alpha } => {
+                if m.z_ddot * m.z_ddot - alpha * alpha * m.z_dot * m.z_dot <= 0.0 {
+                    skyhook()
+                } else {
+                    add()
+                }
+            }
+            Law::Pdd { k } => {
+                if m.zdef_dot.abs() > MIN_DEFLECTION_RATE {
+                    clamp(-k * m.zdef / m.zdef_dot)
+                } else {
+                    c_min
+                }
+            }
+        }
+    }
+}
