@@ -11,3 +11,6 @@ pub mod project;
 pub mod road;
 pub mod runner;
 pub mod sim;
+pub mod bench;
+pub mod cli;
+pub mod output;

@@ -1,0 +1,112 @@
+//! Benchmarks of the hot paths, run by `suspension-workbench bench` and `cargo bench`.
+//! Wall-clock figures on the current machine; run them on an otherwise idle machine.
+
+use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use crate::project::{Project, examples};
+use crate::road::SineRoad;
+use crate::runner::{self, Analysis};
+use crate::sim::{Model, Simulator};
+
+/// RK4 steps per second of `model` driven by a 2 Hz sine.
+pub fn rk4_steps_per_second(model: &Model, dt: f64, steps: u64) -> f64 {
+    let n = (1.0 / (2.0 * dt)).round() as u64;
+    let mut sim = Simulator::new(model, dt);
+    let mut road = SineRoad::new(0.01, n);
+    let t = Instant::now();
+    for _ in 0..steps {
+        let (a, b, c) = road.advance();
+        sim.step(a, b, c);
+    }
+    black_box(sim.sample(0.0));
+    steps as f64 / t.elapsed().as_secs_f64()
+}
+
+/// Peak resident memory of this process, MB (Linux), if known.
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+fn model_named(p: &Project, name: &str) -> Option<Model> {
+    p.variant(name).and_then(|v| Model::new(p, v).ok())
+}
+
+fn whole_run(p: &Project) -> Result<f64, String> {
+    let cancel = AtomicBool::new(false);
+    let t = Instant::now();
+    runner::run_project(p, &Analysis::ALL, &|_| {}, &cancel).map_err(|e| e.to_string())?;
+    Ok(t.elapsed().as_secs_f64())
+}
+
+/// `bench [--quick]`: prints one line per figure.
+pub fn cmd_bench(args: &[String]) -> i32 {
+    let quick = args.iter().any(|a| a == "--quick");
+    let project = examples::default_project();
+    let dt = project.settings.dt_s;
+    let steps = if quick { 200_000 } else { 5_000_000 };
+    println!(
+        "suspension-workbench bench on {} thread(s){}",
+        rayon::current_num_threads(),
+        if quick { " (quick)" } else { "" }
+    );
+    for name in ["passive-cnom", "sh-add", "skyhook", "pdd"] {
+        match model_named(&project, name) {
+            Some(m) => {
+                // The RK4 figure of a passive variant is the integrator itself; Algorithm 1
+                // uses exact LTI stepping for it.
+                let r = rk4_steps_per_second(&m, dt, steps);
+                println!("rk4 {name:<14} {:>8.2} M steps/s ({:.1} ns/step)", r / 1e6, 1e9 / r);
+            }
+            None => println!("rk4 {name:<14} (variant missing from the default project)"),
+        }
+    }
+    let cancel = AtomicBool::new(false);
+    if let Some(m) = model_named(&project, "sh-add") {
+        let t = Instant::now();
+        match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
+            Ok(_) => println!(
+                "alg1 sh-add, {} points      {:>8.3} s",
+                project.settings.sine_sweep.points,
+                t.elapsed().as_secs_f64()
+            ),
+            Err(e) => println!("alg1 sh-add failed: {e}"),
+        }
+    }
+    if let Some(m) = model_named(&project, "passive-cnom") {
+        let t = Instant::now();
+        if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {
+            println!(
+                "alg1 passive-cnom (exact)   {:>8.3} ms",
+                t.elapsed().as_secs_f64() * 1e3
+            );
+        }
+    }
+    let mut p = project.clone();
+    if quick {
+        p.settings.sine_sweep.points = 20;
+        p.settings.tradeoff.points = 10;
+    }
+    match whole_run(&p) {
+        Ok(all) => {
+            println!("whole book-motorcycle run   {all:>8.3} s ({} threads)", rayon::current_num_threads());
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .map_err(|e| e.to_string())
+                .and_then(|pool| pool.install(|| whole_run(&p)));
+            if let Ok(one) = one {
+                println!("whole book-motorcycle run   {one:>8.3} s (1 thread), speed-up {:.2}x", one / all);
+            }
+        }
+        Err(e) => println!("whole run failed: {e}"),
+    }
+    if let Some(mb) = peak_memory_mb() {
+        println!("peak resident memory        {mb:>8.1} MB");
+    }
+    0
+}
