@@ -1,9 +1,27 @@
 //! Reading and writing project files.
+//!
+//! A project file is RON text (`//` comments allowed). Loading happens in two steps: a small
+//! probe reads only the top-level `version` field and ignores everything else, then
+//!
+//! - `version == FORMAT_VERSION`: the full [`Project`] is parsed (unknown fields are errors);
+//! - `version > FORMAT_VERSION`: [`ProjectError::NewerVersion`] ("written by a newer
+//!   version");
+//! - `version < FORMAT_VERSION`: the text goes through [`migrate`].
+//!
+//! Loading never validates: the GUI opens invalid-but-parseable projects so that the user can
+//! fix them. Use [`load_and_validate_file`] (or call [`super::validate`]) before a run.
+//!
+//! Saving is atomic: the text is written to a temporary file in the target's directory,
+//! flushed and synced, then renamed over the target. On any error the target is untouched.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
-use super::document::Project;
-use super::validate::ValidationIssue;
+use serde::Deserialize;
+
+use super::document::{FORMAT_VERSION, Project};
+use super::validate::{ValidationIssue, validate};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ProjectError {
@@ -13,6 +31,7 @@ pub enum ProjectError {
         #[source]
         source: std::io::Error,
     },
+    /// Not a readable project: `message` starts with `line:column` of the problem.
     #[error("{origin}: {message}")]
     Parse { origin: String, message: String },
     #[error("{origin}: {} problem(s):\n{}", issues.len(), issues.iter().map(|i| format!("  {i}")).collect::<Vec<_>>().join("\n"))]
@@ -20,17 +39,89 @@ pub enum ProjectError {
         origin: String,
         issues: Vec<ValidationIssue>,
     },
+    /// The file declares a format version above [`FORMAT_VERSION`].
+    #[error(
+        "{origin}: written by a newer version of Suspension Workbench (file format version \
+         {found}; this program reads versions up to {FORMAT_VERSION}); update the program to \
+         open it"
+    )]
+    NewerVersion { origin: String, found: u32 },
+    /// The file declares an older format version that no migration handles.
+    #[error(
+        "{origin}: file format version {found} is not supported (this program reads format \
+         version {FORMAT_VERSION})"
+    )]
+    UnsupportedVersion { origin: String, found: u32 },
+}
+
+/// Only the `version` field of a project file; every other field is skipped unread.
+#[derive(Deserialize)]
+#[serde(rename = "Project")]
+struct VersionProbe {
+    version: u32,
+}
+
+fn parse_error(origin: &str, e: &ron::error::SpannedError) -> ProjectError {
+    ProjectError::Parse {
+        origin: origin.to_string(),
+        message: format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
+    }
+}
+
+/// Read the `version` field of a project text without parsing the rest.
+pub fn probe_version(text: &str, origin: &str) -> Result<u32, ProjectError> {
+    ron::from_str::<VersionProbe>(text)
+        .map(|p| p.version)
+        .map_err(|e| parse_error(origin, &e))
 }
 
 /// Parse a project from RON text; `origin` names the file in messages.
+///
+/// Does not validate: see [`super::validate`].
 pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
-    ron::from_str(text).map_err(|e| ProjectError::Parse {
+    let version = match probe_version(text, origin) {
+        Ok(v) => v,
+        Err(probe_err) => {
+            // The probe only fails on broken syntax or a bad/missing `version`; the full
+            // parser usually says more precisely what is wrong, so prefer its message.
+            return Err(match ron::from_str::<Project>(text) {
+                Err(e) => parse_error(origin, &e),
+                Ok(_) => probe_err,
+            });
+        }
+    };
+    match version {
+        FORMAT_VERSION => ron::from_str::<Project>(text).map_err(|e| parse_error(origin, &e)),
+        v if v > FORMAT_VERSION => Err(ProjectError::NewerVersion {
+            origin: origin.to_string(),
+            found: v,
+        }),
+        v => migrate(v, text, origin),
+    }
+}
+
+/// Upgrade the text of an older format `version` to a current [`Project`].
+///
+/// No older format exists yet (version 1 is the first), so every call is an
+/// [`ProjectError::UnsupportedVersion`] error. When the format changes:
+///
+/// 1. bump [`FORMAT_VERSION`] to `N + 1`;
+/// 2. copy the version-`N` document types, unchanged, into a frozen module (e.g.
+///    `project/v1.rs`) with their own `deny_unknown_fields`;
+/// 3. add an arm here, `N => parse the text as v_N::Project, convert it (From impl) and
+///    recurse through later conversions`, setting `version = FORMAT_VERSION` on the result;
+/// 4. keep an example file of every old version under `tests/` and assert it still loads.
+///
+/// Migration happens in memory: the file on disk changes only when the user saves.
+pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, ProjectError> {
+    let _ = text;
+    Err(ProjectError::UnsupportedVersion {
         origin: origin.to_string(),
-        message: e.to_string(),
+        found: version,
     })
 }
 
-/// Read and parse a project file.
+/// Read and parse a project file (no validation).
 pub fn load_file(path: &Path) -> Result<Project, ProjectError> {
     let text = std::fs::read_to_string(path).map_err(|source| ProjectError::Io {
         path: path.to_path_buf(),
@@ -39,15 +130,127 @@ pub fn load_file(path: &Path) -> Result<Project, ProjectError> {
     load_str(&text, &path.display().to_string())
 }
 
-/// The RON text of a project.
-pub fn to_ron_string(project: &Project) -> String {
-    ron::ser::to_string_pretty(project, ron::ser::PrettyConfig::default()).unwrap_or_default()
+/// Read, parse and validate a project file: every validation problem is listed in
+/// [`ProjectError::Invalid`].
+pub fn load_and_validate_file(path: &Path) -> Result<Project, ProjectError> {
+    let project = load_file(path)?;
+    check(project, &path.display().to_string())
 }
 
-/// Write a project file.
+/// Parse and validate a project text (see [`load_and_validate_file`]).
+pub fn load_and_validate_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
+    let project = load_str(text, origin)?;
+    check(project, origin)
+}
+
+fn check(project: Project, origin: &str) -> Result<Project, ProjectError> {
+    let issues = validate(&project);
+    if issues.is_empty() {
+        Ok(project)
+    } else {
+        Err(ProjectError::Invalid {
+            origin: origin.to_string(),
+            issues,
+        })
+    }
+}
+
+/// The formatting of saved files: 4-space indentation, no struct names, one field per line
+/// (colours stay on one line as `(r, g, b)`), strings unescaped where RON allows.
+pub fn pretty_config() -> ron::ser::PrettyConfig {
+    ron::ser::PrettyConfig::new()
+        .indentor("    ")
+        .struct_names(false)
+        .separate_tuple_members(false)
+        .enumerate_arrays(false)
+        .compact_arrays(false)
+        .escape_strings(false)
+}
+
+/// The RON text of a project, pretty-printed; [`load_str`] reads it back equal.
+pub fn to_ron_string(project: &Project) -> String {
+    try_to_ron_string(project).unwrap_or_default()
+}
+
+/// As [`to_ron_string`], reporting a serialisation failure instead of returning "".
+pub fn try_to_ron_string(project: &Project) -> Result<String, ron::Error> {
+    let mut text = ron::ser::to_string_pretty(project, pretty_config())?;
+    text.push('\n');
+    Ok(text)
+}
+
+/// Write a project file atomically: a temporary file in the same directory, flushed and
+/// synced, then renamed over `path`. On error the previous file is untouched and the
+/// temporary file removed.
 pub fn save_file(project: &Project, path: &Path) -> Result<(), ProjectError> {
-    std::fs::write(path, to_ron_string(project)).map_err(|source| ProjectError::Io {
+    let io_err = |source: std::io::Error| ProjectError::Io {
         path: path.to_path_buf(),
         source,
-    })
+    };
+    let text = try_to_ron_string(project).map_err(|e| {
+        io_err(std::io::Error::other(format!(
+            "cannot write the project: {e}"
+        )))
+    })?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| io_err(std::io::Error::other("not a file name")))?;
+    static SAVE_COUNTER: AtomicU64 = AtomicU64::new(0);
+    let tmp_path = dir.join(format!(
+        ".{}.tmp-{}-{}",
+        file_name.to_string_lossy(),
+        std::process::id(),
+        SAVE_COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let result = write_and_rename(&tmp_path, path, text.as_bytes());
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp_path);
+    }
+    result.map_err(io_err)
+}
+
+fn write_and_rename(tmp_path: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    {
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(tmp_path)
+            .or_else(|e| {
+                // A stale temporary file left by a crashed process with the same id.
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    std::fs::remove_file(tmp_path)?;
+                    std::fs::OpenOptions::new()
+                        .write(true)
+                        .create_new(true)
+                        .open(tmp_path)
+                } else {
+                    Err(e)
+                }
+            })?;
+        // Keep the permissions of the file being replaced.
+        if let Ok(meta) = std::fs::metadata(path) {
+            let _ = file.set_permissions(meta.permissions());
+        }
+        file.write_all(bytes)?;
+        file.flush()?;
+        file.sync_all()?;
+    }
+    std::fs::rename(tmp_path, path)?;
+    // Make the rename itself durable where the platform allows syncing a directory.
+    #[cfg(unix)]
+    if let Some(dir) = path.parent() {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        if let Ok(d) = std::fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
 }

@@ -1,6 +1,22 @@
 //! Validation of a project before any run: every problem at once, each naming its field.
+//!
+//! Loading a file never validates (the GUI opens invalid-but-parseable projects so that the
+//! user can fix them); every run validates first. [`validate`] never stops at the first
+//! problem: it returns all of them, each with the path of the offending field
+//! (`vehicles[0].m_body_kg`, `variants[3].damper.c_min`, `settings.sine_sweep.points`) and a
+//! sentence giving the allowed range and the value found.
+//!
+//! Every numeric test is written so that NaN fails it (`!(x > 0.0)` rather than `x <= 0.0`).
+//! Limits that depend on the time step are only checked once `settings.dt_s` itself is valid,
+//! so that a bad `dt_s` gives one message instead of a cascade.
 
-use super::document::Project;
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+use super::document::{
+    BumpTest, ControlLaw, Damper, FORMAT_VERSION, NoiseTest, Project, Settings, SineSweep,
+    TradeoffSweep, Variant, Vehicle,
+};
 
 /// One problem found in a project, naming the field (`variants[2].damper.c_min`) and
 /// what is allowed.
@@ -18,8 +34,966 @@ impl std::fmt::Display for ValidationIssue {
     }
 }
 
+/// Limits used by [`validate`] that are not given by the methods reference itself.
+pub mod limits {
+    /// The fastest mode must be sampled at least this many times per period.
+    pub const STEPS_PER_FAST_PERIOD: f64 = 50.0;
+    /// Largest `c·(1/m_wheel + 1/m_body)·dt` accepted for any damping coefficient: the
+    /// fastest real (overdamped) eigenvalue of the quarter car times the step. RK4 is stable
+    /// up to about 2.8; 0.5 keeps it accurate.
+    pub const MAX_DAMPING_RATE_TIMES_DT: f64 = 0.5;
+    /// The actuator lag must satisfy `2π·f_act·dt <= 0.25`.
+    pub const MAX_ACTUATOR_RATE_TIMES_DT: f64 = 0.25;
+    /// Largest total simulated time of Algorithm 1 for one variant, s.
+    pub const MAX_SWEEP_SIMULATED_S: f64 = 1e6;
+    /// Largest number of RK4 steps of Algorithm 1 for one variant.
+    pub const MAX_SWEEP_STEPS: f64 = 1e10;
+    /// Largest number of samples of one time test (noise or bump): 3600 s at 10 kHz.
+    pub const MAX_TIME_TEST_SAMPLES: f64 = 3.6e7;
+    /// A bump must last at least this many time steps to be resolved.
+    pub const MIN_BUMP_STEPS: f64 = 10.0;
+    pub const SWEEP_POINTS: (usize, usize) = (2, 2000);
+    pub const SWEEP_PERIODS: (u32, u32) = (1, 1000);
+    pub const SWEEP_MAX_SETTLE_PERIODS: u32 = 10_000;
+    pub const SWEEP_MAX_SETTLE_S: f64 = 600.0;
+    pub const SWEEP_MAX_AMPLITUDE_M: f64 = 0.2;
+    pub const NOISE_MAX_DURATION_S: f64 = 3600.0;
+    pub const NOISE_WELCH_RESOLUTION_HZ: (f64, f64) = (0.01, 10.0);
+    pub const NOISE_MAX_RMS_M: f64 = 0.5;
+    pub const NOISE_MAX_CORNER_HZ: f64 = 100.0;
+    pub const BUMP_MAX_ABS_HEIGHT_M: f64 = 0.5;
+    pub const BUMP_MAX_DURATION_S: f64 = 600.0;
+    pub const TRADEOFF_MAX_C: f64 = 1e6;
+    pub const TRADEOFF_POINTS: (usize, usize) = (2, 1000);
+}
+
+use limits::*;
+
 /// All problems of `project`; empty when it can be run.
 pub fn validate(project: &Project) -> Vec<ValidationIssue> {
-    let _ = project;
-    Vec::new()
+    let mut c = Checker::default();
+
+    if project.version != FORMAT_VERSION {
+        c.push(
+            "version",
+            format!(
+                "must be {FORMAT_VERSION} (the format this program writes), got {}",
+                project.version
+            ),
+        );
+    }
+
+    // Vehicles.
+    if project.vehicles.is_empty() {
+        c.push("vehicles", "a project needs at least one vehicle, got none");
+    }
+    let mut vehicle_index: HashMap<&str, usize> = HashMap::new();
+    for (i, v) in project.vehicles.iter().enumerate() {
+        let p = format!("vehicles[{i}]");
+        check_vehicle(&mut c, &p, v);
+        if v.name.trim().is_empty() {
+            c.push(format!("{p}.name"), "a vehicle needs a non-empty name");
+        } else if let Some(first) = vehicle_index.get(v.name.as_str()) {
+            c.push(
+                format!("{p}.name"),
+                format!(
+                    "vehicle names must be unique: \"{}\" is already the name of vehicles[{first}]",
+                    v.name
+                ),
+            );
+        } else {
+            vehicle_index.insert(v.name.as_str(), i);
+        }
+    }
+
+    let dt = valid_dt(&project.settings);
+
+    // Variants.
+    if project.variants.is_empty() {
+        c.push("variants", "a project needs at least one variant, got none");
+    }
+    let mut variant_index: HashMap<&str, usize> = HashMap::new();
+    let mut used_vehicles: Vec<usize> = Vec::new();
+    for (i, var) in project.variants.iter().enumerate() {
+        let p = format!("variants[{i}]");
+        if var.name.trim().is_empty() {
+            c.push(format!("{p}.name"), "a variant needs a non-empty name");
+        } else if let Some(first) = variant_index.get(var.name.as_str()) {
+            c.push(
+                format!("{p}.name"),
+                format!(
+                    "variant names must be unique: \"{}\" is already the name of variants[{first}]",
+                    var.name
+                ),
+            );
+        } else {
+            variant_index.insert(var.name.as_str(), i);
+        }
+        let vehicle = match vehicle_index.get(var.vehicle.as_str()) {
+            Some(&vi) => {
+                if !used_vehicles.contains(&vi) {
+                    used_vehicles.push(vi);
+                }
+                project.vehicles.get(vi)
+            }
+            None => {
+                c.push(
+                    format!("{p}.vehicle"),
+                    format!(
+                        "must name one of the project's vehicles ({}), got \"{}\"",
+                        name_list(project.vehicles.iter().map(|v| v.name.as_str())),
+                        var.vehicle
+                    ),
+                );
+                None
+            }
+        };
+        check_variant(&mut c, &p, var, vehicle, dt);
+    }
+
+    // Settings.
+    let s = &project.settings;
+    if s.reference.is_empty() {
+        c.push(
+            "settings.reference",
+            format!(
+                "must name the reference variant ({}), got an empty name",
+                name_list(project.variants.iter().map(|v| v.name.as_str()))
+            ),
+        );
+    } else if !variant_index.contains_key(s.reference.as_str()) {
+        c.push(
+            "settings.reference",
+            format!(
+                "must name one of the project's variants ({}), got \"{}\"",
+                name_list(project.variants.iter().map(|v| v.name.as_str())),
+                s.reference
+            ),
+        );
+    }
+    used_vehicles.sort_unstable();
+    let used: Vec<(usize, &Vehicle)> = used_vehicles
+        .iter()
+        .filter_map(|&i| project.vehicles.get(i).map(|v| (i, v)))
+        .collect();
+    check_settings(&mut c, s, &used);
+
+    c.issues
+}
+
+/// `settings.dt_s` when it is a usable step (finite and positive), for the checks that
+/// depend on it.
+fn valid_dt(s: &Settings) -> Option<f64> {
+    (s.dt_s.is_finite() && s.dt_s > 0.0).then_some(s.dt_s)
+}
+
+fn check_vehicle(c: &mut Checker, p: &str, v: &Vehicle) {
+    c.range(&format!("{p}.m_body_kg"), v.m_body_kg, Range::positive(), "kg");
+    c.range(&format!("{p}.m_wheel_kg"), v.m_wheel_kg, Range::positive(), "kg");
+    c.range(
+        &format!("{p}.k_spring_n_per_m"),
+        v.k_spring_n_per_m,
+        Range::positive(),
+        "N/m",
+    );
+    c.range(
+        &format!("{p}.k_tire_n_per_m"),
+        v.k_tire_n_per_m,
+        Range::positive(),
+        "N/m",
+    );
+    c.range_because(
+        &format!("{p}.stroke_min_m"),
+        v.stroke_min_m,
+        Range::negative(),
+        "m",
+        " (compression is negative: the free stroke must contain the static position 0)",
+    );
+    c.range_because(
+        &format!("{p}.stroke_max_m"),
+        v.stroke_max_m,
+        Range::positive(),
+        "m",
+        " (extension is positive: the free stroke must contain the static position 0)",
+    );
+    if let Some(k_es) = v.end_stop_n_per_m {
+        c.range_because(
+            &format!("{p}.end_stop_n_per_m"),
+            k_es,
+            Range::positive(),
+            "N/m",
+            " when set (use None for no end-stop)",
+        );
+    }
+}
+
+/// The vehicle's parameters when they are all usable, for the checks derived from them.
+fn vehicle_ok(v: &Vehicle) -> bool {
+    let pos = |x: f64| x.is_finite() && x > 0.0;
+    pos(v.m_body_kg)
+        && pos(v.m_wheel_kg)
+        && pos(v.k_spring_n_per_m)
+        && pos(v.k_tire_n_per_m)
+        && v.end_stop_n_per_m.is_none_or(pos)
+}
+
+/// Frequency of the fastest mode of a vehicle, Hz: the wheel on the spring, the tire and
+/// the end-stop (if any) in parallel, `sqrt((k + kt + k_es)/m)/(2π)`.
+pub fn fastest_mode_hz(v: &Vehicle) -> f64 {
+    let k = v.k_spring_n_per_m + v.k_tire_n_per_m + v.end_stop_n_per_m.unwrap_or(0.0);
+    (k / v.m_wheel_kg).sqrt() / (2.0 * PI)
+}
+
+/// Largest time step accepted for a vehicle, s: [`limits::STEPS_PER_FAST_PERIOD`] steps per
+/// period of its fastest mode.
+pub fn max_dt_for_vehicle(v: &Vehicle) -> f64 {
+    1.0 / (STEPS_PER_FAST_PERIOD * fastest_mode_hz(v))
+}
+
+/// Largest damping coefficient accepted on a vehicle at time step `dt`, N·s/m (see
+/// [`limits::MAX_DAMPING_RATE_TIMES_DT`]).
+pub fn max_damping_for(v: &Vehicle, dt: f64) -> f64 {
+    MAX_DAMPING_RATE_TIMES_DT / ((1.0 / v.m_wheel_kg + 1.0 / v.m_body_kg) * dt)
+}
+
+/// Check a damping coefficient against what the time step resolves on `vehicle`.
+fn check_damping_vs_dt(
+    c: &mut Checker,
+    path: &str,
+    value: f64,
+    vehicle: Option<&Vehicle>,
+    dt: Option<f64>,
+) {
+    let (Some(v), Some(dt)) = (vehicle, dt) else {
+        return;
+    };
+    if !value.is_finite() || !vehicle_ok(v) {
+        return;
+    }
+    let limit = max_damping_for(v, dt);
+    if value > limit {
+        c.push(
+            path,
+            format!(
+                "is too stiff for the time step: with dt_s = {} and vehicle \"{}\" the damping \
+                 must be <= {} N·s/m (c·(1/m_wheel + 1/m_body)·dt <= {}), got {:?}; reduce it \
+                 or reduce settings.dt_s",
+                num(dt),
+                v.name,
+                num(limit),
+                num(MAX_DAMPING_RATE_TIMES_DT),
+                value
+            ),
+        );
+    }
+}
+
+fn check_variant(
+    c: &mut Checker,
+    p: &str,
+    var: &Variant,
+    vehicle: Option<&Vehicle>,
+    dt: Option<f64>,
+) {
+    let pd = format!("{p}.damper");
+    match &var.damper {
+        Damper::Passive { c: coef } => {
+            let path = format!("{pd}.c");
+            if c.range(&path, *coef, Range::at_least(0.0), "N·s/m") {
+                check_damping_vs_dt(c, &path, *coef, vehicle, dt);
+            }
+        }
+        Damper::SemiActive {
+            c_min,
+            c_max,
+            actuator_hz,
+            controller_rate_hz,
+            law,
+        } => {
+            let min_ok = c.range(&format!("{pd}.c_min"), *c_min, Range::at_least(0.0), "N·s/m");
+            let max_path = format!("{pd}.c_max");
+            let max_ok = c.range(&max_path, *c_max, Range::positive(), "N·s/m");
+            if min_ok && max_ok && c_min > c_max {
+                c.push(
+                    format!("{pd}.c_min"),
+                    format!(
+                        "must not exceed c_max = {:?} N·s/m (0 <= c_min <= c_max), got {:?}",
+                        c_max, c_min
+                    ),
+                );
+            }
+            if max_ok {
+                check_damping_vs_dt(c, &max_path, *c_max, vehicle, dt);
+            }
+            if let Some(f_act) = *actuator_hz {
+                let path = format!("{pd}.actuator_hz");
+                match dt {
+                    Some(dt) => {
+                        let hi = MAX_ACTUATOR_RATE_TIMES_DT / (2.0 * PI * dt);
+                        c.range_because(
+                            &path,
+                            f_act,
+                            Range::open_closed(0.0, hi),
+                            "Hz",
+                            &format!(
+                                " when set (2π·actuator_hz·dt_s <= {} at dt_s = {}; use None for \
+                                 an ideal damper)",
+                                num(MAX_ACTUATOR_RATE_TIMES_DT),
+                                num(dt)
+                            ),
+                        );
+                    }
+                    None => {
+                        c.range(&path, f_act, Range::positive(), "Hz");
+                    }
+                }
+            }
+            if let Some(rate) = *controller_rate_hz {
+                let path = format!("{pd}.controller_rate_hz");
+                match dt {
+                    Some(dt) => {
+                        c.range_because(
+                            &path,
+                            rate,
+                            Range::open_closed(0.0, 1.0 / dt),
+                            "Hz",
+                            &format!(
+                                " when set (at most one sample per integration step, dt_s = {}; \
+                                 use None to run the controller at every step)",
+                                num(dt)
+                            ),
+                        );
+                    }
+                    None => {
+                        c.range(&path, rate, Range::positive(), "Hz");
+                    }
+                }
+            }
+            let pl = format!("{pd}.law");
+            match law {
+                ControlLaw::SkyhookLa { alpha, c_sky } => {
+                    c.range(&format!("{pl}.alpha"), *alpha, Range::closed(0.0, 1.0), "");
+                    if let Some(cs) = *c_sky {
+                        c.range_because(
+                            &format!("{pl}.c_sky"),
+                            cs,
+                            Range::positive(),
+                            "N·s/m",
+                            " when set (use None for c_sky = c_max)",
+                        );
+                    }
+                }
+                ControlLaw::Hybrid { beta } => {
+                    c.range(&format!("{pl}.beta"), *beta, Range::closed(0.0, 1.0), "");
+                }
+                ControlLaw::ShAdd { f_cross_hz } => {
+                    if let Some(f) = *f_cross_hz {
+                        c.range_because(
+                            &format!("{pl}.f_cross_hz"),
+                            f,
+                            Range::positive(),
+                            "Hz",
+                            " when set (use None for the automatic cross-over)",
+                        );
+                    }
+                }
+                ControlLaw::Skyhook | ControlLaw::Groundhook | ControlLaw::Add | ControlLaw::Pdd => {}
+            }
+        }
+    }
+}
+
+fn check_settings(c: &mut Checker, s: &Settings, used: &[(usize, &Vehicle)]) {
+    // Time step: positive, then small enough for the fastest mode of every vehicle in use.
+    let dt_ok = c.range("settings.dt_s", s.dt_s, Range::positive(), "s");
+    let dt = if dt_ok { Some(s.dt_s) } else { None };
+    if let Some(dt) = dt {
+        let limit = used
+            .iter()
+            .filter(|(_, v)| vehicle_ok(v))
+            .map(|&(i, v)| (i, v, max_dt_for_vehicle(v)))
+            .min_by(|a, b| a.2.total_cmp(&b.2));
+        if let Some((i, v, max_dt)) = limit
+            && dt > max_dt
+        {
+            c.push(
+                "settings.dt_s",
+                format!(
+                    "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
+                     wheel mode at {} Hz, so dt_s must be <= {} s ({} steps per period), got {:?}",
+                    v.name,
+                    num(fastest_mode_hz(v)),
+                    num(max_dt),
+                    num(STEPS_PER_FAST_PERIOD),
+                    dt
+                ),
+            );
+        }
+    }
+
+    let sweep_f_max = check_sine_sweep(c, &s.sine_sweep, dt);
+    let band = match sweep_f_max {
+        Some(f_max) => Range::open_closed(0.0, f_max),
+        None => Range::positive(),
+    };
+    c.range_because(
+        "settings.comfort_band_hz",
+        s.comfort_band_hz,
+        band,
+        "Hz",
+        " (up to settings.sine_sweep.f_max_hz)",
+    );
+    c.range_because(
+        "settings.roadholding_band_hz",
+        s.roadholding_band_hz,
+        band,
+        "Hz",
+        " (up to settings.sine_sweep.f_max_hz)",
+    );
+    check_noise(c, &s.noise, dt);
+    check_bump(c, &s.bump, dt);
+    check_tradeoff(c, &s.tradeoff, used, dt);
+}
+
+/// Total simulated time of Algorithm 1 for one variant, s: for every grid frequency `f`, the
+/// settling time (whole periods, at least `settle_min_periods` and at least `settle_min_s`)
+/// plus the `periods` recorded periods. Only meaningful for a valid sweep.
+pub fn sweep_simulated_s(s: &SineSweep) -> f64 {
+    sweep_frequencies(s)
+        .map(|f| {
+            let settle = f64::from(s.settle_min_periods).max((s.settle_min_s * f).ceil());
+            (settle + f64::from(s.periods)) / f
+        })
+        .sum()
+}
+
+/// The log-spaced grid of Algorithm 1: `points` frequencies from `f_min_hz` to `f_max_hz`
+/// inclusive (a single point at `f_min_hz` when `points` is 1).
+pub fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_ {
+    let n = s.points;
+    let (lo, hi) = (s.f_min_hz.ln(), s.f_max_hz.ln());
+    (0..n).map(move |i| {
+        if i == 0 {
+            s.f_min_hz
+        } else if i + 1 == n {
+            s.f_max_hz
+        } else {
+            (lo + (hi - lo) * i as f64 / (n - 1) as f64).exp()
+        }
+    })
+}
+
+/// Checks `settings.sine_sweep`; returns its `f_max_hz` when that bound is usable.
+fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f64> {
+    let p = "settings.sine_sweep";
+    let min_ok = c.range(&format!("{p}.f_min_hz"), s.f_min_hz, Range::positive(), "Hz");
+    let max_path = format!("{p}.f_max_hz");
+    let mut max_ok = match dt {
+        Some(dt) => c.range_because(
+            &max_path,
+            s.f_max_hz,
+            Range::open_closed(0.0, 1.0 / (4.0 * dt)),
+            "Hz",
+            &format!(" (a quarter of the sample rate at dt_s = {})", num(dt)),
+        ),
+        None => c.range(&max_path, s.f_max_hz, Range::positive(), "Hz"),
+    };
+    if min_ok && max_ok && s.f_min_hz >= s.f_max_hz {
+        c.push(
+            format!("{p}.f_min_hz"),
+            format!(
+                "must be below f_max_hz = {:?} Hz (0 < f_min_hz < f_max_hz), got {:?}",
+                s.f_max_hz, s.f_min_hz
+            ),
+        );
+        max_ok = false;
+    }
+    let points_ok = c.int_range(&format!("{p}.points"), s.points, SWEEP_POINTS);
+    c.range(
+        &format!("{p}.amplitude_m"),
+        s.amplitude_m,
+        Range::open_closed(0.0, SWEEP_MAX_AMPLITUDE_M),
+        "m",
+    );
+    let periods_ok = c.int_range(&format!("{p}.periods"), s.periods, SWEEP_PERIODS);
+    let settle_p_ok = c.int_range(
+        &format!("{p}.settle_min_periods"),
+        s.settle_min_periods,
+        (0, SWEEP_MAX_SETTLE_PERIODS),
+    );
+    let settle_s_ok = c.range(
+        &format!("{p}.settle_min_s"),
+        s.settle_min_s,
+        Range::closed(0.0, SWEEP_MAX_SETTLE_S),
+        "s",
+    );
+    if min_ok && max_ok && points_ok && periods_ok && settle_p_ok && settle_s_ok {
+        let total = sweep_simulated_s(s);
+        if total > MAX_SWEEP_SIMULATED_S {
+            c.push(
+                p,
+                format!(
+                    "asks for {} s of simulation per variant (points, periods and settling time \
+                     over {}..{} Hz); at most {} s is allowed: use fewer points or periods, a \
+                     shorter settling time or a higher f_min_hz",
+                    num(total),
+                    num(s.f_min_hz),
+                    num(s.f_max_hz),
+                    num(MAX_SWEEP_SIMULATED_S)
+                ),
+            );
+        } else if let Some(dt) = dt
+            && total / dt > MAX_SWEEP_STEPS
+        {
+            c.push(
+                p,
+                format!(
+                    "asks for {} integration steps per variant ({} s at dt_s = {}); at most {} \
+                     are allowed: use fewer points or periods, or a larger dt_s",
+                    num(total / dt),
+                    num(total),
+                    num(dt),
+                    num(MAX_SWEEP_STEPS)
+                ),
+            );
+        }
+    }
+    max_ok.then_some(s.f_max_hz)
+}
+
+fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
+    let p = "settings.noise";
+    let dur_ok = c.range(
+        &format!("{p}.duration_s"),
+        n.duration_s,
+        Range::open_closed(0.0, NOISE_MAX_DURATION_S),
+        "s",
+    );
+    let skip_path = format!("{p}.skip_s");
+    let skip_ok = if dur_ok {
+        c.range_because(
+            &skip_path,
+            n.skip_s,
+            Range::closed_open(0.0, n.duration_s),
+            "s",
+            " (less than duration_s)",
+        )
+    } else {
+        c.range(&skip_path, n.skip_s, Range::at_least(0.0), "s")
+    };
+    let (wlo, whi) = NOISE_WELCH_RESOLUTION_HZ;
+    let res_ok = c.range(
+        &format!("{p}.welch_resolution_hz"),
+        n.welch_resolution_hz,
+        Range::closed(wlo, whi),
+        "Hz",
+    );
+    if dur_ok && skip_ok && res_ok {
+        let window = n.duration_s - n.skip_s;
+        let needed = 2.0 / n.welch_resolution_hz;
+        if window < needed {
+            c.push(
+                format!("{p}.duration_s"),
+                format!(
+                    "leaves a window of {} s after skip_s = {} s, but Welch's method at \
+                     welch_resolution_hz = {} Hz needs at least 2/resolution = {} s: make the \
+                     test longer, skip less or coarsen the resolution",
+                    num(window),
+                    num(n.skip_s),
+                    num(n.welch_resolution_hz),
+                    num(needed)
+                ),
+            );
+        }
+    }
+    c.range(
+        &format!("{p}.rms_m"),
+        n.rms_m,
+        Range::open_closed(0.0, NOISE_MAX_RMS_M),
+        "m",
+    );
+    c.range(
+        &format!("{p}.corner_hz"),
+        n.corner_hz,
+        Range::open_closed(0.0, NOISE_MAX_CORNER_HZ),
+        "Hz",
+    );
+    let fmax_path = format!("{p}.f_max_hz");
+    match dt {
+        Some(dt) => {
+            c.range_because(
+                &fmax_path,
+                n.f_max_hz,
+                Range::open_closed(0.0, 1.0 / (4.0 * dt)),
+                "Hz",
+                &format!(" (a quarter of the sample rate at dt_s = {})", num(dt)),
+            );
+        }
+        None => {
+            c.range(&fmax_path, n.f_max_hz, Range::positive(), "Hz");
+        }
+    }
+    if let Some(dt) = dt
+        && dur_ok
+    {
+        check_samples(c, &format!("{p}.duration_s"), n.duration_s, dt);
+    }
+}
+
+fn check_samples(c: &mut Checker, path: &str, duration: f64, dt: f64) {
+    let samples = duration / dt;
+    if samples > MAX_TIME_TEST_SAMPLES {
+        c.push(
+            path,
+            format!(
+                "gives {} time steps at dt_s = {}; a time test may have at most {}: shorten it \
+                 or use a larger dt_s",
+                num(samples),
+                num(dt),
+                num(MAX_TIME_TEST_SAMPLES)
+            ),
+        );
+    }
+}
+
+fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
+    let p = "settings.bump";
+    let h_path = format!("{p}.height_m");
+    if c.range(
+        &h_path,
+        b.height_m,
+        Range::open_closed(-BUMP_MAX_ABS_HEIGHT_M, BUMP_MAX_ABS_HEIGHT_M),
+        "m",
+    ) && b.height_m == 0.0
+    {
+        c.push(
+            h_path,
+            "must not be 0 (negative for a pothole, positive for a bump), got 0.0",
+        );
+    }
+    let len_path = format!("{p}.length_s");
+    let len_ok = c.range(&len_path, b.length_s, Range::positive(), "s");
+    if let Some(dt) = dt
+        && len_ok
+        && b.length_s < MIN_BUMP_STEPS * dt
+    {
+        c.push(
+            len_path,
+            format!(
+                "must last at least {} time steps ({} s at dt_s = {}) to be resolved, got {:?}",
+                num(MIN_BUMP_STEPS),
+                num(MIN_BUMP_STEPS * dt),
+                num(dt),
+                b.length_s
+            ),
+        );
+    }
+    let start_ok = c.range(&format!("{p}.start_s"), b.start_s, Range::at_least(0.0), "s");
+    let dur_path = format!("{p}.duration_s");
+    let dur_ok = c.range(
+        &dur_path,
+        b.duration_s,
+        Range::open_closed(0.0, BUMP_MAX_DURATION_S),
+        "s",
+    );
+    if len_ok && start_ok && dur_ok && b.start_s + b.length_s > b.duration_s {
+        c.push(
+            dur_path.clone(),
+            format!(
+                "must cover the whole bump: start_s + length_s = {} s, got {:?}",
+                num(b.start_s + b.length_s),
+                b.duration_s
+            ),
+        );
+    }
+    if let Some(dt) = dt
+        && dur_ok
+    {
+        check_samples(c, &dur_path, b.duration_s, dt);
+    }
+}
+
+fn check_tradeoff(
+    c: &mut Checker,
+    t: &TradeoffSweep,
+    used: &[(usize, &Vehicle)],
+    dt: Option<f64>,
+) {
+    let p = "settings.tradeoff";
+    let lo_ok = c.range(
+        &format!("{p}.c_low"),
+        t.c_low,
+        Range::open_closed(0.0, TRADEOFF_MAX_C),
+        "N·s/m",
+    );
+    let hi_path = format!("{p}.c_high");
+    let hi_ok = c.range(
+        &hi_path,
+        t.c_high,
+        Range::open_closed(0.0, TRADEOFF_MAX_C),
+        "N·s/m",
+    );
+    if lo_ok && hi_ok && t.c_low >= t.c_high {
+        c.push(
+            format!("{p}.c_low"),
+            format!(
+                "must be below c_high = {:?} N·s/m (0 < c_low < c_high), got {:?}",
+                t.c_high, t.c_low
+            ),
+        );
+    }
+    if hi_ok {
+        // The sweep runs on the vehicles of the project; the stiffest case sets the limit.
+        let tightest = used
+            .iter()
+            .filter(|(_, v)| vehicle_ok(v))
+            .min_by(|a, b| {
+                let da = dt.map_or(0.0, |dt| max_damping_for(a.1, dt));
+                let db = dt.map_or(0.0, |dt| max_damping_for(b.1, dt));
+                da.total_cmp(&db)
+            })
+            .map(|&(_, v)| v);
+        check_damping_vs_dt(c, &hi_path, t.c_high, tightest, dt);
+    }
+    c.int_range(&format!("{p}.points"), t.points, TRADEOFF_POINTS);
+}
+
+fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let list: Vec<String> = names.map(|n| format!("\"{n}\"")).collect();
+    if list.is_empty() {
+        "there are none".into()
+    } else {
+        list.join(", ")
+    }
+}
+
+/// A readable number for limits computed by the validator: at most 4 significant digits.
+fn num(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x:?}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let exp = x.abs().log10().floor() as i32;
+    if (-4..7).contains(&exp) {
+        let decimals = (3 - exp).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{x:.3e}");
+        // "1.000e6" -> "1e6"
+        match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        }
+    }
+}
+
+/// An interval of allowed values; either end may be open, closed or absent.
+#[derive(Clone, Copy, Debug)]
+struct Range {
+    lo: f64,
+    lo_closed: bool,
+    hi: f64,
+    hi_closed: bool,
+}
+
+impl Range {
+    fn positive() -> Range {
+        Range {
+            lo: 0.0,
+            lo_closed: false,
+            hi: f64::INFINITY,
+            hi_closed: false,
+        }
+    }
+    fn negative() -> Range {
+        Range {
+            lo: f64::NEG_INFINITY,
+            lo_closed: false,
+            hi: 0.0,
+            hi_closed: false,
+        }
+    }
+    fn at_least(lo: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: true,
+            hi: f64::INFINITY,
+            hi_closed: false,
+        }
+    }
+    fn closed(lo: f64, hi: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: true,
+            hi,
+            hi_closed: true,
+        }
+    }
+    fn open_closed(lo: f64, hi: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: false,
+            hi,
+            hi_closed: true,
+        }
+    }
+    fn closed_open(lo: f64, hi: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: true,
+            hi,
+            hi_closed: false,
+        }
+    }
+
+    /// False for NaN and infinities.
+    fn contains(&self, x: f64) -> bool {
+        if !x.is_finite() {
+            return false;
+        }
+        let above = if self.lo_closed {
+            x >= self.lo
+        } else {
+            x > self.lo
+        };
+        let below = if self.hi_closed {
+            x <= self.hi
+        } else {
+            x < self.hi
+        };
+        above && below
+    }
+
+    fn describe(&self, unit: &str) -> String {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        match (self.lo.is_finite(), self.hi.is_finite()) {
+            (true, false) => {
+                let op = if self.lo_closed { ">=" } else { ">" };
+                format!("{op} {}{unit}", num(self.lo))
+            }
+            (false, true) => {
+                let op = if self.hi_closed { "<=" } else { "<" };
+                format!("{op} {}{unit}", num(self.hi))
+            }
+            (true, true) => format!(
+                "in {}{}, {}{}{unit}",
+                if self.lo_closed { '[' } else { '(' },
+                num(self.lo),
+                num(self.hi),
+                if self.hi_closed { ']' } else { ')' },
+            ),
+            (false, false) => "finite".into(),
+        }
+    }
+}
+
+#[derive(Default)]
+struct Checker {
+    issues: Vec<ValidationIssue>,
+}
+
+impl Checker {
+    fn push(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.issues.push(ValidationIssue {
+            path: path.into(),
+            message: message.into(),
+        });
+    }
+
+    /// Report `value` unless it is a finite number inside `range`; true when it is fine.
+    fn range(&mut self, path: &str, value: f64, range: Range, unit: &str) -> bool {
+        self.range_because(path, value, range, unit, "")
+    }
+
+    /// As [`Checker::range`], with `extra` appended to the range in the message.
+    fn range_because(
+        &mut self,
+        path: &str,
+        value: f64,
+        range: Range,
+        unit: &str,
+        extra: &str,
+    ) -> bool {
+        if range.contains(value) {
+            return true;
+        }
+        let what = if value.is_finite() {
+            ""
+        } else {
+            "a finite number "
+        };
+        self.push(
+            path,
+            format!(
+                "must be {what}{}{extra}, got {value:?}",
+                range.describe(unit)
+            ),
+        );
+        false
+    }
+
+    /// Report an integer outside `[lo, hi]`; true when it is fine.
+    fn int_range<T>(&mut self, path: &str, value: T, (lo, hi): (T, T)) -> bool
+    where
+        T: PartialOrd + std::fmt::Display + Copy,
+    {
+        if value >= lo && value <= hi {
+            return true;
+        }
+        self.push(
+            path,
+            format!("must be an integer in [{lo}, {hi}], got {value}"),
+        );
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_readable() {
+        assert_eq!(num(0.001_405_4), "0.001405");
+        assert_eq!(num(2500.0), "2500");
+        assert_eq!(num(1e6), "1000000");
+        assert_eq!(num(1e10), "1e10");
+        assert_eq!(num(0.25), "0.25");
+        assert_eq!(num(1e-5), "1e-5");
+    }
+
+    #[test]
+    fn ranges_reject_nan_and_infinities() {
+        for r in [
+            Range::positive(),
+            Range::at_least(0.0),
+            Range::closed(0.0, 1.0),
+            Range::negative(),
+        ] {
+            assert!(!r.contains(f64::NAN));
+            assert!(!r.contains(f64::INFINITY));
+            assert!(!r.contains(f64::NEG_INFINITY));
+        }
+        assert!(Range::open_closed(0.0, 1.0).contains(1.0));
+        assert!(!Range::open_closed(0.0, 1.0).contains(0.0));
+    }
+
+    #[test]
+    fn default_sweep_time_is_modest() {
+        let t = sweep_simulated_s(&SineSweep::default());
+        assert!(t > 100.0 && t < 1e4, "{t}");
+    }
 }
