@@ -61,10 +61,196 @@ struct VersionProbe {
     version: u32,
 }
 
-fn parse_error(origin: &str, e: &ron::error::SpannedError) -> ProjectError {
+fn parse_error_at(origin: &str, text: &str, e: &ron::error::SpannedError) -> ProjectError {
+    let (line, col) = (e.span.start.line, e.span.start.col);
+    let path = field_path_at(text, line, col);
+    let place = if path.is_empty() {
+        String::new()
+    } else {
+        format!(" (in `{path}`)")
+    };
     ProjectError::Parse {
         origin: origin.to_string(),
-        message: format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code),
+        message: format!("{line}:{col}: {}{place}", e.code),
+    }
+}
+
+/// The field path (`variants[3].damper.c_min`, as in validation messages) of the value at
+/// 1-based `line`:`col` of a RON text: a light scan of the text before that position that
+/// tracks brackets, field names and sequence indices, skipping strings and comments. Enum
+/// variant and struct names are not part of the path. Empty at the top level.
+pub fn field_path_at(text: &str, line: usize, col: usize) -> String {
+    struct Frame {
+        seq: bool,
+        field: Option<String>,
+        index: usize,
+    }
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut chars = text
+        .lines()
+        .take(line)
+        .enumerate()
+        .flat_map(|(i, l)| {
+            let take = if i + 1 == line {
+                col.saturating_sub(1)
+            } else {
+                usize::MAX
+            };
+            l.chars().take(take).chain(std::iter::once('\n'))
+        })
+        .peekable();
+    let mut pending_ident: Option<String> = None;
+    while let Some(ch) = chars.next() {
+        match ch {
+            '"' => skip_string(&mut chars),
+            '\'' => {
+                // Char literal.
+                while let Some(c) = chars.next() {
+                    match c {
+                        '\\' => {
+                            chars.next();
+                        }
+                        '\'' => break,
+                        _ => {}
+                    }
+                }
+            }
+            '/' if chars.peek() == Some(&'/') => {
+                for c in chars.by_ref() {
+                    if c == '\n' {
+                        break;
+                    }
+                }
+            }
+            '/' if chars.peek() == Some(&'*') => {
+                chars.next();
+                let mut depth = 1usize;
+                let mut prev = ' ';
+                for c in chars.by_ref() {
+                    if prev == '/' && c == '*' {
+                        depth += 1;
+                        prev = ' ';
+                        continue;
+                    }
+                    if prev == '*' && c == '/' {
+                        depth -= 1;
+                        if depth == 0 {
+                            break;
+                        }
+                        prev = ' ';
+                        continue;
+                    }
+                    prev = c;
+                }
+            }
+            c if c.is_alphanumeric() || c == '_' => {
+                let mut ident = String::from(c);
+                while let Some(&n) = chars.peek() {
+                    if n.is_alphanumeric() || n == '_' || n == '.' || n == '-' || n == '+' {
+                        ident.push(n);
+                        chars.next();
+                    } else {
+                        break;
+                    }
+                }
+                if (ident == "r" || ident == "br")
+                    && matches!(chars.peek(), Some(&'"') | Some(&'#'))
+                {
+                    skip_raw_string(&mut chars);
+                } else if ident == "b" && chars.peek() == Some(&'"') {
+                    chars.next();
+                    skip_string(&mut chars);
+                } else {
+                    pending_ident = Some(ident);
+                }
+                continue;
+            }
+            ':' => {
+                if let (Some(frame), Some(name)) = (stack.last_mut(), pending_ident.take()) {
+                    frame.field = Some(name);
+                }
+            }
+            '(' | '{' => stack.push(Frame {
+                seq: false,
+                field: None,
+                index: 0,
+            }),
+            '[' => stack.push(Frame {
+                seq: true,
+                field: None,
+                index: 0,
+            }),
+            ')' | '}' | ']' => {
+                stack.pop();
+            }
+            ',' => {
+                if let Some(frame) = stack.last_mut() {
+                    if frame.seq {
+                        frame.index += 1;
+                    } else {
+                        frame.field = None;
+                    }
+                }
+            }
+            _ => {}
+        }
+        if !ch.is_whitespace() {
+            pending_ident = None;
+        }
+    }
+    let mut path = String::new();
+    for frame in &stack {
+        if frame.seq {
+            path.push_str(&format!("[{}]", frame.index));
+        } else if let Some(f) = &frame.field {
+            if !path.is_empty() {
+                path.push('.');
+            }
+            path.push_str(f);
+        }
+    }
+    path
+}
+
+fn skip_string(chars: &mut impl Iterator<Item = char>) {
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' => {
+                chars.next();
+            }
+            '"' => break,
+            _ => {}
+        }
+    }
+}
+
+/// After `r` (or `br`): `#...#"..."#...#`.
+fn skip_raw_string(chars: &mut std::iter::Peekable<impl Iterator<Item = char>>) {
+    let mut hashes = 0usize;
+    while chars.peek() == Some(&'#') {
+        hashes += 1;
+        chars.next();
+    }
+    if chars.next() != Some('"') {
+        return;
+    }
+    let mut closing: Option<usize> = None;
+    for c in chars.by_ref() {
+        match (c, closing) {
+            ('"', _) => {
+                if hashes == 0 {
+                    return;
+                }
+                closing = Some(0);
+            }
+            ('#', Some(n)) => {
+                if n + 1 == hashes {
+                    return;
+                }
+                closing = Some(n + 1);
+            }
+            _ => closing = None,
+        }
     }
 }
 
@@ -72,26 +258,34 @@ fn parse_error(origin: &str, e: &ron::error::SpannedError) -> ProjectError {
 pub fn probe_version(text: &str, origin: &str) -> Result<u32, ProjectError> {
     ron::from_str::<VersionProbe>(text)
         .map(|p| p.version)
-        .map_err(|e| parse_error(origin, &e))
+        .map_err(|e| parse_error_at(origin, text, &e))
 }
 
 /// Parse a project from RON text; `origin` names the file in messages.
 ///
 /// Does not validate: see [`super::validate`].
 pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
+    if text.trim().is_empty() {
+        return Err(ProjectError::Parse {
+            origin: origin.to_string(),
+            message: "1:1: the file is empty (expected a project: `(version: 1, ...)`)".into(),
+        });
+    }
     let version = match probe_version(text, origin) {
         Ok(v) => v,
         Err(probe_err) => {
             // The probe only fails on broken syntax or a bad/missing `version`; the full
             // parser usually says more precisely what is wrong, so prefer its message.
             return Err(match ron::from_str::<Project>(text) {
-                Err(e) => parse_error(origin, &e),
+                Err(e) => parse_error_at(origin, text, &e),
                 Ok(_) => probe_err,
             });
         }
     };
     match version {
-        FORMAT_VERSION => ron::from_str::<Project>(text).map_err(|e| parse_error(origin, &e)),
+        FORMAT_VERSION => {
+            ron::from_str::<Project>(text).map_err(|e| parse_error_at(origin, text, &e))
+        }
         v if v > FORMAT_VERSION => Err(ProjectError::NewerVersion {
             origin: origin.to_string(),
             found: v,
@@ -253,4 +447,37 @@ fn write_and_rename(tmp_path: &Path, path: &Path, bytes: &[u8]) -> std::io::Resu
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn field_paths_skip_strings_comments_and_enum_names() {
+        let text = "// a (comment [with brackets\n(\n  version: 1, /* (nested /* x */ ) */\n  \
+                    name: \"a ( [ string, \\\" with: quotes\",\n  variants: [\n    (name: r#\"raw \
+                    \"( x\"#, damper: Passive(c: 1.0)),\n    (damper: SemiActive(law: \
+                    SkyhookLa(alpha: X";
+        let last_line = text.lines().count();
+        let last_col = text.lines().last().map_or(0, |l| l.chars().count()) + 1;
+        assert_eq!(
+            field_path_at(text, last_line, last_col - 1),
+            "variants[1].damper.law.alpha"
+        );
+        assert_eq!(field_path_at(text, 3, 3), "");
+        assert_eq!(field_path_at(text, 4, 10), "name");
+    }
+
+    #[test]
+    fn parse_errors_in_commented_files_name_the_field() {
+        let text =
+            crate::project::examples::BOOK_MOTORCYCLE.replacen("alpha: 0.5", "alpha: \"x\"", 1);
+        let msg = load_str(&text, "b.ron")
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(msg.contains("variants[4].damper.law.alpha"), "{msg}");
+        assert!(msg.starts_with("b.ron: "), "{msg}");
+    }
 }

@@ -7,8 +7,9 @@
 //! sentence giving the allowed range and the value found.
 //!
 //! Every numeric test is written so that NaN fails it (`!(x > 0.0)` rather than `x <= 0.0`).
-//! Limits that depend on the time step are only checked once `settings.dt_s` itself is valid,
-//! so that a bad `dt_s` gives one message instead of a cascade.
+//! Limits that depend on the time step are only checked once `settings.dt_s` itself is valid
+//! (positive and fine enough for the fastest mode), so that a bad `dt_s` gives one message
+//! instead of a cascade.
 
 use std::collections::HashMap;
 use std::f64::consts::PI;
@@ -40,8 +41,8 @@ pub mod limits {
     pub const STEPS_PER_FAST_PERIOD: f64 = 50.0;
     /// Largest `c·(1/m_wheel + 1/m_body)·dt` accepted for any damping coefficient: the
     /// fastest real (overdamped) eigenvalue of the quarter car times the step. RK4 is stable
-    /// up to about 2.8; 0.5 keeps it accurate.
-    pub const MAX_DAMPING_RATE_TIMES_DT: f64 = 0.5;
+    /// up to about 2.8; at 1 its one-step decay factor is within 2 % of the exact `e^-1`.
+    pub const MAX_DAMPING_RATE_TIMES_DT: f64 = 1.0;
     /// The actuator lag must satisfy `2π·f_act·dt <= 0.25`.
     pub const MAX_ACTUATOR_RATE_TIMES_DT: f64 = 0.25;
     /// Largest total simulated time of Algorithm 1 for one variant, s.
@@ -106,14 +107,26 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
         }
     }
 
-    let dt = valid_dt(&project.settings);
+    // The time step first: the variant checks that depend on it need it valid.
+    let mut used_vehicles: Vec<usize> = project
+        .variants
+        .iter()
+        .filter_map(|var| vehicle_index.get(var.vehicle.as_str()).copied())
+        .collect();
+    used_vehicles.sort_unstable();
+    used_vehicles.dedup();
+    let used: Vec<(usize, &Vehicle)> = used_vehicles
+        .iter()
+        .filter_map(|&i| project.vehicles.get(i).map(|v| (i, v)))
+        .collect();
+    let dt_check = check_dt(&project.settings, &used);
+    let dt = dt_check.as_ref().ok().copied();
 
     // Variants.
     if project.variants.is_empty() {
         c.push("variants", "a project needs at least one variant, got none");
     }
     let mut variant_index: HashMap<&str, usize> = HashMap::new();
-    let mut used_vehicles: Vec<usize> = Vec::new();
     for (i, var) in project.variants.iter().enumerate() {
         let p = format!("variants[{i}]");
         if var.name.trim().is_empty() {
@@ -130,12 +143,7 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
             variant_index.insert(var.name.as_str(), i);
         }
         let vehicle = match vehicle_index.get(var.vehicle.as_str()) {
-            Some(&vi) => {
-                if !used_vehicles.contains(&vi) {
-                    used_vehicles.push(vi);
-                }
-                project.vehicles.get(vi)
-            }
+            Some(&vi) => project.vehicles.get(vi),
             None => {
                 c.push(
                     format!("{p}.vehicle"),
@@ -171,25 +179,54 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
             ),
         );
     }
-    used_vehicles.sort_unstable();
-    let used: Vec<(usize, &Vehicle)> = used_vehicles
-        .iter()
-        .filter_map(|&i| project.vehicles.get(i).map(|v| (i, v)))
-        .collect();
-    check_settings(&mut c, s, &used);
+    check_settings(&mut c, s, &used, dt_check);
 
     c.issues
 }
 
-/// `settings.dt_s` when it is a usable step (finite and positive), for the checks that
-/// depend on it.
-fn valid_dt(s: &Settings) -> Option<f64> {
-    (s.dt_s.is_finite() && s.dt_s > 0.0).then_some(s.dt_s)
+/// `settings.dt_s` when it is a usable step: positive, and small enough for the fastest mode
+/// of every vehicle in use (`used`); otherwise the issue to report.
+fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationIssue> {
+    let mut c = Checker::default();
+    if !c.range("settings.dt_s", s.dt_s, Range::positive(), "s") {
+        return Err(c.issues.remove(0));
+    }
+    let dt = s.dt_s;
+    let limit = used
+        .iter()
+        .filter(|(_, v)| vehicle_ok(v))
+        .map(|&(i, v)| (i, v, max_dt_for_vehicle(v)))
+        .min_by(|a, b| a.2.total_cmp(&b.2));
+    match limit {
+        Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue {
+            path: "settings.dt_s".into(),
+            message: format!(
+                "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
+                 wheel mode at {} Hz, so dt_s must be <= {} s ({} steps per period), got {:?}",
+                v.name,
+                num(fastest_mode_hz(v)),
+                num(max_dt),
+                num(STEPS_PER_FAST_PERIOD),
+                dt
+            ),
+        }),
+        _ => Ok(dt),
+    }
 }
 
 fn check_vehicle(c: &mut Checker, p: &str, v: &Vehicle) {
-    c.range(&format!("{p}.m_body_kg"), v.m_body_kg, Range::positive(), "kg");
-    c.range(&format!("{p}.m_wheel_kg"), v.m_wheel_kg, Range::positive(), "kg");
+    c.range(
+        &format!("{p}.m_body_kg"),
+        v.m_body_kg,
+        Range::positive(),
+        "kg",
+    );
+    c.range(
+        &format!("{p}.m_wheel_kg"),
+        v.m_wheel_kg,
+        Range::positive(),
+        "kg",
+    );
     c.range(
         &format!("{p}.k_spring_n_per_m"),
         v.k_spring_n_per_m,
@@ -310,7 +347,12 @@ fn check_variant(
             controller_rate_hz,
             law,
         } => {
-            let min_ok = c.range(&format!("{pd}.c_min"), *c_min, Range::at_least(0.0), "N·s/m");
+            let min_ok = c.range(
+                &format!("{pd}.c_min"),
+                *c_min,
+                Range::at_least(0.0),
+                "N·s/m",
+            );
             let max_path = format!("{pd}.c_max");
             let max_ok = c.range(&max_path, *c_max, Range::positive(), "N·s/m");
             if min_ok && max_ok && c_min > c_max {
@@ -397,39 +439,28 @@ fn check_variant(
                         );
                     }
                 }
-                ControlLaw::Skyhook | ControlLaw::Groundhook | ControlLaw::Add | ControlLaw::Pdd => {}
+                ControlLaw::Skyhook
+                | ControlLaw::Groundhook
+                | ControlLaw::Add
+                | ControlLaw::Pdd => {}
             }
         }
     }
 }
 
-fn check_settings(c: &mut Checker, s: &Settings, used: &[(usize, &Vehicle)]) {
-    // Time step: positive, then small enough for the fastest mode of every vehicle in use.
-    let dt_ok = c.range("settings.dt_s", s.dt_s, Range::positive(), "s");
-    let dt = if dt_ok { Some(s.dt_s) } else { None };
-    if let Some(dt) = dt {
-        let limit = used
-            .iter()
-            .filter(|(_, v)| vehicle_ok(v))
-            .map(|&(i, v)| (i, v, max_dt_for_vehicle(v)))
-            .min_by(|a, b| a.2.total_cmp(&b.2));
-        if let Some((i, v, max_dt)) = limit
-            && dt > max_dt
-        {
-            c.push(
-                "settings.dt_s",
-                format!(
-                    "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
-                     wheel mode at {} Hz, so dt_s must be <= {} s ({} steps per period), got {:?}",
-                    v.name,
-                    num(fastest_mode_hz(v)),
-                    num(max_dt),
-                    num(STEPS_PER_FAST_PERIOD),
-                    dt
-                ),
-            );
+fn check_settings(
+    c: &mut Checker,
+    s: &Settings,
+    used: &[(usize, &Vehicle)],
+    dt_check: Result<f64, ValidationIssue>,
+) {
+    let dt = match dt_check {
+        Ok(dt) => Some(dt),
+        Err(issue) => {
+            c.issues.push(issue);
+            None
         }
-    }
+    };
 
     let sweep_f_max = check_sine_sweep(c, &s.sine_sweep, dt);
     let band = match sweep_f_max {
@@ -486,7 +517,12 @@ pub fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_ {
 /// Checks `settings.sine_sweep`; returns its `f_max_hz` when that bound is usable.
 fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f64> {
     let p = "settings.sine_sweep";
-    let min_ok = c.range(&format!("{p}.f_min_hz"), s.f_min_hz, Range::positive(), "Hz");
+    let min_ok = c.range(
+        &format!("{p}.f_min_hz"),
+        s.f_min_hz,
+        Range::positive(),
+        "Hz",
+    );
     let max_path = format!("{p}.f_max_hz");
     let mut max_ok = match dt {
         Some(dt) => c.range_because(
@@ -688,7 +724,12 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
             ),
         );
     }
-    let start_ok = c.range(&format!("{p}.start_s"), b.start_s, Range::at_least(0.0), "s");
+    let start_ok = c.range(
+        &format!("{p}.start_s"),
+        b.start_s,
+        Range::at_least(0.0),
+        "s",
+    );
     let dur_path = format!("{p}.duration_s");
     let dur_ok = c.range(
         &dur_path,
@@ -713,12 +754,7 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
     }
 }
 
-fn check_tradeoff(
-    c: &mut Checker,
-    t: &TradeoffSweep,
-    used: &[(usize, &Vehicle)],
-    dt: Option<f64>,
-) {
+fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)], dt: Option<f64>) {
     let p = "settings.tradeoff";
     let lo_ok = c.range(
         &format!("{p}.c_low"),

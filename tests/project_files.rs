@@ -1,0 +1,476 @@
+//! Project files: the examples load, validate and round-trip; broken inputs give errors that
+//! name the field; saving is atomic.
+
+use std::path::Path;
+
+use suspension_workbench::project::{
+    self, ControlLaw, Damper, FORMAT_VERSION, Preset, Project, ProjectError, book_study,
+    default_project, examples, load_and_validate_file, load_file, load_str, save_file,
+    to_ron_string, validate,
+};
+
+fn book() -> Project {
+    book_study(Preset::MotorcycleFront)
+}
+
+#[test]
+fn every_example_loads_validates_and_round_trips_through_a_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (name, text) in examples::ALL {
+        let p = load_str(text, name).unwrap_or_else(|e| panic!("{e}"));
+        let issues = validate(&p);
+        assert!(issues.is_empty(), "{name}: {issues:?}");
+
+        // Through the real file on disk, shipped copy.
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("projects")
+            .join(name);
+        assert_eq!(load_file(&shipped).unwrap_or_else(|e| panic!("{e}")), p);
+        assert!(load_and_validate_file(&shipped).is_ok());
+
+        // Save → load is the identity, and so is to_ron_string → load_str.
+        let path = dir.path().join(name);
+        save_file(&p, &path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            load_file(&path).unwrap_or_else(|e| panic!("{e}")),
+            p,
+            "{name}"
+        );
+        assert_eq!(
+            load_str(&to_ron_string(&p), name).unwrap_or_else(|e| panic!("{e}")),
+            p
+        );
+        // Saving is deterministic: the saved text is exactly to_ron_string.
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap_or_default(),
+            to_ron_string(&p)
+        );
+    }
+}
+
+#[test]
+fn book_study_in_code_equals_the_shipped_files() {
+    let parse = |t: &str| load_str(t, "example").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        book_study(Preset::MotorcycleFront),
+        parse(examples::BOOK_MOTORCYCLE)
+    );
+    assert_eq!(book_study(Preset::Car), parse(examples::CAR));
+    assert_eq!(examples::nonlinear_study(), parse(examples::NONLINEAR));
+    assert_eq!(default_project(), parse(examples::BOOK_MOTORCYCLE));
+    for preset in Preset::ALL {
+        assert!(validate(&book_study(preset)).is_empty());
+    }
+}
+
+#[test]
+fn book_study_has_the_chapter_variants() {
+    let p = default_project();
+    let names: Vec<&str> = p.variants.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "passive-cmin",
+            "passive-cnom",
+            "passive-cmax",
+            "skyhook",
+            "skyhook-la",
+            "groundhook",
+            "hybrid",
+            "add",
+            "sh-add",
+            "pdd"
+        ]
+    );
+    assert_eq!(p.settings.reference, "passive-cnom");
+    assert_eq!(p.vehicles, vec![Preset::MotorcycleFront.vehicle()]);
+    assert_eq!(p.settings, project::Settings::default());
+    let passive: Vec<f64> = p
+        .variants
+        .iter()
+        .filter_map(|v| match v.damper {
+            Damper::Passive { c } => Some(c),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(passive, [900.0, 1500.0, 4300.0]);
+    for v in &p.variants {
+        if let Some(b) = v.damper.bounds() {
+            assert_eq!(b, (900.0, 4300.0), "{}", v.name);
+        }
+    }
+    let mut colours: Vec<[u8; 3]> = p.variants.iter().map(|v| v.color).collect();
+    colours.sort_unstable();
+    colours.dedup();
+    assert_eq!(colours.len(), p.variants.len(), "colours must be distinct");
+
+    let nl = load_str(examples::NONLINEAR, "nonlinear.ron").unwrap_or_else(|e| panic!("{e}"));
+    let v = &nl.vehicles[0];
+    assert_eq!((v.stroke_min_m, v.stroke_max_m), (-0.04, 0.04));
+    assert_eq!(v.end_stop_n_per_m, Some(200_000.0));
+    assert!(v.tire_lift_off);
+    assert_eq!(nl.settings.bump.height_m, 0.08);
+    for var in &nl.variants {
+        if let Damper::SemiActive { actuator_hz, .. } = var.damper {
+            assert_eq!(actuator_hz, Some(15.0), "{}", var.name);
+        }
+    }
+}
+
+/// The RON text of the default project with `from` replaced by `to` (exactly once).
+fn edited(from: &str, to: &str) -> String {
+    let text = to_ron_string(&book());
+    assert_eq!(
+        text.matches(from).count(),
+        1,
+        "pattern {from:?} must be unique"
+    );
+    text.replacen(from, to, 1)
+}
+
+/// Every error message of loading + validating `text`, as one string.
+fn all_errors(text: &str) -> String {
+    match load_str(text, "broken.ron") {
+        Err(e) => e.to_string(),
+        Ok(p) => validate(&p)
+            .iter()
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join("\n"),
+    }
+}
+
+#[test]
+fn broken_inputs_give_errors_that_name_the_field() {
+    let full = to_ron_string(&book());
+    let truncated = full[..full.len() / 2].to_string();
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "truncated file",
+            truncated,
+            vec!["broken.ron:", "variants["],
+        ),
+        (
+            "string where a number goes",
+            edited("m_body_kg: 100.0", "m_body_kg: \"heavy\""),
+            vec!["broken.ron:", "vehicles[0].m_body_kg"],
+        ),
+        (
+            "unknown field",
+            edited("tire_lift_off: false,", "tire_lift_off: false, colour: 3,"),
+            vec!["broken.ron:", "colour"],
+        ),
+        (
+            "negative mass",
+            edited("m_wheel_kg: 20.0", "m_wheel_kg: -20.0"),
+            vec!["vehicles[0].m_wheel_kg", "> 0", "-20.0"],
+        ),
+        (
+            "c_min > c_max",
+            edited(
+                "c_max: 4300.0,\n                actuator_hz: None,\n                controller_rate_hz: None,\n                law: Skyhook,",
+                "c_max: 800.0,\n                actuator_hz: None,\n                controller_rate_hz: None,\n                law: Skyhook,",
+            ),
+            vec!["variants[3].damper.c_min", "c_max"],
+        ),
+        (
+            "NaN",
+            edited("k_tire_n_per_m: 150000.0", "k_tire_n_per_m: NaN"),
+            vec!["vehicles[0].k_tire_n_per_m", "NaN"],
+        ),
+        (
+            "alpha NaN",
+            edited("alpha: 0.5", "alpha: NaN"),
+            vec!["variants[4].damper.law.alpha", "[0, 1]"],
+        ),
+        (
+            "infinite damping",
+            edited("c: 1500.0", "c: inf"),
+            vec!["variants[1].damper.c", "finite"],
+        ),
+        (
+            "empty variant list",
+            to_ron_string(&Project {
+                variants: vec![],
+                ..book()
+            }),
+            vec!["variants:", "at least one variant", "settings.reference"],
+        ),
+        (
+            "unknown reference",
+            edited(
+                "reference: \"passive-cnom\"",
+                "reference: \"passive-c-nom\"",
+            ),
+            vec!["settings.reference", "passive-c-nom"],
+        ),
+        (
+            "unknown vehicle",
+            edited(
+                "name: \"pdd\",\n            vehicle: \"motorcycle\"",
+                "name: \"pdd\",\n            vehicle: \"moped\"",
+            ),
+            vec!["variants[9].vehicle", "moped"],
+        ),
+        (
+            "duplicate variant names",
+            edited("name: \"hybrid\"", "name: \"skyhook\""),
+            vec!["variants[6].name", "unique", "variants[3]"],
+        ),
+        (
+            "absurd grid size",
+            edited("points: 100,", "points: 100000000,"),
+            vec!["settings.sine_sweep.points", "[2, 2000]", "100000000"],
+        ),
+        (
+            "dt too large",
+            edited("dt_s: 0.0001", "dt_s: 0.01"),
+            vec!["settings.dt_s", "motorcycle", "Hz"],
+        ),
+        (
+            "version 99",
+            edited("version: 1,", "version: 99,"),
+            vec!["broken.ron", "newer version", "99"],
+        ),
+        (
+            "version 0",
+            edited("version: 1,", "version: 0,"),
+            vec!["broken.ron", "version 0 is not supported"],
+        ),
+        (
+            "missing field",
+            edited("            m_body_kg: 100.0,\n", ""),
+            vec!["broken.ron:", "m_body_kg"],
+        ),
+        ("empty file", String::new(), vec!["broken.ron:"]),
+        (
+            "not RON at all",
+            "{\"version\": 1}".to_string(),
+            vec!["broken.ron:"],
+        ),
+    ];
+    for (what, text, needles) in cases {
+        let errors = all_errors(&text);
+        assert!(!errors.is_empty(), "{what}: no error");
+        for needle in needles {
+            assert!(
+                errors.contains(needle),
+                "{what}: expected {needle:?} in:\n{errors}"
+            );
+        }
+    }
+}
+
+#[test]
+fn parse_errors_carry_line_and_column() {
+    let text = edited("m_body_kg: 100.0", "m_body_kg: \"heavy\"");
+    let line = text
+        .lines()
+        .position(|l| l.contains("\"heavy\""))
+        .map(|i| i + 1)
+        .unwrap_or(0);
+    match load_str(&text, "bike.ron") {
+        Err(ProjectError::Parse { origin, message }) => {
+            assert_eq!(origin, "bike.ron");
+            assert!(
+                message.starts_with(&format!("{line}:")),
+                "line {line} in {message}"
+            );
+        }
+        other => panic!("expected a parse error, got {other:?}"),
+    }
+    // A newer version is refused whatever the rest of the file holds.
+    let next = FORMAT_VERSION + 1;
+    let newer = format!("(version: {next}, some_new_field: [1, 2, 3], vehicles: Future(x: 1))");
+    match load_str(&newer, "new.ron") {
+        Err(e @ ProjectError::NewerVersion { found, .. }) => {
+            assert_eq!(found, next);
+            assert!(e.to_string().contains("newer version"), "{e}");
+        }
+        other => panic!("expected NewerVersion, got {other:?}"),
+    }
+}
+
+#[test]
+fn validation_reports_every_problem_at_once() {
+    let mut p = book();
+    p.vehicles[0].m_body_kg = 0.0;
+    p.vehicles[0].stroke_min_m = 0.01;
+    p.vehicles[0].end_stop_n_per_m = Some(-1.0);
+    if let Damper::SemiActive {
+        c_min,
+        actuator_hz,
+        controller_rate_hz,
+        law,
+        ..
+    } = &mut p.variants[5].damper
+    {
+        *c_min = -1.0;
+        *actuator_hz = Some(1000.0); // 2π·1000·1e-4 = 0.63 > 0.25
+        *controller_rate_hz = Some(20_000.0); // above 1/dt
+        *law = ControlLaw::Hybrid { beta: 1.5 };
+    }
+    p.settings.sine_sweep.f_min_hz = 40.0; // above f_max
+    p.settings.sine_sweep.amplitude_m = 0.0;
+    p.settings.noise.skip_s = 60.0;
+    p.settings.noise.welch_resolution_hz = f64::NAN;
+    p.settings.bump.height_m = 0.0;
+    p.settings.bump.start_s = 1.95; // bump ends after the test
+    p.settings.tradeoff.c_low = 20_000.0;
+    p.settings.tradeoff.points = 1;
+    p.settings.comfort_band_hz = 40.0;
+    let issues = validate(&p);
+    let paths: Vec<&str> = issues.iter().map(|i| i.path.as_str()).collect();
+    for expected in [
+        "vehicles[0].m_body_kg",
+        "vehicles[0].stroke_min_m",
+        "vehicles[0].end_stop_n_per_m",
+        "variants[5].damper.c_min",
+        "variants[5].damper.actuator_hz",
+        "variants[5].damper.controller_rate_hz",
+        "variants[5].damper.law.beta",
+        "settings.sine_sweep.f_min_hz",
+        "settings.sine_sweep.amplitude_m",
+        "settings.noise.skip_s",
+        "settings.noise.welch_resolution_hz",
+        "settings.bump.height_m",
+        "settings.bump.duration_s",
+        "settings.tradeoff.c_low",
+        "settings.tradeoff.points",
+    ] {
+        assert!(
+            paths.contains(&expected),
+            "{expected} missing from {paths:?}"
+        );
+    }
+    for issue in &issues {
+        assert!(
+            issue.message.contains("got"),
+            "message should state the value: {issue}"
+        );
+    }
+}
+
+#[test]
+fn time_step_dependent_limits() {
+    // The end-stop raises the wheel mode: sqrt(360000/20)/2π = 21.4 Hz → dt <= 0.94 ms.
+    let mut p = load_str(examples::NONLINEAR, "n").unwrap_or_else(|e| panic!("{e}"));
+    p.settings.dt_s = 0.0009;
+    assert!(validate(&p).is_empty(), "{:?}", validate(&p));
+    p.settings.dt_s = 0.001;
+    let issues = validate(&p);
+    assert!(
+        issues
+            .iter()
+            .any(|i| i.path == "settings.dt_s" && i.message.contains("\"motorcycle\"")),
+        "{issues:?}"
+    );
+    // The 15 Hz actuator lag is fine at 1e-4 s but not beyond 2π·f·dt = 0.25.
+    p.settings.dt_s = 0.0009;
+    if let Damper::SemiActive { actuator_hz, .. } = &mut p.variants[3].damper {
+        *actuator_hz = Some(50.0); // 2π·50·0.0009 = 0.28
+    }
+    assert!(
+        validate(&p)
+            .iter()
+            .any(|i| i.path == "variants[3].damper.actuator_hz")
+    );
+
+    // Damping too stiff for the step: c·(1/m + 1/M)·dt must stay <= 1, i.e. c <= 166 667
+    // N·s/m on the motorcycle at 1e-4 s.
+    let mut p = book();
+    p.variants[2].damper = Damper::Passive { c: 1.6e5 };
+    assert!(validate(&p).is_empty());
+    p.variants[2].damper = Damper::Passive { c: 1.7e5 };
+    assert!(
+        validate(&p)
+            .iter()
+            .any(|i| i.path == "variants[2].damper.c" && i.message.contains("dt_s")),
+    );
+
+    // A grid that is valid point by point but far too long in total.
+    let mut p = book();
+    p.settings.sine_sweep.f_min_hz = 0.01;
+    p.settings.sine_sweep.points = 2000;
+    p.settings.sine_sweep.periods = 1000;
+    assert!(
+        validate(&p)
+            .iter()
+            .any(|i| i.path == "settings.sine_sweep" && i.message.contains("s of simulation")),
+    );
+}
+
+#[test]
+fn atomic_save_replaces_the_whole_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("study.ron");
+    // A longer file first, so that a non-truncating write would leave a tail behind.
+    let long = "// old\n".repeat(10_000);
+    std::fs::write(&path, &long).expect("write");
+    let p = book();
+    save_file(&p, &path).unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(&path).expect("read back");
+    assert_eq!(text, to_ron_string(&p));
+    assert!(!text.contains("// old"));
+    // Nothing but the target in the directory: the temporary file was renamed away.
+    let entries: Vec<_> = std::fs::read_dir(dir.path())
+        .expect("list")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(entries, vec![std::ffi::OsString::from("study.ron")]);
+}
+
+#[test]
+fn saving_into_a_missing_directory_fails_and_leaves_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let missing = dir.path().join("no-such-dir");
+    let path = missing.join("study.ron");
+    let err = save_file(&book(), &path).err();
+    match err {
+        Some(ProjectError::Io { path: p, .. }) => assert_eq!(p, path),
+        other => panic!("expected an IO error, got {other:?}"),
+    }
+    assert!(!missing.exists());
+    assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 0);
+}
+
+#[test]
+fn failed_save_leaves_the_original_untouched() {
+    // Saving over a directory fails at the rename; the directory and its content survive
+    // and no temporary file is left behind.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let target = dir.path().join("study.ron");
+    std::fs::create_dir(&target).expect("mkdir");
+    std::fs::write(target.join("keep.txt"), "keep").expect("write");
+    assert!(save_file(&book(), &target).is_err());
+    assert_eq!(
+        std::fs::read_to_string(target.join("keep.txt")).unwrap_or_default(),
+        "keep"
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
+}
+
+#[test]
+fn loading_does_not_validate_but_load_and_validate_does() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("bad.ron");
+    let mut p = book();
+    p.vehicles[0].m_body_kg = -1.0;
+    p.settings.reference = "nobody".into();
+    save_file(&p, &path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(load_file(&path).unwrap_or_else(|e| panic!("{e}")), p);
+    match load_and_validate_file(&path) {
+        Err(ProjectError::Invalid { origin, issues }) => {
+            assert!(origin.ends_with("bad.ron"));
+            assert_eq!(issues.len(), 2, "{issues:?}");
+        }
+        other => panic!("expected Invalid, got {other:?}"),
+    }
+    let missing = dir.path().join("missing.ron");
+    let err = load_file(&missing)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(err.contains("missing.ron"), "{err}");
+}
