@@ -60,7 +60,11 @@ pub fn cmd_bench(args: &[String]) -> i32 {
                 // The RK4 figure of a passive variant is the integrator itself; Algorithm 1
                 // uses exact LTI stepping for it.
                 let r = rk4_steps_per_second(&m, dt, steps);
-                println!("rk4 {name:<14} {:>8.2} M steps/s ({:.1} ns/step)", r / 1e6, 1e9 / r);
+                println!(
+                    "rk4 {name:<14} {:>8.2} M steps/s ({:.1} ns/step)",
+                    r / 1e6,
+                    1e9 / r
+                );
             }
             None => println!("rk4 {name:<14} (variant missing from the default project)"),
         }
@@ -93,14 +97,20 @@ pub fn cmd_bench(args: &[String]) -> i32 {
     }
     match whole_run(&p) {
         Ok(all) => {
-            println!("whole book-motorcycle run   {all:>8.3} s ({} threads)", rayon::current_num_threads());
+            println!(
+                "whole book-motorcycle run   {all:>8.3} s ({} threads)",
+                rayon::current_num_threads()
+            );
             let one = rayon::ThreadPoolBuilder::new()
                 .num_threads(1)
                 .build()
                 .map_err(|e| e.to_string())
                 .and_then(|pool| pool.install(|| whole_run(&p)));
             if let Ok(one) = one {
-                println!("whole book-motorcycle run   {one:>8.3} s (1 thread), speed-up {:.2}x", one / all);
+                println!(
+                    "whole book-motorcycle run   {one:>8.3} s (1 thread), speed-up {:.2}x",
+                    one / all
+                );
             }
         }
         Err(e) => println!("whole run failed: {e}"),

@@ -122,7 +122,10 @@ fn cmd_run(args: &[String]) -> i32 {
         Err(e) => return bad_input(&e),
     };
     if a.out.exists() && !a.out.is_dir() {
-        return bad_input(&format!("--out {}: exists and is not a directory", a.out.display()));
+        return bad_input(&format!(
+            "--out {}: exists and is not a directory",
+            a.out.display()
+        ));
     }
     let cancel = AtomicBool::new(false);
     let started = Instant::now();

@@ -5,12 +5,12 @@
 //! command line only call it.
 
 pub mod analysis;
+pub mod bench;
+pub mod cli;
 pub mod control;
 pub mod model;
+pub mod output;
 pub mod project;
 pub mod road;
 pub mod runner;
 pub mod sim;
-pub mod bench;
-pub mod cli;
-pub mod output;

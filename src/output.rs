@@ -6,10 +6,10 @@
 use std::fmt::Write;
 
 use crate::analysis::{FR_OUTPUTS, Signal, TimeTest, timetest::SUMMARY_SIGNALS};
+use crate::control::Law;
 use crate::project::{Damper, Project};
 use crate::runner::RunResults;
 use crate::sim::{DamperModel, Model};
-use crate::control::Law;
 
 /// A float cell; empty for `None` and for non-finite values.
 fn num(v: Option<f64>) -> String {
@@ -153,7 +153,13 @@ pub fn indexes_csv(project: &Project, results: &RunResults) -> String {
 pub fn tradeoff_csv(results: &RunResults) -> String {
     let mut out = String::from("c_passive,jt_comfort,jt_roadholding\n");
     for p in results.tradeoff.iter().flatten() {
-        let _ = writeln!(out, "{},{},{}", p.c, num(Some(p.jt_comfort)), num(Some(p.jt_roadholding)));
+        let _ = writeln!(
+            out,
+            "{},{},{}",
+            p.c,
+            num(Some(p.jt_comfort)),
+            num(Some(p.jt_roadholding))
+        );
     }
     out
 }
@@ -204,7 +210,13 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> String {
         for s in SUMMARY_SIGNALS {
             let _ = write!(out, ",{test}_peak_{0},{test}_rms_{0}", s.csv_name());
         }
-        for f in ["min_fn_n", "lift_off_s", "end_stop_s", "zdef_min_m", "zdef_max_m"] {
+        for f in [
+            "min_fn_n",
+            "lift_off_s",
+            "end_stop_s",
+            "zdef_min_m",
+            "zdef_max_m",
+        ] {
             let _ = write!(out, ",{test}_{f}");
         }
     }

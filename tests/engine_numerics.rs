@@ -1,0 +1,629 @@
+//! Numerical checks of the engine against independent references: closed-form transfer
+//! functions of the quarter car, hand cases, symmetries and invariants of the control laws.
+
+use std::f64::consts::TAU;
+use std::sync::atomic::AtomicBool;
+
+use nalgebra::Complex;
+use suspension_workbench::analysis::{
+    self, FR_OUTPUTS, FR_Z, FR_ZDD, FR_ZDEFT, FrPoint, Signal, alg1_point, noise_road,
+};
+use suspension_workbench::model::{LinearModel, Plant, acceleration_crossover_hz};
+use suspension_workbench::project::{
+    ControlLaw, Damper, Estimator, Preset, Project, Settings, Variant, examples,
+};
+use suspension_workbench::road::{NoiseRoad, SineRoad, bump_height};
+use suspension_workbench::runner::{self, Analysis};
+use suspension_workbench::sim::{Model, Simulator};
+
+fn no_cancel() -> AtomicBool {
+    AtomicBool::new(false)
+}
+
+fn db(x: f64) -> f64 {
+    10.0 * x.log10()
+}
+
+/// A project with one vehicle and the given dampers.
+fn project_with(preset: Preset, dampers: &[(&str, Damper)]) -> Project {
+    let vehicle = preset.vehicle();
+    let mut settings = Settings::default();
+    settings.reference = dampers[0].0.to_string();
+    Project {
+        version: 1,
+        name: "test".into(),
+        description: String::new(),
+        variants: dampers
+            .iter()
+            .map(|(n, d)| Variant {
+                name: n.to_string(),
+                vehicle: vehicle.name.clone(),
+                color: [0, 0, 0],
+                visible: true,
+                damper: d.clone(),
+            })
+            .collect(),
+        vehicles: vec![vehicle],
+        settings,
+    }
+}
+
+fn semi(c_min: f64, c_max: f64, law: ControlLaw) -> Damper {
+    Damper::SemiActive {
+        c_min,
+        c_max,
+        actuator_hz: None,
+        controller_rate_hz: None,
+        law,
+    }
+}
+
+const ALL_LAWS: [ControlLaw; 7] = [
+    ControlLaw::Skyhook,
+    ControlLaw::SkyhookLa {
+        alpha: 0.5,
+        c_sky: None,
+    },
+    ControlLaw::Groundhook,
+    ControlLaw::Hybrid { beta: 0.5 },
+    ControlLaw::Add,
+    ControlLaw::ShAdd { f_cross_hz: None },
+    ControlLaw::Pdd,
+];
+
+/// Closed-form quarter-car transfer functions, written independently of the state-space
+/// code: `z/zr = kt(cs+k)/Δ`, `zt/zr = kt(Ms²+cs+k)/Δ`,
+/// `Δ = (Ms²+cs+k)(ms²+cs+k+kt) - (cs+k)²`.
+fn closed_form(plant: &Plant, c: f64, f_hz: f64) -> [Complex<f64>; 4] {
+    let s = Complex::new(0.0, TAU * f_hz);
+    let (mb, mw, k, kt) = (plant.m_body, plant.m_wheel, plant.k, plant.kt);
+    let cs_k = s * c + k;
+    let body = s * s * mb + cs_k;
+    let delta = body * (s * s * mw + cs_k + kt) - cs_k * cs_k;
+    let z = cs_k * kt / delta;
+    let zt = body * kt / delta;
+    [z, s * s * z, zt - 1.0, z - zt]
+}
+
+#[test]
+fn state_space_matches_closed_form_transfer_functions() {
+    for preset in Preset::ALL {
+        let plant = Plant::new(&preset.vehicle());
+        for c in [100.0, 900.0, 1500.0, 4300.0, 10_000.0] {
+            let lin = LinearModel::new(&plant, c);
+            for f in analysis::alg1::log_grid(0.05, 100.0, 60) {
+                let a = lin.frequency_response(f);
+                let b = closed_form(&plant, c, f);
+                for o in 0..4 {
+                    let rel = (a[o] - b[o]).norm() / b[o].norm();
+                    assert!(
+                        rel < 1e-9,
+                        "{preset:?} c={c} f={f} output {o}: rel err {rel}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn linear_model_limits_and_modes() {
+    let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+    let lin = LinearModel::new(&plant, 1500.0);
+    let g = lin.variance_gain(1e-3);
+    assert!(
+        (g[FR_Z] - 1.0).abs() < 1e-4,
+        "static chassis gain {}",
+        g[FR_Z]
+    );
+    assert!(
+        g[FR_ZDEFT] < 1e-6,
+        "static tire deflection gain {}",
+        g[FR_ZDEFT]
+    );
+    // Body mode and wheel-hop mode of the undamped approximation.
+    let body = plant.body_mode_hz();
+    let hop = plant.wheel_hop_hz();
+    assert!((1.4..1.7).contains(&body), "body mode {body}");
+    assert!((13.0..15.0).contains(&hop), "wheel hop {hop}");
+    // A lightly damped model peaks near them.
+    let light = LinearModel::new(&plant, 100.0);
+    let grid = analysis::alg1::log_grid(0.5, 40.0, 4000);
+    let peak = |out: usize, lo: f64, hi: f64| {
+        grid.iter()
+            .copied()
+            .filter(|f| (lo..hi).contains(f))
+            .max_by(|a, b| light.variance_gain(*a)[out].total_cmp(&light.variance_gain(*b)[out]))
+            .unwrap_or(0.0)
+    };
+    assert!((peak(FR_Z, 0.5, 5.0) - body).abs() / body < 0.03);
+    assert!((peak(FR_ZDEFT, 5.0, 40.0) - hop).abs() / hop < 0.03);
+}
+
+#[test]
+fn motorcycle_preset_has_the_chapter_landmarks() {
+    // Stiff damping best below ~2 Hz, soft best between ~2 and 10 Hz (comfort), stiff best
+    // for road holding above ~11 Hz.
+    let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+    let soft = LinearModel::new(&plant, 900.0);
+    let stiff = LinearModel::new(&plant, 4300.0);
+    for f in [0.3, 0.8, 1.2, 1.6] {
+        assert!(
+            stiff.variance_gain(f)[FR_Z] < soft.variance_gain(f)[FR_Z],
+            "f={f}"
+        );
+    }
+    for f in [2.6, 4.0, 6.0, 9.0] {
+        assert!(
+            soft.variance_gain(f)[FR_Z] < stiff.variance_gain(f)[FR_Z],
+            "f={f}"
+        );
+    }
+    for f in [12.0, 15.0, 20.0, 30.0] {
+        assert!(
+            stiff.variance_gain(f)[FR_ZDEFT] < soft.variance_gain(f)[FR_ZDEFT],
+            "f={f}"
+        );
+    }
+    let cross = acceleration_crossover_hz(&plant, 900.0, 4300.0, 0.5).unwrap_or(0.0);
+    assert!((1.9..2.3).contains(&cross), "SH-ADD cross-over {cross} Hz");
+}
+
+/// A coarse but full-range sweep for tests.
+fn test_sweep(settings: &mut Settings, points: usize) {
+    settings.sine_sweep.points = points;
+}
+
+fn sweep(model: &Model, settings: &Settings) -> Vec<FrPoint> {
+    analysis::sine_grid(&settings.sine_sweep)
+        .into_iter()
+        .map(|f| alg1_point(model, settings, f, &no_cancel()).expect("simulation"))
+        .collect()
+}
+
+fn assert_matches_analytic(points: &[FrPoint], lin: &LinearModel, tol_db: f64, what: &str) {
+    for p in points {
+        let exact = lin.variance_gain(p.f_hz);
+        for o in [FR_Z, FR_ZDD, FR_ZDEFT] {
+            for (name, g) in [
+                ("variance", p.variance_gain[o]),
+                ("h1", p.first_harmonic[o]),
+            ] {
+                let err = (db(g) - db(exact[o])).abs();
+                assert!(
+                    err < tol_db,
+                    "{what}: {name} gain of {:?} at {:.3} Hz off by {err:.4} dB",
+                    FR_OUTPUTS[o],
+                    p.f_hz
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn algorithm1_passive_variants_equal_the_analytic_response() {
+    // Every passive variant of both example studies, on the full default grid.
+    for project in [
+        examples::default_project(),
+        examples::book_study(Preset::Car),
+    ] {
+        for v in &project.variants {
+            let Damper::Passive { c } = v.damper else {
+                continue;
+            };
+            let model = Model::new(&project, v).expect("model");
+            let points = sweep(&model, &project.settings);
+            assert_eq!(points.len(), project.settings.sine_sweep.points);
+            let lin = LinearModel::new(&model.plant, c);
+            assert_matches_analytic(&points, &lin, 0.02, &v.name);
+        }
+    }
+}
+
+#[test]
+fn algorithm1_integrated_path_equals_the_analytic_response() {
+    // A semi-active damper with c_min = c_max is linear but goes through the RK4 path with
+    // the sampled controller: it must reproduce |H|² as well.
+    for law in [ControlLaw::Skyhook, ControlLaw::Pdd] {
+        let mut p = project_with(
+            Preset::MotorcycleFront,
+            &[("lin", semi(1500.0, 1500.0, law.clone()))],
+        );
+        test_sweep(&mut p.settings, 14);
+        p.settings.sine_sweep.f_min_hz = 0.3;
+        let model = Model::new(&p, &p.variants[0]).expect("model");
+        let points = sweep(&model, &p.settings);
+        let lin = LinearModel::new(&model.plant, 1500.0);
+        assert_matches_analytic(&points, &lin, 0.02, law.id());
+    }
+}
+
+#[test]
+fn estimators_differ_for_a_switching_law_but_not_for_a_linear_one() {
+    let p = project_with(
+        Preset::MotorcycleFront,
+        &[("sky", semi(900.0, 4300.0, ControlLaw::Skyhook))],
+    );
+    let model = Model::new(&p, &p.variants[0]).expect("model");
+    // Above the body mode the two-state switching creates harmonics: the variance gain
+    // (all harmonics) exceeds the first-harmonic gain.
+    let pt = alg1_point(&model, &p.settings, 5.0, &no_cancel()).expect("sim");
+    assert!(pt.variance_gain[FR_ZDD] > 1.05 * pt.first_harmonic[FR_ZDD]);
+    // The variance includes the fundamental, so it is never below the first harmonic.
+    for o in 0..4 {
+        assert!(pt.variance_gain[o] >= pt.first_harmonic[o] * (1.0 - 1e-9));
+    }
+}
+
+#[test]
+fn algorithm2_passive_variants_within_1_db_of_analytic() {
+    let project = examples::default_project();
+    let road = noise_road(&project.settings);
+    for v in &project.variants {
+        let Damper::Passive { c } = v.damper else {
+            continue;
+        };
+        let model = Model::new(&project, v).expect("model");
+        let out = analysis::noise_test(&model, &road, &project.settings, &no_cancel())
+            .expect("simulation");
+        let lin = LinearModel::new(&model.plant, c);
+        let mut checked = 0;
+        for (k, &f) in out.alg2.f_hz.iter().enumerate() {
+            if !(0.5..=20.0).contains(&f) {
+                continue;
+            }
+            let exact = lin.variance_gain(f);
+            for o in [FR_Z, FR_ZDD, FR_ZDEFT] {
+                let err = (db(out.alg2.gain[o][k]) - db(exact[o])).abs();
+                assert!(
+                    err < 1.0,
+                    "{}: {:?} at {f:.2} Hz off by {err:.3} dB",
+                    v.name,
+                    FR_OUTPUTS[o]
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 150, "only {checked} Welch bins in 0.5–20 Hz");
+    }
+}
+
+#[test]
+fn book_study_indexes_and_orderings() {
+    let mut project = examples::default_project();
+    // Coarser than the book's grid, same band limits.
+    project.settings.sine_sweep.points = 40;
+    let r = runner::run_project(
+        &project,
+        &[Analysis::Alg1, Analysis::Noise],
+        &|_| {},
+        &no_cancel(),
+    )
+    .expect("run");
+    let idx = |name: &str| {
+        let i = project
+            .variants
+            .iter()
+            .position(|v| v.name == name)
+            .expect("variant");
+        r.variants[i].indexes
+    };
+    let nom = idx("passive-cnom");
+    assert_eq!(nom.jt_comfort, Some(1.0));
+    assert_eq!(nom.jt_roadholding, Some(1.0));
+    assert_eq!(nom.j_comfort, Some(1.0));
+    assert_eq!(nom.j_roadholding, Some(1.0));
+    let (soft, stiff) = (idx("passive-cmin"), idx("passive-cmax"));
+    let v = |x: Option<f64>| x.expect("index");
+    assert!(v(soft.jt_comfort) < 1.0 && 1.0 < v(stiff.jt_comfort));
+    assert!(v(stiff.jt_roadholding) < 1.0 && 1.0 < v(soft.jt_roadholding));
+    // Skyhook lowers the chassis gain at the body resonance.
+    let body = Plant::new(&project.vehicles[0]).body_mode_hz();
+    let at_body = |name: &str| {
+        let i = project
+            .variants
+            .iter()
+            .position(|v| v.name == name)
+            .expect("variant");
+        let m = Model::new(&project, &project.variants[i]).expect("model");
+        alg1_point(&m, &project.settings, body, &no_cancel())
+            .expect("sim")
+            .variance_gain[FR_Z]
+    };
+    assert!(at_body("skyhook") < 0.8 * at_body("passive-cnom"));
+}
+
+#[test]
+fn time_indexes_of_passive_variants_match_the_road_spectrum_expectation() {
+    let mut project = examples::default_project();
+    // A long record so that the estimate's own scatter is well inside the tolerance.
+    project.settings.noise.duration_s = 400.0;
+    let s = &project.settings;
+    let road = noise_road(s);
+    let expected_energy = |c: f64, out: usize| {
+        let lin = LinearModel::new(&Plant::new(&project.vehicles[0]), c);
+        let grid = analysis::alg1::log_grid(1e-3, 0.5 / s.dt_s, 20_000);
+        grid.windows(2)
+            .map(|w| {
+                let f = 0.5 * (w[0] + w[1]);
+                lin.variance_gain(f)[out]
+                    * NoiseRoad::shape(s.noise.corner_hz, s.dt_s, f)
+                    * (w[1] - w[0])
+            })
+            .sum::<f64>()
+    };
+    let measured = |c: f64| {
+        let m = Model::passive("p", Plant::new(&project.vehicles[0]), c);
+        let o = analysis::noise_test(&m, &road, s, &no_cancel()).expect("sim");
+        (o.energy_zdd, o.energy_zdeft)
+    };
+    let (ref_c, ref_rh) = measured(1500.0);
+    for c in [900.0, 4300.0] {
+        let (e_c, e_rh) = measured(c);
+        let jc = e_c / ref_c;
+        let jrh = e_rh / ref_rh;
+        let jc_exp = expected_energy(c, FR_ZDD) / expected_energy(1500.0, FR_ZDD);
+        let jrh_exp = expected_energy(c, FR_ZDEFT) / expected_energy(1500.0, FR_ZDEFT);
+        assert!(
+            (jc / jc_exp - 1.0).abs() < 0.05,
+            "c={c}: Jc {jc} vs expected {jc_exp}"
+        );
+        assert!(
+            (jrh / jrh_exp - 1.0).abs() < 0.05,
+            "c={c}: Jrh {jrh} vs expected {jrh_exp}"
+        );
+    }
+}
+
+/// Run `model` on the random road and the bump, checking every sample with `check`.
+fn for_every_sample(
+    model: &Model,
+    settings: &Settings,
+    mut check: impl FnMut(&str, f64, f64, f64),
+) {
+    let road = noise_road(settings);
+    let mut sim = Simulator::new(model, road.dt);
+    for k in 0..road.steps().min(200_000) {
+        let (a, b) = (road.samples[k], road.samples[k + 1]);
+        sim.step(a, 0.5 * (a + b), b);
+        let p = sim.sample(b);
+        check("noise", p.c, p.force, p.zdef_dot());
+    }
+    let dt = settings.dt_s;
+    let mut sim = Simulator::new(model, dt);
+    for k in 0..(settings.bump.duration_s / dt) as usize {
+        let t = k as f64 * dt;
+        let z1 = bump_height(&settings.bump, t + dt);
+        sim.step(
+            bump_height(&settings.bump, t),
+            bump_height(&settings.bump, t + 0.5 * dt),
+            z1,
+        );
+        let p = sim.sample(z1);
+        check("bump", p.c, p.force, p.zdef_dot());
+    }
+}
+
+#[test]
+fn semi_active_laws_stay_in_bounds_and_never_inject_energy() {
+    let (c_min, c_max) = (900.0, 4300.0);
+    for actuator_hz in [None, Some(15.0)] {
+        for law in ALL_LAWS {
+            let mut p = project_with(
+                Preset::MotorcycleFront,
+                &[(
+                    law.id(),
+                    Damper::SemiActive {
+                        c_min,
+                        c_max,
+                        actuator_hz,
+                        controller_rate_hz: Some(1000.0),
+                        law: law.clone(),
+                    },
+                )],
+            );
+            p.settings.noise.duration_s = 20.0;
+            let model = Model::new(&p, &p.variants[0]).expect("model");
+            let mut seen = (f64::INFINITY, f64::NEG_INFINITY);
+            for_every_sample(&model, &p.settings, |test, c, force, zdef_dot| {
+                assert!(
+                    (c_min..=c_max).contains(&c),
+                    "{} ({test}, actuator {actuator_hz:?}): c = {c}",
+                    law.id()
+                );
+                assert!(
+                    force * zdef_dot >= 0.0,
+                    "{} ({test}): power {}",
+                    law.id(),
+                    force * zdef_dot
+                );
+                seen = (seen.0.min(c), seen.1.max(c));
+            });
+            // Each law really modulates the damping.
+            assert!(
+                seen.1 - seen.0 > 0.3 * (c_max - c_min),
+                "{}: c range {seen:?}",
+                law.id()
+            );
+        }
+    }
+}
+
+#[test]
+fn ideal_semi_active_laws_are_amplitude_independent() {
+    let dampers: Vec<(&str, Damper)> = ALL_LAWS
+        .iter()
+        .map(|l| (l.id(), semi(900.0, 4300.0, l.clone())))
+        .collect();
+    let mut small = project_with(Preset::MotorcycleFront, &dampers);
+    small.settings.sine_sweep.settle_min_s = 2.0;
+    let mut large = small.clone();
+    small.settings.sine_sweep.amplitude_m = 0.01;
+    large.settings.sine_sweep.amplitude_m = 0.05;
+    for (i, v) in small.variants.iter().enumerate() {
+        let m = Model::new(&small, v).expect("model");
+        for f in [0.8, 1.6, 4.0, 12.0] {
+            let a = alg1_point(&m, &small.settings, f, &no_cancel()).expect("sim");
+            let b = alg1_point(&m, &large.settings, f, &no_cancel()).expect("sim");
+            for o in 0..4 {
+                let rel = (a.variance_gain[o] / b.variance_gain[o] - 1.0).abs();
+                assert!(
+                    rel < 1e-6,
+                    "{} at {f} Hz output {o}: {rel}",
+                    small.variants[i].name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn end_stops_make_the_response_amplitude_dependent() {
+    let mut p = project_with(
+        Preset::MotorcycleFront,
+        &[
+            ("sky", semi(900.0, 4300.0, ControlLaw::Skyhook)),
+            ("nom", Damper::Passive { c: 1500.0 }),
+        ],
+    );
+    p.vehicles[0].stroke_min_m = -0.02;
+    p.vehicles[0].stroke_max_m = 0.02;
+    p.vehicles[0].end_stop_n_per_m = Some(200_000.0);
+    p.settings.sine_sweep.settle_min_s = 2.0;
+    let f = Plant::new(&p.vehicles[0]).body_mode_hz();
+    for v in &p.variants {
+        let m = Model::new(&p, v).expect("model");
+        let mut gains = Vec::new();
+        for a in [0.005, 0.05] {
+            let mut s = p.settings.clone();
+            s.sine_sweep.amplitude_m = a;
+            gains.push(
+                alg1_point(&m, &s, f, &no_cancel())
+                    .expect("sim")
+                    .variance_gain[FR_Z],
+            );
+        }
+        // The small sine stays inside the free stroke; the large one hits the end-stops.
+        assert!(
+            (gains[0] / gains[1] - 1.0).abs() > 0.05,
+            "{}: gains {gains:?}",
+            v.name
+        );
+    }
+}
+
+#[test]
+fn refining_the_time_step_changes_a_switching_response_little() {
+    let p = project_with(
+        Preset::MotorcycleFront,
+        &[("add", semi(900.0, 4300.0, ControlLaw::Add))],
+    );
+    let m = Model::new(&p, &p.variants[0]).expect("model");
+    let mut fine = p.settings.clone();
+    fine.dt_s = 2.5e-5;
+    for f in [1.5, 6.0, 14.0] {
+        let a = alg1_point(&m, &p.settings, f, &no_cancel()).expect("sim");
+        let b = alg1_point(&m, &fine, f, &no_cancel()).expect("sim");
+        for o in [FR_Z, FR_ZDD, FR_ZDEFT] {
+            let d = (db(a.variance_gain[o]) - db(b.variance_gain[o])).abs();
+            assert!(d < 0.1, "f={f} output {o}: {d} dB between dt and dt/4");
+        }
+    }
+}
+
+#[test]
+fn sine_road_stays_on_the_exact_sine() {
+    let n = 33_334;
+    let mut road = SineRoad::new(0.02, n);
+    let mut worst: f64 = 0.0;
+    for k in 1..=3 * n {
+        let (_, mid, end) = road.advance();
+        let t = k as f64 / n as f64;
+        worst = worst.max((end - 0.02 * (TAU * t).sin()).abs());
+        worst = worst.max((mid - 0.02 * (TAU * (t - 0.5 / n as f64)).sin()).abs());
+    }
+    assert!(worst < 1e-13, "sine drift {worst}");
+}
+
+#[test]
+fn noise_road_is_seeded_scaled_and_shaped() {
+    let s = Settings::default();
+    let a = NoiseRoad::generate(&s.noise, s.dt_s);
+    let b = NoiseRoad::generate(&s.noise, s.dt_s);
+    assert_eq!(a.samples, b.samples);
+    let mut other = s.noise.clone();
+    other.seed += 1;
+    assert_ne!(a.samples, NoiseRoad::generate(&other, s.dt_s).samples);
+    let rms = (a.samples.iter().map(|v| v * v).sum::<f64>() / a.samples.len() as f64).sqrt();
+    assert!((rms - s.noise.rms_m).abs() < 1e-12);
+    assert_eq!(a.steps(), 600_000);
+    // The shape falls like 1/f² above the corner.
+    let r = NoiseRoad::shape(0.1, 1e-4, 2.0) / NoiseRoad::shape(0.1, 1e-4, 20.0);
+    assert!((r - 100.0).abs() < 1.0, "{r}");
+}
+
+#[test]
+fn welch_ratio_of_a_scaled_signal_is_exact() {
+    // Hand case: y = 3·u gives a variance gain of 9 on every bin, whatever u is.
+    let road = NoiseRoad::generate(&Settings::default().noise, 1e-4);
+    let u: Vec<f64> = road.samples.iter().take(200_000).copied().collect();
+    let y: Vec<f64> = u.iter().map(|v| 3.0 * v).collect();
+    let w = analysis::welch::Welch::new(10_000);
+    let (pu, py) = w.power_pair(&u, &y, 300);
+    for k in 1..300 {
+        assert!(
+            (py[k] / pu[k] - 9.0).abs() < 1e-9,
+            "bin {k}: {}",
+            py[k] / pu[k]
+        );
+    }
+}
+
+#[test]
+fn estimator_choice_feeds_the_indexes() {
+    let mut p = examples::default_project();
+    p.settings.sine_sweep.points = 20;
+    let m = Model::new(&p, p.variant("skyhook").expect("variant")).expect("model");
+    let pts = sweep(&m, &p.settings);
+    let (e_var, _) = analysis::frequency_energies(&pts, &p.settings);
+    p.settings.estimator = Estimator::FirstHarmonic;
+    let (e_h1, _) = analysis::frequency_energies(&pts, &p.settings);
+    assert!(
+        e_var > e_h1,
+        "variance-gain energy {e_var} vs first-harmonic {e_h1}"
+    );
+    // Trapezoid by hand on the first-harmonic gains inside 0–20 Hz.
+    let inside: Vec<&FrPoint> = pts.iter().filter(|q| q.f_hz <= 20.0).collect();
+    let by_hand: f64 = inside
+        .windows(2)
+        .map(|w| {
+            0.5 * (w[0].first_harmonic[FR_ZDD] + w[1].first_harmonic[FR_ZDD])
+                * (w[1].f_hz - w[0].f_hz)
+        })
+        .sum();
+    assert!((e_h1 / by_hand - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn bump_summary_matches_its_series() {
+    let p = examples::default_project();
+    let m = Model::new(&p, p.variant("passive-cmin").expect("variant")).expect("model");
+    let t = analysis::bump_test(&m, &p.settings, &no_cancel()).expect("sim");
+    let series_peak = t
+        .series
+        .get(Signal::Z)
+        .iter()
+        .fold(0.0_f64, |a, v| a.max(v.abs()));
+    let summary_peak = t.summary.peak_of(Signal::Z).expect("peak");
+    // The series is decimated, the summary is not: close but never larger.
+    assert!(series_peak <= summary_peak && series_peak > 0.98 * summary_peak);
+    let zr_peak = t
+        .series
+        .get(Signal::Zr)
+        .iter()
+        .fold(0.0_f64, |a, v| a.max(*v));
+    assert!((zr_peak - p.settings.bump.height_m).abs() < 1e-9);
+    // Decimated to at most 1 kHz.
+    assert!(t.series.t_s.windows(2).all(|w| w[1] - w[0] >= 1e-3 - 1e-12));
+}
