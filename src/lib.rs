@@ -1,8 +1,17 @@
 //! Suspension Workbench engine: quarter-car simulation and the frequency- and time-domain
 //! evaluation methodology for passive and semi-active suspensions.
 //!
-//! This library never depends on a GUI toolkit; the desktop application (`app`) and the
+//! The engine never depends on a GUI toolkit; the desktop application (`app`) and the
 //! command line only call it.
 
-pub mod project;
+pub mod analysis;
 pub mod app;
+pub mod bench;
+pub mod cli;
+pub mod control;
+pub mod model;
+pub mod output;
+pub mod project;
+pub mod road;
+pub mod runner;
+pub mod sim;

@@ -7,7 +7,6 @@
 
 pub mod commands;
 pub mod defaults;
-mod engine_stub;
 pub mod export;
 pub mod files;
 pub mod jobs;
@@ -16,9 +15,10 @@ pub mod plots;
 pub mod results;
 pub mod widgets;
 
-/// The engine the GUI calls (switch point between the stand-in and `crate::analysis`).
+/// The engine functions the GUI calls; nothing else in `app` reaches into the engine.
 pub mod engine {
-    pub use super::engine_stub::*;
+    pub use crate::analysis::*;
+    pub use crate::runner::{Analysis, cache_key};
 }
 
 use std::path::{Path, PathBuf};
@@ -124,7 +124,7 @@ impl WorkbenchApp {
                 .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
                 .unwrap_or_default()
         };
-        let project = startup.project.unwrap_or_else(defaults::default_project);
+        let project = startup.project.unwrap_or_else(project::examples::default_project);
         let mut app = WorkbenchApp {
             saved: project.clone(),
             issues: project::validate(&project),

@@ -683,15 +683,16 @@ pub fn checks_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     ui.label(RichText::new("Specification checks of the chapter's section 4.1 (comfort peak from Algorithm 1, tire contact and stroke from the time tests).").weak());
     let mut any = false;
     egui::ScrollArea::vertical().show(ui, |ui| {
-        egui::Grid::new("checks-grid").striped(true).num_columns(5).min_col_width(60.0).show(ui, |ui| {
-            for h in ["variant", "check", "measured", "limit", "result"] {
+        egui::Grid::new("checks-grid").striped(true).num_columns(6).min_col_width(60.0).show(ui, |ui| {
+            for h in ["variant", "check", "what is measured", "measured", "limit", "result"] {
                 ui.label(RichText::new(h).strong());
             }
             ui.end_row();
             for (i, v) in p.variants.iter().enumerate() {
                 let Some(list) = results::checks(r, p, i) else {
                     ui.label(RichText::new(&v.name).color(color32(v.color)));
-                    ui.label(RichText::new("not run (needs Algorithm 1 and the time tests)").weak());
+                    ui.label(RichText::new("not run").weak());
+                    ui.label(RichText::new("needs Algorithm 1 or the time tests").weak());
                     ui.end_row();
                     continue;
                 };
@@ -702,7 +703,8 @@ pub fn checks_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                     } else {
                         ui.label("");
                     }
-                    ui.label(&c.name);
+                    ui.label(c.name);
+                    ui.label(&c.description);
                     ui.label(RichText::new(format!("{:.4}", c.value)).monospace());
                     ui.label(RichText::new(format!("{:.4}", c.limit)).monospace());
                     if c.pass {
@@ -833,10 +835,18 @@ pub fn tab_csv(tab: Tab, p: &Project, r: &Results, opts: &ViewOptions) -> String
             }
         }
         Tab::Checks => {
-            out.push_str("variant,check,value,limit,pass\n");
+            out.push_str("variant,check,description,value,limit,pass\n");
             for (i, v) in p.variants.iter().enumerate() {
                 for c in results::checks(r, p, i).unwrap_or_default() {
-                    out.push_str(&format!("{},{},{},{},{}\n", esc(&v.name), esc(&c.name), c.value, c.limit, c.pass));
+                    out.push_str(&format!(
+                        "{},{},{},{},{},{}\n",
+                        esc(&v.name),
+                        esc(c.name),
+                        esc(&c.description),
+                        c.value,
+                        c.limit,
+                        c.pass
+                    ));
                 }
             }
         }

@@ -72,8 +72,7 @@ impl PreparedTime {
     }
 
     pub fn get(&self, s: Signal) -> &[f64] {
-        let i = Signal::ALL.iter().position(|x| *x == s).unwrap_or(0);
-        &self.signals[i]
+        &self.signals[s.index()]
     }
 }
 
@@ -151,13 +150,14 @@ pub struct Results {
 
 fn has(r: &Results, key: u64, a: Analysis) -> bool {
     match a {
-        Analysis::SineSweep => r.alg1.get(&key).is_some_and(|x| x.done() > 0),
-        Analysis::Noise => r.noise.contains_key(&key),
+        Analysis::Alg1 => r.alg1.get(&key).is_some_and(|x| x.done() > 0),
+        Analysis::Noise | Analysis::Alg2 => r.noise.contains_key(&key),
         Analysis::Bump => r.bump.contains_key(&key),
+        Analysis::Tradeoff => r.tradeoff.contains_key(&key),
     }
 }
 
-pub const PER_VARIANT: [Analysis; 3] = [Analysis::SineSweep, Analysis::Noise, Analysis::Bump];
+pub const PER_VARIANT: [Analysis; 3] = [Analysis::Alg1, Analysis::Noise, Analysis::Bump];
 
 impl Results {
     pub fn shown(&self, project: &Project, index: usize, a: Analysis) -> Option<Shown> {
@@ -177,19 +177,19 @@ impl Results {
     pub fn is_fresh(&self, project: &Project, index: usize, a: Analysis) -> bool {
         let key = engine::cache_key(project, index, a);
         match a {
-            Analysis::SineSweep => self.alg1.get(&key).is_some_and(|r| r.complete()),
+            Analysis::Alg1 => self.alg1.get(&key).is_some_and(|r| r.complete()),
             _ => has(self, key, a),
         }
     }
 
     pub fn fr_points(&self, project: &Project, index: usize) -> Option<(Vec<FrPoint>, Shown)> {
-        let s = self.shown(project, index, Analysis::SineSweep)?;
+        let s = self.shown(project, index, Analysis::Alg1)?;
         Some((self.alg1.get(&s.key)?.available(), s))
     }
 
     /// Complete Algorithm 1 points of the variant's current inputs.
     pub fn fr_complete(&self, project: &Project, index: usize) -> Option<Vec<FrPoint>> {
-        let key = engine::cache_key(project, index, Analysis::SineSweep);
+        let key = engine::cache_key(project, index, Analysis::Alg1);
         let r = self.alg1.get(&key)?;
         r.complete().then(|| r.available())
     }
@@ -284,7 +284,7 @@ impl Results {
                 self.key_names.insert(key, (v.name.clone(), a));
                 self.errors.remove(&key);
                 match a {
-                    Analysis::SineSweep => {
+                    Analysis::Alg1 => {
                         let grid = engine::sine_grid(&project.settings.sine_sweep);
                         let r = self.alg1.entry(key).or_insert_with(|| Alg1Result {
                             points: vec![None; grid.len()],
@@ -320,6 +320,8 @@ impl Results {
                             });
                         }
                     }
+                    // Algorithm 2 comes with the random-road test; the trade-off is below.
+                    Analysis::Alg2 | Analysis::Tradeoff => {}
                 }
             }
         }
@@ -451,8 +453,12 @@ fn ratio(a: f64, b: f64) -> Option<f64> {
 pub fn checks(results: &Results, project: &Project, index: usize) -> Option<Vec<engine::Check>> {
     let v = project.variants.get(index)?;
     let vehicle = project.vehicle(&v.vehicle)?;
-    let fr = results.fr_complete(project, index)?;
-    let bump = results.bump_fresh(project, index).map(|b| b.test.as_ref());
-    let noise = results.noise_fresh(project, index).map(|n| &n.outcome.test);
-    Some(engine::checks(vehicle, &fr, bump, noise, &project.settings))
+    let fr = results.fr_complete(project, index);
+    let bump = results.bump_fresh(project, index).map(|b| &b.test.summary);
+    let noise = results.noise_fresh(project, index).map(|n| &n.outcome.test.summary);
+    let times: Vec<&engine::TimeSummary> = bump.into_iter().chain(noise).collect();
+    if fr.is_none() && times.is_empty() {
+        return None;
+    }
+    Some(engine::checks(vehicle, &project.settings, fr.as_deref(), &times))
 }
