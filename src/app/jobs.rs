@@ -112,13 +112,20 @@ pub enum Task {
 }
 
 impl Task {
-    /// Simulated seconds, a proxy for the work (the integrator cost is linear in it).
+    /// Integration steps, the engine's own measure of the work.
     fn cost(&self, s: &Settings) -> f64 {
+        let dt = s.dt_s.max(1e-9);
         match self {
-            Task::Alg1 { f_hz, .. } => alg1_cost(s, *f_hz),
-            Task::Noise { .. } => s.noise.duration_s.max(0.1),
-            Task::Bump { .. } => s.bump.duration_s.max(0.1),
-            Task::Tradeoff { .. } => 0.05 * s.sine_sweep.points.max(1) as f64,
+            Task::Alg1 { model, f_hz, .. } => engine::alg1::cost_steps(model, s, *f_hz) as f64,
+            Task::Noise { .. } => s.noise.duration_s / dt,
+            Task::Bump { .. } => s.bump.duration_s / dt,
+            Task::Tradeoff { vehicle, c, .. } => {
+                let model = Model::passive("trade-off", crate::model::Plant::new(vehicle), *c);
+                engine::sine_grid(&s.sine_sweep)
+                    .iter()
+                    .map(|f| engine::alg1::cost_steps(&model, s, *f) as f64)
+                    .sum()
+            }
         }
     }
 
@@ -130,12 +137,6 @@ impl Task {
             Task::Tradeoff { vehicle, .. } => format!("Trade-off · {}", vehicle.name),
         }
     }
-}
-
-fn alg1_cost(s: &Settings, f_hz: f64) -> f64 {
-    let f = f_hz.max(1e-3);
-    let settle = (s.sine_sweep.settle_min_periods as f64 / f).max(s.sine_sweep.settle_min_s);
-    settle + s.sine_sweep.periods as f64 / f
 }
 
 pub struct Jobs {

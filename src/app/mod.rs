@@ -153,6 +153,7 @@ impl WorkbenchApp {
         if !app.project.variants.is_empty() {
             app.selection = Selection::Variant(0);
         }
+        install_fonts(&cc.egui_ctx);
         cc.egui_ctx.set_theme(if app.prefs.dark { egui::Theme::Dark } else { egui::Theme::Light });
         if let Some(p) = startup.path {
             app.open_now(&p);
@@ -917,6 +918,26 @@ impl WorkbenchApp {
     pub fn title(&self) -> &str {
         &self.title
     }
+}
+
+/// DejaVu Sans as a fallback font: the default fonts lack the combining marks of the
+/// chapter's notation (z̈, J̃c).
+pub fn install_fonts(ctx: &egui::Context) {
+    static DEJAVU: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+    ctx.add_font(egui::epaint::text::FontInsert::new(
+        "DejaVuSans",
+        egui::FontData::from_static(DEJAVU),
+        vec![
+            egui::epaint::text::InsertFontFamily {
+                family: egui::FontFamily::Proportional,
+                priority: egui::epaint::text::FontPriority::Highest,
+            },
+            egui::epaint::text::InsertFontFamily {
+                family: egui::FontFamily::Monospace,
+                priority: egui::epaint::text::FontPriority::Lowest,
+            },
+        ],
+    ));
 }
 
 fn fmt_duration(d: Duration) -> String {

@@ -396,7 +396,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
     let mut s = p.settings.clone();
     let mut ch = false;
     egui::Grid::new("settings-general").num_columns(2).striped(true).show(ui, |ui| {
-        ui.label("Reference variant").on_hover_text("Every normalised index (J~c, J~rh, Jc, Jrh) is relative to this variant");
+        ui.label("Reference variant").on_hover_text("Every normalised index (J̃c, J̃rh, Jc, Jrh) is relative to this variant");
         egui::ComboBox::from_id_salt("settings-reference")
             .selected_text(&s.reference)
             .show_ui(ui, |ui| {
@@ -434,11 +434,11 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
             });
         ui.end_row();
         ch |= num_row(ui, issues, "settings.dt_s", Spec::new("Time step dt", "ms", 0.001..=10.0, "Fixed RK4 step; must resolve wheel hop and controller switching").scale(1e3).decimals(4), &mut s.dt_s);
-        ch |= num_row(ui, issues, "settings.comfort_band_hz", Spec::new("Comfort band", "Hz", 0.1..=100.0, "Upper frequency of J~c").decimals(1), &mut s.comfort_band_hz);
-        ch |= num_row(ui, issues, "settings.roadholding_band_hz", Spec::new("Road-holding band", "Hz", 0.1..=100.0, "Upper frequency of J~rh").decimals(1), &mut s.roadholding_band_hz);
+        ch |= num_row(ui, issues, "settings.comfort_band_hz", Spec::new("Comfort band", "Hz", 0.1..=100.0, "Upper frequency of J̃c").decimals(1), &mut s.comfort_band_hz);
+        ch |= num_row(ui, issues, "settings.roadholding_band_hz", Spec::new("Road-holding band", "Hz", 0.1..=100.0, "Upper frequency of J̃rh").decimals(1), &mut s.roadholding_band_hz);
     });
     ui.add_space(4.0);
-    ui.collapsing("Sine sweep (Algorithm 1)", |ui| {
+    egui::CollapsingHeader::new("Sine sweep (Algorithm 1)").default_open(true).show(ui, |ui| {
         egui::Grid::new("settings-sine").num_columns(2).striped(true).show(ui, |ui| {
             let q = &mut s.sine_sweep;
             ch |= num_row(ui, issues, "settings.sine_sweep.f_min_hz", Spec::new("Lowest frequency", "Hz", 0.01..=100.0, "First point of the log grid"), &mut q.f_min_hz);
@@ -450,7 +450,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
             ch |= num_row(ui, issues, "settings.sine_sweep.settle_min_s", Spec::new("Settling time", "s", 0.0..=120.0, "...and at least this long (rounded up to whole periods)").decimals(1), &mut q.settle_min_s);
         });
     });
-    ui.collapsing("Random road (Algorithm 2, Jc, Jrh)", |ui| {
+    egui::CollapsingHeader::new("Random road (Algorithm 2, Jc, Jrh)").default_open(true).show(ui, |ui| {
         egui::Grid::new("settings-noise").num_columns(2).striped(true).show(ui, |ui| {
             let q = &mut s.noise;
             ch |= num_row(ui, issues, "settings.noise.duration_s", Spec::new("Duration T", "s", 1.0..=3600.0, "Simulated time of the broad-band test").decimals(1), &mut q.duration_s);
@@ -462,7 +462,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
             ch |= num_row(ui, issues, "settings.noise.f_max_hz", Spec::new("Highest frequency", "Hz", 0.1..=200.0, "Algorithm 2 is reported up to here").decimals(1), &mut q.f_max_hz);
         });
     });
-    ui.collapsing("Bump", |ui| {
+    egui::CollapsingHeader::new("Bump").default_open(true).show(ui, |ui| {
         egui::Grid::new("settings-bump").num_columns(2).striped(true).show(ui, |ui| {
             let q = &mut s.bump;
             ch |= num_row(ui, issues, "settings.bump.height_m", Spec::new("Height h", "cm", 0.1..=50.0, "Raised-cosine bump height").scale(100.0).decimals(1), &mut q.height_m);
@@ -471,7 +471,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
             ch |= num_row(ui, issues, "settings.bump.duration_s", Spec::new("Duration", "s", 0.1..=600.0, "Simulated time").decimals(2), &mut q.duration_s);
         });
     });
-    ui.collapsing("Trade-off sweep", |ui| {
+    egui::CollapsingHeader::new("Trade-off sweep").default_open(true).show(ui, |ui| {
         egui::Grid::new("settings-tradeoff").num_columns(2).striped(true).show(ui, |ui| {
             let q = &mut s.tradeoff;
             ch |= num_row(ui, issues, "settings.tradeoff.c_low", Spec::new("Lowest damping", "N·s/m", 1.0..=100000.0, "First passive damping of the sweep").decimals(0), &mut q.c_low);

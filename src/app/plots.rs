@@ -124,6 +124,8 @@ fn gain_y(f: f64, db: bool) -> Option<f64> {
 
 struct FrOutput {
     title: &'static str,
+    /// Where the curves usually leave room for the legend.
+    legend: Corner,
     /// Index in `FR_OUTPUTS`.
     index: usize,
     db_label: &'static str,
@@ -132,24 +134,28 @@ struct FrOutput {
 
 const FR_Z: FrOutput = FrOutput {
     title: "Chassis displacement",
+    legend: Corner::LeftBottom,
     index: 0,
     db_label: "|z/zr|² [dB]",
     lin_label: "|z/zr| [m/m]",
 };
 const FR_ZDD: FrOutput = FrOutput {
     title: "Chassis acceleration",
+    legend: Corner::LeftTop,
     index: 1,
-    db_label: "|z''/zr|² [dB re 1 (m/s²)²/m²]",
-    lin_label: "|z''/zr| [(m/s²)/m]",
+    db_label: "|z̈/zr|² [dB re 1 s⁻⁴]",
+    lin_label: "|z̈/zr| [(m/s²)/m]",
 };
 const FR_ZDEFT: FrOutput = FrOutput {
     title: "Tire deflection",
+    legend: Corner::LeftTop,
     index: 2,
     db_label: "|zdeft/zr|² [dB]",
     lin_label: "|zdeft/zr| [m/m]",
 };
 const FR_ZDEF: FrOutput = FrOutput {
     title: "Suspension deflection",
+    legend: Corner::LeftBottom,
     index: 3,
     db_label: "|zdef/zr|² [dB]",
     lin_label: "|zdef/zr| [m/m]",
@@ -208,7 +214,7 @@ fn fr_plot(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opts: &Vi
     let unit = if db { "dB" } else { "" };
     let plot = Plot::new(id)
         .height(height)
-        .legend(Legend::default().position(Corner::RightTop))
+        .legend(Legend::default().position(out.legend).follow_insertion_order(true))
         .x_axis_label("frequency [Hz]")
         .y_axis_label(y_label)
         .x_grid_spacer(log_grid)
@@ -353,6 +359,21 @@ pub fn display_scale(s: Signal) -> (f64, &'static str) {
     }
 }
 
+/// Symbol of a signal for axis titles.
+pub fn symbol(s: Signal) -> &'static str {
+    match s {
+        Signal::Zr => "zr",
+        Signal::Z => "z",
+        Signal::Zdd => "z̈",
+        Signal::Zt => "zt",
+        Signal::Zdeft => "zdeft",
+        Signal::Zdef => "zdef",
+        Signal::Force => "Fd",
+        Signal::C => "c",
+        Signal::Fn => "Fn",
+    }
+}
+
 pub fn time_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions, a: Analysis) -> TabOutput {
     let mut to = TabOutput::default();
     ui.horizontal_wrapped(|ui| {
@@ -402,11 +423,11 @@ pub fn time_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions, a
         for sig in chosen {
             let (scale, unit) = display_scale(sig);
             ui.label(RichText::new(sig.label()).strong());
-            let y_label = format!("{} [{unit}]", sig.label());
+            let y_label = format!("{} [{unit}]", symbol(sig));
             let plot_id = format!("time-{a:?}-{}", sig.csv_name());
             let resp = Plot::new(plot_id)
                 .height(h)
-                .legend(Legend::default().position(Corner::RightTop))
+                .legend(Legend::default().position(Corner::RightTop).follow_insertion_order(true))
                 .x_axis_label("time [s]")
                 .y_axis_label(y_label)
                 .link_axis(link, [true, false])
@@ -482,7 +503,7 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         let resp = Plot::new("indexes")
             .width(plot_w)
             .height(ui.available_height().max(200.0))
-            .legend(Legend::default().position(Corner::RightTop))
+            .legend(Legend::default().position(Corner::LeftTop).follow_insertion_order(true))
             .x_axis_label("index")
             .y_axis_label("index relative to the reference [-]")
             .x_grid_spacer(|input: GridInput| {
@@ -615,11 +636,31 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         })
         .collect();
     let hover_pts = pts.clone();
+    // Open on the region of the variants and the landmarks (the soft end of the sweep
+    // runs far up and would squeeze them); double-click returns here.
+    let mut xs: Vec<f64> = variant_pts.iter().map(|v| v.2).chain(marks.iter().map(|m| m.1)).collect();
+    let mut ys: Vec<f64> = variant_pts.iter().map(|v| v.3).chain(marks.iter().map(|m| m.2)).collect();
+    if xs.is_empty() {
+        xs = pts.iter().map(|p| p.1).collect();
+        ys = pts.iter().map(|p| p.2).collect();
+    }
+    let span = |v: &[f64]| {
+        let lo = v.iter().copied().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return (0.0, 2.0);
+        }
+        let pad = ((hi - lo) * 0.25).max(0.1);
+        ((lo - pad).max(0.0), hi + pad)
+    };
+    let (bx, by) = (span(&xs), span(&ys));
     let resp = Plot::new("tradeoff")
         .height(ui.available_height().max(200.0))
-        .legend(Legend::default().position(Corner::RightTop))
-        .x_axis_label("comfort index J~c [-]")
-        .y_axis_label("road-holding index J~rh [-]")
+        .legend(Legend::default().position(Corner::RightTop).follow_insertion_order(true))
+        .x_axis_label("comfort index J̃c [-]")
+        .y_axis_label("road-holding index J̃rh [-]")
+        .default_x_bounds(bx.0, bx.1)
+        .default_y_bounds(by.0, by.1)
         .label_formatter(move |pos: &HoverPosition| {
             let (name, position) = match pos {
                 HoverPosition::NearDataPoint { plot_name, position, .. } => (*plot_name, *position),
@@ -640,7 +681,7 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
             } else if !name.is_empty() {
                 s = format!("{name}\n");
             }
-            Some(format!("{s}J~c = {:.3}\nJ~rh = {:.3}", position.x, position.y))
+            Some(format!("{s}J̃c = {:.3}\nJ̃rh = {:.3}", position.x, position.y))
         })
         .show(ui, |pui| {
             for w in pts.windows(2) {
@@ -658,7 +699,7 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                         .radius(6.0)
                         .color(Color32::GRAY),
                 );
-                pui.text(Text::new("landmark label", PlotPoint::new(*x, *y), format!("  {name}")).anchor(egui::Align2::LEFT_BOTTOM));
+                pui.text(Text::new("passive landmarks", PlotPoint::new(*x, *y), format!("  {name}")).anchor(egui::Align2::LEFT_BOTTOM));
             }
             for (name, color, x, y) in &variant_pts {
                 pui.points(Points::new(name.clone(), vec![[*x, *y]]).shape(MarkerShape::Circle).filled(true).radius(6.0).color(*color));

@@ -411,7 +411,7 @@ impl Indexes {
     }
 }
 
-pub const INDEX_NAMES: [&str; 4] = ["J~c (freq.)", "J~rh (freq.)", "Jc (time)", "Jrh (time)"];
+pub const INDEX_NAMES: [&str; 4] = ["J̃c (freq.)", "J̃rh (freq.)", "Jc (time)", "Jrh (time)"];
 
 pub fn reference_index(project: &Project) -> Option<usize> {
     project
