@@ -7,7 +7,7 @@
 //! (the engine checks it inside its loops) and bumps the generation, so late messages of
 //! the old run are dropped.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
@@ -146,6 +146,8 @@ pub struct Jobs {
     cancel: Arc<AtomicBool>,
     pub progress: Option<RunProgress>,
     ctx: egui::Context,
+    /// Tasks executing on the pool right now (queued ones not counted).
+    active: Arc<AtomicUsize>,
 }
 
 impl Jobs {
@@ -158,11 +160,17 @@ impl Jobs {
             cancel: Arc::new(AtomicBool::new(false)),
             progress: None,
             ctx,
+            active: Arc::new(AtomicUsize::new(0)),
         }
     }
 
     pub fn is_running(&self) -> bool {
         self.progress.is_some()
+    }
+
+    /// Worker tasks still executing (a cancelled run's tasks leave within one engine check).
+    pub fn active_workers(&self) -> usize {
+        self.active.load(Ordering::Relaxed)
     }
 
     /// Stop the current run: workers see the flag within one engine check, queued tasks
@@ -209,11 +217,14 @@ impl Jobs {
             let road = road.clone();
             let cost = task.cost(&settings);
             let label: Arc<str> = task.label().into();
+            let active = self.active.clone();
             rayon::spawn(move || {
                 if cancel.load(Ordering::Relaxed) {
                     return;
                 }
+                active.fetch_add(1, Ordering::Relaxed);
                 let msg = run_task(task, &settings, &road, &cancel);
+                active.fetch_sub(1, Ordering::Relaxed);
                 if matches!(msg, Err(SimError::Cancelled)) || cancel.load(Ordering::Relaxed) {
                     return;
                 }

@@ -43,6 +43,8 @@ pub struct Prefs {
     pub auto_run: bool,
     pub tab: Tab,
     pub view: ViewOptions,
+    /// Frame build time in the status bar.
+    pub show_frame_time: bool,
 }
 
 impl Default for Prefs {
@@ -53,6 +55,7 @@ impl Default for Prefs {
             auto_run: false,
             tab: Tab::ComfortFr,
             view: ViewOptions::default(),
+            show_frame_time: true,
         }
     }
 }
@@ -204,6 +207,16 @@ impl WorkbenchApp {
     }
     pub fn progress(&self) -> Option<&jobs::RunProgress> {
         self.jobs.progress.as_ref()
+    }
+    pub fn active_workers(&self) -> usize {
+        self.jobs.active_workers()
+    }
+    pub fn prefs_mut(&mut self) -> &mut Prefs {
+        &mut self.prefs
+    }
+    /// Replace the status line (tests use it to make snapshots independent of timings).
+    pub fn set_status(&mut self, s: impl Into<String>) {
+        self.status = s.into();
     }
 
     /// Queue a command; it is applied at the end of the next frame.
@@ -394,7 +407,13 @@ impl WorkbenchApp {
             .collect();
         let settings_bad = self.issues.iter().any(|x| x.path.starts_with("settings") || x.path.starts_with("vehicles"));
         if settings_bad {
-            self.status = "Fix the problems marked in red before running.".into();
+            let first = self
+                .issues
+                .iter()
+                .find(|x| x.path.starts_with("settings") || x.path.starts_with("vehicles"))
+                .map(|x| x.to_string())
+                .unwrap_or_default();
+            self.status = format!("Fix the problems marked in red before running ({first}).");
             return;
         }
         let (tasks, problems) = self.results.plan(&self.project, &runnable, only.is_none());
@@ -774,7 +793,10 @@ impl WorkbenchApp {
             let err = widgets::error_color(ui);
             ui.label(&self.status);
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                ui.label(RichText::new(format!("frame {:.1} ms", self.frame_ms)).weak());
+                if self.prefs.show_frame_time {
+                    ui.label(RichText::new(format!("frame {:.1} ms", self.frame_ms)).weak())
+                        .on_hover_text("Time to build the last frame's user interface");
+                }
                 if !self.issues.is_empty() {
                     ui.label(RichText::new(format!("{} problem(s) in the project", self.issues.len())).color(err))
                         .on_hover_text(

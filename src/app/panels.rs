@@ -184,10 +184,10 @@ fn project_editor(ui: &mut Ui, p: &Project, out: &mut Vec<Command>) {
     ui.heading("Project");
     let mut name = p.name.clone();
     let mut description = p.description.clone();
-    ui.label("Name");
-    let a = ui.text_edit_singleline(&mut name).changed();
-    ui.label("Description");
-    let b = ui.text_edit_multiline(&mut description).changed();
+    let l = ui.label("Name");
+    let a = ui.text_edit_singleline(&mut name).labelled_by(l.id).changed();
+    let l = ui.label("Description");
+    let b = ui.text_edit_multiline(&mut description).labelled_by(l.id).changed();
     if a || b {
         out.push(Command::Edit(Edit::SetProjectInfo { name, description }));
     }
@@ -203,8 +203,8 @@ fn vehicle_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue]
     ui.heading(format!("Vehicle: {}", v0.name));
     let mut name = v0.name.clone();
     egui::Grid::new("vehicle-grid").num_columns(2).striped(true).show(ui, |ui| {
-        ui.label("Name").on_hover_text("Variants refer to the vehicle by this name");
-        if ui.text_edit_singleline(&mut name).changed() && !name.trim().is_empty() {
+        let l = ui.label("Name").on_hover_text("Variants refer to the vehicle by this name");
+        if ui.text_edit_singleline(&mut name).labelled_by(l.id).changed() && !name.trim().is_empty() {
             out.push(Command::Edit(Edit::RenameVehicle(i, name.clone())));
         }
         ui.end_row();
@@ -292,15 +292,15 @@ fn variant_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue]
         .collect();
     paths.push(pre.clone());
     egui::Grid::new("variant-grid").num_columns(2).striped(true).show(ui, |ui| {
-        ui.label("Name").on_hover_text("Unique name; plots, legends and CSV columns use it");
+        let l = ui.label("Name").on_hover_text("Unique name; plots, legends and CSV columns use it");
         let mut name = v0.name.clone();
-        if ui.text_edit_singleline(&mut name).changed() && !name.trim().is_empty() {
+        if ui.text_edit_singleline(&mut name).labelled_by(l.id).changed() && !name.trim().is_empty() {
             out.push(Command::Edit(Edit::RenameVariant(i, name)));
         }
         ui.end_row();
         issue_rows(ui, issues, &format!("{pre}.name"));
 
-        ui.label("Vehicle").on_hover_text("Quarter-car parameters this variant uses");
+        let l = ui.label("Vehicle").on_hover_text("Quarter-car parameters this variant uses");
         egui::ComboBox::from_id_salt("variant-vehicle")
             .selected_text(&v0.vehicle)
             .show_ui(ui, |ui| {
@@ -309,7 +309,9 @@ fn variant_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue]
                         out.push(Command::Edit(Edit::SetVariantVehicle(i, veh.name.clone())));
                     }
                 }
-            });
+            })
+            .response
+            .labelled_by(l.id);
         ui.end_row();
         issue_rows(ui, issues, &format!("{pre}.vehicle"));
 
@@ -350,7 +352,7 @@ fn variant_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue]
                 ch |= opt_row(ui, issues, &format!("{pre}.damper.controller_rate_hz"),
                     Spec::new("Controller rate", "Hz", 1.0..=100000.0, "Sample rate of the controller; off: every integration step").decimals(0),
                     1000.0, controller_rate_hz);
-                ui.label("Control law").on_hover_text(law_tooltip(law));
+                let l = ui.label("Control law").on_hover_text(law_tooltip(law));
                 egui::ComboBox::from_id_salt("variant-law")
                     .selected_text(law.label())
                     .width(200.0)
@@ -362,7 +364,9 @@ fn variant_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue]
                                 ch = true;
                             }
                         }
-                    });
+                    })
+                    .response
+                    .labelled_by(l.id);
                 ui.end_row();
                 match law {
                     ControlLaw::SkyhookLa { alpha, c_sky } => {
@@ -396,7 +400,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
     let mut s = p.settings.clone();
     let mut ch = false;
     egui::Grid::new("settings-general").num_columns(2).striped(true).show(ui, |ui| {
-        ui.label("Reference variant").on_hover_text("Every normalised index (J̃c, J̃rh, Jc, Jrh) is relative to this variant");
+        let l = ui.label("Reference variant").on_hover_text("Every normalised index (J̃c, J̃rh, Jc, Jrh) is relative to this variant");
         egui::ComboBox::from_id_salt("settings-reference")
             .selected_text(&s.reference)
             .show_ui(ui, |ui| {
@@ -406,10 +410,12 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                         ch = true;
                     }
                 }
-            });
+            })
+            .response
+            .labelled_by(l.id);
         ui.end_row();
         issue_rows(ui, issues, "settings.reference");
-        ui.label("Estimator").on_hover_text("Algorithm 1 estimate that feeds the plots and the frequency indexes");
+        let l = ui.label("Estimator").on_hover_text("Algorithm 1 estimate that feeds the plots and the frequency indexes");
         egui::ComboBox::from_id_salt("settings-estimator")
             .selected_text(match s.estimator {
                 Estimator::VarianceGain => "variance gain var(y)/var(zr)",
@@ -420,9 +426,11 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     .on_hover_text("Counts every harmonic a switching controller creates").changed();
                 ch |= ui.selectable_value(&mut s.estimator, Estimator::FirstHarmonic, "first harmonic |Y|²/|U|²")
                     .on_hover_text("Only the excitation frequency").changed();
-            });
+            })
+            .response
+            .labelled_by(l.id);
         ui.end_row();
-        ui.label("Index integrand").on_hover_text("What the frequency indexes integrate (methods §6); printed beside every index");
+        let l = ui.label("Index integrand").on_hover_text("What the frequency indexes integrate (methods §6); printed beside every index");
         egui::ComboBox::from_id_salt("settings-integrand")
             .selected_text(match s.integrand {
                 Integrand::GainSquared => "F (gain squared)",
@@ -431,7 +439,9 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
             .show_ui(ui, |ui| {
                 ch |= ui.selectable_value(&mut s.integrand, Integrand::GainSquared, "F (gain squared)").changed();
                 ch |= ui.selectable_value(&mut s.integrand, Integrand::VarianceGainSquared, "F² (variance gain squared)").changed();
-            });
+            })
+            .response
+            .labelled_by(l.id);
         ui.end_row();
         ch |= num_row(ui, issues, "settings.dt_s", Spec::new("Time step dt", "ms", 0.001..=10.0, "Fixed RK4 step; must resolve wheel hop and controller switching").scale(1e3).decimals(4), &mut s.dt_s);
         ch |= num_row(ui, issues, "settings.comfort_band_hz", Spec::new("Comfort band", "Hz", 0.1..=100.0, "Upper frequency of J̃c").decimals(1), &mut s.comfort_band_hz);

@@ -233,8 +233,11 @@ fn fr_plot(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opts: &Vi
             )),
         });
     let mut names = Vec::new();
+    // A legend in a bottom corner grows upwards: feed it in reverse to keep project order.
+    let bottom = matches!(out.legend, Corner::LeftBottom | Corner::RightBottom);
+    let ordered: Vec<&FrSeries> = if bottom { series.iter().rev().collect() } else { series.iter().collect() };
     let resp = plot.show(ui, |pui| {
-        for s in series {
+        for s in ordered {
             let color = if s.stale { stale_color(s.color) } else { s.color };
             let label = if s.stale { format!("{} (stale)", s.name) } else { s.name.clone() };
             let pts: Vec<[f64; 2]> = s

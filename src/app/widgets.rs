@@ -105,10 +105,10 @@ fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Respo
 /// A grid row for a SI `f64`; returns true when the user changed it.
 pub fn num_row(ui: &mut Ui, issues: &[ValidationIssue], path: &str, spec: Spec, value: &mut f64) -> bool {
     let tip = range_text(&spec);
-    ui.label(spec.label).on_hover_text(&tip);
+    let l = ui.label(spec.label).on_hover_text(&tip);
     let mut shown = *value * spec.scale;
     let invalid = issues_at(issues, path).next().is_some();
-    let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
+    let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip).labelled_by(l.id);
     ui.end_row();
     issue_rows(ui, issues, path);
     if r.changed() && shown.is_finite() {
@@ -166,7 +166,7 @@ pub fn int_row<T: egui::emath::Numeric>(
         range.start().to_f64(),
         range.end().to_f64()
     );
-    ui.label(label).on_hover_text(&tip);
+    let l = ui.label(label).on_hover_text(&tip);
     let mut dv = DragValue::new(value)
         .range(range)
         .clamp_existing_to_range(false)
@@ -175,7 +175,7 @@ pub fn int_row<T: egui::emath::Numeric>(
         dv = dv.suffix(format!(" {unit}"));
     }
     let invalid = issues_at(issues, path).next().is_some();
-    let r = ui.add(dv).on_hover_text(&tip);
+    let r = ui.add(dv).on_hover_text(&tip).labelled_by(l.id);
     if invalid {
         ui.painter().rect_stroke(
             r.rect.expand(1.0),

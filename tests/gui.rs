@@ -1,0 +1,362 @@
+//! The workbench driven through egui_kittest: the same `WorkbenchApp` the binary runs,
+//! without a display. Runs use a coarse copy of the book study so that they take seconds.
+//!
+//! Image snapshots need a wgpu adapter (on Debian the software Vulkan driver from
+//! `mesa-vulkan-drivers`); without one they print why and pass.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use suspension_workbench::app::commands::{Command, Edit, Tab};
+use suspension_workbench::app::engine::Analysis;
+use suspension_workbench::app::{Startup, WorkbenchApp};
+use suspension_workbench::project::{self, Damper, Project};
+
+const SIZE: [f32; 2] = [1400.0, 860.0];
+
+/// The book study with grids and durations cut down to keep each run short.
+fn coarse_project() -> Project {
+    let mut p = project::examples::default_project();
+    let s = &mut p.settings;
+    s.sine_sweep.points = 12;
+    s.sine_sweep.f_min_hz = 0.5;
+    s.sine_sweep.f_max_hz = 30.0;
+    s.sine_sweep.periods = 3;
+    s.sine_sweep.settle_min_periods = 2;
+    s.sine_sweep.settle_min_s = 0.5;
+    s.noise.duration_s = 5.0;
+    s.noise.skip_s = 1.0;
+    s.noise.welch_resolution_hz = 0.5;
+    s.bump.duration_s = 1.0;
+    s.tradeoff.points = 8;
+    let issues = project::validate(&p);
+    assert!(issues.is_empty(), "coarse project invalid: {issues:?}");
+    p
+}
+
+fn write_project(dir: &Path, name: &str, p: &Project) -> PathBuf {
+    let path = dir.join(name);
+    project::save_file(p, &path).expect("write test project");
+    path
+}
+
+fn harness_with(startup: Startup) -> Harness<'static, WorkbenchApp> {
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .build_eframe(move |cc| WorkbenchApp::new(cc, startup));
+    h.state_mut().prefs_mut().show_frame_time = false;
+    h.step();
+    h
+}
+
+fn harness_on(path: &Path) -> Harness<'static, WorkbenchApp> {
+    harness_with(Startup {
+        path: Some(path.to_path_buf()),
+        fresh_prefs: true,
+        ..Default::default()
+    })
+}
+
+/// Step frames until `done` holds, at most `timeout` (never `Harness::run` while jobs run).
+fn step_until(h: &mut Harness<'_, WorkbenchApp>, timeout: Duration, done: impl Fn(&WorkbenchApp) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(start.elapsed() < timeout, "timed out after {timeout:?}: {}", h.state().status());
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn run_all_and_wait(h: &mut Harness<'_, WorkbenchApp>) {
+    h.get_by_label("Run all").click();
+    h.step();
+    h.step();
+    step_until(h, Duration::from_secs(240), |a| !a.is_running());
+    h.step();
+}
+
+fn open_tab(h: &mut Harness<'_, WorkbenchApp>, tab: Tab) {
+    h.get_by_label(tab.label()).click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().tab(), tab);
+}
+
+#[test]
+fn opens_runs_and_every_tab_shows_its_plot() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "book-motorcycle.ron", &coarse_project());
+    let mut h = harness_on(&path);
+    assert_eq!(h.state().path(), Some(path.as_path()));
+    assert!(h.state().error_message().is_none());
+    assert!(h.state().title().starts_with("book-motorcycle.ron - "), "{}", h.state().title());
+    run_all_and_wait(&mut h);
+    assert!(h.state().status().starts_with("Run finished"), "{}", h.state().status());
+
+    let names: Vec<String> = h.state().project().variants.iter().map(|v| v.name.clone()).collect();
+    for tab in Tab::ALL {
+        open_tab(&mut h, tab);
+        let out = h.state().tab_output().clone();
+        assert!(!out.items.is_empty(), "{tab:?} drew nothing");
+        assert!(out.stale.is_empty(), "{tab:?}: stale {:?}", out.stale);
+        match tab {
+            Tab::Checks => {}
+            Tab::Tradeoff => {
+                assert!(out.items.iter().any(|i| i == "passive sweep"));
+                for n in &names {
+                    assert!(out.items.contains(n), "{tab:?} lacks {n}");
+                }
+            }
+            _ => {
+                assert!(out.rect.is_some(), "{tab:?} has no plot rect");
+                for n in &names {
+                    assert!(out.items.iter().any(|i| i.starts_with(n.as_str())), "{tab:?} lacks {n}");
+                }
+            }
+        }
+    }
+    // The indexes of the reference are exactly 1.
+    let p = h.state().project().clone();
+    let r = suspension_workbench::app::results::reference_index(&p).expect("reference");
+    let ix = suspension_workbench::app::results::indexes(h.state().results(), &p, r);
+    for v in ix.values() {
+        assert!((v.expect("index computed") - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn editing_one_variant_reruns_only_that_variant() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "p.ron", &coarse_project());
+    let mut h = harness_on(&path);
+    run_all_and_wait(&mut h);
+    let before = h.state().results().computed_log.len();
+    let i = h.state().project().variants.iter().position(|v| v.name == "skyhook").expect("skyhook variant");
+    let Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law } =
+        h.state().project().variants[i].damper.clone()
+    else {
+        panic!("skyhook is semi-active")
+    };
+    h.state_mut().push(Command::Edit(Edit::SetDamper(
+        i,
+        Damper::SemiActive { c_min: c_min * 1.2, c_max, actuator_hz, controller_rate_hz, law },
+    )));
+    h.step();
+    assert!(h.state().is_dirty());
+    assert!(h.state().title().contains('*'));
+    // Until it re-runs, its plots show the old result marked stale.
+    open_tab(&mut h, Tab::ComfortFr);
+    assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
+    let shown = h.state().results().shown(h.state().project(), i, Analysis::Alg1).expect("old result shown");
+    assert!(shown.stale);
+
+    run_all_and_wait(&mut h);
+    let log = &h.state().results().computed_log[before..];
+    assert!(!log.is_empty());
+    assert!(log.iter().all(|(name, _)| name == "skyhook"), "re-ran {log:?}");
+    open_tab(&mut h, Tab::ComfortFr);
+    assert!(h.state().tab_output().stale.is_empty());
+
+    // Undo brings the old inputs back, whose results are still cached: nothing to run.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.step();
+    h.step();
+    assert!(!h.state().is_dirty(), "undo restores the saved project");
+    let n = h.state().results().computed_log.len();
+    run_all_and_wait(&mut h);
+    assert_eq!(h.state().results().computed_log.len(), n);
+    assert_eq!(h.state().status(), "Every result is up to date.");
+}
+
+#[test]
+fn add_and_delete_variants_with_undo() {
+    let mut h = harness_with(Startup { project: Some(coarse_project()), fresh_prefs: true, ..Default::default() });
+    let n = h.state().project().variants.len();
+    // The "Add" beside "Variants" (the other one is the vehicle menu).
+    let adds = h.get_all_by_label("Add").count();
+    assert_eq!(adds, 2);
+    h.get_all_by_label("Add").last().expect("add button").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().project().variants.len(), n + 1);
+    let added = h.state().project().variants[n].name.clone();
+    assert!(h.state().project().variants.iter().filter(|v| v.name == added).count() == 1);
+    let issues = project::validate(h.state().project());
+    assert!(issues.is_empty(), "{issues:?}");
+
+    // Delete the selected (new) variant with the button under the list.
+    h.get_by_label("Delete").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().project().variants.len(), n);
+    assert!(h.state().project().variant(&added).is_none());
+
+    h.state_mut().push(Command::Undo);
+    h.step();
+    assert_eq!(h.state().project().variants.len(), n + 1);
+    h.state_mut().push(Command::Redo);
+    h.step();
+    assert_eq!(h.state().project().variants.len(), n);
+    h.state_mut().push(Command::Edit(Edit::DuplicateVariant(0)));
+    h.step();
+    assert_eq!(h.state().project().variants.len(), n + 1);
+    assert_eq!(h.state().project().variants[1].damper, h.state().project().variants[0].damper);
+}
+
+#[test]
+fn save_and_reopen_gives_the_same_project() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut p = coarse_project();
+    p.name = "round trip".into();
+    let mut h = harness_with(Startup { project: Some(p), fresh_prefs: true, ..Default::default() });
+    h.state_mut().push(Command::Edit(Edit::MoveVariant(2, 1)));
+    h.state_mut().push(Command::Edit(Edit::SetVariantColor(0, [1, 2, 3])));
+    h.step();
+    assert!(h.state().is_dirty());
+    let path = dir.path().join("saved.ron");
+    h.state_mut().push(Command::SaveTo(path.clone()));
+    h.step();
+    assert!(h.state().error_message().is_none(), "{:?}", h.state().error_message());
+    assert!(!h.state().is_dirty());
+    assert!(h.state().title().starts_with("saved.ron - "));
+    let saved = h.state().project().clone();
+
+    let h2 = harness_on(&path);
+    assert_eq!(h2.state().project(), &saved);
+    assert_eq!(project::load_file(&path).expect("reload"), saved);
+}
+
+#[test]
+fn a_broken_file_shows_an_error_and_keeps_the_project() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let broken = dir.path().join("broken.ron");
+    std::fs::write(&broken, "(version: 1, vehicles: [ oops").expect("write");
+    let mut h = harness_with(Startup { project: Some(coarse_project()), fresh_prefs: true, ..Default::default() });
+    let before = h.state().project().clone();
+    h.state_mut().push(Command::OpenPath(broken.clone()));
+    h.step();
+    h.step();
+    let msg = h.state().error_message().expect("an error is shown").to_string();
+    assert!(msg.contains("broken.ron"), "{msg}");
+    assert_eq!(h.state().project(), &before);
+    assert!(h.state().path().is_none());
+    // The message is on screen, and OK closes it.
+    // (a few frames: the modal fades in)
+    h.run_steps(5);
+    assert!(h.query_by_label("Could not open the project").is_some());
+    h.get_by_label("OK").click();
+    h.step();
+    assert!(h.state().error_message().is_none());
+}
+
+#[test]
+fn invalid_values_show_where_the_field_is() {
+    let mut p = coarse_project();
+    let i = p.variants.iter().position(|v| matches!(v.damper, Damper::SemiActive { .. })).expect("semi-active");
+    if let Damper::SemiActive { c_min, .. } = &mut p.variants[i].damper {
+        *c_min = -5.0;
+    }
+    let issues = project::validate(&p);
+    let issue = issues.iter().find(|x| x.path == format!("variants[{i}].damper.c_min")).expect("validator flags c_min");
+    let mut h = harness_with(Startup { project: Some(p), fresh_prefs: true, ..Default::default() });
+    h.state_mut().push(Command::Select(suspension_workbench::app::commands::Selection::Variant(i)));
+    h.step();
+    h.step();
+    assert!(h.query_by_label(&issue.message).is_some(), "message under the field: {}", issue.message);
+}
+
+#[test]
+fn cancel_stops_the_workers_quickly() {
+    // The full-size study: far more work than the test waits for.
+    let mut h = harness_with(Startup { fresh_prefs: true, ..Default::default() });
+    h.state_mut().push(Command::RunAll);
+    h.step();
+    step_until(&mut h, Duration::from_secs(30), |a| a.active_workers() > 0);
+    assert!(h.state().is_running());
+    h.key_press(egui::Key::Escape);
+    h.step();
+    let t0 = Instant::now();
+    assert!(!h.state().is_running());
+    assert!(h.state().status().contains("cancelled"), "{}", h.state().status());
+    while h.state().active_workers() > 0 {
+        assert!(t0.elapsed() < Duration::from_millis(500), "workers still busy after cancel");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    println!("workers stopped {:?} after cancel", t0.elapsed());
+}
+
+// ------------------------------------------------------------------------------------------
+// Image snapshots (wgpu on the software Vulkan driver)
+
+fn wgpu_renderer() -> Option<egui_kittest::wgpu::WgpuTestRenderer> {
+    let r = std::panic::catch_unwind(egui_kittest::wgpu::WgpuTestRenderer::new);
+    if r.is_err() {
+        println!("SKIPPED image snapshots: no wgpu adapter (install mesa-vulkan-drivers for lavapipe)");
+    }
+    r.ok()
+}
+
+#[test]
+fn snapshots_of_comfort_indexes_and_tradeoff() {
+    let Some(renderer) = wgpu_renderer() else { return };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "book-motorcycle.ron", &coarse_project());
+    let startup = Startup { path: Some(path), fresh_prefs: true, ..Default::default() };
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .renderer(renderer)
+        .build_eframe(move |cc| WorkbenchApp::new(cc, startup));
+    h.state_mut().prefs_mut().show_frame_time = false;
+    h.step();
+    run_all_and_wait(&mut h);
+    let opts = egui_kittest::SnapshotOptions::new().threshold(2.0).max_failed_pixels(400);
+    for (tab, name) in [(Tab::ComfortFr, "comfort_fr"), (Tab::Indexes, "indexes"), (Tab::Tradeoff, "tradeoff")] {
+        open_tab(&mut h, tab);
+        h.state_mut().set_status("Run finished.");
+        h.remove_cursor();
+        h.step();
+        h.step();
+        h.snapshot_options(name, &opts);
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// Frame time
+
+/// `cargo test --release --test gui -- --ignored --nocapture frame_time`
+#[test]
+#[ignore = "measurement, prints frame build times"]
+fn frame_time_per_tab_with_ten_variants() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut p = coarse_project();
+    p.settings.sine_sweep.points = 100;
+    p.settings.noise.duration_s = 60.0;
+    p.settings.noise.skip_s = 10.0;
+    p.settings.noise.welch_resolution_hz = 0.1;
+    p.settings.bump.duration_s = 2.0;
+    p.settings.tradeoff.points = 50;
+    assert_eq!(p.variants.len(), 10);
+    let path = write_project(dir.path(), "ten.ron", &p);
+    let mut h = harness_on(&path);
+    run_all_and_wait(&mut h);
+    h.state_mut().view_options_mut().alg2 = true;
+    println!("tab                 app ui (ms): mean   max   | harness step (ms): mean");
+    for tab in Tab::ALL {
+        open_tab(&mut h, tab);
+        let (mut sum, mut max, mut step_sum) = (0.0f32, 0.0f32, 0.0f64);
+        let n = 60;
+        for _ in 0..n {
+            // Move the pointer over the plot so hover read-outs are part of the frame.
+            h.hover_at(egui::pos2(900.0, 300.0));
+            let t = Instant::now();
+            h.step();
+            step_sum += t.elapsed().as_secs_f64() * 1e3;
+            let f = h.state().frame_ms;
+            sum += f;
+            max = max.max(f);
+        }
+        println!("{:<20}{:>18.2} {:>6.2} | {:>10.2}", tab.label(), sum / n as f32, max, step_sum / n as f64);
+    }
+}
