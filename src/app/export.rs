@@ -1,5 +1,6 @@
-//! PNG export through the viewport screenshot: the whole window, or the current plot alone
-//! (cropped to its rect). Cropping and PNG encoding run on a worker thread.
+//! Writing exported PNGs. Pictures drawn off-screen (`offscreen`) are encoded here on a worker
+//! thread; without a wgpu device the viewport screenshot is used instead (the window's own
+//! pixels, cropped to the plot for a single-plot export).
 
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -68,6 +69,21 @@ impl Exporter {
             });
         });
         ctx.request_repaint();
+    }
+
+    /// Encode and write `img` on a worker thread; the outcome comes from `poll`.
+    pub fn save_async(&mut self, img: image::RgbaImage, path: PathBuf, ctx: &egui::Context) {
+        self.in_flight = true;
+        let tx = self.tx.clone();
+        let ctx = ctx.clone();
+        std::thread::spawn(move || {
+            let r = img
+                .save_with_format(&path, image::ImageFormat::Png)
+                .map(|_| path.clone())
+                .map_err(|e| format!("{}: {e}", path.display()));
+            let _ = tx.send(r);
+            ctx.request_repaint();
+        });
     }
 
     pub fn poll(&mut self) -> Vec<Result<PathBuf, String>> {

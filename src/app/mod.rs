@@ -10,6 +10,7 @@ pub mod defaults;
 pub mod export;
 pub mod files;
 pub mod jobs;
+pub mod offscreen;
 pub mod panels;
 pub mod plots;
 pub mod results;
@@ -114,9 +115,16 @@ pub struct WorkbenchApp {
     actions: Vec<Action>,
     tab_output: TabOutput,
     run_started: Option<Instant>,
+    /// A PNG export waiting for the end of the frame.
+    pending_png: Option<(PathBuf, Purpose)>,
+    /// Outer rect of the central panel last frame.
+    central_rect: egui::Rect,
     /// Wall time of building the last frame's UI, ms.
     pub frame_ms: f32,
 }
+
+/// Exports are drawn at this multiple of the screen's pixel density.
+pub const EXPORT_DENSITY: f32 = 2.0;
 
 impl WorkbenchApp {
     pub fn new(cc: &eframe::CreationContext<'_>, startup: Startup) -> WorkbenchApp {
@@ -151,6 +159,8 @@ impl WorkbenchApp {
             actions: actions(),
             tab_output: TabOutput::default(),
             run_started: None,
+            pending_png: None,
+            central_rect: egui::Rect::NOTHING,
             frame_ms: 0.0,
         };
         if !app.project.variants.is_empty() {
@@ -331,15 +341,12 @@ impl WorkbenchApp {
                     self.continue_after_confirm(next);
                 }
             }
-            Purpose::ExportWindowPng => {
-                self.exporter.request(path, None);
-            }
+            Purpose::ExportWindowPng => self.pending_png = Some((path, purpose)),
             Purpose::ExportPlotPng => {
-                let rect = self.tab_output.rect;
-                if rect.is_none() {
+                if self.tab_output.rect.is_none() {
                     self.error = Some(("Nothing to export".into(), "This tab has no plot to export.".into()));
                 } else {
-                    self.exporter.request(path, rect);
+                    self.pending_png = Some((path, purpose));
                 }
             }
             Purpose::ExportCsv => self.export_csv(&path),
@@ -936,6 +943,50 @@ impl WorkbenchApp {
         }
     }
 
+    /// Every panel of the window.
+    fn draw(&mut self, ui: &mut Ui) {
+        egui::Panel::top("menu-bar").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("status-bar").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("project-panel")
+            .resizable(true)
+            .default_size(380.0)
+            .size_range(260.0..=700.0)
+            .show(ui, |ui| self.left_panel(ui));
+        self.central_rect = egui::CentralPanel::default().show(ui, |ui| self.central(ui)).response.rect;
+    }
+
+    /// Draw the window (or the current tab, cropped to its plots) again off-screen at
+    /// `EXPORT_DENSITY` times the screen density; the PNG is encoded on a worker thread.
+    fn export_offscreen(&mut self, ctx: &egui::Context, rs: &eframe::egui_wgpu::RenderState, path: PathBuf, purpose: Purpose) {
+        let ppp = ctx.pixels_per_point() * EXPORT_DENSITY;
+        let saved_queue = std::mem::take(&mut self.queue);
+        let saved_output = self.tab_output.clone();
+        let plot_ids = saved_output.plot_ids.clone();
+        let result = if purpose == Purpose::ExportPlotPng {
+            let size = self.central_rect.size();
+            offscreen::render(rs, ctx, size, ppp, &plot_ids, &mut |ui| {
+                egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+            })
+            .and_then(|img| {
+                let rect = self.tab_output.rect.ok_or("the plot was not drawn")?;
+                Ok(offscreen::crop(&img, rect.expand(6.0), ppp))
+            })
+        } else {
+            let size = ctx.content_rect().size();
+            offscreen::render(rs, ctx, size, ppp, &plot_ids, &mut |ui| self.draw(ui))
+        };
+        self.queue = saved_queue;
+        self.tab_output = saved_output;
+        match result {
+            Ok(img) => {
+                self.status = format!("Exporting {} ({}x{} px)...", path.display(), img.width(), img.height());
+                self.exporter.save_async(img, path, ctx);
+            }
+            Err(e) => self.error = Some(("Could not export".into(), e)),
+        }
+    }
+
     /// The window title as last set.
     pub fn title(&self) -> &str {
         &self.title
@@ -972,22 +1023,24 @@ fn fmt_duration(d: Duration) -> String {
 }
 
 impl eframe::App for WorkbenchApp {
-    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
         let t0 = Instant::now();
         let ctx = ui.ctx().clone();
         self.poll_background();
         self.handle_input(&ctx);
-        egui::Panel::top("menu-bar").show(ui, |ui| self.menu_bar(ui));
-        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
-        egui::Panel::bottom("status-bar").show(ui, |ui| self.status_bar(ui));
-        egui::Panel::left("project-panel")
-            .resizable(true)
-            .default_size(380.0)
-            .size_range(260.0..=700.0)
-            .show(ui, |ui| self.left_panel(ui));
-        egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+        self.draw(ui);
         self.modals(&ctx);
         self.apply_queue(&ctx);
+        if let Some((path, purpose)) = self.pending_png.take() {
+            match frame.wgpu_render_state().cloned() {
+                Some(rs) => self.export_offscreen(&ctx, &rs, path, purpose),
+                // No wgpu device (another renderer): the window's own pixels.
+                None => {
+                    let crop = if purpose == Purpose::ExportPlotPng { self.tab_output.rect } else { None };
+                    self.exporter.request(path, crop);
+                }
+            }
+        }
         self.exporter.tick(&ctx);
         self.update_title(&ctx);
         self.frame_ms = t0.elapsed().as_secs_f32() * 1e3;

@@ -54,6 +54,25 @@ pub struct TabOutput {
     pub items: Vec<String>,
     /// Variants whose shown result is stale.
     pub stale: Vec<String>,
+    /// Ids of the plots drawn (their memories hold zoom and hidden legend entries).
+    pub plot_ids: Vec<egui::Id>,
+}
+
+impl TabOutput {
+    fn grow(&mut self, r: egui::Rect) {
+        self.rect = Some(match self.rect {
+            Some(x) => x.union(r),
+            None => r,
+        });
+    }
+}
+
+/// A plot id independent of where the plot sits in the UI tree, so that exports drawn in
+/// another context find the same plot memory.
+fn plot_id(to: &mut TabOutput, name: impl std::hash::Hash + std::fmt::Debug) -> egui::Id {
+    let id = egui::Id::unique(("sw-plot", name));
+    to.plot_ids.push(id);
+    id
 }
 
 fn stale_color(c: Color32) -> Color32 {
@@ -208,11 +227,17 @@ pub fn fr_series(p: &Project, r: &Results) -> Vec<FrSeries> {
 }
 
 fn fr_plot(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opts: &ViewOptions, height: f32, to: &mut TabOutput) {
+    let r = ui.scope(|ui| fr_plot_inner(ui, id, out, series, opts, height, to)).response.rect;
+    to.grow(r);
+}
+
+fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opts: &ViewOptions, height: f32, to: &mut TabOutput) {
     let db = opts.db;
     let y_label = if db { out.db_label } else { out.lin_label };
     ui.label(RichText::new(out.title).strong());
     let unit = if db { "dB" } else { "" };
     let plot = Plot::new(id)
+        .id(plot_id(to, id))
         .height(height)
         .legend(Legend::default().position(out.legend).follow_insertion_order(true))
         .x_axis_label("frequency [Hz]")
@@ -271,11 +296,8 @@ fn fr_plot(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opts: &Vi
             }
         }
     });
+    let _ = resp;
     to.items.extend(names);
-    to.rect = Some(match to.rect {
-        Some(r) => r.union(resp.response.rect),
-        None => resp.response.rect,
-    });
 }
 
 fn empty_hint(ui: &mut Ui, what: &str) {
@@ -425,10 +447,13 @@ pub fn time_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions, a
     egui::ScrollArea::vertical().show(ui, |ui| {
         for sig in chosen {
             let (scale, unit) = display_scale(sig);
+            let section = ui.scope(|ui| {
             ui.label(RichText::new(sig.label()).strong());
             let y_label = format!("{} [{unit}]", symbol(sig));
-            let plot_id = format!("time-{a:?}-{}", sig.csv_name());
-            let resp = Plot::new(plot_id)
+            let plot_id_name = format!("time-{a:?}-{}", sig.csv_name());
+            let id = plot_id(&mut to, &plot_id_name);
+            Plot::new(&plot_id_name)
+                .id(id)
                 .height(h)
                 .legend(Legend::default().position(Corner::RightTop).follow_insertion_order(true))
                 .x_axis_label("time [s]")
@@ -458,11 +483,9 @@ pub fn time_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions, a
                         pui.line(Line::new(label, PlotPoints::from(pts)).color(color).width(1.3).id(name));
                     }
                 });
-            to.items.extend(series.iter().map(|s| format!("{} {}", s.0, sig.csv_name())));
-            to.rect = Some(match to.rect {
-                Some(r) => r.union(resp.response.rect),
-                None => resp.response.rect,
             });
+            to.grow(section.response.rect);
+            to.items.extend(series.iter().map(|s| format!("{} {}", s.0, sig.csv_name())));
         }
     });
     to
@@ -503,7 +526,9 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     let width = 0.8 / n;
     ui.horizontal_top(|ui| {
         let plot_w = (ui.available_width() - 380.0).max(300.0);
-        let resp = Plot::new("indexes")
+        let id = plot_id(&mut to, "indexes");
+        let section = ui.scope(|ui| { Plot::new("indexes")
+            .id(id)
             .width(plot_w)
             .height(ui.available_height().max(200.0))
             .legend(Legend::default().position(Corner::LeftTop).follow_insertion_order(true))
@@ -542,9 +567,10 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                             .element_formatter(Box::new(|b, _| format!("{}\n{:.3}", b.name, b.value))),
                     );
                 }
-            });
+            })
+        });
         to.items.extend(rows.iter().map(|r| r.0.clone()));
-        to.rect = Some(resp.response.rect);
+        to.grow(section.response.rect);
         ui.vertical(|ui| {
             egui::ScrollArea::vertical().id_salt("index-table").show(ui, |ui| {
                 egui::Grid::new("index-table-grid").striped(true).num_columns(5).show(ui, |ui| {
@@ -657,7 +683,9 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         ((lo - pad).max(0.0), hi + pad)
     };
     let (bx, by) = (span(&xs), span(&ys));
-    let resp = Plot::new("tradeoff")
+    let id = plot_id(&mut to, "tradeoff");
+    let section = ui.scope(|ui| { Plot::new("tradeoff")
+        .id(id)
         .height(ui.available_height().max(200.0))
         .legend(Legend::default().position(Corner::RightTop).follow_insertion_order(true))
         .x_axis_label("comfort index J̃c [-]")
@@ -712,10 +740,11 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                         .anchor(egui::Align2::LEFT_TOP),
                 );
             }
-        });
+        })
+    });
     to.items.push("passive sweep".into());
     to.items.extend(variant_pts.iter().map(|v| v.0.clone()));
-    to.rect = Some(resp.response.rect);
+    to.grow(section.response.rect);
     to
 }
 

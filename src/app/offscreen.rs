@@ -1,0 +1,178 @@
+//! Off-screen rendering for PNG export at a higher pixel density than the screen.
+//!
+//! A viewport screenshot can only have the window's own pixels. For report-quality pictures
+//! the same UI code is run once more in a separate egui context at `pixels_per_point`
+//! times the density, tessellated and drawn with egui_wgpu into a texture on the window's
+//! own wgpu device, and read back. Plot views (zoom, hidden legend entries) are carried over
+//! by copying the plots' memories.
+
+use std::sync::mpsc::channel;
+use std::time::Duration;
+
+use eframe::egui_wgpu::{self, RenderState, ScreenDescriptor};
+use egui::{Id, Pos2, Rect, Ui, Vec2, ViewportId};
+
+/// Passes run before the one that is drawn: fonts load and plots size their axes and
+/// legends in the first passes.
+const WARM_UP_PASSES: usize = 3;
+
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Draw `draw` into an image of `size` points at `ppp` pixels per point.
+///
+/// `like` gives the style, fonts and plot memories (for `plot_ids`) to reproduce.
+pub fn render(
+    rs: &RenderState,
+    like: &egui::Context,
+    size: Vec2,
+    ppp: f32,
+    plot_ids: &[Id],
+    draw: &mut dyn FnMut(&mut Ui),
+) -> Result<image::RgbaImage, String> {
+    if !(size.x >= 1.0 && size.y >= 1.0 && ppp > 0.0) {
+        return Err("nothing to render".into());
+    }
+    let ctx = egui::Context::default();
+    super::install_fonts(&ctx);
+    ctx.set_theme(like.theme());
+    ctx.set_style_of(like.theme(), (*like.style_of(like.theme())).clone());
+    ctx.all_styles_mut(|s| s.animation_time = 0.0);
+    for id in plot_ids {
+        if let Some(m) = egui_plot::PlotMemory::load(like, *id) {
+            m.store(&ctx, *id);
+        }
+    }
+    let mut input = egui::RawInput {
+        screen_rect: Some(Rect::from_min_size(Pos2::ZERO, size)),
+        ..Default::default()
+    };
+    if let Some(v) = input.viewports.get_mut(&ViewportId::ROOT) {
+        v.native_pixels_per_point = Some(ppp);
+    }
+    let mut renderer = egui_wgpu::Renderer::new(&rs.device, FORMAT, egui_wgpu::RendererOptions::default());
+    let mut output = None;
+    for _ in 0..=WARM_UP_PASSES {
+        let out = ctx.run_ui(input.clone(), |ui| draw(ui));
+        for (id, deltas) in &out.textures_delta.set {
+            for delta in deltas {
+                renderer.update_texture(&rs.device, &rs.queue, *id, delta);
+            }
+        }
+        for id in &out.textures_delta.free {
+            renderer.free_texture(id);
+        }
+        output = Some(out);
+    }
+    let output = output.ok_or("no pass ran")?;
+    let ppp = ctx.pixels_per_point();
+    let px = [(size.x * ppp).round() as u32, (size.y * ppp).round() as u32];
+    let screen = ScreenDescriptor {
+        pixels_per_point: ppp,
+        size_in_pixels: px,
+    };
+    let jobs = ctx.tessellate(output.shapes, ppp);
+    let mut encoder = rs
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("export") });
+    let user = renderer.update_buffers(&rs.device, &rs.queue, &mut encoder, &jobs, &screen);
+    let texture = rs.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("export target"),
+        size: wgpu::Extent3d {
+            width: px[0],
+            height: px[1],
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let bg = like.style_of(like.theme()).visuals.panel_fill;
+    {
+        let mut pass = encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("export pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: f64::from(bg.r()) / 255.0,
+                            g: f64::from(bg.g()) / 255.0,
+                            b: f64::from(bg.b()) / 255.0,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                    depth_slice: None,
+                })],
+                ..Default::default()
+            })
+            .forget_lifetime();
+        renderer.render(&mut pass, &jobs, &screen);
+    }
+    // Read the texture back through a buffer with rows padded to the copy alignment.
+    let unpadded = px[0] as usize * 4;
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize;
+    let padded = unpadded.div_ceil(align) * align;
+    let buffer = rs.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("export readback"),
+        size: (padded * px[1] as usize) as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded as u32),
+                rows_per_image: None,
+            },
+        },
+        wgpu::Extent3d {
+            width: px[0],
+            height: px[1],
+            depth_or_array_layers: 1,
+        },
+    );
+    let index = rs.queue.submit(user.into_iter().chain(std::iter::once(encoder.finish())));
+    let slice = buffer.slice(..);
+    let (tx, rx) = channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    rs.device
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(index),
+            timeout: Some(Duration::from_secs(20)),
+        })
+        .map_err(|e| format!("GPU: {e}"))?;
+    rx.recv()
+        .map_err(|e| format!("GPU read-back: {e}"))?
+        .map_err(|e| format!("GPU read-back: {e}"))?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| format!("GPU read-back: {e}"))?;
+    let mut pixels = Vec::with_capacity(unpadded * px[1] as usize);
+    for row in data.chunks_exact(padded) {
+        pixels.extend_from_slice(&row[..unpadded]);
+    }
+    drop(data);
+    buffer.unmap();
+    image::RgbaImage::from_raw(px[0], px[1], pixels).ok_or_else(|| "image size mismatch".to_string())
+}
+
+/// Crop `img` to `rect` (points at `ppp` pixels per point).
+pub fn crop(img: &image::RgbaImage, rect: Rect, ppp: f32) -> image::RgbaImage {
+    let (w, h) = (img.width(), img.height());
+    let x0 = ((rect.min.x * ppp).floor().max(0.0) as u32).min(w);
+    let y0 = ((rect.min.y * ppp).floor().max(0.0) as u32).min(h);
+    let x1 = ((rect.max.x * ppp).ceil().max(0.0) as u32).min(w);
+    let y1 = ((rect.max.y * ppp).ceil().max(0.0) as u32).min(h);
+    image::imageops::crop_imm(img, x0, y0, x1.saturating_sub(x0).max(1), y1.saturating_sub(y0).max(1)).to_image()
+}
