@@ -970,7 +970,7 @@ impl WorkbenchApp {
             })
             .and_then(|img| {
                 let rect = self.tab_output.rect.ok_or("the plot was not drawn")?;
-                Ok(offscreen::crop(&img, rect.expand(6.0), ppp))
+                Ok(offscreen::crop(&img, rect.expand2(egui::vec2(6.0, 2.0)), ppp))
             })
         } else {
             let size = ctx.content_rect().size();

@@ -107,6 +107,46 @@ pub fn log_grid(input: GridInput) -> Vec<GridMark> {
     marks
 }
 
+/// Linear axis marks on a 1-2-5 sequence, about six labelled steps across the view
+/// (egui_plot's default decade spacer can leave a plot with a single labelled line).
+pub fn nice_grid(input: GridInput) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    let span = hi - lo;
+    if !(lo.is_finite() && hi.is_finite()) || span <= 0.0 {
+        return Vec::new();
+    }
+    let raw = span / 6.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let minor = step / 5.0;
+    let mut marks = Vec::new();
+    let first = (lo / minor).ceil() as i64;
+    let last = (hi / minor).floor() as i64;
+    if last - first > 400 {
+        return marks;
+    }
+    for k in first..=last {
+        let v = k as f64 * minor;
+        let major = (k % 5) == 0;
+        marks.push(GridMark {
+            value: v,
+            step_size: if major { step } else { minor },
+        });
+    }
+    marks
+}
+
+/// Tick label of a `nice_grid` mark, with the decimals its step needs.
+pub fn nice_tick(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let decimals = (-(mark.step_size.log10().floor())).clamp(0.0, 9.0) as usize;
+    let v = if mark.value.abs() < mark.step_size * 1e-6 { 0.0 } else { mark.value };
+    format!("{v:.decimals$}")
+}
+
 pub fn format_hz(f: f64) -> String {
     if f >= 100.0 {
         format!("{f:.0}")
@@ -244,6 +284,8 @@ fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opt
         .y_axis_label(y_label)
         .x_grid_spacer(log_grid)
         .x_axis_formatter(log_tick)
+        .y_grid_spacer(nice_grid)
+        .y_axis_formatter(nice_tick)
         .allow_double_click_reset(true)
         .label_formatter(move |pos: &HoverPosition| match pos {
             HoverPosition::NearDataPoint { plot_name, position, .. } => Some(format!(
@@ -458,6 +500,10 @@ pub fn time_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions, a
                 .legend(Legend::default().position(Corner::RightTop).follow_insertion_order(true))
                 .x_axis_label("time [s]")
                 .y_axis_label(y_label)
+                .x_grid_spacer(nice_grid)
+                .x_axis_formatter(nice_tick)
+                .y_grid_spacer(nice_grid)
+                .y_axis_formatter(nice_tick)
                 .link_axis(link, [true, false])
                 .link_cursor(link, [true, false])
                 .label_formatter(move |pos: &HoverPosition| match pos {
@@ -550,6 +596,8 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
             })
             .include_y(0.0)
             .include_y(1.2)
+            .y_grid_spacer(nice_grid)
+        .y_axis_formatter(nice_tick)
             .show(ui, |pui| {
                 pui.hline(HLine::new("reference = 1", 1.0).color(Color32::GRAY).style(LineStyle::dashed_loose()));
                 for (j, (name, color, vals)) in rows.iter().enumerate() {
@@ -692,6 +740,10 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         .y_axis_label("road-holding index J̃rh [-]")
         .default_x_bounds(bx.0, bx.1)
         .default_y_bounds(by.0, by.1)
+        .x_grid_spacer(nice_grid)
+        .x_axis_formatter(nice_tick)
+        .y_grid_spacer(nice_grid)
+        .y_axis_formatter(nice_tick)
         .label_formatter(move |pos: &HoverPosition| {
             let (name, position) = match pos {
                 HoverPosition::NearDataPoint { plot_name, position, .. } => (*plot_name, *position),
@@ -730,12 +782,16 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                         .radius(6.0)
                         .color(Color32::GRAY),
                 );
-                pui.text(Text::new("passive landmarks", PlotPoint::new(*x, *y), format!("  {name}")).anchor(egui::Align2::LEFT_BOTTOM));
+                pui.text(
+                    Text::new("passive landmarks", PlotPoint::new(*x, *y), RichText::new(format!("  {name}")).size(12.5))
+                        .color(Color32::GRAY)
+                        .anchor(egui::Align2::LEFT_BOTTOM),
+                );
             }
             for (name, color, x, y) in &variant_pts {
                 pui.points(Points::new(name.clone(), vec![[*x, *y]]).shape(MarkerShape::Circle).filled(true).radius(6.0).color(*color));
                 pui.text(
-                    Text::new(name.clone(), PlotPoint::new(*x, *y), format!("  {name}"))
+                    Text::new(name.clone(), PlotPoint::new(*x, *y), RichText::new(format!("  {name}")).size(13.5))
                         .color(*color)
                         .anchor(egui::Align2::LEFT_TOP),
                 );
