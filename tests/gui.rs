@@ -60,10 +60,18 @@ fn harness_on(path: &Path) -> Harness<'static, WorkbenchApp> {
 }
 
 /// Step frames until `done` holds, at most `timeout` (never `Harness::run` while jobs run).
-fn step_until(h: &mut Harness<'_, WorkbenchApp>, timeout: Duration, done: impl Fn(&WorkbenchApp) -> bool) {
+fn step_until(
+    h: &mut Harness<'_, WorkbenchApp>,
+    timeout: Duration,
+    done: impl Fn(&WorkbenchApp) -> bool,
+) {
     let start = Instant::now();
     while !done(h.state()) {
-        assert!(start.elapsed() < timeout, "timed out after {timeout:?}: {}", h.state().status());
+        assert!(
+            start.elapsed() < timeout,
+            "timed out after {timeout:?}: {}",
+            h.state().status()
+        );
         h.step();
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -91,11 +99,25 @@ fn opens_runs_and_every_tab_shows_its_plot() {
     let mut h = harness_on(&path);
     assert_eq!(h.state().path(), Some(path.as_path()));
     assert!(h.state().error_message().is_none());
-    assert!(h.state().title().starts_with("book-motorcycle.ron - "), "{}", h.state().title());
+    assert!(
+        h.state().title().starts_with("book-motorcycle.ron - "),
+        "{}",
+        h.state().title()
+    );
     run_all_and_wait(&mut h);
-    assert!(h.state().status().starts_with("Run finished"), "{}", h.state().status());
+    assert!(
+        h.state().status().starts_with("Run finished"),
+        "{}",
+        h.state().status()
+    );
 
-    let names: Vec<String> = h.state().project().variants.iter().map(|v| v.name.clone()).collect();
+    let names: Vec<String> = h
+        .state()
+        .project()
+        .variants
+        .iter()
+        .map(|v| v.name.clone())
+        .collect();
     for tab in Tab::ALL {
         open_tab(&mut h, tab);
         let out = h.state().tab_output().clone();
@@ -112,7 +134,10 @@ fn opens_runs_and_every_tab_shows_its_plot() {
             _ => {
                 assert!(out.rect.is_some(), "{tab:?} has no plot rect");
                 for n in &names {
-                    assert!(out.items.iter().any(|i| i.starts_with(n.as_str())), "{tab:?} lacks {n}");
+                    assert!(
+                        out.items.iter().any(|i| i.starts_with(n.as_str())),
+                        "{tab:?} lacks {n}"
+                    );
                 }
             }
         }
@@ -133,15 +158,32 @@ fn editing_one_variant_reruns_only_that_variant() {
     let mut h = harness_on(&path);
     run_all_and_wait(&mut h);
     let before = h.state().results().computed_log.len();
-    let i = h.state().project().variants.iter().position(|v| v.name == "skyhook").expect("skyhook variant");
-    let Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law } =
-        h.state().project().variants[i].damper.clone()
+    let i = h
+        .state()
+        .project()
+        .variants
+        .iter()
+        .position(|v| v.name == "skyhook")
+        .expect("skyhook variant");
+    let Damper::SemiActive {
+        c_min,
+        c_max,
+        actuator_hz,
+        controller_rate_hz,
+        law,
+    } = h.state().project().variants[i].damper.clone()
     else {
         panic!("skyhook is semi-active")
     };
     h.state_mut().push(Command::Edit(Edit::SetDamper(
         i,
-        Damper::SemiActive { c_min: c_min * 1.2, c_max, actuator_hz, controller_rate_hz, law },
+        Damper::SemiActive {
+            c_min: c_min * 1.2,
+            c_max,
+            actuator_hz,
+            controller_rate_hz,
+            law,
+        },
     )));
     h.step();
     assert!(h.state().is_dirty());
@@ -149,13 +191,20 @@ fn editing_one_variant_reruns_only_that_variant() {
     // Until it re-runs, its plots show the old result marked stale.
     open_tab(&mut h, Tab::ComfortFr);
     assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
-    let shown = h.state().results().shown(h.state().project(), i, Analysis::Alg1).expect("old result shown");
+    let shown = h
+        .state()
+        .results()
+        .shown(h.state().project(), i, Analysis::Alg1)
+        .expect("old result shown");
     assert!(shown.stale);
 
     run_all_and_wait(&mut h);
     let log = &h.state().results().computed_log[before..];
     assert!(!log.is_empty());
-    assert!(log.iter().all(|(name, _)| name == "skyhook"), "re-ran {log:?}");
+    assert!(
+        log.iter().all(|(name, _)| name == "skyhook"),
+        "re-ran {log:?}"
+    );
     open_tab(&mut h, Tab::ComfortFr);
     assert!(h.state().tab_output().stale.is_empty());
 
@@ -172,17 +221,32 @@ fn editing_one_variant_reruns_only_that_variant() {
 
 #[test]
 fn add_and_delete_variants_with_undo() {
-    let mut h = harness_with(Startup { project: Some(coarse_project()), fresh_prefs: true, ..Default::default() });
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
     let n = h.state().project().variants.len();
     // The "Add" beside "Variants" (the other one is the vehicle menu).
     let adds = h.get_all_by_label("Add").count();
     assert_eq!(adds, 2);
-    h.get_all_by_label("Add").last().expect("add button").click();
+    h.get_all_by_label("Add")
+        .last()
+        .expect("add button")
+        .click();
     h.step();
     h.step();
     assert_eq!(h.state().project().variants.len(), n + 1);
     let added = h.state().project().variants[n].name.clone();
-    assert!(h.state().project().variants.iter().filter(|v| v.name == added).count() == 1);
+    assert!(
+        h.state()
+            .project()
+            .variants
+            .iter()
+            .filter(|v| v.name == added)
+            .count()
+            == 1
+    );
     let issues = project::validate(h.state().project());
     assert!(issues.is_empty(), "{issues:?}");
 
@@ -202,7 +266,10 @@ fn add_and_delete_variants_with_undo() {
     h.state_mut().push(Command::Edit(Edit::DuplicateVariant(0)));
     h.step();
     assert_eq!(h.state().project().variants.len(), n + 1);
-    assert_eq!(h.state().project().variants[1].damper, h.state().project().variants[0].damper);
+    assert_eq!(
+        h.state().project().variants[1].damper,
+        h.state().project().variants[0].damper
+    );
 }
 
 #[test]
@@ -210,15 +277,24 @@ fn save_and_reopen_gives_the_same_project() {
     let dir = tempfile::tempdir().expect("temp dir");
     let mut p = coarse_project();
     p.name = "round trip".into();
-    let mut h = harness_with(Startup { project: Some(p), fresh_prefs: true, ..Default::default() });
+    let mut h = harness_with(Startup {
+        project: Some(p),
+        fresh_prefs: true,
+        ..Default::default()
+    });
     h.state_mut().push(Command::Edit(Edit::MoveVariant(2, 1)));
-    h.state_mut().push(Command::Edit(Edit::SetVariantColor(0, [1, 2, 3])));
+    h.state_mut()
+        .push(Command::Edit(Edit::SetVariantColor(0, [1, 2, 3])));
     h.step();
     assert!(h.state().is_dirty());
     let path = dir.path().join("saved.ron");
     h.state_mut().push(Command::SaveTo(path.clone()));
     h.step();
-    assert!(h.state().error_message().is_none(), "{:?}", h.state().error_message());
+    assert!(
+        h.state().error_message().is_none(),
+        "{:?}",
+        h.state().error_message()
+    );
     assert!(!h.state().is_dirty());
     assert!(h.state().title().starts_with("saved.ron - "));
     let saved = h.state().project().clone();
@@ -233,12 +309,20 @@ fn a_broken_file_shows_an_error_and_keeps_the_project() {
     let dir = tempfile::tempdir().expect("temp dir");
     let broken = dir.path().join("broken.ron");
     std::fs::write(&broken, "(version: 1, vehicles: [ oops").expect("write");
-    let mut h = harness_with(Startup { project: Some(coarse_project()), fresh_prefs: true, ..Default::default() });
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
     let before = h.state().project().clone();
     h.state_mut().push(Command::OpenPath(broken.clone()));
     h.step();
     h.step();
-    let msg = h.state().error_message().expect("an error is shown").to_string();
+    let msg = h
+        .state()
+        .error_message()
+        .expect("an error is shown")
+        .to_string();
     assert!(msg.contains("broken.ron"), "{msg}");
     assert_eq!(h.state().project(), &before);
     assert!(h.state().path().is_none());
@@ -254,24 +338,44 @@ fn a_broken_file_shows_an_error_and_keeps_the_project() {
 #[test]
 fn invalid_values_show_where_the_field_is() {
     let mut p = coarse_project();
-    let i = p.variants.iter().position(|v| matches!(v.damper, Damper::SemiActive { .. })).expect("semi-active");
+    let i = p
+        .variants
+        .iter()
+        .position(|v| matches!(v.damper, Damper::SemiActive { .. }))
+        .expect("semi-active");
     if let Damper::SemiActive { c_min, .. } = &mut p.variants[i].damper {
         *c_min = -5.0;
     }
     let issues = project::validate(&p);
-    let issue = issues.iter().find(|x| x.path == format!("variants[{i}].damper.c_min")).expect("validator flags c_min");
-    let mut h = harness_with(Startup { project: Some(p), fresh_prefs: true, ..Default::default() });
-    h.state_mut().push(Command::Select(suspension_workbench::app::commands::Selection::Variant(i)));
+    let issue = issues
+        .iter()
+        .find(|x| x.path == format!("variants[{i}].damper.c_min"))
+        .expect("validator flags c_min");
+    let mut h = harness_with(Startup {
+        project: Some(p),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    h.state_mut().push(Command::Select(
+        suspension_workbench::app::commands::Selection::Variant(i),
+    ));
     h.step();
     h.step();
-    assert!(h.query_by_label(&issue.message).is_some(), "message under the field: {}", issue.message);
+    assert!(
+        h.query_by_label(&issue.message).is_some(),
+        "message under the field: {}",
+        issue.message
+    );
 }
 
 #[test]
 fn cancel_stops_the_workers_quickly() {
     // The full-size study: far more work than the test waits for.
-    let mut h = harness_with(Startup { fresh_prefs: true, ..Default::default() });
-    h.state_mut().push(Command::RunAll);
+    let mut h = harness_with(Startup {
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    h.key_press(egui::Key::F5);
     h.step();
     step_until(&mut h, Duration::from_secs(30), |a| a.active_workers() > 0);
     assert!(h.state().is_running());
@@ -279,12 +383,83 @@ fn cancel_stops_the_workers_quickly() {
     h.step();
     let t0 = Instant::now();
     assert!(!h.state().is_running());
-    assert!(h.state().status().contains("cancelled"), "{}", h.state().status());
+    assert!(
+        h.state().status().contains("cancelled"),
+        "{}",
+        h.state().status()
+    );
     while h.state().active_workers() > 0 {
-        assert!(t0.elapsed() < Duration::from_millis(500), "workers still busy after cancel");
+        assert!(
+            t0.elapsed() < Duration::from_millis(500),
+            "workers still busy after cancel"
+        );
         std::thread::sleep(Duration::from_millis(2));
     }
     println!("workers stopped {:?} after cancel", t0.elapsed());
+}
+
+#[test]
+fn closing_with_unsaved_changes_asks_first() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    h.state_mut()
+        .push(Command::Edit(Edit::SetVariantVisible(0, false)));
+    h.step();
+    assert!(h.state().is_dirty());
+    h.state_mut().push(Command::Quit);
+    h.run_steps(5);
+    assert!(h.query_by_label("Unsaved changes").is_some());
+    // Cancel keeps everything as it was.
+    h.get_all_by_label("Cancel")
+        .last()
+        .expect("modal cancel")
+        .click();
+    h.run_steps(3);
+    assert!(h.query_by_label("Unsaved changes").is_none());
+    assert!(h.state().is_dirty());
+    assert!(!h.state().project().variants[0].visible);
+}
+
+/// Fields of one CSV line (commas inside double quotes do not split).
+fn csv_fields(line: &str) -> usize {
+    let mut quoted = false;
+    1 + line
+        .chars()
+        .filter(|c| {
+            if *c == '"' {
+                quoted = !quoted;
+            }
+            *c == ',' && !quoted
+        })
+        .count()
+}
+
+#[test]
+fn every_tab_exports_its_data_as_csv() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "p.ron", &coarse_project());
+    let mut h = harness_on(&path);
+    run_all_and_wait(&mut h);
+    let p = h.state().project().clone();
+    let n = p.variants.len();
+    let opts = suspension_workbench::app::plots::ViewOptions::default();
+    for tab in Tab::ALL {
+        let csv = suspension_workbench::app::plots::tab_csv(tab, &p, h.state().results(), &opts);
+        let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
+        assert!(lines.len() > n, "{tab:?}: {} lines", lines.len());
+        let cols = csv_fields(lines[0]);
+        for l in &lines[1..] {
+            assert_eq!(csv_fields(l), cols, "{tab:?}: {l}");
+        }
+        if tab != Tab::Tradeoff {
+            for v in &p.variants {
+                assert!(csv.contains(&v.name), "{tab:?} lacks {}", v.name);
+            }
+        }
+    }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -293,17 +468,25 @@ fn cancel_stops_the_workers_quickly() {
 fn wgpu_renderer() -> Option<egui_kittest::wgpu::WgpuTestRenderer> {
     let r = std::panic::catch_unwind(egui_kittest::wgpu::WgpuTestRenderer::new);
     if r.is_err() {
-        println!("SKIPPED image snapshots: no wgpu adapter (install mesa-vulkan-drivers for lavapipe)");
+        println!(
+            "SKIPPED image snapshots: no wgpu adapter (install mesa-vulkan-drivers for lavapipe)"
+        );
     }
     r.ok()
 }
 
 #[test]
 fn snapshots_of_comfort_indexes_and_tradeoff() {
-    let Some(renderer) = wgpu_renderer() else { return };
+    let Some(renderer) = wgpu_renderer() else {
+        return;
+    };
     let dir = tempfile::tempdir().expect("temp dir");
     let path = write_project(dir.path(), "book-motorcycle.ron", &coarse_project());
-    let startup = Startup { path: Some(path), fresh_prefs: true, ..Default::default() };
+    let startup = Startup {
+        path: Some(path),
+        fresh_prefs: true,
+        ..Default::default()
+    };
     let mut h = Harness::builder()
         .with_size(SIZE)
         .renderer(renderer)
@@ -311,8 +494,14 @@ fn snapshots_of_comfort_indexes_and_tradeoff() {
     h.state_mut().prefs_mut().show_frame_time = false;
     h.step();
     run_all_and_wait(&mut h);
-    let opts = egui_kittest::SnapshotOptions::new().threshold(2.0).max_failed_pixels(400);
-    for (tab, name) in [(Tab::ComfortFr, "comfort_fr"), (Tab::Indexes, "indexes"), (Tab::Tradeoff, "tradeoff")] {
+    let opts = egui_kittest::SnapshotOptions::new()
+        .threshold(2.0)
+        .max_failed_pixels(400);
+    for (tab, name) in [
+        (Tab::ComfortFr, "comfort_fr"),
+        (Tab::Indexes, "indexes"),
+        (Tab::Tradeoff, "tradeoff"),
+    ] {
         open_tab(&mut h, tab);
         h.state_mut().set_status("Run finished.");
         h.remove_cursor();
@@ -357,6 +546,12 @@ fn frame_time_per_tab_with_ten_variants() {
             sum += f;
             max = max.max(f);
         }
-        println!("{:<20}{:>18.2} {:>6.2} | {:>10.2}", tab.label(), sum / n as f32, max, step_sum / n as f64);
+        println!(
+            "{:<20}{:>18.2} {:>6.2} | {:>10.2}",
+            tab.label(),
+            sum / n as f32,
+            max,
+            step_sum / n as f64
+        );
     }
 }

@@ -38,7 +38,10 @@ pub enum Edit {
     /// All parameters but the name.
     SetVehicle(usize, Box<Vehicle>),
     SetSettings(Box<Settings>),
-    SetProjectInfo { name: String, description: String },
+    SetProjectInfo {
+        name: String,
+        description: String,
+    },
 }
 
 /// Colours given to new variants, in order (matplotlib's tab10, readable on both themes).
@@ -140,7 +143,9 @@ impl Edit {
                 Ok(Some(Selection::Variant(p.variants.len() - 1)))
             }
             Edit::DuplicateVariant(i) => {
-                let Some(v) = p.variants.get(i) else { return bad("variant") };
+                let Some(v) = p.variants.get(i) else {
+                    return bad("variant");
+                };
                 let mut copy = v.clone();
                 copy.name = unique_name(&format!("{}-copy", v.name), |n| p.variant(n).is_some());
                 copy.color = next_color(p);
@@ -181,22 +186,30 @@ impl Edit {
                 Ok(None)
             }
             Edit::SetVariantVehicle(i, name) => {
-                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                let Some(v) = p.variants.get_mut(i) else {
+                    return bad("variant");
+                };
                 v.vehicle = name;
                 Ok(None)
             }
             Edit::SetVariantColor(i, c) => {
-                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                let Some(v) = p.variants.get_mut(i) else {
+                    return bad("variant");
+                };
                 v.color = c;
                 Ok(None)
             }
             Edit::SetVariantVisible(i, b) => {
-                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                let Some(v) = p.variants.get_mut(i) else {
+                    return bad("variant");
+                };
                 v.visible = b;
                 Ok(None)
             }
             Edit::SetDamper(i, d) => {
-                let Some(v) = p.variants.get_mut(i) else { return bad("variant") };
+                let Some(v) = p.variants.get_mut(i) else {
+                    return bad("variant");
+                };
                 v.damper = d;
                 Ok(None)
             }
@@ -211,14 +224,18 @@ impl Edit {
                 Ok(Some(Selection::Vehicle(p.vehicles.len() - 1)))
             }
             Edit::DuplicateVehicle(i) => {
-                let Some(v) = p.vehicles.get(i) else { return bad("vehicle") };
+                let Some(v) = p.vehicles.get(i) else {
+                    return bad("vehicle");
+                };
                 let mut copy = v.clone();
                 copy.name = unique_name(&format!("{}-copy", v.name), |n| p.vehicle(n).is_some());
                 p.vehicles.insert(i + 1, copy);
                 Ok(Some(Selection::Vehicle(i + 1)))
             }
             Edit::DeleteVehicle(i) => {
-                let Some(v) = p.vehicles.get(i) else { return bad("vehicle") };
+                let Some(v) = p.vehicles.get(i) else {
+                    return bad("vehicle");
+                };
                 let users: Vec<&str> = p
                     .variants
                     .iter()
@@ -264,7 +281,9 @@ impl Edit {
                 Ok(None)
             }
             Edit::SetVehicle(i, v) => {
-                let Some(slot) = p.vehicles.get_mut(i) else { return bad("vehicle") };
+                let Some(slot) = p.vehicles.get_mut(i) else {
+                    return bad("vehicle");
+                };
                 let name = std::mem::take(&mut slot.name);
                 *slot = *v;
                 slot.name = name;
@@ -393,10 +412,22 @@ pub fn actions() -> Vec<Action> {
         a(C::Redo, "Redo", sc(CMD_SHIFT, Key::Z)),
         a(C::Undo, "Undo", sc(Modifiers::COMMAND, Key::Z)),
         a(C::RunAll, "Run all", sc(Modifiers::NONE, Key::F5)),
-        a(C::RunSelected, "Run selected", sc(Modifiers::SHIFT, Key::F5)),
+        a(
+            C::RunSelected,
+            "Run selected",
+            sc(Modifiers::SHIFT, Key::F5),
+        ),
         a(C::Cancel, "Cancel run", sc(Modifiers::NONE, Key::Escape)),
-        a(C::ExportWindowPng, "Export window as PNG...", sc(CMD_SHIFT, Key::E)),
-        a(C::ExportPlotPng, "Export plot as PNG...", sc(Modifiers::COMMAND, Key::E)),
+        a(
+            C::ExportWindowPng,
+            "Export window as PNG...",
+            sc(CMD_SHIFT, Key::E),
+        ),
+        a(
+            C::ExportPlotPng,
+            "Export plot as PNG...",
+            sc(Modifiers::COMMAND, Key::E),
+        ),
         a(C::ExportCsv, "Export plot data as CSV...", None),
         a(C::ToggleTheme, "Toggle dark/light theme", None),
     ]

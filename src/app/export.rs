@@ -41,7 +41,11 @@ impl Exporter {
 
     /// Export the next clean frame to `path`, cropped to `crop` (points) if given.
     pub fn request(&mut self, path: PathBuf, crop: Option<Rect>) {
-        self.pending = Some(Pending { path, crop, wait: 2 });
+        self.pending = Some(Pending {
+            path,
+            crop,
+            wait: 2,
+        });
     }
 
     /// Call once per frame.
@@ -96,7 +100,12 @@ impl Exporter {
 }
 
 /// Crop `image` to `crop` (in points, `ppp` pixels per point) and write it as PNG.
-pub fn encode(image: &ColorImage, crop: Option<Rect>, ppp: f32, path: &std::path::Path) -> Result<(), String> {
+pub fn encode(
+    image: &ColorImage,
+    crop: Option<Rect>,
+    ppp: f32,
+    path: &std::path::Path,
+) -> Result<(), String> {
     let [w, h] = image.size;
     let (x0, y0, x1, y1) = match crop {
         Some(r) => (
@@ -114,7 +123,11 @@ pub fn encode(image: &ColorImage, crop: Option<Rect>, ppp: f32, path: &std::path
     for y in y0..y1 {
         for x in x0..x1 {
             let c = image.pixels[y * w + x];
-            buf.put_pixel((x - x0) as u32, (y - y0) as u32, image::Rgba(c.to_srgba_unmultiplied()));
+            buf.put_pixel(
+                (x - x0) as u32,
+                (y - y0) as u32,
+                image::Rgba(c.to_srgba_unmultiplied()),
+            );
         }
     }
     buf.save_with_format(path, image::ImageFormat::Png)

@@ -94,7 +94,9 @@ impl Dialogs {
         let tx = self.tx.clone();
         let ctx = ctx.clone();
         let dir = suggested.parent().map(Path::to_path_buf);
-        let file_name = suggested.file_name().map(|f| f.to_string_lossy().to_string());
+        let file_name = suggested
+            .file_name()
+            .map(|f| f.to_string_lossy().to_string());
         std::thread::spawn(move || {
             let start = Instant::now();
             let ext = purpose.extension();
@@ -157,7 +159,10 @@ impl Dialogs {
                 if ui.button("OK").clicked() || enter {
                     let t = prompt.text.trim();
                     if !t.is_empty() {
-                        accepted = Some((prompt.purpose, with_extension(PathBuf::from(t), prompt.purpose)));
+                        accepted = Some((
+                            prompt.purpose,
+                            with_extension(PathBuf::from(t), prompt.purpose),
+                        ));
                     }
                     close = true;
                 }
@@ -180,7 +185,10 @@ impl Default for Dialogs {
 }
 
 fn with_extension(p: PathBuf, purpose: Purpose) -> PathBuf {
-    if purpose == Purpose::Open || p.extension().is_some_and(|e| e.eq_ignore_ascii_case(purpose.extension())) {
+    if purpose == Purpose::Open
+        || p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case(purpose.extension()))
+    {
         p
     } else {
         let mut s = p.into_os_string();

@@ -228,10 +228,7 @@ impl Jobs {
                 if matches!(msg, Err(SimError::Cancelled)) || cancel.load(Ordering::Relaxed) {
                     return;
                 }
-                let msg = match msg {
-                    Ok(m) => Some(m),
-                    Err(_) => None,
-                };
+                let msg = msg.ok();
                 let _ = tx.send(Envelope {
                     generation,
                     msg,

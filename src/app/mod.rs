@@ -135,7 +135,9 @@ impl WorkbenchApp {
                 .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
                 .unwrap_or_default()
         };
-        let project = startup.project.unwrap_or_else(project::examples::default_project);
+        let project = startup
+            .project
+            .unwrap_or_else(project::examples::default_project);
         let mut app = WorkbenchApp {
             saved: project.clone(),
             issues: project::validate(&project),
@@ -167,7 +169,11 @@ impl WorkbenchApp {
             app.selection = Selection::Variant(0);
         }
         install_fonts(&cc.egui_ctx);
-        cc.egui_ctx.set_theme(if app.prefs.dark { egui::Theme::Dark } else { egui::Theme::Light });
+        cc.egui_ctx.set_theme(if app.prefs.dark {
+            egui::Theme::Dark
+        } else {
+            egui::Theme::Light
+        });
         if let Some(p) = startup.path {
             app.open_now(&p);
         }
@@ -294,7 +300,11 @@ impl WorkbenchApp {
                 self.status = if self.issues.is_empty() {
                     format!("Opened {}.", path.display())
                 } else {
-                    format!("Opened {}: {} problem(s) to fix before running.", path.display(), self.issues.len())
+                    format!(
+                        "Opened {}: {} problem(s) to fix before running.",
+                        path.display(),
+                        self.issues.len()
+                    )
                 };
                 if self.prefs.auto_run {
                     self.start_run(None);
@@ -302,7 +312,10 @@ impl WorkbenchApp {
             }
             Err(e) => {
                 self.error = Some(("Could not open the project".into(), e.to_string()));
-                self.status = format!("Could not open {}; the current project is unchanged.", path.display());
+                self.status = format!(
+                    "Could not open {}; the current project is unchanged.",
+                    path.display()
+                );
             }
         }
     }
@@ -324,10 +337,20 @@ impl WorkbenchApp {
     }
 
     fn export_csv(&mut self, path: &Path) {
-        let text = plots::tab_csv(self.prefs.tab, &self.project, &self.results, &self.prefs.view);
+        let text = plots::tab_csv(
+            self.prefs.tab,
+            &self.project,
+            &self.results,
+            &self.prefs.view,
+        );
         match std::fs::write(path, text) {
             Ok(()) => self.status = format!("Exported {}.", path.display()),
-            Err(e) => self.error = Some(("Could not export".into(), format!("{}: {e}", path.display()))),
+            Err(e) => {
+                self.error = Some((
+                    "Could not export".into(),
+                    format!("{}: {e}", path.display()),
+                ))
+            }
         }
     }
 
@@ -344,7 +367,10 @@ impl WorkbenchApp {
             Purpose::ExportWindowPng => self.pending_png = Some((path, purpose)),
             Purpose::ExportPlotPng => {
                 if self.tab_output.rect.is_none() {
-                    self.error = Some(("Nothing to export".into(), "This tab has no plot to export.".into()));
+                    self.error = Some((
+                        "Nothing to export".into(),
+                        "This tab has no plot to export.".into(),
+                    ));
                 } else {
                     self.pending_png = Some((path, purpose));
                 }
@@ -405,14 +431,20 @@ impl WorkbenchApp {
             .into_iter()
             .filter(|i| {
                 let pre = format!("variants[{i}]");
-                let bad = self.issues.iter().any(|x| x.path == pre || x.path.starts_with(&format!("{pre}.")));
+                let bad = self
+                    .issues
+                    .iter()
+                    .any(|x| x.path == pre || x.path.starts_with(&format!("{pre}.")));
                 if bad {
                     skipped.push(self.project.variants[*i].name.clone());
                 }
                 !bad
             })
             .collect();
-        let settings_bad = self.issues.iter().any(|x| x.path.starts_with("settings") || x.path.starts_with("vehicles"));
+        let settings_bad = self
+            .issues
+            .iter()
+            .any(|x| x.path.starts_with("settings") || x.path.starts_with("vehicles"));
         if settings_bad {
             let first = self
                 .issues
@@ -468,7 +500,11 @@ impl WorkbenchApp {
                 }
                 let now = Instant::now();
                 let merged = match self.undo.last_mut() {
-                    Some(u) if merge.is_some() && u.merge == merge && u.at.elapsed() < Duration::from_millis(1500) => {
+                    Some(u)
+                        if merge.is_some()
+                            && u.merge == merge
+                            && u.at.elapsed() < Duration::from_millis(1500) =>
+                    {
                         u.at = now;
                         true
                     }
@@ -511,7 +547,11 @@ impl WorkbenchApp {
     }
 
     fn undo_redo(&mut self, undo: bool) {
-        let (from, to) = if undo { (&mut self.undo, &mut self.redo) } else { (&mut self.redo, &mut self.undo) };
+        let (from, to) = if undo {
+            (&mut self.undo, &mut self.redo)
+        } else {
+            (&mut self.redo, &mut self.undo)
+        };
         let Some(entry) = from.pop() else {
             return;
         };
@@ -537,7 +577,11 @@ impl WorkbenchApp {
                 Command::SetTab(t) => self.prefs.tab = t,
                 Command::New => self.guarded(AfterConfirm::New),
                 Command::Open => {
-                    if self.is_dirty() && self.confirm.is_none() && self.after_save.is_none() && !self.allow_close {
+                    if self.is_dirty()
+                        && self.confirm.is_none()
+                        && self.after_save.is_none()
+                        && !self.allow_close
+                    {
                         self.confirm = Some(AfterConfirm::Open);
                     } else {
                         self.ask_path(Purpose::Open, ctx);
@@ -570,7 +614,11 @@ impl WorkbenchApp {
                 Command::ExportCsv => self.ask_path(Purpose::ExportCsv, ctx),
                 Command::ToggleTheme => {
                     self.prefs.dark = !self.prefs.dark;
-                    ctx.set_theme(if self.prefs.dark { egui::Theme::Dark } else { egui::Theme::Light });
+                    ctx.set_theme(if self.prefs.dark {
+                        egui::Theme::Dark
+                    } else {
+                        egui::Theme::Light
+                    });
                 }
                 Command::Quit => {
                     if self.is_dirty() && !self.allow_close {
@@ -592,12 +640,19 @@ impl WorkbenchApp {
             self.results.apply(m);
         }
         if was_running && !self.jobs.is_running() {
-            let secs = self.run_started.map(|t| t.elapsed().as_secs_f64()).unwrap_or(0.0);
+            let secs = self
+                .run_started
+                .map(|t| t.elapsed().as_secs_f64())
+                .unwrap_or(0.0);
             let failures: Vec<&String> = self.results.errors.values().collect();
             self.status = if failures.is_empty() {
                 format!("Run finished in {secs:.1} s.")
             } else {
-                format!("Run finished in {secs:.1} s with {} failure(s): {}", failures.len(), failures[0])
+                format!(
+                    "Run finished in {secs:.1} s with {} failure(s): {}",
+                    failures.len(),
+                    failures[0]
+                )
             };
         }
         let all = [
@@ -607,7 +662,8 @@ impl WorkbenchApp {
             Purpose::ExportPlotPng,
             Purpose::ExportCsv,
         ];
-        let paths: Vec<(Purpose, PathBuf)> = all.iter().map(|p| (*p, self.suggested_path(*p))).collect();
+        let paths: Vec<(Purpose, PathBuf)> =
+            all.iter().map(|p| (*p, self.suggested_path(*p))).collect();
         let suggested = |p: Purpose| {
             paths
                 .iter()
@@ -632,7 +688,13 @@ impl WorkbenchApp {
 
     fn handle_input(&mut self, ctx: &egui::Context) {
         // Files dropped on the window.
-        let dropped: Vec<PathBuf> = ctx.input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).collect());
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .collect()
+        });
         if let Some(p) = dropped
             .into_iter()
             .find(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("ron")))
@@ -727,7 +789,10 @@ impl WorkbenchApp {
             });
             ui.menu_button("View", |ui| {
                 for t in Tab::ALL {
-                    if ui.selectable_label(self.prefs.tab == t, t.label()).clicked() {
+                    if ui
+                        .selectable_label(self.prefs.tab == t, t.label())
+                        .clicked()
+                    {
                         self.queue.push(Command::SetTab(t));
                         ui.close();
                     }
@@ -754,7 +819,11 @@ impl WorkbenchApp {
     fn toolbar(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             let running = self.jobs.is_running();
-            if ui.button("Run all").on_hover_text("Run every analysis that is not up to date (F5)").clicked() {
+            if ui
+                .button("Run all")
+                .on_hover_text("Run every analysis that is not up to date (F5)")
+                .clicked()
+            {
                 self.queue.push(Command::RunAll);
             }
             let sel = self.selected_variant();
@@ -765,7 +834,11 @@ impl WorkbenchApp {
             {
                 self.queue.push(Command::RunSelected);
             }
-            if ui.add_enabled(running, Button::new("Cancel")).on_hover_text("Stop the run (Esc)").clicked() {
+            if ui
+                .add_enabled(running, Button::new("Cancel"))
+                .on_hover_text("Stop the run (Esc)")
+                .clicked()
+            {
                 self.queue.push(Command::Cancel);
             }
             ui.checkbox(&mut self.prefs.auto_run, "Auto-run on edit")
@@ -783,12 +856,20 @@ impl WorkbenchApp {
                     p.tasks_done,
                     p.tasks_total
                 );
-                ui.add(egui::ProgressBar::new(p.fraction()).text(text).desired_width(ui.available_width() - 10.0));
+                ui.add(
+                    egui::ProgressBar::new(p.fraction())
+                        .text(text)
+                        .desired_width(ui.available_width() - 10.0),
+                );
                 ui.ctx().request_repaint_after(Duration::from_millis(200));
             } else {
                 let n = self.project.variants.len();
                 let fresh = (0..n)
-                    .filter(|i| results::PER_VARIANT.iter().all(|a| self.results.is_fresh(&self.project, *i, *a)))
+                    .filter(|i| {
+                        results::PER_VARIANT
+                            .iter()
+                            .all(|a| self.results.is_fresh(&self.project, *i, *a))
+                    })
                     .count();
                 ui.label(format!("{fresh}/{n} variants up to date"));
             }
@@ -805,10 +886,17 @@ impl WorkbenchApp {
                         .on_hover_text("Time to build the last frame's user interface");
                 }
                 if !self.issues.is_empty() {
-                    ui.label(RichText::new(format!("{} problem(s) in the project", self.issues.len())).color(err))
-                        .on_hover_text(
-                            self.issues.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("\n"),
-                        );
+                    ui.label(
+                        RichText::new(format!("{} problem(s) in the project", self.issues.len()))
+                            .color(err),
+                    )
+                    .on_hover_text(
+                        self.issues
+                            .iter()
+                            .map(|i| i.to_string())
+                            .collect::<Vec<_>>()
+                            .join("\n"),
+                    );
                 }
             });
         });
@@ -816,46 +904,65 @@ impl WorkbenchApp {
 
     fn left_panel(&mut self, ui: &mut Ui) {
         let mut out = Vec::new();
-        egui::ScrollArea::vertical().id_salt("project-scroll").show(ui, |ui| {
-            let p = &self.project;
-            let r = &self.results;
-            let status_of = |i: usize| {
-                let fresh = results::PER_VARIANT.iter().all(|a| r.is_fresh(p, i, *a));
-                let stale = results::PER_VARIANT
-                    .iter()
-                    .any(|a| r.shown(p, i, *a).is_some_and(|s| s.stale));
-                (fresh, stale)
-            };
-            panels::project_tree(ui, p, self.selection, &self.issues, &status_of, &mut out);
-            if let Some(i) = self.selected_variant()
-                && let Some(e) = self.results.error_of(p, i)
-            {
-                ui.label(RichText::new(e).color(widgets::error_color(ui)));
-            }
-            ui.separator();
-            panels::editor(ui, p, self.selection, &self.issues, &mut out);
-        });
+        egui::ScrollArea::vertical()
+            .id_salt("project-scroll")
+            .show(ui, |ui| {
+                let p = &self.project;
+                let r = &self.results;
+                let status_of = |i: usize| {
+                    let fresh = results::PER_VARIANT.iter().all(|a| r.is_fresh(p, i, *a));
+                    let stale = results::PER_VARIANT
+                        .iter()
+                        .any(|a| r.shown(p, i, *a).is_some_and(|s| s.stale));
+                    (fresh, stale)
+                };
+                panels::project_tree(ui, p, self.selection, &self.issues, &status_of, &mut out);
+                if let Some(i) = self.selected_variant()
+                    && let Some(e) = self.results.error_of(p, i)
+                {
+                    ui.label(RichText::new(e).color(widgets::error_color(ui)));
+                }
+                ui.separator();
+                panels::editor(ui, p, self.selection, &self.issues, &mut out);
+            });
         self.queue.extend(out);
     }
 
     fn central(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             for t in Tab::ALL {
-                if ui.selectable_label(self.prefs.tab == t, t.label()).clicked() {
+                if ui
+                    .selectable_label(self.prefs.tab == t, t.label())
+                    .clicked()
+                {
                     self.queue.push(Command::SetTab(t));
                 }
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                if ui.button("CSV").on_hover_text("Export the data of this tab as CSV").clicked() {
+                if ui
+                    .button("CSV")
+                    .on_hover_text("Export the data of this tab as CSV")
+                    .clicked()
+                {
                     self.queue.push(Command::ExportCsv);
                 }
-                if ui.button("PNG").on_hover_text("Export this plot as PNG (Ctrl+E)").clicked() {
+                if ui
+                    .button("PNG")
+                    .on_hover_text("Export this plot as PNG (Ctrl+E)")
+                    .clicked()
+                {
                     self.queue.push(Command::ExportPlotPng);
                 }
             });
         });
         ui.separator();
-        self.tab_output = plots::tab(ui, self.prefs.tab, &self.project, &self.results, &mut self.prefs.view);
+        self.tab_output = plots::tab(
+            ui,
+            self.prefs.tab,
+            &self.project,
+            &self.results,
+            &mut self.prefs.view,
+        );
     }
 
     fn modals(&mut self, ctx: &egui::Context) {
@@ -872,7 +979,9 @@ impl WorkbenchApp {
                     if ui.button("Discard").clicked() {
                         answer = Some(1);
                     }
-                    if ui.button("Cancel").clicked() || ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+                    if ui.button("Cancel").clicked()
+                        || ui.input(|i| i.key_pressed(egui::Key::Escape))
+                    {
                         answer = Some(2);
                     }
                 });
@@ -915,10 +1024,16 @@ impl WorkbenchApp {
             egui::Modal::new(egui::Id::unique("error")).show(ctx, |ui| {
                 ui.set_max_width(560.0);
                 ui.heading(RichText::new(title).color(widgets::error_color(ui)));
-                egui::ScrollArea::vertical().max_height(300.0).show(ui, |ui| {
-                    ui.label(RichText::new(msg).monospace());
-                });
-                if ui.button("OK").clicked() || ui.input(|i| i.key_pressed(egui::Key::Enter) || i.key_pressed(egui::Key::Escape)) {
+                egui::ScrollArea::vertical()
+                    .max_height(300.0)
+                    .show(ui, |ui| {
+                        ui.label(RichText::new(msg).monospace());
+                    });
+                if ui.button("OK").clicked()
+                    || ui.input(|i| {
+                        i.key_pressed(egui::Key::Enter) || i.key_pressed(egui::Key::Escape)
+                    })
+                {
                     close = true;
                 }
             });
@@ -953,12 +1068,21 @@ impl WorkbenchApp {
             .default_size(380.0)
             .size_range(260.0..=700.0)
             .show(ui, |ui| self.left_panel(ui));
-        self.central_rect = egui::CentralPanel::default().show(ui, |ui| self.central(ui)).response.rect;
+        self.central_rect = egui::CentralPanel::default()
+            .show(ui, |ui| self.central(ui))
+            .response
+            .rect;
     }
 
     /// Draw the window (or the current tab, cropped to its plots) again off-screen at
     /// `EXPORT_DENSITY` times the screen density; the PNG is encoded on a worker thread.
-    fn export_offscreen(&mut self, ctx: &egui::Context, rs: &eframe::egui_wgpu::RenderState, path: PathBuf, purpose: Purpose) {
+    fn export_offscreen(
+        &mut self,
+        ctx: &egui::Context,
+        rs: &eframe::egui_wgpu::RenderState,
+        path: PathBuf,
+        purpose: Purpose,
+    ) {
         let ppp = ctx.pixels_per_point() * EXPORT_DENSITY;
         let saved_queue = std::mem::take(&mut self.queue);
         let saved_output = self.tab_output.clone();
@@ -970,7 +1094,11 @@ impl WorkbenchApp {
             })
             .and_then(|img| {
                 let rect = self.tab_output.rect.ok_or("the plot was not drawn")?;
-                Ok(offscreen::crop(&img, rect.expand2(egui::vec2(6.0, 2.0)), ppp))
+                Ok(offscreen::crop(
+                    &img,
+                    rect.expand2(egui::vec2(6.0, 2.0)),
+                    ppp,
+                ))
             })
         } else {
             let size = ctx.content_rect().size();
@@ -980,7 +1108,12 @@ impl WorkbenchApp {
         self.tab_output = saved_output;
         match result {
             Ok(img) => {
-                self.status = format!("Exporting {} ({}x{} px)...", path.display(), img.width(), img.height());
+                self.status = format!(
+                    "Exporting {} ({}x{} px)...",
+                    path.display(),
+                    img.width(),
+                    img.height()
+                );
                 self.exporter.save_async(img, path, ctx);
             }
             Err(e) => self.error = Some(("Could not export".into(), e)),
@@ -1036,7 +1169,11 @@ impl eframe::App for WorkbenchApp {
                 Some(rs) => self.export_offscreen(&ctx, &rs, path, purpose),
                 // No wgpu device (another renderer): the window's own pixels.
                 None => {
-                    let crop = if purpose == Purpose::ExportPlotPng { self.tab_output.rect } else { None };
+                    let crop = if purpose == Purpose::ExportPlotPng {
+                        self.tab_output.rect
+                    } else {
+                        None
+                    };
                     self.exporter.request(path, crop);
                 }
             }

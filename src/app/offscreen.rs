@@ -49,7 +49,8 @@ pub fn render(
     if let Some(v) = input.viewports.get_mut(&ViewportId::ROOT) {
         v.native_pixels_per_point = Some(ppp);
     }
-    let mut renderer = egui_wgpu::Renderer::new(&rs.device, FORMAT, egui_wgpu::RendererOptions::default());
+    let mut renderer =
+        egui_wgpu::Renderer::new(&rs.device, FORMAT, egui_wgpu::RendererOptions::default());
     let mut output = None;
     for _ in 0..=WARM_UP_PASSES {
         let out = ctx.run_ui(input.clone(), |ui| draw(ui));
@@ -73,7 +74,9 @@ pub fn render(
     let jobs = ctx.tessellate(output.shapes, ppp);
     let mut encoder = rs
         .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("export") });
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("export"),
+        });
     let user = renderer.update_buffers(&rs.device, &rs.queue, &mut encoder, &jobs, &screen);
     let texture = rs.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("export target"),
@@ -140,7 +143,9 @@ pub fn render(
             depth_or_array_layers: 1,
         },
     );
-    let index = rs.queue.submit(user.into_iter().chain(std::iter::once(encoder.finish())));
+    let index = rs
+        .queue
+        .submit(user.into_iter().chain(std::iter::once(encoder.finish())));
     let slice = buffer.slice(..);
     let (tx, rx) = channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -164,7 +169,8 @@ pub fn render(
     }
     drop(data);
     buffer.unmap();
-    image::RgbaImage::from_raw(px[0], px[1], pixels).ok_or_else(|| "image size mismatch".to_string())
+    image::RgbaImage::from_raw(px[0], px[1], pixels)
+        .ok_or_else(|| "image size mismatch".to_string())
 }
 
 /// Crop `img` to `rect` (points at `ppp` pixels per point).
@@ -174,5 +180,12 @@ pub fn crop(img: &image::RgbaImage, rect: Rect, ppp: f32) -> image::RgbaImage {
     let y0 = ((rect.min.y * ppp).floor().max(0.0) as u32).min(h);
     let x1 = ((rect.max.x * ppp).ceil().max(0.0) as u32).min(w);
     let y1 = ((rect.max.y * ppp).ceil().max(0.0) as u32).min(h);
-    image::imageops::crop_imm(img, x0, y0, x1.saturating_sub(x0).max(1), y1.saturating_sub(y0).max(1)).to_image()
+    image::imageops::crop_imm(
+        img,
+        x0,
+        y0,
+        x1.saturating_sub(x0).max(1),
+        y1.saturating_sub(y0).max(1),
+    )
+    .to_image()
 }

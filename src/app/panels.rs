@@ -12,9 +12,11 @@ pub fn color32(c: [u8; 3]) -> Color32 {
 }
 
 fn has_issue(issues: &[ValidationIssue], prefix: &str) -> bool {
-    issues
-        .iter()
-        .any(|i| i.path == prefix || i.path.starts_with(&format!("{prefix}.")) || i.path.starts_with(&format!("{prefix}[")))
+    issues.iter().any(|i| {
+        i.path == prefix
+            || i.path.starts_with(&format!("{prefix}."))
+            || i.path.starts_with(&format!("{prefix}["))
+    })
 }
 
 /// The list of vehicles and variants.
@@ -26,9 +28,16 @@ pub fn project_tree(
     status_of: &dyn Fn(usize) -> (bool, bool),
     out: &mut Vec<Command>,
 ) {
-    let title = if p.name.is_empty() { "(unnamed project)" } else { p.name.as_str() };
+    let title = if p.name.is_empty() {
+        "(unnamed project)"
+    } else {
+        p.name.as_str()
+    };
     if ui
-        .selectable_label(sel == Selection::Project, RichText::new(format!("Project: {title}")).strong())
+        .selectable_label(
+            sel == Selection::Project,
+            RichText::new(format!("Project: {title}")).strong(),
+        )
         .on_hover_text("Project name and description")
         .clicked()
     {
@@ -41,7 +50,9 @@ pub fn project_tree(
     };
     if ui
         .selectable_label(sel == Selection::Settings, settings_label)
-        .on_hover_text("Grids, amplitude, periods, durations, seed, time step, integrand, estimator")
+        .on_hover_text(
+            "Grids, amplitude, periods, durations, seed, time step, integrand, estimator",
+        )
         .clicked()
     {
         out.push(Command::Select(Selection::Settings));
@@ -73,12 +84,28 @@ pub fn project_tree(
             out.push(Command::Select(Selection::Vehicle(i)));
         }
         r.context_menu(|ui| {
-            item_actions(ui, out, Edit::DuplicateVehicle(i), Edit::DeleteVehicle(i), Edit::MoveVehicle(i, -1), Edit::MoveVehicle(i, 1));
+            item_actions(
+                ui,
+                out,
+                Edit::DuplicateVehicle(i),
+                Edit::DeleteVehicle(i),
+                Edit::MoveVehicle(i, -1),
+                Edit::MoveVehicle(i, 1),
+            );
         });
     }
     if let Selection::Vehicle(i) = sel {
         ui.horizontal(|ui| {
-            row_buttons(ui, out, Edit::DuplicateVehicle(i), Edit::DeleteVehicle(i), Edit::MoveVehicle(i, -1), Edit::MoveVehicle(i, 1), i > 0, i + 1 < p.vehicles.len());
+            row_buttons(
+                ui,
+                out,
+                Edit::DuplicateVehicle(i),
+                Edit::DeleteVehicle(i),
+                Edit::MoveVehicle(i, -1),
+                Edit::MoveVehicle(i, 1),
+                i > 0,
+                i + 1 < p.vehicles.len(),
+            );
         });
     }
 
@@ -86,7 +113,11 @@ pub fn project_tree(
     ui.horizontal(|ui| {
         ui.label(RichText::new("Variants").strong());
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-            if ui.button("Add").on_hover_text("Add a semi-active skyhook variant").clicked() {
+            if ui
+                .button("Add")
+                .on_hover_text("Add a semi-active skyhook variant")
+                .clicked()
+            {
                 out.push(Command::Edit(Edit::AddVariant));
             }
         });
@@ -94,11 +125,19 @@ pub fn project_tree(
     for (i, v) in p.variants.iter().enumerate() {
         ui.horizontal(|ui| {
             let mut vis = v.visible;
-            if ui.checkbox(&mut vis, "").on_hover_text("Show in plots").changed() {
+            if ui
+                .checkbox(&mut vis, "")
+                .on_hover_text("Show in plots")
+                .changed()
+            {
                 out.push(Command::Edit(Edit::SetVariantVisible(i, vis)));
             }
             let mut c = v.color;
-            if ui.color_edit_button_srgb(&mut c).on_hover_text("Plot colour").changed() {
+            if ui
+                .color_edit_button_srgb(&mut c)
+                .on_hover_text("Plot colour")
+                .changed()
+            {
                 out.push(Command::Edit(Edit::SetVariantColor(i, c)));
             }
             let mut text = RichText::new(&v.name);
@@ -114,7 +153,14 @@ pub fn project_tree(
                     out.push(Command::Edit(Edit::SetReference(v.name.clone())));
                     ui.close();
                 }
-                item_actions(ui, out, Edit::DuplicateVariant(i), Edit::DeleteVariant(i), Edit::MoveVariant(i, -1), Edit::MoveVariant(i, 1));
+                item_actions(
+                    ui,
+                    out,
+                    Edit::DuplicateVariant(i),
+                    Edit::DeleteVariant(i),
+                    Edit::MoveVariant(i, -1),
+                    Edit::MoveVariant(i, 1),
+                );
             });
             if v.name == p.settings.reference {
                 ui.label(RichText::new("reference").small().italics())
@@ -122,8 +168,12 @@ pub fn project_tree(
             }
             let (fresh, stale) = status_of(i);
             if stale {
-                ui.label(RichText::new("stale").small().color(Color32::from_rgb(200, 140, 0)))
-                    .on_hover_text("Inputs changed since the shown results were computed");
+                ui.label(
+                    RichText::new("stale")
+                        .small()
+                        .color(Color32::from_rgb(200, 140, 0)),
+                )
+                .on_hover_text("Inputs changed since the shown results were computed");
             } else if !fresh {
                 ui.label(RichText::new("not run").small().weak());
             }
@@ -133,9 +183,21 @@ pub fn project_tree(
         && let Some(v) = p.variants.get(i)
     {
         ui.horizontal(|ui| {
-            row_buttons(ui, out, Edit::DuplicateVariant(i), Edit::DeleteVariant(i), Edit::MoveVariant(i, -1), Edit::MoveVariant(i, 1), i > 0, i + 1 < p.variants.len());
+            row_buttons(
+                ui,
+                out,
+                Edit::DuplicateVariant(i),
+                Edit::DeleteVariant(i),
+                Edit::MoveVariant(i, -1),
+                Edit::MoveVariant(i, 1),
+                i > 0,
+                i + 1 < p.variants.len(),
+            );
             if ui
-                .add_enabled(v.name != p.settings.reference, egui::Button::new("Reference"))
+                .add_enabled(
+                    v.name != p.settings.reference,
+                    egui::Button::new("Reference"),
+                )
                 .on_hover_text("Make this variant the reference of every normalised index")
                 .clicked()
             {
@@ -146,7 +208,12 @@ pub fn project_tree(
 }
 
 fn item_actions(ui: &mut Ui, out: &mut Vec<Command>, dup: Edit, del: Edit, up: Edit, down: Edit) {
-    for (label, e) in [("Duplicate", dup), ("Delete", del), ("Move up", up), ("Move down", down)] {
+    for (label, e) in [
+        ("Duplicate", dup),
+        ("Delete", del),
+        ("Move up", up),
+        ("Move down", down),
+    ] {
         if ui.button(label).clicked() {
             out.push(Command::Edit(e));
             ui.close();
@@ -155,23 +222,46 @@ fn item_actions(ui: &mut Ui, out: &mut Vec<Command>, dup: Edit, del: Edit, up: E
 }
 
 #[allow(clippy::too_many_arguments)]
-fn row_buttons(ui: &mut Ui, out: &mut Vec<Command>, dup: Edit, del: Edit, up: Edit, down: Edit, can_up: bool, can_down: bool) {
+fn row_buttons(
+    ui: &mut Ui,
+    out: &mut Vec<Command>,
+    dup: Edit,
+    del: Edit,
+    up: Edit,
+    down: Edit,
+    can_up: bool,
+    can_down: bool,
+) {
     if ui.button("Duplicate").clicked() {
         out.push(Command::Edit(dup));
     }
     if ui.button("Delete").clicked() {
         out.push(Command::Edit(del));
     }
-    if ui.add_enabled(can_up, egui::Button::new("Up")).on_hover_text("Move up").clicked() {
+    if ui
+        .add_enabled(can_up, egui::Button::new("Up"))
+        .on_hover_text("Move up")
+        .clicked()
+    {
         out.push(Command::Edit(up));
     }
-    if ui.add_enabled(can_down, egui::Button::new("Down")).on_hover_text("Move down").clicked() {
+    if ui
+        .add_enabled(can_down, egui::Button::new("Down"))
+        .on_hover_text("Move down")
+        .clicked()
+    {
         out.push(Command::Edit(down));
     }
 }
 
 /// Editor of the selected item.
-pub fn editor(ui: &mut Ui, p: &Project, sel: Selection, issues: &[ValidationIssue], out: &mut Vec<Command>) {
+pub fn editor(
+    ui: &mut Ui,
+    p: &Project,
+    sel: Selection,
+    issues: &[ValidationIssue],
+    out: &mut Vec<Command>,
+) {
     match sel {
         Selection::Project => project_editor(ui, p, out),
         Selection::Settings => settings_editor(ui, p, issues, out),
@@ -185,65 +275,187 @@ fn project_editor(ui: &mut Ui, p: &Project, out: &mut Vec<Command>) {
     let mut name = p.name.clone();
     let mut description = p.description.clone();
     let l = ui.label("Name");
-    let a = ui.text_edit_singleline(&mut name).labelled_by(l.id).changed();
+    let a = ui
+        .text_edit_singleline(&mut name)
+        .labelled_by(l.id)
+        .changed();
     let l = ui.label("Description");
-    let b = ui.text_edit_multiline(&mut description).labelled_by(l.id).changed();
+    let b = ui
+        .text_edit_multiline(&mut description)
+        .labelled_by(l.id)
+        .changed();
     if a || b {
         out.push(Command::Edit(Edit::SetProjectInfo { name, description }));
     }
     ui.add_space(8.0);
-    ui.label(format!("{} vehicle(s), {} variant(s).", p.vehicles.len(), p.variants.len()));
+    ui.label(format!(
+        "{} vehicle(s), {} variant(s).",
+        p.vehicles.len(),
+        p.variants.len()
+    ));
 }
 
-fn vehicle_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue], out: &mut Vec<Command>) {
+fn vehicle_editor(
+    ui: &mut Ui,
+    p: &Project,
+    i: usize,
+    issues: &[ValidationIssue],
+    out: &mut Vec<Command>,
+) {
     let Some(v0) = p.vehicles.get(i) else {
         return;
     };
     let pre = format!("vehicles[{i}]");
     ui.heading(format!("Vehicle: {}", v0.name));
     let mut name = v0.name.clone();
-    egui::Grid::new("vehicle-grid").num_columns(2).striped(true).show(ui, |ui| {
-        let l = ui.label("Name").on_hover_text("Variants refer to the vehicle by this name");
-        if ui.text_edit_singleline(&mut name).labelled_by(l.id).changed() && !name.trim().is_empty() {
-            out.push(Command::Edit(Edit::RenameVehicle(i, name.clone())));
-        }
-        ui.end_row();
-        issue_rows(ui, issues, &format!("{pre}.name"));
-        let mut v = v0.clone();
-        let mut ch = false;
-        ch |= num_row(ui, issues, &format!("{pre}.m_body_kg"),
-            Spec::new("Sprung mass M", "kg", 1.0..=5000.0, "Chassis mass carried by this corner").decimals(1), &mut v.m_body_kg);
-        ch |= num_row(ui, issues, &format!("{pre}.m_wheel_kg"),
-            Spec::new("Unsprung mass m", "kg", 0.5..=500.0, "Wheel, brake and moving part of the suspension").decimals(2), &mut v.m_wheel_kg);
-        ch |= num_row(ui, issues, &format!("{pre}.k_spring_n_per_m"),
-            Spec::new("Spring stiffness k", "kN/m", 0.1..=1000.0, "Suspension spring rate at the wheel").scale(1e-3).decimals(2), &mut v.k_spring_n_per_m);
-        ch |= num_row(ui, issues, &format!("{pre}.k_tire_n_per_m"),
-            Spec::new("Tire stiffness kt", "kN/m", 1.0..=5000.0, "Vertical tire stiffness").scale(1e-3).decimals(1), &mut v.k_tire_n_per_m);
-        ch |= num_row(ui, issues, &format!("{pre}.stroke_min_m"),
-            Spec::new("Stroke limit (compression)", "mm", -500.0..=0.0, "Lower end of the free stroke zdef_min (negative)").scale(1e3).decimals(1), &mut v.stroke_min_m);
-        ch |= num_row(ui, issues, &format!("{pre}.stroke_max_m"),
-            Spec::new("Stroke limit (extension)", "mm", 0.0..=500.0, "Upper end of the free stroke zdef_max").scale(1e3).decimals(1), &mut v.stroke_max_m);
-        ch |= opt_row(ui, issues, &format!("{pre}.end_stop_n_per_m"),
-            Spec::new("End-stops", "kN/m", 1.0..=100000.0, "Stiffness added outside the free stroke; off: linear spring").scale(1e-3).decimals(1),
-            1e6, &mut v.end_stop_n_per_m);
-        ui.label("Tire lift-off").on_hover_text("Unilateral contact: the tire cannot pull the wheel down");
-        ch |= ui.checkbox(&mut v.tire_lift_off, "unilateral contact").changed();
-        ui.end_row();
-        if ch {
-            out.push(Command::Edit(Edit::SetVehicle(i, Box::new(v))));
-        }
-    });
-    let body = (v0.k_spring_n_per_m * v0.k_tire_n_per_m / ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) * v0.m_body_kg)).sqrt()
+    egui::Grid::new("vehicle-grid")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            let l = ui
+                .label("Name")
+                .on_hover_text("Variants refer to the vehicle by this name");
+            if ui
+                .text_edit_singleline(&mut name)
+                .labelled_by(l.id)
+                .changed()
+                && !name.trim().is_empty()
+            {
+                out.push(Command::Edit(Edit::RenameVehicle(i, name.clone())));
+            }
+            ui.end_row();
+            issue_rows(ui, issues, &format!("{pre}.name"));
+            let mut v = v0.clone();
+            let mut ch = false;
+            ch |= num_row(
+                ui,
+                issues,
+                &format!("{pre}.m_body_kg"),
+                Spec::new(
+                    "Sprung mass M",
+                    "kg",
+                    1.0..=5000.0,
+                    "Chassis mass carried by this corner",
+                )
+                .decimals(1),
+                &mut v.m_body_kg,
+            );
+            ch |= num_row(
+                ui,
+                issues,
+                &format!("{pre}.m_wheel_kg"),
+                Spec::new(
+                    "Unsprung mass m",
+                    "kg",
+                    0.5..=500.0,
+                    "Wheel, brake and moving part of the suspension",
+                )
+                .decimals(2),
+                &mut v.m_wheel_kg,
+            );
+            ch |= num_row(
+                ui,
+                issues,
+                &format!("{pre}.k_spring_n_per_m"),
+                Spec::new(
+                    "Spring stiffness k",
+                    "kN/m",
+                    0.1..=1000.0,
+                    "Suspension spring rate at the wheel",
+                )
+                .scale(1e-3)
+                .decimals(2),
+                &mut v.k_spring_n_per_m,
+            );
+            ch |= num_row(
+                ui,
+                issues,
+                &format!("{pre}.k_tire_n_per_m"),
+                Spec::new(
+                    "Tire stiffness kt",
+                    "kN/m",
+                    1.0..=5000.0,
+                    "Vertical tire stiffness",
+                )
+                .scale(1e-3)
+                .decimals(1),
+                &mut v.k_tire_n_per_m,
+            );
+            ch |= num_row(
+                ui,
+                issues,
+                &format!("{pre}.stroke_min_m"),
+                Spec::new(
+                    "Stroke limit (compression)",
+                    "mm",
+                    -500.0..=0.0,
+                    "Lower end of the free stroke zdef_min (negative)",
+                )
+                .scale(1e3)
+                .decimals(1),
+                &mut v.stroke_min_m,
+            );
+            ch |= num_row(
+                ui,
+                issues,
+                &format!("{pre}.stroke_max_m"),
+                Spec::new(
+                    "Stroke limit (extension)",
+                    "mm",
+                    0.0..=500.0,
+                    "Upper end of the free stroke zdef_max",
+                )
+                .scale(1e3)
+                .decimals(1),
+                &mut v.stroke_max_m,
+            );
+            ch |= opt_row(
+                ui,
+                issues,
+                &format!("{pre}.end_stop_n_per_m"),
+                Spec::new(
+                    "End-stops",
+                    "kN/m",
+                    1.0..=100000.0,
+                    "Stiffness added outside the free stroke; off: linear spring",
+                )
+                .scale(1e-3)
+                .decimals(1),
+                1e6,
+                &mut v.end_stop_n_per_m,
+            );
+            ui.label("Tire lift-off")
+                .on_hover_text("Unilateral contact: the tire cannot pull the wheel down");
+            ch |= ui
+                .checkbox(&mut v.tire_lift_off, "unilateral contact")
+                .changed();
+            ui.end_row();
+            if ch {
+                out.push(Command::Edit(Edit::SetVehicle(i, Box::new(v))));
+            }
+        });
+    let body = (v0.k_spring_n_per_m * v0.k_tire_n_per_m
+        / ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) * v0.m_body_kg))
+        .sqrt()
         / (2.0 * std::f64::consts::PI);
-    let hop = ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) / v0.m_wheel_kg).sqrt() / (2.0 * std::f64::consts::PI);
+    let hop = ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) / v0.m_wheel_kg).sqrt()
+        / (2.0 * std::f64::consts::PI);
     if body.is_finite() && hop.is_finite() {
-        ui.label(RichText::new(format!("Body mode about {body:.2} Hz, wheel hop about {hop:.1} Hz.")).weak());
+        ui.label(
+            RichText::new(format!(
+                "Body mode about {body:.2} Hz, wheel hop about {hop:.1} Hz."
+            ))
+            .weak(),
+        );
     }
     ui.horizontal(|ui| {
         ui.label("Load preset:");
         for preset in Preset::ALL {
             if ui.button(preset.label()).clicked() {
-                out.push(Command::Edit(Edit::SetVehicle(i, Box::new(preset.vehicle()))));
+                out.push(Command::Edit(Edit::SetVehicle(
+                    i,
+                    Box::new(preset.vehicle()),
+                )));
             }
         }
     });
@@ -251,15 +463,27 @@ fn vehicle_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue]
 }
 
 fn vehicle_paths(pre: &str) -> Vec<String> {
-    ["name", "m_body_kg", "m_wheel_kg", "k_spring_n_per_m", "k_tire_n_per_m", "stroke_min_m", "stroke_max_m", "end_stop_n_per_m"]
-        .iter()
-        .map(|f| format!("{pre}.{f}"))
-        .collect()
+    [
+        "name",
+        "m_body_kg",
+        "m_wheel_kg",
+        "k_spring_n_per_m",
+        "k_tire_n_per_m",
+        "stroke_min_m",
+        "stroke_max_m",
+        "end_stop_n_per_m",
+    ]
+    .iter()
+    .map(|f| format!("{pre}.{f}"))
+    .collect()
 }
 
 const LAWS: [ControlLaw; 7] = [
     ControlLaw::Skyhook,
-    ControlLaw::SkyhookLa { alpha: 0.5, c_sky: None },
+    ControlLaw::SkyhookLa {
+        alpha: 0.5,
+        c_sky: None,
+    },
     ControlLaw::Groundhook,
     ControlLaw::Hybrid { beta: 0.5 },
     ControlLaw::Add,
@@ -270,7 +494,9 @@ const LAWS: [ControlLaw; 7] = [
 fn law_tooltip(law: &ControlLaw) -> &'static str {
     match law {
         ControlLaw::Skyhook => "c_max if z'·zdef' > 0, else c_min",
-        ControlLaw::SkyhookLa { .. } => "Continuous skyhook: (α·c_sky·z' + (1-α)·c_sky·zdef')/zdef', clamped",
+        ControlLaw::SkyhookLa { .. } => {
+            "Continuous skyhook: (α·c_sky·z' + (1-α)·c_sky·zdef')/zdef', clamped"
+        }
         ControlLaw::Groundhook => "c_max if -zt'·zdef' > 0, else c_min",
         ControlLaw::Hybrid { .. } => "β·c_SH + (1-β)·c_GH",
         ControlLaw::Add => "Acceleration driven damper: c_max if z''·zdef' > 0, else c_min",
@@ -279,17 +505,34 @@ fn law_tooltip(law: &ControlLaw) -> &'static str {
     }
 }
 
-fn variant_editor(ui: &mut Ui, p: &Project, i: usize, issues: &[ValidationIssue], out: &mut Vec<Command>) {
+fn variant_editor(
+    ui: &mut Ui,
+    p: &Project,
+    i: usize,
+    issues: &[ValidationIssue],
+    out: &mut Vec<Command>,
+) {
     let Some(v0) = p.variants.get(i) else {
         return;
     };
     let pre = format!("variants[{i}]");
     ui.heading(format!("Variant: {}", v0.name));
-    let mut paths: Vec<String> = ["name", "vehicle", "damper.c", "damper.c_min", "damper.c_max", "damper.actuator_hz",
-        "damper.controller_rate_hz", "damper.law.alpha", "damper.law.c_sky", "damper.law.beta", "damper.law.f_cross_hz"]
-        .iter()
-        .map(|f| format!("{pre}.{f}"))
-        .collect();
+    let mut paths: Vec<String> = [
+        "name",
+        "vehicle",
+        "damper.c",
+        "damper.c_min",
+        "damper.c_max",
+        "damper.actuator_hz",
+        "damper.controller_rate_hz",
+        "damper.law.alpha",
+        "damper.law.c_sky",
+        "damper.law.beta",
+        "damper.law.f_cross_hz",
+    ]
+    .iter()
+    .map(|f| format!("{pre}.{f}"))
+    .collect();
     paths.push(pre.clone());
     egui::Grid::new("variant-grid").num_columns(2).striped(true).show(ui, |ui| {
         let l = ui.label("Name").on_hover_text("Unique name; plots, legends and CSV columns use it");
@@ -399,96 +642,402 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
     ui.heading("Analysis settings");
     let mut s = p.settings.clone();
     let mut ch = false;
-    egui::Grid::new("settings-general").num_columns(2).striped(true).show(ui, |ui| {
-        let l = ui.label("Reference variant").on_hover_text("Every normalised index (J̃c, J̃rh, Jc, Jrh) is relative to this variant");
-        egui::ComboBox::from_id_salt("settings-reference")
-            .selected_text(&s.reference)
-            .show_ui(ui, |ui| {
-                for v in &p.variants {
-                    if ui.selectable_label(v.name == s.reference, &v.name).clicked() {
-                        s.reference = v.name.clone();
-                        ch = true;
+    egui::Grid::new("settings-general")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            let l = ui.label("Reference variant").on_hover_text(
+                "Every normalised index (J̃c, J̃rh, Jc, Jrh) is relative to this variant",
+            );
+            egui::ComboBox::from_id_salt("settings-reference")
+                .selected_text(&s.reference)
+                .show_ui(ui, |ui| {
+                    for v in &p.variants {
+                        if ui
+                            .selectable_label(v.name == s.reference, &v.name)
+                            .clicked()
+                        {
+                            s.reference = v.name.clone();
+                            ch = true;
+                        }
                     }
-                }
-            })
-            .response
-            .labelled_by(l.id);
-        ui.end_row();
-        issue_rows(ui, issues, "settings.reference");
-        let l = ui.label("Estimator").on_hover_text("Algorithm 1 estimate that feeds the plots and the frequency indexes");
-        egui::ComboBox::from_id_salt("settings-estimator")
-            .selected_text(match s.estimator {
-                Estimator::VarianceGain => "variance gain var(y)/var(zr)",
-                Estimator::FirstHarmonic => "first harmonic |Y|²/|U|²",
-            })
-            .show_ui(ui, |ui| {
-                ch |= ui.selectable_value(&mut s.estimator, Estimator::VarianceGain, "variance gain var(y)/var(zr)")
-                    .on_hover_text("Counts every harmonic a switching controller creates").changed();
-                ch |= ui.selectable_value(&mut s.estimator, Estimator::FirstHarmonic, "first harmonic |Y|²/|U|²")
-                    .on_hover_text("Only the excitation frequency").changed();
-            })
-            .response
-            .labelled_by(l.id);
-        ui.end_row();
-        let l = ui.label("Index integrand").on_hover_text("What the frequency indexes integrate (methods §6); printed beside every index");
-        egui::ComboBox::from_id_salt("settings-integrand")
-            .selected_text(match s.integrand {
-                Integrand::GainSquared => "F (gain squared)",
-                Integrand::VarianceGainSquared => "F² (variance gain squared)",
-            })
-            .show_ui(ui, |ui| {
-                ch |= ui.selectable_value(&mut s.integrand, Integrand::GainSquared, "F (gain squared)").changed();
-                ch |= ui.selectable_value(&mut s.integrand, Integrand::VarianceGainSquared, "F² (variance gain squared)").changed();
-            })
-            .response
-            .labelled_by(l.id);
-        ui.end_row();
-        ch |= num_row(ui, issues, "settings.dt_s", Spec::new("Time step dt", "ms", 0.001..=10.0, "Fixed RK4 step; must resolve wheel hop and controller switching").scale(1e3).decimals(4), &mut s.dt_s);
-        ch |= num_row(ui, issues, "settings.comfort_band_hz", Spec::new("Comfort band", "Hz", 0.1..=100.0, "Upper frequency of J̃c").decimals(1), &mut s.comfort_band_hz);
-        ch |= num_row(ui, issues, "settings.roadholding_band_hz", Spec::new("Road-holding band", "Hz", 0.1..=100.0, "Upper frequency of J̃rh").decimals(1), &mut s.roadholding_band_hz);
-    });
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            issue_rows(ui, issues, "settings.reference");
+            let l = ui.label("Estimator").on_hover_text(
+                "Algorithm 1 estimate that feeds the plots and the frequency indexes",
+            );
+            egui::ComboBox::from_id_salt("settings-estimator")
+                .selected_text(match s.estimator {
+                    Estimator::VarianceGain => "variance gain var(y)/var(zr)",
+                    Estimator::FirstHarmonic => "first harmonic |Y|²/|U|²",
+                })
+                .show_ui(ui, |ui| {
+                    ch |= ui
+                        .selectable_value(
+                            &mut s.estimator,
+                            Estimator::VarianceGain,
+                            "variance gain var(y)/var(zr)",
+                        )
+                        .on_hover_text("Counts every harmonic a switching controller creates")
+                        .changed();
+                    ch |= ui
+                        .selectable_value(
+                            &mut s.estimator,
+                            Estimator::FirstHarmonic,
+                            "first harmonic |Y|²/|U|²",
+                        )
+                        .on_hover_text("Only the excitation frequency")
+                        .changed();
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            let l = ui.label("Index integrand").on_hover_text(
+                "What the frequency indexes integrate (methods §6); printed beside every index",
+            );
+            egui::ComboBox::from_id_salt("settings-integrand")
+                .selected_text(match s.integrand {
+                    Integrand::GainSquared => "F (gain squared)",
+                    Integrand::VarianceGainSquared => "F² (variance gain squared)",
+                })
+                .show_ui(ui, |ui| {
+                    ch |= ui
+                        .selectable_value(
+                            &mut s.integrand,
+                            Integrand::GainSquared,
+                            "F (gain squared)",
+                        )
+                        .changed();
+                    ch |= ui
+                        .selectable_value(
+                            &mut s.integrand,
+                            Integrand::VarianceGainSquared,
+                            "F² (variance gain squared)",
+                        )
+                        .changed();
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            ch |= num_row(
+                ui,
+                issues,
+                "settings.dt_s",
+                Spec::new(
+                    "Time step dt",
+                    "ms",
+                    0.001..=10.0,
+                    "Fixed RK4 step; must resolve wheel hop and controller switching",
+                )
+                .scale(1e3)
+                .decimals(4),
+                &mut s.dt_s,
+            );
+            ch |= num_row(
+                ui,
+                issues,
+                "settings.comfort_band_hz",
+                Spec::new("Comfort band", "Hz", 0.1..=100.0, "Upper frequency of J̃c").decimals(1),
+                &mut s.comfort_band_hz,
+            );
+            ch |= num_row(
+                ui,
+                issues,
+                "settings.roadholding_band_hz",
+                Spec::new(
+                    "Road-holding band",
+                    "Hz",
+                    0.1..=100.0,
+                    "Upper frequency of J̃rh",
+                )
+                .decimals(1),
+                &mut s.roadholding_band_hz,
+            );
+        });
     ui.add_space(4.0);
-    egui::CollapsingHeader::new("Sine sweep (Algorithm 1)").default_open(true).show(ui, |ui| {
-        egui::Grid::new("settings-sine").num_columns(2).striped(true).show(ui, |ui| {
-            let q = &mut s.sine_sweep;
-            ch |= num_row(ui, issues, "settings.sine_sweep.f_min_hz", Spec::new("Lowest frequency", "Hz", 0.01..=100.0, "First point of the log grid"), &mut q.f_min_hz);
-            ch |= num_row(ui, issues, "settings.sine_sweep.f_max_hz", Spec::new("Highest frequency", "Hz", 0.1..=200.0, "Last point of the log grid").decimals(2), &mut q.f_max_hz);
-            ch |= int_row(ui, issues, "settings.sine_sweep.points", "Grid points", "", "Number of log-spaced frequencies", 2..=1000usize, &mut q.points);
-            ch |= num_row(ui, issues, "settings.sine_sweep.amplitude_m", Spec::new("Amplitude A", "cm", 0.1..=10.0, "Road sine amplitude (1 to 5 cm in the chapter)").scale(100.0).decimals(2), &mut q.amplitude_m);
-            ch |= int_row(ui, issues, "settings.sine_sweep.periods", "Recorded periods P", "", "Periods in the estimation window", 1..=1000u32, &mut q.periods);
-            ch |= int_row(ui, issues, "settings.sine_sweep.settle_min_periods", "Settling periods", "", "The transient lasts at least this many periods...", 0..=1000u32, &mut q.settle_min_periods);
-            ch |= num_row(ui, issues, "settings.sine_sweep.settle_min_s", Spec::new("Settling time", "s", 0.0..=120.0, "...and at least this long (rounded up to whole periods)").decimals(1), &mut q.settle_min_s);
+    egui::CollapsingHeader::new("Sine sweep (Algorithm 1)")
+        .default_open(true)
+        .show(ui, |ui| {
+            egui::Grid::new("settings-sine")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    let q = &mut s.sine_sweep;
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.sine_sweep.f_min_hz",
+                        Spec::new(
+                            "Lowest frequency",
+                            "Hz",
+                            0.01..=100.0,
+                            "First point of the log grid",
+                        ),
+                        &mut q.f_min_hz,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.sine_sweep.f_max_hz",
+                        Spec::new(
+                            "Highest frequency",
+                            "Hz",
+                            0.1..=200.0,
+                            "Last point of the log grid",
+                        )
+                        .decimals(2),
+                        &mut q.f_max_hz,
+                    );
+                    ch |= int_row(
+                        ui,
+                        issues,
+                        "settings.sine_sweep.points",
+                        "Grid points",
+                        "",
+                        "Number of log-spaced frequencies",
+                        2..=1000usize,
+                        &mut q.points,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.sine_sweep.amplitude_m",
+                        Spec::new(
+                            "Amplitude A",
+                            "cm",
+                            0.1..=10.0,
+                            "Road sine amplitude (1 to 5 cm in the chapter)",
+                        )
+                        .scale(100.0)
+                        .decimals(2),
+                        &mut q.amplitude_m,
+                    );
+                    ch |= int_row(
+                        ui,
+                        issues,
+                        "settings.sine_sweep.periods",
+                        "Recorded periods P",
+                        "",
+                        "Periods in the estimation window",
+                        1..=1000u32,
+                        &mut q.periods,
+                    );
+                    ch |= int_row(
+                        ui,
+                        issues,
+                        "settings.sine_sweep.settle_min_periods",
+                        "Settling periods",
+                        "",
+                        "The transient lasts at least this many periods...",
+                        0..=1000u32,
+                        &mut q.settle_min_periods,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.sine_sweep.settle_min_s",
+                        Spec::new(
+                            "Settling time",
+                            "s",
+                            0.0..=120.0,
+                            "...and at least this long (rounded up to whole periods)",
+                        )
+                        .decimals(1),
+                        &mut q.settle_min_s,
+                    );
+                });
         });
-    });
-    egui::CollapsingHeader::new("Random road (Algorithm 2, Jc, Jrh)").default_open(true).show(ui, |ui| {
-        egui::Grid::new("settings-noise").num_columns(2).striped(true).show(ui, |ui| {
-            let q = &mut s.noise;
-            ch |= num_row(ui, issues, "settings.noise.duration_s", Spec::new("Duration T", "s", 1.0..=3600.0, "Simulated time of the broad-band test").decimals(1), &mut q.duration_s);
-            ch |= num_row(ui, issues, "settings.noise.skip_s", Spec::new("Skipped transient", "s", 0.0..=3600.0, "Discarded before any estimate").decimals(1), &mut q.skip_s);
-            ch |= num_row(ui, issues, "settings.noise.rms_m", Spec::new("Road RMS", "mm", 0.01..=100.0, "RMS road height after scaling").scale(1e3).decimals(2), &mut q.rms_m);
-            ch |= num_row(ui, issues, "settings.noise.corner_hz", Spec::new("Shaping corner", "Hz", 0.001..=10.0, "Corner of the leaky integrator shaping the white noise"), &mut q.corner_hz);
-            ch |= int_row(ui, issues, "settings.noise.seed", "Seed", "", "Same seed, same road for every variant", 0..=u64::MAX, &mut q.seed);
-            ch |= num_row(ui, issues, "settings.noise.welch_resolution_hz", Spec::new("Welch resolution", "Hz", 0.005..=5.0, "Frequency resolution of the spectral estimates"), &mut q.welch_resolution_hz);
-            ch |= num_row(ui, issues, "settings.noise.f_max_hz", Spec::new("Highest frequency", "Hz", 0.1..=200.0, "Algorithm 2 is reported up to here").decimals(1), &mut q.f_max_hz);
+    egui::CollapsingHeader::new("Random road (Algorithm 2, Jc, Jrh)")
+        .default_open(true)
+        .show(ui, |ui| {
+            egui::Grid::new("settings-noise")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    let q = &mut s.noise;
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.noise.duration_s",
+                        Spec::new(
+                            "Duration T",
+                            "s",
+                            1.0..=3600.0,
+                            "Simulated time of the broad-band test",
+                        )
+                        .decimals(1),
+                        &mut q.duration_s,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.noise.skip_s",
+                        Spec::new(
+                            "Skipped transient",
+                            "s",
+                            0.0..=3600.0,
+                            "Discarded before any estimate",
+                        )
+                        .decimals(1),
+                        &mut q.skip_s,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.noise.rms_m",
+                        Spec::new(
+                            "Road RMS",
+                            "mm",
+                            0.01..=100.0,
+                            "RMS road height after scaling",
+                        )
+                        .scale(1e3)
+                        .decimals(2),
+                        &mut q.rms_m,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.noise.corner_hz",
+                        Spec::new(
+                            "Shaping corner",
+                            "Hz",
+                            0.001..=10.0,
+                            "Corner of the leaky integrator shaping the white noise",
+                        ),
+                        &mut q.corner_hz,
+                    );
+                    ch |= int_row(
+                        ui,
+                        issues,
+                        "settings.noise.seed",
+                        "Seed",
+                        "",
+                        "Same seed, same road for every variant",
+                        0..=u64::MAX,
+                        &mut q.seed,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.noise.welch_resolution_hz",
+                        Spec::new(
+                            "Welch resolution",
+                            "Hz",
+                            0.005..=5.0,
+                            "Frequency resolution of the spectral estimates",
+                        ),
+                        &mut q.welch_resolution_hz,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.noise.f_max_hz",
+                        Spec::new(
+                            "Highest frequency",
+                            "Hz",
+                            0.1..=200.0,
+                            "Algorithm 2 is reported up to here",
+                        )
+                        .decimals(1),
+                        &mut q.f_max_hz,
+                    );
+                });
         });
-    });
-    egui::CollapsingHeader::new("Bump").default_open(true).show(ui, |ui| {
-        egui::Grid::new("settings-bump").num_columns(2).striped(true).show(ui, |ui| {
-            let q = &mut s.bump;
-            ch |= num_row(ui, issues, "settings.bump.height_m", Spec::new("Height h", "cm", 0.1..=50.0, "Raised-cosine bump height").scale(100.0).decimals(1), &mut q.height_m);
-            ch |= num_row(ui, issues, "settings.bump.start_s", Spec::new("Start t0", "s", 0.0..=60.0, "Time the wheel reaches the bump"), &mut q.start_s);
-            ch |= num_row(ui, issues, "settings.bump.length_s", Spec::new("Length T", "s", 0.001..=10.0, "Time spent on the bump"), &mut q.length_s);
-            ch |= num_row(ui, issues, "settings.bump.duration_s", Spec::new("Duration", "s", 0.1..=600.0, "Simulated time").decimals(2), &mut q.duration_s);
+    egui::CollapsingHeader::new("Bump")
+        .default_open(true)
+        .show(ui, |ui| {
+            egui::Grid::new("settings-bump")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    let q = &mut s.bump;
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.bump.height_m",
+                        Spec::new("Height h", "cm", 0.1..=50.0, "Raised-cosine bump height")
+                            .scale(100.0)
+                            .decimals(1),
+                        &mut q.height_m,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.bump.start_s",
+                        Spec::new(
+                            "Start t0",
+                            "s",
+                            0.0..=60.0,
+                            "Time the wheel reaches the bump",
+                        ),
+                        &mut q.start_s,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.bump.length_s",
+                        Spec::new("Length T", "s", 0.001..=10.0, "Time spent on the bump"),
+                        &mut q.length_s,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.bump.duration_s",
+                        Spec::new("Duration", "s", 0.1..=600.0, "Simulated time").decimals(2),
+                        &mut q.duration_s,
+                    );
+                });
         });
-    });
-    egui::CollapsingHeader::new("Trade-off sweep").default_open(true).show(ui, |ui| {
-        egui::Grid::new("settings-tradeoff").num_columns(2).striped(true).show(ui, |ui| {
-            let q = &mut s.tradeoff;
-            ch |= num_row(ui, issues, "settings.tradeoff.c_low", Spec::new("Lowest damping", "N·s/m", 1.0..=100000.0, "First passive damping of the sweep").decimals(0), &mut q.c_low);
-            ch |= num_row(ui, issues, "settings.tradeoff.c_high", Spec::new("Highest damping", "N·s/m", 1.0..=100000.0, "Last passive damping of the sweep").decimals(0), &mut q.c_high);
-            ch |= int_row(ui, issues, "settings.tradeoff.points", "Points", "", "Log-spaced dampings", 2..=1000usize, &mut q.points);
+    egui::CollapsingHeader::new("Trade-off sweep")
+        .default_open(true)
+        .show(ui, |ui| {
+            egui::Grid::new("settings-tradeoff")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    let q = &mut s.tradeoff;
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.tradeoff.c_low",
+                        Spec::new(
+                            "Lowest damping",
+                            "N·s/m",
+                            1.0..=100000.0,
+                            "First passive damping of the sweep",
+                        )
+                        .decimals(0),
+                        &mut q.c_low,
+                    );
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        "settings.tradeoff.c_high",
+                        Spec::new(
+                            "Highest damping",
+                            "N·s/m",
+                            1.0..=100000.0,
+                            "Last passive damping of the sweep",
+                        )
+                        .decimals(0),
+                        &mut q.c_high,
+                    );
+                    ch |= int_row(
+                        ui,
+                        issues,
+                        "settings.tradeoff.points",
+                        "Points",
+                        "",
+                        "Log-spaced dampings",
+                        2..=1000usize,
+                        &mut q.points,
+                    );
+                });
         });
-    });
     if ch {
         out.push(Command::Edit(Edit::SetSettings(Box::new(s))));
     }

@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 
 use egui::{Color32, RichText, Ui};
 use egui_plot::{
-    Bar, BarChart, Corner, GridInput, GridMark, HLine, HoverPosition, Legend, Line, LineStyle, MarkerShape, Plot,
-    PlotPoint, PlotPoints, Points, Text,
+    Bar, BarChart, Corner, GridInput, GridMark, HLine, HoverPosition, Legend, Line, LineStyle,
+    MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text,
 };
 
 use super::commands::Tab;
@@ -93,13 +93,19 @@ pub fn log_grid(input: GridInput) -> Vec<GridMark> {
     for d in (lo.floor() as i64)..=(hi.ceil() as i64) {
         let d = d as f64;
         if d >= lo && d <= hi {
-            marks.push(GridMark { value: d, step_size: 1.0 });
+            marks.push(GridMark {
+                value: d,
+                step_size: 1.0,
+            });
         }
         if show_minor {
             for k in 2..=9 {
                 let v = d + (k as f64).log10();
                 if v >= lo && v <= hi {
-                    marks.push(GridMark { value: v, step_size: 0.1 });
+                    marks.push(GridMark {
+                        value: v,
+                        step_size: 0.1,
+                    });
                 }
             }
         }
@@ -143,7 +149,11 @@ pub fn nice_grid(input: GridInput) -> Vec<GridMark> {
 /// Tick label of a `nice_grid` mark, with the decimals its step needs.
 pub fn nice_tick(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
     let decimals = (-(mark.step_size.log10().floor())).clamp(0.0, 9.0) as usize;
-    let v = if mark.value.abs() < mark.step_size * 1e-6 { 0.0 } else { mark.value };
+    let v = if mark.value.abs() < mark.step_size * 1e-6 {
+        0.0
+    } else {
+        mark.value
+    };
     format!("{v:.decimals$}")
 }
 
@@ -248,7 +258,10 @@ pub fn fr_series(p: &Project, r: &Results) -> Vec<FrSeries> {
         }
         let (points, stale) = match alg1 {
             Some((pts, s)) => (pts, s.stale),
-            None => (Vec::new(), r.shown(p, i, Analysis::Noise).is_some_and(|s| s.stale)),
+            None => (
+                Vec::new(),
+                r.shown(p, i, Analysis::Noise).is_some_and(|s| s.stale),
+            ),
         };
         let mut gain: [Vec<f64>; 4] = Default::default();
         for (k, g) in gain.iter_mut().enumerate() {
@@ -266,12 +279,31 @@ pub fn fr_series(p: &Project, r: &Results) -> Vec<FrSeries> {
     out
 }
 
-fn fr_plot(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opts: &ViewOptions, height: f32, to: &mut TabOutput) {
-    let r = ui.scope(|ui| fr_plot_inner(ui, id, out, series, opts, height, to)).response.rect;
+fn fr_plot(
+    ui: &mut Ui,
+    id: &str,
+    out: &FrOutput,
+    series: &[FrSeries],
+    opts: &ViewOptions,
+    height: f32,
+    to: &mut TabOutput,
+) {
+    let r = ui
+        .scope(|ui| fr_plot_inner(ui, id, out, series, opts, height, to))
+        .response
+        .rect;
     to.grow(r);
 }
 
-fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opts: &ViewOptions, height: f32, to: &mut TabOutput) {
+fn fr_plot_inner(
+    ui: &mut Ui,
+    id: &str,
+    out: &FrOutput,
+    series: &[FrSeries],
+    opts: &ViewOptions,
+    height: f32,
+    to: &mut TabOutput,
+) {
     let db = opts.db;
     let y_label = if db { out.db_label } else { out.lin_label };
     ui.label(RichText::new(out.title).strong());
@@ -279,7 +311,11 @@ fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opt
     let plot = Plot::new(id)
         .id(plot_id(to, id))
         .height(height)
-        .legend(Legend::default().position(out.legend).follow_insertion_order(true))
+        .legend(
+            Legend::default()
+                .position(out.legend)
+                .follow_insertion_order(true),
+        )
         .x_axis_label("frequency [Hz]")
         .y_axis_label(y_label)
         .x_grid_spacer(log_grid)
@@ -288,7 +324,11 @@ fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opt
         .y_axis_formatter(nice_tick)
         .allow_double_click_reset(true)
         .label_formatter(move |pos: &HoverPosition| match pos {
-            HoverPosition::NearDataPoint { plot_name, position, .. } => Some(format!(
+            HoverPosition::NearDataPoint {
+                plot_name,
+                position,
+                ..
+            } => Some(format!(
                 "{plot_name}\nf = {} Hz\n{:.3} {unit}",
                 format_hz(10f64.powf(position.x)),
                 position.y
@@ -302,11 +342,23 @@ fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opt
     let mut names = Vec::new();
     // A legend in a bottom corner grows upwards: feed it in reverse to keep project order.
     let bottom = matches!(out.legend, Corner::LeftBottom | Corner::RightBottom);
-    let ordered: Vec<&FrSeries> = if bottom { series.iter().rev().collect() } else { series.iter().collect() };
+    let ordered: Vec<&FrSeries> = if bottom {
+        series.iter().rev().collect()
+    } else {
+        series.iter().collect()
+    };
     let resp = plot.show(ui, |pui| {
         for s in ordered {
-            let color = if s.stale { stale_color(s.color) } else { s.color };
-            let label = if s.stale { format!("{} (stale)", s.name) } else { s.name.clone() };
+            let color = if s.stale {
+                stale_color(s.color)
+            } else {
+                s.color
+            };
+            let label = if s.stale {
+                format!("{} (stale)", s.name)
+            } else {
+                s.name.clone()
+            };
             let pts: Vec<[f64; 2]> = s
                 .f_hz
                 .iter()
@@ -315,7 +367,12 @@ fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opt
                 .filter_map(|(f, g)| gain_y(*g, db).map(|y| [f.log10(), y]))
                 .collect();
             if !pts.is_empty() {
-                pui.line(Line::new(label.clone(), PlotPoints::from(pts)).color(color).width(1.8).id(&s.name));
+                pui.line(
+                    Line::new(label.clone(), PlotPoints::from(pts))
+                        .color(color)
+                        .width(1.8)
+                        .id(&s.name),
+                );
                 names.push(s.name.clone());
             }
             if opts.alg2
@@ -345,15 +402,21 @@ fn fr_plot_inner(ui: &mut Ui, id: &str, out: &FrOutput, series: &[FrSeries], opt
 fn empty_hint(ui: &mut Ui, what: &str) {
     ui.add_space(20.0);
     ui.vertical_centered(|ui| {
-        ui.label(RichText::new(format!("No {what} yet. Press Run all (F5).")).weak().size(16.0));
+        ui.label(
+            RichText::new(format!("No {what} yet. Press Run all (F5)."))
+                .weak()
+                .size(16.0),
+        );
     });
 }
 
 fn fr_options(ui: &mut Ui, opts: &mut ViewOptions, extra: Option<&mut bool>) {
     ui.horizontal(|ui| {
         ui.label("Gain:");
-        ui.selectable_value(&mut opts.db, true, "dB").on_hover_text("10·log10 of the variance gain F");
-        ui.selectable_value(&mut opts.db, false, "linear").on_hover_text("Magnitude sqrt(F)");
+        ui.selectable_value(&mut opts.db, true, "dB")
+            .on_hover_text("10·log10 of the variance gain F");
+        ui.selectable_value(&mut opts.db, false, "linear")
+            .on_hover_text("Magnitude sqrt(F)");
         ui.separator();
         ui.checkbox(&mut opts.alg2, "Algorithm 2 overlay")
             .on_hover_text("Dashed: Welch estimate from the random-road test (needs that run)");
@@ -362,7 +425,12 @@ fn fr_options(ui: &mut Ui, opts: &mut ViewOptions, extra: Option<&mut bool>) {
             ui.checkbox(e, "suspension deflection");
         }
         ui.separator();
-        ui.label(RichText::new("Algorithm 1 solid, Algorithm 2 dashed; double-click a plot to reset its view").weak());
+        ui.label(
+            RichText::new(
+                "Algorithm 1 solid, Algorithm 2 dashed; double-click a plot to reset its view",
+            )
+            .weak(),
+        );
     });
 }
 
@@ -382,7 +450,11 @@ pub fn comfort_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions
     let mut to = TabOutput::default();
     fr_options(ui, opts, None);
     let series = fr_series(p, r);
-    to.stale = series.iter().filter(|s| s.stale).map(|s| s.name.clone()).collect();
+    to.stale = series
+        .iter()
+        .filter(|s| s.stale)
+        .map(|s| s.name.clone())
+        .collect();
     stale_banner(ui, &to.stale);
     if series.is_empty() {
         empty_hint(ui, "frequency response");
@@ -400,7 +472,11 @@ pub fn roadholding_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOpt
     fr_options(ui, opts, Some(&mut zdef));
     opts.show_zdef = zdef;
     let series = fr_series(p, r);
-    to.stale = series.iter().filter(|s| s.stale).map(|s| s.name.clone()).collect();
+    to.stale = series
+        .iter()
+        .filter(|s| s.stale)
+        .map(|s| s.name.clone())
+        .collect();
     stale_banner(ui, &to.stale);
     if series.is_empty() {
         empty_hint(ui, "frequency response");
@@ -441,12 +517,19 @@ pub fn symbol(s: Signal) -> &'static str {
     }
 }
 
-pub fn time_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions, a: Analysis) -> TabOutput {
+pub fn time_tab(
+    ui: &mut Ui,
+    p: &Project,
+    r: &Results,
+    opts: &mut ViewOptions,
+    a: Analysis,
+) -> TabOutput {
     let mut to = TabOutput::default();
     ui.horizontal_wrapped(|ui| {
         ui.label("Signals:");
         for (k, s) in Signal::ALL.iter().enumerate() {
-            ui.toggle_value(&mut opts.time_signals[k], s.label()).on_hover_text(format!("unit: {}", s.unit()));
+            ui.toggle_value(&mut opts.time_signals[k], s.label())
+                .on_hover_text(format!("unit: {}", s.unit()));
         }
     });
     let mut series = Vec::new();
@@ -490,48 +573,67 @@ pub fn time_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions, a
         for sig in chosen {
             let (scale, unit) = display_scale(sig);
             let section = ui.scope(|ui| {
-            ui.label(RichText::new(sig.label()).strong());
-            let y_label = format!("{} [{unit}]", symbol(sig));
-            let plot_id_name = format!("time-{a:?}-{}", sig.csv_name());
-            let id = plot_id(&mut to, &plot_id_name);
-            Plot::new(&plot_id_name)
-                .id(id)
-                .height(h)
-                .legend(Legend::default().position(Corner::RightTop).follow_insertion_order(true))
-                .x_axis_label("time [s]")
-                .y_axis_label(y_label)
-                .x_grid_spacer(nice_grid)
-                .x_axis_formatter(nice_tick)
-                .y_grid_spacer(nice_grid)
-                .y_axis_formatter(nice_tick)
-                .link_axis(link, [true, false])
-                .link_cursor(link, [true, false])
-                .label_formatter(move |pos: &HoverPosition| match pos {
-                    HoverPosition::NearDataPoint { plot_name, position, .. } => {
-                        Some(format!("{plot_name}\nt = {:.4} s\n{:.4} {unit}", position.x, position.y))
-                    }
-                    HoverPosition::Elsewhere { position } => {
-                        Some(format!("t = {:.4} s\n{:.4} {unit}", position.x, position.y))
-                    }
-                })
-                .show(ui, |pui| {
-                    for (name, color, stale, pr) in &series {
-                        let y = pr.get(sig);
-                        let pts: Vec<[f64; 2]> = pr
-                            .t_s
-                            .iter()
-                            .zip(y)
-                            .filter(|(_, y)| y.is_finite())
-                            .map(|(t, y)| [*t, y * scale])
-                            .collect();
-                        let label = if *stale { format!("{name} (stale)") } else { name.clone() };
-                        let color = if *stale { stale_color(*color) } else { *color };
-                        pui.line(Line::new(label, PlotPoints::from(pts)).color(color).width(1.3).id(name));
-                    }
-                });
+                ui.label(RichText::new(sig.label()).strong());
+                let y_label = format!("{} [{unit}]", symbol(sig));
+                let plot_id_name = format!("time-{a:?}-{}", sig.csv_name());
+                let id = plot_id(&mut to, &plot_id_name);
+                Plot::new(&plot_id_name)
+                    .id(id)
+                    .height(h)
+                    .legend(
+                        Legend::default()
+                            .position(Corner::RightTop)
+                            .follow_insertion_order(true),
+                    )
+                    .x_axis_label("time [s]")
+                    .y_axis_label(y_label)
+                    .x_grid_spacer(nice_grid)
+                    .x_axis_formatter(nice_tick)
+                    .y_grid_spacer(nice_grid)
+                    .y_axis_formatter(nice_tick)
+                    .link_axis(link, [true, false])
+                    .link_cursor(link, [true, false])
+                    .label_formatter(move |pos: &HoverPosition| match pos {
+                        HoverPosition::NearDataPoint {
+                            plot_name,
+                            position,
+                            ..
+                        } => Some(format!(
+                            "{plot_name}\nt = {:.4} s\n{:.4} {unit}",
+                            position.x, position.y
+                        )),
+                        HoverPosition::Elsewhere { position } => {
+                            Some(format!("t = {:.4} s\n{:.4} {unit}", position.x, position.y))
+                        }
+                    })
+                    .show(ui, |pui| {
+                        for (name, color, stale, pr) in &series {
+                            let y = pr.get(sig);
+                            let pts: Vec<[f64; 2]> = pr
+                                .t_s
+                                .iter()
+                                .zip(y)
+                                .filter(|(_, y)| y.is_finite())
+                                .map(|(t, y)| [*t, y * scale])
+                                .collect();
+                            let label = if *stale {
+                                format!("{name} (stale)")
+                            } else {
+                                name.clone()
+                            };
+                            let color = if *stale { stale_color(*color) } else { *color };
+                            pui.line(
+                                Line::new(label, PlotPoints::from(pts))
+                                    .color(color)
+                                    .width(1.3)
+                                    .id(name),
+                            );
+                        }
+                    });
             });
             to.grow(section.response.rect);
-            to.items.extend(series.iter().map(|s| format!("{} {}", s.0, sig.csv_name())));
+            to.items
+                .extend(series.iter().map(|s| format!("{} {}", s.0, sig.csv_name())));
         }
     });
     to
@@ -554,7 +656,13 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         .iter()
         .enumerate()
         .filter(|(_, v)| v.visible)
-        .map(|(i, v)| (v.name.clone(), color32(v.color), results::indexes(r, p, i).values()))
+        .map(|(i, v)| {
+            (
+                v.name.clone(),
+                color32(v.color),
+                results::indexes(r, p, i).values(),
+            )
+        })
         .collect();
     ui.label(
         RichText::new(format!(
@@ -565,7 +673,10 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         .weak(),
     );
     if rows.iter().all(|(_, _, v)| v.iter().all(|x| x.is_none())) {
-        empty_hint(ui, "indexes (they need Algorithm 1 and the random-road test of the reference too)");
+        empty_hint(
+            ui,
+            "indexes (they need Algorithm 1 and the random-road test of the reference too)",
+        );
         return to;
     }
     let n = rows.len().max(1) as f64;
@@ -573,75 +684,109 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     ui.horizontal_top(|ui| {
         let plot_w = (ui.available_width() - 380.0).max(300.0);
         let id = plot_id(&mut to, "indexes");
-        let section = ui.scope(|ui| { Plot::new("indexes")
-            .id(id)
-            .width(plot_w)
-            .height(ui.available_height().max(200.0))
-            .legend(Legend::default().position(Corner::LeftTop).follow_insertion_order(true))
-            .x_axis_label("index")
-            .y_axis_label("index relative to the reference [-]")
-            .x_grid_spacer(|input: GridInput| {
-                (0..4)
-                    .filter(|k| (*k as f64) >= input.bounds.0 - 0.5 && (*k as f64) <= input.bounds.1 + 0.5)
-                    .map(|k| GridMark { value: k as f64, step_size: 1.0 })
-                    .collect()
-            })
-            .x_axis_formatter(|mark, _| {
-                let k = mark.value.round();
-                if (mark.value - k).abs() < 1e-6 && (0.0..4.0).contains(&k) {
-                    INDEX_NAMES[k as usize].to_string()
-                } else {
-                    String::new()
-                }
-            })
-            .include_y(0.0)
-            .include_y(1.2)
-            .y_grid_spacer(nice_grid)
-        .y_axis_formatter(nice_tick)
-            .show(ui, |pui| {
-                pui.hline(HLine::new("reference = 1", 1.0).color(Color32::GRAY).style(LineStyle::dashed_loose()));
-                for (j, (name, color, vals)) in rows.iter().enumerate() {
-                    let offset = (j as f64 - (n - 1.0) / 2.0) * width;
-                    let bars: Vec<Bar> = vals
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(k, v)| {
-                            v.map(|v| Bar::new(k as f64 + offset, v).width(width * 0.9).name(format!("{name}: {}", INDEX_NAMES[k])))
+        let section = ui.scope(|ui| {
+            Plot::new("indexes")
+                .id(id)
+                .width(plot_w)
+                .height(ui.available_height().max(200.0))
+                .legend(
+                    Legend::default()
+                        .position(Corner::LeftTop)
+                        .follow_insertion_order(true),
+                )
+                .x_axis_label("index")
+                .y_axis_label("index relative to the reference [-]")
+                .x_grid_spacer(|input: GridInput| {
+                    (0..4)
+                        .filter(|k| {
+                            (*k as f64) >= input.bounds.0 - 0.5
+                                && (*k as f64) <= input.bounds.1 + 0.5
                         })
-                        .collect();
-                    pui.bar_chart(
-                        BarChart::new(name.clone(), bars)
-                            .color(*color)
-                            .element_formatter(Box::new(|b, _| format!("{}\n{:.3}", b.name, b.value))),
+                        .map(|k| GridMark {
+                            value: k as f64,
+                            step_size: 1.0,
+                        })
+                        .collect()
+                })
+                .x_axis_formatter(|mark, _| {
+                    let k = mark.value.round();
+                    if (mark.value - k).abs() < 1e-6 && (0.0..4.0).contains(&k) {
+                        INDEX_NAMES[k as usize].to_string()
+                    } else {
+                        String::new()
+                    }
+                })
+                .include_y(0.0)
+                .include_y(1.2)
+                .y_grid_spacer(nice_grid)
+                .y_axis_formatter(nice_tick)
+                .show(ui, |pui| {
+                    pui.hline(
+                        HLine::new("reference = 1", 1.0)
+                            .color(Color32::GRAY)
+                            .style(LineStyle::dashed_loose()),
                     );
-                }
-            })
+                    for (j, (name, color, vals)) in rows.iter().enumerate() {
+                        let offset = (j as f64 - (n - 1.0) / 2.0) * width;
+                        let bars: Vec<Bar> = vals
+                            .iter()
+                            .enumerate()
+                            .filter_map(|(k, v)| {
+                                v.map(|v| {
+                                    Bar::new(k as f64 + offset, v)
+                                        .width(width * 0.9)
+                                        .name(format!("{name}: {}", INDEX_NAMES[k]))
+                                })
+                            })
+                            .collect();
+                        pui.bar_chart(
+                            BarChart::new(name.clone(), bars)
+                                .color(*color)
+                                .element_formatter(Box::new(|b, _| {
+                                    format!("{}\n{:.3}", b.name, b.value)
+                                })),
+                        );
+                    }
+                })
         });
         to.items.extend(rows.iter().map(|r| r.0.clone()));
         to.grow(section.response.rect);
         ui.vertical(|ui| {
-            egui::ScrollArea::vertical().id_salt("index-table").show(ui, |ui| {
-                egui::Grid::new("index-table-grid").striped(true).num_columns(5).show(ui, |ui| {
-                    ui.label(RichText::new("variant").strong());
-                    for n in INDEX_NAMES {
-                        ui.label(RichText::new(n).strong());
-                    }
-                    ui.end_row();
-                    for (name, color, vals) in &rows {
-                        ui.label(RichText::new(name).color(*color));
-                        for v in vals {
-                            match v {
-                                Some(v) => {
-                                    let c = if *v < 1.0 - 1e-9 { Color32::from_rgb(40, 160, 60) } else { ui.visuals().text_color() };
-                                    ui.label(RichText::new(format!("{v:.3}")).color(c).monospace())
+            egui::ScrollArea::vertical()
+                .id_salt("index-table")
+                .show(ui, |ui| {
+                    egui::Grid::new("index-table-grid")
+                        .striped(true)
+                        .num_columns(5)
+                        .show(ui, |ui| {
+                            ui.label(RichText::new("variant").strong());
+                            for n in INDEX_NAMES {
+                                ui.label(RichText::new(n).strong());
+                            }
+                            ui.end_row();
+                            for (name, color, vals) in &rows {
+                                ui.label(RichText::new(name).color(*color));
+                                for v in vals {
+                                    match v {
+                                        Some(v) => {
+                                            let c = if *v < 1.0 - 1e-9 {
+                                                Color32::from_rgb(40, 160, 60)
+                                            } else {
+                                                ui.visuals().text_color()
+                                            };
+                                            ui.label(
+                                                RichText::new(format!("{v:.3}"))
+                                                    .color(c)
+                                                    .monospace(),
+                                            )
+                                        }
+                                        None => ui.label(RichText::new("-").weak()),
+                                    };
                                 }
-                                None => ui.label(RichText::new("-").weak()),
-                            };
-                        }
-                        ui.end_row();
-                    }
+                                ui.end_row();
+                            }
+                        });
                 });
-            });
         });
     });
     to
@@ -673,12 +818,12 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     if stale {
         to.stale.push("passive sweep".into());
     }
-    let n_grid = tr.c.len() - tr.marks.len();
-    let mut pts: Vec<(f64, f64, f64)> = tr.c[..n_grid]
-        .iter()
-        .zip(&tr.energies[..n_grid])
-        .filter_map(|(c, e)| e.map(|(a, b)| (*c, a / ecr, b / erhr)))
-        .collect();
+    // The landmarks are exact points of the same sweep: the curve passes through them.
+    let mut pts: Vec<(f64, f64, f64)> =
+        tr.c.iter()
+            .zip(&tr.energies)
+            .filter_map(|(c, e)| e.map(|(a, b)| (*c, a / ecr, b / erhr)))
+            .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     ui.label(
         RichText::new(format!(
@@ -692,7 +837,10 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         .weak(),
     );
     let dark = ui.visuals().dark_mode;
-    let (c_lo, c_hi) = (p.settings.tradeoff.c_low.max(1e-9).ln(), p.settings.tradeoff.c_high.max(1e-9).ln());
+    let (c_lo, c_hi) = (
+        p.settings.tradeoff.c_low.max(1e-9).ln(),
+        p.settings.tradeoff.c_high.max(1e-9).ln(),
+    );
     let variant_pts: Vec<(String, Color32, f64, f64)> = p
         .variants
         .iter()
@@ -715,15 +863,31 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     let hover_pts = pts.clone();
     // Open on the region of the variants and the landmarks (the soft end of the sweep
     // runs far up and would squeeze them); double-click returns here.
-    let mut xs: Vec<f64> = variant_pts.iter().map(|v| v.2).chain(marks.iter().map(|m| m.1)).collect();
-    let mut ys: Vec<f64> = variant_pts.iter().map(|v| v.3).chain(marks.iter().map(|m| m.2)).collect();
+    let mut xs: Vec<f64> = variant_pts
+        .iter()
+        .map(|v| v.2)
+        .chain(marks.iter().map(|m| m.1))
+        .collect();
+    let mut ys: Vec<f64> = variant_pts
+        .iter()
+        .map(|v| v.3)
+        .chain(marks.iter().map(|m| m.2))
+        .collect();
     if xs.is_empty() {
         xs = pts.iter().map(|p| p.1).collect();
         ys = pts.iter().map(|p| p.2).collect();
     }
     let span = |v: &[f64]| {
-        let lo = v.iter().copied().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min);
-        let hi = v.iter().copied().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+        let lo = v
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        let hi = v
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
         if !(lo.is_finite() && hi.is_finite()) {
             return (0.0, 2.0);
         }
@@ -732,71 +896,98 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     };
     let (bx, by) = (span(&xs), span(&ys));
     let id = plot_id(&mut to, "tradeoff");
-    let section = ui.scope(|ui| { Plot::new("tradeoff")
-        .id(id)
-        .height(ui.available_height().max(200.0))
-        .legend(Legend::default().position(Corner::RightTop).follow_insertion_order(true))
-        .x_axis_label("comfort index J̃c [-]")
-        .y_axis_label("road-holding index J̃rh [-]")
-        .default_x_bounds(bx.0, bx.1)
-        .default_y_bounds(by.0, by.1)
-        .x_grid_spacer(nice_grid)
-        .x_axis_formatter(nice_tick)
-        .y_grid_spacer(nice_grid)
-        .y_axis_formatter(nice_tick)
-        .label_formatter(move |pos: &HoverPosition| {
-            let (name, position) = match pos {
-                HoverPosition::NearDataPoint { plot_name, position, .. } => (*plot_name, *position),
-                HoverPosition::Elsewhere { position } => ("", *position),
-            };
-            let nearest = hover_pts
-                .iter()
-                .min_by(|a, b| {
+    let section = ui.scope(|ui| {
+        Plot::new("tradeoff")
+            .id(id)
+            .height(ui.available_height().max(200.0))
+            .legend(
+                Legend::default()
+                    .position(Corner::RightTop)
+                    .follow_insertion_order(true),
+            )
+            .x_axis_label("comfort index J̃c [-]")
+            .y_axis_label("road-holding index J̃rh [-]")
+            .default_x_bounds(bx.0, bx.1)
+            .default_y_bounds(by.0, by.1)
+            .x_grid_spacer(nice_grid)
+            .x_axis_formatter(nice_tick)
+            .y_grid_spacer(nice_grid)
+            .y_axis_formatter(nice_tick)
+            .label_formatter(move |pos: &HoverPosition| {
+                let (name, position) = match pos {
+                    HoverPosition::NearDataPoint {
+                        plot_name,
+                        position,
+                        ..
+                    } => (*plot_name, *position),
+                    HoverPosition::Elsewhere { position } => ("", *position),
+                };
+                let nearest = hover_pts.iter().min_by(|a, b| {
                     let da = (a.1 - position.x).powi(2) + (a.2 - position.y).powi(2);
                     let db = (b.1 - position.x).powi(2) + (b.2 - position.y).powi(2);
                     da.total_cmp(&db)
                 });
-            let mut s = String::new();
-            if name == "passive sweep"
-                && let Some(n) = nearest
-            {
-                s = format!("passive c = {:.0} N·s/m\n", n.0);
-            } else if !name.is_empty() {
-                s = format!("{name}\n");
-            }
-            Some(format!("{s}J̃c = {:.3}\nJ̃rh = {:.3}", position.x, position.y))
-        })
-        .show(ui, |pui| {
-            for w in pts.windows(2) {
-                let t = ((w[0].0.ln() + w[1].0.ln()) / 2.0 - c_lo) / (c_hi - c_lo).max(1e-9);
-                pui.line(
-                    Line::new("passive sweep", PlotPoints::from(vec![[w[0].1, w[0].2], [w[1].1, w[1].2]]))
+                let mut s = String::new();
+                if name == "passive sweep"
+                    && let Some(n) = nearest
+                {
+                    s = format!("passive c = {:.0} N·s/m\n", n.0);
+                } else if !name.is_empty() {
+                    s = format!("{name}\n");
+                }
+                Some(format!(
+                    "{s}J̃c = {:.3}\nJ̃rh = {:.3}",
+                    position.x, position.y
+                ))
+            })
+            .show(ui, |pui| {
+                for w in pts.windows(2) {
+                    let t = ((w[0].0.ln() + w[1].0.ln()) / 2.0 - c_lo) / (c_hi - c_lo).max(1e-9);
+                    pui.line(
+                        Line::new(
+                            "passive sweep",
+                            PlotPoints::from(vec![[w[0].1, w[0].2], [w[1].1, w[1].2]]),
+                        )
                         .color(damping_color(t, dark))
                         .width(3.0),
-                );
-            }
-            for (name, x, y) in &marks {
-                pui.points(
-                    Points::new("passive landmarks", vec![[*x, *y]])
-                        .shape(MarkerShape::Diamond)
-                        .radius(6.0)
-                        .color(Color32::GRAY),
-                );
-                pui.text(
-                    Text::new("passive landmarks", PlotPoint::new(*x, *y), RichText::new(format!("  {name}")).size(12.5))
+                    );
+                }
+                for (name, x, y) in &marks {
+                    pui.points(
+                        Points::new("passive landmarks", vec![[*x, *y]])
+                            .shape(MarkerShape::Diamond)
+                            .radius(6.0)
+                            .color(Color32::GRAY),
+                    );
+                    pui.text(
+                        Text::new(
+                            "passive landmarks",
+                            PlotPoint::new(*x, *y),
+                            RichText::new(format!("  {name}")).size(12.5),
+                        )
                         .color(Color32::GRAY)
                         .anchor(egui::Align2::LEFT_BOTTOM),
-                );
-            }
-            for (name, color, x, y) in &variant_pts {
-                pui.points(Points::new(name.clone(), vec![[*x, *y]]).shape(MarkerShape::Circle).filled(true).radius(6.0).color(*color));
-                pui.text(
-                    Text::new(name.clone(), PlotPoint::new(*x, *y), RichText::new(format!("  {name}")).size(13.5))
+                    );
+                }
+                for (name, color, x, y) in &variant_pts {
+                    pui.points(
+                        Points::new(name.clone(), vec![[*x, *y]])
+                            .shape(MarkerShape::Circle)
+                            .filled(true)
+                            .radius(6.0)
+                            .color(*color),
+                    );
+                    pui.text(
+                        Text::new(
+                            name.clone(),
+                            PlotPoint::new(*x, *y),
+                            RichText::new(format!("  {name}")).size(13.5),
+                        )
                         .color(*color)
                         .anchor(egui::Align2::LEFT_TOP),
-                );
-            }
-        })
+                    );
+                }
+            })
     });
     to.items.push("passive sweep".into());
     to.items.extend(variant_pts.iter().map(|v| v.0.clone()));
@@ -812,40 +1003,59 @@ pub fn checks_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     ui.label(RichText::new("Specification checks of the chapter's section 4.1 (comfort peak from Algorithm 1, tire contact and stroke from the time tests).").weak());
     let mut any = false;
     egui::ScrollArea::vertical().show(ui, |ui| {
-        egui::Grid::new("checks-grid").striped(true).num_columns(6).min_col_width(60.0).show(ui, |ui| {
-            for h in ["variant", "check", "what is measured", "measured", "limit", "result"] {
-                ui.label(RichText::new(h).strong());
-            }
-            ui.end_row();
-            for (i, v) in p.variants.iter().enumerate() {
-                let Some(list) = results::checks(r, p, i) else {
-                    ui.label(RichText::new(&v.name).color(color32(v.color)));
-                    ui.label(RichText::new("not run").weak());
-                    ui.label(RichText::new("needs Algorithm 1 or the time tests").weak());
-                    ui.end_row();
-                    continue;
-                };
-                any = true;
-                for (k, c) in list.iter().enumerate() {
-                    if k == 0 {
-                        ui.label(RichText::new(&v.name).color(color32(v.color)));
-                    } else {
-                        ui.label("");
-                    }
-                    ui.label(c.name);
-                    ui.label(&c.description);
-                    ui.label(RichText::new(format!("{:.4}", c.value)).monospace());
-                    ui.label(RichText::new(format!("{:.4}", c.limit)).monospace());
-                    if c.pass {
-                        ui.label(RichText::new("pass").color(Color32::from_rgb(40, 160, 60)).strong());
-                    } else {
-                        ui.label(RichText::new("FAIL").color(Color32::from_rgb(220, 50, 40)).strong());
-                    }
-                    ui.end_row();
-                    to.items.push(format!("{} {}", v.name, c.name));
+        egui::Grid::new("checks-grid")
+            .striped(true)
+            .num_columns(6)
+            .min_col_width(60.0)
+            .show(ui, |ui| {
+                for h in [
+                    "variant",
+                    "check",
+                    "what is measured",
+                    "measured",
+                    "limit",
+                    "result",
+                ] {
+                    ui.label(RichText::new(h).strong());
                 }
-            }
-        });
+                ui.end_row();
+                for (i, v) in p.variants.iter().enumerate() {
+                    let Some(list) = results::checks(r, p, i) else {
+                        ui.label(RichText::new(&v.name).color(color32(v.color)));
+                        ui.label(RichText::new("not run").weak());
+                        ui.label(RichText::new("needs Algorithm 1 or the time tests").weak());
+                        ui.end_row();
+                        continue;
+                    };
+                    any = true;
+                    for (k, c) in list.iter().enumerate() {
+                        if k == 0 {
+                            ui.label(RichText::new(&v.name).color(color32(v.color)));
+                        } else {
+                            ui.label("");
+                        }
+                        ui.label(c.name);
+                        ui.label(&c.description);
+                        ui.label(RichText::new(format!("{:.4}", c.value)).monospace());
+                        ui.label(RichText::new(format!("{:.4}", c.limit)).monospace());
+                        if c.pass {
+                            ui.label(
+                                RichText::new("pass")
+                                    .color(Color32::from_rgb(40, 160, 60))
+                                    .strong(),
+                            );
+                        } else {
+                            ui.label(
+                                RichText::new("FAIL")
+                                    .color(Color32::from_rgb(220, 50, 40))
+                                    .strong(),
+                            );
+                        }
+                        ui.end_row();
+                        to.items.push(format!("{} {}", v.name, c.name));
+                    }
+                }
+            });
     });
     if !any {
         to.items.clear();
@@ -895,7 +1105,10 @@ pub fn tab_csv(tab: Tab, p: &Project, r: &Results, opts: &ViewOptions) -> String
                 for (k, f) in s.f_hz.iter().enumerate() {
                     out.push_str(&format!("{},1,{f}", esc(&s.name)));
                     for o in &outputs {
-                        out.push_str(&format!(",{}", s.gain[o.index].get(k).copied().unwrap_or(f64::NAN)));
+                        out.push_str(&format!(
+                            ",{}",
+                            s.gain[o.index].get(k).copied().unwrap_or(f64::NAN)
+                        ));
                     }
                     out.push('\n');
                 }
@@ -905,7 +1118,10 @@ pub fn tab_csv(tab: Tab, p: &Project, r: &Results, opts: &ViewOptions) -> String
                     for (k, f) in f2.iter().enumerate() {
                         out.push_str(&format!("{},2,{f}", esc(&s.name)));
                         for o in &outputs {
-                            out.push_str(&format!(",{}", g2[o.index].get(k).copied().unwrap_or(f64::NAN)));
+                            out.push_str(&format!(
+                                ",{}",
+                                g2[o.index].get(k).copied().unwrap_or(f64::NAN)
+                            ));
                         }
                         out.push('\n');
                     }
@@ -913,7 +1129,11 @@ pub fn tab_csv(tab: Tab, p: &Project, r: &Results, opts: &ViewOptions) -> String
             }
         }
         Tab::TimeBump | Tab::TimeNoise => {
-            let a = if tab == Tab::TimeBump { Analysis::Bump } else { Analysis::Noise };
+            let a = if tab == Tab::TimeBump {
+                Analysis::Bump
+            } else {
+                Analysis::Noise
+            };
             out.push_str("variant,t_s");
             for s in Signal::ALL {
                 out.push_str(&format!(",{}", s.csv_name()));
@@ -932,24 +1152,36 @@ pub fn tab_csv(tab: Tab, p: &Project, r: &Results, opts: &ViewOptions) -> String
                 for (k, t) in series.t_s.iter().enumerate() {
                     out.push_str(&format!("{},{t}", esc(&v.name)));
                     for s in Signal::ALL {
-                        out.push_str(&format!(",{}", series.get(s).get(k).copied().unwrap_or(f64::NAN)));
+                        out.push_str(&format!(
+                            ",{}",
+                            series.get(s).get(k).copied().unwrap_or(f64::NAN)
+                        ));
                     }
                     out.push('\n');
                 }
             }
         }
         Tab::Indexes => {
-            out.push_str(&format!("# reference: {}; {}\n", p.settings.reference, integrand_note(p)));
+            out.push_str(&format!(
+                "# reference: {}; {}\n",
+                p.settings.reference,
+                integrand_note(p)
+            ));
             out.push_str("variant,Jc_freq,Jrh_freq,Jc_time,Jrh_time\n");
             for (i, v) in p.variants.iter().enumerate() {
                 let vals = results::indexes(r, p, i).values();
-                let cells: Vec<String> = vals.iter().map(|x| x.map(|x| x.to_string()).unwrap_or_default()).collect();
+                let cells: Vec<String> = vals
+                    .iter()
+                    .map(|x| x.map(|x| x.to_string()).unwrap_or_default())
+                    .collect();
                 out.push_str(&format!("{},{}\n", esc(&v.name), cells.join(",")));
             }
         }
         Tab::Tradeoff => {
             out.push_str("c_ns_per_m,Jc_freq,Jrh_freq\n");
-            if let (Some((ecr, erhr)), Some((tr, _))) = (results::reference_energies(r, p), r.tradeoff_shown(p)) {
+            if let (Some((ecr, erhr)), Some((tr, _))) =
+                (results::reference_energies(r, p), r.tradeoff_shown(p))
+            {
                 let mut rows: BTreeMap<u64, (f64, f64, f64)> = BTreeMap::new();
                 for (c, e) in tr.c.iter().zip(&tr.energies) {
                     if let Some((a, b)) = e {

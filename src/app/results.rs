@@ -265,7 +265,12 @@ impl Results {
 
     /// Tasks for whatever is missing of `variants` (indices into the project), skipping
     /// variants that cannot be modelled (their message is returned instead).
-    pub fn plan(&mut self, project: &Project, variants: &[usize], tradeoff: bool) -> (Vec<Task>, Vec<String>) {
+    pub fn plan(
+        &mut self,
+        project: &Project,
+        variants: &[usize],
+        tradeoff: bool,
+    ) -> (Vec<Task>, Vec<String>) {
         let mut tasks = Vec::new();
         let mut problems = Vec::new();
         for &i in variants {
@@ -370,7 +375,10 @@ impl Results {
 /// The trade-off sweep is drawn for the reference variant's vehicle. The grid gets the
 /// dampings of the chapter's landmarks added (c_min, c_nom, c_max), taken from the
 /// project's variants, so they can be marked exactly on the curve.
-fn tradeoff_inputs(project: &Project) -> Option<(u64, Vehicle, Vec<f64>, Vec<(String, usize)>)> {
+/// Key, vehicle, dampings and named landmarks of a project's trade-off sweep.
+type TradeoffInputs = (u64, Vehicle, Vec<f64>, Vec<(String, usize)>);
+
+fn tradeoff_inputs(project: &Project) -> Option<TradeoffInputs> {
     let reference = project.reference_variant().or(project.variants.first())?;
     let vehicle = project.vehicle(&reference.vehicle)?.clone();
     let mut c = engine::tradeoff_grid(&project.settings);
@@ -426,13 +434,19 @@ pub fn indexes(results: &Results, project: &Project, index: usize) -> Indexes {
         return out;
     };
     let s = &project.settings;
-    if let (Some(p), Some(pr)) = (results.fr_complete(project, index), results.fr_complete(project, r)) {
+    if let (Some(p), Some(pr)) = (
+        results.fr_complete(project, index),
+        results.fr_complete(project, r),
+    ) {
         let (ec, erh) = engine::frequency_energies(&p, s);
         let (ecr, erhr) = engine::frequency_energies(&pr, s);
         out.jc_freq = ratio(ec, ecr);
         out.jrh_freq = ratio(erh, erhr);
     }
-    if let (Some(n), Some(nr)) = (results.noise_fresh(project, index), results.noise_fresh(project, r)) {
+    if let (Some(n), Some(nr)) = (
+        results.noise_fresh(project, index),
+        results.noise_fresh(project, r),
+    ) {
         out.jc_time = ratio(n.outcome.energy_zdd, nr.outcome.energy_zdd);
         out.jrh_time = ratio(n.outcome.energy_zdeft, nr.outcome.energy_zdeft);
     }
@@ -455,10 +469,17 @@ pub fn checks(results: &Results, project: &Project, index: usize) -> Option<Vec<
     let vehicle = project.vehicle(&v.vehicle)?;
     let fr = results.fr_complete(project, index);
     let bump = results.bump_fresh(project, index).map(|b| &b.test.summary);
-    let noise = results.noise_fresh(project, index).map(|n| &n.outcome.test.summary);
+    let noise = results
+        .noise_fresh(project, index)
+        .map(|n| &n.outcome.test.summary);
     let times: Vec<&engine::TimeSummary> = bump.into_iter().chain(noise).collect();
     if fr.is_none() && times.is_empty() {
         return None;
     }
-    Some(engine::checks(vehicle, &project.settings, fr.as_deref(), &times))
+    Some(engine::checks(
+        vehicle,
+        &project.settings,
+        fr.as_deref(),
+        &times,
+    ))
 }

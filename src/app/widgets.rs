@@ -16,7 +16,10 @@ pub fn error_color(ui: &Ui) -> Color32 {
 }
 
 /// Issues whose path is exactly `path`.
-pub fn issues_at<'a>(issues: &'a [ValidationIssue], path: &'a str) -> impl Iterator<Item = &'a ValidationIssue> {
+pub fn issues_at<'a>(
+    issues: &'a [ValidationIssue],
+    path: &'a str,
+) -> impl Iterator<Item = &'a ValidationIssue> {
     issues.iter().filter(move |i| i.path == path)
 }
 
@@ -40,7 +43,12 @@ pub struct Spec<'a> {
 }
 
 impl<'a> Spec<'a> {
-    pub fn new(label: &'a str, unit: &'a str, range: RangeInclusive<f64>, tooltip: &'a str) -> Self {
+    pub fn new(
+        label: &'a str,
+        unit: &'a str,
+        range: RangeInclusive<f64>,
+        tooltip: &'a str,
+    ) -> Self {
         Spec {
             label,
             tooltip,
@@ -80,7 +88,11 @@ fn trim(x: f64) -> String {
 
 fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Response {
     let span = spec.range.end() - spec.range.start();
-    let speed = if span.is_finite() && span > 0.0 { span / 500.0 } else { 0.01 };
+    let speed = if span.is_finite() && span > 0.0 {
+        span / 500.0
+    } else {
+        0.01
+    };
     let mut dv = DragValue::new(shown)
         .range(spec.range.clone())
         .clamp_existing_to_range(false)
@@ -103,12 +115,20 @@ fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Respo
 }
 
 /// A grid row for a SI `f64`; returns true when the user changed it.
-pub fn num_row(ui: &mut Ui, issues: &[ValidationIssue], path: &str, spec: Spec, value: &mut f64) -> bool {
+pub fn num_row(
+    ui: &mut Ui,
+    issues: &[ValidationIssue],
+    path: &str,
+    spec: Spec,
+    value: &mut f64,
+) -> bool {
     let tip = range_text(&spec);
     let l = ui.label(spec.label).on_hover_text(&tip);
     let mut shown = *value * spec.scale;
     let invalid = issues_at(issues, path).next().is_some();
-    let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip).labelled_by(l.id);
+    let r = drag(ui, &spec, &mut shown, invalid)
+        .on_hover_text(&tip)
+        .labelled_by(l.id);
     ui.end_row();
     issue_rows(ui, issues, path);
     if r.changed() && shown.is_finite() {
@@ -130,7 +150,11 @@ pub fn opt_row(
     let tip = range_text(&spec);
     let mut on = value.is_some();
     let mut changed = false;
-    if ui.checkbox(&mut on, spec.label).on_hover_text(&tip).changed() {
+    if ui
+        .checkbox(&mut on, spec.label)
+        .on_hover_text(&tip)
+        .changed()
+    {
         *value = on.then_some(value.unwrap_or(default_si));
         changed = true;
     }
@@ -151,6 +175,7 @@ pub fn opt_row(
 }
 
 /// A grid row for an integer.
+#[allow(clippy::too_many_arguments)]
 pub fn int_row<T: egui::emath::Numeric>(
     ui: &mut Ui,
     issues: &[ValidationIssue],
@@ -192,9 +217,15 @@ pub fn int_row<T: egui::emath::Numeric>(
 /// Messages under `prefix` that no field showed (e.g. whole-object problems).
 pub fn leftover_issues(ui: &mut Ui, issues: &[ValidationIssue], prefix: &str, shown: &[String]) {
     for i in issues.iter().filter(|i| {
-        (i.path == prefix || i.path.starts_with(&format!("{prefix}.")) || i.path.starts_with(&format!("{prefix}[")))
+        (i.path == prefix
+            || i.path.starts_with(&format!("{prefix}."))
+            || i.path.starts_with(&format!("{prefix}[")))
             && !shown.iter().any(|s| s == &i.path)
     }) {
-        ui.label(RichText::new(format!("{}: {}", i.path, i.message)).color(error_color(ui)).small());
+        ui.label(
+            RichText::new(format!("{}: {}", i.path, i.message))
+                .color(error_color(ui))
+                .small(),
+        );
     }
 }
