@@ -77,6 +77,35 @@ impl Law {
         }
     }
 
+    /// Whether `decide` reads the chassis acceleration.
+    pub fn uses_acceleration(&self) -> bool {
+        matches!(self, Law::Add | Law::ShAdd { .. })
+    }
+
+    /// Every coefficient the law can command, when that set is finite (the two-state laws
+    /// and their blend), so the integrator can precompute one step per value. The values
+    /// are computed with the same expressions as `decide`, so they compare equal exactly.
+    pub fn discrete_values(&self, c_min: f64, c_max: f64) -> Option<Vec<f64>> {
+        match *self {
+            Law::Skyhook | Law::Groundhook | Law::Add | Law::ShAdd { .. } => {
+                Some(vec![c_min, c_max])
+            }
+            Law::Hybrid { beta } => {
+                let mut v = Vec::new();
+                for sh in [c_min, c_max] {
+                    for gh in [c_min, c_max] {
+                        let c = beta * sh + (1.0 - beta) * gh;
+                        if !v.contains(&c) {
+                            v.push(c);
+                        }
+                    }
+                }
+                Some(v)
+            }
+            Law::SkyhookLa { .. } | Law::Pdd { .. } => None,
+        }
+    }
+
     /// Reference coefficient in `[c_min, c_max]`.
     #[inline(always)]
     pub fn decide(&self, m: &Measurement, c_min: f64, c_max: f64) -> f64 {

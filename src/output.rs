@@ -5,6 +5,8 @@
 
 use std::fmt::Write;
 
+use rayon::prelude::*;
+
 use crate::analysis::{FR_OUTPUTS, Signal, TimeTest, timetest::SUMMARY_SIGNALS};
 use crate::control::Law;
 use crate::project::{Damper, Project};
@@ -191,13 +193,26 @@ pub fn time_rows(out: &mut String, variant: &str, test: &TimeTest) {
 pub fn time_csv(
     project: &Project,
     results: &RunResults,
-    pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest>,
+    pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest> + Sync,
 ) -> String {
+    // Rows of each variant are formatted in parallel (the random-road file is large), then
+    // joined in project order.
+    let parts: Vec<String> = project
+        .variants
+        .par_iter()
+        .zip(results.variants.par_iter())
+        .map(|(v, r)| {
+            let mut part = String::new();
+            if let Some(t) = pick(r) {
+                time_rows(&mut part, &v.name, t);
+            }
+            part
+        })
+        .collect();
     let mut out = time_header();
-    for (v, r) in project.variants.iter().zip(&results.variants) {
-        if let Some(t) = pick(r) {
-            time_rows(&mut out, &v.name, t);
-        }
+    out.reserve(parts.iter().map(String::len).sum());
+    for p in parts {
+        out.push_str(&p);
     }
     out
 }

@@ -96,6 +96,26 @@ impl Model {
     }
 }
 
+fn step_table(model: &Model, dt: f64) -> Vec<LinearStep> {
+    if !model.plant.is_linear() {
+        return Vec::new();
+    }
+    let values = match &model.damper {
+        DamperModel::Passive { c } => vec![*c],
+        DamperModel::SemiActive {
+            actuator_rate: Some(_),
+            ..
+        } => Vec::new(),
+        DamperModel::SemiActive {
+            c_min, c_max, law, ..
+        } => law.discrete_values(*c_min, *c_max).unwrap_or_default(),
+    };
+    values
+        .into_iter()
+        .map(|c| LinearStep::new(&model.plant, dt, c))
+        .collect()
+}
+
 /// Everything observable at one instant.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Sample {
@@ -126,6 +146,70 @@ impl Sample {
     }
 }
 
+/// `[ż, z̈, żt, z̈t]` for state `x = [z, ż, zt, żt]`.
+#[inline(always)]
+fn derivative(plant: &Plant, x: &[f64; 4], zr: f64, c: f64) -> [f64; 4] {
+    let (a_body, a_wheel) = plant.accelerations(x, zr, c);
+    [x[1], a_body, x[3], a_wheel]
+}
+
+#[inline(always)]
+fn axpy(x: &[f64; 4], k: &[f64; 4], s: f64) -> [f64; 4] {
+    [x[0] + s * k[0], x[1] + s * k[1], x[2] + s * k[2], x[3] + s * k[3]]
+}
+
+/// One classical RK4 step of the plant with a constant coefficient `c`.
+#[inline(always)]
+pub fn rk4(plant: &Plant, h: f64, x: &[f64; 4], zr0: f64, zr_mid: f64, zr1: f64, c: f64) -> [f64; 4] {
+    let k1 = derivative(plant, x, zr0, c);
+    let k2 = derivative(plant, &axpy(x, &k1, 0.5 * h), zr_mid, c);
+    let k3 = derivative(plant, &axpy(x, &k2, 0.5 * h), zr_mid, c);
+    let k4 = derivative(plant, &axpy(x, &k3, h), zr1, c);
+    std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// The RK4 step of a linear plant with a fixed coefficient, as the affine map it is:
+/// `x' = P·x + q0·zr0 + qm·zr_mid + q1·zr1`. Built by applying `rk4` itself to unit vectors,
+/// so it is the same integrator, evaluated with 28 multiply-adds instead of four
+/// right-hand sides.
+#[derive(Clone, Debug)]
+struct LinearStep {
+    c: f64,
+    /// Columns of `[P | q0 qm q1]`, stored by column so the update vectorises.
+    cols: [[f64; 4]; 7],
+}
+
+impl LinearStep {
+    fn new(plant: &Plant, h: f64, c: f64) -> LinearStep {
+        let unit = |i: usize| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 });
+        let zero = [0.0; 4];
+        LinearStep {
+            c,
+            cols: [
+                rk4(plant, h, &unit(0), 0.0, 0.0, 0.0, c),
+                rk4(plant, h, &unit(1), 0.0, 0.0, 0.0, c),
+                rk4(plant, h, &unit(2), 0.0, 0.0, 0.0, c),
+                rk4(plant, h, &unit(3), 0.0, 0.0, 0.0, c),
+                rk4(plant, h, &zero, 1.0, 0.0, 0.0, c),
+                rk4(plant, h, &zero, 0.0, 1.0, 0.0, c),
+                rk4(plant, h, &zero, 0.0, 0.0, 1.0, c),
+            ],
+        }
+    }
+
+    #[inline(always)]
+    fn apply(&self, x: &[f64; 4], z0: f64, zm: f64, z1: f64) -> [f64; 4] {
+        let v = [x[0], x[1], x[2], x[3], z0, zm, z1];
+        let mut out = [0.0; 4];
+        for (col, vj) in self.cols.iter().zip(v) {
+            for r in 0..4 {
+                out[r] += col[r] * vj;
+            }
+        }
+        out
+    }
+}
+
 /// The integrator state of one simulation run from rest.
 pub struct Simulator<'a> {
     model: &'a Model,
@@ -138,6 +222,11 @@ pub struct Simulator<'a> {
     /// Steps until the next controller sample.
     ctrl_countdown: u64,
     step: u64,
+    /// Precomputed steps for the coefficients a law can command on a linear plant (empty
+    /// when the plant is nonlinear, the damper has dynamics or the law is continuous).
+    table: Vec<LinearStep>,
+    /// Entry of `table` for the coefficient applied now.
+    current: Option<usize>,
 }
 
 impl<'a> Simulator<'a> {
@@ -165,7 +254,16 @@ impl<'a> Simulator<'a> {
             ctrl_every,
             ctrl_countdown: 0,
             step: 0,
+            table: Vec::new(),
+            current: None,
         }
+        .with_table(step_table(model, dt))
+    }
+
+    fn with_table(mut self, table: Vec<LinearStep>) -> Self {
+        self.table = table;
+        self.current = self.lookup(self.c);
+        self
     }
 
     pub fn time(&self) -> f64 {
@@ -180,80 +278,84 @@ impl<'a> Simulator<'a> {
     /// end of the step.
     #[inline(always)]
     pub fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
-        let plant = &self.model.plant;
-        let h = self.dt;
-        let mut actuator = None;
-        if let DamperModel::SemiActive {
+        let actuator = self.control(zr0);
+        match actuator {
+            None => {
+                self.x = match self.current {
+                    Some(i) => self.table[i].apply(&self.x, zr0, zr_mid, zr1),
+                    None => rk4(&self.model.plant, self.dt, &self.x, zr0, zr_mid, zr1, self.c),
+                };
+            }
+            Some(rate) => self.rk4_with_actuator(rate, zr0, zr_mid, zr1),
+        }
+        self.step += 1;
+    }
+
+    fn lookup(&self, c: f64) -> Option<usize> {
+        self.table.iter().position(|e| e.c == c)
+    }
+
+    /// The sampled controller: at a sample instant, measure and decide `c_ref` (applied at
+    /// once by an ideal damper). Returns the actuator rate when the damper has dynamics.
+    #[inline(always)]
+    fn control(&mut self, zr0: f64) -> Option<f64> {
+        let DamperModel::SemiActive {
             c_min,
             c_max,
             law,
             actuator_rate,
             ..
         } = self.model.damper
-        {
-            if self.ctrl_countdown == 0 {
-                self.ctrl_countdown = self.ctrl_every;
-                let (z_ddot, _) = plant.accelerations(&self.x, zr0, self.c);
-                let m = Measurement {
-                    z_dot: self.x[1],
-                    zt_dot: self.x[3],
-                    zdef: self.x[0] - self.x[2],
-                    zdef_dot: self.x[1] - self.x[3],
-                    z_ddot,
-                };
-                self.c_ref = law.decide(&m, c_min, c_max);
-                if actuator_rate.is_none() {
-                    self.c = self.c_ref;
-                }
+        else {
+            return None;
+        };
+        if self.ctrl_countdown == 0 {
+            self.ctrl_countdown = self.ctrl_every;
+            // The accelerometer is only read by the laws that use it.
+            let z_ddot = if law.uses_acceleration() {
+                self.model.plant.accelerations(&self.x, zr0, self.c).0
+            } else {
+                0.0
+            };
+            let m = Measurement {
+                z_dot: self.x[1],
+                zt_dot: self.x[3],
+                zdef: self.x[0] - self.x[2],
+                zdef_dot: self.x[1] - self.x[3],
+                z_ddot,
+            };
+            let c_ref = law.decide(&m, c_min, c_max);
+            self.c_ref = c_ref;
+            if actuator_rate.is_none() && c_ref != self.c {
+                self.c = c_ref;
+                self.current = self.lookup(c_ref);
             }
-            self.ctrl_countdown -= 1;
-            actuator = actuator_rate;
         }
+        self.ctrl_countdown -= 1;
+        actuator_rate
+    }
+
+    /// RK4 of the plant with the coefficient as a fifth state, `ċ = 2π·f_act·(c_ref - c)`.
+    fn rk4_with_actuator(&mut self, rate: f64, zr0: f64, zr_mid: f64, zr1: f64) {
+        let plant = &self.model.plant;
+        let h = self.dt;
         let x = self.x;
-        let f = |x: &[f64; 4], zr: f64, c: f64| {
-            let (a_body, a_wheel) = plant.accelerations(x, zr, c);
-            [x[1], a_body, x[3], a_wheel]
-        };
-        let add = |x: &[f64; 4], k: &[f64; 4], s: f64| {
-            [
-                x[0] + s * k[0],
-                x[1] + s * k[1],
-                x[2] + s * k[2],
-                x[3] + s * k[3],
-            ]
-        };
-        match actuator {
-            None => {
-                let c = self.c;
-                let k1 = f(&x, zr0, c);
-                let k2 = f(&add(&x, &k1, 0.5 * h), zr_mid, c);
-                let k3 = f(&add(&x, &k2, 0.5 * h), zr_mid, c);
-                let k4 = f(&add(&x, &k3, h), zr1, c);
-                for i in 0..4 {
-                    self.x[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                }
-            }
-            Some(rate) => {
-                // The coefficient is a fifth state: ċ = 2π·f_act·(c_ref - c).
-                let (c0, cr) = (self.c, self.c_ref);
-                let d1 = rate * (cr - c0);
-                let k1 = f(&x, zr0, c0);
-                let c2 = c0 + 0.5 * h * d1;
-                let d2 = rate * (cr - c2);
-                let k2 = f(&add(&x, &k1, 0.5 * h), zr_mid, c2);
-                let c3 = c0 + 0.5 * h * d2;
-                let d3 = rate * (cr - c3);
-                let k3 = f(&add(&x, &k2, 0.5 * h), zr_mid, c3);
-                let c4 = c0 + h * d3;
-                let d4 = rate * (cr - c4);
-                let k4 = f(&add(&x, &k3, h), zr1, c4);
-                for i in 0..4 {
-                    self.x[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                }
-                self.c = c0 + h / 6.0 * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
-            }
+        let (c0, cr) = (self.c, self.c_ref);
+        let d1 = rate * (cr - c0);
+        let k1 = derivative(plant, &x, zr0, c0);
+        let c2 = c0 + 0.5 * h * d1;
+        let d2 = rate * (cr - c2);
+        let k2 = derivative(plant, &axpy(&x, &k1, 0.5 * h), zr_mid, c2);
+        let c3 = c0 + 0.5 * h * d2;
+        let d3 = rate * (cr - c3);
+        let k3 = derivative(plant, &axpy(&x, &k2, 0.5 * h), zr_mid, c3);
+        let c4 = c0 + h * d3;
+        let d4 = rate * (cr - c4);
+        let k4 = derivative(plant, &axpy(&x, &k3, h), zr1, c4);
+        for i in 0..4 {
+            self.x[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
-        self.step += 1;
+        self.c = c0 + h / 6.0 * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
     }
 
     /// Everything observable now, for road height `zr` (the `zr1` of the last step).
@@ -296,5 +398,27 @@ impl<'a> Simulator<'a> {
             });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::project::Preset;
+
+    #[test]
+    fn tabulated_step_is_the_rk4_step() {
+        let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+        let h = 1e-4;
+        for c in [0.0, 900.0, 4300.0] {
+            let t = LinearStep::new(&plant, h, c);
+            let x = [0.01, -0.3, 0.004, 1.2];
+            let (z0, zm, z1) = (0.002, 0.0025, 0.003);
+            let a = t.apply(&x, z0, zm, z1);
+            let b = rk4(&plant, h, &x, z0, zm, z1, c);
+            for i in 0..4 {
+                assert!((a[i] - b[i]).abs() <= 1e-14 * (1.0 + b[i].abs()), "c={c} i={i}: {} vs {}", a[i], b[i]);
+            }
+        }
     }
 }
