@@ -1,0 +1,1008 @@
+//! The command line, run as a real process: the files `run` writes and their formats,
+//! `--only`, determinism across runs and thread counts, bad input (exit 2, a message, nothing
+//! written), `check`, divergence and the nonlinear example.
+//!
+//! Every run uses a coarse copy of an example project (few grid points, short tests) written
+//! to a temporary directory, so that the suite stays fast.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use suspension_workbench::project::validate::{max_damping_for, max_dt_for_vehicle};
+use suspension_workbench::project::{
+    self, ControlLaw, Damper, Project, load_file, save_file, to_ron_string,
+};
+use tempfile::TempDir;
+
+const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
+
+/// Grid sizes of the coarse copies.
+const SWEEP_POINTS: usize = 12;
+const TRADEOFF_POINTS: usize = 6;
+const BUMP_DURATION_S: f64 = 1.0;
+const NOISE_DURATION_S: f64 = 12.0;
+
+const CONTROLLERS: [&str; 8] = [
+    "passive",
+    "skyhook",
+    "skyhook-la",
+    "groundhook",
+    "hybrid",
+    "add",
+    "sh-add",
+    "pdd",
+];
+
+/// Every file of a full run.
+const ALL_FILES: [&str; 9] = [
+    "variants.csv",
+    "fr_alg1.csv",
+    "fr_alg2.csv",
+    "indexes.csv",
+    "tradeoff.csv",
+    "bump.csv",
+    "noise.csv",
+    "summary.csv",
+    "run.json",
+];
+
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("projects")
+        .join(name)
+}
+
+/// An example project with its grids made coarse.
+fn coarse(name: &str) -> Project {
+    let mut p = load_file(&shipped(name)).unwrap_or_else(|e| panic!("{e}"));
+    let s = &mut p.settings;
+    s.sine_sweep.points = SWEEP_POINTS;
+    s.sine_sweep.settle_min_s = 1.0;
+    s.noise.duration_s = NOISE_DURATION_S;
+    s.noise.skip_s = 2.0;
+    s.noise.welch_resolution_hz = 0.5;
+    s.tradeoff.points = TRADEOFF_POINTS;
+    s.bump.duration_s = BUMP_DURATION_S;
+    p
+}
+
+/// Save `project` as `dir/file` and return the path.
+fn save(project: &Project, dir: &Path, file: &str) -> PathBuf {
+    let path = dir.join(file);
+    save_file(project, &path).unwrap_or_else(|e| panic!("{e}"));
+    path
+}
+
+fn write(dir: &Path, file: &str, text: &str) -> PathBuf {
+    let path = dir.join(file);
+    std::fs::write(&path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    path
+}
+
+fn tempdir() -> TempDir {
+    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
+}
+
+/// Run the binary with `args` and extra environment variables.
+fn exec(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = Command::new(BIN);
+    cmd.args(args);
+    // The default run must not inherit a thread count from the environment of the tests.
+    cmd.env_remove("RAYON_NUM_THREADS");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output()
+        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// `run project --out out`, asserting success.
+fn run_ok(project: &Path, out: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
+    let (p, o) = (project.to_str().unwrap(), out.to_str().unwrap());
+    let mut args = vec!["run", p, "--out", o];
+    args.extend_from_slice(extra);
+    let output = exec(&args, env);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "run {p} {extra:?} failed:\n{}",
+        stderr(&output)
+    );
+    assert!(!stderr(&output).contains("panicked"), "{}", stderr(&output));
+    output
+}
+
+/// Names of the files in `dir`.
+fn files_in(dir: &Path) -> BTreeSet<String> {
+    std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A CSV file as header and rows of cells; every row must have the header's cell count.
+/// (Variant names of the examples hold no separator, so a plain split is exact.)
+struct Csv {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    fn load(path: &Path) -> Csv {
+        let text = read(path);
+        assert!(text.ends_with('\n'), "{}: no final newline", path.display());
+        let mut lines = text.lines();
+        let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
+        let header = split(lines.next().unwrap_or_default());
+        let rows: Vec<Vec<String>> = lines.map(split).collect();
+        for (i, r) in rows.iter().enumerate() {
+            assert_eq!(
+                r.len(),
+                header.len(),
+                "{}: row {} has {} cells, the header {}",
+                path.display(),
+                i + 2,
+                r.len(),
+                header.len()
+            );
+        }
+        Csv { header, rows }
+    }
+
+    fn col(&self, name: &str) -> usize {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {:?}", self.header))
+    }
+
+    /// Column `name` as numbers; every cell must be a finite number.
+    fn nums(&self, name: &str) -> Vec<f64> {
+        let c = self.col(name);
+        self.rows
+            .iter()
+            .map(|r| {
+                let x: f64 = r[c]
+                    .parse()
+                    .unwrap_or_else(|_| panic!("{name}: {:?} is not a number", r[c]));
+                assert!(x.is_finite(), "{name}: {x}");
+                x
+            })
+            .collect()
+    }
+
+    fn texts(&self, name: &str) -> Vec<&str> {
+        let c = self.col(name);
+        self.rows.iter().map(|r| r[c].as_str()).collect()
+    }
+}
+
+/// A header must start with `prefix` (comma-separated).
+fn assert_header_starts(csv: &Csv, file: &str, prefix: &str) {
+    let want: Vec<&str> = prefix.split(',').collect();
+    let got: Vec<&str> = csv.header.iter().map(String::as_str).collect();
+    assert!(
+        got.len() >= want.len() && got[..want.len()] == want[..],
+        "{file}: header {got:?} does not start with {want:?}"
+    );
+}
+
+fn assert_header_is(csv: &Csv, file: &str, header: &str) {
+    let got = csv.header.join(",");
+    assert_eq!(got, header, "{file}: header");
+}
+
+/// The coarse book project and one default run of it, shared by the tests that read it.
+struct BookRun {
+    _dir: TempDir,
+    project: Project,
+    project_path: PathBuf,
+    out: PathBuf,
+    stderr: String,
+}
+
+fn book_run() -> &'static BookRun {
+    static RUN: OnceLock<BookRun> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = tempdir();
+        let project = coarse("book-motorcycle.ron");
+        let project_path = save(&project, dir.path(), "book.ron");
+        let out = dir.path().join("out");
+        let o = run_ok(&project_path, &out, &[], &[]);
+        BookRun {
+            stderr: stderr(&o),
+            _dir: dir,
+            project,
+            project_path,
+            out,
+        }
+    })
+}
+
+// --- 1. a full run --------------------------------------------------------------------
+
+#[test]
+fn run_writes_every_file_with_its_format() {
+    let r = book_run();
+    let p = &r.project;
+    let n_var = p.variants.len();
+    let names: Vec<&str> = p.variants.iter().map(|v| v.name.as_str()).collect();
+    let expected: BTreeSet<String> = ALL_FILES.iter().map(|s| s.to_string()).collect();
+    assert_eq!(files_in(&r.out), expected, "files written by a full run");
+
+    // variants.csv: one row per variant, in project order, with known controller ids.
+    let variants = Csv::load(&r.out.join("variants.csv"));
+    assert_header_starts(
+        &variants,
+        "variants.csv",
+        "variant,controller,m_body_kg,m_wheel_kg,k_spring_n_per_m,k_tire_n_per_m,c_min,c_max,c_passive",
+    );
+    assert_eq!(variants.texts("variant"), names);
+    for c in variants.texts("controller") {
+        assert!(CONTROLLERS.contains(&c), "unknown controller {c:?}");
+    }
+    // The book study uses every law once.
+    let used: BTreeSet<&str> = variants.texts("controller").into_iter().collect();
+    assert_eq!(used, CONTROLLERS.into_iter().collect::<BTreeSet<_>>());
+    let refs = variants.texts("reference");
+    for (name, is_ref) in names.iter().zip(&refs) {
+        let want = if *name == p.settings.reference {
+            "true"
+        } else {
+            "false"
+        };
+        assert_eq!(*is_ref, want, "reference flag of {name}");
+    }
+    assert_eq!(variants.nums("m_body_kg"), vec![100.0; n_var]);
+
+    // fr_alg1.csv: every variant × every grid point, frequencies rising within a variant.
+    let fr1 = Csv::load(&r.out.join("fr_alg1.csv"));
+    assert_header_is(
+        &fr1,
+        "fr_alg1.csv",
+        "variant,f_hz,z,zdd,zdeft,zdef,z_h1,zdd_h1,zdeft_h1,zdef_h1",
+    );
+    assert_eq!(fr1.rows.len(), n_var * SWEEP_POINTS);
+    let f = fr1.nums("f_hz");
+    for (i, row) in fr1.rows.iter().enumerate() {
+        assert_eq!(row[0], names[i / SWEEP_POINTS], "row {i}: variant order");
+        if i % SWEEP_POINTS > 0 {
+            assert!(f[i] > f[i - 1], "row {i}: frequencies must rise");
+        }
+    }
+    assert_eq!(f[0], p.settings.sine_sweep.f_min_hz);
+    assert_eq!(f[SWEEP_POINTS - 1], p.settings.sine_sweep.f_max_hz);
+    for g in [
+        "z", "zdd", "zdeft", "zdef", "z_h1", "zdd_h1", "zdeft_h1", "zdef_h1",
+    ] {
+        assert!(fr1.nums(g).iter().all(|&x| x >= 0.0), "{g}: negative gain");
+    }
+
+    // fr_alg2.csv: the same number of Welch bins per variant, up to noise.f_max_hz.
+    let fr2 = Csv::load(&r.out.join("fr_alg2.csv"));
+    assert_header_is(&fr2, "fr_alg2.csv", "variant,f_hz,z,zdd,zdeft,zdef");
+    assert!(!fr2.rows.is_empty());
+    assert_eq!(fr2.rows.len() % n_var, 0, "bins per variant differ");
+    let f2 = fr2.nums("f_hz");
+    assert!(
+        f2.iter()
+            .all(|&x| x > 0.0 && x <= p.settings.noise.f_max_hz + 1e-9)
+    );
+    for g in ["z", "zdd", "zdeft", "zdef"] {
+        fr2.nums(g);
+    }
+
+    // indexes.csv: one row per variant; the reference is exactly 1 against itself.
+    let idx = Csv::load(&r.out.join("indexes.csv"));
+    assert_header_starts(
+        &idx,
+        "indexes.csv",
+        "variant,jt_comfort,jt_roadholding,j_comfort,j_roadholding",
+    );
+    assert_eq!(idx.texts("variant"), names);
+    let ref_row = idx
+        .rows
+        .iter()
+        .find(|row| row[0] == p.settings.reference)
+        .expect("reference row in indexes.csv");
+    assert_eq!(ref_row[1..5], ["1", "1", "1", "1"], "reference indexes");
+    for col in ["jt_comfort", "jt_roadholding", "j_comfort", "j_roadholding"] {
+        assert!(idx.nums(col).iter().all(|&x| x > 0.0), "{col}");
+    }
+
+    // tradeoff.csv: one row per sweep point, damping rising from c_low to c_high.
+    let tr = Csv::load(&r.out.join("tradeoff.csv"));
+    assert_header_is(&tr, "tradeoff.csv", "c_passive,jt_comfort,jt_roadholding");
+    assert_eq!(tr.rows.len(), TRADEOFF_POINTS);
+    let c = tr.nums("c_passive");
+    assert!((c[0] - p.settings.tradeoff.c_low).abs() < 1e-9 * c[0]);
+    assert!((c[TRADEOFF_POINTS - 1] - p.settings.tradeoff.c_high).abs() < 1e-9 * c[0].max(1.0));
+    assert!(c.windows(2).all(|w| w[1] > w[0]));
+    tr.nums("jt_comfort");
+    tr.nums("jt_roadholding");
+
+    // bump.csv, noise.csv: decimated to 1 kHz, from t = 0 to the end of the test.
+    for (file, duration) in [
+        ("bump.csv", BUMP_DURATION_S),
+        ("noise.csv", NOISE_DURATION_S),
+    ] {
+        let t = Csv::load(&r.out.join(file));
+        assert_header_is(&t, file, "variant,t_s,zr,z,zdd,zt,zdeft,zdef,force,c,fn");
+        let per_variant = (duration * 1000.0).round() as usize + 1;
+        assert_eq!(t.rows.len(), n_var * per_variant, "{file}: rows");
+        let ts = t.nums("t_s");
+        for (i, row) in t.rows.iter().enumerate() {
+            assert_eq!(
+                row[0],
+                names[i / per_variant],
+                "{file} row {i}: variant order"
+            );
+            if i % per_variant == 0 {
+                assert_eq!(ts[i], 0.0, "{file} row {i}: a variant starts at t = 0");
+            } else {
+                assert!(
+                    ts[i] - ts[i - 1] >= 1e-3 - 1e-9,
+                    "{file} row {i}: step {} s is finer than 1 kHz",
+                    ts[i] - ts[i - 1]
+                );
+            }
+        }
+        assert!(
+            (ts[per_variant - 1] - duration).abs() < 1e-6,
+            "{file}: end time"
+        );
+        for col in ["zr", "z", "zdd", "zt", "zdeft", "zdef", "force", "c", "fn"] {
+            t.nums(col);
+        }
+    }
+
+    // summary.csv: one row per variant, every number finite.
+    let sum = Csv::load(&r.out.join("summary.csv"));
+    assert_eq!(sum.header[0], "variant");
+    assert_eq!(sum.texts("variant"), names);
+    for h in sum.header.iter().skip(1).filter(|h| !h.ends_with("_pass")) {
+        sum.nums(h);
+    }
+
+    // run.json: program version and the wall time of every analysis that ran. Algorithm 2
+    // is computed within the random-road test, so it has no time of its own.
+    let json: serde_json::Value =
+        serde_json::from_str(&read(&r.out.join("run.json"))).expect("run.json parses");
+    assert_eq!(json["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(json["project_name"], p.name.as_str());
+    assert_eq!(
+        json["variants"].as_array().map(Vec::len),
+        Some(n_var),
+        "variants in run.json"
+    );
+    let analyses: Vec<&str> = json["analyses"]
+        .as_array()
+        .expect("analyses")
+        .iter()
+        .filter_map(|a| a.as_str())
+        .collect();
+    assert_eq!(analyses, ["alg1", "alg2", "bump", "noise", "tradeoff"]);
+    for a in ["alg1", "bump", "noise", "tradeoff"] {
+        let t = json["wall_time_s"][a].as_f64();
+        assert!(t.is_some_and(|t| t >= 0.0), "wall_time_s.{a}: {t:?}");
+    }
+    assert!(json["total_wall_time_s"].as_f64().is_some_and(|t| t > 0.0));
+    assert_eq!(
+        json["sine_grid_hz"].as_array().map(Vec::len),
+        Some(SWEEP_POINTS)
+    );
+
+    // One progress line per analysis, with its job count, and a final line.
+    for (id, jobs) in [
+        ("alg1", n_var * SWEEP_POINTS),
+        ("tradeoff", TRADEOFF_POINTS),
+        ("noise", n_var),
+        ("bump", n_var),
+    ] {
+        let lines: Vec<&str> = r
+            .stderr
+            .lines()
+            .filter(|l| l.trim_start().starts_with(&format!("{id}:")))
+            .collect();
+        assert_eq!(lines.len(), 1, "progress of {id} in:\n{}", r.stderr);
+        assert!(
+            lines[0].contains(&format!(" {jobs} jobs done")),
+            "{id}: {}",
+            lines[0]
+        );
+    }
+    assert!(
+        r.stderr
+            .contains(&format!("wrote {} files", ALL_FILES.len())),
+        "{}",
+        r.stderr
+    );
+}
+
+// --- 2. --only ------------------------------------------------------------------------
+
+#[test]
+fn only_writes_the_chosen_analyses_with_the_same_numbers() {
+    let full = book_run();
+    let dir = tempdir();
+    let out = dir.path().join("only");
+    let o = run_ok(&full.project_path, &out, &["--only", "alg1,bump"], &[]);
+    let files = files_in(&out);
+    for absent in ["fr_alg2.csv", "noise.csv", "tradeoff.csv"] {
+        assert!(
+            !files.contains(absent),
+            "{absent} written by --only alg1,bump"
+        );
+    }
+    let expected: BTreeSet<String> = [
+        "variants.csv",
+        "fr_alg1.csv",
+        "indexes.csv",
+        "bump.csv",
+        "summary.csv",
+        "run.json",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    assert_eq!(files, expected);
+
+    // Only the chosen analyses ran.
+    let err = stderr(&o);
+    for id in ["alg1", "bump"] {
+        assert!(err.contains(&format!("{id}:")), "{id} missing in:\n{err}");
+    }
+    for id in ["noise", "tradeoff"] {
+        assert!(!err.contains(&format!("{id}:")), "{id} ran:\n{err}");
+    }
+    let json: serde_json::Value = serde_json::from_str(&read(&out.join("run.json"))).unwrap();
+    assert_eq!(json["analyses"], serde_json::json!(["alg1", "bump"]));
+
+    // The frequency indexes are there, the time indexes (random road) are empty.
+    let idx = Csv::load(&out.join("indexes.csv"));
+    idx.nums("jt_comfort");
+    idx.nums("jt_roadholding");
+    assert!(idx.texts("j_comfort").iter().all(|c| c.is_empty()));
+    assert!(idx.texts("j_roadholding").iter().all(|c| c.is_empty()));
+
+    // What did run gives the same bytes as in the full run.
+    for f in ["variants.csv", "fr_alg1.csv", "bump.csv"] {
+        assert!(
+            read(&out.join(f)) == read(&full.out.join(f)),
+            "{f} differs between --only alg1,bump and the full run"
+        );
+    }
+}
+
+// --- 3. determinism -------------------------------------------------------------------
+
+/// Every CSV of `dir` by name.
+fn csv_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    files_in(dir)
+        .into_iter()
+        .filter(|f| f.ends_with(".csv"))
+        .map(|f| {
+            let bytes = std::fs::read(dir.join(&f)).unwrap();
+            (f, bytes)
+        })
+        .collect()
+}
+
+fn assert_same_csv(a: &Path, b: &Path, what: &str) {
+    let (fa, fb) = (csv_files(a), csv_files(b));
+    let names = |v: &[(String, Vec<u8>)]| v.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&fa), names(&fb), "{what}: file sets differ");
+    assert_eq!(fa.len(), ALL_FILES.len() - 1, "{what}: CSV count");
+    for ((name, x), (_, y)) in fa.iter().zip(&fb) {
+        assert!(x == y, "{what}: {name} differs");
+    }
+}
+
+#[test]
+fn runs_are_byte_identical_whatever_the_thread_count() {
+    let first = book_run();
+    let dir = tempdir();
+
+    let again = dir.path().join("again");
+    run_ok(&first.project_path, &again, &[], &[]);
+    assert_same_csv(&first.out, &again, "second run");
+
+    let single = dir.path().join("single");
+    run_ok(
+        &first.project_path,
+        &single,
+        &[],
+        &[("RAYON_NUM_THREADS", "1")],
+    );
+    assert_same_csv(&first.out, &single, "RAYON_NUM_THREADS=1");
+    // The variable did take effect.
+    let json: serde_json::Value = serde_json::from_str(&read(&single.join("run.json"))).unwrap();
+    assert_eq!(json["threads"], 1);
+}
+
+// --- 4. bad input ---------------------------------------------------------------------
+
+/// The saved text of the coarse book project with `from` replaced by `to` (exactly once).
+fn edited(base: &str, from: &str, to: &str) -> String {
+    assert_eq!(
+        base.matches(from).count(),
+        1,
+        "pattern {from:?} must occur once"
+    );
+    base.replacen(from, to, 1)
+}
+
+/// The bad-input contract: exit 2, the `needles` on stderr, no panic, `out` absent or empty.
+fn assert_bad_input(args: &[&str], needles: &[&str], out: Option<&Path>, what: &str) {
+    let o = exec(args, &[]);
+    let err = stderr(&o);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{what}: {args:?} exit status; stderr:\n{err}"
+    );
+    assert!(!err.contains("panicked"), "{what}: panic:\n{err}");
+    assert!(err.starts_with("error: "), "{what}: stderr:\n{err}");
+    for n in needles {
+        assert!(err.contains(n), "{what}: expected {n:?} in stderr:\n{err}");
+    }
+    if let Some(out) = out {
+        assert!(
+            !out.exists() || files_in(out).is_empty(),
+            "{what}: {} has files {:?}",
+            out.display(),
+            files_in(out)
+        );
+    }
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message_and_writes_nothing() {
+    let dir = tempdir();
+    let base = to_ron_string(&coarse("book-motorcycle.ron"));
+    let good = write(dir.path(), "good.ron", &base);
+
+    let cut = base.len() / 2;
+    let cut = (0..=cut).rev().find(|&i| base.is_char_boundary(i)).unwrap();
+    let start = base.find("    variants: [").expect("variants");
+    let end = base.find("    settings: (").expect("settings");
+    let no_variants = format!("{}    variants: [],\n{}", &base[..start], &base[end..]);
+
+    let cases: Vec<(&str, Option<String>, Vec<&str>)> = vec![
+        (
+            "missing file",
+            None,
+            vec!["missing file.ron", "No such file"],
+        ),
+        (
+            "truncated file",
+            Some(base[..cut].to_string()),
+            vec!["truncated file.ron:", "variants["],
+        ),
+        (
+            "wrong type",
+            Some(edited(&base, "m_body_kg: 100.0", "m_body_kg: \"heavy\"")),
+            vec!["vehicles[0].m_body_kg"],
+        ),
+        (
+            "unknown field",
+            Some(edited(
+                &base,
+                "tire_lift_off: false,",
+                "tire_lift_off: false,\n            colour: 3,",
+            )),
+            vec!["colour"],
+        ),
+        (
+            "negative mass",
+            Some(edited(&base, "m_wheel_kg: 20.0", "m_wheel_kg: -20.0")),
+            vec!["vehicles[0].m_wheel_kg", "-20"],
+        ),
+        (
+            "c_min above c_max",
+            Some(edited(
+                &base,
+                "c_max: 4300.0,\n                actuator_hz: None,\n                controller_rate_hz: None,\n                law: Skyhook,",
+                "c_max: 800.0,\n                actuator_hz: None,\n                controller_rate_hz: None,\n                law: Skyhook,",
+            )),
+            vec!["variants[3].damper.c_min", "c_max"],
+        ),
+        (
+            "NaN stiffness",
+            Some(edited(
+                &base,
+                "k_spring_n_per_m: 10000.0",
+                "k_spring_n_per_m: NaN",
+            )),
+            vec!["vehicles[0].k_spring_n_per_m", "NaN"],
+        ),
+        (
+            "empty variant list",
+            Some(no_variants),
+            vec!["variants:", "at least one variant"],
+        ),
+        (
+            "unknown reference",
+            Some(edited(
+                &base,
+                "reference: \"passive-cnom\"",
+                "reference: \"passive-c-nom\"",
+            )),
+            vec!["settings.reference", "passive-c-nom"],
+        ),
+        (
+            "unknown vehicle",
+            Some(edited(
+                &base,
+                "name: \"pdd\",\n            vehicle: \"motorcycle\"",
+                "name: \"pdd\",\n            vehicle: \"moped\"",
+            )),
+            vec!["variants[9].vehicle", "moped"],
+        ),
+        (
+            "duplicate variant names",
+            Some(edited(&base, "name: \"hybrid\"", "name: \"skyhook\"")),
+            vec!["variants[6].name", "unique"],
+        ),
+        (
+            "absurd grid size",
+            Some(edited(
+                &base,
+                &format!("points: {SWEEP_POINTS},"),
+                "points: 100000000,",
+            )),
+            vec!["settings.sine_sweep.points", "100000000"],
+        ),
+        (
+            "version 99",
+            Some(edited(&base, "version: 1,", "version: 99,")),
+            vec!["newer version", "99"],
+        ),
+    ];
+
+    for (i, (what, text, needles)) in cases.iter().enumerate() {
+        let file = format!("{what}.ron");
+        let path = match text {
+            Some(t) => write(dir.path(), &file, t),
+            None => dir.path().join(&file),
+        };
+        let p = path.to_str().unwrap();
+        // Half the cases with an existing empty --out directory, half without one.
+        let out = dir.path().join(format!("out-{i}"));
+        if i % 2 == 1 {
+            std::fs::create_dir(&out).unwrap();
+        }
+        assert_bad_input(
+            &["run", p, "--out", out.to_str().unwrap()],
+            needles,
+            Some(&out),
+            &format!("run, {what}"),
+        );
+        assert_bad_input(&["check", p], needles, None, &format!("check, {what}"));
+        let c = exec(&["check", p], &[]);
+        assert!(
+            stdout(&c).is_empty(),
+            "check, {what}: stdout {:?}",
+            stdout(&c)
+        );
+    }
+
+    // The command line itself.
+    let g = good.to_str().unwrap();
+    let out = dir.path().join("out-args");
+    let o = out.to_str().unwrap();
+    let arg_cases: Vec<(&str, Vec<&str>, Vec<&str>)> = vec![
+        (
+            "bad --only value",
+            vec!["run", g, "--out", o, "--only", "alg1,alg3"],
+            vec!["--only", "alg3"],
+        ),
+        (
+            "empty --only list",
+            vec!["run", g, "--out", o, "--only", ","],
+            vec!["--only", "empty"],
+        ),
+        ("missing --out", vec!["run", g], vec!["missing --out"]),
+        (
+            "--out without a directory",
+            vec!["run", g, "--out"],
+            vec!["--out needs a directory"],
+        ),
+        (
+            "unknown option",
+            vec!["run", g, "--out", o, "--fast"],
+            vec!["--fast"],
+        ),
+        (
+            "two project files",
+            vec!["run", g, g, "--out", o],
+            vec!["one project"],
+        ),
+        (
+            "unknown command",
+            vec!["frobnicate", g],
+            vec!["unknown command 'frobnicate'"],
+        ),
+        (
+            "check without a file",
+            vec!["check"],
+            vec!["check takes one project file"],
+        ),
+    ];
+    for (what, args, needles) in arg_cases {
+        assert_bad_input(&args, &needles, Some(&out), what);
+    }
+
+    // --out naming an existing file: refused, and the file is left alone.
+    let file = write(dir.path(), "not-a-dir", "keep me");
+    assert_bad_input(
+        &["run", g, "--out", file.to_str().unwrap()],
+        &["not a directory"],
+        None,
+        "--out is a file",
+    );
+    assert_eq!(read(&file), "keep me");
+
+    // And the good project passes `check`.
+    let c = exec(&["check", g], &[]);
+    assert_eq!(c.status.code(), Some(0), "check good.ron: {}", stderr(&c));
+}
+
+// --- 5. check on the examples ---------------------------------------------------------
+
+#[test]
+fn check_accepts_every_example_project() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    // Every embedded example is shipped as a file.
+    for (name, _) in project::examples::ALL {
+        assert!(files.contains(&dir.join(name)), "{name} not in projects/");
+    }
+    for path in files {
+        let p = path.to_str().unwrap();
+        let o = exec(&["check", p], &[]);
+        let out = stdout(&o);
+        assert_eq!(o.status.code(), Some(0), "check {p}:\n{}", stderr(&o));
+        assert!(out.contains(&format!("{p}: valid")), "check {p}: {out}");
+        // It says what a run would do for every variant.
+        let project = load_file(&path).unwrap();
+        for v in &project.variants {
+            assert!(
+                out.contains(&format!("variant {}", v.name)),
+                "check {p}: no line for variant {}:\n{out}",
+                v.name
+            );
+        }
+        assert!(out.contains("run would do:"), "{out}");
+        assert!(!stderr(&o).contains("panicked"));
+    }
+}
+
+// --- 6. divergence --------------------------------------------------------------------
+
+/// A one-vehicle project from the coarse book settings with the given vehicle masses and
+/// dampers; the first variant is the reference.
+fn small_project(m_body: f64, m_wheel: f64, dampers: Vec<(&str, Damper)>) -> Project {
+    let mut p = coarse("book-motorcycle.ron");
+    p.vehicles.truncate(1);
+    let v = &mut p.vehicles[0];
+    v.m_body_kg = m_body;
+    v.m_wheel_kg = m_wheel;
+    let template = p.variants[0].clone();
+    p.variants = dampers
+        .into_iter()
+        .map(|(name, damper)| {
+            let mut var = template.clone();
+            var.name = name.to_string();
+            var.damper = damper;
+            var
+        })
+        .collect();
+    p.settings.reference = p.variants[0].name.clone();
+    p
+}
+
+fn skyhook(c_min: f64, c_max: f64) -> Damper {
+    Damper::SemiActive {
+        c_min,
+        c_max,
+        actuator_hz: None,
+        controller_rate_hz: None,
+        law: ControlLaw::Skyhook,
+    }
+}
+
+#[test]
+fn a_diverging_simulation_is_reported_cleanly() {
+    let dir = tempdir();
+    // A micro-gram chassis on the motorcycle spring: its own mode, sqrt(k/M)/2π ≈ 16 kHz, is
+    // far beyond what dt = 1e-4 s resolves. The validator bounds dt by the wheel mode only,
+    // and the damping by c·(1/m + 1/M)·dt <= 1, which a near-zero damping satisfies.
+    let mut p = small_project(
+        1e-6,
+        20.0,
+        vec![
+            ("soft", Damper::Passive { c: 0.001 }),
+            ("sky", skyhook(0.0, 0.001)),
+        ],
+    );
+    p.settings.tradeoff.c_low = 1e-4;
+    p.settings.tradeoff.c_high = 1e-3;
+    let path = save(&p, dir.path(), "diverging.ron");
+    let ps = path.to_str().unwrap();
+    let out = dir.path().join("out");
+
+    let check = exec(&["check", ps], &[]);
+    let check_err = stderr(&check);
+    assert!(!check_err.contains("panicked"), "{check_err}");
+    match check.status.code() {
+        // Accepted by the validator: the run must stop with status 1, naming the variant,
+        // and write nothing.
+        Some(0) => {
+            let o = exec(&["run", ps, "--out", out.to_str().unwrap()], &[]);
+            let err = stderr(&o);
+            assert_eq!(
+                o.status.code(),
+                Some(1),
+                "run of a diverging project:\n{err}"
+            );
+            assert!(!err.contains("panicked"), "{err}");
+            assert!(
+                err.contains("diverged") && err.contains("variant 'sky'"),
+                "{err}"
+            );
+            assert!(!out.exists(), "a failed run wrote {:?}", files_in(&out));
+        }
+        // Refused by the validator: it must name the chassis mass or the time step.
+        Some(2) => assert!(
+            check_err.contains("vehicles[0].m_body_kg") || check_err.contains("settings.dt_s"),
+            "{check_err}"
+        ),
+        other => panic!("check exit status {other:?}:\n{check_err}"),
+    }
+}
+
+#[test]
+fn an_extreme_but_valid_project_runs_to_finite_results() {
+    let dir = tempdir();
+    let mut p = small_project(100.0, 1.0, vec![("stiffest", Damper::Passive { c: 0.0 })]);
+    let dt = p.settings.dt_s;
+    // The lightest wheel the time step allows, the stiffest damping allowed on it.
+    let v = &mut p.vehicles[0];
+    let k = v.k_spring_n_per_m + v.k_tire_n_per_m;
+    let omega_max = 1.0 / (50.0 * dt) * std::f64::consts::TAU;
+    v.m_wheel_kg = k / (omega_max * omega_max) * (1.0 + 1e-9);
+    assert!(max_dt_for_vehicle(v) >= dt);
+    v.tire_lift_off = true;
+    let c_max = max_damping_for(v, dt);
+    let template = p.variants[0].clone();
+    let variant = |name: &str, damper: Damper| {
+        let mut var = template.clone();
+        var.name = name.into();
+        var.damper = damper;
+        var
+    };
+    p.variants = vec![
+        variant("stiffest", Damper::Passive { c: c_max }),
+        variant("undamped", Damper::Passive { c: 0.0 }),
+        variant("sky", skyhook(0.0, c_max)),
+        variant(
+            "add",
+            Damper::SemiActive {
+                c_min: 0.0,
+                c_max,
+                actuator_hz: None,
+                controller_rate_hz: None,
+                law: ControlLaw::Add,
+            },
+        ),
+        variant(
+            "pdd",
+            Damper::SemiActive {
+                c_min: 0.0,
+                c_max,
+                actuator_hz: None,
+                controller_rate_hz: None,
+                law: ControlLaw::Pdd,
+            },
+        ),
+    ];
+    p.settings.reference = "stiffest".into();
+    p.settings.tradeoff.c_low = c_max / 100.0;
+    p.settings.tradeoff.c_high = c_max;
+    p.settings.sine_sweep.amplitude_m = 0.2;
+    p.settings.bump.height_m = 0.5;
+    p.settings.noise.rms_m = 0.5;
+    assert!(
+        project::validate(&p).is_empty(),
+        "{:?}",
+        project::validate(&p)
+    );
+    let path = save(&p, dir.path(), "extreme.ron");
+    let out = dir.path().join("out");
+    run_ok(&path, &out, &[], &[]);
+
+    // Every cell of every numeric column is a finite number (non-finite values would be
+    // written as empty cells).
+    for f in [
+        "fr_alg1.csv",
+        "fr_alg2.csv",
+        "tradeoff.csv",
+        "bump.csv",
+        "noise.csv",
+    ] {
+        let csv = Csv::load(&out.join(f));
+        assert!(!csv.rows.is_empty(), "{f} is empty");
+        for h in csv.header.iter().filter(|h| *h != "variant") {
+            csv.nums(h);
+        }
+    }
+    let idx = Csv::load(&out.join("indexes.csv"));
+    for h in ["jt_comfort", "jt_roadholding", "j_comfort", "j_roadholding"] {
+        idx.nums(h);
+    }
+    // The time-test figures are finite (the comfort check is skipped for A > 3 cm).
+    let sum = Csv::load(&out.join("summary.csv"));
+    for h in sum
+        .header
+        .iter()
+        .filter(|h| h.starts_with("bump_") || h.starts_with("noise_"))
+    {
+        sum.nums(h);
+    }
+}
+
+// --- 7. the nonlinear example ---------------------------------------------------------
+
+#[test]
+fn nonlinear_example_reaches_the_end_stop_and_lifts_off() {
+    let dir = tempdir();
+    let p = coarse("nonlinear.ron");
+    let v = &p.vehicles[0];
+    assert!(v.tire_lift_off && v.end_stop_n_per_m.is_some());
+    let path = save(&p, dir.path(), "nonlinear.ron");
+    let out = dir.path().join("out");
+    run_ok(&path, &out, &["--only", "bump"], &[]);
+
+    let sum = Csv::load(&out.join("summary.csv"));
+    let names = sum.texts("variant");
+    let end_stop = sum.nums("bump_end_stop_s");
+    let min_fn = sum.nums("bump_min_fn_n");
+    let lift_off = sum.nums("bump_lift_off_s");
+    assert!(
+        end_stop.iter().any(|&t| t > 0.0),
+        "no variant reaches the end-stop on the bump: {names:?} {end_stop:?}"
+    );
+    // Unilateral contact: the tire force never pulls, and the bump throws the wheel off.
+    assert!(min_fn.iter().all(|&f| f >= 0.0), "{names:?} {min_fn:?}");
+    assert!(lift_off.iter().any(|&t| t > 0.0), "{names:?} {lift_off:?}");
+    // The deflection leaves the free stroke exactly when the end-stop time is non-zero.
+    let zmin = sum.nums("bump_zdef_min_m");
+    let zmax = sum.nums("bump_zdef_max_m");
+    for i in 0..names.len() {
+        let outside = zmin[i] < v.stroke_min_m || zmax[i] > v.stroke_max_m;
+        assert_eq!(outside, end_stop[i] > 0.0, "{}", names[i]);
+    }
+    // The recorded tire force is never negative either.
+    let bump = Csv::load(&out.join("bump.csv"));
+    assert!(bump.nums("fn").iter().all(|&f| f >= 0.0));
+}
