@@ -329,8 +329,10 @@ fn run_writes_every_file_with_its_format() {
     assert_header_is(&tr, "tradeoff.csv", "c_passive,jt_comfort,jt_roadholding");
     assert_eq!(tr.rows.len(), TRADEOFF_POINTS);
     let c = tr.nums("c_passive");
-    assert!((c[0] - p.settings.tradeoff.c_low).abs() < 1e-9 * c[0]);
-    assert!((c[TRADEOFF_POINTS - 1] - p.settings.tradeoff.c_high).abs() < 1e-9 * c[0].max(1.0));
+    let (c_low, c_high) = (p.settings.tradeoff.c_low, p.settings.tradeoff.c_high);
+    assert!((c[0] - c_low).abs() <= 1e-9 * c_low, "first point {}", c[0]);
+    let last = c[TRADEOFF_POINTS - 1];
+    assert!((last - c_high).abs() <= 1e-9 * c_high, "last point {last}");
     assert!(c.windows(2).all(|w| w[1] > w[0]));
     tr.nums("jt_comfort");
     tr.nums("jt_roadholding");
