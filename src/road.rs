@@ -53,7 +53,7 @@ impl SineRoad {
         let z0 = self.amplitude * self.s;
         let (sm, cm) = self.rotate(self.s, self.c);
         self.k += 1;
-        if self.k % REANCHOR_EVERY == 0 {
+        if self.k.is_multiple_of(REANCHOR_EVERY) {
             let phase = TAU * (self.k % self.n) as f64 / self.n as f64;
             (self.s, self.c) = phase.sin_cos();
         } else {

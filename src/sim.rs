@@ -155,12 +155,25 @@ fn derivative(plant: &Plant, x: &[f64; 4], zr: f64, c: f64) -> [f64; 4] {
 
 #[inline(always)]
 fn axpy(x: &[f64; 4], k: &[f64; 4], s: f64) -> [f64; 4] {
-    [x[0] + s * k[0], x[1] + s * k[1], x[2] + s * k[2], x[3] + s * k[3]]
+    [
+        x[0] + s * k[0],
+        x[1] + s * k[1],
+        x[2] + s * k[2],
+        x[3] + s * k[3],
+    ]
 }
 
 /// One classical RK4 step of the plant with a constant coefficient `c`.
 #[inline(always)]
-pub fn rk4(plant: &Plant, h: f64, x: &[f64; 4], zr0: f64, zr_mid: f64, zr1: f64, c: f64) -> [f64; 4] {
+pub fn rk4(
+    plant: &Plant,
+    h: f64,
+    x: &[f64; 4],
+    zr0: f64,
+    zr_mid: f64,
+    zr1: f64,
+    c: f64,
+) -> [f64; 4] {
     let k1 = derivative(plant, x, zr0, c);
     let k2 = derivative(plant, &axpy(x, &k1, 0.5 * h), zr_mid, c);
     let k3 = derivative(plant, &axpy(x, &k2, 0.5 * h), zr_mid, c);
@@ -283,7 +296,15 @@ impl<'a> Simulator<'a> {
             None => {
                 self.x = match self.current {
                     Some(i) => self.table[i].apply(&self.x, zr0, zr_mid, zr1),
-                    None => rk4(&self.model.plant, self.dt, &self.x, zr0, zr_mid, zr1, self.c),
+                    None => rk4(
+                        &self.model.plant,
+                        self.dt,
+                        &self.x,
+                        zr0,
+                        zr_mid,
+                        zr1,
+                        self.c,
+                    ),
                 };
             }
             Some(rate) => self.rk4_with_actuator(rate, zr0, zr_mid, zr1),
@@ -380,7 +401,7 @@ impl<'a> Simulator<'a> {
     /// Periodic housekeeping for long loops: cancellation and divergence.
     #[inline(always)]
     pub fn check(&self, cancel: &AtomicBool) -> Result<(), SimError> {
-        if self.step % CHECK_EVERY == 0 {
+        if self.step.is_multiple_of(CHECK_EVERY) {
             self.check_now(cancel)?;
         }
         Ok(())
@@ -417,7 +438,12 @@ mod tests {
             let a = t.apply(&x, z0, zm, z1);
             let b = rk4(&plant, h, &x, z0, zm, z1, c);
             for i in 0..4 {
-                assert!((a[i] - b[i]).abs() <= 1e-14 * (1.0 + b[i].abs()), "c={c} i={i}: {} vs {}", a[i], b[i]);
+                assert!(
+                    (a[i] - b[i]).abs() <= 1e-14 * (1.0 + b[i].abs()),
+                    "c={c} i={i}: {} vs {}",
+                    a[i],
+                    b[i]
+                );
             }
         }
     }

@@ -890,10 +890,20 @@ fn an_extreme_but_valid_project_runs_to_finite_results() {
     let dt = p.settings.dt_s;
     // The lightest wheel the time step allows, the stiffest damping allowed on it.
     let v = &mut p.vehicles[0];
-    let k = v.k_spring_n_per_m + v.k_tire_n_per_m;
-    let omega_max = 1.0 / (50.0 * dt) * std::f64::consts::TAU;
-    v.m_wheel_kg = k / (omega_max * omega_max) * (1.0 + 1e-9);
+    // Bisection on the wheel mass for the edge of the time-step limit.
+    let (mut lo, mut hi) = (1e-6, 100.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        v.m_wheel_kg = mid;
+        if max_dt_for_vehicle(v) >= dt {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    v.m_wheel_kg = hi;
     assert!(max_dt_for_vehicle(v) >= dt);
+    assert!(hi < 1.1 * lo && hi < 1.0, "edge wheel mass {hi} kg");
     v.tire_lift_off = true;
     let c_max = max_damping_for(v, dt);
     let template = p.variants[0].clone();

@@ -27,8 +27,10 @@ fn db(x: f64) -> f64 {
 /// A project with one vehicle and the given dampers.
 fn project_with(preset: Preset, dampers: &[(&str, Damper)]) -> Project {
     let vehicle = preset.vehicle();
-    let mut settings = Settings::default();
-    settings.reference = dampers[0].0.to_string();
+    let settings = Settings {
+        reference: dampers[0].0.to_string(),
+        ..Settings::default()
+    };
     Project {
         version: 1,
         name: "test".into(),
@@ -626,4 +628,61 @@ fn bump_summary_matches_its_series() {
     assert!((zr_peak - p.settings.bump.height_m).abs() < 1e-9);
     // Decimated to at most 1 kHz.
     assert!(t.series.t_s.windows(2).all(|w| w[1] - w[0] >= 1e-3 - 1e-12));
+}
+
+#[test]
+fn fastest_mode_used_by_validation_is_the_fastest_eigenvalue() {
+    use suspension_workbench::project::validate::fastest_mode_hz;
+    let mut light_body = Preset::MotorcycleFront.vehicle();
+    light_body.m_body_kg = 0.5;
+    let mut end_stop = Preset::Car.vehicle();
+    end_stop.end_stop_n_per_m = Some(500_000.0);
+    for v in [
+        Preset::MotorcycleFront.vehicle(),
+        Preset::Car.vehicle(),
+        light_body,
+        end_stop,
+    ] {
+        // The undamped linear model with the end-stop engaged, whose eigenvalues are ±jω.
+        let mut stiff = v.clone();
+        stiff.k_spring_n_per_m += v.end_stop_n_per_m.unwrap_or(0.0);
+        let a = LinearModel::new(&Plant::new(&stiff), 0.0).a;
+        let w_max = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| e.im.abs())
+            .fold(0.0, f64::max);
+        let f = fastest_mode_hz(&v);
+        assert!(
+            (f * TAU / w_max - 1.0).abs() < 1e-9,
+            "{}: {f} Hz vs {} Hz",
+            v.name,
+            w_max / TAU
+        );
+    }
+}
+
+#[test]
+fn an_unstable_step_ends_with_a_divergence_error_naming_the_variant() {
+    // The runner validates first; the engine itself must still stop cleanly when handed a
+    // step far beyond RK4's stability limit.
+    let mut p = project_with(
+        Preset::MotorcycleFront,
+        &[("sky", semi(900.0, 4300.0, ControlLaw::Skyhook))],
+    );
+    p.settings.dt_s = 0.05;
+    let m = Model::new(&p, &p.variants[0]).expect("model");
+    match alg1_point(&m, &p.settings, 0.2, &no_cancel()) {
+        Err(analysis::SimError::Diverged { variant, t_s }) => {
+            assert_eq!(variant, "sky");
+            assert!(t_s > 0.0 && t_s.is_finite());
+        }
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+    let cancel = AtomicBool::new(true);
+    p.settings.dt_s = 1e-4;
+    assert_eq!(
+        alg1_point(&m, &p.settings, 0.2, &cancel),
+        Err(analysis::SimError::Cancelled)
+    );
 }

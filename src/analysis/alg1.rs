@@ -109,11 +109,11 @@ impl Window {
     #[inline(always)]
     fn push(&mut self, y: [f64; 5], s: f64, c: f64) {
         self.n += 1.0;
-        for i in 0..5 {
-            self.sum[i] += y[i];
-            self.sumsq[i] += y[i] * y[i];
-            self.re[i] += y[i] * c;
-            self.im[i] -= y[i] * s;
+        for (i, yi) in y.into_iter().enumerate() {
+            self.sum[i] += yi;
+            self.sumsq[i] += yi * yi;
+            self.re[i] += yi * c;
+            self.im[i] -= yi * s;
         }
     }
 

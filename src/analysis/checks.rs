@@ -34,23 +34,22 @@ pub fn checks(
     time_tests: &[&TimeSummary],
 ) -> Vec<Check> {
     let mut out = Vec::new();
-    if let Some(points) = alg1 {
-        if settings.sine_sweep.amplitude_m <= COMFORT_CHECK_MAX_AMPLITUDE_M {
-            let peak = points
-                .iter()
-                .filter(|p| (1.0..=5.0).contains(&p.f_hz))
-                .map(|p| p.gain(settings.estimator, FR_Z).sqrt())
-                .fold(f64::NAN, f64::max);
-            if peak.is_finite() {
-                out.push(Check {
-                    name: "comfort",
-                    value: peak,
-                    limit: COMFORT_GAIN_LIMIT,
-                    pass: peak < COMFORT_GAIN_LIMIT,
-                    description: "largest chassis displacement gain |z/zr| between 1 and 5 Hz"
-                        .into(),
-                });
-            }
+    if let Some(points) = alg1
+        && settings.sine_sweep.amplitude_m <= COMFORT_CHECK_MAX_AMPLITUDE_M
+    {
+        let peak = points
+            .iter()
+            .filter(|p| (1.0..=5.0).contains(&p.f_hz))
+            .map(|p| p.gain(settings.estimator, FR_Z).sqrt())
+            .fold(f64::NAN, f64::max);
+        if peak.is_finite() {
+            out.push(Check {
+                name: "comfort",
+                value: peak,
+                limit: COMFORT_GAIN_LIMIT,
+                pass: peak < COMFORT_GAIN_LIMIT,
+                description: "largest chassis displacement gain |z/zr| between 1 and 5 Hz".into(),
+            });
         }
     }
     if !time_tests.is_empty() {

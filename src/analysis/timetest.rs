@@ -120,9 +120,9 @@ impl SummaryAcc {
     fn push(&mut self, p: &Sample) {
         let zdef = p.zdef();
         let v = [p.z, p.z_ddot, p.zdeft(), zdef, p.force];
-        for i in 0..5 {
-            self.peak[i] = self.peak[i].max(v[i].abs());
-            self.sumsq[i] += v[i] * v[i];
+        for (i, vi) in v.into_iter().enumerate() {
+            self.peak[i] = self.peak[i].max(vi.abs());
+            self.sumsq[i] += vi * vi;
         }
         self.n += 1;
         self.min_fn = self.min_fn.min(p.normal_load);
@@ -243,7 +243,7 @@ pub fn noise_test(
                 dst.push(v);
             }
         }
-        if (k as u64 + 1) % dec == 0 {
+        if (k as u64 + 1).is_multiple_of(dec) {
             series.push(&p);
         }
         sim.check(cancel)?;

@@ -274,11 +274,19 @@ fn vehicle_ok(v: &Vehicle) -> bool {
         && v.end_stop_n_per_m.is_none_or(pos)
 }
 
-/// Frequency of the fastest mode of a vehicle, Hz: the wheel on the spring, the tire and
-/// the end-stop (if any) in parallel, `sqrt((k + kt + k_es)/m)/(2π)`.
+/// Frequency of the fastest undamped mode of a vehicle, Hz: the larger eigenvalue of the
+/// two-mass system with the suspension spring stiffened by the end-stop (if any) and the
+/// tire. It is the wheel hop when the wheel is the lighter mass, and the chassis bouncing on
+/// its spring when the chassis is.
 pub fn fastest_mode_hz(v: &Vehicle) -> f64 {
-    let k = v.k_spring_n_per_m + v.k_tire_n_per_m + v.end_stop_n_per_m.unwrap_or(0.0);
-    (k / v.m_wheel_kg).sqrt() / (2.0 * PI)
+    let ks = v.k_spring_n_per_m + v.end_stop_n_per_m.unwrap_or(0.0);
+    let kt = v.k_tire_n_per_m;
+    let (a, d) = (ks / v.m_body_kg, (ks + kt) / v.m_wheel_kg);
+    // Eigenvalues of M⁻¹K: trace/2 ± sqrt((trace/2)² - det), det = ks·kt/(M·m).
+    let half_trace = 0.5 * (a + d);
+    let det = ks * kt / (v.m_body_kg * v.m_wheel_kg);
+    let w2 = half_trace + (half_trace * half_trace - det).max(0.0).sqrt();
+    w2.sqrt() / (2.0 * PI)
 }
 
 /// Largest time step accepted for a vehicle, s: [`limits::STEPS_PER_FAST_PERIOD`] steps per
