@@ -231,6 +231,9 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> String {
             "end_stop_s",
             "zdef_min_m",
             "zdef_max_m",
+            "lift_off_fraction",
+            "window_s",
+            "run_s",
         ] {
             let _ = write!(out, ",{test}_{f}");
         }
@@ -257,14 +260,20 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> String {
                 s.map(|s| s.end_stop_s),
                 s.map(|s| s.zdef_min_m),
                 s.map(|s| s.zdef_max_m),
+                s.map(|s| s.lift_off_fraction()),
+                s.map(|s| s.window_s),
+                s.map(|s| s.run_s),
             ] {
                 let _ = write!(out, ",{}", num(x));
             }
         }
         for name in ["comfort", "road-holding", "stroke"] {
             match r.checks.iter().find(|c| c.name == name) {
-                Some(c) => {
+                Some(c) if c.applicable => {
                     let _ = write!(out, ",{},{},{}", num(Some(c.value)), c.limit, c.pass);
+                }
+                Some(c) => {
+                    let _ = write!(out, ",,{},n/a", c.limit);
                 }
                 None => out.push_str(",,,"),
             }

@@ -140,6 +140,9 @@ fn reference_index(project: &Project) -> Result<usize, RunError> {
         })
 }
 
+// Parallel jobs are collected whole and their errors read in job order, so the error a
+// failed run reports does not depend on the thread count.
+
 /// Reports jobs finished of one analysis.
 struct Counter<'a> {
     analysis: Analysis,
@@ -187,6 +190,8 @@ pub fn run_alg1(
             counter.tick(&models[v].name);
             p.map(|p| (v, f, p))
         })
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<Vec<_>, _>>()?;
     let mut out = vec![Vec::with_capacity(grid.len()); models.len()];
     let mut sorted = points;
@@ -258,6 +263,8 @@ pub fn run_project(
                     jt_roadholding: erh / ref_rh,
                 })
             })
+            .collect::<Vec<_>>()
+            .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
         results.tradeoff = Some(curve);
         results
@@ -281,6 +288,8 @@ pub fn run_project(
                 counter.tick(&m.name);
                 o
             })
+            .collect::<Vec<_>>()
+            .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
         for (r, o) in results.variants.iter_mut().zip(outcomes) {
             r.noise = Some(o);
@@ -305,6 +314,8 @@ pub fn run_project(
                 counter.tick(&m.name);
                 o
             })
+            .collect::<Vec<_>>()
+            .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
         for (r, o) in results.variants.iter_mut().zip(tests) {
             r.bump = Some(o);

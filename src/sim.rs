@@ -14,12 +14,31 @@ pub const CHECK_EVERY: u64 = 4096;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
     #[error(
-        "simulation of variant '{variant}' diverged at t = {t_s:.4} s (non-finite state); \
-         reduce dt_s or check the parameters"
+        "simulation of variant '{variant}' diverged{during}: non-finite state found at \
+         t = {t_s:.4} s; reduce dt_s or check the parameters"
     )]
-    Diverged { variant: String, t_s: f64 },
+    Diverged {
+        variant: String,
+        t_s: f64,
+        /// Which analysis, e.g. " during Algorithm 1 at 2.000 Hz" (empty when unknown).
+        during: String,
+    },
     #[error("cancelled")]
     Cancelled,
+}
+
+impl SimError {
+    /// Name the analysis a divergence happened in.
+    pub fn during(self, what: &str) -> SimError {
+        match self {
+            SimError::Diverged { variant, t_s, .. } => SimError::Diverged {
+                variant,
+                t_s,
+                during: format!(" during {what}"),
+            },
+            other => other,
+        }
+    }
 }
 
 /// Damper of a resolved model.
@@ -231,9 +250,10 @@ pub struct Simulator<'a> {
     /// Coefficient applied now (the actuator state when the damper has dynamics).
     c: f64,
     c_ref: f64,
-    ctrl_every: u64,
-    /// Steps until the next controller sample.
-    ctrl_countdown: u64,
+    /// Controller sample period, s; `None`: every step.
+    ctrl_period: Option<f64>,
+    /// Controller samples taken so far.
+    ctrl_samples: u64,
     step: u64,
     /// Precomputed steps for the coefficients a law can command on a linear plant (empty
     /// when the plant is nonlinear, the damper has dynamics or the law is continuous).
@@ -245,18 +265,13 @@ pub struct Simulator<'a> {
 impl<'a> Simulator<'a> {
     /// Start from static equilibrium at rest with time step `dt`.
     pub fn new(model: &'a Model, dt: f64) -> Simulator<'a> {
-        let (c, ctrl_every) = match model.damper {
-            DamperModel::Passive { c } => (c, 1),
+        let (c, ctrl_period) = match model.damper {
+            DamperModel::Passive { c } => (c, None),
             DamperModel::SemiActive {
                 c_min,
                 controller_period_s,
                 ..
-            } => (
-                c_min,
-                controller_period_s
-                    .map(|p| ((p / dt).round() as u64).max(1))
-                    .unwrap_or(1),
-            ),
+            } => (c_min, controller_period_s),
         };
         Simulator {
             model,
@@ -264,8 +279,8 @@ impl<'a> Simulator<'a> {
             x: [0.0; 4],
             c,
             c_ref: c,
-            ctrl_every,
-            ctrl_countdown: 0,
+            ctrl_period,
+            ctrl_samples: 0,
             step: 0,
             table: Vec::new(),
             current: None,
@@ -330,8 +345,14 @@ impl<'a> Simulator<'a> {
         else {
             return None;
         };
-        if self.ctrl_countdown == 0 {
-            self.ctrl_countdown = self.ctrl_every;
+        // Sample instants `n·period` fall on the nearest integration step, so the average
+        // controller rate is exactly the one asked for, whatever the step.
+        let due = match self.ctrl_period {
+            None => true,
+            Some(p) => self.step as f64 * self.dt >= self.ctrl_samples as f64 * p - 0.5 * self.dt,
+        };
+        if due {
+            self.ctrl_samples += 1;
             // The accelerometer is only read by the laws that use it.
             let z_ddot = if law.uses_acceleration() {
                 self.model.plant.accelerations(&self.x, zr0, self.c).0
@@ -352,7 +373,6 @@ impl<'a> Simulator<'a> {
                 self.current = self.lookup(c_ref);
             }
         }
-        self.ctrl_countdown -= 1;
         actuator_rate
     }
 
@@ -416,6 +436,7 @@ impl<'a> Simulator<'a> {
             return Err(SimError::Diverged {
                 variant: self.model.name.clone(),
                 t_s: self.time(),
+                during: String::new(),
             });
         }
         Ok(())
@@ -426,6 +447,36 @@ impl<'a> Simulator<'a> {
 mod tests {
     use super::*;
     use crate::project::Preset;
+
+    #[test]
+    fn controller_runs_at_the_requested_average_rate() {
+        let mut p = crate::project::examples::default_project();
+        for rate in [1500.0, 4000.0, 7000.0, 10_000.0] {
+            if let Some(Damper::SemiActive {
+                controller_rate_hz, ..
+            }) = p
+                .variants
+                .iter_mut()
+                .find(|v| v.name == "skyhook")
+                .map(|v| &mut v.damper)
+            {
+                *controller_rate_hz = Some(rate);
+            }
+            let v = p.variant("skyhook").expect("variant");
+            let m = Model::new(&p, v).expect("model");
+            let mut sim = Simulator::new(&m, 1e-4);
+            let steps = 100_000;
+            for _ in 0..steps {
+                sim.step(0.0, 0.0, 0.0);
+            }
+            let expected = rate * steps as f64 * 1e-4;
+            assert!(
+                (sim.ctrl_samples as f64 - expected).abs() <= 1.0,
+                "{rate} Hz: {} samples in 10 s",
+                sim.ctrl_samples
+            );
+        }
+    }
 
     #[test]
     fn tabulated_step_is_the_rk4_step() {

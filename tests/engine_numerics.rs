@@ -571,7 +571,7 @@ fn welch_ratio_of_a_scaled_signal_is_exact() {
     let road = NoiseRoad::generate(&Settings::default().noise, 1e-4);
     let u: Vec<f64> = road.samples.iter().take(200_000).copied().collect();
     let y: Vec<f64> = u.iter().map(|v| 3.0 * v).collect();
-    let w = analysis::welch::Welch::new(10_000);
+    let mut w = analysis::welch::Welch::new(10_000);
     let (pu, py) = w.power_pair(&u, &y, 300);
     for k in 1..300 {
         assert!(
@@ -579,6 +579,22 @@ fn welch_ratio_of_a_scaled_signal_is_exact() {
             "bin {k}: {}",
             py[k] / pu[k]
         );
+    }
+    // The streaming estimator cuts the same segments from the record as it goes.
+    let z: Vec<f64> = u.iter().map(|v| v * v).collect();
+    let mut s = analysis::welch::StreamingWelch::<3>::new(10_000, 300);
+    for i in 0..u.len() {
+        s.push([u[i], y[i], z[i]]);
+    }
+    let [su, sy, sz] = s.finish();
+    let (pz, _) = w.power_pair(&z, &z, 300);
+    for k in 0..300 {
+        for (a, b) in [(su[k], pu[k]), (sy[k], py[k]), (sz[k], pz[k])] {
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1e-300),
+                "bin {k}: {a} vs {b}"
+            );
+        }
     }
 }
 
@@ -673,8 +689,13 @@ fn an_unstable_step_ends_with_a_divergence_error_naming_the_variant() {
     p.settings.dt_s = 0.05;
     let m = Model::new(&p, &p.variants[0]).expect("model");
     match alg1_point(&m, &p.settings, 0.2, &no_cancel()) {
-        Err(analysis::SimError::Diverged { variant, t_s }) => {
+        Err(analysis::SimError::Diverged {
+            variant,
+            t_s,
+            during,
+        }) => {
             assert_eq!(variant, "sky");
+            assert_eq!(during, " during Algorithm 1 at 0.200 Hz");
             assert!(t_s > 0.0 && t_s.is_finite());
         }
         other => panic!("expected a divergence, got {other:?}"),

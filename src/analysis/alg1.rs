@@ -142,7 +142,8 @@ pub fn alg1_point(
 ) -> Result<FrPoint, SimError> {
     match model.damper {
         DamperModel::Passive { c } if model.is_lti() => Ok(exact_point(model, c, settings, f_hz)),
-        _ => integrated_point(model, settings, f_hz, cancel),
+        _ => integrated_point(model, settings, f_hz, cancel)
+            .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz"))),
     }
 }
 

@@ -18,6 +18,9 @@ pub struct Check {
     pub value: f64,
     pub limit: f64,
     pub pass: bool,
+    /// False when the results do not allow the check (`value` is NaN, `pass` false and
+    /// `description` says why).
+    pub applicable: bool,
     /// What `value` and `limit` are.
     pub description: String,
 }
@@ -34,23 +37,42 @@ pub fn checks(
     time_tests: &[&TimeSummary],
 ) -> Vec<Check> {
     let mut out = Vec::new();
-    if let Some(points) = alg1
-        && settings.sine_sweep.amplitude_m <= COMFORT_CHECK_MAX_AMPLITUDE_M
-    {
-        let peak = points
+    if let Some(points) = alg1 {
+        let description = "largest chassis displacement gain |z/zr| on the Algorithm 1 grid \
+                           points between 1 and 5 Hz";
+        let not_applicable = |why: &str| Check {
+            name: "comfort",
+            value: f64::NAN,
+            limit: COMFORT_GAIN_LIMIT,
+            pass: false,
+            applicable: false,
+            description: format!("not applicable: {why}"),
+        };
+        let gains: Vec<f64> = points
             .iter()
             .filter(|p| (1.0..=5.0).contains(&p.f_hz))
             .map(|p| p.gain(settings.estimator, FR_Z).sqrt())
-            .fold(f64::NAN, f64::max);
-        if peak.is_finite() {
-            out.push(Check {
+            .collect();
+        let amplitude = settings.sine_sweep.amplitude_m;
+        out.push(if amplitude > COMFORT_CHECK_MAX_AMPLITUDE_M {
+            not_applicable(&format!(
+                "the sine amplitude {amplitude} m exceeds the 0.03 m the specification is for"
+            ))
+        } else if gains.is_empty() {
+            not_applicable("no Algorithm 1 grid point lies between 1 and 5 Hz")
+        } else if gains.iter().any(|g| !g.is_finite()) {
+            not_applicable("a gain between 1 and 5 Hz is not finite")
+        } else {
+            let peak = gains.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            Check {
                 name: "comfort",
                 value: peak,
                 limit: COMFORT_GAIN_LIMIT,
                 pass: peak < COMFORT_GAIN_LIMIT,
-                description: "largest chassis displacement gain |z/zr| between 1 and 5 Hz".into(),
-            });
-        }
+                applicable: true,
+                description: description.into(),
+            }
+        });
     }
     if !time_tests.is_empty() {
         let min_fn = time_tests
@@ -62,6 +84,7 @@ pub fn checks(
             value: min_fn,
             limit: 0.0,
             pass: min_fn > 0.0,
+            applicable: true,
             description: "smallest tire normal load in the time tests, N (must stay above 0)"
                 .into(),
         });
@@ -74,6 +97,7 @@ pub fn checks(
             value: used,
             limit: 1.0,
             pass: used <= 1.0,
+            applicable: true,
             description: "largest fraction of the free stroke used in the time tests".into(),
         });
     }

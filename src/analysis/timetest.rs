@@ -3,7 +3,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::welch::Welch;
+use super::welch::StreamingWelch;
 use super::{Alg2Curve, Signal};
 use crate::project::Settings;
 use crate::road::{NoiseRoad, bump_height};
@@ -53,13 +53,17 @@ impl TimeSeries {
     }
 }
 
-/// Summary figures of a time test (over the evaluated window).
+/// Summary figures of a time test. Peak and RMS figures are over the evaluated window (the
+/// random road's first `skip_s` is a transient); the road-holding and stroke figures are
+/// over the whole run, since the tire must never leave the road.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TimeSummary {
     /// Largest absolute value of each `SUMMARY_SIGNALS` entry.
     pub peak: [f64; 5],
     /// RMS of each `SUMMARY_SIGNALS` entry.
     pub rms: [f64; 5],
+    /// Length of the window of `peak` and `rms`, s.
+    pub window_s: f64,
     /// Smallest tire normal load, N.
     pub min_fn_n: f64,
     /// Time with `Fn <= 0`, s.
@@ -69,11 +73,33 @@ pub struct TimeSummary {
     /// Extremes of the suspension deflection, m.
     pub zdef_min_m: f64,
     pub zdef_max_m: f64,
-    /// Length of the evaluated window, s.
-    pub window_s: f64,
+    /// Length of the run the road-holding and stroke figures cover, s.
+    pub run_s: f64,
 }
 
 impl TimeSummary {
+    /// These peak/RMS figures with the road-holding and stroke figures of `whole`.
+    fn with_safety_of(self, whole: &TimeSummary) -> TimeSummary {
+        TimeSummary {
+            min_fn_n: whole.min_fn_n,
+            lift_off_s: whole.lift_off_s,
+            end_stop_s: whole.end_stop_s,
+            zdef_min_m: whole.zdef_min_m,
+            zdef_max_m: whole.zdef_max_m,
+            run_s: whole.run_s,
+            ..self
+        }
+    }
+
+    /// Fraction of the run with the tire off the road.
+    pub fn lift_off_fraction(&self) -> f64 {
+        if self.run_s > 0.0 {
+            self.lift_off_s / self.run_s
+        } else {
+            0.0
+        }
+    }
+
     pub fn peak_of(&self, s: Signal) -> Option<f64> {
         SUMMARY_SIGNALS
             .iter()
@@ -147,6 +173,7 @@ impl SummaryAcc {
             zdef_min_m: self.zdef_min,
             zdef_max_m: self.zdef_max,
             window_s: self.n as f64 * dt,
+            run_s: self.n as f64 * dt,
         }
     }
 }
@@ -180,6 +207,10 @@ pub fn bump_test(
     settings: &Settings,
     cancel: &AtomicBool,
 ) -> Result<TimeTest, SimError> {
+    bump_run(model, settings, cancel).map_err(|e| e.during("the bump test"))
+}
+
+fn bump_run(model: &Model, settings: &Settings, cancel: &AtomicBool) -> Result<TimeTest, SimError> {
     let dt = settings.dt_s;
     let b = &settings.bump;
     let steps = (b.duration_s / dt).round() as u64;
@@ -215,16 +246,26 @@ pub fn noise_test(
     settings: &Settings,
     cancel: &AtomicBool,
 ) -> Result<NoiseOutcome, SimError> {
+    noise_run(model, road, settings, cancel).map_err(|e| e.during("the random-road test"))
+}
+
+fn noise_run(
+    model: &Model,
+    road: &NoiseRoad,
+    settings: &Settings,
+    cancel: &AtomicBool,
+) -> Result<NoiseOutcome, SimError> {
     let dt = road.dt;
     let n = &settings.noise;
     let steps = road.steps() as u64;
     let skip = ((n.skip_s / dt).round() as u64).min(steps);
     let dec = decimation(dt);
-    let keep = (steps - skip) as usize;
-    let mut rec: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(keep));
+    let (len, bins) = welch_size(dt, settings);
+    let mut welch = StreamingWelch::<5>::new(len, bins);
     let mut sim = Simulator::new(model, dt);
     let mut series = TimeSeries::default();
-    let mut acc = SummaryAcc::new(model);
+    let mut window = SummaryAcc::new(model);
+    let mut whole = SummaryAcc::new(model);
     let (mut e_zdd, mut e_zdeft) = (0.0, 0.0);
     let r = &road.samples;
     series.push(&sim.sample(r[0]));
@@ -232,16 +273,12 @@ pub fn noise_test(
         let (z0, z1) = (r[k], r[k + 1]);
         sim.step(z0, 0.5 * (z0 + z1), z1);
         let p = sim.sample(z1);
+        whole.push(&p);
         if (k as u64) >= skip {
-            acc.push(&p);
+            window.push(&p);
             e_zdd += p.z_ddot * p.z_ddot;
             e_zdeft += p.zdeft() * p.zdeft();
-            for (v, dst) in [z1, p.z, p.z_ddot, p.zdeft(), p.zdef()]
-                .into_iter()
-                .zip(rec.iter_mut())
-            {
-                dst.push(v);
-            }
+            welch.push([z1, p.z, p.z_ddot, p.zdeft(), p.zdef()]);
         }
         if (k as u64 + 1).is_multiple_of(dec) {
             series.push(&p);
@@ -249,11 +286,11 @@ pub fn noise_test(
         sim.check(cancel)?;
     }
     sim.check_now(cancel)?;
-    let alg2 = welch_gains(&rec, dt, settings);
+    let alg2 = welch_gains(welch, dt);
     Ok(NoiseOutcome {
         test: TimeTest {
             series,
-            summary: acc.finish(dt),
+            summary: window.finish(dt).with_safety_of(&whole.finish(dt)),
         },
         alg2,
         energy_zdd: e_zdd * dt,
@@ -261,25 +298,27 @@ pub fn noise_test(
     })
 }
 
-/// Algorithm 2 from the recorded `[zr, z, z̈, zdeft, zdef]`.
-fn welch_gains(rec: &[Vec<f64>; 5], dt: f64, settings: &Settings) -> Alg2Curve {
+/// Welch segment length and number of bins up to `f_max_hz`.
+fn welch_size(dt: f64, settings: &Settings) -> (usize, usize) {
     let n = &settings.noise;
-    let len = ((1.0 / (n.welch_resolution_hz * dt)).round() as usize).clamp(8, rec[0].len().max(8));
+    let len = ((1.0 / (n.welch_resolution_hz * dt)).round() as usize).max(8);
     let df = 1.0 / (len as f64 * dt);
-    let kmax = ((n.f_max_hz / df) + 1e-9).floor() as usize;
-    let bins = kmax + 1;
-    let welch = Welch::new(len);
-    let (pu, pz) = welch.power_pair(&rec[0], &rec[1], bins);
-    let (pzdd, pzdeft) = welch.power_pair(&rec[2], &rec[3], bins);
-    let (pzdef, _) = welch.power_pair(&rec[4], &rec[4], bins);
+    (len, ((n.f_max_hz / df) + 1e-9).floor() as usize + 1)
+}
+
+/// Algorithm 2 from the spectra of `[zr, z, z̈, zdeft, zdef]`: ratio to the road on every
+/// bin but DC.
+fn welch_gains(welch: StreamingWelch<5>, dt: f64) -> Alg2Curve {
+    let df = 1.0 / (welch.segment_len() as f64 * dt);
+    let p = welch.finish();
     let mut out = Alg2Curve::default();
-    for k in 1..pu.len() {
-        if pu[k] <= 0.0 {
+    for k in 1..p[0].len() {
+        if p[0][k] <= 0.0 {
             continue;
         }
         out.f_hz.push(k as f64 * df);
-        for (o, p) in [&pz, &pzdd, &pzdeft, &pzdef].into_iter().enumerate() {
-            out.gain[o].push(p[k] / pu[k]);
+        for o in 0..4 {
+            out.gain[o].push(p[o + 1][k] / p[0][k]);
         }
     }
     out
