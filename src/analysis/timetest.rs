@@ -312,13 +312,13 @@ fn welch_gains(welch: StreamingWelch<5>, dt: f64) -> Alg2Curve {
     let df = 1.0 / (welch.segment_len() as f64 * dt);
     let p = welch.finish();
     let mut out = Alg2Curve::default();
-    for k in 1..p[0].len() {
-        if p[0][k] <= 0.0 {
+    for (k, &road) in p[0].iter().enumerate().skip(1) {
+        if road <= 0.0 {
             continue;
         }
         out.f_hz.push(k as f64 * df);
-        for o in 0..4 {
-            out.gain[o].push(p[o + 1][k] / p[0][k]);
+        for (gain, power) in out.gain.iter_mut().zip(&p[1..]) {
+            gain.push(power[k] / road);
         }
     }
     out
