@@ -5,6 +5,8 @@
 
 use std::fmt::Write;
 
+use rayon::prelude::*;
+
 use crate::analysis::{FR_OUTPUTS, Signal, TimeTest, timetest::SUMMARY_SIGNALS};
 use crate::control::Law;
 use crate::project::{Damper, Project};
@@ -191,13 +193,26 @@ pub fn time_rows(out: &mut String, variant: &str, test: &TimeTest) {
 pub fn time_csv(
     project: &Project,
     results: &RunResults,
-    pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest>,
+    pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest> + Sync,
 ) -> String {
+    // Rows of each variant are formatted in parallel (the random-road file is large), then
+    // joined in project order.
+    let parts: Vec<String> = project
+        .variants
+        .par_iter()
+        .zip(results.variants.par_iter())
+        .map(|(v, r)| {
+            let mut part = String::new();
+            if let Some(t) = pick(r) {
+                time_rows(&mut part, &v.name, t);
+            }
+            part
+        })
+        .collect();
     let mut out = time_header();
-    for (v, r) in project.variants.iter().zip(&results.variants) {
-        if let Some(t) = pick(r) {
-            time_rows(&mut out, &v.name, t);
-        }
+    out.reserve(parts.iter().map(String::len).sum());
+    for p in parts {
+        out.push_str(&p);
     }
     out
 }
@@ -216,6 +231,9 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> String {
             "end_stop_s",
             "zdef_min_m",
             "zdef_max_m",
+            "lift_off_fraction",
+            "window_s",
+            "run_s",
         ] {
             let _ = write!(out, ",{test}_{f}");
         }
@@ -242,14 +260,20 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> String {
                 s.map(|s| s.end_stop_s),
                 s.map(|s| s.zdef_min_m),
                 s.map(|s| s.zdef_max_m),
+                s.map(|s| s.lift_off_fraction()),
+                s.map(|s| s.window_s),
+                s.map(|s| s.run_s),
             ] {
                 let _ = write!(out, ",{}", num(x));
             }
         }
         for name in ["comfort", "road-holding", "stroke"] {
             match r.checks.iter().find(|c| c.name == name) {
-                Some(c) => {
+                Some(c) if c.applicable => {
                     let _ = write!(out, ",{},{},{}", num(Some(c.value)), c.limit, c.pass);
+                }
+                Some(c) => {
+                    let _ = write!(out, ",,{},n/a", c.limit);
                 }
                 None => out.push_str(",,,"),
             }
