@@ -1036,9 +1036,16 @@ pub fn checks_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                         }
                         ui.label(c.name);
                         ui.label(&c.description);
-                        ui.label(RichText::new(format!("{:.4}", c.value)).monospace());
+                        if c.value.is_finite() {
+                            ui.label(RichText::new(format!("{:.4}", c.value)).monospace());
+                        } else {
+                            ui.label(RichText::new("-").weak());
+                        }
                         ui.label(RichText::new(format!("{:.4}", c.limit)).monospace());
-                        if c.pass {
+                        if !c.applicable {
+                            ui.label(RichText::new("n/a").weak())
+                                .on_hover_text("The results of this variant do not allow the check");
+                        } else if c.pass {
                             ui.label(
                                 RichText::new("pass")
                                     .color(Color32::from_rgb(40, 160, 60))
@@ -1196,17 +1203,18 @@ pub fn tab_csv(tab: Tab, p: &Project, r: &Results, opts: &ViewOptions) -> String
             }
         }
         Tab::Checks => {
-            out.push_str("variant,check,description,value,limit,pass\n");
+            out.push_str("variant,check,description,value,limit,pass,applicable\n");
             for (i, v) in p.variants.iter().enumerate() {
                 for c in results::checks(r, p, i).unwrap_or_default() {
                     out.push_str(&format!(
-                        "{},{},{},{},{},{}\n",
+                        "{},{},{},{},{},{},{}\n",
                         esc(&v.name),
                         esc(c.name),
                         esc(&c.description),
                         c.value,
                         c.limit,
-                        c.pass
+                        c.pass,
+                        c.applicable
                     ));
                 }
             }
