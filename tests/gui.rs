@@ -531,10 +531,12 @@ fn frame_time_per_tab_with_ten_variants() {
     let mut h = harness_on(&path);
     run_all_and_wait(&mut h);
     h.state_mut().view_options_mut().alg2 = true;
-    println!("tab                 app ui (ms): mean   max   | harness step (ms): mean");
+    println!(
+        "tab                 app ui (ms): mean   max   | harness step (ms): mean | tessellate (ms)"
+    );
     for tab in Tab::ALL {
         open_tab(&mut h, tab);
-        let (mut sum, mut max, mut step_sum) = (0.0f32, 0.0f32, 0.0f64);
+        let (mut sum, mut max, mut step_sum, mut tess_sum) = (0.0f32, 0.0f32, 0.0f64, 0.0f64);
         let n = 60;
         for _ in 0..n {
             // Move the pointer over the plot so hover read-outs are part of the frame.
@@ -542,16 +544,21 @@ fn frame_time_per_tab_with_ten_variants() {
             let t = Instant::now();
             h.step();
             step_sum += t.elapsed().as_secs_f64() * 1e3;
+            let shapes = h.output().shapes.clone();
+            let t = Instant::now();
+            let _ = h.ctx.tessellate(shapes, h.ctx.pixels_per_point());
+            tess_sum += t.elapsed().as_secs_f64() * 1e3;
             let f = h.state().frame_ms;
             sum += f;
             max = max.max(f);
         }
         println!(
-            "{:<20}{:>18.2} {:>6.2} | {:>10.2}",
+            "{:<20}{:>18.2} {:>6.2} | {:>10.2} | {:>8.2}",
             tab.label(),
             sum / n as f32,
             max,
-            step_sum / n as f64
+            step_sum / n as f64,
+            tess_sum / n as f64
         );
     }
 }

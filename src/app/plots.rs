@@ -121,13 +121,7 @@ pub fn nice_grid(input: GridInput) -> Vec<GridMark> {
     if !(lo.is_finite() && hi.is_finite()) || span <= 0.0 {
         return Vec::new();
     }
-    let raw = span / 6.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag);
+    let step = nice_step(span);
     let minor = step / 5.0;
     let mut marks = Vec::new();
     let first = (lo / minor).ceil() as i64;
@@ -146,10 +140,31 @@ pub fn nice_grid(input: GridInput) -> Vec<GridMark> {
     marks
 }
 
-/// Tick label of a `nice_grid` mark, with the decimals its step needs.
-pub fn nice_tick(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
-    let decimals = (-(mark.step_size.log10().floor())).clamp(0.0, 9.0) as usize;
-    let v = if mark.value.abs() < mark.step_size * 1e-6 {
+/// The 1-2-5 step giving about six steps across `span`.
+fn nice_step(span: f64) -> f64 {
+    let raw = span / 6.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag)
+}
+
+/// Tick label of a `nice_grid` mark: only the major steps get one, with the decimals the
+/// step needs.
+pub fn nice_tick(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> String {
+    let span = range.end() - range.start();
+    if !(span.is_finite() && span > 0.0) {
+        return String::new();
+    }
+    let step = nice_step(span);
+    let k = mark.value / step;
+    if (k - k.round()).abs() > 1e-6 {
+        return String::new();
+    }
+    let decimals = (-(step.log10().floor())).clamp(0.0, 9.0) as usize;
+    let v = if mark.value.abs() < step * 1e-6 {
         0.0
     } else {
         mark.value
@@ -1043,8 +1058,9 @@ pub fn checks_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                         }
                         ui.label(RichText::new(format!("{:.4}", c.limit)).monospace());
                         if !c.applicable {
-                            ui.label(RichText::new("n/a").weak())
-                                .on_hover_text("The results of this variant do not allow the check");
+                            ui.label(RichText::new("n/a").weak()).on_hover_text(
+                                "The results of this variant do not allow the check",
+                            );
                         } else if c.pass {
                             ui.label(
                                 RichText::new("pass")
