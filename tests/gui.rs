@@ -191,6 +191,9 @@ fn editing_one_variant_reruns_only_that_variant() {
     // Until it re-runs, its plots show the old result marked stale.
     open_tab(&mut h, Tab::ComfortFr);
     assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
+    open_tab(&mut h, Tab::Indexes);
+    assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
+    open_tab(&mut h, Tab::ComfortFr);
     let shown = h
         .state()
         .results()
@@ -217,6 +220,32 @@ fn editing_one_variant_reruns_only_that_variant() {
     run_all_and_wait(&mut h);
     assert_eq!(h.state().results().computed_log.len(), n);
     assert_eq!(h.state().status(), "Every result is up to date.");
+}
+
+#[test]
+fn auto_run_re_runs_what_an_edit_changed() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "p.ron", &coarse_project());
+    let mut h = harness_on(&path);
+    run_all_and_wait(&mut h);
+    h.state_mut().set_auto_run(true);
+    let before = h.state().results().computed_log.len();
+    let Damper::Passive { c } = h.state().project().variants[0].damper else {
+        panic!("first variant is passive")
+    };
+    h.state_mut().push(Command::Edit(Edit::SetDamper(
+        0,
+        Damper::Passive { c: c * 1.1 },
+    )));
+    h.step();
+    assert!(h.state().is_running(), "{}", h.state().status());
+    step_until(&mut h, Duration::from_secs(120), |a| !a.is_running());
+    let name = h.state().project().variants[0].name.clone();
+    let log = &h.state().results().computed_log[before..];
+    assert!(
+        !log.is_empty() && log.iter().all(|(n, _)| n == &name),
+        "{log:?}"
+    );
 }
 
 #[test]

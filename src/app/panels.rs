@@ -334,7 +334,7 @@ fn vehicle_editor(
                 Spec::new(
                     "Sprung mass M",
                     "kg",
-                    1.0..=5000.0,
+                    0.1..=100_000.0,
                     "Chassis mass carried by this corner",
                 )
                 .decimals(1),
@@ -347,7 +347,7 @@ fn vehicle_editor(
                 Spec::new(
                     "Unsprung mass m",
                     "kg",
-                    0.5..=500.0,
+                    0.01..=10_000.0,
                     "Wheel, brake and moving part of the suspension",
                 )
                 .decimals(2),
@@ -360,7 +360,7 @@ fn vehicle_editor(
                 Spec::new(
                     "Spring stiffness k",
                     "kN/m",
-                    0.1..=1000.0,
+                    0.01..=100_000.0,
                     "Suspension spring rate at the wheel",
                 )
                 .scale(1e-3)
@@ -374,7 +374,7 @@ fn vehicle_editor(
                 Spec::new(
                     "Tire stiffness kt",
                     "kN/m",
-                    1.0..=5000.0,
+                    0.1..=1_000_000.0,
                     "Vertical tire stiffness",
                 )
                 .scale(1e-3)
@@ -388,7 +388,7 @@ fn vehicle_editor(
                 Spec::new(
                     "Stroke limit (compression)",
                     "mm",
-                    -500.0..=0.0,
+                    -1000.0..=0.0,
                     "Lower end of the free stroke zdef_min (negative)",
                 )
                 .scale(1e3)
@@ -402,7 +402,7 @@ fn vehicle_editor(
                 Spec::new(
                     "Stroke limit (extension)",
                     "mm",
-                    0.0..=500.0,
+                    0.0..=1000.0,
                     "Upper end of the free stroke zdef_max",
                 )
                 .scale(1e3)
@@ -416,7 +416,7 @@ fn vehicle_editor(
                 Spec::new(
                     "End-stops",
                     "kN/m",
-                    1.0..=100000.0,
+                    0.1..=10_000_000.0,
                     "Stiffness added outside the free stroke; off: linear spring",
                 )
                 .scale(1e-3)
@@ -582,18 +582,18 @@ fn variant_editor(
         match &mut d {
             Damper::Passive { c } => {
                 ch |= num_row(ui, issues, &format!("{pre}.damper.c"),
-                    Spec::new("Damping c", "N·s/m", 10.0..=50000.0, "Linear damping coefficient").decimals(0), c);
+                    Spec::new("Damping c", "N·s/m", 0.0..=1_000_000.0, "Linear damping coefficient").decimals(0), c);
             }
             Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law } => {
                 ch |= num_row(ui, issues, &format!("{pre}.damper.c_min"),
-                    Spec::new("c_min", "N·s/m", 0.0..=50000.0, "Softest coefficient the damper can reach").decimals(0), c_min);
+                    Spec::new("c_min", "N·s/m", 0.0..=1_000_000.0, "Softest coefficient the damper can reach").decimals(0), c_min);
                 ch |= num_row(ui, issues, &format!("{pre}.damper.c_max"),
-                    Spec::new("c_max", "N·s/m", 0.0..=50000.0, "Stiffest coefficient the damper can reach").decimals(0), c_max);
+                    Spec::new("c_max", "N·s/m", 0.0..=1_000_000.0, "Stiffest coefficient the damper can reach").decimals(0), c_max);
                 ch |= opt_row(ui, issues, &format!("{pre}.damper.actuator_hz"),
-                    Spec::new("Actuator lag", "Hz", 0.1..=1000.0, "Bandwidth of a first-order lag on the coefficient; off: ideal").decimals(1),
+                    Spec::new("Actuator lag", "Hz", 0.01..=100_000.0, "Bandwidth of a first-order lag on the coefficient; off: ideal").decimals(1),
                     20.0, actuator_hz);
                 ch |= opt_row(ui, issues, &format!("{pre}.damper.controller_rate_hz"),
-                    Spec::new("Controller rate", "Hz", 1.0..=100000.0, "Sample rate of the controller; off: every integration step").decimals(0),
+                    Spec::new("Controller rate", "Hz", 0.1..=1_000_000.0, "Sample rate of the controller; off: every integration step").decimals(0),
                     1000.0, controller_rate_hz);
                 let l = ui.label("Control law").on_hover_text(law_tooltip(law));
                 egui::ComboBox::from_id_salt("variant-law")
@@ -616,7 +616,7 @@ fn variant_editor(
                         ch |= num_row(ui, issues, &format!("{pre}.damper.law.alpha"),
                             Spec::new("α", "", 0.0..=1.0, "Blend: 1 = pure skyhook, 0 = passive-like"), alpha);
                         ch |= opt_row(ui, issues, &format!("{pre}.damper.law.c_sky"),
-                            Spec::new("c_sky", "N·s/m", 0.0..=50000.0, "Skyhook gain; off: c_max").decimals(0), *c_max, c_sky);
+                            Spec::new("c_sky", "N·s/m", 0.0..=1_000_000.0, "Skyhook gain; off: c_max").decimals(0), *c_max, c_sky);
                     }
                     ControlLaw::Hybrid { beta } => {
                         ch |= num_row(ui, issues, &format!("{pre}.damper.law.beta"),

@@ -672,12 +672,21 @@ pub fn indexes_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         .enumerate()
         .filter(|(_, v)| v.visible)
         .map(|(i, v)| {
-            (
-                v.name.clone(),
-                color32(v.color),
-                results::indexes(r, p, i).values(),
-            )
+            let ix = results::indexes(r, p, i);
+            if ix.stale {
+                (
+                    format!("{} (stale)", v.name),
+                    stale_color(color32(v.color)),
+                    ix.values(),
+                )
+            } else {
+                (v.name.clone(), color32(v.color), ix.values())
+            }
         })
+        .collect();
+    to.stale = rows
+        .iter()
+        .filter_map(|r| r.0.strip_suffix(" (stale)").map(str::to_string))
         .collect();
     ui.label(
         RichText::new(format!(
@@ -863,7 +872,12 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
         .filter(|(_, v)| v.visible)
         .filter_map(|(i, v)| {
             let ix = results::indexes(r, p, i);
-            Some((v.name.clone(), color32(v.color), ix.jc_freq?, ix.jrh_freq?))
+            let (name, color) = if ix.stale {
+                (format!("{} (stale)", v.name), stale_color(color32(v.color)))
+            } else {
+                (v.name.clone(), color32(v.color))
+            };
+            Some((name, color, ix.jc_freq?, ix.jrh_freq?))
         })
         .collect();
     let marks: Vec<(String, f64, f64)> = tr

@@ -194,6 +194,23 @@ impl Results {
         r.complete().then(|| r.available())
     }
 
+    /// Complete Algorithm 1 points for the indexes: the current inputs', or else the last
+    /// complete result (then stale).
+    pub fn fr_any(&self, project: &Project, index: usize) -> Option<(Vec<FrPoint>, bool)> {
+        if let Some(p) = self.fr_complete(project, index) {
+            return Some((p, false));
+        }
+        let s = self.shown(project, index, Analysis::Alg1)?;
+        let r = self.alg1.get(&s.key)?;
+        r.complete().then(|| (r.available(), true))
+    }
+
+    /// The random-road result for the indexes, and whether it is stale.
+    pub fn noise_any(&self, project: &Project, index: usize) -> Option<(&NoiseResult, bool)> {
+        let s = self.shown(project, index, Analysis::Noise)?;
+        Some((self.noise.get(&s.key)?, s.stale))
+    }
+
     pub fn noise_fresh(&self, project: &Project, index: usize) -> Option<&NoiseResult> {
         self.noise
             .get(&engine::cache_key(project, index, Analysis::Noise))
@@ -411,6 +428,8 @@ pub struct Indexes {
     pub jrh_freq: Option<f64>,
     pub jc_time: Option<f64>,
     pub jrh_time: Option<f64>,
+    /// Some input changed since a result used here was computed.
+    pub stale: bool,
 }
 
 impl Indexes {
@@ -434,21 +453,22 @@ pub fn indexes(results: &Results, project: &Project, index: usize) -> Indexes {
         return out;
     };
     let s = &project.settings;
-    if let (Some(p), Some(pr)) = (
-        results.fr_complete(project, index),
-        results.fr_complete(project, r),
-    ) {
+    if let (Some((p, a)), Some((pr, b))) =
+        (results.fr_any(project, index), results.fr_any(project, r))
+    {
         let (ec, erh) = engine::frequency_energies(&p, s);
         let (ecr, erhr) = engine::frequency_energies(&pr, s);
         out.jc_freq = ratio(ec, ecr);
         out.jrh_freq = ratio(erh, erhr);
+        out.stale |= a || b;
     }
-    if let (Some(n), Some(nr)) = (
-        results.noise_fresh(project, index),
-        results.noise_fresh(project, r),
+    if let (Some((n, a)), Some((nr, b))) = (
+        results.noise_any(project, index),
+        results.noise_any(project, r),
     ) {
         out.jc_time = ratio(n.outcome.energy_zdd, nr.outcome.energy_zdd);
         out.jrh_time = ratio(n.outcome.energy_zdeft, nr.outcome.energy_zdeft);
+        out.stale |= a || b;
     }
     out
 }
@@ -456,7 +476,7 @@ pub fn indexes(results: &Results, project: &Project, index: usize) -> Indexes {
 /// Reference energies of the frequency indexes, for normalising the trade-off curve.
 pub fn reference_energies(results: &Results, project: &Project) -> Option<(f64, f64)> {
     let r = reference_index(project)?;
-    let p = results.fr_complete(project, r)?;
+    let (p, _) = results.fr_any(project, r)?;
     Some(engine::frequency_energies(&p, &project.settings))
 }
 

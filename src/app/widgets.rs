@@ -87,9 +87,12 @@ fn trim(x: f64) -> String {
 }
 
 fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Response {
+    // Drag by a fraction of the value itself, so that wide ranges stay fine to drag.
     let span = spec.range.end() - spec.range.start();
-    let speed = if span.is_finite() && span > 0.0 {
-        span / 500.0
+    let speed = if shown.abs() > 1e-12 {
+        shown.abs() * 0.004
+    } else if span.is_finite() && span > 0.0 {
+        span / 10_000.0
     } else {
         0.01
     };
