@@ -427,6 +427,39 @@ fn cancel_stops_the_workers_quickly() {
     println!("workers stopped {:?} after cancel", t0.elapsed());
 }
 
+/// A file dropped on the window, as the windowing integration hands it over.
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn dropping_a_project_file_opens_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut other = coarse_project();
+    other.name = "dropped".into();
+    let path = write_project(dir.path(), "dropped.ron", &other);
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(path.clone())));
+    h.step();
+    h.step();
+    assert_eq!(h.state().path(), Some(path.as_path()));
+    assert_eq!(h.state().project().name, "dropped");
+}
+
 #[test]
 fn closing_with_unsaved_changes_asks_first() {
     let mut h = harness_with(Startup {

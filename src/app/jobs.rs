@@ -112,6 +112,16 @@ pub enum Task {
 }
 
 impl Task {
+    /// Cache key of the result this task contributes to.
+    pub fn key(&self) -> u64 {
+        match self {
+            Task::Alg1 { key, .. }
+            | Task::Noise { key, .. }
+            | Task::Bump { key, .. }
+            | Task::Tradeoff { key, .. } => *key,
+        }
+    }
+
     /// Integration steps, the engine's own measure of the work.
     fn cost(&self, s: &Settings) -> f64 {
         let dt = s.dt_s.max(1e-9);

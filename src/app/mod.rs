@@ -115,6 +115,8 @@ pub struct WorkbenchApp {
     actions: Vec<Action>,
     tab_output: TabOutput,
     run_started: Option<Instant>,
+    /// Cache keys the current (or last) run computes, to report its failures only.
+    run_keys: std::collections::HashSet<u64>,
     /// A PNG export waiting for the end of the frame.
     pending_png: Option<(PathBuf, Purpose)>,
     /// Outer rect of the central panel last frame.
@@ -161,6 +163,7 @@ impl WorkbenchApp {
             actions: actions(),
             tab_output: TabOutput::default(),
             run_started: None,
+            run_keys: Default::default(),
             pending_png: None,
             central_rect: egui::Rect::NOTHING,
             frame_ms: 0.0,
@@ -457,6 +460,7 @@ impl WorkbenchApp {
         }
         let (tasks, problems) = self.results.plan(&self.project, &runnable, only.is_none());
         let n = tasks.len();
+        self.run_keys = tasks.iter().map(jobs::Task::key).collect();
         self.jobs.start(tasks, &self.project.settings);
         self.run_started = Some(Instant::now());
         let mut msg = if n == 0 {
@@ -644,7 +648,13 @@ impl WorkbenchApp {
                 .run_started
                 .map(|t| t.elapsed().as_secs_f64())
                 .unwrap_or(0.0);
-            let failures: Vec<&String> = self.results.errors.values().collect();
+            let failures: Vec<&String> = self
+                .results
+                .errors
+                .iter()
+                .filter(|(k, _)| self.run_keys.contains(k))
+                .map(|(_, e)| e)
+                .collect();
             self.status = if failures.is_empty() {
                 format!("Run finished in {secs:.1} s.")
             } else {
@@ -695,11 +705,34 @@ impl WorkbenchApp {
                 .map(|f| f.path().to_path_buf())
                 .collect()
         });
-        if let Some(p) = dropped
-            .into_iter()
-            .find(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("ron")))
-        {
-            self.queue.push(Command::OpenPath(p));
+        if !dropped.is_empty() {
+            match dropped
+                .iter()
+                .find(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("ron")))
+            {
+                Some(p) => self.queue.push(Command::OpenPath(p.clone())),
+                None => {
+                    self.status =
+                        "Only .ron project files can be opened by dropping them here.".into()
+                }
+            }
+        }
+        // While files hover over the window, say what dropping will do.
+        let hovering = ctx.input(|i| !i.raw.hovered_files.is_empty());
+        if hovering {
+            let painter = ctx.layer_painter(egui::LayerId::new(
+                egui::Order::Foreground,
+                egui::Id::unique("drop-overlay"),
+            ));
+            let rect = ctx.content_rect();
+            painter.rect_filled(rect, 0.0, Color32::from_black_alpha(160));
+            painter.text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "Drop a .ron project file to open it",
+                egui::FontId::proportional(24.0),
+                Color32::WHITE,
+            );
         }
         // Closing the window with unsaved changes asks first.
         if ctx.input(|i| i.viewport().close_requested()) && self.is_dirty() && !self.allow_close {
@@ -807,11 +840,17 @@ impl WorkbenchApp {
                 ui.label("Plots: drag to pan, scroll to zoom, double-click to reset,");
                 ui.label("click a legend entry to hide or show a variant.");
                 ui.separator();
-                for a in &self.actions {
-                    if let Some(sc) = &a.shortcut {
-                        ui.label(format!("{:<28} {}", a.label, ui.ctx().format_shortcut(sc)));
-                    }
-                }
+                egui::Grid::new("help-shortcuts")
+                    .num_columns(2)
+                    .show(ui, |ui| {
+                        for a in &self.actions {
+                            if let Some(sc) = &a.shortcut {
+                                ui.label(a.label);
+                                ui.label(RichText::new(ui.ctx().format_shortcut(sc)).weak());
+                                ui.end_row();
+                            }
+                        }
+                    });
             });
         });
     }
