@@ -461,6 +461,42 @@ fn dropping_a_project_file_opens_it() {
 }
 
 #[test]
+fn opening_with_unsaved_changes_asks_then_prompts_for_the_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut other = coarse_project();
+    other.name = "other".into();
+    let path = write_project(dir.path(), "other.ron", &other);
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    h.state_mut()
+        .push(Command::Edit(Edit::SetVariantVisible(0, false)));
+    h.step();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+    h.run_steps(5);
+    assert!(h.query_by_label("Unsaved changes").is_some());
+    h.get_by_label("Discard").click();
+    h.run_steps(5);
+    // No dialog service here: the in-app path field asks for the file.
+    assert!(h.query_by_label("Open project").is_some());
+    assert!(h.state().is_dirty(), "nothing replaced yet");
+    let field = h.get_by_label("No file dialog service is available; type the path:");
+    field.focus();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run_steps(1);
+    h.get_by_label("No file dialog service is available; type the path:")
+        .type_text(&path.display().to_string());
+    h.run_steps(2);
+    h.get_by_label("OK").click();
+    h.run_steps(3);
+    assert_eq!(h.state().project().name, "other");
+    assert!(!h.state().is_dirty());
+}
+
+#[test]
 fn closing_with_unsaved_changes_asks_first() {
     let mut h = harness_with(Startup {
         project: Some(coarse_project()),

@@ -151,8 +151,10 @@ impl Dialogs {
         egui::Modal::new(egui::Id::unique("path-prompt")).show(ctx, |ui| {
             ui.set_width(520.0);
             ui.heading(prompt.purpose.title());
-            ui.label("No file dialog service is available; type the path:");
-            let r = ui.add(egui::TextEdit::singleline(&mut prompt.text).desired_width(500.0));
+            let label = ui.label("No file dialog service is available; type the path:");
+            let r = ui
+                .add(egui::TextEdit::singleline(&mut prompt.text).desired_width(500.0))
+                .labelled_by(label.id);
             let enter = r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             r.request_focus();
             ui.horizontal(|ui| {

@@ -72,6 +72,8 @@ pub struct Startup {
     pub project: Option<Project>,
     /// Ignore stored preferences (tests).
     pub fresh_prefs: bool,
+    /// Ask for paths with the in-app field instead of the system file dialog.
+    pub in_app_file_prompt: bool,
 }
 
 struct UndoEntry {
@@ -111,6 +113,7 @@ pub struct WorkbenchApp {
     dialogs: Dialogs,
     exporter: export::Exporter,
     allow_close: bool,
+    egui_ctx: egui::Context,
     title: String,
     actions: Vec<Action>,
     tab_output: TabOutput,
@@ -159,6 +162,7 @@ impl WorkbenchApp {
             dialogs: Dialogs::new(),
             exporter: export::Exporter::default(),
             allow_close: false,
+            egui_ctx: cc.egui_ctx.clone(),
             title: String::new(),
             actions: actions(),
             tab_output: TabOutput::default(),
@@ -170,6 +174,9 @@ impl WorkbenchApp {
         };
         if !app.project.variants.is_empty() {
             app.selection = Selection::Variant(0);
+        }
+        if startup.in_app_file_prompt {
+            app.dialogs.no_service = true;
         }
         install_fonts(&cc.egui_ctx);
         cc.egui_ctx.set_theme(if app.prefs.dark {
@@ -390,7 +397,10 @@ impl WorkbenchApp {
     fn continue_after_confirm(&mut self, a: AfterConfirm) {
         match a {
             AfterConfirm::New => self.replace_project(defaults::new_project()),
-            AfterConfirm::Open => self.queue.push(Command::Open),
+            AfterConfirm::Open => {
+                let ctx = self.egui_ctx.clone();
+                self.ask_path(Purpose::Open, &ctx);
+            }
             AfterConfirm::OpenPath(p) => self.open_now(&p),
             AfterConfirm::Quit => {
                 self.allow_close = true;
@@ -580,17 +590,7 @@ impl WorkbenchApp {
                 Command::Select(s) => self.selection = s,
                 Command::SetTab(t) => self.prefs.tab = t,
                 Command::New => self.guarded(AfterConfirm::New),
-                Command::Open => {
-                    if self.is_dirty()
-                        && self.confirm.is_none()
-                        && self.after_save.is_none()
-                        && !self.allow_close
-                    {
-                        self.confirm = Some(AfterConfirm::Open);
-                    } else {
-                        self.ask_path(Purpose::Open, ctx);
-                    }
-                }
+                Command::Open => self.guarded(AfterConfirm::Open),
                 Command::OpenPath(p) => self.guarded(AfterConfirm::OpenPath(p)),
                 Command::Save => match self.path.clone() {
                     Some(p) => {
@@ -1041,18 +1041,10 @@ impl WorkbenchApp {
                     }
                 }
                 Some(1) => {
+                    // Discard: go on without saving. The changes stay (and the project
+                    // stays dirty) until another project replaces it.
                     self.confirm = None;
-                    if a == AfterConfirm::Quit {
-                        self.allow_close = true;
-                    }
-                    // Discarding: continue as if clean.
-                    let saved = std::mem::replace(&mut self.saved, self.project.clone());
-                    self.continue_after_confirm(a.clone());
-                    if a == AfterConfirm::Open {
-                        // The project stays until a file is chosen; keep it marked dirty.
-                        self.saved = saved;
-                        self.allow_close = true;
-                    }
+                    self.continue_after_confirm(a);
                 }
                 Some(_) => self.confirm = None,
                 None => {}
