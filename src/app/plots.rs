@@ -67,6 +67,36 @@ impl TabOutput {
     }
 }
 
+/// Make a legend click hide or show the variant in every plot of a tab, not only in the
+/// plot whose legend was clicked: the plot whose hidden set changed since the last frame
+/// gives its set to the others.
+fn sync_hidden(ui: &Ui, group: &str, ids: &[egui::Id]) {
+    use egui_plot::{ItemIdSet, PlotMemory};
+    if ids.len() < 2 {
+        return;
+    }
+    let ctx = ui.ctx();
+    let key = egui::Id::unique(("hidden-sync", group));
+    let prev: ItemIdSet = ctx.data(|d| d.get_temp(key)).unwrap_or_default();
+    let sets: Vec<Option<ItemIdSet>> = ids
+        .iter()
+        .map(|id| PlotMemory::load(ctx, *id).map(|m| m.hidden_items))
+        .collect();
+    let Some(new) = sets.iter().flatten().find(|s| **s != prev).cloned() else {
+        return;
+    };
+    for (id, set) in ids.iter().zip(&sets) {
+        if set.as_ref() != Some(&new)
+            && let Some(mut m) = PlotMemory::load(ctx, *id)
+        {
+            m.hidden_items = new.clone();
+            m.store(ctx, *id);
+        }
+    }
+    ctx.data_mut(|d| d.insert_temp(key, new));
+    ctx.request_repaint();
+}
+
 /// A plot id independent of where the plot sits in the UI tree, so that exports drawn in
 /// another context find the same plot memory.
 fn plot_id(to: &mut TabOutput, name: impl std::hash::Hash + std::fmt::Debug) -> egui::Id {
@@ -478,6 +508,7 @@ pub fn comfort_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions
     let h = ((ui.available_height() - 50.0) / 2.0).max(120.0);
     fr_plot(ui, "fr-z", &FR_Z, &series, opts, h, &mut to);
     fr_plot(ui, "fr-zdd", &FR_ZDD, &series, opts, h, &mut to);
+    sync_hidden(ui, "comfort", &to.plot_ids);
     to
 }
 
@@ -503,6 +534,7 @@ pub fn roadholding_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOpt
     if opts.show_zdef {
         fr_plot(ui, "fr-zdef", &FR_ZDEF, &series, opts, h, &mut to);
     }
+    sync_hidden(ui, "roadholding", &to.plot_ids);
     to
 }
 
@@ -651,6 +683,12 @@ pub fn time_tab(
                 .extend(series.iter().map(|s| format!("{} {}", s.0, sig.csv_name())));
         }
     });
+    let group = if a == Analysis::Bump {
+        "time-bump"
+    } else {
+        "time-noise"
+    };
+    sync_hidden(ui, group, &to.plot_ids);
     to
 }
 
