@@ -434,7 +434,8 @@ fn fr_plot_inner(
                         .color(color)
                         .width(1.0)
                         .style(LineStyle::dashed_dense())
-                        .id((&s.name, "alg2")),
+                        // Same id as the Algorithm 1 line: one legend click hides both.
+                        .id(&s.name),
                 );
                 names.push(format!("{} (Algorithm 2)", s.name));
             }
