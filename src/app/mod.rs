@@ -128,6 +128,10 @@ pub struct WorkbenchApp {
     pub frame_ms: f32,
 }
 
+/// Results of one kind kept in the cache beyond those in use (a random-road result of the
+/// default settings is a few MB).
+const RESULTS_KEPT: usize = 40;
+
 /// Exports are drawn at this multiple of the screen's pixel density.
 pub const EXPORT_DENSITY: f32 = 2.0;
 
@@ -644,6 +648,7 @@ impl WorkbenchApp {
             self.results.apply(m);
         }
         if was_running && !self.jobs.is_running() {
+            self.results.prune(&self.project, RESULTS_KEPT);
             let secs = self
                 .run_started
                 .map(|t| t.elapsed().as_secs_f64())

@@ -227,6 +227,33 @@ impl Results {
             .find_map(|a| self.errors.get(&engine::cache_key(project, index, *a)))
     }
 
+    /// Bound the memory held by old results: once a kind holds more than `keep` results,
+    /// drop those that neither the current inputs nor a stale plot use. (Results of recent
+    /// edits stay otherwise, so undo finds them in the cache.)
+    pub fn prune(&mut self, project: &Project, keep: usize) {
+        let mut used: std::collections::HashSet<u64> = self.last.values().copied().collect();
+        for i in 0..project.variants.len() {
+            for a in PER_VARIANT {
+                used.insert(engine::cache_key(project, i, a));
+            }
+        }
+        if self.noise.len() > keep {
+            self.noise.retain(|k, _| used.contains(k));
+        }
+        if self.bump.len() > keep {
+            self.bump.retain(|k, _| used.contains(k));
+        }
+        if self.alg1.len() > keep {
+            self.alg1.retain(|k, _| used.contains(k));
+        }
+        if self.tradeoff.len() > keep {
+            let current = tradeoff_inputs(project).map(|t| t.0);
+            let last = self.last_tradeoff;
+            self.tradeoff
+                .retain(|k, _| Some(*k) == current || Some(*k) == last);
+        }
+    }
+
     /// Apply one worker message.
     pub fn apply(&mut self, msg: JobMsg) {
         let note = |r: &mut Results, key: u64| {
