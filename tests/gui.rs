@@ -223,6 +223,38 @@ fn editing_one_variant_reruns_only_that_variant() {
 }
 
 #[test]
+fn run_selected_runs_that_variant_and_the_reference() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "p.ron", &coarse_project());
+    let mut h = harness_on(&path);
+    let p = h.state().project().clone();
+    let i = p
+        .variants
+        .iter()
+        .position(|v| v.name == "skyhook")
+        .expect("skyhook");
+    h.get_by_label("skyhook").click();
+    h.step();
+    h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::F5);
+    h.step();
+    h.step();
+    step_until(&mut h, Duration::from_secs(120), |a| !a.is_running());
+    let names: std::collections::BTreeSet<&str> = h
+        .state()
+        .results()
+        .computed_log
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
+    let expected: std::collections::BTreeSet<&str> =
+        ["skyhook", p.settings.reference.as_str()].into();
+    assert_eq!(names, expected);
+    let ix = suspension_workbench::app::results::indexes(h.state().results(), &p, i);
+    assert!(ix.values().iter().all(|v| v.is_some()), "{ix:?}");
+    assert!(!ix.stale);
+}
+
+#[test]
 fn auto_run_re_runs_what_an_edit_changed() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = write_project(dir.path(), "p.ron", &coarse_project());

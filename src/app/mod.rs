@@ -439,7 +439,16 @@ impl WorkbenchApp {
     /// Run what is missing for every variant (`None`) or one variant.
     fn start_run(&mut self, only: Option<usize>) {
         let candidates: Vec<usize> = match only {
-            Some(i) if i < self.project.variants.len() => vec![i],
+            // The reference too (if it has not run yet): the indexes need it.
+            Some(i) if i < self.project.variants.len() => {
+                let mut v = vec![i];
+                if let Some(r) = results::reference_index(&self.project)
+                    && r != i
+                {
+                    v.push(r);
+                }
+                v
+            }
             Some(_) => Vec::new(),
             None => (0..self.project.variants.len()).collect(),
         };
@@ -748,7 +757,17 @@ impl WorkbenchApp {
             return;
         }
         let typing = ctx.egui_wants_keyboard_input();
-        for a in &self.actions {
+        // Shortcuts with more modifiers first: Shift+F5 must not be taken as F5.
+        let mut order: Vec<&Action> = self
+            .actions
+            .iter()
+            .filter(|a| a.shortcut.is_some())
+            .collect();
+        order.sort_by_key(|a| {
+            let m = a.shortcut.map(|s| s.modifiers).unwrap_or_default();
+            std::cmp::Reverse(u8::from(m.shift) + u8::from(m.ctrl || m.command) + u8::from(m.alt))
+        });
+        for a in order {
             let Some(sc) = a.shortcut else { continue };
             let skip = match a.command {
                 Command::Undo | Command::Redo => typing,
