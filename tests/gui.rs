@@ -269,8 +269,10 @@ fn auto_run_re_runs_what_an_edit_changed() {
         0,
         Damper::Passive { c: c * 1.1 },
     )));
-    h.step();
-    assert!(h.state().is_running(), "{}", h.state().status());
+    // It starts after a short pause, then re-runs that variant only.
+    step_until(&mut h, Duration::from_secs(5), |a| {
+        a.is_running() || a.results().computed_log.len() > before
+    });
     step_until(&mut h, Duration::from_secs(120), |a| !a.is_running());
     let name = h.state().project().variants[0].name.clone();
     let log = &h.state().results().computed_log[before..];

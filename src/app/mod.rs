@@ -118,6 +118,8 @@ pub struct WorkbenchApp {
     actions: Vec<Action>,
     tab_output: TabOutput,
     run_started: Option<Instant>,
+    /// When auto-run starts the next run (a short pause after the last edit).
+    auto_run_at: Option<Instant>,
     /// Cache keys the current (or last) run computes, to report its failures only.
     run_keys: std::collections::HashSet<u64>,
     /// A PNG export waiting for the end of the frame.
@@ -127,6 +129,9 @@ pub struct WorkbenchApp {
     /// Wall time of building the last frame's UI, ms.
     pub frame_ms: f32,
 }
+
+/// Pause after the last edit before auto-run starts.
+const AUTO_RUN_DELAY: Duration = Duration::from_millis(300);
 
 /// Results of one kind kept in the cache beyond those in use (a random-road result of the
 /// default settings is a few MB).
@@ -171,6 +176,7 @@ impl WorkbenchApp {
             actions: actions(),
             tab_output: TabOutput::default(),
             run_started: None,
+            auto_run_at: None,
             run_keys: Default::default(),
             pending_png: None,
             central_rect: egui::Rect::NOTHING,
@@ -555,7 +561,8 @@ impl WorkbenchApp {
         self.issues = project::validate(&self.project);
         self.clamp_selection();
         if self.prefs.auto_run {
-            self.start_run(None);
+            // Wait for a pause: a drag edits every frame.
+            self.auto_run_at = Some(Instant::now() + AUTO_RUN_DELAY);
         }
     }
 
@@ -1215,6 +1222,16 @@ impl eframe::App for WorkbenchApp {
         let t0 = Instant::now();
         let ctx = ui.ctx().clone();
         self.poll_background();
+        if let Some(t) = self.auto_run_at {
+            if !self.prefs.auto_run {
+                self.auto_run_at = None;
+            } else if Instant::now() >= t {
+                self.auto_run_at = None;
+                self.start_run(None);
+            } else {
+                ctx.request_repaint_after(t - Instant::now());
+            }
+        }
         self.handle_input(&ctx);
         self.draw(ui);
         self.modals(&ctx);
