@@ -618,22 +618,23 @@ pub fn time_tab(
     let h = ((ui.available_height() - 22.0 * n) / n).max(90.0);
     let link = egui::Id::unique(("time-link", a == Analysis::Bump));
     egui::ScrollArea::vertical().show(ui, |ui| {
-        for sig in chosen {
+        for (k, sig) in chosen.into_iter().enumerate() {
             let (scale, unit) = display_scale(sig);
             let section = ui.scope(|ui| {
                 ui.label(RichText::new(sig.label()).strong());
                 let y_label = format!("{} [{unit}]", symbol(sig));
                 let plot_id_name = format!("time-{a:?}-{}", sig.csv_name());
                 let id = plot_id(&mut to, &plot_id_name);
-                Plot::new(&plot_id_name)
-                    .id(id)
-                    .height(h)
-                    .legend(
+                // One legend, on the first plot: a click there hides the variant in all.
+                let mut plot = Plot::new(&plot_id_name).id(id).height(h);
+                if k == 0 {
+                    plot = plot.legend(
                         Legend::default()
                             .position(Corner::RightTop)
                             .follow_insertion_order(true),
-                    )
-                    .x_axis_label("time [s]")
+                    );
+                }
+                plot.x_axis_label("time [s]")
                     .y_axis_label(y_label)
                     .x_grid_spacer(nice_grid)
                     .x_axis_formatter(nice_tick)
