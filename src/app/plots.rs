@@ -871,6 +871,68 @@ fn damping_color(t: f64, dark_mode: bool) -> Color32 {
     Color32::from_rgb(mix(0), mix(1), mix(2))
 }
 
+/// A text label attached to a plotted point.
+struct PointLabel {
+    /// Legend entry the label belongs to (hidden with it).
+    series: String,
+    text: String,
+    color: Color32,
+    at: PlotPoint,
+    size: f32,
+}
+
+/// Place each label beside its point at the first of a few candidate positions (right
+/// below, right above, left below, left above, then further out) whose box overlaps neither
+/// a label already placed nor another point's marker, so clustered points stay readable.
+/// Box sizes are estimated in screen points from the font size.
+fn place_labels(pui: &mut egui_plot::PlotUi, labels: Vec<PointLabel>) {
+    let gap = 8.0_f32;
+    let markers: Vec<egui::Rect> = labels
+        .iter()
+        .map(|l| egui::Rect::from_center_size(pui.screen_from_plot(l.at), egui::vec2(12.0, 12.0)))
+        .collect();
+    let mut placed: Vec<egui::Rect> = Vec::new();
+    for (i, l) in labels.into_iter().enumerate() {
+        let size = egui::vec2(0.56 * l.size * l.text.chars().count() as f32, 1.25 * l.size);
+        let p = pui.screen_from_plot(l.at);
+        let (w, h) = (size.x, size.y);
+        let candidates = [
+            egui::pos2(p.x + gap, p.y - 0.1 * h),
+            egui::pos2(p.x + gap, p.y - 0.9 * h),
+            egui::pos2(p.x - gap - w, p.y - 0.1 * h),
+            egui::pos2(p.x - gap - w, p.y - 0.9 * h),
+            egui::pos2(p.x + gap, p.y + 0.9 * h),
+            egui::pos2(p.x + gap, p.y - 1.9 * h),
+            egui::pos2(p.x - gap - w, p.y + 0.9 * h),
+            egui::pos2(p.x - gap - w, p.y - 1.9 * h),
+            egui::pos2(p.x - 0.5 * w, p.y + gap),
+            egui::pos2(p.x - 0.5 * w, p.y - gap - h),
+        ];
+        let free = |r: &egui::Rect| {
+            !placed.iter().any(|q| q.intersects(*r))
+                && !markers
+                    .iter()
+                    .enumerate()
+                    .any(|(j, m)| j != i && m.intersects(*r))
+        };
+        let rect = candidates
+            .iter()
+            .map(|c| egui::Rect::from_min_size(*c, size))
+            .find(|r| free(r))
+            .unwrap_or_else(|| egui::Rect::from_min_size(candidates[0], size));
+        placed.push(rect);
+        pui.text(
+            Text::new(
+                l.series,
+                pui.plot_from_screen(rect.min),
+                RichText::new(l.text).size(l.size),
+            )
+            .color(l.color)
+            .anchor(egui::Align2::LEFT_TOP),
+        );
+    }
+}
+
 pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
     let mut to = TabOutput::default();
     let reference = results::reference_energies(r, p);
@@ -1021,6 +1083,7 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                         .width(3.0),
                     );
                 }
+                let mut labels = Vec::new();
                 for (name, x, y) in &marks {
                     pui.points(
                         Points::new("passive landmarks", vec![[*x, *y]])
@@ -1028,15 +1091,13 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                             .radius(6.0)
                             .color(Color32::GRAY),
                     );
-                    pui.text(
-                        Text::new(
-                            "passive landmarks",
-                            PlotPoint::new(*x, *y),
-                            RichText::new(format!("  {name}")).size(12.5),
-                        )
-                        .color(Color32::GRAY)
-                        .anchor(egui::Align2::LEFT_BOTTOM),
-                    );
+                    labels.push(PointLabel {
+                        series: "passive landmarks".into(),
+                        text: name.clone(),
+                        color: Color32::GRAY,
+                        at: PlotPoint::new(*x, *y),
+                        size: 12.5,
+                    });
                 }
                 for (name, color, x, y) in &variant_pts {
                     pui.points(
@@ -1046,16 +1107,15 @@ pub fn tradeoff_tab(ui: &mut Ui, p: &Project, r: &Results) -> TabOutput {
                             .radius(6.0)
                             .color(*color),
                     );
-                    pui.text(
-                        Text::new(
-                            name.clone(),
-                            PlotPoint::new(*x, *y),
-                            RichText::new(format!("  {name}")).size(13.5),
-                        )
-                        .color(*color)
-                        .anchor(egui::Align2::LEFT_TOP),
-                    );
+                    labels.push(PointLabel {
+                        series: name.clone(),
+                        text: name.clone(),
+                        color: *color,
+                        at: PlotPoint::new(*x, *y),
+                        size: 13.5,
+                    });
                 }
+                place_labels(pui, labels);
             })
     });
     to.items.push("passive sweep".into());
