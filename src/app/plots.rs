@@ -492,9 +492,14 @@ fn stale_banner(ui: &mut Ui, stale: &[String]) {
     }
 }
 
-pub fn comfort_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions) -> TabOutput {
-    let mut to = TabOutput::default();
-    fr_options(ui, opts, None);
+/// The frequency-response series of the visible variants, with the stale ones listed in
+/// `to` and a banner; `None` (and a hint) when nothing has run yet.
+fn fr_series_shown(
+    ui: &mut Ui,
+    p: &Project,
+    r: &Results,
+    to: &mut TabOutput,
+) -> Option<Vec<FrSeries>> {
     let series = fr_series(p, r);
     to.stale = series
         .iter()
@@ -504,8 +509,17 @@ pub fn comfort_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions
     stale_banner(ui, &to.stale);
     if series.is_empty() {
         empty_hint(ui, "frequency response");
-        return to;
+        return None;
     }
+    Some(series)
+}
+
+pub fn comfort_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions) -> TabOutput {
+    let mut to = TabOutput::default();
+    fr_options(ui, opts, None);
+    let Some(series) = fr_series_shown(ui, p, r, &mut to) else {
+        return to;
+    };
     let h = ((ui.available_height() - 50.0) / 2.0).max(120.0);
     fr_plot(ui, "fr-z", &FR_Z, &series, opts, h, &mut to);
     fr_plot(ui, "fr-zdd", &FR_ZDD, &series, opts, h, &mut to);
@@ -518,17 +532,9 @@ pub fn roadholding_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOpt
     let mut zdef = opts.show_zdef;
     fr_options(ui, opts, Some(&mut zdef));
     opts.show_zdef = zdef;
-    let series = fr_series(p, r);
-    to.stale = series
-        .iter()
-        .filter(|s| s.stale)
-        .map(|s| s.name.clone())
-        .collect();
-    stale_banner(ui, &to.stale);
-    if series.is_empty() {
-        empty_hint(ui, "frequency response");
+    let Some(series) = fr_series_shown(ui, p, r, &mut to) else {
         return to;
-    }
+    };
     let n = if opts.show_zdef { 2.0 } else { 1.0 };
     let h = ((ui.available_height() - 25.0 * n) / n).max(120.0);
     fr_plot(ui, "fr-zdeft", &FR_ZDEFT, &series, opts, h, &mut to);
