@@ -694,3 +694,36 @@ fn frame_time_per_tab_with_ten_variants() {
         );
     }
 }
+
+#[test]
+fn deleting_the_reference_moves_it_and_undo_restores_it() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    let reference = h.state().project().settings.reference.clone();
+    let i = h
+        .state()
+        .project()
+        .variants
+        .iter()
+        .position(|v| v.name == reference)
+        .expect("reference variant");
+    h.state_mut().push(Command::Edit(Edit::DeleteVariant(i)));
+    h.step();
+    let p = h.state().project();
+    assert!(p.variant(&reference).is_none());
+    let now = p.settings.reference.clone();
+    assert!(
+        p.variant(&now)
+            .is_some_and(|v| matches!(v.damper, project::Damper::Passive { .. })),
+        "reference moved to '{now}'"
+    );
+    let issues = project::validate(p);
+    assert!(issues.is_empty(), "{issues:?}");
+    h.state_mut().push(Command::Undo);
+    h.step();
+    assert_eq!(h.state().project().settings.reference, reference);
+    assert!(h.state().project().variant(&reference).is_some());
+}

@@ -156,7 +156,18 @@ impl Edit {
                 if i >= nv {
                     return bad("variant");
                 }
-                p.variants.remove(i);
+                let removed = p.variants.remove(i);
+                // The reference moves to a remaining variant (a passive one when there is
+                // one) in the same undo step, so the project stays runnable.
+                if removed.name == p.settings.reference
+                    && let Some(v) = p
+                        .variants
+                        .iter()
+                        .find(|v| matches!(v.damper, crate::project::Damper::Passive { .. }))
+                        .or_else(|| p.variants.first())
+                {
+                    p.settings.reference = v.name.clone();
+                }
                 let sel = if p.variants.is_empty() {
                     Selection::Project
                 } else {

@@ -76,7 +76,7 @@ impl RunProgress {
     /// Estimated time left, from the rate so far.
     pub fn time_left(&self) -> Option<Duration> {
         let f = self.fraction() as f64;
-        if f <= 0.02 {
+        if f.is_nan() || f <= 0.02 {
             return None;
         }
         let elapsed = self.started.elapsed().as_secs_f64();
@@ -193,10 +193,11 @@ impl Jobs {
 
     /// Start a run of `tasks`, cancelling any run in progress.
     pub fn start(&mut self, tasks: Vec<Task>, settings: &Settings) {
-        self.cancel();
+        // Nothing to do leaves a run in progress alone.
         if tasks.is_empty() {
             return;
         }
+        self.cancel();
         let cancel = Arc::new(AtomicBool::new(false));
         self.cancel = cancel.clone();
         let generation = self.generation;
@@ -233,7 +234,25 @@ impl Jobs {
                     return;
                 }
                 active.fetch_add(1, Ordering::Relaxed);
-                let msg = run_task(task, &settings, &road, &cancel);
+                let key = task.key();
+                let what = label.to_string();
+                // A panic in a worker must neither abort the program (rayon's default for
+                // `spawn`) nor leave the run waiting for a task that never reports.
+                let msg = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_task(task, &settings, &road, &cancel)
+                }))
+                .unwrap_or_else(|panic| {
+                    let why = panic
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| panic.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "unknown cause".into());
+                    Ok(JobMsg::Failed {
+                        key,
+                        what,
+                        error: format!("internal error: {why}"),
+                    })
+                });
                 active.fetch_sub(1, Ordering::Relaxed);
                 if matches!(msg, Err(SimError::Cancelled)) || cancel.load(Ordering::Relaxed) {
                     return;

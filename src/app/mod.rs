@@ -305,6 +305,7 @@ impl WorkbenchApp {
         match project::load_file(path) {
             Ok(p) => {
                 self.jobs.cancel();
+                self.results.forget_names();
                 self.issues = project::validate(&p);
                 self.saved = p.clone();
                 self.project = p;
@@ -421,6 +422,7 @@ impl WorkbenchApp {
 
     fn replace_project(&mut self, p: Project) {
         self.jobs.cancel();
+        self.results.forget_names();
         self.issues = project::validate(&p);
         self.saved = p.clone();
         self.project = p;
@@ -489,6 +491,11 @@ impl WorkbenchApp {
         }
         let (tasks, problems) = self.results.plan(&self.project, &runnable, only.is_none());
         let n = tasks.len();
+        if n == 0 && self.jobs.progress.is_some() {
+            // Nothing new to compute: the run in progress goes on untouched.
+            self.status = "Nothing new to run; the current run continues.".into();
+            return;
+        }
         self.run_keys = tasks.iter().map(jobs::Task::key).collect();
         self.jobs.start(tasks, &self.project.settings);
         self.run_started = Some(Instant::now());
@@ -596,6 +603,11 @@ impl WorkbenchApp {
             merge: None,
             at: Instant::now(),
         });
+        // The next edit starts a step of its own instead of merging into the entry now on
+        // top of the undo stack.
+        if let Some(top) = self.undo.last_mut() {
+            top.merge = None;
+        }
         self.status = format!("{} {}.", if undo { "Undid" } else { "Redid" }, entry.label);
         self.after_change();
     }
@@ -616,9 +628,17 @@ impl WorkbenchApp {
                     Some(p) => {
                         self.save_to(&p);
                     }
-                    None => self.ask_path(Purpose::SaveAs, ctx),
+                    None => {
+                        // A plain save never carries on with an action a cancelled
+                        // "save changes?" left behind.
+                        self.after_save = None;
+                        self.ask_path(Purpose::SaveAs, ctx)
+                    }
                 },
-                Command::SaveAs => self.ask_path(Purpose::SaveAs, ctx),
+                Command::SaveAs => {
+                    self.after_save = None;
+                    self.ask_path(Purpose::SaveAs, ctx)
+                }
                 Command::SaveTo(p) => {
                     self.save_to(&p);
                 }

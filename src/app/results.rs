@@ -160,6 +160,14 @@ fn has(r: &Results, key: u64, a: Analysis) -> bool {
 pub const PER_VARIANT: [Analysis; 3] = [Analysis::Alg1, Analysis::Noise, Analysis::Bump];
 
 impl Results {
+    /// Forget which results stood for which variant name (a new or opened project must not
+    /// show another project's curves as its stale ones). Results stay cached by input.
+    pub fn forget_names(&mut self) {
+        self.last.clear();
+        self.last_tradeoff = None;
+        self.key_names.clear();
+    }
+
     pub fn shown(&self, project: &Project, index: usize, a: Analysis) -> Option<Shown> {
         let v = project.variants.get(index)?;
         let key = engine::cache_key(project, index, a);
@@ -441,7 +449,16 @@ fn tradeoff_inputs(project: &Project) -> Option<TradeoffInputs> {
             c.push(value);
         }
     }
-    let text = ron::to_string(&(&vehicle, &c, &project.settings)).unwrap_or_default();
+    // Exactly the sweep's inputs: the engine's trade-off key (vehicle without its name, the
+    // reference damper, time step, sine grid, sweep, estimator, integrand, bands) and the
+    // dampings swept here, landmarks included. Renames and time-test settings leave it.
+    let index = project
+        .variants
+        .iter()
+        .position(|v| v.name == reference.name)
+        .unwrap_or(0);
+    let base = crate::runner::cache_key(project, index, Analysis::Tradeoff);
+    let text = format!("{base}|{}", ron::to_string(&c).unwrap_or_default());
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
     text.hash(&mut h);
