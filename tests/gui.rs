@@ -727,3 +727,55 @@ fn deleting_the_reference_moves_it_and_undo_restores_it() {
     assert_eq!(h.state().project().settings.reference, reference);
     assert!(h.state().project().variant(&reference).is_some());
 }
+
+#[test]
+fn a_new_run_keeps_the_work_it_still_wants() {
+    // Long random-road tests, so that they are still running when the second run starts.
+    let mut p = coarse_project();
+    p.settings.noise.duration_s = 400.0;
+    let mut h = harness_with(Startup {
+        project: Some(p),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    h.state_mut().push(Command::RunAll);
+    h.step();
+    h.step();
+    let project = h.state().project().clone();
+    let noise_key = |p: &Project, i: usize| {
+        suspension_workbench::runner::cache_key(p, i, suspension_workbench::runner::Analysis::Noise)
+    };
+    let kept = noise_key(&project, 0);
+    assert!(
+        h.state().in_flight(kept),
+        "variant 0's random-road test is not running"
+    );
+    // Edit variant 1 only and run again: variant 0's test goes on, variant 1's old one stops.
+    let edited = noise_key(&project, 1);
+    let mut damper = project.variants[1].damper.clone();
+    if let project::Damper::Passive { c } = &mut damper {
+        *c += 100.0;
+    }
+    h.state_mut()
+        .push(Command::Edit(Edit::SetDamper(1, damper)));
+    h.step();
+    h.state_mut().push(Command::RunAll);
+    h.step();
+    assert!(
+        h.state().in_flight(kept),
+        "the unchanged variant's work was cancelled"
+    );
+    assert!(
+        !h.state().in_flight(edited),
+        "the edited variant's old work still runs"
+    );
+    let now = noise_key(h.state().project(), 1);
+    assert!(
+        h.state().in_flight(now),
+        "the edited variant's new work did not start"
+    );
+    h.state_mut().push(Command::Cancel);
+    h.step();
+    assert!(!h.state().in_flight(kept));
+    step_until(&mut h, Duration::from_secs(30), |a| a.active_workers() == 0);
+}

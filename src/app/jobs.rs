@@ -3,10 +3,12 @@
 //! Every analysis runs on the rayon pool, never on the UI thread. A run is a set of small
 //! tasks (one Algorithm 1 frequency, one time test, one trade-off damping); each sends its
 //! result through a channel as soon as it is computed, so a frequency response fills in
-//! while it runs. A run has a generation number and a cancel flag: cancelling sets the flag
-//! (the engine checks it inside its loops) and bumps the generation, so late messages of
-//! the old run are dropped.
+//! while it runs. Work is grouped by the cache key of the result it contributes to; each
+//! group (a batch) has its own cancel flag, which the engine checks inside its loops. A new
+//! run keeps the batches it still wants (an edit of one variant does not restart the
+//! others' long time tests) and cancels the rest; messages of a cancelled batch are dropped.
 
+use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, OnceLock};
@@ -46,7 +48,9 @@ pub enum JobMsg {
 }
 
 struct Envelope {
-    generation: u64,
+    key: u64,
+    /// Batch the sending task belonged to (a key cancelled and planned again gets a new one).
+    batch: u64,
     msg: Option<JobMsg>,
     /// Work done by the task that sent this, in the units of `RunProgress::total_cost`.
     cost: f64,
@@ -149,11 +153,20 @@ impl Task {
     }
 }
 
+/// The tasks still outstanding for one cache key.
+struct Batch {
+    id: u64,
+    cancel: Arc<AtomicBool>,
+    outstanding: usize,
+    cost_left: f64,
+}
+
 pub struct Jobs {
     tx: Sender<Envelope>,
     rx: Receiver<Envelope>,
-    generation: u64,
-    cancel: Arc<AtomicBool>,
+    /// In-flight work by cache key.
+    batches: HashMap<u64, Batch>,
+    next_batch: u64,
     pub progress: Option<RunProgress>,
     ctx: egui::Context,
     /// Tasks executing on the pool right now (queued ones not counted).
@@ -166,8 +179,8 @@ impl Jobs {
         Jobs {
             tx,
             rx,
-            generation: 0,
-            cancel: Arc::new(AtomicBool::new(false)),
+            batches: HashMap::new(),
+            next_batch: 0,
             progress: None,
             ctx,
             active: Arc::new(AtomicUsize::new(0)),
@@ -178,6 +191,11 @@ impl Jobs {
         self.progress.is_some()
     }
 
+    /// Whether work for the result with cache key `key` is queued or running.
+    pub fn in_flight(&self, key: u64) -> bool {
+        self.batches.contains_key(&key)
+    }
+
     /// Worker tasks still executing (a cancelled run's tasks leave within one engine check).
     pub fn active_workers(&self) -> usize {
         self.active.load(Ordering::Relaxed)
@@ -186,32 +204,44 @@ impl Jobs {
     /// Stop the current run: workers see the flag within one engine check, queued tasks
     /// return at once, and anything they still send is dropped.
     pub fn cancel(&mut self) {
-        self.cancel.store(true, Ordering::Relaxed);
-        self.generation += 1;
+        for b in self.batches.values() {
+            b.cancel.store(true, Ordering::Relaxed);
+        }
+        self.batches.clear();
         self.progress = None;
     }
 
-    /// Start a run of `tasks`, cancelling any run in progress.
+    /// Run `tasks`. Batches in flight whose key is planned again go on (their tasks are not
+    /// spawned twice); every other batch is cancelled. An empty plan changes nothing.
     pub fn start(&mut self, tasks: Vec<Task>, settings: &Settings) {
-        // Nothing to do leaves a run in progress alone.
         if tasks.is_empty() {
             return;
         }
-        self.cancel();
-        let cancel = Arc::new(AtomicBool::new(false));
-        self.cancel = cancel.clone();
-        let generation = self.generation;
+        let wanted: HashSet<u64> = tasks.iter().map(Task::key).collect();
+        self.batches.retain(|key, b| {
+            let keep = wanted.contains(key);
+            if !keep {
+                b.cancel.store(true, Ordering::Relaxed);
+            }
+            keep
+        });
         let settings = Arc::new(settings.clone());
-        let road: Arc<OnceLock<Arc<NoiseRoad>>> = Arc::new(OnceLock::new());
-        let total_cost: f64 = tasks.iter().map(|t| t.cost(&settings)).sum();
+        let tasks: Vec<Task> = tasks
+            .into_iter()
+            .filter(|t| !self.batches.contains_key(&t.key()))
+            .collect();
+        let kept_cost: f64 = self.batches.values().map(|b| b.cost_left).sum();
+        let kept_tasks: usize = self.batches.values().map(|b| b.outstanding).sum();
+        let new_cost: f64 = tasks.iter().map(|t| t.cost(&settings)).sum();
         self.progress = Some(RunProgress {
             started: Instant::now(),
-            total_cost,
+            total_cost: kept_cost + new_cost,
             done_cost: 0.0,
-            tasks_total: tasks.len(),
+            tasks_total: kept_tasks + tasks.len(),
             tasks_done: 0,
             current: "starting".into(),
         });
+        let road: Arc<OnceLock<Arc<NoiseRoad>>> = Arc::new(OnceLock::new());
         // Long time tests first so that they overlap with the many short sine points.
         let mut tasks = tasks;
         tasks.sort_by_key(|t| match t {
@@ -221,12 +251,25 @@ impl Jobs {
             Task::Tradeoff { .. } => 3,
         });
         for task in tasks {
+            let key = task.key();
+            let cost = task.cost(&settings);
+            let next_id = self.next_batch;
+            let batch = self.batches.entry(key).or_insert_with(|| Batch {
+                id: next_id,
+                cancel: Arc::new(AtomicBool::new(false)),
+                outstanding: 0,
+                cost_left: 0.0,
+            });
+            if batch.id == next_id {
+                self.next_batch += 1;
+            }
+            batch.outstanding += 1;
+            batch.cost_left += cost;
+            let (batch_id, cancel) = (batch.id, batch.cancel.clone());
             let tx = self.tx.clone();
             let ctx = self.ctx.clone();
-            let cancel = cancel.clone();
             let settings = settings.clone();
             let road = road.clone();
-            let cost = task.cost(&settings);
             let label: Arc<str> = task.label().into();
             let active = self.active.clone();
             rayon::spawn(move || {
@@ -234,7 +277,6 @@ impl Jobs {
                     return;
                 }
                 active.fetch_add(1, Ordering::Relaxed);
-                let key = task.key();
                 let what = label.to_string();
                 // A panic in a worker must neither abort the program (rayon's default for
                 // `spawn`) nor leave the run waiting for a task that never reports.
@@ -257,10 +299,10 @@ impl Jobs {
                 if matches!(msg, Err(SimError::Cancelled)) || cancel.load(Ordering::Relaxed) {
                     return;
                 }
-                let msg = msg.ok();
                 let _ = tx.send(Envelope {
-                    generation,
-                    msg,
+                    key,
+                    batch: batch_id,
+                    msg: msg.ok(),
                     cost,
                     label,
                 });
@@ -273,8 +315,16 @@ impl Jobs {
     pub fn poll(&mut self) -> Vec<JobMsg> {
         let mut out = Vec::new();
         while let Ok(env) = self.rx.try_recv() {
-            if env.generation != self.generation {
+            let Some(b) = self.batches.get_mut(&env.key) else {
                 continue;
+            };
+            if b.id != env.batch {
+                continue;
+            }
+            b.outstanding = b.outstanding.saturating_sub(1);
+            b.cost_left -= env.cost;
+            if b.outstanding == 0 {
+                self.batches.remove(&env.key);
             }
             if let Some(p) = &mut self.progress {
                 p.done_cost += env.cost;
@@ -285,9 +335,7 @@ impl Jobs {
                 out.push(m);
             }
         }
-        if let Some(p) = &self.progress
-            && p.tasks_done >= p.tasks_total
-        {
+        if self.batches.is_empty() {
             self.progress = None;
         }
         out

@@ -247,6 +247,10 @@ impl WorkbenchApp {
     pub fn active_workers(&self) -> usize {
         self.jobs.active_workers()
     }
+    /// Whether work for the result with cache key `key` is queued or running.
+    pub fn in_flight(&self, key: u64) -> bool {
+        self.jobs.in_flight(key)
+    }
     pub fn prefs_mut(&mut self) -> &mut Prefs {
         &mut self.prefs
     }
