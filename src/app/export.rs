@@ -81,10 +81,7 @@ impl Exporter {
         let tx = self.tx.clone();
         let ctx = ctx.clone();
         std::thread::spawn(move || {
-            let r = img
-                .save_with_format(&path, image::ImageFormat::Png)
-                .map(|_| path.clone())
-                .map_err(|e| format!("{}: {e}", path.display()));
+            let r = write_png(&img, &path).map(|_| path.clone());
             let _ = tx.send(r);
             ctx.request_repaint();
         });
@@ -130,6 +127,32 @@ pub fn encode(
             );
         }
     }
-    buf.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| format!("{}: {e}", path.display()))
+    write_png(&buf, path)
+}
+
+/// Encode `img` as PNG into `path` atomically (temporary file beside it, then rename), so
+/// a failed export never leaves half a file over an existing one.
+pub fn write_png(img: &image::RgbaImage, path: &std::path::Path) -> Result<(), String> {
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    write_atomically(path, &bytes)
+}
+
+/// Write `bytes` to a temporary file in `path`'s directory and rename it over `path`.
+pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), String> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "export".into());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            format!("{}: {e}", path.display())
+        })
 }

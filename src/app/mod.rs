@@ -368,14 +368,9 @@ impl WorkbenchApp {
             &self.results,
             &self.prefs.view,
         );
-        match std::fs::write(path, text) {
+        match export::write_atomically(path, text.as_bytes()) {
             Ok(()) => self.status = format!("Exported {}.", path.display()),
-            Err(e) => {
-                self.error = Some((
-                    "Could not export".into(),
-                    format!("{}: {e}", path.display()),
-                ))
-            }
+            Err(e) => self.error = Some(("Could not export".into(), e)),
         }
     }
 

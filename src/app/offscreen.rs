@@ -32,6 +32,16 @@ pub fn render(
     if !(size.x >= 1.0 && size.y >= 1.0 && ppp > 0.0) {
         return Err("nothing to render".into());
     }
+    // Stay inside what the device can hold: the texture's side and the read-back buffer
+    // (rows padded to 256 bytes). A very large window exports at a lower density instead
+    // of failing on the GPU.
+    let limits = rs.device.limits();
+    let max_side = limits.max_texture_dimension_2d as f32;
+    let max_bytes = limits.max_buffer_size as f32;
+    let ppp = ppp
+        .min(max_side / size.x)
+        .min(max_side / size.y)
+        .min(0.98 * (max_bytes / (4.0 * (size.x + 64.0) * size.y)).sqrt());
     let ctx = egui::Context::default();
     super::install_fonts(&ctx);
     ctx.set_theme(like.theme());

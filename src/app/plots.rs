@@ -284,6 +284,8 @@ pub struct FrSeries {
     /// Variance gains F per output of `FR_OUTPUTS`.
     pub gain: [Vec<f64>; 4],
     pub alg2: Option<(Vec<f64>, [Vec<f64>; 4])>,
+    /// The Algorithm 2 curve comes from inputs that have changed since.
+    pub alg2_stale: bool,
 }
 
 pub fn fr_series(p: &Project, r: &Results) -> Vec<FrSeries> {
@@ -294,8 +296,9 @@ pub fn fr_series(p: &Project, r: &Results) -> Vec<FrSeries> {
             continue;
         }
         let alg1 = r.fr_points(p, i);
-        let alg2 = r
-            .shown(p, i, Analysis::Noise)
+        let noise = r.shown(p, i, Analysis::Noise);
+        let alg2_stale = noise.as_ref().is_some_and(|s| s.stale);
+        let alg2 = noise
             .and_then(|s| r.noise.get(&s.key))
             .map(|n| (n.outcome.alg2.f_hz.clone(), n.outcome.alg2.gain.clone()));
         if alg1.is_none() && alg2.is_none() {
@@ -319,6 +322,7 @@ pub fn fr_series(p: &Project, r: &Results) -> Vec<FrSeries> {
             f_hz: points.iter().map(|pt| pt.f_hz).collect(),
             gain,
             alg2,
+            alg2_stale,
         });
     }
     out
@@ -423,6 +427,11 @@ fn fr_plot_inner(
             if opts.alg2
                 && let Some((f, g)) = &s.alg2
             {
+                let color = if s.alg2_stale {
+                    stale_color(s.color)
+                } else {
+                    s.color
+                };
                 let pts: Vec<[f64; 2]> = f
                     .iter()
                     .zip(&g[out.index])
@@ -499,12 +508,19 @@ fn fr_series_shown(
     p: &Project,
     r: &Results,
     to: &mut TabOutput,
+    alg2_shown: bool,
 ) -> Option<Vec<FrSeries>> {
     let series = fr_series(p, r);
     to.stale = series
         .iter()
         .filter(|s| s.stale)
         .map(|s| s.name.clone())
+        .chain(
+            series
+                .iter()
+                .filter(|s| alg2_shown && s.alg2.is_some() && s.alg2_stale)
+                .map(|s| format!("{} (Algorithm 2)", s.name)),
+        )
         .collect();
     stale_banner(ui, &to.stale);
     if series.is_empty() {
@@ -517,7 +533,7 @@ fn fr_series_shown(
 pub fn comfort_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOptions) -> TabOutput {
     let mut to = TabOutput::default();
     fr_options(ui, opts, None);
-    let Some(series) = fr_series_shown(ui, p, r, &mut to) else {
+    let Some(series) = fr_series_shown(ui, p, r, &mut to, opts.alg2) else {
         return to;
     };
     let h = ((ui.available_height() - 50.0) / 2.0).max(120.0);
@@ -532,7 +548,7 @@ pub fn roadholding_tab(ui: &mut Ui, p: &Project, r: &Results, opts: &mut ViewOpt
     let mut zdef = opts.show_zdef;
     fr_options(ui, opts, Some(&mut zdef));
     opts.show_zdef = zdef;
-    let Some(series) = fr_series_shown(ui, p, r, &mut to) else {
+    let Some(series) = fr_series_shown(ui, p, r, &mut to, opts.alg2) else {
         return to;
     };
     let n = if opts.show_zdef { 2.0 } else { 1.0 };
