@@ -779,3 +779,38 @@ fn a_new_run_keeps_the_work_it_still_wants() {
     assert!(!h.state().in_flight(kept));
     step_until(&mut h, Duration::from_secs(30), |a| a.active_workers() == 0);
 }
+
+#[test]
+fn a_variant_is_renamed_when_editing_ends_not_on_every_key() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    // The first variant is selected at start; its editor has the only "Name" field.
+    let old = h.state().project().variants[0].name.clone();
+    h.get_by_label("Name").focus();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run_steps(1);
+    // Typing the name of another variant is fine while editing: nothing is renamed yet.
+    let other = h.state().project().variants[1].name.clone();
+    h.get_by_label("Name").type_text(&other);
+    h.run_steps(2);
+    assert_eq!(h.state().project().variants[0].name, old);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run_steps(1);
+    h.get_by_label("Name").type_text("soft-900");
+    h.run_steps(2);
+    assert_eq!(
+        h.state().project().variants[0].name,
+        old,
+        "renamed while typing"
+    );
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    assert_eq!(h.state().project().variants[0].name, "soft-900");
+    // One undo step for the whole rename.
+    h.state_mut().push(Command::Undo);
+    h.step();
+    assert_eq!(h.state().project().variants[0].name, old);
+}

@@ -4,7 +4,7 @@
 use egui::{Color32, RichText, Ui};
 
 use super::commands::{Command, Edit, Selection};
-use super::widgets::{Spec, int_row, issue_rows, leftover_issues, num_row, opt_row};
+use super::widgets::{Spec, int_row, issue_rows, leftover_issues, name_field, num_row, opt_row};
 use crate::project::{ControlLaw, Damper, Estimator, Integrand, Preset, Project, ValidationIssue};
 
 pub fn color32(c: [u8; 3]) -> Color32 {
@@ -307,7 +307,7 @@ fn vehicle_editor(
     };
     let pre = format!("vehicles[{i}]");
     ui.heading(format!("Vehicle: {}", v0.name));
-    let mut name = v0.name.clone();
+    let name = v0.name.clone();
     egui::Grid::new("vehicle-grid")
         .num_columns(2)
         .striped(true)
@@ -315,13 +315,8 @@ fn vehicle_editor(
             let l = ui
                 .label("Name")
                 .on_hover_text("Variants refer to the vehicle by this name");
-            if ui
-                .text_edit_singleline(&mut name)
-                .labelled_by(l.id)
-                .changed()
-                && !name.trim().is_empty()
-            {
-                out.push(Command::Edit(Edit::RenameVehicle(i, name.clone())));
+            if let Some(name) = name_field(ui, egui::Id::unique(("vehicle-name", i)), &name, l.id) {
+                out.push(Command::Edit(Edit::RenameVehicle(i, name)));
             }
             ui.end_row();
             issue_rows(ui, issues, &format!("{pre}.name"));
@@ -536,8 +531,7 @@ fn variant_editor(
     paths.push(pre.clone());
     egui::Grid::new("variant-grid").num_columns(2).striped(true).show(ui, |ui| {
         let l = ui.label("Name").on_hover_text("Unique name; plots, legends and CSV columns use it");
-        let mut name = v0.name.clone();
-        if ui.text_edit_singleline(&mut name).labelled_by(l.id).changed() && !name.trim().is_empty() {
+        if let Some(name) = name_field(ui, egui::Id::unique(("variant-name", i)), &v0.name, l.id) {
             out.push(Command::Edit(Edit::RenameVariant(i, name)));
         }
         ui.end_row();

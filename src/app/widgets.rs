@@ -232,3 +232,23 @@ pub fn leftover_issues(ui: &mut Ui, issues: &[ValidationIssue], prefix: &str, sh
         );
     }
 }
+
+/// A name field that commits when editing ends (focus lost or Enter) instead of on every
+/// keystroke, so a name can be cleared and retyped and may clash with another name while it
+/// is being typed. Returns the new name, trimmed, when it differs from `current`.
+pub fn name_field(ui: &mut Ui, id: egui::Id, current: &str, label: egui::Id) -> Option<String> {
+    let buf_id = id.with("buffer");
+    let mut buf: String = ui
+        .data(|d| d.get_temp::<String>(buf_id))
+        .unwrap_or_else(|| current.to_string());
+    let r = ui
+        .add(egui::TextEdit::singleline(&mut buf).id(id))
+        .labelled_by(label);
+    if r.has_focus() {
+        ui.data_mut(|d| d.insert_temp(buf_id, buf));
+        return None;
+    }
+    ui.data_mut(|d| d.remove::<String>(buf_id));
+    let name = buf.trim();
+    (r.lost_focus() && !name.is_empty() && name != current).then(|| name.to_string())
+}
