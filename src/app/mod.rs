@@ -110,6 +110,8 @@ pub struct WorkbenchApp {
     confirm: Option<AfterConfirm>,
     /// Continue with this once the pending Save As succeeds.
     after_save: Option<AfterConfirm>,
+    /// The project when an Open dialog was requested.
+    open_asked_with: Option<Project>,
     dialogs: Dialogs,
     exporter: export::Exporter,
     allow_close: bool,
@@ -168,6 +170,7 @@ impl WorkbenchApp {
             error: None,
             confirm: None,
             after_save: None,
+            open_asked_with: None,
             dialogs: Dialogs::new(),
             exporter: export::Exporter::default(),
             allow_close: false,
@@ -376,7 +379,12 @@ impl WorkbenchApp {
 
     fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {
         match purpose {
-            Purpose::Open => self.open_now(&path),
+            Purpose::Open => match self.open_asked_with.take() {
+                Some(before) if before != self.project => {
+                    self.guarded(AfterConfirm::OpenPath(path))
+                }
+                _ => self.open_now(&path),
+            },
             Purpose::SaveAs => {
                 if self.save_to(&path)
                     && let Some(next) = self.after_save.take()
@@ -401,6 +409,11 @@ impl WorkbenchApp {
 
     fn ask_path(&mut self, purpose: Purpose, ctx: &egui::Context) {
         let suggested = self.suggested_path(purpose);
+        if purpose == Purpose::Open {
+            // The window stays editable while the dialog is open: remember the project as
+            // it was, so edits made meanwhile are not dropped without asking.
+            self.open_asked_with = Some(self.project.clone());
+        }
         self.dialogs.request(purpose, &suggested, ctx);
     }
 
