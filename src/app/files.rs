@@ -99,21 +99,10 @@ impl Dialogs {
             .map(|f| f.to_string_lossy().to_string());
         std::thread::spawn(move || {
             let start = Instant::now();
-            let ext = purpose.extension();
-            let mut d = rfd::FileDialog::new()
-                .set_title(purpose.title())
-                .add_filter(ext.to_uppercase(), &[ext]);
-            if let Some(dir) = dir.filter(|d| d.is_dir()) {
-                d = d.set_directory(dir);
-            }
-            let path = if purpose.saves() {
-                if let Some(f) = file_name {
-                    d = d.set_file_name(f);
-                }
-                d.save_file()
-            } else {
-                d.pick_file()
-            };
+            // A dialog backend that panics must still answer, or every later dialog would
+            // wait for this one; an immediate empty answer switches to the in-app prompt.
+            let path = std::panic::catch_unwind(move || native_dialog(purpose, dir, file_name))
+                .unwrap_or(None);
             let _ = tx.send(Answer {
                 purpose,
                 path,
@@ -197,5 +186,28 @@ fn with_extension(p: PathBuf, purpose: Purpose) -> PathBuf {
         s.push(".");
         s.push(purpose.extension());
         PathBuf::from(s)
+    }
+}
+
+/// Show the system dialog (blocking this worker thread) and return the chosen path.
+fn native_dialog(
+    purpose: Purpose,
+    dir: Option<PathBuf>,
+    file_name: Option<String>,
+) -> Option<PathBuf> {
+    let ext = purpose.extension();
+    let mut d = rfd::FileDialog::new()
+        .set_title(purpose.title())
+        .add_filter(ext.to_uppercase(), &[ext]);
+    if let Some(dir) = dir.filter(|d| d.is_dir()) {
+        d = d.set_directory(dir);
+    }
+    if purpose.saves() {
+        if let Some(f) = file_name {
+            d = d.set_file_name(f);
+        }
+        d.save_file()
+    } else {
+        d.pick_file()
     }
 }
