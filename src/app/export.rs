@@ -87,6 +87,25 @@ impl Exporter {
         });
     }
 
+    /// Build a text file with `build` and write it atomically to `path`, both on a worker
+    /// thread; the outcome comes from `poll`.
+    pub fn save_text_async(
+        &mut self,
+        build: impl FnOnce() -> String + Send + 'static,
+        path: PathBuf,
+        ctx: &egui::Context,
+    ) {
+        self.in_flight = true;
+        let tx = self.tx.clone();
+        let ctx = ctx.clone();
+        std::thread::spawn(move || {
+            let text = build();
+            let r = write_atomically(&path, text.as_bytes()).map(|_| path.clone());
+            let _ = tx.send(r);
+            ctx.request_repaint();
+        });
+    }
+
     pub fn poll(&mut self) -> Vec<Result<PathBuf, String>> {
         let out: Vec<_> = self.rx.try_iter().collect();
         if !out.is_empty() {

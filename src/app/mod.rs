@@ -364,17 +364,22 @@ impl WorkbenchApp {
         }
     }
 
+    /// The current tab's data as CSV, formatted and written on a worker thread (a long
+    /// random-road series is millions of numbers). The time series are shared, not copied.
     fn export_csv(&mut self, path: &Path) {
-        let text = plots::tab_csv(
+        let (tab, project, results, view) = (
             self.prefs.tab,
-            &self.project,
-            &self.results,
-            &self.prefs.view,
+            self.project.clone(),
+            self.results.clone(),
+            self.prefs.view.clone(),
         );
-        match export::write_atomically(path, text.as_bytes()) {
-            Ok(()) => self.status = format!("Exported {}.", path.display()),
-            Err(e) => self.error = Some(("Could not export".into(), e)),
-        }
+        self.status = format!("Exporting {}...", path.display());
+        let ctx = self.egui_ctx.clone();
+        self.exporter.save_text_async(
+            move || plots::tab_csv(tab, &project, &results, &view),
+            path.to_path_buf(),
+            &ctx,
+        );
     }
 
     fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {

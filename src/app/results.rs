@@ -132,7 +132,7 @@ pub struct Shown {
     pub stale: bool,
 }
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Results {
     pub alg1: HashMap<u64, Alg1Result>,
     pub noise: HashMap<u64, NoiseResult>,
