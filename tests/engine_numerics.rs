@@ -60,19 +60,6 @@ fn semi(c_min: f64, c_max: f64, law: ControlLaw) -> Damper {
     }
 }
 
-const ALL_LAWS: [ControlLaw; 7] = [
-    ControlLaw::Skyhook,
-    ControlLaw::SkyhookLa {
-        alpha: 0.5,
-        c_sky: None,
-    },
-    ControlLaw::Groundhook,
-    ControlLaw::Hybrid { beta: 0.5 },
-    ControlLaw::Add,
-    ControlLaw::ShAdd { f_cross_hz: None },
-    ControlLaw::Pdd,
-];
-
 /// Closed-form quarter-car transfer functions, written independently of the state-space
 /// code: `z/zr = kt(cs+k)/Δ`, `zt/zr = kt(Ms²+cs+k)/Δ`,
 /// `Δ = (Ms²+cs+k)(ms²+cs+k+kt) - (cs+k)²`.
@@ -411,7 +398,7 @@ fn for_every_sample(
 fn semi_active_laws_stay_in_bounds_and_never_inject_energy() {
     let (c_min, c_max) = (900.0, 4300.0);
     for actuator_hz in [None, Some(15.0)] {
-        for law in ALL_LAWS {
+        for law in ControlLaw::ALL {
             let mut p = project_with(
                 Preset::MotorcycleFront,
                 &[(
@@ -454,7 +441,7 @@ fn semi_active_laws_stay_in_bounds_and_never_inject_energy() {
 
 #[test]
 fn ideal_semi_active_laws_are_amplitude_independent() {
-    let dampers: Vec<(&str, Damper)> = ALL_LAWS
+    let dampers: Vec<(&str, Damper)> = ControlLaw::ALL
         .iter()
         .map(|l| (l.id(), semi(900.0, 4300.0, l.clone())))
         .collect();

@@ -473,19 +473,6 @@ fn vehicle_paths(pre: &str) -> Vec<String> {
     .collect()
 }
 
-const LAWS: [ControlLaw; 7] = [
-    ControlLaw::Skyhook,
-    ControlLaw::SkyhookLa {
-        alpha: 0.5,
-        c_sky: None,
-    },
-    ControlLaw::Groundhook,
-    ControlLaw::Hybrid { beta: 0.5 },
-    ControlLaw::Add,
-    ControlLaw::ShAdd { f_cross_hz: None },
-    ControlLaw::Pdd,
-];
-
 fn law_tooltip(law: &ControlLaw) -> &'static str {
     match law {
         ControlLaw::Skyhook => "c_max if z'·zdef' > 0, else c_min",
@@ -594,7 +581,7 @@ fn variant_editor(
                     .selected_text(law.label())
                     .width(200.0)
                     .show_ui(ui, |ui| {
-                        for l in LAWS {
+                        for l in ControlLaw::ALL {
                             let selected = l.id() == law.id();
                             if ui.selectable_label(selected, l.label()).on_hover_text(law_tooltip(&l)).clicked() && !selected {
                                 *law = l;

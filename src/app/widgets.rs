@@ -107,14 +107,19 @@ fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Respo
     }
     let r = ui.add(dv);
     if invalid {
-        ui.painter().rect_stroke(
-            r.rect.expand(1.0),
-            2.0,
-            egui::Stroke::new(1.5, error_color(ui)),
-            egui::StrokeKind::Outside,
-        );
+        outline_invalid(ui, &r);
     }
     r
+}
+
+/// The red outline of a field whose value the validation rejects.
+fn outline_invalid(ui: &Ui, r: &egui::Response) {
+    ui.painter().rect_stroke(
+        r.rect.expand(1.0),
+        2.0,
+        egui::Stroke::new(1.5, error_color(ui)),
+        egui::StrokeKind::Outside,
+    );
 }
 
 /// A grid row for a SI `f64`; returns true when the user changed it.
@@ -205,12 +210,7 @@ pub fn int_row<T: egui::emath::Numeric>(
     let invalid = issues_at(issues, path).next().is_some();
     let r = ui.add(dv).on_hover_text(&tip).labelled_by(l.id);
     if invalid {
-        ui.painter().rect_stroke(
-            r.rect.expand(1.0),
-            2.0,
-            egui::Stroke::new(1.5, error_color(ui)),
-            egui::StrokeKind::Outside,
-        );
+        outline_invalid(ui, &r);
     }
     ui.end_row();
     issue_rows(ui, issues, path);

@@ -369,6 +369,21 @@ impl Damper {
 }
 
 impl ControlLaw {
+    /// Every law, with the default parameters a new variant gets (α = 0.5, β = 0.5,
+    /// automatic SH-ADD cross-over, c_sky = c_max).
+    pub const ALL: [ControlLaw; 7] = [
+        ControlLaw::Skyhook,
+        ControlLaw::SkyhookLa {
+            alpha: 0.5,
+            c_sky: None,
+        },
+        ControlLaw::Groundhook,
+        ControlLaw::Hybrid { beta: 0.5 },
+        ControlLaw::Add,
+        ControlLaw::ShAdd { f_cross_hz: None },
+        ControlLaw::Pdd,
+    ];
+
     pub const ALL_IDS: [&'static str; 7] = [
         "skyhook",
         "skyhook-la",
