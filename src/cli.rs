@@ -194,13 +194,13 @@ pub fn render_files(
     if want(Analysis::Bump) {
         files.push((
             "bump.csv",
-            output::time_csv(project, results, |r| r.bump.as_ref()),
+            output::time_csv(project, results, |r| r.bump.as_deref()),
         ));
     }
     if want(Analysis::Noise) {
         files.push((
             "noise.csv",
-            output::time_csv(project, results, |r| r.noise.as_ref().map(|n| &n.test)),
+            output::time_csv(project, results, |r| r.noise.as_deref().map(|n| &n.test)),
         ));
     }
     if want(Analysis::Bump) || want(Analysis::Noise) || want(Analysis::Alg1) {

@@ -5,12 +5,14 @@
 //! command line only call it.
 
 pub mod analysis;
+#[cfg(feature = "gui")]
 pub mod app;
 pub mod bench;
 pub mod cli;
 pub mod control;
 pub mod model;
 pub mod output;
+pub mod pipeline;
 pub mod project;
 pub mod road;
 pub mod runner;

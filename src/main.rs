@@ -14,16 +14,30 @@ fn main() -> ExitCode {
         _ => None,
     };
     match gui {
-        Some(path) => match suspension_workbench::app::run_native(path) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("suspension-workbench: could not open the window: {e}");
-                ExitCode::from(1)
-            }
-        },
+        Some(path) => open_window(path),
         None => {
             let code = suspension_workbench::cli::run(&args);
             ExitCode::from(u8::try_from(code).unwrap_or(1))
         }
     }
+}
+
+#[cfg(feature = "gui")]
+fn open_window(path: Option<std::path::PathBuf>) -> ExitCode {
+    match suspension_workbench::app::run_native(path) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("suspension-workbench: could not open the window: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+#[cfg(not(feature = "gui"))]
+fn open_window(_path: Option<std::path::PathBuf>) -> ExitCode {
+    eprintln!(
+        "suspension-workbench: built without the window (feature `gui`); use the command \
+         line (`suspension-workbench help`)"
+    );
+    ExitCode::from(2)
 }

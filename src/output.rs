@@ -154,7 +154,7 @@ pub fn indexes_csv(project: &Project, results: &RunResults) -> String {
 /// `tradeoff.csv`: the passive curve.
 pub fn tradeoff_csv(results: &RunResults) -> String {
     let mut out = String::from("c_passive,jt_comfort,jt_roadholding\n");
-    for p in results.tradeoff.iter().flatten() {
+    for p in results.tradeoff.iter().flat_map(|t| &t.points) {
         let _ = writeln!(
             out,
             "{},{},{}",
@@ -244,7 +244,7 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> String {
     out.push('\n');
     for (v, r) in project.variants.iter().zip(&results.variants) {
         out.push_str(&text(&v.name));
-        for test in [r.bump.as_ref(), r.noise.as_ref().map(|n| &n.test)] {
+        for test in [r.bump.as_deref(), r.noise.as_deref().map(|n| &n.test)] {
             let s = test.map(|t| &t.summary);
             for i in 0..SUMMARY_SIGNALS.len() {
                 let _ = write!(

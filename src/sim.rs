@@ -25,6 +25,9 @@ pub enum SimError {
     },
     #[error("cancelled")]
     Cancelled,
+    /// A bug: a job panicked (the message is the panic's).
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 impl SimError {

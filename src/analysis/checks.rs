@@ -23,6 +23,13 @@ pub struct Check {
     pub applicable: bool,
     /// What `value` and `limit` are.
     pub description: String,
+    /// Unit of `value` and `limit` (empty for ratios).
+    pub unit: &'static str,
+    /// How far the check passes (positive) or fails (negative), as a fraction: of the limit
+    /// for the comfort gain, of the static tire load for the normal load (`1 − kt·max|zdeft| /
+    /// static load`, negative when the wheel leaves the road), of the free stroke
+    /// for the stroke. NaN when not applicable. Tells variants apart when all fail.
+    pub margin: f64,
 }
 
 /// The checks that the available results allow:
@@ -47,6 +54,8 @@ pub fn checks(
             pass: false,
             applicable: false,
             description: format!("not applicable: {why}"),
+            unit: "",
+            margin: f64::NAN,
         };
         let gains: Vec<f64> = points
             .iter()
@@ -71,10 +80,21 @@ pub fn checks(
                 pass: peak < COMFORT_GAIN_LIMIT,
                 applicable: true,
                 description: description.into(),
+                unit: "",
+                margin: (COMFORT_GAIN_LIMIT - peak) / COMFORT_GAIN_LIMIT,
             }
         });
     }
     if !time_tests.is_empty() {
+        // With lift-off the load stops at zero, which cannot tell a wheel that just leaves
+        // the road from one that flies: the margin is the load the tire spring would carry
+        // at the largest tire deflection, relative to the static load.
+        let static_load = crate::model::Plant::new(vehicle).static_load;
+        let load_margin = time_tests
+            .iter()
+            .filter_map(|s| s.peak_of(crate::analysis::Signal::Zdeft))
+            .map(|zdeft| 1.0 - vehicle.k_tire_n_per_m * zdeft / static_load)
+            .fold(f64::INFINITY, f64::min);
         let min_fn = time_tests
             .iter()
             .map(|s| s.min_fn_n)
@@ -87,6 +107,8 @@ pub fn checks(
             applicable: true,
             description: "smallest tire normal load in the time tests, N (must stay above 0)"
                 .into(),
+            unit: "N",
+            margin: load_margin,
         });
         let used = time_tests
             .iter()
@@ -99,6 +121,8 @@ pub fn checks(
             pass: used <= 1.0,
             applicable: true,
             description: "largest fraction of the free stroke used in the time tests".into(),
+            unit: "",
+            margin: 1.0 - used,
         });
     }
     out

@@ -68,15 +68,48 @@ fn unique_name(base: &str, taken: impl Fn(&str) -> bool) -> String {
         .unwrap_or_else(|| base.to_string())
 }
 
-fn next_color(p: &Project) -> [u8; 3] {
-    PALETTE
-        .iter()
-        .find(|c| !p.variants.iter().any(|v| v.color == **c))
-        .copied()
-        .unwrap_or(PALETTE[p.variants.len() % PALETTE.len()])
+/// A colour no variant of `p` has: the palette first, then hues spread by the golden angle
+/// (so that every new variant differs from all others, beyond the first ten).
+pub fn next_color(p: &Project) -> [u8; 3] {
+    let taken = |c: &[u8; 3]| p.variants.iter().any(|v| v.color == *c);
+    if let Some(c) = PALETTE.iter().find(|c| !taken(c)) {
+        return *c;
+    }
+    (0..4096u32)
+        .map(|k| {
+            let hue = (k as f32 * 137.508).rem_euclid(360.0);
+            let light = [0.55, 0.42, 0.68][(k / 7 % 3) as usize];
+            hsl(hue, 0.65, light)
+        })
+        .find(|c| !taken(c))
+        .unwrap_or([128, 128, 128])
+}
+
+fn hsl(h: f32, s: f32, l: f32) -> [u8; 3] {
+    let c = (1.0 - (2.0 * l - 1.0).abs()) * s;
+    let x = c * (1.0 - ((h / 60.0).rem_euclid(2.0) - 1.0).abs());
+    let m = l - c / 2.0;
+    let (r, g, b) = match (h / 60.0) as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let q = |v: f32| ((v + m) * 255.0).round().clamp(0.0, 255.0) as u8;
+    [q(r), q(g), q(b)]
 }
 
 impl Edit {
+    /// The variant an edit changes the inputs of, if one.
+    pub fn variant(&self) -> Option<usize> {
+        match self {
+            Edit::SetVariantVehicle(i, _) | Edit::SetDamper(i, _) => Some(*i),
+            _ => None,
+        }
+    }
+
     pub fn label(&self) -> String {
         match self {
             Edit::AddVariant => "add variant".into(),

@@ -9,17 +9,16 @@ pub mod commands;
 pub mod defaults;
 pub mod export;
 pub mod files;
-pub mod jobs;
 pub mod offscreen;
 pub mod panels;
-pub mod plots;
-pub mod results;
+pub mod runs;
+pub mod views;
 pub mod widgets;
 
-/// The engine functions the GUI calls; nothing else in `app` reaches into the engine.
+/// The engine's run pipeline, as the window uses it.
 pub mod engine {
     pub use crate::analysis::*;
-    pub use crate::runner::{Analysis, cache_key};
+    pub use crate::pipeline::*;
 }
 
 use std::path::{Path, PathBuf};
@@ -28,10 +27,10 @@ use std::time::{Duration, Instant};
 use egui::{Button, Color32, RichText, Ui, ViewportCommand};
 
 use commands::{Action, Command, Edit, Selection, Tab, action_of, actions};
+use engine::Analysis;
 use files::{Dialogs, Purpose};
-use jobs::Jobs;
-use plots::{TabOutput, ViewOptions};
-use results::Results;
+use runs::Runs;
+use views::{TabOutput, ViewCtx, ViewOptions};
 
 use crate::project::{self, Project, ValidationIssue};
 
@@ -100,8 +99,9 @@ pub struct WorkbenchApp {
     undo: Vec<UndoEntry>,
     redo: Vec<UndoEntry>,
     selection: Selection,
-    results: Results,
-    jobs: Jobs,
+    runs: Runs,
+    /// The variant changed last (it runs first).
+    last_edited: Option<usize>,
     issues: Vec<ValidationIssue>,
     prefs: Prefs,
     queue: Vec<Command>,
@@ -120,24 +120,27 @@ pub struct WorkbenchApp {
     actions: Vec<Action>,
     tab_output: TabOutput,
     run_started: Option<Instant>,
-    /// When auto-run starts the next run (a short pause after the last edit).
+    /// When auto-run starts the next run (a short pause after the last drag step).
     auto_run_at: Option<Instant>,
-    /// Cache keys the current (or last) run computes, to report its failures only.
-    run_keys: std::collections::HashSet<u64>,
     /// A PNG export waiting for the end of the frame.
     pending_png: Option<(PathBuf, Purpose)>,
     /// Outer rect of the central panel last frame.
     central_rect: egui::Rect,
-    /// Wall time of building the last frame's UI, ms.
+    /// Whole-frame time of the last frame (build, tessellation, paint), ms; the UI build
+    /// alone where the integration does not report it.
     pub frame_ms: f32,
+    /// Largest whole-frame time of the last 60 frames, ms.
+    pub frame_max_ms: f32,
+    /// Field path of the last damper coefficient changed (cross-field messages go there).
+    changed_field: Option<String>,
+    /// Drawing an off-screen export: commands are not applied meanwhile.
+    offscreen: bool,
+    frame_history: std::collections::VecDeque<f32>,
 }
 
-/// Pause after the last edit before auto-run starts.
-const AUTO_RUN_DELAY: Duration = Duration::from_millis(300);
-
-/// Results of one kind kept in the cache beyond those in use (a random-road result of the
-/// default settings is a few MB).
-const RESULTS_KEPT: usize = 40;
+/// Pause after the last step of a drag before auto-run starts (a typed value, a click or a
+/// menu choice starts it at once).
+const AUTO_RUN_DRAG_PAUSE: Duration = Duration::from_millis(120);
 
 /// Exports are drawn at this multiple of the screen's pixel density.
 pub const EXPORT_DENSITY: f32 = 2.0;
@@ -162,8 +165,8 @@ impl WorkbenchApp {
             undo: Vec::new(),
             redo: Vec::new(),
             selection: Selection::Project,
-            results: Results::default(),
-            jobs: Jobs::new(cc.egui_ctx.clone()),
+            runs: Runs::new(cc.egui_ctx.clone()),
+            last_edited: None,
             prefs,
             queue: Vec::new(),
             status: "Ready. Press F5 to run every analysis.".into(),
@@ -180,10 +183,13 @@ impl WorkbenchApp {
             tab_output: TabOutput::default(),
             run_started: None,
             auto_run_at: None,
-            run_keys: Default::default(),
             pending_png: None,
             central_rect: egui::Rect::NOTHING,
             frame_ms: 0.0,
+            frame_max_ms: 0.0,
+            frame_history: Default::default(),
+            changed_field: None,
+            offscreen: false,
         };
         if !app.project.variants.is_empty() {
             app.selection = Selection::Variant(0);
@@ -211,11 +217,15 @@ impl WorkbenchApp {
     pub fn path(&self) -> Option<&Path> {
         self.path.as_deref()
     }
-    pub fn results(&self) -> &Results {
-        &self.results
+    /// What the engine assembled from the results so far.
+    pub fn results(&self) -> &crate::pipeline::RunResults {
+        self.runs.results()
+    }
+    pub fn runs(&self) -> &Runs {
+        &self.runs
     }
     pub fn is_running(&self) -> bool {
-        self.jobs.is_running()
+        self.runs.is_running()
     }
     pub fn is_dirty(&self) -> bool {
         self.project != self.saved
@@ -244,15 +254,15 @@ impl WorkbenchApp {
     pub fn set_auto_run(&mut self, on: bool) {
         self.prefs.auto_run = on;
     }
-    pub fn progress(&self) -> Option<&jobs::RunProgress> {
-        self.jobs.progress.as_ref()
+    pub fn progress(&self) -> Option<&runs::RunProgress> {
+        self.runs.progress.as_ref()
     }
     pub fn active_workers(&self) -> usize {
-        self.jobs.active_workers()
+        self.runs.active_workers()
     }
-    /// Whether work for the result with cache key `key` is queued or running.
-    pub fn in_flight(&self, key: u64) -> bool {
-        self.jobs.in_flight(key)
+    /// Whether work for the result `key` is queued or running.
+    pub fn in_flight(&self, key: engine::ResultKey) -> bool {
+        self.runs.in_flight(key)
     }
     pub fn prefs_mut(&mut self) -> &mut Prefs {
         &mut self.prefs
@@ -311,8 +321,7 @@ impl WorkbenchApp {
     fn open_now(&mut self, path: &Path) {
         match project::load_file(path) {
             Ok(p) => {
-                self.jobs.cancel();
-                self.results.forget_names();
+                self.runs.reset_names();
                 self.issues = project::validate(&p);
                 self.saved = p.clone();
                 self.project = p;
@@ -367,16 +376,15 @@ impl WorkbenchApp {
     /// The current tab's data as CSV, formatted and written on a worker thread (a long
     /// random-road series is millions of numbers). The time series are shared, not copied.
     fn export_csv(&mut self, path: &Path) {
-        let (tab, project, results, view) = (
+        let (tab, project, results) = (
             self.prefs.tab,
             self.project.clone(),
-            self.results.clone(),
-            self.prefs.view.clone(),
+            self.runs.results().clone(),
         );
         self.status = format!("Exporting {}...", path.display());
         let ctx = self.egui_ctx.clone();
         self.exporter.save_text_async(
-            move || plots::tab_csv(tab, &project, &results, &view),
+            move || views::tab_csv(tab, &project, &results),
             path.to_path_buf(),
             &ctx,
         );
@@ -438,8 +446,7 @@ impl WorkbenchApp {
     }
 
     fn replace_project(&mut self, p: Project) {
-        self.jobs.cancel();
-        self.results.forget_names();
+        self.runs.reset_names();
         self.issues = project::validate(&p);
         self.saved = p.clone();
         self.project = p;
@@ -461,13 +468,15 @@ impl WorkbenchApp {
 
     // --- running ---------------------------------------------------------------------
 
-    /// Run what is missing for every variant (`None`) or one variant.
+    /// Run what is missing for every variant (`None`) or one variant. The variant edited
+    /// last runs first.
     fn start_run(&mut self, only: Option<usize>) {
+        let n = self.project.variants.len();
         let candidates: Vec<usize> = match only {
             // The reference too (if it has not run yet): the indexes need it.
-            Some(i) if i < self.project.variants.len() => {
+            Some(i) if i < n => {
                 let mut v = vec![i];
-                if let Some(r) = results::reference_index(&self.project)
+                if let Some(r) = engine::reference_index(&self.project)
                     && r != i
                 {
                     v.push(r);
@@ -475,51 +484,46 @@ impl WorkbenchApp {
                 v
             }
             Some(_) => Vec::new(),
-            None => (0..self.project.variants.len()).collect(),
+            None => {
+                let mut v: Vec<usize> = (0..n).collect();
+                if let Some(e) = self.last_edited.filter(|e| *e < n) {
+                    v.retain(|i| *i != e);
+                    v.insert(0, e);
+                }
+                v
+            }
         };
         let mut skipped = Vec::new();
         let runnable: Vec<usize> = candidates
             .into_iter()
             .filter(|i| {
-                let pre = format!("variants[{i}]");
-                let bad = self
-                    .issues
-                    .iter()
-                    .any(|x| x.path == pre || x.path.starts_with(&format!("{pre}.")));
+                let bad = self.issues.iter().any(|x| x.variant() == Some(*i));
                 if bad {
                     skipped.push(self.project.variants[*i].name.clone());
                 }
                 !bad
             })
             .collect();
-        let settings_bad = self
-            .issues
-            .iter()
-            .any(|x| x.path.starts_with("settings") || x.path.starts_with("vehicles"));
-        if settings_bad {
-            let first = self
-                .issues
-                .iter()
-                .find(|x| x.path.starts_with("settings") || x.path.starts_with("vehicles"))
-                .map(|x| x.to_string())
-                .unwrap_or_default();
+        if let Some(first) = self.issues.iter().find(|x| x.blocks_every_variant()) {
             self.status = format!("Fix the problems marked in red before running ({first}).");
             return;
         }
-        let (tasks, problems) = self.results.plan(&self.project, &runnable, only.is_none());
-        let n = tasks.len();
-        if n == 0 && self.jobs.progress.is_some() {
+        let request = engine::Request {
+            variants: runnable,
+            analyses: vec![Analysis::Alg1, Analysis::Bump, Analysis::Noise],
+            tradeoff: only.is_none(),
+        };
+        let (started, problems) = self.runs.start(&self.project, &request);
+        if started == 0 && self.runs.is_running() {
             // Nothing new to compute: the run in progress goes on untouched.
             self.status = "Nothing new to run; the current run continues.".into();
             return;
         }
-        self.run_keys = tasks.iter().map(jobs::Task::key).collect();
-        self.jobs.start(tasks, &self.project.settings);
         self.run_started = Some(Instant::now());
-        let mut msg = if n == 0 {
+        let mut msg = if started == 0 {
             "Every result is up to date.".to_string()
         } else {
-            format!("Running {n} simulation task(s)...")
+            format!("Running {started} simulation job(s)...")
         };
         if !skipped.is_empty() {
             msg.push_str(&format!(" Skipped (invalid): {}.", skipped.join(", ")));
@@ -541,6 +545,10 @@ impl WorkbenchApp {
 
     fn apply_edit(&mut self, e: Edit) {
         let before = self.project.clone();
+        let edited = e.variant();
+        if let Edit::SetDamper(i, d) = &e {
+            self.changed_field = changed_damper_field(*i, before.variants.get(*i).map(|v| &v.damper), d);
+        }
         let merge = e.merge_key();
         let label = e.label();
         match e.apply(&mut self.project) {
@@ -576,6 +584,9 @@ impl WorkbenchApp {
                     });
                 }
                 self.redo.clear();
+                if edited.is_some() {
+                    self.last_edited = edited;
+                }
                 self.after_change();
             }
         }
@@ -584,10 +595,32 @@ impl WorkbenchApp {
     fn after_change(&mut self) {
         self.issues = project::validate(&self.project);
         self.clamp_selection();
+        self.runs.invalidate();
         if self.prefs.auto_run {
-            // Wait for a pause: a drag edits every frame.
-            self.auto_run_at = Some(Instant::now() + AUTO_RUN_DELAY);
+            // A committed value runs at once; a drag edits every frame, so it waits for a
+            // short pause in the movement.
+            let dragging = self.egui_ctx.dragged_id().is_some();
+            if dragging {
+                self.auto_run_at = Some(Instant::now() + AUTO_RUN_DRAG_PAUSE);
+            } else {
+                self.auto_run_at = None;
+                self.start_run(None);
+            }
         }
+    }
+
+    /// The issues as the editor shows them: a cross-field rule at the field just changed.
+    fn shown_issues(&self) -> Vec<ValidationIssue> {
+        let mut out = self.issues.clone();
+        if let Some(changed) = &self.changed_field {
+            for i in &mut out {
+                if i.related.iter().any(|r| r == changed) {
+                    let at = std::mem::replace(&mut i.path, changed.clone());
+                    i.related = vec![at];
+                }
+            }
+        }
+        out
     }
 
     fn clamp_selection(&mut self) {
@@ -629,6 +662,16 @@ impl WorkbenchApp {
         self.after_change();
     }
 
+    /// Apply the queued commands now (not while an off-screen export draws). Returns
+    /// whether anything was applied.
+    fn apply_now(&mut self, ctx: &egui::Context) -> bool {
+        if self.offscreen || self.queue.is_empty() {
+            return false;
+        }
+        self.apply_queue(ctx);
+        true
+    }
+
     fn apply_queue(&mut self, ctx: &egui::Context) {
         let queue = std::mem::take(&mut self.queue);
         for c in queue {
@@ -665,8 +708,8 @@ impl WorkbenchApp {
                     None => self.status = "Select a variant to run it alone.".into(),
                 },
                 Command::Cancel => {
-                    if self.jobs.is_running() {
-                        self.jobs.cancel();
+                    if self.runs.is_running() {
+                        self.runs.cancel();
                         self.status = "Run cancelled; finished results are kept.".into();
                     }
                 }
@@ -696,31 +739,18 @@ impl WorkbenchApp {
     // --- background results ---------------------------------------------------------
 
     fn poll_background(&mut self) {
-        let was_running = self.jobs.is_running();
-        for m in self.jobs.poll() {
-            self.results.apply(m);
-        }
-        if was_running && !self.jobs.is_running() {
-            self.results.prune(&self.project, RESULTS_KEPT);
+        let poll = self.runs.poll(&self.project);
+        if poll.finished {
             let secs = self
                 .run_started
                 .map(|t| t.elapsed().as_secs_f64())
                 .unwrap_or(0.0);
-            let failures: Vec<&String> = self
-                .results
-                .errors
-                .iter()
-                .filter(|(k, _)| self.run_keys.contains(k))
-                .map(|(_, e)| e)
-                .collect();
-            self.status = if failures.is_empty() {
-                format!("Run finished in {secs:.1} s.")
-            } else {
-                format!(
-                    "Run finished in {secs:.1} s with {} failure(s): {}",
-                    failures.len(),
-                    failures[0]
-                )
+            self.status = match poll.failures.first() {
+                None => format!("Run finished in {secs:.1} s."),
+                Some(first) => format!(
+                    "Run finished in {secs:.1} s with {} failure(s): {first}",
+                    poll.failures.len()
+                ),
             };
         }
         let all = [
@@ -815,7 +845,7 @@ impl WorkbenchApp {
             let Some(sc) = a.shortcut else { continue };
             let skip = match a.command {
                 Command::Undo | Command::Redo => typing,
-                Command::Cancel => !self.jobs.is_running(),
+                Command::Cancel => !self.runs.is_running(),
                 _ => false,
             };
             if skip {
@@ -880,7 +910,7 @@ impl WorkbenchApp {
                 }
             });
             ui.menu_button("Run", |ui| {
-                let running = self.jobs.is_running();
+                let running = self.runs.is_running();
                 self.action_button(ui, Command::RunAll, true);
                 let sel = self.selected_variant().is_some();
                 self.action_button(ui, Command::RunSelected, sel);
@@ -925,7 +955,7 @@ impl WorkbenchApp {
 
     fn toolbar(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
-            let running = self.jobs.is_running();
+            let running = self.runs.is_running();
             if ui
                 .button("Run all")
                 .on_hover_text("Run every analysis that is not up to date (F5)")
@@ -951,7 +981,7 @@ impl WorkbenchApp {
             ui.checkbox(&mut self.prefs.auto_run, "Auto-run on edit")
                 .on_hover_text("Re-run what changed after every edit");
             ui.separator();
-            if let Some(p) = &self.jobs.progress {
+            if let Some(p) = &self.runs.progress {
                 let left = p
                     .time_left()
                     .map(|d| format!(", about {} left", fmt_duration(d)))
@@ -971,13 +1001,7 @@ impl WorkbenchApp {
                 ui.ctx().request_repaint_after(Duration::from_millis(200));
             } else {
                 let n = self.project.variants.len();
-                let fresh = (0..n)
-                    .filter(|i| {
-                        results::PER_VARIANT
-                            .iter()
-                            .all(|a| self.results.is_fresh(&self.project, *i, *a))
-                    })
-                    .count();
+                let fresh = (0..n).filter(|i| self.is_fresh(*i)).count();
                 ui.label(format!("{fresh}/{n} variants up to date"));
             }
         });
@@ -986,11 +1010,25 @@ impl WorkbenchApp {
     fn status_bar(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             let err = widgets::error_color(ui);
-            ui.label(&self.status);
+            let status_width = (ui.available_width() - 260.0).max(120.0);
+            ui.add_sized(
+                [status_width, ui.spacing().interact_size.y],
+                egui::Label::new(&self.status).truncate(),
+            )
+            .on_hover_text(&self.status);
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 if self.prefs.show_frame_time {
-                    ui.label(RichText::new(format!("frame {:.1} ms", self.frame_ms)).weak())
-                        .on_hover_text("Time to build the last frame's user interface");
+                    ui.label(
+                        RichText::new(format!(
+                            "frame {:.1} ms (max {:.0})",
+                            self.frame_ms, self.frame_max_ms
+                        ))
+                        .weak(),
+                    )
+                    .on_hover_text(
+                        "Whole last frame: building the interface, tessellation and painting \
+                         (max over the last 60 frames)",
+                    );
                 }
                 if !self.issues.is_empty() {
                     ui.label(
@@ -1009,34 +1047,43 @@ impl WorkbenchApp {
         });
     }
 
+    /// Every per-variant result of variant `i`'s current inputs is complete.
+    fn is_fresh(&self, i: usize) -> bool {
+        engine::PER_VARIANT.iter().all(|k| {
+            engine::variant_key(&self.project, i, *k).is_some_and(|k| self.runs.store().is_complete(k))
+        })
+    }
+
     fn left_panel(&mut self, ui: &mut Ui) {
         let mut out = Vec::new();
         egui::ScrollArea::vertical()
             .id_salt("project-scroll")
             .show(ui, |ui| {
                 let p = &self.project;
-                let r = &self.results;
+                let r = self.runs.results().clone();
                 let status_of = |i: usize| {
-                    let fresh = results::PER_VARIANT.iter().all(|a| r.is_fresh(p, i, *a));
-                    let stale = results::PER_VARIANT
-                        .iter()
-                        .any(|a| r.shown(p, i, *a).is_some_and(|s| s.stale));
-                    (fresh, stale)
+                    let stale = r
+                        .variants
+                        .get(i)
+                        .is_some_and(|v| v.alg1_stale || v.noise_stale || v.bump_stale);
+                    (self.is_fresh(i), stale)
                 };
-                panels::project_tree(ui, p, self.selection, &self.issues, &status_of, &mut out);
+                let issues = self.shown_issues();
+                panels::project_tree(ui, p, self.selection, &issues, &status_of, &mut out);
                 if let Some(i) = self.selected_variant()
-                    && let Some(e) = self.results.error_of(p, i)
+                    && let Some(e) = r.variants.get(i).and_then(|v| v.errors.first())
                 {
                     ui.label(RichText::new(e).color(widgets::error_color(ui)));
                 }
                 ui.separator();
-                panels::editor(ui, p, self.selection, &self.issues, &mut out);
+                panels::editor(ui, p, self.selection, &issues, &mut out);
             });
         self.queue.extend(out);
     }
 
     fn central(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
+        // Wraps in a narrow window instead of pushing the export buttons out of sight.
+        ui.horizontal_wrapped(|ui| {
             for t in Tab::ALL {
                 if ui
                     .selectable_label(self.prefs.tab == t, t.label())
@@ -1045,31 +1092,43 @@ impl WorkbenchApp {
                     self.queue.push(Command::SetTab(t));
                 }
             }
-            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                if ui
-                    .button("CSV")
-                    .on_hover_text("Export the data of this tab as CSV")
-                    .clicked()
-                {
-                    self.queue.push(Command::ExportCsv);
-                }
-                if ui
-                    .button("PNG")
-                    .on_hover_text("Export this plot as PNG (Ctrl+E)")
-                    .clicked()
-                {
-                    self.queue.push(Command::ExportPlotPng);
-                }
-            });
+            ui.separator();
+            if ui
+                .button("PNG")
+                .on_hover_text("Export this plot as PNG (Ctrl+E)")
+                .clicked()
+            {
+                self.queue.push(Command::ExportPlotPng);
+            }
+            if ui
+                .button("CSV")
+                .on_hover_text("Export the data of this tab as CSV")
+                .clicked()
+            {
+                self.queue.push(Command::ExportCsv);
+            }
         });
         ui.separator();
-        self.tab_output = plots::tab(
-            ui,
-            self.prefs.tab,
-            &self.project,
-            &self.results,
-            &mut self.prefs.view,
-        );
+        // A tab click shows its tab in this frame.
+        let ctx = ui.ctx().clone();
+        self.apply_now(&ctx);
+        self.runs.refresh(&self.project);
+        // The tab scrolls when the window is too small for it; plots keep a readable size.
+        let size = ui.available_size();
+        let results = self.runs.results().clone();
+        let cx = ViewCtx {
+            project: &self.project,
+            results: &results,
+            size,
+        };
+        let mut out = TabOutput::default();
+        egui::ScrollArea::both()
+            .id_salt(("central-scroll", self.prefs.tab.slug()))
+            .auto_shrink([false, false])
+            .show(ui, |ui| {
+                out = views::tab(ui, self.prefs.tab, &cx, &mut self.prefs.view);
+            });
+        self.tab_output = out;
     }
 
     fn modals(&mut self, ctx: &egui::Context) {
@@ -1159,14 +1218,20 @@ impl WorkbenchApp {
 
     /// Every panel of the window.
     fn draw(&mut self, ui: &mut Ui) {
+        let ctx = ui.ctx().clone();
         egui::Panel::top("menu-bar").show(ui, |ui| self.menu_bar(ui));
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
         egui::Panel::bottom("status-bar").show(ui, |ui| self.status_bar(ui));
+        let max_side = (ctx.content_rect().width() * 0.45).max(280.0);
         egui::Panel::left("project-panel")
             .resizable(true)
-            .default_size(380.0)
-            .size_range(260.0..=700.0)
+            .default_size(360.0)
+            .size_range(260.0..=max_side.min(640.0))
             .show(ui, |ui| self.left_panel(ui));
+        // Menus, toolbar and editor commands take effect before the central area is drawn,
+        // so their result is on screen in this frame.
+        self.apply_now(&ctx);
+        self.runs.refresh(&self.project);
         self.central_rect = egui::CentralPanel::default()
             .show(ui, |ui| self.central(ui))
             .response
@@ -1183,6 +1248,7 @@ impl WorkbenchApp {
         purpose: Purpose,
     ) {
         let ppp = ctx.pixels_per_point() * EXPORT_DENSITY;
+        self.offscreen = true;
         let saved_queue = std::mem::take(&mut self.queue);
         let saved_output = self.tab_output.clone();
         let plot_ids = saved_output.plot_ids.clone();
@@ -1205,6 +1271,7 @@ impl WorkbenchApp {
         };
         self.queue = saved_queue;
         self.tab_output = saved_output;
+        self.offscreen = false;
         match result {
             Ok(img) => {
                 self.status = format!(
@@ -1222,6 +1289,27 @@ impl WorkbenchApp {
     /// The window title as last set.
     pub fn title(&self) -> &str {
         &self.title
+    }
+}
+
+/// The path of the damper coefficient an edit of variant `i` changed (`c_min` or `c_max`).
+fn changed_damper_field(
+    i: usize,
+    before: Option<&crate::project::Damper>,
+    after: &crate::project::Damper,
+) -> Option<String> {
+    use crate::project::Damper::SemiActive;
+    match (before?, after) {
+        (SemiActive { c_min: a, c_max: b, .. }, SemiActive { c_min: c, c_max: d, .. }) => {
+            if b != d {
+                Some(format!("variants[{i}].damper.c_max"))
+            } else if a != c {
+                Some(format!("variants[{i}].damper.c_min"))
+            } else {
+                None
+            }
+        }
+        _ => None,
     }
 }
 
@@ -1258,6 +1346,9 @@ impl eframe::App for WorkbenchApp {
     fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
         let t0 = Instant::now();
         let ctx = ui.ctx().clone();
+        // The integration's figure for the previous frame covers build, tessellation and
+        // painting; without one (tests), the build time of this frame stands in.
+        let last_whole = frame.info().cpu_usage.map(|s| s * 1e3);
         self.poll_background();
         if let Some(t) = self.auto_run_at {
             if !self.prefs.auto_run {
@@ -1270,9 +1361,16 @@ impl eframe::App for WorkbenchApp {
             }
         }
         self.handle_input(&ctx);
+        self.apply_now(&ctx);
+        self.runs.refresh(&self.project);
         self.draw(ui);
         self.modals(&ctx);
-        self.apply_queue(&ctx);
+        // Commands from the modals (and anything drawn after the central area) are applied
+        // now and shown in the next frame, which is requested at once: a click never waits
+        // for the next mouse move.
+        if self.apply_now(&ctx) {
+            ctx.request_repaint();
+        }
         if let Some((path, purpose)) = self.pending_png.take() {
             match frame.wgpu_render_state().cloned() {
                 Some(rs) => self.export_offscreen(&ctx, &rs, path, purpose),
@@ -1289,7 +1387,13 @@ impl eframe::App for WorkbenchApp {
         }
         self.exporter.tick(&ctx);
         self.update_title(&ctx);
-        self.frame_ms = t0.elapsed().as_secs_f32() * 1e3;
+        let ms = last_whole.unwrap_or_else(|| t0.elapsed().as_secs_f32() * 1e3);
+        self.frame_ms = ms;
+        self.frame_history.push_back(ms);
+        if self.frame_history.len() > 60 {
+            self.frame_history.pop_front();
+        }
+        self.frame_max_ms = self.frame_history.iter().copied().fold(0.0, f32::max);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

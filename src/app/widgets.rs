@@ -86,6 +86,9 @@ fn trim(x: f64) -> String {
     s.to_string()
 }
 
+/// A drag field that commits a typed value on Enter or when it loses focus (never per
+/// keystroke) and never clamps what was typed: an out-of-range value stays as typed, marked
+/// by the validation. Dragging stays within `range` and commits continuously.
 fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Response {
     // Drag by a fraction of the value itself, so that wide ranges stay fine to drag.
     let span = spec.range.end() - spec.range.start();
@@ -96,11 +99,20 @@ fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Respo
     } else {
         0.01
     };
+    // While the field is edited as text (and in the frame it commits), no range applies:
+    // the value typed is the value committed.
+    let typing = typing_into(ui, ui.next_auto_id());
+    let range = if typing {
+        f64::NEG_INFINITY..=f64::INFINITY
+    } else {
+        spec.range.clone()
+    };
     let mut dv = DragValue::new(shown)
-        .range(spec.range.clone())
+        .range(range)
         .clamp_existing_to_range(false)
+        .update_while_editing(false)
         .speed(speed)
-        .max_decimals(spec.decimals)
+        .max_decimals(spec.decimals.max(6))
         .min_decimals(0);
     if !spec.unit.is_empty() {
         dv = dv.suffix(format!(" {}", spec.unit));
@@ -112,6 +124,18 @@ fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Respo
     r
 }
 
+/// Whether the field `id` is being typed into, or was in the previous frame (the frame in
+/// which a typed value is committed comes after focus is lost).
+fn typing_into(ui: &Ui, id: egui::Id) -> bool {
+    let focused = ui.memory(|m| m.has_focus(id));
+    let flag = id.with("was-typing");
+    let was = ui.data(|d| d.get_temp::<bool>(flag)).unwrap_or(false);
+    if focused != was {
+        ui.data_mut(|d| d.insert_temp(flag, focused));
+    }
+    focused || was
+}
+
 /// The red outline of a field whose value the validation rejects.
 fn outline_invalid(ui: &Ui, r: &egui::Response) {
     ui.painter().rect_stroke(
@@ -120,6 +144,21 @@ fn outline_invalid(ui: &Ui, r: &egui::Response) {
         egui::Stroke::new(1.5, error_color(ui)),
         egui::StrokeKind::Outside,
     );
+}
+
+/// The messages of `path`, on one line beside the field (elided, full text on hover), so
+/// that a message appearing never moves a field.
+fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], path: &str) {
+    let text: Vec<&str> = issues_at(issues, path).map(|i| i.message.as_str()).collect();
+    if text.is_empty() {
+        return;
+    }
+    let full = text.join("\n");
+    ui.add(
+        egui::Label::new(RichText::new(&full).color(error_color(ui)).small())
+            .truncate(),
+    )
+    .on_hover_text(full);
 }
 
 /// A grid row for a SI `f64`; returns true when the user changed it.
@@ -133,13 +172,19 @@ pub fn num_row(
     let tip = range_text(&spec);
     let l = ui.label(spec.label).on_hover_text(&tip);
     let mut shown = *value * spec.scale;
+    let before = shown;
     let invalid = issues_at(issues, path).next().is_some();
-    let r = drag(ui, &spec, &mut shown, invalid)
-        .on_hover_text(&tip)
-        .labelled_by(l.id);
+    let r = ui
+        .horizontal(|ui| {
+            let r = drag(ui, &spec, &mut shown, invalid)
+                .on_hover_text(&tip)
+                .labelled_by(l.id);
+            message_beside(ui, issues, path);
+            r
+        })
+        .inner;
     ui.end_row();
-    issue_rows(ui, issues, path);
-    if r.changed() && shown.is_finite() {
+    if (r.changed() || shown != before) && shown.is_finite() && shown != before {
         *value = shown / spec.scale;
         return true;
     }
@@ -166,23 +211,26 @@ pub fn opt_row(
         *value = on.then_some(value.unwrap_or(default_si));
         changed = true;
     }
-    if let Some(v) = value {
-        let mut shown = *v * spec.scale;
-        let invalid = issues_at(issues, path).next().is_some();
-        let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
-        if r.changed() && shown.is_finite() {
-            *v = shown / spec.scale;
-            changed = true;
+    ui.horizontal(|ui| {
+        if let Some(v) = value {
+            let mut shown = *v * spec.scale;
+            let before = shown;
+            let invalid = issues_at(issues, path).next().is_some();
+            drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
+            if shown.is_finite() && shown != before {
+                *v = shown / spec.scale;
+                changed = true;
+            }
+        } else {
+            ui.label(RichText::new("off").weak());
         }
-    } else {
-        ui.label(RichText::new("off").weak());
-    }
+        message_beside(ui, issues, path);
+    });
     ui.end_row();
-    issue_rows(ui, issues, path);
     changed
 }
 
-/// A grid row for an integer.
+/// A grid row for an integer (committed like `num_row`, never clamped).
 #[allow(clippy::too_many_arguments)]
 pub fn int_row<T: egui::emath::Numeric>(
     ui: &mut Ui,
@@ -200,21 +248,31 @@ pub fn int_row<T: egui::emath::Numeric>(
         range.end().to_f64()
     );
     let l = ui.label(label).on_hover_text(&tip);
-    let mut dv = DragValue::new(value)
-        .range(range)
-        .clamp_existing_to_range(false)
-        .speed(0.2);
-    if !unit.is_empty() {
-        dv = dv.suffix(format!(" {unit}"));
-    }
+    let before = value.to_f64();
     let invalid = issues_at(issues, path).next().is_some();
-    let r = ui.add(dv).on_hover_text(&tip).labelled_by(l.id);
-    if invalid {
-        outline_invalid(ui, &r);
-    }
+    ui.horizontal(|ui| {
+        let typing = typing_into(ui, ui.next_auto_id());
+        let (lo, hi) = if typing {
+            (T::MIN, T::MAX)
+        } else {
+            (*range.start(), *range.end())
+        };
+        let mut dv = DragValue::new(value)
+            .range(lo..=hi)
+            .clamp_existing_to_range(false)
+            .update_while_editing(false)
+            .speed(0.2);
+        if !unit.is_empty() {
+            dv = dv.suffix(format!(" {unit}"));
+        }
+        let r = ui.add(dv).on_hover_text(&tip).labelled_by(l.id);
+        if invalid {
+            outline_invalid(ui, &r);
+        }
+        message_beside(ui, issues, path);
+    });
     ui.end_row();
-    issue_rows(ui, issues, path);
-    r.changed()
+    value.to_f64() != before
 }
 
 /// Messages under `prefix` that no field showed (e.g. whole-object problems).

@@ -27,6 +27,27 @@ pub struct ValidationIssue {
     pub path: String,
     /// Sentence saying what is wrong and the allowed range.
     pub message: String,
+    /// Other fields a cross-field rule involves (`c_min <= c_max` is reported at `c_min`
+    /// and relates `c_max`): an editor shows the message at whichever of them was changed.
+    pub related: Vec<String>,
+}
+
+impl ValidationIssue {
+    /// The variant the issue is about, when it is inside `variants[i]`.
+    pub fn variant(&self) -> Option<usize> {
+        let rest = self.path.strip_prefix("variants[")?;
+        rest[..rest.find(']')?].parse().ok()
+    }
+
+    /// Whether the issue stops every variant from running (vehicles, settings, the file).
+    pub fn blocks_every_variant(&self) -> bool {
+        self.path.starts_with("settings") || self.path.starts_with("vehicles")
+    }
+
+    /// Whether the issue concerns the field at `path` (directly or as a related field).
+    pub fn concerns(&self, path: &str) -> bool {
+        self.path == path || self.related.iter().any(|r| r == path)
+    }
 }
 
 impl std::fmt::Display for ValidationIssue {
@@ -199,6 +220,7 @@ fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationI
         .min_by(|a, b| a.2.total_cmp(&b.2));
     match limit {
         Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue {
+            related: Vec::new(),
             path: "settings.dt_s".into(),
             message: format!(
                 "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
@@ -364,8 +386,9 @@ fn check_variant(
             let max_path = format!("{pd}.c_max");
             let max_ok = c.range(&max_path, *c_max, Range::positive(), "N·s/m");
             if min_ok && max_ok && c_min > c_max {
-                c.push(
+                c.push_related(
                     format!("{pd}.c_min"),
+                    max_path.clone(),
                     format!(
                         "must not exceed c_max = {:?} N·s/m (0 <= c_min <= c_max), got {:?}",
                         c_max, c_min
@@ -954,6 +977,15 @@ impl Checker {
         self.issues.push(ValidationIssue {
             path: path.into(),
             message: message.into(),
+            related: Vec::new(),
+        });
+    }
+
+    fn push_related(&mut self, path: impl Into<String>, related: String, message: impl Into<String>) {
+        self.issues.push(ValidationIssue {
+            path: path.into(),
+            message: message.into(),
+            related: vec![related],
         });
     }
 

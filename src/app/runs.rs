@@ -1,0 +1,413 @@
+//! Runs: the engine's jobs scheduled on a worker pool, their outputs collected in the
+//! engine's result store, and the store assembled by the engine when outputs arrive.
+//!
+//! The pool has one thread fewer than the machine has cores (at least one), so the window
+//! keeps a core for drawing and input while a run goes on. Jobs wait in one queue; the jobs
+//! of the newest run go to its front, so the variant just edited runs first even while an
+//! older run's long time tests are queued. Work is grouped by the result it contributes to;
+//! each group (a batch) has its own cancel flag, which the engine checks inside its loops.
+//! A new run keeps the batches it still wants and cancels the rest; messages of a cancelled
+//! batch are dropped.
+
+use std::collections::{HashMap, HashSet, VecDeque};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+use crate::pipeline::{
+    self, Job, JobError, JobOutput, Plan, Request, ResultKey, ResultStore, Roads, RunResults,
+};
+use crate::project::Project;
+use crate::sim::SimError;
+
+/// Results of one kind kept in the cache beyond those in use.
+const RESULTS_KEPT: usize = 40;
+
+/// Worker threads: every core but one, at least one.
+pub fn worker_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(2)
+        .saturating_sub(1)
+        .max(1)
+}
+
+/// The process-wide worker pool (its threads are created once).
+fn pool() -> &'static rayon::ThreadPool {
+    static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(worker_threads())
+            .thread_name(|i| format!("sim-worker-{i}"))
+            .build()
+            .unwrap_or_else(|_| {
+                // Building a pool only fails when threads cannot be spawned at all; the
+                // global pool is then the only option left.
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("a worker thread")
+            })
+    })
+}
+
+enum Outcome {
+    Done(JobOutput),
+    Failed(JobError),
+}
+
+struct Envelope {
+    key: ResultKey,
+    batch: u64,
+    outcome: Option<Outcome>,
+    cost: f64,
+    label: Arc<str>,
+}
+
+/// What a run is doing, for the progress bar.
+#[derive(Clone, Debug)]
+pub struct RunProgress {
+    pub started: Instant,
+    /// Work of the run in integration steps (the jobs' own estimates).
+    pub total_cost: f64,
+    pub done_cost: f64,
+    pub tasks_total: usize,
+    pub tasks_done: usize,
+    /// Analysis and variant of the last finished job, e.g. "Algorithm 1 · skyhook".
+    pub current: String,
+}
+
+impl RunProgress {
+    pub fn fraction(&self) -> f32 {
+        if self.total_cost <= 0.0 {
+            return 1.0;
+        }
+        (self.done_cost / self.total_cost).clamp(0.0, 1.0) as f32
+    }
+
+    /// Estimated time left from the rate so far, weighted by the jobs' step counts.
+    pub fn time_left(&self) -> Option<Duration> {
+        let f = self.fraction() as f64;
+        if f.is_nan() || f <= 0.02 {
+            return None;
+        }
+        let elapsed = self.started.elapsed().as_secs_f64();
+        Some(Duration::from_secs_f64(elapsed * (1.0 - f) / f))
+    }
+}
+
+struct Batch {
+    id: u64,
+    cancel: Arc<AtomicBool>,
+    outstanding: usize,
+    cost_left: f64,
+}
+
+struct Queued {
+    job: Job,
+    batch: u64,
+    cancel: Arc<AtomicBool>,
+}
+
+pub struct Runs {
+    tx: Sender<Envelope>,
+    rx: Receiver<Envelope>,
+    queue: Arc<Mutex<VecDeque<Queued>>>,
+    batches: HashMap<ResultKey, Batch>,
+    next_batch: u64,
+    pub progress: Option<RunProgress>,
+    ctx: egui::Context,
+    active: Arc<AtomicUsize>,
+    roads: Arc<Roads>,
+    /// Job outputs by result key.
+    store: ResultStore,
+    /// The engine's assembly of `store` for the current project.
+    assembled: Arc<RunResults>,
+    /// Bumped whenever `assembled` is rebuilt (views cache their plot data by it).
+    generation: u64,
+    needs_assembly: bool,
+    /// Results the current (or last) run computes, to report its failures only.
+    run_keys: HashSet<ResultKey>,
+    /// Every job started, as (variant, analysis), for tests and the status line.
+    pub started_log: Vec<(Option<String>, pipeline::Analysis)>,
+    /// Results completed, in arrival order.
+    pub completed_log: Vec<ResultKey>,
+    /// Start of the current run and the time its first output arrived.
+    pub started_at: Option<Instant>,
+}
+
+impl Runs {
+    pub fn new(ctx: egui::Context) -> Runs {
+        let (tx, rx) = channel();
+        Runs {
+            tx,
+            rx,
+            queue: Arc::new(Mutex::new(VecDeque::new())),
+            batches: HashMap::new(),
+            next_batch: 0,
+            progress: None,
+            ctx,
+            active: Arc::new(AtomicUsize::new(0)),
+            roads: Arc::new(Roads::default()),
+            store: ResultStore::default(),
+            assembled: Arc::new(RunResults::default()),
+            generation: 0,
+            needs_assembly: true,
+            run_keys: HashSet::new(),
+            started_log: Vec::new(),
+            completed_log: Vec::new(),
+            started_at: None,
+        }
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.progress.is_some()
+    }
+
+    /// Whether work for `key` is queued or running.
+    pub fn in_flight(&self, key: ResultKey) -> bool {
+        self.batches.contains_key(&key)
+    }
+
+    /// Worker jobs executing right now (a cancelled run's jobs leave within one check).
+    pub fn active_workers(&self) -> usize {
+        self.active.load(Ordering::Relaxed)
+    }
+
+    pub fn store(&self) -> &ResultStore {
+        &self.store
+    }
+
+    /// What the engine assembled for the project as last refreshed.
+    pub fn results(&self) -> &Arc<RunResults> {
+        &self.assembled
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// The project changed: assemble again at the next refresh (stale flags change).
+    pub fn invalidate(&mut self) {
+        self.needs_assembly = true;
+    }
+
+    /// Assemble the store for `project` if anything changed since the last time.
+    pub fn refresh(&mut self, project: &Project) {
+        if self.needs_assembly {
+            self.assembled = Arc::new(pipeline::assemble(project, &self.store));
+            self.generation += 1;
+            self.needs_assembly = false;
+        }
+    }
+
+    /// A new or opened project: cancel, and forget which results stood for which name.
+    pub fn reset_names(&mut self) {
+        self.cancel();
+        self.store.forget_names();
+        self.needs_assembly = true;
+    }
+
+    /// Stop the current run: workers see the flag within one engine check, queued jobs
+    /// are skipped, and anything they still send is dropped.
+    pub fn cancel(&mut self) {
+        for b in self.batches.values() {
+            b.cancel.store(true, Ordering::Relaxed);
+        }
+        self.batches.clear();
+        self.progress = None;
+        if let Ok(mut q) = self.queue.lock() {
+            q.clear();
+        }
+    }
+
+    /// Plan `request` for `project` and start its jobs. Batches in flight whose result is
+    /// planned again go on (their jobs are not started twice); every other batch is
+    /// cancelled. Returns the number of jobs started and the plan's problems.
+    pub fn start(&mut self, project: &Project, request: &Request) -> (usize, Vec<String>) {
+        let Plan { jobs, problems } = pipeline::plan(project, request, &mut self.store);
+        if jobs.is_empty() {
+            return (0, problems);
+        }
+        let wanted: HashSet<ResultKey> = jobs.iter().map(|j| j.key).collect();
+        self.batches.retain(|key, b| {
+            let keep = wanted.contains(key);
+            if !keep {
+                b.cancel.store(true, Ordering::Relaxed);
+            }
+            keep
+        });
+        let jobs: Vec<Job> = jobs
+            .into_iter()
+            .filter(|j| !self.batches.contains_key(&j.key))
+            .collect();
+        let kept_cost: f64 = self.batches.values().map(|b| b.cost_left).sum();
+        let kept_tasks: usize = self.batches.values().map(|b| b.outstanding).sum();
+        let new_cost: f64 = jobs.iter().map(|j| j.cost_steps).sum();
+        self.run_keys = wanted;
+        self.progress = Some(RunProgress {
+            started: Instant::now(),
+            total_cost: kept_cost + new_cost,
+            done_cost: 0.0,
+            tasks_total: kept_tasks + jobs.len(),
+            tasks_done: 0,
+            current: "starting".into(),
+        });
+        self.started_at = Some(Instant::now());
+        let n = jobs.len();
+        let mut front = Vec::with_capacity(n);
+        for job in jobs {
+            let next_id = self.next_batch;
+            let batch = self.batches.entry(job.key).or_insert_with(|| Batch {
+                id: next_id,
+                cancel: Arc::new(AtomicBool::new(false)),
+                outstanding: 0,
+                cost_left: 0.0,
+            });
+            if batch.id == next_id {
+                self.next_batch += 1;
+            }
+            batch.outstanding += 1;
+            batch.cost_left += job.cost_steps;
+            self.started_log
+                .push((job.variant.as_deref().map(str::to_string), job.group));
+            front.push(Queued {
+                batch: batch.id,
+                cancel: batch.cancel.clone(),
+                job,
+            });
+        }
+        // The newest run's jobs go first, in plan order (the edited variant's coarse
+        // Algorithm 1 points lead).
+        if let Ok(mut q) = self.queue.lock() {
+            for item in front.into_iter().rev() {
+                q.push_front(item);
+            }
+        }
+        for _ in 0..n {
+            let queue = self.queue.clone();
+            let tx = self.tx.clone();
+            let ctx = self.ctx.clone();
+            let roads = self.roads.clone();
+            let active = self.active.clone();
+            pool().spawn(move || {
+                let Some(item) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
+                    return;
+                };
+                let Queued { job, batch, cancel } = item;
+                let label: Arc<str> = job.label().into();
+                let cost = job.cost_steps;
+                if cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                active.fetch_add(1, Ordering::Relaxed);
+                // A panic in a worker must neither abort the program nor leave the run
+                // waiting for a job that never reports.
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    job.run(&roads, &cancel)
+                }))
+                .unwrap_or_else(|panic| {
+                    let why = panic
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| panic.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "unknown cause".into());
+                    Err(JobError {
+                        what: label.to_string(),
+                        error: SimError::Internal(why),
+                    })
+                });
+                active.fetch_sub(1, Ordering::Relaxed);
+                let outcome = match result {
+                    Ok(o) => Some(Outcome::Done(o)),
+                    Err(e) if e.error == SimError::Cancelled => None,
+                    Err(e) => Some(Outcome::Failed(e)),
+                };
+                if outcome.is_none() || cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                let _ = tx.send(Envelope {
+                    key: job.key,
+                    batch,
+                    outcome,
+                    cost,
+                    label,
+                });
+                ctx.request_repaint();
+            });
+        }
+        (n, problems)
+    }
+
+    /// Apply the outputs that arrived since the last call (never blocks). Returns true
+    /// when something arrived; the run's failures when it has just finished.
+    pub fn poll(&mut self, project: &Project) -> Poll {
+        let was_running = self.is_running();
+        let mut arrived = false;
+        while let Ok(env) = self.rx.try_recv() {
+            let Some(b) = self.batches.get_mut(&env.key) else {
+                continue;
+            };
+            if b.id != env.batch {
+                continue;
+            }
+            b.outstanding = b.outstanding.saturating_sub(1);
+            b.cost_left -= env.cost;
+            if b.outstanding == 0 {
+                self.batches.remove(&env.key);
+            }
+            if let Some(p) = &mut self.progress {
+                p.done_cost += env.cost;
+                p.tasks_done += 1;
+                p.current = env.label.to_string();
+            }
+            match env.outcome {
+                Some(Outcome::Done(o)) => {
+                    let key = o.key;
+                    self.store.insert(o);
+                    if self.store.is_complete(key) {
+                        self.completed_log.push(key);
+                    }
+                }
+                Some(Outcome::Failed(e)) => self.store.fail(env.key, &e),
+                None => {}
+            }
+            arrived = true;
+        }
+        if arrived {
+            self.needs_assembly = true;
+        }
+        if self.batches.is_empty() {
+            self.progress = None;
+        }
+        let finished = was_running && !self.is_running();
+        if finished {
+            self.store.prune(project, RESULTS_KEPT);
+        }
+        let failures = if finished {
+            self.store
+                .errors
+                .iter()
+                .filter(|(k, _)| self.run_keys.contains(k))
+                .map(|(_, e)| e.clone())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Poll {
+            arrived,
+            finished,
+            failures,
+        }
+    }
+}
+
+/// What one poll found.
+pub struct Poll {
+    pub arrived: bool,
+    /// The run ended with this poll.
+    pub finished: bool,
+    /// Failures of the run that just ended.
+    pub failures: Vec<String>,
+}

@@ -1,0 +1,221 @@
+//! The central tabs, one module each. Views draw what the engine assembled
+//! (`pipeline::RunResults`); they compute no index, ratio or landmark of their own.
+
+pub mod axes;
+pub mod checks;
+pub mod fr;
+pub mod indexes;
+pub mod time;
+pub mod tradeoff;
+
+use std::collections::BTreeSet;
+
+use egui::{Color32, RichText, Ui};
+
+use super::commands::Tab;
+use crate::output;
+use crate::pipeline::RunResults;
+use crate::project::{Integrand, Project};
+
+/// Display options of the plots (persisted as preferences).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ViewOptions {
+    /// Frequency gains in dB (`10·log10 F`) or linear (`sqrt F`).
+    pub db: bool,
+    /// Overlay Algorithm 2 (random road) on the frequency responses.
+    pub alg2: bool,
+    /// Signals shown in the time tabs, by `Signal::ALL` index.
+    pub time_signals: [bool; 9],
+    /// Also show the suspension deflection response in the road-holding tab.
+    pub show_zdef: bool,
+    /// Variants hidden from every plot by a legend click (a view setting, not the project's).
+    #[serde(skip)]
+    pub hidden: BTreeSet<String>,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        let mut time_signals = [false; 9];
+        time_signals[0] = true; // zr
+        time_signals[2] = true; // z''
+        time_signals[4] = true; // zdeft
+        ViewOptions {
+            db: true,
+            alg2: false,
+            time_signals,
+            show_zdef: false,
+            hidden: BTreeSet::new(),
+        }
+    }
+}
+
+/// What one tab drew, for export, tests and the frame-time loop.
+#[derive(Clone, Debug, Default)]
+pub struct TabOutput {
+    /// Screen rect of the plot area (for a single-plot PNG export).
+    pub rect: Option<egui::Rect>,
+    /// Names of the plot items drawn, e.g. "skyhook" or "passive sweep".
+    pub items: Vec<String>,
+    /// Variants whose shown result is stale.
+    pub stale: Vec<String>,
+    /// Ids of the plots drawn (their memories hold the zoom).
+    pub plot_ids: Vec<egui::Id>,
+}
+
+impl TabOutput {
+    pub fn grow(&mut self, r: egui::Rect) {
+        self.rect = Some(match self.rect {
+            Some(x) => x.union(r),
+            None => r,
+        });
+    }
+}
+
+/// What every view reads.
+pub struct ViewCtx<'a> {
+    pub project: &'a Project,
+    pub results: &'a RunResults,
+    /// Size of the visible central area (the tab scrolls when its content is larger).
+    pub size: egui::Vec2,
+}
+
+impl ViewCtx<'_> {
+    /// Variants drawn: shown in plots and not hidden by a legend click, with their index.
+    pub fn drawn<'b>(&'b self, opts: &'b ViewOptions) -> impl Iterator<Item = usize> + 'b {
+        self.project
+            .variants
+            .iter()
+            .enumerate()
+            .filter(move |(_, v)| v.visible && !opts.hidden.contains(&v.name))
+            .map(|(i, _)| i)
+    }
+}
+
+/// A plot id independent of where the plot sits in the UI tree, so that exports drawn in
+/// another context find the same plot memory.
+pub fn plot_id(to: &mut TabOutput, name: impl std::hash::Hash + std::fmt::Debug) -> egui::Id {
+    let id = egui::Id::unique(("sw-plot", name));
+    to.plot_ids.push(id);
+    id
+}
+
+pub fn color32(c: [u8; 3]) -> Color32 {
+    Color32::from_rgb(c[0], c[1], c[2])
+}
+
+pub fn stale_color(c: Color32) -> Color32 {
+    c.gamma_multiply(0.45)
+}
+
+/// Colour and label of a variant, faded and marked when its result is stale.
+pub fn styled(name: &str, color: [u8; 3], stale: bool) -> (String, Color32) {
+    if stale {
+        (format!("{name} (stale)"), stale_color(color32(color)))
+    } else {
+        (name.to_string(), color32(color))
+    }
+}
+
+pub fn empty_hint(ui: &mut Ui, what: &str) {
+    ui.add_space(20.0);
+    ui.vertical_centered(|ui| {
+        ui.label(
+            RichText::new(format!("No {what} yet. Press Run all (F5)."))
+                .weak()
+                .size(16.0),
+        );
+    });
+}
+
+pub fn stale_banner(ui: &mut Ui, stale: &[String]) {
+    if !stale.is_empty() {
+        ui.add(
+            egui::Label::new(
+                RichText::new(format!(
+                    "Stale (inputs changed, not re-run yet): {}",
+                    stale.join(", ")
+                ))
+                .color(Color32::from_rgb(200, 140, 0)),
+            )
+            .truncate(),
+        );
+    }
+}
+
+pub fn integrand_note(p: &Project) -> &'static str {
+    match p.settings.integrand {
+        Integrand::GainSquared => "frequency indexes integrate F = |H|² (gain squared)",
+        Integrand::VarianceGainSquared => "frequency indexes integrate F² (variance gain squared)",
+    }
+}
+
+/// Width of the legend column beside the plots.
+pub const LEGEND_WIDTH: f32 = 150.0;
+
+/// The legend of a tab, beside its plots (never over the data): one entry per variant of
+/// the project shown in plots; a click hides or shows the variant in every plot.
+pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, stale: &[String]) {
+    ui.vertical(|ui| {
+        ui.set_width(LEGEND_WIDTH);
+        ui.label(RichText::new("Variants").strong())
+            .on_hover_text("Click a name to hide or show it in every plot");
+        egui::ScrollArea::vertical()
+            .id_salt("legend-scroll")
+            .max_height(ui.available_height().max(120.0))
+            .show(ui, |ui| {
+                for v in p.variants.iter().filter(|v| v.visible) {
+                    let hidden = opts.hidden.contains(&v.name);
+                    let is_stale = stale.iter().any(|s| s == &v.name);
+                    let (label, color) = styled(&v.name, v.color, is_stale);
+                    let color = if hidden { Color32::GRAY } else { color };
+                    let mut text = RichText::new(format!("━ {label}")).color(color);
+                    if hidden {
+                        text = text.strikethrough();
+                    }
+                    let r = ui
+                        .add(egui::Label::new(text).sense(egui::Sense::click()).truncate())
+                        .on_hover_text(if hidden { "Click to show" } else { "Click to hide" });
+                    if r.clicked() {
+                        if hidden {
+                            opts.hidden.remove(&v.name);
+                        } else {
+                            opts.hidden.insert(v.name.clone());
+                        }
+                    }
+                }
+            });
+    });
+}
+
+/// Plot heights that fill the view but never drop below a readable size (the central area
+/// scrolls instead).
+pub fn plot_height(available: f32, n: usize, chrome_per_plot: f32) -> f32 {
+    let n = n.max(1) as f32;
+    ((available - chrome_per_plot * n) / n).max(180.0)
+}
+
+/// Draw `tab`.
+pub fn tab(ui: &mut Ui, tab: Tab, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+    match tab {
+        Tab::ComfortFr => fr::comfort_tab(ui, cx, opts),
+        Tab::RoadHoldingFr => fr::roadholding_tab(ui, cx, opts),
+        Tab::TimeBump => time::time_tab(ui, cx, opts, time::Test::Bump),
+        Tab::TimeNoise => time::time_tab(ui, cx, opts, time::Test::Noise),
+        Tab::Indexes => indexes::indexes_tab(ui, cx, opts),
+        Tab::Tradeoff => tradeoff::tradeoff_tab(ui, cx, opts),
+        Tab::Checks => checks::checks_tab(ui, cx),
+    }
+}
+
+/// The data behind `tab` as CSV: the same tables (and bytes) the command line writes.
+pub fn tab_csv(tab: Tab, p: &Project, r: &RunResults) -> String {
+    match tab {
+        Tab::ComfortFr | Tab::RoadHoldingFr => output::fr_alg1_csv(p, r),
+        Tab::TimeBump => output::time_csv(p, r, |v| v.bump.as_deref()),
+        Tab::TimeNoise => output::time_csv(p, r, |v| v.noise.as_deref().map(|n| &n.test)),
+        Tab::Indexes => output::indexes_csv(p, r),
+        Tab::Tradeoff => output::tradeoff_csv(r),
+        Tab::Checks => output::summary_csv(p, r),
+    }
+}

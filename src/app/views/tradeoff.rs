@@ -1,0 +1,213 @@
+//! The passive trade-off curve, its landmarks (the project's passive variants, exact points
+//! of the curve) and every variant on the comfort/road-holding plane, from the engine.
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{HoverPosition, Line, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text};
+
+use super::axes::{nice_grid, nice_tick};
+use super::{LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, integrand_note, legend, plot_id, styled};
+
+/// Light-to-dark ramp for the damping along the passive curve.
+fn damping_color(t: f64, dark_mode: bool) -> Color32 {
+    let t = t.clamp(0.0, 1.0) as f32;
+    let (a, b) = if dark_mode {
+        ([90.0, 200.0, 255.0], [255.0, 80.0, 40.0])
+    } else {
+        ([100.0, 180.0, 255.0], [150.0, 0.0, 30.0])
+    };
+    let mix = |i: usize| (a[i] + (b[i] - a[i]) * t) as u8;
+    Color32::from_rgb(mix(0), mix(1), mix(2))
+}
+
+/// A text label attached to a plotted point.
+struct PointLabel {
+    /// Legend entry the label belongs to (hidden with it).
+    series: String,
+    text: String,
+    color: Color32,
+    at: PlotPoint,
+    size: f32,
+}
+
+/// Place each label beside its point at the first of a few candidate positions (right
+/// below, right above, left below, left above, then further out) whose box overlaps neither
+/// a label already placed nor another point's marker, so clustered points stay readable.
+/// Box sizes are estimated in screen points from the font size.
+fn place_labels(pui: &mut egui_plot::PlotUi, labels: Vec<PointLabel>) {
+    let gap = 8.0_f32;
+    let markers: Vec<egui::Rect> = labels
+        .iter()
+        .map(|l| egui::Rect::from_center_size(pui.screen_from_plot(l.at), egui::vec2(12.0, 12.0)))
+        .collect();
+    let mut placed: Vec<egui::Rect> = Vec::new();
+    for (i, l) in labels.into_iter().enumerate() {
+        let size = egui::vec2(0.56 * l.size * l.text.chars().count() as f32, 1.25 * l.size);
+        let p = pui.screen_from_plot(l.at);
+        let (w, h) = (size.x, size.y);
+        let candidates = [
+            egui::pos2(p.x + gap, p.y - 0.1 * h),
+            egui::pos2(p.x + gap, p.y - 0.9 * h),
+            egui::pos2(p.x - gap - w, p.y - 0.1 * h),
+            egui::pos2(p.x - gap - w, p.y - 0.9 * h),
+            egui::pos2(p.x + gap, p.y + 0.9 * h),
+            egui::pos2(p.x + gap, p.y - 1.9 * h),
+            egui::pos2(p.x - gap - w, p.y + 0.9 * h),
+            egui::pos2(p.x - gap - w, p.y - 1.9 * h),
+            egui::pos2(p.x - 0.5 * w, p.y + gap),
+            egui::pos2(p.x - 0.5 * w, p.y - gap - h),
+        ];
+        let free = |r: &egui::Rect| {
+            !placed.iter().any(|q| q.intersects(*r))
+                && !markers
+                    .iter()
+                    .enumerate()
+                    .any(|(j, m)| j != i && m.intersects(*r))
+        };
+        let rect = candidates
+            .iter()
+            .map(|c| egui::Rect::from_min_size(*c, size))
+            .find(|r| free(r))
+            .unwrap_or_else(|| egui::Rect::from_min_size(candidates[0], size));
+        placed.push(rect);
+        pui.text(
+            Text::new(
+                l.series,
+                pui.plot_from_screen(rect.min),
+                RichText::new(l.text).size(l.size),
+            )
+            .color(l.color)
+            .anchor(egui::Align2::LEFT_TOP),
+        );
+    }
+}
+
+pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+    let mut to = TabOutput::default();
+    let p = cx.project;
+    let Some(curve) = &cx.results.tradeoff else {
+        empty_hint(ui, "trade-off curve (it needs the reference's Algorithm 1)");
+        return to;
+    };
+    if curve.stale {
+        to.stale.push("passive sweep".into());
+    }
+    let line = curve.line();
+    ui.add(
+        egui::Label::new(
+            RichText::new(format!(
+                "Passive damping swept from {:.0} to {:.0} N·s/m on \"{}\" (colour: light = soft, dark = stiff); {}.{}",
+                p.settings.tradeoff.c_low,
+                p.settings.tradeoff.c_high,
+                curve.vehicle,
+                integrand_note(p),
+                if curve.stale { " Stale: inputs changed." } else { "" }
+            ))
+            .weak(),
+        )
+        .wrap(),
+    );
+    let dark = ui.visuals().dark_mode;
+    let (c_lo, c_hi) = (
+        line.first().map_or(1.0, |q| q.c).max(1e-9).ln(),
+        line.last().map_or(1.0, |q| q.c).max(1e-9).ln(),
+    );
+    let variant_pts: Vec<(String, Color32, f64, f64)> = cx
+        .drawn(opts)
+        .filter_map(|i| {
+            let v = &p.variants[i];
+            let r = &cx.results.variants[i];
+            let (name, color) = styled(&v.name, v.color, r.indexes_stale);
+            Some((name, color, r.indexes.jt_comfort?, r.indexes.jt_roadholding?))
+        })
+        .collect();
+    let hover_pts: Vec<(f64, f64, f64)> = line.iter().map(|q| (q.c, q.jt_comfort, q.jt_roadholding)).collect();
+    let h = (cx.size.y - 60.0).max(260.0);
+    ui.horizontal_top(|ui| {
+        let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
+        let id = plot_id(&mut to, "tradeoff");
+        let section = ui.scope(|ui| {
+            Plot::new("tradeoff")
+                .id(id)
+                .width(w)
+                .height(h)
+                .x_axis_label("comfort index J̃c [-]")
+                .y_axis_label("road-holding index J̃rh [-]")
+                .x_grid_spacer(nice_grid)
+                .x_axis_formatter(nice_tick)
+                .y_grid_spacer(nice_grid)
+                .y_axis_formatter(nice_tick)
+                .label_formatter(move |pos: &HoverPosition| {
+                    let (name, position) = match pos {
+                        HoverPosition::NearDataPoint {
+                            plot_name,
+                            position,
+                            ..
+                        } => (*plot_name, *position),
+                        HoverPosition::Elsewhere { position } => ("", *position),
+                    };
+                    // The damping of the point of the curve nearest the pointer.
+                    let nearest = hover_pts.iter().min_by(|a, b| {
+                        let da = (a.1 - position.x).powi(2) + (a.2 - position.y).powi(2);
+                        let db = (b.1 - position.x).powi(2) + (b.2 - position.y).powi(2);
+                        da.total_cmp(&db)
+                    });
+                    let head = match (name, nearest) {
+                        ("passive sweep", Some(n)) => format!("passive c = {:.0} N·s/m\n", n.0),
+                        ("", _) => String::new(),
+                        (other, _) => format!("{other}\n"),
+                    };
+                    Some(format!("{head}J̃c = {:.3}\nJ̃rh = {:.3}", position.x, position.y))
+                })
+                .show(ui, |pui| {
+                    for w in line.windows(2) {
+                        let t = ((w[0].c.ln() + w[1].c.ln()) / 2.0 - c_lo) / (c_hi - c_lo).max(1e-9);
+                        pui.line(
+                            Line::new(
+                                "passive sweep",
+                                PlotPoints::from(vec![
+                                    [w[0].jt_comfort, w[0].jt_roadholding],
+                                    [w[1].jt_comfort, w[1].jt_roadholding],
+                                ]),
+                            )
+                            .color(damping_color(t, dark))
+                            .width(3.0),
+                        );
+                    }
+                    let mut labels = Vec::new();
+                    for (name, color, x, y) in &variant_pts {
+                        pui.points(
+                            Points::new(name.clone(), vec![[*x, *y]])
+                                .shape(MarkerShape::Circle)
+                                .filled(true)
+                                .radius(6.0)
+                                .color(*color),
+                        );
+                        labels.push(PointLabel {
+                            series: name.clone(),
+                            text: name.clone(),
+                            color: *color,
+                            at: PlotPoint::new(*x, *y),
+                            size: 13.5,
+                        });
+                    }
+                    // Landmarks are the passive variants themselves: marked with a diamond
+                    // and their damping under the variant's dot.
+                    for l in &curve.landmarks {
+                        pui.points(
+                            Points::new("passive landmarks", vec![[l.point.jt_comfort, l.point.jt_roadholding]])
+                                .shape(MarkerShape::Diamond)
+                                .radius(8.0)
+                                .filled(false)
+                                .color(Color32::GRAY),
+                        );
+                    }
+                    place_labels(pui, labels);
+                })
+        });
+        to.items.push("passive sweep".into());
+        to.items.extend(variant_pts.iter().map(|v| v.0.clone()));
+        to.grow(section.response.rect);
+        legend(ui, p, opts, &to.stale);
+    });
+    to
+}

@@ -1,0 +1,1003 @@
+//! The run pipeline, shared by the command line and the window.
+//!
+//! A run is planned as small jobs (one Algorithm 1 frequency of one variant, one time test,
+//! one passive damping of the trade-off sweep). Each job is a pure function of its inputs,
+//! carries the cache key of the result it contributes to and its work estimate in
+//! integration steps. Job outputs are collected in a [`ResultStore`]; [`assemble`] turns
+//! the store into everything derived — indexes against the reference, checks, the trade-off
+//! curve with its landmarks — and `output` renders that as CSV. The command line runs the
+//! jobs of a plan on rayon and assembles once; the window schedules the same jobs on its
+//! worker pool and assembles whenever outputs arrive. Neither computes an index, a ratio or
+//! a landmark of its own.
+
+use std::collections::{HashMap, HashSet};
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+
+use serde::Serialize;
+
+use crate::analysis::indexes::ratio;
+use crate::analysis::{
+    self, Check, FrPoint, Indexes, NoiseOutcome, NoiseRoad, SimError, TimeTest, TradeoffPoint,
+};
+use crate::model::Plant;
+use crate::project::{Damper, Project, Settings, Vehicle};
+use crate::sim::Model;
+
+/// The analyses a run can include.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum Analysis {
+    /// Algorithm 1: sine sweep.
+    Alg1,
+    /// Algorithm 2: Welch on the random road.
+    Alg2,
+    /// Bump time test.
+    Bump,
+    /// Random-road time test (and the time indexes).
+    Noise,
+    /// Passive trade-off sweep.
+    Tradeoff,
+}
+
+impl Analysis {
+    pub const ALL: [Analysis; 5] = [
+        Analysis::Alg1,
+        Analysis::Alg2,
+        Analysis::Bump,
+        Analysis::Noise,
+        Analysis::Tradeoff,
+    ];
+
+    pub fn id(self) -> &'static str {
+        match self {
+            Analysis::Alg1 => "alg1",
+            Analysis::Alg2 => "alg2",
+            Analysis::Bump => "bump",
+            Analysis::Noise => "noise",
+            Analysis::Tradeoff => "tradeoff",
+        }
+    }
+
+    pub fn from_id(id: &str) -> Option<Analysis> {
+        Analysis::ALL.into_iter().find(|a| a.id() == id)
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Analysis::Alg1 => "Algorithm 1 (sine sweep)",
+            Analysis::Alg2 => "Algorithm 2 (white noise, Welch)",
+            Analysis::Bump => "bump test",
+            Analysis::Noise => "random-road test",
+            Analysis::Tradeoff => "passive trade-off sweep",
+        }
+    }
+
+    /// The stored result this analysis reads (Algorithm 2 comes with the random-road test).
+    pub fn result_kind(self) -> ResultKind {
+        match self {
+            Analysis::Alg1 => ResultKind::Alg1,
+            Analysis::Alg2 | Analysis::Noise => ResultKind::Noise,
+            Analysis::Bump => ResultKind::Bump,
+            Analysis::Tradeoff => ResultKind::Tradeoff,
+        }
+    }
+}
+
+/// The kinds of stored result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ResultKind {
+    /// One variant's Algorithm 1 curve.
+    Alg1,
+    /// One variant's random-road test (with Algorithm 2 and the time-index energies).
+    Noise,
+    /// One variant's bump test.
+    Bump,
+    /// The passive sweep of one vehicle.
+    Tradeoff,
+}
+
+/// The per-variant results, in the order the window shows their status.
+pub const PER_VARIANT: [ResultKind; 3] = [ResultKind::Alg1, ResultKind::Noise, ResultKind::Bump];
+
+/// The key of one stored result: its kind and the hash of exactly its inputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ResultKey {
+    pub kind: ResultKind,
+    pub hash: u64,
+}
+
+/// A stable 64-bit FNV-1a hash (the same on every run and build, unlike `DefaultHasher`
+/// across Rust versions).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+fn anonymous(v: &Vehicle) -> Vehicle {
+    let mut v = v.clone();
+    v.name.clear();
+    v.description.clear();
+    v
+}
+
+/// Key of the result of `kind` for variant `variant_index`: its vehicle (name excluded),
+/// damper and the settings the analysis reads. Renaming a variant or changing another
+/// variant leaves it unchanged. `None` when the variant or its vehicle does not exist.
+pub fn variant_key(project: &Project, variant_index: usize, kind: ResultKind) -> Option<ResultKey> {
+    let s = &project.settings;
+    let variant = project.variants.get(variant_index)?;
+    let vehicle = anonymous(project.vehicle(&variant.vehicle)?);
+    let settings_part = match kind {
+        ResultKind::Alg1 => serde_json::to_string(&(s.dt_s, &s.sine_sweep)),
+        ResultKind::Noise => serde_json::to_string(&(s.dt_s, &s.noise)),
+        ResultKind::Bump => serde_json::to_string(&(s.dt_s, &s.bump)),
+        ResultKind::Tradeoff => return tradeoff_key(project),
+    };
+    let text = format!(
+        "{kind:?}|{}|{}|{}",
+        serde_json::to_string(&vehicle).unwrap_or_default(),
+        serde_json::to_string(&variant.damper).unwrap_or_default(),
+        settings_part.unwrap_or_default()
+    );
+    Some(ResultKey {
+        kind,
+        hash: fnv1a(text.as_bytes()),
+    })
+}
+
+/// The variant whose vehicle the trade-off sweep runs on: the reference (or the first
+/// variant when the reference does not exist).
+fn tradeoff_variant(project: &Project) -> Option<usize> {
+    reference_index(project).or((!project.variants.is_empty()).then_some(0))
+}
+
+/// Key of the passive sweep: the swept vehicle (name excluded), the time step, the sine
+/// grid and the sweep. The sweep stores Algorithm 1 points, not energies, so estimator,
+/// integrand, bands and the reference damper (which only normalise it) leave it unchanged.
+pub fn tradeoff_key(project: &Project) -> Option<ResultKey> {
+    let s = &project.settings;
+    let v = project.variants.get(tradeoff_variant(project)?)?;
+    let vehicle = anonymous(project.vehicle(&v.vehicle)?);
+    let text = format!(
+        "Tradeoff|{}|{}",
+        serde_json::to_string(&vehicle).unwrap_or_default(),
+        serde_json::to_string(&(s.dt_s, &s.sine_sweep, &s.tradeoff)).unwrap_or_default()
+    );
+    Some(ResultKey {
+        kind: ResultKind::Tradeoff,
+        hash: fnv1a(text.as_bytes()),
+    })
+}
+
+/// Index of the reference variant, if the reference names one.
+pub fn reference_index(project: &Project) -> Option<usize> {
+    project
+        .variants
+        .iter()
+        .position(|v| v.name == project.settings.reference)
+}
+
+// ---------------------------------------------------------------------------------------
+// Jobs
+
+/// What one job computes.
+#[derive(Clone, Debug)]
+pub enum Work {
+    /// One frequency of Algorithm 1 (slot `slot` of the variant's grid).
+    Alg1Point {
+        model: Arc<Model>,
+        f_hz: f64,
+        slot: usize,
+    },
+    /// The random-road test of a variant.
+    Noise { model: Arc<Model> },
+    /// The bump test of a variant.
+    Bump { model: Arc<Model> },
+    /// One passive damping of the trade-off sweep: Algorithm 1 over the grid.
+    TradeoffPoint {
+        vehicle: Arc<Vehicle>,
+        c: f64,
+        slot: usize,
+    },
+}
+
+/// One unit of work: a pure function of its inputs.
+#[derive(Clone, Debug)]
+pub struct Job {
+    /// The result this job contributes to.
+    pub key: ResultKey,
+    /// The variant the result belongs to (none for the trade-off sweep).
+    pub variant: Option<Arc<str>>,
+    /// The analysis the job was planned for (progress lines and timings).
+    pub group: Analysis,
+    /// Work estimate in integration steps.
+    pub cost_steps: f64,
+    pub work: Work,
+    pub settings: Arc<Settings>,
+}
+
+/// What a job produced.
+#[derive(Clone, Debug)]
+pub enum Output {
+    Alg1Point { slot: usize, point: FrPoint },
+    Noise(Arc<NoiseOutcome>),
+    Bump(Arc<TimeTest>),
+    TradeoffPoint { slot: usize, points: Arc<[FrPoint]> },
+}
+
+/// A job's output with the job's identity.
+#[derive(Clone, Debug)]
+pub struct JobOutput {
+    pub key: ResultKey,
+    pub variant: Option<Arc<str>>,
+    pub output: Output,
+}
+
+/// Broad-band roads shared by the jobs of a run (every variant drives the same road).
+#[derive(Default)]
+pub struct Roads(Mutex<HashMap<u64, Arc<NoiseRoad>>>);
+
+impl Roads {
+    fn get(&self, settings: &Settings) -> Arc<NoiseRoad> {
+        let key = fnv1a(
+            serde_json::to_string(&(settings.dt_s, &settings.noise))
+                .unwrap_or_default()
+                .as_bytes(),
+        );
+        // A poisoned lock only means another job panicked while generating; the map is
+        // still a valid cache.
+        let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        map.entry(key)
+            .or_insert_with(|| Arc::new(analysis::noise_road(settings)))
+            .clone()
+    }
+}
+
+impl Job {
+    /// "Algorithm 1 · skyhook", for progress read-outs.
+    pub fn label(&self) -> String {
+        let who = self.variant.as_deref().unwrap_or("passive sweep");
+        match &self.work {
+            Work::Alg1Point { .. } => format!("Algorithm 1 · {who}"),
+            Work::Noise { .. } => format!("Random road · {who}"),
+            Work::Bump { .. } => format!("Bump · {who}"),
+            Work::TradeoffPoint { c, .. } => format!("Trade-off · c = {c:.0} N·s/m"),
+        }
+    }
+
+    /// What failed, for error messages.
+    fn what(&self) -> String {
+        let who = self.variant.as_deref().unwrap_or("passive sweep");
+        match &self.work {
+            Work::Alg1Point { f_hz, .. } => format!("{who}: Algorithm 1 at {f_hz:.3} Hz"),
+            Work::Noise { .. } => format!("{who}: random road"),
+            Work::Bump { .. } => format!("{who}: bump"),
+            Work::TradeoffPoint { c, .. } => format!("trade-off at c = {c:.0} N·s/m"),
+        }
+    }
+
+    /// Run the job. Errors name the variant and the analysis.
+    pub fn run(&self, roads: &Roads, cancel: &AtomicBool) -> Result<JobOutput, JobError> {
+        let s = &self.settings;
+        let output = match &self.work {
+            Work::Alg1Point { model, f_hz, slot } => {
+                analysis::alg1_point(model, s, *f_hz, cancel).map(|point| Output::Alg1Point {
+                    slot: *slot,
+                    point,
+                })
+            }
+            Work::Noise { model } => analysis::noise_test(model, &roads.get(s), s, cancel)
+                .map(|o| Output::Noise(Arc::new(o))),
+            Work::Bump { model } => {
+                analysis::bump_test(model, s, cancel).map(|t| Output::Bump(Arc::new(t)))
+            }
+            Work::TradeoffPoint { vehicle, c, slot } => {
+                let model = Model::passive(&format!("passive c = {c:.0}"), Plant::new(vehicle), *c);
+                analysis::sine_grid(&s.sine_sweep)
+                    .into_iter()
+                    .map(|f| analysis::alg1_point(&model, s, f, cancel))
+                    .collect::<Result<Vec<_>, _>>()
+                    .map(|points| Output::TradeoffPoint {
+                        slot: *slot,
+                        points: points.into(),
+                    })
+            }
+        };
+        output
+            .map(|output| JobOutput {
+                key: self.key,
+                variant: self.variant.clone(),
+                output,
+            })
+            .map_err(|error| JobError {
+                what: self.what(),
+                error,
+            })
+    }
+}
+
+/// A failed job: what it was computing and why it failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{what}: {error}")]
+pub struct JobError {
+    pub what: String,
+    pub error: SimError,
+}
+
+/// Which results a run should produce.
+#[derive(Clone, Debug, Default)]
+pub struct Request {
+    /// Variants (indices into the project), in the order their jobs should run.
+    pub variants: Vec<usize>,
+    /// Analyses for those variants.
+    pub analyses: Vec<Analysis>,
+    /// Also the passive trade-off sweep.
+    pub tradeoff: bool,
+}
+
+impl Request {
+    /// Every variant, `analyses` (the trade-off when it is among them).
+    pub fn all(project: &Project, analyses: &[Analysis]) -> Request {
+        Request {
+            variants: (0..project.variants.len()).collect(),
+            analyses: analyses.to_vec(),
+            tradeoff: analyses.contains(&Analysis::Tradeoff),
+        }
+    }
+}
+
+/// The jobs of a run, in the order they should start.
+#[derive(Debug, Default)]
+pub struct Plan {
+    pub jobs: Vec<Job>,
+    /// Variants that could not be turned into a model, with the reason.
+    pub problems: Vec<String>,
+}
+
+/// Algorithm 1 grid slots, coarse to fine: every fourth point first (the curve's shape
+/// appears after a quarter of the work), then the rest.
+pub fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
+    (0..n).step_by(4).chain((0..n).filter(|i| i % 4 != 0))
+}
+
+/// The number of Algorithm 1 slots of the coarse pass of a grid of `n` points.
+pub fn coarse_slots(n: usize) -> usize {
+    n.div_ceil(4)
+}
+
+/// Plan the jobs for whatever `request` needs and `store` lacks, registering the results
+/// to be filled in `store`. The caller validates the project first; variants whose model
+/// cannot be built are reported in `Plan::problems`.
+pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Plan {
+    let s = Arc::new(project.settings.clone());
+    let mut out = Plan::default();
+    let mut seen: HashSet<(ResultKey, usize)> = HashSet::new();
+    let want = |a: Analysis| request.analyses.contains(&a);
+    let mut alg1_for: Vec<(usize, Analysis)> = Vec::new();
+    for &i in &request.variants {
+        if want(Analysis::Alg1) {
+            alg1_for.push((i, Analysis::Alg1));
+        }
+    }
+    // The trade-off is normalised by the reference's Algorithm 1.
+    if request.tradeoff
+        && let Some(r) = reference_index(project)
+        && !alg1_for.iter().any(|(i, _)| *i == r)
+    {
+        alg1_for.push((r, Analysis::Tradeoff));
+    }
+    let mut models: HashMap<usize, Option<Arc<Model>>> = HashMap::new();
+    let mut model_of = |i: usize, problems: &mut Vec<String>| -> Option<Arc<Model>> {
+        models
+            .entry(i)
+            .or_insert_with(|| {
+                let v = project.variants.get(i)?;
+                match Model::new(project, v) {
+                    Ok(m) => Some(Arc::new(m)),
+                    Err(e) => {
+                        problems.push(format!("{}: {e}", v.name));
+                        None
+                    }
+                }
+            })
+            .clone()
+    };
+    let alg1_group = |i: usize| alg1_for.iter().find(|(j, _)| *j == i).map(|(_, g)| *g);
+    let noise_group = if want(Analysis::Noise) {
+        Analysis::Noise
+    } else {
+        Analysis::Alg2
+    };
+    let mut order: Vec<usize> = request.variants.clone();
+    order.extend(alg1_for.iter().map(|(i, _)| *i).filter(|i| !request.variants.contains(i)));
+    for i in order {
+        let mut groups: Vec<(ResultKind, Analysis)> = Vec::new();
+        if let Some(g) = alg1_group(i) {
+            groups.push((ResultKind::Alg1, g));
+        }
+        if request.variants.contains(&i) {
+            if want(Analysis::Bump) {
+                groups.push((ResultKind::Bump, Analysis::Bump));
+            }
+            if want(Analysis::Noise) || want(Analysis::Alg2) {
+                groups.push((ResultKind::Noise, noise_group));
+            }
+        }
+        plan_variant(
+            project,
+            i,
+            &groups,
+            &s,
+            store,
+            &mut seen,
+            &mut |i| model_of(i, &mut out.problems),
+            &mut out.jobs,
+        );
+    }
+    if request.tradeoff
+        && let Some(key) = tradeoff_key(project)
+        && let Some(vi) = tradeoff_variant(project)
+        && let Some(vehicle) = project.vehicle(&project.variants[vi].vehicle)
+    {
+        let grid = analysis::tradeoff_grid(&project.settings);
+        let sweep = store
+            .tradeoff
+            .entry(key.hash)
+            .or_insert_with(|| Sweep::new(grid, &vehicle.name));
+        let vehicle = Arc::new(vehicle.clone());
+        let model_cost = |c: f64| {
+            let m = Model::passive("trade-off", Plant::new(&vehicle), c);
+            analysis::sine_grid(&s.sine_sweep)
+                .iter()
+                .map(|f| analysis::alg1::cost_steps(&m, &s, *f) as f64)
+                .sum::<f64>()
+        };
+        for (slot, (c, p)) in sweep.c.iter().zip(&sweep.points).enumerate() {
+            if p.is_none() {
+                out.jobs.push(Job {
+                    key,
+                    variant: None,
+                    group: Analysis::Tradeoff,
+                    cost_steps: model_cost(*c),
+                    work: Work::TradeoffPoint {
+                        vehicle: vehicle.clone(),
+                        c: *c,
+                        slot,
+                    },
+                    settings: s.clone(),
+                });
+            }
+        }
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plan_variant(
+    project: &Project,
+    i: usize,
+    groups: &[(ResultKind, Analysis)],
+    s: &Arc<Settings>,
+    store: &mut ResultStore,
+    seen: &mut HashSet<(ResultKey, usize)>,
+    model_of: &mut dyn FnMut(usize) -> Option<Arc<Model>>,
+    jobs: &mut Vec<Job>,
+) {
+    let Some(v) = project.variants.get(i) else {
+        return;
+    };
+    let name: Arc<str> = v.name.as_str().into();
+    for &(kind, group) in groups {
+        let Some(key) = variant_key(project, i, kind) else {
+            continue;
+        };
+        store.errors.remove(&key);
+        let Some(model) = model_of(i) else {
+            return;
+        };
+        let job = |work: Work, cost_steps: f64| Job {
+            key,
+            variant: Some(name.clone()),
+            group,
+            cost_steps,
+            work,
+            settings: s.clone(),
+        };
+        match kind {
+            ResultKind::Alg1 => {
+                let curve = store
+                    .alg1
+                    .entry(key.hash)
+                    .or_insert_with(|| Curve::new(analysis::sine_grid(&s.sine_sweep)));
+                for slot in coarse_to_fine(curve.grid.len()) {
+                    if curve.points[slot].is_none() && seen.insert((key, slot)) {
+                        let f_hz = curve.grid[slot];
+                        let cost = analysis::alg1::cost_steps(&model, s, f_hz) as f64;
+                        jobs.push(job(
+                            Work::Alg1Point {
+                                model: model.clone(),
+                                f_hz,
+                                slot,
+                            },
+                            cost,
+                        ));
+                    }
+                }
+            }
+            ResultKind::Bump => {
+                if !store.bump.contains_key(&key.hash) && seen.insert((key, 0)) {
+                    let cost = s.bump.duration_s / s.dt_s.max(1e-12);
+                    jobs.push(job(
+                        Work::Bump {
+                            model: model.clone(),
+                        },
+                        cost,
+                    ));
+                }
+            }
+            ResultKind::Noise => {
+                if !store.noise.contains_key(&key.hash) && seen.insert((key, 0)) {
+                    let cost = s.noise.duration_s / s.dt_s.max(1e-12);
+                    jobs.push(job(
+                        Work::Noise {
+                            model: model.clone(),
+                        },
+                        cost,
+                    ));
+                }
+            }
+            ResultKind::Tradeoff => {}
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The store
+
+/// An Algorithm 1 curve being filled in.
+#[derive(Clone, Debug)]
+pub struct Curve {
+    pub grid: Vec<f64>,
+    pub points: Vec<Option<FrPoint>>,
+}
+
+impl Curve {
+    fn new(grid: Vec<f64>) -> Curve {
+        Curve {
+            points: vec![None; grid.len()],
+            grid,
+        }
+    }
+
+    pub fn done(&self) -> usize {
+        self.points.iter().filter(|p| p.is_some()).count()
+    }
+
+    pub fn complete(&self) -> bool {
+        self.points.iter().all(Option::is_some)
+    }
+
+    /// Every point of the coarse pass is in (the curve can be drawn).
+    pub fn coarse_done(&self) -> bool {
+        self.points.iter().step_by(4).all(Option::is_some)
+    }
+
+    /// The computed points, in frequency order.
+    pub fn available(&self) -> Vec<FrPoint> {
+        self.points.iter().flatten().copied().collect()
+    }
+}
+
+/// A passive sweep being filled in: Algorithm 1 points per damping.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    pub vehicle: String,
+    pub c: Vec<f64>,
+    pub points: Vec<Option<Arc<[FrPoint]>>>,
+}
+
+impl Sweep {
+    fn new(c: Vec<f64>, vehicle: &str) -> Sweep {
+        Sweep {
+            vehicle: vehicle.to_string(),
+            points: vec![None; c.len()],
+            c,
+        }
+    }
+
+    pub fn complete(&self) -> bool {
+        self.points.iter().all(Option::is_some)
+    }
+
+    pub fn done(&self) -> usize {
+        self.points.iter().filter(|p| p.is_some()).count()
+    }
+}
+
+/// Job outputs by result key, and what was last shown for each variant name (so that a
+/// variant whose inputs changed shows its previous result, marked stale, until the new one
+/// arrives).
+#[derive(Clone, Debug, Default)]
+pub struct ResultStore {
+    pub alg1: HashMap<u64, Curve>,
+    pub noise: HashMap<u64, Arc<NoiseOutcome>>,
+    pub bump: HashMap<u64, Arc<TimeTest>>,
+    pub tradeoff: HashMap<u64, Sweep>,
+    pub errors: HashMap<ResultKey, String>,
+    /// Last result that could be shown, per variant name and kind.
+    last_shown: HashMap<(String, ResultKind), u64>,
+    /// Last complete Algorithm 1 curve per variant name (for the indexes).
+    last_complete: HashMap<String, u64>,
+    /// Last sweep that could be shown.
+    last_sweep: Option<u64>,
+}
+
+impl ResultStore {
+    /// Put a job's output in its place.
+    pub fn insert(&mut self, out: JobOutput) {
+        let JobOutput {
+            key,
+            variant,
+            output,
+        } = out;
+        let h = key.hash;
+        match output {
+            Output::Alg1Point { slot, point } => {
+                let Some(c) = self.alg1.get_mut(&h) else {
+                    return;
+                };
+                if let Some(p) = c.points.get_mut(slot) {
+                    *p = Some(point);
+                }
+                let (coarse, complete) = (c.coarse_done(), c.complete());
+                if let Some(name) = variant {
+                    if coarse {
+                        self.last_shown.insert((name.to_string(), key.kind), h);
+                    }
+                    if complete {
+                        self.last_complete.insert(name.to_string(), h);
+                    }
+                }
+            }
+            Output::Noise(o) => {
+                self.noise.insert(h, o);
+                if let Some(name) = variant {
+                    self.last_shown.insert((name.to_string(), key.kind), h);
+                }
+            }
+            Output::Bump(t) => {
+                self.bump.insert(h, t);
+                if let Some(name) = variant {
+                    self.last_shown.insert((name.to_string(), key.kind), h);
+                }
+            }
+            Output::TradeoffPoint { slot, points } => {
+                if let Some(sw) = self.tradeoff.get_mut(&h)
+                    && let Some(p) = sw.points.get_mut(slot)
+                {
+                    *p = Some(points);
+                    self.last_sweep = Some(h);
+                }
+            }
+        }
+    }
+
+    /// Record a failed job.
+    pub fn fail(&mut self, key: ResultKey, e: &JobError) {
+        self.errors.insert(key, e.to_string());
+    }
+
+    /// Forget which results stood for which variant name (a new or opened project must not
+    /// show another project's results as its stale ones). Results stay cached by input.
+    pub fn forget_names(&mut self) {
+        self.last_shown.clear();
+        self.last_complete.clear();
+        self.last_sweep = None;
+    }
+
+    /// Whether the result `key` is there in full.
+    pub fn is_complete(&self, key: ResultKey) -> bool {
+        match key.kind {
+            ResultKind::Alg1 => self.alg1.get(&key.hash).is_some_and(Curve::complete),
+            ResultKind::Noise => self.noise.contains_key(&key.hash),
+            ResultKind::Bump => self.bump.contains_key(&key.hash),
+            ResultKind::Tradeoff => self.tradeoff.get(&key.hash).is_some_and(Sweep::complete),
+        }
+    }
+
+    /// Whether the result `key` can be drawn (an Algorithm 1 curve after its coarse pass).
+    fn showable(&self, key: ResultKey) -> bool {
+        match key.kind {
+            ResultKind::Alg1 => self.alg1.get(&key.hash).is_some_and(Curve::coarse_done),
+            ResultKind::Tradeoff => self.tradeoff.get(&key.hash).is_some_and(|s| s.done() > 0),
+            _ => self.is_complete(key),
+        }
+    }
+
+    /// Bound the memory held by old results: once a kind holds more than `keep` results,
+    /// drop those that neither the project's current inputs nor a stale view use. (Results
+    /// of recent edits stay otherwise, so undo finds them.)
+    pub fn prune(&mut self, project: &Project, keep: usize) {
+        let mut used: HashSet<u64> = self.last_shown.values().copied().collect();
+        used.extend(self.last_complete.values().copied());
+        used.extend(self.last_sweep);
+        for i in 0..project.variants.len() {
+            for k in PER_VARIANT {
+                used.extend(variant_key(project, i, k).map(|k| k.hash));
+            }
+        }
+        used.extend(tradeoff_key(project).map(|k| k.hash));
+        if self.noise.len() > keep {
+            self.noise.retain(|k, _| used.contains(k));
+        }
+        if self.bump.len() > keep {
+            self.bump.retain(|k, _| used.contains(k));
+        }
+        if self.alg1.len() > keep {
+            self.alg1.retain(|k, _| used.contains(k));
+        }
+        if self.tradeoff.len() > keep {
+            self.tradeoff.retain(|k, _| used.contains(k));
+        }
+    }
+
+    /// The key to show for `kind` of variant `i`: the current inputs' result when it can be
+    /// drawn, else the last one shown under the variant's name (stale).
+    fn shown_key(&self, project: &Project, i: usize, kind: ResultKind) -> Option<(ResultKey, bool)> {
+        let key = variant_key(project, i, kind)?;
+        if self.showable(key) {
+            return Some((key, false));
+        }
+        let name = &project.variants.get(i)?.name;
+        if let Some(&h) = self.last_shown.get(&(name.clone(), kind)) {
+            let old = ResultKey { kind, hash: h };
+            if self.showable(old) {
+                return Some((old, true));
+            }
+        }
+        // Nothing older: the new result as far as it got.
+        (kind == ResultKind::Alg1 && self.alg1.get(&key.hash).is_some_and(|c| c.done() > 0))
+            .then_some((key, false))
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Assembly
+
+/// A result as shown: the value and whether its inputs have changed since.
+#[derive(Clone, Debug)]
+pub struct Shown<T> {
+    pub value: T,
+    /// The inputs changed since this result was computed.
+    pub stale: bool,
+}
+
+/// Everything assembled for one variant.
+#[derive(Clone, Debug, Default)]
+pub struct VariantResults {
+    /// Algorithm 1 points computed so far, in frequency order.
+    pub alg1: Option<Vec<FrPoint>>,
+    pub alg1_stale: bool,
+    /// Every point of the current inputs' curve is in.
+    pub alg1_complete: bool,
+    pub noise: Option<Arc<NoiseOutcome>>,
+    pub noise_stale: bool,
+    pub bump: Option<Arc<TimeTest>>,
+    pub bump_stale: bool,
+    /// Normalised indexes against the reference (from complete results only).
+    pub indexes: Indexes,
+    /// Some result the indexes use is stale (its own or the reference's).
+    pub indexes_stale: bool,
+    /// The chapter's checks, from the current inputs' results only.
+    pub checks: Vec<Check>,
+    /// Failures of this variant's jobs.
+    pub errors: Vec<String>,
+}
+
+/// A point of the trade-off plane that comes from a project variant: a passive variant on
+/// the swept vehicle lies on the curve itself.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Landmark {
+    /// The variant's name.
+    pub name: String,
+    pub point: TradeoffPoint,
+}
+
+/// The assembled passive trade-off curve.
+#[derive(Clone, Debug, Default)]
+pub struct TradeoffCurve {
+    /// The swept vehicle's name.
+    pub vehicle: String,
+    /// The sweep points computed so far, damping rising.
+    pub points: Vec<TradeoffPoint>,
+    /// The project's passive variants on the swept vehicle: the curve passes through them.
+    pub landmarks: Vec<Landmark>,
+    pub stale: bool,
+    pub complete: bool,
+}
+
+impl TradeoffCurve {
+    /// Sweep and landmarks merged by damping (the line to draw).
+    pub fn line(&self) -> Vec<TradeoffPoint> {
+        let mut all: Vec<TradeoffPoint> = self
+            .points
+            .iter()
+            .copied()
+            .chain(self.landmarks.iter().map(|l| l.point))
+            .collect();
+        all.sort_by(|a, b| a.c.total_cmp(&b.c));
+        all.dedup_by(|a, b| a.c == b.c);
+        all
+    }
+}
+
+/// Results of a project run, variants in project order.
+#[derive(Clone, Debug, Default)]
+pub struct RunResults {
+    pub variants: Vec<VariantResults>,
+    pub tradeoff: Option<TradeoffCurve>,
+    /// Wall time of each analysis run, s.
+    pub timings: Vec<(Analysis, f64)>,
+    /// Index of the reference variant.
+    pub reference: Option<usize>,
+    /// The trade-off sweep's failures.
+    pub tradeoff_errors: Vec<String>,
+}
+
+/// Turn what `store` holds for `project` into everything derived. Indexes are computed
+/// from complete Algorithm 1 curves and random-road tests only (the current inputs' or,
+/// failing that, the last complete ones, then marked stale); checks from the current
+/// inputs' results only.
+pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
+    let s = &project.settings;
+    let reference = reference_index(project);
+    let n = project.variants.len();
+    let mut out = RunResults {
+        variants: vec![VariantResults::default(); n],
+        reference,
+        ..RunResults::default()
+    };
+    // Complete inputs of the indexes: (Algorithm 1 energies, stale), (time energies, stale).
+    type Energies = Option<((f64, f64), bool)>;
+    let mut freq: Vec<Energies> = vec![None; n];
+    let mut time: Vec<Energies> = vec![None; n];
+    for (i, v) in project.variants.iter().enumerate() {
+        let r = &mut out.variants[i];
+        if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Alg1)
+            && let Some(c) = store.alg1.get(&key.hash)
+        {
+            r.alg1 = Some(c.available());
+            r.alg1_stale = stale;
+            r.alg1_complete = !stale && c.complete();
+        }
+        if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Noise)
+            && let Some(o) = store.noise.get(&key.hash)
+        {
+            r.noise = Some(o.clone());
+            r.noise_stale = stale;
+            time[i] = Some(((o.energy_zdd, o.energy_zdeft), stale));
+        }
+        if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Bump)
+            && let Some(t) = store.bump.get(&key.hash)
+        {
+            r.bump = Some(t.clone());
+            r.bump_stale = stale;
+        }
+        let current = variant_key(project, i, ResultKind::Alg1);
+        let complete = current
+            .filter(|k| store.is_complete(*k))
+            .map(|k| (k.hash, false))
+            .or_else(|| store.last_complete.get(&v.name).map(|h| (*h, true)));
+        if let Some((h, stale)) = complete
+            && let Some(c) = store.alg1.get(&h)
+            && c.complete()
+        {
+            freq[i] = Some((analysis::frequency_energies(&c.available(), s), stale));
+        }
+        for k in PER_VARIANT {
+            if let Some(key) = variant_key(project, i, k)
+                && let Some(e) = store.errors.get(&key)
+            {
+                r.errors.push(e.clone());
+            }
+        }
+        // Checks read the current inputs' results only.
+        if let Some(vehicle) = project.vehicle(&v.vehicle) {
+            let fr = r.alg1_complete.then(|| r.alg1.clone()).flatten();
+            let bump = r.bump.as_ref().filter(|_| !r.bump_stale);
+            let noise = r.noise.as_ref().filter(|_| !r.noise_stale);
+            let times: Vec<&analysis::TimeSummary> = bump
+                .map(|b| &b.summary)
+                .into_iter()
+                .chain(noise.map(|n| &n.test.summary))
+                .collect();
+            if fr.is_some() || !times.is_empty() {
+                r.checks = analysis::checks(vehicle, s, fr.as_deref(), &times);
+            }
+        }
+    }
+    if let Some(ri) = reference {
+        for i in 0..n {
+            let r = &mut out.variants[i];
+            let mut stale = false;
+            let mut pair = |e: &[Energies], pick: fn((f64, f64)) -> f64| match (e[i], e[ri]) {
+                (Some((a, sa)), Some((b, sb))) => {
+                    stale |= sa || sb;
+                    ratio(Some(pick(a)), Some(pick(b)))
+                }
+                _ => None,
+            };
+            r.indexes = Indexes {
+                jt_comfort: pair(&freq, |e| e.0),
+                jt_roadholding: pair(&freq, |e| e.1),
+                j_comfort: pair(&time, |e| e.0),
+                j_roadholding: pair(&time, |e| e.1),
+            };
+            r.indexes_stale = stale;
+        }
+        out.tradeoff = assemble_tradeoff(project, store, ri, &freq);
+    }
+    if let Some(key) = tradeoff_key(project)
+        && let Some(e) = store.errors.get(&key)
+    {
+        out.tradeoff_errors.push(e.clone());
+    }
+    out
+}
+
+fn assemble_tradeoff(
+    project: &Project,
+    store: &ResultStore,
+    reference: usize,
+    freq: &[Option<((f64, f64), bool)>],
+) -> Option<TradeoffCurve> {
+    let s = &project.settings;
+    let ((ref_c, ref_rh), ref_stale) = freq[reference]?;
+    let key = tradeoff_key(project)?;
+    let (sweep, stale) = match store.tradeoff.get(&key.hash) {
+        Some(sw) if sw.done() > 0 => (sw, false),
+        _ => (store.tradeoff.get(&store.last_sweep?)?, true),
+    };
+    let normalise = |c: f64, (ec, erh): (f64, f64)| {
+        Some(TradeoffPoint {
+            c,
+            jt_comfort: ratio(Some(ec), Some(ref_c))?,
+            jt_roadholding: ratio(Some(erh), Some(ref_rh))?,
+        })
+    };
+    let mut points: Vec<TradeoffPoint> = sweep
+        .c
+        .iter()
+        .zip(&sweep.points)
+        .filter_map(|(c, p)| normalise(*c, analysis::frequency_energies(p.as_ref()?, s)))
+        .collect();
+    points.sort_by(|a, b| a.c.total_cmp(&b.c));
+    let swept_vehicle = &project.variants[tradeoff_variant(project)?].vehicle;
+    let landmarks = project
+        .variants
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| &v.vehicle == swept_vehicle)
+        .filter_map(|(i, v)| match v.damper {
+            Damper::Passive { c } => {
+                let (e, _) = freq[i]?;
+                Some(Landmark {
+                    name: v.name.clone(),
+                    point: normalise(c, e)?,
+                })
+            }
+            Damper::SemiActive { .. } => None,
+        })
+        .collect();
+    Some(TradeoffCurve {
+        vehicle: sweep.vehicle.clone(),
+        points,
+        landmarks,
+        stale: stale || ref_stale,
+        complete: !stale && sweep.complete(),
+    })
+}
