@@ -43,12 +43,25 @@ fn write_project(dir: &Path, name: &str, p: &Project) -> PathBuf {
 }
 
 fn harness_with(startup: Startup) -> Harness<'static, WorkbenchApp> {
+    // Runs start from the tests, except where a test turns auto-run on.
+    let startup = Startup {
+        auto_run: startup.auto_run.or(Some(false)),
+        ..startup
+    };
     let mut h = Harness::builder()
         .with_size(SIZE)
         .build_eframe(move |cc| WorkbenchApp::new(cc, startup));
     h.state_mut().prefs_mut().show_frame_time = false;
     h.step();
     h
+}
+
+/// Names of the variants whose jobs started since `from` ("passive sweep" for the sweep).
+fn started_since(h: &Harness<'_, WorkbenchApp>, from: usize) -> Vec<(String, Analysis)> {
+    h.state().jobs_started()[from..]
+        .iter()
+        .map(|(v, a)| (v.clone().unwrap_or_else(|| "passive sweep".into()), *a))
+        .collect()
 }
 
 fn harness_on(path: &Path) -> Harness<'static, WorkbenchApp> {
@@ -143,10 +156,9 @@ fn opens_runs_and_every_tab_shows_its_plot() {
         }
     }
     // The indexes of the reference are exactly 1.
-    let p = h.state().project().clone();
-    let r = suspension_workbench::app::results::reference_index(&p).expect("reference");
-    let ix = suspension_workbench::app::results::indexes(h.state().results(), &p, r);
-    for v in ix.values() {
+    let r = h.state().results().reference.expect("reference");
+    let ix = h.state().results().variants[r].indexes;
+    for v in [ix.jt_comfort, ix.jt_roadholding, ix.j_comfort, ix.j_roadholding] {
         assert!((v.expect("index computed") - 1.0).abs() < 1e-12);
     }
 }
@@ -157,7 +169,7 @@ fn editing_one_variant_reruns_only_that_variant() {
     let path = write_project(dir.path(), "p.ron", &coarse_project());
     let mut h = harness_on(&path);
     run_all_and_wait(&mut h);
-    let before = h.state().results().computed_log.len();
+    let before = h.state().jobs_started().len();
     let i = h
         .state()
         .project()
@@ -194,16 +206,13 @@ fn editing_one_variant_reruns_only_that_variant() {
     open_tab(&mut h, Tab::Indexes);
     assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
     open_tab(&mut h, Tab::ComfortFr);
-    let shown = h
-        .state()
-        .results()
-        .shown(h.state().project(), i, Analysis::Alg1)
-        .expect("old result shown");
-    assert!(shown.stale);
+    let shown = &h.state().results().variants[i];
+    assert!(shown.alg1.is_some() && shown.alg1_stale, "old result shown, stale");
 
     run_all_and_wait(&mut h);
-    let log = &h.state().results().computed_log[before..];
+    let log = started_since(&h, before);
     assert!(!log.is_empty());
+    // Only the edited variant's jobs: not the others', not the passive sweep.
     assert!(
         log.iter().all(|(name, _)| name == "skyhook"),
         "re-ran {log:?}"
@@ -216,9 +225,9 @@ fn editing_one_variant_reruns_only_that_variant() {
     h.step();
     h.step();
     assert!(!h.state().is_dirty(), "undo restores the saved project");
-    let n = h.state().results().computed_log.len();
+    let n = h.state().jobs_started().len();
     run_all_and_wait(&mut h);
-    assert_eq!(h.state().results().computed_log.len(), n);
+    assert_eq!(h.state().jobs_started().len(), n);
     assert_eq!(h.state().status(), "Every result is up to date.");
 }
 
@@ -239,19 +248,20 @@ fn run_selected_runs_that_variant_and_the_reference() {
     h.step();
     h.step();
     step_until(&mut h, Duration::from_secs(120), |a| !a.is_running());
-    let names: std::collections::BTreeSet<&str> = h
-        .state()
-        .results()
-        .computed_log
-        .iter()
-        .map(|(n, _)| n.as_str())
-        .collect();
-    let expected: std::collections::BTreeSet<&str> =
-        ["skyhook", p.settings.reference.as_str()].into();
+    let names: std::collections::BTreeSet<String> =
+        started_since(&h, 0).into_iter().map(|(n, _)| n).collect();
+    let expected: std::collections::BTreeSet<String> =
+        ["skyhook".to_string(), p.settings.reference.clone()].into();
     assert_eq!(names, expected);
-    let ix = suspension_workbench::app::results::indexes(h.state().results(), &p, i);
-    assert!(ix.values().iter().all(|v| v.is_some()), "{ix:?}");
-    assert!(!ix.stale);
+    let r = &h.state().results().variants[i];
+    let ix = r.indexes;
+    assert!(
+        [ix.jt_comfort, ix.jt_roadholding, ix.j_comfort, ix.j_roadholding]
+            .iter()
+            .all(|v| v.is_some()),
+        "{ix:?}"
+    );
+    assert!(!r.indexes_stale);
 }
 
 #[test]
@@ -261,7 +271,7 @@ fn auto_run_re_runs_what_an_edit_changed() {
     let mut h = harness_on(&path);
     run_all_and_wait(&mut h);
     h.state_mut().set_auto_run(true);
-    let before = h.state().results().computed_log.len();
+    let before = h.state().jobs_started().len();
     let Damper::Passive { c } = h.state().project().variants[0].damper else {
         panic!("first variant is passive")
     };
@@ -269,13 +279,14 @@ fn auto_run_re_runs_what_an_edit_changed() {
         0,
         Damper::Passive { c: c * 1.1 },
     )));
-    // It starts after a short pause, then re-runs that variant only.
-    step_until(&mut h, Duration::from_secs(5), |a| {
-        a.is_running() || a.results().computed_log.len() > before
-    });
+    // A committed edit starts the run in the same frame.
+    h.step();
+    assert!(h.state().is_running(), "{}", h.state().status());
     step_until(&mut h, Duration::from_secs(120), |a| !a.is_running());
     let name = h.state().project().variants[0].name.clone();
-    let log = &h.state().results().computed_log[before..];
+    let log = started_since(&h, before);
+    // Variant 0 is the reference and passive: its own jobs, and the sweep's only if a
+    // passive input of the swept vehicle changed (it did not: the sweep is by damping).
     assert!(
         !log.is_empty() && log.iter().all(|(n, _)| n == &name),
         "{log:?}"
@@ -577,11 +588,15 @@ fn every_tab_exports_its_data_as_csv() {
     run_all_and_wait(&mut h);
     let p = h.state().project().clone();
     let n = p.variants.len();
-    let opts = suspension_workbench::app::plots::ViewOptions::default();
     for tab in Tab::ALL {
-        let csv = suspension_workbench::app::plots::tab_csv(tab, &p, h.state().results(), &opts);
+        let csv = suspension_workbench::app::views::tab_csv(tab, &p, h.state().results());
         let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
-        assert!(lines.len() > n, "{tab:?}: {} lines", lines.len());
+        let rows = if tab == Tab::Tradeoff {
+            p.settings.tradeoff.points
+        } else {
+            n
+        };
+        assert!(lines.len() > rows, "{tab:?}: {} lines", lines.len());
         let cols = csv_fields(lines[0]);
         for l in &lines[1..] {
             assert_eq!(csv_fields(l), cols, "{tab:?}: {l}");
@@ -617,6 +632,7 @@ fn snapshots_of_comfort_indexes_and_tradeoff() {
     let startup = Startup {
         path: Some(path),
         fresh_prefs: true,
+        auto_run: Some(false),
         ..Default::default()
     };
     let mut h = Harness::builder()
@@ -743,7 +759,8 @@ fn a_new_run_keeps_the_work_it_still_wants() {
     h.step();
     let project = h.state().project().clone();
     let noise_key = |p: &Project, i: usize| {
-        suspension_workbench::runner::cache_key(p, i, suspension_workbench::runner::Analysis::Noise)
+        suspension_workbench::pipeline::variant_key(p, i, suspension_workbench::pipeline::ResultKind::Noise)
+            .expect("key")
     };
     let kept = noise_key(&project, 0);
     assert!(
@@ -813,4 +830,249 @@ fn a_variant_is_renamed_when_editing_ends_not_on_every_key() {
     h.state_mut().push(Command::Undo);
     h.step();
     assert_eq!(h.state().project().variants[0].name, old);
+}
+
+// ------------------------------------------------------------------------------------------
+// Edits that mean what the user typed; input visible in the next frame; small windows
+
+fn semi_active_index(p: &Project, name: &str) -> usize {
+    p.variants
+        .iter()
+        .position(|v| v.name == name)
+        .expect("variant in the project")
+}
+
+fn c_max_of(p: &Project, i: usize) -> f64 {
+    match p.variants[i].damper {
+        Damper::SemiActive { c_max, .. } => c_max,
+        Damper::Passive { .. } => panic!("semi-active variant expected"),
+    }
+}
+
+/// Select the text of the field labelled `label` and type `text` one key per frame.
+fn type_into(h: &mut Harness<'_, WorkbenchApp>, label: &str, text: &str) {
+    h.get_by_label(label).focus();
+    h.step();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.step();
+    for ch in text.chars() {
+        h.get_by_label(label).type_text(&ch.to_string());
+        h.step();
+    }
+}
+
+#[test]
+fn typing_5000_key_by_key_into_c_max_gives_5000_and_runs_only_after_the_commit() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        auto_run: Some(true),
+        ..Default::default()
+    });
+    let i = semi_active_index(h.state().project(), "skyhook");
+    h.state_mut().push(Command::Select(
+        suspension_workbench::app::commands::Selection::Variant(i),
+    ));
+    h.step();
+    h.step();
+    let before = c_max_of(h.state().project(), i);
+    assert_ne!(before, 5000.0);
+    type_into(&mut h, "c_max", "5000");
+    // Nothing applied, nothing run while typing ("5" alone would be below c_min).
+    assert_eq!(c_max_of(h.state().project(), i), before, "applied per keystroke");
+    assert!(h.state().jobs_started().is_empty(), "a run started before the commit");
+    assert!(!h.state().is_dirty());
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(c_max_of(h.state().project(), i), 5000.0);
+    // The committed edit runs at once: the edited variant's jobs, first.
+    let started = h.state().jobs_started();
+    assert!(!started.is_empty(), "no run after the commit");
+    assert_eq!(started[0].0.as_deref(), Some("skyhook"));
+    h.state_mut().push(Command::Cancel);
+    h.step();
+}
+
+#[test]
+fn a_negative_body_mass_is_refused_with_its_message_at_the_field() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        auto_run: Some(true),
+        ..Default::default()
+    });
+    h.state_mut().push(Command::Select(
+        suspension_workbench::app::commands::Selection::Vehicle(0),
+    ));
+    h.step();
+    h.step();
+    let before = h.state().project().vehicles[0].m_body_kg;
+    type_into(&mut h, "Sprung mass M", "-5");
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    // Not clamped, not applied, not run: the project keeps its mass...
+    assert_eq!(h.state().project().vehicles[0].m_body_kg, before);
+    assert!(!h.state().is_dirty());
+    assert!(h.state().jobs_started().is_empty());
+    // ...and the validator's message for that field stands beside it.
+    let mut p = h.state().project().clone();
+    p.vehicles[0].m_body_kg = -5.0;
+    let issue = project::validate(&p)
+        .into_iter()
+        .find(|x| x.path == "vehicles[0].m_body_kg")
+        .expect("the validator refuses a negative mass");
+    let shown = h.query_all_by_label_contains(&issue.message).count();
+    assert!(shown > 0, "message not shown: {}", issue.message);
+    // A valid value typed next is applied.
+    type_into(&mut h, "Sprung mass M", "120");
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(h.state().project().vehicles[0].m_body_kg, 120.0);
+    h.state_mut().push(Command::Cancel);
+    h.step();
+}
+
+#[test]
+fn a_cross_field_rule_is_reported_at_the_field_changed() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    let i = semi_active_index(h.state().project(), "skyhook");
+    h.state_mut().push(Command::Select(
+        suspension_workbench::app::commands::Selection::Variant(i),
+    ));
+    h.step();
+    h.step();
+    let before = c_max_of(h.state().project(), i);
+    type_into(&mut h, "c_max", "5");
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(c_max_of(h.state().project(), i), before, "c_max below c_min applied");
+    assert!(
+        h.query_all_by_label_contains("must not exceed c_max").count() > 0,
+        "the c_min <= c_max rule is not shown"
+    );
+}
+
+#[test]
+fn a_click_takes_effect_in_the_frame_it_happens() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    // A tab click draws the new tab in the same frame.
+    h.get_by_label(Tab::Indexes.label()).click();
+    h.step();
+    assert_eq!(h.state().tab(), Tab::Indexes);
+    assert!(
+        h.query_by_label_contains("below 1 is better").is_some(),
+        "the Indexes tab was not drawn in the frame of the click"
+    );
+    // Undo from the menu: the edit is gone in the frame of the click.
+    let n = h.state().project().variants.len();
+    h.state_mut().push(Command::Edit(Edit::AddVariant));
+    h.step();
+    assert_eq!(h.state().project().variants.len(), n + 1);
+    h.get_by_label("Edit").click();
+    h.step();
+    h.step();
+    h.get_by_label_contains("Undo").click();
+    h.step();
+    assert_eq!(h.state().project().variants.len(), n, "undo waited for more input");
+    // Confirming Discard in the unsaved-changes prompt acts at once and asks for the
+    // frame that shows it.
+    h.state_mut().push(Command::Edit(Edit::AddVariant));
+    h.step();
+    h.state_mut().push(Command::New);
+    h.step();
+    h.step();
+    h.get_by_label("Discard").click();
+    h.step();
+    assert!(!h.state().is_dirty(), "the new project replaced the edited one");
+    assert!(h.ctx.has_requested_repaint(), "no repaint requested after the click");
+}
+
+#[test]
+fn cli_and_window_write_the_same_tables() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let p = coarse_project();
+    let path = write_project(dir.path(), "p.ron", &p);
+    let out = dir.path().join("out");
+    let args: Vec<String> = [
+        "run",
+        path.to_str().expect("utf-8 path"),
+        "--out",
+        out.to_str().expect("utf-8 path"),
+        "--only",
+        "alg1,noise,bump,tradeoff",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    assert_eq!(suspension_workbench::cli::run(&args), 0);
+    let mut h = harness_on(&path);
+    run_all_and_wait(&mut h);
+    let r = h.state().results();
+    for (tab, file) in [
+        (Tab::Indexes, "indexes.csv"),
+        (Tab::ComfortFr, "fr_alg1.csv"),
+        (Tab::Tradeoff, "tradeoff.csv"),
+        (Tab::Checks, "summary.csv"),
+    ] {
+        let cli = std::fs::read_to_string(out.join(file)).expect("CLI file");
+        let gui = suspension_workbench::app::views::tab_csv(tab, &p, r);
+        assert_eq!(gui, cli, "{file}: the window and the command line disagree");
+    }
+}
+
+fn small_snapshot(name: &str, tab: Tab) {
+    let Some(renderer) = wgpu_renderer() else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "book-motorcycle.ron", &coarse_project());
+    let startup = Startup {
+        path: Some(path),
+        fresh_prefs: true,
+        auto_run: Some(false),
+        ..Default::default()
+    };
+    let mut h = Harness::builder()
+        .with_size([1024.0, 700.0])
+        .renderer(renderer)
+        .build_eframe(move |cc| WorkbenchApp::new(cc, startup));
+    h.state_mut().prefs_mut().show_frame_time = false;
+    h.step();
+    run_all_and_wait(&mut h);
+    open_tab(&mut h, tab);
+    h.state_mut().set_status("Run finished.");
+    h.remove_cursor();
+    h.step();
+    h.step();
+    // Every control of the tab row is inside the window.
+    for label in ["PNG", "CSV", "Checks"] {
+        let r = h.get_by_label(label).rect();
+        assert!(r.max.x <= 1024.0 && r.max.y <= 700.0, "{label} outside: {r:?}");
+    }
+    let opts = egui_kittest::SnapshotOptions::new()
+        .threshold(2.0)
+        .max_failed_pixels(400);
+    h.snapshot_options(name, &opts);
+}
+
+#[test]
+fn snapshot_of_the_checks_tab_at_1024_by_700() {
+    small_snapshot("checks_1024x700", Tab::Checks);
+}
+
+#[test]
+fn snapshot_of_the_indexes_tab_at_1024_by_700() {
+    small_snapshot("indexes_1024x700", Tab::Indexes);
 }

@@ -52,7 +52,7 @@ impl Default for Prefs {
         Prefs {
             recent: Vec::new(),
             dark: true,
-            auto_run: false,
+            auto_run: true,
             tab: Tab::ComfortFr,
             view: ViewOptions::default(),
             show_frame_time: true,
@@ -73,6 +73,8 @@ pub struct Startup {
     pub fresh_prefs: bool,
     /// Ask for paths with the in-app field instead of the system file dialog.
     pub in_app_file_prompt: bool,
+    /// Override the stored auto-run preference (tests start with it off).
+    pub auto_run: Option<bool>,
 }
 
 struct UndoEntry {
@@ -154,6 +156,10 @@ impl WorkbenchApp {
                 .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
                 .unwrap_or_default()
         };
+        let mut prefs = prefs;
+        if let Some(a) = startup.auto_run {
+            prefs.auto_run = a;
+        }
         let project = startup
             .project
             .unwrap_or_else(project::examples::default_project);
@@ -223,6 +229,10 @@ impl WorkbenchApp {
     }
     pub fn runs(&self) -> &Runs {
         &self.runs
+    }
+    /// Every job started so far, as (variant, analysis); the trade-off sweep's have none.
+    pub fn jobs_started(&self) -> &[(Option<String>, Analysis)] {
+        &self.runs.started_log
     }
     pub fn is_running(&self) -> bool {
         self.runs.is_running()
@@ -1011,11 +1021,14 @@ impl WorkbenchApp {
         ui.horizontal(|ui| {
             let err = widgets::error_color(ui);
             let status_width = (ui.available_width() - 260.0).max(120.0);
-            ui.add_sized(
-                [status_width, ui.spacing().interact_size.y],
-                egui::Label::new(&self.status).truncate(),
-            )
-            .on_hover_text(&self.status);
+            ui.allocate_ui_with_layout(
+                egui::vec2(status_width, ui.spacing().interact_size.y),
+                egui::Layout::left_to_right(egui::Align::Center),
+                |ui| {
+                    ui.add(egui::Label::new(&self.status).truncate())
+                        .on_hover_text(&self.status);
+                },
+            );
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 if self.prefs.show_frame_time {
                     ui.label(

@@ -426,7 +426,7 @@ fn vehicle_editor(
                 .changed();
             ui.end_row();
             if ch {
-                out.push(Command::Edit(Edit::SetVehicle(i, Box::new(v))));
+                super::widgets::commit(ui, p, Edit::SetVehicle(i, Box::new(v)), out);
             }
         });
     let body = (v0.k_spring_n_per_m * v0.k_tire_n_per_m
@@ -613,7 +613,7 @@ fn variant_editor(
             }
         }
         if ch {
-            out.push(Command::Edit(Edit::SetDamper(i, d)));
+            super::widgets::commit(ui, p, Edit::SetDamper(i, d), out);
         }
     });
     leftover_issues(ui, issues, &pre, &paths);
@@ -1020,7 +1020,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 });
         });
     if ch {
-        out.push(Command::Edit(Edit::SetSettings(Box::new(s))));
+        super::widgets::commit(ui, p, Edit::SetSettings(Box::new(s)), out);
     }
     let known: Vec<String> = issues
         .iter()

@@ -5,7 +5,89 @@ use std::ops::RangeInclusive;
 
 use egui::{Color32, DragValue, RichText, Ui};
 
-use crate::project::ValidationIssue;
+use super::commands::{Command, Edit};
+use crate::project::{Project, ValidationIssue, validate};
+
+/// A typed value the validation refused: it stays in its field, marked, with the message
+/// beside it, and the project keeps its value (nothing runs on it).
+#[derive(Clone, Debug)]
+struct Refused {
+    /// The value as typed, in the field's units.
+    shown: f64,
+    /// The project's value (SI) when it was refused; another change of it (undo, a load)
+    /// drops the refused value.
+    doc_si: f64,
+    message: String,
+}
+
+fn refused_id(path: &str) -> egui::Id {
+    egui::Id::unique(("refused-value", path))
+}
+
+fn refused(ui: &Ui, path: &str, doc_si: f64) -> Option<Refused> {
+    let id = refused_id(path);
+    let r: Refused = ui.data(|d| d.get_temp(id))?;
+    if r.doc_si.to_bits() != doc_si.to_bits() {
+        ui.data_mut(|d| d.remove::<Refused>(id));
+        return None;
+    }
+    Some(r)
+}
+
+/// The last field changed in this frame: path, value shown (field units), project value (SI).
+#[derive(Clone, Debug)]
+struct FieldChange {
+    path: String,
+    shown: f64,
+    doc_si: f64,
+    dragged: bool,
+}
+
+fn note_change(ui: &Ui, path: &str, shown: f64, doc_si: f64, dragged: bool) {
+    let c = FieldChange {
+        path: path.to_string(),
+        shown,
+        doc_si,
+        dragged,
+    };
+    ui.data_mut(|d| d.insert_temp(egui::Id::unique("field-change"), c));
+}
+
+/// Commit `edit` made by the field that changed in this frame: a typed value that the
+/// validation rejects at that field (or at a rule that involves it, such as
+/// `c_min <= c_max`) is refused and stays in the field with the message; anything else is
+/// pushed as a command. Drags always commit (they stay inside the field's range).
+pub fn commit(ui: &Ui, p: &Project, edit: Edit, out: &mut Vec<Command>) {
+    let id = egui::Id::unique("field-change");
+    let change: Option<FieldChange> = ui.data_mut(|d| {
+        let c = d.get_temp(id);
+        d.remove::<FieldChange>(id);
+        c
+    });
+    if let Some(c) = &change
+        && !c.dragged
+    {
+        let mut candidate = p.clone();
+        if edit.clone().apply(&mut candidate).is_ok() {
+            let here: Vec<String> = validate(&candidate)
+                .into_iter()
+                .filter(|i| i.concerns(&c.path))
+                .map(|i| i.message)
+                .collect();
+            if !here.is_empty() {
+                let r = Refused {
+                    shown: c.shown,
+                    doc_si: c.doc_si,
+                    message: format!("not applied: {}", here.join("; ")),
+                };
+                ui.data_mut(|d| d.insert_temp(refused_id(&c.path), r));
+                return;
+            }
+        }
+        ui.data_mut(|d| d.remove::<Refused>(refused_id(&c.path)));
+    }
+    out.push(Command::Edit(edit));
+}
 
 pub fn error_color(ui: &Ui) -> Color32 {
     if ui.visuals().dark_mode {
@@ -148,8 +230,11 @@ fn outline_invalid(ui: &Ui, r: &egui::Response) {
 
 /// The messages of `path`, on one line beside the field (elided, full text on hover), so
 /// that a message appearing never moves a field.
-fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], path: &str) {
-    let text: Vec<&str> = issues_at(issues, path).map(|i| i.message.as_str()).collect();
+fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], path: &str, refused: Option<&str>) {
+    let text: Vec<&str> = refused
+        .into_iter()
+        .chain(issues_at(issues, path).map(|i| i.message.as_str()))
+        .collect();
     if text.is_empty() {
         return;
     }
@@ -161,7 +246,8 @@ fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], path: &str) {
     .on_hover_text(full);
 }
 
-/// A grid row for a SI `f64`; returns true when the user changed it.
+/// A grid row for a SI `f64`; returns true when the user changed it (then the caller
+/// commits the edit with [`commit`]).
 pub fn num_row(
     ui: &mut Ui,
     issues: &[ValidationIssue],
@@ -171,20 +257,22 @@ pub fn num_row(
 ) -> bool {
     let tip = range_text(&spec);
     let l = ui.label(spec.label).on_hover_text(&tip);
-    let mut shown = *value * spec.scale;
+    let refused = refused(ui, path, *value);
+    let mut shown = refused.as_ref().map_or(*value * spec.scale, |r| r.shown);
     let before = shown;
-    let invalid = issues_at(issues, path).next().is_some();
+    let invalid = refused.is_some() || issues_at(issues, path).next().is_some();
     let r = ui
         .horizontal(|ui| {
             let r = drag(ui, &spec, &mut shown, invalid)
                 .on_hover_text(&tip)
                 .labelled_by(l.id);
-            message_beside(ui, issues, path);
+            message_beside(ui, issues, path, refused.as_ref().map(|r| r.message.as_str()));
             r
         })
         .inner;
     ui.end_row();
-    if (r.changed() || shown != before) && shown.is_finite() && shown != before {
+    if shown.is_finite() && shown != before {
+        note_change(ui, path, shown, *value, r.dragged());
         *value = shown / spec.scale;
         return true;
     }
@@ -212,19 +300,23 @@ pub fn opt_row(
         changed = true;
     }
     ui.horizontal(|ui| {
+        let mut message = None;
         if let Some(v) = value {
-            let mut shown = *v * spec.scale;
+            let refused = refused(ui, path, *v);
+            let mut shown = refused.as_ref().map_or(*v * spec.scale, |r| r.shown);
             let before = shown;
-            let invalid = issues_at(issues, path).next().is_some();
-            drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
+            let invalid = refused.is_some() || issues_at(issues, path).next().is_some();
+            let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
             if shown.is_finite() && shown != before {
+                note_change(ui, path, shown, *v, r.dragged());
                 *v = shown / spec.scale;
                 changed = true;
             }
+            message = refused.map(|r| r.message);
         } else {
             ui.label(RichText::new("off").weak());
         }
-        message_beside(ui, issues, path);
+        message_beside(ui, issues, path, message.as_deref());
     });
     ui.end_row();
     changed
@@ -269,7 +361,10 @@ pub fn int_row<T: egui::emath::Numeric>(
         if invalid {
             outline_invalid(ui, &r);
         }
-        message_beside(ui, issues, path);
+        if value.to_f64() != before {
+            note_change(ui, path, value.to_f64(), before, r.dragged());
+        }
+        message_beside(ui, issues, path, None);
     });
     ui.end_row();
     value.to_f64() != before

@@ -144,14 +144,13 @@ pub fn thin_minmax(t: &[f64], y: &[f64], t0: f64, t1: f64, columns: usize, scale
             .collect();
     }
     let width = (t1 - t0) / columns as f64;
-    let mut out = Vec::with_capacity(2 * columns + 4);
+    let column = |x: f64| ((x - t0) / width).floor().clamp(-1.0, columns as f64) as i64;
+    let mut out = Vec::with_capacity(2 * columns + 8);
     let mut k = lo;
     while k < hi {
-        let col = ((t[k] - t0) / width).floor();
-        let end_t = t0 + (col + 1.0) * width;
-        let start = k;
+        let col = column(t[k]);
         let (mut kmin, mut kmax) = (k, k);
-        while k < hi && (t[k] < end_t || k == start) {
+        while k < hi && column(t[k]) == col {
             if y[k] < y[kmin] || !y[kmin].is_finite() {
                 kmin = k;
             }
@@ -166,7 +165,7 @@ pub fn thin_minmax(t: &[f64], y: &[f64], t0: f64, t1: f64, columns: usize, scale
                 out.push([t[j], y[j] * scale]);
             }
         }
-        if a == b {
+        if a == b && y[a].is_finite() {
             out.pop();
         }
     }

@@ -52,7 +52,7 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
     }
     let n = rows.len().max(1) as f64;
     let width = 0.8 / n;
-    let h = (cx.size.y - 260.0).clamp(200.0, 520.0);
+    let h = (cx.size.y - 80.0 - 24.0 * (rows.len() as f32 + 1.0)).clamp(200.0, 520.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
         let id = plot_id(&mut to, "indexes");
