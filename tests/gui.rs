@@ -525,14 +525,13 @@ fn opening_with_unsaved_changes_asks_then_prompts_for_the_file() {
     assert!(h.query_by_label("Unsaved changes").is_some());
     h.get_by_label("Discard").click();
     h.run_steps(5);
-    // No dialog service here: the in-app path field asks for the file.
+    // No dialog service here: the in-app file browser asks for the file (a full path can be
+    // typed into its name field).
     assert!(h.query_by_label("Open project").is_some());
     assert!(h.state().is_dirty(), "nothing replaced yet");
-    let field = h.get_by_label("No file dialog service is available; type the path:");
-    field.focus();
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.get_by_label("File name (or a full path):").focus();
     h.run_steps(1);
-    h.get_by_label("No file dialog service is available; type the path:")
+    h.get_by_label("File name (or a full path):")
         .type_text(&path.display().to_string());
     h.run_steps(2);
     h.get_by_label("OK").click();
@@ -1075,4 +1074,28 @@ fn snapshot_of_the_checks_tab_at_1024_by_700() {
 #[test]
 fn snapshot_of_the_indexes_tab_at_1024_by_700() {
     small_snapshot("indexes_1024x700", Tab::Indexes);
+}
+
+#[test]
+fn the_in_app_file_browser_lists_the_project_folder_and_opens_a_click() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut other = coarse_project();
+    other.name = "other".into();
+    write_project(dir.path(), "other.ron", &other);
+    let first = write_project(dir.path(), "first.ron", &coarse_project());
+    std::fs::create_dir(dir.path().join("sub")).expect("sub folder");
+    let mut h = harness_with(Startup {
+        path: Some(first),
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+    h.run_steps(3);
+    assert!(h.query_by_label("sub/").is_some(), "folders are listed");
+    h.get_by_label("other.ron").click();
+    h.run_steps(2);
+    h.get_by_label("OK").click();
+    h.run_steps(3);
+    assert_eq!(h.state().project().name, "other");
 }

@@ -1,6 +1,8 @@
 //! File dialogs that never block the UI: rfd runs on its own thread and sends the path back.
 //! Where no dialog service exists (a bare X session without the xdg portal, rfd errors or
-//! returns at once) the app falls back to an in-app path field.
+//! returns at once) the app falls back to its own file browser: folders and matching files
+//! of the suggested folder, a name field, up and into folders. (The kept egui file-dialog
+//! crates follow an older egui than this program's.)
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -44,7 +46,79 @@ impl Purpose {
 #[derive(Clone, Debug)]
 pub struct PathPrompt {
     pub purpose: Purpose,
+    /// The path typed or picked (a file name alone is taken inside `dir`).
     pub text: String,
+    /// The folder listed.
+    pub dir: PathBuf,
+    /// Folders and matching files of `dir`: (name, is a folder), folders first.
+    entries: Vec<(String, bool)>,
+    listed: Option<PathBuf>,
+}
+
+impl PathPrompt {
+    pub fn new(purpose: Purpose, suggested: &Path) -> PathPrompt {
+        let folder = if suggested.is_dir() {
+            Some(suggested)
+        } else {
+            suggested.parent()
+        };
+        let dir = folder
+            .filter(|d| d.is_dir())
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| std::env::current_dir().unwrap_or_default());
+        let text = if purpose == Purpose::Open {
+            String::new()
+        } else {
+            suggested
+                .file_name()
+                .map(|f| f.to_string_lossy().to_string())
+                .unwrap_or_default()
+        };
+        PathPrompt {
+            purpose,
+            text,
+            dir,
+            entries: Vec::new(),
+            listed: None,
+        }
+    }
+
+    /// The path the prompt stands for: the text, inside `dir` unless it is absolute.
+    pub fn path(&self) -> Option<PathBuf> {
+        let t = self.text.trim();
+        if t.is_empty() {
+            return None;
+        }
+        let p = PathBuf::from(t);
+        Some(if p.is_absolute() { p } else { self.dir.join(p) })
+    }
+
+    fn list(&mut self) {
+        if self.listed.as_ref() == Some(&self.dir) {
+            return;
+        }
+        let ext = self.purpose.extension();
+        let mut entries: Vec<(String, bool)> = std::fs::read_dir(&self.dir)
+            .map(|rd| {
+                rd.flatten()
+                    .filter_map(|e| {
+                        let name = e.file_name().to_string_lossy().to_string();
+                        if name.starts_with('.') {
+                            return None;
+                        }
+                        let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+                        let matches = Path::new(&name)
+                            .extension()
+                            .is_some_and(|x| x.eq_ignore_ascii_case(ext));
+                        (is_dir || matches).then_some((name, is_dir))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        entries.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.to_lowercase().cmp(&b.0.to_lowercase())));
+        self.entries = entries;
+        self.listed = Some(self.dir.clone());
+    }
 }
 
 struct Answer {
@@ -84,10 +158,7 @@ impl Dialogs {
             return;
         }
         if self.no_service {
-            self.prompt = Some(PathPrompt {
-                purpose,
-                text: suggested.display().to_string(),
-            });
+            self.prompt = Some(PathPrompt::new(purpose, suggested));
             return;
         }
         self.pending = Some(purpose);
@@ -122,50 +193,99 @@ impl Dialogs {
             None => {
                 if answer.elapsed < Duration::from_millis(400) {
                     self.no_service = true;
-                    self.prompt = Some(PathPrompt {
-                        purpose: answer.purpose,
-                        text: suggested(answer.purpose).display().to_string(),
-                    });
+                    self.prompt = Some(PathPrompt::new(answer.purpose, &suggested(answer.purpose)));
                 }
                 None
             }
         }
     }
 
-    /// Draw the in-app prompt; returns the accepted path.
+    /// Draw the in-app file browser; returns the accepted path.
     pub fn prompt_ui(&mut self, ctx: &egui::Context) -> Option<(Purpose, PathBuf)> {
         let prompt = self.prompt.as_mut()?;
+        prompt.list();
         let mut accepted = None;
         let mut close = false;
+        let mut go_to: Option<PathBuf> = None;
         egui::Modal::new(egui::Id::unique("path-prompt")).show(ctx, |ui| {
-            ui.set_width(520.0);
+            ui.set_width(560.0);
             ui.heading(prompt.purpose.title());
-            let label = ui.label("No file dialog service is available; type the path:");
+            ui.horizontal(|ui| {
+                if ui
+                    .add_enabled(prompt.dir.parent().is_some(), egui::Button::new("Up"))
+                    .on_hover_text("The parent folder")
+                    .clicked()
+                {
+                    go_to = prompt.dir.parent().map(Path::to_path_buf);
+                }
+                ui.add(egui::Label::new(prompt.dir.display().to_string()).truncate());
+            });
+            egui::ScrollArea::vertical()
+                .max_height(260.0)
+                .auto_shrink([false, true])
+                .show(ui, |ui| {
+                    if prompt.entries.is_empty() {
+                        ui.label(
+                            egui::RichText::new(format!(
+                                "(no folders or .{} files here)",
+                                prompt.purpose.extension()
+                            ))
+                            .weak(),
+                        );
+                    }
+                    for (name, is_dir) in &prompt.entries {
+                        let label = if *is_dir {
+                            format!("{name}/")
+                        } else {
+                            name.clone()
+                        };
+                        let r = ui.selectable_label(!is_dir && prompt.text == *name, label);
+                        if r.clicked() {
+                            if *is_dir {
+                                go_to = Some(prompt.dir.join(name));
+                            } else {
+                                prompt.text = name.clone();
+                            }
+                        }
+                        if r.double_clicked() && !is_dir {
+                            accepted = prompt.path();
+                        }
+                    }
+                });
+            let label = ui.label("File name (or a full path):");
             let r = ui
-                .add(egui::TextEdit::singleline(&mut prompt.text).desired_width(500.0))
+                .add(egui::TextEdit::singleline(&mut prompt.text).desired_width(540.0))
                 .labelled_by(label.id);
             let enter = r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-            r.request_focus();
+            if ui.memory(|m| m.focused().is_none()) {
+                r.request_focus();
+            }
             ui.horizontal(|ui| {
                 if ui.button("OK").clicked() || enter {
-                    let t = prompt.text.trim();
-                    if !t.is_empty() {
-                        accepted = Some((
-                            prompt.purpose,
-                            with_extension(PathBuf::from(t), prompt.purpose),
-                        ));
-                    }
-                    close = true;
+                    accepted = prompt.path();
+                    close = accepted.is_some();
                 }
                 if ui.button("Cancel").clicked() || ui.input(|i| i.key_pressed(egui::Key::Escape)) {
                     close = true;
                 }
             });
         });
-        if close {
+        if let Some(d) = go_to {
+            prompt.dir = d;
+        }
+        // A folder typed and accepted is entered, not returned.
+        if let Some(p) = &accepted
+            && p.is_dir()
+        {
+            prompt.dir = p.clone();
+            prompt.text.clear();
+            return None;
+        }
+        let purpose = prompt.purpose;
+        if close || accepted.is_some() {
             self.prompt = None;
         }
-        accepted
+        accepted.map(|p| (purpose, with_extension(p, purpose)))
     }
 }
 
@@ -182,10 +302,27 @@ fn with_extension(p: PathBuf, purpose: Purpose) -> PathBuf {
     {
         p
     } else {
-        let mut s = p.into_os_string();
-        s.push(".");
-        s.push(purpose.extension());
-        PathBuf::from(s)
+        // "project." gets "project.ron", not "project..ron".
+        let s = p.to_string_lossy();
+        let stem = s.trim_end_matches('.');
+        PathBuf::from(format!("{stem}.{}", purpose.extension()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_extension_is_added_once() {
+        let p = |s: &str| with_extension(PathBuf::from(s), Purpose::SaveAs);
+        assert_eq!(p("a/project"), PathBuf::from("a/project.ron"));
+        assert_eq!(p("a/project."), PathBuf::from("a/project.ron"));
+        assert_eq!(p("a/project.RON"), PathBuf::from("a/project.RON"));
+        assert_eq!(
+            with_extension(PathBuf::from("plot"), Purpose::ExportPlotPng),
+            PathBuf::from("plot.png")
+        );
     }
 }
 

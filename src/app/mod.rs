@@ -294,14 +294,25 @@ impl WorkbenchApp {
             .as_ref()
             .and_then(|p| p.file_name())
             .map(|f| f.to_string_lossy().to_string())
-            .unwrap_or_else(|| "Untitled".into())
+            .unwrap_or_else(|| {
+                if self.project.name.trim().is_empty() {
+                    "Untitled".into()
+                } else {
+                    self.project.name.clone()
+                }
+            })
     }
 
     fn suggested_path(&self, purpose: Purpose) -> PathBuf {
+        // The project's folder; for the embedded project, the folder of the file opened
+        // last, else the home folder (not the program's working directory).
         let dir = self
             .path
             .as_ref()
+            .or(self.prefs.recent.first())
             .and_then(|p| p.parent().map(Path::to_path_buf))
+            .filter(|d| d.is_dir())
+            .or_else(|| std::env::var_os("HOME").map(PathBuf::from))
             .or_else(|| std::env::current_dir().ok())
             .unwrap_or_default();
         let stem = self
