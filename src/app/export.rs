@@ -87,6 +87,33 @@ impl Exporter {
         });
     }
 
+    /// Tessellate, draw and read back an off-screen export, crop it to `crop` (points) and
+    /// write it as PNG, all on a worker thread; the outcome comes from `poll`.
+    pub fn save_rendered_async(
+        &mut self,
+        prepared: super::offscreen::Prepared,
+        rs: eframe::egui_wgpu::RenderState,
+        crop: Option<egui::Rect>,
+        path: PathBuf,
+        ctx: &egui::Context,
+    ) {
+        self.in_flight = true;
+        let tx = self.tx.clone();
+        let ctx = ctx.clone();
+        std::thread::spawn(move || {
+            let ppp = prepared.pixels_per_point();
+            let r = prepared.finish(&rs).and_then(|img| {
+                let img = match crop {
+                    Some(rect) => super::offscreen::crop(&img, rect, ppp),
+                    None => img,
+                };
+                write_png(&img, &path).map(|_| path.clone())
+            });
+            let _ = tx.send(r);
+            ctx.request_repaint();
+        });
+    }
+
     /// Build a text file with `build` and write it atomically to `path`, both on a worker
     /// thread; the outcome comes from `poll`.
     pub fn save_text_async(

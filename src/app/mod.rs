@@ -1080,8 +1080,11 @@ impl WorkbenchApp {
 
     fn left_panel(&mut self, ui: &mut Ui) {
         let mut out = Vec::new();
-        egui::ScrollArea::vertical()
+        // Scrolls both ways: a wider editor never widens the panel, so the panel keeps the
+        // width the user gave it whatever is selected.
+        egui::ScrollArea::both()
             .id_salt("project-scroll")
+            .auto_shrink([false, false])
             .show(ui, |ui| {
                 let p = &self.project;
                 let r = self.runs.results().clone();
@@ -1276,35 +1279,31 @@ impl WorkbenchApp {
         let saved_queue = std::mem::take(&mut self.queue);
         let saved_output = self.tab_output.clone();
         let plot_ids = saved_output.plot_ids.clone();
-        let result = if purpose == Purpose::ExportPlotPng {
+        let (prepared, crop) = if purpose == Purpose::ExportPlotPng {
             let size = self.central_rect.size();
-            offscreen::render(rs, ctx, size, ppp, &plot_ids, &mut |ui| {
+            let p = offscreen::prepare(rs, ctx, size, ppp, &plot_ids, &mut |ui| {
                 egui::CentralPanel::default().show(ui, |ui| self.central(ui));
-            })
-            .and_then(|img| {
-                let rect = self.tab_output.rect.ok_or("the plot was not drawn")?;
-                Ok(offscreen::crop(
-                    &img,
-                    rect.expand2(egui::vec2(6.0, 2.0)),
-                    ppp,
-                ))
-            })
+            });
+            let crop = self.tab_output.rect.map(|r| r.expand2(egui::vec2(6.0, 2.0)));
+            (p, crop)
         } else {
             let size = ctx.content_rect().size();
-            offscreen::render(rs, ctx, size, ppp, &plot_ids, &mut |ui| self.draw(ui))
+            (
+                offscreen::prepare(rs, ctx, size, ppp, &plot_ids, &mut |ui| self.draw(ui)),
+                None,
+            )
         };
         self.queue = saved_queue;
         self.tab_output = saved_output;
         self.offscreen = false;
-        match result {
-            Ok(img) => {
-                self.status = format!(
-                    "Exporting {} ({}x{} px)...",
-                    path.display(),
-                    img.width(),
-                    img.height()
-                );
-                self.exporter.save_async(img, path, ctx);
+        match prepared {
+            Ok(p) if purpose != Purpose::ExportPlotPng || crop.is_some() => {
+                self.status = format!("Exporting {}...", path.display());
+                self.exporter
+                    .save_rendered_async(p, rs.clone(), crop, path, ctx);
+            }
+            Ok(_) => {
+                self.error = Some(("Could not export".into(), "the plot was not drawn".into()));
             }
             Err(e) => self.error = Some(("Could not export".into(), e)),
         }

@@ -5,6 +5,11 @@
 //! times the density, tessellated and drawn with egui_wgpu into a texture on the window's
 //! own wgpu device, and read back. Plot views (zoom, hidden legend entries) are carried over
 //! by copying the plots' memories.
+//!
+//! Only building the UI passes needs the application, so only that runs on the UI thread
+//! ([`prepare`], a few milliseconds); tessellation at the export density, the GPU pass,
+//! the read-back and the PNG encoding run on a worker ([`Prepared::finish`]), so the window
+//! keeps drawing while a picture is made.
 
 use std::sync::mpsc::channel;
 use std::time::Duration;
@@ -18,17 +23,26 @@ const WARM_UP_PASSES: usize = 3;
 
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
-/// Draw `draw` into an image of `size` points at `ppp` pixels per point.
-///
-/// `like` gives the style, fonts and plot memories (for `plot_ids`) to reproduce.
-pub fn render(
+/// The UI passes of an export, ready to be tessellated and drawn off the UI thread.
+pub struct Prepared {
+    ctx: egui::Context,
+    textures: Vec<egui::TexturesDelta>,
+    shapes: Vec<egui::epaint::ClippedShape>,
+    size: Vec2,
+    bg: egui::Color32,
+}
+
+/// Run `draw` in an off-screen context of `size` points at `ppp` pixels per point (limited
+/// to what the device can hold). `like` gives the style, fonts and plot memories (for
+/// `plot_ids`) to reproduce.
+pub fn prepare(
     rs: &RenderState,
     like: &egui::Context,
     size: Vec2,
     ppp: f32,
     plot_ids: &[Id],
     draw: &mut dyn FnMut(&mut Ui),
-) -> Result<image::RgbaImage, String> {
+) -> Result<Prepared, String> {
     if !(size.x >= 1.0 && size.y >= 1.0 && ppp > 0.0) {
         return Err("nothing to render".into());
     }
@@ -59,29 +73,69 @@ pub fn render(
     if let Some(v) = input.viewports.get_mut(&ViewportId::ROOT) {
         v.native_pixels_per_point = Some(ppp);
     }
-    let mut renderer =
-        egui_wgpu::Renderer::new(&rs.device, FORMAT, egui_wgpu::RendererOptions::default());
-    let mut output = None;
+    let mut textures = Vec::new();
+    let mut shapes = Vec::new();
     for _ in 0..=WARM_UP_PASSES {
         let out = ctx.run_ui(input.clone(), |ui| draw(ui));
-        for (id, deltas) in &out.textures_delta.set {
-            for delta in deltas {
-                renderer.update_texture(&rs.device, &rs.queue, *id, delta);
+        textures.push(out.textures_delta);
+        shapes = out.shapes;
+    }
+    Ok(Prepared {
+        ctx,
+        textures,
+        shapes,
+        size,
+        bg: like.style_of(like.theme()).visuals.panel_fill,
+    })
+}
+
+impl Prepared {
+    /// The density the export is drawn at (after the device limits).
+    pub fn pixels_per_point(&self) -> f32 {
+        self.ctx.pixels_per_point()
+    }
+
+    /// Tessellate and draw on the window's wgpu device and read the pixels back (any
+    /// thread).
+    pub fn finish(self, rs: &RenderState) -> Result<image::RgbaImage, String> {
+        let Prepared {
+            ctx,
+            textures,
+            shapes,
+            size,
+            bg,
+        } = self;
+        let mut renderer =
+            egui_wgpu::Renderer::new(&rs.device, FORMAT, egui_wgpu::RendererOptions::default());
+        for delta in &textures {
+            for (id, deltas) in &delta.set {
+                for d in deltas {
+                    renderer.update_texture(&rs.device, &rs.queue, *id, d);
+                }
+            }
+            for id in &delta.free {
+                renderer.free_texture(id);
             }
         }
-        for id in &out.textures_delta.free {
-            renderer.free_texture(id);
-        }
-        output = Some(out);
+        render_shapes(rs, &ctx, &mut renderer, shapes, size, bg)
     }
-    let output = output.ok_or("no pass ran")?;
+}
+
+fn render_shapes(
+    rs: &RenderState,
+    ctx: &egui::Context,
+    renderer: &mut egui_wgpu::Renderer,
+    shapes: Vec<egui::epaint::ClippedShape>,
+    size: Vec2,
+    bg: egui::Color32,
+) -> Result<image::RgbaImage, String> {
     let ppp = ctx.pixels_per_point();
     let px = [(size.x * ppp).round() as u32, (size.y * ppp).round() as u32];
     let screen = ScreenDescriptor {
         pixels_per_point: ppp,
         size_in_pixels: px,
     };
-    let jobs = ctx.tessellate(output.shapes, ppp);
+    let jobs = ctx.tessellate(shapes, ppp);
     let mut encoder = rs
         .device
         .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -103,7 +157,6 @@ pub fn render(
         view_formats: &[],
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let bg = like.style_of(like.theme()).visuals.panel_fill;
     {
         let mut pass = encoder
             .begin_render_pass(&wgpu::RenderPassDescriptor {

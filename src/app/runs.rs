@@ -1,8 +1,10 @@
 //! Runs: the engine's jobs scheduled on a worker pool, their outputs collected in the
 //! engine's result store, and the store assembled by the engine when outputs arrive.
 //!
-//! The pool has one thread fewer than the machine has cores (at least one), so the window
-//! keeps a core for drawing and input while a run goes on. Jobs wait in one queue; the jobs
+//! The pool has one thread per core, but the last of them runs at the lowest scheduling
+//! priority (Linux): the window's thread always wins the core it shares with that worker, so
+//! drawing and input keep a core while a run goes on, and the run still uses every core
+//! while the window is idle. Elsewhere the pool has one thread fewer than the cores. Jobs wait in one queue; the jobs
 //! of the newest run go to its front, so the variant just edited runs first even while an
 //! older run's long time tests are queued. Work is grouped by the result it contributes to;
 //! each group (a batch) has its own cancel flag, which the engine checks inside its loops.
@@ -24,26 +26,54 @@ use crate::sim::SimError;
 /// Results of one kind kept in the cache beyond those in use.
 const RESULTS_KEPT: usize = 40;
 
-/// Worker threads: every core but one, at least one.
+/// Worker threads at normal priority: every core but one, at least one.
 pub fn worker_threads() -> usize {
+    cores().saturating_sub(1).max(1)
+}
+
+fn cores() -> usize {
     std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(2)
-        .saturating_sub(1)
-        .max(1)
 }
+
+/// Whether the pool adds a lowest-priority worker on the window's core.
+fn idle_worker() -> bool {
+    cfg!(target_os = "linux") && cores() >= 2
+}
+
+/// Give the calling thread the lowest scheduling priority (nice 19).
+#[cfg(target_os = "linux")]
+fn lowest_priority() {
+    // SAFETY: `gettid` has no preconditions; `setpriority` on our own thread id only
+    // changes this thread's nice value and reports failure through its return value,
+    // which is ignored (the worker then simply keeps the normal priority).
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 19);
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn lowest_priority() {}
 
 /// The process-wide worker pool (its threads are created once).
 fn pool() -> &'static rayon::ThreadPool {
     static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
     POOL.get_or_init(|| {
+        let normal = worker_threads();
+        let n = normal + usize::from(idle_worker());
         rayon::ThreadPoolBuilder::new()
-            .num_threads(worker_threads())
+            .num_threads(n)
             .thread_name(|i| format!("sim-worker-{i}"))
+            .start_handler(move |i| {
+                if i >= normal {
+                    lowest_priority();
+                }
+            })
             .build()
             .unwrap_or_else(|_| {
-                // Building a pool only fails when threads cannot be spawned at all; the
-                // global pool is then the only option left.
+                // Building a pool only fails when threads cannot be spawned at all.
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(1)
                     .build()
