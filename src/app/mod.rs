@@ -137,6 +137,8 @@ pub struct WorkbenchApp {
     changed_field: Option<String>,
     /// Drawing an off-screen export: commands are not applied meanwhile.
     offscreen: bool,
+    /// The help page open, if any.
+    help: Option<HelpPage>,
     frame_history: std::collections::VecDeque<f32>,
 }
 
@@ -196,6 +198,7 @@ impl WorkbenchApp {
             frame_history: Default::default(),
             changed_field: None,
             offscreen: false,
+            help: None,
         };
         if !app.project.variants.is_empty() {
             app.selection = Selection::Variant(0);
@@ -204,6 +207,10 @@ impl WorkbenchApp {
             app.dialogs.no_service = true;
         }
         install_fonts(&cc.egui_ctx);
+        // A blinking cursor repaints the whole window twice a second for as long as a field
+        // has focus, which costs a software renderer a large part of a core: it stays lit.
+        cc.egui_ctx
+            .all_styles_mut(|s| s.visuals.text_cursor.blink = false);
         cc.egui_ctx.set_theme(if app.prefs.dark {
             egui::Theme::Dark
         } else {
@@ -320,7 +327,7 @@ impl WorkbenchApp {
             .as_ref()
             .and_then(|p| p.file_stem())
             .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_else(|| "project".into());
+            .unwrap_or_else(|| slug(&self.project.name));
         let name = match purpose {
             Purpose::Open => String::new(),
             Purpose::SaveAs => format!("{stem}.ron"),
@@ -735,7 +742,21 @@ impl WorkbenchApp {
                     }
                 }
                 Command::ExportWindowPng => self.ask_path(Purpose::ExportWindowPng, ctx),
-                Command::ExportPlotPng => self.ask_path(Purpose::ExportPlotPng, ctx),
+                Command::ExportPlotPng => {
+                    // Said before a path is asked for, not after.
+                    if self.tab_output.rect.is_none() {
+                        self.error = Some((
+                            "Nothing to export".into(),
+                            format!(
+                                "The {} tab has no plot to export; use Export window as PNG \
+                                 (Ctrl+Shift+E) or the CSV export for its data.",
+                                self.prefs.tab.label()
+                            ),
+                        ));
+                    } else {
+                        self.ask_path(Purpose::ExportPlotPng, ctx)
+                    }
+                }
                 Command::ExportCsv => self.ask_path(Purpose::ExportCsv, ctx),
                 Command::ToggleTheme => {
                     self.prefs.dark = !self.prefs.dark;
@@ -955,6 +976,15 @@ impl WorkbenchApp {
                 self.action_button(ui, Command::ToggleTheme, true);
             });
             ui.menu_button("Help", |ui| {
+                if ui.button("Conventions...").clicked() {
+                    self.help = Some(HelpPage::Conventions);
+                    ui.close();
+                }
+                if ui.button("About...").clicked() {
+                    self.help = Some(HelpPage::About);
+                    ui.close();
+                }
+                ui.separator();
                 ui.label("Suspension Workbench: quarter-car comfort and road-holding evaluation.");
                 ui.label("Plots: drag to pan, scroll to zoom, double-click to reset,");
                 ui.label("click a legend entry to hide or show a variant.");
@@ -1229,6 +1259,18 @@ impl WorkbenchApp {
         if let Some((purpose, path)) = self.dialogs.prompt_ui(ctx) {
             self.on_path_chosen(purpose, path);
         }
+        if let Some(page) = self.help {
+            let mut open = true;
+            egui::Window::new(page.title())
+                .open(&mut open)
+                .collapsible(false)
+                .resizable(true)
+                .default_width(560.0)
+                .show(ctx, |ui| help_page(ui, page, &self.project));
+            if !open {
+                self.help = None;
+            }
+        }
     }
 
     fn update_title(&mut self, ctx: &egui::Context) {
@@ -1312,6 +1354,87 @@ impl WorkbenchApp {
     /// The window title as last set.
     pub fn title(&self) -> &str {
         &self.title
+    }
+}
+
+/// A file-name stem from a project name: lower case, words joined by '-'.
+fn slug(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| if c.is_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+        .collect();
+    let s = s.split('-').filter(|w| !w.is_empty()).collect::<Vec<_>>().join("-");
+    if s.is_empty() { "project".into() } else { s }
+}
+
+/// The pages of the Help menu.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum HelpPage {
+    About,
+    Conventions,
+}
+
+impl HelpPage {
+    fn title(self) -> &'static str {
+        match self {
+            HelpPage::About => "About Suspension Workbench",
+            HelpPage::Conventions => "Conventions of the indexes and plots",
+        }
+    }
+}
+
+fn help_page(ui: &mut Ui, page: HelpPage, p: &Project) {
+    match page {
+        HelpPage::About => {
+            ui.heading(format!("Suspension Workbench {}", env!("CARGO_PKG_VERSION")));
+            ui.label(env!("CARGO_PKG_DESCRIPTION"));
+            ui.label(format!("License: {}", env!("CARGO_PKG_LICENSE")));
+            ui.label(
+                "Methodology: Savaresi, Poussot-Vassal, Spelta, Sename, Dugard, Semi-Active \
+                 Suspension Control Design for Vehicles, chapter 4.",
+            );
+            ui.label(format!(
+                "Simulations run on {} worker thread(s) plus one at the lowest priority.",
+                runs::worker_threads()
+            ));
+        }
+        HelpPage::Conventions => {
+            let s = &p.settings;
+            ui.label(RichText::new("This project").strong());
+            ui.label(format!("Reference variant: \"{}\".", s.reference));
+            ui.label(format!("Settings: {}.", crate::analysis::settings_summary(s)));
+            ui.separator();
+            ui.label(RichText::new("Frequency responses").strong());
+            ui.label(
+                "Algorithm 1 (solid) drives each variant with a sine of amplitude A at every \
+                 grid frequency and, after the transient, estimates the variance gain \
+                 F = var(y)/var(zr) (counts every harmonic a switching law creates) or the \
+                 first harmonic |Y|²/|U|² (the excitation frequency only). Algorithm 2 \
+                 (dashed) is the Welch ratio of output and road spectra on the random road. \
+                 Plots show 10·log10 F in dB, or sqrt F.",
+            );
+            ui.separator();
+            ui.label(RichText::new("Indexes").strong());
+            ui.label(
+                "J̃c integrates the chassis acceleration response over the comfort band and \
+                 J̃rh the tire deflection response over the road-holding band (the integrand \
+                 is F = |H|² or F², as set); Jc and Jrh are the energies of z̈ and zdeft on the \
+                 random road after the skipped transient. Every index is divided by the \
+                 reference variant's: 1 is the reference, below 1 is better.",
+            );
+            ui.label(format!(
+                "Bands: comfort up to {} Hz, road holding up to {} Hz.",
+                s.comfort_band_hz, s.roadholding_band_hz
+            ));
+            ui.separator();
+            ui.label(RichText::new("Trade-off").strong());
+            ui.label(
+                "A passive damper swept over the damping range gives the curve of the best \
+                 passive compromises; the project's passive variants on the same vehicle are \
+                 points of it (diamonds). A variant below and left of the curve beats every \
+                 passive damper.",
+            );
+        }
     }
 }
 

@@ -186,7 +186,7 @@ fn fr_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, outputs: &[&FrOutpu
                 fr_plot(ui, cx, o, opts, h, &mut to);
             }
         });
-        legend(ui, cx.project, opts, &to.stale);
+        legend(ui, cx.project, opts, &mut to);
     });
     to
 }

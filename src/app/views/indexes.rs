@@ -115,7 +115,7 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
         });
         to.items.extend(rows.iter().map(|r| r.0.clone()));
         to.grow(section.response.rect);
-        legend(ui, cx.project, opts, &to.stale);
+        legend(ui, cx.project, opts, &mut to);
     });
     ui.add_space(6.0);
     egui::ScrollArea::horizontal().id_salt("index-table").show(ui, |ui| {

@@ -155,8 +155,10 @@ pub const LEGEND_WIDTH: f32 = 150.0;
 
 /// The legend of a tab, beside its plots (never over the data): one entry per variant of
 /// the project shown in plots; a click hides or shows the variant in every plot.
-pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, stale: &[String]) {
-    ui.vertical(|ui| {
+/// Its rect joins the tab's plot rect, so a plot export carries the legend.
+pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutput) {
+    let stale = to.stale.clone();
+    let r = ui.vertical(|ui| {
         ui.set_width(LEGEND_WIDTH);
         ui.label(RichText::new("Variants").strong())
             .on_hover_text("Click a name to hide or show it in every plot");
@@ -186,6 +188,7 @@ pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, stale: &[String]
                 }
             });
     });
+    to.grow(r.response.rect);
 }
 
 /// Plot heights that fill the view but never drop below a readable size (the central area

@@ -190,7 +190,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
                 );
             }
         });
-        legend(ui, cx.project, opts, &to.stale);
+        legend(ui, cx.project, opts, &mut to);
     });
     ui.add_space(6.0);
     summary_table(ui, cx, opts, which);

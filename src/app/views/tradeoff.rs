@@ -207,7 +207,7 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
         to.items.push("passive sweep".into());
         to.items.extend(variant_pts.iter().map(|v| v.0.clone()));
         to.grow(section.response.rect);
-        legend(ui, p, opts, &to.stale);
+        legend(ui, p, opts, &mut to);
     });
     to
 }
