@@ -89,7 +89,8 @@ fn main() {
             law,
         };
         // The commit: what Enter in the c_max field pushes.
-        h.state_mut().push(Command::Edit(Edit::SetDamper(i, edited)));
+        h.state_mut()
+            .push(Command::Edit(Edit::SetDamper(i, edited)));
         let t0 = Instant::now();
         let mut t_coarse = None;
         loop {

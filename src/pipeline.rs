@@ -284,12 +284,8 @@ impl Job {
     pub fn run(&self, roads: &Roads, cancel: &AtomicBool) -> Result<JobOutput, JobError> {
         let s = &self.settings;
         let output = match &self.work {
-            Work::Alg1Point { model, f_hz, slot } => {
-                analysis::alg1_point(model, s, *f_hz, cancel).map(|point| Output::Alg1Point {
-                    slot: *slot,
-                    point,
-                })
-            }
+            Work::Alg1Point { model, f_hz, slot } => analysis::alg1_point(model, s, *f_hz, cancel)
+                .map(|point| Output::Alg1Point { slot: *slot, point }),
             Work::Noise { model } => analysis::noise_test(model, &roads.get(s), s, cancel)
                 .map(|o| Output::Noise(Arc::new(o))),
             Work::Bump { model } => {
@@ -413,7 +409,12 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
         Analysis::Alg2
     };
     let mut order: Vec<usize> = request.variants.clone();
-    order.extend(alg1_for.iter().map(|(i, _)| *i).filter(|i| !request.variants.contains(i)));
+    order.extend(
+        alg1_for
+            .iter()
+            .map(|(i, _)| *i)
+            .filter(|i| !request.variants.contains(i)),
+    );
     for i in order {
         let mut groups: Vec<(ResultKind, Analysis)> = Vec::new();
         if let Some(g) = alg1_group(i) {
@@ -747,7 +748,12 @@ impl ResultStore {
 
     /// The key to show for `kind` of variant `i`: the current inputs' result when it can be
     /// drawn, else the last one shown under the variant's name (stale).
-    fn shown_key(&self, project: &Project, i: usize, kind: ResultKind) -> Option<(ResultKey, bool)> {
+    fn shown_key(
+        &self,
+        project: &Project,
+        i: usize,
+        kind: ResultKind,
+    ) -> Option<(ResultKey, bool)> {
         let key = variant_key(project, i, kind)?;
         if self.showable(key) {
             return Some((key, false));

@@ -158,7 +158,12 @@ fn opens_runs_and_every_tab_shows_its_plot() {
     // The indexes of the reference are exactly 1.
     let r = h.state().results().reference.expect("reference");
     let ix = h.state().results().variants[r].indexes;
-    for v in [ix.jt_comfort, ix.jt_roadholding, ix.j_comfort, ix.j_roadholding] {
+    for v in [
+        ix.jt_comfort,
+        ix.jt_roadholding,
+        ix.j_comfort,
+        ix.j_roadholding,
+    ] {
         assert!((v.expect("index computed") - 1.0).abs() < 1e-12);
     }
 }
@@ -207,7 +212,10 @@ fn editing_one_variant_reruns_only_that_variant() {
     assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
     open_tab(&mut h, Tab::ComfortFr);
     let shown = &h.state().results().variants[i];
-    assert!(shown.alg1.is_some() && shown.alg1_stale, "old result shown, stale");
+    assert!(
+        shown.alg1.is_some() && shown.alg1_stale,
+        "old result shown, stale"
+    );
 
     run_all_and_wait(&mut h);
     let log = started_since(&h, before);
@@ -256,9 +264,14 @@ fn run_selected_runs_that_variant_and_the_reference() {
     let r = &h.state().results().variants[i];
     let ix = r.indexes;
     assert!(
-        [ix.jt_comfort, ix.jt_roadholding, ix.j_comfort, ix.j_roadholding]
-            .iter()
-            .all(|v| v.is_some()),
+        [
+            ix.jt_comfort,
+            ix.jt_roadholding,
+            ix.j_comfort,
+            ix.j_roadholding
+        ]
+        .iter()
+        .all(|v| v.is_some()),
         "{ix:?}"
     );
     assert!(!r.indexes_stale);
@@ -758,8 +771,12 @@ fn a_new_run_keeps_the_work_it_still_wants() {
     h.step();
     let project = h.state().project().clone();
     let noise_key = |p: &Project, i: usize| {
-        suspension_workbench::pipeline::variant_key(p, i, suspension_workbench::pipeline::ResultKind::Noise)
-            .expect("key")
+        suspension_workbench::pipeline::variant_key(
+            p,
+            i,
+            suspension_workbench::pipeline::ResultKind::Noise,
+        )
+        .expect("key")
     };
     let kept = noise_key(&project, 0);
     assert!(
@@ -878,8 +895,15 @@ fn typing_5000_key_by_key_into_c_max_gives_5000_and_runs_only_after_the_commit()
     assert_ne!(before, 5000.0);
     type_into(&mut h, "c_max", "5000");
     // Nothing applied, nothing run while typing ("5" alone would be below c_min).
-    assert_eq!(c_max_of(h.state().project(), i), before, "applied per keystroke");
-    assert!(h.state().jobs_started().is_empty(), "a run started before the commit");
+    assert_eq!(
+        c_max_of(h.state().project(), i),
+        before,
+        "applied per keystroke"
+    );
+    assert!(
+        h.state().jobs_started().is_empty(),
+        "a run started before the commit"
+    );
     assert!(!h.state().is_dirty());
     h.key_press(egui::Key::Enter);
     h.step();
@@ -952,9 +976,15 @@ fn a_cross_field_rule_is_reported_at_the_field_changed() {
     h.key_press(egui::Key::Enter);
     h.step();
     h.step();
-    assert_eq!(c_max_of(h.state().project(), i), before, "c_max below c_min applied");
+    assert_eq!(
+        c_max_of(h.state().project(), i),
+        before,
+        "c_max below c_min applied"
+    );
     assert!(
-        h.query_all_by_label_contains("must not exceed c_max").count() > 0,
+        h.query_all_by_label_contains("must not exceed c_max")
+            .count()
+            > 0,
         "the c_min <= c_max rule is not shown"
     );
 }
@@ -984,7 +1014,11 @@ fn a_click_takes_effect_in_the_frame_it_happens() {
     h.step();
     h.get_by_label_contains("Undo").click();
     h.step();
-    assert_eq!(h.state().project().variants.len(), n, "undo waited for more input");
+    assert_eq!(
+        h.state().project().variants.len(),
+        n,
+        "undo waited for more input"
+    );
     // Confirming Discard in the unsaved-changes prompt acts at once and asks for the
     // frame that shows it.
     h.state_mut().push(Command::Edit(Edit::AddVariant));
@@ -994,8 +1028,14 @@ fn a_click_takes_effect_in_the_frame_it_happens() {
     h.step();
     h.get_by_label("Discard").click();
     h.step();
-    assert!(!h.state().is_dirty(), "the new project replaced the edited one");
-    assert!(h.ctx.has_requested_repaint(), "no repaint requested after the click");
+    assert!(
+        !h.state().is_dirty(),
+        "the new project replaced the edited one"
+    );
+    assert!(
+        h.ctx.has_requested_repaint(),
+        "no repaint requested after the click"
+    );
 }
 
 #[test]
@@ -1058,7 +1098,10 @@ fn small_snapshot(name: &str, tab: Tab) {
     // Every control of the tab row is inside the window.
     for label in ["PNG", "CSV", "Checks"] {
         let r = h.get_by_label(label).rect();
-        assert!(r.max.x <= 1024.0 && r.max.y <= 700.0, "{label} outside: {r:?}");
+        assert!(
+            r.max.x <= 1024.0 && r.max.y <= 700.0,
+            "{label} outside: {r:?}"
+        );
     }
     let opts = egui_kittest::SnapshotOptions::new()
         .threshold(2.0)

@@ -115,7 +115,10 @@ impl PathPrompt {
                     .collect()
             })
             .unwrap_or_default();
-        entries.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.to_lowercase().cmp(&b.0.to_lowercase())));
+        entries.sort_by(|a, b| {
+            b.1.cmp(&a.1)
+                .then_with(|| a.0.to_lowercase().cmp(&b.0.to_lowercase()))
+        });
         self.entries = entries;
         self.listed = Some(self.dir.clone());
     }
@@ -309,23 +312,6 @@ fn with_extension(p: PathBuf, purpose: Purpose) -> PathBuf {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_missing_extension_is_added_once() {
-        let p = |s: &str| with_extension(PathBuf::from(s), Purpose::SaveAs);
-        assert_eq!(p("a/project"), PathBuf::from("a/project.ron"));
-        assert_eq!(p("a/project."), PathBuf::from("a/project.ron"));
-        assert_eq!(p("a/project.RON"), PathBuf::from("a/project.RON"));
-        assert_eq!(
-            with_extension(PathBuf::from("plot"), Purpose::ExportPlotPng),
-            PathBuf::from("plot.png")
-        );
-    }
-}
-
 /// Show the system dialog (blocking this worker thread) and return the chosen path.
 fn native_dialog(
     purpose: Purpose,
@@ -346,5 +332,22 @@ fn native_dialog(
         d.save_file()
     } else {
         d.pick_file()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_extension_is_added_once() {
+        let p = |s: &str| with_extension(PathBuf::from(s), Purpose::SaveAs);
+        assert_eq!(p("a/project"), PathBuf::from("a/project.ron"));
+        assert_eq!(p("a/project."), PathBuf::from("a/project.ron"));
+        assert_eq!(p("a/project.RON"), PathBuf::from("a/project.RON"));
+        assert_eq!(
+            with_extension(PathBuf::from("plot"), Purpose::ExportPlotPng),
+            PathBuf::from("plot.png")
+        );
     }
 }

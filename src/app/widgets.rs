@@ -239,11 +239,8 @@ fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], path: &str, refused: 
         return;
     }
     let full = text.join("\n");
-    ui.add(
-        egui::Label::new(RichText::new(&full).color(error_color(ui)).small())
-            .truncate(),
-    )
-    .on_hover_text(full);
+    ui.add(egui::Label::new(RichText::new(&full).color(error_color(ui)).small()).truncate())
+        .on_hover_text(full);
 }
 
 /// A grid row for a SI `f64`; returns true when the user changed it (then the caller
@@ -266,7 +263,12 @@ pub fn num_row(
             let r = drag(ui, &spec, &mut shown, invalid)
                 .on_hover_text(&tip)
                 .labelled_by(l.id);
-            message_beside(ui, issues, path, refused.as_ref().map(|r| r.message.as_str()));
+            message_beside(
+                ui,
+                issues,
+                path,
+                refused.as_ref().map(|r| r.message.as_str()),
+            );
             r
         })
         .inner;

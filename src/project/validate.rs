@@ -981,7 +981,12 @@ impl Checker {
         });
     }
 
-    fn push_related(&mut self, path: impl Into<String>, related: String, message: impl Into<String>) {
+    fn push_related(
+        &mut self,
+        path: impl Into<String>,
+        related: String,
+        message: impl Into<String>,
+    ) {
         self.issues.push(ValidationIssue {
             path: path.into(),
             message: message.into(),

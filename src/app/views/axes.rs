@@ -4,7 +4,6 @@
 
 use egui_plot::{GridInput, GridMark};
 
-
 /// Decade lines, plus minor lines at 2..9 of each decade, in `log10(f)` coordinates.
 pub fn log_grid(input: GridInput) -> Vec<GridMark> {
     let (lo, hi) = input.bounds;
@@ -121,14 +120,20 @@ pub fn log_tick(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> String
     }
 }
 
-
 /// Points of `(t, y)` for a plot `columns` pixels wide showing `t0..=t1`: the samples in the
 /// range (and one either side, so lines run to the edges), thinned to the minimum and
 /// maximum of each pixel column when there are more than two per column. The envelope of
 /// the signal is kept exactly; `t` must be sorted. Non-finite samples are dropped.
-pub fn thin_minmax(t: &[f64], y: &[f64], t0: f64, t1: f64, columns: usize, scale: f64) -> Vec<[f64; 2]> {
+pub fn thin_minmax(
+    t: &[f64],
+    y: &[f64],
+    t0: f64,
+    t1: f64,
+    columns: usize,
+    scale: f64,
+) -> Vec<[f64; 2]> {
     let n = t.len().min(y.len());
-    if n == 0 || !(t1 > t0) {
+    if n == 0 || t1.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
         return Vec::new();
     }
     let lo = t[..n].partition_point(|x| *x < t0).saturating_sub(1);
@@ -159,7 +164,11 @@ pub fn thin_minmax(t: &[f64], y: &[f64], t0: f64, t1: f64, columns: usize, scale
             }
             k += 1;
         }
-        let (a, b) = if kmin <= kmax { (kmin, kmax) } else { (kmax, kmin) };
+        let (a, b) = if kmin <= kmax {
+            (kmin, kmax)
+        } else {
+            (kmax, kmin)
+        };
         for j in [a, b] {
             if y[j].is_finite() {
                 out.push([t[j], y[j] * scale]);
@@ -179,7 +188,10 @@ mod tests {
     #[test]
     fn thinning_keeps_the_envelope_of_every_pixel_column() {
         let t: Vec<f64> = (0..100_000).map(|k| k as f64 * 1e-3).collect();
-        let y: Vec<f64> = t.iter().map(|t| (t * 37.0).sin() + 0.1 * (t * 911.0).sin()).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| (t * 37.0).sin() + 0.1 * (t * 911.0).sin())
+            .collect();
         let pts = thin_minmax(&t, &y, 10.0, 20.0, 500, 1.0);
         assert!(pts.len() <= 2 * 500 + 4, "{} points", pts.len());
         let inside: Vec<f64> = (10_000..=20_000).map(|k| y[k]).collect();
@@ -189,7 +201,10 @@ mod tests {
         let tmin = pts.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
         assert_eq!(tmax, max);
         assert_eq!(tmin, min);
-        assert!(pts.windows(2).all(|w| w[1][0] >= w[0][0]), "time order kept");
+        assert!(
+            pts.windows(2).all(|w| w[1][0] >= w[0][0]),
+            "time order kept"
+        );
         // Few samples in view: every one of them, untouched.
         let raw = thin_minmax(&t, &y, 10.0, 10.1, 500, 2.0);
         assert!((101..=103).contains(&raw.len()), "{} points", raw.len());

@@ -65,7 +65,9 @@ fn fr_options(ui: &mut Ui, opts: &mut ViewOptions, extra: Option<&mut bool>) {
             ui.checkbox(e, "suspension deflection");
         }
         ui.separator();
-        ui.label(RichText::new("Algorithm 1 solid, Algorithm 2 dashed; double-click resets").weak());
+        ui.label(
+            RichText::new("Algorithm 1 solid, Algorithm 2 dashed; double-click resets").weak(),
+        );
     });
 }
 
@@ -84,7 +86,14 @@ fn stale_names(cx: &ViewCtx, opts: &ViewOptions) -> Vec<String> {
     out
 }
 
-fn fr_plot(ui: &mut Ui, cx: &ViewCtx, out: &FrOutput, opts: &ViewOptions, height: f32, to: &mut TabOutput) {
+fn fr_plot(
+    ui: &mut Ui,
+    cx: &ViewCtx,
+    out: &FrOutput,
+    opts: &ViewOptions,
+    height: f32,
+    to: &mut TabOutput,
+) {
     let db = opts.db;
     let y_label = if db { out.db_label } else { out.lin_label };
     let est = cx.project.settings.estimator;
@@ -127,10 +136,16 @@ fn fr_plot(ui: &mut Ui, cx: &ViewCtx, out: &FrOutput, opts: &ViewOptions, height
                     let pts: Vec<[f64; 2]> = points
                         .iter()
                         .filter(|p| p.f_hz > 0.0)
-                        .filter_map(|p| gain_y(p.gain(est, out.index), db).map(|y| [p.f_hz.log10(), y]))
+                        .filter_map(|p| {
+                            gain_y(p.gain(est, out.index), db).map(|y| [p.f_hz.log10(), y])
+                        })
                         .collect();
                     if !pts.is_empty() {
-                        pui.line(Line::new(label, PlotPoints::from(pts)).color(color).width(1.8));
+                        pui.line(
+                            Line::new(label, PlotPoints::from(pts))
+                                .color(color)
+                                .width(1.8),
+                        );
                         names.push(v.name.clone());
                     }
                 }

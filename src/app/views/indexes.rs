@@ -5,7 +5,10 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{Bar, BarChart, GridInput, GridMark, HLine, LineStyle, Plot};
 
 use super::axes::{nice_grid, nice_tick};
-use super::{LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, integrand_note, legend, plot_id, styled};
+use super::{
+    LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, integrand_note, legend, plot_id,
+    styled,
+};
 
 pub const INDEX_NAMES: [&str; 4] = ["J̃c (freq.)", "J̃rh (freq.)", "Jc (time)", "Jrh (time)"];
 
@@ -21,7 +24,12 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
             (
                 name,
                 color,
-                [ix.jt_comfort, ix.jt_roadholding, ix.j_comfort, ix.j_roadholding],
+                [
+                    ix.jt_comfort,
+                    ix.jt_roadholding,
+                    ix.j_comfort,
+                    ix.j_roadholding,
+                ],
                 r.indexes_stale,
             )
         })
@@ -43,7 +51,10 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
         )
         .wrap(),
     );
-    if rows.iter().all(|(_, _, v, _)| v.iter().all(|x| x.is_none())) {
+    if rows
+        .iter()
+        .all(|(_, _, v, _)| v.iter().all(|x| x.is_none()))
+    {
         empty_hint(
             ui,
             "indexes (they need Algorithm 1 and the random-road test of the reference too)",
@@ -66,7 +77,8 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
                 .x_grid_spacer(|input: GridInput| {
                     (0..4)
                         .filter(|k| {
-                            (*k as f64) >= input.bounds.0 - 0.5 && (*k as f64) <= input.bounds.1 + 0.5
+                            (*k as f64) >= input.bounds.0 - 0.5
+                                && (*k as f64) <= input.bounds.1 + 0.5
                         })
                         .map(|k| GridMark {
                             value: k as f64,
@@ -108,7 +120,9 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
                         pui.bar_chart(
                             BarChart::new(name.clone(), bars)
                                 .color(*color)
-                                .element_formatter(Box::new(|b, _| format!("{}\n{:.3}", b.name, b.value))),
+                                .element_formatter(Box::new(|b, _| {
+                                    format!("{}\n{:.3}", b.name, b.value)
+                                })),
                         );
                     }
                 })
@@ -118,34 +132,36 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
         legend(ui, cx.project, opts, &mut to);
     });
     ui.add_space(6.0);
-    egui::ScrollArea::horizontal().id_salt("index-table").show(ui, |ui| {
-        egui::Grid::new("index-table-grid")
-            .striped(true)
-            .num_columns(5)
-            .show(ui, |ui| {
-                ui.label(RichText::new("variant").strong());
-                for n in INDEX_NAMES {
-                    ui.label(RichText::new(n).strong());
-                }
-                ui.end_row();
-                for (name, color, vals, _) in &rows {
-                    ui.label(RichText::new(name).color(*color));
-                    for v in vals {
-                        match v {
-                            Some(v) => {
-                                let c = if *v < 1.0 - 1e-9 {
-                                    Color32::from_rgb(40, 160, 60)
-                                } else {
-                                    ui.visuals().text_color()
-                                };
-                                ui.label(RichText::new(format!("{v:.3}")).color(c).monospace())
-                            }
-                            None => ui.label(RichText::new("-").weak()),
-                        };
+    egui::ScrollArea::horizontal()
+        .id_salt("index-table")
+        .show(ui, |ui| {
+            egui::Grid::new("index-table-grid")
+                .striped(true)
+                .num_columns(5)
+                .show(ui, |ui| {
+                    ui.label(RichText::new("variant").strong());
+                    for n in INDEX_NAMES {
+                        ui.label(RichText::new(n).strong());
                     }
                     ui.end_row();
-                }
-            });
-    });
+                    for (name, color, vals, _) in &rows {
+                        ui.label(RichText::new(name).color(*color));
+                        for v in vals {
+                            match v {
+                                Some(v) => {
+                                    let c = if *v < 1.0 - 1e-9 {
+                                        Color32::from_rgb(40, 160, 60)
+                                    } else {
+                                        ui.visuals().text_color()
+                                    };
+                                    ui.label(RichText::new(format!("{v:.3}")).color(c).monospace())
+                                }
+                                None => ui.label(RichText::new("-").weak()),
+                            };
+                        }
+                        ui.end_row();
+                    }
+                });
+        });
     to
 }

@@ -176,8 +176,16 @@ pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutp
                         text = text.strikethrough();
                     }
                     let r = ui
-                        .add(egui::Label::new(text).sense(egui::Sense::click()).truncate())
-                        .on_hover_text(if hidden { "Click to show" } else { "Click to hide" });
+                        .add(
+                            egui::Label::new(text)
+                                .sense(egui::Sense::click())
+                                .truncate(),
+                        )
+                        .on_hover_text(if hidden {
+                            "Click to show"
+                        } else {
+                            "Click to hide"
+                        });
                     if r.clicked() {
                         if hidden {
                             opts.hidden.remove(&v.name);

@@ -178,7 +178,11 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
                                 } else {
                                     styled(&v.name, v.color, *stale)
                                 };
-                                pui.line(Line::new(label, PlotPoints::from(pts)).color(color).width(1.3));
+                                pui.line(
+                                    Line::new(label, PlotPoints::from(pts))
+                                        .color(color)
+                                        .width(1.3),
+                                );
                             }
                         });
                 });

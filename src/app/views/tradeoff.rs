@@ -5,7 +5,10 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{HoverPosition, Line, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text};
 
 use super::axes::{nice_grid, nice_tick};
-use super::{LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, integrand_note, legend, plot_id, styled};
+use super::{
+    LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, integrand_note, legend, plot_id,
+    styled,
+};
 
 /// Light-to-dark ramp for the damping along the passive curve.
 fn damping_color(t: f64, dark_mode: bool) -> Color32 {
@@ -117,10 +120,18 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
             let v = &p.variants[i];
             let r = &cx.results.variants[i];
             let (name, color) = styled(&v.name, v.color, r.indexes_stale);
-            Some((name, color, r.indexes.jt_comfort?, r.indexes.jt_roadholding?))
+            Some((
+                name,
+                color,
+                r.indexes.jt_comfort?,
+                r.indexes.jt_roadholding?,
+            ))
         })
         .collect();
-    let hover_pts: Vec<(f64, f64, f64)> = line.iter().map(|q| (q.c, q.jt_comfort, q.jt_roadholding)).collect();
+    let hover_pts: Vec<(f64, f64, f64)> = line
+        .iter()
+        .map(|q| (q.c, q.jt_comfort, q.jt_roadholding))
+        .collect();
     let h = (cx.size.y - 60.0).max(260.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
@@ -156,11 +167,15 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
                         ("", _) => String::new(),
                         (other, _) => format!("{other}\n"),
                     };
-                    Some(format!("{head}J̃c = {:.3}\nJ̃rh = {:.3}", position.x, position.y))
+                    Some(format!(
+                        "{head}J̃c = {:.3}\nJ̃rh = {:.3}",
+                        position.x, position.y
+                    ))
                 })
                 .show(ui, |pui| {
                     for w in line.windows(2) {
-                        let t = ((w[0].c.ln() + w[1].c.ln()) / 2.0 - c_lo) / (c_hi - c_lo).max(1e-9);
+                        let t =
+                            ((w[0].c.ln() + w[1].c.ln()) / 2.0 - c_lo) / (c_hi - c_lo).max(1e-9);
                         pui.line(
                             Line::new(
                                 "passive sweep",
@@ -194,11 +209,14 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
                     // and their damping under the variant's dot.
                     for l in &curve.landmarks {
                         pui.points(
-                            Points::new("passive landmarks", vec![[l.point.jt_comfort, l.point.jt_roadholding]])
-                                .shape(MarkerShape::Diamond)
-                                .radius(8.0)
-                                .filled(false)
-                                .color(Color32::GRAY),
+                            Points::new(
+                                "passive landmarks",
+                                vec![[l.point.jt_comfort, l.point.jt_roadholding]],
+                            )
+                            .shape(MarkerShape::Diamond)
+                            .radius(8.0)
+                            .filled(false)
+                            .color(Color32::GRAY),
                         );
                     }
                     place_labels(pui, labels);

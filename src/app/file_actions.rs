@@ -1,0 +1,229 @@
+//! File actions of the workbench: open, save, the "save changes first?" guard, paths for
+//! dialogs, and the CSV and PNG exports.
+
+use std::path::{Path, PathBuf};
+
+use super::commands::{Command, Selection};
+use super::files::Purpose;
+use super::{
+    AfterConfirm, EXPORT_DENSITY, MAX_RECENT, WorkbenchApp, chrome::slug, defaults, offscreen,
+    views,
+};
+use crate::project::{self, Project};
+
+impl WorkbenchApp {
+    pub(super) fn suggested_path(&self, purpose: Purpose) -> PathBuf {
+        // The project's folder; for the embedded project, the folder of the file opened
+        // last, else the home folder (not the program's working directory).
+        let dir = self
+            .session
+            .path
+            .as_ref()
+            .or(self.prefs.recent.first())
+            .and_then(|p| p.parent().map(Path::to_path_buf))
+            .filter(|d| d.is_dir())
+            .or_else(|| std::env::var_os("HOME").map(PathBuf::from))
+            .or_else(|| std::env::current_dir().ok())
+            .unwrap_or_default();
+        let stem = self
+            .session
+            .path
+            .as_ref()
+            .and_then(|p| p.file_stem())
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| slug(&self.session.project.name));
+        let name = match purpose {
+            Purpose::Open => String::new(),
+            Purpose::SaveAs => format!("{stem}.ron"),
+            Purpose::ExportWindowPng => format!("{stem}-window.png"),
+            Purpose::ExportPlotPng => format!("{stem}-{}.png", self.prefs.tab.slug()),
+            Purpose::ExportCsv => format!("{stem}-{}.csv", self.prefs.tab.slug()),
+        };
+        dir.join(name)
+    }
+
+    pub(super) fn remember_recent(&mut self, p: &Path) {
+        let p = p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+        self.prefs.recent.retain(|x| x != &p);
+        self.prefs.recent.insert(0, p);
+        self.prefs.recent.truncate(MAX_RECENT);
+    }
+
+    /// Load `path`, replacing the project; on failure show why and keep the project.
+    pub(super) fn open_now(&mut self, path: &Path) {
+        match project::load_file(path) {
+            Ok(p) => {
+                self.runs.reset_names();
+                self.session.replace(p, Some(path.to_path_buf()));
+                self.remember_recent(path);
+                self.status = if self.session.issues.is_empty() {
+                    format!("Opened {}.", path.display())
+                } else {
+                    format!(
+                        "Opened {}: {} problem(s) to fix before running.",
+                        path.display(),
+                        self.session.issues.len()
+                    )
+                };
+                if self.prefs.auto_run {
+                    self.start_run(None);
+                }
+            }
+            Err(e) => {
+                self.error = Some(("Could not open the project".into(), e.to_string()));
+                self.status = format!(
+                    "Could not open {}; the current project is unchanged.",
+                    path.display()
+                );
+            }
+        }
+    }
+
+    pub(super) fn save_to(&mut self, path: &Path) -> bool {
+        match project::save_file(&self.session.project, path) {
+            Ok(()) => {
+                self.session.saved_as(path);
+                self.remember_recent(path);
+                self.status = format!("Saved {}.", path.display());
+                true
+            }
+            Err(e) => {
+                self.error = Some(("Could not save the project".into(), e.to_string()));
+                false
+            }
+        }
+    }
+
+    /// The current tab's data as CSV, formatted and written on a worker thread (a long
+    /// random-road series is millions of numbers). The time series are shared, not copied.
+    pub(super) fn export_csv(&mut self, path: &Path) {
+        let (tab, project, results) = (
+            self.prefs.tab,
+            self.session.project.clone(),
+            self.runs.results().clone(),
+        );
+        self.status = format!("Exporting {}...", path.display());
+        let ctx = self.egui_ctx.clone();
+        self.exporter.save_text_async(
+            move || views::tab_csv(tab, &project, &results),
+            path.to_path_buf(),
+            &ctx,
+        );
+    }
+
+    pub(super) fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {
+        match purpose {
+            Purpose::Open => match self.open_asked_with.take() {
+                Some(before) if before != self.session.project => {
+                    self.guarded(AfterConfirm::OpenPath(path))
+                }
+                _ => self.open_now(&path),
+            },
+            Purpose::SaveAs => {
+                if self.save_to(&path)
+                    && let Some(next) = self.after_save.take()
+                {
+                    self.continue_after_confirm(next);
+                }
+            }
+            Purpose::ExportWindowPng => self.pending_png = Some((path, purpose)),
+            Purpose::ExportPlotPng => {
+                if self.tab_output.rect.is_none() {
+                    self.error = Some((
+                        "Nothing to export".into(),
+                        "This tab has no plot to export.".into(),
+                    ));
+                } else {
+                    self.pending_png = Some((path, purpose));
+                }
+            }
+            Purpose::ExportCsv => self.export_csv(&path),
+        }
+    }
+
+    pub(super) fn ask_path(&mut self, purpose: Purpose, ctx: &egui::Context) {
+        let suggested = self.suggested_path(purpose);
+        if purpose == Purpose::Open {
+            // The window stays editable while the dialog is open: remember the project as
+            // it was, so edits made meanwhile are not dropped without asking.
+            self.open_asked_with = Some(self.session.project.clone());
+        }
+        self.dialogs.request(purpose, &suggested, ctx);
+    }
+
+    pub(super) fn continue_after_confirm(&mut self, a: AfterConfirm) {
+        match a {
+            AfterConfirm::New => self.replace_project(defaults::new_project()),
+            AfterConfirm::Open => {
+                let ctx = self.egui_ctx.clone();
+                self.ask_path(Purpose::Open, &ctx);
+            }
+            AfterConfirm::OpenPath(p) => self.open_now(&p),
+            AfterConfirm::Quit => {
+                self.allow_close = true;
+                self.queue.push(Command::Quit);
+            }
+        }
+    }
+
+    pub(super) fn replace_project(&mut self, p: Project) {
+        self.runs.reset_names();
+        self.session.replace(p, None);
+        self.session.selection = Selection::Project;
+        self.status = "New project.".into();
+    }
+
+    /// Ask "save changes?" first when the project is dirty.
+    pub(super) fn guarded(&mut self, a: AfterConfirm) {
+        if self.is_dirty() && !self.allow_close {
+            self.confirm = Some(a);
+        } else {
+            self.continue_after_confirm(a);
+        }
+    }
+
+    pub(super) fn export_offscreen(
+        &mut self,
+        ctx: &egui::Context,
+        rs: &eframe::egui_wgpu::RenderState,
+        path: PathBuf,
+        purpose: Purpose,
+    ) {
+        let ppp = ctx.pixels_per_point() * EXPORT_DENSITY;
+        self.offscreen = true;
+        let saved_queue = std::mem::take(&mut self.queue);
+        let saved_output = self.tab_output.clone();
+        let plot_ids = saved_output.plot_ids.clone();
+        let (prepared, crop) = if purpose == Purpose::ExportPlotPng {
+            let size = self.central_rect.size();
+            let p = offscreen::prepare(rs, ctx, size, ppp, &plot_ids, &mut |ui| {
+                egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+            });
+            let crop = self
+                .tab_output
+                .rect
+                .map(|r| r.expand2(egui::vec2(6.0, 2.0)));
+            (p, crop)
+        } else {
+            let size = ctx.content_rect().size();
+            (
+                offscreen::prepare(rs, ctx, size, ppp, &plot_ids, &mut |ui| self.draw(ui)),
+                None,
+            )
+        };
+        self.queue = saved_queue;
+        self.tab_output = saved_output;
+        self.offscreen = false;
+        match prepared {
+            Ok(p) if purpose != Purpose::ExportPlotPng || crop.is_some() => {
+                self.status = format!("Exporting {}...", path.display());
+                self.exporter
+                    .save_rendered_async(p, rs.clone(), crop, path, ctx);
+            }
+            Ok(_) => {
+                self.error = Some(("Could not export".into(), "the plot was not drawn".into()));
+            }
+            Err(e) => self.error = Some(("Could not export".into(), e)),
+        }
+    }
+}
