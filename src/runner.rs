@@ -46,11 +46,10 @@ pub fn models(project: &Project) -> Result<Vec<Model>, RunError> {
         .enumerate()
         .map(|(i, v)| {
             Model::new(project, v).map_err(|message| {
-                RunError::Invalid(vec![ValidationIssue {
-                    path: format!("variants[{i}].vehicle"),
+                RunError::Invalid(vec![ValidationIssue::new(
+                    format!("variants[{i}].vehicle"),
                     message,
-                    related: Vec::new(),
-                }])
+                )])
             })
         })
         .collect()
@@ -62,14 +61,13 @@ fn reference_index(project: &Project) -> Result<usize, RunError> {
         .iter()
         .position(|v| v.name == project.settings.reference)
         .ok_or_else(|| {
-            RunError::Invalid(vec![ValidationIssue {
-                related: Vec::new(),
-                path: "settings.reference".into(),
-                message: format!(
+            RunError::Invalid(vec![ValidationIssue::new(
+                "settings.reference",
+                format!(
                     "'{}' is not the name of a variant",
                     project.settings.reference
                 ),
-            }])
+            )])
         })
 }
 
@@ -150,11 +148,10 @@ pub fn run_project(
     let mut store = ResultStore::default();
     let plan = pipeline::plan(project, &Request::all(project, analyses), &mut store);
     if let Some(p) = plan.problems.first() {
-        return Err(RunError::Invalid(vec![ValidationIssue {
-            path: "variants".into(),
-            message: p.clone(),
-            related: Vec::new(),
-        }]));
+        return Err(RunError::Invalid(vec![ValidationIssue::new(
+            "variants",
+            p.clone(),
+        )]));
     }
     let roads = Roads::default();
     let mut timings = Vec::new();

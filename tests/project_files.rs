@@ -474,3 +474,56 @@ fn loading_does_not_validate_but_load_and_validate_does() {
         .unwrap_or_default();
     assert!(err.contains("missing.ron"), "{err}");
 }
+
+/// The field table is the validation's: for every numeric field of the book study, a value
+/// outside the table's range is refused at exactly that field's typed path.
+#[test]
+fn every_field_outside_its_table_range_is_refused_at_that_field() {
+    use suspension_workbench::project::fields::{FieldPath, Owner};
+    let base = project::examples::default_project();
+    let mut owners = vec![Owner::Vehicle(0), Owner::Settings];
+    owners.extend((0..base.variants.len()).map(Owner::Variant));
+    let mut checked = 0;
+    for owner in owners {
+        for fp in FieldPath::all_of(owner) {
+            let spec = fp.field.spec();
+            let r = spec.range;
+            let mut outside = vec![f64::NAN];
+            if r.lo.is_finite() {
+                outside.push(if r.lo_closed {
+                    r.lo - 1.0 - r.lo.abs() * 0.01
+                } else {
+                    r.lo
+                });
+            }
+            if r.hi.is_finite() && r.hi < 1e18 {
+                outside.push(if r.hi_closed {
+                    r.hi + 1.0 + r.hi.abs() * 0.01
+                } else {
+                    r.hi
+                });
+            }
+            for v in outside {
+                let mut p = base.clone();
+                if !fp.set(&mut p, v) {
+                    continue;
+                }
+                if spec.integer && v.is_nan() {
+                    continue;
+                }
+                if spec.integer && v < 0.0 {
+                    // Whole-number fields cannot hold a negative value at all.
+                    continue;
+                }
+                let issues = project::validate(&p);
+                assert!(
+                    issues.iter().any(|i| i.field == Some(fp)),
+                    "{fp} = {v} is outside {} but was not refused there: {issues:?}",
+                    r.describe(spec.unit)
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 60, "only {checked} cases checked");
+}

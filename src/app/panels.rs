@@ -4,7 +4,8 @@
 use egui::{Color32, RichText, Ui};
 
 use super::commands::{Command, Edit, Selection};
-use super::widgets::{Spec, int_row, issue_rows, leftover_issues, name_field, num_row, opt_row};
+use super::widgets::{int_row, issue_rows, leftover_issues, name_field, num_row, opt_row};
+use crate::project::fields::{Field, FieldPath};
 use crate::project::{ControlLaw, Damper, Estimator, Integrand, Preset, Project, ValidationIssue};
 
 pub fn color32(c: [u8; 3]) -> Color32 {
@@ -325,97 +326,43 @@ fn vehicle_editor(
             ch |= num_row(
                 ui,
                 issues,
-                &format!("{pre}.m_body_kg"),
-                Spec::new(
-                    "Sprung mass M",
-                    "kg",
-                    0.1..=100_000.0,
-                    "Chassis mass carried by this corner",
-                )
-                .decimals(1),
+                FieldPath::vehicle(i, Field::MBody),
                 &mut v.m_body_kg,
             );
             ch |= num_row(
                 ui,
                 issues,
-                &format!("{pre}.m_wheel_kg"),
-                Spec::new(
-                    "Unsprung mass m",
-                    "kg",
-                    0.01..=10_000.0,
-                    "Wheel, brake and moving part of the suspension",
-                )
-                .decimals(2),
+                FieldPath::vehicle(i, Field::MWheel),
                 &mut v.m_wheel_kg,
             );
             ch |= num_row(
                 ui,
                 issues,
-                &format!("{pre}.k_spring_n_per_m"),
-                Spec::new(
-                    "Spring stiffness k",
-                    "kN/m",
-                    0.01..=100_000.0,
-                    "Suspension spring rate at the wheel",
-                )
-                .scale(1e-3)
-                .decimals(2),
+                FieldPath::vehicle(i, Field::KSpring),
                 &mut v.k_spring_n_per_m,
             );
             ch |= num_row(
                 ui,
                 issues,
-                &format!("{pre}.k_tire_n_per_m"),
-                Spec::new(
-                    "Tire stiffness kt",
-                    "kN/m",
-                    0.1..=1_000_000.0,
-                    "Vertical tire stiffness",
-                )
-                .scale(1e-3)
-                .decimals(1),
+                FieldPath::vehicle(i, Field::KTire),
                 &mut v.k_tire_n_per_m,
             );
             ch |= num_row(
                 ui,
                 issues,
-                &format!("{pre}.stroke_min_m"),
-                Spec::new(
-                    "Stroke limit (compression)",
-                    "mm",
-                    -1000.0..=0.0,
-                    "Lower end of the free stroke zdef_min (negative)",
-                )
-                .scale(1e3)
-                .decimals(1),
+                FieldPath::vehicle(i, Field::StrokeMin),
                 &mut v.stroke_min_m,
             );
             ch |= num_row(
                 ui,
                 issues,
-                &format!("{pre}.stroke_max_m"),
-                Spec::new(
-                    "Stroke limit (extension)",
-                    "mm",
-                    0.0..=1000.0,
-                    "Upper end of the free stroke zdef_max",
-                )
-                .scale(1e3)
-                .decimals(1),
+                FieldPath::vehicle(i, Field::StrokeMax),
                 &mut v.stroke_max_m,
             );
             ch |= opt_row(
                 ui,
                 issues,
-                &format!("{pre}.end_stop_n_per_m"),
-                Spec::new(
-                    "End-stops",
-                    "kN/m",
-                    0.1..=10_000_000.0,
-                    "Stiffness added outside the free stroke; off: linear spring",
-                )
-                .scale(1e-3)
-                .decimals(1),
+                FieldPath::vehicle(i, Field::EndStop),
                 1e6,
                 &mut v.end_stop_n_per_m,
             );
@@ -562,20 +509,13 @@ fn variant_editor(
         let mut ch = false;
         match &mut d {
             Damper::Passive { c } => {
-                ch |= num_row(ui, issues, &format!("{pre}.damper.c"),
-                    Spec::new("Damping c", "N·s/m", 0.0..=1_000_000.0, "Linear damping coefficient").decimals(0), c);
+                ch |= num_row(ui, issues, FieldPath::variant(i, Field::C), c);
             }
             Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law } => {
-                ch |= num_row(ui, issues, &format!("{pre}.damper.c_min"),
-                    Spec::new("c_min", "N·s/m", 0.0..=1_000_000.0, "Softest coefficient the damper can reach").decimals(0), c_min);
-                ch |= num_row(ui, issues, &format!("{pre}.damper.c_max"),
-                    Spec::new("c_max", "N·s/m", 0.0..=1_000_000.0, "Stiffest coefficient the damper can reach").decimals(0), c_max);
-                ch |= opt_row(ui, issues, &format!("{pre}.damper.actuator_hz"),
-                    Spec::new("Actuator lag", "Hz", 0.01..=100_000.0, "Bandwidth of a first-order lag on the coefficient; off: ideal").decimals(1),
-                    20.0, actuator_hz);
-                ch |= opt_row(ui, issues, &format!("{pre}.damper.controller_rate_hz"),
-                    Spec::new("Controller rate", "Hz", 0.1..=1_000_000.0, "Sample rate of the controller; off: every integration step").decimals(0),
-                    1000.0, controller_rate_hz);
+                ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMin), c_min);
+                ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMax), c_max);
+                ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ActuatorHz), 20.0, actuator_hz);
+                ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ControllerRateHz), 1000.0, controller_rate_hz);
                 let l = ui.label("Control law").on_hover_text(law_tooltip(law));
                 egui::ComboBox::from_id_salt("variant-law")
                     .selected_text(law.label())
@@ -594,19 +534,14 @@ fn variant_editor(
                 ui.end_row();
                 match law {
                     ControlLaw::SkyhookLa { alpha, c_sky } => {
-                        ch |= num_row(ui, issues, &format!("{pre}.damper.law.alpha"),
-                            Spec::new("α", "", 0.0..=1.0, "Blend: 1 = pure skyhook, 0 = passive-like"), alpha);
-                        ch |= opt_row(ui, issues, &format!("{pre}.damper.law.c_sky"),
-                            Spec::new("c_sky", "N·s/m", 0.0..=1_000_000.0, "Skyhook gain; off: c_max").decimals(0), *c_max, c_sky);
+                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::Alpha), alpha);
+                        ch |= opt_row(ui, issues, FieldPath::variant(i, Field::CSky), *c_max, c_sky);
                     }
                     ControlLaw::Hybrid { beta } => {
-                        ch |= num_row(ui, issues, &format!("{pre}.damper.law.beta"),
-                            Spec::new("β", "", 0.0..=1.0, "Weight of skyhook (1) against groundhook (0)"), beta);
+                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::Beta), beta);
                     }
                     ControlLaw::ShAdd { f_cross_hz } => {
-                        ch |= opt_row(ui, issues, &format!("{pre}.damper.law.f_cross_hz"),
-                            Spec::new("Cross-over", "Hz", 0.1..=30.0, "Switching frequency α/2π; off: where the c_min and c_max acceleration responses cross").decimals(2),
-                            2.1, f_cross_hz);
+                        ch |= opt_row(ui, issues, FieldPath::variant(i, Field::FCrossHz), 2.1, f_cross_hz);
                     }
                     _ => {}
                 }
@@ -703,38 +638,17 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 .response
                 .labelled_by(l.id);
             ui.end_row();
+            ch |= num_row(ui, issues, FieldPath::settings(Field::DtS), &mut s.dt_s);
             ch |= num_row(
                 ui,
                 issues,
-                "settings.dt_s",
-                Spec::new(
-                    "Time step dt",
-                    "ms",
-                    0.001..=10.0,
-                    "Fixed RK4 step; must resolve wheel hop and controller switching",
-                )
-                .scale(1e3)
-                .decimals(4),
-                &mut s.dt_s,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                "settings.comfort_band_hz",
-                Spec::new("Comfort band", "Hz", 0.1..=100.0, "Upper frequency of J̃c").decimals(1),
+                FieldPath::settings(Field::ComfortBandHz),
                 &mut s.comfort_band_hz,
             );
             ch |= num_row(
                 ui,
                 issues,
-                "settings.roadholding_band_hz",
-                Spec::new(
-                    "Road-holding band",
-                    "Hz",
-                    0.1..=100.0,
-                    "Upper frequency of J̃rh",
-                )
-                .decimals(1),
+                FieldPath::settings(Field::RoadholdingBandHz),
                 &mut s.roadholding_band_hz,
             );
         });
@@ -750,83 +664,43 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.sine_sweep.f_min_hz",
-                        Spec::new(
-                            "Lowest frequency",
-                            "Hz",
-                            0.01..=100.0,
-                            "First point of the log grid",
-                        ),
+                        FieldPath::settings(Field::SweepFMinHz),
                         &mut q.f_min_hz,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.sine_sweep.f_max_hz",
-                        Spec::new(
-                            "Highest frequency",
-                            "Hz",
-                            0.1..=200.0,
-                            "Last point of the log grid",
-                        )
-                        .decimals(2),
+                        FieldPath::settings(Field::SweepFMaxHz),
                         &mut q.f_max_hz,
                     );
                     ch |= int_row(
                         ui,
                         issues,
-                        "settings.sine_sweep.points",
-                        "Grid points",
-                        "",
-                        "Number of log-spaced frequencies",
-                        2..=1000usize,
+                        FieldPath::settings(Field::SweepPoints),
                         &mut q.points,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.sine_sweep.amplitude_m",
-                        Spec::new(
-                            "Amplitude A",
-                            "cm",
-                            0.1..=10.0,
-                            "Road sine amplitude (1 to 5 cm in the chapter)",
-                        )
-                        .scale(100.0)
-                        .decimals(2),
+                        FieldPath::settings(Field::SweepAmplitude),
                         &mut q.amplitude_m,
                     );
                     ch |= int_row(
                         ui,
                         issues,
-                        "settings.sine_sweep.periods",
-                        "Recorded periods P",
-                        "",
-                        "Periods in the estimation window",
-                        1..=1000u32,
+                        FieldPath::settings(Field::SweepPeriods),
                         &mut q.periods,
                     );
                     ch |= int_row(
                         ui,
                         issues,
-                        "settings.sine_sweep.settle_min_periods",
-                        "Settling periods",
-                        "",
-                        "The transient lasts at least this many periods...",
-                        0..=1000u32,
+                        FieldPath::settings(Field::SettleMinPeriods),
                         &mut q.settle_min_periods,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.sine_sweep.settle_min_s",
-                        Spec::new(
-                            "Settling time",
-                            "s",
-                            0.0..=120.0,
-                            "...and at least this long (rounded up to whole periods)",
-                        )
-                        .decimals(1),
+                        FieldPath::settings(Field::SettleMinS),
                         &mut q.settle_min_s,
                     );
                 });
@@ -842,88 +716,43 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.noise.duration_s",
-                        Spec::new(
-                            "Duration T",
-                            "s",
-                            1.0..=3600.0,
-                            "Simulated time of the broad-band test",
-                        )
-                        .decimals(1),
+                        FieldPath::settings(Field::NoiseDuration),
                         &mut q.duration_s,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.noise.skip_s",
-                        Spec::new(
-                            "Skipped transient",
-                            "s",
-                            0.0..=3600.0,
-                            "Discarded before any estimate",
-                        )
-                        .decimals(1),
+                        FieldPath::settings(Field::NoiseSkip),
                         &mut q.skip_s,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.noise.rms_m",
-                        Spec::new(
-                            "Road RMS",
-                            "mm",
-                            0.01..=100.0,
-                            "RMS road height after scaling",
-                        )
-                        .scale(1e3)
-                        .decimals(2),
+                        FieldPath::settings(Field::NoiseRms),
                         &mut q.rms_m,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.noise.corner_hz",
-                        Spec::new(
-                            "Shaping corner",
-                            "Hz",
-                            0.001..=10.0,
-                            "Corner of the leaky integrator shaping the white noise",
-                        ),
+                        FieldPath::settings(Field::NoiseCornerHz),
                         &mut q.corner_hz,
                     );
                     ch |= int_row(
                         ui,
                         issues,
-                        "settings.noise.seed",
-                        "Seed",
-                        "",
-                        "Same seed, same road for every variant",
-                        0..=u64::MAX,
+                        FieldPath::settings(Field::NoiseSeed),
                         &mut q.seed,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.noise.welch_resolution_hz",
-                        Spec::new(
-                            "Welch resolution",
-                            "Hz",
-                            0.005..=5.0,
-                            "Frequency resolution of the spectral estimates",
-                        ),
+                        FieldPath::settings(Field::WelchResolutionHz),
                         &mut q.welch_resolution_hz,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.noise.f_max_hz",
-                        Spec::new(
-                            "Highest frequency",
-                            "Hz",
-                            0.1..=200.0,
-                            "Algorithm 2 is reported up to here",
-                        )
-                        .decimals(1),
+                        FieldPath::settings(Field::NoiseFMaxHz),
                         &mut q.f_max_hz,
                     );
                 });
@@ -939,36 +768,25 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.bump.height_m",
-                        Spec::new("Height h", "cm", 0.1..=50.0, "Raised-cosine bump height")
-                            .scale(100.0)
-                            .decimals(1),
+                        FieldPath::settings(Field::BumpHeight),
                         &mut q.height_m,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.bump.start_s",
-                        Spec::new(
-                            "Start t0",
-                            "s",
-                            0.0..=60.0,
-                            "Time the wheel reaches the bump",
-                        ),
+                        FieldPath::settings(Field::BumpStart),
                         &mut q.start_s,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.bump.length_s",
-                        Spec::new("Length T", "s", 0.001..=10.0, "Time spent on the bump"),
+                        FieldPath::settings(Field::BumpLength),
                         &mut q.length_s,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.bump.duration_s",
-                        Spec::new("Duration", "s", 0.1..=600.0, "Simulated time").decimals(2),
+                        FieldPath::settings(Field::BumpDuration),
                         &mut q.duration_s,
                     );
                 });
@@ -984,37 +802,19 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.tradeoff.c_low",
-                        Spec::new(
-                            "Lowest damping",
-                            "N·s/m",
-                            1.0..=100000.0,
-                            "First passive damping of the sweep",
-                        )
-                        .decimals(0),
+                        FieldPath::settings(Field::TradeoffCLow),
                         &mut q.c_low,
                     );
                     ch |= num_row(
                         ui,
                         issues,
-                        "settings.tradeoff.c_high",
-                        Spec::new(
-                            "Highest damping",
-                            "N·s/m",
-                            1.0..=100000.0,
-                            "Last passive damping of the sweep",
-                        )
-                        .decimals(0),
+                        FieldPath::settings(Field::TradeoffCHigh),
                         &mut q.c_high,
                     );
                     ch |= int_row(
                         ui,
                         issues,
-                        "settings.tradeoff.points",
-                        "Points",
-                        "",
-                        "Log-spaced dampings",
-                        2..=1000usize,
+                        FieldPath::settings(Field::TradeoffPoints),
                         &mut q.points,
                     );
                 });

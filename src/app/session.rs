@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use super::commands::{Edit, Selection};
+use crate::project::fields::{Field, FieldPath};
 use crate::project::{self, Damper, Project, ValidationIssue};
 
 /// Consecutive edits of one field group within this time form one undo step (a drag).
@@ -28,8 +29,8 @@ pub struct Session {
     /// The validation of `project`, kept current.
     pub issues: Vec<ValidationIssue>,
     pub selection: Selection,
-    /// Field path of the last damper coefficient changed (cross-field messages go there).
-    changed_field: Option<String>,
+    /// The last damper coefficient changed (cross-field messages go there).
+    changed_field: Option<FieldPath>,
     /// The variant whose inputs changed last (it runs first).
     pub last_edited: Option<usize>,
 }
@@ -208,10 +209,12 @@ impl Session {
     /// The issues as the editor shows them: a cross-field rule at the field just changed.
     pub fn shown_issues(&self) -> Vec<ValidationIssue> {
         let mut out = self.issues.clone();
-        if let Some(changed) = &self.changed_field {
+        if let Some(changed) = self.changed_field {
             for i in &mut out {
-                if i.related.iter().any(|r| r == changed) {
-                    let at = std::mem::replace(&mut i.path, changed.clone());
+                if i.related.contains(&changed)
+                    && let Some(at) = i.field.replace(changed)
+                {
+                    i.path = changed.to_string();
                     i.related = vec![at];
                 }
             }
@@ -221,7 +224,7 @@ impl Session {
 }
 
 /// The path of the damper coefficient an edit of variant `i` changed (`c_min` or `c_max`).
-fn changed_damper_field(i: usize, before: Option<&Damper>, after: &Damper) -> Option<String> {
+fn changed_damper_field(i: usize, before: Option<&Damper>, after: &Damper) -> Option<FieldPath> {
     use Damper::SemiActive;
     match (before?, after) {
         (
@@ -233,9 +236,9 @@ fn changed_damper_field(i: usize, before: Option<&Damper>, after: &Damper) -> Op
             },
         ) => {
             if b != d {
-                Some(format!("variants[{i}].damper.c_max"))
+                Some(FieldPath::variant(i, Field::CMax))
             } else if a != c {
-                Some(format!("variants[{i}].damper.c_min"))
+                Some(FieldPath::variant(i, Field::CMin))
             } else {
                 None
             }

@@ -1,11 +1,12 @@
-//! Parameter fields: a label with a tooltip, a drag field with its unit and range, and the
-//! validation message for that field path right under it.
-
-use std::ops::RangeInclusive;
+//! Parameter fields. Every numeric field takes its label, tooltip, unit, display scale and
+//! drag range from the project's field table (`project::fields`), the one the validation
+//! checks against; its messages are the validation's issues for its typed path, shown on
+//! the field's own row so that a message never moves a field.
 
 use egui::{Color32, DragValue, RichText, Ui};
 
 use super::commands::{Command, Edit};
+use crate::project::fields::{FieldPath, FieldSpec};
 use crate::project::{Project, ValidationIssue, validate};
 
 /// A typed value the validation refused: it stays in its field, marked, with the message
@@ -20,12 +21,12 @@ struct Refused {
     message: String,
 }
 
-fn refused_id(path: &str) -> egui::Id {
-    egui::Id::unique(("refused-value", path))
+fn refused_id(f: FieldPath) -> egui::Id {
+    egui::Id::unique(("refused-value", f))
 }
 
-fn refused(ui: &Ui, path: &str, doc_si: f64) -> Option<Refused> {
-    let id = refused_id(path);
+fn refused(ui: &Ui, f: FieldPath, doc_si: f64) -> Option<Refused> {
+    let id = refused_id(f);
     let r: Refused = ui.data(|d| d.get_temp(id))?;
     if r.doc_si.to_bits() != doc_si.to_bits() {
         ui.data_mut(|d| d.remove::<Refused>(id));
@@ -37,20 +38,24 @@ fn refused(ui: &Ui, path: &str, doc_si: f64) -> Option<Refused> {
 /// The last field changed in this frame: path, value shown (field units), project value (SI).
 #[derive(Clone, Debug)]
 struct FieldChange {
-    path: String,
+    field: FieldPath,
     shown: f64,
     doc_si: f64,
     dragged: bool,
 }
 
-fn note_change(ui: &Ui, path: &str, shown: f64, doc_si: f64, dragged: bool) {
+fn change_id() -> egui::Id {
+    egui::Id::unique("field-change")
+}
+
+fn note_change(ui: &Ui, field: FieldPath, shown: f64, doc_si: f64, dragged: bool) {
     let c = FieldChange {
-        path: path.to_string(),
+        field,
         shown,
         doc_si,
         dragged,
     };
-    ui.data_mut(|d| d.insert_temp(egui::Id::unique("field-change"), c));
+    ui.data_mut(|d| d.insert_temp(change_id(), c));
 }
 
 /// Commit `edit` made by the field that changed in this frame: a typed value that the
@@ -58,10 +63,9 @@ fn note_change(ui: &Ui, path: &str, shown: f64, doc_si: f64, dragged: bool) {
 /// `c_min <= c_max`) is refused and stays in the field with the message; anything else is
 /// pushed as a command. Drags always commit (they stay inside the field's range).
 pub fn commit(ui: &Ui, p: &Project, edit: Edit, out: &mut Vec<Command>) {
-    let id = egui::Id::unique("field-change");
     let change: Option<FieldChange> = ui.data_mut(|d| {
-        let c = d.get_temp(id);
-        d.remove::<FieldChange>(id);
+        let c = d.get_temp(change_id());
+        d.remove::<FieldChange>(change_id());
         c
     });
     if let Some(c) = &change
@@ -71,7 +75,7 @@ pub fn commit(ui: &Ui, p: &Project, edit: Edit, out: &mut Vec<Command>) {
         if edit.clone().apply(&mut candidate).is_ok() {
             let here: Vec<String> = validate(&candidate)
                 .into_iter()
-                .filter(|i| i.concerns(&c.path))
+                .filter(|i| i.concerns(c.field))
                 .map(|i| i.message)
                 .collect();
             if !here.is_empty() {
@@ -80,11 +84,11 @@ pub fn commit(ui: &Ui, p: &Project, edit: Edit, out: &mut Vec<Command>) {
                     doc_si: c.doc_si,
                     message: format!("not applied: {}", here.join("; ")),
                 };
-                ui.data_mut(|d| d.insert_temp(refused_id(&c.path), r));
+                ui.data_mut(|d| d.insert_temp(refused_id(c.field), r));
                 return;
             }
         }
-        ui.data_mut(|d| d.remove::<Refused>(refused_id(&c.path)));
+        ui.data_mut(|d| d.remove::<Refused>(refused_id(c.field)));
     }
     out.push(Command::Edit(edit));
 }
@@ -97,113 +101,23 @@ pub fn error_color(ui: &Ui) -> Color32 {
     }
 }
 
-/// Issues whose path is exactly `path`.
-pub fn issues_at<'a>(
-    issues: &'a [ValidationIssue],
-    path: &'a str,
-) -> impl Iterator<Item = &'a ValidationIssue> {
-    issues.iter().filter(move |i| i.path == path)
+/// Issues of the field `f`.
+fn issues_of(issues: &[ValidationIssue], f: FieldPath) -> impl Iterator<Item = &ValidationIssue> {
+    issues.iter().filter(move |i| i.field == Some(f))
 }
 
-/// Show messages of `path` in the second column of a two-column grid.
+/// Show the messages of a non-numeric field (`path`) in the second column of a two-column
+/// grid, under it.
 pub fn issue_rows(ui: &mut Ui, issues: &[ValidationIssue], path: &str) {
-    for issue in issues_at(issues, path) {
+    for issue in issues.iter().filter(|i| i.path == path) {
         ui.label("");
         ui.label(RichText::new(&issue.message).color(error_color(ui)).small());
         ui.end_row();
     }
 }
 
-/// How a SI value is shown: `shown = si * scale`, in `unit`, limited to `range` (shown units).
-pub struct Spec<'a> {
-    pub label: &'a str,
-    pub tooltip: &'a str,
-    pub unit: &'a str,
-    pub scale: f64,
-    pub range: RangeInclusive<f64>,
-    pub decimals: usize,
-}
-
-impl<'a> Spec<'a> {
-    pub fn new(
-        label: &'a str,
-        unit: &'a str,
-        range: RangeInclusive<f64>,
-        tooltip: &'a str,
-    ) -> Self {
-        Spec {
-            label,
-            tooltip,
-            unit,
-            scale: 1.0,
-            range,
-            decimals: 3,
-        }
-    }
-
-    pub fn scale(mut self, scale: f64) -> Self {
-        self.scale = scale;
-        self
-    }
-
-    pub fn decimals(mut self, d: usize) -> Self {
-        self.decimals = d;
-        self
-    }
-}
-
-fn range_text(spec: &Spec) -> String {
-    format!(
-        "{}\nRange: {} to {} {}",
-        spec.tooltip,
-        trim(*spec.range.start()),
-        trim(*spec.range.end()),
-        spec.unit
-    )
-}
-
-fn trim(x: f64) -> String {
-    let s = format!("{x:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
-}
-
-/// A drag field that commits a typed value on Enter or when it loses focus (never per
-/// keystroke) and never clamps what was typed: an out-of-range value stays as typed, marked
-/// by the validation. Dragging stays within `range` and commits continuously.
-fn drag(ui: &mut Ui, spec: &Spec, shown: &mut f64, invalid: bool) -> egui::Response {
-    // Drag by a fraction of the value itself, so that wide ranges stay fine to drag.
-    let span = spec.range.end() - spec.range.start();
-    let speed = if shown.abs() > 1e-12 {
-        shown.abs() * 0.004
-    } else if span.is_finite() && span > 0.0 {
-        span / 10_000.0
-    } else {
-        0.01
-    };
-    // While the field is edited as text (and in the frame it commits), no range applies:
-    // the value typed is the value committed.
-    let typing = typing_into(ui, ui.next_auto_id());
-    let range = if typing {
-        f64::NEG_INFINITY..=f64::INFINITY
-    } else {
-        spec.range.clone()
-    };
-    let mut dv = DragValue::new(shown)
-        .range(range)
-        .clamp_existing_to_range(false)
-        .update_while_editing(false)
-        .speed(speed)
-        .max_decimals(spec.decimals.max(6))
-        .min_decimals(0);
-    if !spec.unit.is_empty() {
-        dv = dv.suffix(format!(" {}", spec.unit));
-    }
-    let r = ui.add(dv);
-    if invalid {
-        outline_invalid(ui, &r);
-    }
-    r
+fn tooltip(spec: &FieldSpec) -> String {
+    format!("{}\nAllowed: {}", spec.meaning, spec.shown_range())
 }
 
 /// Whether the field `id` is being typed into, or was in the previous frame (the frame in
@@ -218,6 +132,52 @@ fn typing_into(ui: &Ui, id: egui::Id) -> bool {
     focused || was
 }
 
+/// A drag field that commits a typed value on Enter or when it loses focus (never per
+/// keystroke) and never clamps what was typed: an out-of-range value stays as typed, marked
+/// by the validation. Dragging stays within the field's allowed range and commits
+/// continuously.
+fn drag(ui: &mut Ui, spec: &FieldSpec, shown: &mut f64, invalid: bool) -> egui::Response {
+    let range = spec.range.scaled(spec.scale);
+    // Drag by a fraction of the value itself, so that wide ranges stay fine to drag.
+    let span = range.hi - range.lo;
+    let speed = if spec.integer {
+        0.2
+    } else if shown.abs() > 1e-12 {
+        shown.abs() * 0.004
+    } else if span.is_finite() && span > 0.0 {
+        span / 10_000.0
+    } else {
+        0.01
+    };
+    // While the field is edited as text (and in the frame it commits), no range applies:
+    // the value typed is the value committed.
+    let typing = typing_into(ui, ui.next_auto_id());
+    let (lo, hi) = if typing {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else {
+        (range.lo, range.hi)
+    };
+    let mut dv = DragValue::new(shown)
+        .range(lo..=hi)
+        .clamp_existing_to_range(false)
+        .update_while_editing(false)
+        .speed(speed)
+        .max_decimals(if spec.integer {
+            0
+        } else {
+            spec.decimals.max(6)
+        })
+        .min_decimals(0);
+    if !spec.shown_unit.is_empty() {
+        dv = dv.suffix(format!(" {}", spec.shown_unit));
+    }
+    let r = ui.add(dv);
+    if invalid {
+        outline_invalid(ui, &r);
+    }
+    r
+}
+
 /// The red outline of a field whose value the validation rejects.
 fn outline_invalid(ui: &Ui, r: &egui::Response) {
     ui.painter().rect_stroke(
@@ -228,12 +188,12 @@ fn outline_invalid(ui: &Ui, r: &egui::Response) {
     );
 }
 
-/// The messages of `path`, on one line beside the field (elided, full text on hover), so
+/// The messages of `f`, on one line beside the field (elided, full text on hover), so
 /// that a message appearing never moves a field.
-fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], path: &str, refused: Option<&str>) {
+fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], f: FieldPath, refused: Option<&str>) {
     let text: Vec<&str> = refused
         .into_iter()
-        .chain(issues_at(issues, path).map(|i| i.message.as_str()))
+        .chain(issues_of(issues, f).map(|i| i.message.as_str()))
         .collect();
     if text.is_empty() {
         return;
@@ -243,133 +203,86 @@ fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], path: &str, refused: 
         .on_hover_text(full);
 }
 
-/// A grid row for a SI `f64`; returns true when the user changed it (then the caller
-/// commits the edit with [`commit`]).
-pub fn num_row(
+/// The field itself, with its refused value and messages, in a horizontal layout; the
+/// SI `value` changes when the user changed the field.
+fn field(
     ui: &mut Ui,
     issues: &[ValidationIssue],
-    path: &str,
-    spec: Spec,
+    f: FieldPath,
     value: &mut f64,
+    label: egui::Id,
 ) -> bool {
-    let tip = range_text(&spec);
-    let l = ui.label(spec.label).on_hover_text(&tip);
-    let refused = refused(ui, path, *value);
+    let spec = f.field.spec();
+    let tip = tooltip(&spec);
+    let refused = refused(ui, f, *value);
     let mut shown = refused.as_ref().map_or(*value * spec.scale, |r| r.shown);
     let before = shown;
-    let invalid = refused.is_some() || issues_at(issues, path).next().is_some();
-    let r = ui
-        .horizontal(|ui| {
-            let r = drag(ui, &spec, &mut shown, invalid)
-                .on_hover_text(&tip)
-                .labelled_by(l.id);
-            message_beside(
-                ui,
-                issues,
-                path,
-                refused.as_ref().map(|r| r.message.as_str()),
-            );
-            r
-        })
-        .inner;
-    ui.end_row();
+    let invalid = refused.is_some() || issues_of(issues, f).next().is_some();
+    let r = drag(ui, &spec, &mut shown, invalid)
+        .on_hover_text(&tip)
+        .labelled_by(label);
+    message_beside(ui, issues, f, refused.as_ref().map(|r| r.message.as_str()));
     if shown.is_finite() && shown != before {
-        note_change(ui, path, shown, *value, r.dragged());
+        note_change(ui, f, shown, *value, r.dragged());
         *value = shown / spec.scale;
         return true;
     }
     false
 }
 
-/// A grid row for an optional value: a checkbox that turns it on, then the field.
+/// A grid row for the numeric field `f` (SI `value`); returns true when the user changed it
+/// (the caller then commits the edit with [`commit`]).
+pub fn num_row(ui: &mut Ui, issues: &[ValidationIssue], f: FieldPath, value: &mut f64) -> bool {
+    let spec = f.field.spec();
+    let l = ui.label(spec.label).on_hover_text(tooltip(&spec));
+    let changed = ui.horizontal(|ui| field(ui, issues, f, value, l.id)).inner;
+    ui.end_row();
+    changed
+}
+
+/// A grid row for an optional field: a checkbox that turns it on (at `default_si`), then the
+/// field.
 pub fn opt_row(
     ui: &mut Ui,
     issues: &[ValidationIssue],
-    path: &str,
-    spec: Spec,
+    f: FieldPath,
     default_si: f64,
     value: &mut Option<f64>,
 ) -> bool {
-    let tip = range_text(&spec);
+    let spec = f.field.spec();
     let mut on = value.is_some();
     let mut changed = false;
-    if ui
+    let l = ui
         .checkbox(&mut on, spec.label)
-        .on_hover_text(&tip)
-        .changed()
-    {
+        .on_hover_text(tooltip(&spec));
+    if l.changed() {
         *value = on.then_some(value.unwrap_or(default_si));
         changed = true;
     }
-    ui.horizontal(|ui| {
-        let mut message = None;
-        if let Some(v) = value {
-            let refused = refused(ui, path, *v);
-            let mut shown = refused.as_ref().map_or(*v * spec.scale, |r| r.shown);
-            let before = shown;
-            let invalid = refused.is_some() || issues_at(issues, path).next().is_some();
-            let r = drag(ui, &spec, &mut shown, invalid).on_hover_text(&tip);
-            if shown.is_finite() && shown != before {
-                note_change(ui, path, shown, *v, r.dragged());
-                *v = shown / spec.scale;
-                changed = true;
-            }
-            message = refused.map(|r| r.message);
-        } else {
+    ui.horizontal(|ui| match value {
+        Some(v) => changed |= field(ui, issues, f, v, l.id),
+        None => {
             ui.label(RichText::new("off").weak());
+            message_beside(ui, issues, f, None);
         }
-        message_beside(ui, issues, path, message.as_deref());
     });
     ui.end_row();
     changed
 }
 
-/// A grid row for an integer (committed like `num_row`, never clamped).
-#[allow(clippy::too_many_arguments)]
+/// A grid row for a whole-number field.
 pub fn int_row<T: egui::emath::Numeric>(
     ui: &mut Ui,
     issues: &[ValidationIssue],
-    path: &str,
-    label: &str,
-    unit: &str,
-    tooltip: &str,
-    range: RangeInclusive<T>,
+    f: FieldPath,
     value: &mut T,
 ) -> bool {
-    let tip = format!(
-        "{tooltip}\nRange: {} to {} {unit}",
-        range.start().to_f64(),
-        range.end().to_f64()
-    );
-    let l = ui.label(label).on_hover_text(&tip);
-    let before = value.to_f64();
-    let invalid = issues_at(issues, path).next().is_some();
-    ui.horizontal(|ui| {
-        let typing = typing_into(ui, ui.next_auto_id());
-        let (lo, hi) = if typing {
-            (T::MIN, T::MAX)
-        } else {
-            (*range.start(), *range.end())
-        };
-        let mut dv = DragValue::new(value)
-            .range(lo..=hi)
-            .clamp_existing_to_range(false)
-            .update_while_editing(false)
-            .speed(0.2);
-        if !unit.is_empty() {
-            dv = dv.suffix(format!(" {unit}"));
-        }
-        let r = ui.add(dv).on_hover_text(&tip).labelled_by(l.id);
-        if invalid {
-            outline_invalid(ui, &r);
-        }
-        if value.to_f64() != before {
-            note_change(ui, path, value.to_f64(), before, r.dragged());
-        }
-        message_beside(ui, issues, path, None);
-    });
-    ui.end_row();
-    value.to_f64() != before
+    let mut x = value.to_f64();
+    if num_row(ui, issues, f, &mut x) {
+        *value = T::from_f64(x.round());
+        return true;
+    }
+    false
 }
 
 /// Messages under `prefix` that no field showed (e.g. whole-object problems).

@@ -2,6 +2,7 @@
 
 pub mod document;
 pub mod examples;
+pub mod fields;
 pub mod io;
 pub mod validate;
 

@@ -18,6 +18,7 @@ use super::document::{
     BumpTest, ControlLaw, Damper, FORMAT_VERSION, NoiseTest, Project, Settings, SineSweep,
     TradeoffSweep, Variant, Vehicle,
 };
+use super::fields::{Field, FieldPath, Range, num};
 
 /// One problem found in a project, naming the field (`variants[2].damper.c_min`) and
 /// what is allowed.
@@ -27,9 +28,12 @@ pub struct ValidationIssue {
     pub path: String,
     /// Sentence saying what is wrong and the allowed range.
     pub message: String,
+    /// The typed path of `path` when it is a numeric field (what an editor attaches the
+    /// message to).
+    pub field: Option<FieldPath>,
     /// Other fields a cross-field rule involves (`c_min <= c_max` is reported at `c_min`
     /// and relates `c_max`): an editor shows the message at whichever of them was changed.
-    pub related: Vec<String>,
+    pub related: Vec<FieldPath>,
 }
 
 impl ValidationIssue {
@@ -44,9 +48,20 @@ impl ValidationIssue {
         self.path.starts_with("settings") || self.path.starts_with("vehicles")
     }
 
-    /// Whether the issue concerns the field at `path` (directly or as a related field).
-    pub fn concerns(&self, path: &str) -> bool {
-        self.path == path || self.related.iter().any(|r| r == path)
+    /// An issue at `path` (its typed field is read from it).
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> ValidationIssue {
+        let path = path.into();
+        ValidationIssue {
+            field: FieldPath::parse(&path),
+            path,
+            message: message.into(),
+            related: Vec::new(),
+        }
+    }
+
+    /// Whether the issue concerns the field `f` (directly or as a related field).
+    pub fn concerns(&self, f: FieldPath) -> bool {
+        self.field == Some(f) || self.related.contains(&f)
     }
 }
 
@@ -209,7 +224,7 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
 /// of every vehicle in use (`used`); otherwise the issue to report.
 fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationIssue> {
     let mut c = Checker::default();
-    if !c.range("settings.dt_s", s.dt_s, Range::positive(), "s") {
+    if !c.field("settings.dt_s", Field::DtS, s.dt_s) {
         return Err(c.issues.remove(0));
     }
     let dt = s.dt_s;
@@ -219,10 +234,9 @@ fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationI
         .map(|&(i, v)| (i, v, max_dt_for_vehicle(v)))
         .min_by(|a, b| a.2.total_cmp(&b.2));
     match limit {
-        Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue {
-            related: Vec::new(),
-            path: "settings.dt_s".into(),
-            message: format!(
+        Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue::new(
+            "settings.dt_s",
+            format!(
                 "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
                  wheel mode at {} Hz, so dt_s must be <= {} s ({} steps per period), got {:?}",
                 v.name,
@@ -231,58 +245,36 @@ fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationI
                 num(STEPS_PER_FAST_PERIOD),
                 dt
             ),
-        }),
+        )),
         _ => Ok(dt),
     }
 }
 
 fn check_vehicle(c: &mut Checker, p: &str, v: &Vehicle) {
-    c.range(
-        &format!("{p}.m_body_kg"),
-        v.m_body_kg,
-        Range::positive(),
-        "kg",
-    );
-    c.range(
-        &format!("{p}.m_wheel_kg"),
-        v.m_wheel_kg,
-        Range::positive(),
-        "kg",
-    );
-    c.range(
+    c.field(&format!("{p}.m_body_kg"), Field::MBody, v.m_body_kg);
+    c.field(&format!("{p}.m_wheel_kg"), Field::MWheel, v.m_wheel_kg);
+    c.field(
         &format!("{p}.k_spring_n_per_m"),
+        Field::KSpring,
         v.k_spring_n_per_m,
-        Range::positive(),
-        "N/m",
     );
-    c.range(
+    c.field(
         &format!("{p}.k_tire_n_per_m"),
+        Field::KTire,
         v.k_tire_n_per_m,
-        Range::positive(),
-        "N/m",
     );
-    c.range_because(
+    c.field(
         &format!("{p}.stroke_min_m"),
+        Field::StrokeMin,
         v.stroke_min_m,
-        Range::negative(),
-        "m",
-        " (compression is negative: the free stroke must contain the static position 0)",
     );
-    c.range_because(
+    c.field(
         &format!("{p}.stroke_max_m"),
+        Field::StrokeMax,
         v.stroke_max_m,
-        Range::positive(),
-        "m",
-        " (extension is positive: the free stroke must contain the static position 0)",
     );
     if let Some(k_es) = v.end_stop_n_per_m {
-        c.range_because(
-            &format!("{p}.end_stop_n_per_m"),
-            k_es,
-            Range::positive(),
-            "N/m",
-            " when set (use None for no end-stop)",
-        );
+        c.field(&format!("{p}.end_stop_n_per_m"), Field::EndStop, k_es);
     }
 }
 
@@ -366,7 +358,7 @@ fn check_variant(
     match &var.damper {
         Damper::Passive { c: coef } => {
             let path = format!("{pd}.c");
-            if c.range(&path, *coef, Range::at_least(0.0), "N·s/m") {
+            if c.field(&path, Field::C, *coef) {
                 check_damping_vs_dt(c, &path, *coef, vehicle, dt);
             }
         }
@@ -377,18 +369,13 @@ fn check_variant(
             controller_rate_hz,
             law,
         } => {
-            let min_ok = c.range(
-                &format!("{pd}.c_min"),
-                *c_min,
-                Range::at_least(0.0),
-                "N·s/m",
-            );
+            let min_ok = c.field(&format!("{pd}.c_min"), Field::CMin, *c_min);
             let max_path = format!("{pd}.c_max");
-            let max_ok = c.range(&max_path, *c_max, Range::positive(), "N·s/m");
+            let max_ok = c.field(&max_path, Field::CMax, *c_max);
             if min_ok && max_ok && c_min > c_max {
                 c.push_related(
                     format!("{pd}.c_min"),
-                    max_path.clone(),
+                    &max_path,
                     format!(
                         "must not exceed c_max = {:?} N·s/m (0 <= c_min <= c_max), got {:?}",
                         c_max, c_min
@@ -417,7 +404,7 @@ fn check_variant(
                         );
                     }
                     None => {
-                        c.range(&path, f_act, Range::positive(), "Hz");
+                        c.field(&path, Field::ActuatorHz, f_act);
                     }
                 }
             }
@@ -438,36 +425,24 @@ fn check_variant(
                         );
                     }
                     None => {
-                        c.range(&path, rate, Range::positive(), "Hz");
+                        c.field(&path, Field::ControllerRateHz, rate);
                     }
                 }
             }
             let pl = format!("{pd}.law");
             match law {
                 ControlLaw::SkyhookLa { alpha, c_sky } => {
-                    c.range(&format!("{pl}.alpha"), *alpha, Range::closed(0.0, 1.0), "");
+                    c.field(&format!("{pl}.alpha"), Field::Alpha, *alpha);
                     if let Some(cs) = *c_sky {
-                        c.range_because(
-                            &format!("{pl}.c_sky"),
-                            cs,
-                            Range::positive(),
-                            "N·s/m",
-                            " when set (use None for c_sky = c_max)",
-                        );
+                        c.field(&format!("{pl}.c_sky"), Field::CSky, cs);
                     }
                 }
                 ControlLaw::Hybrid { beta } => {
-                    c.range(&format!("{pl}.beta"), *beta, Range::closed(0.0, 1.0), "");
+                    c.field(&format!("{pl}.beta"), Field::Beta, *beta);
                 }
                 ControlLaw::ShAdd { f_cross_hz } => {
                     if let Some(f) = *f_cross_hz {
-                        c.range_because(
-                            &format!("{pl}.f_cross_hz"),
-                            f,
-                            Range::positive(),
-                            "Hz",
-                            " when set (use None for the automatic cross-over)",
-                        );
+                        c.field(&format!("{pl}.f_cross_hz"), Field::FCrossHz, f);
                     }
                 }
                 ControlLaw::Skyhook
@@ -548,12 +523,7 @@ pub fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_ {
 /// Checks `settings.sine_sweep`; returns its `f_max_hz` when that bound is usable.
 fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f64> {
     let p = "settings.sine_sweep";
-    let min_ok = c.range(
-        &format!("{p}.f_min_hz"),
-        s.f_min_hz,
-        Range::positive(),
-        "Hz",
-    );
+    let min_ok = c.field(&format!("{p}.f_min_hz"), Field::SweepFMinHz, s.f_min_hz);
     let max_path = format!("{p}.f_max_hz");
     let mut max_ok = match dt {
         Some(dt) => c.range_because(
@@ -563,7 +533,7 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
             "Hz",
             &format!(" (a quarter of the sample rate at dt_s = {})", num(dt)),
         ),
-        None => c.range(&max_path, s.f_max_hz, Range::positive(), "Hz"),
+        None => c.field(&max_path, Field::SweepFMaxHz, s.f_max_hz),
     };
     if min_ok && max_ok && s.f_min_hz >= s.f_max_hz {
         c.push(
@@ -575,24 +545,26 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
         );
         max_ok = false;
     }
-    let points_ok = c.int_range(&format!("{p}.points"), s.points, SWEEP_POINTS);
-    c.range(
+    let points_ok = c.int_field(&format!("{p}.points"), Field::SweepPoints, s.points as u64);
+    c.field(
         &format!("{p}.amplitude_m"),
+        Field::SweepAmplitude,
         s.amplitude_m,
-        Range::open_closed(0.0, SWEEP_MAX_AMPLITUDE_M),
-        "m",
     );
-    let periods_ok = c.int_range(&format!("{p}.periods"), s.periods, SWEEP_PERIODS);
-    let settle_p_ok = c.int_range(
+    let periods_ok = c.int_field(
+        &format!("{p}.periods"),
+        Field::SweepPeriods,
+        u64::from(s.periods),
+    );
+    let settle_p_ok = c.int_field(
         &format!("{p}.settle_min_periods"),
-        s.settle_min_periods,
-        (0, SWEEP_MAX_SETTLE_PERIODS),
+        Field::SettleMinPeriods,
+        u64::from(s.settle_min_periods),
     );
-    let settle_s_ok = c.range(
+    let settle_s_ok = c.field(
         &format!("{p}.settle_min_s"),
+        Field::SettleMinS,
         s.settle_min_s,
-        Range::closed(0.0, SWEEP_MAX_SETTLE_S),
-        "s",
     );
     if min_ok && max_ok && points_ok && periods_ok && settle_p_ok && settle_s_ok {
         let total = sweep_simulated_s(s);
@@ -630,11 +602,10 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
 
 fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
     let p = "settings.noise";
-    let dur_ok = c.range(
+    let dur_ok = c.field(
         &format!("{p}.duration_s"),
+        Field::NoiseDuration,
         n.duration_s,
-        Range::open_closed(0.0, NOISE_MAX_DURATION_S),
-        "s",
     );
     let skip_path = format!("{p}.skip_s");
     let skip_ok = if dur_ok {
@@ -646,14 +617,12 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
             " (less than duration_s)",
         )
     } else {
-        c.range(&skip_path, n.skip_s, Range::at_least(0.0), "s")
+        c.field(&skip_path, Field::NoiseSkip, n.skip_s)
     };
-    let (wlo, whi) = NOISE_WELCH_RESOLUTION_HZ;
-    let res_ok = c.range(
+    let res_ok = c.field(
         &format!("{p}.welch_resolution_hz"),
+        Field::WelchResolutionHz,
         n.welch_resolution_hz,
-        Range::closed(wlo, whi),
-        "Hz",
     );
     if dur_ok && skip_ok && res_ok {
         let window = n.duration_s - n.skip_s;
@@ -673,18 +642,8 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
             );
         }
     }
-    c.range(
-        &format!("{p}.rms_m"),
-        n.rms_m,
-        Range::open_closed(0.0, NOISE_MAX_RMS_M),
-        "m",
-    );
-    c.range(
-        &format!("{p}.corner_hz"),
-        n.corner_hz,
-        Range::open_closed(0.0, NOISE_MAX_CORNER_HZ),
-        "Hz",
-    );
+    c.field(&format!("{p}.rms_m"), Field::NoiseRms, n.rms_m);
+    c.field(&format!("{p}.corner_hz"), Field::NoiseCornerHz, n.corner_hz);
     let fmax_path = format!("{p}.f_max_hz");
     match dt {
         Some(dt) => {
@@ -697,7 +656,7 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
             );
         }
         None => {
-            c.range(&fmax_path, n.f_max_hz, Range::positive(), "Hz");
+            c.field(&fmax_path, Field::NoiseFMaxHz, n.f_max_hz);
         }
     }
     if let Some(dt) = dt
@@ -726,20 +685,14 @@ fn check_samples(c: &mut Checker, path: &str, duration: f64, dt: f64) {
 fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
     let p = "settings.bump";
     let h_path = format!("{p}.height_m");
-    if c.range(
-        &h_path,
-        b.height_m,
-        Range::open_closed(-BUMP_MAX_ABS_HEIGHT_M, BUMP_MAX_ABS_HEIGHT_M),
-        "m",
-    ) && b.height_m == 0.0
-    {
+    if c.field(&h_path, Field::BumpHeight, b.height_m) && b.height_m == 0.0 {
         c.push(
             h_path,
             "must not be 0 (negative for a pothole, positive for a bump), got 0.0",
         );
     }
     let len_path = format!("{p}.length_s");
-    let len_ok = c.range(&len_path, b.length_s, Range::positive(), "s");
+    let len_ok = c.field(&len_path, Field::BumpLength, b.length_s);
     if let Some(dt) = dt
         && len_ok
         && b.length_s < MIN_BUMP_STEPS * dt
@@ -755,19 +708,9 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
             ),
         );
     }
-    let start_ok = c.range(
-        &format!("{p}.start_s"),
-        b.start_s,
-        Range::at_least(0.0),
-        "s",
-    );
+    let start_ok = c.field(&format!("{p}.start_s"), Field::BumpStart, b.start_s);
     let dur_path = format!("{p}.duration_s");
-    let dur_ok = c.range(
-        &dur_path,
-        b.duration_s,
-        Range::open_closed(0.0, BUMP_MAX_DURATION_S),
-        "s",
-    );
+    let dur_ok = c.field(&dur_path, Field::BumpDuration, b.duration_s);
     if len_ok && start_ok && dur_ok && b.start_s + b.length_s > b.duration_s {
         c.push(
             dur_path.clone(),
@@ -787,19 +730,9 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
 
 fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)], dt: Option<f64>) {
     let p = "settings.tradeoff";
-    let lo_ok = c.range(
-        &format!("{p}.c_low"),
-        t.c_low,
-        Range::open_closed(0.0, TRADEOFF_MAX_C),
-        "N·s/m",
-    );
+    let lo_ok = c.field(&format!("{p}.c_low"), Field::TradeoffCLow, t.c_low);
     let hi_path = format!("{p}.c_high");
-    let hi_ok = c.range(
-        &hi_path,
-        t.c_high,
-        Range::open_closed(0.0, TRADEOFF_MAX_C),
-        "N·s/m",
-    );
+    let hi_ok = c.field(&hi_path, Field::TradeoffCHigh, t.c_high);
     if lo_ok && hi_ok && t.c_low >= t.c_high {
         c.push(
             format!("{p}.c_low"),
@@ -822,7 +755,11 @@ fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)]
             .map(|&(_, v)| v);
         check_damping_vs_dt(c, &hi_path, t.c_high, tightest, dt);
     }
-    c.int_range(&format!("{p}.points"), t.points, TRADEOFF_POINTS);
+    c.int_field(
+        &format!("{p}.points"),
+        Field::TradeoffPoints,
+        t.points as u64,
+    );
 }
 
 fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
@@ -834,139 +771,6 @@ fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
     }
 }
 
-/// A readable number for limits computed by the validator: at most 4 significant digits.
-fn num(x: f64) -> String {
-    if !x.is_finite() {
-        return format!("{x:?}");
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let exp = x.abs().log10().floor() as i32;
-    if (-4..7).contains(&exp) {
-        let decimals = (3 - exp).max(0) as usize;
-        let s = format!("{x:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        let s = format!("{x:.3e}");
-        // "1.000e6" -> "1e6"
-        match s.split_once('e') {
-            Some((m, e)) if m.contains('.') => {
-                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
-            }
-            _ => s,
-        }
-    }
-}
-
-/// An interval of allowed values; either end may be open, closed or absent.
-#[derive(Clone, Copy, Debug)]
-struct Range {
-    lo: f64,
-    lo_closed: bool,
-    hi: f64,
-    hi_closed: bool,
-}
-
-impl Range {
-    fn positive() -> Range {
-        Range {
-            lo: 0.0,
-            lo_closed: false,
-            hi: f64::INFINITY,
-            hi_closed: false,
-        }
-    }
-    fn negative() -> Range {
-        Range {
-            lo: f64::NEG_INFINITY,
-            lo_closed: false,
-            hi: 0.0,
-            hi_closed: false,
-        }
-    }
-    fn at_least(lo: f64) -> Range {
-        Range {
-            lo,
-            lo_closed: true,
-            hi: f64::INFINITY,
-            hi_closed: false,
-        }
-    }
-    fn closed(lo: f64, hi: f64) -> Range {
-        Range {
-            lo,
-            lo_closed: true,
-            hi,
-            hi_closed: true,
-        }
-    }
-    fn open_closed(lo: f64, hi: f64) -> Range {
-        Range {
-            lo,
-            lo_closed: false,
-            hi,
-            hi_closed: true,
-        }
-    }
-    fn closed_open(lo: f64, hi: f64) -> Range {
-        Range {
-            lo,
-            lo_closed: true,
-            hi,
-            hi_closed: false,
-        }
-    }
-
-    /// False for NaN and infinities.
-    fn contains(&self, x: f64) -> bool {
-        if !x.is_finite() {
-            return false;
-        }
-        let above = if self.lo_closed {
-            x >= self.lo
-        } else {
-            x > self.lo
-        };
-        let below = if self.hi_closed {
-            x <= self.hi
-        } else {
-            x < self.hi
-        };
-        above && below
-    }
-
-    fn describe(&self, unit: &str) -> String {
-        let unit = if unit.is_empty() {
-            String::new()
-        } else {
-            format!(" {unit}")
-        };
-        match (self.lo.is_finite(), self.hi.is_finite()) {
-            (true, false) => {
-                let op = if self.lo_closed { ">=" } else { ">" };
-                format!("{op} {}{unit}", num(self.lo))
-            }
-            (false, true) => {
-                let op = if self.hi_closed { "<=" } else { "<" };
-                format!("{op} {}{unit}", num(self.hi))
-            }
-            (true, true) => format!(
-                "in {}{}, {}{}{unit}",
-                if self.lo_closed { '[' } else { '(' },
-                num(self.lo),
-                num(self.hi),
-                if self.hi_closed { ']' } else { ')' },
-            ),
-            (false, false) => "finite".into(),
-        }
-    }
-}
-
 #[derive(Default)]
 struct Checker {
     issues: Vec<ValidationIssue>,
@@ -974,32 +778,39 @@ struct Checker {
 
 impl Checker {
     fn push(&mut self, path: impl Into<String>, message: impl Into<String>) {
-        self.issues.push(ValidationIssue {
-            path: path.into(),
-            message: message.into(),
-            related: Vec::new(),
-        });
+        self.issues.push(ValidationIssue::new(path, message));
     }
 
-    fn push_related(
-        &mut self,
-        path: impl Into<String>,
-        related: String,
-        message: impl Into<String>,
-    ) {
-        self.issues.push(ValidationIssue {
-            path: path.into(),
-            message: message.into(),
-            related: vec![related],
-        });
+    fn push_related(&mut self, path: impl Into<String>, related: &str, message: impl Into<String>) {
+        let mut issue = ValidationIssue::new(path, message);
+        issue.related.extend(FieldPath::parse(related));
+        self.issues.push(issue);
     }
 
-    /// Report `value` unless it is a finite number inside `range`; true when it is fine.
-    fn range(&mut self, path: &str, value: f64, range: Range, unit: &str) -> bool {
-        self.range_because(path, value, range, unit, "")
+    /// Check `value` against the range of field `f` (the table the editor shows too).
+    fn field(&mut self, path: &str, f: Field, value: f64) -> bool {
+        let s = f.spec();
+        self.range_because(path, value, s.range, s.unit, s.note)
     }
 
-    /// As [`Checker::range`], with `extra` appended to the range in the message.
+    /// Check a whole number against the range of field `f`.
+    fn int_field(&mut self, path: &str, f: Field, value: u64) -> bool {
+        let r = f.spec().range;
+        if r.contains(value as f64) {
+            return true;
+        }
+        self.push(
+            path,
+            format!(
+                "must be an integer in [{}, {}], got {value}",
+                r.lo as u64, r.hi as u64
+            ),
+        );
+        false
+    }
+
+    /// Report `value` unless it is a finite number inside `range`, with `extra` appended to
+    /// the range in the message; true when it is fine.
     fn range_because(
         &mut self,
         path: &str,
@@ -1022,21 +833,6 @@ impl Checker {
                 "must be {what}{}{extra}, got {value:?}",
                 range.describe(unit)
             ),
-        );
-        false
-    }
-
-    /// Report an integer outside `[lo, hi]`; true when it is fine.
-    fn int_range<T>(&mut self, path: &str, value: T, (lo, hi): (T, T)) -> bool
-    where
-        T: PartialOrd + std::fmt::Display + Copy,
-    {
-        if value >= lo && value <= hi {
-            return true;
-        }
-        self.push(
-            path,
-            format!("must be an integer in [{lo}, {hi}], got {value}"),
         );
         false
     }

@@ -1,0 +1,660 @@
+//! The numeric fields of a project: their typed paths and their specifications (label,
+//! meaning, unit, display scale, allowed range). The validation checks every field against
+//! its range here and the editor takes its labels, tooltips, units and drag ranges from the
+//! same table, so the two never disagree. Limits that depend on other fields (the time step,
+//! `c_min <= c_max`) are checked by the validation beyond these ranges.
+
+use std::fmt;
+
+use super::validate::limits::*;
+
+/// Who a field belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Owner {
+    Vehicle(usize),
+    Variant(usize),
+    Settings,
+}
+
+/// A numeric field of a vehicle, a variant's damper or the analysis settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Field {
+    MBody,
+    MWheel,
+    KSpring,
+    KTire,
+    StrokeMin,
+    StrokeMax,
+    EndStop,
+    C,
+    CMin,
+    CMax,
+    ActuatorHz,
+    ControllerRateHz,
+    Alpha,
+    CSky,
+    Beta,
+    FCrossHz,
+    DtS,
+    ComfortBandHz,
+    RoadholdingBandHz,
+    SweepFMinHz,
+    SweepFMaxHz,
+    SweepPoints,
+    SweepAmplitude,
+    SweepPeriods,
+    SettleMinPeriods,
+    SettleMinS,
+    NoiseDuration,
+    NoiseSkip,
+    NoiseRms,
+    NoiseCornerHz,
+    NoiseSeed,
+    WelchResolutionHz,
+    NoiseFMaxHz,
+    BumpHeight,
+    BumpStart,
+    BumpLength,
+    BumpDuration,
+    TradeoffCLow,
+    TradeoffCHigh,
+    TradeoffPoints,
+}
+
+/// The typed path of one field: `FieldPath::vehicle(0, Field::MBody)` is
+/// `vehicles[0].m_body_kg`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FieldPath {
+    pub owner: Owner,
+    pub field: Field,
+}
+
+impl FieldPath {
+    pub fn vehicle(i: usize, field: Field) -> FieldPath {
+        FieldPath {
+            owner: Owner::Vehicle(i),
+            field,
+        }
+    }
+
+    pub fn variant(i: usize, field: Field) -> FieldPath {
+        FieldPath {
+            owner: Owner::Variant(i),
+            field,
+        }
+    }
+
+    pub fn settings(field: Field) -> FieldPath {
+        FieldPath {
+            owner: Owner::Settings,
+            field,
+        }
+    }
+
+    /// The typed path of a path string (`None` for paths that are not a numeric field).
+    pub fn parse(path: &str) -> Option<FieldPath> {
+        let (owner, rest) = if let Some(r) = path.strip_prefix("settings.") {
+            (Owner::Settings, r)
+        } else {
+            let (kind, r) = path.split_once('[')?;
+            let (index, rest) = r.split_once("].")?;
+            let i: usize = index.parse().ok()?;
+            match kind {
+                "vehicles" => (Owner::Vehicle(i), rest),
+                "variants" => (Owner::Variant(i), rest),
+                _ => return None,
+            }
+        };
+        Field::ALL
+            .iter()
+            .find(|f| f.owner_kind() == kind_of(owner) && f.suffix() == rest)
+            .map(|&field| FieldPath { owner, field })
+    }
+}
+
+impl FieldPath {
+    /// Set the field in `p` (SI units; whole-number fields take the rounded value). False
+    /// when the owner does not exist or does not have the field (a passive damper has no
+    /// `c_min`, an unset optional stays unset).
+    pub fn set(&self, p: &mut super::Project, v: f64) -> bool {
+        use super::{ControlLaw as L, Damper as D};
+        use Field::*;
+        let whole = |v: f64| v.round().max(0.0);
+        match self.owner {
+            Owner::Vehicle(i) => {
+                let Some(x) = p.vehicles.get_mut(i) else {
+                    return false;
+                };
+                match self.field {
+                    MBody => x.m_body_kg = v,
+                    MWheel => x.m_wheel_kg = v,
+                    KSpring => x.k_spring_n_per_m = v,
+                    KTire => x.k_tire_n_per_m = v,
+                    StrokeMin => x.stroke_min_m = v,
+                    StrokeMax => x.stroke_max_m = v,
+                    EndStop => x.end_stop_n_per_m = Some(v),
+                    _ => return false,
+                }
+            }
+            Owner::Variant(i) => {
+                let Some(x) = p.variants.get_mut(i) else {
+                    return false;
+                };
+                match (&mut x.damper, self.field) {
+                    (D::Passive { c }, C) => *c = v,
+                    (D::SemiActive { c_min, .. }, CMin) => *c_min = v,
+                    (D::SemiActive { c_max, .. }, CMax) => *c_max = v,
+                    (D::SemiActive { actuator_hz, .. }, ActuatorHz) => *actuator_hz = Some(v),
+                    (
+                        D::SemiActive {
+                            controller_rate_hz, ..
+                        },
+                        ControllerRateHz,
+                    ) => *controller_rate_hz = Some(v),
+                    (
+                        D::SemiActive {
+                            law: L::SkyhookLa { alpha, .. },
+                            ..
+                        },
+                        Alpha,
+                    ) => *alpha = v,
+                    (
+                        D::SemiActive {
+                            law: L::SkyhookLa { c_sky, .. },
+                            ..
+                        },
+                        CSky,
+                    ) => *c_sky = Some(v),
+                    (
+                        D::SemiActive {
+                            law: L::Hybrid { beta },
+                            ..
+                        },
+                        Beta,
+                    ) => *beta = v,
+                    (
+                        D::SemiActive {
+                            law: L::ShAdd { f_cross_hz },
+                            ..
+                        },
+                        FCrossHz,
+                    ) => *f_cross_hz = Some(v),
+                    _ => return false,
+                }
+            }
+            Owner::Settings => {
+                let s = &mut p.settings;
+                match self.field {
+                    DtS => s.dt_s = v,
+                    ComfortBandHz => s.comfort_band_hz = v,
+                    RoadholdingBandHz => s.roadholding_band_hz = v,
+                    SweepFMinHz => s.sine_sweep.f_min_hz = v,
+                    SweepFMaxHz => s.sine_sweep.f_max_hz = v,
+                    SweepPoints => s.sine_sweep.points = whole(v) as usize,
+                    SweepAmplitude => s.sine_sweep.amplitude_m = v,
+                    SweepPeriods => s.sine_sweep.periods = whole(v).min(u32::MAX as f64) as u32,
+                    SettleMinPeriods => {
+                        s.sine_sweep.settle_min_periods = whole(v).min(u32::MAX as f64) as u32
+                    }
+                    SettleMinS => s.sine_sweep.settle_min_s = v,
+                    NoiseDuration => s.noise.duration_s = v,
+                    NoiseSkip => s.noise.skip_s = v,
+                    NoiseRms => s.noise.rms_m = v,
+                    NoiseCornerHz => s.noise.corner_hz = v,
+                    NoiseSeed => s.noise.seed = whole(v) as u64,
+                    WelchResolutionHz => s.noise.welch_resolution_hz = v,
+                    NoiseFMaxHz => s.noise.f_max_hz = v,
+                    BumpHeight => s.bump.height_m = v,
+                    BumpStart => s.bump.start_s = v,
+                    BumpLength => s.bump.length_s = v,
+                    BumpDuration => s.bump.duration_s = v,
+                    TradeoffCLow => s.tradeoff.c_low = v,
+                    TradeoffCHigh => s.tradeoff.c_high = v,
+                    TradeoffPoints => s.tradeoff.points = whole(v) as usize,
+                    _ => return false,
+                }
+            }
+        }
+        true
+    }
+
+    /// The owner kind's paths of every field, for tables and tests.
+    pub fn all_of(owner: Owner) -> impl Iterator<Item = FieldPath> {
+        Field::ALL
+            .into_iter()
+            .filter(move |f| f.owner_kind() == kind_of(owner))
+            .map(move |field| FieldPath { owner, field })
+    }
+}
+
+#[derive(PartialEq)]
+enum Kind {
+    Vehicle,
+    Variant,
+    Settings,
+}
+
+fn kind_of(o: Owner) -> Kind {
+    match o {
+        Owner::Vehicle(_) => Kind::Vehicle,
+        Owner::Variant(_) => Kind::Variant,
+        Owner::Settings => Kind::Settings,
+    }
+}
+
+impl fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.owner {
+            Owner::Vehicle(i) => write!(f, "vehicles[{i}].{}", self.field.suffix()),
+            Owner::Variant(i) => write!(f, "variants[{i}].{}", self.field.suffix()),
+            Owner::Settings => write!(f, "settings.{}", self.field.suffix()),
+        }
+    }
+}
+
+/// An interval of allowed values; either end may be open, closed or absent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    pub lo: f64,
+    pub lo_closed: bool,
+    pub hi: f64,
+    pub hi_closed: bool,
+}
+
+impl Range {
+    pub const fn positive() -> Range {
+        Range {
+            lo: 0.0,
+            lo_closed: false,
+            hi: f64::INFINITY,
+            hi_closed: false,
+        }
+    }
+    pub const fn negative() -> Range {
+        Range {
+            lo: f64::NEG_INFINITY,
+            lo_closed: false,
+            hi: 0.0,
+            hi_closed: false,
+        }
+    }
+    pub const fn at_least(lo: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: true,
+            hi: f64::INFINITY,
+            hi_closed: false,
+        }
+    }
+    pub const fn closed(lo: f64, hi: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: true,
+            hi,
+            hi_closed: true,
+        }
+    }
+    pub const fn open_closed(lo: f64, hi: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: false,
+            hi,
+            hi_closed: true,
+        }
+    }
+    pub const fn closed_open(lo: f64, hi: f64) -> Range {
+        Range {
+            lo,
+            lo_closed: true,
+            hi,
+            hi_closed: false,
+        }
+    }
+
+    /// False for NaN and infinities.
+    pub fn contains(&self, x: f64) -> bool {
+        if !x.is_finite() {
+            return false;
+        }
+        let above = if self.lo_closed {
+            x >= self.lo
+        } else {
+            x > self.lo
+        };
+        let below = if self.hi_closed {
+            x <= self.hi
+        } else {
+            x < self.hi
+        };
+        above && below
+    }
+
+    /// The same interval in units `k` times the SI ones (for display).
+    pub fn scaled(&self, k: f64) -> Range {
+        Range {
+            lo: self.lo * k,
+            hi: self.hi * k,
+            ..*self
+        }
+    }
+
+    /// "> 0 kg", "in (0, 0.2] m", ">= 0 s".
+    pub fn describe(&self, unit: &str) -> String {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        match (self.lo.is_finite(), self.hi.is_finite()) {
+            (true, false) => {
+                let op = if self.lo_closed { ">=" } else { ">" };
+                format!("{op} {}{unit}", num(self.lo))
+            }
+            (false, true) => {
+                let op = if self.hi_closed { "<=" } else { "<" };
+                format!("{op} {}{unit}", num(self.hi))
+            }
+            (true, true) => format!(
+                "in {}{}, {}{}{unit}",
+                if self.lo_closed { '[' } else { '(' },
+                num(self.lo),
+                num(self.hi),
+                if self.hi_closed { ']' } else { ')' },
+            ),
+            (false, false) => "finite".into(),
+        }
+    }
+}
+
+/// A readable number for limits: at most 4 significant digits.
+pub fn num(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x:?}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let exp = x.abs().log10().floor() as i32;
+    if (-4..7).contains(&exp) {
+        let decimals = (3 - exp).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{x:.3e}");
+        // "1.000e6" -> "1e6"
+        match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        }
+    }
+}
+
+/// What a field is, how it is shown and what it may hold.
+#[derive(Clone, Copy, Debug)]
+pub struct FieldSpec {
+    pub label: &'static str,
+    /// One sentence for the tooltip.
+    pub meaning: &'static str,
+    /// SI unit of the stored value (messages and files).
+    pub unit: &'static str,
+    /// Unit the editor shows, `shown = si * scale`.
+    pub shown_unit: &'static str,
+    pub scale: f64,
+    /// Decimals the editor shows at most.
+    pub decimals: usize,
+    /// Allowed values (SI). Limits that depend on other fields come on top.
+    pub range: Range,
+    /// Said after the range in a message, e.g. " (compression is negative ...)".
+    pub note: &'static str,
+    /// A whole number.
+    pub integer: bool,
+}
+
+const fn spec(
+    label: &'static str,
+    unit: &'static str,
+    range: Range,
+    meaning: &'static str,
+) -> FieldSpec {
+    FieldSpec {
+        label,
+        meaning,
+        unit,
+        shown_unit: unit,
+        scale: 1.0,
+        decimals: 3,
+        range,
+        note: "",
+        integer: false,
+    }
+}
+
+impl FieldSpec {
+    const fn shown(mut self, unit: &'static str, scale: f64) -> Self {
+        self.shown_unit = unit;
+        self.scale = scale;
+        self
+    }
+    const fn decimals(mut self, d: usize) -> Self {
+        self.decimals = d;
+        self
+    }
+    const fn note(mut self, n: &'static str) -> Self {
+        self.note = n;
+        self
+    }
+    const fn integer(mut self) -> Self {
+        self.integer = true;
+        self.decimals = 0;
+        self
+    }
+
+    /// The allowed range in the editor's units, as the tooltip says it.
+    pub fn shown_range(&self) -> String {
+        self.range.scaled(self.scale).describe(self.shown_unit)
+    }
+}
+
+impl Field {
+    pub const ALL: [Field; 40] = [
+        Field::MBody,
+        Field::MWheel,
+        Field::KSpring,
+        Field::KTire,
+        Field::StrokeMin,
+        Field::StrokeMax,
+        Field::EndStop,
+        Field::C,
+        Field::CMin,
+        Field::CMax,
+        Field::ActuatorHz,
+        Field::ControllerRateHz,
+        Field::Alpha,
+        Field::CSky,
+        Field::Beta,
+        Field::FCrossHz,
+        Field::DtS,
+        Field::ComfortBandHz,
+        Field::RoadholdingBandHz,
+        Field::SweepFMinHz,
+        Field::SweepFMaxHz,
+        Field::SweepPoints,
+        Field::SweepAmplitude,
+        Field::SweepPeriods,
+        Field::SettleMinPeriods,
+        Field::SettleMinS,
+        Field::NoiseDuration,
+        Field::NoiseSkip,
+        Field::NoiseRms,
+        Field::NoiseCornerHz,
+        Field::NoiseSeed,
+        Field::WelchResolutionHz,
+        Field::NoiseFMaxHz,
+        Field::BumpHeight,
+        Field::BumpStart,
+        Field::BumpLength,
+        Field::BumpDuration,
+        Field::TradeoffCLow,
+        Field::TradeoffCHigh,
+        Field::TradeoffPoints,
+    ];
+
+    fn owner_kind(self) -> Kind {
+        use Field::*;
+        match self {
+            MBody | MWheel | KSpring | KTire | StrokeMin | StrokeMax | EndStop => Kind::Vehicle,
+            C | CMin | CMax | ActuatorHz | ControllerRateHz | Alpha | CSky | Beta | FCrossHz => {
+                Kind::Variant
+            }
+            _ => Kind::Settings,
+        }
+    }
+
+    /// The path after the owner (`m_body_kg`, `damper.c_min`, `sine_sweep.points`).
+    pub fn suffix(self) -> &'static str {
+        use Field::*;
+        match self {
+            MBody => "m_body_kg",
+            MWheel => "m_wheel_kg",
+            KSpring => "k_spring_n_per_m",
+            KTire => "k_tire_n_per_m",
+            StrokeMin => "stroke_min_m",
+            StrokeMax => "stroke_max_m",
+            EndStop => "end_stop_n_per_m",
+            C => "damper.c",
+            CMin => "damper.c_min",
+            CMax => "damper.c_max",
+            ActuatorHz => "damper.actuator_hz",
+            ControllerRateHz => "damper.controller_rate_hz",
+            Alpha => "damper.law.alpha",
+            CSky => "damper.law.c_sky",
+            Beta => "damper.law.beta",
+            FCrossHz => "damper.law.f_cross_hz",
+            DtS => "dt_s",
+            ComfortBandHz => "comfort_band_hz",
+            RoadholdingBandHz => "roadholding_band_hz",
+            SweepFMinHz => "sine_sweep.f_min_hz",
+            SweepFMaxHz => "sine_sweep.f_max_hz",
+            SweepPoints => "sine_sweep.points",
+            SweepAmplitude => "sine_sweep.amplitude_m",
+            SweepPeriods => "sine_sweep.periods",
+            SettleMinPeriods => "sine_sweep.settle_min_periods",
+            SettleMinS => "sine_sweep.settle_min_s",
+            NoiseDuration => "noise.duration_s",
+            NoiseSkip => "noise.skip_s",
+            NoiseRms => "noise.rms_m",
+            NoiseCornerHz => "noise.corner_hz",
+            NoiseSeed => "noise.seed",
+            WelchResolutionHz => "noise.welch_resolution_hz",
+            NoiseFMaxHz => "noise.f_max_hz",
+            BumpHeight => "bump.height_m",
+            BumpStart => "bump.start_s",
+            BumpLength => "bump.length_s",
+            BumpDuration => "bump.duration_s",
+            TradeoffCLow => "tradeoff.c_low",
+            TradeoffCHigh => "tradeoff.c_high",
+            TradeoffPoints => "tradeoff.points",
+        }
+    }
+
+    /// The field's specification.
+    pub fn spec(self) -> FieldSpec {
+        use Field::*;
+        let ns = "N·s/m";
+        match self {
+            MBody => spec("Sprung mass M", "kg", Range::positive(), "Chassis mass carried by this corner").decimals(1),
+            MWheel => spec("Unsprung mass m", "kg", Range::positive(), "Wheel, brake and moving part of the suspension").decimals(2),
+            KSpring => spec("Spring stiffness k", "N/m", Range::positive(), "Suspension spring rate at the wheel")
+                .shown("kN/m", 1e-3)
+                .decimals(2),
+            KTire => spec("Tire stiffness kt", "N/m", Range::positive(), "Vertical tire stiffness")
+                .shown("kN/m", 1e-3)
+                .decimals(1),
+            StrokeMin => spec("Stroke limit (compression)", "m", Range::negative(), "Lower end of the free stroke zdef_min")
+                .shown("mm", 1e3)
+                .decimals(1)
+                .note(" (compression is negative: the free stroke must contain the static position 0)"),
+            StrokeMax => spec("Stroke limit (extension)", "m", Range::positive(), "Upper end of the free stroke zdef_max")
+                .shown("mm", 1e3)
+                .decimals(1)
+                .note(" (extension is positive: the free stroke must contain the static position 0)"),
+            EndStop => spec("End-stops", "N/m", Range::positive(), "Stiffness added outside the free stroke; off: linear spring")
+                .shown("kN/m", 1e-3)
+                .decimals(1)
+                .note(" when set (use None for no end-stop)"),
+            C => spec("Damping c", ns, Range::at_least(0.0), "Linear damping coefficient").decimals(0),
+            CMin => spec("c_min", ns, Range::at_least(0.0), "Softest coefficient the damper can reach").decimals(0),
+            CMax => spec("c_max", ns, Range::positive(), "Stiffest coefficient the damper can reach").decimals(0),
+            ActuatorHz => spec("Actuator lag", "Hz", Range::positive(), "Bandwidth of a first-order lag on the coefficient; off: ideal (at most 0.25/(2π·dt))")
+                .decimals(1),
+            ControllerRateHz => spec("Controller rate", "Hz", Range::positive(), "Sample rate of the controller; off: every integration step (at most 1/dt)")
+                .decimals(0),
+            Alpha => spec("α", "", Range::closed(0.0, 1.0), "Blend: 1 = pure skyhook, 0 = passive-like"),
+            CSky => spec("c_sky", ns, Range::positive(), "Skyhook gain; off: c_max")
+                .decimals(0)
+                .note(" when set (use None for c_sky = c_max)"),
+            Beta => spec("β", "", Range::closed(0.0, 1.0), "Weight of skyhook (1) against groundhook (0)"),
+            FCrossHz => spec("Cross-over", "Hz", Range::positive(), "Switching frequency α/2π; off: where the c_min and c_max acceleration responses cross")
+                .decimals(2)
+                .note(" when set (use None for the automatic cross-over)"),
+            DtS => spec("Time step dt", "s", Range::positive(), "Fixed RK4 step; must resolve wheel hop and controller switching")
+                .shown("ms", 1e3)
+                .decimals(4),
+            ComfortBandHz => spec("Comfort band", "Hz", Range::positive(), "Upper frequency of J̃c (at most the sweep's highest frequency)").decimals(1),
+            RoadholdingBandHz => spec("Road-holding band", "Hz", Range::positive(), "Upper frequency of J̃rh (at most the sweep's highest frequency)").decimals(1),
+            SweepFMinHz => spec("Lowest frequency", "Hz", Range::positive(), "First point of the log grid"),
+            SweepFMaxHz => spec("Highest frequency", "Hz", Range::positive(), "Last point of the log grid (at most a quarter of 1/dt)").decimals(2),
+            SweepPoints => spec("Grid points", "", Range::closed(SWEEP_POINTS.0 as f64, SWEEP_POINTS.1 as f64), "Number of log-spaced frequencies").integer(),
+            SweepAmplitude => spec("Amplitude A", "m", Range::open_closed(0.0, SWEEP_MAX_AMPLITUDE_M), "Road sine amplitude (1 to 5 cm in the chapter)")
+                .shown("cm", 100.0)
+                .decimals(2),
+            SweepPeriods => spec("Recorded periods P", "", Range::closed(SWEEP_PERIODS.0 as f64, SWEEP_PERIODS.1 as f64), "Periods in the estimation window").integer(),
+            SettleMinPeriods => spec("Settling periods", "", Range::closed(0.0, SWEEP_MAX_SETTLE_PERIODS as f64), "The transient lasts at least this many periods...").integer(),
+            SettleMinS => spec("Settling time", "s", Range::closed(0.0, SWEEP_MAX_SETTLE_S), "...and at least this long (rounded up to whole periods)").decimals(1),
+            NoiseDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time of the broad-band test").decimals(1),
+            NoiseSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any estimate (less than the duration)").decimals(1),
+            NoiseRms => spec("Road RMS", "m", Range::open_closed(0.0, NOISE_MAX_RMS_M), "RMS road height after scaling")
+                .shown("mm", 1e3)
+                .decimals(2),
+            NoiseCornerHz => spec("Shaping corner", "Hz", Range::open_closed(0.0, NOISE_MAX_CORNER_HZ), "Corner of the leaky integrator shaping the white noise"),
+            NoiseSeed => spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Same seed, same road for every variant").integer(),
+            WelchResolutionHz => spec("Welch resolution", "Hz", Range::closed(NOISE_WELCH_RESOLUTION_HZ.0, NOISE_WELCH_RESOLUTION_HZ.1), "Frequency resolution of the spectral estimates"),
+            NoiseFMaxHz => spec("Highest frequency", "Hz", Range::positive(), "Algorithm 2 is reported up to here (at most a quarter of 1/dt)").decimals(1),
+            BumpHeight => spec("Height h", "m", Range::open_closed(-BUMP_MAX_ABS_HEIGHT_M, BUMP_MAX_ABS_HEIGHT_M), "Raised-cosine bump height (negative: a pothole; not 0)")
+                .shown("cm", 100.0)
+                .decimals(1),
+            BumpStart => spec("Start t0", "s", Range::at_least(0.0), "Time the wheel reaches the bump"),
+            BumpLength => spec("Length T", "s", Range::positive(), "Time spent on the bump (at least 10 time steps)"),
+            BumpDuration => spec("Duration", "s", Range::open_closed(0.0, BUMP_MAX_DURATION_S), "Simulated time (covers the whole bump)").decimals(2),
+            TradeoffCLow => spec("Lowest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "First passive damping of the sweep").decimals(0),
+            TradeoffCHigh => spec("Highest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "Last passive damping of the sweep").decimals(0),
+            TradeoffPoints => spec("Points", "", Range::closed(TRADEOFF_POINTS.0 as f64, TRADEOFF_POINTS.1 as f64), "Log-spaced dampings").integer(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_field_path_reads_back_from_its_text() {
+        for f in Field::ALL {
+            let fp = match f.owner_kind() {
+                Kind::Vehicle => FieldPath::vehicle(3, f),
+                Kind::Variant => FieldPath::variant(12, f),
+                Kind::Settings => FieldPath::settings(f),
+            };
+            assert_eq!(FieldPath::parse(&fp.to_string()), Some(fp), "{fp}");
+        }
+        assert_eq!(FieldPath::parse("variants[2].name"), None);
+        assert_eq!(FieldPath::parse("settings.reference"), None);
+        assert_eq!(FieldPath::parse("vehicles[x].m_body_kg"), None);
+    }
+}
