@@ -514,6 +514,7 @@ fn plan_variant(
                     .alg1
                     .entry(key.hash)
                     .or_insert_with(|| Curve::new(analysis::sine_grid(&s.sine_sweep)));
+                curve.abandoned = false;
                 for slot in coarse_to_fine(curve.grid.len()) {
                     if curve.points[slot].is_none() && seen.insert((key, slot)) {
                         let f_hz = curve.grid[slot];
@@ -564,6 +565,9 @@ fn plan_variant(
 pub struct Curve {
     pub grid: Vec<f64>,
     pub points: Vec<Option<FrPoint>>,
+    /// Its run was cancelled before it completed: not drawn (an older complete curve is,
+    /// as stale) until it is planned again.
+    pub abandoned: bool,
 }
 
 impl Curve {
@@ -571,6 +575,7 @@ impl Curve {
         Curve {
             points: vec![None; grid.len()],
             grid,
+            abandoned: false,
         }
     }
 
@@ -692,6 +697,17 @@ impl ResultStore {
         self.errors.insert(key, e.to_string());
     }
 
+    /// The run filling `key` was cancelled: an incomplete Algorithm 1 curve is no longer
+    /// drawn (the points stay, for when it is planned again).
+    pub fn abandon(&mut self, key: ResultKey) {
+        if key.kind == ResultKind::Alg1
+            && let Some(c) = self.alg1.get_mut(&key.hash)
+            && !c.complete()
+        {
+            c.abandoned = true;
+        }
+    }
+
     /// Forget which results stood for which variant name (a new or opened project must not
     /// show another project's results as its stale ones). Results stay cached by input.
     pub fn forget_names(&mut self) {
@@ -713,7 +729,10 @@ impl ResultStore {
     /// Whether the result `key` can be drawn (an Algorithm 1 curve after its coarse pass).
     fn showable(&self, key: ResultKey) -> bool {
         match key.kind {
-            ResultKind::Alg1 => self.alg1.get(&key.hash).is_some_and(Curve::coarse_done),
+            ResultKind::Alg1 => self
+                .alg1
+                .get(&key.hash)
+                .is_some_and(|c| c.complete() || (c.coarse_done() && !c.abandoned)),
             ResultKind::Tradeoff => self.tradeoff.get(&key.hash).is_some_and(|s| s.done() > 0),
             _ => self.is_complete(key),
         }
@@ -759,15 +778,27 @@ impl ResultStore {
             return Some((key, false));
         }
         let name = &project.variants.get(i)?.name;
-        if let Some(&h) = self.last_shown.get(&(name.clone(), kind)) {
+        let complete = (kind == ResultKind::Alg1)
+            .then(|| self.last_complete.get(name))
+            .flatten();
+        for &h in self
+            .last_shown
+            .get(&(name.clone(), kind))
+            .into_iter()
+            .chain(complete)
+        {
             let old = ResultKey { kind, hash: h };
             if self.showable(old) {
                 return Some((old, true));
             }
         }
         // Nothing older: the new result as far as it got.
-        (kind == ResultKind::Alg1 && self.alg1.get(&key.hash).is_some_and(|c| c.done() > 0))
-            .then_some((key, false))
+        (kind == ResultKind::Alg1
+            && self
+                .alg1
+                .get(&key.hash)
+                .is_some_and(|c| c.done() > 0 && !c.abandoned))
+        .then_some((key, false))
     }
 }
 
@@ -1006,4 +1037,98 @@ fn assemble_tradeoff(
         stale: stale || ref_stale,
         complete: !stale && sweep.complete(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::project::examples::default_project;
+
+    fn fake_point(f_hz: f64, g: f64) -> FrPoint {
+        FrPoint {
+            f_hz,
+            variance_gain: [g; 4],
+            first_harmonic: [g; 4],
+        }
+    }
+
+    /// Fill the Algorithm 1 curve of variant `i` with made-up points (`n` of them).
+    fn fill(store: &mut ResultStore, p: &Project, i: usize, n: usize, g: f64) -> ResultKey {
+        let request = Request {
+            variants: vec![i],
+            analyses: vec![Analysis::Alg1],
+            tradeoff: false,
+        };
+        let jobs = plan(p, &request, store).jobs;
+        let key = jobs[0].key;
+        for j in jobs.iter().take(n) {
+            let Work::Alg1Point { slot, f_hz, .. } = j.work else {
+                panic!("Algorithm 1 job expected")
+            };
+            store.insert(JobOutput {
+                key,
+                variant: j.variant.clone(),
+                output: Output::Alg1Point {
+                    slot,
+                    point: fake_point(f_hz, g),
+                },
+            });
+        }
+        key
+    }
+
+    #[test]
+    fn a_cancelled_curve_gives_way_to_the_last_complete_one() {
+        let mut p = default_project();
+        p.settings.sine_sweep.points = 12;
+        let mut store = ResultStore::default();
+        fill(&mut store, &p, 3, 12, 2.0);
+        let old = assemble(&p, &store);
+        assert!(old.variants[3].alg1_complete);
+        // An edit, and its run gets as far as the coarse pass and some more.
+        if let Damper::SemiActive { c_max, .. } = &mut p.variants[3].damper {
+            *c_max += 100.0;
+        }
+        let key = fill(&mut store, &p, 3, 5, 3.0);
+        let running = assemble(&p, &store);
+        let r = &running.variants[3];
+        assert!(
+            !r.alg1_stale && !r.alg1_complete,
+            "the new curve is drawn while it runs"
+        );
+        assert_eq!(r.alg1.as_ref().map(Vec::len), Some(5));
+        // Cancelled: the old complete curve is drawn again, marked stale.
+        store.abandon(key);
+        let after = assemble(&p, &store);
+        let r = &after.variants[3];
+        assert!(r.alg1_stale);
+        assert_eq!(r.alg1.as_ref().map(Vec::len), Some(12));
+        assert!(r.alg1.iter().flatten().all(|q| q.variance_gain[0] == 2.0));
+    }
+
+    #[test]
+    fn plans_run_coarse_points_first_and_skip_what_the_store_has() {
+        let mut p = default_project();
+        p.settings.sine_sweep.points = 10;
+        let mut store = ResultStore::default();
+        let request = Request::all(&p, &[Analysis::Alg1]);
+        let jobs = plan(&p, &request, &mut store).jobs;
+        let slots: Vec<usize> = jobs
+            .iter()
+            .filter(|j| j.variant.as_deref() == Some(p.variants[0].name.as_str()))
+            .map(|j| match j.work {
+                Work::Alg1Point { slot, .. } => slot,
+                _ => usize::MAX,
+            })
+            .collect();
+        assert_eq!(slots, [0, 4, 8, 1, 2, 3, 5, 6, 7, 9]);
+        fill(&mut store, &p, 0, 10, 1.0);
+        let again = plan(&p, &request, &mut store).jobs;
+        assert!(
+            again
+                .iter()
+                .all(|j| j.variant.as_deref() != Some(p.variants[0].name.as_str()))
+        );
+        assert_eq!(again.len(), jobs.len() - 10);
+    }
 }

@@ -481,3 +481,26 @@ pub fn actions() -> Vec<Action> {
 pub fn action_of(table: &[Action], c: &Command) -> Option<usize> {
     table.iter().position(|a| &a.command == c)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_added_or_duplicated_variant_gets_a_colour_no_other_has() {
+        let mut p = crate::project::examples::default_project();
+        for k in 0..30 {
+            let e = if k % 2 == 0 {
+                Edit::AddVariant
+            } else {
+                Edit::DuplicateVariant(0)
+            };
+            e.apply(&mut p).expect("edit applies");
+        }
+        let mut colours: Vec<[u8; 3]> = p.variants.iter().map(|v| v.color).collect();
+        let n = colours.len();
+        colours.sort();
+        colours.dedup();
+        assert_eq!(colours.len(), n, "two variants share a colour");
+    }
+}

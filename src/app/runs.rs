@@ -242,9 +242,11 @@ impl Runs {
     /// Stop the current run: workers see the flag within one engine check, queued jobs
     /// are skipped, and anything they still send is dropped.
     pub fn cancel(&mut self) {
-        for b in self.batches.values() {
+        for (key, b) in &self.batches {
             b.cancel.store(true, Ordering::Relaxed);
+            self.store.abandon(*key);
         }
+        self.needs_assembly = true;
         self.batches.clear();
         self.progress = None;
         if let Ok(mut q) = self.queue.lock() {
@@ -261,10 +263,12 @@ impl Runs {
             return (0, problems);
         }
         let wanted: HashSet<ResultKey> = jobs.iter().map(|j| j.key).collect();
+        let store = &mut self.store;
         self.batches.retain(|key, b| {
             let keep = wanted.contains(key);
             if !keep {
                 b.cancel.store(true, Ordering::Relaxed);
+                store.abandon(*key);
             }
             keep
         });
