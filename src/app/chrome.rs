@@ -190,8 +190,10 @@ impl WorkbenchApp {
                         .weak(),
                     )
                     .on_hover_text(
-                        "Whole last frame: building the interface, tessellation and painting \
-                         (max over the last 60 frames)",
+                        "The last frame: building the interface, tessellating it and painting \
+                         it (recording and submitting the GPU work), as eframe measures it; the \
+                         window system's presentation is not included. Max over the last 60 \
+                         frames.",
                     );
                 }
                 if !self.session.issues.is_empty() {

@@ -727,6 +727,17 @@ impl eframe::App for WorkbenchApp {
         // The integration's figure for the previous frame covers build, tessellation and
         // painting; without one (tests), the build time of this frame stands in.
         let last_whole = frame.info().cpu_usage.map(|s| s * 1e3);
+        // A diagnostic for measuring the window: one line per frame on stderr.
+        if std::env::var_os("SW_FRAME_LOG").is_some() {
+            static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+            let start = START.get_or_init(Instant::now);
+            eprintln!(
+                "frame {:.3} s, last whole frame {:?} ms, running {}",
+                start.elapsed().as_secs_f64(),
+                last_whole,
+                self.runs.is_running()
+            );
+        }
         self.poll_background();
         if let Some(t) = self.auto_run_at {
             if !self.prefs.auto_run {

@@ -170,7 +170,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
                                     test.series.get(sig),
                                     v0 - pad,
                                     v1 + pad,
-                                    columns * 2,
+                                    columns,
                                     scale,
                                 );
                                 let (label, color) = if road_once {
