@@ -57,16 +57,17 @@ pub fn prepare(
         .min(max_side / size.y)
         .min(0.98 * (max_bytes / (4.0 * (size.x + 64.0) * size.y)).sqrt());
     let ctx = egui::Context::default();
+    // The window's whole memory: panel widths, scroll offsets, plot views and hidden
+    // entries, so that a window export is what is on screen. Focus is dropped (no cursor
+    // in a picture). Fonts and style are set after it (the memory holds pending font
+    // changes).
+    let mut memory = like.memory(|m| m.clone());
+    memory.stop_text_input();
+    ctx.memory_mut(|m| *m = memory);
     super::install_fonts(&ctx);
     ctx.set_theme(like.theme());
     ctx.set_style_of(like.theme(), (*like.style_of(like.theme())).clone());
     ctx.all_styles_mut(|s| s.animation_time = 0.0);
-    // The window's whole memory: panel widths, scroll offsets, plot views and hidden
-    // entries, so that a window export is what is on screen. Focus is dropped (no cursor
-    // in a picture).
-    let mut memory = like.memory(|m| m.clone());
-    memory.stop_text_input();
-    ctx.memory_mut(|m| *m = memory);
     for id in plot_ids {
         if let Some(m) = egui_plot::PlotMemory::load(like, *id) {
             m.store(&ctx, *id);

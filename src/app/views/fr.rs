@@ -192,7 +192,7 @@ fn fr_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, outputs: &[&FrOutpu
         empty_hint(ui, "frequency response");
         return to;
     }
-    let h = plot_height(cx.size.y - 70.0, outputs.len(), 28.0);
+    let h = plot_height(cx.size.y - 40.0, outputs.len(), 30.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
         ui.vertical(|ui| {

@@ -171,16 +171,26 @@ pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutp
                     let is_stale = stale.iter().any(|s| s == &v.name);
                     let (label, color) = styled(&v.name, v.color, is_stale);
                     let color = if hidden { Color32::GRAY } else { color };
-                    let mut text = RichText::new(format!("━ {label}")).color(color);
+                    let mut text = RichText::new(label).color(color);
                     if hidden {
                         text = text.strikethrough();
                     }
                     let r = ui
-                        .add(
-                            egui::Label::new(text)
-                                .sense(egui::Sense::click())
-                                .truncate(),
-                        )
+                        .horizontal(|ui| {
+                            // A short line in the variant's colour, as in the plots.
+                            let (rect, _) = ui
+                                .allocate_exact_size(egui::vec2(16.0, 10.0), egui::Sense::hover());
+                            ui.painter().line_segment(
+                                [rect.left_center(), rect.right_center()],
+                                egui::Stroke::new(2.5, color),
+                            );
+                            ui.add(
+                                egui::Label::new(text)
+                                    .sense(egui::Sense::click())
+                                    .truncate(),
+                            )
+                        })
+                        .inner
                         .on_hover_text(if hidden {
                             "Click to show"
                         } else {
