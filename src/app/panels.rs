@@ -133,12 +133,7 @@ pub fn project_tree(
             {
                 out.push(Command::Edit(Edit::SetVariantVisible(i, vis)));
             }
-            let mut c = v.color;
-            if ui
-                .color_edit_button_srgb(&mut c)
-                .on_hover_text("Plot colour")
-                .changed()
-            {
+            if let Some(c) = super::widgets::color_button(ui, i, v.color) {
                 out.push(Command::Edit(Edit::SetVariantColor(i, c)));
             }
             let mut text = RichText::new(&v.name);

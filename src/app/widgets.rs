@@ -320,3 +320,67 @@ pub fn name_field(ui: &mut Ui, id: egui::Id, current: &str, label: egui::Id) -> 
     let name = buf.trim();
     (r.lost_focus() && !name.is_empty() && name != current).then(|| name.to_string())
 }
+
+/// A plot-colour swatch that opens a palette (the ten plot colours and their lighter and
+/// darker shades) with R, G, B fields. egui's own colour picker needs an emoji glyph
+/// (its copy button) that no shipped font has. Returns the colour chosen.
+pub fn color_button(ui: &mut Ui, index: usize, color: [u8; 3]) -> Option<[u8; 3]> {
+    let c = Color32::from_rgb(color[0], color[1], color[2]);
+    let r = ui
+        .add(
+            egui::Button::new("")
+                .fill(c)
+                .min_size(egui::vec2(36.0, 16.0)),
+        )
+        .on_hover_text("Plot colour");
+    let mut chosen = None;
+    egui::Popup::from_toggle_button_response(&r)
+        .id(egui::Id::unique(("colour-popup", index)))
+        .close_behavior(egui::PopupCloseBehavior::CloseOnClickOutside)
+        .show(|ui| {
+            ui.label("Plot colour");
+            egui::Grid::new(("palette", index))
+                .spacing([4.0, 4.0])
+                .show(ui, |ui| {
+                    for shade in [-0.35f32, 0.0, 0.35] {
+                        for base in super::commands::PALETTE {
+                            let rgb = base.map(|x| {
+                                let x = f32::from(x);
+                                let y = if shade < 0.0 {
+                                    x * (1.0 + shade)
+                                } else {
+                                    x + (255.0 - x) * shade
+                                };
+                                y.round().clamp(0.0, 255.0) as u8
+                            });
+                            let swatch = Color32::from_rgb(rgb[0], rgb[1], rgb[2]);
+                            let b = egui::Button::new("")
+                                .fill(swatch)
+                                .min_size(egui::vec2(18.0, 18.0))
+                                .selected(rgb == color);
+                            if ui.add(b).clicked() {
+                                chosen = Some(rgb);
+                            }
+                        }
+                        ui.end_row();
+                    }
+                });
+            ui.horizontal(|ui| {
+                let mut rgb = color;
+                let mut changed = false;
+                for (k, name) in ["R", "G", "B"].iter().enumerate() {
+                    changed |= ui
+                        .add(
+                            DragValue::new(&mut rgb[k])
+                                .prefix(format!("{name} "))
+                                .speed(0.5),
+                        )
+                        .changed();
+                }
+                if changed {
+                    chosen = Some(rgb);
+                }
+            });
+        });
+    chosen.filter(|c| *c != color)
+}
