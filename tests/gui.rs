@@ -634,11 +634,10 @@ fn wgpu_renderer() -> Option<egui_kittest::wgpu::WgpuTestRenderer> {
     r.ok()
 }
 
-#[test]
-fn snapshots_of_comfort_indexes_and_tradeoff() {
-    let Some(renderer) = wgpu_renderer() else {
-        return;
-    };
+/// A harness with an image renderer of `size`, on the coarse book study run in full (with
+/// the folder holding its file), or `None` where no wgpu adapter exists.
+fn snapshot_harness(size: [f32; 2]) -> Option<(Harness<'static, WorkbenchApp>, tempfile::TempDir)> {
+    let renderer = wgpu_renderer()?;
     let dir = tempfile::tempdir().expect("temp dir");
     let path = write_project(dir.path(), "book-motorcycle.ron", &coarse_project());
     let startup = Startup {
@@ -648,12 +647,20 @@ fn snapshots_of_comfort_indexes_and_tradeoff() {
         ..Default::default()
     };
     let mut h = Harness::builder()
-        .with_size(SIZE)
+        .with_size(size)
         .renderer(renderer)
         .build_eframe(move |cc| WorkbenchApp::new(cc, startup));
     h.state_mut().prefs_mut().show_frame_time = false;
     h.step();
     run_all_and_wait(&mut h);
+    Some((h, dir))
+}
+
+#[test]
+fn snapshots_of_comfort_indexes_and_tradeoff() {
+    let Some((mut h, _dir)) = snapshot_harness(SIZE) else {
+        return;
+    };
     let opts = egui_kittest::SnapshotOptions::new()
         .threshold(2.0)
         .max_failed_pixels(400);
@@ -1072,24 +1079,9 @@ fn cli_and_window_write_the_same_tables() {
 }
 
 fn small_snapshot(name: &str, tab: Tab) {
-    let Some(renderer) = wgpu_renderer() else {
+    let Some((mut h, _dir)) = snapshot_harness([1024.0, 700.0]) else {
         return;
     };
-    let dir = tempfile::tempdir().expect("temp dir");
-    let path = write_project(dir.path(), "book-motorcycle.ron", &coarse_project());
-    let startup = Startup {
-        path: Some(path),
-        fresh_prefs: true,
-        auto_run: Some(false),
-        ..Default::default()
-    };
-    let mut h = Harness::builder()
-        .with_size([1024.0, 700.0])
-        .renderer(renderer)
-        .build_eframe(move |cc| WorkbenchApp::new(cc, startup));
-    h.state_mut().prefs_mut().show_frame_time = false;
-    h.step();
-    run_all_and_wait(&mut h);
     open_tab(&mut h, tab);
     h.state_mut().set_status("Run finished.");
     h.remove_cursor();

@@ -75,14 +75,17 @@ impl Exporter {
         ctx.request_repaint();
     }
 
-    /// Encode and write `img` on a worker thread; the outcome comes from `poll`.
-    pub fn save_async(&mut self, img: image::RgbaImage, path: PathBuf, ctx: &egui::Context) {
+    /// Run `work` on a worker thread; its outcome comes from `poll`.
+    fn spawn(
+        &mut self,
+        ctx: &egui::Context,
+        work: impl FnOnce() -> Result<PathBuf, String> + Send + 'static,
+    ) {
         self.in_flight = true;
         let tx = self.tx.clone();
         let ctx = ctx.clone();
         std::thread::spawn(move || {
-            let r = write_png(&img, &path).map(|_| path.clone());
-            let _ = tx.send(r);
+            let _ = tx.send(work());
             ctx.request_repaint();
         });
     }
@@ -97,20 +100,14 @@ impl Exporter {
         path: PathBuf,
         ctx: &egui::Context,
     ) {
-        self.in_flight = true;
-        let tx = self.tx.clone();
-        let ctx = ctx.clone();
-        std::thread::spawn(move || {
+        self.spawn(ctx, move || {
             let ppp = prepared.pixels_per_point();
-            let r = prepared.finish(&rs).and_then(|img| {
-                let img = match crop {
-                    Some(rect) => super::offscreen::crop(&img, rect, ppp),
-                    None => img,
-                };
-                write_png(&img, &path).map(|_| path.clone())
-            });
-            let _ = tx.send(r);
-            ctx.request_repaint();
+            let img = prepared.finish(&rs)?;
+            let img = match crop {
+                Some(rect) => super::offscreen::crop(&img, rect, ppp),
+                None => img,
+            };
+            write_png(&img, &path).map(|_| path)
         });
     }
 
@@ -122,14 +119,9 @@ impl Exporter {
         path: PathBuf,
         ctx: &egui::Context,
     ) {
-        self.in_flight = true;
-        let tx = self.tx.clone();
-        let ctx = ctx.clone();
-        std::thread::spawn(move || {
+        self.spawn(ctx, move || {
             let text = build();
-            let r = write_atomically(&path, text.as_bytes()).map(|_| path.clone());
-            let _ = tx.send(r);
-            ctx.request_repaint();
+            write_atomically(&path, text.as_bytes()).map(|_| path)
         });
     }
 

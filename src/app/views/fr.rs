@@ -112,14 +112,7 @@ fn fr_plot(
             .y_axis_formatter(nice_tick)
             .allow_double_click_reset(true)
             .label_formatter(move |pos: &HoverPosition| {
-                let (name, p) = match pos {
-                    HoverPosition::NearDataPoint {
-                        plot_name,
-                        position,
-                        ..
-                    } => (format!("{plot_name}\n"), *position),
-                    HoverPosition::Elsewhere { position } => (String::new(), *position),
-                };
+                let (name, p) = super::hovered(pos);
                 Some(format!(
                     "{name}f = {} Hz\n{:.3} {unit}",
                     format_hz(10f64.powf(p.x)),

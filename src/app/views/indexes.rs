@@ -73,7 +73,7 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
                 .width(w)
                 .height(h)
                 .x_axis_label("index")
-                .y_axis_label("index relative to the reference [-]")
+                .y_axis_label("index / reference [-]")
                 .x_grid_spacer(|input: GridInput| {
                     (0..4)
                         .filter(|k| {

@@ -209,6 +209,18 @@ pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutp
     to.grow(r.response.rect);
 }
 
+/// The hovered item's name (with a line break, empty away from data) and position.
+pub fn hovered(pos: &egui_plot::HoverPosition) -> (String, egui_plot::PlotPoint) {
+    match pos {
+        egui_plot::HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (format!("{plot_name}\n"), *position),
+        egui_plot::HoverPosition::Elsewhere { position } => (String::new(), *position),
+    }
+}
+
 /// Plot heights that fill the view but never drop below a readable size (the central area
 /// scrolls instead).
 pub fn plot_height(available: f32, n: usize, chrome_per_plot: f32) -> f32 {

@@ -139,14 +139,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
                         .link_axis(link, [true, false])
                         .link_cursor(link, [true, false])
                         .label_formatter(move |pos: &HoverPosition| {
-                            let (name, p) = match pos {
-                                HoverPosition::NearDataPoint {
-                                    plot_name,
-                                    position,
-                                    ..
-                                } => (format!("{plot_name}\n"), *position),
-                                HoverPosition::Elsewhere { position } => (String::new(), *position),
-                            };
+                            let (name, p) = super::hovered(pos);
                             Some(format!("{name}t = {:.4} s\n{:.4} {unit}", p.x, p.y))
                         })
                         .show(ui, |pui| {
