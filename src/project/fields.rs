@@ -6,7 +6,7 @@
 
 use std::fmt;
 
-use super::validate::limits::*;
+use super::limits::*;
 
 /// Who a field belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -4,6 +4,7 @@ pub mod document;
 pub mod examples;
 pub mod fields;
 pub mod io;
+pub mod limits;
 pub mod validate;
 
 pub use document::*;

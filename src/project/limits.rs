@@ -1,0 +1,32 @@
+//! Limits of the validation that are not given by the methods reference itself; the field
+//! table and the validation both read them.
+
+/// The fastest mode must be sampled at least this many times per period.
+pub const STEPS_PER_FAST_PERIOD: f64 = 50.0;
+/// Largest `c·(1/m_wheel + 1/m_body)·dt` accepted for any damping coefficient: the
+/// fastest real (overdamped) eigenvalue of the quarter car times the step. RK4 is stable
+/// up to about 2.8; at 1 its one-step decay factor is within 2 % of the exact `e^-1`.
+pub const MAX_DAMPING_RATE_TIMES_DT: f64 = 1.0;
+/// The actuator lag must satisfy `2π·f_act·dt <= 0.25`.
+pub const MAX_ACTUATOR_RATE_TIMES_DT: f64 = 0.25;
+/// Largest total simulated time of Algorithm 1 for one variant, s.
+pub const MAX_SWEEP_SIMULATED_S: f64 = 1e6;
+/// Largest number of RK4 steps of Algorithm 1 for one variant.
+pub const MAX_SWEEP_STEPS: f64 = 1e10;
+/// Largest number of samples of one time test (noise or bump): 3600 s at 10 kHz.
+pub const MAX_TIME_TEST_SAMPLES: f64 = 3.6e7;
+/// A bump must last at least this many time steps to be resolved.
+pub const MIN_BUMP_STEPS: f64 = 10.0;
+pub const SWEEP_POINTS: (usize, usize) = (2, 2000);
+pub const SWEEP_PERIODS: (u32, u32) = (1, 1000);
+pub const SWEEP_MAX_SETTLE_PERIODS: u32 = 10_000;
+pub const SWEEP_MAX_SETTLE_S: f64 = 600.0;
+pub const SWEEP_MAX_AMPLITUDE_M: f64 = 0.2;
+pub const NOISE_MAX_DURATION_S: f64 = 3600.0;
+pub const NOISE_WELCH_RESOLUTION_HZ: (f64, f64) = (0.01, 10.0);
+pub const NOISE_MAX_RMS_M: f64 = 0.5;
+pub const NOISE_MAX_CORNER_HZ: f64 = 100.0;
+pub const BUMP_MAX_ABS_HEIGHT_M: f64 = 0.5;
+pub const BUMP_MAX_DURATION_S: f64 = 600.0;
+pub const TRADEOFF_MAX_C: f64 = 1e6;
+pub const TRADEOFF_POINTS: (usize, usize) = (2, 1000);
