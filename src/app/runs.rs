@@ -23,6 +23,9 @@ use crate::pipeline::{
 use crate::project::Project;
 use crate::sim::SimError;
 
+/// Longest a result waits before the window redraws with it.
+const RESULT_REPAINT: Duration = Duration::from_millis(200);
+
 /// Results of one kind kept in the cache beyond those in use.
 const RESULTS_KEPT: usize = 40;
 
@@ -132,12 +135,19 @@ struct Batch {
     cancel: Arc<AtomicBool>,
     outstanding: usize,
     cost_left: f64,
+    /// Jobs of the batch not finished yet, and of its coarse Algorithm 1 pass, counted down
+    /// by the workers: the job that completes either asks for a redraw at once.
+    left: Arc<AtomicUsize>,
+    coarse_left: Arc<AtomicUsize>,
 }
 
 struct Queued {
     job: Job,
     batch: u64,
     cancel: Arc<AtomicBool>,
+    left: Arc<AtomicUsize>,
+    /// `Some` for a job of the coarse Algorithm 1 pass.
+    coarse_left: Option<Arc<AtomicUsize>>,
 }
 
 pub struct Runs {
@@ -298,17 +308,27 @@ impl Runs {
                 cancel: Arc::new(AtomicBool::new(false)),
                 outstanding: 0,
                 cost_left: 0.0,
+                left: Arc::new(AtomicUsize::new(0)),
+                coarse_left: Arc::new(AtomicUsize::new(0)),
             });
             if batch.id == next_id {
                 self.next_batch += 1;
             }
             batch.outstanding += 1;
             batch.cost_left += job.cost_steps;
+            batch.left.fetch_add(1, Ordering::Relaxed);
+            let coarse =
+                matches!(job.work, pipeline::Work::Alg1Point { slot, .. } if slot % 4 == 0);
+            if coarse {
+                batch.coarse_left.fetch_add(1, Ordering::Relaxed);
+            }
             self.started_log
                 .push((job.variant.as_deref().map(str::to_string), job.group));
             front.push(Queued {
                 batch: batch.id,
                 cancel: batch.cancel.clone(),
+                left: batch.left.clone(),
+                coarse_left: coarse.then(|| batch.coarse_left.clone()),
                 job,
             });
         }
@@ -329,7 +349,13 @@ impl Runs {
                 let Some(item) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
                     return;
                 };
-                let Queued { job, batch, cancel } = item;
+                let Queued {
+                    job,
+                    batch,
+                    cancel,
+                    left,
+                    coarse_left,
+                } = item;
                 let label: Arc<str> = job.label().into();
                 let cost = job.cost_steps;
                 if cancel.load(Ordering::Relaxed) {
@@ -368,7 +394,18 @@ impl Runs {
                     cost,
                     label,
                 });
-                ctx.request_repaint();
+                // Results arrive by the hundred per second; drawing each one would take the
+                // CPU the simulations need (a software renderer spends tens of ms a frame).
+                // The job that completes a result or the coarse pass of a curve has it
+                // drawn at once; the others within RESULT_REPAINT.
+                let last = left.fetch_sub(1, Ordering::Relaxed) == 1;
+                let coarse_done =
+                    coarse_left.is_some_and(|c| c.fetch_sub(1, Ordering::Relaxed) == 1);
+                if last || coarse_done {
+                    ctx.request_repaint();
+                } else {
+                    ctx.request_repaint_after(RESULT_REPAINT);
+                }
             });
         }
         (n, problems)
