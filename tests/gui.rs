@@ -1219,3 +1219,29 @@ fn random_clicks_keys_and_typing_never_break_the_workbench() {
     );
     step_until(&mut h, Duration::from_secs(60), |a| a.active_workers() == 0);
 }
+
+#[test]
+fn the_default_project_is_titled_by_its_name_and_ctrl_e_on_checks_says_there_is_no_plot() {
+    let mut h = harness_with(Startup {
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    h.step();
+    let name = h.state().project().name.clone();
+    assert!(
+        h.state().title().starts_with(&format!("{name} - ")),
+        "{}",
+        h.state().title()
+    );
+    open_tab(&mut h, Tab::Checks);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::E);
+    h.step();
+    h.step();
+    let msg = h.state().error_message().unwrap_or_default().to_string();
+    assert!(msg.contains("no plot to export"), "{msg}");
+    assert!(
+        h.query_by_label("Export plot as PNG").is_none(),
+        "a path was asked for anyway"
+    );
+}
