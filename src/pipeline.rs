@@ -239,21 +239,39 @@ pub struct JobOutput {
 
 /// Broad-band roads shared by the jobs of a run (every variant drives the same road).
 #[derive(Default)]
-pub struct Roads(Mutex<HashMap<u64, Arc<NoiseRoad>>>);
+pub struct Roads(Mutex<HashMap<u64, Arc<std::sync::OnceLock<Arc<NoiseRoad>>>>>);
+
+fn road_key(settings: &Settings) -> u64 {
+    fnv1a(
+        serde_json::to_string(&(settings.dt_s, &settings.noise))
+            .unwrap_or_default()
+            .as_bytes(),
+    )
+}
 
 impl Roads {
     fn get(&self, settings: &Settings) -> Arc<NoiseRoad> {
-        let key = fnv1a(
-            serde_json::to_string(&(settings.dt_s, &settings.noise))
-                .unwrap_or_default()
-                .as_bytes(),
-        );
-        // A poisoned lock only means another job panicked while generating; the map is
-        // still a valid cache.
-        let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        map.entry(key)
-            .or_insert_with(|| Arc::new(analysis::noise_road(settings)))
+        // The lock is held only to find the road's cell; the road is generated outside it,
+        // once, by the first job that needs it (jobs of other settings do not wait). A
+        // poisoned lock only means another job panicked; the map is still a valid cache.
+        let cell = self
+            .0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .entry(road_key(settings))
+            .or_default()
+            .clone();
+        cell.get_or_init(|| Arc::new(analysis::noise_road(settings)))
             .clone()
+    }
+
+    /// Keep only the road of `settings` (a road of the default settings is a few MB).
+    pub fn keep_only(&self, settings: &Settings) {
+        let key = road_key(settings);
+        self.0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .retain(|k, _| *k == key);
     }
 }
 
@@ -350,6 +368,8 @@ impl Request {
 #[derive(Debug, Default)]
 pub struct Plan {
     pub jobs: Vec<Job>,
+    /// Every result the request covers, whether the store has it already or not.
+    pub needed: HashSet<ResultKey>,
     /// Variants that could not be turned into a model, with the reason.
     pub problems: Vec<String>,
 }
@@ -379,9 +399,11 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
             alg1_for.push((i, Analysis::Alg1));
         }
     }
-    // The trade-off is normalised by the reference's Algorithm 1.
+    // The trade-off is normalised by the reference's Algorithm 1 (when the request
+    // includes the reference: a caller leaves out variants that may not run).
     if request.tradeoff
         && let Some(r) = reference_index(project)
+        && request.variants.contains(&r)
         && !alg1_for.iter().any(|(i, _)| *i == r)
     {
         alg1_for.push((r, Analysis::Tradeoff));
@@ -428,6 +450,9 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
                 groups.push((ResultKind::Noise, noise_group));
             }
         }
+        for (kind, _) in &groups {
+            out.needed.extend(variant_key(project, i, *kind));
+        }
         plan_variant(
             project,
             i,
@@ -444,6 +469,7 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
         && let Some(vi) = tradeoff_variant(project)
         && let Some(vehicle) = project.vehicle(&project.variants[vi].vehicle)
     {
+        out.needed.insert(key);
         let grid = analysis::tradeoff_grid(&project.settings);
         let sweep = store
             .tradeoff
@@ -1031,7 +1057,8 @@ fn assemble_tradeoff(
         })
         .collect();
     Some(TradeoffCurve {
-        vehicle: sweep.vehicle.clone(),
+        // The project's name for the vehicle (the sweep's key ignores names).
+        vehicle: swept_vehicle.clone(),
         points,
         landmarks,
         stale: stale || ref_stale,
@@ -1104,6 +1131,26 @@ mod tests {
         assert!(r.alg1_stale);
         assert_eq!(r.alg1.as_ref().map(Vec::len), Some(12));
         assert!(r.alg1.iter().flatten().all(|q| q.variance_gain[0] == 2.0));
+    }
+
+    #[test]
+    fn the_sweep_does_not_simulate_a_reference_left_out_of_the_request() {
+        let p = default_project();
+        let r = reference_index(&p).expect("reference");
+        let mut store = ResultStore::default();
+        let request = Request {
+            variants: (0..p.variants.len()).filter(|i| *i != r).collect(),
+            analyses: vec![Analysis::Alg1],
+            tradeoff: true,
+        };
+        let plan = plan(&p, &request, &mut store);
+        let reference = p.variants[r].name.as_str();
+        assert!(
+            plan.jobs
+                .iter()
+                .all(|j| j.variant.as_deref() != Some(reference))
+        );
+        assert!(plan.jobs.iter().any(|j| j.group == Analysis::Tradeoff));
     }
 
     #[test]

@@ -1245,3 +1245,97 @@ fn the_default_project_is_titled_by_its_name_and_ctrl_e_on_checks_says_there_is_
         "a path was asked for anyway"
     );
 }
+
+#[test]
+fn a_value_typed_before_clicking_up_stays_with_its_variant() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    let i = semi_active_index(h.state().project(), "skyhook");
+    h.state_mut().push(Command::Select(
+        suspension_workbench::app::commands::Selection::Variant(i),
+    ));
+    h.step();
+    h.step();
+    let neighbour = h.state().project().variants[i - 1].clone();
+    type_into(&mut h, "c_max", "4444");
+    // No Enter: the click on Up takes the focus away, which commits the value.
+    h.get_by_label("Up").click();
+    h.step();
+    h.step();
+    let p = h.state().project();
+    assert_eq!(
+        p.variants[i - 1].name,
+        "skyhook",
+        "the variant did not move up"
+    );
+    assert_eq!(c_max_of(p, i - 1), 4444.0, "the typed value went elsewhere");
+    assert_eq!(p.variants[i], neighbour, "the neighbour was changed");
+}
+
+#[test]
+fn a_whole_number_field_refuses_a_negative_value_as_typed() {
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    h.state_mut().push(Command::Select(
+        suspension_workbench::app::commands::Selection::Settings,
+    ));
+    h.step();
+    h.step();
+    let before = h.state().project().settings.sine_sweep.settle_min_periods;
+    type_into(&mut h, "Settling periods", "-3");
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().project().settings.sine_sweep.settle_min_periods,
+        before,
+        "a negative count was saturated and applied"
+    );
+    assert!(h.query_all_by_label_contains("whole number").count() > 0);
+}
+
+#[test]
+fn undoing_an_edit_stops_the_run_it_started() {
+    let mut p = coarse_project();
+    p.settings.noise.duration_s = 2000.0;
+    let mut h = harness_with(Startup {
+        project: Some(p),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    run_all_and_wait(&mut h);
+    h.state_mut().set_auto_run(true);
+    let Damper::Passive { c } = h.state().project().variants[0].damper else {
+        panic!("first variant is passive")
+    };
+    h.state_mut().push(Command::Edit(Edit::SetDamper(
+        0,
+        Damper::Passive { c: c * 1.1 },
+    )));
+    h.step();
+    let key = |p: &Project| {
+        suspension_workbench::pipeline::variant_key(
+            p,
+            0,
+            suspension_workbench::pipeline::ResultKind::Noise,
+        )
+        .expect("key")
+    };
+    let edited = key(h.state().project());
+    assert!(
+        h.state().in_flight(edited),
+        "the edit did not start its run"
+    );
+    // Undo: every result of the old inputs is cached, so nothing is left to run.
+    h.state_mut().push(Command::Undo);
+    h.step();
+    assert!(!h.state().in_flight(edited), "the undone value still runs");
+    assert!(!h.state().is_running());
+    step_until(&mut h, Duration::from_secs(30), |a| a.active_workers() == 0);
+}

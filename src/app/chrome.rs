@@ -416,8 +416,7 @@ fn help_page(ui: &mut Ui, page: HelpPage, p: &Project) {
     }
 }
 
-/// DejaVu Sans as a fallback font: the default fonts lack the combining marks of the
-/// chapter's notation (z̈, J̃c).
+/// "12 s", "1:05 min".
 fn fmt_duration(d: Duration) -> String {
     let s = d.as_secs();
     if s >= 60 {

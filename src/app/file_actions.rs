@@ -182,6 +182,9 @@ impl WorkbenchApp {
         }
     }
 
+    /// Draw the window (or the current tab, cropped to its plots) again off-screen at
+    /// `EXPORT_DENSITY` times the screen density; tessellation, the GPU pass, the read-back
+    /// and the PNG encoding run on a worker.
     pub(super) fn export_offscreen(
         &mut self,
         ctx: &egui::Context,

@@ -265,7 +265,7 @@ impl WorkbenchApp {
         self.status = s.into();
     }
 
-    /// Queue a command; it is applied at the end of the next frame.
+    /// Queue a command; it is applied in the next frame, before the central area is drawn.
     pub fn push(&mut self, c: Command) {
         self.queue.push(c);
     }
@@ -386,7 +386,11 @@ impl WorkbenchApp {
     }
 
     fn apply_queue(&mut self, ctx: &egui::Context) {
-        let queue = std::mem::take(&mut self.queue);
+        let mut queue = std::mem::take(&mut self.queue);
+        // A field commits its typed value when it loses focus, which is in the frame of the
+        // click that took the focus away: the value belongs to the item as it was, so it is
+        // applied before whatever that click does (move or delete the item, run, undo).
+        queue.sort_by_key(|c| !is_field_commit(c));
         for c in queue {
             match c {
                 Command::Edit(e) => self.apply_edit(e),
@@ -693,15 +697,14 @@ impl WorkbenchApp {
             .rect;
     }
 
-    /// Draw the window (or the current tab, cropped to its plots) again off-screen at
-    /// `EXPORT_DENSITY` times the screen density; the PNG is encoded on a worker thread.
     /// The window title as last set.
     pub fn title(&self) -> &str {
         &self.title
     }
 }
 
-/// A file-name stem from a project name: lower case, words joined by '-'.
+/// DejaVu Sans as a fallback font: the default fonts lack the combining marks of the
+/// chapter's notation (z̈, J̃c).
 pub fn install_fonts(ctx: &egui::Context) {
     static DEJAVU: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
     ctx.add_font(egui::epaint::text::FontInsert::new(
@@ -793,6 +796,21 @@ impl eframe::App for WorkbenchApp {
         let c: Color32 = visuals.panel_fill;
         egui::Rgba::from(c).to_array()
     }
+}
+
+/// An edit a field makes when its value is committed.
+fn is_field_commit(c: &Command) -> bool {
+    matches!(
+        c,
+        Command::Edit(
+            Edit::SetDamper(..)
+                | Edit::SetVehicle(..)
+                | Edit::SetSettings(_)
+                | Edit::SetProjectInfo { .. }
+                | Edit::RenameVariant(..)
+                | Edit::RenameVehicle(..)
+        )
+    )
 }
 
 /// Start the GUI on `path` (or the default project) and block until the window closes.

@@ -93,6 +93,7 @@ enum Outcome {
 struct Envelope {
     key: ResultKey,
     batch: u64,
+    slot: usize,
     outcome: Option<Outcome>,
     cost: f64,
     label: Arc<str>,
@@ -139,6 +140,16 @@ struct Batch {
     /// by the workers: the job that completes either asks for a redraw at once.
     left: Arc<AtomicUsize>,
     coarse_left: Arc<AtomicUsize>,
+    /// Slots of the result its queued or running jobs fill.
+    slots: HashSet<usize>,
+}
+
+/// The slot of the result a job fills (0 for a time test).
+fn slot_of(job: &Job) -> usize {
+    match job.work {
+        pipeline::Work::Alg1Point { slot, .. } | pipeline::Work::TradeoffPoint { slot, .. } => slot,
+        pipeline::Work::Noise { .. } | pipeline::Work::Bump { .. } => 0,
+    }
 }
 
 struct Queued {
@@ -264,27 +275,47 @@ impl Runs {
         }
     }
 
-    /// Plan `request` for `project` and start its jobs. Batches in flight whose result is
-    /// planned again go on (their jobs are not started twice); every other batch is
-    /// cancelled. Returns the number of jobs started and the plan's problems.
+    /// Plan `request` for `project` and start its jobs. Work in flight that the plan asks
+    /// for again goes on (no job is started twice); a failed job is planned again. A request
+    /// for the whole project (with the trade-off) cancels in-flight work it does not need —
+    /// the results of inputs an edit or an undo left behind; a request for some variants
+    /// only adds to what runs. Returns the number of jobs started and the plan's problems.
     pub fn start(&mut self, project: &Project, request: &Request) -> (usize, Vec<String>) {
-        let Plan { jobs, problems } = pipeline::plan(project, request, &mut self.store);
+        let Plan {
+            jobs,
+            needed,
+            problems,
+        } = pipeline::plan(project, request, &mut self.store);
+        if request.tradeoff {
+            let store = &mut self.store;
+            self.batches.retain(|key, b| {
+                let keep = needed.contains(key);
+                if !keep {
+                    b.cancel.store(true, Ordering::Relaxed);
+                    store.abandon(*key);
+                }
+                keep
+            });
+            if self.batches.is_empty() {
+                self.progress = None;
+            }
+            self.roads.keep_only(&project.settings);
+        }
+        let jobs: Vec<Job> = jobs
+            .into_iter()
+            .filter(|j| {
+                self.batches
+                    .get(&j.key)
+                    .is_none_or(|b| !b.slots.contains(&slot_of(j)))
+            })
+            .collect();
         if jobs.is_empty() {
             return (0, problems);
         }
-        let wanted: HashSet<ResultKey> = jobs.iter().map(|j| j.key).collect();
-        let store = &mut self.store;
-        self.batches.retain(|key, b| {
-            let keep = wanted.contains(key);
-            if !keep {
-                b.cancel.store(true, Ordering::Relaxed);
-                store.abandon(*key);
-            }
-            keep
-        });
-        let jobs: Vec<Job> = jobs
-            .into_iter()
-            .filter(|j| !self.batches.contains_key(&j.key))
+        let wanted: HashSet<ResultKey> = jobs
+            .iter()
+            .map(|j| j.key)
+            .chain(self.batches.keys().copied())
             .collect();
         let kept_cost: f64 = self.batches.values().map(|b| b.cost_left).sum();
         let kept_tasks: usize = self.batches.values().map(|b| b.outstanding).sum();
@@ -310,12 +341,14 @@ impl Runs {
                 cost_left: 0.0,
                 left: Arc::new(AtomicUsize::new(0)),
                 coarse_left: Arc::new(AtomicUsize::new(0)),
+                slots: HashSet::new(),
             });
             if batch.id == next_id {
                 self.next_batch += 1;
             }
             batch.outstanding += 1;
             batch.cost_left += job.cost_steps;
+            batch.slots.insert(slot_of(&job));
             batch.left.fetch_add(1, Ordering::Relaxed);
             let coarse =
                 matches!(job.work, pipeline::Work::Alg1Point { slot, .. } if slot % 4 == 0);
@@ -390,6 +423,7 @@ impl Runs {
                 let _ = tx.send(Envelope {
                     key: job.key,
                     batch,
+                    slot: slot_of(&job),
                     outcome,
                     cost,
                     label,
@@ -425,6 +459,7 @@ impl Runs {
             }
             b.outstanding = b.outstanding.saturating_sub(1);
             b.cost_left -= env.cost;
+            b.slots.remove(&env.slot);
             if b.outstanding == 0 {
                 self.batches.remove(&env.key);
             }

@@ -277,12 +277,25 @@ pub fn int_row<T: egui::emath::Numeric>(
     f: FieldPath,
     value: &mut T,
 ) -> bool {
-    let mut x = value.to_f64();
-    if num_row(ui, issues, f, &mut x) {
-        *value = T::from_f64(x.round());
-        return true;
+    let before = value.to_f64();
+    let mut x = before;
+    if !num_row(ui, issues, f, &mut x) {
+        return false;
     }
-    false
+    // A value the type cannot hold is refused as typed, never saturated.
+    let (lo, hi) = (T::MIN.to_f64(), T::MAX.to_f64());
+    if x.fract() != 0.0 || x < lo || x > hi {
+        ui.data_mut(|d| d.remove::<FieldChange>(change_id()));
+        let r = Refused {
+            shown: x,
+            doc_si: before,
+            message: format!("not applied: must be a whole number from {lo} to {hi}"),
+        };
+        ui.data_mut(|d| d.insert_temp(refused_id(f), r));
+        return false;
+    }
+    *value = T::from_f64(x);
+    true
 }
 
 /// Messages under `prefix` that no field showed (e.g. whole-object problems).
