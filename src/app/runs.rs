@@ -178,6 +178,8 @@ pub struct Runs {
     /// Bumped whenever `assembled` is rebuilt (views cache their plot data by it).
     generation: u64,
     needs_assembly: bool,
+    /// Variant names by current result key, rebuilt after the project changes.
+    names: Option<HashMap<ResultKey, Arc<str>>>,
     /// Results the current (or last) run computes, to report its failures only.
     run_keys: HashSet<ResultKey>,
     /// Every job started, as (variant, analysis), for tests and the status line.
@@ -205,6 +207,7 @@ impl Runs {
             assembled: Arc::new(RunResults::default()),
             generation: 0,
             needs_assembly: true,
+            names: None,
             run_keys: HashSet::new(),
             started_log: Vec::new(),
             completed_log: Vec::new(),
@@ -242,6 +245,23 @@ impl Runs {
     /// The project changed: assemble again at the next refresh (stale flags change).
     pub fn invalidate(&mut self) {
         self.needs_assembly = true;
+        self.names = None;
+    }
+
+    /// The variant name each current result key stands for (a job keeps the name it was
+    /// planned with; a variant renamed meanwhile files its result under its new name).
+    fn current_names(&mut self, project: &Project) -> &HashMap<ResultKey, Arc<str>> {
+        self.names.get_or_insert_with(|| {
+            let mut m = HashMap::new();
+            for (i, v) in project.variants.iter().enumerate() {
+                for k in pipeline::PER_VARIANT {
+                    if let Some(key) = pipeline::variant_key(project, i, k) {
+                        m.insert(key, Arc::<str>::from(v.name.as_str()));
+                    }
+                }
+            }
+            m
+        })
     }
 
     /// Assemble the store for `project` if anything changed since the last time.
@@ -257,7 +277,7 @@ impl Runs {
     pub fn reset_names(&mut self) {
         self.cancel();
         self.store.forget_names();
-        self.needs_assembly = true;
+        self.invalidate();
     }
 
     /// Stop the current run: workers see the flag within one engine check, queued jobs
@@ -469,8 +489,13 @@ impl Runs {
                 p.current = env.label.to_string();
             }
             match env.outcome {
-                Some(Outcome::Done(o)) => {
+                Some(Outcome::Done(mut o)) => {
                     let key = o.key;
+                    if o.variant.is_some()
+                        && let Some(name) = self.current_names(project).get(&key)
+                    {
+                        o.variant = Some(name.clone());
+                    }
                     self.store.insert(o);
                     if self.store.is_complete(key) {
                         self.completed_log.push(key);
