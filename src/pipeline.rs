@@ -71,16 +71,6 @@ impl Analysis {
             Analysis::Tradeoff => "passive trade-off sweep",
         }
     }
-
-    /// The stored result this analysis reads (Algorithm 2 comes with the random-road test).
-    pub fn result_kind(self) -> ResultKind {
-        match self {
-            Analysis::Alg1 => ResultKind::Alg1,
-            Analysis::Alg2 | Analysis::Noise => ResultKind::Noise,
-            Analysis::Bump => ResultKind::Bump,
-            Analysis::Tradeoff => ResultKind::Tradeoff,
-        }
-    }
 }
 
 /// The kinds of stored result.
@@ -380,11 +370,6 @@ pub fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
     (0..n).step_by(4).chain((0..n).filter(|i| i % 4 != 0))
 }
 
-/// The number of Algorithm 1 slots of the coarse pass of a grid of `n` points.
-pub fn coarse_slots(n: usize) -> usize {
-    n.div_ceil(4)
-}
-
 /// Plan the jobs for whatever `request` needs and `store` lacks, registering the results
 /// to be filled in `store`. The caller validates the project first; variants whose model
 /// cannot be built are reported in `Plan::problems`.
@@ -393,76 +378,29 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
     let mut out = Plan::default();
     let mut seen: HashSet<(ResultKey, usize)> = HashSet::new();
     let want = |a: Analysis| request.analyses.contains(&a);
-    let mut alg1_for: Vec<(usize, Analysis)> = Vec::new();
-    for &i in &request.variants {
-        if want(Analysis::Alg1) {
-            alg1_for.push((i, Analysis::Alg1));
-        }
-    }
-    // The trade-off is normalised by the reference's Algorithm 1 (when the request
-    // includes the reference: a caller leaves out variants that may not run).
-    if request.tradeoff
-        && let Some(r) = reference_index(project)
-        && request.variants.contains(&r)
-        && !alg1_for.iter().any(|(i, _)| *i == r)
-    {
-        alg1_for.push((r, Analysis::Tradeoff));
-    }
-    let mut models: HashMap<usize, Option<Arc<Model>>> = HashMap::new();
-    let mut model_of = |i: usize, problems: &mut Vec<String>| -> Option<Arc<Model>> {
-        models
-            .entry(i)
-            .or_insert_with(|| {
-                let v = project.variants.get(i)?;
-                match Model::new(project, v) {
-                    Ok(m) => Some(Arc::new(m)),
-                    Err(e) => {
-                        problems.push(format!("{}: {e}", v.name));
-                        None
-                    }
-                }
-            })
-            .clone()
-    };
-    let alg1_group = |i: usize| alg1_for.iter().find(|(j, _)| *j == i).map(|(_, g)| *g);
+    let reference = reference_index(project);
     let noise_group = if want(Analysis::Noise) {
         Analysis::Noise
     } else {
         Analysis::Alg2
     };
-    let mut order: Vec<usize> = request.variants.clone();
-    order.extend(
-        alg1_for
-            .iter()
-            .map(|(i, _)| *i)
-            .filter(|i| !request.variants.contains(i)),
-    );
-    for i in order {
+    for &i in &request.variants {
         let mut groups: Vec<(ResultKind, Analysis)> = Vec::new();
-        if let Some(g) = alg1_group(i) {
-            groups.push((ResultKind::Alg1, g));
+        if want(Analysis::Alg1) {
+            groups.push((ResultKind::Alg1, Analysis::Alg1));
+        } else if request.tradeoff && reference == Some(i) {
+            // The sweep is normalised by the reference's Algorithm 1 (only when the
+            // request includes the reference: a caller leaves out variants that may not
+            // run).
+            groups.push((ResultKind::Alg1, Analysis::Tradeoff));
         }
-        if request.variants.contains(&i) {
-            if want(Analysis::Bump) {
-                groups.push((ResultKind::Bump, Analysis::Bump));
-            }
-            if want(Analysis::Noise) || want(Analysis::Alg2) {
-                groups.push((ResultKind::Noise, noise_group));
-            }
+        if want(Analysis::Bump) {
+            groups.push((ResultKind::Bump, Analysis::Bump));
         }
-        for (kind, _) in &groups {
-            out.needed.extend(variant_key(project, i, *kind));
+        if want(Analysis::Noise) || want(Analysis::Alg2) {
+            groups.push((ResultKind::Noise, noise_group));
         }
-        plan_variant(
-            project,
-            i,
-            &groups,
-            &s,
-            store,
-            &mut seen,
-            &mut |i| model_of(i, &mut out.problems),
-            &mut out.jobs,
-        );
+        plan_variant(project, i, &groups, &s, store, &mut seen, &mut out);
     }
     if request.tradeoff
         && let Some(key) = tradeoff_key(project)
@@ -474,7 +412,7 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
         let sweep = store
             .tradeoff
             .entry(key.hash)
-            .or_insert_with(|| Sweep::new(grid, &vehicle.name));
+            .or_insert_with(|| Sweep::new(grid));
         let vehicle = Arc::new(vehicle.clone());
         let model_cost = |c: f64| {
             let m = Model::passive("trade-off", Plant::new(&vehicle), c);
@@ -503,7 +441,8 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
     out
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The jobs of variant `i` for `groups` (result kind, analysis planned for). The model is
+/// built only when a job needs it.
 fn plan_variant(
     project: &Project,
     i: usize,
@@ -511,21 +450,30 @@ fn plan_variant(
     s: &Arc<Settings>,
     store: &mut ResultStore,
     seen: &mut HashSet<(ResultKey, usize)>,
-    model_of: &mut dyn FnMut(usize) -> Option<Arc<Model>>,
-    jobs: &mut Vec<Job>,
+    out: &mut Plan,
 ) {
     let Some(v) = project.variants.get(i) else {
         return;
     };
     let name: Arc<str> = v.name.as_str().into();
+    let mut model: Option<Option<Arc<Model>>> = None;
+    let mut model_of = |problems: &mut Vec<String>| {
+        model
+            .get_or_insert_with(|| match Model::new(project, v) {
+                Ok(m) => Some(Arc::new(m)),
+                Err(e) => {
+                    problems.push(format!("{}: {e}", v.name));
+                    None
+                }
+            })
+            .clone()
+    };
     for &(kind, group) in groups {
         let Some(key) = variant_key(project, i, kind) else {
             continue;
         };
+        out.needed.insert(key);
         store.errors.remove(&key);
-        let Some(model) = model_of(i) else {
-            return;
-        };
         let job = |work: Work, cost_steps: f64| Job {
             key,
             variant: Some(name.clone()),
@@ -542,41 +490,37 @@ fn plan_variant(
                     .or_insert_with(|| Curve::new(analysis::sine_grid(&s.sine_sweep)));
                 curve.abandoned = false;
                 for slot in coarse_to_fine(curve.grid.len()) {
-                    if curve.points[slot].is_none() && seen.insert((key, slot)) {
-                        let f_hz = curve.grid[slot];
-                        let cost = analysis::alg1::cost_steps(&model, s, f_hz) as f64;
-                        jobs.push(job(
-                            Work::Alg1Point {
-                                model: model.clone(),
-                                f_hz,
-                                slot,
-                            },
-                            cost,
-                        ));
+                    if curve.points[slot].is_some() || !seen.insert((key, slot)) {
+                        continue;
                     }
+                    let Some(model) = model_of(&mut out.problems) else {
+                        return;
+                    };
+                    let f_hz = curve.grid[slot];
+                    let cost = analysis::alg1::cost_steps(&model, s, f_hz) as f64;
+                    out.jobs
+                        .push(job(Work::Alg1Point { model, f_hz, slot }, cost));
                 }
             }
-            ResultKind::Bump => {
-                if !store.bump.contains_key(&key.hash) && seen.insert((key, 0)) {
-                    let cost = s.bump.duration_s / s.dt_s.max(1e-12);
-                    jobs.push(job(
-                        Work::Bump {
-                            model: model.clone(),
-                        },
-                        cost,
-                    ));
+            ResultKind::Bump | ResultKind::Noise => {
+                let bump = kind == ResultKind::Bump;
+                let have = if bump {
+                    store.bump.contains_key(&key.hash)
+                } else {
+                    store.noise.contains_key(&key.hash)
+                };
+                if have || !seen.insert((key, 0)) {
+                    continue;
                 }
-            }
-            ResultKind::Noise => {
-                if !store.noise.contains_key(&key.hash) && seen.insert((key, 0)) {
-                    let cost = s.noise.duration_s / s.dt_s.max(1e-12);
-                    jobs.push(job(
-                        Work::Noise {
-                            model: model.clone(),
-                        },
-                        cost,
-                    ));
-                }
+                let Some(model) = model_of(&mut out.problems) else {
+                    return;
+                };
+                let (duration, work) = if bump {
+                    (s.bump.duration_s, Work::Bump { model })
+                } else {
+                    (s.noise.duration_s, Work::Noise { model })
+                };
+                out.jobs.push(job(work, duration / s.dt_s.max(1e-12)));
             }
             ResultKind::Tradeoff => {}
         }
@@ -627,15 +571,13 @@ impl Curve {
 /// A passive sweep being filled in: Algorithm 1 points per damping.
 #[derive(Clone, Debug)]
 pub struct Sweep {
-    pub vehicle: String,
     pub c: Vec<f64>,
     pub points: Vec<Option<Arc<[FrPoint]>>>,
 }
 
 impl Sweep {
-    fn new(c: Vec<f64>, vehicle: &str) -> Sweep {
+    fn new(c: Vec<f64>) -> Sweep {
         Sweep {
-            vehicle: vehicle.to_string(),
             points: vec![None; c.len()],
             c,
         }
@@ -831,14 +773,6 @@ impl ResultStore {
 // ---------------------------------------------------------------------------------------
 // Assembly
 
-/// A result as shown: the value and whether its inputs have changed since.
-#[derive(Clone, Debug)]
-pub struct Shown<T> {
-    pub value: T,
-    /// The inputs changed since this result was computed.
-    pub stale: bool,
-}
-
 /// Everything assembled for one variant.
 #[derive(Clone, Debug, Default)]
 pub struct VariantResults {
@@ -859,6 +793,22 @@ pub struct VariantResults {
     pub checks: Vec<Check>,
     /// Failures of this variant's jobs.
     pub errors: Vec<String>,
+}
+
+impl VariantResults {
+    /// Every per-variant result of the current inputs is complete.
+    pub fn is_fresh(&self) -> bool {
+        self.alg1_complete
+            && self.noise.is_some()
+            && !self.noise_stale
+            && self.bump.is_some()
+            && !self.bump_stale
+    }
+
+    /// Some result shown comes from inputs that have changed since.
+    pub fn is_stale(&self) -> bool {
+        self.alg1_stale || self.noise_stale || self.bump_stale
+    }
 }
 
 /// A point of the trade-off plane that comes from a project variant: a passive variant on

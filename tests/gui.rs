@@ -865,6 +865,33 @@ fn semi_active_index(p: &Project, name: &str) -> usize {
         .expect("variant in the project")
 }
 
+/// The coarse book study in a fresh harness, auto-run as asked.
+fn coarse_harness(auto_run: bool) -> Harness<'static, WorkbenchApp> {
+    harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        auto_run: Some(auto_run),
+        ..Default::default()
+    })
+}
+
+/// Select `s` in the project panel and draw its editor.
+fn select(h: &mut Harness<'_, WorkbenchApp>, s: suspension_workbench::app::commands::Selection) {
+    h.state_mut().push(Command::Select(s));
+    h.step();
+    h.step();
+}
+
+/// Select the variant called `name`; returns its index.
+fn select_variant(h: &mut Harness<'_, WorkbenchApp>, name: &str) -> usize {
+    let i = semi_active_index(h.state().project(), name);
+    select(
+        h,
+        suspension_workbench::app::commands::Selection::Variant(i),
+    );
+    i
+}
+
 fn c_max_of(p: &Project, i: usize) -> f64 {
     match p.variants[i].damper {
         Damper::SemiActive { c_max, .. } => c_max,
@@ -886,18 +913,8 @@ fn type_into(h: &mut Harness<'_, WorkbenchApp>, label: &str, text: &str) {
 
 #[test]
 fn typing_5000_key_by_key_into_c_max_gives_5000_and_runs_only_after_the_commit() {
-    let mut h = harness_with(Startup {
-        project: Some(coarse_project()),
-        fresh_prefs: true,
-        auto_run: Some(true),
-        ..Default::default()
-    });
-    let i = semi_active_index(h.state().project(), "skyhook");
-    h.state_mut().push(Command::Select(
-        suspension_workbench::app::commands::Selection::Variant(i),
-    ));
-    h.step();
-    h.step();
+    let mut h = coarse_harness(true);
+    let i = select_variant(&mut h, "skyhook");
     let before = c_max_of(h.state().project(), i);
     assert_ne!(before, 5000.0);
     type_into(&mut h, "c_max", "5000");
@@ -926,17 +943,11 @@ fn typing_5000_key_by_key_into_c_max_gives_5000_and_runs_only_after_the_commit()
 
 #[test]
 fn a_negative_body_mass_is_refused_with_its_message_at_the_field() {
-    let mut h = harness_with(Startup {
-        project: Some(coarse_project()),
-        fresh_prefs: true,
-        auto_run: Some(true),
-        ..Default::default()
-    });
-    h.state_mut().push(Command::Select(
+    let mut h = coarse_harness(true);
+    select(
+        &mut h,
         suspension_workbench::app::commands::Selection::Vehicle(0),
-    ));
-    h.step();
-    h.step();
+    );
     let before = h.state().project().vehicles[0].m_body_kg;
     type_into(&mut h, "Sprung mass M", "-5");
     h.key_press(egui::Key::Enter);
@@ -967,17 +978,8 @@ fn a_negative_body_mass_is_refused_with_its_message_at_the_field() {
 
 #[test]
 fn a_cross_field_rule_is_reported_at_the_field_changed() {
-    let mut h = harness_with(Startup {
-        project: Some(coarse_project()),
-        fresh_prefs: true,
-        ..Default::default()
-    });
-    let i = semi_active_index(h.state().project(), "skyhook");
-    h.state_mut().push(Command::Select(
-        suspension_workbench::app::commands::Selection::Variant(i),
-    ));
-    h.step();
-    h.step();
+    let mut h = coarse_harness(false);
+    let i = select_variant(&mut h, "skyhook");
     let before = c_max_of(h.state().project(), i);
     type_into(&mut h, "c_max", "5");
     h.key_press(egui::Key::Enter);
@@ -1248,17 +1250,8 @@ fn the_default_project_is_titled_by_its_name_and_ctrl_e_on_checks_says_there_is_
 
 #[test]
 fn a_value_typed_before_clicking_up_stays_with_its_variant() {
-    let mut h = harness_with(Startup {
-        project: Some(coarse_project()),
-        fresh_prefs: true,
-        ..Default::default()
-    });
-    let i = semi_active_index(h.state().project(), "skyhook");
-    h.state_mut().push(Command::Select(
-        suspension_workbench::app::commands::Selection::Variant(i),
-    ));
-    h.step();
-    h.step();
+    let mut h = coarse_harness(false);
+    let i = select_variant(&mut h, "skyhook");
     let neighbour = h.state().project().variants[i - 1].clone();
     type_into(&mut h, "c_max", "4444");
     // No Enter: the click on Up takes the focus away, which commits the value.
@@ -1277,16 +1270,11 @@ fn a_value_typed_before_clicking_up_stays_with_its_variant() {
 
 #[test]
 fn a_whole_number_field_refuses_a_negative_value_as_typed() {
-    let mut h = harness_with(Startup {
-        project: Some(coarse_project()),
-        fresh_prefs: true,
-        ..Default::default()
-    });
-    h.state_mut().push(Command::Select(
+    let mut h = coarse_harness(false);
+    select(
+        &mut h,
         suspension_workbench::app::commands::Selection::Settings,
-    ));
-    h.step();
-    h.step();
+    );
     let before = h.state().project().settings.sine_sweep.settle_min_periods;
     type_into(&mut h, "Settling periods", "-3");
     h.key_press(egui::Key::Enter);

@@ -162,7 +162,13 @@ impl WorkbenchApp {
                 ui.ctx().request_repaint_after(Duration::from_millis(200));
             } else {
                 let n = self.session.project.variants.len();
-                let fresh = (0..n).filter(|i| self.is_fresh(*i)).count();
+                let fresh = self
+                    .runs
+                    .results()
+                    .variants
+                    .iter()
+                    .filter(|v| v.is_fresh())
+                    .count();
                 ui.label(format!("{fresh}/{n} variants up to date"));
             }
         });

@@ -196,10 +196,9 @@ impl WorkbenchApp {
         self.offscreen = true;
         let saved_queue = std::mem::take(&mut self.queue);
         let saved_output = self.tab_output.clone();
-        let plot_ids = saved_output.plot_ids.clone();
         let (prepared, crop) = if purpose == Purpose::ExportPlotPng {
             let size = self.central_rect.size();
-            let p = offscreen::prepare(rs, ctx, size, ppp, &plot_ids, &mut |ui| {
+            let p = offscreen::prepare(rs, ctx, size, ppp, &mut |ui| {
                 egui::CentralPanel::default().show(ui, |ui| self.central(ui));
             });
             let crop = self
@@ -210,7 +209,7 @@ impl WorkbenchApp {
         } else {
             let size = ctx.content_rect().size();
             (
-                offscreen::prepare(rs, ctx, size, ppp, &plot_ids, &mut |ui| self.draw(ui)),
+                offscreen::prepare(rs, ctx, size, ppp, &mut |ui| self.draw(ui)),
                 None,
             )
         };

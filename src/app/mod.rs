@@ -588,13 +588,6 @@ impl WorkbenchApp {
         }
     }
 
-    fn is_fresh(&self, i: usize) -> bool {
-        engine::PER_VARIANT.iter().all(|k| {
-            engine::variant_key(&self.session.project, i, *k)
-                .is_some_and(|k| self.runs.store().is_complete(k))
-        })
-    }
-
     fn left_panel(&mut self, ui: &mut Ui) {
         let mut out = Vec::new();
         // Scrolls both ways: a wider editor never widens the panel, so the panel keeps the
@@ -606,11 +599,9 @@ impl WorkbenchApp {
                 let p = &self.session.project;
                 let r = self.runs.results().clone();
                 let status_of = |i: usize| {
-                    let stale = r
-                        .variants
+                    r.variants
                         .get(i)
-                        .is_some_and(|v| v.alg1_stale || v.noise_stale || v.bump_stale);
-                    (self.is_fresh(i), stale)
+                        .map_or((false, false), |v| (v.is_fresh(), v.is_stale()))
                 };
                 let issues = self.session.shown_issues();
                 panels::project_tree(ui, p, self.session.selection, &issues, &status_of, &mut out);

@@ -15,7 +15,7 @@ use std::sync::mpsc::channel;
 use std::time::Duration;
 
 use eframe::egui_wgpu::{self, RenderState, ScreenDescriptor};
-use egui::{Id, Pos2, Rect, Ui, Vec2, ViewportId};
+use egui::{Pos2, Rect, Ui, Vec2, ViewportId};
 
 /// Passes run before the one that is drawn: fonts load and plots size their axes and
 /// legends in the first passes.
@@ -33,14 +33,13 @@ pub struct Prepared {
 }
 
 /// Run `draw` in an off-screen context of `size` points at `ppp` pixels per point (limited
-/// to what the device can hold). `like` gives the style, fonts and plot memories (for
-/// `plot_ids`) to reproduce.
+/// to what the device can hold). `like` gives the style, fonts and memory (panels,
+/// scroll, plot views) to reproduce.
 pub fn prepare(
     rs: &RenderState,
     like: &egui::Context,
     size: Vec2,
     ppp: f32,
-    plot_ids: &[Id],
     draw: &mut dyn FnMut(&mut Ui),
 ) -> Result<Prepared, String> {
     if !(size.x >= 1.0 && size.y >= 1.0 && ppp > 0.0) {
@@ -68,11 +67,6 @@ pub fn prepare(
     ctx.set_theme(like.theme());
     ctx.set_style_of(like.theme(), (*like.style_of(like.theme())).clone());
     ctx.all_styles_mut(|s| s.animation_time = 0.0);
-    for id in plot_ids {
-        if let Some(m) = egui_plot::PlotMemory::load(like, *id) {
-            m.store(&ctx, *id);
-        }
-    }
     let mut input = egui::RawInput {
         screen_rect: Some(Rect::from_min_size(Pos2::ZERO, size)),
         ..Default::default()

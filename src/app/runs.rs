@@ -175,19 +175,13 @@ pub struct Runs {
     store: ResultStore,
     /// The engine's assembly of `store` for the current project.
     assembled: Arc<RunResults>,
-    /// Bumped whenever `assembled` is rebuilt (views cache their plot data by it).
-    generation: u64,
     needs_assembly: bool,
     /// Variant names by current result key, rebuilt after the project changes.
     names: Option<HashMap<ResultKey, Arc<str>>>,
     /// Results the current (or last) run computes, to report its failures only.
     run_keys: HashSet<ResultKey>,
-    /// Every job started, as (variant, analysis), for tests and the status line.
+    /// Every job started, as (variant, analysis), for tests and benchmarks.
     pub started_log: Vec<(Option<String>, pipeline::Analysis)>,
-    /// Results completed, in arrival order.
-    pub completed_log: Vec<ResultKey>,
-    /// Start of the current run and the time its first output arrived.
-    pub started_at: Option<Instant>,
 }
 
 impl Runs {
@@ -205,13 +199,10 @@ impl Runs {
             roads: Arc::new(Roads::default()),
             store: ResultStore::default(),
             assembled: Arc::new(RunResults::default()),
-            generation: 0,
             needs_assembly: true,
             names: None,
             run_keys: HashSet::new(),
             started_log: Vec::new(),
-            completed_log: Vec::new(),
-            started_at: None,
         }
     }
 
@@ -229,17 +220,9 @@ impl Runs {
         self.active.load(Ordering::Relaxed)
     }
 
-    pub fn store(&self) -> &ResultStore {
-        &self.store
-    }
-
     /// What the engine assembled for the project as last refreshed.
     pub fn results(&self) -> &Arc<RunResults> {
         &self.assembled
-    }
-
-    pub fn generation(&self) -> u64 {
-        self.generation
     }
 
     /// The project changed: assemble again at the next refresh (stale flags change).
@@ -268,7 +251,6 @@ impl Runs {
     pub fn refresh(&mut self, project: &Project) {
         if self.needs_assembly {
             self.assembled = Arc::new(pipeline::assemble(project, &self.store));
-            self.generation += 1;
             self.needs_assembly = false;
         }
     }
@@ -349,7 +331,6 @@ impl Runs {
             tasks_done: 0,
             current: "starting".into(),
         });
-        self.started_at = Some(Instant::now());
         let n = jobs.len();
         let mut front = Vec::with_capacity(n);
         for job in jobs {
@@ -490,16 +471,12 @@ impl Runs {
             }
             match env.outcome {
                 Some(Outcome::Done(mut o)) => {
-                    let key = o.key;
                     if o.variant.is_some()
-                        && let Some(name) = self.current_names(project).get(&key)
+                        && let Some(name) = self.current_names(project).get(&o.key)
                     {
                         o.variant = Some(name.clone());
                     }
                     self.store.insert(o);
-                    if self.store.is_complete(key) {
-                        self.completed_log.push(key);
-                    }
                 }
                 Some(Outcome::Failed(e)) => self.store.fail(env.key, &e),
                 None => {}

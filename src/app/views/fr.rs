@@ -102,7 +102,7 @@ fn fr_plot(
         ui.label(RichText::new(out.title).strong());
         let id_name = format!("fr-{}", out.index);
         let plot = Plot::new(&id_name)
-            .id(plot_id(to, &id_name))
+            .id(plot_id(&id_name))
             .height(height)
             .x_axis_label("frequency [Hz]")
             .y_axis_label(y_label)

@@ -66,7 +66,7 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
     let h = (cx.size.y - 80.0 - 24.0 * (rows.len() as f32 + 1.0)).clamp(200.0, 520.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
-        let id = plot_id(&mut to, "indexes");
+        let id = plot_id("indexes");
         let section = ui.scope(|ui| {
             Plot::new("indexes")
                 .id(id)

@@ -59,8 +59,6 @@ pub struct TabOutput {
     pub items: Vec<String>,
     /// Variants whose shown result is stale.
     pub stale: Vec<String>,
-    /// Ids of the plots drawn (their memories hold the zoom).
-    pub plot_ids: Vec<egui::Id>,
 }
 
 impl TabOutput {
@@ -92,12 +90,10 @@ impl ViewCtx<'_> {
     }
 }
 
-/// A plot id independent of where the plot sits in the UI tree, so that exports drawn in
-/// another context find the same plot memory.
-pub fn plot_id(to: &mut TabOutput, name: impl std::hash::Hash + std::fmt::Debug) -> egui::Id {
-    let id = egui::Id::unique(("sw-plot", name));
-    to.plot_ids.push(id);
-    id
+/// A plot id independent of where the plot sits in the UI tree, so that an export drawn in
+/// another context (with the window's memory) finds the same plot view.
+pub fn plot_id(name: impl std::hash::Hash + std::fmt::Debug) -> egui::Id {
+    egui::Id::unique(("sw-plot", name))
 }
 
 pub fn color32(c: [u8; 3]) -> Color32 {

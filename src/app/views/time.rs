@@ -116,7 +116,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
                 let section = ui.scope(|ui| {
                     ui.label(RichText::new(sig.label()).strong());
                     let name = format!("time-{which:?}-{}", sig.csv_name());
-                    let id = plot_id(&mut to, &name);
+                    let id = plot_id(&name);
                     // Thin for the range the plot showed last frame (or opens on).
                     let (v0, v1) = PlotMemory::load(ui.ctx(), id)
                         .map(|m| {

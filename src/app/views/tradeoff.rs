@@ -135,7 +135,7 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
     let h = (cx.size.y - 60.0).max(260.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
-        let id = plot_id(&mut to, "tradeoff");
+        let id = plot_id("tradeoff");
         let section = ui.scope(|ui| {
             Plot::new("tradeoff")
                 .id(id)
