@@ -124,7 +124,9 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
                             (b.min()[0], b.max()[0])
                         })
                         .unwrap_or((x0, x1));
-                    let columns = (w as usize).max(100);
+                    // Half the view either side is thinned too, so a pan shows data at once;
+                    // the thinned span is twice the view, hence twice the pixel columns.
+                    let columns = 2 * (w as usize).max(100);
                     let pad = 0.5 * (v1 - v0);
                     Plot::new(&name)
                         .id(id)
