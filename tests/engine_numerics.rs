@@ -598,16 +598,11 @@ fn estimator_choice_feeds_the_indexes() {
         e_var > e_h1,
         "variance-gain energy {e_var} vs first-harmonic {e_h1}"
     );
-    // Trapezoid by hand on the first-harmonic gains inside 0–20 Hz.
-    let inside: Vec<&FrPoint> = pts.iter().filter(|q| q.f_hz <= 20.0).collect();
-    let by_hand: f64 = inside
-        .windows(2)
-        .map(|w| {
-            0.5 * (w[0].first_harmonic[FR_ZDD] + w[1].first_harmonic[FR_ZDD])
-                * (w[1].f_hz - w[0].f_hz)
-        })
-        .sum();
-    assert!((e_h1 / by_hand - 1.0).abs() < 1e-12);
+    // The same integral from the first-harmonic gains by the independent edge rule.
+    let f: Vec<f64> = pts.iter().map(|q| q.f_hz).collect();
+    let y: Vec<f64> = pts.iter().map(|q| q.first_harmonic[FR_ZDD]).collect();
+    let by_hand = trapezoid_with_edges(&f, &y, 0.0, p.settings.comfort_band_hz);
+    assert!((e_h1 / by_hand - 1.0).abs() < 1e-12, "{e_h1} vs {by_hand}");
 }
 
 #[test]
@@ -693,4 +688,83 @@ fn an_unstable_step_ends_with_a_divergence_error_naming_the_variant() {
         alg1_point(&m, &p.settings, 0.2, &cancel),
         Err(analysis::SimError::Cancelled)
     );
+}
+
+/// `∫_{lo}^{hi} y df` written independently of the engine: the points of the grid strictly
+/// inside the band, the two band edges with `y` interpolated on their grid interval, then
+/// the plain trapezoid over that list.
+fn trapezoid_with_edges(f: &[f64], y: &[f64], lo: f64, hi: f64) -> f64 {
+    let (lo, hi) = (lo.max(f[0]), hi.min(f[f.len() - 1]));
+    let interp = |x: f64| {
+        let j = (1..f.len()).find(|&j| f[j] >= x).expect("inside the grid");
+        y[j - 1] + (y[j] - y[j - 1]) * (x - f[j - 1]) / (f[j] - f[j - 1])
+    };
+    let mut pts = vec![(lo, interp(lo))];
+    pts.extend(
+        f.iter()
+            .zip(y)
+            .filter(|(fi, _)| **fi > lo && **fi < hi)
+            .map(|(a, b)| (*a, *b)),
+    );
+    pts.push((hi, interp(hi)));
+    pts.windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+        .sum()
+}
+
+#[test]
+fn frequency_indexes_of_passive_variants_equal_the_analytic_band_integrals() {
+    let project = examples::default_project();
+    let s = &project.settings;
+    let grid = analysis::sine_grid(&s.sine_sweep);
+    // The comfort band edge falls between two grid points (the case the edge rule is for).
+    assert!(!grid.iter().any(|&f| (f - s.comfort_band_hz).abs() < 1e-9));
+    let r = runner::run_project(&project, &[Analysis::Alg1], &|_| {}, &no_cancel()).expect("run");
+    let plant = Plant::new(&project.vehicles[0]);
+    let energy = |c: f64, out: usize, band: f64| {
+        let y: Vec<f64> = grid
+            .iter()
+            .map(|&f| closed_form(&plant, c, f)[out].norm_sqr())
+            .collect();
+        trapezoid_with_edges(&grid, &y, 0.0, band)
+    };
+    let Some(Damper::Passive { c: c_ref }) =
+        project.variant(&s.reference).map(|v| v.damper.clone())
+    else {
+        panic!("passive reference");
+    };
+    let mut checked = 0;
+    for (v, res) in project.variants.iter().zip(&r.variants) {
+        let Damper::Passive { c } = v.damper else {
+            continue;
+        };
+        let jc = energy(c, FR_ZDD, s.comfort_band_hz) / energy(c_ref, FR_ZDD, s.comfort_band_hz);
+        let jrh = energy(c, FR_ZDEFT, s.roadholding_band_hz)
+            / energy(c_ref, FR_ZDEFT, s.roadholding_band_hz);
+        let got = res.indexes;
+        for (name, g, want) in [("J̃c", got.jt_comfort, jc), ("J̃rh", got.jt_roadholding, jrh)] {
+            let g = g.expect("index");
+            assert!(
+                (g - want).abs() <= 1e-6 * want,
+                "{}: {name} {g} vs analytic {want}",
+                v.name
+            );
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 3);
+    // The part of the band beyond the last grid point below its edge is not negligible: the
+    // old rule (stop at that grid point) would be off by more than the tolerance above.
+    let last_inside = grid
+        .iter()
+        .copied()
+        .filter(|&f| f <= s.comfort_band_hz)
+        .fold(0.0, f64::max);
+    let y: Vec<f64> = grid
+        .iter()
+        .map(|&f| closed_form(&plant, 900.0, f)[FR_ZDD].norm_sqr())
+        .collect();
+    let full = trapezoid_with_edges(&grid, &y, 0.0, s.comfort_band_hz);
+    let short = trapezoid_with_edges(&grid, &y, 0.0, last_inside);
+    assert!((full - short) / full > 1e-3, "{full} vs {short}");
 }

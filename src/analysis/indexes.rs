@@ -31,20 +31,57 @@ pub struct TradeoffPoint {
     pub jt_roadholding: f64,
 }
 
-/// `∫_0^band |X|² df` by the trapezoid rule over the grid points inside `[0, band]`.
-fn band_energy(points: &[FrPoint], output: usize, band_hz: f64, s: &Settings) -> f64 {
-    let value = |p: &FrPoint| {
-        let g = p.gain(s.estimator, output);
-        match s.integrand {
-            Integrand::GainSquared => g,
-            Integrand::VarianceGainSquared => g * g,
+/// `C(X, f1, f2) = ∫_{f1}^{f2} y(f) df` of samples `(f, y)` on an increasing grid, by the
+/// trapezoid rule over the grid points strictly inside the band plus both band edges, with
+/// `y` linearly interpolated between its neighbouring grid points there (methods.md §6).
+/// Limits outside the grid are clipped to it; an empty or inverted band gives 0.
+pub fn band_integral(f: &[f64], y: &[f64], f1: f64, f2: f64) -> f64 {
+    let n = f.len().min(y.len());
+    if n < 2 {
+        return 0.0;
+    }
+    let (f, y) = (&f[..n], &y[..n]);
+    let lo = f1.max(f[0]);
+    let hi = f2.min(f[n - 1]);
+    if !(lo < hi) {
+        return 0.0;
+    }
+    // `y` at `x` inside the grid, from the segment `[f[i], f[i + 1]]` holding it.
+    let at = |x: f64| {
+        let i = f.partition_point(|&g| g <= x).clamp(1, n - 1) - 1;
+        let span = f[i + 1] - f[i];
+        if span > 0.0 {
+            y[i] + (y[i + 1] - y[i]) * (x - f[i]) / span
+        } else {
+            y[i]
         }
     };
-    let inside: Vec<&FrPoint> = points.iter().filter(|p| p.f_hz <= band_hz).collect();
-    inside
-        .windows(2)
-        .map(|w| 0.5 * (value(w[0]) + value(w[1])) * (w[1].f_hz - w[0].f_hz))
-        .sum()
+    let mut prev = (lo, at(lo));
+    let mut sum = 0.0;
+    for (&fi, &yi) in f.iter().zip(y) {
+        if fi > lo && fi < hi {
+            sum += 0.5 * (prev.1 + yi) * (fi - prev.0);
+            prev = (fi, yi);
+        }
+    }
+    sum + 0.5 * (prev.1 + at(hi)) * (hi - prev.0)
+}
+
+/// `C(X, 0, band)` of one output of an Algorithm 1 result with the project's estimator and
+/// integrand.
+fn band_energy(points: &[FrPoint], output: usize, band_hz: f64, s: &Settings) -> f64 {
+    let f: Vec<f64> = points.iter().map(|p| p.f_hz).collect();
+    let y: Vec<f64> = points
+        .iter()
+        .map(|p| {
+            let g = p.gain(s.estimator, output);
+            match s.integrand {
+                Integrand::GainSquared => g,
+                Integrand::VarianceGainSquared => g * g,
+            }
+        })
+        .collect();
+    band_integral(&f, &y, 0.0, band_hz)
 }
 
 /// `(C(X_z̈, 0, comfort band), C(X_zdeft, 0, road-holding band))` of an Algorithm 1 result,
@@ -85,5 +122,52 @@ pub fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
     match (a, b) {
         (Some(a), Some(b)) if a.is_finite() && b.is_finite() && b > 0.0 => Some(a / b),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::band_integral;
+
+    /// The trapezoid with interpolated edges is exact for an integrand linear in `f`, so
+    /// the hand value `∫ f df = (b² - a²)/2` over the clipped band must come out.
+    #[test]
+    fn band_integral_is_exact_for_a_linear_integrand_with_edges_between_grid_points() {
+        let f: Vec<f64> = (0..100)
+            .map(|i| 0.1 * (300.0f64).powf(i as f64 / 99.0))
+            .collect();
+        let y = f.clone();
+        let exact = |a: f64, b: f64| 0.5 * (b * b - a * a);
+        for (f1, f2, a, b) in [
+            (0.0, 20.0, 0.1, 20.0), // lower limit clipped, upper between grid points
+            (0.0, 30.0, 0.1, 30.0), // the whole grid
+            (0.0, 45.0, 0.1, 30.0), // upper limit clipped to the grid's end
+            (1.234, 5.678, 1.234, 5.678),
+            (2.0, 2.05, 2.0, 2.05), // both edges inside one grid interval
+        ] {
+            let got = band_integral(&f, &y, f1, f2);
+            let want = exact(a, b);
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "[{f1}, {f2}]: {got} vs {want}"
+            );
+        }
+        assert_eq!(band_integral(&f, &y, 0.0, 0.05), 0.0, "band below the grid");
+        assert_eq!(
+            band_integral(&f, &y, 40.0, 50.0),
+            0.0,
+            "band above the grid"
+        );
+        assert_eq!(band_integral(&f, &y, 5.0, 5.0), 0.0, "empty band");
+    }
+
+    /// The old rule stopped at the last grid point inside the band: with a constant
+    /// integrand the missing part is exactly the distance to the edge.
+    #[test]
+    fn band_integral_reaches_the_band_edge() {
+        let f = [1.0, 2.0, 4.0, 8.0];
+        let y = [3.0; 4];
+        assert_eq!(band_integral(&f, &y, 0.0, 5.0), 3.0 * 4.0);
+        assert_eq!(band_integral(&f, &y, 1.5, 5.0), 3.0 * 3.5);
     }
 }

@@ -11,7 +11,9 @@ pub use crate::road::NoiseRoad;
 pub use crate::sim::{Model, SimError};
 pub use alg1::{alg1_point, sine_grid};
 pub use checks::{Check, checks};
-pub use indexes::{Indexes, TradeoffPoint, frequency_energies, tradeoff_grid, tradeoff_point};
+pub use indexes::{
+    Indexes, TradeoffPoint, band_integral, frequency_energies, tradeoff_grid, tradeoff_point,
+};
 pub use timetest::{NoiseOutcome, TimeSeries, TimeSummary, TimeTest, bump_test, noise_test};
 
 use crate::project::{Estimator, Settings};
