@@ -10,6 +10,7 @@ pub mod app;
 pub mod bench;
 pub mod cli;
 pub mod control;
+pub mod fsutil;
 pub mod model;
 pub mod output;
 pub mod pipeline;

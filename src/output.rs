@@ -1,229 +1,335 @@
 //! CSV and JSON renderings of results (SI units, a header row, one row per sample).
 //!
-//! Numbers are written with Rust's shortest round-trip formatting, so the same results
-//! always give the same bytes.
+//! CSV is written by the `csv` crate (fields quoted when they hold a separator, a quote or
+//! a line break); numbers by `ryu`, the shortest representation that reads back to the same
+//! value, with an exponent for very small or large magnitudes (`1e-300`, not 300 digits). The
+//! same results always give the same bytes.
 
-use std::fmt::Write;
+use std::io::Write;
 
-use rayon::prelude::*;
-
-use crate::analysis::{FR_OUTPUTS, Signal, TimeTest, timetest::SUMMARY_SIGNALS};
+use crate::analysis::{FR_OUTPUTS, SampleSink, Signal, TimeTest, timetest::SUMMARY_SIGNALS};
 use crate::control::Law;
 use crate::project::{Damper, Project};
 use crate::runner::RunResults;
-use crate::sim::{DamperModel, Model};
+use crate::sim::{DamperModel, Model, Sample};
 
-/// A float cell; empty for `None` and for non-finite values.
-fn num(v: Option<f64>) -> String {
-    match v {
-        Some(x) if x.is_finite() => format!("{x}"),
-        _ => String::new(),
+/// A CSV writer with number formatting: cells are added one by one, `end` closes a row.
+pub struct Csv<W: Write> {
+    w: csv::Writer<W>,
+    num: ryu::Buffer,
+}
+
+impl<W: Write> Csv<W> {
+    pub fn new(w: W) -> Csv<W> {
+        Csv {
+            w: csv::WriterBuilder::new()
+                .flexible(true)
+                .has_headers(false)
+                .from_writer(w),
+            num: ryu::Buffer::new(),
+        }
+    }
+
+    pub fn text(&mut self, s: &str) -> csv::Result<()> {
+        self.w.write_field(s)
+    }
+
+    /// A number; empty for `None` and for a non-finite value.
+    pub fn num(&mut self, v: Option<f64>) -> csv::Result<()> {
+        match v {
+            Some(x) if x.is_finite() => {
+                let text = self.num.format_finite(x);
+                self.w.write_field(text)
+            }
+            _ => self.w.write_field(""),
+        }
+    }
+
+    pub fn row_end(&mut self) -> csv::Result<()> {
+        self.w.write_record(None::<&[u8]>)
+    }
+
+    /// A whole row of text cells.
+    pub fn header(&mut self, cells: &[&str]) -> csv::Result<()> {
+        self.w.write_record(cells)
+    }
+
+    /// Flush and give the underlying writer back.
+    pub fn into_inner(self) -> std::io::Result<W> {
+        self.w.into_inner().map_err(|e| e.into_error())
     }
 }
 
-/// A text cell, quoted when it holds a separator or a quote.
-pub fn text(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
+/// Render a small table into a string.
+fn render(f: impl FnOnce(&mut Csv<&mut Vec<u8>>) -> csv::Result<()>) -> String {
+    let mut bytes = Vec::new();
+    {
+        let mut c = Csv::new(&mut bytes);
+        // Writing into memory cannot fail.
+        let _ = f(&mut c).and_then(|_| c.into_inner().map(|_| ()).map_err(csv::Error::from));
     }
+    String::from_utf8(bytes).unwrap_or_default()
+}
+
+/// A text cell as the CSV files write it (quoted when it holds a separator, a quote or a
+/// line break).
+pub fn text(s: &str) -> String {
+    let mut r = render(|c| {
+        c.text(s)?;
+        c.row_end()
+    });
+    r.pop();
+    r
 }
 
 /// `variants.csv`: the configuration of every variant.
 pub fn variants_csv(project: &Project, models: &[Model]) -> String {
-    let mut out = String::from(
-        "variant,controller,m_body_kg,m_wheel_kg,k_spring_n_per_m,k_tire_n_per_m,c_min,c_max,c_passive,\
-         vehicle,reference,alpha,c_sky,beta,f_cross_hz,actuator_hz,controller_rate_hz,\
-         stroke_min_m,stroke_max_m,end_stop_n_per_m,tire_lift_off\n",
-    );
-    for (v, m) in project.variants.iter().zip(models) {
-        let veh = project.vehicle(&v.vehicle);
-        let f = |g: fn(&crate::project::Vehicle) -> f64| num(veh.map(g));
-        let (c_min, c_max, c_passive) = match v.damper {
-            Damper::Passive { c } => (None, None, Some(c)),
-            Damper::SemiActive { c_min, c_max, .. } => (Some(c_min), Some(c_max), None),
-        };
-        let (mut alpha, mut c_sky, mut beta, mut f_cross) = (None, None, None, None);
-        let (mut act, mut rate) = (None, None);
-        if let DamperModel::SemiActive { law, .. } = &m.damper {
-            match *law {
-                Law::SkyhookLa { alpha: a, c_sky: c } => {
-                    alpha = Some(a);
-                    c_sky = Some(c);
+    render(|c| {
+        c.header(&[
+            "variant",
+            "controller",
+            "m_body_kg",
+            "m_wheel_kg",
+            "k_spring_n_per_m",
+            "k_tire_n_per_m",
+            "c_min",
+            "c_max",
+            "c_passive",
+            "vehicle",
+            "reference",
+            "alpha",
+            "c_sky",
+            "beta",
+            "f_cross_hz",
+            "actuator_hz",
+            "controller_rate_hz",
+            "stroke_min_m",
+            "stroke_max_m",
+            "end_stop_n_per_m",
+            "tire_lift_off",
+        ])?;
+        for (v, m) in project.variants.iter().zip(models) {
+            let veh = project.vehicle(&v.vehicle);
+            let f = |g: fn(&crate::project::Vehicle) -> f64| veh.map(g);
+            let (c_min, c_max, c_passive) = match v.damper {
+                Damper::Passive { c } => (None, None, Some(c)),
+                Damper::SemiActive { c_min, c_max, .. } => (Some(c_min), Some(c_max), None),
+            };
+            let (mut alpha, mut c_sky, mut beta, mut f_cross) = (None, None, None, None);
+            let (mut act, mut rate) = (None, None);
+            if let DamperModel::SemiActive { law, .. } = &m.damper {
+                match *law {
+                    Law::SkyhookLa { alpha: a, c_sky: s } => {
+                        alpha = Some(a);
+                        c_sky = Some(s);
+                    }
+                    Law::Hybrid { beta: b } => beta = Some(b),
+                    Law::ShAdd { alpha: a } => f_cross = Some(a / std::f64::consts::TAU),
+                    _ => {}
                 }
-                Law::Hybrid { beta: b } => beta = Some(b),
-                Law::ShAdd { alpha: a } => f_cross = Some(a / std::f64::consts::TAU),
-                _ => {}
             }
+            if let Damper::SemiActive {
+                actuator_hz,
+                controller_rate_hz,
+                ..
+            } = v.damper
+            {
+                act = actuator_hz;
+                rate = controller_rate_hz;
+            }
+            c.text(&v.name)?;
+            c.text(v.damper.controller_id())?;
+            for x in [
+                f(|x| x.m_body_kg),
+                f(|x| x.m_wheel_kg),
+                f(|x| x.k_spring_n_per_m),
+                f(|x| x.k_tire_n_per_m),
+                c_min,
+                c_max,
+                c_passive,
+            ] {
+                c.num(x)?;
+            }
+            c.text(&v.vehicle)?;
+            c.text(bool_text(v.name == project.settings.reference))?;
+            for x in [
+                alpha,
+                c_sky,
+                beta,
+                f_cross,
+                act,
+                rate,
+                f(|x| x.stroke_min_m),
+                f(|x| x.stroke_max_m),
+                veh.and_then(|x| x.end_stop_n_per_m),
+            ] {
+                c.num(x)?;
+            }
+            c.text(bool_text(veh.is_some_and(|x| x.tire_lift_off)))?;
+            c.row_end()?;
         }
-        if let Damper::SemiActive {
-            actuator_hz,
-            controller_rate_hz,
-            ..
-        } = v.damper
-        {
-            act = actuator_hz;
-            rate = controller_rate_hz;
-        }
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            text(&v.name),
-            v.damper.controller_id(),
-            f(|x| x.m_body_kg),
-            f(|x| x.m_wheel_kg),
-            f(|x| x.k_spring_n_per_m),
-            f(|x| x.k_tire_n_per_m),
-            num(c_min),
-            num(c_max),
-            num(c_passive),
-            text(&v.vehicle),
-            v.name == project.settings.reference,
-            num(alpha),
-            num(c_sky),
-            num(beta),
-            num(f_cross),
-            num(act),
-            num(rate),
-            f(|x| x.stroke_min_m),
-            f(|x| x.stroke_max_m),
-            num(veh.and_then(|x| x.end_stop_n_per_m)),
-            veh.map(|x| x.tire_lift_off).unwrap_or(false),
-        );
-    }
-    out
+        Ok(())
+    })
+}
+
+fn bool_text(b: bool) -> &'static str {
+    if b { "true" } else { "false" }
 }
 
 /// `fr_alg1.csv`: variance gains, then first-harmonic gains (ratios, not dB).
 pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> String {
-    let mut out = String::from("variant,f_hz,z,zdd,zdeft,zdef,z_h1,zdd_h1,zdeft_h1,zdef_h1\n");
-    for (v, r) in project.variants.iter().zip(&results.variants) {
-        for p in r.alg1.iter().flatten() {
-            let _ = write!(out, "{},{}", text(&v.name), p.f_hz);
-            for g in p.variance_gain.iter().chain(&p.first_harmonic) {
-                let _ = write!(out, ",{}", num(Some(*g)));
+    render(|c| {
+        c.header(&[
+            "variant", "f_hz", "z", "zdd", "zdeft", "zdef", "z_h1", "zdd_h1", "zdeft_h1",
+            "zdef_h1",
+        ])?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for p in r.alg1.iter().flatten() {
+                c.text(&v.name)?;
+                c.num(Some(p.f_hz))?;
+                for g in p.variance_gain.iter().chain(&p.first_harmonic) {
+                    c.num(Some(*g))?;
+                }
+                c.row_end()?;
             }
-            out.push('\n');
         }
-    }
-    out
+        Ok(())
+    })
 }
 
 /// `fr_alg2.csv`: Welch variance gains.
 pub fn fr_alg2_csv(project: &Project, results: &RunResults) -> String {
-    let mut out = String::from("variant,f_hz,z,zdd,zdeft,zdef\n");
-    for (v, r) in project.variants.iter().zip(&results.variants) {
-        if let Some(n) = &r.noise {
-            for (k, f) in n.alg2.f_hz.iter().enumerate() {
-                let _ = write!(out, "{},{}", text(&v.name), f);
-                for o in 0..FR_OUTPUTS.len() {
-                    let _ = write!(out, ",{}", num(n.alg2.gain[o].get(k).copied()));
+    render(|c| {
+        c.header(&["variant", "f_hz", "z", "zdd", "zdeft", "zdef"])?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            if let Some(n) = &r.noise {
+                for (k, f) in n.alg2.f_hz.iter().enumerate() {
+                    c.text(&v.name)?;
+                    c.num(Some(*f))?;
+                    for o in 0..FR_OUTPUTS.len() {
+                        c.num(n.alg2.gain[o].get(k).copied())?;
+                    }
+                    c.row_end()?;
                 }
-                out.push('\n');
             }
         }
-    }
-    out
+        Ok(())
+    })
 }
 
 /// `indexes.csv`: normalised indexes and the conventions they depend on.
 pub fn indexes_csv(project: &Project, results: &RunResults) -> String {
     let s = &project.settings;
-    let mut out = String::from(
-        "variant,jt_comfort,jt_roadholding,j_comfort,j_roadholding,reference,estimator,integrand\n",
-    );
-    for (v, r) in project.variants.iter().zip(&results.variants) {
-        let i = &r.indexes;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{:?},{:?}",
-            text(&v.name),
-            num(i.jt_comfort),
-            num(i.jt_roadholding),
-            num(i.j_comfort),
-            num(i.j_roadholding),
-            text(&s.reference),
-            s.estimator,
-            s.integrand
-        );
-    }
-    out
+    render(|c| {
+        c.header(&[
+            "variant",
+            "jt_comfort",
+            "jt_roadholding",
+            "j_comfort",
+            "j_roadholding",
+            "reference",
+            "estimator",
+            "integrand",
+        ])?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            let i = &r.indexes;
+            c.text(&v.name)?;
+            for x in [i.jt_comfort, i.jt_roadholding, i.j_comfort, i.j_roadholding] {
+                c.num(x)?;
+            }
+            c.text(&s.reference)?;
+            c.text(&format!("{:?}", s.estimator))?;
+            c.text(&format!("{:?}", s.integrand))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
 }
 
 /// `tradeoff.csv`: the passive curve.
 pub fn tradeoff_csv(results: &RunResults) -> String {
-    let mut out = String::from("c_passive,jt_comfort,jt_roadholding\n");
-    for p in results.tradeoff.iter().flat_map(|t| &t.points) {
-        let _ = writeln!(
-            out,
-            "{},{},{}",
-            p.c,
-            num(Some(p.jt_comfort)),
-            num(Some(p.jt_roadholding))
-        );
-    }
-    out
+    render(|c| {
+        c.header(&["c_passive", "jt_comfort", "jt_roadholding"])?;
+        for p in results.tradeoff.iter().flat_map(|t| &t.points) {
+            c.num(Some(p.c))?;
+            c.num(Some(p.jt_comfort))?;
+            c.num(Some(p.jt_roadholding))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
 }
 
 /// Header of the time-series files.
-pub fn time_header() -> String {
-    let mut h = String::from("variant,t_s");
-    for s in Signal::ALL {
-        h.push(',');
-        h.push_str(s.csv_name());
-    }
-    h.push('\n');
+pub fn time_header() -> Vec<&'static str> {
+    let mut h = vec!["variant", "t_s"];
+    h.extend(Signal::ALL.map(Signal::csv_name));
     h
 }
 
-/// Rows of one variant's time series.
-pub fn time_rows(out: &mut String, variant: &str, test: &TimeTest) {
-    let name = text(variant);
-    for (k, t) in test.series.t_s.iter().enumerate() {
-        let _ = write!(out, "{name},{t}");
-        for s in Signal::ALL {
-            let _ = write!(out, ",{}", num(test.series.get(s).get(k).copied()));
+/// Writes the rows of one variant's time series as its samples are produced (no header).
+pub struct TimeRows<W: Write> {
+    csv: Csv<W>,
+    variant: String,
+}
+
+impl<W: Write> TimeRows<W> {
+    pub fn new(w: W, variant: &str) -> TimeRows<W> {
+        TimeRows {
+            csv: Csv::new(w),
+            variant: variant.to_string(),
         }
-        out.push('\n');
+    }
+
+    pub fn row(&mut self, t: f64, values: &[f64]) -> csv::Result<()> {
+        self.csv.text(&self.variant)?;
+        self.csv.num(Some(t))?;
+        for v in values {
+            self.csv.num(Some(*v))?;
+        }
+        self.csv.row_end()
+    }
+
+    pub fn into_inner(self) -> std::io::Result<W> {
+        self.csv.into_inner()
     }
 }
 
-/// `bump.csv` or `noise.csv`.
+impl<W: Write> SampleSink for TimeRows<W> {
+    fn push(&mut self, p: &Sample) -> Result<(), String> {
+        self.row(p.t, &p.values()).map_err(|e| e.to_string())
+    }
+}
+
+/// `bump.csv` or `noise.csv` from the series kept in memory (thinned for long records; the
+/// command line writes the full-rate file as the samples are produced).
 pub fn time_csv(
     project: &Project,
     results: &RunResults,
-    pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest> + Sync,
+    pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest>,
 ) -> String {
-    // Rows of each variant are formatted in parallel (the random-road file is large), then
-    // joined in project order.
-    let parts: Vec<String> = project
-        .variants
-        .par_iter()
-        .zip(results.variants.par_iter())
-        .map(|(v, r)| {
-            let mut part = String::new();
-            if let Some(t) = pick(r) {
-                time_rows(&mut part, &v.name, t);
+    let mut out = render(|c| c.header(&time_header())).into_bytes();
+    for (v, r) in project.variants.iter().zip(&results.variants) {
+        if let Some(t) = pick(r) {
+            let mut rows = TimeRows::new(&mut out, &v.name);
+            for (k, &time) in t.series.t_s.iter().enumerate() {
+                let values = Signal::ALL.map(|s| t.series.get(s).get(k).copied().unwrap_or(f64::NAN));
+                let _ = rows.row(time, &values);
             }
-            part
-        })
-        .collect();
-    let mut out = time_header();
-    out.reserve(parts.iter().map(String::len).sum());
-    for p in parts {
-        out.push_str(&p);
+            let _ = rows.into_inner();
+        }
     }
-    out
+    String::from_utf8(out).unwrap_or_default()
 }
 
 /// `summary.csv`: one row per variant with the summary figures of both time tests and the
 /// three checks.
 pub fn summary_csv(project: &Project, results: &RunResults) -> String {
-    let mut out = String::from("variant");
+    let mut header = vec!["variant".to_string()];
     for test in ["bump", "noise"] {
         for s in SUMMARY_SIGNALS {
-            let _ = write!(out, ",{test}_peak_{0},{test}_rms_{0}", s.csv_name());
+            header.push(format!("{test}_peak_{}", s.csv_name()));
+            header.push(format!("{test}_rms_{}", s.csv_name()));
         }
         for f in [
             "min_fn_n",
@@ -235,50 +341,58 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> String {
             "window_s",
             "run_s",
         ] {
-            let _ = write!(out, ",{test}_{f}");
+            header.push(format!("{test}_{f}"));
         }
     }
     for c in ["comfort", "road_holding", "stroke"] {
-        let _ = write!(out, ",check_{c}_value,check_{c}_limit,check_{c}_pass");
-    }
-    out.push('\n');
-    for (v, r) in project.variants.iter().zip(&results.variants) {
-        out.push_str(&text(&v.name));
-        for test in [r.bump.as_deref(), r.noise.as_deref().map(|n| &n.test)] {
-            let s = test.map(|t| &t.summary);
-            for i in 0..SUMMARY_SIGNALS.len() {
-                let _ = write!(
-                    out,
-                    ",{},{}",
-                    num(s.map(|s| s.peak[i])),
-                    num(s.map(|s| s.rms[i]))
-                );
-            }
-            for x in [
-                s.map(|s| s.min_fn_n),
-                s.map(|s| s.lift_off_s),
-                s.map(|s| s.end_stop_s),
-                s.map(|s| s.zdef_min_m),
-                s.map(|s| s.zdef_max_m),
-                s.map(|s| s.lift_off_fraction()),
-                s.map(|s| s.window_s),
-                s.map(|s| s.run_s),
-            ] {
-                let _ = write!(out, ",{}", num(x));
-            }
+        for f in ["value", "limit", "pass"] {
+            header.push(format!("check_{c}_{f}"));
         }
-        for name in ["comfort", "road-holding", "stroke"] {
-            match r.checks.iter().find(|c| c.name == name) {
-                Some(c) if c.applicable => {
-                    let _ = write!(out, ",{},{},{}", num(Some(c.value)), c.limit, c.pass);
-                }
-                Some(c) => {
-                    let _ = write!(out, ",,{},n/a", c.limit);
-                }
-                None => out.push_str(",,,"),
-            }
-        }
-        out.push('\n');
     }
-    out
+    render(|c| {
+        c.header(&header.iter().map(String::as_str).collect::<Vec<_>>())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            c.text(&v.name)?;
+            for test in [r.bump.as_deref(), r.noise.as_deref().map(|n| &n.test)] {
+                let s = test.map(|t| &t.summary);
+                for i in 0..SUMMARY_SIGNALS.len() {
+                    c.num(s.map(|s| s.peak[i]))?;
+                    c.num(s.map(|s| s.rms[i]))?;
+                }
+                for x in [
+                    s.map(|s| s.min_fn_n),
+                    s.map(|s| s.lift_off_s),
+                    s.map(|s| s.end_stop_s),
+                    s.map(|s| s.zdef_min_m),
+                    s.map(|s| s.zdef_max_m),
+                    s.map(|s| s.lift_off_fraction()),
+                    s.map(|s| s.window_s),
+                    s.map(|s| s.run_s),
+                ] {
+                    c.num(x)?;
+                }
+            }
+            for name in ["comfort", "road-holding", "stroke"] {
+                match r.checks.iter().find(|k| k.name == name) {
+                    Some(k) if k.applicable => {
+                        c.num(Some(k.value))?;
+                        c.num(Some(k.limit))?;
+                        c.text(bool_text(k.pass))?;
+                    }
+                    Some(k) => {
+                        c.text("")?;
+                        c.num(Some(k.limit))?;
+                        c.text("n/a")?;
+                    }
+                    None => {
+                        for _ in 0..3 {
+                            c.text("")?;
+                        }
+                    }
+                }
+            }
+            c.row_end()?;
+        }
+        Ok(())
+    })
 }

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use crate::analysis::indexes::ratio;
 use crate::analysis::{
-    self, Check, FrPoint, Indexes, NoiseOutcome, NoiseRoad, SimError, TimeTest, TradeoffPoint,
+    self, Check, FrPoint, Indexes, NoiseOutcome, NoiseRoad, Recording, SimError, TimeTest, TradeoffPoint,
 };
 use crate::model::Plant;
 use crate::project::{Damper, Project, Settings, Vehicle};
@@ -255,7 +255,7 @@ impl Roads {
             .clone()
     }
 
-    /// Keep only the road of `settings` (a road of the default settings is a few MB).
+    /// Keep only the road of `settings`.
     pub fn keep_only(&self, settings: &Settings) {
         let key = road_key(settings);
         self.0
@@ -288,16 +288,27 @@ impl Job {
         }
     }
 
-    /// Run the job. Errors name the variant and the analysis.
+    /// Run the job, keeping time series in memory (thinned for long records). Errors name
+    /// the variant and the analysis.
     pub fn run(&self, roads: &Roads, cancel: &AtomicBool) -> Result<JobOutput, JobError> {
+        self.run_recording(roads, Recording::default(), cancel)
+    }
+
+    /// Run the job; a time test's samples go where `rec` says.
+    pub fn run_recording(
+        &self,
+        roads: &Roads,
+        rec: Recording,
+        cancel: &AtomicBool,
+    ) -> Result<JobOutput, JobError> {
         let s = &self.settings;
         let output = match &self.work {
             Work::Alg1Point { model, f_hz, slot } => analysis::alg1_point(model, s, *f_hz, cancel)
                 .map(|point| Output::Alg1Point { slot: *slot, point }),
-            Work::Noise { model } => analysis::noise_test(model, &roads.get(s), s, cancel)
+            Work::Noise { model } => analysis::noise_test(model, &roads.get(s), s, rec, cancel)
                 .map(|o| Output::Noise(Arc::new(o))),
             Work::Bump { model } => {
-                analysis::bump_test(model, s, cancel).map(|t| Output::Bump(Arc::new(t)))
+                analysis::bump_test(model, s, rec, cancel).map(|t| Output::Bump(Arc::new(t)))
             }
             Work::TradeoffPoint { vehicle, c, slot } => {
                 let model = Model::passive(&format!("passive c = {c:.0}"), Plant::new(vehicle), *c);

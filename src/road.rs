@@ -1,7 +1,6 @@
 //! Road inputs (methods.md §4): sine, raised-cosine bump, seeded broad-band noise.
 
 use std::f64::consts::TAU;
-use std::sync::Arc;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -77,12 +76,55 @@ pub fn bump_height(b: &BumpTest, t: f64) -> f64 {
     }
 }
 
-/// A broad-band road sampled at the simulation rate: `samples[k]` is `zr(k·dt)`.
-/// Shared by every variant of a project (same seed, same road).
+/// A broad-band road sampled at the simulation rate: sample `k` is `zr(k·dt)`. Shared by
+/// every variant of a project (same seed, same road).
+///
+/// Nothing is stored: the record is a seeded stream, generated once to find its scale and
+/// then again by every test that drives it ([`NoiseRoad::samples`]), so its memory does not
+/// grow with the duration.
 #[derive(Clone, Debug)]
 pub struct NoiseRoad {
     pub dt: f64,
-    pub samples: Arc<[f64]>,
+    seed: u64,
+    /// Pole of the leaky integrator, `exp(-2π·f_lc·dt)`.
+    a: f64,
+    steps: usize,
+    /// Factor that makes the RMS of the whole record the one asked for.
+    scale: f64,
+}
+
+/// The samples of a [`NoiseRoad`], from `zr(0) = 0`.
+pub struct NoiseSamples {
+    rng: ChaCha8Rng,
+    a: f64,
+    y: f64,
+    scale: f64,
+    left: usize,
+    started: bool,
+}
+
+impl Iterator for NoiseSamples {
+    type Item = f64;
+
+    #[inline]
+    fn next(&mut self) -> Option<f64> {
+        if !self.started {
+            self.started = true;
+            return Some(0.0);
+        }
+        if self.left == 0 {
+            return None;
+        }
+        self.left -= 1;
+        let w: f64 = StandardNormal.sample(&mut self.rng);
+        self.y = self.a * self.y + w;
+        Some(self.y * self.scale)
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = self.left + usize::from(!self.started);
+        (n, Some(n))
+    }
 }
 
 impl NoiseRoad {
@@ -90,30 +132,33 @@ impl NoiseRoad {
     /// `a = exp(-2π·f_lc·dt)`, scaled so the RMS of the whole record is `rms_m`.
     pub fn generate(n: &NoiseTest, dt: f64) -> NoiseRoad {
         let steps = (n.duration_s / dt).round() as usize;
-        let mut rng = ChaCha8Rng::seed_from_u64(n.seed);
-        let a = (-TAU * n.corner_hz * dt).exp();
-        let mut y = 0.0_f64;
-        let mut samples = Vec::with_capacity(steps + 1);
-        samples.push(0.0);
-        for _ in 0..steps {
-            let w: f64 = StandardNormal.sample(&mut rng);
-            y = a * y + w;
-            samples.push(y);
-        }
-        let ms = samples.iter().map(|v| v * v).sum::<f64>() / samples.len() as f64;
-        let scale = if ms > 0.0 { n.rms_m / ms.sqrt() } else { 0.0 };
-        for v in &mut samples {
-            *v *= scale;
-        }
-        NoiseRoad {
+        let mut road = NoiseRoad {
             dt,
-            samples: samples.into(),
+            seed: n.seed,
+            a: (-TAU * n.corner_hz * dt).exp(),
+            steps,
+            scale: 1.0,
+        };
+        let ms = road.samples().map(|v| v * v).sum::<f64>() / (steps + 1) as f64;
+        road.scale = if ms > 0.0 { n.rms_m / ms.sqrt() } else { 0.0 };
+        road
+    }
+
+    /// The record, `steps() + 1` samples.
+    pub fn samples(&self) -> NoiseSamples {
+        NoiseSamples {
+            rng: ChaCha8Rng::seed_from_u64(self.seed),
+            a: self.a,
+            y: 0.0,
+            scale: self.scale,
+            left: self.steps,
+            started: false,
         }
     }
 
     /// Number of integration steps the record covers.
     pub fn steps(&self) -> usize {
-        self.samples.len().saturating_sub(1)
+        self.steps
     }
 
     /// Power spectral density shape of the leaky integrator at `f_hz` (arbitrary scale):

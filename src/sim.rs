@@ -23,6 +23,19 @@ pub enum SimError {
         /// Which analysis, e.g. " during Algorithm 1 at 2.000 Hz" (empty when unknown).
         during: String,
     },
+    #[error(
+        "variant '{variant}' gave a non-finite {what}{during} at t = {t_s:.4} s; check the \
+         parameters"
+    )]
+    NotFinite {
+        variant: String,
+        t_s: f64,
+        what: &'static str,
+        during: String,
+    },
+    /// Writing a result failed (disk full, closed output, memory).
+    #[error("{0}")]
+    Output(String),
     #[error("cancelled")]
     Cancelled,
     /// A bug: a job panicked (the message is the panic's).
@@ -37,6 +50,14 @@ impl SimError {
             SimError::Diverged { variant, t_s, .. } => SimError::Diverged {
                 variant,
                 t_s,
+                during: format!(" during {what}"),
+            },
+            SimError::NotFinite {
+                variant, t_s, what: w, ..
+            } => SimError::NotFinite {
+                variant,
+                t_s,
+                what: w,
                 during: format!(" during {what}"),
             },
             other => other,
@@ -157,6 +178,22 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// The recorded signals, in `Signal::ALL` order.
+    #[inline(always)]
+    pub fn values(&self) -> [f64; 9] {
+        [
+            self.zr,
+            self.z,
+            self.z_ddot,
+            self.zt,
+            self.zdeft(),
+            self.zdef(),
+            self.force,
+            self.c,
+            self.normal_load,
+        ]
+    }
+
     pub fn zdef(&self) -> f64 {
         self.z - self.zt
     }

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::Complex;
 use suspension_workbench::analysis::{
-    self, FR_OUTPUTS, FR_Z, FR_ZDD, FR_ZDEFT, FrPoint, Signal, alg1_point, noise_road,
+    self, Recording, FR_OUTPUTS, FR_Z, FR_ZDD, FR_ZDEFT, FrPoint, Signal, alg1_point, noise_road,
 };
 use suspension_workbench::model::{LinearModel, Plant, acceleration_crossover_hz};
 use suspension_workbench::project::{
@@ -254,7 +254,7 @@ fn algorithm2_passive_variants_within_1_db_of_analytic() {
             continue;
         };
         let model = Model::new(&project, v).expect("model");
-        let out = analysis::noise_test(&model, &road, &project.settings, &no_cancel())
+        let out = analysis::noise_test(&model, &road, &project.settings, Recording::default(), &no_cancel())
             .expect("simulation");
         let lin = LinearModel::new(&model.plant, c);
         let mut checked = 0;
@@ -344,7 +344,7 @@ fn time_indexes_of_passive_variants_match_the_road_spectrum_expectation() {
     };
     let measured = |c: f64| {
         let m = Model::passive("p", Plant::new(&project.vehicles[0]), c);
-        let o = analysis::noise_test(&m, &road, s, &no_cancel()).expect("sim");
+        let o = analysis::noise_test(&m, &road, s, Recording::default(), &no_cancel()).expect("sim");
         (o.energy_zdd, o.energy_zdeft)
     };
     let (ref_c, ref_rh) = measured(1500.0);
@@ -373,8 +373,9 @@ fn for_every_sample(
 ) {
     let road = noise_road(settings);
     let mut sim = Simulator::new(model, road.dt);
+    let samples: Vec<f64> = road.samples().take(200_001).collect();
     for k in 0..road.steps().min(200_000) {
-        let (a, b) = (road.samples[k], road.samples[k + 1]);
+        let (a, b) = (samples[k], samples[k + 1]);
         sim.step(a, 0.5 * (a + b), b);
         let p = sim.sample(b);
         check("noise", p.c, p.force, p.zdef_dot());
@@ -540,11 +541,14 @@ fn noise_road_is_seeded_scaled_and_shaped() {
     let s = Settings::default();
     let a = NoiseRoad::generate(&s.noise, s.dt_s);
     let b = NoiseRoad::generate(&s.noise, s.dt_s);
-    assert_eq!(a.samples, b.samples);
+    let (a, b): (Vec<f64>, Vec<f64>) = (a.samples().collect(), b.samples().collect());
+    assert_eq!(a, b);
+    assert_eq!(a.len(), (s.noise.duration_s / s.dt_s).round() as usize + 1);
     let mut other = s.noise.clone();
     other.seed += 1;
-    assert_ne!(a.samples, NoiseRoad::generate(&other, s.dt_s).samples);
-    let rms = (a.samples.iter().map(|v| v * v).sum::<f64>() / a.samples.len() as f64).sqrt();
+    let c: Vec<f64> = NoiseRoad::generate(&other, s.dt_s).samples().collect();
+    assert_ne!(a, c);
+    let rms = (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt();
     assert!((rms - s.noise.rms_m).abs() < 1e-12);
     assert_eq!(a.steps(), 600_000);
     // The shape falls like 1/f² above the corner.
@@ -556,7 +560,7 @@ fn noise_road_is_seeded_scaled_and_shaped() {
 fn welch_ratio_of_a_scaled_signal_is_exact() {
     // Hand case: y = 3·u gives a variance gain of 9 on every bin, whatever u is.
     let road = NoiseRoad::generate(&Settings::default().noise, 1e-4);
-    let u: Vec<f64> = road.samples.iter().take(200_000).copied().collect();
+    let u: Vec<f64> = road.samples().take(200_000).collect();
     let y: Vec<f64> = u.iter().map(|v| 3.0 * v).collect();
     let mut w = analysis::welch::Welch::new(10_000);
     let (pu, py) = w.power_pair(&u, &y, 300);
@@ -609,7 +613,7 @@ fn estimator_choice_feeds_the_indexes() {
 fn bump_summary_matches_its_series() {
     let p = examples::default_project();
     let m = Model::new(&p, p.variant("passive-cmin").expect("variant")).expect("model");
-    let t = analysis::bump_test(&m, &p.settings, &no_cancel()).expect("sim");
+    let t = analysis::bump_test(&m, &p.settings, Recording::default(), &no_cancel()).expect("sim");
     let series_peak = t
         .series
         .get(Signal::Z)

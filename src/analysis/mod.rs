@@ -14,7 +14,9 @@ pub use checks::{Check, checks};
 pub use indexes::{
     Indexes, TradeoffPoint, band_integral, frequency_energies, tradeoff_grid, tradeoff_point,
 };
-pub use timetest::{NoiseOutcome, TimeSeries, TimeSummary, TimeTest, bump_test, noise_test};
+pub use timetest::{
+    NoiseOutcome, Recording, SampleSink, TimeSeries, TimeSummary, TimeTest, bump_test, noise_test,
+};
 
 use crate::project::{Estimator, Settings};
 

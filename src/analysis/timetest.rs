@@ -34,22 +34,111 @@ impl TimeSeries {
         &self.signals[s.index()]
     }
 
-    fn push(&mut self, p: &Sample) {
-        self.t_s.push(p.t);
-        let values = [
-            p.zr,
-            p.z,
-            p.z_ddot,
-            p.zt,
-            p.zdeft(),
-            p.zdef(),
-            p.force,
-            p.c,
-            p.normal_load,
-        ];
+    fn push_values(&mut self, t: f64, values: [f64; 9]) {
+        self.t_s.push(t);
         for (v, s) in values.into_iter().zip(self.signals.iter_mut()) {
             s.push(v);
         }
+    }
+}
+
+/// Receives the output-rate samples of a time test as they are produced (a CSV writer, for
+/// example), so a long record need not be kept in memory.
+pub trait SampleSink {
+    fn push(&mut self, p: &Sample) -> Result<(), String>;
+}
+
+/// The most output-rate samples a test keeps in memory (for plots); a longer record is kept
+/// at a proportionally lower rate, so memory does not grow with the duration.
+pub const MAX_KEPT_SAMPLES: u64 = 100_000;
+
+/// Where a test's output-rate samples go: into the returned series (thinned to
+/// `MAX_KEPT_SAMPLES`) when `keep`, and to `sink` when given.
+pub struct Recording<'a> {
+    pub keep: bool,
+    pub sink: Option<&'a mut dyn SampleSink>,
+}
+
+impl Default for Recording<'_> {
+    fn default() -> Self {
+        Recording {
+            keep: true,
+            sink: None,
+        }
+    }
+}
+
+/// Routes the samples of one run: every `dec`-th step is an output sample; every
+/// `keep_every`-th output sample is kept.
+struct Recorder<'a> {
+    variant: String,
+    dec: u64,
+    keep_every: u64,
+    outputs: u64,
+    series: TimeSeries,
+    sink: Option<&'a mut dyn SampleSink>,
+}
+
+impl<'a> Recorder<'a> {
+    fn new(
+        variant: &str,
+        dt: f64,
+        steps: u64,
+        rec: Recording<'a>,
+    ) -> Result<Recorder<'a>, SimError> {
+        let dec = decimation(dt);
+        let outputs = steps / dec + 1;
+        let keep_every = if rec.keep {
+            outputs.div_ceil(MAX_KEPT_SAMPLES).max(1)
+        } else {
+            0
+        };
+        let mut series = TimeSeries::default();
+        if keep_every > 0 {
+            let n = (outputs / keep_every + 1) as usize;
+            let fail = |_| {
+                SimError::Output(format!(
+                    "cannot reserve memory for {n} samples of variant '{variant}'"
+                ))
+            };
+            series.t_s.try_reserve_exact(n).map_err(fail)?;
+            for v in &mut series.signals {
+                v.try_reserve_exact(n).map_err(fail)?;
+            }
+        }
+        Ok(Recorder {
+            variant: variant.to_string(),
+            dec,
+            keep_every,
+            outputs: 0,
+            series,
+            sink: rec.sink,
+        })
+    }
+
+    /// Offer the sample after step `steps_done` (0: the initial state).
+    #[inline(always)]
+    fn offer(&mut self, steps_done: u64, p: &Sample) -> Result<(), SimError> {
+        if !steps_done.is_multiple_of(self.dec) {
+            return Ok(());
+        }
+        let values = p.values();
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::NotFinite {
+                variant: self.variant.clone(),
+                t_s: p.t,
+                what: Signal::ALL[i].label(),
+                during: String::new(),
+            });
+        }
+        if let Some(sink) = self.sink.as_deref_mut() {
+            sink.push(p).map_err(SimError::Output)?;
+        }
+        if self.keep_every > 0 && self.outputs.is_multiple_of(self.keep_every) {
+            self.series.push_values(p.t, values);
+        }
+        self.outputs += 1;
+        Ok(())
     }
 }
 
@@ -205,34 +294,37 @@ pub fn decimation(dt: f64) -> u64 {
 pub fn bump_test(
     model: &Model,
     settings: &Settings,
+    rec: Recording,
     cancel: &AtomicBool,
 ) -> Result<TimeTest, SimError> {
-    bump_run(model, settings, cancel).map_err(|e| e.during("the bump test"))
+    bump_run(model, settings, rec, cancel).map_err(|e| e.during("the bump test"))
 }
 
-fn bump_run(model: &Model, settings: &Settings, cancel: &AtomicBool) -> Result<TimeTest, SimError> {
+fn bump_run(
+    model: &Model,
+    settings: &Settings,
+    rec: Recording,
+    cancel: &AtomicBool,
+) -> Result<TimeTest, SimError> {
     let dt = settings.dt_s;
     let b = &settings.bump;
     let steps = (b.duration_s / dt).round() as u64;
-    let dec = decimation(dt);
     let mut sim = Simulator::new(model, dt);
-    let mut series = TimeSeries::default();
+    let mut out = Recorder::new(&model.name, dt, steps, rec)?;
     let mut acc = SummaryAcc::new(model);
-    series.push(&sim.sample(0.0));
+    out.offer(0, &sim.sample(0.0))?;
     for k in 0..steps {
         let t = k as f64 * dt;
         let z1 = bump_height(b, t + dt);
         sim.step(bump_height(b, t), bump_height(b, t + 0.5 * dt), z1);
         let p = sim.sample(z1);
         acc.push(&p);
-        if (k + 1) % dec == 0 {
-            series.push(&p);
-        }
+        out.offer(k + 1, &p)?;
         sim.check(cancel)?;
     }
     sim.check_now(cancel)?;
     Ok(TimeTest {
-        series,
+        series: out.series,
         summary: acc.finish(dt),
     })
 }
@@ -244,33 +336,35 @@ pub fn noise_test(
     model: &Model,
     road: &NoiseRoad,
     settings: &Settings,
+    rec: Recording,
     cancel: &AtomicBool,
 ) -> Result<NoiseOutcome, SimError> {
-    noise_run(model, road, settings, cancel).map_err(|e| e.during("the random-road test"))
+    noise_run(model, road, settings, rec, cancel).map_err(|e| e.during("the random-road test"))
 }
 
 fn noise_run(
     model: &Model,
     road: &NoiseRoad,
     settings: &Settings,
+    rec: Recording,
     cancel: &AtomicBool,
 ) -> Result<NoiseOutcome, SimError> {
     let dt = road.dt;
     let n = &settings.noise;
     let steps = road.steps() as u64;
     let skip = ((n.skip_s / dt).round() as u64).min(steps);
-    let dec = decimation(dt);
     let (len, bins) = welch_size(dt, settings);
     let mut welch = StreamingWelch::<5>::new(len, bins);
     let mut sim = Simulator::new(model, dt);
-    let mut series = TimeSeries::default();
+    let mut out = Recorder::new(&model.name, dt, steps, rec)?;
     let mut window = SummaryAcc::new(model);
     let mut whole = SummaryAcc::new(model);
     let (mut e_zdd, mut e_zdeft) = (0.0, 0.0);
-    let r = &road.samples;
-    series.push(&sim.sample(r[0]));
+    let mut r = road.samples();
+    let mut z0 = r.next().unwrap_or(0.0);
+    out.offer(0, &sim.sample(z0))?;
     for k in 0..steps as usize {
-        let (z0, z1) = (r[k], r[k + 1]);
+        let z1 = r.next().unwrap_or(z0);
         sim.step(z0, 0.5 * (z0 + z1), z1);
         let p = sim.sample(z1);
         whole.push(&p);
@@ -280,16 +374,15 @@ fn noise_run(
             e_zdeft += p.zdeft() * p.zdeft();
             welch.push([z1, p.z, p.z_ddot, p.zdeft(), p.zdef()]);
         }
-        if (k as u64 + 1).is_multiple_of(dec) {
-            series.push(&p);
-        }
+        out.offer(k as u64 + 1, &p)?;
         sim.check(cancel)?;
+        z0 = z1;
     }
     sim.check_now(cancel)?;
     let alg2 = welch_gains(welch, dt);
     Ok(NoiseOutcome {
         test: TimeTest {
-            series,
+            series: out.series,
             summary: window.finish(dt).with_safety_of(&whole.finish(dt)),
         },
         alg2,

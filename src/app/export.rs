@@ -180,17 +180,7 @@ pub fn write_png(img: &image::RgbaImage, path: &std::path::Path) -> Result<(), S
     write_atomically(path, &bytes)
 }
 
-/// Write `bytes` to a temporary file in `path`'s directory and rename it over `path`.
+/// Write `bytes` to `path` atomically (`fsutil::write_atomic`).
 pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), String> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "export".into());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            format!("{}: {e}", path.display())
-        })
+    crate::fsutil::write_bytes_atomic(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
 }

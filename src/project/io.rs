@@ -14,9 +14,8 @@
 //! Saving is atomic: the text is written to a temporary file in the target's directory,
 //! flushed and synced, then renamed over the target. On any error the target is untouched.
 
-use std::io::Write;
+use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Deserialize;
 
@@ -265,6 +264,8 @@ pub fn probe_version(text: &str, origin: &str) -> Result<u32, ProjectError> {
 ///
 /// Does not validate: see [`super::validate`].
 pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
+    // A byte-order mark some editors put at the start of UTF-8 files.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.trim().is_empty() {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),
@@ -315,11 +316,36 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
     })
 }
 
-/// Read and parse a project file (no validation).
+/// Largest project file read, bytes. A project is a few kilobytes of settings; anything
+/// near this is not a project.
+pub const MAX_PROJECT_FILE_BYTES: u64 = 4 << 20;
+
+/// Read and parse a project file (no validation). Files above
+/// [`MAX_PROJECT_FILE_BYTES`] are refused without being read whole.
 pub fn load_file(path: &Path) -> Result<Project, ProjectError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ProjectError::Io {
+    let io_err = |source: std::io::Error| ProjectError::Io {
         path: path.to_path_buf(),
         source,
+    };
+    let file = std::fs::File::open(path).map_err(io_err)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_PROJECT_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io_err)?;
+    if bytes.len() as u64 > MAX_PROJECT_FILE_BYTES {
+        return Err(io_err(std::io::Error::other(format!(
+            "the file is larger than {} MiB, the most a project file may be",
+            MAX_PROJECT_FILE_BYTES >> 20
+        ))));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        io_err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        ))
     })?;
     load_str(&text, &path.display().to_string())
 }
@@ -373,9 +399,8 @@ pub fn try_to_ron_string(project: &Project) -> Result<String, ron::Error> {
     Ok(text)
 }
 
-/// Write a project file atomically: a temporary file in the same directory, flushed and
-/// synced, then renamed over `path`. On error the previous file is untouched and the
-/// temporary file removed.
+/// Write a project file atomically (`fsutil::write_atomic`): on error the previous file is
+/// untouched and no temporary file is left.
 pub fn save_file(project: &Project, path: &Path) -> Result<(), ProjectError> {
     let io_err = |source: std::io::Error| ProjectError::Io {
         path: path.to_path_buf(),
@@ -386,67 +411,7 @@ pub fn save_file(project: &Project, path: &Path) -> Result<(), ProjectError> {
             "cannot write the project: {e}"
         )))
     })?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let file_name = path
-        .file_name()
-        .ok_or_else(|| io_err(std::io::Error::other("not a file name")))?;
-    static SAVE_COUNTER: AtomicU64 = AtomicU64::new(0);
-    let tmp_path = dir.join(format!(
-        ".{}.tmp-{}-{}",
-        file_name.to_string_lossy(),
-        std::process::id(),
-        SAVE_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = write_and_rename(&tmp_path, path, text.as_bytes());
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp_path);
-    }
-    result.map_err(io_err)
-}
-
-fn write_and_rename(tmp_path: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    {
-        let mut file = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(tmp_path)
-            .or_else(|e| {
-                // A stale temporary file left by a crashed process with the same id.
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    std::fs::remove_file(tmp_path)?;
-                    std::fs::OpenOptions::new()
-                        .write(true)
-                        .create_new(true)
-                        .open(tmp_path)
-                } else {
-                    Err(e)
-                }
-            })?;
-        // Keep the permissions of the file being replaced.
-        if let Ok(meta) = std::fs::metadata(path) {
-            let _ = file.set_permissions(meta.permissions());
-        }
-        file.write_all(bytes)?;
-        file.flush()?;
-        file.sync_all()?;
-    }
-    std::fs::rename(tmp_path, path)?;
-    // Make the rename itself durable where the platform allows syncing a directory.
-    #[cfg(unix)]
-    if let Some(dir) = path.parent() {
-        let dir = if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        };
-        if let Ok(d) = std::fs::File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-    Ok(())
+    crate::fsutil::write_bytes_atomic(path, text.as_bytes()).map_err(io_err)
 }
 
 #[cfg(test)]
