@@ -2,6 +2,7 @@
 //! Wall-clock figures on the current machine; run them on an otherwise idle machine.
 
 use std::hint::black_box;
+use std::io::Write;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -44,12 +45,11 @@ fn whole_run(p: &Project) -> Result<f64, String> {
 }
 
 /// `bench [--quick]`: prints one line per figure.
-pub fn cmd_bench(args: &[String]) -> i32 {
-    let quick = args.iter().any(|a| a == "--quick");
+pub fn cmd_bench(quick: bool) -> i32 {
     let project = examples::default_project();
     let dt = project.settings.dt_s;
     let steps = if quick { 200_000 } else { 5_000_000 };
-    println!(
+    crate::cli::say!(
         "suspension-workbench bench on {} thread(s){}",
         rayon::current_num_threads(),
         if quick { " (quick)" } else { "" }
@@ -60,31 +60,31 @@ pub fn cmd_bench(args: &[String]) -> i32 {
                 // The RK4 figure of a passive variant is the integrator itself; Algorithm 1
                 // uses exact LTI stepping for it.
                 let r = rk4_steps_per_second(&m, dt, steps);
-                println!(
+                crate::cli::say!(
                     "rk4 {name:<14} {:>8.2} M steps/s ({:.1} ns/step)",
                     r / 1e6,
                     1e9 / r
                 );
             }
-            None => println!("rk4 {name:<14} (variant missing from the default project)"),
+            None => crate::cli::say!("rk4 {name:<14} (variant missing from the default project)"),
         }
     }
     let cancel = AtomicBool::new(false);
     if let Some(m) = model_named(&project, "sh-add") {
         let t = Instant::now();
         match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
-            Ok(_) => println!(
+            Ok(_) => crate::cli::say!(
                 "alg1 sh-add, {} points      {:>8.3} s",
                 project.settings.sine_sweep.points,
                 t.elapsed().as_secs_f64()
             ),
-            Err(e) => println!("alg1 sh-add failed: {e}"),
+            Err(e) => crate::cli::say!("alg1 sh-add failed: {e}"),
         }
     }
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
         if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {
-            println!(
+            crate::cli::say!(
                 "alg1 passive-cnom (exact)   {:>8.3} ms",
                 t.elapsed().as_secs_f64() * 1e3
             );
@@ -97,7 +97,7 @@ pub fn cmd_bench(args: &[String]) -> i32 {
     }
     match whole_run(&p) {
         Ok(all) => {
-            println!(
+            crate::cli::say!(
                 "whole book-motorcycle run   {all:>8.3} s ({} threads)",
                 rayon::current_num_threads()
             );
@@ -107,16 +107,16 @@ pub fn cmd_bench(args: &[String]) -> i32 {
                 .map_err(|e| e.to_string())
                 .and_then(|pool| pool.install(|| whole_run(&p)));
             if let Ok(one) = one {
-                println!(
+                crate::cli::say!(
                     "whole book-motorcycle run   {one:>8.3} s (1 thread), speed-up {:.2}x",
                     one / all
                 );
             }
         }
-        Err(e) => println!("whole run failed: {e}"),
+        Err(e) => crate::cli::say!("whole run failed: {e}"),
     }
     if let Some(mb) = peak_memory_mb() {
-        println!("peak resident memory        {mb:>8.1} MB");
+        crate::cli::say!("peak resident memory        {mb:>8.1} MB");
     }
     0
 }

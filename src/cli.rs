@@ -1,137 +1,206 @@
-//! The headless command line: `run`, `check` and `bench`.
+//! The headless command line: `run`, `check` and `bench` (arguments parsed by `clap`).
 //!
 //! Exit status: 0 on success, 2 for bad input (the message goes to stderr and nothing is
 //! written), 1 for a failure during the run.
+//!
+//! Output to a closed pipe (`run … 2>&1 | head -1`) is dropped: the run goes on and its files
+//! are still written.
 
+use std::ffi::OsString;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+use clap::{Args, Parser, Subcommand};
+
 use crate::analysis::alg1;
+use crate::outdir::{OutDir, PartFiles};
 use crate::output;
-use crate::project::{self, Project};
+use crate::pipeline::{self, WorkEstimate};
+use crate::project::{self, Project, WorkBudget};
 use crate::runner::{self, Analysis, Progress, RunError, RunResults};
-
-pub const USAGE: &str = "\
-Suspension Workbench: passive and semi-active quarter-car suspension evaluation
-
-usage:
-  suspension-workbench                      open the workbench on the default project
-  suspension-workbench PROJECT.ron          open the workbench on a project file
-  suspension-workbench run PROJECT.ron --out DIR [--only alg1,alg2,bump,noise,tradeoff]
-                                            run a project headless and write CSV files to DIR
-  suspension-workbench check PROJECT.ron    validate a project and print what `run` would do
-  suspension-workbench bench [--quick]      measure the engine's hot paths
-  suspension-workbench help                 this text
-
-exit status: 0 success, 2 bad input (nothing written), 1 failure during the run";
 
 const EXIT_OK: i32 = 0;
 const EXIT_FAILURE: i32 = 1;
 const EXIT_BAD_INPUT: i32 = 2;
 
+/// Write a line to standard output; a closed or failing output is ignored.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
+/// Write a line to standard error; a closed or failing output is ignored.
+macro_rules! tell {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
+pub(crate) use say;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "suspension-workbench",
+    version,
+    about = "Passive and semi-active quarter-car suspension evaluation",
+    long_about = "Passive and semi-active quarter-car suspension evaluation.\n\n\
+        Without a command it opens the workbench window (on the default project, or on \
+        PROJECT.ron when that is the only argument).",
+    after_help = "exit status: 0 success, 2 bad input (nothing written), 1 failure during the run"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a project headless and write its CSV files (and run.json, last) to DIR.
+    Run(RunArgs),
+    /// Validate a project and print what `run` would do, with its work estimate.
+    Check(CheckArgs),
+    /// Measure the engine's hot paths.
+    Bench {
+        /// Smaller problem sizes (a few seconds).
+        #[arg(long)]
+        quick: bool,
+    },
+}
+
+#[derive(Args, Debug)]
+struct Selection {
+    /// Analyses to run (comma-separated): alg1, alg2, bump, noise, tradeoff. Default: all.
+    #[arg(long, value_delimiter = ',', value_parser = parse_analysis)]
+    only: Vec<Analysis>,
+    /// Raise (or lower) the work budget: most integration steps of the whole run.
+    #[arg(long, value_name = "STEPS", value_parser = parse_positive)]
+    max_steps: Option<f64>,
+    /// Raise (or lower) the output budget: most megabytes of CSV the run writes.
+    #[arg(long, value_name = "MB", value_parser = parse_positive)]
+    max_output_mb: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// The project file (RON).
+    project: PathBuf,
+    /// Output folder; created if missing, replaced as a whole when the run completes (it
+    /// must be empty or hold only a previous run's files).
+    #[arg(short, long, value_name = "DIR")]
+    out: PathBuf,
+    #[command(flatten)]
+    selection: Selection,
+}
+
+#[derive(Args, Debug)]
+struct CheckArgs {
+    /// The project file (RON).
+    project: PathBuf,
+    #[command(flatten)]
+    selection: Selection,
+}
+
+fn parse_analysis(id: &str) -> Result<Analysis, String> {
+    Analysis::from_id(id.trim()).ok_or_else(|| {
+        format!("unknown analysis '{id}' (allowed: alg1, alg2, bump, noise, tradeoff)")
+    })
+}
+
+fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("must be a positive number, got '{text}'")),
+    }
+}
+
+impl Selection {
+    fn analyses(&self) -> Vec<Analysis> {
+        let mut v = Vec::new();
+        for a in &self.only {
+            if !v.contains(a) {
+                v.push(*a);
+            }
+        }
+        if v.is_empty() {
+            Analysis::ALL.to_vec()
+        } else {
+            v
+        }
+    }
+
+    /// The budget of the run: the flags over the project's own over the default.
+    fn budget(&self, project: &Project) -> WorkBudget {
+        let mut b = pipeline::budget_of(project);
+        if let Some(s) = self.max_steps {
+            b.max_steps = s;
+        }
+        if let Some(mb) = self.max_output_mb {
+            b.max_output_mb = mb;
+        }
+        b
+    }
+}
+
 /// Run the command line with `args` (program name excluded); returns the exit status.
 pub fn run(args: &[String]) -> i32 {
-    let Some(cmd) = args.first() else {
-        println!("{USAGE}");
-        return EXIT_OK;
+    let argv = std::iter::once(OsString::from("suspension-workbench"))
+        .chain(args.iter().map(OsString::from));
+    let cli = match Cli::try_parse_from(argv) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                EXIT_BAD_INPUT
+            } else {
+                EXIT_OK
+            };
+        }
     };
-    let rest = &args[1..];
-    match cmd.as_str() {
-        "run" => cmd_run(rest),
-        "check" => cmd_check(rest),
-        "bench" => crate::bench::cmd_bench(rest),
-        "help" | "--help" | "-h" => {
-            println!("{USAGE}");
-            EXIT_OK
-        }
-        "--version" | "-V" => {
-            println!("suspension-workbench {}", env!("CARGO_PKG_VERSION"));
-            EXIT_OK
-        }
-        other => bad_input(&format!("unknown command '{other}'\n\n{USAGE}")),
+    match cli.command {
+        Command::Run(a) => cmd_run(&a),
+        Command::Check(a) => cmd_check(&a),
+        Command::Bench { quick } => crate::bench::cmd_bench(quick),
     }
 }
 
 fn bad_input(message: &str) -> i32 {
-    eprintln!("error: {message}");
+    tell!("error: {message}");
     EXIT_BAD_INPUT
 }
 
-struct RunArgs {
-    project: PathBuf,
-    out: PathBuf,
-    only: Vec<Analysis>,
+/// Load, validate and check the budget of a project, with the message a user needs on
+/// failure. The project comes back with the effective budget in its settings.
+fn load_for_run(
+    path: &Path,
+    selection: &Selection,
+    with_output: bool,
+) -> Result<(Project, WorkEstimate), String> {
+    let mut project = project::load_and_validate_file(path).map_err(|e| e.to_string())?;
+    let budget = selection.budget(&project);
+    project.settings.budget = Some(budget);
+    let estimate = pipeline::estimate(&project, &selection.analyses());
+    pipeline::check_budget(&estimate, &budget, with_output)
+        .map_err(|m| format!("{}: {m}", path.display()))?;
+    Ok((project, estimate))
 }
 
-fn parse_run_args(args: &[String]) -> Result<RunArgs, String> {
-    let mut project = None;
-    let mut out = None;
-    let mut only = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--out" | "-o" => {
-                out = Some(PathBuf::from(it.next().ok_or("--out needs a directory")?));
-            }
-            "--only" => {
-                let list = it.next().ok_or("--only needs a list, e.g. alg1,bump")?;
-                let mut v = Vec::new();
-                for id in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-                    let a = Analysis::from_id(id).ok_or_else(|| {
-                        format!(
-                            "--only: unknown analysis '{id}' (allowed: alg1, alg2, bump, noise, tradeoff)"
-                        )
-                    })?;
-                    if !v.contains(&a) {
-                        v.push(a);
-                    }
-                }
-                if v.is_empty() {
-                    return Err("--only: the list is empty".into());
-                }
-                only = Some(v);
-            }
-            s if s.starts_with('-') => return Err(format!("unknown option '{s}'")),
-            s => {
-                if project.replace(PathBuf::from(s)).is_some() {
-                    return Err("give one project file".into());
-                }
-            }
-        }
-    }
-    Ok(RunArgs {
-        project: project.ok_or("missing PROJECT.ron")?,
-        out: out.ok_or("missing --out DIR")?,
-        only: only.unwrap_or_else(|| Analysis::ALL.to_vec()),
-    })
-}
-
-/// Load and validate, with the message a user needs on failure.
-fn load_valid(path: &Path) -> Result<Project, String> {
-    project::load_and_validate_file(path).map_err(|e| e.to_string())
-}
-
-fn cmd_run(args: &[String]) -> i32 {
-    let a = match parse_run_args(args) {
-        Ok(a) => a,
-        Err(e) => return bad_input(&format!("{e}\n\n{USAGE}")),
-    };
-    let project = match load_valid(&a.project) {
+fn cmd_run(a: &RunArgs) -> i32 {
+    let analyses = a.selection.analyses();
+    let (project, estimate) = match load_for_run(&a.project, &a.selection, true) {
         Ok(p) => p,
         Err(e) => return bad_input(&e),
     };
-    if a.out.exists() && !a.out.is_dir() {
-        return bad_input(&format!(
-            "--out {}: exists and is not a directory",
-            a.out.display()
-        ));
-    }
+    let out = match OutDir::prepare(&a.out) {
+        Ok(o) => o,
+        Err(e) => return bad_input(&e),
+    };
     let cancel = AtomicBool::new(false);
     let started = Instant::now();
     let report = |p: &Progress| {
         if p.done == p.total {
-            eprintln!(
+            tell!(
                 "{:>8}: {} jobs done ({:.2} s since start)",
                 p.analysis.id(),
                 p.total,
@@ -139,44 +208,52 @@ fn cmd_run(args: &[String]) -> i32 {
             );
         }
     };
-    let results = match runner::run_project(&project, &a.only, &report, &cancel) {
-        Ok(r) => r,
-        Err(RunError::Invalid(issues)) => {
-            let list: Vec<String> = issues.iter().map(|i| format!("  {i}")).collect();
-            return bad_input(&format!("{}:\n{}", a.project.display(), list.join("\n")));
-        }
-        Err(e) => {
-            eprintln!("error: {}: {e}", a.project.display());
-            return EXIT_FAILURE;
-        }
-    };
-    let files = render_files(&project, &a.project, &a.only, &results, started);
-    match write_files(&a.out, &files) {
-        Ok(()) => {
-            eprintln!(
-                "wrote {} files to {} in {:.2} s",
-                files.len(),
+    let parts = PartFiles::new(out.staging(), &project);
+    let sink_for = |job: &pipeline::Job| parts.sink_for(job);
+    let results =
+        match runner::run_project_to(&project, &analyses, Some(&sink_for), &report, &cancel) {
+            Ok(r) => r,
+            Err(RunError::Invalid(issues)) => {
+                let list: Vec<String> = issues.iter().map(|i| format!("  {i}")).collect();
+                return bad_input(&format!("{}:\n{}", a.project.display(), list.join("\n")));
+            }
+            Err(e) => {
+                tell!("error: {}: {e}", a.project.display());
+                return EXIT_FAILURE;
+            }
+        };
+    let written = write_outputs(&out, &parts, &project, a, &analyses, &results, &estimate, started)
+        .and_then(|n| out.commit().map(|()| n));
+    match written {
+        Ok(n) => {
+            tell!(
+                "wrote {n} files to {} in {:.2} s",
                 a.out.display(),
                 started.elapsed().as_secs_f64()
             );
             EXIT_OK
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            tell!("error: {e}");
             EXIT_FAILURE
         }
     }
 }
 
-/// Every output file of a run, rendered in memory first so that nothing is half-written.
-pub fn render_files(
+/// Every output file into the staging folder: the small tables, the streamed time series
+/// joined in project order, then `run.json` (the completion marker). Returns the count.
+#[allow(clippy::too_many_arguments)]
+fn write_outputs(
+    out: &OutDir,
+    parts: &PartFiles,
     project: &Project,
-    project_path: &Path,
+    a: &RunArgs,
     analyses: &[Analysis],
     results: &RunResults,
+    estimate: &WorkEstimate,
     started: Instant,
-) -> Vec<(&'static str, String)> {
-    let want = |a: Analysis| analyses.contains(&a);
+) -> Result<usize, String> {
+    let want = |x: Analysis| analyses.contains(&x);
     let models = runner::models(project).unwrap_or_default();
     let mut files = vec![("variants.csv", output::variants_csv(project, &models))];
     if want(Analysis::Alg1) {
@@ -191,26 +268,29 @@ pub fn render_files(
     if want(Analysis::Tradeoff) {
         files.push(("tradeoff.csv", output::tradeoff_csv(results)));
     }
-    if want(Analysis::Bump) {
-        files.push((
-            "bump.csv",
-            output::time_csv(project, results, |r| r.bump.as_deref()),
-        ));
-    }
-    if want(Analysis::Noise) {
-        files.push((
-            "noise.csv",
-            output::time_csv(project, results, |r| r.noise.as_deref().map(|n| &n.test)),
-        ));
-    }
     if want(Analysis::Bump) || want(Analysis::Noise) || want(Analysis::Alg1) {
         files.push(("summary.csv", output::summary_csv(project, results)));
     }
-    files.push((
-        "run.json",
-        run_json(project, project_path, analyses, results, started),
-    ));
-    files
+    for (name, body) in &files {
+        out.write(name, body.as_bytes())?;
+    }
+    let mut count = files.len();
+    for (name, kind) in [
+        ("bump.csv", pipeline::ResultKind::Bump),
+        ("noise.csv", pipeline::ResultKind::Noise),
+    ] {
+        let wanted = match kind {
+            pipeline::ResultKind::Bump => want(Analysis::Bump),
+            _ => want(Analysis::Noise),
+        };
+        if wanted {
+            parts.join(kind, &out.staging().join(name))?;
+            count += 1;
+        }
+    }
+    let json = run_json(project, &a.project, analyses, results, estimate, started);
+    out.write("run.json", json.as_bytes())?;
+    Ok(count + 1)
 }
 
 fn run_json(
@@ -218,6 +298,7 @@ fn run_json(
     project_path: &Path,
     analyses: &[Analysis],
     results: &RunResults,
+    estimate: &WorkEstimate,
     started: Instant,
 ) -> String {
     let timings: serde_json::Map<String, serde_json::Value> = results
@@ -229,6 +310,7 @@ fn run_json(
     let value = serde_json::json!({
         "program": "suspension-workbench",
         "version": env!("CARGO_PKG_VERSION"),
+        "complete": true,
         "project_file": project_path.display().to_string(),
         "project_name": project.name,
         "analyses": analyses.iter().map(|a| a.id()).collect::<Vec<_>>(),
@@ -237,36 +319,18 @@ fn run_json(
         "settings": project.settings,
         "sine_grid_hz": grid,
         "steps_per_period_exact_lti": alg1::EXACT_STEPS_PER_PERIOD,
+        "work_estimate": estimate,
         "threads": rayon::current_num_threads(),
         "wall_time_s": timings,
         "total_wall_time_s": started.elapsed().as_secs_f64(),
+        "peak_memory_mb": crate::bench::peak_memory_mb(),
     });
     serde_json::to_string_pretty(&value).unwrap_or_default() + "\n"
 }
 
-/// Write each file through a temporary name and a rename, so a reader never sees a
-/// partial file.
-fn write_files(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    for (name, body) in files {
-        let path = dir.join(name);
-        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        std::fs::write(&tmp, body)
-            .and_then(|_| std::fs::rename(&tmp, &path))
-            .map_err(|e| {
-                let _ = std::fs::remove_file(&tmp);
-                format!("{}: {e}", path.display())
-            })?;
-    }
-    Ok(())
-}
-
-fn cmd_check(args: &[String]) -> i32 {
-    let [path] = args else {
-        return bad_input(&format!("check takes one project file\n\n{USAGE}"));
-    };
-    let path = Path::new(path);
-    let project = match load_valid(path) {
+fn cmd_check(a: &CheckArgs) -> i32 {
+    let analyses = a.selection.analyses();
+    let (project, estimate) = match load_for_run(&a.project, &a.selection, true) {
         Ok(p) => p,
         Err(e) => return bad_input(&e),
     };
@@ -276,15 +340,15 @@ fn cmd_check(args: &[String]) -> i32 {
     };
     let s = &project.settings;
     let grid = crate::analysis::sine_grid(&s.sine_sweep);
-    println!("{}: valid", path.display());
-    println!(
+    say!("{}: valid", a.project.display());
+    say!(
         "  project '{}': {} vehicle(s), {} variant(s), reference '{}'",
         project.name,
         project.vehicles.len(),
         project.variants.len(),
         s.reference
     );
-    println!("  {}", crate::analysis::settings_summary(s));
+    say!("  {}", crate::analysis::settings_summary(s));
     for m in &models {
         let steps: u64 = grid.iter().map(|&f| alg1::cost_steps(m, s, f)).sum();
         let path = if m.is_lti() {
@@ -292,7 +356,7 @@ fn cmd_check(args: &[String]) -> i32 {
         } else {
             "RK4"
         };
-        println!(
+        say!(
             "  variant {:<14} {:<11} Algorithm 1: {} points, {} steps ({path})",
             m.name,
             project
@@ -303,7 +367,7 @@ fn cmd_check(args: &[String]) -> i32 {
             steps
         );
     }
-    println!(
+    say!(
         "  run would do: Algorithm 1 ({} points {:.3}–{:.3} Hz, A = {} m, {} periods), \
          random road {} s (skip {} s, seed {}), bump {} m over {} s, trade-off {} points",
         grid.len(),
@@ -317,6 +381,17 @@ fn cmd_check(args: &[String]) -> i32 {
         s.bump.height_m,
         s.bump.duration_s,
         s.tradeoff.points
+    );
+    let budget = s.budget.unwrap_or_default();
+    say!(
+        "  work estimate ({}): {}",
+        analyses.iter().map(|a| a.id()).collect::<Vec<_>>().join(","),
+        estimate.describe()
+    );
+    say!(
+        "  budget: {:.2e} steps, {:.0} MB of output (settings.budget, --max-steps, --max-output-mb)",
+        budget.max_steps,
+        budget.max_output_mb
     );
     EXIT_OK
 }

@@ -13,6 +13,22 @@ pub fn parent_dir(path: &Path) -> PathBuf {
     }
 }
 
+/// A temporary-file builder whose files (0o666) and folders (0o777) get the permissions an
+/// ordinary new file or folder gets under the user's umask, not the owner-only ones of a
+/// temporary file: they are renamed into place as the real thing.
+pub fn builder<'a>(prefix: &'a str, suffix: &'a str, dir: bool) -> tempfile::Builder<'a, 'a> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(prefix).suffix(suffix);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(if dir { 0o777 } else { 0o666 }));
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
+    b
+}
+
 /// Make a rename or a new entry in `dir` durable where the platform can sync a directory.
 pub fn sync_dir(dir: &Path) {
     #[cfg(unix)]
@@ -36,10 +52,8 @@ pub fn write_atomic(
         .ok_or_else(|| io::Error::other("not a file name"))?
         .to_string_lossy()
         .into_owned();
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(&dir)?;
+    let prefix = format!(".{name}.");
+    let mut tmp = builder(&prefix, ".tmp", false).tempfile_in(&dir)?;
     if let Ok(meta) = std::fs::metadata(path) {
         let _ = tmp.as_file().set_permissions(meta.permissions());
     }

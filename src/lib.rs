@@ -12,6 +12,7 @@ pub mod cli;
 pub mod control;
 pub mod fsutil;
 pub mod model;
+pub mod outdir;
 pub mod output;
 pub mod pipeline;
 pub mod project;

@@ -267,6 +267,11 @@ pub fn time_header() -> Vec<&'static str> {
     h
 }
 
+/// The header row of the time-series files.
+pub fn time_csv_header() -> String {
+    render(|c| c.header(&time_header()))
+}
+
 /// Writes the rows of one variant's time series as its samples are produced (no header).
 pub struct TimeRows<W: Write> {
     csv: Csv<W>,
@@ -308,7 +313,7 @@ pub fn time_csv(
     results: &RunResults,
     pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest>,
 ) -> String {
-    let mut out = render(|c| c.header(&time_header())).into_bytes();
+    let mut out = time_csv_header().into_bytes();
     for (v, r) in project.variants.iter().zip(&results.variants) {
         if let Some(t) = pick(r) {
             let mut rows = TimeRows::new(&mut out, &v.name);

@@ -172,6 +172,137 @@ pub fn reference_index(project: &Project) -> Option<usize> {
 }
 
 // ---------------------------------------------------------------------------------------
+// Work estimate and budget
+
+/// What a run would do, from the project alone: integration steps per analysis and the
+/// bytes of the CSV files the command line writes. Computed before anything runs, so a
+/// project above its budget is refused with the figures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct WorkEstimate {
+    pub alg1_steps: f64,
+    pub tradeoff_steps: f64,
+    /// Random-road test (also Algorithm 2), with the road's two generation passes.
+    pub noise_steps: f64,
+    pub bump_steps: f64,
+    /// An upper estimate of the CSV output, bytes.
+    pub output_bytes: f64,
+}
+
+impl WorkEstimate {
+    pub fn steps(&self) -> f64 {
+        self.alg1_steps + self.tradeoff_steps + self.noise_steps + self.bump_steps
+    }
+
+    /// "2.3e8 integration steps (Algorithm 1 2.0e8, …), about 120 MB of CSV".
+    pub fn describe(&self) -> String {
+        format!(
+            "{:.2e} integration steps (Algorithm 1 {:.2e}, trade-off {:.2e}, random road \
+             {:.2e}, bump {:.2e}), at most {:.0} MB of CSV output",
+            self.steps(),
+            self.alg1_steps,
+            self.tradeoff_steps,
+            self.noise_steps,
+            self.bump_steps,
+            self.output_bytes / 1e6
+        )
+    }
+}
+
+/// Characters a CSV number takes at most (`-1.2345678901234567e-300` and a separator).
+const CSV_NUMBER_BYTES: f64 = 25.0;
+
+/// The work of running `analyses` on every variant of `project` (variants whose model cannot
+/// be built count nothing; the validation reports them).
+pub fn estimate(project: &Project, analyses: &[Analysis]) -> WorkEstimate {
+    let s = &project.settings;
+    let want = |a: Analysis| analyses.contains(&a);
+    let grid = analysis::sine_grid(&s.sine_sweep);
+    let mut e = WorkEstimate::default();
+    let row = |name: &str, numbers: f64| name.len() as f64 + 1.0 + numbers * CSV_NUMBER_BYTES;
+    let dt = s.dt_s;
+    let time_steps = |duration: f64| (duration / dt).round().max(0.0);
+    let out_rows = |duration: f64| (time_steps(duration) / analysis::timetest::decimation(dt) as f64).floor() + 1.0;
+    let welch_len = (1.0 / (s.noise.welch_resolution_hz * dt)).round().max(8.0);
+    let welch_bins = (s.noise.f_max_hz * welch_len * dt).floor();
+    let alg1_steps = |m: &Model| -> f64 {
+        grid.iter()
+            .map(|&f| analysis::alg1::cost_steps(m, s, f) as f64)
+            .sum()
+    };
+    for v in &project.variants {
+        let Ok(m) = Model::new(project, v) else {
+            continue;
+        };
+        if want(Analysis::Alg1) {
+            e.alg1_steps += alg1_steps(&m);
+            e.output_bytes += grid.len() as f64 * row(&v.name, 9.0);
+        }
+        if want(Analysis::Noise) || want(Analysis::Alg2) {
+            e.noise_steps += time_steps(s.noise.duration_s);
+        }
+        if want(Analysis::Alg2) {
+            e.output_bytes += welch_bins * row(&v.name, 5.0);
+        }
+        if want(Analysis::Noise) {
+            e.output_bytes += out_rows(s.noise.duration_s) * row(&v.name, 10.0);
+        }
+        if want(Analysis::Bump) {
+            e.bump_steps += time_steps(s.bump.duration_s);
+            e.output_bytes += out_rows(s.bump.duration_s) * row(&v.name, 10.0);
+        }
+        e.output_bytes += row(&v.name, 40.0); // variants, indexes, summary rows
+    }
+    if e.noise_steps > 0.0 {
+        // The road is generated once to find its scale.
+        e.noise_steps += time_steps(s.noise.duration_s);
+    }
+    if want(Analysis::Tradeoff)
+        && let Some(v) = tradeoff_variant(project).and_then(|i| project.variants.get(i))
+        && let Some(vehicle) = project.vehicle(&v.vehicle)
+    {
+        let m = Model::passive("trade-off", Plant::new(vehicle), s.tradeoff.c_low);
+        e.tradeoff_steps = s.tradeoff.points as f64 * alg1_steps(&m);
+        e.output_bytes += s.tradeoff.points as f64 * row("", 3.0);
+    }
+    e
+}
+
+/// The budget that applies to `project`: its own `settings.budget`, else the default.
+pub fn budget_of(project: &Project) -> crate::project::WorkBudget {
+    project.settings.budget.unwrap_or_default()
+}
+
+/// `Err` naming the estimate and the limit when `e` exceeds `budget` (the output only when
+/// `with_output`: the window writes no CSV unless asked).
+pub fn check_budget(
+    e: &WorkEstimate,
+    budget: &crate::project::WorkBudget,
+    with_output: bool,
+) -> Result<(), String> {
+    if e.steps() > budget.max_steps {
+        return Err(format!(
+            "the run would take {:.2e} integration steps ({}), above the budget of {:.2e}; \
+             shorten the tests, coarsen the grid or dt_s, or raise the budget knowingly \
+             (settings.budget.max_steps, or --max-steps on the command line)",
+            e.steps(),
+            e.describe(),
+            budget.max_steps
+        ));
+    }
+    if with_output && e.output_bytes > budget.max_output_mb * 1e6 {
+        return Err(format!(
+            "the run would write up to {:.0} MB of CSV ({}), above the budget of {:.0} MB; \
+             shorten the time tests, run fewer analyses (--only) or raise the budget \
+             knowingly (settings.budget.max_output_mb, or --max-output-mb)",
+            e.output_bytes / 1e6,
+            e.describe(),
+            budget.max_output_mb
+        ));
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
 // Jobs
 
 /// What one job computes.

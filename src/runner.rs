@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::analysis::{self, FrPoint, SimError, alg1};
-use crate::pipeline::{self, Job, JobError, Request, ResultStore, Roads};
+use crate::analysis::{self, FrPoint, Recording, SampleSink, SimError, alg1};
+use crate::pipeline::{self, Job, JobError, Request, ResultStore, Roads, Work};
 use crate::project::{Project, ValidationIssue, validate};
 use crate::sim::Model;
 
@@ -143,8 +143,28 @@ pub fn run_project(
     report: &(dyn Fn(&Progress) + Sync),
     cancel: &AtomicBool,
 ) -> Result<RunResults, RunError> {
+    run_project_to(project, analyses, None, report, cancel)
+}
+
+/// Makes the sink a time-test job streams its samples to (the command line's CSV part
+/// files); `Err` stops the run.
+pub type SinkFor<'a> = &'a (dyn Fn(&Job) -> Result<Box<dyn SampleSink + Send>, String> + Sync);
+
+/// [`run_project`] with the time series streamed to `sink_for` (and not kept in memory)
+/// when given. Refuses a project whose work estimate exceeds its budget.
+pub fn run_project_to(
+    project: &Project,
+    analyses: &[Analysis],
+    sink_for: Option<SinkFor>,
+    report: &(dyn Fn(&Progress) + Sync),
+    cancel: &AtomicBool,
+) -> Result<RunResults, RunError> {
     models(project)?;
     reference_index(project)?;
+    let estimate = pipeline::estimate(project, analyses);
+    pipeline::check_budget(&estimate, &pipeline::budget_of(project), false).map_err(|m| {
+        RunError::Invalid(vec![ValidationIssue::new("settings.budget", m)])
+    })?;
     let mut store = ResultStore::default();
     let plan = pipeline::plan(project, &Request::all(project, analyses), &mut store);
     if let Some(p) = plan.problems.first() {
@@ -182,7 +202,22 @@ pub fn run_project(
         let outputs = jobs
             .par_iter()
             .map(|j| {
-                let o = j.run(&roads, cancel);
+                let o = match (sink_for, &j.work) {
+                    (Some(make), Work::Noise { .. } | Work::Bump { .. }) => match make(j) {
+                        Ok(mut sink) => {
+                            let rec = Recording {
+                                keep: false,
+                                sink: Some(sink.as_mut()),
+                            };
+                            j.run_recording(&roads, rec, cancel)
+                        }
+                        Err(message) => Err(JobError {
+                            what: j.label(),
+                            error: SimError::Output(message),
+                        }),
+                    },
+                    _ => j.run(&roads, cancel),
+                };
                 counter.tick(j.variant.as_deref().unwrap_or("passive sweep"));
                 o
             })

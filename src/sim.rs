@@ -23,14 +23,12 @@ pub enum SimError {
         /// Which analysis, e.g. " during Algorithm 1 at 2.000 Hz" (empty when unknown).
         during: String,
     },
-    #[error(
-        "variant '{variant}' gave a non-finite {what}{during} at t = {t_s:.4} s; check the \
-         parameters"
-    )]
+    /// A result came out infinite or NaN although the state stayed finite (an overflow).
+    #[error("variant '{variant}' gave a non-finite {what}{during}; check the parameters")]
     NotFinite {
         variant: String,
-        t_s: f64,
-        what: &'static str,
+        /// What and where, e.g. "chassis acceleration z̈ at t = 1.2000 s".
+        what: String,
         during: String,
     },
     /// Writing a result failed (disk full, closed output, memory).
@@ -53,10 +51,9 @@ impl SimError {
                 during: format!(" during {what}"),
             },
             SimError::NotFinite {
-                variant, t_s, what: w, ..
+                variant, what: w, ..
             } => SimError::NotFinite {
                 variant,
-                t_s,
                 what: w,
                 during: format!(" during {what}"),
             },

@@ -140,11 +140,27 @@ pub fn alg1_point(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<FrPoint, SimError> {
-    match model.damper {
+    let point = match model.damper {
         DamperModel::Passive { c } if model.is_lti() => Ok(exact_point(model, c, settings, f_hz)),
-        _ => integrated_point(model, settings, f_hz, cancel)
-            .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz"))),
+        _ => integrated_point(model, settings, f_hz, cancel),
+    };
+    point
+        .and_then(|p| finite_point(model, p))
+        .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))
+}
+
+/// Every gain of a point must be a finite number (a zero road variance, an overflow).
+fn finite_point(model: &Model, p: FrPoint) -> Result<FrPoint, SimError> {
+    let gains = p.variance_gain.iter().chain(&p.first_harmonic);
+    if let Some(i) = gains.clone().position(|g| !g.is_finite()) {
+        let estimator = if i < 4 { "variance" } else { "first-harmonic" };
+        return Err(SimError::NotFinite {
+            variant: model.name.clone(),
+            what: format!("{estimator} gain of {}", FR_OUTPUTS[i % 4].label()),
+            during: String::new(),
+        });
     }
+    Ok(p)
 }
 
 fn integrated_point(

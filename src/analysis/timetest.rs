@@ -46,6 +46,10 @@ impl TimeSeries {
 /// example), so a long record need not be kept in memory.
 pub trait SampleSink {
     fn push(&mut self, p: &Sample) -> Result<(), String>;
+    /// The run is over: flush what is buffered.
+    fn finish(&mut self) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// The most output-rate samples a test keeps in memory (for plots); a longer record is kept
@@ -126,8 +130,7 @@ impl<'a> Recorder<'a> {
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             return Err(SimError::NotFinite {
                 variant: self.variant.clone(),
-                t_s: p.t,
-                what: Signal::ALL[i].label(),
+                what: format!("{} at t = {:.4} s", Signal::ALL[i].label(), p.t),
                 during: String::new(),
             });
         }
@@ -139,6 +142,14 @@ impl<'a> Recorder<'a> {
         }
         self.outputs += 1;
         Ok(())
+    }
+
+    /// The kept series, once the sink has flushed.
+    fn finish(mut self) -> Result<TimeSeries, SimError> {
+        if let Some(sink) = self.sink.as_deref_mut() {
+            sink.finish().map_err(SimError::Output)?;
+        }
+        Ok(self.series)
     }
 }
 
@@ -324,7 +335,7 @@ fn bump_run(
     }
     sim.check_now(cancel)?;
     Ok(TimeTest {
-        series: out.series,
+        series: out.finish()?,
         summary: acc.finish(dt),
     })
 }
@@ -382,7 +393,7 @@ fn noise_run(
     let alg2 = welch_gains(welch, dt);
     Ok(NoiseOutcome {
         test: TimeTest {
-            series: out.series,
+            series: out.finish()?,
             summary: window.finish(dt).with_safety_of(&whole.finish(dt)),
         },
         alg2,

@@ -317,6 +317,13 @@ impl WorkbenchApp {
             self.status = format!("Fix the problems marked in red before running ({first}).");
             return;
         }
+        let work = engine::estimate(&self.session.project, &Analysis::ALL);
+        if let Err(m) =
+            engine::check_budget(&work, &engine::budget_of(&self.session.project), false)
+        {
+            self.status = format!("Not run: {m}.");
+            return;
+        }
         let request = engine::Request {
             variants: runnable,
             analyses: vec![Analysis::Alg1, Analysis::Bump, Analysis::Noise],

@@ -175,6 +175,29 @@ pub struct Settings {
     pub noise: NoiseTest,
     pub bump: BumpTest,
     pub tradeoff: TradeoffSweep,
+    /// Largest work a run may take; `None`: the default budget. Raise it knowingly for a
+    /// long study (the command line's `--max-steps` and `--max-output-mb` override it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub budget: Option<WorkBudget>,
+}
+
+/// The most work a run may do: integration steps and bytes of CSV output.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorkBudget {
+    /// RK4 (or exact) integration steps over every job of the run.
+    pub max_steps: f64,
+    /// Megabytes (10^6 bytes) of CSV files the command line writes.
+    pub max_output_mb: f64,
+}
+
+impl Default for WorkBudget {
+    fn default() -> Self {
+        WorkBudget {
+            max_steps: super::limits::DEFAULT_MAX_STEPS,
+            max_output_mb: super::limits::DEFAULT_MAX_OUTPUT_MB,
+        }
+    }
 }
 
 impl Default for Settings {
@@ -190,6 +213,7 @@ impl Default for Settings {
             noise: NoiseTest::default(),
             bump: BumpTest::default(),
             tradeoff: TradeoffSweep::default(),
+            budget: None,
         }
     }
 }

@@ -568,42 +568,42 @@ impl Field {
         use Field::*;
         let ns = "N·s/m";
         match self {
-            MBody => spec("Sprung mass M", "kg", Range::positive(), "Chassis mass carried by this corner").decimals(1),
-            MWheel => spec("Unsprung mass m", "kg", Range::positive(), "Wheel, brake and moving part of the suspension").decimals(2),
-            KSpring => spec("Spring stiffness k", "N/m", Range::positive(), "Suspension spring rate at the wheel")
+            MBody => spec("Sprung mass M", "kg", Range::closed(MASS_KG.0, MASS_KG.1), "Chassis mass carried by this corner").decimals(1),
+            MWheel => spec("Unsprung mass m", "kg", Range::closed(MASS_KG.0, MASS_KG.1), "Wheel, brake and moving part of the suspension").decimals(2),
+            KSpring => spec("Spring stiffness k", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Suspension spring rate at the wheel")
                 .shown("kN/m", 1e-3)
                 .decimals(2),
-            KTire => spec("Tire stiffness kt", "N/m", Range::positive(), "Vertical tire stiffness")
+            KTire => spec("Tire stiffness kt", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Vertical tire stiffness")
                 .shown("kN/m", 1e-3)
                 .decimals(1),
-            StrokeMin => spec("Stroke limit (compression)", "m", Range::negative(), "Lower end of the free stroke zdef_min")
+            StrokeMin => spec("Stroke limit (compression)", "m", Range::closed_open(-MAX_STROKE_M, 0.0), "Lower end of the free stroke zdef_min")
                 .shown("mm", 1e3)
                 .decimals(1)
                 .note(" (compression is negative: the free stroke must contain the static position 0)"),
-            StrokeMax => spec("Stroke limit (extension)", "m", Range::positive(), "Upper end of the free stroke zdef_max")
+            StrokeMax => spec("Stroke limit (extension)", "m", Range::open_closed(0.0, MAX_STROKE_M), "Upper end of the free stroke zdef_max")
                 .shown("mm", 1e3)
                 .decimals(1)
                 .note(" (extension is positive: the free stroke must contain the static position 0)"),
-            EndStop => spec("End-stops", "N/m", Range::positive(), "Stiffness added outside the free stroke; off: linear spring")
+            EndStop => spec("End-stops", "N/m", Range::open_closed(0.0, MAX_END_STOP_N_PER_M), "Stiffness added outside the free stroke; off: linear spring")
                 .shown("kN/m", 1e-3)
                 .decimals(1)
                 .note(" when set (use None for no end-stop)"),
-            C => spec("Damping c", ns, Range::at_least(0.0), "Linear damping coefficient").decimals(0),
-            CMin => spec("c_min", ns, Range::at_least(0.0), "Softest coefficient the damper can reach").decimals(0),
-            CMax => spec("c_max", ns, Range::positive(), "Stiffest coefficient the damper can reach").decimals(0),
+            C => spec("Damping c", ns, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Linear damping coefficient").decimals(0),
+            CMin => spec("c_min", ns, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Softest coefficient the damper can reach").decimals(0),
+            CMax => spec("c_max", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Stiffest coefficient the damper can reach").decimals(0),
             ActuatorHz => spec("Actuator lag", "Hz", Range::positive(), "Bandwidth of a first-order lag on the coefficient; off: ideal (at most 0.25/(2π·dt))")
                 .decimals(1),
             ControllerRateHz => spec("Controller rate", "Hz", Range::positive(), "Sample rate of the controller; off: every integration step (at most 1/dt)")
                 .decimals(0),
             Alpha => spec("α", "", Range::closed(0.0, 1.0), "Blend: 1 = pure skyhook, 0 = passive-like"),
-            CSky => spec("c_sky", ns, Range::positive(), "Skyhook gain; off: c_max")
+            CSky => spec("c_sky", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Skyhook gain; off: c_max")
                 .decimals(0)
                 .note(" when set (use None for c_sky = c_max)"),
             Beta => spec("β", "", Range::closed(0.0, 1.0), "Weight of skyhook (1) against groundhook (0)"),
             FCrossHz => spec("Cross-over", "Hz", Range::positive(), "Switching frequency α/2π; off: where the c_min and c_max acceleration responses cross")
                 .decimals(2)
                 .note(" when set (use None for the automatic cross-over)"),
-            DtS => spec("Time step dt", "s", Range::positive(), "Fixed RK4 step; must resolve wheel hop and controller switching")
+            DtS => spec("Time step dt", "s", Range::closed(DT_S.0, DT_S.1), "Fixed RK4 step; must resolve wheel hop and controller switching")
                 .shown("ms", 1e3)
                 .decimals(4),
             ComfortBandHz => spec("Comfort band", "Hz", Range::positive(), "Upper frequency of J̃c (at most the sweep's highest frequency)").decimals(1),
@@ -611,7 +611,7 @@ impl Field {
             SweepFMinHz => spec("Lowest frequency", "Hz", Range::positive(), "First point of the log grid"),
             SweepFMaxHz => spec("Highest frequency", "Hz", Range::positive(), "Last point of the log grid (at most a quarter of 1/dt)").decimals(2),
             SweepPoints => spec("Grid points", "", Range::closed(SWEEP_POINTS.0 as f64, SWEEP_POINTS.1 as f64), "Number of log-spaced frequencies").integer(),
-            SweepAmplitude => spec("Amplitude A", "m", Range::open_closed(0.0, SWEEP_MAX_AMPLITUDE_M), "Road sine amplitude (1 to 5 cm in the chapter)")
+            SweepAmplitude => spec("Amplitude A", "m", Range::closed(MIN_AMPLITUDE_M, SWEEP_MAX_AMPLITUDE_M), "Road sine amplitude (1 to 5 cm in the chapter)")
                 .shown("cm", 100.0)
                 .decimals(2),
             SweepPeriods => spec("Recorded periods P", "", Range::closed(SWEEP_PERIODS.0 as f64, SWEEP_PERIODS.1 as f64), "Periods in the estimation window").integer(),
@@ -619,14 +619,14 @@ impl Field {
             SettleMinS => spec("Settling time", "s", Range::closed(0.0, SWEEP_MAX_SETTLE_S), "...and at least this long (rounded up to whole periods)").decimals(1),
             NoiseDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time of the broad-band test").decimals(1),
             NoiseSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any estimate (less than the duration)").decimals(1),
-            NoiseRms => spec("Road RMS", "m", Range::open_closed(0.0, NOISE_MAX_RMS_M), "RMS road height after scaling")
+            NoiseRms => spec("Road RMS", "m", Range::closed(MIN_AMPLITUDE_M, NOISE_MAX_RMS_M), "RMS road height after scaling")
                 .shown("mm", 1e3)
                 .decimals(2),
             NoiseCornerHz => spec("Shaping corner", "Hz", Range::open_closed(0.0, NOISE_MAX_CORNER_HZ), "Corner of the leaky integrator shaping the white noise"),
             NoiseSeed => spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Same seed, same road for every variant").integer(),
             WelchResolutionHz => spec("Welch resolution", "Hz", Range::closed(NOISE_WELCH_RESOLUTION_HZ.0, NOISE_WELCH_RESOLUTION_HZ.1), "Frequency resolution of the spectral estimates"),
             NoiseFMaxHz => spec("Highest frequency", "Hz", Range::positive(), "Algorithm 2 is reported up to here (at most a quarter of 1/dt)").decimals(1),
-            BumpHeight => spec("Height h", "m", Range::open_closed(-BUMP_MAX_ABS_HEIGHT_M, BUMP_MAX_ABS_HEIGHT_M), "Raised-cosine bump height (negative: a pothole; not 0)")
+            BumpHeight => spec("Height h", "m", Range::open_closed(-BUMP_MAX_ABS_HEIGHT_M, BUMP_MAX_ABS_HEIGHT_M), "Raised-cosine bump height (negative: a pothole; at least 1 µm either way)")
                 .shown("cm", 100.0)
                 .decimals(1),
             BumpStart => spec("Start t0", "s", Range::at_least(0.0), "Time the wheel reaches the bump"),

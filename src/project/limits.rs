@@ -30,3 +30,29 @@ pub const BUMP_MAX_ABS_HEIGHT_M: f64 = 0.5;
 pub const BUMP_MAX_DURATION_S: f64 = 600.0;
 pub const TRADEOFF_MAX_C: f64 = 1e6;
 pub const TRADEOFF_POINTS: (usize, usize) = (2, 1000);
+/// Physical ranges wide enough for any road vehicle corner (a bicycle to a mining truck),
+/// narrow enough that no derived quantity (static load, modes, steps) can overflow.
+pub const MASS_KG: (f64, f64) = (1e-3, 1e6);
+pub const STIFFNESS_N_PER_M: (f64, f64) = (1.0, 1e10);
+pub const MAX_STROKE_M: f64 = 10.0;
+pub const MAX_END_STOP_N_PER_M: f64 = 1e12;
+pub const MAX_DAMPING_NS_PER_M: f64 = 1e7;
+pub const DT_S: (f64, f64) = (1e-7, 0.1);
+/// Smallest road amplitude (sine amplitude, road RMS, bump height): below a micrometre the
+/// responses reach subnormal magnitudes (slow, and no longer meaningful).
+pub const MIN_AMPLITUDE_M: f64 = 1e-6;
+/// Longest Welch segment, samples (memory and FFT time grow with it).
+pub const MAX_WELCH_SEGMENT: f64 = 1_048_576.0;
+/// Names are labels: at most this many characters, no control characters.
+pub const MAX_NAME_CHARS: usize = 64;
+/// Longest description, characters.
+pub const MAX_DESCRIPTION_CHARS: usize = 10_000;
+pub const MAX_VEHICLES: usize = 100;
+pub const MAX_VARIANTS: usize = 500;
+/// Default work budget of a run: about five minutes of integration on two cores.
+pub const DEFAULT_MAX_STEPS: f64 = 5e10;
+/// Default budget of CSV output, MB.
+pub const DEFAULT_MAX_OUTPUT_MB: f64 = 2000.0;
+/// Largest budget a project may ask for.
+pub const MAX_BUDGET_STEPS: f64 = 1e14;
+pub const MAX_BUDGET_OUTPUT_MB: f64 = 1e7;

@@ -89,16 +89,29 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
         );
     }
 
+    check_text(&mut c, "name", &project.name, MAX_NAME_CHARS * 2);
+    check_text(&mut c, "description", &project.description, MAX_DESCRIPTION_CHARS);
+
     // Vehicles.
     if project.vehicles.is_empty() {
         c.push("vehicles", "a project needs at least one vehicle, got none");
+    }
+    if project.vehicles.len() > MAX_VEHICLES {
+        c.push(
+            "vehicles",
+            format!(
+                "a project may have at most {MAX_VEHICLES} vehicles, got {}",
+                project.vehicles.len()
+            ),
+        );
     }
     let mut vehicle_index: HashMap<&str, usize> = HashMap::new();
     for (i, v) in project.vehicles.iter().enumerate() {
         let p = format!("vehicles[{i}]");
         check_vehicle(&mut c, &p, v);
-        if v.name.trim().is_empty() {
-            c.push(format!("{p}.name"), "a vehicle needs a non-empty name");
+        check_text(&mut c, &format!("{p}.description"), &v.description, MAX_DESCRIPTION_CHARS);
+        if !check_name(&mut c, &format!("{p}.name"), &v.name, "a vehicle") {
+            // Reported; a bad name takes no part in the uniqueness check.
         } else if let Some(first) = vehicle_index.get(v.name.as_str()) {
             c.push(
                 format!("{p}.name"),
@@ -131,11 +144,20 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
     if project.variants.is_empty() {
         c.push("variants", "a project needs at least one variant, got none");
     }
+    if project.variants.len() > MAX_VARIANTS {
+        c.push(
+            "variants",
+            format!(
+                "a project may have at most {MAX_VARIANTS} variants, got {}",
+                project.variants.len()
+            ),
+        );
+    }
     let mut variant_index: HashMap<&str, usize> = HashMap::new();
     for (i, var) in project.variants.iter().enumerate() {
         let p = format!("variants[{i}]");
-        if var.name.trim().is_empty() {
-            c.push(format!("{p}.name"), "a variant needs a non-empty name");
+        if !check_name(&mut c, &format!("{p}.name"), &var.name, "a variant") {
+            // Reported; a bad name takes no part in the uniqueness check.
         } else if let Some(first) = variant_index.get(var.name.as_str()) {
             c.push(
                 format!("{p}.name"),
@@ -155,7 +177,7 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
                     format!(
                         "must name one of the project's vehicles ({}), got \"{}\"",
                         name_list(project.vehicles.iter().map(|v| v.name.as_str())),
-                        var.vehicle
+                        shown(&var.vehicle)
                     ),
                 );
                 None
@@ -180,7 +202,7 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
             format!(
                 "must name one of the project's variants ({}), got \"{}\"",
                 name_list(project.variants.iter().map(|v| v.name.as_str())),
-                s.reference
+                shown(&s.reference)
             ),
         );
     }
@@ -436,6 +458,22 @@ fn check_settings(
             None
         }
     };
+    if let Some(b) = &s.budget {
+        c.range_because(
+            "settings.budget.max_steps",
+            b.max_steps,
+            Range::open_closed(0.0, MAX_BUDGET_STEPS),
+            "steps",
+            "",
+        );
+        c.range_because(
+            "settings.budget.max_output_mb",
+            b.max_output_mb,
+            Range::open_closed(0.0, MAX_BUDGET_OUTPUT_MB),
+            "MB",
+            "",
+        );
+    }
 
     let sweep_f_max = check_sine_sweep(c, &s.sine_sweep, dt);
     let band = match sweep_f_max {
@@ -611,6 +649,25 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
             );
         }
     }
+    if let Some(dt) = dt
+        && res_ok
+    {
+        let segment = (1.0 / (n.welch_resolution_hz * dt)).round();
+        if segment > MAX_WELCH_SEGMENT {
+            c.push(
+                format!("{p}.welch_resolution_hz"),
+                format!(
+                    "gives a Welch segment of {} samples at dt_s = {}; at most {} are allowed \
+                     (memory and FFT time grow with it): coarsen the resolution to at least {} \
+                     Hz or use a larger dt_s",
+                    num(segment),
+                    num(dt),
+                    num(MAX_WELCH_SEGMENT),
+                    num(1.0 / (MAX_WELCH_SEGMENT * dt))
+                ),
+            );
+        }
+    }
     c.field(&format!("{p}.rms_m"), Field::NoiseRms, n.rms_m);
     c.field(&format!("{p}.corner_hz"), Field::NoiseCornerHz, n.corner_hz);
     let fmax_path = format!("{p}.f_max_hz");
@@ -654,10 +711,15 @@ fn check_samples(c: &mut Checker, path: &str, duration: f64, dt: f64) {
 fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
     let p = "settings.bump";
     let h_path = format!("{p}.height_m");
-    if c.field(&h_path, Field::BumpHeight, b.height_m) && b.height_m == 0.0 {
+    if c.field(&h_path, Field::BumpHeight, b.height_m) && b.height_m.abs() < MIN_AMPLITUDE_M {
         c.push(
             h_path,
-            "must not be 0 (negative for a pothole, positive for a bump), got 0.0",
+            format!(
+                "must be at least {} m either way (negative for a pothole, positive for a \
+                 bump), got {:?}",
+                num(MIN_AMPLITUDE_M),
+                b.height_m
+            ),
         );
     }
     let len_path = format!("{p}.length_s");
@@ -731,13 +793,67 @@ fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)]
     );
 }
 
+/// At most the first ten names, quoted and shortened.
 fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
-    let list: Vec<String> = names.map(|n| format!("\"{n}\"")).collect();
+    let all: Vec<&str> = names.collect();
+    let mut list: Vec<String> = all.iter().take(10).map(|n| format!("\"{}\"", shown(n))).collect();
+    if all.len() > 10 {
+        list.push(format!("and {} more", all.len() - 10));
+    }
     if list.is_empty() {
         "there are none".into()
     } else {
         list.join(", ")
     }
+}
+
+/// A user's text as a message quotes it: at most `MAX_NAME_CHARS` characters.
+fn shown(text: &str) -> String {
+    if text.chars().count() <= MAX_NAME_CHARS {
+        text.to_string()
+    } else {
+        let cut: String = text.chars().take(MAX_NAME_CHARS).collect();
+        format!("{cut}…")
+    }
+}
+
+/// A name is a label: non-empty, at most `MAX_NAME_CHARS` characters, no control
+/// characters. True when it is fine.
+fn check_name(c: &mut Checker, path: &str, name: &str, what: &str) -> bool {
+    if name.trim().is_empty() {
+        c.push(path, format!("{what} needs a non-empty name"));
+        return false;
+    }
+    check_text(c, path, name, MAX_NAME_CHARS)
+}
+
+/// At most `max` characters and no control characters (line breaks allowed only beyond
+/// names, in descriptions). True when it is fine.
+fn check_text(c: &mut Checker, path: &str, text: &str, max: usize) -> bool {
+    let n = text.chars().count();
+    if n > max {
+        c.push(
+            path,
+            format!("must be at most {max} characters, got {n} (\"{}\")", shown(text)),
+        );
+        return false;
+    }
+    let multiline = max > MAX_NAME_CHARS * 2;
+    if let Some(bad) = text
+        .chars()
+        .find(|ch| ch.is_control() && !(multiline && matches!(ch, '\n' | '\r' | '\t')))
+    {
+        c.push(
+            path,
+            format!(
+                "must not contain control characters, found U+{:04X} in \"{}\"",
+                bad as u32,
+                shown(&text.escape_debug().to_string())
+            ),
+        );
+        return false;
+    }
+    true
 }
 
 #[derive(Default)]
