@@ -103,6 +103,9 @@ struct CheckArgs {
 }
 
 fn parse_analysis(id: &str) -> Result<Analysis, String> {
+    if id.trim().is_empty() {
+        return Err("an empty name in the list (e.g. --only alg1,bump)".into());
+    }
     Analysis::from_id(id.trim()).ok_or_else(|| {
         format!("unknown analysis '{id}' (allowed: alg1, alg2, bump, noise, tradeoff)")
     })

@@ -134,8 +134,8 @@ fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// A CSV file as header and rows of cells; every row must have the header's cell count.
-/// (Variant names of the examples hold no separator, so a plain split is exact.)
+/// A CSV file as header and rows of cells, read with the `csv` crate (strict: every row
+/// must have the header's cell count).
 struct Csv {
     header: Vec<String>,
     rows: Vec<Vec<String>>,
@@ -145,21 +145,24 @@ impl Csv {
     fn load(path: &Path) -> Csv {
         let text = read(path);
         assert!(text.ends_with('\n'), "{}: no final newline", path.display());
-        let mut lines = text.lines();
-        let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
-        let header = split(lines.next().unwrap_or_default());
-        let rows: Vec<Vec<String>> = lines.map(split).collect();
-        for (i, r) in rows.iter().enumerate() {
-            assert_eq!(
-                r.len(),
-                header.len(),
-                "{}: row {} has {} cells, the header {}",
-                path.display(),
-                i + 2,
-                r.len(),
-                header.len()
-            );
-        }
+        let mut r = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_reader(text.as_bytes());
+        let header = r
+            .headers()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let rows = r
+            .records()
+            .map(|rec| {
+                rec.unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+                    .iter()
+                    .map(str::to_string)
+                    .collect()
+            })
+            .collect();
         Csv { header, rows }
     }
 
@@ -319,7 +322,9 @@ fn run_writes_every_file_with_its_format() {
         .iter()
         .find(|row| row[0] == p.settings.reference)
         .expect("reference row in indexes.csv");
-    assert_eq!(ref_row[1..5], ["1", "1", "1", "1"], "reference indexes");
+    for cell in &ref_row[1..5] {
+        assert_eq!(cell.parse::<f64>().ok(), Some(1.0), "reference index {cell}");
+    }
     for col in ["jt_comfort", "jt_roadholding", "j_comfort", "j_roadholding"] {
         assert!(idx.nums(col).iter().all(|&x| x > 0.0), "{col}");
     }
@@ -718,11 +723,11 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
             vec!["run", g, "--out", o, "--only", ","],
             vec!["--only", "empty"],
         ),
-        ("missing --out", vec!["run", g], vec!["missing --out"]),
+        ("missing --out", vec!["run", g], vec!["required", "--out <DIR>"]),
         (
             "--out without a directory",
             vec!["run", g, "--out"],
-            vec!["--out needs a directory"],
+            vec!["a value is required for '--out <DIR>'"],
         ),
         (
             "unknown option",
@@ -732,17 +737,17 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
         (
             "two project files",
             vec!["run", g, g, "--out", o],
-            vec!["one project"],
+            vec!["unexpected argument"],
         ),
         (
             "unknown command",
             vec!["frobnicate", g],
-            vec!["unknown command 'frobnicate'"],
+            vec!["unrecognized subcommand 'frobnicate'"],
         ),
         (
             "check without a file",
             vec!["check"],
-            vec!["check takes one project file"],
+            vec!["required", "<PROJECT>"],
         ),
     ];
     for (what, args, needles) in arg_cases {
@@ -753,7 +758,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
     let file = write(dir.path(), "not-a-dir", "keep me");
     assert_bad_input(
         &["run", g, "--out", file.to_str().unwrap()],
-        &["not a directory"],
+        &["not a folder"],
         None,
         "--out is a file",
     );

@@ -539,9 +539,10 @@ fn sine_road_stays_on_the_exact_sine() {
 #[test]
 fn noise_road_is_seeded_scaled_and_shaped() {
     let s = Settings::default();
-    let a = NoiseRoad::generate(&s.noise, s.dt_s);
+    let road = NoiseRoad::generate(&s.noise, s.dt_s);
+    assert_eq!(road.steps(), 600_000);
     let b = NoiseRoad::generate(&s.noise, s.dt_s);
-    let (a, b): (Vec<f64>, Vec<f64>) = (a.samples().collect(), b.samples().collect());
+    let (a, b): (Vec<f64>, Vec<f64>) = (road.samples().collect(), b.samples().collect());
     assert_eq!(a, b);
     assert_eq!(a.len(), (s.noise.duration_s / s.dt_s).round() as usize + 1);
     let mut other = s.noise.clone();
@@ -550,7 +551,6 @@ fn noise_road_is_seeded_scaled_and_shaped() {
     assert_ne!(a, c);
     let rms = (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt();
     assert!((rms - s.noise.rms_m).abs() < 1e-12);
-    assert_eq!(a.steps(), 600_000);
     // The shape falls like 1/f² above the corner.
     let r = NoiseRoad::shape(0.1, 1e-4, 2.0) / NoiseRoad::shape(0.1, 1e-4, 20.0);
     assert!((r - 100.0).abs() < 1.0, "{r}");

@@ -1,0 +1,475 @@
+//! Every accepted project finishes in bounded time and memory, and normal shell use cannot
+//! break a run: the inputs that used to exhaust the machine are refused with the field, the
+//! estimate and the limit; long time tests are streamed (peak memory measured by the run
+//! itself); closed pipes, tiny numbers, non-finite results and awkward output folders are
+//! handled. The command line runs as a real process.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use suspension_workbench::analysis::{self, SimError};
+use suspension_workbench::project::{
+    self, Damper, Project, examples, load_file, save_file, to_ron_string, validate,
+};
+use suspension_workbench::sim::Model;
+use tempfile::TempDir;
+
+const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
+
+fn tempdir() -> TempDir {
+    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
+}
+
+fn exec(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The book project, made quick: few grid points, short tests.
+fn quick() -> Project {
+    let mut p = examples::default_project();
+    let s = &mut p.settings;
+    s.sine_sweep.points = 8;
+    s.sine_sweep.settle_min_s = 0.5;
+    s.noise.duration_s = 6.0;
+    s.noise.skip_s = 1.0;
+    s.noise.welch_resolution_hz = 1.0;
+    s.tradeoff.points = 3;
+    s.bump.duration_s = 1.0;
+    p
+}
+
+fn save(p: &Project, dir: &Path, name: &str) -> PathBuf {
+    let path = dir.join(name);
+    save_file(p, &path).unwrap_or_else(|e| panic!("{e}"));
+    path
+}
+
+/// Exit 2, every needle on stderr, no panic, a short message (no payload echoed back).
+fn assert_refused(args: &[&str], needles: &[&str]) -> String {
+    let o = exec(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: stderr:\n{err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: expected {n:?} in:\n{err}");
+    }
+    assert!(err.len() < 20_000, "{args:?}: {} bytes of message", err.len());
+    err
+}
+
+fn run_json(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("run.json"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("run.json: {e}"))
+}
+
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+// --- the inputs that exhausted the machine ---------------------------------------------
+
+#[test]
+fn a_megabyte_name_is_refused_without_being_echoed() {
+    let dir = tempdir();
+    let mut p = quick();
+    let old = p.variants[4].name.clone();
+    let long = "x".repeat(1 << 20);
+    p.variants[4].name = long.clone();
+    if p.settings.reference == old {
+        p.settings.reference = long;
+    }
+    let path = save(&p, dir.path(), "long-name.ron");
+    let out = dir.path().join("out");
+    for args in [
+        vec!["check", path.to_str().unwrap()],
+        vec![
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--only",
+            "noise",
+        ],
+    ] {
+        assert_refused(&args, &["variants[4].name", "at most 64 characters"]);
+    }
+    assert!(!out.exists());
+    // Control characters are refused too: a name is a label.
+    let mut p = quick();
+    p.variants[2].name = "line\nbreak".into();
+    let issues = validate(&p);
+    assert!(
+        issues
+            .iter()
+            .any(|i| i.path == "variants[2].name" && i.message.contains("control")),
+        "{issues:?}"
+    );
+}
+
+#[test]
+fn too_many_variants_are_refused() {
+    let mut p = quick();
+    let template = p.variants[0].clone();
+    p.variants = (0..10_000)
+        .map(|i| {
+            let mut v = template.clone();
+            v.name = format!("v{i}");
+            v
+        })
+        .collect();
+    p.settings.reference = "v0".into();
+    let issues = validate(&p);
+    assert!(
+        issues
+            .iter()
+            .any(|i| i.path == "variants" && i.message.contains("at most 500")),
+        "{:?}",
+        issues.first()
+    );
+}
+
+#[test]
+fn a_huge_welch_segment_is_refused_naming_the_field() {
+    let mut p = quick();
+    // 1.8e7 samples: dt 1e-4 s would need a resolution of 5.6e-4 Hz (below the field's own
+    // range); with a finer step the segment limit is what refuses it.
+    p.settings.dt_s = 5e-6;
+    p.settings.noise.welch_resolution_hz = 0.011;
+    p.settings.noise.duration_s = 400.0;
+    let issues = validate(&p);
+    let hit = issues
+        .iter()
+        .find(|i| i.path == "settings.noise.welch_resolution_hz")
+        .unwrap_or_else(|| panic!("{issues:?}"));
+    assert!(hit.message.contains("Welch segment"), "{}", hit.message);
+    assert!(hit.message.contains("1048576"), "{}", hit.message);
+}
+
+#[test]
+fn long_time_tests_are_refused_above_the_budget_with_the_estimate() {
+    let dir = tempdir();
+    let mut p = quick();
+    // A one-hour random road on every variant: ~9 GB of noise.csv.
+    p.settings.noise.duration_s = 3600.0;
+    let path = save(&p, dir.path(), "hour.ron");
+    let ps = path.to_str().unwrap();
+    let out = dir.path().join("out");
+    let err = assert_refused(
+        &["run", ps, "--out", out.to_str().unwrap()],
+        &["MB of CSV", "above the budget of 2000 MB", "--max-output-mb"],
+    );
+    assert!(err.contains("integration steps"), "{err}");
+    assert!(!out.exists(), "nothing is written");
+    // `check` says the same, and prints the estimate when the budget is raised knowingly.
+    assert_refused(&["check", ps], &["above the budget"]);
+    let o = exec(&["check", ps, "--max-output-mb", "100000"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("work estimate"), "{text}");
+    let est = suspension_workbench::pipeline::estimate(&p, &suspension_workbench::runner::Analysis::ALL);
+    // 10 variants × 3.6e7 steps, plus the road's scaling pass.
+    assert!((est.noise_steps - 11.0 * 3.6e7).abs() < 1e3, "{est:?}");
+    assert!(est.output_bytes > 5e9, "{est:?}");
+    // Other analyses of the same project stay within the budget.
+    let o = exec(&["check", ps, "--only", "alg1,bump"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // A steps budget from the project file refuses too.
+    let mut q = quick();
+    q.settings.budget = Some(project::WorkBudget {
+        max_steps: 1e6,
+        ..Default::default()
+    });
+    let path = save(&q, dir.path(), "small-budget.ron");
+    assert_refused(
+        &["check", path.to_str().unwrap()],
+        &["above the budget of 1.00e6", "integration steps"],
+    );
+}
+
+/// A 600 s bump (6 million steps, 600 001 rows) streams to disk: the run's own peak memory,
+/// written in run.json, stays far below what storing it would take.
+#[test]
+fn a_600_s_bump_is_streamed_with_bounded_memory() {
+    let dir = tempdir();
+    let mut p = quick();
+    p.variants.retain(|v| v.name == "passive-cnom" || v.name == "skyhook");
+    p.settings.bump.duration_s = 600.0;
+    let path = save(&p, dir.path(), "bump600.ron");
+    let out = dir.path().join("out");
+    let o = exec(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "bump",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json = run_json(&out);
+    let peak = json["peak_memory_mb"].as_f64().expect("peak memory");
+    assert!(peak < 300.0, "peak {peak} MB");
+    let mut rows = 0usize;
+    let mut longest = 0usize;
+    let mut r = csv::Reader::from_path(out.join("bump.csv")).expect("bump.csv");
+    for rec in r.records() {
+        let rec = rec.expect("row");
+        rows += 1;
+        for cell in rec.iter().skip(1) {
+            longest = longest.max(cell.len());
+            let v: f64 = cell.parse().expect("number");
+            assert!(v.is_finite());
+        }
+    }
+    assert_eq!(rows, 2 * 600_001);
+    // The long decay reaches tiny magnitudes; they are written with an exponent.
+    assert!(longest <= 24, "a cell of {longest} characters");
+}
+
+// --- shell use ---------------------------------------------------------------------------
+
+/// `run … 2>&1 | head -1` and `check … | head -1`: the reader goes away; the program does
+/// not panic, and the run still writes its files.
+#[test]
+fn closed_pipes_do_not_stop_a_run() {
+    let dir = tempdir();
+    let path = save(&quick(), dir.path(), "q.ron");
+    let out = dir.path().join("out");
+    let mut child = Command::new(BIN)
+        .args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Read one byte of the progress, then hang up both ends.
+    let mut one = [0u8; 1];
+    let _ = child.stderr.take().map(|mut e| e.read(&mut one));
+    drop(child.stdout.take());
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(0));
+    assert!(run_json(&out)["complete"].as_bool().unwrap_or(false));
+
+    let mut child = Command::new(BIN)
+        .args(["check", path.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    drop(child.stdout.take());
+    let mut err = String::new();
+    let _ = child.stderr.take().map(|mut e| e.read_to_string(&mut err));
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+// --- non-finite results ----------------------------------------------------------------
+
+#[test]
+fn values_whose_results_would_not_be_finite_are_refused() {
+    for (what, edit, field) in [
+        (
+            "subnormal sine amplitude",
+            (|p: &mut Project| p.settings.sine_sweep.amplitude_m = 1e-200) as fn(&mut Project),
+            "settings.sine_sweep.amplitude_m",
+        ),
+        (
+            "overflowing masses",
+            |p| p.vehicles[0].m_body_kg = 1e308,
+            "vehicles[0].m_body_kg",
+        ),
+        ("tiny road RMS", |p| p.settings.noise.rms_m = 1e-300, "settings.noise.rms_m"),
+        ("tiny bump", |p| p.settings.bump.height_m = 1e-300, "settings.bump.height_m"),
+    ] {
+        let mut p = quick();
+        edit(&mut p);
+        let issues = validate(&p);
+        assert!(
+            issues.iter().any(|i| i.path == field),
+            "{what}: {issues:?}"
+        );
+    }
+}
+
+/// The exact LTI path checks its results too: a zero-amplitude sine (which validation never
+/// lets through) gives 0/0 gains, reported as an error naming the variant.
+#[test]
+fn a_non_finite_gain_is_an_error_naming_the_variant_and_analysis() {
+    let mut p = quick();
+    p.settings.sine_sweep.amplitude_m = 0.0;
+    for name in ["passive-cnom", "skyhook"] {
+        let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let e = analysis::alg1_point(&m, &p.settings, 2.0, &cancel).expect_err("not finite");
+        assert!(matches!(e, SimError::NotFinite { .. }), "{e:?}");
+        let msg = e.to_string();
+        assert!(msg.contains(name) && msg.contains("Algorithm 1"), "{msg}");
+    }
+}
+
+// --- the output folder -----------------------------------------------------------------
+
+#[test]
+fn a_new_run_replaces_the_whole_set_of_an_earlier_one() {
+    let dir = tempdir();
+    let path = save(&quick(), dir.path(), "q.ron");
+    let (ps, out) = (path.to_str().unwrap(), dir.path().join("out"));
+    let os = out.to_str().unwrap();
+    assert_eq!(exec(&["run", ps, "--out", os]).status.code(), Some(0));
+    assert_eq!(names_in(&out).len(), 9);
+    assert_eq!(
+        exec(&["run", ps, "--out", os, "--only", "bump"]).status.code(),
+        Some(0)
+    );
+    assert_eq!(
+        names_in(&out),
+        ["bump.csv", "run.json", "summary.csv", "variants.csv"],
+        "no file of the earlier run is left beside the new set"
+    );
+    // Nothing else is left beside the folder either.
+    assert_eq!(names_in(dir.path()), ["out", "q.ron"]);
+}
+
+#[test]
+fn unusable_output_folders_are_refused_before_the_run() {
+    let dir = tempdir();
+    let path = save(&quick(), dir.path(), "q.ron");
+    let ps = path.to_str().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "keep").expect("write");
+    let under = file.join("out");
+    let t = std::time::Instant::now();
+    assert_refused(&["run", ps, "--out", under.to_str().unwrap()], &["--out"]);
+    assert_refused(&["run", ps, "--out", ""], &["a value is required"]);
+    assert_refused(&["run", ps, "--out", file.to_str().unwrap()], &["not a folder"]);
+    // A folder holding anything but a run's files is not replaced.
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).expect("mkdir");
+    std::fs::write(mine.join("notes.txt"), "mine").expect("write");
+    assert_refused(&["run", ps, "--out", mine.to_str().unwrap()], &["notes.txt"]);
+    assert_eq!(names_in(&mine), ["notes.txt"]);
+    assert!(t.elapsed().as_secs_f64() < 5.0, "refused before running");
+    assert_eq!(std::fs::read_to_string(&file).expect("read"), "keep");
+}
+
+/// A run killed mid-way leaves the previous complete set untouched; the next run removes
+/// the killed run's staging folder.
+#[test]
+fn a_killed_run_leaves_the_previous_outputs_and_its_leftovers_are_cleaned() {
+    let dir = tempdir();
+    let path = save(&quick(), dir.path(), "q.ron");
+    let (ps, out) = (path.to_str().unwrap(), dir.path().join("out"));
+    let os = out.to_str().unwrap();
+    assert_eq!(
+        exec(&["run", ps, "--out", os, "--only", "bump"]).status.code(),
+        Some(0)
+    );
+    let before = std::fs::read(out.join("bump.csv")).expect("bump.csv");
+    let mut long = quick();
+    long.settings.noise.duration_s = 400.0;
+    let long_path = save(&long, dir.path(), "long.ron");
+    let mut child = Command::new(BIN)
+        .args(["run", long_path.to_str().unwrap(), "--out", os, "--only", "noise"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn");
+    // Wait until the killed run has started writing its staging folder.
+    let started = std::time::Instant::now();
+    while names_in(dir.path()).iter().all(|n| !n.contains(".partial-")) {
+        assert!(started.elapsed().as_secs() < 20, "no staging folder appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().expect("kill");
+    let _ = child.wait();
+    assert_eq!(
+        names_in(&out),
+        ["bump.csv", "run.json", "summary.csv", "variants.csv"]
+    );
+    assert_eq!(std::fs::read(out.join("bump.csv")).expect("bump.csv"), before);
+    assert!(names_in(dir.path()).iter().any(|n| n.contains(".partial-")));
+    assert_eq!(
+        exec(&["run", ps, "--out", os, "--only", "bump"]).status.code(),
+        Some(0)
+    );
+    assert_eq!(names_in(dir.path()), ["long.ron", "out", "q.ron"]);
+}
+
+/// Two runs into one folder at once: the folder ends up holding exactly one run's set.
+#[test]
+fn two_runs_into_one_folder_never_mix() {
+    let dir = tempdir();
+    let path = save(&quick(), dir.path(), "q.ron");
+    let (ps, out) = (path.to_str().unwrap(), dir.path().join("out"));
+    let os = out.to_str().unwrap();
+    for _ in 0..3 {
+        let a = Command::new(BIN)
+            .args(["run", ps, "--out", os, "--only", "bump,noise"])
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn");
+        let b = Command::new(BIN)
+            .args(["run", ps, "--out", os, "--only", "alg1"])
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn");
+        for mut c in [a, b] {
+            assert_eq!(c.wait().expect("wait").code(), Some(0));
+        }
+        let names = names_in(&out);
+        let json = run_json(&out);
+        let analyses: Vec<String> = json["analyses"]
+            .as_array()
+            .expect("analyses")
+            .iter()
+            .map(|a| a.as_str().unwrap_or_default().to_string())
+            .collect();
+        let expected: &[&str] = if analyses == ["alg1"] {
+            &["fr_alg1.csv", "indexes.csv", "run.json", "summary.csv", "variants.csv"]
+        } else {
+            &[
+                "bump.csv",
+                "indexes.csv",
+                "noise.csv",
+                "run.json",
+                "summary.csv",
+                "variants.csv",
+            ]
+        };
+        assert_eq!(names, expected, "run.json says {analyses:?}");
+    }
+    assert_eq!(names_in(dir.path()), ["out", "q.ron"]);
+}
+
+// --- project files -----------------------------------------------------------------------
+
+#[test]
+fn project_files_are_size_limited_and_may_start_with_a_bom() {
+    let dir = tempdir();
+    let text = to_ron_string(&quick());
+    let bom = dir.path().join("bom.ron");
+    std::fs::write(&bom, format!("\u{feff}{text}")).expect("write");
+    let p = load_file(&bom).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(p, quick());
+    let big = dir.path().join("big.ron");
+    let padding = format!("// {}\n", "x".repeat(1000)).repeat(5000);
+    std::fs::write(&big, format!("{padding}{text}")).expect("write");
+    let e = load_file(&big).expect_err("too big").to_string();
+    assert!(e.contains("big.ron") && e.contains("4 MiB"), "{e}");
+    assert_refused(&["check", big.to_str().unwrap()], &["big.ron", "4 MiB"]);
+}
