@@ -225,8 +225,10 @@ fn cmd_run(a: &RunArgs) -> i32 {
                 return EXIT_FAILURE;
             }
         };
-    let written = write_outputs(&out, &parts, &project, a, &analyses, &results, &estimate, started)
-        .and_then(|n| out.commit().map(|()| n));
+    let written = write_outputs(
+        &out, &parts, &project, a, &analyses, &results, &estimate, started,
+    )
+    .and_then(|n| out.commit().map(|()| n));
     match written {
         Ok(n) => {
             tell!(
@@ -388,7 +390,11 @@ fn cmd_check(a: &CheckArgs) -> i32 {
     let budget = s.budget.unwrap_or_default();
     say!(
         "  work estimate ({}): {}",
-        analyses.iter().map(|a| a.id()).collect::<Vec<_>>().join(","),
+        analyses
+            .iter()
+            .map(|a| a.id())
+            .collect::<Vec<_>>()
+            .join(","),
         estimate.describe()
     );
     say!(

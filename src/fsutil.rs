@@ -22,7 +22,11 @@ pub fn builder<'a>(prefix: &'a str, suffix: &'a str, dir: bool) -> tempfile::Bui
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        b.permissions(std::fs::Permissions::from_mode(if dir { 0o777 } else { 0o666 }));
+        b.permissions(std::fs::Permissions::from_mode(if dir {
+            0o777
+        } else {
+            0o666
+        }));
     }
     #[cfg(not(unix))]
     let _ = dir;

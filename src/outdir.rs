@@ -258,7 +258,10 @@ impl SampleSink for PartSink {
 
     fn finish(&mut self) -> Result<(), String> {
         let shown = self.path.display();
-        let rows = self.rows.take().ok_or_else(|| format!("{shown}: already finished"))?;
+        let rows = self
+            .rows
+            .take()
+            .ok_or_else(|| format!("{shown}: already finished"))?;
         let mut w = rows.into_inner().map_err(|e| format!("{shown}: {e}"))?;
         w.flush().map_err(|e| format!("{shown}: {e}"))
     }

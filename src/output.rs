@@ -180,8 +180,7 @@ fn bool_text(b: bool) -> &'static str {
 pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> String {
     render(|c| {
         c.header(&[
-            "variant", "f_hz", "z", "zdd", "zdeft", "zdef", "z_h1", "zdd_h1", "zdeft_h1",
-            "zdef_h1",
+            "variant", "f_hz", "z", "zdd", "zdeft", "zdef", "z_h1", "zdd_h1", "zdeft_h1", "zdef_h1",
         ])?;
         for (v, r) in project.variants.iter().zip(&results.variants) {
             for p in r.alg1.iter().flatten() {
@@ -318,7 +317,8 @@ pub fn time_csv(
         if let Some(t) = pick(r) {
             let mut rows = TimeRows::new(&mut out, &v.name);
             for (k, &time) in t.series.t_s.iter().enumerate() {
-                let values = Signal::ALL.map(|s| t.series.get(s).get(k).copied().unwrap_or(f64::NAN));
+                let values =
+                    Signal::ALL.map(|s| t.series.get(s).get(k).copied().unwrap_or(f64::NAN));
                 let _ = rows.row(time, &values);
             }
             let _ = rows.into_inner();

@@ -18,7 +18,8 @@ use serde::Serialize;
 
 use crate::analysis::indexes::ratio;
 use crate::analysis::{
-    self, Check, FrPoint, Indexes, NoiseOutcome, NoiseRoad, Recording, SimError, TimeTest, TradeoffPoint,
+    self, Check, FrPoint, Indexes, NoiseOutcome, NoiseRoad, Recording, SimError, TimeTest,
+    TradeoffPoint,
 };
 use crate::model::Plant;
 use crate::project::{Damper, Project, Settings, Vehicle};
@@ -221,7 +222,9 @@ pub fn estimate(project: &Project, analyses: &[Analysis]) -> WorkEstimate {
     let row = |name: &str, numbers: f64| name.len() as f64 + 1.0 + numbers * CSV_NUMBER_BYTES;
     let dt = s.dt_s;
     let time_steps = |duration: f64| (duration / dt).round().max(0.0);
-    let out_rows = |duration: f64| (time_steps(duration) / analysis::timetest::decimation(dt) as f64).floor() + 1.0;
+    let out_rows = |duration: f64| {
+        (time_steps(duration) / analysis::timetest::decimation(dt) as f64).floor() + 1.0
+    };
     let welch_len = (1.0 / (s.noise.welch_resolution_hz * dt)).round().max(8.0);
     let welch_bins = (s.noise.f_max_hz * welch_len * dt).floor();
     let alg1_steps = |m: &Model| -> f64 {

@@ -162,9 +162,8 @@ pub fn run_project_to(
     models(project)?;
     reference_index(project)?;
     let estimate = pipeline::estimate(project, analyses);
-    pipeline::check_budget(&estimate, &pipeline::budget_of(project), false).map_err(|m| {
-        RunError::Invalid(vec![ValidationIssue::new("settings.budget", m)])
-    })?;
+    pipeline::check_budget(&estimate, &pipeline::budget_of(project), false)
+        .map_err(|m| RunError::Invalid(vec![ValidationIssue::new("settings.budget", m)]))?;
     let mut store = ResultStore::default();
     let plan = pipeline::plan(project, &Request::all(project, analyses), &mut store);
     if let Some(p) = plan.problems.first() {

@@ -62,7 +62,11 @@ fn assert_refused(args: &[&str], needles: &[&str]) -> String {
     for n in needles {
         assert!(err.contains(n), "{args:?}: expected {n:?} in:\n{err}");
     }
-    assert!(err.len() < 20_000, "{args:?}: {} bytes of message", err.len());
+    assert!(
+        err.len() < 20_000,
+        "{args:?}: {} bytes of message",
+        err.len()
+    );
     err
 }
 
@@ -171,7 +175,11 @@ fn long_time_tests_are_refused_above_the_budget_with_the_estimate() {
     let out = dir.path().join("out");
     let err = assert_refused(
         &["run", ps, "--out", out.to_str().unwrap()],
-        &["MB of CSV", "above the budget of 2000 MB", "--max-output-mb"],
+        &[
+            "MB of CSV",
+            "above the budget of 2000 MB",
+            "--max-output-mb",
+        ],
     );
     assert!(err.contains("integration steps"), "{err}");
     assert!(!out.exists(), "nothing is written");
@@ -181,7 +189,8 @@ fn long_time_tests_are_refused_above_the_budget_with_the_estimate() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("work estimate"), "{text}");
-    let est = suspension_workbench::pipeline::estimate(&p, &suspension_workbench::runner::Analysis::ALL);
+    let est =
+        suspension_workbench::pipeline::estimate(&p, &suspension_workbench::runner::Analysis::ALL);
     // 10 variants × 3.6e7 steps, plus the road's scaling pass.
     assert!((est.noise_steps - 11.0 * 3.6e7).abs() < 1e3, "{est:?}");
     assert!(est.output_bytes > 5e9, "{est:?}");
@@ -207,7 +216,8 @@ fn long_time_tests_are_refused_above_the_budget_with_the_estimate() {
 fn a_600_s_bump_is_streamed_with_bounded_memory() {
     let dir = tempdir();
     let mut p = quick();
-    p.variants.retain(|v| v.name == "passive-cnom" || v.name == "skyhook");
+    p.variants
+        .retain(|v| v.name == "passive-cnom" || v.name == "skyhook");
     p.settings.bump.duration_s = 600.0;
     let path = save(&p, dir.path(), "bump600.ron");
     let out = dir.path().join("out");
@@ -250,7 +260,12 @@ fn closed_pipes_do_not_stop_a_run() {
     let path = save(&quick(), dir.path(), "q.ron");
     let out = dir.path().join("out");
     let mut child = Command::new(BIN)
-        .args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args([
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -292,16 +307,21 @@ fn values_whose_results_would_not_be_finite_are_refused() {
             |p| p.vehicles[0].m_body_kg = 1e308,
             "vehicles[0].m_body_kg",
         ),
-        ("tiny road RMS", |p| p.settings.noise.rms_m = 1e-300, "settings.noise.rms_m"),
-        ("tiny bump", |p| p.settings.bump.height_m = 1e-300, "settings.bump.height_m"),
+        (
+            "tiny road RMS",
+            |p| p.settings.noise.rms_m = 1e-300,
+            "settings.noise.rms_m",
+        ),
+        (
+            "tiny bump",
+            |p| p.settings.bump.height_m = 1e-300,
+            "settings.bump.height_m",
+        ),
     ] {
         let mut p = quick();
         edit(&mut p);
         let issues = validate(&p);
-        assert!(
-            issues.iter().any(|i| i.path == field),
-            "{what}: {issues:?}"
-        );
+        assert!(issues.iter().any(|i| i.path == field), "{what}: {issues:?}");
     }
 }
 
@@ -332,7 +352,9 @@ fn a_new_run_replaces_the_whole_set_of_an_earlier_one() {
     assert_eq!(exec(&["run", ps, "--out", os]).status.code(), Some(0));
     assert_eq!(names_in(&out).len(), 9);
     assert_eq!(
-        exec(&["run", ps, "--out", os, "--only", "bump"]).status.code(),
+        exec(&["run", ps, "--out", os, "--only", "bump"])
+            .status
+            .code(),
         Some(0)
     );
     assert_eq!(
@@ -355,12 +377,18 @@ fn unusable_output_folders_are_refused_before_the_run() {
     let t = std::time::Instant::now();
     assert_refused(&["run", ps, "--out", under.to_str().unwrap()], &["--out"]);
     assert_refused(&["run", ps, "--out", ""], &["a value is required"]);
-    assert_refused(&["run", ps, "--out", file.to_str().unwrap()], &["not a folder"]);
+    assert_refused(
+        &["run", ps, "--out", file.to_str().unwrap()],
+        &["not a folder"],
+    );
     // A folder holding anything but a run's files is not replaced.
     let mine = dir.path().join("mine");
     std::fs::create_dir(&mine).expect("mkdir");
     std::fs::write(mine.join("notes.txt"), "mine").expect("write");
-    assert_refused(&["run", ps, "--out", mine.to_str().unwrap()], &["notes.txt"]);
+    assert_refused(
+        &["run", ps, "--out", mine.to_str().unwrap()],
+        &["notes.txt"],
+    );
     assert_eq!(names_in(&mine), ["notes.txt"]);
     assert!(t.elapsed().as_secs_f64() < 5.0, "refused before running");
     assert_eq!(std::fs::read_to_string(&file).expect("read"), "keep");
@@ -375,7 +403,9 @@ fn a_killed_run_leaves_the_previous_outputs_and_its_leftovers_are_cleaned() {
     let (ps, out) = (path.to_str().unwrap(), dir.path().join("out"));
     let os = out.to_str().unwrap();
     assert_eq!(
-        exec(&["run", ps, "--out", os, "--only", "bump"]).status.code(),
+        exec(&["run", ps, "--out", os, "--only", "bump"])
+            .status
+            .code(),
         Some(0)
     );
     let before = std::fs::read(out.join("bump.csv")).expect("bump.csv");
@@ -383,15 +413,28 @@ fn a_killed_run_leaves_the_previous_outputs_and_its_leftovers_are_cleaned() {
     long.settings.noise.duration_s = 400.0;
     let long_path = save(&long, dir.path(), "long.ron");
     let mut child = Command::new(BIN)
-        .args(["run", long_path.to_str().unwrap(), "--out", os, "--only", "noise"])
+        .args([
+            "run",
+            long_path.to_str().unwrap(),
+            "--out",
+            os,
+            "--only",
+            "noise",
+        ])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .expect("spawn");
     // Wait until the killed run has started writing its staging folder.
     let started = std::time::Instant::now();
-    while names_in(dir.path()).iter().all(|n| !n.contains(".partial-")) {
-        assert!(started.elapsed().as_secs() < 20, "no staging folder appeared");
+    while names_in(dir.path())
+        .iter()
+        .all(|n| !n.contains(".partial-"))
+    {
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "no staging folder appeared"
+        );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     std::thread::sleep(std::time::Duration::from_millis(300));
@@ -401,10 +444,15 @@ fn a_killed_run_leaves_the_previous_outputs_and_its_leftovers_are_cleaned() {
         names_in(&out),
         ["bump.csv", "run.json", "summary.csv", "variants.csv"]
     );
-    assert_eq!(std::fs::read(out.join("bump.csv")).expect("bump.csv"), before);
+    assert_eq!(
+        std::fs::read(out.join("bump.csv")).expect("bump.csv"),
+        before
+    );
     assert!(names_in(dir.path()).iter().any(|n| n.contains(".partial-")));
     assert_eq!(
-        exec(&["run", ps, "--out", os, "--only", "bump"]).status.code(),
+        exec(&["run", ps, "--out", os, "--only", "bump"])
+            .status
+            .code(),
         Some(0)
     );
     assert_eq!(names_in(dir.path()), ["long.ron", "out", "q.ron"]);
@@ -440,7 +488,13 @@ fn two_runs_into_one_folder_never_mix() {
             .map(|a| a.as_str().unwrap_or_default().to_string())
             .collect();
         let expected: &[&str] = if analyses == ["alg1"] {
-            &["fr_alg1.csv", "indexes.csv", "run.json", "summary.csv", "variants.csv"]
+            &[
+                "fr_alg1.csv",
+                "indexes.csv",
+                "run.json",
+                "summary.csv",
+                "variants.csv",
+            ]
         } else {
             &[
                 "bump.csv",

@@ -323,7 +323,11 @@ fn run_writes_every_file_with_its_format() {
         .find(|row| row[0] == p.settings.reference)
         .expect("reference row in indexes.csv");
     for cell in &ref_row[1..5] {
-        assert_eq!(cell.parse::<f64>().ok(), Some(1.0), "reference index {cell}");
+        assert_eq!(
+            cell.parse::<f64>().ok(),
+            Some(1.0),
+            "reference index {cell}"
+        );
     }
     for col in ["jt_comfort", "jt_roadholding", "j_comfort", "j_roadholding"] {
         assert!(idx.nums(col).iter().all(|&x| x > 0.0), "{col}");
@@ -723,7 +727,11 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
             vec!["run", g, "--out", o, "--only", ","],
             vec!["--only", "empty"],
         ),
-        ("missing --out", vec!["run", g], vec!["required", "--out <DIR>"]),
+        (
+            "missing --out",
+            vec!["run", g],
+            vec!["required", "--out <DIR>"],
+        ),
         (
             "--out without a directory",
             vec!["run", g, "--out"],

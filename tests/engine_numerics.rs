@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::Complex;
 use suspension_workbench::analysis::{
-    self, Recording, FR_OUTPUTS, FR_Z, FR_ZDD, FR_ZDEFT, FrPoint, Signal, alg1_point, noise_road,
+    self, FR_OUTPUTS, FR_Z, FR_ZDD, FR_ZDEFT, FrPoint, Recording, Signal, alg1_point, noise_road,
 };
 use suspension_workbench::model::{LinearModel, Plant, acceleration_crossover_hz};
 use suspension_workbench::project::{
@@ -254,8 +254,14 @@ fn algorithm2_passive_variants_within_1_db_of_analytic() {
             continue;
         };
         let model = Model::new(&project, v).expect("model");
-        let out = analysis::noise_test(&model, &road, &project.settings, Recording::default(), &no_cancel())
-            .expect("simulation");
+        let out = analysis::noise_test(
+            &model,
+            &road,
+            &project.settings,
+            Recording::default(),
+            &no_cancel(),
+        )
+        .expect("simulation");
         let lin = LinearModel::new(&model.plant, c);
         let mut checked = 0;
         for (k, &f) in out.alg2.f_hz.iter().enumerate() {
@@ -344,7 +350,8 @@ fn time_indexes_of_passive_variants_match_the_road_spectrum_expectation() {
     };
     let measured = |c: f64| {
         let m = Model::passive("p", Plant::new(&project.vehicles[0]), c);
-        let o = analysis::noise_test(&m, &road, s, Recording::default(), &no_cancel()).expect("sim");
+        let o =
+            analysis::noise_test(&m, &road, s, Recording::default(), &no_cancel()).expect("sim");
         (o.energy_zdd, o.energy_zdeft)
     };
     let (ref_c, ref_rh) = measured(1500.0);

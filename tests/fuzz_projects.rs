@@ -73,8 +73,16 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
                     1 => spec.range.lo,
                     2 => spec.range.hi,
                     _ => {
-                        let lo = if spec.range.lo.is_finite() { spec.range.lo } else { -1e3 };
-                        let hi = if spec.range.hi.is_finite() { spec.range.hi } else { 1e6 };
+                        let lo = if spec.range.lo.is_finite() {
+                            spec.range.lo
+                        } else {
+                            -1e3
+                        };
+                        let hi = if spec.range.hi.is_finite() {
+                            spec.range.hi
+                        } else {
+                            1e6
+                        };
                         lo + (hi - lo) * rng.random::<f64>() * 10f64.powi(rng.random_range(-3..3))
                     }
                 };
@@ -141,7 +149,10 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
                 let _ = load_str(&text, "generated.ron");
                 // Cut and splice the text: parse errors, never a panic.
                 let cut = rng.random_range(0..text.len().max(1));
-                let cut = (0..=cut).rev().find(|&i| text.is_char_boundary(i)).unwrap_or(0);
+                let cut = (0..=cut)
+                    .rev()
+                    .find(|&i| text.is_char_boundary(i))
+                    .unwrap_or(0);
                 let _ = load_str(&text[..cut], "cut.ron");
                 let _ = load_str(&format!("{}){}", &text[..cut], &text[cut..]), "spliced.ron");
             }
@@ -150,7 +161,10 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
             }
             accepted += 1;
             let est = pipeline::estimate(&p, &Analysis::ALL);
-            assert!(est.steps().is_finite() && est.output_bytes.is_finite(), "{est:?}");
+            assert!(
+                est.steps().is_finite() && est.output_bytes.is_finite(),
+                "{est:?}"
+            );
             let within = pipeline::check_budget(&est, &pipeline::budget_of(&p), true).is_ok();
             // Run the cheap ones (every third, to keep the suite quick).
             if within && est.steps() < 3e7 && k % 3 == 0 {
@@ -167,13 +181,19 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
                         }
                     }
                     Ok(Err(e)) => assert!(!e.to_string().is_empty()),
-                    Err(_) => panic!("run panicked on an accepted project:\n{}", to_ron_string(&p)),
+                    Err(_) => panic!(
+                        "run panicked on an accepted project:\n{}",
+                        to_ron_string(&p)
+                    ),
                 }
             }
         }
     }
     eprintln!("{cases} generated projects, {accepted} valid, {ran} run");
     assert_eq!(cases, 450);
-    assert!(accepted > 30, "only {accepted} of {cases} generated projects were valid");
+    assert!(
+        accepted > 30,
+        "only {accepted} of {cases} generated projects were valid"
+    );
     assert!(ran > 10, "only {ran} accepted projects ran");
 }

@@ -90,7 +90,12 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
     }
 
     check_text(&mut c, "name", &project.name, MAX_NAME_CHARS * 2);
-    check_text(&mut c, "description", &project.description, MAX_DESCRIPTION_CHARS);
+    check_text(
+        &mut c,
+        "description",
+        &project.description,
+        MAX_DESCRIPTION_CHARS,
+    );
 
     // Vehicles.
     if project.vehicles.is_empty() {
@@ -109,7 +114,12 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
     for (i, v) in project.vehicles.iter().enumerate() {
         let p = format!("vehicles[{i}]");
         check_vehicle(&mut c, &p, v);
-        check_text(&mut c, &format!("{p}.description"), &v.description, MAX_DESCRIPTION_CHARS);
+        check_text(
+            &mut c,
+            &format!("{p}.description"),
+            &v.description,
+            MAX_DESCRIPTION_CHARS,
+        );
         if !check_name(&mut c, &format!("{p}.name"), &v.name, "a vehicle") {
             // Reported; a bad name takes no part in the uniqueness check.
         } else if let Some(first) = vehicle_index.get(v.name.as_str()) {
@@ -796,7 +806,11 @@ fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)]
 /// At most the first ten names, quoted and shortened.
 fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
     let all: Vec<&str> = names.collect();
-    let mut list: Vec<String> = all.iter().take(10).map(|n| format!("\"{}\"", shown(n))).collect();
+    let mut list: Vec<String> = all
+        .iter()
+        .take(10)
+        .map(|n| format!("\"{}\"", shown(n)))
+        .collect();
     if all.len() > 10 {
         list.push(format!("and {} more", all.len() - 10));
     }
@@ -834,7 +848,10 @@ fn check_text(c: &mut Checker, path: &str, text: &str, max: usize) -> bool {
     if n > max {
         c.push(
             path,
-            format!("must be at most {max} characters, got {n} (\"{}\")", shown(text)),
+            format!(
+                "must be at most {max} characters, got {n} (\"{}\")",
+                shown(text)
+            ),
         );
         return false;
     }
