@@ -10,7 +10,7 @@ use std::process::{Command, Output, Stdio};
 
 use suspension_workbench::analysis::{self, SimError};
 use suspension_workbench::project::{
-    self, Damper, Project, examples, load_file, save_file, to_ron_string, validate,
+    self, Project, examples, load_file, save_file, to_ron_string, validate,
 };
 use suspension_workbench::sim::Model;
 use tempfile::TempDir;

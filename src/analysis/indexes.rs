@@ -43,7 +43,8 @@ pub fn band_integral(f: &[f64], y: &[f64], f1: f64, f2: f64) -> f64 {
     let (f, y) = (&f[..n], &y[..n]);
     let lo = f1.max(f[0]);
     let hi = f2.min(f[n - 1]);
-    if !(lo < hi) {
+    // Also catches a NaN limit.
+    if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
         return 0.0;
     }
     // `y` at `x` inside the grid, from the segment `[f[i], f[i + 1]]` holding it.

@@ -98,8 +98,8 @@ impl<'a> Recorder<'a> {
             0
         };
         let mut series = TimeSeries::default();
-        if keep_every > 0 {
-            let n = (outputs / keep_every + 1) as usize;
+        if let Some(kept) = outputs.checked_div(keep_every) {
+            let n = (kept + 1) as usize;
             let fail = |_| {
                 SimError::Output(format!(
                     "cannot reserve memory for {n} samples of variant '{variant}'"
