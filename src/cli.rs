@@ -225,6 +225,13 @@ fn cmd_run(a: &RunArgs) -> i32 {
                 return EXIT_FAILURE;
             }
         };
+    if let Some(what) = results.first_non_finite(&project) {
+        tell!(
+            "error: {}: {what} is not a finite number; nothing was written",
+            a.project.display()
+        );
+        return EXIT_FAILURE;
+    }
     let written = write_outputs(
         &out, &parts, &project, a, &analyses, &results, &estimate, started,
     )

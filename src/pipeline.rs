@@ -1006,6 +1006,58 @@ pub struct RunResults {
     pub tradeoff_errors: Vec<String>,
 }
 
+impl RunResults {
+    /// The first result that is not a finite number, as "variant 'x': what" (every number
+    /// the command line writes must be finite; Algorithm 1 points are checked as they are
+    /// computed, time series as they are recorded).
+    pub fn first_non_finite(&self, project: &Project) -> Option<String> {
+        let summary_ok = |t: &TimeTest| {
+            let s = &t.summary;
+            s.peak.iter().chain(&s.rms).all(|v| v.is_finite())
+                && [
+                    s.min_fn_n,
+                    s.lift_off_s,
+                    s.end_stop_s,
+                    s.zdef_min_m,
+                    s.zdef_max_m,
+                ]
+                .iter()
+                .all(|v| v.is_finite())
+        };
+        for (v, r) in project.variants.iter().zip(&self.variants) {
+            let who = &v.name;
+            if let Some(n) = &r.noise {
+                if !summary_ok(&n.test) {
+                    return Some(format!("variant '{who}': the random-road summary"));
+                }
+                if !(n.energy_zdd.is_finite() && n.energy_zdeft.is_finite()) {
+                    return Some(format!("variant '{who}': the random-road energies"));
+                }
+                if n.alg2.gain.iter().flatten().any(|g| !g.is_finite()) {
+                    return Some(format!("variant '{who}': an Algorithm 2 gain"));
+                }
+            }
+            if let Some(b) = &r.bump
+                && !summary_ok(b)
+            {
+                return Some(format!("variant '{who}': the bump summary"));
+            }
+            if r.checks
+                .iter()
+                .any(|c| c.applicable && !c.value.is_finite())
+            {
+                return Some(format!("variant '{who}': a check value"));
+            }
+        }
+        let bad_point = self
+            .tradeoff
+            .iter()
+            .flat_map(|t| &t.points)
+            .find(|p| !(p.jt_comfort.is_finite() && p.jt_roadholding.is_finite()));
+        bad_point.map(|p| format!("the trade-off point at c = {} N·s/m", p.c))
+    }
+}
+
 /// Turn what `store` holds for `project` into everything derived. Indexes are computed
 /// from complete Algorithm 1 curves and random-road tests only (the current inputs' or,
 /// failing that, the last complete ones, then marked stale); checks from the current

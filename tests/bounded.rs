@@ -527,3 +527,36 @@ fn project_files_are_size_limited_and_may_start_with_a_bom() {
     assert!(e.contains("big.ron") && e.contains("4 MiB"), "{e}");
     assert_refused(&["check", big.to_str().unwrap()], &["big.ron", "4 MiB"]);
 }
+
+/// The last guard before writing: any non-finite number in the assembled results is found
+/// and named (the command line then fails with exit 1 instead of writing an empty cell).
+#[test]
+fn a_non_finite_result_anywhere_is_named_before_writing() {
+    use suspension_workbench::runner::Analysis;
+    let p = quick();
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let clean = suspension_workbench::runner::run_project(&p, &Analysis::ALL, &|_| {}, &cancel)
+        .expect("run");
+    assert_eq!(clean.first_non_finite(&p), None);
+    let mut r = clean.clone();
+    let noise = r.variants[3].noise.as_mut().expect("noise");
+    std::sync::Arc::make_mut(noise).alg2.gain[1][5] = f64::NAN;
+    let what = r.first_non_finite(&p).expect("found");
+    assert!(
+        what.contains("skyhook") && what.contains("Algorithm 2"),
+        "{what}"
+    );
+    let mut r = clean.clone();
+    let bump = r.variants[0].bump.as_mut().expect("bump");
+    std::sync::Arc::make_mut(bump).summary.rms[1] = f64::INFINITY;
+    let what = r.first_non_finite(&p).expect("found");
+    assert!(
+        what.contains("passive-cmin") && what.contains("bump"),
+        "{what}"
+    );
+    let mut r = clean;
+    if let Some(t) = r.tradeoff.as_mut() {
+        t.points[1].jt_comfort = f64::NAN;
+    }
+    assert!(r.first_non_finite(&p).expect("found").contains("trade-off"));
+}
