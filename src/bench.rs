@@ -54,7 +54,14 @@ pub fn cmd_bench(args: &[String]) -> i32 {
         rayon::current_num_threads(),
         if quick { " (quick)" } else { "" }
     );
-    for name in ["passive-cnom", "sh-add", "skyhook", "pdd"] {
+    for name in [
+        "passive-cnom",
+        "skyhook",
+        "hybrid",
+        "sh-add",
+        "skyhook-la",
+        "pdd",
+    ] {
         match model_named(&project, name) {
             Some(m) => {
                 // The RK4 figure of a passive variant is the integrator itself; Algorithm 1
