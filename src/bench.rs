@@ -10,8 +10,15 @@ use crate::road::SineRoad;
 use crate::runner::{self, Analysis};
 use crate::sim::{Model, Simulator};
 
-/// RK4 steps per second of `model` driven by a 2 Hz sine.
+/// RK4 steps per second of `model` driven by a 2 Hz sine: the best of three runs (the
+/// figure least disturbed by the rest of the machine).
 pub fn rk4_steps_per_second(model: &Model, dt: f64, steps: u64) -> f64 {
+    (0..3)
+        .map(|_| rk4_run(model, dt, steps))
+        .fold(0.0, f64::max)
+}
+
+fn rk4_run(model: &Model, dt: f64, steps: u64) -> f64 {
     let n = (1.0 / (2.0 * dt)).round() as u64;
     let mut sim = Simulator::new(model, dt);
     let mut road = SineRoad::new(0.01, n);
@@ -43,9 +50,11 @@ fn whole_run(p: &Project) -> Result<f64, String> {
     Ok(t.elapsed().as_secs_f64())
 }
 
-/// `bench [--quick]`: prints one line per figure.
+/// `bench [--quick] [--rk4]`: prints one line per figure (`--rk4`: the integrator figures
+/// only).
 pub fn cmd_bench(args: &[String]) -> i32 {
     let quick = args.iter().any(|a| a == "--quick");
+    let rk4_only = args.iter().any(|a| a == "--rk4");
     let project = examples::default_project();
     let dt = project.settings.dt_s;
     let steps = if quick { 200_000 } else { 5_000_000 };
@@ -75,6 +84,9 @@ pub fn cmd_bench(args: &[String]) -> i32 {
             }
             None => println!("rk4 {name:<14} (variant missing from the default project)"),
         }
+    }
+    if rk4_only {
+        return 0;
     }
     let cancel = AtomicBool::new(false);
     if let Some(m) = model_named(&project, "sh-add") {
