@@ -211,7 +211,7 @@ pub fn rk4(
 struct LinearStep {
     c: f64,
     /// Columns of `[P | q0 qm q1]`, stored by column so the update vectorises.
-    cols: [[f64; 4]; 7],
+    cols: Map,
 }
 
 impl LinearStep {
@@ -234,15 +234,23 @@ impl LinearStep {
 
     #[inline(always)]
     fn apply(&self, x: &[f64; 4], z0: f64, zm: f64, z1: f64) -> [f64; 4] {
-        let v = [x[0], x[1], x[2], x[3], z0, zm, z1];
-        let mut out = [0.0; 4];
-        for (col, vj) in self.cols.iter().zip(v) {
-            for r in 0..4 {
-                out[r] += col[r] * vj;
-            }
-        }
-        out
+        apply_map(&self.cols, x, z0, zm, z1)
     }
+}
+
+/// A linear map of `[x; zr0; zr_mid; zr1]` onto a state, by column.
+type Map = [[f64; 4]; 7];
+
+/// `m·[x; z0; zm; z1]`, summed in a fixed order that keeps the chain from `x` short: the
+/// road terms do not depend on the state and are summed beside it, the four state terms
+/// are summed as a tree.
+#[inline(always)]
+fn apply_map(m: &Map, x: &[f64; 4], z0: f64, zm: f64, z1: f64) -> [f64; 4] {
+    std::array::from_fn(|r| {
+        let road = m[4][r] * z0 + m[5][r] * zm + m[6][r] * z1;
+        let state = (m[0][r] * x[0] + m[1][r] * x[1]) + (m[2][r] * x[2] + m[3][r] * x[3]);
+        state + road
+    })
 }
 
 /// The integrator state of one simulation run from rest.
