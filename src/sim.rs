@@ -138,6 +138,22 @@ fn step_table(model: &Model, dt: f64) -> Vec<LinearStep> {
         .collect()
 }
 
+/// The polynomial step, for a continuous law on a linear plant with an ideal damper.
+fn poly_step(model: &Model, dt: f64) -> Option<PolyStep> {
+    match &model.damper {
+        DamperModel::SemiActive {
+            c_min,
+            c_max,
+            law,
+            actuator_rate: None,
+            ..
+        } if model.plant.is_linear() && law.discrete_values(*c_min, *c_max).is_none() => {
+            Some(PolyStep::new(&model.plant, dt))
+        }
+        _ => None,
+    }
+}
+
 /// Everything observable at one instant.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Sample {
@@ -246,11 +262,140 @@ type Map = [[f64; 4]; 7];
 /// are summed as a tree.
 #[inline(always)]
 fn apply_map(m: &Map, x: &[f64; 4], z0: f64, zm: f64, z1: f64) -> [f64; 4] {
-    std::array::from_fn(|r| {
-        let road = m[4][r] * z0 + m[5][r] * zm + m[6][r] * z1;
-        let state = (m[0][r] * x[0] + m[1][r] * x[1]) + (m[2][r] * x[2] + m[3][r] * x[3]);
-        state + road
-    })
+    let s = state_terms(m, x);
+    std::array::from_fn(|r| s[r] + (m[4][r] * z0 + m[5][r] * zm + m[6][r] * z1))
+}
+
+#[inline(always)]
+fn add(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|r| a[r] + b[r])
+}
+
+#[inline(always)]
+fn mul(a: &[f64; 4], s: f64) -> [f64; 4] {
+    a.map(|v| v * s)
+}
+
+/// The state columns of `m` applied to `x`, summed as a tree.
+#[inline(always)]
+fn state_terms(m: &Map, x: &[f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|r| (m[0][r] * x[0] + m[1][r] * x[1]) + (m[2][r] * x[2] + m[3][r] * x[3]))
+}
+
+/// The RK4 step of a linear plant with any constant coefficient `c`, as the polynomial in
+/// `c` it is: `x' = Σ_{k=0..4} c^k·M_k·[x; zr0; zr_mid; zr1]`.
+///
+/// The right-hand side is `ẋ = (A0 + c·A1)·x + b·zr`, so each RK4 stage is a linear map of
+/// `[x; zr0; zr_mid; zr1]` whose coefficients are polynomials in `c`, one degree higher
+/// than the stage before. `M_k` are those coefficients of the final combination, computed
+/// exactly by carrying the stages through symbolically (no fit); `A0`, `A1` and `b` are read
+/// off the plant's own right-hand side. Used for the continuous laws (SH-LA, PDD), which
+/// cannot be tabulated by value.
+#[derive(Clone, Debug)]
+struct PolyStep {
+    m: [Map; 5],
+}
+
+/// A linear map whose coefficients are polynomials of degree ≤ 4 in `c`: `[degree][column]`.
+type PolyMap = [Map; 5];
+
+impl PolyStep {
+    fn new(plant: &Plant, h: f64) -> PolyStep {
+        let unit = |i: usize| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 });
+        let a0: [[f64; 4]; 4] = std::array::from_fn(|j| derivative(plant, &unit(j), 0.0, 0.0));
+        let a1: [[f64; 4]; 4] = std::array::from_fn(|j| {
+            let d = derivative(plant, &unit(j), 0.0, 1.0);
+            std::array::from_fn(|r| d[r] - a0[j][r])
+        });
+        let b = derivative(plant, &[0.0; 4], 1.0, 0.0);
+        // The stage derivative `(A0 + c·A1)·y + b·zr` for a stage state `y`, with the road
+        // sample in column `road` of the input.
+        let rhs = |y: &PolyMap, road: usize| -> PolyMap {
+            debug_assert!(y[4].iter().flatten().all(|&v| v == 0.0), "degree overflow");
+            let mut k = [[[0.0; 4]; 7]; 5];
+            for d in 0..5 {
+                for j in 0..7 {
+                    for r in 0..4 {
+                        let mut acc = 0.0;
+                        for i in 0..4 {
+                            acc += a0[i][r] * y[d][j][i];
+                            if d > 0 {
+                                acc += a1[i][r] * y[d - 1][j][i];
+                            }
+                        }
+                        k[d][j][r] = acc;
+                    }
+                }
+            }
+            for r in 0..4 {
+                k[0][road][r] += b[r];
+            }
+            k
+        };
+        let combine = |terms: &[(f64, &PolyMap)]| -> PolyMap {
+            let mut out = [[[0.0; 4]; 7]; 5];
+            for d in 0..5 {
+                for j in 0..7 {
+                    for r in 0..4 {
+                        out[d][j][r] = terms.iter().map(|(s, p)| s * p[d][j][r]).sum();
+                    }
+                }
+            }
+            out
+        };
+        let mut x = [[[0.0; 4]; 7]; 5];
+        for i in 0..4 {
+            x[0][i][i] = 1.0;
+        }
+        let k1 = rhs(&x, 4);
+        let k2 = rhs(&combine(&[(1.0, &x), (0.5 * h, &k1)]), 5);
+        let k3 = rhs(&combine(&[(1.0, &x), (0.5 * h, &k2)]), 5);
+        let k4 = rhs(&combine(&[(1.0, &x), (h, &k3)]), 6);
+        let w = h / 6.0;
+        let m = combine(&[
+            (1.0, &x),
+            (w, &k1),
+            (2.0 * w, &k2),
+            (2.0 * w, &k3),
+            (w, &k4),
+        ]);
+        // A road sample enters one stage, and only the later stages can multiply it by `c`
+        // again: `zr1` (stage 4) has degree 0, `zr_mid` (stages 2, 3) at most 2 and `zr0`
+        // (stage 1) at most 3. `apply` skips these columns, which are exactly zero.
+        for (d, md) in m.iter().enumerate() {
+            let skipped = [(6, 1), (5, 3), (4, 4)];
+            for (col, from) in skipped {
+                assert!(d < from || md[col] == [0.0; 4], "c^{d}, column {col}");
+            }
+        }
+        PolyStep { m }
+    }
+
+    /// The step with coefficient `c`: the five products `M_k·v` do not depend on `c` or on
+    /// one another (the road columns that are zero by construction are skipped), then the
+    /// polynomial in `c`.
+    #[inline(always)]
+    fn apply(&self, x: &[f64; 4], z0: f64, zm: f64, z1: f64, c: f64) -> [f64; 4] {
+        let m = &self.m;
+        let t0 = apply_map(&m[0], x, z0, zm, z1);
+        let t1 = add(
+            state_terms(&m[1], x),
+            add(mul(&m[1][4], z0), mul(&m[1][5], zm)),
+        );
+        let t2 = add(
+            state_terms(&m[2], x),
+            add(mul(&m[2][4], z0), mul(&m[2][5], zm)),
+        );
+        let t3 = add(state_terms(&m[3], x), mul(&m[3][4], z0));
+        let t4 = state_terms(&m[4], x);
+        // `(t0 + c·t1 + c²·t2) + c³·(t3 + c·t4)`: the powers of `c` are formed beside the
+        // products, which leaves three multiply-add levels after `c` instead of Horner's four
+        // (`c` comes last: the controller decides it from the same state).
+        let c2 = c * c;
+        let c3 = c2 * c;
+        let low = add(add(t0, mul(&t1, c)), mul(&t2, c2));
+        add(low, mul(&add(t3, mul(&t4, c)), c3))
+    }
 }
 
 /// The integrator state of one simulation run from rest.
@@ -271,6 +416,9 @@ pub struct Simulator<'a> {
     table: Vec<LinearStep>,
     /// Entry of `table` for the coefficient applied now.
     current: Option<usize>,
+    /// The step for any coefficient, when the law is continuous on a linear plant without
+    /// damper dynamics.
+    poly: Option<Box<PolyStep>>,
 }
 
 impl<'a> Simulator<'a> {
@@ -295,6 +443,7 @@ impl<'a> Simulator<'a> {
             step: 0,
             table: Vec::new(),
             current: None,
+            poly: poly_step(model, dt).map(Box::new),
         }
         .with_table(step_table(model, dt))
     }
@@ -322,6 +471,7 @@ impl<'a> Simulator<'a> {
             None => {
                 self.x = match self.current {
                     Some(i) => self.table[i].apply(&self.x, zr0, zr_mid, zr1),
+                    None if let Some(p) = &self.poly => p.apply(&self.x, zr0, zr_mid, zr1, self.c),
                     None => rk4(
                         &self.model.plant,
                         self.dt,
@@ -486,6 +636,47 @@ mod tests {
                 "{rate} Hz: {} samples in 10 s",
                 sim.ctrl_samples
             );
+        }
+    }
+
+    #[test]
+    fn polynomial_step_is_the_rk4_step() {
+        for preset in [Preset::MotorcycleFront, Preset::Car] {
+            let plant = Plant::new(&preset.vehicle());
+            let h = 1e-4;
+            let p = PolyStep::new(&plant, h);
+            let states = [
+                [0.0; 4],
+                [0.01, -0.3, 0.004, 1.2],
+                [-0.02, 0.7, 0.011, -2.5],
+            ];
+            for c in [0.0, 1.0, 250.0, 900.0, 2600.0, 4300.0, 8000.0] {
+                for x in &states {
+                    for (z0, zm, z1) in [(0.0, 0.0, 0.0), (0.002, 0.0025, 0.003)] {
+                        let a = p.apply(x, z0, zm, z1, c);
+                        let b = rk4(&plant, h, x, z0, zm, z1, c);
+                        let scale = b.iter().chain(x).fold(1e-3_f64, |m, v| m.max(v.abs()));
+                        for i in 0..4 {
+                            assert!(
+                                (a[i] - b[i]).abs() <= 1e-12 * scale,
+                                "{preset:?} c={c} x={x:?} i={i}: {} vs {}",
+                                a[i],
+                                b[i]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn continuous_laws_use_the_polynomial_step() {
+        let p = crate::project::examples::default_project();
+        for (name, poly) in [("pdd", true), ("skyhook-la", true), ("skyhook", false)] {
+            let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
+            let sim = Simulator::new(&m, 1e-4);
+            assert_eq!(sim.poly.is_some(), poly, "{name}");
         }
     }
 
