@@ -89,15 +89,17 @@ pub fn cmd_bench(args: &[String]) -> i32 {
         return 0;
     }
     let cancel = AtomicBool::new(false);
-    if let Some(m) = model_named(&project, "sh-add") {
-        let t = Instant::now();
-        match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
-            Ok(_) => println!(
-                "alg1 sh-add, {} points      {:>8.3} s",
-                project.settings.sine_sweep.points,
-                t.elapsed().as_secs_f64()
-            ),
-            Err(e) => println!("alg1 sh-add failed: {e}"),
+    for name in ["sh-add", "pdd"] {
+        if let Some(m) = model_named(&project, name) {
+            let t = Instant::now();
+            match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
+                Ok(_) => println!(
+                    "alg1 {name:<6}, {} points      {:>8.3} s",
+                    project.settings.sine_sweep.points,
+                    t.elapsed().as_secs_f64()
+                ),
+                Err(e) => println!("alg1 {name} failed: {e}"),
+            }
         }
     }
     if let Some(m) = model_named(&project, "passive-cnom") {
