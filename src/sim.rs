@@ -219,6 +219,37 @@ pub fn rk4(
     std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
+/// RK4 of the plant with the coefficient as a fifth state, `ċ = 2π·f_act·(c_ref - c)`:
+/// `damper` is `(c, c_ref, 2π·f_act)`, `road` the road at the start, middle and end of the
+/// step. Returns the state and the coefficient at the end of the step. Out of line and by
+/// value, so the stepping loops keep their state in registers.
+#[inline(never)]
+fn rk4_with_actuator(
+    plant: &Plant,
+    h: f64,
+    x: &[f64; 4],
+    damper: (f64, f64, f64),
+    road: (f64, f64, f64),
+) -> ([f64; 4], f64) {
+    let (c0, cr, rate) = damper;
+    let (zr0, zr_mid, zr1) = road;
+    let d1 = rate * (cr - c0);
+    let k1 = derivative(plant, x, zr0, c0);
+    let c2 = c0 + 0.5 * h * d1;
+    let d2 = rate * (cr - c2);
+    let k2 = derivative(plant, &axpy(x, &k1, 0.5 * h), zr_mid, c2);
+    let c3 = c0 + 0.5 * h * d2;
+    let d3 = rate * (cr - c3);
+    let k3 = derivative(plant, &axpy(x, &k2, 0.5 * h), zr_mid, c3);
+    let c4 = c0 + h * d3;
+    let d4 = rate * (cr - c4);
+    let k4 = derivative(plant, &axpy(x, &k3, h), zr1, c4);
+    (
+        std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])),
+        c0 + h / 6.0 * (d1 + 2.0 * d2 + 2.0 * d3 + d4),
+    )
+}
+
 /// The RK4 step of a linear plant with a fixed coefficient, as the affine map it is:
 /// `x' = P·x + q0·zr0 + qm·zr_mid + q1·zr1`. Built by applying `rk4` itself to unit vectors,
 /// so it is the same integrator, evaluated with 28 multiply-adds instead of four
@@ -343,9 +374,10 @@ impl PolyStep {
             }
             out
         };
+        // The step's input itself: `x` in the first four columns, degree 0.
         let mut x = [[[0.0; 4]; 7]; 5];
-        for i in 0..4 {
-            x[0][i][i] = 1.0;
+        for (i, col) in x[0].iter_mut().take(4).enumerate() {
+            col[i] = 1.0;
         }
         let k1 = rhs(&x, 4);
         let k2 = rhs(&combine(&[(1.0, &x), (0.5 * h, &k1)]), 5);
@@ -423,6 +455,7 @@ pub struct Simulator<'a> {
 
 impl<'a> Simulator<'a> {
     /// Start from static equilibrium at rest with time step `dt`.
+    #[inline(always)]
     pub fn new(model: &'a Model, dt: f64) -> Simulator<'a> {
         let (c, ctrl_period) = match model.damper {
             DamperModel::Passive { c } => (c, None),
@@ -448,6 +481,7 @@ impl<'a> Simulator<'a> {
         .with_table(step_table(model, dt))
     }
 
+    #[inline(always)]
     fn with_table(mut self, table: Vec<LinearStep>) -> Self {
         self.table = table;
         self.current = self.lookup(self.c);
@@ -483,11 +517,21 @@ impl<'a> Simulator<'a> {
                     ),
                 };
             }
-            Some(rate) => self.rk4_with_actuator(rate, zr0, zr_mid, zr1),
+            Some(rate) => {
+                let x = self.x;
+                (self.x, self.c) = rk4_with_actuator(
+                    &self.model.plant,
+                    self.dt,
+                    &x,
+                    (self.c, self.c_ref, rate),
+                    (zr0, zr_mid, zr1),
+                );
+            }
         }
         self.step += 1;
     }
 
+    #[inline(always)]
     fn lookup(&self, c: f64) -> Option<usize> {
         self.table.iter().position(|e| e.c == c)
     }
@@ -537,29 +581,6 @@ impl<'a> Simulator<'a> {
         actuator_rate
     }
 
-    /// RK4 of the plant with the coefficient as a fifth state, `ċ = 2π·f_act·(c_ref - c)`.
-    fn rk4_with_actuator(&mut self, rate: f64, zr0: f64, zr_mid: f64, zr1: f64) {
-        let plant = &self.model.plant;
-        let h = self.dt;
-        let x = self.x;
-        let (c0, cr) = (self.c, self.c_ref);
-        let d1 = rate * (cr - c0);
-        let k1 = derivative(plant, &x, zr0, c0);
-        let c2 = c0 + 0.5 * h * d1;
-        let d2 = rate * (cr - c2);
-        let k2 = derivative(plant, &axpy(&x, &k1, 0.5 * h), zr_mid, c2);
-        let c3 = c0 + 0.5 * h * d2;
-        let d3 = rate * (cr - c3);
-        let k3 = derivative(plant, &axpy(&x, &k2, 0.5 * h), zr_mid, c3);
-        let c4 = c0 + h * d3;
-        let d4 = rate * (cr - c4);
-        let k4 = derivative(plant, &axpy(&x, &k3, h), zr1, c4);
-        for i in 0..4 {
-            self.x[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        self.c = c0 + h / 6.0 * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
-    }
-
     /// Everything observable now, for road height `zr` (the `zr1` of the last step).
     #[inline(always)]
     pub fn sample(&self, zr: f64) -> Sample {
@@ -589,18 +610,30 @@ impl<'a> Simulator<'a> {
     }
 
     /// Cancellation and divergence, now.
+    ///
+    /// Inlined, with the error built out of line: nothing in a stepping loop takes the
+    /// simulator's address, so its state can stay in registers.
+    #[inline(always)]
     pub fn check_now(&self, cancel: &AtomicBool) -> Result<(), SimError> {
         if cancel.load(Ordering::Relaxed) {
             return Err(SimError::Cancelled);
         }
-        if !(self.x.iter().all(|v| v.is_finite()) && self.c.is_finite()) {
-            return Err(SimError::Diverged {
-                variant: self.model.name.clone(),
-                t_s: self.time(),
-                during: String::new(),
-            });
+        let [z, z_dot, zt, zt_dot] = self.x;
+        let finite = [z, z_dot, zt, zt_dot, self.c].map(f64::is_finite);
+        if finite != [true; 5] {
+            return Err(diverged(&self.model.name, self.time()));
         }
         Ok(())
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn diverged(variant: &str, t_s: f64) -> SimError {
+    SimError::Diverged {
+        variant: variant.to_string(),
+        t_s,
+        during: String::new(),
     }
 }
 
