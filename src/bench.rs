@@ -94,8 +94,8 @@ pub fn cmd_bench(args: &[String]) -> i32 {
             let t = Instant::now();
             match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
                 Ok(_) => println!(
-                    "alg1 {name:<6}, {} points      {:>8.3} s",
-                    project.settings.sine_sweep.points,
+                    "alg1 {:<22} {:>8.3} s",
+                    format!("{name}, {} points", project.settings.sine_sweep.points),
                     t.elapsed().as_secs_f64()
                 ),
                 Err(e) => println!("alg1 {name} failed: {e}"),
