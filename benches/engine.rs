@@ -1,5 +1,6 @@
 //! `cargo bench`: the same figures as `suspension-workbench bench`.
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
-    std::process::exit(suspension_workbench::bench::cmd_bench(quick));
+    let rk4 = std::env::args().any(|a| a == "--rk4");
+    std::process::exit(suspension_workbench::bench::cmd_bench(quick, rk4));
 }

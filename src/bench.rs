@@ -11,8 +11,15 @@ use crate::road::SineRoad;
 use crate::runner::{self, Analysis};
 use crate::sim::{Model, Simulator};
 
-/// RK4 steps per second of `model` driven by a 2 Hz sine.
+/// RK4 steps per second of `model` driven by a 2 Hz sine: the best of three runs (the
+/// figure least disturbed by the rest of the machine).
 pub fn rk4_steps_per_second(model: &Model, dt: f64, steps: u64) -> f64 {
+    (0..3)
+        .map(|_| rk4_run(model, dt, steps))
+        .fold(0.0, f64::max)
+}
+
+fn rk4_run(model: &Model, dt: f64, steps: u64) -> f64 {
     let n = (1.0 / (2.0 * dt)).round() as u64;
     let mut sim = Simulator::new(model, dt);
     let mut road = SineRoad::new(0.01, n);
@@ -44,8 +51,9 @@ fn whole_run(p: &Project) -> Result<f64, String> {
     Ok(t.elapsed().as_secs_f64())
 }
 
-/// `bench [--quick]`: prints one line per figure.
-pub fn cmd_bench(quick: bool) -> i32 {
+/// `bench [--quick] [--rk4]`: prints one line per figure (`--rk4`: the integrator figures
+/// only).
+pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
     let project = examples::default_project();
     let dt = project.settings.dt_s;
     let steps = if quick { 200_000 } else { 5_000_000 };
@@ -54,7 +62,14 @@ pub fn cmd_bench(quick: bool) -> i32 {
         rayon::current_num_threads(),
         if quick { " (quick)" } else { "" }
     );
-    for name in ["passive-cnom", "sh-add", "skyhook", "pdd"] {
+    for name in [
+        "passive-cnom",
+        "skyhook",
+        "hybrid",
+        "sh-add",
+        "skyhook-la",
+        "pdd",
+    ] {
         match model_named(&project, name) {
             Some(m) => {
                 // The RK4 figure of a passive variant is the integrator itself; Algorithm 1
@@ -69,16 +84,21 @@ pub fn cmd_bench(quick: bool) -> i32 {
             None => crate::cli::say!("rk4 {name:<14} (variant missing from the default project)"),
         }
     }
+    if rk4_only {
+        return 0;
+    }
     let cancel = AtomicBool::new(false);
-    if let Some(m) = model_named(&project, "sh-add") {
-        let t = Instant::now();
-        match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
-            Ok(_) => crate::cli::say!(
-                "alg1 sh-add, {} points      {:>8.3} s",
-                project.settings.sine_sweep.points,
-                t.elapsed().as_secs_f64()
-            ),
-            Err(e) => crate::cli::say!("alg1 sh-add failed: {e}"),
+    for name in ["sh-add", "pdd"] {
+        if let Some(m) = model_named(&project, name) {
+            let t = Instant::now();
+            match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
+                Ok(_) => crate::cli::say!(
+                    "alg1 {:<22} {:>8.3} s",
+                    format!("{name}, {} points", project.settings.sine_sweep.points),
+                    t.elapsed().as_secs_f64()
+                ),
+                Err(e) => crate::cli::say!("alg1 {name} failed: {e}"),
+            }
         }
     }
     if let Some(m) = model_named(&project, "passive-cnom") {

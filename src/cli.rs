@@ -66,6 +66,9 @@ enum Command {
         /// Smaller problem sizes (a few seconds).
         #[arg(long)]
         quick: bool,
+        /// Only the integrator figures (RK4 steps per second of every stepping path).
+        #[arg(long)]
+        rk4: bool,
     },
 }
 
@@ -164,7 +167,7 @@ pub fn run(args: &[String]) -> i32 {
     match cli.command {
         Command::Run(a) => cmd_run(&a),
         Command::Check(a) => cmd_check(&a),
-        Command::Bench { quick } => crate::bench::cmd_bench(quick),
+        Command::Bench { quick, rk4 } => crate::bench::cmd_bench(quick, rk4),
     }
 }
 
