@@ -173,62 +173,70 @@ pub fn run_project_to(
         )]));
     }
     let roads = Roads::default();
-    let mut timings = Vec::new();
-    let groups: [&[Analysis]; 4] = [
-        &[Analysis::Alg1],
-        &[Analysis::Tradeoff],
-        &[Analysis::Noise, Analysis::Alg2],
-        &[Analysis::Bump],
-    ];
-    for group in groups {
-        let mut jobs: Vec<&Job> = plan
-            .jobs
-            .iter()
-            .filter(|j| group.contains(&j.group))
-            .collect();
-        let wanted = group.iter().any(|a| analyses.contains(a));
-        if jobs.is_empty() && !wanted {
-            continue;
-        }
-        let t = Instant::now();
-        jobs.sort_by(|a, b| b.cost_steps.total_cmp(&a.cost_steps));
-        let counter = Counter {
-            analysis: group[0],
-            done: AtomicUsize::new(0),
-            total: jobs.len(),
-            report,
-        };
-        let outputs = jobs
-            .par_iter()
-            .map(|j| {
-                let o = match (sink_for, &j.work) {
-                    (Some(make), Work::Noise { .. } | Work::Bump { .. }) => match make(j) {
-                        Ok(mut sink) => {
-                            let rec = Recording {
-                                keep: false,
-                                sink: Some(sink.as_mut()),
-                            };
-                            j.run_recording(&roads, rec, cancel)
-                        }
-                        Err(message) => Err(JobError {
-                            what: j.label(),
-                            error: SimError::Output(message),
-                        }),
-                    },
-                    _ => j.run(&roads, cancel),
-                };
-                counter.tick(j.variant.as_deref().unwrap_or("passive sweep"));
-                o
-            })
-            .collect::<Vec<_>>();
-        for o in outputs {
-            store.insert(o.map_err(|e| match e.error {
-                SimError::Cancelled => RunError::Sim(SimError::Cancelled),
-                _ => RunError::Job(e),
-            })?);
-        }
-        timings.push((group[0], t.elapsed().as_secs_f64()));
+    // One pool for every job, the longest first, so that no analysis waits for the tail
+    // of another. A time test that streams its rows to a file costs about twice its steps.
+    let weight = |j: &Job| match (&j.work, sink_for.is_some()) {
+        (Work::Noise { .. } | Work::Bump { .. }, true) => 2.0 * j.cost_steps,
+        _ => j.cost_steps,
+    };
+    let mut jobs: Vec<&Job> = plan.jobs.iter().collect();
+    jobs.sort_by(|a, b| weight(b).total_cmp(&weight(a)));
+    let groups: Vec<Analysis> = Analysis::ALL
+        .into_iter()
+        .filter(|g| jobs.iter().any(|j| j.group == *g))
+        .collect();
+    let started = Instant::now();
+    let counters: Vec<(Counter, std::sync::Mutex<f64>)> = groups
+        .iter()
+        .map(|&g| {
+            let counter = Counter {
+                analysis: g,
+                done: AtomicUsize::new(0),
+                total: jobs.iter().filter(|j| j.group == g).count(),
+                report,
+            };
+            (counter, std::sync::Mutex::new(0.0))
+        })
+        .collect();
+    let outputs = jobs
+        .par_iter()
+        .map(|j| {
+            let o = match (sink_for, &j.work) {
+                (Some(make), Work::Noise { .. } | Work::Bump { .. }) => match make(j) {
+                    Ok(mut sink) => {
+                        let rec = Recording {
+                            keep: false,
+                            sink: Some(sink.as_mut()),
+                        };
+                        j.run_recording(&roads, rec, cancel)
+                    }
+                    Err(message) => Err(JobError {
+                        what: j.label(),
+                        error: SimError::Output(message),
+                    }),
+                },
+                _ => j.run(&roads, cancel),
+            };
+            if let Some((c, finished)) = counters.iter().find(|(c, _)| c.analysis == j.group) {
+                c.tick(j.variant.as_deref().unwrap_or("passive sweep"));
+                let t = started.elapsed().as_secs_f64();
+                let mut f = finished.lock().unwrap_or_else(|e| e.into_inner());
+                *f = f.max(t);
+            }
+            o
+        })
+        .collect::<Vec<_>>();
+    for o in outputs {
+        store.insert(o.map_err(|e| match e.error {
+            SimError::Cancelled => RunError::Sim(SimError::Cancelled),
+            _ => RunError::Job(e),
+        })?);
     }
+    // When each analysis's last job finished, s since the start (they run together).
+    let timings = counters
+        .iter()
+        .map(|(c, f)| (c.analysis, *f.lock().unwrap_or_else(|e| e.into_inner())))
+        .collect();
     let mut results = pipeline::assemble(project, &store);
     results.timings = timings;
     Ok(results)
