@@ -17,7 +17,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::analysis::alg1;
 use crate::outdir::{OutDir, PartFiles};
 use crate::output;
-use crate::pipeline::{self, WorkEstimate};
+use crate::pipeline::{self, ResultKind, WorkEstimate};
 use crate::project::{self, Project, WorkBudget};
 use crate::runner::{self, Analysis, Progress, RunError, RunResults};
 
@@ -204,6 +204,21 @@ fn cmd_run(a: &RunArgs) -> i32 {
     };
     let cancel = AtomicBool::new(false);
     let started = Instant::now();
+    let want = |x: Analysis| analyses.contains(&x);
+    let series: Vec<(ResultKind, &str)> = [
+        (ResultKind::Bump, "bump.csv", want(Analysis::Bump)),
+        (ResultKind::Noise, "noise.csv", want(Analysis::Noise)),
+    ]
+    .into_iter()
+    .filter(|s| s.2)
+    .map(|(k, n, _)| (k, n))
+    .collect();
+    let kinds: Vec<ResultKind> = series.iter().map(|s| s.0).collect();
+    let parts = PartFiles::new(out.staging(), &project, &kinds);
+    // A time-series file is joined from its parts as soon as its last job is done, while
+    // the other jobs still compute.
+    let (done_tx, done_rx) = std::sync::mpsc::channel::<ResultKind>();
+    let done_tx = std::sync::Mutex::new(Some(done_tx));
     let report = |p: &Progress| {
         if p.done == p.total {
             tell!(
@@ -212,22 +227,47 @@ fn cmd_run(a: &RunArgs) -> i32 {
                 p.total,
                 started.elapsed().as_secs_f64()
             );
+            let kind = match p.analysis {
+                Analysis::Bump => Some(ResultKind::Bump),
+                Analysis::Noise => Some(ResultKind::Noise),
+                _ => None,
+            };
+            if let (Some(k), Ok(tx)) = (kind, done_tx.lock())
+                && let Some(tx) = tx.as_ref()
+            {
+                let _ = tx.send(k);
+            }
         }
     };
-    let parts = PartFiles::new(out.staging(), &project);
     let sink_for = |job: &pipeline::Job| parts.sink_for(job);
-    let results =
-        match runner::run_project_to(&project, &analyses, Some(&sink_for), &report, &cancel) {
-            Ok(r) => r,
-            Err(RunError::Invalid(issues)) => {
-                let list: Vec<String> = issues.iter().map(|i| format!("  {i}")).collect();
-                return bad_input(&format!("{}:\n{}", a.project.display(), list.join("\n")));
+    let (run, joined) = std::thread::scope(|scope| {
+        let joiner = scope.spawn(|| {
+            let mut joined = Vec::new();
+            for kind in done_rx {
+                if let Some((_, name)) = series.iter().find(|s| s.0 == kind) {
+                    joined.push((kind, parts.join(kind, &out.staging().join(name))));
+                }
             }
-            Err(e) => {
-                tell!("error: {}: {e}", a.project.display());
-                return EXIT_FAILURE;
-            }
-        };
+            joined
+        });
+        let run = runner::run_project_to(&project, &analyses, Some(&sink_for), &report, &cancel);
+        // Dropping the sender ends the joiner.
+        if let Ok(mut tx) = done_tx.lock() {
+            tx.take();
+        }
+        (run, joiner.join().unwrap_or_default())
+    });
+    let results = match run {
+        Ok(r) => r,
+        Err(RunError::Invalid(issues)) => {
+            let list: Vec<String> = issues.iter().map(|i| format!("  {i}")).collect();
+            return bad_input(&format!("{}:\n{}", a.project.display(), list.join("\n")));
+        }
+        Err(e) => {
+            tell!("error: {}: {e}", a.project.display());
+            return EXIT_FAILURE;
+        }
+    };
     if let Some(what) = results.first_non_finite(&project) {
         tell!(
             "error: {}: {what} is not a finite number; nothing was written",
@@ -235,10 +275,21 @@ fn cmd_run(a: &RunArgs) -> i32 {
         );
         return EXIT_FAILURE;
     }
-    let written = write_outputs(
-        &out, &parts, &project, a, &analyses, &results, &estimate, started,
-    )
-    .and_then(|n| out.commit().map(|()| n));
+    let mut written = Ok(0);
+    for (kind, name) in &series {
+        written = match joined.iter().find(|j| j.0 == *kind) {
+            Some((_, r)) => r.clone(),
+            None => parts.join(*kind, &out.staging().join(name)),
+        }
+        .map(|()| 0);
+        if written.is_err() {
+            break;
+        }
+    }
+    let written = written
+        .and_then(|_| write_outputs(&out, &project, a, &analyses, &results, &estimate, started))
+        .map(|n| n + series.len())
+        .and_then(|n| out.commit().map(|()| n));
     match written {
         Ok(n) => {
             tell!(
@@ -255,12 +306,10 @@ fn cmd_run(a: &RunArgs) -> i32 {
     }
 }
 
-/// Every output file into the staging folder: the small tables, the streamed time series
-/// joined in project order, then `run.json` (the completion marker). Returns the count.
-#[allow(clippy::too_many_arguments)]
+/// The tables into the staging folder, then `run.json` (the completion marker). Returns
+/// the count.
 fn write_outputs(
     out: &OutDir,
-    parts: &PartFiles,
     project: &Project,
     a: &RunArgs,
     analyses: &[Analysis],
@@ -289,23 +338,9 @@ fn write_outputs(
     for (name, body) in &files {
         out.write(name, body.as_bytes())?;
     }
-    let mut count = files.len();
-    for (name, kind) in [
-        ("bump.csv", pipeline::ResultKind::Bump),
-        ("noise.csv", pipeline::ResultKind::Noise),
-    ] {
-        let wanted = match kind {
-            pipeline::ResultKind::Bump => want(Analysis::Bump),
-            _ => want(Analysis::Noise),
-        };
-        if wanted {
-            parts.join(kind, &out.staging().join(name))?;
-            count += 1;
-        }
-    }
     let json = run_json(project, &a.project, analyses, results, estimate, started);
     out.write("run.json", json.as_bytes())?;
-    Ok(count + 1)
+    Ok(files.len() + 1)
 }
 
 fn run_json(

@@ -179,6 +179,7 @@ fn remove_stale(parent: &Path, name: &str) {
 pub struct PartFiles {
     dir: PathBuf,
     variants: Vec<String>,
+    kinds: Vec<ResultKind>,
 }
 
 fn kind_tag(kind: ResultKind) -> &'static str {
@@ -189,10 +190,12 @@ fn kind_tag(kind: ResultKind) -> &'static str {
 }
 
 impl PartFiles {
-    pub fn new(dir: &Path, project: &Project) -> PartFiles {
+    /// Part files in `dir` for the time tests in `kinds` (the files the run writes).
+    pub fn new(dir: &Path, project: &Project, kinds: &[ResultKind]) -> PartFiles {
         PartFiles {
             dir: dir.to_path_buf(),
             variants: project.variants.iter().map(|v| v.name.clone()).collect(),
+            kinds: kinds.to_vec(),
         }
     }
 
@@ -200,12 +203,16 @@ impl PartFiles {
         self.dir.join(format!(".{}-{index}.part", kind_tag(kind)))
     }
 
-    /// The sink of a time-test job: its variant's rows, written as they are produced.
-    pub fn sink_for(&self, job: &Job) -> Result<Box<dyn SampleSink + Send>, String> {
+    /// The sink of a time-test job: its variant's rows, written as they are produced
+    /// (`None` when its file is not written).
+    pub fn sink_for(&self, job: &Job) -> Result<Option<Box<dyn SampleSink + Send>>, String> {
         let kind = match job.work {
             Work::Bump { .. } => ResultKind::Bump,
             _ => ResultKind::Noise,
         };
+        if !self.kinds.contains(&kind) {
+            return Ok(None);
+        }
         let name = job.variant.as_deref().unwrap_or("");
         let index = self
             .variants
@@ -214,10 +221,10 @@ impl PartFiles {
             .ok_or_else(|| format!("no variant named '{name}'"))?;
         let path = self.path(kind, index);
         let file = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(Box::new(PartSink {
+        Ok(Some(Box::new(PartSink {
             rows: Some(TimeRows::new(BufWriter::with_capacity(1 << 16, file), name)),
             path,
-        }))
+        })))
     }
 
     /// Join the parts of `kind` in project order under one header into `dest`, removing

@@ -147,11 +147,12 @@ pub fn run_project(
 }
 
 /// Makes the sink a time-test job streams its samples to (the command line's CSV part
-/// files); `Err` stops the run.
-pub type SinkFor<'a> = &'a (dyn Fn(&Job) -> Result<Box<dyn SampleSink + Send>, String> + Sync);
+/// files); `None`: the samples are not wanted; `Err` stops the run.
+pub type SinkFor<'a> =
+    &'a (dyn Fn(&Job) -> Result<Option<Box<dyn SampleSink + Send>>, String> + Sync);
 
-/// [`run_project`] with the time series streamed to `sink_for` (and not kept in memory)
-/// when given. Refuses a project whose work estimate exceeds its budget.
+/// [`run_project`] with the time series streamed to `sink_for` when given (and then not
+/// kept in memory). Refuses a project whose work estimate exceeds its budget.
 pub fn run_project_to(
     project: &Project,
     analyses: &[Analysis],
@@ -206,7 +207,7 @@ pub fn run_project_to(
                     Ok(mut sink) => {
                         let rec = Recording {
                             keep: false,
-                            sink: Some(sink.as_mut()),
+                            sink: sink.as_deref_mut().map(|s| s as &mut dyn SampleSink),
                         };
                         j.run_recording(&roads, rec, cancel)
                     }

@@ -80,50 +80,59 @@ pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
 /// Running variance and excitation-bin DFT of the road and the four outputs.
 ///
 /// Plain sums are enough here: every signal oscillates about the static equilibrium, so
-/// `Σy²/n - mean²` loses no significant digits.
+/// `Σy²/n - mean²` loses no significant digits. The road and the outputs are kept apart so
+/// that the four outputs update as one 4-wide vector.
 struct Window {
     n: f64,
-    sum: [f64; 5],
-    sumsq: [f64; 5],
-    re: [f64; 5],
-    im: [f64; 5],
+    /// Sum, sum of squares, cosine and sine sums of the road.
+    road: [f64; 4],
+    sum: [f64; 4],
+    sumsq: [f64; 4],
+    re: [f64; 4],
+    im: [f64; 4],
 }
 
 impl Window {
     fn new() -> Window {
         Window {
             n: 0.0,
-            sum: [0.0; 5],
-            sumsq: [0.0; 5],
-            re: [0.0; 5],
-            im: [0.0; 5],
+            road: [0.0; 4],
+            sum: [0.0; 4],
+            sumsq: [0.0; 4],
+            re: [0.0; 4],
+            im: [0.0; 4],
         }
     }
 
-    fn variance(&self, i: usize) -> f64 {
-        let mean = self.sum[i] / self.n;
-        self.sumsq[i] / self.n - mean * mean
-    }
-
-    /// `y = [zr, z, z̈, zdeft, zdef]`; `(s, c)` the sine and cosine of the excitation phase.
+    /// Road height `zr`, outputs `y = [z, z̈, zdeft, zdef]`; `(s, c)` the sine and cosine
+    /// of the excitation phase.
     #[inline(always)]
-    fn push(&mut self, y: [f64; 5], s: f64, c: f64) {
+    fn push(&mut self, zr: f64, y: [f64; 4], s: f64, c: f64) {
         self.n += 1.0;
-        for (i, yi) in y.into_iter().enumerate() {
-            self.sum[i] += yi;
-            self.sumsq[i] += yi * yi;
-            self.re[i] += yi * c;
-            self.im[i] -= yi * s;
+        self.road[0] += zr;
+        self.road[1] += zr * zr;
+        self.road[2] += zr * c;
+        self.road[3] -= zr * s;
+        for i in 0..4 {
+            self.sum[i] += y[i];
+            self.sumsq[i] += y[i] * y[i];
+            self.re[i] += y[i] * c;
+            self.im[i] -= y[i] * s;
         }
     }
 
     fn point(&self, f_hz: f64) -> FrPoint {
-        let power = |i: usize| self.re[i] * self.re[i] + self.im[i] * self.im[i];
+        let var = |sum: f64, sumsq: f64| {
+            let mean = sum / self.n;
+            sumsq / self.n - mean * mean
+        };
+        let road_var = var(self.road[0], self.road[1]);
+        let road_power = self.road[2] * self.road[2] + self.road[3] * self.road[3];
         let mut variance_gain = [0.0; 4];
         let mut first_harmonic = [0.0; 4];
         for o in 0..FR_OUTPUTS.len() {
-            variance_gain[o] = self.variance(o + 1) / self.variance(0);
-            first_harmonic[o] = power(o + 1) / power(0);
+            variance_gain[o] = var(self.sum[o], self.sumsq[o]) / road_var;
+            first_harmonic[o] = (self.re[o] * self.re[o] + self.im[o] * self.im[o]) / road_power;
         }
         FrPoint {
             f_hz,
@@ -169,6 +178,35 @@ fn integrated_point(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<FrPoint, SimError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { integrated_point_avx2(model, settings, f_hz, cancel) };
+    }
+    integrated_point_body(model, settings, f_hz, cancel)
+}
+
+/// The same loop compiled for AVX2, so the 4-row updates of the step use 256-bit vectors.
+/// Rust never contracts `a * b + c` into a fused multiply-add, so the results are
+/// bit-identical to the baseline build's.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn integrated_point_avx2(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    integrated_point_body(model, settings, f_hz, cancel)
+}
+
+#[inline(always)]
+fn integrated_point_body(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
     let s = &settings.sine_sweep;
     let n = steps_per_period(settings.dt_s, f_hz);
     let h = 1.0 / (f_hz * n as f64);
@@ -185,7 +223,7 @@ fn integrated_point(
         sim.step(z0, zm, z1);
         let p = sim.sample(z1);
         let (sn, cs) = road.phase();
-        w.push([z1, p.z, p.z_ddot, p.zdeft(), p.zdef()], sn, cs);
+        w.push(z1, [p.z, p.z_ddot, p.zdeft(), p.zdef()], sn, cs);
         sim.check(cancel)?;
     }
     sim.check_now(cancel)?;
@@ -223,7 +261,7 @@ fn exact_point(model: &Model, c: f64, settings: &Settings, f_hz: f64) -> FrPoint
         let zr = amp * x[4];
         let xs = x.fixed_rows::<4>(0);
         let y = lin.c * xs + lin.d * zr;
-        win.push([zr, y[0], y[1], y[2], y[3]], x[4], x[5]);
+        win.push(zr, [y[0], y[1], y[2], y[3]], x[4], x[5]);
     }
     win.point(f_hz)
 }

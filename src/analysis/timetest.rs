@@ -365,7 +365,8 @@ fn noise_run(
     let steps = road.steps() as u64;
     let skip = ((n.skip_s / dt).round() as u64).min(steps);
     let (len, bins) = welch_size(dt, settings);
-    let mut welch = StreamingWelch::<5>::new(len, bins);
+    // [zr, z, z̈, zt]; the spectra of zdeft = zt - zr and zdef = z - zt follow from theirs.
+    let mut welch = StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]);
     let mut sim = Simulator::new(model, dt);
     let mut out = Recorder::new(&model.name, dt, steps, rec)?;
     let mut window = SummaryAcc::new(model);
@@ -383,7 +384,7 @@ fn noise_run(
             window.push(&p);
             e_zdd += p.z_ddot * p.z_ddot;
             e_zdeft += p.zdeft() * p.zdeft();
-            welch.push([z1, p.z, p.z_ddot, p.zdeft(), p.zdef()]);
+            welch.push([z1, p.z, p.z_ddot, p.zt]);
         }
         out.offer(k as u64 + 1, &p)?;
         sim.check(cancel)?;
@@ -410,19 +411,20 @@ fn welch_size(dt: f64, settings: &Settings) -> (usize, usize) {
     (len, ((n.f_max_hz / df) + 1e-9).floor() as usize + 1)
 }
 
-/// Algorithm 2 from the spectra of `[zr, z, z̈, zdeft, zdef]`: ratio to the road on every
-/// bin but DC.
-fn welch_gains(welch: StreamingWelch<5>, dt: f64) -> Alg2Curve {
+/// Algorithm 2 from the spectra of `[zr, z, z̈, zt]` and of `zdeft`, `zdef`: ratio to the
+/// road on every bin but DC.
+fn welch_gains(welch: StreamingWelch<4>, dt: f64) -> Alg2Curve {
     let df = 1.0 / (welch.segment_len() as f64 * dt);
-    let p = welch.finish();
+    let ([road, z, zdd, _], diffs) = welch.finish_with_differences();
+    let outputs = [&z, &zdd, &diffs[0], &diffs[1]];
     let mut out = Alg2Curve::default();
-    for (k, &road) in p[0].iter().enumerate().skip(1) {
-        if road <= 0.0 {
+    for (k, &r) in road.iter().enumerate().skip(1) {
+        if r <= 0.0 {
             continue;
         }
         out.f_hz.push(k as f64 * df);
-        for (gain, power) in out.gain.iter_mut().zip(&p[1..]) {
-            gain.push(power[k] / road);
+        for (gain, power) in out.gain.iter_mut().zip(outputs) {
+            gain.push(power[k] / r);
         }
     }
     out

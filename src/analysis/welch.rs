@@ -10,26 +10,130 @@ use rustfft::{Fft, FftPlanner};
 pub struct Welch {
     len: usize,
     window: Vec<f64>,
-    fft: Arc<dyn Fft<f64>>,
     buf: Vec<Complex<f64>>,
+    low: LowBins,
+}
+
+/// The DFT bins `X[k]` and `X[N-k]`, `k < bins`, of a length-`N` buffer. When only a few
+/// low bins are wanted (Algorithm 2 reports up to 30 Hz of a 5 kHz band), they come from
+/// `D` sub-transforms of length `L = N/D` (decimation in time,
+/// `X[k] = Σ_r W_N^{kr}·Y_r[k mod L]`), which costs `N·log L + 2·bins·D` instead of
+/// `N·log N`; otherwise from the whole transform.
+struct LowBins {
+    n: usize,
+    bins: usize,
+    /// Sub-transform length `L` (`n` for the whole transform).
+    l: usize,
+    d: usize,
+    fft: Arc<dyn Fft<f64>>,
     scratch: Vec<Complex<f64>>,
+    /// `W_N^{k·r}` for `k < bins`, `r < d`, by row of `k`.
+    twiddle: Vec<Complex<f64>>,
+    /// The `d` decimated sub-sequences, one after the other.
+    sub: Vec<Complex<f64>>,
+}
+
+impl LowBins {
+    fn new(n: usize, bins: usize) -> LowBins {
+        let bins = bins.clamp(1, n / 2 + 1);
+        // The cheapest sub-transform length dividing `n`, if any is cheaper than `n` itself.
+        let cost = |l: usize| {
+            let d = (n / l) as f64;
+            n as f64 * (l as f64).log2() + 4.0 * bins as f64 * d
+        };
+        let l = (2 * bins..=n / 2)
+            .filter(|l| n.is_multiple_of(*l))
+            .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
+            .filter(|&l| cost(l) < 0.8 * cost(n))
+            .unwrap_or(n);
+        let d = n / l;
+        let fft = FftPlanner::new().plan_fft_forward(l);
+        let scratch = vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+        let twiddle = if d > 1 {
+            (0..bins)
+                .flat_map(|k| {
+                    (0..d).map(move |r| {
+                        // The exponent reduced modulo n keeps the angle accurate.
+                        let e = (k * r) % n;
+                        Complex::from_polar(1.0, -std::f64::consts::TAU * e as f64 / n as f64)
+                    })
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        LowBins {
+            n,
+            bins,
+            l,
+            d,
+            fft,
+            scratch,
+            twiddle,
+            sub: if d > 1 {
+                vec![Complex::new(0.0, 0.0); n]
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// `pos[k] = X[k]`, `neg[k] = X[(N-k) mod N]` of `x` (which the whole transform
+    /// overwrites).
+    fn compute(
+        &mut self,
+        x: &mut [Complex<f64>],
+        pos: &mut [Complex<f64>],
+        neg: &mut [Complex<f64>],
+    ) {
+        let (n, l, d) = (self.n, self.l, self.d);
+        if d == 1 {
+            self.fft.process_with_scratch(x, &mut self.scratch);
+            for k in 0..self.bins {
+                pos[k] = x[k];
+                neg[k] = x[(n - k) % n];
+            }
+            return;
+        }
+        for r in 0..d {
+            for m in 0..l {
+                self.sub[r * l + m] = x[m * d + r];
+            }
+        }
+        self.fft
+            .process_with_scratch(&mut self.sub, &mut self.scratch);
+        for k in 0..self.bins {
+            let (q, qn) = (k % l, (l - k % l) % l);
+            let tw = &self.twiddle[k * d..(k + 1) * d];
+            let (mut p, mut m) = (Complex::new(0.0, 0.0), Complex::new(0.0, 0.0));
+            for (r, t) in tw.iter().enumerate() {
+                p += t * self.sub[r * l + q];
+                m += t.conj() * self.sub[r * l + qn];
+            }
+            pos[k] = p;
+            neg[k] = m;
+        }
+    }
 }
 
 impl Welch {
-    /// Segment length `len` samples (the resolution is `1/(len·dt)`).
+    /// Segment length `len` samples (the resolution is `1/(len·dt)`); only bins
+    /// `0..bins` are ever computed.
     pub fn new(len: usize) -> Welch {
+        Welch::with_bins(len, len / 2 + 1)
+    }
+
+    /// [`Welch::new`] computing only bins `0..bins`.
+    pub fn with_bins(len: usize, bins: usize) -> Welch {
         let len = len.max(2);
         let window = (0..len)
             .map(|i| 0.5 * (1.0 - (std::f64::consts::TAU * i as f64 / len as f64).cos()))
             .collect();
-        let fft = FftPlanner::new().plan_fft_forward(len);
-        let scratch = vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         Welch {
             len,
             window,
-            fft,
             buf: vec![Complex::new(0.0, 0.0); len],
-            scratch,
+            low: LowBins::new(len, bins),
         }
     }
 
@@ -37,14 +141,25 @@ impl Welch {
         self.len
     }
 
+    /// Bins computed per segment.
+    pub fn bins(&self) -> usize {
+        self.low.bins
+    }
+
     /// Samples between the starts of two segments (50 % overlap).
     pub fn hop(&self) -> usize {
         (self.len / 2).max(1)
     }
 
-    /// Add the power of one segment of two real signals (`a`, `b`, each `len` long) to
-    /// `pa`, `pb`, packing them as the real and imaginary parts of one complex FFT.
-    pub fn accumulate_segment(&mut self, a: &[f64], b: &[f64], pa: &mut [f64], pb: &mut [f64]) {
+    /// The windowed, mean-removed spectra of one segment of two real signals (`a`, `b`,
+    /// each `len` long) at bins `0..bins()`, from one complex transform of `a + i·b`.
+    pub fn spectra_pair(
+        &mut self,
+        a: &[f64],
+        b: &[f64],
+        sa: &mut [Complex<f64>],
+        sb: &mut [Complex<f64>],
+    ) {
         let n = self.len;
         let ma = a.iter().sum::<f64>() / n as f64;
         let mb = b.iter().sum::<f64>() / n as f64;
@@ -52,20 +167,32 @@ impl Welch {
             let w = self.window[i];
             self.buf[i] = Complex::new((a[i] - ma) * w, (b[i] - mb) * w);
         }
-        self.fft
-            .process_with_scratch(&mut self.buf, &mut self.scratch);
-        let bins = pa.len().min(pb.len()).min(n / 2 + 1);
+        let bins = self.low.bins.min(sa.len()).min(sb.len());
+        let mut pos = vec![Complex::new(0.0, 0.0); self.low.bins];
+        let mut neg = pos.clone();
+        self.low.compute(&mut self.buf, &mut pos, &mut neg);
         for k in 0..bins {
-            let zk = self.buf[k];
-            let zn = self.buf[(n - k) % n].conj();
-            pa[k] += ((zk + zn) * 0.5).norm_sqr();
-            pb[k] += ((zk - zn) * Complex::new(0.0, -0.5)).norm_sqr();
+            let (zk, zn) = (pos[k], neg[k].conj());
+            sa[k] = (zk + zn) * 0.5;
+            sb[k] = (zk - zn) * Complex::new(0.0, -0.5);
+        }
+    }
+
+    /// Add the power of one segment of two real signals to `pa`, `pb`.
+    pub fn accumulate_segment(&mut self, a: &[f64], b: &[f64], pa: &mut [f64], pb: &mut [f64]) {
+        let bins = pa.len().min(pb.len()).min(self.low.bins);
+        let mut sa = vec![Complex::new(0.0, 0.0); bins];
+        let mut sb = sa.clone();
+        self.spectra_pair(a, b, &mut sa, &mut sb);
+        for k in 0..bins {
+            pa[k] += sa[k].norm_sqr();
+            pb[k] += sb[k].norm_sqr();
         }
     }
 
     /// Unscaled averaged power at bins `0..bins` of two whole recorded signals.
     pub fn power_pair(&mut self, a: &[f64], b: &[f64], bins: usize) -> (Vec<f64>, Vec<f64>) {
-        let bins = bins.min(self.len / 2 + 1);
+        let bins = bins.min(self.low.bins);
         let mut pa = vec![0.0; bins];
         let mut pb = vec![0.0; bins];
         let (n, hop) = (self.len, self.hop());
@@ -81,29 +208,43 @@ impl Welch {
 
 /// Welch spectra of `N` signals computed while they are produced: only the last segment is
 /// kept (a ring buffer), so memory does not grow with the record length. The segments are
-/// the same as `Welch::power_pair` would cut from the whole record.
+/// the same as `Welch::power_pair` would cut from the whole record. Spectra of differences
+/// of two signals (`with_differences`) come from the differences of their transforms (the
+/// transform, the window and the mean are linear), at no extra transform.
 pub struct StreamingWelch<const N: usize> {
     welch: Welch,
     ring: Vec<[f64; N]>,
     count: usize,
     power: [Vec<f64>; N],
+    differences: Vec<(usize, usize)>,
+    difference_power: Vec<Vec<f64>>,
     seg: [Vec<f64>; 2],
+    spectra: [Vec<Complex<f64>>; N],
     /// Receives the unused half of the last pair when `N` is odd.
-    spare: Vec<f64>,
+    spare: Vec<Complex<f64>>,
 }
 
 impl<const N: usize> StreamingWelch<N> {
     pub fn new(len: usize, bins: usize) -> Self {
-        let welch = Welch::new(len);
+        Self::with_differences(len, bins, &[])
+    }
+
+    /// Also the spectra of `signal[i] - signal[j]` for each `(i, j)`.
+    pub fn with_differences(len: usize, bins: usize, differences: &[(usize, usize)]) -> Self {
+        let welch = Welch::with_bins(len, bins);
         let len = welch.segment_len();
-        let bins = bins.min(len / 2 + 1);
+        let bins = welch.bins();
+        let zero = Complex::new(0.0, 0.0);
         StreamingWelch {
             welch,
             ring: vec![[0.0; N]; len],
             count: 0,
             power: std::array::from_fn(|_| vec![0.0; bins]),
+            differences: differences.to_vec(),
+            difference_power: vec![vec![0.0; bins]; differences.len()],
             seg: [vec![0.0; len], vec![0.0; len]],
-            spare: vec![0.0; bins],
+            spectra: std::array::from_fn(|_| vec![zero; bins]),
+            spare: vec![zero; bins],
         }
     }
 
@@ -128,20 +269,26 @@ impl<const N: usize> StreamingWelch<N> {
                 self.seg[1][k] = y[j];
             }
             if j > i {
-                let (left, right) = self.power.split_at_mut(j);
-                self.welch.accumulate_segment(
-                    &self.seg[0],
-                    &self.seg[1],
-                    &mut left[i],
-                    &mut right[0],
-                );
+                let (left, right) = self.spectra.split_at_mut(j);
+                self.welch
+                    .spectra_pair(&self.seg[0], &self.seg[1], &mut left[i], &mut right[0]);
             } else {
-                self.welch.accumulate_segment(
+                self.welch.spectra_pair(
                     &self.seg[0],
                     &self.seg[1],
-                    &mut self.power[i],
+                    &mut self.spectra[i],
                     &mut self.spare,
                 );
+            }
+        }
+        for (p, s) in self.power.iter_mut().zip(&self.spectra) {
+            for (pk, sk) in p.iter_mut().zip(s) {
+                *pk += sk.norm_sqr();
+            }
+        }
+        for (p, &(i, j)) in self.difference_power.iter_mut().zip(&self.differences) {
+            for (k, pk) in p.iter_mut().enumerate() {
+                *pk += (self.spectra[i][k] - self.spectra[j][k]).norm_sqr();
             }
         }
     }
@@ -149,6 +296,11 @@ impl<const N: usize> StreamingWelch<N> {
     /// Averaged (unscaled) power of each signal at bins `0..bins`.
     pub fn finish(self) -> [Vec<f64>; N] {
         self.power
+    }
+
+    /// The powers of the signals and then of the differences.
+    pub fn finish_with_differences(self) -> ([Vec<f64>; N], Vec<Vec<f64>>) {
+        (self.power, self.difference_power)
     }
 
     /// Segment length, samples.
