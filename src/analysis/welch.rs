@@ -308,3 +308,80 @@ impl<const N: usize> StreamingWelch<N> {
         self.ring.len()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn signal(n: usize, seed: u64) -> Vec<f64> {
+        // A cheap deterministic pseudo-random sequence (an LCG) with a slow trend.
+        let mut x = seed;
+        (0..n)
+            .map(|i| {
+                x = x
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5 + 1e-5 * i as f64
+            })
+            .collect()
+    }
+
+    /// The low bins from sub-transforms equal the whole transform's (rustfft on the full
+    /// length), for lengths with and without a useful divisor.
+    #[test]
+    fn low_bins_equal_the_whole_transform() {
+        for (n, bins) in [(100_000, 301), (20_000, 61), (10_007, 40), (4096, 2049)] {
+            let a = signal(n, 1);
+            let b = signal(n, 2);
+            let x: Vec<Complex<f64>> = a
+                .iter()
+                .zip(&b)
+                .map(|(p, q)| Complex::new(*p, *q))
+                .collect();
+            let mut whole = x.clone();
+            FftPlanner::new().plan_fft_forward(n).process(&mut whole);
+            let mut low = LowBins::new(n, bins);
+            if n == 100_000 {
+                assert!(low.d > 1, "the sub-transform path is taken");
+            }
+            if n == 10_007 {
+                assert_eq!(low.d, 1, "a prime length uses the whole transform");
+            }
+            let mut buf = x.clone();
+            let zero = Complex::new(0.0, 0.0);
+            let (mut pos, mut neg) = (vec![zero; low.bins], vec![zero; low.bins]);
+            low.compute(&mut buf, &mut pos, &mut neg);
+            let scale = whole.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            for k in 0..low.bins {
+                let (e1, e2) = (
+                    (pos[k] - whole[k]).norm(),
+                    (neg[k] - whole[(n - k) % n]).norm(),
+                );
+                assert!(
+                    e1 <= 1e-11 * scale && e2 <= 1e-11 * scale,
+                    "n {n} bin {k}: {e1} {e2}"
+                );
+            }
+        }
+    }
+
+    /// The spectrum of a difference from the difference of the transforms equals the
+    /// spectrum of the difference signal itself.
+    #[test]
+    fn difference_spectra_equal_the_spectrum_of_the_difference() {
+        let (n, len, bins) = (60_000, 10_000, 200);
+        let a = signal(n, 3);
+        let b = signal(n, 4);
+        let d: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+        let mut s = StreamingWelch::<2>::with_differences(len, bins, &[(0, 1)]);
+        for i in 0..n {
+            s.push([a[i], b[i]]);
+        }
+        let (_, diffs) = s.finish_with_differences();
+        let (pd, _) = Welch::with_bins(len, bins).power_pair(&d, &d, bins);
+        for k in 0..bins {
+            let rel = (diffs[0][k] - pd[k]).abs() / pd[k];
+            assert!(rel < 1e-9, "bin {k}: {} vs {}", diffs[0][k], pd[k]);
+        }
+    }
+}
