@@ -18,6 +18,7 @@ use crate::analysis::alg1;
 use crate::outdir::{OutDir, PartFiles};
 use crate::output;
 use crate::pipeline::{self, ResultKind, WorkEstimate};
+use crate::project::limits::{MAX_BUDGET_OUTPUT_MB, MAX_BUDGET_STEPS};
 use crate::project::{self, Project, WorkBudget};
 use crate::runner::{self, Analysis, Progress, RunError, RunResults};
 
@@ -78,10 +79,10 @@ struct Selection {
     #[arg(long, value_delimiter = ',', value_parser = parse_analysis)]
     only: Vec<Analysis>,
     /// Raise (or lower) the work budget: most integration steps of the whole run.
-    #[arg(long, value_name = "STEPS", value_parser = parse_positive)]
+    #[arg(long, value_name = "STEPS", value_parser = parse_steps)]
     max_steps: Option<f64>,
     /// Raise (or lower) the output budget: most megabytes of CSV the run writes.
-    #[arg(long, value_name = "MB", value_parser = parse_positive)]
+    #[arg(long, value_name = "MB", value_parser = parse_mb)]
     max_output_mb: Option<f64>,
 }
 
@@ -114,11 +115,19 @@ fn parse_analysis(id: &str) -> Result<Analysis, String> {
     })
 }
 
-fn parse_positive(text: &str) -> Result<f64, String> {
+fn parse_in(text: &str, max: f64) -> Result<f64, String> {
     match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("must be a positive number, got '{text}'")),
+        Ok(v) if v.is_finite() && v > 0.0 && v <= max => Ok(v),
+        _ => Err(format!("must be a number in (0, {max:e}], got '{text}'")),
     }
+}
+
+fn parse_steps(text: &str) -> Result<f64, String> {
+    parse_in(text, MAX_BUDGET_STEPS)
+}
+
+fn parse_mb(text: &str) -> Result<f64, String> {
+    parse_in(text, MAX_BUDGET_OUTPUT_MB)
 }
 
 impl Selection {
@@ -336,6 +345,7 @@ fn write_outputs(
         files.push(("summary.csv", output::summary_csv(project, results)));
     }
     for (name, body) in &files {
+        let body = body.as_ref().map_err(|e| format!("{name}: {e}"))?;
         out.write(name, body.as_bytes())?;
     }
     let json = run_json(project, &a.project, analyses, results, estimate, started);

@@ -5,18 +5,18 @@
 //! the previous outputs untouched; its staging folder is removed on failure, and a staging
 //! folder left by a killed process is removed by the next run into the same place.
 //!
-//! Time series are streamed during the run into one part file per variant in the staging
-//! folder ([`PartFiles`]) and joined in project order at the end, so memory does not grow
-//! with the simulated duration.
+//! Time series are streamed during the run into one part file per result in the staging
+//! folder ([`PartFiles`]) and joined in project order, so memory does not grow with the
+//! simulated duration.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::analysis::SampleSink;
 use crate::fsutil;
 use crate::output::{self, TimeRows};
-use crate::pipeline::{Job, ResultKind, Work};
+use crate::pipeline::{self, Job, ResultKey, ResultKind, Work};
 use crate::project::Project;
 
 /// Every file a run may write.
@@ -54,8 +54,14 @@ impl OutDir {
                 "--out {shown}: give a folder by name (not `.`, `..` or a root), e.g. results"
             ));
         };
-        if target.exists() {
-            if !target.is_dir() {
+        if let Ok(meta) = std::fs::symlink_metadata(target) {
+            // The folder is replaced by renaming: a link would be replaced, not followed.
+            if meta.file_type().is_symlink() {
+                return Err(format!(
+                    "--out {shown}: is a symbolic link; give the folder it points to"
+                ));
+            }
+            if !meta.is_dir() {
                 return Err(format!("--out {shown}: exists and is not a folder"));
             }
             let entries = std::fs::read_dir(target).map_err(|e| format!("--out {shown}: {e}"))?;
@@ -115,6 +121,13 @@ impl OutDir {
     }
 
     fn swap_in(&self, staged: &Path) -> Result<(), String> {
+        // Linux: one atomic exchange of the two folders, so the target always holds a
+        // complete set; the previous set is then at the staging name and removed.
+        #[cfg(target_os = "linux")]
+        if self.target.is_dir() && exchange(staged, &self.target).is_ok() {
+            let _ = std::fs::remove_dir_all(staged);
+            return Ok(());
+        }
         let shown = self.target.display();
         // Another run may put its folder in place between two steps: retry a few times.
         for attempt in 0..8 {
@@ -152,6 +165,32 @@ impl OutDir {
     }
 }
 
+/// Swap two folders atomically (`renameat2` with `RENAME_EXCHANGE`).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
+    use std::ffi::CString;
+    use std::os::unix::ffi::OsStrExt;
+    let c = |p: &Path| {
+        CString::new(p.as_os_str().as_bytes()).map_err(|_| std::io::Error::other("NUL in path"))
+    };
+    let (a, b) = (c(a)?, c(b)?);
+    // SAFETY: both are valid NUL-terminated paths that live across the call.
+    let r = unsafe {
+        libc::renameat2(
+            libc::AT_FDCWD,
+            a.as_ptr(),
+            libc::AT_FDCWD,
+            b.as_ptr(),
+            libc::RENAME_EXCHANGE,
+        )
+    };
+    if r == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
+}
+
 /// Remove staging and set-aside folders of `name` left in `parent` by processes that no
 /// longer run (Linux: `/proc/PID`; elsewhere nothing is removed).
 fn remove_stale(parent: &Path, name: &str) {
@@ -175,10 +214,13 @@ fn remove_stale(parent: &Path, name: &str) {
     }
 }
 
-/// One part file per (time test, variant) in the staging folder.
+/// One part file per time-test result in the staging folder. Variants whose time test has
+/// the same inputs share one job and so one part; the rows are written without the variant
+/// column, which the join adds for every variant.
 pub struct PartFiles {
     dir: PathBuf,
-    variants: Vec<String>,
+    /// Name and result key of each variant, per time test.
+    variants: Vec<(String, Option<ResultKey>, Option<ResultKey>)>,
     kinds: Vec<ResultKind>,
 }
 
@@ -192,59 +234,103 @@ fn kind_tag(kind: ResultKind) -> &'static str {
 impl PartFiles {
     /// Part files in `dir` for the time tests in `kinds` (the files the run writes).
     pub fn new(dir: &Path, project: &Project, kinds: &[ResultKind]) -> PartFiles {
+        let variants = project
+            .variants
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                (
+                    v.name.clone(),
+                    pipeline::variant_key(project, i, ResultKind::Bump),
+                    pipeline::variant_key(project, i, ResultKind::Noise),
+                )
+            })
+            .collect();
         PartFiles {
             dir: dir.to_path_buf(),
-            variants: project.variants.iter().map(|v| v.name.clone()).collect(),
+            variants,
             kinds: kinds.to_vec(),
         }
     }
 
-    fn path(&self, kind: ResultKind, index: usize) -> PathBuf {
-        self.dir.join(format!(".{}-{index}.part", kind_tag(kind)))
+    fn path(&self, key: ResultKey) -> PathBuf {
+        self.dir
+            .join(format!(".{}-{:016x}.part", kind_tag(key.kind), key.hash))
     }
 
-    /// The sink of a time-test job: its variant's rows, written as they are produced
+    /// The sink of a time-test job: its result's rows, written as they are produced
     /// (`None` when its file is not written).
     pub fn sink_for(&self, job: &Job) -> Result<Option<Box<dyn SampleSink + Send>>, String> {
-        let kind = match job.work {
-            Work::Bump { .. } => ResultKind::Bump,
-            _ => ResultKind::Noise,
-        };
-        if !self.kinds.contains(&kind) {
+        if !matches!(job.work, Work::Bump { .. } | Work::Noise { .. })
+            || !self.kinds.contains(&job.key.kind)
+        {
             return Ok(None);
         }
-        let name = job.variant.as_deref().unwrap_or("");
-        let index = self
-            .variants
-            .iter()
-            .position(|v| v == name)
-            .ok_or_else(|| format!("no variant named '{name}'"))?;
-        let path = self.path(kind, index);
+        let path = self.path(job.key);
         let file = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(Some(Box::new(PartSink {
-            rows: Some(TimeRows::new(BufWriter::with_capacity(1 << 16, file), name)),
+            rows: Some(TimeRows::new(BufWriter::with_capacity(1 << 16, file), None)),
             path,
         })))
     }
 
-    /// Join the parts of `kind` in project order under one header into `dest`, removing
-    /// them.
+    /// Join the rows of `kind` in project order under one header into `dest`, each variant's
+    /// rows from its result's part with its name in the first column.
     pub fn join(&self, kind: ResultKind, dest: &Path) -> Result<(), String> {
         let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-        let mut out = File::create(dest).map_err(|e| err(dest, e))?;
-        let header = output::time_csv_header();
-        out.write_all(header.as_bytes()).map_err(|e| err(dest, e))?;
-        for index in 0..self.variants.len() {
-            let part = self.path(kind, index);
-            let mut f = match File::open(&part) {
-                Ok(f) => f,
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-                Err(e) => return Err(err(&part, e)),
+        let file = File::create(dest).map_err(|e| err(dest, e))?;
+        let mut out = BufWriter::with_capacity(1 << 20, file);
+        out.write_all(output::time_csv_header().as_bytes())
+            .map_err(|e| err(dest, e))?;
+        let mut line = Vec::new();
+        for (name, bump, noise) in &self.variants {
+            let key = if kind == ResultKind::Bump {
+                bump
+            } else {
+                noise
             };
-            std::io::copy(&mut f, &mut out).map_err(|e| err(dest, e))?;
-            let _ = std::fs::remove_file(&part);
+            let Some(key) = key else {
+                return Err(format!(
+                    "{}: variant '{name}' has no {} result",
+                    dest.display(),
+                    kind_tag(kind)
+                ));
+            };
+            let part = self.path(*key);
+            let f = File::open(&part).map_err(|e| {
+                format!(
+                    "{}: the rows of variant '{name}' are missing: {e}",
+                    dest.display()
+                )
+            })?;
+            let cell = output::text(name);
+            let mut r = BufReader::with_capacity(1 << 20, f);
+            loop {
+                line.clear();
+                let n = r.read_until(b'\n', &mut line).map_err(|e| err(&part, e))?;
+                if n == 0 {
+                    break;
+                }
+                out.write_all(cell.as_bytes())
+                    .and_then(|()| out.write_all(b","))
+                    .and_then(|()| out.write_all(&line))
+                    .map_err(|e| err(dest, e))?;
+            }
         }
-        out.sync_all().map_err(|e| err(dest, e))
+        let file = out.into_inner().map_err(|e| err(dest, e.into_error()))?;
+        file.sync_all().map_err(|e| err(dest, e))?;
+        // The parts are not outputs: none is left in the folder put in place.
+        for (_, bump, noise) in &self.variants {
+            let key = if kind == ResultKind::Bump {
+                bump
+            } else {
+                noise
+            };
+            if let Some(key) = key {
+                let _ = std::fs::remove_file(self.path(*key));
+            }
+        }
+        Ok(())
     }
 }
 

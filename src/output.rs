@@ -34,14 +34,18 @@ impl<W: Write> Csv<W> {
         self.w.write_field(s)
     }
 
-    /// A number; empty for `None` and for a non-finite value.
+    /// A number; empty for `None` (not computed). A non-finite value is an error: every
+    /// number written is a number.
     pub fn num(&mut self, v: Option<f64>) -> csv::Result<()> {
         match v {
             Some(x) if x.is_finite() => {
                 let text = self.num.format_finite(x);
                 self.w.write_field(text)
             }
-            _ => self.w.write_field(""),
+            Some(x) => Err(csv::Error::from(std::io::Error::other(format!(
+                "a non-finite value ({x}) cannot be written"
+            )))),
+            None => self.w.write_field(""),
         }
     }
 
@@ -60,15 +64,15 @@ impl<W: Write> Csv<W> {
     }
 }
 
-/// Render a small table into a string.
-fn render(f: impl FnOnce(&mut Csv<&mut Vec<u8>>) -> csv::Result<()>) -> String {
+/// Render a table into a string; an error (a non-finite number) is the message.
+fn render(f: impl FnOnce(&mut Csv<&mut Vec<u8>>) -> csv::Result<()>) -> Result<String, String> {
     let mut bytes = Vec::new();
     {
         let mut c = Csv::new(&mut bytes);
-        // Writing into memory cannot fail.
-        let _ = f(&mut c).and_then(|_| c.into_inner().map(|_| ()).map_err(csv::Error::from));
+        f(&mut c).map_err(|e| e.to_string())?;
+        c.into_inner().map_err(|e| e.to_string())?;
     }
-    String::from_utf8(bytes).unwrap_or_default()
+    String::from_utf8(bytes).map_err(|e| e.to_string())
 }
 
 /// A text cell as the CSV files write it (quoted when it holds a separator, a quote or a
@@ -77,13 +81,14 @@ pub fn text(s: &str) -> String {
     let mut r = render(|c| {
         c.text(s)?;
         c.row_end()
-    });
+    })
+    .unwrap_or_default();
     r.pop();
     r
 }
 
 /// `variants.csv`: the configuration of every variant.
-pub fn variants_csv(project: &Project, models: &[Model]) -> String {
+pub fn variants_csv(project: &Project, models: &[Model]) -> Result<String, String> {
     render(|c| {
         c.header(&[
             "variant",
@@ -177,7 +182,7 @@ fn bool_text(b: bool) -> &'static str {
 }
 
 /// `fr_alg1.csv`: variance gains, then first-harmonic gains (ratios, not dB).
-pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> String {
+pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.header(&[
             "variant", "f_hz", "z", "zdd", "zdeft", "zdef", "z_h1", "zdd_h1", "zdeft_h1", "zdef_h1",
@@ -197,7 +202,7 @@ pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> String {
 }
 
 /// `fr_alg2.csv`: Welch variance gains.
-pub fn fr_alg2_csv(project: &Project, results: &RunResults) -> String {
+pub fn fr_alg2_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.header(&["variant", "f_hz", "z", "zdd", "zdeft", "zdef"])?;
         for (v, r) in project.variants.iter().zip(&results.variants) {
@@ -217,7 +222,7 @@ pub fn fr_alg2_csv(project: &Project, results: &RunResults) -> String {
 }
 
 /// `indexes.csv`: normalised indexes and the conventions they depend on.
-pub fn indexes_csv(project: &Project, results: &RunResults) -> String {
+pub fn indexes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     let s = &project.settings;
     render(|c| {
         c.header(&[
@@ -246,7 +251,7 @@ pub fn indexes_csv(project: &Project, results: &RunResults) -> String {
 }
 
 /// `tradeoff.csv`: the passive curve.
-pub fn tradeoff_csv(results: &RunResults) -> String {
+pub fn tradeoff_csv(results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.header(&["c_passive", "jt_comfort", "jt_roadholding"])?;
         for p in results.tradeoff.iter().flat_map(|t| &t.points) {
@@ -268,25 +273,28 @@ pub fn time_header() -> Vec<&'static str> {
 
 /// The header row of the time-series files.
 pub fn time_csv_header() -> String {
-    render(|c| c.header(&time_header()))
+    render(|c| c.header(&time_header())).unwrap_or_default()
 }
 
-/// Writes the rows of one variant's time series as its samples are produced (no header).
+/// Writes the rows of one variant's time series as its samples are produced (no header);
+/// without a variant name, the rows start at `t_s`.
 pub struct TimeRows<W: Write> {
     csv: Csv<W>,
-    variant: String,
+    variant: Option<String>,
 }
 
 impl<W: Write> TimeRows<W> {
-    pub fn new(w: W, variant: &str) -> TimeRows<W> {
+    pub fn new(w: W, variant: Option<&str>) -> TimeRows<W> {
         TimeRows {
             csv: Csv::new(w),
-            variant: variant.to_string(),
+            variant: variant.map(str::to_string),
         }
     }
 
     pub fn row(&mut self, t: f64, values: &[f64]) -> csv::Result<()> {
-        self.csv.text(&self.variant)?;
+        if let Some(v) = &self.variant {
+            self.csv.text(v)?;
+        }
         self.csv.num(Some(t))?;
         for v in values {
             self.csv.num(Some(*v))?;
@@ -311,25 +319,25 @@ pub fn time_csv(
     project: &Project,
     results: &RunResults,
     pick: impl Fn(&crate::runner::VariantResults) -> Option<&TimeTest>,
-) -> String {
+) -> Result<String, String> {
     let mut out = time_csv_header().into_bytes();
     for (v, r) in project.variants.iter().zip(&results.variants) {
         if let Some(t) = pick(r) {
-            let mut rows = TimeRows::new(&mut out, &v.name);
+            let mut rows = TimeRows::new(&mut out, Some(&v.name));
             for (k, &time) in t.series.t_s.iter().enumerate() {
                 let values =
                     Signal::ALL.map(|s| t.series.get(s).get(k).copied().unwrap_or(f64::NAN));
-                let _ = rows.row(time, &values);
+                rows.row(time, &values).map_err(|e| e.to_string())?;
             }
-            let _ = rows.into_inner();
+            rows.into_inner().map_err(|e| e.to_string())?;
         }
     }
-    String::from_utf8(out).unwrap_or_default()
+    String::from_utf8(out).map_err(|e| e.to_string())
 }
 
 /// `summary.csv`: one row per variant with the summary figures of both time tests and the
 /// three checks.
-pub fn summary_csv(project: &Project, results: &RunResults) -> String {
+pub fn summary_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     let mut header = vec!["variant".to_string()];
     for test in ["bump", "noise"] {
         for s in SUMMARY_SIGNALS {

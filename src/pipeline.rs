@@ -215,6 +215,12 @@ const CSV_NUMBER_BYTES: f64 = 25.0;
 /// The work of running `analyses` on every variant of `project` (variants whose model cannot
 /// be built count nothing; the validation reports them).
 pub fn estimate(project: &Project, analyses: &[Analysis]) -> WorkEstimate {
+    estimate_request(project, &Request::all(project, analyses))
+}
+
+/// The work of `request` from scratch (results already stored are not subtracted).
+pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
+    let analyses = &request.analyses;
     let s = &project.settings;
     let want = |a: Analysis| analyses.contains(&a);
     let grid = analysis::sine_grid(&s.sine_sweep);
@@ -232,7 +238,11 @@ pub fn estimate(project: &Project, analyses: &[Analysis]) -> WorkEstimate {
             .map(|&f| analysis::alg1::cost_steps(m, s, f) as f64)
             .sum()
     };
-    for v in &project.variants {
+    for v in request
+        .variants
+        .iter()
+        .filter_map(|&i| project.variants.get(i))
+    {
         let Ok(m) = Model::new(project, v) else {
             continue;
         };
@@ -259,12 +269,21 @@ pub fn estimate(project: &Project, analyses: &[Analysis]) -> WorkEstimate {
         // The road is generated once to find its scale.
         e.noise_steps += time_steps(s.noise.duration_s);
     }
-    if want(Analysis::Tradeoff)
+    // The sweep is normalised by the reference's Algorithm 1, run for it when Algorithm 1
+    // itself is not.
+    if request.tradeoff
+        && !want(Analysis::Alg1)
+        && let Some(v) = reference_index(project).and_then(|i| project.variants.get(i))
+        && let Ok(m) = Model::new(project, v)
+    {
+        e.tradeoff_steps += alg1_steps(&m);
+    }
+    if request.tradeoff
         && let Some(v) = tradeoff_variant(project).and_then(|i| project.variants.get(i))
         && let Some(vehicle) = project.vehicle(&v.vehicle)
     {
         let m = Model::passive("trade-off", Plant::new(vehicle), s.tradeoff.c_low);
-        e.tradeoff_steps = s.tradeoff.points as f64 * alg1_steps(&m);
+        e.tradeoff_steps += s.tradeoff.points as f64 * alg1_steps(&m);
         e.output_bytes += s.tradeoff.points as f64 * row("", 3.0);
     }
     e

@@ -560,3 +560,96 @@ fn a_non_finite_result_anywhere_is_named_before_writing() {
     }
     assert!(r.first_non_finite(&p).expect("found").contains("trade-off"));
 }
+
+/// Variants with the same inputs share one time-test job; each still gets its rows.
+#[test]
+fn variants_sharing_a_time_test_each_get_their_rows() {
+    let dir = tempdir();
+    let mut p = quick();
+    let mut twin = p.variant("passive-cnom").expect("variant").clone();
+    twin.name = "passive-twin".into();
+    p.variants.insert(2, twin);
+    let path = save(&p, dir.path(), "twin.ron");
+    let out = dir.path().join("out");
+    let o = exec(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "bump,noise",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for file in ["bump.csv", "noise.csv"] {
+        let mut rows: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+        let mut r = csv::Reader::from_path(out.join(file)).expect("csv");
+        for rec in r.records() {
+            let rec = rec.expect("row");
+            let rest: Vec<&str> = rec.iter().skip(1).collect();
+            rows.entry(rec[0].to_string())
+                .or_default()
+                .push(rest.join(","));
+        }
+        let names: Vec<&str> = p.variants.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(rows.len(), names.len(), "{file}: {:?}", rows.keys());
+        assert_eq!(rows["passive-twin"], rows["passive-cnom"], "{file}");
+        assert!(!rows["passive-twin"].is_empty());
+    }
+    // No part file is left in the folder put in place.
+    assert!(
+        names_in(&out).iter().all(|n| !n.starts_with('.')),
+        "{:?}",
+        names_in(&out)
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_symbolic_link_as_out_is_refused() {
+    let dir = tempdir();
+    let path = save(&quick(), dir.path(), "q.ron");
+    let real = dir.path().join("real");
+    std::fs::create_dir(&real).expect("mkdir");
+    let link = dir.path().join("link");
+    std::os::unix::fs::symlink(&real, &link).expect("symlink");
+    let dangling = dir.path().join("dangling");
+    std::os::unix::fs::symlink(dir.path().join("nowhere"), &dangling).expect("symlink");
+    for l in [&link, &dangling] {
+        assert_refused(
+            &["run", path.to_str().unwrap(), "--out", l.to_str().unwrap()],
+            &["symbolic link"],
+        );
+    }
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .expect("link")
+            .file_type()
+            .is_symlink()
+    );
+}
+
+#[test]
+fn budget_flags_are_range_checked_and_the_trade_off_counts_its_reference() {
+    let dir = tempdir();
+    let path = save(&quick(), dir.path(), "q.ron");
+    let ps = path.to_str().unwrap();
+    assert_refused(
+        &["check", ps, "--max-steps", "1e20"],
+        &["--max-steps", "1e14"],
+    );
+    assert_refused(&["check", ps, "--max-output-mb=0"], &["--max-output-mb"]);
+    // A semi-active reference: `--only tradeoff` still runs its Algorithm 1 (the sweep is
+    // normalised by it), and the estimate counts it.
+    let mut p = quick();
+    p.settings.reference = "skyhook".into();
+    let only = suspension_workbench::pipeline::estimate(
+        &p,
+        &[suspension_workbench::runner::Analysis::Tradeoff],
+    );
+    let m = Model::new(&p, p.variant("skyhook").expect("variant")).expect("model");
+    let reference: u64 = analysis::sine_grid(&p.settings.sine_sweep)
+        .iter()
+        .map(|&f| analysis::alg1::cost_steps(&m, &p.settings, f))
+        .sum();
+    assert!(only.steps() >= reference as f64, "{only:?} vs {reference}");
+}

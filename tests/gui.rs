@@ -601,7 +601,8 @@ fn every_tab_exports_its_data_as_csv() {
     let p = h.state().project().clone();
     let n = p.variants.len();
     for tab in Tab::ALL {
-        let csv = suspension_workbench::app::views::tab_csv(tab, &p, h.state().results());
+        let csv =
+            suspension_workbench::app::views::tab_csv(tab, &p, h.state().results()).expect("csv");
         let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
         let rows = if tab == Tab::Tradeoff {
             p.settings.tradeoff.points
@@ -1075,7 +1076,7 @@ fn cli_and_window_write_the_same_tables() {
         (Tab::Checks, "summary.csv"),
     ] {
         let cli = std::fs::read_to_string(out.join(file)).expect("CLI file");
-        let gui = suspension_workbench::app::views::tab_csv(tab, &p, r);
+        let gui = suspension_workbench::app::views::tab_csv(tab, &p, r).expect("csv");
         assert_eq!(gui, cli, "{file}: the window and the command line disagree");
     }
 }

@@ -113,11 +113,11 @@ impl Window {
         self.road[1] += zr * zr;
         self.road[2] += zr * c;
         self.road[3] -= zr * s;
-        for i in 0..4 {
-            self.sum[i] += y[i];
-            self.sumsq[i] += y[i] * y[i];
-            self.re[i] += y[i] * c;
-            self.im[i] -= y[i] * s;
+        for (i, yi) in y.into_iter().enumerate() {
+            self.sum[i] += yi;
+            self.sumsq[i] += yi * yi;
+            self.re[i] += yi * c;
+            self.im[i] -= yi * s;
         }
     }
 

@@ -117,11 +117,13 @@ pub fn tradeoff_point(
     Ok(frequency_energies(&points, settings))
 }
 
-/// `a / b`, `None` when either is missing or not finite, or the reference energy is not
-/// positive.
+/// `a / b`, `None` when either is missing or not finite, the reference energy is not
+/// positive or the ratio overflows.
 pub fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
     match (a, b) {
-        (Some(a), Some(b)) if a.is_finite() && b.is_finite() && b > 0.0 => Some(a / b),
+        (Some(a), Some(b)) if a.is_finite() && b.is_finite() && b > 0.0 => {
+            Some(a / b).filter(|r| r.is_finite())
+        }
         _ => None,
     }
 }

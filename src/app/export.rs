@@ -115,12 +115,12 @@ impl Exporter {
     /// thread; the outcome comes from `poll`.
     pub fn save_text_async(
         &mut self,
-        build: impl FnOnce() -> String + Send + 'static,
+        build: impl FnOnce() -> Result<String, String> + Send + 'static,
         path: PathBuf,
         ctx: &egui::Context,
     ) {
         self.spawn(ctx, move || {
-            let text = build();
+            let text = build().map_err(|e| format!("{}: {e}", path.display()))?;
             write_atomically(&path, text.as_bytes()).map(|_| path)
         });
     }

@@ -317,18 +317,18 @@ impl WorkbenchApp {
             self.status = format!("Fix the problems marked in red before running ({first}).");
             return;
         }
-        let work = engine::estimate(&self.session.project, &Analysis::ALL);
+        let request = engine::Request {
+            variants: runnable,
+            analyses: vec![Analysis::Alg1, Analysis::Bump, Analysis::Noise],
+            tradeoff: only.is_none(),
+        };
+        let work = engine::estimate_request(&self.session.project, &request);
         if let Err(m) =
             engine::check_budget(&work, &engine::budget_of(&self.session.project), false)
         {
             self.status = format!("Not run: {m}.");
             return;
         }
-        let request = engine::Request {
-            variants: runnable,
-            analyses: vec![Analysis::Alg1, Analysis::Bump, Analysis::Noise],
-            tradeoff: only.is_none(),
-        };
         let (started, problems) = self.runs.start(&self.session.project, &request);
         if started == 0 && self.runs.is_running() {
             // Nothing new to compute: the run in progress goes on untouched.

@@ -238,7 +238,7 @@ pub fn tab(ui: &mut Ui, tab: Tab, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOu
 }
 
 /// The data behind `tab` as CSV: the same tables (and bytes) the command line writes.
-pub fn tab_csv(tab: Tab, p: &Project, r: &RunResults) -> String {
+pub fn tab_csv(tab: Tab, p: &Project, r: &RunResults) -> Result<String, String> {
     match tab {
         Tab::ComfortFr | Tab::RoadHoldingFr => output::fr_alg1_csv(p, r),
         Tab::TimeBump => output::time_csv(p, r, |v| v.bump.as_deref()),
