@@ -88,7 +88,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
         return 0;
     }
     let cancel = AtomicBool::new(false);
-    for name in ["sh-add", "pdd"] {
+    for name in ["sh-add", "skyhook-la", "pdd"] {
         if let Some(m) = model_named(&project, name) {
             let t = Instant::now();
             match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {

@@ -109,6 +109,14 @@ fn a_megabyte_name_is_refused_without_being_echoed() {
             "--only",
             "noise",
         ],
+        vec![
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--only",
+            "bump",
+        ],
     ] {
         assert_refused(&args, &["variants[4].name", "at most 64 characters"]);
     }
