@@ -77,6 +77,8 @@ impl Default for Recording<'_> {
 struct Recorder<'a> {
     variant: String,
     dec: u64,
+    /// Steps before the next output sample.
+    until_output: u64,
     keep_every: u64,
     outputs: u64,
     series: TimeSeries,
@@ -113,6 +115,7 @@ impl<'a> Recorder<'a> {
         Ok(Recorder {
             variant: variant.to_string(),
             dec,
+            until_output: 0,
             keep_every,
             outputs: 0,
             series,
@@ -120,12 +123,15 @@ impl<'a> Recorder<'a> {
         })
     }
 
-    /// Offer the sample after step `steps_done` (0: the initial state).
+    /// Offer the sample after each step, and first the initial state (every `dec`-th one
+    /// is an output sample; a countdown, not a division per step).
     #[inline(always)]
-    fn offer(&mut self, steps_done: u64, p: &Sample) -> Result<(), SimError> {
-        if !steps_done.is_multiple_of(self.dec) {
+    fn offer(&mut self, p: &Sample) -> Result<(), SimError> {
+        if self.until_output > 0 {
+            self.until_output -= 1;
             return Ok(());
         }
+        self.until_output = self.dec - 1;
         let values = p.values();
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             return Err(SimError::NotFinite {
@@ -323,14 +329,14 @@ fn bump_run(
     let mut sim = Simulator::new(model, dt);
     let mut out = Recorder::new(&model.name, dt, steps, rec)?;
     let mut acc = SummaryAcc::new(model);
-    out.offer(0, &sim.sample(0.0))?;
+    out.offer(&sim.sample(0.0))?;
     for k in 0..steps {
         let t = k as f64 * dt;
         let z1 = bump_height(b, t + dt);
         sim.step(bump_height(b, t), bump_height(b, t + 0.5 * dt), z1);
         let p = sim.sample(z1);
         acc.push(&p);
-        out.offer(k + 1, &p)?;
+        out.offer(&p)?;
         sim.check(cancel)?;
     }
     sim.check_now(cancel)?;
@@ -374,7 +380,7 @@ fn noise_run(
     let (mut e_zdd, mut e_zdeft) = (0.0, 0.0);
     let mut r = road.samples();
     let mut z0 = r.next().unwrap_or(0.0);
-    out.offer(0, &sim.sample(z0))?;
+    out.offer(&sim.sample(z0))?;
     for k in 0..steps as usize {
         let z1 = r.next().unwrap_or(z0);
         sim.step(z0, 0.5 * (z0 + z1), z1);
@@ -386,7 +392,7 @@ fn noise_run(
             e_zdeft += p.zdeft() * p.zdeft();
             welch.push([z1, p.z, p.z_ddot, p.zt]);
         }
-        out.offer(k as u64 + 1, &p)?;
+        out.offer(&p)?;
         sim.check(cancel)?;
         z0 = z1;
     }

@@ -27,7 +27,7 @@ struct LowBins {
     d: usize,
     fft: Arc<dyn Fft<f64>>,
     scratch: Vec<Complex<f64>>,
-    /// `W_N^{k·r}` for `k < bins`, `r < d`, by row of `k`.
+    /// `W_N^{k·r}` for `k < bins`, `r < d`, by row of `r` (the combine runs along `k`).
     twiddle: Vec<Complex<f64>>,
     /// The `d` decimated sub-sequences, one after the other.
     sub: Vec<Complex<f64>>,
@@ -37,10 +37,12 @@ impl LowBins {
     fn new(n: usize, bins: usize) -> LowBins {
         let bins = bins.clamp(1, n / 2 + 1);
         // The cheapest sub-transform length dividing `n`, if any is cheaper than `n` itself.
+        // Flops: the transforms, then two complex multiply-adds per bin and sub-transform.
         let cost = |l: usize| {
             let d = (n / l) as f64;
-            n as f64 * (l as f64).log2() + 4.0 * bins as f64 * d
+            2.5 * n as f64 * (l as f64).log2() + 16.0 * bins as f64 * d
         };
+        // `l >= 2·bins` keeps every wanted bin inside one period of the sub-transforms.
         let l = (2 * bins..=n / 2)
             .filter(|l| n.is_multiple_of(*l))
             .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
@@ -50,9 +52,9 @@ impl LowBins {
         let fft = FftPlanner::new().plan_fft_forward(l);
         let scratch = vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         let twiddle = if d > 1 {
-            (0..bins)
-                .flat_map(|k| {
-                    (0..d).map(move |r| {
+            (0..d)
+                .flat_map(|r| {
+                    (0..bins).map(move |k| {
                         // The exponent reduced modulo n keeps the angle accurate.
                         let e = (k * r) % n;
                         Complex::from_polar(1.0, -std::f64::consts::TAU * e as f64 / n as f64)
@@ -102,16 +104,21 @@ impl LowBins {
         }
         self.fft
             .process_with_scratch(&mut self.sub, &mut self.scratch);
-        for k in 0..self.bins {
-            let (q, qn) = (k % l, (l - k % l) % l);
-            let tw = &self.twiddle[k * d..(k + 1) * d];
-            let (mut p, mut m) = (Complex::new(0.0, 0.0), Complex::new(0.0, 0.0));
-            for (r, t) in tw.iter().enumerate() {
-                p += t * self.sub[r * l + q];
-                m += t.conj() * self.sub[r * l + qn];
+        // Sub-transform by sub-transform, every bin: independent accumulators along `k`.
+        // `l >= 2·bins`, so `k mod l = k` and `(N - k) mod l = (l - k) mod l`.
+        let bins = self.bins;
+        pos[..bins].fill(Complex::new(0.0, 0.0));
+        neg[..bins].fill(Complex::new(0.0, 0.0));
+        for r in 0..d {
+            let row = &self.sub[r * l..(r + 1) * l];
+            let tw = &self.twiddle[r * bins..(r + 1) * bins];
+            pos[0] += tw[0] * row[0];
+            neg[0] += tw[0].conj() * row[0];
+            for k in 1..bins {
+                let t = tw[k];
+                pos[k] += t * row[k];
+                neg[k] += t.conj() * row[l - k];
             }
-            pos[k] = p;
-            neg[k] = m;
         }
     }
 }
@@ -263,8 +270,9 @@ impl<const N: usize> StreamingWelch<N> {
         let oldest = self.count % len;
         for i in (0..N).step_by(2) {
             let j = (i + 1).min(N - 1);
-            for k in 0..len {
-                let y = &self.ring[(oldest + k) % len];
+            // The segment is the ring from its oldest sample on, then from its start.
+            let (newer, older) = self.ring.split_at(oldest);
+            for (k, y) in older.iter().chain(newer).enumerate() {
                 self.seg[0][k] = y[i];
                 self.seg[1][k] = y[j];
             }
