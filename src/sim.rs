@@ -10,6 +10,9 @@ use crate::project::{Damper, Project, Variant};
 /// How often (in steps) the inner loops look at the cancel flag and the state's finiteness.
 pub const CHECK_EVERY: u64 = 4096;
 
+/// State components (m, m/s) smaller than this are set to zero at each check.
+pub const FLUSH_BELOW: f64 = 1e-200;
+
 /// Why a simulation stopped early.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
@@ -634,10 +637,18 @@ impl<'a> Simulator<'a> {
         }
     }
 
-    /// Periodic housekeeping for long loops: cancellation and divergence.
+    /// Periodic housekeeping for long loops: cancellation, divergence, and state components
+    /// below [`FLUSH_BELOW`] set to zero (a response decaying for minutes after a bump would
+    /// otherwise reach subnormal numbers, which the processor handles about a hundred times
+    /// slower; at that size they are zero for every purpose).
     #[inline(always)]
-    pub fn check(&self, cancel: &AtomicBool) -> Result<(), SimError> {
+    pub fn check(&mut self, cancel: &AtomicBool) -> Result<(), SimError> {
         if self.step.is_multiple_of(CHECK_EVERY) {
+            for v in &mut self.x {
+                if v.abs() < FLUSH_BELOW {
+                    *v = 0.0;
+                }
+            }
             self.check_now(cancel)?;
         }
         Ok(())

@@ -243,10 +243,12 @@ fn a_600_s_bump_is_streamed_with_bounded_memory() {
     assert!(peak < 300.0, "peak {peak} MB");
     let mut rows = 0usize;
     let mut longest = 0usize;
+    let mut last_z = f64::NAN;
     let mut r = csv::Reader::from_path(out.join("bump.csv")).expect("bump.csv");
     for rec in r.records() {
         let rec = rec.expect("row");
         rows += 1;
+        last_z = rec[3].parse().expect("z");
         for cell in rec.iter().skip(1) {
             longest = longest.max(cell.len());
             let v: f64 = cell.parse().expect("number");
@@ -254,6 +256,9 @@ fn a_600_s_bump_is_streamed_with_bounded_memory() {
         }
     }
     assert_eq!(rows, 2 * 600_001);
+    // Ten minutes after the bump the response is far below any physical size: the state is
+    // flushed to zero instead of decaying into subnormal numbers.
+    assert_eq!(last_z, 0.0);
     // The long decay reaches tiny magnitudes; they are written with an exponent.
     assert!(longest <= 24, "a cell of {longest} characters");
 }
