@@ -70,6 +70,19 @@ fn assert_refused(args: &[&str], needles: &[&str]) -> String {
     err
 }
 
+/// `run PROJECT --out OUT --only ONLY`, asserting success.
+fn run_only(project: &Path, out: &Path, only: &str) {
+    let o = exec(&[
+        "run",
+        project.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        only,
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
 fn run_json(dir: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.join("run.json"))
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
@@ -99,26 +112,11 @@ fn a_megabyte_name_is_refused_without_being_echoed() {
     }
     let path = save(&p, dir.path(), "long-name.ron");
     let out = dir.path().join("out");
-    for args in [
-        vec!["check", path.to_str().unwrap()],
-        vec![
-            "run",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--only",
-            "noise",
-        ],
-        vec![
-            "run",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--only",
-            "bump",
-        ],
-    ] {
-        assert_refused(&args, &["variants[4].name", "at most 64 characters"]);
+    let (ps, os) = (path.to_str().unwrap(), out.to_str().unwrap());
+    let needles = ["variants[4].name", "at most 64 characters"];
+    assert_refused(&["check", ps], &needles);
+    for only in ["noise", "bump"] {
+        assert_refused(&["run", ps, "--out", os, "--only", only], &needles);
     }
     assert!(!out.exists());
     // Control characters are refused too: a name is a label.
@@ -229,15 +227,7 @@ fn a_600_s_bump_is_streamed_with_bounded_memory() {
     p.settings.bump.duration_s = 600.0;
     let path = save(&p, dir.path(), "bump600.ron");
     let out = dir.path().join("out");
-    let o = exec(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--only",
-        "bump",
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    run_only(&path, &out, "bump");
     let json = run_json(&out);
     let peak = json["peak_memory_mb"].as_f64().expect("peak memory");
     assert!(peak < 300.0, "peak {peak} MB");
@@ -584,15 +574,7 @@ fn variants_sharing_a_time_test_each_get_their_rows() {
     p.variants.insert(2, twin);
     let path = save(&p, dir.path(), "twin.ron");
     let out = dir.path().join("out");
-    let o = exec(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--only",
-        "bump,noise",
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    run_only(&path, &out, "bump,noise");
     for file in ["bump.csv", "noise.csv"] {
         let mut rows: std::collections::BTreeMap<String, Vec<String>> = Default::default();
         let mut r = csv::Reader::from_path(out.join(file)).expect("csv");
