@@ -1,8 +1,8 @@
 //! Benchmarks of the hot paths, run by `suspension-workbench bench` and `cargo bench`.
 //! Wall-clock figures on the current machine; run them on an otherwise idle machine.
 
+use crate::console::say;
 use std::hint::black_box;
-use std::io::Write;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -57,7 +57,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
     let project = examples::default_project();
     let dt = project.settings.dt_s;
     let steps = if quick { 200_000 } else { 5_000_000 };
-    crate::cli::say!(
+    say!(
         "suspension-workbench bench on {} thread(s){}",
         rayon::current_num_threads(),
         if quick { " (quick)" } else { "" }
@@ -75,13 +75,13 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
                 // The RK4 figure of a passive variant is the integrator itself; Algorithm 1
                 // uses exact LTI stepping for it.
                 let r = rk4_steps_per_second(&m, dt, steps);
-                crate::cli::say!(
+                say!(
                     "rk4 {name:<14} {:>8.2} M steps/s ({:.1} ns/step)",
                     r / 1e6,
                     1e9 / r
                 );
             }
-            None => crate::cli::say!("rk4 {name:<14} (variant missing from the default project)"),
+            None => say!("rk4 {name:<14} (variant missing from the default project)"),
         }
     }
     if rk4_only {
@@ -92,19 +92,19 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
         if let Some(m) = model_named(&project, name) {
             let t = Instant::now();
             match runner::run_alg1(&project, &[&m], &|_| {}, &cancel) {
-                Ok(_) => crate::cli::say!(
+                Ok(_) => say!(
                     "alg1 {:<22} {:>8.3} s",
                     format!("{name}, {} points", project.settings.sine_sweep.points),
                     t.elapsed().as_secs_f64()
                 ),
-                Err(e) => crate::cli::say!("alg1 {name} failed: {e}"),
+                Err(e) => say!("alg1 {name} failed: {e}"),
             }
         }
     }
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
         if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {
-            crate::cli::say!(
+            say!(
                 "alg1 passive-cnom (exact)   {:>8.3} ms",
                 t.elapsed().as_secs_f64() * 1e3
             );
@@ -117,7 +117,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
     }
     match whole_run(&p) {
         Ok(all) => {
-            crate::cli::say!(
+            say!(
                 "whole book-motorcycle run   {all:>8.3} s ({} threads)",
                 rayon::current_num_threads()
             );
@@ -127,16 +127,16 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
                 .map_err(|e| e.to_string())
                 .and_then(|pool| pool.install(|| whole_run(&p)));
             if let Ok(one) = one {
-                crate::cli::say!(
+                say!(
                     "whole book-motorcycle run   {one:>8.3} s (1 thread), speed-up {:.2}x",
                     one / all
                 );
             }
         }
-        Err(e) => crate::cli::say!("whole run failed: {e}"),
+        Err(e) => say!("whole run failed: {e}"),
     }
     if let Some(mb) = peak_memory_mb() {
-        crate::cli::say!("peak resident memory        {mb:>8.1} MB");
+        say!("peak resident memory        {mb:>8.1} MB");
     }
     0
 }

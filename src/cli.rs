@@ -7,7 +7,6 @@
 //! are still written.
 
 use std::ffi::OsString;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -26,20 +25,7 @@ const EXIT_OK: i32 = 0;
 const EXIT_FAILURE: i32 = 1;
 const EXIT_BAD_INPUT: i32 = 2;
 
-/// Write a line to standard output; a closed or failing output is ignored.
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
-    }};
-}
-
-/// Write a line to standard error; a closed or failing output is ignored.
-macro_rules! tell {
-    ($($arg:tt)*) => {{
-        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
-    }};
-}
-pub(crate) use say;
+use crate::console::{say, tell};
 
 #[derive(Parser, Debug)]
 #[command(

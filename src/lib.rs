@@ -9,6 +9,7 @@ pub mod analysis;
 pub mod app;
 pub mod bench;
 pub mod cli;
+mod console;
 pub mod control;
 pub mod fsutil;
 pub mod model;
