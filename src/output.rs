@@ -21,10 +21,20 @@ pub struct Csv<W: Write> {
 
 impl<W: Write> Csv<W> {
     pub fn new(w: W) -> Csv<W> {
+        Csv::with_quoting(w, csv::QuoteStyle::Necessary)
+    }
+
+    /// Rows of numbers only: no field can need quotes, so none is looked for.
+    pub fn numbers_only(w: W) -> Csv<W> {
+        Csv::with_quoting(w, csv::QuoteStyle::Never)
+    }
+
+    fn with_quoting(w: W, quote: csv::QuoteStyle) -> Csv<W> {
         Csv {
             w: csv::WriterBuilder::new()
                 .flexible(true)
                 .has_headers(false)
+                .quote_style(quote)
                 .from_writer(w),
             num: ryu::Buffer::new(),
         }
@@ -286,7 +296,10 @@ pub struct TimeRows<W: Write> {
 impl<W: Write> TimeRows<W> {
     pub fn new(w: W, variant: Option<&str>) -> TimeRows<W> {
         TimeRows {
-            csv: Csv::new(w),
+            csv: match variant {
+                Some(_) => Csv::new(w),
+                None => Csv::numbers_only(w),
+            },
             variant: variant.map(str::to_string),
         }
     }

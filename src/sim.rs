@@ -149,9 +149,14 @@ fn step_table(model: &Model, dt: f64) -> Vec<LinearStep> {
             actuator_rate: Some(_),
             ..
         } => Vec::new(),
+        // A continuous law spends much of its time saturated at `c_min` or `c_max` (the
+        // clamp returns them exactly): those two get their tabulated step too, the rest is
+        // the polynomial step.
         DamperModel::SemiActive {
             c_min, c_max, law, ..
-        } => law.discrete_values(*c_min, *c_max).unwrap_or_default(),
+        } => law
+            .discrete_values(*c_min, *c_max)
+            .unwrap_or_else(|| vec![*c_min, *c_max]),
     };
     values
         .into_iter()
@@ -755,6 +760,49 @@ mod tests {
             let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
             let sim = Simulator::new(&m, 1e-4);
             assert_eq!(sim.poly.is_some(), poly, "{name}");
+            // Saturated at either end, every law takes a tabulated step.
+            let c: Vec<f64> = sim.table.iter().map(|t| t.c).collect();
+            assert!(c.contains(&900.0) && c.contains(&4300.0), "{name}: {c:?}");
+        }
+    }
+
+    /// A continuous law's run switches between the tabulated steps (saturated) and the
+    /// polynomial step: the same integrator as the generic RK4 with the same decisions.
+    #[test]
+    fn a_continuous_law_run_equals_the_generic_rk4_run() {
+        let p = crate::project::examples::default_project();
+        for name in ["pdd", "skyhook-la"] {
+            let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
+            let mut fast = Simulator::new(&m, 1e-4);
+            let mut plain = Simulator::new(&m, 1e-4);
+            plain.table.clear();
+            plain.current = None;
+            plain.poly = None;
+            let mut road = crate::road::SineRoad::new(0.01, 5000);
+            let (mut saturated, mut between) = (0, 0);
+            for _ in 0..20_000 {
+                let (a, b, c) = road.advance();
+                fast.step(a, b, c);
+                plain.step(a, b, c);
+                if fast.current.is_some() {
+                    saturated += 1;
+                } else {
+                    between += 1;
+                }
+                for i in 0..4 {
+                    let scale = 1e-3 + plain.x[i].abs();
+                    assert!(
+                        (fast.x[i] - plain.x[i]).abs() <= 1e-9 * scale,
+                        "{name}: {:?} vs {:?}",
+                        fast.x,
+                        plain.x
+                    );
+                }
+            }
+            assert!(
+                saturated > 0 && between > 0,
+                "{name}: {saturated} / {between}"
+            );
         }
     }
 
