@@ -212,30 +212,9 @@ fn cmd_run(a: &RunArgs) -> i32 {
     let parts = PartFiles::new(out.staging(), &project, &kinds);
     // A time-series file is joined from its parts as soon as its last job is done, while
     // the other jobs still compute.
-    let (done_tx, done_rx) = std::sync::mpsc::channel::<ResultKind>();
-    let done_tx = std::sync::Mutex::new(Some(done_tx));
-    let report = |p: &Progress| {
-        if p.done == p.total {
-            tell!(
-                "{:>8}: {} jobs done ({:.2} s since start)",
-                p.analysis.id(),
-                p.total,
-                started.elapsed().as_secs_f64()
-            );
-            let kind = match p.analysis {
-                Analysis::Bump => Some(ResultKind::Bump),
-                Analysis::Noise => Some(ResultKind::Noise),
-                _ => None,
-            };
-            if let (Some(k), Ok(tx)) = (kind, done_tx.lock())
-                && let Some(tx) = tx.as_ref()
-            {
-                let _ = tx.send(k);
-            }
-        }
-    };
     let sink_for = |job: &pipeline::Job| parts.sink_for(job);
     let (run, joined) = std::thread::scope(|scope| {
+        let (done_tx, done_rx) = std::sync::mpsc::channel::<ResultKind>();
         let joiner = scope.spawn(|| {
             let mut joined = Vec::new();
             for kind in done_rx {
@@ -245,11 +224,24 @@ fn cmd_run(a: &RunArgs) -> i32 {
             }
             joined
         });
+        let report = move |p: &Progress| {
+            if p.done == p.total {
+                tell!(
+                    "{:>8}: {} jobs done ({:.2} s since start)",
+                    p.analysis.id(),
+                    p.total,
+                    started.elapsed().as_secs_f64()
+                );
+                match p.analysis {
+                    Analysis::Bump => drop(done_tx.send(ResultKind::Bump)),
+                    Analysis::Noise => drop(done_tx.send(ResultKind::Noise)),
+                    _ => {}
+                }
+            }
+        };
         let run = runner::run_project_to(&project, &analyses, Some(&sink_for), &report, &cancel);
-        // Dropping the sender ends the joiner.
-        if let Ok(mut tx) = done_tx.lock() {
-            tx.take();
-        }
+        // Dropping the sender (with the closure) ends the joiner.
+        drop(report);
         (run, joiner.join().unwrap_or_default())
     });
     let results = match run {
@@ -270,21 +262,18 @@ fn cmd_run(a: &RunArgs) -> i32 {
         );
         return EXIT_FAILURE;
     }
-    let mut written = Ok(0);
-    for (kind, name) in &series {
-        written = match joined.iter().find(|j| j.0 == *kind) {
-            Some((_, r)) => r.clone(),
-            None => parts.join(*kind, &out.staging().join(name)),
+    let written = (|| {
+        // A time series whose group never reported (no job of it ran) is joined now.
+        for (kind, name) in &series {
+            match joined.iter().find(|j| j.0 == *kind) {
+                Some((_, r)) => r.clone()?,
+                None => parts.join(*kind, &out.staging().join(name))?,
+            }
         }
-        .map(|()| 0);
-        if written.is_err() {
-            break;
-        }
-    }
-    let written = written
-        .and_then(|_| write_outputs(&out, &project, a, &analyses, &results, &estimate, started))
-        .map(|n| n + series.len())
-        .and_then(|n| out.commit().map(|()| n));
+        let n = write_outputs(&out, &project, a, &analyses, &results, &estimate, started)?;
+        out.commit()?;
+        Ok::<usize, String>(n + series.len())
+    })();
     match written {
         Ok(n) => {
             tell!(
