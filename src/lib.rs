@@ -12,6 +12,7 @@ pub mod cli;
 mod console;
 pub mod control;
 pub mod fsutil;
+pub mod iso8608;
 pub mod model;
 pub mod outdir;
 pub mod output;
