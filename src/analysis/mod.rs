@@ -5,6 +5,7 @@ pub mod alg1;
 pub mod checks;
 pub mod indexes;
 pub mod timetest;
+pub mod weighting;
 pub mod welch;
 
 pub use crate::road::NoiseRoad;
