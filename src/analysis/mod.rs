@@ -4,6 +4,7 @@
 pub mod alg1;
 pub mod checks;
 pub mod indexes;
+pub mod modes;
 pub mod timetest;
 pub mod weighting;
 pub mod welch;
