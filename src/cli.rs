@@ -97,7 +97,8 @@ fn parse_analysis(id: &str) -> Result<Analysis, String> {
         return Err("an empty name in the list (e.g. --only alg1,bump)".into());
     }
     Analysis::from_id(id.trim()).ok_or_else(|| {
-        format!("unknown analysis '{id}' (allowed: alg1, alg2, bump, noise, tradeoff)")
+        let allowed: Vec<&str> = Analysis::ALL.iter().map(|a| a.id()).collect();
+        format!("unknown analysis '{id}' (allowed: {})", allowed.join(", "))
     })
 }
 
@@ -200,14 +201,25 @@ fn cmd_run(a: &RunArgs) -> i32 {
     let cancel = AtomicBool::new(false);
     let started = Instant::now();
     let want = |x: Analysis| analyses.contains(&x);
-    let series: Vec<(ResultKind, &str)> = [
+    let mut series: Vec<(ResultKind, String)> = [
         (ResultKind::Bump, "bump.csv", want(Analysis::Bump)),
         (ResultKind::Noise, "noise.csv", want(Analysis::Noise)),
     ]
     .into_iter()
     .filter(|s| s.2)
-    .map(|(k, n, _)| (k, n))
+    .map(|(k, n, _)| (k, n.to_string()))
     .collect();
+    if want(Analysis::Iso) {
+        series.extend(
+            (0..project.settings.iso_tests.len())
+                .map(|j| (ResultKind::Iso(j), format!("iso_{j}.csv"))),
+        );
+    }
+    let iso_kinds: Vec<ResultKind> = series
+        .iter()
+        .map(|s| s.0)
+        .filter(|k| matches!(k, ResultKind::Iso(_)))
+        .collect();
     let kinds: Vec<ResultKind> = series.iter().map(|s| s.0).collect();
     let parts = PartFiles::new(out.staging(), &project, &kinds);
     // A time-series file is joined from its parts as soon as its last job is done, while
@@ -235,6 +247,11 @@ fn cmd_run(a: &RunArgs) -> i32 {
                 match p.analysis {
                     Analysis::Bump => drop(done_tx.send(ResultKind::Bump)),
                     Analysis::Noise => drop(done_tx.send(ResultKind::Noise)),
+                    Analysis::Iso => {
+                        for k in &iso_kinds {
+                            let _ = done_tx.send(*k);
+                        }
+                    }
                     _ => {}
                 }
             }
@@ -319,6 +336,13 @@ fn write_outputs(
     if want(Analysis::Bump) || want(Analysis::Noise) || want(Analysis::Alg1) {
         files.push(("summary.csv", output::summary_csv(project, results)));
     }
+    if want(Analysis::Bump) || want(Analysis::Noise) || want(Analysis::Iso) {
+        files.push(("comfort.csv", output::comfort_csv(project, results)));
+    }
+    if want(Analysis::Noise) || want(Analysis::Iso) {
+        files.push(("psd.csv", output::psd_csv(project, results)));
+    }
+    files.push(("modes.csv", output::modes_csv(project, results)));
     for (name, body) in &files {
         let body = body.as_ref().map_err(|e| format!("{name}: {e}"))?;
         out.write(name, body.as_bytes())?;
@@ -416,6 +440,56 @@ fn cmd_check(a: &CheckArgs) -> i32 {
         s.bump.height_m,
         s.bump.duration_s,
         s.tradeoff.points
+    );
+    match &s.noise.iso_road {
+        Some(r) => say!(
+            "  random road: ISO 8608 {} (Gd(n0) = {:.4e} m³ at n0 = 0.1 cycles/m, one-sided; \
+             w = {}; band {}–{} cycles/m, seed {})",
+            r.label(),
+            r.class.level().0,
+            r.class.level().1,
+            r.n_min_cycles_per_m,
+            r.n_max_cycles_per_m,
+            r.seed
+        ),
+        None => say!(
+            "  random road: shaped white noise, {} m RMS, corner {} Hz",
+            s.noise.rms_m,
+            s.noise.corner_hz
+        ),
+    }
+    for (j, t) in s.iso_tests.iter().enumerate() {
+        let (gd, w) = t.road.class.level();
+        let f = (
+            t.road.n_min_cycles_per_m * t.road.speed_m_s,
+            t.road.n_max_cycles_per_m * t.road.speed_m_s,
+        );
+        say!(
+            "  ISO test {j} '{}': {} (Gd(n0) = {gd:.4e} m³, w = {w}), {}–{} cycles/m = \
+             {:.3}–{:.2} Hz, {} s (skip {} s), seed {}, road σ = {:.2} mm",
+            t.name,
+            t.road.label(),
+            t.road.n_min_cycles_per_m,
+            t.road.n_max_cycles_per_m,
+            f.0,
+            f.1,
+            t.duration_s,
+            t.skip_s,
+            t.road.seed,
+            1e3 * crate::iso8608::band_variance(
+                gd,
+                w,
+                t.road.n_min_cycles_per_m,
+                t.road.n_max_cycles_per_m
+            )
+            .sqrt()
+        );
+    }
+    say!(
+        "  ride: comfort figures weighted {:?} (ISO 2631-1, chassis acceleration as the seat's), \
+         low tire load below {} % of static",
+        s.ride.weighting,
+        100.0 * s.ride.low_load_fraction
     );
     let budget = s.budget.unwrap_or_default();
     say!(

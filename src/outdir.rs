@@ -19,8 +19,8 @@ use crate::output::{self, TimeRows};
 use crate::pipeline::{self, Job, ResultKey, ResultKind, Work};
 use crate::project::Project;
 
-/// Every file a run may write.
-pub const OUTPUT_FILES: [&str; 9] = [
+/// Every file a run may write, besides the ISO tests' time series (see [`is_output_file`]).
+pub const OUTPUT_FILES: [&str; 12] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -29,8 +29,21 @@ pub const OUTPUT_FILES: [&str; 9] = [
     "bump.csv",
     "noise.csv",
     "summary.csv",
+    "comfort.csv",
+    "psd.csv",
+    "modes.csv",
     "run.json",
 ];
+
+/// Whether a run may have written a file of this name: one of [`OUTPUT_FILES`], or the
+/// time series `iso_<i>.csv` of ISO test `i`.
+pub fn is_output_file(name: &str) -> bool {
+    OUTPUT_FILES.contains(&name)
+        || name
+            .strip_prefix("iso_")
+            .and_then(|r| r.strip_suffix(".csv"))
+            .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()))
+}
 
 /// A prepared output folder: checked, with its staging folder created.
 pub struct OutDir {
@@ -67,7 +80,7 @@ impl OutDir {
             let entries = std::fs::read_dir(target).map_err(|e| format!("--out {shown}: {e}"))?;
             for entry in entries.flatten() {
                 let n = entry.file_name().to_string_lossy().into_owned();
-                if !OUTPUT_FILES.contains(&n.as_str()) {
+                if !is_output_file(&n) {
                     return Err(format!(
                         "--out {shown}: holds '{n}', which is not a file of a run; the folder \
                          is replaced as a whole, so give an empty or new folder"
@@ -219,15 +232,17 @@ fn remove_stale(parent: &Path, name: &str) {
 /// column, which the join adds for every variant.
 pub struct PartFiles {
     dir: PathBuf,
-    /// Name and result key of each variant, per time test.
-    variants: Vec<(String, Option<ResultKey>, Option<ResultKey>)>,
+    /// Name of each variant and the key of its result of each kind in `kinds` (`None`:
+    /// the variant has none).
+    variants: Vec<(String, Vec<Option<ResultKey>>)>,
     kinds: Vec<ResultKind>,
 }
 
-fn kind_tag(kind: ResultKind) -> &'static str {
+fn kind_tag(kind: ResultKind) -> String {
     match kind {
-        ResultKind::Bump => "bump",
-        _ => "noise",
+        ResultKind::Bump => "bump".into(),
+        ResultKind::Iso(j) => format!("iso{j}"),
+        _ => "noise".into(),
     }
 }
 
@@ -239,11 +254,11 @@ impl PartFiles {
             .iter()
             .enumerate()
             .map(|(i, v)| {
-                (
-                    v.name.clone(),
-                    pipeline::variant_key(project, i, ResultKind::Bump),
-                    pipeline::variant_key(project, i, ResultKind::Noise),
-                )
+                let keys = kinds
+                    .iter()
+                    .map(|&k| pipeline::variant_key(project, i, k))
+                    .collect();
+                (v.name.clone(), keys)
             })
             .collect();
         PartFiles {
@@ -261,8 +276,10 @@ impl PartFiles {
     /// The sink of a time-test job: its result's rows, written as they are produced
     /// (`None` when its file is not written).
     pub fn sink_for(&self, job: &Job) -> Result<Option<Box<dyn SampleSink + Send>>, String> {
-        if !matches!(job.work, Work::Bump { .. } | Work::Noise { .. })
-            || !self.kinds.contains(&job.key.kind)
+        if !matches!(
+            job.work,
+            Work::Bump { .. } | Work::Noise { .. } | Work::Iso { .. }
+        ) || !self.kinds.contains(&job.key.kind)
         {
             return Ok(None);
         }
@@ -283,20 +300,17 @@ impl PartFiles {
         out.write_all(output::time_csv_header().as_bytes())
             .map_err(|e| err(dest, e))?;
         let mut line = Vec::new();
-        for (name, bump, noise) in &self.variants {
-            let key = if kind == ResultKind::Bump {
-                bump
-            } else {
-                noise
-            };
-            let Some(key) = key else {
+        let slot = self.kinds.iter().position(|k| *k == kind);
+        let key_of = |keys: &[Option<ResultKey>]| slot.and_then(|i| keys.get(i).copied().flatten());
+        for (name, keys) in &self.variants {
+            let Some(key) = key_of(keys) else {
                 return Err(format!(
                     "{}: variant '{name}' has no {} result",
                     dest.display(),
                     kind_tag(kind)
                 ));
             };
-            let part = self.path(*key);
+            let part = self.path(key);
             let f = File::open(&part).map_err(|e| {
                 format!(
                     "{}: the rows of variant '{name}' are missing: {e}",
@@ -320,14 +334,9 @@ impl PartFiles {
         let file = out.into_inner().map_err(|e| err(dest, e.into_error()))?;
         file.sync_all().map_err(|e| err(dest, e))?;
         // The parts are not outputs: none is left in the folder put in place.
-        for (_, bump, noise) in &self.variants {
-            let key = if kind == ResultKind::Bump {
-                bump
-            } else {
-                noise
-            };
-            if let Some(key) = key {
-                let _ = std::fs::remove_file(self.path(*key));
+        for (_, keys) in &self.variants {
+            if let Some(key) = key_of(keys) {
+                let _ = std::fs::remove_file(self.path(key));
             }
         }
         Ok(())

@@ -7,7 +7,9 @@
 
 use std::io::Write;
 
-use crate::analysis::{FR_OUTPUTS, SampleSink, Signal, TimeTest, timetest::SUMMARY_SIGNALS};
+use crate::analysis::{
+    FR_OUTPUTS, NoiseOutcome, PSD_SIGNALS, SampleSink, Signal, TimeTest, timetest::SUMMARY_SIGNALS,
+};
 use crate::control::Law;
 use crate::project::{Damper, Project};
 use crate::runner::RunResults;
@@ -191,11 +193,25 @@ fn bool_text(b: bool) -> &'static str {
     if b { "true" } else { "false" }
 }
 
-/// `fr_alg1.csv`: variance gains, then first-harmonic gains (ratios, not dB).
+/// `fr_alg1.csv`: variance gains, then first-harmonic gains (ratios, not dB), then the
+/// phase of the first-harmonic estimate (degrees in (−180, 180]).
 pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.header(&[
-            "variant", "f_hz", "z", "zdd", "zdeft", "zdef", "z_h1", "zdd_h1", "zdeft_h1", "zdef_h1",
+            "variant",
+            "f_hz",
+            "z",
+            "zdd",
+            "zdeft",
+            "zdef",
+            "z_h1",
+            "zdd_h1",
+            "zdeft_h1",
+            "zdef_h1",
+            "z_phase_deg",
+            "zdd_phase_deg",
+            "zdeft_phase_deg",
+            "zdef_phase_deg",
         ])?;
         for (v, r) in project.variants.iter().zip(&results.variants) {
             for p in r.alg1.iter().flatten() {
@@ -203,6 +219,9 @@ pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> Result<String, St
                 c.num(Some(p.f_hz))?;
                 for g in p.variance_gain.iter().chain(&p.first_harmonic) {
                     c.num(Some(*g))?;
+                }
+                for ph in p.phase_rad {
+                    c.num(Some(ph.to_degrees()))?;
                 }
                 c.row_end()?;
             }
@@ -244,6 +263,7 @@ pub fn indexes_csv(project: &Project, results: &RunResults) -> Result<String, St
             "reference",
             "estimator",
             "integrand",
+            "comfort_integrand",
         ])?;
         for (v, r) in project.variants.iter().zip(&results.variants) {
             let i = &r.indexes;
@@ -254,6 +274,7 @@ pub fn indexes_csv(project: &Project, results: &RunResults) -> Result<String, St
             c.text(&s.reference)?;
             c.text(&format!("{:?}", s.estimator))?;
             c.text(&format!("{:?}", s.integrand))?;
+            c.text(crate::analysis::comfort_integrand(s))?;
             c.row_end()?;
         }
         Ok(())
@@ -375,6 +396,10 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> Result<String, St
             header.push(format!("check_{c}_{f}"));
         }
     }
+    for test in ["bump", "noise"] {
+        header.push(format!("{test}_tire_load_rms_ratio"));
+        header.push(format!("{test}_low_load_fraction"));
+    }
     render(|c| {
         c.header(&header.iter().map(String::as_str).collect::<Vec<_>>())?;
         for (v, r) in project.variants.iter().zip(&results.variants) {
@@ -417,7 +442,170 @@ pub fn summary_csv(project: &Project, results: &RunResults) -> Result<String, St
                     }
                 }
             }
+            for test in [r.bump.as_deref(), r.noise.as_deref().map(|n| &n.test)] {
+                let s = test.map(|t| &t.summary);
+                c.num(s.map(|s| s.tire_load_rms_ratio))?;
+                c.num(s.map(|s| s.low_load_fraction()))?;
+            }
             c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+/// The time tests of a variant's results with their names in the CSV files: `bump`,
+/// `noise`, then `iso:<name>` per ISO 8608 test, with the road they ran on, the outcome
+/// when the test is broad-band and its `(Jc, Jrh)`.
+#[allow(clippy::type_complexity)]
+fn time_tests<'a>(
+    project: &'a Project,
+    r: &'a crate::runner::VariantResults,
+) -> Vec<(
+    String,
+    String,
+    &'a TimeTest,
+    Option<&'a NoiseOutcome>,
+    (Option<f64>, Option<f64>),
+)> {
+    let s = &project.settings;
+    let mut out = Vec::new();
+    if let Some(b) = &r.bump {
+        out.push(("bump".into(), "bump".into(), &**b, None, (None, None)));
+    }
+    if let Some(n) = &r.noise {
+        let road = match &s.noise.iso_road {
+            Some(road) => format!("ISO 8608 {}", road.label()),
+            None => "shaped noise".into(),
+        };
+        let j = (r.indexes.j_comfort, r.indexes.j_roadholding);
+        out.push(("noise".into(), road, &n.test, Some(&**n), j));
+    }
+    for (k, t) in s.iso_tests.iter().enumerate() {
+        if let Some(Some((o, _))) = r.iso.get(k) {
+            let j = r.iso_indexes.get(k).copied().unwrap_or((None, None));
+            let road = format!("ISO 8608 {}", t.road.label());
+            out.push((format!("iso:{}", t.name), road, &o.test, Some(&**o), j));
+        }
+    }
+    out
+}
+
+/// `comfort.csv`: ISO 2631-1 figures of the weighted chassis acceleration (the chassis
+/// stands in for the seat), tire-load figures and the time indexes, one row per variant
+/// and time test.
+pub fn comfort_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    let s = &project.settings;
+    let weighting = match s.ride.weighting {
+        crate::project::ComfortWeighting::Wk => "Wk",
+        crate::project::ComfortWeighting::Wd => "Wd",
+    };
+    render(|c| {
+        c.header(&[
+            "variant",
+            "test",
+            "road",
+            "weighting",
+            "window_s",
+            "a_w",
+            "crest_factor",
+            "mtvv",
+            "vdv",
+            "comfort_reactions",
+            "rms_zdd",
+            "tire_load_rms_ratio",
+            "low_load_fraction",
+            "low_load_threshold",
+            "j_comfort",
+            "j_roadholding",
+        ])?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for (test, road, t, _, (jc, jrh)) in time_tests(project, r) {
+                let sm = &t.summary;
+                c.text(&v.name)?;
+                c.text(&test)?;
+                c.text(&road)?;
+                c.text(weighting)?;
+                c.num(Some(sm.window_s))?;
+                for x in [
+                    sm.comfort.a_w,
+                    sm.comfort.crest,
+                    sm.comfort.mtvv,
+                    sm.comfort.vdv,
+                ] {
+                    c.num(Some(x))?;
+                }
+                c.text(&crate::analysis::weighting::reactions(sm.comfort.a_w).join("; "))?;
+                c.num(sm.rms_of(Signal::Zdd))?;
+                c.num(Some(sm.tire_load_rms_ratio))?;
+                c.num(Some(sm.low_load_fraction()))?;
+                c.num(Some(s.ride.low_load_fraction))?;
+                c.num(jc)?;
+                c.num(jrh)?;
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// `psd.csv`: one-sided Welch PSDs of the responses of every broad-band test (`noise`,
+/// `iso:<name>`): z̈ and W·z̈ in (m/s²)²/Hz, zdeft, zdef and the road zr in m²/Hz.
+pub fn psd_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        let mut header = vec!["variant", "test", "f_hz"];
+        header.extend(PSD_SIGNALS.map(|p| p.0));
+        header.push("zr");
+        c.header(&header)?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for (test, _, _, o, _) in time_tests(project, r) {
+                let Some(o) = o else {
+                    continue;
+                };
+                let p = &o.psd;
+                for (k, f) in p.f_hz.iter().enumerate() {
+                    c.text(&v.name)?;
+                    c.text(&test)?;
+                    c.num(Some(*f))?;
+                    for g in &p.psd {
+                        c.num(g.get(k).copied())?;
+                    }
+                    c.num(p.road.get(k).copied())?;
+                    c.row_end()?;
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+/// `modes.csv`: the linear model's body and wheel-hop modes of every variant, at its
+/// coefficient `c` or at `c_min` and `c_max`.
+pub fn modes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.header(&[
+            "variant",
+            "at",
+            "c",
+            "body_f_n_hz",
+            "body_zeta",
+            "wheel_hop_f_n_hz",
+            "wheel_hop_zeta",
+        ])?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for (at, m) in r.linear.iter().flat_map(|l| &l.modes) {
+                c.text(&v.name)?;
+                c.text(at)?;
+                for x in [
+                    m.c,
+                    m.body.f_n_hz,
+                    m.body.zeta,
+                    m.wheel_hop.f_n_hz,
+                    m.wheel_hop.zeta,
+                ] {
+                    c.num(Some(x))?;
+                }
+                c.row_end()?;
+            }
         }
         Ok(())
     })

@@ -17,12 +17,13 @@ use std::sync::{Arc, Mutex};
 use serde::Serialize;
 
 use crate::analysis::indexes::ratio;
+use crate::analysis::linear::LinearAnalytics;
 use crate::analysis::{
-    self, Check, FrPoint, Indexes, NoiseOutcome, NoiseRoad, Recording, SimError, TimeTest,
+    self, BroadbandRoad, Check, FrPoint, Indexes, NoiseOutcome, Recording, SimError, TimeTest,
     TradeoffPoint,
 };
 use crate::model::Plant;
-use crate::project::{Damper, Project, Settings, Vehicle};
+use crate::project::{Damper, Project, Settings, Variant, Vehicle};
 use crate::sim::Model;
 
 /// The analyses a run can include.
@@ -38,15 +39,18 @@ pub enum Analysis {
     Noise,
     /// Passive trade-off sweep.
     Tradeoff,
+    /// The ISO 8608 road tests.
+    Iso,
 }
 
 impl Analysis {
-    pub const ALL: [Analysis; 5] = [
+    pub const ALL: [Analysis; 6] = [
         Analysis::Alg1,
         Analysis::Alg2,
         Analysis::Bump,
         Analysis::Noise,
         Analysis::Tradeoff,
+        Analysis::Iso,
     ];
 
     pub fn id(self) -> &'static str {
@@ -56,6 +60,7 @@ impl Analysis {
             Analysis::Bump => "bump",
             Analysis::Noise => "noise",
             Analysis::Tradeoff => "tradeoff",
+            Analysis::Iso => "iso",
         }
     }
 
@@ -70,6 +75,7 @@ impl Analysis {
             Analysis::Bump => "bump test",
             Analysis::Noise => "random-road test",
             Analysis::Tradeoff => "passive trade-off sweep",
+            Analysis::Iso => "ISO 8608 road tests",
         }
     }
 }
@@ -85,10 +91,19 @@ pub enum ResultKind {
     Bump,
     /// The passive sweep of one vehicle.
     Tradeoff,
+    /// One variant's ISO 8608 test `settings.iso_tests[i]`.
+    Iso(usize),
 }
 
 /// The per-variant results, in the order the window shows their status.
 pub const PER_VARIANT: [ResultKind; 3] = [ResultKind::Alg1, ResultKind::Noise, ResultKind::Bump];
+
+/// Every per-variant result kind of `project`: [`PER_VARIANT`], then one per ISO test.
+pub fn variant_kinds(project: &Project) -> impl Iterator<Item = ResultKind> + '_ {
+    PER_VARIANT
+        .into_iter()
+        .chain((0..project.settings.iso_tests.len()).map(ResultKind::Iso))
+}
 
 /// The key of one stored result: its kind and the hash of exactly its inputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -122,11 +137,19 @@ pub fn variant_key(project: &Project, variant_index: usize, kind: ResultKind) ->
     let s = &project.settings;
     let variant = project.variants.get(variant_index)?;
     let vehicle = anonymous(project.vehicle(&variant.vehicle)?);
+    // The time tests' summaries read the comfort weighting and the low-load threshold.
+    let ride = (s.ride.weighting, s.ride.low_load_fraction);
     let settings_part = match kind {
         ResultKind::Alg1 => serde_json::to_string(&(s.dt_s, &s.sine_sweep)),
-        ResultKind::Noise => serde_json::to_string(&(s.dt_s, &s.noise)),
-        ResultKind::Bump => serde_json::to_string(&(s.dt_s, &s.bump)),
+        ResultKind::Noise => serde_json::to_string(&(s.dt_s, &s.noise, ride)),
+        ResultKind::Bump => serde_json::to_string(&(s.dt_s, &s.bump, ride)),
         ResultKind::Tradeoff => return tradeoff_key(project),
+        ResultKind::Iso(j) => {
+            // The test's name is a label: renaming it keeps the result.
+            let t = s.iso_tests.get(j)?;
+            let welch = (s.noise.welch_resolution_hz, s.noise.f_max_hz);
+            serde_json::to_string(&(s.dt_s, &t.road, t.duration_s, t.skip_s, welch, ride))
+        }
     };
     let text = format!(
         "{kind:?}|{}|{}|{}",
@@ -185,25 +208,28 @@ pub struct WorkEstimate {
     /// Random-road test (also Algorithm 2), with the road's two generation passes.
     pub noise_steps: f64,
     pub bump_steps: f64,
+    /// The ISO 8608 road tests.
+    pub iso_steps: f64,
     /// An upper estimate of the CSV output, bytes.
     pub output_bytes: f64,
 }
 
 impl WorkEstimate {
     pub fn steps(&self) -> f64 {
-        self.alg1_steps + self.tradeoff_steps + self.noise_steps + self.bump_steps
+        self.alg1_steps + self.tradeoff_steps + self.noise_steps + self.bump_steps + self.iso_steps
     }
 
     /// "2.3e8 integration steps (Algorithm 1 2.0e8, …), about 120 MB of CSV".
     pub fn describe(&self) -> String {
         format!(
             "{:.2e} integration steps (Algorithm 1 {:.2e}, trade-off {:.2e}, random road \
-             {:.2e}, bump {:.2e}), at most {:.0} MB of CSV output",
+             {:.2e}, bump {:.2e}, ISO roads {:.2e}), at most {:.0} MB of CSV output",
             self.steps(),
             self.alg1_steps,
             self.tradeoff_steps,
             self.noise_steps,
             self.bump_steps,
+            self.iso_steps,
             self.output_bytes / 1e6
         )
     }
@@ -258,6 +284,14 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         }
         if want(Analysis::Noise) {
             e.output_bytes += out_rows(s.noise.duration_s) * row(&v.name, 10.0);
+            e.output_bytes += welch_bins * row(&v.name, 6.0); // psd.csv
+        }
+        if want(Analysis::Iso) {
+            for t in &s.iso_tests {
+                e.iso_steps += time_steps(t.duration_s);
+                e.output_bytes += out_rows(t.duration_s) * row(&v.name, 10.0);
+                e.output_bytes += welch_bins * row(&v.name, 6.0) + row(&v.name, 20.0);
+            }
         }
         if want(Analysis::Bump) {
             e.bump_steps += time_steps(s.bump.duration_s);
@@ -265,8 +299,8 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         }
         e.output_bytes += row(&v.name, 40.0); // variants, indexes, summary rows
     }
-    if e.noise_steps > 0.0 {
-        // The road is generated once to find its scale.
+    if e.noise_steps > 0.0 && s.noise.iso_road.is_none() {
+        // The shaped road is generated once to find its scale.
         e.noise_steps += time_steps(s.noise.duration_s);
     }
     // The sweep is normalised by the reference's Algorithm 1, run for it when Algorithm 1
@@ -340,6 +374,8 @@ pub enum Work {
     Noise { model: Arc<Model> },
     /// The bump test of a variant.
     Bump { model: Arc<Model> },
+    /// ISO 8608 test `test` of a variant.
+    Iso { model: Arc<Model>, test: usize },
     /// One passive damping of the trade-off sweep: Algorithm 1 over the grid.
     TradeoffPoint {
         vehicle: Arc<Vehicle>,
@@ -370,6 +406,7 @@ pub enum Output {
     Noise(Arc<NoiseOutcome>),
     Bump(Arc<TimeTest>),
     TradeoffPoint { slot: usize, points: Arc<[FrPoint]> },
+    Iso(Arc<NoiseOutcome>),
 }
 
 /// A job's output with the job's identity.
@@ -380,20 +417,34 @@ pub struct JobOutput {
     pub output: Output,
 }
 
-/// Broad-band roads shared by the jobs of a run (every variant drives the same road).
-#[derive(Default)]
-pub struct Roads(Mutex<HashMap<u64, Arc<std::sync::OnceLock<Arc<NoiseRoad>>>>>);
+/// A generated road, or why it could not be generated.
+type RoadCell = Arc<std::sync::OnceLock<Result<Arc<BroadbandRoad>, String>>>;
 
-fn road_key(settings: &Settings) -> u64 {
-    fnv1a(
-        serde_json::to_string(&(settings.dt_s, &settings.noise))
-            .unwrap_or_default()
-            .as_bytes(),
-    )
+/// Broad-band roads shared by the jobs of a run (every variant drives the same road): the
+/// random-road test's and one per ISO 8608 test.
+#[derive(Default)]
+pub struct Roads(Mutex<HashMap<u64, RoadCell>>);
+
+/// Where a road comes from: the random-road test, or ISO test `i`.
+#[derive(Clone, Copy)]
+enum RoadOf {
+    Noise,
+    Iso(usize),
+}
+
+fn road_key(settings: &Settings, of: RoadOf) -> u64 {
+    let text = match of {
+        RoadOf::Noise => serde_json::to_string(&(settings.dt_s, &settings.noise)),
+        RoadOf::Iso(i) => serde_json::to_string(&(
+            settings.dt_s,
+            settings.iso_tests.get(i).map(|t| (&t.road, t.duration_s)),
+        )),
+    };
+    fnv1a(text.unwrap_or_default().as_bytes())
 }
 
 impl Roads {
-    fn get(&self, settings: &Settings) -> Arc<NoiseRoad> {
+    fn get(&self, settings: &Settings, of: RoadOf) -> Result<Arc<BroadbandRoad>, String> {
         // The lock is held only to find the road's cell; the road is generated outside it,
         // once, by the first job that needs it (jobs of other settings do not wait). A
         // poisoned lock only means another job panicked; the map is still a valid cache.
@@ -401,20 +452,32 @@ impl Roads {
             .0
             .lock()
             .unwrap_or_else(|e| e.into_inner())
-            .entry(road_key(settings))
+            .entry(road_key(settings, of))
             .or_default()
             .clone();
-        cell.get_or_init(|| Arc::new(analysis::noise_road(settings)))
-            .clone()
+        cell.get_or_init(|| {
+            let road = match of {
+                RoadOf::Noise => analysis::noise_road(settings),
+                RoadOf::Iso(i) => match settings.iso_tests.get(i) {
+                    Some(t) => analysis::iso_road(&t.road, t.duration_s, settings.dt_s),
+                    None => Err(format!("ISO test {i} is not in the project")),
+                },
+            };
+            road.map(Arc::new)
+        })
+        .clone()
     }
 
-    /// Keep only the road of `settings`.
+    /// Keep only the roads of `settings`.
     pub fn keep_only(&self, settings: &Settings) {
-        let key = road_key(settings);
+        let keys: HashSet<u64> = std::iter::once(RoadOf::Noise)
+            .chain((0..settings.iso_tests.len()).map(RoadOf::Iso))
+            .map(|of| road_key(settings, of))
+            .collect();
         self.0
             .lock()
             .unwrap_or_else(|e| e.into_inner())
-            .retain(|k, _| *k == key);
+            .retain(|k, _| keys.contains(k));
     }
 }
 
@@ -427,7 +490,15 @@ impl Job {
             Work::Noise { .. } => format!("Random road · {who}"),
             Work::Bump { .. } => format!("Bump · {who}"),
             Work::TradeoffPoint { c, .. } => format!("Trade-off · c = {c:.0} N·s/m"),
+            Work::Iso { test, .. } => format!("ISO {} · {who}", self.iso_name(*test)),
         }
+    }
+
+    fn iso_name(&self, test: usize) -> &str {
+        self.settings
+            .iso_tests
+            .get(test)
+            .map_or("test", |t| t.name.as_str())
     }
 
     /// What failed, for error messages.
@@ -438,6 +509,7 @@ impl Job {
             Work::Noise { .. } => format!("{who}: random road"),
             Work::Bump { .. } => format!("{who}: bump"),
             Work::TradeoffPoint { c, .. } => format!("trade-off at c = {c:.0} N·s/m"),
+            Work::Iso { test, .. } => format!("{who}: ISO test '{}'", self.iso_name(*test)),
         }
     }
 
@@ -458,8 +530,16 @@ impl Job {
         let output = match &self.work {
             Work::Alg1Point { model, f_hz, slot } => analysis::alg1_point(model, s, *f_hz, cancel)
                 .map(|point| Output::Alg1Point { slot: *slot, point }),
-            Work::Noise { model } => analysis::noise_test(model, &roads.get(s), s, rec, cancel)
+            Work::Noise { model } => roads
+                .get(s, RoadOf::Noise)
+                .map_err(SimError::Output)
+                .and_then(|road| analysis::noise_test(model, &road, s, rec, cancel))
                 .map(|o| Output::Noise(Arc::new(o))),
+            Work::Iso { model, test } => roads
+                .get(s, RoadOf::Iso(*test))
+                .map_err(SimError::Output)
+                .and_then(|road| analysis::iso_test(model, &road, s, *test, rec, cancel))
+                .map(|o| Output::Iso(Arc::new(o))),
             Work::Bump { model } => {
                 analysis::bump_test(model, s, rec, cancel).map(|t| Output::Bump(Arc::new(t)))
             }
@@ -564,6 +644,11 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
         if want(Analysis::Noise) || want(Analysis::Alg2) {
             groups.push((ResultKind::Noise, noise_group));
         }
+        if want(Analysis::Iso) {
+            for j in 0..project.settings.iso_tests.len() {
+                groups.push((ResultKind::Iso(j), Analysis::Iso));
+            }
+        }
         plan_variant(project, i, &groups, &s, store, &mut seen, &mut out);
     }
     if request.tradeoff
@@ -666,23 +751,20 @@ fn plan_variant(
                         .push(job(Work::Alg1Point { model, f_hz, slot }, cost));
                 }
             }
-            ResultKind::Bump | ResultKind::Noise => {
-                let bump = kind == ResultKind::Bump;
-                let have = if bump {
-                    store.bump.contains_key(&key.hash)
-                } else {
-                    store.noise.contains_key(&key.hash)
-                };
-                if have || !seen.insert((key, 0)) {
+            ResultKind::Bump | ResultKind::Noise | ResultKind::Iso(_) => {
+                if store.is_complete(key) || !seen.insert((key, 0)) {
                     continue;
                 }
                 let Some(model) = model_of(&mut out.problems) else {
                     return;
                 };
-                let (duration, work) = if bump {
-                    (s.bump.duration_s, Work::Bump { model })
-                } else {
-                    (s.noise.duration_s, Work::Noise { model })
+                let (duration, work) = match kind {
+                    ResultKind::Bump => (s.bump.duration_s, Work::Bump { model }),
+                    ResultKind::Iso(test) => (
+                        s.iso_tests.get(test).map_or(0.0, |t| t.duration_s),
+                        Work::Iso { model, test },
+                    ),
+                    _ => (s.noise.duration_s, Work::Noise { model }),
                 };
                 out.jobs.push(job(work, duration / s.dt_s.max(1e-12)));
             }
@@ -764,8 +846,12 @@ pub struct ResultStore {
     pub alg1: HashMap<u64, Curve>,
     pub noise: HashMap<u64, Arc<NoiseOutcome>>,
     pub bump: HashMap<u64, Arc<TimeTest>>,
+    pub iso: HashMap<u64, Arc<NoiseOutcome>>,
     pub tradeoff: HashMap<u64, Sweep>,
     pub errors: HashMap<ResultKey, String>,
+    /// The linear model's modes and transfer functions per vehicle and damper (a pure
+    /// function of them, computed on first use by the assembly).
+    linear: Arc<Mutex<HashMap<u64, Arc<LinearAnalytics>>>>,
     /// Last result that could be shown, per variant name and kind.
     last_shown: HashMap<(String, ResultKind), u64>,
     /// Last complete Algorithm 1 curve per variant name (for the indexes).
@@ -813,6 +899,12 @@ impl ResultStore {
                     self.last_shown.insert((name.to_string(), key.kind), h);
                 }
             }
+            Output::Iso(o) => {
+                self.iso.insert(h, o);
+                if let Some(name) = variant {
+                    self.last_shown.insert((name.to_string(), key.kind), h);
+                }
+            }
             Output::TradeoffPoint { slot, points } => {
                 if let Some(sw) = self.tradeoff.get_mut(&h)
                     && let Some(p) = sw.points.get_mut(slot)
@@ -822,6 +914,32 @@ impl ResultStore {
                 }
             }
         }
+    }
+
+    /// The linear analytics of `variant` (computed once per vehicle, damper and range).
+    fn linear_of(&self, project: &Project, variant: &Variant) -> Option<Arc<LinearAnalytics>> {
+        let vehicle = project.vehicle(&variant.vehicle)?;
+        let sweep = &project.settings.sine_sweep;
+        let text = format!(
+            "{}|{}|{:?}",
+            serde_json::to_string(&anonymous(vehicle)).unwrap_or_default(),
+            serde_json::to_string(&variant.damper).unwrap_or_default(),
+            (sweep.f_min_hz, sweep.f_max_hz)
+        );
+        let key = fnv1a(text.as_bytes());
+        let mut cache = self.linear.lock().unwrap_or_else(|e| e.into_inner());
+        Some(
+            cache
+                .entry(key)
+                .or_insert_with(|| {
+                    Arc::new(analysis::linear::linear_analytics(
+                        vehicle,
+                        &variant.damper,
+                        sweep,
+                    ))
+                })
+                .clone(),
+        )
     }
 
     /// Record a failed job.
@@ -854,6 +972,7 @@ impl ResultStore {
             ResultKind::Alg1 => self.alg1.get(&key.hash).is_some_and(Curve::complete),
             ResultKind::Noise => self.noise.contains_key(&key.hash),
             ResultKind::Bump => self.bump.contains_key(&key.hash),
+            ResultKind::Iso(_) => self.iso.contains_key(&key.hash),
             ResultKind::Tradeoff => self.tradeoff.get(&key.hash).is_some_and(Sweep::complete),
         }
     }
@@ -878,7 +997,7 @@ impl ResultStore {
         used.extend(self.last_complete.values().copied());
         used.extend(self.last_sweep);
         for i in 0..project.variants.len() {
-            for k in PER_VARIANT {
+            for k in variant_kinds(project) {
                 used.extend(variant_key(project, i, k).map(|k| k.hash));
             }
         }
@@ -888,6 +1007,13 @@ impl ResultStore {
         }
         if self.bump.len() > keep {
             self.bump.retain(|k, _| used.contains(k));
+        }
+        if self.iso.len() > keep {
+            self.iso.retain(|k, _| used.contains(k));
+        }
+        let mut linear = self.linear.lock().unwrap_or_else(|e| e.into_inner());
+        if linear.len() > 4 * keep.max(project.variants.len()) {
+            linear.clear();
         }
         if self.alg1.len() > keep {
             self.alg1.retain(|k, _| used.contains(k));
@@ -949,6 +1075,12 @@ pub struct VariantResults {
     pub noise_stale: bool,
     pub bump: Option<Arc<TimeTest>>,
     pub bump_stale: bool,
+    /// One entry per ISO 8608 test of the project: the outcome and whether it is stale.
+    pub iso: Vec<Option<(Arc<NoiseOutcome>, bool)>>,
+    /// Per ISO test, `Jc` and `Jrh` against the reference on the same road.
+    pub iso_indexes: Vec<(Option<f64>, Option<f64>)>,
+    /// The linear model's modes and, for a passive damper, its analytic response.
+    pub linear: Option<Arc<LinearAnalytics>>,
     /// Normalised indexes against the reference (from complete results only).
     pub indexes: Indexes,
     /// Some result the indexes use is stale (its own or the reference's).
@@ -967,11 +1099,15 @@ impl VariantResults {
             && !self.noise_stale
             && self.bump.is_some()
             && !self.bump_stale
+            && self.iso.iter().all(|r| matches!(r, Some((_, false))))
     }
 
     /// Some result shown comes from inputs that have changed since.
     pub fn is_stale(&self) -> bool {
-        self.alg1_stale || self.noise_stale || self.bump_stale
+        self.alg1_stale
+            || self.noise_stale
+            || self.bump_stale
+            || self.iso.iter().any(|r| matches!(r, Some((_, true))))
     }
 }
 
@@ -1030,30 +1166,42 @@ impl RunResults {
     /// the command line writes must be finite; Algorithm 1 points are checked as they are
     /// computed, time series as they are recorded).
     pub fn first_non_finite(&self, project: &Project) -> Option<String> {
-        let summary_ok = |t: &TimeTest| {
-            let s = &t.summary;
-            s.peak.iter().chain(&s.rms).all(|v| v.is_finite())
-                && [
-                    s.min_fn_n,
-                    s.lift_off_s,
-                    s.end_stop_s,
-                    s.zdef_min_m,
-                    s.zdef_max_m,
-                ]
+        let summary_ok = |t: &TimeTest| t.summary.figures().all(f64::is_finite);
+        let broadband = |n: &NoiseOutcome, what: &str| -> Option<String> {
+            if !summary_ok(&n.test) {
+                return Some(format!("the {what} summary"));
+            }
+            if ![n.energy_zdd, n.energy_wzdd, n.energy_zdeft]
                 .iter()
-                .all(|v| v.is_finite())
+                .all(|e| e.is_finite())
+            {
+                return Some(format!("the {what} energies"));
+            }
+            if n.alg2.gain.iter().flatten().any(|g| !g.is_finite()) {
+                return Some(format!("an Algorithm 2 gain of the {what}"));
+            }
+            if n.psd.psd.iter().flatten().any(|g| !g.is_finite()) {
+                return Some(format!("a spectrum of the {what}"));
+            }
+            None
         };
         for (v, r) in project.variants.iter().zip(&self.variants) {
             let who = &v.name;
-            if let Some(n) = &r.noise {
-                if !summary_ok(&n.test) {
-                    return Some(format!("variant '{who}': the random-road summary"));
-                }
-                if !(n.energy_zdd.is_finite() && n.energy_zdeft.is_finite()) {
-                    return Some(format!("variant '{who}': the random-road energies"));
-                }
-                if n.alg2.gain.iter().flatten().any(|g| !g.is_finite()) {
-                    return Some(format!("variant '{who}': an Algorithm 2 gain"));
+            if let Some(n) = &r.noise
+                && let Some(what) = broadband(n, "random-road test")
+            {
+                return Some(format!("variant '{who}': {what}"));
+            }
+            for (j, t) in r.iso.iter().enumerate() {
+                let name = project
+                    .settings
+                    .iso_tests
+                    .get(j)
+                    .map_or("", |t| t.name.as_str());
+                if let Some((n, _)) = t
+                    && let Some(what) = broadband(n, &format!("ISO test '{name}'"))
+                {
+                    return Some(format!("variant '{who}': {what}"));
                 }
             }
             if let Some(b) = &r.bump
@@ -1094,8 +1242,29 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
     type Energies = Option<((f64, f64), bool)>;
     let mut freq: Vec<Energies> = vec![None; n];
     let mut time: Vec<Energies> = vec![None; n];
+    let iso_count = s.iso_tests.len();
+    let mut iso_time: Vec<Vec<Energies>> = vec![vec![None; n]; iso_count];
+    // The comfort energy of the time indexes: of z̈, or of the weighted W·z̈.
+    let time_energies = |o: &NoiseOutcome| {
+        let comfort = if s.ride.weighted_comfort_index {
+            o.energy_wzdd
+        } else {
+            o.energy_zdd
+        };
+        (comfort, o.energy_zdeft)
+    };
     for (i, v) in project.variants.iter().enumerate() {
         let r = &mut out.variants[i];
+        r.linear = store.linear_of(project, v);
+        r.iso = vec![None; iso_count];
+        for (j, slot) in r.iso.iter_mut().enumerate() {
+            if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Iso(j))
+                && let Some(o) = store.iso.get(&key.hash)
+            {
+                *slot = Some((o.clone(), stale));
+                iso_time[j][i] = Some((time_energies(o), stale));
+            }
+        }
         if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Alg1)
             && let Some(c) = store.alg1.get(&key.hash)
         {
@@ -1108,7 +1277,7 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
         {
             r.noise = Some(o.clone());
             r.noise_stale = stale;
-            time[i] = Some(((o.energy_zdd, o.energy_zdeft), stale));
+            time[i] = Some((time_energies(o), stale));
         }
         if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Bump)
             && let Some(t) = store.bump.get(&key.hash)
@@ -1127,7 +1296,7 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
         {
             freq[i] = Some((analysis::frequency_energies(&c.available(), s), stale));
         }
-        for k in PER_VARIANT {
+        for k in variant_kinds(project) {
             if let Some(key) = variant_key(project, i, k)
                 && let Some(e) = store.errors.get(&key)
             {
@@ -1166,6 +1335,10 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
                 j_comfort: pair(&time, |e| e.0),
                 j_roadholding: pair(&time, |e| e.1),
             };
+            r.iso_indexes = iso_time
+                .iter()
+                .map(|e| (pair(e, |e| e.0), pair(e, |e| e.1)))
+                .collect();
             r.indexes_stale = stale;
         }
         out.tradeoff = assemble_tradeoff(project, store, ri, &freq);
@@ -1242,6 +1415,7 @@ mod tests {
             f_hz,
             variance_gain: [g; 4],
             first_harmonic: [g; 4],
+            phase_rad: [0.0; 4],
         }
     }
 

@@ -169,3 +169,70 @@ impl NoiseRoad {
         1.0 / (1.0 - 2.0 * a * w.cos() + a * a)
     }
 }
+
+/// The road of a broad-band test: the chapter's shaped noise or an ISO 8608 profile.
+#[derive(Clone, Debug)]
+pub enum BroadbandRoad {
+    Shaped(NoiseRoad),
+    Iso(crate::iso8608::IsoRoadRecord),
+}
+
+/// The samples of a [`BroadbandRoad`], `steps() + 1` of them from `t = 0`.
+// One iterator per test, on the stack: the shaped stream's generator state stays inline
+// (the hot loop reads it every step).
+#[allow(clippy::large_enum_variant)]
+pub enum RoadSamples<'a> {
+    Shaped(NoiseSamples),
+    /// The periodic record, then its first sample again at `t = T`.
+    Iso(Box<dyn Iterator<Item = f64> + 'a>),
+}
+
+impl Iterator for RoadSamples<'_> {
+    type Item = f64;
+
+    #[inline]
+    fn next(&mut self) -> Option<f64> {
+        match self {
+            RoadSamples::Shaped(s) => s.next(),
+            RoadSamples::Iso(s) => s.next(),
+        }
+    }
+}
+
+impl BroadbandRoad {
+    /// Sample step, s.
+    pub fn dt(&self) -> f64 {
+        match self {
+            BroadbandRoad::Shaped(r) => r.dt,
+            BroadbandRoad::Iso(r) => r.dt,
+        }
+    }
+
+    /// Integration steps the record covers.
+    pub fn steps(&self) -> usize {
+        match self {
+            BroadbandRoad::Shaped(r) => r.steps(),
+            BroadbandRoad::Iso(r) => r.steps(),
+        }
+    }
+
+    pub fn samples(&self) -> RoadSamples<'_> {
+        match self {
+            BroadbandRoad::Shaped(r) => RoadSamples::Shaped(r.samples()),
+            BroadbandRoad::Iso(r) => RoadSamples::Iso(Box::new(r.samples())),
+        }
+    }
+}
+
+/// The engine's description of an ISO 8608 road of the project.
+pub fn iso_spec(road: &crate::project::IsoRoad) -> crate::iso8608::IsoSpec {
+    let (gd_n0, waviness) = road.class.level();
+    crate::iso8608::IsoSpec {
+        gd_n0,
+        waviness,
+        speed_m_s: road.speed_m_s,
+        n1: road.n_min_cycles_per_m,
+        n2: road.n_max_cycles_per_m,
+        seed: road.seed,
+    }
+}

@@ -177,7 +177,7 @@ pub fn run_project_to(
     // One pool for every job, the longest first, so that no analysis waits for the tail
     // of another. A time test that streams its rows to a file costs about twice its steps.
     let weight = |j: &Job| match (&j.work, sink_for.is_some()) {
-        (Work::Noise { .. } | Work::Bump { .. }, true) => 2.0 * j.cost_steps,
+        (Work::Noise { .. } | Work::Bump { .. } | Work::Iso { .. }, true) => 2.0 * j.cost_steps,
         _ => j.cost_steps,
     };
     let mut jobs: Vec<&Job> = plan.jobs.iter().collect();
@@ -203,19 +203,21 @@ pub fn run_project_to(
         .par_iter()
         .map(|j| {
             let o = match (sink_for, &j.work) {
-                (Some(make), Work::Noise { .. } | Work::Bump { .. }) => match make(j) {
-                    Ok(mut sink) => {
-                        let rec = Recording {
-                            keep: false,
-                            sink: sink.as_deref_mut().map(|s| s as &mut dyn SampleSink),
-                        };
-                        j.run_recording(&roads, rec, cancel)
+                (Some(make), Work::Noise { .. } | Work::Bump { .. } | Work::Iso { .. }) => {
+                    match make(j) {
+                        Ok(mut sink) => {
+                            let rec = Recording {
+                                keep: false,
+                                sink: sink.as_deref_mut().map(|s| s as &mut dyn SampleSink),
+                            };
+                            j.run_recording(&roads, rec, cancel)
+                        }
+                        Err(message) => Err(JobError {
+                            what: j.label(),
+                            error: SimError::Output(message),
+                        }),
                     }
-                    Err(message) => Err(JobError {
-                        what: j.label(),
-                        error: SimError::Output(message),
-                    }),
-                },
+                }
                 _ => j.run(&roads, cancel),
             };
             if let Some((c, finished)) = counters.iter().find(|(c, _)| c.analysis == j.group) {

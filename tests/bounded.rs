@@ -353,7 +353,7 @@ fn a_new_run_replaces_the_whole_set_of_an_earlier_one() {
     let (ps, out) = (path.to_str().unwrap(), dir.path().join("out"));
     let os = out.to_str().unwrap();
     assert_eq!(exec(&["run", ps, "--out", os]).status.code(), Some(0));
-    assert_eq!(names_in(&out).len(), 9);
+    assert_eq!(names_in(&out).len(), 12);
     assert_eq!(
         exec(&["run", ps, "--out", os, "--only", "bump"])
             .status
@@ -362,7 +362,14 @@ fn a_new_run_replaces_the_whole_set_of_an_earlier_one() {
     );
     assert_eq!(
         names_in(&out),
-        ["bump.csv", "run.json", "summary.csv", "variants.csv"],
+        [
+            "bump.csv",
+            "comfort.csv",
+            "modes.csv",
+            "run.json",
+            "summary.csv",
+            "variants.csv"
+        ],
         "no file of the earlier run is left beside the new set"
     );
     // Nothing else is left beside the folder either.
@@ -445,7 +452,14 @@ fn a_killed_run_leaves_the_previous_outputs_and_its_leftovers_are_cleaned() {
     let _ = child.wait();
     assert_eq!(
         names_in(&out),
-        ["bump.csv", "run.json", "summary.csv", "variants.csv"]
+        [
+            "bump.csv",
+            "comfort.csv",
+            "modes.csv",
+            "run.json",
+            "summary.csv",
+            "variants.csv"
+        ]
     );
     assert_eq!(
         std::fs::read(out.join("bump.csv")).expect("bump.csv"),
@@ -494,6 +508,7 @@ fn two_runs_into_one_folder_never_mix() {
             &[
                 "fr_alg1.csv",
                 "indexes.csv",
+                "modes.csv",
                 "run.json",
                 "summary.csv",
                 "variants.csv",
@@ -501,8 +516,11 @@ fn two_runs_into_one_folder_never_mix() {
         } else {
             &[
                 "bump.csv",
+                "comfort.csv",
                 "indexes.csv",
+                "modes.csv",
                 "noise.csv",
+                "psd.csv",
                 "run.json",
                 "summary.csv",
                 "variants.csv",

@@ -36,7 +36,7 @@ const CONTROLLERS: [&str; 8] = [
 ];
 
 /// Every file of a full run.
-const ALL_FILES: [&str; 9] = [
+const ALL_FILES: [&str; 12] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -45,6 +45,9 @@ const ALL_FILES: [&str; 9] = [
     "bump.csv",
     "noise.csv",
     "summary.csv",
+    "comfort.csv",
+    "psd.csv",
+    "modes.csv",
     "run.json",
 ];
 
@@ -277,8 +280,20 @@ fn run_writes_every_file_with_its_format() {
     assert_header_is(
         &fr1,
         "fr_alg1.csv",
-        "variant,f_hz,z,zdd,zdeft,zdef,z_h1,zdd_h1,zdeft_h1,zdef_h1",
+        "variant,f_hz,z,zdd,zdeft,zdef,z_h1,zdd_h1,zdeft_h1,zdef_h1,\
+         z_phase_deg,zdd_phase_deg,zdeft_phase_deg,zdef_phase_deg",
     );
+    for ph in [
+        "z_phase_deg",
+        "zdd_phase_deg",
+        "zdeft_phase_deg",
+        "zdef_phase_deg",
+    ] {
+        assert!(
+            fr1.nums(ph).iter().all(|&x| x > -180.0 && x <= 180.0),
+            "{ph}: outside (-180, 180]"
+        );
+    }
     assert_eq!(fr1.rows.len(), n_var * SWEEP_POINTS);
     let f = fr1.nums("f_hz");
     for (i, row) in fr1.rows.iter().enumerate() {
@@ -406,7 +421,10 @@ fn run_writes_every_file_with_its_format() {
         .iter()
         .filter_map(|a| a.as_str())
         .collect();
-    assert_eq!(analyses, ["alg1", "alg2", "bump", "noise", "tradeoff"]);
+    assert_eq!(
+        analyses,
+        ["alg1", "alg2", "bump", "noise", "tradeoff", "iso"]
+    );
     for a in ["alg1", "bump", "noise", "tradeoff"] {
         let t = json["wall_time_s"][a].as_f64();
         assert!(t.is_some_and(|t| t >= 0.0), "wall_time_s.{a}: {t:?}");
@@ -465,6 +483,8 @@ fn only_writes_the_chosen_analyses_with_the_same_numbers() {
         "indexes.csv",
         "bump.csv",
         "summary.csv",
+        "comfort.csv",
+        "modes.csv",
         "run.json",
     ]
     .iter()
@@ -680,7 +700,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
         ),
         (
             "version 99",
-            Some(edited(&base, "version: 1,", "version: 99,")),
+            Some(edited(&base, "version: 2,", "version: 99,")),
             vec!["newer version", "99"],
         ),
     ];
@@ -1030,4 +1050,136 @@ fn nonlinear_example_reaches_the_end_stop_and_lifts_off() {
     // The recorded tire force is never negative either.
     let bump = Csv::load(&out.join("bump.csv"));
     assert!(bump.nums("fn").iter().all(|&f| f >= 0.0));
+}
+
+// --- ride figures -----------------------------------------------------------------------
+
+#[test]
+fn run_writes_comfort_spectra_and_modes() {
+    let r = book_run();
+    let p = &r.project;
+    let names: Vec<&str> = p.variants.iter().map(|v| v.name.as_str()).collect();
+
+    // comfort.csv: a bump and a noise row per variant, ISO 2631-1 figures of a real record.
+    let comfort = Csv::load(&r.out.join("comfort.csv"));
+    assert_header_is(
+        &comfort,
+        "comfort.csv",
+        "variant,test,road,weighting,window_s,a_w,crest_factor,mtvv,vdv,comfort_reactions,\
+         rms_zdd,tire_load_rms_ratio,low_load_fraction,low_load_threshold,j_comfort,\
+         j_roadholding",
+    );
+    assert_eq!(comfort.rows.len(), 2 * names.len());
+    let tests: BTreeSet<&str> = comfort.texts("test").into_iter().collect();
+    assert_eq!(tests, ["bump", "noise"].into_iter().collect());
+    let (a_w, rms) = (comfort.nums("a_w"), comfort.nums("rms_zdd"));
+    for (k, row) in comfort.rows.iter().enumerate() {
+        assert!(a_w[k] > 0.0, "row {k}: a_w");
+        // |Wk| < 1.06 everywhere: the weighted RMS cannot exceed the unweighted by more.
+        assert!(
+            a_w[k] <= 1.06 * rms[k],
+            "row {k}: a_w {} vs rms {}",
+            a_w[k],
+            rms[k]
+        );
+        assert_eq!(row[comfort.col("weighting")], "Wk");
+        assert!(
+            !row[comfort.col("comfort_reactions")].is_empty(),
+            "row {k}: reaction"
+        );
+    }
+    assert!(comfort.nums("crest_factor").iter().all(|&c| c >= 1.0));
+    assert!(comfort.nums("vdv").iter().all(|&v| v > 0.0));
+    assert!(comfort.nums("mtvv").iter().all(|&v| v > 0.0));
+
+    // psd.csv: the noise test's spectra, positive, on rising bins per variant.
+    let psd = Csv::load(&r.out.join("psd.csv"));
+    assert_header_is(&psd, "psd.csv", "variant,test,f_hz,zdd,wzdd,zdeft,zdef,zr");
+    assert!(!psd.rows.is_empty() && psd.rows.len().is_multiple_of(names.len()));
+    for col in ["zdd", "wzdd", "zdeft", "zdef", "zr"] {
+        assert!(psd.nums(col).iter().all(|&g| g >= 0.0), "{col}");
+    }
+
+    // modes.csv: one row per passive variant, two (c_min, c_max) per semi-active one; the
+    // body mode below the wheel hop.
+    let modes = Csv::load(&r.out.join("modes.csv"));
+    let passive = p
+        .variants
+        .iter()
+        .filter(|v| v.damper.bounds().is_none())
+        .count();
+    assert_eq!(modes.rows.len(), passive + 2 * (names.len() - passive));
+    let (body, wheel) = (modes.nums("body_f_n_hz"), modes.nums("wheel_hop_f_n_hz"));
+    assert!(body.iter().zip(&wheel).all(|(b, w)| b < w));
+}
+
+#[test]
+fn iso_roads_run_alone_and_a_class_step_doubles_every_response() {
+    let dir = tempdir();
+    let mut project = coarse("iso-roads.ron");
+    for t in &mut project.settings.iso_tests {
+        t.duration_s = 12.0;
+        t.skip_s = 2.0;
+    }
+    let path = save(&project, dir.path(), "iso.ron");
+    let out = dir.path().join("out");
+    run_ok(&path, &out, &["--only", "iso"], &[]);
+    let expected: BTreeSet<String> = [
+        "variants.csv",
+        "iso_0.csv",
+        "iso_1.csv",
+        "iso_2.csv",
+        "comfort.csv",
+        "psd.csv",
+        "modes.csv",
+        "run.json",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    assert_eq!(files_in(&out), expected);
+    let comfort = Csv::load(&out.join("comfort.csv"));
+    assert_eq!(comfort.rows.len(), 3 * project.variants.len());
+    // Classes A, B, C differ by 4x in Gd(n0): the same phases, twice the amplitude. The
+    // passive car is linear and skyhook and ADD switch on signs only, so every response
+    // (and every figure of it) doubles from one class to the next.
+    let a_w = comfort.nums("a_w");
+    let vdv = comfort.nums("vdv");
+    let tests = comfort.texts("test");
+    let variants = comfort.texts("variant");
+    for v in &project.variants {
+        let of = |test: &str, x: &[f64]| {
+            (0..comfort.rows.len())
+                .find(|&k| variants[k] == v.name && tests[k] == test)
+                .map(|k| x[k])
+                .unwrap_or_else(|| panic!("no row for {} on {test}", v.name))
+        };
+        let names: Vec<String> = project
+            .settings
+            .iso_tests
+            .iter()
+            .map(|t| format!("iso:{}", t.name))
+            .collect();
+        for pair in names.windows(2) {
+            for (what, x) in [("a_w", &a_w), ("vdv", &vdv)] {
+                let ratio = of(&pair[1], x) / of(&pair[0], x);
+                assert!(
+                    (ratio - 2.0).abs() < 1e-6,
+                    "{}: {what} from {} to {} scales by {ratio}",
+                    v.name,
+                    pair[0],
+                    pair[1]
+                );
+            }
+        }
+    }
+    // The reference is 1 against itself on every road.
+    let jc = comfort.nums("j_comfort");
+    for k in 0..comfort.rows.len() {
+        if variants[k] == project.settings.reference {
+            assert!((jc[k] - 1.0).abs() < 1e-12);
+        }
+    }
+    let series = Csv::load(&out.join("iso_1.csv"));
+    assert_header_starts(&series, "iso_1.csv", "variant,t_s,zr,z,zdd");
 }

@@ -32,7 +32,7 @@ fn project_with(preset: Preset, dampers: &[(&str, Damper)]) -> Project {
         ..Settings::default()
     };
     Project {
-        version: 1,
+        version: suspension_workbench::project::FORMAT_VERSION,
         name: "test".into(),
         description: String::new(),
         variants: dampers
@@ -248,7 +248,7 @@ fn estimators_differ_for_a_switching_law_but_not_for_a_linear_one() {
 #[test]
 fn algorithm2_passive_variants_within_1_db_of_analytic() {
     let project = examples::default_project();
-    let road = noise_road(&project.settings);
+    let road = noise_road(&project.settings).expect("road");
     for v in &project.variants {
         let Damper::Passive { c } = v.damper else {
             continue;
@@ -335,7 +335,7 @@ fn time_indexes_of_passive_variants_match_the_road_spectrum_expectation() {
     // A long record so that the estimate's own scatter is well inside the tolerance.
     project.settings.noise.duration_s = 400.0;
     let s = &project.settings;
-    let road = noise_road(s);
+    let road = noise_road(s).expect("road");
     let expected_energy = |c: f64, out: usize| {
         let lin = LinearModel::new(&Plant::new(&project.vehicles[0]), c);
         let grid = analysis::alg1::log_grid(1e-3, 0.5 / s.dt_s, 20_000);
@@ -378,8 +378,8 @@ fn for_every_sample(
     settings: &Settings,
     mut check: impl FnMut(&str, f64, f64, f64),
 ) {
-    let road = noise_road(settings);
-    let mut sim = Simulator::new(model, road.dt);
+    let road = noise_road(settings).expect("road");
+    let mut sim = Simulator::new(model, road.dt());
     let samples: Vec<f64> = road.samples().take(200_001).collect();
     for k in 0..road.steps().min(200_000) {
         let (a, b) = (samples[k], samples[k + 1]);

@@ -229,12 +229,12 @@ fn broken_inputs_give_errors_that_name_the_field() {
         ),
         (
             "version 99",
-            edited("version: 1,", "version: 99,"),
+            edited("version: 2,", "version: 99,"),
             vec!["broken.ron", "newer version", "99"],
         ),
         (
             "version 0",
-            edited("version: 1,", "version: 0,"),
+            edited("version: 2,", "version: 0,"),
             vec!["broken.ron", "version 0 is not supported"],
         ),
         (

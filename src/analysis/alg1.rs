@@ -130,15 +130,29 @@ impl Window {
         let road_power = self.road[2] * self.road[2] + self.road[3] * self.road[3];
         let mut variance_gain = [0.0; 4];
         let mut first_harmonic = [0.0; 4];
+        let mut phase_rad = [0.0; 4];
+        let road_phase = self.road[3].atan2(self.road[2]);
         for o in 0..FR_OUTPUTS.len() {
             variance_gain[o] = var(self.sum[o], self.sumsq[o]) / road_var;
             first_harmonic[o] = (self.re[o] * self.re[o] + self.im[o] * self.im[o]) / road_power;
+            phase_rad[o] = wrap_phase(self.im[o].atan2(self.re[o]) - road_phase);
         }
         FrPoint {
             f_hz,
             variance_gain,
             first_harmonic,
+            phase_rad,
         }
+    }
+}
+
+/// A phase difference brought into (−π, π].
+pub fn wrap_phase(p: f64) -> f64 {
+    let w = p - TAU * (p / TAU).round();
+    if w <= -std::f64::consts::PI {
+        w + TAU
+    } else {
+        w
     }
 }
 

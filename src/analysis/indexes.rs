@@ -69,13 +69,19 @@ pub fn band_integral(f: &[f64], y: &[f64], f1: f64, f2: f64) -> f64 {
 }
 
 /// `C(X, 0, band)` of one output of an Algorithm 1 result with the project's estimator and
-/// integrand.
+/// integrand; the chassis acceleration's gain is weighted by `|W(f)|²` when the settings
+/// ask for weighted comfort indexes.
 fn band_energy(points: &[FrPoint], output: usize, band_hz: f64, s: &Settings) -> f64 {
+    let weighted = (output == FR_ZDD && s.ride.weighted_comfort_index)
+        .then(|| super::timetest::weighting_of(s));
     let f: Vec<f64> = points.iter().map(|p| p.f_hz).collect();
     let y: Vec<f64> = points
         .iter()
         .map(|p| {
-            let g = p.gain(s.estimator, output);
+            let mut g = p.gain(s.estimator, output);
+            if let Some(w) = weighted {
+                g *= super::weighting::response(w, p.f_hz).norm_sqr();
+            }
             match s.integrand {
                 Integrand::GainSquared => g,
                 Integrand::VarianceGainSquared => g * g,

@@ -4,12 +4,13 @@
 pub mod alg1;
 pub mod checks;
 pub mod indexes;
+pub mod linear;
 pub mod modes;
 pub mod timetest;
 pub mod weighting;
 pub mod welch;
 
-pub use crate::road::NoiseRoad;
+pub use crate::road::{BroadbandRoad, NoiseRoad};
 pub use crate::sim::{Model, SimError};
 pub use alg1::{alg1_point, sine_grid};
 pub use checks::{Check, checks};
@@ -17,7 +18,8 @@ pub use indexes::{
     Indexes, TradeoffPoint, band_integral, frequency_energies, tradeoff_grid, tradeoff_point,
 };
 pub use timetest::{
-    NoiseOutcome, Recording, SampleSink, TimeSeries, TimeSummary, TimeTest, bump_test, noise_test,
+    NoiseOutcome, PSD_SIGNALS, Recording, ResponsePsd, SampleSink, TimeSeries, TimeSummary,
+    TimeTest, bump_test, iso_test, noise_test,
 };
 
 use crate::project::{Estimator, Settings};
@@ -110,6 +112,8 @@ pub struct FrPoint {
     pub variance_gain: [f64; 4],
     /// `|Y|²/|U|²` at the excitation bin.
     pub first_harmonic: [f64; 4],
+    /// Phase of the first-harmonic estimate `Y/U` at the excitation bin, rad in (−π, π].
+    pub phase_rad: [f64; 4],
 }
 
 impl FrPoint {
@@ -131,12 +135,40 @@ pub struct Alg2Curve {
 /// One line naming the conventions every normalised index depends on.
 pub fn settings_summary(s: &Settings) -> String {
     format!(
-        "estimator {:?}, integrand {:?}, reference '{}'",
-        s.estimator, s.integrand, s.reference
+        "estimator {:?}, integrand {:?}, comfort on {}, reference '{}'",
+        s.estimator,
+        s.integrand,
+        comfort_integrand(s),
+        s.reference
     )
 }
 
-/// The project's broad-band road (same seed, same road for every variant).
-pub fn noise_road(settings: &Settings) -> NoiseRoad {
-    NoiseRoad::generate(&settings.noise, settings.dt_s)
+/// What the comfort indexes integrate: `z̈`, or `Wk·z̈` when the settings weight them.
+pub fn comfort_integrand(s: &Settings) -> &'static str {
+    match (s.ride.weighted_comfort_index, s.ride.weighting) {
+        (false, _) => "z̈",
+        (true, crate::project::ComfortWeighting::Wk) => "Wk·z̈",
+        (true, crate::project::ComfortWeighting::Wd) => "Wd·z̈",
+    }
+}
+
+/// The project's broad-band road (same seed, same road for every variant): the shaped
+/// noise, or the ISO 8608 profile the random-road test names.
+pub fn noise_road(settings: &Settings) -> Result<BroadbandRoad, String> {
+    match &settings.noise.iso_road {
+        None => Ok(BroadbandRoad::Shaped(NoiseRoad::generate(
+            &settings.noise,
+            settings.dt_s,
+        ))),
+        Some(road) => iso_road(road, settings.noise.duration_s, settings.dt_s),
+    }
+}
+
+/// An ISO 8608 road recorded over `duration_s` at step `dt`.
+pub fn iso_road(
+    road: &crate::project::IsoRoad,
+    duration_s: f64,
+    dt: f64,
+) -> Result<BroadbandRoad, String> {
+    crate::iso8608::generate(&crate::road::iso_spec(road), duration_s, dt).map(BroadbandRoad::Iso)
 }

@@ -3,10 +3,11 @@
 
 use std::sync::atomic::AtomicBool;
 
+use super::weighting::{ComfortFigures, ComfortMeter, Weighting, WeightingFilter};
 use super::welch::StreamingWelch;
 use super::{Alg2Curve, Signal};
-use crate::project::Settings;
-use crate::road::{NoiseRoad, bump_height};
+use crate::project::{ComfortWeighting, Settings};
+use crate::road::{BroadbandRoad, bump_height};
 use crate::sim::{Model, Sample, SimError, Simulator};
 
 /// Highest rate of the recorded (plotted and exported) time series, Hz.
@@ -181,6 +182,15 @@ pub struct TimeSummary {
     pub zdef_max_m: f64,
     /// Length of the run the road-holding and stroke figures cover, s.
     pub run_s: f64,
+    /// ISO 2631-1 figures of the weighted chassis acceleration over the window (the
+    /// chassis stands in for the seat).
+    pub comfort: ComfortFigures,
+    /// RMS of the dynamic tire load `Fn − Fstatic` over the window, relative to the static
+    /// load `(M+m)·g`.
+    pub tire_load_rms_ratio: f64,
+    /// Time of the window with the tire load below `settings.ride.low_load_fraction` of the
+    /// static load, s.
+    pub low_load_s: f64,
 }
 
 impl TimeSummary {
@@ -195,6 +205,33 @@ impl TimeSummary {
             run_s: whole.run_s,
             ..self
         }
+    }
+
+    /// Fraction of the window with the tire load below the low-load threshold.
+    pub fn low_load_fraction(&self) -> f64 {
+        if self.window_s > 0.0 {
+            self.low_load_s / self.window_s
+        } else {
+            0.0
+        }
+    }
+
+    /// Every figure of the summary (for the finite-number check of written results).
+    pub fn figures(&self) -> impl Iterator<Item = f64> + '_ {
+        let c = &self.comfort;
+        self.peak.iter().chain(&self.rms).copied().chain([
+            self.min_fn_n,
+            self.lift_off_s,
+            self.end_stop_s,
+            self.zdef_min_m,
+            self.zdef_max_m,
+            c.a_w,
+            c.crest,
+            c.mtvv,
+            c.vdv,
+            self.tire_load_rms_ratio,
+            self.low_load_s,
+        ])
     }
 
     /// Fraction of the run with the tire off the road.
@@ -231,11 +268,32 @@ struct SummaryAcc {
     zdef_min: f64,
     zdef_max: f64,
     stroke: (f64, f64),
+    static_load: f64,
+    low_load_below: f64,
+    load_sumsq: f64,
+    low_load: u64,
+    /// The comfort figures (only for the accumulator of the evaluated window).
+    meter: Option<ComfortMeter>,
+}
+
+/// The ISO 2631-1 weighting the settings ask for.
+pub fn weighting_of(settings: &Settings) -> Weighting {
+    match settings.ride.weighting {
+        ComfortWeighting::Wk => Weighting::Wk,
+        ComfortWeighting::Wd => Weighting::Wd,
+    }
 }
 
 impl SummaryAcc {
-    fn new(model: &Model) -> SummaryAcc {
+    /// An accumulator of the figures of a window; `comfort` adds the ISO 2631-1 figures.
+    fn new(model: &Model, settings: &Settings, comfort: bool) -> SummaryAcc {
+        let static_load = model.plant.static_load;
         SummaryAcc {
+            static_load,
+            low_load_below: settings.ride.low_load_fraction * static_load,
+            load_sumsq: 0.0,
+            low_load: 0,
+            meter: comfort.then(|| ComfortMeter::new(settings.dt_s)),
             peak: [0.0; 5],
             sumsq: [0.0; 5],
             n: 0,
@@ -248,8 +306,17 @@ impl SummaryAcc {
         }
     }
 
+    /// The sample after a step and the weighted chassis acceleration at it.
     #[inline(always)]
-    fn push(&mut self, p: &Sample) {
+    fn push(&mut self, p: &Sample, weighted_zdd: f64) {
+        if let Some(m) = &mut self.meter {
+            m.push(weighted_zdd);
+        }
+        let load = p.normal_load - self.static_load;
+        self.load_sumsq += load * load;
+        if p.normal_load < self.low_load_below {
+            self.low_load += 1;
+        }
         let zdef = p.zdef();
         let v = [p.z, p.z_ddot, p.zdeft(), zdef, p.force];
         for (i, vi) in v.into_iter().enumerate() {
@@ -280,6 +347,18 @@ impl SummaryAcc {
             zdef_max_m: self.zdef_max,
             window_s: self.n as f64 * dt,
             run_s: self.n as f64 * dt,
+            comfort: self.meter.as_ref().map_or(
+                ComfortFigures {
+                    a_w: 0.0,
+                    crest: 0.0,
+                    mtvv: 0.0,
+                    vdv: 0.0,
+                    duration_s: 0.0,
+                },
+                ComfortMeter::finish,
+            ),
+            tire_load_rms_ratio: (self.load_sumsq / n).sqrt() / self.static_load,
+            low_load_s: self.low_load as f64 * dt,
         }
     }
 }
@@ -291,15 +370,51 @@ pub struct TimeTest {
     pub summary: TimeSummary,
 }
 
-/// The random-road test: time test, Algorithm 2 and the time-index energies.
+/// A broad-band road test (the random road or an ISO 8608 profile): time test,
+/// Algorithm 2, the response spectra and the time-index energies.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NoiseOutcome {
     pub test: TimeTest,
     pub alg2: Alg2Curve,
+    pub psd: ResponsePsd,
     /// `∫ z̈² dt` over the window after the skipped transient.
     pub energy_zdd: f64,
+    /// `∫ (W·z̈)² dt` over the same window (the ISO 2631-1 weighted acceleration).
+    pub energy_wzdd: f64,
     /// `∫ zdeft² dt` over the same window.
     pub energy_zdeft: f64,
+}
+
+/// The responses whose spectra a broad-band test reports, in the order of
+/// [`ResponsePsd::psd`]: `(csv name, label, unit of the signal)`.
+pub const PSD_SIGNALS: [(&str, &str, &str); 4] = [
+    ("zdd", "chassis acceleration z̈", "m/s²"),
+    ("wzdd", "weighted acceleration W·z̈", "m/s²"),
+    ("zdeft", "tire deflection zdeft", "m"),
+    ("zdef", "suspension deflection zdef", "m"),
+];
+
+/// One-sided Welch power spectral densities (Hann, 50 % overlap) of the responses over the
+/// evaluated window, on the bins above DC up to the reported highest frequency.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ResponsePsd {
+    pub f_hz: Vec<f64>,
+    /// Per [`PSD_SIGNALS`] entry, unit² per Hz.
+    pub psd: [Vec<f64>; 4],
+    /// The road height's, m²/Hz.
+    pub road: Vec<f64>,
+}
+
+impl ResponsePsd {
+    /// Bin width, Hz.
+    pub fn df(&self) -> f64 {
+        self.f_hz.first().copied().unwrap_or(0.0)
+    }
+
+    /// RMS of signal `i` over the reported bins, `(Σ G·Δf)^½`.
+    pub fn band_rms(&self, i: usize) -> f64 {
+        (self.psd[i].iter().sum::<f64>() * self.df()).sqrt()
+    }
 }
 
 /// Record every `decimation(dt)`-th sample.
@@ -328,14 +443,15 @@ fn bump_run(
     let steps = (b.duration_s / dt).round() as u64;
     let mut sim = Simulator::new(model, dt);
     let mut out = Recorder::new(&model.name, dt, steps, rec)?;
-    let mut acc = SummaryAcc::new(model);
+    let mut acc = SummaryAcc::new(model, settings, true);
+    let mut weight = WeightingFilter::new(weighting_of(settings), dt);
     out.offer(&sim.sample(0.0))?;
     for k in 0..steps {
         let t = k as f64 * dt;
         let z1 = bump_height(b, t + dt);
         sim.step(bump_height(b, t), bump_height(b, t + 0.5 * dt), z1);
         let p = sim.sample(z1);
-        acc.push(&p);
+        acc.push(&p, weight.process(p.z_ddot));
         out.offer(&p)?;
         sim.check(cancel)?;
     }
@@ -347,37 +463,57 @@ fn bump_run(
 }
 
 /// The broad-band random-road test on `road` (which must have been generated with
-/// `settings`): summary and energies over the window after `skip_s`, Algorithm 2 on the
-/// same window.
+/// `settings`): summary and energies over the window after `skip_s`, Algorithm 2 and the
+/// spectra on the same window.
 pub fn noise_test(
     model: &Model,
-    road: &NoiseRoad,
+    road: &BroadbandRoad,
     settings: &Settings,
     rec: Recording,
     cancel: &AtomicBool,
 ) -> Result<NoiseOutcome, SimError> {
-    noise_run(model, road, settings, rec, cancel).map_err(|e| e.during("the random-road test"))
+    broadband_run(model, road, settings.noise.skip_s, settings, rec, cancel)
+        .map_err(|e| e.during("the random-road test"))
 }
 
-fn noise_run(
+/// ISO 8608 test `index` of `settings` on its road `road`.
+pub fn iso_test(
     model: &Model,
-    road: &NoiseRoad,
+    road: &BroadbandRoad,
+    settings: &Settings,
+    index: usize,
+    rec: Recording,
+    cancel: &AtomicBool,
+) -> Result<NoiseOutcome, SimError> {
+    let test = settings
+        .iso_tests
+        .get(index)
+        .ok_or_else(|| SimError::Internal(format!("ISO test {index} is not in the project")))?;
+    broadband_run(model, road, test.skip_s, settings, rec, cancel)
+        .map_err(|e| e.during(&format!("the ISO 8608 test '{}'", test.name)))
+}
+
+fn broadband_run(
+    model: &Model,
+    road: &BroadbandRoad,
+    skip_s: f64,
     settings: &Settings,
     rec: Recording,
     cancel: &AtomicBool,
 ) -> Result<NoiseOutcome, SimError> {
-    let dt = road.dt;
-    let n = &settings.noise;
+    let dt = road.dt();
     let steps = road.steps() as u64;
-    let skip = ((n.skip_s / dt).round() as u64).min(steps);
+    let skip = ((skip_s / dt).round() as u64).min(steps);
     let (len, bins) = welch_size(dt, settings);
-    // [zr, z, z̈, zt]; the spectra of zdeft = zt - zr and zdef = z - zt follow from theirs.
-    let mut welch = StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]);
+    // [zr, z, z̈, zt, W·z̈]; the spectra of zdeft = zt - zr and zdef = z - zt follow from
+    // theirs.
+    let mut welch = StreamingWelch::<5>::with_differences(len, bins, &[(3, 0), (1, 3)]);
     let mut sim = Simulator::new(model, dt);
     let mut out = Recorder::new(&model.name, dt, steps, rec)?;
-    let mut window = SummaryAcc::new(model);
-    let mut whole = SummaryAcc::new(model);
-    let (mut e_zdd, mut e_zdeft) = (0.0, 0.0);
+    let mut window = SummaryAcc::new(model, settings, true);
+    let mut whole = SummaryAcc::new(model, settings, false);
+    let mut weight = WeightingFilter::new(weighting_of(settings), dt);
+    let (mut e_zdd, mut e_wzdd, mut e_zdeft) = (0.0, 0.0, 0.0);
     let mut r = road.samples();
     let mut z0 = r.next().unwrap_or(0.0);
     out.offer(&sim.sample(z0))?;
@@ -385,26 +521,30 @@ fn noise_run(
         let z1 = r.next().unwrap_or(z0);
         sim.step(z0, 0.5 * (z0 + z1), z1);
         let p = sim.sample(z1);
-        whole.push(&p);
+        let wzdd = weight.process(p.z_ddot);
+        whole.push(&p, wzdd);
         if (k as u64) >= skip {
-            window.push(&p);
+            window.push(&p, wzdd);
             e_zdd += p.z_ddot * p.z_ddot;
+            e_wzdd += wzdd * wzdd;
             e_zdeft += p.zdeft() * p.zdeft();
-            welch.push([z1, p.z, p.z_ddot, p.zt]);
+            welch.push([z1, p.z, p.z_ddot, p.zt, wzdd]);
         }
         out.offer(&p)?;
         sim.check(cancel)?;
         z0 = z1;
     }
     sim.check_now(cancel)?;
-    let alg2 = welch_gains(welch, dt);
+    let (alg2, psd) = welch_outputs(welch, dt);
     Ok(NoiseOutcome {
         test: TimeTest {
             series: out.finish()?,
             summary: window.finish(dt).with_safety_of(&whole.finish(dt)),
         },
         alg2,
+        psd,
         energy_zdd: e_zdd * dt,
+        energy_wzdd: e_wzdd * dt,
         energy_zdeft: e_zdeft * dt,
     })
 }
@@ -417,21 +557,29 @@ fn welch_size(dt: f64, settings: &Settings) -> (usize, usize) {
     (len, ((n.f_max_hz / df) + 1e-9).floor() as usize + 1)
 }
 
-/// Algorithm 2 from the spectra of `[zr, z, z̈, zt]` and of `zdeft`, `zdef`: ratio to the
-/// road on every bin but DC.
-fn welch_gains(welch: StreamingWelch<4>, dt: f64) -> Alg2Curve {
+/// Algorithm 2 (ratio to the road on every bin but DC) and the response spectra from the
+/// Welch powers of `[zr, z, z̈, zt, W·z̈]` and of `zdeft`, `zdef`.
+fn welch_outputs(welch: StreamingWelch<5>, dt: f64) -> (Alg2Curve, ResponsePsd) {
     let df = 1.0 / (welch.segment_len() as f64 * dt);
-    let ([road, z, zdd, _], diffs) = welch.finish_with_differences();
+    let density = welch.density_scale(dt);
+    let ([road, z, zdd, _, wzdd], diffs) = welch.finish_with_differences();
     let outputs = [&z, &zdd, &diffs[0], &diffs[1]];
-    let mut out = Alg2Curve::default();
+    let mut alg2 = Alg2Curve::default();
+    let mut psd = ResponsePsd::default();
     for (k, &r) in road.iter().enumerate().skip(1) {
+        let f = k as f64 * df;
+        psd.f_hz.push(f);
+        psd.road.push(r * density);
+        for (g, power) in psd.psd.iter_mut().zip([&zdd, &wzdd, &diffs[0], &diffs[1]]) {
+            g.push(power[k] * density);
+        }
         if r <= 0.0 {
             continue;
         }
-        out.f_hz.push(k as f64 * df);
-        for (gain, power) in out.gain.iter_mut().zip(outputs) {
+        alg2.f_hz.push(f);
+        for (gain, power) in alg2.gain.iter_mut().zip(outputs) {
             gain.push(power[k] / r);
         }
     }
-    out
+    (alg2, psd)
 }

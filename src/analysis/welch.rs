@@ -315,6 +315,28 @@ impl<const N: usize> StreamingWelch<N> {
     pub fn segment_len(&self) -> usize {
         self.ring.len()
     }
+
+    /// Segments averaged so far.
+    pub fn segments(&self) -> usize {
+        if self.count < self.ring.len() {
+            0
+        } else {
+            (self.count - self.ring.len()) / self.welch.hop() + 1
+        }
+    }
+
+    /// Factor that turns the summed powers into a one-sided power spectral density for
+    /// samples `dt` apart: `2·dt / (segments·Σw²)` (units² per Hz; the DC bin counts once,
+    /// which the callers leave out).
+    pub fn density_scale(&self, dt: f64) -> f64 {
+        let w2: f64 = self.welch.window.iter().map(|w| w * w).sum();
+        let n = self.segments();
+        if n == 0 || w2 <= 0.0 {
+            0.0
+        } else {
+            2.0 * dt / (n as f64 * w2)
+        }
+    }
 }
 
 #[cfg(test)]

@@ -148,7 +148,9 @@ struct Batch {
 fn slot_of(job: &Job) -> usize {
     match job.work {
         pipeline::Work::Alg1Point { slot, .. } | pipeline::Work::TradeoffPoint { slot, .. } => slot,
-        pipeline::Work::Noise { .. } | pipeline::Work::Bump { .. } => 0,
+        pipeline::Work::Noise { .. } | pipeline::Work::Bump { .. } | pipeline::Work::Iso { .. } => {
+            0
+        }
     }
 }
 

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Format version written by this program. Older versions load through `project::migrate`.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Standard gravity used for the tire normal load, m/s².
 pub const GRAVITY: f64 = 9.81;
@@ -175,6 +175,10 @@ pub struct Settings {
     pub noise: NoiseTest,
     pub bump: BumpTest,
     pub tradeoff: TradeoffSweep,
+    /// Ride figures beyond the chapter: ISO 2631-1 weighting, tire load.
+    pub ride: RideSettings,
+    /// Time tests on ISO 8608 road profiles, each run for every variant.
+    pub iso_tests: Vec<IsoTest>,
     /// Largest work a run may take; `None`: the default budget. Raise it knowingly for a
     /// long study (the command line's `--max-steps` and `--max-output-mb` override it).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -213,6 +217,8 @@ impl Default for Settings {
             noise: NoiseTest::default(),
             bump: BumpTest::default(),
             tradeoff: TradeoffSweep::default(),
+            ride: RideSettings::default(),
+            iso_tests: Vec::new(),
             budget: None,
         }
     }
@@ -266,6 +272,11 @@ pub struct NoiseTest {
     pub welch_resolution_hz: f64,
     /// Highest frequency reported by Algorithm 2, Hz.
     pub f_max_hz: f64,
+    /// `None`: the chapter's shaped white noise (`rms_m`, `corner_hz`, `seed`). Set: an
+    /// ISO 8608 profile at speed instead (`rms_m` and `corner_hz` are then unused; the
+    /// road's own seed is used).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iso_road: Option<IsoRoad>,
 }
 
 impl Default for NoiseTest {
@@ -278,6 +289,163 @@ impl Default for NoiseTest {
             seed: 1,
             welch_resolution_hz: 0.1,
             f_max_hz: 30.0,
+            iso_road: None,
+        }
+    }
+}
+
+/// ISO 8608 road class: the class's geometric-mean `Gd(n0)` (n0 = 0.1 cycles/m, one-sided
+/// displacement PSD in m³), or a custom level and waviness.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum RoadClass {
+    A,
+    B,
+    C,
+    D,
+    E,
+    F,
+    G,
+    H,
+    Custom {
+        /// `Gd(n0)` at n0 = 0.1 cycles/m, m³ (m² per cycle/m), one-sided.
+        gd_n0_m3: f64,
+        /// Waviness `w` of `Gd(n) = Gd(n0)·(n/n0)^(−w)` (2 for the ISO classes).
+        waviness: f64,
+    },
+}
+
+impl RoadClass {
+    pub const CLASSES: [RoadClass; 8] = [
+        RoadClass::A,
+        RoadClass::B,
+        RoadClass::C,
+        RoadClass::D,
+        RoadClass::E,
+        RoadClass::F,
+        RoadClass::G,
+        RoadClass::H,
+    ];
+
+    /// `'A'`…`'H'`, or `None` for a custom level.
+    pub fn letter(self) -> Option<char> {
+        let i = RoadClass::CLASSES.iter().position(|c| *c == self)?;
+        Some((b'A' + i as u8) as char)
+    }
+
+    /// `Gd(n0)` (m³) and waviness of the class.
+    pub fn level(self) -> (f64, f64) {
+        match self {
+            RoadClass::Custom { gd_n0_m3, waviness } => (gd_n0_m3, waviness),
+            class => {
+                let i = RoadClass::CLASSES
+                    .iter()
+                    .position(|c| *c == class)
+                    .unwrap_or(0);
+                (16e-6 * 4f64.powi(i as i32), 2.0)
+            }
+        }
+    }
+
+    /// "class C" or "custom".
+    pub fn label(self) -> String {
+        match self.letter() {
+            Some(l) => format!("class {l}"),
+            None => "custom".into(),
+        }
+    }
+}
+
+/// An ISO 8608 road profile driven at constant speed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IsoRoad {
+    pub class: RoadClass,
+    /// Vehicle speed `v`, m/s (temporal frequency `f = v·n`).
+    pub speed_m_s: f64,
+    /// Lowest spatial frequency `n1` of the profile, cycles/m.
+    pub n_min_cycles_per_m: f64,
+    /// Highest spatial frequency `n2`, cycles/m.
+    pub n_max_cycles_per_m: f64,
+    /// Seed of the random phases: same seed, same road for every variant.
+    pub seed: u64,
+}
+
+impl Default for IsoRoad {
+    fn default() -> Self {
+        IsoRoad {
+            class: RoadClass::C,
+            speed_m_s: 20.0,
+            n_min_cycles_per_m: 0.011,
+            n_max_cycles_per_m: 2.83,
+            seed: 1,
+        }
+    }
+}
+
+impl IsoRoad {
+    /// "class C at 20 m/s".
+    pub fn label(&self) -> String {
+        format!("{} at {} m/s", self.class.label(), self.speed_m_s)
+    }
+}
+
+/// A time test on an ISO 8608 road: the random-road figures, spectra and ISO 2631-1
+/// comfort of every variant on that road.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IsoTest {
+    /// Label of the test (unique in the project).
+    pub name: String,
+    pub road: IsoRoad,
+    /// Simulated time, s (the profile's record length).
+    pub duration_s: f64,
+    /// Transient discarded before any figure, s.
+    pub skip_s: f64,
+}
+
+impl Default for IsoTest {
+    fn default() -> Self {
+        IsoTest {
+            name: "class C, 20 m/s".into(),
+            road: IsoRoad::default(),
+            duration_s: 60.0,
+            skip_s: 10.0,
+        }
+    }
+}
+
+/// ISO 2631-1 frequency weighting applied to the chassis acceleration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+pub enum ComfortWeighting {
+    /// Vertical, seated/standing/recumbent (the default).
+    #[default]
+    Wk,
+    /// Horizontal.
+    Wd,
+}
+
+/// Ride figures beyond the chapter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RideSettings {
+    /// Weighting of the comfort figures (`a_w`, crest factor, MTVV, VDV). The chassis
+    /// acceleration stands in for the seat.
+    pub weighting: ComfortWeighting,
+    /// Compute the comfort indexes `J̃c` and `Jc` on the weighted acceleration `W·z̈`
+    /// (off: the chapter's unweighted `z̈`).
+    pub weighted_comfort_index: bool,
+    /// Tire-load threshold, as a fraction of the static load: the time tests report the
+    /// time the load spends below it (0: lift-off).
+    pub low_load_fraction: f64,
+}
+
+impl Default for RideSettings {
+    fn default() -> Self {
+        RideSettings {
+            weighting: ComfortWeighting::Wk,
+            weighted_comfort_index: false,
+            low_load_fraction: 0.0,
         }
     }
 }

@@ -18,11 +18,15 @@ pub const CAR: &str = include_str!("../../projects/car.ron");
 /// The motorcycle with end-stops, tire lift-off, an actuator lag and a larger bump.
 pub const NONLINEAR: &str = include_str!("../../projects/nonlinear.ron");
 
+/// The car on ISO 8608 class A, B and C roads at 20 m/s: passive, skyhook and ADD.
+pub const ISO_ROADS: &str = include_str!("../../projects/iso-roads.ron");
+
 /// Every embedded example as `(file name, text)`.
-pub const ALL: [(&str, &str); 3] = [
+pub const ALL: [(&str, &str); 4] = [
     ("book-motorcycle.ron", BOOK_MOTORCYCLE),
     ("car.ron", CAR),
     ("nonlinear.ron", NONLINEAR),
+    ("iso-roads.ron", ISO_ROADS),
 ];
 
 /// Ten distinct plot colours (the "tab10" palette), sRGB.

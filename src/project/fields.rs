@@ -14,6 +14,19 @@ pub enum Owner {
     Vehicle(usize),
     Variant(usize),
     Settings,
+    /// `settings.iso_tests[i]`.
+    IsoTest(usize),
+    /// An ISO 8608 road: `settings.noise.iso_road` or `settings.iso_tests[i].road`.
+    Road(RoadAt),
+}
+
+/// Where an ISO 8608 road of the project is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RoadAt {
+    /// `settings.noise.iso_road`: the random-road test's profile.
+    Noise,
+    /// `settings.iso_tests[i].road`.
+    IsoTest(usize),
 }
 
 /// A numeric field of a vehicle, a variant's damper or the analysis settings.
@@ -59,6 +72,15 @@ pub enum Field {
     TradeoffCLow,
     TradeoffCHigh,
     TradeoffPoints,
+    LowLoadFraction,
+    IsoDuration,
+    IsoSkip,
+    RoadSpeed,
+    RoadNMin,
+    RoadNMax,
+    RoadGdN0,
+    RoadWaviness,
+    RoadSeed,
 }
 
 /// The typed path of one field: `FieldPath::vehicle(0, Field::MBody)` is
@@ -93,7 +115,16 @@ impl FieldPath {
 
     /// The typed path of a path string (`None` for paths that are not a numeric field).
     pub fn parse(path: &str) -> Option<FieldPath> {
-        let (owner, rest) = if let Some(r) = path.strip_prefix("settings.") {
+        let (owner, rest) = if let Some(r) = path.strip_prefix("settings.iso_tests[") {
+            let (index, rest) = r.split_once("].")?;
+            let i: usize = index.parse().ok()?;
+            match rest.strip_prefix("road.") {
+                Some(rest) => (Owner::Road(RoadAt::IsoTest(i)), rest),
+                None => (Owner::IsoTest(i), rest),
+            }
+        } else if let Some(r) = path.strip_prefix("settings.noise.iso_road.") {
+            (Owner::Road(RoadAt::Noise), r)
+        } else if let Some(r) = path.strip_prefix("settings.") {
             (Owner::Settings, r)
         } else {
             let (kind, r) = path.split_once('[')?;
@@ -211,6 +242,35 @@ impl FieldPath {
                     TradeoffCLow => s.tradeoff.c_low = v,
                     TradeoffCHigh => s.tradeoff.c_high = v,
                     TradeoffPoints => s.tradeoff.points = whole(v) as usize,
+                    LowLoadFraction => s.ride.low_load_fraction = v,
+                    _ => return false,
+                }
+            }
+            Owner::IsoTest(i) => {
+                let Some(t) = p.settings.iso_tests.get_mut(i) else {
+                    return false;
+                };
+                match self.field {
+                    IsoDuration => t.duration_s = v,
+                    IsoSkip => t.skip_s = v,
+                    _ => return false,
+                }
+            }
+            Owner::Road(at) => {
+                let road = match at {
+                    RoadAt::Noise => p.settings.noise.iso_road.as_mut(),
+                    RoadAt::IsoTest(i) => p.settings.iso_tests.get_mut(i).map(|t| &mut t.road),
+                };
+                let Some(r) = road else {
+                    return false;
+                };
+                match (self.field, &mut r.class) {
+                    (RoadSpeed, _) => r.speed_m_s = v,
+                    (RoadNMin, _) => r.n_min_cycles_per_m = v,
+                    (RoadNMax, _) => r.n_max_cycles_per_m = v,
+                    (RoadSeed, _) => r.seed = whole(v) as u64,
+                    (RoadGdN0, super::RoadClass::Custom { gd_n0_m3, .. }) => *gd_n0_m3 = v,
+                    (RoadWaviness, super::RoadClass::Custom { waviness, .. }) => *waviness = v,
                     _ => return false,
                 }
             }
@@ -232,6 +292,8 @@ enum Kind {
     Vehicle,
     Variant,
     Settings,
+    IsoTest,
+    Road,
 }
 
 fn kind_of(o: Owner) -> Kind {
@@ -239,6 +301,8 @@ fn kind_of(o: Owner) -> Kind {
         Owner::Vehicle(_) => Kind::Vehicle,
         Owner::Variant(_) => Kind::Variant,
         Owner::Settings => Kind::Settings,
+        Owner::IsoTest(_) => Kind::IsoTest,
+        Owner::Road(_) => Kind::Road,
     }
 }
 
@@ -248,6 +312,13 @@ impl fmt::Display for FieldPath {
             Owner::Vehicle(i) => write!(f, "vehicles[{i}].{}", self.field.suffix()),
             Owner::Variant(i) => write!(f, "variants[{i}].{}", self.field.suffix()),
             Owner::Settings => write!(f, "settings.{}", self.field.suffix()),
+            Owner::IsoTest(i) => write!(f, "settings.iso_tests[{i}].{}", self.field.suffix()),
+            Owner::Road(RoadAt::Noise) => {
+                write!(f, "settings.noise.iso_road.{}", self.field.suffix())
+            }
+            Owner::Road(RoadAt::IsoTest(i)) => {
+                write!(f, "settings.iso_tests[{i}].road.{}", self.field.suffix())
+            }
         }
     }
 }
@@ -462,7 +533,7 @@ impl FieldSpec {
 }
 
 impl Field {
-    pub const ALL: [Field; 40] = [
+    pub const ALL: [Field; 49] = [
         Field::MBody,
         Field::MWheel,
         Field::KSpring,
@@ -503,6 +574,15 @@ impl Field {
         Field::TradeoffCLow,
         Field::TradeoffCHigh,
         Field::TradeoffPoints,
+        Field::LowLoadFraction,
+        Field::IsoDuration,
+        Field::IsoSkip,
+        Field::RoadSpeed,
+        Field::RoadNMin,
+        Field::RoadNMax,
+        Field::RoadGdN0,
+        Field::RoadWaviness,
+        Field::RoadSeed,
     ];
 
     fn owner_kind(self) -> Kind {
@@ -512,6 +592,8 @@ impl Field {
             C | CMin | CMax | ActuatorHz | ControllerRateHz | Alpha | CSky | Beta | FCrossHz => {
                 Kind::Variant
             }
+            IsoDuration | IsoSkip => Kind::IsoTest,
+            RoadSpeed | RoadNMin | RoadNMax | RoadGdN0 | RoadWaviness | RoadSeed => Kind::Road,
             _ => Kind::Settings,
         }
     }
@@ -560,6 +642,15 @@ impl Field {
             TradeoffCLow => "tradeoff.c_low",
             TradeoffCHigh => "tradeoff.c_high",
             TradeoffPoints => "tradeoff.points",
+            LowLoadFraction => "ride.low_load_fraction",
+            IsoDuration => "duration_s",
+            IsoSkip => "skip_s",
+            RoadSpeed => "speed_m_s",
+            RoadNMin => "n_min_cycles_per_m",
+            RoadNMax => "n_max_cycles_per_m",
+            RoadGdN0 => "class.gd_n0_m3",
+            RoadWaviness => "class.waviness",
+            RoadSeed => "seed",
         }
     }
 
@@ -635,6 +726,22 @@ impl Field {
             TradeoffCLow => spec("Lowest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "First passive damping of the sweep").decimals(0),
             TradeoffCHigh => spec("Highest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "Last passive damping of the sweep").decimals(0),
             TradeoffPoints => spec("Points", "", Range::closed(TRADEOFF_POINTS.0 as f64, TRADEOFF_POINTS.1 as f64), "Log-spaced dampings").integer(),
+            LowLoadFraction => spec("Low tire load", "", Range::closed(0.0, 1.0), "Fraction of the static tire load below which the time tests count the time (0: lift-off)")
+                .shown("%", 100.0)
+                .decimals(1),
+            IsoDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1),
+            IsoSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1),
+            RoadSpeed => spec("Speed v", "m/s", Range::closed(ROAD_SPEED_M_S.0, ROAD_SPEED_M_S.1), "Vehicle speed: temporal frequency f = v·n")
+                .decimals(2),
+            RoadNMin => spec("Lowest n1", "cycles/m", Range::open_closed(0.0, ROAD_MAX_N_CYCLES_PER_M), "Lowest spatial frequency of the profile (0.011 cycles/m: 90 m waves)")
+                .decimals(4),
+            RoadNMax => spec("Highest n2", "cycles/m", Range::open_closed(0.0, ROAD_MAX_N_CYCLES_PER_M), "Highest spatial frequency (2.83 cycles/m: 0.35 m waves)")
+                .decimals(3),
+            RoadGdN0 => spec("Gd(n0)", "m³", Range::open_closed(0.0, ROAD_MAX_GD_N0_M3), "Displacement PSD at n0 = 0.1 cycles/m, one-sided, m² per cycle/m (not the angular table)")
+                .shown("10⁻⁶ m³", 1e6)
+                .decimals(2),
+            RoadWaviness => spec("Waviness w", "", Range::closed(ROAD_WAVINESS.0, ROAD_WAVINESS.1), "Exponent of Gd(n) = Gd(n0)·(n/n0)^(−w); 2 for the ISO classes"),
+            RoadSeed => spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Random phases: same seed, same road for every variant").integer(),
         }
     }
 }
@@ -650,7 +757,23 @@ mod tests {
                 Kind::Vehicle => FieldPath::vehicle(3, f),
                 Kind::Variant => FieldPath::variant(12, f),
                 Kind::Settings => FieldPath::settings(f),
+                Kind::IsoTest => FieldPath {
+                    owner: Owner::IsoTest(2),
+                    field: f,
+                },
+                Kind::Road => FieldPath {
+                    owner: Owner::Road(RoadAt::IsoTest(1)),
+                    field: f,
+                },
             };
+            assert_eq!(FieldPath::parse(&fp.to_string()), Some(fp), "{fp}");
+            let noise = FieldPath {
+                owner: Owner::Road(RoadAt::Noise),
+                field: f,
+            };
+            if f.owner_kind() == Kind::Road {
+                assert_eq!(FieldPath::parse(&noise.to_string()), Some(noise), "{noise}");
+            }
             assert_eq!(FieldPath::parse(&fp.to_string()), Some(fp), "{fp}");
         }
         assert_eq!(FieldPath::parse("variants[2].name"), None);

@@ -269,7 +269,7 @@ pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
     if text.trim().is_empty() {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),
-            message: "1:1: the file is empty (expected a project: `(version: 1, ...)`)".into(),
+            message: "1:1: the file is empty (expected a project: `(version: 2, ...)`)".into(),
         });
     }
     let version = match probe_version(text, origin) {
@@ -297,23 +297,46 @@ pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
 
 /// Upgrade the text of an older format `version` to a current [`Project`].
 ///
-/// No older format exists yet (version 1 is the first), so every call is an
-/// [`ProjectError::UnsupportedVersion`] error. When the format changes:
-///
-/// 1. bump [`FORMAT_VERSION`] to `N + 1`;
-/// 2. copy the version-`N` document types, unchanged, into a frozen module (e.g.
-///    `project/v1.rs`) with their own `deny_unknown_fields`;
-/// 3. add an arm here, `N => parse the text as v_N::Project, convert it (From impl) and
-///    recurse through later conversions`, setting `version = FORMAT_VERSION` on the result;
-/// 4. keep an example file of every old version under `tests/` and assert it still loads.
+/// Version 1 (the chapter's analyses) is version 2 without the ride fields
+/// (`settings.ride`, `settings.iso_tests`, `settings.noise.iso_road`): every version-2
+/// field it lacks has a default that reproduces version 1 exactly (unweighted indexes,
+/// no ISO test, the shaped noise road). So a version-1 text parses with the current types,
+/// must not use a field version 1 did not have, and is returned as version 2. When the
+/// format next changes incompatibly, freeze the old types in a module of their own and
+/// convert from them here.
 ///
 /// Migration happens in memory: the file on disk changes only when the user saves.
 pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, ProjectError> {
-    let _ = text;
-    Err(ProjectError::UnsupportedVersion {
-        origin: origin.to_string(),
-        found: version,
-    })
+    match version {
+        1 => {
+            let mut p =
+                ron::from_str::<Project>(text).map_err(|e| parse_error_at(origin, text, &e))?;
+            let defaults = super::document::Settings::default();
+            let newer = [
+                ("settings.ride", p.settings.ride != defaults.ride),
+                ("settings.iso_tests", !p.settings.iso_tests.is_empty()),
+                (
+                    "settings.noise.iso_road",
+                    p.settings.noise.iso_road.is_some(),
+                ),
+            ];
+            if let Some((field, _)) = newer.iter().find(|(_, used)| *used) {
+                return Err(ProjectError::Parse {
+                    origin: origin.to_string(),
+                    message: format!(
+                        "`{field}` is a field of file format version {FORMAT_VERSION}, but the \
+                         file declares version 1; set `version: {FORMAT_VERSION}`"
+                    ),
+                });
+            }
+            p.version = FORMAT_VERSION;
+            Ok(p)
+        }
+        _ => Err(ProjectError::UnsupportedVersion {
+            origin: origin.to_string(),
+            found: version,
+        }),
+    }
 }
 
 /// Largest project file read, bytes. A project is a few kilobytes of settings; anything

@@ -56,3 +56,15 @@ pub const DEFAULT_MAX_OUTPUT_MB: f64 = 2000.0;
 /// Largest budget a project may ask for.
 pub const MAX_BUDGET_STEPS: f64 = 1e14;
 pub const MAX_BUDGET_OUTPUT_MB: f64 = 1e7;
+/// ISO 8608 roads: vehicle speed, m/s (walking pace to 360 km/h).
+pub const ROAD_SPEED_M_S: (f64, f64) = (0.1, 100.0);
+/// Highest spatial frequency of a profile, cycles/m (1 cm waves).
+pub const ROAD_MAX_N_CYCLES_PER_M: f64 = 100.0;
+/// Largest custom `Gd(n0)`, m³ (far above class H).
+pub const ROAD_MAX_GD_N0_M3: f64 = 0.1;
+pub const ROAD_WAVINESS: (f64, f64) = (0.5, 4.0);
+/// Longest ISO 8608 record, samples: it is generated whole by one inverse FFT
+/// (2²³ samples, 64 MiB; 838 s at dt = 0.1 ms).
+pub const MAX_ISO_RECORD_SAMPLES: f64 = 8_388_608.0;
+/// Most ISO 8608 tests in a project.
+pub const MAX_ISO_TESTS: usize = 50;

@@ -15,8 +15,8 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use super::document::{
-    BumpTest, ControlLaw, Damper, FORMAT_VERSION, NoiseTest, Project, Settings, SineSweep,
-    TradeoffSweep, Variant, Vehicle,
+    BumpTest, ControlLaw, Damper, FORMAT_VERSION, IsoRoad, IsoTest, NoiseTest, Project, RoadClass,
+    Settings, SineSweep, TradeoffSweep, Variant, Vehicle,
 };
 use super::fields::{Field, FieldPath, Range, num};
 
@@ -505,8 +505,163 @@ fn check_settings(
         " (up to settings.sine_sweep.f_max_hz)",
     );
     check_noise(c, &s.noise, dt);
+    if let Some(road) = &s.noise.iso_road {
+        check_iso_road(c, "settings.noise.iso_road", road, s.noise.duration_s, dt);
+    }
+    check_iso_tests(c, s, dt);
+    c.field(
+        "settings.ride.low_load_fraction",
+        Field::LowLoadFraction,
+        s.ride.low_load_fraction,
+    );
     check_bump(c, &s.bump, dt);
     check_tradeoff(c, &s.tradeoff, used, dt);
+}
+
+/// The ISO 8608 tests: names, windows and roads.
+fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
+    let tests = &s.iso_tests;
+    if tests.len() > MAX_ISO_TESTS {
+        c.push(
+            "settings.iso_tests",
+            format!(
+                "a project may have at most {MAX_ISO_TESTS} ISO 8608 tests, got {}",
+                tests.len()
+            ),
+        );
+        return;
+    }
+    let mut names: HashMap<&str, usize> = HashMap::new();
+    for (i, t) in tests.iter().enumerate() {
+        let p = format!("settings.iso_tests[{i}]");
+        if check_name(c, &format!("{p}.name"), &t.name, "an ISO 8608 test")
+            && let Some(first) = names.insert(t.name.as_str(), i)
+        {
+            c.push(
+                format!("{p}.name"),
+                format!(
+                    "ISO test names must be unique: \"{}\" is already the name of \
+                     settings.iso_tests[{first}]",
+                    shown(&t.name)
+                ),
+            );
+        }
+        check_iso_window(c, &p, t, s.noise.welch_resolution_hz);
+        check_iso_road(c, &format!("{p}.road"), &t.road, t.duration_s, dt);
+    }
+}
+
+/// Duration and skipped transient of an ISO test; the window after the transient must hold
+/// two Welch segments (the spectra use the random-road test's resolution).
+fn check_iso_window(c: &mut Checker, p: &str, t: &IsoTest, resolution_hz: f64) {
+    let dur_ok = c.field(&format!("{p}.duration_s"), Field::IsoDuration, t.duration_s);
+    let skip_path = format!("{p}.skip_s");
+    let skip_ok = if dur_ok {
+        c.range_because(
+            &skip_path,
+            t.skip_s,
+            Range::closed_open(0.0, t.duration_s),
+            "s",
+            " (less than duration_s)",
+        )
+    } else {
+        c.field(&skip_path, Field::IsoSkip, t.skip_s)
+    };
+    if dur_ok && skip_ok && resolution_hz.is_finite() && resolution_hz > 0.0 {
+        let window = t.duration_s - t.skip_s;
+        let needed = 2.0 / resolution_hz;
+        if window < needed {
+            c.push(
+                format!("{p}.duration_s"),
+                format!(
+                    "leaves a window of {} s after skip_s = {} s, but the spectra at \
+                     settings.noise.welch_resolution_hz = {} Hz need at least {} s",
+                    num(window),
+                    num(t.skip_s),
+                    num(resolution_hz),
+                    num(needed)
+                ),
+            );
+        }
+    }
+}
+
+/// An ISO 8608 road recorded over `duration_s` (already checked by its test).
+fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Option<f64>) {
+    let speed_ok = c.field(&format!("{p}.speed_m_s"), Field::RoadSpeed, r.speed_m_s);
+    let n1_path = format!("{p}.n_min_cycles_per_m");
+    let n1_ok = c.field(&n1_path, Field::RoadNMin, r.n_min_cycles_per_m);
+    let n2_ok = c.field(
+        &format!("{p}.n_max_cycles_per_m"),
+        Field::RoadNMax,
+        r.n_max_cycles_per_m,
+    );
+    if n1_ok && n2_ok && r.n_min_cycles_per_m >= r.n_max_cycles_per_m {
+        c.push(
+            n1_path,
+            format!(
+                "must be below n_max_cycles_per_m = {:?} cycles/m (0 < n1 < n2), got {:?}",
+                r.n_max_cycles_per_m, r.n_min_cycles_per_m
+            ),
+        );
+        return;
+    }
+    if let RoadClass::Custom { gd_n0_m3, waviness } = r.class {
+        c.field(&format!("{p}.class.gd_n0_m3"), Field::RoadGdN0, gd_n0_m3);
+        c.field(
+            &format!("{p}.class.waviness"),
+            Field::RoadWaviness,
+            waviness,
+        );
+    }
+    let Some(dt) = dt else {
+        return;
+    };
+    if !(speed_ok && n1_ok && n2_ok && duration_s.is_finite() && duration_s > 0.0) {
+        return;
+    }
+    let samples = (duration_s / dt).round();
+    if samples > MAX_ISO_RECORD_SAMPLES {
+        c.push(
+            p,
+            format!(
+                "needs a record of {} samples ({} s at dt_s = {}); an ISO 8608 profile is \
+                 generated whole, at most {} samples: shorten the test to {} s or use a larger \
+                 dt_s",
+                num(samples),
+                num(duration_s),
+                num(dt),
+                num(MAX_ISO_RECORD_SAMPLES),
+                num(MAX_ISO_RECORD_SAMPLES * dt)
+            ),
+        );
+        return;
+    }
+    let f2 = r.n_max_cycles_per_m * r.speed_m_s;
+    let nyquist = 0.5 / dt;
+    if f2 > 0.25 / dt {
+        c.push(
+            format!("{p}.n_max_cycles_per_m"),
+            format!(
+                "puts the top of the profile at n2·v = {} Hz, above a quarter of the sample \
+                 rate ({} Hz at dt_s = {}): lower n2 or the speed, or use a smaller dt_s",
+                num(f2),
+                num(0.25 / dt),
+                num(dt)
+            ),
+        );
+    } else if f2 < 1.0 / duration_s || f2 >= nyquist {
+        c.push(
+            format!("{p}.n_max_cycles_per_m"),
+            format!(
+                "gives a band [{}, {}] Hz that holds no frequency of the record (resolution \
+                 1/duration = {} Hz): lengthen the test or raise n2 or the speed",
+                num(r.n_min_cycles_per_m * r.speed_m_s),
+                num(f2),
+                num(1.0 / duration_s)
+            ),
+        );
+    }
 }
 
 /// Total simulated time of Algorithm 1 for one variant, s: for every grid frequency `f`, the
