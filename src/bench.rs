@@ -51,6 +51,66 @@ fn whole_run(p: &Project) -> Result<f64, String> {
     Ok(t.elapsed().as_secs_f64())
 }
 
+/// The ride paths: generating an ISO 8608 record, the ISO 2631-1 weighting filter and
+/// comfort meter, and a whole broad-band test (simulation, Welch, weighting, summaries).
+fn ride_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
+    use crate::analysis::weighting::{ComfortMeter, Weighting, WeightingFilter};
+    let s = &project.settings;
+    let duration = if quick { 6.0 } else { 60.0 };
+    let road = crate::project::IsoRoad::default();
+    let t = Instant::now();
+    match crate::analysis::iso_road(&road, duration, s.dt_s) {
+        Ok(r) => {
+            say!(
+                "iso8608 {:<19} {:>8.2} ms ({} samples)",
+                format!("{}, {duration} s", road.label()),
+                t.elapsed().as_secs_f64() * 1e3,
+                r.steps()
+            );
+            let mut settings = s.clone();
+            settings.iso_tests = vec![crate::project::IsoTest {
+                duration_s: duration,
+                skip_s: duration / 6.0,
+                ..Default::default()
+            }];
+            for name in ["passive-cnom", "skyhook"] {
+                if let Some(m) = model_named(project, name) {
+                    let t = Instant::now();
+                    let rec = crate::analysis::Recording {
+                        keep: false,
+                        sink: None,
+                    };
+                    match crate::analysis::iso_test(&m, &r, &settings, 0, rec, cancel) {
+                        Ok(_) => {
+                            let e = t.elapsed().as_secs_f64();
+                            say!(
+                                "iso test {name:<18} {e:>8.3} s ({:.1} ns/step)",
+                                1e9 * e / r.steps() as f64
+                            );
+                        }
+                        Err(e) => say!("iso test {name} failed: {e}"),
+                    }
+                }
+            }
+        }
+        Err(e) => say!("iso8608 road failed: {e}"),
+    }
+    let n = if quick { 200_000 } else { 5_000_000 };
+    let mut filter = WeightingFilter::new(Weighting::Wk, s.dt_s);
+    let mut meter = ComfortMeter::new(s.dt_s);
+    let t = Instant::now();
+    for k in 0..n {
+        meter.push(filter.process((k as f64 * 1e-3).sin()));
+    }
+    black_box(meter.finish());
+    let e = t.elapsed().as_secs_f64();
+    say!(
+        "wk filter + comfort meter   {:>8.2} M samples/s ({:.1} ns/sample)",
+        n as f64 / e / 1e6,
+        1e9 * e / n as f64
+    );
+}
+
 /// `bench [--quick] [--rk4]`: prints one line per figure (`--rk4`: the integrator figures
 /// only).
 pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
@@ -101,6 +161,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
             }
         }
     }
+    ride_benches(&project, quick, &cancel);
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
         if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {

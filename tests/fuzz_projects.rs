@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use suspension_workbench::pipeline;
-use suspension_workbench::project::fields::{FieldPath, Owner};
+use suspension_workbench::project::fields::{FieldPath, Owner, RoadAt};
 use suspension_workbench::project::{self, Project, examples, load_str, to_ron_string, validate};
 use suspension_workbench::runner::{self, Analysis};
 
@@ -36,7 +36,18 @@ fn base_projects() -> Vec<Project> {
         examples::default_project(),
         examples::book_study(project::Preset::Car),
         examples::nonlinear_study(),
+        project::load_str(examples::ISO_ROADS, "iso-roads.ron").expect("iso-roads.ron"),
     ];
+    // The random-road test on an ISO 8608 profile with a custom level.
+    let mut iso_noise = examples::default_project();
+    iso_noise.settings.noise.iso_road = Some(project::IsoRoad {
+        class: project::RoadClass::Custom {
+            gd_n0_m3: 1e-4,
+            waviness: 2.5,
+        },
+        ..project::IsoRoad::default()
+    });
+    v.push(iso_noise);
     // Quick settings so that accepted mutants can run.
     for p in &mut v {
         let s = &mut p.settings;
@@ -48,6 +59,10 @@ fn base_projects() -> Vec<Project> {
         s.noise.welch_resolution_hz = 1.0;
         s.tradeoff.points = 3;
         s.bump.duration_s = 1.0;
+        for t in &mut s.iso_tests {
+            t.duration_s = 4.0;
+            t.skip_s = 1.0;
+        }
     }
     v
 }
@@ -57,6 +72,15 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
         .map(Owner::Vehicle)
         .chain((0..p.variants.len()).map(Owner::Variant))
         .chain(std::iter::once(Owner::Settings))
+        .chain((0..p.settings.iso_tests.len()).map(Owner::IsoTest))
+        .chain((0..p.settings.iso_tests.len()).map(|i| Owner::Road(RoadAt::IsoTest(i))))
+        .chain(
+            p.settings
+                .noise
+                .iso_road
+                .is_some()
+                .then_some(Owner::Road(RoadAt::Noise)),
+        )
         .collect();
     for _ in 0..rng.random_range(1..=3) {
         match rng.random_range(0..10) {
@@ -99,7 +123,16 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
                     "ünïcødé ✓".into(),
                 ];
                 let name = names[rng.random_range(0..names.len())].clone();
-                if rng.random_bool(0.5) && !p.variants.is_empty() {
+                if !p.settings.iso_tests.is_empty() && rng.random_bool(0.3) {
+                    let i = rng.random_range(0..p.settings.iso_tests.len());
+                    p.settings.iso_tests[i].name = name;
+                    if rng.random_bool(0.5) {
+                        p.settings.iso_tests[i].road.class = project::RoadClass::Custom {
+                            gd_n0_m3: SPECIAL[rng.random_range(0..SPECIAL.len())],
+                            waviness: rng.random_range(-1.0..6.0),
+                        };
+                    }
+                } else if rng.random_bool(0.5) && !p.variants.is_empty() {
                     let i = rng.random_range(0..p.variants.len());
                     p.variants[i].name = name;
                 } else if !p.vehicles.is_empty() {
@@ -190,7 +223,7 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
         }
     }
     eprintln!("{cases} generated projects, {accepted} valid, {ran} run");
-    assert_eq!(cases, 450);
+    assert_eq!(cases, 750);
     assert!(
         accepted > 30,
         "only {accepted} of {cases} generated projects were valid"

@@ -527,3 +527,124 @@ fn every_field_outside_its_table_range_is_refused_at_that_field() {
     }
     assert!(checked > 60, "only {checked} cases checked");
 }
+
+// --- format version 1 ---------------------------------------------------------------------
+
+fn v1_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join("data")
+        .join("v1")
+}
+
+/// Every version-1 file kept under tests/data/v1.
+fn v1_files() -> Vec<std::path::PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(v1_dir())
+        .expect("tests/data/v1")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 4, "version-1 files: {files:?}");
+    files
+}
+
+#[test]
+fn every_version_1_file_loads_saves_as_the_current_version_and_reloads_equal() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for path in v1_files() {
+        let text = std::fs::read_to_string(&path).expect("read");
+        assert!(
+            text.contains("version: 1,"),
+            "{}: not a version-1 file",
+            path.display()
+        );
+        let p = load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(p.version, FORMAT_VERSION);
+        assert!(
+            validate(&p).is_empty(),
+            "{}: {:?}",
+            path.display(),
+            validate(&p)
+        );
+        // What version 1 could not say is at the defaults that reproduce it.
+        let s = &p.settings;
+        assert!(s.iso_tests.is_empty() && s.noise.iso_road.is_none());
+        assert_eq!(s.ride, project::RideSettings::default());
+        // The shipped example of the same name is the same project in the new version.
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("projects")
+            .join(name);
+        if shipped.exists() {
+            assert_eq!(
+                load_file(&shipped).unwrap_or_else(|e| panic!("{e}")),
+                p,
+                "{name}"
+            );
+        }
+        let saved = dir.path().join(name);
+        save_file(&p, &saved).unwrap_or_else(|e| panic!("{e}"));
+        let again = std::fs::read_to_string(&saved).expect("read");
+        assert!(
+            again.contains(&format!("version: {FORMAT_VERSION},")),
+            "{again}"
+        );
+        assert_eq!(
+            load_file(&saved).unwrap_or_else(|e| panic!("{e}")),
+            p,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn a_version_1_file_using_a_newer_field_is_refused_naming_it() {
+    let text = std::fs::read_to_string(v1_dir().join("car.ron")).expect("read");
+    let with_iso = text.replacen(
+        "tradeoff: (",
+        "iso_tests: [(name: \"a\", duration_s: 60.0)],\n        tradeoff: (",
+        1,
+    );
+    let e = load_str(&with_iso, "old.ron").expect_err("a version-2 field in a version-1 file");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("old.ron") && msg.contains("settings.iso_tests") && msg.contains("version"),
+        "{msg}"
+    );
+}
+
+/// The coarse version-1 study gives, cell for cell, the tables the version-1 program wrote
+/// for it (kept in tests/data/v1/coarse-book.expected; the current program writes more
+/// columns after those).
+#[test]
+fn a_version_1_study_gives_the_results_of_the_version_1_program() {
+    use suspension_workbench::{output, runner};
+    let p = load_file(&v1_dir().join("coarse-book.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let r = runner::run_project(&p, &runner::Analysis::ALL, &|_| {}, &cancel)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let tables = [
+        ("fr_alg1.csv", output::fr_alg1_csv(&p, &r)),
+        ("fr_alg2.csv", output::fr_alg2_csv(&p, &r)),
+        ("indexes.csv", output::indexes_csv(&p, &r)),
+        ("summary.csv", output::summary_csv(&p, &r)),
+        ("tradeoff.csv", output::tradeoff_csv(&r)),
+    ];
+    let expected_dir = v1_dir().join("coarse-book.expected");
+    for (name, table) in tables {
+        let now = table.unwrap_or_else(|e| panic!("{name}: {e}"));
+        let then = std::fs::read_to_string(expected_dir.join(name)).expect(name);
+        let (now, then): (Vec<&str>, Vec<&str>) = (now.lines().collect(), then.lines().collect());
+        assert_eq!(now.len(), then.len(), "{name}: rows");
+        for (k, (a, b)) in now.iter().zip(&then).enumerate() {
+            let old: Vec<&str> = b.split(',').collect();
+            let new: Vec<&str> = a.split(',').take(old.len()).collect();
+            assert_eq!(new, old, "{name} line {}", k + 1);
+        }
+    }
+}
