@@ -359,3 +359,37 @@ fn linear_analytics_are_the_transfer_function_and_modes_of_each_damper() {
     let body_undamped = (kb / plant.m_body).sqrt() / TAU;
     assert!((soft.body.f_n_hz / body_undamped - 1.0).abs() < 0.05);
 }
+
+#[test]
+fn algorithm_2_on_an_iso_profile_is_the_transfer_function() {
+    let (mut project, plant) = car();
+    project.variants.truncate(1);
+    let s = &mut project.settings;
+    s.noise.duration_s = 300.0;
+    s.noise.skip_s = 10.0;
+    s.noise.welch_resolution_hz = 0.2;
+    s.noise.iso_road = Some(IsoRoad {
+        class: RoadClass::C,
+        ..IsoRoad::default()
+    });
+    assert!(suspension_workbench::project::validate(&project).is_empty());
+    let r = runner::run_project(&project, &[Analysis::Alg2], &|_| {}, &no_cancel()).expect("run");
+    let n = r.variants[0].noise.as_ref().expect("random road");
+    let mut worst: f64 = 0.0;
+    for (k, &f) in n.alg2.f_hz.iter().enumerate() {
+        if !(0.5..=20.0).contains(&f) {
+            continue;
+        }
+        let h = transfer(&plant, 1500.0, f);
+        for o in 0..4 {
+            let db = 10.0 * (n.alg2.gain[o][k] / h[o].norm_sqr()).log10();
+            worst = worst.max(db.abs());
+        }
+    }
+    assert!(
+        worst < 1.0,
+        "Algorithm 2 on class C within {worst:.2} dB of |H|²"
+    );
+    // The time indexes of the reference against itself.
+    assert_eq!(r.variants[0].indexes.j_comfort, Some(1.0));
+}
