@@ -505,9 +505,8 @@ fn broadband_run(
     let steps = road.steps() as u64;
     let skip = ((skip_s / dt).round() as u64).min(steps);
     let (len, bins) = welch_size(dt, settings);
-    // [zr, z, z̈, zt, W·z̈]; the spectra of zdeft = zt - zr and zdef = z - zt follow from
-    // theirs.
-    let mut welch = StreamingWelch::<5>::with_differences(len, bins, &[(3, 0), (1, 3)]);
+    // [zr, z, z̈, zt]; the spectra of zdeft = zt - zr and zdef = z - zt follow from theirs.
+    let mut welch = StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]);
     let mut sim = Simulator::new(model, dt);
     let mut out = Recorder::new(&model.name, dt, steps, rec)?;
     let mut window = SummaryAcc::new(model, settings, true);
@@ -528,14 +527,14 @@ fn broadband_run(
             e_zdd += p.z_ddot * p.z_ddot;
             e_wzdd += wzdd * wzdd;
             e_zdeft += p.zdeft() * p.zdeft();
-            welch.push([z1, p.z, p.z_ddot, p.zt, wzdd]);
+            welch.push([z1, p.z, p.z_ddot, p.zt]);
         }
         out.offer(&p)?;
         sim.check(cancel)?;
         z0 = z1;
     }
     sim.check_now(cancel)?;
-    let (alg2, psd) = welch_outputs(welch, dt);
+    let (alg2, psd) = welch_outputs(welch, dt, &weight);
     Ok(NoiseOutcome {
         test: TimeTest {
             series: out.finish()?,
@@ -558,11 +557,23 @@ fn welch_size(dt: f64, settings: &Settings) -> (usize, usize) {
 }
 
 /// Algorithm 2 (ratio to the road on every bin but DC) and the response spectra from the
-/// Welch powers of `[zr, z, z̈, zt, W·z̈]` and of `zdeft`, `zdef`.
-fn welch_outputs(welch: StreamingWelch<5>, dt: f64) -> (Alg2Curve, ResponsePsd) {
+/// Welch powers of `[zr, z, z̈, zt]` and of `zdeft`, `zdef`. The weighting is linear and
+/// time-invariant, so the weighted acceleration's spectrum is `|W(f)|²` times the
+/// acceleration's (`W` the time filter's own response: the spectrum integrates to the
+/// `a_w` of the time signal).
+fn welch_outputs(
+    welch: StreamingWelch<4>,
+    dt: f64,
+    weight: &WeightingFilter,
+) -> (Alg2Curve, ResponsePsd) {
     let df = 1.0 / (welch.segment_len() as f64 * dt);
     let density = welch.density_scale(dt);
-    let ([road, z, zdd, _, wzdd], diffs) = welch.finish_with_differences();
+    let ([road, z, zdd, _], diffs) = welch.finish_with_differences();
+    let wzdd: Vec<f64> = zdd
+        .iter()
+        .enumerate()
+        .map(|(k, p)| p * weight.response(k as f64 * df).norm_sqr())
+        .collect();
     let outputs = [&z, &zdd, &diffs[0], &diffs[1]];
     let mut alg2 = Alg2Curve::default();
     let mut psd = ResponsePsd::default();
