@@ -648,3 +648,77 @@ fn a_version_1_study_gives_the_results_of_the_version_1_program() {
         }
     }
 }
+
+#[test]
+fn iso_road_inputs_are_refused_naming_the_field_and_range() {
+    let base = load_str(examples::ISO_ROADS, "iso-roads.ron").unwrap_or_else(|e| panic!("{e}"));
+    assert!(validate(&base).is_empty(), "{:?}", validate(&base));
+    type Edit = fn(&mut Project);
+    let cases: [(&str, Edit, &[&str]); 7] = [
+        (
+            "speed 0",
+            |p| p.settings.iso_tests[0].road.speed_m_s = 0.0,
+            &[
+                "settings.iso_tests[0].road.speed_m_s",
+                "[0.1, 100]",
+                "got 0",
+            ],
+        ),
+        (
+            "negative n1",
+            |p| p.settings.iso_tests[1].road.n_min_cycles_per_m = -0.01,
+            &["settings.iso_tests[1].road.n_min_cycles_per_m", "(0, 100]"],
+        ),
+        (
+            "n1 above n2",
+            |p| p.settings.iso_tests[2].road.n_min_cycles_per_m = 3.0,
+            &[
+                "settings.iso_tests[2].road.n_min_cycles_per_m",
+                "0 < n1 < n2",
+            ],
+        ),
+        (
+            "custom level not finite",
+            |p| {
+                p.settings.iso_tests[0].road.class = project::RoadClass::Custom {
+                    gd_n0_m3: f64::NAN,
+                    waviness: 2.0,
+                }
+            },
+            &["settings.iso_tests[0].road.class.gd_n0_m3", "(0, 0.1]"],
+        ),
+        (
+            "record too long",
+            |p| p.settings.iso_tests[0].duration_s = 3000.0,
+            &["settings.iso_tests[0].road", "8388608", "samples"],
+        ),
+        (
+            "duplicate name",
+            |p| p.settings.iso_tests[1].name = p.settings.iso_tests[0].name.clone(),
+            &["settings.iso_tests[1].name", "unique"],
+        ),
+        (
+            "random road on a band beyond the sample rate",
+            |p| {
+                p.settings.noise.iso_road = Some(project::IsoRoad {
+                    speed_m_s: 100.0,
+                    n_max_cycles_per_m: 50.0,
+                    ..project::IsoRoad::default()
+                })
+            },
+            &[
+                "settings.noise.iso_road.n_max_cycles_per_m",
+                "quarter of the sample rate",
+            ],
+        ),
+    ];
+    for (what, edit, needles) in cases {
+        let mut p = base.clone();
+        edit(&mut p);
+        let all: Vec<String> = validate(&p).iter().map(|i| i.to_string()).collect();
+        let text = all.join("\n");
+        for n in needles {
+            assert!(text.contains(n), "{what}: {n:?} not in\n{text}");
+        }
+    }
+}
