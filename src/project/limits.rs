@@ -65,6 +65,8 @@ pub const ROAD_MAX_GD_N0_M3: f64 = 0.1;
 pub const ROAD_WAVINESS: (f64, f64) = (0.5, 4.0);
 /// Longest ISO 8608 record, samples: it is generated whole by one inverse FFT
 /// (2²³ samples, 64 MiB; 838 s at dt = 0.1 ms).
-pub const MAX_ISO_RECORD_SAMPLES: f64 = 8_388_608.0;
+pub const MAX_ISO_RECORD_SAMPLES: f64 = crate::iso8608::MAX_SAMPLES as f64;
+/// Shortest ISO 8608 record, samples.
+pub const MIN_ISO_RECORD_SAMPLES: f64 = crate::iso8608::MIN_SAMPLES as f64;
 /// Most ISO 8608 tests in a project.
 pub const MAX_ISO_TESTS: usize = 50;

@@ -621,6 +621,20 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
         return;
     }
     let samples = (duration_s / dt).round();
+    if samples < MIN_ISO_RECORD_SAMPLES {
+        c.push(
+            p,
+            format!(
+                "needs a record of at least {} samples, got {} ({} s at dt_s = {}): lengthen \
+                 the test or use a smaller dt_s",
+                num(MIN_ISO_RECORD_SAMPLES),
+                num(samples),
+                num(duration_s),
+                num(dt)
+            ),
+        );
+        return;
+    }
     if samples > MAX_ISO_RECORD_SAMPLES {
         c.push(
             p,
