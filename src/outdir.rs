@@ -36,13 +36,15 @@ pub const OUTPUT_FILES: [&str; 12] = [
 ];
 
 /// Whether a run may have written a file of this name: one of [`OUTPUT_FILES`], or the
-/// time series `iso_<i>.csv` of ISO test `i`.
+/// time series `iso_<i>.csv` of ISO test `i` (`i` as the run writes it: no leading zero,
+/// below the most ISO tests a project may have).
 pub fn is_output_file(name: &str) -> bool {
     OUTPUT_FILES.contains(&name)
         || name
             .strip_prefix("iso_")
             .and_then(|r| r.strip_suffix(".csv"))
-            .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|i| i.parse::<usize>().ok().filter(|n| n.to_string() == i))
+            .is_some_and(|n| n < crate::project::limits::MAX_ISO_TESTS)
 }
 
 /// A prepared output folder: checked, with its staging folder created.
@@ -340,6 +342,31 @@ impl PartFiles {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn only_the_iso_files_a_run_writes_count_as_outputs() {
+        for ok in [
+            "iso_0.csv",
+            "iso_7.csv",
+            "iso_49.csv",
+            "psd.csv",
+            "run.json",
+        ] {
+            assert!(super::is_output_file(ok), "{ok}");
+        }
+        for not in [
+            "iso_8608.csv",
+            "iso_07.csv",
+            "iso_.csv",
+            "iso_50.csv",
+            "iso_x.csv",
+        ] {
+            assert!(!super::is_output_file(not), "{not}");
+        }
     }
 }
 

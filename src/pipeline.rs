@@ -141,7 +141,7 @@ pub fn variant_key(project: &Project, variant_index: usize, kind: ResultKind) ->
     let ride = (s.ride.weighting, s.ride.low_load_fraction);
     let settings_part = match kind {
         ResultKind::Alg1 => serde_json::to_string(&(s.dt_s, &s.sine_sweep)),
-        ResultKind::Noise => serde_json::to_string(&(s.dt_s, &s.noise, ride)),
+        ResultKind::Noise => serde_json::to_string(&(s.dt_s, noise_inputs(s), ride)),
         ResultKind::Bump => serde_json::to_string(&(s.dt_s, &s.bump, ride)),
         ResultKind::Tradeoff => return tradeoff_key(project),
         ResultKind::Iso(j) => {
@@ -151,8 +151,14 @@ pub fn variant_key(project: &Project, variant_index: usize, kind: ResultKind) ->
             serde_json::to_string(&(s.dt_s, &t.road, t.duration_s, t.skip_s, welch, ride))
         }
     };
+    // An ISO test's result is keyed by what it is, not by its place in the list: adding,
+    // removing or moving tests keeps the others' results.
+    let tag = match kind {
+        ResultKind::Iso(_) => "Iso".to_string(),
+        k => format!("{k:?}"),
+    };
     let text = format!(
-        "{kind:?}|{}|{}|{}",
+        "{tag}|{}|{}|{}",
         serde_json::to_string(&vehicle).unwrap_or_default(),
         serde_json::to_string(&variant.damper).unwrap_or_default(),
         settings_part.unwrap_or_default()
@@ -161,6 +167,23 @@ pub fn variant_key(project: &Project, variant_index: usize, kind: ResultKind) ->
         kind,
         hash: fnv1a(text.as_bytes()),
     })
+}
+
+/// What the random-road test reads of `settings.noise`: with an ISO 8608 road, not the
+/// shaped noise's level, corner and seed.
+fn noise_inputs(s: &Settings) -> serde_json::Value {
+    let n = &s.noise;
+    let text = match &n.iso_road {
+        None => serde_json::to_value(n),
+        Some(road) => serde_json::to_value((
+            n.duration_s,
+            n.skip_s,
+            n.welch_resolution_hz,
+            n.f_max_hz,
+            road,
+        )),
+    };
+    text.unwrap_or_default()
 }
 
 /// The variant whose vehicle the trade-off sweep runs on: the reference (or the first
@@ -402,11 +425,21 @@ pub struct Job {
 /// What a job produced.
 #[derive(Clone, Debug)]
 pub enum Output {
-    Alg1Point { slot: usize, point: FrPoint },
+    Alg1Point {
+        slot: usize,
+        point: FrPoint,
+    },
     Noise(Arc<NoiseOutcome>),
     Bump(Arc<TimeTest>),
-    TradeoffPoint { slot: usize, points: Arc<[FrPoint]> },
-    Iso(Arc<NoiseOutcome>),
+    TradeoffPoint {
+        slot: usize,
+        points: Arc<[FrPoint]>,
+    },
+    /// An ISO test's outcome, with the test's name.
+    Iso {
+        test: Arc<str>,
+        outcome: Arc<NoiseOutcome>,
+    },
 }
 
 /// A job's output with the job's identity.
@@ -434,7 +467,10 @@ enum RoadOf {
 
 fn road_key(settings: &Settings, of: RoadOf) -> u64 {
     let text = match of {
-        RoadOf::Noise => serde_json::to_string(&(settings.dt_s, &settings.noise)),
+        RoadOf::Noise => match &settings.noise.iso_road {
+            None => serde_json::to_string(&(settings.dt_s, &settings.noise)),
+            Some(road) => serde_json::to_string(&(settings.dt_s, settings.noise.duration_s, road)),
+        },
         RoadOf::Iso(i) => serde_json::to_string(&(
             settings.dt_s,
             settings.iso_tests.get(i).map(|t| (&t.road, t.duration_s)),
@@ -539,7 +575,10 @@ impl Job {
                 .get(s, RoadOf::Iso(*test))
                 .map_err(SimError::Output)
                 .and_then(|road| analysis::iso_test(model, &road, s, *test, rec, cancel))
-                .map(|o| Output::Iso(Arc::new(o))),
+                .map(|o| Output::Iso {
+                    test: self.iso_name(*test).into(),
+                    outcome: Arc::new(o),
+                }),
             Work::Bump { model } => {
                 analysis::bump_test(model, s, rec, cancel).map(|t| Output::Bump(Arc::new(t)))
             }
@@ -853,7 +892,8 @@ pub struct ResultStore {
     /// function of them, computed on first use by the assembly).
     linear: Arc<Mutex<HashMap<u64, Arc<LinearAnalytics>>>>,
     /// Last result that could be shown, per variant name and kind.
-    last_shown: HashMap<(String, ResultKind), u64>,
+    /// (The kind is [`shown_as`]'s: an ISO test's by its name.)
+    last_shown: HashMap<(String, String), u64>,
     /// Last complete Algorithm 1 curve per variant name (for the indexes).
     last_complete: HashMap<String, u64>,
     /// Last sweep that could be shown.
@@ -880,7 +920,8 @@ impl ResultStore {
                 let (coarse, complete) = (c.coarse_done(), c.complete());
                 if let Some(name) = variant {
                     if coarse {
-                        self.last_shown.insert((name.to_string(), key.kind), h);
+                        self.last_shown
+                            .insert((name.to_string(), format!("{:?}", key.kind)), h);
                     }
                     if complete {
                         self.last_complete.insert(name.to_string(), h);
@@ -890,19 +931,22 @@ impl ResultStore {
             Output::Noise(o) => {
                 self.noise.insert(h, o);
                 if let Some(name) = variant {
-                    self.last_shown.insert((name.to_string(), key.kind), h);
+                    self.last_shown
+                        .insert((name.to_string(), format!("{:?}", key.kind)), h);
                 }
             }
             Output::Bump(t) => {
                 self.bump.insert(h, t);
                 if let Some(name) = variant {
-                    self.last_shown.insert((name.to_string(), key.kind), h);
+                    self.last_shown
+                        .insert((name.to_string(), format!("{:?}", key.kind)), h);
                 }
             }
-            Output::Iso(o) => {
-                self.iso.insert(h, o);
+            Output::Iso { test, outcome } => {
+                self.iso.insert(h, outcome);
                 if let Some(name) = variant {
-                    self.last_shown.insert((name.to_string(), key.kind), h);
+                    self.last_shown
+                        .insert((name.to_string(), format!("iso:{test}")), h);
                 }
             }
             Output::TradeoffPoint { slot, points } => {
@@ -1041,7 +1085,7 @@ impl ResultStore {
             .flatten();
         for &h in self
             .last_shown
-            .get(&(name.clone(), kind))
+            .get(&(name.clone(), shown_as(project, kind)))
             .into_iter()
             .chain(complete)
         {
@@ -1057,6 +1101,23 @@ impl ResultStore {
                 .get(&key.hash)
                 .is_some_and(|c| c.done() > 0 && !c.abandoned))
         .then_some((key, false))
+    }
+}
+
+/// The name a result kind is remembered under for a variant's stale view: an ISO test's
+/// by the test's name (so a stale view never shows another road's result after tests are
+/// added, removed or moved), the others by their kind.
+fn shown_as(project: &Project, kind: ResultKind) -> String {
+    match kind {
+        ResultKind::Iso(j) => format!(
+            "iso:{}",
+            project
+                .settings
+                .iso_tests
+                .get(j)
+                .map_or("", |t| t.name.as_str())
+        ),
+        k => format!("{k:?}"),
     }
 }
 
@@ -1471,6 +1532,97 @@ mod tests {
         assert!(r.alg1_stale);
         assert_eq!(r.alg1.as_ref().map(Vec::len), Some(12));
         assert!(r.alg1.iter().flatten().all(|q| q.variance_gain[0] == 2.0));
+    }
+
+    #[test]
+    fn iso_results_follow_their_test_not_its_place_in_the_list() {
+        use crate::project::{IsoTest, RoadClass};
+        let mut p = default_project();
+        let test = |name: &str, class| IsoTest {
+            name: name.into(),
+            road: crate::project::IsoRoad {
+                class,
+                ..Default::default()
+            },
+            ..IsoTest::default()
+        };
+        p.settings.iso_tests = vec![test("a", RoadClass::A), test("d", RoadClass::D)];
+        let mut store = ResultStore::default();
+        let request = Request {
+            variants: vec![0],
+            analyses: vec![Analysis::Iso],
+            tradeoff: false,
+        };
+        let jobs = plan(&p, &request, &mut store).jobs;
+        assert_eq!(jobs.len(), 2);
+        // Fake outcomes told apart by their energy.
+        for (k, j) in jobs.iter().enumerate() {
+            let mut o = (*fake_outcome()).clone();
+            o.energy_zdd = k as f64 + 1.0;
+            store.insert(JobOutput {
+                key: j.key,
+                variant: j.variant.clone(),
+                output: Output::Iso {
+                    test: p.settings.iso_tests[k].name.as_str().into(),
+                    outcome: Arc::new(o),
+                },
+            });
+        }
+        // Remove the first test: the second keeps its result, as current, with no job.
+        p.settings.iso_tests.remove(0);
+        assert!(plan(&p, &request, &mut store).jobs.is_empty());
+        let r = assemble(&p, &store);
+        let (o, stale) = r.variants[0].iso[0].as_ref().expect("class D result");
+        assert!(!stale);
+        assert_eq!(o.energy_zdd, 2.0);
+        // A changed road is not shown another test's result as its stale one.
+        p.settings.iso_tests[0].road.speed_m_s = 30.0;
+        let r = assemble(&p, &store);
+        let (o, stale) = r.variants[0].iso[0].as_ref().expect("a stale view");
+        assert!(*stale);
+        assert_eq!(o.energy_zdd, 2.0, "the stale view is the same test's");
+    }
+
+    fn fake_outcome() -> Arc<NoiseOutcome> {
+        let s = crate::analysis::TimeSummary {
+            peak: [0.0; 5],
+            rms: [0.0; 5],
+            window_s: 1.0,
+            min_fn_n: 1.0,
+            lift_off_s: 0.0,
+            end_stop_s: 0.0,
+            zdef_min_m: 0.0,
+            zdef_max_m: 0.0,
+            run_s: 1.0,
+            comfort: crate::analysis::weighting::ComfortMeter::new(1e-3).finish(),
+            tire_load_rms_ratio: 0.0,
+            low_load_s: 0.0,
+        };
+        Arc::new(NoiseOutcome {
+            test: TimeTest {
+                series: Default::default(),
+                summary: s,
+            },
+            alg2: Default::default(),
+            psd: Default::default(),
+            energy_zdd: 0.0,
+            energy_wzdd: 0.0,
+            energy_zdeft: 0.0,
+        })
+    }
+
+    #[test]
+    fn the_random_road_on_an_iso_profile_ignores_the_shaped_noise_settings() {
+        let mut p = default_project();
+        p.settings.noise.iso_road = Some(crate::project::IsoRoad::default());
+        let key = |p: &Project| variant_key(p, 0, ResultKind::Noise);
+        let before = key(&p);
+        p.settings.noise.rms_m *= 2.0;
+        p.settings.noise.corner_hz *= 2.0;
+        p.settings.noise.seed += 1;
+        assert_eq!(key(&p), before);
+        p.settings.noise.skip_s += 1.0;
+        assert_ne!(key(&p), before);
     }
 
     #[test]

@@ -1109,8 +1109,28 @@ fn run_writes_comfort_spectra_and_modes() {
         .filter(|v| v.damper.bounds().is_none())
         .count();
     assert_eq!(modes.rows.len(), passive + 2 * (names.len() - passive));
-    let (body, wheel) = (modes.nums("body_f_n_hz"), modes.nums("wheel_hop_f_n_hz"));
-    assert!(body.iter().zip(&wheel).all(|(b, w)| b < w));
+    // Each row at its own coefficient; the body mode near the undamped two-mass value.
+    let (c, body) = (modes.nums("c"), modes.nums("body_f_n_hz"));
+    let at = modes.texts("at");
+    for (k, v) in modes.texts("variant").iter().enumerate() {
+        let d = &p.variant(v).expect("variant").damper;
+        let want = match (d, at[k]) {
+            (suspension_workbench::project::Damper::Passive { c }, "c") => *c,
+            (_, "c_min") => d.bounds().expect("bounds").0,
+            (_, "c_max") => d.bounds().expect("bounds").1,
+            other => panic!("row {k}: {other:?}"),
+        };
+        assert_eq!(c[k], want, "row {k}");
+    }
+    let (k, kt, m) = (10_000.0_f64, 150_000.0, 100.0);
+    let undamped = (k * kt / (k + kt) / m).sqrt() / std::f64::consts::TAU;
+    // (Up to c_nom: much stiffer damping locks the wheel to the body and moves the mode.)
+    for (b, _) in body.iter().zip(&c).filter(|(_, c)| **c <= 1500.0) {
+        assert!(
+            (b / undamped - 1.0).abs() < 0.25,
+            "body mode {b} Hz against {undamped}"
+        );
+    }
 }
 
 #[test]

@@ -616,6 +616,14 @@ fn a_version_1_file_using_a_newer_field_is_refused_naming_it() {
         msg.contains("old.ron") && msg.contains("settings.iso_tests") && msg.contains("version"),
         "{msg}"
     );
+    // Written with its default value, a newer field is still not a version-1 field.
+    let with_ride = text.replacen(
+        "tradeoff: (",
+        "ride: (weighting: Wk),\n        tradeoff: (",
+        1,
+    );
+    let e = load_str(&with_ride, "old.ron").expect_err("ride in a version-1 file");
+    assert!(e.to_string().contains("settings.ride"), "{e}");
 }
 
 /// The coarse version-1 study gives, cell for cell, the tables the version-1 program wrote
@@ -667,7 +675,10 @@ fn iso_road_inputs_are_refused_naming_the_field_and_range() {
         (
             "negative n1",
             |p| p.settings.iso_tests[1].road.n_min_cycles_per_m = -0.01,
-            &["settings.iso_tests[1].road.n_min_cycles_per_m", "(0, 100]"],
+            &[
+                "settings.iso_tests[1].road.n_min_cycles_per_m",
+                "[0.0001, 100]",
+            ],
         ),
         (
             "n1 above n2",

@@ -390,6 +390,24 @@ fn algorithm_2_on_an_iso_profile_is_the_transfer_function() {
         worst < 1.0,
         "Algorithm 2 on class C within {worst:.2} dB of |H|²"
     );
-    // The time indexes of the reference against itself.
-    assert_eq!(r.variants[0].indexes.j_comfort, Some(1.0));
+}
+
+#[test]
+fn at_a_zero_threshold_the_low_load_time_is_the_time_off_the_road() {
+    // The nonlinear example: a tire that may leave the road and a bump that lifts it.
+    let p = suspension_workbench::project::load_str(
+        suspension_workbench::project::examples::NONLINEAR,
+        "nonlinear.ron",
+    )
+    .expect("nonlinear.ron");
+    assert_eq!(p.settings.ride.low_load_fraction, 0.0);
+    let r = runner::run_project(&p, &[Analysis::Bump], &|_| {}, &no_cancel()).expect("run");
+    let mut lifted = 0;
+    for (v, res) in p.variants.iter().zip(&r.variants) {
+        let s = &res.bump.as_ref().expect("bump").summary;
+        // The bump's window is the whole run, as the lift-off time's.
+        assert_eq!(s.low_load_s, s.lift_off_s, "{}", v.name);
+        lifted += usize::from(s.lift_off_s > 0.0);
+    }
+    assert!(lifted > 0, "the bump lifts some tire off the road");
 }

@@ -188,8 +188,8 @@ pub struct TimeSummary {
     /// RMS of the dynamic tire load `Fn − Fstatic` over the window, relative to the static
     /// load `(M+m)·g`.
     pub tire_load_rms_ratio: f64,
-    /// Time of the window with the tire load below `settings.ride.low_load_fraction` of the
-    /// static load, s.
+    /// Time of the window with the tire load at or below `settings.ride.low_load_fraction`
+    /// of the static load, s (at 0: the time off the road).
     pub low_load_s: f64,
 }
 
@@ -314,7 +314,9 @@ impl SummaryAcc {
         }
         let load = p.normal_load - self.static_load;
         self.load_sumsq += load * load;
-        if p.normal_load < self.low_load_below {
+        // At or below: with a threshold of 0 this is the lift-off time (the load of a tire
+        // that may leave the road stops at 0).
+        if p.normal_load <= self.low_load_below {
             self.low_load += 1;
         }
         let zdef = p.zdef();

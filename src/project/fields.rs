@@ -733,7 +733,7 @@ impl Field {
             IsoSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1),
             RoadSpeed => spec("Speed v", "m/s", Range::closed(ROAD_SPEED_M_S.0, ROAD_SPEED_M_S.1), "Vehicle speed: temporal frequency f = v·n")
                 .decimals(2),
-            RoadNMin => spec("Lowest n1", "cycles/m", Range::open_closed(0.0, ROAD_MAX_N_CYCLES_PER_M), "Lowest spatial frequency of the profile (0.011 cycles/m: 90 m waves)")
+            RoadNMin => spec("Lowest n1", "cycles/m", Range::closed(ROAD_MIN_N_CYCLES_PER_M, ROAD_MAX_N_CYCLES_PER_M), "Lowest spatial frequency of the profile (0.011 cycles/m: 90 m waves)")
                 .decimals(4),
             RoadNMax => spec("Highest n2", "cycles/m", Range::open_closed(0.0, ROAD_MAX_N_CYCLES_PER_M), "Highest spatial frequency (2.83 cycles/m: 0.35 m waves)")
                 .decimals(3),

@@ -60,6 +60,38 @@ struct VersionProbe {
     version: u32,
 }
 
+/// Whether a field is written in the file at all (whatever its value).
+#[derive(Default)]
+struct Present(bool);
+
+impl<'de> Deserialize<'de> for Present {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Present, D::Error> {
+        serde::de::IgnoredAny::deserialize(d).map(|_| Present(true))
+    }
+}
+
+/// The fields of format version 2 that version 1 did not have, read from a file that says
+/// it is version 1 (everything else is skipped unread).
+#[derive(Deserialize, Default)]
+#[serde(rename = "Project", default)]
+struct NewerFieldsProbe {
+    settings: SettingsProbe,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(rename = "Settings", default)]
+struct SettingsProbe {
+    ride: Present,
+    iso_tests: Present,
+    noise: NoiseProbe,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(rename = "NoiseTest", default)]
+struct NoiseProbe {
+    iso_road: Present,
+}
+
 fn parse_error_at(origin: &str, text: &str, e: &ron::error::SpannedError) -> ProjectError {
     let (line, col) = (e.span.start.line, e.span.start.col);
     let path = field_path_at(text, line, col);
@@ -311,14 +343,13 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
         1 => {
             let mut p =
                 ron::from_str::<Project>(text).map_err(|e| parse_error_at(origin, text, &e))?;
-            let defaults = super::document::Settings::default();
+            // The text parsed as a whole, so the probe (which skips everything else) does.
+            let probe = ron::from_str::<NewerFieldsProbe>(text).unwrap_or_default();
+            let s = &probe.settings;
             let newer = [
-                ("settings.ride", p.settings.ride != defaults.ride),
-                ("settings.iso_tests", !p.settings.iso_tests.is_empty()),
-                (
-                    "settings.noise.iso_road",
-                    p.settings.noise.iso_road.is_some(),
-                ),
+                ("settings.ride", s.ride.0),
+                ("settings.iso_tests", s.iso_tests.0),
+                ("settings.noise.iso_road", s.noise.iso_road.0),
             ];
             if let Some((field, _)) = newer.iter().find(|(_, used)| *used) {
                 return Err(ProjectError::Parse {

@@ -58,6 +58,8 @@ pub const MAX_BUDGET_STEPS: f64 = 1e14;
 pub const MAX_BUDGET_OUTPUT_MB: f64 = 1e7;
 /// ISO 8608 roads: vehicle speed, m/s (walking pace to 360 km/h).
 pub const ROAD_SPEED_M_S: (f64, f64) = (0.1, 100.0);
+/// Lowest spatial frequency of a profile, cycles/m (10 km waves).
+pub const ROAD_MIN_N_CYCLES_PER_M: f64 = 1e-4;
 /// Highest spatial frequency of a profile, cycles/m (1 cm waves).
 pub const ROAD_MAX_N_CYCLES_PER_M: f64 = 100.0;
 /// Largest custom `Gd(n0)`, m³ (far above class H).
@@ -68,5 +70,8 @@ pub const ROAD_WAVINESS: (f64, f64) = (0.5, 4.0);
 pub const MAX_ISO_RECORD_SAMPLES: f64 = crate::iso8608::MAX_SAMPLES as f64;
 /// Shortest ISO 8608 record, samples.
 pub const MIN_ISO_RECORD_SAMPLES: f64 = crate::iso8608::MIN_SAMPLES as f64;
+/// Most samples of the ISO 8608 records of one project together (they are kept while the
+/// run lasts): 2²⁵, 256 MiB.
+pub const MAX_ISO_TOTAL_SAMPLES: f64 = 33_554_432.0;
 /// Most ISO 8608 tests in a project.
 pub const MAX_ISO_TESTS: usize = 50;

@@ -549,6 +549,30 @@ fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
         check_iso_window(c, &p, t, s.noise.welch_resolution_hz);
         check_iso_road(c, &format!("{p}.road"), &t.road, t.duration_s, dt);
     }
+    // The records are generated whole and kept while the run lasts: bound them together.
+    if let Some(dt) = dt {
+        let noise = s.noise.iso_road.as_ref().map(|_| s.noise.duration_s);
+        let total: f64 = tests
+            .iter()
+            .map(|t| t.duration_s)
+            .chain(noise)
+            .filter(|d| d.is_finite() && *d > 0.0)
+            .map(|d| (d / dt).round())
+            .sum();
+        if total > MAX_ISO_TOTAL_SAMPLES {
+            c.push(
+                "settings.iso_tests",
+                format!(
+                    "the ISO 8608 records take {} samples together at dt_s = {} (each test's \
+                     duration / dt_s, and the random road's when it is an ISO profile); at \
+                     most {} are allowed (memory): use fewer or shorter tests, or a larger dt_s",
+                    num(total),
+                    num(dt),
+                    num(MAX_ISO_TOTAL_SAMPLES)
+                ),
+            );
+        }
+    }
 }
 
 /// Duration and skipped transient of an ISO test; the window after the transient must hold
