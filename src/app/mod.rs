@@ -319,7 +319,12 @@ impl WorkbenchApp {
         }
         let request = engine::Request {
             variants: runnable,
-            analyses: vec![Analysis::Alg1, Analysis::Bump, Analysis::Noise],
+            analyses: vec![
+                Analysis::Alg1,
+                Analysis::Bump,
+                Analysis::Noise,
+                Analysis::Iso,
+            ],
             tradeoff: only.is_none(),
         };
         let work = engine::estimate_request(&self.session.project, &request);

@@ -239,7 +239,7 @@ impl Runs {
         self.names.get_or_insert_with(|| {
             let mut m = HashMap::new();
             for (i, v) in project.variants.iter().enumerate() {
-                for k in pipeline::PER_VARIANT {
+                for k in pipeline::variant_kinds(project) {
                     if let Some(key) = pipeline::variant_key(project, i, k) {
                         m.insert(key, Arc::<str>::from(v.name.as_str()));
                     }
