@@ -5,8 +5,16 @@ use egui::{Color32, RichText, Ui};
 
 use super::commands::{Command, Edit, Selection};
 use super::widgets::{int_row, issue_rows, leftover_issues, name_field, num_row, opt_row};
-use crate::project::fields::{Field, FieldPath};
-use crate::project::{ControlLaw, Damper, Estimator, Integrand, Preset, Project, ValidationIssue};
+use crate::project::fields::{Field, FieldPath, Owner, RoadAt};
+use crate::project::{
+    ComfortWeighting, ControlLaw, Damper, Estimator, Integrand, IsoRoad, IsoTest, Preset, Project,
+    RoadClass, ValidationIssue,
+};
+
+/// The ISO 8608 convention the road fields use, said wherever a level is shown.
+pub const ISO8608_CONVENTION: &str = "ISO 8608 level Gd(n0) at n0 = 0.1 cycles/m: one-sided \
+    displacement PSD in m³ (m² per cycle/m), Gd(n) = Gd(n0)·(n/n0)^(−w) — not the angular \
+    table (Ω0 = 1 rad/m), whose values are 2π smaller";
 
 pub fn color32(c: [u8; 3]) -> Color32 {
     Color32::from_rgb(c[0], c[1], c[2])
@@ -720,24 +728,67 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                         FieldPath::settings(Field::NoiseSkip),
                         &mut q.skip_s,
                     );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::NoiseRms),
-                        &mut q.rms_m,
+                    let l = ui.label("Road source").on_hover_text(
+                        "What the random-road test drives: the chapter's shaped white noise, or \
+                         an ISO 8608 profile at speed (then the road RMS, the shaping corner and \
+                         the noise seed are unused)",
                     );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::NoiseCornerHz),
-                        &mut q.corner_hz,
-                    );
-                    ch |= int_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::NoiseSeed),
-                        &mut q.seed,
-                    );
+                    ui.horizontal(|ui| {
+                        let iso = q.iso_road.is_some();
+                        if ui
+                            .selectable_label(!iso, "shaped noise (chapter)")
+                            .labelled_by(l.id)
+                            .clicked()
+                            && iso
+                        {
+                            q.iso_road = None;
+                            ch = true;
+                        }
+                        if ui
+                            .selectable_label(iso, "ISO 8608 profile")
+                            .on_hover_text(ISO8608_CONVENTION)
+                            .clicked()
+                            && !iso
+                        {
+                            q.iso_road = Some(IsoRoad::default());
+                            ch = true;
+                        }
+                    });
+                    ui.end_row();
+                    match &mut q.iso_road {
+                        None => {
+                            ch |= num_row(
+                                ui,
+                                issues,
+                                FieldPath::settings(Field::NoiseRms),
+                                &mut q.rms_m,
+                            );
+                            ch |= num_row(
+                                ui,
+                                issues,
+                                FieldPath::settings(Field::NoiseCornerHz),
+                                &mut q.corner_hz,
+                            );
+                            ch |= int_row(
+                                ui,
+                                issues,
+                                FieldPath::settings(Field::NoiseSeed),
+                                &mut q.seed,
+                            );
+                        }
+                        Some(road) => {
+                            ch |= road_rows(ui, issues, RoadAt::Noise, road);
+                            // The shaped noise's fields are hidden; a problem of theirs is not.
+                            for path in [
+                                "settings.noise.rms_m",
+                                "settings.noise.corner_hz",
+                                "settings.noise.seed",
+                            ] {
+                                issue_rows(ui, issues, path);
+                            }
+                            issue_rows(ui, issues, "settings.noise.iso_road");
+                        }
+                    }
                     ch |= num_row(
                         ui,
                         issues,
@@ -751,6 +802,11 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                         &mut q.f_max_hz,
                     );
                 });
+        });
+    egui::CollapsingHeader::new("ISO 8608 road tests")
+        .default_open(true)
+        .show(ui, |ui| {
+            ch |= iso_tests_editor(ui, issues, &mut s.iso_tests);
         });
     egui::CollapsingHeader::new("Bump")
         .default_open(true)
@@ -786,6 +842,49 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     );
                 });
         });
+    egui::CollapsingHeader::new("Ride (ISO 2631-1)")
+        .default_open(true)
+        .show(ui, |ui| {
+            egui::Grid::new("settings-ride")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    let q = &mut s.ride;
+                    let l = ui.label("Weighting").on_hover_text(
+                        "ISO 2631-1 frequency weighting of the chassis acceleration for a_w, \
+                         crest factor, MTVV, VDV and the W·z̈ spectrum (the chassis stands in for \
+                         the seat)",
+                    );
+                    let name = |w: ComfortWeighting| match w {
+                        ComfortWeighting::Wk => "Wk (vertical)",
+                        ComfortWeighting::Wd => "Wd (horizontal)",
+                    };
+                    egui::ComboBox::from_id_salt("settings-weighting")
+                        .selected_text(name(q.weighting))
+                        .show_ui(ui, |ui| {
+                            for w in [ComfortWeighting::Wk, ComfortWeighting::Wd] {
+                                ch |= ui.selectable_value(&mut q.weighting, w, name(w)).changed();
+                            }
+                        })
+                        .response
+                        .labelled_by(l.id);
+                    ui.end_row();
+                    ui.label("Comfort indexes").on_hover_text(
+                        "What J̃c and Jc integrate: off (default), the unweighted z̈ — the \
+                         chapter's numbers; on, the weighted acceleration W·z̈",
+                    );
+                    ch |= ui
+                        .checkbox(&mut q.weighted_comfort_index, "comfort indexes on W·z̈")
+                        .changed();
+                    ui.end_row();
+                    ch |= num_row(
+                        ui,
+                        issues,
+                        FieldPath::settings(Field::LowLoadFraction),
+                        &mut q.low_load_fraction,
+                    );
+                });
+        });
     egui::CollapsingHeader::new("Trade-off sweep")
         .default_open(true)
         .show(ui, |ui| {
@@ -817,11 +916,180 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
     if ch {
         super::widgets::commit(ui, p, Edit::SetSettings(Box::new(s)), out);
     }
+    // Messages shown at their field or row above; anything else is listed under the editor.
     let known: Vec<String> = issues
         .iter()
         .filter(|i| i.path.starts_with("settings."))
+        .filter(|i| {
+            let iso = i.path.contains("iso_");
+            i.field.is_some()
+                || (!iso && i.path.matches('.').count() <= 2)
+                || (iso && iso_row_path(&i.path))
+        })
         .map(|i| i.path.clone())
-        .filter(|path| !path.is_empty() && path.matches('.').count() <= 2)
         .collect();
     leftover_issues(ui, issues, "settings", &known);
+}
+
+/// Whether the ISO editors show the messages of `path` on a row of their own.
+fn iso_row_path(path: &str) -> bool {
+    if path == "settings.iso_tests" || path == "settings.noise.iso_road" {
+        return true;
+    }
+    let Some(rest) = path.strip_prefix("settings.iso_tests[") else {
+        return false;
+    };
+    let Some((index, tail)) = rest.split_once(']') else {
+        return false;
+    };
+    index.parse::<usize>().is_ok() && ["", ".name", ".road"].contains(&tail)
+}
+
+/// "C: Gd(n0) = 256·10⁻⁶ m³" or "Custom".
+fn class_text(c: RoadClass) -> String {
+    match c.letter() {
+        Some(l) => format!("{l}: Gd(n0) = {}·10⁻⁶ m³", c.level().0 * 1e6),
+        None => "Custom".into(),
+    }
+}
+
+/// Grid rows of the ISO 8608 road at `at`: class (or a custom level and waviness), speed,
+/// band and seed. Returns whether the user changed it.
+fn road_rows(ui: &mut Ui, issues: &[ValidationIssue], at: RoadAt, road: &mut IsoRoad) -> bool {
+    let mut ch = false;
+    let f = |field| FieldPath {
+        owner: Owner::Road(at),
+        field,
+    };
+    let l = ui.label("Road class").on_hover_text(ISO8608_CONVENTION);
+    egui::ComboBox::from_id_salt(("road-class", at))
+        .selected_text(class_text(road.class))
+        .width(210.0)
+        .show_ui(ui, |ui| {
+            for c in RoadClass::CLASSES {
+                if ui
+                    .selectable_label(road.class == c, class_text(c))
+                    .clicked()
+                    && road.class != c
+                {
+                    road.class = c;
+                    ch = true;
+                }
+            }
+            let custom = road.class.letter().is_none();
+            if ui
+                .selectable_label(custom, "Custom")
+                .on_hover_text("Any level Gd(n0) and waviness w")
+                .clicked()
+                && !custom
+            {
+                let (gd_n0_m3, waviness) = road.class.level();
+                road.class = RoadClass::Custom { gd_n0_m3, waviness };
+                ch = true;
+            }
+        })
+        .response
+        .on_hover_text(ISO8608_CONVENTION)
+        .labelled_by(l.id);
+    ui.end_row();
+    if let RoadClass::Custom { gd_n0_m3, waviness } = &mut road.class {
+        ch |= num_row(ui, issues, f(Field::RoadGdN0), gd_n0_m3);
+        ch |= num_row(ui, issues, f(Field::RoadWaviness), waviness);
+    }
+    ch |= num_row(ui, issues, f(Field::RoadSpeed), &mut road.speed_m_s);
+    ch |= num_row(ui, issues, f(Field::RoadNMin), &mut road.n_min_cycles_per_m);
+    ch |= num_row(ui, issues, f(Field::RoadNMax), &mut road.n_max_cycles_per_m);
+    ch |= int_row(ui, issues, f(Field::RoadSeed), &mut road.seed);
+    ch
+}
+
+/// A name for a new ISO test that no test of `tests` has.
+fn unique_test_name(tests: &[IsoTest], base: &str) -> String {
+    let taken = |n: &str| tests.iter().any(|t| t.name == n);
+    if !taken(base) {
+        return base.to_string();
+    }
+    (2..)
+        .map(|k| format!("{base} ({k})"))
+        .find(|n| !taken(n))
+        .unwrap_or_else(|| base.to_string())
+}
+
+/// The list of ISO 8608 road tests: name, road, duration and skip of each, with add and
+/// remove. Returns whether the user changed it.
+fn iso_tests_editor(ui: &mut Ui, issues: &[ValidationIssue], tests: &mut Vec<IsoTest>) -> bool {
+    let mut ch = false;
+    ui.add(
+        egui::Label::new(
+            RichText::new(format!(
+                "Every variant runs each test; spectra use the random road's Welch settings. \
+                 {ISO8608_CONVENTION}."
+            ))
+            .weak()
+            .small(),
+        )
+        .wrap(),
+    );
+    for issue in issues.iter().filter(|i| i.path == "settings.iso_tests") {
+        ui.label(
+            RichText::new(&issue.message)
+                .color(super::widgets::error_color(ui))
+                .small(),
+        );
+    }
+    let mut remove = None;
+    for (i, t) in tests.iter_mut().enumerate() {
+        let p = format!("settings.iso_tests[{i}]");
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label(RichText::new(format!("Test {}: {}", i + 1, t.road.label())).strong());
+            if ui
+                .button("Remove")
+                .on_hover_text("Remove this ISO 8608 test")
+                .clicked()
+            {
+                remove = Some(i);
+            }
+        });
+        egui::Grid::new(("settings-iso", i))
+            .num_columns(2)
+            .striped(true)
+            .show(ui, |ui| {
+                let l = ui
+                    .label("Test name")
+                    .on_hover_text("Unique label of the test; the tabs and CSV files use it");
+                if let Some(name) = name_field(ui, egui::Id::unique(("iso-name", i)), &t.name, l.id)
+                {
+                    t.name = name;
+                    ch = true;
+                }
+                ui.end_row();
+                issue_rows(ui, issues, &format!("{p}.name"));
+                ch |= road_rows(ui, issues, RoadAt::IsoTest(i), &mut t.road);
+                issue_rows(ui, issues, &format!("{p}.road"));
+                let f = |field| FieldPath {
+                    owner: Owner::IsoTest(i),
+                    field,
+                };
+                ch |= num_row(ui, issues, f(Field::IsoDuration), &mut t.duration_s);
+                ch |= num_row(ui, issues, f(Field::IsoSkip), &mut t.skip_s);
+                issue_rows(ui, issues, &p);
+            });
+    }
+    if let Some(i) = remove {
+        tests.remove(i);
+        ch = true;
+    }
+    ui.add_space(2.0);
+    if ui
+        .button("Add ISO 8608 test")
+        .on_hover_text("A class C road at 20 m/s, 60 s with a 10 s transient")
+        .clicked()
+    {
+        let base = IsoTest::default();
+        let name = unique_test_name(tests, &base.name);
+        tests.push(IsoTest { name, ..base });
+        ch = true;
+    }
+    ch
 }
