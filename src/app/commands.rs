@@ -354,20 +354,24 @@ pub enum Tab {
     RoadHoldingFr,
     TimeBump,
     TimeNoise,
+    Spectra,
     Indexes,
     Tradeoff,
     Checks,
+    Modes,
 }
 
 impl Tab {
-    pub const ALL: [Tab; 7] = [
+    pub const ALL: [Tab; 9] = [
         Tab::ComfortFr,
         Tab::RoadHoldingFr,
         Tab::TimeBump,
         Tab::TimeNoise,
+        Tab::Spectra,
         Tab::Indexes,
         Tab::Tradeoff,
         Tab::Checks,
+        Tab::Modes,
     ];
 
     pub fn label(self) -> &'static str {
@@ -376,9 +380,11 @@ impl Tab {
             Tab::RoadHoldingFr => "Road-holding FR",
             Tab::TimeBump => "Time: bump",
             Tab::TimeNoise => "Time: random road",
+            Tab::Spectra => "Spectra",
             Tab::Indexes => "Indexes",
             Tab::Tradeoff => "Trade-off",
             Tab::Checks => "Checks",
+            Tab::Modes => "Modes",
         }
     }
 
@@ -389,9 +395,11 @@ impl Tab {
             Tab::RoadHoldingFr => "roadholding-fr",
             Tab::TimeBump => "time-bump",
             Tab::TimeNoise => "time-random-road",
+            Tab::Spectra => "spectra",
             Tab::Indexes => "indexes",
             Tab::Tradeoff => "tradeoff",
             Tab::Checks => "checks",
+            Tab::Modes => "modes",
         }
     }
 }

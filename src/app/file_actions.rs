@@ -97,15 +97,16 @@ impl WorkbenchApp {
     /// The current tab's data as CSV, formatted and written on a worker thread (a long
     /// random-road series is millions of numbers). The time series are shared, not copied.
     pub(super) fn export_csv(&mut self, path: &Path) {
-        let (tab, project, results) = (
+        let (tab, project, results, opts) = (
             self.prefs.tab,
             self.session.project.clone(),
             self.runs.results().clone(),
+            self.prefs.view.clone(),
         );
         self.status = format!("Exporting {}...", path.display());
         let ctx = self.egui_ctx.clone();
         self.exporter.save_text_async(
-            move || views::tab_csv(tab, &project, &results),
+            move || views::tab_csv_for(tab, &project, &results, &opts),
             path.to_path_buf(),
             &ctx,
         );

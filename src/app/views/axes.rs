@@ -120,6 +120,64 @@ pub fn log_tick(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> String
     }
 }
 
+/// `10` to the power `e` in the superscript form used on log axes ("10⁻³"; 1 and 10 plain).
+pub fn pow10_label(e: i64) -> String {
+    match e {
+        0 => "1".into(),
+        1 => "10".into(),
+        _ => {
+            let digits: String = e
+                .abs()
+                .to_string()
+                .chars()
+                .map(|c| match c {
+                    '0' => '⁰',
+                    '1' => '¹',
+                    '2' => '²',
+                    '3' => '³',
+                    '4' => '⁴',
+                    '5' => '⁵',
+                    '6' => '⁶',
+                    '7' => '⁷',
+                    '8' => '⁸',
+                    _ => '⁹',
+                })
+                .collect();
+            format!("10{}{digits}", if e < 0 { "⁻" } else { "" })
+        }
+    }
+}
+
+/// Tick labels of a logarithmic value axis (`log10(y)` plotted): the decades only.
+pub fn log_value_tick(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let v = mark.value;
+    if (v - v.round()).abs() < 1e-9 {
+        pow10_label(v.round() as i64)
+    } else {
+        String::new()
+    }
+}
+
+/// Decade lines of a logarithmic value axis, with 2..9 minor lines when at most a few
+/// decades are in view (a PSD spans many; then every decade or every other).
+pub fn log_value_grid(input: GridInput) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || hi - lo > 60.0 {
+        return Vec::new();
+    }
+    if hi - lo <= 4.0 {
+        return log_grid(input);
+    }
+    let step = if hi - lo > 12.0 { 2 } else { 1 };
+    ((lo.ceil() as i64)..=(hi.floor() as i64))
+        .filter(|d| d.rem_euclid(step) == 0)
+        .map(|d| GridMark {
+            value: d as f64,
+            step_size: step as f64,
+        })
+        .collect()
+}
+
 /// Points of `(t, y)` for a plot `columns` pixels wide showing `t0..=t1`: the samples in the
 /// range (and one either side, so lines run to the edges), thinned to the minimum and
 /// maximum of each pixel column when there are more than two per column. The envelope of

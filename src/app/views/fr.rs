@@ -1,4 +1,6 @@
-//! Comfort and road-holding frequency responses (Algorithm 1 solid, Algorithm 2 dashed).
+//! Comfort and road-holding frequency responses (Algorithm 1 solid, Algorithm 2 dashed, the
+//! passive variants' analytic response dotted), with an optional phase plot under each gain
+//! plot (Bode style, the frequency axes linked).
 
 use egui::{RichText, Ui};
 use egui_plot::{HoverPosition, Line, LineStyle, Plot, PlotPoints};
@@ -11,6 +13,8 @@ use super::{
 
 struct FrOutput {
     title: &'static str,
+    /// Symbol of the ratio for the phase axis, e.g. "z/zr".
+    ratio: &'static str,
     /// Index in `FR_OUTPUTS`.
     index: usize,
     db_label: &'static str,
@@ -19,24 +23,28 @@ struct FrOutput {
 
 const FR_Z: FrOutput = FrOutput {
     title: "Chassis displacement",
+    ratio: "z/zr",
     index: 0,
     db_label: "|z/zr|² [dB]",
     lin_label: "|z/zr| [m/m]",
 };
 const FR_ZDD: FrOutput = FrOutput {
     title: "Chassis acceleration",
+    ratio: "z̈/zr",
     index: 1,
     db_label: "|z̈/zr|² [dB re 1 s⁻⁴]",
     lin_label: "|z̈/zr| [(m/s²)/m]",
 };
 const FR_ZDEFT: FrOutput = FrOutput {
     title: "Tire deflection",
+    ratio: "zdeft/zr",
     index: 2,
     db_label: "|zdeft/zr|² [dB]",
     lin_label: "|zdeft/zr| [m/m]",
 };
 const FR_ZDEF: FrOutput = FrOutput {
     title: "Suspension deflection",
+    ratio: "zdef/zr",
     index: 3,
     db_label: "|zdef/zr|² [dB]",
     lin_label: "|zdef/zr| [m/m]",
@@ -60,13 +68,25 @@ fn fr_options(ui: &mut Ui, opts: &mut ViewOptions, extra: Option<&mut bool>) {
         ui.separator();
         ui.checkbox(&mut opts.alg2, "Algorithm 2 overlay")
             .on_hover_text("Dashed: Welch estimate from the random-road test (needs that run)");
+        ui.checkbox(&mut opts.analytic, "analytic |H|")
+            .on_hover_text(
+                "Dotted: the exact response of the linear model of each passive variant \
+             (end-stops and lift-off left out), on the same scale as Algorithm 1",
+            );
+        ui.checkbox(&mut opts.phase, "phase").on_hover_text(
+            "A phase plot under each gain plot: the first-harmonic estimate of Algorithm 1, \
+             degrees, unwrapped along frequency",
+        );
         if let Some(e) = extra {
             ui.separator();
             ui.checkbox(e, "suspension deflection");
         }
         ui.separator();
         ui.label(
-            RichText::new("Algorithm 1 solid, Algorithm 2 dashed; double-click resets").weak(),
+            RichText::new(
+                "Algorithm 1 solid, Algorithm 2 dashed, analytic dotted; double-click resets",
+            )
+            .weak(),
         );
     });
 }
@@ -94,6 +114,7 @@ fn fr_plot(
     height: f32,
     to: &mut TabOutput,
 ) {
+    let link = egui::Id::unique(("fr-link", out.index));
     let db = opts.db;
     let y_label = if db { out.db_label } else { out.lin_label };
     let est = cx.project.settings.estimator;
@@ -101,7 +122,7 @@ fn fr_plot(
     let section = ui.scope(|ui| {
         ui.label(RichText::new(out.title).strong());
         let id_name = format!("fr-{}", out.index);
-        let plot = Plot::new(&id_name)
+        let mut plot = Plot::new(&id_name)
             .id(plot_id(&id_name))
             .height(height)
             .x_axis_label("frequency [Hz]")
@@ -119,6 +140,11 @@ fn fr_plot(
                     p.y
                 ))
             });
+        if opts.phase {
+            plot = plot
+                .link_axis(link, [true, false])
+                .link_cursor(link, [true, false]);
+        }
         let mut names = Vec::new();
         plot.show(ui, |pui| {
             for i in cx.drawn(opts) {
@@ -141,6 +167,25 @@ fn fr_plot(
                         );
                         names.push(v.name.clone());
                     }
+                }
+                if opts.analytic
+                    && let Some(a) = r.linear.as_ref().and_then(|l| l.response.as_ref())
+                {
+                    let (_, color) = styled(&v.name, v.color, false);
+                    let pts: Vec<[f64; 2]> = a
+                        .f_hz
+                        .iter()
+                        .zip(&a.gain[out.index])
+                        .filter(|(f, _)| **f > 0.0)
+                        .filter_map(|(f, g)| gain_y(*g, db).map(|y| [f.log10(), y]))
+                        .collect();
+                    pui.line(
+                        Line::new(format!("{} (analytic)", v.name), PlotPoints::from(pts))
+                            .color(color)
+                            .width(1.6)
+                            .style(LineStyle::dotted_dense()),
+                    );
+                    names.push(format!("{} (analytic)", v.name));
                 }
                 if opts.alg2
                     && let Some(n) = &r.noise
@@ -167,6 +212,117 @@ fn fr_plot(
         to.items.extend(names);
     });
     to.grow(section.response.rect);
+    if opts.phase {
+        phase_plot(ui, cx, out, opts, (0.6 * height).max(120.0), link, to);
+    }
+}
+
+/// `phase` (rad, each in (−π, π]) in degrees, unwrapped along the sequence: a step of more
+/// than half a turn between neighbours is taken as a wrap.
+fn unwrapped_deg(phase: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut offset = 0.0;
+    let mut last: Option<f64> = None;
+    for x in phase {
+        if let Some(prev) = last {
+            let step = x + offset - prev;
+            offset -= 360.0 * (step / 360.0).round();
+        }
+        let y = x + offset;
+        out.push(y);
+        last = Some(y);
+    }
+    out
+}
+
+/// The phase of `out` under its gain plot: Algorithm 1's first-harmonic estimate, and the
+/// analytic phase (dotted) when that overlay is on.
+fn phase_plot(
+    ui: &mut Ui,
+    cx: &ViewCtx,
+    out: &FrOutput,
+    opts: &ViewOptions,
+    height: f32,
+    link: egui::Id,
+    to: &mut TabOutput,
+) {
+    let section = ui.scope(|ui| {
+        let id_name = format!("fr-phase-{}", out.index);
+        let plot = Plot::new(&id_name)
+            .id(plot_id(&id_name))
+            .height(height)
+            .x_axis_label("frequency [Hz]")
+            .y_axis_label(format!("phase of {} [°]", out.ratio))
+            .x_grid_spacer(log_grid)
+            .x_axis_formatter(log_tick)
+            .y_grid_spacer(nice_grid)
+            .y_axis_formatter(nice_tick)
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .allow_double_click_reset(true)
+            .label_formatter(move |pos: &HoverPosition| {
+                let (name, p) = super::hovered(pos);
+                Some(format!(
+                    "{name}f = {} Hz\n{:.1}°",
+                    format_hz(10f64.powf(p.x)),
+                    p.y
+                ))
+            });
+        let mut names = Vec::new();
+        plot.show(ui, |pui| {
+            for i in cx.drawn(opts) {
+                let v = &cx.project.variants[i];
+                let r = &cx.results.variants[i];
+                if let Some(points) = &r.alg1 {
+                    let (label, color) = styled(&v.name, v.color, r.alg1_stale);
+                    let kept: Vec<&crate::analysis::FrPoint> = points
+                        .iter()
+                        .filter(|p| p.f_hz > 0.0 && p.phase_rad[out.index].is_finite())
+                        .collect();
+                    let deg =
+                        unwrapped_deg(kept.iter().map(|p| p.phase_rad[out.index].to_degrees()));
+                    let pts: Vec<[f64; 2]> = kept
+                        .iter()
+                        .zip(deg)
+                        .map(|(p, d)| [p.f_hz.log10(), d])
+                        .collect();
+                    if !pts.is_empty() {
+                        pui.line(
+                            Line::new(format!("{label} phase"), PlotPoints::from(pts))
+                                .color(color)
+                                .width(1.8),
+                        );
+                        names.push(format!("{} phase", v.name));
+                    }
+                }
+                if opts.analytic
+                    && let Some(a) = r.linear.as_ref().and_then(|l| l.response.as_ref())
+                {
+                    let (_, color) = styled(&v.name, v.color, false);
+                    let deg = unwrapped_deg(a.phase_rad[out.index].iter().map(|x| x.to_degrees()));
+                    let pts: Vec<[f64; 2]> = a
+                        .f_hz
+                        .iter()
+                        .zip(deg)
+                        .filter(|(f, d)| **f > 0.0 && d.is_finite())
+                        .map(|(f, d)| [f.log10(), d])
+                        .collect();
+                    pui.line(
+                        Line::new(
+                            format!("{} (analytic) phase", v.name),
+                            PlotPoints::from(pts),
+                        )
+                        .color(color)
+                        .width(1.4)
+                        .style(LineStyle::dotted_dense()),
+                    );
+                    names.push(format!("{} (analytic) phase", v.name));
+                }
+            }
+        });
+        to.items.extend(names);
+    });
+    to.grow(section.response.rect);
 }
 
 /// The frequency-response tab with `outputs` stacked, the legend beside them.
@@ -176,16 +332,22 @@ fn fr_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, outputs: &[&FrOutpu
         ..TabOutput::default()
     };
     stale_banner(ui, &to.stale);
-    let any = cx
-        .results
-        .variants
-        .iter()
-        .any(|r| r.alg1.is_some() || (opts.alg2 && r.noise.is_some()));
+    let any = cx.results.variants.iter().any(|r| {
+        r.alg1.is_some()
+            || (opts.alg2 && r.noise.is_some())
+            || (opts.analytic && r.linear.as_ref().is_some_and(|l| l.response.is_some()))
+    });
     if !any {
         empty_hint(ui, "frequency response");
         return to;
     }
-    let h = plot_height(cx.size.y - 40.0, outputs.len(), 30.0);
+    // With the phase, each output takes a gain plot and a phase plot 0.6 as tall.
+    let h = if opts.phase {
+        let n = outputs.len() as f32;
+        ((cx.size.y - 40.0 - 60.0 * n) / (1.6 * n)).max(160.0)
+    } else {
+        plot_height(cx.size.y - 40.0, outputs.len(), 30.0)
+    };
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
         ui.vertical(|ui| {

@@ -5,6 +5,8 @@ pub mod axes;
 pub mod checks;
 pub mod fr;
 pub mod indexes;
+pub mod modes;
+pub mod spectra;
 pub mod time;
 pub mod tradeoff;
 
@@ -13,9 +15,10 @@ use std::collections::BTreeSet;
 use egui::{Color32, RichText, Ui};
 
 use super::commands::Tab;
+use crate::analysis::NoiseOutcome;
 use crate::output;
-use crate::pipeline::RunResults;
-use crate::project::{Integrand, Project};
+use crate::pipeline::{RunResults, VariantResults};
+use crate::project::{Integrand, NoiseTest, Project};
 
 /// Display options of the plots (persisted as preferences).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -29,6 +32,18 @@ pub struct ViewOptions {
     pub time_signals: [bool; 9],
     /// Also show the suspension deflection response in the road-holding tab.
     pub show_zdef: bool,
+    /// Overlay the passive variants' analytic response `|H|` (dotted) on Algorithm 1.
+    pub analytic: bool,
+    /// A phase plot under each gain plot of the frequency-response tabs.
+    pub phase: bool,
+    /// Road of the random-road time tab: 0 the random road, `j + 1` the ISO test `j`.
+    pub time_road: usize,
+    /// Test of the Spectra tab (as `time_road`).
+    pub spectra_test: usize,
+    /// Signal of the Spectra tab, by `PSD_SIGNALS` index.
+    pub spectra_signal: usize,
+    /// Draw the road's PSD in the Spectra tab.
+    pub spectra_road: bool,
     /// Variants hidden from every plot by a legend click (a view setting, not the project's).
     #[serde(skip)]
     pub hidden: BTreeSet<String>,
@@ -45,6 +60,12 @@ impl Default for ViewOptions {
             alg2: false,
             time_signals,
             show_zdef: false,
+            analytic: false,
+            phase: false,
+            time_road: 0,
+            spectra_test: 0,
+            spectra_signal: 0,
+            spectra_road: false,
             hidden: BTreeSet::new(),
         }
     }
@@ -146,6 +167,113 @@ pub fn integrand_note(p: &Project) -> &'static str {
     }
 }
 
+/// A broad-band test of the project: the random road or one of the ISO 8608 tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RoadTest {
+    Noise,
+    Iso(usize),
+}
+
+impl RoadTest {
+    /// The test a selector's choice stands for (0: the random road; an ISO test that no
+    /// longer exists falls back to the random road).
+    pub fn from_choice(p: &Project, k: usize) -> RoadTest {
+        if k > 0 && k - 1 < p.settings.iso_tests.len() {
+            RoadTest::Iso(k - 1)
+        } else {
+            RoadTest::Noise
+        }
+    }
+
+    pub fn choice(self) -> usize {
+        match self {
+            RoadTest::Noise => 0,
+            RoadTest::Iso(j) => j + 1,
+        }
+    }
+
+    /// "random road" or the ISO test's name.
+    pub fn name(self, p: &Project) -> String {
+        match self {
+            RoadTest::Noise => "random road".into(),
+            RoadTest::Iso(j) => p
+                .settings
+                .iso_tests
+                .get(j)
+                .map_or_else(|| format!("ISO test {}", j + 1), |t| t.name.clone()),
+        }
+    }
+
+    /// What the test drives: the shaped noise or the ISO 8608 road.
+    pub fn road_label(self, p: &Project) -> String {
+        match self {
+            RoadTest::Noise => noise_road_label(&p.settings.noise),
+            RoadTest::Iso(j) => p
+                .settings
+                .iso_tests
+                .get(j)
+                .map_or_else(String::new, |t| format!("ISO 8608 {}", t.road.label())),
+        }
+    }
+
+    /// Skipped transient and duration of the test, s.
+    pub fn window(self, p: &Project) -> (f64, f64) {
+        let s = &p.settings;
+        match self {
+            RoadTest::Noise => (s.noise.skip_s, s.noise.duration_s),
+            RoadTest::Iso(j) => s
+                .iso_tests
+                .get(j)
+                .map_or((0.0, 0.0), |t| (t.skip_s, t.duration_s)),
+        }
+    }
+
+    /// The outcome of this test in `r`, and whether it is stale.
+    pub fn outcome(self, r: &VariantResults) -> Option<(&NoiseOutcome, bool)> {
+        match self {
+            RoadTest::Noise => r.noise.as_deref().map(|n| (n, r.noise_stale)),
+            RoadTest::Iso(j) => r
+                .iso
+                .get(j)
+                .and_then(|x| x.as_ref())
+                .map(|(o, st)| (o.as_ref(), *st)),
+        }
+    }
+
+    /// `Jc` and `Jrh` of `r` on this test's road, against the reference on the same road.
+    pub fn time_indexes(self, r: &VariantResults) -> (Option<f64>, Option<f64>) {
+        match self {
+            RoadTest::Noise => (r.indexes.j_comfort, r.indexes.j_roadholding),
+            RoadTest::Iso(j) => r.iso_indexes.get(j).copied().unwrap_or((None, None)),
+        }
+    }
+}
+
+/// "shaped noise, 3 mm RMS" or "ISO 8608 class C at 20 m/s".
+pub fn noise_road_label(n: &NoiseTest) -> String {
+    match &n.iso_road {
+        None => format!("shaped noise, {} mm RMS", n.rms_m * 1e3),
+        Some(r) => format!("ISO 8608 {}", r.label()),
+    }
+}
+
+/// A row of buttons choosing the random road or one of the ISO tests; `choice` as in
+/// `ViewOptions::time_road`. Returns the test chosen.
+pub fn road_test_selector(ui: &mut Ui, p: &Project, choice: &mut usize) -> RoadTest {
+    let current = RoadTest::from_choice(p, *choice);
+    *choice = current.choice();
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Road:");
+        let tests = std::iter::once(RoadTest::Noise)
+            .chain((0..p.settings.iso_tests.len()).map(RoadTest::Iso));
+        for t in tests {
+            ui.selectable_value(choice, t.choice(), t.name(p))
+                .on_hover_text(t.road_label(p));
+        }
+    });
+    RoadTest::from_choice(p, *choice)
+}
+
 /// Width of the legend column beside the plots.
 pub const LEGEND_WIDTH: f32 = 150.0;
 
@@ -153,19 +281,36 @@ pub const LEGEND_WIDTH: f32 = 150.0;
 /// the project shown in plots; a click hides or shows the variant in every plot.
 /// Its rect joins the tab's plot rect, so a plot export carries the legend.
 pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutput) {
+    legend_with(ui, p, opts, to, LEGEND_WIDTH, &|_| None);
+}
+
+/// [`legend`] `width` wide, with `extra(i)` after the name of variant `i` ("name — extra").
+pub fn legend_with(
+    ui: &mut Ui,
+    p: &Project,
+    opts: &mut ViewOptions,
+    to: &mut TabOutput,
+    width: f32,
+    extra: &dyn Fn(usize) -> Option<String>,
+) {
     let stale = to.stale.clone();
     let r = ui.vertical(|ui| {
-        ui.set_width(LEGEND_WIDTH);
+        ui.set_width(width);
         ui.label(RichText::new("Variants").strong())
             .on_hover_text("Click a name to hide or show it in every plot");
         egui::ScrollArea::vertical()
             .id_salt("legend-scroll")
             .max_height(ui.available_height().max(120.0))
             .show(ui, |ui| {
-                for v in p.variants.iter().filter(|v| v.visible) {
+                for (i, v) in p.variants.iter().enumerate().filter(|(_, v)| v.visible) {
                     let hidden = opts.hidden.contains(&v.name);
                     let is_stale = stale.iter().any(|s| s == &v.name);
                     let (label, color) = styled(&v.name, v.color, is_stale);
+                    let more = extra(i);
+                    let label = match &more {
+                        Some(x) => format!("{label} — {x}"),
+                        None => label,
+                    };
                     let color = if hidden { Color32::GRAY } else { color };
                     let mut text = RichText::new(label).color(color);
                     if hidden {
@@ -180,11 +325,13 @@ pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutp
                                 [rect.left_center(), rect.right_center()],
                                 egui::Stroke::new(2.5, color),
                             );
-                            ui.add(
-                                egui::Label::new(text)
-                                    .sense(egui::Sense::click())
-                                    .truncate(),
-                            )
+                            let l = egui::Label::new(text).sense(egui::Sense::click());
+                            // An entry with a figure wraps rather than hide the figure.
+                            ui.add(if more.is_some() {
+                                l.wrap()
+                            } else {
+                                l.truncate()
+                            })
                         })
                         .inner
                         .on_hover_text(if hidden {
@@ -230,21 +377,40 @@ pub fn tab(ui: &mut Ui, tab: Tab, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOu
         Tab::ComfortFr => fr::comfort_tab(ui, cx, opts),
         Tab::RoadHoldingFr => fr::roadholding_tab(ui, cx, opts),
         Tab::TimeBump => time::time_tab(ui, cx, opts, time::Test::Bump),
-        Tab::TimeNoise => time::time_tab(ui, cx, opts, time::Test::Noise),
+        Tab::TimeNoise => time::road_tab(ui, cx, opts),
+        Tab::Spectra => spectra::spectra_tab(ui, cx, opts),
         Tab::Indexes => indexes::indexes_tab(ui, cx, opts),
         Tab::Tradeoff => tradeoff::tradeoff_tab(ui, cx, opts),
         Tab::Checks => checks::checks_tab(ui, cx),
+        Tab::Modes => modes::modes_tab(ui, cx),
     }
 }
 
-/// The data behind `tab` as CSV: the same tables (and bytes) the command line writes.
+/// The data behind `tab` as CSV with the default view options (the random road in the
+/// random-road tab): the same tables (and bytes) the command line writes.
 pub fn tab_csv(tab: Tab, p: &Project, r: &RunResults) -> Result<String, String> {
+    tab_csv_for(tab, p, r, &ViewOptions::default())
+}
+
+/// The data behind `tab` as shown with `opts`: the random-road tab exports the series of
+/// the road it shows (`noise.csv`, or the ISO test's `iso_<i>.csv` rows).
+pub fn tab_csv_for(
+    tab: Tab,
+    p: &Project,
+    r: &RunResults,
+    opts: &ViewOptions,
+) -> Result<String, String> {
     match tab {
         Tab::ComfortFr | Tab::RoadHoldingFr => output::fr_alg1_csv(p, r),
         Tab::TimeBump => output::time_csv(p, r, |v| v.bump.as_deref()),
-        Tab::TimeNoise => output::time_csv(p, r, |v| v.noise.as_deref().map(|n| &n.test)),
+        Tab::TimeNoise => {
+            let test = RoadTest::from_choice(p, opts.time_road);
+            output::time_csv(p, r, |v| test.outcome(v).map(|(o, _)| &o.test))
+        }
+        Tab::Spectra => output::psd_csv(p, r),
         Tab::Indexes => output::indexes_csv(p, r),
         Tab::Tradeoff => output::tradeoff_csv(r),
         Tab::Checks => output::summary_csv(p, r),
+        Tab::Modes => output::modes_csv(p, r),
     }
 }

@@ -1,23 +1,26 @@
-//! Time responses to the bump and to the random road: the chosen signals stacked on one
-//! time axis, thinned to the plot's pixel columns for the range in view, and the peak/RMS
-//! table of every variant.
+//! Time responses to the bump, the random road and the ISO 8608 roads: the chosen signals
+//! stacked on one time axis, thinned to the plot's pixel columns for the range in view, the
+//! peak/RMS table and the ISO 2631-1 comfort and tire-load table of every variant.
 
 use egui::{Color32, RichText, Ui};
 use egui_plot::{HoverPosition, Line, Plot, PlotMemory, PlotPoints, VLine};
 
 use super::axes::{nice_grid, nice_tick, thin_minmax};
 use super::{
-    LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, legend, plot_height, plot_id,
-    stale_banner, styled,
+    LEGEND_WIDTH, RoadTest, TabOutput, ViewCtx, ViewOptions, empty_hint, legend, plot_height,
+    plot_id, road_test_selector, stale_banner, styled,
 };
 use crate::analysis::timetest::SUMMARY_SIGNALS;
+use crate::analysis::weighting::reactions;
 use crate::analysis::{Signal, TimeTest};
+use crate::project::ComfortWeighting;
 
 /// Which time test a tab shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Test {
     Bump,
-    Noise,
+    /// The random road or an ISO 8608 test.
+    Road(RoadTest),
 }
 
 /// Display scale of a signal: metres are shown in mm.
@@ -48,8 +51,14 @@ fn test_of<'a>(cx: &ViewCtx<'a>, i: usize, which: Test) -> Option<(&'a TimeTest,
     let r = cx.results.variants.get(i)?;
     match which {
         Test::Bump => r.bump.as_deref().map(|t| (t, r.bump_stale)),
-        Test::Noise => r.noise.as_deref().map(|n| (&n.test, r.noise_stale)),
+        Test::Road(road) => road.outcome(r).map(|(n, st)| (&n.test, st)),
     }
+}
+
+/// The random-road tab: a road selector (the random road, each ISO test), then that test.
+pub fn road_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+    let road = road_test_selector(ui, cx.project, &mut opts.time_road);
+    time_tab(ui, cx, opts, Test::Road(road))
 }
 
 pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) -> TabOutput {
@@ -64,7 +73,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
     let s = &cx.project.settings;
     let (skip, duration) = match which {
         Test::Bump => (0.0, s.bump.duration_s),
-        Test::Noise => (s.noise.skip_s, s.noise.duration_s),
+        Test::Road(road) => road.window(cx.project),
     };
     let series: Vec<(usize, &TimeTest, bool)> = cx
         .drawn(opts)
@@ -81,7 +90,15 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
         empty_hint(ui, "time response");
         return to;
     }
-    if which == Test::Noise {
+    if let Test::Road(road) = which {
+        ui.label(
+            RichText::new(format!(
+                "{}: {}.",
+                road.name(cx.project),
+                road.road_label(cx.project)
+            ))
+            .strong(),
+        );
         ui.label(
             RichText::new(format!(
                 "Opens on the 5 s around the end of the skipped transient (dashed line at {skip} s); drag or \
@@ -102,7 +119,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
     }
     let (x0, x1) = match which {
         Test::Bump => (0.0, duration),
-        Test::Noise => ((skip - 1.0).max(0.0), (skip + 4.0).min(duration)),
+        Test::Road(_) => ((skip - 1.0).max(0.0), (skip + 4.0).min(duration)),
     };
     let h = plot_height(cx.size.y - 220.0, chosen.len(), 26.0).min(320.0);
     let link = egui::Id::unique(("time-link", which));
@@ -193,7 +210,114 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
     });
     ui.add_space(6.0);
     summary_table(ui, cx, opts, which);
+    ui.add_space(6.0);
+    comfort_table(ui, cx, opts, which);
     to
+}
+
+/// "Wk" or "Wd".
+pub fn weighting_name(w: ComfortWeighting) -> &'static str {
+    match w {
+        ComfortWeighting::Wk => "Wk",
+        ComfortWeighting::Wd => "Wd",
+    }
+}
+
+/// ISO 2631-1 comfort figures of the weighted chassis acceleration, the comfort reactions,
+/// the tire-load figures and (on a road) the time indexes against the reference.
+fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
+    let s = &cx.project.settings;
+    let w = weighting_name(s.ride.weighting);
+    let threshold = 100.0 * s.ride.low_load_fraction;
+    ui.label(RichText::new(format!("Ride: ISO 2631-1 comfort ({w}) and tire load")).strong());
+    ui.add(
+        egui::Label::new(
+            RichText::new(format!(
+ "The {w}-weighted chassis acceleration over the evaluated window: in the quarter car the chassis acceleration stands in for the seat. Reactions from ISO 2631-1 annex C (the ranges overlap: every one that applies is shown). Tire load: RMS of the dynamic load over the static load (M+m)·g, and the time below {threshold} % of the static load{}.",
+                if threshold == 0.0 { " (lift-off)" } else { "" }
+            ))
+            .weak(),
+        )
+        .wrap(),
+    );
+    let road = match which {
+        Test::Road(r) => Some(r),
+        Test::Bump => None,
+    };
+    egui::ScrollArea::horizontal()
+        .id_salt(("time-comfort", which))
+        .show(ui, |ui| {
+            egui::Grid::new(("time-comfort-grid", which))
+                .striped(true)
+                .show(ui, |ui| {
+                    // Two-line headers keep the table inside a 1024 px window.
+                    let mut head = vec![
+                        "variant".to_string(),
+                        "a_w\n[m/s²]".into(),
+                        "crest\nfactor [-]".into(),
+                        "MTVV\n[m/s²]".into(),
+                        "VDV\n[m/s^1.75]".into(),
+                        "tire load RMS\n/ static [%]".into(),
+                        format!("load < {threshold} %\n[% of time]"),
+                    ];
+                    if road.is_some() {
+                        head.push("Jc\n[-]".into());
+                        head.push("Jrh\n[-]".into());
+                    }
+                    head.push("comfort reaction\n(ISO 2631-1 annex C)".into());
+                    for h in &head {
+                        ui.label(RichText::new(h).strong());
+                    }
+                    ui.end_row();
+                    for i in cx.drawn(opts) {
+                        let Some((t, stale)) = test_of(cx, i, which) else {
+                            continue;
+                        };
+                        let v = &cx.project.variants[i];
+                        let (label, color) = styled(&v.name, v.color, stale);
+                        ui.label(RichText::new(label).color(color));
+                        let c = &t.summary.comfort;
+                        let cell = |ui: &mut Ui, text: String| {
+                            ui.label(RichText::new(text).monospace());
+                        };
+                        cell(ui, format!("{:.3}", c.a_w));
+                        let crest = ui.label(RichText::new(format!("{:.2}", c.crest)).monospace());
+                        if c.crest > 9.0 {
+                            crest.on_hover_text(
+ "Above 9: the basic (RMS) method of ISO 2631-1 understates the shocks; see MTVV and VDV",
+                            );
+                        }
+                        cell(ui, format!("{:.3}", c.mtvv));
+                        cell(ui, format!("{:.3}", c.vdv));
+                        cell(ui, format!("{:.2}", 100.0 * t.summary.tire_load_rms_ratio));
+                        cell(ui, format!("{:.1}", 100.0 * t.summary.low_load_fraction()));
+                        if let Some(road) = road {
+                            let (jc, jrh) = road.time_indexes(&cx.results.variants[i]);
+                            for j in [jc, jrh] {
+                                match j {
+                                    Some(j) => cell(ui, format!("{j:.3}")),
+                                    None => {
+                                        ui.label(RichText::new("-").weak())
+                                            .on_hover_text("Needs the reference on the same road");
+                                    }
+                                }
+                            }
+                        }
+                        ui.label(reactions(c.a_w).join("; "));
+                        ui.end_row();
+                    }
+                });
+        });
+    if road.is_some() {
+        ui.label(
+            RichText::new(format!(
+                "Jc and Jrh: against \"{}\" on the same road (below 1 is better); comfort on {}.",
+                s.reference,
+                crate::analysis::comfort_integrand(s)
+            ))
+            .weak(),
+        );
+    }
 }
 
 /// Peak and RMS of each summary signal per variant (over the evaluated window).
