@@ -137,7 +137,7 @@ fn opens_runs_and_every_tab_shows_its_plot() {
         assert!(!out.items.is_empty(), "{tab:?} drew nothing");
         assert!(out.stale.is_empty(), "{tab:?}: stale {:?}", out.stale);
         match tab {
-            Tab::Checks => {}
+            Tab::Checks | Tab::Modes => {}
             Tab::Tradeoff => {
                 assert!(out.items.iter().any(|i| i == "passive sweep"));
                 for n in &names {
@@ -638,9 +638,17 @@ fn wgpu_renderer() -> Option<egui_kittest::wgpu::WgpuTestRenderer> {
 /// A harness with an image renderer of `size`, on the coarse book study run in full (with
 /// the folder holding its file), or `None` where no wgpu adapter exists.
 fn snapshot_harness(size: [f32; 2]) -> Option<(Harness<'static, WorkbenchApp>, tempfile::TempDir)> {
+    snapshot_harness_on(size, &coarse_project())
+}
+
+/// [`snapshot_harness`] on the project `p`.
+fn snapshot_harness_on(
+    size: [f32; 2],
+    p: &Project,
+) -> Option<(Harness<'static, WorkbenchApp>, tempfile::TempDir)> {
     let renderer = wgpu_renderer()?;
     let dir = tempfile::tempdir().expect("temp dir");
-    let path = write_project(dir.path(), "book-motorcycle.ron", &coarse_project());
+    let path = write_project(dir.path(), "book-motorcycle.ron", p);
     let startup = Startup {
         path: Some(path),
         fresh_prefs: true,
@@ -1327,4 +1335,383 @@ fn undoing_an_edit_stops_the_run_it_started() {
     assert!(!h.state().in_flight(edited), "the undone value still runs");
     assert!(!h.state().is_running());
     step_until(&mut h, Duration::from_secs(30), |a| a.active_workers() == 0);
+}
+
+// ------------------------------------------------------------------------------------------
+// Ride analyses: ISO 8608 roads, ISO 2631-1 comfort, spectra, modes, analytic response
+
+/// The coarse book study with one short ISO 8608 test (class C at 20 m/s, 5 s).
+fn coarse_iso_project() -> Project {
+    let mut p = coarse_project();
+    p.settings.iso_tests.push(project::IsoTest {
+        name: "class C, 20 m/s".into(),
+        duration_s: 5.0,
+        skip_s: 1.0,
+        ..Default::default()
+    });
+    let issues = project::validate(&p);
+    assert!(issues.is_empty(), "coarse ISO project invalid: {issues:?}");
+    p
+}
+
+/// Scroll the widget labelled `label` into view (the settings editor is longer than the
+/// panel), then click it.
+fn click_in_view(h: &mut Harness<'_, WorkbenchApp>, label: &str) {
+    h.get_by_label(label).scroll_to_me();
+    // The scroll is animated: let it settle before the click.
+    for _ in 0..30 {
+        h.step();
+    }
+    h.get_by_label(label).click();
+    h.step();
+    h.step();
+}
+
+fn iso_harness() -> Harness<'static, WorkbenchApp> {
+    harness_with(Startup {
+        project: Some(coarse_iso_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    })
+}
+
+#[test]
+fn an_iso_test_added_in_the_editor_is_validated_and_runs_for_every_variant() {
+    use suspension_workbench::app::commands::Selection;
+    use suspension_workbench::project::RoadClass;
+    let mut h = coarse_harness(false);
+    select(&mut h, Selection::Settings);
+    assert!(h.state().project().settings.iso_tests.is_empty());
+    click_in_view(&mut h, "Add ISO 8608 test");
+    let tests = &h.state().project().settings.iso_tests;
+    assert_eq!(tests.len(), 1, "no test added");
+    assert_eq!(tests[0], project::IsoTest::default());
+    // A second one gets a name of its own; removing it leaves the first.
+    click_in_view(&mut h, "Add ISO 8608 test");
+    let names: Vec<String> = h
+        .state()
+        .project()
+        .settings
+        .iso_tests
+        .iter()
+        .map(|t| t.name.clone())
+        .collect();
+    assert_eq!(names.len(), 2);
+    assert_ne!(names[0], names[1], "two tests with one name");
+    let remove = h
+        .query_all_by_label("Remove")
+        .last()
+        .expect("a Remove button per test");
+    remove.scroll_to_me();
+    for _ in 0..30 {
+        h.step();
+    }
+    h.query_all_by_label("Remove")
+        .last()
+        .expect("a Remove button per test")
+        .click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().project().settings.iso_tests.len(), 1);
+
+    // The class combo: the convention is in the entries, D is chosen.
+    click_in_view(&mut h, "Road class");
+    h.get_by_label("D: Gd(n0) = 1024·10⁻⁶ m³").click();
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().project().settings.iso_tests[0].road.class,
+        RoadClass::D
+    );
+    assert!(h.state().is_dirty());
+
+    // An invalid speed is refused at its field with the validator's message.
+    type_into(&mut h, "Speed v", "0");
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().project().settings.iso_tests[0].road.speed_m_s,
+        20.0
+    );
+    let mut bad = h.state().project().clone();
+    bad.settings.iso_tests[0].road.speed_m_s = 0.0;
+    let issue = project::validate(&bad)
+        .into_iter()
+        .find(|x| x.path == "settings.iso_tests[0].road.speed_m_s")
+        .expect("the validator refuses a speed of 0");
+    assert!(
+        h.query_all_by_label_contains(&issue.message).count() > 0,
+        "message not shown: {}",
+        issue.message
+    );
+    // A valid one is applied.
+    type_into(&mut h, "Speed v", "15");
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().project().settings.iso_tests[0].road.speed_m_s,
+        15.0
+    );
+
+    // Short enough to run in a test, then run: every variant runs the ISO test.
+    let mut s = h.state().project().settings.clone();
+    s.iso_tests[0].duration_s = 5.0;
+    s.iso_tests[0].skip_s = 1.0;
+    h.state_mut()
+        .push(Command::Edit(Edit::SetSettings(Box::new(s))));
+    h.step();
+    assert!(h.state().issues().is_empty(), "{:?}", h.state().issues());
+    run_all_and_wait(&mut h);
+    let n = h.state().project().variants.len();
+    let iso_jobs = h
+        .state()
+        .jobs_started()
+        .iter()
+        .filter(|(_, a)| *a == Analysis::Iso)
+        .count();
+    assert_eq!(iso_jobs, n, "one ISO job per variant");
+    for (i, r) in h.state().results().variants.iter().enumerate() {
+        assert!(
+            matches!(r.iso.first(), Some(Some((_, false)))),
+            "variant {i} has no fresh ISO result"
+        );
+    }
+    // The random-road tab shows the test's figures when it is chosen.
+    open_tab(&mut h, Tab::TimeNoise);
+    let name = h.state().project().settings.iso_tests[0].name.clone();
+    h.get_by_label(&name).click();
+    h.step();
+    h.step();
+    assert_eq!(h.state_mut().prefs_mut().view.time_road, 1);
+    assert!(
+        h.query_by_label_contains("ISO 8608 class D at 15 m/s")
+            .is_some(),
+        "the road of the test is not named"
+    );
+    assert!(
+        h.query_by_label_contains("Jc\n[-]").is_some(),
+        "no Jc column"
+    );
+    let r = h.state().results().reference.expect("reference");
+    let (jc, jrh) = h.state().results().variants[r].iso_indexes[0];
+    assert!((jc.expect("Jc of the reference") - 1.0).abs() < 1e-12);
+    assert!((jrh.expect("Jrh of the reference") - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
+    let mut h = iso_harness();
+    run_all_and_wait(&mut h);
+    let p = h.state().project().clone();
+    for tab in [Tab::TimeBump, Tab::TimeNoise] {
+        open_tab(&mut h, tab);
+        for text in [
+            "stands in for the seat",
+            "Wk-weighted",
+            "a_w\n[m/s²]",
+            "MTVV\n[m/s²]",
+            "VDV\n[m/s^1.75]",
+            "crest\nfactor [-]",
+            "tire load RMS\n/ static [%]",
+        ] {
+            assert!(
+                h.query_by_label_contains(text).is_some(),
+                "{tab:?} lacks {text:?}"
+            );
+        }
+        // Every variant's a_w and its reactions (all that apply) are on screen.
+        for (i, v) in p.variants.iter().enumerate() {
+            let r = &h.state().results().variants[i];
+            let t = match tab {
+                Tab::TimeBump => r.bump.clone().expect("bump result"),
+                _ => std::sync::Arc::new(r.noise.as_ref().expect("noise result").test.clone()),
+            };
+            let c = t.summary.comfort;
+            let reactions = suspension_workbench::analysis::weighting::reactions(c.a_w).join("; ");
+            assert!(!reactions.is_empty());
+            assert!(
+                h.query_all_by_label(&reactions).count() > 0,
+                "{tab:?}: {}'s reactions {reactions:?} not shown",
+                v.name
+            );
+            assert!(
+                h.query_all_by_label(&format!("{:.3}", c.a_w)).count() > 0,
+                "{tab:?}: {}'s a_w not shown",
+                v.name
+            );
+        }
+    }
+}
+
+#[test]
+fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
+    use suspension_workbench::app::views::spectra::rms_text;
+    let mut h = iso_harness();
+    run_all_and_wait(&mut h);
+    open_tab(&mut h, Tab::Spectra);
+    let p = h.state().project().clone();
+    let check = |h: &Harness<'_, WorkbenchApp>, test: Option<usize>, sig: usize| {
+        let out = h.state().tab_output().clone();
+        assert!(out.rect.is_some(), "no plot rect");
+        for (i, v) in p.variants.iter().enumerate() {
+            let r = &h.state().results().variants[i];
+            let o = match test {
+                None => r.noise.clone().expect("noise"),
+                Some(j) => r.iso[j].clone().expect("ISO result").0,
+            };
+            let entry = format!("{} — {}", v.name, rms_text(sig, o.psd.band_rms(sig)));
+            assert!(
+                out.items.contains(&entry),
+                "items lack {entry}: {:?}",
+                out.items
+            );
+            assert!(h.query_by_label(&entry).is_some(), "legend lacks {entry:?}");
+        }
+    };
+    check(&h, None, 0);
+    assert!(h.query_all_by_label_contains("m/s² RMS").count() > 0);
+    // The ISO test, the tire deflection (in mm) and the road's PSD.
+    h.get_by_label("class C, 20 m/s").click();
+    h.step();
+    h.get_by_label("zdeft").click();
+    h.step();
+    h.get_by_label("road PSD").click();
+    h.step();
+    h.step();
+    check(&h, Some(0), 2);
+    assert!(h.query_all_by_label_contains("mm RMS").count() > 0);
+    assert!(
+        h.state().tab_output().items.iter().any(|i| i == "road zr"),
+        "no road PSD drawn"
+    );
+    // Its data exports as the command line's psd.csv.
+    let csv = suspension_workbench::app::views::tab_csv(Tab::Spectra, &p, h.state().results())
+        .expect("csv");
+    assert!(
+        csv.starts_with("variant,test,f_hz,zdd,wzdd,zdeft,zdef,zr"),
+        "{}",
+        &csv[..80]
+    );
+    assert!(
+        csv.contains("iso:class C, 20 m/s"),
+        "no rows of the ISO test"
+    );
+}
+
+#[test]
+fn the_modes_tab_lists_body_and_wheel_hop_modes_of_every_variant() {
+    let mut h = coarse_harness(false);
+    // The modes come from the linear model: no run needed.
+    h.step();
+    open_tab(&mut h, Tab::Modes);
+    for head in [
+        "body f_n [Hz]",
+        "body ζ [-]",
+        "wheel-hop f_n [Hz]",
+        "wheel-hop ζ [-]",
+    ] {
+        assert!(h.query_by_label(head).is_some(), "no column {head}");
+    }
+    let p = h.state().project().clone();
+    let items = h.state().tab_output().items.clone();
+    for (i, v) in p.variants.iter().enumerate() {
+        let lin = h.state().results().variants[i]
+            .linear
+            .clone()
+            .expect("linear analytics of every variant");
+        let ats: Vec<&str> = lin.modes.iter().map(|m| m.0).collect();
+        match v.damper {
+            Damper::Passive { .. } => assert_eq!(ats, ["c"]),
+            Damper::SemiActive { .. } => assert_eq!(ats, ["c_min", "c_max"]),
+        }
+        for (at, m) in &lin.modes {
+            assert!(
+                items.contains(&format!("{} {at}", v.name)),
+                "{} {at}",
+                v.name
+            );
+            assert!(
+                h.query_all_by_label(&format!("{:.3}", m.body.f_n_hz))
+                    .count()
+                    > 0,
+                "{}: body f_n not shown",
+                v.name
+            );
+            assert!(
+                h.query_all_by_label(&format!("{:.2}", m.wheel_hop.f_n_hz))
+                    .count()
+                    > 0,
+                "{}: wheel-hop f_n not shown",
+                v.name
+            );
+        }
+    }
+}
+
+#[test]
+fn the_analytic_and_phase_toggles_add_their_curves_to_the_frequency_responses() {
+    let mut h = coarse_harness(false);
+    run_all_and_wait(&mut h);
+    let p = h.state().project().clone();
+    for tab in [Tab::ComfortFr, Tab::RoadHoldingFr] {
+        open_tab(&mut h, tab);
+        let before = h.state().tab_output().clone();
+        assert!(!before.items.iter().any(|i| i.contains("(analytic)")));
+        assert!(!before.items.iter().any(|i| i.ends_with(" phase")));
+        h.get_by_label("analytic |H|").click();
+        h.step();
+        h.step();
+        let items = h.state().tab_output().items.clone();
+        for v in &p.variants {
+            let analytic = items.contains(&format!("{} (analytic)", v.name));
+            let passive = matches!(v.damper, Damper::Passive { .. });
+            assert_eq!(analytic, passive, "{tab:?}: analytic curve of {}", v.name);
+        }
+        h.get_by_label("phase").click();
+        h.step();
+        h.step();
+        let out = h.state().tab_output().clone();
+        for v in &p.variants {
+            assert!(
+                out.items.contains(&format!("{} phase", v.name)),
+                "{tab:?}: no phase of {}",
+                v.name
+            );
+        }
+        // Off again for the next tab (the options are shared).
+        h.get_by_label("analytic |H|").click();
+        h.step();
+        h.get_by_label("phase").click();
+        h.step();
+        h.step();
+    }
+}
+
+#[test]
+fn snapshot_of_the_spectra_tab_at_1024_by_700() {
+    let Some((mut h, _dir)) = snapshot_harness_on([1024.0, 700.0], &coarse_iso_project()) else {
+        return;
+    };
+    open_tab(&mut h, Tab::Spectra);
+    h.get_by_label("class C, 20 m/s").click();
+    h.step();
+    h.get_by_label("road PSD").click();
+    h.step();
+    h.state_mut().set_status("Run finished.");
+    h.remove_cursor();
+    h.step();
+    h.step();
+    for label in ["PNG", "CSV", "Modes", "road PSD"] {
+        let r = h.get_by_label(label).rect();
+        assert!(
+            r.max.x <= 1024.0 && r.max.y <= 700.0,
+            "{label} outside: {r:?}"
+        );
+    }
+    let opts = egui_kittest::SnapshotOptions::new()
+        .threshold(2.0)
+        .max_failed_pixels(400);
+    h.snapshot_options("spectra_1024x700", &opts);
 }
