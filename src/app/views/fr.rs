@@ -141,7 +141,9 @@ fn fr_plot(
                 ))
             });
         if opts.phase {
+            // The same y-axis width as the phase plot below, so the frequencies line up.
             plot = plot
+                .y_axis_min_width(BODE_Y_AXIS_WIDTH)
                 .link_axis(link, [true, false])
                 .link_cursor(link, [true, false]);
         }
@@ -213,8 +215,33 @@ fn fr_plot(
     });
     to.grow(section.response.rect);
     if opts.phase {
-        phase_plot(ui, cx, out, opts, (0.6 * height).max(120.0), link, to);
+        phase_plot(ui, cx, out, opts, (0.6 * height).max(140.0), link, to);
     }
+}
+
+/// Width of the y axes of a gain plot and its phase plot, points.
+const BODE_Y_AXIS_WIDTH: f32 = 58.0;
+
+/// Phase axis marks: multiples of 15°, 45°, 90° or 180° with about four labelled steps (a
+/// phase plot is short: finer labels would be hidden as too close).
+fn phase_grid(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    let (lo, hi) = input.bounds;
+    let span = hi - lo;
+    if !(lo.is_finite() && hi.is_finite()) || span <= 0.0 {
+        return Vec::new();
+    }
+    let step = [15.0, 45.0, 90.0, 180.0, 360.0, 720.0]
+        .into_iter()
+        .find(|s| span / s <= 4.0)
+        .unwrap_or(1440.0);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last)
+        .map(|k| egui_plot::GridMark {
+            value: k as f64 * step,
+            step_size: step,
+        })
+        .collect()
 }
 
 /// `phase` (rad, each in (−π, π]) in degrees, unwrapped along the sequence: a step of more
@@ -253,10 +280,11 @@ fn phase_plot(
             .height(height)
             .x_axis_label("frequency [Hz]")
             .y_axis_label(format!("phase of {} [°]", out.ratio))
+            .y_axis_min_width(BODE_Y_AXIS_WIDTH)
             .x_grid_spacer(log_grid)
             .x_axis_formatter(log_tick)
-            .y_grid_spacer(nice_grid)
-            .y_axis_formatter(nice_tick)
+            .y_grid_spacer(phase_grid)
+            .y_axis_formatter(|mark, _| format!("{:.0}", mark.value))
             .link_axis(link, [true, false])
             .link_cursor(link, [true, false])
             .allow_double_click_reset(true)
