@@ -726,7 +726,7 @@ impl Field {
             TradeoffCLow => spec("Lowest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "First passive damping of the sweep").decimals(0),
             TradeoffCHigh => spec("Highest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "Last passive damping of the sweep").decimals(0),
             TradeoffPoints => spec("Points", "", Range::closed(TRADEOFF_POINTS.0 as f64, TRADEOFF_POINTS.1 as f64), "Log-spaced dampings").integer(),
-            LowLoadFraction => spec("Low tire load", "", Range::closed(0.0, 1.0), "Fraction of the static tire load below which the time tests count the time (0: lift-off)")
+            LowLoadFraction => spec("Low tire load", "", Range::closed(0.0, 1.0), "Fraction of the static tire load at or below which the time tests count the time (0: the time off the road)")
                 .shown("%", 100.0)
                 .decimals(1),
             IsoDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1),

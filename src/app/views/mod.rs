@@ -160,11 +160,15 @@ pub fn stale_banner(ui: &mut Ui, stale: &[String]) {
     }
 }
 
-pub fn integrand_note(p: &Project) -> &'static str {
-    match p.settings.integrand {
+pub fn integrand_note(p: &Project) -> String {
+    let integrand = match p.settings.integrand {
         Integrand::GainSquared => "frequency indexes integrate F = |H|² (gain squared)",
         Integrand::VarianceGainSquared => "frequency indexes integrate F² (variance gain squared)",
-    }
+    };
+    format!(
+        "{integrand}; comfort indexes on {}",
+        crate::analysis::comfort_integrand(&p.settings)
+    )
 }
 
 /// A broad-band test of the project: the random road or one of the ISO 8608 tests.

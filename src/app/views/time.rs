@@ -233,7 +233,7 @@ fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
     ui.add(
         egui::Label::new(
             RichText::new(format!(
- "The {w}-weighted chassis acceleration over the evaluated window: in the quarter car the chassis acceleration stands in for the seat. Reactions from ISO 2631-1 annex C (the ranges overlap: every one that applies is shown). Tire load: RMS of the dynamic load over the static load (M+m)·g, and the time below {threshold} % of the static load{}.",
+ "The {w}-weighted chassis acceleration over the evaluated window: in the quarter car the chassis acceleration stands in for the seat. Reactions from ISO 2631-1 annex C (the ranges overlap: every one that applies is shown). Tire load: RMS of the dynamic load over the static load (M+m)·g, and the time at or below {threshold} % of the static load{}.",
                 if threshold == 0.0 { " (lift-off)" } else { "" }
             ))
             .weak(),
@@ -258,7 +258,7 @@ fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
                         "MTVV\n[m/s²]".into(),
                         "VDV\n[m/s^1.75]".into(),
                         "tire load RMS\n/ static [%]".into(),
-                        format!("load < {threshold} %\n[% of time]"),
+                        format!("load ≤ {threshold} %\n[% of time]"),
                     ];
                     if road.is_some() {
                         head.push("Jc\n[-]".into());
