@@ -345,31 +345,6 @@ impl PartFiles {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn only_the_iso_files_a_run_writes_count_as_outputs() {
-        for ok in [
-            "iso_0.csv",
-            "iso_7.csv",
-            "iso_49.csv",
-            "psd.csv",
-            "run.json",
-        ] {
-            assert!(super::is_output_file(ok), "{ok}");
-        }
-        for not in [
-            "iso_8608.csv",
-            "iso_07.csv",
-            "iso_.csv",
-            "iso_50.csv",
-            "iso_x.csv",
-        ] {
-            assert!(!super::is_output_file(not), "{not}");
-        }
-    }
-}
-
 struct PartSink {
     rows: Option<TimeRows<BufWriter<File>>>,
     path: PathBuf,
@@ -393,5 +368,30 @@ impl SampleSink for PartSink {
             .ok_or_else(|| format!("{shown}: already finished"))?;
         let mut w = rows.into_inner().map_err(|e| format!("{shown}: {e}"))?;
         w.flush().map_err(|e| format!("{shown}: {e}"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn only_the_iso_files_a_run_writes_count_as_outputs() {
+        for ok in [
+            "iso_0.csv",
+            "iso_7.csv",
+            "iso_49.csv",
+            "psd.csv",
+            "run.json",
+        ] {
+            assert!(super::is_output_file(ok), "{ok}");
+        }
+        for not in [
+            "iso_8608.csv",
+            "iso_07.csv",
+            "iso_.csv",
+            "iso_50.csv",
+            "iso_x.csv",
+        ] {
+            assert!(!super::is_output_file(not), "{not}");
+        }
     }
 }

@@ -331,13 +331,10 @@ fn linear_analytics_are_the_transfer_function_and_modes_of_each_damper() {
     let r = passive.response.as_ref().expect("passive response");
     for (k, &f) in r.f_hz.iter().enumerate().step_by(37) {
         let h = transfer(&plant, 1500.0, f);
-        for o in 0..4 {
+        for (o, h) in h.iter().enumerate() {
             let g = r.gain[o][k];
-            assert!(
-                (g / h[o].norm_sqr() - 1.0).abs() < 1e-9,
-                "{f} Hz output {o}"
-            );
-            let d = (r.phase_rad[o][k] - h[o].arg() + PI).rem_euclid(TAU) - PI;
+            assert!((g / h.norm_sqr() - 1.0).abs() < 1e-9, "{f} Hz output {o}");
+            let d = (r.phase_rad[o][k] - h.arg() + PI).rem_euclid(TAU) - PI;
             assert!(d.abs() < 1e-9);
         }
     }
@@ -381,8 +378,8 @@ fn algorithm_2_on_an_iso_profile_is_the_transfer_function() {
             continue;
         }
         let h = transfer(&plant, 1500.0, f);
-        for o in 0..4 {
-            let db = 10.0 * (n.alg2.gain[o][k] / h[o].norm_sqr()).log10();
+        for (o, h) in h.iter().enumerate() {
+            let db = 10.0 * (n.alg2.gain[o][k] / h.norm_sqr()).log10();
             worst = worst.max(db.abs());
         }
     }
