@@ -578,19 +578,12 @@ fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
 /// Duration and skipped transient of an ISO test; the window after the transient must hold
 /// two Welch segments (the spectra use the random-road test's resolution).
 fn check_iso_window(c: &mut Checker, p: &str, t: &IsoTest, resolution_hz: f64) {
-    let dur_ok = c.field(&format!("{p}.duration_s"), Field::IsoDuration, t.duration_s);
-    let skip_path = format!("{p}.skip_s");
-    let skip_ok = if dur_ok {
-        c.range_because(
-            &skip_path,
-            t.skip_s,
-            Range::closed_open(0.0, t.duration_s),
-            "s",
-            " (less than duration_s)",
-        )
-    } else {
-        c.field(&skip_path, Field::IsoSkip, t.skip_s)
-    };
+    let (dur_ok, skip_ok) = check_duration_and_skip(
+        c,
+        p,
+        (Field::IsoDuration, t.duration_s),
+        (Field::IsoSkip, t.skip_s),
+    );
     if dur_ok && skip_ok && resolution_hz.is_finite() && resolution_hz > 0.0 {
         let window = t.duration_s - t.skip_s;
         let needed = 2.0 / resolution_hz;
@@ -810,25 +803,37 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
     max_ok.then_some(s.f_max_hz)
 }
 
-fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
-    let p = "settings.noise";
-    let dur_ok = c.field(
-        &format!("{p}.duration_s"),
-        Field::NoiseDuration,
-        n.duration_s,
-    );
+/// `{p}.duration_s` in its field's range and `{p}.skip_s` below it: whether each is usable.
+fn check_duration_and_skip(
+    c: &mut Checker,
+    p: &str,
+    (dur_field, duration): (Field, f64),
+    (skip_field, skip): (Field, f64),
+) -> (bool, bool) {
+    let dur_ok = c.field(&format!("{p}.duration_s"), dur_field, duration);
     let skip_path = format!("{p}.skip_s");
     let skip_ok = if dur_ok {
         c.range_because(
             &skip_path,
-            n.skip_s,
-            Range::closed_open(0.0, n.duration_s),
+            skip,
+            Range::closed_open(0.0, duration),
             "s",
             " (less than duration_s)",
         )
     } else {
-        c.field(&skip_path, Field::NoiseSkip, n.skip_s)
+        c.field(&skip_path, skip_field, skip)
     };
+    (dur_ok, skip_ok)
+}
+
+fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
+    let p = "settings.noise";
+    let (dur_ok, skip_ok) = check_duration_and_skip(
+        c,
+        p,
+        (Field::NoiseDuration, n.duration_s),
+        (Field::NoiseSkip, n.skip_s),
+    );
     let res_ok = c.field(
         &format!("{p}.welch_resolution_hz"),
         Field::WelchResolutionHz,
