@@ -1491,7 +1491,7 @@ fn an_iso_test_added_in_the_editor_is_validated_and_runs_for_every_variant() {
         "the road of the test is not named"
     );
     assert!(
-        h.query_by_label_contains("Jc\n[-]").is_some(),
+        h.query_by_label_contains("Jc [-]").is_some(),
         "no Jc column"
     );
     let r = h.state().results().reference.expect("reference");
@@ -1510,11 +1510,11 @@ fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
         for text in [
             "stands in for the seat",
             "Wk-weighted",
-            "a_w\n[m/s²]",
-            "MTVV\n[m/s²]",
-            "VDV\n[m/s^1.75]",
-            "crest\nfactor [-]",
-            "tire load RMS\n/ static [%]",
+            "a_w [m/s²]",
+            "MTVV [m/s²]",
+            "VDV [m/s¹·⁷⁵]",
+            "crest",
+            "tire load RMS / static [%]",
         ] {
             assert!(
                 h.query_by_label_contains(text).is_some(),

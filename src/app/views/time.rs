@@ -244,42 +244,43 @@ fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
         Test::Road(r) => Some(r),
         Test::Bump => None,
     };
+    // Two tables, each inside a 1024 px window: comfort, then tire load and the indexes.
+    let rows: Vec<usize> = cx
+        .drawn(opts)
+        .filter(|&i| test_of(cx, i, which).is_some())
+        .collect();
+    let cell = |ui: &mut Ui, text: String| {
+        ui.label(RichText::new(text).monospace());
+    };
+    let name_cell = |ui: &mut Ui, i: usize| {
+        let v = &cx.project.variants[i];
+        let stale = test_of(cx, i, which).is_some_and(|(_, s)| s);
+        let (label, color) = styled(&v.name, v.color, stale);
+        ui.label(RichText::new(label).color(color));
+    };
     egui::ScrollArea::horizontal()
         .id_salt(("time-comfort", which))
         .show(ui, |ui| {
             egui::Grid::new(("time-comfort-grid", which))
                 .striped(true)
                 .show(ui, |ui| {
-                    // Two-line headers keep the table inside a 1024 px window.
-                    let mut head = vec![
-                        "variant".to_string(),
-                        "a_w\n[m/s²]".into(),
-                        "crest\nfactor [-]".into(),
-                        "MTVV\n[m/s²]".into(),
-                        "VDV\n[m/s^1.75]".into(),
-                        "tire load RMS\n/ static [%]".into(),
-                        format!("load ≤ {threshold} %\n[% of time]"),
-                    ];
-                    if road.is_some() {
-                        head.push("Jc\n[-]".into());
-                        head.push("Jrh\n[-]".into());
-                    }
-                    head.push("comfort reaction\n(ISO 2631-1 annex C)".into());
-                    for h in &head {
+                    for h in [
+                        "variant",
+                        "a_w [m/s²]",
+                        "crest",
+                        "MTVV [m/s²]",
+                        "VDV [m/s¹·⁷⁵]",
+                        "reaction (ISO 2631-1 annex C)",
+                    ] {
                         ui.label(RichText::new(h).strong());
                     }
                     ui.end_row();
-                    for i in cx.drawn(opts) {
-                        let Some((t, stale)) = test_of(cx, i, which) else {
+                    for &i in &rows {
+                        let Some((t, _)) = test_of(cx, i, which) else {
                             continue;
                         };
-                        let v = &cx.project.variants[i];
-                        let (label, color) = styled(&v.name, v.color, stale);
-                        ui.label(RichText::new(label).color(color));
+                        name_cell(ui, i);
                         let c = &t.summary.comfort;
-                        let cell = |ui: &mut Ui, text: String| {
-                            ui.label(RichText::new(text).monospace());
-                        };
                         cell(ui, format!("{:.3}", c.a_w));
                         let crest = ui.label(RichText::new(format!("{:.2}", c.crest)).monospace());
                         if c.crest > 9.0 {
@@ -289,6 +290,36 @@ fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
                         }
                         cell(ui, format!("{:.3}", c.mtvv));
                         cell(ui, format!("{:.3}", c.vdv));
+                        ui.label(reactions(c.a_w).join("; "));
+                        ui.end_row();
+                    }
+                });
+        });
+    ui.add_space(4.0);
+    egui::ScrollArea::horizontal()
+        .id_salt(("time-tire", which))
+        .show(ui, |ui| {
+            egui::Grid::new(("time-tire-grid", which))
+                .striped(true)
+                .show(ui, |ui| {
+                    let mut head = vec![
+                        "variant".to_string(),
+                        "tire load RMS / static [%]".into(),
+                        format!("load ≤ {threshold} % [% of time]"),
+                    ];
+                    if road.is_some() {
+                        head.push("Jc [-]".into());
+                        head.push("Jrh [-]".into());
+                    }
+                    for h in &head {
+                        ui.label(RichText::new(h).strong());
+                    }
+                    ui.end_row();
+                    for &i in &rows {
+                        let Some((t, _)) = test_of(cx, i, which) else {
+                            continue;
+                        };
+                        name_cell(ui, i);
                         cell(ui, format!("{:.2}", 100.0 * t.summary.tire_load_rms_ratio));
                         cell(ui, format!("{:.1}", 100.0 * t.summary.low_load_fraction()));
                         if let Some(road) = road {
@@ -303,7 +334,6 @@ fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
                                 }
                             }
                         }
-                        ui.label(reactions(c.a_w).join("; "));
                         ui.end_row();
                     }
                 });
