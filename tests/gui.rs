@@ -1412,7 +1412,15 @@ fn an_iso_test_added_in_the_editor_is_validated_and_runs_for_every_variant() {
         .click();
     h.step();
     h.step();
-    assert_eq!(h.state().project().settings.iso_tests.len(), 1);
+    let left: Vec<String> = h
+        .state()
+        .project()
+        .settings
+        .iso_tests
+        .iter()
+        .map(|t| t.name.clone())
+        .collect();
+    assert_eq!(left, [names[0].clone()], "the last test is the one removed");
 
     // The class combo: the convention is in the entries, D is chosen.
     click_in_view(&mut h, "Road class");
@@ -1714,4 +1722,60 @@ fn snapshot_of_the_spectra_tab_at_1024_by_700() {
         .threshold(2.0)
         .max_failed_pixels(400);
     h.snapshot_options("spectra_1024x700", &opts);
+}
+
+#[test]
+fn a_refused_value_does_not_move_to_the_next_iso_test_when_one_is_removed() {
+    use suspension_workbench::app::commands::Selection;
+    let mut h = iso_harness();
+    select(&mut h, Selection::Settings);
+    // Two new tests with the same values: a refused value must stay with its own.
+    click_in_view(&mut h, "Add ISO 8608 test");
+    click_in_view(&mut h, "Add ISO 8608 test");
+    assert_eq!(h.state().project().settings.iso_tests.len(), 3);
+    // The random road's "Duration T" comes first, then one per ISO test.
+    let first_test = h
+        .query_all_by_label("Duration T")
+        .nth(2)
+        .expect("the first ISO test's duration");
+    first_test.scroll_to_me();
+    for _ in 0..30 {
+        h.step();
+    }
+    h.query_all_by_label("Duration T")
+        .nth(2)
+        .expect("duration")
+        .focus();
+    h.step();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.step();
+    h.query_all_by_label("Duration T")
+        .nth(2)
+        .expect("duration")
+        .type_text("0");
+    h.step();
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    let before = h.state().project().settings.iso_tests.clone();
+    assert_eq!(before[1].duration_s, 60.0, "a zero duration was applied");
+    assert_eq!(before[1].duration_s, before[2].duration_s);
+    assert!(
+        h.query_by_label_contains("not applied").is_some(),
+        "the refused value is not shown"
+    );
+    // Remove the second test: the third takes its place, with its own value, no message.
+    h.query_all_by_label("Remove")
+        .nth(1)
+        .expect("a Remove button")
+        .click();
+    h.step();
+    h.step();
+    let after = &h.state().project().settings.iso_tests;
+    assert_eq!(after.len(), 2);
+    assert_eq!(after[1], before[2]);
+    assert!(
+        h.query_by_label_contains("not applied").is_none(),
+        "the removed test's refused value moved to the next"
+    );
 }

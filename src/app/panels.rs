@@ -1077,6 +1077,12 @@ fn iso_tests_editor(ui: &mut Ui, issues: &[ValidationIssue], tests: &mut Vec<Iso
             });
     }
     if let Some(i) = remove {
+        // A value refused in a test below moves up with its test's place: forget them all.
+        let moved = (i..tests.len()).flat_map(|j| {
+            FieldPath::all_of(Owner::IsoTest(j))
+                .chain(FieldPath::all_of(Owner::Road(RoadAt::IsoTest(j))))
+        });
+        super::widgets::forget_refused(ui, moved);
         tests.remove(i);
         ch = true;
     }

@@ -25,6 +25,16 @@ fn refused_id(f: FieldPath) -> egui::Id {
     egui::Id::unique(("refused-value", f))
 }
 
+/// Drop the refused values of `fields` (their owner moved: a list item above was removed,
+/// so the same path now belongs to another item).
+pub fn forget_refused(ui: &Ui, fields: impl IntoIterator<Item = FieldPath>) {
+    ui.data_mut(|d| {
+        for f in fields {
+            d.remove::<Refused>(refused_id(f));
+        }
+    });
+}
+
 fn refused(ui: &Ui, f: FieldPath, doc_si: f64) -> Option<Refused> {
     let id = refused_id(f);
     let r: Refused = ui.data(|d| d.get_temp(id))?;

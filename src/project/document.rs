@@ -386,7 +386,11 @@ impl Default for IsoRoad {
 impl IsoRoad {
     /// "class C at 20 m/s".
     pub fn label(&self) -> String {
-        format!("{} at {} m/s", self.class.label(), self.speed_m_s)
+        format!(
+            "{} at {} m/s",
+            self.class.label(),
+            super::fields::num(self.speed_m_s)
+        )
     }
 }
 

@@ -148,13 +148,22 @@ pub fn pow10_label(e: i64) -> String {
     }
 }
 
-/// Tick labels of a logarithmic value axis (`log10(y)` plotted): the decades only.
-pub fn log_value_tick(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+/// Tick labels of a logarithmic value axis (`log10(y)` plotted): the decades, and also 2
+/// and 5 of each decade when less than about two decades are in view (a zoom inside one
+/// decade keeps labels).
+pub fn log_value_tick(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> String {
     let v = mark.value;
     if (v - v.round()).abs() < 1e-9 {
-        pow10_label(v.round() as i64)
-    } else {
-        String::new()
+        return pow10_label(v.round() as i64);
+    }
+    if range.end() - range.start() > 2.0 {
+        return String::new();
+    }
+    let e = v.floor();
+    let m = 10f64.powf(v - e);
+    match [2.0, 5.0].into_iter().find(|k| (m - k).abs() < 1e-6 * k) {
+        Some(k) => format!("{k}·{}", pow10_label(e as i64)),
+        None => String::new(),
     }
 }
 

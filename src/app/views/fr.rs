@@ -246,6 +246,13 @@ fn phase_grid(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
 
 /// `phase` (rad, each in (−π, π]) in degrees, unwrapped along the sequence: a step of more
 /// than half a turn between neighbours is taken as a wrap.
+/// The `y` of the point of `pts` nearest to `x`.
+fn nearest_y(pts: &[[f64; 2]], x: f64) -> Option<f64> {
+    pts.iter()
+        .min_by(|a, b| (a[0] - x).abs().total_cmp(&(b[0] - x).abs()))
+        .map(|p| p[1])
+}
+
 fn unwrapped_deg(phase: impl Iterator<Item = f64>) -> Vec<f64> {
     let mut out = Vec::new();
     let mut offset = 0.0;
@@ -301,14 +308,42 @@ fn phase_plot(
             for i in cx.drawn(opts) {
                 let v = &cx.project.variants[i];
                 let r = &cx.results.variants[i];
+                // The analytic phase of a passive variant, unwrapped (finite points only).
+                let analytic: Option<Vec<[f64; 2]>> = r
+                    .linear
+                    .as_ref()
+                    .and_then(|l| l.response.as_ref())
+                    .map(|a| {
+                        let kept: Vec<(f64, f64)> = a
+                            .f_hz
+                            .iter()
+                            .zip(&a.phase_rad[out.index])
+                            .filter(|(f, x)| **f > 0.0 && x.is_finite())
+                            .map(|(f, x)| (*f, x.to_degrees()))
+                            .collect();
+                        let deg = unwrapped_deg(kept.iter().map(|k| k.1));
+                        kept.iter()
+                            .zip(deg)
+                            .map(|(k, d)| [k.0.log10(), d])
+                            .collect()
+                    });
                 if let Some(points) = &r.alg1 {
                     let (label, color) = styled(&v.name, v.color, r.alg1_stale);
                     let kept: Vec<&crate::analysis::FrPoint> = points
                         .iter()
                         .filter(|p| p.f_hz > 0.0 && p.phase_rad[out.index].is_finite())
                         .collect();
-                    let deg =
+                    let mut deg =
                         unwrapped_deg(kept.iter().map(|p| p.phase_rad[out.index].to_degrees()));
+                    // The measured curve starts on the analytic curve's branch when there is
+                    // one (a curve still filling in may start at any frequency).
+                    if let (Some(first), Some(a)) = (kept.first(), analytic.as_deref())
+                        && let Some(at) = nearest_y(a, first.f_hz.log10())
+                        && let Some(d0) = deg.first().copied()
+                    {
+                        let shift = 360.0 * ((at - d0) / 360.0).round();
+                        deg.iter_mut().for_each(|d| *d += shift);
+                    }
                     let pts: Vec<[f64; 2]> = kept
                         .iter()
                         .zip(deg)
@@ -324,17 +359,10 @@ fn phase_plot(
                     }
                 }
                 if opts.analytic
-                    && let Some(a) = r.linear.as_ref().and_then(|l| l.response.as_ref())
+                    && let Some(pts) = analytic
+                    && !pts.is_empty()
                 {
                     let (_, color) = styled(&v.name, v.color, false);
-                    let deg = unwrapped_deg(a.phase_rad[out.index].iter().map(|x| x.to_degrees()));
-                    let pts: Vec<[f64; 2]> = a
-                        .f_hz
-                        .iter()
-                        .zip(deg)
-                        .filter(|(f, d)| **f > 0.0 && d.is_finite())
-                        .map(|(f, d)| [f.log10(), d])
-                        .collect();
                     pui.line(
                         Line::new(
                             format!("{} (analytic) phase", v.name),

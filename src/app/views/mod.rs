@@ -256,7 +256,10 @@ impl RoadTest {
 /// "shaped noise, 3 mm RMS" or "ISO 8608 class C at 20 m/s".
 pub fn noise_road_label(n: &NoiseTest) -> String {
     match &n.iso_road {
-        None => format!("shaped noise, {} mm RMS", n.rms_m * 1e3),
+        None => format!(
+            "shaped noise, {} mm RMS",
+            crate::project::fields::num(n.rms_m * 1e3)
+        ),
         Some(r) => format!("ISO 8608 {}", r.label()),
     }
 }
@@ -264,15 +267,22 @@ pub fn noise_road_label(n: &NoiseTest) -> String {
 /// A row of buttons choosing the random road or one of the ISO tests; `choice` as in
 /// `ViewOptions::time_road`. Returns the test chosen.
 pub fn road_test_selector(ui: &mut Ui, p: &Project, choice: &mut usize) -> RoadTest {
+    // The stored choice stays as it is when its test is gone (an undo brings it back); the
+    // random road is shown meanwhile.
     let current = RoadTest::from_choice(p, *choice);
-    *choice = current.choice();
+    let mut shown = current.choice();
     ui.horizontal_wrapped(|ui| {
         ui.label("Road:");
         let tests = std::iter::once(RoadTest::Noise)
             .chain((0..p.settings.iso_tests.len()).map(RoadTest::Iso));
         for t in tests {
-            ui.selectable_value(choice, t.choice(), t.name(p))
-                .on_hover_text(t.road_label(p));
+            if ui
+                .selectable_value(&mut shown, t.choice(), t.name(p))
+                .on_hover_text(t.road_label(p))
+                .clicked()
+            {
+                *choice = shown;
+            }
         }
     });
     RoadTest::from_choice(p, *choice)

@@ -81,10 +81,13 @@ pub fn spectra_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
         .map(|s| p.variants[s.0].name.clone())
         .collect();
     stale_banner(ui, &to.stale);
-    if series.is_empty() {
+    // Any variant's result (hidden ones too): with every variant hidden the plot and its
+    // legend stay, so they can be shown again from here.
+    let any = (0..p.variants.len()).find_map(|i| test.outcome(&cx.results.variants[i]));
+    let Some((road_source, _)) = any else {
         empty_hint(ui, &format!("spectra of the {}", test.name(p)));
         return to;
-    }
+    };
     let (skip, duration) = test.window(p);
     let unit = PSD_SIGNALS[sig].2;
     let psd_unit = if unit == "m" {
@@ -132,16 +135,21 @@ pub fn spectra_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
                 .allow_double_click_reset(true)
                 .label_formatter(move |pos: &HoverPosition| {
                     let (name, q) = super::hovered(pos);
+                    // The road's curve is a height PSD whatever signal is shown.
+                    let unit = if name.starts_with("road zr") {
+                        "m²/Hz"
+                    } else {
+                        hover_unit.as_str()
+                    };
                     Some(format!(
-                        "{name}f = {} Hz\n{:.3e} {hover_unit}",
+                        "{name}f = {} Hz\n{:.3e} {unit}",
                         format_hz(10f64.powf(q.x)),
                         10f64.powf(q.y)
                     ))
                 })
                 .show(ui, |pui| {
-                    if opts.spectra_road
-                        && let Some((_, o, _)) = series.first()
-                    {
+                    if opts.spectra_road {
+                        let o = road_source;
                         pui.line(
                             Line::new(
                                 "road zr [m²/Hz]",

@@ -228,13 +228,17 @@ pub fn weighting_name(w: ComfortWeighting) -> &'static str {
 fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
     let s = &cx.project.settings;
     let w = weighting_name(s.ride.weighting);
-    let threshold = 100.0 * s.ride.low_load_fraction;
+    let threshold = crate::project::fields::num(100.0 * s.ride.low_load_fraction);
     ui.label(RichText::new(format!("Ride: ISO 2631-1 comfort ({w}) and tire load")).strong());
     ui.add(
         egui::Label::new(
             RichText::new(format!(
  "The {w}-weighted chassis acceleration over the evaluated window: in the quarter car the chassis acceleration stands in for the seat. Reactions from ISO 2631-1 annex C (the ranges overlap: every one that applies is shown). Tire load: RMS of the dynamic load over the static load (M+m)·g, and the time at or below {threshold} % of the static load{}.",
-                if threshold == 0.0 { " (lift-off)" } else { "" }
+                if s.ride.low_load_fraction == 0.0 {
+                    " (lift-off)"
+                } else {
+                    ""
+                }
             ))
             .weak(),
         )
