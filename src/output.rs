@@ -11,6 +11,7 @@ use crate::analysis::{
     FR_OUTPUTS, NoiseOutcome, PSD_SIGNALS, SampleSink, Signal, TimeTest, timetest::SUMMARY_SIGNALS,
 };
 use crate::control::Law;
+use crate::pipeline::RoadTest;
 use crate::project::{Damper, Project};
 use crate::runner::RunResults;
 use crate::sim::{DamperModel, Model, Sample};
@@ -467,27 +468,21 @@ fn time_tests<'a>(
     Option<&'a NoiseOutcome>,
     (Option<f64>, Option<f64>),
 )> {
-    let s = &project.settings;
-    let mut out = Vec::new();
-    if let Some(b) = &r.bump {
-        out.push(("bump".into(), "bump".into(), &**b, None, (None, None)));
-    }
-    if let Some(n) = &r.noise {
-        let road = match &s.noise.iso_road {
-            Some(road) => format!("ISO 8608 {}", road.label()),
-            None => "shaped noise".into(),
-        };
-        let j = (r.indexes.j_comfort, r.indexes.j_roadholding);
-        out.push(("noise".into(), road, &n.test, Some(&**n), j));
-    }
-    for (k, t) in s.iso_tests.iter().enumerate() {
-        if let Some(Some((o, _))) = r.iso.get(k) {
-            let j = r.iso_indexes.get(k).copied().unwrap_or((None, None));
-            let road = format!("ISO 8608 {}", t.road.label());
-            out.push((format!("iso:{}", t.name), road, &o.test, Some(&**o), j));
-        }
-    }
-    out
+    let bump = r
+        .bump
+        .as_deref()
+        .map(|b| ("bump".into(), "bump".into(), b, None, (None, None)));
+    let roads = RoadTest::all(project).filter_map(|t| {
+        let (o, _) = t.outcome(r)?;
+        Some((
+            t.csv_name(project),
+            t.road_label(project),
+            &o.test,
+            Some(o),
+            t.time_indexes(r),
+        ))
+    });
+    bump.into_iter().chain(roads).collect()
 }
 
 /// `comfort.csv`: ISO 2631-1 figures of the weighted chassis acceleration (the chassis
@@ -495,10 +490,7 @@ fn time_tests<'a>(
 /// and time test.
 pub fn comfort_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     let s = &project.settings;
-    let weighting = match s.ride.weighting {
-        crate::project::ComfortWeighting::Wk => "Wk",
-        crate::project::ComfortWeighting::Wd => "Wd",
-    };
+    let weighting = s.ride.weighting.id();
     render(|c| {
         c.header(&[
             "variant",

@@ -1172,6 +1172,84 @@ impl VariantResults {
     }
 }
 
+/// A broad-band test of a project: the random road or ISO 8608 test `settings.iso_tests[j]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RoadTest {
+    Noise,
+    Iso(usize),
+}
+
+impl RoadTest {
+    /// The random road, then every ISO test.
+    pub fn all(p: &Project) -> impl Iterator<Item = RoadTest> {
+        std::iter::once(RoadTest::Noise).chain((0..p.settings.iso_tests.len()).map(RoadTest::Iso))
+    }
+
+    /// "random road" or the ISO test's name.
+    pub fn name(self, p: &Project) -> String {
+        match self {
+            RoadTest::Noise => "random road".into(),
+            RoadTest::Iso(j) => p
+                .settings
+                .iso_tests
+                .get(j)
+                .map_or_else(|| format!("ISO test {}", j + 1), |t| t.name.clone()),
+        }
+    }
+
+    /// The test's name in the CSV files: `noise` or `iso:<name>`.
+    pub fn csv_name(self, p: &Project) -> String {
+        match self {
+            RoadTest::Noise => "noise".into(),
+            RoadTest::Iso(_) => format!("iso:{}", self.name(p)),
+        }
+    }
+
+    /// What the test drives: "shaped noise" or "ISO 8608 class C at 20 m/s".
+    pub fn road_label(self, p: &Project) -> String {
+        let iso = match self {
+            RoadTest::Noise => p.settings.noise.iso_road.as_ref(),
+            RoadTest::Iso(j) => p.settings.iso_tests.get(j).map(|t| &t.road),
+        };
+        match iso {
+            Some(road) => format!("ISO 8608 {}", road.label()),
+            None => "shaped noise".into(),
+        }
+    }
+
+    /// Skipped transient and duration of the test, s.
+    pub fn window(self, p: &Project) -> (f64, f64) {
+        let s = &p.settings;
+        match self {
+            RoadTest::Noise => (s.noise.skip_s, s.noise.duration_s),
+            RoadTest::Iso(j) => s
+                .iso_tests
+                .get(j)
+                .map_or((0.0, 0.0), |t| (t.skip_s, t.duration_s)),
+        }
+    }
+
+    /// The outcome of this test in `r`, and whether it is stale.
+    pub fn outcome(self, r: &VariantResults) -> Option<(&NoiseOutcome, bool)> {
+        match self {
+            RoadTest::Noise => r.noise.as_deref().map(|n| (n, r.noise_stale)),
+            RoadTest::Iso(j) => r
+                .iso
+                .get(j)
+                .and_then(|x| x.as_ref())
+                .map(|(o, st)| (o.as_ref(), *st)),
+        }
+    }
+
+    /// `Jc` and `Jrh` of `r` on this test's road, against the reference on the same road.
+    pub fn time_indexes(self, r: &VariantResults) -> (Option<f64>, Option<f64>) {
+        match self {
+            RoadTest::Noise => (r.indexes.j_comfort, r.indexes.j_roadholding),
+            RoadTest::Iso(j) => r.iso_indexes.get(j).copied().unwrap_or((None, None)),
+        }
+    }
+}
+
 /// A point of the trade-off plane that comes from a project variant: a passive variant on
 /// the swept vehicle lies on the curve itself.
 #[derive(Clone, Debug, PartialEq)]

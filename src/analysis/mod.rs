@@ -145,10 +145,10 @@ pub fn settings_summary(s: &Settings) -> String {
 
 /// What the comfort indexes integrate: `z̈`, or `Wk·z̈` when the settings weight them.
 pub fn comfort_integrand(s: &Settings) -> &'static str {
-    match (s.ride.weighted_comfort_index, s.ride.weighting) {
-        (false, _) => "z̈",
-        (true, crate::project::ComfortWeighting::Wk) => "Wk·z̈",
-        (true, crate::project::ComfortWeighting::Wd) => "Wd·z̈",
+    if s.ride.weighted_comfort_index {
+        s.ride.weighting.weighted_zdd()
+    } else {
+        "z̈"
     }
 }
 

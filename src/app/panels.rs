@@ -855,15 +855,13 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                          crest factor, MTVV, VDV and the W·z̈ spectrum (the chassis stands in for \
                          the seat)",
                     );
-                    let name = |w: ComfortWeighting| match w {
-                        ComfortWeighting::Wk => "Wk (vertical)",
-                        ComfortWeighting::Wd => "Wd (horizontal)",
-                    };
                     egui::ComboBox::from_id_salt("settings-weighting")
-                        .selected_text(name(q.weighting))
+                        .selected_text(q.weighting.label())
                         .show_ui(ui, |ui| {
-                            for w in [ComfortWeighting::Wk, ComfortWeighting::Wd] {
-                                ch |= ui.selectable_value(&mut q.weighting, w, name(w)).changed();
+                            for w in ComfortWeighting::ALL {
+                                ch |= ui
+                                    .selectable_value(&mut q.weighting, w, w.label())
+                                    .changed();
                             }
                         })
                         .response

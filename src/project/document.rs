@@ -429,6 +429,34 @@ pub enum ComfortWeighting {
     Wd,
 }
 
+impl ComfortWeighting {
+    pub const ALL: [ComfortWeighting; 2] = [ComfortWeighting::Wk, ComfortWeighting::Wd];
+
+    /// "Wk" or "Wd" (files, short labels).
+    pub fn id(self) -> &'static str {
+        match self {
+            ComfortWeighting::Wk => "Wk",
+            ComfortWeighting::Wd => "Wd",
+        }
+    }
+
+    /// "Wk (vertical)" or "Wd (horizontal)".
+    pub fn label(self) -> &'static str {
+        match self {
+            ComfortWeighting::Wk => "Wk (vertical)",
+            ComfortWeighting::Wd => "Wd (horizontal)",
+        }
+    }
+
+    /// The weighted chassis acceleration's symbol, "Wk·z̈" or "Wd·z̈".
+    pub fn weighted_zdd(self) -> &'static str {
+        match self {
+            ComfortWeighting::Wk => "Wk·z̈",
+            ComfortWeighting::Wd => "Wd·z̈",
+        }
+    }
+}
+
 /// Ride figures beyond the chapter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

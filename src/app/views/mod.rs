@@ -15,10 +15,9 @@ use std::collections::BTreeSet;
 use egui::{Color32, RichText, Ui};
 
 use super::commands::Tab;
-use crate::analysis::NoiseOutcome;
 use crate::output;
-use crate::pipeline::{RunResults, VariantResults};
-use crate::project::{Integrand, NoiseTest, Project};
+use crate::pipeline::RunResults;
+use crate::project::{Integrand, Project};
 
 /// Display options of the plots (persisted as preferences).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -171,96 +170,35 @@ pub fn integrand_note(p: &Project) -> String {
     )
 }
 
-/// A broad-band test of the project: the random road or one of the ISO 8608 tests.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum RoadTest {
-    Noise,
-    Iso(usize),
-}
+pub use crate::pipeline::RoadTest;
 
-impl RoadTest {
-    /// The test a selector's choice stands for (0: the random road; an ISO test that no
-    /// longer exists falls back to the random road).
-    pub fn from_choice(p: &Project, k: usize) -> RoadTest {
-        if k > 0 && k - 1 < p.settings.iso_tests.len() {
-            RoadTest::Iso(k - 1)
-        } else {
-            RoadTest::Noise
-        }
-    }
-
-    pub fn choice(self) -> usize {
-        match self {
-            RoadTest::Noise => 0,
-            RoadTest::Iso(j) => j + 1,
-        }
-    }
-
-    /// "random road" or the ISO test's name.
-    pub fn name(self, p: &Project) -> String {
-        match self {
-            RoadTest::Noise => "random road".into(),
-            RoadTest::Iso(j) => p
-                .settings
-                .iso_tests
-                .get(j)
-                .map_or_else(|| format!("ISO test {}", j + 1), |t| t.name.clone()),
-        }
-    }
-
-    /// What the test drives: the shaped noise or the ISO 8608 road.
-    pub fn road_label(self, p: &Project) -> String {
-        match self {
-            RoadTest::Noise => noise_road_label(&p.settings.noise),
-            RoadTest::Iso(j) => p
-                .settings
-                .iso_tests
-                .get(j)
-                .map_or_else(String::new, |t| format!("ISO 8608 {}", t.road.label())),
-        }
-    }
-
-    /// Skipped transient and duration of the test, s.
-    pub fn window(self, p: &Project) -> (f64, f64) {
-        let s = &p.settings;
-        match self {
-            RoadTest::Noise => (s.noise.skip_s, s.noise.duration_s),
-            RoadTest::Iso(j) => s
-                .iso_tests
-                .get(j)
-                .map_or((0.0, 0.0), |t| (t.skip_s, t.duration_s)),
-        }
-    }
-
-    /// The outcome of this test in `r`, and whether it is stale.
-    pub fn outcome(self, r: &VariantResults) -> Option<(&NoiseOutcome, bool)> {
-        match self {
-            RoadTest::Noise => r.noise.as_deref().map(|n| (n, r.noise_stale)),
-            RoadTest::Iso(j) => r
-                .iso
-                .get(j)
-                .and_then(|x| x.as_ref())
-                .map(|(o, st)| (o.as_ref(), *st)),
-        }
-    }
-
-    /// `Jc` and `Jrh` of `r` on this test's road, against the reference on the same road.
-    pub fn time_indexes(self, r: &VariantResults) -> (Option<f64>, Option<f64>) {
-        match self {
-            RoadTest::Noise => (r.indexes.j_comfort, r.indexes.j_roadholding),
-            RoadTest::Iso(j) => r.iso_indexes.get(j).copied().unwrap_or((None, None)),
-        }
+/// A selector's choice of road: 0 the random road, `j + 1` ISO test `j`.
+pub fn road_of_choice(p: &Project, k: usize) -> RoadTest {
+    if k > 0 && k - 1 < p.settings.iso_tests.len() {
+        RoadTest::Iso(k - 1)
+    } else {
+        RoadTest::Noise
     }
 }
 
-/// "shaped noise, 3 mm RMS" or "ISO 8608 class C at 20 m/s".
-pub fn noise_road_label(n: &NoiseTest) -> String {
-    match &n.iso_road {
-        None => format!(
+/// The choice that selects `t` (see [`road_of_choice`]).
+pub fn choice_of_road(t: RoadTest) -> usize {
+    match t {
+        RoadTest::Noise => 0,
+        RoadTest::Iso(j) => j + 1,
+    }
+}
+
+/// What a test drives, as the window says it: the shaped noise with its level, or the
+/// ISO 8608 road.
+pub fn road_label(t: RoadTest, p: &Project) -> String {
+    let n = &p.settings.noise;
+    match t {
+        RoadTest::Noise if n.iso_road.is_none() => format!(
             "shaped noise, {} mm RMS",
             crate::project::fields::num(n.rms_m * 1e3)
         ),
-        Some(r) => format!("ISO 8608 {}", r.label()),
+        t => t.road_label(p),
     }
 }
 
@@ -269,23 +207,20 @@ pub fn noise_road_label(n: &NoiseTest) -> String {
 pub fn road_test_selector(ui: &mut Ui, p: &Project, choice: &mut usize) -> RoadTest {
     // The stored choice stays as it is when its test is gone (an undo brings it back); the
     // random road is shown meanwhile.
-    let current = RoadTest::from_choice(p, *choice);
-    let mut shown = current.choice();
+    let mut shown = choice_of_road(road_of_choice(p, *choice));
     ui.horizontal_wrapped(|ui| {
         ui.label("Road:");
-        let tests = std::iter::once(RoadTest::Noise)
-            .chain((0..p.settings.iso_tests.len()).map(RoadTest::Iso));
-        for t in tests {
+        for t in RoadTest::all(p) {
             if ui
-                .selectable_value(&mut shown, t.choice(), t.name(p))
-                .on_hover_text(t.road_label(p))
+                .selectable_value(&mut shown, choice_of_road(t), t.name(p))
+                .on_hover_text(road_label(t, p))
                 .clicked()
             {
                 *choice = shown;
             }
         }
     });
-    RoadTest::from_choice(p, *choice)
+    road_of_choice(p, *choice)
 }
 
 /// Width of the legend column beside the plots.
@@ -418,7 +353,7 @@ pub fn tab_csv_for(
         Tab::ComfortFr | Tab::RoadHoldingFr => output::fr_alg1_csv(p, r),
         Tab::TimeBump => output::time_csv(p, r, |v| v.bump.as_deref()),
         Tab::TimeNoise => {
-            let test = RoadTest::from_choice(p, opts.time_road);
+            let test = road_of_choice(p, opts.time_road);
             output::time_csv(p, r, |v| test.outcome(v).map(|(o, _)| &o.test))
         }
         Tab::Spectra => output::psd_csv(p, r),

@@ -11,7 +11,7 @@ use super::{
     road_test_selector, stale_banner, styled,
 };
 use crate::analysis::PSD_SIGNALS;
-use crate::project::{ComfortWeighting, Project};
+use crate::project::Project;
 
 /// Legend column of this tab: wide enough for "name — 0.842 m/s² RMS".
 const SPECTRA_LEGEND_WIDTH: f32 = 200.0;
@@ -20,10 +20,7 @@ const SPECTRA_LEGEND_WIDTH: f32 = 200.0;
 fn symbol(p: &Project, k: usize) -> &'static str {
     match k {
         0 => "z̈",
-        1 => match p.settings.ride.weighting {
-            ComfortWeighting::Wk => "Wk·z̈",
-            ComfortWeighting::Wd => "Wd·z̈",
-        },
+        1 => p.settings.ride.weighting.weighted_zdd(),
         2 => "zdeft",
         _ => "zdef",
     }
@@ -101,7 +98,7 @@ pub fn spectra_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
                 "{} ({}): one-sided Welch PSD (Hann, 50 % overlap, {} Hz resolution) over the \
                  {} s after the {} s transient; RMS over the reported band, up to {} Hz.",
                 test.name(p),
-                test.road_label(p),
+                super::road_label(test, p),
                 p.settings.noise.welch_resolution_hz,
                 duration - skip,
                 skip,

@@ -13,7 +13,6 @@ use super::{
 use crate::analysis::timetest::SUMMARY_SIGNALS;
 use crate::analysis::weighting::reactions;
 use crate::analysis::{Signal, TimeTest};
-use crate::project::ComfortWeighting;
 
 /// Which time test a tab shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -95,7 +94,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
             RichText::new(format!(
                 "{}: {}.",
                 road.name(cx.project),
-                road.road_label(cx.project)
+                super::road_label(road, cx.project)
             ))
             .strong(),
         );
@@ -215,19 +214,11 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
     to
 }
 
-/// "Wk" or "Wd".
-pub fn weighting_name(w: ComfortWeighting) -> &'static str {
-    match w {
-        ComfortWeighting::Wk => "Wk",
-        ComfortWeighting::Wd => "Wd",
-    }
-}
-
 /// ISO 2631-1 comfort figures of the weighted chassis acceleration, the comfort reactions,
 /// the tire-load figures and (on a road) the time indexes against the reference.
 fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
     let s = &cx.project.settings;
-    let w = weighting_name(s.ride.weighting);
+    let w = s.ride.weighting.id();
     let threshold = crate::project::fields::num(100.0 * s.ride.low_load_fraction);
     ui.label(RichText::new(format!("Ride: ISO 2631-1 comfort ({w}) and tire load")).strong());
     ui.add(
