@@ -2,6 +2,7 @@
 //! performance indexes, the passive trade-off and the specification checks.
 
 pub mod alg1;
+pub mod bound;
 pub mod checks;
 pub mod indexes;
 pub mod linear;

@@ -179,6 +179,10 @@ pub struct Settings {
     pub ride: RideSettings,
     /// Time tests on ISO 8608 road profiles, each run for every variant.
     pub iso_tests: Vec<IsoTest>,
+    /// The clairvoyant optimal bound and its frontier on a time test's road; `None`: not
+    /// computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_bound: Option<OptimalBound>,
     /// Largest work a run may take; `None`: the default budget. Raise it knowingly for a
     /// long study (the command line's `--max-steps` and `--max-output-mb` override it).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -219,6 +223,7 @@ impl Default for Settings {
             tradeoff: TradeoffSweep::default(),
             ride: RideSettings::default(),
             iso_tests: Vec::new(),
+            optimal_bound: None,
             budget: None,
         }
     }
@@ -478,6 +483,49 @@ impl Default for RideSettings {
             weighting: ComfortWeighting::Wk,
             weighted_comfort_index: false,
             low_load_fraction: 0.0,
+        }
+    }
+}
+
+/// The time test whose road the optimal bound is computed on.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+pub enum BoundTest {
+    /// The random-road test (`settings.noise`).
+    #[default]
+    RandomRoad,
+    /// The bump test (`settings.bump`).
+    Bump,
+    /// The ISO 8608 test of this name (`settings.iso_tests`).
+    Iso(String),
+}
+
+/// The clairvoyant optimal bound (ride.md §4): the damping sequence `c(t) ∈ [c_min, c_max]`
+/// minimising `w·Jc + (1 − w)·Jrh` on a time test's road known in advance. Non-causal: a
+/// limit for every semi-active law with the same bounds, not a controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OptimalBound {
+    pub test: BoundTest,
+    /// The semi-active variant whose vehicle and `[c_min, c_max]` the bound has; empty:
+    /// the first semi-active variant.
+    pub variant: String,
+    /// Weights `w` of the frontier, evenly spaced over `[0, 1]` (the three named bounds,
+    /// w = 1, 0.5 and 0, are always computed); 0: only those three.
+    pub frontier_points: usize,
+    /// Most iterations of the optimisation per weight.
+    pub max_iterations: usize,
+    /// Stop when the cost fell by less than this fraction over the last ten iterations.
+    pub tolerance: f64,
+}
+
+impl Default for OptimalBound {
+    fn default() -> Self {
+        OptimalBound {
+            test: BoundTest::RandomRoad,
+            variant: String::new(),
+            frontier_points: 11,
+            max_iterations: 1000,
+            tolerance: 1e-5,
         }
     }
 }
