@@ -61,7 +61,8 @@ enum Command {
 
 #[derive(Args, Debug)]
 struct Selection {
-    /// Analyses to run (comma-separated): alg1, alg2, bump, noise, tradeoff. Default: all.
+    /// Analyses to run (comma-separated): alg1, alg2, bump, noise, tradeoff, iso, bound.
+    /// Default: all (the bound when the project asks for it).
     #[arg(long, value_delimiter = ',', value_parser = parse_analysis)]
     only: Vec<Analysis>,
     /// Raise (or lower) the work budget: most integration steps of the whole run.
@@ -343,6 +344,10 @@ fn write_outputs(
         files.push(("psd.csv", output::psd_csv(project, results)));
     }
     files.push(("modes.csv", output::modes_csv(project, results)));
+    if want(Analysis::Bound) && results.bound.is_some() {
+        files.push(("frontier.csv", output::frontier_csv(results)));
+        files.push(("time_plane.csv", output::time_plane_csv(project, results)));
+    }
     for (name, body) in &files {
         let body = body.as_ref().map_err(|e| format!("{name}: {e}"))?;
         out.write(name, body.as_bytes())?;
@@ -491,6 +496,21 @@ fn cmd_check(a: &CheckArgs) -> i32 {
         s.ride.weighting,
         100.0 * s.ride.low_load_fraction
     );
+    if let Some(r) = crate::pipeline::resolve_bound(&project) {
+        let (t0, t1) = r.window.span_s(s.dt_s);
+        say!(
+            "  optimal bound: on the {}, window {t0}–{t1} s, vehicle and range of '{}' \
+             ([{}, {}] N·s/m), {} weights, at most {} iterations each (tolerance {:e}); \
+             non-causal: a limit, not a controller",
+            r.label,
+            project.variants[r.variant].name,
+            r.c_min,
+            r.c_max,
+            crate::analysis::bound::weights(r.settings.frontier_points).len(),
+            r.settings.max_iterations,
+            r.settings.tolerance
+        );
+    }
     let budget = s.budget.unwrap_or_default();
     say!(
         "  work estimate ({}): {}",

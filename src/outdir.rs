@@ -20,7 +20,7 @@ use crate::pipeline::{self, Job, ResultKey, ResultKind, Work};
 use crate::project::Project;
 
 /// Every file a run may write, besides the ISO tests' time series (see [`is_output_file`]).
-pub const OUTPUT_FILES: [&str; 12] = [
+pub const OUTPUT_FILES: [&str; 14] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -32,6 +32,8 @@ pub const OUTPUT_FILES: [&str; 12] = [
     "comfort.csv",
     "psd.csv",
     "modes.csv",
+    "frontier.csv",
+    "time_plane.csv",
     "run.json",
 ];
 

@@ -296,6 +296,93 @@ pub fn tradeoff_csv(results: &RunResults) -> Result<String, String> {
     })
 }
 
+/// `frontier.csv`: the optimal bound of every weight on its test's road and window, weight
+/// rising (the named bounds carry their name).
+pub fn frontier_csv(results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.header(&[
+            "weight_comfort",
+            "bound",
+            "j_comfort",
+            "j_roadholding",
+            "cost",
+            "iterations",
+            "evaluations",
+            "converged",
+            "at_bounds_fraction",
+            "test",
+            "window_start_s",
+            "window_end_s",
+        ])?;
+        let Some(plane) = &results.bound else {
+            return Ok(());
+        };
+        for b in &plane.bound {
+            c.num(Some(b.weight))?;
+            c.text(crate::analysis::bound::name_of(b.weight).unwrap_or(""))?;
+            c.num(Some(b.j_comfort))?;
+            c.num(Some(b.j_roadholding))?;
+            c.num(Some(b.cost))?;
+            c.num(Some(b.iterations as f64))?;
+            c.num(Some(b.evaluations as f64))?;
+            c.text(bool_text(b.converged))?;
+            c.num(Some(b.at_bounds))?;
+            c.text(&plane.test)?;
+            c.num(Some(plane.window_s.0))?;
+            c.num(Some(plane.window_s.1))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+/// `time_plane.csv`: the passive sweep, every variant and the optimal bound of every weight
+/// on the bound's road and window, as `(Jc, Jrh)` against the reference (the plane the bound
+/// is drawn on).
+pub fn time_plane_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.header(&[
+            "kind",
+            "name",
+            "c_passive",
+            "weight_comfort",
+            "j_comfort",
+            "j_roadholding",
+        ])?;
+        let Some(plane) = &results.bound else {
+            return Ok(());
+        };
+        for p in &plane.passive {
+            c.text("passive")?;
+            c.text("")?;
+            c.num(Some(p.c))?;
+            c.num(None)?;
+            c.num(Some(p.j_comfort))?;
+            c.num(Some(p.j_roadholding))?;
+            c.row_end()?;
+        }
+        for (v, p) in project.variants.iter().zip(&plane.variants) {
+            c.text("variant")?;
+            c.text(&v.name)?;
+            c.num(p.map(|p| p.c).filter(|c| c.is_finite()))?;
+            c.num(None)?;
+            c.num(p.map(|p| p.j_comfort))?;
+            c.num(p.map(|p| p.j_roadholding))?;
+            c.row_end()?;
+        }
+        for b in &plane.bound {
+            c.text("bound")?;
+            c.text(crate::analysis::bound::name_of(b.weight).unwrap_or(""))?;
+            c.num(None)?;
+            c.num(Some(b.weight))?;
+            c.num(Some(b.j_comfort))?;
+            c.num(Some(b.j_roadholding))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
 /// Header of the time-series files.
 pub fn time_header() -> Vec<&'static str> {
     let mut h = vec!["variant", "t_s"];

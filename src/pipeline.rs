@@ -16,6 +16,14 @@ use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 
+mod bound;
+
+pub use bound::{
+    BoundSet, PlanePoint, PlaneSet, TimePlane, bound_key, bound_variant, plane_key,
+    resolve as resolve_bound,
+};
+
+use crate::analysis::bound::{BoundPoint, BoundRoad, Sums, Window};
 use crate::analysis::indexes::ratio;
 use crate::analysis::linear::LinearAnalytics;
 use crate::analysis::{
@@ -41,16 +49,20 @@ pub enum Analysis {
     Tradeoff,
     /// The ISO 8608 road tests.
     Iso,
+    /// The clairvoyant optimal bound and the time-index plane (when the project asks for
+    /// it: `settings.optimal_bound`).
+    Bound,
 }
 
 impl Analysis {
-    pub const ALL: [Analysis; 6] = [
+    pub const ALL: [Analysis; 7] = [
         Analysis::Alg1,
         Analysis::Alg2,
         Analysis::Bump,
         Analysis::Noise,
         Analysis::Tradeoff,
         Analysis::Iso,
+        Analysis::Bound,
     ];
 
     pub fn id(self) -> &'static str {
@@ -61,6 +73,7 @@ impl Analysis {
             Analysis::Noise => "noise",
             Analysis::Tradeoff => "tradeoff",
             Analysis::Iso => "iso",
+            Analysis::Bound => "bound",
         }
     }
 
@@ -76,6 +89,7 @@ impl Analysis {
             Analysis::Noise => "random-road test",
             Analysis::Tradeoff => "passive trade-off sweep",
             Analysis::Iso => "ISO 8608 road tests",
+            Analysis::Bound => "optimal bound and time-index plane",
         }
     }
 }
@@ -93,6 +107,10 @@ pub enum ResultKind {
     Tradeoff,
     /// One variant's ISO 8608 test `settings.iso_tests[i]`.
     Iso(usize),
+    /// The time-index plane of the optimal bound's road: passive sweep and every variant.
+    Plane,
+    /// The optimal bound, one point per weight.
+    Bound,
 }
 
 /// The per-variant results, in the order the window shows their status.
@@ -144,6 +162,8 @@ pub fn variant_key(project: &Project, variant_index: usize, kind: ResultKind) ->
         ResultKind::Noise => serde_json::to_string(&(s.dt_s, noise_inputs(s), ride)),
         ResultKind::Bump => serde_json::to_string(&(s.dt_s, &s.bump, ride)),
         ResultKind::Tradeoff => return tradeoff_key(project),
+        ResultKind::Plane => return plane_key(project),
+        ResultKind::Bound => return bound_key(project),
         ResultKind::Iso(j) => {
             // The test's name is a label: renaming it keeps the result.
             let t = s.iso_tests.get(j)?;
@@ -233,26 +253,35 @@ pub struct WorkEstimate {
     pub bump_steps: f64,
     /// The ISO 8608 road tests.
     pub iso_steps: f64,
+    /// The optimal bound at its iteration limit, and its time-index plane.
+    pub bound_steps: f64,
     /// An upper estimate of the CSV output, bytes.
     pub output_bytes: f64,
 }
 
 impl WorkEstimate {
     pub fn steps(&self) -> f64 {
-        self.alg1_steps + self.tradeoff_steps + self.noise_steps + self.bump_steps + self.iso_steps
+        self.alg1_steps
+            + self.tradeoff_steps
+            + self.noise_steps
+            + self.bump_steps
+            + self.iso_steps
+            + self.bound_steps
     }
 
     /// "2.3e8 integration steps (Algorithm 1 2.0e8, …), about 120 MB of CSV".
     pub fn describe(&self) -> String {
         format!(
             "{:.2e} integration steps (Algorithm 1 {:.2e}, trade-off {:.2e}, random road \
-             {:.2e}, bump {:.2e}, ISO roads {:.2e}), at most {:.0} MB of CSV output",
+             {:.2e}, bump {:.2e}, ISO roads {:.2e}, optimal bound {:.2e}), at most {:.0} MB of \
+             CSV output",
             self.steps(),
             self.alg1_steps,
             self.tradeoff_steps,
             self.noise_steps,
             self.bump_steps,
             self.iso_steps,
+            self.bound_steps,
             self.output_bytes / 1e6
         )
     }
@@ -343,6 +372,11 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         e.tradeoff_steps += s.tradeoff.points as f64 * alg1_steps(&m);
         e.output_bytes += s.tradeoff.points as f64 * row("", 3.0);
     }
+    if want(Analysis::Bound) && s.optimal_bound.is_some() {
+        e.bound_steps += bound::estimate_bound(project);
+        let rows = (s.tradeoff.points + project.variants.len() + 202) as f64;
+        e.output_bytes += rows * row("", 10.0);
+    }
     e
 }
 
@@ -405,6 +439,22 @@ pub enum Work {
         c: f64,
         slot: usize,
     },
+    /// A point of the time-index plane: a passive damping or a variant on the bound's road
+    /// and window.
+    PlanePoint {
+        model: Arc<Model>,
+        road: RoadOf,
+        window: Window,
+        slot: usize,
+    },
+    /// The optimal bound of one weight; `progress` counts its integration steps so far.
+    BoundPoint {
+        setup: Arc<analysis::bound::Setup>,
+        road: RoadOf,
+        weight: f64,
+        slot: usize,
+        progress: Arc<std::sync::atomic::AtomicU64>,
+    },
 }
 
 /// One unit of work: a pure function of its inputs.
@@ -440,6 +490,14 @@ pub enum Output {
         test: Arc<str>,
         outcome: Arc<NoiseOutcome>,
     },
+    PlanePoint {
+        slot: usize,
+        sums: Sums,
+    },
+    BoundPoint {
+        slot: usize,
+        point: Arc<BoundPoint>,
+    },
 }
 
 /// A job's output with the job's identity.
@@ -453,16 +511,24 @@ pub struct JobOutput {
 /// A generated road, or why it could not be generated.
 type RoadCell = Arc<std::sync::OnceLock<Result<Arc<BroadbandRoad>, String>>>;
 
-/// Broad-band roads shared by the jobs of a run (every variant drives the same road): the
-/// random-road test's and one per ISO 8608 test.
+/// Roads shared by the jobs of a run (every variant drives the same road): the
+/// random-road test's and one per ISO 8608 test, and the optimal bound's road as its
+/// stepping loop reads it.
 #[derive(Default)]
-pub struct Roads(Mutex<HashMap<u64, RoadCell>>);
+pub struct Roads {
+    broadband: Mutex<HashMap<u64, RoadCell>>,
+    bound: Mutex<HashMap<u64, BoundRoadCell>>,
+}
 
-/// Where a road comes from: the random-road test, or ISO test `i`.
-#[derive(Clone, Copy)]
-enum RoadOf {
+/// A bound's road, or why it could not be made.
+type BoundRoadCell = Arc<std::sync::OnceLock<Result<Arc<BoundRoad>, String>>>;
+
+/// Where a road comes from: the random-road test, ISO test `i` or the bump test.
+#[derive(Clone, Copy, Debug)]
+pub enum RoadOf {
     Noise,
     Iso(usize),
+    Bump,
 }
 
 fn road_key(settings: &Settings, of: RoadOf) -> u64 {
@@ -475,42 +541,64 @@ fn road_key(settings: &Settings, of: RoadOf) -> u64 {
             settings.dt_s,
             settings.iso_tests.get(i).map(|t| (&t.road, t.duration_s)),
         )),
+        RoadOf::Bump => serde_json::to_string(&("bump", settings.dt_s, &settings.bump)),
     };
     fnv1a(text.unwrap_or_default().as_bytes())
 }
 
+/// The cell of `key` in `map`, made on first use. The lock is held only to find the cell;
+/// its value is made outside it, once, by the first job that needs it (jobs of other
+/// settings do not wait). A poisoned lock only means another job panicked; the map is
+/// still a valid cache.
+fn cell_of<T: Default + Clone>(map: &Mutex<HashMap<u64, T>>, key: u64) -> T {
+    map.lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .entry(key)
+        .or_default()
+        .clone()
+}
+
 impl Roads {
     fn get(&self, settings: &Settings, of: RoadOf) -> Result<Arc<BroadbandRoad>, String> {
-        // The lock is held only to find the road's cell; the road is generated outside it,
-        // once, by the first job that needs it (jobs of other settings do not wait). A
-        // poisoned lock only means another job panicked; the map is still a valid cache.
-        let cell = self
-            .0
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .entry(road_key(settings, of))
-            .or_default()
-            .clone();
-        cell.get_or_init(|| {
-            let road = match of {
-                RoadOf::Noise => analysis::noise_road(settings),
-                RoadOf::Iso(i) => match settings.iso_tests.get(i) {
-                    Some(t) => analysis::iso_road(&t.road, t.duration_s, settings.dt_s),
-                    None => Err(format!("ISO test {i} is not in the project")),
-                },
-            };
-            road.map(Arc::new)
-        })
-        .clone()
+        cell_of(&self.broadband, road_key(settings, of))
+            .get_or_init(|| {
+                let road = match of {
+                    RoadOf::Noise => analysis::noise_road(settings),
+                    RoadOf::Iso(i) => match settings.iso_tests.get(i) {
+                        Some(t) => analysis::iso_road(&t.road, t.duration_s, settings.dt_s),
+                        None => Err(format!("ISO test {i} is not in the project")),
+                    },
+                    RoadOf::Bump => Err("the bump is not a broad-band road".into()),
+                };
+                road.map(Arc::new)
+            })
+            .clone()
+    }
+
+    /// The road of `of` as the optimal bound's stepping loop reads it.
+    fn bound_road(&self, settings: &Settings, of: RoadOf) -> Result<Arc<BoundRoad>, String> {
+        cell_of(&self.bound, road_key(settings, of))
+            .get_or_init(|| match of {
+                RoadOf::Bump => Ok(Arc::new(BoundRoad::bump(&settings.bump, settings.dt_s))),
+                _ => self
+                    .get(settings, of)
+                    .map(|r| Arc::new(BoundRoad::broadband(&r))),
+            })
+            .clone()
     }
 
     /// Keep only the roads of `settings`.
     pub fn keep_only(&self, settings: &Settings) {
-        let keys: HashSet<u64> = std::iter::once(RoadOf::Noise)
+        let keys: HashSet<u64> = [RoadOf::Noise, RoadOf::Bump]
+            .into_iter()
             .chain((0..settings.iso_tests.len()).map(RoadOf::Iso))
             .map(|of| road_key(settings, of))
             .collect();
-        self.0
+        self.broadband
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .retain(|k, _| keys.contains(k));
+        self.bound
             .lock()
             .unwrap_or_else(|e| e.into_inner())
             .retain(|k, _| keys.contains(k));
@@ -527,6 +615,8 @@ impl Job {
             Work::Bump { .. } => format!("Bump · {who}"),
             Work::TradeoffPoint { c, .. } => format!("Trade-off · c = {c:.0} N·s/m"),
             Work::Iso { test, .. } => format!("ISO {} · {who}", self.iso_name(*test)),
+            Work::PlanePoint { model, .. } => format!("Time-index plane · {}", model.name),
+            Work::BoundPoint { weight, .. } => format!("Optimal bound · w = {weight:.2}"),
         }
     }
 
@@ -546,6 +636,10 @@ impl Job {
             Work::Bump { .. } => format!("{who}: bump"),
             Work::TradeoffPoint { c, .. } => format!("trade-off at c = {c:.0} N·s/m"),
             Work::Iso { test, .. } => format!("{who}: ISO test '{}'", self.iso_name(*test)),
+            Work::PlanePoint { model, .. } => {
+                format!("{}: on the optimal bound's road", model.name)
+            }
+            Work::BoundPoint { weight, .. } => format!("optimal bound, weight {weight}"),
         }
     }
 
@@ -593,6 +687,30 @@ impl Job {
                         points: points.into(),
                     })
             }
+            Work::PlanePoint {
+                model,
+                road,
+                window,
+                slot,
+            } => roads
+                .bound_road(s, *road)
+                .map_err(SimError::Output)
+                .and_then(|r| bound::run_plane_point(model, &r, *window, cancel))
+                .map(|sums| Output::PlanePoint { slot: *slot, sums }),
+            Work::BoundPoint {
+                setup,
+                road,
+                weight,
+                slot,
+                progress,
+            } => roads
+                .bound_road(s, *road)
+                .map_err(SimError::Output)
+                .and_then(|r| bound::run_bound_point(setup, &r, *weight, cancel, progress))
+                .map(|p| Output::BoundPoint {
+                    slot: *slot,
+                    point: Arc::new(p),
+                }),
         };
         output
             .map(|output| JobOutput {
@@ -689,6 +807,9 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
             }
         }
         plan_variant(project, i, &groups, &s, store, &mut seen, &mut out);
+    }
+    if want(Analysis::Bound) {
+        bound::plan_bound(project, &request.variants, &s, store, &mut out);
     }
     if request.tradeoff
         && let Some(key) = tradeoff_key(project)
@@ -807,7 +928,7 @@ fn plan_variant(
                 };
                 out.jobs.push(job(work, duration / s.dt_s.max(1e-12)));
             }
-            ResultKind::Tradeoff => {}
+            ResultKind::Tradeoff | ResultKind::Plane | ResultKind::Bound => {}
         }
     }
 }
@@ -887,6 +1008,8 @@ pub struct ResultStore {
     pub bump: HashMap<u64, Arc<TimeTest>>,
     pub iso: HashMap<u64, Arc<NoiseOutcome>>,
     pub tradeoff: HashMap<u64, Sweep>,
+    pub plane: HashMap<u64, PlaneSet>,
+    pub bound: HashMap<u64, BoundSet>,
     pub errors: HashMap<ResultKey, String>,
     /// The linear model's modes and transfer functions per vehicle and damper (a pure
     /// function of them, computed on first use by the assembly).
@@ -898,6 +1021,9 @@ pub struct ResultStore {
     last_complete: HashMap<String, u64>,
     /// Last sweep that could be shown.
     last_sweep: Option<u64>,
+    /// Last time-index plane and bound that could be shown.
+    last_plane: Option<u64>,
+    last_bound: Option<u64>,
 }
 
 impl ResultStore {
@@ -957,6 +1083,22 @@ impl ResultStore {
                     self.last_sweep = Some(h);
                 }
             }
+            Output::PlanePoint { slot, sums } => {
+                if let Some(set) = self.plane.get_mut(&h)
+                    && let Some(p) = set.sums.get_mut(slot)
+                {
+                    *p = Some(sums);
+                    self.last_plane = Some(h);
+                }
+            }
+            Output::BoundPoint { slot, point } => {
+                if let Some(set) = self.bound.get_mut(&h)
+                    && let Some(p) = set.points.get_mut(slot)
+                {
+                    *p = Some(point);
+                    self.last_bound = Some(h);
+                }
+            }
         }
     }
 
@@ -1008,6 +1150,8 @@ impl ResultStore {
         self.last_shown.clear();
         self.last_complete.clear();
         self.last_sweep = None;
+        self.last_plane = None;
+        self.last_bound = None;
     }
 
     /// Whether the result `key` is there in full.
@@ -1018,6 +1162,8 @@ impl ResultStore {
             ResultKind::Bump => self.bump.contains_key(&key.hash),
             ResultKind::Iso(_) => self.iso.contains_key(&key.hash),
             ResultKind::Tradeoff => self.tradeoff.get(&key.hash).is_some_and(Sweep::complete),
+            ResultKind::Plane => self.plane.get(&key.hash).is_some_and(PlaneSet::complete),
+            ResultKind::Bound => self.bound.get(&key.hash).is_some_and(BoundSet::complete),
         }
     }
 
@@ -1040,6 +1186,10 @@ impl ResultStore {
         let mut used: HashSet<u64> = self.last_shown.values().copied().collect();
         used.extend(self.last_complete.values().copied());
         used.extend(self.last_sweep);
+        used.extend(self.last_plane);
+        used.extend(self.last_bound);
+        used.extend(plane_key(project).map(|k| k.hash));
+        used.extend(bound_key(project).map(|k| k.hash));
         for i in 0..project.variants.len() {
             for k in variant_kinds(project) {
                 used.extend(variant_key(project, i, k).map(|k| k.hash));
@@ -1064,6 +1214,13 @@ impl ResultStore {
         }
         if self.tradeoff.len() > keep {
             self.tradeoff.retain(|k, _| used.contains(k));
+        }
+        if self.plane.len() > keep {
+            self.plane.retain(|k, _| used.contains(k));
+        }
+        // A bound is a minute of work: only the current and the last shown are kept.
+        if self.bound.len() > 2 {
+            self.bound.retain(|k, _| used.contains(k));
         }
     }
 
@@ -1298,6 +1455,8 @@ pub struct RunResults {
     pub reference: Option<usize>,
     /// The trade-off sweep's failures.
     pub tradeoff_errors: Vec<String>,
+    /// The optimal bound on its time-index plane, when the project asks for it.
+    pub bound: Option<TimePlane>,
 }
 
 impl RunResults {
@@ -1360,7 +1519,27 @@ impl RunResults {
             .iter()
             .flat_map(|t| &t.points)
             .find(|p| !(p.jt_comfort.is_finite() && p.jt_roadholding.is_finite()));
-        bad_point.map(|p| format!("the trade-off point at c = {} N·s/m", p.c))
+        if let Some(p) = bad_point {
+            return Some(format!("the trade-off point at c = {} N·s/m", p.c));
+        }
+        let plane = self.bound.as_ref()?;
+        let finite = |p: &PlanePoint| p.j_comfort.is_finite() && p.j_roadholding.is_finite();
+        if let Some(p) = plane.passive.iter().find(|p| !finite(p)) {
+            return Some(format!("the time-index plane at c = {} N·s/m", p.c));
+        }
+        if let Some((v, _)) = project
+            .variants
+            .iter()
+            .zip(&plane.variants)
+            .find(|(_, p)| p.as_ref().is_some_and(|p| !finite(p)))
+        {
+            return Some(format!("variant '{}': its point on the time-index plane", v.name));
+        }
+        plane
+            .bound
+            .iter()
+            .find(|b| !(b.j_comfort.is_finite() && b.j_roadholding.is_finite()))
+            .map(|b| format!("the optimal bound of weight {}", b.weight))
     }
 }
 
@@ -1487,6 +1666,7 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
     {
         out.tradeoff_errors.push(e.clone());
     }
+    out.bound = bound::assemble_bound(project, store);
     out
 }
 

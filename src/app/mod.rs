@@ -319,12 +319,22 @@ impl WorkbenchApp {
         }
         let request = engine::Request {
             variants: runnable,
-            analyses: vec![
-                Analysis::Alg1,
-                Analysis::Bump,
-                Analysis::Noise,
-                Analysis::Iso,
-            ],
+            analyses: if only.is_none() {
+                vec![
+                    Analysis::Alg1,
+                    Analysis::Bump,
+                    Analysis::Noise,
+                    Analysis::Iso,
+                    Analysis::Bound,
+                ]
+            } else {
+                vec![
+                    Analysis::Alg1,
+                    Analysis::Bump,
+                    Analysis::Noise,
+                    Analysis::Iso,
+                ]
+            },
             tradeoff: only.is_none(),
         };
         let work = engine::estimate_request(&self.session.project, &request);

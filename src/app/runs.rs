@@ -12,7 +12,7 @@
 //! batch are dropped.
 
 use std::collections::{HashMap, HashSet, VecDeque};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
@@ -110,14 +110,29 @@ pub struct RunProgress {
     pub tasks_done: usize,
     /// Analysis and variant of the last finished job, e.g. "Algorithm 1 · skyhook".
     pub current: String,
+    /// Long jobs that count their own steps (the optimal bound's), with their estimates:
+    /// what they have done counts before they finish. A finished job's counter reads
+    /// [`FINISHED`] (its whole estimate is then in `done_cost`).
+    pub partial: Vec<(Arc<AtomicU64>, f64)>,
 }
+
+/// A partial counter's value once its job has reported.
+pub const FINISHED: u64 = u64::MAX;
 
 impl RunProgress {
     pub fn fraction(&self) -> f32 {
         if self.total_cost <= 0.0 {
             return 1.0;
         }
-        (self.done_cost / self.total_cost).clamp(0.0, 1.0) as f32
+        let partial: f64 = self
+            .partial
+            .iter()
+            .map(|(c, cost)| match c.load(Ordering::Relaxed) {
+                FINISHED => 0.0,
+                n => (n as f64).min(*cost),
+            })
+            .sum();
+        ((self.done_cost + partial) / self.total_cost).clamp(0.0, 1.0) as f32
     }
 
     /// Estimated time left from the rate so far, weighted by the jobs' step counts.
@@ -147,7 +162,10 @@ struct Batch {
 /// The slot of the result a job fills (0 for a time test).
 fn slot_of(job: &Job) -> usize {
     match job.work {
-        pipeline::Work::Alg1Point { slot, .. } | pipeline::Work::TradeoffPoint { slot, .. } => slot,
+        pipeline::Work::Alg1Point { slot, .. }
+        | pipeline::Work::TradeoffPoint { slot, .. }
+        | pipeline::Work::PlanePoint { slot, .. }
+        | pipeline::Work::BoundPoint { slot, .. } => slot,
         pipeline::Work::Noise { .. } | pipeline::Work::Bump { .. } | pipeline::Work::Iso { .. } => {
             0
         }
@@ -325,6 +343,15 @@ impl Runs {
         let kept_tasks: usize = self.batches.values().map(|b| b.outstanding).sum();
         let new_cost: f64 = jobs.iter().map(|j| j.cost_steps).sum();
         self.run_keys = wanted;
+        // Long jobs of the batches kept go on counting.
+        let partial: Vec<(Arc<AtomicU64>, f64)> = self
+            .progress
+            .take()
+            .map(|p| p.partial)
+            .unwrap_or_default()
+            .into_iter()
+            .filter(|(c, _)| c.load(Ordering::Relaxed) != FINISHED)
+            .collect();
         self.progress = Some(RunProgress {
             started: Instant::now(),
             total_cost: kept_cost + new_cost,
@@ -332,6 +359,7 @@ impl Runs {
             tasks_total: kept_tasks + jobs.len(),
             tasks_done: 0,
             current: "starting".into(),
+            partial,
         });
         let n = jobs.len();
         let mut front = Vec::with_capacity(n);
@@ -360,6 +388,11 @@ impl Runs {
             }
             self.started_log
                 .push((job.variant.as_deref().map(str::to_string), job.group));
+            if let pipeline::Work::BoundPoint { progress, .. } = &job.work
+                && let Some(p) = &mut self.progress
+            {
+                p.partial.push((progress.clone(), job.cost_steps));
+            }
             front.push(Queued {
                 batch: batch.id,
                 cancel: batch.cancel.clone(),
@@ -415,6 +448,9 @@ impl Runs {
                     })
                 });
                 active.fetch_sub(1, Ordering::Relaxed);
+                if let pipeline::Work::BoundPoint { progress, .. } = &job.work {
+                    progress.store(FINISHED, Ordering::Relaxed);
+                }
                 let outcome = match result {
                     Ok(o) => Some(Outcome::Done(o)),
                     Err(e) if e.error == SimError::Cancelled => None,

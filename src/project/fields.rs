@@ -73,6 +73,9 @@ pub enum Field {
     TradeoffCHigh,
     TradeoffPoints,
     LowLoadFraction,
+    BoundFrontierPoints,
+    BoundMaxIterations,
+    BoundTolerance,
     IsoDuration,
     IsoSkip,
     RoadSpeed,
@@ -243,6 +246,16 @@ impl FieldPath {
                     TradeoffCHigh => s.tradeoff.c_high = v,
                     TradeoffPoints => s.tradeoff.points = whole(v) as usize,
                     LowLoadFraction => s.ride.low_load_fraction = v,
+                    BoundFrontierPoints | BoundMaxIterations | BoundTolerance => {
+                        let Some(b) = s.optimal_bound.as_mut() else {
+                            return false;
+                        };
+                        match self.field {
+                            BoundFrontierPoints => b.frontier_points = whole(v) as usize,
+                            BoundMaxIterations => b.max_iterations = whole(v) as usize,
+                            _ => b.tolerance = v,
+                        }
+                    }
                     _ => return false,
                 }
             }
@@ -533,7 +546,7 @@ impl FieldSpec {
 }
 
 impl Field {
-    pub const ALL: [Field; 49] = [
+    pub const ALL: [Field; 52] = [
         Field::MBody,
         Field::MWheel,
         Field::KSpring,
@@ -575,6 +588,9 @@ impl Field {
         Field::TradeoffCHigh,
         Field::TradeoffPoints,
         Field::LowLoadFraction,
+        Field::BoundFrontierPoints,
+        Field::BoundMaxIterations,
+        Field::BoundTolerance,
         Field::IsoDuration,
         Field::IsoSkip,
         Field::RoadSpeed,
@@ -643,6 +659,9 @@ impl Field {
             TradeoffCHigh => "tradeoff.c_high",
             TradeoffPoints => "tradeoff.points",
             LowLoadFraction => "ride.low_load_fraction",
+            BoundFrontierPoints => "optimal_bound.frontier_points",
+            BoundMaxIterations => "optimal_bound.max_iterations",
+            BoundTolerance => "optimal_bound.tolerance",
             IsoDuration => "duration_s",
             IsoSkip => "skip_s",
             RoadSpeed => "speed_m_s",
@@ -729,6 +748,9 @@ impl Field {
             LowLoadFraction => spec("Low tire load", "", Range::closed(0.0, 1.0), "Fraction of the static tire load at or below which the time tests count the time (0: the time off the road)")
                 .shown("%", 100.0)
                 .decimals(1),
+            BoundFrontierPoints => spec("Frontier weights", "", Range::closed(BOUND_FRONTIER_POINTS.0 as f64, BOUND_FRONTIER_POINTS.1 as f64), "Weights w of w·Jc + (1−w)·Jrh evenly spaced over [0, 1], one optimisation each (0: only the comfort, balanced and road-holding bounds)").integer(),
+            BoundMaxIterations => spec("Iterations", "", Range::closed(BOUND_MAX_ITERATIONS.0 as f64, BOUND_MAX_ITERATIONS.1 as f64), "Most projected-gradient iterations per weight").integer(),
+            BoundTolerance => spec("Tolerance", "", Range::closed(BOUND_TOLERANCE.0, BOUND_TOLERANCE.1), "Stop when the cost fell by less than this fraction over the last ten iterations"),
             IsoDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1),
             IsoSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1),
             RoadSpeed => spec("Speed v", "m/s", Range::closed(ROAD_SPEED_M_S.0, ROAD_SPEED_M_S.1), "Vehicle speed: temporal frequency f = v·n")

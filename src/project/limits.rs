@@ -75,3 +75,13 @@ pub const MIN_ISO_RECORD_SAMPLES: f64 = crate::iso8608::MIN_SAMPLES as f64;
 pub const MAX_ISO_TOTAL_SAMPLES: f64 = 33_554_432.0;
 /// Most ISO 8608 tests in a project.
 pub const MAX_ISO_TESTS: usize = 50;
+/// The optimal bound: frontier weights, iterations per weight, stopping tolerance.
+pub const BOUND_FRONTIER_POINTS: (usize, usize) = (0, 101);
+pub const BOUND_MAX_ITERATIONS: (usize, usize) = (1, 10_000);
+pub const BOUND_TOLERANCE: (f64, f64) = (1e-12, 0.1);
+/// Longest record the optimal bound optimises over, steps: it keeps about ten values per
+/// step (the trajectory, the sequence, its gradient and the line search's trial), 150 MiB
+/// here (210 s at dt = 0.1 ms).
+pub const MAX_BOUND_STEPS: f64 = 2_097_152.0;
+/// Shortest window the bound's cost may cover, s.
+pub const MIN_BOUND_WINDOW_S: f64 = 1.0;

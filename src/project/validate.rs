@@ -15,6 +15,7 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use super::document::{
+    BoundTest, OptimalBound,
     BumpTest, ControlLaw, Damper, FORMAT_VERSION, IsoRoad, IsoTest, NoiseTest, Project, RoadClass,
     Settings, SineSweep, TradeoffSweep, Variant, Vehicle,
 };
@@ -217,8 +218,148 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
         );
     }
     check_settings(&mut c, s, &used, dt_check);
+    if let Some(b) = &s.optimal_bound {
+        check_optimal_bound(&mut c, project, b, dt);
+    }
 
     c.issues
+}
+
+/// The optimal bound: its test, its variant (semi-active, on a linear vehicle), its window
+/// and size, the optimisation settings.
+fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt: Option<f64>) {
+    let s = &project.settings;
+    let p = "settings.optimal_bound";
+    c.int_field(
+        &format!("{p}.frontier_points"),
+        Field::BoundFrontierPoints,
+        b.frontier_points as u64,
+    );
+    c.int_field(
+        &format!("{p}.max_iterations"),
+        Field::BoundMaxIterations,
+        b.max_iterations as u64,
+    );
+    c.field(&format!("{p}.tolerance"), Field::BoundTolerance, b.tolerance);
+    let semi_active = || {
+        name_list(
+            project
+                .variants
+                .iter()
+                .filter(|v| v.damper.bounds().is_some())
+                .map(|v| v.name.as_str()),
+        )
+    };
+    let variant = if b.variant.is_empty() {
+        let v = project.variants.iter().find(|v| v.damper.bounds().is_some());
+        if v.is_none() {
+            c.push(
+                format!("{p}.variant"),
+                "the bound takes its vehicle and [c_min, c_max] from a semi-active variant, \
+                 and the project has none",
+            );
+        }
+        v
+    } else {
+        match project.variant(&b.variant) {
+            Some(v) if v.damper.bounds().is_some() => Some(v),
+            Some(_) => {
+                c.push(
+                    format!("{p}.variant"),
+                    format!(
+                        "must name a semi-active variant ({}), or be empty for the first one; \
+                         \"{}\" is passive",
+                        semi_active(),
+                        shown(&b.variant)
+                    ),
+                );
+                None
+            }
+            None => {
+                c.push(
+                    format!("{p}.variant"),
+                    format!(
+                        "must name a semi-active variant ({}), or be empty for the first one; \
+                         got \"{}\"",
+                        semi_active(),
+                        shown(&b.variant)
+                    ),
+                );
+                None
+            }
+        }
+    };
+    if let Some(v) = variant
+        && let Some(vehicle) = project.vehicle(&v.vehicle)
+        && (vehicle.end_stop_n_per_m.is_some() || vehicle.tire_lift_off)
+    {
+        c.push(
+            format!("{p}.variant"),
+            format!(
+                "the bound is computed on the linear quarter car, but vehicle '{}' of variant \
+                 '{}' has {}; choose a variant on a linear vehicle",
+                shown(&vehicle.name),
+                shown(&v.name),
+                if vehicle.tire_lift_off {
+                    "tire lift-off"
+                } else {
+                    "end-stops"
+                }
+            ),
+        );
+    }
+    let (duration, skip) = match &b.test {
+        BoundTest::RandomRoad => (s.noise.duration_s, Some(s.noise.skip_s)),
+        BoundTest::Bump => (s.bump.duration_s, None),
+        BoundTest::Iso(name) => match s.iso_tests.iter().find(|t| &t.name == name) {
+            Some(t) => (t.duration_s, Some(t.skip_s)),
+            None => {
+                c.push(
+                    format!("{p}.test"),
+                    format!(
+                        "Iso(name) must name one of the ISO 8608 tests ({}), got \"{}\"",
+                        name_list(s.iso_tests.iter().map(|t| t.name.as_str())),
+                        shown(name)
+                    ),
+                );
+                return;
+            }
+        },
+    };
+    let Some(dt) = dt else {
+        return;
+    };
+    if !(duration.is_finite() && duration > 0.0) {
+        return;
+    }
+    let steps = (duration / dt).round();
+    if steps > MAX_BOUND_STEPS {
+        c.push(
+            format!("{p}.test"),
+            format!(
+                "the bound optimises one coefficient per step and keeps about ten numbers per \
+                 step: its test may last at most {MAX_BOUND_STEPS:.0} steps ({:.1} s at this \
+                 dt), this one has {steps:.0}; shorten the test or use a larger dt_s",
+                MAX_BOUND_STEPS * dt
+            ),
+        );
+    }
+    if let Some(skip) = skip {
+        let start = skip.max(crate::analysis::bound::END_MARGIN_S);
+        let end = duration - crate::analysis::bound::END_MARGIN_S;
+        if end - start < MIN_BOUND_WINDOW_S {
+            c.push(
+                format!("{p}.test"),
+                format!(
+                    "the bound's cost leaves out the skipped transient (at least {m} s) and the \
+                     last {m} s of the record, so the test must last at least \
+                     {:.1} s for a window of {MIN_BOUND_WINDOW_S} s; it lasts {duration} s",
+                    start + crate::analysis::bound::END_MARGIN_S + MIN_BOUND_WINDOW_S,
+                    m = crate::analysis::bound::END_MARGIN_S
+                ),
+            );
+        }
+    }
 }
 
 /// `settings.dt_s` when it is a usable step: positive, and small enough for the fastest mode

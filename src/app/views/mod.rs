@@ -43,6 +43,9 @@ pub struct ViewOptions {
     pub spectra_signal: usize,
     /// Draw the road's PSD in the Spectra tab.
     pub spectra_road: bool,
+    /// The trade-off tab shows the time indexes on the optimal bound's road (with the
+    /// bound and its frontier) instead of the chapter's frequency indexes.
+    pub time_plane: bool,
     /// Variants hidden from every plot by a legend click (a view setting, not the project's).
     #[serde(skip)]
     pub hidden: BTreeSet<String>,
@@ -65,6 +68,7 @@ impl Default for ViewOptions {
             spectra_test: 0,
             spectra_signal: 0,
             spectra_road: false,
+            time_plane: false,
             hidden: BTreeSet::new(),
         }
     }
@@ -358,6 +362,7 @@ pub fn tab_csv_for(
         }
         Tab::Spectra => output::psd_csv(p, r),
         Tab::Indexes => output::indexes_csv(p, r),
+        Tab::Tradeoff if opts.time_plane && r.bound.is_some() => output::time_plane_csv(p, r),
         Tab::Tradeoff => output::tradeoff_csv(r),
         Tab::Checks => output::summary_csv(p, r),
         Tab::Modes => output::modes_csv(p, r),

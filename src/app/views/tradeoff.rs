@@ -84,7 +84,85 @@ fn place_labels(pui: &mut egui_plot::PlotUi, labels: Vec<PointLabel>) {
     }
 }
 
+/// The chapter's plane of the frequency indexes, or (when the project has an optimal bound
+/// and the user picks it) the plane of the time indexes with the bound and its frontier.
 pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+    let Some(plane) = &cx.results.bound else {
+        return frequency_plane(ui, cx, opts, 0.0);
+    };
+    ui.horizontal(|ui| {
+        ui.label("Plane:");
+        ui.selectable_value(&mut opts.time_plane, false, "frequency indexes J̃c, J̃rh (chapter)")
+            .on_hover_text("Algorithm 1 energies in the bands, against the reference");
+        ui.selectable_value(
+            &mut opts.time_plane,
+            true,
+            format!("time indexes Jc, Jrh on the {}, with the optimal bound", plane.test),
+        )
+        .on_hover_text(
+            "Every point simulated on the bound's road and summed over its window, against \
+             the reference on the same road and window",
+        );
+    });
+    if opts.time_plane {
+        time_plane(ui, cx, opts, plane)
+    } else {
+        frequency_plane(ui, cx, opts, 28.0)
+    }
+}
+
+/// Draw the passive sweep `(c, x, y)` as a line shaded by damping (light = soft).
+fn passive_line(pui: &mut egui_plot::PlotUi, pts: &[(f64, f64, f64)], dark: bool) {
+    let (c_lo, c_hi) = (
+        pts.first().map_or(1.0, |q| q.0).max(1e-9).ln(),
+        pts.last().map_or(1.0, |q| q.0).max(1e-9).ln(),
+    );
+    for w in pts.windows(2) {
+        let t = ((w[0].0.ln() + w[1].0.ln()) / 2.0 - c_lo) / (c_hi - c_lo).max(1e-9);
+        pui.line(
+            Line::new(
+                "passive sweep",
+                PlotPoints::from(vec![[w[0].1, w[0].2], [w[1].1, w[1].2]]),
+            )
+            .color(damping_color(t, dark))
+            .width(3.0),
+        );
+    }
+}
+
+/// Hover text: the item's name (for the passive sweep, the damping of the nearest point)
+/// and the position.
+fn hover_text(
+    pos: &HoverPosition,
+    passive: &[(f64, f64, f64)],
+    x_name: &str,
+    y_name: &str,
+) -> Option<String> {
+    let (name, position) = match pos {
+        HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (*plot_name, *position),
+        HoverPosition::Elsewhere { position } => ("", *position),
+    };
+    let nearest = passive.iter().min_by(|a, b| {
+        let da = (a.1 - position.x).powi(2) + (a.2 - position.y).powi(2);
+        let db = (b.1 - position.x).powi(2) + (b.2 - position.y).powi(2);
+        da.total_cmp(&db)
+    });
+    let head = match (name, nearest) {
+        ("passive sweep", Some(n)) => format!("passive c = {:.0} N·s/m\n", n.0),
+        ("", _) => String::new(),
+        (other, _) => format!("{other}\n"),
+    };
+    Some(format!(
+        "{head}{x_name} = {:.3}\n{y_name} = {:.3}",
+        position.x, position.y
+    ))
+}
+
+fn frequency_plane(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, above: f32) -> TabOutput {
     let mut to = TabOutput::default();
     let p = cx.project;
     let Some(curve) = &cx.results.tradeoff else {
@@ -110,10 +188,6 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
         .wrap(),
     );
     let dark = ui.visuals().dark_mode;
-    let (c_lo, c_hi) = (
-        line.first().map_or(1.0, |q| q.c).max(1e-9).ln(),
-        line.last().map_or(1.0, |q| q.c).max(1e-9).ln(),
-    );
     let variant_pts: Vec<(String, Color32, f64, f64)> = cx
         .drawn(opts)
         .filter_map(|i| {
@@ -132,7 +206,7 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
         .iter()
         .map(|q| (q.c, q.jt_comfort, q.jt_roadholding))
         .collect();
-    let h = (cx.size.y - 60.0).max(260.0);
+    let h = (cx.size.y - 60.0 - above).max(260.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
         let id = plot_id("tradeoff");
@@ -147,47 +221,12 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
                 .x_axis_formatter(nice_tick)
                 .y_grid_spacer(nice_grid)
                 .y_axis_formatter(nice_tick)
-                .label_formatter(move |pos: &HoverPosition| {
-                    let (name, position) = match pos {
-                        HoverPosition::NearDataPoint {
-                            plot_name,
-                            position,
-                            ..
-                        } => (*plot_name, *position),
-                        HoverPosition::Elsewhere { position } => ("", *position),
-                    };
-                    // The damping of the point of the curve nearest the pointer.
-                    let nearest = hover_pts.iter().min_by(|a, b| {
-                        let da = (a.1 - position.x).powi(2) + (a.2 - position.y).powi(2);
-                        let db = (b.1 - position.x).powi(2) + (b.2 - position.y).powi(2);
-                        da.total_cmp(&db)
-                    });
-                    let head = match (name, nearest) {
-                        ("passive sweep", Some(n)) => format!("passive c = {:.0} N·s/m\n", n.0),
-                        ("", _) => String::new(),
-                        (other, _) => format!("{other}\n"),
-                    };
-                    Some(format!(
-                        "{head}J̃c = {:.3}\nJ̃rh = {:.3}",
-                        position.x, position.y
-                    ))
+                .label_formatter({
+                    let hover = hover_pts.clone();
+                    move |pos: &HoverPosition| hover_text(pos, &hover, "J̃c", "J̃rh")
                 })
                 .show(ui, |pui| {
-                    for w in line.windows(2) {
-                        let t =
-                            ((w[0].c.ln() + w[1].c.ln()) / 2.0 - c_lo) / (c_hi - c_lo).max(1e-9);
-                        pui.line(
-                            Line::new(
-                                "passive sweep",
-                                PlotPoints::from(vec![
-                                    [w[0].jt_comfort, w[0].jt_roadholding],
-                                    [w[1].jt_comfort, w[1].jt_roadholding],
-                                ]),
-                            )
-                            .color(damping_color(t, dark))
-                            .width(3.0),
-                        );
-                    }
+                    passive_line(pui, &hover_pts, dark);
                     let mut labels = Vec::new();
                     for (name, color, x, y) in &variant_pts {
                         pui.points(
@@ -229,3 +268,164 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
     });
     to
 }
+
+/// The plane of the time indexes on the optimal bound's road: the passive sweep, every
+/// variant and the bound's frontier with the three named bounds.
+fn time_plane(
+    ui: &mut Ui,
+    cx: &ViewCtx,
+    opts: &mut ViewOptions,
+    plane: &crate::pipeline::TimePlane,
+) -> TabOutput {
+    let mut to = TabOutput::default();
+    let p = cx.project;
+    if plane.stale {
+        to.stale.push("optimal bound".into());
+    }
+    let progress = if plane.complete {
+        String::new()
+    } else {
+        format!(
+            " Computed so far: {} of {} weights{}.",
+            plane.bound.len(),
+            plane.weights,
+            if plane.stale { " (stale: inputs changed)" } else { "" }
+        )
+    };
+    ui.add(
+        egui::Label::new(
+            RichText::new(format!(
+                "Jc, Jrh on the {}, window {:.1}–{:.1} s, against the reference '{}' on the same \
+                 road and window; passive damping swept on \"{}\". Optimal bound: the best \
+                 c(t) in [{:.0}, {:.0}] N·s/m (of '{}') for w·Jc + (1 − w)·Jrh with the whole \
+                 road known in advance. It is non-causal: a limit for every semi-active damper \
+                 with these bounds, not a controller.{progress}",
+                plane.test,
+                plane.window_s.0,
+                plane.window_s.1,
+                p.settings.reference,
+                plane.vehicle,
+                plane.c_min,
+                plane.c_max,
+                plane.bound_variant,
+            ))
+            .weak(),
+        )
+        .wrap(),
+    );
+    for e in &plane.errors {
+        ui.colored_label(ui.visuals().error_fg_color, e);
+    }
+    let dark = ui.visuals().dark_mode;
+    let passive: Vec<(f64, f64, f64)> = plane
+        .passive
+        .iter()
+        .map(|q| (q.c, q.j_comfort, q.j_roadholding))
+        .collect();
+    let variant_pts: Vec<(String, Color32, f64, f64)> = cx
+        .drawn(opts)
+        .filter_map(|i| {
+            let v = &p.variants[i];
+            let q = plane.variants.get(i).copied().flatten()?;
+            let (name, color) = styled(&v.name, v.color, plane.stale);
+            Some((name, color, q.j_comfort, q.j_roadholding))
+        })
+        .collect();
+    let frontier: Vec<[f64; 2]> = plane
+        .bound
+        .iter()
+        .map(|b| [b.j_comfort, b.j_roadholding])
+        .collect();
+    let ink = if dark { Color32::WHITE } else { Color32::BLACK };
+    let h = (cx.size.y - 88.0).max(260.0);
+    ui.horizontal_top(|ui| {
+        let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
+        let id = plot_id("time-plane");
+        let hover = passive.clone();
+        let section = ui.scope(|ui| {
+            Plot::new("time-plane")
+                .id(id)
+                .width(w)
+                .height(h)
+                .x_axis_label("comfort index Jc [-] (time)")
+                .y_axis_label("road-holding index Jrh [-] (time)")
+                .x_grid_spacer(nice_grid)
+                .x_axis_formatter(nice_tick)
+                .y_grid_spacer(nice_grid)
+                .y_axis_formatter(nice_tick)
+                .label_formatter(move |pos: &HoverPosition| hover_text(pos, &hover, "Jc", "Jrh"))
+                .show(ui, |pui| {
+                    passive_line(pui, &passive, dark);
+                    if frontier.len() >= 2 {
+                        pui.line(
+                            Line::new(FRONTIER, PlotPoints::from(frontier.clone()))
+                                .color(ink)
+                                .style(egui_plot::LineStyle::dashed_loose())
+                                .width(2.0),
+                        );
+                    }
+                    pui.points(
+                        Points::new(FRONTIER, frontier.clone())
+                            .shape(MarkerShape::Square)
+                            .radius(3.0)
+                            .filled(true)
+                            .color(ink),
+                    );
+                    let mut labels = Vec::new();
+                    for b in &plane.bound {
+                        let Some(name) = crate::analysis::bound::name_of(b.weight) else {
+                            continue;
+                        };
+                        pui.points(
+                            Points::new(name, vec![[b.j_comfort, b.j_roadholding]])
+                                .shape(MarkerShape::Asterisk)
+                                .radius(9.0)
+                                .color(ink),
+                        );
+                        labels.push(PointLabel {
+                            series: name.to_string(),
+                            text: name.to_string(),
+                            color: ink,
+                            at: PlotPoint::new(b.j_comfort, b.j_roadholding),
+                            size: 12.5,
+                        });
+                    }
+                    for (name, color, x, y) in &variant_pts {
+                        pui.points(
+                            Points::new(name.clone(), vec![[*x, *y]])
+                                .shape(MarkerShape::Circle)
+                                .filled(true)
+                                .radius(6.0)
+                                .color(*color),
+                        );
+                        labels.push(PointLabel {
+                            series: name.clone(),
+                            text: name.clone(),
+                            color: *color,
+                            at: PlotPoint::new(*x, *y),
+                            size: 13.5,
+                        });
+                    }
+                    place_labels(pui, labels);
+                })
+        });
+        to.items.push("passive sweep".into());
+        if !frontier.is_empty() {
+            to.items.push(FRONTIER.into());
+        }
+        to.items.extend(
+            plane
+                .bound
+                .iter()
+                .filter_map(|b| crate::analysis::bound::name_of(b.weight))
+                .map(str::to_string),
+        );
+        to.items.extend(variant_pts.iter().map(|v| v.0.clone()));
+        to.grow(section.response.rect);
+        legend(ui, p, opts, &mut to);
+    });
+    to
+}
+
+/// Legend name of the bound's frontier.
+const FRONTIER: &str = "optimal bound frontier (non-causal)";

@@ -1,0 +1,492 @@
+//! The optimal bound and the plane of the time indexes it is placed on (ride.md §4), in the
+//! pipeline: what the project asks for, the result keys, the jobs and the assembly.
+//!
+//! The plane is its own result: the passive sweep and every variant driven by the bound's
+//! road and summed over the bound's window (so every point, the bound's included, is on the
+//! same road and window, normalised by the same reference). It takes one simulation per
+//! point; the bound takes one optimisation per weight, keyed only by what it depends on
+//! (editing a causal law re-places that law, not the bound).
+
+use std::sync::atomic::AtomicU64;
+
+use super::*;
+use crate::analysis::bound::{self, BoundPoint, Sums, Window};
+use crate::project::BoundTest;
+
+/// The bound's settings resolved against the project.
+pub struct Resolved<'a> {
+    pub settings: &'a crate::project::OptimalBound,
+    /// The variant whose vehicle and range the bound has.
+    pub variant: usize,
+    pub vehicle: &'a Vehicle,
+    pub c_min: f64,
+    pub c_max: f64,
+    pub reference: usize,
+    pub road: RoadOf,
+    /// Integration steps of the test's record.
+    pub steps: usize,
+    pub window: Window,
+    /// "random road", "bump", "ISO 8608 'class C'".
+    pub label: String,
+}
+
+/// The variant whose vehicle and `[c_min, c_max]` the bound has: the named one, else the
+/// first semi-active variant.
+pub fn bound_variant(project: &Project) -> Option<usize> {
+    let b = project.settings.optimal_bound.as_ref()?;
+    if b.variant.is_empty() {
+        project
+            .variants
+            .iter()
+            .position(|v| v.damper.bounds().is_some())
+    } else {
+        project.variants.iter().position(|v| v.name == b.variant)
+    }
+}
+
+/// `None` when the project asks for no bound or its settings do not resolve (the
+/// validation says why).
+pub fn resolve(project: &Project) -> Option<Resolved<'_>> {
+    let s = &project.settings;
+    let settings = s.optimal_bound.as_ref()?;
+    let variant = bound_variant(project)?;
+    let v = &project.variants[variant];
+    let (c_min, c_max) = v.damper.bounds()?;
+    let vehicle = project.vehicle(&v.vehicle)?;
+    let reference = reference_index(project)?;
+    let (road, duration, skip, label) = match &settings.test {
+        BoundTest::RandomRoad => (
+            RoadOf::Noise,
+            s.noise.duration_s,
+            Some(s.noise.skip_s),
+            "random road".to_string(),
+        ),
+        BoundTest::Bump => (RoadOf::Bump, s.bump.duration_s, None, "bump".to_string()),
+        BoundTest::Iso(name) => {
+            let j = s.iso_tests.iter().position(|t| &t.name == name)?;
+            let t = &s.iso_tests[j];
+            (
+                RoadOf::Iso(j),
+                t.duration_s,
+                Some(t.skip_s),
+                format!("ISO 8608 '{name}'"),
+            )
+        }
+    };
+    let steps = (duration / s.dt_s).round() as usize;
+    let window = match skip {
+        Some(skip) => Window::broadband(steps, s.dt_s, skip)?,
+        None => Window::whole(steps)?,
+    };
+    Some(Resolved {
+        settings,
+        variant,
+        vehicle,
+        c_min,
+        c_max,
+        reference,
+        road,
+        steps,
+        window,
+        label,
+    })
+}
+
+/// What both keys share: the road and the window.
+fn road_part(project: &Project, r: &Resolved) -> String {
+    format!(
+        "{}|{}|{}",
+        road_key(&project.settings, r.road),
+        r.window.first,
+        r.window.last
+    )
+}
+
+/// The (vehicle, damper) of variant `i`, names excluded.
+fn variant_part(project: &Project, i: usize) -> String {
+    let v = &project.variants[i];
+    serde_json::to_string(&(project.vehicle(&v.vehicle).map(anonymous), &v.damper))
+        .unwrap_or_default()
+}
+
+/// Key of the time-index plane: road, window, the passive sweep's vehicle and grid, every
+/// variant and which one is the reference.
+pub fn plane_key(project: &Project) -> Option<ResultKey> {
+    let r = resolve(project)?;
+    let variants: Vec<String> = (0..project.variants.len())
+        .map(|i| variant_part(project, i))
+        .collect();
+    let text = format!(
+        "Plane|{}|{}|{}|{}|{}",
+        road_part(project, &r),
+        serde_json::to_string(&anonymous(r.vehicle)).unwrap_or_default(),
+        serde_json::to_string(&project.settings.tradeoff).unwrap_or_default(),
+        variants.join(";"),
+        r.reference
+    );
+    Some(ResultKey {
+        kind: ResultKind::Plane,
+        hash: fnv1a(text.as_bytes()),
+    })
+}
+
+/// Key of the bound: road, window, vehicle, range, the reference and the optimisation
+/// settings.
+pub fn bound_key(project: &Project) -> Option<ResultKey> {
+    let r = resolve(project)?;
+    let b = r.settings;
+    let text = format!(
+        "Bound|{}|{}|{:?}|{}|{:?}",
+        road_part(project, &r),
+        serde_json::to_string(&anonymous(r.vehicle)).unwrap_or_default(),
+        (r.c_min, r.c_max),
+        variant_part(project, r.reference),
+        (b.frontier_points, b.max_iterations, b.tolerance)
+    );
+    Some(ResultKey {
+        kind: ResultKind::Bound,
+        hash: fnv1a(text.as_bytes()),
+    })
+}
+
+/// The plane's points being filled in: the passive sweep's, then one per variant.
+#[derive(Clone, Debug)]
+pub struct PlaneSet {
+    pub c: Vec<f64>,
+    pub sums: Vec<Option<Sums>>,
+}
+
+impl PlaneSet {
+    fn new(c: Vec<f64>, variants: usize) -> PlaneSet {
+        PlaneSet {
+            sums: vec![None; c.len() + variants],
+            c,
+        }
+    }
+
+    pub fn complete(&self) -> bool {
+        self.sums.iter().all(Option::is_some)
+    }
+
+    pub fn done(&self) -> usize {
+        self.sums.iter().filter(|s| s.is_some()).count()
+    }
+}
+
+/// The bound's points being filled in, one per weight.
+#[derive(Clone, Debug)]
+pub struct BoundSet {
+    pub weights: Vec<f64>,
+    pub points: Vec<Option<Arc<BoundPoint>>>,
+}
+
+impl BoundSet {
+    pub fn complete(&self) -> bool {
+        self.points.iter().all(Option::is_some)
+    }
+
+    pub fn done(&self) -> usize {
+        self.points.iter().filter(|s| s.is_some()).count()
+    }
+}
+
+/// The order the bound's weights start in: the named bounds (balanced first), then the
+/// rest of the frontier.
+fn start_order(weights: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..weights.len()).collect();
+    let rank = |w: f64| match bound::name_of(w) {
+        Some(_) if w == 0.5 => 0,
+        Some(_) => 1,
+        None => 2,
+    };
+    order.sort_by_key(|&i| rank(weights[i]));
+    order
+}
+
+/// The jobs of the plane and of the bound that `store` lacks.
+///
+/// Only the variants of `variants` are simulated on the plane (the others are left out of
+/// this run, as everywhere: the caller leaves out variants that may not run); the bound
+/// needs its variant and the reference among them.
+pub(super) fn plan_bound(
+    project: &Project,
+    variants: &[usize],
+    s: &Arc<Settings>,
+    store: &mut ResultStore,
+    out: &mut Plan,
+) {
+    let (Some(r), Some(plane), Some(bkey)) =
+        (resolve(project), plane_key(project), bound_key(project))
+    else {
+        return;
+    };
+    let job = |key: ResultKey, cost_steps: f64, work: Work| Job {
+        key,
+        variant: None,
+        group: Analysis::Bound,
+        cost_steps,
+        work,
+        settings: s.clone(),
+    };
+    let steps = r.steps as f64;
+    out.needed.insert(plane);
+    let set = store.plane.entry(plane.hash).or_insert_with(|| {
+        PlaneSet::new(analysis::tradeoff_grid(s), project.variants.len())
+    });
+    let n_passive = set.c.len();
+    for slot in 0..set.sums.len() {
+        if set.sums[slot].is_some() {
+            continue;
+        }
+        if slot >= n_passive && !variants.contains(&(slot - n_passive)) {
+            continue;
+        }
+        let model = if slot < n_passive {
+            let c = set.c[slot];
+            Model::passive(&format!("passive c = {c:.0}"), Plant::new(r.vehicle), c)
+        } else {
+            let v = &project.variants[slot - n_passive];
+            match Model::new(project, v) {
+                Ok(m) => m,
+                Err(e) => {
+                    out.problems.push(format!("{}: {e}", v.name));
+                    continue;
+                }
+            }
+        };
+        out.jobs.push(job(
+            plane,
+            steps,
+            Work::PlanePoint {
+                model: Arc::new(model),
+                road: r.road,
+                window: r.window,
+                slot,
+            },
+        ));
+    }
+    if !(variants.contains(&r.variant) && variants.contains(&r.reference)) {
+        return;
+    }
+    out.needed.insert(bkey);
+    let reference = match Model::new(project, &project.variants[r.reference]) {
+        Ok(m) => m,
+        Err(e) => {
+            out.problems.push(format!("optimal bound: {e}"));
+            return;
+        }
+    };
+    let options = bound::Options {
+        max_iterations: r.settings.max_iterations,
+        tolerance: r.settings.tolerance,
+    };
+    let setup = Arc::new(bound::Setup {
+        plant: Plant::new(r.vehicle),
+        c_min: r.c_min,
+        c_max: r.c_max,
+        reference,
+        window: r.window,
+        options,
+    });
+    let set = store.bound.entry(bkey.hash).or_insert_with(|| {
+        let weights = bound::weights(r.settings.frontier_points);
+        BoundSet {
+            points: vec![None; weights.len()],
+            weights,
+        }
+    });
+    for slot in start_order(&set.weights) {
+        if set.points[slot].is_some() {
+            continue;
+        }
+        out.jobs.push(job(
+            bkey,
+            bound::cost_steps(r.steps, &options),
+            Work::BoundPoint {
+                setup: setup.clone(),
+                road: r.road,
+                weight: set.weights[slot],
+                slot,
+                progress: Arc::new(AtomicU64::new(0)),
+            },
+        ));
+    }
+}
+
+/// The integration steps of the plane and the bound (the bound at its iteration limit).
+pub(super) fn estimate_bound(project: &Project) -> f64 {
+    let Some(r) = resolve(project) else {
+        return 0.0;
+    };
+    let options = bound::Options {
+        max_iterations: r.settings.max_iterations,
+        tolerance: r.settings.tolerance,
+    };
+    let plane_points = project.settings.tradeoff.points + project.variants.len();
+    let weights = bound::weights(r.settings.frontier_points).len();
+    r.steps as f64 * plane_points as f64 + weights as f64 * bound::cost_steps(r.steps, &options)
+}
+
+/// A point of the time-index plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanePoint {
+    /// Passive damping, N·s/m (for the sweep's points).
+    pub c: f64,
+    pub j_comfort: f64,
+    pub j_roadholding: f64,
+}
+
+/// The assembled plane of the time indexes with the optimal bound.
+#[derive(Clone, Debug, Default)]
+pub struct TimePlane {
+    /// The road: "random road", "bump", "ISO 8608 'class C'".
+    pub test: String,
+    /// The window every point is summed over, s.
+    pub window_s: (f64, f64),
+    /// The bound's variant (whose vehicle and range it has), its vehicle and range.
+    pub bound_variant: String,
+    pub vehicle: String,
+    pub c_min: f64,
+    pub c_max: f64,
+    /// The passive sweep on the bound's vehicle, damping rising.
+    pub passive: Vec<PlanePoint>,
+    /// Every variant's point, project order (`None` until simulated).
+    pub variants: Vec<Option<PlanePoint>>,
+    /// The bound's points computed so far, weight rising.
+    pub bound: Vec<Arc<BoundPoint>>,
+    /// Weights the bound is computed for.
+    pub weights: usize,
+    pub stale: bool,
+    pub complete: bool,
+    pub errors: Vec<String>,
+}
+
+impl TimePlane {
+    /// The named bound of weight `w`, if computed.
+    pub fn named(&self, w: f64) -> Option<&BoundPoint> {
+        self.bound.iter().find(|p| p.weight == w).map(|p| &**p)
+    }
+}
+
+/// The plane and the bound as far as they are computed (the current inputs' or, failing
+/// that, the last shown, marked stale).
+pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<TimePlane> {
+    let r = resolve(project)?;
+    let (plane_key, bound_key) = (plane_key(project)?, bound_key(project)?);
+    let pick = |current: u64, last: Option<u64>, done: &dyn Fn(u64) -> bool| {
+        if done(current) {
+            Some((current, false))
+        } else {
+            last.filter(|h| done(*h)).map(|h| (h, true))
+        }
+    };
+    let plane = pick(plane_key.hash, store.last_plane, &|h| {
+        store.plane.get(&h).is_some_and(|p| p.done() > 0)
+    });
+    let bound = pick(bound_key.hash, store.last_bound, &|h| {
+        store.bound.get(&h).is_some_and(|b| b.done() > 0)
+    });
+    let n = project.variants.len();
+    let mut out = TimePlane {
+        test: r.label.clone(),
+        window_s: r.window.span_s(project.settings.dt_s),
+        bound_variant: project.variants[r.variant].name.clone(),
+        vehicle: project.variants[r.variant].vehicle.clone(),
+        c_min: r.c_min,
+        c_max: r.c_max,
+        variants: vec![None; n],
+        weights: bound::weights(r.settings.frontier_points).len(),
+        ..TimePlane::default()
+    };
+    let mut stale = false;
+    let mut complete = true;
+    match plane.and_then(|(h, st)| Some((store.plane.get(&h)?, st))) {
+        Some((set, st)) => {
+            stale |= st;
+            complete &= !st && set.complete();
+            let n_passive = set.c.len();
+            // The reference's sums normalise every point (a stale set may hold fewer
+            // variants than the project now has).
+            let reference = set.sums.get(n_passive + r.reference).copied().flatten();
+            let point = |c: f64, s: &Option<Sums>| {
+                let (s, re) = (s.as_ref()?, reference?);
+                Some(PlanePoint {
+                    c,
+                    j_comfort: ratio(Some(s.zdd), Some(re.zdd))?,
+                    j_roadholding: ratio(Some(s.zdeft), Some(re.zdeft))?,
+                })
+            };
+            out.passive = set
+                .c
+                .iter()
+                .zip(&set.sums)
+                .filter_map(|(c, s)| point(*c, s))
+                .collect();
+            out.passive.sort_by(|a, b| a.c.total_cmp(&b.c));
+            for (i, slot) in out.variants.iter_mut().enumerate() {
+                let c = match project.variants[i].damper {
+                    Damper::Passive { c } => c,
+                    Damper::SemiActive { .. } => f64::NAN,
+                };
+                *slot = set
+                    .sums
+                    .get(n_passive + i)
+                    .and_then(|s| point(c, s));
+            }
+        }
+        None => complete = false,
+    }
+    match bound.and_then(|(h, st)| Some((store.bound.get(&h)?, st))) {
+        Some((set, st)) => {
+            stale |= st;
+            complete &= !st && set.complete();
+            out.bound = set.points.iter().flatten().cloned().collect();
+            out.bound.sort_by(|a, b| a.weight.total_cmp(&b.weight));
+        }
+        None => complete = false,
+    }
+    out.stale = stale;
+    out.complete = complete;
+    for key in [plane_key, bound_key] {
+        if let Some(e) = store.errors.get(&key) {
+            out.errors.push(e.clone());
+        }
+    }
+    Some(out)
+}
+
+/// Run a plane point: `(Σ z̈², Σ zdeft²)` of the model on the bound's road and window.
+pub(super) fn run_plane_point(
+    model: &Model,
+    road: &analysis::bound::BoundRoad,
+    window: Window,
+    cancel: &AtomicBool,
+) -> Result<Sums, SimError> {
+    if road.steps() < window.last {
+        return Err(SimError::Internal(format!(
+            "the road has {} steps, the window ends at {}",
+            road.steps(),
+            window.last
+        )));
+    }
+    let (zdd, zdeft) = bound::energies(model, road, window, cancel)?;
+    Ok(Sums { zdd, zdeft })
+}
+
+/// Run one weight of the bound.
+pub(super) fn run_bound_point(
+    setup: &bound::Setup,
+    road: &analysis::bound::BoundRoad,
+    weight: f64,
+    cancel: &AtomicBool,
+    progress: &AtomicU64,
+) -> Result<BoundPoint, SimError> {
+    if road.steps() < setup.window.last {
+        return Err(SimError::Internal(format!(
+            "the road has {} steps, the window ends at {}",
+            road.steps(),
+            setup.window.last
+        )));
+    }
+    bound::bound_point(setup, road, weight, cancel, progress)
+}
