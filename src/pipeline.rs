@@ -808,9 +808,6 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
         }
         plan_variant(project, i, &groups, &s, store, &mut seen, &mut out);
     }
-    if want(Analysis::Bound) {
-        bound::plan_bound(project, &request.variants, &s, store, &mut out);
-    }
     if request.tradeoff
         && let Some(key) = tradeoff_key(project)
         && let Some(vi) = tradeoff_variant(project)
@@ -846,6 +843,10 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
                 });
             }
         }
+    }
+    // The bound last: its optimisations take tens of seconds each.
+    if want(Analysis::Bound) {
+        bound::plan_bound(project, &request.variants, &s, store, &mut out);
     }
     out
 }
@@ -1533,7 +1534,10 @@ impl RunResults {
             .zip(&plane.variants)
             .find(|(_, p)| p.as_ref().is_some_and(|p| !finite(p)))
         {
-            return Some(format!("variant '{}': its point on the time-index plane", v.name));
+            return Some(format!(
+                "variant '{}': its point on the time-index plane",
+                v.name
+            ));
         }
         plane
             .bound

@@ -21,8 +21,8 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::model::Plant;
-use crate::road::{BroadbandRoad, bump_height};
 use crate::project::BumpTest;
+use crate::road::{BroadbandRoad, bump_height};
 use crate::sim::{Model, SimError, Simulator, rk4};
 
 /// Seconds left out of the cost at each end of a broad-band record: the start is the
@@ -30,8 +30,11 @@ use crate::sim::{Model, SimError, Simulator, rk4};
 /// nothing after the record counts.
 pub const END_MARGIN_S: f64 = 2.0;
 
-/// Iterations the non-monotone line search and the stopping rule look back over.
+/// Iterations the non-monotone line search looks back over.
 const MEMORY: usize = 10;
+/// Iterations the stopping rule looks back over: longer than the line search's memory, since
+/// a non-monotone search may go that long without a new best cost.
+const STALL: usize = 30;
 /// Sufficient-decrease constant of the Armijo condition.
 const ARMIJO: f64 = 1e-4;
 
@@ -333,7 +336,8 @@ impl Problem<'_> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     pub max_iterations: usize,
-    /// Stop when the cost fell by less than this fraction over the last ten iterations.
+    /// Stop when the best cost fell by less than this fraction over the last thirty
+    /// iterations.
     pub tolerance: f64,
 }
 
@@ -470,10 +474,10 @@ pub fn solve(
             best_sums = sums;
         }
         best_history.push_back(best);
-        if best_history.len() > MEMORY + 1 {
+        if best_history.len() > STALL + 1 {
             best_history.pop_front();
         }
-        if best_history.len() == MEMORY + 1 && best_history[0] - best <= options.tolerance * best {
+        if best_history.len() == STALL + 1 && best_history[0] - best <= options.tolerance * best {
             converged = true;
             break;
         }
@@ -628,4 +632,17 @@ pub fn bound_point(
 /// evaluations (about one in four iterations needs one).
 pub fn cost_steps(steps: usize, options: &Options) -> f64 {
     steps as f64 * (1.0 + 4.0 * (options.max_iterations as f64 + 1.0))
+}
+
+/// Iterations a bound typically takes to its tolerance (150–450 on the book's roads at
+/// the default tolerance): what progress bars expect, where budgets take the limit.
+pub const TYPICAL_ITERATIONS: usize = 300;
+
+/// The integration steps [`cost_steps`] expects at the typical iteration count.
+pub fn expected_steps(steps: usize, options: &Options) -> f64 {
+    let typical = Options {
+        max_iterations: options.max_iterations.min(TYPICAL_ITERATIONS),
+        ..*options
+    };
+    cost_steps(steps, &typical)
 }

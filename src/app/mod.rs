@@ -5,6 +5,7 @@
 //! `Command`s while drawing and `WorkbenchApp::apply_queue` applies them once per frame;
 //! that is where undo/redo and the dirty flag live.
 
+mod bound_panel;
 mod chrome;
 pub mod commands;
 pub mod defaults;

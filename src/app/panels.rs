@@ -911,6 +911,11 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     );
                 });
         });
+    egui::CollapsingHeader::new("Optimal bound (non-causal limit)")
+        .default_open(true)
+        .show(ui, |ui| {
+            ch |= super::bound_panel::bound_settings(ui, p, issues, &mut s);
+        });
     if ch {
         super::widgets::commit(ui, p, Edit::SetSettings(Box::new(s)), out);
     }

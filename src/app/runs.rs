@@ -6,7 +6,10 @@
 //! drawing and input keep a core while a run goes on, and the run still uses every core
 //! while the window is idle. Elsewhere the pool has one thread fewer than the cores. Jobs wait in one queue; the jobs
 //! of the newest run go to its front, so the variant just edited runs first even while an
-//! older run's long time tests are queued. Work is grouped by the result it contributes to;
+//! older run's long time tests are queued. The optimal bound's optimisations (tens of
+//! seconds each) have a queue and a pool of their own, every thread at the lowest priority:
+//! they use the cores the window's runs leave idle and never hold up an edit's results.
+//! Work is grouped by the result it contributes to;
 //! each group (a batch) has its own cancel flag, which the engine checks inside its loops.
 //! A new run keeps the batches it still wants and cancels the rest; messages of a cancelled
 //! batch are dropped.
@@ -59,6 +62,29 @@ fn lowest_priority() {
 
 #[cfg(not(target_os = "linux"))]
 fn lowest_priority() {}
+
+/// The pool of the long background jobs: one thread per core, all at the lowest priority.
+fn long_pool() -> &'static rayon::ThreadPool {
+    static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(cores())
+            .thread_name(|i| format!("bound-worker-{i}"))
+            .start_handler(|_| lowest_priority())
+            .build()
+            .unwrap_or_else(|_| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("a worker thread")
+            })
+    })
+}
+
+/// Whether a job runs on the long jobs' pool.
+fn is_long(job: &Job) -> bool {
+    matches!(job.work, pipeline::Work::BoundPoint { .. })
+}
 
 /// The process-wide worker pool (its threads are created once).
 fn pool() -> &'static rayon::ThreadPool {
@@ -185,6 +211,8 @@ pub struct Runs {
     tx: Sender<Envelope>,
     rx: Receiver<Envelope>,
     queue: Arc<Mutex<VecDeque<Queued>>>,
+    /// The long jobs' queue (see [`long_pool`]).
+    long_queue: Arc<Mutex<VecDeque<Queued>>>,
     batches: HashMap<ResultKey, Batch>,
     next_batch: u64,
     pub progress: Option<RunProgress>,
@@ -211,6 +239,7 @@ impl Runs {
             tx,
             rx,
             queue: Arc::new(Mutex::new(VecDeque::new())),
+            long_queue: Arc::new(Mutex::new(VecDeque::new())),
             batches: HashMap::new(),
             next_batch: 0,
             progress: None,
@@ -292,8 +321,10 @@ impl Runs {
         self.needs_assembly = true;
         self.batches.clear();
         self.progress = None;
-        if let Ok(mut q) = self.queue.lock() {
-            q.clear();
+        for queue in [&self.queue, &self.long_queue] {
+            if let Ok(mut q) = queue.lock() {
+                q.clear();
+            }
         }
     }
 
@@ -403,18 +434,27 @@ impl Runs {
         }
         // The newest run's jobs go first, in plan order (the edited variant's coarse
         // Algorithm 1 points lead).
-        if let Ok(mut q) = self.queue.lock() {
-            for item in front.into_iter().rev() {
-                q.push_front(item);
+        let (long, short): (Vec<Queued>, Vec<Queued>) =
+            front.into_iter().partition(|q| is_long(&q.job));
+        let long_n = long.len();
+        for (queue, items) in [(&self.queue, short), (&self.long_queue, long)] {
+            if let Ok(mut q) = queue.lock() {
+                for item in items.into_iter().rev() {
+                    q.push_front(item);
+                }
             }
         }
-        for _ in 0..n {
-            let queue = self.queue.clone();
+        for i in 0..n {
+            let (queue, on) = if i < n - long_n {
+                (self.queue.clone(), pool())
+            } else {
+                (self.long_queue.clone(), long_pool())
+            };
             let tx = self.tx.clone();
             let ctx = self.ctx.clone();
             let roads = self.roads.clone();
             let active = self.active.clone();
-            pool().spawn(move || {
+            on.spawn(move || {
                 let Some(item) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
                     return;
                 };

@@ -230,9 +230,10 @@ pub(super) fn plan_bound(
     };
     let steps = r.steps as f64;
     out.needed.insert(plane);
-    let set = store.plane.entry(plane.hash).or_insert_with(|| {
-        PlaneSet::new(analysis::tradeoff_grid(s), project.variants.len())
-    });
+    let set = store
+        .plane
+        .entry(plane.hash)
+        .or_insert_with(|| PlaneSet::new(analysis::tradeoff_grid(s), project.variants.len()));
     let n_passive = set.c.len();
     for slot in 0..set.sums.len() {
         if set.sums[slot].is_some() {
@@ -301,7 +302,7 @@ pub(super) fn plan_bound(
         }
         out.jobs.push(job(
             bkey,
-            bound::cost_steps(r.steps, &options),
+            bound::expected_steps(r.steps, &options),
             Work::BoundPoint {
                 setup: setup.clone(),
                 road: r.road,
@@ -428,10 +429,7 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
                     Damper::Passive { c } => c,
                     Damper::SemiActive { .. } => f64::NAN,
                 };
-                *slot = set
-                    .sums
-                    .get(n_passive + i)
-                    .and_then(|s| point(c, s));
+                *slot = set.sums.get(n_passive + i).and_then(|s| point(c, s));
             }
         }
         None => complete = false,

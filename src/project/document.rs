@@ -514,7 +514,7 @@ pub struct OptimalBound {
     pub frontier_points: usize,
     /// Most iterations of the optimisation per weight.
     pub max_iterations: usize,
-    /// Stop when the cost fell by less than this fraction over the last ten iterations.
+    /// Stop when the best cost fell by less than this fraction over the last thirty iterations.
     pub tolerance: f64,
 }
 

@@ -750,7 +750,7 @@ impl Field {
                 .decimals(1),
             BoundFrontierPoints => spec("Frontier weights", "", Range::closed(BOUND_FRONTIER_POINTS.0 as f64, BOUND_FRONTIER_POINTS.1 as f64), "Weights w of w·Jc + (1−w)·Jrh evenly spaced over [0, 1], one optimisation each (0: only the comfort, balanced and road-holding bounds)").integer(),
             BoundMaxIterations => spec("Iterations", "", Range::closed(BOUND_MAX_ITERATIONS.0 as f64, BOUND_MAX_ITERATIONS.1 as f64), "Most projected-gradient iterations per weight").integer(),
-            BoundTolerance => spec("Tolerance", "", Range::closed(BOUND_TOLERANCE.0, BOUND_TOLERANCE.1), "Stop when the cost fell by less than this fraction over the last ten iterations"),
+            BoundTolerance => spec("Tolerance", "", Range::closed(BOUND_TOLERANCE.0, BOUND_TOLERANCE.1), "Stop when the best cost fell by less than this fraction over the last thirty iterations"),
             IsoDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1),
             IsoSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1),
             RoadSpeed => spec("Speed v", "m/s", Range::closed(ROAD_SPEED_M_S.0, ROAD_SPEED_M_S.1), "Vehicle speed: temporal frequency f = v·n")

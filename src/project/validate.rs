@@ -15,9 +15,8 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use super::document::{
-    BoundTest, OptimalBound,
-    BumpTest, ControlLaw, Damper, FORMAT_VERSION, IsoRoad, IsoTest, NoiseTest, Project, RoadClass,
-    Settings, SineSweep, TradeoffSweep, Variant, Vehicle,
+    BoundTest, BumpTest, ControlLaw, Damper, FORMAT_VERSION, IsoRoad, IsoTest, NoiseTest,
+    OptimalBound, Project, RoadClass, Settings, SineSweep, TradeoffSweep, Variant, Vehicle,
 };
 use super::fields::{Field, FieldPath, Range, num};
 
@@ -240,7 +239,11 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
         Field::BoundMaxIterations,
         b.max_iterations as u64,
     );
-    c.field(&format!("{p}.tolerance"), Field::BoundTolerance, b.tolerance);
+    c.field(
+        &format!("{p}.tolerance"),
+        Field::BoundTolerance,
+        b.tolerance,
+    );
     let semi_active = || {
         name_list(
             project
@@ -251,7 +254,10 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
         )
     };
     let variant = if b.variant.is_empty() {
-        let v = project.variants.iter().find(|v| v.damper.bounds().is_some());
+        let v = project
+            .variants
+            .iter()
+            .find(|v| v.damper.bounds().is_some());
         if v.is_none() {
             c.push(
                 format!("{p}.variant"),

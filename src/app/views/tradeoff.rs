@@ -92,17 +92,18 @@ pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOut
     };
     ui.horizontal(|ui| {
         ui.label("Plane:");
-        ui.selectable_value(&mut opts.time_plane, false, "frequency indexes J̃c, J̃rh (chapter)")
+        ui.selectable_value(&mut opts.time_plane, false, "frequency J̃c, J̃rh (chapter)")
             .on_hover_text("Algorithm 1 energies in the bands, against the reference");
         ui.selectable_value(
             &mut opts.time_plane,
             true,
-            format!("time indexes Jc, Jrh on the {}, with the optimal bound", plane.test),
+            "time Jc, Jrh with the optimal bound",
         )
-        .on_hover_text(
-            "Every point simulated on the bound's road and summed over its window, against \
-             the reference on the same road and window",
-        );
+        .on_hover_text(format!(
+            "Every point simulated on the {} and summed over the bound's window, against \
+                 the reference on the same road and window",
+            plane.test
+        ));
     });
     if opts.time_plane {
         time_plane(ui, cx, opts, plane)
@@ -289,14 +290,19 @@ fn time_plane(
             " Computed so far: {} of {} weights{}.",
             plane.bound.len(),
             plane.weights,
-            if plane.stale { " (stale: inputs changed)" } else { "" }
+            if plane.stale {
+                " (stale: inputs changed)"
+            } else {
+                ""
+            }
         )
     };
     ui.add(
         egui::Label::new(
             RichText::new(format!(
                 "Jc, Jrh on the {}, window {:.1}–{:.1} s, against the reference '{}' on the same \
-                 road and window; passive damping swept on \"{}\". Optimal bound: the best \
+                 road and window; passive damping swept on \"{}\" (drawn where it shares the \
+                 variants' scale; every point in the CSV). Optimal bound: the best \
                  c(t) in [{:.0}, {:.0}] N·s/m (of '{}') for w·Jc + (1 − w)·Jrh with the whole \
                  road known in advance. It is non-causal: a limit for every semi-active damper \
                  with these bounds, not a controller.{progress}",
@@ -317,11 +323,6 @@ fn time_plane(
         ui.colored_label(ui.visuals().error_fg_color, e);
     }
     let dark = ui.visuals().dark_mode;
-    let passive: Vec<(f64, f64, f64)> = plane
-        .passive
-        .iter()
-        .map(|q| (q.c, q.j_comfort, q.j_roadholding))
-        .collect();
     let variant_pts: Vec<(String, Color32, f64, f64)> = cx
         .drawn(opts)
         .filter_map(|i| {
@@ -335,6 +336,19 @@ fn time_plane(
         .bound
         .iter()
         .map(|b| [b.j_comfort, b.j_roadholding])
+        .collect();
+    // The passive sweep reaches far beyond the laws (a tenth or ten times c_nom): drawn
+    // only where it shares the scale of the variants and the bound.
+    let (x_max, y_max) = variant_pts
+        .iter()
+        .map(|v| (v.2, v.3))
+        .chain(frontier.iter().map(|f| (f[0], f[1])))
+        .fold((1.0_f64, 1.0_f64), |(x, y), (a, b)| (x.max(a), y.max(b)));
+    let passive: Vec<(f64, f64, f64)> = plane
+        .passive
+        .iter()
+        .map(|q| (q.c, q.j_comfort, q.j_roadholding))
+        .filter(|q| q.1 <= 1.5 * x_max && q.2 <= 1.5 * y_max)
         .collect();
     let ink = if dark { Color32::WHITE } else { Color32::BLACK };
     let h = (cx.size.y - 88.0).max(260.0);
