@@ -111,10 +111,135 @@ fn ride_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
     );
 }
 
-/// `bench [--quick] [--rk4]`: prints one line per figure (`--rk4`: the integrator figures
-/// only).
-pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
+/// The optimal bound on the book's random road: one forward and one backward pass, one
+/// bound (balanced weight, from c_nom) with its iterations, and the frontier of eleven
+/// weights with its plane as a run does it (on every thread).
+pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
+    use crate::analysis::bound::{self, BoundRoad, Options, Problem, Window};
+    use std::sync::atomic::AtomicU64;
+    let mut p = project.clone();
+    if quick {
+        p.settings.noise.duration_s = 20.0;
+    }
+    let s = &p.settings;
+    let road = match crate::analysis::noise_road(s) {
+        Ok(r) => BoundRoad::broadband(&r),
+        Err(e) => {
+            say!("bound road failed: {e}");
+            return;
+        }
+    };
+    let (Some(window), Some(reference)) = (
+        Window::broadband(road.steps(), s.dt_s, s.noise.skip_s),
+        model_named(&p, &s.reference),
+    ) else {
+        say!("bound: no window or reference");
+        return;
+    };
+    let Some(vehicle) = p.vehicles.first() else {
+        return;
+    };
+    let plant = crate::model::Plant::new(vehicle);
+    let (c_min, c_max) = (examples::C_MIN, examples::C_MAX);
+    let setup = bound::Setup {
+        plant: plant.clone(),
+        c_min,
+        c_max,
+        reference,
+        window,
+        options: Options {
+            max_iterations: 1000,
+            tolerance: 1e-5,
+        },
+    };
+    let Ok(sums) = bound::reference_sums(&setup, &road, cancel) else {
+        return;
+    };
+    let problem = Problem {
+        plant: &plant,
+        road: &road,
+        window,
+        c_min,
+        c_max,
+        a: 0.5 / sums.zdd,
+        b: 0.5 / sums.zdeft,
+    };
+    // Passes at an inner coefficient (the RK4 stages) and at the bounds (the tabulated
+    // steps), each the second of two (the first touches the memory).
+    let mut traj = Vec::new();
+    let n = window.last as f64;
+    for (what, c) in [
+        ("inner c", vec![examples::C_NOM; road.steps()]),
+        (
+            "c at the bounds",
+            (0..road.steps())
+                .map(|k| if (k / 50) % 2 == 0 { c_min } else { c_max })
+                .collect(),
+        ),
+    ] {
+        let mut g = vec![0.0; c.len()];
+        let (mut fwd, mut back) = (0.0, 0.0);
+        for _ in 0..2 {
+            let t = Instant::now();
+            black_box(problem.evaluate(&c, Some(&mut traj)));
+            fwd = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            problem.gradient(&c, &traj, &mut g);
+            back = t.elapsed().as_secs_f64();
+        }
+        say!(
+            "bound passes, {what:<15} forward {:.1} ns/step, adjoint {:.1} ns/step",
+            1e9 * fwd / n,
+            1e9 * back / n
+        );
+    }
+    let c = vec![examples::C_NOM; road.steps()];
+    let t = Instant::now();
+    match bound::solve(&problem, &c, setup.options, cancel, &AtomicU64::new(0)) {
+        Ok(sol) => say!(
+            "bound balanced, {:.0} s road  {:>8.2} s ({} iterations, {} evaluations, {:.0} % \
+             of the window at c_min or c_max)",
+            s.noise.duration_s,
+            t.elapsed().as_secs_f64(),
+            sol.iterations,
+            sol.evaluations,
+            100.0 * sol.at_bounds
+        ),
+        Err(e) => say!("bound failed: {e}"),
+    }
+    p.settings.optimal_bound = Some(crate::project::OptimalBound {
+        frontier_points: 11,
+        ..Default::default()
+    });
+    let t = Instant::now();
+    match runner::run_project(&p, &[Analysis::Bound], &|_| {}, cancel) {
+        Ok(r) => {
+            let it: Vec<usize> = r
+                .bound
+                .iter()
+                .flat_map(|b| &b.bound)
+                .map(|b| b.iterations)
+                .collect();
+            say!(
+                "bound frontier, 11 weights  {:>8.2} s ({} threads; iterations {}–{})",
+                t.elapsed().as_secs_f64(),
+                rayon::current_num_threads(),
+                it.iter().min().unwrap_or(&0),
+                it.iter().max().unwrap_or(&0)
+            );
+        }
+        Err(e) => say!("bound frontier failed: {e}"),
+    }
+}
+
+/// `bench [--quick] [--rk4] [--bound]`: prints one line per figure (`--rk4`: the integrator
+/// figures only; `--bound`: the optimal bound's only).
+pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool) -> i32 {
     let project = examples::default_project();
+    if bound_only {
+        bound_benches(&project, quick, &AtomicBool::new(false));
+        return 0;
+    }
     let dt = project.settings.dt_s;
     let steps = if quick { 200_000 } else { 5_000_000 };
     say!(
@@ -162,6 +287,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool) -> i32 {
         }
     }
     ride_benches(&project, quick, &cancel);
+    bound_benches(&project, quick, &cancel);
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
         if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {

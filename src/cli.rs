@@ -56,6 +56,9 @@ enum Command {
         /// Only the integrator figures (RK4 steps per second of every stepping path).
         #[arg(long)]
         rk4: bool,
+        /// Only the optimal bound's figures (passes, one bound, the frontier of 11 weights).
+        #[arg(long)]
+        bound: bool,
     },
 }
 
@@ -164,7 +167,7 @@ pub fn run(args: &[String]) -> i32 {
     match cli.command {
         Command::Run(a) => cmd_run(&a),
         Command::Check(a) => cmd_check(&a),
-        Command::Bench { quick, rk4 } => crate::bench::cmd_bench(quick, rk4),
+        Command::Bench { quick, rk4, bound } => crate::bench::cmd_bench(quick, rk4, bound),
     }
 }
 

@@ -23,7 +23,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use crate::model::Plant;
 use crate::project::BumpTest;
 use crate::road::{BroadbandRoad, bump_height};
-use crate::sim::{Model, SimError, Simulator, rk4};
+use crate::sim::{Model, SimError, Simulator};
 
 /// Seconds left out of the cost at each end of a broad-band record: the start is the
 /// transient from rest, and near the end the clairvoyant sequence would exploit that
@@ -35,6 +35,8 @@ const MEMORY: usize = 10;
 /// Iterations the stopping rule looks back over: longer than the line search's memory, since
 /// a non-monotone search may go that long without a new best cost.
 const STALL: usize = 30;
+/// Samples summed plainly before the block's sum is added compensated.
+const BLOCK: usize = 256;
 /// Sufficient-decrease constant of the Armijo condition.
 const ARMIJO: f64 = 1e-4;
 
@@ -214,31 +216,61 @@ impl Problem<'_> {
 
     /// `L` and the window's sums for sequence `c`; the states `x_0 … x_N` go into `traj`
     /// when given (for [`Problem::gradient`]).
-    pub fn evaluate(&self, c: &[f64], mut traj: Option<&mut Vec<[f64; 4]>>) -> (f64, Sums) {
-        let p = self.plant;
-        let r = self.road;
-        let n = self.active_steps();
-        let mut x = [0.0; 4];
-        if let Some(t) = traj.as_deref_mut() {
-            t.clear();
-            t.reserve(n + 1);
-            t.push(x);
+    pub fn evaluate(&self, c: &[f64], traj: Option<&mut Vec<[f64; 4]>>) -> (f64, Sums) {
+        match traj {
+            Some(t) => self.forward::<true>(c, t),
+            None => self.forward::<false>(c, &mut Vec::new()),
         }
+    }
+
+    fn lin(&self) -> Lin {
+        Lin::new(self.plant, self.road.h)
+    }
+
+    /// The forward pass, the states kept when `KEEP`, the window's squares summed in blocks
+    /// whose sums are added compensated. A step at `c_min` or `c_max` (most of them, near
+    /// the optimum) is the tabulated affine map of the same RK4 step.
+    fn forward<const KEEP: bool>(&self, c: &[f64], traj: &mut Vec<[f64; 4]>) -> (f64, Sums) {
+        let r = self.road;
+        let lin = self.lin();
+        let tables = [
+            StepTable::new(&lin, self.c_min),
+            StepTable::new(&lin, self.c_max),
+        ];
+        let n = self.active_steps().min(c.len());
+        if KEEP {
+            traj.clear();
+            traj.resize(n + 1, [0.0; 4]);
+        }
+        let mut x = [0.0; 4];
         let (mut ec, mut er) = (Sum::default(), Sum::default());
+        let (mut bc, mut br) = (0.0, 0.0);
+        let first = self.window.first;
         for k in 0..n {
             let ck = c[k];
-            x = rk4(p, r.h, &x, r.zr[k], r.mid[k], r.zr[k + 1], ck);
-            if let Some(t) = traj.as_deref_mut() {
-                t.push(x);
+            let z = [r.zr[k], r.mid[k], r.zr[k + 1]];
+            x = match tables.iter().find(|t| t.c == ck) {
+                Some(t) => t.apply(&x, &z),
+                None => lin.step(&x, &z, ck),
+            };
+            if KEEP {
+                traj[k + 1] = x;
             }
-            let j = k + 1;
-            if self.window.contains(j) {
-                let zdd = p.accelerations(&x, r.zr[j], ck).0;
-                let zdeft = x[2] - r.zr[j];
-                ec.add(zdd * zdd);
-                er.add(zdeft * zdeft);
+            // Samples before the window are not counted; after it nothing is stepped.
+            if k + 1 >= first {
+                let zdd = lin.zdd(&x, ck);
+                let zdeft = x[2] - z[2];
+                bc += zdd * zdd;
+                br += zdeft * zdeft;
+                if (k + 1).is_multiple_of(BLOCK) {
+                    ec.add(bc);
+                    er.add(br);
+                    (bc, br) = (0.0, 0.0);
+                }
             }
         }
+        ec.add(bc);
+        er.add(br);
         let sums = Sums {
             zdd: ec.value(),
             zdeft: er.value(),
@@ -249,33 +281,15 @@ impl Problem<'_> {
     /// `∂L/∂c_k` for every step, by the discrete adjoint of the RK4 step through `traj`
     /// (the states [`Problem::evaluate`] stored for the same `c`).
     pub fn gradient(&self, c: &[f64], traj: &[[f64; 4]], grad: &mut [f64]) {
-        let p = self.plant;
         let r = self.road;
-        let h = r.h;
+        let lin = self.lin();
+        let tables = [
+            StepTable::new(&lin, self.c_min),
+            StepTable::new(&lin, self.c_max),
+        ];
         let n = self.active_steps().min(traj.len().saturating_sub(1));
-        let (k_s, kt) = (p.k, p.kt);
-        let (im, iw) = (1.0 / p.m_body, 1.0 / p.m_wheel);
+        let (k_s, im) = (lin.k, lin.im);
         grad.iter_mut().for_each(|g| *g = 0.0);
-        // f(y) = [y1, (−k·(y0−y2) − c·(y1−y3))/M, y3, (k·(y0−y2) + c·(y1−y3) − kt·(y2−zr))/m]
-        let f = |y: &[f64; 4], zr: f64, c: f64| {
-            let fs = k_s * (y[0] - y[2]);
-            let fd = c * (y[1] - y[3]);
-            let ft = -kt * (y[2] - zr);
-            [y[1], (-fs - fd) * im, y[3], (fs + fd + ft) * iw]
-        };
-        // (∂f/∂y)ᵀ·v and v·∂f/∂c at y.
-        let back = |y: &[f64; 4], v: &[f64; 4], c: f64| {
-            let q = v[3] * iw - v[1] * im;
-            let pk = k_s * q;
-            let pc = c * q;
-            (
-                [pk, v[0] + pc, -pk - kt * iw * v[3], v[2] - pc],
-                (y[1] - y[3]) * q,
-            )
-        };
-        let axpy = |x: &[f64; 4], k: &[f64; 4], s: f64| -> [f64; 4] {
-            std::array::from_fn(|i| x[i] + s * k[i])
-        };
         let mut mu = [0.0; 4];
         for k in (0..n).rev() {
             let ck = c[k];
@@ -293,42 +307,199 @@ impl Problem<'_> {
                 mu[3] += ea * ck * im;
                 g -= ea * zdef_dot * im;
             }
-            let x = &traj[k];
-            let (z0, zm) = (r.zr[k], r.mid[k]);
-            let k1 = f(x, z0, ck);
-            let y2 = axpy(x, &k1, 0.5 * h);
-            let k2 = f(&y2, zm, ck);
-            let y3 = axpy(x, &k2, 0.5 * h);
-            let k3 = f(&y3, zm, ck);
-            let y4 = axpy(x, &k3, h);
-            // x_{k+1} = x + h/6·(k1 + 2k2 + 2k3 + k4), k4 = f(y4), y4 = x + h·k3, …
-            let mut xb = mu;
-            let kb4: [f64; 4] = mu.map(|v| v * h / 6.0);
-            let mut kb3: [f64; 4] = mu.map(|v| v * h / 3.0);
-            let mut kb2 = kb3;
-            let mut kb1 = kb4;
-            let (yb4, g4) = back(&y4, &kb4, ck);
-            for i in 0..4 {
-                xb[i] += yb4[i];
-                kb3[i] += h * yb4[i];
-            }
-            let (yb3, g3) = back(&y3, &kb3, ck);
-            for i in 0..4 {
-                xb[i] += yb3[i];
-                kb2[i] += 0.5 * h * yb3[i];
-            }
-            let (yb2, g2) = back(&y2, &kb2, ck);
-            for i in 0..4 {
-                xb[i] += yb2[i];
-                kb1[i] += 0.5 * h * yb2[i];
-            }
-            let (yb1, g1) = back(x, &kb1, ck);
-            for i in 0..4 {
-                xb[i] += yb1[i];
-            }
-            grad[k] = g + g1 + g2 + g3 + g4;
+            let z = [r.zr[k], r.mid[k], r.zr[k + 1]];
+            let (xb, gs) = match tables.iter().find(|t| t.c == ck) {
+                Some(t) => t.back(&traj[k], &z, &mu),
+                None => lin.back(&traj[k], &z, ck, &mu),
+            };
+            grad[k] = g + gs;
             mu = xb;
         }
+    }
+}
+
+/// The linear quarter car's right-hand side and its RK4 step, `x = [z, ż, zt, żt]`:
+/// `f(y) = [y1, (−k·(y0−y2) − c·(y1−y3))/M, y3, (k·(y0−y2) + c·(y1−y3) − kt·(y2−zr))/m]`.
+#[derive(Clone, Copy, Debug)]
+struct Lin {
+    h: f64,
+    k: f64,
+    kt: f64,
+    im: f64,
+    iw: f64,
+}
+
+impl Lin {
+    fn new(p: &Plant, h: f64) -> Lin {
+        Lin {
+            h,
+            k: p.k,
+            kt: p.kt,
+            im: 1.0 / p.m_body,
+            iw: 1.0 / p.m_wheel,
+        }
+    }
+
+    #[inline(always)]
+    fn f(&self, y: &[f64; 4], zr: f64, c: f64) -> [f64; 4] {
+        let fs = self.k * (y[0] - y[2]);
+        let fd = c * (y[1] - y[3]);
+        let ft = -self.kt * (y[2] - zr);
+        [y[1], (-fs - fd) * self.im, y[3], (fs + fd + ft) * self.iw]
+    }
+
+    /// `∂f/∂c` at `y` (the road term does not depend on `c`).
+    #[inline(always)]
+    fn f_c(&self, y: &[f64; 4]) -> [f64; 4] {
+        let v = y[1] - y[3];
+        [0.0, -v * self.im, 0.0, v * self.iw]
+    }
+
+    /// Chassis acceleration `z̈` at `y` with coefficient `c`.
+    #[inline(always)]
+    fn zdd(&self, y: &[f64; 4], c: f64) -> f64 {
+        (-self.k * (y[0] - y[2]) - c * (y[1] - y[3])) * self.im
+    }
+
+    /// The stage states `y2, y3, y4` and slopes `k1 … k4` of the step.
+    #[inline(always)]
+    fn stages(&self, x: &[f64; 4], z: &[f64; 3], c: f64) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+        let h = self.h;
+        let k1 = self.f(x, z[0], c);
+        let y2 = std::array::from_fn(|i| x[i] + 0.5 * h * k1[i]);
+        let k2 = self.f(&y2, z[1], c);
+        let y3 = std::array::from_fn(|i| x[i] + 0.5 * h * k2[i]);
+        let k3 = self.f(&y3, z[1], c);
+        let y4 = std::array::from_fn(|i| x[i] + h * k3[i]);
+        let k4 = self.f(&y4, z[2], c);
+        ([*x, y2, y3, y4], [k1, k2, k3, k4])
+    }
+
+    /// One RK4 step from `x` with the road `z = [zr0, zr_mid, zr1]` and coefficient `c`.
+    #[inline(always)]
+    fn step(&self, x: &[f64; 4], z: &[f64; 3], c: f64) -> [f64; 4] {
+        let (_, [k1, k2, k3, k4]) = self.stages(x, z, c);
+        std::array::from_fn(|i| x[i] + self.h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    }
+
+    /// The step and its derivative with respect to `c` (forward mode through the stages).
+    fn step_dc(&self, x: &[f64; 4], z: &[f64; 3], c: f64) -> ([f64; 4], [f64; 4]) {
+        let h = self.h;
+        let (y, k) = self.stages(x, z, c);
+        // d(k_i)/dc = ∂f/∂c(y_i) + ∂f/∂y·d(y_i)/dc, with ∂f/∂y·v = f(v, 0, c).
+        let dk1 = self.f_c(&y[0]);
+        let dy2: [f64; 4] = std::array::from_fn(|i| 0.5 * h * dk1[i]);
+        let dk2 = add(self.f_c(&y[1]), self.f(&dy2, 0.0, c));
+        let dy3: [f64; 4] = std::array::from_fn(|i| 0.5 * h * dk2[i]);
+        let dk3 = add(self.f_c(&y[2]), self.f(&dy3, 0.0, c));
+        let dy4: [f64; 4] = std::array::from_fn(|i| h * dk3[i]);
+        let dk4 = add(self.f_c(&y[3]), self.f(&dy4, 0.0, c));
+        let x1 = std::array::from_fn(|i| {
+            x[i] + h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i])
+        });
+        let dx1 =
+            std::array::from_fn(|i| h / 6.0 * (dk1[i] + 2.0 * dk2[i] + 2.0 * dk3[i] + dk4[i]));
+        (x1, dx1)
+    }
+
+    /// Back through one step: `(∂x_{k+1}/∂x_k)ᵀ·μ` and `μ·∂x_{k+1}/∂c_k`.
+    fn back(&self, x: &[f64; 4], z: &[f64; 3], c: f64, mu: &[f64; 4]) -> ([f64; 4], f64) {
+        let h = self.h;
+        let (y, _) = self.stages(x, z, c);
+        // (∂f/∂y)ᵀ·v and v·∂f/∂c at y.
+        let back = |y: &[f64; 4], v: &[f64; 4]| {
+            let q = v[3] * self.iw - v[1] * self.im;
+            let pk = self.k * q;
+            let pc = c * q;
+            (
+                [pk, v[0] + pc, -pk - self.kt * self.iw * v[3], v[2] - pc],
+                (y[1] - y[3]) * q,
+            )
+        };
+        // x_{k+1} = x + h/6·(k1 + 2k2 + 2k3 + k4), k_i = f(y_i), y4 = x + h·k3, …
+        let mut xb = *mu;
+        let kb4: [f64; 4] = mu.map(|v| v * h / 6.0);
+        let mut kb3: [f64; 4] = mu.map(|v| v * h / 3.0);
+        let mut kb2 = kb3;
+        let mut kb1 = kb4;
+        let (yb4, g4) = back(&y[3], &kb4);
+        for i in 0..4 {
+            xb[i] += yb4[i];
+            kb3[i] += h * yb4[i];
+        }
+        let (yb3, g3) = back(&y[2], &kb3);
+        for i in 0..4 {
+            xb[i] += yb3[i];
+            kb2[i] += 0.5 * h * yb3[i];
+        }
+        let (yb2, g2) = back(&y[1], &kb2);
+        for i in 0..4 {
+            xb[i] += yb2[i];
+            kb1[i] += 0.5 * h * yb2[i];
+        }
+        let (yb1, g1) = back(&y[0], &kb1);
+        for i in 0..4 {
+            xb[i] += yb1[i];
+        }
+        (xb, g1 + g2 + g3 + g4)
+    }
+}
+
+fn add(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+
+/// The RK4 step at one coefficient as the affine map it is, with its derivative in `c`:
+/// `x' = P·x + Q·z`, `∂x'/∂c = P′·x + Q′·z` (`z = [zr0, zr_mid, zr1]`), built by stepping
+/// unit vectors, so it is the same step evaluated with fewer and shorter dependency chains.
+#[derive(Clone, Debug)]
+struct StepTable {
+    c: f64,
+    /// Columns of `P`, then of `Q`.
+    cols: [[f64; 4]; 7],
+    /// Columns of `P′`, then of `Q′`.
+    dcols: [[f64; 4]; 7],
+}
+
+impl StepTable {
+    fn new(lin: &Lin, c: f64) -> StepTable {
+        let mut cols = [[0.0; 4]; 7];
+        let mut dcols = [[0.0; 4]; 7];
+        for j in 0..7 {
+            let mut x = [0.0; 4];
+            let mut z = [0.0; 3];
+            if j < 4 {
+                x[j] = 1.0;
+            } else {
+                z[j - 4] = 1.0;
+            }
+            (cols[j], dcols[j]) = lin.step_dc(&x, &z, c);
+        }
+        StepTable { c, cols, dcols }
+    }
+
+    #[inline(always)]
+    fn combine(cols: &[[f64; 4]; 7], x: &[f64; 4], z: &[f64; 3]) -> [f64; 4] {
+        std::array::from_fn(|i| {
+            (cols[0][i] * x[0] + cols[1][i] * x[1])
+                + (cols[2][i] * x[2] + cols[3][i] * x[3])
+                + (cols[4][i] * z[0] + cols[5][i] * z[1] + cols[6][i] * z[2])
+        })
+    }
+
+    #[inline(always)]
+    fn apply(&self, x: &[f64; 4], z: &[f64; 3]) -> [f64; 4] {
+        Self::combine(&self.cols, x, z)
+    }
+
+    /// `(Pᵀ·μ, μ·(P′·x + Q′·z))`.
+    #[inline(always)]
+    fn back(&self, x: &[f64; 4], z: &[f64; 3], mu: &[f64; 4]) -> ([f64; 4], f64) {
+        let dot =
+            |a: &[f64; 4], b: &[f64; 4]| (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]);
+        let xb = std::array::from_fn(|j| dot(&self.cols[j], mu));
+        let dx = Self::combine(&self.dcols, x, z);
+        (xb, dot(&dx, mu))
     }
 }
 
