@@ -1,7 +1,9 @@
 //! Semi-active control laws (methods.md §3), resolved to the numbers the inner loop needs.
 
+use crate::lq::{clipped_coefficient, gain_text, lq_gain};
 use crate::model::{Plant, acceleration_crossover_hz};
-use crate::project::ControlLaw;
+use crate::project::fields::num;
+use crate::project::{ControlLaw, LqWeights};
 
 /// Below this suspension velocity (m/s) the division-based laws (SH-LA, PDD) fall back to
 /// `c_min`: the ratio is meaningless when `żdef` is at rounding level.
@@ -21,9 +23,46 @@ pub struct Measurement {
     pub zdef: f64,
     /// Suspension deflection rate `żdef`.
     pub zdef_dot: f64,
+    /// Tire deflection `zdeft = zt − zr`.
+    pub zdeft: f64,
     /// Chassis acceleration `z̈` as an accelerometer reads it (with the coefficient applied
     /// until this instant).
     pub z_ddot: f64,
+}
+
+/// The parameters of a law as the command line's `check` lists them: the document's
+/// (`doc`) and the resolved ones (`law`); `None` for a law without parameters.
+pub fn parameters_text(doc: &ControlLaw, law: &Law) -> Option<String> {
+    match (doc, law) {
+        (ControlLaw::SkyhookLa { c_sky, .. }, Law::SkyhookLa { alpha, c_sky: cs }) => {
+            Some(format!(
+                "α = {}, c_sky = {} N·s/m{}",
+                num(*alpha),
+                num(*cs),
+                if c_sky.is_none() { " (c_max)" } else { "" }
+            ))
+        }
+        (ControlLaw::Hybrid { .. }, Law::Hybrid { beta }) => Some(format!("β = {}", num(*beta))),
+        (ControlLaw::ShAdd { f_cross_hz }, Law::ShAdd { alpha }) => Some(format!(
+            "f_cross = {} Hz{}",
+            num(alpha / std::f64::consts::TAU),
+            if f_cross_hz.is_none() {
+                " (automatic)"
+            } else {
+                ""
+            }
+        )),
+        (ControlLaw::Pdd, Law::Pdd { k }) => Some(format!("k = {} N/m", num(*k))),
+        (ControlLaw::Lq { q_a, q_d, q_t, r }, Law::Lq { k }) => Some(format!(
+            "q_a = {}, q_d = {}, q_t = {}, r = {}; {}",
+            num(*q_a),
+            num(*q_d),
+            num(*q_t),
+            num(*r),
+            gain_text(k)
+        )),
+        _ => None,
+    }
 }
 
 /// A control law with every parameter resolved.
@@ -47,12 +86,18 @@ pub enum Law {
     Pdd {
         k: f64,
     },
+    /// Clipped-optimal LQ: the gain `K` of `u* = −K·[zdef, ż, zdeft, żt]`
+    /// (N/m, N·s/m, N/m, N·s/m).
+    Lq {
+        k: [f64; 4],
+    },
 }
 
 impl Law {
-    /// Resolve the document's law for a damper on `[c_min, c_max]` fitted to `plant`.
-    pub fn resolve(law: &ControlLaw, plant: &Plant, c_min: f64, c_max: f64) -> Law {
-        match *law {
+    /// Resolve the document's law for a damper on `[c_min, c_max]` fitted to `plant`. Fails
+    /// when the LQ law's Riccati equation has no usable solution for `plant`.
+    pub fn resolve(law: &ControlLaw, plant: &Plant, c_min: f64, c_max: f64) -> Result<Law, String> {
+        Ok(match *law {
             ControlLaw::Skyhook => Law::Skyhook,
             ControlLaw::SkyhookLa { alpha, c_sky } => Law::SkyhookLa {
                 alpha,
@@ -74,7 +119,10 @@ impl Law {
                 }
             }
             ControlLaw::Pdd => Law::Pdd { k: plant.k },
-        }
+            ControlLaw::Lq { q_a, q_d, q_t, r } => Law::Lq {
+                k: lq_gain(plant, &LqWeights { q_a, q_d, q_t, r })?,
+            },
+        })
     }
 
     /// Whether `decide` reads the chassis acceleration.
@@ -102,7 +150,7 @@ impl Law {
                 }
                 Some(v)
             }
-            Law::SkyhookLa { .. } | Law::Pdd { .. } => None,
+            Law::SkyhookLa { .. } | Law::Pdd { .. } | Law::Lq { .. } => None,
         }
     }
 
@@ -142,6 +190,13 @@ impl Law {
                     c_min
                 }
             }
+            Law::Lq { k } => clipped_coefficient(
+                &k,
+                &[m.zdef, m.z_dot, m.zdeft, m.zt_dot],
+                m.zdef_dot,
+                c_min,
+                c_max,
+            ),
         }
     }
 }

@@ -13,6 +13,7 @@ mod console;
 pub mod control;
 pub mod fsutil;
 pub mod iso8608;
+pub mod lq;
 pub mod model;
 pub mod outdir;
 pub mod output;

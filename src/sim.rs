@@ -92,7 +92,8 @@ pub struct Model {
 }
 
 impl Model {
-    /// Resolve `variant` of `project`. Fails only when the variant names a missing vehicle.
+    /// Resolve `variant` of `project`. Fails when the variant names a missing vehicle or its
+    /// LQ law has no Riccati solution for the vehicle.
     pub fn new(project: &Project, variant: &Variant) -> Result<Model, String> {
         let vehicle = project.vehicle(&variant.vehicle).ok_or_else(|| {
             format!(
@@ -112,7 +113,14 @@ impl Model {
             } => DamperModel::SemiActive {
                 c_min: *c_min,
                 c_max: *c_max,
-                law: Law::resolve(law, &plant, *c_min, *c_max),
+                law: Law::resolve(law, &plant, *c_min, *c_max).map_err(|e| {
+                    format!(
+                        "variant '{}': {} on vehicle '{}': {e}",
+                        variant.name,
+                        law.label(),
+                        variant.vehicle
+                    )
+                })?,
                 actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
                 controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
             },
@@ -611,6 +619,7 @@ impl<'a> Simulator<'a> {
                 zt_dot: self.x[3],
                 zdef: self.x[0] - self.x[2],
                 zdef_dot: self.x[1] - self.x[3],
+                zdeft: self.x[2] - zr0,
                 z_ddot,
             };
             let c_ref = law.decide(&m, c_min, c_max);

@@ -423,6 +423,10 @@ fn vehicle_paths(pre: &str) -> Vec<String> {
     .collect()
 }
 
+/// The clipped-optimal LQ law in one line.
+pub const LQ_DEFINITION: &str = "Clipped-optimal LQ: u* = -K·[zdef, z', zdeft, zt'] minimises \
+    ∫(q_a·z''² + q_d·zdef² + q_t·zdeft² + r·u²)dt; c = clamp(u*/zdef') when positive, else c_min";
+
 fn law_tooltip(law: &ControlLaw) -> &'static str {
     match law {
         ControlLaw::Skyhook => "c_max if z'·zdef' > 0, else c_min",
@@ -434,6 +438,7 @@ fn law_tooltip(law: &ControlLaw) -> &'static str {
         ControlLaw::Add => "Acceleration driven damper: c_max if z''·zdef' > 0, else c_min",
         ControlLaw::ShAdd { .. } => "Skyhook below the cross-over frequency, ADD above it",
         ControlLaw::Pdd => "Power driven damper: clamp(-k·zdef/zdef')",
+        ControlLaw::Lq { .. } => LQ_DEFINITION,
     }
 }
 

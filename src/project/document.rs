@@ -135,6 +135,77 @@ pub enum ControlLaw {
     },
     /// Power driven damper: `clamp(-k·zdef/żdef)`.
     Pdd,
+    /// Clipped-optimal LQ (ride.md §4): the force `u* = −K·x` of the LQ problem with cost
+    /// `∫(q_a·z̈² + q_d·zdef² + q_t·zdeft² + r·u²)dt`, applied as `c = u*/żdef` clamped to
+    /// `[c_min, c_max]` when positive, else `c_min`.
+    Lq {
+        /// Weight of the chassis acceleration `z̈²` (SI units throughout the cost).
+        q_a: f64,
+        /// Weight of the suspension deflection `zdef²` (> 0: without it the problem is
+        /// degenerate).
+        q_d: f64,
+        /// Weight of the tire deflection `zdeft²`.
+        q_t: f64,
+        /// Weight of the damper force `u²`.
+        r: f64,
+    },
+}
+
+/// The four weights of the clipped-optimal LQ law (`ControlLaw::Lq`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqWeights {
+    pub q_a: f64,
+    pub q_d: f64,
+    pub q_t: f64,
+    pub r: f64,
+}
+
+impl LqWeights {
+    /// Comfort: no tire-deflection weight.
+    pub const COMFORT: LqWeights = LqWeights {
+        q_a: 1.0,
+        q_d: 1e4,
+        q_t: 0.0,
+        r: 0.0,
+    };
+    /// Balanced (the weights a new LQ variant gets).
+    pub const BALANCED: LqWeights = LqWeights {
+        q_a: 1.0,
+        q_d: 1e4,
+        q_t: 1e6,
+        r: 0.0,
+    };
+    /// Road holding: a heavy tire-deflection weight.
+    pub const ROAD_HOLDING: LqWeights = LqWeights {
+        q_a: 1.0,
+        q_d: 1e4,
+        q_t: 1e7,
+        r: 0.0,
+    };
+    /// The named presets, in the order the editor lists them.
+    pub const PRESETS: [(&'static str, LqWeights); 3] = [
+        ("comfort", LqWeights::COMFORT),
+        ("balanced", LqWeights::BALANCED),
+        ("road holding", LqWeights::ROAD_HOLDING),
+    ];
+
+    /// The LQ control law with these weights.
+    pub const fn law(self) -> ControlLaw {
+        ControlLaw::Lq {
+            q_a: self.q_a,
+            q_d: self.q_d,
+            q_t: self.q_t,
+            r: self.r,
+        }
+    }
+
+    /// The name of the preset these weights are, if any.
+    pub fn preset_name(&self) -> Option<&'static str> {
+        LqWeights::PRESETS
+            .iter()
+            .find(|(_, w)| w == self)
+            .map(|(n, _)| *n)
+    }
 }
 
 /// Which Algorithm 1 estimator feeds the plots and the frequency indexes (methods.md §5).
@@ -594,8 +665,8 @@ impl Damper {
 
 impl ControlLaw {
     /// Every law, with the default parameters a new variant gets (α = 0.5, β = 0.5,
-    /// automatic SH-ADD cross-over, c_sky = c_max).
-    pub const ALL: [ControlLaw; 7] = [
+    /// automatic SH-ADD cross-over, c_sky = c_max, the balanced LQ weights).
+    pub const ALL: [ControlLaw; 8] = [
         ControlLaw::Skyhook,
         ControlLaw::SkyhookLa {
             alpha: 0.5,
@@ -606,9 +677,10 @@ impl ControlLaw {
         ControlLaw::Add,
         ControlLaw::ShAdd { f_cross_hz: None },
         ControlLaw::Pdd,
+        LqWeights::BALANCED.law(),
     ];
 
-    pub const ALL_IDS: [&'static str; 7] = [
+    pub const ALL_IDS: [&'static str; 8] = [
         "skyhook",
         "skyhook-la",
         "groundhook",
@@ -616,6 +688,7 @@ impl ControlLaw {
         "add",
         "sh-add",
         "pdd",
+        "lq",
     ];
 
     pub fn id(&self) -> &'static str {
@@ -627,6 +700,7 @@ impl ControlLaw {
             ControlLaw::Add => "add",
             ControlLaw::ShAdd { .. } => "sh-add",
             ControlLaw::Pdd => "pdd",
+            ControlLaw::Lq { .. } => "lq",
         }
     }
 
@@ -639,6 +713,15 @@ impl ControlLaw {
             ControlLaw::Add => "ADD (acceleration driven)",
             ControlLaw::ShAdd { .. } => "Mixed SH-ADD",
             ControlLaw::Pdd => "PDD (power driven)",
+            ControlLaw::Lq { .. } => "LQ (clipped optimal)",
+        }
+    }
+
+    /// The weights of an LQ law.
+    pub fn lq_weights(&self) -> Option<LqWeights> {
+        match *self {
+            ControlLaw::Lq { q_a, q_d, q_t, r } => Some(LqWeights { q_a, q_d, q_t, r }),
+            _ => None,
         }
     }
 }

@@ -48,6 +48,10 @@ pub enum Field {
     CSky,
     Beta,
     FCrossHz,
+    LqQa,
+    LqQd,
+    LqQt,
+    LqR,
     DtS,
     ComfortBandHz,
     RoadholdingBandHz,
@@ -210,6 +214,34 @@ impl FieldPath {
                         },
                         FCrossHz,
                     ) => *f_cross_hz = Some(v),
+                    (
+                        D::SemiActive {
+                            law: L::Lq { q_a, .. },
+                            ..
+                        },
+                        LqQa,
+                    ) => *q_a = v,
+                    (
+                        D::SemiActive {
+                            law: L::Lq { q_d, .. },
+                            ..
+                        },
+                        LqQd,
+                    ) => *q_d = v,
+                    (
+                        D::SemiActive {
+                            law: L::Lq { q_t, .. },
+                            ..
+                        },
+                        LqQt,
+                    ) => *q_t = v,
+                    (
+                        D::SemiActive {
+                            law: L::Lq { r, .. },
+                            ..
+                        },
+                        LqR,
+                    ) => *r = v,
                     _ => return false,
                 }
             }
@@ -533,7 +565,7 @@ impl FieldSpec {
 }
 
 impl Field {
-    pub const ALL: [Field; 49] = [
+    pub const ALL: [Field; 53] = [
         Field::MBody,
         Field::MWheel,
         Field::KSpring,
@@ -550,6 +582,10 @@ impl Field {
         Field::CSky,
         Field::Beta,
         Field::FCrossHz,
+        Field::LqQa,
+        Field::LqQd,
+        Field::LqQt,
+        Field::LqR,
         Field::DtS,
         Field::ComfortBandHz,
         Field::RoadholdingBandHz,
@@ -589,9 +625,8 @@ impl Field {
         use Field::*;
         match self {
             MBody | MWheel | KSpring | KTire | StrokeMin | StrokeMax | EndStop => Kind::Vehicle,
-            C | CMin | CMax | ActuatorHz | ControllerRateHz | Alpha | CSky | Beta | FCrossHz => {
-                Kind::Variant
-            }
+            C | CMin | CMax | ActuatorHz | ControllerRateHz | Alpha | CSky | Beta | FCrossHz
+            | LqQa | LqQd | LqQt | LqR => Kind::Variant,
             IsoDuration | IsoSkip => Kind::IsoTest,
             RoadSpeed | RoadNMin | RoadNMax | RoadGdN0 | RoadWaviness | RoadSeed => Kind::Road,
             _ => Kind::Settings,
@@ -618,6 +653,10 @@ impl Field {
             CSky => "damper.law.c_sky",
             Beta => "damper.law.beta",
             FCrossHz => "damper.law.f_cross_hz",
+            LqQa => "damper.law.q_a",
+            LqQd => "damper.law.q_d",
+            LqQt => "damper.law.q_t",
+            LqR => "damper.law.r",
             DtS => "dt_s",
             ComfortBandHz => "comfort_band_hz",
             RoadholdingBandHz => "roadholding_band_hz",
@@ -694,6 +733,15 @@ impl Field {
             FCrossHz => spec("Cross-over", "Hz", Range::positive(), "Switching frequency α/2π; off: where the c_min and c_max acceleration responses cross")
                 .decimals(2)
                 .note(" when set (use None for the automatic cross-over)"),
+            LqQa => spec("q_a", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the chassis acceleration z''²")
+                .decimals(3),
+            LqQd => spec("q_d", "", Range::open_closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the suspension deflection zdef²")
+                .decimals(1)
+                .note(" (the LQ problem is degenerate without a zdef weight)"),
+            LqQt => spec("q_t", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the tire deflection zdeft²")
+                .decimals(1),
+            LqR => spec("r", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the damper force u²")
+                .decimals(9),
             DtS => spec("Time step dt", "s", Range::closed(DT_S.0, DT_S.1), "Fixed RK4 step; must resolve wheel hop and controller switching")
                 .shown("ms", 1e3)
                 .decimals(4),

@@ -38,6 +38,8 @@ pub const MAX_STROKE_M: f64 = 10.0;
 pub const MAX_END_STOP_N_PER_M: f64 = 1e12;
 pub const MAX_DAMPING_NS_PER_M: f64 = 1e7;
 pub const DT_S: (f64, f64) = (1e-7, 0.1);
+/// Largest weight of the LQ cost (each of `q_a`, `q_d`, `q_t`, `r`).
+pub const MAX_LQ_WEIGHT: f64 = 1e12;
 /// Smallest road amplitude (sine amplitude, road RMS, bump height): below a micrometre the
 /// responses reach subnormal magnitudes (slow, and no longer meaningful).
 pub const MIN_AMPLITUDE_M: f64 = 1e-6;

@@ -446,12 +446,57 @@ fn check_variant(
                         c.field(&format!("{pl}.f_cross_hz"), Field::FCrossHz, f);
                     }
                 }
+                ControlLaw::Lq { q_a, q_d, q_t, r } => {
+                    check_lq(c, &pl, var, vehicle, [*q_a, *q_d, *q_t, *r]);
+                }
                 ControlLaw::Skyhook
                 | ControlLaw::Groundhook
                 | ControlLaw::Add
                 | ControlLaw::Pdd => {}
             }
         }
+    }
+}
+
+/// The LQ weights one by one, the input weight `R = q_a/M² + r > 0`, then the Riccati
+/// equation itself on the variant's vehicle (reported at `…damper.law`).
+fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>, w: [f64; 4]) {
+    let [q_a, q_d, q_t, r] = w;
+    let a_ok = c.field(&format!("{pl}.q_a"), Field::LqQa, q_a);
+    let d_ok = c.field(&format!("{pl}.q_d"), Field::LqQd, q_d);
+    let t_ok = c.field(&format!("{pl}.q_t"), Field::LqQt, q_t);
+    let r_path = format!("{pl}.r");
+    let r_ok = c.field(&r_path, Field::LqR, r);
+    let Some(v) = vehicle.filter(|v| vehicle_ok(v)) else {
+        return;
+    };
+    if !(a_ok && d_ok && t_ok && r_ok) {
+        return;
+    }
+    if !(q_a / (v.m_body_kg * v.m_body_kg) + r > 0.0) {
+        c.push_related(
+            r_path,
+            &format!("{pl}.q_a"),
+            format!(
+                "the LQ input weight R = q_a/M² + r must be > 0 (q_a and r cannot both be \
+                 0), got q_a = {q_a:?}, r = {r:?}"
+            ),
+        );
+        return;
+    }
+    let weights = super::LqWeights { q_a, q_d, q_t, r };
+    if let Err(e) = crate::lq::lq_gain(&crate::model::Plant::new(v), &weights) {
+        let mut issue = ValidationIssue::new(
+            pl,
+            format!("variant \"{}\" on vehicle \"{}\": {e}", var.name, v.name),
+        );
+        // A weight typed in the editor that makes the equation unsolvable is refused there.
+        issue.related.extend(
+            ["q_a", "q_d", "q_t", "r"]
+                .iter()
+                .filter_map(|f| FieldPath::parse(&format!("{pl}.{f}"))),
+        );
+        c.issues.push(issue);
     }
 }
 
