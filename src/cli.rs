@@ -425,6 +425,13 @@ fn cmd_check(a: &CheckArgs) -> i32 {
             grid.len(),
             steps
         );
+        if let (Some(v), crate::sim::DamperModel::SemiActive { law, .. }) =
+            (project.variant(&m.name), &m.damper)
+            && let crate::project::Damper::SemiActive { law: doc, .. } = &v.damper
+            && let Some(text) = crate::control::parameters_text(doc, law)
+        {
+            say!("    {} parameters: {text}", doc.id());
+        }
     }
     say!(
         "  run would do: Algorithm 1 ({} points {:.3}–{:.3} Hz, A = {} m, {} periods), \
