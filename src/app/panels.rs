@@ -5,10 +5,10 @@ use egui::{Color32, RichText, Ui};
 
 use super::commands::{Command, Edit, Selection};
 use super::widgets::{int_row, issue_rows, leftover_issues, name_field, num_row, opt_row};
-use crate::project::fields::{Field, FieldPath, Owner, RoadAt};
+use crate::project::fields::{Field, FieldPath, Owner, RoadAt, num};
 use crate::project::{
-    ComfortWeighting, ControlLaw, Damper, Estimator, Integrand, IsoRoad, IsoTest, Preset, Project,
-    RoadClass, ValidationIssue,
+    ComfortWeighting, ControlLaw, Damper, Estimator, Integrand, IsoRoad, IsoTest, LqWeights,
+    Preset, Project, RoadClass, ValidationIssue,
 };
 
 /// The ISO 8608 convention the road fields use, said wherever a level is shown.
@@ -466,6 +466,12 @@ fn variant_editor(
         "damper.law.c_sky",
         "damper.law.beta",
         "damper.law.f_cross_hz",
+        "damper.law.q_a",
+        "damper.law.q_d",
+        "damper.law.q_t",
+        "damper.law.r",
+        // The Riccati solver's message: the gain row shows it.
+        "damper.law",
     ]
     .iter()
     .map(|f| format!("{pre}.{f}"))
@@ -551,6 +557,31 @@ fn variant_editor(
                     ControlLaw::ShAdd { f_cross_hz } => {
                         ch |= opt_row(ui, issues, FieldPath::variant(i, Field::FCrossHz), 2.1, f_cross_hz);
                     }
+                    ControlLaw::Lq { q_a, q_d, q_t, r } => {
+                        let shown = LqWeights { q_a: *q_a, q_d: *q_d, q_t: *q_t, r: *r };
+                        let current = shown.preset_name().unwrap_or("custom");
+                        let l = ui.label("LQ preset").on_hover_text("Set the four LQ weights at once");
+                        egui::ComboBox::from_id_salt("variant-lq-preset")
+                            .selected_text(current)
+                            .show_ui(ui, |ui| {
+                                for (name, w) in LqWeights::PRESETS {
+                                    let selected = name == current;
+                                    let tip = format!("q_a = {}, q_d = {}, q_t = {}, r = {}", num(w.q_a), num(w.q_d), num(w.q_t), num(w.r));
+                                    if ui.selectable_label(selected, name).on_hover_text(tip).clicked() && !selected {
+                                        (*q_a, *q_d, *q_t, *r) = (w.q_a, w.q_d, w.q_t, w.r);
+                                        ch = true;
+                                    }
+                                }
+                            })
+                            .response
+                            .labelled_by(l.id);
+                        ui.end_row();
+                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqQa), q_a);
+                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqQd), q_d);
+                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqQt), q_t);
+                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqR), r);
+                        lq_gain_row(ui, p, v0);
+                    }
                     _ => {}
                 }
             }
@@ -560,6 +591,39 @@ fn variant_editor(
         }
     });
     leftover_issues(ui, issues, &pre, &paths);
+}
+
+/// The LQ gain of the variant's committed weights on its vehicle, computed by the engine
+/// (one Riccati solve, about 30 µs), or the solver's message.
+fn lq_gain_row(ui: &mut Ui, p: &Project, v: &crate::project::Variant) {
+    ui.label("LQ gain K").on_hover_text(LQ_DEFINITION);
+    let weights = match &v.damper {
+        Damper::SemiActive { law, .. } => law.lq_weights(),
+        Damper::Passive { .. } => None,
+    };
+    let gain = match (weights, p.vehicle(&v.vehicle)) {
+        (Some(w), Some(veh)) => crate::lq::lq_gain(&crate::model::Plant::new(veh), &w),
+        (Some(_), None) => Err(format!("vehicle '{}' is not in the project", v.vehicle)),
+        (None, _) => Err("not an LQ law".into()),
+    };
+    match gain {
+        Ok(k) => {
+            ui.label(crate::lq::gain_text(&k)).on_hover_text(
+                "u* = -(K1·zdef + K2·z' + K3·zdeft + K4·zt'), for this variant's vehicle",
+            );
+        }
+        Err(e) => {
+            ui.add(
+                egui::Label::new(
+                    RichText::new(format!("no gain: {e}"))
+                        .color(super::widgets::error_color(ui))
+                        .small(),
+                )
+                .wrap(),
+            );
+        }
+    }
+    ui.end_row();
 }
 
 fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &mut Vec<Command>) {
