@@ -213,7 +213,8 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
 fn not_stabilizing(why: &str) -> String {
     format!(
         "the Riccati equation has no stabilizing solution: {why} (the plant is not \
-         stabilizable or the weights do not observe every mode; q_d must be > 0)"
+         stabilizable or the weights do not observe every mode: q_d must be > 0 and not \
+         negligible against the other weights)"
     )
 }
 

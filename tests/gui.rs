@@ -1779,3 +1779,68 @@ fn a_refused_value_does_not_move_to_the_next_iso_test_when_one_is_removed() {
         "the removed test's refused value moved to the next"
     );
 }
+
+fn law_of(p: &Project, i: usize) -> project::ControlLaw {
+    match &p.variants[i].damper {
+        Damper::SemiActive { law, .. } => law.clone(),
+        Damper::Passive { .. } => panic!("semi-active variant expected"),
+    }
+}
+
+#[test]
+fn the_lq_editor_shows_the_weights_the_presets_and_the_resolved_gain() {
+    use suspension_workbench::project::LqWeights;
+    let mut h = coarse_harness(false);
+    let i = select_variant(&mut h, "skyhook");
+    // Choose the law in the variant editor: a new LQ law has the balanced weights.
+    click_in_view(&mut h, "Control law");
+    h.get_by_label("LQ (clipped optimal)").click();
+    h.step();
+    h.step();
+    assert_eq!(law_of(h.state().project(), i), LqWeights::BALANCED.law());
+    for label in ["q_a", "q_d", "q_t", "r", "LQ preset", "LQ gain K"] {
+        assert!(
+            h.query_by_label(label).is_some(),
+            "no '{label}' in the LQ editor"
+        );
+    }
+    // The gain the engine resolves for the variant's vehicle (the motorcycle).
+    let gain = "K1 = 0 N/m, K2 = -1566.3 N·s/m, K3 = 34006 N/m, K4 = 1043.3 N·s/m";
+    assert!(
+        h.query_by_label_contains(gain).is_some(),
+        "balanced gain not shown"
+    );
+    // The preset selector sets the four weights in one edit (past the window in which
+    // consecutive edits of one damper merge into one undo step).
+    std::thread::sleep(Duration::from_millis(1600));
+    click_in_view(&mut h, "LQ preset");
+    h.get_by_label("comfort").click();
+    h.step();
+    h.step();
+    assert_eq!(law_of(h.state().project(), i), LqWeights::COMFORT.law());
+    assert!(
+        h.query_by_label_contains("K2 = -1374.9 N·s/m, K3 = -8224.5 N/m, K4 = 113.64 N·s/m")
+            .is_some(),
+        "comfort gain not shown"
+    );
+    h.state_mut().push(Command::Undo);
+    h.step();
+    h.step();
+    assert_eq!(
+        law_of(h.state().project(), i),
+        LqWeights::BALANCED.law(),
+        "undo did not restore the weights before the preset"
+    );
+    // q_d = 0 is refused as typed, with the validator's message at the field.
+    type_into(&mut h, "q_d", "0");
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(law_of(h.state().project(), i), LqWeights::BALANCED.law());
+    assert!(
+        h.query_all_by_label_contains("degenerate without a zdef weight")
+            .count()
+            > 0,
+        "the q_d message is not shown"
+    );
+}
