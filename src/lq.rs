@@ -8,7 +8,7 @@
 //! `Q = q_a·C1ᵀC1 + diag(q_d, 0, q_t, 0)`, `N = q_a·C1ᵀD1`, `R = q_a·D1² + r`, and the
 //! optimal force `u* = −K·x`, `K = R⁻¹(BuᵀP + Nᵀ)`.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Complex, DMatrix, SMatrix, SVector, Schur};
 
 use crate::model::Plant;
 use crate::project::LqWeights;
@@ -28,6 +28,9 @@ pub const MAX_RELATIVE_RESIDUAL: f64 = 1e-9;
 
 /// Newton iterations of the sign function before it is declared not converging.
 const SIGN_MAX_ITERATIONS: usize = 100;
+
+/// QR sweeps of an eigenvalue computation before it is declared not converging.
+const SCHUR_MAX_ITERATIONS: usize = 10_000;
 
 /// A single-input LQ problem with a cross term: minimise `∫(xᵀQx + 2xᵀN·u + R·u²)dt`
 /// subject to `ẋ = A·x + B·u`.
@@ -131,22 +134,28 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
     let a_hat = pr.a - pr.b * pr.n.transpose() / pr.r;
     let q_hat = pr.q - pr.n * pr.n.transpose() / pr.r;
     let g = pr.b * pr.b.transpose() / pr.r;
+    // Scaling the whole cost by `λ` scales `P` by `λ` and leaves `K` alone; `λ` is chosen so
+    // that the Hamiltonian's two off-diagonal blocks have the same norm, which keeps the
+    // sign iteration well conditioned when the weights are far from the plant's scale.
+    let lambda = match (g.norm(), q_hat.norm()) {
+        (gn, qn) if gn > 0.0 && qn > 0.0 && (gn / qn).is_normal() => (gn / qn).sqrt(),
+        _ => 1.0,
+    };
     let mut h = Mat8::zeros();
     h.fixed_view_mut::<4, 4>(0, 0).copy_from(&a_hat);
-    h.fixed_view_mut::<4, 4>(0, 4).copy_from(&(-g));
-    h.fixed_view_mut::<4, 4>(4, 0).copy_from(&(-q_hat));
+    h.fixed_view_mut::<4, 4>(0, 4).copy_from(&(-g / lambda));
+    h.fixed_view_mut::<4, 4>(4, 0).copy_from(&(-q_hat * lambda));
     h.fixed_view_mut::<4, 4>(4, 4)
         .copy_from(&(-a_hat.transpose()));
 
     // Eigenvalues on (or at rounding distance of) the imaginary axis: no stabilizing
     // solution exists.
     let h_norm = h.norm();
-    let axis_distance = h
-        .complex_eigenvalues()
+    let axis_distance = eigenvalues(&h)?
         .iter()
         .map(|l| l.re.abs())
         .fold(f64::INFINITY, f64::min);
-    if !(axis_distance > 1e-10 * h_norm) {
+    if !(axis_distance > 1e-14 * h_norm) {
         return Err(not_stabilizing(
             "the Hamiltonian has eigenvalues on the imaginary axis",
         ));
@@ -170,7 +179,7 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
         .cholesky()
         .map(|c| c.solve(&(lhs.transpose() * rhs)))
         .ok_or_else(|| not_stabilizing("the stable invariant subspace has no graph form"))?;
-    let mut p = symmetric(&p);
+    let mut p = symmetric(&p) / lambda;
     if !p.iter().all(|v| v.is_finite()) {
         return Err("the Riccati solution came out non-finite".into());
     }
@@ -199,8 +208,7 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
     }
     let k = pr.gain(&p);
     let closed = pr.a - pr.b * k.transpose();
-    let slowest = closed
-        .complex_eigenvalues()
+    let slowest = eigenvalues(&closed)?
         .iter()
         .map(|l| l.re)
         .fold(f64::NEG_INFINITY, f64::max);
@@ -208,6 +216,19 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
         return Err(not_stabilizing("the closed loop A − B·K is not stable"));
     }
     Ok(CareSolution { p, k, residual })
+}
+
+/// Eigenvalues by a real Schur decomposition with a bounded number of QR sweeps (the
+/// unbounded one can loop for ever on a badly scaled matrix).
+fn eigenvalues<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Vec<Complex<f64>>, String> {
+    let m = DMatrix::from_column_slice(N, N, m.as_slice());
+    Schur::try_new(m, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        .map(|s| s.complex_eigenvalues().iter().copied().collect())
+        .ok_or_else(|| {
+            "the eigenvalue computation of the Riccati solver did not converge (the vehicle \
+             and the weights are too badly scaled)"
+                .to_string()
+        })
 }
 
 fn not_stabilizing(why: &str) -> String {
@@ -226,6 +247,7 @@ fn symmetric(p: &Mat4) -> Mat4 {
 fn sign(h: &Mat8) -> Result<Mat8, String> {
     let mut z = *h;
     let mut scaled = true;
+    let mut last_change = f64::INFINITY;
     for _ in 0..SIGN_MAX_ITERATIONS {
         let lu = z.lu();
         let inv = lu
@@ -255,6 +277,13 @@ fn sign(h: &Mat8) -> Result<Mat8, String> {
         if change <= 1e-13 * size {
             return Ok(z);
         }
+        // Once converging quadratically, a change that stops shrinking is the rounding floor
+        // of an ill-conditioned matrix: take it (the Newton–Kleinman steps and the residual
+        // test that follow decide whether it is good enough).
+        if !scaled && change <= 1e-6 * size && change >= last_change {
+            return Ok(z);
+        }
+        last_change = change;
     }
     Err(not_stabilizing("the sign iteration did not converge"))
 }

@@ -762,10 +762,27 @@ mod tests {
         }
     }
 
+    /// The default project with a clipped-optimal LQ variant "lq" (balanced weights).
+    fn with_lq_variant() -> Project {
+        let mut p = crate::project::examples::default_project();
+        let mut v = p.variant("pdd").expect("variant").clone();
+        v.name = "lq".into();
+        if let Damper::SemiActive { law, .. } = &mut v.damper {
+            *law = crate::project::LqWeights::BALANCED.law();
+        }
+        p.variants.push(v);
+        p
+    }
+
     #[test]
     fn continuous_laws_use_the_polynomial_step() {
-        let p = crate::project::examples::default_project();
-        for (name, poly) in [("pdd", true), ("skyhook-la", true), ("skyhook", false)] {
+        let p = with_lq_variant();
+        for (name, poly) in [
+            ("pdd", true),
+            ("skyhook-la", true),
+            ("lq", true),
+            ("skyhook", false),
+        ] {
             let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
             let sim = Simulator::new(&m, 1e-4);
             assert_eq!(sim.poly.is_some(), poly, "{name}");
@@ -779,8 +796,8 @@ mod tests {
     /// polynomial step: the same integrator as the generic RK4 with the same decisions.
     #[test]
     fn a_continuous_law_run_equals_the_generic_rk4_run() {
-        let p = crate::project::examples::default_project();
-        for name in ["pdd", "skyhook-la"] {
+        let p = with_lq_variant();
+        for name in ["pdd", "skyhook-la", "lq"] {
             let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
             let mut fast = Simulator::new(&m, 1e-4);
             let mut plain = Simulator::new(&m, 1e-4);

@@ -397,7 +397,16 @@ fn validation_checks_every_weight() {
                 .any(|i| i.path == format!("variants[0].damper.law.{field}")),
             "{w:?}: {issues:?}"
         );
-        assert!(Model::new(&p, &p.variants[0]).is_err(), "{w:?}");
+        // The engine itself refuses what it cannot solve (a weight above the limit it
+        // can: validation refuses it first).
+        let solvable = [w.q_a, w.q_d, w.q_t, w.r]
+            .iter()
+            .all(|x| x.is_finite() && *x >= 0.0);
+        assert_eq!(
+            Model::new(&p, &p.variants[0]).is_ok(),
+            solvable,
+            "{w:?}"
+        );
     }
     // No input weight at all: R = q_a/M² + r = 0.
     let p = project_with(&[(
@@ -489,4 +498,111 @@ fn an_undetectable_problem_is_an_error_not_a_gain() {
     )
     .expect_err("q_d = 0 refused");
     assert!(e.contains("degenerate"), "{e}");
+}
+
+/// Weights and vehicles at and beyond their limits: validation and the engine answer with
+/// messages, never a panic, and whatever validation accepts resolves to a finite gain whose
+/// law keeps the coefficient in its bounds.
+#[test]
+fn random_weights_and_vehicles_never_panic() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2024);
+    let special = [
+        0.0,
+        -0.0,
+        -1.0,
+        1e-300,
+        1e-12,
+        1.0,
+        1e12,
+        1.0000001e12,
+        f64::NAN,
+        f64::INFINITY,
+    ];
+    let (mut accepted, mut refused_by_solver) = (0, 0);
+    for n in 0..3000 {
+        let mut pick = |log_lo: f64, log_hi: f64| {
+            if rng.random_bool(0.15) {
+                special[rng.random_range(0..special.len())]
+            } else {
+                10f64.powf(log_lo + (log_hi - log_lo) * rng.random::<f64>())
+            }
+        };
+        let w = LqWeights {
+            q_a: pick(-6.0, 12.0),
+            q_d: pick(-6.0, 12.0),
+            q_t: pick(-6.0, 12.0),
+            r: pick(-14.0, 2.0),
+        };
+        let mut p = project_with(&[("lq", lq(w))]);
+        let v = &mut p.vehicles[0];
+        if n % 2 == 1 {
+            v.m_body_kg = pick(-3.0, 6.0);
+            v.m_wheel_kg = pick(-3.0, 6.0);
+            v.k_spring_n_per_m = pick(0.0, 10.0);
+            v.k_tire_n_per_m = pick(0.0, 10.0);
+        }
+        let issues = validate(&p);
+        let model = Model::new(&p, &p.variants[0]);
+        if issues.iter().any(|i| i.path == "variants[0].damper.law") {
+            refused_by_solver += 1;
+        }
+        if !issues.is_empty() {
+            continue;
+        }
+        accepted += 1;
+        let m = model.unwrap_or_else(|e| panic!("{w:?}: valid but {e}"));
+        let DamperModel::SemiActive {
+            law: Law::Lq { k }, ..
+        } = m.damper
+        else {
+            panic!("LQ law expected");
+        };
+        assert!(k.iter().all(|v| v.is_finite()), "{w:?}: {k:?}");
+        let law = Law::Lq { k };
+        for _ in 0..20 {
+            let mut sym = || 2.0 * rng.random::<f64>() - 1.0;
+            let m = Measurement {
+                z_dot: sym(),
+                zt_dot: sym(),
+                zdef: 0.05 * sym(),
+                zdef_dot: sym(),
+                zdeft: 0.01 * sym(),
+                z_ddot: 0.0,
+            };
+            let c = law.decide(&m, 900.0, 4300.0);
+            assert!((900.0..=4300.0).contains(&c), "{w:?}: c = {c}");
+        }
+    }
+    assert!(accepted > 500, "only {accepted} accepted");
+    eprintln!("{accepted} accepted, {refused_by_solver} refused by the Riccati solver");
+}
+
+/// A grid of weights from 1e-3 to 1e12 on both presets, with and without the acceleration
+/// and force weights: every problem solves to the residual bound.
+#[test]
+fn weights_over_fifteen_decades_solve_on_both_presets() {
+    let mut n = 0;
+    for preset in [Preset::MotorcycleFront, Preset::Car] {
+        let plant = Plant::new(&preset.vehicle());
+        for q_a in [0.0, 1e-3, 1.0, 1e3, 1e6] {
+            for q_d in [1e-3, 1.0, 1e2, 1e4, 1e6, 1e8, 1e10] {
+                for q_t in [0.0, 1.0, 1e4, 1e6, 1e8, 1e10, 1e12] {
+                    for r in [0.0, 1e-10, 1e-6, 1e-3, 1.0] {
+                        if q_a == 0.0 && r == 0.0 {
+                            continue;
+                        }
+                        let w = LqWeights { q_a, q_d, q_t, r };
+                        let pr = LqProblem::quarter_car(&plant, &w);
+                        let s = pr
+                            .solve()
+                            .unwrap_or_else(|e| panic!("{preset:?} {w:?}: {e}"));
+                        let rel = relative_residual(&pr, &s.p);
+                        assert!(rel <= 1e-9, "{preset:?} {w:?}: residual {rel:e}");
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(n, 2352);
 }
