@@ -125,7 +125,7 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
                 .into(),
         );
     }
-    if !(pr.r > 0.0) {
+    if pr.r.is_nan() || pr.r <= 0.0 {
         return Err(format!(
             "the input weight R = q_a·D1² + r must be positive, got {:e}",
             pr.r
@@ -155,7 +155,7 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
         .iter()
         .map(|l| l.re.abs())
         .fold(f64::INFINITY, f64::min);
-    if !(axis_distance > 1e-14 * h_norm) {
+    if axis_distance.is_nan() || axis_distance <= 1e-14 * h_norm {
         return Err(not_stabilizing(
             "the Hamiltonian has eigenvalues on the imaginary axis",
         ));
@@ -194,13 +194,13 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
             break;
         };
         let r = pr.relative_residual(&next);
-        if !(r < residual) {
+        if r.is_nan() || r >= residual {
             break;
         }
         p = next;
         residual = r;
     }
-    if !(residual <= MAX_RELATIVE_RESIDUAL) {
+    if residual.is_nan() || residual > MAX_RELATIVE_RESIDUAL {
         return Err(format!(
             "the Riccati equation did not converge (relative residual {residual:.1e}, \
              allowed {MAX_RELATIVE_RESIDUAL:.0e}); the weights may be too far apart"
@@ -212,7 +212,7 @@ pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
         .iter()
         .map(|l| l.re)
         .fold(f64::NEG_INFINITY, f64::max);
-    if !(slowest < 0.0) {
+    if slowest.is_nan() || slowest >= 0.0 {
         return Err(not_stabilizing("the closed loop A − B·K is not stable"));
     }
     Ok(CareSolution { p, k, residual })
@@ -330,7 +330,7 @@ pub fn lq_gain(plant: &Plant, w: &LqWeights) -> Result<[f64; 4], String> {
             w.q_a, w.q_d, w.q_t, w.r
         ));
     }
-    if !(w.q_d > 0.0) {
+    if w.q_d.is_nan() || w.q_d <= 0.0 {
         return Err("the LQ problem is degenerate without a zdef weight: q_d must be > 0".into());
     }
     let s = LqProblem::quarter_car(plant, w).solve()?;
@@ -348,7 +348,7 @@ pub fn clipped_coefficient(
     c_min: f64,
     c_max: f64,
 ) -> f64 {
-    if !(zdef_dot.abs() >= LQ_MIN_DEFLECTION_RATE) {
+    if zdef_dot.is_nan() || zdef_dot.abs() < LQ_MIN_DEFLECTION_RATE {
         return c_min;
     }
     let u = -(k[0] * x[0] + k[1] * x[1] + k[2] * x[2] + k[3] * x[3]);

@@ -473,7 +473,8 @@ fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>,
     if !(a_ok && d_ok && t_ok && r_ok) {
         return;
     }
-    if !(q_a / (v.m_body_kg * v.m_body_kg) + r > 0.0) {
+    let input_weight = q_a / (v.m_body_kg * v.m_body_kg) + r;
+    if input_weight.is_nan() || input_weight <= 0.0 {
         c.push_related(
             r_path,
             &format!("{pl}.q_a"),
