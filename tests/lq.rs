@@ -402,11 +402,7 @@ fn validation_checks_every_weight() {
         let solvable = [w.q_a, w.q_d, w.q_t, w.r]
             .iter()
             .all(|x| x.is_finite() && *x >= 0.0);
-        assert_eq!(
-            Model::new(&p, &p.variants[0]).is_ok(),
-            solvable,
-            "{w:?}"
-        );
+        assert_eq!(Model::new(&p, &p.variants[0]).is_ok(), solvable, "{w:?}");
     }
     // No input weight at all: R = q_a/M² + r = 0.
     let p = project_with(&[(
