@@ -92,7 +92,8 @@ pub struct Model {
 }
 
 impl Model {
-    /// Resolve `variant` of `project`. Fails only when the variant names a missing vehicle.
+    /// Resolve `variant` of `project`. Fails when the variant names a missing vehicle or its
+    /// LQ law has no Riccati solution for the vehicle.
     pub fn new(project: &Project, variant: &Variant) -> Result<Model, String> {
         let vehicle = project.vehicle(&variant.vehicle).ok_or_else(|| {
             format!(
@@ -112,7 +113,14 @@ impl Model {
             } => DamperModel::SemiActive {
                 c_min: *c_min,
                 c_max: *c_max,
-                law: Law::resolve(law, &plant, *c_min, *c_max),
+                law: Law::resolve(law, &plant, *c_min, *c_max).map_err(|e| {
+                    format!(
+                        "variant '{}': {} on vehicle '{}': {e}",
+                        variant.name,
+                        law.label(),
+                        variant.vehicle
+                    )
+                })?,
                 actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
                 controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
             },
@@ -611,6 +619,7 @@ impl<'a> Simulator<'a> {
                 zt_dot: self.x[3],
                 zdef: self.x[0] - self.x[2],
                 zdef_dot: self.x[1] - self.x[3],
+                zdeft: self.x[2] - zr0,
                 z_ddot,
             };
             let c_ref = law.decide(&m, c_min, c_max);
@@ -753,10 +762,27 @@ mod tests {
         }
     }
 
+    /// The default project with a clipped-optimal LQ variant "lq" (balanced weights).
+    fn with_lq_variant() -> Project {
+        let mut p = crate::project::examples::default_project();
+        let mut v = p.variant("pdd").expect("variant").clone();
+        v.name = "lq".into();
+        if let Damper::SemiActive { law, .. } = &mut v.damper {
+            *law = crate::project::LqWeights::BALANCED.law();
+        }
+        p.variants.push(v);
+        p
+    }
+
     #[test]
     fn continuous_laws_use_the_polynomial_step() {
-        let p = crate::project::examples::default_project();
-        for (name, poly) in [("pdd", true), ("skyhook-la", true), ("skyhook", false)] {
+        let p = with_lq_variant();
+        for (name, poly) in [
+            ("pdd", true),
+            ("skyhook-la", true),
+            ("lq", true),
+            ("skyhook", false),
+        ] {
             let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
             let sim = Simulator::new(&m, 1e-4);
             assert_eq!(sim.poly.is_some(), poly, "{name}");
@@ -770,8 +796,8 @@ mod tests {
     /// polynomial step: the same integrator as the generic RK4 with the same decisions.
     #[test]
     fn a_continuous_law_run_equals_the_generic_rk4_run() {
-        let p = crate::project::examples::default_project();
-        for name in ["pdd", "skyhook-la"] {
+        let p = with_lq_variant();
+        for name in ["pdd", "skyhook-la", "lq"] {
             let m = Model::new(&p, p.variant(name).expect("variant")).expect("model");
             let mut fast = Simulator::new(&m, 1e-4);
             let mut plain = Simulator::new(&m, 1e-4);
