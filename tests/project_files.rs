@@ -229,12 +229,12 @@ fn broken_inputs_give_errors_that_name_the_field() {
         ),
         (
             "version 99",
-            edited("version: 2,", "version: 99,"),
+            edited("version: 3,", "version: 99,"),
             vec!["broken.ron", "newer version", "99"],
         ),
         (
             "version 0",
-            edited("version: 2,", "version: 0,"),
+            edited("version: 3,", "version: 0,"),
             vec!["broken.ron", "version 0 is not supported"],
         ),
         (
@@ -624,6 +624,91 @@ fn a_version_1_file_using_a_newer_field_is_refused_naming_it() {
     );
     let e = load_str(&with_ride, "old.ron").expect_err("ride in a version-1 file");
     assert!(e.to_string().contains("settings.ride"), "{e}");
+}
+
+/// Every version-2 file kept under tests/data/v2 (the examples as version 2 wrote them).
+fn v2_files() -> Vec<std::path::PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/v2");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("tests/data/v2")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 4, "version-2 files: {files:?}");
+    files
+}
+
+#[test]
+fn every_version_2_file_loads_as_the_shipped_example_and_saves_as_the_current_version() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for path in v2_files() {
+        let text = std::fs::read_to_string(&path).expect("read");
+        assert!(text.contains("version: 2,"), "{}", path.display());
+        let p = load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(p.version, FORMAT_VERSION);
+        assert!(
+            validate(&p).is_empty(),
+            "{}: {:?}",
+            path.display(),
+            validate(&p)
+        );
+        assert!(p.settings.optimal_bound.is_none());
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("projects")
+            .join(name);
+        assert_eq!(
+            load_file(&shipped).unwrap_or_else(|e| panic!("{e}")),
+            p,
+            "{name}: the shipped example is the same project"
+        );
+        let saved = dir.path().join(name);
+        save_file(&p, &saved).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            load_file(&saved).unwrap_or_else(|e| panic!("{e}")),
+            p,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn a_version_2_file_using_a_version_3_field_or_law_is_refused_naming_it() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/v2");
+    let text = std::fs::read_to_string(dir.join("book-motorcycle.ron")).expect("read");
+    let with_bound = text.replacen(
+        "tradeoff: (",
+        "optimal_bound: Some((frontier_points: 3)),\n        tradeoff: (",
+        1,
+    );
+    let e = load_str(&with_bound, "old.ron").expect_err("a version-3 field in version 2");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("old.ron")
+            && msg.contains("settings.optimal_bound")
+            && msg.contains("version 3")
+            && msg.contains("declares version 2"),
+        "{msg}"
+    );
+    let with_lq = text.replacen(
+        "law: Pdd",
+        "law: Lq(q_a: 1.0, q_d: 1e4, q_t: 0.0, r: 0.0)",
+        1,
+    );
+    assert_ne!(with_lq, text);
+    let e = load_str(&with_lq, "old.ron").expect_err("the Lq law in version 2");
+    assert!(
+        e.to_string().contains("Lq") && e.to_string().contains("law"),
+        "{e}"
+    );
+    // The same text declared as version 3 loads.
+    let current = with_bound.replacen("version: 2,", "version: 3,", 1);
+    assert!(load_str(&current, "new.ron").is_ok());
 }
 
 /// The coarse version-1 study gives, cell for cell, the tables the version-1 program wrote

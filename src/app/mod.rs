@@ -635,6 +635,8 @@ impl WorkbenchApp {
                 }
                 ui.separator();
                 panels::editor(ui, p, self.session.selection, &issues, &mut out);
+                // Room under the last row for the panel's horizontal scroll bar.
+                ui.add_space(16.0);
             });
         self.queue.extend(out);
     }

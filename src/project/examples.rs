@@ -21,12 +21,17 @@ pub const NONLINEAR: &str = include_str!("../../projects/nonlinear.ron");
 /// The car on ISO 8608 class A, B and C roads at 20 m/s: passive, skyhook and ADD.
 pub const ISO_ROADS: &str = include_str!("../../projects/iso-roads.ron");
 
+/// The chapter's laws and the clipped-optimal LQ law against the clairvoyant optimal bound
+/// and its frontier on the motorcycle's random road.
+pub const OPTIMAL_BOUND: &str = include_str!("../../projects/optimal-bound.ron");
+
 /// Every embedded example as `(file name, text)`.
-pub const ALL: [(&str, &str); 4] = [
+pub const ALL: [(&str, &str); 5] = [
     ("book-motorcycle.ron", BOOK_MOTORCYCLE),
     ("car.ron", CAR),
     ("nonlinear.ron", NONLINEAR),
     ("iso-roads.ron", ISO_ROADS),
+    ("optimal-bound.ron", OPTIMAL_BOUND),
 ];
 
 /// Ten distinct plot colours (the "tab10" palette), sRGB.

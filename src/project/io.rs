@@ -71,7 +71,8 @@ impl<'de> Deserialize<'de> for Present {
 }
 
 /// The fields of format version 2 that version 1 did not have, read from a file that says
-/// it is version 1 (everything else is skipped unread).
+/// it is version 1 (everything else is skipped unread). (Version 3's additions are seen on
+/// the parsed document: an optional section and a law.)
 #[derive(Deserialize, Default)]
 #[serde(rename = "Project", default)]
 struct NewerFieldsProbe {
@@ -330,44 +331,67 @@ pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
 /// Upgrade the text of an older format `version` to a current [`Project`].
 ///
 /// Version 1 (the chapter's analyses) is version 2 without the ride fields
-/// (`settings.ride`, `settings.iso_tests`, `settings.noise.iso_road`): every version-2
-/// field it lacks has a default that reproduces version 1 exactly (unweighted indexes,
-/// no ISO test, the shaped noise road). So a version-1 text parses with the current types,
-/// must not use a field version 1 did not have, and is returned as version 2. When the
-/// format next changes incompatibly, freeze the old types in a module of their own and
-/// convert from them here.
+/// (`settings.ride`, `settings.iso_tests`, `settings.noise.iso_road`), and version 2 is
+/// version 3 without the optimal bound (`settings.optimal_bound`) and the `Lq` law: every
+/// later field an older file lacks has a default that reproduces what its version
+/// computed (unweighted indexes, no ISO test, the shaped noise road, no bound). So an older
+/// text parses with the current types, must not use anything its version did not have, and
+/// is returned as the current version. When the format next changes incompatibly, freeze
+/// the old types in a module of their own and convert from them here.
 ///
 /// Migration happens in memory: the file on disk changes only when the user saves.
 pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, ProjectError> {
-    match version {
-        1 => {
-            let mut p =
-                ron::from_str::<Project>(text).map_err(|e| parse_error_at(origin, text, &e))?;
-            // The text parsed as a whole, so the probe (which skips everything else) does.
-            let probe = ron::from_str::<NewerFieldsProbe>(text).unwrap_or_default();
-            let s = &probe.settings;
-            let newer = [
-                ("settings.ride", s.ride.0),
-                ("settings.iso_tests", s.iso_tests.0),
-                ("settings.noise.iso_road", s.noise.iso_road.0),
-            ];
-            if let Some((field, _)) = newer.iter().find(|(_, used)| *used) {
-                return Err(ProjectError::Parse {
-                    origin: origin.to_string(),
-                    message: format!(
-                        "`{field}` is a field of file format version {FORMAT_VERSION}, but the \
-                         file declares version 1; set `version: {FORMAT_VERSION}`"
-                    ),
-                });
-            }
-            p.version = FORMAT_VERSION;
-            Ok(p)
-        }
-        _ => Err(ProjectError::UnsupportedVersion {
+    if !(1..FORMAT_VERSION).contains(&version) {
+        return Err(ProjectError::UnsupportedVersion {
             origin: origin.to_string(),
             found: version,
-        }),
+        });
     }
+    // Every later version only added fields and variants that default to what the older
+    // versions computed, so an older file parses as the current document; what it must
+    // not do is use something its version did not have.
+    let mut p = ron::from_str::<Project>(text).map_err(|e| parse_error_at(origin, text, &e))?;
+    let mut newer: Vec<(String, u32)> = Vec::new();
+    if version < 2 {
+        // The text parsed as a whole, so the probe (which skips everything else) does.
+        let probe = ron::from_str::<NewerFieldsProbe>(text).unwrap_or_default();
+        let s = &probe.settings;
+        for (field, used) in [
+            ("settings.ride", s.ride.0),
+            ("settings.iso_tests", s.iso_tests.0),
+            ("settings.noise.iso_road", s.noise.iso_road.0),
+        ] {
+            if used {
+                newer.push((format!("`{field}` is a field"), 2));
+            }
+        }
+    }
+    if p.settings.optimal_bound.is_some() {
+        newer.push(("`settings.optimal_bound` is a field".into(), 3));
+    }
+    for (i, v) in p.variants.iter().enumerate() {
+        if let super::Damper::SemiActive {
+            law: super::ControlLaw::Lq { .. },
+            ..
+        } = v.damper
+        {
+            newer.push((
+                format!("the law `Lq` of `variants[{i}].damper.law` is a law"),
+                3,
+            ));
+        }
+    }
+    if let Some((what, since)) = newer.first() {
+        return Err(ProjectError::Parse {
+            origin: origin.to_string(),
+            message: format!(
+                "{what} of file format version {since}, but the file declares version \
+                 {version}; set `version: {FORMAT_VERSION}`"
+            ),
+        });
+    }
+    p.version = FORMAT_VERSION;
+    Ok(p)
 }
 
 /// Largest project file read, bytes. A project is a few kilobytes of settings; anything

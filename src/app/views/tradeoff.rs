@@ -351,7 +351,9 @@ fn time_plane(
         .filter(|q| q.1 <= 1.5 * x_max && q.2 <= 1.5 * y_max)
         .collect();
     let ink = if dark { Color32::WHITE } else { Color32::BLACK };
-    let h = (cx.size.y - 88.0).max(260.0);
+    // What the note took (it wraps to more lines in a narrow window).
+    let used = ui.min_rect().height();
+    let h = (cx.size.y - used - 40.0).max(260.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
         let id = plot_id("time-plane");
