@@ -125,6 +125,14 @@ pub fn variants_csv(project: &Project, models: &[Model]) -> Result<String, Strin
             "stroke_max_m",
             "end_stop_n_per_m",
             "tire_lift_off",
+            "lq_q_a",
+            "lq_q_d",
+            "lq_q_t",
+            "lq_r",
+            "lq_k1_n_per_m",
+            "lq_k2_ns_per_m",
+            "lq_k3_n_per_m",
+            "lq_k4_ns_per_m",
         ])?;
         for (v, m) in project.variants.iter().zip(models) {
             let veh = project.vehicle(&v.vehicle);
@@ -184,6 +192,28 @@ pub fn variants_csv(project: &Project, models: &[Model]) -> Result<String, Strin
                 c.num(x)?;
             }
             c.text(bool_text(veh.is_some_and(|x| x.tire_lift_off)))?;
+            // The LQ law: its weights and the gain resolved for the variant's vehicle.
+            let weights = match &v.damper {
+                Damper::SemiActive { law, .. } => law.lq_weights(),
+                Damper::Passive { .. } => None,
+            };
+            let gain = match &m.damper {
+                DamperModel::SemiActive {
+                    law: Law::Lq { k }, ..
+                } => Some(*k),
+                _ => None,
+            };
+            for x in [
+                weights.map(|w| w.q_a),
+                weights.map(|w| w.q_d),
+                weights.map(|w| w.q_t),
+                weights.map(|w| w.r),
+            ] {
+                c.num(x)?;
+            }
+            for i in 0..4 {
+                c.num(gain.map(|k| k[i]))?;
+            }
             c.row_end()?;
         }
         Ok(())
