@@ -380,7 +380,12 @@ fn run_json(
         "complete": true,
         "project_file": project_path.display().to_string(),
         "project_name": project.name,
-        "analyses": analyses.iter().map(|a| a.id()).collect::<Vec<_>>(),
+        // The bound runs only when the project asks for it.
+        "analyses": analyses
+            .iter()
+            .filter(|a| **a != Analysis::Bound || project.settings.optimal_bound.is_some())
+            .map(|a| a.id())
+            .collect::<Vec<_>>(),
         "variants": project.variants.iter().map(|v| v.name.clone()).collect::<Vec<_>>(),
         "reference": project.settings.reference,
         "settings": project.settings,

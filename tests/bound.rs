@@ -104,15 +104,22 @@ fn the_adjoint_gradient_matches_central_differences() {
     let dt = 1e-3;
     let (_, road) = shaped(6.0, dt);
     let r = BoundRoad::broadband(&road);
+    // A short window: each coefficient moves the cost by more, so the central difference
+    // stands further above the cost's rounding.
     let w = Window {
         first: 1000,
-        last: 5000,
+        last: 2500,
     };
     let model = Model::passive("ref", plant.clone(), 1500.0);
     let (sc, sr) = sums(&model, &road, w.first, w.last);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
+    // Inner coefficients and, one step in three, a bound (the tabulated steps' derivative).
     let c: Vec<f64> = (0..r.steps())
-        .map(|_| rng.random_range(900.0..4300.0))
+        .map(|k| match k % 6 {
+            0 => 900.0,
+            3 => 4300.0,
+            _ => rng.random_range(900.0..4300.0),
+        })
         .collect();
     for weight in [1.0, 0.5, 0.0] {
         let p = Problem {
@@ -132,8 +139,11 @@ fn the_adjoint_gradient_matches_central_differences() {
         assert!(g_max > 0.0);
         // Steps through the window, both ends and just outside it.
         let mut checked = 0;
+        let at_bounds = (0..c.len()).step_by(3).skip(340).take(60);
+        let mut checked_at_bounds = 0;
         for k in (0..c.len())
             .step_by(97)
+            .chain(at_bounds)
             .chain([w.first - 1, w.last - 1, w.last])
         {
             let mut cp = c.clone();
@@ -147,7 +157,7 @@ fn the_adjoint_gradient_matches_central_differences() {
                 assert_eq!(fd, 0.0, "k = {k}");
                 continue;
             }
-            if g[k].abs() < 1e-3 * g_max {
+            if g[k].abs() < 1e-2 * g_max {
                 continue;
             }
             let rel = (g[k] - fd).abs() / g[k].abs();
@@ -157,8 +167,15 @@ fn the_adjoint_gradient_matches_central_differences() {
                 g[k]
             );
             checked += 1;
+            if c[k] == 900.0 || c[k] == 4300.0 {
+                checked_at_bounds += 1;
+            }
         }
         assert!(checked > 20, "only {checked} components checked");
+        assert!(
+            checked_at_bounds > 10,
+            "only {checked_at_bounds} at the bounds"
+        );
     }
 }
 
@@ -378,6 +395,11 @@ fn bound_settings_that_cannot_work_are_refused_with_the_field() {
         &|p| bound(p).tolerance = 0.5,
         "settings.optimal_bound.tolerance",
         "",
+    );
+    refused(
+        &|p| bound(p).frontier_points = 1,
+        "settings.optimal_bound.frontier_points",
+        "at least 2",
     );
 }
 

@@ -580,7 +580,10 @@ pub fn solve(
             d[k] = (c[k] - alpha * g[k]).clamp(lo, hi) - c[k];
             gtd += g[k] * d[k];
         }
-        if gtd >= 0.0 || !f.is_finite() {
+        if !f.is_finite() {
+            break;
+        }
+        if gtd >= 0.0 {
             // Stationary on the box: no descent direction left.
             converged = true;
             break;

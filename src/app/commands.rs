@@ -201,6 +201,13 @@ impl Edit {
                 {
                     p.settings.reference = v.name.clone();
                 }
+                // An optimal bound on the removed variant's range takes the first
+                // semi-active variant's.
+                if let Some(b) = p.settings.optimal_bound.as_mut()
+                    && b.variant == removed.name
+                {
+                    b.variant.clear();
+                }
                 let sel = if p.variants.is_empty() {
                     Selection::Project
                 } else {
@@ -225,6 +232,11 @@ impl Edit {
                 }
                 if p.settings.reference == old {
                     p.settings.reference = name.clone();
+                }
+                if let Some(b) = p.settings.optimal_bound.as_mut()
+                    && b.variant == old
+                {
+                    b.variant = name.clone();
                 }
                 p.variants[i].name = name;
                 Ok(None)

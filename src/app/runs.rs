@@ -63,12 +63,14 @@ fn lowest_priority() {
 #[cfg(not(target_os = "linux"))]
 fn lowest_priority() {}
 
-/// The pool of the long background jobs: one thread per core, all at the lowest priority.
+/// The pool of the long background jobs: one thread per core (at most
+/// `MAX_CONCURRENT_BOUNDS`, each holding its optimisation's memory), all at the lowest
+/// priority.
 fn long_pool() -> &'static rayon::ThreadPool {
     static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
     POOL.get_or_init(|| {
         rayon::ThreadPoolBuilder::new()
-            .num_threads(cores())
+            .num_threads(cores().min(crate::project::limits::MAX_CONCURRENT_BOUNDS))
             .thread_name(|i| format!("bound-worker-{i}"))
             .start_handler(|_| lowest_priority())
             .build()

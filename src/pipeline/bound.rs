@@ -92,11 +92,26 @@ pub fn resolve(project: &Project) -> Option<Resolved<'_>> {
     })
 }
 
-/// What both keys share: the road and the window.
+/// What both keys share: what generates the road (not the test's spectral settings), the
+/// step and the window.
 fn road_part(project: &Project, r: &Resolved) -> String {
+    let s = &project.settings;
+    let n = &s.noise;
+    let road = match r.road {
+        RoadOf::Noise => match &n.iso_road {
+            None => serde_json::to_string(&(n.duration_s, n.rms_m, n.corner_hz, n.seed)),
+            Some(road) => serde_json::to_string(&(n.duration_s, road)),
+        },
+        RoadOf::Iso(j) => {
+            serde_json::to_string(&s.iso_tests.get(j).map(|t| (&t.road, t.duration_s)))
+        }
+        RoadOf::Bump => serde_json::to_string(&s.bump),
+    };
     format!(
-        "{}|{}|{}",
-        road_key(&project.settings, r.road),
+        "{:?}|{}|{}|{}|{}",
+        r.road,
+        s.dt_s,
+        road.unwrap_or_default(),
         r.window.first,
         r.window.last
     )
@@ -154,14 +169,24 @@ pub fn bound_key(project: &Project) -> Option<ResultKey> {
 pub struct PlaneSet {
     pub c: Vec<f64>,
     pub sums: Vec<Option<Sums>>,
+    /// The variants' names when the set was planned, in slot order (a stale set is shown
+    /// by name: variants may have been added, removed or moved since).
+    pub names: Vec<String>,
 }
 
 impl PlaneSet {
-    fn new(c: Vec<f64>, variants: usize) -> PlaneSet {
+    fn new(c: Vec<f64>, names: Vec<String>) -> PlaneSet {
         PlaneSet {
-            sums: vec![None; c.len() + variants],
+            sums: vec![None; c.len() + names.len()],
             c,
+            names,
         }
+    }
+
+    /// The sums of the variant called `name`.
+    fn of(&self, name: &str) -> Option<Sums> {
+        let i = self.names.iter().position(|n| n == name)?;
+        self.sums.get(self.c.len() + i).copied().flatten()
     }
 
     pub fn complete(&self) -> bool {
@@ -220,6 +245,9 @@ pub(super) fn plan_bound(
     else {
         return;
     };
+    // A re-planned result reports only this run's failures.
+    store.errors.remove(&plane);
+    store.errors.remove(&bkey);
     let job = |key: ResultKey, cost_steps: f64, work: Work| Job {
         key,
         variant: None,
@@ -230,10 +258,10 @@ pub(super) fn plan_bound(
     };
     let steps = r.steps as f64;
     out.needed.insert(plane);
-    let set = store
-        .plane
-        .entry(plane.hash)
-        .or_insert_with(|| PlaneSet::new(analysis::tradeoff_grid(s), project.variants.len()));
+    let set = store.plane.entry(plane.hash).or_insert_with(|| {
+        let names = project.variants.iter().map(|v| v.name.clone()).collect();
+        PlaneSet::new(analysis::tradeoff_grid(s), names)
+    });
     let n_passive = set.c.len();
     for slot in 0..set.sums.len() {
         if set.sums[slot].is_some() {
@@ -405,12 +433,20 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
         Some((set, st)) => {
             stale |= st;
             complete &= !st && set.complete();
-            let n_passive = set.c.len();
-            // The reference's sums normalise every point (a stale set may hold fewer
-            // variants than the project now has).
-            let reference = set.sums.get(n_passive + r.reference).copied().flatten();
-            let point = |c: f64, s: &Option<Sums>| {
-                let (s, re) = (s.as_ref()?, reference?);
+            // The reference's sums normalise every point. Variants are found by name: a
+            // current set has the project's variants in order (its key has every one), a
+            // stale one may not.
+            let current = !st;
+            let sums_of = |i: usize| {
+                if current {
+                    set.sums.get(set.c.len() + i).copied().flatten()
+                } else {
+                    set.of(&project.variants[i].name)
+                }
+            };
+            let reference = sums_of(r.reference);
+            let point = |c: f64, s: Option<Sums>| {
+                let (s, re) = (s?, reference?);
                 Some(PlanePoint {
                     c,
                     j_comfort: ratio(Some(s.zdd), Some(re.zdd))?,
@@ -421,7 +457,7 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
                 .c
                 .iter()
                 .zip(&set.sums)
-                .filter_map(|(c, s)| point(*c, s))
+                .filter_map(|(c, s)| point(*c, *s))
                 .collect();
             out.passive.sort_by(|a, b| a.c.total_cmp(&b.c));
             for (i, slot) in out.variants.iter_mut().enumerate() {
@@ -429,7 +465,7 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
                     Damper::Passive { c } => c,
                     Damper::SemiActive { .. } => f64::NAN,
                 };
-                *slot = set.sums.get(n_passive + i).and_then(|s| point(c, s));
+                *slot = point(c, sums_of(i));
             }
         }
         None => complete = false,

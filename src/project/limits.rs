@@ -81,9 +81,12 @@ pub const MAX_ISO_TESTS: usize = 50;
 pub const BOUND_FRONTIER_POINTS: (usize, usize) = (0, 101);
 pub const BOUND_MAX_ITERATIONS: (usize, usize) = (1, 10_000);
 pub const BOUND_TOLERANCE: (f64, f64) = (1e-12, 0.1);
-/// Longest record the optimal bound optimises over, steps: it keeps about ten values per
-/// step (the trajectory, the sequence, its gradient and the line search's trial), 150 MiB
-/// here (210 s at dt = 0.1 ms).
-pub const MAX_BOUND_STEPS: f64 = 2_097_152.0;
+/// Longest record the optimal bound optimises over, steps: one optimisation keeps about 11
+/// numbers per step (the trajectory, the sequence, its gradient, the line search's trial
+/// and the best point), 92 MB here (105 s at dt = 0.1 ms); the window runs at most
+/// `MAX_CONCURRENT_BOUNDS` at once.
+pub const MAX_BOUND_STEPS: f64 = 1_048_576.0;
+/// Most optimisations of the bound the window runs at once (memory, above).
+pub const MAX_CONCURRENT_BOUNDS: usize = 4;
 /// Shortest window the bound's cost may cover, s.
 pub const MIN_BOUND_WINDOW_S: f64 = 1.0;

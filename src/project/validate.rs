@@ -229,11 +229,18 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
 fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt: Option<f64>) {
     let s = &project.settings;
     let p = "settings.optimal_bound";
-    c.int_field(
+    if c.int_field(
         &format!("{p}.frontier_points"),
         Field::BoundFrontierPoints,
         b.frontier_points as u64,
-    );
+    ) && b.frontier_points == 1
+    {
+        c.push(
+            format!("{p}.frontier_points"),
+            "must be 0 (only the comfort, balanced and road-holding bounds) or at least 2 \
+             (weights evenly spaced over [0, 1], both ends included), got 1",
+        );
+    }
     c.int_field(
         &format!("{p}.max_iterations"),
         Field::BoundMaxIterations,
@@ -343,7 +350,7 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
         c.push(
             format!("{p}.test"),
             format!(
-                "the bound optimises one coefficient per step and keeps about ten numbers per \
+                "the bound optimises one coefficient per step and keeps about 11 numbers per \
                  step: its test may last at most {MAX_BOUND_STEPS:.0} steps ({:.1} s at this \
                  dt), this one has {steps:.0}; shorten the test or use a larger dt_s",
                 MAX_BOUND_STEPS * dt

@@ -198,15 +198,15 @@ fn bound_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, plane: &crate::pip
     };
     egui::Grid::new("bound-table-grid")
         .striped(true)
-        .num_columns(4)
+        .num_columns(3)
         .show(ui, |ui| {
-            for h in ["", "Jc (time)", "Jrh (time)", "½(Jc + Jrh)"] {
+            for h in ["", "Jc (time)", "Jrh (time)"] {
                 ui.label(RichText::new(h).strong());
             }
             ui.end_row();
             let row = |ui: &mut Ui, name: RichText, jc: f64, jrh: f64| {
                 ui.label(name);
-                for v in [jc, jrh, 0.5 * (jc + jrh)] {
+                for v in [jc, jrh] {
                     let c = good(ui, v);
                     ui.label(RichText::new(format!("{v:.3}")).color(c).monospace());
                 }
