@@ -1203,3 +1203,88 @@ fn iso_roads_run_alone_and_a_class_step_doubles_every_response() {
     let series = Csv::load(&out.join("iso_1.csv"));
     assert_header_starts(&series, "iso_1.csv", "variant,t_s,zr,z,zdd");
 }
+
+/// The optimal bound from the command line: `check` describes it, `run --only bound`
+/// writes `frontier.csv` (every weight, the named bounds marked) and `time_plane.csv`
+/// (the passive sweep, every variant and every bound), and nothing else computes.
+#[test]
+fn the_optimal_bound_writes_its_frontier_and_its_plane() {
+    let dir = tempdir();
+    let mut p = coarse("optimal-bound.ron");
+    p.settings.dt_s = 5e-4;
+    p.settings.noise.duration_s = 12.0;
+    if let Some(b) = p.settings.optimal_bound.as_mut() {
+        b.frontier_points = 3;
+    }
+    let path = save(&p, dir.path(), "bound.ron");
+    let check = exec(&["check", path.to_str().unwrap()], &[]);
+    assert_eq!(check.status.code(), Some(0), "{}", stderr(&check));
+    assert!(
+        stdout(&check).contains("optimal bound: on the random road")
+            && stdout(&check).contains("non-causal"),
+        "{}",
+        stdout(&check)
+    );
+    let out = dir.path().join("out");
+    run_ok(&path, &out, &["--only", "bound"], &[]);
+    let files = files_in(&out);
+    for f in ["frontier.csv", "time_plane.csv", "variants.csv", "run.json"] {
+        assert!(files.contains(f), "no {f} in {files:?}");
+    }
+    assert!(!files.contains("fr_alg1.csv") && !files.contains("noise.csv"));
+    let frontier = Csv::load(&out.join("frontier.csv"));
+    assert_header_is(
+        &frontier,
+        "frontier.csv",
+        "weight_comfort,bound,j_comfort,j_roadholding,cost,iterations,evaluations,converged,\
+         at_bounds_fraction,test,window_start_s,window_end_s",
+    );
+    assert_eq!(frontier.nums("weight_comfort"), [0.0, 0.5, 1.0]);
+    assert_eq!(
+        frontier.texts("bound"),
+        [
+            "optimal bound (road holding)",
+            "optimal bound (balanced)",
+            "optimal bound (comfort)"
+        ]
+    );
+    assert!(frontier.texts("converged").iter().all(|c| *c == "true"));
+    let (jc, jrh, cost) = (
+        frontier.nums("j_comfort"),
+        frontier.nums("j_roadholding"),
+        frontier.nums("cost"),
+    );
+    for (i, w) in [0.0, 0.5, 1.0].into_iter().enumerate() {
+        assert!((cost[i] - (w * jc[i] + (1.0 - w) * jrh[i])).abs() < 1e-12);
+        assert!(cost[i] < 1.0, "w = {w}: the bound is not below the reference");
+    }
+    let plane = Csv::load(&out.join("time_plane.csv"));
+    let kinds = plane.texts("kind");
+    let count = |k: &str| kinds.iter().filter(|x| **x == k).count();
+    assert_eq!(count("passive"), TRADEOFF_POINTS);
+    assert_eq!(count("variant"), p.variants.len());
+    assert_eq!(count("bound"), 3);
+    // The reference sits at (1, 1) on its own plane; every LQ variant has a point.
+    let names = plane.texts("name");
+    let j = plane.col("j_comfort");
+    let r = names
+        .iter()
+        .position(|n| *n == p.settings.reference)
+        .expect("reference row");
+    assert_eq!(plane.rows[r][j], "1.0");
+    let variants = Csv::load(&out.join("variants.csv"));
+    let k2 = variants.col("lq_k2_ns_per_m");
+    let lq_rows = variants
+        .rows
+        .iter()
+        .filter(|row| row[variants.col("controller")] == "lq")
+        .count();
+    assert_eq!(lq_rows, 3);
+    assert!(
+        variants
+            .rows
+            .iter()
+            .filter(|row| row[variants.col("controller")] == "lq")
+            .all(|row| row[k2].parse::<f64>().is_ok_and(|k| k < 0.0))
+    );
+}

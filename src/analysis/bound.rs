@@ -712,13 +712,7 @@ pub struct BoundPoint {
     pub evaluations: usize,
     pub converged: bool,
     pub at_bounds: f64,
-    /// The optimal coefficient every [`SCHEDULE_EVERY_S`] over the window, N·s/m (a view of
-    /// the sequence, not all of it).
-    pub schedule: Vec<f32>,
 }
-
-/// Spacing of [`BoundPoint::schedule`], s.
-pub const SCHEDULE_EVERY_S: f64 = 1e-3;
 
 /// What a bound job resolves from the project: the bound's plant and damper range, the
 /// reference that normalises it, the road and the window.
@@ -781,13 +775,6 @@ pub fn bound_point(
         progress,
     )?;
     let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
-    let every = ((SCHEDULE_EVERY_S / road.h).round() as usize).max(1);
-    let w0 = setup.window.first - 1;
-    let schedule = sol.c[w0.min(sol.c.len())..setup.window.last.min(sol.c.len())]
-        .iter()
-        .step_by(every)
-        .map(|&v| v as f32)
-        .collect();
     Ok(BoundPoint {
         weight: w,
         j_comfort: jc,
@@ -797,7 +784,6 @@ pub fn bound_point(
         evaluations: sol.evaluations,
         converged: sol.converged,
         at_bounds: sol.at_bounds,
-        schedule,
     })
 }
 
