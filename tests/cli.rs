@@ -1256,7 +1256,10 @@ fn the_optimal_bound_writes_its_frontier_and_its_plane() {
     );
     for (i, w) in [0.0, 0.5, 1.0].into_iter().enumerate() {
         assert!((cost[i] - (w * jc[i] + (1.0 - w) * jrh[i])).abs() < 1e-12);
-        assert!(cost[i] < 1.0, "w = {w}: the bound is not below the reference");
+        assert!(
+            cost[i] < 1.0,
+            "w = {w}: the bound is not below the reference"
+        );
     }
     let plane = Csv::load(&out.join("time_plane.csv"));
     let kinds = plane.texts("kind");
