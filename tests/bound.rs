@@ -46,6 +46,25 @@ fn sums(model: &Model, road: &BroadbandRoad, first: usize, last: usize) -> (f64,
     (a, b)
 }
 
+/// The bound problem on the book's range [900, 4300] N·s/m with cost weights `a`, `b`.
+fn on_book_range<'a>(
+    plant: &'a Plant,
+    road: &'a BoundRoad,
+    window: Window,
+    a: f64,
+    b: f64,
+) -> Problem<'a> {
+    Problem {
+        plant,
+        road,
+        window,
+        c_min: 900.0,
+        c_max: 4300.0,
+        a,
+        b,
+    }
+}
+
 /// The book study with a shorter random road and a coarser step (so the bound takes a
 /// second per weight), asking for the three named bounds.
 fn small_study() -> Project {
@@ -73,15 +92,7 @@ fn the_bound_discretisation_is_the_time_tests_integrator() {
     let r = BoundRoad::broadband(&road);
     let w = Window::broadband(r.steps(), dt, 2.0).expect("a window");
     for c in [900.0, 2000.0, 4300.0] {
-        let p = Problem {
-            plant: &plant,
-            road: &r,
-            window: w,
-            c_min: 900.0,
-            c_max: 4300.0,
-            a: 1.0,
-            b: 1.0,
-        };
+        let p = on_book_range(&plant, &r, w, 1.0, 1.0);
         let (_, s) = p.evaluate(&vec![c; r.steps()], None);
         let model = Model::passive("c", plant.clone(), c);
         let (zdd, zdeft) = sums(&model, &road, w.first, w.last);
@@ -122,15 +133,7 @@ fn the_adjoint_gradient_matches_central_differences() {
         })
         .collect();
     for weight in [1.0, 0.5, 0.0] {
-        let p = Problem {
-            plant: &plant,
-            road: &r,
-            window: w,
-            c_min: 900.0,
-            c_max: 4300.0,
-            a: weight / sc,
-            b: (1.0 - weight) / sr,
-        };
+        let p = on_book_range(&plant, &r, w, weight / sc, (1.0 - weight) / sr);
         let mut traj = Vec::new();
         p.evaluate(&c, Some(&mut traj));
         let mut g = vec![0.0; c.len()];
@@ -193,15 +196,7 @@ fn two_starting_points_reach_the_same_cost() {
         tolerance: 1e-6,
     };
     for weight in [1.0, 0.5, 0.0] {
-        let p = Problem {
-            plant: &plant,
-            road: &r,
-            window: w,
-            c_min: 900.0,
-            c_max: 4300.0,
-            a: weight / sc,
-            b: (1.0 - weight) / sr,
-        };
+        let p = on_book_range(&plant, &r, w, weight / sc, (1.0 - weight) / sr);
         let solve = |c0: f64| {
             bound::solve(&p, &vec![c0; r.steps()], options, &no(), &AtomicU64::new(0))
                 .expect("solved")
@@ -408,15 +403,13 @@ fn a_cancelled_bound_stops() {
     let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
     let (_, road) = shaped(8.0, 5e-4);
     let r = BoundRoad::broadband(&road);
-    let p = Problem {
-        plant: &plant,
-        road: &r,
-        window: Window::broadband(r.steps(), 5e-4, 2.0).expect("window"),
-        c_min: 900.0,
-        c_max: 4300.0,
-        a: 1.0,
-        b: 1.0,
-    };
+    let p = on_book_range(
+        &plant,
+        &r,
+        Window::broadband(r.steps(), 5e-4, 2.0).expect("window"),
+        1.0,
+        1.0,
+    );
     let cancel = AtomicBool::new(true);
     let out = bound::solve(
         &p,

@@ -537,17 +537,25 @@ fn v1_dir() -> std::path::PathBuf {
         .join("v1")
 }
 
-/// Every version-1 file kept under tests/data/v1.
-fn v1_files() -> Vec<std::path::PathBuf> {
-    let mut files: Vec<_> = std::fs::read_dir(v1_dir())
-        .expect("tests/data/v1")
+/// Every project file of format version `v` kept under tests/data/v<v>.
+fn data_files(v: u32) -> Vec<std::path::PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(format!("v{v}"));
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .flatten()
         .map(|e| e.path())
         .filter(|p| p.extension().is_some_and(|x| x == "ron"))
         .collect();
     files.sort();
-    assert!(files.len() >= 4, "version-1 files: {files:?}");
+    assert!(files.len() >= 4, "version-{v} files: {files:?}");
     files
+}
+
+/// Every version-1 file kept under tests/data/v1.
+fn v1_files() -> Vec<std::path::PathBuf> {
+    data_files(1)
 }
 
 #[test]
@@ -628,16 +636,7 @@ fn a_version_1_file_using_a_newer_field_is_refused_naming_it() {
 
 /// Every version-2 file kept under tests/data/v2 (the examples as version 2 wrote them).
 fn v2_files() -> Vec<std::path::PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/v2");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("tests/data/v2")
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    files.sort();
-    assert!(files.len() >= 4, "version-2 files: {files:?}");
-    files
+    data_files(2)
 }
 
 #[test]

@@ -25,10 +25,7 @@ use crate::project::BumpTest;
 use crate::road::{BroadbandRoad, bump_height};
 use crate::sim::{Model, SimError, Simulator};
 
-/// Seconds left out of the cost at each end of a broad-band record: the start is the
-/// transient from rest, and near the end the clairvoyant sequence would exploit that
-/// nothing after the record counts.
-pub const END_MARGIN_S: f64 = 2.0;
+pub use crate::project::limits::BOUND_END_MARGIN_S as END_MARGIN_S;
 
 /// Iterations the non-monotone line search looks back over.
 const MEMORY: usize = 10;

@@ -88,5 +88,9 @@ pub const BOUND_TOLERANCE: (f64, f64) = (1e-12, 0.1);
 pub const MAX_BOUND_STEPS: f64 = 1_048_576.0;
 /// Most optimisations of the bound the window runs at once (memory, above).
 pub const MAX_CONCURRENT_BOUNDS: usize = 4;
+/// Seconds left out of the optimal bound's cost at each end of a broad-band record: the
+/// start is the transient from rest, and near the end the clairvoyant sequence would exploit
+/// that nothing after the record counts.
+pub const BOUND_END_MARGIN_S: f64 = 2.0;
 /// Shortest window the bound's cost may cover, s.
 pub const MIN_BOUND_WINDOW_S: f64 = 1.0;

@@ -358,8 +358,8 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
         );
     }
     if let Some(skip) = skip {
-        let start = skip.max(crate::analysis::bound::END_MARGIN_S);
-        let end = duration - crate::analysis::bound::END_MARGIN_S;
+        let start = skip.max(BOUND_END_MARGIN_S);
+        let end = duration - BOUND_END_MARGIN_S;
         if end - start < MIN_BOUND_WINDOW_S {
             c.push(
                 format!("{p}.test"),
@@ -367,8 +367,8 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
                     "the bound's cost leaves out the skipped transient (at least {m} s) and the \
                      last {m} s of the record, so the test must last at least \
                      {:.1} s for a window of {MIN_BOUND_WINDOW_S} s; it lasts {duration} s",
-                    start + crate::analysis::bound::END_MARGIN_S + MIN_BOUND_WINDOW_S,
-                    m = crate::analysis::bound::END_MARGIN_S
+                    start + BOUND_END_MARGIN_S + MIN_BOUND_WINDOW_S,
+                    m = BOUND_END_MARGIN_S
                 ),
             );
         }

@@ -131,6 +131,31 @@ fn passive_line(pui: &mut egui_plot::PlotUi, pts: &[(f64, f64, f64)], dark: bool
     }
 }
 
+/// Every variant's point `(name, colour, x, y)` as a labelled dot (the labels are placed
+/// with the others by [`place_labels`]).
+fn variant_points(
+    pui: &mut egui_plot::PlotUi,
+    pts: &[(String, Color32, f64, f64)],
+    labels: &mut Vec<PointLabel>,
+) {
+    for (name, color, x, y) in pts {
+        pui.points(
+            Points::new(name.clone(), vec![[*x, *y]])
+                .shape(MarkerShape::Circle)
+                .filled(true)
+                .radius(6.0)
+                .color(*color),
+        );
+        labels.push(PointLabel {
+            series: name.clone(),
+            text: name.clone(),
+            color: *color,
+            at: PlotPoint::new(*x, *y),
+            size: 13.5,
+        });
+    }
+}
+
 /// Hover text: the item's name (for the passive sweep, the damping of the nearest point)
 /// and the position.
 fn hover_text(
@@ -229,22 +254,7 @@ fn frequency_plane(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, above: f32
                 .show(ui, |pui| {
                     passive_line(pui, &hover_pts, dark);
                     let mut labels = Vec::new();
-                    for (name, color, x, y) in &variant_pts {
-                        pui.points(
-                            Points::new(name.clone(), vec![[*x, *y]])
-                                .shape(MarkerShape::Circle)
-                                .filled(true)
-                                .radius(6.0)
-                                .color(*color),
-                        );
-                        labels.push(PointLabel {
-                            series: name.clone(),
-                            text: name.clone(),
-                            color: *color,
-                            at: PlotPoint::new(*x, *y),
-                            size: 13.5,
-                        });
-                    }
+                    variant_points(pui, &variant_pts, &mut labels);
                     // Landmarks are the passive variants themselves: marked with a diamond
                     // and their damping under the variant's dot.
                     for l in &curve.landmarks {
@@ -406,22 +416,7 @@ fn time_plane(
                             size: 12.5,
                         });
                     }
-                    for (name, color, x, y) in &variant_pts {
-                        pui.points(
-                            Points::new(name.clone(), vec![[*x, *y]])
-                                .shape(MarkerShape::Circle)
-                                .filled(true)
-                                .radius(6.0)
-                                .color(*color),
-                        );
-                        labels.push(PointLabel {
-                            series: name.clone(),
-                            text: name.clone(),
-                            color: *color,
-                            at: PlotPoint::new(*x, *y),
-                            size: 13.5,
-                        });
-                    }
+                    variant_points(pui, &variant_pts, &mut labels);
                     place_labels(pui, labels);
                 })
         });
