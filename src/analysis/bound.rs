@@ -115,12 +115,16 @@ impl Window {
         (self.first as f64 * h, self.last as f64 * h)
     }
 
-    pub fn len(&self) -> usize {
-        self.last + 1 - self.first
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.last < self.first
+    /// Whether road `road` covers the window.
+    pub fn fits(&self, road: &BoundRoad) -> Result<(), SimError> {
+        if road.steps() < self.last {
+            return Err(SimError::Internal(format!(
+                "the road has {} steps, the window ends at {}",
+                road.steps(),
+                self.last
+            )));
+        }
+        Ok(())
     }
 }
 
@@ -197,18 +201,14 @@ pub struct Sums {
 
 impl Problem<'_> {
     /// Decision variables: one coefficient per step, `N`.
-    pub fn len(&self) -> usize {
+    pub fn steps(&self) -> usize {
         self.road.steps()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 
     /// Steps the cost depends on (the coefficients after the window's last sample change
     /// nothing).
     fn active_steps(&self) -> usize {
-        self.window.last.min(self.len())
+        self.window.last.min(self.steps())
     }
 
     /// `L` and the window's sums for sequence `c`; the states `x_0 … x_N` go into `traj`
@@ -533,7 +533,7 @@ pub fn solve(
     cancel: &AtomicBool,
     progress: &AtomicU64,
 ) -> Result<Solution, SimError> {
-    let n = problem.len();
+    let n = problem.steps();
     if start.len() != n {
         return Err(SimError::Internal(format!(
             "the start has {} coefficients for {n} steps",
@@ -766,7 +766,7 @@ pub fn bound_point(
     };
     let sol = solve(
         &problem,
-        &vec![start; problem.len()],
+        &vec![start; problem.steps()],
         setup.options,
         cancel,
         progress,

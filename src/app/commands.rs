@@ -346,7 +346,9 @@ impl Edit {
                 Ok(None)
             }
             Edit::SetSettings(s) => {
-                p.settings = *s;
+                let mut s = *s;
+                follow_bound_test(&p.settings, &mut s);
+                p.settings = s;
                 Ok(None)
             }
             Edit::SetProjectInfo { name, description } => {
@@ -356,6 +358,27 @@ impl Edit {
             }
         }
     }
+}
+
+/// An optimal bound on an ISO test follows the test when it is renamed, and goes back to the
+/// random road when it is removed (`before`: the settings being replaced).
+fn follow_bound_test(before: &crate::project::Settings, s: &mut crate::project::Settings) {
+    let Some(b) = s.optimal_bound.as_mut() else {
+        return;
+    };
+    let crate::project::BoundTest::Iso(name) = &b.test else {
+        return;
+    };
+    if s.iso_tests.iter().any(|t| &t.name == name) {
+        return;
+    }
+    let old = before.iso_tests.iter().position(|t| &t.name == name);
+    b.test = match old {
+        Some(j) if s.iso_tests.len() == before.iso_tests.len() => {
+            crate::project::BoundTest::Iso(s.iso_tests[j].name.clone())
+        }
+        _ => crate::project::BoundTest::RandomRoad,
+    };
 }
 
 /// Tabs of the central area.

@@ -876,7 +876,6 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
         .default_open(true)
         .show(ui, |ui| {
             ch |= iso_tests_editor(ui, issues, &mut s.iso_tests);
-            follow_bound_test(&p.settings, &mut s);
         });
     egui::CollapsingHeader::new("Bump")
         .default_open(true)
@@ -1002,27 +1001,6 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
         .map(|i| i.path.clone())
         .collect();
     leftover_issues(ui, issues, "settings", &known);
-}
-
-/// An optimal bound on an ISO test follows the test when it is renamed, and goes back to the
-/// random road when it is removed (`before`: the settings before this frame's edits).
-fn follow_bound_test(before: &crate::project::Settings, s: &mut crate::project::Settings) {
-    let Some(b) = s.optimal_bound.as_mut() else {
-        return;
-    };
-    let crate::project::BoundTest::Iso(name) = &b.test else {
-        return;
-    };
-    if s.iso_tests.iter().any(|t| &t.name == name) {
-        return;
-    }
-    let old = before.iso_tests.iter().position(|t| &t.name == name);
-    b.test = match old {
-        Some(j) if s.iso_tests.len() == before.iso_tests.len() => {
-            crate::project::BoundTest::Iso(s.iso_tests[j].name.clone())
-        }
-        _ => crate::project::BoundTest::RandomRoad,
-    };
 }
 
 /// Whether the ISO editors show the messages of `path` on a row of their own.

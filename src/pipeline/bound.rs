@@ -92,6 +92,16 @@ pub fn resolve(project: &Project) -> Option<Resolved<'_>> {
     })
 }
 
+impl Resolved<'_> {
+    /// The optimisation's stopping settings.
+    pub fn options(&self) -> bound::Options {
+        bound::Options {
+            max_iterations: self.settings.max_iterations,
+            tolerance: self.settings.tolerance,
+        }
+    }
+}
+
 /// What both keys share: what generates the road (not the test's spectral settings), the
 /// step and the window.
 fn road_part(project: &Project, r: &Resolved) -> String {
@@ -305,10 +315,7 @@ pub(super) fn plan_bound(
             return;
         }
     };
-    let options = bound::Options {
-        max_iterations: r.settings.max_iterations,
-        tolerance: r.settings.tolerance,
-    };
+    let options = r.options();
     let setup = Arc::new(bound::Setup {
         plant: Plant::new(r.vehicle),
         c_min: r.c_min,
@@ -347,10 +354,7 @@ pub(super) fn estimate_bound(project: &Project) -> f64 {
     let Some(r) = resolve(project) else {
         return 0.0;
     };
-    let options = bound::Options {
-        max_iterations: r.settings.max_iterations,
-        tolerance: r.settings.tolerance,
-    };
+    let options = r.options();
     let plane_points = project.settings.tradeoff.points + project.variants.len();
     let weights = bound::weights(r.settings.frontier_points).len();
     r.steps as f64 * plane_points as f64 + weights as f64 * bound::cost_steps(r.steps, &options)
@@ -474,6 +478,7 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
         Some((set, st)) => {
             stale |= st;
             complete &= !st && set.complete();
+            out.weights = set.weights.len();
             out.bound = set.points.iter().flatten().cloned().collect();
             out.bound.sort_by(|a, b| a.weight.total_cmp(&b.weight));
         }
@@ -496,13 +501,7 @@ pub(super) fn run_plane_point(
     window: Window,
     cancel: &AtomicBool,
 ) -> Result<Sums, SimError> {
-    if road.steps() < window.last {
-        return Err(SimError::Internal(format!(
-            "the road has {} steps, the window ends at {}",
-            road.steps(),
-            window.last
-        )));
-    }
+    window.fits(road)?;
     let (zdd, zdeft) = bound::energies(model, road, window, cancel)?;
     Ok(Sums { zdd, zdeft })
 }
@@ -515,12 +514,6 @@ pub(super) fn run_bound_point(
     cancel: &AtomicBool,
     progress: &AtomicU64,
 ) -> Result<BoundPoint, SimError> {
-    if road.steps() < setup.window.last {
-        return Err(SimError::Internal(format!(
-            "the road has {} steps, the window ends at {}",
-            road.steps(),
-            setup.window.last
-        )));
-    }
+    setup.window.fits(road)?;
     bound::bound_point(setup, road, weight, cancel, progress)
 }
