@@ -445,7 +445,10 @@ pub enum Work {
         model: Arc<Model>,
         road: RoadOf,
         window: Window,
+        /// The passive damping's slot, or `passive dampings + variant index`.
         slot: usize,
+        /// A variant's [`bound::variant_hash`].
+        variant: Option<u64>,
     },
     /// The optimal bound of one weight; `progress` counts its integration steps so far.
     BoundPoint {
@@ -492,6 +495,7 @@ pub enum Output {
     },
     PlanePoint {
         slot: usize,
+        variant: Option<u64>,
         sums: Sums,
     },
     BoundPoint {
@@ -692,11 +696,16 @@ impl Job {
                 road,
                 window,
                 slot,
+                variant,
             } => roads
                 .bound_road(s, *road)
                 .map_err(SimError::Output)
                 .and_then(|r| bound::run_plane_point(model, &r, *window, cancel))
-                .map(|sums| Output::PlanePoint { slot: *slot, sums }),
+                .map(|sums| Output::PlanePoint {
+                    slot: *slot,
+                    variant: *variant,
+                    sums,
+                }),
             Work::BoundPoint {
                 setup,
                 road,
@@ -1084,11 +1093,22 @@ impl ResultStore {
                     self.last_sweep = Some(h);
                 }
             }
-            Output::PlanePoint { slot, sums } => {
-                if let Some(set) = self.plane.get_mut(&h)
-                    && let Some(p) = set.sums.get_mut(slot)
-                {
-                    *p = Some(sums);
+            Output::PlanePoint {
+                slot,
+                variant,
+                sums,
+            } => {
+                if let Some(set) = self.plane.get_mut(&h) {
+                    match variant {
+                        Some(v) => {
+                            set.variants.insert(v, sums);
+                        }
+                        None => {
+                            if let Some(p) = set.passive.get_mut(slot) {
+                                *p = Some(sums);
+                            }
+                        }
+                    }
                     self.last_plane = Some(h);
                 }
             }
@@ -1218,6 +1238,9 @@ impl ResultStore {
         }
         if self.plane.len() > keep {
             self.plane.retain(|k, _| used.contains(k));
+        }
+        for set in self.plane.values_mut() {
+            set.prune(project);
         }
         // A bound is a minute of work: only the current and the last shown are kept.
         if self.bound.len() > 2 {

@@ -134,20 +134,22 @@ fn variant_part(project: &Project, i: usize) -> String {
         .unwrap_or_default()
 }
 
-/// Key of the time-index plane: road, window, the passive sweep's vehicle and grid, every
-/// variant and which one is the reference.
+/// The hash a variant's point of the plane is kept under: its vehicle and damper (a point
+/// is a pure function of them on a given plane, so renaming, moving or adding variants keeps
+/// it, and editing one variant re-places only that one).
+pub fn variant_hash(project: &Project, i: usize) -> u64 {
+    fnv1a(variant_part(project, i).as_bytes())
+}
+
+/// Key of the time-index plane: road, window and the passive sweep's vehicle and grid (the
+/// variants' points are kept in it by [`variant_hash`]).
 pub fn plane_key(project: &Project) -> Option<ResultKey> {
     let r = resolve(project)?;
-    let variants: Vec<String> = (0..project.variants.len())
-        .map(|i| variant_part(project, i))
-        .collect();
     let text = format!(
-        "Plane|{}|{}|{}|{}|{}",
+        "Plane|{}|{}|{}",
         road_part(project, &r),
         serde_json::to_string(&anonymous(r.vehicle)).unwrap_or_default(),
         serde_json::to_string(&project.settings.tradeoff).unwrap_or_default(),
-        variants.join(";"),
-        r.reference
     );
     Some(ResultKey {
         kind: ResultKind::Plane,
@@ -174,37 +176,40 @@ pub fn bound_key(project: &Project) -> Option<ResultKey> {
     })
 }
 
-/// The plane's points being filled in: the passive sweep's, then one per variant.
+/// The plane's points being filled in: the passive sweep's by slot, the variants' by
+/// [`variant_hash`].
 #[derive(Clone, Debug)]
 pub struct PlaneSet {
     pub c: Vec<f64>,
-    pub sums: Vec<Option<Sums>>,
-    /// The variants' names when the set was planned, in slot order (a stale set is shown
-    /// by name: variants may have been added, removed or moved since).
-    pub names: Vec<String>,
+    pub passive: Vec<Option<Sums>>,
+    pub variants: HashMap<u64, Sums>,
 }
 
 impl PlaneSet {
-    fn new(c: Vec<f64>, names: Vec<String>) -> PlaneSet {
+    fn new(c: Vec<f64>) -> PlaneSet {
         PlaneSet {
-            sums: vec![None; c.len() + names.len()],
+            passive: vec![None; c.len()],
             c,
-            names,
+            variants: HashMap::new(),
         }
     }
 
-    /// The sums of the variant called `name`.
-    fn of(&self, name: &str) -> Option<Sums> {
-        let i = self.names.iter().position(|n| n == name)?;
-        self.sums.get(self.c.len() + i).copied().flatten()
-    }
-
+    /// The passive sweep is in (the variants' points depend on the project).
     pub fn complete(&self) -> bool {
-        self.sums.iter().all(Option::is_some)
+        self.passive.iter().all(Option::is_some)
     }
 
     pub fn done(&self) -> usize {
-        self.sums.iter().filter(|s| s.is_some()).count()
+        self.passive.iter().filter(|s| s.is_some()).count() + self.variants.len()
+    }
+
+    /// Forget the points of variants no longer in `project` once there are many.
+    pub(super) fn prune(&mut self, project: &Project) {
+        let n = project.variants.len();
+        if self.variants.len() > 4 * n.max(16) {
+            let keep: HashSet<u64> = (0..n).map(|i| variant_hash(project, i)).collect();
+            self.variants.retain(|h, _| keep.contains(h));
+        }
     }
 }
 
@@ -268,32 +273,13 @@ pub(super) fn plan_bound(
     };
     let steps = r.steps as f64;
     out.needed.insert(plane);
-    let set = store.plane.entry(plane.hash).or_insert_with(|| {
-        let names = project.variants.iter().map(|v| v.name.clone()).collect();
-        PlaneSet::new(analysis::tradeoff_grid(s), names)
-    });
+    let set = store
+        .plane
+        .entry(plane.hash)
+        .or_insert_with(|| PlaneSet::new(analysis::tradeoff_grid(s)));
     let n_passive = set.c.len();
-    for slot in 0..set.sums.len() {
-        if set.sums[slot].is_some() {
-            continue;
-        }
-        if slot >= n_passive && !variants.contains(&(slot - n_passive)) {
-            continue;
-        }
-        let model = if slot < n_passive {
-            let c = set.c[slot];
-            Model::passive(&format!("passive c = {c:.0}"), Plant::new(r.vehicle), c)
-        } else {
-            let v = &project.variants[slot - n_passive];
-            match Model::new(project, v) {
-                Ok(m) => m,
-                Err(e) => {
-                    out.problems.push(format!("{}: {e}", v.name));
-                    continue;
-                }
-            }
-        };
-        out.jobs.push(job(
+    let plane_job = |model: Model, slot: usize, variant: Option<u64>| {
+        job(
             plane,
             steps,
             Work::PlanePoint {
@@ -301,8 +287,29 @@ pub(super) fn plan_bound(
                 road: r.road,
                 window: r.window,
                 slot,
+                variant,
             },
-        ));
+        )
+    };
+    for slot in 0..n_passive {
+        if set.passive[slot].is_none() {
+            let c = set.c[slot];
+            let model = Model::passive(&format!("passive c = {c:.0}"), Plant::new(r.vehicle), c);
+            out.jobs.push(plane_job(model, slot, None));
+        }
+    }
+    // Variants with the same vehicle and damper share one point.
+    let mut planned = HashSet::new();
+    for &i in variants {
+        let h = variant_hash(project, i);
+        if set.variants.contains_key(&h) || !planned.insert(h) {
+            continue;
+        }
+        let v = &project.variants[i];
+        match Model::new(project, v) {
+            Ok(m) => out.jobs.push(plane_job(m, n_passive + i, Some(h))),
+            Err(e) => out.problems.push(format!("{}: {e}", v.name)),
+        }
     }
     if !(variants.contains(&r.variant) && variants.contains(&r.reference)) {
         return;
@@ -437,17 +444,9 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
         Some((set, st)) => {
             stale |= st;
             complete &= !st && set.complete();
-            // The reference's sums normalise every point. Variants are found by name: a
-            // current set has the project's variants in order (its key has every one), a
-            // stale one may not.
-            let current = !st;
-            let sums_of = |i: usize| {
-                if current {
-                    set.sums.get(set.c.len() + i).copied().flatten()
-                } else {
-                    set.of(&project.variants[i].name)
-                }
-            };
+            // The reference's sums normalise every point.
+            let sums_of = |i: usize| set.variants.get(&variant_hash(project, i)).copied();
+            complete &= (0..n).all(|i| sums_of(i).is_some());
             let reference = sums_of(r.reference);
             let point = |c: f64, s: Option<Sums>| {
                 let (s, re) = (s?, reference?);
@@ -460,7 +459,7 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
             out.passive = set
                 .c
                 .iter()
-                .zip(&set.sums)
+                .zip(&set.passive)
                 .filter_map(|(c, s)| point(*c, *s))
                 .collect();
             out.passive.sort_by(|a, b| a.c.total_cmp(&b.c));
