@@ -1034,6 +1034,8 @@ pub struct ResultStore {
     /// Last time-index plane and bound that could be shown.
     last_plane: Option<u64>,
     last_bound: Option<u64>,
+    /// Last point of each variant name on the time-index plane (its variant hash).
+    last_plane_points: HashMap<String, u64>,
 }
 
 impl ResultStore {
@@ -1095,13 +1097,16 @@ impl ResultStore {
             }
             Output::PlanePoint {
                 slot,
-                variant,
+                variant: point_of,
                 sums,
             } => {
                 if let Some(set) = self.plane.get_mut(&h) {
-                    match variant {
+                    match point_of {
                         Some(v) => {
                             set.variants.insert(v, sums);
+                            if let Some(name) = variant {
+                                self.last_plane_points.insert(name.to_string(), v);
+                            }
                         }
                         None => {
                             if let Some(p) = set.passive.get_mut(slot) {
@@ -1173,6 +1178,7 @@ impl ResultStore {
         self.last_sweep = None;
         self.last_plane = None;
         self.last_bound = None;
+        self.last_plane_points.clear();
     }
 
     /// Whether the result `key` is there in full.

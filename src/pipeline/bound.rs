@@ -307,7 +307,12 @@ pub(super) fn plan_bound(
         }
         let v = &project.variants[i];
         match Model::new(project, v) {
-            Ok(m) => out.jobs.push(plane_job(m, n_passive + i, Some(h))),
+            Ok(m) => out.jobs.push(Job {
+                // Named, so the store remembers the variant's last point (shown stale
+                // while a new one is computed).
+                variant: Some(v.name.as_str().into()),
+                ..plane_job(m, n_passive + i, Some(h))
+            }),
             Err(e) => out.problems.push(format!("{}: {e}", v.name)),
         }
     }
@@ -392,6 +397,8 @@ pub struct TimePlane {
     pub passive: Vec<PlanePoint>,
     /// Every variant's point, project order (`None` until simulated).
     pub variants: Vec<Option<PlanePoint>>,
+    /// Variants whose point is their last one while a new one is computed.
+    pub stale_variants: Vec<bool>,
     /// The bound's points computed so far, weight rising.
     pub bound: Vec<Arc<BoundPoint>>,
     /// Weights the bound is computed for.
@@ -435,6 +442,7 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
         c_min: r.c_min,
         c_max: r.c_max,
         variants: vec![None; n],
+        stale_variants: vec![false; n],
         weights: bound::weights(r.settings.frontier_points).len(),
         ..TimePlane::default()
     };
@@ -444,10 +452,20 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
         Some((set, st)) => {
             stale |= st;
             complete &= !st && set.complete();
-            // The reference's sums normalise every point.
-            let sums_of = |i: usize| set.variants.get(&variant_hash(project, i)).copied();
-            complete &= (0..n).all(|i| sums_of(i).is_some());
-            let reference = sums_of(r.reference);
+            // The reference's sums normalise every point. A variant whose new point is not
+            // in yet shows its last one, stale.
+            let current = |i: usize| set.variants.get(&variant_hash(project, i)).copied();
+            complete &= (0..n).all(|i| current(i).is_some());
+            let sums_of = |i: usize| {
+                current(i).map(|s| (s, false)).or_else(|| {
+                    let last = store.last_plane_points.get(&project.variants[i].name)?;
+                    set.variants.get(last).map(|s| (*s, true))
+                })
+            };
+            let reference = sums_of(r.reference).map(|(s, st)| {
+                stale |= st;
+                s
+            });
             let point = |c: f64, s: Option<Sums>| {
                 let (s, re) = (s?, reference?);
                 Some(PlanePoint {
@@ -468,7 +486,9 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
                     Damper::Passive { c } => c,
                     Damper::SemiActive { .. } => f64::NAN,
                 };
-                *slot = point(c, sums_of(i));
+                let s = sums_of(i);
+                out.stale_variants[i] = s.is_some_and(|(_, st)| st);
+                *slot = point(c, s.map(|(s, _)| s));
             }
         }
         None => complete = false,

@@ -215,7 +215,8 @@ fn bound_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, plane: &crate::pip
             for i in cx.drawn(opts) {
                 let v = &cx.project.variants[i];
                 if let Some(q) = plane.variants.get(i).copied().flatten() {
-                    let (name, color) = styled(&v.name, v.color, plane.stale);
+                    let (name, color) =
+                        styled(&v.name, v.color, plane.stale || plane.stale_variants[i]);
                     row(
                         ui,
                         RichText::new(name).color(color),

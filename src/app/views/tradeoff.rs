@@ -338,7 +338,7 @@ fn time_plane(
         .filter_map(|i| {
             let v = &p.variants[i];
             let q = plane.variants.get(i).copied().flatten()?;
-            let (name, color) = styled(&v.name, v.color, plane.stale);
+            let (name, color) = styled(&v.name, v.color, plane.stale || plane.stale_variants[i]);
             Some((name, color, q.j_comfort, q.j_roadholding))
         })
         .collect();
