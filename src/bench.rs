@@ -111,6 +111,22 @@ fn ride_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
     );
 }
 
+/// One LQ gain (the Riccati solve with its refinement) on the motorcycle, averaged over
+/// the three presets.
+fn lq_bench() {
+    let plant = crate::model::Plant::new(&crate::project::Preset::MotorcycleFront.vehicle());
+    let presets = crate::project::LqWeights::PRESETS;
+    let n = 200;
+    let t = Instant::now();
+    for _ in 0..n {
+        for (_, w) in &presets {
+            black_box(crate::lq::lq_gain(&plant, w).ok());
+        }
+    }
+    let e = t.elapsed().as_secs_f64() / (n * presets.len()) as f64;
+    say!("lq gain (Riccati solve)     {:>8.1} µs", e * 1e6);
+}
+
 /// The optimal bound on the book's random road: one forward and one backward pass, one
 /// bound (balanced weight, from c_nom) with its iterations, and the frontier of eleven
 /// weights with its plane as a run does it (on every thread).
@@ -119,7 +135,10 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
     use std::sync::atomic::AtomicU64;
     let mut p = project.clone();
     if quick {
+        // A 20 s road: skip less and coarsen Welch so the project stays valid.
         p.settings.noise.duration_s = 20.0;
+        p.settings.noise.skip_s = 5.0;
+        p.settings.noise.welch_resolution_hz = 0.5;
     }
     let s = &p.settings;
     let road = match crate::analysis::noise_road(s) {
@@ -237,6 +256,7 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
 pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool) -> i32 {
     let project = examples::default_project();
     if bound_only {
+        lq_bench();
         bound_benches(&project, quick, &AtomicBool::new(false));
         return 0;
     }
@@ -287,6 +307,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool) -> i32 {
         }
     }
     ride_benches(&project, quick, &cancel);
+    lq_bench();
     bound_benches(&project, quick, &cancel);
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
