@@ -229,12 +229,12 @@ fn broken_inputs_give_errors_that_name_the_field() {
         ),
         (
             "version 99",
-            edited("version: 3,", "version: 99,"),
+            edited("version: 4,", "version: 99,"),
             vec!["broken.ron", "newer version", "99"],
         ),
         (
             "version 0",
-            edited("version: 3,", "version: 0,"),
+            edited("version: 4,", "version: 0,"),
             vec!["broken.ron", "version 0 is not supported"],
         ),
         (
@@ -815,5 +815,33 @@ fn iso_road_inputs_are_refused_naming_the_field_and_range() {
         for n in needles {
             assert!(text.contains(n), "{what}: {n:?} not in\n{text}");
         }
+    }
+}
+
+#[test]
+fn every_version_3_file_loads_as_the_shipped_example() {
+    for path in data_files(3) {
+        let text = std::fs::read_to_string(&path).expect("read");
+        assert!(text.contains("version: 3,"), "{}", path.display());
+        let p = load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(p.version, FORMAT_VERSION);
+        assert!(
+            validate(&p).is_empty(),
+            "{}: {:?}",
+            path.display(),
+            validate(&p)
+        );
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("projects")
+            .join(name);
+        assert_eq!(
+            load_file(&shipped).unwrap_or_else(|e| panic!("{e}")),
+            p,
+            "{name}: the shipped example is the same project"
+        );
     }
 }

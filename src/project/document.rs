@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Format version written by this program. Older versions load through `project::migrate`.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// Standard gravity used for the tire normal load, m/s².
 pub const GRAVITY: f64 = 9.81;

@@ -331,8 +331,9 @@ pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
 /// Upgrade the text of an older format `version` to a current [`Project`].
 ///
 /// Version 1 (the chapter's analyses) is version 2 without the ride fields
-/// (`settings.ride`, `settings.iso_tests`, `settings.noise.iso_road`), and version 2 is
-/// version 3 without the optimal bound (`settings.optimal_bound`) and the `Lq` law: every
+/// (`settings.ride`, `settings.iso_tests`, `settings.noise.iso_road`), version 2 is
+/// version 3 without the optimal bound (`settings.optimal_bound`) and the `Lq` law, and
+/// version 3 is version 4 without parameter studies and MR dampers: every
 /// later field an older file lacks has a default that reproduces what its version
 /// computed (unweighted indexes, no ISO test, the shaped noise road, no bound). So an older
 /// text parses with the current types, must not use anything its version did not have, and
@@ -381,7 +382,7 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
             ));
         }
     }
-    if let Some((what, since)) = newer.first() {
+    if let Some((what, since)) = newer.iter().find(|(_, since)| *since > version) {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),
             message: format!(
