@@ -64,8 +64,8 @@ enum Command {
 
 #[derive(Args, Debug)]
 struct Selection {
-    /// Analyses to run (comma-separated): alg1, alg2, bump, noise, tradeoff, iso, bound.
-    /// Default: all (the bound when the project asks for it).
+    /// Analyses to run (comma-separated): alg1, alg2, bump, noise, tradeoff, iso, bound,
+    /// study. Default: all (the bound and the studies when the project has them).
     #[arg(long, value_delimiter = ',', value_parser = parse_analysis)]
     only: Vec<Analysis>,
     /// Raise (or lower) the work budget: most integration steps of the whole run.
@@ -351,6 +351,9 @@ fn write_outputs(
         files.push(("frontier.csv", output::frontier_csv(results)));
         files.push(("time_plane.csv", output::time_plane_csv(project, results)));
     }
+    if want(Analysis::Study) && !project.studies.is_empty() {
+        files.push(("study.csv", output::study_csv(results)));
+    }
     for (name, body) in &files {
         let body = body.as_ref().map_err(|e| format!("{name}: {e}"))?;
         out.write(name, body.as_bytes())?;
@@ -384,6 +387,7 @@ fn run_json(
         "analyses": analyses
             .iter()
             .filter(|a| **a != Analysis::Bound || project.settings.optimal_bound.is_some())
+            .filter(|a| **a != Analysis::Study || !project.studies.is_empty())
             .map(|a| a.id())
             .collect::<Vec<_>>(),
         "variants": project.variants.iter().map(|v| v.name.clone()).collect::<Vec<_>>(),
@@ -524,6 +528,41 @@ fn cmd_check(a: &CheckArgs) -> i32 {
             crate::analysis::bound::weights(r.settings.frontier_points).len(),
             r.settings.max_iterations,
             r.settings.tolerance
+        );
+    }
+    for st in &project.studies {
+        let axes: Vec<String> = st
+            .axes
+            .iter()
+            .map(|ax| {
+                let v = ax.values.values();
+                let unit = project::study::Parameter::parse(&ax.parameter)
+                    .map_or("", |p| p.field.spec().unit);
+                format!(
+                    "{} over {} value(s) {}{}{}",
+                    ax.parameter,
+                    v.len(),
+                    v.first().map_or(String::new(), |x| project::fields::num(*x)),
+                    v.last()
+                        .filter(|_| v.len() > 1)
+                        .map_or(String::new(), |x| format!("…{}", project::fields::num(*x))),
+                    if unit.is_empty() { String::new() } else { format!(" {unit}") }
+                )
+            })
+            .collect();
+        say!(
+            "  study '{}': variant '{}', {} point(s): {}; indexes {}; best by {}·J̃c + {}·J̃rh",
+            st.name,
+            st.variant,
+            st.len(),
+            axes.join(" × "),
+            if st.time_indexes {
+                "J̃c, J̃rh, Jc, Jrh"
+            } else {
+                "J̃c, J̃rh"
+            },
+            project::fields::num(st.comfort_weight),
+            project::fields::num(1.0 - st.comfort_weight)
         );
     }
     let budget = s.budget.unwrap_or_default();

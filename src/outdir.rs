@@ -20,7 +20,7 @@ use crate::pipeline::{self, Job, ResultKey, ResultKind, Work};
 use crate::project::Project;
 
 /// Every file a run may write, besides the ISO tests' time series (see [`is_output_file`]).
-pub const OUTPUT_FILES: [&str; 14] = [
+pub const OUTPUT_FILES: [&str; 15] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -34,6 +34,7 @@ pub const OUTPUT_FILES: [&str; 14] = [
     "modes.csv",
     "frontier.csv",
     "time_plane.csv",
+    "study.csv",
     "run.json",
 ];
 

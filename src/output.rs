@@ -366,6 +366,62 @@ pub fn frontier_csv(results: &RunResults) -> Result<String, String> {
     })
 }
 
+/// `study.csv`: every point of every parameter study, in the study's order (the last axis
+/// fastest), with its indexes against the reference, its score `w·J̃c + (1 − w)·J̃rh` and
+/// the best point of each study marked.
+pub fn study_csv(results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.header(&[
+            "study",
+            "variant",
+            "point",
+            "parameter_1",
+            "unit_1",
+            "value_1",
+            "parameter_2",
+            "unit_2",
+            "value_2",
+            "jt_comfort",
+            "jt_roadholding",
+            "j_comfort",
+            "j_roadholding",
+            "comfort_weight",
+            "score",
+            "best",
+        ])?;
+        for st in &results.studies {
+            for (i, p) in st.points.iter().enumerate() {
+                c.text(&st.name)?;
+                c.text(&st.variant)?;
+                c.text(&i.to_string())?;
+                for a in 0..2 {
+                    match (st.parameters.get(a), p.values.get(a)) {
+                        (Some(param), Some(v)) => {
+                            c.text(&param.path())?;
+                            c.text(param.field.spec().unit)?;
+                            c.num(Some(*v))?;
+                        }
+                        _ => {
+                            c.text("")?;
+                            c.text("")?;
+                            c.num(None)?;
+                        }
+                    }
+                }
+                c.num(p.indexes.jt_comfort)?;
+                c.num(p.indexes.jt_roadholding)?;
+                c.num(p.indexes.j_comfort)?;
+                c.num(p.indexes.j_roadholding)?;
+                c.num(Some(st.comfort_weight))?;
+                c.num(st.score(i))?;
+                c.text(bool_text(st.best == Some(i)))?;
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
 /// `time_plane.csv`: the passive sweep, every variant and the optimal bound of every weight
 /// on the bound's road and window, as `(Jc, Jrh)` against the reference (the plane the bound
 /// is drawn on).

@@ -17,7 +17,9 @@ use std::sync::{Arc, Mutex};
 use serde::Serialize;
 
 mod bound;
+mod study;
 
+pub use study::{StudyPointResult, StudyResults};
 pub use bound::{
     BoundSet, PlanePoint, PlaneSet, TimePlane, bound_key, bound_variant, plane_key,
     resolve as resolve_bound,
@@ -52,10 +54,12 @@ pub enum Analysis {
     /// The clairvoyant optimal bound and the time-index plane (when the project asks for
     /// it: `settings.optimal_bound`).
     Bound,
+    /// The parameter studies (`Project::studies`).
+    Study,
 }
 
 impl Analysis {
-    pub const ALL: [Analysis; 7] = [
+    pub const ALL: [Analysis; 8] = [
         Analysis::Alg1,
         Analysis::Alg2,
         Analysis::Bump,
@@ -63,6 +67,7 @@ impl Analysis {
         Analysis::Tradeoff,
         Analysis::Iso,
         Analysis::Bound,
+        Analysis::Study,
     ];
 
     pub fn id(self) -> &'static str {
@@ -74,6 +79,7 @@ impl Analysis {
             Analysis::Tradeoff => "tradeoff",
             Analysis::Iso => "iso",
             Analysis::Bound => "bound",
+            Analysis::Study => "study",
         }
     }
 
@@ -90,6 +96,7 @@ impl Analysis {
             Analysis::Tradeoff => "passive trade-off sweep",
             Analysis::Iso => "ISO 8608 road tests",
             Analysis::Bound => "optimal bound and time-index plane",
+            Analysis::Study => "parameter studies",
         }
     }
 }
@@ -152,18 +159,32 @@ fn anonymous(v: &Vehicle) -> Vehicle {
 /// damper and the settings the analysis reads. Renaming a variant or changing another
 /// variant leaves it unchanged. `None` when the variant or its vehicle does not exist.
 pub fn variant_key(project: &Project, variant_index: usize, kind: ResultKind) -> Option<ResultKey> {
-    let s = &project.settings;
     let variant = project.variants.get(variant_index)?;
-    let vehicle = anonymous(project.vehicle(&variant.vehicle)?);
+    let vehicle = project.vehicle(&variant.vehicle)?;
+    match kind {
+        ResultKind::Tradeoff => tradeoff_key(project),
+        ResultKind::Plane => plane_key(project),
+        ResultKind::Bound => bound_key(project),
+        _ => key_of(&project.settings, variant, vehicle, kind),
+    }
+}
+
+/// Key of the per-variant result of `kind` for `variant` on `vehicle` (which need not be
+/// in a project: a study point's are not). `None` for a kind that is not per variant.
+pub fn key_of(
+    s: &Settings,
+    variant: &Variant,
+    vehicle: &Vehicle,
+    kind: ResultKind,
+) -> Option<ResultKey> {
+    let vehicle = anonymous(vehicle);
     // The time tests' summaries read the comfort weighting and the low-load threshold.
     let ride = (s.ride.weighting, s.ride.low_load_fraction);
     let settings_part = match kind {
         ResultKind::Alg1 => serde_json::to_string(&(s.dt_s, &s.sine_sweep)),
         ResultKind::Noise => serde_json::to_string(&(s.dt_s, noise_inputs(s), ride)),
         ResultKind::Bump => serde_json::to_string(&(s.dt_s, &s.bump, ride)),
-        ResultKind::Tradeoff => return tradeoff_key(project),
-        ResultKind::Plane => return plane_key(project),
-        ResultKind::Bound => return bound_key(project),
+        ResultKind::Tradeoff | ResultKind::Plane | ResultKind::Bound => return None,
         ResultKind::Iso(j) => {
             // The test's name is a label: renaming it keeps the result.
             let t = s.iso_tests.get(j)?;
@@ -255,6 +276,8 @@ pub struct WorkEstimate {
     pub iso_steps: f64,
     /// The optimal bound at its iteration limit, and its time-index plane.
     pub bound_steps: f64,
+    /// The parameter studies' points.
+    pub study_steps: f64,
     /// An upper estimate of the CSV output, bytes.
     pub output_bytes: f64,
 }
@@ -267,14 +290,15 @@ impl WorkEstimate {
             + self.bump_steps
             + self.iso_steps
             + self.bound_steps
+            + self.study_steps
     }
 
     /// "2.3e8 integration steps (Algorithm 1 2.0e8, …), about 120 MB of CSV".
     pub fn describe(&self) -> String {
         format!(
             "{:.2e} integration steps (Algorithm 1 {:.2e}, trade-off {:.2e}, random road \
-             {:.2e}, bump {:.2e}, ISO roads {:.2e}, optimal bound {:.2e}), at most {:.0} MB of \
-             CSV output",
+             {:.2e}, bump {:.2e}, ISO roads {:.2e}, optimal bound {:.2e}, studies {:.2e}), at \
+             most {:.0} MB of CSV output",
             self.steps(),
             self.alg1_steps,
             self.tradeoff_steps,
@@ -282,6 +306,7 @@ impl WorkEstimate {
             self.bump_steps,
             self.iso_steps,
             self.bound_steps,
+            self.study_steps,
             self.output_bytes / 1e6
         )
     }
@@ -377,8 +402,16 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         let rows = (s.tradeoff.points + project.variants.len() + 202) as f64;
         e.output_bytes += rows * row("", 10.0);
     }
+    if want(Analysis::Study) && !project.studies.is_empty() {
+        e.study_steps += study::estimate_studies(project);
+        let points: usize = project.studies.iter().map(|st| st.len()).sum();
+        e.output_bytes += points as f64 * row(&"x".repeat(MAX_STUDY_ROW_NAME), 10.0);
+    }
     e
 }
+
+/// Characters of the names in a `study.csv` row, for the output estimate.
+const MAX_STUDY_ROW_NAME: usize = 200;
 
 /// The budget that applies to `project`: its own `settings.budget`, else the default.
 pub fn budget_of(project: &Project) -> crate::project::WorkBudget {
@@ -853,6 +886,9 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
             }
         }
     }
+    if want(Analysis::Study) {
+        study::plan_studies(project, &s, store, &mut seen, &mut out);
+    }
     // The bound last: its optimisations take tens of seconds each.
     if want(Analysis::Bound) {
         bound::plan_bound(project, &request.variants, &s, store, &mut out);
@@ -874,11 +910,31 @@ fn plan_variant(
     let Some(v) = project.variants.get(i) else {
         return;
     };
+    let Some(vehicle) = project.vehicle(&v.vehicle) else {
+        out.problems.push(format!(
+            "{}: variant '{}' uses vehicle '{}', which is not in the project",
+            v.name, v.name, v.vehicle
+        ));
+        return;
+    };
+    plan_variant_on(v, vehicle, groups, s, store, seen, out);
+}
+
+/// The jobs of variant `v` on `vehicle` for `groups`.
+fn plan_variant_on(
+    v: &Variant,
+    vehicle: &Vehicle,
+    groups: &[(ResultKind, Analysis)],
+    s: &Arc<Settings>,
+    store: &mut ResultStore,
+    seen: &mut HashSet<(ResultKey, usize)>,
+    out: &mut Plan,
+) {
     let name: Arc<str> = v.name.as_str().into();
     let mut model: Option<Option<Arc<Model>>> = None;
     let mut model_of = |problems: &mut Vec<String>| {
         model
-            .get_or_insert_with(|| match Model::new(project, v) {
+            .get_or_insert_with(|| match Model::on_vehicle(v, vehicle) {
                 Ok(m) => Some(Arc::new(m)),
                 Err(e) => {
                     problems.push(format!("{}: {e}", v.name));
@@ -888,7 +944,7 @@ fn plan_variant(
             .clone()
     };
     for &(kind, group) in groups {
-        let Some(key) = variant_key(project, i, kind) else {
+        let Some(key) = key_of(s, v, vehicle, kind) else {
             continue;
         };
         out.needed.insert(key);
@@ -1223,6 +1279,7 @@ impl ResultStore {
             }
         }
         used.extend(tradeoff_key(project).map(|k| k.hash));
+        used.extend(study::study_keys(project));
         if self.noise.len() > keep {
             self.noise.retain(|k, _| used.contains(k));
         }
@@ -1487,6 +1544,8 @@ pub struct RunResults {
     pub tradeoff_errors: Vec<String>,
     /// The optimal bound on its time-index plane, when the project asks for it.
     pub bound: Option<TimePlane>,
+    /// The parameter studies, in project order.
+    pub studies: Vec<StudyResults>,
 }
 
 impl RunResults {
@@ -1700,6 +1759,14 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
         out.tradeoff_errors.push(e.clone());
     }
     out.bound = bound::assemble_bound(project, store);
+    let current = |e: &[Energies]| reference.and_then(|ri| e[ri]).filter(|x| !x.1).map(|x| x.0);
+    out.studies = study::assemble_studies(
+        project,
+        store,
+        current(&freq),
+        current(&time),
+        &time_energies,
+    );
     out
 }
 

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::control::{Law, Measurement};
 use crate::model::Plant;
-use crate::project::{Damper, Project, Variant};
+use crate::project::{Damper, Project, Variant, Vehicle};
 
 /// How often (in steps) the inner loops look at the cancel flag and the state's finiteness.
 pub const CHECK_EVERY: u64 = 4096;
@@ -101,6 +101,12 @@ impl Model {
                 variant.name, variant.vehicle
             )
         })?;
+        Model::on_vehicle(variant, vehicle)
+    }
+
+    /// Resolve `variant` on `vehicle` (whatever vehicle its name says). Fails when its LQ
+    /// law has no Riccati solution for the vehicle.
+    pub fn on_vehicle(variant: &Variant, vehicle: &Vehicle) -> Result<Model, String> {
         let plant = Plant::new(vehicle);
         let damper = match &variant.damper {
             Damper::Passive { c } => DamperModel::Passive { c: *c },

@@ -47,6 +47,7 @@ fn project_with(preset: Preset, dampers: &[(&str, Damper)]) -> Project {
             .collect(),
         vehicles: vec![vehicle],
         settings,
+        studies: Vec::new(),
     }
 }
 

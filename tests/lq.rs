@@ -249,6 +249,7 @@ fn project_with(dampers: &[(&str, Damper)]) -> Project {
             reference: dampers[0].0.to_string(),
             ..Settings::default()
         },
+        studies: Vec::new(),
     }
 }
 

@@ -104,6 +104,7 @@ fn car() -> (Project, Plant) {
             dt_s: 1e-3,
             ..Settings::default()
         },
+        studies: Vec::new(),
     };
     (project, plant)
 }

@@ -34,25 +34,7 @@ pub fn sine_grid(s: &SineSweep) -> Vec<f64> {
     log_grid(s.f_min_hz, s.f_max_hz, s.points)
 }
 
-/// `n` log-spaced values from `lo` to `hi` inclusive.
-pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    match n {
-        0 => Vec::new(),
-        1 => vec![lo],
-        _ => {
-            let r = (hi / lo).ln() / (n - 1) as f64;
-            (0..n)
-                .map(|i| {
-                    if i == n - 1 {
-                        hi
-                    } else {
-                        lo * (r * i as f64).exp()
-                    }
-                })
-                .collect()
-        }
-    }
-}
+pub use crate::project::study::log_grid;
 
 /// Whole settling periods at `f_hz`: at least `settle_min_periods` and at least
 /// `settle_min_s` seconds.

@@ -15,6 +15,7 @@ pub enum Selection {
     Settings,
     Vehicle(usize),
     Variant(usize),
+    Studies,
 }
 
 /// A change of the project document (undoable).
@@ -38,6 +39,8 @@ pub enum Edit {
     /// All parameters but the name.
     SetVehicle(usize, Box<Vehicle>),
     SetSettings(Box<Settings>),
+    /// The whole list of parameter studies.
+    SetStudies(Vec<crate::project::Study>),
     SetProjectInfo {
         name: String,
         description: String,
@@ -129,6 +132,7 @@ impl Edit {
             Edit::RenameVehicle(..) => "rename vehicle".into(),
             Edit::SetVehicle(..) => "edit vehicle".into(),
             Edit::SetSettings(_) => "edit analysis settings".into(),
+            Edit::SetStudies(_) => "edit parameter studies".into(),
             Edit::SetProjectInfo { .. } => "edit project description".into(),
         }
     }
@@ -142,6 +146,7 @@ impl Edit {
             Edit::RenameVehicle(i, _) => Some(format!("rename-vehicle-{i}")),
             Edit::SetVehicle(i, _) => Some(format!("vehicle-{i}")),
             Edit::SetSettings(_) => Some("settings".into()),
+            Edit::SetStudies(_) => Some("studies".into()),
             Edit::SetProjectInfo { .. } => Some("info".into()),
             _ => None,
         }
@@ -208,6 +213,8 @@ impl Edit {
                 {
                     b.variant.clear();
                 }
+                // Its studies go with it (undo brings both back).
+                p.studies.retain(|s| s.variant != removed.name);
                 let sel = if p.variants.is_empty() {
                     Selection::Project
                 } else {
@@ -237,6 +244,9 @@ impl Edit {
                     && b.variant == old
                 {
                     b.variant = name.clone();
+                }
+                for s in p.studies.iter_mut().filter(|s| s.variant == old) {
+                    s.variant = name.clone();
                 }
                 p.variants[i].name = name;
                 Ok(None)
@@ -351,6 +361,10 @@ impl Edit {
                 p.settings = s;
                 Ok(None)
             }
+            Edit::SetStudies(studies) => {
+                p.studies = studies;
+                Ok(None)
+            }
             Edit::SetProjectInfo { name, description } => {
                 p.name = name;
                 p.description = description;
@@ -394,10 +408,11 @@ pub enum Tab {
     Tradeoff,
     Checks,
     Modes,
+    Studies,
 }
 
 impl Tab {
-    pub const ALL: [Tab; 9] = [
+    pub const ALL: [Tab; 10] = [
         Tab::ComfortFr,
         Tab::RoadHoldingFr,
         Tab::TimeBump,
@@ -407,6 +422,7 @@ impl Tab {
         Tab::Tradeoff,
         Tab::Checks,
         Tab::Modes,
+        Tab::Studies,
     ];
 
     pub fn label(self) -> &'static str {
@@ -420,6 +436,7 @@ impl Tab {
             Tab::Tradeoff => "Trade-off",
             Tab::Checks => "Checks",
             Tab::Modes => "Modes",
+            Tab::Studies => "Studies",
         }
     }
 
@@ -435,6 +452,7 @@ impl Tab {
             Tab::Tradeoff => "tradeoff",
             Tab::Checks => "checks",
             Tab::Modes => "modes",
+            Tab::Studies => "studies",
         }
     }
 }

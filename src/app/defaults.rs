@@ -19,5 +19,6 @@ pub fn new_project() -> Project {
         }],
         vehicles: vec![vehicle],
         settings: Settings::default(),
+        studies: Vec::new(),
     }
 }

@@ -6,6 +6,7 @@
 //! that is where undo/redo and the dirty flag live.
 
 mod bound_panel;
+mod study_panel;
 mod chrome;
 pub mod commands;
 pub mod defaults;
@@ -327,6 +328,7 @@ impl WorkbenchApp {
                     Analysis::Noise,
                     Analysis::Iso,
                     Analysis::Bound,
+                    Analysis::Study,
                 ]
             } else {
                 vec![
@@ -338,14 +340,37 @@ impl WorkbenchApp {
             },
             tradeoff: only.is_none(),
         };
-        let work = engine::estimate_request(&self.session.project, &request);
-        if let Err(m) =
-            engine::check_budget(&work, &engine::budget_of(&self.session.project), false)
-        {
+        // A study with a problem does not run (its rows say why); the others do.
+        let bad_studies: Vec<usize> = self
+            .session
+            .issues
+            .iter()
+            .filter_map(|x| x.study())
+            .collect();
+        let filtered;
+        let project = if bad_studies.is_empty() {
+            &self.session.project
+        } else {
+            let mut p = self.session.project.clone();
+            let mut k = 0;
+            p.studies.retain(|_| {
+                k += 1;
+                !bad_studies.contains(&(k - 1))
+            });
+            for st in &bad_studies {
+                if let Some(s) = self.session.project.studies.get(*st) {
+                    skipped.push(format!("study '{}'", s.name));
+                }
+            }
+            filtered = p;
+            &filtered
+        };
+        let work = engine::estimate_request(project, &request);
+        if let Err(m) = engine::check_budget(&work, &engine::budget_of(project), false) {
             self.status = format!("Not run: {m}.");
             return;
         }
-        let (started, problems) = self.runs.start(&self.session.project, &request);
+        let (started, problems) = self.runs.start(project, &request);
         if started == 0 && self.runs.is_running() {
             // Nothing new to compute: the run in progress goes on untouched.
             self.status = "Nothing new to run; the current run continues.".into();

@@ -66,6 +66,22 @@ pub fn project_tree(
     {
         out.push(Command::Select(Selection::Settings));
     }
+    let studies_label = format!("Parameter studies ({})", p.studies.len());
+    let studies_label = if has_issue(issues, "studies") {
+        RichText::new(format!("{studies_label} (!)")).color(super::widgets::error_color(ui))
+    } else {
+        RichText::new(studies_label)
+    };
+    if ui
+        .selectable_label(sel == Selection::Studies, studies_label)
+        .on_hover_text(
+            "Sweep a parameter of a variant or its vehicle (or two, for a map); each value \
+             is a variant of its own",
+        )
+        .clicked()
+    {
+        out.push(Command::Select(Selection::Studies));
+    }
 
     ui.add_space(6.0);
     ui.horizontal(|ui| {
@@ -271,6 +287,7 @@ pub fn editor(
         Selection::Settings => settings_editor(ui, p, issues, out),
         Selection::Vehicle(i) => vehicle_editor(ui, p, i, issues, out),
         Selection::Variant(i) => variant_editor(ui, p, i, issues, out),
+        Selection::Studies => super::study_panel::studies_editor(ui, p, issues, out),
     }
 }
 

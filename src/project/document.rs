@@ -24,6 +24,9 @@ pub struct Project {
     pub variants: Vec<Variant>,
     #[serde(default)]
     pub settings: Settings,
+    /// Parameter studies of the project's variants.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub studies: Vec<super::Study>,
 }
 
 /// Quarter-car parameters (methods.md §1).

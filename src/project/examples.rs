@@ -25,13 +25,18 @@ pub const ISO_ROADS: &str = include_str!("../../projects/iso-roads.ron");
 /// and its frontier on the motorcycle's random road.
 pub const OPTIMAL_BOUND: &str = include_str!("../../projects/optimal-bound.ron");
 
+/// The book study's laws with parameter studies: skyhook-LA α, c_max, the hybrid β, the
+/// wheel mass under ADD, a map of α × c_max and the passive c.
+pub const TUNING: &str = include_str!("../../projects/tuning.ron");
+
 /// Every embedded example as `(file name, text)`.
-pub const ALL: [(&str, &str); 5] = [
+pub const ALL: [(&str, &str); 6] = [
     ("book-motorcycle.ron", BOOK_MOTORCYCLE),
     ("car.ron", CAR),
     ("nonlinear.ron", NONLINEAR),
     ("iso-roads.ron", ISO_ROADS),
     ("optimal-bound.ron", OPTIMAL_BOUND),
+    ("tuning.ron", TUNING),
 ];
 
 /// Ten distinct plot colours (the "tab10" palette), sRGB.
@@ -96,6 +101,7 @@ pub fn book_study(preset: Preset) -> Project {
         vehicles: vec![vehicle],
         variants,
         settings: Settings::default(),
+        studies: Vec::new(),
     }
 }
 
@@ -176,5 +182,6 @@ pub fn nonlinear_study() -> Project {
         vehicles: vec![vehicle],
         variants,
         settings,
+        studies: Vec::new(),
     }
 }

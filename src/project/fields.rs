@@ -323,6 +323,54 @@ impl FieldPath {
         true
     }
 
+    /// The value of a vehicle's or variant's field in `p` (SI); `None` when the owner does
+    /// not exist, does not have the field, the field is an unset option, or it belongs to
+    /// the settings (not needed by its callers).
+    pub fn get(&self, p: &super::Project) -> Option<f64> {
+        use super::{ControlLaw as L, Damper as D};
+        use Field::*;
+        match self.owner {
+            Owner::Vehicle(i) => {
+                let x = p.vehicles.get(i)?;
+                Some(match self.field {
+                    MBody => x.m_body_kg,
+                    MWheel => x.m_wheel_kg,
+                    KSpring => x.k_spring_n_per_m,
+                    KTire => x.k_tire_n_per_m,
+                    StrokeMin => x.stroke_min_m,
+                    StrokeMax => x.stroke_max_m,
+                    EndStop => x.end_stop_n_per_m?,
+                    _ => return None,
+                })
+            }
+            Owner::Variant(i) => {
+                let x = p.variants.get(i)?;
+                match (&x.damper, self.field) {
+                    (D::Passive { c }, C) => Some(*c),
+                    (D::SemiActive { c_min, .. }, CMin) => Some(*c_min),
+                    (D::SemiActive { c_max, .. }, CMax) => Some(*c_max),
+                    (D::SemiActive { actuator_hz, .. }, ActuatorHz) => *actuator_hz,
+                    (D::SemiActive { controller_rate_hz, .. }, ControllerRateHz) => {
+                        *controller_rate_hz
+                    }
+                    (D::SemiActive { law, .. }, f) => match (law, f) {
+                        (L::SkyhookLa { alpha, .. }, Alpha) => Some(*alpha),
+                        (L::SkyhookLa { c_sky, .. }, CSky) => *c_sky,
+                        (L::Hybrid { beta }, Beta) => Some(*beta),
+                        (L::ShAdd { f_cross_hz }, FCrossHz) => *f_cross_hz,
+                        (L::Lq { q_a, .. }, LqQa) => Some(*q_a),
+                        (L::Lq { q_d, .. }, LqQd) => Some(*q_d),
+                        (L::Lq { q_t, .. }, LqQt) => Some(*q_t),
+                        (L::Lq { r, .. }, LqR) => Some(*r),
+                        _ => None,
+                    },
+                    _ => None,
+                }
+            }
+            _ => None,
+        }
+    }
+
     /// The owner kind's paths of every field, for tables and tests.
     pub fn all_of(owner: Owner) -> impl Iterator<Item = FieldPath> {
         Field::ALL

@@ -382,6 +382,9 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
             ));
         }
     }
+    if !p.studies.is_empty() {
+        newer.push(("`studies` is a field".into(), 4));
+    }
     if let Some((what, since)) = newer.iter().find(|(_, since)| *since > version) {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),

@@ -43,6 +43,12 @@ impl ValidationIssue {
         rest[..rest.find(']')?].parse().ok()
     }
 
+    /// The study the issue is about, when it is inside `studies[k]`.
+    pub fn study(&self) -> Option<usize> {
+        let rest = self.path.strip_prefix("studies[")?;
+        rest[..rest.find(']')?].parse().ok()
+    }
+
     /// Whether the issue stops every variant from running (vehicles, settings, the file).
     pub fn blocks_every_variant(&self) -> bool {
         self.path.starts_with("settings") || self.path.starts_with("vehicles")
@@ -220,8 +226,227 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
     if let Some(b) = &s.optimal_bound {
         check_optimal_bound(&mut c, project, b, dt);
     }
+    check_studies(&mut c, project);
 
     c.issues
+}
+
+/// The parameter studies: names, base variants, axes and values, and every point as the
+/// variant it is (each point is validated like a variant of its own, so a study never
+/// runs a value a separate variant could not have).
+fn check_studies(c: &mut Checker, project: &Project) {
+    use super::study::{MAX_AXIS_POINTS, MAX_STUDIES, MAX_TOTAL_STUDY_POINTS, Parameter};
+    use super::StudyValues;
+    if project.studies.len() > MAX_STUDIES {
+        c.push(
+            "studies",
+            format!(
+                "a project may have at most {MAX_STUDIES} studies, got {}",
+                project.studies.len()
+            ),
+        );
+        return;
+    }
+    let mut names: HashMap<&str, usize> = HashMap::new();
+    let mut total = 0usize;
+    for (k, study) in project.studies.iter().enumerate() {
+        let p = format!("studies[{k}]");
+        if check_name(c, &format!("{p}.name"), &study.name, "a study") {
+            if let Some(first) = names.get(study.name.as_str()) {
+                c.push(
+                    format!("{p}.name"),
+                    format!(
+                        "study names must be unique: \"{}\" is already the name of \
+                         studies[{first}]",
+                        study.name
+                    ),
+                );
+            } else {
+                names.insert(study.name.as_str(), k);
+            }
+        }
+        c.range_because(
+            &format!("{p}.comfort_weight"),
+            study.comfort_weight,
+            Range::closed(0.0, 1.0),
+            "",
+            " (the best point minimises w·J̃c + (1 − w)·J̃rh)",
+        );
+        let Some(base) = project.variant(&study.variant) else {
+            c.push(
+                format!("{p}.variant"),
+                format!(
+                    "must name one of the project's variants ({}), got \"{}\"",
+                    name_list(project.variants.iter().map(|v| v.name.as_str())),
+                    shown(&study.variant)
+                ),
+            );
+            continue;
+        };
+        if study.axes.is_empty() || study.axes.len() > 2 {
+            c.push(
+                format!("{p}.axes"),
+                format!(
+                    "a study has one axis (curves) or two (a map), got {}",
+                    study.axes.len()
+                ),
+            );
+            continue;
+        }
+        let mut ok = true;
+        let mut seen: Vec<Parameter> = Vec::new();
+        for (a, axis) in study.axes.iter().enumerate() {
+            let pa = format!("{p}.axes[{a}]");
+            let allowed = || {
+                let list: Vec<String> = Parameter::all_for(base).iter().map(|x| x.path()).collect();
+                list.join(", ")
+            };
+            match Parameter::parse(&axis.parameter) {
+                Some(param) if Parameter::all_for(base).contains(&param) => {
+                    if seen.contains(&param) {
+                        c.push(
+                            format!("{pa}.parameter"),
+                            "the two axes must sweep different parameters",
+                        );
+                        ok = false;
+                    }
+                    seen.push(param);
+                }
+                _ => {
+                    c.push(
+                        format!("{pa}.parameter"),
+                        format!(
+                            "must be a parameter of the variant '{}' or its vehicle ({}), \
+                             got \"{}\"",
+                            base.name,
+                            allowed(),
+                            shown(&axis.parameter)
+                        ),
+                    );
+                    ok = false;
+                }
+            }
+            let pv = format!("{pa}.values");
+            let count_ok = |n: usize| (1..=MAX_AXIS_POINTS).contains(&n);
+            match &axis.values {
+                StudyValues::List(v) => {
+                    if !count_ok(v.len()) {
+                        c.push(
+                            pv.clone(),
+                            format!(
+                                "a list needs 1 to {MAX_AXIS_POINTS} values, got {}",
+                                v.len()
+                            ),
+                        );
+                        ok = false;
+                    } else if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+                        c.push(pv.clone(), format!("every value must be finite, got {bad}"));
+                        ok = false;
+                    }
+                }
+                StudyValues::Linear { from, to, points } | StudyValues::Log { from, to, points } => {
+                    if !count_ok(*points) {
+                        c.push(
+                            format!("{pv}.points"),
+                            format!("must be in [1, {MAX_AXIS_POINTS}], got {points}"),
+                        );
+                        ok = false;
+                    }
+                    let log = axis.values.is_log();
+                    for (name, x) in [("from", *from), ("to", *to)] {
+                        if !x.is_finite() || (log && x <= 0.0) {
+                            c.push(
+                                format!("{pv}.{name}"),
+                                format!(
+                                    "must be a finite number{}, got {x}",
+                                    if log { " above 0 (a log range)" } else { "" }
+                                ),
+                            );
+                            ok = false;
+                        }
+                    }
+                }
+            }
+        }
+        if !ok {
+            continue;
+        }
+        let n = study.len();
+        if n > super::study::MAX_STUDY_POINTS {
+            c.push(
+                format!("{p}.axes"),
+                format!(
+                    "a study has at most {} points (the product of its axes' lengths), got {n}",
+                    super::study::MAX_STUDY_POINTS
+                ),
+            );
+            continue;
+        }
+        total += n;
+        if total > MAX_TOTAL_STUDY_POINTS {
+            c.push(
+                format!("{p}.axes"),
+                format!(
+                    "all studies together have at most {MAX_TOTAL_STUDY_POINTS} points, \
+                     got {total} up to this one"
+                ),
+            );
+            return;
+        }
+        let points = match study.points(project) {
+            Ok(points) => points,
+            Err(e) => {
+                c.push(format!("{p}.axes"), e);
+                continue;
+            }
+        };
+        // Each point as a project of its own: its variant on its vehicle with the
+        // project's settings. The first point that fails is reported, at the axis whose
+        // parameter the message is about.
+        let params = study.parameters();
+        for point in &points {
+            let mut variant = point.variant.clone();
+            variant.name = base.name.clone();
+            let probe = Project {
+                version: FORMAT_VERSION,
+                name: String::new(),
+                description: String::new(),
+                vehicles: vec![point.vehicle.clone()],
+                variants: vec![variant],
+                settings: Settings {
+                    reference: base.name.clone(),
+                    optimal_bound: None,
+                    ..project.settings.clone()
+                },
+                studies: Vec::new(),
+            };
+            let issue = validate(&probe)
+                .into_iter()
+                .find(|i| i.path.starts_with("variants[0]") || i.path.starts_with("vehicles[0]"));
+            if let Some(issue) = issue {
+                let axis = params
+                    .iter()
+                    .position(|q| q.is_some_and(|q| issue.field.is_some_and(|f| f.field == q.field)))
+                    .unwrap_or(0);
+                let at: Vec<String> = params
+                    .iter()
+                    .zip(&point.values)
+                    .map(|(q, v)| {
+                        format!("{} = {}", q.map_or(String::new(), |q| q.path()), num(*v))
+                    })
+                    .collect();
+                let what = issue
+                    .path
+                    .split_once("].")
+                    .map_or(issue.path.as_str(), |(_, rest)| rest);
+                c.push(
+                    format!("{p}.axes[{axis}].values"),
+                    format!("at {}: {what}: {}", at.join(", "), issue.message),
+                );
+                break;
+            }
+        }
+    }
 }
 
 /// The optimal bound: its test, its variant (semi-active, on a linear vehicle), its window

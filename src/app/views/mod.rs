@@ -7,6 +7,7 @@ pub mod fr;
 pub mod indexes;
 pub mod modes;
 pub mod spectra;
+pub mod study;
 pub mod time;
 pub mod tradeoff;
 
@@ -46,6 +47,12 @@ pub struct ViewOptions {
     /// The trade-off tab shows the time indexes on the optimal bound's road (with the
     /// bound and its frontier) instead of the chapter's frequency indexes.
     pub time_plane: bool,
+    /// The study the Studies tab shows (index into the project's studies).
+    pub study: usize,
+    /// Index mapped by a two-parameter study, by `study::STUDY_INDEXES` index.
+    pub study_index: usize,
+    /// Draw the one-parameter studies as families on the trade-off plane.
+    pub families: bool,
     /// Variants hidden from every plot by a legend click (a view setting, not the project's).
     #[serde(skip)]
     pub hidden: BTreeSet<String>,
@@ -69,6 +76,9 @@ impl Default for ViewOptions {
             spectra_signal: 0,
             spectra_road: false,
             time_plane: false,
+            study: 0,
+            study_index: 2,
+            families: true,
             hidden: BTreeSet::new(),
         }
     }
@@ -336,6 +346,7 @@ pub fn tab(ui: &mut Ui, tab: Tab, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOu
         Tab::Tradeoff => tradeoff::tradeoff_tab(ui, cx, opts),
         Tab::Checks => checks::checks_tab(ui, cx),
         Tab::Modes => modes::modes_tab(ui, cx),
+        Tab::Studies => study::studies_tab(ui, cx, opts),
     }
 }
 
@@ -366,5 +377,6 @@ pub fn tab_csv_for(
         Tab::Tradeoff => output::tradeoff_csv(r),
         Tab::Checks => output::summary_csv(p, r),
         Tab::Modes => output::modes_csv(p, r),
+        Tab::Studies => output::study_csv(r),
     }
 }

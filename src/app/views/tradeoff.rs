@@ -232,6 +232,16 @@ fn frequency_plane(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, above: f32
         .iter()
         .map(|q| (q.c, q.jt_comfort, q.jt_roadholding))
         .collect();
+    let families = family_lines(cx, opts);
+    let one_axis = cx.results.studies.iter().any(|s| s.axes.len() == 1);
+    if one_axis {
+        ui.checkbox(&mut opts.families, "study families")
+            .on_hover_text(
+                "Each one-parameter study as a line through its points in parameter order, in \
+                 its variant's colour, the best point as a star: the law's own trade-off",
+            );
+    }
+    let above = above + if one_axis { 24.0 } else { 0.0 };
     let h = (cx.size.y - 60.0 - above).max(260.0);
     ui.horizontal_top(|ui| {
         let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
@@ -253,6 +263,27 @@ fn frequency_plane(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, above: f32
                 })
                 .show(ui, |pui| {
                     passive_line(pui, &hover_pts, dark);
+                    for f in &families {
+                        pui.line(
+                            Line::new(f.name.clone(), PlotPoints::from(f.points.clone()))
+                                .color(f.color)
+                                .width(1.5)
+                                .style(egui_plot::LineStyle::dashed_dense()),
+                        );
+                        pui.points(
+                            Points::new(f.name.clone(), f.points.clone())
+                                .radius(2.5)
+                                .color(f.color),
+                        );
+                        if let Some(b) = f.best {
+                            pui.points(
+                                Points::new(f.name.clone(), vec![b])
+                                    .shape(MarkerShape::Asterisk)
+                                    .radius(8.0)
+                                    .color(f.color),
+                            );
+                        }
+                    }
                     let mut labels = Vec::new();
                     variant_points(pui, &variant_pts, &mut labels);
                     // Landmarks are the passive variants themselves: marked with a diamond
@@ -274,10 +305,50 @@ fn frequency_plane(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, above: f32
         });
         to.items.push("passive sweep".into());
         to.items.extend(variant_pts.iter().map(|v| v.0.clone()));
+        to.items.extend(families.iter().map(|f| f.name.clone()));
         to.grow(section.response.rect);
         legend(ui, p, opts, &mut to);
     });
     to
+}
+
+/// A one-parameter study drawn on the frequency plane.
+struct Family {
+    name: String,
+    color: Color32,
+    points: Vec<[f64; 2]>,
+    best: Option<[f64; 2]>,
+}
+
+/// The families of the one-parameter studies whose variant is drawn (none when switched
+/// off).
+fn family_lines(cx: &ViewCtx, opts: &ViewOptions) -> Vec<Family> {
+    if !opts.families {
+        return Vec::new();
+    }
+    let drawn: Vec<&str> = cx
+        .drawn(opts)
+        .map(|i| cx.project.variants[i].name.as_str())
+        .collect();
+    cx.results
+        .studies
+        .iter()
+        .filter(|st| st.axes.len() == 1 && drawn.contains(&st.variant.as_str()))
+        .filter_map(|st| {
+            let color = cx.project.variant(&st.variant).map(|v| super::color32(v.color))?;
+            let at = |i: usize| {
+                let x = &st.points.get(i)?.indexes;
+                Some([x.jt_comfort?, x.jt_roadholding?])
+            };
+            let points: Vec<[f64; 2]> = (0..st.points.len()).filter_map(at).collect();
+            (!points.is_empty()).then(|| Family {
+                name: format!("study: {}", st.name),
+                color,
+                points,
+                best: st.best.and_then(at),
+            })
+        })
+        .collect()
 }
 
 /// The plane of the time indexes on the optimal bound's road: the passive sweep, every
