@@ -542,11 +542,16 @@ fn cmd_check(a: &CheckArgs) -> i32 {
                     "{} over {} value(s) {}{}{}",
                     ax.parameter,
                     v.len(),
-                    v.first().map_or(String::new(), |x| project::fields::num(*x)),
+                    v.first()
+                        .map_or(String::new(), |x| project::fields::num(*x)),
                     v.last()
                         .filter(|_| v.len() > 1)
                         .map_or(String::new(), |x| format!("…{}", project::fields::num(*x))),
-                    if unit.is_empty() { String::new() } else { format!(" {unit}") }
+                    if unit.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" {unit}")
+                    }
                 )
             })
             .collect();

@@ -19,11 +19,11 @@ use serde::Serialize;
 mod bound;
 mod study;
 
-pub use study::{StudyPointResult, StudyResults};
 pub use bound::{
     BoundSet, PlanePoint, PlaneSet, TimePlane, bound_key, bound_variant, plane_key,
     resolve as resolve_bound,
 };
+pub use study::{StudyPointResult, StudyResults};
 
 use crate::analysis::bound::{BoundPoint, BoundRoad, Sums, Window};
 use crate::analysis::indexes::ratio;

@@ -131,7 +131,8 @@ fn opens_runs_and_every_tab_shows_its_plot() {
         .iter()
         .map(|v| v.name.clone())
         .collect();
-    for tab in Tab::ALL {
+    // The Studies tab has its own test (this project has no study).
+    for tab in Tab::ALL.into_iter().filter(|t| *t != Tab::Studies) {
         open_tab(&mut h, tab);
         let out = h.state().tab_output().clone();
         assert!(!out.items.is_empty(), "{tab:?} drew nothing");
@@ -1995,4 +1996,169 @@ fn snapshot_of_the_time_plane_with_the_frontier_at_1024_by_700() {
         .threshold(2.0)
         .max_failed_pixels(400);
     h.snapshot_options("tradeoff_time_plane_1024x700", &opts);
+}
+
+/// The coarse book study with a one-parameter study of skyhook-LA's α and a map of α × c_max.
+fn study_project() -> Project {
+    use suspension_workbench::project::{Study, StudyAxis, StudyValues};
+    let mut p = coarse_project();
+    let axis = |parameter: &str, values: Vec<f64>| StudyAxis {
+        parameter: parameter.into(),
+        values: StudyValues::List(values),
+    };
+    p.studies = vec![
+        Study {
+            name: "alpha".into(),
+            variant: "skyhook-la".into(),
+            axes: vec![axis("damper.law.alpha", vec![0.0, 0.5, 1.0])],
+            time_indexes: false,
+            comfort_weight: 0.5,
+        },
+        Study {
+            name: "alpha x c_max".into(),
+            variant: "skyhook-la".into(),
+            axes: vec![
+                axis("damper.law.alpha", vec![0.0, 0.5, 1.0]),
+                axis("damper.c_max", vec![3000.0, 6000.0]),
+            ],
+            time_indexes: false,
+            comfort_weight: 0.5,
+        },
+    ];
+    assert!(
+        project::validate(&p).is_empty(),
+        "{:?}",
+        project::validate(&p)
+    );
+    p
+}
+
+#[test]
+fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
+    use suspension_workbench::app::commands::Selection;
+    let mut h = harness_with(Startup {
+        project: Some(study_project()),
+        fresh_prefs: true,
+        auto_run: Some(false),
+        ..Default::default()
+    });
+    run_all_and_wait(&mut h);
+    let studies = h.state().results().studies.clone();
+    assert_eq!(studies.len(), 2);
+    assert!(studies.iter().all(|s| s.complete()), "every point computed");
+    open_tab(&mut h, Tab::Studies);
+    let out = h.state().tab_output().clone();
+    assert!(
+        out.items.iter().any(|i| i.starts_with("J̃c")),
+        "{:?}",
+        out.items
+    );
+    assert!(
+        out.items.iter().any(|i| i == "best point"),
+        "{:?}",
+        out.items
+    );
+    assert!(h.query_by_label_contains("best for 0.5·J̃c").is_some());
+    // The second study is a map.
+    h.state_mut().view_options_mut().study = 1;
+    h.step();
+    h.step();
+    let out = h.state().tab_output().clone();
+    assert!(
+        out.items.iter().any(|i| i.starts_with("map: ")),
+        "{:?}",
+        out.items
+    );
+    assert!(h.query_by_label("Map of:").is_some());
+    // The one-parameter study is a family on the trade-off plane.
+    open_tab(&mut h, Tab::Tradeoff);
+    let out = h.state().tab_output().clone();
+    assert!(
+        out.items.iter().any(|i| i == "study: alpha"),
+        "{:?}",
+        out.items
+    );
+    assert!(!out.items.iter().any(|i| i == "study: alpha x c_max"));
+    // The editor: a family for every law that has no study, undone in one step.
+    select(&mut h, Selection::Studies);
+    assert!(h.query_by_label("Parameter studies").is_some());
+    click_in_view(&mut h, "Add a family for every law");
+    let n = h.state().project().studies.len();
+    let semi_active = h
+        .state()
+        .project()
+        .variants
+        .iter()
+        .filter(|v| v.damper.bounds().is_some())
+        .count();
+    // skyhook-la already has studies; every other semi-active variant gets one.
+    assert_eq!(n, 2 + semi_active - 1);
+    assert!(project::validate(h.state().project()).is_empty());
+    h.state_mut().push(Command::Undo);
+    h.step();
+    assert_eq!(h.state().project().studies.len(), 2);
+    // Removing a study is one edit.
+    click_in_view(&mut h, "Remove study");
+    assert_eq!(h.state().project().studies.len(), 1);
+}
+
+#[test]
+fn typing_a_study_range_key_by_key_commits_once_and_reuses_the_points_already_computed() {
+    use suspension_workbench::app::commands::Selection;
+    use suspension_workbench::project::StudyValues;
+    let mut p = study_project();
+    p.studies.truncate(1);
+    p.studies[0].axes[0].values = StudyValues::Linear {
+        from: 0.0,
+        to: 1.0,
+        points: 3,
+    };
+    let mut h = harness_with(Startup {
+        project: Some(p),
+        fresh_prefs: true,
+        auto_run: Some(false),
+        ..Default::default()
+    });
+    run_all_and_wait(&mut h);
+    select(&mut h, Selection::Studies);
+    let started = h.state().jobs_started().len();
+    type_into(&mut h, "Points", "5");
+    // Nothing committed while typing.
+    let points = |h: &Harness<'_, WorkbenchApp>| match h.state().project().studies[0].axes[0].values
+    {
+        StudyValues::Linear { points, .. } => points,
+        _ => 0,
+    };
+    assert_eq!(points(&h), 3);
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    assert_eq!(points(&h), 5);
+    run_all_and_wait(&mut h);
+    // 0, 0.5 and 1 were computed: only 0.25 and 0.75 run (12 frequencies each).
+    let new: Vec<(String, Analysis)> = started_since(&h, started);
+    assert_eq!(new.len(), 2 * 12, "{new:?}");
+    assert!(
+        new.iter()
+            .all(|(v, _)| v.contains("0.25") || v.contains("0.75")),
+        "{new:?}"
+    );
+    assert_eq!(h.state().results().studies[0].done, 5);
+}
+
+#[test]
+fn snapshot_of_a_study_map_at_1024_by_700() {
+    let Some((mut h, _dir)) = snapshot_harness_on([1024.0, 700.0], &study_project()) else {
+        return;
+    };
+    open_tab(&mut h, Tab::Studies);
+    h.state_mut().view_options_mut().study = 1;
+    h.state_mut().set_status("Run finished.");
+    h.remove_cursor();
+    h.step();
+    h.step();
+    let opts = egui_kittest::SnapshotOptions::new()
+        .threshold(2.0)
+        .max_failed_pixels(400);
+    h.snapshot_options("studies_map_1024x700", &opts);
 }

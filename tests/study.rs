@@ -68,8 +68,18 @@ fn a_study_of_the_passive_c_is_the_passive_trade_off_curve() {
     for (sp, tp) in st.points.iter().zip(&curve.points) {
         assert_eq!(sp.values[0], tp.c, "the same damping values");
         // Exactly the same simulations, normalised by the same reference.
-        assert_eq!(sp.indexes.jt_comfort, Some(tp.jt_comfort), "J̃c at c = {}", tp.c);
-        assert_eq!(sp.indexes.jt_roadholding, Some(tp.jt_roadholding), "J̃rh at c = {}", tp.c);
+        assert_eq!(
+            sp.indexes.jt_comfort,
+            Some(tp.jt_comfort),
+            "J̃c at c = {}",
+            tp.c
+        );
+        assert_eq!(
+            sp.indexes.jt_roadholding,
+            Some(tp.jt_roadholding),
+            "J̃rh at c = {}",
+            tp.c
+        );
     }
     assert_eq!(st.done, t.points);
     // The best point minimises the score, computed here from the indexes.
@@ -173,19 +183,29 @@ fn a_vehicle_parameter_study_runs_each_point_on_its_own_vehicle() {
         ..study(
             "wheel mass",
             "add",
-            vec![("vehicle.m_wheel_kg", StudyValues::List(vec![15.0, 20.0, 30.0]))],
+            vec![(
+                "vehicle.m_wheel_kg",
+                StudyValues::List(vec![15.0, 20.0, 30.0]),
+            )],
         )
     }];
     let r = run(&p, &[Analysis::Alg1, Analysis::Noise, Analysis::Study]);
     let st = &r.studies[0];
     // 20 kg is the project's own wheel mass: that point is the variant itself.
-    let add = p.variants.iter().position(|v| v.name == "add").expect("add");
+    let add = p
+        .variants
+        .iter()
+        .position(|v| v.name == "add")
+        .expect("add");
     let own = &r.variants[add].indexes;
     assert_eq!(st.points[1].indexes.jt_comfort, own.jt_comfort);
     assert_eq!(st.points[1].indexes.j_comfort, own.j_comfort);
     assert_eq!(st.points[1].indexes.j_roadholding, own.j_roadholding);
     // A heavier wheel is a different vehicle: different road holding.
-    assert_ne!(st.points[0].indexes.jt_roadholding, st.points[2].indexes.jt_roadholding);
+    assert_ne!(
+        st.points[0].indexes.jt_roadholding,
+        st.points[2].indexes.jt_roadholding
+    );
     assert!(st.points.iter().all(|x| x.indexes.j_comfort.is_some()));
     // The project's vehicle is untouched.
     assert_eq!(p.vehicles[0].m_wheel_kg, 20.0);
@@ -203,7 +223,11 @@ fn bad_studies_are_refused_at_the_field() {
             .find(|i| i.path == path)
             .unwrap_or_else(|| panic!("no issue at {path}: {issues:?}"));
         for w in words {
-            assert!(hit.message.contains(w), "{path}: '{}' lacks '{w}'", hit.message);
+            assert!(
+                hit.message.contains(w),
+                "{path}: '{}' lacks '{w}'",
+                hit.message
+            );
         }
     };
     let lin = |a: f64, b: f64, n: usize| StudyValues::Linear {
@@ -222,7 +246,11 @@ fn bad_studies_are_refused_at_the_field() {
         &["skyhook", "damper.c_max"],
     );
     check(
-        study("s", "skyhook-la", vec![("damper.law.alpha", lin(0.0, 1.5, 4))]),
+        study(
+            "s",
+            "skyhook-la",
+            vec![("damper.law.alpha", lin(0.0, 1.5, 4))],
+        ),
         "studies[0].axes[0].values",
         &["damper.law.alpha = 1.5", "alpha"],
     );
@@ -243,7 +271,11 @@ fn bad_studies_are_refused_at_the_field() {
         &["above 0"],
     );
     check(
-        study("s", "skyhook", vec![("damper.c_max", lin(1000.0, 2000.0, 0))]),
+        study(
+            "s",
+            "skyhook",
+            vec![("damper.c_max", lin(1000.0, 2000.0, 0))],
+        ),
         "studies[0].axes[0].values.points",
         &["[1, 1000]"],
     );
@@ -274,14 +306,22 @@ fn bad_studies_are_refused_at_the_field() {
     check(
         Study {
             comfort_weight: 2.0,
-            ..study("s", "skyhook", vec![("damper.c_max", lin(1000.0, 9000.0, 3))])
+            ..study(
+                "s",
+                "skyhook",
+                vec![("damper.c_max", lin(1000.0, 9000.0, 3))],
+            )
         },
         "studies[0].comfort_weight",
         &["[0, 1]"],
     );
     // c_max below c_min at a point.
     check(
-        study("s", "skyhook", vec![("damper.c_max", StudyValues::List(vec![2000.0, 500.0]))]),
+        study(
+            "s",
+            "skyhook",
+            vec![("damper.c_max", StudyValues::List(vec![2000.0, 500.0]))],
+        ),
         "studies[0].axes[0].values",
         &["damper.c_max = 500"],
     );

@@ -6,7 +6,6 @@
 //! that is where undo/redo and the dirty flag live.
 
 mod bound_panel;
-mod study_panel;
 mod chrome;
 pub mod commands;
 pub mod defaults;
@@ -17,6 +16,7 @@ pub mod offscreen;
 pub mod panels;
 pub mod runs;
 pub mod session;
+mod study_panel;
 pub mod views;
 pub mod widgets;
 

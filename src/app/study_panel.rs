@@ -234,28 +234,24 @@ fn axis_rows(
 /// first parameter over a small range.
 fn new_study(p: &Project) -> Option<Study> {
     let taken = |n: &str| p.studies.iter().any(|s| s.name == n);
-    let mut s = p
-        .variants
-        .iter()
-        .find_map(Study::family_of)
-        .or_else(|| {
-            let v = p.variants.first()?;
-            let q = *Parameter::all_for(v).first()?;
-            Some(Study {
-                name: format!("{} study", v.name),
-                variant: v.name.clone(),
-                axes: vec![StudyAxis {
-                    parameter: q.path(),
-                    values: StudyValues::Log {
-                        from: 500.0,
-                        to: 5000.0,
-                        points: 9,
-                    },
-                }],
-                time_indexes: false,
-                comfort_weight: 0.5,
-            })
-        })?;
+    let mut s = p.variants.iter().find_map(Study::family_of).or_else(|| {
+        let v = p.variants.first()?;
+        let q = *Parameter::all_for(v).first()?;
+        Some(Study {
+            name: format!("{} study", v.name),
+            variant: v.name.clone(),
+            axes: vec![StudyAxis {
+                parameter: q.path(),
+                values: StudyValues::Log {
+                    from: 500.0,
+                    to: 5000.0,
+                    points: 9,
+                },
+            }],
+            time_indexes: false,
+            comfort_weight: 0.5,
+        })
+    })?;
     let base = s.name.clone();
     let mut n = 2;
     while taken(&s.name) {
@@ -265,7 +261,12 @@ fn new_study(p: &Project) -> Option<Study> {
     Some(s)
 }
 
-pub fn studies_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &mut Vec<Command>) {
+pub fn studies_editor(
+    ui: &mut Ui,
+    p: &Project,
+    issues: &[ValidationIssue],
+    out: &mut Vec<Command>,
+) {
     ui.heading("Parameter studies");
     ui.label(
         RichText::new(
@@ -313,7 +314,10 @@ pub fn studies_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out:
         let st_before = studies[k].clone();
         let points = st_before.len();
         let header = format!("{} — {} point(s)", st_before.name, points);
-        let header = if issues.iter().any(|i| i.path.starts_with(&format!("studies[{k}]"))) {
+        let header = if issues
+            .iter()
+            .any(|i| i.path.starts_with(&format!("studies[{k}]")))
+        {
             RichText::new(format!("{header} (!)")).color(error_color(ui))
         } else {
             RichText::new(header)
@@ -341,9 +345,7 @@ pub fn studies_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out:
                             .selected_text(&st.variant)
                             .show_ui(ui, |ui| {
                                 for v in &p.variants {
-                                    if ui
-                                        .selectable_label(st.variant == v.name, &v.name)
-                                        .clicked()
+                                    if ui.selectable_label(st.variant == v.name, &v.name).clicked()
                                         && st.variant != v.name
                                     {
                                         st.variant = v.name.clone();
@@ -434,7 +436,13 @@ pub fn studies_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out:
         let s = format!("studies[{k}]");
         shown.extend(["name", "variant", "axes"].map(|f| format!("{s}.{f}")));
         for a in 0..st.axes.len() {
-            for f in ["parameter", "values", "values.from", "values.to", "values.points"] {
+            for f in [
+                "parameter",
+                "values",
+                "values.from",
+                "values.to",
+                "values.points",
+            ] {
                 shown.push(format!("{s}.axes[{a}].{f}"));
             }
         }

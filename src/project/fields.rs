@@ -350,9 +350,12 @@ impl FieldPath {
                     (D::SemiActive { c_min, .. }, CMin) => Some(*c_min),
                     (D::SemiActive { c_max, .. }, CMax) => Some(*c_max),
                     (D::SemiActive { actuator_hz, .. }, ActuatorHz) => *actuator_hz,
-                    (D::SemiActive { controller_rate_hz, .. }, ControllerRateHz) => {
-                        *controller_rate_hz
-                    }
+                    (
+                        D::SemiActive {
+                            controller_rate_hz, ..
+                        },
+                        ControllerRateHz,
+                    ) => *controller_rate_hz,
                     (D::SemiActive { law, .. }, f) => match (law, f) {
                         (L::SkyhookLa { alpha, .. }, Alpha) => Some(*alpha),
                         (L::SkyhookLa { c_sky, .. }, CSky) => *c_sky,

@@ -9,10 +9,10 @@ pub mod study;
 pub mod validate;
 
 pub use document::*;
-pub use study::{Study, StudyAxis, StudyValues};
 pub use examples::{book_study, default_project};
 pub use io::{
     ProjectError, load_and_validate_file, load_and_validate_str, load_file, load_str, migrate,
     probe_version, save_file, to_ron_string, try_to_ron_string,
 };
+pub use study::{Study, StudyAxis, StudyValues};
 pub use validate::{ValidationIssue, validate};

@@ -196,10 +196,16 @@ impl Parameter {
     /// unset optional field.
     pub fn current(self, project: &Project, variant: &Variant) -> Option<f64> {
         if self.of_vehicle {
-            let i = project.vehicles.iter().position(|v| v.name == variant.vehicle)?;
+            let i = project
+                .vehicles
+                .iter()
+                .position(|v| v.name == variant.vehicle)?;
             FieldPath::vehicle(i, self.field).get(project)
         } else {
-            let i = project.variants.iter().position(|v| v.name == variant.name)?;
+            let i = project
+                .variants
+                .iter()
+                .position(|v| v.name == variant.name)?;
             FieldPath::variant(i, self.field).get(project)
         }
     }
@@ -245,7 +251,10 @@ pub struct StudyPoint {
 impl Study {
     /// The parsed parameters of the axes (`None` for a path that names none).
     pub fn parameters(&self) -> Vec<Option<Parameter>> {
-        self.axes.iter().map(|a| Parameter::parse(&a.parameter)).collect()
+        self.axes
+            .iter()
+            .map(|a| Parameter::parse(&a.parameter))
+            .collect()
     }
 
     /// The number of points (the product of the axes' lengths, saturating).
@@ -366,30 +375,42 @@ impl Study {
         let c_max_range = || {
             let lo = (c_min * 1.25).max(c_max / 4.0).max(1.0);
             let hi = (c_max * 4.0).max(lo * 2.0).min(1e6);
-            axis("damper.c_max", StudyValues::Log {
-                from: lo,
-                to: hi,
-                points: 9,
-            })
+            axis(
+                "damper.c_max",
+                StudyValues::Log {
+                    from: lo,
+                    to: hi,
+                    points: 9,
+                },
+            )
         };
         let a = match law {
-            L::SkyhookLa { .. } => axis("damper.law.alpha", StudyValues::Linear {
-                from: 0.0,
-                to: 1.0,
-                points: 11,
-            }),
-            L::Hybrid { .. } => axis("damper.law.beta", StudyValues::Linear {
-                from: 0.0,
-                to: 1.0,
-                points: 11,
-            }),
+            L::SkyhookLa { .. } => axis(
+                "damper.law.alpha",
+                StudyValues::Linear {
+                    from: 0.0,
+                    to: 1.0,
+                    points: 11,
+                },
+            ),
+            L::Hybrid { .. } => axis(
+                "damper.law.beta",
+                StudyValues::Linear {
+                    from: 0.0,
+                    to: 1.0,
+                    points: 11,
+                },
+            ),
             L::Lq { q_a, .. } => {
                 let q = if *q_a > 0.0 { *q_a } else { 1.0 };
-                axis("damper.law.q_a", StudyValues::Log {
-                    from: q / 100.0,
-                    to: q * 100.0,
-                    points: 9,
-                })
+                axis(
+                    "damper.law.q_a",
+                    StudyValues::Log {
+                        from: q / 100.0,
+                        to: q * 100.0,
+                        points: 9,
+                    },
+                )
             }
             _ => c_max_range(),
         };
@@ -417,7 +438,12 @@ fn point_name(study: &str, axes: &[(Parameter, Vec<f64>)], values: &[f64]) -> St
         .zip(values)
         .map(|((p, _), v)| {
             let spec = p.field.spec();
-            format!("{} = {} {}", spec.label, num(v * spec.scale), spec.shown_unit)
+            format!(
+                "{} = {} {}",
+                spec.label,
+                num(v * spec.scale),
+                spec.shown_unit
+            )
         })
         .collect();
     format!("{} · {}", study, parts.join(", "))

@@ -235,8 +235,8 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
 /// variant it is (each point is validated like a variant of its own, so a study never
 /// runs a value a separate variant could not have).
 fn check_studies(c: &mut Checker, project: &Project) {
-    use super::study::{MAX_AXIS_POINTS, MAX_STUDIES, MAX_TOTAL_STUDY_POINTS, Parameter};
     use super::StudyValues;
+    use super::study::{MAX_AXIS_POINTS, MAX_STUDIES, MAX_TOTAL_STUDY_POINTS, Parameter};
     if project.studies.len() > MAX_STUDIES {
         c.push(
             "studies",
@@ -344,7 +344,8 @@ fn check_studies(c: &mut Checker, project: &Project) {
                         ok = false;
                     }
                 }
-                StudyValues::Linear { from, to, points } | StudyValues::Log { from, to, points } => {
+                StudyValues::Linear { from, to, points }
+                | StudyValues::Log { from, to, points } => {
                     if !count_ok(*points) {
                         c.push(
                             format!("{pv}.points"),
@@ -426,7 +427,9 @@ fn check_studies(c: &mut Checker, project: &Project) {
             if let Some(issue) = issue {
                 let axis = params
                     .iter()
-                    .position(|q| q.is_some_and(|q| issue.field.is_some_and(|f| f.field == q.field)))
+                    .position(|q| {
+                        q.is_some_and(|q| issue.field.is_some_and(|f| f.field == q.field))
+                    })
                     .unwrap_or(0);
                 let at: Vec<String> = params
                     .iter()

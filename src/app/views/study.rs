@@ -34,7 +34,10 @@ pub fn index_value(st: &StudyResults, i: usize, k: usize) -> Option<f64> {
 /// The axis coordinate of a parameter value: its log10 on a log axis, else the value in
 /// the editor's unit.
 fn coord(st: &StudyResults, axis: usize, v: f64) -> f64 {
-    let scale = st.parameters.get(axis).map_or(1.0, |p| p.field.spec().scale);
+    let scale = st
+        .parameters
+        .get(axis)
+        .map_or(1.0, |p| p.field.spec().scale);
     if st.log.get(axis).copied().unwrap_or(false) {
         (v * scale).max(1e-300).log10()
     } else {
@@ -150,7 +153,11 @@ pub fn studies_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
     let progress = if st.complete() {
         String::new()
     } else {
-        format!(" Computed so far: {} of {} points.", st.done, st.points.len())
+        format!(
+            " Computed so far: {} of {} points.",
+            st.done,
+            st.points.len()
+        )
     };
     ui.add(
         egui::Label::new(
@@ -206,66 +213,109 @@ fn curves(ui: &mut Ui, st: &StudyResults, color: Color32, w: f32, h: f32, to: &m
             (2, Color32::GRAY, Some(egui_plot::LineStyle::dotted_dense())),
         ];
         if st.time_indexes {
-            v.push((3, color.gamma_multiply(0.6), Some(egui_plot::LineStyle::dotted_loose())));
-            v.push((4, color.gamma_multiply(0.6), Some(egui_plot::LineStyle::dashed_dense())));
+            v.push((
+                3,
+                color.gamma_multiply(0.6),
+                Some(egui_plot::LineStyle::dotted_loose()),
+            ));
+            v.push((
+                4,
+                color.gamma_multiply(0.6),
+                Some(egui_plot::LineStyle::dashed_dense()),
+            ));
         }
         v
     };
+    let legend_w = 200.0;
     let mut plot = Plot::new("study-curves")
         .id(plot_id("study-curves"))
-        .width(w)
+        .width((w - legend_w - 12.0).max(240.0))
         .height(h)
         .x_axis_label(axis_label(st, 0))
         .y_axis_label("index against the reference [-]")
         .y_grid_spacer(nice_grid)
-        .y_axis_formatter(nice_tick)
-        .legend(egui_plot::Legend::default().position(egui_plot::Corner::RightTop));
+        .y_axis_formatter(nice_tick);
     plot = if log {
         plot.x_grid_spacer(log_grid).x_axis_formatter(log_tick)
     } else {
         plot.x_grid_spacer(nice_grid).x_axis_formatter(nice_tick)
     };
-    let r = plot.show(ui, |pui| {
-        pui.hline(HLine::new("reference", 1.0).color(Color32::GRAY).width(1.0));
-        for (k, c, style) in &series {
-            let pts: Vec<[f64; 2]> = (0..st.points.len())
-                .filter_map(|i| {
-                    let y = index_value(st, i, *k)?;
-                    Some([coord(st, 0, st.points[i].values[0]), y])
-                })
-                .collect();
-            let name = STUDY_INDEXES[*k].0;
-            let mut line = Line::new(name, PlotPoints::from(pts.clone()))
-                .color(*c)
-                .width(2.0);
-            if let Some(s) = style {
-                line = line.style(*s);
+    let best_color = Color32::from_rgb(230, 180, 0);
+    ui.horizontal_top(|ui| {
+        let r = plot.show(ui, |pui| {
+            pui.hline(HLine::new("reference", 1.0).color(Color32::GRAY).width(1.0));
+            for (k, c, style) in &series {
+                let pts: Vec<[f64; 2]> = (0..st.points.len())
+                    .filter_map(|i| {
+                        let y = index_value(st, i, *k)?;
+                        Some([coord(st, 0, st.points[i].values[0]), y])
+                    })
+                    .collect();
+                let name = STUDY_INDEXES[*k].0;
+                let mut line = Line::new(name, PlotPoints::from(pts.clone()))
+                    .color(*c)
+                    .width(2.0);
+                if let Some(s) = style {
+                    line = line.style(*s);
+                }
+                pui.line(line);
+                pui.points(Points::new(name, pts).radius(2.5).color(*c));
             }
-            pui.line(line);
-            pui.points(Points::new(name, pts).radius(2.5).color(*c));
-        }
-        if let Some(b) = st.best {
-            let x = coord(st, 0, st.points[b].values[0]);
-            pui.vline(
-                VLine::new("best point", x)
-                    .color(Color32::from_rgb(230, 180, 0))
-                    .width(1.5),
-            );
-            if let Some(y) = st.score(b) {
-                pui.points(
-                    Points::new("best point", vec![[x, y]])
-                        .shape(MarkerShape::Asterisk)
-                        .radius(9.0)
-                        .color(Color32::from_rgb(230, 180, 0)),
-                );
+            if let Some(b) = st.best {
+                let x = coord(st, 0, st.points[b].values[0]);
+                pui.vline(VLine::new("best point", x).color(best_color).width(1.5));
+                if let Some(y) = st.score(b) {
+                    pui.points(
+                        Points::new("best point", vec![[x, y]])
+                            .shape(MarkerShape::Asterisk)
+                            .radius(9.0)
+                            .color(best_color),
+                    );
+                }
             }
+        });
+        to.items
+            .extend(series.iter().map(|s| STUDY_INDEXES[s.0].0.to_string()));
+        if st.best.is_some() {
+            to.items.push("best point".into());
         }
+        to.grow(r.response.rect);
+        // The legend beside the plot, never over the data.
+        let l = ui.vertical(|ui| {
+            ui.set_width(legend_w);
+            ui.label(RichText::new("Indexes").strong());
+            let entry = |ui: &mut Ui, color: Color32, dashed: bool, text: &str| {
+                ui.horizontal(|ui| {
+                    let (rect, _) =
+                        ui.allocate_exact_size(egui::vec2(22.0, 10.0), egui::Sense::hover());
+                    let y = rect.center().y;
+                    if dashed {
+                        for k in 0..3 {
+                            let x = rect.left() + 8.0 * k as f32;
+                            ui.painter().line_segment(
+                                [egui::pos2(x, y), egui::pos2(x + 5.0, y)],
+                                egui::Stroke::new(2.0, color),
+                            );
+                        }
+                    } else {
+                        ui.painter().line_segment(
+                            [rect.left_center(), rect.right_center()],
+                            egui::Stroke::new(2.0, color),
+                        );
+                    }
+                    ui.add(egui::Label::new(RichText::new(text).color(color).small()).wrap());
+                });
+            };
+            for (k, c, style) in &series {
+                entry(ui, *c, style.is_some(), STUDY_INDEXES[*k].0);
+            }
+            entry(ui, Color32::GRAY, false, "reference (1)");
+            if st.best.is_some() {
+                entry(ui, best_color, false, "best point (score)");
+            }
+        });
+        to.grow(l.response.rect);
     });
-    to.items.extend(series.iter().map(|s| STUDY_INDEXES[s.0].0.to_string()));
-    if st.best.is_some() {
-        to.items.push("best point".into());
-    }
-    to.grow(r.response.rect);
 }
 
 /// A map of index `k` over a two-axis study: one cell per point, coloured from blue (below
@@ -298,7 +348,9 @@ fn heat_map(ui: &mut Ui, st: &StudyResults, k: usize, w: f32, h: f32, to: &mut T
             .collect()
     };
     let (ex, ey) = (edges(&xs), edges(&ys));
-    let values: Vec<Option<f64>> = (0..st.points.len()).map(|i| index_value(st, i, k)).collect();
+    let values: Vec<Option<f64>> = (0..st.points.len())
+        .map(|i| index_value(st, i, k))
+        .collect();
     let finite = values.iter().flatten().copied();
     let lo = finite.clone().fold(f64::INFINITY, f64::min).min(1.0);
     let hi = finite.fold(f64::NEG_INFINITY, f64::max).max(1.0);
@@ -361,9 +413,12 @@ fn heat_map(ui: &mut Ui, st: &StudyResults, k: usize, w: f32, h: f32, to: &mut T
                 };
                 let fill = values[i].map_or(Color32::from_gray(60), |v| diverging(v, lo, hi));
                 pui.polygon(
-                    Polygon::new(name, PlotPoints::from(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
-                        .fill_color(fill)
-                        .stroke(egui::Stroke::new(0.5, Color32::from_gray(40))),
+                    Polygon::new(
+                        name,
+                        PlotPoints::from(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]),
+                    )
+                    .fill_color(fill)
+                    .stroke(egui::Stroke::new(0.5, Color32::from_gray(40))),
                 );
             }
             if let Some(b) = st.best {
@@ -398,7 +453,11 @@ fn heat_map(ui: &mut Ui, st: &StudyResults, k: usize, w: f32, h: f32, to: &mut T
                     ui.label(RichText::new(format!("{v:.2}")).small());
                 });
             }
-            ui.label(RichText::new("1 = reference; grey: not computed").small().weak());
+            ui.label(
+                RichText::new("1 = reference; grey: not computed")
+                    .small()
+                    .weak(),
+            );
         });
         to.grow(scale.response.rect);
     });

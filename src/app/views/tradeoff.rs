@@ -335,7 +335,10 @@ fn family_lines(cx: &ViewCtx, opts: &ViewOptions) -> Vec<Family> {
         .iter()
         .filter(|st| st.axes.len() == 1 && drawn.contains(&st.variant.as_str()))
         .filter_map(|st| {
-            let color = cx.project.variant(&st.variant).map(|v| super::color32(v.color))?;
+            let color = cx
+                .project
+                .variant(&st.variant)
+                .map(|v| super::color32(v.color))?;
             let at = |i: usize| {
                 let x = &st.points.get(i)?.indexes;
                 Some([x.jt_comfort?, x.jt_roadholding?])
