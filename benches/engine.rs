@@ -3,5 +3,8 @@ fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let rk4 = std::env::args().any(|a| a == "--rk4");
     let bound = std::env::args().any(|a| a == "--bound");
-    std::process::exit(suspension_workbench::bench::cmd_bench(quick, rk4, bound));
+    let study = std::env::args().any(|a| a == "--study");
+    std::process::exit(suspension_workbench::bench::cmd_bench(
+        quick, rk4, bound, study,
+    ));
 }

@@ -253,8 +253,79 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
 
 /// `bench [--quick] [--rk4] [--bound]`: prints one line per figure (`--rk4`: the integrator
 /// figures only; `--bound`: the optimal bound's only).
-pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool) -> i32 {
+/// A 50-point study of skyhook-LA's α (Algorithm 1 of every point, the reference's once)
+/// on all threads and on one. Returns the seconds on all threads.
+pub fn study_bench(project: &Project, quick: bool) -> Option<f64> {
+    use crate::project::{Study, StudyAxis, StudyValues};
+    let mut p = project.clone();
+    if quick {
+        p.settings.sine_sweep.points = 20;
+    }
+    p.studies = vec![Study {
+        name: "alpha".into(),
+        variant: "skyhook-la".into(),
+        axes: vec![StudyAxis {
+            parameter: "damper.law.alpha".into(),
+            values: StudyValues::Linear {
+                from: 0.0,
+                to: 1.0,
+                points: 50,
+            },
+        }],
+        time_indexes: false,
+        comfort_weight: 0.5,
+    }];
+    let run = |p: &Project| -> Result<f64, String> {
+        let t = Instant::now();
+        let r = runner::run_project(
+            p,
+            &[runner::Analysis::Study],
+            &|_| {},
+            &AtomicBool::new(false),
+        )
+        .map_err(|e| e.to_string())?;
+        let done = r.studies.first().map_or(0, |s| s.done);
+        if done != 50 {
+            return Err(format!("{done} of 50 points"));
+        }
+        Ok(t.elapsed().as_secs_f64())
+    };
+    match run(&p) {
+        Ok(all) => {
+            say!(
+                "study: 50 points of skyhook-la α ({} frequencies) {all:>8.3} s ({} threads)",
+                p.settings.sine_sweep.points,
+                rayon::current_num_threads()
+            );
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .map_err(|e| e.to_string())
+                .and_then(|pool| pool.install(|| run(&p)));
+            if let Ok(one) = one {
+                say!(
+                    "study: the same on 1 thread                   {one:>8.3} s, speed-up {:.2}x",
+                    one / all
+                );
+            }
+            Some(all)
+        }
+        Err(e) => {
+            say!("study bench failed: {e}");
+            None
+        }
+    }
+}
+
+pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool, study_only: bool) -> i32 {
     let project = examples::default_project();
+    if study_only {
+        return if study_bench(&project, quick).is_some() {
+            0
+        } else {
+            1
+        };
+    }
     if bound_only {
         lq_bench();
         bound_benches(&project, quick, &AtomicBool::new(false));
@@ -309,6 +380,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool) -> i32 {
     ride_benches(&project, quick, &cancel);
     lq_bench();
     bound_benches(&project, quick, &cancel);
+    study_bench(&project, quick);
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
         if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {

@@ -59,6 +59,9 @@ enum Command {
         /// Only the optimal bound's figures (passes, one bound, the frontier of 11 weights).
         #[arg(long)]
         bound: bool,
+        /// Only the parameter study's figures (50 points of a semi-active law).
+        #[arg(long)]
+        study: bool,
     },
 }
 
@@ -167,7 +170,12 @@ pub fn run(args: &[String]) -> i32 {
     match cli.command {
         Command::Run(a) => cmd_run(&a),
         Command::Check(a) => cmd_check(&a),
-        Command::Bench { quick, rk4, bound } => crate::bench::cmd_bench(quick, rk4, bound),
+        Command::Bench {
+            quick,
+            rk4,
+            bound,
+            study,
+        } => crate::bench::cmd_bench(quick, rk4, bound, study),
     }
 }
 

@@ -83,7 +83,7 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
         )
         .collect();
     for _ in 0..rng.random_range(1..=3) {
-        match rng.random_range(0..10) {
+        match rng.random_range(0..12) {
             0..=6 => {
                 let owner = owners[rng.random_range(0..owners.len())];
                 let fields: Vec<FieldPath> = FieldPath::all_of(owner).collect();
@@ -151,6 +151,7 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
                     }
                 }
             }
+            10 | 11 => add_study(p, rng),
             _ => {
                 if rng.random_bool(0.5) {
                     p.vehicles.clear();
@@ -160,6 +161,63 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
             }
         }
     }
+}
+
+/// A parameter study of a random variant: a parameter it has (or one it lacks, or junk),
+/// values of every kind at and beyond their limits, sometimes a second axis.
+fn add_study(p: &mut Project, rng: &mut ChaCha8Rng) {
+    use suspension_workbench::project::study::Parameter;
+    use suspension_workbench::project::{Study, StudyAxis, StudyValues};
+    let Some(v) =
+        (!p.variants.is_empty()).then(|| p.variants[rng.random_range(0..p.variants.len())].clone())
+    else {
+        return;
+    };
+    let params = Parameter::all_for(&v);
+    let axis = |rng: &mut ChaCha8Rng| {
+        let parameter = match rng.random_range(0..6) {
+            0 => "damper.nothing".to_string(),
+            1 => "vehicle.m_body_kg".to_string(),
+            _ => params[rng.random_range(0..params.len())].path(),
+        };
+        let x = |rng: &mut ChaCha8Rng| {
+            if rng.random_bool(0.3) {
+                SPECIAL[rng.random_range(0..SPECIAL.len())]
+            } else {
+                rng.random_range(0.0..2.0) * 10f64.powi(rng.random_range(-2..5))
+            }
+        };
+        let points = [0, 1, 2, 3, 4, 1000, 1001, usize::MAX][rng.random_range(0..8)];
+        let values = match rng.random_range(0..3) {
+            0 => StudyValues::List((0..rng.random_range(0..5)).map(|_| x(rng)).collect()),
+            1 => StudyValues::Linear {
+                from: x(rng),
+                to: x(rng),
+                points,
+            },
+            _ => StudyValues::Log {
+                from: x(rng),
+                to: x(rng),
+                points,
+            },
+        };
+        StudyAxis { parameter, values }
+    };
+    let mut axes = vec![axis(rng)];
+    if rng.random_bool(0.3) {
+        axes.push(axis(rng));
+    }
+    p.studies.push(Study {
+        name: ["s", "", "s"][rng.random_range(0..3)].into(),
+        variant: if rng.random_bool(0.9) {
+            v.name
+        } else {
+            "nobody".into()
+        },
+        axes,
+        time_indexes: rng.random_bool(0.3),
+        comfort_weight: [0.5, 0.0, 1.0, -0.1, f64::NAN][rng.random_range(0..5)],
+    });
 }
 
 #[test]
