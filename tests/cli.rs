@@ -1291,3 +1291,77 @@ fn the_optimal_bound_writes_its_frontier_and_its_plane() {
             .all(|row| row[k2].parse::<f64>().is_ok_and(|k| k < 0.0))
     );
 }
+
+#[test]
+fn only_study_writes_study_csv_with_every_point_and_one_best_per_study() {
+    let dir = tempdir();
+    let mut p = coarse("tuning.ron");
+    // Two small studies: a curve and a 2 × 2 map.
+    p.studies
+        .retain(|s| s.name == "skyhook-LA alpha" || s.name == "ADD wheel mass");
+    p.studies[0].axes[0].values = project::StudyValues::Linear {
+        from: 0.0,
+        to: 1.0,
+        points: 3,
+    };
+    p.studies[1].axes[0].values = project::StudyValues::List(vec![15.0, 25.0]);
+    p.studies[1].axes.push(project::StudyAxis {
+        parameter: "damper.c_max".into(),
+        values: project::StudyValues::List(vec![3000.0, 6000.0]),
+    });
+    let path = save(&p, dir.path(), "studies.ron");
+    let out = dir.path().join("out");
+    run_ok(&path, &out, &["--only", "study"], &[]);
+    assert_eq!(
+        files_in(&out),
+        ["run.json", "study.csv", "variants.csv", "modes.csv"]
+            .map(String::from)
+            .into_iter()
+            .collect()
+    );
+    let text = read(&out.join("study.csv"));
+    let mut rows = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = rows.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header[0], "study");
+    assert!(header.contains(&"value_2".to_string()) && header.contains(&"best".to_string()));
+    let records: Vec<csv::StringRecord> = rows.records().map(|r| r.unwrap()).collect();
+    assert_eq!(records.len(), 3 + 4);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for study in ["skyhook-LA alpha", "ADD wheel mass"] {
+        let mine: Vec<&csv::StringRecord> = records.iter().filter(|r| &r[0] == study).collect();
+        let best: Vec<&&csv::StringRecord> =
+            mine.iter().filter(|r| &r[col("best")] == "true").collect();
+        assert_eq!(best.len(), 1, "{study}: one best point");
+        // The best has the lowest score, recomputed here from the two indexes.
+        let score = |r: &csv::StringRecord| {
+            let x = |n: &str| r[col(n)].parse::<f64>().unwrap();
+            0.5 * x("jt_comfort") + 0.5 * x("jt_roadholding")
+        };
+        for r in &mine {
+            assert!((score(r) - r[col("score")].parse::<f64>().unwrap()).abs() < 1e-12);
+            assert!(score(best[0]) <= score(r));
+        }
+    }
+    let map: Vec<&csv::StringRecord> = records
+        .iter()
+        .filter(|r| &r[0] == "ADD wheel mass")
+        .collect();
+    assert_eq!(&map[0][col("parameter_1")], "vehicle.m_wheel_kg");
+    assert_eq!(&map[0][col("unit_1")], "kg");
+    assert_eq!(&map[1][col("parameter_2")], "damper.c_max");
+    // The second axis varies fastest.
+    assert_eq!(
+        (&map[0][col("value_1")], &map[0][col("value_2")]),
+        ("15.0", "3000.0")
+    );
+    assert_eq!(
+        (&map[1][col("value_1")], &map[1][col("value_2")]),
+        ("15.0", "6000.0")
+    );
+    assert_eq!(
+        (&map[2][col("value_1")], &map[2][col("value_2")]),
+        ("25.0", "3000.0")
+    );
+    let json = read(&out.join("run.json"));
+    assert!(json.contains("\"study\""), "{json}");
+}
