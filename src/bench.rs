@@ -317,9 +317,33 @@ pub fn study_bench(project: &Project, quick: bool) -> Option<f64> {
     }
 }
 
+/// The assembly's share of a study-heavy project: `projects/tuning.ron` (132 points)
+/// assembled from an empty store (the points, their keys and lookups), per call.
+fn study_assembly_bench() {
+    let p = match crate::project::load_str(examples::TUNING, "tuning.ron") {
+        Ok(p) => p,
+        Err(e) => {
+            say!("study assembly bench: {e}");
+            return;
+        }
+    };
+    let store = crate::pipeline::ResultStore::default();
+    let n: usize = p.studies.iter().map(|s| s.len()).sum();
+    let reps = 20;
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(crate::pipeline::assemble(&p, &store));
+    }
+    say!(
+        "study: assembly of tuning.ron ({n} points, empty store) {:>8.2} ms",
+        t.elapsed().as_secs_f64() * 1e3 / reps as f64
+    );
+}
+
 pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool, study_only: bool) -> i32 {
     let project = examples::default_project();
     if study_only {
+        study_assembly_bench();
         return if study_bench(&project, quick).is_some() {
             0
         } else {
@@ -380,6 +404,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool, study_only: bool
     ride_benches(&project, quick, &cancel);
     lq_bench();
     bound_benches(&project, quick, &cancel);
+    study_assembly_bench();
     study_bench(&project, quick);
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();

@@ -382,7 +382,8 @@ pub fn studies_editor(
                                     .fixed_decimals(2),
                             )
                             .labelled_by(l.id);
-                        ch |= r.drag_stopped() || (r.changed() && !r.dragged());
+                        // The weight only picks the best point: no job depends on it.
+                        ch |= r.changed();
                         ui.end_row();
                         let l = ui.label("Time indexes");
                         ch |= ui
