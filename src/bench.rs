@@ -331,11 +331,23 @@ fn study_assembly_bench() {
     let n: usize = p.studies.iter().map(|s| s.len()).sum();
     let reps = 20;
     let t = Instant::now();
+    std::hint::black_box(crate::pipeline::assemble(&p, &store));
+    let first = t.elapsed().as_secs_f64();
+    let t = Instant::now();
     for _ in 0..reps {
         std::hint::black_box(crate::pipeline::assemble(&p, &store));
     }
     say!(
-        "study: assembly of tuning.ron ({n} points, empty store) {:>8.2} ms",
+        "study: assembly of tuning.ron ({n} points, empty store) {:>8.2} ms first, {:.2} ms after",
+        first * 1e3,
+        t.elapsed().as_secs_f64() * 1e3 / reps as f64
+    );
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(crate::project::validate(&p));
+    }
+    say!(
+        "study: validation of tuning.ron (every point)        {:>8.2} ms",
         t.elapsed().as_secs_f64() * 1e3 / reps as f64
     );
 }

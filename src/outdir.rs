@@ -281,10 +281,12 @@ impl PartFiles {
     /// The sink of a time-test job: its result's rows, written as they are produced
     /// (`None` when its file is not written).
     pub fn sink_for(&self, job: &Job) -> Result<Option<Box<dyn SampleSink + Send>>, String> {
+        // A study point's random road gives its indexes, not a time series of the files.
         if !matches!(
             job.work,
             Work::Bump { .. } | Work::Noise { .. } | Work::Iso { .. }
         ) || !self.kinds.contains(&job.key.kind)
+            || job.group == crate::pipeline::Analysis::Study
         {
             return Ok(None);
         }

@@ -683,7 +683,13 @@ impl Job {
     /// Run the job, keeping time series in memory (thinned for long records). Errors name
     /// the variant and the analysis.
     pub fn run(&self, roads: &Roads, cancel: &AtomicBool) -> Result<JobOutput, JobError> {
-        self.run_recording(roads, Recording::default(), cancel)
+        // A study point needs its energies only: its time series are not kept (thousands
+        // of points would hold gigabytes).
+        let rec = Recording {
+            keep: self.group != Analysis::Study,
+            sink: None,
+        };
+        self.run_recording(roads, rec, cancel)
     }
 
     /// Run the job; a time test's samples go where `rec` says.
@@ -757,7 +763,11 @@ impl Job {
         output
             .map(|output| JobOutput {
                 key: self.key,
-                variant: self.variant.clone(),
+                // A study point's result is found by its key, never by a name (so no stale
+                // view holds on to it).
+                variant: (self.group != Analysis::Study)
+                    .then(|| self.variant.clone())
+                    .flatten(),
                 output,
             })
             .map_err(|error| JobError {
@@ -887,7 +897,7 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
         }
     }
     if want(Analysis::Study) {
-        study::plan_studies(project, &s, store, &mut seen, &mut out);
+        study::plan_studies(project, request, &s, store, &mut seen, &mut out);
     }
     // The bound last: its optimisations take tens of seconds each.
     if want(Analysis::Bound) {
@@ -1080,6 +1090,10 @@ pub struct ResultStore {
     /// The linear model's modes and transfer functions per vehicle and damper (a pure
     /// function of them, computed on first use by the assembly).
     linear: Arc<Mutex<HashMap<u64, Arc<LinearAnalytics>>>>,
+    /// Each study's points and their result keys, by a hash of everything they depend on
+    /// (the assembly runs on every batch of results; expanding thousands of points each
+    /// time would cost milliseconds).
+    study_points: Arc<Mutex<HashMap<u64, Arc<study::Placed>>>>,
     /// Last result that could be shown, per variant name and kind.
     /// (The kind is [`shown_as`]'s: an ISO test's by its name.)
     last_shown: HashMap<(String, String), u64>,

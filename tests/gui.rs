@@ -2097,9 +2097,13 @@ fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
     h.state_mut().push(Command::Undo);
     h.step();
     assert_eq!(h.state().project().studies.len(), 2);
-    // Removing a study is one edit.
+    // Removing a study is one edit, and undo brings it back.
+    let before = h.state().project().studies.clone();
     click_in_view(&mut h, "Remove study");
     assert_eq!(h.state().project().studies.len(), 1);
+    h.state_mut().push(Command::Undo);
+    h.step();
+    assert_eq!(h.state().project().studies, before);
 }
 
 #[test]

@@ -198,6 +198,7 @@ fn a_vehicle_parameter_study_runs_each_point_on_its_own_vehicle() {
         .position(|v| v.name == "add")
         .expect("add");
     let own = &r.variants[add].indexes;
+    assert!(own.jt_comfort.is_some() && own.j_comfort.is_some() && own.j_roadholding.is_some());
     assert_eq!(st.points[1].indexes.jt_comfort, own.jt_comfort);
     assert_eq!(st.points[1].indexes.j_comfort, own.j_comfort);
     assert_eq!(st.points[1].indexes.j_roadholding, own.j_roadholding);
@@ -207,8 +208,71 @@ fn a_vehicle_parameter_study_runs_each_point_on_its_own_vehicle() {
         st.points[2].indexes.jt_roadholding
     );
     assert!(st.points.iter().all(|x| x.indexes.j_comfort.is_some()));
-    // The project's vehicle is untouched.
-    assert_eq!(p.vehicles[0].m_wheel_kg, 20.0);
+    // Each point ran on its own copy of the vehicle.
+    let points = p.studies[0].points(&p).expect("points");
+    for (point, m) in points.iter().zip([15.0, 20.0, 30.0]) {
+        assert_eq!(point.vehicle.m_wheel_kg, m);
+        assert_eq!(point.vehicle.m_body_kg, p.vehicles[0].m_body_kg);
+    }
+}
+
+#[test]
+fn a_range_shares_the_results_of_variants_typed_with_its_values() {
+    let mut p = coarse();
+    p.studies = vec![study(
+        "alpha",
+        "skyhook-la",
+        vec![(
+            "damper.law.alpha",
+            StudyValues::Linear {
+                from: 0.1,
+                to: 0.5,
+                points: 5,
+            },
+        )],
+    )];
+    let points = p.studies[0].points(&p).expect("points");
+    let mut typed = p.clone();
+    let mut v = p.variant("skyhook-la").expect("skyhook-la").clone();
+    v.name = "typed".into();
+    if let Damper::SemiActive { law, .. } = &mut v.damper {
+        *law = ControlLaw::SkyhookLa {
+            alpha: 0.3,
+            c_sky: None,
+        };
+    }
+    typed.variants.push(v);
+    let vehicle = p.vehicle("motorcycle").expect("vehicle");
+    // The third value is 0.3 as typed, not 0.1 + 2·0.1 = 0.30000000000000004.
+    assert_eq!(points[2].values[0], 0.3);
+    assert_eq!(
+        pipeline::key_of(&p.settings, &points[2].variant, vehicle, ResultKind::Alg1),
+        pipeline::variant_key(&typed, typed.variants.len() - 1, ResultKind::Alg1)
+    );
+}
+
+#[test]
+fn a_point_the_time_step_cannot_integrate_is_refused() {
+    let mut p = coarse();
+    // A stiff enough tire makes the wheel-hop mode too fast for dt = 1e-4 s.
+    p.studies = vec![study(
+        "tire",
+        "skyhook",
+        vec![(
+            "vehicle.k_tire_n_per_m",
+            StudyValues::List(vec![150_000.0, 1e10]),
+        )],
+    )];
+    let issues = validate(&p);
+    let hit = issues
+        .iter()
+        .find(|i| i.path == "studies[0].axes[0].values")
+        .unwrap_or_else(|| panic!("{issues:?}"));
+    assert!(
+        hit.message.contains("vehicle.k_tire_n_per_m = 1e10") && hit.message.contains("dt_s"),
+        "{}",
+        hit.message
+    );
 }
 
 #[test]

@@ -39,8 +39,9 @@ pub enum Edit {
     /// All parameters but the name.
     SetVehicle(usize, Box<Vehicle>),
     SetSettings(Box<Settings>),
-    /// The whole list of parameter studies.
-    SetStudies(Vec<crate::project::Study>),
+    /// The whole list of parameter studies; `true` for a drag's continuous change (merged
+    /// into one undo step with the drag's other frames).
+    SetStudies(Vec<crate::project::Study>, bool),
     SetProjectInfo {
         name: String,
         description: String,
@@ -132,7 +133,7 @@ impl Edit {
             Edit::RenameVehicle(..) => "rename vehicle".into(),
             Edit::SetVehicle(..) => "edit vehicle".into(),
             Edit::SetSettings(_) => "edit analysis settings".into(),
-            Edit::SetStudies(_) => "edit parameter studies".into(),
+            Edit::SetStudies(..) => "edit parameter studies".into(),
             Edit::SetProjectInfo { .. } => "edit project description".into(),
         }
     }
@@ -146,7 +147,7 @@ impl Edit {
             Edit::RenameVehicle(i, _) => Some(format!("rename-vehicle-{i}")),
             Edit::SetVehicle(i, _) => Some(format!("vehicle-{i}")),
             Edit::SetSettings(_) => Some("settings".into()),
-            Edit::SetStudies(_) => Some("studies".into()),
+            Edit::SetStudies(_, true) => Some("studies-drag".into()),
             Edit::SetProjectInfo { .. } => Some("info".into()),
             _ => None,
         }
@@ -361,7 +362,7 @@ impl Edit {
                 p.settings = s;
                 Ok(None)
             }
-            Edit::SetStudies(studies) => {
+            Edit::SetStudies(studies, _) => {
                 p.studies = studies;
                 Ok(None)
             }

@@ -341,12 +341,16 @@ impl WorkbenchApp {
             tradeoff: only.is_none(),
         };
         // A study with a problem does not run (its rows say why); the others do.
-        let bad_studies: Vec<usize> = self
-            .session
-            .issues
-            .iter()
-            .filter_map(|x| x.study())
-            .collect();
+        // (An issue about the list itself, such as too many studies, stops them all.)
+        let bad_studies: Vec<usize> = if self.session.issues.iter().any(|x| x.path == "studies") {
+            (0..self.session.project.studies.len()).collect()
+        } else {
+            self.session
+                .issues
+                .iter()
+                .filter_map(|x| x.study())
+                .collect()
+        };
         let filtered;
         let project = if bad_studies.is_empty() {
             &self.session.project

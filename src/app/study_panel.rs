@@ -34,9 +34,10 @@ fn number(ui: &mut Ui, value: &mut f64, scale: f64, unit: &str, label: egui::Id)
 /// The list of values as text ("10, 15, 20" in the editor's unit), committed when editing
 /// ends. A text that does not parse is kept in the field with the message.
 fn list_field(ui: &mut Ui, id: egui::Id, values: &mut Vec<f64>, scale: f64) -> bool {
+    // Shortest round-trip form: leaving the field without a change changes nothing.
     let current: String = values
         .iter()
-        .map(|v| crate::project::fields::num(v * scale))
+        .map(|v| format!("{}", v * scale))
         .collect::<Vec<_>>()
         .join(", ");
     let buf_id = id.with("buffer");
@@ -57,8 +58,9 @@ fn list_field(ui: &mut Ui, id: egui::Id, values: &mut Vec<f64>, scale: f64) -> b
     if !r.lost_focus() {
         if let Some(e) = ui.data(|d| d.get_temp::<String>(err_id)) {
             ui.label(RichText::new(e).color(error_color(ui)).small());
+        } else {
+            ui.data_mut(|d| d.remove::<String>(buf_id));
         }
-        ui.data_mut(|d| d.remove::<String>(buf_id));
         return false;
     }
     let parsed: Result<Vec<f64>, String> = buf
@@ -90,7 +92,11 @@ fn list_field(ui: &mut Ui, id: egui::Id, values: &mut Vec<f64>, scale: f64) -> b
             false
         }
         Err(e) => {
-            ui.data_mut(|d| d.insert_temp(err_id, format!("not applied: {e}")));
+            // The text stays in the field, with the message, until it is corrected.
+            ui.data_mut(|d| {
+                d.insert_temp(err_id, format!("not applied: {e}"));
+                d.insert_temp(buf_id, buf);
+            });
             false
         }
     }
@@ -214,12 +220,14 @@ fn axis_rows(
             ui.end_row();
             issue_rows(ui, issues, &format!("{path}.values.to"));
             let l = ui.label("Points");
+            // No range here: a typed count is kept as typed and the validation marks it.
             let r = ui
                 .add(
                     DragValue::new(points)
-                        .range(1..=MAX_AXIS_POINTS)
-                        .update_while_editing(false),
+                        .update_while_editing(false)
+                        .clamp_existing_to_range(false),
                 )
+                .on_hover_text(format!("1 to {MAX_AXIS_POINTS} values"))
                 .labelled_by(l.id);
             ch |= r.changed();
             ui.end_row();
@@ -378,13 +386,15 @@ pub fn studies_editor(
                         );
                         let r = ui
                             .add(
-                                egui::Slider::new(&mut st.comfort_weight, 0.0..=1.0)
-                                    .fixed_decimals(2),
+                                DragValue::new(&mut st.comfort_weight)
+                                    .speed(0.01)
+                                    .max_decimals(3)
+                                    .update_while_editing(false),
                             )
                             .labelled_by(l.id);
-                        // The weight only picks the best point: no job depends on it.
                         ch |= r.changed();
                         ui.end_row();
+                        issue_rows(ui, issues, &format!("studies[{k}].comfort_weight"));
                         let l = ui.label("Time indexes");
                         ch |= ui
                             .checkbox(&mut st.time_indexes, "also the random road (Jc, Jrh)")
@@ -435,7 +445,7 @@ pub fn studies_editor(
     let mut shown: Vec<String> = Vec::new();
     for (k, st) in p.studies.iter().enumerate() {
         let s = format!("studies[{k}]");
-        shown.extend(["name", "variant", "axes"].map(|f| format!("{s}.{f}")));
+        shown.extend(["name", "variant", "axes", "comfort_weight"].map(|f| format!("{s}.{f}")));
         for a in 0..st.axes.len() {
             for f in [
                 "parameter",
@@ -450,6 +460,7 @@ pub fn studies_editor(
     }
     leftover_issues(ui, issues, "studies", &shown);
     if ch && studies != p.studies {
-        out.push(Command::Edit(Edit::SetStudies(studies)));
+        let dragging = ui.ctx().dragged_id().is_some();
+        out.push(Command::Edit(Edit::SetStudies(studies, dragging)));
     }
 }

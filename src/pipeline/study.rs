@@ -56,6 +56,52 @@ impl StudyResults {
     }
 }
 
+/// A study's points with the keys of their results, or why it has none.
+pub(super) type Placed = Result<Vec<PlacedPoint>, String>;
+
+/// One point as the assembly reads it.
+#[derive(Debug)]
+pub(super) struct PlacedPoint {
+    values: Vec<f64>,
+    at: Vec<usize>,
+    alg1: Option<ResultKey>,
+    noise: Option<ResultKey>,
+}
+
+/// The points of `st` and their keys, from the store's cache when nothing they depend on
+/// changed.
+fn placed(project: &Project, st: &crate::project::Study, store: &ResultStore) -> Arc<Placed> {
+    let s = &project.settings;
+    let base = project.variant(&st.variant);
+    let vehicle = base.and_then(|v| project.vehicle(&v.vehicle));
+    let text = serde_json::to_string(&(st, base, vehicle, s)).unwrap_or_default();
+    let hash = fnv1a(text.as_bytes());
+    let mut cache = store.study_points.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(p) = cache.get(&hash) {
+        return p.clone();
+    }
+    let placed: Placed = st.points(project).map(|points| {
+        points
+            .into_iter()
+            .map(|p| PlacedPoint {
+                alg1: key_of(s, &p.variant, &p.vehicle, ResultKind::Alg1),
+                noise: st
+                    .time_indexes
+                    .then(|| key_of(s, &p.variant, &p.vehicle, ResultKind::Noise))
+                    .flatten(),
+                values: p.values,
+                at: p.at,
+            })
+            .collect()
+    });
+    if cache.len() > 4 * project.studies.len() + 16 {
+        cache.clear();
+    }
+    let placed = Arc::new(placed);
+    cache.insert(hash, placed.clone());
+    placed
+}
+
 /// The kinds of result a study's points need.
 fn point_kinds(study: &crate::project::Study) -> Vec<ResultKind> {
     let mut k = vec![ResultKind::Alg1];
@@ -75,9 +121,12 @@ fn all_points(project: &Project) -> Vec<(usize, Vec<StudyPoint>)> {
         .collect()
 }
 
-/// Plan every study point (and the reference's results the indexes are normalised by).
+/// Plan every study point (and the reference's results the indexes are normalised by,
+/// when the request includes the reference: a caller leaves out variants that may not run,
+/// and the studies then stay without indexes).
 pub(super) fn plan_studies(
     project: &Project,
+    request: &Request,
     s: &Arc<Settings>,
     store: &mut ResultStore,
     seen: &mut HashSet<(ResultKey, usize)>,
@@ -87,7 +136,7 @@ pub(super) fn plan_studies(
     if points.is_empty() {
         return;
     }
-    if let Some(ri) = reference_index(project) {
+    if let Some(ri) = reference_index(project).filter(|ri| request.variants.contains(ri)) {
         let mut groups = vec![(ResultKind::Alg1, Analysis::Study)];
         if points.iter().any(|(k, _)| project.studies[*k].time_indexes) {
             groups.push((ResultKind::Noise, Analysis::Study));
@@ -105,7 +154,8 @@ pub(super) fn plan_studies(
     }
 }
 
-/// The integration steps of every study point (and the reference, once).
+/// The integration steps of every study point (the reference's own results are counted
+/// with the variants).
 pub(super) fn estimate_studies(project: &Project) -> f64 {
     let s = &project.settings;
     let grid = analysis::sine_grid(&s.sine_sweep);
@@ -152,10 +202,11 @@ pub(super) fn assemble_studies(
                 time_indexes: st.time_indexes,
                 ..StudyResults::default()
             };
-            let points = match st.points(project) {
+            let placed = placed(project, st, store);
+            let points = match placed.as_ref() {
                 Ok(p) => p,
                 Err(e) => {
-                    r.problem = Some(e);
+                    r.problem = Some(e.clone());
                     return r;
                 }
             };
@@ -165,7 +216,10 @@ pub(super) fn assemble_studies(
                     at: p.at.clone(),
                     ..StudyPointResult::default()
                 };
-                let key = |kind| key_of(s, &p.variant, &p.vehicle, kind);
+                let key = |kind| match kind {
+                    ResultKind::Alg1 => p.alg1,
+                    _ => p.noise,
+                };
                 if let Some(k) = key(ResultKind::Alg1)
                     && let Some(c) = store.alg1.get(&k.hash)
                     && c.complete()

@@ -87,12 +87,17 @@ impl StudyValues {
                     .map(|i| match (i, n) {
                         (_, 1) => from,
                         (i, n) if i == n - 1 => to,
-                        (i, n) => from + (to - from) * i as f64 / (n - 1) as f64,
+                        (i, n) => {
+                            snap((from * (n - 1 - i) as f64 + to * i as f64) / (n - 1) as f64)
+                        }
                     })
                     .collect()
             }
             StudyValues::Log { from, to, points } => {
                 log_grid(from, to, points.min(MAX_AXIS_POINTS))
+                    .into_iter()
+                    .map(snap)
+                    .collect()
             }
         }
     }
@@ -101,6 +106,28 @@ impl StudyValues {
     pub fn is_log(&self) -> bool {
         matches!(self, StudyValues::Log { .. })
     }
+}
+
+/// `x` as the short decimal it stands for when it is one within rounding
+/// (0.30000000000000004 → 0.3, 9999.999999999998 → 10000): a value within 1e-12 relative
+/// of a decimal of at most nine significant digits becomes that decimal, any other is kept
+/// as computed. So a range's values equal the values typed for separate variants (and share
+/// their results), while a log range's irrational values stay the grid's exactly.
+pub fn snap(x: f64) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x;
+    }
+    let text = format!("{x:.11e}");
+    let Ok(rounded) = text.parse::<f64>() else {
+        return x;
+    };
+    let mantissa = text.split_once('e').map_or(text.as_str(), |(m, _)| m);
+    let digits = mantissa
+        .trim_start_matches('-')
+        .replace('.', "")
+        .trim_end_matches('0')
+        .len();
+    if digits <= 9 { rounded } else { x }
 }
 
 /// `n` log-spaced values from `lo` to `hi` inclusive.
@@ -470,6 +497,36 @@ mod tests {
         assert_eq!(log[0], 10.0);
         assert!((log[1] - 100.0).abs() < 1e-9);
         assert_eq!(log[2], 1000.0);
+    }
+
+    #[test]
+    fn range_values_are_the_decimals_a_user_types() {
+        let lin = StudyValues::Linear {
+            from: 0.1,
+            to: 0.5,
+            points: 5,
+        }
+        .values();
+        assert_eq!(lin, vec![0.1, 0.2, 0.3, 0.4, 0.5]);
+        let log = StudyValues::Log {
+            from: 1000.0,
+            to: 100_000.0,
+            points: 3,
+        }
+        .values();
+        assert_eq!(log, vec![1000.0, 10_000.0, 100_000.0]);
+        // An irrational grid value is kept as computed.
+        let g = log_grid(100.0, 10_000.0, 50);
+        let v = StudyValues::Log {
+            from: 100.0,
+            to: 10_000.0,
+            points: 50,
+        }
+        .values();
+        assert_eq!(g, v);
+        assert_eq!(snap(0.30000000000000004), 0.3);
+        assert_eq!(snap(-9999.999999999998), -10_000.0);
+        assert_eq!(snap(std::f64::consts::PI), std::f64::consts::PI);
     }
 
     #[test]

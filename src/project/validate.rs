@@ -385,6 +385,7 @@ fn check_studies(c: &mut Checker, project: &Project) {
         }
         total += n;
         if total > MAX_TOTAL_STUDY_POINTS {
+            // Every study past the limit is refused (none of them runs unchecked).
             c.push(
                 format!("{p}.axes"),
                 format!(
@@ -392,7 +393,7 @@ fn check_studies(c: &mut Checker, project: &Project) {
                      got {total} up to this one"
                 ),
             );
-            return;
+            continue;
         }
         let points = match study.points(project) {
             Ok(points) => points,
@@ -421,9 +422,16 @@ fn check_studies(c: &mut Checker, project: &Project) {
                 },
                 studies: Vec::new(),
             };
-            let issue = validate(&probe)
-                .into_iter()
-                .find(|i| i.path.starts_with("variants[0]") || i.path.starts_with("vehicles[0]"));
+            // The point's own problems, and any the project itself does not have (a time
+            // step too coarse for the point's vehicle is reported at `settings.dt_s`).
+            let issue = validate(&probe).into_iter().find(|i| {
+                i.path.starts_with("variants[0]")
+                    || i.path.starts_with("vehicles[0]")
+                    || !c
+                        .issues
+                        .iter()
+                        .any(|x| x.path == i.path && x.message == i.message)
+            });
             if let Some(issue) = issue {
                 let axis = params
                     .iter()
