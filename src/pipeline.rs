@@ -14,7 +14,7 @@ use std::collections::{HashMap, HashSet};
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 mod bound;
 
@@ -95,7 +95,7 @@ impl Analysis {
 }
 
 /// The kinds of stored result.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum ResultKind {
     /// One variant's Algorithm 1 curve.
     Alg1,
@@ -124,7 +124,7 @@ pub fn variant_kinds(project: &Project) -> impl Iterator<Item = ResultKind> + '_
 }
 
 /// The key of one stored result: its kind and the hash of exactly its inputs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct ResultKey {
     pub kind: ResultKind,
     pub hash: u64,
@@ -132,7 +132,7 @@ pub struct ResultKey {
 
 /// A stable 64-bit FNV-1a hash (the same on every run and build, unlike `DefaultHasher`
 /// across Rust versions).
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= b as u64;
@@ -475,8 +475,8 @@ pub struct Job {
     pub settings: Arc<Settings>,
 }
 
-/// What a job produced.
-#[derive(Clone, Debug)]
+/// What a job produced (serialisable: a shard of a run stores its outputs, see `shard`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub enum Output {
     Alg1Point {
         slot: usize,
@@ -505,7 +505,7 @@ pub enum Output {
 }
 
 /// A job's output with the job's identity.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct JobOutput {
     pub key: ResultKey,
     pub variant: Option<Arc<str>>,

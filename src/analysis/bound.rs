@@ -191,7 +191,7 @@ pub struct Problem<'a> {
 }
 
 /// The sums over the window of a damping sequence.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sums {
     /// `Σ z̈_j²`.
     pub zdd: f64,
@@ -697,7 +697,7 @@ pub fn name_of(w: f64) -> Option<&'static str> {
 }
 
 /// The bound of one weight, normalised by the reference on the same road and window.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BoundPoint {
     pub weight: f64,
     /// `Jc`, `Jrh` of the optimal sequence on the window.

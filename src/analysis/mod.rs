@@ -106,7 +106,7 @@ pub const FR_ZDEFT: usize = 2;
 pub const FR_Z: usize = 0;
 
 /// One frequency of Algorithm 1: variance gains `Gy/Gu` (squared magnitudes, not dB).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FrPoint {
     pub f_hz: f64,
     /// `var(y)/var(zr)` over the recorded window.
@@ -127,7 +127,7 @@ impl FrPoint {
 }
 
 /// Algorithm 2: variance gains on the Welch bins.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Alg2Curve {
     pub f_hz: Vec<f64>,
     pub gain: [Vec<f64>; 4],

@@ -23,7 +23,7 @@ pub const SUMMARY_SIGNALS: [Signal; 5] = [
 ];
 
 /// A time response decimated to at most `OUTPUT_RATE_HZ`.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TimeSeries {
     pub t_s: Vec<f64>,
     /// One vector per `Signal::ALL` entry.
@@ -163,7 +163,7 @@ impl<'a> Recorder<'a> {
 /// Summary figures of a time test. Peak and RMS figures are over the evaluated window (the
 /// random road's first `skip_s` is a transient); the road-holding and stroke figures are
 /// over the whole run, since the tire must never leave the road.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TimeSummary {
     /// Largest absolute value of each `SUMMARY_SIGNALS` entry.
     pub peak: [f64; 5],
@@ -366,7 +366,7 @@ impl SummaryAcc {
 }
 
 /// A time test's recorded series and summary.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TimeTest {
     pub series: TimeSeries,
     pub summary: TimeSummary,
@@ -374,7 +374,7 @@ pub struct TimeTest {
 
 /// A broad-band road test (the random road or an ISO 8608 profile): time test,
 /// Algorithm 2, the response spectra and the time-index energies.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NoiseOutcome {
     pub test: TimeTest,
     pub alg2: Alg2Curve,
@@ -398,7 +398,7 @@ pub const PSD_SIGNALS: [(&str, &str, &str); 4] = [
 
 /// One-sided Welch power spectral densities (Hann, 50 % overlap) of the responses over the
 /// evaluated window, on the bins above DC up to the reported highest frequency.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ResponsePsd {
     pub f_hz: Vec<f64>,
     /// Per [`PSD_SIGNALS`] entry, unit² per Hz.

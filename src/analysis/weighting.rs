@@ -265,7 +265,7 @@ impl WeightingFilter {
 }
 
 /// Comfort figures of a weighted acceleration record (ISO 2631-1 section 6).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ComfortFigures {
     /// RMS of the weighted acceleration, m/s².
     pub a_w: f64,
