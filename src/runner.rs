@@ -8,7 +8,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::analysis::{self, FrPoint, Recording, SampleSink, SimError, alg1};
-use crate::pipeline::{self, Job, JobError, Request, ResultStore, Roads, Work};
+use crate::pipeline::{self, Job, JobError, JobOutput, Request, ResultStore, Roads, Work};
 use crate::project::{Project, ValidationIssue, validate};
 use crate::sim::Model;
 
@@ -160,6 +160,47 @@ pub fn run_project_to(
     report: &(dyn Fn(&Progress) + Sync),
     cancel: &AtomicBool,
 ) -> Result<RunResults, RunError> {
+    let (mut store, part) = run_jobs(project, analyses, &|_| true, sink_for, report, cancel)?;
+    for o in part.outputs {
+        store.insert(o);
+    }
+    let mut results = pipeline::assemble(project, &store);
+    results.timings = part.timings;
+    Ok(results)
+}
+
+/// What a run of some of a plan's jobs produced.
+#[derive(Debug, Default)]
+pub struct PartRun {
+    /// The outputs of the jobs run, in the order they started.
+    pub outputs: Vec<JobOutput>,
+    /// When each analysis's last job finished, s since the start (they run together).
+    pub timings: Vec<(Analysis, f64)>,
+}
+
+/// Plan `project` as [`run_project_to`] does and run only the jobs `select` keeps (a shard
+/// of the run, see `shard`): their outputs, not assembled.
+pub fn run_part_to(
+    project: &Project,
+    analyses: &[Analysis],
+    select: &(dyn Fn(&Job) -> bool + Sync),
+    sink_for: Option<SinkFor>,
+    report: &(dyn Fn(&Progress) + Sync),
+    cancel: &AtomicBool,
+) -> Result<PartRun, RunError> {
+    run_jobs(project, analyses, select, sink_for, report, cancel).map(|(_, part)| part)
+}
+
+/// Validate, check the budget, plan into a fresh store and run the selected jobs of the
+/// plan: the store as planned (nothing inserted) and the outputs.
+fn run_jobs(
+    project: &Project,
+    analyses: &[Analysis],
+    select: &(dyn Fn(&Job) -> bool + Sync),
+    sink_for: Option<SinkFor>,
+    report: &(dyn Fn(&Progress) + Sync),
+    cancel: &AtomicBool,
+) -> Result<(ResultStore, PartRun), RunError> {
     models(project)?;
     reference_index(project)?;
     let estimate = pipeline::estimate(project, analyses);
@@ -180,7 +221,7 @@ pub fn run_project_to(
         (Work::Noise { .. } | Work::Bump { .. } | Work::Iso { .. }, true) => 2.0 * j.cost_steps,
         _ => j.cost_steps,
     };
-    let mut jobs: Vec<&Job> = plan.jobs.iter().collect();
+    let mut jobs: Vec<&Job> = plan.jobs.iter().filter(|j| select(j)).collect();
     jobs.sort_by(|a, b| weight(b).total_cmp(&weight(a)));
     let groups: Vec<Analysis> = Analysis::ALL
         .into_iter()
@@ -229,18 +270,17 @@ pub fn run_project_to(
             o
         })
         .collect::<Vec<_>>();
-    for o in outputs {
-        store.insert(o.map_err(|e| match e.error {
+    let outputs = outputs
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| match e.error {
             SimError::Cancelled => RunError::Sim(SimError::Cancelled),
             _ => RunError::Job(e),
-        })?);
-    }
+        })?;
     // When each analysis's last job finished, s since the start (they run together).
     let timings = counters
         .iter()
         .map(|(c, f)| (c.analysis, *f.lock().unwrap_or_else(|e| e.into_inner())))
         .collect();
-    let mut results = pipeline::assemble(project, &store);
-    results.timings = timings;
-    Ok(results)
+    Ok((store, PartRun { outputs, timings }))
 }
