@@ -2,7 +2,7 @@
 //! against the simulated duration of the time tests (one passive and one skyhook variant of
 //! the book study). The time series are streamed to disk, so the peak memory stays flat
 //! while the output grows with the duration. Each run is a fresh process; its peak memory
-//! is the one it reports in run.json.
+//! is the one it reports in timings.json.
 
 use std::path::Path;
 use std::process::Command;
@@ -65,7 +65,7 @@ fn main() {
                 eprintln!("{test} {d} s: run failed");
                 std::process::exit(1);
             }
-            let json: serde_json::Value = std::fs::read_to_string(out.join("run.json"))
+            let json: serde_json::Value = std::fs::read_to_string(out.join("timings.json"))
                 .ok()
                 .and_then(|t| serde_json::from_str(&t).ok())
                 .unwrap_or_default();

@@ -21,9 +21,9 @@ use crate::project::limits::{MAX_BUDGET_OUTPUT_MB, MAX_BUDGET_STEPS};
 use crate::project::{self, Project, WorkBudget};
 use crate::runner::{self, Analysis, Progress, RunError, RunResults};
 
-const EXIT_OK: i32 = 0;
-const EXIT_FAILURE: i32 = 1;
-const EXIT_BAD_INPUT: i32 = 2;
+pub(crate) const EXIT_OK: i32 = 0;
+pub(crate) const EXIT_FAILURE: i32 = 1;
+pub(crate) const EXIT_BAD_INPUT: i32 = 2;
 
 use crate::console::{say, tell};
 
@@ -171,7 +171,7 @@ pub fn run(args: &[String]) -> i32 {
     }
 }
 
-fn bad_input(message: &str) -> i32 {
+pub(crate) fn bad_input(message: &str) -> i32 {
     tell!("error: {message}");
     EXIT_BAD_INPUT
 }
@@ -204,21 +204,7 @@ fn cmd_run(a: &RunArgs) -> i32 {
     };
     let cancel = AtomicBool::new(false);
     let started = Instant::now();
-    let want = |x: Analysis| analyses.contains(&x);
-    let mut series: Vec<(ResultKind, String)> = [
-        (ResultKind::Bump, "bump.csv", want(Analysis::Bump)),
-        (ResultKind::Noise, "noise.csv", want(Analysis::Noise)),
-    ]
-    .into_iter()
-    .filter(|s| s.2)
-    .map(|(k, n, _)| (k, n.to_string()))
-    .collect();
-    if want(Analysis::Iso) {
-        series.extend(
-            (0..project.settings.iso_tests.len())
-                .map(|j| (ResultKind::Iso(j), format!("iso_{j}.csv"))),
-        );
-    }
+    let series = series_files(&project, &analyses);
     let iso_kinds: Vec<ResultKind> = series
         .iter()
         .map(|s| s.0)
@@ -242,12 +228,7 @@ fn cmd_run(a: &RunArgs) -> i32 {
         });
         let report = move |p: &Progress| {
             if p.done == p.total {
-                tell!(
-                    "{:>8}: {} jobs done ({:.2} s since start)",
-                    p.analysis.id(),
-                    p.total,
-                    started.elapsed().as_secs_f64()
-                );
+                report_done(p, started);
                 match p.analysis {
                     Analysis::Bump => drop(done_tx.send(ResultKind::Bump)),
                     Analysis::Noise => drop(done_tx.send(ResultKind::Noise)),
@@ -267,39 +248,138 @@ fn cmd_run(a: &RunArgs) -> i32 {
     });
     let results = match run {
         Ok(r) => r,
-        Err(RunError::Invalid(issues)) => {
-            let list: Vec<String> = issues.iter().map(|i| format!("  {i}")).collect();
-            return bad_input(&format!("{}:\n{}", a.project.display(), list.join("\n")));
-        }
-        Err(e) => {
-            tell!("error: {}: {e}", a.project.display());
-            return EXIT_FAILURE;
-        }
+        Err(e) => return run_failed(&a.project.display().to_string(), e),
     };
-    if let Some(what) = results.first_non_finite(&project) {
-        tell!(
-            "error: {}: {what} is not a finite number; nothing was written",
-            a.project.display()
-        );
-        return EXIT_FAILURE;
+    if let Err(code) = check_finite(&project, &results, &a.project.display().to_string()) {
+        return code;
     }
-    let written = (|| {
-        // A time series whose group never reported (no job of it ran) is joined now.
-        for (kind, name) in &series {
-            match joined.iter().find(|j| j.0 == *kind) {
-                Some((_, r)) => r.clone()?,
-                None => parts.join(*kind, &out.staging().join(name))?,
-            }
+    // A time series whose group never reported (no job of it ran) is joined now.
+    let join = |kind: ResultKind, dest: &Path| match joined.iter().find(|j| j.0 == kind) {
+        Some((_, r)) => r.clone(),
+        None => parts.join(kind, dest),
+    };
+    let mut timings = timings_json(started, &results.timings);
+    timings.insert(
+        "project_file".into(),
+        a.project.display().to_string().into(),
+    );
+    let run = Finished {
+        project: &project,
+        analyses: &analyses,
+        results: &results,
+        estimate: &estimate,
+        series: &series,
+    };
+    finish(out, &run, &join, timings, &a.out, started)
+}
+
+/// "   alg1: 120 jobs done (0.76 s since start)" on stderr.
+pub(crate) fn report_done(p: &Progress, started: Instant) {
+    tell!(
+        "{:>8}: {} jobs done ({:.2} s since start)",
+        p.analysis.id(),
+        p.total,
+        started.elapsed().as_secs_f64()
+    );
+}
+
+/// The message and exit status of a run that failed (`origin` names the project).
+pub(crate) fn run_failed(origin: &str, e: RunError) -> i32 {
+    match e {
+        RunError::Invalid(issues) => {
+            let list: Vec<String> = issues.iter().map(|i| format!("  {i}")).collect();
+            bad_input(&format!("{origin}:\n{}", list.join("\n")))
         }
-        let n = write_outputs(&out, &project, a, &analyses, &results, &estimate, started)?;
+        e => {
+            tell!("error: {origin}: {e}");
+            EXIT_FAILURE
+        }
+    }
+}
+
+/// `Err(exit status)`, with the message, when a result to be written is not finite.
+pub(crate) fn check_finite(
+    project: &Project,
+    results: &RunResults,
+    origin: &str,
+) -> Result<(), i32> {
+    match results.first_non_finite(project) {
+        Some(what) => {
+            tell!("error: {origin}: {what} is not a finite number; nothing was written");
+            Err(EXIT_FAILURE)
+        }
+        None => Ok(()),
+    }
+}
+
+/// The time-series files a run of `analyses` writes: the result kind and the file name.
+pub(crate) fn series_files(project: &Project, analyses: &[Analysis]) -> Vec<(ResultKind, String)> {
+    let want = |x: Analysis| analyses.contains(&x);
+    let mut series: Vec<(ResultKind, String)> = [
+        (ResultKind::Bump, "bump.csv", want(Analysis::Bump)),
+        (ResultKind::Noise, "noise.csv", want(Analysis::Noise)),
+    ]
+    .into_iter()
+    .filter(|s| s.2)
+    .map(|(k, n, _)| (k, n.to_string()))
+    .collect();
+    if want(Analysis::Iso) {
+        series.extend(
+            (0..project.settings.iso_tests.len())
+                .map(|j| (ResultKind::Iso(j), format!("iso_{j}.csv"))),
+        );
+    }
+    series
+}
+
+/// A run's results, complete, to be written (by `run` or by `merge`).
+pub(crate) struct Finished<'a> {
+    pub project: &'a Project,
+    pub analyses: &'a [Analysis],
+    pub results: &'a RunResults,
+    pub estimate: &'a WorkEstimate,
+    /// The time-series files ([`series_files`]).
+    pub series: &'a [(ResultKind, String)],
+}
+
+/// Write a complete run into `out` and put it in place: the time series (`join` writes one
+/// into the path given), the tables, `timings.json` and `run.json` (last). Every byte but
+/// `timings.json`'s depends on the results alone. Prints the closing line; the exit status.
+pub(crate) fn finish(
+    out: OutDir,
+    run: &Finished,
+    join: &dyn Fn(ResultKind, &Path) -> Result<(), String>,
+    timings: serde_json::Map<String, serde_json::Value>,
+    shown: &Path,
+    started: Instant,
+) -> i32 {
+    let written = (|| {
+        for (kind, name) in run.series {
+            join(*kind, &out.staging().join(name))?;
+        }
+        let n = write_outputs(&out, run)?;
+        // The total with the writing of the tables.
+        let mut timings = timings;
+        timings.insert(
+            "total_wall_time_s".into(),
+            started.elapsed().as_secs_f64().into(),
+        );
+        timings.insert(
+            "peak_memory_mb".into(),
+            crate::bench::peak_memory_mb().into(),
+        );
+        let timings = serde_json::to_string_pretty(&timings).unwrap_or_default() + "\n";
+        out.write("timings.json", timings.as_bytes())?;
+        let json = run_json(run.project, run.analyses, run.estimate);
+        out.write("run.json", json.as_bytes())?;
         out.commit()?;
-        Ok::<usize, String>(n + series.len())
+        Ok::<usize, String>(n + 2 + run.series.len())
     })();
     match written {
         Ok(n) => {
             tell!(
                 "wrote {n} files to {} in {:.2} s",
-                a.out.display(),
+                shown.display(),
                 started.elapsed().as_secs_f64()
             );
             EXIT_OK
@@ -311,18 +391,10 @@ fn cmd_run(a: &RunArgs) -> i32 {
     }
 }
 
-/// The tables into the staging folder, then `run.json` (the completion marker). Returns
-/// the count.
-fn write_outputs(
-    out: &OutDir,
-    project: &Project,
-    a: &RunArgs,
-    analyses: &[Analysis],
-    results: &RunResults,
-    estimate: &WorkEstimate,
-    started: Instant,
-) -> Result<usize, String> {
-    let want = |x: Analysis| analyses.contains(&x);
+/// The tables into the staging folder. Returns the count.
+fn write_outputs(out: &OutDir, run: &Finished) -> Result<usize, String> {
+    let (project, results) = (run.project, run.results);
+    let want = |x: Analysis| run.analyses.contains(&x);
     let models = runner::models(project).unwrap_or_default();
     let mut files = vec![("variants.csv", output::variants_csv(project, &models))];
     if want(Analysis::Alg1) {
@@ -355,31 +427,25 @@ fn write_outputs(
         let body = body.as_ref().map_err(|e| format!("{name}: {e}"))?;
         out.write(name, body.as_bytes())?;
     }
-    let json = run_json(project, &a.project, analyses, results, estimate, started);
-    out.write("run.json", json.as_bytes())?;
-    Ok(files.len() + 1)
+    Ok(files.len())
 }
 
-fn run_json(
-    project: &Project,
-    project_path: &Path,
-    analyses: &[Analysis],
-    results: &RunResults,
-    estimate: &WorkEstimate,
-    started: Instant,
-) -> String {
-    let timings: serde_json::Map<String, serde_json::Value> = results
-        .timings
-        .iter()
-        .map(|(a, t)| (a.id().to_string(), serde_json::json!(t)))
-        .collect();
+/// A stable hash of the project as it ran (its canonical RON text, the run's budget in
+/// its settings), 16 hex digits.
+pub(crate) fn project_hash(project_text: &str) -> String {
+    format!("{:016x}", pipeline::fnv1a(project_text.as_bytes()))
+}
+
+/// `run.json`: what ran, with what; the same bytes for the same project and analyses on
+/// any machine, whether run whole or merged from shards.
+fn run_json(project: &Project, analyses: &[Analysis], estimate: &WorkEstimate) -> String {
     let grid = crate::analysis::sine_grid(&project.settings.sine_sweep);
     let value = serde_json::json!({
         "program": "suspension-workbench",
         "version": env!("CARGO_PKG_VERSION"),
         "complete": true,
-        "project_file": project_path.display().to_string(),
         "project_name": project.name,
+        "project_hash": project_hash(&project::to_ron_string(project)),
         // The bound runs only when the project asks for it.
         "analyses": analyses
             .iter()
@@ -392,12 +458,33 @@ fn run_json(
         "sine_grid_hz": grid,
         "steps_per_period_exact_lti": alg1::EXACT_STEPS_PER_PERIOD,
         "work_estimate": estimate,
+    });
+    serde_json::to_string_pretty(&value).unwrap_or_default() + "\n"
+}
+
+/// What `timings.json` holds of every run, merge or shard: the thread count, the wall time
+/// of each analysis (when its last job finished, s since the start), the total wall time
+/// and the peak memory.
+pub(crate) fn timings_json(
+    started: Instant,
+    analyses: &[(Analysis, f64)],
+) -> serde_json::Map<String, serde_json::Value> {
+    let wall: serde_json::Map<String, serde_json::Value> = analyses
+        .iter()
+        .map(|(a, t)| (a.id().to_string(), serde_json::json!(t)))
+        .collect();
+    let value = serde_json::json!({
+        "program": "suspension-workbench",
+        "version": env!("CARGO_PKG_VERSION"),
         "threads": rayon::current_num_threads(),
-        "wall_time_s": timings,
+        "wall_time_s": wall,
         "total_wall_time_s": started.elapsed().as_secs_f64(),
         "peak_memory_mb": crate::bench::peak_memory_mb(),
     });
-    serde_json::to_string_pretty(&value).unwrap_or_default() + "\n"
+    match value {
+        serde_json::Value::Object(m) => m,
+        _ => serde_json::Map::new(),
+    }
 }
 
 fn cmd_check(a: &CheckArgs) -> i32 {

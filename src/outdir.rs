@@ -20,7 +20,8 @@ use crate::pipeline::{self, Job, ResultKey, ResultKind, Work};
 use crate::project::Project;
 
 /// Every file a run may write, besides the ISO tests' time series (see [`is_output_file`]).
-pub const OUTPUT_FILES: [&str; 14] = [
+/// `timings.json` is the one that depends on the machine and the run.
+pub const OUTPUT_FILES: [&str; 15] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -35,6 +36,7 @@ pub const OUTPUT_FILES: [&str; 14] = [
     "frontier.csv",
     "time_plane.csv",
     "run.json",
+    "timings.json",
 ];
 
 /// Whether a run may have written a file of this name: one of [`OUTPUT_FILES`], or the
@@ -383,6 +385,7 @@ mod tests {
             "iso_49.csv",
             "psd.csv",
             "run.json",
+            "timings.json",
         ] {
             assert!(super::is_output_file(ok), "{ok}");
         }

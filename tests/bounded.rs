@@ -217,7 +217,7 @@ fn long_time_tests_are_refused_above_the_budget_with_the_estimate() {
 }
 
 /// A 600 s bump (6 million steps, 600 001 rows) streams to disk: the run's own peak memory,
-/// written in run.json, stays far below what storing it would take.
+/// written in timings.json, stays far below what storing it would take.
 #[test]
 fn a_600_s_bump_is_streamed_with_bounded_memory() {
     let dir = tempdir();
@@ -228,7 +228,8 @@ fn a_600_s_bump_is_streamed_with_bounded_memory() {
     let path = save(&p, dir.path(), "bump600.ron");
     let out = dir.path().join("out");
     run_only(&path, &out, "bump");
-    let json = run_json(&out);
+    let text = std::fs::read_to_string(out.join("timings.json")).expect("timings.json");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("timings.json parses");
     let peak = json["peak_memory_mb"].as_f64().expect("peak memory");
     assert!(peak < 300.0, "peak {peak} MB");
     let mut rows = 0usize;
@@ -353,7 +354,7 @@ fn a_new_run_replaces_the_whole_set_of_an_earlier_one() {
     let (ps, out) = (path.to_str().unwrap(), dir.path().join("out"));
     let os = out.to_str().unwrap();
     assert_eq!(exec(&["run", ps, "--out", os]).status.code(), Some(0));
-    assert_eq!(names_in(&out).len(), 12);
+    assert_eq!(names_in(&out).len(), 13);
     assert_eq!(
         exec(&["run", ps, "--out", os, "--only", "bump"])
             .status
@@ -368,6 +369,7 @@ fn a_new_run_replaces_the_whole_set_of_an_earlier_one() {
             "modes.csv",
             "run.json",
             "summary.csv",
+            "timings.json",
             "variants.csv"
         ],
         "no file of the earlier run is left beside the new set"
@@ -458,6 +460,7 @@ fn a_killed_run_leaves_the_previous_outputs_and_its_leftovers_are_cleaned() {
             "modes.csv",
             "run.json",
             "summary.csv",
+            "timings.json",
             "variants.csv"
         ]
     );
@@ -511,6 +514,7 @@ fn two_runs_into_one_folder_never_mix() {
                 "modes.csv",
                 "run.json",
                 "summary.csv",
+                "timings.json",
                 "variants.csv",
             ]
         } else {
@@ -523,6 +527,7 @@ fn two_runs_into_one_folder_never_mix() {
                 "psd.csv",
                 "run.json",
                 "summary.csv",
+                "timings.json",
                 "variants.csv",
             ]
         };

@@ -36,7 +36,7 @@ const CONTROLLERS: [&str; 8] = [
 ];
 
 /// Every file of a full run.
-const ALL_FILES: [&str; 12] = [
+const ALL_FILES: [&str; 13] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -49,6 +49,7 @@ const ALL_FILES: [&str; 12] = [
     "psd.csv",
     "modes.csv",
     "run.json",
+    "timings.json",
 ];
 
 fn shipped(name: &str) -> PathBuf {
@@ -404,12 +405,29 @@ fn run_writes_every_file_with_its_format() {
         sum.nums(h);
     }
 
-    // run.json: program version and the wall time of every analysis that ran. Algorithm 2
-    // is computed within the random-road test, so it has no time of its own.
+    // run.json: program version, project, analyses; timings.json: the wall time of every
+    // analysis that ran (Algorithm 2 is computed within the random-road test, so it has no
+    // time of its own) and the other figures of the machine and the run.
     let json: serde_json::Value =
         serde_json::from_str(&read(&r.out.join("run.json"))).expect("run.json parses");
     assert_eq!(json["version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(json["project_name"], p.name.as_str());
+    let hash = json["project_hash"].as_str().unwrap_or_default();
+    assert!(
+        hash.len() == 16 && hash.bytes().all(|b| b.is_ascii_hexdigit()),
+        "project_hash {hash:?}"
+    );
+    for moved in [
+        "project_file",
+        "threads",
+        "wall_time_s",
+        "total_wall_time_s",
+        "peak_memory_mb",
+    ] {
+        assert!(json.get(moved).is_none(), "{moved} in run.json");
+    }
+    let timings: serde_json::Value =
+        serde_json::from_str(&read(&r.out.join("timings.json"))).expect("timings.json parses");
     assert_eq!(
         json["variants"].as_array().map(Vec::len),
         Some(n_var),
@@ -426,10 +444,20 @@ fn run_writes_every_file_with_its_format() {
         ["alg1", "alg2", "bump", "noise", "tradeoff", "iso"]
     );
     for a in ["alg1", "bump", "noise", "tradeoff"] {
-        let t = json["wall_time_s"][a].as_f64();
+        let t = timings["wall_time_s"][a].as_f64();
         assert!(t.is_some_and(|t| t >= 0.0), "wall_time_s.{a}: {t:?}");
     }
-    assert!(json["total_wall_time_s"].as_f64().is_some_and(|t| t > 0.0));
+    assert!(
+        timings["total_wall_time_s"]
+            .as_f64()
+            .is_some_and(|t| t > 0.0)
+    );
+    assert!(timings["threads"].as_u64().is_some_and(|t| t >= 1));
+    assert_eq!(
+        timings["project_file"].as_str(),
+        r.project_path.to_str(),
+        "the project's path is in timings.json"
+    );
     assert_eq!(
         json["sine_grid_hz"].as_array().map(Vec::len),
         Some(SWEEP_POINTS)
@@ -486,6 +514,7 @@ fn only_writes_the_chosen_analyses_with_the_same_numbers() {
         "comfort.csv",
         "modes.csv",
         "run.json",
+        "timings.json",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -537,7 +566,7 @@ fn assert_same_csv(a: &Path, b: &Path, what: &str) {
     let (fa, fb) = (csv_files(a), csv_files(b));
     let names = |v: &[(String, Vec<u8>)]| v.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
     assert_eq!(names(&fa), names(&fb), "{what}: file sets differ");
-    assert_eq!(fa.len(), ALL_FILES.len() - 1, "{what}: CSV count");
+    assert_eq!(fa.len(), ALL_FILES.len() - 2, "{what}: CSV count");
     for ((name, x), (_, y)) in fa.iter().zip(&fb) {
         assert!(x == y, "{what}: {name} differs");
     }
@@ -561,7 +590,8 @@ fn runs_are_byte_identical_whatever_the_thread_count() {
     );
     assert_same_csv(&first.out, &single, "RAYON_NUM_THREADS=1");
     // The variable did take effect.
-    let json: serde_json::Value = serde_json::from_str(&read(&single.join("run.json"))).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&read(&single.join("timings.json"))).unwrap();
     assert_eq!(json["threads"], 1);
 }
 
@@ -1153,6 +1183,7 @@ fn iso_roads_run_alone_and_a_class_step_doubles_every_response() {
         "psd.csv",
         "modes.csv",
         "run.json",
+        "timings.json",
     ]
     .iter()
     .map(|s| s.to_string())
