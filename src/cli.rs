@@ -1,4 +1,6 @@
-//! The headless command line: `run`, `check` and `bench` (arguments parsed by `clap`).
+//! The headless command line: `run` (also one shard of a run: `run --shard K/N`), `merge`
+//! (the shards into the files of a whole run, see [`crate::shard`]), `check` and `bench`
+//! (arguments parsed by `clap`).
 //!
 //! Exit status: 0 on success, 2 for bad input (the message goes to stderr and nothing is
 //! written), 1 for a failure during the run.
@@ -46,6 +48,8 @@ struct Cli {
 enum Command {
     /// Run a project headless and write its CSV files (and run.json, last) to DIR.
     Run(RunArgs),
+    /// Assemble the folders of `run --shard 1/N` … `N/N` into the files one run writes.
+    Merge(MergeArgs),
     /// Validate a project and print what `run` would do, with its work estimate.
     Check(CheckArgs),
     /// Measure the engine's hot paths.
@@ -86,6 +90,20 @@ struct RunArgs {
     out: PathBuf,
     #[command(flatten)]
     selection: Selection,
+    /// Compute only part K of N disjoint parts of the run's jobs (1 <= K <= N <= 10000) and
+    /// write them to DIR for `merge`.
+    #[arg(long, value_name = "K/N", value_parser = crate::shard::parse_shard)]
+    shard: Option<crate::shard::Shard>,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// The folders of `run --shard K/N`, one for every K of 1..=N (any order).
+    #[arg(required = true, value_name = "DIR")]
+    shards: Vec<PathBuf>,
+    /// Output folder, as for `run`.
+    #[arg(short, long, value_name = "OUT")]
+    out: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -166,6 +184,7 @@ pub fn run(args: &[String]) -> i32 {
     };
     match cli.command {
         Command::Run(a) => cmd_run(&a),
+        Command::Merge(a) => crate::shard::cmd_merge(&a.shards, &a.out),
         Command::Check(a) => cmd_check(&a),
         Command::Bench { quick, rk4, bound } => crate::bench::cmd_bench(quick, rk4, bound),
     }
@@ -202,6 +221,9 @@ fn cmd_run(a: &RunArgs) -> i32 {
         Ok(o) => o,
         Err(e) => return bad_input(&e),
     };
+    if let Some(shard) = a.shard {
+        return crate::shard::run_shard(&project, &a.project, &analyses, shard, out, &a.out);
+    }
     let cancel = AtomicBool::new(false);
     let started = Instant::now();
     let series = series_files(&project, &analyses);

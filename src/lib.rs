@@ -21,4 +21,5 @@ pub mod pipeline;
 pub mod project;
 pub mod road;
 pub mod runner;
+pub mod shard;
 pub mod sim;

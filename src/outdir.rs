@@ -9,6 +9,7 @@
 //! folder ([`PartFiles`]) and joined in project order, so memory does not grow with the
 //! simulated duration.
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -20,8 +21,9 @@ use crate::pipeline::{self, Job, ResultKey, ResultKind, Work};
 use crate::project::Project;
 
 /// Every file a run may write, besides the ISO tests' time series (see [`is_output_file`]).
-/// `timings.json` is the one that depends on the machine and the run.
-pub const OUTPUT_FILES: [&str; 15] = [
+/// `timings.json` is the one that depends on the machine and the run; `shard.ron` is
+/// written by `run --shard` instead of `run.json` (see `shard`).
+pub const OUTPUT_FILES: [&str; 16] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -37,18 +39,42 @@ pub const OUTPUT_FILES: [&str; 15] = [
     "time_plane.csv",
     "run.json",
     "timings.json",
+    "shard.ron",
 ];
 
-/// Whether a run may have written a file of this name: one of [`OUTPUT_FILES`], or the
+/// Whether a run may have written a file of this name: one of [`OUTPUT_FILES`], the
 /// time series `iso_<i>.csv` of ISO test `i` (`i` as the run writes it: no leading zero,
-/// below the most ISO tests a project may have).
+/// below the most ISO tests a project may have), or a part file a shard keeps
+/// ([`PartFiles::part_name`]).
 pub fn is_output_file(name: &str) -> bool {
     OUTPUT_FILES.contains(&name)
         || name
             .strip_prefix("iso_")
             .and_then(|r| r.strip_suffix(".csv"))
-            .and_then(|i| i.parse::<usize>().ok().filter(|n| n.to_string() == i))
-            .is_some_and(|n| n < crate::project::limits::MAX_ISO_TESTS)
+            .is_some_and(is_iso_index)
+        || is_part_name(name)
+}
+
+/// `i` as a run writes an ISO test's index: no leading zero, below the most ISO tests.
+fn is_iso_index(i: &str) -> bool {
+    i.parse::<usize>()
+        .ok()
+        .filter(|n| n.to_string() == i)
+        .is_some_and(|n| n < crate::project::limits::MAX_ISO_TESTS)
+}
+
+/// `.bump-<16 hex digits>.part`, `.noise-…` or `.iso<i>-…`.
+fn is_part_name(name: &str) -> bool {
+    let Some((tag, hash)) = name
+        .strip_prefix('.')
+        .and_then(|n| n.strip_suffix(".part"))
+        .and_then(|n| n.split_once('-'))
+    else {
+        return false;
+    };
+    let tag_ok =
+        tag == "bump" || tag == "noise" || tag.strip_prefix("iso").is_some_and(is_iso_index);
+    tag_ok && hash.len() == 16 && hash.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f'))
 }
 
 /// A prepared output folder: checked, with its staging folder created.
@@ -242,6 +268,9 @@ pub struct PartFiles {
     /// the variant has none).
     variants: Vec<(String, Vec<Option<ResultKey>>)>,
     kinds: Vec<ResultKind>,
+    /// Parts read from another folder than `dir` (a merge reads its shards' parts, and
+    /// leaves them in place).
+    sources: HashMap<ResultKey, PathBuf>,
 }
 
 fn kind_tag(kind: ResultKind) -> String {
@@ -271,12 +300,30 @@ impl PartFiles {
             dir: dir.to_path_buf(),
             variants,
             kinds: kinds.to_vec(),
+            sources: HashMap::new(),
         }
     }
 
+    /// The name of the part file of `key`.
+    pub fn part_name(key: ResultKey) -> String {
+        format!(".{}-{:016x}.part", kind_tag(key.kind), key.hash)
+    }
+
+    /// Whether the rows of `key` are written to a part (its kind is one of the files).
+    pub fn has_part(&self, key: ResultKey) -> bool {
+        self.kinds.contains(&key.kind)
+    }
+
+    /// Join the part of `key` from `dir` instead of this folder (it is left there).
+    pub fn read_from(&mut self, key: ResultKey, dir: &Path) {
+        self.sources.insert(key, dir.to_path_buf());
+    }
+
     fn path(&self, key: ResultKey) -> PathBuf {
-        self.dir
-            .join(format!(".{}-{:016x}.part", kind_tag(key.kind), key.hash))
+        self.sources
+            .get(&key)
+            .unwrap_or(&self.dir)
+            .join(Self::part_name(key))
     }
 
     /// The sink of a time-test job: its result's rows, written as they are produced
@@ -285,7 +332,7 @@ impl PartFiles {
         if !matches!(
             job.work,
             Work::Bump { .. } | Work::Noise { .. } | Work::Iso { .. }
-        ) || !self.kinds.contains(&job.key.kind)
+        ) || !self.has_part(job.key)
         {
             return Ok(None);
         }
@@ -341,7 +388,7 @@ impl PartFiles {
         file.sync_all().map_err(|e| err(dest, e))?;
         // The parts are not outputs: none is left in the folder put in place.
         for (_, keys) in &self.variants {
-            if let Some(key) = key_of(keys) {
+            if let Some(key) = key_of(keys).filter(|k| !self.sources.contains_key(k)) {
                 let _ = std::fs::remove_file(self.path(key));
             }
         }
@@ -386,6 +433,9 @@ mod tests {
             "psd.csv",
             "run.json",
             "timings.json",
+            "shard.ron",
+            ".bump-0123456789abcdef.part",
+            ".iso3-0123456789abcdef.part",
         ] {
             assert!(super::is_output_file(ok), "{ok}");
         }
@@ -395,6 +445,10 @@ mod tests {
             "iso_.csv",
             "iso_50.csv",
             "iso_x.csv",
+            ".bump-0123.part",
+            ".iso03-0123456789abcdef.part",
+            ".psd-0123456789abcdef.part",
+            ".noise-0123456789ABCDEF.part",
         ] {
             assert!(!super::is_output_file(not), "{not}");
         }
