@@ -601,7 +601,8 @@ fn every_tab_exports_its_data_as_csv() {
     run_all_and_wait(&mut h);
     let p = h.state().project().clone();
     let n = p.variants.len();
-    for tab in Tab::ALL {
+    // The studies' CSV has a row per study point (this project has none; its own test).
+    for tab in Tab::ALL.into_iter().filter(|t| *t != Tab::Studies) {
         let csv =
             suspension_workbench::app::views::tab_csv(tab, &p, h.state().results()).expect("csv");
         let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
@@ -2070,6 +2071,14 @@ fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
         out.items
     );
     assert!(h.query_by_label("Map of:").is_some());
+    // The tab's CSV is study.csv: a row per point of both studies.
+    let csv = suspension_workbench::app::views::tab_csv(
+        Tab::Studies,
+        h.state().project(),
+        h.state().results(),
+    )
+    .expect("csv");
+    assert_eq!(csv.lines().count(), 1 + 3 + 6);
     // The one-parameter study is a family on the trade-off plane.
     open_tab(&mut h, Tab::Tradeoff);
     let out = h.state().tab_output().clone();
