@@ -253,6 +253,15 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
 
 /// `bench [--quick] [--rk4] [--bound]`: prints one line per figure (`--rk4`: the integrator
 /// figures only; `--bound`: the optimal bound's only).
+/// `f` on a pool of one thread (the sequential figure beside the parallel one).
+fn on_one_thread<T: Send>(f: impl FnOnce() -> Result<T, String> + Send) -> Result<T, String> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| e.to_string())
+        .and_then(|pool| pool.install(f))
+}
+
 /// A 50-point study of skyhook-LA's α (Algorithm 1 of every point, the reference's once)
 /// on all threads and on one. Returns the seconds on all threads.
 pub fn study_bench(project: &Project, quick: bool) -> Option<f64> {
@@ -297,11 +306,7 @@ pub fn study_bench(project: &Project, quick: bool) -> Option<f64> {
                 p.settings.sine_sweep.points,
                 rayon::current_num_threads()
             );
-            let one = rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
-                .build()
-                .map_err(|e| e.to_string())
-                .and_then(|pool| pool.install(|| run(&p)));
+            let one = on_one_thread(|| run(&p));
             if let Ok(one) = one {
                 say!(
                     "study: the same on 1 thread                   {one:>8.3} s, speed-up {:.2}x",
@@ -438,11 +443,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool, study_only: bool
                 "whole book-motorcycle run   {all:>8.3} s ({} threads)",
                 rayon::current_num_threads()
             );
-            let one = rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
-                .build()
-                .map_err(|e| e.to_string())
-                .and_then(|pool| pool.install(|| whole_run(&p)));
+            let one = on_one_thread(|| whole_run(&p));
             if let Ok(one) = one {
                 say!(
                     "whole book-motorcycle run   {one:>8.3} s (1 thread), speed-up {:.2}x",
