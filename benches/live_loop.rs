@@ -77,11 +77,13 @@ fn main() {
             actuator_hz,
             controller_rate_hz,
             law,
+            ..
         } = h.state().project().variants[i].damper.clone()
         else {
             panic!("skyhook is semi-active")
         };
         let edited = Damper::SemiActive {
+            mr: None,
             c_min,
             c_max: c_max + 50.0 * k as f64,
             actuator_hz,

@@ -15,6 +15,7 @@ pub mod fsutil;
 pub mod iso8608;
 pub mod lq;
 pub mod model;
+pub mod mr;
 pub mod outdir;
 pub mod output;
 pub mod pipeline;

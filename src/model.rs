@@ -80,9 +80,15 @@ impl Plant {
     /// Chassis and wheel accelerations for state `[z, ż, zt, żt]`, road `zr` and damping `c`.
     #[inline(always)]
     pub fn accelerations(&self, x: &[f64; 4], zr: f64, c: f64) -> (f64, f64) {
+        self.accelerations_with_force(x, zr, c * (x[1] - x[3]))
+    }
+
+    /// Chassis and wheel accelerations for state `[z, ż, zt, żt]`, road `zr` and damper
+    /// force `fd` (positive when it pulls the chassis down, as `c·żdef` does).
+    #[inline(always)]
+    pub fn accelerations_with_force(&self, x: &[f64; 4], zr: f64, fd: f64) -> (f64, f64) {
         let zdef = x[0] - x[2];
         let fs = self.spring_force(zdef);
-        let fd = c * (x[1] - x[3]);
         let ft = self.tire_force(x[2] - zr);
         (
             (-fs - fd) * self.inv_m_body,

@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::control::{Law, Measurement};
 use crate::model::Plant;
+use crate::mr::{self, MrResolved, MrStates};
 use crate::project::{Damper, Project, Variant};
 
 /// How often (in steps) the inner loops look at the cancel flag and the state's finiteness.
@@ -79,6 +80,9 @@ pub enum DamperModel {
         actuator_rate: Option<f64>,
         /// Controller sample period, s; `None`: every integration step.
         controller_period_s: Option<f64>,
+        /// An MR damper driven through the command mapping (then `actuator_rate` is
+        /// `None`: the model has its own voltage lag); `None`: the ideal damper.
+        mr: Option<Box<MrResolved>>,
     },
 }
 
@@ -105,11 +109,23 @@ impl Model {
         let damper = match &variant.damper {
             Damper::Passive { c } => DamperModel::Passive { c: *c },
             Damper::SemiActive {
+                mr: Some(_),
+                actuator_hz: Some(_),
+                ..
+            } => {
+                return Err(format!(
+                    "variant '{}': an MR damper has its own voltage lag (η); its actuator_hz \
+                     must be None",
+                    variant.name
+                ));
+            }
+            Damper::SemiActive {
                 c_min,
                 c_max,
                 actuator_hz,
                 controller_rate_hz,
                 law,
+                mr,
             } => DamperModel::SemiActive {
                 c_min: *c_min,
                 c_max: *c_max,
@@ -123,6 +139,7 @@ impl Model {
                 })?,
                 actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
                 controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
+                mr: mr.as_ref().map(|d| Box::new(MrResolved::new(d, &plant))),
             },
         };
         Ok(Model {
@@ -145,6 +162,24 @@ impl Model {
     pub fn is_lti(&self) -> bool {
         matches!(self.damper, DamperModel::Passive { .. }) && self.plant.is_linear()
     }
+
+    /// The MR damper, if the variant has one.
+    pub fn mr(&self) -> Option<&MrResolved> {
+        match &self.damper {
+            DamperModel::SemiActive { mr, .. } => mr.as_deref(),
+            DamperModel::Passive { .. } => None,
+        }
+    }
+
+    /// The work of one integration step of length `dt`, in the steps the work estimates
+    /// count (a generic RK4 step of the plant): 1, or for an MR damper its sub-steps at
+    /// their measured cost (see [`mr::SUBSTEP_COST`]).
+    pub fn work_per_step(&self, dt: f64) -> f64 {
+        match self.mr() {
+            Some(m) => m.base_substeps(dt) as f64 * mr::SUBSTEP_COST,
+            None => 1.0,
+        }
+    }
 }
 
 fn step_table(model: &Model, dt: f64) -> Vec<LinearStep> {
@@ -156,7 +191,8 @@ fn step_table(model: &Model, dt: f64) -> Vec<LinearStep> {
         DamperModel::SemiActive {
             actuator_rate: Some(_),
             ..
-        } => Vec::new(),
+        }
+        | DamperModel::SemiActive { mr: Some(_), .. } => Vec::new(),
         // A continuous law spends much of its time saturated at `c_min` or `c_max` (the
         // clamp returns them exactly): those two get their tabulated step too, the rest is
         // the polynomial step.
@@ -180,6 +216,7 @@ fn poly_step(model: &Model, dt: f64) -> Option<PolyStep> {
             c_max,
             law,
             actuator_rate: None,
+            mr: None,
             ..
         } if model.plant.is_linear() && law.discrete_values(*c_min, *c_max).is_none() => {
             Some(PolyStep::new(&model.plant, dt))
@@ -198,9 +235,10 @@ pub struct Sample {
     pub z_ddot: f64,
     pub zt: f64,
     pub zt_dot: f64,
-    /// Damper force `Fd = c·żdef`, N.
+    /// Damper force `Fd = c·żdef` (an MR damper: the model's force), N.
     pub force: f64,
-    /// Damping coefficient applied, N·s/m.
+    /// Damping coefficient applied, N·s/m (an MR damper: the law's commanded `c_ref`,
+    /// which the command mapping turns into the voltage).
     pub c: f64,
     /// Tire normal load, N.
     pub normal_load: f64,
@@ -501,6 +539,20 @@ pub struct Simulator<'a> {
     /// The step for any coefficient, when the law is continuous on a linear plant without
     /// damper dynamics.
     poly: Option<Box<PolyStep>>,
+    /// The MR damper's states and command, when the variant has one.
+    mr: Option<MrRun>,
+}
+
+/// What an MR damper carries from step to step.
+#[derive(Clone, Copy, Debug)]
+struct MrRun {
+    states: MrStates,
+    /// Command voltage, V (held between controller samples).
+    v: f64,
+    /// Sub-steps per step whatever the motion.
+    base: u32,
+    /// Sub-steps taken so far.
+    substeps: u64,
 }
 
 impl<'a> Simulator<'a> {
@@ -527,6 +579,12 @@ impl<'a> Simulator<'a> {
             table: Vec::new(),
             current: None,
             poly: poly_step(model, dt).map(Box::new),
+            mr: model.mr().map(|m| MrRun {
+                states: [0.0; 3],
+                v: 0.0,
+                base: m.base_substeps(dt),
+                substeps: 0,
+            }),
         }
         .with_table(step_table(model, dt))
     }
@@ -550,6 +608,10 @@ impl<'a> Simulator<'a> {
     /// end of the step.
     #[inline(always)]
     pub fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
+        if self.mr.is_some() {
+            self.step_mr(zr0, zr_mid, zr1);
+            return;
+        }
         let actuator = self.control(zr0);
         match actuator {
             None => {
@@ -600,29 +662,14 @@ impl<'a> Simulator<'a> {
         else {
             return None;
         };
-        // Sample instants `n·period` fall on the nearest integration step, so the average
-        // controller rate is exactly the one asked for, whatever the step.
-        let due = match self.ctrl_period {
-            None => true,
-            Some(p) => self.step as f64 * self.dt >= self.ctrl_samples as f64 * p - 0.5 * self.dt,
-        };
-        if due {
-            self.ctrl_samples += 1;
+        if self.controller_due() {
             // The accelerometer is only read by the laws that use it.
             let z_ddot = if law.uses_acceleration() {
                 self.model.plant.accelerations(&self.x, zr0, self.c).0
             } else {
                 0.0
             };
-            let m = Measurement {
-                z_dot: self.x[1],
-                zt_dot: self.x[3],
-                zdef: self.x[0] - self.x[2],
-                zdef_dot: self.x[1] - self.x[3],
-                zdeft: self.x[2] - zr0,
-                z_ddot,
-            };
-            let c_ref = law.decide(&m, c_min, c_max);
+            let c_ref = law.decide(&self.measurement(zr0, z_ddot), c_min, c_max);
             self.c_ref = c_ref;
             if actuator_rate.is_none() && c_ref != self.c {
                 self.c = c_ref;
@@ -632,11 +679,112 @@ impl<'a> Simulator<'a> {
         actuator_rate
     }
 
+    /// Whether the controller samples at this step (and count the sample). Sample instants
+    /// `n·period` fall on the nearest integration step, so the average controller rate is
+    /// exactly the one asked for, whatever the step.
+    #[inline(always)]
+    fn controller_due(&mut self) -> bool {
+        let due = match self.ctrl_period {
+            None => true,
+            Some(p) => self.step as f64 * self.dt >= self.ctrl_samples as f64 * p - 0.5 * self.dt,
+        };
+        if due {
+            self.ctrl_samples += 1;
+        }
+        due
+    }
+
+    /// What the law measures now, with the chassis acceleration `z_ddot`.
+    #[inline(always)]
+    fn measurement(&self, zr0: f64, z_ddot: f64) -> Measurement {
+        Measurement {
+            z_dot: self.x[1],
+            zt_dot: self.x[3],
+            zdef: self.x[0] - self.x[2],
+            zdef_dot: self.x[1] - self.x[3],
+            zdeft: self.x[2] - zr0,
+            z_ddot,
+        }
+    }
+
+    /// The MR damper's force now.
+    #[inline(always)]
+    fn mr_force(&self, m: &MrResolved, states: &MrStates) -> f64 {
+        m.force(self.x[0] - self.x[2], self.x[1] - self.x[3], states)
+    }
+
+    /// A step with an MR damper: the controller (at its samples) turns the law's `c_ref`
+    /// into the command voltage, held over the step; the plant and the damper's states are
+    /// sub-stepped together (`mr::step`).
+    #[inline(never)]
+    fn step_mr(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
+        let model = self.model;
+        let DamperModel::SemiActive {
+            c_min,
+            c_max,
+            law,
+            mr: Some(m),
+            ..
+        } = &model.damper
+        else {
+            return;
+        };
+        let Some(mut run) = self.mr else {
+            return;
+        };
+        if self.controller_due() {
+            let z_ddot = if law.uses_acceleration() {
+                let f = self.mr_force(m, &run.states);
+                model.plant.accelerations_with_force(&self.x, zr0, f).0
+            } else {
+                0.0
+            };
+            let c_ref = law.decide(&self.measurement(zr0, z_ddot), *c_min, *c_max);
+            self.c_ref = c_ref;
+            self.c = c_ref;
+            run.v = mr::voltage(c_ref, *c_min, *c_max, m.v_max);
+        }
+        let x = self.x;
+        let velocity = m.velocity_scale(x[0] - x[2], x[1] - x[3], &run.states);
+        let n = m.substeps(self.dt, run.base, velocity);
+        run.substeps += u64::from(n);
+        (self.x, run.states) = mr::step(
+            &model.plant,
+            m,
+            self.dt,
+            n,
+            (x, run.states),
+            (zr0, zr_mid, zr1),
+            run.v,
+        );
+        self.mr = Some(run);
+        self.step += 1;
+    }
+
+    /// The MR damper's states `[y, z, u]` (`[0, 0, u]` for tanh), if the variant has one.
+    pub fn mr_states(&self) -> Option<MrStates> {
+        self.mr.map(|r| r.states)
+    }
+
+    /// The MR damper's command voltage now, V.
+    pub fn mr_voltage(&self) -> Option<f64> {
+        self.mr.map(|r| r.v)
+    }
+
+    /// MR sub-steps taken so far (0 without an MR damper).
+    pub fn mr_substeps(&self) -> u64 {
+        self.mr.map_or(0, |r| r.substeps)
+    }
+
     /// Everything observable now, for road height `zr` (the `zr1` of the last step).
     #[inline(always)]
     pub fn sample(&self, zr: f64) -> Sample {
         let plant = &self.model.plant;
-        let (z_ddot, _) = plant.accelerations(&self.x, zr, self.c);
+        let force = match (&self.mr, self.model.mr()) {
+            (Some(run), Some(m)) => self.mr_force(m, &run.states),
+            _ => self.c * (self.x[1] - self.x[3]),
+        };
+        let (z_ddot, _) = plant.accelerations_with_force(&self.x, zr, force);
         Sample {
             t: self.time(),
             zr,
@@ -645,7 +793,7 @@ impl<'a> Simulator<'a> {
             z_ddot,
             zt: self.x[2],
             zt_dot: self.x[3],
-            force: self.c * (self.x[1] - self.x[3]),
+            force,
             c: self.c,
             normal_load: plant.normal_load(self.x[2] - zr),
         }
@@ -661,6 +809,13 @@ impl<'a> Simulator<'a> {
             for v in &mut self.x {
                 if v.abs() < FLUSH_BELOW {
                     *v = 0.0;
+                }
+            }
+            if let Some(run) = &mut self.mr {
+                for v in &mut run.states {
+                    if v.abs() < FLUSH_BELOW {
+                        *v = 0.0;
+                    }
                 }
             }
             self.check_now(cancel)?;
@@ -679,7 +834,10 @@ impl<'a> Simulator<'a> {
         }
         let [z, z_dot, zt, zt_dot] = self.x;
         let finite = [z, z_dot, zt, zt_dot, self.c].map(f64::is_finite);
-        if finite != [true; 5] {
+        let damper = self
+            .mr
+            .is_none_or(|r| r.states.iter().all(|v| v.is_finite()));
+        if finite != [true; 5] || !damper {
             return Err(diverged(&self.model.name, self.time()));
         }
         Ok(())

@@ -858,6 +858,7 @@ fn small_project(m_body: f64, m_wheel: f64, dampers: Vec<(&str, Damper)>) -> Pro
 
 fn skyhook(c_min: f64, c_max: f64) -> Damper {
     Damper::SemiActive {
+        mr: None,
         c_min,
         c_max,
         actuator_hz: None,
@@ -953,6 +954,7 @@ fn an_extreme_but_valid_project_runs_to_finite_results() {
         variant(
             "add",
             Damper::SemiActive {
+                mr: None,
                 c_min: 0.0,
                 c_max,
                 actuator_hz: None,
@@ -963,6 +965,7 @@ fn an_extreme_but_valid_project_runs_to_finite_results() {
         variant(
             "pdd",
             Damper::SemiActive {
+                mr: None,
                 c_min: 0.0,
                 c_max,
                 actuator_hz: None,

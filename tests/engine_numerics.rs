@@ -52,6 +52,7 @@ fn project_with(preset: Preset, dampers: &[(&str, Damper)]) -> Project {
 
 fn semi(c_min: f64, c_max: f64, law: ControlLaw) -> Damper {
     Damper::SemiActive {
+        mr: None,
         c_min,
         c_max,
         actuator_hz: None,
@@ -412,6 +413,7 @@ fn semi_active_laws_stay_in_bounds_and_never_inject_energy() {
                 &[(
                     law.id(),
                     Damper::SemiActive {
+                        mr: None,
                         c_min,
                         c_max,
                         actuator_hz,

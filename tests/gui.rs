@@ -188,6 +188,7 @@ fn editing_one_variant_reruns_only_that_variant() {
         actuator_hz,
         controller_rate_hz,
         law,
+        ..
     } = h.state().project().variants[i].damper.clone()
     else {
         panic!("skyhook is semi-active")
@@ -195,6 +196,7 @@ fn editing_one_variant_reruns_only_that_variant() {
     h.state_mut().push(Command::Edit(Edit::SetDamper(
         i,
         Damper::SemiActive {
+            mr: None,
             c_min: c_min * 1.2,
             c_max,
             actuator_hz,

@@ -254,6 +254,7 @@ fn project_with(dampers: &[(&str, Damper)]) -> Project {
 
 fn lq(w: LqWeights) -> Damper {
     Damper::SemiActive {
+        mr: None,
         c_min: 900.0,
         c_max: 4300.0,
         actuator_hz: None,

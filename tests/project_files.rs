@@ -710,6 +710,41 @@ fn a_version_2_file_using_a_version_3_field_or_law_is_refused_naming_it() {
     assert!(load_str(&current, "new.ron").is_ok());
 }
 
+#[test]
+fn a_version_3_file_using_an_mr_damper_is_refused_naming_it() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/v3");
+    let text = std::fs::read_to_string(dir.join("book-motorcycle.ron")).expect("read");
+    let with_mr = text.replacen(
+        "law: Skyhook,",
+        "law: Skyhook,\n                mr: Some((model: BoucWen(()), v_max: 2.25)),",
+        1,
+    );
+    assert_ne!(with_mr, text);
+    let e = load_str(&with_mr, "old.ron").expect_err("an MR damper in version 3");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("old.ron")
+            && msg.contains("variants[3].damper.mr")
+            && msg.contains("version 4")
+            && msg.contains("declares version 3"),
+        "{msg}"
+    );
+    // Version 2 and 1 files are refused the same way.
+    let v2 = with_mr.replacen("version: 3,", "version: 2,", 1);
+    let msg = load_str(&v2, "old.ron").expect_err("version 2").to_string();
+    assert!(
+        msg.contains("variants[3].damper.mr") && msg.contains("version 4"),
+        "{msg}"
+    );
+    // The same text declared as version 4 loads, with the published damper.
+    let current = with_mr.replacen("version: 3,", "version: 4,", 1);
+    let p = load_str(&current, "new.ron").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        p.variants[3].damper.mr(),
+        Some(&suspension_workbench::project::MrDamper::bouc_wen())
+    );
+}
+
 /// The coarse version-1 study gives, cell for cell, the tables the version-1 program wrote
 /// for it (kept in tests/data/v1/coarse-book.expected; the current program writes more
 /// columns after those).

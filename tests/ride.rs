@@ -91,6 +91,7 @@ fn car() -> (Project, Plant) {
             variant(
                 "skyhook",
                 Damper::SemiActive {
+                    mr: None,
                     c_min: 900.0,
                     c_max: 4300.0,
                     actuator_hz: None,
@@ -254,6 +255,7 @@ fn first_harmonic_phase_is_the_argument_of_the_transfer_function() {
     // The same constant damping through the integrated (RK4) path.
     let mut v = project.variants[2].clone();
     v.damper = Damper::SemiActive {
+        mr: None,
         c_min: 1500.0,
         c_max: 1500.0,
         actuator_hz: None,

@@ -171,6 +171,7 @@ impl Edit {
                         actuator_hz: None,
                         controller_rate_hz: None,
                         law: ControlLaw::Skyhook,
+                        mr: None,
                     },
                 });
                 Ok(Some(Selection::Variant(p.variants.len() - 1)))

@@ -514,6 +514,7 @@ fn variant_editor(
                     actuator_hz: None,
                     controller_rate_hz: None,
                     law: ControlLaw::Skyhook,
+                    mr: None,
                 })));
             }
         });
@@ -525,7 +526,7 @@ fn variant_editor(
             Damper::Passive { c } => {
                 ch |= num_row(ui, issues, FieldPath::variant(i, Field::C), c);
             }
-            Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law } => {
+            Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law, .. } => {
                 ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMin), c_min);
                 ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMax), c_max);
                 ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ActuatorHz), 20.0, actuator_hz);

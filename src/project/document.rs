@@ -100,7 +100,176 @@ pub enum Damper {
         #[serde(default)]
         controller_rate_hz: Option<f64>,
         law: ControlLaw,
+        /// A magnetorheological damper instead of the ideal one (ride.md §3): the law's
+        /// `c_ref ∈ [c_min, c_max]` becomes a command voltage and the force is the MR
+        /// model's. `None`: the ideal damper `c(t)·żdef`. Format version 4.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mr: Option<MrDamper>,
     },
+}
+
+/// A magnetorheological damper (ride.md §3), driven by a semi-active law through the
+/// command mapping `v = v_max·clamp((c_ref − c_min)/(c_max − c_min), 0, 1)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MrDamper {
+    pub model: MrModel,
+    /// Largest command voltage, V (2.25 V for the published damper).
+    #[serde(default = "default_v_max")]
+    pub v_max: f64,
+}
+
+fn default_v_max() -> f64 {
+    MrDamper::PUBLISHED_V_MAX
+}
+
+impl MrDamper {
+    /// The command voltage range of the published damper, V.
+    pub const PUBLISHED_V_MAX: f64 = 2.25;
+
+    /// The published Bouc-Wen damper.
+    pub fn bouc_wen() -> MrDamper {
+        MrDamper {
+            model: MrModel::BoucWen(BoucWenParams::default()),
+            v_max: Self::PUBLISHED_V_MAX,
+        }
+    }
+
+    /// The published damper's hyperbolic-tangent fit.
+    pub fn tanh() -> MrDamper {
+        MrDamper {
+            model: MrModel::Tanh(TanhParams::default()),
+            v_max: Self::PUBLISHED_V_MAX,
+        }
+    }
+}
+
+/// The force model of an MR damper. `x` is the damper displacement (`zdef`), `ẋ` its rate,
+/// `u` the filtered voltage `u̇ = −η·(u − v)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum MrModel {
+    /// Spencer, Dyke, Sain & Carlson (1997): the modified Bouc-Wen model.
+    BoucWen(BoucWenParams),
+    /// The smooth hyperbolic-tangent model fitted to the Bouc-Wen one (cheaper, not stiff).
+    Tanh(TanhParams),
+}
+
+impl MrModel {
+    /// "Bouc-Wen" or "tanh".
+    pub fn label(&self) -> &'static str {
+        match self {
+            MrModel::BoucWen(_) => "Bouc-Wen",
+            MrModel::Tanh(_) => "tanh",
+        }
+    }
+
+    /// `bouc-wen` or `tanh` (CSV files).
+    pub fn id(&self) -> &'static str {
+        match self {
+            MrModel::BoucWen(_) => "bouc-wen",
+            MrModel::Tanh(_) => "tanh",
+        }
+    }
+
+    /// The voltage lag `η`, 1/s.
+    pub fn eta(&self) -> f64 {
+        match self {
+            MrModel::BoucWen(p) => p.eta,
+            MrModel::Tanh(p) => p.eta,
+        }
+    }
+}
+
+/// The modified Bouc-Wen model (SI units; defaults: the published values, ride.md §3):
+/// `F = c1·ẏ + k1·x` (the accumulator preload `x0` left out: it only shifts the static
+/// equilibrium), `ẏ = (α·z + c0·ẋ + k0·(x − y))/(c0 + c1)`,
+/// `ż = −γ·|ẋ − ẏ|·z·|z|^(n−1) − β·(ẋ − ẏ)·|z|^n + A·(ẋ − ẏ)`,
+/// `α = αa + αb·u`, `c0 = c0a + c0b·u`, `c1 = c1a + c1b·u`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BoucWenParams {
+    /// Viscous damping at large velocity, at 0 V, N·s/m.
+    pub c0a: f64,
+    /// Its growth with `u`, N·s/(m·V).
+    pub c0b: f64,
+    /// Stiffness at large velocity, N/m.
+    pub k0: f64,
+    /// Viscous damping at low velocity (the roll-off), at 0 V, N·s/m.
+    pub c1a: f64,
+    /// Its growth with `u`, N·s/(m·V).
+    pub c1b: f64,
+    /// Accumulator stiffness, N/m.
+    pub k1: f64,
+    /// Evolutionary coefficient `αa`, N/m.
+    pub alpha_a: f64,
+    /// Its growth with `u`, `αb`, N/(m·V).
+    pub alpha_b: f64,
+    /// Hysteresis shape `γ`, m⁻ⁿ.
+    pub gamma: f64,
+    /// Hysteresis shape `β`, m⁻ⁿ.
+    pub beta: f64,
+    /// Hysteresis scale `A` (dimensionless).
+    pub a: f64,
+    /// Hysteresis exponent `n`.
+    pub n: f64,
+    /// Voltage lag `η`, 1/s.
+    pub eta: f64,
+}
+
+impl Default for BoucWenParams {
+    fn default() -> Self {
+        BoucWenParams {
+            c0a: 2100.0,
+            c0b: 350.0,
+            k0: 4690.0,
+            c1a: 28_300.0,
+            c1b: 295.0,
+            k1: 500.0,
+            alpha_a: 14_000.0,
+            alpha_b: 69_500.0,
+            gamma: 3.63e6,
+            beta: 3.63e6,
+            a: 301.0,
+            n: 2.0,
+            eta: 190.0,
+        }
+    }
+}
+
+/// The hyperbolic-tangent model (SI units; defaults: the fit of ride.md §3):
+/// `F = (c_va + c_vb·u)·ẋ + (f_ya + f_yb·u)·tanh(beta_xdot·ẋ + delta_x·x)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TanhParams {
+    /// Viscous damping at 0 V, N·s/m.
+    pub c_va: f64,
+    /// Its growth with `u`, N·s/(m·V).
+    pub c_vb: f64,
+    /// Yield force at 0 V, N.
+    pub f_ya: f64,
+    /// Its growth with `u`, N/V.
+    pub f_yb: f64,
+    /// Velocity gain `β` inside the tanh, s/m.
+    pub beta_xdot: f64,
+    /// Displacement gain `δ` inside the tanh, 1/m.
+    pub delta_x: f64,
+    /// Voltage lag `η`, 1/s.
+    pub eta: f64,
+}
+
+impl Default for TanhParams {
+    fn default() -> Self {
+        TanhParams {
+            c_va: 1785.0,
+            c_vb: 337.2,
+            f_ya: 118.5,
+            f_yb: 399.6,
+            beta_xdot: 37.68,
+            delta_x: 8.09,
+            eta: 190.0,
+        }
+    }
 }
 
 /// Semi-active control laws of methods.md §3.
@@ -707,6 +876,24 @@ impl Damper {
         match *self {
             Damper::Passive { .. } => None,
             Damper::SemiActive { c_min, c_max, .. } => Some((c_min, c_max)),
+        }
+    }
+
+    /// The MR damper of a semi-active damper, if it has one.
+    pub fn mr(&self) -> Option<&MrDamper> {
+        match self {
+            Damper::Passive { .. } => None,
+            Damper::SemiActive { mr, .. } => mr.as_ref(),
+        }
+    }
+
+    /// `(c_min, c_max)` of an ideal semi-active damper (not an MR one): what the optimal
+    /// bound, which assumes `F = c·żdef`, can take its range from.
+    pub fn ideal_bounds(&self) -> Option<(f64, f64)> {
+        if self.mr().is_some() {
+            None
+        } else {
+            self.bounds()
         }
     }
 }

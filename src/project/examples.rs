@@ -108,6 +108,7 @@ fn book_variants(vehicle: &str, actuator_hz: Option<f64>) -> Vec<Variant> {
         actuator_hz,
         controller_rate_hz: None,
         law,
+        mr: None,
     };
     let list: [(&str, Damper, usize); 10] = [
         ("passive-cmin", Damper::Passive { c: C_MIN }, 9),

@@ -382,6 +382,11 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
             ));
         }
     }
+    for (i, v) in p.variants.iter().enumerate() {
+        if v.damper.mr().is_some() {
+            newer.push((format!("`variants[{i}].damper.mr` is a field"), 4));
+        }
+    }
     if let Some((what, since)) = newer.iter().find(|(_, since)| *since > version) {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),

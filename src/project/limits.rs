@@ -94,3 +94,33 @@ pub const MAX_CONCURRENT_BOUNDS: usize = 4;
 pub const BOUND_END_MARGIN_S: f64 = 2.0;
 /// Shortest window the bound's cost may cover, s.
 pub const MIN_BOUND_WINDOW_S: f64 = 1.0;
+/// MR dampers (ride.md §3). The Bouc-Wen states are sub-stepped at most this long, s: the
+/// `z` equation is stiff, and the loop test's figures at 2e-5 s and 1e-5 s agree to four
+/// digits (RK4 at 1e-4 s is 23 % off in energy).
+pub const MR_BOUC_WEN_MAX_SUBSTEP_S: f64 = 2e-5;
+/// A sub-step times the damper's fastest state-independent decay rate (its damping against
+/// the quarter car's masses, the voltage lag `η`, the Bouc-Wen internal rates): RK4's
+/// one-step factor is then within 1e-5 of the exact `e^{-λh}`.
+pub const MR_RATE_TIMES_SUBSTEP: f64 = 0.25;
+/// A sub-step times the angular frequency of the damper's stiffness against the masses: 50
+/// sub-steps per period, as the vehicle's fastest mode gets steps.
+pub const MR_OMEGA_TIMES_SUBSTEP: f64 = std::f64::consts::TAU / 50.0;
+/// The relative displacement `|ẋ − ẏ|·h` of one Bouc-Wen sub-step, as a fraction of the
+/// yield displacement `z_sat/(n·A)` (the stiffness of the `z` equation grows with the
+/// relative velocity): 0.5 is what 2e-5 s gives at the loop test's peak velocity.
+pub const MR_YIELD_FRACTION_PER_SUBSTEP: f64 = 0.5;
+/// Most sub-steps of an MR damper per integration step.
+pub const MAX_MR_SUBSTEPS: u32 = 256;
+/// The sub-stepping resolves the Bouc-Wen yield up to this relative velocity within
+/// [`MAX_MR_SUBSTEPS`] sub-steps; the validation refuses a time step for which it does not.
+pub const MR_DESIGN_VELOCITY_M_S: f64 = 5.0;
+/// Largest MR command voltage `v_max`, V.
+pub const MR_MAX_VOLTAGE_V: f64 = 10.0;
+/// Ranges of the MR parameters: wide, but bounded so that no rate overflows.
+pub const MAX_MR_ALPHA_N_PER_M: f64 = 1e10;
+pub const MAX_MR_HYSTERESIS: f64 = 1e13;
+pub const MAX_MR_A: f64 = 1e6;
+pub const MR_EXPONENT: (f64, f64) = (1.0, 4.0);
+pub const MAX_MR_ETA_PER_S: f64 = 1e5;
+pub const MAX_MR_YIELD_FORCE_N: f64 = 1e7;
+pub const MAX_MR_TANH_GAIN: f64 = 1e5;

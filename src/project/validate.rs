@@ -523,6 +523,7 @@ fn check_variant(
             actuator_hz,
             controller_rate_hz,
             law,
+            mr: _,
         } => {
             let min_ok = c.field(&format!("{pd}.c_min"), Field::CMin, *c_min);
             let max_path = format!("{pd}.c_max");
