@@ -250,3 +250,377 @@ fn an_mr_damper_is_written_and_read_back_in_ron() {
         MrDamper::bouc_wen()
     );
 }
+
+// --- The quarter car with an MR damper --------------------------------------------------
+
+use std::sync::atomic::AtomicBool;
+
+use suspension_workbench::analysis::alg1_point;
+use suspension_workbench::project::fields::{Field, FieldPath};
+use suspension_workbench::project::{
+    self, ControlLaw, Damper, OptimalBound, Preset, Project, Variant, validate,
+};
+use suspension_workbench::road::bump_height;
+use suspension_workbench::sim::{DamperModel, Model, Simulator};
+
+/// The car with the passive reference, an ideal skyhook and skyhook on both MR models, the
+/// controller at 1 kHz (so its sampling does not change with the time step).
+fn mr_project() -> Project {
+    let mut p = project::book_study(Preset::Car);
+    p.settings.reference = "passive-cnom".into();
+    p.variants
+        .retain(|v| v.name == "passive-cnom" || v.name == "skyhook");
+    let semi = |name: &str, mr: Option<MrDamper>, law: ControlLaw| Variant {
+        name: name.into(),
+        vehicle: "car".into(),
+        color: [10, 20, 30],
+        visible: true,
+        damper: Damper::SemiActive {
+            c_min: 2400.0,
+            c_max: 8000.0,
+            actuator_hz: None,
+            controller_rate_hz: Some(1000.0),
+            law,
+            mr,
+        },
+    };
+    p.variants.push(semi(
+        "skyhook-bw",
+        Some(MrDamper::bouc_wen()),
+        ControlLaw::Skyhook,
+    ));
+    p.variants.push(semi(
+        "skyhook-tanh",
+        Some(MrDamper::tanh()),
+        ControlLaw::Skyhook,
+    ));
+    p.variants.push(semi(
+        "sh-la-bw",
+        Some(MrDamper::bouc_wen()),
+        ControlLaw::SkyhookLa {
+            alpha: 0.5,
+            c_sky: None,
+        },
+    ));
+    p
+}
+
+fn model_of(p: &Project, name: &str) -> Model {
+    Model::new(p, p.variant(name).expect("variant")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Peak |F|, peak |z̈| and RMS z̈ of the bump test (settings.bump) at step `dt`, sampled at
+/// the common 1 ms grid.
+fn bump_figures(m: &Model, p: &Project, dt: f64) -> [f64; 3] {
+    let b = &p.settings.bump;
+    let mut sim = Simulator::new(m, dt);
+    let steps = (b.duration_s / dt).round() as u64;
+    let every = (1e-4 / dt).round() as u64;
+    let (mut peak_f, mut peak_a, mut sum_a2, mut n) = (0.0f64, 0.0f64, 0.0, 0.0);
+    let cancel = AtomicBool::new(false);
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let (z0, zm, z1) = (
+            bump_height(b, t),
+            bump_height(b, t + 0.5 * dt),
+            bump_height(b, t + dt),
+        );
+        sim.step(z0, zm, z1);
+        sim.check(&cancel).unwrap_or_else(|e| panic!("{e}"));
+        if (k + 1) % every == 0 {
+            let s = sim.sample(z1);
+            peak_f = peak_f.max(s.force.abs());
+            peak_a = peak_a.max(s.z_ddot.abs());
+            sum_a2 += s.z_ddot * s.z_ddot;
+            n += 1.0;
+        }
+    }
+    [peak_f, peak_a, (sum_a2 / n).sqrt()]
+}
+
+/// The stated tolerance of the time-step independence (README): results of an MR variant
+/// change by less than this (relative) when `settings.dt_s` halves from 1e-4 s, the
+/// controller at a fixed rate.
+const DT_HALVING_TOLERANCE: f64 = 1e-4;
+
+#[test]
+fn an_mr_variant_s_results_change_by_less_than_the_tolerance_when_dt_halves() {
+    let p = mr_project();
+    for name in ["skyhook-bw", "skyhook-tanh", "sh-la-bw"] {
+        let m = model_of(&p, name);
+        let a = bump_figures(&m, &p, 1e-4);
+        let b = bump_figures(&m, &p, 5e-5);
+        for k in 0..3 {
+            let rel = (a[k] - b[k]).abs() / b[k];
+            eprintln!("{name} bump figure {k}: {} / {} ({rel:.2e})", a[k], b[k]);
+            assert!(
+                rel < DT_HALVING_TOLERANCE,
+                "{name} figure {k}: {} at 1e-4 s, {} at 5e-5 s",
+                a[k],
+                b[k]
+            );
+        }
+        // Algorithm 1 at a few frequencies (its step is shrunk to divide the period).
+        let cancel = AtomicBool::new(false);
+        let mut fine = p.settings.clone();
+        fine.dt_s = 5e-5;
+        for f in [1.0, 2.5, 8.0] {
+            let g = alg1_point(&m, &p.settings, f, &cancel).unwrap_or_else(|e| panic!("{e}"));
+            let h = alg1_point(&m, &fine, f, &cancel).unwrap_or_else(|e| panic!("{e}"));
+            for o in 0..4 {
+                let rel = (g.variance_gain[o] - h.variance_gain[o]).abs() / h.variance_gain[o];
+                eprintln!("{name} Algorithm 1 at {f} Hz, output {o}: {rel:.2e}");
+                assert!(
+                    rel < DT_HALVING_TOLERANCE,
+                    "{name} at {f} Hz, output {o}: {rel}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn halving_the_sub_step_changes_the_quarter_car_s_results_in_the_fourth_digit_at_most() {
+    let p = mr_project();
+    for name in ["skyhook-bw", "skyhook-tanh"] {
+        let m = model_of(&p, name);
+        let mut half = m.clone();
+        // Sub-steps of half the length the model takes at 1e-4 s: twice as many.
+        if let DamperModel::SemiActive { mr: Some(r), .. } = &mut half.damper {
+            r.h_fixed = 0.5e-4 / f64::from(r.base_substeps(1e-4));
+            r.yield_fraction *= 0.5;
+        }
+        let (n, n_half) = (
+            m.mr().map(|r| r.base_substeps(1e-4)),
+            half.mr().map(|r| r.base_substeps(1e-4)),
+        );
+        assert_eq!(n_half, n.map(|n| 2 * n), "{name}");
+        let a = bump_figures(&m, &p, 1e-4);
+        let b = bump_figures(&half, &p, 1e-4);
+        for k in 0..3 {
+            let rel = (a[k] - b[k]).abs() / b[k];
+            eprintln!("{name} sub-step halved, figure {k}: {rel:.2e}");
+            assert!(rel < 1e-4, "{name} figure {k}: {} against {}", a[k], b[k]);
+        }
+    }
+}
+
+#[test]
+fn the_simulator_commands_the_mapped_voltage_and_reports_the_mr_force() {
+    let p = mr_project();
+    let b = &p.settings.bump;
+    for (name, two_state) in [
+        ("skyhook-bw", true),
+        ("skyhook-tanh", true),
+        ("sh-la-bw", false),
+    ] {
+        let m = model_of(&p, name);
+        let mut sim = Simulator::new(&m, 1e-4);
+        let (mut at_zero, mut at_max, mut between) = (0, 0, 0);
+        for k in 0..20_000u64 {
+            let t = k as f64 * 1e-4;
+            let z1 = bump_height(b, t + 1e-4);
+            sim.step(bump_height(b, t), bump_height(b, t + 0.5e-4), z1);
+            let v = sim.mr_voltage().expect("an MR damper");
+            let s = sim.sample(z1);
+            // The law's coefficient is reported, the voltage is its mapping.
+            assert_eq!(v, mr::voltage(s.c, 2400.0, 8000.0, 2.25), "{name}");
+            assert!((2400.0..=8000.0).contains(&s.c), "{name}: c = {}", s.c);
+            if v == 0.0 {
+                at_zero += 1;
+            } else if v == 2.25 {
+                at_max += 1;
+            } else {
+                between += 1;
+            }
+            // The force is the model's, not c·żdef.
+            let states = sim.mr_states().expect("states");
+            let md = m.mr().expect("mr");
+            assert_eq!(s.force, md.force(s.zdef(), s.zdef_dot(), &states));
+        }
+        assert!(
+            at_zero > 0 && at_max > 0,
+            "{name}: {at_zero} at 0 V, {at_max} at v_max"
+        );
+        assert_eq!(between == 0, two_state, "{name}: {between} steps between");
+        // The velocity-driven refinement added sub-steps during the bump.
+        let base = u64::from(m.mr().expect("mr").base_substeps(1e-4)) * 20_000;
+        assert!(sim.mr_substeps() >= base, "{name}");
+    }
+}
+
+// --- Validation ---------------------------------------------------------------------------
+
+fn index_of(p: &Project, name: &str) -> usize {
+    p.variants
+        .iter()
+        .position(|v| v.name == name)
+        .expect("variant")
+}
+
+#[test]
+fn the_mr_project_is_valid() {
+    let p = mr_project();
+    assert_eq!(validate(&p), vec![]);
+}
+
+#[test]
+fn every_mr_field_outside_its_range_is_refused_at_that_field() {
+    let base = mr_project();
+    let mut checked = 0;
+    for name in ["skyhook-bw", "skyhook-tanh"] {
+        let i = index_of(&base, name);
+        for f in Field::ALL.into_iter().filter(|f| f.is_mr()) {
+            let fp = FieldPath::variant(i, f);
+            let r = f.spec().range;
+            let mut outside = vec![f64::NAN, f64::INFINITY];
+            if r.lo.is_finite() {
+                outside.push(if r.lo_closed {
+                    r.lo - 1.0 - r.lo.abs() * 0.01
+                } else {
+                    r.lo
+                });
+            }
+            if r.hi.is_finite() {
+                outside.push(if r.hi_closed {
+                    r.hi + 1.0 + r.hi.abs() * 0.01
+                } else {
+                    r.hi
+                });
+            }
+            for v in outside {
+                let mut p = base.clone();
+                if !fp.set(&mut p, v) {
+                    continue;
+                }
+                let issues = validate(&p);
+                assert!(
+                    issues.iter().any(|i| i.field == Some(fp)),
+                    "{fp} = {v} outside {} not refused there: {issues:?}",
+                    r.describe(f.spec().unit)
+                );
+                assert!(issues.iter().any(|i| i.path == fp.to_string()), "{fp}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 50, "{checked}");
+}
+
+#[test]
+fn an_actuator_lag_on_an_mr_damper_is_refused_at_the_field() {
+    let mut p = mr_project();
+    let i = index_of(&p, "skyhook-bw");
+    if let Damper::SemiActive { actuator_hz, .. } = &mut p.variants[i].damper {
+        *actuator_hz = Some(15.0);
+    }
+    let issues = validate(&p);
+    let path = format!("variants[{i}].damper.actuator_hz");
+    let issue = issues
+        .iter()
+        .find(|x| x.path == path)
+        .unwrap_or_else(|| panic!("{issues:?}"));
+    assert!(
+        issue.message.contains("None") && issue.message.contains("η"),
+        "{}",
+        issue.message
+    );
+    assert_eq!(issue.field, Some(FieldPath::variant(i, Field::ActuatorHz)));
+    assert!(Model::new(&p, &p.variants[i]).is_err());
+}
+
+#[test]
+fn a_time_step_too_large_for_an_mr_damper_is_refused_naming_the_field_and_the_variant() {
+    let mut p = mr_project();
+    // 3e-4 s: fine for the car, too long for 256 Bouc-Wen sub-steps at 5 m/s.
+    p.settings.dt_s = 3e-4;
+    let issues = validate(&p);
+    let dt: Vec<_> = issues
+        .iter()
+        .filter(|i| i.path == "settings.dt_s")
+        .collect();
+    assert_eq!(dt.len(), 2, "{issues:?}");
+    for name in ["skyhook-bw", "sh-la-bw"] {
+        assert!(
+            dt.iter()
+                .any(|i| i.message.contains(name) && i.message.contains("Bouc-Wen")),
+            "{dt:?}"
+        );
+    }
+    assert!(
+        dt[0].message.contains("(0, 0.0002738] s"),
+        "{}",
+        dt[0].message
+    );
+    // The tanh damper allows it, so does the same project without the Bouc-Wen variants.
+    p.variants.retain(|v| !v.name.ends_with("-bw"));
+    assert_eq!(validate(&p), vec![]);
+    // A huge hysteresis rate needs a smaller step even at 1e-4 s.
+    let mut p = mr_project();
+    let i = index_of(&p, "skyhook-bw");
+    assert!(FieldPath::variant(i, Field::MrGamma).set(&mut p, 1e13));
+    let issues = validate(&p);
+    let issue = issues
+        .iter()
+        .find(|x| x.path == "settings.dt_s")
+        .unwrap_or_else(|| panic!("{issues:?}"));
+    assert!(
+        issue.concerns(FieldPath::variant(i, Field::MrGamma)),
+        "{issue:?}"
+    );
+}
+
+#[test]
+fn an_mr_variant_as_the_optimal_bound_s_variant_is_refused() {
+    let mut p = mr_project();
+    p.settings.optimal_bound = Some(OptimalBound {
+        variant: "skyhook-bw".into(),
+        frontier_points: 0,
+        ..OptimalBound::default()
+    });
+    let issues = validate(&p);
+    let issue = issues
+        .iter()
+        .find(|i| i.path == "settings.optimal_bound.variant")
+        .unwrap_or_else(|| panic!("{issues:?}"));
+    assert!(
+        issue.message.contains("MR") && issue.message.contains("skyhook-bw"),
+        "{}",
+        issue.message
+    );
+    // Left empty it takes the first ideal semi-active variant, even after an MR one.
+    p.variants.swap(1, 2);
+    assert!(p.variants[1].damper.mr().is_some());
+    p.settings.optimal_bound = Some(OptimalBound {
+        frontier_points: 0,
+        ..OptimalBound::default()
+    });
+    assert_eq!(validate(&p), vec![]);
+    assert_eq!(
+        suspension_workbench::pipeline::bound_variant(&p),
+        Some(index_of(&p, "skyhook"))
+    );
+    // With only MR semi-active variants there is nothing to take the range from.
+    p.variants.retain(|v| v.name != "skyhook");
+    let issues = validate(&p);
+    assert!(
+        issues
+            .iter()
+            .any(|i| i.path == "settings.optimal_bound.variant"),
+        "{issues:?}"
+    );
+}
+
+#[test]
+fn c_min_equal_to_c_max_is_refused_for_an_mr_damper() {
+    let mut p = mr_project();
+    let i = index_of(&p, "skyhook-tanh");
+    assert!(FieldPath::variant(i, Field::CMin).set(&mut p, 8000.0));
+    let issues = validate(&p);
+    assert!(
+        issues
+            .iter()
+            .any(|x| x.path == format!("variants[{i}].damper.c_min") && x.message.contains("MR")),
+        "{issues:?}"
+    );
+}

@@ -61,12 +61,12 @@ pub fn bound_settings(
             ui.end_row();
             issue_rows(ui, issues, "settings.optimal_bound.test");
             let l = ui.label("Bounds of").on_hover_text(
-                "The semi-active variant whose vehicle and [c_min, c_max] the bound has",
+                "The ideal semi-active variant (not an MR damper) whose vehicle and [c_min, c_max] the bound has",
             );
             let first = p
                 .variants
                 .iter()
-                .find(|v| v.damper.bounds().is_some())
+                .find(|v| v.damper.ideal_bounds().is_some())
                 .map_or("(none)".to_string(), |v| {
                     format!("first semi-active ({})", v.name)
                 });
@@ -80,7 +80,7 @@ pub fn bound_settings(
                     ch |= ui
                         .selectable_value(&mut b.variant, String::new(), first)
                         .changed();
-                    for v in p.variants.iter().filter(|v| v.damper.bounds().is_some()) {
+                    for v in p.variants.iter().filter(|v| v.damper.ideal_bounds().is_some()) {
                         ch |= ui
                             .selectable_value(&mut b.variant, v.name.clone(), &v.name)
                             .changed();

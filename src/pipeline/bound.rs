@@ -31,14 +31,14 @@ pub struct Resolved<'a> {
 }
 
 /// The variant whose vehicle and `[c_min, c_max]` the bound has: the named one, else the
-/// first semi-active variant.
+/// first ideal semi-active variant (not an MR damper: the bound assumes `F = c·żdef`).
 pub fn bound_variant(project: &Project) -> Option<usize> {
     let b = project.settings.optimal_bound.as_ref()?;
     if b.variant.is_empty() {
         project
             .variants
             .iter()
-            .position(|v| v.damper.bounds().is_some())
+            .position(|v| v.damper.ideal_bounds().is_some())
     } else {
         project.variants.iter().position(|v| v.name == b.variant)
     }
@@ -51,7 +51,7 @@ pub fn resolve(project: &Project) -> Option<Resolved<'_>> {
     let settings = s.optimal_bound.as_ref()?;
     let variant = bound_variant(project)?;
     let v = &project.variants[variant];
-    let (c_min, c_max) = v.damper.bounds()?;
+    let (c_min, c_max) = v.damper.ideal_bounds()?;
     let vehicle = project.vehicle(&v.vehicle)?;
     let reference = reference_index(project)?;
     let (road, duration, skip, label) = match &settings.test {

@@ -52,6 +52,28 @@ pub enum Field {
     LqQd,
     LqQt,
     LqR,
+    /// MR damper (`damper.mr`): the command voltage range and the model's parameters
+    /// (`MrEta` is either model's voltage lag).
+    MrVMax,
+    MrC0a,
+    MrC0b,
+    MrK0,
+    MrC1a,
+    MrC1b,
+    MrK1,
+    MrAlphaA,
+    MrAlphaB,
+    MrGamma,
+    MrBeta,
+    MrA,
+    MrN,
+    MrEta,
+    MrCva,
+    MrCvb,
+    MrFya,
+    MrFyb,
+    MrBetaXdot,
+    MrDeltaX,
     DtS,
     ComfortBandHz,
     RoadholdingBandHz,
@@ -245,6 +267,9 @@ impl FieldPath {
                         },
                         LqR,
                     ) => *r = v,
+                    (D::SemiActive { mr: Some(m), .. }, f) if f.is_mr() => {
+                        return set_mr(m, f, v);
+                    }
                     _ => return false,
                 }
             }
@@ -330,6 +355,37 @@ impl FieldPath {
             .filter(move |f| f.owner_kind() == kind_of(owner))
             .map(move |field| FieldPath { owner, field })
     }
+}
+
+/// Set MR field `f` of `m`; false when the damper's model does not have it.
+fn set_mr(m: &mut super::MrDamper, f: Field, v: f64) -> bool {
+    use super::MrModel;
+    use Field::*;
+    match (f, &mut m.model) {
+        (MrVMax, _) => m.v_max = v,
+        (MrEta, MrModel::BoucWen(p)) => p.eta = v,
+        (MrEta, MrModel::Tanh(p)) => p.eta = v,
+        (MrC0a, MrModel::BoucWen(p)) => p.c0a = v,
+        (MrC0b, MrModel::BoucWen(p)) => p.c0b = v,
+        (MrK0, MrModel::BoucWen(p)) => p.k0 = v,
+        (MrC1a, MrModel::BoucWen(p)) => p.c1a = v,
+        (MrC1b, MrModel::BoucWen(p)) => p.c1b = v,
+        (MrK1, MrModel::BoucWen(p)) => p.k1 = v,
+        (MrAlphaA, MrModel::BoucWen(p)) => p.alpha_a = v,
+        (MrAlphaB, MrModel::BoucWen(p)) => p.alpha_b = v,
+        (MrGamma, MrModel::BoucWen(p)) => p.gamma = v,
+        (MrBeta, MrModel::BoucWen(p)) => p.beta = v,
+        (MrA, MrModel::BoucWen(p)) => p.a = v,
+        (MrN, MrModel::BoucWen(p)) => p.n = v,
+        (MrCva, MrModel::Tanh(p)) => p.c_va = v,
+        (MrCvb, MrModel::Tanh(p)) => p.c_vb = v,
+        (MrFya, MrModel::Tanh(p)) => p.f_ya = v,
+        (MrFyb, MrModel::Tanh(p)) => p.f_yb = v,
+        (MrBetaXdot, MrModel::Tanh(p)) => p.beta_xdot = v,
+        (MrDeltaX, MrModel::Tanh(p)) => p.delta_x = v,
+        _ => return false,
+    }
+    true
 }
 
 #[derive(PartialEq)]
@@ -578,7 +634,7 @@ impl FieldSpec {
 }
 
 impl Field {
-    pub const ALL: [Field; 56] = [
+    pub const ALL: [Field; 76] = [
         Field::MBody,
         Field::MWheel,
         Field::KSpring,
@@ -599,6 +655,26 @@ impl Field {
         Field::LqQd,
         Field::LqQt,
         Field::LqR,
+        Field::MrVMax,
+        Field::MrC0a,
+        Field::MrC0b,
+        Field::MrK0,
+        Field::MrC1a,
+        Field::MrC1b,
+        Field::MrK1,
+        Field::MrAlphaA,
+        Field::MrAlphaB,
+        Field::MrGamma,
+        Field::MrBeta,
+        Field::MrA,
+        Field::MrN,
+        Field::MrEta,
+        Field::MrCva,
+        Field::MrCvb,
+        Field::MrFya,
+        Field::MrFyb,
+        Field::MrBetaXdot,
+        Field::MrDeltaX,
         Field::DtS,
         Field::ComfortBandHz,
         Field::RoadholdingBandHz,
@@ -637,12 +713,41 @@ impl Field {
         Field::RoadSeed,
     ];
 
+    /// A parameter of an MR damper (`damper.mr`).
+    pub fn is_mr(self) -> bool {
+        use Field::*;
+        matches!(
+            self,
+            MrVMax
+                | MrC0a
+                | MrC0b
+                | MrK0
+                | MrC1a
+                | MrC1b
+                | MrK1
+                | MrAlphaA
+                | MrAlphaB
+                | MrGamma
+                | MrBeta
+                | MrA
+                | MrN
+                | MrEta
+                | MrCva
+                | MrCvb
+                | MrFya
+                | MrFyb
+                | MrBetaXdot
+                | MrDeltaX
+        )
+    }
+
     fn owner_kind(self) -> Kind {
         use Field::*;
         match self {
             MBody | MWheel | KSpring | KTire | StrokeMin | StrokeMax | EndStop => Kind::Vehicle,
             C | CMin | CMax | ActuatorHz | ControllerRateHz | Alpha | CSky | Beta | FCrossHz
             | LqQa | LqQd | LqQt | LqR => Kind::Variant,
+            f if f.is_mr() => Kind::Variant,
             IsoDuration | IsoSkip => Kind::IsoTest,
             RoadSpeed | RoadNMin | RoadNMax | RoadGdN0 | RoadWaviness | RoadSeed => Kind::Road,
             _ => Kind::Settings,
@@ -673,6 +778,26 @@ impl Field {
             LqQd => "damper.law.q_d",
             LqQt => "damper.law.q_t",
             LqR => "damper.law.r",
+            MrVMax => "damper.mr.v_max",
+            MrC0a => "damper.mr.model.c0a",
+            MrC0b => "damper.mr.model.c0b",
+            MrK0 => "damper.mr.model.k0",
+            MrC1a => "damper.mr.model.c1a",
+            MrC1b => "damper.mr.model.c1b",
+            MrK1 => "damper.mr.model.k1",
+            MrAlphaA => "damper.mr.model.alpha_a",
+            MrAlphaB => "damper.mr.model.alpha_b",
+            MrGamma => "damper.mr.model.gamma",
+            MrBeta => "damper.mr.model.beta",
+            MrA => "damper.mr.model.a",
+            MrN => "damper.mr.model.n",
+            MrEta => "damper.mr.model.eta",
+            MrCva => "damper.mr.model.c_va",
+            MrCvb => "damper.mr.model.c_vb",
+            MrFya => "damper.mr.model.f_ya",
+            MrFyb => "damper.mr.model.f_yb",
+            MrBetaXdot => "damper.mr.model.beta_xdot",
+            MrDeltaX => "damper.mr.model.delta_x",
             DtS => "dt_s",
             ComfortBandHz => "comfort_band_hz",
             RoadholdingBandHz => "roadholding_band_hz",
@@ -761,6 +886,27 @@ impl Field {
                 .decimals(1),
             LqR => spec("r", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the damper force u²")
                 .decimals(9),
+            MrVMax => spec("v_max", "V", Range::open_closed(0.0, MR_MAX_VOLTAGE_V), "Command voltage at c_max: the law's c_ref in [c_min, c_max] maps onto [0, v_max]")
+                .decimals(3),
+            MrC0a => spec("c0a", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping above yield, at 0 V").decimals(0),
+            MrC0b => spec("c0b", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of c0 with the filtered voltage u").decimals(1),
+            MrK0 => spec("k0", "N/m", Range::closed(0.0, STIFFNESS_N_PER_M.1), "Stiffness above yield").decimals(0),
+            MrC1a => spec("c1a", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping below yield (the roll-off at low velocity), at 0 V").decimals(0),
+            MrC1b => spec("c1b", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of c1 with u").decimals(1),
+            MrK1 => spec("k1", "N/m", Range::closed(0.0, STIFFNESS_N_PER_M.1), "Accumulator stiffness (its preload x0 is left out: it only shifts the static equilibrium)").decimals(0),
+            MrAlphaA => spec("αa", "N/m", Range::closed(0.0, MAX_MR_ALPHA_N_PER_M), "Bouc-Wen coefficient α at 0 V").decimals(0),
+            MrAlphaB => spec("αb", "N/(m·V)", Range::closed(0.0, MAX_MR_ALPHA_N_PER_M), "Growth of α with u").decimals(0),
+            MrGamma => spec("γ", "m⁻ⁿ", Range::closed(0.0, MAX_MR_HYSTERESIS), "Hysteresis shape (with β: z saturates at (A/(γ+β))^(1/n))").decimals(0),
+            MrBeta => spec("β", "m⁻ⁿ", Range::closed(0.0, MAX_MR_HYSTERESIS), "Hysteresis shape").decimals(0),
+            MrA => spec("A", "", Range::open_closed(0.0, MAX_MR_A), "Hysteresis scale").decimals(1),
+            MrN => spec("n", "", Range::closed(MR_EXPONENT.0, MR_EXPONENT.1), "Hysteresis exponent: the sharpness of the yield").decimals(2),
+            MrEta => spec("η", "1/s", Range::open_closed(0.0, MAX_MR_ETA_PER_S), "Voltage lag: u' = −η·(u − v)").decimals(1),
+            MrCva => spec("c_va", ns, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping at 0 V").decimals(0),
+            MrCvb => spec("c_vb", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of the viscous damping with u").decimals(1),
+            MrFya => spec("F_ya", "N", Range::closed(0.0, MAX_MR_YIELD_FORCE_N), "Yield force at 0 V").decimals(1),
+            MrFyb => spec("F_yb", "N/V", Range::closed(0.0, MAX_MR_YIELD_FORCE_N), "Growth of the yield force with u").decimals(1),
+            MrBetaXdot => spec("β", "s/m", Range::closed(0.0, MAX_MR_TANH_GAIN), "Velocity gain inside the tanh").decimals(2),
+            MrDeltaX => spec("δ", "1/m", Range::closed(-MAX_MR_TANH_GAIN, MAX_MR_TANH_GAIN), "Displacement gain inside the tanh").decimals(2),
             DtS => spec("Time step dt", "s", Range::closed(DT_S.0, DT_S.1), "Fixed RK4 step; must resolve wheel hop and controller switching")
                 .shown("ms", 1e3)
                 .decimals(4),

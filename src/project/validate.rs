@@ -15,8 +15,9 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use super::document::{
-    BoundTest, BumpTest, ControlLaw, Damper, FORMAT_VERSION, IsoRoad, IsoTest, NoiseTest,
-    OptimalBound, Project, RoadClass, Settings, SineSweep, TradeoffSweep, Variant, Vehicle,
+    BoundTest, BumpTest, ControlLaw, Damper, FORMAT_VERSION, IsoRoad, IsoTest, MrDamper, MrModel,
+    NoiseTest, OptimalBound, Project, RoadClass, Settings, SineSweep, TradeoffSweep, Variant,
+    Vehicle,
 };
 use super::fields::{Field, FieldPath, Range, num};
 
@@ -251,12 +252,13 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
         Field::BoundTolerance,
         b.tolerance,
     );
+    // The bound assumes the ideal damper `F = c·żdef`: not an MR variant.
     let semi_active = || {
         name_list(
             project
                 .variants
                 .iter()
-                .filter(|v| v.damper.bounds().is_some())
+                .filter(|v| v.damper.ideal_bounds().is_some())
                 .map(|v| v.name.as_str()),
         )
     };
@@ -264,18 +266,31 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
         let v = project
             .variants
             .iter()
-            .find(|v| v.damper.bounds().is_some());
+            .find(|v| v.damper.ideal_bounds().is_some());
         if v.is_none() {
             c.push(
                 format!("{p}.variant"),
-                "the bound takes its vehicle and [c_min, c_max] from a semi-active variant, \
-                 and the project has none",
+                "the bound takes its vehicle and [c_min, c_max] from an ideal semi-active \
+                 variant (not an MR damper), and the project has none",
             );
         }
         v
     } else {
         match project.variant(&b.variant) {
-            Some(v) if v.damper.bounds().is_some() => Some(v),
+            Some(v) if v.damper.ideal_bounds().is_some() => Some(v),
+            Some(v) if v.damper.mr().is_some() => {
+                c.push(
+                    format!("{p}.variant"),
+                    format!(
+                        "must name an ideal semi-active variant ({}), or be empty for the \
+                         first one; \"{}\" has an MR damper, and the bound assumes the ideal \
+                         damper F = c·żdef",
+                        semi_active(),
+                        shown(&b.variant)
+                    ),
+                );
+                None
+            }
             Some(_) => {
                 c.push(
                     format!("{p}.variant"),
@@ -523,7 +538,7 @@ fn check_variant(
             actuator_hz,
             controller_rate_hz,
             law,
-            mr: _,
+            mr,
         } => {
             let min_ok = c.field(&format!("{pd}.c_min"), Field::CMin, *c_min);
             let max_path = format!("{pd}.c_max");
@@ -541,7 +556,29 @@ fn check_variant(
             if max_ok {
                 check_damping_vs_dt(c, &max_path, *c_max, vehicle, dt);
             }
-            if let Some(f_act) = *actuator_hz {
+            if let Some(m) = mr {
+                check_mr(c, &pd, var, m, vehicle, dt);
+                if min_ok && max_ok && c_min == c_max {
+                    c.push_related(
+                        format!("{pd}.c_min"),
+                        &max_path,
+                        format!(
+                            "must be below c_max = {c_max:?} N·s/m for an MR damper (the law's \
+                             c_ref in [c_min, c_max] maps onto [0, v_max]), got {c_min:?}"
+                        ),
+                    );
+                }
+            }
+            if let (Some(f_act), Some(_)) = (*actuator_hz, mr) {
+                let issue = ValidationIssue::new(
+                    format!("{pd}.actuator_hz"),
+                    format!(
+                        "must be None for an MR damper: the MR model has its own voltage lag \
+                         (η, damper.mr.model.eta), got Some({f_act:?})"
+                    ),
+                );
+                c.issues.push(issue);
+            } else if let Some(f_act) = *actuator_hz {
                 let path = format!("{pd}.actuator_hz");
                 match dt {
                     Some(dt) => {
@@ -610,6 +647,112 @@ fn check_variant(
                 | ControlLaw::Pdd => {}
             }
         }
+    }
+}
+
+/// `i` of a path `variants[i]`.
+fn variant_index(p: &str) -> usize {
+    p.strip_prefix("variants[")
+        .and_then(|r| r.split_once(']'))
+        .and_then(|(i, _)| i.parse().ok())
+        .unwrap_or(0)
+}
+
+/// An MR damper: its parameters one by one, `γ + β > 0`, then the time step its sub-steps
+/// allow on the variant's vehicle (reported at `settings.dt_s`, naming the variant).
+fn check_mr(
+    c: &mut Checker,
+    pd: &str,
+    var: &Variant,
+    m: &MrDamper,
+    vehicle: Option<&Vehicle>,
+    dt: Option<f64>,
+) {
+    let pm = format!("{pd}.mr");
+    let mut ok = c.field(&format!("{pm}.v_max"), Field::MrVMax, m.v_max);
+    let pp = format!("{pm}.model");
+    let mut field = |c: &mut Checker, name: &str, f: Field, v: f64| {
+        ok &= c.field(&format!("{pp}.{name}"), f, v);
+    };
+    match &m.model {
+        MrModel::BoucWen(b) => {
+            for (name, f, v) in [
+                ("c0a", Field::MrC0a, b.c0a),
+                ("c0b", Field::MrC0b, b.c0b),
+                ("k0", Field::MrK0, b.k0),
+                ("c1a", Field::MrC1a, b.c1a),
+                ("c1b", Field::MrC1b, b.c1b),
+                ("k1", Field::MrK1, b.k1),
+                ("alpha_a", Field::MrAlphaA, b.alpha_a),
+                ("alpha_b", Field::MrAlphaB, b.alpha_b),
+                ("gamma", Field::MrGamma, b.gamma),
+                ("beta", Field::MrBeta, b.beta),
+                ("a", Field::MrA, b.a),
+                ("n", Field::MrN, b.n),
+                ("eta", Field::MrEta, b.eta),
+            ] {
+                field(c, name, f, v);
+            }
+            if ok && b.gamma + b.beta <= 0.0 {
+                c.push_related(
+                    format!("{pp}.gamma"),
+                    &format!("{pp}.beta"),
+                    "γ and β cannot both be 0: z saturates at (A/(γ + β))^(1/n), so γ + β \
+                     must be > 0, got 0",
+                );
+                ok = false;
+            }
+        }
+        MrModel::Tanh(t) => {
+            for (name, f, v) in [
+                ("c_va", Field::MrCva, t.c_va),
+                ("c_vb", Field::MrCvb, t.c_vb),
+                ("f_ya", Field::MrFya, t.f_ya),
+                ("f_yb", Field::MrFyb, t.f_yb),
+                ("beta_xdot", Field::MrBetaXdot, t.beta_xdot),
+                ("delta_x", Field::MrDeltaX, t.delta_x),
+                ("eta", Field::MrEta, t.eta),
+            ] {
+                field(c, name, f, v);
+            }
+        }
+    }
+    let (Some(v), Some(dt)) = (vehicle.filter(|v| vehicle_ok(v)), dt) else {
+        return;
+    };
+    if !ok {
+        return;
+    }
+    let resolved = crate::mr::MrResolved::new(m, &crate::model::Plant::new(v));
+    let max_dt = resolved.max_dt();
+    // NaN-safe: a step is fine only when it compares at most the limit.
+    if !matches!(
+        dt.partial_cmp(&max_dt),
+        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+    ) {
+        let mut issue = ValidationIssue::new(
+            "settings.dt_s",
+            format!(
+                "is too large for the MR damper ({}) of variant \"{}\" ({pd}.mr) on vehicle \
+                 \"{}\": its states are sub-stepped at most {MAX_MR_SUBSTEPS} times per step, \
+                 each sub-step at most {} s and resolving the damper's yield up to {} m/s, so \
+                 dt_s must be in (0, {}] s, got {dt:?}",
+                m.model.label(),
+                shown(&var.name),
+                shown(&v.name),
+                num(resolved.h_fixed),
+                num(MR_DESIGN_VELOCITY_M_S),
+                num(max_dt),
+            ),
+        );
+        // A parameter typed in the editor that makes the step too large is refused there.
+        issue.related.extend(
+            Field::ALL
+                .into_iter()
+                .filter(|f| f.is_mr())
+                .map(|f| FieldPath::variant(variant_index(pd), f)),
+        );
+        c.issues.push(issue);
     }
 }
 
