@@ -34,8 +34,10 @@ use crate::project::limits::{
 use crate::project::{BoucWenParams, Damper, MrDamper, MrModel, TanhParams};
 
 /// The cost of one MR sub-step (the coupled plant and damper through RK4) in the steps the
-/// work estimates count; measured by `bench` (see the README).
-pub const SUBSTEP_COST: f64 = 4.0;
+/// work estimates count (a tabulated step of an ideal damper, about 10 ns): `bench --mr`
+/// measures 120–130 ns for a Bouc-Wen sub-step and 150–210 ns for a tanh one (the four
+/// stages are one chain of divisions and exponentials), see the README.
+pub const SUBSTEP_COST: f64 = 12.0;
 
 /// The damper's states: `[y, z, u]` for Bouc-Wen (internal displacement, m; evolutionary
 /// variable, m; filtered voltage, V), `[0, 0, u]` for tanh.
@@ -106,6 +108,14 @@ impl BoucWenParams {
     }
 }
 
+/// `tanh(x)` from one `exp` (the library's `tanh` costs several times more, and the inner
+/// loop calls it four times per sub-step). Absolute error a few units of 1e-16.
+#[inline(always)]
+pub fn tanh(x: f64) -> f64 {
+    let e = (-2.0 * x.abs()).exp();
+    ((1.0 - e) / (1.0 + e)).copysign(x)
+}
+
 impl TanhParams {
     /// The force and the state derivatives (only `u` has one) at displacement `x`, rate
     /// `xd`, states `s` and command voltage `v`.
@@ -113,7 +123,7 @@ impl TanhParams {
     pub fn force_and_rates(&self, x: f64, xd: f64, s: &MrStates, v: f64) -> (f64, MrStates) {
         let u = s[2];
         let f = (self.c_va + self.c_vb * u) * xd
-            + (self.f_ya + self.f_yb * u) * (self.beta_xdot * xd + self.delta_x * x).tanh();
+            + (self.f_ya + self.f_yb * u) * tanh(self.beta_xdot * xd + self.delta_x * x);
         (f, [0.0, 0.0, -self.eta * (u - v)])
     }
 }
@@ -653,6 +663,19 @@ mod tests {
         assert_eq!(voltage(100.0, lo, hi, v), 0.0);
         assert_eq!(voltage(9e9, lo, hi, v), v);
         assert_eq!(voltage(1000.0, 900.0, 900.0, v), 0.0);
+    }
+
+    #[test]
+    fn tanh_from_exp_is_the_library_s_tanh() {
+        for k in -4000..=4000 {
+            let x = k as f64 * 0.005 + 1e-7;
+            assert!((tanh(x) - x.tanh()).abs() < 4e-16, "{x}");
+        }
+        assert_eq!(tanh(0.0), 0.0);
+        assert_eq!(tanh(1e3), 1.0);
+        assert_eq!(tanh(-1e300), -1.0);
+        // Near 0 the error stays absolute (the force is F_y·tanh: 1e-16 of F_y).
+        assert!((tanh(1e-9) - 1e-9).abs() < 2e-16);
     }
 
     #[test]

@@ -539,16 +539,23 @@ pub struct Simulator<'a> {
     /// The step for any coefficient, when the law is continuous on a linear plant without
     /// damper dynamics.
     poly: Option<Box<PolyStep>>,
-    /// The MR damper's states and command, when the variant has one.
-    mr: Option<MrRun>,
+    /// The MR damper's states and command, when the variant has one (boxed: nothing of it
+    /// is carried through the other dampers' stepping loops).
+    mr: Option<Box<MrRun>>,
 }
 
 /// What an MR damper carries from step to step.
 #[derive(Clone, Copy, Debug)]
 struct MrRun {
+    /// The plant state at the end of the last step (`mr_step`'s output).
+    x: [f64; 4],
     states: MrStates,
     /// Command voltage, V (held between controller samples).
     v: f64,
+    /// The law's commanded coefficient (what `Sample::c` reports).
+    c: f64,
+    /// Controller samples taken so far.
+    ctrl_samples: u64,
     /// Sub-steps per step whatever the motion.
     base: u32,
     /// Sub-steps taken so far.
@@ -579,11 +586,16 @@ impl<'a> Simulator<'a> {
             table: Vec::new(),
             current: None,
             poly: poly_step(model, dt).map(Box::new),
-            mr: model.mr().map(|m| MrRun {
-                states: [0.0; 3],
-                v: 0.0,
-                base: m.base_substeps(dt),
-                substeps: 0,
+            mr: model.mr().map(|m| {
+                Box::new(MrRun {
+                    x: [0.0; 4],
+                    states: [0.0; 3],
+                    v: 0.0,
+                    c,
+                    ctrl_samples: 0,
+                    base: m.base_substeps(dt),
+                    substeps: 0,
+                })
             }),
         }
         .with_table(step_table(model, dt))
@@ -608,8 +620,21 @@ impl<'a> Simulator<'a> {
     /// end of the step.
     #[inline(always)]
     pub fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
-        if self.mr.is_some() {
-            self.step_mr(zr0, zr_mid, zr1);
+        if let Some(run) = self.mr.as_deref_mut() {
+            // Out of line, cold for the other dampers, the state in and out through the
+            // damper's own (heap) record: a call that took the simulator's address or
+            // passed its state as an aggregate, or an inlined MR step, keeps the other
+            // dampers' stepping loops from holding their state in registers.
+            let [z, z_dot, zt, zt_dot] = self.x;
+            let t = self.step as f64 * self.dt;
+            mr_step(
+                self.model,
+                run,
+                [z, z_dot, zt, zt_dot, t, self.dt, zr0, zr_mid, zr1],
+                self.ctrl_period,
+            );
+            self.x = run.x;
+            self.step += 1;
             return;
         }
         let actuator = self.control(zr0);
@@ -707,82 +732,31 @@ impl<'a> Simulator<'a> {
         }
     }
 
-    /// The MR damper's force now.
-    #[inline(always)]
-    fn mr_force(&self, m: &MrResolved, states: &MrStates) -> f64 {
-        m.force(self.x[0] - self.x[2], self.x[1] - self.x[3], states)
-    }
-
-    /// A step with an MR damper: the controller (at its samples) turns the law's `c_ref`
-    /// into the command voltage, held over the step; the plant and the damper's states are
-    /// sub-stepped together (`mr::step`).
-    #[inline(never)]
-    fn step_mr(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
-        let model = self.model;
-        let DamperModel::SemiActive {
-            c_min,
-            c_max,
-            law,
-            mr: Some(m),
-            ..
-        } = &model.damper
-        else {
-            return;
-        };
-        let Some(mut run) = self.mr else {
-            return;
-        };
-        if self.controller_due() {
-            let z_ddot = if law.uses_acceleration() {
-                let f = self.mr_force(m, &run.states);
-                model.plant.accelerations_with_force(&self.x, zr0, f).0
-            } else {
-                0.0
-            };
-            let c_ref = law.decide(&self.measurement(zr0, z_ddot), *c_min, *c_max);
-            self.c_ref = c_ref;
-            self.c = c_ref;
-            run.v = mr::voltage(c_ref, *c_min, *c_max, m.v_max);
-        }
-        let x = self.x;
-        let velocity = m.velocity_scale(x[0] - x[2], x[1] - x[3], &run.states);
-        let n = m.substeps(self.dt, run.base, velocity);
-        run.substeps += u64::from(n);
-        (self.x, run.states) = mr::step(
-            &model.plant,
-            m,
-            self.dt,
-            n,
-            (x, run.states),
-            (zr0, zr_mid, zr1),
-            run.v,
-        );
-        self.mr = Some(run);
-        self.step += 1;
-    }
-
     /// The MR damper's states `[y, z, u]` (`[0, 0, u]` for tanh), if the variant has one.
     pub fn mr_states(&self) -> Option<MrStates> {
-        self.mr.map(|r| r.states)
+        self.mr.as_ref().map(|r| r.states)
     }
 
     /// The MR damper's command voltage now, V.
     pub fn mr_voltage(&self) -> Option<f64> {
-        self.mr.map(|r| r.v)
+        self.mr.as_ref().map(|r| r.v)
     }
 
     /// MR sub-steps taken so far (0 without an MR damper).
     pub fn mr_substeps(&self) -> u64 {
-        self.mr.map_or(0, |r| r.substeps)
+        self.mr.as_ref().map_or(0, |r| r.substeps)
     }
 
     /// Everything observable now, for road height `zr` (the `zr1` of the last step).
     #[inline(always)]
     pub fn sample(&self, zr: f64) -> Sample {
         let plant = &self.model.plant;
-        let force = match (&self.mr, self.model.mr()) {
-            (Some(run), Some(m)) => self.mr_force(m, &run.states),
-            _ => self.c * (self.x[1] - self.x[3]),
+        let (force, c) = match (&self.mr, self.model.mr()) {
+            (Some(run), Some(m)) => (
+                mr_force(m, self.x[0] - self.x[2], self.x[1] - self.x[3], run),
+                run.c,
+            ),
+            _ => (self.c * (self.x[1] - self.x[3]), self.c),
         };
         let (z_ddot, _) = plant.accelerations_with_force(&self.x, zr, force);
         Sample {
@@ -794,7 +768,7 @@ impl<'a> Simulator<'a> {
             zt: self.x[2],
             zt_dot: self.x[3],
             force,
-            c: self.c,
+            c,
             normal_load: plant.normal_load(self.x[2] - zr),
         }
     }
@@ -836,12 +810,80 @@ impl<'a> Simulator<'a> {
         let finite = [z, z_dot, zt, zt_dot, self.c].map(f64::is_finite);
         let damper = self
             .mr
-            .is_none_or(|r| r.states.iter().all(|v| v.is_finite()));
+            .as_ref()
+            .is_none_or(|r| r.states.iter().all(|v| v.is_finite()) && r.c.is_finite());
         if finite != [true; 5] || !damper {
             return Err(diverged(&self.model.name, self.time()));
         }
         Ok(())
     }
+}
+
+/// A step with an MR damper: `input` is the plant state `[z, ż, zt, żt]`, the time `t`
+/// and length `dt` of the step and the road at its start, middle and end; the controller
+/// samples every `ctrl_period` (`None`: every step) as `Simulator::control` does. At a
+/// sample the law's `c_ref` becomes the command voltage, held over the step; the plant
+/// and the damper's states are sub-stepped together (`mr::step`). The plant state at the
+/// end of the step is left in `run.x`.
+#[cold]
+#[inline(never)]
+fn mr_step(model: &Model, run: &mut MrRun, input: [f64; 9], ctrl_period: Option<f64>) {
+    let [z, z_dot, zt, zt_dot, t, dt, zr0, zr_mid, zr1] = input;
+    let x = [z, z_dot, zt, zt_dot];
+    run.x = x;
+    let DamperModel::SemiActive {
+        c_min,
+        c_max,
+        law,
+        mr: Some(m),
+        ..
+    } = &model.damper
+    else {
+        return;
+    };
+    let due = match ctrl_period {
+        None => true,
+        Some(p) => t >= run.ctrl_samples as f64 * p - 0.5 * dt,
+    };
+    if due {
+        run.ctrl_samples += 1;
+        let z_ddot = if law.uses_acceleration() {
+            let f = m.force(x[0] - x[2], x[1] - x[3], &run.states);
+            model.plant.accelerations_with_force(&x, zr0, f).0
+        } else {
+            0.0
+        };
+        let measured = Measurement {
+            z_dot: x[1],
+            zt_dot: x[3],
+            zdef: x[0] - x[2],
+            zdef_dot: x[1] - x[3],
+            zdeft: x[2] - zr0,
+            z_ddot,
+        };
+        run.c = law.decide(&measured, *c_min, *c_max);
+        run.v = mr::voltage(run.c, *c_min, *c_max, m.v_max);
+    }
+    let velocity = m.velocity_scale(x[0] - x[2], x[1] - x[3], &run.states);
+    let n = m.substeps(dt, run.base, velocity);
+    run.substeps += u64::from(n);
+    (run.x, run.states) = mr::step(
+        &model.plant,
+        m,
+        dt,
+        n,
+        (x, run.states),
+        (zr0, zr_mid, zr1),
+        run.v,
+    );
+}
+
+/// The MR damper's force at deflection `zdef` and rate `zdef_dot` (out of line, scalars
+/// in: see `Simulator::step`).
+#[cold]
+#[inline(never)]
+fn mr_force(m: &MrResolved, zdef: f64, zdef_dot: f64, run: &MrRun) -> f64 {
+    m.force(zdef, zdef_dot, &run.states)
 }
 
 #[cold]
