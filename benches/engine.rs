@@ -3,5 +3,8 @@ fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let rk4 = std::env::args().any(|a| a == "--rk4");
     let bound = std::env::args().any(|a| a == "--bound");
-    std::process::exit(suspension_workbench::bench::cmd_bench(quick, rk4, bound));
+    let mr = std::env::args().any(|a| a == "--mr");
+    std::process::exit(suspension_workbench::bench::cmd_bench_with(
+        quick, rk4, bound, mr,
+    ));
 }

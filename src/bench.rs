@@ -251,10 +251,93 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
     }
 }
 
-/// `bench [--quick] [--rk4] [--bound]`: prints one line per figure (`--rk4`: the integrator
-/// figures only; `--bound`: the optimal bound's only).
+/// MR dampers against the ideal one (projects/mr-damper.ron, the car): RK4 steps of the
+/// ideal skyhook and of skyhook driving the Bouc-Wen and the tanh damper (with the MR
+/// sub-steps per step and the cost of one), then one whole Algorithm 1 curve of each.
+pub fn mr_benches(quick: bool, cancel: &AtomicBool) {
+    let project = match crate::project::load_str(examples::MR_DAMPER, "mr-damper.ron") {
+        Ok(p) => p,
+        Err(e) => {
+            say!("mr bench: {e}");
+            return;
+        }
+    };
+    let mut p = project.clone();
+    if quick {
+        p.settings.sine_sweep.points = 20;
+    }
+    let dt = p.settings.dt_s;
+    let steps = if quick { 100_000 } else { 2_000_000 };
+    let names = ["skyhook", "skyhook-mr-bw", "skyhook-mr-tanh"];
+    let mut ideal_ns = f64::NAN;
+    for name in names {
+        let Some(m) = model_named(&p, name) else {
+            say!("mr bench: {name} missing from mr-damper.ron");
+            continue;
+        };
+        let r = rk4_steps_per_second(&m, dt, steps);
+        let ns = 1e9 / r;
+        if m.mr().is_none() {
+            ideal_ns = ns;
+            say!(
+                "rk4 {name:<16} {:>8.2} M steps/s ({ns:.1} ns/step)",
+                r / 1e6
+            );
+        } else {
+            let mut sim = Simulator::new(&m, dt);
+            let n = (1.0 / (2.0 * dt)).round() as u64;
+            let mut road = SineRoad::new(0.01, n);
+            for _ in 0..steps.min(20_000) {
+                let (a, b, c) = road.advance();
+                sim.step(a, b, c);
+            }
+            let per_step = sim.mr_substeps() as f64 / sim.steps() as f64;
+            say!(
+                "rk4 {name:<16} {:>8.2} M steps/s ({ns:.1} ns/step, {per_step:.2} sub-steps of \
+                 {:.1} ns, {:.1}x the ideal step)",
+                r / 1e6,
+                ns / per_step,
+                ns / ideal_ns
+            );
+        }
+    }
+    let mut ideal_s = f64::NAN;
+    for name in names {
+        let Some(m) = model_named(&p, name) else {
+            continue;
+        };
+        let t = Instant::now();
+        match runner::run_alg1(&p, &[&m], &|_| {}, cancel) {
+            Ok(_) => {
+                let e = t.elapsed().as_secs_f64();
+                if m.mr().is_none() {
+                    ideal_s = e;
+                }
+                say!(
+                    "alg1 {:<27} {e:>8.3} s ({:.1}x the ideal damper's)",
+                    format!("{name}, {} points", p.settings.sine_sweep.points),
+                    e / ideal_s
+                );
+            }
+            Err(e) => say!("alg1 {name} failed: {e}"),
+        }
+    }
+}
+
+/// `bench [--quick] [--rk4] [--bound] [--mr]`: prints one line per figure (`--rk4`: the
+/// integrator figures only; `--bound`: the optimal bound's only; `--mr`: the MR dampers'
+/// only).
 pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool) -> i32 {
+    cmd_bench_with(quick, rk4_only, bound_only, false)
+}
+
+/// [`cmd_bench`], `mr_only`: the MR dampers' figures only.
+pub fn cmd_bench_with(quick: bool, rk4_only: bool, bound_only: bool, mr_only: bool) -> i32 {
     let project = examples::default_project();
+    if mr_only {
+        mr_benches(quick, &AtomicBool::new(false));
+        return 0;
+    }
     if bound_only {
         lq_bench();
         bound_benches(&project, quick, &AtomicBool::new(false));
@@ -306,6 +389,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool) -> i32 {
             }
         }
     }
+    mr_benches(quick, &cancel);
     ride_benches(&project, quick, &cancel);
     lq_bench();
     bound_benches(&project, quick, &cancel);

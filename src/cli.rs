@@ -59,6 +59,9 @@ enum Command {
         /// Only the optimal bound's figures (passes, one bound, the frontier of 11 weights).
         #[arg(long)]
         bound: bool,
+        /// Only the MR dampers' figures (RK4 steps and Algorithm 1 against the ideal damper).
+        #[arg(long)]
+        mr: bool,
     },
 }
 
@@ -167,7 +170,12 @@ pub fn run(args: &[String]) -> i32 {
     match cli.command {
         Command::Run(a) => cmd_run(&a),
         Command::Check(a) => cmd_check(&a),
-        Command::Bench { quick, rk4, bound } => crate::bench::cmd_bench(quick, rk4, bound),
+        Command::Bench {
+            quick,
+            rk4,
+            bound,
+            mr,
+        } => crate::bench::cmd_bench_with(quick, rk4, bound, mr),
     }
 }
 
@@ -423,10 +431,18 @@ fn cmd_check(a: &CheckArgs) -> i32 {
     say!("  {}", crate::analysis::settings_summary(s));
     for m in &models {
         let steps: u64 = grid.iter().map(|&f| alg1::cost_steps(m, s, f)).sum();
-        let path = if m.is_lti() {
-            "exact LTI stepping"
-        } else {
-            "RK4"
+        let path = match m.mr() {
+            _ if m.is_lti() => "exact LTI stepping".to_string(),
+            Some(r) => {
+                let n = r.base_substeps(s.dt_s);
+                format!(
+                    "RK4 with the MR damper's states, at least {n} sub-step{} per step, each \
+                     counted as {} steps",
+                    if n == 1 { "" } else { "s" },
+                    crate::mr::SUBSTEP_COST
+                )
+            }
+            None => "RK4".to_string(),
         };
         say!(
             "  variant {:<14} {:<11} Algorithm 1: {} points, {} steps ({path})",
@@ -444,6 +460,9 @@ fn cmd_check(a: &CheckArgs) -> i32 {
             && let Some(text) = crate::control::parameters_text(doc, law)
         {
             say!("    {} parameters: {text}", doc.id());
+        }
+        if let Some(mr) = project.variant(&m.name).and_then(|v| v.damper.mr()) {
+            say!("    {}", crate::mr::parameters_text(mr));
         }
     }
     say!(

@@ -133,6 +133,8 @@ pub fn variants_csv(project: &Project, models: &[Model]) -> Result<String, Strin
             "lq_k2_ns_per_m",
             "lq_k3_n_per_m",
             "lq_k4_ns_per_m",
+            "mr_model",
+            "mr_v_max_v",
         ])?;
         for (v, m) in project.variants.iter().zip(models) {
             let veh = project.vehicle(&v.vehicle);
@@ -214,6 +216,10 @@ pub fn variants_csv(project: &Project, models: &[Model]) -> Result<String, Strin
             for i in 0..4 {
                 c.num(gain.map(|k| k[i]))?;
             }
+            // An MR damper: its model and voltage range (empty for the ideal damper).
+            let mr = v.damper.mr();
+            c.text(mr.map_or("", |d| d.model.id()))?;
+            c.num(mr.map(|d| d.v_max))?;
             c.row_end()?;
         }
         Ok(())

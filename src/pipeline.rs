@@ -328,8 +328,10 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
             e.alg1_steps += alg1_steps(&m);
             e.output_bytes += grid.len() as f64 * row(&v.name, 9.0);
         }
+        // An MR damper's steps count their sub-steps.
+        let per_step = m.work_per_step(dt);
         if want(Analysis::Noise) || want(Analysis::Alg2) {
-            e.noise_steps += time_steps(s.noise.duration_s);
+            e.noise_steps += time_steps(s.noise.duration_s) * per_step;
         }
         if want(Analysis::Alg2) {
             e.output_bytes += welch_bins * row(&v.name, 5.0);
@@ -340,13 +342,13 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         }
         if want(Analysis::Iso) {
             for t in &s.iso_tests {
-                e.iso_steps += time_steps(t.duration_s);
+                e.iso_steps += time_steps(t.duration_s) * per_step;
                 e.output_bytes += out_rows(t.duration_s) * row(&v.name, 10.0);
                 e.output_bytes += welch_bins * row(&v.name, 6.0) + row(&v.name, 20.0);
             }
         }
         if want(Analysis::Bump) {
-            e.bump_steps += time_steps(s.bump.duration_s);
+            e.bump_steps += time_steps(s.bump.duration_s) * per_step;
             e.output_bytes += out_rows(s.bump.duration_s) * row(&v.name, 10.0);
         }
         e.output_bytes += row(&v.name, 40.0); // variants, indexes, summary rows
@@ -928,6 +930,8 @@ fn plan_variant(
                 let Some(model) = model_of(&mut out.problems) else {
                     return;
                 };
+                // An MR damper's steps count their sub-steps.
+                let per_step = model.work_per_step(s.dt_s);
                 let (duration, work) = match kind {
                     ResultKind::Bump => (s.bump.duration_s, Work::Bump { model }),
                     ResultKind::Iso(test) => (
@@ -936,7 +940,8 @@ fn plan_variant(
                     ),
                     _ => (s.noise.duration_s, Work::Noise { model }),
                 };
-                out.jobs.push(job(work, duration / s.dt_s.max(1e-12)));
+                out.jobs
+                    .push(job(work, duration / s.dt_s.max(1e-12) * per_step));
             }
             ResultKind::Tradeoff | ResultKind::Plane | ResultKind::Bound => {}
         }

@@ -1294,3 +1294,48 @@ fn the_optimal_bound_writes_its_frontier_and_its_plane() {
             .all(|row| row[k2].parse::<f64>().is_ok_and(|k| k < 0.0))
     );
 }
+
+// --- MR dampers ---------------------------------------------------------------------------
+
+#[test]
+fn check_prints_the_mr_dampers_and_variants_csv_names_them() {
+    let dir = tempdir();
+    let mut p = coarse("mr-damper.ron");
+    p.settings.sine_sweep.f_min_hz = 1.0;
+    let path = save(&p, dir.path(), "mr.ron");
+    let o = exec(&["check", path.to_str().unwrap()], &[]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        out.contains("MR damper, Bouc-Wen model, v_max = 2.25 V: c0a = 2100 N·s/m")
+            && out.contains("η = 190 1/s")
+            && out.contains("MR damper, tanh model, v_max = 2.25 V: c_va = 1785 N·s/m")
+            && out.contains("at least 5 sub-steps per step"),
+        "{out}"
+    );
+    let run = dir.path().join("out");
+    run_ok(&path, &run, &["--only", "bump"], &[]);
+    let variants = Csv::load(&run.join("variants.csv"));
+    let (model, v_max) = (variants.col("mr_model"), variants.col("mr_v_max_v"));
+    assert_eq!(model + 1, v_max);
+    assert_eq!(
+        v_max + 1,
+        variants.rows[0].len(),
+        "the MR columns come last"
+    );
+    let shown: Vec<(&str, &str)> = variants
+        .rows
+        .iter()
+        .map(|r| (r[model].as_str(), r[v_max].as_str()))
+        .collect();
+    assert_eq!(
+        shown,
+        [
+            ("", ""),
+            ("", ""),
+            ("bouc-wen", "2.25"),
+            ("tanh", "2.25"),
+            ("bouc-wen", "2.25")
+        ]
+    );
+}

@@ -37,6 +37,8 @@ fn base_projects() -> Vec<Project> {
         examples::book_study(project::Preset::Car),
         examples::nonlinear_study(),
         project::load_str(examples::ISO_ROADS, "iso-roads.ron").expect("iso-roads.ron"),
+        // MR dampers (Bouc-Wen and tanh): their parameters are fields of the table too.
+        project::load_str(examples::MR_DAMPER, "mr-damper.ron").expect("mr-damper.ron"),
     ];
     // The random-road test on an ISO 8608 profile with a custom level.
     let mut iso_noise = examples::default_project();
@@ -62,6 +64,14 @@ fn base_projects() -> Vec<Project> {
         for t in &mut s.iso_tests {
             t.duration_s = 4.0;
             t.skip_s = 1.0;
+        }
+        // An MR step costs tens of ideal ones: fewer variants and no sweep below 1 Hz, so
+        // that its accepted mutants are cheap enough to run.
+        if p.variants.iter().any(|v| v.damper.mr().is_some()) {
+            p.variants.retain(|v| {
+                ["passive-cnom", "skyhook-mr-bw", "skyhook-mr-tanh"].contains(&v.name.as_str())
+            });
+            p.settings.sine_sweep.f_min_hz = 1.0;
         }
     }
     v
@@ -166,7 +176,7 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
 fn generated_projects_never_panic_and_accepted_ones_finish() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let cancel = AtomicBool::new(false);
-    let (mut cases, mut accepted, mut ran) = (0, 0, 0);
+    let (mut cases, mut accepted, mut ran, mut ran_mr) = (0, 0, 0, 0);
     for base in base_projects() {
         for k in 0..150 {
             let mut p = base.clone();
@@ -202,6 +212,7 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
             // Run the cheap ones (every third, to keep the suite quick).
             if within && est.steps() < 3e7 && k % 3 == 0 {
                 ran += 1;
+                ran_mr += usize::from(p.variants.iter().any(|v| v.damper.mr().is_some()));
                 let r = std::panic::catch_unwind(|| {
                     runner::run_project(&p, &Analysis::ALL, &|_| {}, &cancel)
                 });
@@ -222,11 +233,15 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
             }
         }
     }
-    eprintln!("{cases} generated projects, {accepted} valid, {ran} run");
-    assert_eq!(cases, 750);
+    eprintln!("{cases} generated projects, {accepted} valid, {ran} run ({ran_mr} with MR dampers)");
+    assert_eq!(cases, 900);
     assert!(
         accepted > 30,
         "only {accepted} of {cases} generated projects were valid"
     );
     assert!(ran > 10, "only {ran} accepted projects ran");
+    assert!(
+        ran_mr > 3,
+        "only {ran_mr} accepted projects with MR dampers ran"
+    );
 }

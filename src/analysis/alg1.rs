@@ -66,14 +66,23 @@ pub fn steps_per_period(dt: f64, f_hz: f64) -> u64 {
     ((1.0 / (f_hz * dt)) - 1e-9).ceil().max(1.0) as u64
 }
 
-/// Integration steps Algorithm 1 takes at `f_hz` (a cost estimate for scheduling).
+/// Integration steps Algorithm 1 takes at `f_hz` (a cost estimate for scheduling; an MR
+/// damper's steps count their sub-steps, `Model::work_per_step`).
 pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
     let s = &settings.sine_sweep;
     let periods = settle_periods(s, f_hz) + s.periods as u64;
     if model.is_lti() {
         s.periods as u64 * EXACT_STEPS_PER_PERIOD / 8 + 50
     } else {
-        periods * steps_per_period(settings.dt_s, f_hz)
+        let n = steps_per_period(settings.dt_s, f_hz);
+        let steps = periods * n;
+        match model.mr() {
+            Some(_) => {
+                let h = 1.0 / (f_hz * n as f64);
+                (steps as f64 * model.work_per_step(h)).round() as u64
+            }
+            None => steps,
+        }
     }
 }
 

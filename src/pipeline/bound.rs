@@ -281,7 +281,7 @@ pub(super) fn plan_bound(
     let plane_job = |model: Model, slot: usize, variant: Option<u64>| {
         job(
             plane,
-            steps,
+            steps * model.work_per_step(s.dt_s),
             Work::PlanePoint {
                 model: Arc::new(model),
                 road: r.road,
@@ -367,9 +367,15 @@ pub(super) fn estimate_bound(project: &Project) -> f64 {
         return 0.0;
     };
     let options = r.options();
-    let plane_points = project.settings.tradeoff.points + project.variants.len();
+    // An MR variant's steps count their sub-steps.
+    let variant_steps: f64 = project
+        .variants
+        .iter()
+        .map(|v| Model::new(project, v).map_or(1.0, |m| m.work_per_step(project.settings.dt_s)))
+        .sum();
+    let plane_points = project.settings.tradeoff.points as f64 + variant_steps;
     let weights = bound::weights(r.settings.frontier_points).len();
-    r.steps as f64 * plane_points as f64 + weights as f64 * bound::cost_steps(r.steps, &options)
+    r.steps as f64 * plane_points + weights as f64 * bound::cost_steps(r.steps, &options)
 }
 
 /// A point of the time-index plane.

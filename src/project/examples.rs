@@ -25,13 +25,18 @@ pub const ISO_ROADS: &str = include_str!("../../projects/iso-roads.ron");
 /// and its frontier on the motorcycle's random road.
 pub const OPTIMAL_BOUND: &str = include_str!("../../projects/optimal-bound.ron");
 
+/// The car with the ideal skyhook against skyhook and groundhook driving the published MR
+/// damper (modified Bouc-Wen model and its tanh fit).
+pub const MR_DAMPER: &str = include_str!("../../projects/mr-damper.ron");
+
 /// Every embedded example as `(file name, text)`.
-pub const ALL: [(&str, &str); 5] = [
+pub const ALL: [(&str, &str); 6] = [
     ("book-motorcycle.ron", BOOK_MOTORCYCLE),
     ("car.ron", CAR),
     ("nonlinear.ron", NONLINEAR),
     ("iso-roads.ron", ISO_ROADS),
     ("optimal-bound.ron", OPTIMAL_BOUND),
+    ("mr-damper.ron", MR_DAMPER),
 ];
 
 /// Ten distinct plot colours (the "tab10" palette), sRGB.
