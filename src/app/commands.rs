@@ -395,10 +395,11 @@ pub enum Tab {
     Tradeoff,
     Checks,
     Modes,
+    Loops,
 }
 
 impl Tab {
-    pub const ALL: [Tab; 9] = [
+    pub const ALL: [Tab; 10] = [
         Tab::ComfortFr,
         Tab::RoadHoldingFr,
         Tab::TimeBump,
@@ -408,6 +409,7 @@ impl Tab {
         Tab::Tradeoff,
         Tab::Checks,
         Tab::Modes,
+        Tab::Loops,
     ];
 
     pub fn label(self) -> &'static str {
@@ -421,6 +423,7 @@ impl Tab {
             Tab::Tradeoff => "Trade-off",
             Tab::Checks => "Checks",
             Tab::Modes => "Modes",
+            Tab::Loops => "Damper loops",
         }
     }
 
@@ -436,6 +439,7 @@ impl Tab {
             Tab::Tradeoff => "tradeoff",
             Tab::Checks => "checks",
             Tab::Modes => "modes",
+            Tab::Loops => "damper-loops",
         }
     }
 }

@@ -128,6 +128,8 @@ pub struct WorkbenchApp {
     /// The help page open, if any.
     help: Option<HelpPage>,
     frame_history: std::collections::VecDeque<f32>,
+    /// The damper loops tab's loops, by damper, frequency and amplitude.
+    loops: views::loops::LoopStore,
 }
 
 /// Pause after the last step of a drag before auto-run starts (a typed value, a click or a
@@ -179,6 +181,7 @@ impl WorkbenchApp {
             frame_history: Default::default(),
             offscreen: false,
             help: None,
+            loops: Default::default(),
         };
         if startup.in_app_file_prompt {
             app.dialogs.no_service = true;
@@ -679,6 +682,8 @@ impl WorkbenchApp {
         let cx = ViewCtx {
             project: &self.session.project,
             results: &results,
+            loops: &self.loops,
+            selected_variant: self.session.selected_variant(),
             size,
         };
         let mut out = TabOutput::default();

@@ -8,7 +8,7 @@ use super::widgets::{int_row, issue_rows, leftover_issues, name_field, num_row, 
 use crate::project::fields::{Field, FieldPath, Owner, RoadAt, num};
 use crate::project::{
     ComfortWeighting, ControlLaw, Damper, Estimator, Integrand, IsoRoad, IsoTest, LqWeights,
-    Preset, Project, RoadClass, ValidationIssue,
+    MrDamper, MrModel, Preset, Project, RoadClass, ValidationIssue,
 };
 
 /// The ISO 8608 convention the road fields use, said wherever a level is shown.
@@ -476,6 +476,13 @@ fn variant_editor(
     .iter()
     .map(|f| format!("{pre}.{f}"))
     .collect();
+    // The MR damper's fields (every one of them is a field of the table).
+    paths.extend(
+        Field::ALL
+            .into_iter()
+            .filter(|f| f.is_mr())
+            .map(|f| FieldPath::variant(i, f).to_string()),
+    );
     paths.push(pre.clone());
     egui::Grid::new("variant-grid").num_columns(2).striped(true).show(ui, |ui| {
         let l = ui.label("Name").on_hover_text("Unique name; plots, legends and CSV columns use it");
@@ -526,10 +533,14 @@ fn variant_editor(
             Damper::Passive { c } => {
                 ch |= num_row(ui, issues, FieldPath::variant(i, Field::C), c);
             }
-            Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law, .. } => {
+            Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law, mr } => {
                 ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMin), c_min);
                 ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMax), c_max);
-                ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ActuatorHz), 20.0, actuator_hz);
+                ch |= mr_model_row(ui, mr, actuator_hz);
+                if mr.is_none() {
+                    // An MR damper has its own voltage lag instead.
+                    ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ActuatorHz), 20.0, actuator_hz);
+                }
                 ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ControllerRateHz), 1000.0, controller_rate_hz);
                 let l = ui.label("Control law").on_hover_text(law_tooltip(law));
                 egui::ComboBox::from_id_salt("variant-law")
@@ -585,6 +596,9 @@ fn variant_editor(
                     }
                     _ => {}
                 }
+                if let Some(m) = mr {
+                    ch |= mr_rows(ui, issues, i, m);
+                }
             }
         }
         if ch {
@@ -592,6 +606,127 @@ fn variant_editor(
         }
     });
     leftover_issues(ui, issues, &pre, &paths);
+}
+
+/// What the damper of a semi-active variant is: the ideal `c(t)·żdef` or an MR damper.
+const MR_MODEL_HELP: &str = "Ideal: F = c(t)·zdef', c(t) as the law commands. MR: the law's \
+    c_ref in [c_min, c_max] becomes the voltage v = v_max·clamp((c_ref − c_min)/(c_max − c_min), \
+    0, 1) of a magnetorheological damper (two-state laws: 0 or v_max; for continuous laws the \
+    mapping is an approximation), whose force is the model's";
+
+/// The damper model selector of a semi-active damper (ideal, MR Bouc-Wen, MR tanh); true
+/// when it changed. Choosing an MR damper turns the actuator lag off (the MR model has its
+/// own voltage lag).
+fn mr_model_row(ui: &mut Ui, mr: &mut Option<MrDamper>, actuator_hz: &mut Option<f64>) -> bool {
+    let label = |m: &Option<MrDamper>| match m.as_ref().map(|d| &d.model) {
+        None => "Ideal",
+        Some(MrModel::BoucWen(_)) => "MR Bouc-Wen",
+        Some(MrModel::Tanh(_)) => "MR tanh",
+    };
+    let current = label(mr);
+    let mut chosen = None;
+    let l = ui.label("Damper model").on_hover_text(MR_MODEL_HELP);
+    egui::ComboBox::from_id_salt("variant-mr-model")
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            let v_max = mr.as_ref().map_or(MrDamper::PUBLISHED_V_MAX, |d| d.v_max);
+            let options = [
+                (None, "Ideal damper c(t)·zdef'"),
+                (
+                    Some(MrDamper {
+                        v_max,
+                        ..MrDamper::bouc_wen()
+                    }),
+                    "Modified Bouc-Wen (Spencer et al. 1997), published parameters",
+                ),
+                (
+                    Some(MrDamper {
+                        v_max,
+                        ..MrDamper::tanh()
+                    }),
+                    "Hyperbolic tangent fit of it (cheaper)",
+                ),
+            ];
+            for (option, tip) in options {
+                let name = label(&option);
+                if ui
+                    .selectable_label(name == current, name)
+                    .on_hover_text(tip)
+                    .clicked()
+                    && name != current
+                {
+                    chosen = Some(option);
+                }
+            }
+        })
+        .response
+        .labelled_by(l.id);
+    ui.end_row();
+    match chosen {
+        Some(m) => {
+            if m.is_some() {
+                *actuator_hz = None;
+            }
+            *mr = m;
+            true
+        }
+        None => false,
+    }
+}
+
+/// The MR damper's fields: `v_max`, the model's parameters, and a button that restores the
+/// published values; true when one changed.
+fn mr_rows(ui: &mut Ui, issues: &[ValidationIssue], i: usize, m: &mut MrDamper) -> bool {
+    let f = |field| FieldPath::variant(i, field);
+    let mut ch = num_row(ui, issues, f(Field::MrVMax), &mut m.v_max);
+    match &mut m.model {
+        MrModel::BoucWen(b) => {
+            for (field, value) in [
+                (Field::MrC0a, &mut b.c0a),
+                (Field::MrC0b, &mut b.c0b),
+                (Field::MrK0, &mut b.k0),
+                (Field::MrC1a, &mut b.c1a),
+                (Field::MrC1b, &mut b.c1b),
+                (Field::MrK1, &mut b.k1),
+                (Field::MrAlphaA, &mut b.alpha_a),
+                (Field::MrAlphaB, &mut b.alpha_b),
+                (Field::MrGamma, &mut b.gamma),
+                (Field::MrBeta, &mut b.beta),
+                (Field::MrA, &mut b.a),
+                (Field::MrN, &mut b.n),
+                (Field::MrEta, &mut b.eta),
+            ] {
+                ch |= num_row(ui, issues, f(field), value);
+            }
+        }
+        MrModel::Tanh(t) => {
+            for (field, value) in [
+                (Field::MrCva, &mut t.c_va),
+                (Field::MrCvb, &mut t.c_vb),
+                (Field::MrFya, &mut t.f_ya),
+                (Field::MrFyb, &mut t.f_yb),
+                (Field::MrBetaXdot, &mut t.beta_xdot),
+                (Field::MrDeltaX, &mut t.delta_x),
+                (Field::MrEta, &mut t.eta),
+            ] {
+                ch |= num_row(ui, issues, f(field), value);
+            }
+        }
+    }
+    let published = match m.model {
+        MrModel::BoucWen(_) => MrDamper::bouc_wen(),
+        MrModel::Tanh(_) => MrDamper::tanh(),
+    };
+    ui.label("");
+    let b = ui
+        .add_enabled(*m != published, egui::Button::new("Published values"))
+        .on_hover_text("Restore the model's published parameters and v_max = 2.25 V (ride.md §3)");
+    if b.clicked() {
+        *m = published;
+        ch = true;
+    }
+    ui.end_row();
+    ch
 }
 
 /// The LQ gain of the variant's committed weights on its vehicle, computed by the engine

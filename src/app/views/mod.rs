@@ -5,6 +5,7 @@ pub mod axes;
 pub mod checks;
 pub mod fr;
 pub mod indexes;
+pub mod loops;
 pub mod modes;
 pub mod spectra;
 pub mod time;
@@ -49,6 +50,13 @@ pub struct ViewOptions {
     /// Variants hidden from every plot by a legend click (a view setting, not the project's).
     #[serde(skip)]
     pub hidden: BTreeSet<String>,
+    /// Frequency and amplitude of the damper loops tab's imposed motion.
+    pub loops_f_hz: f64,
+    pub loops_amplitude_m: f64,
+    /// The variant the damper loops tab showed last (it follows the project panel's
+    /// selection).
+    #[serde(skip)]
+    pub loops_variant: Option<String>,
 }
 
 impl Default for ViewOptions {
@@ -70,6 +78,9 @@ impl Default for ViewOptions {
             spectra_road: false,
             time_plane: false,
             hidden: BTreeSet::new(),
+            loops_f_hz: 2.5,
+            loops_amplitude_m: 0.015,
+            loops_variant: None,
         }
     }
 }
@@ -98,6 +109,10 @@ impl TabOutput {
 pub struct ViewCtx<'a> {
     pub project: &'a Project,
     pub results: &'a RunResults,
+    /// The damper loops computed so far (the loops tab's engine results).
+    pub loops: &'a loops::LoopStore,
+    /// The variant selected in the project panel, if any.
+    pub selected_variant: Option<usize>,
     /// Size of the visible central area (the tab scrolls when its content is larger).
     pub size: egui::Vec2,
 }
@@ -336,6 +351,7 @@ pub fn tab(ui: &mut Ui, tab: Tab, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOu
         Tab::Tradeoff => tradeoff::tradeoff_tab(ui, cx, opts),
         Tab::Checks => checks::checks_tab(ui, cx),
         Tab::Modes => modes::modes_tab(ui, cx),
+        Tab::Loops => loops::loops_tab(ui, cx, opts),
     }
 }
 
@@ -366,5 +382,6 @@ pub fn tab_csv_for(
         Tab::Tradeoff => output::tradeoff_csv(r),
         Tab::Checks => output::summary_csv(p, r),
         Tab::Modes => output::modes_csv(p, r),
+        Tab::Loops => loops::loops_csv(p, opts),
     }
 }

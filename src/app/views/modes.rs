@@ -13,7 +13,8 @@ pub fn modes_tab(ui: &mut Ui, cx: &ViewCtx) -> TabOutput {
                 "Modes of the linear quarter car at a constant damping (end-stops and tire \
                  lift-off left out), from the eigenvalues of its state matrix: a passive variant \
                  at its c, a semi-active one at c_min and at c_max (the bounds its law switches \
-                 between). f_n is the undamped natural frequency |λ|/2π; ζ ≥ 1 is an \
+                 between; for an MR damper the equivalent linear damping its commands map onto, \
+                 its own force being nonlinear). f_n is the undamped natural frequency |λ|/2π; ζ ≥ 1 is an \
                  overdamped (real) pair.",
             )
             .weak(),
