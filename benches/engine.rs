@@ -4,7 +4,14 @@ fn main() {
     let rk4 = std::env::args().any(|a| a == "--rk4");
     let bound = std::env::args().any(|a| a == "--bound");
     let study = std::env::args().any(|a| a == "--study");
+    let mr = std::env::args().any(|a| a == "--mr");
     std::process::exit(suspension_workbench::bench::cmd_bench(
-        quick, rk4, bound, study,
+        quick,
+        suspension_workbench::bench::Only {
+            rk4,
+            bound,
+            study,
+            mr,
+        },
     ));
 }

@@ -251,8 +251,79 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
     }
 }
 
-/// `bench [--quick] [--rk4] [--bound]`: prints one line per figure (`--rk4`: the integrator
-/// figures only; `--bound`: the optimal bound's only).
+/// MR dampers against the ideal one (projects/mr-damper.ron, the car): RK4 steps of the
+/// ideal skyhook and of skyhook driving the Bouc-Wen and the tanh damper (with the MR
+/// sub-steps per step and the cost of one), then one whole Algorithm 1 curve of each.
+pub fn mr_benches(quick: bool, cancel: &AtomicBool) {
+    let project = match crate::project::load_str(examples::MR_DAMPER, "mr-damper.ron") {
+        Ok(p) => p,
+        Err(e) => {
+            say!("mr bench: {e}");
+            return;
+        }
+    };
+    let mut p = project.clone();
+    if quick {
+        p.settings.sine_sweep.points = 20;
+    }
+    let dt = p.settings.dt_s;
+    let steps = if quick { 100_000 } else { 2_000_000 };
+    let names = ["skyhook", "skyhook-mr-bw", "skyhook-mr-tanh"];
+    let mut ideal_ns = f64::NAN;
+    for name in names {
+        let Some(m) = model_named(&p, name) else {
+            say!("mr bench: {name} missing from mr-damper.ron");
+            continue;
+        };
+        let r = rk4_steps_per_second(&m, dt, steps);
+        let ns = 1e9 / r;
+        if m.mr().is_none() {
+            ideal_ns = ns;
+            say!(
+                "rk4 {name:<16} {:>8.2} M steps/s ({ns:.1} ns/step)",
+                r / 1e6
+            );
+        } else {
+            let mut sim = Simulator::new(&m, dt);
+            let n = (1.0 / (2.0 * dt)).round() as u64;
+            let mut road = SineRoad::new(0.01, n);
+            for _ in 0..steps.min(20_000) {
+                let (a, b, c) = road.advance();
+                sim.step(a, b, c);
+            }
+            let per_step = sim.mr_substeps() as f64 / sim.steps() as f64;
+            say!(
+                "rk4 {name:<16} {:>8.2} M steps/s ({ns:.1} ns/step, {per_step:.2} sub-steps of \
+                 {:.1} ns, {:.1}x the ideal step)",
+                r / 1e6,
+                ns / per_step,
+                ns / ideal_ns
+            );
+        }
+    }
+    let mut ideal_s = f64::NAN;
+    for name in names {
+        let Some(m) = model_named(&p, name) else {
+            continue;
+        };
+        let t = Instant::now();
+        match runner::run_alg1(&p, &[&m], &|_| {}, cancel) {
+            Ok(_) => {
+                let e = t.elapsed().as_secs_f64();
+                if m.mr().is_none() {
+                    ideal_s = e;
+                }
+                say!(
+                    "alg1 {:<27} {e:>8.3} s ({:.1}x the ideal damper's)",
+                    format!("{name}, {} points", p.settings.sine_sweep.points),
+                    e / ideal_s
+                );
+            }
+            Err(e) => say!("alg1 {name} failed: {e}"),
+        }
+    }
+}
+
 /// `f` on a pool of one thread (the sequential figure beside the parallel one).
 fn on_one_thread<T: Send>(f: impl FnOnce() -> Result<T, String> + Send) -> Result<T, String> {
     rayon::ThreadPoolBuilder::new()
@@ -357,8 +428,24 @@ fn study_assembly_bench() {
     );
 }
 
-pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool, study_only: bool) -> i32 {
+/// What `bench` measures besides everything: only the integrator (`--rk4`), the optimal
+/// bound (`--bound`), the parameter study (`--study`) or the MR dampers (`--mr`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Only {
+    pub rk4: bool,
+    pub bound: bool,
+    pub study: bool,
+    pub mr: bool,
+}
+
+/// `bench [--quick] [--rk4] [--bound] [--study] [--mr]`: prints one line per figure.
+pub fn cmd_bench(quick: bool, only: Only) -> i32 {
+    let (rk4_only, bound_only, study_only) = (only.rk4, only.bound, only.study);
     let project = examples::default_project();
+    if only.mr {
+        mr_benches(quick, &AtomicBool::new(false));
+        return 0;
+    }
     if study_only {
         study_assembly_bench();
         return if study_bench(&project, quick).is_some() {
@@ -423,6 +510,7 @@ pub fn cmd_bench(quick: bool, rk4_only: bool, bound_only: bool, study_only: bool
     bound_benches(&project, quick, &cancel);
     study_assembly_bench();
     study_bench(&project, quick);
+    mr_benches(quick, &cancel);
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
         if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {

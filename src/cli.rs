@@ -66,6 +66,9 @@ enum Command {
         /// Only the parameter study's figures (50 points of a semi-active law).
         #[arg(long)]
         study: bool,
+        /// Only the MR dampers' figures (RK4 steps and Algorithm 1 against the ideal damper).
+        #[arg(long)]
+        mr: bool,
     },
 }
 
@@ -194,7 +197,16 @@ pub fn run(args: &[String]) -> i32 {
             rk4,
             bound,
             study,
-        } => crate::bench::cmd_bench(quick, rk4, bound, study),
+            mr,
+        } => crate::bench::cmd_bench(
+            quick,
+            crate::bench::Only {
+                rk4,
+                bound,
+                study,
+                mr,
+            },
+        ),
     }
 }
 
@@ -544,10 +556,18 @@ fn cmd_check(a: &CheckArgs) -> i32 {
     say!("  {}", crate::analysis::settings_summary(s));
     for m in &models {
         let steps: u64 = grid.iter().map(|&f| alg1::cost_steps(m, s, f)).sum();
-        let path = if m.is_lti() {
-            "exact LTI stepping"
-        } else {
-            "RK4"
+        let path = match m.mr() {
+            _ if m.is_lti() => "exact LTI stepping".to_string(),
+            Some(r) => {
+                let n = r.base_substeps(s.dt_s);
+                format!(
+                    "RK4 with the MR damper's states, at least {n} sub-step{} per step, each \
+                     counted as {} steps",
+                    if n == 1 { "" } else { "s" },
+                    crate::mr::SUBSTEP_COST
+                )
+            }
+            None => "RK4".to_string(),
         };
         say!(
             "  variant {:<14} {:<11} Algorithm 1: {} points, {} steps ({path})",
@@ -565,6 +585,9 @@ fn cmd_check(a: &CheckArgs) -> i32 {
             && let Some(text) = crate::control::parameters_text(doc, law)
         {
             say!("    {} parameters: {text}", doc.id());
+        }
+        if let Some(mr) = project.variant(&m.name).and_then(|v| v.damper.mr()) {
+            say!("    {}", crate::mr::parameters_text(mr));
         }
     }
     say!(

@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::control::{Law, Measurement};
 use crate::model::Plant;
+use crate::mr::{self, MrResolved, MrStates};
 use crate::project::{Damper, Project, Variant, Vehicle};
 
 /// How often (in steps) the inner loops look at the cancel flag and the state's finiteness.
@@ -79,6 +80,9 @@ pub enum DamperModel {
         actuator_rate: Option<f64>,
         /// Controller sample period, s; `None`: every integration step.
         controller_period_s: Option<f64>,
+        /// An MR damper driven through the command mapping (then `actuator_rate` is
+        /// `None`: the model has its own voltage lag); `None`: the ideal damper.
+        mr: Option<Box<MrResolved>>,
     },
 }
 
@@ -111,11 +115,23 @@ impl Model {
         let damper = match &variant.damper {
             Damper::Passive { c } => DamperModel::Passive { c: *c },
             Damper::SemiActive {
+                mr: Some(_),
+                actuator_hz: Some(_),
+                ..
+            } => {
+                return Err(format!(
+                    "variant '{}': an MR damper has its own voltage lag (η); its actuator_hz \
+                     must be None",
+                    variant.name
+                ));
+            }
+            Damper::SemiActive {
                 c_min,
                 c_max,
                 actuator_hz,
                 controller_rate_hz,
                 law,
+                mr,
             } => DamperModel::SemiActive {
                 c_min: *c_min,
                 c_max: *c_max,
@@ -129,6 +145,7 @@ impl Model {
                 })?,
                 actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
                 controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
+                mr: mr.as_ref().map(|d| Box::new(MrResolved::new(d, &plant))),
             },
         };
         Ok(Model {
@@ -151,6 +168,24 @@ impl Model {
     pub fn is_lti(&self) -> bool {
         matches!(self.damper, DamperModel::Passive { .. }) && self.plant.is_linear()
     }
+
+    /// The MR damper, if the variant has one.
+    pub fn mr(&self) -> Option<&MrResolved> {
+        match &self.damper {
+            DamperModel::SemiActive { mr, .. } => mr.as_deref(),
+            DamperModel::Passive { .. } => None,
+        }
+    }
+
+    /// The work of one integration step of length `dt`, in the steps the work estimates
+    /// count (a generic RK4 step of the plant): 1, or for an MR damper its sub-steps at
+    /// their measured cost (see [`mr::SUBSTEP_COST`]).
+    pub fn work_per_step(&self, dt: f64) -> f64 {
+        match self.mr() {
+            Some(m) => m.base_substeps(dt) as f64 * mr::SUBSTEP_COST,
+            None => 1.0,
+        }
+    }
 }
 
 fn step_table(model: &Model, dt: f64) -> Vec<LinearStep> {
@@ -162,7 +197,8 @@ fn step_table(model: &Model, dt: f64) -> Vec<LinearStep> {
         DamperModel::SemiActive {
             actuator_rate: Some(_),
             ..
-        } => Vec::new(),
+        }
+        | DamperModel::SemiActive { mr: Some(_), .. } => Vec::new(),
         // A continuous law spends much of its time saturated at `c_min` or `c_max` (the
         // clamp returns them exactly): those two get their tabulated step too, the rest is
         // the polynomial step.
@@ -186,6 +222,7 @@ fn poly_step(model: &Model, dt: f64) -> Option<PolyStep> {
             c_max,
             law,
             actuator_rate: None,
+            mr: None,
             ..
         } if model.plant.is_linear() && law.discrete_values(*c_min, *c_max).is_none() => {
             Some(PolyStep::new(&model.plant, dt))
@@ -204,9 +241,10 @@ pub struct Sample {
     pub z_ddot: f64,
     pub zt: f64,
     pub zt_dot: f64,
-    /// Damper force `Fd = c·żdef`, N.
+    /// Damper force `Fd = c·żdef` (an MR damper: the model's force), N.
     pub force: f64,
-    /// Damping coefficient applied, N·s/m.
+    /// Damping coefficient applied, N·s/m (an MR damper: the law's commanded `c_ref`,
+    /// which the command mapping turns into the voltage).
     pub c: f64,
     /// Tire normal load, N.
     pub normal_load: f64,
@@ -507,6 +545,27 @@ pub struct Simulator<'a> {
     /// The step for any coefficient, when the law is continuous on a linear plant without
     /// damper dynamics.
     poly: Option<Box<PolyStep>>,
+    /// The MR damper's states and command, when the variant has one (boxed: nothing of it
+    /// is carried through the other dampers' stepping loops).
+    mr: Option<Box<MrRun>>,
+}
+
+/// What an MR damper carries from step to step.
+#[derive(Clone, Copy, Debug)]
+struct MrRun {
+    /// The plant state at the end of the last step (`mr_step`'s output).
+    x: [f64; 4],
+    states: MrStates,
+    /// Command voltage, V (held between controller samples).
+    v: f64,
+    /// The law's commanded coefficient (what `Sample::c` reports).
+    c: f64,
+    /// Controller samples taken so far.
+    ctrl_samples: u64,
+    /// Sub-steps per step whatever the motion.
+    base: u32,
+    /// Sub-steps taken so far.
+    substeps: u64,
 }
 
 impl<'a> Simulator<'a> {
@@ -533,6 +592,17 @@ impl<'a> Simulator<'a> {
             table: Vec::new(),
             current: None,
             poly: poly_step(model, dt).map(Box::new),
+            mr: model.mr().map(|m| {
+                Box::new(MrRun {
+                    x: [0.0; 4],
+                    states: [0.0; 3],
+                    v: 0.0,
+                    c,
+                    ctrl_samples: 0,
+                    base: m.base_substeps(dt),
+                    substeps: 0,
+                })
+            }),
         }
         .with_table(step_table(model, dt))
     }
@@ -556,6 +626,23 @@ impl<'a> Simulator<'a> {
     /// end of the step.
     #[inline(always)]
     pub fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
+        if let Some(run) = self.mr.as_deref_mut() {
+            // Out of line, cold for the other dampers, the state in and out through the
+            // damper's own (heap) record: a call that took the simulator's address or
+            // passed its state as an aggregate, or an inlined MR step, keeps the other
+            // dampers' stepping loops from holding their state in registers.
+            let [z, z_dot, zt, zt_dot] = self.x;
+            let t = self.step as f64 * self.dt;
+            mr_step(
+                self.model,
+                run,
+                [z, z_dot, zt, zt_dot, t, self.dt, zr0, zr_mid, zr1],
+                self.ctrl_period,
+            );
+            self.x = run.x;
+            self.step += 1;
+            return;
+        }
         let actuator = self.control(zr0);
         match actuator {
             None => {
@@ -606,29 +693,14 @@ impl<'a> Simulator<'a> {
         else {
             return None;
         };
-        // Sample instants `n·period` fall on the nearest integration step, so the average
-        // controller rate is exactly the one asked for, whatever the step.
-        let due = match self.ctrl_period {
-            None => true,
-            Some(p) => self.step as f64 * self.dt >= self.ctrl_samples as f64 * p - 0.5 * self.dt,
-        };
-        if due {
-            self.ctrl_samples += 1;
+        if self.controller_due() {
             // The accelerometer is only read by the laws that use it.
             let z_ddot = if law.uses_acceleration() {
                 self.model.plant.accelerations(&self.x, zr0, self.c).0
             } else {
                 0.0
             };
-            let m = Measurement {
-                z_dot: self.x[1],
-                zt_dot: self.x[3],
-                zdef: self.x[0] - self.x[2],
-                zdef_dot: self.x[1] - self.x[3],
-                zdeft: self.x[2] - zr0,
-                z_ddot,
-            };
-            let c_ref = law.decide(&m, c_min, c_max);
+            let c_ref = law.decide(&self.measurement(zr0, z_ddot), c_min, c_max);
             self.c_ref = c_ref;
             if actuator_rate.is_none() && c_ref != self.c {
                 self.c = c_ref;
@@ -638,11 +710,61 @@ impl<'a> Simulator<'a> {
         actuator_rate
     }
 
+    /// Whether the controller samples at this step (and count the sample). Sample instants
+    /// `n·period` fall on the nearest integration step, so the average controller rate is
+    /// exactly the one asked for, whatever the step.
+    #[inline(always)]
+    fn controller_due(&mut self) -> bool {
+        let due = match self.ctrl_period {
+            None => true,
+            Some(p) => self.step as f64 * self.dt >= self.ctrl_samples as f64 * p - 0.5 * self.dt,
+        };
+        if due {
+            self.ctrl_samples += 1;
+        }
+        due
+    }
+
+    /// What the law measures now, with the chassis acceleration `z_ddot`.
+    #[inline(always)]
+    fn measurement(&self, zr0: f64, z_ddot: f64) -> Measurement {
+        Measurement {
+            z_dot: self.x[1],
+            zt_dot: self.x[3],
+            zdef: self.x[0] - self.x[2],
+            zdef_dot: self.x[1] - self.x[3],
+            zdeft: self.x[2] - zr0,
+            z_ddot,
+        }
+    }
+
+    /// The MR damper's states `[y, z, u]` (`[0, 0, u]` for tanh), if the variant has one.
+    pub fn mr_states(&self) -> Option<MrStates> {
+        self.mr.as_ref().map(|r| r.states)
+    }
+
+    /// The MR damper's command voltage now, V.
+    pub fn mr_voltage(&self) -> Option<f64> {
+        self.mr.as_ref().map(|r| r.v)
+    }
+
+    /// MR sub-steps taken so far (0 without an MR damper).
+    pub fn mr_substeps(&self) -> u64 {
+        self.mr.as_ref().map_or(0, |r| r.substeps)
+    }
+
     /// Everything observable now, for road height `zr` (the `zr1` of the last step).
     #[inline(always)]
     pub fn sample(&self, zr: f64) -> Sample {
         let plant = &self.model.plant;
-        let (z_ddot, _) = plant.accelerations(&self.x, zr, self.c);
+        let (force, c) = match (&self.mr, self.model.mr()) {
+            (Some(run), Some(m)) => (
+                mr_force(m, self.x[0] - self.x[2], self.x[1] - self.x[3], run),
+                run.c,
+            ),
+            _ => (self.c * (self.x[1] - self.x[3]), self.c),
+        };
+        let (z_ddot, _) = plant.accelerations_with_force(&self.x, zr, force);
         Sample {
             t: self.time(),
             zr,
@@ -651,8 +773,8 @@ impl<'a> Simulator<'a> {
             z_ddot,
             zt: self.x[2],
             zt_dot: self.x[3],
-            force: self.c * (self.x[1] - self.x[3]),
-            c: self.c,
+            force,
+            c,
             normal_load: plant.normal_load(self.x[2] - zr),
         }
     }
@@ -667,6 +789,13 @@ impl<'a> Simulator<'a> {
             for v in &mut self.x {
                 if v.abs() < FLUSH_BELOW {
                     *v = 0.0;
+                }
+            }
+            if let Some(run) = &mut self.mr {
+                for v in &mut run.states {
+                    if v.abs() < FLUSH_BELOW {
+                        *v = 0.0;
+                    }
                 }
             }
             self.check_now(cancel)?;
@@ -685,11 +814,82 @@ impl<'a> Simulator<'a> {
         }
         let [z, z_dot, zt, zt_dot] = self.x;
         let finite = [z, z_dot, zt, zt_dot, self.c].map(f64::is_finite);
-        if finite != [true; 5] {
+        let damper = self
+            .mr
+            .as_ref()
+            .is_none_or(|r| r.states.iter().all(|v| v.is_finite()) && r.c.is_finite());
+        if finite != [true; 5] || !damper {
             return Err(diverged(&self.model.name, self.time()));
         }
         Ok(())
     }
+}
+
+/// A step with an MR damper: `input` is the plant state `[z, ż, zt, żt]`, the time `t`
+/// and length `dt` of the step and the road at its start, middle and end; the controller
+/// samples every `ctrl_period` (`None`: every step) as `Simulator::control` does. At a
+/// sample the law's `c_ref` becomes the command voltage, held over the step; the plant
+/// and the damper's states are sub-stepped together (`mr::step`). The plant state at the
+/// end of the step is left in `run.x`.
+#[cold]
+#[inline(never)]
+fn mr_step(model: &Model, run: &mut MrRun, input: [f64; 9], ctrl_period: Option<f64>) {
+    let [z, z_dot, zt, zt_dot, t, dt, zr0, zr_mid, zr1] = input;
+    let x = [z, z_dot, zt, zt_dot];
+    run.x = x;
+    let DamperModel::SemiActive {
+        c_min,
+        c_max,
+        law,
+        mr: Some(m),
+        ..
+    } = &model.damper
+    else {
+        return;
+    };
+    let due = match ctrl_period {
+        None => true,
+        Some(p) => t >= run.ctrl_samples as f64 * p - 0.5 * dt,
+    };
+    if due {
+        run.ctrl_samples += 1;
+        let z_ddot = if law.uses_acceleration() {
+            let f = m.force(x[0] - x[2], x[1] - x[3], &run.states);
+            model.plant.accelerations_with_force(&x, zr0, f).0
+        } else {
+            0.0
+        };
+        let measured = Measurement {
+            z_dot: x[1],
+            zt_dot: x[3],
+            zdef: x[0] - x[2],
+            zdef_dot: x[1] - x[3],
+            zdeft: x[2] - zr0,
+            z_ddot,
+        };
+        run.c = law.decide(&measured, *c_min, *c_max);
+        run.v = mr::voltage(run.c, *c_min, *c_max, m.v_max);
+    }
+    let velocity = m.velocity_scale(x[0] - x[2], x[1] - x[3], &run.states);
+    let n = m.substeps(dt, run.base, velocity);
+    run.substeps += u64::from(n);
+    (run.x, run.states) = mr::step(
+        &model.plant,
+        m,
+        dt,
+        n,
+        (x, run.states),
+        (zr0, zr_mid, zr1),
+        run.v,
+    );
+}
+
+/// The MR damper's force at deflection `zdef` and rate `zdef_dot` (out of line, scalars
+/// in: see `Simulator::step`).
+#[cold]
+#[inline(never)]
+fn mr_force(m: &MrResolved, zdef: f64, zdef_dot: f64, run: &MrRun) -> f64 {
+    m.force(zdef, zdef_dot, &run.states)
 }
 
 #[cold]

@@ -177,6 +177,7 @@ impl Edit {
                         actuator_hz: None,
                         controller_rate_hz: None,
                         law: ControlLaw::Skyhook,
+                        mr: None,
                     },
                 });
                 Ok(Some(Selection::Variant(p.variants.len() - 1)))
@@ -410,10 +411,11 @@ pub enum Tab {
     Checks,
     Modes,
     Studies,
+    Loops,
 }
 
 impl Tab {
-    pub const ALL: [Tab; 10] = [
+    pub const ALL: [Tab; 11] = [
         Tab::ComfortFr,
         Tab::RoadHoldingFr,
         Tab::TimeBump,
@@ -424,6 +426,7 @@ impl Tab {
         Tab::Checks,
         Tab::Modes,
         Tab::Studies,
+        Tab::Loops,
     ];
 
     pub fn label(self) -> &'static str {
@@ -438,6 +441,7 @@ impl Tab {
             Tab::Checks => "Checks",
             Tab::Modes => "Modes",
             Tab::Studies => "Studies",
+            Tab::Loops => "Damper loops",
         }
     }
 
@@ -454,6 +458,7 @@ impl Tab {
             Tab::Checks => "checks",
             Tab::Modes => "modes",
             Tab::Studies => "studies",
+            Tab::Loops => "damper-loops",
         }
     }
 }

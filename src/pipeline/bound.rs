@@ -31,14 +31,14 @@ pub struct Resolved<'a> {
 }
 
 /// The variant whose vehicle and `[c_min, c_max]` the bound has: the named one, else the
-/// first semi-active variant.
+/// first ideal semi-active variant (not an MR damper: the bound assumes `F = c·żdef`).
 pub fn bound_variant(project: &Project) -> Option<usize> {
     let b = project.settings.optimal_bound.as_ref()?;
     if b.variant.is_empty() {
         project
             .variants
             .iter()
-            .position(|v| v.damper.bounds().is_some())
+            .position(|v| v.damper.ideal_bounds().is_some())
     } else {
         project.variants.iter().position(|v| v.name == b.variant)
     }
@@ -51,7 +51,7 @@ pub fn resolve(project: &Project) -> Option<Resolved<'_>> {
     let settings = s.optimal_bound.as_ref()?;
     let variant = bound_variant(project)?;
     let v = &project.variants[variant];
-    let (c_min, c_max) = v.damper.bounds()?;
+    let (c_min, c_max) = v.damper.ideal_bounds()?;
     let vehicle = project.vehicle(&v.vehicle)?;
     let reference = reference_index(project)?;
     let (road, duration, skip, label) = match &settings.test {
@@ -281,7 +281,7 @@ pub(super) fn plan_bound(
     let plane_job = |model: Model, slot: usize, variant: Option<u64>| {
         job(
             plane,
-            steps,
+            steps * model.work_per_step(s.dt_s),
             Work::PlanePoint {
                 model: Arc::new(model),
                 road: r.road,
@@ -367,9 +367,15 @@ pub(super) fn estimate_bound(project: &Project) -> f64 {
         return 0.0;
     };
     let options = r.options();
-    let plane_points = project.settings.tradeoff.points + project.variants.len();
+    // An MR variant's steps count their sub-steps.
+    let variant_steps: f64 = project
+        .variants
+        .iter()
+        .map(|v| Model::new(project, v).map_or(1.0, |m| m.work_per_step(project.settings.dt_s)))
+        .sum();
+    let plane_points = project.settings.tradeoff.points as f64 + variant_steps;
     let weights = bound::weights(r.settings.frontier_points).len();
-    r.steps as f64 * plane_points as f64 + weights as f64 * bound::cost_steps(r.steps, &options)
+    r.steps as f64 * plane_points + weights as f64 * bound::cost_steps(r.steps, &options)
 }
 
 /// A point of the time-index plane.

@@ -28,15 +28,19 @@ pub const OPTIMAL_BOUND: &str = include_str!("../../projects/optimal-bound.ron")
 /// The book study's laws with parameter studies: skyhook-LA α, c_max, the hybrid β, the
 /// wheel mass under ADD, a map of α × c_max and the passive c.
 pub const TUNING: &str = include_str!("../../projects/tuning.ron");
+/// The car with the ideal skyhook against skyhook and groundhook driving the published MR
+/// damper (modified Bouc-Wen model and its tanh fit).
+pub const MR_DAMPER: &str = include_str!("../../projects/mr-damper.ron");
 
 /// Every embedded example as `(file name, text)`.
-pub const ALL: [(&str, &str); 6] = [
+pub const ALL: [(&str, &str); 7] = [
     ("book-motorcycle.ron", BOOK_MOTORCYCLE),
     ("car.ron", CAR),
     ("nonlinear.ron", NONLINEAR),
     ("iso-roads.ron", ISO_ROADS),
     ("optimal-bound.ron", OPTIMAL_BOUND),
     ("tuning.ron", TUNING),
+    ("mr-damper.ron", MR_DAMPER),
 ];
 
 /// Ten distinct plot colours (the "tab10" palette), sRGB.
@@ -114,6 +118,7 @@ fn book_variants(vehicle: &str, actuator_hz: Option<f64>) -> Vec<Variant> {
         actuator_hz,
         controller_rate_hz: None,
         law,
+        mr: None,
     };
     let list: [(&str, Damper, usize); 10] = [
         ("passive-cmin", Damper::Passive { c: C_MIN }, 9),
