@@ -104,6 +104,7 @@ fn sh_la(alpha: f64, c_max: f64, name: &str) -> Variant {
             c_max,
             actuator_hz: None,
             controller_rate_hz: None,
+            mr: None,
             law: ControlLaw::SkyhookLa { alpha, c_sky: None },
         },
     }
