@@ -368,6 +368,8 @@ pub const LOOP_DURATION_S: f64 = 2.0;
 pub const LOOP_POINTS: usize = 720;
 /// At least this many integration steps per output sample of a loop.
 const LOOP_MIN_STEPS_PER_POINT: usize = 16;
+/// At most this many integration steps per loop.
+const LOOP_MAX_STEPS: usize = 8_000_000;
 
 /// One cycle of a damper driven by `x = X·sin(2πft)`.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -421,8 +423,12 @@ pub fn loop_cycle_with_step(
 ) -> Loop {
     let mr = MrResolved::prescribed(damper);
     let period = 1.0 / f_hz;
+    let cycles = loop_cycles(f_hz);
+    // At most LOOP_MAX_STEPS in all (a fraction of a second): only a damper far stiffer
+    // than any the validation accepts at the project's step would need more.
+    let most = (LOOP_MAX_STEPS / (cycles * LOOP_POINTS)).max(LOOP_MIN_STEPS_PER_POINT);
     let per_point = ((period / (h_max * LOOP_POINTS as f64) - 1e-9).ceil() as usize)
-        .clamp(LOOP_MIN_STEPS_PER_POINT, 1 << 16);
+        .clamp(LOOP_MIN_STEPS_PER_POINT, most);
     let n = per_point * LOOP_POINTS;
     let h = period / n as f64;
     let w = std::f64::consts::TAU * f_hz;
@@ -430,7 +436,6 @@ pub fn loop_cycle_with_step(
         let (sn, cs) = (w * h * k).sin_cos();
         (amplitude_m * sn, amplitude_m * w * cs)
     };
-    let cycles = loop_cycles(f_hz);
     let mut s: MrStates = [0.0, 0.0, v];
     let mut out = Loop {
         v,

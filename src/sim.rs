@@ -309,9 +309,9 @@ pub fn rk4(
 
 /// RK4 of the plant with the coefficient as a fifth state, `ċ = 2π·f_act·(c_ref - c)`:
 /// `damper` is `(c, c_ref, 2π·f_act)`, `road` the road at the start, middle and end of the
-/// step. Returns the state and the coefficient at the end of the step. Out of line and by
-/// value, so the stepping loops keep their state in registers.
-#[inline(never)]
+/// step. Returns the state and the coefficient at the end of the step. Called out of line
+/// (`step_with_dynamics`), so the stepping loops keep their state in registers.
+#[inline(always)]
 fn rk4_with_actuator(
     plant: &Plant,
     h: f64,
@@ -547,15 +547,12 @@ pub struct Simulator<'a> {
 /// What an MR damper carries from step to step.
 #[derive(Clone, Copy, Debug)]
 struct MrRun {
-    /// The plant state at the end of the last step (`mr_step`'s output).
-    x: [f64; 4],
     states: MrStates,
+    /// The force at the end of the last step (what `sample` reports and the accelerometer
+    /// reads at the next controller sample).
+    force: f64,
     /// Command voltage, V (held between controller samples).
     v: f64,
-    /// The law's commanded coefficient (what `Sample::c` reports).
-    c: f64,
-    /// Controller samples taken so far.
-    ctrl_samples: u64,
     /// Sub-steps per step whatever the motion.
     base: u32,
     /// Sub-steps taken so far.
@@ -588,11 +585,10 @@ impl<'a> Simulator<'a> {
             poly: poly_step(model, dt).map(Box::new),
             mr: model.mr().map(|m| {
                 Box::new(MrRun {
-                    x: [0.0; 4],
                     states: [0.0; 3],
+                    // At rest (x = ẋ = y = z = u = 0) both models give no force.
+                    force: 0.0,
                     v: 0.0,
-                    c,
-                    ctrl_samples: 0,
                     base: m.base_substeps(dt),
                     substeps: 0,
                 })
@@ -620,23 +616,6 @@ impl<'a> Simulator<'a> {
     /// end of the step.
     #[inline(always)]
     pub fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
-        if let Some(run) = self.mr.as_deref_mut() {
-            // Out of line, cold for the other dampers, the state in and out through the
-            // damper's own (heap) record: a call that took the simulator's address or
-            // passed its state as an aggregate, or an inlined MR step, keeps the other
-            // dampers' stepping loops from holding their state in registers.
-            let [z, z_dot, zt, zt_dot] = self.x;
-            let t = self.step as f64 * self.dt;
-            mr_step(
-                self.model,
-                run,
-                [z, z_dot, zt, zt_dot, t, self.dt, zr0, zr_mid, zr1],
-                self.ctrl_period,
-            );
-            self.x = run.x;
-            self.step += 1;
-            return;
-        }
         let actuator = self.control(zr0);
         match actuator {
             None => {
@@ -656,12 +635,13 @@ impl<'a> Simulator<'a> {
             }
             Some(rate) => {
                 let x = self.x;
-                (self.x, self.c) = rk4_with_actuator(
-                    &self.model.plant,
+                (self.x, self.c) = step_with_dynamics(
+                    self.model,
                     self.dt,
                     &x,
                     (self.c, self.c_ref, rate),
                     (zr0, zr_mid, zr1),
+                    self.mr.as_deref_mut(),
                 );
             }
         }
@@ -674,7 +654,8 @@ impl<'a> Simulator<'a> {
     }
 
     /// The sampled controller: at a sample instant, measure and decide `c_ref` (applied at
-    /// once by an ideal damper). Returns the actuator rate when the damper has dynamics.
+    /// once by an ideal damper). Returns the actuator rate when the damper has dynamics
+    /// (0 for an MR damper, whose dynamics are its own: `step_with_dynamics`).
     #[inline(always)]
     fn control(&mut self, zr0: f64) -> Option<f64> {
         let DamperModel::SemiActive {
@@ -682,6 +663,7 @@ impl<'a> Simulator<'a> {
             c_max,
             law,
             actuator_rate,
+            ref mr,
             ..
         } = self.model.damper
         else {
@@ -690,18 +672,26 @@ impl<'a> Simulator<'a> {
         if self.controller_due() {
             // The accelerometer is only read by the laws that use it.
             let z_ddot = if law.uses_acceleration() {
-                self.model.plant.accelerations(&self.x, zr0, self.c).0
+                let plant = &self.model.plant;
+                match &self.mr {
+                    Some(run) => plant.accelerations_with_force(&self.x, zr0, run.force).0,
+                    None => plant.accelerations(&self.x, zr0, self.c).0,
+                }
             } else {
                 0.0
             };
             let c_ref = law.decide(&self.measurement(zr0, z_ddot), c_min, c_max);
             self.c_ref = c_ref;
-            if actuator_rate.is_none() && c_ref != self.c {
+            if actuator_rate.is_none() && mr.is_none() && c_ref != self.c {
                 self.c = c_ref;
                 self.current = self.lookup(c_ref);
             }
         }
-        actuator_rate
+        if mr.is_some() {
+            Some(0.0)
+        } else {
+            actuator_rate
+        }
     }
 
     /// Whether the controller samples at this step (and count the sample). Sample instants
@@ -751,25 +741,23 @@ impl<'a> Simulator<'a> {
     #[inline(always)]
     pub fn sample(&self, zr: f64) -> Sample {
         let plant = &self.model.plant;
-        let (force, c) = match (&self.mr, self.model.mr()) {
-            (Some(run), Some(m)) => (
-                mr_force(m, self.x[0] - self.x[2], self.x[1] - self.x[3], run),
-                run.c,
-            ),
-            _ => (self.c * (self.x[1] - self.x[3]), self.c),
+        let x = self.x;
+        let force = match &self.mr {
+            Some(run) => run.force,
+            None => self.c * (x[1] - x[3]),
         };
-        let (z_ddot, _) = plant.accelerations_with_force(&self.x, zr, force);
+        let (z_ddot, _) = plant.accelerations_with_force(&x, zr, force);
         Sample {
             t: self.time(),
             zr,
-            z: self.x[0],
-            z_dot: self.x[1],
+            z: x[0],
+            z_dot: x[1],
             z_ddot,
-            zt: self.x[2],
-            zt_dot: self.x[3],
+            zt: x[2],
+            zt_dot: x[3],
             force,
-            c,
-            normal_load: plant.normal_load(self.x[2] - zr),
+            c: self.c,
+            normal_load: plant.normal_load(x[2] - zr),
         }
     }
 
@@ -786,7 +774,7 @@ impl<'a> Simulator<'a> {
                 }
             }
             if let Some(run) = &mut self.mr {
-                for v in &mut run.states {
+                for v in run.states.iter_mut().chain(std::iter::once(&mut run.force)) {
                     if v.abs() < FLUSH_BELOW {
                         *v = 0.0;
                     }
@@ -811,7 +799,7 @@ impl<'a> Simulator<'a> {
         let damper = self
             .mr
             .as_ref()
-            .is_none_or(|r| r.states.iter().all(|v| v.is_finite()) && r.c.is_finite());
+            .is_none_or(|r| r.states.iter().all(|v| v.is_finite()) && r.force.is_finite());
         if finite != [true; 5] || !damper {
             return Err(diverged(&self.model.name, self.time()));
         }
@@ -819,71 +807,41 @@ impl<'a> Simulator<'a> {
     }
 }
 
-/// A step with an MR damper: `input` is the plant state `[z, ż, zt, żt]`, the time `t`
-/// and length `dt` of the step and the road at its start, middle and end; the controller
-/// samples every `ctrl_period` (`None`: every step) as `Simulator::control` does. At a
-/// sample the law's `c_ref` becomes the command voltage, held over the step; the plant
-/// and the damper's states are sub-stepped together (`mr::step`). The plant state at the
-/// end of the step is left in `run.x`.
-#[cold]
+/// A step of a damper with dynamics, out of line and by value (the stepping loops keep
+/// their state in registers): an actuator lag (`rk4_with_actuator`), or an MR damper
+/// (`mr`): the law's `c_ref` (`damper.1`) becomes the command voltage, held over the step,
+/// and the plant and the damper's states are sub-stepped together (`mr::step`); its
+/// coefficient is then the commanded one.
 #[inline(never)]
-fn mr_step(model: &Model, run: &mut MrRun, input: [f64; 9], ctrl_period: Option<f64>) {
-    let [z, z_dot, zt, zt_dot, t, dt, zr0, zr_mid, zr1] = input;
-    let x = [z, z_dot, zt, zt_dot];
-    run.x = x;
-    let DamperModel::SemiActive {
-        c_min,
-        c_max,
-        law,
-        mr: Some(m),
-        ..
-    } = &model.damper
+fn step_with_dynamics(
+    model: &Model,
+    h: f64,
+    x: &[f64; 4],
+    damper: (f64, f64, f64),
+    road: (f64, f64, f64),
+    mr: Option<&mut MrRun>,
+) -> ([f64; 4], f64) {
+    let (
+        Some(run),
+        DamperModel::SemiActive {
+            c_min,
+            c_max,
+            mr: Some(m),
+            ..
+        },
+    ) = (mr, &model.damper)
     else {
-        return;
+        return rk4_with_actuator(&model.plant, h, x, damper, road);
     };
-    let due = match ctrl_period {
-        None => true,
-        Some(p) => t >= run.ctrl_samples as f64 * p - 0.5 * dt,
-    };
-    if due {
-        run.ctrl_samples += 1;
-        let z_ddot = if law.uses_acceleration() {
-            let f = m.force(x[0] - x[2], x[1] - x[3], &run.states);
-            model.plant.accelerations_with_force(&x, zr0, f).0
-        } else {
-            0.0
-        };
-        let measured = Measurement {
-            z_dot: x[1],
-            zt_dot: x[3],
-            zdef: x[0] - x[2],
-            zdef_dot: x[1] - x[3],
-            zdeft: x[2] - zr0,
-            z_ddot,
-        };
-        run.c = law.decide(&measured, *c_min, *c_max);
-        run.v = mr::voltage(run.c, *c_min, *c_max, m.v_max);
-    }
+    let c_ref = damper.1;
+    run.v = mr::voltage(c_ref, *c_min, *c_max, m.v_max);
     let velocity = m.velocity_scale(x[0] - x[2], x[1] - x[3], &run.states);
-    let n = m.substeps(dt, run.base, velocity);
+    let n = m.substeps(h, run.base, velocity);
     run.substeps += u64::from(n);
-    (run.x, run.states) = mr::step(
-        &model.plant,
-        m,
-        dt,
-        n,
-        (x, run.states),
-        (zr0, zr_mid, zr1),
-        run.v,
-    );
-}
-
-/// The MR damper's force at deflection `zdef` and rate `zdef_dot` (out of line, scalars
-/// in: see `Simulator::step`).
-#[cold]
-#[inline(never)]
-fn mr_force(m: &MrResolved, zdef: f64, zdef_dot: f64, run: &MrRun) -> f64 {
-    m.force(zdef, zdef_dot, &run.states)
+    let (x, states) = mr::step(&model.plant, m, h, n, (*x, run.states), road, run.v);
+    run.states = states;
+    run.force = m.force(x[0] - x[2], x[1] - x[3], &states);
+    (x, c_ref)
 }
 
 #[cold]

@@ -449,6 +449,54 @@ fn the_simulator_commands_the_mapped_voltage_and_reports_the_mr_force() {
     }
 }
 
+/// The sub-steps per step of the Bouc-Wen skyhook on the car at 1e-4 s: the base 5 where
+/// the damper moves slowly, more where the relative velocity needs them (`bench --mr`'s
+/// cost per step is at the base count).
+#[test]
+fn the_velocity_refinement_adds_sub_steps_only_where_the_damper_moves_fast() {
+    use suspension_workbench::road::SineRoad;
+    let p = project::load_str(project::examples::MR_DAMPER, "mr-damper.ron").expect("example");
+    let m = model_of(&p, "skyhook-mr-bw");
+    let dt: f64 = 1e-4;
+    let mut per_step = Vec::new();
+    for f in [1.0f64, 5.0, 12.0, 30.0] {
+        let n = (1.0 / (f * dt)).round() as u64;
+        let mut sim = Simulator::new(&m, dt);
+        let mut road = SineRoad::new(0.01, n);
+        let steps = 20_000;
+        let mut before = 0;
+        for k in 0..steps {
+            if k == steps / 2 {
+                before = sim.mr_substeps();
+            }
+            let (a, b, c) = road.advance();
+            sim.step(a, b, c);
+        }
+        per_step.push((sim.mr_substeps() - before) as f64 / (steps / 2) as f64);
+    }
+    let b = &p.settings.bump;
+    let mut sim = Simulator::new(&m, dt);
+    for k in 0..(b.duration_s / dt).round() as u64 {
+        let t = k as f64 * dt;
+        sim.step(
+            bump_height(b, t),
+            bump_height(b, t + 0.5 * dt),
+            bump_height(b, t + dt),
+        );
+    }
+    per_step.push(sim.mr_substeps() as f64 / sim.steps() as f64);
+    eprintln!("sub-steps per step, 1 cm sines at 1, 5, 12, 30 Hz and the bump: {per_step:?}");
+    assert_eq!(per_step[0], 5.0, "at 1 Hz the damper moves slowly");
+    assert!(
+        per_step[1] > 5.0 && per_step[2] > per_step[1],
+        "{per_step:?}"
+    );
+    assert!(
+        per_step.iter().all(|n| *n >= 5.0 && *n < 10.0),
+        "{per_step:?}"
+    );
+}
+
 // --- Validation ---------------------------------------------------------------------------
 
 fn index_of(p: &Project, name: &str) -> usize {

@@ -275,6 +275,16 @@ pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput
         ),
     };
     ui.add(egui::Label::new(RichText::new(how).weak()).wrap());
+    if loops.curves.iter().any(|c| !c.lp.peak_force.is_finite()) {
+        ui.label(
+            RichText::new(
+                "The loops could not be integrated: the damper's parameters give a non-finite \
+                 force (the validation says which).",
+            )
+            .color(crate::app::widgets::error_color(ui)),
+        );
+        return to;
+    }
     let n = loops.curves.len();
     let h = plot_height(cx.size.y - 110.0 - 20.0 * n as f32, 1, 30.0);
     let w = ((cx.size.x - 24.0) / 2.0).max(200.0);
