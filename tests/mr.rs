@@ -672,3 +672,54 @@ fn c_min_equal_to_c_max_is_refused_for_an_mr_damper() {
         "{issues:?}"
     );
 }
+
+/// `∮F dx` of the loop test's last cycle by plain RK4 at step `h` (written here, beside
+/// `mr::loop_cycle`, to see what the step does without sub-steps).
+fn loop_energy_at(v: f64, h: f64) -> f64 {
+    let m = MrResolved::prescribed(&MrDamper::bouc_wen());
+    let w = std::f64::consts::TAU * F_HZ;
+    let motion = |t: f64| (X_M * (w * t).sin(), X_M * w * (w * t).cos());
+    let n = (0.4 / h).round() as usize;
+    let mut s = [0.0, 0.0, v];
+    let (mut e, mut prev) = (0.0, (0.0, 0.0));
+    for k in 0..5 * n {
+        let t = k as f64 * h;
+        let stage = |t: f64, s: &[f64; 3]| {
+            let (x, xd) = motion(t);
+            m.force_and_rates(x, xd, s, v).1
+        };
+        let add = |a: &[f64; 3], b: &[f64; 3], c: f64| -> [f64; 3] {
+            std::array::from_fn(|i| a[i] + c * b[i])
+        };
+        let l1 = stage(t, &s);
+        let l2 = stage(t + 0.5 * h, &add(&s, &l1, 0.5 * h));
+        let l3 = stage(t + 0.5 * h, &add(&s, &l2, 0.5 * h));
+        let l4 = stage(t + h, &add(&s, &l3, h));
+        s = std::array::from_fn(|i| s[i] + h / 6.0 * (l1[i] + 2.0 * l2[i] + 2.0 * l3[i] + l4[i]));
+        let (x, xd) = motion(t + h);
+        let f = m.force(x, xd, &s);
+        if k >= 4 * n {
+            e += 0.5 * (f + prev.1) * (x - prev.0);
+        }
+        prev = (x, f);
+    }
+    e
+}
+
+/// How the loop test depends on the step without sub-steps (README, "Sub-steps"): at
+/// 1e-4 s plain RK4 still matches the sub-stepped loop, at 2e-4 s it is 10–25 % off.
+#[test]
+fn the_bouc_wen_loop_needs_steps_below_2e_4_s() {
+    let mut worst = 0.0f64;
+    for (v, _, _) in BOUC_WEN_TABLE {
+        let reference = bouc_wen_loop(v).energy_j;
+        let (a, b) = (loop_energy_at(v, 1e-4), loop_energy_at(v, 2e-4));
+        eprintln!("{v} V: ∮F dx {reference} J sub-stepped, {a} J at 1e-4 s, {b} J at 2e-4 s");
+        assert!(
+            (a - reference).abs() < 1e-4 * reference,
+            "{v} V: {a} against {reference}"
+        );
+        worst = worst.max((b / reference - 1.0).abs());
+    }
+    assert!(worst > 0.1, "{worst}");
+}
