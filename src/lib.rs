@@ -11,6 +11,7 @@ pub mod bench;
 pub mod cli;
 mod console;
 pub mod control;
+pub mod figure;
 pub mod fsutil;
 pub mod iso8608;
 pub mod lq;
