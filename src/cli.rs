@@ -1,6 +1,6 @@
 //! The headless command line: `run` (also one shard of a run: `run --shard K/N`), `merge`
-//! (the shards into the files of a whole run, see [`crate::shard`]), `check` and `bench`
-//! (arguments parsed by `clap`).
+//! (the shards into the files of a whole run, see [`crate::shard`]), `report` (a run written
+//! as one HTML file, see [`crate::report`]), `check` and `bench` (arguments parsed by `clap`).
 //!
 //! Exit status: 0 on success, 2 for bad input (the message goes to stderr and nothing is
 //! written), 1 for a failure during the run.
@@ -50,6 +50,9 @@ enum Command {
     Run(RunArgs),
     /// Assemble the folders of `run --shard 1/N` … `N/N` into the files one run writes.
     Merge(MergeArgs),
+    /// Run a project as `run` does and write one self-contained HTML report of it (figures,
+    /// tables, settings) to FILE.
+    Report(ReportArgs),
     /// Validate a project and print what `run` would do, with its work estimate.
     Check(CheckArgs),
     /// Measure the engine's hot paths.
@@ -110,6 +113,17 @@ struct MergeArgs {
     /// Output folder, as for `run`.
     #[arg(short, long, value_name = "OUT")]
     out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+struct ReportArgs {
+    /// The project file (RON).
+    project: PathBuf,
+    /// The report's HTML file, written whole or not at all; its folder must exist.
+    #[arg(short, long, value_name = "FILE")]
+    out: PathBuf,
+    #[command(flatten)]
+    selection: Selection,
 }
 
 #[derive(Args, Debug)]
@@ -191,6 +205,7 @@ pub fn run(args: &[String]) -> i32 {
     match cli.command {
         Command::Run(a) => cmd_run(&a),
         Command::Merge(a) => crate::shard::cmd_merge(&a.shards, &a.out),
+        Command::Report(a) => cmd_report(&a),
         Command::Check(a) => cmd_check(&a),
         Command::Bench {
             quick,
@@ -726,4 +741,52 @@ fn cmd_check(a: &CheckArgs) -> i32 {
         budget.max_output_mb
     );
     EXIT_OK
+}
+
+/// `report`: load, validate and budget the project as `run` does (the output budget aside:
+/// no CSV is written), check `--out` before the run, run with the same progress lines, then
+/// write the HTML report atomically.
+fn cmd_report(a: &ReportArgs) -> i32 {
+    let analyses = a.selection.analyses();
+    let origin = a.project.display().to_string();
+    let (project, _) = match load_for_run(&a.project, &a.selection, false) {
+        Ok(p) => p,
+        Err(e) => return bad_input(&e),
+    };
+    if let Err(e) = crate::report::check_out_path(&a.out) {
+        return bad_input(&e.to_string());
+    }
+    let cancel = AtomicBool::new(false);
+    let started = Instant::now();
+    let progress = |p: &Progress| {
+        if p.done == p.total {
+            report_done(p, started);
+        }
+    };
+    let results = match runner::run_project(&project, &analyses, &progress, &cancel) {
+        Ok(r) => r,
+        Err(e) => return run_failed(&origin, e),
+    };
+    if let Err(code) = check_finite(&project, &results, &origin) {
+        return code;
+    }
+    let mut meta = crate::report::ReportMeta::now(&analyses);
+    meta.wall_time_s = Some(started.elapsed().as_secs_f64());
+    let written = crate::report::html(&project, Some(&a.project), &results, &meta)
+        .and_then(|text| crate::report::write_file(&a.out, &text).map(|()| text.len()));
+    match written {
+        Ok(bytes) => {
+            tell!(
+                "wrote {} ({:.0} kB) in {:.2} s",
+                a.out.display(),
+                bytes as f64 / 1e3,
+                started.elapsed().as_secs_f64()
+            );
+            EXIT_OK
+        }
+        Err(e) => {
+            tell!("error: {origin}: {e}");
+            EXIT_FAILURE
+        }
+    }
 }

@@ -21,6 +21,7 @@ pub mod outdir;
 pub mod output;
 pub mod pipeline;
 pub mod project;
+pub mod report;
 pub mod road;
 pub mod runner;
 pub mod shard;

@@ -66,7 +66,11 @@ pub fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, FigureError> {
         .ok_or_else(|| FigureError::Png(format!("no {w} × {h} pixel image")))?;
     pixmap.fill(tiny_skia::Color::WHITE);
     let s = scale as f32;
-    resvg::render(&tree, tiny_skia::Transform::from_scale(s, s), &mut pixmap.as_mut());
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(s, s),
+        &mut pixmap.as_mut(),
+    );
     pixmap
         .encode_png()
         .map_err(|e| FigureError::Png(e.to_string()))
