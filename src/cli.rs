@@ -52,6 +52,8 @@ enum Command {
     Merge(MergeArgs),
     /// Validate a project and print what `run` would do, with its work estimate.
     Check(CheckArgs),
+    /// Run a project headless and write every figure of it (SVG, PDF or PNG) to DIR.
+    Figures(FiguresArgs),
     /// Measure the engine's hot paths.
     Bench {
         /// Smaller problem sizes (a few seconds).
@@ -110,6 +112,36 @@ struct MergeArgs {
     /// Output folder, as for `run`.
     #[arg(short, long, value_name = "OUT")]
     out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+struct FiguresArgs {
+    /// The project file (RON).
+    project: PathBuf,
+    /// Output folder (created if missing); each figure is written as `<figure>.<format>`,
+    /// replacing a file of that name.
+    #[arg(short, long, value_name = "DIR")]
+    out: PathBuf,
+    /// Formats (comma-separated): svg, pdf, png.
+    #[arg(long, value_delimiter = ',', default_value = "svg", value_parser = ["svg", "pdf", "png"])]
+    format: Vec<String>,
+    /// Size preset: `column` (85 mm, 8 pt) or `page` (170 mm, 9 pt).
+    #[arg(long, default_value = "page", value_parser = ["column", "page"])]
+    size: String,
+    /// Width of each figure, mm (overrides the preset's).
+    #[arg(long, value_name = "MM")]
+    width_mm: Option<f64>,
+    /// Height of each figure, mm (default: from its number of panels).
+    #[arg(long, value_name = "MM")]
+    height_mm: Option<f64>,
+    /// Axis and legend text size, pt (overrides the preset's).
+    #[arg(long, value_name = "PT")]
+    font_pt: Option<f64>,
+    /// Resolution of PNG figures, dots per inch.
+    #[arg(long, default_value_t = 300.0)]
+    dpi: f64,
+    #[command(flatten)]
+    selection: Selection,
 }
 
 #[derive(Args, Debug)]
@@ -192,6 +224,7 @@ pub fn run(args: &[String]) -> i32 {
         Command::Run(a) => cmd_run(&a),
         Command::Merge(a) => crate::shard::cmd_merge(&a.shards, &a.out),
         Command::Check(a) => cmd_check(&a),
+        Command::Figures(a) => cmd_figures(&a),
         Command::Bench {
             quick,
             rk4,
@@ -313,6 +346,86 @@ fn cmd_run(a: &RunArgs) -> i32 {
         series: &series,
     };
     finish(out, &run, &join, timings, &a.out, started)
+}
+
+fn cmd_figures(a: &FiguresArgs) -> i32 {
+    use crate::figure::{self, PrintStyle};
+    let mut style = if a.size == "column" {
+        PrintStyle::COLUMN
+    } else {
+        PrintStyle::PAGE
+    };
+    if let Some(w) = a.width_mm {
+        style.width_mm = w;
+    }
+    style.height_mm = a.height_mm.or(style.height_mm);
+    if let Some(f) = a.font_pt {
+        style.font_pt = f;
+    }
+    if let Err(e) = style.validate() {
+        return bad_input(&e.to_string());
+    }
+    if a.format.iter().any(|f| f == "png")
+        && !(a.dpi.is_finite() && (figure::DPI.0..=figure::DPI.1).contains(&a.dpi))
+    {
+        return bad_input(&format!(
+            "--dpi {} is outside [{}, {}]",
+            a.dpi,
+            figure::DPI.0,
+            figure::DPI.1
+        ));
+    }
+    let (project, _) = match load_for_run(&a.project, &a.selection, false) {
+        Ok(p) => p,
+        Err(e) => return bad_input(&e),
+    };
+    if let Err(e) = std::fs::create_dir_all(&a.out) {
+        return bad_input(&format!("cannot create {}: {e}", a.out.display()));
+    }
+    let cancel = AtomicBool::new(false);
+    let started = Instant::now();
+    let report = |p: &Progress| {
+        if p.done == p.total {
+            report_done(p, started);
+        }
+    };
+    let results = match runner::run_project(&project, &a.selection.analyses(), &report, &cancel) {
+        Ok(r) => r,
+        Err(e) => return run_failed(&a.project.display().to_string(), e),
+    };
+    let figures = match figure::render_all(&project, &results, &style) {
+        Ok(f) => f,
+        Err(e) => {
+            tell!("error: {e}");
+            return EXIT_FAILURE;
+        }
+    };
+    let mut written = 0;
+    for f in &figures {
+        for format in &a.format {
+            let bytes = match format.as_str() {
+                "pdf" => figure::svg_to_pdf(&f.svg),
+                "png" => figure::svg_to_png(&f.svg, a.dpi),
+                _ => Ok(f.svg.clone().into_bytes()),
+            };
+            let path = a.out.join(format!("{}.{format}", f.kind.slug()));
+            let done = bytes.map_err(|e| e.to_string()).and_then(|b| {
+                crate::fsutil::write_bytes_atomic(&path, &b)
+                    .map_err(|e| format!("writing {}: {e}", path.display()))
+            });
+            if let Err(e) = done {
+                tell!("error: {e}");
+                return EXIT_FAILURE;
+            }
+            written += 1;
+        }
+    }
+    say!(
+        "wrote {written} figure files to {} in {:.2} s",
+        a.out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    EXIT_OK
 }
 
 /// "   alg1: 120 jobs done (0.76 s since start)" on stderr.

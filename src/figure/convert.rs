@@ -10,6 +10,8 @@ use super::{DPI, FigureError, MAX_PNG_PIXELS};
 
 /// The font every figure is drawn and measured with.
 pub(crate) static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+pub(crate) static DEJAVU_SANS_BOLD: &[u8] =
+    include_bytes!("../../assets/fonts/DejaVuSans-Bold.ttf");
 /// Its family name, as the SVG names it.
 pub(crate) const FONT_FAMILY: &str = "DejaVu Sans";
 
@@ -18,6 +20,7 @@ fn options() -> &'static usvg::Options<'static> {
     OPTIONS.get_or_init(|| {
         let mut db = usvg::fontdb::Database::new();
         db.load_font_data(DEJAVU_SANS.to_vec());
+        db.load_font_data(DEJAVU_SANS_BOLD.to_vec());
         db.set_sans_serif_family(FONT_FAMILY);
         usvg::Options {
             font_family: FONT_FAMILY.to_string(),
@@ -66,7 +69,11 @@ pub fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, FigureError> {
         .ok_or_else(|| FigureError::Png(format!("no {w} × {h} pixel image")))?;
     pixmap.fill(tiny_skia::Color::WHITE);
     let s = scale as f32;
-    resvg::render(&tree, tiny_skia::Transform::from_scale(s, s), &mut pixmap.as_mut());
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(s, s),
+        &mut pixmap.as_mut(),
+    );
     pixmap
         .encode_png()
         .map_err(|e| FigureError::Png(e.to_string()))

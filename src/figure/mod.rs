@@ -18,6 +18,7 @@
 mod build;
 mod convert;
 mod draw;
+pub mod ticks;
 
 use std::collections::BTreeSet;
 
@@ -251,7 +252,8 @@ pub enum Dash {
     None,
 }
 
-/// Marker shapes, one per variant (in project order) so variants differ in grey scale.
+/// Marker shapes, one per variant (in project order) so variants differ in grey scale; the
+/// filled star is kept for best points.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Marker {
     Circle,
@@ -261,11 +263,15 @@ pub enum Marker {
     TriangleDown,
     Cross,
     Plus,
+    Pentagon,
+    TriangleLeft,
+    TriangleRight,
     Star,
 }
 
 impl Marker {
-    pub const ALL: [Marker; 8] = [
+    /// The markers of variants, in order.
+    pub const ALL: [Marker; 10] = [
         Marker::Circle,
         Marker::Square,
         Marker::TriangleUp,
@@ -273,7 +279,9 @@ impl Marker {
         Marker::TriangleDown,
         Marker::Cross,
         Marker::Plus,
-        Marker::Star,
+        Marker::Pentagon,
+        Marker::TriangleLeft,
+        Marker::TriangleRight,
     ];
 
     /// The marker of variant `i`.
@@ -293,6 +301,8 @@ pub struct Series {
     pub dash: Dash,
     pub width_pt: f64,
     pub marker: Option<Marker>,
+    /// Marker radius, pt.
+    pub marker_pt: f64,
     /// Draw the marker on every `marker_every`-th point (1: every point).
     pub marker_every: usize,
     /// Points in data units.
