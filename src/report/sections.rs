@@ -17,7 +17,7 @@ const STYLE: &str = r#"
 :root { color-scheme: light; }
 html { background: #fff; }
 body { font-family: "DejaVu Sans", "Helvetica Neue", Arial, sans-serif; font-size: 10.5pt;
-  line-height: 1.4; color: #000; background: #fff; max-width: 200mm; margin: 1.5em auto;
+  line-height: 1.4; color: #000; background: #fff; max-width: 1120px; margin: 1.5em auto;
   padding: 0 1em; }
 h1 { font-size: 1.7em; margin: 0.2em 0; }
 h2 { font-size: 1.3em; border-bottom: 1px solid #000; margin-top: 1.6em; padding-bottom: 0.1em; }
@@ -33,12 +33,18 @@ caption { caption-side: top; text-align: left; font-size: 0.95em; padding: 0.2em
 th, td { border: 1px solid #777; padding: 0.15em 0.45em; text-align: left; vertical-align: top; }
 thead th { background: #e6e6e6; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-td.wrap { min-width: 14em; }
+td.wrap { min-width: 12em; }
+table#index-table { font-size: 0.82em; }
+td.grid { font-size: 0.85em; }
+p.vehicle { margin: 0.3em 0; }
 tr.reference td { font-weight: bold; background: #f0f0f0; }
 tr.reference td:first-child::after { content: " \2014 reference"; font-weight: normal;
   font-style: italic; }
 td.below-one { background: #c8ecc8; font-weight: bold; text-decoration: underline; }
 td.fail { font-weight: bold; background: #f6d0d0; }
+tr.reference td.fail { background: #f6d0d0; }
+tr.reference td.below-one { background: #c8ecc8; }
+table#index-table td { white-space: nowrap; }
 td.pass { background: #fff; }
 tr.total td { font-weight: bold; border-top: 2px solid #000; }
 span.key { display: inline-block; padding: 0 0.4em; border: 1px solid #777; }
@@ -55,6 +61,7 @@ footer { margin-top: 2em; font-size: 0.85em; border-top: 1px solid #777; padding
   h2 { break-after: avoid; page-break-after: avoid; }
   tr { break-inside: avoid; page-break-inside: avoid; }
   div.table { overflow: visible; }
+  table, table#index-table { font-size: 7.5pt; }
 }
 @page { size: A4; margin: 15mm; }
 "#;
@@ -204,7 +211,6 @@ fn vehicles_section(out: &mut String, p: &Project) {
     let mut header = vec![Cell::new("Vehicle")];
     header.extend(fields.iter().map(|f| head(*f)));
     header.push(Cell::new("Tire lift-off"));
-    header.push(Cell::new("Description"));
     let mut t = Table::new(header).id("vehicle-table");
     for (i, v) in p.vehicles.iter().enumerate() {
         let mut cells = vec![Cell::new(v.name.as_str())];
@@ -220,10 +226,21 @@ fn vehicles_section(out: &mut String, p: &Project) {
         } else {
             "no (bilateral contact)"
         }));
-        cells.push(Cell::new(v.description.as_str()).class("wrap"));
         t.push(cells);
     }
     t.write(out);
+    for v in p
+        .vehicles
+        .iter()
+        .filter(|v| !v.description.trim().is_empty())
+    {
+        let _ = writeln!(
+            out,
+            "<p class=\"vehicle\"><strong>{}</strong>: {}</p>",
+            escape(&v.name),
+            escape(&v.description)
+        );
+    }
     close(out);
 }
 
@@ -283,7 +300,7 @@ fn variants_section(out: &mut String, p: &Project) {
         Cell::new("Variant"),
         Cell::new("Vehicle"),
         Cell::new("Damper"),
-        Cell::new("Control law"),
+        Cell::new("Law"),
     ];
     header.extend(fields.iter().map(|f| head(*f)));
     header.push(Cell::new("Law parameters"));
@@ -297,20 +314,20 @@ fn variants_section(out: &mut String, p: &Project) {
     .id("mr-table");
     for (i, v) in p.variants.iter().enumerate() {
         let (damper, law) = match &v.damper {
-            Damper::Passive { .. } => ("passive".to_string(), "—".to_string()),
+            Damper::Passive { .. } => ("passive".to_string(), Cell::new("—")),
             Damper::SemiActive { law, mr, .. } => (
                 match mr {
                     Some(m) => format!("semi-active, MR ({})", m.model.label()),
-                    None => "semi-active (ideal)".to_string(),
+                    None => "semi-active".to_string(),
                 },
-                format!("{} ({})", law.label(), law.id()),
+                Cell::new(law.id()).title(law.label()),
             ),
         };
         let mut cells = vec![
             Cell::new(v.name.as_str()),
             Cell::new(v.vehicle.as_str()),
             Cell::new(damper),
-            Cell::new(law),
+            law,
         ];
         let semi = matches!(v.damper, Damper::SemiActive { .. });
         for f in fields {
@@ -377,9 +394,15 @@ impl SettingRows {
     }
 
     fn text(&mut self, label: &str, value: impl Into<String>, unit: &str, path: &str) {
+        let value: String = value.into();
+        let cell = if value.len() > 120 {
+            Cell::new(value).class("grid")
+        } else {
+            Cell::new(value)
+        };
         self.table.push(vec![
             Cell::new(label),
-            Cell::new(value.into()),
+            cell,
             Cell::new(unit),
             Cell::new(path).class("path"),
         ]);
@@ -847,7 +870,7 @@ fn checks_section(out: &mut String, p: &Project, results: &RunResults) {
                     failed += 1;
                 }
                 (
-                    Cell::num(number(k.value)),
+                    Cell::num(num(k.value)).title(number(k.value)),
                     if k.pass { "pass" } else { "FAIL" },
                     if k.pass { "pass" } else { "fail" },
                 )
@@ -863,7 +886,7 @@ fn checks_section(out: &mut String, p: &Project, results: &RunResults) {
                 Cell::new(v.name.as_str()),
                 Cell::new(k.name),
                 value,
-                Cell::num(number(k.limit)),
+                Cell::num(num(k.limit)).title(number(k.limit)),
                 Cell::new(k.unit),
                 Cell::new(result).class(class),
                 Cell::num(margin).class(if k.margin < 0.0 { "fail" } else { "pass" }),
@@ -882,7 +905,8 @@ fn checks_section(out: &mut String, p: &Project, results: &RunResults) {
             "<p>{passed} passed, {failed} failed. Comfort: the largest chassis displacement gain \
              over 1–5 Hz (Algorithm 1); road holding: the tire keeps contact in the time tests; \
              stroke: the suspension stays inside its free stroke. The margin is how far a check \
-             passes (positive) or fails (negative).</p>"
+             passes (positive) or fails (negative). Values and limits to 4 significant \
+             digits (the full value in the cell's tooltip and in <code>summary.csv</code>).</p>"
         );
         t.write(out);
     }
