@@ -191,7 +191,7 @@ fn csv_rows(path: &Path) -> Vec<Vec<String>> {
 }
 
 /// The `<figure>` element of `kind` in `html` (from its start tag to its end tag).
-fn figure_element<'a>(html: &'a str, kind: FigureKind) -> &'a str {
+fn figure_element(html: &str, kind: FigureKind) -> &str {
     let id = report::figure_id(kind);
     let at = html
         .find(&format!("<figure id=\"{id}\""))
