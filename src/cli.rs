@@ -408,7 +408,7 @@ fn cmd_figures(a: &FiguresArgs) -> i32 {
         Ok(r) => r,
         Err(e) => return run_failed(&a.project.display().to_string(), e),
     };
-    let figures = match figure::render_all(&project, &results, &style) {
+    let figures = match figure::render_all(&project, &results, &style, true) {
         Ok(f) => f,
         Err(e) => {
             tell!("error: {e}");

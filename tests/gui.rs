@@ -2394,3 +2394,135 @@ fn snapshot_of_the_damper_loops_tab_at_1024_by_700() {
         .max_failed_pixels(400);
     h.snapshot_options("damper_loops_1024x700", &opts);
 }
+
+/// Export the current tab's figure through the dialog and the in-app file prompt.
+fn export_figure_to(h: &mut Harness<'_, WorkbenchApp>, path: &Path) {
+    h.get_by_label("Figure…").click();
+    h.run_steps(3);
+    assert!(h.query_by_label("Export figure").is_some(), "no dialog");
+    h.get_by_label("Save…").click();
+    h.run_steps(3);
+    h.get_by_label("File name (or a full path):").focus();
+    h.run_steps(1);
+    // The suggested name is selected first, so typing replaces it.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run_steps(1);
+    h.get_by_label("File name (or a full path):")
+        .type_text(&path.display().to_string());
+    h.run_steps(2);
+    h.get_by_label("OK").click();
+    h.run_steps(2);
+    step_until(h, Duration::from_secs(60), |a| {
+        a.status().starts_with("Exported") || a.error_message().is_some()
+    });
+    assert!(
+        h.state().error_message().is_none(),
+        "{:?}",
+        h.state().error_message()
+    );
+}
+
+#[test]
+fn a_figure_exports_from_the_results_with_the_hidden_variants_and_the_zoom() {
+    use suspension_workbench::app::figure_export::FigureFormat;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    run_all_and_wait(&mut h);
+    open_tab(&mut h, Tab::ComfortFr);
+    // A legend click hides a variant; the figure leaves it out.
+    let hidden = h.state().project().variants[3].name.clone();
+    h.state_mut()
+        .view_options_mut()
+        .hidden
+        .insert(hidden.clone());
+    h.run_steps(2);
+    h.state_mut().prefs_mut().figure.format = FigureFormat::Svg;
+    let svg_path = dir.path().join("comfort.svg");
+    export_figure_to(&mut h, &svg_path);
+    let svg = std::fs::read_to_string(&svg_path).expect("svg written");
+    let tree = suspension_workbench::figure::parse_svg(&svg).expect("valid SVG");
+    assert!(tree.size().width() > 100.0);
+    assert!(svg.contains("frequency [Hz]"));
+    for v in &h.state().project().variants {
+        let named = svg.contains(&format!(">\n{}\n</text>", v.name));
+        assert_eq!(named, v.name != hidden, "legend entry of '{}'", v.name);
+    }
+    // PDF of the same tab: a PDF file.
+    h.state_mut().prefs_mut().figure.format = FigureFormat::Pdf;
+    let pdf_path = dir.path().join("comfort.pdf");
+    export_figure_to(&mut h, &pdf_path);
+    let pdf = std::fs::read(&pdf_path).expect("pdf written");
+    assert!(pdf.starts_with(b"%PDF-"), "not a PDF");
+    // PNG at 150 dpi of a page-wide figure: 170 mm is 1004 pixels.
+    h.state_mut().prefs_mut().figure.format = FigureFormat::Png;
+    h.state_mut().prefs_mut().figure.dpi = 150.0;
+    let png_path = dir.path().join("comfort.png");
+    export_figure_to(&mut h, &png_path);
+    let img = image::open(&png_path).expect("png written");
+    assert!(
+        (i64::from(img.width()) - 1004).abs() <= 1,
+        "{} px",
+        img.width()
+    );
+    // The job the window hands to the worker carries the plots' zoom: here each plot's
+    // own fitted range, in Hz.
+    let job = h.state().figure_job_for_tests().expect("a figure");
+    let z = job.view.zoom.first().copied().flatten().expect("a zoom");
+    assert!(z.x[0] > 0.1 && z.x[1] < 100.0, "{z:?}");
+    // Copy to the clipboard: the image is handed over and the status says so.
+    h.state_mut().push(Command::CopyFigure);
+    h.run_steps(2);
+    step_until(&mut h, Duration::from_secs(60), |a| {
+        a.status().starts_with("Copied the figure")
+    });
+}
+
+#[test]
+fn the_report_exports_from_the_window_without_running_again() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut h = harness_with(Startup {
+        project: Some(coarse_project()),
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    run_all_and_wait(&mut h);
+    let jobs = h.state().jobs_started().len();
+    h.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::R,
+    );
+    h.run_steps(3);
+    let path = dir.path().join("report.html");
+    h.get_by_label("File name (or a full path):").focus();
+    h.run_steps(1);
+    // The suggested name is selected first, so typing replaces it.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run_steps(1);
+    h.get_by_label("File name (or a full path):")
+        .type_text(&path.display().to_string());
+    h.run_steps(2);
+    h.get_by_label("OK").click();
+    h.run_steps(2);
+    step_until(&mut h, Duration::from_secs(60), |a| {
+        a.status().starts_with("Exported") || a.error_message().is_some()
+    });
+    assert!(
+        h.state().error_message().is_none(),
+        "{:?}",
+        h.state().error_message()
+    );
+    assert_eq!(h.state().jobs_started().len(), jobs, "the report ran jobs");
+    let html = std::fs::read_to_string(&path).expect("report written");
+    for id in suspension_workbench::report::SECTION_IDS {
+        assert!(html.contains(&format!("id=\"{id}\"")), "no section {id}");
+    }
+    let figures =
+        suspension_workbench::figure::FigureKind::all(h.state().project(), h.state().results());
+    assert_eq!(html.matches("<svg").count(), figures.len());
+}

@@ -49,6 +49,9 @@ impl WorkbenchApp {
                 self.action_button(ui, Command::ExportWindowPng, true);
                 self.action_button(ui, Command::ExportPlotPng, self.tab_output.rect.is_some());
                 self.action_button(ui, Command::ExportCsv, true);
+                self.action_button(ui, Command::ExportFigure, true);
+                self.action_button(ui, Command::CopyFigure, true);
+                self.action_button(ui, Command::ExportReport, true);
                 ui.separator();
                 self.action_button(ui, Command::Quit, true);
             });
@@ -225,6 +228,41 @@ impl WorkbenchApp {
 
     /// Every per-variant result of variant `i`'s current inputs is complete.
     pub(super) fn modals(&mut self, ctx: &egui::Context) {
+        if self.figure_dialog.open {
+            let kind = super::figure_export::kind_of(
+                self.prefs.tab,
+                &self.session.project,
+                self.runs.results(),
+                &self.prefs.view,
+            );
+            let what = match kind {
+                Some(k) => format!("{} tab: figure '{}'", self.prefs.tab.label(), k.slug()),
+                None => format!("{} tab", self.prefs.tab.label()),
+            };
+            let mut settings = self.prefs.figure.clone();
+            let action = self.figure_dialog.show(ctx, &mut settings, &what);
+            self.prefs.figure = settings;
+            match action {
+                Some(super::figure_export::DialogAction::Save) => {
+                    self.ask_path(
+                        super::files::Purpose::ExportFigure(self.prefs.figure.format),
+                        ctx,
+                    );
+                }
+                Some(super::figure_export::DialogAction::Copy) => {
+                    self.queue.push(Command::CopyFigure);
+                }
+                None => {}
+            }
+        }
+        if let Some(r) = self.figure_dialog.poll(ctx) {
+            match r {
+                Ok([w, h]) => {
+                    self.status = format!("Copied the figure to the clipboard ({w} × {h} pixels).")
+                }
+                Err(e) => self.error = Some(("Could not copy the figure".into(), e)),
+            }
+        }
         if let Some(a) = self.confirm.clone() {
             let mut answer = None;
             egui::Modal::new(egui::Id::unique("confirm-unsaved")).show(ctx, |ui| {

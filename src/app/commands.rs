@@ -483,6 +483,9 @@ pub enum Command {
     ExportWindowPng,
     ExportPlotPng,
     ExportCsv,
+    ExportFigure,
+    CopyFigure,
+    ExportReport,
     ToggleTheme,
     Quit,
 }
@@ -540,6 +543,17 @@ pub fn actions() -> Vec<Action> {
             sc(Modifiers::COMMAND, Key::E),
         ),
         a(C::ExportCsv, "Export plot data as CSV...", None),
+        a(
+            C::ExportFigure,
+            "Export figure (SVG, PDF, PNG)...",
+            sc(Modifiers::COMMAND, Key::P),
+        ),
+        a(C::CopyFigure, "Copy figure as PNG", sc(CMD_SHIFT, Key::C)),
+        a(
+            C::ExportReport,
+            "Export report (HTML)...",
+            sc(CMD_SHIFT, Key::R),
+        ),
         a(C::ToggleTheme, "Toggle dark/light theme", None),
     ]
 }

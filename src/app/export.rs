@@ -125,6 +125,20 @@ impl Exporter {
         });
     }
 
+    /// Make a file's bytes with `build` and write them atomically to `path`, both on a
+    /// worker thread; the outcome comes from `poll`.
+    pub fn save_bytes_async(
+        &mut self,
+        build: impl FnOnce() -> Result<Vec<u8>, String> + Send + 'static,
+        path: PathBuf,
+        ctx: &egui::Context,
+    ) {
+        self.spawn(ctx, move || {
+            let bytes = build().map_err(|e| format!("{}: {e}", path.display()))?;
+            write_atomically(&path, &bytes).map(|_| path)
+        });
+    }
+
     pub fn poll(&mut self) -> Vec<Result<PathBuf, String>> {
         let out: Vec<_> = self.rx.try_iter().collect();
         if !out.is_empty() {

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use super::commands::{Command, Selection};
 use super::files::Purpose;
 use super::{
-    AfterConfirm, EXPORT_DENSITY, MAX_RECENT, WorkbenchApp, chrome::slug, defaults, offscreen,
-    views,
+    AfterConfirm, EXPORT_DENSITY, MAX_RECENT, WorkbenchApp, chrome::slug, defaults, figure_export,
+    offscreen, views,
 };
 use crate::project::{self, Project};
 
@@ -38,6 +38,13 @@ impl WorkbenchApp {
             Purpose::ExportWindowPng => format!("{stem}-window.png"),
             Purpose::ExportPlotPng => format!("{stem}-{}.png", self.prefs.tab.slug()),
             Purpose::ExportCsv => format!("{stem}-{}.csv", self.prefs.tab.slug()),
+            Purpose::ExportReport => format!("{stem}-report.html"),
+            Purpose::ExportFigure(f) => {
+                let slug = self
+                    .figure_job()
+                    .map_or_else(|| self.prefs.tab.slug().to_string(), |j| j.kind.slug());
+                format!("{stem}-{slug}.{}", f.extension())
+            }
         };
         dir.join(name)
     }
@@ -112,6 +119,86 @@ impl WorkbenchApp {
         );
     }
 
+    /// The current tab's figure as the window shows it, ready for a worker; `None` when
+    /// the tab has none (the Studies tab of a project without studies).
+    pub(super) fn figure_job(&self) -> Option<figure_export::FigureJob> {
+        let (p, r, opts) = (&self.session.project, self.runs.results(), &self.prefs.view);
+        let kind = figure_export::kind_of(self.prefs.tab, p, r, opts)?;
+        let mut opts = opts.clone();
+        if self.prefs.tab == super::commands::Tab::Loops && opts.loops_variant.is_none() {
+            opts.loops_variant = self
+                .session
+                .selected_variant()
+                .and_then(|i| p.variants.get(i))
+                .map(|v| v.name.clone());
+        }
+        let view = figure_export::view_of(&self.egui_ctx, kind, r, &opts, self.prefs.figure.zoom);
+        Some(figure_export::FigureJob {
+            kind,
+            project: p.clone(),
+            results: r.clone(),
+            view,
+            settings: self.prefs.figure.clone(),
+        })
+    }
+
+    pub(super) fn no_figure(&mut self) {
+        self.error = Some((
+            "Nothing to export".into(),
+            format!(
+                "The {} tab has no figure to export.",
+                self.prefs.tab.label()
+            ),
+        ));
+    }
+
+    /// The current tab's figure, drawn, converted and written on a worker thread.
+    pub(super) fn export_figure(&mut self, path: &Path) {
+        let Some(job) = self.figure_job() else {
+            self.no_figure();
+            return;
+        };
+        self.status = format!("Exporting {}...", path.display());
+        let ctx = self.egui_ctx.clone();
+        self.exporter
+            .save_bytes_async(move || job.bytes(), path.to_path_buf(), &ctx);
+    }
+
+    /// The study report of the results shown (no re-run): the HTML made and written on a
+    /// worker thread. Results still computing or stale are reported as they are; the
+    /// status line says so.
+    pub(super) fn export_report(&mut self, path: &Path) {
+        let (project, results, source) = (
+            self.session.project.clone(),
+            self.runs.results().clone(),
+            self.session.path.clone(),
+        );
+        let partial = self.runs.is_running()
+            || results
+                .variants
+                .iter()
+                .any(|v| v.is_stale() || !v.is_fresh());
+        self.status = format!(
+            "Exporting {}{}...",
+            path.display(),
+            if partial {
+                " (some results are not complete or stale: the report shows them as they are)"
+            } else {
+                ""
+            }
+        );
+        let ctx = self.egui_ctx.clone();
+        self.exporter.save_text_async(
+            move || {
+                let meta = crate::report::ReportMeta::now(&crate::pipeline::Analysis::ALL);
+                crate::report::html(&project, source.as_deref(), &results, &meta)
+                    .map_err(|e| e.to_string())
+            },
+            path.to_path_buf(),
+            &ctx,
+        );
+    }
+
     pub(super) fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {
         match purpose {
             Purpose::Open => match self.open_asked_with.take() {
@@ -139,6 +226,8 @@ impl WorkbenchApp {
                 }
             }
             Purpose::ExportCsv => self.export_csv(&path),
+            Purpose::ExportFigure(_) => self.export_figure(&path),
+            Purpose::ExportReport => self.export_report(&path),
         }
     }
 

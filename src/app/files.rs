@@ -16,6 +16,8 @@ pub enum Purpose {
     ExportWindowPng,
     ExportPlotPng,
     ExportCsv,
+    ExportFigure(super::figure_export::FigureFormat),
+    ExportReport,
 }
 
 impl Purpose {
@@ -26,6 +28,8 @@ impl Purpose {
             Purpose::ExportWindowPng => "Export window as PNG",
             Purpose::ExportPlotPng => "Export plot as PNG",
             Purpose::ExportCsv => "Export plot data as CSV",
+            Purpose::ExportFigure(_) => "Export figure",
+            Purpose::ExportReport => "Export report as HTML",
         }
     }
 
@@ -34,6 +38,8 @@ impl Purpose {
             Purpose::Open | Purpose::SaveAs => "ron",
             Purpose::ExportWindowPng | Purpose::ExportPlotPng => "png",
             Purpose::ExportCsv => "csv",
+            Purpose::ExportFigure(f) => f.extension(),
+            Purpose::ExportReport => "html",
         }
     }
 

@@ -10,6 +10,7 @@ mod chrome;
 pub mod commands;
 pub mod defaults;
 pub mod export;
+pub mod figure_export;
 mod file_actions;
 pub mod files;
 pub mod offscreen;
@@ -50,6 +51,8 @@ pub struct Prefs {
     pub auto_run: bool,
     pub tab: Tab,
     pub view: ViewOptions,
+    /// The figure export's format, size and resolution.
+    pub figure: figure_export::FigureSettings,
     /// Frame build time in the status bar.
     pub show_frame_time: bool,
 }
@@ -62,6 +65,7 @@ impl Default for Prefs {
             auto_run: true,
             tab: Tab::ComfortFr,
             view: ViewOptions::default(),
+            figure: figure_export::FigureSettings::default(),
             show_frame_time: true,
         }
     }
@@ -107,6 +111,7 @@ pub struct WorkbenchApp {
     open_asked_with: Option<Project>,
     dialogs: Dialogs,
     exporter: export::Exporter,
+    figure_dialog: figure_export::FigureDialog,
     allow_close: bool,
     egui_ctx: egui::Context,
     title: String,
@@ -168,6 +173,7 @@ impl WorkbenchApp {
             open_asked_with: None,
             dialogs: Dialogs::new(),
             exporter: export::Exporter::default(),
+            figure_dialog: figure_export::FigureDialog::default(),
             allow_close: false,
             egui_ctx: cc.egui_ctx.clone(),
             title: String::new(),
@@ -271,6 +277,11 @@ impl WorkbenchApp {
     }
 
     /// Queue a command; it is applied in the next frame, before the central area is drawn.
+    /// The figure the current tab would export, as handed to the worker (tests).
+    pub fn figure_job_for_tests(&self) -> Option<figure_export::FigureJob> {
+        self.figure_job()
+    }
+
     pub fn push(&mut self, c: Command) {
         self.queue.push(c);
     }
@@ -502,6 +513,18 @@ impl WorkbenchApp {
                     }
                 }
                 Command::ExportCsv => self.ask_path(Purpose::ExportCsv, ctx),
+                Command::ExportFigure => match self.figure_job() {
+                    Some(_) => self.figure_dialog.open = true,
+                    None => self.no_figure(),
+                },
+                Command::ExportReport => self.ask_path(Purpose::ExportReport, ctx),
+                Command::CopyFigure => match self.figure_job() {
+                    Some(job) => {
+                        self.status = "Copying the figure...".into();
+                        self.figure_dialog.copy(job, ctx);
+                    }
+                    None => self.no_figure(),
+                },
                 Command::ToggleTheme => {
                     self.prefs.dark = !self.prefs.dark;
                     ctx.set_theme(if self.prefs.dark {
@@ -545,6 +568,8 @@ impl WorkbenchApp {
             Purpose::ExportWindowPng,
             Purpose::ExportPlotPng,
             Purpose::ExportCsv,
+            Purpose::ExportFigure(self.prefs.figure.format),
+            Purpose::ExportReport,
         ];
         let paths: Vec<(Purpose, PathBuf)> =
             all.iter().map(|p| (*p, self.suggested_path(*p))).collect();
@@ -567,7 +592,10 @@ impl WorkbenchApp {
     }
 
     fn modal_open(&self) -> bool {
-        self.confirm.is_some() || self.error.is_some() || self.dialogs.prompt.is_some()
+        self.confirm.is_some()
+            || self.error.is_some()
+            || self.dialogs.prompt.is_some()
+            || self.figure_dialog.open
     }
 
     fn handle_input(&mut self, ctx: &egui::Context) {
@@ -698,6 +726,16 @@ impl WorkbenchApp {
                 .clicked()
             {
                 self.queue.push(Command::ExportCsv);
+            }
+            if ui
+                .button("Figure…")
+                .on_hover_text(
+                    "Export this tab as a print figure: SVG, PDF or PNG drawn from the results \
+                     (Ctrl+P)",
+                )
+                .clicked()
+            {
+                self.queue.push(Command::ExportFigure);
             }
         });
         ui.separator();

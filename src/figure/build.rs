@@ -40,7 +40,7 @@ pub const FR_OUTPUTS: [(&str, &str, &str, &str); 4] = [
 ];
 
 /// Names of the normalised indexes, in the order of the index figure's categories.
-pub const INDEX_NAMES: [&str; 4] = ["J̃c", "J̃rh", "Jc", "Jrh"];
+pub const INDEX_NAMES: [&str; 4] = ["J̃c (freq.)", "J̃rh (freq.)", "Jc (time)", "Jrh (time)"];
 
 /// Grey of the style keys of the legend and of the road.
 const GREY: [u8; 3] = [110, 110, 110];
@@ -754,6 +754,7 @@ fn tradeoff(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
     }
     if view.families {
         for (name, colour, pts, best) in families(p, r, &shown) {
+            let pts = near(pts, &variant_pts);
             panel.series.push(Series {
                 name: name.clone(),
                 variant: None,
@@ -819,8 +820,8 @@ fn time_plane(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
     );
     let mut panel = Panel::new(
         "",
-        Axis::linear("comfort index Jc [-] (time)"),
-        Axis::linear("road-holding index Jrh [-] (time)"),
+        Axis::linear("comfort index Jc (time) [-]"),
+        Axis::linear("road-holding index Jrh (time) [-]"),
     );
     let frontier: Vec<[f64; 2]> = plane
         .bound
@@ -1026,7 +1027,7 @@ fn modes(p: &Project, r: &RunResults) -> Figure {
 }
 
 /// Index `k` (0 J̃c, 1 J̃rh, 2 score, 3 Jc, 4 Jrh) of study point `i`.
-fn study_value(st: &crate::pipeline::StudyResults, i: usize, k: usize) -> Option<f64> {
+pub fn study_value(st: &crate::pipeline::StudyResults, i: usize, k: usize) -> Option<f64> {
     let x = &st.points.get(i)?.indexes;
     match k {
         0 => x.jt_comfort,
@@ -1258,10 +1259,15 @@ fn study(p: &Project, r: &RunResults, view: &FigureView, k: usize) -> Figure {
 const LOOP_COLOURS: [[u8; 3]; 4] = [[90, 160, 220], [40, 110, 190], [200, 90, 30], [120, 30, 20]];
 
 fn loops(p: &Project, view: &FigureView) -> Figure {
-    let mr_variant = p
-        .variants
-        .iter()
-        .find(|v| !view.hidden.contains(&v.name) && v.damper.mr().is_some())
+    let mr_variant = view
+        .loops_variant
+        .as_ref()
+        .and_then(|n| p.variant(n))
+        .or_else(|| {
+            p.variants
+                .iter()
+                .find(|v| !view.hidden.contains(&v.name) && v.damper.mr().is_some())
+        })
         .or_else(|| p.variants.first());
     let Some(v) = mr_variant else {
         return figure("Damper loops", format!("{}: no variant.", project_label(p)));

@@ -48,6 +48,18 @@ pub fn svg_to_pdf(svg: &str) -> Result<Vec<u8>, FigureError> {
 
 /// The figure rasterised at `dpi` on white, as PNG bytes.
 pub fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, FigureError> {
+    raster(svg, dpi)?
+        .encode_png()
+        .map_err(|e| FigureError::Png(e.to_string()))
+}
+
+/// The figure rasterised at `dpi` on white: width, height and RGBA pixels (opaque).
+pub fn svg_to_pixels(svg: &str, dpi: f64) -> Result<(u32, u32, Vec<u8>), FigureError> {
+    let p = raster(svg, dpi)?;
+    Ok((p.width(), p.height(), p.take()))
+}
+
+fn raster(svg: &str, dpi: f64) -> Result<tiny_skia::Pixmap, FigureError> {
     if !(dpi.is_finite() && (DPI.0..=DPI.1).contains(&dpi)) {
         return Err(FigureError::Style(format!(
             "PNG dpi = {dpi} is outside [{}, {}]",
@@ -74,7 +86,5 @@ pub fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, FigureError> {
         tiny_skia::Transform::from_scale(s, s),
         &mut pixmap.as_mut(),
     );
-    pixmap
-        .encode_png()
-        .map_err(|e| FigureError::Png(e.to_string()))
+    Ok(pixmap)
 }

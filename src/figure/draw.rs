@@ -257,7 +257,7 @@ pub fn render_svg(f: &Figure, style: &PrintStyle) -> Result<String, FigureError>
         }
         root.present().map_err(draw_err)?;
     }
-    Ok(finish(svg, c.width, height, &f.title))
+    Ok(finish(svg, c.width, height, &f.title, style.width_mm))
 }
 
 /// The part of `root` from `y` down, `h` tall and `w` wide (units).
@@ -270,13 +270,13 @@ fn sub<'a>(root: &Area<'a>, y: f64, h: f64, w: f64) -> Area<'a> {
 
 /// The SVG's size in millimetres (its units stay the drawing's), a font fallback for
 /// viewers without DejaVu Sans, and the figure's title as the document's title.
-fn finish(svg: String, w: f64, h: f64, title: &str) -> String {
+fn finish(svg: String, w: f64, h: f64, title: &str, width_mm: f64) -> String {
     let (wu, hu) = (w.round() as u32, h.round() as u32);
-    let w_mm = f64::from(wu) / UNITS_PER_PT * MM_PER_PT;
-    let h_mm = f64::from(hu) / UNITS_PER_PT * MM_PER_PT;
+    // Exactly the width asked; the height in the drawing's proportion.
+    let h_mm = f64::from(hu) * width_mm / f64::from(wu);
     let svg = svg.replacen(
         &format!("width=\"{wu}\" height=\"{hu}\""),
-        &format!("width=\"{w_mm:.2}mm\" height=\"{h_mm:.2}mm\""),
+        &format!("width=\"{width_mm:.2}mm\" height=\"{h_mm:.2}mm\""),
         1,
     );
     let svg = svg.replace(

@@ -22,8 +22,8 @@ pub mod ticks;
 
 use std::collections::BTreeSet;
 
-pub use build::build;
-pub use convert::{parse_svg, svg_to_pdf, svg_to_png};
+pub use build::{FR_OUTPUTS, INDEX_NAMES, build, gain_y, signal_symbol, study_value};
+pub use convert::{parse_svg, svg_to_pdf, svg_to_pixels, svg_to_png};
 pub use draw::render_svg;
 
 use crate::pipeline::{RoadTest, RunResults};
@@ -82,8 +82,8 @@ impl FigureKind {
             FigureKind::RoadHoldingFr,
             FigureKind::TimeBump,
         ];
-        v.extend(RoadTest::all(p).into_iter().map(FigureKind::TimeRoad));
-        v.extend(RoadTest::all(p).into_iter().map(FigureKind::Spectra));
+        v.extend(RoadTest::all(p).map(FigureKind::TimeRoad));
+        v.extend(RoadTest::all(p).map(FigureKind::Spectra));
         v.push(FigureKind::Indexes);
         v.push(FigureKind::Tradeoff);
         if r.bound.is_some() {
@@ -157,6 +157,8 @@ pub struct FigureView {
     /// Frequency and amplitude of the damper loops' imposed motion.
     pub loops_f_hz: f64,
     pub loops_amplitude_m: f64,
+    /// The variant whose damper loops are drawn; `None`: the first MR damper shown.
+    pub loops_variant: Option<String>,
 }
 
 impl Default for FigureView {
@@ -180,6 +182,7 @@ impl Default for FigureView {
             zoom: Vec::new(),
             loops_f_hz: 2.5,
             loops_amplitude_m: 0.015,
+            loops_variant: None,
         }
     }
 }
@@ -457,18 +460,32 @@ pub struct RenderedFigure {
     pub svg: String,
 }
 
-/// Every figure of [`FigureKind::all`], built with the default view and drawn in `style`.
+/// Every figure of [`FigureKind::all`], built with the default view and drawn in `style`;
+/// with `embedded_text` false, the SVG leaves out the title and caption (a document that
+/// sets them as its own text, such as the HTML report).
 pub fn render_all(
     p: &Project,
     r: &RunResults,
     style: &PrintStyle,
+    embedded_text: bool,
 ) -> Result<Vec<RenderedFigure>, FigureError> {
     let view = FigureView::default();
     FigureKind::all(p, r)
         .into_iter()
         .map(|kind| {
             let f = build(kind, p, r, &view);
-            let svg = render_svg(&f, style)?;
+            let svg = if embedded_text {
+                render_svg(&f, style)?
+            } else {
+                render_svg(
+                    &Figure {
+                        title: String::new(),
+                        caption: String::new(),
+                        ..f.clone()
+                    },
+                    style,
+                )?
+            };
             Ok(RenderedFigure {
                 kind,
                 title: f.title,

@@ -106,9 +106,11 @@ mod tests {
 
     #[test]
     fn log_marks_label_decades_and_2_5_when_narrow() {
-        let (major, light) = log_marks(-1.0, 1.7);
-        assert_eq!(major.len(), 9, "{major:?}"); // 0.1…50 on 1-2-5
+        // Two decades: 1, 2 and 5 of each labelled.
+        let (major, light) = log_marks(-1.0, 1.0);
+        assert_eq!(major.len(), 7, "{major:?}");
         assert!(light.iter().all(|v| !major.contains(v)));
+        assert_eq!(light.len(), 2 * 6);
         let (major, _) = log_marks(-1.0, 2.0);
         assert_eq!(major, vec![-1.0, 0.0, 1.0, 2.0]);
         assert_eq!(format_hz(10f64.powf(0.0)), "1");

@@ -98,7 +98,7 @@ pub fn html(
     results: &RunResults,
     meta: &ReportMeta,
 ) -> Result<String, ReportError> {
-    let figures = figure::render_all(project, results, &meta.style)?;
+    let figures = figure::render_all(project, results, &meta.style, false)?;
     sections::document(project, source, results, meta, &figures)
 }
 

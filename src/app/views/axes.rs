@@ -62,16 +62,7 @@ pub fn nice_grid(input: GridInput) -> Vec<GridMark> {
     marks
 }
 
-/// The 1-2-5 step giving about six steps across `span`.
-fn nice_step(span: f64) -> f64 {
-    let raw = span / 6.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag)
-}
+pub use crate::figure::ticks::{format_hz, nice_step};
 
 /// Tick label of a `nice_grid` mark: only the major steps get one, with the decimals the
 /// step needs.
@@ -85,32 +76,14 @@ pub fn nice_tick(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> Strin
     if (k - k.round()).abs() > 1e-6 {
         return String::new();
     }
-    let decimals = (-(step.log10().floor())).clamp(0.0, 9.0) as usize;
-    let v = if mark.value.abs() < step * 1e-6 {
-        0.0
-    } else {
-        mark.value
-    };
-    format!("{v:.decimals$}")
-}
-
-pub fn format_hz(f: f64) -> String {
-    if f >= 100.0 {
-        format!("{f:.0}")
-    } else if f >= 1.0 {
-        let s = format!("{f:.2}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        let s = format!("{f:.3}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
+    crate::figure::ticks::linear_label(mark.value, step)
 }
 
 /// Tick labels: every decade; 2 and 5 of each decade when zoomed in to a decade or two.
 pub fn log_tick(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> String {
     let v = mark.value;
     let frac = v - v.floor();
-    let narrow = range.end() - range.start() < 2.2;
+    let narrow = range.end() - range.start() < crate::figure::ticks::NARROW_DECADES;
     let is_decade = frac.abs() < 1e-9 || (1.0 - frac).abs() < 1e-9;
     let is_2_5 = (frac - 2f64.log10()).abs() < 1e-9 || (frac - 5f64.log10()).abs() < 1e-9;
     if is_decade || (narrow && is_2_5) {

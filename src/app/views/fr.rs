@@ -10,6 +10,7 @@ use super::{
     LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, legend, plot_height, plot_id,
     stale_banner, styled,
 };
+use crate::figure::{FR_OUTPUTS, gain_y};
 
 struct FrOutput {
     title: &'static str,
@@ -21,42 +22,22 @@ struct FrOutput {
     lin_label: &'static str,
 }
 
-const FR_Z: FrOutput = FrOutput {
-    title: "Chassis displacement",
-    ratio: "z/zr",
-    index: 0,
-    db_label: "|z/zr|² [dB]",
-    lin_label: "|z/zr| [m/m]",
-};
-const FR_ZDD: FrOutput = FrOutput {
-    title: "Chassis acceleration",
-    ratio: "z̈/zr",
-    index: 1,
-    db_label: "|z̈/zr|² [dB re 1 s⁻⁴]",
-    lin_label: "|z̈/zr| [(m/s²)/m]",
-};
-const FR_ZDEFT: FrOutput = FrOutput {
-    title: "Tire deflection",
-    ratio: "zdeft/zr",
-    index: 2,
-    db_label: "|zdeft/zr|² [dB]",
-    lin_label: "|zdeft/zr| [m/m]",
-};
-const FR_ZDEF: FrOutput = FrOutput {
-    title: "Suspension deflection",
-    ratio: "zdef/zr",
-    index: 3,
-    db_label: "|zdef/zr|² [dB]",
-    lin_label: "|zdef/zr| [m/m]",
-};
-
-/// Gain as plotted: dB of the variance gain, or the magnitude `sqrt F`.
-fn gain_y(f: f64, db: bool) -> Option<f64> {
-    if !(f.is_finite() && f > 0.0) {
-        return None;
+/// The window's outputs, labelled as the print figures label them.
+const fn output(index: usize) -> FrOutput {
+    let (title, ratio, db_label, lin_label) = FR_OUTPUTS[index];
+    FrOutput {
+        title,
+        ratio,
+        index,
+        db_label,
+        lin_label,
     }
-    Some(if db { 10.0 * f.log10() } else { f.sqrt() })
 }
+
+const FR_Z: FrOutput = output(0);
+const FR_ZDD: FrOutput = output(1);
+const FR_ZDEFT: FrOutput = output(2);
+const FR_ZDEF: FrOutput = output(3);
 
 fn fr_options(ui: &mut Ui, opts: &mut ViewOptions, extra: Option<&mut bool>) {
     ui.horizontal_wrapped(|ui| {

@@ -10,7 +10,7 @@ use super::{
     styled,
 };
 
-pub const INDEX_NAMES: [&str; 4] = ["J̃c (freq.)", "J̃rh (freq.)", "Jc (time)", "Jrh (time)"];
+pub use crate::figure::INDEX_NAMES;
 
 pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
     let mut to = TabOutput::default();

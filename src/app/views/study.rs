@@ -21,14 +21,7 @@ pub const STUDY_INDEXES: [(&str, &str); 5] = [
 
 /// Index `k` of [`STUDY_INDEXES`] at point `i`.
 pub fn index_value(st: &StudyResults, i: usize, k: usize) -> Option<f64> {
-    let x = &st.points.get(i)?.indexes;
-    match k {
-        0 => x.jt_comfort,
-        1 => x.jt_roadholding,
-        2 => st.score(i),
-        3 => x.j_comfort,
-        _ => x.j_roadholding,
-    }
+    crate::figure::study_value(st, i, k)
 }
 
 /// The axis coordinate of a parameter value: its log10 on a log axis, else the value in

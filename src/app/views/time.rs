@@ -32,17 +32,7 @@ pub fn display_scale(s: Signal) -> (f64, &'static str) {
 
 /// Symbol of a signal for axis titles.
 pub fn symbol(s: Signal) -> &'static str {
-    match s {
-        Signal::Zr => "zr",
-        Signal::Z => "z",
-        Signal::Zdd => "z̈",
-        Signal::Zt => "zt",
-        Signal::Zdeft => "zdeft",
-        Signal::Zdef => "zdef",
-        Signal::Force => "Fd",
-        Signal::C => "c",
-        Signal::Fn => "Fn",
-    }
+    crate::figure::signal_symbol(s)
 }
 
 /// The test result of variant `i` and whether it is stale.
