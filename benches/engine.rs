@@ -5,6 +5,7 @@ fn main() {
     let bound = std::env::args().any(|a| a == "--bound");
     let study = std::env::args().any(|a| a == "--study");
     let mr = std::env::args().any(|a| a == "--mr");
+    let figures = std::env::args().any(|a| a == "--figures");
     std::process::exit(suspension_workbench::bench::cmd_bench(
         quick,
         suspension_workbench::bench::Only {
@@ -12,6 +13,7 @@ fn main() {
             bound,
             study,
             mr,
+            figures,
         },
     ));
 }

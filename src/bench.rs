@@ -436,12 +436,81 @@ pub struct Only {
     pub bound: bool,
     pub study: bool,
     pub mr: bool,
+    pub figures: bool,
+}
+
+/// The print figures of the default project (run once, on its own settings, or coarser
+/// with `quick`): per figure, building it from the results and drawing its SVG, and
+/// converting that SVG to PDF and to PNG at 300 dpi, median of five.
+fn figure_benches(project: &Project, quick: bool) -> Option<()> {
+    use crate::figure::{self, FigureKind, FigureView, PrintStyle};
+    let mut p = project.clone();
+    if quick {
+        p.settings.sine_sweep.points = 20;
+        p.settings.noise.duration_s = 10.0;
+        p.settings.noise.skip_s = 2.0;
+    }
+    let started = Instant::now();
+    let r = match runner::run_project(&p, &Analysis::ALL, &|_| {}, &AtomicBool::new(false)) {
+        Ok(r) => r,
+        Err(e) => {
+            say!("figures: the run failed: {e}");
+            return None;
+        }
+    };
+    say!(
+        "figures: the run of '{}' took {:.2} s",
+        p.name,
+        started.elapsed().as_secs_f64()
+    );
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let time = |f: &mut dyn FnMut()| {
+        median(
+            (0..5)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64() * 1e3
+                })
+                .collect(),
+        )
+    };
+    let (mut all_svg, mut all_pdf, mut all_png) = (0.0, 0.0, 0.0);
+    for kind in FigureKind::all(&p, &r) {
+        let mut svg = String::new();
+        let t_svg = time(&mut || {
+            let f = figure::build(kind, &p, &r, &FigureView::default());
+            svg = figure::render_svg(&f, &PrintStyle::PAGE).unwrap_or_default();
+        });
+        let t_pdf = time(&mut || drop(figure::svg_to_pdf(&svg)));
+        let t_png = time(&mut || drop(figure::svg_to_png(&svg, 300.0)));
+        all_svg += t_svg;
+        all_pdf += t_pdf;
+        all_png += t_png;
+        say!(
+            "figure {:>16}: build + SVG {t_svg:7.2} ms ({:5} kB), PDF {t_pdf:7.2} ms, PNG 300 dpi {t_png:7.2} ms",
+            kind.slug(),
+            svg.len() / 1000
+        );
+    }
+    say!("figures in all: SVG {all_svg:.1} ms, PDF {all_pdf:.1} ms, PNG {all_png:.1} ms");
+    Some(())
 }
 
 /// `bench [--quick] [--rk4] [--bound] [--study] [--mr]`: prints one line per figure.
 pub fn cmd_bench(quick: bool, only: Only) -> i32 {
     let (rk4_only, bound_only, study_only) = (only.rk4, only.bound, only.study);
     let project = examples::default_project();
+    if only.figures {
+        return if figure_benches(&project, quick).is_some() {
+            0
+        } else {
+            1
+        };
+    }
     if only.mr {
         mr_benches(quick, &AtomicBool::new(false));
         return 0;

@@ -74,6 +74,9 @@ enum Command {
         /// Only the MR dampers' figures (RK4 steps and Algorithm 1 against the ideal damper).
         #[arg(long)]
         mr: bool,
+        /// Only the print figures' timings (build and SVG, PDF, PNG of every figure).
+        #[arg(long)]
+        figures: bool,
     },
 }
 
@@ -246,6 +249,7 @@ pub fn run(args: &[String]) -> i32 {
             bound,
             study,
             mr,
+            figures,
         } => crate::bench::cmd_bench(
             quick,
             crate::bench::Only {
@@ -253,6 +257,7 @@ pub fn run(args: &[String]) -> i32 {
                 bound,
                 study,
                 mr,
+                figures,
             },
         ),
     }
