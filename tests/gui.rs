@@ -2395,13 +2395,9 @@ fn snapshot_of_the_damper_loops_tab_at_1024_by_700() {
     h.snapshot_options("damper_loops_1024x700", &opts);
 }
 
-/// Export the current tab's figure through the dialog and the in-app file prompt.
-fn export_figure_to(h: &mut Harness<'_, WorkbenchApp>, path: &Path) {
-    h.get_by_label("Figure…").click();
-    h.run_steps(3);
-    assert!(h.query_by_label("Export figure").is_some(), "no dialog");
-    h.get_by_label("Save…").click();
-    h.run_steps(3);
+/// Type `path` into the in-app file prompt (over the suggested name), confirm, and wait
+/// for the export to be written.
+fn save_in_prompt(h: &mut Harness<'_, WorkbenchApp>, path: &Path) {
     h.get_by_label("File name (or a full path):").focus();
     h.run_steps(1);
     // The suggested name is selected first, so typing replaces it.
@@ -2420,6 +2416,16 @@ fn export_figure_to(h: &mut Harness<'_, WorkbenchApp>, path: &Path) {
         "{:?}",
         h.state().error_message()
     );
+}
+
+/// Export the current tab's figure through the dialog and the in-app file prompt.
+fn export_figure_to(h: &mut Harness<'_, WorkbenchApp>, path: &Path) {
+    h.get_by_label("Figure…").click();
+    h.run_steps(3);
+    assert!(h.query_by_label("Export figure").is_some(), "no dialog");
+    h.get_by_label("Save…").click();
+    h.run_steps(3);
+    save_in_prompt(h, path);
 }
 
 #[test]
@@ -2499,24 +2505,7 @@ fn the_report_exports_from_the_window_without_running_again() {
     );
     h.run_steps(3);
     let path = dir.path().join("report.html");
-    h.get_by_label("File name (or a full path):").focus();
-    h.run_steps(1);
-    // The suggested name is selected first, so typing replaces it.
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
-    h.run_steps(1);
-    h.get_by_label("File name (or a full path):")
-        .type_text(&path.display().to_string());
-    h.run_steps(2);
-    h.get_by_label("OK").click();
-    h.run_steps(2);
-    step_until(&mut h, Duration::from_secs(60), |a| {
-        a.status().starts_with("Exported") || a.error_message().is_some()
-    });
-    assert!(
-        h.state().error_message().is_none(),
-        "{:?}",
-        h.state().error_message()
-    );
+    save_in_prompt(&mut h, &path);
     assert_eq!(h.state().jobs_started().len(), jobs, "the report ran jobs");
     let html = std::fs::read_to_string(&path).expect("report written");
     for id in suspension_workbench::report::SECTION_IDS {

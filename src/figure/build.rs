@@ -252,27 +252,24 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                     ));
                 }
             }
-            if view.analytic
-                && let Some(a) = res.linear.as_ref().and_then(|l| l.response.as_ref())
-            {
-                let pts: Vec<[f64; 2]> = a
-                    .f_hz
+            // A variant's overlay curve (no markers) of gains `g` over `f_hz`.
+            let overlay = |f_hz: &[f64], g: &[f64], what: &str, dash: Dash, width: f64| {
+                let pts: Vec<[f64; 2]> = f_hz
                     .iter()
-                    .zip(&a.gain[o])
+                    .zip(g)
                     .filter(|(f, _)| **f > 0.0)
                     .filter_map(|(f, g)| gain_y(*g, view.db).map(|y| [*f, y]))
                     .collect();
-                if !pts.is_empty() {
+                (!pts.is_empty()).then(|| Series {
+                    marker: None,
+                    ..variant_series(p, i, format!("{} ({what})", v.name), pts, dash, width)
+                })
+            };
+            if view.analytic
+                && let Some(a) = res.linear.as_ref().and_then(|l| l.response.as_ref())
+            {
+                if let Some(s) = overlay(&a.f_hz, &a.gain[o], "analytic", Dash::Dotted, 0.9) {
                     any_analytic = true;
-                    let mut s = variant_series(
-                        p,
-                        i,
-                        format!("{} (analytic)", v.name),
-                        pts,
-                        Dash::Dotted,
-                        0.9,
-                    );
-                    s.marker = None;
                     gain.series.push(s);
                 }
                 let kept: Vec<(f64, f64)> = a
@@ -301,24 +298,8 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                 && let Some(n) = &res.noise
             {
                 let c = &n.alg2;
-                let pts: Vec<[f64; 2]> = c
-                    .f_hz
-                    .iter()
-                    .zip(&c.gain[o])
-                    .filter(|(f, _)| **f > 0.0)
-                    .filter_map(|(f, g)| gain_y(*g, view.db).map(|y| [*f, y]))
-                    .collect();
-                if !pts.is_empty() {
+                if let Some(s) = overlay(&c.f_hz, &c.gain[o], "Algorithm 2", Dash::Dashed, 0.8) {
                     any_alg2 = true;
-                    let mut s = variant_series(
-                        p,
-                        i,
-                        format!("{} (Algorithm 2)", v.name),
-                        pts,
-                        Dash::Dashed,
-                        0.8,
-                    );
-                    s.marker = None;
                     gain.series.push(s);
                 }
             }
@@ -979,6 +960,17 @@ fn checks(p: &Project, r: &RunResults) -> Figure {
     f
 }
 
+/// Columns of the modes table (the window's Modes tab has the same).
+pub const MODES_HEADER: [&str; 7] = [
+    "variant",
+    "at",
+    "c [N·s/m]",
+    "body f_n [Hz]",
+    "body ζ [-]",
+    "wheel-hop f_n [Hz]",
+    "wheel-hop ζ [-]",
+];
+
 fn modes(p: &Project, r: &RunResults) -> Figure {
     let mut f = figure(
         "Modes of the linear quarter car",
@@ -988,18 +980,7 @@ fn modes(p: &Project, r: &RunResults) -> Figure {
         ),
     );
     let mut t = Table {
-        header: [
-            "variant",
-            "at",
-            "c [N·s/m]",
-            "body f_n [Hz]",
-            "body ζ [-]",
-            "wheel-hop f_n [Hz]",
-            "wheel-hop ζ [-]",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
+        header: MODES_HEADER.iter().map(|s| s.to_string()).collect(),
         ..Table::default()
     };
     for (i, v) in p.variants.iter().enumerate() {

@@ -22,7 +22,7 @@ pub mod ticks;
 
 use std::collections::BTreeSet;
 
-pub use build::{FR_OUTPUTS, INDEX_NAMES, build, gain_y, signal_symbol, study_value};
+pub use build::{FR_OUTPUTS, INDEX_NAMES, MODES_HEADER, build, gain_y, signal_symbol, study_value};
 pub use convert::{parse_svg, svg_to_pdf, svg_to_pixels, svg_to_png};
 pub use draw::render_svg;
 

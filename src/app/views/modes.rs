@@ -29,15 +29,7 @@ pub fn modes_tab(ui: &mut Ui, cx: &ViewCtx) -> TabOutput {
                 .num_columns(7)
                 .min_col_width(40.0)
                 .show(ui, |ui| {
-                    for h in [
-                        "variant",
-                        "at",
-                        "c [N·s/m]",
-                        "body f_n [Hz]",
-                        "body ζ [-]",
-                        "wheel-hop f_n [Hz]",
-                        "wheel-hop ζ [-]",
-                    ] {
+                    for h in crate::figure::MODES_HEADER {
                         ui.label(RichText::new(h).strong());
                     }
                     ui.end_row();
