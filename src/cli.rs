@@ -399,7 +399,8 @@ pub(crate) fn finish(
         for (kind, name) in run.series {
             join(*kind, &out.staging().join(name))?;
         }
-        let n = write_outputs(&out, run)?;
+        let tables = write_outputs(&out, run)?;
+        let n = tables.len();
         // The total with the writing of the tables.
         let mut timings = timings;
         timings.insert(
@@ -412,7 +413,8 @@ pub(crate) fn finish(
         );
         let timings = serde_json::to_string_pretty(&timings).unwrap_or_default() + "\n";
         out.write("timings.json", timings.as_bytes())?;
-        let json = run_json(run.project, run.analyses, run.estimate);
+        let written = run.series.iter().map(|s| s.1.as_str()).chain(tables);
+        let json = run_json(run.project, run.analyses, run.estimate, written);
         out.write("run.json", json.as_bytes())?;
         out.commit()?;
         Ok::<usize, String>(n + 2 + run.series.len())
@@ -433,8 +435,8 @@ pub(crate) fn finish(
     }
 }
 
-/// The tables into the staging folder. Returns the count.
-fn write_outputs(out: &OutDir, run: &Finished) -> Result<usize, String> {
+/// The tables into the staging folder. Returns their names.
+fn write_outputs(out: &OutDir, run: &Finished) -> Result<Vec<&'static str>, String> {
     let (project, results) = (run.project, run.results);
     let want = |x: Analysis| run.analyses.contains(&x);
     let models = runner::models(project).unwrap_or_default();
@@ -472,7 +474,7 @@ fn write_outputs(out: &OutDir, run: &Finished) -> Result<usize, String> {
         let body = body.as_ref().map_err(|e| format!("{name}: {e}"))?;
         out.write(name, body.as_bytes())?;
     }
-    Ok(files.len())
+    Ok(files.into_iter().map(|f| f.0).collect())
 }
 
 /// A stable hash of the project as it ran (its canonical RON text, the run's budget in
@@ -481,9 +483,15 @@ pub(crate) fn project_hash(project_text: &str) -> String {
     format!("{:016x}", pipeline::fnv1a(project_text.as_bytes()))
 }
 
-/// `run.json`: what ran, with what; the same bytes for the same project and analyses on
-/// any machine, whether run whole or merged from shards.
-fn run_json(project: &Project, analyses: &[Analysis], estimate: &WorkEstimate) -> String {
+/// `run.json`: what ran, with what, and the columns of every CSV file `written` (unit and
+/// meaning, `output::columns_of`); the same bytes for the same project and analyses on any
+/// machine, whether run whole or merged from shards.
+fn run_json<'a>(
+    project: &Project,
+    analyses: &[Analysis],
+    estimate: &WorkEstimate,
+    written: impl IntoIterator<Item = &'a str>,
+) -> String {
     let grid = crate::analysis::sine_grid(&project.settings.sine_sweep);
     let value = serde_json::json!({
         "program": "suspension-workbench",
@@ -504,6 +512,8 @@ fn run_json(project: &Project, analyses: &[Analysis], estimate: &WorkEstimate) -
         "sine_grid_hz": grid,
         "steps_per_period_exact_lti": alg1::EXACT_STEPS_PER_PERIOD,
         "work_estimate": estimate,
+        "numbers": output::NUMBERS_NOTE,
+        "columns": output::columns_json(written),
     });
     serde_json::to_string_pretty(&value).unwrap_or_default() + "\n"
 }

@@ -570,6 +570,43 @@ pub fn damper_loops(damper: &Damper, f_hz: f64, amplitude_m: f64) -> DamperLoops
     }
 }
 
+/// The columns of the loops' CSV (`loops.csv`).
+pub fn loops_columns() -> Vec<crate::output::Column> {
+    let col = |name: &str, unit, description: &str| crate::output::Column {
+        name: name.into(),
+        unit,
+        description: description.into(),
+    };
+    vec![
+        col("variant", "text", "name of the variant whose damper it is"),
+        col(
+            "curve",
+            "text",
+            "the curve: the voltage of an MR damper, or the coefficient",
+        ),
+        col(
+            "voltage_v",
+            "V",
+            "command voltage of the curve (empty for a linear damper)",
+        ),
+        col("f_hz", "Hz", "frequency of the imposed sine motion"),
+        col("amplitude_m", "m", "amplitude of the imposed sine motion"),
+        col(
+            "peak_force_n",
+            "N",
+            "largest |force| over the reported cycle",
+        ),
+        col(
+            "energy_j",
+            "J",
+            "energy the damper dissipates over the cycle (the loop's area)",
+        ),
+        col("x_m", "m", "imposed displacement"),
+        col("x_dot_m_per_s", "m/s", "imposed velocity"),
+        col("force_n", "N", "damper force"),
+    ]
+}
+
 /// The loops as CSV: `variant,curve,voltage_v,f_hz,amplitude_m,peak_force_n,energy_j,x_m,
 /// x_dot_m_per_s,force_n`, one row per sample of each curve's reported cycle (`voltage_v`
 /// empty for a linear damper).
@@ -578,18 +615,7 @@ pub fn loops_csv(variant: &str, loops: &DamperLoops) -> Result<String, String> {
     {
         let mut c = crate::output::Csv::new(&mut bytes);
         let mut write = || -> csv::Result<()> {
-            c.header(&[
-                "variant",
-                "curve",
-                "voltage_v",
-                "f_hz",
-                "amplitude_m",
-                "peak_force_n",
-                "energy_j",
-                "x_m",
-                "x_dot_m_per_s",
-                "force_n",
-            ])?;
+            c.columns(&loops_columns())?;
             for curve in &loops.curves {
                 let lp = &curve.lp;
                 for i in 0..lp.x.len() {

@@ -256,7 +256,8 @@ fn run_writes_every_file_with_its_format() {
     assert_header_starts(
         &variants,
         "variants.csv",
-        "variant,controller,m_body_kg,m_wheel_kg,k_spring_n_per_m,k_tire_n_per_m,c_min,c_max,c_passive",
+        "variant,controller,m_body_kg,m_wheel_kg,k_spring_n_per_m,k_tire_n_per_m,c_min_ns_per_m,\
+         c_max_ns_per_m,c_passive_ns_per_m",
     );
     assert_eq!(variants.texts("variant"), names);
     for c in variants.texts("controller") {
@@ -281,7 +282,7 @@ fn run_writes_every_file_with_its_format() {
     assert_header_is(
         &fr1,
         "fr_alg1.csv",
-        "variant,f_hz,z,zdd,zdeft,zdef,z_h1,zdd_h1,zdeft_h1,zdef_h1,\
+        "variant,f_hz,z,zdd_per_s4,zdeft,zdef,z_h1,zdd_h1_per_s4,zdeft_h1,zdef_h1,\
          z_phase_deg,zdd_phase_deg,zdeft_phase_deg,zdef_phase_deg",
     );
     for ph in [
@@ -306,14 +307,21 @@ fn run_writes_every_file_with_its_format() {
     assert_eq!(f[0], p.settings.sine_sweep.f_min_hz);
     assert_eq!(f[SWEEP_POINTS - 1], p.settings.sine_sweep.f_max_hz);
     for g in [
-        "z", "zdd", "zdeft", "zdef", "z_h1", "zdd_h1", "zdeft_h1", "zdef_h1",
+        "z",
+        "zdd_per_s4",
+        "zdeft",
+        "zdef",
+        "z_h1",
+        "zdd_h1_per_s4",
+        "zdeft_h1",
+        "zdef_h1",
     ] {
         assert!(fr1.nums(g).iter().all(|&x| x >= 0.0), "{g}: negative gain");
     }
 
     // fr_alg2.csv: the same number of Welch bins per variant, up to noise.f_max_hz.
     let fr2 = Csv::load(&r.out.join("fr_alg2.csv"));
-    assert_header_is(&fr2, "fr_alg2.csv", "variant,f_hz,z,zdd,zdeft,zdef");
+    assert_header_is(&fr2, "fr_alg2.csv", "variant,f_hz,z,zdd_per_s4,zdeft,zdef");
     assert!(!fr2.rows.is_empty());
     assert_eq!(fr2.rows.len() % n_var, 0, "bins per variant differ");
     let f2 = fr2.nums("f_hz");
@@ -321,7 +329,7 @@ fn run_writes_every_file_with_its_format() {
         f2.iter()
             .all(|&x| x > 0.0 && x <= p.settings.noise.f_max_hz + 1e-9)
     );
-    for g in ["z", "zdd", "zdeft", "zdef"] {
+    for g in ["z", "zdd_per_s4", "zdeft", "zdef"] {
         fr2.nums(g);
     }
 
@@ -351,9 +359,13 @@ fn run_writes_every_file_with_its_format() {
 
     // tradeoff.csv: one row per sweep point, damping rising from c_low to c_high.
     let tr = Csv::load(&r.out.join("tradeoff.csv"));
-    assert_header_is(&tr, "tradeoff.csv", "c_passive,jt_comfort,jt_roadholding");
+    assert_header_is(
+        &tr,
+        "tradeoff.csv",
+        "c_passive_ns_per_m,jt_comfort,jt_roadholding",
+    );
     assert_eq!(tr.rows.len(), TRADEOFF_POINTS);
-    let c = tr.nums("c_passive");
+    let c = tr.nums("c_passive_ns_per_m");
     let (c_low, c_high) = (p.settings.tradeoff.c_low, p.settings.tradeoff.c_high);
     assert!((c[0] - c_low).abs() <= 1e-9 * c_low, "first point {}", c[0]);
     let last = c[TRADEOFF_POINTS - 1];
@@ -368,7 +380,11 @@ fn run_writes_every_file_with_its_format() {
         ("noise.csv", NOISE_DURATION_S),
     ] {
         let t = Csv::load(&r.out.join(file));
-        assert_header_is(&t, file, "variant,t_s,zr,z,zdd,zt,zdeft,zdef,force,c,fn");
+        assert_header_is(
+            &t,
+            file,
+            "variant,t_s,zr_m,z_m,zdd_m_per_s2,zt_m,zdeft_m,zdef_m,force_n,c_ns_per_m,fn_n",
+        );
         let per_variant = (duration * 1000.0).round() as usize + 1;
         assert_eq!(t.rows.len(), n_var * per_variant, "{file}: rows");
         let ts = t.nums("t_s");
@@ -392,7 +408,17 @@ fn run_writes_every_file_with_its_format() {
             (ts[per_variant - 1] - duration).abs() < 1e-6,
             "{file}: end time"
         );
-        for col in ["zr", "z", "zdd", "zt", "zdeft", "zdef", "force", "c", "fn"] {
+        for col in [
+            "zr_m",
+            "z_m",
+            "zdd_m_per_s2",
+            "zt_m",
+            "zdeft_m",
+            "zdef_m",
+            "force_n",
+            "c_ns_per_m",
+            "fn_n",
+        ] {
             t.nums(col);
         }
     }
@@ -1082,7 +1108,7 @@ fn nonlinear_example_reaches_the_end_stop_and_lifts_off() {
     }
     // The recorded tire force is never negative either.
     let bump = Csv::load(&out.join("bump.csv"));
-    assert!(bump.nums("fn").iter().all(|&f| f >= 0.0));
+    assert!(bump.nums("fn_n").iter().all(|&f| f >= 0.0));
 }
 
 // --- ride figures -----------------------------------------------------------------------
@@ -1098,14 +1124,17 @@ fn run_writes_comfort_spectra_and_modes() {
     assert_header_is(
         &comfort,
         "comfort.csv",
-        "variant,test,road,weighting,window_s,a_w,crest_factor,mtvv,vdv,comfort_reactions,\
-         rms_zdd,tire_load_rms_ratio,low_load_fraction,low_load_threshold,j_comfort,\
+        "variant,test,road,weighting,window_s,a_w_m_per_s2,crest_factor,mtvv_m_per_s2,\
+         vdv_m_per_s1_75,comfort_reactions,rms_zdd_m_per_s2,tire_load_rms_ratio,low_load_fraction,low_load_threshold,j_comfort,\
          j_roadholding",
     );
     assert_eq!(comfort.rows.len(), 2 * names.len());
     let tests: BTreeSet<&str> = comfort.texts("test").into_iter().collect();
     assert_eq!(tests, ["bump", "noise"].into_iter().collect());
-    let (a_w, rms) = (comfort.nums("a_w"), comfort.nums("rms_zdd"));
+    let (a_w, rms) = (
+        comfort.nums("a_w_m_per_s2"),
+        comfort.nums("rms_zdd_m_per_s2"),
+    );
     for (k, row) in comfort.rows.iter().enumerate() {
         assert!(a_w[k] > 0.0, "row {k}: a_w");
         // |Wk| < 1.06 everywhere: the weighted RMS cannot exceed the unweighted by more.
@@ -1122,14 +1151,25 @@ fn run_writes_comfort_spectra_and_modes() {
         );
     }
     assert!(comfort.nums("crest_factor").iter().all(|&c| c >= 1.0));
-    assert!(comfort.nums("vdv").iter().all(|&v| v > 0.0));
-    assert!(comfort.nums("mtvv").iter().all(|&v| v > 0.0));
+    assert!(comfort.nums("vdv_m_per_s1_75").iter().all(|&v| v > 0.0));
+    assert!(comfort.nums("mtvv_m_per_s2").iter().all(|&v| v > 0.0));
 
     // psd.csv: the noise test's spectra, positive, on rising bins per variant.
     let psd = Csv::load(&r.out.join("psd.csv"));
-    assert_header_is(&psd, "psd.csv", "variant,test,f_hz,zdd,wzdd,zdeft,zdef,zr");
+    assert_header_is(
+        &psd,
+        "psd.csv",
+        "variant,test,f_hz,zdd_m2_per_s4_per_hz,wzdd_m2_per_s4_per_hz,zdeft_m2_per_hz,\
+         zdef_m2_per_hz,zr_m2_per_hz",
+    );
     assert!(!psd.rows.is_empty() && psd.rows.len().is_multiple_of(names.len()));
-    for col in ["zdd", "wzdd", "zdeft", "zdef", "zr"] {
+    for col in [
+        "zdd_m2_per_s4_per_hz",
+        "wzdd_m2_per_s4_per_hz",
+        "zdeft_m2_per_hz",
+        "zdef_m2_per_hz",
+        "zr_m2_per_hz",
+    ] {
         assert!(psd.nums(col).iter().all(|&g| g >= 0.0), "{col}");
     }
 
@@ -1143,7 +1183,7 @@ fn run_writes_comfort_spectra_and_modes() {
         .count();
     assert_eq!(modes.rows.len(), passive + 2 * (names.len() - passive));
     // Each row at its own coefficient; the body mode near the undamped two-mass value.
-    let (c, body) = (modes.nums("c"), modes.nums("body_f_n_hz"));
+    let (c, body) = (modes.nums("c_ns_per_m"), modes.nums("body_f_n_hz"));
     let at = modes.texts("at");
     for (k, v) in modes.texts("variant").iter().enumerate() {
         let d = &p.variant(v).expect("variant").damper;
@@ -1197,8 +1237,8 @@ fn iso_roads_run_alone_and_a_class_step_doubles_every_response() {
     // Classes A, B, C differ by 4x in Gd(n0): the same phases, twice the amplitude. The
     // passive car is linear and skyhook and ADD switch on signs only, so every response
     // (and every figure of it) doubles from one class to the next.
-    let a_w = comfort.nums("a_w");
-    let vdv = comfort.nums("vdv");
+    let a_w = comfort.nums("a_w_m_per_s2");
+    let vdv = comfort.nums("vdv_m_per_s1_75");
     let tests = comfort.texts("test");
     let variants = comfort.texts("variant");
     for v in &project.variants {
@@ -1235,7 +1275,7 @@ fn iso_roads_run_alone_and_a_class_step_doubles_every_response() {
         }
     }
     let series = Csv::load(&out.join("iso_1.csv"));
-    assert_header_starts(&series, "iso_1.csv", "variant,t_s,zr,z,zdd");
+    assert_header_starts(&series, "iso_1.csv", "variant,t_s,zr_m,z_m,zdd_m_per_s2");
 }
 
 /// The optimal bound from the command line: `check` describes it, `run --only bound`

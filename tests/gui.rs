@@ -1619,7 +1619,10 @@ fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
     let csv = suspension_workbench::app::views::tab_csv(Tab::Spectra, &p, h.state().results())
         .expect("csv");
     assert!(
-        csv.starts_with("variant,test,f_hz,zdd,wzdd,zdeft,zdef,zr"),
+        csv.starts_with(
+            "variant,test,f_hz,zdd_m2_per_s4_per_hz,wzdd_m2_per_s4_per_hz,zdeft_m2_per_hz,\
+             zdef_m2_per_hz,zr_m2_per_hz"
+        ),
         "{}",
         &csv[..80]
     );
@@ -2359,7 +2362,7 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
     assert_eq!(lines.len(), 1 + 4 * suspension_workbench::mr::LOOP_POINTS);
     assert!(lines[0].starts_with("variant,curve,voltage_v,f_hz,amplitude_m,peak_force_n"));
     assert!(
-        lines[1].starts_with("skyhook-mr-tanh,0 V,0.0,2.5,0.01,"),
+        lines[1].starts_with("skyhook-mr-tanh,0 V,0,2.5,0.01,"),
         "{}",
         lines[1]
     );
