@@ -605,6 +605,94 @@ fn csv_fields(line: &str) -> usize {
         .count()
 }
 
+/// "Export plot data as CSV..." through the window: the tab's table goes to the suggested
+/// file, and beside it its sidecar `<name>.csv.json` names the program's version, the project
+/// and its file, the table, the settings and every column of the CSV; every number reads
+/// back to the text written.
+#[test]
+fn the_window_exports_a_csv_file_with_its_sidecar() {
+    use suspension_workbench::output;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = write_project(dir.path(), "p.ron", &coarse_project());
+    let mut h = harness_with(Startup {
+        path: Some(path.clone()),
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    run_all_and_wait(&mut h);
+    open_tab(&mut h, Tab::Indexes);
+    h.state_mut().push(Command::ExportCsv);
+    h.run_steps(3);
+    assert!(h.query_by_label("File name (or a full path):").is_some());
+    h.get_by_label("OK").click();
+    step_until(&mut h, Duration::from_secs(60), |a| {
+        a.status().starts_with("Exported")
+    });
+    let csv_path = dir.path().join("p-indexes.csv");
+    let csv = std::fs::read_to_string(&csv_path).expect("the CSV file");
+    let p = h.state().project().clone();
+    let want = suspension_workbench::app::views::tab_csv(Tab::Indexes, &p, h.state().results())
+        .expect("csv");
+    assert_eq!(csv, want);
+    let sidecar = output::sidecar_path(&csv_path);
+    assert_eq!(sidecar, dir.path().join("p-indexes.csv.json"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sidecar).expect("the sidecar"))
+            .expect("the sidecar parses");
+    assert_eq!(json["program"], "suspension-workbench");
+    assert_eq!(json["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(json["project_name"], p.name.as_str());
+    assert_eq!(json["project_file"], path.display().to_string());
+    assert_eq!(json["table"], "indexes.csv");
+    assert_eq!(
+        json["conventions"]["reference"],
+        p.settings.reference.as_str()
+    );
+    assert_eq!(json["settings"]["reference"], p.settings.reference.as_str());
+    let columns = json["columns"].as_array().expect("columns");
+    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
+    assert_eq!(columns.len(), header.len());
+    for (c, h) in columns.iter().zip(&header) {
+        assert_eq!(c["name"], *h);
+        assert!(c["unit"].as_str().is_some_and(|u| !u.is_empty()), "{h}");
+        assert!(
+            c["description"].as_str().is_some_and(|d| !d.is_empty()),
+            "{h}"
+        );
+    }
+    for line in csv.lines().skip(1) {
+        for (field, c) in line.split(',').zip(columns) {
+            if c["unit"] == "text" || field.is_empty() {
+                continue;
+            }
+            let x: f64 = field.parse().unwrap_or_else(|e| panic!("{field}: {e}"));
+            assert_eq!(output::format_num(x).as_deref(), Some(field));
+        }
+    }
+    // Every tab's export has a sidecar describing exactly its CSV's columns.
+    let opts = h.state_mut().view_options_mut().clone();
+    for tab in Tab::ALL {
+        let (csv, json) =
+            suspension_workbench::app::views::tab_export(tab, &p, h.state().results(), &opts, None)
+                .unwrap_or_else(|e| panic!("{tab:?}: {e}"));
+        let json: serde_json::Value = serde_json::from_str(&json).expect("parses");
+        let names: Vec<&str> = json["columns"]
+            .as_array()
+            .expect("columns")
+            .iter()
+            .map(|c| c["name"].as_str().expect("name"))
+            .collect();
+        let header = csv::ReaderBuilder::new()
+            .from_reader(csv.as_bytes())
+            .headers()
+            .expect("header")
+            .clone();
+        assert_eq!(header.iter().collect::<Vec<_>>(), names, "{tab:?}");
+        assert!(json["project_file"].is_null());
+    }
+}
+
 #[test]
 fn every_tab_exports_its_data_as_csv() {
     let dir = tempfile::tempdir().expect("temp dir");

@@ -125,6 +125,23 @@ impl Exporter {
         });
     }
 
+    /// Build a CSV file and its sidecar with `build` and write both atomically, the CSV to
+    /// `path` and then the sidecar beside it (`output::sidecar_path`), on a worker thread;
+    /// the outcome (the CSV's path) comes from `poll`.
+    pub fn save_csv_async(
+        &mut self,
+        build: impl FnOnce() -> Result<(String, String), String> + Send + 'static,
+        path: PathBuf,
+        ctx: &egui::Context,
+    ) {
+        self.spawn(ctx, move || {
+            let (csv, sidecar) = build().map_err(|e| format!("{}: {e}", path.display()))?;
+            write_atomically(&path, csv.as_bytes())?;
+            write_atomically(&crate::output::sidecar_path(&path), sidecar.as_bytes())?;
+            Ok(path)
+        });
+    }
+
     pub fn poll(&mut self) -> Vec<Result<PathBuf, String>> {
         let out: Vec<_> = self.rx.try_iter().collect();
         if !out.is_empty() {

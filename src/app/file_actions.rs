@@ -94,19 +94,22 @@ impl WorkbenchApp {
         }
     }
 
-    /// The current tab's data as CSV, formatted and written on a worker thread (a long
-    /// random-road series is millions of numbers). The time series are shared, not copied.
+    /// The current tab's data as CSV with its sidecar `<name>.csv.json` (what it is, from
+    /// which project and settings, every column's unit and meaning), formatted and written
+    /// on a worker thread (a long random-road series is millions of numbers). The time
+    /// series are shared, not copied.
     pub(super) fn export_csv(&mut self, path: &Path) {
-        let (tab, project, results, opts) = (
+        let (tab, project, results, opts, file) = (
             self.prefs.tab,
             self.session.project.clone(),
             self.runs.results().clone(),
             self.prefs.view.clone(),
+            self.session.path.clone(),
         );
         self.status = format!("Exporting {}...", path.display());
         let ctx = self.egui_ctx.clone();
-        self.exporter.save_text_async(
-            move || views::tab_csv_for(tab, &project, &results, &opts),
+        self.exporter.save_csv_async(
+            move || views::tab_export(tab, &project, &results, &opts, file.as_deref()),
             path.to_path_buf(),
             &ctx,
         );

@@ -397,3 +397,60 @@ pub fn tab_csv_for(
         Tab::Loops => loops::loops_csv(p, opts),
     }
 }
+
+/// The table `tab` exports with `opts`, by the name of the command line's file of the same
+/// table (`iso_<i>.csv` for an ISO test's series), or `loops.csv` for the damper loops.
+pub fn tab_table(tab: Tab, p: &Project, r: &RunResults, opts: &ViewOptions) -> String {
+    match tab {
+        Tab::ComfortFr | Tab::RoadHoldingFr => "fr_alg1.csv".into(),
+        Tab::TimeBump => "bump.csv".into(),
+        Tab::TimeNoise => match road_of_choice(p, opts.time_road) {
+            RoadTest::Noise => "noise.csv".into(),
+            RoadTest::Iso(j) => format!("iso_{j}.csv"),
+        },
+        Tab::Spectra => "psd.csv".into(),
+        Tab::Indexes => "indexes.csv".into(),
+        Tab::Tradeoff if opts.time_plane && r.bound.is_some() => "time_plane.csv".into(),
+        Tab::Tradeoff => "tradeoff.csv".into(),
+        Tab::Checks => "summary.csv".into(),
+        Tab::Modes => "modes.csv".into(),
+        Tab::Studies => "study.csv".into(),
+        Tab::Loops => "loops.csv".into(),
+    }
+}
+
+/// The data behind `tab` as shown with `opts` ([`tab_csv_for`]) and its sidecar
+/// (`output::sidecar_json`): the program, the project (`file`: its file, if any), the tab
+/// and table, what the view chose, the settings and every column's unit and meaning.
+pub fn tab_export(
+    tab: Tab,
+    p: &Project,
+    r: &RunResults,
+    opts: &ViewOptions,
+    file: Option<&std::path::Path>,
+) -> Result<(String, String), String> {
+    let csv = tab_csv_for(tab, p, r, opts)?;
+    let table = tab_table(tab, p, r, opts);
+    let view = match tab {
+        Tab::TimeNoise => {
+            let t = road_of_choice(p, opts.time_road);
+            serde_json::json!({ "test": t.csv_name(p), "road": road_label(t, p) })
+        }
+        Tab::TimeBump => serde_json::json!({ "test": "bump" }),
+        Tab::Loops => serde_json::json!({
+            "variant": loops::shown_variant(p, opts).and_then(|i| p.variants.get(i)).map(|v| &v.name),
+            "f_hz": opts.loops_f_hz,
+            "amplitude_m": opts.loops_amplitude_m,
+        }),
+        _ => serde_json::json!({}),
+    };
+    let source = format!("the window's {} tab", tab.label());
+    let json = output::sidecar_json(&output::Sidecar {
+        project: p,
+        project_file: file,
+        source: &source,
+        table: &table,
+        view,
+    })?;
+    Ok((csv, json))
+}
