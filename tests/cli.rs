@@ -1348,7 +1348,7 @@ fn the_optimal_bound_writes_its_frontier_and_its_plane() {
         .iter()
         .position(|n| *n == p.settings.reference)
         .expect("reference row");
-    assert_eq!(plane.rows[r][j], "1.0");
+    assert_eq!(plane.rows[r][j], "1");
     let variants = Csv::load(&out.join("variants.csv"));
     let k2 = variants.col("lq_k2_ns_per_m");
     let lq_rows = variants
@@ -1432,15 +1432,15 @@ fn only_study_writes_study_csv_with_every_point_and_one_best_per_study() {
     // The second axis varies fastest.
     assert_eq!(
         (&map[0][col("value_1")], &map[0][col("value_2")]),
-        ("15.0", "3000.0")
+        ("15", "3000")
     );
     assert_eq!(
         (&map[1][col("value_1")], &map[1][col("value_2")]),
-        ("15.0", "6000.0")
+        ("15", "6000")
     );
     assert_eq!(
         (&map[2][col("value_1")], &map[2][col("value_2")]),
-        ("25.0", "3000.0")
+        ("25", "3000")
     );
     let json = read(&out.join("run.json"));
     assert!(json.contains("\"study\""), "{json}");

@@ -747,7 +747,9 @@ fn a_version_3_file_using_an_mr_damper_is_refused_naming_it() {
 
 /// The coarse version-1 study gives, cell for cell, the tables the version-1 program wrote
 /// for it (kept in tests/data/v1/coarse-book.expected; the current program writes more
-/// columns after those).
+/// columns after those, names a column with a unit by its old name and the unit
+/// (`zdd` → `zdd_per_s4`, `c_passive` → `c_passive_ns_per_m`) and writes a number in its
+/// shortest form (`1` for `1.0`, `0` for `-0.0`): the same value).
 #[test]
 fn a_version_1_study_gives_the_results_of_the_version_1_program() {
     use suspension_workbench::{output, runner};
@@ -771,7 +773,19 @@ fn a_version_1_study_gives_the_results_of_the_version_1_program() {
         for (k, (a, b)) in now.iter().zip(&then).enumerate() {
             let old: Vec<&str> = b.split(',').collect();
             let new: Vec<&str> = a.split(',').take(old.len()).collect();
-            assert_eq!(new, old, "{name} line {}", k + 1);
+            assert_eq!(new.len(), old.len(), "{name} line {}", k + 1);
+            for (n, o) in new.iter().zip(&old) {
+                let same = if k == 0 {
+                    n == o || n.strip_prefix(o).is_some_and(|unit| unit.starts_with('_'))
+                } else {
+                    n == o
+                        || matches!(
+                            (n.parse::<f64>(), o.parse::<f64>()),
+                            (Ok(x), Ok(y)) if x == y
+                        )
+                };
+                assert!(same, "{name} line {}: {n} for {o}\n{a}\n{b}", k + 1);
+            }
         }
     }
 }
