@@ -385,15 +385,15 @@ fn cmd_figures(a: &FiguresArgs) -> i32 {
     if let Err(e) = style.validate() {
         return bad_input(&e.to_string());
     }
-    if a.format.iter().any(|f| f == "png")
-        && !(a.dpi.is_finite() && (figure::DPI.0..=figure::DPI.1).contains(&a.dpi))
+    let formats: Vec<figure::Format> = a
+        .format
+        .iter()
+        .filter_map(|f| figure::Format::from_extension(f))
+        .collect();
+    if formats.contains(&figure::Format::Png)
+        && let Err(e) = figure::check_dpi(a.dpi)
     {
-        return bad_input(&format!(
-            "--dpi {} is outside [{}, {}]",
-            a.dpi,
-            figure::DPI.0,
-            figure::DPI.1
-        ));
+        return bad_input(&format!("--dpi: {e}"));
     }
     let (project, _) = match load_for_run(&a.project, &a.selection, false) {
         Ok(p) => p,
@@ -402,16 +402,10 @@ fn cmd_figures(a: &FiguresArgs) -> i32 {
     if let Err(e) = std::fs::create_dir_all(&a.out) {
         return bad_input(&format!("cannot create {}: {e}", a.out.display()));
     }
-    let cancel = AtomicBool::new(false);
-    let started = Instant::now();
-    let report = |p: &Progress| {
-        if p.done == p.total {
-            report_done(p, started);
-        }
-    };
-    let results = match runner::run_project(&project, &a.selection.analyses(), &report, &cancel) {
+    let origin = a.project.display().to_string();
+    let (results, started) = match run_in_memory(&project, &a.selection.analyses(), &origin) {
         Ok(r) => r,
-        Err(e) => return run_failed(&a.project.display().to_string(), e),
+        Err(code) => return code,
     };
     let figures = match figure::render_all(&project, &results, &style, true) {
         Ok(f) => f,
@@ -422,13 +416,11 @@ fn cmd_figures(a: &FiguresArgs) -> i32 {
     };
     let mut written = 0;
     for f in &figures {
-        for format in &a.format {
-            let bytes = match format.as_str() {
-                "pdf" => figure::svg_to_pdf(&f.svg),
-                "png" => figure::svg_to_png(&f.svg, a.dpi),
-                _ => Ok(f.svg.clone().into_bytes()),
-            };
-            let path = a.out.join(format!("{}.{format}", f.kind.slug()));
+        for &format in &formats {
+            let bytes = figure::encode(f.svg.clone(), format, a.dpi);
+            let path = a
+                .out
+                .join(format!("{}.{}", f.kind.slug(), format.extension()));
             let done = bytes.map_err(|e| e.to_string()).and_then(|b| {
                 crate::fsutil::write_bytes_atomic(&path, &b)
                     .map_err(|e| format!("writing {}: {e}", path.display()))
@@ -874,6 +866,27 @@ fn cmd_check(a: &CheckArgs) -> i32 {
 /// `report`: load, validate and budget the project as `run` does (the output budget aside:
 /// no CSV is written), check `--out` before the run, run with the same progress lines, then
 /// write the HTML report atomically.
+/// Run a validated project in memory (no files), with a progress line per analysis on
+/// stderr, and check its results are finite: the results and when the run started, or the
+/// exit status of the failure (reported).
+fn run_in_memory(
+    project: &Project,
+    analyses: &[Analysis],
+    origin: &str,
+) -> Result<(RunResults, Instant), i32> {
+    let cancel = AtomicBool::new(false);
+    let started = Instant::now();
+    let progress = |p: &Progress| {
+        if p.done == p.total {
+            report_done(p, started);
+        }
+    };
+    let results = runner::run_project(project, analyses, &progress, &cancel)
+        .map_err(|e| run_failed(origin, e))?;
+    check_finite(project, &results, origin)?;
+    Ok((results, started))
+}
+
 fn cmd_report(a: &ReportArgs) -> i32 {
     let analyses = a.selection.analyses();
     let origin = a.project.display().to_string();
@@ -884,20 +897,10 @@ fn cmd_report(a: &ReportArgs) -> i32 {
     if let Err(e) = crate::report::check_out_path(&a.out) {
         return bad_input(&e.to_string());
     }
-    let cancel = AtomicBool::new(false);
-    let started = Instant::now();
-    let progress = |p: &Progress| {
-        if p.done == p.total {
-            report_done(p, started);
-        }
-    };
-    let results = match runner::run_project(&project, &analyses, &progress, &cancel) {
+    let (results, started) = match run_in_memory(&project, &analyses, &origin) {
         Ok(r) => r,
-        Err(e) => return run_failed(&origin, e),
+        Err(code) => return code,
     };
-    if let Err(code) = check_finite(&project, &results, &origin) {
-        return code;
-    }
     let mut meta = crate::report::ReportMeta::now(&analyses);
     meta.wall_time_s = Some(started.elapsed().as_secs_f64());
     let written = crate::report::html(&project, Some(&a.project), &results, &meta)

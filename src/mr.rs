@@ -572,11 +572,7 @@ pub fn damper_loops(damper: &Damper, f_hz: f64, amplitude_m: f64) -> DamperLoops
 
 /// The columns of the loops' CSV (`loops.csv`).
 pub fn loops_columns() -> Vec<crate::output::Column> {
-    let col = |name: &str, unit, description: &str| crate::output::Column {
-        name: name.into(),
-        unit,
-        description: description.into(),
-    };
+    use crate::output::col;
     vec![
         col("variant", "text", "name of the variant whose damper it is"),
         col(
@@ -611,39 +607,42 @@ pub fn loops_columns() -> Vec<crate::output::Column> {
 /// x_dot_m_per_s,force_n`, one row per sample of each curve's reported cycle (`voltage_v`
 /// empty for a linear damper).
 pub fn loops_csv(variant: &str, loops: &DamperLoops) -> Result<String, String> {
-    let mut bytes = Vec::new();
-    {
-        let mut c = crate::output::Csv::new(&mut bytes);
-        let mut write = || -> csv::Result<()> {
-            c.columns(&loops_columns())?;
-            for curve in &loops.curves {
-                let lp = &curve.lp;
-                for i in 0..lp.x.len() {
-                    c.text(variant)?;
-                    c.text(&curve.label)?;
-                    c.num(lp.v.is_finite().then_some(lp.v))?;
-                    c.num(Some(loops.f_hz))?;
-                    c.num(Some(loops.amplitude_m))?;
-                    c.num(Some(lp.peak_force))?;
-                    c.num(Some(lp.energy_j))?;
-                    c.num(Some(lp.x[i]))?;
-                    c.num(Some(lp.x_dot[i]))?;
-                    c.num(Some(lp.force[i]))?;
-                    c.row_end()?;
-                }
+    crate::output::render(|c| {
+        c.columns(&loops_columns())?;
+        for curve in &loops.curves {
+            let lp = &curve.lp;
+            for i in 0..lp.x.len() {
+                c.text(variant)?;
+                c.text(&curve.label)?;
+                c.num(lp.v.is_finite().then_some(lp.v))?;
+                c.num(Some(loops.f_hz))?;
+                c.num(Some(loops.amplitude_m))?;
+                c.num(Some(lp.peak_force))?;
+                c.num(Some(lp.energy_j))?;
+                c.num(Some(lp.x[i]))?;
+                c.num(Some(lp.x_dot[i]))?;
+                c.num(Some(lp.force[i]))?;
+                c.row_end()?;
             }
-            Ok(())
-        };
-        write().map_err(|e| e.to_string())?;
-        c.into_inner().map_err(|e| e.to_string())?;
-    }
-    String::from_utf8(bytes).map_err(|e| e.to_string())
+        }
+        Ok(())
+    })
 }
 
 /// The parameters of an MR damper as `check` prints them.
 pub fn parameters_text(mr: &MrDamper) -> String {
+    format!(
+        "MR damper, {} model, v_max = {} V: {}",
+        mr.model.label(),
+        crate::project::fields::num(mr.v_max),
+        parameter_list(mr)
+    )
+}
+
+/// The model parameters of an MR damper with their units: `c0a = … N·s/m, …`.
+pub fn parameter_list(mr: &MrDamper) -> String {
     let num = crate::project::fields::num;
-    let params = match &mr.model {
+    match &mr.model {
         MrModel::BoucWen(p) => format!(
             "c0a = {} N·s/m, c0b = {} N·s/(m·V), k0 = {} N/m, c1a = {} N·s/m, c1b = {} \
              N·s/(m·V), k1 = {} N/m, αa = {} N/m, αb = {} N/(m·V), γ = {} m⁻ⁿ, β = {} m⁻ⁿ, \
@@ -673,12 +672,7 @@ pub fn parameters_text(mr: &MrDamper) -> String {
             num(p.delta_x),
             num(p.eta)
         ),
-    };
-    format!(
-        "MR damper, {} model, v_max = {} V: {params}",
-        mr.model.label(),
-        num(mr.v_max)
-    )
+    }
 }
 
 #[cfg(test)]

@@ -57,7 +57,7 @@ pub fn is_output_file(name: &str) -> bool {
 }
 
 /// `i` as a run writes an ISO test's index: no leading zero, below the most ISO tests.
-fn is_iso_index(i: &str) -> bool {
+pub(crate) fn is_iso_index(i: &str) -> bool {
     i.parse::<usize>()
         .ok()
         .filter(|n| n.to_string() == i)

@@ -76,11 +76,6 @@ impl<W: Write> Csv<W> {
         self.w.write_record(None::<&[u8]>)
     }
 
-    /// A whole row of text cells.
-    pub fn header(&mut self, cells: &[&str]) -> csv::Result<()> {
-        self.w.write_record(cells)
-    }
-
     /// The header row of a table: the names of its columns.
     pub fn columns(&mut self, columns: &[Column]) -> csv::Result<()> {
         self.w.write_record(columns.iter().map(|c| c.name.as_str()))
@@ -123,7 +118,7 @@ pub struct Column {
     pub description: String,
 }
 
-fn col(name: &str, unit: &'static str, description: &str) -> Column {
+pub(crate) fn col(name: &str, unit: &'static str, description: &str) -> Column {
     Column {
         name: name.to_string(),
         unit,
@@ -132,7 +127,9 @@ fn col(name: &str, unit: &'static str, description: &str) -> Column {
 }
 
 /// Render a table into a string; an error (a non-finite number) is the message.
-fn render(f: impl FnOnce(&mut Csv<&mut Vec<u8>>) -> csv::Result<()>) -> Result<String, String> {
+pub(crate) fn render(
+    f: impl FnOnce(&mut Csv<&mut Vec<u8>>) -> csv::Result<()>,
+) -> Result<String, String> {
     let mut bytes = Vec::new();
     {
         let mut c = Csv::new(&mut bytes);
@@ -839,11 +836,6 @@ pub fn time_columns() -> Vec<Column> {
     v
 }
 
-/// Header of the time-series files.
-pub fn time_header() -> Vec<String> {
-    time_columns().into_iter().map(|c| c.name).collect()
-}
-
 /// The header row of the time-series files.
 pub fn time_csv_header() -> String {
     render(|c| c.columns(&time_columns())).unwrap_or_default()
@@ -1336,7 +1328,7 @@ pub fn columns_of(name: &str) -> Option<Vec<Column>> {
     let is_iso = name
         .strip_prefix("iso_")
         .and_then(|r| r.strip_suffix(".csv"))
-        .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()));
+        .is_some_and(crate::outdir::is_iso_index);
     let key = if is_iso { "iso_<i>.csv" } else { name };
     TABLES.iter().find(|t| t.0 == key).map(|t| (t.1)())
 }

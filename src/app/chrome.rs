@@ -229,13 +229,7 @@ impl WorkbenchApp {
     /// Every per-variant result of variant `i`'s current inputs is complete.
     pub(super) fn modals(&mut self, ctx: &egui::Context) {
         if self.figure_dialog.open {
-            let kind = super::figure_export::kind_of(
-                self.prefs.tab,
-                &self.session.project,
-                self.runs.results(),
-                &self.prefs.view,
-            );
-            let what = match kind {
+            let what = match self.figure_kind() {
                 Some(k) => format!("{} tab: figure '{}'", self.prefs.tab.label(), k.slug()),
                 None => format!("{} tab", self.prefs.tab.label()),
             };

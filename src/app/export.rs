@@ -119,10 +119,7 @@ impl Exporter {
         path: PathBuf,
         ctx: &egui::Context,
     ) {
-        self.spawn(ctx, move || {
-            let text = build().map_err(|e| format!("{}: {e}", path.display()))?;
-            write_atomically(&path, text.as_bytes()).map(|_| path)
-        });
+        self.save_bytes_async(move || build().map(String::into_bytes), path, ctx);
     }
 
     /// Make a file's bytes with `build` and write them atomically to `path`, both on a

@@ -13,31 +13,14 @@ use crate::figure::{self, FigureKind, FigureView, PrintStyle, Zoom};
 use crate::pipeline::RunResults;
 use crate::project::Project;
 
-/// The file format of an exported figure.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum FigureFormat {
-    Svg,
-    Pdf,
-    Png,
-}
+pub use crate::figure::Format as FigureFormat;
 
-impl FigureFormat {
-    pub const ALL: [FigureFormat; 3] = [FigureFormat::Svg, FigureFormat::Pdf, FigureFormat::Png];
-
-    pub fn extension(self) -> &'static str {
-        match self {
-            FigureFormat::Svg => "svg",
-            FigureFormat::Pdf => "pdf",
-            FigureFormat::Png => "png",
-        }
-    }
-
-    fn label(self) -> &'static str {
-        match self {
-            FigureFormat::Svg => "SVG (vector)",
-            FigureFormat::Pdf => "PDF (vector)",
-            FigureFormat::Png => "PNG (raster)",
-        }
+/// How the dialog names a format.
+fn format_label(f: FigureFormat) -> &'static str {
+    match f {
+        FigureFormat::Svg => "SVG (vector)",
+        FigureFormat::Pdf => "PDF (vector)",
+        FigureFormat::Png => "PNG (raster)",
     }
 }
 
@@ -200,14 +183,8 @@ impl FigureJob {
 
     /// The figure in its format's bytes.
     pub fn bytes(&self) -> Result<Vec<u8>, String> {
-        let svg = self.svg()?;
-        match self.settings.format {
-            FigureFormat::Svg => Ok(svg.into_bytes()),
-            FigureFormat::Pdf => figure::svg_to_pdf(&svg).map_err(|e| e.to_string()),
-            FigureFormat::Png => {
-                figure::svg_to_png(&svg, self.settings.dpi).map_err(|e| e.to_string())
-            }
-        }
+        figure::encode(self.svg()?, self.settings.format, self.settings.dpi)
+            .map_err(|e| e.to_string())
     }
 
     /// The figure as an image for the clipboard, at the settings' resolution.
@@ -311,7 +288,7 @@ impl FigureDialog {
                 ui.label("Format");
                 ui.horizontal(|ui| {
                     for f in FigureFormat::ALL {
-                        ui.radio_value(&mut s.format, f, f.label());
+                        ui.radio_value(&mut s.format, f, format_label(f));
                     }
                 });
                 ui.end_row();

@@ -41,8 +41,8 @@ impl WorkbenchApp {
             Purpose::ExportReport => format!("{stem}-report.html"),
             Purpose::ExportFigure(f) => {
                 let slug = self
-                    .figure_job()
-                    .map_or_else(|| self.prefs.tab.slug().to_string(), |j| j.kind.slug());
+                    .figure_kind()
+                    .map_or_else(|| self.prefs.tab.slug().to_string(), |k| k.slug());
                 format!("{stem}-{slug}.{}", f.extension())
             }
         };
@@ -126,7 +126,7 @@ impl WorkbenchApp {
     /// the tab has none (the Studies tab of a project without studies).
     pub(super) fn figure_job(&self) -> Option<figure_export::FigureJob> {
         let (p, r, opts) = (&self.session.project, self.runs.results(), &self.prefs.view);
-        let kind = figure_export::kind_of(self.prefs.tab, p, r, opts)?;
+        let kind = self.figure_kind()?;
         let mut opts = opts.clone();
         if self.prefs.tab == super::commands::Tab::Loops && opts.loops_variant.is_none() {
             opts.loops_variant = self
@@ -143,6 +143,17 @@ impl WorkbenchApp {
             view,
             settings: self.prefs.figure.clone(),
         })
+    }
+
+    /// The current tab's figure kind, without preparing the figure (the suggested file
+    /// name and the dialog ask for it every frame).
+    pub(super) fn figure_kind(&self) -> Option<crate::figure::FigureKind> {
+        figure_export::kind_of(
+            self.prefs.tab,
+            &self.session.project,
+            self.runs.results(),
+            &self.prefs.view,
+        )
     }
 
     pub(super) fn no_figure(&mut self) {

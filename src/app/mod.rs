@@ -513,7 +513,7 @@ impl WorkbenchApp {
                     }
                 }
                 Command::ExportCsv => self.ask_path(Purpose::ExportCsv, ctx),
-                Command::ExportFigure => match self.figure_job() {
+                Command::ExportFigure => match self.figure_kind() {
                     Some(_) => self.figure_dialog.open = true,
                     None => self.no_figure(),
                 },

@@ -107,6 +107,29 @@ fn variant_entry(p: &Project, i: usize, dash: Dash) -> LegendEntry {
     }
 }
 
+/// A line or set of markers that belongs to no variant (the road, the passive sweep, a
+/// family, an index of a study), every point marked when it has a marker `(shape, radius)`.
+fn key_series(
+    name: impl Into<String>,
+    colour: [u8; 3],
+    dash: Dash,
+    width_pt: f64,
+    marker: Option<(Marker, f64)>,
+    points: Vec<[f64; 2]>,
+) -> Series {
+    Series {
+        name: name.into(),
+        variant: None,
+        colour,
+        dash,
+        width_pt,
+        marker: marker.map(|m| m.0),
+        marker_pt: marker.map_or(MARKER_PT, |m| m.1),
+        marker_every: 1,
+        points,
+    }
+}
+
 fn key_entry(name: &str, dash: Dash, colour: [u8; 3], marker: Option<Marker>) -> LegendEntry {
     LegendEntry {
         name: name.to_string(),
@@ -418,17 +441,9 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
                 .map(|(x, y)| [*x, y * scale])
                 .collect();
             if *s == Signal::Zr {
-                panel.series.push(Series {
-                    name: "road zr".into(),
-                    variant: None,
-                    colour: GREY,
-                    dash: Dash::Solid,
-                    width_pt: 0.9,
-                    marker: None,
-                    marker_pt: MARKER_PT,
-                    marker_every: 1,
-                    points: pts,
-                });
+                panel
+                    .series
+                    .push(key_series("road zr", GREY, Dash::Solid, 0.9, None, pts));
             } else {
                 let name = p.variants[*i].name.clone();
                 panel
@@ -503,23 +518,19 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
     if view.spectra_road
         && let Some((_, o)) = outcomes.first()
     {
-        panel.series.push(Series {
-            name: "road zr [m²/Hz]".into(),
-            variant: None,
-            colour: GREY,
-            dash: Dash::Dashed,
-            width_pt: 0.8,
-            marker: None,
-            marker_pt: MARKER_PT,
-            marker_every: 1,
-            points: o
-                .psd
+        panel.series.push(key_series(
+            "road zr [m²/Hz]",
+            GREY,
+            Dash::Dashed,
+            0.8,
+            None,
+            o.psd
                 .f_hz
                 .iter()
                 .zip(&o.psd.road)
                 .map(|(f, y)| [*f, *y])
                 .collect(),
-        });
+        ));
     }
     for (i, o) in &outcomes {
         let pts: Vec<[f64; 2]> = o
@@ -591,17 +602,14 @@ fn indexes(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         value: 1.0,
     });
     // The window always shows 0 and 1.2.
-    panel.series.push(Series {
-        name: String::new(),
-        variant: None,
-        colour: BLACK,
-        dash: Dash::None,
-        width_pt: 0.0,
-        marker: None,
-        marker_pt: MARKER_PT,
-        marker_every: 1,
-        points: vec![[0.0, 0.0], [0.0, 1.2]],
-    });
+    panel.series.push(key_series(
+        String::new(),
+        BLACK,
+        Dash::None,
+        0.0,
+        None,
+        vec![[0.0, 0.0], [0.0, 1.2]],
+    ));
     f.panels.push(panel);
     f.legend = shown
         .iter()
@@ -644,6 +652,20 @@ fn families(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Family> {
             })
         })
         .collect()
+}
+
+/// The passive sweep on a plane (black, small dots) and its legend entry.
+fn passive_sweep(panel: &mut Panel, legend: &mut Vec<LegendEntry>, points: Vec<[f64; 2]>) {
+    let (name, marker) = ("passive sweep", Marker::Circle);
+    panel.series.push(key_series(
+        name,
+        BLACK,
+        Dash::Solid,
+        0.9,
+        Some((marker, 1.2)),
+        points,
+    ));
+    legend.push(key_entry(name, Dash::Solid, BLACK, Some(marker)));
 }
 
 /// Marker radius of a variant's point on a plane, pt.
@@ -715,50 +737,28 @@ fn tradeoff(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
             .iter()
             .map(|q| [q.jt_comfort, q.jt_roadholding])
             .collect();
-        panel.series.push(Series {
-            name: "passive sweep".into(),
-            variant: None,
-            colour: BLACK,
-            dash: Dash::Solid,
-            width_pt: 0.9,
-            marker: Some(Marker::Circle),
-            marker_pt: 1.2,
-            marker_every: 1,
-            points: near(line, &variant_pts),
-        });
-        f.legend.push(key_entry(
-            "passive sweep",
-            Dash::Solid,
-            BLACK,
-            Some(Marker::Circle),
-        ));
+        passive_sweep(&mut panel, &mut f.legend, near(line, &variant_pts));
     }
     if view.families {
         for (name, colour, pts, best) in families(p, r, &shown) {
             let pts = near(pts, &variant_pts);
-            panel.series.push(Series {
-                name: name.clone(),
-                variant: None,
+            panel.series.push(key_series(
+                name.clone(),
                 colour,
-                dash: Dash::Dashed,
-                width_pt: 0.8,
-                marker: None,
-                marker_pt: MARKER_PT,
-                marker_every: 1,
-                points: pts,
-            });
+                Dash::Dashed,
+                0.8,
+                None,
+                pts,
+            ));
             if let Some(b) = best {
-                panel.series.push(Series {
-                    name: format!("{name} best"),
-                    variant: None,
+                panel.series.push(key_series(
+                    format!("{name} best"),
                     colour,
-                    dash: Dash::None,
-                    width_pt: 0.0,
-                    marker: Some(Marker::Star),
-                    marker_pt: MARKER_PT,
-                    marker_every: 1,
-                    points: vec![b],
-                });
+                    Dash::None,
+                    0.0,
+                    Some((Marker::Star, MARKER_PT)),
+                    vec![b],
+                ));
             }
             f.legend.push(key_entry(&name, Dash::Dashed, colour, None));
         }
@@ -824,36 +824,17 @@ fn time_plane(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         &pts,
     );
     if !passive.is_empty() {
-        panel.series.push(Series {
-            name: "passive sweep".into(),
-            variant: None,
-            colour: BLACK,
-            dash: Dash::Solid,
-            width_pt: 0.9,
-            marker: Some(Marker::Circle),
-            marker_pt: 1.2,
-            marker_every: 1,
-            points: passive,
-        });
-        f.legend.push(key_entry(
-            "passive sweep",
-            Dash::Solid,
-            BLACK,
-            Some(Marker::Circle),
-        ));
+        passive_sweep(&mut panel, &mut f.legend, passive);
     }
     if !frontier.is_empty() {
-        panel.series.push(Series {
-            name: "optimal bound frontier (non-causal)".into(),
-            variant: None,
-            colour: BLACK,
-            dash: Dash::Dashed,
-            width_pt: 1.1,
-            marker: Some(Marker::Square),
-            marker_pt: MARKER_PT,
-            marker_every: 1,
-            points: frontier,
-        });
+        panel.series.push(key_series(
+            "optimal bound frontier (non-causal)",
+            BLACK,
+            Dash::Dashed,
+            1.1,
+            Some((Marker::Square, MARKER_PT)),
+            frontier,
+        ));
         f.legend.push(key_entry(
             "optimal bound frontier (non-causal)",
             Dash::Dashed,
@@ -1094,34 +1075,28 @@ fn study(p: &Project, r: &RunResults, view: &FigureView, k: usize) -> Figure {
             };
             let dash = if ki == 2 { Dash::Dashed } else { Dash::Solid };
             let marker = Marker::ALL[m % Marker::ALL.len()];
-            panel.series.push(Series {
-                name: name.clone(),
-                variant: None,
-                colour: STUDY_COLOURS[ki],
+            panel.series.push(key_series(
+                name.clone(),
+                STUDY_COLOURS[ki],
                 dash,
-                width_pt: 1.0,
-                marker: Some(marker),
-                marker_pt: MARKER_PT,
-                marker_every: 1,
-                points: pts,
-            });
+                1.0,
+                Some((marker, MARKER_PT)),
+                pts,
+            ));
             f.legend
                 .push(key_entry(&name, dash, STUDY_COLOURS[ki], Some(marker)));
         }
         if let Some(b) = st.best
             && let (Some(v), Some(y)) = (st.points[b].values.first(), study_value(st, b, 2))
         {
-            panel.series.push(Series {
-                name: "best point".into(),
-                variant: None,
-                colour: BLACK,
-                dash: Dash::None,
-                width_pt: 0.0,
-                marker: Some(Marker::Star),
-                marker_pt: MARKER_PT,
-                marker_every: 1,
-                points: vec![[v * xs, y]],
-            });
+            panel.series.push(key_series(
+                "best point",
+                BLACK,
+                Dash::None,
+                0.0,
+                Some((Marker::Star, MARKER_PT)),
+                vec![[v * xs, y]],
+            ));
             f.legend.push(key_entry(
                 "best point",
                 Dash::None,
@@ -1201,17 +1176,14 @@ fn study(p: &Project, r: &RunResults, view: &FigureView, k: usize) -> Figure {
     if let Some(b) = st.best
         && let (Some(a), Some(c)) = (st.points[b].values.first(), st.points[b].values.get(1))
     {
-        panel.series.push(Series {
-            name: "best point".into(),
-            variant: None,
-            colour: BLACK,
-            dash: Dash::None,
-            width_pt: 0.0,
-            marker: Some(Marker::Star),
-            marker_pt: MARKER_PT,
-            marker_every: 1,
-            points: vec![[a * xs, c * ys]],
-        });
+        panel.series.push(key_series(
+            "best point",
+            BLACK,
+            Dash::None,
+            0.0,
+            Some((Marker::Star, MARKER_PT)),
+            vec![[a * xs, c * ys]],
+        ));
         f.legend.push(key_entry(
             "best point (lowest score)",
             Dash::None,

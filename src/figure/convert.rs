@@ -6,7 +6,7 @@ use std::sync::{Arc, OnceLock};
 use resvg::tiny_skia;
 use resvg::usvg;
 
-use super::{DPI, FigureError, MAX_PNG_PIXELS};
+use super::{FigureError, MAX_PNG_PIXELS};
 
 /// The font every figure is drawn and measured with.
 pub(crate) static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -60,12 +60,7 @@ pub fn svg_to_pixels(svg: &str, dpi: f64) -> Result<(u32, u32, Vec<u8>), FigureE
 }
 
 fn raster(svg: &str, dpi: f64) -> Result<tiny_skia::Pixmap, FigureError> {
-    if !(dpi.is_finite() && (DPI.0..=DPI.1).contains(&dpi)) {
-        return Err(FigureError::Style(format!(
-            "PNG dpi = {dpi} is outside [{}, {}]",
-            DPI.0, DPI.1
-        )));
-    }
+    super::check_dpi(dpi)?;
     let tree = parse_svg(svg)?;
     let scale = dpi / 96.0;
     let size = tree.size();

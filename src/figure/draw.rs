@@ -300,12 +300,21 @@ fn finish(svg: String, w: f64, h: f64, title: &str, width_mm: f64) -> String {
     }
 }
 
-/// Text escaped for XML.
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// `text` with `&`, `<`, `>`, `"` and `'` replaced by their character references: safe in
+/// element content and in quoted attribute values.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() + text.len() / 8);
+    for ch in text.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 /// A value on an axis in the axis' drawing coordinate (`log10` on a log axis).
@@ -886,41 +895,21 @@ pub(crate) fn heat_colour(h: &HeatMap, v: f64) -> RGBColor {
     RGBColor(rgb[0], rgb[1], rgb[2])
 }
 
-/// The diverging scale as RGB.
+/// The diverging scale of the heat maps (the window's too) as RGB: white (247) at
+/// `centre`, a deep blue at `range[0]` and below, a deep red at `range[1]` and above; grey
+/// for a non-finite value.
 pub fn heat_rgb(centre: f64, range: [f64; 2], v: f64) -> [u8; 3] {
     if !v.is_finite() {
         return [190, 190, 190];
     }
     let t = if v < centre {
-        let d = centre - range[0];
-        if d > 0.0 {
-            -((centre - v) / d).min(1.0)
-        } else {
-            0.0
-        }
+        -((centre - v) / (centre - range[0]).max(1e-9)).clamp(0.0, 1.0)
     } else {
-        let d = range[1] - centre;
-        if d > 0.0 {
-            ((v - centre) / d).min(1.0)
-        } else {
-            0.0
-        }
-    };
-    let mix = |a: f64, b: f64, t: f64| (a + (b - a) * t).round() as u8;
-    if t < 0.0 {
-        // White to a deep blue.
-        [
-            mix(255.0, 33.0, -t),
-            mix(255.0, 102.0, -t),
-            mix(255.0, 172.0, -t),
-        ]
-    } else {
-        [
-            mix(255.0, 178.0, t),
-            mix(255.0, 24.0, t),
-            mix(255.0, 43.0, t),
-        ]
-    }
+        ((v - centre) / (range[1] - centre).max(1e-9)).clamp(0.0, 1.0)
+    } as f32;
+    let (cold, hot, white) = ([33.0, 102.0, 172.0], [178.0, 24.0, 43.0], 247.0_f32);
+    let mix = |a: [f32; 3], s: f32| a.map(|x| (white + (x - white) * s) as u8);
+    if t < 0.0 { mix(cold, -t) } else { mix(hot, t) }
 }
 
 fn draw_colour_bar(c: &Ctx, area: &Area, h: &HeatMap, x_area: f64) -> Result<(), FigureError> {

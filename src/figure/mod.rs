@@ -24,7 +24,7 @@ use std::collections::BTreeSet;
 
 pub use build::{FR_OUTPUTS, INDEX_NAMES, MODES_HEADER, build, gain_y, signal_symbol, study_value};
 pub use convert::{parse_svg, svg_to_pdf, svg_to_pixels, svg_to_png};
-pub use draw::render_svg;
+pub use draw::{escape, heat_rgb, render_svg};
 
 use crate::pipeline::{RoadTest, RunResults};
 use crate::project::Project;
@@ -116,6 +116,52 @@ impl FigureKind {
             FigureKind::Study(k) => format!("study-{}", k + 1),
             FigureKind::Loops => "damper-loops".into(),
         }
+    }
+}
+
+/// The file format of a figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Format {
+    Svg,
+    Pdf,
+    Png,
+}
+
+impl Format {
+    pub const ALL: [Format; 3] = [Format::Svg, Format::Pdf, Format::Png];
+
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Pdf => "pdf",
+            Format::Png => "png",
+        }
+    }
+
+    /// The format of a file extension (`svg`, `pdf`, `png`).
+    pub fn from_extension(ext: &str) -> Option<Format> {
+        Format::ALL.into_iter().find(|f| f.extension() == ext)
+    }
+}
+
+/// A drawn figure (its SVG text) in `format`'s bytes; `dpi` is the PNG's resolution.
+pub fn encode(svg: String, format: Format, dpi: f64) -> Result<Vec<u8>, FigureError> {
+    match format {
+        Format::Svg => Ok(svg.into_bytes()),
+        Format::Pdf => svg_to_pdf(&svg),
+        Format::Png => svg_to_png(&svg, dpi),
+    }
+}
+
+/// A PNG resolution in [`DPI`], or the message naming the range.
+pub fn check_dpi(dpi: f64) -> Result<(), FigureError> {
+    if dpi.is_finite() && (DPI.0..=DPI.1).contains(&dpi) {
+        Ok(())
+    } else {
+        Err(FigureError::Style(format!(
+            "PNG dpi = {dpi} is outside [{}, {}]",
+            DPI.0, DPI.1
+        )))
     }
 }
 

@@ -3,22 +3,7 @@
 use std::fmt::Write as _;
 use std::time::{SystemTime, UNIX_EPOCH};
 
-/// `text` with `&`, `<`, `>`, `"` and `'` replaced by their character references: safe in
-/// element content and in quoted attribute values.
-pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len() + text.len() / 8);
-    for ch in text.chars() {
-        match ch {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
+pub use crate::figure::escape;
 
 /// A number as written in the report's input tables: the shortest text that reads back to
 /// the same value, plain between 1e-4 and 1e9, with an exponent outside (`1e-9`).

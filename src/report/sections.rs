@@ -352,8 +352,7 @@ fn variants_section(out: &mut String, p: &Project) {
             row.class.push("reference");
         }
         if let Some(m) = v.damper.mr() {
-            let text = crate::mr::parameters_text(m);
-            let params = text.split_once(": ").map_or(text.as_str(), |(_, p)| p);
+            let params = crate::mr::parameter_list(m);
             mr.push(vec![
                 Cell::new(v.name.as_str()),
                 Cell::new(m.model.label()),
@@ -773,14 +772,16 @@ fn indexes_section(out: &mut String, p: &Project, results: &RunResults) -> Resul
         .map(str::to_string)
         .collect();
     let variant_col = header.iter().position(|h| h == "variant").unwrap_or(0);
+    // Each header's tooltip is its column's description, as run.json has it.
+    let described = crate::output::indexes_columns();
     let mut t = Table::new(
         header
             .iter()
             .map(|h| {
                 let c = Cell::new(h.as_str());
-                match index_meaning(h) {
-                    Some(m) => c.title(m),
-                    None => c,
+                match described.iter().find(|d| &d.name == h) {
+                    Some(d) if d.name != "variant" => c.title(d.description.as_str()),
+                    _ => c,
                 }
             })
             .collect(),
@@ -833,16 +834,6 @@ fn indexes_section(out: &mut String, p: &Project, results: &RunResults) -> Resul
     );
     close(out);
     Ok(())
-}
-
-fn index_meaning(column: &str) -> Option<&'static str> {
-    Some(match column {
-        "jt_comfort" => "J̃c: comfort index of Algorithm 1 against the reference",
-        "jt_roadholding" => "J̃rh: road-holding index of Algorithm 1 against the reference",
-        "j_comfort" => "Jc: comfort index of the random-road test against the reference",
-        "j_roadholding" => "Jrh: road-holding index of the random-road test against the reference",
-        _ => return None,
-    })
 }
 
 fn checks_section(out: &mut String, p: &Project, results: &RunResults) {

@@ -74,21 +74,8 @@ pub fn point_text(st: &StudyResults, i: usize) -> String {
 /// Blue (low, better than the reference) through white at 1 to red (high): the indexes'
 /// own scale, 1 being the reference.
 fn diverging(v: f64, lo: f64, hi: f64) -> Color32 {
-    let t = if v < 1.0 {
-        -((1.0 - v) / (1.0 - lo).max(1e-9)).clamp(0.0, 1.0)
-    } else {
-        ((v - 1.0) / (hi - 1.0).max(1e-9)).clamp(0.0, 1.0)
-    } as f32;
-    let (cold, hot) = ([33.0, 102.0, 172.0], [178.0, 24.0, 43.0]);
-    let white = [247.0, 247.0, 247.0];
-    let mix = |a: [f32; 3], s: f32| {
-        Color32::from_rgb(
-            (white[0] + (a[0] - white[0]) * s) as u8,
-            (white[1] + (a[1] - white[1]) * s) as u8,
-            (white[2] + (a[2] - white[2]) * s) as u8,
-        )
-    };
-    if t < 0.0 { mix(cold, -t) } else { mix(hot, t) }
+    let [r, g, b] = crate::figure::heat_rgb(1.0, [lo, hi], v);
+    Color32::from_rgb(r, g, b)
 }
 
 pub fn studies_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
