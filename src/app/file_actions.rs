@@ -43,7 +43,8 @@ impl WorkbenchApp {
                 let slug = self
                     .figure_kind()
                     .map_or_else(|| self.prefs.tab.slug().to_string(), |k| k.slug());
-                format!("{stem}-{slug}.{}", f.extension())
+                // Not the name of the tab's screenshot PNG, which it would replace.
+                format!("{stem}-{slug}-figure.{}", f.extension())
             }
         };
         dir.join(name)
