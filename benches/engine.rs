@@ -1,19 +1,29 @@
-//! `cargo bench`: the same figures as `suspension-workbench bench`.
+//! `cargo bench --bench engine`: the program's own `bench` command (the same figures as
+//! `suspension-workbench bench`), with this bench's flags passed on.
 fn main() {
-    let quick = std::env::args().any(|a| a == "--quick");
-    let rk4 = std::env::args().any(|a| a == "--rk4");
-    let bound = std::env::args().any(|a| a == "--bound");
-    let study = std::env::args().any(|a| a == "--study");
-    let mr = std::env::args().any(|a| a == "--mr");
-    let figures = std::env::args().any(|a| a == "--figures");
-    std::process::exit(suspension_workbench::bench::cmd_bench(
-        quick,
-        suspension_workbench::bench::Only {
-            rk4,
-            bound,
-            study,
-            mr,
-            figures,
-        },
-    ));
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| {
+            [
+                "--quick",
+                "--rk4",
+                "--bound",
+                "--study",
+                "--mr",
+                "--figures",
+            ]
+            .contains(&a.as_str())
+        })
+        .collect();
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_suspension-workbench"))
+        .arg("bench")
+        .args(&args)
+        .status();
+    match status {
+        Ok(s) => std::process::exit(s.code().unwrap_or(1)),
+        Err(e) => {
+            eprintln!("cannot start the program: {e}");
+            std::process::exit(1);
+        }
+    }
 }

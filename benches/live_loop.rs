@@ -8,9 +8,9 @@
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
-use suspension_workbench::app::commands::{Command, Edit, Selection, Tab};
-use suspension_workbench::app::{Startup, WorkbenchApp};
-use suspension_workbench::project::{self, Damper};
+use suspension_engine::project::{self, Damper};
+use suspension_window::commands::{Command, Edit, Selection, Tab};
+use suspension_window::{Startup, WorkbenchApp};
 
 /// One frame (UI build and tessellation), then the rest of a 60 Hz frame period idle, as
 /// a window with vsync spends it.
@@ -58,7 +58,7 @@ fn main() {
     println!(
         "whole book study in the window: {:.2} s ({} normal-priority worker(s) + 1 low-priority)",
         t.elapsed().as_secs_f64(),
-        suspension_workbench::app::runs::worker_threads()
+        suspension_window::runs::worker_threads()
     );
     let i = h
         .state()

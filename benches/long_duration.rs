@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-use suspension_workbench::project::{examples, save_file};
+use suspension_engine::project::{examples, save_file};
 
 const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
 

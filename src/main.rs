@@ -1,6 +1,8 @@
 //! `suspension-workbench` opens the workbench on the default project;
 //! `suspension-workbench PROJECT.ron` opens a file in it; any other arguments go to the
-//! command line interface (`suspension_workbench::cli`).
+//! command line interface (`cli`).
+
+mod cli;
 
 use std::process::ExitCode;
 
@@ -16,7 +18,7 @@ fn main() -> ExitCode {
     match gui {
         Some(path) => open_window(path),
         None => {
-            let code = suspension_workbench::cli::run(&args);
+            let code = cli::run(&args);
             ExitCode::from(u8::try_from(code).unwrap_or(1))
         }
     }
@@ -24,7 +26,7 @@ fn main() -> ExitCode {
 
 #[cfg(feature = "gui")]
 fn open_window(path: Option<std::path::PathBuf>) -> ExitCode {
-    match suspension_workbench::app::run_native(path) {
+    match suspension_window::run_native(path) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("suspension-workbench: could not open the window: {e}");

@@ -8,11 +8,11 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-use suspension_workbench::analysis::{self, SimError};
-use suspension_workbench::project::{
-    self, Project, examples, load_file, save_file, to_ron_string, validate,
-};
-use suspension_workbench::sim::Model;
+use suspension_engine::analysis::{self};
+use suspension_engine::project::{self, Project, examples, load_file, save_file, to_ron_string};
+use suspension_engine::sim::Model;
+use suspension_engine::sim::SimError;
+use suspension_engine::validation::validate;
 use tempfile::TempDir;
 
 const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
@@ -196,7 +196,7 @@ fn long_time_tests_are_refused_above_the_budget_with_the_estimate() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("work estimate"), "{text}");
     let est =
-        suspension_workbench::pipeline::estimate(&p, &suspension_workbench::runner::Analysis::ALL);
+        suspension_engine::pipeline::estimate(&p, &suspension_engine::pipeline::Analysis::ALL);
     // 10 variants × 3.6e7 steps, plus the road's scaling pass.
     assert!((est.noise_steps - 11.0 * 3.6e7).abs() < 1e3, "{est:?}");
     assert!(est.output_bytes > 5e9, "{est:?}");
@@ -558,11 +558,11 @@ fn project_files_are_size_limited_and_may_start_with_a_bom() {
 /// and named (the command line then fails with exit 1 instead of writing an empty cell).
 #[test]
 fn a_non_finite_result_anywhere_is_named_before_writing() {
-    use suspension_workbench::runner::Analysis;
+    use suspension_engine::pipeline::Analysis;
     let p = quick();
     let cancel = std::sync::atomic::AtomicBool::new(false);
-    let clean = suspension_workbench::runner::run_project(&p, &Analysis::ALL, &|_| {}, &cancel)
-        .expect("run");
+    let clean =
+        suspension_engine::runner::run_project(&p, &Analysis::ALL, &|_| {}, &cancel).expect("run");
     assert_eq!(clean.first_non_finite(&p), None);
     let mut r = clean.clone();
     let noise = r.variants[3].noise.as_mut().expect("noise");
@@ -660,9 +660,9 @@ fn budget_flags_are_range_checked_and_the_trade_off_counts_its_reference() {
     // normalised by it), and the estimate counts it.
     let mut p = quick();
     p.settings.reference = "skyhook".into();
-    let only = suspension_workbench::pipeline::estimate(
+    let only = suspension_engine::pipeline::estimate(
         &p,
-        &[suspension_workbench::runner::Analysis::Tradeoff],
+        &[suspension_engine::pipeline::Analysis::Tradeoff],
     );
     let m = Model::new(&p, p.variant("skyhook").expect("variant")).expect("model");
     let reference: u64 = analysis::sine_grid(&p.settings.sine_sweep)

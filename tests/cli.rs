@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use suspension_workbench::project::validate::{max_damping_for, max_dt_for_vehicle};
-use suspension_workbench::project::{
+use suspension_engine::project::{
     self, ControlLaw, Damper, Project, load_file, save_file, to_ron_string,
 };
+use suspension_engine::validation::{max_damping_for, max_dt_for_vehicle};
 use tempfile::TempDir;
 
 const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
@@ -1037,9 +1037,9 @@ fn an_extreme_but_valid_project_runs_to_finite_results() {
     p.settings.bump.height_m = 0.5;
     p.settings.noise.rms_m = 0.5;
     assert!(
-        project::validate(&p).is_empty(),
+        suspension_engine::validation::validate(&p).is_empty(),
         "{:?}",
-        project::validate(&p)
+        suspension_engine::validation::validate(&p)
     );
     let path = save(&p, dir.path(), "extreme.ron");
     let out = dir.path().join("out");
@@ -1188,7 +1188,7 @@ fn run_writes_comfort_spectra_and_modes() {
     for (k, v) in modes.texts("variant").iter().enumerate() {
         let d = &p.variant(v).expect("variant").damper;
         let want = match (d, at[k]) {
-            (suspension_workbench::project::Damper::Passive { c }, "c") => *c,
+            (suspension_engine::project::Damper::Passive { c }, "c") => *c,
             (_, "c_min") => d.bounds().expect("bounds").0,
             (_, "c_max") => d.bounds().expect("bounds").1,
             other => panic!("row {k}: {other:?}"),

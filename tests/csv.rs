@@ -9,12 +9,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
 
-use suspension_workbench::output::{self, Column};
-use suspension_workbench::project::{
+use suspension_engine::output::{self, Column};
+use suspension_engine::pipeline::Analysis;
+use suspension_engine::project::{
     BoundTest, IsoRoad, IsoTest, OptimalBound, Project, RoadClass, Study, StudyAxis, StudyValues,
     load_file, save_file,
 };
-use suspension_workbench::runner::{self, Analysis};
+use suspension_engine::runner::{self};
 
 const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
 
@@ -62,7 +63,7 @@ fn project() -> Project {
         time_indexes: false,
         comfort_weight: 0.5,
     }];
-    let issues = suspension_workbench::project::validate(&p);
+    let issues = suspension_engine::validation::validate(&p);
     assert!(issues.is_empty(), "{issues:?}");
     p
 }

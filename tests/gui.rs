@@ -9,10 +9,10 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use suspension_workbench::app::commands::{Command, Edit, Tab};
-use suspension_workbench::app::engine::Analysis;
-use suspension_workbench::app::{Startup, WorkbenchApp};
-use suspension_workbench::project::{self, Damper, Project};
+use suspension_engine::pipeline::Analysis;
+use suspension_engine::project::{self, Damper, Project};
+use suspension_window::commands::{Command, Edit, Tab};
+use suspension_window::{Startup, WorkbenchApp};
 
 const SIZE: [f32; 2] = [1400.0, 860.0];
 
@@ -31,7 +31,7 @@ fn coarse_project() -> Project {
     s.noise.welch_resolution_hz = 0.5;
     s.bump.duration_s = 1.0;
     s.tradeoff.points = 8;
-    let issues = project::validate(&p);
+    let issues = suspension_engine::validation::validate(&p);
     assert!(issues.is_empty(), "coarse project invalid: {issues:?}");
     p
 }
@@ -347,7 +347,7 @@ fn add_and_delete_variants_with_undo() {
             .count()
             == 1
     );
-    let issues = project::validate(h.state().project());
+    let issues = suspension_engine::validation::validate(h.state().project());
     assert!(issues.is_empty(), "{issues:?}");
 
     // Delete the selected (new) variant with the button under the list.
@@ -446,7 +446,7 @@ fn invalid_values_show_where_the_field_is() {
     if let Damper::SemiActive { c_min, .. } = &mut p.variants[i].damper {
         *c_min = -5.0;
     }
-    let issues = project::validate(&p);
+    let issues = suspension_engine::validation::validate(&p);
     let issue = issues
         .iter()
         .find(|x| x.path == format!("variants[{i}].damper.c_min"))
@@ -457,7 +457,7 @@ fn invalid_values_show_where_the_field_is() {
         ..Default::default()
     });
     h.state_mut().push(Command::Select(
-        suspension_workbench::app::commands::Selection::Variant(i),
+        suspension_window::commands::Selection::Variant(i),
     ));
     h.step();
     h.step();
@@ -611,7 +611,7 @@ fn csv_fields(line: &str) -> usize {
 /// back to the text written.
 #[test]
 fn the_window_exports_a_csv_file_with_its_sidecar() {
-    use suspension_workbench::output;
+    use suspension_engine::output;
     let dir = tempfile::tempdir().expect("temp dir");
     let path = write_project(dir.path(), "p.ron", &coarse_project());
     let mut h = harness_with(Startup {
@@ -632,8 +632,8 @@ fn the_window_exports_a_csv_file_with_its_sidecar() {
     let csv_path = dir.path().join("p-indexes.csv");
     let csv = std::fs::read_to_string(&csv_path).expect("the CSV file");
     let p = h.state().project().clone();
-    let want = suspension_workbench::app::views::tab_csv(Tab::Indexes, &p, h.state().results())
-        .expect("csv");
+    let want =
+        suspension_window::views::tab_csv(Tab::Indexes, &p, h.state().results()).expect("csv");
     assert_eq!(csv, want);
     let sidecar = output::sidecar_path(&csv_path);
     assert_eq!(sidecar, dir.path().join("p-indexes.csv.json"));
@@ -674,7 +674,7 @@ fn the_window_exports_a_csv_file_with_its_sidecar() {
     let opts = h.state_mut().view_options_mut().clone();
     for tab in Tab::ALL {
         let (csv, json) =
-            suspension_workbench::app::views::tab_export(tab, &p, h.state().results(), &opts, None)
+            suspension_window::views::tab_export(tab, &p, h.state().results(), &opts, None)
                 .unwrap_or_else(|e| panic!("{tab:?}: {e}"));
         let json: serde_json::Value = serde_json::from_str(&json).expect("parses");
         let names: Vec<&str> = json["columns"]
@@ -703,8 +703,7 @@ fn every_tab_exports_its_data_as_csv() {
     let n = p.variants.len();
     // The studies' CSV has a row per study point (this project has none; its own test).
     for tab in Tab::ALL.into_iter().filter(|t| *t != Tab::Studies) {
-        let csv =
-            suspension_workbench::app::views::tab_csv(tab, &p, h.state().results()).expect("csv");
+        let csv = suspension_window::views::tab_csv(tab, &p, h.state().results()).expect("csv");
         let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
         let rows = if tab == Tab::Tradeoff {
             p.settings.tradeoff.points
@@ -873,7 +872,7 @@ fn deleting_the_reference_moves_it_and_undo_restores_it() {
             .is_some_and(|v| matches!(v.damper, project::Damper::Passive { .. })),
         "reference moved to '{now}'"
     );
-    let issues = project::validate(p);
+    let issues = suspension_engine::validation::validate(p);
     assert!(issues.is_empty(), "{issues:?}");
     h.state_mut().push(Command::Undo);
     h.step();
@@ -896,10 +895,10 @@ fn a_new_run_keeps_the_work_it_still_wants() {
     h.step();
     let project = h.state().project().clone();
     let noise_key = |p: &Project, i: usize| {
-        suspension_workbench::pipeline::variant_key(
+        suspension_engine::pipeline::variant_key(
             p,
             i,
-            suspension_workbench::pipeline::ResultKind::Noise,
+            suspension_engine::pipeline::ResultKind::Noise,
         )
         .expect("key")
     };
@@ -994,7 +993,7 @@ fn coarse_harness(auto_run: bool) -> Harness<'static, WorkbenchApp> {
 }
 
 /// Select `s` in the project panel and draw its editor.
-fn select(h: &mut Harness<'_, WorkbenchApp>, s: suspension_workbench::app::commands::Selection) {
+fn select(h: &mut Harness<'_, WorkbenchApp>, s: suspension_window::commands::Selection) {
     h.state_mut().push(Command::Select(s));
     h.step();
     h.step();
@@ -1003,10 +1002,7 @@ fn select(h: &mut Harness<'_, WorkbenchApp>, s: suspension_workbench::app::comma
 /// Select the variant called `name`; returns its index.
 fn select_variant(h: &mut Harness<'_, WorkbenchApp>, name: &str) -> usize {
     let i = semi_active_index(h.state().project(), name);
-    select(
-        h,
-        suspension_workbench::app::commands::Selection::Variant(i),
-    );
+    select(h, suspension_window::commands::Selection::Variant(i));
     i
 }
 
@@ -1062,10 +1058,7 @@ fn typing_5000_key_by_key_into_c_max_gives_5000_and_runs_only_after_the_commit()
 #[test]
 fn a_negative_body_mass_is_refused_with_its_message_at_the_field() {
     let mut h = coarse_harness(true);
-    select(
-        &mut h,
-        suspension_workbench::app::commands::Selection::Vehicle(0),
-    );
+    select(&mut h, suspension_window::commands::Selection::Vehicle(0));
     let before = h.state().project().vehicles[0].m_body_kg;
     type_into(&mut h, "Sprung mass M", "-5");
     h.key_press(egui::Key::Enter);
@@ -1078,7 +1071,7 @@ fn a_negative_body_mass_is_refused_with_its_message_at_the_field() {
     // ...and the validator's message for that field stands beside it.
     let mut p = h.state().project().clone();
     p.vehicles[0].m_body_kg = -5.0;
-    let issue = project::validate(&p)
+    let issue = suspension_engine::validation::validate(&p)
         .into_iter()
         .find(|x| x.path == "vehicles[0].m_body_kg")
         .expect("the validator refuses a negative mass");
@@ -1171,18 +1164,19 @@ fn cli_and_window_write_the_same_tables() {
     let p = coarse_project();
     let path = write_project(dir.path(), "p.ron", &p);
     let out = dir.path().join("out");
-    let args: Vec<String> = [
+    let args = [
         "run",
         path.to_str().expect("utf-8 path"),
         "--out",
         out.to_str().expect("utf-8 path"),
         "--only",
         "alg1,noise,bump,tradeoff",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    assert_eq!(suspension_workbench::cli::run(&args), 0);
+    ];
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_suspension-workbench"))
+        .args(args)
+        .status()
+        .expect("run the program");
+    assert!(status.success(), "{status}");
     let mut h = harness_on(&path);
     run_all_and_wait(&mut h);
     let r = h.state().results();
@@ -1193,7 +1187,7 @@ fn cli_and_window_write_the_same_tables() {
         (Tab::Checks, "summary.csv"),
     ] {
         let cli = std::fs::read_to_string(out.join(file)).expect("CLI file");
-        let gui = suspension_workbench::app::views::tab_csv(tab, &p, r).expect("csv");
+        let gui = suspension_window::views::tab_csv(tab, &p, r).expect("csv");
         assert_eq!(gui, cli, "{file}: the window and the command line disagree");
     }
 }
@@ -1389,10 +1383,7 @@ fn a_value_typed_before_clicking_up_stays_with_its_variant() {
 #[test]
 fn a_whole_number_field_refuses_a_negative_value_as_typed() {
     let mut h = coarse_harness(false);
-    select(
-        &mut h,
-        suspension_workbench::app::commands::Selection::Settings,
-    );
+    select(&mut h, suspension_window::commands::Selection::Settings);
     let before = h.state().project().settings.sine_sweep.settle_min_periods;
     type_into(&mut h, "Settling periods", "-3");
     h.key_press(egui::Key::Enter);
@@ -1426,10 +1417,10 @@ fn undoing_an_edit_stops_the_run_it_started() {
     )));
     h.step();
     let key = |p: &Project| {
-        suspension_workbench::pipeline::variant_key(
+        suspension_engine::pipeline::variant_key(
             p,
             0,
-            suspension_workbench::pipeline::ResultKind::Noise,
+            suspension_engine::pipeline::ResultKind::Noise,
         )
         .expect("key")
     };
@@ -1458,7 +1449,7 @@ fn coarse_iso_project() -> Project {
         skip_s: 1.0,
         ..Default::default()
     });
-    let issues = project::validate(&p);
+    let issues = suspension_engine::validation::validate(&p);
     assert!(issues.is_empty(), "coarse ISO project invalid: {issues:?}");
     p
 }
@@ -1486,8 +1477,8 @@ fn iso_harness() -> Harness<'static, WorkbenchApp> {
 
 #[test]
 fn an_iso_test_added_in_the_editor_is_validated_and_runs_for_every_variant() {
-    use suspension_workbench::app::commands::Selection;
-    use suspension_workbench::project::RoadClass;
+    use suspension_engine::project::RoadClass;
+    use suspension_window::commands::Selection;
     let mut h = coarse_harness(false);
     select(&mut h, Selection::Settings);
     assert!(h.state().project().settings.iso_tests.is_empty());
@@ -1553,7 +1544,7 @@ fn an_iso_test_added_in_the_editor_is_validated_and_runs_for_every_variant() {
     );
     let mut bad = h.state().project().clone();
     bad.settings.iso_tests[0].road.speed_m_s = 0.0;
-    let issue = project::validate(&bad)
+    let issue = suspension_engine::validation::validate(&bad)
         .into_iter()
         .find(|x| x.path == "settings.iso_tests[0].road.speed_m_s")
         .expect("the validator refuses a speed of 0");
@@ -1646,7 +1637,7 @@ fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
                 _ => std::sync::Arc::new(r.noise.as_ref().expect("noise result").test.clone()),
             };
             let c = t.summary.comfort;
-            let reactions = suspension_workbench::analysis::weighting::reactions(c.a_w).join("; ");
+            let reactions = suspension_engine::analysis::weighting::reactions(c.a_w).join("; ");
             assert!(!reactions.is_empty());
             assert!(
                 h.query_all_by_label(&reactions).count() > 0,
@@ -1664,7 +1655,7 @@ fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
 
 #[test]
 fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
-    use suspension_workbench::app::views::spectra::rms_text;
+    use suspension_window::views::spectra::rms_text;
     let mut h = iso_harness();
     run_all_and_wait(&mut h);
     open_tab(&mut h, Tab::Spectra);
@@ -1704,8 +1695,8 @@ fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
         "no road PSD drawn"
     );
     // Its data exports as the command line's psd.csv.
-    let csv = suspension_workbench::app::views::tab_csv(Tab::Spectra, &p, h.state().results())
-        .expect("csv");
+    let csv =
+        suspension_window::views::tab_csv(Tab::Spectra, &p, h.state().results()).expect("csv");
     assert!(
         csv.starts_with(
             "variant,test,f_hz,zdd_m2_per_s4_per_hz,wzdd_m2_per_s4_per_hz,zdeft_m2_per_hz,\
@@ -1838,7 +1829,7 @@ fn snapshot_of_the_spectra_tab_at_1024_by_700() {
 
 #[test]
 fn a_refused_value_does_not_move_to_the_next_iso_test_when_one_is_removed() {
-    use suspension_workbench::app::commands::Selection;
+    use suspension_window::commands::Selection;
     let mut h = iso_harness();
     select(&mut h, Selection::Settings);
     // Two new tests with the same values: a refused value must stay with its own.
@@ -1901,7 +1892,7 @@ fn law_of(p: &Project, i: usize) -> project::ControlLaw {
 
 #[test]
 fn the_lq_editor_shows_the_weights_the_presets_and_the_resolved_gain() {
-    use suspension_workbench::project::LqWeights;
+    use suspension_engine::project::LqWeights;
     let mut h = coarse_harness(false);
     let i = select_variant(&mut h, "skyhook");
     // Choose the law in the variant editor: a new LQ law has the balanced weights.
@@ -1967,7 +1958,7 @@ fn bound_project() -> Project {
         frontier_points: 5,
         ..Default::default()
     });
-    let issues = project::validate(&p);
+    let issues = suspension_engine::validation::validate(&p);
     assert!(issues.is_empty(), "bound project invalid: {issues:?}");
     p
 }
@@ -2026,7 +2017,7 @@ fn the_trade_off_tab_shows_the_optimal_bound_and_its_frontier_on_the_time_plane(
     // The CSV of the time plane holds every bound.
     h.state_mut().view_options_mut().time_plane = true;
     let opts = h.state_mut().view_options_mut().clone();
-    let csv = suspension_workbench::app::views::tab_csv_for(
+    let csv = suspension_window::views::tab_csv_for(
         Tab::Tradeoff,
         h.state().project(),
         h.state().results(),
@@ -2038,7 +2029,7 @@ fn the_trade_off_tab_shows_the_optimal_bound_and_its_frontier_on_the_time_plane(
 
 #[test]
 fn the_bound_settings_editor_turns_the_bound_on_and_a_run_can_cancel_it() {
-    use suspension_workbench::app::commands::Selection;
+    use suspension_window::commands::Selection;
     let dir = tempfile::tempdir().expect("temp dir");
     let path = write_project(dir.path(), "book.ron", &coarse_project());
     let mut h = harness_on(&path);
@@ -2111,7 +2102,7 @@ fn snapshot_of_the_time_plane_with_the_frontier_at_1024_by_700() {
 
 /// The coarse book study with a one-parameter study of skyhook-LA's α and a map of α × c_max.
 fn study_project() -> Project {
-    use suspension_workbench::project::{Study, StudyAxis, StudyValues};
+    use suspension_engine::project::{Study, StudyAxis, StudyValues};
     let mut p = coarse_project();
     let axis = |parameter: &str, values: Vec<f64>| StudyAxis {
         parameter: parameter.into(),
@@ -2137,16 +2128,16 @@ fn study_project() -> Project {
         },
     ];
     assert!(
-        project::validate(&p).is_empty(),
+        suspension_engine::validation::validate(&p).is_empty(),
         "{:?}",
-        project::validate(&p)
+        suspension_engine::validation::validate(&p)
     );
     p
 }
 
 #[test]
 fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
-    use suspension_workbench::app::commands::Selection;
+    use suspension_window::commands::Selection;
     let mut h = harness_with(Startup {
         project: Some(study_project()),
         fresh_prefs: true,
@@ -2182,12 +2173,9 @@ fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
     );
     assert!(h.query_by_label("Map of:").is_some());
     // The tab's CSV is study.csv: a row per point of both studies.
-    let csv = suspension_workbench::app::views::tab_csv(
-        Tab::Studies,
-        h.state().project(),
-        h.state().results(),
-    )
-    .expect("csv");
+    let csv =
+        suspension_window::views::tab_csv(Tab::Studies, h.state().project(), h.state().results())
+            .expect("csv");
     assert_eq!(csv.lines().count(), 1 + 3 + 6);
     // The one-parameter study is a family on the trade-off plane.
     open_tab(&mut h, Tab::Tradeoff);
@@ -2212,7 +2200,7 @@ fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
         .count();
     // skyhook-la already has studies; every other semi-active variant gets one.
     assert_eq!(n, 2 + semi_active - 1);
-    assert!(project::validate(h.state().project()).is_empty());
+    assert!(suspension_engine::validation::validate(h.state().project()).is_empty());
     h.state_mut().push(Command::Undo);
     h.step();
     assert_eq!(h.state().project().studies.len(), 2);
@@ -2227,8 +2215,8 @@ fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
 
 #[test]
 fn typing_a_study_range_key_by_key_commits_once_and_reuses_the_points_already_computed() {
-    use suspension_workbench::app::commands::Selection;
-    use suspension_workbench::project::StudyValues;
+    use suspension_engine::project::StudyValues;
+    use suspension_window::commands::Selection;
     let mut p = study_project();
     p.studies.truncate(1);
     p.studies[0].axes[0].values = StudyValues::Linear {
@@ -2298,7 +2286,7 @@ fn coarse_mr_project() -> Project {
     p.settings.noise = c.noise.clone();
     p.settings.bump = c.bump.clone();
     p.settings.tradeoff = c.tradeoff.clone();
-    let issues = project::validate(&p);
+    let issues = suspension_engine::validation::validate(&p);
     assert!(issues.is_empty(), "coarse MR project invalid: {issues:?}");
     p
 }
@@ -2309,7 +2297,7 @@ fn mr_of(p: &Project, i: usize) -> Option<project::MrDamper> {
 
 #[test]
 fn the_mr_editor_switches_a_variant_to_an_mr_damper_and_restores_the_published_values() {
-    use suspension_workbench::project::{BoucWenParams, MrDamper, MrModel, TanhParams};
+    use suspension_engine::project::{BoucWenParams, MrDamper, MrModel, TanhParams};
     let mut h = coarse_harness(false);
     let i = select_variant(&mut h, "skyhook");
     assert!(h.query_by_label("Actuator lag").is_some());
@@ -2389,7 +2377,7 @@ fn the_mr_editor_switches_a_variant_to_an_mr_damper_and_restores_the_published_v
     h.step();
     h.step();
     assert_eq!(mr_of(h.state().project(), i), None);
-    assert!(project::validate(h.state().project()).is_empty());
+    assert!(suspension_engine::validation::validate(h.state().project()).is_empty());
 }
 
 /// Wait until the loops tab shows `n` curves, none of them stale.
@@ -2443,11 +2431,10 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
     select_variant(&mut h, "skyhook-mr-tanh");
     let opts = h.state_mut().view_options_mut().clone();
     let p = h.state().project().clone();
-    let csv =
-        suspension_workbench::app::views::tab_csv_for(Tab::Loops, &p, h.state().results(), &opts)
-            .expect("csv");
+    let csv = suspension_window::views::tab_csv_for(Tab::Loops, &p, h.state().results(), &opts)
+        .expect("csv");
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines.len(), 1 + 4 * suspension_workbench::mr::LOOP_POINTS);
+    assert_eq!(lines.len(), 1 + 4 * suspension_engine::mr::LOOP_POINTS);
     assert!(lines[0].starts_with("variant,curve,voltage_v,f_hz,amplitude_m,peak_force_n"));
     assert!(
         lines[1].starts_with("skyhook-mr-tanh,0 V,0,2.5,0.01,"),
@@ -2521,7 +2508,7 @@ fn export_figure_to(h: &mut Harness<'_, WorkbenchApp>, path: &Path) {
 
 #[test]
 fn a_figure_exports_from_the_results_with_the_hidden_variants_and_the_zoom() {
-    use suspension_workbench::app::figure_export::FigureFormat;
+    use suspension_print::figure::Format as FigureFormat;
     let dir = tempfile::tempdir().expect("temp dir");
     let mut h = harness_with(Startup {
         project: Some(coarse_project()),
@@ -2542,7 +2529,7 @@ fn a_figure_exports_from_the_results_with_the_hidden_variants_and_the_zoom() {
     let svg_path = dir.path().join("comfort.svg");
     export_figure_to(&mut h, &svg_path);
     let svg = std::fs::read_to_string(&svg_path).expect("svg written");
-    let tree = suspension_workbench::figure::parse_svg(&svg).expect("valid SVG");
+    let tree = suspension_print::figure::parse_svg(&svg).expect("valid SVG");
     assert!(tree.size().width() > 100.0);
     assert!(svg.contains("frequency [Hz]"));
     for v in &h.state().project().variants {
@@ -2599,10 +2586,10 @@ fn the_report_exports_from_the_window_without_running_again() {
     save_in_prompt(&mut h, &path);
     assert_eq!(h.state().jobs_started().len(), jobs, "the report ran jobs");
     let html = std::fs::read_to_string(&path).expect("report written");
-    for id in suspension_workbench::report::SECTION_IDS {
+    for id in suspension_print::report::SECTION_IDS {
         assert!(html.contains(&format!("id=\"{id}\"")), "no section {id}");
     }
     let figures =
-        suspension_workbench::figure::FigureKind::all(h.state().project(), h.state().results());
+        suspension_print::figure::FigureKind::all(h.state().project(), h.state().results());
     assert_eq!(html.matches("<svg").count(), figures.len());
 }

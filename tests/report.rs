@@ -10,10 +10,11 @@ use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use suspension_workbench::figure::FigureKind;
-use suspension_workbench::project::{IsoRoad, IsoTest, Project, RoadClass, load_file, save_file};
-use suspension_workbench::report::{self, ReportMeta, SECTION_IDS};
-use suspension_workbench::runner::{self, Analysis, RunResults};
+use suspension_engine::pipeline::{Analysis, RunResults};
+use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, load_file, save_file};
+use suspension_engine::runner::{self};
+use suspension_print::figure::FigureKind;
+use suspension_print::report::{self, ReportMeta, SECTION_IDS};
 use tempfile::TempDir;
 
 const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use suspension_workbench::project::{IsoRoad, IsoTest, Project, RoadClass, load_file, save_file};
+use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, load_file, save_file};
 use tempfile::TempDir;
 
 const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
@@ -336,7 +336,7 @@ fn shards_that_are_not_one_whole_plan_are_refused() {
     // Another project: one damping changed.
     let mut other = base.clone();
     if let Some(v) = other.variants.iter_mut().find(|v| v.name == "passive-cmin")
-        && let suspension_workbench::project::Damper::Passive { c } = &mut v.damper
+        && let suspension_engine::project::Damper::Passive { c } = &mut v.damper
     {
         *c += 1.0;
     }
@@ -478,7 +478,7 @@ fn bad_shard_arguments_are_refused() {
 
 #[test]
 fn parameter_studies_merge_to_the_single_run() {
-    use suspension_workbench::project::{Study, StudyAxis, StudyValues};
+    use suspension_engine::project::{Study, StudyAxis, StudyValues};
     let dir = tempdir();
     let mut b = project();
     b.settings.iso_tests.clear();

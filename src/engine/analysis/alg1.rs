@@ -1,0 +1,283 @@
+//! Algorithm 1: the nonlinear frequency response, one sine frequency at a time
+//! (methods.md §5).
+//!
+//! Each frequency is simulated from rest; a settling time of whole periods is discarded and
+//! exactly `P` periods are recorded. Nothing is stored: the variance and the DFT bin at the
+//! excitation frequency are accumulated on the fly.
+//!
+//! The integration step is shrunk (never enlarged) to the nearest value that divides the
+//! period into a whole number of steps, so the recorded window is exactly `P` periods and the
+//! excitation falls exactly on a DFT bin.
+//!
+//! A passive damper on a linear plant is linear time-invariant, and so is the sine (the
+//! output of an undamped oscillator): that pair is stepped exactly with one matrix
+//! exponential of the augmented six-state system, 64 steps per period, and the settling
+//! periods are jumped over by repeated squaring. This is exact, not an approximation, and
+//! is what makes the 50-point trade-off sweep cheap.
+
+use crate::project::study::log_grid;
+use std::f64::consts::TAU;
+use std::sync::atomic::AtomicBool;
+
+use nalgebra::{SMatrix, SVector};
+
+use super::{FR_OUTPUTS, FrPoint};
+use crate::model::LinearModel;
+use crate::project::{Settings, SineSweep};
+use crate::road::SineRoad;
+use crate::sim::{DamperModel, Model, SimError, Simulator};
+
+/// Steps per period of the exact LTI stepping.
+pub const EXACT_STEPS_PER_PERIOD: u64 = 64;
+
+/// The log-spaced frequency grid, Hz.
+pub fn sine_grid(s: &SineSweep) -> Vec<f64> {
+    log_grid(s.f_min_hz, s.f_max_hz, s.points)
+}
+
+/// Whole settling periods at `f_hz`: at least `settle_min_periods` and at least
+/// `settle_min_s` seconds.
+pub fn settle_periods(s: &SineSweep, f_hz: f64) -> u64 {
+    let by_time = (s.settle_min_s * f_hz - 1e-9).ceil().max(0.0) as u64;
+    by_time.max(s.settle_min_periods as u64)
+}
+
+/// Integration steps per period at `f_hz` for a nominal step `dt`.
+pub fn steps_per_period(dt: f64, f_hz: f64) -> u64 {
+    ((1.0 / (f_hz * dt)) - 1e-9).ceil().max(1.0) as u64
+}
+
+/// Integration steps Algorithm 1 takes at `f_hz` (a cost estimate for scheduling; an MR
+/// damper's steps count their sub-steps, `Model::work_per_step`).
+pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
+    let s = &settings.sine_sweep;
+    let periods = settle_periods(s, f_hz) + s.periods as u64;
+    if model.is_lti() {
+        s.periods as u64 * EXACT_STEPS_PER_PERIOD / 8 + 50
+    } else {
+        let n = steps_per_period(settings.dt_s, f_hz);
+        let steps = periods * n;
+        match model.mr() {
+            Some(_) => {
+                let h = 1.0 / (f_hz * n as f64);
+                (steps as f64 * model.work_per_step(h)).round() as u64
+            }
+            None => steps,
+        }
+    }
+}
+
+/// Running variance and excitation-bin DFT of the road and the four outputs.
+///
+/// Plain sums are enough here: every signal oscillates about the static equilibrium, so
+/// `Σy²/n - mean²` loses no significant digits. The road and the outputs are kept apart so
+/// that the four outputs update as one 4-wide vector.
+struct Window {
+    n: f64,
+    /// Sum, sum of squares, cosine and sine sums of the road.
+    road: [f64; 4],
+    sum: [f64; 4],
+    sumsq: [f64; 4],
+    re: [f64; 4],
+    im: [f64; 4],
+}
+
+impl Window {
+    fn new() -> Window {
+        Window {
+            n: 0.0,
+            road: [0.0; 4],
+            sum: [0.0; 4],
+            sumsq: [0.0; 4],
+            re: [0.0; 4],
+            im: [0.0; 4],
+        }
+    }
+
+    /// Road height `zr`, outputs `y = [z, z̈, zdeft, zdef]`; `(s, c)` the sine and cosine
+    /// of the excitation phase.
+    #[inline(always)]
+    fn push(&mut self, zr: f64, y: [f64; 4], s: f64, c: f64) {
+        self.n += 1.0;
+        self.road[0] += zr;
+        self.road[1] += zr * zr;
+        self.road[2] += zr * c;
+        self.road[3] -= zr * s;
+        for (i, yi) in y.into_iter().enumerate() {
+            self.sum[i] += yi;
+            self.sumsq[i] += yi * yi;
+            self.re[i] += yi * c;
+            self.im[i] -= yi * s;
+        }
+    }
+
+    fn point(&self, f_hz: f64) -> FrPoint {
+        let var = |sum: f64, sumsq: f64| {
+            let mean = sum / self.n;
+            sumsq / self.n - mean * mean
+        };
+        let road_var = var(self.road[0], self.road[1]);
+        let road_power = self.road[2] * self.road[2] + self.road[3] * self.road[3];
+        let mut variance_gain = [0.0; 4];
+        let mut first_harmonic = [0.0; 4];
+        let mut phase_rad = [0.0; 4];
+        let road_phase = self.road[3].atan2(self.road[2]);
+        for o in 0..FR_OUTPUTS.len() {
+            variance_gain[o] = var(self.sum[o], self.sumsq[o]) / road_var;
+            first_harmonic[o] = (self.re[o] * self.re[o] + self.im[o] * self.im[o]) / road_power;
+            phase_rad[o] = wrap_phase(self.im[o].atan2(self.re[o]) - road_phase);
+        }
+        FrPoint {
+            f_hz,
+            variance_gain,
+            first_harmonic,
+            phase_rad,
+        }
+    }
+}
+
+/// A phase difference brought into (−π, π].
+pub fn wrap_phase(p: f64) -> f64 {
+    let w = p - TAU * (p / TAU).round();
+    if w <= -std::f64::consts::PI {
+        w + TAU
+    } else {
+        w
+    }
+}
+
+/// Algorithm 1 at one frequency.
+pub fn alg1_point(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    let point = match model.damper {
+        DamperModel::Passive { c } if model.is_lti() => Ok(exact_point(model, c, settings, f_hz)),
+        _ => integrated_point(model, settings, f_hz, cancel),
+    };
+    point
+        .and_then(|p| finite_point(model, p))
+        .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))
+}
+
+/// Every gain of a point must be a finite number (a zero road variance, an overflow).
+fn finite_point(model: &Model, p: FrPoint) -> Result<FrPoint, SimError> {
+    let gains = p.variance_gain.iter().chain(&p.first_harmonic);
+    if let Some(i) = gains.clone().position(|g| !g.is_finite()) {
+        let estimator = if i < 4 { "variance" } else { "first-harmonic" };
+        return Err(SimError::NotFinite {
+            variant: model.name.clone(),
+            what: format!("{estimator} gain of {}", FR_OUTPUTS[i % 4].label()),
+            during: String::new(),
+        });
+    }
+    Ok(p)
+}
+
+fn integrated_point(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { integrated_point_avx2(model, settings, f_hz, cancel) };
+    }
+    integrated_point_body(model, settings, f_hz, cancel)
+}
+
+/// The same loop compiled for AVX2, so the 4-row updates of the step use 256-bit vectors.
+/// Rust never contracts `a * b + c` into a fused multiply-add, so the results are
+/// bit-identical to the baseline build's.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn integrated_point_avx2(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    integrated_point_body(model, settings, f_hz, cancel)
+}
+
+#[inline(always)]
+fn integrated_point_body(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    let s = &settings.sine_sweep;
+    let n = steps_per_period(settings.dt_s, f_hz);
+    let h = 1.0 / (f_hz * n as f64);
+    let mut sim = Simulator::new(model, h);
+    let mut road = SineRoad::new(s.amplitude_m, n);
+    for _ in 0..settle_periods(s, f_hz) * n {
+        let (z0, zm, z1) = road.advance();
+        sim.step(z0, zm, z1);
+        sim.check(cancel)?;
+    }
+    let mut w = Window::new();
+    for _ in 0..s.periods as u64 * n {
+        let (z0, zm, z1) = road.advance();
+        sim.step(z0, zm, z1);
+        let p = sim.sample(z1);
+        let (sn, cs) = road.phase();
+        w.push(z1, [p.z, p.z_ddot, p.zdeft(), p.zdef()], sn, cs);
+        sim.check(cancel)?;
+    }
+    sim.check_now(cancel)?;
+    Ok(w.point(f_hz))
+}
+
+type Mat6 = SMatrix<f64, 6, 6>;
+
+fn exact_point(model: &Model, c: f64, settings: &Settings, f_hz: f64) -> FrPoint {
+    let s = &settings.sine_sweep;
+    let lin = LinearModel::new(&model.plant, c);
+    let w = TAU * f_hz;
+    let amp = s.amplitude_m;
+    // Augmented state [z, ż, zt, żt, sin ωt, cos ωt], zr = A·sin ωt.
+    let mut a = Mat6::zeros();
+    a.fixed_view_mut::<4, 4>(0, 0).copy_from(&lin.a);
+    for i in 0..4 {
+        a[(i, 4)] = lin.b[i] * amp;
+    }
+    a[(4, 5)] = w;
+    a[(5, 4)] = -w;
+    let h = 1.0 / (f_hz * EXACT_STEPS_PER_PERIOD as f64);
+    let step = (a * h).exp();
+    let mut period = step;
+    let mut k = 1;
+    while k < EXACT_STEPS_PER_PERIOD {
+        period = period * period;
+        k *= 2;
+    }
+    let mut x = SVector::<f64, 6>::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    x = matrix_power(period, settle_periods(s, f_hz)) * x;
+    let mut win = Window::new();
+    for _ in 0..s.periods as u64 * EXACT_STEPS_PER_PERIOD {
+        x = step * x;
+        let zr = amp * x[4];
+        let xs = x.fixed_rows::<4>(0);
+        let y = lin.c * xs + lin.d * zr;
+        win.push(zr, [y[0], y[1], y[2], y[3]], x[4], x[5]);
+    }
+    win.point(f_hz)
+}
+
+fn matrix_power(mut m: Mat6, mut n: u64) -> Mat6 {
+    let mut r = Mat6::identity();
+    while n > 0 {
+        if n & 1 == 1 {
+            r *= m;
+        }
+        m = m * m;
+        n >>= 1;
+    }
+    r
+}

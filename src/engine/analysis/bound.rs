@@ -1,0 +1,805 @@
+//! The clairvoyant optimal bound (ride.md §4): the damping sequence `c(t) ∈ [c_min, c_max]`
+//! that minimises `w·Jc + (1 − w)·Jrh` on a time test's road known in advance. It is not a
+//! controller (it sees the whole road, future included) but the limit of what any
+//! semi-active damper with the same bounds could do on that road, so every causal law can
+//! be placed against it.
+//!
+//! The trajectory is discretised exactly as the simulator steps it: the classical RK4 step
+//! of the linear quarter car with `c_k` held over step `k` and the road at the start, middle
+//! and end of the step. Sample `j ≥ 1` (after step `j − 1`) reads `z̈_j` with the coefficient
+//! of the step that led to it, as the time tests record it, so for a constant `c` or a
+//! causal law's sequence the cost is the one the time tests' energies give. The cost is
+//!
+//! `L = Σ_{j∈W} (a·z̈_j² + b·zdeft_j²)`, `a = w / S_c`, `b = (1 − w) / S_r`,
+//!
+//! with `S_c`, `S_r` the reference variant's sums over the same window `W` (so `L` is the
+//! weighted sum of the time indexes on `W`). Its gradient comes from the discrete adjoint of
+//! the RK4 step (one backward pass through the stored trajectory), and the box-constrained
+//! problem is solved by the spectral projected gradient method (Barzilai–Borwein steps,
+//! non-monotone Armijo backtracking; Birgin, Martínez & Raydan 2000).
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use crate::model::Plant;
+use crate::project::BumpTest;
+use crate::road::{BroadbandRoad, bump_height};
+use crate::sim::{Model, SimError, Simulator};
+
+use crate::project::limits::BOUND_END_MARGIN_S as END_MARGIN_S;
+
+/// Iterations the non-monotone line search looks back over.
+const MEMORY: usize = 10;
+/// Iterations the stopping rule looks back over: longer than the line search's memory, since
+/// a non-monotone search may go that long without a new best cost.
+const STALL: usize = 30;
+/// Samples summed plainly before the block's sum is added compensated.
+const BLOCK: usize = 256;
+/// Sufficient-decrease constant of the Armijo condition.
+const ARMIJO: f64 = 1e-4;
+
+/// A road as the stepping loop reads it: `zr_k` at `t = k·h` for `k = 0..=N` and the value
+/// half a step later for every step.
+#[derive(Clone, Debug)]
+pub struct BoundRoad {
+    pub h: f64,
+    pub zr: Vec<f64>,
+    pub mid: Vec<f64>,
+}
+
+impl BoundRoad {
+    /// A broad-band record (the middle of a step is the mean of its ends, as in the
+    /// random-road and ISO tests).
+    pub fn broadband(road: &BroadbandRoad) -> BoundRoad {
+        let zr: Vec<f64> = road.samples().take(road.steps() + 1).collect();
+        let mid = zr.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+        BoundRoad {
+            h: road.dt(),
+            zr,
+            mid,
+        }
+    }
+
+    /// The bump test's road over its duration.
+    pub fn bump(b: &BumpTest, dt: f64) -> BoundRoad {
+        let steps = (b.duration_s / dt).round() as usize;
+        BoundRoad {
+            h: dt,
+            zr: (0..=steps).map(|k| bump_height(b, k as f64 * dt)).collect(),
+            mid: (0..steps)
+                .map(|k| bump_height(b, k as f64 * dt + 0.5 * dt))
+                .collect(),
+        }
+    }
+
+    /// Integration steps `N`.
+    pub fn steps(&self) -> usize {
+        self.mid.len()
+    }
+}
+
+/// The samples the cost counts, `first..=last` (`1 ≤ first ≤ last ≤ N`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    pub first: usize,
+    pub last: usize,
+}
+
+impl Window {
+    /// A broad-band test's window: after the test's own skipped transient and at least
+    /// [`END_MARGIN_S`], up to [`END_MARGIN_S`] before the end. `None` when nothing is left.
+    pub fn broadband(steps: usize, h: f64, skip_s: f64) -> Option<Window> {
+        let margin = (END_MARGIN_S / h).round() as usize;
+        let skip = ((skip_s / h).round() as usize).max(margin);
+        let w = Window {
+            first: skip + 1,
+            last: steps.checked_sub(margin)?,
+        };
+        (w.first <= w.last).then_some(w)
+    }
+
+    /// The whole record after the start (the bump test's response is its transient).
+    pub fn whole(steps: usize) -> Option<Window> {
+        (steps >= 1).then_some(Window {
+            first: 1,
+            last: steps,
+        })
+    }
+
+    #[inline(always)]
+    fn contains(&self, j: usize) -> bool {
+        j >= self.first && j <= self.last
+    }
+
+    /// `(start, end)` of the window, s.
+    pub fn span_s(&self, h: f64) -> (f64, f64) {
+        (self.first as f64 * h, self.last as f64 * h)
+    }
+
+    /// Whether road `road` covers the window.
+    pub fn fits(&self, road: &BoundRoad) -> Result<(), SimError> {
+        if road.steps() < self.last {
+            return Err(SimError::Internal(format!(
+                "the road has {} steps, the window ends at {}",
+                road.steps(),
+                self.last
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// `(Σ z̈_j², Σ zdeft_j²)` over `window` of `model` driven by `road` through the simulator
+/// (the same stepping as the time tests).
+pub fn energies(
+    model: &Model,
+    road: &BoundRoad,
+    window: Window,
+    cancel: &AtomicBool,
+) -> Result<(f64, f64), SimError> {
+    let mut sim = Simulator::new(model, road.h);
+    let (mut ec, mut er) = (Sum::default(), Sum::default());
+    for k in 0..road.steps().min(window.last) {
+        sim.step(road.zr[k], road.mid[k], road.zr[k + 1]);
+        if window.contains(k + 1) {
+            let p = sim.sample(road.zr[k + 1]);
+            ec.add(p.z_ddot * p.z_ddot);
+            er.add(p.zdeft() * p.zdeft());
+        }
+        sim.check(cancel)?;
+    }
+    sim.check_now(cancel)?;
+    Ok((ec.value(), er.value()))
+}
+
+/// Neumaier's compensated sum: the cost differences the gradient check and the line search
+/// compare are many orders of magnitude below the cost.
+#[derive(Clone, Copy, Debug, Default)]
+struct Sum {
+    s: f64,
+    comp: f64,
+}
+
+impl Sum {
+    #[inline(always)]
+    fn add(&mut self, v: f64) {
+        let t = self.s + v;
+        if self.s.abs() >= v.abs() {
+            self.comp += (self.s - t) + v;
+        } else {
+            self.comp += (v - t) + self.s;
+        }
+        self.s = t;
+    }
+
+    fn value(&self) -> f64 {
+        self.s + self.comp
+    }
+}
+
+/// One bound problem: plant, road, window, bounds and the cost's two weights.
+#[derive(Clone, Copy, Debug)]
+pub struct Problem<'a> {
+    pub plant: &'a Plant,
+    pub road: &'a BoundRoad,
+    pub window: Window,
+    pub c_min: f64,
+    pub c_max: f64,
+    /// `a = w / S_c` on `Σ z̈²`.
+    pub a: f64,
+    /// `b = (1 − w) / S_r` on `Σ zdeft²`.
+    pub b: f64,
+}
+
+/// The sums over the window of a damping sequence.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Sums {
+    /// `Σ z̈_j²`.
+    pub zdd: f64,
+    /// `Σ zdeft_j²`.
+    pub zdeft: f64,
+}
+
+impl Problem<'_> {
+    /// Decision variables: one coefficient per step, `N`.
+    pub fn steps(&self) -> usize {
+        self.road.steps()
+    }
+
+    /// Steps the cost depends on (the coefficients after the window's last sample change
+    /// nothing).
+    fn active_steps(&self) -> usize {
+        self.window.last.min(self.steps())
+    }
+
+    /// `L` and the window's sums for sequence `c`; the states `x_0 … x_N` go into `traj`
+    /// when given (for [`Problem::gradient`]).
+    pub fn evaluate(&self, c: &[f64], traj: Option<&mut Vec<[f64; 4]>>) -> (f64, Sums) {
+        match traj {
+            Some(t) => self.forward::<true>(c, t),
+            None => self.forward::<false>(c, &mut Vec::new()),
+        }
+    }
+
+    fn lin(&self) -> Lin {
+        Lin::new(self.plant, self.road.h)
+    }
+
+    /// The forward pass, the states kept when `KEEP`, the window's squares summed in blocks
+    /// whose sums are added compensated. A step at `c_min` or `c_max` (most of them, near
+    /// the optimum) is the tabulated affine map of the same RK4 step.
+    fn forward<const KEEP: bool>(&self, c: &[f64], traj: &mut Vec<[f64; 4]>) -> (f64, Sums) {
+        let r = self.road;
+        let lin = self.lin();
+        let tables = [
+            StepTable::new(&lin, self.c_min),
+            StepTable::new(&lin, self.c_max),
+        ];
+        let n = self.active_steps().min(c.len());
+        if KEEP {
+            traj.clear();
+            traj.resize(n + 1, [0.0; 4]);
+        }
+        let mut x = [0.0; 4];
+        let (mut ec, mut er) = (Sum::default(), Sum::default());
+        let (mut bc, mut br) = (0.0, 0.0);
+        let first = self.window.first;
+        for k in 0..n {
+            let ck = c[k];
+            let z = [r.zr[k], r.mid[k], r.zr[k + 1]];
+            x = match tables.iter().find(|t| t.c == ck) {
+                Some(t) => t.apply(&x, &z),
+                None => lin.step(&x, &z, ck),
+            };
+            if KEEP {
+                traj[k + 1] = x;
+            }
+            // Samples before the window are not counted; after it nothing is stepped.
+            if k + 1 >= first {
+                let zdd = lin.zdd(&x, ck);
+                let zdeft = x[2] - z[2];
+                bc += zdd * zdd;
+                br += zdeft * zdeft;
+                if (k + 1).is_multiple_of(BLOCK) {
+                    ec.add(bc);
+                    er.add(br);
+                    (bc, br) = (0.0, 0.0);
+                }
+            }
+        }
+        ec.add(bc);
+        er.add(br);
+        let sums = Sums {
+            zdd: ec.value(),
+            zdeft: er.value(),
+        };
+        (self.a * sums.zdd + self.b * sums.zdeft, sums)
+    }
+
+    /// `∂L/∂c_k` for every step, by the discrete adjoint of the RK4 step through `traj`
+    /// (the states [`Problem::evaluate`] stored for the same `c`).
+    pub fn gradient(&self, c: &[f64], traj: &[[f64; 4]], grad: &mut [f64]) {
+        let r = self.road;
+        let lin = self.lin();
+        let tables = [
+            StepTable::new(&lin, self.c_min),
+            StepTable::new(&lin, self.c_max),
+        ];
+        let n = self.active_steps().min(traj.len().saturating_sub(1));
+        let (k_s, im) = (lin.k, lin.im);
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let mut mu = [0.0; 4];
+        for k in (0..n).rev() {
+            let ck = c[k];
+            let j = k + 1;
+            let mut g = 0.0;
+            if self.window.contains(j) {
+                let x1 = &traj[j];
+                let zdef_dot = x1[1] - x1[3];
+                let zdd = (-k_s * (x1[0] - x1[2]) - ck * zdef_dot) * im;
+                let ea = 2.0 * self.a * zdd;
+                let ed = 2.0 * self.b * (x1[2] - r.zr[j]);
+                mu[0] -= ea * k_s * im;
+                mu[1] -= ea * ck * im;
+                mu[2] += ea * k_s * im + ed;
+                mu[3] += ea * ck * im;
+                g -= ea * zdef_dot * im;
+            }
+            let z = [r.zr[k], r.mid[k], r.zr[k + 1]];
+            let (xb, gs) = match tables.iter().find(|t| t.c == ck) {
+                Some(t) => t.back(&traj[k], &z, &mu),
+                None => lin.back(&traj[k], &z, ck, &mu),
+            };
+            grad[k] = g + gs;
+            mu = xb;
+        }
+    }
+}
+
+/// The linear quarter car's right-hand side and its RK4 step, `x = [z, ż, zt, żt]`:
+/// `f(y) = [y1, (−k·(y0−y2) − c·(y1−y3))/M, y3, (k·(y0−y2) + c·(y1−y3) − kt·(y2−zr))/m]`.
+#[derive(Clone, Copy, Debug)]
+struct Lin {
+    h: f64,
+    k: f64,
+    kt: f64,
+    im: f64,
+    iw: f64,
+}
+
+impl Lin {
+    fn new(p: &Plant, h: f64) -> Lin {
+        Lin {
+            h,
+            k: p.k,
+            kt: p.kt,
+            im: 1.0 / p.m_body,
+            iw: 1.0 / p.m_wheel,
+        }
+    }
+
+    #[inline(always)]
+    fn f(&self, y: &[f64; 4], zr: f64, c: f64) -> [f64; 4] {
+        let fs = self.k * (y[0] - y[2]);
+        let fd = c * (y[1] - y[3]);
+        let ft = -self.kt * (y[2] - zr);
+        [y[1], (-fs - fd) * self.im, y[3], (fs + fd + ft) * self.iw]
+    }
+
+    /// `∂f/∂c` at `y` (the road term does not depend on `c`).
+    #[inline(always)]
+    fn f_c(&self, y: &[f64; 4]) -> [f64; 4] {
+        let v = y[1] - y[3];
+        [0.0, -v * self.im, 0.0, v * self.iw]
+    }
+
+    /// Chassis acceleration `z̈` at `y` with coefficient `c`.
+    #[inline(always)]
+    fn zdd(&self, y: &[f64; 4], c: f64) -> f64 {
+        (-self.k * (y[0] - y[2]) - c * (y[1] - y[3])) * self.im
+    }
+
+    /// The stage states `y2, y3, y4` and slopes `k1 … k4` of the step.
+    #[inline(always)]
+    fn stages(&self, x: &[f64; 4], z: &[f64; 3], c: f64) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+        let h = self.h;
+        let k1 = self.f(x, z[0], c);
+        let y2 = std::array::from_fn(|i| x[i] + 0.5 * h * k1[i]);
+        let k2 = self.f(&y2, z[1], c);
+        let y3 = std::array::from_fn(|i| x[i] + 0.5 * h * k2[i]);
+        let k3 = self.f(&y3, z[1], c);
+        let y4 = std::array::from_fn(|i| x[i] + h * k3[i]);
+        let k4 = self.f(&y4, z[2], c);
+        ([*x, y2, y3, y4], [k1, k2, k3, k4])
+    }
+
+    /// One RK4 step from `x` with the road `z = [zr0, zr_mid, zr1]` and coefficient `c`.
+    #[inline(always)]
+    fn step(&self, x: &[f64; 4], z: &[f64; 3], c: f64) -> [f64; 4] {
+        let (_, [k1, k2, k3, k4]) = self.stages(x, z, c);
+        std::array::from_fn(|i| x[i] + self.h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    }
+
+    /// The step and its derivative with respect to `c` (forward mode through the stages).
+    fn step_dc(&self, x: &[f64; 4], z: &[f64; 3], c: f64) -> ([f64; 4], [f64; 4]) {
+        let h = self.h;
+        let (y, k) = self.stages(x, z, c);
+        // d(k_i)/dc = ∂f/∂c(y_i) + ∂f/∂y·d(y_i)/dc, with ∂f/∂y·v = f(v, 0, c).
+        let dk1 = self.f_c(&y[0]);
+        let dy2: [f64; 4] = std::array::from_fn(|i| 0.5 * h * dk1[i]);
+        let dk2 = add(self.f_c(&y[1]), self.f(&dy2, 0.0, c));
+        let dy3: [f64; 4] = std::array::from_fn(|i| 0.5 * h * dk2[i]);
+        let dk3 = add(self.f_c(&y[2]), self.f(&dy3, 0.0, c));
+        let dy4: [f64; 4] = std::array::from_fn(|i| h * dk3[i]);
+        let dk4 = add(self.f_c(&y[3]), self.f(&dy4, 0.0, c));
+        let x1 = std::array::from_fn(|i| {
+            x[i] + h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i])
+        });
+        let dx1 =
+            std::array::from_fn(|i| h / 6.0 * (dk1[i] + 2.0 * dk2[i] + 2.0 * dk3[i] + dk4[i]));
+        (x1, dx1)
+    }
+
+    /// Back through one step: `(∂x_{k+1}/∂x_k)ᵀ·μ` and `μ·∂x_{k+1}/∂c_k`.
+    fn back(&self, x: &[f64; 4], z: &[f64; 3], c: f64, mu: &[f64; 4]) -> ([f64; 4], f64) {
+        let h = self.h;
+        let (y, _) = self.stages(x, z, c);
+        // (∂f/∂y)ᵀ·v and v·∂f/∂c at y.
+        let back = |y: &[f64; 4], v: &[f64; 4]| {
+            let q = v[3] * self.iw - v[1] * self.im;
+            let pk = self.k * q;
+            let pc = c * q;
+            (
+                [pk, v[0] + pc, -pk - self.kt * self.iw * v[3], v[2] - pc],
+                (y[1] - y[3]) * q,
+            )
+        };
+        // x_{k+1} = x + h/6·(k1 + 2k2 + 2k3 + k4), k_i = f(y_i), y4 = x + h·k3, …
+        let mut xb = *mu;
+        let kb4: [f64; 4] = mu.map(|v| v * h / 6.0);
+        let mut kb3: [f64; 4] = mu.map(|v| v * h / 3.0);
+        let mut kb2 = kb3;
+        let mut kb1 = kb4;
+        let (yb4, g4) = back(&y[3], &kb4);
+        for i in 0..4 {
+            xb[i] += yb4[i];
+            kb3[i] += h * yb4[i];
+        }
+        let (yb3, g3) = back(&y[2], &kb3);
+        for i in 0..4 {
+            xb[i] += yb3[i];
+            kb2[i] += 0.5 * h * yb3[i];
+        }
+        let (yb2, g2) = back(&y[1], &kb2);
+        for i in 0..4 {
+            xb[i] += yb2[i];
+            kb1[i] += 0.5 * h * yb2[i];
+        }
+        let (yb1, g1) = back(&y[0], &kb1);
+        for i in 0..4 {
+            xb[i] += yb1[i];
+        }
+        (xb, g1 + g2 + g3 + g4)
+    }
+}
+
+fn add(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+
+/// The RK4 step at one coefficient as the affine map it is, with its derivative in `c`:
+/// `x' = P·x + Q·z`, `∂x'/∂c = P′·x + Q′·z` (`z = [zr0, zr_mid, zr1]`), built by stepping
+/// unit vectors, so it is the same step evaluated with fewer and shorter dependency chains.
+#[derive(Clone, Debug)]
+struct StepTable {
+    c: f64,
+    /// Columns of `P`, then of `Q`.
+    cols: [[f64; 4]; 7],
+    /// Columns of `P′`, then of `Q′`.
+    dcols: [[f64; 4]; 7],
+}
+
+impl StepTable {
+    fn new(lin: &Lin, c: f64) -> StepTable {
+        let mut cols = [[0.0; 4]; 7];
+        let mut dcols = [[0.0; 4]; 7];
+        for j in 0..7 {
+            let mut x = [0.0; 4];
+            let mut z = [0.0; 3];
+            if j < 4 {
+                x[j] = 1.0;
+            } else {
+                z[j - 4] = 1.0;
+            }
+            (cols[j], dcols[j]) = lin.step_dc(&x, &z, c);
+        }
+        StepTable { c, cols, dcols }
+    }
+
+    #[inline(always)]
+    fn combine(cols: &[[f64; 4]; 7], x: &[f64; 4], z: &[f64; 3]) -> [f64; 4] {
+        std::array::from_fn(|i| {
+            (cols[0][i] * x[0] + cols[1][i] * x[1])
+                + (cols[2][i] * x[2] + cols[3][i] * x[3])
+                + (cols[4][i] * z[0] + cols[5][i] * z[1] + cols[6][i] * z[2])
+        })
+    }
+
+    #[inline(always)]
+    fn apply(&self, x: &[f64; 4], z: &[f64; 3]) -> [f64; 4] {
+        Self::combine(&self.cols, x, z)
+    }
+
+    /// `(Pᵀ·μ, μ·(P′·x + Q′·z))`.
+    #[inline(always)]
+    fn back(&self, x: &[f64; 4], z: &[f64; 3], mu: &[f64; 4]) -> ([f64; 4], f64) {
+        let dot =
+            |a: &[f64; 4], b: &[f64; 4]| (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]);
+        let xb = std::array::from_fn(|j| dot(&self.cols[j], mu));
+        let dx = Self::combine(&self.dcols, x, z);
+        (xb, dot(&dx, mu))
+    }
+}
+
+/// Stopping and effort settings of [`solve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    pub max_iterations: usize,
+    /// Stop when the best cost fell by less than this fraction over the last thirty
+    /// iterations.
+    pub tolerance: f64,
+}
+
+/// The optimised sequence and how the search went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    pub c: Vec<f64>,
+    pub cost: f64,
+    pub sums: Sums,
+    pub iterations: usize,
+    /// Cost evaluations (each one forward pass; each iteration adds one backward pass).
+    pub evaluations: usize,
+    /// The stopping rule was met (not the iteration limit).
+    pub converged: bool,
+    /// Fraction of the window's steps with the coefficient at `c_min` or `c_max`.
+    pub at_bounds: f64,
+}
+
+/// Minimise the problem's cost from `start` (clamped to the bounds). `progress` counts
+/// the integration steps done (forward and backward passes), for a progress bar.
+pub fn solve(
+    problem: &Problem,
+    start: &[f64],
+    options: Options,
+    cancel: &AtomicBool,
+    progress: &AtomicU64,
+) -> Result<Solution, SimError> {
+    let n = problem.steps();
+    if start.len() != n {
+        return Err(SimError::Internal(format!(
+            "the start has {} coefficients for {n} steps",
+            start.len()
+        )));
+    }
+    let (lo, hi) = (problem.c_min, problem.c_max);
+    let active = problem.active_steps() as u64;
+    let cancelled = || cancel.load(Ordering::Relaxed);
+    let mut c: Vec<f64> = start.iter().map(|v| v.clamp(lo, hi)).collect();
+    let mut traj = Vec::new();
+    let (mut f, mut sums) = problem.evaluate(&c, Some(&mut traj));
+    let mut g = vec![0.0; n];
+    problem.gradient(&c, &traj, &mut g);
+    progress.fetch_add(3 * active, Ordering::Relaxed);
+    let mut evaluations = 1;
+    // Costs of the last iterations (the line search's reference) and the best cost after
+    // each iteration (the stopping rule's).
+    let mut history = std::collections::VecDeque::from([f]);
+    let mut best_history = std::collections::VecDeque::from([f]);
+    let (mut best, mut best_c, mut best_sums) = (f, c.clone(), sums);
+    // First step: the component with the largest gradient may cross the whole range.
+    let g_max = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let (alpha_min, alpha_max) = (1e-30, 1e30);
+    let mut alpha = if g_max > 0.0 {
+        ((hi - lo) / g_max).clamp(alpha_min, alpha_max)
+    } else {
+        1.0
+    };
+    let mut d = vec![0.0; n];
+    let mut trial = vec![0.0; n];
+    let mut g_new = vec![0.0; n];
+    let mut iterations = 0;
+    let mut converged = false;
+    while iterations < options.max_iterations {
+        if cancelled() {
+            return Err(SimError::Cancelled);
+        }
+        let mut gtd = 0.0;
+        for k in 0..n {
+            d[k] = (c[k] - alpha * g[k]).clamp(lo, hi) - c[k];
+            gtd += g[k] * d[k];
+        }
+        if !f.is_finite() {
+            break;
+        }
+        if gtd >= 0.0 {
+            // Stationary on the box: no descent direction left.
+            converged = true;
+            break;
+        }
+        let f_ref = history.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mut lambda = 1.0;
+        let (f_t, sums_t) = loop {
+            for k in 0..n {
+                trial[k] = (c[k] + lambda * d[k]).clamp(lo, hi);
+            }
+            let (f_t, sums_t) = problem.evaluate(&trial, Some(&mut traj));
+            evaluations += 1;
+            progress.fetch_add(active, Ordering::Relaxed);
+            if f_t <= f_ref + ARMIJO * lambda * gtd {
+                break (f_t, sums_t);
+            }
+            if cancelled() {
+                return Err(SimError::Cancelled);
+            }
+            // Minimiser of the quadratic through f, its slope and f_t, kept in
+            // [0.1, 0.5]·λ.
+            let q = -0.5 * lambda * lambda * gtd / (f_t - f - lambda * gtd);
+            lambda = if q.is_finite() {
+                q.clamp(0.1 * lambda, 0.5 * lambda)
+            } else {
+                0.5 * lambda
+            };
+            if lambda < 1e-12 {
+                break (f64::NAN, sums_t);
+            }
+        };
+        if !f_t.is_finite() {
+            // The line search found no decrease: as stationary as rounding allows.
+            converged = true;
+            break;
+        }
+        problem.gradient(&trial, &traj, &mut g_new);
+        progress.fetch_add(2 * active, Ordering::Relaxed);
+        let (mut sts, mut sty) = (0.0, 0.0);
+        for k in 0..n {
+            let s = trial[k] - c[k];
+            sts += s * s;
+            sty += s * (g_new[k] - g[k]);
+        }
+        alpha = if sty > 0.0 {
+            (sts / sty).clamp(alpha_min, alpha_max)
+        } else {
+            alpha_max
+        };
+        std::mem::swap(&mut c, &mut trial);
+        std::mem::swap(&mut g, &mut g_new);
+        f = f_t;
+        sums = sums_t;
+        iterations += 1;
+        history.push_back(f);
+        if history.len() > MEMORY {
+            history.pop_front();
+        }
+        if f < best {
+            best = f;
+            best_c.copy_from_slice(&c);
+            best_sums = sums;
+        }
+        best_history.push_back(best);
+        if best_history.len() > STALL + 1 {
+            best_history.pop_front();
+        }
+        if best_history.len() == STALL + 1 && best_history[0] - best <= options.tolerance * best {
+            converged = true;
+            break;
+        }
+    }
+    let (f, sums, c) = (best, best_sums, best_c);
+    let w = problem.window;
+    let span = (hi - lo).max(f64::MIN_POSITIVE);
+    let steps = (w.first - 1..w.last.min(n)).len().max(1);
+    let at = c[(w.first - 1).min(n)..w.last.min(n)]
+        .iter()
+        .filter(|&&v| (v - lo) <= 1e-6 * span || (hi - v) <= 1e-6 * span)
+        .count();
+    Ok(Solution {
+        cost: f,
+        sums,
+        iterations,
+        evaluations,
+        converged,
+        at_bounds: at as f64 / steps as f64,
+        c,
+    })
+}
+
+/// The weights `w` of `w·Jc + (1 − w)·Jrh` the bound is computed for: `points` evenly
+/// spaced over `[0, 1]` and the three named bounds (1, 0.5, 0), ascending, without repeats.
+pub fn weights(points: usize) -> Vec<f64> {
+    let mut w: Vec<f64> = NAMED.iter().map(|(w, _)| *w).collect();
+    if points >= 2 {
+        w.extend((0..points).map(|i| i as f64 / (points - 1) as f64));
+    }
+    w.sort_by(f64::total_cmp);
+    w.dedup();
+    w
+}
+
+/// The named bounds: the weight on `Jc` and the name.
+pub const NAMED: [(f64, &str); 3] = [
+    (1.0, "optimal bound (comfort)"),
+    (0.5, "optimal bound (balanced)"),
+    (0.0, "optimal bound (road holding)"),
+];
+
+/// The name of the bound of weight `w`, when it is one of [`NAMED`].
+pub fn name_of(w: f64) -> Option<&'static str> {
+    NAMED.iter().find(|(v, _)| *v == w).map(|(_, n)| *n)
+}
+
+/// The bound of one weight, normalised by the reference on the same road and window.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BoundPoint {
+    pub weight: f64,
+    /// `Jc`, `Jrh` of the optimal sequence on the window.
+    pub j_comfort: f64,
+    pub j_roadholding: f64,
+    /// `w·Jc + (1 − w)·Jrh`.
+    pub cost: f64,
+    pub iterations: usize,
+    pub evaluations: usize,
+    pub converged: bool,
+    pub at_bounds: f64,
+}
+
+/// What a bound job resolves from the project: the bound's plant and damper range, the
+/// reference that normalises it, the road and the window.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub plant: Plant,
+    pub c_min: f64,
+    pub c_max: f64,
+    pub reference: Model,
+    pub window: Window,
+    pub options: Options,
+}
+
+/// The reference's sums on the window, refused when either is zero (nothing to normalise
+/// by).
+pub fn reference_sums(
+    setup: &Setup,
+    road: &BoundRoad,
+    cancel: &AtomicBool,
+) -> Result<Sums, SimError> {
+    let (zdd, zdeft) = energies(&setup.reference, road, setup.window, cancel)?;
+    if !(zdd > 0.0 && zdeft > 0.0 && zdd.is_finite() && zdeft.is_finite()) {
+        return Err(SimError::Output(format!(
+            "the reference '{}' has no chassis acceleration or tire deflection on the bound's \
+             window, so the indexes cannot be normalised",
+            setup.reference.name
+        )));
+    }
+    Ok(Sums { zdd, zdeft })
+}
+
+/// The bound of weight `w` on `road` (started from the reference's coefficient when it
+/// is a passive damper inside the range, else from the middle of the range).
+pub fn bound_point(
+    setup: &Setup,
+    road: &BoundRoad,
+    w: f64,
+    cancel: &AtomicBool,
+    progress: &AtomicU64,
+) -> Result<BoundPoint, SimError> {
+    let s = reference_sums(setup, road, cancel)?;
+    let problem = Problem {
+        plant: &setup.plant,
+        road,
+        window: setup.window,
+        c_min: setup.c_min,
+        c_max: setup.c_max,
+        a: w / s.zdd,
+        b: (1.0 - w) / s.zdeft,
+    };
+    let start = match setup.reference.damper {
+        crate::sim::DamperModel::Passive { c } => c.clamp(setup.c_min, setup.c_max),
+        _ => 0.5 * (setup.c_min + setup.c_max),
+    };
+    let sol = solve(
+        &problem,
+        &vec![start; problem.steps()],
+        setup.options,
+        cancel,
+        progress,
+    )?;
+    let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
+    Ok(BoundPoint {
+        weight: w,
+        j_comfort: jc,
+        j_roadholding: jrh,
+        cost: w * jc + (1.0 - w) * jrh,
+        iterations: sol.iterations,
+        evaluations: sol.evaluations,
+        converged: sol.converged,
+        at_bounds: sol.at_bounds,
+    })
+}
+
+/// Upper estimate of the integration steps of one bound: the reference's run, then per
+/// iteration a forward and a backward pass (counted as three) and the line search's extra
+/// evaluations (about one in four iterations needs one).
+pub fn cost_steps(steps: usize, options: &Options) -> f64 {
+    steps as f64 * (1.0 + 4.0 * (options.max_iterations as f64 + 1.0))
+}
+
+/// Iterations a bound typically takes to its tolerance (150–450 on the book's roads at
+/// the default tolerance): what progress bars expect, where budgets take the limit.
+pub const TYPICAL_ITERATIONS: usize = 300;
+
+/// The integration steps [`cost_steps`] expects at the typical iteration count.
+pub fn expected_steps(steps: usize, options: &Options) -> f64 {
+    let typical = Options {
+        max_iterations: options.max_iterations.min(TYPICAL_ITERATIONS),
+        ..*options
+    };
+    cost_steps(steps, &typical)
+}

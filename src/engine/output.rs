@@ -1,0 +1,1541 @@
+//! CSV and JSON renderings of results (SI units, a header row, one row per sample).
+//!
+//! CSV is written by the `csv` crate (fields quoted when they hold a separator, a quote or
+//! a line break); numbers by [`num_text`]: the shortest decimal that reads back to the same
+//! value (`ryu`), `3` rather than `3.0`, `0` for both zeros, with an exponent for very
+//! small or large magnitudes (`1e-300`, not 300 digits). The same results always give the
+//! same bytes.
+//!
+//! Every table's columns are described once, beside its writer ([`Column`]): the header is
+//! written from the description, and the description goes into `run.json` (the command
+//! line) or the export's sidecar `<file>.csv.json` (the window), see [`columns_of`].
+
+use std::io::Write;
+
+use crate::analysis::{
+    FR_OUTPUTS, NoiseOutcome, PSD_SIGNALS, SampleSink, Signal, TimeTest, timetest::SUMMARY_SIGNALS,
+};
+use crate::control::Law;
+use crate::pipeline::RoadTest;
+use crate::pipeline::RunResults;
+use crate::project::{Damper, Project};
+use crate::sim::{DamperModel, Model, Sample};
+
+/// A CSV writer with number formatting: cells are added one by one, `end` closes a row.
+pub struct Csv<W: Write> {
+    w: csv::Writer<W>,
+    num: ryu::Buffer,
+}
+
+impl<W: Write> Csv<W> {
+    pub fn new(w: W) -> Csv<W> {
+        Csv::with_quoting(w, csv::QuoteStyle::Necessary)
+    }
+
+    /// Rows of numbers only: no field can need quotes, so none is looked for.
+    pub fn numbers_only(w: W) -> Csv<W> {
+        Csv::with_quoting(w, csv::QuoteStyle::Never)
+    }
+
+    fn with_quoting(w: W, quote: csv::QuoteStyle) -> Csv<W> {
+        Csv {
+            w: csv::WriterBuilder::new()
+                .flexible(true)
+                .has_headers(false)
+                .quote_style(quote)
+                .from_writer(w),
+            num: ryu::Buffer::new(),
+        }
+    }
+
+    pub fn text(&mut self, s: &str) -> csv::Result<()> {
+        self.w.write_field(s)
+    }
+
+    /// A number ([`num_text`]); empty for `None` (not computed). A non-finite value is an
+    /// error: every number written is a number.
+    pub fn num(&mut self, v: Option<f64>) -> csv::Result<()> {
+        match v {
+            Some(x) if x.is_finite() => {
+                let text = num_text(&mut self.num, x);
+                self.w.write_field(text)
+            }
+            Some(x) => Err(csv::Error::from(std::io::Error::other(format!(
+                "a non-finite value ({x}) cannot be written"
+            )))),
+            None => self.w.write_field(""),
+        }
+    }
+
+    /// A count or an index, as an integer.
+    pub fn int(&mut self, n: u64) -> csv::Result<()> {
+        self.w.write_field(n.to_string())
+    }
+
+    pub fn row_end(&mut self) -> csv::Result<()> {
+        self.w.write_record(None::<&[u8]>)
+    }
+
+    /// The header row of a table: the names of its columns.
+    pub fn columns(&mut self, columns: &[Column]) -> csv::Result<()> {
+        self.w.write_record(columns.iter().map(|c| c.name.as_str()))
+    }
+
+    /// Flush and give the underlying writer back.
+    pub fn into_inner(self) -> std::io::Result<W> {
+        self.w.into_inner().map_err(|e| e.into_error())
+    }
+}
+
+/// The text of a number as every CSV file writes it: the shortest decimal that reads back
+/// to the same `f64` (`ryu`: at most 17 significant digits, an exponent below 1e-5 and from
+/// 1e16 on, e.g. `1.5e-8`), without the `.0` of a whole number (`3`), and `0` for `-0`
+/// (the one value whose bits do not come back: `-0` reads as `0`). `x` must be finite.
+pub fn num_text(buf: &mut ryu::Buffer, x: f64) -> &str {
+    if x == 0.0 {
+        return "0";
+    }
+    let text = buf.format_finite(x);
+    text.strip_suffix(".0").unwrap_or(text)
+}
+
+/// [`num_text`] into a new string (`None` for a non-finite value).
+pub fn format_num(x: f64) -> Option<String> {
+    x.is_finite()
+        .then(|| num_text(&mut ryu::Buffer::new(), x).to_string())
+}
+
+/// One column of a CSV table: its header name, its unit and a one-line description.
+///
+/// `unit` is an SI unit (`m`, `m/s²`, `N·s/m`, …), `1` for a dimensionless number, `count`
+/// for an integer count or index, `bool` for `true`/`false` and `text` for a name or a
+/// label; a column whose unit changes from row to row says where its unit is (`unit_1`).
+/// The names of columns with a unit end in it (`t_s`, `zdd_m_per_s2`, `c_passive_ns_per_m`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Column {
+    pub name: String,
+    pub unit: &'static str,
+    pub description: String,
+}
+
+pub(crate) fn col(name: &str, unit: &'static str, description: &str) -> Column {
+    Column {
+        name: name.to_string(),
+        unit,
+        description: description.to_string(),
+    }
+}
+
+/// Render a table into a string; an error (a non-finite number) is the message.
+pub(crate) fn render(
+    f: impl FnOnce(&mut Csv<&mut Vec<u8>>) -> csv::Result<()>,
+) -> Result<String, String> {
+    let mut bytes = Vec::new();
+    {
+        let mut c = Csv::new(&mut bytes);
+        f(&mut c).map_err(|e| e.to_string())?;
+        c.into_inner().map_err(|e| e.to_string())?;
+    }
+    String::from_utf8(bytes).map_err(|e| e.to_string())
+}
+
+/// A text cell as the CSV files write it (quoted when it holds a separator, a quote or a
+/// line break).
+pub fn text(s: &str) -> String {
+    let mut r = render(|c| {
+        c.text(s)?;
+        c.row_end()
+    })
+    .unwrap_or_default();
+    r.pop();
+    r
+}
+
+/// The columns of `variants.csv`.
+pub fn variants_columns() -> Vec<Column> {
+    let ns = "N·s/m";
+    vec![
+        col("variant", "text", "name of the variant"),
+        col(
+            "controller",
+            "text",
+            "damper law: passive, skyhook, skyhook-la, groundhook, hybrid, add, sh-add, pdd or lq",
+        ),
+        col("m_body_kg", "kg", "sprung mass M of the variant's vehicle"),
+        col("m_wheel_kg", "kg", "unsprung mass m"),
+        col("k_spring_n_per_m", "N/m", "suspension spring stiffness k"),
+        col("k_tire_n_per_m", "N/m", "tire stiffness kt"),
+        col(
+            "c_min_ns_per_m",
+            ns,
+            "softest damping coefficient of a semi-active damper (empty: passive)",
+        ),
+        col(
+            "c_max_ns_per_m",
+            ns,
+            "stiffest damping coefficient of a semi-active damper (empty: passive)",
+        ),
+        col(
+            "c_passive_ns_per_m",
+            ns,
+            "damping coefficient of a passive damper (empty: semi-active)",
+        ),
+        col("vehicle", "text", "name of the vehicle"),
+        col(
+            "reference",
+            "bool",
+            "whether the variant is the reference of the normalised indexes",
+        ),
+        col(
+            "alpha",
+            "1",
+            "skyhook-la blend α (1 pure skyhook, 0 passive-like; empty for the other laws)",
+        ),
+        col(
+            "c_sky_ns_per_m",
+            ns,
+            "skyhook-la gain c_sky as resolved (empty for the other laws)",
+        ),
+        col(
+            "beta",
+            "1",
+            "hybrid weight β of skyhook against groundhook (empty for the other laws)",
+        ),
+        col(
+            "f_cross_hz",
+            "Hz",
+            "sh-add switching frequency α/2π as resolved (empty for the other laws)",
+        ),
+        col(
+            "actuator_hz",
+            "Hz",
+            "bandwidth of the first-order actuator lag (empty: ideal)",
+        ),
+        col(
+            "controller_rate_hz",
+            "Hz",
+            "sample rate of the controller (empty: every integration step)",
+        ),
+        col(
+            "stroke_min_m",
+            "m",
+            "lower end of the free stroke (compression, negative)",
+        ),
+        col(
+            "stroke_max_m",
+            "m",
+            "upper end of the free stroke (extension, positive)",
+        ),
+        col(
+            "end_stop_n_per_m",
+            "N/m",
+            "end-stop stiffness outside the free stroke (empty: none)",
+        ),
+        col(
+            "tire_lift_off",
+            "bool",
+            "whether the tire can leave the road",
+        ),
+        col(
+            "lq_q_a",
+            "1",
+            "LQ weight of the chassis acceleration z̈², as given in the project (empty for the other laws)",
+        ),
+        col(
+            "lq_q_d",
+            "1",
+            "LQ weight of the suspension deflection zdef², as given in the project",
+        ),
+        col(
+            "lq_q_t",
+            "1",
+            "LQ weight of the tire deflection zdeft², as given in the project",
+        ),
+        col(
+            "lq_r",
+            "1",
+            "LQ weight of the damper force u², as given in the project",
+        ),
+        col(
+            "lq_k1_n_per_m",
+            "N/m",
+            "LQ gain on the suspension deflection, resolved for the vehicle",
+        ),
+        col("lq_k2_ns_per_m", ns, "LQ gain on the chassis velocity"),
+        col("lq_k3_n_per_m", "N/m", "LQ gain on the tire deflection"),
+        col("lq_k4_ns_per_m", ns, "LQ gain on the wheel velocity"),
+        col(
+            "mr_model",
+            "text",
+            "MR damper model: bouc-wen or tanh (empty: ideal damper)",
+        ),
+        col(
+            "mr_v_max_v",
+            "V",
+            "command voltage of the MR damper at c_max (empty: ideal damper)",
+        ),
+    ]
+}
+
+/// `variants.csv`: the configuration of every variant.
+pub fn variants_csv(project: &Project, models: &[Model]) -> Result<String, String> {
+    render(|c| {
+        c.columns(&variants_columns())?;
+        for (v, m) in project.variants.iter().zip(models) {
+            let veh = project.vehicle(&v.vehicle);
+            let f = |g: fn(&crate::project::Vehicle) -> f64| veh.map(g);
+            let (c_min, c_max, c_passive) = match v.damper {
+                Damper::Passive { c } => (None, None, Some(c)),
+                Damper::SemiActive { c_min, c_max, .. } => (Some(c_min), Some(c_max), None),
+            };
+            let (mut alpha, mut c_sky, mut beta, mut f_cross) = (None, None, None, None);
+            let (mut act, mut rate) = (None, None);
+            if let DamperModel::SemiActive { law, .. } = &m.damper {
+                match *law {
+                    Law::SkyhookLa { alpha: a, c_sky: s } => {
+                        alpha = Some(a);
+                        c_sky = Some(s);
+                    }
+                    Law::Hybrid { beta: b } => beta = Some(b),
+                    Law::ShAdd { alpha: a } => f_cross = Some(a / std::f64::consts::TAU),
+                    _ => {}
+                }
+            }
+            if let Damper::SemiActive {
+                actuator_hz,
+                controller_rate_hz,
+                ..
+            } = v.damper
+            {
+                act = actuator_hz;
+                rate = controller_rate_hz;
+            }
+            c.text(&v.name)?;
+            c.text(v.damper.controller_id())?;
+            for x in [
+                f(|x| x.m_body_kg),
+                f(|x| x.m_wheel_kg),
+                f(|x| x.k_spring_n_per_m),
+                f(|x| x.k_tire_n_per_m),
+                c_min,
+                c_max,
+                c_passive,
+            ] {
+                c.num(x)?;
+            }
+            c.text(&v.vehicle)?;
+            c.text(bool_text(v.name == project.settings.reference))?;
+            for x in [
+                alpha,
+                c_sky,
+                beta,
+                f_cross,
+                act,
+                rate,
+                f(|x| x.stroke_min_m),
+                f(|x| x.stroke_max_m),
+                veh.and_then(|x| x.end_stop_n_per_m),
+            ] {
+                c.num(x)?;
+            }
+            c.text(bool_text(veh.is_some_and(|x| x.tire_lift_off)))?;
+            // The LQ law: its weights and the gain resolved for the variant's vehicle.
+            let weights = match &v.damper {
+                Damper::SemiActive { law, .. } => law.lq_weights(),
+                Damper::Passive { .. } => None,
+            };
+            let gain = match &m.damper {
+                DamperModel::SemiActive {
+                    law: Law::Lq { k }, ..
+                } => Some(*k),
+                _ => None,
+            };
+            for x in [
+                weights.map(|w| w.q_a),
+                weights.map(|w| w.q_d),
+                weights.map(|w| w.q_t),
+                weights.map(|w| w.r),
+            ] {
+                c.num(x)?;
+            }
+            for i in 0..4 {
+                c.num(gain.map(|k| k[i]))?;
+            }
+            // An MR damper: its model and voltage range (empty for the ideal damper).
+            let mr = v.damper.mr();
+            c.text(mr.map_or("", |d| d.model.id()))?;
+            c.num(mr.map(|d| d.v_max))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+fn bool_text(b: bool) -> &'static str {
+    if b { "true" } else { "false" }
+}
+
+/// The frequency-response gains of the four outputs, power ratios `|H|²` over the road
+/// `zr` (`z̈`'s in 1/s⁴, the others dimensionless): `(column, unit, output)`.
+const FR_GAIN_COLUMNS: [(&str, &str, &str); 4] = [
+    ("z", "1", "chassis displacement z"),
+    ("zdd_per_s4", "1/s⁴", "chassis acceleration z̈"),
+    ("zdeft", "1", "tire deflection zdeft"),
+    ("zdef", "1", "suspension deflection zdef"),
+];
+
+/// The columns of `fr_alg1.csv`.
+pub fn fr_alg1_columns() -> Vec<Column> {
+    let mut v = vec![
+        col("variant", "text", "name of the variant"),
+        col("f_hz", "Hz", "frequency of the sine road of Algorithm 1"),
+    ];
+    for (name, unit, what) in FR_GAIN_COLUMNS {
+        v.push(col(
+            name,
+            unit,
+            &format!("variance gain var({what})/var(zr) (not dB)"),
+        ));
+    }
+    for (name, unit, what) in FR_GAIN_COLUMNS {
+        let name = match name.split_once('_') {
+            Some((y, u)) => format!("{y}_h1_{u}"),
+            None => format!("{name}_h1"),
+        };
+        v.push(col(
+            &name,
+            unit,
+            &format!("first-harmonic gain |{what}|²/|zr|² (not dB)"),
+        ));
+    }
+    for (name, _, what) in FR_GAIN_COLUMNS {
+        let y = name.split('_').next().unwrap_or(name);
+        v.push(col(
+            &format!("{y}_phase_deg"),
+            "deg",
+            &format!("phase of the first harmonic of {what} against the road's, in (−180, 180]"),
+        ));
+    }
+    v
+}
+
+/// `fr_alg1.csv`: variance gains, then first-harmonic gains (ratios, not dB), then the
+/// phase of the first-harmonic estimate (degrees in (−180, 180]).
+pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&fr_alg1_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for p in r.alg1.iter().flatten() {
+                c.text(&v.name)?;
+                c.num(Some(p.f_hz))?;
+                for g in p.variance_gain.iter().chain(&p.first_harmonic) {
+                    c.num(Some(*g))?;
+                }
+                for ph in p.phase_rad {
+                    c.num(Some(ph.to_degrees()))?;
+                }
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `fr_alg2.csv`.
+pub fn fr_alg2_columns() -> Vec<Column> {
+    let mut v = vec![
+        col("variant", "text", "name of the variant"),
+        col("f_hz", "Hz", "frequency of the Welch bin (random road)"),
+    ];
+    for (name, unit, what) in FR_GAIN_COLUMNS {
+        v.push(col(
+            name,
+            unit,
+            &format!("Welch gain G({what})/G(zr) on the random road (not dB)"),
+        ));
+    }
+    v
+}
+
+/// `fr_alg2.csv`: Welch variance gains.
+pub fn fr_alg2_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&fr_alg2_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            if let Some(n) = &r.noise {
+                for (k, f) in n.alg2.f_hz.iter().enumerate() {
+                    c.text(&v.name)?;
+                    c.num(Some(*f))?;
+                    for o in 0..FR_OUTPUTS.len() {
+                        c.num(n.alg2.gain[o].get(k).copied())?;
+                    }
+                    c.row_end()?;
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `indexes.csv`.
+pub fn indexes_columns() -> Vec<Column> {
+    vec![
+        col("variant", "text", "name of the variant"),
+        col(
+            "jt_comfort",
+            "1",
+            "J̃c: comfort frequency index (Algorithm 1) over the reference's",
+        ),
+        col(
+            "jt_roadholding",
+            "1",
+            "J̃rh: road-holding frequency index (Algorithm 1) over the reference's",
+        ),
+        col(
+            "j_comfort",
+            "1",
+            "Jc: comfort index of the random road over the reference's",
+        ),
+        col(
+            "j_roadholding",
+            "1",
+            "Jrh: road-holding index of the random road over the reference's",
+        ),
+        col(
+            "reference",
+            "text",
+            "the reference variant of the normalisation",
+        ),
+        col(
+            "estimator",
+            "text",
+            "gain estimator of the frequency indexes (settings.estimator)",
+        ),
+        col(
+            "integrand",
+            "text",
+            "what the frequency indexes integrate (settings.integrand)",
+        ),
+        col(
+            "comfort_integrand",
+            "text",
+            "signal of the comfort indexes: z̈, or the weighted Wk·z̈/Wd·z̈",
+        ),
+    ]
+}
+
+/// `indexes.csv`: normalised indexes and the conventions they depend on.
+pub fn indexes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    let s = &project.settings;
+    render(|c| {
+        c.columns(&indexes_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            let i = &r.indexes;
+            c.text(&v.name)?;
+            for x in [i.jt_comfort, i.jt_roadholding, i.j_comfort, i.j_roadholding] {
+                c.num(x)?;
+            }
+            c.text(&s.reference)?;
+            c.text(&format!("{:?}", s.estimator))?;
+            c.text(&format!("{:?}", s.integrand))?;
+            c.text(crate::analysis::comfort_integrand(s))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `tradeoff.csv`.
+pub fn tradeoff_columns() -> Vec<Column> {
+    vec![
+        col(
+            "c_passive_ns_per_m",
+            "N·s/m",
+            "damping coefficient of the passive point",
+        ),
+        col(
+            "jt_comfort",
+            "1",
+            "J̃c of the passive point over the reference's",
+        ),
+        col(
+            "jt_roadholding",
+            "1",
+            "J̃rh of the passive point over the reference's",
+        ),
+    ]
+}
+
+/// `tradeoff.csv`: the passive curve.
+pub fn tradeoff_csv(results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&tradeoff_columns())?;
+        for p in results.tradeoff.iter().flat_map(|t| &t.points) {
+            c.num(Some(p.c))?;
+            c.num(Some(p.jt_comfort))?;
+            c.num(Some(p.jt_roadholding))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `frontier.csv`.
+pub fn frontier_columns() -> Vec<Column> {
+    vec![
+        col(
+            "weight_comfort",
+            "1",
+            "comfort weight w of the bound's cost, rising",
+        ),
+        col(
+            "bound",
+            "text",
+            "name of a named bound (w = 1, 0.5, 0), else empty",
+        ),
+        col(
+            "j_comfort",
+            "1",
+            "Jc of the bound on its road and window over the reference's",
+        ),
+        col(
+            "j_roadholding",
+            "1",
+            "Jrh of the bound over the reference's",
+        ),
+        col("cost", "1", "w·Jc + (1 − w)·Jrh"),
+        col("iterations", "count", "iterations of the optimisation"),
+        col("evaluations", "count", "simulations the optimisation ran"),
+        col(
+            "converged",
+            "bool",
+            "false when the iteration limit stopped it",
+        ),
+        col(
+            "at_bounds_fraction",
+            "1",
+            "share of the window's steps with c at c_min or c_max",
+        ),
+        col("test", "text", "the time test (road) of the bound"),
+        col("window_start_s", "s", "start of the evaluated window"),
+        col("window_end_s", "s", "end of the evaluated window"),
+    ]
+}
+
+/// `frontier.csv`: the optimal bound of every weight on its test's road and window, weight
+/// rising (the named bounds carry their name).
+pub fn frontier_csv(results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&frontier_columns())?;
+        let Some(plane) = &results.bound else {
+            return Ok(());
+        };
+        for b in &plane.bound {
+            c.num(Some(b.weight))?;
+            c.text(crate::analysis::bound::name_of(b.weight).unwrap_or(""))?;
+            c.num(Some(b.j_comfort))?;
+            c.num(Some(b.j_roadholding))?;
+            c.num(Some(b.cost))?;
+            c.int(b.iterations as u64)?;
+            c.int(b.evaluations as u64)?;
+            c.text(bool_text(b.converged))?;
+            c.num(Some(b.at_bounds))?;
+            c.text(&plane.test)?;
+            c.num(Some(plane.window_s.0))?;
+            c.num(Some(plane.window_s.1))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `study.csv`.
+pub fn study_columns() -> Vec<Column> {
+    let mut v = vec![
+        col("study", "text", "name of the study"),
+        col("variant", "text", "the variant the study varies"),
+        col(
+            "point",
+            "count",
+            "index of the point in the study's order (the last axis fastest)",
+        ),
+    ];
+    for a in ["1", "2"] {
+        v.push(col(
+            &format!("parameter_{a}"),
+            "text",
+            &format!("path of the parameter of axis {a} (empty: no such axis)"),
+        ));
+        v.push(col(
+            &format!("unit_{a}"),
+            "text",
+            &format!("SI unit of value_{a} (empty: dimensionless)"),
+        ));
+        v.push(col(
+            &format!("value_{a}"),
+            if a == "1" { "unit_1" } else { "unit_2" },
+            &format!("value of the parameter of axis {a}, in unit_{a}"),
+        ));
+    }
+    v.extend([
+        col("jt_comfort", "1", "J̃c of the point over the reference's"),
+        col(
+            "jt_roadholding",
+            "1",
+            "J̃rh of the point over the reference's",
+        ),
+        col(
+            "j_comfort",
+            "1",
+            "Jc on the random road over the reference's (empty unless the study runs it)",
+        ),
+        col(
+            "j_roadholding",
+            "1",
+            "Jrh on the random road over the reference's (empty unless the study runs it)",
+        ),
+        col("comfort_weight", "1", "weight w of the study's score"),
+        col("score", "1", "w·J̃c + (1 − w)·J̃rh"),
+        col("best", "bool", "true on each study's lowest score"),
+    ]);
+    v
+}
+
+/// `study.csv`: every point of every parameter study, in the study's order (the last axis
+/// fastest), with its indexes against the reference, its score `w·J̃c + (1 − w)·J̃rh` and
+/// the best point of each study marked.
+pub fn study_csv(results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&study_columns())?;
+        for st in &results.studies {
+            for (i, p) in st.points.iter().enumerate() {
+                c.text(&st.name)?;
+                c.text(&st.variant)?;
+                c.int(i as u64)?;
+                for a in 0..2 {
+                    match (st.parameters.get(a), p.values.get(a)) {
+                        (Some(param), Some(v)) => {
+                            c.text(&param.path())?;
+                            c.text(param.field.spec().unit)?;
+                            c.num(Some(*v))?;
+                        }
+                        _ => {
+                            c.text("")?;
+                            c.text("")?;
+                            c.num(None)?;
+                        }
+                    }
+                }
+                c.num(p.indexes.jt_comfort)?;
+                c.num(p.indexes.jt_roadholding)?;
+                c.num(p.indexes.j_comfort)?;
+                c.num(p.indexes.j_roadholding)?;
+                c.num(Some(st.comfort_weight))?;
+                c.num(st.score(i))?;
+                c.text(bool_text(st.best == Some(i)))?;
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `time_plane.csv`.
+pub fn time_plane_columns() -> Vec<Column> {
+    vec![
+        col("kind", "text", "passive (the sweep), variant or bound"),
+        col(
+            "name",
+            "text",
+            "the variant's or named bound's name (empty for the sweep)",
+        ),
+        col(
+            "c_passive_ns_per_m",
+            "N·s/m",
+            "damping coefficient of a passive point or variant",
+        ),
+        col("weight_comfort", "1", "comfort weight w of a bound"),
+        col(
+            "j_comfort",
+            "1",
+            "Jc on the bound's road and window over the reference's",
+        ),
+        col(
+            "j_roadholding",
+            "1",
+            "Jrh on the bound's road and window over the reference's",
+        ),
+    ]
+}
+
+/// `time_plane.csv`: the passive sweep, every variant and the optimal bound of every weight
+/// on the bound's road and window, as `(Jc, Jrh)` against the reference (the plane the bound
+/// is drawn on).
+pub fn time_plane_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&time_plane_columns())?;
+        let Some(plane) = &results.bound else {
+            return Ok(());
+        };
+        for p in &plane.passive {
+            c.text("passive")?;
+            c.text("")?;
+            c.num(Some(p.c))?;
+            c.num(None)?;
+            c.num(Some(p.j_comfort))?;
+            c.num(Some(p.j_roadholding))?;
+            c.row_end()?;
+        }
+        for (v, p) in project.variants.iter().zip(&plane.variants) {
+            c.text("variant")?;
+            c.text(&v.name)?;
+            c.num(p.map(|p| p.c).filter(|c| c.is_finite()))?;
+            c.num(None)?;
+            c.num(p.map(|p| p.j_comfort))?;
+            c.num(p.map(|p| p.j_roadholding))?;
+            c.row_end()?;
+        }
+        for b in &plane.bound {
+            c.text("bound")?;
+            c.text(crate::analysis::bound::name_of(b.weight).unwrap_or(""))?;
+            c.num(None)?;
+            c.num(Some(b.weight))?;
+            c.num(Some(b.j_comfort))?;
+            c.num(Some(b.j_roadholding))?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+/// The column of a signal in the CSV files, with its unit: `(name, unit)`.
+pub fn signal_column(s: Signal) -> (&'static str, &'static str) {
+    match s {
+        Signal::Zr => ("zr_m", "m"),
+        Signal::Z => ("z_m", "m"),
+        Signal::Zdd => ("zdd_m_per_s2", "m/s²"),
+        Signal::Zt => ("zt_m", "m"),
+        Signal::Zdeft => ("zdeft_m", "m"),
+        Signal::Zdef => ("zdef_m", "m"),
+        Signal::Force => ("force_n", "N"),
+        Signal::C => ("c_ns_per_m", "N·s/m"),
+        Signal::Fn => ("fn_n", "N"),
+    }
+}
+
+/// The columns of the time-series files (`bump.csv`, `noise.csv`, `iso_<i>.csv`).
+pub fn time_columns() -> Vec<Column> {
+    let mut v = vec![
+        col("variant", "text", "name of the variant"),
+        col("t_s", "s", "time since the start of the test"),
+    ];
+    for s in Signal::ALL {
+        let (name, unit) = signal_column(s);
+        v.push(col(name, unit, s.label()));
+    }
+    v
+}
+
+/// The header row of the time-series files.
+pub fn time_csv_header() -> String {
+    render(|c| c.columns(&time_columns())).unwrap_or_default()
+}
+
+/// Writes the rows of one variant's time series as its samples are produced (no header);
+/// without a variant name, the rows start at `t_s`.
+pub struct TimeRows<W: Write> {
+    csv: Csv<W>,
+    variant: Option<String>,
+}
+
+impl<W: Write> TimeRows<W> {
+    pub fn new(w: W, variant: Option<&str>) -> TimeRows<W> {
+        TimeRows {
+            csv: match variant {
+                Some(_) => Csv::new(w),
+                None => Csv::numbers_only(w),
+            },
+            variant: variant.map(str::to_string),
+        }
+    }
+
+    pub fn row(&mut self, t: f64, values: &[f64]) -> csv::Result<()> {
+        if let Some(v) = &self.variant {
+            self.csv.text(v)?;
+        }
+        self.csv.num(Some(t))?;
+        for v in values {
+            self.csv.num(Some(*v))?;
+        }
+        self.csv.row_end()
+    }
+
+    pub fn into_inner(self) -> std::io::Result<W> {
+        self.csv.into_inner()
+    }
+}
+
+impl<W: Write> SampleSink for TimeRows<W> {
+    fn push(&mut self, p: &Sample) -> Result<(), String> {
+        self.row(p.t, &p.values()).map_err(|e| e.to_string())
+    }
+}
+
+/// `bump.csv` or `noise.csv` from the series kept in memory (thinned for long records; the
+/// command line writes the full-rate file as the samples are produced).
+pub fn time_csv(
+    project: &Project,
+    results: &RunResults,
+    pick: impl Fn(&crate::pipeline::VariantResults) -> Option<&TimeTest>,
+) -> Result<String, String> {
+    let mut out = time_csv_header().into_bytes();
+    for (v, r) in project.variants.iter().zip(&results.variants) {
+        if let Some(t) = pick(r) {
+            let mut rows = TimeRows::new(&mut out, Some(&v.name));
+            for (k, &time) in t.series.t_s.iter().enumerate() {
+                let values =
+                    Signal::ALL.map(|s| t.series.get(s).get(k).copied().unwrap_or(f64::NAN));
+                rows.row(time, &values).map_err(|e| e.to_string())?;
+            }
+            rows.into_inner().map_err(|e| e.to_string())?;
+        }
+    }
+    String::from_utf8(out).map_err(|e| e.to_string())
+}
+
+/// The columns of `summary.csv`.
+pub fn summary_columns() -> Vec<Column> {
+    let mut v = vec![col("variant", "text", "name of the variant")];
+    for (test, what) in [("bump", "bump test"), ("noise", "random-road test")] {
+        for s in SUMMARY_SIGNALS {
+            let (name, unit) = signal_column(s);
+            let window = "over the evaluated window";
+            v.push(col(
+                &format!("{test}_peak_{name}"),
+                unit,
+                &format!("{what}: largest |{}| {window}", s.label()),
+            ));
+            v.push(col(
+                &format!("{test}_rms_{name}"),
+                unit,
+                &format!("{what}: RMS of {} {window}", s.label()),
+            ));
+        }
+        for (f, unit, d) in [
+            (
+                "min_fn_n",
+                "N",
+                "smallest tire normal load over the whole run",
+            ),
+            (
+                "lift_off_s",
+                "s",
+                "time with the tire off the road (Fn <= 0)",
+            ),
+            (
+                "end_stop_s",
+                "s",
+                "time outside the free stroke (on an end-stop)",
+            ),
+            ("zdef_min_m", "m", "smallest suspension deflection"),
+            ("zdef_max_m", "m", "largest suspension deflection"),
+            (
+                "lift_off_fraction",
+                "1",
+                "share of the run with the tire off the road",
+            ),
+            ("window_s", "s", "length of the evaluated window"),
+            ("run_s", "s", "length of the run"),
+        ] {
+            v.push(col(&format!("{test}_{f}"), unit, &format!("{what}: {d}")));
+        }
+    }
+    for (c, unit, d) in [
+        (
+            "comfort",
+            "1",
+            "largest |z/zr| between 1 and 5 Hz (Algorithm 1)",
+        ),
+        (
+            "road_holding",
+            "N",
+            "smallest tire normal load in the time tests",
+        ),
+        (
+            "stroke",
+            "1",
+            "largest fraction of the free stroke used in the time tests",
+        ),
+    ] {
+        let u = if unit == "N" { "_n" } else { "" };
+        let what = c.replace('_', "-");
+        v.push(col(
+            &format!("check_{c}_value{u}"),
+            unit,
+            &format!("{what} check: {d} (empty: not applicable)"),
+        ));
+        v.push(col(
+            &format!("check_{c}_limit{u}"),
+            unit,
+            &format!("{what} check: its limit"),
+        ));
+        v.push(col(
+            &format!("check_{c}_pass"),
+            "text",
+            &format!("{what} check: true, false or n/a"),
+        ));
+    }
+    for (test, what) in [("bump", "bump test"), ("noise", "random-road test")] {
+        v.push(col(
+            &format!("{test}_tire_load_rms_ratio"),
+            "1",
+            &format!("{what}: RMS of the dynamic tire load over the static load"),
+        ));
+        v.push(col(
+            &format!("{test}_low_load_fraction"),
+            "1",
+            &format!(
+                "{what}: share of the window with the tire load at or below the low-load threshold"
+            ),
+        ));
+    }
+    v
+}
+
+/// `summary.csv`: one row per variant with the summary figures of both time tests and the
+/// three checks.
+pub fn summary_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&summary_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            c.text(&v.name)?;
+            for test in [r.bump.as_deref(), r.noise.as_deref().map(|n| &n.test)] {
+                let s = test.map(|t| &t.summary);
+                for i in 0..SUMMARY_SIGNALS.len() {
+                    c.num(s.map(|s| s.peak[i]))?;
+                    c.num(s.map(|s| s.rms[i]))?;
+                }
+                for x in [
+                    s.map(|s| s.min_fn_n),
+                    s.map(|s| s.lift_off_s),
+                    s.map(|s| s.end_stop_s),
+                    s.map(|s| s.zdef_min_m),
+                    s.map(|s| s.zdef_max_m),
+                    s.map(|s| s.lift_off_fraction()),
+                    s.map(|s| s.window_s),
+                    s.map(|s| s.run_s),
+                ] {
+                    c.num(x)?;
+                }
+            }
+            for name in ["comfort", "road-holding", "stroke"] {
+                match r.checks.iter().find(|k| k.name == name) {
+                    Some(k) if k.applicable => {
+                        c.num(Some(k.value))?;
+                        c.num(Some(k.limit))?;
+                        c.text(bool_text(k.pass))?;
+                    }
+                    Some(k) => {
+                        c.text("")?;
+                        c.num(Some(k.limit))?;
+                        c.text("n/a")?;
+                    }
+                    None => {
+                        for _ in 0..3 {
+                            c.text("")?;
+                        }
+                    }
+                }
+            }
+            for test in [r.bump.as_deref(), r.noise.as_deref().map(|n| &n.test)] {
+                let s = test.map(|t| &t.summary);
+                c.num(s.map(|s| s.tire_load_rms_ratio))?;
+                c.num(s.map(|s| s.low_load_fraction()))?;
+            }
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
+/// The time tests of a variant's results with their names in the CSV files: `bump`,
+/// `noise`, then `iso:<name>` per ISO 8608 test, with the road they ran on, the outcome
+/// when the test is broad-band and its `(Jc, Jrh)`.
+#[allow(clippy::type_complexity)]
+fn time_tests<'a>(
+    project: &'a Project,
+    r: &'a crate::pipeline::VariantResults,
+) -> Vec<(
+    String,
+    String,
+    &'a TimeTest,
+    Option<&'a NoiseOutcome>,
+    (Option<f64>, Option<f64>),
+)> {
+    let bump = r
+        .bump
+        .as_deref()
+        .map(|b| ("bump".into(), "bump".into(), b, None, (None, None)));
+    let roads = RoadTest::all(project).filter_map(|t| {
+        let (o, _) = t.outcome(r)?;
+        Some((
+            t.csv_name(project),
+            t.road_label(project),
+            &o.test,
+            Some(o),
+            t.time_indexes(r),
+        ))
+    });
+    bump.into_iter().chain(roads).collect()
+}
+
+/// The columns of `comfort.csv`.
+pub fn comfort_columns() -> Vec<Column> {
+    let a = "m/s²";
+    vec![
+        col("variant", "text", "name of the variant"),
+        col("test", "text", "the time test: bump, noise or iso:<name>"),
+        col("road", "text", "the road the test ran on"),
+        col(
+            "weighting",
+            "text",
+            "ISO 2631-1 frequency weighting of the chassis acceleration",
+        ),
+        col("window_s", "s", "length of the evaluated window"),
+        col(
+            "a_w_m_per_s2",
+            a,
+            "RMS of the weighted chassis acceleration (the seat's stand-in)",
+        ),
+        col("crest_factor", "1", "max|a_w(t)| over a_w"),
+        col(
+            "mtvv_m_per_s2",
+            a,
+            "maximum transient vibration value (running RMS, 1 s)",
+        ),
+        col(
+            "vdv_m_per_s1_75",
+            "m/s^1.75",
+            "vibration dose value (∫a_w⁴ dt)^¼",
+        ),
+        col(
+            "comfort_reactions",
+            "text",
+            "every ISO 2631-1 annex C label that applies to a_w, ;-separated",
+        ),
+        col(
+            "rms_zdd_m_per_s2",
+            a,
+            "RMS of the unweighted chassis acceleration z̈",
+        ),
+        col(
+            "tire_load_rms_ratio",
+            "1",
+            "RMS of the dynamic tire load over the static load",
+        ),
+        col(
+            "low_load_fraction",
+            "1",
+            "share of the window with the tire load at or below low_load_threshold × static",
+        ),
+        col(
+            "low_load_threshold",
+            "1",
+            "the low-load threshold, a fraction of the static load",
+        ),
+        col(
+            "j_comfort",
+            "1",
+            "Jc on the same road over the reference's (empty for the bump)",
+        ),
+        col(
+            "j_roadholding",
+            "1",
+            "Jrh on the same road over the reference's (empty for the bump)",
+        ),
+    ]
+}
+
+/// `comfort.csv`: ISO 2631-1 figures of the weighted chassis acceleration (the chassis
+/// stands in for the seat), tire-load figures and the time indexes, one row per variant
+/// and time test.
+pub fn comfort_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    let s = &project.settings;
+    let weighting = s.ride.weighting.id();
+    render(|c| {
+        c.columns(&comfort_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for (test, road, t, _, (jc, jrh)) in time_tests(project, r) {
+                let sm = &t.summary;
+                c.text(&v.name)?;
+                c.text(&test)?;
+                c.text(&road)?;
+                c.text(weighting)?;
+                c.num(Some(sm.window_s))?;
+                for x in [
+                    sm.comfort.a_w,
+                    sm.comfort.crest,
+                    sm.comfort.mtvv,
+                    sm.comfort.vdv,
+                ] {
+                    c.num(Some(x))?;
+                }
+                c.text(&crate::analysis::weighting::reactions(sm.comfort.a_w).join("; "))?;
+                c.num(sm.rms_of(Signal::Zdd))?;
+                c.num(Some(sm.tire_load_rms_ratio))?;
+                c.num(Some(sm.low_load_fraction()))?;
+                c.num(Some(s.ride.low_load_fraction))?;
+                c.num(jc)?;
+                c.num(jrh)?;
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The PSD columns of the responses, in [`PSD_SIGNALS`] order: `(name, unit)`.
+const PSD_COLUMNS: [(&str, &str); 4] = [
+    ("zdd_m2_per_s4_per_hz", "(m/s²)²/Hz"),
+    ("wzdd_m2_per_s4_per_hz", "(m/s²)²/Hz"),
+    ("zdeft_m2_per_hz", "m²/Hz"),
+    ("zdef_m2_per_hz", "m²/Hz"),
+];
+
+/// The columns of `psd.csv`.
+pub fn psd_columns() -> Vec<Column> {
+    let mut v = vec![
+        col("variant", "text", "name of the variant"),
+        col("test", "text", "the broad-band test: noise or iso:<name>"),
+        col("f_hz", "Hz", "frequency of the Welch bin"),
+    ];
+    for ((name, unit), (_, label, _)) in PSD_COLUMNS.into_iter().zip(PSD_SIGNALS) {
+        v.push(col(name, unit, &format!("one-sided PSD of the {label}")));
+    }
+    v.push(col(
+        "zr_m2_per_hz",
+        "m²/Hz",
+        "one-sided PSD of the road height zr",
+    ));
+    v
+}
+
+/// `psd.csv`: one-sided Welch PSDs of the responses of every broad-band test (`noise`,
+/// `iso:<name>`): z̈ and W·z̈ in (m/s²)²/Hz, zdeft, zdef and the road zr in m²/Hz.
+pub fn psd_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&psd_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for (test, _, _, o, _) in time_tests(project, r) {
+                let Some(o) = o else {
+                    continue;
+                };
+                let p = &o.psd;
+                for (k, f) in p.f_hz.iter().enumerate() {
+                    c.text(&v.name)?;
+                    c.text(&test)?;
+                    c.num(Some(*f))?;
+                    for g in &p.psd {
+                        c.num(g.get(k).copied())?;
+                    }
+                    c.num(p.road.get(k).copied())?;
+                    c.row_end()?;
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `modes.csv`.
+pub fn modes_columns() -> Vec<Column> {
+    vec![
+        col("variant", "text", "name of the variant"),
+        col(
+            "at",
+            "text",
+            "the coefficient of the linear model: c (passive), c_min or c_max",
+        ),
+        col("c_ns_per_m", "N·s/m", "its damping coefficient"),
+        col(
+            "body_f_n_hz",
+            "Hz",
+            "undamped natural frequency of the body mode",
+        ),
+        col("body_zeta", "1", "damping ratio of the body mode"),
+        col(
+            "wheel_hop_f_n_hz",
+            "Hz",
+            "undamped natural frequency of the wheel-hop mode",
+        ),
+        col("wheel_hop_zeta", "1", "damping ratio of the wheel-hop mode"),
+    ]
+}
+
+/// `modes.csv`: the linear model's body and wheel-hop modes of every variant, at its
+/// coefficient `c` or at `c_min` and `c_max`.
+pub fn modes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&modes_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for (at, m) in r.linear.iter().flat_map(|l| &l.modes) {
+                c.text(&v.name)?;
+                c.text(at)?;
+                for x in [
+                    m.c,
+                    m.body.f_n_hz,
+                    m.body.zeta,
+                    m.wheel_hop.f_n_hz,
+                    m.wheel_hop.zeta,
+                ] {
+                    c.num(Some(x))?;
+                }
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// `i` as a run writes an ISO test's index: no leading zero, below the most ISO tests.
+pub fn is_iso_index(i: &str) -> bool {
+    i.parse::<usize>()
+        .ok()
+        .filter(|n| n.to_string() == i)
+        .is_some_and(|n| n < crate::project::limits::MAX_ISO_TESTS)
+}
+
+/// A CSV table: its file name and its columns.
+pub type Table = (&'static str, fn() -> Vec<Column>);
+
+/// Every CSV table the program writes, by file name, with its columns: the command line's
+/// files (`iso_<i>.csv` stands for every ISO test's series) and `loops.csv`, the window's
+/// damper-loops tab.
+pub const TABLES: [Table; 16] = [
+    ("variants.csv", variants_columns),
+    ("fr_alg1.csv", fr_alg1_columns),
+    ("fr_alg2.csv", fr_alg2_columns),
+    ("indexes.csv", indexes_columns),
+    ("tradeoff.csv", tradeoff_columns),
+    ("bump.csv", time_columns),
+    ("noise.csv", time_columns),
+    ("iso_<i>.csv", time_columns),
+    ("summary.csv", summary_columns),
+    ("comfort.csv", comfort_columns),
+    ("psd.csv", psd_columns),
+    ("modes.csv", modes_columns),
+    ("frontier.csv", frontier_columns),
+    ("time_plane.csv", time_plane_columns),
+    ("study.csv", study_columns),
+    ("loops.csv", loops_columns),
+];
+
+/// The columns of the CSV file `name` (`iso_3.csv` is an ISO test's series); `None` for a
+/// file that is not a table.
+pub fn columns_of(name: &str) -> Option<Vec<Column>> {
+    let is_iso = name
+        .strip_prefix("iso_")
+        .and_then(|r| r.strip_suffix(".csv"))
+        .is_some_and(is_iso_index);
+    let key = if is_iso { "iso_<i>.csv" } else { name };
+    TABLES.iter().find(|t| t.0 == key).map(|t| (t.1)())
+}
+
+/// How the numbers of every CSV file are written (the `numbers` entry of `run.json` and of
+/// the sidecars).
+pub const NUMBERS_NOTE: &str = "SI units as each column's unit says; numbers in the shortest \
+    decimal that reads back to the same f64 (ryu: at most 17 significant digits, an exponent \
+    below 1e-5 and from 1e16 on, no .0 on whole numbers, -0 written 0); counts as integers; an \
+    empty field: not computed or not applicable";
+
+/// The columns of the files in `names` (the tables among them) as `run.json` lists them:
+/// file name → columns.
+pub fn columns_json<'a>(names: impl IntoIterator<Item = &'a str>) -> serde_json::Value {
+    let map: serde_json::Map<String, serde_json::Value> = names
+        .into_iter()
+        .filter_map(|n| Some((n.to_string(), serde_json::to_value(columns_of(n)?).ok()?)))
+        .collect();
+    serde_json::Value::Object(map)
+}
+
+/// What an exported CSV file's sidecar describes (see [`sidecar_json`]).
+pub struct Sidecar<'a> {
+    pub project: &'a Project,
+    /// The project's file, when it has one.
+    pub project_file: Option<&'a std::path::Path>,
+    /// Where the table comes from (e.g. the window's tab).
+    pub source: &'a str,
+    /// The command line's file of the same table (`fr_alg1.csv`), or the window's own
+    /// (`loops.csv`); its columns are the CSV's.
+    pub table: &'a str,
+    /// What the view chose that the table depends on (the road shown, the loops' motion).
+    pub view: serde_json::Value,
+}
+
+/// The sidecar of an exported CSV file `<name>.csv`, written beside it as
+/// `<name>.csv.json` ([`sidecar_path`]): the program and its version, the project's name
+/// and file, the table and where it comes from, the conventions of the indexes, the
+/// project's settings, how numbers are written and every column with its unit and meaning.
+pub fn sidecar_json(s: &Sidecar) -> Result<String, String> {
+    let st = &s.project.settings;
+    let columns =
+        columns_of(s.table).ok_or_else(|| format!("no description of the table {}", s.table))?;
+    let value = serde_json::json!({
+        "program": "suspension-workbench",
+        "version": env!("CARGO_PKG_VERSION"),
+        "project_name": s.project.name,
+        "project_file": s.project_file.map(|p| p.display().to_string()),
+        "source": s.source,
+        "table": s.table,
+        "view": s.view,
+        "conventions": {
+            "estimator": format!("{:?}", st.estimator),
+            "integrand": format!("{:?}", st.integrand),
+            "comfort_integrand": crate::analysis::comfort_integrand(st),
+            "reference": st.reference,
+            "summary": crate::analysis::settings_summary(st),
+        },
+        "settings": st,
+        "numbers": NUMBERS_NOTE,
+        "columns": columns,
+    });
+    serde_json::to_string_pretty(&value)
+        .map(|t| t + "\n")
+        .map_err(|e| e.to_string())
+}
+
+/// The sidecar of the CSV file `csv`: its name with `.json` added (`a.csv` → `a.csv.json`).
+pub fn sidecar_path(csv: &std::path::Path) -> std::path::PathBuf {
+    let mut name = csv.file_name().unwrap_or_default().to_os_string();
+    name.push(".json");
+    csv.with_file_name(name)
+}
+
+/// The columns of the loops' CSV (`loops.csv`).
+pub fn loops_columns() -> Vec<Column> {
+    vec![
+        col("variant", "text", "name of the variant whose damper it is"),
+        col(
+            "curve",
+            "text",
+            "the curve: the voltage of an MR damper, or the coefficient",
+        ),
+        col(
+            "voltage_v",
+            "V",
+            "command voltage of the curve (empty for a linear damper)",
+        ),
+        col("f_hz", "Hz", "frequency of the imposed sine motion"),
+        col("amplitude_m", "m", "amplitude of the imposed sine motion"),
+        col(
+            "peak_force_n",
+            "N",
+            "largest |force| over the reported cycle",
+        ),
+        col(
+            "energy_j",
+            "J",
+            "energy the damper dissipates over the cycle (the loop's area)",
+        ),
+        col("x_m", "m", "imposed displacement"),
+        col("x_dot_m_per_s", "m/s", "imposed velocity"),
+        col("force_n", "N", "damper force"),
+    ]
+}
+
+/// The loops as CSV: `variant,curve,voltage_v,f_hz,amplitude_m,peak_force_n,energy_j,x_m,
+/// x_dot_m_per_s,force_n`, one row per sample of each curve's reported cycle (`voltage_v`
+/// empty for a linear damper).
+pub fn loops_csv(variant: &str, loops: &crate::mr::DamperLoops) -> Result<String, String> {
+    render(|c| {
+        c.columns(&loops_columns())?;
+        for curve in &loops.curves {
+            let lp = &curve.lp;
+            for i in 0..lp.x.len() {
+                c.text(variant)?;
+                c.text(&curve.label)?;
+                c.num(lp.v.is_finite().then_some(lp.v))?;
+                c.num(Some(loops.f_hz))?;
+                c.num(Some(loops.amplitude_m))?;
+                c.num(Some(lp.peak_force))?;
+                c.num(Some(lp.energy_j))?;
+                c.num(Some(lp.x[i]))?;
+                c.num(Some(lp.x_dot[i]))?;
+                c.num(Some(lp.force[i]))?;
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_shortest_round_trip_without_negative_zero() {
+        for (x, want) in [
+            (0.0, "0"),
+            (-0.0, "0"),
+            (3.0, "3"),
+            (-12.0, "-12"),
+            (0.1, "0.1"),
+            (1.836e-8, "1.836e-8"),
+            (1e16, "1e16"),
+            (1e300, "1e300"),
+            (123456.5, "123456.5"),
+            (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
+        ] {
+            assert_eq!(format_num(x).as_deref(), Some(want), "{x:e}");
+        }
+        assert_eq!(format_num(f64::NAN), None);
+        let mut buf = ryu::Buffer::new();
+        let mut x = 1.2345e-12_f64;
+        for _ in 0..4000 {
+            let t = num_text(&mut buf, x).to_string();
+            assert_eq!(t.parse::<f64>().map(f64::to_bits), Ok(x.to_bits()), "{t}");
+            assert_eq!(num_text(&mut buf, -x), format!("-{t}"));
+            x *= 1.0173;
+        }
+    }
+
+    #[test]
+    fn every_table_has_unique_described_columns_with_units_in_their_names() {
+        for (file, columns) in TABLES {
+            let columns = columns();
+            let mut names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), columns.len(), "{file}: a column twice");
+            for c in &columns {
+                assert!(
+                    !c.description.trim().is_empty(),
+                    "{file}: {} undescribed",
+                    c.name
+                );
+                assert!(!c.unit.is_empty(), "{file}: {} has no unit", c.name);
+                let suffix = match c.unit {
+                    "s" => Some("_s"),
+                    "Hz" => Some("_hz"),
+                    "m" => Some("_m"),
+                    "kg" => Some("_kg"),
+                    "N" => Some("_n"),
+                    "V" => Some("_v"),
+                    "J" => Some("_j"),
+                    "deg" => Some("_deg"),
+                    "N/m" => Some("_n_per_m"),
+                    "N·s/m" => Some("_ns_per_m"),
+                    "m/s" => Some("_m_per_s"),
+                    "m/s²" => Some("_m_per_s2"),
+                    _ => None,
+                };
+                if let Some(suffix) = suffix {
+                    assert!(c.name.ends_with(suffix), "{file}: {} in {}", c.name, c.unit);
+                }
+            }
+        }
+        assert!(columns_of("iso_12.csv").is_some() && columns_of("iso_.csv").is_none());
+        assert!(columns_of("run.json").is_none());
+    }
+}

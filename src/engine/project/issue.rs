@@ -1,0 +1,60 @@
+//! The issue type of a project's validation: one problem, naming its field.
+
+use super::fields::FieldPath;
+
+/// One problem found in a project, naming the field (`variants[2].damper.c_min`) and
+/// what is allowed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidationIssue {
+    /// Field path inside the project, e.g. `vehicles[0].m_body_kg`.
+    pub path: String,
+    /// Sentence saying what is wrong and the allowed range.
+    pub message: String,
+    /// The typed path of `path` when it is a numeric field (what an editor attaches the
+    /// message to).
+    pub field: Option<FieldPath>,
+    /// Other fields a cross-field rule involves (`c_min <= c_max` is reported at `c_min`
+    /// and relates `c_max`): an editor shows the message at whichever of them was changed.
+    pub related: Vec<FieldPath>,
+}
+
+impl ValidationIssue {
+    /// The variant the issue is about, when it is inside `variants[i]`.
+    pub fn variant(&self) -> Option<usize> {
+        let rest = self.path.strip_prefix("variants[")?;
+        rest[..rest.find(']')?].parse().ok()
+    }
+
+    /// The study the issue is about, when it is inside `studies[k]`.
+    pub fn study(&self) -> Option<usize> {
+        let rest = self.path.strip_prefix("studies[")?;
+        rest[..rest.find(']')?].parse().ok()
+    }
+
+    /// Whether the issue stops every variant from running (vehicles, settings, the file).
+    pub fn blocks_every_variant(&self) -> bool {
+        self.path.starts_with("settings") || self.path.starts_with("vehicles")
+    }
+
+    /// An issue at `path` (its typed field is read from it).
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> ValidationIssue {
+        let path = path.into();
+        ValidationIssue {
+            field: FieldPath::parse(&path),
+            path,
+            message: message.into(),
+            related: Vec::new(),
+        }
+    }
+
+    /// Whether the issue concerns the field `f` (directly or as a related field).
+    pub fn concerns(&self, f: FieldPath) -> bool {
+        self.field == Some(f) || self.related.contains(&f)
+    }
+}
+
+impl std::fmt::Display for ValidationIssue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.path, self.message)
+    }
+}

@@ -1,0 +1,19 @@
+//! Project documents: types, RON files, format migration and the issue type of validation
+//! (the validation itself, which needs the physics, is `crate::validation`).
+
+pub mod document;
+pub mod examples;
+pub mod fields;
+pub mod io;
+pub mod issue;
+pub mod limits;
+pub mod study;
+
+pub use document::*;
+pub use examples::{book_study, default_project};
+pub use io::{
+    ProjectError, load_file, load_str, migrate, probe_version, save_file, to_ron_string,
+    try_to_ron_string,
+};
+pub use issue::ValidationIssue;
+pub use study::{Study, StudyAxis, StudyValues};

@@ -1,0 +1,430 @@
+//! The clairvoyant optimal bound (ride.md §4) against references built here: central
+//! differences of the cost, constant dampings and the project's causal laws driven through
+//! the time tests' integrator and summed by this file, and a second starting point.
+
+use std::sync::atomic::{AtomicBool, AtomicU64};
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use suspension_engine::analysis::bound::{self, BoundRoad, Options, Problem, Window};
+use suspension_engine::model::Plant;
+use suspension_engine::pipeline::Analysis;
+use suspension_engine::project::{
+    self, BoundTest, Damper, NoiseTest, OptimalBound, Preset, Project,
+};
+use suspension_engine::road::{BroadbandRoad, NoiseRoad};
+use suspension_engine::runner::{self};
+use suspension_engine::sim::{Model, Simulator};
+use suspension_engine::validation::validate;
+
+fn no() -> AtomicBool {
+    AtomicBool::new(false)
+}
+
+fn shaped(duration_s: f64, dt: f64) -> (NoiseTest, BroadbandRoad) {
+    let n = NoiseTest {
+        duration_s,
+        ..NoiseTest::default()
+    };
+    let road = BroadbandRoad::Shaped(NoiseRoad::generate(&n, dt));
+    (n, road)
+}
+
+/// `(Σ z̈², Σ zdeft²)` over samples `first..=last` of `model` driven by `road` through the
+/// simulator, summed here (the road's middle value is the mean of a step's ends, as the
+/// random-road test steps it).
+fn sums(model: &Model, road: &BroadbandRoad, first: usize, last: usize) -> (f64, f64) {
+    let zr: Vec<f64> = road.samples().collect();
+    let mut sim = Simulator::new(model, road.dt());
+    let (mut a, mut b) = (0.0, 0.0);
+    for k in 0..last {
+        sim.step(zr[k], 0.5 * (zr[k] + zr[k + 1]), zr[k + 1]);
+        let p = sim.sample(zr[k + 1]);
+        if k + 1 >= first {
+            a += p.z_ddot * p.z_ddot;
+            b += p.zdeft() * p.zdeft();
+        }
+    }
+    (a, b)
+}
+
+/// The bound problem on the book's range [900, 4300] N·s/m with cost weights `a`, `b`.
+fn on_book_range<'a>(
+    plant: &'a Plant,
+    road: &'a BoundRoad,
+    window: Window,
+    a: f64,
+    b: f64,
+) -> Problem<'a> {
+    Problem {
+        plant,
+        road,
+        window,
+        c_min: 900.0,
+        c_max: 4300.0,
+        a,
+        b,
+    }
+}
+
+/// The book study with a shorter random road and a coarser step (so the bound takes a
+/// second per weight), asking for the three named bounds.
+fn small_study() -> Project {
+    let mut p = project::book_study(Preset::MotorcycleFront);
+    let s = &mut p.settings;
+    s.dt_s = 5e-4;
+    s.noise.duration_s = 16.0;
+    s.noise.skip_s = 2.0;
+    s.noise.welch_resolution_hz = 0.5;
+    s.tradeoff.points = 12;
+    s.optimal_bound = Some(OptimalBound {
+        frontier_points: 0,
+        tolerance: 1e-6,
+        ..OptimalBound::default()
+    });
+    p
+}
+
+#[test]
+fn the_bound_discretisation_is_the_time_tests_integrator() {
+    // A constant sequence through the bound's own RK4 gives the sums the simulator gives.
+    let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+    let dt = 2.5e-4;
+    let (_, road) = shaped(8.0, dt);
+    let r = BoundRoad::broadband(&road);
+    let w = Window::broadband(r.steps(), dt, 2.0).expect("a window");
+    for c in [900.0, 2000.0, 4300.0] {
+        let p = on_book_range(&plant, &r, w, 1.0, 1.0);
+        let (_, s) = p.evaluate(&vec![c; r.steps()], None);
+        let model = Model::passive("c", plant.clone(), c);
+        let (zdd, zdeft) = sums(&model, &road, w.first, w.last);
+        assert!(
+            (s.zdd / zdd - 1.0).abs() < 1e-9,
+            "c = {c}: {} vs {zdd}",
+            s.zdd
+        );
+        assert!(
+            (s.zdeft / zdeft - 1.0).abs() < 1e-9,
+            "c = {c}: {} vs {zdeft}",
+            s.zdeft
+        );
+    }
+}
+
+#[test]
+fn the_adjoint_gradient_matches_central_differences() {
+    let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+    let dt = 1e-3;
+    let (_, road) = shaped(6.0, dt);
+    let r = BoundRoad::broadband(&road);
+    // A short window: each coefficient moves the cost by more, so the central difference
+    // stands further above the cost's rounding.
+    let w = Window {
+        first: 1000,
+        last: 2500,
+    };
+    let model = Model::passive("ref", plant.clone(), 1500.0);
+    let (sc, sr) = sums(&model, &road, w.first, w.last);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    // Inner coefficients and, one step in three, a bound (the tabulated steps' derivative).
+    let c: Vec<f64> = (0..r.steps())
+        .map(|k| match k % 6 {
+            0 => 900.0,
+            3 => 4300.0,
+            _ => rng.random_range(900.0..4300.0),
+        })
+        .collect();
+    for weight in [1.0, 0.5, 0.0] {
+        let p = on_book_range(&plant, &r, w, weight / sc, (1.0 - weight) / sr);
+        let mut traj = Vec::new();
+        p.evaluate(&c, Some(&mut traj));
+        let mut g = vec![0.0; c.len()];
+        p.gradient(&c, &traj, &mut g);
+        let g_max = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(g_max > 0.0);
+        // Steps through the window, both ends and just outside it.
+        let mut checked = 0;
+        let at_bounds = (0..c.len()).step_by(3).skip(340).take(60);
+        let mut checked_at_bounds = 0;
+        for k in (0..c.len())
+            .step_by(97)
+            .chain(at_bounds)
+            .chain([w.first - 1, w.last - 1, w.last])
+        {
+            let mut cp = c.clone();
+            cp[k] += 1.0;
+            let mut cm = c.clone();
+            cm[k] -= 1.0;
+            let fd = (p.evaluate(&cp, None).0 - p.evaluate(&cm, None).0) / 2.0;
+            if k >= w.last {
+                // After the window's last sample nothing depends on c_k.
+                assert_eq!(g[k], 0.0, "k = {k}");
+                assert_eq!(fd, 0.0, "k = {k}");
+                continue;
+            }
+            if g[k].abs() < 1e-2 * g_max {
+                continue;
+            }
+            let rel = (g[k] - fd).abs() / g[k].abs();
+            assert!(
+                rel < 1e-6,
+                "w = {weight}, k = {k}: adjoint {} vs {fd} ({rel:e})",
+                g[k]
+            );
+            checked += 1;
+            if c[k] == 900.0 || c[k] == 4300.0 {
+                checked_at_bounds += 1;
+            }
+        }
+        assert!(checked > 20, "only {checked} components checked");
+        assert!(
+            checked_at_bounds > 10,
+            "only {checked_at_bounds} at the bounds"
+        );
+    }
+}
+
+#[test]
+fn two_starting_points_reach_the_same_cost() {
+    let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+    let dt = 2.5e-4;
+    let (_, road) = shaped(20.0, dt);
+    let r = BoundRoad::broadband(&road);
+    let w = Window::broadband(r.steps(), dt, 2.0).expect("a window");
+    let model = Model::passive("ref", plant.clone(), 1500.0);
+    let (sc, sr) = sums(&model, &road, w.first, w.last);
+    let options = Options {
+        max_iterations: 3000,
+        tolerance: 1e-6,
+    };
+    for weight in [1.0, 0.5, 0.0] {
+        let p = on_book_range(&plant, &r, w, weight / sc, (1.0 - weight) / sr);
+        let solve = |c0: f64| {
+            bound::solve(&p, &vec![c0; r.steps()], options, &no(), &AtomicU64::new(0))
+                .expect("solved")
+        };
+        let (a, b) = (solve(900.0), solve(1500.0));
+        assert!(a.converged && b.converged, "w = {weight}");
+        let diff = (a.cost - b.cost).abs() / a.cost.min(b.cost);
+        assert!(
+            diff < 1e-3,
+            "w = {weight}: from c_min {} ({} it.), from c_nom {} ({} it.)",
+            a.cost,
+            a.iterations,
+            b.cost,
+            b.iterations
+        );
+        // Every coefficient stays in the bounds; most sit on them (bang-bang arcs).
+        for s in [&a, &b] {
+            assert!(s.c.iter().all(|&v| (900.0..=4300.0).contains(&v)));
+            assert!(
+                s.at_bounds > 0.5,
+                "w = {weight}: {} at the bounds",
+                s.at_bounds
+            );
+        }
+    }
+}
+
+#[test]
+fn the_bound_is_below_every_constant_damping_and_every_causal_law() {
+    let p = small_study();
+    assert!(validate(&p).is_empty(), "{:?}", validate(&p));
+    let results = runner::run_project(&p, &[Analysis::Bound], &|_| {}, &no()).expect("run");
+    let plane = results.bound.expect("the bound's plane");
+    assert!(plane.complete, "incomplete");
+    assert_eq!(plane.bound.len(), 3);
+    let s = &p.settings;
+    let dt = s.dt_s;
+    let road = BroadbandRoad::Shaped(NoiseRoad::generate(&s.noise, dt));
+    // The window: after max(skip, 2 s), up to 2 s before the end, as the settings say.
+    let (first, last) = (
+        (s.noise.skip_s.max(2.0) / dt).round() as usize + 1,
+        road.steps() - (2.0 / dt).round() as usize,
+    );
+    assert_eq!(
+        plane.window_s,
+        (first as f64 * dt, last as f64 * dt),
+        "window"
+    );
+    let plant = Plant::new(&p.vehicles[0]);
+    let reference = Model::new(&p, p.reference_variant().expect("reference")).expect("model");
+    let (sc, sr) = sums(&reference, &road, first, last);
+    let cost = |w: f64, (a, b): (f64, f64)| w * a / sc + (1.0 - w) * b / sr;
+    let mut others: Vec<(String, (f64, f64))> = (0..=8)
+        .map(|i| {
+            let c = 900.0 + 3400.0 * i as f64 / 8.0;
+            let m = Model::passive("c", plant.clone(), c);
+            (format!("constant c = {c}"), sums(&m, &road, first, last))
+        })
+        .collect();
+    for (i, v) in p.variants.iter().enumerate() {
+        let Damper::SemiActive { c_min, c_max, .. } = v.damper else {
+            continue;
+        };
+        assert!(c_min >= 900.0 && c_max <= 4300.0);
+        let m = Model::new(&p, v).expect("model");
+        let e = sums(&m, &road, first, last);
+        // The plane places the variant by the same sums.
+        let q = plane.variants[i].expect("placed");
+        assert!(
+            (q.j_comfort - e.0 / sc).abs() < 1e-9 * q.j_comfort,
+            "{}",
+            v.name
+        );
+        assert!(
+            (q.j_roadholding - e.1 / sr).abs() < 1e-9 * q.j_roadholding,
+            "{}",
+            v.name
+        );
+        others.push((v.name.clone(), e));
+    }
+    for b in &plane.bound {
+        let w = b.weight;
+        assert!((b.cost - (w * b.j_comfort + (1.0 - w) * b.j_roadholding)).abs() < 1e-12);
+        for (name, e) in &others {
+            assert!(
+                b.cost < cost(w, *e),
+                "w = {w}: bound {} is not below {name} ({})",
+                b.cost,
+                cost(w, *e)
+            );
+        }
+    }
+    // The named bounds are the extremes of each index among the bounds.
+    let of = |w: f64| plane.named(w).expect("named bound");
+    let (comfort, balanced, holding) = (of(1.0), of(0.5), of(0.0));
+    assert!(comfort.j_comfort <= balanced.j_comfort * 1.001);
+    assert!(comfort.j_comfort <= holding.j_comfort * 1.001);
+    assert!(holding.j_roadholding <= balanced.j_roadholding * 1.001);
+    assert!(holding.j_roadholding <= comfort.j_roadholding * 1.001);
+}
+
+#[test]
+fn the_bound_on_the_bump_and_on_an_iso_road_is_below_the_passive_reference() {
+    for test in ["bump", "iso"] {
+        let mut p = small_study();
+        let s = &mut p.settings;
+        s.bump.duration_s = 3.0;
+        if test == "iso" {
+            s.iso_tests.push(project::IsoTest {
+                name: "class B".into(),
+                duration_s: 16.0,
+                skip_s: 2.0,
+                ..project::IsoTest::default()
+            });
+        }
+        if let Some(b) = s.optimal_bound.as_mut() {
+            b.test = if test == "iso" {
+                BoundTest::Iso("class B".into())
+            } else {
+                BoundTest::Bump
+            };
+        }
+        assert!(validate(&p).is_empty(), "{test}: {:?}", validate(&p));
+        let results = runner::run_project(&p, &[Analysis::Bound], &|_| {}, &no()).expect("run");
+        let plane = results.bound.expect("plane");
+        let reference = p
+            .variants
+            .iter()
+            .position(|v| v.name == p.settings.reference);
+        let r = plane.variants[reference.expect("ref")].expect("placed");
+        assert_eq!((r.j_comfort, r.j_roadholding), (1.0, 1.0), "{test}");
+        for b in &plane.bound {
+            assert!(b.cost < 1.0, "{test}: w = {} cost {}", b.weight, b.cost);
+        }
+    }
+}
+
+#[test]
+fn bound_settings_that_cannot_work_are_refused_with_the_field() {
+    let base = small_study();
+    fn bound(p: &mut Project) -> &mut OptimalBound {
+        p.settings.optimal_bound.as_mut().expect("bound")
+    }
+    let refused = |edit: &dyn Fn(&mut Project), field: &str, says: &str| {
+        let mut p = base.clone();
+        edit(&mut p);
+        let issues = validate(&p);
+        assert!(
+            issues
+                .iter()
+                .any(|i| i.path == field && i.message.contains(says)),
+            "{field}: {issues:?}"
+        );
+    };
+    refused(
+        &|p| bound(p).test = BoundTest::Iso("nowhere".into()),
+        "settings.optimal_bound.test",
+        "ISO 8608 tests",
+    );
+    refused(
+        &|p| bound(p).variant = "passive-cnom".into(),
+        "settings.optimal_bound.variant",
+        "passive",
+    );
+    refused(
+        &|p| {
+            p.vehicles[0].end_stop_n_per_m = Some(1e6);
+        },
+        "settings.optimal_bound.variant",
+        "linear quarter car",
+    );
+    refused(
+        &|p| p.settings.noise.duration_s = 4.5,
+        "settings.optimal_bound.test",
+        "must last at least",
+    );
+    refused(
+        &|p| {
+            p.settings.dt_s = 1e-4;
+            p.settings.noise.duration_s = 300.0;
+        },
+        "settings.optimal_bound.test",
+        "at most",
+    );
+    refused(
+        &|p| bound(p).max_iterations = 0,
+        "settings.optimal_bound.max_iterations",
+        "integer in",
+    );
+    refused(
+        &|p| bound(p).tolerance = 0.5,
+        "settings.optimal_bound.tolerance",
+        "",
+    );
+    refused(
+        &|p| bound(p).frontier_points = 1,
+        "settings.optimal_bound.frontier_points",
+        "at least 2",
+    );
+}
+
+#[test]
+fn a_cancelled_bound_stops() {
+    let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+    let (_, road) = shaped(8.0, 5e-4);
+    let r = BoundRoad::broadband(&road);
+    let p = on_book_range(
+        &plant,
+        &r,
+        Window::broadband(r.steps(), 5e-4, 2.0).expect("window"),
+        1.0,
+        1.0,
+    );
+    let cancel = AtomicBool::new(true);
+    let out = bound::solve(
+        &p,
+        &vec![1500.0; r.steps()],
+        Options {
+            max_iterations: 100,
+            tolerance: 1e-9,
+        },
+        &cancel,
+        &AtomicU64::new(0),
+    );
+    assert!(matches!(
+        out,
+        Err(suspension_engine::sim::SimError::Cancelled)
+    ));
+}

@@ -1,0 +1,1728 @@
+//! Validation of a project before any run: every problem at once, each naming its field.
+//!
+//! Loading a file never validates (the GUI opens invalid-but-parseable projects so that the
+//! user can fix them); every run validates first. [`validate`] never stops at the first
+//! problem: it returns all of them, each with the path of the offending field
+//! (`vehicles[0].m_body_kg`, `variants[3].damper.c_min`, `settings.sine_sweep.points`) and a
+//! sentence giving the allowed range and the value found.
+//!
+//! Every numeric test is written so that NaN fails it (`!(x > 0.0)` rather than `x <= 0.0`).
+//! Limits that depend on the time step are only checked once `settings.dt_s` itself is valid
+//! (positive and fine enough for the fastest mode), so that a bad `dt_s` gives one message
+//! instead of a cascade.
+
+use crate::project::study;
+use std::collections::HashMap;
+use std::f64::consts::PI;
+use std::path::Path;
+
+use crate::project::document::{
+    BoundTest, BumpTest, ControlLaw, Damper, FORMAT_VERSION, IsoRoad, IsoTest, MrDamper, MrModel,
+    NoiseTest, OptimalBound, Project, RoadClass, Settings, SineSweep, TradeoffSweep, Variant,
+    Vehicle,
+};
+use crate::project::fields::{Field, FieldPath, Range, num};
+
+use crate::project::ValidationIssue;
+use crate::project::limits::*;
+
+/// Read, parse and validate a project file: every validation problem is listed in
+/// [`ProjectError::Invalid`](crate::project::ProjectError::Invalid).
+pub fn load_and_validate_file(path: &Path) -> Result<Project, crate::project::ProjectError> {
+    let project = crate::project::load_file(path)?;
+    check(project, &path.display().to_string())
+}
+
+/// Parse and validate a project text (see [`load_and_validate_file`]).
+pub fn load_and_validate_str(
+    text: &str,
+    origin: &str,
+) -> Result<Project, crate::project::ProjectError> {
+    let project = crate::project::load_str(text, origin)?;
+    check(project, origin)
+}
+
+fn check(project: Project, origin: &str) -> Result<Project, crate::project::ProjectError> {
+    let issues = validate(&project);
+    if issues.is_empty() {
+        Ok(project)
+    } else {
+        Err(crate::project::ProjectError::Invalid {
+            origin: origin.to_string(),
+            issues,
+        })
+    }
+}
+
+/// All problems of `project`; empty when it can be run.
+pub fn validate(project: &Project) -> Vec<ValidationIssue> {
+    let mut c = Checker::default();
+
+    if project.version != FORMAT_VERSION {
+        c.push(
+            "version",
+            format!(
+                "must be {FORMAT_VERSION} (the format this program writes), got {}",
+                project.version
+            ),
+        );
+    }
+
+    check_text(&mut c, "name", &project.name, MAX_NAME_CHARS * 2);
+    check_text(
+        &mut c,
+        "description",
+        &project.description,
+        MAX_DESCRIPTION_CHARS,
+    );
+
+    // Vehicles.
+    if project.vehicles.is_empty() {
+        c.push("vehicles", "a project needs at least one vehicle, got none");
+    }
+    if project.vehicles.len() > MAX_VEHICLES {
+        c.push(
+            "vehicles",
+            format!(
+                "a project may have at most {MAX_VEHICLES} vehicles, got {}",
+                project.vehicles.len()
+            ),
+        );
+    }
+    let mut vehicle_index: HashMap<&str, usize> = HashMap::new();
+    for (i, v) in project.vehicles.iter().enumerate() {
+        let p = format!("vehicles[{i}]");
+        check_vehicle(&mut c, &p, v);
+        check_text(
+            &mut c,
+            &format!("{p}.description"),
+            &v.description,
+            MAX_DESCRIPTION_CHARS,
+        );
+        if !check_name(&mut c, &format!("{p}.name"), &v.name, "a vehicle") {
+            // Reported; a bad name takes no part in the uniqueness check.
+        } else if let Some(first) = vehicle_index.get(v.name.as_str()) {
+            c.push(
+                format!("{p}.name"),
+                format!(
+                    "vehicle names must be unique: \"{}\" is already the name of vehicles[{first}]",
+                    v.name
+                ),
+            );
+        } else {
+            vehicle_index.insert(v.name.as_str(), i);
+        }
+    }
+
+    // The time step first: the variant checks that depend on it need it valid.
+    let mut used_vehicles: Vec<usize> = project
+        .variants
+        .iter()
+        .filter_map(|var| vehicle_index.get(var.vehicle.as_str()).copied())
+        .collect();
+    used_vehicles.sort_unstable();
+    used_vehicles.dedup();
+    let used: Vec<(usize, &Vehicle)> = used_vehicles
+        .iter()
+        .filter_map(|&i| project.vehicles.get(i).map(|v| (i, v)))
+        .collect();
+    let dt_check = check_dt(&project.settings, &used);
+    let dt = dt_check.as_ref().ok().copied();
+
+    // Variants.
+    if project.variants.is_empty() {
+        c.push("variants", "a project needs at least one variant, got none");
+    }
+    if project.variants.len() > MAX_VARIANTS {
+        c.push(
+            "variants",
+            format!(
+                "a project may have at most {MAX_VARIANTS} variants, got {}",
+                project.variants.len()
+            ),
+        );
+    }
+    let mut variant_index: HashMap<&str, usize> = HashMap::new();
+    for (i, var) in project.variants.iter().enumerate() {
+        let p = format!("variants[{i}]");
+        if !check_name(&mut c, &format!("{p}.name"), &var.name, "a variant") {
+            // Reported; a bad name takes no part in the uniqueness check.
+        } else if let Some(first) = variant_index.get(var.name.as_str()) {
+            c.push(
+                format!("{p}.name"),
+                format!(
+                    "variant names must be unique: \"{}\" is already the name of variants[{first}]",
+                    var.name
+                ),
+            );
+        } else {
+            variant_index.insert(var.name.as_str(), i);
+        }
+        let vehicle = match vehicle_index.get(var.vehicle.as_str()) {
+            Some(&vi) => project.vehicles.get(vi),
+            None => {
+                c.push(
+                    format!("{p}.vehicle"),
+                    format!(
+                        "must name one of the project's vehicles ({}), got \"{}\"",
+                        name_list(project.vehicles.iter().map(|v| v.name.as_str())),
+                        shown(&var.vehicle)
+                    ),
+                );
+                None
+            }
+        };
+        check_variant(&mut c, &p, var, vehicle, dt);
+    }
+
+    // Settings.
+    let s = &project.settings;
+    if s.reference.is_empty() {
+        c.push(
+            "settings.reference",
+            format!(
+                "must name the reference variant ({}), got an empty name",
+                name_list(project.variants.iter().map(|v| v.name.as_str()))
+            ),
+        );
+    } else if !variant_index.contains_key(s.reference.as_str()) {
+        c.push(
+            "settings.reference",
+            format!(
+                "must name one of the project's variants ({}), got \"{}\"",
+                name_list(project.variants.iter().map(|v| v.name.as_str())),
+                shown(&s.reference)
+            ),
+        );
+    }
+    check_settings(&mut c, s, &used, dt_check);
+    if let Some(b) = &s.optimal_bound {
+        check_optimal_bound(&mut c, project, b, dt);
+    }
+    check_studies(&mut c, project);
+
+    c.issues
+}
+
+/// The parameter studies: names, base variants, axes and values, and every point as the
+/// variant it is (each point is validated like a variant of its own, so a study never
+/// runs a value a separate variant could not have).
+fn check_studies(c: &mut Checker, project: &Project) {
+    use crate::project::StudyValues;
+    use crate::project::study::{MAX_AXIS_POINTS, MAX_STUDIES, MAX_TOTAL_STUDY_POINTS, Parameter};
+    if project.studies.len() > MAX_STUDIES {
+        c.push(
+            "studies",
+            format!(
+                "a project may have at most {MAX_STUDIES} studies, got {}",
+                project.studies.len()
+            ),
+        );
+        return;
+    }
+    let mut names: HashMap<&str, usize> = HashMap::new();
+    let mut total = 0usize;
+    for (k, study) in project.studies.iter().enumerate() {
+        let p = format!("studies[{k}]");
+        if check_name(c, &format!("{p}.name"), &study.name, "a study") {
+            if let Some(first) = names.get(study.name.as_str()) {
+                c.push(
+                    format!("{p}.name"),
+                    format!(
+                        "study names must be unique: \"{}\" is already the name of \
+                         studies[{first}]",
+                        study.name
+                    ),
+                );
+            } else {
+                names.insert(study.name.as_str(), k);
+            }
+        }
+        c.range_because(
+            &format!("{p}.comfort_weight"),
+            study.comfort_weight,
+            Range::closed(0.0, 1.0),
+            "",
+            " (the best point minimises w·J̃c + (1 − w)·J̃rh)",
+        );
+        let Some(base) = project.variant(&study.variant) else {
+            c.push(
+                format!("{p}.variant"),
+                format!(
+                    "must name one of the project's variants ({}), got \"{}\"",
+                    name_list(project.variants.iter().map(|v| v.name.as_str())),
+                    shown(&study.variant)
+                ),
+            );
+            continue;
+        };
+        if study.axes.is_empty() || study.axes.len() > 2 {
+            c.push(
+                format!("{p}.axes"),
+                format!(
+                    "a study has one axis (curves) or two (a map), got {}",
+                    study.axes.len()
+                ),
+            );
+            continue;
+        }
+        let mut ok = true;
+        let mut seen: Vec<Parameter> = Vec::new();
+        for (a, axis) in study.axes.iter().enumerate() {
+            let pa = format!("{p}.axes[{a}]");
+            let allowed = || {
+                let list: Vec<String> = Parameter::all_for(base).iter().map(|x| x.path()).collect();
+                list.join(", ")
+            };
+            match Parameter::parse(&axis.parameter) {
+                Some(param) if Parameter::all_for(base).contains(&param) => {
+                    if seen.contains(&param) {
+                        c.push(
+                            format!("{pa}.parameter"),
+                            "the two axes must sweep different parameters",
+                        );
+                        ok = false;
+                    }
+                    seen.push(param);
+                }
+                _ => {
+                    c.push(
+                        format!("{pa}.parameter"),
+                        format!(
+                            "must be a parameter of the variant '{}' or its vehicle ({}), \
+                             got \"{}\"",
+                            base.name,
+                            allowed(),
+                            shown(&axis.parameter)
+                        ),
+                    );
+                    ok = false;
+                }
+            }
+            let pv = format!("{pa}.values");
+            let count_ok = |n: usize| (1..=MAX_AXIS_POINTS).contains(&n);
+            match &axis.values {
+                StudyValues::List(v) => {
+                    if !count_ok(v.len()) {
+                        c.push(
+                            pv.clone(),
+                            format!(
+                                "a list needs 1 to {MAX_AXIS_POINTS} values, got {}",
+                                v.len()
+                            ),
+                        );
+                        ok = false;
+                    } else if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+                        c.push(pv.clone(), format!("every value must be finite, got {bad}"));
+                        ok = false;
+                    }
+                }
+                StudyValues::Linear { from, to, points }
+                | StudyValues::Log { from, to, points } => {
+                    if !count_ok(*points) {
+                        c.push(
+                            format!("{pv}.points"),
+                            format!("must be in [1, {MAX_AXIS_POINTS}], got {points}"),
+                        );
+                        ok = false;
+                    }
+                    let log = axis.values.is_log();
+                    for (name, x) in [("from", *from), ("to", *to)] {
+                        if !x.is_finite() || (log && x <= 0.0) {
+                            c.push(
+                                format!("{pv}.{name}"),
+                                format!(
+                                    "must be a finite number{}, got {x}",
+                                    if log { " above 0 (a log range)" } else { "" }
+                                ),
+                            );
+                            ok = false;
+                        }
+                    }
+                }
+            }
+        }
+        if !ok {
+            continue;
+        }
+        let n = study.len();
+        if n > study::MAX_STUDY_POINTS {
+            c.push(
+                format!("{p}.axes"),
+                format!(
+                    "a study has at most {} points (the product of its axes' lengths), got {n}",
+                    study::MAX_STUDY_POINTS
+                ),
+            );
+            continue;
+        }
+        total += n;
+        if total > MAX_TOTAL_STUDY_POINTS {
+            // Every study past the limit is refused (none of them runs unchecked).
+            c.push(
+                format!("{p}.axes"),
+                format!(
+                    "all studies together have at most {MAX_TOTAL_STUDY_POINTS} points, \
+                     got {total} up to this one"
+                ),
+            );
+            continue;
+        }
+        let points = match study.points(project) {
+            Ok(points) => points,
+            Err(e) => {
+                c.push(format!("{p}.axes"), e);
+                continue;
+            }
+        };
+        // Each point as a project of its own: its variant on its vehicle with the
+        // project's settings. The first point that fails is reported, at the axis whose
+        // parameter the message is about.
+        let params = study.parameters();
+        for point in &points {
+            let mut variant = point.variant.clone();
+            variant.name = base.name.clone();
+            let probe = Project {
+                version: FORMAT_VERSION,
+                name: String::new(),
+                description: String::new(),
+                vehicles: vec![point.vehicle.clone()],
+                variants: vec![variant],
+                settings: Settings {
+                    reference: base.name.clone(),
+                    optimal_bound: None,
+                    ..project.settings.clone()
+                },
+                studies: Vec::new(),
+            };
+            // The point's own problems, and any the project itself does not have (a time
+            // step too coarse for the point's vehicle is reported at `settings.dt_s`).
+            let issue = validate(&probe).into_iter().find(|i| {
+                i.path.starts_with("variants[0]")
+                    || i.path.starts_with("vehicles[0]")
+                    || !c
+                        .issues
+                        .iter()
+                        .any(|x| x.path == i.path && x.message == i.message)
+            });
+            if let Some(issue) = issue {
+                let axis = params
+                    .iter()
+                    .position(|q| {
+                        q.is_some_and(|q| issue.field.is_some_and(|f| f.field == q.field))
+                    })
+                    .unwrap_or(0);
+                let at: Vec<String> = params
+                    .iter()
+                    .zip(&point.values)
+                    .map(|(q, v)| {
+                        format!("{} = {}", q.map_or(String::new(), |q| q.path()), num(*v))
+                    })
+                    .collect();
+                let what = issue
+                    .path
+                    .split_once("].")
+                    .map_or(issue.path.as_str(), |(_, rest)| rest);
+                c.push(
+                    format!("{p}.axes[{axis}].values"),
+                    format!("at {}: {what}: {}", at.join(", "), issue.message),
+                );
+                break;
+            }
+        }
+    }
+}
+
+/// The optimal bound: its test, its variant (semi-active, on a linear vehicle), its window
+/// and size, the optimisation settings.
+fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt: Option<f64>) {
+    let s = &project.settings;
+    let p = "settings.optimal_bound";
+    if c.int_field(
+        &format!("{p}.frontier_points"),
+        Field::BoundFrontierPoints,
+        b.frontier_points as u64,
+    ) && b.frontier_points == 1
+    {
+        c.push(
+            format!("{p}.frontier_points"),
+            "must be 0 (only the comfort, balanced and road-holding bounds) or at least 2 \
+             (weights evenly spaced over [0, 1], both ends included), got 1",
+        );
+    }
+    c.int_field(
+        &format!("{p}.max_iterations"),
+        Field::BoundMaxIterations,
+        b.max_iterations as u64,
+    );
+    c.field(
+        &format!("{p}.tolerance"),
+        Field::BoundTolerance,
+        b.tolerance,
+    );
+    // The bound assumes the ideal damper `F = c·żdef`: not an MR variant.
+    let semi_active = || {
+        name_list(
+            project
+                .variants
+                .iter()
+                .filter(|v| v.damper.ideal_bounds().is_some())
+                .map(|v| v.name.as_str()),
+        )
+    };
+    let variant = if b.variant.is_empty() {
+        let v = project
+            .variants
+            .iter()
+            .find(|v| v.damper.ideal_bounds().is_some());
+        if v.is_none() {
+            c.push(
+                format!("{p}.variant"),
+                "the bound takes its vehicle and [c_min, c_max] from an ideal semi-active \
+                 variant (not an MR damper), and the project has none",
+            );
+        }
+        v
+    } else {
+        match project.variant(&b.variant) {
+            Some(v) if v.damper.ideal_bounds().is_some() => Some(v),
+            Some(v) if v.damper.mr().is_some() => {
+                c.push(
+                    format!("{p}.variant"),
+                    format!(
+                        "must name an ideal semi-active variant ({}), or be empty for the \
+                         first one; \"{}\" has an MR damper, and the bound assumes the ideal \
+                         damper F = c·żdef",
+                        semi_active(),
+                        shown(&b.variant)
+                    ),
+                );
+                None
+            }
+            Some(_) => {
+                c.push(
+                    format!("{p}.variant"),
+                    format!(
+                        "must name a semi-active variant ({}), or be empty for the first one; \
+                         \"{}\" is passive",
+                        semi_active(),
+                        shown(&b.variant)
+                    ),
+                );
+                None
+            }
+            None => {
+                c.push(
+                    format!("{p}.variant"),
+                    format!(
+                        "must name a semi-active variant ({}), or be empty for the first one; \
+                         got \"{}\"",
+                        semi_active(),
+                        shown(&b.variant)
+                    ),
+                );
+                None
+            }
+        }
+    };
+    if let Some(v) = variant
+        && let Some(vehicle) = project.vehicle(&v.vehicle)
+        && (vehicle.end_stop_n_per_m.is_some() || vehicle.tire_lift_off)
+    {
+        c.push(
+            format!("{p}.variant"),
+            format!(
+                "the bound is computed on the linear quarter car, but vehicle '{}' of variant \
+                 '{}' has {}; choose a variant on a linear vehicle",
+                shown(&vehicle.name),
+                shown(&v.name),
+                if vehicle.tire_lift_off {
+                    "tire lift-off"
+                } else {
+                    "end-stops"
+                }
+            ),
+        );
+    }
+    let (duration, skip) = match &b.test {
+        BoundTest::RandomRoad => (s.noise.duration_s, Some(s.noise.skip_s)),
+        BoundTest::Bump => (s.bump.duration_s, None),
+        BoundTest::Iso(name) => match s.iso_tests.iter().find(|t| &t.name == name) {
+            Some(t) => (t.duration_s, Some(t.skip_s)),
+            None => {
+                c.push(
+                    format!("{p}.test"),
+                    format!(
+                        "Iso(name) must name one of the ISO 8608 tests ({}), got \"{}\"",
+                        name_list(s.iso_tests.iter().map(|t| t.name.as_str())),
+                        shown(name)
+                    ),
+                );
+                return;
+            }
+        },
+    };
+    let Some(dt) = dt else {
+        return;
+    };
+    if !(duration.is_finite() && duration > 0.0) {
+        return;
+    }
+    let steps = (duration / dt).round();
+    if steps > MAX_BOUND_STEPS {
+        c.push(
+            format!("{p}.test"),
+            format!(
+                "the bound optimises one coefficient per step and keeps about 11 numbers per \
+                 step: its test may last at most {MAX_BOUND_STEPS:.0} steps ({:.1} s at this \
+                 dt), this one has {steps:.0}; shorten the test or use a larger dt_s",
+                MAX_BOUND_STEPS * dt
+            ),
+        );
+    }
+    if let Some(skip) = skip {
+        let start = skip.max(BOUND_END_MARGIN_S);
+        let end = duration - BOUND_END_MARGIN_S;
+        if end - start < MIN_BOUND_WINDOW_S {
+            c.push(
+                format!("{p}.test"),
+                format!(
+                    "the bound's cost leaves out the skipped transient (at least {m} s) and the \
+                     last {m} s of the record, so the test must last at least \
+                     {:.1} s for a window of {MIN_BOUND_WINDOW_S} s; it lasts {duration} s",
+                    start + BOUND_END_MARGIN_S + MIN_BOUND_WINDOW_S,
+                    m = BOUND_END_MARGIN_S
+                ),
+            );
+        }
+    }
+}
+
+/// `settings.dt_s` when it is a usable step: positive, and small enough for the fastest mode
+/// of every vehicle in use (`used`); otherwise the issue to report.
+fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationIssue> {
+    let mut c = Checker::default();
+    if !c.field("settings.dt_s", Field::DtS, s.dt_s) {
+        return Err(c.issues.remove(0));
+    }
+    let dt = s.dt_s;
+    let limit = used
+        .iter()
+        .filter(|(_, v)| vehicle_ok(v))
+        .map(|&(i, v)| (i, v, max_dt_for_vehicle(v)))
+        .min_by(|a, b| a.2.total_cmp(&b.2));
+    match limit {
+        Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue::new(
+            "settings.dt_s",
+            format!(
+                "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
+                 wheel mode at {} Hz, so dt_s must be <= {} s ({} steps per period), got {:?}",
+                v.name,
+                num(fastest_mode_hz(v)),
+                num(max_dt),
+                num(STEPS_PER_FAST_PERIOD),
+                dt
+            ),
+        )),
+        _ => Ok(dt),
+    }
+}
+
+fn check_vehicle(c: &mut Checker, p: &str, v: &Vehicle) {
+    c.field(&format!("{p}.m_body_kg"), Field::MBody, v.m_body_kg);
+    c.field(&format!("{p}.m_wheel_kg"), Field::MWheel, v.m_wheel_kg);
+    c.field(
+        &format!("{p}.k_spring_n_per_m"),
+        Field::KSpring,
+        v.k_spring_n_per_m,
+    );
+    c.field(
+        &format!("{p}.k_tire_n_per_m"),
+        Field::KTire,
+        v.k_tire_n_per_m,
+    );
+    c.field(
+        &format!("{p}.stroke_min_m"),
+        Field::StrokeMin,
+        v.stroke_min_m,
+    );
+    c.field(
+        &format!("{p}.stroke_max_m"),
+        Field::StrokeMax,
+        v.stroke_max_m,
+    );
+    if let Some(k_es) = v.end_stop_n_per_m {
+        c.field(&format!("{p}.end_stop_n_per_m"), Field::EndStop, k_es);
+    }
+}
+
+/// The vehicle's parameters when they are all usable, for the checks derived from them.
+fn vehicle_ok(v: &Vehicle) -> bool {
+    let pos = |x: f64| x.is_finite() && x > 0.0;
+    pos(v.m_body_kg)
+        && pos(v.m_wheel_kg)
+        && pos(v.k_spring_n_per_m)
+        && pos(v.k_tire_n_per_m)
+        && v.end_stop_n_per_m.is_none_or(pos)
+}
+
+/// Frequency of the fastest undamped mode of a vehicle, Hz: the larger eigenvalue of the
+/// two-mass system with the suspension spring stiffened by the end-stop (if any) and the
+/// tire. It is the wheel hop when the wheel is the lighter mass, and the chassis bouncing on
+/// its spring when the chassis is.
+pub fn fastest_mode_hz(v: &Vehicle) -> f64 {
+    let ks = v.k_spring_n_per_m + v.end_stop_n_per_m.unwrap_or(0.0);
+    let kt = v.k_tire_n_per_m;
+    let (a, d) = (ks / v.m_body_kg, (ks + kt) / v.m_wheel_kg);
+    // Eigenvalues of M⁻¹K: trace/2 ± sqrt((trace/2)² - det), det = ks·kt/(M·m).
+    let half_trace = 0.5 * (a + d);
+    let det = ks * kt / (v.m_body_kg * v.m_wheel_kg);
+    let w2 = half_trace + (half_trace * half_trace - det).max(0.0).sqrt();
+    w2.sqrt() / (2.0 * PI)
+}
+
+/// Largest time step accepted for a vehicle, s: [`limits::STEPS_PER_FAST_PERIOD`] steps per
+/// period of its fastest mode.
+pub fn max_dt_for_vehicle(v: &Vehicle) -> f64 {
+    1.0 / (STEPS_PER_FAST_PERIOD * fastest_mode_hz(v))
+}
+
+/// Largest damping coefficient accepted on a vehicle at time step `dt`, N·s/m (see
+/// [`limits::MAX_DAMPING_RATE_TIMES_DT`]).
+pub fn max_damping_for(v: &Vehicle, dt: f64) -> f64 {
+    MAX_DAMPING_RATE_TIMES_DT / ((1.0 / v.m_wheel_kg + 1.0 / v.m_body_kg) * dt)
+}
+
+/// Check a damping coefficient against what the time step resolves on `vehicle`.
+fn check_damping_vs_dt(
+    c: &mut Checker,
+    path: &str,
+    value: f64,
+    vehicle: Option<&Vehicle>,
+    dt: Option<f64>,
+) {
+    let (Some(v), Some(dt)) = (vehicle, dt) else {
+        return;
+    };
+    if !value.is_finite() || !vehicle_ok(v) {
+        return;
+    }
+    let limit = max_damping_for(v, dt);
+    if value > limit {
+        c.push(
+            path,
+            format!(
+                "is too stiff for the time step: with dt_s = {} and vehicle \"{}\" the damping \
+                 must be <= {} N·s/m (c·(1/m_wheel + 1/m_body)·dt <= {}), got {:?}; reduce it \
+                 or reduce settings.dt_s",
+                num(dt),
+                v.name,
+                num(limit),
+                num(MAX_DAMPING_RATE_TIMES_DT),
+                value
+            ),
+        );
+    }
+}
+
+fn check_variant(
+    c: &mut Checker,
+    p: &str,
+    var: &Variant,
+    vehicle: Option<&Vehicle>,
+    dt: Option<f64>,
+) {
+    let pd = format!("{p}.damper");
+    match &var.damper {
+        Damper::Passive { c: coef } => {
+            let path = format!("{pd}.c");
+            if c.field(&path, Field::C, *coef) {
+                check_damping_vs_dt(c, &path, *coef, vehicle, dt);
+            }
+        }
+        Damper::SemiActive {
+            c_min,
+            c_max,
+            actuator_hz,
+            controller_rate_hz,
+            law,
+            mr,
+        } => {
+            let min_ok = c.field(&format!("{pd}.c_min"), Field::CMin, *c_min);
+            let max_path = format!("{pd}.c_max");
+            let max_ok = c.field(&max_path, Field::CMax, *c_max);
+            if min_ok && max_ok && c_min > c_max {
+                c.push_related(
+                    format!("{pd}.c_min"),
+                    &max_path,
+                    format!(
+                        "must not exceed c_max = {:?} N·s/m (0 <= c_min <= c_max), got {:?}",
+                        c_max, c_min
+                    ),
+                );
+            }
+            if max_ok {
+                check_damping_vs_dt(c, &max_path, *c_max, vehicle, dt);
+            }
+            if let Some(m) = mr {
+                check_mr(c, &pd, var, m, vehicle, dt);
+                if min_ok && max_ok && c_min == c_max {
+                    c.push_related(
+                        format!("{pd}.c_min"),
+                        &max_path,
+                        format!(
+                            "must be below c_max = {c_max:?} N·s/m for an MR damper (the law's \
+                             c_ref in [c_min, c_max] maps onto [0, v_max]), got {c_min:?}"
+                        ),
+                    );
+                }
+            }
+            if let (Some(f_act), Some(_)) = (*actuator_hz, mr) {
+                let issue = ValidationIssue::new(
+                    format!("{pd}.actuator_hz"),
+                    format!(
+                        "must be None for an MR damper: the MR model has its own voltage lag \
+                         (η, damper.mr.model.eta), got Some({f_act:?})"
+                    ),
+                );
+                c.issues.push(issue);
+            } else if let Some(f_act) = *actuator_hz {
+                let path = format!("{pd}.actuator_hz");
+                match dt {
+                    Some(dt) => {
+                        let hi = MAX_ACTUATOR_RATE_TIMES_DT / (2.0 * PI * dt);
+                        c.range_because(
+                            &path,
+                            f_act,
+                            Range::open_closed(0.0, hi),
+                            "Hz",
+                            &format!(
+                                " when set (2π·actuator_hz·dt_s <= {} at dt_s = {}; use None for \
+                                 an ideal damper)",
+                                num(MAX_ACTUATOR_RATE_TIMES_DT),
+                                num(dt)
+                            ),
+                        );
+                    }
+                    None => {
+                        c.field(&path, Field::ActuatorHz, f_act);
+                    }
+                }
+            }
+            if let Some(rate) = *controller_rate_hz {
+                let path = format!("{pd}.controller_rate_hz");
+                match dt {
+                    Some(dt) => {
+                        c.range_because(
+                            &path,
+                            rate,
+                            Range::open_closed(0.0, 1.0 / dt),
+                            "Hz",
+                            &format!(
+                                " when set (at most one sample per integration step, dt_s = {}; \
+                                 use None to run the controller at every step)",
+                                num(dt)
+                            ),
+                        );
+                    }
+                    None => {
+                        c.field(&path, Field::ControllerRateHz, rate);
+                    }
+                }
+            }
+            let pl = format!("{pd}.law");
+            match law {
+                ControlLaw::SkyhookLa { alpha, c_sky } => {
+                    c.field(&format!("{pl}.alpha"), Field::Alpha, *alpha);
+                    if let Some(cs) = *c_sky {
+                        c.field(&format!("{pl}.c_sky"), Field::CSky, cs);
+                    }
+                }
+                ControlLaw::Hybrid { beta } => {
+                    c.field(&format!("{pl}.beta"), Field::Beta, *beta);
+                }
+                ControlLaw::ShAdd { f_cross_hz } => {
+                    if let Some(f) = *f_cross_hz {
+                        c.field(&format!("{pl}.f_cross_hz"), Field::FCrossHz, f);
+                    }
+                }
+                ControlLaw::Lq { q_a, q_d, q_t, r } => {
+                    check_lq(c, &pl, var, vehicle, [*q_a, *q_d, *q_t, *r]);
+                }
+                ControlLaw::Skyhook
+                | ControlLaw::Groundhook
+                | ControlLaw::Add
+                | ControlLaw::Pdd => {}
+            }
+        }
+    }
+}
+
+/// `i` of a path `variants[i]`.
+fn variant_index(p: &str) -> usize {
+    p.strip_prefix("variants[")
+        .and_then(|r| r.split_once(']'))
+        .and_then(|(i, _)| i.parse().ok())
+        .unwrap_or(0)
+}
+
+/// An MR damper: its parameters one by one, `γ + β > 0`, then the time step its sub-steps
+/// allow on the variant's vehicle (reported at `settings.dt_s`, naming the variant).
+fn check_mr(
+    c: &mut Checker,
+    pd: &str,
+    var: &Variant,
+    m: &MrDamper,
+    vehicle: Option<&Vehicle>,
+    dt: Option<f64>,
+) {
+    let pm = format!("{pd}.mr");
+    let mut ok = c.field(&format!("{pm}.v_max"), Field::MrVMax, m.v_max);
+    let pp = format!("{pm}.model");
+    let mut field = |c: &mut Checker, name: &str, f: Field, v: f64| {
+        ok &= c.field(&format!("{pp}.{name}"), f, v);
+    };
+    match &m.model {
+        MrModel::BoucWen(b) => {
+            for (name, f, v) in [
+                ("c0a", Field::MrC0a, b.c0a),
+                ("c0b", Field::MrC0b, b.c0b),
+                ("k0", Field::MrK0, b.k0),
+                ("c1a", Field::MrC1a, b.c1a),
+                ("c1b", Field::MrC1b, b.c1b),
+                ("k1", Field::MrK1, b.k1),
+                ("alpha_a", Field::MrAlphaA, b.alpha_a),
+                ("alpha_b", Field::MrAlphaB, b.alpha_b),
+                ("gamma", Field::MrGamma, b.gamma),
+                ("beta", Field::MrBeta, b.beta),
+                ("a", Field::MrA, b.a),
+                ("n", Field::MrN, b.n),
+                ("eta", Field::MrEta, b.eta),
+            ] {
+                field(c, name, f, v);
+            }
+            if ok && b.gamma + b.beta <= 0.0 {
+                c.push_related(
+                    format!("{pp}.gamma"),
+                    &format!("{pp}.beta"),
+                    "γ and β cannot both be 0: z saturates at (A/(γ + β))^(1/n), so γ + β \
+                     must be > 0, got 0",
+                );
+                ok = false;
+            }
+        }
+        MrModel::Tanh(t) => {
+            for (name, f, v) in [
+                ("c_va", Field::MrCva, t.c_va),
+                ("c_vb", Field::MrCvb, t.c_vb),
+                ("f_ya", Field::MrFya, t.f_ya),
+                ("f_yb", Field::MrFyb, t.f_yb),
+                ("beta_xdot", Field::MrBetaXdot, t.beta_xdot),
+                ("delta_x", Field::MrDeltaX, t.delta_x),
+                ("eta", Field::MrEta, t.eta),
+            ] {
+                field(c, name, f, v);
+            }
+        }
+    }
+    let (Some(v), Some(dt)) = (vehicle.filter(|v| vehicle_ok(v)), dt) else {
+        return;
+    };
+    if !ok {
+        return;
+    }
+    let resolved = crate::mr::MrResolved::new(m, &crate::model::Plant::new(v));
+    let max_dt = resolved.max_dt();
+    // NaN-safe: a step is fine only when it compares at most the limit.
+    if !matches!(
+        dt.partial_cmp(&max_dt),
+        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+    ) {
+        let mut issue = ValidationIssue::new(
+            "settings.dt_s",
+            format!(
+                "is too large for the MR damper ({}) of variant \"{}\" ({pd}.mr) on vehicle \
+                 \"{}\": its states are sub-stepped at most {MAX_MR_SUBSTEPS} times per step, \
+                 each sub-step at most {} s and resolving the damper's yield up to {} m/s, so \
+                 dt_s must be in (0, {}] s, got {dt:?}",
+                m.model.label(),
+                shown(&var.name),
+                shown(&v.name),
+                num(resolved.h_fixed),
+                num(MR_DESIGN_VELOCITY_M_S),
+                num(max_dt),
+            ),
+        );
+        // A parameter typed in the editor that makes the step too large is refused there.
+        issue.related.extend(
+            Field::ALL
+                .into_iter()
+                .filter(|f| f.is_mr())
+                .map(|f| FieldPath::variant(variant_index(pd), f)),
+        );
+        c.issues.push(issue);
+    }
+}
+
+/// The LQ weights one by one, the input weight `R = q_a/M² + r > 0`, then the Riccati
+/// equation itself on the variant's vehicle (reported at `…damper.law`).
+fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>, w: [f64; 4]) {
+    let [q_a, q_d, q_t, r] = w;
+    let a_ok = c.field(&format!("{pl}.q_a"), Field::LqQa, q_a);
+    let d_ok = c.field(&format!("{pl}.q_d"), Field::LqQd, q_d);
+    let t_ok = c.field(&format!("{pl}.q_t"), Field::LqQt, q_t);
+    let r_path = format!("{pl}.r");
+    let r_ok = c.field(&r_path, Field::LqR, r);
+    let Some(v) = vehicle.filter(|v| vehicle_ok(v)) else {
+        return;
+    };
+    if !(a_ok && d_ok && t_ok && r_ok) {
+        return;
+    }
+    let input_weight = q_a / (v.m_body_kg * v.m_body_kg) + r;
+    if input_weight.is_nan() || input_weight <= 0.0 {
+        c.push_related(
+            r_path,
+            &format!("{pl}.q_a"),
+            format!(
+                "the LQ input weight R = q_a/M² + r must be > 0 (q_a and r cannot both be \
+                 0), got q_a = {q_a:?}, r = {r:?}"
+            ),
+        );
+        return;
+    }
+    let weights = crate::project::LqWeights { q_a, q_d, q_t, r };
+    if let Err(e) = crate::lq::lq_gain(&crate::model::Plant::new(v), &weights) {
+        let mut issue = ValidationIssue::new(
+            pl,
+            format!("variant \"{}\" on vehicle \"{}\": {e}", var.name, v.name),
+        );
+        // A weight typed in the editor that makes the equation unsolvable is refused there.
+        issue.related.extend(
+            ["q_a", "q_d", "q_t", "r"]
+                .iter()
+                .filter_map(|f| FieldPath::parse(&format!("{pl}.{f}"))),
+        );
+        c.issues.push(issue);
+    }
+}
+
+fn check_settings(
+    c: &mut Checker,
+    s: &Settings,
+    used: &[(usize, &Vehicle)],
+    dt_check: Result<f64, ValidationIssue>,
+) {
+    let dt = match dt_check {
+        Ok(dt) => Some(dt),
+        Err(issue) => {
+            c.issues.push(issue);
+            None
+        }
+    };
+    if let Some(b) = &s.budget {
+        c.range_because(
+            "settings.budget.max_steps",
+            b.max_steps,
+            Range::open_closed(0.0, MAX_BUDGET_STEPS),
+            "steps",
+            "",
+        );
+        c.range_because(
+            "settings.budget.max_output_mb",
+            b.max_output_mb,
+            Range::open_closed(0.0, MAX_BUDGET_OUTPUT_MB),
+            "MB",
+            "",
+        );
+    }
+
+    let sweep_f_max = check_sine_sweep(c, &s.sine_sweep, dt);
+    let band = match sweep_f_max {
+        Some(f_max) => Range::open_closed(0.0, f_max),
+        None => Range::positive(),
+    };
+    c.range_because(
+        "settings.comfort_band_hz",
+        s.comfort_band_hz,
+        band,
+        "Hz",
+        " (up to settings.sine_sweep.f_max_hz)",
+    );
+    c.range_because(
+        "settings.roadholding_band_hz",
+        s.roadholding_band_hz,
+        band,
+        "Hz",
+        " (up to settings.sine_sweep.f_max_hz)",
+    );
+    check_noise(c, &s.noise, dt);
+    if let Some(road) = &s.noise.iso_road {
+        check_iso_road(c, "settings.noise.iso_road", road, s.noise.duration_s, dt);
+    }
+    check_iso_tests(c, s, dt);
+    c.field(
+        "settings.ride.low_load_fraction",
+        Field::LowLoadFraction,
+        s.ride.low_load_fraction,
+    );
+    check_bump(c, &s.bump, dt);
+    check_tradeoff(c, &s.tradeoff, used, dt);
+}
+
+/// The ISO 8608 tests: names, windows and roads.
+fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
+    let tests = &s.iso_tests;
+    if tests.len() > MAX_ISO_TESTS {
+        c.push(
+            "settings.iso_tests",
+            format!(
+                "a project may have at most {MAX_ISO_TESTS} ISO 8608 tests, got {}",
+                tests.len()
+            ),
+        );
+        return;
+    }
+    let mut names: HashMap<&str, usize> = HashMap::new();
+    for (i, t) in tests.iter().enumerate() {
+        let p = format!("settings.iso_tests[{i}]");
+        if check_name(c, &format!("{p}.name"), &t.name, "an ISO 8608 test")
+            && let Some(first) = names.insert(t.name.as_str(), i)
+        {
+            c.push(
+                format!("{p}.name"),
+                format!(
+                    "ISO test names must be unique: \"{}\" is already the name of \
+                     settings.iso_tests[{first}]",
+                    shown(&t.name)
+                ),
+            );
+        }
+        check_iso_window(c, &p, t, s.noise.welch_resolution_hz);
+        check_iso_road(c, &format!("{p}.road"), &t.road, t.duration_s, dt);
+    }
+    // The records are generated whole and kept while the run lasts: bound them together.
+    if let Some(dt) = dt {
+        let noise = s.noise.iso_road.as_ref().map(|_| s.noise.duration_s);
+        let total: f64 = tests
+            .iter()
+            .map(|t| t.duration_s)
+            .chain(noise)
+            .filter(|d| d.is_finite() && *d > 0.0)
+            .map(|d| (d / dt).round())
+            .sum();
+        if total > MAX_ISO_TOTAL_SAMPLES {
+            c.push(
+                "settings.iso_tests",
+                format!(
+                    "the ISO 8608 records take {} samples together at dt_s = {} (each test's \
+                     duration / dt_s, and the random road's when it is an ISO profile); at \
+                     most {} are allowed (memory): use fewer or shorter tests, or a larger dt_s",
+                    num(total),
+                    num(dt),
+                    num(MAX_ISO_TOTAL_SAMPLES)
+                ),
+            );
+        }
+    }
+}
+
+/// Duration and skipped transient of an ISO test; the window after the transient must hold
+/// two Welch segments (the spectra use the random-road test's resolution).
+fn check_iso_window(c: &mut Checker, p: &str, t: &IsoTest, resolution_hz: f64) {
+    let (dur_ok, skip_ok) = check_duration_and_skip(
+        c,
+        p,
+        (Field::IsoDuration, t.duration_s),
+        (Field::IsoSkip, t.skip_s),
+    );
+    if dur_ok && skip_ok && resolution_hz.is_finite() && resolution_hz > 0.0 {
+        let window = t.duration_s - t.skip_s;
+        let needed = 2.0 / resolution_hz;
+        if window < needed {
+            c.push(
+                format!("{p}.duration_s"),
+                format!(
+                    "leaves a window of {} s after skip_s = {} s, but the spectra at \
+                     settings.noise.welch_resolution_hz = {} Hz need at least {} s",
+                    num(window),
+                    num(t.skip_s),
+                    num(resolution_hz),
+                    num(needed)
+                ),
+            );
+        }
+    }
+}
+
+/// An ISO 8608 road recorded over `duration_s` (already checked by its test).
+fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Option<f64>) {
+    let speed_ok = c.field(&format!("{p}.speed_m_s"), Field::RoadSpeed, r.speed_m_s);
+    let n1_path = format!("{p}.n_min_cycles_per_m");
+    let n1_ok = c.field(&n1_path, Field::RoadNMin, r.n_min_cycles_per_m);
+    let n2_ok = c.field(
+        &format!("{p}.n_max_cycles_per_m"),
+        Field::RoadNMax,
+        r.n_max_cycles_per_m,
+    );
+    if n1_ok && n2_ok && r.n_min_cycles_per_m >= r.n_max_cycles_per_m {
+        c.push(
+            n1_path,
+            format!(
+                "must be below n_max_cycles_per_m = {:?} cycles/m (0 < n1 < n2), got {:?}",
+                r.n_max_cycles_per_m, r.n_min_cycles_per_m
+            ),
+        );
+        return;
+    }
+    if let RoadClass::Custom { gd_n0_m3, waviness } = r.class {
+        c.field(&format!("{p}.class.gd_n0_m3"), Field::RoadGdN0, gd_n0_m3);
+        c.field(
+            &format!("{p}.class.waviness"),
+            Field::RoadWaviness,
+            waviness,
+        );
+    }
+    let Some(dt) = dt else {
+        return;
+    };
+    if !(speed_ok && n1_ok && n2_ok && duration_s.is_finite() && duration_s > 0.0) {
+        return;
+    }
+    let samples = (duration_s / dt).round();
+    if samples < MIN_ISO_RECORD_SAMPLES {
+        c.push(
+            p,
+            format!(
+                "needs a record of at least {} samples, got {} ({} s at dt_s = {}): lengthen \
+                 the test or use a smaller dt_s",
+                num(MIN_ISO_RECORD_SAMPLES),
+                num(samples),
+                num(duration_s),
+                num(dt)
+            ),
+        );
+        return;
+    }
+    if samples > MAX_ISO_RECORD_SAMPLES {
+        c.push(
+            p,
+            format!(
+                "needs a record of {} samples ({} s at dt_s = {}); an ISO 8608 profile is \
+                 generated whole, at most {} samples: shorten the test to {} s or use a larger \
+                 dt_s",
+                num(samples),
+                num(duration_s),
+                num(dt),
+                num(MAX_ISO_RECORD_SAMPLES),
+                num(MAX_ISO_RECORD_SAMPLES * dt)
+            ),
+        );
+        return;
+    }
+    let f2 = r.n_max_cycles_per_m * r.speed_m_s;
+    let nyquist = 0.5 / dt;
+    if f2 > 0.25 / dt {
+        c.push(
+            format!("{p}.n_max_cycles_per_m"),
+            format!(
+                "puts the top of the profile at n2·v = {} Hz, above a quarter of the sample \
+                 rate ({} Hz at dt_s = {}): lower n2 or the speed, or use a smaller dt_s",
+                num(f2),
+                num(0.25 / dt),
+                num(dt)
+            ),
+        );
+    } else if f2 < 1.0 / duration_s || f2 >= nyquist {
+        c.push(
+            format!("{p}.n_max_cycles_per_m"),
+            format!(
+                "gives a band [{}, {}] Hz that holds no frequency of the record (resolution \
+                 1/duration = {} Hz): lengthen the test or raise n2 or the speed",
+                num(r.n_min_cycles_per_m * r.speed_m_s),
+                num(f2),
+                num(1.0 / duration_s)
+            ),
+        );
+    }
+}
+
+/// Total simulated time of Algorithm 1 for one variant, s: for every grid frequency `f`, the
+/// settling time (whole periods, at least `settle_min_periods` and at least `settle_min_s`)
+/// plus the `periods` recorded periods. Only meaningful for a valid sweep.
+pub fn sweep_simulated_s(s: &SineSweep) -> f64 {
+    sweep_frequencies(s)
+        .map(|f| {
+            let settle = f64::from(s.settle_min_periods).max((s.settle_min_s * f).ceil());
+            (settle + f64::from(s.periods)) / f
+        })
+        .sum()
+}
+
+/// The log-spaced grid of Algorithm 1: `points` frequencies from `f_min_hz` to `f_max_hz`
+/// inclusive (a single point at `f_min_hz` when `points` is 1).
+pub fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_ {
+    let n = s.points;
+    let (lo, hi) = (s.f_min_hz.ln(), s.f_max_hz.ln());
+    (0..n).map(move |i| {
+        if i == 0 {
+            s.f_min_hz
+        } else if i + 1 == n {
+            s.f_max_hz
+        } else {
+            (lo + (hi - lo) * i as f64 / (n - 1) as f64).exp()
+        }
+    })
+}
+
+/// Checks `settings.sine_sweep`; returns its `f_max_hz` when that bound is usable.
+fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f64> {
+    let p = "settings.sine_sweep";
+    let min_ok = c.field(&format!("{p}.f_min_hz"), Field::SweepFMinHz, s.f_min_hz);
+    let max_path = format!("{p}.f_max_hz");
+    let mut max_ok = match dt {
+        Some(dt) => c.range_because(
+            &max_path,
+            s.f_max_hz,
+            Range::open_closed(0.0, 1.0 / (4.0 * dt)),
+            "Hz",
+            &format!(" (a quarter of the sample rate at dt_s = {})", num(dt)),
+        ),
+        None => c.field(&max_path, Field::SweepFMaxHz, s.f_max_hz),
+    };
+    if min_ok && max_ok && s.f_min_hz >= s.f_max_hz {
+        c.push(
+            format!("{p}.f_min_hz"),
+            format!(
+                "must be below f_max_hz = {:?} Hz (0 < f_min_hz < f_max_hz), got {:?}",
+                s.f_max_hz, s.f_min_hz
+            ),
+        );
+        max_ok = false;
+    }
+    let points_ok = c.int_field(&format!("{p}.points"), Field::SweepPoints, s.points as u64);
+    c.field(
+        &format!("{p}.amplitude_m"),
+        Field::SweepAmplitude,
+        s.amplitude_m,
+    );
+    let periods_ok = c.int_field(
+        &format!("{p}.periods"),
+        Field::SweepPeriods,
+        u64::from(s.periods),
+    );
+    let settle_p_ok = c.int_field(
+        &format!("{p}.settle_min_periods"),
+        Field::SettleMinPeriods,
+        u64::from(s.settle_min_periods),
+    );
+    let settle_s_ok = c.field(
+        &format!("{p}.settle_min_s"),
+        Field::SettleMinS,
+        s.settle_min_s,
+    );
+    if min_ok && max_ok && points_ok && periods_ok && settle_p_ok && settle_s_ok {
+        let total = sweep_simulated_s(s);
+        if total > MAX_SWEEP_SIMULATED_S {
+            c.push(
+                p,
+                format!(
+                    "asks for {} s of simulation per variant (points, periods and settling time \
+                     over {}..{} Hz); at most {} s is allowed: use fewer points or periods, a \
+                     shorter settling time or a higher f_min_hz",
+                    num(total),
+                    num(s.f_min_hz),
+                    num(s.f_max_hz),
+                    num(MAX_SWEEP_SIMULATED_S)
+                ),
+            );
+        } else if let Some(dt) = dt
+            && total / dt > MAX_SWEEP_STEPS
+        {
+            c.push(
+                p,
+                format!(
+                    "asks for {} integration steps per variant ({} s at dt_s = {}); at most {} \
+                     are allowed: use fewer points or periods, or a larger dt_s",
+                    num(total / dt),
+                    num(total),
+                    num(dt),
+                    num(MAX_SWEEP_STEPS)
+                ),
+            );
+        }
+    }
+    max_ok.then_some(s.f_max_hz)
+}
+
+/// `{p}.duration_s` in its field's range and `{p}.skip_s` below it: whether each is usable.
+fn check_duration_and_skip(
+    c: &mut Checker,
+    p: &str,
+    (dur_field, duration): (Field, f64),
+    (skip_field, skip): (Field, f64),
+) -> (bool, bool) {
+    let dur_ok = c.field(&format!("{p}.duration_s"), dur_field, duration);
+    let skip_path = format!("{p}.skip_s");
+    let skip_ok = if dur_ok {
+        c.range_because(
+            &skip_path,
+            skip,
+            Range::closed_open(0.0, duration),
+            "s",
+            " (less than duration_s)",
+        )
+    } else {
+        c.field(&skip_path, skip_field, skip)
+    };
+    (dur_ok, skip_ok)
+}
+
+fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
+    let p = "settings.noise";
+    let (dur_ok, skip_ok) = check_duration_and_skip(
+        c,
+        p,
+        (Field::NoiseDuration, n.duration_s),
+        (Field::NoiseSkip, n.skip_s),
+    );
+    let res_ok = c.field(
+        &format!("{p}.welch_resolution_hz"),
+        Field::WelchResolutionHz,
+        n.welch_resolution_hz,
+    );
+    if dur_ok && skip_ok && res_ok {
+        let window = n.duration_s - n.skip_s;
+        let needed = 2.0 / n.welch_resolution_hz;
+        if window < needed {
+            c.push(
+                format!("{p}.duration_s"),
+                format!(
+                    "leaves a window of {} s after skip_s = {} s, but Welch's method at \
+                     welch_resolution_hz = {} Hz needs at least 2/resolution = {} s: make the \
+                     test longer, skip less or coarsen the resolution",
+                    num(window),
+                    num(n.skip_s),
+                    num(n.welch_resolution_hz),
+                    num(needed)
+                ),
+            );
+        }
+    }
+    if let Some(dt) = dt
+        && res_ok
+    {
+        let segment = (1.0 / (n.welch_resolution_hz * dt)).round();
+        if segment > MAX_WELCH_SEGMENT {
+            c.push(
+                format!("{p}.welch_resolution_hz"),
+                format!(
+                    "gives a Welch segment of {} samples at dt_s = {}; at most {} are allowed \
+                     (memory and FFT time grow with it): coarsen the resolution to at least {} \
+                     Hz or use a larger dt_s",
+                    num(segment),
+                    num(dt),
+                    num(MAX_WELCH_SEGMENT),
+                    num(1.0 / (MAX_WELCH_SEGMENT * dt))
+                ),
+            );
+        }
+    }
+    c.field(&format!("{p}.rms_m"), Field::NoiseRms, n.rms_m);
+    c.field(&format!("{p}.corner_hz"), Field::NoiseCornerHz, n.corner_hz);
+    let fmax_path = format!("{p}.f_max_hz");
+    match dt {
+        Some(dt) => {
+            c.range_because(
+                &fmax_path,
+                n.f_max_hz,
+                Range::open_closed(0.0, 1.0 / (4.0 * dt)),
+                "Hz",
+                &format!(" (a quarter of the sample rate at dt_s = {})", num(dt)),
+            );
+        }
+        None => {
+            c.field(&fmax_path, Field::NoiseFMaxHz, n.f_max_hz);
+        }
+    }
+    if let Some(dt) = dt
+        && dur_ok
+    {
+        check_samples(c, &format!("{p}.duration_s"), n.duration_s, dt);
+    }
+}
+
+fn check_samples(c: &mut Checker, path: &str, duration: f64, dt: f64) {
+    let samples = duration / dt;
+    if samples > MAX_TIME_TEST_SAMPLES {
+        c.push(
+            path,
+            format!(
+                "gives {} time steps at dt_s = {}; a time test may have at most {}: shorten it \
+                 or use a larger dt_s",
+                num(samples),
+                num(dt),
+                num(MAX_TIME_TEST_SAMPLES)
+            ),
+        );
+    }
+}
+
+fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
+    let p = "settings.bump";
+    let h_path = format!("{p}.height_m");
+    if c.field(&h_path, Field::BumpHeight, b.height_m) && b.height_m.abs() < MIN_AMPLITUDE_M {
+        c.push(
+            h_path,
+            format!(
+                "must be at least {} m either way (negative for a pothole, positive for a \
+                 bump), got {:?}",
+                num(MIN_AMPLITUDE_M),
+                b.height_m
+            ),
+        );
+    }
+    let len_path = format!("{p}.length_s");
+    let len_ok = c.field(&len_path, Field::BumpLength, b.length_s);
+    if let Some(dt) = dt
+        && len_ok
+        && b.length_s < MIN_BUMP_STEPS * dt
+    {
+        c.push(
+            len_path,
+            format!(
+                "must last at least {} time steps ({} s at dt_s = {}) to be resolved, got {:?}",
+                num(MIN_BUMP_STEPS),
+                num(MIN_BUMP_STEPS * dt),
+                num(dt),
+                b.length_s
+            ),
+        );
+    }
+    let start_ok = c.field(&format!("{p}.start_s"), Field::BumpStart, b.start_s);
+    let dur_path = format!("{p}.duration_s");
+    let dur_ok = c.field(&dur_path, Field::BumpDuration, b.duration_s);
+    if len_ok && start_ok && dur_ok && b.start_s + b.length_s > b.duration_s {
+        c.push(
+            dur_path.clone(),
+            format!(
+                "must cover the whole bump: start_s + length_s = {} s, got {:?}",
+                num(b.start_s + b.length_s),
+                b.duration_s
+            ),
+        );
+    }
+    if let Some(dt) = dt
+        && dur_ok
+    {
+        check_samples(c, &dur_path, b.duration_s, dt);
+    }
+}
+
+fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)], dt: Option<f64>) {
+    let p = "settings.tradeoff";
+    let lo_ok = c.field(&format!("{p}.c_low"), Field::TradeoffCLow, t.c_low);
+    let hi_path = format!("{p}.c_high");
+    let hi_ok = c.field(&hi_path, Field::TradeoffCHigh, t.c_high);
+    if lo_ok && hi_ok && t.c_low >= t.c_high {
+        c.push(
+            format!("{p}.c_low"),
+            format!(
+                "must be below c_high = {:?} N·s/m (0 < c_low < c_high), got {:?}",
+                t.c_high, t.c_low
+            ),
+        );
+    }
+    if hi_ok {
+        // The sweep runs on the vehicles of the project; the stiffest case sets the limit.
+        let tightest = used
+            .iter()
+            .filter(|(_, v)| vehicle_ok(v))
+            .min_by(|a, b| {
+                let da = dt.map_or(0.0, |dt| max_damping_for(a.1, dt));
+                let db = dt.map_or(0.0, |dt| max_damping_for(b.1, dt));
+                da.total_cmp(&db)
+            })
+            .map(|&(_, v)| v);
+        check_damping_vs_dt(c, &hi_path, t.c_high, tightest, dt);
+    }
+    c.int_field(
+        &format!("{p}.points"),
+        Field::TradeoffPoints,
+        t.points as u64,
+    );
+}
+
+/// At most the first ten names, quoted and shortened.
+fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let all: Vec<&str> = names.collect();
+    let mut list: Vec<String> = all
+        .iter()
+        .take(10)
+        .map(|n| format!("\"{}\"", shown(n)))
+        .collect();
+    if all.len() > 10 {
+        list.push(format!("and {} more", all.len() - 10));
+    }
+    if list.is_empty() {
+        "there are none".into()
+    } else {
+        list.join(", ")
+    }
+}
+
+/// A user's text as a message quotes it: at most `MAX_NAME_CHARS` characters.
+fn shown(text: &str) -> String {
+    if text.chars().count() <= MAX_NAME_CHARS {
+        text.to_string()
+    } else {
+        let cut: String = text.chars().take(MAX_NAME_CHARS).collect();
+        format!("{cut}…")
+    }
+}
+
+/// A name is a label: non-empty, at most `MAX_NAME_CHARS` characters, no control
+/// characters. True when it is fine.
+fn check_name(c: &mut Checker, path: &str, name: &str, what: &str) -> bool {
+    if name.trim().is_empty() {
+        c.push(path, format!("{what} needs a non-empty name"));
+        return false;
+    }
+    check_text(c, path, name, MAX_NAME_CHARS)
+}
+
+/// At most `max` characters and no control characters (line breaks allowed only beyond
+/// names, in descriptions). True when it is fine.
+fn check_text(c: &mut Checker, path: &str, text: &str, max: usize) -> bool {
+    let n = text.chars().count();
+    if n > max {
+        c.push(
+            path,
+            format!(
+                "must be at most {max} characters, got {n} (\"{}\")",
+                shown(text)
+            ),
+        );
+        return false;
+    }
+    let multiline = max > MAX_NAME_CHARS * 2;
+    if let Some(bad) = text
+        .chars()
+        .find(|ch| ch.is_control() && !(multiline && matches!(ch, '\n' | '\r' | '\t')))
+    {
+        c.push(
+            path,
+            format!(
+                "must not contain control characters, found U+{:04X} in \"{}\"",
+                bad as u32,
+                shown(&text.escape_debug().to_string())
+            ),
+        );
+        return false;
+    }
+    true
+}
+
+#[derive(Default)]
+struct Checker {
+    issues: Vec<ValidationIssue>,
+}
+
+impl Checker {
+    fn push(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.issues.push(ValidationIssue::new(path, message));
+    }
+
+    fn push_related(&mut self, path: impl Into<String>, related: &str, message: impl Into<String>) {
+        let mut issue = ValidationIssue::new(path, message);
+        issue.related.extend(FieldPath::parse(related));
+        self.issues.push(issue);
+    }
+
+    /// Check `value` against the range of field `f` (the table the editor shows too).
+    fn field(&mut self, path: &str, f: Field, value: f64) -> bool {
+        let s = f.spec();
+        self.range_because(path, value, s.range, s.unit, s.note)
+    }
+
+    /// Check a whole number against the range of field `f`.
+    fn int_field(&mut self, path: &str, f: Field, value: u64) -> bool {
+        let r = f.spec().range;
+        if r.contains(value as f64) {
+            return true;
+        }
+        self.push(
+            path,
+            format!(
+                "must be an integer in [{}, {}], got {value}",
+                r.lo as u64, r.hi as u64
+            ),
+        );
+        false
+    }
+
+    /// Report `value` unless it is a finite number inside `range`, with `extra` appended to
+    /// the range in the message; true when it is fine.
+    fn range_because(
+        &mut self,
+        path: &str,
+        value: f64,
+        range: Range,
+        unit: &str,
+        extra: &str,
+    ) -> bool {
+        if range.contains(value) {
+            return true;
+        }
+        let what = if value.is_finite() {
+            ""
+        } else {
+            "a finite number "
+        };
+        self.push(
+            path,
+            format!(
+                "must be {what}{}{extra}, got {value:?}",
+                range.describe(unit)
+            ),
+        );
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_readable() {
+        assert_eq!(num(0.001_405_4), "0.001405");
+        assert_eq!(num(2500.0), "2500");
+        assert_eq!(num(1e6), "1000000");
+        assert_eq!(num(1e10), "1e10");
+        assert_eq!(num(0.25), "0.25");
+        assert_eq!(num(1e-5), "1e-5");
+    }
+
+    #[test]
+    fn ranges_reject_nan_and_infinities() {
+        for r in [
+            Range::positive(),
+            Range::at_least(0.0),
+            Range::closed(0.0, 1.0),
+            Range::negative(),
+        ] {
+            assert!(!r.contains(f64::NAN));
+            assert!(!r.contains(f64::INFINITY));
+            assert!(!r.contains(f64::NEG_INFINITY));
+        }
+        assert!(Range::open_closed(0.0, 1.0).contains(1.0));
+        assert!(!Range::open_closed(0.0, 1.0).contains(0.0));
+    }
+
+    #[test]
+    fn default_sweep_time_is_modest() {
+        let t = sweep_simulated_s(&SineSweep::default());
+        assert!(t > 100.0 && t < 1e4, "{t}");
+    }
+}

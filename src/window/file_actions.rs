@@ -1,0 +1,338 @@
+//! File actions of the workbench: open, save, the "save changes first?" guard, paths for
+//! dialogs, and the CSV and PNG exports.
+
+use std::path::{Path, PathBuf};
+
+use super::commands::{Command, Selection};
+use super::files::Purpose;
+use super::{
+    AfterConfirm, EXPORT_DENSITY, MAX_RECENT, WorkbenchApp, chrome::slug, defaults, figure_export,
+    offscreen, views,
+};
+use suspension_engine::project::{self, Project};
+
+impl WorkbenchApp {
+    pub(super) fn suggested_path(&self, purpose: Purpose) -> PathBuf {
+        // The project's folder; for the embedded project, the folder of the file opened
+        // last, else the home folder (not the program's working directory).
+        let dir = self
+            .session
+            .path
+            .as_ref()
+            .or(self.prefs.recent.first())
+            .and_then(|p| p.parent().map(Path::to_path_buf))
+            .filter(|d| d.is_dir())
+            .or_else(|| std::env::var_os("HOME").map(PathBuf::from))
+            .or_else(|| std::env::current_dir().ok())
+            .unwrap_or_default();
+        let stem = self
+            .session
+            .path
+            .as_ref()
+            .and_then(|p| p.file_stem())
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| slug(&self.session.project.name));
+        let name = match purpose {
+            Purpose::Open => String::new(),
+            Purpose::SaveAs => format!("{stem}.ron"),
+            Purpose::ExportWindowPng => format!("{stem}-window.png"),
+            Purpose::ExportPlotPng => format!("{stem}-{}.png", self.prefs.tab.slug()),
+            Purpose::ExportCsv => format!("{stem}-{}.csv", self.prefs.tab.slug()),
+            Purpose::ExportReport => format!("{stem}-report.html"),
+            Purpose::ExportFigure(f) => {
+                let slug = self
+                    .figure_kind()
+                    .map_or_else(|| self.prefs.tab.slug().to_string(), |k| k.slug());
+                // Not the name of the tab's screenshot PNG, which it would replace.
+                format!("{stem}-{slug}-figure.{}", f.extension())
+            }
+        };
+        dir.join(name)
+    }
+
+    pub(super) fn remember_recent(&mut self, p: &Path) {
+        let p = p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+        self.prefs.recent.retain(|x| x != &p);
+        self.prefs.recent.insert(0, p);
+        self.prefs.recent.truncate(MAX_RECENT);
+    }
+
+    /// Load `path`, replacing the project; on failure show why and keep the project.
+    pub(super) fn open_now(&mut self, path: &Path) {
+        match project::load_file(path) {
+            Ok(p) => {
+                self.runs.reset_names();
+                self.session.replace(p, Some(path.to_path_buf()));
+                self.remember_recent(path);
+                self.status = if self.session.issues.is_empty() {
+                    format!("Opened {}.", path.display())
+                } else {
+                    format!(
+                        "Opened {}: {} problem(s) to fix before running.",
+                        path.display(),
+                        self.session.issues.len()
+                    )
+                };
+                if self.prefs.auto_run {
+                    self.start_run(None);
+                }
+            }
+            Err(e) => {
+                self.error = Some(("Could not open the project".into(), e.to_string()));
+                self.status = format!(
+                    "Could not open {}; the current project is unchanged.",
+                    path.display()
+                );
+            }
+        }
+    }
+
+    pub(super) fn save_to(&mut self, path: &Path) -> bool {
+        match project::save_file(&self.session.project, path) {
+            Ok(()) => {
+                self.session.saved_as(path);
+                self.remember_recent(path);
+                self.status = format!("Saved {}.", path.display());
+                true
+            }
+            Err(e) => {
+                self.error = Some(("Could not save the project".into(), e.to_string()));
+                false
+            }
+        }
+    }
+
+    /// The current tab's data as CSV with its sidecar `<name>.csv.json` (what it is, from
+    /// which project and settings, every column's unit and meaning), formatted and written
+    /// on a worker thread (a long random-road series is millions of numbers). The time
+    /// series are shared, not copied.
+    pub(super) fn export_csv(&mut self, path: &Path) {
+        let (tab, project, results, opts, file) = (
+            self.prefs.tab,
+            self.session.project.clone(),
+            self.runs.results().clone(),
+            self.prefs.view.clone(),
+            self.session.path.clone(),
+        );
+        self.status = format!("Exporting {}...", path.display());
+        let ctx = self.egui_ctx.clone();
+        self.exporter.save_csv_async(
+            move || views::tab_export(tab, &project, &results, &opts, file.as_deref()),
+            path.to_path_buf(),
+            &ctx,
+        );
+    }
+
+    /// The current tab's figure as the window shows it, ready for a worker; `None` when
+    /// the tab has none (the Studies tab of a project without studies).
+    pub(super) fn figure_job(&self) -> Option<figure_export::FigureJob> {
+        let (p, r, opts) = (&self.session.project, self.runs.results(), &self.prefs.view);
+        let kind = self.figure_kind()?;
+        let mut opts = opts.clone();
+        if self.prefs.tab == super::commands::Tab::Loops && opts.loops_variant.is_none() {
+            opts.loops_variant = self
+                .session
+                .selected_variant()
+                .and_then(|i| p.variants.get(i))
+                .map(|v| v.name.clone());
+        }
+        let view = figure_export::view_of(&self.egui_ctx, kind, r, &opts, self.prefs.figure.zoom);
+        Some(figure_export::FigureJob {
+            kind,
+            project: p.clone(),
+            results: r.clone(),
+            view,
+            settings: self.prefs.figure.clone(),
+        })
+    }
+
+    /// The current tab's figure kind, without preparing the figure (the suggested file
+    /// name and the dialog ask for it every frame).
+    pub(super) fn figure_kind(&self) -> Option<suspension_print::figure::FigureKind> {
+        figure_export::kind_of(
+            self.prefs.tab,
+            &self.session.project,
+            self.runs.results(),
+            &self.prefs.view,
+        )
+    }
+
+    pub(super) fn no_figure(&mut self) {
+        self.error = Some((
+            "Nothing to export".into(),
+            format!(
+                "The {} tab has no figure to export.",
+                self.prefs.tab.label()
+            ),
+        ));
+    }
+
+    /// The current tab's figure, drawn, converted and written on a worker thread.
+    pub(super) fn export_figure(&mut self, path: &Path) {
+        let Some(job) = self.figure_job() else {
+            self.no_figure();
+            return;
+        };
+        self.status = format!("Exporting {}...", path.display());
+        let ctx = self.egui_ctx.clone();
+        self.exporter
+            .save_bytes_async(move || job.bytes(), path.to_path_buf(), &ctx);
+    }
+
+    /// The study report of the results shown (no re-run): the HTML made and written on a
+    /// worker thread. Results still computing or stale are reported as they are; the
+    /// status line says so.
+    pub(super) fn export_report(&mut self, path: &Path) {
+        let (project, results, source) = (
+            self.session.project.clone(),
+            self.runs.results().clone(),
+            self.session.path.clone(),
+        );
+        let partial = self.runs.is_running()
+            || results
+                .variants
+                .iter()
+                .any(|v| v.is_stale() || !v.is_fresh());
+        self.status = format!(
+            "Exporting {}{}...",
+            path.display(),
+            if partial {
+                " (some results are not complete or stale: the report shows them as they are)"
+            } else {
+                ""
+            }
+        );
+        let ctx = self.egui_ctx.clone();
+        self.exporter.save_text_async(
+            move || {
+                let meta = suspension_print::report::ReportMeta::now(
+                    &suspension_engine::pipeline::Analysis::ALL,
+                );
+                suspension_print::report::html(&project, source.as_deref(), &results, &meta)
+                    .map_err(|e| e.to_string())
+            },
+            path.to_path_buf(),
+            &ctx,
+        );
+    }
+
+    pub(super) fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {
+        match purpose {
+            Purpose::Open => match self.open_asked_with.take() {
+                Some(before) if before != self.session.project => {
+                    self.guarded(AfterConfirm::OpenPath(path))
+                }
+                _ => self.open_now(&path),
+            },
+            Purpose::SaveAs => {
+                if self.save_to(&path)
+                    && let Some(next) = self.after_save.take()
+                {
+                    self.continue_after_confirm(next);
+                }
+            }
+            Purpose::ExportWindowPng => self.pending_png = Some((path, purpose)),
+            Purpose::ExportPlotPng => {
+                if self.tab_output.rect.is_none() {
+                    self.error = Some((
+                        "Nothing to export".into(),
+                        "This tab has no plot to export.".into(),
+                    ));
+                } else {
+                    self.pending_png = Some((path, purpose));
+                }
+            }
+            Purpose::ExportCsv => self.export_csv(&path),
+            Purpose::ExportFigure(_) => self.export_figure(&path),
+            Purpose::ExportReport => self.export_report(&path),
+        }
+    }
+
+    pub(super) fn ask_path(&mut self, purpose: Purpose, ctx: &egui::Context) {
+        let suggested = self.suggested_path(purpose);
+        if purpose == Purpose::Open {
+            // The window stays editable while the dialog is open: remember the project as
+            // it was, so edits made meanwhile are not dropped without asking.
+            self.open_asked_with = Some(self.session.project.clone());
+        }
+        self.dialogs.request(purpose, &suggested, ctx);
+    }
+
+    pub(super) fn continue_after_confirm(&mut self, a: AfterConfirm) {
+        match a {
+            AfterConfirm::New => self.replace_project(defaults::new_project()),
+            AfterConfirm::Open => {
+                let ctx = self.egui_ctx.clone();
+                self.ask_path(Purpose::Open, &ctx);
+            }
+            AfterConfirm::OpenPath(p) => self.open_now(&p),
+            AfterConfirm::Quit => {
+                self.allow_close = true;
+                self.queue.push(Command::Quit);
+            }
+        }
+    }
+
+    pub(super) fn replace_project(&mut self, p: Project) {
+        self.runs.reset_names();
+        self.session.replace(p, None);
+        self.session.selection = Selection::Project;
+        self.status = "New project.".into();
+    }
+
+    /// Ask "save changes?" first when the project is dirty.
+    pub(super) fn guarded(&mut self, a: AfterConfirm) {
+        if self.is_dirty() && !self.allow_close {
+            self.confirm = Some(a);
+        } else {
+            self.continue_after_confirm(a);
+        }
+    }
+
+    /// Draw the window (or the current tab, cropped to its plots) again off-screen at
+    /// `EXPORT_DENSITY` times the screen density; tessellation, the GPU pass, the read-back
+    /// and the PNG encoding run on a worker.
+    pub(super) fn export_offscreen(
+        &mut self,
+        ctx: &egui::Context,
+        rs: &eframe::egui_wgpu::RenderState,
+        path: PathBuf,
+        purpose: Purpose,
+    ) {
+        let ppp = ctx.pixels_per_point() * EXPORT_DENSITY;
+        self.offscreen = true;
+        let saved_queue = std::mem::take(&mut self.queue);
+        let saved_output = self.tab_output.clone();
+        let (prepared, crop) = if purpose == Purpose::ExportPlotPng {
+            let size = self.central_rect.size();
+            let p = offscreen::prepare(rs, ctx, size, ppp, &mut |ui| {
+                egui::CentralPanel::default().show(ui, |ui| self.central(ui));
+            });
+            let crop = self
+                .tab_output
+                .rect
+                .map(|r| r.expand2(egui::vec2(6.0, 2.0)));
+            (p, crop)
+        } else {
+            let size = ctx.content_rect().size();
+            (
+                offscreen::prepare(rs, ctx, size, ppp, &mut |ui| self.draw(ui)),
+                None,
+            )
+        };
+        self.queue = saved_queue;
+        self.tab_output = saved_output;
+        self.offscreen = false;
+        match prepared {
+            Ok(p) if purpose != Purpose::ExportPlotPng || crop.is_some() => {
+                self.status = format!("Exporting {}...", path.display());
+                self.exporter
+                    .save_rendered_async(p, rs.clone(), crop, path, ctx);
+            }
+            Ok(_) => {
+                self.error = Some(("Could not export".into(), "the plot was not drawn".into()));
+            }
+            Err(e) => self.error = Some(("Could not export".into(), e)),
+        }
+    }
+}

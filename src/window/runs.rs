@@ -1,0 +1,601 @@
+//! Runs: the engine's jobs scheduled on a worker pool, their outputs collected in the
+//! engine's result store, and the store assembled by the engine when outputs arrive.
+//!
+//! The pool has one thread per core, but the last of them runs at the lowest scheduling
+//! priority (Linux): the window's thread always wins the core it shares with that worker, so
+//! drawing and input keep a core while a run goes on, and the run still uses every core
+//! while the window is idle. Elsewhere the pool has one thread fewer than the cores. Jobs wait in one queue; the jobs
+//! of the newest run go to its front, so the variant just edited runs first even while an
+//! older run's long time tests are queued. The optimal bound's optimisations (tens of
+//! seconds each) have a queue and a pool of their own, every thread at the lowest priority:
+//! they use the cores the window's runs leave idle and never hold up an edit's results.
+//! Work is grouped by the result it contributes to;
+//! each group (a batch) has its own cancel flag, which the engine checks inside its loops.
+//! A new run keeps the batches it still wants and cancels the rest; messages of a cancelled
+//! batch are dropped.
+
+use std::collections::{HashMap, HashSet, VecDeque};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+use suspension_engine::pipeline::{
+    self, Job, JobError, JobOutput, Plan, Request, ResultKey, ResultStore, Roads, RunResults,
+};
+use suspension_engine::project::Project;
+use suspension_engine::sim::SimError;
+
+/// Longest a result waits before the window redraws with it.
+const RESULT_REPAINT: Duration = Duration::from_millis(200);
+
+/// Results of one kind kept in the cache beyond those in use.
+const RESULTS_KEPT: usize = 40;
+
+/// Worker threads at normal priority: every core but one, at least one.
+pub fn worker_threads() -> usize {
+    cores().saturating_sub(1).max(1)
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(2)
+}
+
+/// Whether the pool adds a lowest-priority worker on the window's core.
+fn idle_worker() -> bool {
+    cfg!(target_os = "linux") && cores() >= 2
+}
+
+/// Give the calling thread the lowest scheduling priority (nice 19).
+#[cfg(target_os = "linux")]
+fn lowest_priority() {
+    // SAFETY: `gettid` has no preconditions; `setpriority` on our own thread id only
+    // changes this thread's nice value and reports failure through its return value,
+    // which is ignored (the worker then simply keeps the normal priority).
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 19);
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn lowest_priority() {}
+
+/// The pool of the long background jobs: one thread per core (at most
+/// `MAX_CONCURRENT_BOUNDS`, each holding its optimisation's memory), all at the lowest
+/// priority.
+fn long_pool() -> &'static rayon::ThreadPool {
+    static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(cores().min(suspension_engine::project::limits::MAX_CONCURRENT_BOUNDS))
+            .thread_name(|i| format!("bound-worker-{i}"))
+            .start_handler(|_| lowest_priority())
+            .build()
+            .unwrap_or_else(|_| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("a worker thread")
+            })
+    })
+}
+
+/// Whether a job runs on the long jobs' pool.
+fn is_long(job: &Job) -> bool {
+    matches!(job.work, pipeline::Work::BoundPoint { .. })
+}
+
+/// The process-wide worker pool (its threads are created once).
+fn pool() -> &'static rayon::ThreadPool {
+    static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
+    POOL.get_or_init(|| {
+        let normal = worker_threads();
+        let n = normal + usize::from(idle_worker());
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .thread_name(|i| format!("sim-worker-{i}"))
+            .start_handler(move |i| {
+                if i >= normal {
+                    lowest_priority();
+                }
+            })
+            .build()
+            .unwrap_or_else(|_| {
+                // Building a pool only fails when threads cannot be spawned at all.
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("a worker thread")
+            })
+    })
+}
+
+enum Outcome {
+    Done(JobOutput),
+    Failed(JobError),
+}
+
+struct Envelope {
+    key: ResultKey,
+    batch: u64,
+    slot: usize,
+    outcome: Option<Outcome>,
+    cost: f64,
+    label: Arc<str>,
+}
+
+/// What a run is doing, for the progress bar.
+#[derive(Clone, Debug)]
+pub struct RunProgress {
+    pub started: Instant,
+    /// Work of the run in integration steps (the jobs' own estimates).
+    pub total_cost: f64,
+    pub done_cost: f64,
+    pub tasks_total: usize,
+    pub tasks_done: usize,
+    /// Analysis and variant of the last finished job, e.g. "Algorithm 1 · skyhook".
+    pub current: String,
+    /// Long jobs that count their own steps (the optimal bound's), with their estimates:
+    /// what they have done counts before they finish. A finished job's counter reads
+    /// [`FINISHED`] (its whole estimate is then in `done_cost`).
+    pub partial: Vec<(Arc<AtomicU64>, f64)>,
+}
+
+/// A partial counter's value once its job has reported.
+pub const FINISHED: u64 = u64::MAX;
+
+impl RunProgress {
+    pub fn fraction(&self) -> f32 {
+        if self.total_cost <= 0.0 {
+            return 1.0;
+        }
+        let partial: f64 = self
+            .partial
+            .iter()
+            .map(|(c, cost)| match c.load(Ordering::Relaxed) {
+                FINISHED => 0.0,
+                n => (n as f64).min(*cost),
+            })
+            .sum();
+        ((self.done_cost + partial) / self.total_cost).clamp(0.0, 1.0) as f32
+    }
+
+    /// Estimated time left from the rate so far, weighted by the jobs' step counts.
+    pub fn time_left(&self) -> Option<Duration> {
+        let f = self.fraction() as f64;
+        if f.is_nan() || f <= 0.02 {
+            return None;
+        }
+        let elapsed = self.started.elapsed().as_secs_f64();
+        Some(Duration::from_secs_f64(elapsed * (1.0 - f) / f))
+    }
+}
+
+struct Batch {
+    id: u64,
+    cancel: Arc<AtomicBool>,
+    outstanding: usize,
+    cost_left: f64,
+    /// Jobs of the batch not finished yet, and of its coarse Algorithm 1 pass, counted down
+    /// by the workers: the job that completes either asks for a redraw at once.
+    left: Arc<AtomicUsize>,
+    coarse_left: Arc<AtomicUsize>,
+    /// Slots of the result its queued or running jobs fill.
+    slots: HashSet<usize>,
+}
+
+/// The slot of the result a job fills (0 for a time test).
+fn slot_of(job: &Job) -> usize {
+    match job.work {
+        pipeline::Work::Alg1Point { slot, .. }
+        | pipeline::Work::TradeoffPoint { slot, .. }
+        | pipeline::Work::PlanePoint { slot, .. }
+        | pipeline::Work::BoundPoint { slot, .. } => slot,
+        pipeline::Work::Noise { .. } | pipeline::Work::Bump { .. } | pipeline::Work::Iso { .. } => {
+            0
+        }
+    }
+}
+
+struct Queued {
+    job: Job,
+    batch: u64,
+    cancel: Arc<AtomicBool>,
+    left: Arc<AtomicUsize>,
+    /// `Some` for a job of the coarse Algorithm 1 pass.
+    coarse_left: Option<Arc<AtomicUsize>>,
+}
+
+pub struct Runs {
+    tx: Sender<Envelope>,
+    rx: Receiver<Envelope>,
+    queue: Arc<Mutex<VecDeque<Queued>>>,
+    /// The long jobs' queue (see [`long_pool`]).
+    long_queue: Arc<Mutex<VecDeque<Queued>>>,
+    batches: HashMap<ResultKey, Batch>,
+    next_batch: u64,
+    pub progress: Option<RunProgress>,
+    ctx: egui::Context,
+    active: Arc<AtomicUsize>,
+    roads: Arc<Roads>,
+    /// Job outputs by result key.
+    store: ResultStore,
+    /// The engine's assembly of `store` for the current project.
+    assembled: Arc<RunResults>,
+    needs_assembly: bool,
+    /// Variant names by current result key, rebuilt after the project changes.
+    names: Option<HashMap<ResultKey, Arc<str>>>,
+    /// Results the current (or last) run computes, to report its failures only.
+    run_keys: HashSet<ResultKey>,
+    /// Every job started, as (variant, analysis), for tests and benchmarks.
+    pub started_log: Vec<(Option<String>, pipeline::Analysis)>,
+}
+
+impl Runs {
+    pub fn new(ctx: egui::Context) -> Runs {
+        let (tx, rx) = channel();
+        Runs {
+            tx,
+            rx,
+            queue: Arc::new(Mutex::new(VecDeque::new())),
+            long_queue: Arc::new(Mutex::new(VecDeque::new())),
+            batches: HashMap::new(),
+            next_batch: 0,
+            progress: None,
+            ctx,
+            active: Arc::new(AtomicUsize::new(0)),
+            roads: Arc::new(Roads::default()),
+            store: ResultStore::default(),
+            assembled: Arc::new(RunResults::default()),
+            needs_assembly: true,
+            names: None,
+            run_keys: HashSet::new(),
+            started_log: Vec::new(),
+        }
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.progress.is_some()
+    }
+
+    /// Whether work for `key` is queued or running.
+    pub fn in_flight(&self, key: ResultKey) -> bool {
+        self.batches.contains_key(&key)
+    }
+
+    /// Worker jobs executing right now (a cancelled run's jobs leave within one check).
+    pub fn active_workers(&self) -> usize {
+        self.active.load(Ordering::Relaxed)
+    }
+
+    /// What the engine assembled for the project as last refreshed.
+    pub fn results(&self) -> &Arc<RunResults> {
+        &self.assembled
+    }
+
+    /// The project changed: assemble again at the next refresh (stale flags change).
+    pub fn invalidate(&mut self) {
+        self.needs_assembly = true;
+        self.names = None;
+    }
+
+    /// The variant name each current result key stands for (a job keeps the name it was
+    /// planned with; a variant renamed meanwhile files its result under its new name).
+    fn current_names(&mut self, project: &Project) -> &HashMap<ResultKey, Arc<str>> {
+        self.names.get_or_insert_with(|| {
+            let mut m = HashMap::new();
+            for (i, v) in project.variants.iter().enumerate() {
+                for k in pipeline::variant_kinds(project) {
+                    if let Some(key) = pipeline::variant_key(project, i, k) {
+                        m.insert(key, Arc::<str>::from(v.name.as_str()));
+                    }
+                }
+            }
+            m
+        })
+    }
+
+    /// Assemble the store for `project` if anything changed since the last time.
+    pub fn refresh(&mut self, project: &Project) {
+        if self.needs_assembly {
+            self.assembled = Arc::new(pipeline::assemble(project, &self.store));
+            self.needs_assembly = false;
+        }
+    }
+
+    /// A new or opened project: cancel, and forget which results stood for which name.
+    pub fn reset_names(&mut self) {
+        self.cancel();
+        self.store.forget_names();
+        self.invalidate();
+    }
+
+    /// Stop the current run: workers see the flag within one engine check, queued jobs
+    /// are skipped, and anything they still send is dropped.
+    pub fn cancel(&mut self) {
+        for (key, b) in &self.batches {
+            b.cancel.store(true, Ordering::Relaxed);
+            self.store.abandon(*key);
+        }
+        self.needs_assembly = true;
+        self.batches.clear();
+        self.progress = None;
+        for queue in [&self.queue, &self.long_queue] {
+            if let Ok(mut q) = queue.lock() {
+                q.clear();
+            }
+        }
+    }
+
+    /// Plan `request` for `project` and start its jobs. Work in flight that the plan asks
+    /// for again goes on (no job is started twice); a failed job is planned again. A request
+    /// for the whole project (with the trade-off) cancels in-flight work it does not need —
+    /// the results of inputs an edit or an undo left behind; a request for some variants
+    /// only adds to what runs. Returns the number of jobs started and the plan's problems.
+    pub fn start(&mut self, project: &Project, request: &Request) -> (usize, Vec<String>) {
+        let Plan {
+            jobs,
+            needed,
+            problems,
+        } = pipeline::plan(project, request, &mut self.store);
+        if request.tradeoff {
+            let store = &mut self.store;
+            self.batches.retain(|key, b| {
+                let keep = needed.contains(key);
+                if !keep {
+                    b.cancel.store(true, Ordering::Relaxed);
+                    store.abandon(*key);
+                }
+                keep
+            });
+            if self.batches.is_empty() {
+                self.progress = None;
+            }
+            self.roads.keep_only(&project.settings);
+        }
+        let jobs: Vec<Job> = jobs
+            .into_iter()
+            .filter(|j| {
+                self.batches
+                    .get(&j.key)
+                    .is_none_or(|b| !b.slots.contains(&slot_of(j)))
+            })
+            .collect();
+        if jobs.is_empty() {
+            return (0, problems);
+        }
+        let wanted: HashSet<ResultKey> = jobs
+            .iter()
+            .map(|j| j.key)
+            .chain(self.batches.keys().copied())
+            .collect();
+        let kept_cost: f64 = self.batches.values().map(|b| b.cost_left).sum();
+        let kept_tasks: usize = self.batches.values().map(|b| b.outstanding).sum();
+        let new_cost: f64 = jobs.iter().map(|j| j.cost_steps).sum();
+        self.run_keys = wanted;
+        // Long jobs of the batches kept go on counting.
+        let partial: Vec<(Arc<AtomicU64>, f64)> = self
+            .progress
+            .take()
+            .map(|p| p.partial)
+            .unwrap_or_default()
+            .into_iter()
+            .filter(|(c, _)| c.load(Ordering::Relaxed) != FINISHED)
+            .collect();
+        self.progress = Some(RunProgress {
+            started: Instant::now(),
+            total_cost: kept_cost + new_cost,
+            done_cost: 0.0,
+            tasks_total: kept_tasks + jobs.len(),
+            tasks_done: 0,
+            current: "starting".into(),
+            partial,
+        });
+        let n = jobs.len();
+        let mut front = Vec::with_capacity(n);
+        for job in jobs {
+            let next_id = self.next_batch;
+            let batch = self.batches.entry(job.key).or_insert_with(|| Batch {
+                id: next_id,
+                cancel: Arc::new(AtomicBool::new(false)),
+                outstanding: 0,
+                cost_left: 0.0,
+                left: Arc::new(AtomicUsize::new(0)),
+                coarse_left: Arc::new(AtomicUsize::new(0)),
+                slots: HashSet::new(),
+            });
+            if batch.id == next_id {
+                self.next_batch += 1;
+            }
+            batch.outstanding += 1;
+            batch.cost_left += job.cost_steps;
+            batch.slots.insert(slot_of(&job));
+            batch.left.fetch_add(1, Ordering::Relaxed);
+            let coarse =
+                matches!(job.work, pipeline::Work::Alg1Point { slot, .. } if slot % 4 == 0);
+            if coarse {
+                batch.coarse_left.fetch_add(1, Ordering::Relaxed);
+            }
+            self.started_log
+                .push((job.variant.as_deref().map(str::to_string), job.group));
+            if let pipeline::Work::BoundPoint { progress, .. } = &job.work
+                && let Some(p) = &mut self.progress
+            {
+                p.partial.push((progress.clone(), job.cost_steps));
+            }
+            front.push(Queued {
+                batch: batch.id,
+                cancel: batch.cancel.clone(),
+                left: batch.left.clone(),
+                coarse_left: coarse.then(|| batch.coarse_left.clone()),
+                job,
+            });
+        }
+        // The newest run's jobs go first, in plan order (the edited variant's coarse
+        // Algorithm 1 points lead).
+        let (long, short): (Vec<Queued>, Vec<Queued>) =
+            front.into_iter().partition(|q| is_long(&q.job));
+        let long_n = long.len();
+        for (queue, items) in [(&self.queue, short), (&self.long_queue, long)] {
+            if let Ok(mut q) = queue.lock() {
+                for item in items.into_iter().rev() {
+                    q.push_front(item);
+                }
+            }
+        }
+        for i in 0..n {
+            let (queue, on) = if i < n - long_n {
+                (self.queue.clone(), pool())
+            } else {
+                (self.long_queue.clone(), long_pool())
+            };
+            let tx = self.tx.clone();
+            let ctx = self.ctx.clone();
+            let roads = self.roads.clone();
+            let active = self.active.clone();
+            on.spawn(move || {
+                let Some(item) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
+                    return;
+                };
+                let Queued {
+                    job,
+                    batch,
+                    cancel,
+                    left,
+                    coarse_left,
+                } = item;
+                let label: Arc<str> = job.label().into();
+                let cost = job.cost_steps;
+                if cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                active.fetch_add(1, Ordering::Relaxed);
+                // A panic in a worker must neither abort the program nor leave the run
+                // waiting for a job that never reports.
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    job.run(&roads, &cancel)
+                }))
+                .unwrap_or_else(|panic| {
+                    let why = panic
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| panic.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "unknown cause".into());
+                    Err(JobError {
+                        what: label.to_string(),
+                        error: SimError::Internal(why),
+                    })
+                });
+                active.fetch_sub(1, Ordering::Relaxed);
+                if let pipeline::Work::BoundPoint { progress, .. } = &job.work {
+                    progress.store(FINISHED, Ordering::Relaxed);
+                }
+                let outcome = match result {
+                    Ok(o) => Some(Outcome::Done(o)),
+                    Err(e) if e.error == SimError::Cancelled => None,
+                    Err(e) => Some(Outcome::Failed(e)),
+                };
+                if outcome.is_none() || cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                let _ = tx.send(Envelope {
+                    key: job.key,
+                    batch,
+                    slot: slot_of(&job),
+                    outcome,
+                    cost,
+                    label,
+                });
+                // Results arrive by the hundred per second; drawing each one would take the
+                // CPU the simulations need (a software renderer spends tens of ms a frame).
+                // The job that completes a result or the coarse pass of a curve has it
+                // drawn at once; the others within RESULT_REPAINT.
+                let last = left.fetch_sub(1, Ordering::Relaxed) == 1;
+                let coarse_done =
+                    coarse_left.is_some_and(|c| c.fetch_sub(1, Ordering::Relaxed) == 1);
+                if last || coarse_done {
+                    ctx.request_repaint();
+                } else {
+                    ctx.request_repaint_after(RESULT_REPAINT);
+                }
+            });
+        }
+        (n, problems)
+    }
+
+    /// Apply the outputs that arrived since the last call (never blocks). Returns true
+    /// when something arrived; the run's failures when it has just finished.
+    pub fn poll(&mut self, project: &Project) -> Poll {
+        let was_running = self.is_running();
+        let mut arrived = false;
+        while let Ok(env) = self.rx.try_recv() {
+            let Some(b) = self.batches.get_mut(&env.key) else {
+                continue;
+            };
+            if b.id != env.batch {
+                continue;
+            }
+            b.outstanding = b.outstanding.saturating_sub(1);
+            b.cost_left -= env.cost;
+            b.slots.remove(&env.slot);
+            if b.outstanding == 0 {
+                self.batches.remove(&env.key);
+            }
+            if let Some(p) = &mut self.progress {
+                p.done_cost += env.cost;
+                p.tasks_done += 1;
+                p.current = env.label.to_string();
+            }
+            match env.outcome {
+                Some(Outcome::Done(mut o)) => {
+                    if o.variant.is_some()
+                        && let Some(name) = self.current_names(project).get(&o.key)
+                    {
+                        o.variant = Some(name.clone());
+                    }
+                    self.store.insert(o);
+                }
+                Some(Outcome::Failed(e)) => self.store.fail(env.key, &e),
+                None => {}
+            }
+            arrived = true;
+        }
+        if arrived {
+            self.needs_assembly = true;
+        }
+        if self.batches.is_empty() {
+            self.progress = None;
+        }
+        let finished = was_running && !self.is_running();
+        if finished {
+            self.store.prune(project, RESULTS_KEPT);
+        }
+        let failures = if finished {
+            self.store
+                .errors
+                .iter()
+                .filter(|(k, _)| self.run_keys.contains(k))
+                .map(|(_, e)| e.clone())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Poll {
+            arrived,
+            finished,
+            failures,
+        }
+    }
+}
+
+/// What one poll found.
+pub struct Poll {
+    pub arrived: bool,
+    /// The run ended with this poll.
+    pub finished: bool,
+    /// Failures of the run that just ended.
+    pub failures: Vec<String>,
+}

@@ -1,0 +1,456 @@
+//! The central tabs, one module each. Views draw what the engine assembled
+//! (`pipeline::RunResults`); they compute no index, ratio or landmark of their own.
+
+pub mod axes;
+pub mod checks;
+pub mod fr;
+pub mod indexes;
+pub mod loops;
+pub mod modes;
+pub mod spectra;
+pub mod study;
+pub mod time;
+pub mod tradeoff;
+
+use std::collections::BTreeSet;
+
+use egui::{Color32, RichText, Ui};
+
+use super::commands::Tab;
+use suspension_engine::output;
+use suspension_engine::pipeline::RunResults;
+use suspension_engine::project::{Integrand, Project};
+
+/// Display options of the plots (persisted as preferences).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ViewOptions {
+    /// Frequency gains in dB (`10·log10 F`) or linear (`sqrt F`).
+    pub db: bool,
+    /// Overlay Algorithm 2 (random road) on the frequency responses.
+    pub alg2: bool,
+    /// Signals shown in the time tabs, by `Signal::ALL` index.
+    pub time_signals: [bool; 9],
+    /// Also show the suspension deflection response in the road-holding tab.
+    pub show_zdef: bool,
+    /// Overlay the passive variants' analytic response `|H|` (dotted) on Algorithm 1.
+    pub analytic: bool,
+    /// A phase plot under each gain plot of the frequency-response tabs.
+    pub phase: bool,
+    /// Road of the random-road time tab: 0 the random road, `j + 1` the ISO test `j`.
+    pub time_road: usize,
+    /// Test of the Spectra tab (as `time_road`).
+    pub spectra_test: usize,
+    /// Signal of the Spectra tab, by `PSD_SIGNALS` index.
+    pub spectra_signal: usize,
+    /// Draw the road's PSD in the Spectra tab.
+    pub spectra_road: bool,
+    /// The trade-off tab shows the time indexes on the optimal bound's road (with the
+    /// bound and its frontier) instead of the chapter's frequency indexes.
+    pub time_plane: bool,
+    /// The study the Studies tab shows (index into the project's studies).
+    pub study: usize,
+    /// Index mapped by a two-parameter study, by `study::STUDY_INDEXES` index.
+    pub study_index: usize,
+    /// Draw the one-parameter studies as families on the trade-off plane.
+    pub families: bool,
+    /// Variants hidden from every plot by a legend click (a view setting, not the project's).
+    #[serde(skip)]
+    pub hidden: BTreeSet<String>,
+    /// Frequency and amplitude of the damper loops tab's imposed motion.
+    pub loops_f_hz: f64,
+    pub loops_amplitude_m: f64,
+    /// The variant the damper loops tab showed last (it follows the project panel's
+    /// selection).
+    #[serde(skip)]
+    pub loops_variant: Option<String>,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        let mut time_signals = [false; 9];
+        time_signals[0] = true; // zr
+        time_signals[2] = true; // z''
+        time_signals[4] = true; // zdeft
+        ViewOptions {
+            db: true,
+            alg2: false,
+            time_signals,
+            show_zdef: false,
+            analytic: false,
+            phase: false,
+            time_road: 0,
+            spectra_test: 0,
+            spectra_signal: 0,
+            spectra_road: false,
+            time_plane: false,
+            study: 0,
+            study_index: 2,
+            families: true,
+            hidden: BTreeSet::new(),
+            loops_f_hz: 2.5,
+            loops_amplitude_m: 0.015,
+            loops_variant: None,
+        }
+    }
+}
+
+/// What one tab drew, for export, tests and the frame-time loop.
+#[derive(Clone, Debug, Default)]
+pub struct TabOutput {
+    /// Screen rect of the plot area (for a single-plot PNG export).
+    pub rect: Option<egui::Rect>,
+    /// Names of the plot items drawn, e.g. "skyhook" or "passive sweep".
+    pub items: Vec<String>,
+    /// Variants whose shown result is stale.
+    pub stale: Vec<String>,
+}
+
+impl TabOutput {
+    pub fn grow(&mut self, r: egui::Rect) {
+        self.rect = Some(match self.rect {
+            Some(x) => x.union(r),
+            None => r,
+        });
+    }
+}
+
+/// What every view reads.
+pub struct ViewCtx<'a> {
+    pub project: &'a Project,
+    pub results: &'a RunResults,
+    /// The damper loops computed so far (the loops tab's engine results).
+    pub loops: &'a loops::LoopStore,
+    /// The variant selected in the project panel, if any.
+    pub selected_variant: Option<usize>,
+    /// Size of the visible central area (the tab scrolls when its content is larger).
+    pub size: egui::Vec2,
+}
+
+impl ViewCtx<'_> {
+    /// Variants drawn: shown in plots and not hidden by a legend click, with their index.
+    pub fn drawn<'b>(&'b self, opts: &'b ViewOptions) -> impl Iterator<Item = usize> + 'b {
+        self.project
+            .variants
+            .iter()
+            .enumerate()
+            .filter(move |(_, v)| v.visible && !opts.hidden.contains(&v.name))
+            .map(|(i, _)| i)
+    }
+}
+
+/// A plot id independent of where the plot sits in the UI tree, so that an export drawn in
+/// another context (with the window's memory) finds the same plot view.
+pub fn plot_id(name: impl std::hash::Hash + std::fmt::Debug) -> egui::Id {
+    egui::Id::unique(("sw-plot", name))
+}
+
+pub fn color32(c: [u8; 3]) -> Color32 {
+    Color32::from_rgb(c[0], c[1], c[2])
+}
+
+pub fn stale_color(c: Color32) -> Color32 {
+    c.gamma_multiply(0.45)
+}
+
+/// Colour and label of a variant, faded and marked when its result is stale.
+pub fn styled(name: &str, color: [u8; 3], stale: bool) -> (String, Color32) {
+    if stale {
+        (format!("{name} (stale)"), stale_color(color32(color)))
+    } else {
+        (name.to_string(), color32(color))
+    }
+}
+
+pub fn empty_hint(ui: &mut Ui, what: &str) {
+    ui.add_space(20.0);
+    ui.vertical_centered(|ui| {
+        ui.label(
+            RichText::new(format!("No {what} yet. Press Run all (F5)."))
+                .weak()
+                .size(16.0),
+        );
+    });
+}
+
+pub fn stale_banner(ui: &mut Ui, stale: &[String]) {
+    if !stale.is_empty() {
+        ui.add(
+            egui::Label::new(
+                RichText::new(format!(
+                    "Stale (inputs changed, not re-run yet): {}",
+                    stale.join(", ")
+                ))
+                .color(Color32::from_rgb(200, 140, 0)),
+            )
+            .truncate(),
+        );
+    }
+}
+
+pub fn integrand_note(p: &Project) -> String {
+    let integrand = match p.settings.integrand {
+        Integrand::GainSquared => "frequency indexes integrate F = |H|² (gain squared)",
+        Integrand::VarianceGainSquared => "frequency indexes integrate F² (variance gain squared)",
+    };
+    format!(
+        "{integrand}; comfort indexes on {}",
+        suspension_engine::analysis::comfort_integrand(&p.settings)
+    )
+}
+
+use suspension_engine::pipeline::RoadTest;
+
+/// A selector's choice of road: 0 the random road, `j + 1` ISO test `j`.
+pub fn road_of_choice(p: &Project, k: usize) -> RoadTest {
+    if k > 0 && k - 1 < p.settings.iso_tests.len() {
+        RoadTest::Iso(k - 1)
+    } else {
+        RoadTest::Noise
+    }
+}
+
+/// The choice that selects `t` (see [`road_of_choice`]).
+pub fn choice_of_road(t: RoadTest) -> usize {
+    match t {
+        RoadTest::Noise => 0,
+        RoadTest::Iso(j) => j + 1,
+    }
+}
+
+/// What a test drives, as the window says it: the shaped noise with its level, or the
+/// ISO 8608 road.
+pub fn road_label(t: RoadTest, p: &Project) -> String {
+    let n = &p.settings.noise;
+    match t {
+        RoadTest::Noise if n.iso_road.is_none() => format!(
+            "shaped noise, {} mm RMS",
+            suspension_engine::project::fields::num(n.rms_m * 1e3)
+        ),
+        t => t.road_label(p),
+    }
+}
+
+/// A row of buttons choosing the random road or one of the ISO tests; `choice` as in
+/// `ViewOptions::time_road`. Returns the test chosen.
+pub fn road_test_selector(ui: &mut Ui, p: &Project, choice: &mut usize) -> RoadTest {
+    // The stored choice stays as it is when its test is gone (an undo brings it back); the
+    // random road is shown meanwhile.
+    let mut shown = choice_of_road(road_of_choice(p, *choice));
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Road:");
+        for t in RoadTest::all(p) {
+            if ui
+                .selectable_value(&mut shown, choice_of_road(t), t.name(p))
+                .on_hover_text(road_label(t, p))
+                .clicked()
+            {
+                *choice = shown;
+            }
+        }
+    });
+    road_of_choice(p, *choice)
+}
+
+/// Width of the legend column beside the plots.
+pub const LEGEND_WIDTH: f32 = 150.0;
+
+/// The legend of a tab, beside its plots (never over the data): one entry per variant of
+/// the project shown in plots; a click hides or shows the variant in every plot.
+/// Its rect joins the tab's plot rect, so a plot export carries the legend.
+pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutput) {
+    legend_with(ui, p, opts, to, LEGEND_WIDTH, &|_| None);
+}
+
+/// [`legend`] `width` wide, with `extra(i)` after the name of variant `i` ("name — extra").
+pub fn legend_with(
+    ui: &mut Ui,
+    p: &Project,
+    opts: &mut ViewOptions,
+    to: &mut TabOutput,
+    width: f32,
+    extra: &dyn Fn(usize) -> Option<String>,
+) {
+    let stale = to.stale.clone();
+    let r = ui.vertical(|ui| {
+        ui.set_width(width);
+        ui.label(RichText::new("Variants").strong())
+            .on_hover_text("Click a name to hide or show it in every plot");
+        egui::ScrollArea::vertical()
+            .id_salt("legend-scroll")
+            .max_height(ui.available_height().max(120.0))
+            .show(ui, |ui| {
+                for (i, v) in p.variants.iter().enumerate().filter(|(_, v)| v.visible) {
+                    let hidden = opts.hidden.contains(&v.name);
+                    let is_stale = stale.iter().any(|s| s == &v.name);
+                    let (label, color) = styled(&v.name, v.color, is_stale);
+                    let more = extra(i);
+                    let label = match &more {
+                        Some(x) => format!("{label} — {x}"),
+                        None => label,
+                    };
+                    let color = if hidden { Color32::GRAY } else { color };
+                    let mut text = RichText::new(label).color(color);
+                    if hidden {
+                        text = text.strikethrough();
+                    }
+                    let r = ui
+                        .horizontal(|ui| {
+                            // A short line in the variant's colour, as in the plots.
+                            let (rect, _) = ui
+                                .allocate_exact_size(egui::vec2(16.0, 10.0), egui::Sense::hover());
+                            ui.painter().line_segment(
+                                [rect.left_center(), rect.right_center()],
+                                egui::Stroke::new(2.5, color),
+                            );
+                            let l = egui::Label::new(text).sense(egui::Sense::click());
+                            // An entry with a figure wraps rather than hide the figure.
+                            ui.add(if more.is_some() {
+                                l.wrap()
+                            } else {
+                                l.truncate()
+                            })
+                        })
+                        .inner
+                        .on_hover_text(if hidden {
+                            "Click to show"
+                        } else {
+                            "Click to hide"
+                        });
+                    if r.clicked() {
+                        if hidden {
+                            opts.hidden.remove(&v.name);
+                        } else {
+                            opts.hidden.insert(v.name.clone());
+                        }
+                    }
+                }
+            });
+    });
+    to.grow(r.response.rect);
+}
+
+/// The hovered item's name (with a line break, empty away from data) and position.
+pub fn hovered(pos: &egui_plot::HoverPosition) -> (String, egui_plot::PlotPoint) {
+    match pos {
+        egui_plot::HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (format!("{plot_name}\n"), *position),
+        egui_plot::HoverPosition::Elsewhere { position } => (String::new(), *position),
+    }
+}
+
+/// Plot heights that fill the view but never drop below a readable size (the central area
+/// scrolls instead).
+pub fn plot_height(available: f32, n: usize, chrome_per_plot: f32) -> f32 {
+    let n = n.max(1) as f32;
+    ((available - chrome_per_plot * n) / n).max(180.0)
+}
+
+/// Draw `tab`.
+pub fn tab(ui: &mut Ui, tab: Tab, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+    match tab {
+        Tab::ComfortFr => fr::comfort_tab(ui, cx, opts),
+        Tab::RoadHoldingFr => fr::roadholding_tab(ui, cx, opts),
+        Tab::TimeBump => time::time_tab(ui, cx, opts, time::Test::Bump),
+        Tab::TimeNoise => time::road_tab(ui, cx, opts),
+        Tab::Spectra => spectra::spectra_tab(ui, cx, opts),
+        Tab::Indexes => indexes::indexes_tab(ui, cx, opts),
+        Tab::Tradeoff => tradeoff::tradeoff_tab(ui, cx, opts),
+        Tab::Checks => checks::checks_tab(ui, cx),
+        Tab::Modes => modes::modes_tab(ui, cx),
+        Tab::Studies => study::studies_tab(ui, cx, opts),
+        Tab::Loops => loops::loops_tab(ui, cx, opts),
+    }
+}
+
+/// The data behind `tab` as CSV with the default view options (the random road in the
+/// random-road tab): the same tables (and bytes) the command line writes.
+pub fn tab_csv(tab: Tab, p: &Project, r: &RunResults) -> Result<String, String> {
+    tab_csv_for(tab, p, r, &ViewOptions::default())
+}
+
+/// The data behind `tab` as shown with `opts`: the random-road tab exports the series of
+/// the road it shows (`noise.csv`, or the ISO test's `iso_<i>.csv` rows).
+pub fn tab_csv_for(
+    tab: Tab,
+    p: &Project,
+    r: &RunResults,
+    opts: &ViewOptions,
+) -> Result<String, String> {
+    match tab {
+        Tab::ComfortFr | Tab::RoadHoldingFr => output::fr_alg1_csv(p, r),
+        Tab::TimeBump => output::time_csv(p, r, |v| v.bump.as_deref()),
+        Tab::TimeNoise => {
+            let test = road_of_choice(p, opts.time_road);
+            output::time_csv(p, r, |v| test.outcome(v).map(|(o, _)| &o.test))
+        }
+        Tab::Spectra => output::psd_csv(p, r),
+        Tab::Indexes => output::indexes_csv(p, r),
+        Tab::Tradeoff if opts.time_plane && r.bound.is_some() => output::time_plane_csv(p, r),
+        Tab::Tradeoff => output::tradeoff_csv(r),
+        Tab::Checks => output::summary_csv(p, r),
+        Tab::Modes => output::modes_csv(p, r),
+        Tab::Studies => output::study_csv(r),
+        Tab::Loops => loops::loops_csv(p, opts),
+    }
+}
+
+/// The table `tab` exports with `opts`, by the name of the command line's file of the same
+/// table (`iso_<i>.csv` for an ISO test's series), or `loops.csv` for the damper loops.
+pub fn tab_table(tab: Tab, p: &Project, r: &RunResults, opts: &ViewOptions) -> String {
+    match tab {
+        Tab::ComfortFr | Tab::RoadHoldingFr => "fr_alg1.csv".into(),
+        Tab::TimeBump => "bump.csv".into(),
+        Tab::TimeNoise => match road_of_choice(p, opts.time_road) {
+            RoadTest::Noise => "noise.csv".into(),
+            RoadTest::Iso(j) => format!("iso_{j}.csv"),
+        },
+        Tab::Spectra => "psd.csv".into(),
+        Tab::Indexes => "indexes.csv".into(),
+        Tab::Tradeoff if opts.time_plane && r.bound.is_some() => "time_plane.csv".into(),
+        Tab::Tradeoff => "tradeoff.csv".into(),
+        Tab::Checks => "summary.csv".into(),
+        Tab::Modes => "modes.csv".into(),
+        Tab::Studies => "study.csv".into(),
+        Tab::Loops => "loops.csv".into(),
+    }
+}
+
+/// The data behind `tab` as shown with `opts` ([`tab_csv_for`]) and its sidecar
+/// (`output::sidecar_json`): the program, the project (`file`: its file, if any), the tab
+/// and table, what the view chose, the settings and every column's unit and meaning.
+pub fn tab_export(
+    tab: Tab,
+    p: &Project,
+    r: &RunResults,
+    opts: &ViewOptions,
+    file: Option<&std::path::Path>,
+) -> Result<(String, String), String> {
+    let csv = tab_csv_for(tab, p, r, opts)?;
+    let table = tab_table(tab, p, r, opts);
+    let view = match tab {
+        Tab::TimeNoise => {
+            let t = road_of_choice(p, opts.time_road);
+            serde_json::json!({ "test": t.csv_name(p), "road": road_label(t, p) })
+        }
+        Tab::TimeBump => serde_json::json!({ "test": "bump" }),
+        Tab::Loops => serde_json::json!({
+            "variant": loops::shown_variant(p, opts).and_then(|i| p.variants.get(i)).map(|v| &v.name),
+            "f_hz": opts.loops_f_hz,
+            "amplitude_m": opts.loops_amplitude_m,
+        }),
+        _ => serde_json::json!({}),
+    };
+    let source = format!("the window's {} tab", tab.label());
+    let json = output::sidecar_json(&output::Sidecar {
+        project: p,
+        project_file: file,
+        source: &source,
+        table: &table,
+        view,
+    })?;
+    Ok((csv, json))
+}
