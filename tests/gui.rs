@@ -2397,7 +2397,7 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
     select_variant(&mut h, "skyhook-mr-bw");
     open_tab(&mut h, Tab::Loops);
     wait_for_loops(&mut h, 4);
-    // The Bouc-Wen loop test at 2.5 Hz, 1.5 cm (ride.md §3): peak |F| and ∮F dx per voltage.
+    // The Bouc-Wen loop test at 2.5 Hz, 1.5 cm (methods.md §12): peak |F| and ∮F dx per voltage.
     for text in [
         "0 V — peak 550.6 N, ∮F dx 26.77 J",
         "0.75 V — peak 912.3 N, ∮F dx 47.82 J",

@@ -6,7 +6,7 @@ use suspension_engine::runner::{self};
 
 use crate::cli::args::*;
 use crate::cli::console::say;
-use crate::cli::{EXIT_OK, bad_input, load_for_run};
+use crate::cli::load::{EXIT_OK, bad_input, load_for_run};
 
 pub(crate) fn cmd_check(a: &CheckArgs) -> i32 {
     let analyses = a.selection.analyses();

@@ -11,7 +11,7 @@ use suspension_engine::runner::{self, Progress};
 use crate::cli::args::*;
 use crate::cli::console::{say, tell};
 use crate::cli::finish::*;
-use crate::cli::{EXIT_FAILURE, EXIT_OK, bad_input, load_for_run};
+use crate::cli::load::{EXIT_FAILURE, EXIT_OK, bad_input, load_for_run};
 
 pub(crate) fn cmd_figures(a: &FiguresArgs) -> i32 {
     use suspension_print::figure::{self, PrintStyle};

@@ -12,8 +12,8 @@ use suspension_engine::project::{self, Project};
 use suspension_engine::runner::{self, Progress, RunError};
 
 use crate::cli::console::tell;
+use crate::cli::load::{EXIT_FAILURE, EXIT_OK, bad_input};
 use crate::cli::outdir::OutDir;
-use crate::cli::{EXIT_FAILURE, EXIT_OK, bad_input};
 
 /// "   alg1: 120 jobs done (0.76 s since start)" on stderr.
 pub(crate) fn report_done(p: &Progress, started: Instant) {

@@ -11,9 +11,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::console::tell;
+use crate::cli::finish;
+use crate::cli::load::bad_input;
 use crate::cli::outdir::{OutDir, PartFiles};
 use crate::cli::shard::ShardFile;
-use crate::cli::{self, bad_input};
 use suspension_engine::pipeline::Analysis;
 use suspension_engine::pipeline::{self, Job, ResultKind};
 use suspension_engine::project::{self, Project};
@@ -166,7 +167,7 @@ pub(crate) fn cmd_merge(dirs: &[PathBuf], out_path: &Path) -> i32 {
             "{origin}: the shards' plan is not this program's plan of their project"
         ));
     }
-    let series = cli::finish::series_files(&project, &analyses);
+    let series = finish::series_files(&project, &analyses);
     let kinds: Vec<ResultKind> = series.iter().map(|s| s.0).collect();
     let out = match OutDir::prepare(out_path) {
         Ok(o) => o,
@@ -195,11 +196,11 @@ pub(crate) fn cmd_merge(dirs: &[PathBuf], out_path: &Path) -> i32 {
         started.elapsed().as_secs_f64()
     );
     let results = pipeline::assemble(&project, &planned.store);
-    if let Err(code) = cli::finish::check_finite(&project, &results, &origin) {
+    if let Err(code) = finish::check_finite(&project, &results, &origin) {
         return code;
     }
     let estimate = pipeline::estimate(&project, &analyses);
-    let mut timings = cli::finish::timings_json(started, &[]);
+    let mut timings = finish::timings_json(started, &[]);
     timings.remove("wall_time_s");
     let of_shards: Vec<serde_json::Value> = dirs
         .iter()
@@ -211,7 +212,7 @@ pub(crate) fn cmd_merge(dirs: &[PathBuf], out_path: &Path) -> i32 {
         })
         .collect();
     timings.insert("shards".into(), of_shards.into());
-    let run = cli::finish::Finished {
+    let run = finish::Finished {
         project: &project,
         analyses: &analyses,
         results: &results,
@@ -219,7 +220,7 @@ pub(crate) fn cmd_merge(dirs: &[PathBuf], out_path: &Path) -> i32 {
         series: &series,
     };
     let join = |kind: ResultKind, dest: &Path| parts.join(kind, dest);
-    cli::finish::finish(out, &run, &join, timings, out_path, started)
+    finish::finish(out, &run, &join, timings, out_path, started)
 }
 
 /// That shard `file` of `dir` holds exactly the outputs of its part of `planned`, and the

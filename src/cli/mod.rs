@@ -14,26 +14,19 @@ mod check;
 pub(crate) mod console;
 mod figures;
 mod finish;
+mod load;
 mod merge;
 pub(crate) mod outdir;
 mod run;
 mod shard;
 
 use std::ffi::OsString;
-use std::path::Path;
 
 use clap::Parser;
 
-use suspension_engine::pipeline::{self, WorkEstimate};
-use suspension_engine::project::Project;
+use load::{EXIT_BAD_INPUT, EXIT_OK};
 
-pub(crate) const EXIT_OK: i32 = 0;
-pub(crate) const EXIT_FAILURE: i32 = 1;
-pub(crate) const EXIT_BAD_INPUT: i32 = 2;
-
-use crate::cli::console::tell;
-
-use args::{Cli, Command, Selection};
+use args::{Cli, Command};
 
 /// Run the command line with `args` (program name excluded); returns the exit status.
 pub fn run(args: &[String]) -> i32 {
@@ -74,26 +67,4 @@ pub fn run(args: &[String]) -> i32 {
             },
         ),
     }
-}
-
-pub(crate) fn bad_input(message: &str) -> i32 {
-    tell!("error: {message}");
-    EXIT_BAD_INPUT
-}
-
-/// Load, validate and check the budget of a project, with the message a user needs on
-/// failure. The project comes back with the effective budget in its settings.
-fn load_for_run(
-    path: &Path,
-    selection: &Selection,
-    with_output: bool,
-) -> Result<(Project, WorkEstimate), String> {
-    let mut project =
-        suspension_engine::validation::load_and_validate_file(path).map_err(|e| e.to_string())?;
-    let budget = selection.budget(&project);
-    project.settings.budget = Some(budget);
-    let estimate = pipeline::estimate(&project, &selection.analyses());
-    pipeline::check_budget(&estimate, &budget, with_output)
-        .map_err(|m| format!("{}: {m}", path.display()))?;
-    Ok((project, estimate))
 }

@@ -9,8 +9,8 @@ use suspension_engine::runner::{self, Progress};
 
 use crate::cli::args::*;
 use crate::cli::finish::*;
+use crate::cli::load::{bad_input, load_for_run};
 use crate::cli::outdir::{OutDir, PartFiles};
-use crate::cli::{bad_input, load_for_run};
 
 pub(crate) fn cmd_run(a: &RunArgs) -> i32 {
     let analyses = a.selection.analyses();

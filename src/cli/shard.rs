@@ -24,8 +24,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::cli::console::tell;
+use crate::cli::finish;
+use crate::cli::load::{EXIT_OK, bad_input};
 use crate::cli::outdir::{OutDir, PartFiles};
-use crate::cli::{self, EXIT_OK, bad_input};
 use suspension_engine::pipeline::Analysis;
 use suspension_engine::pipeline::{Job, JobOutput, ResultKind};
 use suspension_engine::project::{self, Project};
@@ -187,13 +188,13 @@ pub(crate) fn run_shard(
         .filter(|(_, p)| **p + 1 == shard.k)
         .map(|(j, _)| job_id(j))
         .collect();
-    let series = cli::finish::series_files(project, analyses);
+    let series = finish::series_files(project, analyses);
     let kinds: Vec<ResultKind> = series.iter().map(|s| s.0).collect();
     let parts = PartFiles::new(out.staging(), project, &kinds);
     let sink_for = |job: &Job| parts.sink_for(job);
     let report = |p: &Progress| {
         if p.done == p.total {
-            cli::finish::report_done(p, started);
+            finish::report_done(p, started);
         }
     };
     let cancel = AtomicBool::new(false);
@@ -207,7 +208,7 @@ pub(crate) fn run_shard(
         &cancel,
     ) {
         Ok(r) => r,
-        Err(e) => return cli::finish::run_failed(&origin, e),
+        Err(e) => return finish::run_failed(&origin, e),
     };
     // Whether every number is finite is checked on the whole assembly: by the merge.
     let written = (|| {
@@ -243,7 +244,7 @@ pub(crate) fn run_shard(
             outputs_fnv1a: outputs_checksum(&outputs)?,
             outputs,
         };
-        let mut timings = cli::finish::timings_json(started, &ran.timings);
+        let mut timings = finish::timings_json(started, &ran.timings);
         timings.insert("project_file".into(), origin.clone().into());
         timings.insert("shard".into(), format!("{}/{}", shard.k, shard.n).into());
         timings.insert("jobs".into(), mine.len().into());
@@ -267,7 +268,7 @@ pub(crate) fn run_shard(
         }
         Err(e) => {
             tell!("error: {e}");
-            cli::EXIT_FAILURE
+            crate::cli::load::EXIT_FAILURE
         }
     }
 }

@@ -1,4 +1,4 @@
-//! ISO 8608 road profiles (ride.md §1): the class table, the power-law displacement PSD in
+//! ISO 8608 road profiles (methods.md §10): the class table, the power-law displacement PSD in
 //! space and in time, band variances, and a seeded sum-of-cosines road record evaluated with
 //! one inverse FFT.
 //!
@@ -118,7 +118,7 @@ pub struct IsoRoadRecord {
     variance: f64,
 }
 
-/// Generates a road record of `duration_s` seconds sampled at `dt` seconds (ride.md §1,
+/// Generates a road record of `duration_s` seconds sampled at `dt` seconds (methods.md §10,
 /// "Generator").
 ///
 /// `N = round(duration_s/dt)` samples, grid `Δf = 1/(N·dt)`, temporal band `f1 = n1·v`,
@@ -296,7 +296,7 @@ mod tests {
     use super::*;
     use rustfft::FftPlanner;
 
-    // ride.md §1 test band and record.
+    // methods.md §10 test band and record.
     const N1: f64 = 0.011;
     const N2: f64 = 2.83;
 
@@ -346,7 +346,7 @@ mod tests {
 
     #[test]
     fn class_table_and_band_sigma() {
-        // ride.md §1 class table, 1e-6 m³.
+        // methods.md §10 class table, 1e-6 m³.
         let mean = [
             16.0, 64.0, 256.0, 1024.0, 4096.0, 16384.0, 65536.0, 262144.0,
         ];
@@ -370,7 +370,7 @@ mod tests {
         assert_eq!(class_gd_n0('I'), None);
         assert_eq!(class_upper_bound('Z'), None);
 
-        // ride.md: class C over 0.011–2.83 cycles/m σ = 15.23 mm, class A 3.81 mm.
+        // methods.md §10: class C over 0.011–2.83 cycles/m σ = 15.23 mm, class A 3.81 mm.
         let sigma_mm = |c| 1e3 * band_variance(class_gd_n0(c).expect("class"), 2.0, N1, N2).sqrt();
         assert!((sigma_mm('C') - 15.23).abs() <= 0.005, "{}", sigma_mm('C'));
         assert!((sigma_mm('A') - 3.81).abs() <= 0.005, "{}", sigma_mm('A'));
@@ -379,7 +379,7 @@ mod tests {
     #[test]
     fn band_variance_closed_forms() {
         let g = 256e-6;
-        // w = 2: Gd·n0²·(1/n1 − 1/n2) (ride.md).
+        // w = 2: Gd·n0²·(1/n1 − 1/n2) (methods.md §10).
         let w2 = g * N0 * N0 * (1.0 / N1 - 1.0 / N2);
         assert!((band_variance(g, 2.0, N1, N2) / w2 - 1.0).abs() < 1e-13);
         // w = 1: Gd·n0·ln(n2/n1), and the general form tends to it.
@@ -424,7 +424,7 @@ mod tests {
             assert_eq!(r.steps(), n);
             let df = 1.0 / (n as f64 * dt);
             let (f1, f2) = (1.0, 20.0);
-            // ride.md amplitudes, A² = 2·Gd·n0²·v·(1/f_lo − 1/f_hi), phases in increasing i.
+            // methods.md §10 amplitudes, A² = 2·Gd·n0²·v·(1/f_lo − 1/f_hi), phases in increasing i.
             let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
             let mut comps = Vec::new();
             for i in 1..n.div_ceil(2) {
@@ -472,7 +472,7 @@ mod tests {
 
     #[test]
     fn realised_variance_is_the_band_variance() {
-        // ride.md: class C, v = 20 m/s, T = 600 s, 1 kHz.
+        // methods.md §10: class C, v = 20 m/s, T = 600 s, 1 kHz.
         let r = generate(&class_c_spec(1), 600.0, 1e-3).expect("valid record");
         assert_eq!(r.steps(), 600_000);
         let x = record_vec(&r);

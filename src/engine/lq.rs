@@ -1,4 +1,4 @@
-//! The clipped-optimal LQ law (ride.md §4): the continuous algebraic Riccati equation with
+//! The clipped-optimal LQ law (methods.md §13): the continuous algebraic Riccati equation with
 //! a cross term, its solution by the matrix sign function of the Hamiltonian refined by
 //! Newton–Kleinman steps, and the gain of the quarter car for the four weights.
 //!
@@ -18,7 +18,7 @@ pub type Vec4 = SVector<f64, 4>;
 type Mat8 = SMatrix<f64, 8, 8>;
 type Mat16 = SMatrix<f64, 16, 16>;
 
-/// Below this suspension velocity (m/s) the clipped LQ law commands `c_min` (ride.md §4):
+/// Below this suspension velocity (m/s) the clipped LQ law commands `c_min` (methods.md §13):
 /// the coefficient `u*/żdef` is meaningless when `żdef` is this small.
 pub const LQ_MIN_DEFLECTION_RATE: f64 = 1e-6;
 

@@ -1,4 +1,4 @@
-//! Magnetorheological (MR) dampers (ride.md §3): the modified Bouc-Wen model of Spencer,
+//! Magnetorheological (MR) dampers (methods.md §12): the modified Bouc-Wen model of Spencer,
 //! Dyke, Sain and Carlson (1997) with its voltage lag, and the smooth hyperbolic-tangent
 //! model fitted to it; the mapping from a semi-active law's coefficient to a command
 //! voltage; the sub-stepped RK4 of the damper's states coupled with the quarter car; and
@@ -398,7 +398,7 @@ pub fn loop_cycles(f_hz: f64) -> usize {
     ((LOOP_DURATION_S * f_hz - 1e-9).ceil() as usize).max(2)
 }
 
-/// The loop test of an MR damper at command voltage `v` (ride.md §3): `x = X·sin(2πft)`
+/// The loop test of an MR damper at command voltage `v` (methods.md §12): `x = X·sin(2πft)`
 /// from rest (`y = z = 0`) with `u(0) = v`, integrated by RK4 for [`loop_cycles`] cycles
 /// (2 s at 2.5 Hz) with the sub-step the model needs at the peak velocity; the last cycle
 /// is reported. The force is `c1·ẏ + k1·x` (Bouc-Wen), i.e. the paper's `F + k1·x0`.

@@ -7,6 +7,7 @@ use egui::{Button, RichText, Ui, ViewportCommand};
 
 use super::commands::{Command, Tab, action_of};
 use super::files::Purpose;
+use super::help::{self, HelpPage};
 use super::{WorkbenchApp, runs, widgets};
 use suspension_engine::project::Project;
 
@@ -89,6 +90,14 @@ impl WorkbenchApp {
                 self.action_button(ui, Command::ToggleTheme, true);
             });
             ui.menu_button("Help", |ui| {
+                if ui
+                    .button("Documents...")
+                    .on_hover_text("Methods, conventions, project files, command line… (F1)")
+                    .clicked()
+                {
+                    self.help = Some(HelpPage::Doc(0));
+                    ui.close();
+                }
                 if ui.button("Conventions...").clicked() {
                     self.help = Some(HelpPage::Conventions);
                     ui.close();
@@ -332,15 +341,22 @@ impl WorkbenchApp {
         }
         if let Some(page) = self.help {
             let mut open = true;
+            let docs = matches!(page, HelpPage::Doc(_));
+            let mut next = page;
             egui::Window::new(page.title())
                 .open(&mut open)
                 .collapsible(false)
                 .resizable(true)
-                .default_width(560.0)
-                .show(ctx, |ui| help_page(ui, page, &self.session.project));
-            if !open {
-                self.help = None;
-            }
+                .default_width(if docs { 820.0 } else { 560.0 })
+                .default_height(if docs { 560.0 } else { 300.0 })
+                .show(ctx, |ui| match page {
+                    HelpPage::Doc(mut i) => {
+                        help::docs_ui(ui, &mut i, &mut self.help_docs);
+                        next = HelpPage::Doc(i);
+                    }
+                    _ => help_page(ui, page, &self.session.project),
+                });
+            self.help = open.then_some(next);
         }
     }
 
@@ -377,22 +393,6 @@ pub(super) fn slug(name: &str) -> String {
     if s.is_empty() { "project".into() } else { s }
 }
 
-/// The pages of the Help menu.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum HelpPage {
-    About,
-    Conventions,
-}
-
-impl HelpPage {
-    pub(super) fn title(self) -> &'static str {
-        match self {
-            HelpPage::About => "About Suspension Workbench",
-            HelpPage::Conventions => "Conventions of the indexes and plots",
-        }
-    }
-}
-
 fn help_page(ui: &mut Ui, page: HelpPage, p: &Project) {
     match page {
         HelpPage::About => {
@@ -411,6 +411,7 @@ fn help_page(ui: &mut Ui, page: HelpPage, p: &Project) {
                 runs::worker_threads()
             ));
         }
+        HelpPage::Doc(_) => {}
         HelpPage::Conventions => {
             let s = &p.settings;
             ui.label(RichText::new("This project").strong());

@@ -492,6 +492,8 @@ pub enum Command {
     CopyFigure,
     ExportReport,
     ToggleTheme,
+    /// Open the Help on the documents.
+    ShowHelp,
     Quit,
 }
 
@@ -560,6 +562,7 @@ pub fn actions() -> Vec<Action> {
             sc(CMD_SHIFT, Key::R),
         ),
         a(C::ToggleTheme, "Toggle dark/light theme", None),
+        a(C::ShowHelp, "Help: documents", sc(Modifiers::NONE, Key::F1)),
     ]
 }
 

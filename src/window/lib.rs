@@ -13,6 +13,8 @@ pub mod export;
 pub mod figure_export;
 mod file_actions;
 pub mod files;
+pub mod fonts;
+pub mod help;
 pub mod offscreen;
 pub mod panels;
 pub mod runs;
@@ -26,9 +28,9 @@ use std::time::{Duration, Instant};
 
 use egui::{Color32, RichText, Ui, ViewportCommand};
 
-use chrome::HelpPage;
 use commands::{Action, Command, Edit, Selection, Tab, actions};
 use files::{Dialogs, Purpose};
+use help::HelpPage;
 use runs::Runs;
 use session::{Applied, Session};
 use suspension_engine::pipeline::Analysis;
@@ -127,6 +129,8 @@ pub struct WorkbenchApp {
     offscreen: bool,
     /// The help page open, if any.
     help: Option<HelpPage>,
+    /// The documents' search, kept while Help is closed and opened again.
+    help_docs: help::DocsView,
     frame_history: std::collections::VecDeque<f32>,
     /// The damper loops tab's loops, by damper, frequency and amplitude.
     loops: views::loops::LoopStore,
@@ -182,12 +186,13 @@ impl WorkbenchApp {
             frame_history: Default::default(),
             offscreen: false,
             help: None,
+            help_docs: help::DocsView::default(),
             loops: Default::default(),
         };
         if startup.in_app_file_prompt {
             app.dialogs.no_service = true;
         }
-        install_fonts(&cc.egui_ctx);
+        fonts::install_fonts(&cc.egui_ctx);
         // A blinking cursor repaints the whole window twice a second for as long as a field
         // has focus, which costs a software renderer a large part of a core: it stays lit.
         cc.egui_ctx
@@ -523,6 +528,11 @@ impl WorkbenchApp {
                     }
                     None => self.no_figure(),
                 },
+                Command::ShowHelp => {
+                    if !matches!(self.help, Some(HelpPage::Doc(_))) {
+                        self.help = Some(HelpPage::Doc(0));
+                    }
+                }
                 Command::ToggleTheme => {
                     self.prefs.dark = !self.prefs.dark;
                     ctx.set_theme(if self.prefs.dark {
@@ -787,26 +797,6 @@ impl WorkbenchApp {
     pub fn title(&self) -> &str {
         &self.title
     }
-}
-
-/// DejaVu Sans as a fallback font: the default fonts lack the combining marks of the
-/// chapter's notation (z̈, J̃c).
-pub fn install_fonts(ctx: &egui::Context) {
-    static DEJAVU: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-    ctx.add_font(egui::epaint::text::FontInsert::new(
-        "DejaVuSans",
-        egui::FontData::from_static(DEJAVU),
-        vec![
-            egui::epaint::text::InsertFontFamily {
-                family: egui::FontFamily::Proportional,
-                priority: egui::epaint::text::FontPriority::Highest,
-            },
-            egui::epaint::text::InsertFontFamily {
-                family: egui::FontFamily::Monospace,
-                priority: egui::epaint::text::FontPriority::Lowest,
-            },
-        ],
-    ));
 }
 
 impl eframe::App for WorkbenchApp {

@@ -63,7 +63,7 @@ pub fn prepare(
     let mut memory = like.memory(|m| m.clone());
     memory.stop_text_input();
     ctx.memory_mut(|m| *m = memory);
-    super::install_fonts(&ctx);
+    super::fonts::install_fonts(&ctx);
     ctx.set_theme(like.theme());
     ctx.set_style_of(like.theme(), (*like.style_of(like.theme())).clone());
     ctx.all_styles_mut(|s| s.animation_time = 0.0);

@@ -737,7 +737,9 @@ fn mr_rows(ui: &mut Ui, issues: &[ValidationIssue], i: usize, m: &mut MrDamper) 
     ui.label("");
     let b = ui
         .add_enabled(*m != published, egui::Button::new("Published values"))
-        .on_hover_text("Restore the model's published parameters and v_max = 2.25 V (ride.md §3)");
+        .on_hover_text(
+            "Restore the model's published parameters and v_max = 2.25 V (Help › Methods §12)",
+        );
     if b.clicked() {
         *m = published;
         ch = true;
@@ -840,7 +842,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 .labelled_by(l.id);
             ui.end_row();
             let l = ui.label("Index integrand").on_hover_text(
-                "What the frequency indexes integrate (methods §6); printed beside every index",
+                "What the frequency indexes integrate (Help › Methods §6); printed beside every index",
             );
             egui::ComboBox::from_id_salt("settings-integrand")
                 .selected_text(match s.integrand {

@@ -1,4 +1,4 @@
-//! The clairvoyant optimal bound (ride.md §4): the damping sequence `c(t) ∈ [c_min, c_max]`
+//! The clairvoyant optimal bound (methods.md §13): the damping sequence `c(t) ∈ [c_min, c_max]`
 //! that minimises `w·Jc + (1 − w)·Jrh` on a time test's road known in advance. It is not a
 //! controller (it sees the whole road, future included) but the limit of what any
 //! semi-active damper with the same bounds could do on that road, so every causal law can

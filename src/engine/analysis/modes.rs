@@ -112,7 +112,7 @@ mod tests {
     use nalgebra::Matrix2;
     use std::f64::consts::TAU;
 
-    /// ride.md presets: (M, m, k, kt).
+    /// methods.md §1 presets: (M, m, k, kt).
     const CAR: (f64, f64, f64, f64) = (315.0, 37.5, 29_500.0, 210_000.0);
     const MOTORCYCLE: (f64, f64, f64, f64) = (100.0, 20.0, 10_000.0, 150_000.0);
 

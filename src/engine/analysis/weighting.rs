@@ -1,4 +1,4 @@
-//! ISO 2631-1 frequency weightings and comfort figures (ride.md §2): the analog weighting as
+//! ISO 2631-1 frequency weightings and comfort figures (methods.md §11): the analog weighting as
 //! the product of the standard's filter sections, a streaming digital filter made of one
 //! bilinear biquad per section, the running-RMS / VDV meter, and the annex C comfort
 //! reactions.
@@ -416,7 +416,7 @@ pub fn reactions(a_w: f64) -> Vec<&'static str> {
 mod tests {
     use super::*;
 
-    // ride.md §2 third-octave table.
+    // methods.md §11 third-octave table.
     const F: [f64; 12] = [
         0.5, 1.0, 2.0, 4.0, 5.0, 6.3, 8.0, 10.0, 16.0, 20.0, 31.5, 80.0,
     ];
@@ -502,7 +502,7 @@ mod tests {
 
     #[test]
     fn sine_comfort_figures() {
-        // ride.md §2: 4 Hz, 8 s after settling: a_w = 0.6839, VDV = 1.273, CF = √2.
+        // methods.md §11: 4 Hz, 8 s after settling: a_w = 0.6839, VDV = 1.273, CF = √2.
         let r = sine_figures(4.0, 1e-4, 10.0, 8.0);
         assert!((r.a_w / 0.6839 - 1.0).abs() <= 1e-3, "{r:?}");
         assert!((r.vdv / 1.273 - 1.0).abs() <= 1e-3, "{r:?}");

@@ -12,7 +12,8 @@ use std::sync::atomic::AtomicBool;
 
 use super::keys::ResultKey;
 use super::kinds::Analysis;
-use super::roads::{RoadOf, Roads};
+use super::kinds::RoadOf;
+use super::roads::Roads;
 use crate::analysis::bound;
 use std::sync::atomic::AtomicU64;
 

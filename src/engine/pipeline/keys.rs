@@ -1,6 +1,6 @@
 //! Result keys: the hash of exactly the inputs a result depends on.
 
-use crate::pipeline::RoadOf;
+use super::kinds::RoadOf;
 use crate::project::{Project, Settings, Variant, Vehicle};
 use serde::{Deserialize, Serialize};
 

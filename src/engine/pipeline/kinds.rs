@@ -96,3 +96,11 @@ pub fn variant_kinds(project: &Project) -> impl Iterator<Item = ResultKind> + '_
         .into_iter()
         .chain((0..project.settings.iso_tests.len()).map(ResultKind::Iso))
 }
+
+/// Where a road comes from: the random-road test, ISO test `i` or the bump test.
+#[derive(Clone, Copy, Debug)]
+pub enum RoadOf {
+    Noise,
+    Iso(usize),
+    Bump,
+}

@@ -34,13 +34,13 @@ pub use keys::{
     Resolved, ResultKey, bound_key, bound_variant, fnv1a, key_of, plane_key, reference_index,
     resolve as resolve_bound, tradeoff_key, variant_hash, variant_key,
 };
-pub use kinds::{Analysis, PER_VARIANT, ResultKind, variant_kinds};
+pub use kinds::{Analysis, PER_VARIANT, ResultKind, RoadOf, variant_kinds};
 pub use plan::{Plan, Request, coarse_to_fine, plan};
 pub use results::{
     Landmark, RoadTest, RunResults, StudyPointResult, StudyResults, TimePlane, TradeoffCurve,
     VariantResults,
 };
-pub use roads::{RoadOf, Roads};
+pub use roads::Roads;
 pub use store::{BoundSet, Curve, PlaneSet, ResultStore, Sweep};
 
 #[cfg(test)]

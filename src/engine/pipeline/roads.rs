@@ -1,5 +1,6 @@
 //! The roads cache: generated broad-band and bound roads shared by the jobs of a run.
 
+use super::kinds::RoadOf;
 use crate::analysis;
 use crate::analysis::bound::BoundRoad;
 use crate::project::Settings;
@@ -23,14 +24,6 @@ pub struct Roads {
 
 /// A bound's road, or why it could not be made.
 pub(crate) type BoundRoadCell = Arc<std::sync::OnceLock<Result<Arc<BoundRoad>, String>>>;
-
-/// Where a road comes from: the random-road test, ISO test `i` or the bump test.
-#[derive(Clone, Copy, Debug)]
-pub enum RoadOf {
-    Noise,
-    Iso(usize),
-    Bump,
-}
 
 pub(crate) fn road_key(settings: &Settings, of: RoadOf) -> u64 {
     let text = match of {

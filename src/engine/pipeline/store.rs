@@ -1,8 +1,8 @@
 //! The result store: job outputs collected by result key.
 
+use super::keys::key_of;
 use crate::analysis::linear::LinearAnalytics;
 use crate::analysis::{self, FrPoint, NoiseOutcome, TimeTest};
-use crate::pipeline::key_of;
 use crate::pipeline::keys::bound_key;
 use crate::pipeline::keys::plane_key;
 use crate::pipeline::keys::study_keys;

@@ -103,7 +103,7 @@ pub enum Damper {
         #[serde(default)]
         controller_rate_hz: Option<f64>,
         law: ControlLaw,
-        /// A magnetorheological damper instead of the ideal one (ride.md §3): the law's
+        /// A magnetorheological damper instead of the ideal one (methods.md §12): the law's
         /// `c_ref ∈ [c_min, c_max]` becomes a command voltage and the force is the MR
         /// model's. `None`: the ideal damper `c(t)·żdef`. Format version 4.
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -111,7 +111,7 @@ pub enum Damper {
     },
 }
 
-/// A magnetorheological damper (ride.md §3), driven by a semi-active law through the
+/// A magnetorheological damper (methods.md §12), driven by a semi-active law through the
 /// command mapping `v = v_max·clamp((c_ref − c_min)/(c_max − c_min), 0, 1)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -184,7 +184,7 @@ impl MrModel {
     }
 }
 
-/// The modified Bouc-Wen model (SI units; defaults: the published values, ride.md §3):
+/// The modified Bouc-Wen model (SI units; defaults: the published values, methods.md §12):
 /// `F = c1·ẏ + k1·x` (the accumulator preload `x0` left out: it only shifts the static
 /// equilibrium), `ẏ = (α·z + c0·ẋ + k0·(x − y))/(c0 + c1)`,
 /// `ż = −γ·|ẋ − ẏ|·z·|z|^(n−1) − β·(ẋ − ẏ)·|z|^n + A·(ẋ − ẏ)`,
@@ -240,7 +240,7 @@ impl Default for BoucWenParams {
     }
 }
 
-/// The hyperbolic-tangent model (SI units; defaults: the fit of ride.md §3):
+/// The hyperbolic-tangent model (SI units; defaults: the fit of methods.md §12):
 /// `F = (c_va + c_vb·u)·ẋ + (f_ya + f_yb·u)·tanh(beta_xdot·ẋ + delta_x·x)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -307,7 +307,7 @@ pub enum ControlLaw {
     },
     /// Power driven damper: `clamp(-k·zdef/żdef)`.
     Pdd,
-    /// Clipped-optimal LQ (ride.md §4): the force `u* = −K·x` of the LQ problem with cost
+    /// Clipped-optimal LQ (methods.md §13): the force `u* = −K·x` of the LQ problem with cost
     /// `∫(q_a·z̈² + q_d·zdef² + q_t·zdeft² + r·u²)dt`, applied as `c = u*/żdef` clamped to
     /// `[c_min, c_max]` when positive, else `c_min`.
     Lq {
@@ -742,7 +742,7 @@ pub enum BoundTest {
     Iso(String),
 }
 
-/// The clairvoyant optimal bound (ride.md §4): the damping sequence `c(t) ∈ [c_min, c_max]`
+/// The clairvoyant optimal bound (methods.md §13): the damping sequence `c(t) ∈ [c_min, c_max]`
 /// minimising `w·Jc + (1 − w)·Jrh` on a time test's road known in advance. Non-causal: a
 /// limit for every semi-active law with the same bounds, not a controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -1013,6 +1013,36 @@ impl Field {
     }
 }
 
+/// Every numeric field of a project as a Markdown table (path, what it is, unit, allowed
+/// range): the field reference of `assets/docs/project-format.md` is this text, so the
+/// document cannot drift from the table the editors and the validation use.
+pub fn markdown_table() -> String {
+    let mut out = String::from("| field | what | unit | allowed |\n|---|---|---|---|\n");
+    for f in Field::ALL {
+        let prefix = match f.owner_kind() {
+            Kind::Vehicle => "vehicles[i].",
+            Kind::Variant => "variants[i].",
+            Kind::Settings => "settings.",
+            Kind::IsoTest => "settings.iso_tests[i].",
+            Kind::Road => "settings.iso_tests[i].road.",
+        };
+        let s = f.spec();
+        let unit = if s.unit.is_empty() { "—" } else { s.unit };
+        let mut allowed = s.range.describe(s.unit);
+        if s.integer {
+            allowed.push_str(", whole");
+        }
+        out.push_str(&format!(
+            "| `{prefix}{}` | {}: {} | {unit} | {allowed}{} |\n",
+            f.suffix(),
+            s.label,
+            s.meaning.trim_end_matches('.'),
+            s.note.replace('|', "\\|"),
+        ));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

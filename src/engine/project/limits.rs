@@ -94,7 +94,7 @@ pub const MAX_CONCURRENT_BOUNDS: usize = 4;
 pub const BOUND_END_MARGIN_S: f64 = 2.0;
 /// Shortest window the bound's cost may cover, s.
 pub const MIN_BOUND_WINDOW_S: f64 = 1.0;
-/// MR dampers (ride.md §3). The Bouc-Wen states are sub-stepped at most this long, s: the
+/// MR dampers (methods.md §12). The Bouc-Wen states are sub-stepped at most this long, s: the
 /// `z` equation is stiff, and the loop test's figures at 2e-5 s and 1e-5 s agree to four
 /// digits (RK4 at 1e-4 s is 23 % off in energy).
 pub const MR_BOUC_WEN_MAX_SUBSTEP_S: f64 = 2e-5;

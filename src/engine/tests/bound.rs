@@ -1,4 +1,4 @@
-//! The clairvoyant optimal bound (ride.md §4) against references built here: central
+//! The clairvoyant optimal bound (methods.md §13) against references built here: central
 //! differences of the cost, constant dampings and the project's causal laws driven through
 //! the time tests' integrator and summed by this file, and a second starting point.
 

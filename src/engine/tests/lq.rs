@@ -1,4 +1,4 @@
-//! The clipped-optimal LQ law (ride.md §4): the Riccati solver against the equation itself
+//! The clipped-optimal LQ law (methods.md §13): the Riccati solver against the equation itself
 //! and the tabulated gains, the clipping, the law in the engine, validation and the
 //! project file.
 
@@ -24,7 +24,7 @@ fn motorcycle() -> Plant {
     Plant::new(&Preset::MotorcycleFront.vehicle())
 }
 
-/// The gains of ride.md §4 on the motorcycle preset.
+/// The gains of methods.md §13 on the motorcycle preset.
 const TABLE: [(&str, LqWeights, [f64; 4]); 3] = [
     (
         "comfort",

@@ -1,11 +1,11 @@
-//! MR dampers (ride.md §3): the loop test against the published table, the loops' shape,
+//! MR dampers (methods.md §12): the loop test against the published table, the loops' shape,
 //! the command mapping and the voltage lag, the sub-stepping's independence of its own
 //! size and of the project's time step, and the validation of MR variants.
 
 use suspension_engine::mr::{self, MrResolved};
 use suspension_engine::project::{MrDamper, MrModel, TanhParams};
 
-/// ride.md §3, Bouc-Wen loop test at 2.5 Hz, 1.5 cm: (v, peak force N, ∮F dx J/cycle).
+/// methods.md §12, Bouc-Wen loop test at 2.5 Hz, 1.5 cm: (v, peak force N, ∮F dx J/cycle).
 const BOUC_WEN_TABLE: [(f64, f64, f64); 4] = [
     (0.0, 549.6, 26.8),
     (0.75, 911.3, 47.8),
@@ -13,7 +13,7 @@ const BOUC_WEN_TABLE: [(f64, f64, f64); 4] = [
     (2.25, 1618.9, 88.7),
 ];
 
-/// ride.md §3, tanh model: peak forces (N) at the same test.
+/// methods.md §12, tanh model: peak forces (N) at the same test.
 const TANH_TABLE: [(f64, f64); 4] = [(0.0, 539.0), (0.75, 898.0), (1.5, 1258.0), (2.25, 1617.0)];
 
 const F_HZ: f64 = 2.5;

@@ -1,7 +1,7 @@
 //! From assembled results to [`Figure`]s: the same data the window's tabs draw (their
 //! series, their labels and units), with the view's hidden variants, zoom and toggles.
 
-use super::{
+use super::model::{
     Axis, Bar, Cell, Dash, Figure, FigureKind, FigureView, HeatMap, LegendEntry, Marker, Note,
     Panel, RefLine, Series, Table,
 };

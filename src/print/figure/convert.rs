@@ -6,10 +6,11 @@ use std::sync::{Arc, OnceLock};
 use resvg::tiny_skia;
 use resvg::usvg;
 
-use super::{FigureError, MAX_PNG_PIXELS};
+use super::model::{FigureError, MAX_PNG_PIXELS};
 
 /// The font every figure is drawn and measured with.
-pub(crate) static DEJAVU_SANS: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+/// DejaVu Sans, bundled: the figures measure and draw their text with it, the window shows it.
+pub static DEJAVU_SANS: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 pub(crate) static DEJAVU_SANS_BOLD: &[u8] =
     include_bytes!("../../../assets/fonts/DejaVuSans-Bold.ttf");
 /// Its family name, as the SVG names it.
@@ -60,7 +61,7 @@ pub fn svg_to_pixels(svg: &str, dpi: f64) -> Result<(u32, u32, Vec<u8>), FigureE
 }
 
 fn raster(svg: &str, dpi: f64) -> Result<tiny_skia::Pixmap, FigureError> {
-    super::check_dpi(dpi)?;
+    super::model::check_dpi(dpi)?;
     let tree = parse_svg(svg)?;
     let scale = dpi / 96.0;
     let size = tree.size();

@@ -12,11 +12,11 @@ use plotters::prelude::*;
 use plotters::style::{FontDesc, FontFamily, FontStyle};
 
 use super::convert::{DEJAVU_SANS, DEJAVU_SANS_BOLD, FONT_FAMILY};
-use super::ticks::{format_hz, linear_label, linear_marks, log_marks};
-use super::{
+use super::model::{
     Axis, Dash, Figure, FigureError, HeatMap, LegendEntry, Marker, Panel, PrintStyle, Scale,
     Series, Table,
 };
+use super::ticks::{format_hz, linear_label, linear_marks, log_marks};
 
 /// SVG units per printed point.
 pub const UNITS_PER_PT: f64 = 10.0;

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::markup::{Cell, Table, number, number_or, utc};
-use super::{INDEX_TABLE_ID, ReportError, ReportMeta, figure_id};
+use super::meta::{INDEX_TABLE_ID, ReportError, ReportMeta, figure_id};
 use crate::figure::RenderedFigure;
 use crate::figure::escape;
 use suspension_engine::pipeline::RunResults;

@@ -243,7 +243,7 @@ pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput
         }
         if ui
             .button("2.5 Hz, 1.5 cm")
-            .on_hover_text("The loop test of the MR papers (ride.md §3)")
+            .on_hover_text("The loop test of the MR papers (Help › Methods §12)")
             .clicked()
         {
             opts.loops_f_hz = 2.5;
