@@ -9,7 +9,7 @@ use suspension_engine::analysis::alg1;
 use suspension_engine::output;
 use suspension_engine::pipeline::{Analysis, ResultKind, RunResults, WorkEstimate};
 use suspension_engine::project::{self, Project};
-use suspension_engine::runner::{self, Progress, RunError};
+use suspension_engine::runner::{Progress, RunError};
 
 use crate::cli::console::tell;
 use crate::cli::load::{EXIT_FAILURE, EXIT_OK, bad_input};
@@ -54,24 +54,13 @@ pub(crate) fn check_finite(
     }
 }
 
-/// The time-series files a run of `analyses` writes: the result kind and the file name.
+/// The time-series files a run of `analyses` writes (`output::FILES`): result kind and file
+/// name, in project order.
 pub(crate) fn series_files(project: &Project, analyses: &[Analysis]) -> Vec<(ResultKind, String)> {
-    let want = |x: Analysis| analyses.contains(&x);
-    let mut series: Vec<(ResultKind, String)> = [
-        (ResultKind::Bump, "bump.csv", want(Analysis::Bump)),
-        (ResultKind::Noise, "noise.csv", want(Analysis::Noise)),
-    ]
-    .into_iter()
-    .filter(|s| s.2)
-    .map(|(k, n, _)| (k, n.to_string()))
-    .collect();
-    if want(Analysis::Iso) {
-        series.extend(
-            (0..project.settings.iso_tests.len())
-                .map(|j| (ResultKind::Iso(j), format!("iso_{j}.csv"))),
-        );
-    }
-    series
+    output::series_written(project, analyses)
+        .into_iter()
+        .map(|s| (s.kind(), s.file_name()))
+        .collect()
 }
 
 /// A run's results, complete, to be written (by `run` or by `merge`).
@@ -137,39 +126,7 @@ pub(crate) fn finish(
 
 /// The tables into the staging folder. Returns their names.
 fn write_outputs(out: &OutDir, run: &Finished) -> Result<Vec<&'static str>, String> {
-    let (project, results) = (run.project, run.results);
-    let want = |x: Analysis| run.analyses.contains(&x);
-    let models = runner::models(project).unwrap_or_default();
-    let mut files = vec![("variants.csv", output::variants_csv(project, &models))];
-    if want(Analysis::Alg1) {
-        files.push(("fr_alg1.csv", output::fr_alg1_csv(project, results)));
-    }
-    if want(Analysis::Alg2) {
-        files.push(("fr_alg2.csv", output::fr_alg2_csv(project, results)));
-    }
-    if want(Analysis::Alg1) || want(Analysis::Noise) {
-        files.push(("indexes.csv", output::indexes_csv(project, results)));
-    }
-    if want(Analysis::Tradeoff) {
-        files.push(("tradeoff.csv", output::tradeoff_csv(results)));
-    }
-    if want(Analysis::Bump) || want(Analysis::Noise) || want(Analysis::Alg1) {
-        files.push(("summary.csv", output::summary_csv(project, results)));
-    }
-    if want(Analysis::Bump) || want(Analysis::Noise) || want(Analysis::Iso) {
-        files.push(("comfort.csv", output::comfort_csv(project, results)));
-    }
-    if want(Analysis::Noise) || want(Analysis::Iso) {
-        files.push(("psd.csv", output::psd_csv(project, results)));
-    }
-    files.push(("modes.csv", output::modes_csv(project, results)));
-    if want(Analysis::Bound) && results.bound.is_some() {
-        files.push(("frontier.csv", output::frontier_csv(results)));
-        files.push(("time_plane.csv", output::time_plane_csv(project, results)));
-    }
-    if want(Analysis::Study) && !project.studies.is_empty() {
-        files.push(("study.csv", output::study_csv(results)));
-    }
+    let files = output::tables_written(run.project, run.analyses, run.results);
     for (name, body) in &files {
         let body = body.as_ref().map_err(|e| format!("{name}: {e}"))?;
         out.write(name, body.as_bytes())?;

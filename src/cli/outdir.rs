@@ -20,35 +20,12 @@ use suspension_engine::output::{self, TimeRows, is_iso_index};
 use suspension_engine::pipeline::{self, Job, ResultKey, ResultKind, Work};
 use suspension_engine::project::Project;
 
-/// Every file a run may write, besides the ISO tests' time series (see [`is_output_file`]).
-/// `timings.json` is the one that depends on the machine and the run; `shard.ron` is
-/// written by `run --shard` instead of `run.json` (see `shard`).
-pub const OUTPUT_FILES: [&str; 17] = [
-    "variants.csv",
-    "fr_alg1.csv",
-    "fr_alg2.csv",
-    "indexes.csv",
-    "tradeoff.csv",
-    "bump.csv",
-    "noise.csv",
-    "summary.csv",
-    "comfort.csv",
-    "psd.csv",
-    "modes.csv",
-    "frontier.csv",
-    "time_plane.csv",
-    "study.csv",
-    "run.json",
-    "timings.json",
-    "shard.ron",
-];
-
-/// Whether a run may have written a file of this name: one of [`OUTPUT_FILES`], the
+/// Whether a run may have written a file of this name: one of `output::FILES`, the
 /// time series `iso_<i>.csv` of ISO test `i` (`i` as the run writes it: no leading zero,
 /// below the most ISO tests a project may have), or a part file a shard keeps
 /// ([`PartFiles::part_name`]).
 pub fn is_output_file(name: &str) -> bool {
-    OUTPUT_FILES.contains(&name)
+    output::file(name).is_some_and(|f| f.name == name && !matches!(f.render, output::Render::Loops))
         || name
             .strip_prefix("iso_")
             .and_then(|r| r.strip_suffix(".csv"))

@@ -380,21 +380,22 @@ pub fn tab_csv_for(
     r: &RunResults,
     opts: &ViewOptions,
 ) -> Result<String, String> {
-    match tab {
-        Tab::ComfortFr | Tab::RoadHoldingFr => output::fr_alg1_csv(p, r),
-        Tab::TimeBump => output::time_csv(p, r, |v| v.bump.as_deref()),
-        Tab::TimeNoise => {
-            let test = road_of_choice(p, opts.time_road);
-            output::time_csv(p, r, |v| test.outcome(v).map(|(o, _)| &o.test))
-        }
-        Tab::Spectra => output::psd_csv(p, r),
-        Tab::Indexes => output::indexes_csv(p, r),
-        Tab::Tradeoff if opts.time_plane && r.bound.is_some() => output::time_plane_csv(p, r),
-        Tab::Tradeoff => output::tradeoff_csv(r),
-        Tab::Checks => output::summary_csv(p, r),
-        Tab::Modes => output::modes_csv(p, r),
-        Tab::Studies => output::study_csv(r),
-        Tab::Loops => loops::loops_csv(p, opts),
+    let name = tab_table(tab, p, r, opts);
+    let file = output::file(&name).ok_or_else(|| format!("{name}: not a table"))?;
+    match file.render {
+        output::Render::Table(render) => render(p, r),
+        output::Render::Series(render) => render(p, r, series_of(tab, p, opts)),
+        output::Render::Loops => loops::loops_csv(p, opts),
+        output::Render::Meta => Err(format!("{name}: not a table")),
+    }
+}
+
+/// The time series a time tab shows.
+fn series_of(tab: Tab, p: &Project, opts: &ViewOptions) -> output::SeriesOf {
+    match (tab, road_of_choice(p, opts.time_road)) {
+        (Tab::TimeBump, _) => output::SeriesOf::Bump,
+        (_, RoadTest::Noise) => output::SeriesOf::Noise,
+        (_, RoadTest::Iso(j)) => output::SeriesOf::Iso(j),
     }
 }
 
@@ -403,11 +404,7 @@ pub fn tab_csv_for(
 pub fn tab_table(tab: Tab, p: &Project, r: &RunResults, opts: &ViewOptions) -> String {
     match tab {
         Tab::ComfortFr | Tab::RoadHoldingFr => "fr_alg1.csv".into(),
-        Tab::TimeBump => "bump.csv".into(),
-        Tab::TimeNoise => match road_of_choice(p, opts.time_road) {
-            RoadTest::Noise => "noise.csv".into(),
-            RoadTest::Iso(j) => format!("iso_{j}.csv"),
-        },
+        Tab::TimeBump | Tab::TimeNoise => series_of(tab, p, opts).file_name(),
         Tab::Spectra => "psd.csv".into(),
         Tab::Indexes => "indexes.csv".into(),
         Tab::Tradeoff if opts.time_plane && r.bound.is_some() => "time_plane.csv".into(),
