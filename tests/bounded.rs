@@ -4,34 +4,18 @@
 //! itself); closed pipes, tiny numbers, non-finite results and awkward output folders are
 //! handled. The command line runs as a real process.
 
-use std::io::Read;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod common;
 
+use std::io::Read;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+use common::{BIN, exec, files_in, save, stderr, tempdir};
 use suspension_engine::analysis::{self};
-use suspension_engine::project::{self, Project, examples, load_file, save_file, to_ron_string};
+use suspension_engine::project::{self, Project, examples, load_file, to_ron_string};
 use suspension_engine::sim::Model;
 use suspension_engine::sim::SimError;
 use suspension_engine::validation::validate;
-use tempfile::TempDir;
-
-const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
-
-fn tempdir() -> TempDir {
-    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
-}
-
-fn exec(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// The book project, made quick: few grid points, short tests.
 fn quick() -> Project {
@@ -45,12 +29,6 @@ fn quick() -> Project {
     s.tradeoff.points = 3;
     s.bump.duration_s = 1.0;
     p
-}
-
-fn save(p: &Project, dir: &Path, name: &str) -> PathBuf {
-    let path = dir.join(name);
-    save_file(p, &path).unwrap_or_else(|e| panic!("{e}"));
-    path
 }
 
 /// Exit 2, every needle on stderr, no panic, a short message (no payload echoed back).
@@ -84,18 +62,12 @@ fn run_only(project: &Path, out: &Path, only: &str) {
 }
 
 fn run_json(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("run.json"))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("run.json: {e}"))
+    common::json(&dir.join("run.json"))
 }
 
+/// Names of the entries of `dir`, sorted.
 fn names_in(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
+    files_in(dir).into_iter().collect()
 }
 
 // --- the inputs that exhausted the machine ---------------------------------------------

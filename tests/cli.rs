@@ -5,18 +5,19 @@
 //! Every run uses a coarse copy of an example project (few grid points, short tests) written
 //! to a temporary directory, so that the suite stays fast.
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::OnceLock;
 
+use common::{exec, exec_env, files_in, read, save, shipped, stderr, stdout, tempdir};
 use suspension_engine::project::{
-    self, ControlLaw, Damper, Project, load_file, save_file, to_ron_string,
+    self, ControlLaw, Damper, Project, examples, load_file, to_ron_string,
 };
 use suspension_engine::validation::{max_damping_for, max_dt_for_vehicle};
 use tempfile::TempDir;
-
-const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
 
 /// Grid sizes of the coarse copies.
 const SWEEP_POINTS: usize = 12;
@@ -52,13 +53,8 @@ const ALL_FILES: [&str; 13] = [
     "timings.json",
 ];
 
-fn shipped(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("projects")
-        .join(name)
-}
-
-/// An example project with its grids made coarse.
+/// An example project with its grids made coarse (those of [`examples::coarse_book_study`]
+/// but for [`TRADEOFF_POINTS`]).
 fn coarse(name: &str) -> Project {
     let mut p = load_file(&shipped(name)).unwrap_or_else(|e| panic!("{e}"));
     let s = &mut p.settings;
@@ -72,11 +68,18 @@ fn coarse(name: &str) -> Project {
     p
 }
 
-/// Save `project` as `dir/file` and return the path.
-fn save(project: &Project, dir: &Path, file: &str) -> PathBuf {
-    let path = dir.join(file);
-    save_file(project, &path).unwrap_or_else(|e| panic!("{e}"));
-    path
+/// The shared coarse book study with this file's trade-off grid: `coarse` of
+/// `book-motorcycle.ron`.
+fn coarse_book() -> Project {
+    let mut p = examples::coarse_book_study();
+    p.settings.tradeoff.points = TRADEOFF_POINTS;
+    let s = &p.settings;
+    assert_eq!(
+        (s.sine_sweep.points, s.noise.duration_s, s.bump.duration_s),
+        (SWEEP_POINTS, NOISE_DURATION_S, BUMP_DURATION_S),
+        "the grids the tests below expect"
+    );
+    p
 }
 
 fn write(dir: &Path, file: &str, text: &str) -> PathBuf {
@@ -85,37 +88,12 @@ fn write(dir: &Path, file: &str, text: &str) -> PathBuf {
     path
 }
 
-fn tempdir() -> TempDir {
-    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
-}
-
-/// Run the binary with `args` and extra environment variables.
-fn exec(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut cmd = Command::new(BIN);
-    cmd.args(args);
-    // The default run must not inherit a thread count from the environment of the tests.
-    cmd.env_remove("RAYON_NUM_THREADS");
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.output()
-        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 /// `run project --out out`, asserting success.
 fn run_ok(project: &Path, out: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
     let (p, o) = (project.to_str().unwrap(), out.to_str().unwrap());
     let mut args = vec!["run", p, "--out", o];
     args.extend_from_slice(extra);
-    let output = exec(&args, env);
+    let output = exec_env(&args, env);
     assert_eq!(
         output.status.code(),
         Some(0),
@@ -124,18 +102,6 @@ fn run_ok(project: &Path, out: &Path, extra: &[&str], env: &[(&str, &str)]) -> O
     );
     assert!(!stderr(&output).contains("panicked"), "{}", stderr(&output));
     output
-}
-
-/// Names of the files in `dir`.
-fn files_in(dir: &Path) -> BTreeSet<String> {
-    std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect()
-}
-
-fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// A CSV file as header and rows of cells, read with the `csv` crate (strict: every row
@@ -226,7 +192,7 @@ fn book_run() -> &'static BookRun {
     static RUN: OnceLock<BookRun> = OnceLock::new();
     RUN.get_or_init(|| {
         let dir = tempdir();
-        let project = coarse("book-motorcycle.ron");
+        let project = coarse_book();
         let project_path = save(&project, dir.path(), "book.ron");
         let out = dir.path().join("out");
         let o = run_ok(&project_path, &out, &[], &[]);
@@ -635,7 +601,7 @@ fn edited(base: &str, from: &str, to: &str) -> String {
 
 /// The bad-input contract: exit 2, the `needles` on stderr, no panic, `out` absent or empty.
 fn assert_bad_input(args: &[&str], needles: &[&str], out: Option<&Path>, what: &str) {
-    let o = exec(args, &[]);
+    let o = exec(args);
     let err = stderr(&o);
     assert_eq!(
         o.status.code(),
@@ -660,7 +626,7 @@ fn assert_bad_input(args: &[&str], needles: &[&str], out: Option<&Path>, what: &
 #[test]
 fn bad_input_exits_2_with_a_message_and_writes_nothing() {
     let dir = tempdir();
-    let base = to_ron_string(&coarse("book-motorcycle.ron"));
+    let base = to_ron_string(&coarse_book());
     let good = write(dir.path(), "good.ron", &base);
 
     let cut = base.len() / 2;
@@ -780,7 +746,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
             &format!("run, {what}"),
         );
         assert_bad_input(&["check", p], needles, None, &format!("check, {what}"));
-        let c = exec(&["check", p], &[]);
+        let c = exec(&["check", p]);
         assert!(
             stdout(&c).is_empty(),
             "check, {what}: stdout {:?}",
@@ -849,7 +815,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
     assert_eq!(read(&file), "keep me");
 
     // And the good project passes `check`.
-    let c = exec(&["check", g], &[]);
+    let c = exec(&["check", g]);
     assert_eq!(c.status.code(), Some(0), "check good.ron: {}", stderr(&c));
 }
 
@@ -857,7 +823,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
 
 #[test]
 fn check_accepts_every_example_project() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects");
+    let dir = common::root().join("projects");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -870,7 +836,7 @@ fn check_accepts_every_example_project() {
     }
     for path in files {
         let p = path.to_str().unwrap();
-        let o = exec(&["check", p], &[]);
+        let o = exec(&["check", p]);
         let out = stdout(&o);
         assert_eq!(o.status.code(), Some(0), "check {p}:\n{}", stderr(&o));
         assert!(out.contains(&format!("{p}: valid")), "check {p}: {out}");
@@ -893,7 +859,7 @@ fn check_accepts_every_example_project() {
 /// A one-vehicle project from the coarse book settings with the given vehicle masses and
 /// dampers; the first variant is the reference.
 fn small_project(m_body: f64, m_wheel: f64, dampers: Vec<(&str, Damper)>) -> Project {
-    let mut p = coarse("book-motorcycle.ron");
+    let mut p = coarse_book();
     p.vehicles.truncate(1);
     let v = &mut p.vehicles[0];
     v.m_body_kg = m_body;
@@ -943,14 +909,14 @@ fn a_diverging_simulation_is_reported_cleanly() {
     let ps = path.to_str().unwrap();
     let out = dir.path().join("out");
 
-    let check = exec(&["check", ps], &[]);
+    let check = exec(&["check", ps]);
     let check_err = stderr(&check);
     assert!(!check_err.contains("panicked"), "{check_err}");
     match check.status.code() {
         // Accepted by the validator: the run must stop with status 1, naming the variant,
         // and write nothing.
         Some(0) => {
-            let o = exec(&["run", ps, "--out", out.to_str().unwrap()], &[]);
+            let o = exec(&["run", ps, "--out", out.to_str().unwrap()]);
             let err = stderr(&o);
             assert_eq!(
                 o.status.code(),
@@ -1291,7 +1257,7 @@ fn the_optimal_bound_writes_its_frontier_and_its_plane() {
         b.frontier_points = 3;
     }
     let path = save(&p, dir.path(), "bound.ron");
-    let check = exec(&["check", path.to_str().unwrap()], &[]);
+    let check = exec(&["check", path.to_str().unwrap()]);
     assert_eq!(check.status.code(), Some(0), "{}", stderr(&check));
     assert!(
         stdout(&check).contains("optimal bound: on the random road")
@@ -1454,7 +1420,7 @@ fn check_prints_the_mr_dampers_and_variants_csv_names_them() {
     let mut p = coarse("mr-damper.ron");
     p.settings.sine_sweep.f_min_hz = 1.0;
     let path = save(&p, dir.path(), "mr.ron");
-    let o = exec(&["check", path.to_str().unwrap()], &[]);
+    let o = exec(&["check", path.to_str().unwrap()]);
     let out = stdout(&o);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(

@@ -3,35 +3,32 @@
 //! in their name, and every number is the shortest text that reads back to the same `f64`
 //! (no `-0`, no long fixed-point strings, counts as integers) — the written values are the
 //! computed ones, bit for bit. The window's sidecar is checked here from the engine's side
-//! (`output::sidecar_json`); `tests/gui.rs` exports through the window.
+//! (`output::sidecar_json`); `tests/gui/exports.rs` exports through the window.
+
+mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::atomic::AtomicBool;
 
+use common::{exec, save, stderr};
 use suspension_engine::output::{self, Column};
 use suspension_engine::pipeline::Analysis;
 use suspension_engine::project::{
     BoundTest, IsoRoad, IsoTest, OptimalBound, Project, RoadClass, Study, StudyAxis, StudyValues,
-    load_file, save_file,
+    examples,
 };
 use suspension_engine::runner::{self};
 
-const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
-
-/// The book study with coarse grids and short tests, one ISO 8608 road, a two-parameter
-/// study and the three named optimal bounds: every table a run writes, in seconds.
+/// The shared coarse book study with 8 sweep points, a 6 s random road, 5 trade-off points,
+/// one ISO 8608 road, a two-parameter study and the three named optimal bounds: every table
+/// a run writes, in seconds.
 fn project() -> Project {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects/book-motorcycle.ron");
-    let mut p = load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut p = examples::coarse_book_study();
     let s = &mut p.settings;
     s.sine_sweep.points = 8;
-    s.sine_sweep.settle_min_s = 1.0;
     s.noise.duration_s = 6.0;
     s.noise.skip_s = 1.0;
-    s.noise.welch_resolution_hz = 0.5;
     s.tradeoff.points = 5;
-    s.bump.duration_s = 1.0;
     s.iso_tests = vec![IsoTest {
         name: "class C".into(),
         road: IsoRoad {
@@ -70,19 +67,10 @@ fn project() -> Project {
 
 /// Run `project` from the command line into `dir/out`.
 fn run_cli(project: &Project, dir: &Path) -> PathBuf {
-    let path = dir.join("book.ron");
-    save_file(project, &path).unwrap_or_else(|e| panic!("{e}"));
+    let path = save(project, dir, "book.ron");
     let out = dir.join("out");
-    let o = Command::new(BIN)
-        .arg("run")
-        .arg(&path)
-        .arg("--out")
-        .arg(&out)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "{err}");
+    let o = exec(&[Path::new("run"), &path, Path::new("--out"), &out]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     out
 }
 

@@ -4,35 +4,34 @@
 //! nothing written) and, when `/usr/bin/chromium` is installed, the report as a headless
 //! browser reads it.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+use common::{exec, read, stderr, tempdir};
 use suspension_engine::pipeline::{Analysis, RunResults};
-use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, load_file, save_file};
+use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, examples, save_file};
 use suspension_engine::runner::{self};
 use suspension_print::figure::FigureKind;
 use suspension_print::report::{self, ReportMeta, SECTION_IDS};
 use tempfile::TempDir;
 
-const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
 const CHROMIUM: &str = "/usr/bin/chromium";
 
-/// The book study with coarse grids, short tests and two ISO 8608 roads (every figure kind
-/// but the bound's, the studies' and the MR loops'), in about a second.
+/// The shared coarse book study with 10 sweep points, a 6 s random road, 5 trade-off points
+/// and two ISO 8608 roads (every figure kind but the bound's, the studies' and the MR
+/// loops'), in about a second.
 fn project() -> Project {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects/book-motorcycle.ron");
-    let mut p = load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut p = examples::coarse_book_study();
     let s = &mut p.settings;
     s.sine_sweep.points = 10;
-    s.sine_sweep.settle_min_s = 1.0;
     s.noise.duration_s = 6.0;
     s.noise.skip_s = 1.0;
-    s.noise.welch_resolution_hz = 0.5;
     s.tradeoff.points = 5;
-    s.bump.duration_s = 1.0;
     s.iso_tests = [("class B", RoadClass::B), ("class D", RoadClass::D)]
         .into_iter()
         .map(|(name, class)| IsoTest {
@@ -46,26 +45,6 @@ fn project() -> Project {
         })
         .collect();
     p
-}
-
-fn tempdir() -> TempDir {
-    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
-}
-
-fn exec(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 fn s(p: &Path) -> &str {

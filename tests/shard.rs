@@ -5,28 +5,24 @@
 //! twice, from another project, another split, a damaged shard file or a part file gone — is
 //! refused (exit 2, a message naming the folder, nothing written).
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, load_file, save_file};
-use tempfile::TempDir;
+use common::{bytes, exec, exec_env, files_in, json, save, shipped, stderr, tempdir};
+use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, examples, load_file};
 
-const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
-
-/// The book study with coarse grids, short tests and two ISO 8608 roads: every kind of job
-/// output but the bound's, in about a second.
+/// The shared coarse book study with 8 sweep points, a 6 s random road, 5 trade-off points
+/// and two ISO 8608 roads: every kind of job output but the bound's, in about a second.
 fn project() -> Project {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects/book-motorcycle.ron");
-    let mut p = load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut p = examples::coarse_book_study();
     let s = &mut p.settings;
     s.sine_sweep.points = 8;
-    s.sine_sweep.settle_min_s = 1.0;
     s.noise.duration_s = 6.0;
     s.noise.skip_s = 1.0;
-    s.noise.welch_resolution_hz = 0.5;
     s.tradeoff.points = 5;
-    s.bump.duration_s = 1.0;
     s.iso_tests = [("class B", RoadClass::B), ("class D", RoadClass::D)]
         .into_iter()
         .map(|(name, class)| IsoTest {
@@ -42,32 +38,8 @@ fn project() -> Project {
     p
 }
 
-fn save(p: &Project, dir: &Path, name: &str) -> PathBuf {
-    let path = dir.join(name);
-    save_file(p, &path).unwrap_or_else(|e| panic!("{e}"));
-    path
-}
-
-fn tempdir() -> TempDir {
-    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
-}
-
-fn exec(args: &[&Path], env: &[(&str, &str)]) -> Output {
-    let mut cmd = Command::new(BIN);
-    cmd.args(args).env_remove("RAYON_NUM_THREADS");
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.output()
-        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn ok(args: &[&Path], env: &[(&str, &str)]) -> String {
-    let o = exec(args, env);
+    let o = exec_env(args, env);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(0), "{args:?}:\n{err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -104,23 +76,7 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Output {
     let mut args = vec![p("merge")];
     args.extend(dirs.iter().map(PathBuf::as_path));
     args.extend([p("--out"), out]);
-    exec(&args, &[])
-}
-
-fn files_in(dir: &Path) -> BTreeSet<String> {
-    std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.map(|e| e.file_name().to_string_lossy().into_owned()))
-        .collect::<Result<_, _>>()
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-}
-
-fn bytes(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_slice(&bytes(path)).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    exec(&args)
 }
 
 /// The same set of files, every one but `timings.json` the same bytes.
@@ -262,7 +218,7 @@ fn a_subset_split_into_more_parts_than_jobs_merges_to_the_single_run() {
 #[test]
 fn the_optimal_bound_and_its_plane_merge_to_the_single_run() {
     let dir = tempdir();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects/optimal-bound.ron");
+    let path = shipped("optimal-bound.ron");
     let mut b = load_file(&path).unwrap_or_else(|e| panic!("{e}"));
     b.settings.dt_s = 5e-4;
     b.settings.noise.duration_s = 8.0;
@@ -466,13 +422,10 @@ fn bad_shard_arguments_are_refused() {
     let project = save(&project(), dir.path(), "book.ron");
     let out = dir.path().join("out");
     for spec in ["0/3", "4/3", "1/10001", "3", "a/b", "1/0", "2/3x"] {
-        let o = exec(
-            &[p("run"), &project, p("--out"), &out, p("--shard"), p(spec)],
-            &[],
-        );
+        let o = exec(&[p("run"), &project, p("--out"), &out, p("--shard"), p(spec)]);
         assert_refused(&o, &["--shard", "1 <= K <= N <= 10000"], &out, spec);
     }
-    let o = exec(&[p("merge"), p("--out"), &out], &[]);
+    let o = exec(&[p("merge"), p("--out"), &out]);
     assert_refused(&o, &[], &out, "merge without folders");
 }
 

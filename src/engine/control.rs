@@ -7,10 +7,10 @@ use crate::project::{ControlLaw, LqWeights};
 
 /// Below this suspension velocity (m/s) the division-based laws (SH-LA, PDD) fall back to
 /// `c_min`: the ratio is meaningless when `żdef` is at rounding level.
-pub const MIN_DEFLECTION_RATE: f64 = 1e-9;
+pub(crate) const MIN_DEFLECTION_RATE: f64 = 1e-9;
 
 /// Lower search bound of the automatic SH-ADD cross-over frequency, Hz.
-pub const SH_ADD_SEARCH_FROM_HZ: f64 = 0.5;
+pub(crate) const SH_ADD_SEARCH_FROM_HZ: f64 = 0.5;
 
 /// What a control law measures at a sample instant.
 #[derive(Clone, Copy, Debug)]
@@ -126,14 +126,14 @@ impl Law {
     }
 
     /// Whether `decide` reads the chassis acceleration.
-    pub fn uses_acceleration(&self) -> bool {
+    pub(crate) fn uses_acceleration(&self) -> bool {
         matches!(self, Law::Add | Law::ShAdd { .. })
     }
 
     /// Every coefficient the law can command, when that set is finite (the two-state laws
     /// and their blend), so the integrator can precompute one step per value. The values
     /// are computed with the same expressions as `decide`, so they compare equal exactly.
-    pub fn discrete_values(&self, c_min: f64, c_max: f64) -> Option<Vec<f64>> {
+    pub(crate) fn discrete_values(&self, c_min: f64, c_max: f64) -> Option<Vec<f64>> {
         match *self {
             Law::Skyhook | Law::Groundhook | Law::Add | Law::ShAdd { .. } => {
                 Some(vec![c_min, c_max])

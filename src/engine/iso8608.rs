@@ -31,10 +31,10 @@ pub const CLASSES: [(char, f64); 8] = [
 
 /// Largest record the generator accepts, samples (`2^23`; the transform buffer alone is then
 /// 128 MiB): the project's limit.
-pub const MAX_SAMPLES: usize = crate::project::limits::MAX_ISO_RECORD_SAMPLES as usize;
+pub(crate) const MAX_SAMPLES: usize = crate::project::limits::MAX_ISO_RECORD_SAMPLES as usize;
 
 /// Smallest record the generator accepts, samples: the project's limit.
-pub const MIN_SAMPLES: usize = crate::project::limits::MIN_ISO_RECORD_SAMPLES as usize;
+pub(crate) const MIN_SAMPLES: usize = crate::project::limits::MIN_ISO_RECORD_SAMPLES as usize;
 
 /// Geometric-mean `Gd(n0)` of an ISO 8608 class (`'A'` … `'H'`, either case), m³; `None` for
 /// any other letter.

@@ -5,7 +5,80 @@
 //! The engine depends on no GUI toolkit, plotting library or argument parser; the print
 //! figures (`suspension-print`), the window (`suspension-window`) and the command line only
 //! call it. The methods are described in `assets/docs/methods.md`, the project file in
-//! `assets/docs/project-format.md`.
+//! `assets/docs/project-format.md`, the layout in `assets/docs/architecture.md`.
+//!
+//! # Load and validate a project
+//!
+//! A project is a RON document ([`project::Project`]); loading never validates, so that an
+//! editor can open a file it then fixes. [`validation::validate`] lists every problem at
+//! once, each naming its field and the allowed range:
+//!
+//! ```
+//! use suspension_engine::{project, validation};
+//!
+//! let text = project::to_ron_string(&project::examples::default_project());
+//! let mut p = project::load_str(&text, "book-motorcycle.ron").expect("parses");
+//! assert!(validation::validate(&p).is_empty());
+//!
+//! p.vehicles[0].m_body_kg = -5.0;
+//! let issues = validation::validate(&p);
+//! assert_eq!(issues[0].path, "vehicles[0].m_body_kg");
+//! assert!(issues[0].message.contains("got -5"));
+//! ```
+//!
+//! # Run a request, with progress and cancel
+//!
+//! [`runner::run_project`] plans the jobs of the chosen analyses, runs them on every core
+//! and assembles the results; the progress callback is called after every job, and setting
+//! the flag stops the run at the next job:
+//!
+//! ```
+//! use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+//! use suspension_engine::pipeline::Analysis;
+//! use suspension_engine::{project, runner};
+//!
+//! let mut p = project::examples::default_project();
+//! p.settings.sine_sweep.points = 8; // a coarse sweep keeps the example short
+//! let jobs = AtomicUsize::new(0);
+//! let cancel = AtomicBool::new(false);
+//! let results = runner::run_project(
+//!     &p,
+//!     &[Analysis::Alg1],
+//!     &|_progress| {
+//!         jobs.fetch_add(1, Ordering::Relaxed);
+//!     },
+//!     &cancel,
+//! )
+//! .expect("runs");
+//! assert!(jobs.load(Ordering::Relaxed) >= 8 * p.variants.len());
+//!
+//! // Every index is relative to the reference variant: the reference itself is 1.
+//! let reference = results.reference.expect("a reference");
+//! let jc = results.variants[reference].indexes.jt_comfort.expect("computed");
+//! assert!((jc - 1.0).abs() < 1e-12);
+//! ```
+//!
+//! # Read the tables a run writes
+//!
+//! [`output::FILES`] lists every file a run writes, with its columns (name, unit, meaning)
+//! and its renderer; [`output::tables_written`] renders the tables of a run in memory:
+//!
+//! ```
+//! use std::sync::atomic::AtomicBool;
+//! use suspension_engine::pipeline::Analysis;
+//! use suspension_engine::{output, project, runner};
+//!
+//! let mut p = project::examples::default_project();
+//! p.settings.sine_sweep.points = 8;
+//! let analyses = [Analysis::Alg1];
+//! let r = runner::run_project(&p, &analyses, &|_| {}, &AtomicBool::new(false)).expect("runs");
+//! let tables = output::tables_written(&p, &analyses, &r);
+//! let (name, csv) = &tables[1];
+//! assert_eq!(*name, "fr_alg1.csv");
+//! let header = csv.as_ref().expect("rendered").lines().next().expect("a header");
+//! let columns = output::columns_of(name).expect("described");
+//! assert_eq!(header.split(',').count(), columns.len());
+//! ```
 
 pub mod analysis;
 pub mod control;

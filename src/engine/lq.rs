@@ -14,7 +14,7 @@ use crate::model::Plant;
 use crate::project::LqWeights;
 
 pub type Mat4 = SMatrix<f64, 4, 4>;
-pub type Vec4 = SVector<f64, 4>;
+pub(crate) type Vec4 = SVector<f64, 4>;
 type Mat8 = SMatrix<f64, 8, 8>;
 type Mat16 = SMatrix<f64, 16, 16>;
 
@@ -24,7 +24,7 @@ pub const LQ_MIN_DEFLECTION_RATE: f64 = 1e-6;
 
 /// Largest relative residual of an accepted Riccati solution (residual norm over the sum of
 /// the norms of the equation's terms).
-pub const MAX_RELATIVE_RESIDUAL: f64 = 1e-9;
+pub(crate) const MAX_RELATIVE_RESIDUAL: f64 = 1e-9;
 
 /// Newton iterations of the sign function before it is declared not converging.
 const SIGN_MAX_ITERATIONS: usize = 100;
@@ -112,7 +112,7 @@ impl LqProblem {
 /// sign function (Newton iteration with determinant scaling), `P` from that subspace, and
 /// Newton–Kleinman steps (one Lyapunov equation each, solved as its 16×16 Kronecker system)
 /// bring the residual to rounding level.
-pub fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
+pub(crate) fn solve_care(pr: &LqProblem) -> Result<CareSolution, String> {
     let finite = pr.a.iter().all(|v| v.is_finite())
         && pr.b.iter().all(|v| v.is_finite())
         && pr.q.iter().all(|v| v.is_finite())
@@ -341,7 +341,7 @@ pub fn lq_gain(plant: &Plant, w: &LqWeights) -> Result<[f64; 4], String> {
 /// `c_min` when `|żdef| < 1e-6 m/s`, else `c* = u*/żdef` with `u* = −K·x`, clamped to
 /// `[c_min, c_max]` when positive and `c_min` otherwise (a semi-active damper cannot push).
 #[inline(always)]
-pub fn clipped_coefficient(
+pub(crate) fn clipped_coefficient(
     k: &[f64; 4],
     x: &[f64; 4],
     zdef_dot: f64,

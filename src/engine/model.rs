@@ -41,13 +41,13 @@ impl Plant {
     }
 
     /// True when neither end-stops nor lift-off can make the plant nonlinear.
-    pub fn is_linear(&self) -> bool {
+    pub(crate) fn is_linear(&self) -> bool {
         self.k_es == 0.0 && !self.lift_off
     }
 
     /// Spring force `Fs(zdef)` including the end-stops.
     #[inline(always)]
-    pub fn spring_force(&self, zdef: f64) -> f64 {
+    pub(crate) fn spring_force(&self, zdef: f64) -> f64 {
         let mut f = self.k * zdef;
         if self.k_es != 0.0 {
             if zdef > self.stroke_max {
@@ -61,7 +61,7 @@ impl Plant {
 
     /// Tire force on the wheel `Ft(zdeft)` (relative to static equilibrium).
     #[inline(always)]
-    pub fn tire_force(&self, zdeft: f64) -> f64 {
+    pub(crate) fn tire_force(&self, zdeft: f64) -> f64 {
         let f = -self.kt * zdeft;
         if self.lift_off && f < -self.static_load {
             -self.static_load
@@ -72,21 +72,21 @@ impl Plant {
 
     /// Normal load `Fn = (M+m)g - kt·zdeft`; with lift-off it cannot go below zero.
     #[inline(always)]
-    pub fn normal_load(&self, zdeft: f64) -> f64 {
+    pub(crate) fn normal_load(&self, zdeft: f64) -> f64 {
         let f = self.static_load - self.kt * zdeft;
         if self.lift_off { f.max(0.0) } else { f }
     }
 
     /// Chassis and wheel accelerations for state `[z, ż, zt, żt]`, road `zr` and damping `c`.
     #[inline(always)]
-    pub fn accelerations(&self, x: &[f64; 4], zr: f64, c: f64) -> (f64, f64) {
+    pub(crate) fn accelerations(&self, x: &[f64; 4], zr: f64, c: f64) -> (f64, f64) {
         self.accelerations_with_force(x, zr, c * (x[1] - x[3]))
     }
 
     /// Chassis and wheel accelerations for state `[z, ż, zt, żt]`, road `zr` and damper
     /// force `fd` (positive when it pulls the chassis down, as `c·żdef` does).
     #[inline(always)]
-    pub fn accelerations_with_force(&self, x: &[f64; 4], zr: f64, fd: f64) -> (f64, f64) {
+    pub(crate) fn accelerations_with_force(&self, x: &[f64; 4], zr: f64, fd: f64) -> (f64, f64) {
         let zdef = x[0] - x[2];
         let fs = self.spring_force(zdef);
         let ft = self.tire_force(x[2] - zr);
@@ -108,7 +108,7 @@ impl Plant {
 }
 
 pub type Mat4 = SMatrix<f64, 4, 4>;
-pub type Vec4 = SVector<f64, 4>;
+pub(crate) type Vec4 = SVector<f64, 4>;
 
 /// Linear passive model `ẋ = A x + B zr`, `y = C x + D zr` with `x = [z, ż, zt, żt]` and
 /// outputs `[z, z̈, zdeft, zdef]` (the order of `analysis::FR_OUTPUTS`).

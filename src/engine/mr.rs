@@ -41,7 +41,7 @@ pub const SUBSTEP_COST: f64 = 12.0;
 
 /// The damper's states: `[y, z, u]` for Bouc-Wen (internal displacement, m; evolutionary
 /// variable, m; filtered voltage, V), `[0, 0, u]` for tanh.
-pub type MrStates = [f64; 3];
+pub(crate) type MrStates = [f64; 3];
 
 /// The command voltage for a law's coefficient `c_ref`:
 /// `v = v_max·clamp((c_ref − c_min)/(c_max − c_min), 0, 1)`. A two-state law's `c_min` and
@@ -97,13 +97,13 @@ impl BoucWenParams {
     }
 
     /// `|z|` at saturation, `(A/(γ + β))^(1/n)`, m.
-    pub fn z_saturation(&self) -> f64 {
+    pub(crate) fn z_saturation(&self) -> f64 {
         (self.a / (self.gamma + self.beta)).powf(1.0 / self.n)
     }
 
     /// The `z` equation's rate per unit relative velocity at saturation, `n·A/z_sat`, 1/m:
     /// the inverse of the displacement over which the damper yields.
-    pub fn yield_rate_per_m(&self) -> f64 {
+    pub(crate) fn yield_rate_per_m(&self) -> f64 {
         self.n * self.a / self.z_saturation()
     }
 }
@@ -213,7 +213,7 @@ impl MrResolved {
     /// Sub-steps for a step `dt` starting at relative velocity `velocity` (m/s), given the
     /// motion-independent count `base`.
     #[inline(always)]
-    pub fn substeps(&self, dt: f64, base: u32, velocity: f64) -> u32 {
+    pub(crate) fn substeps(&self, dt: f64, base: u32, velocity: f64) -> u32 {
         let by_yield = (dt * self.yield_rate_per_m * velocity / self.yield_fraction).ceil();
         // NaN (a diverged state) takes the base count; the divergence check reports it.
         if by_yield > base as f64 {
@@ -226,7 +226,7 @@ impl MrResolved {
     /// The largest integration step the damper allows: at most [`MAX_MR_SUBSTEPS`]
     /// sub-steps, each within `h_fixed` and resolving the yield at
     /// [`MR_DESIGN_VELOCITY_M_S`], s.
-    pub fn max_dt(&self) -> f64 {
+    pub(crate) fn max_dt(&self) -> f64 {
         let by_yield = if self.yield_rate_per_m > 0.0 {
             self.yield_fraction / (self.yield_rate_per_m * MR_DESIGN_VELOCITY_M_S)
         } else {
@@ -237,7 +237,7 @@ impl MrResolved {
 
     /// The velocity that sets the sub-steps: the larger of `|ẋ|` and `|ẋ − ẏ|`.
     #[inline(always)]
-    pub fn velocity_scale(&self, x: f64, xd: f64, s: &MrStates) -> f64 {
+    pub(crate) fn velocity_scale(&self, x: f64, xd: f64, s: &MrStates) -> f64 {
         match &self.model {
             MrModel::BoucWen(p) => xd.abs().max(p.relative_velocity(x, xd, s).abs()),
             MrModel::Tanh(_) => xd.abs(),
@@ -287,7 +287,7 @@ fn axpy3(x: &MrStates, k: &MrStates, h: f64) -> MrStates {
 /// One classical RK4 sub-step of length `h` of the quarter car with the MR damper, the
 /// road `(start, middle, end)` of the sub-step, command voltage `v` held.
 #[inline(always)]
-pub fn rk4_substep(
+pub(crate) fn rk4_substep(
     plant: &Plant,
     mr: &MrResolved,
     h: f64,
@@ -524,7 +524,7 @@ pub struct DamperLoops {
 }
 
 /// The voltages the loop view shows for `v_max`: 0, a third, two thirds and all of it.
-pub fn loop_voltages(v_max: f64) -> [f64; 4] {
+pub(crate) fn loop_voltages(v_max: f64) -> [f64; 4] {
     [0.0, v_max / 3.0, 2.0 * v_max / 3.0, v_max]
 }
 

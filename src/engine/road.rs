@@ -225,7 +225,7 @@ impl BroadbandRoad {
 }
 
 /// The engine's description of an ISO 8608 road of the project.
-pub fn iso_spec(road: &crate::project::IsoRoad) -> crate::iso8608::IsoSpec {
+pub(crate) fn iso_spec(road: &crate::project::IsoRoad) -> crate::iso8608::IsoSpec {
     let (gd_n0, waviness) = road.class.level();
     crate::iso8608::IsoSpec {
         gd_n0,

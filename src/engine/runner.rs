@@ -150,7 +150,7 @@ pub fn run_project(
 
 /// Makes the sink a time-test job streams its samples to (the command line's CSV part
 /// files); `None`: the samples are not wanted; `Err` stops the run.
-pub type SinkFor<'a> =
+pub(crate) type SinkFor<'a> =
     &'a (dyn Fn(&Job) -> Result<Option<Box<dyn SampleSink + Send>>, String> + Sync);
 
 /// [`run_project`] with the time series streamed to `sink_for` when given (and then not

@@ -9,10 +9,10 @@ use crate::mr::{self, MrResolved, MrStates};
 use crate::project::{Damper, Project, Variant, Vehicle};
 
 /// How often (in steps) the inner loops look at the cancel flag and the state's finiteness.
-pub const CHECK_EVERY: u64 = 4096;
+pub(crate) const CHECK_EVERY: u64 = 4096;
 
 /// State components (m, m/s) smaller than this are set to zero at each check.
-pub const FLUSH_BELOW: f64 = 1e-200;
+pub(crate) const FLUSH_BELOW: f64 = 1e-200;
 
 /// Why a simulation stopped early.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -110,7 +110,7 @@ impl Model {
 
     /// Resolve `variant` on `vehicle` (whatever vehicle its name says). Fails when its LQ
     /// law has no Riccati solution for the vehicle.
-    pub fn on_vehicle(variant: &Variant, vehicle: &Vehicle) -> Result<Model, String> {
+    pub(crate) fn on_vehicle(variant: &Variant, vehicle: &Vehicle) -> Result<Model, String> {
         let plant = Plant::new(vehicle);
         let damper = match &variant.damper {
             Damper::Passive { c } => DamperModel::Passive { c: *c },
@@ -180,7 +180,7 @@ impl Model {
     /// The work of one integration step of length `dt`, in the steps the work estimates
     /// count (a generic RK4 step of the plant): 1, or for an MR damper its sub-steps at
     /// their measured cost (see [`mr::SUBSTEP_COST`]).
-    pub fn work_per_step(&self, dt: f64) -> f64 {
+    pub(crate) fn work_per_step(&self, dt: f64) -> f64 {
         match self.mr() {
             Some(m) => m.base_substeps(dt) as f64 * mr::SUBSTEP_COST,
             None => 1.0,
@@ -796,7 +796,7 @@ impl<'a> Simulator<'a> {
     /// Inlined, with the error built out of line: nothing in a stepping loop takes the
     /// simulator's address, so its state can stay in registers.
     #[inline(always)]
-    pub fn check_now(&self, cancel: &AtomicBool) -> Result<(), SimError> {
+    pub(crate) fn check_now(&self, cancel: &AtomicBool) -> Result<(), SimError> {
         if cancel.load(Ordering::Relaxed) {
             return Err(SimError::Cancelled);
         }

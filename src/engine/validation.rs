@@ -752,12 +752,16 @@ fn check_variant(
             let max_path = format!("{pd}.c_max");
             let max_ok = c.field(&max_path, Field::CMax, *c_max);
             if min_ok && max_ok && c_min > c_max {
-                c.push_related(
+                c.push_worded(
                     format!("{pd}.c_min"),
                     &max_path,
                     format!(
-                        "must not exceed c_max = {:?} N·s/m (0 <= c_min <= c_max), got {:?}",
-                        c_max, c_min
+                        "c_min = {c_min} N·s/m must not exceed c_max = {c_max} N·s/m \
+                         (0 <= c_min <= c_max)"
+                    ),
+                    format!(
+                        "c_max = {c_max} N·s/m must not be below c_min = {c_min} N·s/m \
+                         (0 <= c_min <= c_max)"
                     ),
                 );
             }
@@ -767,12 +771,16 @@ fn check_variant(
             if let Some(m) = mr {
                 check_mr(c, &pd, var, m, vehicle, dt);
                 if min_ok && max_ok && c_min == c_max {
-                    c.push_related(
+                    c.push_worded(
                         format!("{pd}.c_min"),
                         &max_path,
                         format!(
-                            "must be below c_max = {c_max:?} N·s/m for an MR damper (the law's \
-                             c_ref in [c_min, c_max] maps onto [0, v_max]), got {c_min:?}"
+                            "c_min = {c_min} N·s/m must be below c_max = {c_max} N·s/m for an \
+                             MR damper (the law's c_ref in [c_min, c_max] maps onto [0, v_max])"
+                        ),
+                        format!(
+                            "c_max = {c_max} N·s/m must be above c_min = {c_min} N·s/m for an \
+                             MR damper (the law's c_ref in [c_min, c_max] maps onto [0, v_max])"
                         ),
                     );
                 }
@@ -1250,7 +1258,7 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
 /// Total simulated time of Algorithm 1 for one variant, s: for every grid frequency `f`, the
 /// settling time (whole periods, at least `settle_min_periods` and at least `settle_min_s`)
 /// plus the `periods` recorded periods. Only meaningful for a valid sweep.
-pub fn sweep_simulated_s(s: &SineSweep) -> f64 {
+pub(crate) fn sweep_simulated_s(s: &SineSweep) -> f64 {
     sweep_frequencies(s)
         .map(|f| {
             let settle = f64::from(s.settle_min_periods).max((s.settle_min_s * f).ceil());
@@ -1261,7 +1269,7 @@ pub fn sweep_simulated_s(s: &SineSweep) -> f64 {
 
 /// The log-spaced grid of Algorithm 1: `points` frequencies from `f_min_hz` to `f_max_hz`
 /// inclusive (a single point at `f_min_hz` when `points` is 1).
-pub fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_ {
+pub(crate) fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_ {
     let n = s.points;
     let (lo, hi) = (s.f_min_hz.ln(), s.f_max_hz.ln());
     (0..n).map(move |i| {
@@ -1631,6 +1639,22 @@ struct Checker {
 impl Checker {
     fn push(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.issues.push(ValidationIssue::new(path, message));
+    }
+
+    /// An issue at `path` that relates the field at `related`, worded for each of the two.
+    fn push_worded(
+        &mut self,
+        path: impl Into<String>,
+        related: &str,
+        message: String,
+        at_related: String,
+    ) {
+        let mut issue = ValidationIssue::new(path, message);
+        if let Some(r) = FieldPath::parse(related) {
+            issue.related.push(r);
+            issue.worded_at.push((r, at_related));
+        }
+        self.issues.push(issue);
     }
 
     fn push_related(&mut self, path: impl Into<String>, related: &str, message: impl Into<String>) {

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use egui::{Key, KeyboardShortcut, Modifiers};
 
+use suspension_engine::project::fields::{FieldPath, Owner};
 use suspension_engine::project::{ControlLaw, Damper, Preset, Project, Settings, Variant, Vehicle};
 
 /// What the editor shows.
@@ -45,6 +46,13 @@ pub enum Edit {
     SetProjectInfo {
         name: String,
         description: String,
+    },
+    /// One numeric field set to `value` (SI); `typed` for a value typed and committed (a
+    /// value the validation refuses at the field is not applied), false for a drag.
+    SetField {
+        path: FieldPath,
+        value: f64,
+        typed: bool,
     },
 }
 
@@ -110,6 +118,10 @@ impl Edit {
     pub fn variant(&self) -> Option<usize> {
         match self {
             Edit::SetVariantVehicle(i, _) | Edit::SetDamper(i, _) => Some(*i),
+            Edit::SetField { path, .. } => match path.owner {
+                Owner::Variant(i) => Some(i),
+                _ => None,
+            },
             _ => None,
         }
     }
@@ -135,6 +147,7 @@ impl Edit {
             Edit::SetSettings(_) => "edit analysis settings".into(),
             Edit::SetStudies(..) => "edit parameter studies".into(),
             Edit::SetProjectInfo { .. } => "edit project description".into(),
+            Edit::SetField { path, .. } => format!("edit {path}"),
         }
     }
 
@@ -149,6 +162,7 @@ impl Edit {
             Edit::SetSettings(_) => Some("settings".into()),
             Edit::SetStudies(_, true) => Some("studies-drag".into()),
             Edit::SetProjectInfo { .. } => Some("info".into()),
+            Edit::SetField { path, .. } => Some(format!("field-{path}")),
             _ => None,
         }
     }
@@ -373,6 +387,13 @@ impl Edit {
                 p.name = name;
                 p.description = description;
                 Ok(None)
+            }
+            Edit::SetField { path, value, .. } => {
+                if path.set(p, value) {
+                    Ok(None)
+                } else {
+                    Err(format!("{path}: no such field in the project"))
+                }
             }
         }
     }

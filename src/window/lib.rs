@@ -236,6 +236,11 @@ impl WorkbenchApp {
     pub fn error_message(&self) -> Option<&str> {
         self.error.as_ref().map(|e| e.1.as_str())
     }
+    /// The label of the step Undo would take back.
+    pub fn last_change(&self) -> Option<&str> {
+        self.session.last_change()
+    }
+
     pub fn status(&self) -> &str {
         &self.status
     }
@@ -415,10 +420,26 @@ impl WorkbenchApp {
     // --- commands --------------------------------------------------------------------
 
     fn apply_edit(&mut self, e: Edit) {
+        let typed = match &e {
+            Edit::SetField { path, value, .. } => Some((*path, *value)),
+            _ => None,
+        };
         match self.session.apply_edit(e) {
             Applied::Changed => self.after_change(),
             Applied::Unchanged => {}
             Applied::Refused(msg) => self.status = msg,
+            Applied::RefusedAt(path, msg) => {
+                // The value stays in its field, marked, with the message at the field.
+                let value = typed.map_or(f64::NAN, |t| t.1);
+                let doc_si = path.get(&self.session.project).unwrap_or(f64::NAN);
+                widgets::refuse(
+                    &self.egui_ctx,
+                    path,
+                    value,
+                    doc_si,
+                    format!("not applied: {msg}"),
+                );
+            }
         }
     }
 
@@ -880,6 +901,7 @@ fn is_field_commit(c: &Command) -> bool {
         c,
         Command::Edit(
             Edit::SetDamper(..)
+                | Edit::SetField { .. }
                 | Edit::SetVehicle(..)
                 | Edit::SetSettings(_)
                 | Edit::SetProjectInfo { .. }

@@ -4,8 +4,10 @@
 use egui::{Color32, RichText, Ui};
 
 use super::commands::{Command, Edit, Selection};
-use super::widgets::{int_row, issue_rows, leftover_issues, name_field, num_row, opt_row};
-use suspension_engine::project::fields::{Field, FieldPath, Owner, RoadAt, num};
+use super::widgets::{
+    group_rows, int_row, issue_rows, leftover_issues, name_field, num_row, opt_row,
+};
+use suspension_engine::project::fields::{Field, FieldPath, Group, Owner, RoadAt, num};
 use suspension_engine::project::{
     ComfortWeighting, ControlLaw, Damper, Estimator, Integrand, IsoRoad, IsoTest, LqWeights,
     MrDamper, MrModel, Preset, Project, RoadClass, ValidationIssue,
@@ -343,42 +345,7 @@ fn vehicle_editor(
             issue_rows(ui, issues, &format!("{pre}.name"));
             let mut v = v0.clone();
             let mut ch = false;
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::vehicle(i, Field::MBody),
-                &mut v.m_body_kg,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::vehicle(i, Field::MWheel),
-                &mut v.m_wheel_kg,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::vehicle(i, Field::KSpring),
-                &mut v.k_spring_n_per_m,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::vehicle(i, Field::KTire),
-                &mut v.k_tire_n_per_m,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::vehicle(i, Field::StrokeMin),
-                &mut v.stroke_min_m,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::vehicle(i, Field::StrokeMax),
-                &mut v.stroke_max_m,
-            );
+            ch |= group_rows(ui, p, issues, Owner::Vehicle(i), Group::Vehicle);
             ch |= opt_row(
                 ui,
                 issues,
@@ -546,13 +513,11 @@ fn variant_editor(
 
         let mut d = v0.damper.clone();
         let mut ch = false;
+        // c, or c_min and c_max: the damper's coefficients from the field table.
+        ch |= group_rows(ui, p, issues, Owner::Variant(i), Group::Damper);
         match &mut d {
-            Damper::Passive { c } => {
-                ch |= num_row(ui, issues, FieldPath::variant(i, Field::C), c);
-            }
-            Damper::SemiActive { c_min, c_max, actuator_hz, controller_rate_hz, law, mr } => {
-                ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMin), c_min);
-                ch |= num_row(ui, issues, FieldPath::variant(i, Field::CMax), c_max);
+            Damper::Passive { .. } => {}
+            Damper::SemiActive { c_max, actuator_hz, controller_rate_hz, law, mr, .. } => {
                 ch |= mr_model_row(ui, mr, actuator_hz);
                 if mr.is_none() {
                     // An MR damper has its own voltage lag instead.
@@ -575,42 +540,36 @@ fn variant_editor(
                     .response
                     .labelled_by(l.id);
                 ui.end_row();
+                if let ControlLaw::Lq { q_a, q_d, q_t, r } = law {
+                    let shown = LqWeights { q_a: *q_a, q_d: *q_d, q_t: *q_t, r: *r };
+                    let current = shown.preset_name().unwrap_or("custom");
+                    let l = ui.label("LQ preset").on_hover_text("Set the four LQ weights at once");
+                    egui::ComboBox::from_id_salt("variant-lq-preset")
+                        .selected_text(current)
+                        .show_ui(ui, |ui| {
+                            for (name, w) in LqWeights::PRESETS {
+                                let selected = name == current;
+                                let tip = format!("q_a = {}, q_d = {}, q_t = {}, r = {}", num(w.q_a), num(w.q_d), num(w.q_t), num(w.r));
+                                if ui.selectable_label(selected, name).on_hover_text(tip).clicked() && !selected {
+                                    (*q_a, *q_d, *q_t, *r) = (w.q_a, w.q_d, w.q_t, w.r);
+                                    ch = true;
+                                }
+                            }
+                        })
+                        .response
+                        .labelled_by(l.id);
+                    ui.end_row();
+                }
+                // The law's parameters (α, β, the LQ weights) from the field table.
+                ch |= group_rows(ui, p, issues, Owner::Variant(i), Group::Law);
                 match law {
-                    ControlLaw::SkyhookLa { alpha, c_sky } => {
-                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::Alpha), alpha);
+                    ControlLaw::SkyhookLa { c_sky, .. } => {
                         ch |= opt_row(ui, issues, FieldPath::variant(i, Field::CSky), *c_max, c_sky);
-                    }
-                    ControlLaw::Hybrid { beta } => {
-                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::Beta), beta);
                     }
                     ControlLaw::ShAdd { f_cross_hz } => {
                         ch |= opt_row(ui, issues, FieldPath::variant(i, Field::FCrossHz), 2.1, f_cross_hz);
                     }
-                    ControlLaw::Lq { q_a, q_d, q_t, r } => {
-                        let shown = LqWeights { q_a: *q_a, q_d: *q_d, q_t: *q_t, r: *r };
-                        let current = shown.preset_name().unwrap_or("custom");
-                        let l = ui.label("LQ preset").on_hover_text("Set the four LQ weights at once");
-                        egui::ComboBox::from_id_salt("variant-lq-preset")
-                            .selected_text(current)
-                            .show_ui(ui, |ui| {
-                                for (name, w) in LqWeights::PRESETS {
-                                    let selected = name == current;
-                                    let tip = format!("q_a = {}, q_d = {}, q_t = {}, r = {}", num(w.q_a), num(w.q_d), num(w.q_t), num(w.r));
-                                    if ui.selectable_label(selected, name).on_hover_text(tip).clicked() && !selected {
-                                        (*q_a, *q_d, *q_t, *r) = (w.q_a, w.q_d, w.q_t, w.r);
-                                        ch = true;
-                                    }
-                                }
-                            })
-                            .response
-                            .labelled_by(l.id);
-                        ui.end_row();
-                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqQa), q_a);
-                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqQd), q_d);
-                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqQt), q_t);
-                        ch |= num_row(ui, issues, FieldPath::variant(i, Field::LqR), r);
-                        lq_gain_row(ui, p, v0);
-                    }
+                    ControlLaw::Lq { .. } => lq_gain_row(ui, p, v0),
                     _ => {}
                 }
                 if let Some(m) = mr {
@@ -748,8 +707,50 @@ fn mr_rows(ui: &mut Ui, issues: &[ValidationIssue], i: usize, m: &mut MrDamper) 
     ch
 }
 
-/// The LQ gain of the variant's committed weights on its vehicle, computed by the engine
-/// (one Riccati solve, about 30 µs), or the solver's message.
+/// The LQ gains solved so far (the gain's text, or the solver's message), by a hash of the
+/// vehicle and the weights; `None` while a solve runs.
+#[derive(Clone, Default)]
+struct LqGains(
+    std::sync::Arc<
+        std::sync::Mutex<std::collections::HashMap<u64, Option<Result<String, String>>>>,
+    >,
+);
+
+/// The LQ gain of `w` on `veh`: solved once on a thread of its own (never on the UI thread),
+/// then kept; `None` until the solve is done (the window repaints then).
+fn lq_gain_cached(
+    ctx: &egui::Context,
+    veh: &suspension_engine::project::Vehicle,
+    w: suspension_engine::project::LqWeights,
+) -> Option<Result<String, String>> {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    format!("{veh:?}|{w:?}").hash(&mut h);
+    let key = h.finish();
+    let gains: LqGains =
+        ctx.data_mut(|d| d.get_temp_mut_or_default::<LqGains>(egui::Id::NULL).clone());
+    let mut map = gains.0.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(state) = map.get(&key) {
+        return state.clone();
+    }
+    map.insert(key, None);
+    drop(map);
+    let (veh, ctx) = (veh.clone(), ctx.clone());
+    std::thread::spawn(move || {
+        let gain = suspension_engine::lq::lq_gain(&suspension_engine::model::Plant::new(&veh), &w)
+            .map(|k| suspension_engine::lq::gain_text(&k));
+        gains
+            .0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(key, Some(gain));
+        ctx.request_repaint();
+    });
+    None
+}
+
+/// The LQ gain of the variant's committed weights on its vehicle, solved by the engine off
+/// the UI thread and kept ([`lq_gain_cached`]), or the solver's message.
 fn lq_gain_row(ui: &mut Ui, p: &Project, v: &suspension_engine::project::Variant) {
     ui.label("LQ gain K").on_hover_text(LQ_DEFINITION);
     let weights = match &v.damper {
@@ -757,18 +758,23 @@ fn lq_gain_row(ui: &mut Ui, p: &Project, v: &suspension_engine::project::Variant
         Damper::Passive { .. } => None,
     };
     let gain = match (weights, p.vehicle(&v.vehicle)) {
-        (Some(w), Some(veh)) => {
-            suspension_engine::lq::lq_gain(&suspension_engine::model::Plant::new(veh), &w)
-        }
-        (Some(_), None) => Err(format!("vehicle '{}' is not in the project", v.vehicle)),
-        (None, _) => Err("not an LQ law".into()),
+        (Some(w), Some(veh)) => lq_gain_cached(ui.ctx(), veh, w),
+        (Some(_), None) => Some(Err(format!(
+            "vehicle '{}' is not in the project",
+            v.vehicle
+        ))),
+        (None, _) => Some(Err("not an LQ law".into())),
+    };
+    let Some(gain) = gain else {
+        ui.label(RichText::new("computing…").weak());
+        ui.end_row();
+        return;
     };
     match gain {
         Ok(k) => {
-            ui.label(suspension_engine::lq::gain_text(&k))
-                .on_hover_text(
-                    "u* = -(K1·zdef + K2·z' + K3·zdeft + K4·zt'), for this variant's vehicle",
-                );
+            ui.label(k).on_hover_text(
+                "u* = -(K1·zdef + K2·z' + K3·zdeft + K4·zt'), for this variant's vehicle",
+            );
         }
         Err(e) => {
             ui.add(
@@ -868,19 +874,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 .response
                 .labelled_by(l.id);
             ui.end_row();
-            ch |= num_row(ui, issues, FieldPath::settings(Field::DtS), &mut s.dt_s);
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::settings(Field::ComfortBandHz),
-                &mut s.comfort_band_hz,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::settings(Field::RoadholdingBandHz),
-                &mut s.roadholding_band_hz,
-            );
+            ch |= group_rows(ui, p, issues, Owner::Settings, Group::General);
         });
     ui.add_space(4.0);
     egui::CollapsingHeader::new("Sine sweep (Algorithm 1)")
@@ -890,49 +884,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 .num_columns(2)
                 .striped(true)
                 .show(ui, |ui| {
-                    let q = &mut s.sine_sweep;
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::SweepFMinHz),
-                        &mut q.f_min_hz,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::SweepFMaxHz),
-                        &mut q.f_max_hz,
-                    );
-                    ch |= int_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::SweepPoints),
-                        &mut q.points,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::SweepAmplitude),
-                        &mut q.amplitude_m,
-                    );
-                    ch |= int_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::SweepPeriods),
-                        &mut q.periods,
-                    );
-                    ch |= int_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::SettleMinPeriods),
-                        &mut q.settle_min_periods,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::SettleMinS),
-                        &mut q.settle_min_s,
-                    );
+                    ch |= group_rows(ui, p, issues, Owner::Settings, Group::SineSweep);
                 });
         });
     egui::CollapsingHeader::new("Random road (Algorithm 2, Jc, Jrh)")
@@ -1042,31 +994,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 .num_columns(2)
                 .striped(true)
                 .show(ui, |ui| {
-                    let q = &mut s.bump;
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::BumpHeight),
-                        &mut q.height_m,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::BumpStart),
-                        &mut q.start_s,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::BumpLength),
-                        &mut q.length_s,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::BumpDuration),
-                        &mut q.duration_s,
-                    );
+                    ch |= group_rows(ui, p, issues, Owner::Settings, Group::Bump);
                 });
         });
     egui::CollapsingHeader::new("Ride (ISO 2631-1)")
@@ -1117,25 +1045,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 .num_columns(2)
                 .striped(true)
                 .show(ui, |ui| {
-                    let q = &mut s.tradeoff;
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::TradeoffCLow),
-                        &mut q.c_low,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::TradeoffCHigh),
-                        &mut q.c_high,
-                    );
-                    ch |= int_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::TradeoffPoints),
-                        &mut q.points,
-                    );
+                    ch |= group_rows(ui, p, issues, Owner::Settings, Group::Tradeoff);
                 });
         });
     egui::CollapsingHeader::new("Optimal bound (non-causal limit)")

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use super::commands::{Edit, Selection};
-use suspension_engine::project::fields::{Field, FieldPath};
-use suspension_engine::project::{Damper, Project, ValidationIssue};
+use suspension_engine::project::fields::{FieldPath, Owner, RoadAt};
+use suspension_engine::project::{Project, ValidationIssue};
 
 /// Consecutive edits of one field group within this time form one undo step (a drag).
 const MERGE_WINDOW: Duration = Duration::from_millis(1500);
@@ -43,6 +43,9 @@ pub enum Applied {
     Unchanged,
     /// Refused, with the reason.
     Refused(String),
+    /// A typed value the validation refuses at its field: not applied, the message for the
+    /// field (naming it, the rule and the values).
+    RefusedAt(FieldPath, String),
 }
 
 impl Session {
@@ -117,54 +120,74 @@ impl Session {
     }
 
     /// Apply `e` as one undo step (merged with the previous one for a drag of the same
-    /// field group).
+    /// field group). The edited document is validated once, here: a typed field value the
+    /// validation refuses at that field is not applied ([`Applied::RefusedAt`]).
     pub fn apply_edit(&mut self, e: Edit) -> Applied {
-        let before = self.project.clone();
+        let mut edited_project = self.project.clone();
         let edited = e.variant();
-        if let Edit::SetDamper(i, d) = &e {
-            self.changed_field =
-                changed_damper_field(*i, before.variants.get(*i).map(|v| &v.damper), d);
-        }
+        let field = match &e {
+            Edit::SetField { path, typed, .. } => Some((*path, *typed)),
+            _ => None,
+        };
         let merge = e.merge_key();
-        let label = e.label();
-        match e.apply(&mut self.project) {
-            Err(msg) => {
-                self.project = before;
-                Applied::Refused(msg)
-            }
-            Ok(sel) => {
-                if let Some(s) = sel {
-                    self.selection = s;
-                }
-                if self.project == before {
-                    return Applied::Unchanged;
-                }
-                let now = Instant::now();
-                let merged = match self.undo.last_mut() {
-                    Some(u)
-                        if merge.is_some() && u.merge == merge && u.at.elapsed() < MERGE_WINDOW =>
-                    {
-                        u.at = now;
-                        true
-                    }
-                    _ => false,
-                };
-                if !merged {
-                    self.undo.push(UndoEntry {
-                        project: before,
-                        label,
-                        merge,
-                        at: now,
-                    });
-                }
-                self.redo.clear();
-                if edited.is_some() {
-                    self.last_edited = edited;
-                }
-                self.revalidate();
-                Applied::Changed
+        let label = match &e {
+            Edit::SetField { path, value, .. } => field_label(&self.project, *path, *value),
+            _ => e.label(),
+        };
+        let sel = match e.apply(&mut edited_project) {
+            Err(msg) => return Applied::Refused(msg),
+            Ok(sel) => sel,
+        };
+        if let Some(s) = sel {
+            self.selection = s;
+        }
+        if edited_project == self.project {
+            return Applied::Unchanged;
+        }
+        let issues = suspension_engine::validation::validate(&edited_project);
+        if let Some((path, true)) = field {
+            let here: Vec<String> = issues
+                .iter()
+                .filter(|i| i.concerns(path))
+                .map(|i| refusal_text(path, i.message_at(path)))
+                .collect();
+            if !here.is_empty() {
+                return Applied::RefusedAt(path, here.join("; "));
             }
         }
+        if let Some((path, _)) = field {
+            self.changed_field = Some(path);
+        }
+        let before = std::mem::replace(&mut self.project, edited_project);
+        let now = Instant::now();
+        let merged = match self.undo.last_mut() {
+            Some(u) if merge.is_some() && u.merge == merge && u.at.elapsed() < MERGE_WINDOW => {
+                u.at = now;
+                // A drag's step names where it started and where it ends.
+                if let (Some((path, _)), Some(old)) = (field, path_value(&u.project, field)) {
+                    if let Some(new) = path.get(&self.project) {
+                        u.label = value_change_label(&u.project, path, old, new);
+                    }
+                }
+                true
+            }
+            _ => false,
+        };
+        if !merged {
+            self.undo.push(UndoEntry {
+                project: before,
+                label,
+                merge,
+                at: now,
+            });
+        }
+        self.redo.clear();
+        if edited.is_some() {
+            self.last_edited = edited;
+        }
+        self.issues = issues;
+        self.fix_selection();
+        Applied::Changed
     }
 
     /// Take back (or redo) one step; returns its label.
@@ -193,6 +216,11 @@ impl Session {
 
     fn revalidate(&mut self) {
         self.issues = suspension_engine::validation::validate(&self.project);
+        self.fix_selection();
+    }
+
+    /// A selection past the end of its list moves to the last item.
+    fn fix_selection(&mut self) {
         self.selection = match self.selection {
             Selection::Variant(i) if i >= self.project.variants.len() => {
                 if self.project.variants.is_empty() {
@@ -212,10 +240,13 @@ impl Session {
         if let Some(changed) = self.changed_field {
             for i in &mut out {
                 if i.related.contains(&changed)
-                    && let Some(at) = i.field.replace(changed)
+                    && let Some(at) = i.field
                 {
+                    i.message = i.message_at(changed).to_string();
+                    i.field = Some(changed);
                     i.path = changed.to_string();
                     i.related = vec![at];
+                    i.worded_at.clear();
                 }
             }
         }
@@ -223,26 +254,73 @@ impl Session {
     }
 }
 
-/// The path of the damper coefficient an edit of variant `i` changed (`c_min` or `c_max`).
-fn changed_damper_field(i: usize, before: Option<&Damper>, after: &Damper) -> Option<FieldPath> {
-    use Damper::SemiActive;
-    match (before?, after) {
-        (
-            SemiActive {
-                c_min: a, c_max: b, ..
-            },
-            SemiActive {
-                c_min: c, c_max: d, ..
-            },
-        ) => {
-            if b != d {
-                Some(FieldPath::variant(i, Field::CMax))
-            } else if a != c {
-                Some(FieldPath::variant(i, Field::CMin))
-            } else {
-                None
-            }
-        }
-        _ => None,
+/// The value of the edited field in `p`.
+fn path_value(p: &Project, field: Option<(FieldPath, bool)>) -> Option<f64> {
+    field?.0.get(p)
+}
+
+/// The name of a field's owner as a user reads it: the variant's or vehicle's name, the
+/// settings, the ISO test.
+fn owner_label(p: &Project, path: FieldPath) -> String {
+    match path.owner {
+        Owner::Vehicle(i) => p.vehicles.get(i).map_or_else(
+            || format!("vehicle {i}"),
+            |v| format!("vehicle \"{}\"", v.name),
+        ),
+        Owner::Variant(i) => p
+            .variants
+            .get(i)
+            .map_or_else(|| format!("variant {i}"), |v| format!("\"{}\"", v.name)),
+        Owner::Settings => "settings".into(),
+        Owner::IsoTest(i) | Owner::Road(RoadAt::IsoTest(i)) => format!("ISO test {}", i + 1),
+        Owner::Road(RoadAt::Noise) => "random road".into(),
+    }
+}
+
+/// A value in the field's editor units: `4300 N·s/m`, `10 kN/m`.
+fn shown_value(path: FieldPath, si: f64) -> String {
+    let spec = path.field.spec();
+    let x = si * spec.scale;
+    let x = if spec.integer { x.round() } else { x };
+    if spec.shown_unit.is_empty() {
+        format!("{x}")
+    } else {
+        format!("{x} {}", spec.shown_unit)
+    }
+}
+
+/// "\"skyhook\": Maximum damping c_max 4300 → 5000 N·s/m".
+fn value_change_label(p: &Project, path: FieldPath, old: f64, new: f64) -> String {
+    let spec = path.field.spec();
+    let new = shown_value(path, new);
+    let old = shown_value(path, old);
+    let old = old
+        .strip_suffix(&format!(" {}", spec.shown_unit))
+        .filter(|_| !spec.shown_unit.is_empty())
+        .unwrap_or(&old)
+        .to_string();
+    format!("{}: {} {old} → {new}", owner_label(p, path), spec.label)
+}
+
+/// The undo label of setting `path` to `value` in `p`.
+fn field_label(p: &Project, path: FieldPath, value: f64) -> String {
+    match path.get(p) {
+        Some(old) => value_change_label(p, path, old, value),
+        None => format!(
+            "{}: {} set to {}",
+            owner_label(p, path),
+            path.field.spec().label,
+            shown_value(path, value)
+        ),
+    }
+}
+
+/// The message of a refused typed value: the field's name first, then the rule.
+fn refusal_text(path: FieldPath, message: &str) -> String {
+    let name = path.field.suffix().rsplit('.').next().unwrap_or("");
+    if message.starts_with(name) {
+        message.to_string()
+    } else {
+        format!("{name}: {message}")
     }
 }

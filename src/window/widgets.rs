@@ -6,9 +6,8 @@
 use egui::{Color32, DragValue, RichText, Ui};
 
 use super::commands::{Command, Edit};
-use suspension_engine::project::fields::{FieldPath, FieldSpec};
+use suspension_engine::project::fields::{Field, FieldPath, FieldSpec, Group, Owner};
 use suspension_engine::project::{Project, ValidationIssue};
-use suspension_engine::validation::validate;
 
 /// A typed value the validation refused: it stays in its field, marked, with the message
 /// beside it, and the project keeps its value (nothing runs on it).
@@ -51,7 +50,6 @@ fn refused(ui: &Ui, f: FieldPath, doc_si: f64) -> Option<Refused> {
 struct FieldChange {
     field: FieldPath,
     shown: f64,
-    doc_si: f64,
     dragged: bool,
 }
 
@@ -59,49 +57,48 @@ fn change_id() -> egui::Id {
     egui::Id::unique("field-change")
 }
 
-fn note_change(ui: &Ui, field: FieldPath, shown: f64, doc_si: f64, dragged: bool) {
+fn note_change(ui: &Ui, field: FieldPath, shown: f64, dragged: bool) {
     let c = FieldChange {
         field,
         shown,
-        doc_si,
         dragged,
     };
     ui.data_mut(|d| d.insert_temp(change_id(), c));
 }
 
-/// Commit `edit` made by the field that changed in this frame: a typed value that the
-/// validation rejects at that field (or at a rule that involves it, such as
-/// `c_min <= c_max`) is refused and stays in the field with the message; anything else is
-/// pushed as a command. Drags always commit (they stay inside the field's range).
-pub fn commit(ui: &Ui, p: &Project, edit: Edit, out: &mut Vec<Command>) {
+/// Commit the change of this frame: the numeric field that changed is one
+/// `Edit::SetField` (a typed value, which the session validates and may refuse at the field,
+/// or a drag, which always commits since it stays inside the field's range); a change of
+/// anything else is `edit`, the edited group as a whole.
+pub fn commit(ui: &Ui, _p: &Project, edit: Edit, out: &mut Vec<Command>) {
     let change: Option<FieldChange> = ui.data_mut(|d| {
         let c = d.get_temp(change_id());
         d.remove::<FieldChange>(change_id());
         c
     });
-    if let Some(c) = &change
-        && !c.dragged
-    {
-        let mut candidate = p.clone();
-        if edit.clone().apply(&mut candidate).is_ok() {
-            let here: Vec<String> = validate(&candidate)
-                .into_iter()
-                .filter(|i| i.concerns(c.field))
-                .map(|i| i.message)
-                .collect();
-            if !here.is_empty() {
-                let r = Refused {
-                    shown: c.shown,
-                    doc_si: c.doc_si,
-                    message: format!("not applied: {}", here.join("; ")),
-                };
-                ui.data_mut(|d| d.insert_temp(refused_id(c.field), r));
-                return;
-            }
+    match change {
+        Some(c) => {
+            ui.data_mut(|d| d.remove::<Refused>(refused_id(c.field)));
+            let scale = c.field.field.spec().scale;
+            out.push(Command::Edit(Edit::SetField {
+                path: c.field,
+                value: c.shown / scale,
+                typed: !c.dragged,
+            }));
         }
-        ui.data_mut(|d| d.remove::<Refused>(refused_id(c.field)));
+        None => out.push(Command::Edit(edit)),
     }
-    out.push(Command::Edit(edit));
+}
+
+/// Keep the refused typed value `si` of field `f` in its field with `message` (the
+/// project's value stays `doc_si`).
+pub fn refuse(ctx: &egui::Context, f: FieldPath, si: f64, doc_si: f64, message: String) {
+    let r = Refused {
+        shown: si * f.field.spec().scale,
+        doc_si,
+        message,
+    };
+    ctx.data_mut(|d| d.insert_temp(refused_id(f), r));
 }
 
 pub fn error_color(ui: &Ui) -> Color32 {
@@ -199,19 +196,33 @@ fn outline_invalid(ui: &Ui, r: &egui::Response) {
     );
 }
 
-/// The messages of `f`, on one line beside the field (elided, full text on hover), so
-/// that a message appearing never moves a field.
-fn message_beside(ui: &mut Ui, issues: &[ValidationIssue], f: FieldPath, refused: Option<&str>) {
-    let text: Vec<&str> = refused
+/// The messages of `f` (its refused value's first), in full and wrapped, in the second
+/// column of a grid row of their own under the field.
+fn message_row(ui: &mut Ui, issues: &[ValidationIssue], f: FieldPath) {
+    let refused = refused_of(ui, f);
+    let text: Vec<String> = refused
         .into_iter()
-        .chain(issues_of(issues, f).map(|i| i.message.as_str()))
+        .chain(issues_of(issues, f).map(|i| i.message.clone()))
         .collect();
     if text.is_empty() {
         return;
     }
-    let full = text.join("\n");
-    ui.add(egui::Label::new(RichText::new(&full).color(error_color(ui)).small()).truncate())
-        .on_hover_text(full);
+    ui.label("");
+    ui.add(
+        egui::Label::new(
+            RichText::new(text.join("\n"))
+                .color(error_color(ui))
+                .small(),
+        )
+        .wrap(),
+    );
+    ui.end_row();
+}
+
+/// The message of the refused value of `f`, if one is kept.
+fn refused_of(ui: &Ui, f: FieldPath) -> Option<String> {
+    ui.data(|d| d.get_temp::<Refused>(refused_id(f)))
+        .map(|r| r.message)
 }
 
 /// The field itself, with its refused value and messages, in a horizontal layout; the
@@ -232,9 +243,8 @@ fn field(
     let r = drag(ui, &spec, &mut shown, invalid)
         .on_hover_text(&tip)
         .labelled_by(label);
-    message_beside(ui, issues, f, refused.as_ref().map(|r| r.message.as_str()));
     if shown.is_finite() && shown != before {
-        note_change(ui, f, shown, *value, r.dragged());
+        note_change(ui, f, shown, r.dragged());
         *value = shown / spec.scale;
         return true;
     }
@@ -248,6 +258,7 @@ pub fn num_row(ui: &mut Ui, issues: &[ValidationIssue], f: FieldPath, value: &mu
     let l = ui.label(spec.label).on_hover_text(tooltip(&spec));
     let changed = ui.horizontal(|ui| field(ui, issues, f, value, l.id)).inner;
     ui.end_row();
+    message_row(ui, issues, f);
     changed
 }
 
@@ -274,10 +285,10 @@ pub fn opt_row(
         Some(v) => changed |= field(ui, issues, f, v, l.id),
         None => {
             ui.label(RichText::new("off").weak());
-            message_beside(ui, issues, f, None);
         }
     });
     ui.end_row();
+    message_row(ui, issues, f);
     changed
 }
 
@@ -307,6 +318,32 @@ pub fn int_row<T: egui::emath::Numeric>(
     }
     *value = T::from_f64(x);
     true
+}
+
+/// One grid row per field of `group` that `owner` has in `p` (in table order; the optional
+/// fields, which have their own switch, left out), each read from `p`; true when one
+/// changed (the caller commits with [`commit`], which sends it as that field's edit).
+pub fn group_rows(
+    ui: &mut Ui,
+    p: &Project,
+    issues: &[ValidationIssue],
+    owner: Owner,
+    group: Group,
+) -> bool {
+    let mut changed = false;
+    for field in Field::of_group(group).filter(|f| !f.optional()) {
+        let path = FieldPath { owner, field };
+        let Some(mut value) = path.get(p) else {
+            continue;
+        };
+        changed |= if field.spec().integer {
+            let mut whole = value as u64;
+            int_row(ui, issues, path, &mut whole)
+        } else {
+            num_row(ui, issues, path, &mut value)
+        };
+    }
+    changed
 }
 
 /// Messages under `prefix` that no field showed (e.g. whole-object problems).

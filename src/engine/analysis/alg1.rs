@@ -37,13 +37,13 @@ pub fn sine_grid(s: &SineSweep) -> Vec<f64> {
 
 /// Whole settling periods at `f_hz`: at least `settle_min_periods` and at least
 /// `settle_min_s` seconds.
-pub fn settle_periods(s: &SineSweep, f_hz: f64) -> u64 {
+pub(crate) fn settle_periods(s: &SineSweep, f_hz: f64) -> u64 {
     let by_time = (s.settle_min_s * f_hz - 1e-9).ceil().max(0.0) as u64;
     by_time.max(s.settle_min_periods as u64)
 }
 
 /// Integration steps per period at `f_hz` for a nominal step `dt`.
-pub fn steps_per_period(dt: f64, f_hz: f64) -> u64 {
+pub(crate) fn steps_per_period(dt: f64, f_hz: f64) -> u64 {
     ((1.0 / (f_hz * dt)) - 1e-9).ceil().max(1.0) as u64
 }
 
@@ -137,7 +137,7 @@ impl Window {
 }
 
 /// A phase difference brought into (−π, π].
-pub fn wrap_phase(p: f64) -> f64 {
+pub(crate) fn wrap_phase(p: f64) -> f64 {
     let w = p - TAU * (p / TAU).round();
     if w <= -std::f64::consts::PI {
         w + TAU

@@ -743,7 +743,7 @@ pub fn reference_sums(
 
 /// The bound of weight `w` on `road` (started from the reference's coefficient when it
 /// is a passive damper inside the range, else from the middle of the range).
-pub fn bound_point(
+pub(crate) fn bound_point(
     setup: &Setup,
     road: &BoundRoad,
     w: f64,
@@ -793,10 +793,10 @@ pub fn cost_steps(steps: usize, options: &Options) -> f64 {
 
 /// Iterations a bound typically takes to its tolerance (150–450 on the book's roads at
 /// the default tolerance): what progress bars expect, where budgets take the limit.
-pub const TYPICAL_ITERATIONS: usize = 300;
+pub(crate) const TYPICAL_ITERATIONS: usize = 300;
 
 /// The integration steps [`cost_steps`] expects at the typical iteration count.
-pub fn expected_steps(steps: usize, options: &Options) -> f64 {
+pub(crate) fn expected_steps(steps: usize, options: &Options) -> f64 {
     let typical = Options {
         max_iterations: options.max_iterations.min(TYPICAL_ITERATIONS),
         ..*options

@@ -5,9 +5,9 @@ use super::{FR_Z, FrPoint};
 use crate::project::{Settings, Vehicle};
 
 /// Largest road amplitude for which the comfort check applies, m.
-pub const COMFORT_CHECK_MAX_AMPLITUDE_M: f64 = 0.03;
+pub(crate) const COMFORT_CHECK_MAX_AMPLITUDE_M: f64 = 0.03;
 /// Limit of the chassis displacement gain between 1 and 5 Hz.
-pub const COMFORT_GAIN_LIMIT: f64 = 1.8;
+pub(crate) const COMFORT_GAIN_LIMIT: f64 = 1.8;
 
 /// Outcome of one check.
 #[derive(Clone, Debug, PartialEq)]

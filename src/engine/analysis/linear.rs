@@ -8,7 +8,7 @@ use crate::project::study::log_grid;
 use crate::project::{Damper, SineSweep, Vehicle};
 
 /// Points of the analytic response curve over the sweep's range (log-spaced).
-pub const ANALYTIC_POINTS: usize = 400;
+pub(crate) const ANALYTIC_POINTS: usize = 400;
 
 /// The linear model's analytics of one variant.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -32,7 +32,11 @@ pub struct AnalyticResponse {
 }
 
 /// The analytics of a variant with `damper` on `vehicle`; `sweep` gives the frequency range.
-pub fn linear_analytics(vehicle: &Vehicle, damper: &Damper, sweep: &SineSweep) -> LinearAnalytics {
+pub(crate) fn linear_analytics(
+    vehicle: &Vehicle,
+    damper: &Damper,
+    sweep: &SineSweep,
+) -> LinearAnalytics {
     let plant = Plant::new(vehicle);
     match *damper {
         Damper::Passive { c } => {

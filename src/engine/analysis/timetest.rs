@@ -11,7 +11,7 @@ use crate::road::{BroadbandRoad, bump_height};
 use crate::sim::{Model, Sample, SimError, Simulator};
 
 /// Highest rate of the recorded (plotted and exported) time series, Hz.
-pub const OUTPUT_RATE_HZ: f64 = 1000.0;
+pub(crate) const OUTPUT_RATE_HZ: f64 = 1000.0;
 
 /// Signals with peak and RMS figures in a `TimeSummary`, in its array order.
 pub const SUMMARY_SIGNALS: [Signal; 5] = [
@@ -55,7 +55,7 @@ pub trait SampleSink {
 
 /// The most output-rate samples a test keeps in memory (for plots); a longer record is kept
 /// at a proportionally lower rate, so memory does not grow with the duration.
-pub const MAX_KEPT_SAMPLES: u64 = 100_000;
+pub(crate) const MAX_KEPT_SAMPLES: u64 = 100_000;
 
 /// Where a test's output-rate samples go: into the returned series (thinned to
 /// `MAX_KEPT_SAMPLES`) when `keep`, and to `sink` when given.
@@ -277,7 +277,7 @@ struct SummaryAcc {
 }
 
 /// The ISO 2631-1 weighting the settings ask for.
-pub fn weighting_of(settings: &Settings) -> Weighting {
+pub(crate) fn weighting_of(settings: &Settings) -> Weighting {
     match settings.ride.weighting {
         ComfortWeighting::Wk => Weighting::Wk,
         ComfortWeighting::Wd => Weighting::Wd,
@@ -420,7 +420,7 @@ impl ResponsePsd {
 }
 
 /// Record every `decimation(dt)`-th sample.
-pub fn decimation(dt: f64) -> u64 {
+pub(crate) fn decimation(dt: f64) -> u64 {
     ((1.0 / (OUTPUT_RATE_HZ * dt)) - 1e-9).ceil().max(1.0) as u64
 }
 

@@ -280,7 +280,7 @@ pub struct ComfortFigures {
 }
 
 /// Integration time of the running RMS, s (ISO 2631-1 eq. (2)).
-pub const RUNNING_RMS_TAU_S: f64 = 1.0;
+pub(crate) const RUNNING_RMS_TAU_S: f64 = 1.0;
 
 /// Accumulates the comfort figures of a weighted acceleration sampled every `dt` seconds.
 ///

@@ -131,7 +131,7 @@ impl Welch {
     }
 
     /// [`Welch::new`] computing only bins `0..bins`.
-    pub fn with_bins(len: usize, bins: usize) -> Welch {
+    pub(crate) fn with_bins(len: usize, bins: usize) -> Welch {
         let len = len.max(2);
         let window = (0..len)
             .map(|i| 0.5 * (1.0 - (std::f64::consts::TAU * i as f64 / len as f64).cos()))
@@ -144,7 +144,7 @@ impl Welch {
         }
     }
 
-    pub fn segment_len(&self) -> usize {
+    pub(crate) fn segment_len(&self) -> usize {
         self.len
     }
 
@@ -160,7 +160,7 @@ impl Welch {
 
     /// The windowed, mean-removed spectra of one segment of two real signals (`a`, `b`,
     /// each `len` long) at bins `0..bins()`, from one complex transform of `a + i·b`.
-    pub fn spectra_pair(
+    pub(crate) fn spectra_pair(
         &mut self,
         a: &[f64],
         b: &[f64],
@@ -186,7 +186,13 @@ impl Welch {
     }
 
     /// Add the power of one segment of two real signals to `pa`, `pb`.
-    pub fn accumulate_segment(&mut self, a: &[f64], b: &[f64], pa: &mut [f64], pb: &mut [f64]) {
+    pub(crate) fn accumulate_segment(
+        &mut self,
+        a: &[f64],
+        b: &[f64],
+        pa: &mut [f64],
+        pb: &mut [f64],
+    ) {
         let bins = pa.len().min(pb.len()).min(self.low.bins);
         let mut sa = vec![Complex::new(0.0, 0.0); bins];
         let mut sb = sa.clone();
@@ -237,7 +243,11 @@ impl<const N: usize> StreamingWelch<N> {
     }
 
     /// Also the spectra of `signal[i] - signal[j]` for each `(i, j)`.
-    pub fn with_differences(len: usize, bins: usize, differences: &[(usize, usize)]) -> Self {
+    pub(crate) fn with_differences(
+        len: usize,
+        bins: usize,
+        differences: &[(usize, usize)],
+    ) -> Self {
         let welch = Welch::with_bins(len, bins);
         let len = welch.segment_len();
         let bins = welch.bins();
@@ -307,12 +317,12 @@ impl<const N: usize> StreamingWelch<N> {
     }
 
     /// The powers of the signals and then of the differences.
-    pub fn finish_with_differences(self) -> ([Vec<f64>; N], Vec<Vec<f64>>) {
+    pub(crate) fn finish_with_differences(self) -> ([Vec<f64>; N], Vec<Vec<f64>>) {
         (self.power, self.difference_power)
     }
 
     /// Segment length, samples.
-    pub fn segment_len(&self) -> usize {
+    pub(crate) fn segment_len(&self) -> usize {
         self.ring.len()
     }
 
@@ -328,7 +338,7 @@ impl<const N: usize> StreamingWelch<N> {
     /// Factor that turns the summed powers into a one-sided power spectral density for
     /// samples `dt` apart: `2·dt / (segments·Σw²)` (units² per Hz; the DC bin counts once,
     /// which the callers leave out).
-    pub fn density_scale(&self, dt: f64) -> f64 {
+    pub(crate) fn density_scale(&self, dt: f64) -> f64 {
         let w2: f64 = self.welch.window.iter().map(|w| w * w).sum();
         let n = self.segments();
         if n == 0 || w2 <= 0.0 {

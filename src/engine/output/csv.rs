@@ -14,7 +14,7 @@ impl<W: Write> Csv<W> {
     }
 
     /// Rows of numbers only: no field can need quotes, so none is looked for.
-    pub fn numbers_only(w: W) -> Csv<W> {
+    pub(crate) fn numbers_only(w: W) -> Csv<W> {
         Csv::with_quoting(w, csv::QuoteStyle::Never)
     }
 
@@ -49,11 +49,11 @@ impl<W: Write> Csv<W> {
     }
 
     /// A count or an index, as an integer.
-    pub fn int(&mut self, n: u64) -> csv::Result<()> {
+    pub(crate) fn int(&mut self, n: u64) -> csv::Result<()> {
         self.w.write_field(n.to_string())
     }
 
-    pub fn row_end(&mut self) -> csv::Result<()> {
+    pub(crate) fn row_end(&mut self) -> csv::Result<()> {
         self.w.write_record(None::<&[u8]>)
     }
 
@@ -72,7 +72,7 @@ impl<W: Write> Csv<W> {
 /// to the same `f64` (`ryu`: at most 17 significant digits, an exponent below 1e-5 and from
 /// 1e16 on, e.g. `1.5e-8`), without the `.0` of a whole number (`3`), and `0` for `-0`
 /// (the one value whose bits do not come back: `-0` reads as `0`). `x` must be finite.
-pub fn num_text(buf: &mut ryu::Buffer, x: f64) -> &str {
+pub(crate) fn num_text(buf: &mut ryu::Buffer, x: f64) -> &str {
     if x == 0.0 {
         return "0";
     }

@@ -13,7 +13,7 @@ use crate::project::{Damper, Project};
 use crate::sim::{DamperModel, Model, Sample};
 
 /// The columns of `variants.csv`.
-pub fn variants_columns() -> Vec<Column> {
+pub(crate) fn variants_columns() -> Vec<Column> {
     let ns = "N·s/m";
     vec![
         col("variant", "text", "name of the variant"),
@@ -139,7 +139,7 @@ pub fn variants_columns() -> Vec<Column> {
 }
 
 /// `variants.csv`: the configuration of every variant.
-pub fn variants_csv(project: &Project, models: &[Model]) -> Result<String, String> {
+pub(crate) fn variants_csv(project: &Project, models: &[Model]) -> Result<String, String> {
     render(|c| {
         c.columns(&variants_columns())?;
         for (v, m) in project.variants.iter().zip(models) {
@@ -246,7 +246,7 @@ const FR_GAIN_COLUMNS: [(&str, &str, &str); 4] = [
 ];
 
 /// The columns of `fr_alg1.csv`.
-pub fn fr_alg1_columns() -> Vec<Column> {
+pub(crate) fn fr_alg1_columns() -> Vec<Column> {
     let mut v = vec![
         col("variant", "text", "name of the variant"),
         col("f_hz", "Hz", "frequency of the sine road of Algorithm 1"),
@@ -303,7 +303,7 @@ pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> Result<String, St
 }
 
 /// The columns of `fr_alg2.csv`.
-pub fn fr_alg2_columns() -> Vec<Column> {
+pub(crate) fn fr_alg2_columns() -> Vec<Column> {
     let mut v = vec![
         col("variant", "text", "name of the variant"),
         col("f_hz", "Hz", "frequency of the Welch bin (random road)"),
@@ -407,7 +407,7 @@ pub fn indexes_csv(project: &Project, results: &RunResults) -> Result<String, St
 }
 
 /// The columns of `tradeoff.csv`.
-pub fn tradeoff_columns() -> Vec<Column> {
+pub(crate) fn tradeoff_columns() -> Vec<Column> {
     vec![
         col(
             "c_passive_ns_per_m",
@@ -442,7 +442,7 @@ pub fn tradeoff_csv(results: &RunResults) -> Result<String, String> {
 }
 
 /// The columns of `frontier.csv`.
-pub fn frontier_columns() -> Vec<Column> {
+pub(crate) fn frontier_columns() -> Vec<Column> {
     vec![
         col(
             "weight_comfort",
@@ -485,7 +485,7 @@ pub fn frontier_columns() -> Vec<Column> {
 
 /// `frontier.csv`: the optimal bound of every weight on its test's road and window, weight
 /// rising (the named bounds carry their name).
-pub fn frontier_csv(results: &RunResults) -> Result<String, String> {
+pub(crate) fn frontier_csv(results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.columns(&frontier_columns())?;
         let Some(plane) = &results.bound else {
@@ -511,7 +511,7 @@ pub fn frontier_csv(results: &RunResults) -> Result<String, String> {
 }
 
 /// The columns of `study.csv`.
-pub fn study_columns() -> Vec<Column> {
+pub(crate) fn study_columns() -> Vec<Column> {
     let mut v = vec![
         col("study", "text", "name of the study"),
         col("variant", "text", "the variant the study varies"),
@@ -565,7 +565,7 @@ pub fn study_columns() -> Vec<Column> {
 /// `study.csv`: every point of every parameter study, in the study's order (the last axis
 /// fastest), with its indexes against the reference, its score `w·J̃c + (1 − w)·J̃rh` and
 /// the best point of each study marked.
-pub fn study_csv(results: &RunResults) -> Result<String, String> {
+pub(crate) fn study_csv(results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.columns(&study_columns())?;
         for st in &results.studies {
@@ -602,7 +602,7 @@ pub fn study_csv(results: &RunResults) -> Result<String, String> {
 }
 
 /// The columns of `time_plane.csv`.
-pub fn time_plane_columns() -> Vec<Column> {
+pub(crate) fn time_plane_columns() -> Vec<Column> {
     vec![
         col("kind", "text", "passive (the sweep), variant or bound"),
         col(
@@ -632,7 +632,7 @@ pub fn time_plane_columns() -> Vec<Column> {
 /// `time_plane.csv`: the passive sweep, every variant and the optimal bound of every weight
 /// on the bound's road and window, as `(Jc, Jrh)` against the reference (the plane the bound
 /// is drawn on).
-pub fn time_plane_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+pub(crate) fn time_plane_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.columns(&time_plane_columns())?;
         let Some(plane) = &results.bound else {
@@ -670,7 +670,7 @@ pub fn time_plane_csv(project: &Project, results: &RunResults) -> Result<String,
 }
 
 /// The column of a signal in the CSV files, with its unit: `(name, unit)`.
-pub fn signal_column(s: Signal) -> (&'static str, &'static str) {
+pub(crate) fn signal_column(s: Signal) -> (&'static str, &'static str) {
     match s {
         Signal::Zr => ("zr_m", "m"),
         Signal::Z => ("z_m", "m"),
@@ -685,7 +685,7 @@ pub fn signal_column(s: Signal) -> (&'static str, &'static str) {
 }
 
 /// The columns of the time-series files (`bump.csv`, `noise.csv`, `iso_<i>.csv`).
-pub fn time_columns() -> Vec<Column> {
+pub(crate) fn time_columns() -> Vec<Column> {
     let mut v = vec![
         col("variant", "text", "name of the variant"),
         col("t_s", "s", "time since the start of the test"),
@@ -744,7 +744,7 @@ impl<W: Write> SampleSink for TimeRows<W> {
 
 /// `bump.csv` or `noise.csv` from the series kept in memory (thinned for long records; the
 /// command line writes the full-rate file as the samples are produced).
-pub fn time_csv(
+pub(crate) fn time_csv(
     project: &Project,
     results: &RunResults,
     pick: impl Fn(&crate::pipeline::VariantResults) -> Option<&TimeTest>,
@@ -765,7 +765,7 @@ pub fn time_csv(
 }
 
 /// The columns of `summary.csv`.
-pub fn summary_columns() -> Vec<Column> {
+pub(crate) fn summary_columns() -> Vec<Column> {
     let mut v = vec![col("variant", "text", "name of the variant")];
     for (test, what) in [("bump", "bump test"), ("noise", "random-road test")] {
         for s in SUMMARY_SIGNALS {
@@ -951,7 +951,7 @@ fn time_tests<'a>(
 }
 
 /// The columns of `comfort.csv`.
-pub fn comfort_columns() -> Vec<Column> {
+pub(crate) fn comfort_columns() -> Vec<Column> {
     let a = "m/s²";
     vec![
         col("variant", "text", "name of the variant"),
@@ -1020,7 +1020,7 @@ pub fn comfort_columns() -> Vec<Column> {
 /// `comfort.csv`: ISO 2631-1 figures of the weighted chassis acceleration (the chassis
 /// stands in for the seat), tire-load figures and the time indexes, one row per variant
 /// and time test.
-pub fn comfort_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+pub(crate) fn comfort_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     let s = &project.settings;
     let weighting = s.ride.weighting.id();
     render(|c| {
@@ -1064,7 +1064,7 @@ const PSD_COLUMNS: [(&str, &str); 4] = [
 ];
 
 /// The columns of `psd.csv`.
-pub fn psd_columns() -> Vec<Column> {
+pub(crate) fn psd_columns() -> Vec<Column> {
     let mut v = vec![
         col("variant", "text", "name of the variant"),
         col("test", "text", "the broad-band test: noise or iso:<name>"),
@@ -1083,7 +1083,7 @@ pub fn psd_columns() -> Vec<Column> {
 
 /// `psd.csv`: one-sided Welch PSDs of the responses of every broad-band test (`noise`,
 /// `iso:<name>`): z̈ and W·z̈ in (m/s²)²/Hz, zdeft, zdef and the road zr in m²/Hz.
-pub fn psd_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+pub(crate) fn psd_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.columns(&psd_columns())?;
         for (v, r) in project.variants.iter().zip(&results.variants) {
@@ -1109,7 +1109,7 @@ pub fn psd_csv(project: &Project, results: &RunResults) -> Result<String, String
 }
 
 /// The columns of `modes.csv`.
-pub fn modes_columns() -> Vec<Column> {
+pub(crate) fn modes_columns() -> Vec<Column> {
     vec![
         col("variant", "text", "name of the variant"),
         col(
@@ -1135,7 +1135,7 @@ pub fn modes_columns() -> Vec<Column> {
 
 /// `modes.csv`: the linear model's body and wheel-hop modes of every variant, at its
 /// coefficient `c` or at `c_min` and `c_max`.
-pub fn modes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+pub(crate) fn modes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
     render(|c| {
         c.columns(&modes_columns())?;
         for (v, r) in project.variants.iter().zip(&results.variants) {
@@ -1159,7 +1159,7 @@ pub fn modes_csv(project: &Project, results: &RunResults) -> Result<String, Stri
 }
 
 /// The columns of the loops' CSV (`loops.csv`).
-pub fn loops_columns() -> Vec<Column> {
+pub(crate) fn loops_columns() -> Vec<Column> {
     vec![
         col("variant", "text", "name of the variant whose damper it is"),
         col(

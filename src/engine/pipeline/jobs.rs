@@ -162,7 +162,7 @@ impl Job {
     }
 
     /// Run the job; a time test's samples go where `rec` says.
-    pub fn run_recording(
+    pub(crate) fn run_recording(
         &self,
         roads: &Roads,
         rec: Recording,

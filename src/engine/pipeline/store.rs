@@ -260,7 +260,7 @@ impl ResultStore {
     }
 
     /// Whether the result `key` is there in full.
-    pub fn is_complete(&self, key: ResultKey) -> bool {
+    pub(crate) fn is_complete(&self, key: ResultKey) -> bool {
         match key.kind {
             ResultKind::Alg1 => self.alg1.get(&key.hash).is_some_and(Curve::complete),
             ResultKind::Noise => self.noise.contains_key(&key.hash),

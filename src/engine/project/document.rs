@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 pub const FORMAT_VERSION: u32 = 4;
 
 /// Standard gravity used for the tire normal load, m/s².
-pub const GRAVITY: f64 = 9.81;
+pub(crate) const GRAVITY: f64 = 9.81;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

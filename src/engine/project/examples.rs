@@ -109,6 +109,51 @@ pub fn book_study(preset: Preset) -> Project {
     }
 }
 
+/// The book study with coarse grids and short tests: the shared fixture of the test suites
+/// (engine, print, command line and window), which run it in seconds instead of minutes.
+///
+/// It is [`book_study`] on the motorcycle preset with, against the defaults of the methods
+/// reference:
+///
+/// | setting                          | coarse | default |
+/// |----------------------------------|--------|---------|
+/// | `sine_sweep.points`              | 12     | 100     |
+/// | `sine_sweep.settle_min_s`        | 1 s    | 5 s     |
+/// | `noise.duration_s`               | 12 s   | 60 s    |
+/// | `noise.skip_s`                   | 2 s    | 10 s    |
+/// | `noise.welch_resolution_hz`      | 0.5 Hz | 0.1 Hz  |
+/// | `bump.duration_s`                | 1 s    | 2 s     |
+/// | `tradeoff.points`                | 4      | 50      |
+///
+/// Every other field is the book study's. It is exactly the project of the version-1 file
+/// `tests/data/v1/coarse-book.ron` (whose tables the version-1 program wrote are kept in
+/// `tests/data/v1/coarse-book.expected`). A test that needs other grids changes them on its
+/// copy, where the difference shows:
+///
+/// ```
+/// use suspension_engine::project::{examples::coarse_book_study, load_file};
+///
+/// let p = coarse_book_study();
+/// let v1 = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/v1/coarse-book.ron");
+/// assert_eq!(load_file(std::path::Path::new(v1)).unwrap(), p);
+/// assert!(suspension_engine::validation::validate(&p).is_empty());
+///
+/// let mut finer = coarse_book_study();
+/// finer.settings.sine_sweep.points = 40;
+/// ```
+pub fn coarse_book_study() -> Project {
+    let mut p = book_study(Preset::MotorcycleFront);
+    let s = &mut p.settings;
+    s.sine_sweep.points = 12;
+    s.sine_sweep.settle_min_s = 1.0;
+    s.noise.duration_s = 12.0;
+    s.noise.skip_s = 2.0;
+    s.noise.welch_resolution_hz = 0.5;
+    s.bump.duration_s = 1.0;
+    s.tradeoff.points = 4;
+    p
+}
+
 /// The ten variants of the book study on `vehicle`; `actuator_hz` goes on every
 /// semi-active damper.
 fn book_variants(vehicle: &str, actuator_hz: Option<f64>) -> Vec<Variant> {

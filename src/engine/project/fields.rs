@@ -8,6 +8,24 @@ use std::fmt;
 
 use super::limits::*;
 
+/// The editor groups of the fields.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Group {
+    Vehicle,
+    Damper,
+    Law,
+    Mr,
+    General,
+    SineSweep,
+    Noise,
+    Bump,
+    Tradeoff,
+    Ride,
+    Bound,
+    IsoTest,
+    Road,
+}
+
 /// Who a field belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Owner {
@@ -348,9 +366,8 @@ impl FieldPath {
         true
     }
 
-    /// The value of a vehicle's or variant's field in `p` (SI); `None` when the owner does
-    /// not exist, does not have the field, the field is an unset option, or it belongs to
-    /// the settings (not needed by its callers).
+    /// The value of the field in `p` (SI; a whole number as a float); `None` when the owner
+    /// does not exist, does not have the field or the field is an unset option.
     pub fn get(&self, p: &super::Project) -> Option<f64> {
         use super::{ControlLaw as L, Damper as D};
         use Field::*;
@@ -381,6 +398,7 @@ impl FieldPath {
                         },
                         ControllerRateHz,
                     ) => *controller_rate_hz,
+                    (D::SemiActive { mr: Some(m), .. }, f) if f.is_mr() => get_mr(m, f),
                     (D::SemiActive { law, .. }, f) => match (law, f) {
                         (L::SkyhookLa { alpha, .. }, Alpha) => Some(*alpha),
                         (L::SkyhookLa { c_sky, .. }, CSky) => *c_sky,
@@ -395,7 +413,64 @@ impl FieldPath {
                     _ => None,
                 }
             }
-            _ => None,
+            Owner::Settings => {
+                let s = &p.settings;
+                let b = s.optimal_bound.as_ref();
+                Some(match self.field {
+                    DtS => s.dt_s,
+                    ComfortBandHz => s.comfort_band_hz,
+                    RoadholdingBandHz => s.roadholding_band_hz,
+                    SweepFMinHz => s.sine_sweep.f_min_hz,
+                    SweepFMaxHz => s.sine_sweep.f_max_hz,
+                    SweepPoints => s.sine_sweep.points as f64,
+                    SweepAmplitude => s.sine_sweep.amplitude_m,
+                    SweepPeriods => f64::from(s.sine_sweep.periods),
+                    SettleMinPeriods => f64::from(s.sine_sweep.settle_min_periods),
+                    SettleMinS => s.sine_sweep.settle_min_s,
+                    NoiseDuration => s.noise.duration_s,
+                    NoiseSkip => s.noise.skip_s,
+                    NoiseRms => s.noise.rms_m,
+                    NoiseCornerHz => s.noise.corner_hz,
+                    NoiseSeed => s.noise.seed as f64,
+                    WelchResolutionHz => s.noise.welch_resolution_hz,
+                    NoiseFMaxHz => s.noise.f_max_hz,
+                    BumpHeight => s.bump.height_m,
+                    BumpStart => s.bump.start_s,
+                    BumpLength => s.bump.length_s,
+                    BumpDuration => s.bump.duration_s,
+                    TradeoffCLow => s.tradeoff.c_low,
+                    TradeoffCHigh => s.tradeoff.c_high,
+                    TradeoffPoints => s.tradeoff.points as f64,
+                    LowLoadFraction => s.ride.low_load_fraction,
+                    BoundFrontierPoints => b?.frontier_points as f64,
+                    BoundMaxIterations => b?.max_iterations as f64,
+                    BoundTolerance => b?.tolerance,
+                    _ => return None,
+                })
+            }
+            Owner::IsoTest(i) => {
+                let t = p.settings.iso_tests.get(i)?;
+                match self.field {
+                    IsoDuration => Some(t.duration_s),
+                    IsoSkip => Some(t.skip_s),
+                    _ => None,
+                }
+            }
+            Owner::Road(at) => {
+                let r = match at {
+                    RoadAt::Noise => p.settings.noise.iso_road.as_ref()?,
+                    RoadAt::IsoTest(i) => &p.settings.iso_tests.get(i)?.road,
+                };
+                match (self.field, &r.class) {
+                    (RoadSpeed, _) => Some(r.speed_m_s),
+                    (RoadNMin, _) => Some(r.n_min_cycles_per_m),
+                    (RoadNMax, _) => Some(r.n_max_cycles_per_m),
+                    (RoadSeed, _) => Some(r.seed as f64),
+                    (RoadGdN0, super::RoadClass::Custom { gd_n0_m3, .. }) => Some(*gd_n0_m3),
+                    (RoadWaviness, super::RoadClass::Custom { waviness, .. }) => Some(*waviness),
+                    _ => None,
+                }
+            }
         }
     }
 
@@ -406,6 +481,36 @@ impl FieldPath {
             .filter(move |f| f.owner_kind() == kind_of(owner))
             .map(move |field| FieldPath { owner, field })
     }
+}
+
+/// MR field `f` of `m`; `None` when the damper's model does not have it.
+fn get_mr(m: &super::MrDamper, f: Field) -> Option<f64> {
+    use super::MrModel;
+    use Field::*;
+    Some(match (f, &m.model) {
+        (MrVMax, _) => m.v_max,
+        (MrEta, MrModel::BoucWen(p)) => p.eta,
+        (MrEta, MrModel::Tanh(p)) => p.eta,
+        (MrC0a, MrModel::BoucWen(p)) => p.c0a,
+        (MrC0b, MrModel::BoucWen(p)) => p.c0b,
+        (MrK0, MrModel::BoucWen(p)) => p.k0,
+        (MrC1a, MrModel::BoucWen(p)) => p.c1a,
+        (MrC1b, MrModel::BoucWen(p)) => p.c1b,
+        (MrK1, MrModel::BoucWen(p)) => p.k1,
+        (MrAlphaA, MrModel::BoucWen(p)) => p.alpha_a,
+        (MrAlphaB, MrModel::BoucWen(p)) => p.alpha_b,
+        (MrGamma, MrModel::BoucWen(p)) => p.gamma,
+        (MrBeta, MrModel::BoucWen(p)) => p.beta,
+        (MrA, MrModel::BoucWen(p)) => p.a,
+        (MrN, MrModel::BoucWen(p)) => p.n,
+        (MrCva, MrModel::Tanh(p)) => p.c_va,
+        (MrCvb, MrModel::Tanh(p)) => p.c_vb,
+        (MrFya, MrModel::Tanh(p)) => p.f_ya,
+        (MrFyb, MrModel::Tanh(p)) => p.f_yb,
+        (MrBetaXdot, MrModel::Tanh(p)) => p.beta_xdot,
+        (MrDeltaX, MrModel::Tanh(p)) => p.delta_x,
+        _ => return None,
+    })
 }
 
 /// Set MR field `f` of `m`; false when the damper's model does not have it.
@@ -805,6 +910,42 @@ impl Field {
         }
     }
 
+    /// The editor group the field is shown in.
+    pub fn group(self) -> Group {
+        use Field::*;
+        match self {
+            MBody | MWheel | KSpring | KTire | StrokeMin | StrokeMax | EndStop => Group::Vehicle,
+            C | CMin | CMax | ActuatorHz | ControllerRateHz => Group::Damper,
+            Alpha | CSky | Beta | FCrossHz | LqQa | LqQd | LqQt | LqR => Group::Law,
+            f if f.is_mr() => Group::Mr,
+            DtS | ComfortBandHz | RoadholdingBandHz => Group::General,
+            SweepFMinHz | SweepFMaxHz | SweepPoints | SweepAmplitude | SweepPeriods
+            | SettleMinPeriods | SettleMinS => Group::SineSweep,
+            NoiseDuration | NoiseSkip | NoiseRms | NoiseCornerHz | NoiseSeed
+            | WelchResolutionHz | NoiseFMaxHz => Group::Noise,
+            BumpHeight | BumpStart | BumpLength | BumpDuration => Group::Bump,
+            TradeoffCLow | TradeoffCHigh | TradeoffPoints => Group::Tradeoff,
+            LowLoadFraction => Group::Ride,
+            BoundFrontierPoints | BoundMaxIterations | BoundTolerance => Group::Bound,
+            IsoDuration | IsoSkip => Group::IsoTest,
+            _ => Group::Road,
+        }
+    }
+
+    /// Whether the field is optional in the file (`None` turns it off).
+    pub fn optional(self) -> bool {
+        use Field::*;
+        matches!(
+            self,
+            EndStop | ActuatorHz | ControllerRateHz | CSky | FCrossHz
+        )
+    }
+
+    /// The fields of `group`, in table order.
+    pub fn of_group(group: Group) -> impl Iterator<Item = Field> {
+        Field::ALL.into_iter().filter(move |f| f.group() == group)
+    }
+
     /// The path after the owner (`m_body_kg`, `damper.c_min`, `sine_sweep.points`).
     pub fn suffix(self) -> &'static str {
         use Field::*;
@@ -1076,5 +1217,35 @@ mod tests {
         assert_eq!(FieldPath::parse("variants[2].name"), None);
         assert_eq!(FieldPath::parse("settings.reference"), None);
         assert_eq!(FieldPath::parse("vehicles[x].m_body_kg"), None);
+    }
+}
+
+#[cfg(test)]
+mod get_set_tests {
+    use super::*;
+
+    /// Every field the book study has reads back what was set.
+    #[test]
+    fn get_reads_back_what_set_wrote_for_every_field() {
+        let mut p = crate::project::examples::book_study(crate::project::Preset::MotorcycleFront);
+        let mut ok = 0;
+        for f in Field::ALL {
+            for owner in [Owner::Vehicle(0), Owner::Variant(4), Owner::Settings] {
+                let path = FieldPath { owner, field: f };
+                let Some(before) = path.get(&p) else {
+                    continue;
+                };
+                let v = if f.spec().integer {
+                    before + 2.0
+                } else {
+                    before * 1.25 + 0.5
+                };
+                assert!(path.set(&mut p, v), "{path}");
+                assert_eq!(path.get(&p), Some(v), "{path}");
+                assert!(path.set(&mut p, before), "{path}");
+                ok += 1;
+            }
+        }
+        assert!(ok > 30, "{ok} fields read and written");
     }
 }

@@ -111,7 +111,7 @@ fn parse_error_at(origin: &str, text: &str, e: &ron::error::SpannedError) -> Pro
 /// 1-based `line`:`col` of a RON text: a light scan of the text before that position that
 /// tracks brackets, field names and sequence indices, skipping strings and comments. Enum
 /// variant and struct names are not part of the path. Empty at the top level.
-pub fn field_path_at(text: &str, line: usize, col: usize) -> String {
+pub(crate) fn field_path_at(text: &str, line: usize, col: usize) -> String {
     struct Frame {
         seq: bool,
         field: Option<String>,
@@ -412,7 +412,7 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
 
 /// Largest project file read, bytes. A project is a few kilobytes of settings; anything
 /// near this is not a project.
-pub const MAX_PROJECT_FILE_BYTES: u64 = 4 << 20;
+pub(crate) const MAX_PROJECT_FILE_BYTES: u64 = 4 << 20;
 
 /// Read and parse a project file (no validation). Files above
 /// [`MAX_PROJECT_FILE_BYTES`] are refused without being read whole.

@@ -16,6 +16,9 @@ pub struct ValidationIssue {
     /// Other fields a cross-field rule involves (`c_min <= c_max` is reported at `c_min`
     /// and relates `c_max`): an editor shows the message at whichever of them was changed.
     pub related: Vec<FieldPath>,
+    /// The message as worded at a related field, when it reads differently there
+    /// (`c_max = 5 N·s/m must not be below c_min = 900 N·s/m` at `c_max`).
+    pub worded_at: Vec<(FieldPath, String)>,
 }
 
 impl ValidationIssue {
@@ -44,7 +47,16 @@ impl ValidationIssue {
             path,
             message: message.into(),
             related: Vec::new(),
+            worded_at: Vec::new(),
         }
+    }
+
+    /// The message as shown at field `f` (its own wording at a related field that has one).
+    pub fn message_at(&self, f: FieldPath) -> &str {
+        self.worded_at
+            .iter()
+            .find(|(at, _)| *at == f)
+            .map_or(self.message.as_str(), |(_, m)| m.as_str())
     }
 
     /// Whether the issue concerns the field `f` (directly or as a related field).

@@ -12,11 +12,11 @@ use super::{Damper, Project, Variant, Vehicle};
 /// Most values along one axis.
 pub const MAX_AXIS_POINTS: usize = 1000;
 /// Most points of one study (the product of its axes' lengths): a 50 × 50 map.
-pub const MAX_STUDY_POINTS: usize = 2500;
+pub(crate) const MAX_STUDY_POINTS: usize = 2500;
 /// Most points of every study of a project together.
-pub const MAX_TOTAL_STUDY_POINTS: usize = 5000;
+pub(crate) const MAX_TOTAL_STUDY_POINTS: usize = 5000;
 /// Most studies in a project.
-pub const MAX_STUDIES: usize = 50;
+pub(crate) const MAX_STUDIES: usize = 50;
 
 /// A parameter study of a project (`Project::studies`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,7 +103,7 @@ impl StudyValues {
     }
 
     /// Whether the values are log-spaced (a log axis draws them evenly).
-    pub fn is_log(&self) -> bool {
+    pub(crate) fn is_log(&self) -> bool {
         matches!(self, StudyValues::Log { .. })
     }
 }
@@ -113,7 +113,7 @@ impl StudyValues {
 /// of a decimal of at most nine significant digits becomes that decimal, any other is kept
 /// as computed. So a range's values equal the values typed for separate variants (and share
 /// their results), while a log range's irrational values stay the grid's exactly.
-pub fn snap(x: f64) -> f64 {
+pub(crate) fn snap(x: f64) -> f64 {
     if !x.is_finite() || x == 0.0 {
         return x;
     }

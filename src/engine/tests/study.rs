@@ -6,6 +6,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use suspension_engine::pipeline::{self, Analysis, Request, ResultKind, ResultStore};
+use suspension_engine::project::examples::coarse_book_study;
 use suspension_engine::project::study::Parameter;
 use suspension_engine::project::{
     self, ControlLaw, Damper, Project, Study, StudyAxis, StudyValues, Variant,
@@ -15,13 +16,6 @@ use suspension_engine::validation::validate;
 
 fn no() -> AtomicBool {
     AtomicBool::new(false)
-}
-
-/// The book study on a coarse grid (12 frequencies, 4 sweep points): seconds per run.
-fn coarse() -> Project {
-    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .join("tests/data/v1/coarse-book.ron");
-    project::load_file(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn study(name: &str, variant: &str, axes: Vec<(&str, StudyValues)>) -> Study {
@@ -47,7 +41,7 @@ fn run(p: &Project, analyses: &[Analysis]) -> pipeline::RunResults {
 
 #[test]
 fn a_study_of_the_passive_c_is_the_passive_trade_off_curve() {
-    let mut p = coarse();
+    let mut p = coarse_book_study();
     let t = p.settings.tradeoff.clone();
     let reference = p.settings.reference.clone();
     p.studies = vec![study(
@@ -114,7 +108,7 @@ fn sh_la(alpha: f64, c_max: f64, name: &str) -> Variant {
 
 #[test]
 fn study_points_are_the_variants_with_the_same_values() {
-    let mut p = coarse();
+    let mut p = coarse_book_study();
     let base = sh_la(0.5, 4300.0, "sh-la base");
     p.variants.push(base.clone());
     let alphas = [0.2, 0.7];
@@ -180,7 +174,7 @@ fn study_points_are_the_variants_with_the_same_values() {
 
 #[test]
 fn a_vehicle_parameter_study_runs_each_point_on_its_own_vehicle() {
-    let mut p = coarse();
+    let mut p = coarse_book_study();
     p.studies = vec![Study {
         time_indexes: true,
         ..study(
@@ -221,7 +215,7 @@ fn a_vehicle_parameter_study_runs_each_point_on_its_own_vehicle() {
 
 #[test]
 fn a_range_shares_the_results_of_variants_typed_with_its_values() {
-    let mut p = coarse();
+    let mut p = coarse_book_study();
     p.studies = vec![study(
         "alpha",
         "skyhook-la",
@@ -256,7 +250,7 @@ fn a_range_shares_the_results_of_variants_typed_with_its_values() {
 
 #[test]
 fn a_point_the_time_step_cannot_integrate_is_refused() {
-    let mut p = coarse();
+    let mut p = coarse_book_study();
     // A stiff enough tire makes the wheel-hop mode too fast for dt = 1e-4 s.
     p.studies = vec![study(
         "tire",
@@ -280,7 +274,7 @@ fn a_point_the_time_step_cannot_integrate_is_refused() {
 
 #[test]
 fn bad_studies_are_refused_at_the_field() {
-    let base = coarse();
+    let base = coarse_book_study();
     let check = |s: Study, path: &str, words: &[&str]| {
         let mut p = base.clone();
         p.studies = vec![s];
@@ -396,7 +390,7 @@ fn bad_studies_are_refused_at_the_field() {
 
 #[test]
 fn every_law_gets_a_family_study_that_validates() {
-    let mut p = coarse();
+    let mut p = coarse_book_study();
     for v in &p.variants.clone() {
         let family = Study::family_of(v);
         match v.damper {

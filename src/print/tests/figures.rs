@@ -3,7 +3,6 @@
 //! labels its axes with units, carries a zoom, and converts to a PDF a PDF parser reads and
 //! to a PNG of the asked resolution.
 
-use std::path::Path;
 use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
 
@@ -19,9 +18,7 @@ use suspension_print::figure::{
 fn book() -> &'static (Project, RunResults) {
     static RUN: OnceLock<(Project, RunResults)> = OnceLock::new();
     RUN.get_or_init(|| {
-        let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-            .join("tests/data/v1/coarse-book.ron");
-        let p = project::load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        let p = project::examples::coarse_book_study();
         let r = runner::run_project(&p, &Analysis::ALL, &|_| {}, &AtomicBool::new(false))
             .unwrap_or_else(|e| panic!("{e}"));
         (p, r)

@@ -1,0 +1,94 @@
+//! Helpers shared by the test targets that run the program as a real process (`mod common;`
+//! in `bounded.rs`, `cli.rs`, `csv.rs`, `report.rs` and `shard.rs`): temporary folders, the
+//! program binary with optional environment variables, its output as text, files read with
+//! their path in every panic message, and the repository's own folders.
+//!
+//! Cargo builds `tests/common/mod.rs` as a module of each target that declares it, not as a
+//! test target of its own. Each target uses only a part of it, hence `dead_code` allowed.
+#![allow(dead_code)]
+
+use std::collections::BTreeSet;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use suspension_engine::project::{Project, save_file};
+use tempfile::TempDir;
+
+/// The program binary Cargo built for these tests.
+pub const BIN: &str = env!("CARGO_BIN_EXE_suspension-workbench");
+
+/// The root of the repository (the root package's manifest folder).
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The shipped example project `projects/<name>`.
+pub fn shipped(name: &str) -> PathBuf {
+    root().join("projects").join(name)
+}
+
+/// A fresh temporary folder, removed when dropped.
+pub fn tempdir() -> TempDir {
+    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
+}
+
+/// Run the program with `args` and wait for it. The run does not inherit a thread count
+/// from the environment of the tests (`RAYON_NUM_THREADS` is removed).
+pub fn exec<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    exec_env(args, &[])
+}
+
+/// [`exec`] with extra environment variables, set after `RAYON_NUM_THREADS` is removed (so
+/// `env` may set it).
+pub fn exec_env<S: AsRef<OsStr>>(args: &[S], env: &[(&str, &str)]) -> Output {
+    let mut cmd = Command::new(BIN);
+    cmd.args(args);
+    cmd.env_remove("RAYON_NUM_THREADS");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output()
+        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
+}
+
+/// The standard error of a finished process, as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The standard output of a finished process, as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The text of a file (panics naming the file).
+pub fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The bytes of a file (panics naming the file).
+pub fn bytes(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A JSON file, parsed (panics naming the file).
+pub fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&bytes(path)).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Names of the entries of `dir`, sorted.
+pub fn files_in(dir: &Path) -> BTreeSet<String> {
+    std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect::<Result<_, _>>()
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+}
+
+/// Save `project` as `dir/file` and return the path.
+pub fn save(project: &Project, dir: &Path, file: &str) -> PathBuf {
+    let path = dir.join(file);
+    save_file(project, &path).unwrap_or_else(|e| panic!("{e}"));
+    path
+}
