@@ -190,288 +190,200 @@ impl FieldPath {
     }
 }
 
+/// A value a numeric field holds: read as `f64` (`None` for an unset option), written from
+/// `f64` (a whole number rounded and kept at or above 0; an option set on).
+trait Slot {
+    fn read(&self) -> Option<f64>;
+    fn write(&mut self, v: f64);
+}
+
+impl Slot for f64 {
+    fn read(&self) -> Option<f64> {
+        Some(*self)
+    }
+    fn write(&mut self, v: f64) {
+        *self = v;
+    }
+}
+
+impl Slot for Option<f64> {
+    fn read(&self) -> Option<f64> {
+        *self
+    }
+    fn write(&mut self, v: f64) {
+        *self = Some(v);
+    }
+}
+
+macro_rules! whole_slot {
+    ($($t:ty),*) => {$(
+        impl Slot for $t {
+            fn read(&self) -> Option<f64> {
+                Some(*self as f64)
+            }
+            fn write(&mut self, v: f64) {
+                *self = v.round().max(0.0).min(<$t>::MAX as f64) as $t;
+            }
+        }
+    )*};
+}
+whole_slot!(usize, u32, u64);
+
+/// The place of every numeric field in the document, written once: [`FieldPath::slot`] and
+/// [`FieldPath::slot_mut`] are both expanded from it (`$r` is `&` or `&mut`, and the same
+/// patterns then borrow to read or to write), so reading and writing cannot disagree.
+macro_rules! field_places {
+    ($self:ident, $p:ident, $get:ident, $opt:ident, $($r:tt)+) => {{
+        use super::{ControlLaw as L, Damper as D, MrModel, RoadClass};
+        use Field::*;
+        match $self.owner {
+            Owner::Vehicle(i) => {
+                let x = $($r)+ *$p.vehicles.$get(i)?;
+                Some(match $self.field {
+                    MBody => $($r)+ x.m_body_kg as $($r)+ dyn Slot,
+                    MWheel => $($r)+ x.m_wheel_kg,
+                    KSpring => $($r)+ x.k_spring_n_per_m,
+                    KTire => $($r)+ x.k_tire_n_per_m,
+                    StrokeMin => $($r)+ x.stroke_min_m,
+                    StrokeMax => $($r)+ x.stroke_max_m,
+                    EndStop => $($r)+ x.end_stop_n_per_m,
+                    _ => return None,
+                })
+            }
+            Owner::Variant(i) => {
+                let x = $($r)+ *$p.variants.$get(i)?;
+                let slot: $($r)+ dyn Slot = match ($($r)+ x.damper, $self.field) {
+                    (D::Passive { c }, C) => c,
+                    (D::SemiActive { c_min, .. }, CMin) => c_min,
+                    (D::SemiActive { c_max, .. }, CMax) => c_max,
+                    (D::SemiActive { actuator_hz, .. }, ActuatorHz) => actuator_hz,
+                    (D::SemiActive { controller_rate_hz, .. }, ControllerRateHz) => controller_rate_hz,
+                    (D::SemiActive { law: L::SkyhookLa { alpha, .. }, .. }, Alpha) => alpha,
+                    (D::SemiActive { law: L::SkyhookLa { c_sky, .. }, .. }, CSky) => c_sky,
+                    (D::SemiActive { law: L::Hybrid { beta }, .. }, Beta) => beta,
+                    (D::SemiActive { law: L::ShAdd { f_cross_hz }, .. }, FCrossHz) => f_cross_hz,
+                    (D::SemiActive { law: L::Lq { q_a, .. }, .. }, LqQa) => q_a,
+                    (D::SemiActive { law: L::Lq { q_d, .. }, .. }, LqQd) => q_d,
+                    (D::SemiActive { law: L::Lq { q_t, .. }, .. }, LqQt) => q_t,
+                    (D::SemiActive { law: L::Lq { r, .. }, .. }, LqR) => r,
+                    (D::SemiActive { mr: Some(m), .. }, f) if f.is_mr() => match (f, $($r)+ m.model) {
+                        (MrVMax, _) => $($r)+ m.v_max,
+                        (MrEta, MrModel::BoucWen(q)) => $($r)+ q.eta,
+                        (MrEta, MrModel::Tanh(q)) => $($r)+ q.eta,
+                        (MrC0a, MrModel::BoucWen(q)) => $($r)+ q.c0a,
+                        (MrC0b, MrModel::BoucWen(q)) => $($r)+ q.c0b,
+                        (MrK0, MrModel::BoucWen(q)) => $($r)+ q.k0,
+                        (MrC1a, MrModel::BoucWen(q)) => $($r)+ q.c1a,
+                        (MrC1b, MrModel::BoucWen(q)) => $($r)+ q.c1b,
+                        (MrK1, MrModel::BoucWen(q)) => $($r)+ q.k1,
+                        (MrAlphaA, MrModel::BoucWen(q)) => $($r)+ q.alpha_a,
+                        (MrAlphaB, MrModel::BoucWen(q)) => $($r)+ q.alpha_b,
+                        (MrGamma, MrModel::BoucWen(q)) => $($r)+ q.gamma,
+                        (MrBeta, MrModel::BoucWen(q)) => $($r)+ q.beta,
+                        (MrA, MrModel::BoucWen(q)) => $($r)+ q.a,
+                        (MrN, MrModel::BoucWen(q)) => $($r)+ q.n,
+                        (MrCva, MrModel::Tanh(q)) => $($r)+ q.c_va,
+                        (MrCvb, MrModel::Tanh(q)) => $($r)+ q.c_vb,
+                        (MrFya, MrModel::Tanh(q)) => $($r)+ q.f_ya,
+                        (MrFyb, MrModel::Tanh(q)) => $($r)+ q.f_yb,
+                        (MrBetaXdot, MrModel::Tanh(q)) => $($r)+ q.beta_xdot,
+                        (MrDeltaX, MrModel::Tanh(q)) => $($r)+ q.delta_x,
+                        _ => return None,
+                    },
+                    _ => return None,
+                };
+                Some(slot)
+            }
+            Owner::Settings => {
+                let s = $($r)+ $p.settings;
+                Some(match $self.field {
+                    DtS => $($r)+ s.dt_s as $($r)+ dyn Slot,
+                    ComfortBandHz => $($r)+ s.comfort_band_hz,
+                    RoadholdingBandHz => $($r)+ s.roadholding_band_hz,
+                    SweepFMinHz => $($r)+ s.sine_sweep.f_min_hz,
+                    SweepFMaxHz => $($r)+ s.sine_sweep.f_max_hz,
+                    SweepPoints => $($r)+ s.sine_sweep.points,
+                    SweepAmplitude => $($r)+ s.sine_sweep.amplitude_m,
+                    SweepPeriods => $($r)+ s.sine_sweep.periods,
+                    SettleMinPeriods => $($r)+ s.sine_sweep.settle_min_periods,
+                    SettleMinS => $($r)+ s.sine_sweep.settle_min_s,
+                    NoiseDuration => $($r)+ s.noise.duration_s,
+                    NoiseSkip => $($r)+ s.noise.skip_s,
+                    NoiseRms => $($r)+ s.noise.rms_m,
+                    NoiseCornerHz => $($r)+ s.noise.corner_hz,
+                    NoiseSeed => $($r)+ s.noise.seed,
+                    WelchResolutionHz => $($r)+ s.noise.welch_resolution_hz,
+                    NoiseFMaxHz => $($r)+ s.noise.f_max_hz,
+                    BumpHeight => $($r)+ s.bump.height_m,
+                    BumpStart => $($r)+ s.bump.start_s,
+                    BumpLength => $($r)+ s.bump.length_s,
+                    BumpDuration => $($r)+ s.bump.duration_s,
+                    TradeoffCLow => $($r)+ s.tradeoff.c_low,
+                    TradeoffCHigh => $($r)+ s.tradeoff.c_high,
+                    TradeoffPoints => $($r)+ s.tradeoff.points,
+                    LowLoadFraction => $($r)+ s.ride.low_load_fraction,
+                    BoundFrontierPoints => $($r)+ (*s.optimal_bound.$opt()?).frontier_points,
+                    BoundMaxIterations => $($r)+ (*s.optimal_bound.$opt()?).max_iterations,
+                    BoundTolerance => $($r)+ (*s.optimal_bound.$opt()?).tolerance,
+                    _ => return None,
+                })
+            }
+            Owner::IsoTest(i) => {
+                let t = $($r)+ *$p.settings.iso_tests.$get(i)?;
+                Some(match $self.field {
+                    IsoDuration => $($r)+ t.duration_s as $($r)+ dyn Slot,
+                    IsoSkip => $($r)+ t.skip_s,
+                    _ => return None,
+                })
+            }
+            Owner::Road(at) => {
+                let r = match at {
+                    RoadAt::Noise => $($r)+ *$p.settings.noise.iso_road.$opt()?,
+                    RoadAt::IsoTest(i) => $($r)+ $p.settings.iso_tests.$get(i)?.road,
+                };
+                Some(match ($self.field, $($r)+ r.class) {
+                    (RoadSpeed, _) => $($r)+ r.speed_m_s as $($r)+ dyn Slot,
+                    (RoadNMin, _) => $($r)+ r.n_min_cycles_per_m,
+                    (RoadNMax, _) => $($r)+ r.n_max_cycles_per_m,
+                    (RoadSeed, _) => $($r)+ r.seed,
+                    (RoadGdN0, RoadClass::Custom { gd_n0_m3, .. }) => gd_n0_m3,
+                    (RoadWaviness, RoadClass::Custom { waviness, .. }) => waviness,
+                    _ => return None,
+                })
+            }
+        }
+    }};
+}
+
 impl FieldPath {
+    /// The field's value in `p`, to read; `None` when the owner does not exist or does not
+    /// have the field.
+    fn slot<'a>(&self, p: &'a super::Project) -> Option<&'a dyn Slot> {
+        field_places!(self, p, get, as_ref, &)
+    }
+
+    /// The field's value in `p`, to write ([`slot`](Self::slot) for writing).
+    fn slot_mut<'a>(&self, p: &'a mut super::Project) -> Option<&'a mut dyn Slot> {
+        field_places!(self, p, get_mut, as_mut, &mut)
+    }
+
     /// Set the field in `p` (SI units; whole-number fields take the rounded value). False
     /// when the owner does not exist or does not have the field (a passive damper has no
     /// `c_min`, an unset optional stays unset).
     pub fn set(&self, p: &mut super::Project, v: f64) -> bool {
-        use super::{ControlLaw as L, Damper as D};
-        use Field::*;
-        let whole = |v: f64| v.round().max(0.0);
-        match self.owner {
-            Owner::Vehicle(i) => {
-                let Some(x) = p.vehicles.get_mut(i) else {
-                    return false;
-                };
-                match self.field {
-                    MBody => x.m_body_kg = v,
-                    MWheel => x.m_wheel_kg = v,
-                    KSpring => x.k_spring_n_per_m = v,
-                    KTire => x.k_tire_n_per_m = v,
-                    StrokeMin => x.stroke_min_m = v,
-                    StrokeMax => x.stroke_max_m = v,
-                    EndStop => x.end_stop_n_per_m = Some(v),
-                    _ => return false,
-                }
+        match self.slot_mut(p) {
+            Some(slot) => {
+                slot.write(v);
+                true
             }
-            Owner::Variant(i) => {
-                let Some(x) = p.variants.get_mut(i) else {
-                    return false;
-                };
-                match (&mut x.damper, self.field) {
-                    (D::Passive { c }, C) => *c = v,
-                    (D::SemiActive { c_min, .. }, CMin) => *c_min = v,
-                    (D::SemiActive { c_max, .. }, CMax) => *c_max = v,
-                    (D::SemiActive { actuator_hz, .. }, ActuatorHz) => *actuator_hz = Some(v),
-                    (
-                        D::SemiActive {
-                            controller_rate_hz, ..
-                        },
-                        ControllerRateHz,
-                    ) => *controller_rate_hz = Some(v),
-                    (
-                        D::SemiActive {
-                            law: L::SkyhookLa { alpha, .. },
-                            ..
-                        },
-                        Alpha,
-                    ) => *alpha = v,
-                    (
-                        D::SemiActive {
-                            law: L::SkyhookLa { c_sky, .. },
-                            ..
-                        },
-                        CSky,
-                    ) => *c_sky = Some(v),
-                    (
-                        D::SemiActive {
-                            law: L::Hybrid { beta },
-                            ..
-                        },
-                        Beta,
-                    ) => *beta = v,
-                    (
-                        D::SemiActive {
-                            law: L::ShAdd { f_cross_hz },
-                            ..
-                        },
-                        FCrossHz,
-                    ) => *f_cross_hz = Some(v),
-                    (
-                        D::SemiActive {
-                            law: L::Lq { q_a, .. },
-                            ..
-                        },
-                        LqQa,
-                    ) => *q_a = v,
-                    (
-                        D::SemiActive {
-                            law: L::Lq { q_d, .. },
-                            ..
-                        },
-                        LqQd,
-                    ) => *q_d = v,
-                    (
-                        D::SemiActive {
-                            law: L::Lq { q_t, .. },
-                            ..
-                        },
-                        LqQt,
-                    ) => *q_t = v,
-                    (
-                        D::SemiActive {
-                            law: L::Lq { r, .. },
-                            ..
-                        },
-                        LqR,
-                    ) => *r = v,
-                    (D::SemiActive { mr: Some(m), .. }, f) if f.is_mr() => {
-                        return set_mr(m, f, v);
-                    }
-                    _ => return false,
-                }
-            }
-            Owner::Settings => {
-                let s = &mut p.settings;
-                match self.field {
-                    DtS => s.dt_s = v,
-                    ComfortBandHz => s.comfort_band_hz = v,
-                    RoadholdingBandHz => s.roadholding_band_hz = v,
-                    SweepFMinHz => s.sine_sweep.f_min_hz = v,
-                    SweepFMaxHz => s.sine_sweep.f_max_hz = v,
-                    SweepPoints => s.sine_sweep.points = whole(v) as usize,
-                    SweepAmplitude => s.sine_sweep.amplitude_m = v,
-                    SweepPeriods => s.sine_sweep.periods = whole(v).min(u32::MAX as f64) as u32,
-                    SettleMinPeriods => {
-                        s.sine_sweep.settle_min_periods = whole(v).min(u32::MAX as f64) as u32
-                    }
-                    SettleMinS => s.sine_sweep.settle_min_s = v,
-                    NoiseDuration => s.noise.duration_s = v,
-                    NoiseSkip => s.noise.skip_s = v,
-                    NoiseRms => s.noise.rms_m = v,
-                    NoiseCornerHz => s.noise.corner_hz = v,
-                    NoiseSeed => s.noise.seed = whole(v) as u64,
-                    WelchResolutionHz => s.noise.welch_resolution_hz = v,
-                    NoiseFMaxHz => s.noise.f_max_hz = v,
-                    BumpHeight => s.bump.height_m = v,
-                    BumpStart => s.bump.start_s = v,
-                    BumpLength => s.bump.length_s = v,
-                    BumpDuration => s.bump.duration_s = v,
-                    TradeoffCLow => s.tradeoff.c_low = v,
-                    TradeoffCHigh => s.tradeoff.c_high = v,
-                    TradeoffPoints => s.tradeoff.points = whole(v) as usize,
-                    LowLoadFraction => s.ride.low_load_fraction = v,
-                    BoundFrontierPoints | BoundMaxIterations | BoundTolerance => {
-                        let Some(b) = s.optimal_bound.as_mut() else {
-                            return false;
-                        };
-                        match self.field {
-                            BoundFrontierPoints => b.frontier_points = whole(v) as usize,
-                            BoundMaxIterations => b.max_iterations = whole(v) as usize,
-                            _ => b.tolerance = v,
-                        }
-                    }
-                    _ => return false,
-                }
-            }
-            Owner::IsoTest(i) => {
-                let Some(t) = p.settings.iso_tests.get_mut(i) else {
-                    return false;
-                };
-                match self.field {
-                    IsoDuration => t.duration_s = v,
-                    IsoSkip => t.skip_s = v,
-                    _ => return false,
-                }
-            }
-            Owner::Road(at) => {
-                let road = match at {
-                    RoadAt::Noise => p.settings.noise.iso_road.as_mut(),
-                    RoadAt::IsoTest(i) => p.settings.iso_tests.get_mut(i).map(|t| &mut t.road),
-                };
-                let Some(r) = road else {
-                    return false;
-                };
-                match (self.field, &mut r.class) {
-                    (RoadSpeed, _) => r.speed_m_s = v,
-                    (RoadNMin, _) => r.n_min_cycles_per_m = v,
-                    (RoadNMax, _) => r.n_max_cycles_per_m = v,
-                    (RoadSeed, _) => r.seed = whole(v) as u64,
-                    (RoadGdN0, super::RoadClass::Custom { gd_n0_m3, .. }) => *gd_n0_m3 = v,
-                    (RoadWaviness, super::RoadClass::Custom { waviness, .. }) => *waviness = v,
-                    _ => return false,
-                }
-            }
+            None => false,
         }
-        true
     }
 
     /// The value of the field in `p` (SI; a whole number as a float); `None` when the owner
     /// does not exist, does not have the field or the field is an unset option.
     pub fn get(&self, p: &super::Project) -> Option<f64> {
-        use super::{ControlLaw as L, Damper as D};
-        use Field::*;
-        match self.owner {
-            Owner::Vehicle(i) => {
-                let x = p.vehicles.get(i)?;
-                Some(match self.field {
-                    MBody => x.m_body_kg,
-                    MWheel => x.m_wheel_kg,
-                    KSpring => x.k_spring_n_per_m,
-                    KTire => x.k_tire_n_per_m,
-                    StrokeMin => x.stroke_min_m,
-                    StrokeMax => x.stroke_max_m,
-                    EndStop => x.end_stop_n_per_m?,
-                    _ => return None,
-                })
-            }
-            Owner::Variant(i) => {
-                let x = p.variants.get(i)?;
-                match (&x.damper, self.field) {
-                    (D::Passive { c }, C) => Some(*c),
-                    (D::SemiActive { c_min, .. }, CMin) => Some(*c_min),
-                    (D::SemiActive { c_max, .. }, CMax) => Some(*c_max),
-                    (D::SemiActive { actuator_hz, .. }, ActuatorHz) => *actuator_hz,
-                    (
-                        D::SemiActive {
-                            controller_rate_hz, ..
-                        },
-                        ControllerRateHz,
-                    ) => *controller_rate_hz,
-                    (D::SemiActive { mr: Some(m), .. }, f) if f.is_mr() => get_mr(m, f),
-                    (D::SemiActive { law, .. }, f) => match (law, f) {
-                        (L::SkyhookLa { alpha, .. }, Alpha) => Some(*alpha),
-                        (L::SkyhookLa { c_sky, .. }, CSky) => *c_sky,
-                        (L::Hybrid { beta }, Beta) => Some(*beta),
-                        (L::ShAdd { f_cross_hz }, FCrossHz) => *f_cross_hz,
-                        (L::Lq { q_a, .. }, LqQa) => Some(*q_a),
-                        (L::Lq { q_d, .. }, LqQd) => Some(*q_d),
-                        (L::Lq { q_t, .. }, LqQt) => Some(*q_t),
-                        (L::Lq { r, .. }, LqR) => Some(*r),
-                        _ => None,
-                    },
-                    _ => None,
-                }
-            }
-            Owner::Settings => {
-                let s = &p.settings;
-                let b = s.optimal_bound.as_ref();
-                Some(match self.field {
-                    DtS => s.dt_s,
-                    ComfortBandHz => s.comfort_band_hz,
-                    RoadholdingBandHz => s.roadholding_band_hz,
-                    SweepFMinHz => s.sine_sweep.f_min_hz,
-                    SweepFMaxHz => s.sine_sweep.f_max_hz,
-                    SweepPoints => s.sine_sweep.points as f64,
-                    SweepAmplitude => s.sine_sweep.amplitude_m,
-                    SweepPeriods => f64::from(s.sine_sweep.periods),
-                    SettleMinPeriods => f64::from(s.sine_sweep.settle_min_periods),
-                    SettleMinS => s.sine_sweep.settle_min_s,
-                    NoiseDuration => s.noise.duration_s,
-                    NoiseSkip => s.noise.skip_s,
-                    NoiseRms => s.noise.rms_m,
-                    NoiseCornerHz => s.noise.corner_hz,
-                    NoiseSeed => s.noise.seed as f64,
-                    WelchResolutionHz => s.noise.welch_resolution_hz,
-                    NoiseFMaxHz => s.noise.f_max_hz,
-                    BumpHeight => s.bump.height_m,
-                    BumpStart => s.bump.start_s,
-                    BumpLength => s.bump.length_s,
-                    BumpDuration => s.bump.duration_s,
-                    TradeoffCLow => s.tradeoff.c_low,
-                    TradeoffCHigh => s.tradeoff.c_high,
-                    TradeoffPoints => s.tradeoff.points as f64,
-                    LowLoadFraction => s.ride.low_load_fraction,
-                    BoundFrontierPoints => b?.frontier_points as f64,
-                    BoundMaxIterations => b?.max_iterations as f64,
-                    BoundTolerance => b?.tolerance,
-                    _ => return None,
-                })
-            }
-            Owner::IsoTest(i) => {
-                let t = p.settings.iso_tests.get(i)?;
-                match self.field {
-                    IsoDuration => Some(t.duration_s),
-                    IsoSkip => Some(t.skip_s),
-                    _ => None,
-                }
-            }
-            Owner::Road(at) => {
-                let r = match at {
-                    RoadAt::Noise => p.settings.noise.iso_road.as_ref()?,
-                    RoadAt::IsoTest(i) => &p.settings.iso_tests.get(i)?.road,
-                };
-                match (self.field, &r.class) {
-                    (RoadSpeed, _) => Some(r.speed_m_s),
-                    (RoadNMin, _) => Some(r.n_min_cycles_per_m),
-                    (RoadNMax, _) => Some(r.n_max_cycles_per_m),
-                    (RoadSeed, _) => Some(r.seed as f64),
-                    (RoadGdN0, super::RoadClass::Custom { gd_n0_m3, .. }) => Some(*gd_n0_m3),
-                    (RoadWaviness, super::RoadClass::Custom { waviness, .. }) => Some(*waviness),
-                    _ => None,
-                }
-            }
-        }
+        self.slot(p)?.read()
     }
 
     /// The owner kind's paths of every field, for tables and tests.
@@ -481,67 +393,6 @@ impl FieldPath {
             .filter(move |f| f.owner_kind() == kind_of(owner))
             .map(move |field| FieldPath { owner, field })
     }
-}
-
-/// MR field `f` of `m`; `None` when the damper's model does not have it.
-fn get_mr(m: &super::MrDamper, f: Field) -> Option<f64> {
-    use super::MrModel;
-    use Field::*;
-    Some(match (f, &m.model) {
-        (MrVMax, _) => m.v_max,
-        (MrEta, MrModel::BoucWen(p)) => p.eta,
-        (MrEta, MrModel::Tanh(p)) => p.eta,
-        (MrC0a, MrModel::BoucWen(p)) => p.c0a,
-        (MrC0b, MrModel::BoucWen(p)) => p.c0b,
-        (MrK0, MrModel::BoucWen(p)) => p.k0,
-        (MrC1a, MrModel::BoucWen(p)) => p.c1a,
-        (MrC1b, MrModel::BoucWen(p)) => p.c1b,
-        (MrK1, MrModel::BoucWen(p)) => p.k1,
-        (MrAlphaA, MrModel::BoucWen(p)) => p.alpha_a,
-        (MrAlphaB, MrModel::BoucWen(p)) => p.alpha_b,
-        (MrGamma, MrModel::BoucWen(p)) => p.gamma,
-        (MrBeta, MrModel::BoucWen(p)) => p.beta,
-        (MrA, MrModel::BoucWen(p)) => p.a,
-        (MrN, MrModel::BoucWen(p)) => p.n,
-        (MrCva, MrModel::Tanh(p)) => p.c_va,
-        (MrCvb, MrModel::Tanh(p)) => p.c_vb,
-        (MrFya, MrModel::Tanh(p)) => p.f_ya,
-        (MrFyb, MrModel::Tanh(p)) => p.f_yb,
-        (MrBetaXdot, MrModel::Tanh(p)) => p.beta_xdot,
-        (MrDeltaX, MrModel::Tanh(p)) => p.delta_x,
-        _ => return None,
-    })
-}
-
-/// Set MR field `f` of `m`; false when the damper's model does not have it.
-fn set_mr(m: &mut super::MrDamper, f: Field, v: f64) -> bool {
-    use super::MrModel;
-    use Field::*;
-    match (f, &mut m.model) {
-        (MrVMax, _) => m.v_max = v,
-        (MrEta, MrModel::BoucWen(p)) => p.eta = v,
-        (MrEta, MrModel::Tanh(p)) => p.eta = v,
-        (MrC0a, MrModel::BoucWen(p)) => p.c0a = v,
-        (MrC0b, MrModel::BoucWen(p)) => p.c0b = v,
-        (MrK0, MrModel::BoucWen(p)) => p.k0 = v,
-        (MrC1a, MrModel::BoucWen(p)) => p.c1a = v,
-        (MrC1b, MrModel::BoucWen(p)) => p.c1b = v,
-        (MrK1, MrModel::BoucWen(p)) => p.k1 = v,
-        (MrAlphaA, MrModel::BoucWen(p)) => p.alpha_a = v,
-        (MrAlphaB, MrModel::BoucWen(p)) => p.alpha_b = v,
-        (MrGamma, MrModel::BoucWen(p)) => p.gamma = v,
-        (MrBeta, MrModel::BoucWen(p)) => p.beta = v,
-        (MrA, MrModel::BoucWen(p)) => p.a = v,
-        (MrN, MrModel::BoucWen(p)) => p.n = v,
-        (MrCva, MrModel::Tanh(p)) => p.c_va = v,
-        (MrCvb, MrModel::Tanh(p)) => p.c_vb = v,
-        (MrFya, MrModel::Tanh(p)) => p.f_ya = v,
-        (MrFyb, MrModel::Tanh(p)) => p.f_yb = v,
-        (MrBetaXdot, MrModel::Tanh(p)) => p.beta_xdot = v,
-        (MrDeltaX, MrModel::Tanh(p)) => p.delta_x = v,
-        _ => return false,
-    }
-    true
 }
 
 #[derive(PartialEq)]
