@@ -281,11 +281,7 @@ pub fn parse(text: &str) -> Vec<Block> {
                     });
                 }
             }
-            Event::Html(h) | Event::InlineHtml(h) => {
-                if in_code_block {
-                    code_text.push_str(&h);
-                }
-            }
+            Event::Html(h) | Event::InlineHtml(h) if in_code_block => code_text.push_str(&h),
             _ => {}
         }
     }
@@ -525,9 +521,11 @@ fn block_ui(ui: &mut Ui, block: &Block, query: &str) {
             egui::Frame::group(ui.style()).show(ui, |ui| {
                 ui.set_width(ui.available_width());
                 let mut job = LayoutJob::default();
-                let mut f = TextFormat::default();
-                f.font_id = egui::TextStyle::Monospace.resolve(ui.style());
-                f.color = ui.visuals().text_color();
+                let f = TextFormat {
+                    font_id: egui::TextStyle::Monospace.resolve(ui.style()),
+                    color: ui.visuals().text_color(),
+                    ..Default::default()
+                };
                 push_marked(&mut job, text, f, query);
                 ui.label(job);
             });
@@ -548,9 +546,11 @@ fn block_ui(ui: &mut Ui, block: &Block, query: &str) {
                             for r in rows {
                                 for c in r {
                                     let mut job = LayoutJob::default();
-                                    let mut f = TextFormat::default();
-                                    f.font_id = egui::TextStyle::Body.resolve(ui.style());
-                                    f.color = ui.visuals().text_color();
+                                    let f = TextFormat {
+                                        font_id: egui::TextStyle::Body.resolve(ui.style()),
+                                        color: ui.visuals().text_color(),
+                                        ..Default::default()
+                                    };
                                     push_marked(&mut job, c, f, query);
                                     ui.label(job);
                                 }

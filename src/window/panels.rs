@@ -710,11 +710,10 @@ fn mr_rows(ui: &mut Ui, issues: &[ValidationIssue], i: usize, m: &mut MrDamper) 
 /// The LQ gains solved so far (the gain's text, or the solver's message), by a hash of the
 /// vehicle and the weights; `None` while a solve runs.
 #[derive(Clone, Default)]
-struct LqGains(
-    std::sync::Arc<
-        std::sync::Mutex<std::collections::HashMap<u64, Option<Result<String, String>>>>,
-    >,
-);
+struct LqGains(std::sync::Arc<std::sync::Mutex<std::collections::HashMap<u64, GainState>>>);
+
+/// A solved gain's text or the solver's message; `None` while the solve runs.
+type GainState = Option<Result<String, String>>;
 
 /// The LQ gain of `w` on `veh`: solved once on a thread of its own (never on the UI thread),
 /// then kept; `None` until the solve is done (the window repaints then).

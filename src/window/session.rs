@@ -164,10 +164,10 @@ impl Session {
             Some(u) if merge.is_some() && u.merge == merge && u.at.elapsed() < MERGE_WINDOW => {
                 u.at = now;
                 // A drag's step names where it started and where it ends.
-                if let (Some((path, _)), Some(old)) = (field, path_value(&u.project, field)) {
-                    if let Some(new) = path.get(&self.project) {
-                        u.label = value_change_label(&u.project, path, old, new);
-                    }
+                if let (Some((path, _)), Some(old)) = (field, path_value(&u.project, field))
+                    && let Some(new) = path.get(&self.project)
+                {
+                    u.label = value_change_label(&u.project, path, old, new);
                 }
                 true
             }
