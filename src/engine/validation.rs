@@ -1703,11 +1703,16 @@ impl Checker {
         } else {
             "a finite number "
         };
+        let unit = if unit.is_empty() || !value.is_finite() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
         self.push(
             path,
             format!(
-                "must be {what}{}{extra}, got {value:?}",
-                range.describe(unit)
+                "must be {what}{}{extra}, got {value}{unit}",
+                range.describe(unit.trim())
             ),
         );
         false
