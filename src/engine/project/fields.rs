@@ -47,87 +47,209 @@ pub enum RoadAt {
     IsoTest(usize),
 }
 
-/// A numeric field of a vehicle, a variant's damper or the analysis settings.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Field {
-    MBody,
-    MWheel,
-    KSpring,
-    KTire,
-    StrokeMin,
-    StrokeMax,
-    EndStop,
-    C,
-    CMin,
-    CMax,
-    ActuatorHz,
-    ControllerRateHz,
-    Alpha,
-    CSky,
-    Beta,
-    FCrossHz,
-    LqQa,
-    LqQd,
-    LqQt,
-    LqR,
-    /// MR damper (`damper.mr`): the command voltage range and the model's parameters
-    /// (`MrEta` is either model's voltage lag).
-    MrVMax,
-    MrC0a,
-    MrC0b,
-    MrK0,
-    MrC1a,
-    MrC1b,
-    MrK1,
-    MrAlphaA,
-    MrAlphaB,
-    MrGamma,
-    MrBeta,
-    MrA,
-    MrN,
-    MrEta,
-    MrCva,
-    MrCvb,
-    MrFya,
-    MrFyb,
-    MrBetaXdot,
-    MrDeltaX,
-    DtS,
-    ComfortBandHz,
-    RoadholdingBandHz,
-    SweepFMinHz,
-    SweepFMaxHz,
-    SweepPoints,
-    SweepAmplitude,
-    SweepPeriods,
-    SettleMinPeriods,
-    SettleMinS,
-    NoiseDuration,
-    NoiseSkip,
-    NoiseRms,
-    NoiseCornerHz,
-    NoiseSeed,
-    WelchResolutionHz,
-    NoiseFMaxHz,
-    BumpHeight,
-    BumpStart,
-    BumpLength,
-    BumpDuration,
-    TradeoffCLow,
-    TradeoffCHigh,
-    TradeoffPoints,
-    LowLoadFraction,
-    BoundFrontierPoints,
-    BoundMaxIterations,
-    BoundTolerance,
-    IsoDuration,
-    IsoSkip,
-    RoadSpeed,
-    RoadNMin,
-    RoadNMax,
-    RoadGdN0,
-    RoadWaviness,
-    RoadSeed,
+/// The unit of damping coefficients.
+const NS: &str = "N·s/m";
+
+/// The field table: every numeric field once, with its owner, editor group, path after the
+/// owner and specification. The `Field` enum, [`Field::ALL`], [`Field::suffix`],
+/// [`Field::group`] and [`Field::spec`] are generated from it (the document's place of each
+/// field is the place table of [`FieldPath::get`] and [`FieldPath::set`]).
+macro_rules! field_table {
+    ($($name:ident: $owner:ident, $group:ident, $suffix:literal, $spec:expr;)*) => {
+        /// A numeric field of a vehicle, a variant's damper or the analysis settings.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Field {
+            $($name,)*
+        }
+
+        impl Field {
+            /// Every field, in table order.
+            pub const ALL: [Field; [$(stringify!($name)),*].len()] = [$(Field::$name),*];
+
+            /// The path after the owner (`m_body_kg`, `damper.c_min`, `sine_sweep.points`).
+            pub fn suffix(self) -> &'static str {
+                match self {
+                    $(Field::$name => $suffix,)*
+                }
+            }
+
+            /// The kind of owner the field belongs to.
+            fn owner_kind(self) -> Kind {
+                match self {
+                    $(Field::$name => Kind::$owner,)*
+                }
+            }
+
+            /// The editor group the field is shown in.
+            pub fn group(self) -> Group {
+                match self {
+                    $(Field::$name => Group::$group,)*
+                }
+            }
+
+            /// The field's specification.
+            pub fn spec(self) -> FieldSpec {
+                match self {
+                    $(Field::$name => $spec,)*
+                }
+            }
+        }
+    };
+}
+
+field_table! {
+    MBody: Vehicle, Vehicle, "m_body_kg",
+        spec("Sprung mass M", "kg", Range::closed(MASS_KG.0, MASS_KG.1), "Chassis mass carried by this corner").decimals(1);
+    MWheel: Vehicle, Vehicle, "m_wheel_kg",
+        spec("Unsprung mass m", "kg", Range::closed(MASS_KG.0, MASS_KG.1), "Wheel, brake and moving part of the suspension").decimals(2);
+    KSpring: Vehicle, Vehicle, "k_spring_n_per_m",
+        spec("Spring stiffness k", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Suspension spring rate at the wheel").shown("kN/m", 1e-3).decimals(2);
+    KTire: Vehicle, Vehicle, "k_tire_n_per_m",
+        spec("Tire stiffness kt", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Vertical tire stiffness").shown("kN/m", 1e-3).decimals(1);
+    StrokeMin: Vehicle, Vehicle, "stroke_min_m",
+        spec("Stroke limit (compression)", "m", Range::closed_open(-MAX_STROKE_M, 0.0), "Lower end of the free stroke zdef_min").shown("mm", 1e3).decimals(1).note(" (compression is negative: the free stroke must contain the static position 0)");
+    StrokeMax: Vehicle, Vehicle, "stroke_max_m",
+        spec("Stroke limit (extension)", "m", Range::open_closed(0.0, MAX_STROKE_M), "Upper end of the free stroke zdef_max").shown("mm", 1e3).decimals(1).note(" (extension is positive: the free stroke must contain the static position 0)");
+    EndStop: Vehicle, Vehicle, "end_stop_n_per_m",
+        spec("End-stops", "N/m", Range::open_closed(0.0, MAX_END_STOP_N_PER_M), "Stiffness added outside the free stroke; off: linear spring").shown("kN/m", 1e-3).decimals(1).note(" when set (use None for no end-stop)");
+    C: Variant, Damper, "damper.c",
+        spec("Damping c", NS, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Linear damping coefficient").decimals(0);
+    CMin: Variant, Damper, "damper.c_min",
+        spec("c_min", NS, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Softest coefficient the damper can reach").decimals(0);
+    CMax: Variant, Damper, "damper.c_max",
+        spec("c_max", NS, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Stiffest coefficient the damper can reach").decimals(0);
+    ActuatorHz: Variant, Damper, "damper.actuator_hz",
+        spec("Actuator lag", "Hz", Range::positive(), "Bandwidth of a first-order lag on the coefficient; off: ideal (at most 0.25/(2π·dt))").decimals(1);
+    ControllerRateHz: Variant, Damper, "damper.controller_rate_hz",
+        spec("Controller rate", "Hz", Range::positive(), "Sample rate of the controller; off: every integration step (at most 1/dt)").decimals(0);
+    Alpha: Variant, Law, "damper.law.alpha",
+        spec("α", "", Range::closed(0.0, 1.0), "Blend: 1 = pure skyhook, 0 = passive-like");
+    CSky: Variant, Law, "damper.law.c_sky",
+        spec("c_sky", NS, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Skyhook gain; off: c_max").decimals(0).note(" when set (use None for c_sky = c_max)");
+    Beta: Variant, Law, "damper.law.beta",
+        spec("β", "", Range::closed(0.0, 1.0), "Weight of skyhook (1) against groundhook (0)");
+    FCrossHz: Variant, Law, "damper.law.f_cross_hz",
+        spec("Cross-over", "Hz", Range::positive(), "Switching frequency α/2π; off: where the c_min and c_max acceleration responses cross").decimals(2).note(" when set (use None for the automatic cross-over)");
+    LqQa: Variant, Law, "damper.law.q_a",
+        spec("q_a", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the chassis acceleration z''²").decimals(3);
+    LqQd: Variant, Law, "damper.law.q_d",
+        spec("q_d", "", Range::open_closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the suspension deflection zdef²").decimals(1).note(" (the LQ problem is degenerate without a zdef weight)");
+    LqQt: Variant, Law, "damper.law.q_t",
+        spec("q_t", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the tire deflection zdeft²").decimals(1);
+    LqR: Variant, Law, "damper.law.r",
+        spec("r", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the damper force u²").decimals(9);
+    MrVMax: Variant, Mr, "damper.mr.v_max",
+        spec("v_max", "V", Range::open_closed(0.0, MR_MAX_VOLTAGE_V), "Command voltage at c_max: the law's c_ref in [c_min, c_max] maps onto [0, v_max]").decimals(3);
+    MrC0a: Variant, Mr, "damper.mr.model.c0a",
+        spec("c0a", NS, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping above yield, at 0 V").decimals(0);
+    MrC0b: Variant, Mr, "damper.mr.model.c0b",
+        spec("c0b", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of c0 with the filtered voltage u").decimals(1);
+    MrK0: Variant, Mr, "damper.mr.model.k0",
+        spec("k0", "N/m", Range::closed(0.0, STIFFNESS_N_PER_M.1), "Stiffness above yield").decimals(0);
+    MrC1a: Variant, Mr, "damper.mr.model.c1a",
+        spec("c1a", NS, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping below yield (the roll-off at low velocity), at 0 V").decimals(0);
+    MrC1b: Variant, Mr, "damper.mr.model.c1b",
+        spec("c1b", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of c1 with u").decimals(1);
+    MrK1: Variant, Mr, "damper.mr.model.k1",
+        spec("k1", "N/m", Range::closed(0.0, STIFFNESS_N_PER_M.1), "Accumulator stiffness (its preload x0 is left out: it only shifts the static equilibrium)").decimals(0);
+    MrAlphaA: Variant, Mr, "damper.mr.model.alpha_a",
+        spec("αa", "N/m", Range::closed(0.0, MAX_MR_ALPHA_N_PER_M), "Bouc-Wen coefficient α at 0 V").decimals(0);
+    MrAlphaB: Variant, Mr, "damper.mr.model.alpha_b",
+        spec("αb", "N/(m·V)", Range::closed(0.0, MAX_MR_ALPHA_N_PER_M), "Growth of α with u").decimals(0);
+    MrGamma: Variant, Mr, "damper.mr.model.gamma",
+        spec("γ", "m⁻ⁿ", Range::closed(0.0, MAX_MR_HYSTERESIS), "Hysteresis shape (with β: z saturates at (A/(γ+β))^(1/n))").decimals(0);
+    MrBeta: Variant, Mr, "damper.mr.model.beta",
+        spec("β", "m⁻ⁿ", Range::closed(0.0, MAX_MR_HYSTERESIS), "Hysteresis shape").decimals(0);
+    MrA: Variant, Mr, "damper.mr.model.a",
+        spec("A", "", Range::open_closed(0.0, MAX_MR_A), "Hysteresis scale").decimals(1);
+    MrN: Variant, Mr, "damper.mr.model.n",
+        spec("n", "", Range::closed(MR_EXPONENT.0, MR_EXPONENT.1), "Hysteresis exponent: the sharpness of the yield").decimals(2);
+    MrEta: Variant, Mr, "damper.mr.model.eta",
+        spec("η", "1/s", Range::open_closed(0.0, MAX_MR_ETA_PER_S), "Voltage lag: u' = −η·(u − v)").decimals(1);
+    MrCva: Variant, Mr, "damper.mr.model.c_va",
+        spec("c_va", NS, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping at 0 V").decimals(0);
+    MrCvb: Variant, Mr, "damper.mr.model.c_vb",
+        spec("c_vb", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of the viscous damping with u").decimals(1);
+    MrFya: Variant, Mr, "damper.mr.model.f_ya",
+        spec("F_ya", "N", Range::closed(0.0, MAX_MR_YIELD_FORCE_N), "Yield force at 0 V").decimals(1);
+    MrFyb: Variant, Mr, "damper.mr.model.f_yb",
+        spec("F_yb", "N/V", Range::closed(0.0, MAX_MR_YIELD_FORCE_N), "Growth of the yield force with u").decimals(1);
+    MrBetaXdot: Variant, Mr, "damper.mr.model.beta_xdot",
+        spec("β", "s/m", Range::closed(0.0, MAX_MR_TANH_GAIN), "Velocity gain inside the tanh").decimals(2);
+    MrDeltaX: Variant, Mr, "damper.mr.model.delta_x",
+        spec("δ", "1/m", Range::closed(-MAX_MR_TANH_GAIN, MAX_MR_TANH_GAIN), "Displacement gain inside the tanh").decimals(2);
+    DtS: Settings, General, "dt_s",
+        spec("Time step dt", "s", Range::closed(DT_S.0, DT_S.1), "Fixed RK4 step; must resolve wheel hop and controller switching").shown("ms", 1e3).decimals(4);
+    ComfortBandHz: Settings, General, "comfort_band_hz",
+        spec("Comfort band", "Hz", Range::positive(), "Upper frequency of J̃c (at most the sweep's highest frequency)").decimals(1);
+    RoadholdingBandHz: Settings, General, "roadholding_band_hz",
+        spec("Road-holding band", "Hz", Range::positive(), "Upper frequency of J̃rh (at most the sweep's highest frequency)").decimals(1);
+    SweepFMinHz: Settings, SineSweep, "sine_sweep.f_min_hz",
+        spec("Lowest frequency", "Hz", Range::positive(), "First point of the log grid");
+    SweepFMaxHz: Settings, SineSweep, "sine_sweep.f_max_hz",
+        spec("Highest frequency", "Hz", Range::positive(), "Last point of the log grid (at most a quarter of 1/dt)").decimals(2);
+    SweepPoints: Settings, SineSweep, "sine_sweep.points",
+        spec("Grid points", "", Range::closed(SWEEP_POINTS.0 as f64, SWEEP_POINTS.1 as f64), "Number of log-spaced frequencies").integer();
+    SweepAmplitude: Settings, SineSweep, "sine_sweep.amplitude_m",
+        spec("Amplitude A", "m", Range::closed(MIN_AMPLITUDE_M, SWEEP_MAX_AMPLITUDE_M), "Road sine amplitude (1 to 5 cm in the chapter)").shown("cm", 100.0).decimals(2);
+    SweepPeriods: Settings, SineSweep, "sine_sweep.periods",
+        spec("Recorded periods P", "", Range::closed(SWEEP_PERIODS.0 as f64, SWEEP_PERIODS.1 as f64), "Periods in the estimation window").integer();
+    SettleMinPeriods: Settings, SineSweep, "sine_sweep.settle_min_periods",
+        spec("Settling periods", "", Range::closed(0.0, SWEEP_MAX_SETTLE_PERIODS as f64), "The transient lasts at least this many periods...").integer();
+    SettleMinS: Settings, SineSweep, "sine_sweep.settle_min_s",
+        spec("Settling time", "s", Range::closed(0.0, SWEEP_MAX_SETTLE_S), "...and at least this long (rounded up to whole periods)").decimals(1);
+    NoiseDuration: Settings, Noise, "noise.duration_s",
+        spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time of the broad-band test").decimals(1);
+    NoiseSkip: Settings, Noise, "noise.skip_s",
+        spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any estimate (less than the duration)").decimals(1);
+    NoiseRms: Settings, Noise, "noise.rms_m",
+        spec("Road RMS", "m", Range::closed(MIN_AMPLITUDE_M, NOISE_MAX_RMS_M), "RMS road height after scaling").shown("mm", 1e3).decimals(2);
+    NoiseCornerHz: Settings, Noise, "noise.corner_hz",
+        spec("Shaping corner", "Hz", Range::open_closed(0.0, NOISE_MAX_CORNER_HZ), "Corner of the leaky integrator shaping the white noise");
+    NoiseSeed: Settings, Noise, "noise.seed",
+        spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Same seed, same road for every variant").integer();
+    WelchResolutionHz: Settings, Noise, "noise.welch_resolution_hz",
+        spec("Welch resolution", "Hz", Range::closed(NOISE_WELCH_RESOLUTION_HZ.0, NOISE_WELCH_RESOLUTION_HZ.1), "Frequency resolution of the spectral estimates");
+    NoiseFMaxHz: Settings, Noise, "noise.f_max_hz",
+        spec("Highest frequency", "Hz", Range::positive(), "Algorithm 2 is reported up to here (at most a quarter of 1/dt)").decimals(1);
+    BumpHeight: Settings, Bump, "bump.height_m",
+        spec("Height h", "m", Range::open_closed(-BUMP_MAX_ABS_HEIGHT_M, BUMP_MAX_ABS_HEIGHT_M), "Raised-cosine bump height (negative: a pothole; at least 1 µm either way)").shown("cm", 100.0).decimals(1);
+    BumpStart: Settings, Bump, "bump.start_s",
+        spec("Start t0", "s", Range::at_least(0.0), "Time the wheel reaches the bump");
+    BumpLength: Settings, Bump, "bump.length_s",
+        spec("Length T", "s", Range::positive(), "Time spent on the bump (at least 10 time steps)");
+    BumpDuration: Settings, Bump, "bump.duration_s",
+        spec("Duration", "s", Range::open_closed(0.0, BUMP_MAX_DURATION_S), "Simulated time (covers the whole bump)").decimals(2);
+    TradeoffCLow: Settings, Tradeoff, "tradeoff.c_low",
+        spec("Lowest damping", NS, Range::open_closed(0.0, TRADEOFF_MAX_C), "First passive damping of the sweep").decimals(0);
+    TradeoffCHigh: Settings, Tradeoff, "tradeoff.c_high",
+        spec("Highest damping", NS, Range::open_closed(0.0, TRADEOFF_MAX_C), "Last passive damping of the sweep").decimals(0);
+    TradeoffPoints: Settings, Tradeoff, "tradeoff.points",
+        spec("Points", "", Range::closed(TRADEOFF_POINTS.0 as f64, TRADEOFF_POINTS.1 as f64), "Log-spaced dampings").integer();
+    LowLoadFraction: Settings, Ride, "ride.low_load_fraction",
+        spec("Low tire load", "", Range::closed(0.0, 1.0), "Fraction of the static tire load at or below which the time tests count the time (0: the time off the road)").shown("%", 100.0).decimals(1);
+    BoundFrontierPoints: Settings, Bound, "optimal_bound.frontier_points",
+        spec("Frontier weights", "", Range::closed(BOUND_FRONTIER_POINTS.0 as f64, BOUND_FRONTIER_POINTS.1 as f64), "Weights w of w·Jc + (1−w)·Jrh evenly spaced over [0, 1], one optimisation each (0: only the comfort, balanced and road-holding bounds)").integer();
+    BoundMaxIterations: Settings, Bound, "optimal_bound.max_iterations",
+        spec("Iterations", "", Range::closed(BOUND_MAX_ITERATIONS.0 as f64, BOUND_MAX_ITERATIONS.1 as f64), "Most projected-gradient iterations per weight").integer();
+    BoundTolerance: Settings, Bound, "optimal_bound.tolerance",
+        spec("Tolerance", "", Range::closed(BOUND_TOLERANCE.0, BOUND_TOLERANCE.1), "Stop when the best cost fell by less than this fraction over the last thirty iterations");
+    IsoDuration: IsoTest, IsoTest, "duration_s",
+        spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1);
+    IsoSkip: IsoTest, IsoTest, "skip_s",
+        spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1);
+    RoadSpeed: Road, Road, "speed_m_s",
+        spec("Speed v", "m/s", Range::closed(ROAD_SPEED_M_S.0, ROAD_SPEED_M_S.1), "Vehicle speed: temporal frequency f = v·n").decimals(2);
+    RoadNMin: Road, Road, "n_min_cycles_per_m",
+        spec("Lowest n1", "cycles/m", Range::closed(ROAD_MIN_N_CYCLES_PER_M, ROAD_MAX_N_CYCLES_PER_M), "Lowest spatial frequency of the profile (0.011 cycles/m: 90 m waves)").decimals(4);
+    RoadNMax: Road, Road, "n_max_cycles_per_m",
+        spec("Highest n2", "cycles/m", Range::open_closed(0.0, ROAD_MAX_N_CYCLES_PER_M), "Highest spatial frequency (2.83 cycles/m: 0.35 m waves)").decimals(3);
+    RoadGdN0: Road, Road, "class.gd_n0_m3",
+        spec("Gd(n0)", "m³", Range::open_closed(0.0, ROAD_MAX_GD_N0_M3), "Displacement PSD at n0 = 0.1 cycles/m, one-sided, m² per cycle/m (not the angular table)").shown("10⁻⁶ m³", 1e6).decimals(2);
+    RoadWaviness: Road, Road, "class.waviness",
+        spec("Waviness w", "", Range::closed(ROAD_WAVINESS.0, ROAD_WAVINESS.1), "Exponent of Gd(n) = Gd(n0)·(n/n0)^(−w); 2 for the ISO classes");
+    RoadSeed: Road, Road, "seed",
+        spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Random phases: same seed, same road for every variant").integer();
 }
 
 /// The typed path of one field: `FieldPath::vehicle(0, Field::MBody)` is
@@ -641,146 +763,9 @@ impl FieldSpec {
 }
 
 impl Field {
-    pub const ALL: [Field; 76] = [
-        Field::MBody,
-        Field::MWheel,
-        Field::KSpring,
-        Field::KTire,
-        Field::StrokeMin,
-        Field::StrokeMax,
-        Field::EndStop,
-        Field::C,
-        Field::CMin,
-        Field::CMax,
-        Field::ActuatorHz,
-        Field::ControllerRateHz,
-        Field::Alpha,
-        Field::CSky,
-        Field::Beta,
-        Field::FCrossHz,
-        Field::LqQa,
-        Field::LqQd,
-        Field::LqQt,
-        Field::LqR,
-        Field::MrVMax,
-        Field::MrC0a,
-        Field::MrC0b,
-        Field::MrK0,
-        Field::MrC1a,
-        Field::MrC1b,
-        Field::MrK1,
-        Field::MrAlphaA,
-        Field::MrAlphaB,
-        Field::MrGamma,
-        Field::MrBeta,
-        Field::MrA,
-        Field::MrN,
-        Field::MrEta,
-        Field::MrCva,
-        Field::MrCvb,
-        Field::MrFya,
-        Field::MrFyb,
-        Field::MrBetaXdot,
-        Field::MrDeltaX,
-        Field::DtS,
-        Field::ComfortBandHz,
-        Field::RoadholdingBandHz,
-        Field::SweepFMinHz,
-        Field::SweepFMaxHz,
-        Field::SweepPoints,
-        Field::SweepAmplitude,
-        Field::SweepPeriods,
-        Field::SettleMinPeriods,
-        Field::SettleMinS,
-        Field::NoiseDuration,
-        Field::NoiseSkip,
-        Field::NoiseRms,
-        Field::NoiseCornerHz,
-        Field::NoiseSeed,
-        Field::WelchResolutionHz,
-        Field::NoiseFMaxHz,
-        Field::BumpHeight,
-        Field::BumpStart,
-        Field::BumpLength,
-        Field::BumpDuration,
-        Field::TradeoffCLow,
-        Field::TradeoffCHigh,
-        Field::TradeoffPoints,
-        Field::LowLoadFraction,
-        Field::BoundFrontierPoints,
-        Field::BoundMaxIterations,
-        Field::BoundTolerance,
-        Field::IsoDuration,
-        Field::IsoSkip,
-        Field::RoadSpeed,
-        Field::RoadNMin,
-        Field::RoadNMax,
-        Field::RoadGdN0,
-        Field::RoadWaviness,
-        Field::RoadSeed,
-    ];
-
-    /// A parameter of an MR damper (`damper.mr`).
+    /// Whether the field is a parameter of an MR damper.
     pub fn is_mr(self) -> bool {
-        use Field::*;
-        matches!(
-            self,
-            MrVMax
-                | MrC0a
-                | MrC0b
-                | MrK0
-                | MrC1a
-                | MrC1b
-                | MrK1
-                | MrAlphaA
-                | MrAlphaB
-                | MrGamma
-                | MrBeta
-                | MrA
-                | MrN
-                | MrEta
-                | MrCva
-                | MrCvb
-                | MrFya
-                | MrFyb
-                | MrBetaXdot
-                | MrDeltaX
-        )
-    }
-
-    fn owner_kind(self) -> Kind {
-        use Field::*;
-        match self {
-            MBody | MWheel | KSpring | KTire | StrokeMin | StrokeMax | EndStop => Kind::Vehicle,
-            C | CMin | CMax | ActuatorHz | ControllerRateHz | Alpha | CSky | Beta | FCrossHz
-            | LqQa | LqQd | LqQt | LqR => Kind::Variant,
-            f if f.is_mr() => Kind::Variant,
-            IsoDuration | IsoSkip => Kind::IsoTest,
-            RoadSpeed | RoadNMin | RoadNMax | RoadGdN0 | RoadWaviness | RoadSeed => Kind::Road,
-            _ => Kind::Settings,
-        }
-    }
-
-    /// The editor group the field is shown in.
-    pub fn group(self) -> Group {
-        use Field::*;
-        match self {
-            MBody | MWheel | KSpring | KTire | StrokeMin | StrokeMax | EndStop => Group::Vehicle,
-            C | CMin | CMax | ActuatorHz | ControllerRateHz => Group::Damper,
-            Alpha | CSky | Beta | FCrossHz | LqQa | LqQd | LqQt | LqR => Group::Law,
-            f if f.is_mr() => Group::Mr,
-            DtS | ComfortBandHz | RoadholdingBandHz => Group::General,
-            SweepFMinHz | SweepFMaxHz | SweepPoints | SweepAmplitude | SweepPeriods
-            | SettleMinPeriods | SettleMinS => Group::SineSweep,
-            NoiseDuration | NoiseSkip | NoiseRms | NoiseCornerHz | NoiseSeed
-            | WelchResolutionHz | NoiseFMaxHz => Group::Noise,
-            BumpHeight | BumpStart | BumpLength | BumpDuration => Group::Bump,
-            TradeoffCLow | TradeoffCHigh | TradeoffPoints => Group::Tradeoff,
-            LowLoadFraction => Group::Ride,
-            BoundFrontierPoints | BoundMaxIterations | BoundTolerance => Group::Bound,
-            IsoDuration | IsoSkip => Group::IsoTest,
-            _ => Group::Road,
-        }
+        self.group() == Group::Mr
     }
 
     /// Whether the field is optional in the file (`None` turns it off).
@@ -795,213 +780,6 @@ impl Field {
     /// The fields of `group`, in table order.
     pub fn of_group(group: Group) -> impl Iterator<Item = Field> {
         Field::ALL.into_iter().filter(move |f| f.group() == group)
-    }
-
-    /// The path after the owner (`m_body_kg`, `damper.c_min`, `sine_sweep.points`).
-    pub fn suffix(self) -> &'static str {
-        use Field::*;
-        match self {
-            MBody => "m_body_kg",
-            MWheel => "m_wheel_kg",
-            KSpring => "k_spring_n_per_m",
-            KTire => "k_tire_n_per_m",
-            StrokeMin => "stroke_min_m",
-            StrokeMax => "stroke_max_m",
-            EndStop => "end_stop_n_per_m",
-            C => "damper.c",
-            CMin => "damper.c_min",
-            CMax => "damper.c_max",
-            ActuatorHz => "damper.actuator_hz",
-            ControllerRateHz => "damper.controller_rate_hz",
-            Alpha => "damper.law.alpha",
-            CSky => "damper.law.c_sky",
-            Beta => "damper.law.beta",
-            FCrossHz => "damper.law.f_cross_hz",
-            LqQa => "damper.law.q_a",
-            LqQd => "damper.law.q_d",
-            LqQt => "damper.law.q_t",
-            LqR => "damper.law.r",
-            MrVMax => "damper.mr.v_max",
-            MrC0a => "damper.mr.model.c0a",
-            MrC0b => "damper.mr.model.c0b",
-            MrK0 => "damper.mr.model.k0",
-            MrC1a => "damper.mr.model.c1a",
-            MrC1b => "damper.mr.model.c1b",
-            MrK1 => "damper.mr.model.k1",
-            MrAlphaA => "damper.mr.model.alpha_a",
-            MrAlphaB => "damper.mr.model.alpha_b",
-            MrGamma => "damper.mr.model.gamma",
-            MrBeta => "damper.mr.model.beta",
-            MrA => "damper.mr.model.a",
-            MrN => "damper.mr.model.n",
-            MrEta => "damper.mr.model.eta",
-            MrCva => "damper.mr.model.c_va",
-            MrCvb => "damper.mr.model.c_vb",
-            MrFya => "damper.mr.model.f_ya",
-            MrFyb => "damper.mr.model.f_yb",
-            MrBetaXdot => "damper.mr.model.beta_xdot",
-            MrDeltaX => "damper.mr.model.delta_x",
-            DtS => "dt_s",
-            ComfortBandHz => "comfort_band_hz",
-            RoadholdingBandHz => "roadholding_band_hz",
-            SweepFMinHz => "sine_sweep.f_min_hz",
-            SweepFMaxHz => "sine_sweep.f_max_hz",
-            SweepPoints => "sine_sweep.points",
-            SweepAmplitude => "sine_sweep.amplitude_m",
-            SweepPeriods => "sine_sweep.periods",
-            SettleMinPeriods => "sine_sweep.settle_min_periods",
-            SettleMinS => "sine_sweep.settle_min_s",
-            NoiseDuration => "noise.duration_s",
-            NoiseSkip => "noise.skip_s",
-            NoiseRms => "noise.rms_m",
-            NoiseCornerHz => "noise.corner_hz",
-            NoiseSeed => "noise.seed",
-            WelchResolutionHz => "noise.welch_resolution_hz",
-            NoiseFMaxHz => "noise.f_max_hz",
-            BumpHeight => "bump.height_m",
-            BumpStart => "bump.start_s",
-            BumpLength => "bump.length_s",
-            BumpDuration => "bump.duration_s",
-            TradeoffCLow => "tradeoff.c_low",
-            TradeoffCHigh => "tradeoff.c_high",
-            TradeoffPoints => "tradeoff.points",
-            LowLoadFraction => "ride.low_load_fraction",
-            BoundFrontierPoints => "optimal_bound.frontier_points",
-            BoundMaxIterations => "optimal_bound.max_iterations",
-            BoundTolerance => "optimal_bound.tolerance",
-            IsoDuration => "duration_s",
-            IsoSkip => "skip_s",
-            RoadSpeed => "speed_m_s",
-            RoadNMin => "n_min_cycles_per_m",
-            RoadNMax => "n_max_cycles_per_m",
-            RoadGdN0 => "class.gd_n0_m3",
-            RoadWaviness => "class.waviness",
-            RoadSeed => "seed",
-        }
-    }
-
-    /// The field's specification.
-    pub fn spec(self) -> FieldSpec {
-        use Field::*;
-        let ns = "N·s/m";
-        match self {
-            MBody => spec("Sprung mass M", "kg", Range::closed(MASS_KG.0, MASS_KG.1), "Chassis mass carried by this corner").decimals(1),
-            MWheel => spec("Unsprung mass m", "kg", Range::closed(MASS_KG.0, MASS_KG.1), "Wheel, brake and moving part of the suspension").decimals(2),
-            KSpring => spec("Spring stiffness k", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Suspension spring rate at the wheel")
-                .shown("kN/m", 1e-3)
-                .decimals(2),
-            KTire => spec("Tire stiffness kt", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Vertical tire stiffness")
-                .shown("kN/m", 1e-3)
-                .decimals(1),
-            StrokeMin => spec("Stroke limit (compression)", "m", Range::closed_open(-MAX_STROKE_M, 0.0), "Lower end of the free stroke zdef_min")
-                .shown("mm", 1e3)
-                .decimals(1)
-                .note(" (compression is negative: the free stroke must contain the static position 0)"),
-            StrokeMax => spec("Stroke limit (extension)", "m", Range::open_closed(0.0, MAX_STROKE_M), "Upper end of the free stroke zdef_max")
-                .shown("mm", 1e3)
-                .decimals(1)
-                .note(" (extension is positive: the free stroke must contain the static position 0)"),
-            EndStop => spec("End-stops", "N/m", Range::open_closed(0.0, MAX_END_STOP_N_PER_M), "Stiffness added outside the free stroke; off: linear spring")
-                .shown("kN/m", 1e-3)
-                .decimals(1)
-                .note(" when set (use None for no end-stop)"),
-            C => spec("Damping c", ns, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Linear damping coefficient").decimals(0),
-            CMin => spec("c_min", ns, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Softest coefficient the damper can reach").decimals(0),
-            CMax => spec("c_max", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Stiffest coefficient the damper can reach").decimals(0),
-            ActuatorHz => spec("Actuator lag", "Hz", Range::positive(), "Bandwidth of a first-order lag on the coefficient; off: ideal (at most 0.25/(2π·dt))")
-                .decimals(1),
-            ControllerRateHz => spec("Controller rate", "Hz", Range::positive(), "Sample rate of the controller; off: every integration step (at most 1/dt)")
-                .decimals(0),
-            Alpha => spec("α", "", Range::closed(0.0, 1.0), "Blend: 1 = pure skyhook, 0 = passive-like"),
-            CSky => spec("c_sky", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Skyhook gain; off: c_max")
-                .decimals(0)
-                .note(" when set (use None for c_sky = c_max)"),
-            Beta => spec("β", "", Range::closed(0.0, 1.0), "Weight of skyhook (1) against groundhook (0)"),
-            FCrossHz => spec("Cross-over", "Hz", Range::positive(), "Switching frequency α/2π; off: where the c_min and c_max acceleration responses cross")
-                .decimals(2)
-                .note(" when set (use None for the automatic cross-over)"),
-            LqQa => spec("q_a", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the chassis acceleration z''²")
-                .decimals(3),
-            LqQd => spec("q_d", "", Range::open_closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the suspension deflection zdef²")
-                .decimals(1)
-                .note(" (the LQ problem is degenerate without a zdef weight)"),
-            LqQt => spec("q_t", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the tire deflection zdeft²")
-                .decimals(1),
-            LqR => spec("r", "", Range::closed(0.0, MAX_LQ_WEIGHT), "LQ weight of the damper force u²")
-                .decimals(9),
-            MrVMax => spec("v_max", "V", Range::open_closed(0.0, MR_MAX_VOLTAGE_V), "Command voltage at c_max: the law's c_ref in [c_min, c_max] maps onto [0, v_max]")
-                .decimals(3),
-            MrC0a => spec("c0a", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping above yield, at 0 V").decimals(0),
-            MrC0b => spec("c0b", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of c0 with the filtered voltage u").decimals(1),
-            MrK0 => spec("k0", "N/m", Range::closed(0.0, STIFFNESS_N_PER_M.1), "Stiffness above yield").decimals(0),
-            MrC1a => spec("c1a", ns, Range::open_closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping below yield (the roll-off at low velocity), at 0 V").decimals(0),
-            MrC1b => spec("c1b", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of c1 with u").decimals(1),
-            MrK1 => spec("k1", "N/m", Range::closed(0.0, STIFFNESS_N_PER_M.1), "Accumulator stiffness (its preload x0 is left out: it only shifts the static equilibrium)").decimals(0),
-            MrAlphaA => spec("αa", "N/m", Range::closed(0.0, MAX_MR_ALPHA_N_PER_M), "Bouc-Wen coefficient α at 0 V").decimals(0),
-            MrAlphaB => spec("αb", "N/(m·V)", Range::closed(0.0, MAX_MR_ALPHA_N_PER_M), "Growth of α with u").decimals(0),
-            MrGamma => spec("γ", "m⁻ⁿ", Range::closed(0.0, MAX_MR_HYSTERESIS), "Hysteresis shape (with β: z saturates at (A/(γ+β))^(1/n))").decimals(0),
-            MrBeta => spec("β", "m⁻ⁿ", Range::closed(0.0, MAX_MR_HYSTERESIS), "Hysteresis shape").decimals(0),
-            MrA => spec("A", "", Range::open_closed(0.0, MAX_MR_A), "Hysteresis scale").decimals(1),
-            MrN => spec("n", "", Range::closed(MR_EXPONENT.0, MR_EXPONENT.1), "Hysteresis exponent: the sharpness of the yield").decimals(2),
-            MrEta => spec("η", "1/s", Range::open_closed(0.0, MAX_MR_ETA_PER_S), "Voltage lag: u' = −η·(u − v)").decimals(1),
-            MrCva => spec("c_va", ns, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping at 0 V").decimals(0),
-            MrCvb => spec("c_vb", "N·s/(m·V)", Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Growth of the viscous damping with u").decimals(1),
-            MrFya => spec("F_ya", "N", Range::closed(0.0, MAX_MR_YIELD_FORCE_N), "Yield force at 0 V").decimals(1),
-            MrFyb => spec("F_yb", "N/V", Range::closed(0.0, MAX_MR_YIELD_FORCE_N), "Growth of the yield force with u").decimals(1),
-            MrBetaXdot => spec("β", "s/m", Range::closed(0.0, MAX_MR_TANH_GAIN), "Velocity gain inside the tanh").decimals(2),
-            MrDeltaX => spec("δ", "1/m", Range::closed(-MAX_MR_TANH_GAIN, MAX_MR_TANH_GAIN), "Displacement gain inside the tanh").decimals(2),
-            DtS => spec("Time step dt", "s", Range::closed(DT_S.0, DT_S.1), "Fixed RK4 step; must resolve wheel hop and controller switching")
-                .shown("ms", 1e3)
-                .decimals(4),
-            ComfortBandHz => spec("Comfort band", "Hz", Range::positive(), "Upper frequency of J̃c (at most the sweep's highest frequency)").decimals(1),
-            RoadholdingBandHz => spec("Road-holding band", "Hz", Range::positive(), "Upper frequency of J̃rh (at most the sweep's highest frequency)").decimals(1),
-            SweepFMinHz => spec("Lowest frequency", "Hz", Range::positive(), "First point of the log grid"),
-            SweepFMaxHz => spec("Highest frequency", "Hz", Range::positive(), "Last point of the log grid (at most a quarter of 1/dt)").decimals(2),
-            SweepPoints => spec("Grid points", "", Range::closed(SWEEP_POINTS.0 as f64, SWEEP_POINTS.1 as f64), "Number of log-spaced frequencies").integer(),
-            SweepAmplitude => spec("Amplitude A", "m", Range::closed(MIN_AMPLITUDE_M, SWEEP_MAX_AMPLITUDE_M), "Road sine amplitude (1 to 5 cm in the chapter)")
-                .shown("cm", 100.0)
-                .decimals(2),
-            SweepPeriods => spec("Recorded periods P", "", Range::closed(SWEEP_PERIODS.0 as f64, SWEEP_PERIODS.1 as f64), "Periods in the estimation window").integer(),
-            SettleMinPeriods => spec("Settling periods", "", Range::closed(0.0, SWEEP_MAX_SETTLE_PERIODS as f64), "The transient lasts at least this many periods...").integer(),
-            SettleMinS => spec("Settling time", "s", Range::closed(0.0, SWEEP_MAX_SETTLE_S), "...and at least this long (rounded up to whole periods)").decimals(1),
-            NoiseDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time of the broad-band test").decimals(1),
-            NoiseSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any estimate (less than the duration)").decimals(1),
-            NoiseRms => spec("Road RMS", "m", Range::closed(MIN_AMPLITUDE_M, NOISE_MAX_RMS_M), "RMS road height after scaling")
-                .shown("mm", 1e3)
-                .decimals(2),
-            NoiseCornerHz => spec("Shaping corner", "Hz", Range::open_closed(0.0, NOISE_MAX_CORNER_HZ), "Corner of the leaky integrator shaping the white noise"),
-            NoiseSeed => spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Same seed, same road for every variant").integer(),
-            WelchResolutionHz => spec("Welch resolution", "Hz", Range::closed(NOISE_WELCH_RESOLUTION_HZ.0, NOISE_WELCH_RESOLUTION_HZ.1), "Frequency resolution of the spectral estimates"),
-            NoiseFMaxHz => spec("Highest frequency", "Hz", Range::positive(), "Algorithm 2 is reported up to here (at most a quarter of 1/dt)").decimals(1),
-            BumpHeight => spec("Height h", "m", Range::open_closed(-BUMP_MAX_ABS_HEIGHT_M, BUMP_MAX_ABS_HEIGHT_M), "Raised-cosine bump height (negative: a pothole; at least 1 µm either way)")
-                .shown("cm", 100.0)
-                .decimals(1),
-            BumpStart => spec("Start t0", "s", Range::at_least(0.0), "Time the wheel reaches the bump"),
-            BumpLength => spec("Length T", "s", Range::positive(), "Time spent on the bump (at least 10 time steps)"),
-            BumpDuration => spec("Duration", "s", Range::open_closed(0.0, BUMP_MAX_DURATION_S), "Simulated time (covers the whole bump)").decimals(2),
-            TradeoffCLow => spec("Lowest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "First passive damping of the sweep").decimals(0),
-            TradeoffCHigh => spec("Highest damping", ns, Range::open_closed(0.0, TRADEOFF_MAX_C), "Last passive damping of the sweep").decimals(0),
-            TradeoffPoints => spec("Points", "", Range::closed(TRADEOFF_POINTS.0 as f64, TRADEOFF_POINTS.1 as f64), "Log-spaced dampings").integer(),
-            LowLoadFraction => spec("Low tire load", "", Range::closed(0.0, 1.0), "Fraction of the static tire load at or below which the time tests count the time (0: the time off the road)")
-                .shown("%", 100.0)
-                .decimals(1),
-            BoundFrontierPoints => spec("Frontier weights", "", Range::closed(BOUND_FRONTIER_POINTS.0 as f64, BOUND_FRONTIER_POINTS.1 as f64), "Weights w of w·Jc + (1−w)·Jrh evenly spaced over [0, 1], one optimisation each (0: only the comfort, balanced and road-holding bounds)").integer(),
-            BoundMaxIterations => spec("Iterations", "", Range::closed(BOUND_MAX_ITERATIONS.0 as f64, BOUND_MAX_ITERATIONS.1 as f64), "Most projected-gradient iterations per weight").integer(),
-            BoundTolerance => spec("Tolerance", "", Range::closed(BOUND_TOLERANCE.0, BOUND_TOLERANCE.1), "Stop when the best cost fell by less than this fraction over the last thirty iterations"),
-            IsoDuration => spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1),
-            IsoSkip => spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1),
-            RoadSpeed => spec("Speed v", "m/s", Range::closed(ROAD_SPEED_M_S.0, ROAD_SPEED_M_S.1), "Vehicle speed: temporal frequency f = v·n")
-                .decimals(2),
-            RoadNMin => spec("Lowest n1", "cycles/m", Range::closed(ROAD_MIN_N_CYCLES_PER_M, ROAD_MAX_N_CYCLES_PER_M), "Lowest spatial frequency of the profile (0.011 cycles/m: 90 m waves)")
-                .decimals(4),
-            RoadNMax => spec("Highest n2", "cycles/m", Range::open_closed(0.0, ROAD_MAX_N_CYCLES_PER_M), "Highest spatial frequency (2.83 cycles/m: 0.35 m waves)")
-                .decimals(3),
-            RoadGdN0 => spec("Gd(n0)", "m³", Range::open_closed(0.0, ROAD_MAX_GD_N0_M3), "Displacement PSD at n0 = 0.1 cycles/m, one-sided, m² per cycle/m (not the angular table)")
-                .shown("10⁻⁶ m³", 1e6)
-                .decimals(2),
-            RoadWaviness => spec("Waviness w", "", Range::closed(ROAD_WAVINESS.0, ROAD_WAVINESS.1), "Exponent of Gd(n) = Gd(n0)·(n/n0)^(−w); 2 for the ISO classes"),
-            RoadSeed => spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Random phases: same seed, same road for every variant").integer(),
-        }
     }
 }
 

@@ -163,7 +163,11 @@ fn broken_inputs_give_errors_that_name_the_field() {
         (
             "negative mass",
             edited("m_wheel_kg: 20.0", "m_wheel_kg: -20.0"),
-            vec!["vehicles[0].m_wheel_kg", "[0.001, 1000000] kg", "got -20 kg"],
+            vec![
+                "vehicles[0].m_wheel_kg",
+                "[0.001, 1000000] kg",
+                "got -20 kg",
+            ],
         ),
         (
             "c_min > c_max",
