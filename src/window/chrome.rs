@@ -203,7 +203,7 @@ impl WorkbenchApp {
                     ui.label(
                         RichText::new(format!(
                             "frame {:.1} ms (max {:.0})",
-                            self.frame_ms, self.frame_max_ms
+                            self.frame_stats.last_ms, self.frame_stats.max_ms
                         ))
                         .weak(),
                     )

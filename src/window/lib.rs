@@ -14,9 +14,11 @@ pub mod figure_export;
 mod file_actions;
 pub mod files;
 pub mod fonts;
+mod frame_stats;
 pub mod help;
 pub mod offscreen;
 pub mod panels;
+mod reducer;
 pub mod runs;
 pub mod session;
 mod study_panel;
@@ -28,11 +30,11 @@ use std::time::{Duration, Instant};
 
 use egui::{Color32, RichText, Ui, ViewportCommand};
 
-use commands::{Action, Command, Edit, Selection, Tab, actions};
+use commands::{Action, Command, Selection, Tab, actions};
 use files::{Dialogs, Purpose};
 use help::HelpPage;
 use runs::Runs;
-use session::{Applied, Session};
+use session::Session;
 use suspension_engine::pipeline::Analysis;
 use views::{TabOutput, ViewCtx, ViewOptions};
 
@@ -120,18 +122,14 @@ pub struct WorkbenchApp {
     pending_png: Option<(PathBuf, Purpose)>,
     /// Outer rect of the central panel last frame.
     central_rect: egui::Rect,
-    /// Whole-frame time of the last frame (build, tessellation, paint), ms; the UI build
-    /// alone where the integration does not report it.
-    pub frame_ms: f32,
-    /// Largest whole-frame time of the last 60 frames, ms.
-    pub frame_max_ms: f32,
+    /// Whole-frame times for the status bar.
+    frame_stats: frame_stats::FrameStats,
     /// Drawing an off-screen export: commands are not applied meanwhile.
     offscreen: bool,
     /// The help page open, if any.
     help: Option<HelpPage>,
     /// The documents' search, kept while Help is closed and opened again.
     help_docs: help::DocsView,
-    frame_history: std::collections::VecDeque<f32>,
     /// The damper loops tab's loops, by damper, frequency and amplitude.
     loops: views::loops::LoopStore,
 }
@@ -181,9 +179,7 @@ impl WorkbenchApp {
             auto_run_at: None,
             pending_png: None,
             central_rect: egui::Rect::NOTHING,
-            frame_ms: 0.0,
-            frame_max_ms: 0.0,
-            frame_history: Default::default(),
+            frame_stats: frame_stats::FrameStats::default(),
             offscreen: false,
             help: None,
             help_docs: help::DocsView::default(),
@@ -418,163 +414,6 @@ impl WorkbenchApp {
     }
 
     // --- commands --------------------------------------------------------------------
-
-    fn apply_edit(&mut self, e: Edit) {
-        let typed = match &e {
-            Edit::SetField { path, value, .. } => Some((*path, *value)),
-            _ => None,
-        };
-        match self.session.apply_edit(e) {
-            Applied::Changed => self.after_change(),
-            Applied::Unchanged => {}
-            Applied::Refused(msg) => self.status = msg,
-            Applied::RefusedAt(path, msg) => {
-                // The value stays in its field, marked, with the message at the field.
-                let value = typed.map_or(f64::NAN, |t| t.1);
-                let doc_si = path.get(&self.session.project).unwrap_or(f64::NAN);
-                widgets::refuse(
-                    &self.egui_ctx,
-                    path,
-                    value,
-                    doc_si,
-                    format!("not applied: {msg}"),
-                );
-            }
-        }
-    }
-
-    fn after_change(&mut self) {
-        self.runs.invalidate();
-        if self.prefs.auto_run {
-            // A committed value runs at once; a drag edits every frame, so it waits for a
-            // short pause in the movement.
-            let dragging = self.egui_ctx.dragged_id().is_some();
-            if dragging {
-                self.auto_run_at = Some(Instant::now() + AUTO_RUN_DRAG_PAUSE);
-            } else {
-                self.auto_run_at = None;
-                self.start_run(None);
-            }
-        }
-    }
-
-    fn undo_redo(&mut self, undo: bool) {
-        if let Some(label) = self.session.undo_redo(undo) {
-            self.status = format!("{} {label}.", if undo { "Undid" } else { "Redid" });
-            self.after_change();
-        }
-    }
-
-    /// Apply the queued commands now (not while an off-screen export draws). Returns
-    /// whether anything was applied.
-    fn apply_now(&mut self, ctx: &egui::Context) -> bool {
-        if self.offscreen || self.queue.is_empty() {
-            return false;
-        }
-        self.apply_queue(ctx);
-        true
-    }
-
-    fn apply_queue(&mut self, ctx: &egui::Context) {
-        let mut queue = std::mem::take(&mut self.queue);
-        // A field commits its typed value when it loses focus, which is in the frame of the
-        // click that took the focus away: the value belongs to the item as it was, so it is
-        // applied before whatever that click does (move or delete the item, run, undo).
-        queue.sort_by_key(|c| !is_field_commit(c));
-        for c in queue {
-            match c {
-                Command::Edit(e) => self.apply_edit(e),
-                Command::Undo => self.undo_redo(true),
-                Command::Redo => self.undo_redo(false),
-                Command::Select(s) => self.session.selection = s,
-                Command::SetTab(t) => self.prefs.tab = t,
-                Command::New => self.guarded(AfterConfirm::New),
-                Command::Open => self.guarded(AfterConfirm::Open),
-                Command::OpenPath(p) => self.guarded(AfterConfirm::OpenPath(p)),
-                Command::Save => match self.session.path.clone() {
-                    Some(p) => {
-                        self.save_to(&p);
-                    }
-                    None => {
-                        // A plain save never carries on with an action a cancelled
-                        // "save changes?" left behind.
-                        self.after_save = None;
-                        self.ask_path(Purpose::SaveAs, ctx)
-                    }
-                },
-                Command::SaveAs => {
-                    self.after_save = None;
-                    self.ask_path(Purpose::SaveAs, ctx)
-                }
-                Command::SaveTo(p) => {
-                    self.save_to(&p);
-                }
-                Command::RunAll => self.start_run(None),
-                Command::RunSelected => match self.session.selected_variant() {
-                    Some(i) => self.start_run(Some(i)),
-                    None => self.status = "Select a variant to run it alone.".into(),
-                },
-                Command::Cancel => {
-                    if self.runs.is_running() {
-                        self.runs.cancel();
-                        self.status = "Run cancelled; finished results are kept.".into();
-                    }
-                }
-                Command::ExportWindowPng => self.ask_path(Purpose::ExportWindowPng, ctx),
-                Command::ExportPlotPng => {
-                    // Said before a path is asked for, not after.
-                    if self.tab_output.rect.is_none() {
-                        self.error = Some((
-                            "Nothing to export".into(),
-                            format!(
-                                "The {} tab has no plot to export; use Export window as PNG \
-                                 (Ctrl+Shift+E) or the CSV export for its data.",
-                                self.prefs.tab.label()
-                            ),
-                        ));
-                    } else {
-                        self.ask_path(Purpose::ExportPlotPng, ctx)
-                    }
-                }
-                Command::ExportCsv => self.ask_path(Purpose::ExportCsv, ctx),
-                Command::ExportFigure => match self.figure_kind() {
-                    Some(_) => self.figure_dialog.open = true,
-                    None => self.no_figure(),
-                },
-                Command::ExportReport => self.ask_path(Purpose::ExportReport, ctx),
-                Command::CopyFigure => match self.figure_job() {
-                    Some(job) => {
-                        self.status = "Copying the figure...".into();
-                        self.figure_dialog.copy(job, ctx);
-                    }
-                    None => self.no_figure(),
-                },
-                Command::ShowHelp => {
-                    if !matches!(self.help, Some(HelpPage::Doc(_))) {
-                        self.help = Some(HelpPage::Doc(0));
-                    }
-                }
-                Command::ToggleTheme => {
-                    self.prefs.dark = !self.prefs.dark;
-                    ctx.set_theme(if self.prefs.dark {
-                        egui::Theme::Dark
-                    } else {
-                        egui::Theme::Light
-                    });
-                }
-                Command::Quit => {
-                    if self.is_dirty() && !self.allow_close {
-                        self.confirm = Some(AfterConfirm::Quit);
-                    } else {
-                        self.allow_close = true;
-                        ctx.send_viewport_cmd(ViewportCommand::Close);
-                    }
-                }
-            }
-        }
-    }
-
-    // --- background results ---------------------------------------------------------
 
     fn poll_background(&mut self) {
         let poll = self.runs.poll(&self.session.project);
@@ -877,12 +716,7 @@ impl eframe::App for WorkbenchApp {
         self.exporter.tick(&ctx);
         self.update_title(&ctx);
         let ms = last_whole.unwrap_or_else(|| t0.elapsed().as_secs_f32() * 1e3);
-        self.frame_ms = ms;
-        self.frame_history.push_back(ms);
-        if self.frame_history.len() > 60 {
-            self.frame_history.pop_front();
-        }
-        self.frame_max_ms = self.frame_history.iter().copied().fold(0.0, f32::max);
+        self.frame_stats.record(ms);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -893,22 +727,6 @@ impl eframe::App for WorkbenchApp {
         let c: Color32 = visuals.panel_fill;
         egui::Rgba::from(c).to_array()
     }
-}
-
-/// An edit a field makes when its value is committed.
-fn is_field_commit(c: &Command) -> bool {
-    matches!(
-        c,
-        Command::Edit(
-            Edit::SetDamper(..)
-                | Edit::SetField { .. }
-                | Edit::SetVehicle(..)
-                | Edit::SetSettings(_)
-                | Edit::SetProjectInfo { .. }
-                | Edit::RenameVariant(..)
-                | Edit::RenameVehicle(..)
-        )
-    )
 }
 
 /// Start the GUI on `path` (or the default project) and block until the window closes.
