@@ -439,27 +439,23 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
     let s = &project.settings;
     let p = "settings.optimal_bound";
     if c.int_field(
-        &format!("{p}.frontier_points"),
+        &path_in(p, Field::BoundFrontierPoints),
         Field::BoundFrontierPoints,
         b.frontier_points as u64,
     ) && b.frontier_points == 1
     {
         c.push(
-            format!("{p}.frontier_points"),
+            path_in(p, Field::BoundFrontierPoints),
             "must be 0 (only the comfort, balanced and road-holding bounds) or at least 2 \
              (weights evenly spaced over [0, 1], both ends included), got 1",
         );
     }
     c.int_field(
-        &format!("{p}.max_iterations"),
+        &path_in(p, Field::BoundMaxIterations),
         Field::BoundMaxIterations,
         b.max_iterations as u64,
     );
-    c.field(
-        &format!("{p}.tolerance"),
-        Field::BoundTolerance,
-        b.tolerance,
-    );
+    c.num(p, Field::BoundTolerance, b.tolerance);
     // The bound assumes the ideal damper `F = c·żdef`: not an MR variant.
     let semi_active = || {
         name_list(
@@ -602,7 +598,7 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
 /// of every vehicle in use (`used`); otherwise the issue to report.
 fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationIssue> {
     let mut c = Checker::default();
-    if !c.field("settings.dt_s", Field::DtS, s.dt_s) {
+    if !c.num("settings", Field::DtS, s.dt_s) {
         return Err(c.issues.remove(0));
     }
     let dt = s.dt_s;
@@ -613,7 +609,7 @@ fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationI
         .min_by(|a, b| a.2.total_cmp(&b.2));
     match limit {
         Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue::new(
-            "settings.dt_s",
+            path_in("settings", Field::DtS),
             format!(
                 "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
                  wheel mode at {} Hz, so dt_s must be <= {} s ({} steps per period), got {:?}",
@@ -629,30 +625,14 @@ fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationI
 }
 
 fn check_vehicle(c: &mut Checker, p: &str, v: &Vehicle) {
-    c.field(&format!("{p}.m_body_kg"), Field::MBody, v.m_body_kg);
-    c.field(&format!("{p}.m_wheel_kg"), Field::MWheel, v.m_wheel_kg);
-    c.field(
-        &format!("{p}.k_spring_n_per_m"),
-        Field::KSpring,
-        v.k_spring_n_per_m,
-    );
-    c.field(
-        &format!("{p}.k_tire_n_per_m"),
-        Field::KTire,
-        v.k_tire_n_per_m,
-    );
-    c.field(
-        &format!("{p}.stroke_min_m"),
-        Field::StrokeMin,
-        v.stroke_min_m,
-    );
-    c.field(
-        &format!("{p}.stroke_max_m"),
-        Field::StrokeMax,
-        v.stroke_max_m,
-    );
+    c.num(p, Field::MBody, v.m_body_kg);
+    c.num(p, Field::MWheel, v.m_wheel_kg);
+    c.num(p, Field::KSpring, v.k_spring_n_per_m);
+    c.num(p, Field::KTire, v.k_tire_n_per_m);
+    c.num(p, Field::StrokeMin, v.stroke_min_m);
+    c.num(p, Field::StrokeMax, v.stroke_max_m);
     if let Some(k_es) = v.end_stop_n_per_m {
-        c.field(&format!("{p}.end_stop_n_per_m"), Field::EndStop, k_es);
+        c.num(p, Field::EndStop, k_es);
     }
 }
 
@@ -735,7 +715,7 @@ fn check_variant(
     let pd = format!("{p}.damper");
     match &var.damper {
         Damper::Passive { c: coef } => {
-            let path = format!("{pd}.c");
+            let path = path_in(&pd, Field::C);
             if c.field(&path, Field::C, *coef) {
                 check_damping_vs_dt(c, &path, *coef, vehicle, dt);
             }
@@ -748,12 +728,12 @@ fn check_variant(
             law,
             mr,
         } => {
-            let min_ok = c.field(&format!("{pd}.c_min"), Field::CMin, *c_min);
-            let max_path = format!("{pd}.c_max");
+            let min_ok = c.num(&pd, Field::CMin, *c_min);
+            let max_path = path_in(&pd, Field::CMax);
             let max_ok = c.field(&max_path, Field::CMax, *c_max);
             if min_ok && max_ok && c_min > c_max {
                 c.push_worded(
-                    format!("{pd}.c_min"),
+                    path_in(&pd, Field::CMin),
                     &max_path,
                     format!(
                         "c_min = {c_min} N·s/m must not exceed c_max = {c_max} N·s/m \
@@ -772,7 +752,7 @@ fn check_variant(
                 check_mr(c, &pd, var, m, vehicle, dt);
                 if min_ok && max_ok && c_min == c_max {
                     c.push_worded(
-                        format!("{pd}.c_min"),
+                        path_in(&pd, Field::CMin),
                         &max_path,
                         format!(
                             "c_min = {c_min} N·s/m must be below c_max = {c_max} N·s/m for an \
@@ -787,7 +767,7 @@ fn check_variant(
             }
             if let (Some(f_act), Some(_)) = (*actuator_hz, mr) {
                 let issue = ValidationIssue::new(
-                    format!("{pd}.actuator_hz"),
+                    path_in(&pd, Field::ActuatorHz),
                     format!(
                         "must be None for an MR damper: the MR model has its own voltage lag \
                          (η, damper.mr.model.eta), got Some({f_act:?})"
@@ -795,7 +775,7 @@ fn check_variant(
                 );
                 c.issues.push(issue);
             } else if let Some(f_act) = *actuator_hz {
-                let path = format!("{pd}.actuator_hz");
+                let path = path_in(&pd, Field::ActuatorHz);
                 match dt {
                     Some(dt) => {
                         let hi = MAX_ACTUATOR_RATE_TIMES_DT / (2.0 * PI * dt);
@@ -818,7 +798,7 @@ fn check_variant(
                 }
             }
             if let Some(rate) = *controller_rate_hz {
-                let path = format!("{pd}.controller_rate_hz");
+                let path = path_in(&pd, Field::ControllerRateHz);
                 match dt {
                     Some(dt) => {
                         c.range_because(
@@ -841,17 +821,17 @@ fn check_variant(
             let pl = format!("{pd}.law");
             match law {
                 ControlLaw::SkyhookLa { alpha, c_sky } => {
-                    c.field(&format!("{pl}.alpha"), Field::Alpha, *alpha);
+                    c.num(&pl, Field::Alpha, *alpha);
                     if let Some(cs) = *c_sky {
-                        c.field(&format!("{pl}.c_sky"), Field::CSky, cs);
+                        c.num(&pl, Field::CSky, cs);
                     }
                 }
                 ControlLaw::Hybrid { beta } => {
-                    c.field(&format!("{pl}.beta"), Field::Beta, *beta);
+                    c.num(&pl, Field::Beta, *beta);
                 }
                 ControlLaw::ShAdd { f_cross_hz } => {
                     if let Some(f) = *f_cross_hz {
-                        c.field(&format!("{pl}.f_cross_hz"), Field::FCrossHz, f);
+                        c.num(&pl, Field::FCrossHz, f);
                     }
                 }
                 ControlLaw::Lq { q_a, q_d, q_t, r } => {
@@ -885,34 +865,34 @@ fn check_mr(
     dt: Option<f64>,
 ) {
     let pm = format!("{pd}.mr");
-    let mut ok = c.field(&format!("{pm}.v_max"), Field::MrVMax, m.v_max);
+    let mut ok = c.num(&pm, Field::MrVMax, m.v_max);
     let pp = format!("{pm}.model");
-    let mut field = |c: &mut Checker, name: &str, f: Field, v: f64| {
-        ok &= c.field(&format!("{pp}.{name}"), f, v);
+    let mut field = |c: &mut Checker, f: Field, v: f64| {
+        ok &= c.num(&pp, f, v);
     };
     match &m.model {
         MrModel::BoucWen(b) => {
-            for (name, f, v) in [
-                ("c0a", Field::MrC0a, b.c0a),
-                ("c0b", Field::MrC0b, b.c0b),
-                ("k0", Field::MrK0, b.k0),
-                ("c1a", Field::MrC1a, b.c1a),
-                ("c1b", Field::MrC1b, b.c1b),
-                ("k1", Field::MrK1, b.k1),
-                ("alpha_a", Field::MrAlphaA, b.alpha_a),
-                ("alpha_b", Field::MrAlphaB, b.alpha_b),
-                ("gamma", Field::MrGamma, b.gamma),
-                ("beta", Field::MrBeta, b.beta),
-                ("a", Field::MrA, b.a),
-                ("n", Field::MrN, b.n),
-                ("eta", Field::MrEta, b.eta),
+            for (f, v) in [
+                (Field::MrC0a, b.c0a),
+                (Field::MrC0b, b.c0b),
+                (Field::MrK0, b.k0),
+                (Field::MrC1a, b.c1a),
+                (Field::MrC1b, b.c1b),
+                (Field::MrK1, b.k1),
+                (Field::MrAlphaA, b.alpha_a),
+                (Field::MrAlphaB, b.alpha_b),
+                (Field::MrGamma, b.gamma),
+                (Field::MrBeta, b.beta),
+                (Field::MrA, b.a),
+                (Field::MrN, b.n),
+                (Field::MrEta, b.eta),
             ] {
-                field(c, name, f, v);
+                field(c, f, v);
             }
             if ok && b.gamma + b.beta <= 0.0 {
                 c.push_related(
-                    format!("{pp}.gamma"),
-                    &format!("{pp}.beta"),
+                    path_in(&pp, Field::MrGamma),
+                    &path_in(&pp, Field::MrBeta),
                     "γ and β cannot both be 0: z saturates at (A/(γ + β))^(1/n), so γ + β \
                      must be > 0, got 0",
                 );
@@ -920,16 +900,16 @@ fn check_mr(
             }
         }
         MrModel::Tanh(t) => {
-            for (name, f, v) in [
-                ("c_va", Field::MrCva, t.c_va),
-                ("c_vb", Field::MrCvb, t.c_vb),
-                ("f_ya", Field::MrFya, t.f_ya),
-                ("f_yb", Field::MrFyb, t.f_yb),
-                ("beta_xdot", Field::MrBetaXdot, t.beta_xdot),
-                ("delta_x", Field::MrDeltaX, t.delta_x),
-                ("eta", Field::MrEta, t.eta),
+            for (f, v) in [
+                (Field::MrCva, t.c_va),
+                (Field::MrCvb, t.c_vb),
+                (Field::MrFya, t.f_ya),
+                (Field::MrFyb, t.f_yb),
+                (Field::MrBetaXdot, t.beta_xdot),
+                (Field::MrDeltaX, t.delta_x),
+                (Field::MrEta, t.eta),
             ] {
-                field(c, name, f, v);
+                field(c, f, v);
             }
         }
     }
@@ -976,10 +956,10 @@ fn check_mr(
 /// equation itself on the variant's vehicle (reported at `…damper.law`).
 fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>, w: [f64; 4]) {
     let [q_a, q_d, q_t, r] = w;
-    let a_ok = c.field(&format!("{pl}.q_a"), Field::LqQa, q_a);
-    let d_ok = c.field(&format!("{pl}.q_d"), Field::LqQd, q_d);
-    let t_ok = c.field(&format!("{pl}.q_t"), Field::LqQt, q_t);
-    let r_path = format!("{pl}.r");
+    let a_ok = c.num(pl, Field::LqQa, q_a);
+    let d_ok = c.num(pl, Field::LqQd, q_d);
+    let t_ok = c.num(pl, Field::LqQt, q_t);
+    let r_path = path_in(pl, Field::LqR);
     let r_ok = c.field(&r_path, Field::LqR, r);
     let Some(v) = vehicle.filter(|v| vehicle_ok(v)) else {
         return;
@@ -991,7 +971,7 @@ fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>,
     if input_weight.is_nan() || input_weight <= 0.0 {
         c.push_related(
             r_path,
-            &format!("{pl}.q_a"),
+            &path_in(pl, Field::LqQa),
             format!(
                 "the LQ input weight R = q_a/M² + r must be > 0 (q_a and r cannot both be \
                  0), got q_a = {q_a:?}, r = {r:?}"
@@ -1007,9 +987,9 @@ fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>,
         );
         // A weight typed in the editor that makes the equation unsolvable is refused there.
         issue.related.extend(
-            ["q_a", "q_d", "q_t", "r"]
-                .iter()
-                .filter_map(|f| FieldPath::parse(&format!("{pl}.{f}"))),
+            [Field::LqQa, Field::LqQd, Field::LqQt, Field::LqR]
+                .into_iter()
+                .filter_map(|f| FieldPath::parse(&path_in(pl, f))),
         );
         c.issues.push(issue);
     }
@@ -1050,30 +1030,19 @@ fn check_settings(
         Some(f_max) => Range::open_closed(0.0, f_max),
         None => Range::positive(),
     };
-    c.range_because(
-        "settings.comfort_band_hz",
-        s.comfort_band_hz,
-        band,
-        "Hz",
-        " (up to settings.sine_sweep.f_max_hz)",
-    );
-    c.range_because(
-        "settings.roadholding_band_hz",
-        s.roadholding_band_hz,
-        band,
-        "Hz",
-        " (up to settings.sine_sweep.f_max_hz)",
-    );
+    let up_to = format!(" (up to {})", path_in("settings", Field::SweepFMaxHz));
+    for (f, value) in [
+        (Field::ComfortBandHz, s.comfort_band_hz),
+        (Field::RoadholdingBandHz, s.roadholding_band_hz),
+    ] {
+        c.range_because(&path_in("settings", f), value, band, "Hz", &up_to);
+    }
     check_noise(c, &s.noise, dt);
     if let Some(road) = &s.noise.iso_road {
         check_iso_road(c, "settings.noise.iso_road", road, s.noise.duration_s, dt);
     }
     check_iso_tests(c, s, dt);
-    c.field(
-        "settings.ride.low_load_fraction",
-        Field::LowLoadFraction,
-        s.ride.low_load_fraction,
-    );
+    c.num("settings", Field::LowLoadFraction, s.ride.low_load_fraction);
     check_bump(c, &s.bump, dt);
     check_tradeoff(c, &s.tradeoff, used, dt);
 }
@@ -1149,7 +1118,7 @@ fn check_iso_window(c: &mut Checker, p: &str, t: &IsoTest, resolution_hz: f64) {
         let needed = 2.0 / resolution_hz;
         if window < needed {
             c.push(
-                format!("{p}.duration_s"),
+                path_in(p, Field::IsoDuration),
                 format!(
                     "leaves a window of {} s after skip_s = {} s, but the spectra at \
                      settings.noise.welch_resolution_hz = {} Hz need at least {} s",
@@ -1165,14 +1134,10 @@ fn check_iso_window(c: &mut Checker, p: &str, t: &IsoTest, resolution_hz: f64) {
 
 /// An ISO 8608 road recorded over `duration_s` (already checked by its test).
 fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Option<f64>) {
-    let speed_ok = c.field(&format!("{p}.speed_m_s"), Field::RoadSpeed, r.speed_m_s);
-    let n1_path = format!("{p}.n_min_cycles_per_m");
+    let speed_ok = c.num(p, Field::RoadSpeed, r.speed_m_s);
+    let n1_path = path_in(p, Field::RoadNMin);
     let n1_ok = c.field(&n1_path, Field::RoadNMin, r.n_min_cycles_per_m);
-    let n2_ok = c.field(
-        &format!("{p}.n_max_cycles_per_m"),
-        Field::RoadNMax,
-        r.n_max_cycles_per_m,
-    );
+    let n2_ok = c.num(p, Field::RoadNMax, r.n_max_cycles_per_m);
     if n1_ok && n2_ok && r.n_min_cycles_per_m >= r.n_max_cycles_per_m {
         c.push(
             n1_path,
@@ -1184,12 +1149,8 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
         return;
     }
     if let RoadClass::Custom { gd_n0_m3, waviness } = r.class {
-        c.field(&format!("{p}.class.gd_n0_m3"), Field::RoadGdN0, gd_n0_m3);
-        c.field(
-            &format!("{p}.class.waviness"),
-            Field::RoadWaviness,
-            waviness,
-        );
+        c.num(p, Field::RoadGdN0, gd_n0_m3);
+        c.num(p, Field::RoadWaviness, waviness);
     }
     let Some(dt) = dt else {
         return;
@@ -1232,7 +1193,7 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
     let nyquist = 0.5 / dt;
     if f2 > 0.25 / dt {
         c.push(
-            format!("{p}.n_max_cycles_per_m"),
+            path_in(p, Field::RoadNMax),
             format!(
                 "puts the top of the profile at n2·v = {} Hz, above a quarter of the sample \
                  rate ({} Hz at dt_s = {}): lower n2 or the speed, or use a smaller dt_s",
@@ -1243,7 +1204,7 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
         );
     } else if f2 < 1.0 / duration_s || f2 >= nyquist {
         c.push(
-            format!("{p}.n_max_cycles_per_m"),
+            path_in(p, Field::RoadNMax),
             format!(
                 "gives a band [{}, {}] Hz that holds no frequency of the record (resolution \
                  1/duration = {} Hz): lengthen the test or raise n2 or the speed",
@@ -1286,8 +1247,8 @@ pub(crate) fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_
 /// Checks `settings.sine_sweep`; returns its `f_max_hz` when that bound is usable.
 fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f64> {
     let p = "settings.sine_sweep";
-    let min_ok = c.field(&format!("{p}.f_min_hz"), Field::SweepFMinHz, s.f_min_hz);
-    let max_path = format!("{p}.f_max_hz");
+    let min_ok = c.num(p, Field::SweepFMinHz, s.f_min_hz);
+    let max_path = path_in(p, Field::SweepFMaxHz);
     let mut max_ok = match dt {
         Some(dt) => c.range_because(
             &max_path,
@@ -1300,7 +1261,7 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
     };
     if min_ok && max_ok && s.f_min_hz >= s.f_max_hz {
         c.push(
-            format!("{p}.f_min_hz"),
+            path_in(p, Field::SweepFMinHz),
             format!(
                 "must be below f_max_hz = {:?} Hz (0 < f_min_hz < f_max_hz), got {:?}",
                 s.f_max_hz, s.f_min_hz
@@ -1308,27 +1269,23 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
         );
         max_ok = false;
     }
-    let points_ok = c.int_field(&format!("{p}.points"), Field::SweepPoints, s.points as u64);
-    c.field(
-        &format!("{p}.amplitude_m"),
-        Field::SweepAmplitude,
-        s.amplitude_m,
+    let points_ok = c.int_field(
+        &path_in(p, Field::SweepPoints),
+        Field::SweepPoints,
+        s.points as u64,
     );
+    c.num(p, Field::SweepAmplitude, s.amplitude_m);
     let periods_ok = c.int_field(
-        &format!("{p}.periods"),
+        &path_in(p, Field::SweepPeriods),
         Field::SweepPeriods,
         u64::from(s.periods),
     );
     let settle_p_ok = c.int_field(
-        &format!("{p}.settle_min_periods"),
+        &path_in(p, Field::SettleMinPeriods),
         Field::SettleMinPeriods,
         u64::from(s.settle_min_periods),
     );
-    let settle_s_ok = c.field(
-        &format!("{p}.settle_min_s"),
-        Field::SettleMinS,
-        s.settle_min_s,
-    );
+    let settle_s_ok = c.num(p, Field::SettleMinS, s.settle_min_s);
     if min_ok && max_ok && points_ok && periods_ok && settle_p_ok && settle_s_ok {
         let total = sweep_simulated_s(s);
         if total > MAX_SWEEP_SIMULATED_S {
@@ -1370,8 +1327,8 @@ fn check_duration_and_skip(
     (dur_field, duration): (Field, f64),
     (skip_field, skip): (Field, f64),
 ) -> (bool, bool) {
-    let dur_ok = c.field(&format!("{p}.duration_s"), dur_field, duration);
-    let skip_path = format!("{p}.skip_s");
+    let dur_ok = c.num(p, dur_field, duration);
+    let skip_path = path_in(p, skip_field);
     let skip_ok = if dur_ok {
         c.range_because(
             &skip_path,
@@ -1394,17 +1351,13 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
         (Field::NoiseDuration, n.duration_s),
         (Field::NoiseSkip, n.skip_s),
     );
-    let res_ok = c.field(
-        &format!("{p}.welch_resolution_hz"),
-        Field::WelchResolutionHz,
-        n.welch_resolution_hz,
-    );
+    let res_ok = c.num(p, Field::WelchResolutionHz, n.welch_resolution_hz);
     if dur_ok && skip_ok && res_ok {
         let window = n.duration_s - n.skip_s;
         let needed = 2.0 / n.welch_resolution_hz;
         if window < needed {
             c.push(
-                format!("{p}.duration_s"),
+                path_in(p, Field::NoiseDuration),
                 format!(
                     "leaves a window of {} s after skip_s = {} s, but Welch's method at \
                      welch_resolution_hz = {} Hz needs at least 2/resolution = {} s: make the \
@@ -1423,7 +1376,7 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
         let segment = (1.0 / (n.welch_resolution_hz * dt)).round();
         if segment > MAX_WELCH_SEGMENT {
             c.push(
-                format!("{p}.welch_resolution_hz"),
+                path_in(p, Field::WelchResolutionHz),
                 format!(
                     "gives a Welch segment of {} samples at dt_s = {}; at most {} are allowed \
                      (memory and FFT time grow with it): coarsen the resolution to at least {} \
@@ -1436,9 +1389,9 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
             );
         }
     }
-    c.field(&format!("{p}.rms_m"), Field::NoiseRms, n.rms_m);
-    c.field(&format!("{p}.corner_hz"), Field::NoiseCornerHz, n.corner_hz);
-    let fmax_path = format!("{p}.f_max_hz");
+    c.num(p, Field::NoiseRms, n.rms_m);
+    c.num(p, Field::NoiseCornerHz, n.corner_hz);
+    let fmax_path = path_in(p, Field::NoiseFMaxHz);
     match dt {
         Some(dt) => {
             c.range_because(
@@ -1456,7 +1409,7 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
     if let Some(dt) = dt
         && dur_ok
     {
-        check_samples(c, &format!("{p}.duration_s"), n.duration_s, dt);
+        check_samples(c, &path_in(p, Field::NoiseDuration), n.duration_s, dt);
     }
 }
 
@@ -1478,7 +1431,7 @@ fn check_samples(c: &mut Checker, path: &str, duration: f64, dt: f64) {
 
 fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
     let p = "settings.bump";
-    let h_path = format!("{p}.height_m");
+    let h_path = path_in(p, Field::BumpHeight);
     if c.field(&h_path, Field::BumpHeight, b.height_m) && b.height_m.abs() < MIN_AMPLITUDE_M {
         c.push(
             h_path,
@@ -1490,7 +1443,7 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
             ),
         );
     }
-    let len_path = format!("{p}.length_s");
+    let len_path = path_in(p, Field::BumpLength);
     let len_ok = c.field(&len_path, Field::BumpLength, b.length_s);
     if let Some(dt) = dt
         && len_ok
@@ -1507,8 +1460,8 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
             ),
         );
     }
-    let start_ok = c.field(&format!("{p}.start_s"), Field::BumpStart, b.start_s);
-    let dur_path = format!("{p}.duration_s");
+    let start_ok = c.num(p, Field::BumpStart, b.start_s);
+    let dur_path = path_in(p, Field::BumpDuration);
     let dur_ok = c.field(&dur_path, Field::BumpDuration, b.duration_s);
     if len_ok && start_ok && dur_ok && b.start_s + b.length_s > b.duration_s {
         c.push(
@@ -1529,12 +1482,12 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
 
 fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)], dt: Option<f64>) {
     let p = "settings.tradeoff";
-    let lo_ok = c.field(&format!("{p}.c_low"), Field::TradeoffCLow, t.c_low);
-    let hi_path = format!("{p}.c_high");
+    let lo_ok = c.num(p, Field::TradeoffCLow, t.c_low);
+    let hi_path = path_in(p, Field::TradeoffCHigh);
     let hi_ok = c.field(&hi_path, Field::TradeoffCHigh, t.c_high);
     if lo_ok && hi_ok && t.c_low >= t.c_high {
         c.push(
-            format!("{p}.c_low"),
+            path_in(p, Field::TradeoffCLow),
             format!(
                 "must be below c_high = {:?} N·s/m (0 < c_low < c_high), got {:?}",
                 t.c_high, t.c_low
@@ -1555,7 +1508,7 @@ fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)]
         check_damping_vs_dt(c, &hi_path, t.c_high, tightest, dt);
     }
     c.int_field(
-        &format!("{p}.points"),
+        &path_in(p, Field::TradeoffPoints),
         Field::TradeoffPoints,
         t.points as u64,
     );
@@ -1663,6 +1616,11 @@ impl Checker {
         self.issues.push(issue);
     }
 
+    /// Check `value` against the range of field `f` at its path in `within` ([`path_in`]).
+    fn num(&mut self, within: &str, f: Field, value: f64) -> bool {
+        self.field(&path_in(within, f), f, value)
+    }
+
     /// Check `value` against the range of field `f` (the table the editor shows too).
     fn field(&mut self, path: &str, f: Field, value: f64) -> bool {
         let s = f.spec();
@@ -1719,6 +1677,23 @@ impl Checker {
     }
 }
 
+/// The path of field `f` inside `within`, a path on the way to it (`variants[2]`,
+/// `variants[2].damper.law`, `settings.sine_sweep`): `within` followed by the rest of the
+/// field's path in the field table, so no field's name is spelled here.
+fn path_in(within: &str, f: Field) -> String {
+    let suffix = f.suffix();
+    // The longest end of `within` that the field's path starts with is already there.
+    let mut rest = suffix;
+    for (k, _) in within.match_indices('.') {
+        let tail = &within[k + 1..];
+        if let Some(r) = suffix.strip_prefix(tail).and_then(|r| r.strip_prefix('.')) {
+            rest = r;
+            break;
+        }
+    }
+    format!("{within}.{rest}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1753,5 +1728,56 @@ mod tests {
     fn default_sweep_time_is_modest() {
         let t = sweep_simulated_s(&SineSweep::default());
         assert!(t > 100.0 && t < 1e4, "{t}");
+    }
+}
+
+#[cfg(test)]
+mod path_tests {
+    use super::*;
+
+    #[test]
+    fn a_fields_path_inside_any_of_its_owners_prefixes_is_its_whole_path() {
+        for (within, f, whole) in [
+            ("vehicles[0]", Field::MBody, "vehicles[0].m_body_kg"),
+            ("variants[2]", Field::CMin, "variants[2].damper.c_min"),
+            (
+                "variants[2].damper",
+                Field::CMin,
+                "variants[2].damper.c_min",
+            ),
+            (
+                "variants[2].damper.law",
+                Field::Alpha,
+                "variants[2].damper.law.alpha",
+            ),
+            (
+                "variants[1].damper.mr.model",
+                Field::MrC0a,
+                "variants[1].damper.mr.model.c0a",
+            ),
+            (
+                "settings",
+                Field::SweepFMinHz,
+                "settings.sine_sweep.f_min_hz",
+            ),
+            (
+                "settings.sine_sweep",
+                Field::SweepFMinHz,
+                "settings.sine_sweep.f_min_hz",
+            ),
+            (
+                "settings.iso_tests[3].road",
+                Field::RoadGdN0,
+                "settings.iso_tests[3].road.class.gd_n0_m3",
+            ),
+            (
+                "settings.iso_tests[3]",
+                Field::IsoSkip,
+                "settings.iso_tests[3].skip_s",
+            ),
+        ] {
+            assert_eq!(path_in(within, f), whole);
+            assert_eq!(FieldPath::parse(whole).map(|p| p.field), Some(f), "{whole}");
+        }
     }
 }

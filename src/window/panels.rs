@@ -392,19 +392,10 @@ fn vehicle_editor(
 }
 
 fn vehicle_paths(pre: &str) -> Vec<String> {
-    [
-        "name",
-        "m_body_kg",
-        "m_wheel_kg",
-        "k_spring_n_per_m",
-        "k_tire_n_per_m",
-        "stroke_min_m",
-        "stroke_max_m",
-        "end_stop_n_per_m",
-    ]
-    .iter()
-    .map(|f| format!("{pre}.{f}"))
-    .collect()
+    std::iter::once("name")
+        .chain(Field::of_group(Group::Vehicle).map(Field::suffix))
+        .map(|f| format!("{pre}.{f}"))
+        .collect()
 }
 
 /// The clipped-optimal LQ law in one line.
@@ -438,33 +429,16 @@ fn variant_editor(
     };
     let pre = format!("variants[{i}]");
     ui.heading(format!("Variant: {}", v0.name));
-    let mut paths: Vec<String> = [
-        "name",
-        "vehicle",
-        "damper.c",
-        "damper.c_min",
-        "damper.c_max",
-        "damper.actuator_hz",
-        "damper.controller_rate_hz",
-        "damper.law.alpha",
-        "damper.law.c_sky",
-        "damper.law.beta",
-        "damper.law.f_cross_hz",
-        "damper.law.q_a",
-        "damper.law.q_d",
-        "damper.law.q_t",
-        "damper.law.r",
-        // The Riccati solver's message: the gain row shows it.
-        "damper.law",
-    ]
-    .iter()
-    .map(|f| format!("{pre}.{f}"))
-    .collect();
-    // The MR damper's fields (every one of them is a field of the table).
+    // The rows that show their own messages: the name, the vehicle, the Riccati solver's
+    // message (the gain row) and every field of the damper, its law and an MR damper.
+    let mut paths: Vec<String> = ["name", "vehicle", "damper.law"]
+        .iter()
+        .map(|f| format!("{pre}.{f}"))
+        .collect();
     paths.extend(
         Field::ALL
             .into_iter()
-            .filter(|f| f.is_mr())
+            .filter(|f| matches!(f.group(), Group::Damper | Group::Law | Group::Mr))
             .map(|f| FieldPath::variant(i, f).to_string()),
     );
     paths.push(pre.clone());
@@ -957,12 +931,8 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                         Some(road) => {
                             ch |= road_rows(ui, issues, RoadAt::Noise, road);
                             // The shaped noise's fields are hidden; a problem of theirs is not.
-                            for path in [
-                                "settings.noise.rms_m",
-                                "settings.noise.corner_hz",
-                                "settings.noise.seed",
-                            ] {
-                                issue_rows(ui, issues, path);
+                            for f in [Field::NoiseRms, Field::NoiseCornerHz, Field::NoiseSeed] {
+                                issue_rows(ui, issues, &FieldPath::settings(f).to_string());
                             }
                             issue_rows(ui, issues, "settings.noise.iso_road");
                         }

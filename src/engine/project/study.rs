@@ -395,15 +395,15 @@ impl Study {
         else {
             return None;
         };
-        let axis = |parameter: &str, values: StudyValues| StudyAxis {
-            parameter: parameter.into(),
+        let axis = |field: Field, values: StudyValues| StudyAxis {
+            parameter: field.suffix().into(),
             values,
         };
         let c_max_range = || {
             let lo = (c_min * 1.25).max(c_max / 4.0).max(1.0);
             let hi = (c_max * 4.0).max(lo * 2.0).min(1e6);
             axis(
-                "damper.c_max",
+                Field::CMax,
                 StudyValues::Log {
                     from: lo,
                     to: hi,
@@ -413,7 +413,7 @@ impl Study {
         };
         let a = match law {
             L::SkyhookLa { .. } => axis(
-                "damper.law.alpha",
+                Field::Alpha,
                 StudyValues::Linear {
                     from: 0.0,
                     to: 1.0,
@@ -421,7 +421,7 @@ impl Study {
                 },
             ),
             L::Hybrid { .. } => axis(
-                "damper.law.beta",
+                Field::Beta,
                 StudyValues::Linear {
                     from: 0.0,
                     to: 1.0,
@@ -431,7 +431,7 @@ impl Study {
             L::Lq { q_a, .. } => {
                 let q = if *q_a > 0.0 { *q_a } else { 1.0 };
                 axis(
-                    "damper.law.q_a",
+                    Field::LqQa,
                     StudyValues::Log {
                         from: q / 100.0,
                         to: q * 100.0,
