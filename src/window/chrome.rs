@@ -95,15 +95,15 @@ impl WorkbenchApp {
                     .on_hover_text("Methods, conventions, project files, command line… (F1)")
                     .clicked()
                 {
-                    self.help = Some(HelpPage::Doc(0));
+                    self.shell.help = Some(HelpPage::Doc(0));
                     ui.close();
                 }
                 if ui.button("Conventions...").clicked() {
-                    self.help = Some(HelpPage::Conventions);
+                    self.shell.help = Some(HelpPage::Conventions);
                     ui.close();
                 }
                 if ui.button("About...").clicked() {
-                    self.help = Some(HelpPage::About);
+                    self.shell.help = Some(HelpPage::About);
                     ui.close();
                 }
                 ui.separator();
@@ -194,8 +194,8 @@ impl WorkbenchApp {
                 egui::vec2(status_width, ui.spacing().interact_size.y),
                 egui::Layout::left_to_right(egui::Align::Center),
                 |ui| {
-                    ui.add(egui::Label::new(&self.status).truncate())
-                        .on_hover_text(&self.status);
+                    ui.add(egui::Label::new(&self.shell.status).truncate())
+                        .on_hover_text(&self.shell.status);
                 },
             );
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
@@ -237,13 +237,13 @@ impl WorkbenchApp {
 
     /// Every per-variant result of variant `i`'s current inputs is complete.
     pub(super) fn modals(&mut self, ctx: &egui::Context) {
-        if self.figure_dialog.open {
+        if self.exports.figure_dialog.open {
             let what = match self.figure_kind() {
                 Some(k) => format!("{} tab: figure '{}'", self.prefs.tab.label(), k.slug()),
                 None => format!("{} tab", self.prefs.tab.label()),
             };
             let mut settings = self.prefs.figure.clone();
-            let action = self.figure_dialog.show(ctx, &mut settings, &what);
+            let action = self.exports.figure_dialog.show(ctx, &mut settings, &what);
             self.prefs.figure = settings;
             match action {
                 Some(super::figure_export::DialogAction::Save) => {
@@ -258,15 +258,16 @@ impl WorkbenchApp {
                 None => {}
             }
         }
-        if let Some(r) = self.figure_dialog.poll(ctx) {
+        if let Some(r) = self.exports.figure_dialog.poll(ctx) {
             match r {
                 Ok([w, h]) => {
-                    self.status = format!("Copied the figure to the clipboard ({w} × {h} pixels).")
+                    self.shell.status =
+                        format!("Copied the figure to the clipboard ({w} × {h} pixels).")
                 }
-                Err(e) => self.error = Some(("Could not copy the figure".into(), e)),
+                Err(e) => self.shell.error = Some(("Could not copy the figure".into(), e)),
             }
         }
-        if let Some(a) = self.confirm.clone() {
+        if let Some(a) = self.shell.confirm.clone() {
             let mut answer = None;
             egui::Modal::new(egui::Id::unique("confirm-unsaved")).show(ctx, |ui| {
                 ui.set_width(420.0);
@@ -291,7 +292,7 @@ impl WorkbenchApp {
             });
             match answer {
                 Some(0) => {
-                    self.confirm = None;
+                    self.shell.confirm = None;
                     match self.session.path.clone() {
                         Some(p) => {
                             if self.save_to(&p) {
@@ -299,7 +300,7 @@ impl WorkbenchApp {
                             }
                         }
                         None => {
-                            self.after_save = Some(a);
+                            self.shell.after_save = Some(a);
                             self.ask_path(Purpose::SaveAs, ctx);
                         }
                     }
@@ -307,14 +308,14 @@ impl WorkbenchApp {
                 Some(1) => {
                     // Discard: go on without saving. The changes stay (and the project
                     // stays dirty) until another project replaces it.
-                    self.confirm = None;
+                    self.shell.confirm = None;
                     self.continue_after_confirm(a);
                 }
-                Some(_) => self.confirm = None,
+                Some(_) => self.shell.confirm = None,
                 None => {}
             }
         }
-        if let Some((title, msg)) = self.error.clone() {
+        if let Some((title, msg)) = self.shell.error.clone() {
             let mut close = false;
             egui::Modal::new(egui::Id::unique("error")).show(ctx, |ui| {
                 ui.set_max_width(560.0);
@@ -333,13 +334,13 @@ impl WorkbenchApp {
                 }
             });
             if close {
-                self.error = None;
+                self.shell.error = None;
             }
         }
-        if let Some((purpose, path)) = self.dialogs.prompt_ui(ctx) {
+        if let Some((purpose, path)) = self.shell.dialogs.prompt_ui(ctx) {
             self.on_path_chosen(purpose, path);
         }
-        if let Some(page) = self.help {
+        if let Some(page) = self.shell.help {
             let mut open = true;
             let docs = matches!(page, HelpPage::Doc(_));
             let mut next = page;
@@ -351,12 +352,12 @@ impl WorkbenchApp {
                 .default_height(if docs { 560.0 } else { 300.0 })
                 .show(ctx, |ui| match page {
                     HelpPage::Doc(mut i) => {
-                        help::docs_ui(ui, &mut i, &mut self.help_docs);
+                        help::docs_ui(ui, &mut i, &mut self.shell.help_docs);
                         next = HelpPage::Doc(i);
                     }
                     _ => help_page(ui, page, &self.session.project),
                 });
-            self.help = open.then_some(next);
+            self.shell.help = open.then_some(next);
         }
     }
 
@@ -366,9 +367,9 @@ impl WorkbenchApp {
             self.session.file_label(),
             if self.is_dirty() { " *" } else { "" }
         );
-        if t != self.title {
+        if t != self.shell.title {
             ctx.send_viewport_cmd(ViewportCommand::Title(t.clone()));
-            self.title = t;
+            self.shell.title = t;
         }
     }
 }

@@ -5,9 +5,10 @@ use std::path::{Path, PathBuf};
 
 use super::commands::{Command, Selection};
 use super::files::Purpose;
+use super::state::AfterConfirm;
 use super::{
-    AfterConfirm, EXPORT_DENSITY, MAX_RECENT, WorkbenchApp, chrome::slug, defaults, figure_export,
-    offscreen, views,
+    EXPORT_DENSITY, MAX_RECENT, WorkbenchApp, chrome::slug, defaults, figure_export, offscreen,
+    views,
 };
 use suspension_engine::project::{self, Project};
 
@@ -64,7 +65,7 @@ impl WorkbenchApp {
                 self.runs.reset_names();
                 self.session.replace(p, Some(path.to_path_buf()));
                 self.remember_recent(path);
-                self.status = if self.session.issues.is_empty() {
+                self.shell.status = if self.session.issues.is_empty() {
                     format!("Opened {}.", path.display())
                 } else {
                     format!(
@@ -78,8 +79,8 @@ impl WorkbenchApp {
                 }
             }
             Err(e) => {
-                self.error = Some(("Could not open the project".into(), e.to_string()));
-                self.status = format!(
+                self.shell.error = Some(("Could not open the project".into(), e.to_string()));
+                self.shell.status = format!(
                     "Could not open {}; the current project is unchanged.",
                     path.display()
                 );
@@ -92,11 +93,11 @@ impl WorkbenchApp {
             Ok(()) => {
                 self.session.saved_as(path);
                 self.remember_recent(path);
-                self.status = format!("Saved {}.", path.display());
+                self.shell.status = format!("Saved {}.", path.display());
                 true
             }
             Err(e) => {
-                self.error = Some(("Could not save the project".into(), e.to_string()));
+                self.shell.error = Some(("Could not save the project".into(), e.to_string()));
                 false
             }
         }
@@ -114,9 +115,9 @@ impl WorkbenchApp {
             self.prefs.view.clone(),
             self.session.path.clone(),
         );
-        self.status = format!("Exporting {}...", path.display());
+        self.shell.status = format!("Exporting {}...", path.display());
         let ctx = self.egui_ctx.clone();
-        self.exporter.save_csv_async(
+        self.exports.exporter.save_csv_async(
             move || views::tab_export(tab, &project, &results, &opts, file.as_deref()),
             path.to_path_buf(),
             &ctx,
@@ -158,7 +159,7 @@ impl WorkbenchApp {
     }
 
     pub(super) fn no_figure(&mut self) {
-        self.error = Some((
+        self.shell.error = Some((
             "Nothing to export".into(),
             format!(
                 "The {} tab has no figure to export.",
@@ -173,9 +174,10 @@ impl WorkbenchApp {
             self.no_figure();
             return;
         };
-        self.status = format!("Exporting {}...", path.display());
+        self.shell.status = format!("Exporting {}...", path.display());
         let ctx = self.egui_ctx.clone();
-        self.exporter
+        self.exports
+            .exporter
             .save_bytes_async(move || job.bytes(), path.to_path_buf(), &ctx);
     }
 
@@ -193,7 +195,7 @@ impl WorkbenchApp {
                 .variants
                 .iter()
                 .any(|v| v.is_stale() || !v.is_fresh());
-        self.status = format!(
+        self.shell.status = format!(
             "Exporting {}{}...",
             path.display(),
             if partial {
@@ -203,7 +205,7 @@ impl WorkbenchApp {
             }
         );
         let ctx = self.egui_ctx.clone();
-        self.exporter.save_text_async(
+        self.exports.exporter.save_text_async(
             move || {
                 let meta = suspension_print::report::ReportMeta::now(
                     &suspension_engine::pipeline::Analysis::ALL,
@@ -218,7 +220,7 @@ impl WorkbenchApp {
 
     pub(super) fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {
         match purpose {
-            Purpose::Open => match self.open_asked_with.take() {
+            Purpose::Open => match self.shell.open_asked_with.take() {
                 Some(before) if before != self.session.project => {
                     self.guarded(AfterConfirm::OpenPath(path))
                 }
@@ -226,20 +228,20 @@ impl WorkbenchApp {
             },
             Purpose::SaveAs => {
                 if self.save_to(&path)
-                    && let Some(next) = self.after_save.take()
+                    && let Some(next) = self.shell.after_save.take()
                 {
                     self.continue_after_confirm(next);
                 }
             }
-            Purpose::ExportWindowPng => self.pending_png = Some((path, purpose)),
+            Purpose::ExportWindowPng => self.exports.pending_png = Some((path, purpose)),
             Purpose::ExportPlotPng => {
                 if self.tab_output.rect.is_none() {
-                    self.error = Some((
+                    self.shell.error = Some((
                         "Nothing to export".into(),
                         "This tab has no plot to export.".into(),
                     ));
                 } else {
-                    self.pending_png = Some((path, purpose));
+                    self.exports.pending_png = Some((path, purpose));
                 }
             }
             Purpose::ExportCsv => self.export_csv(&path),
@@ -253,9 +255,9 @@ impl WorkbenchApp {
         if purpose == Purpose::Open {
             // The window stays editable while the dialog is open: remember the project as
             // it was, so edits made meanwhile are not dropped without asking.
-            self.open_asked_with = Some(self.session.project.clone());
+            self.shell.open_asked_with = Some(self.session.project.clone());
         }
-        self.dialogs.request(purpose, &suggested, ctx);
+        self.shell.dialogs.request(purpose, &suggested, ctx);
     }
 
     pub(super) fn continue_after_confirm(&mut self, a: AfterConfirm) {
@@ -267,7 +269,7 @@ impl WorkbenchApp {
             }
             AfterConfirm::OpenPath(p) => self.open_now(&p),
             AfterConfirm::Quit => {
-                self.allow_close = true;
+                self.shell.allow_close = true;
                 self.queue.push(Command::Quit);
             }
         }
@@ -277,13 +279,13 @@ impl WorkbenchApp {
         self.runs.reset_names();
         self.session.replace(p, None);
         self.session.selection = Selection::Project;
-        self.status = "New project.".into();
+        self.shell.status = "New project.".into();
     }
 
     /// Ask "save changes?" first when the project is dirty.
     pub(super) fn guarded(&mut self, a: AfterConfirm) {
-        if self.is_dirty() && !self.allow_close {
-            self.confirm = Some(a);
+        if self.is_dirty() && !self.shell.allow_close {
+            self.shell.confirm = Some(a);
         } else {
             self.continue_after_confirm(a);
         }
@@ -300,7 +302,7 @@ impl WorkbenchApp {
         purpose: Purpose,
     ) {
         let ppp = ctx.pixels_per_point() * EXPORT_DENSITY;
-        self.offscreen = true;
+        self.exports.offscreen = true;
         let saved_queue = std::mem::take(&mut self.queue);
         let saved_output = self.tab_output.clone();
         let (prepared, crop) = if purpose == Purpose::ExportPlotPng {
@@ -322,17 +324,19 @@ impl WorkbenchApp {
         };
         self.queue = saved_queue;
         self.tab_output = saved_output;
-        self.offscreen = false;
+        self.exports.offscreen = false;
         match prepared {
             Ok(p) if purpose != Purpose::ExportPlotPng || crop.is_some() => {
-                self.status = format!("Exporting {}...", path.display());
-                self.exporter
+                self.shell.status = format!("Exporting {}...", path.display());
+                self.exports
+                    .exporter
                     .save_rendered_async(p, rs.clone(), crop, path, ctx);
             }
             Ok(_) => {
-                self.error = Some(("Could not export".into(), "the plot was not drawn".into()));
+                self.shell.error =
+                    Some(("Could not export".into(), "the plot was not drawn".into()));
             }
-            Err(e) => self.error = Some(("Could not export".into(), e)),
+            Err(e) => self.shell.error = Some(("Could not export".into(), e)),
         }
     }
 }

@@ -21,6 +21,7 @@ pub mod panels;
 mod reducer;
 pub mod runs;
 pub mod session;
+mod state;
 mod study_panel;
 pub mod views;
 pub mod widgets;
@@ -31,10 +32,10 @@ use std::time::{Duration, Instant};
 use egui::{Color32, RichText, Ui, ViewportCommand};
 
 use commands::{Action, Command, Selection, Tab, actions};
-use files::{Dialogs, Purpose};
-use help::HelpPage;
+use files::Purpose;
 use runs::Runs;
 use session::Session;
+use state::{AfterConfirm, Exports, Shell};
 use suspension_engine::pipeline::Analysis;
 use views::{TabOutput, ViewCtx, ViewOptions};
 
@@ -86,50 +87,25 @@ pub struct Startup {
     pub auto_run: Option<bool>,
 }
 
-/// An action waiting for the answer to "save changes first?".
-#[derive(Clone, Debug, PartialEq)]
-enum AfterConfirm {
-    New,
-    Open,
-    OpenPath(PathBuf),
-    Quit,
-}
-
 pub struct WorkbenchApp {
     session: Session,
     runs: Runs,
     prefs: Prefs,
     queue: Vec<Command>,
-    status: String,
-    error: Option<(String, String)>,
-    confirm: Option<AfterConfirm>,
-    /// Continue with this once the pending Save As succeeds.
-    after_save: Option<AfterConfirm>,
-    /// The project when an Open dialog was requested.
-    open_asked_with: Option<Project>,
-    dialogs: Dialogs,
-    exporter: export::Exporter,
-    figure_dialog: figure_export::FigureDialog,
-    allow_close: bool,
+    /// The status line, messages, prompts and dialogs.
+    shell: Shell,
+    /// The PNG, figure and report exports.
+    exports: Exports,
     egui_ctx: egui::Context,
-    title: String,
     actions: Vec<Action>,
     tab_output: TabOutput,
     run_started: Option<Instant>,
     /// When auto-run starts the next run (a short pause after the last drag step).
     auto_run_at: Option<Instant>,
-    /// A PNG export waiting for the end of the frame.
-    pending_png: Option<(PathBuf, Purpose)>,
     /// Outer rect of the central panel last frame.
     central_rect: egui::Rect,
     /// Whole-frame times for the status bar.
     frame_stats: frame_stats::FrameStats,
-    /// Drawing an off-screen export: commands are not applied meanwhile.
-    offscreen: bool,
-    /// The help page open, if any.
-    help: Option<HelpPage>,
-    /// The documents' search, kept while Help is closed and opened again.
-    help_docs: help::DocsView,
     /// The damper loops tab's loops, by damper, frequency and amplitude.
     loops: views::loops::LoopStore,
 }
@@ -162,31 +138,19 @@ impl WorkbenchApp {
             runs: Runs::new(cc.egui_ctx.clone()),
             prefs,
             queue: Vec::new(),
-            status: "Ready. Press F5 to run every analysis.".into(),
-            error: None,
-            confirm: None,
-            after_save: None,
-            open_asked_with: None,
-            dialogs: Dialogs::new(),
-            exporter: export::Exporter::default(),
-            figure_dialog: figure_export::FigureDialog::default(),
-            allow_close: false,
+            shell: Shell::new("Ready. Press F5 to run every analysis."),
+            exports: Exports::default(),
             egui_ctx: cc.egui_ctx.clone(),
-            title: String::new(),
             actions: actions(),
             tab_output: TabOutput::default(),
             run_started: None,
             auto_run_at: None,
-            pending_png: None,
             central_rect: egui::Rect::NOTHING,
             frame_stats: frame_stats::FrameStats::default(),
-            offscreen: false,
-            help: None,
-            help_docs: help::DocsView::default(),
             loops: Default::default(),
         };
         if startup.in_app_file_prompt {
-            app.dialogs.no_service = true;
+            app.shell.dialogs.no_service = true;
         }
         fonts::install_fonts(&cc.egui_ctx);
         // A blinking cursor repaints the whole window twice a second for as long as a field
@@ -230,7 +194,7 @@ impl WorkbenchApp {
         self.session.is_dirty()
     }
     pub fn error_message(&self) -> Option<&str> {
-        self.error.as_ref().map(|e| e.1.as_str())
+        self.shell.error.as_ref().map(|e| e.1.as_str())
     }
     /// The label of the step Undo would take back.
     pub fn last_change(&self) -> Option<&str> {
@@ -238,7 +202,7 @@ impl WorkbenchApp {
     }
 
     pub fn status(&self) -> &str {
-        &self.status
+        &self.shell.status
     }
     pub fn tab_output(&self) -> &TabOutput {
         &self.tab_output
@@ -273,7 +237,7 @@ impl WorkbenchApp {
     }
     /// Replace the status line (tests use it to make snapshots independent of timings).
     pub fn set_status(&mut self, s: impl Into<String>) {
-        self.status = s.into();
+        self.shell.status = s.into();
     }
 
     /// Queue a command; it is applied in the next frame, before the central area is drawn.
@@ -330,7 +294,7 @@ impl WorkbenchApp {
             .iter()
             .find(|x| x.blocks_every_variant())
         {
-            self.status = format!("Fix the problems marked in red before running ({first}).");
+            self.shell.status = format!("Fix the problems marked in red before running ({first}).");
             return;
         }
         let request = suspension_engine::pipeline::Request {
@@ -389,13 +353,13 @@ impl WorkbenchApp {
             &suspension_engine::pipeline::budget_of(project),
             false,
         ) {
-            self.status = format!("Not run: {m}.");
+            self.shell.status = format!("Not run: {m}.");
             return;
         }
         let (started, problems) = self.runs.start(project, &request);
         if started == 0 && self.runs.is_running() {
             // Nothing new to compute: the run in progress goes on untouched.
-            self.status = "Nothing new to run; the current run continues.".into();
+            self.shell.status = "Nothing new to run; the current run continues.".into();
             return;
         }
         self.run_started = Some(Instant::now());
@@ -410,7 +374,7 @@ impl WorkbenchApp {
         if !problems.is_empty() {
             msg.push_str(&format!(" {}", problems.join("; ")));
         }
-        self.status = msg;
+        self.shell.status = msg;
     }
 
     // --- commands --------------------------------------------------------------------
@@ -422,7 +386,7 @@ impl WorkbenchApp {
                 .run_started
                 .map(|t| t.elapsed().as_secs_f64())
                 .unwrap_or(0.0);
-            self.status = match poll.failures.first() {
+            self.shell.status = match poll.failures.first() {
                 None => format!("Run finished in {secs:.1} s."),
                 Some(first) => format!(
                     "Run finished in {secs:.1} s with {} failure(s): {first}",
@@ -448,22 +412,22 @@ impl WorkbenchApp {
                 .map(|(_, path)| path.clone())
                 .unwrap_or_default()
         };
-        if let Some((purpose, path)) = self.dialogs.poll(&suggested) {
+        if let Some((purpose, path)) = self.shell.dialogs.poll(&suggested) {
             self.on_path_chosen(purpose, path);
         }
-        for r in self.exporter.poll() {
+        for r in self.exports.exporter.poll() {
             match r {
-                Ok(p) => self.status = format!("Exported {}.", p.display()),
-                Err(e) => self.error = Some(("Could not export".into(), e)),
+                Ok(p) => self.shell.status = format!("Exported {}.", p.display()),
+                Err(e) => self.shell.error = Some(("Could not export".into(), e)),
             }
         }
     }
 
     fn modal_open(&self) -> bool {
-        self.confirm.is_some()
-            || self.error.is_some()
-            || self.dialogs.prompt.is_some()
-            || self.figure_dialog.open
+        self.shell.confirm.is_some()
+            || self.shell.error.is_some()
+            || self.shell.dialogs.prompt.is_some()
+            || self.exports.figure_dialog.open
     }
 
     fn handle_input(&mut self, ctx: &egui::Context) {
@@ -482,7 +446,7 @@ impl WorkbenchApp {
             {
                 Some(p) => self.queue.push(Command::OpenPath(p.clone())),
                 None => {
-                    self.status =
+                    self.shell.status =
                         "Only .ron project files can be opened by dropping them here.".into()
                 }
             }
@@ -505,9 +469,12 @@ impl WorkbenchApp {
             );
         }
         // Closing the window with unsaved changes asks first.
-        if ctx.input(|i| i.viewport().close_requested()) && self.is_dirty() && !self.allow_close {
+        if ctx.input(|i| i.viewport().close_requested())
+            && self.is_dirty()
+            && !self.shell.allow_close
+        {
             ctx.send_viewport_cmd(ViewportCommand::CancelClose);
-            self.confirm = Some(AfterConfirm::Quit);
+            self.shell.confirm = Some(AfterConfirm::Quit);
         }
         if self.modal_open() {
             return;
@@ -655,7 +622,7 @@ impl WorkbenchApp {
 
     /// The window title as last set.
     pub fn title(&self) -> &str {
-        &self.title
+        &self.shell.title
     }
 }
 
@@ -699,7 +666,7 @@ impl eframe::App for WorkbenchApp {
         if self.apply_now(&ctx) {
             ctx.request_repaint();
         }
-        if let Some((path, purpose)) = self.pending_png.take() {
+        if let Some((path, purpose)) = self.exports.pending_png.take() {
             match frame.wgpu_render_state().cloned() {
                 Some(rs) => self.export_offscreen(&ctx, &rs, path, purpose),
                 // No wgpu device (another renderer): the window's own pixels.
@@ -709,11 +676,11 @@ impl eframe::App for WorkbenchApp {
                     } else {
                         None
                     };
-                    self.exporter.request(path, crop);
+                    self.exports.exporter.request(path, crop);
                 }
             }
         }
-        self.exporter.tick(&ctx);
+        self.exports.exporter.tick(&ctx);
         self.update_title(&ctx);
         let ms = last_whole.unwrap_or_else(|| t0.elapsed().as_secs_f32() * 1e3);
         self.frame_stats.record(ms);

@@ -10,8 +10,9 @@ use super::commands::{Command, Edit};
 use super::files::Purpose;
 use super::help::HelpPage;
 use super::session::Applied;
+use super::state::AfterConfirm;
 use super::widgets;
-use super::{AUTO_RUN_DRAG_PAUSE, AfterConfirm, WorkbenchApp};
+use super::{AUTO_RUN_DRAG_PAUSE, WorkbenchApp};
 
 impl WorkbenchApp {
     pub(super) fn apply_edit(&mut self, e: Edit) {
@@ -22,7 +23,7 @@ impl WorkbenchApp {
         match self.session.apply_edit(e) {
             Applied::Changed => self.after_change(),
             Applied::Unchanged => {}
-            Applied::Refused(msg) => self.status = msg,
+            Applied::Refused(msg) => self.shell.status = msg,
             Applied::RefusedAt(path, msg) => {
                 // The value stays in its field, marked, with the message at the field.
                 let value = typed.map_or(f64::NAN, |t| t.1);
@@ -55,7 +56,7 @@ impl WorkbenchApp {
 
     pub(super) fn undo_redo(&mut self, undo: bool) {
         if let Some(label) = self.session.undo_redo(undo) {
-            self.status = format!("{} {label}.", if undo { "Undid" } else { "Redid" });
+            self.shell.status = format!("{} {label}.", if undo { "Undid" } else { "Redid" });
             self.after_change();
         }
     }
@@ -63,7 +64,7 @@ impl WorkbenchApp {
     /// Apply the queued commands now (not while an off-screen export draws). Returns
     /// whether anything was applied.
     pub(super) fn apply_now(&mut self, ctx: &egui::Context) -> bool {
-        if self.offscreen || self.queue.is_empty() {
+        if self.exports.offscreen || self.queue.is_empty() {
             return false;
         }
         self.apply_queue(ctx);
@@ -93,12 +94,12 @@ impl WorkbenchApp {
                     None => {
                         // A plain save never carries on with an action a cancelled
                         // "save changes?" left behind.
-                        self.after_save = None;
+                        self.shell.after_save = None;
                         self.ask_path(Purpose::SaveAs, ctx)
                     }
                 },
                 Command::SaveAs => {
-                    self.after_save = None;
+                    self.shell.after_save = None;
                     self.ask_path(Purpose::SaveAs, ctx)
                 }
                 Command::SaveTo(p) => {
@@ -107,19 +108,19 @@ impl WorkbenchApp {
                 Command::RunAll => self.start_run(None),
                 Command::RunSelected => match self.session.selected_variant() {
                     Some(i) => self.start_run(Some(i)),
-                    None => self.status = "Select a variant to run it alone.".into(),
+                    None => self.shell.status = "Select a variant to run it alone.".into(),
                 },
                 Command::Cancel => {
                     if self.runs.is_running() {
                         self.runs.cancel();
-                        self.status = "Run cancelled; finished results are kept.".into();
+                        self.shell.status = "Run cancelled; finished results are kept.".into();
                     }
                 }
                 Command::ExportWindowPng => self.ask_path(Purpose::ExportWindowPng, ctx),
                 Command::ExportPlotPng => {
                     // Said before a path is asked for, not after.
                     if self.tab_output.rect.is_none() {
-                        self.error = Some((
+                        self.shell.error = Some((
                             "Nothing to export".into(),
                             format!(
                                 "The {} tab has no plot to export; use Export window as PNG \
@@ -133,20 +134,20 @@ impl WorkbenchApp {
                 }
                 Command::ExportCsv => self.ask_path(Purpose::ExportCsv, ctx),
                 Command::ExportFigure => match self.figure_kind() {
-                    Some(_) => self.figure_dialog.open = true,
+                    Some(_) => self.exports.figure_dialog.open = true,
                     None => self.no_figure(),
                 },
                 Command::ExportReport => self.ask_path(Purpose::ExportReport, ctx),
                 Command::CopyFigure => match self.figure_job() {
                     Some(job) => {
-                        self.status = "Copying the figure...".into();
-                        self.figure_dialog.copy(job, ctx);
+                        self.shell.status = "Copying the figure...".into();
+                        self.exports.figure_dialog.copy(job, ctx);
                     }
                     None => self.no_figure(),
                 },
                 Command::ShowHelp => {
-                    if !matches!(self.help, Some(HelpPage::Doc(_))) {
-                        self.help = Some(HelpPage::Doc(0));
+                    if !matches!(self.shell.help, Some(HelpPage::Doc(_))) {
+                        self.shell.help = Some(HelpPage::Doc(0));
                     }
                 }
                 Command::ToggleTheme => {
@@ -158,10 +159,10 @@ impl WorkbenchApp {
                     });
                 }
                 Command::Quit => {
-                    if self.is_dirty() && !self.allow_close {
-                        self.confirm = Some(AfterConfirm::Quit);
+                    if self.is_dirty() && !self.shell.allow_close {
+                        self.shell.confirm = Some(AfterConfirm::Quit);
                     } else {
-                        self.allow_close = true;
+                        self.shell.allow_close = true;
                         ctx.send_viewport_cmd(ViewportCommand::Close);
                     }
                 }
