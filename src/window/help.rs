@@ -447,6 +447,11 @@ fn push_marked(job: &mut LayoutJob, text: &str, format: TextFormat, query: &str)
     job.append(&text[at..], 0.0, format);
 }
 
+/// Whether `text` holds combining marks (the dots of z̈), which the monospace font lacks.
+fn has_combining_marks(text: &str) -> bool {
+    text.chars().any(|c| ('\u{300}'..='\u{36f}').contains(&c))
+}
+
 fn spans_job(ui: &Ui, spans: &[Span], query: &str, prefix: &str) -> LayoutJob {
     let style = ui.style();
     let mut job = LayoutJob::default();
@@ -464,7 +469,10 @@ fn spans_job(ui: &Ui, spans: &[Span], query: &str, prefix: &str) -> LayoutJob {
     }
     for s in spans {
         let mut rt = RichText::new("");
-        if s.code {
+        if s.code && has_combining_marks(&s.text) {
+            // Set in the body font, which has the marks, on the code background.
+            rt = rt.background_color(ui.visuals().code_bg_color);
+        } else if s.code {
             rt = rt.code();
         }
         if s.strong {
@@ -521,8 +529,15 @@ fn block_ui(ui: &mut Ui, block: &Block, query: &str) {
             egui::Frame::group(ui.style()).show(ui, |ui| {
                 ui.set_width(ui.available_width());
                 let mut job = LayoutJob::default();
+                // The monospace font has no combining marks (the dots of z̈): a block that
+                // uses them is set in the body font, which has them.
+                let style = if has_combining_marks(text) {
+                    egui::TextStyle::Body
+                } else {
+                    egui::TextStyle::Monospace
+                };
                 let f = TextFormat {
-                    font_id: egui::TextStyle::Monospace.resolve(ui.style()),
+                    font_id: style.resolve(ui.style()),
                     color: ui.visuals().text_color(),
                     ..Default::default()
                 };
