@@ -2,8 +2,8 @@
 
 use egui::{RichText, Ui};
 
-use super::widgets::{int_row, issue_rows, num_row};
-use suspension_engine::project::fields::{Field, FieldPath};
+use super::widgets::{group_rows, issue_rows};
+use suspension_engine::project::fields::{Group, Owner};
 use suspension_engine::project::{BoundTest, OptimalBound, Project, Settings, ValidationIssue};
 
 /// The bound's rows; true when `s` changed.
@@ -90,24 +90,7 @@ pub fn bound_settings(
                 .labelled_by(l.id);
             ui.end_row();
             issue_rows(ui, issues, "settings.optimal_bound.variant");
-            ch |= int_row(
-                ui,
-                issues,
-                FieldPath::settings(Field::BoundFrontierPoints),
-                &mut b.frontier_points,
-            );
-            ch |= int_row(
-                ui,
-                issues,
-                FieldPath::settings(Field::BoundMaxIterations),
-                &mut b.max_iterations,
-            );
-            ch |= num_row(
-                ui,
-                issues,
-                FieldPath::settings(Field::BoundTolerance),
-                &mut b.tolerance,
-            );
+            ch |= group_rows(ui, p, issues, Owner::Settings, Group::Bound);
         });
     ui.label(
         RichText::new("Non-causal: it knows the whole road in advance. A limit, not a controller.")

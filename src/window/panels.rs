@@ -929,7 +929,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                             );
                         }
                         Some(road) => {
-                            ch |= road_rows(ui, issues, RoadAt::Noise, road);
+                            ch |= road_rows(ui, p, issues, RoadAt::Noise, road);
                             // The shaped noise's fields are hidden; a problem of theirs is not.
                             for f in [Field::NoiseRms, Field::NoiseCornerHz, Field::NoiseSeed] {
                                 issue_rows(ui, issues, &FieldPath::settings(f).to_string());
@@ -954,7 +954,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
     egui::CollapsingHeader::new("ISO 8608 road tests")
         .default_open(true)
         .show(ui, |ui| {
-            ch |= iso_tests_editor(ui, issues, &mut s.iso_tests);
+            ch |= iso_tests_editor(ui, p, issues, &mut s.iso_tests);
         });
     egui::CollapsingHeader::new("Bump")
         .default_open(true)
@@ -1064,12 +1064,14 @@ fn class_text(c: RoadClass) -> String {
 
 /// Grid rows of the ISO 8608 road at `at`: class (or a custom level and waviness), speed,
 /// band and seed. Returns whether the user changed it.
-fn road_rows(ui: &mut Ui, issues: &[ValidationIssue], at: RoadAt, road: &mut IsoRoad) -> bool {
+fn road_rows(
+    ui: &mut Ui,
+    p: &Project,
+    issues: &[ValidationIssue],
+    at: RoadAt,
+    road: &mut IsoRoad,
+) -> bool {
     let mut ch = false;
-    let f = |field| FieldPath {
-        owner: Owner::Road(at),
-        field,
-    };
     let l = ui.label("Road class").on_hover_text(ISO8608_CONVENTION);
     egui::ComboBox::from_id_salt(("road-class", at))
         .selected_text(class_text(road.class))
@@ -1101,14 +1103,8 @@ fn road_rows(ui: &mut Ui, issues: &[ValidationIssue], at: RoadAt, road: &mut Iso
         .on_hover_text(ISO8608_CONVENTION)
         .labelled_by(l.id);
     ui.end_row();
-    if let RoadClass::Custom { gd_n0_m3, waviness } = &mut road.class {
-        ch |= num_row(ui, issues, f(Field::RoadGdN0), gd_n0_m3);
-        ch |= num_row(ui, issues, f(Field::RoadWaviness), waviness);
-    }
-    ch |= num_row(ui, issues, f(Field::RoadSpeed), &mut road.speed_m_s);
-    ch |= num_row(ui, issues, f(Field::RoadNMin), &mut road.n_min_cycles_per_m);
-    ch |= num_row(ui, issues, f(Field::RoadNMax), &mut road.n_max_cycles_per_m);
-    ch |= int_row(ui, issues, f(Field::RoadSeed), &mut road.seed);
+    // Gd(n0) and w of a custom class, the speed, the band and the seed: from the table.
+    ch |= group_rows(ui, p, issues, Owner::Road(at), Group::Road);
     ch
 }
 
@@ -1126,7 +1122,12 @@ fn unique_test_name(tests: &[IsoTest], base: &str) -> String {
 
 /// The list of ISO 8608 road tests: name, road, duration and skip of each, with add and
 /// remove. Returns whether the user changed it.
-fn iso_tests_editor(ui: &mut Ui, issues: &[ValidationIssue], tests: &mut Vec<IsoTest>) -> bool {
+fn iso_tests_editor(
+    ui: &mut Ui,
+    project: &Project,
+    issues: &[ValidationIssue],
+    tests: &mut Vec<IsoTest>,
+) -> bool {
     let mut ch = false;
     ui.add(
         egui::Label::new(
@@ -1174,14 +1175,9 @@ fn iso_tests_editor(ui: &mut Ui, issues: &[ValidationIssue], tests: &mut Vec<Iso
                 }
                 ui.end_row();
                 issue_rows(ui, issues, &format!("{p}.name"));
-                ch |= road_rows(ui, issues, RoadAt::IsoTest(i), &mut t.road);
+                ch |= road_rows(ui, project, issues, RoadAt::IsoTest(i), &mut t.road);
                 issue_rows(ui, issues, &format!("{p}.road"));
-                let f = |field| FieldPath {
-                    owner: Owner::IsoTest(i),
-                    field,
-                };
-                ch |= num_row(ui, issues, f(Field::IsoDuration), &mut t.duration_s);
-                ch |= num_row(ui, issues, f(Field::IsoSkip), &mut t.skip_s);
+                ch |= group_rows(ui, project, issues, Owner::IsoTest(i), Group::IsoTest);
                 issue_rows(ui, issues, &p);
             });
     }

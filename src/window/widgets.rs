@@ -208,14 +208,18 @@ fn message_row(ui: &mut Ui, issues: &[ValidationIssue], f: FieldPath) {
         return;
     }
     ui.label("");
-    ui.add(
-        egui::Label::new(
-            RichText::new(text.join("\n"))
-                .color(error_color(ui))
-                .small(),
-        )
-        .wrap(),
-    );
+    // Wrapped at the visible edge of the panel (a grid column may be wider than it).
+    let width = (ui.clip_rect().right() - ui.cursor().left() - 4.0).max(120.0);
+    let label = egui::Label::new(
+        RichText::new(text.join("\n"))
+            .color(error_color(ui))
+            .small(),
+    )
+    .wrap();
+    ui.scope(|ui| {
+        ui.set_max_width(width);
+        ui.add(label);
+    });
     ui.end_row();
 }
 

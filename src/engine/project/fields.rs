@@ -238,16 +238,16 @@ field_table! {
         spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1);
     IsoSkip: IsoTest, IsoTest, "skip_s",
         spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1);
+    RoadGdN0: Road, Road, "class.gd_n0_m3",
+        spec("Gd(n0)", "m³", Range::open_closed(0.0, ROAD_MAX_GD_N0_M3), "Displacement PSD at n0 = 0.1 cycles/m, one-sided, m² per cycle/m (not the angular table)").shown("10⁻⁶ m³", 1e6).decimals(2);
+    RoadWaviness: Road, Road, "class.waviness",
+        spec("Waviness w", "", Range::closed(ROAD_WAVINESS.0, ROAD_WAVINESS.1), "Exponent of Gd(n) = Gd(n0)·(n/n0)^(−w); 2 for the ISO classes");
     RoadSpeed: Road, Road, "speed_m_s",
         spec("Speed v", "m/s", Range::closed(ROAD_SPEED_M_S.0, ROAD_SPEED_M_S.1), "Vehicle speed: temporal frequency f = v·n").decimals(2);
     RoadNMin: Road, Road, "n_min_cycles_per_m",
         spec("Lowest n1", "cycles/m", Range::closed(ROAD_MIN_N_CYCLES_PER_M, ROAD_MAX_N_CYCLES_PER_M), "Lowest spatial frequency of the profile (0.011 cycles/m: 90 m waves)").decimals(4);
     RoadNMax: Road, Road, "n_max_cycles_per_m",
         spec("Highest n2", "cycles/m", Range::open_closed(0.0, ROAD_MAX_N_CYCLES_PER_M), "Highest spatial frequency (2.83 cycles/m: 0.35 m waves)").decimals(3);
-    RoadGdN0: Road, Road, "class.gd_n0_m3",
-        spec("Gd(n0)", "m³", Range::open_closed(0.0, ROAD_MAX_GD_N0_M3), "Displacement PSD at n0 = 0.1 cycles/m, one-sided, m² per cycle/m (not the angular table)").shown("10⁻⁶ m³", 1e6).decimals(2);
-    RoadWaviness: Road, Road, "class.waviness",
-        spec("Waviness w", "", Range::closed(ROAD_WAVINESS.0, ROAD_WAVINESS.1), "Exponent of Gd(n) = Gd(n0)·(n/n0)^(−w); 2 for the ISO classes");
     RoadSeed: Road, Road, "seed",
         spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Random phases: same seed, same road for every variant").integer();
 }
