@@ -181,8 +181,25 @@ fn every_cited_methods_section_exists() {
             );
             cited += 1;
         }
-        for gone in ["ride.md", "docs/methods.md §", "architecture.md §"] {
-            assert!(!text.contains(gone), "{} cites {gone}", f.display());
+        // Every Markdown document named is one the repository has.
+        for (i, _) in text.match_indices(".md") {
+            let name: String = text[..i]
+                .chars()
+                .rev()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect();
+            if name.is_empty() {
+                continue;
+            }
+            let file = format!("{name}.md");
+            assert!(
+                root().join("assets/docs").join(&file).exists() || root().join(&file).exists(),
+                "{} cites {file}, which the repository does not have",
+                f.display()
+            );
         }
     }
     assert!(cited > 30, "{cited} citations");
