@@ -351,6 +351,27 @@ impl HelpPage {
 #[derive(Clone, Debug, Default)]
 pub struct DocsView {
     pub query: String,
+    /// The sections of every document that hold `.0`, searched once per query.
+    found: Option<(String, Vec<Sections>)>,
+}
+
+/// A document's sections as (start, end) block ranges.
+type Sections = Vec<(usize, usize)>;
+
+impl DocsView {
+    /// The matching sections of every document for the current query (searched again only
+    /// when the query changed).
+    fn found(&mut self) -> &[Sections] {
+        let query = self.query.trim().to_string();
+        if self.found.as_ref().is_none_or(|(q, _)| *q != query) {
+            let found = parsed()
+                .iter()
+                .map(|b| matching_sections(b, &query))
+                .collect();
+            self.found = Some((query, found));
+        }
+        self.found.as_ref().map_or(&[], |(_, f)| f.as_slice())
+    }
 }
 
 /// The documents: the list on the left (with the number of matching sections while
@@ -370,6 +391,7 @@ pub fn docs_ui(ui: &mut Ui, doc: &mut usize, view: &mut DocsView) {
     });
     ui.separator();
     let query = view.query.trim().to_string();
+    let found = view.found().to_vec();
     ui.horizontal_top(|ui| {
         ui.vertical(|ui| {
             ui.set_width(150.0);
@@ -377,7 +399,7 @@ pub fn docs_ui(ui: &mut Ui, doc: &mut usize, view: &mut DocsView) {
                 let label = if query.is_empty() {
                     d.title.to_string()
                 } else {
-                    let n = matching_sections(&all[i], &query).len();
+                    let n = found[i].len();
                     format!("{} ({n})", d.title)
                 };
                 if ui.selectable_label(*doc == i, label).clicked() {
@@ -388,7 +410,7 @@ pub fn docs_ui(ui: &mut Ui, doc: &mut usize, view: &mut DocsView) {
         ui.separator();
         ui.vertical(|ui| {
             let blocks = &all[(*doc).min(DOCS.len() - 1)];
-            let shown = matching_sections(blocks, &query);
+            let shown = found[(*doc).min(DOCS.len() - 1)].clone();
             if !query.is_empty() {
                 ui.label(
                     RichText::new(format!(

@@ -360,7 +360,7 @@ fn vehicle_editor(
                 .changed();
             ui.end_row();
             if ch {
-                super::widgets::commit(ui, p, Edit::SetVehicle(i, Box::new(v)), out);
+                super::widgets::commit(ui, Edit::SetVehicle(i, Box::new(v)), out);
             }
         });
     let body = (v0.k_spring_n_per_m * v0.k_tire_n_per_m
@@ -552,7 +552,7 @@ fn variant_editor(
             }
         }
         if ch {
-            super::widgets::commit(ui, p, Edit::SetDamper(i, d), out);
+            super::widgets::commit(ui, Edit::SetDamper(i, d), out);
         }
     });
     leftover_issues(ui, issues, &pre, &paths);
@@ -1023,7 +1023,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
             ch |= super::bound_panel::bound_settings(ui, p, issues, &mut s);
         });
     if ch {
-        super::widgets::commit(ui, p, Edit::SetSettings(Box::new(s)), out);
+        super::widgets::commit(ui, Edit::SetSettings(Box::new(s)), out);
     }
     // Messages shown at their field or row above; anything else is listed under the editor.
     let known: Vec<String> = issues

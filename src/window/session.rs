@@ -29,7 +29,7 @@ pub struct Session {
     /// The validation of `project`, kept current.
     pub issues: Vec<ValidationIssue>,
     pub selection: Selection,
-    /// The last damper coefficient changed (cross-field messages go there).
+    /// The last numeric field changed (a cross-field rule's message goes there).
     changed_field: Option<FieldPath>,
     /// The variant whose inputs changed last (it runs first).
     pub last_edited: Option<usize>,
@@ -164,8 +164,8 @@ impl Session {
             Some(u) if merge.is_some() && u.merge == merge && u.at.elapsed() < MERGE_WINDOW => {
                 u.at = now;
                 // A drag's step names where it started and where it ends.
-                if let (Some((path, _)), Some(old)) = (field, path_value(&u.project, field))
-                    && let Some(new) = path.get(&self.project)
+                if let Some((path, _)) = field
+                    && let (Some(old), Some(new)) = (path.get(&u.project), path.get(&self.project))
                 {
                     u.label = value_change_label(&u.project, path, old, new);
                 }
@@ -254,11 +254,6 @@ impl Session {
     }
 }
 
-/// The value of the edited field in `p`.
-fn path_value(p: &Project, field: Option<(FieldPath, bool)>) -> Option<f64> {
-    field?.0.get(p)
-}
-
 /// The name of a field's owner as a user reads it: the variant's or vehicle's name, the
 /// settings, the ISO test.
 fn owner_label(p: &Project, path: FieldPath) -> String {
@@ -277,29 +272,33 @@ fn owner_label(p: &Project, path: FieldPath) -> String {
     }
 }
 
-/// A value in the field's editor units: `4300 N·s/m`, `10 kN/m`.
-fn shown_value(path: FieldPath, si: f64) -> String {
+/// A value in the field's editor units, without the unit: `4300`, `10`.
+fn shown_number(path: FieldPath, si: f64) -> f64 {
     let spec = path.field.spec();
     let x = si * spec.scale;
-    let x = if spec.integer { x.round() } else { x };
-    if spec.shown_unit.is_empty() {
-        format!("{x}")
+    if spec.integer { x.round() } else { x }
+}
+
+/// " N·s/m", or nothing for a field without a unit.
+fn unit_suffix(path: FieldPath) -> String {
+    let unit = path.field.spec().shown_unit;
+    if unit.is_empty() {
+        String::new()
     } else {
-        format!("{x} {}", spec.shown_unit)
+        format!(" {unit}")
     }
 }
 
-/// "\"skyhook\": Maximum damping c_max 4300 → 5000 N·s/m".
+/// "\"skyhook\": c_max 4300 → 5000 N·s/m".
 fn value_change_label(p: &Project, path: FieldPath, old: f64, new: f64) -> String {
-    let spec = path.field.spec();
-    let new = shown_value(path, new);
-    let old = shown_value(path, old);
-    let old = old
-        .strip_suffix(&format!(" {}", spec.shown_unit))
-        .filter(|_| !spec.shown_unit.is_empty())
-        .unwrap_or(&old)
-        .to_string();
-    format!("{}: {} {old} → {new}", owner_label(p, path), spec.label)
+    format!(
+        "{}: {} {} → {}{}",
+        owner_label(p, path),
+        path.field.spec().label,
+        shown_number(path, old),
+        shown_number(path, new),
+        unit_suffix(path)
+    )
 }
 
 /// The undo label of setting `path` to `value` in `p`.
@@ -307,10 +306,11 @@ fn field_label(p: &Project, path: FieldPath, value: f64) -> String {
     match path.get(p) {
         Some(old) => value_change_label(p, path, old, value),
         None => format!(
-            "{}: {} set to {}",
+            "{}: {} set to {}{}",
             owner_label(p, path),
             path.field.spec().label,
-            shown_value(path, value)
+            shown_number(path, value),
+            unit_suffix(path)
         ),
     }
 }

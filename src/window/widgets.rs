@@ -70,7 +70,7 @@ fn note_change(ui: &Ui, field: FieldPath, shown: f64, dragged: bool) {
 /// `Edit::SetField` (a typed value, which the session validates and may refuse at the field,
 /// or a drag, which always commits since it stays inside the field's range); a change of
 /// anything else is `edit`, the edited group as a whole.
-pub fn commit(ui: &Ui, _p: &Project, edit: Edit, out: &mut Vec<Command>) {
+pub fn commit(ui: &Ui, edit: Edit, out: &mut Vec<Command>) {
     let change: Option<FieldChange> = ui.data_mut(|d| {
         let c = d.get_temp(change_id());
         d.remove::<FieldChange>(change_id());

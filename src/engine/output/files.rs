@@ -237,10 +237,10 @@ pub fn tables_written(
 ) -> Vec<(&'static str, Result<String, String>)> {
     FILES
         .iter()
-        .filter(|f| matches!(f.render, Render::Table(_)) && f.written(analyses, project, results))
-        .map(|f| match f.render {
-            Render::Table(render) => (f.name, render(project, results)),
-            _ => (f.name, Err("not a table".into())),
+        .filter(|f| f.written(analyses, project, results))
+        .filter_map(|f| match f.render {
+            Render::Table(render) => Some((f.name, render(project, results))),
+            _ => None,
         })
         .collect()
 }
