@@ -4,9 +4,7 @@
 use egui::{Color32, RichText, Ui};
 
 use super::commands::{Command, Edit, Selection};
-use super::widgets::{
-    group_rows, int_row, issue_rows, leftover_issues, name_field, num_row, opt_row,
-};
+use super::widgets::{group_rows, issue_rows, leftover_issues, name_field, num_row, opt_row};
 use suspension_engine::project::fields::{Field, FieldPath, Group, Owner, RoadAt, num};
 use suspension_engine::project::{
     ComfortWeighting, ControlLaw, Damper, Estimator, Integrand, IsoRoad, IsoTest, LqWeights,
@@ -547,7 +545,7 @@ fn variant_editor(
                     _ => {}
                 }
                 if let Some(m) = mr {
-                    ch |= mr_rows(ui, issues, i, m);
+                    ch |= mr_rows(ui, p, issues, i, m);
                 }
             }
         }
@@ -626,43 +624,15 @@ fn mr_model_row(ui: &mut Ui, mr: &mut Option<MrDamper>, actuator_hz: &mut Option
 
 /// The MR damper's fields: `v_max`, the model's parameters, and a button that restores the
 /// published values; true when one changed.
-fn mr_rows(ui: &mut Ui, issues: &[ValidationIssue], i: usize, m: &mut MrDamper) -> bool {
-    let f = |field| FieldPath::variant(i, field);
-    let mut ch = num_row(ui, issues, f(Field::MrVMax), &mut m.v_max);
-    match &mut m.model {
-        MrModel::BoucWen(b) => {
-            for (field, value) in [
-                (Field::MrC0a, &mut b.c0a),
-                (Field::MrC0b, &mut b.c0b),
-                (Field::MrK0, &mut b.k0),
-                (Field::MrC1a, &mut b.c1a),
-                (Field::MrC1b, &mut b.c1b),
-                (Field::MrK1, &mut b.k1),
-                (Field::MrAlphaA, &mut b.alpha_a),
-                (Field::MrAlphaB, &mut b.alpha_b),
-                (Field::MrGamma, &mut b.gamma),
-                (Field::MrBeta, &mut b.beta),
-                (Field::MrA, &mut b.a),
-                (Field::MrN, &mut b.n),
-                (Field::MrEta, &mut b.eta),
-            ] {
-                ch |= num_row(ui, issues, f(field), value);
-            }
-        }
-        MrModel::Tanh(t) => {
-            for (field, value) in [
-                (Field::MrCva, &mut t.c_va),
-                (Field::MrCvb, &mut t.c_vb),
-                (Field::MrFya, &mut t.f_ya),
-                (Field::MrFyb, &mut t.f_yb),
-                (Field::MrBetaXdot, &mut t.beta_xdot),
-                (Field::MrDeltaX, &mut t.delta_x),
-                (Field::MrEta, &mut t.eta),
-            ] {
-                ch |= num_row(ui, issues, f(field), value);
-            }
-        }
-    }
+fn mr_rows(
+    ui: &mut Ui,
+    p: &Project,
+    issues: &[ValidationIssue],
+    i: usize,
+    m: &mut MrDamper,
+) -> bool {
+    // The fields of the other model read as absent and are skipped.
+    let mut ch = group_rows(ui, p, issues, Owner::Variant(i), Group::Mr);
     let published = match m.model {
         MrModel::BoucWen(_) => MrDamper::bouc_wen(),
         MrModel::Tanh(_) => MrDamper::tanh(),
@@ -867,19 +837,8 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                 .num_columns(2)
                 .striped(true)
                 .show(ui, |ui| {
+                    ch |= group_rows(ui, p, issues, Owner::Settings, Group::Noise);
                     let q = &mut s.noise;
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::NoiseDuration),
-                        &mut q.duration_s,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::NoiseSkip),
-                        &mut q.skip_s,
-                    );
                     let l = ui.label("Road source").on_hover_text(
                         "What the random-road test drives: the chapter's shaped white noise, or \
                          an ISO 8608 profile at speed (then the road RMS, the shaping corner and \
@@ -908,47 +867,16 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
                     });
                     ui.end_row();
                     match &mut q.iso_road {
-                        None => {
-                            ch |= num_row(
-                                ui,
-                                issues,
-                                FieldPath::settings(Field::NoiseRms),
-                                &mut q.rms_m,
-                            );
-                            ch |= num_row(
-                                ui,
-                                issues,
-                                FieldPath::settings(Field::NoiseCornerHz),
-                                &mut q.corner_hz,
-                            );
-                            ch |= int_row(
-                                ui,
-                                issues,
-                                FieldPath::settings(Field::NoiseSeed),
-                                &mut q.seed,
-                            );
-                        }
+                        None => ch |= group_rows(ui, p, issues, Owner::Settings, Group::NoiseShape),
                         Some(road) => {
                             ch |= road_rows(ui, p, issues, RoadAt::Noise, road);
                             // The shaped noise's fields are hidden; a problem of theirs is not.
-                            for f in [Field::NoiseRms, Field::NoiseCornerHz, Field::NoiseSeed] {
+                            for f in Field::of_group(Group::NoiseShape) {
                                 issue_rows(ui, issues, &FieldPath::settings(f).to_string());
                             }
                             issue_rows(ui, issues, "settings.noise.iso_road");
                         }
                     }
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::WelchResolutionHz),
-                        &mut q.welch_resolution_hz,
-                    );
-                    ch |= num_row(
-                        ui,
-                        issues,
-                        FieldPath::settings(Field::NoiseFMaxHz),
-                        &mut q.f_max_hz,
-                    );
                 });
         });
     egui::CollapsingHeader::new("ISO 8608 road tests")

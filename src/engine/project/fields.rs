@@ -18,6 +18,8 @@ pub enum Group {
     General,
     SineSweep,
     Noise,
+    /// The shaped white noise of the random-road test (unused with an ISO 8608 road).
+    NoiseShape,
     Bump,
     Tradeoff,
     Ride,
@@ -164,8 +166,6 @@ field_table! {
         spec("A", "", Range::open_closed(0.0, MAX_MR_A), "Hysteresis scale").decimals(1);
     MrN: Variant, Mr, "damper.mr.model.n",
         spec("n", "", Range::closed(MR_EXPONENT.0, MR_EXPONENT.1), "Hysteresis exponent: the sharpness of the yield").decimals(2);
-    MrEta: Variant, Mr, "damper.mr.model.eta",
-        spec("η", "1/s", Range::open_closed(0.0, MAX_MR_ETA_PER_S), "Voltage lag: u' = −η·(u − v)").decimals(1);
     MrCva: Variant, Mr, "damper.mr.model.c_va",
         spec("c_va", NS, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Viscous damping at 0 V").decimals(0);
     MrCvb: Variant, Mr, "damper.mr.model.c_vb",
@@ -178,6 +178,8 @@ field_table! {
         spec("β", "s/m", Range::closed(0.0, MAX_MR_TANH_GAIN), "Velocity gain inside the tanh").decimals(2);
     MrDeltaX: Variant, Mr, "damper.mr.model.delta_x",
         spec("δ", "1/m", Range::closed(-MAX_MR_TANH_GAIN, MAX_MR_TANH_GAIN), "Displacement gain inside the tanh").decimals(2);
+    MrEta: Variant, Mr, "damper.mr.model.eta",
+        spec("η", "1/s", Range::open_closed(0.0, MAX_MR_ETA_PER_S), "Voltage lag: u' = −η·(u − v)").decimals(1);
     DtS: Settings, General, "dt_s",
         spec("Time step dt", "s", Range::closed(DT_S.0, DT_S.1), "Fixed RK4 step; must resolve wheel hop and controller switching").shown("ms", 1e3).decimals(4);
     ComfortBandHz: Settings, General, "comfort_band_hz",
@@ -202,11 +204,11 @@ field_table! {
         spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time of the broad-band test").decimals(1);
     NoiseSkip: Settings, Noise, "noise.skip_s",
         spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any estimate (less than the duration)").decimals(1);
-    NoiseRms: Settings, Noise, "noise.rms_m",
+    NoiseRms: Settings, NoiseShape, "noise.rms_m",
         spec("Road RMS", "m", Range::closed(MIN_AMPLITUDE_M, NOISE_MAX_RMS_M), "RMS road height after scaling").shown("mm", 1e3).decimals(2);
-    NoiseCornerHz: Settings, Noise, "noise.corner_hz",
+    NoiseCornerHz: Settings, NoiseShape, "noise.corner_hz",
         spec("Shaping corner", "Hz", Range::open_closed(0.0, NOISE_MAX_CORNER_HZ), "Corner of the leaky integrator shaping the white noise");
-    NoiseSeed: Settings, Noise, "noise.seed",
+    NoiseSeed: Settings, NoiseShape, "noise.seed",
         spec("Seed", "", Range::closed(0.0, u64::MAX as f64), "Same seed, same road for every variant").integer();
     WelchResolutionHz: Settings, Noise, "noise.welch_resolution_hz",
         spec("Welch resolution", "Hz", Range::closed(NOISE_WELCH_RESOLUTION_HZ.0, NOISE_WELCH_RESOLUTION_HZ.1), "Frequency resolution of the spectral estimates");
