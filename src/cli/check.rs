@@ -54,10 +54,9 @@ pub(crate) fn cmd_check(a: &CheckArgs) -> i32 {
             grid.len(),
             steps
         );
-        if let (Some(v), suspension_engine::sim::DamperModel::SemiActive { law, .. }) =
-            (project.variant(&m.name), &m.damper)
+        if let Some(v) = project.variant(&m.name)
             && let suspension_engine::project::Damper::SemiActive { law: doc, .. } = &v.damper
-            && let Some(text) = suspension_engine::control::parameters_text(doc, law)
+            && let Some(text) = m.law_text(v)
         {
             say!("    {} parameters: {text}", doc.id());
         }
@@ -115,13 +114,7 @@ pub(crate) fn cmd_check(a: &CheckArgs) -> i32 {
             t.duration_s,
             t.skip_s,
             t.road.seed,
-            1e3 * suspension_engine::iso8608::band_variance(
-                gd,
-                w,
-                t.road.n_min_cycles_per_m,
-                t.road.n_max_cycles_per_m
-            )
-            .sqrt()
+            1e3 * suspension_engine::road::iso_rms_m(&t.road)
         );
     }
     say!(

@@ -16,6 +16,7 @@ use rustfft::num_complex::Complex;
 /// Reference spatial frequency `n0` of ISO 8608, cycles/m.
 pub const N0: f64 = 0.1;
 
+#[cfg(test)]
 /// ISO 8608 road classes with the geometric-mean `Gd(n0)` of each class, m³ (one-sided, over
 /// cycles/m, `n0 = 0.1 cycles/m`). Each class is 4× the previous one.
 pub const CLASSES: [(char, f64); 8] = [
@@ -36,6 +37,7 @@ pub(crate) const MAX_SAMPLES: usize = crate::project::limits::MAX_ISO_RECORD_SAM
 /// Smallest record the generator accepts, samples: the project's limit.
 pub(crate) const MIN_SAMPLES: usize = crate::project::limits::MIN_ISO_RECORD_SAMPLES as usize;
 
+#[cfg(test)]
 /// Geometric-mean `Gd(n0)` of an ISO 8608 class (`'A'` … `'H'`, either case), m³; `None` for
 /// any other letter.
 pub fn class_gd_n0(class: char) -> Option<f64> {
@@ -43,6 +45,7 @@ pub fn class_gd_n0(class: char) -> Option<f64> {
     CLASSES.iter().find(|(c, _)| *c == class).map(|(_, g)| *g)
 }
 
+#[cfg(test)]
 /// Upper bound of an ISO 8608 class, `2·Gd(n0)` of its geometric mean, m³; `None` for class H
 /// (open-ended) and for any letter outside `'A'` … `'H'`.
 pub fn class_upper_bound(class: char) -> Option<f64> {
@@ -52,12 +55,14 @@ pub fn class_upper_bound(class: char) -> Option<f64> {
     }
 }
 
+#[cfg(test)]
 /// Spatial displacement PSD `Gd(n) = gd_n0·(n/n0)^(−w)`, m³, at `n` cycles/m; `gd_n0` in m³,
 /// `w` the waviness (2 for the ISO classes).
 pub fn spatial_psd(gd_n0: f64, w: f64, n: f64) -> f64 {
     gd_n0 * (n / N0).powf(-w)
 }
 
+#[cfg(test)]
 /// Temporal displacement PSD of the road seen at `speed_m_s`, m²/Hz, at `f_hz`:
 /// `G_zr(f) = Gd(f/v)/v`.
 pub fn temporal_psd(gd_n0: f64, w: f64, speed_m_s: f64, f_hz: f64) -> f64 {

@@ -9,33 +9,32 @@
 //!
 //! # Load and validate a project
 //!
-//! A project is a RON document ([`project::Project`]); loading never validates, so that an
-//! editor can open a file it then fixes. [`validation::validate`] lists every problem at
-//! once, each naming its field and the allowed range:
+//! A project is a RON document ([`Project`]); loading ([`load_str`], [`load_file`]) never
+//! validates, so that an editor can open a file it then fixes. [`validate`] lists every
+//! problem at once, each naming its field and the allowed range:
 //!
 //! ```
-//! use suspension_engine::{project, validation};
+//! use suspension_engine::{load_str, project, validate};
 //!
 //! let text = project::to_ron_string(&project::examples::default_project());
-//! let mut p = project::load_str(&text, "book-motorcycle.ron").expect("parses");
-//! assert!(validation::validate(&p).is_empty());
+//! let mut p = load_str(&text, "book-motorcycle.ron").expect("parses");
+//! assert!(validate(&p).is_empty());
 //!
 //! p.vehicles[0].m_body_kg = -5.0;
-//! let issues = validation::validate(&p);
+//! let issues = validate(&p);
 //! assert_eq!(issues[0].path, "vehicles[0].m_body_kg");
 //! assert!(issues[0].message.contains("got -5"));
 //! ```
 //!
 //! # Run a request, with progress and cancel
 //!
-//! [`runner::run_project`] plans the jobs of the chosen analyses, runs them on every core
-//! and assembles the results; the progress callback is called after every job, and setting
-//! the flag stops the run at the next job:
+//! [`run_project`] plans the jobs of the chosen [`Analysis`] kinds, runs them on every core
+//! and assembles the [`RunResults`]; the progress callback is called after every job, and
+//! setting the flag stops the run at the next job:
 //!
 //! ```
 //! use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-//! use suspension_engine::pipeline::Analysis;
-//! use suspension_engine::{project, runner};
+//! use suspension_engine::{Analysis, project, runner};
 //!
 //! let mut p = project::examples::default_project();
 //! p.settings.sine_sweep.points = 8; // a coarse sweep keeps the example short
@@ -60,8 +59,9 @@
 //!
 //! # Read the tables a run writes
 //!
-//! [`output::FILES`] lists every file a run writes, with its columns (name, unit, meaning)
-//! and its renderer; [`output::tables_written`] renders the tables of a run in memory:
+//! [`FILES`] lists every file a run writes ([`OutputFile`]: its name, its columns with name,
+//! unit and meaning, and its renderer); [`tables_written`] renders the tables of a run in
+//! memory:
 //!
 //! ```
 //! use std::sync::atomic::AtomicBool;
@@ -80,18 +80,40 @@
 //! assert_eq!(header.split(',').count(), columns.len());
 //! ```
 
+// The face. A library user needs these four steps, named at the root:
+// load and validate a project, run a request with progress and cancel, read the results,
+// write or read the tables.
+pub use output::{FILES, OutputFile, tables_written};
+pub use pipeline::{Analysis, RunResults};
+pub use project::{Project, ProjectError, ValidationIssue, load_file, load_str};
+pub use runner::{Progress, RunError, run_project};
+pub use validation::{load_and_validate_file, validate};
+
+// The document: the project file, its fields and their ranges, and its validation.
+pub mod project;
+pub mod validation;
+
+// Running: the jobs of a request, the run itself, its shards for a cluster, and the tables
+// and files a run writes.
+pub mod output;
+pub mod pipeline;
+pub mod runner;
+pub mod shard;
+
+// The physics, for a caller who wants one piece alone (a model's transfer functions, one
+// simulation, a law's force, an LQ gain, an MR damper's loops) and for the figures drawn
+// from the results.
 pub mod analysis;
 pub mod control;
-pub mod fsutil;
-pub mod iso8608;
 pub mod lq;
 pub mod model;
 pub mod mr;
-pub mod output;
-pub mod pipeline;
-pub mod project;
 pub mod road;
-pub mod runner;
-pub mod shard;
 pub mod sim;
-pub mod validation;
+
+// Files written atomically (what every save and export of the program goes through).
+pub mod fsutil;
+
+// Inside the engine: the ISO 8608 profile synthesis (a road of the project is generated
+// through `road`).
+mod iso8608;

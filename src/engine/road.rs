@@ -236,3 +236,16 @@ pub(crate) fn iso_spec(road: &crate::project::IsoRoad) -> crate::iso8608::IsoSpe
         seed: road.seed,
     }
 }
+
+/// The RMS height of an ISO 8608 road of the project over its band `[n1, n2]`, m: the
+/// square root of the PSD's integral (what a generated record's RMS converges to).
+pub fn iso_rms_m(road: &crate::project::IsoRoad) -> f64 {
+    let (gd_n0, waviness) = road.class.level();
+    crate::iso8608::band_variance(
+        gd_n0,
+        waviness,
+        road.n_min_cycles_per_m,
+        road.n_max_cycles_per_m,
+    )
+    .sqrt()
+}

@@ -96,6 +96,18 @@ pub struct Model {
 }
 
 impl Model {
+    /// The law's parameters as resolved here (`c_sky`, the automatic cross-over, the PDD
+    /// and LQ gains) next to how `variant` gives them; `None` for a passive damper or a law
+    /// without parameters.
+    pub fn law_text(&self, variant: &Variant) -> Option<String> {
+        match (&variant.damper, &self.damper) {
+            (Damper::SemiActive { law: doc, .. }, DamperModel::SemiActive { law, .. }) => {
+                crate::control::parameters_text(doc, law)
+            }
+            _ => None,
+        }
+    }
+
     /// Resolve `variant` of `project`. Fails when the variant names a missing vehicle or its
     /// LQ law has no Riccati solution for the vehicle.
     pub fn new(project: &Project, variant: &Variant) -> Result<Model, String> {

@@ -10,7 +10,7 @@ use crate::figure::escape;
 use suspension_engine::pipeline::RunResults;
 use suspension_engine::project::fields::{Field, FieldPath, num};
 use suspension_engine::project::{Damper, Project, Settings};
-use suspension_engine::sim::{DamperModel, Model};
+use suspension_engine::sim::Model;
 
 /// The style sheet: black on white, print page breaks before the figures, figures no wider
 /// than the page.
@@ -249,13 +249,10 @@ fn vehicles_section(out: &mut String, p: &Project) {
 /// the PDD and LQ gains), or as the project gives them.
 fn law_parameters(p: &Project, i: usize) -> String {
     let v = &p.variants[i];
-    let Damper::SemiActive { law: doc, .. } = &v.damper else {
+    if !matches!(v.damper, Damper::SemiActive { .. }) {
         return String::new();
-    };
-    if let Ok(m) = Model::new(p, v)
-        && let DamperModel::SemiActive { law, .. } = &m.damper
-        && let Some(text) = suspension_engine::control::parameters_text(doc, law)
-    {
+    }
+    if let Some(text) = Model::new(p, v).ok().and_then(|m| m.law_text(v)) {
         return text;
     }
     let params: Vec<String> = [
