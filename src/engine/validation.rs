@@ -11,6 +11,7 @@
 //! (positive and fine enough for the fastest mode), so that a bad `dt_s` gives one message
 //! instead of a cascade.
 
+use crate::project::fields::{Owner, RoadAt};
 use crate::project::study;
 use std::collections::HashMap;
 use std::f64::consts::PI;
@@ -92,7 +93,7 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
     let mut vehicle_index: HashMap<&str, usize> = HashMap::new();
     for (i, v) in project.vehicles.iter().enumerate() {
         let p = format!("vehicles[{i}]");
-        check_vehicle(&mut c, &p, v);
+        check_vehicle(&mut c, i, v);
         check_text(
             &mut c,
             &format!("{p}.description"),
@@ -172,7 +173,7 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
                 None
             }
         };
-        check_variant(&mut c, &p, var, vehicle, dt);
+        check_variant(&mut c, i, var, vehicle, dt);
     }
 
     // Settings.
@@ -238,13 +239,14 @@ fn check_studies(c: &mut Checker, project: &Project) {
                 names.insert(study.name.as_str(), k);
             }
         }
-        c.range_because(
-            &format!("{p}.comfort_weight"),
+        if let Some(message) = out_of_range(
             study.comfort_weight,
             Range::closed(0.0, 1.0),
             "",
             " (the best point minimises w·J̃c + (1 − w)·J̃rh)",
-        );
+        ) {
+            c.push(format!("{p}.comfort_weight"), message);
+        }
         let Some(base) = project.variant(&study.variant) else {
             c.push(
                 format!("{p}.variant"),
@@ -438,24 +440,19 @@ fn check_studies(c: &mut Checker, project: &Project) {
 fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt: Option<f64>) {
     let s = &project.settings;
     let p = "settings.optimal_bound";
-    if c.int_field(
-        &path_in(p, Field::BoundFrontierPoints),
-        Field::BoundFrontierPoints,
-        b.frontier_points as u64,
-    ) && b.frontier_points == 1
-    {
-        c.push(
-            path_in(p, Field::BoundFrontierPoints),
+    let frontier = FieldPath::settings(Field::BoundFrontierPoints);
+    if c.int(frontier, b.frontier_points as u64) && b.frontier_points == 1 {
+        c.at(
+            frontier,
             "must be 0 (only the comfort, balanced and road-holding bounds) or at least 2 \
              (weights evenly spaced over [0, 1], both ends included), got 1",
         );
     }
-    c.int_field(
-        &path_in(p, Field::BoundMaxIterations),
-        Field::BoundMaxIterations,
+    c.int(
+        FieldPath::settings(Field::BoundMaxIterations),
         b.max_iterations as u64,
     );
-    c.num(p, Field::BoundTolerance, b.tolerance);
+    c.num(FieldPath::settings(Field::BoundTolerance), b.tolerance);
     // The bound assumes the ideal damper `F = c·żdef`: not an MR variant.
     let semi_active = || {
         name_list(
@@ -598,7 +595,8 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
 /// of every vehicle in use (`used`); otherwise the issue to report.
 fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationIssue> {
     let mut c = Checker::default();
-    if !c.num("settings", Field::DtS, s.dt_s) {
+    let at = FieldPath::settings(Field::DtS);
+    if !c.num(at, s.dt_s) {
         return Err(c.issues.remove(0));
     }
     let dt = s.dt_s;
@@ -608,8 +606,8 @@ fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationI
         .map(|&(i, v)| (i, v, max_dt_for_vehicle(v)))
         .min_by(|a, b| a.2.total_cmp(&b.2));
     match limit {
-        Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue::new(
-            path_in("settings", Field::DtS),
+        Some((i, v, max_dt)) if dt > max_dt => Err(ValidationIssue::at(
+            at,
             format!(
                 "is too large for the fastest mode: vehicle \"{}\" (vehicles[{i}]) has its \
                  wheel mode at {} Hz, so dt_s must be <= {} s ({} steps per period), got {:?}",
@@ -624,15 +622,16 @@ fn check_dt(s: &Settings, used: &[(usize, &Vehicle)]) -> Result<f64, ValidationI
     }
 }
 
-fn check_vehicle(c: &mut Checker, p: &str, v: &Vehicle) {
-    c.num(p, Field::MBody, v.m_body_kg);
-    c.num(p, Field::MWheel, v.m_wheel_kg);
-    c.num(p, Field::KSpring, v.k_spring_n_per_m);
-    c.num(p, Field::KTire, v.k_tire_n_per_m);
-    c.num(p, Field::StrokeMin, v.stroke_min_m);
-    c.num(p, Field::StrokeMax, v.stroke_max_m);
+fn check_vehicle(c: &mut Checker, i: usize, v: &Vehicle) {
+    let at = |f| FieldPath::vehicle(i, f);
+    c.num(at(Field::MBody), v.m_body_kg);
+    c.num(at(Field::MWheel), v.m_wheel_kg);
+    c.num(at(Field::KSpring), v.k_spring_n_per_m);
+    c.num(at(Field::KTire), v.k_tire_n_per_m);
+    c.num(at(Field::StrokeMin), v.stroke_min_m);
+    c.num(at(Field::StrokeMax), v.stroke_max_m);
     if let Some(k_es) = v.end_stop_n_per_m {
-        c.num(p, Field::EndStop, k_es);
+        c.num(at(Field::EndStop), k_es);
     }
 }
 
@@ -676,7 +675,7 @@ pub fn max_damping_for(v: &Vehicle, dt: f64) -> f64 {
 /// Check a damping coefficient against what the time step resolves on `vehicle`.
 fn check_damping_vs_dt(
     c: &mut Checker,
-    path: &str,
+    at: FieldPath,
     value: f64,
     vehicle: Option<&Vehicle>,
     dt: Option<f64>,
@@ -689,8 +688,8 @@ fn check_damping_vs_dt(
     }
     let limit = max_damping_for(v, dt);
     if value > limit {
-        c.push(
-            path,
+        c.at(
+            at,
             format!(
                 "is too stiff for the time step: with dt_s = {} and vehicle \"{}\" the damping \
                  must be <= {} N·s/m (c·(1/m_wheel + 1/m_body)·dt <= {}), got {:?}; reduce it \
@@ -707,17 +706,16 @@ fn check_damping_vs_dt(
 
 fn check_variant(
     c: &mut Checker,
-    p: &str,
+    i: usize,
     var: &Variant,
     vehicle: Option<&Vehicle>,
     dt: Option<f64>,
 ) {
-    let pd = format!("{p}.damper");
+    let at = |f| FieldPath::variant(i, f);
     match &var.damper {
         Damper::Passive { c: coef } => {
-            let path = path_in(&pd, Field::C);
-            if c.field(&path, Field::C, *coef) {
-                check_damping_vs_dt(c, &path, *coef, vehicle, dt);
+            if c.num(at(Field::C), *coef) {
+                check_damping_vs_dt(c, at(Field::C), *coef, vehicle, dt);
             }
         }
         Damper::SemiActive {
@@ -728,13 +726,13 @@ fn check_variant(
             law,
             mr,
         } => {
-            let min_ok = c.num(&pd, Field::CMin, *c_min);
-            let max_path = path_in(&pd, Field::CMax);
-            let max_ok = c.field(&max_path, Field::CMax, *c_max);
+            let (min_at, max_at) = (at(Field::CMin), at(Field::CMax));
+            let min_ok = c.num(min_at, *c_min);
+            let max_ok = c.num(max_at, *c_max);
             if min_ok && max_ok && c_min > c_max {
                 c.push_worded(
-                    path_in(&pd, Field::CMin),
-                    &max_path,
+                    min_at,
+                    max_at,
                     format!(
                         "c_min = {c_min} N·s/m must not exceed c_max = {c_max} N·s/m \
                          (0 <= c_min <= c_max)"
@@ -746,14 +744,14 @@ fn check_variant(
                 );
             }
             if max_ok {
-                check_damping_vs_dt(c, &max_path, *c_max, vehicle, dt);
+                check_damping_vs_dt(c, max_at, *c_max, vehicle, dt);
             }
             if let Some(m) = mr {
-                check_mr(c, &pd, var, m, vehicle, dt);
+                check_mr(c, i, var, m, vehicle, dt);
                 if min_ok && max_ok && c_min == c_max {
                     c.push_worded(
-                        path_in(&pd, Field::CMin),
-                        &max_path,
+                        min_at,
+                        max_at,
                         format!(
                             "c_min = {c_min} N·s/m must be below c_max = {c_max} N·s/m for an \
                              MR damper (the law's c_ref in [c_min, c_max] maps onto [0, v_max])"
@@ -766,21 +764,21 @@ fn check_variant(
                 }
             }
             if let (Some(f_act), Some(_)) = (*actuator_hz, mr) {
-                let issue = ValidationIssue::new(
-                    path_in(&pd, Field::ActuatorHz),
+                c.at(
+                    at(Field::ActuatorHz),
                     format!(
                         "must be None for an MR damper: the MR model has its own voltage lag \
-                         (η, damper.mr.model.eta), got Some({f_act:?})"
+                         (η, {}), got Some({f_act:?})",
+                        Field::MrEta.suffix()
                     ),
                 );
-                c.issues.push(issue);
             } else if let Some(f_act) = *actuator_hz {
-                let path = path_in(&pd, Field::ActuatorHz);
+                let path = at(Field::ActuatorHz);
                 match dt {
                     Some(dt) => {
                         let hi = MAX_ACTUATOR_RATE_TIMES_DT / (2.0 * PI * dt);
                         c.range_because(
-                            &path,
+                            path,
                             f_act,
                             Range::open_closed(0.0, hi),
                             "Hz",
@@ -793,16 +791,16 @@ fn check_variant(
                         );
                     }
                     None => {
-                        c.field(&path, Field::ActuatorHz, f_act);
+                        c.num(path, f_act);
                     }
                 }
             }
             if let Some(rate) = *controller_rate_hz {
-                let path = path_in(&pd, Field::ControllerRateHz);
+                let path = at(Field::ControllerRateHz);
                 match dt {
                     Some(dt) => {
                         c.range_because(
-                            &path,
+                            path,
                             rate,
                             Range::open_closed(0.0, 1.0 / dt),
                             "Hz",
@@ -814,28 +812,27 @@ fn check_variant(
                         );
                     }
                     None => {
-                        c.field(&path, Field::ControllerRateHz, rate);
+                        c.num(path, rate);
                     }
                 }
             }
-            let pl = format!("{pd}.law");
             match law {
                 ControlLaw::SkyhookLa { alpha, c_sky } => {
-                    c.num(&pl, Field::Alpha, *alpha);
+                    c.num(at(Field::Alpha), *alpha);
                     if let Some(cs) = *c_sky {
-                        c.num(&pl, Field::CSky, cs);
+                        c.num(at(Field::CSky), cs);
                     }
                 }
                 ControlLaw::Hybrid { beta } => {
-                    c.num(&pl, Field::Beta, *beta);
+                    c.num(at(Field::Beta), *beta);
                 }
                 ControlLaw::ShAdd { f_cross_hz } => {
                     if let Some(f) = *f_cross_hz {
-                        c.num(&pl, Field::FCrossHz, f);
+                        c.num(at(Field::FCrossHz), f);
                     }
                 }
                 ControlLaw::Lq { q_a, q_d, q_t, r } => {
-                    check_lq(c, &pl, var, vehicle, [*q_a, *q_d, *q_t, *r]);
+                    check_lq(c, i, var, vehicle, [*q_a, *q_d, *q_t, *r]);
                 }
                 ControlLaw::Skyhook
                 | ControlLaw::Groundhook
@@ -846,29 +843,20 @@ fn check_variant(
     }
 }
 
-/// `i` of a path `variants[i]`.
-fn variant_index(p: &str) -> usize {
-    p.strip_prefix("variants[")
-        .and_then(|r| r.split_once(']'))
-        .and_then(|(i, _)| i.parse().ok())
-        .unwrap_or(0)
-}
-
 /// An MR damper: its parameters one by one, `γ + β > 0`, then the time step its sub-steps
 /// allow on the variant's vehicle (reported at `settings.dt_s`, naming the variant).
 fn check_mr(
     c: &mut Checker,
-    pd: &str,
+    i: usize,
     var: &Variant,
     m: &MrDamper,
     vehicle: Option<&Vehicle>,
     dt: Option<f64>,
 ) {
-    let pm = format!("{pd}.mr");
-    let mut ok = c.num(&pm, Field::MrVMax, m.v_max);
-    let pp = format!("{pm}.model");
+    let at = |f| FieldPath::variant(i, f);
+    let mut ok = c.num(at(Field::MrVMax), m.v_max);
     let mut field = |c: &mut Checker, f: Field, v: f64| {
-        ok &= c.num(&pp, f, v);
+        ok &= c.num(at(f), v);
     };
     match &m.model {
         MrModel::BoucWen(b) => {
@@ -891,8 +879,8 @@ fn check_mr(
             }
             if ok && b.gamma + b.beta <= 0.0 {
                 c.push_related(
-                    path_in(&pp, Field::MrGamma),
-                    &path_in(&pp, Field::MrBeta),
+                    at(Field::MrGamma),
+                    at(Field::MrBeta),
                     "γ and β cannot both be 0: z saturates at (A/(γ + β))^(1/n), so γ + β \
                      must be > 0, got 0",
                 );
@@ -926,10 +914,10 @@ fn check_mr(
         dt.partial_cmp(&max_dt),
         Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
     ) {
-        let mut issue = ValidationIssue::new(
-            "settings.dt_s",
+        let mut issue = ValidationIssue::at(
+            FieldPath::settings(Field::DtS),
             format!(
-                "is too large for the MR damper ({}) of variant \"{}\" ({pd}.mr) on vehicle \
+                "is too large for the MR damper ({}) of variant \"{}\" (variants[{i}]) on vehicle \
                  \"{}\": its states are sub-stepped at most {MAX_MR_SUBSTEPS} times per step, \
                  each sub-step at most {} s and resolving the damper's yield up to {} m/s, so \
                  dt_s must be in (0, {}] s, got {dt:?}",
@@ -942,25 +930,22 @@ fn check_mr(
             ),
         );
         // A parameter typed in the editor that makes the step too large is refused there.
-        issue.related.extend(
-            Field::ALL
-                .into_iter()
-                .filter(|f| f.is_mr())
-                .map(|f| FieldPath::variant(variant_index(pd), f)),
-        );
+        issue
+            .related
+            .extend(Field::ALL.into_iter().filter(|f| f.is_mr()).map(at));
         c.issues.push(issue);
     }
 }
 
 /// The LQ weights one by one, the input weight `R = q_a/M² + r > 0`, then the Riccati
 /// equation itself on the variant's vehicle (reported at `…damper.law`).
-fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>, w: [f64; 4]) {
+fn check_lq(c: &mut Checker, i: usize, var: &Variant, vehicle: Option<&Vehicle>, w: [f64; 4]) {
+    let at = |f| FieldPath::variant(i, f);
     let [q_a, q_d, q_t, r] = w;
-    let a_ok = c.num(pl, Field::LqQa, q_a);
-    let d_ok = c.num(pl, Field::LqQd, q_d);
-    let t_ok = c.num(pl, Field::LqQt, q_t);
-    let r_path = path_in(pl, Field::LqR);
-    let r_ok = c.field(&r_path, Field::LqR, r);
+    let a_ok = c.num(at(Field::LqQa), q_a);
+    let d_ok = c.num(at(Field::LqQd), q_d);
+    let t_ok = c.num(at(Field::LqQt), q_t);
+    let r_ok = c.num(at(Field::LqR), r);
     let Some(v) = vehicle.filter(|v| vehicle_ok(v)) else {
         return;
     };
@@ -970,8 +955,8 @@ fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>,
     let input_weight = q_a / (v.m_body_kg * v.m_body_kg) + r;
     if input_weight.is_nan() || input_weight <= 0.0 {
         c.push_related(
-            r_path,
-            &path_in(pl, Field::LqQa),
+            at(Field::LqR),
+            at(Field::LqQa),
             format!(
                 "the LQ input weight R = q_a/M² + r must be > 0 (q_a and r cannot both be \
                  0), got q_a = {q_a:?}, r = {r:?}"
@@ -982,14 +967,14 @@ fn check_lq(c: &mut Checker, pl: &str, var: &Variant, vehicle: Option<&Vehicle>,
     let weights = crate::project::LqWeights { q_a, q_d, q_t, r };
     if let Err(e) = crate::lq::lq_gain(&crate::model::Plant::new(v), &weights) {
         let mut issue = ValidationIssue::new(
-            pl,
+            format!("variants[{i}].damper.law"),
             format!("variant \"{}\" on vehicle \"{}\": {e}", var.name, v.name),
         );
         // A weight typed in the editor that makes the equation unsolvable is refused there.
         issue.related.extend(
             [Field::LqQa, Field::LqQd, Field::LqQt, Field::LqR]
                 .into_iter()
-                .filter_map(|f| FieldPath::parse(&path_in(pl, f))),
+                .map(at),
         );
         c.issues.push(issue);
     }
@@ -1009,20 +994,25 @@ fn check_settings(
         }
     };
     if let Some(b) = &s.budget {
-        c.range_because(
-            "settings.budget.max_steps",
-            b.max_steps,
-            Range::open_closed(0.0, MAX_BUDGET_STEPS),
-            "steps",
-            "",
-        );
-        c.range_because(
-            "settings.budget.max_output_mb",
-            b.max_output_mb,
-            Range::open_closed(0.0, MAX_BUDGET_OUTPUT_MB),
-            "MB",
-            "",
-        );
+        // The budget's limits are settings of the run, not fields of the editors' table.
+        for (path, value, hi, unit) in [
+            (
+                "settings.budget.max_steps",
+                b.max_steps,
+                MAX_BUDGET_STEPS,
+                "steps",
+            ),
+            (
+                "settings.budget.max_output_mb",
+                b.max_output_mb,
+                MAX_BUDGET_OUTPUT_MB,
+                "MB",
+            ),
+        ] {
+            if let Some(message) = out_of_range(value, Range::open_closed(0.0, hi), unit, "") {
+                c.push(path, message);
+            }
+        }
     }
 
     let sweep_f_max = check_sine_sweep(c, &s.sine_sweep, dt);
@@ -1030,19 +1020,22 @@ fn check_settings(
         Some(f_max) => Range::open_closed(0.0, f_max),
         None => Range::positive(),
     };
-    let up_to = format!(" (up to {})", path_in("settings", Field::SweepFMaxHz));
+    let up_to = format!(" (up to {})", FieldPath::settings(Field::SweepFMaxHz));
     for (f, value) in [
         (Field::ComfortBandHz, s.comfort_band_hz),
         (Field::RoadholdingBandHz, s.roadholding_band_hz),
     ] {
-        c.range_because(&path_in("settings", f), value, band, "Hz", &up_to);
+        c.range_because(FieldPath::settings(f), value, band, "Hz", &up_to);
     }
     check_noise(c, &s.noise, dt);
     if let Some(road) = &s.noise.iso_road {
-        check_iso_road(c, "settings.noise.iso_road", road, s.noise.duration_s, dt);
+        check_iso_road(c, RoadAt::Noise, road, s.noise.duration_s, dt);
     }
     check_iso_tests(c, s, dt);
-    c.num("settings", Field::LowLoadFraction, s.ride.low_load_fraction);
+    c.num(
+        FieldPath::settings(Field::LowLoadFraction),
+        s.ride.low_load_fraction,
+    );
     check_bump(c, &s.bump, dt);
     check_tradeoff(c, &s.tradeoff, used, dt);
 }
@@ -1075,8 +1068,8 @@ fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
                 ),
             );
         }
-        check_iso_window(c, &p, t, s.noise.welch_resolution_hz);
-        check_iso_road(c, &format!("{p}.road"), &t.road, t.duration_s, dt);
+        check_iso_window(c, i, t, s.noise.welch_resolution_hz);
+        check_iso_road(c, RoadAt::IsoTest(i), &t.road, t.duration_s, dt);
     }
     // The records are generated whole and kept while the run lasts: bound them together.
     if let Some(dt) = dt {
@@ -1106,19 +1099,22 @@ fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
 
 /// Duration and skipped transient of an ISO test; the window after the transient must hold
 /// two Welch segments (the spectra use the random-road test's resolution).
-fn check_iso_window(c: &mut Checker, p: &str, t: &IsoTest, resolution_hz: f64) {
+fn check_iso_window(c: &mut Checker, i: usize, t: &IsoTest, resolution_hz: f64) {
+    let at = |f| FieldPath {
+        owner: Owner::IsoTest(i),
+        field: f,
+    };
     let (dur_ok, skip_ok) = check_duration_and_skip(
         c,
-        p,
-        (Field::IsoDuration, t.duration_s),
-        (Field::IsoSkip, t.skip_s),
+        (at(Field::IsoDuration), t.duration_s),
+        (at(Field::IsoSkip), t.skip_s),
     );
     if dur_ok && skip_ok && resolution_hz.is_finite() && resolution_hz > 0.0 {
         let window = t.duration_s - t.skip_s;
         let needed = 2.0 / resolution_hz;
         if window < needed {
-            c.push(
-                path_in(p, Field::IsoDuration),
+            c.at(
+                at(Field::IsoDuration),
                 format!(
                     "leaves a window of {} s after skip_s = {} s, but the spectra at \
                      settings.noise.welch_resolution_hz = {} Hz need at least {} s",
@@ -1133,14 +1129,21 @@ fn check_iso_window(c: &mut Checker, p: &str, t: &IsoTest, resolution_hz: f64) {
 }
 
 /// An ISO 8608 road recorded over `duration_s` (already checked by its test).
-fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Option<f64>) {
-    let speed_ok = c.num(p, Field::RoadSpeed, r.speed_m_s);
-    let n1_path = path_in(p, Field::RoadNMin);
-    let n1_ok = c.field(&n1_path, Field::RoadNMin, r.n_min_cycles_per_m);
-    let n2_ok = c.num(p, Field::RoadNMax, r.n_max_cycles_per_m);
+fn check_iso_road(c: &mut Checker, road: RoadAt, r: &IsoRoad, duration_s: f64, dt: Option<f64>) {
+    let at = |f| FieldPath {
+        owner: Owner::Road(road),
+        field: f,
+    };
+    let p = match road {
+        RoadAt::Noise => "settings.noise.iso_road".to_string(),
+        RoadAt::IsoTest(i) => format!("settings.iso_tests[{i}].road"),
+    };
+    let speed_ok = c.num(at(Field::RoadSpeed), r.speed_m_s);
+    let n1_ok = c.num(at(Field::RoadNMin), r.n_min_cycles_per_m);
+    let n2_ok = c.num(at(Field::RoadNMax), r.n_max_cycles_per_m);
     if n1_ok && n2_ok && r.n_min_cycles_per_m >= r.n_max_cycles_per_m {
-        c.push(
-            n1_path,
+        c.at(
+            at(Field::RoadNMin),
             format!(
                 "must be below n_max_cycles_per_m = {:?} cycles/m (0 < n1 < n2), got {:?}",
                 r.n_max_cycles_per_m, r.n_min_cycles_per_m
@@ -1149,8 +1152,8 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
         return;
     }
     if let RoadClass::Custom { gd_n0_m3, waviness } = r.class {
-        c.num(p, Field::RoadGdN0, gd_n0_m3);
-        c.num(p, Field::RoadWaviness, waviness);
+        c.num(at(Field::RoadGdN0), gd_n0_m3);
+        c.num(at(Field::RoadWaviness), waviness);
     }
     let Some(dt) = dt else {
         return;
@@ -1161,7 +1164,7 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
     let samples = (duration_s / dt).round();
     if samples < MIN_ISO_RECORD_SAMPLES {
         c.push(
-            p,
+            p.as_str(),
             format!(
                 "needs a record of at least {} samples, got {} ({} s at dt_s = {}): lengthen \
                  the test or use a smaller dt_s",
@@ -1175,7 +1178,7 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
     }
     if samples > MAX_ISO_RECORD_SAMPLES {
         c.push(
-            p,
+            p.as_str(),
             format!(
                 "needs a record of {} samples ({} s at dt_s = {}); an ISO 8608 profile is \
                  generated whole, at most {} samples: shorten the test to {} s or use a larger \
@@ -1192,8 +1195,8 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
     let f2 = r.n_max_cycles_per_m * r.speed_m_s;
     let nyquist = 0.5 / dt;
     if f2 > 0.25 / dt {
-        c.push(
-            path_in(p, Field::RoadNMax),
+        c.at(
+            at(Field::RoadNMax),
             format!(
                 "puts the top of the profile at n2·v = {} Hz, above a quarter of the sample \
                  rate ({} Hz at dt_s = {}): lower n2 or the speed, or use a smaller dt_s",
@@ -1203,8 +1206,8 @@ fn check_iso_road(c: &mut Checker, p: &str, r: &IsoRoad, duration_s: f64, dt: Op
             ),
         );
     } else if f2 < 1.0 / duration_s || f2 >= nyquist {
-        c.push(
-            path_in(p, Field::RoadNMax),
+        c.at(
+            at(Field::RoadNMax),
             format!(
                 "gives a band [{}, {}] Hz that holds no frequency of the record (resolution \
                  1/duration = {} Hz): lengthen the test or raise n2 or the speed",
@@ -1247,21 +1250,22 @@ pub(crate) fn sweep_frequencies(s: &SineSweep) -> impl Iterator<Item = f64> + '_
 /// Checks `settings.sine_sweep`; returns its `f_max_hz` when that bound is usable.
 fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f64> {
     let p = "settings.sine_sweep";
-    let min_ok = c.num(p, Field::SweepFMinHz, s.f_min_hz);
-    let max_path = path_in(p, Field::SweepFMaxHz);
+    let at = FieldPath::settings;
+    let min_ok = c.num(at(Field::SweepFMinHz), s.f_min_hz);
+    let max_at = at(Field::SweepFMaxHz);
     let mut max_ok = match dt {
         Some(dt) => c.range_because(
-            &max_path,
+            max_at,
             s.f_max_hz,
             Range::open_closed(0.0, 1.0 / (4.0 * dt)),
             "Hz",
             &format!(" (a quarter of the sample rate at dt_s = {})", num(dt)),
         ),
-        None => c.field(&max_path, Field::SweepFMaxHz, s.f_max_hz),
+        None => c.num(max_at, s.f_max_hz),
     };
     if min_ok && max_ok && s.f_min_hz >= s.f_max_hz {
-        c.push(
-            path_in(p, Field::SweepFMinHz),
+        c.at(
+            at(Field::SweepFMinHz),
             format!(
                 "must be below f_max_hz = {:?} Hz (0 < f_min_hz < f_max_hz), got {:?}",
                 s.f_max_hz, s.f_min_hz
@@ -1269,23 +1273,11 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
         );
         max_ok = false;
     }
-    let points_ok = c.int_field(
-        &path_in(p, Field::SweepPoints),
-        Field::SweepPoints,
-        s.points as u64,
-    );
-    c.num(p, Field::SweepAmplitude, s.amplitude_m);
-    let periods_ok = c.int_field(
-        &path_in(p, Field::SweepPeriods),
-        Field::SweepPeriods,
-        u64::from(s.periods),
-    );
-    let settle_p_ok = c.int_field(
-        &path_in(p, Field::SettleMinPeriods),
-        Field::SettleMinPeriods,
-        u64::from(s.settle_min_periods),
-    );
-    let settle_s_ok = c.num(p, Field::SettleMinS, s.settle_min_s);
+    let points_ok = c.int(at(Field::SweepPoints), s.points as u64);
+    c.num(at(Field::SweepAmplitude), s.amplitude_m);
+    let periods_ok = c.int(at(Field::SweepPeriods), u64::from(s.periods));
+    let settle_p_ok = c.int(at(Field::SettleMinPeriods), u64::from(s.settle_min_periods));
+    let settle_s_ok = c.num(at(Field::SettleMinS), s.settle_min_s);
     if min_ok && max_ok && points_ok && periods_ok && settle_p_ok && settle_s_ok {
         let total = sweep_simulated_s(s);
         if total > MAX_SWEEP_SIMULATED_S {
@@ -1320,44 +1312,42 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
     max_ok.then_some(s.f_max_hz)
 }
 
-/// `{p}.duration_s` in its field's range and `{p}.skip_s` below it: whether each is usable.
+/// A test's duration in its field's range and its skipped transient below it: whether
+/// each is usable.
 fn check_duration_and_skip(
     c: &mut Checker,
-    p: &str,
-    (dur_field, duration): (Field, f64),
-    (skip_field, skip): (Field, f64),
+    (dur_at, duration): (FieldPath, f64),
+    (skip_at, skip): (FieldPath, f64),
 ) -> (bool, bool) {
-    let dur_ok = c.num(p, dur_field, duration);
-    let skip_path = path_in(p, skip_field);
+    let dur_ok = c.num(dur_at, duration);
     let skip_ok = if dur_ok {
         c.range_because(
-            &skip_path,
+            skip_at,
             skip,
             Range::closed_open(0.0, duration),
             "s",
             " (less than duration_s)",
         )
     } else {
-        c.field(&skip_path, skip_field, skip)
+        c.num(skip_at, skip)
     };
     (dur_ok, skip_ok)
 }
 
 fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
-    let p = "settings.noise";
+    let at = FieldPath::settings;
     let (dur_ok, skip_ok) = check_duration_and_skip(
         c,
-        p,
-        (Field::NoiseDuration, n.duration_s),
-        (Field::NoiseSkip, n.skip_s),
+        (at(Field::NoiseDuration), n.duration_s),
+        (at(Field::NoiseSkip), n.skip_s),
     );
-    let res_ok = c.num(p, Field::WelchResolutionHz, n.welch_resolution_hz);
+    let res_ok = c.num(at(Field::WelchResolutionHz), n.welch_resolution_hz);
     if dur_ok && skip_ok && res_ok {
         let window = n.duration_s - n.skip_s;
         let needed = 2.0 / n.welch_resolution_hz;
         if window < needed {
-            c.push(
-                path_in(p, Field::NoiseDuration),
+            c.at(
+                at(Field::NoiseDuration),
                 format!(
                     "leaves a window of {} s after skip_s = {} s, but Welch's method at \
                      welch_resolution_hz = {} Hz needs at least 2/resolution = {} s: make the \
@@ -1375,8 +1365,8 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
     {
         let segment = (1.0 / (n.welch_resolution_hz * dt)).round();
         if segment > MAX_WELCH_SEGMENT {
-            c.push(
-                path_in(p, Field::WelchResolutionHz),
+            c.at(
+                at(Field::WelchResolutionHz),
                 format!(
                     "gives a Welch segment of {} samples at dt_s = {}; at most {} are allowed \
                      (memory and FFT time grow with it): coarsen the resolution to at least {} \
@@ -1389,13 +1379,13 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
             );
         }
     }
-    c.num(p, Field::NoiseRms, n.rms_m);
-    c.num(p, Field::NoiseCornerHz, n.corner_hz);
-    let fmax_path = path_in(p, Field::NoiseFMaxHz);
+    c.num(at(Field::NoiseRms), n.rms_m);
+    c.num(at(Field::NoiseCornerHz), n.corner_hz);
+    let fmax_at = at(Field::NoiseFMaxHz);
     match dt {
         Some(dt) => {
             c.range_because(
-                &fmax_path,
+                fmax_at,
                 n.f_max_hz,
                 Range::open_closed(0.0, 1.0 / (4.0 * dt)),
                 "Hz",
@@ -1403,21 +1393,21 @@ fn check_noise(c: &mut Checker, n: &NoiseTest, dt: Option<f64>) {
             );
         }
         None => {
-            c.field(&fmax_path, Field::NoiseFMaxHz, n.f_max_hz);
+            c.num(fmax_at, n.f_max_hz);
         }
     }
     if let Some(dt) = dt
         && dur_ok
     {
-        check_samples(c, &path_in(p, Field::NoiseDuration), n.duration_s, dt);
+        check_samples(c, at(Field::NoiseDuration), n.duration_s, dt);
     }
 }
 
-fn check_samples(c: &mut Checker, path: &str, duration: f64, dt: f64) {
+fn check_samples(c: &mut Checker, at: FieldPath, duration: f64, dt: f64) {
     let samples = duration / dt;
     if samples > MAX_TIME_TEST_SAMPLES {
-        c.push(
-            path,
+        c.at(
+            at,
             format!(
                 "gives {} time steps at dt_s = {}; a time test may have at most {}: shorten it \
                  or use a larger dt_s",
@@ -1430,11 +1420,11 @@ fn check_samples(c: &mut Checker, path: &str, duration: f64, dt: f64) {
 }
 
 fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
-    let p = "settings.bump";
-    let h_path = path_in(p, Field::BumpHeight);
-    if c.field(&h_path, Field::BumpHeight, b.height_m) && b.height_m.abs() < MIN_AMPLITUDE_M {
-        c.push(
-            h_path,
+    let at = FieldPath::settings;
+    let h_at = at(Field::BumpHeight);
+    if c.num(h_at, b.height_m) && b.height_m.abs() < MIN_AMPLITUDE_M {
+        c.at(
+            h_at,
             format!(
                 "must be at least {} m either way (negative for a pothole, positive for a \
                  bump), got {:?}",
@@ -1443,14 +1433,14 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
             ),
         );
     }
-    let len_path = path_in(p, Field::BumpLength);
-    let len_ok = c.field(&len_path, Field::BumpLength, b.length_s);
+    let len_at = at(Field::BumpLength);
+    let len_ok = c.num(len_at, b.length_s);
     if let Some(dt) = dt
         && len_ok
         && b.length_s < MIN_BUMP_STEPS * dt
     {
-        c.push(
-            len_path,
+        c.at(
+            len_at,
             format!(
                 "must last at least {} time steps ({} s at dt_s = {}) to be resolved, got {:?}",
                 num(MIN_BUMP_STEPS),
@@ -1460,12 +1450,12 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
             ),
         );
     }
-    let start_ok = c.num(p, Field::BumpStart, b.start_s);
-    let dur_path = path_in(p, Field::BumpDuration);
-    let dur_ok = c.field(&dur_path, Field::BumpDuration, b.duration_s);
+    let start_ok = c.num(at(Field::BumpStart), b.start_s);
+    let dur_at = at(Field::BumpDuration);
+    let dur_ok = c.num(dur_at, b.duration_s);
     if len_ok && start_ok && dur_ok && b.start_s + b.length_s > b.duration_s {
-        c.push(
-            dur_path.clone(),
+        c.at(
+            dur_at,
             format!(
                 "must cover the whole bump: start_s + length_s = {} s, got {:?}",
                 num(b.start_s + b.length_s),
@@ -1476,18 +1466,18 @@ fn check_bump(c: &mut Checker, b: &BumpTest, dt: Option<f64>) {
     if let Some(dt) = dt
         && dur_ok
     {
-        check_samples(c, &dur_path, b.duration_s, dt);
+        check_samples(c, dur_at, b.duration_s, dt);
     }
 }
 
 fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)], dt: Option<f64>) {
-    let p = "settings.tradeoff";
-    let lo_ok = c.num(p, Field::TradeoffCLow, t.c_low);
-    let hi_path = path_in(p, Field::TradeoffCHigh);
-    let hi_ok = c.field(&hi_path, Field::TradeoffCHigh, t.c_high);
+    let at = FieldPath::settings;
+    let lo_ok = c.num(at(Field::TradeoffCLow), t.c_low);
+    let hi_at = at(Field::TradeoffCHigh);
+    let hi_ok = c.num(hi_at, t.c_high);
     if lo_ok && hi_ok && t.c_low >= t.c_high {
-        c.push(
-            path_in(p, Field::TradeoffCLow),
+        c.at(
+            at(Field::TradeoffCLow),
             format!(
                 "must be below c_high = {:?} N·s/m (0 < c_low < c_high), got {:?}",
                 t.c_high, t.c_low
@@ -1505,13 +1495,9 @@ fn check_tradeoff(c: &mut Checker, t: &TradeoffSweep, used: &[(usize, &Vehicle)]
                 da.total_cmp(&db)
             })
             .map(|&(_, v)| v);
-        check_damping_vs_dt(c, &hi_path, t.c_high, tightest, dt);
+        check_damping_vs_dt(c, hi_at, t.c_high, tightest, dt);
     }
-    c.int_field(
-        &path_in(p, Field::TradeoffPoints),
-        Field::TradeoffPoints,
-        t.points as u64,
-    );
+    c.int(at(Field::TradeoffPoints), t.points as u64);
 }
 
 /// At most the first ten names, quoted and shortened.
@@ -1590,51 +1576,45 @@ struct Checker {
 }
 
 impl Checker {
+    /// An issue at a place that is not a numeric field (a name, a reference, a section).
     fn push(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.issues.push(ValidationIssue::new(path, message));
     }
 
-    /// An issue at `path` that relates the field at `related`, worded for each of the two.
-    fn push_worded(
-        &mut self,
-        path: impl Into<String>,
-        related: &str,
-        message: String,
-        at_related: String,
-    ) {
-        let mut issue = ValidationIssue::new(path, message);
-        if let Some(r) = FieldPath::parse(related) {
-            issue.related.push(r);
-            issue.worded_at.push((r, at_related));
-        }
+    /// An issue at the numeric field `at`.
+    fn at(&mut self, at: FieldPath, message: impl Into<String>) {
+        self.issues.push(ValidationIssue::at(at, message));
+    }
+
+    /// An issue at `at` that relates the field `related`, worded for each of the two.
+    fn push_worded(&mut self, at: FieldPath, related: FieldPath, message: String, there: String) {
+        let mut issue = ValidationIssue::at(at, message);
+        issue.related.push(related);
+        issue.worded_at.push((related, there));
         self.issues.push(issue);
     }
 
-    fn push_related(&mut self, path: impl Into<String>, related: &str, message: impl Into<String>) {
-        let mut issue = ValidationIssue::new(path, message);
-        issue.related.extend(FieldPath::parse(related));
+    /// An issue at `at` that relates the field `related`.
+    fn push_related(&mut self, at: FieldPath, related: FieldPath, message: impl Into<String>) {
+        let mut issue = ValidationIssue::at(at, message);
+        issue.related.push(related);
         self.issues.push(issue);
     }
 
-    /// Check `value` against the range of field `f` at its path in `within` ([`path_in`]).
-    fn num(&mut self, within: &str, f: Field, value: f64) -> bool {
-        self.field(&path_in(within, f), f, value)
+    /// Check `value` against the range of its field (the table the editor shows too).
+    fn num(&mut self, at: FieldPath, value: f64) -> bool {
+        let s = at.field.spec();
+        self.range_because(at, value, s.range, s.unit, s.note)
     }
 
-    /// Check `value` against the range of field `f` (the table the editor shows too).
-    fn field(&mut self, path: &str, f: Field, value: f64) -> bool {
-        let s = f.spec();
-        self.range_because(path, value, s.range, s.unit, s.note)
-    }
-
-    /// Check a whole number against the range of field `f`.
-    fn int_field(&mut self, path: &str, f: Field, value: u64) -> bool {
-        let r = f.spec().range;
+    /// Check a whole number against the range of its field.
+    fn int(&mut self, at: FieldPath, value: u64) -> bool {
+        let r = at.field.spec().range;
         if r.contains(value as f64) {
             return true;
         }
-        self.push(
-            path,
+        self.at(
+            at,
             format!(
                 "must be an integer in [{}, {}], got {value}",
                 r.lo as u64, r.hi as u64
@@ -1643,55 +1623,46 @@ impl Checker {
         false
     }
 
-    /// Report `value` unless it is a finite number inside `range`, with `extra` appended to
-    /// the range in the message; true when it is fine.
+    /// Report `value` at field `at` unless it is a finite number inside `range`, with
+    /// `extra` appended to the range in the message; true when it is fine.
     fn range_because(
         &mut self,
-        path: &str,
+        at: FieldPath,
         value: f64,
         range: Range,
         unit: &str,
         extra: &str,
     ) -> bool {
-        if range.contains(value) {
-            return true;
+        match out_of_range(value, range, unit, extra) {
+            None => true,
+            Some(message) => {
+                self.at(at, message);
+                false
+            }
         }
-        let what = if value.is_finite() {
-            ""
-        } else {
-            "a finite number "
-        };
-        let unit = if unit.is_empty() || !value.is_finite() {
-            String::new()
-        } else {
-            format!(" {unit}")
-        };
-        self.push(
-            path,
-            format!(
-                "must be {what}{}{extra}, got {value}{unit}",
-                range.describe(unit.trim())
-            ),
-        );
-        false
     }
 }
 
-/// The path of field `f` inside `within`, a path on the way to it (`variants[2]`,
-/// `variants[2].damper.law`, `settings.sine_sweep`): `within` followed by the rest of the
-/// field's path in the field table, so no field's name is spelled here.
-fn path_in(within: &str, f: Field) -> String {
-    let suffix = f.suffix();
-    // The longest end of `within` that the field's path starts with is already there.
-    let mut rest = suffix;
-    for (k, _) in within.match_indices('.') {
-        let tail = &within[k + 1..];
-        if let Some(r) = suffix.strip_prefix(tail).and_then(|r| r.strip_prefix('.')) {
-            rest = r;
-            break;
-        }
+/// What is wrong with `value` when it is not a finite number inside `range` (`extra`
+/// appended to the range).
+fn out_of_range(value: f64, range: Range, unit: &str, extra: &str) -> Option<String> {
+    if range.contains(value) {
+        return None;
     }
-    format!("{within}.{rest}")
+    let what = if value.is_finite() {
+        ""
+    } else {
+        "a finite number "
+    };
+    let unit = if unit.is_empty() || !value.is_finite() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    Some(format!(
+        "must be {what}{}{extra}, got {value}{unit}",
+        range.describe(unit.trim())
+    ))
 }
 
 #[cfg(test)]
@@ -1728,56 +1699,5 @@ mod tests {
     fn default_sweep_time_is_modest() {
         let t = sweep_simulated_s(&SineSweep::default());
         assert!(t > 100.0 && t < 1e4, "{t}");
-    }
-}
-
-#[cfg(test)]
-mod path_tests {
-    use super::*;
-
-    #[test]
-    fn a_fields_path_inside_any_of_its_owners_prefixes_is_its_whole_path() {
-        for (within, f, whole) in [
-            ("vehicles[0]", Field::MBody, "vehicles[0].m_body_kg"),
-            ("variants[2]", Field::CMin, "variants[2].damper.c_min"),
-            (
-                "variants[2].damper",
-                Field::CMin,
-                "variants[2].damper.c_min",
-            ),
-            (
-                "variants[2].damper.law",
-                Field::Alpha,
-                "variants[2].damper.law.alpha",
-            ),
-            (
-                "variants[1].damper.mr.model",
-                Field::MrC0a,
-                "variants[1].damper.mr.model.c0a",
-            ),
-            (
-                "settings",
-                Field::SweepFMinHz,
-                "settings.sine_sweep.f_min_hz",
-            ),
-            (
-                "settings.sine_sweep",
-                Field::SweepFMinHz,
-                "settings.sine_sweep.f_min_hz",
-            ),
-            (
-                "settings.iso_tests[3].road",
-                Field::RoadGdN0,
-                "settings.iso_tests[3].road.class.gd_n0_m3",
-            ),
-            (
-                "settings.iso_tests[3]",
-                Field::IsoSkip,
-                "settings.iso_tests[3].skip_s",
-            ),
-        ] {
-            assert_eq!(path_in(within, f), whole);
-            assert_eq!(FieldPath::parse(whole).map(|p| p.field), Some(f), "{whole}");
-        }
     }
 }

@@ -39,13 +39,24 @@ impl ValidationIssue {
         self.path.starts_with("settings") || self.path.starts_with("vehicles")
     }
 
-    /// An issue at `path` (its typed field is read from it).
+    /// An issue at `path`, a place that is not a numeric field of the field table (a name,
+    /// a reference to another item, a list, a whole section).
     pub fn new(path: impl Into<String>, message: impl Into<String>) -> ValidationIssue {
-        let path = path.into();
         ValidationIssue {
-            field: FieldPath::parse(&path),
-            path,
+            path: path.into(),
             message: message.into(),
+            field: None,
+            related: Vec::new(),
+            worded_at: Vec::new(),
+        }
+    }
+
+    /// An issue at the numeric field `field` (its path is spelled from the field table).
+    pub fn at(field: FieldPath, message: impl Into<String>) -> ValidationIssue {
+        ValidationIssue {
+            path: field.to_string(),
+            message: message.into(),
+            field: Some(field),
             related: Vec::new(),
             worded_at: Vec::new(),
         }

@@ -246,6 +246,12 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
             for i in &issues {
                 assert!(!i.message.is_empty() && !i.path.is_empty(), "{i:?}");
                 assert!(i.message.len() < 2000, "{}", i.message);
+                // A problem of a numeric field names it typed, and its path is that field's.
+                assert_eq!(
+                    i.field,
+                    suspension_engine::project::fields::FieldPath::parse(&i.path),
+                    "{i:?}"
+                );
             }
             // The text round trip holds for every generated project that can be written.
             if let Ok(text) = std::panic::catch_unwind(|| to_ron_string(&p)) {
