@@ -326,7 +326,7 @@ fn a_new_run_replaces_the_whole_set_of_an_earlier_one() {
     let (ps, out) = (path.to_str().unwrap(), dir.path().join("out"));
     let os = out.to_str().unwrap();
     assert_eq!(exec(&["run", ps, "--out", os]).status.code(), Some(0));
-    assert_eq!(names_in(&out).len(), 13);
+    assert_eq!(names_in(&out).len(), 14);
     assert_eq!(
         exec(&["run", ps, "--out", os, "--only", "bump"])
             .status

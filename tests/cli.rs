@@ -37,7 +37,7 @@ const CONTROLLERS: [&str; 8] = [
 ];
 
 /// Every file of a full run.
-const ALL_FILES: [&str; 13] = [
+const ALL_FILES: [&str; 14] = [
     "variants.csv",
     "fr_alg1.csv",
     "fr_alg2.csv",
@@ -49,6 +49,7 @@ const ALL_FILES: [&str; 13] = [
     "comfort.csv",
     "psd.csv",
     "modes.csv",
+    "loops.csv",
     "run.json",
     "timings.json",
 ];
@@ -397,6 +398,44 @@ fn run_writes_every_file_with_its_format() {
         sum.nums(h);
     }
 
+    // loops.csv: every variant's damper loops at settings.loops. A passive damper's is the
+    // closed form F = c·ẋ: peak c·X·2πf and dissipated energy π·c·ω·X² (the ellipse's area,
+    // here summed over the samples, so within the trapezoid rule's error).
+    let loops = Csv::load(&r.out.join("loops.csv"));
+    let (f_hz, x_m) = (p.settings.loops.f_hz, p.settings.loops.amplitude_m);
+    let w = std::f64::consts::TAU * f_hz;
+    let (peak, energy, kind) = (
+        loops.nums("peak_force_n"),
+        loops.nums("energy_j"),
+        loops.col("variant"),
+    );
+    let mut passive_rows = 0;
+    for v in &p.variants {
+        let rows: Vec<usize> = (0..loops.rows.len())
+            .filter(|&j| loops.rows[j][kind] == v.name)
+            .collect();
+        assert!(!rows.is_empty(), "loops.csv: no rows of {}", v.name);
+        if let Damper::Passive { c } = v.damper {
+            for &j in &rows {
+                assert!(
+                    (peak[j] / (c * x_m * w) - 1.0).abs() < 1e-12,
+                    "{}: peak {}",
+                    v.name,
+                    peak[j]
+                );
+                let e = std::f64::consts::PI * c * w * x_m * x_m;
+                assert!(
+                    (energy[j] / e - 1.0).abs() < 1e-3,
+                    "{}: energy {} vs {e}",
+                    v.name,
+                    energy[j]
+                );
+            }
+            passive_rows += rows.len();
+        }
+    }
+    assert!(passive_rows > 0, "the book study has a passive variant");
+
     // run.json: program version, project, analyses; timings.json: the wall time of every
     // analysis that ran (Algorithm 2 is computed within the random-road test, so it has no
     // time of its own) and the other figures of the machine and the run.
@@ -433,7 +472,7 @@ fn run_writes_every_file_with_its_format() {
         .collect();
     assert_eq!(
         analyses,
-        ["alg1", "alg2", "bump", "noise", "tradeoff", "iso"]
+        ["alg1", "alg2", "bump", "noise", "tradeoff", "iso", "loops"]
     );
     for a in ["alg1", "bump", "noise", "tradeoff"] {
         let t = timings["wall_time_s"][a].as_f64();

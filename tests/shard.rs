@@ -112,6 +112,7 @@ fn a_sharded_run_merged_equals_the_single_run_byte_for_byte() {
         "comfort.csv",
         "psd.csv",
         "modes.csv",
+        "loops.csv",
         "run.json",
         "timings.json",
     ]

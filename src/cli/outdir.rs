@@ -25,7 +25,7 @@ use suspension_engine::project::Project;
 /// below the most ISO tests a project may have), or a part file a shard keeps
 /// ([`PartFiles::part_name`]).
 pub fn is_output_file(name: &str) -> bool {
-    output::file(name).is_some_and(|f| f.name == name && !matches!(f.render, output::Render::Loops))
+    output::file(name).is_some_and(|f| f.name == name)
         || name
             .strip_prefix("iso_")
             .and_then(|r| r.strip_suffix(".csv"))

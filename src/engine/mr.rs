@@ -372,7 +372,7 @@ const LOOP_MIN_STEPS_PER_POINT: usize = 16;
 const LOOP_MAX_STEPS: usize = 8_000_000;
 
 /// One cycle of a damper driven by `x = X·sin(2πft)`.
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Loop {
     /// Command voltage, V (the filtered voltage starts there too); NaN for a linear damper.
     pub v: f64,
@@ -403,6 +403,18 @@ pub fn loop_cycles(f_hz: f64) -> usize {
 /// (2 s at 2.5 Hz) with the sub-step the model needs at the peak velocity; the last cycle
 /// is reported. The force is `c1·ẏ + k1·x` (Bouc-Wen), i.e. the paper's `F + k1·x0`.
 pub fn loop_cycle(damper: &MrDamper, f_hz: f64, amplitude_m: f64, v: f64) -> Loop {
+    loop_cycle_with_step(
+        damper,
+        f_hz,
+        amplitude_m,
+        v,
+        loop_step(damper, f_hz, amplitude_m),
+    )
+}
+
+/// The largest integration step of the loop test: the model's fixed sub-step, and short
+/// enough to resolve the yield at the test's peak velocity.
+fn loop_step(damper: &MrDamper, f_hz: f64, amplitude_m: f64) -> f64 {
     let mr = MrResolved::prescribed(damper);
     let peak_velocity = std::f64::consts::TAU * f_hz * amplitude_m;
     let by_yield = if mr.yield_rate_per_m > 0.0 {
@@ -410,7 +422,30 @@ pub fn loop_cycle(damper: &MrDamper, f_hz: f64, amplitude_m: f64, v: f64) -> Loo
     } else {
         f64::INFINITY
     };
-    loop_cycle_with_step(damper, f_hz, amplitude_m, v, mr.h_fixed.min(by_yield))
+    mr.h_fixed.min(by_yield)
+}
+
+/// Integration steps per reported sample of a loop at `f_hz` with steps of at most `h_max`.
+fn steps_per_point(f_hz: f64, h_max: f64) -> usize {
+    let cycles = loop_cycles(f_hz);
+    // At most LOOP_MAX_STEPS in all (a fraction of a second): only a damper far stiffer
+    // than any the validation accepts at the project's step would need more.
+    let most = (LOOP_MAX_STEPS / (cycles * LOOP_POINTS)).max(LOOP_MIN_STEPS_PER_POINT);
+    ((1.0 / (f_hz * h_max * LOOP_POINTS as f64) - 1e-9).ceil() as usize)
+        .clamp(LOOP_MIN_STEPS_PER_POINT, most)
+}
+
+/// The work of [`damper_loops`] in integration steps (each MR step counted at
+/// [`SUBSTEP_COST`]): what the run's progress and budget count for it.
+pub(crate) fn loops_cost_steps(damper: &Damper, f_hz: f64, amplitude_m: f64) -> f64 {
+    match damper {
+        Damper::SemiActive { mr: Some(mr), .. } => {
+            let per_point = steps_per_point(f_hz, loop_step(mr, f_hz, amplitude_m));
+            let steps = loop_cycles(f_hz) * LOOP_POINTS * per_point;
+            loop_voltages(mr.v_max).len() as f64 * steps as f64 * SUBSTEP_COST
+        }
+        _ => 2.0 * LOOP_POINTS as f64,
+    }
 }
 
 /// [`loop_cycle`] with integration steps of at most `h_max` (s).
@@ -424,11 +459,7 @@ pub fn loop_cycle_with_step(
     let mr = MrResolved::prescribed(damper);
     let period = 1.0 / f_hz;
     let cycles = loop_cycles(f_hz);
-    // At most LOOP_MAX_STEPS in all (a fraction of a second): only a damper far stiffer
-    // than any the validation accepts at the project's step would need more.
-    let most = (LOOP_MAX_STEPS / (cycles * LOOP_POINTS)).max(LOOP_MIN_STEPS_PER_POINT);
-    let per_point = ((period / (h_max * LOOP_POINTS as f64) - 1e-9).ceil() as usize)
-        .clamp(LOOP_MIN_STEPS_PER_POINT, most);
+    let per_point = steps_per_point(f_hz, h_max);
     let n = per_point * LOOP_POINTS;
     let h = period / n as f64;
     let w = std::f64::consts::TAU * f_hz;
@@ -506,7 +537,7 @@ pub fn linear_loop(c: f64, f_hz: f64, amplitude_m: f64) -> Loop {
 }
 
 /// One curve of a damper's loops: its label and its loop.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LoopCurve {
     /// "0 V", "1.5 V", "c_min = 900 N·s/m", "c = 1500 N·s/m".
     pub label: String,
@@ -514,7 +545,7 @@ pub struct LoopCurve {
 }
 
 /// A damper's loops at one frequency and amplitude.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DamperLoops {
     pub f_hz: f64,
     pub amplitude_m: f64,

@@ -55,7 +55,7 @@ pub fn job_id(job: &Job) -> JobId {
         | Work::TradeoffPoint { slot, .. }
         | Work::PlanePoint { slot, .. }
         | Work::BoundPoint { slot, .. } => *slot,
-        Work::Noise { .. } | Work::Bump { .. } | Work::Iso { .. } => 0,
+        Work::Noise { .. } | Work::Bump { .. } | Work::Iso { .. } | Work::Loops { .. } => 0,
     };
     JobId { key: job.key, slot }
 }
@@ -71,6 +71,7 @@ pub fn output_id(o: &JobOutput) -> Option<JobId> {
         | (Output::BoundPoint { slot, .. }, K::Bound) => *slot,
         (Output::Noise(_), K::Noise)
         | (Output::Bump(_), K::Bump)
+        | (Output::Loops(_), K::Loops)
         | (Output::Iso { .. }, K::Iso(_)) => 0,
         _ => return None,
     };

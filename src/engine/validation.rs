@@ -1038,6 +1038,11 @@ fn check_settings(
     );
     check_bump(c, &s.bump, dt);
     check_tradeoff(c, &s.tradeoff, used, dt);
+    c.num(FieldPath::settings(Field::LoopFHz), s.loops.f_hz);
+    c.num(
+        FieldPath::settings(Field::LoopAmplitude),
+        s.loops.amplitude_m,
+    );
 }
 
 /// The ISO 8608 tests: names, windows and roads.

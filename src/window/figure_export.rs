@@ -159,8 +159,6 @@ pub fn view_of(
         study_index: opts.study_index,
         hidden: opts.hidden.clone(),
         zoom,
-        loops_f_hz: opts.loops_f_hz,
-        loops_amplitude_m: opts.loops_amplitude_m,
         loops_variant: opts.loops_variant.clone(),
     }
 }

@@ -106,8 +106,6 @@ pub struct WorkbenchApp {
     central_rect: egui::Rect,
     /// Whole-frame times for the status bar.
     frame_stats: frame_stats::FrameStats,
-    /// The damper loops tab's loops, by damper, frequency and amplitude.
-    loops: views::loops::LoopStore,
 }
 
 /// Pause after the last step of a drag before auto-run starts (a typed value, a click or a
@@ -147,7 +145,6 @@ impl WorkbenchApp {
             auto_run_at: None,
             central_rect: egui::Rect::NOTHING,
             frame_stats: frame_stats::FrameStats::default(),
-            loops: Default::default(),
         };
         if startup.in_app_file_prompt {
             app.shell.dialogs.no_service = true;
@@ -307,6 +304,7 @@ impl WorkbenchApp {
                     Analysis::Iso,
                     Analysis::Bound,
                     Analysis::Study,
+                    Analysis::Loops,
                 ]
             } else {
                 vec![
@@ -314,6 +312,7 @@ impl WorkbenchApp {
                     Analysis::Bump,
                     Analysis::Noise,
                     Analysis::Iso,
+                    Analysis::Loops,
                 ]
             },
             tradeoff: only.is_none(),
@@ -584,7 +583,7 @@ impl WorkbenchApp {
         let cx = ViewCtx {
             project: &self.session.project,
             results: &results,
-            loops: &self.loops,
+            issues: &self.session.issues,
             selected_variant: self.session.selected_variant(),
             size,
         };
@@ -595,6 +594,7 @@ impl WorkbenchApp {
             .show(ui, |ui| {
                 out = views::tab(ui, self.prefs.tab, &cx, &mut self.prefs.view);
             });
+        self.queue.append(&mut out.commands);
         self.tab_output = out;
     }
 

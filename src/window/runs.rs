@@ -194,9 +194,10 @@ fn slot_of(job: &Job) -> usize {
         | pipeline::Work::TradeoffPoint { slot, .. }
         | pipeline::Work::PlanePoint { slot, .. }
         | pipeline::Work::BoundPoint { slot, .. } => slot,
-        pipeline::Work::Noise { .. } | pipeline::Work::Bump { .. } | pipeline::Work::Iso { .. } => {
-            0
-        }
+        pipeline::Work::Noise { .. }
+        | pipeline::Work::Bump { .. }
+        | pipeline::Work::Iso { .. }
+        | pipeline::Work::Loops { .. } => 0,
     }
 }
 

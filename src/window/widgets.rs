@@ -255,6 +255,30 @@ fn field(
     false
 }
 
+/// The numeric field `f` (SI `value`) with its label, inline (a view's control, outside
+/// a grid); a refused value's message follows it. True when the user changed it (the
+/// caller then commits the edit with [`commit`]).
+pub fn inline_field(
+    ui: &mut Ui,
+    issues: &[ValidationIssue],
+    f: FieldPath,
+    value: &mut f64,
+) -> bool {
+    let spec = f.field.spec();
+    let l = ui.label(spec.label).on_hover_text(tooltip(&spec));
+    let changed = field(ui, issues, f, value, l.id);
+    if let Some(m) = refused_of(ui, f) {
+        ui.label(RichText::new(m).color(error_color(ui)).small());
+    } else if let Some(i) = issues_of(issues, f).next() {
+        ui.label(
+            RichText::new(i.message_at(f))
+                .color(error_color(ui))
+                .small(),
+        );
+    }
+    changed
+}
+
 /// A grid row for the numeric field `f` (SI `value`); returns true when the user changed it
 /// (the caller then commits the edit with [`commit`]).
 pub fn num_row(ui: &mut Ui, issues: &[ValidationIssue], f: FieldPath, value: &mut f64) -> bool {

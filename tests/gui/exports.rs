@@ -139,13 +139,15 @@ fn every_tab_exports_its_data_as_csv() {
             assert_eq!(csv_fields(l), cols, "{tab:?}: {l}");
         }
         if tab == Tab::Loops {
-            // One variant's damper: the first semi-active one when none is chosen.
+            // Every variant's damper, in project order: the first is passive, one curve.
+            let first = &p.variants[0];
             assert!(
-                lines[1].starts_with("skyhook,c_min = 900 N·s/m,,"),
+                lines[1].starts_with(&format!("{},c = ", first.name)),
                 "{}",
                 lines[1]
             );
-        } else if tab != Tab::Tradeoff {
+        }
+        if tab != Tab::Tradeoff {
             for v in &p.variants {
                 assert!(csv.contains(&v.name), "{tab:?} lacks {}", v.name);
             }

@@ -9,8 +9,8 @@ use suspension_window::Startup;
 use suspension_window::commands::Tab;
 
 use crate::harness::{
-    click_in_view, coarse_harness, coarse_mr_project, harness_with, open_tab, select_variant,
-    type_into, wait_for_loops,
+    click_in_view, coarse_harness, coarse_mr_project, harness_with, open_tab, run_all_and_wait,
+    select_variant, step_until, type_into, wait_for_loops,
 };
 
 fn mr_of(p: &Project, i: usize) -> Option<project::MrDamper> {
@@ -107,10 +107,12 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
     let mut h = harness_with(Startup {
         project: Some(coarse_mr_project()),
         fresh_prefs: true,
+        auto_run: Some(true),
         ..Default::default()
     });
     select_variant(&mut h, "skyhook-mr-bw");
     open_tab(&mut h, Tab::Loops);
+    run_all_and_wait(&mut h);
     wait_for_loops(&mut h, 4);
     // The Bouc-Wen loop test at 2.5 Hz, 1.5 cm (methods.md §12): peak |F| and ∮F dx per voltage.
     for text in [
@@ -123,9 +125,12 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
     }
     let out = h.state().tab_output().clone();
     assert!(out.rect.is_some());
-    // Another amplitude: the loops are recomputed for it.
-    h.state_mut().view_options_mut().loops_amplitude_m = 0.01;
+    // Another amplitude, typed into the tab's field key by key: the project's loop test
+    // changes (one undo step) and the pipeline recomputes the loops for it.
+    type_into(&mut h, "Amplitude X", "1");
+    h.key_press(egui::Key::Enter);
     h.step();
+    assert_eq!(h.state().project().settings.loops.amplitude_m, 0.01);
     wait_for_loops(&mut h, 4);
     let items = h.state().tab_output().items.clone();
     assert!(items[0].starts_with("0 V — peak "), "{items:?}");
@@ -142,18 +147,20 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
         items[0].starts_with("c_min = 2400 N·s/m — peak"),
         "{items:?}"
     );
-    // The tab's CSV: the loops of the variant shown, every sample of each curve.
-    select_variant(&mut h, "skyhook-mr-tanh");
+    // The tab's CSV is the run's loops.csv: every variant's loops (passive one curve, ideal
+    // two, MR four), every sample of each curve, once the run is over.
+    step_until(&mut h, Duration::from_secs(60), |a| !a.is_running());
     let opts = h.state_mut().view_options_mut().clone();
     let p = h.state().project().clone();
     let csv = suspension_window::views::tab_csv_for(Tab::Loops, &p, h.state().results(), &opts)
         .expect("csv");
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines.len(), 1 + 4 * suspension_engine::mr::LOOP_POINTS);
+    assert_eq!(lines.len(), 1 + 15 * suspension_engine::mr::LOOP_POINTS);
     assert!(lines[0].starts_with("variant,curve,voltage_v,f_hz,amplitude_m,peak_force_n"));
     assert!(
-        lines[1].starts_with("skyhook-mr-tanh,0 V,0,2.5,0.01,"),
-        "{}",
-        lines[1]
+        lines
+            .iter()
+            .any(|l| l.starts_with("skyhook-mr-tanh,0 V,0,2.5,0.01,")),
+        "no 0 V row of skyhook-mr-tanh at 1 cm"
     );
 }

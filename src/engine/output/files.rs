@@ -22,9 +22,6 @@ pub enum Render {
     /// A time series: the command line streams its rows while the run goes (one part file
     /// per result), the window renders it whole ([`Render::Series`]'s function).
     Series(fn(&Project, &RunResults, SeriesOf) -> Result<String, String>),
-    /// The damper loops of one variant at one frequency and amplitude (the window's tab;
-    /// no run writes it).
-    Loops,
     /// A file of the command line itself (`run.json`, `timings.json`, `shard.ron`).
     Meta,
 }
@@ -78,7 +75,7 @@ impl OutputFile {
     pub fn written(&self, analyses: &[Analysis], project: &Project, results: &RunResults) -> bool {
         let by = self.written_by.is_empty() || self.written_by.iter().any(|a| analyses.contains(a));
         by && self.only_if.is_none_or(|f| f(project, results))
-            && !matches!(self.render, Render::Loops | Render::Meta)
+            && !matches!(self.render, Render::Meta)
     }
 }
 
@@ -189,13 +186,7 @@ pub const FILES: [OutputFile; 19] = [
     series("bump.csv", &[A::Bump]),
     series("noise.csv", &[A::Noise]),
     series("iso_<i>.csv", &[A::Iso]),
-    OutputFile {
-        name: "loops.csv",
-        columns: Some(loops_columns),
-        render: Render::Loops,
-        written_by: &[],
-        only_if: None,
-    },
+    table("loops.csv", loops_columns, loops_csv, &[A::Loops]),
     meta("run.json"),
     meta("timings.json"),
     meta("shard.ron"),

@@ -1190,28 +1190,41 @@ pub(crate) fn loops_columns() -> Vec<Column> {
     ]
 }
 
-/// The loops as CSV: `variant,curve,voltage_v,f_hz,amplitude_m,peak_force_n,energy_j,x_m,
-/// x_dot_m_per_s,force_n`, one row per sample of each curve's reported cycle (`voltage_v`
-/// empty for a linear damper).
-pub fn loops_csv(variant: &str, loops: &crate::mr::DamperLoops) -> Result<String, String> {
+/// Every variant's damper loops as CSV: `variant,curve,voltage_v,f_hz,amplitude_m,
+/// peak_force_n,energy_j,x_m,x_dot_m_per_s,force_n`, one row per sample of each curve's
+/// reported cycle (`voltage_v` empty for a linear damper), variants in project order.
+pub fn loops_csv(p: &Project, r: &RunResults) -> Result<String, String> {
     render(|c| {
         c.columns(&loops_columns())?;
-        for curve in &loops.curves {
-            let lp = &curve.lp;
-            for i in 0..lp.x.len() {
-                c.text(variant)?;
-                c.text(&curve.label)?;
-                c.num(lp.v.is_finite().then_some(lp.v))?;
-                c.num(Some(loops.f_hz))?;
-                c.num(Some(loops.amplitude_m))?;
-                c.num(Some(lp.peak_force))?;
-                c.num(Some(lp.energy_j))?;
-                c.num(Some(lp.x[i]))?;
-                c.num(Some(lp.x_dot[i]))?;
-                c.num(Some(lp.force[i]))?;
-                c.row_end()?;
+        for (v, res) in p.variants.iter().zip(&r.variants) {
+            if let Some(loops) = &res.loops {
+                loop_rows(c, &v.name, loops)?;
             }
         }
         Ok(())
     })
+}
+
+fn loop_rows(
+    c: &mut Csv<&mut Vec<u8>>,
+    variant: &str,
+    loops: &crate::mr::DamperLoops,
+) -> csv::Result<()> {
+    for curve in &loops.curves {
+        let lp = &curve.lp;
+        for i in 0..lp.x.len() {
+            c.text(variant)?;
+            c.text(&curve.label)?;
+            c.num(lp.v.is_finite().then_some(lp.v))?;
+            c.num(Some(loops.f_hz))?;
+            c.num(Some(loops.amplitude_m))?;
+            c.num(Some(lp.peak_force))?;
+            c.num(Some(lp.energy_j))?;
+            c.num(Some(lp.x[i]))?;
+            c.num(Some(lp.x_dot[i]))?;
+            c.num(Some(lp.force[i]))?;
+            c.row_end()?;
+        }
+    }
+    Ok(())
 }

@@ -80,6 +80,12 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
             r.bump = Some(t.clone());
             r.bump_stale = stale;
         }
+        if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Loops)
+            && let Some(l) = store.loops.get(&key.hash)
+        {
+            r.loops = Some(l.clone());
+            r.loops_stale = stale;
+        }
         let current = variant_key(project, i, ResultKind::Alg1);
         let complete = current
             .filter(|k| store.is_complete(*k))

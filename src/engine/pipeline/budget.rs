@@ -29,6 +29,8 @@ pub struct WorkEstimate {
     pub bound_steps: f64,
     /// The parameter studies' points.
     pub study_steps: f64,
+    /// The damper loop tests.
+    pub loops_steps: f64,
     /// An upper estimate of the CSV output, bytes.
     pub output_bytes: f64,
 }
@@ -42,14 +44,15 @@ impl WorkEstimate {
             + self.iso_steps
             + self.bound_steps
             + self.study_steps
+            + self.loops_steps
     }
 
     /// "2.3e8 integration steps (Algorithm 1 2.0e8, …), about 120 MB of CSV".
     pub fn describe(&self) -> String {
         format!(
             "{:.2e} integration steps (Algorithm 1 {:.2e}, trade-off {:.2e}, random road \
-             {:.2e}, bump {:.2e}, ISO roads {:.2e}, optimal bound {:.2e}, studies {:.2e}), at \
-             most {:.0} MB of CSV output",
+             {:.2e}, bump {:.2e}, ISO roads {:.2e}, optimal bound {:.2e}, studies {:.2e}, \
+             damper loops {:.2e}), at most {:.0} MB of CSV output",
             self.steps(),
             self.alg1_steps,
             self.tradeoff_steps,
@@ -58,6 +61,7 @@ impl WorkEstimate {
             self.iso_steps,
             self.bound_steps,
             self.study_steps,
+            self.loops_steps,
             self.output_bytes / 1e6
         )
     }
@@ -126,6 +130,11 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         if want(Analysis::Bump) {
             e.bump_steps += time_steps(s.bump.duration_s) * per_step;
             e.output_bytes += out_rows(s.bump.duration_s) * row(&v.name, 10.0);
+        }
+        if want(Analysis::Loops) {
+            e.loops_steps +=
+                crate::mr::loops_cost_steps(&v.damper, s.loops.f_hz, s.loops.amplitude_m);
+            e.output_bytes += 4.0 * crate::mr::LOOP_POINTS as f64 * row(&v.name, 5.0);
         }
         e.output_bytes += row(&v.name, 40.0); // variants, indexes, summary rows
     }

@@ -49,6 +49,8 @@ pub enum Work {
         /// A variant's [`variant_hash`].
         variant: Option<u64>,
     },
+    /// The damper loop test of a variant's damper.
+    Loops { damper: Arc<crate::project::Damper> },
     /// The optimal bound of one weight; `progress` counts its integration steps so far.
     BoundPoint {
         setup: Arc<analysis::bound::Setup>,
@@ -101,6 +103,7 @@ pub enum Output {
         slot: usize,
         point: Arc<BoundPoint>,
     },
+    Loops(Arc<crate::mr::DamperLoops>),
 }
 
 /// A job's output with the job's identity.
@@ -123,6 +126,7 @@ impl Job {
             Work::Iso { test, .. } => format!("ISO {} · {who}", self.iso_name(*test)),
             Work::PlanePoint { model, .. } => format!("Time-index plane · {}", model.name),
             Work::BoundPoint { weight, .. } => format!("Optimal bound · w = {weight:.2}"),
+            Work::Loops { .. } => format!("Damper loops · {who}"),
         }
     }
 
@@ -146,6 +150,7 @@ impl Job {
                 format!("{}: on the optimal bound's road", model.name)
             }
             Work::BoundPoint { weight, .. } => format!("optimal bound, weight {weight}"),
+            Work::Loops { .. } => format!("{who}: damper loops"),
         }
     }
 
@@ -187,6 +192,14 @@ impl Job {
                 }),
             Work::Bump { model } => {
                 analysis::bump_test(model, s, rec, cancel).map(|t| Output::Bump(Arc::new(t)))
+            }
+            Work::Loops { damper } => {
+                if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    Err(SimError::Cancelled)
+                } else {
+                    let l = crate::mr::damper_loops(damper, s.loops.f_hz, s.loops.amplitude_m);
+                    Ok(Output::Loops(Arc::new(l)))
+                }
             }
             Work::TradeoffPoint { vehicle, c, slot } => {
                 let model = Model::passive(&format!("passive c = {c:.0}"), Plant::new(vehicle), *c);

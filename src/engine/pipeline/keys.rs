@@ -56,6 +56,18 @@ pub fn key_of(
     vehicle: &Vehicle,
     kind: ResultKind,
 ) -> Option<ResultKey> {
+    if kind == ResultKind::Loops {
+        // The damper alone: its vehicle and the time step take no part.
+        let text = format!(
+            "Loops|{}|{}",
+            serde_json::to_string(&variant.damper).unwrap_or_default(),
+            serde_json::to_string(&s.loops).unwrap_or_default()
+        );
+        return Some(ResultKey {
+            kind,
+            hash: fnv1a(text.as_bytes()),
+        });
+    }
     let vehicle = anonymous(vehicle);
     // The time tests' summaries read the comfort weighting and the low-load threshold.
     let ride = (s.ride.weighting, s.ride.low_load_fraction);
@@ -63,7 +75,9 @@ pub fn key_of(
         ResultKind::Alg1 => serde_json::to_string(&(s.dt_s, &s.sine_sweep)),
         ResultKind::Noise => serde_json::to_string(&(s.dt_s, noise_inputs(s), ride)),
         ResultKind::Bump => serde_json::to_string(&(s.dt_s, &s.bump, ride)),
-        ResultKind::Tradeoff | ResultKind::Plane | ResultKind::Bound => return None,
+        ResultKind::Tradeoff | ResultKind::Plane | ResultKind::Bound | ResultKind::Loops => {
+            return None;
+        }
         ResultKind::Iso(j) => {
             // The test's name is a label: renaming it keeps the result.
             let t = s.iso_tests.get(j)?;

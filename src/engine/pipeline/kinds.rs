@@ -23,10 +23,12 @@ pub enum Analysis {
     Bound,
     /// The parameter studies (`Project::studies`).
     Study,
+    /// The damper loop test of every variant (`settings.loops`).
+    Loops,
 }
 
 impl Analysis {
-    pub const ALL: [Analysis; 8] = [
+    pub const ALL: [Analysis; 9] = [
         Analysis::Alg1,
         Analysis::Alg2,
         Analysis::Bump,
@@ -35,6 +37,7 @@ impl Analysis {
         Analysis::Iso,
         Analysis::Bound,
         Analysis::Study,
+        Analysis::Loops,
     ];
 
     pub fn id(self) -> &'static str {
@@ -47,6 +50,7 @@ impl Analysis {
             Analysis::Iso => "iso",
             Analysis::Bound => "bound",
             Analysis::Study => "study",
+            Analysis::Loops => "loops",
         }
     }
 
@@ -64,6 +68,7 @@ impl Analysis {
             Analysis::Iso => "ISO 8608 road tests",
             Analysis::Bound => "optimal bound and time-index plane",
             Analysis::Study => "parameter studies",
+            Analysis::Loops => "damper loops",
         }
     }
 }
@@ -85,6 +90,8 @@ pub enum ResultKind {
     Plane,
     /// The optimal bound, one point per weight.
     Bound,
+    /// One variant's damper loops.
+    Loops,
 }
 
 /// The per-variant results, in the order the window shows their status.

@@ -95,6 +95,9 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
                 groups.push((ResultKind::Iso(j), Analysis::Iso));
             }
         }
+        if want(Analysis::Loops) {
+            groups.push((ResultKind::Loops, Analysis::Loops));
+        }
         plan_variant(project, i, &groups, &s, store, &mut seen, &mut out);
     }
     if request.tradeoff
@@ -243,6 +246,15 @@ pub(crate) fn plan_variant_on(
                 };
                 out.jobs
                     .push(job(work, duration / s.dt_s.max(1e-12) * per_step));
+            }
+            ResultKind::Loops => {
+                if store.is_complete(key) || !seen.insert((key, 0)) {
+                    continue;
+                }
+                let cost =
+                    crate::mr::loops_cost_steps(&v.damper, s.loops.f_hz, s.loops.amplitude_m);
+                let damper = Arc::new(v.damper.clone());
+                out.jobs.push(job(Work::Loops { damper }, cost));
             }
             ResultKind::Tradeoff | ResultKind::Plane | ResultKind::Bound => {}
         }

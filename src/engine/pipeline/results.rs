@@ -22,6 +22,9 @@ pub struct VariantResults {
     pub noise_stale: bool,
     pub bump: Option<Arc<TimeTest>>,
     pub bump_stale: bool,
+    /// The damper loop test (`settings.loops`).
+    pub loops: Option<Arc<crate::mr::DamperLoops>>,
+    pub loops_stale: bool,
     /// One entry per ISO 8608 test of the project: the outcome and whether it is stale.
     pub iso: Vec<Option<(Arc<NoiseOutcome>, bool)>>,
     /// Per ISO test, `Jc` and `Jrh` against the reference on the same road.
@@ -54,6 +57,7 @@ impl VariantResults {
         self.alg1_stale
             || self.noise_stale
             || self.bump_stale
+            || self.loops_stale
             || self.iso.iter().any(|r| matches!(r, Some((_, true))))
     }
 }

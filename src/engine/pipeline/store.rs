@@ -86,6 +86,7 @@ pub struct ResultStore {
     pub alg1: HashMap<u64, Curve>,
     pub noise: HashMap<u64, Arc<NoiseOutcome>>,
     pub bump: HashMap<u64, Arc<TimeTest>>,
+    pub loops: HashMap<u64, Arc<crate::mr::DamperLoops>>,
     pub iso: HashMap<u64, Arc<NoiseOutcome>>,
     pub tradeoff: HashMap<u64, Sweep>,
     pub plane: HashMap<u64, PlaneSet>,
@@ -149,6 +150,13 @@ impl ResultStore {
             }
             Output::Bump(t) => {
                 self.bump.insert(h, t);
+                if let Some(name) = variant {
+                    self.last_shown
+                        .insert((name.to_string(), format!("{:?}", key.kind)), h);
+                }
+            }
+            Output::Loops(l) => {
+                self.loops.insert(h, l);
                 if let Some(name) = variant {
                     self.last_shown
                         .insert((name.to_string(), format!("{:?}", key.kind)), h);
@@ -265,6 +273,7 @@ impl ResultStore {
             ResultKind::Alg1 => self.alg1.get(&key.hash).is_some_and(Curve::complete),
             ResultKind::Noise => self.noise.contains_key(&key.hash),
             ResultKind::Bump => self.bump.contains_key(&key.hash),
+            ResultKind::Loops => self.loops.contains_key(&key.hash),
             ResultKind::Iso(_) => self.iso.contains_key(&key.hash),
             ResultKind::Tradeoff => self.tradeoff.get(&key.hash).is_some_and(Sweep::complete),
             ResultKind::Plane => self.plane.get(&key.hash).is_some_and(PlaneSet::complete),
@@ -296,7 +305,7 @@ impl ResultStore {
         used.extend(plane_key(project).map(|k| k.hash));
         used.extend(bound_key(project).map(|k| k.hash));
         for i in 0..project.variants.len() {
-            for k in variant_kinds(project) {
+            for k in variant_kinds(project).chain([ResultKind::Loops]) {
                 used.extend(variant_key(project, i, k).map(|k| k.hash));
             }
         }
@@ -307,6 +316,9 @@ impl ResultStore {
         }
         if self.bump.len() > keep {
             self.bump.retain(|k, _| used.contains(k));
+        }
+        if self.loops.len() > keep {
+            self.loops.retain(|k, _| used.contains(k));
         }
         if self.iso.len() > keep {
             self.iso.retain(|k, _| used.contains(k));

@@ -430,6 +430,29 @@ pub struct Settings {
     /// long study (the command line's `--max-steps` and `--max-output-mb` override it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub budget: Option<WorkBudget>,
+    /// The damper loop test: every variant's damper driven alone by a sine displacement.
+    pub loops: LoopTest,
+}
+
+/// The damper loop test: the damper alone driven by `x = X·sin(2πft)`, its force against
+/// the velocity and the displacement (methods.md §12).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LoopTest {
+    /// Frequency `f` of the imposed displacement, Hz.
+    pub f_hz: f64,
+    /// Amplitude `X` of the imposed displacement, m.
+    pub amplitude_m: f64,
+}
+
+impl Default for LoopTest {
+    /// The loop test of the MR papers: 2.5 Hz, 1.5 cm.
+    fn default() -> Self {
+        LoopTest {
+            f_hz: 2.5,
+            amplitude_m: 0.015,
+        }
+    }
 }
 
 /// The most work a run may do: integration steps and bytes of CSV output.
@@ -468,6 +491,7 @@ impl Default for Settings {
             iso_tests: Vec::new(),
             optimal_bound: None,
             budget: None,
+            loops: LoopTest::default(),
         }
     }
 }

@@ -24,6 +24,8 @@ pub enum Group {
     Tradeoff,
     Ride,
     Bound,
+    /// The damper loop test.
+    Loops,
     IsoTest,
     Road,
 }
@@ -236,6 +238,10 @@ field_table! {
         spec("Iterations", "", Range::closed(BOUND_MAX_ITERATIONS.0 as f64, BOUND_MAX_ITERATIONS.1 as f64), "Most projected-gradient iterations per weight").integer();
     BoundTolerance: Settings, Bound, "optimal_bound.tolerance",
         spec("Tolerance", "", Range::closed(BOUND_TOLERANCE.0, BOUND_TOLERANCE.1), "Stop when the best cost fell by less than this fraction over the last thirty iterations");
+    LoopFHz: Settings, Loops, "loops.f_hz",
+        spec("Frequency f", "Hz", Range::closed(LOOP_F_HZ.0, LOOP_F_HZ.1), "Frequency of the imposed displacement x = X·sin(2πft)").decimals(2);
+    LoopAmplitude: Settings, Loops, "loops.amplitude_m",
+        spec("Amplitude X", "m", Range::closed(LOOP_AMPLITUDE_M.0, LOOP_AMPLITUDE_M.1), "Amplitude of the imposed displacement").shown("cm", 100.0).decimals(2);
     IsoDuration: IsoTest, IsoTest, "duration_s",
         spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1);
     IsoSkip: IsoTest, IsoTest, "skip_s",
@@ -449,6 +455,8 @@ macro_rules! field_places {
                     BoundFrontierPoints => $($r)+ (*s.optimal_bound.$opt()?).frontier_points,
                     BoundMaxIterations => $($r)+ (*s.optimal_bound.$opt()?).max_iterations,
                     BoundTolerance => $($r)+ (*s.optimal_bound.$opt()?).tolerance,
+                    LoopFHz => $($r)+ s.loops.f_hz,
+                    LoopAmplitude => $($r)+ s.loops.amplitude_m,
                     _ => return None,
                 })
             }

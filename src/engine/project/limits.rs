@@ -114,6 +114,9 @@ pub(crate) const MAX_MR_SUBSTEPS: u32 = 256;
 /// The sub-stepping resolves the Bouc-Wen yield up to this relative velocity within
 /// [`MAX_MR_SUBSTEPS`] sub-steps; the validation refuses a time step for which it does not.
 pub(crate) const MR_DESIGN_VELOCITY_M_S: f64 = 5.0;
+/// The damper loop test's frequency, Hz, and amplitude, m.
+pub(crate) const LOOP_F_HZ: (f64, f64) = (0.1, 20.0);
+pub(crate) const LOOP_AMPLITUDE_M: (f64, f64) = (1e-4, 0.1);
 /// Largest MR command voltage `v_max`, V.
 pub(crate) const MR_MAX_VOLTAGE_V: f64 = 10.0;
 /// Ranges of the MR parameters: wide, but bounded so that no rate overflows.

@@ -724,3 +724,94 @@ fn the_bouc_wen_loop_needs_steps_below_2e_4_s() {
     }
     assert!(worst > 0.1, "{worst}");
 }
+
+// --- the damper loop test as pipeline work ---------------------------------------------
+
+use suspension_engine::pipeline::{self, Analysis, Request, ResultKind, ResultStore};
+
+#[test]
+fn the_damper_loops_are_planned_once_per_variant_kept_and_replanned_only_when_their_test_changes() {
+    let mut p = mr_project();
+    let request = |p: &suspension_engine::Project| Request::all(p, &[Analysis::Loops]);
+    let mut store = ResultStore::default();
+    let plan = pipeline::plan(&p, &request(&p), &mut store);
+    assert_eq!(plan.jobs.len(), p.variants.len());
+    // An MR damper's cost counts its RK4 steps; a linear damper's loop is a closed form.
+    let cost = |mr: bool| {
+        let v = p
+            .variants
+            .iter()
+            .find(|v| v.damper.mr().is_some() == mr)
+            .expect("variant");
+        plan.jobs
+            .iter()
+            .find(|j| j.variant.as_deref() == Some(v.name.as_str()))
+            .map(|j| j.cost_steps)
+            .expect("a job")
+    };
+    // At least 16 steps per reported sample, over every cycle, for four voltages.
+    let least = 4.0 * (mr::loop_cycles(2.5) * mr::LOOP_POINTS * 16) as f64 * mr::SUBSTEP_COST;
+    assert!(cost(true) >= least, "{} < {least}", cost(true));
+    assert!(cost(false) < 1e4);
+    let cancel = AtomicBool::new(false);
+    for job in &plan.jobs {
+        store.insert(job.run(&pipeline::Roads::default(), &cancel).expect("runs"));
+    }
+    // Kept: nothing to do again.
+    assert!(pipeline::plan(&p, &request(&p), &mut store).jobs.is_empty());
+    // The assembled loops are the engine's loop test of each variant's damper.
+    let r = pipeline::assemble(&p, &store);
+    for (v, res) in p.variants.iter().zip(&r.variants) {
+        let want = mr::damper_loops(&v.damper, 2.5, 0.015);
+        let got = res.loops.as_deref().expect("loops");
+        assert_eq!(got.curves.len(), want.curves.len(), "{}", v.name);
+        for (a, b) in got.curves.iter().zip(&want.curves) {
+            // (A linear damper's voltage is NaN, so the curves are compared field by field.)
+            assert_eq!(a.label, b.label, "{}", v.name);
+            assert!(
+                a.lp.force == b.lp.force && a.lp.x == b.lp.x,
+                "{}: {}",
+                v.name,
+                a.label
+            );
+            assert_eq!(a.lp.energy_j, b.lp.energy_j, "{}: {}", v.name, a.label);
+        }
+        assert!(!res.loops_stale);
+    }
+    // Another vehicle leaves the loops (the damper alone is driven); another amplitude
+    // replans every variant's, and until they run the old ones show, marked stale.
+    p.vehicles[0].m_body_kg *= 1.1;
+    assert!(pipeline::plan(&p, &request(&p), &mut store).jobs.is_empty());
+    p.settings.loops.amplitude_m = 0.01;
+    let again = pipeline::plan(&p, &request(&p), &mut store);
+    assert_eq!(again.jobs.len(), p.variants.len());
+    assert!(again.jobs.iter().all(|j| j.key.kind == ResultKind::Loops));
+    let r = pipeline::assemble(&p, &store);
+    assert!(
+        r.variants
+            .iter()
+            .all(|v| v.loops_stale && v.loops.is_some())
+    );
+    // A cancelled job stops before it computes.
+    let stop = AtomicBool::new(true);
+    assert!(
+        again.jobs[0]
+            .run(&pipeline::Roads::default(), &stop)
+            .is_err()
+    );
+}
+
+#[test]
+fn a_loop_test_out_of_range_is_refused_at_its_field() {
+    let mut p = mr_project();
+    p.settings.loops.f_hz = 50.0;
+    let issues = validate(&p);
+    assert_eq!(issues.len(), 1, "{issues:?}");
+    assert_eq!(issues[0].field, Some(FieldPath::settings(Field::LoopFHz)));
+    assert_eq!(issues[0].path, "settings.loops.f_hz");
+    assert!(
+        issues[0].message.contains("got 50 Hz"),
+        "{}",
+        issues[0].message
+    );
+}

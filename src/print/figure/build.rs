@@ -174,7 +174,7 @@ pub fn build(kind: FigureKind, p: &Project, r: &RunResults, view: &FigureView) -
         FigureKind::Checks => checks(p, r),
         FigureKind::Modes => modes(p, r),
         FigureKind::Study(k) => study(p, r, view, k),
-        FigureKind::Loops => loops(p, view),
+        FigureKind::Loops => loops(p, r, view),
     };
     f.kind = kind;
     for (panel, zoom) in f.panels.iter_mut().zip(&view.zoom) {
@@ -1215,7 +1215,7 @@ fn study(p: &Project, r: &RunResults, view: &FigureView, k: usize) -> Figure {
 /// Colours of the four loop curves (0 V to v_max), light to dark.
 const LOOP_COLOURS: [[u8; 3]; 4] = [[90, 160, 220], [40, 110, 190], [200, 90, 30], [120, 30, 20]];
 
-fn loops(p: &Project, view: &FigureView) -> Figure {
+fn loops(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
     let mr_variant = view
         .loops_variant
         .as_ref()
@@ -1229,8 +1229,19 @@ fn loops(p: &Project, view: &FigureView) -> Figure {
     let Some(v) = mr_variant else {
         return figure("Damper loops", format!("{}: no variant.", project_label(p)));
     };
-    let (f_hz, x_m) = (view.loops_f_hz, view.loops_amplitude_m);
-    let loops = suspension_engine::mr::damper_loops(&v.damper, f_hz, x_m);
+    let loops = p
+        .variants
+        .iter()
+        .position(|w| w.name == v.name)
+        .and_then(|i| r.variants.get(i))
+        .and_then(|res| res.loops.as_deref());
+    let Some(loops) = loops else {
+        return figure(
+            format!("Damper loops of '{}'", v.name),
+            format!("{}: the damper loops have not been run.", project_label(p)),
+        );
+    };
+    let (f_hz, x_m) = (loops.f_hz, loops.amplitude_m);
     let mut f = figure(
         format!("Damper loops of '{}'", v.name),
         format!(

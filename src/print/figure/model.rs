@@ -168,9 +168,6 @@ pub struct FigureView {
     pub hidden: BTreeSet<String>,
     /// Per panel (in the figure's order), the range shown; `None` fits the data.
     pub zoom: Vec<Option<Zoom>>,
-    /// Frequency and amplitude of the damper loops' imposed motion.
-    pub loops_f_hz: f64,
-    pub loops_amplitude_m: f64,
     /// The variant whose damper loops are drawn; `None`: the first MR damper shown.
     pub loops_variant: Option<String>,
 }
@@ -194,8 +191,6 @@ impl Default for FigureView {
             study_index: 2,
             hidden: BTreeSet::new(),
             zoom: Vec::new(),
-            loops_f_hz: 2.5,
-            loops_amplitude_m: 0.015,
             loops_variant: None,
         }
     }

@@ -1,148 +1,19 @@
 //! Damper loops: the force of the selected variant's damper driven by `x = X·sin(2πft)`,
 //! against velocity and against displacement, side by side — for an MR damper at 0, a
 //! third, two thirds and all of `v_max`, for an ideal semi-active damper at `c_min` and
-//! `c_max`, for a passive one at its `c`. The engine computes the loops (`mr::damper_loops`,
-//! on a worker thread for an MR damper); this view keeps them by damper, frequency and
-//! amplitude and draws them.
-
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+//! `c_max`, for a passive one at its `c`. The loops are the pipeline's (the damper loop
+//! test of `settings.loops`, run, keyed and cached like every analysis); this view only
+//! draws them and edits the test's frequency and amplitude.
 
 use egui::{Color32, RichText, Ui};
 use egui_plot::{AxisHints, HoverPosition, Line, Plot, PlotPoints};
 
 use super::axes::{nice_grid, nice_tick};
 use super::{TabOutput, ViewCtx, ViewOptions, plot_height, plot_id};
-use suspension_engine::mr::{self, DamperLoops, LOOP_DURATION_S};
-use suspension_engine::project::fields::num;
-use suspension_engine::project::{Damper, Project};
-
-/// Frequency and amplitude ranges of the view's fields.
-pub const F_RANGE_HZ: (f64, f64) = (0.1, 20.0);
-pub const AMPLITUDE_RANGE_M: (f64, f64) = (1e-4, 0.1);
-
-/// Loops kept at most (the view asks for one set at a time; a few back for undo).
-const KEPT: usize = 32;
-
-/// The loops asked for: the damper, frequency and amplitude.
-#[derive(Clone, Debug)]
-struct Request {
-    key: u64,
-    damper_key: u64,
-    damper: Damper,
-    f_hz: f64,
-    amplitude_m: f64,
-}
-
-#[derive(Default)]
-struct State {
-    ready: HashMap<u64, Arc<DamperLoops>>,
-    /// The last loops that came in for each damper (shown, marked, while new ones compute).
-    last: HashMap<u64, Arc<DamperLoops>>,
-    /// The newest request not computed yet (a drag replaces it frame by frame).
-    wanted: Option<Request>,
-    running: bool,
-}
-
-/// The loops computed so far and the one worker that computes the newest request.
-#[derive(Clone, Default)]
-pub struct LoopStore {
-    state: Arc<Mutex<State>>,
-}
-
-/// What the store has for a request.
-pub struct Lookup {
-    pub loops: Option<Arc<DamperLoops>>,
-    /// The loops are those of another frequency or amplitude (the new ones are computing).
-    pub stale: bool,
-}
-
-fn key_of(damper: &Damper) -> u64 {
-    let text = serde_json::to_string(damper).unwrap_or_default();
-    // FNV-1a: a key, not a security boundary.
-    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
-impl LoopStore {
-    /// The loops of `damper` at `f_hz` and `amplitude_m`. A linear damper's are computed
-    /// here (they are closed forms); an MR damper's on a worker thread, which repaints
-    /// `ctx` when they are in.
-    pub fn get(&self, ctx: &egui::Context, damper: &Damper, f_hz: f64, amplitude_m: f64) -> Lookup {
-        let damper_key = key_of(damper);
-        let key =
-            damper_key ^ f_hz.to_bits().rotate_left(17) ^ amplitude_m.to_bits().rotate_left(41);
-        let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(l) = s.ready.get(&key) {
-            return Lookup {
-                loops: Some(l.clone()),
-                stale: false,
-            };
-        }
-        if damper.mr().is_none() {
-            let l = Arc::new(mr::damper_loops(damper, f_hz, amplitude_m));
-            insert(&mut s, key, damper_key, l.clone());
-            return Lookup {
-                loops: Some(l),
-                stale: false,
-            };
-        }
-        s.wanted = Some(Request {
-            key,
-            damper_key,
-            damper: damper.clone(),
-            f_hz,
-            amplitude_m,
-        });
-        if !s.running {
-            s.running = true;
-            let state = self.state.clone();
-            let ctx = ctx.clone();
-            std::thread::Builder::new()
-                .name("damper-loops".into())
-                .spawn(move || work(&state, &ctx))
-                .map_err(|_| s.running = false)
-                .ok();
-        }
-        Lookup {
-            loops: s.last.get(&damper_key).cloned(),
-            stale: true,
-        }
-    }
-}
-
-fn insert(s: &mut State, key: u64, damper_key: u64, l: Arc<DamperLoops>) {
-    if s.ready.len() >= KEPT {
-        s.ready.clear();
-    }
-    if s.last.len() >= KEPT {
-        s.last.clear();
-    }
-    s.ready.insert(key, l.clone());
-    s.last.insert(damper_key, l);
-}
-
-/// The worker: compute the newest request until there is none.
-fn work(state: &Mutex<State>, ctx: &egui::Context) {
-    loop {
-        let req = {
-            let mut s = state.lock().unwrap_or_else(|e| e.into_inner());
-            match s.wanted.take() {
-                Some(r) => r,
-                None => {
-                    s.running = false;
-                    return;
-                }
-            }
-        };
-        let l = Arc::new(mr::damper_loops(&req.damper, req.f_hz, req.amplitude_m));
-        let mut s = state.lock().unwrap_or_else(|e| e.into_inner());
-        insert(&mut s, req.key, req.damper_key, l);
-        drop(s);
-        ctx.request_repaint();
-    }
-}
+use crate::commands::{Command, Edit};
+use suspension_engine::mr::{self, LOOP_DURATION_S};
+use suspension_engine::project::fields::{Field, FieldPath, num};
+use suspension_engine::project::{Damper, LoopTest, Project};
 
 /// The variant the tab shows when none is selected: the first MR variant, else the first
 /// semi-active one, else the first.
@@ -160,16 +31,6 @@ pub fn shown_variant(p: &Project, opts: &ViewOptions) -> Option<usize> {
         .as_ref()
         .and_then(|n| p.variants.iter().position(|v| &v.name == n))
         .or_else(|| default_variant(p))
-}
-
-/// The loops tab's data as CSV (`output::loops_csv`), computed here: the export runs off the
-/// UI thread.
-pub fn loops_csv(p: &Project, opts: &ViewOptions) -> Result<String, String> {
-    let v = shown_variant(p, opts)
-        .and_then(|i| p.variants.get(i))
-        .ok_or("the project has no variant")?;
-    let (f, x) = (opts.loops_f_hz, opts.loops_amplitude_m);
-    suspension_engine::output::loops_csv(&v.name, &mr::damper_loops(&v.damper, f, x))
 }
 
 /// Colours of the curves, from the softest to the stiffest.
@@ -217,46 +78,47 @@ pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput
         )
         .on_hover_text("Select a variant in the project panel to see its damper");
         ui.separator();
-        ui.label("Frequency f");
-        ui.add(
-            egui::DragValue::new(&mut opts.loops_f_hz)
-                .range(F_RANGE_HZ.0..=F_RANGE_HZ.1)
-                .speed(0.02)
-                .max_decimals(2)
-                .suffix(" Hz"),
-        )
-        .on_hover_text("Frequency of the imposed displacement x = X·sin(2πft)");
-        ui.label("Amplitude X");
-        let mut cm = opts.loops_amplitude_m * 100.0;
-        if ui
-            .add(
-                egui::DragValue::new(&mut cm)
-                    .range(AMPLITUDE_RANGE_M.0 * 100.0..=AMPLITUDE_RANGE_M.1 * 100.0)
-                    .speed(0.01)
-                    .max_decimals(2)
-                    .suffix(" cm"),
-            )
-            .on_hover_text("Amplitude of the imposed displacement")
-            .changed()
-        {
-            opts.loops_amplitude_m = cm / 100.0;
+        let loops = cx.project.settings.loops;
+        for (field, value) in [
+            (Field::LoopFHz, loops.f_hz),
+            (Field::LoopAmplitude, loops.amplitude_m),
+        ] {
+            let at = FieldPath::settings(field);
+            let mut x = value;
+            if crate::widgets::inline_field(ui, cx.issues, at, &mut x) {
+                crate::widgets::commit(
+                    ui,
+                    Edit::SetField {
+                        path: at,
+                        value: x,
+                        typed: true,
+                    },
+                    &mut to.commands,
+                );
+            }
         }
         if ui
-            .button("2.5 Hz, 1.5 cm")
+            .add_enabled(
+                loops != LoopTest::default(),
+                egui::Button::new("2.5 Hz, 1.5 cm"),
+            )
             .on_hover_text("The loop test of the MR papers (Help › Methods §12)")
             .clicked()
         {
-            opts.loops_f_hz = 2.5;
-            opts.loops_amplitude_m = 0.015;
+            let mut s = cx.project.settings.clone();
+            s.loops = LoopTest::default();
+            to.commands
+                .push(Command::Edit(Edit::SetSettings(Box::new(s))));
         }
     });
-    let (f, x) = (opts.loops_f_hz, opts.loops_amplitude_m);
-    let found = cx.loops.get(ui.ctx(), &v.damper, f, x);
-    let Some(loops) = found.loops else {
-        ui.label(RichText::new("Computing the loops…").weak());
+    let Some(res) = cx.results.variants.get(i) else {
         return to;
     };
-    if found.stale {
+    let Some(loops) = res.loops.as_deref() else {
+        ui.label(RichText::new("The damper loops are computed with the next run.").weak());
+        return to;
+    };
+    if res.loops_stale {
         to.stale.push(v.name.clone());
         super::stale_banner(ui, &to.stale);
     }

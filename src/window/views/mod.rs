@@ -57,9 +57,6 @@ pub struct ViewOptions {
     /// Variants hidden from every plot by a legend click (a view setting, not the project's).
     #[serde(skip)]
     pub hidden: BTreeSet<String>,
-    /// Frequency and amplitude of the damper loops tab's imposed motion.
-    pub loops_f_hz: f64,
-    pub loops_amplitude_m: f64,
     /// The variant the damper loops tab showed last (it follows the project panel's
     /// selection).
     #[serde(skip)]
@@ -88,8 +85,6 @@ impl Default for ViewOptions {
             study_index: 2,
             families: true,
             hidden: BTreeSet::new(),
-            loops_f_hz: 2.5,
-            loops_amplitude_m: 0.015,
             loops_variant: None,
         }
     }
@@ -104,6 +99,8 @@ pub struct TabOutput {
     pub items: Vec<String>,
     /// Variants whose shown result is stale.
     pub stale: Vec<String>,
+    /// Edits the view's controls made (applied after the frame's drawing).
+    pub commands: Vec<crate::commands::Command>,
 }
 
 impl TabOutput {
@@ -119,8 +116,8 @@ impl TabOutput {
 pub struct ViewCtx<'a> {
     pub project: &'a Project,
     pub results: &'a RunResults,
-    /// The damper loops computed so far (the loops tab's engine results).
-    pub loops: &'a loops::LoopStore,
+    /// The project's validation issues (a view's fields show theirs).
+    pub issues: &'a [suspension_engine::project::ValidationIssue],
     /// The variant selected in the project panel, if any.
     pub selected_variant: Option<usize>,
     /// Size of the visible central area (the tab scrolls when its content is larger).
@@ -385,7 +382,6 @@ pub fn tab_csv_for(
     match file.render {
         output::Render::Table(render) => render(p, r),
         output::Render::Series(render) => render(p, r, series_of(tab, p, opts)),
-        output::Render::Loops => loops::loops_csv(p, opts),
         output::Render::Meta => Err(format!("{name}: not a table")),
     }
 }
@@ -436,8 +432,8 @@ pub fn tab_export(
         Tab::TimeBump => serde_json::json!({ "test": "bump" }),
         Tab::Loops => serde_json::json!({
             "variant": loops::shown_variant(p, opts).and_then(|i| p.variants.get(i)).map(|v| &v.name),
-            "f_hz": opts.loops_f_hz,
-            "amplitude_m": opts.loops_amplitude_m,
+            "f_hz": p.settings.loops.f_hz,
+            "amplitude_m": p.settings.loops.amplitude_m,
         }),
         _ => serde_json::json!({}),
     };
