@@ -9,7 +9,8 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use suspension_engine::project::{self, Damper};
-use suspension_window::commands::{Command, Edit, Selection, Tab};
+use suspension_print::figure::views::View;
+use suspension_window::commands::{Command, Edit, Selection};
 use suspension_window::{Startup, WorkbenchApp};
 
 /// One frame (UI build and tessellation), then the rest of a 60 Hz frame period idle, as
@@ -120,7 +121,7 @@ fn main() {
         frames.len()
     );
     println!("tab                  frame (build + tessellate), ms: median   max");
-    for tab in Tab::ALL {
+    for tab in View::ALL {
         h.state_mut().push(Command::SetTab(tab));
         h.step();
         h.step();

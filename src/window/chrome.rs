@@ -5,11 +5,12 @@ use std::time::Duration;
 
 use egui::{Button, RichText, Ui, ViewportCommand};
 
-use super::commands::{Command, Tab, action_of};
+use super::commands::{Command, action_of};
 use super::files::Purpose;
 use super::help::{self, HelpPage};
 use super::{WorkbenchApp, runs, widgets};
 use suspension_engine::project::Project;
+use suspension_print::figure::views::View;
 
 impl WorkbenchApp {
     pub(super) fn action_button(&mut self, ui: &mut Ui, c: Command, enabled: bool) {
@@ -75,11 +76,14 @@ impl WorkbenchApp {
                 ui.checkbox(&mut self.prefs.auto_run, "Auto-run on edit");
             });
             ui.menu_button("View", |ui| {
-                for t in Tab::ALL {
-                    if ui
-                        .selectable_label(self.prefs.tab == t, t.label())
-                        .clicked()
-                    {
+                for t in View::ALL {
+                    let mut b = Button::selectable(self.prefs.tab == t, t.label());
+                    let shortcut = action_of(&self.actions, &Command::SetTab(t))
+                        .and_then(|i| self.actions[i].shortcut);
+                    if let Some(sc) = shortcut {
+                        b = b.shortcut_text(ui.ctx().format_shortcut(&sc));
+                    }
+                    if ui.add(b).clicked() {
                         self.queue.push(Command::SetTab(t));
                         ui.close();
                     }

@@ -3,6 +3,7 @@
 //! live.
 
 use std::path::PathBuf;
+use suspension_print::figure::views::{VIEWS, View};
 
 use egui::{Key, KeyboardShortcut, Modifiers};
 
@@ -423,72 +424,6 @@ fn follow_bound_test(
     };
 }
 
-/// Tabs of the central area.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
-pub enum Tab {
-    #[default]
-    ComfortFr,
-    RoadHoldingFr,
-    TimeBump,
-    TimeNoise,
-    Spectra,
-    Indexes,
-    Tradeoff,
-    Checks,
-    Modes,
-    Studies,
-    Loops,
-}
-
-impl Tab {
-    pub const ALL: [Tab; 11] = [
-        Tab::ComfortFr,
-        Tab::RoadHoldingFr,
-        Tab::TimeBump,
-        Tab::TimeNoise,
-        Tab::Spectra,
-        Tab::Indexes,
-        Tab::Tradeoff,
-        Tab::Checks,
-        Tab::Modes,
-        Tab::Studies,
-        Tab::Loops,
-    ];
-
-    pub fn label(self) -> &'static str {
-        match self {
-            Tab::ComfortFr => "Comfort FR",
-            Tab::RoadHoldingFr => "Road-holding FR",
-            Tab::TimeBump => "Time: bump",
-            Tab::TimeNoise => "Time: random road",
-            Tab::Spectra => "Spectra",
-            Tab::Indexes => "Indexes",
-            Tab::Tradeoff => "Trade-off",
-            Tab::Checks => "Checks",
-            Tab::Modes => "Modes",
-            Tab::Studies => "Studies",
-            Tab::Loops => "Damper loops",
-        }
-    }
-
-    /// File-name friendly identifier for exports.
-    pub fn slug(self) -> &'static str {
-        match self {
-            Tab::ComfortFr => "comfort-fr",
-            Tab::RoadHoldingFr => "roadholding-fr",
-            Tab::TimeBump => "time-bump",
-            Tab::TimeNoise => "time-random-road",
-            Tab::Spectra => "spectra",
-            Tab::Indexes => "indexes",
-            Tab::Tradeoff => "tradeoff",
-            Tab::Checks => "checks",
-            Tab::Modes => "modes",
-            Tab::Studies => "studies",
-            Tab::Loops => "damper-loops",
-        }
-    }
-}
-
 /// Every user action.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
@@ -496,7 +431,7 @@ pub enum Command {
     Undo,
     Redo,
     Select(Selection),
-    SetTab(Tab),
+    SetTab(View),
     New,
     Open,
     OpenPath(PathBuf),
@@ -545,7 +480,7 @@ pub fn actions() -> Vec<Action> {
         label,
         shortcut,
     };
-    vec![
+    let mut table = vec![
         a(C::New, "New project", sc(Modifiers::COMMAND, Key::N)),
         a(C::Open, "Open...", sc(Modifiers::COMMAND, Key::O)),
         a(C::SaveAs, "Save As...", sc(CMD_SHIFT, Key::S)),
@@ -584,7 +519,30 @@ pub fn actions() -> Vec<Action> {
         ),
         a(C::ToggleTheme, "Toggle dark/light theme", None),
         a(C::ShowHelp, "Help: documents", sc(Modifiers::NONE, Key::F1)),
-    ]
+    ];
+    // Ctrl+1 … Ctrl+9 show the views that have a digit in the registry.
+    const DIGITS: [Key; 9] = [
+        Key::Num1,
+        Key::Num2,
+        Key::Num3,
+        Key::Num4,
+        Key::Num5,
+        Key::Num6,
+        Key::Num7,
+        Key::Num8,
+        Key::Num9,
+    ];
+    for spec in &VIEWS {
+        let key = spec
+            .digit
+            .and_then(|d| DIGITS.get(usize::from(d).checked_sub(1)?));
+        table.push(a(
+            C::SetTab(spec.view),
+            spec.label,
+            key.and_then(|k| sc(Modifiers::COMMAND, *k)),
+        ));
+    }
+    table
 }
 
 /// The action entry of a command, for menus.

@@ -7,10 +7,10 @@ use std::sync::mpsc::{Receiver, channel};
 
 use egui::{RichText, Ui};
 
-use super::commands::Tab;
-use super::views::{self, ViewOptions, time};
+use super::views::{self, time};
 use suspension_engine::pipeline::RunResults;
 use suspension_engine::project::Project;
+use suspension_print::figure::views::View;
 use suspension_print::figure::{self, FigureKind, FigureView, PrintStyle, Zoom};
 
 use suspension_print::figure::Format as FigureFormat;
@@ -48,27 +48,13 @@ impl Default for FigureSettings {
 }
 
 /// The figure of `tab` as the window shows it, if the tab has one.
-pub fn kind_of(tab: Tab, p: &Project, r: &RunResults, opts: &ViewOptions) -> Option<FigureKind> {
-    Some(match tab {
-        Tab::ComfortFr => FigureKind::ComfortFr,
-        Tab::RoadHoldingFr => FigureKind::RoadHoldingFr,
-        Tab::TimeBump => FigureKind::TimeBump,
-        Tab::TimeNoise => FigureKind::TimeRoad(views::road_of_choice(p, opts.time_road)),
-        Tab::Spectra => FigureKind::Spectra(views::road_of_choice(p, opts.spectra_test)),
-        Tab::Indexes => FigureKind::Indexes,
-        Tab::Tradeoff if opts.time_plane && r.bound.is_some() => FigureKind::TimePlane,
-        Tab::Tradeoff => FigureKind::Tradeoff,
-        Tab::Checks => FigureKind::Checks,
-        Tab::Modes => FigureKind::Modes,
-        Tab::Studies if r.studies.is_empty() => return None,
-        Tab::Studies => FigureKind::Study(opts.study.min(r.studies.len() - 1)),
-        Tab::Loops => FigureKind::Loops,
-    })
+pub fn kind_of(tab: View, p: &Project, r: &RunResults, opts: &FigureView) -> Option<FigureKind> {
+    tab.figure(p, r, opts)
 }
 
 /// The window's plots behind each panel of `kind`, in the figure's panel order: the plot's
 /// name and whether its x and y axes draw `log10` of the value.
-fn plots_of(kind: FigureKind, r: &RunResults, opts: &ViewOptions) -> Vec<(String, bool, bool)> {
+fn plots_of(kind: FigureKind, r: &RunResults, opts: &FigureView) -> Vec<(String, bool, bool)> {
     let fr = |outs: &[usize]| {
         outs.iter()
             .flat_map(|o| {
@@ -124,7 +110,7 @@ pub fn view_of(
     ctx: &egui::Context,
     kind: FigureKind,
     r: &RunResults,
-    opts: &ViewOptions,
+    opts: &FigureView,
     zoom: bool,
 ) -> FigureView {
     let zoom = if zoom {
@@ -147,19 +133,8 @@ pub fn view_of(
         Vec::new()
     };
     FigureView {
-        db: opts.db,
-        alg2: opts.alg2,
-        analytic: opts.analytic,
-        phase: opts.phase,
-        show_zdef: opts.show_zdef,
-        time_signals: opts.time_signals,
-        spectra_signal: opts.spectra_signal,
-        spectra_road: opts.spectra_road,
-        families: opts.families,
-        study_index: opts.study_index,
-        hidden: opts.hidden.clone(),
         zoom,
-        loops_variant: opts.loops_variant.clone(),
+        ..opts.clone()
     }
 }
 

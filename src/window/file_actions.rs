@@ -2,6 +2,7 @@
 //! dialogs, and the CSV and PNG exports.
 
 use std::path::{Path, PathBuf};
+use suspension_print::figure::views::View;
 
 use super::commands::{Command, Selection};
 use super::files::Purpose;
@@ -37,15 +38,12 @@ impl WorkbenchApp {
             Purpose::Open => String::new(),
             Purpose::SaveAs => format!("{stem}.ron"),
             Purpose::ExportWindowPng => format!("{stem}-window.png"),
-            Purpose::ExportPlotPng => format!("{stem}-{}.png", self.prefs.tab.slug()),
-            Purpose::ExportCsv => format!("{stem}-{}.csv", self.prefs.tab.slug()),
+            Purpose::ExportPlotPng => format!("{stem}-{}.png", self.view_stem()),
+            Purpose::ExportCsv => format!("{stem}-{}.csv", self.view_stem()),
             Purpose::ExportReport => format!("{stem}-report.html"),
             Purpose::ExportFigure(f) => {
-                let slug = self
-                    .figure_kind()
-                    .map_or_else(|| self.prefs.tab.slug().to_string(), |k| k.slug());
                 // Not the name of the tab's screenshot PNG, which it would replace.
-                format!("{stem}-{slug}-figure.{}", f.extension())
+                format!("{stem}-{}-figure.{}", self.view_stem(), f.extension())
             }
         };
         dir.join(name)
@@ -130,7 +128,7 @@ impl WorkbenchApp {
         let (p, r, opts) = (&self.session.project, self.runs.results(), &self.prefs.view);
         let kind = self.figure_kind()?;
         let mut opts = opts.clone();
-        if self.prefs.tab == super::commands::Tab::Loops && opts.loops_variant.is_none() {
+        if self.prefs.tab == View::Loops && opts.loops_variant.is_none() {
             opts.loops_variant = self
                 .session
                 .selected_variant()
@@ -149,6 +147,16 @@ impl WorkbenchApp {
 
     /// The current tab's figure kind, without preparing the figure (the suggested file
     /// name and the dialog ask for it every frame).
+    /// The stem of the files made of the shown view: its figure's slug, the command line's
+    /// name for the same figure (`time-iso-1`).
+    fn view_stem(&self) -> String {
+        self.prefs.tab.file_stem(
+            &self.session.project,
+            &self.runs.results(),
+            &self.prefs.view,
+        )
+    }
+
     pub(super) fn figure_kind(&self) -> Option<suspension_print::figure::FigureKind> {
         figure_export::kind_of(
             self.prefs.tab,

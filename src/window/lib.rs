@@ -28,16 +28,18 @@ pub mod widgets;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use suspension_print::figure::FigureView;
 
 use egui::{Color32, RichText, Ui, ViewportCommand};
 
-use commands::{Action, Command, Selection, Tab, actions};
+use commands::{Action, Command, Selection, actions};
 use files::Purpose;
 use runs::Runs;
 use session::Session;
 use state::{AfterConfirm, Exports, Shell};
 use suspension_engine::pipeline::Analysis;
-use views::{TabOutput, ViewCtx, ViewOptions};
+use suspension_print::figure::views::View;
+use views::{TabOutput, ViewCtx};
 
 use suspension_engine::project::{self, Project, ValidationIssue};
 
@@ -48,8 +50,8 @@ pub struct Prefs {
     pub recent: Vec<PathBuf>,
     pub dark: bool,
     pub auto_run: bool,
-    pub tab: Tab,
-    pub view: ViewOptions,
+    pub tab: View,
+    pub view: FigureView,
     /// The figure export's format, size and resolution.
     pub figure: figure_export::FigureSettings,
     /// Frame build time in the status bar.
@@ -62,8 +64,8 @@ impl Default for Prefs {
             recent: Vec::new(),
             dark: true,
             auto_run: true,
-            tab: Tab::ComfortFr,
-            view: ViewOptions::default(),
+            tab: View::ComfortFr,
+            view: FigureView::default(),
             figure: figure_export::FigureSettings::default(),
             show_frame_time: true,
         }
@@ -204,7 +206,7 @@ impl WorkbenchApp {
     pub fn tab_output(&self) -> &TabOutput {
         &self.tab_output
     }
-    pub fn tab(&self) -> Tab {
+    pub fn tab(&self) -> View {
         self.prefs.tab
     }
     pub fn selection(&self) -> Selection {
@@ -213,7 +215,7 @@ impl WorkbenchApp {
     pub fn issues(&self) -> &[ValidationIssue] {
         &self.session.issues
     }
-    pub fn view_options_mut(&mut self) -> &mut ViewOptions {
+    pub fn view_options_mut(&mut self) -> &mut FigureView {
         &mut self.prefs.view
     }
     pub fn set_auto_run(&mut self, on: bool) {
@@ -538,7 +540,7 @@ impl WorkbenchApp {
     fn central(&mut self, ui: &mut Ui) {
         // Wraps in a narrow window instead of pushing the export buttons out of sight.
         ui.horizontal_wrapped(|ui| {
-            for t in Tab::ALL {
+            for t in View::ALL {
                 if ui
                     .selectable_label(self.prefs.tab == t, t.label())
                     .clicked()

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
 use suspension_engine::project;
-use suspension_window::commands::Tab;
+use suspension_print::figure::views::View;
 
 use crate::harness::{
     bound_project, click_in_view, coarse_project, harness_on, open_tab, run_all_and_wait, select,
@@ -26,7 +26,7 @@ fn the_trade_off_tab_shows_the_optimal_bound_and_its_frontier_on_the_time_plane(
         .expect("the bound's plane");
     assert!(plane.complete, "the bound is not complete");
     assert_eq!(plane.bound.len(), 5);
-    open_tab(&mut h, Tab::Tradeoff);
+    open_tab(&mut h, View::Tradeoff);
     // The chapter's plane first; the time plane on a click.
     assert!(
         h.state()
@@ -54,7 +54,7 @@ fn the_trade_off_tab_shows_the_optimal_bound_and_its_frontier_on_the_time_plane(
     }
     assert!(h.query_by_label_contains("It is non-causal").is_some());
     // The index tab lists the named bounds on the bound's road.
-    open_tab(&mut h, Tab::Indexes);
+    open_tab(&mut h, View::Indexes);
     for name in [
         "optimal bound (comfort)",
         "optimal bound (balanced)",
@@ -67,7 +67,7 @@ fn the_trade_off_tab_shows_the_optimal_bound_and_its_frontier_on_the_time_plane(
     h.state_mut().view_options_mut().time_plane = true;
     let opts = h.state_mut().view_options_mut().clone();
     let csv = suspension_window::views::tab_csv_for(
-        Tab::Tradeoff,
+        View::Tradeoff,
         h.state().project(),
         h.state().results(),
         &opts,

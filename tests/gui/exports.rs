@@ -7,7 +7,8 @@ use std::time::Duration;
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use suspension_window::commands::{Command, Tab};
+use suspension_print::figure::views::View;
+use suspension_window::commands::Command;
 use suspension_window::{Startup, WorkbenchApp};
 
 use crate::harness::{
@@ -44,7 +45,7 @@ fn the_window_exports_a_csv_file_with_its_sidecar() {
         ..Default::default()
     });
     run_all_and_wait(&mut h);
-    open_tab(&mut h, Tab::Indexes);
+    open_tab(&mut h, View::Indexes);
     h.state_mut().push(Command::ExportCsv);
     h.run_steps(3);
     assert!(h.query_by_label("File name (or a full path):").is_some());
@@ -56,7 +57,7 @@ fn the_window_exports_a_csv_file_with_its_sidecar() {
     let csv = std::fs::read_to_string(&csv_path).expect("the CSV file");
     let p = h.state().project().clone();
     let want =
-        suspension_window::views::tab_csv(Tab::Indexes, &p, h.state().results()).expect("csv");
+        suspension_window::views::tab_csv(View::Indexes, &p, h.state().results()).expect("csv");
     assert_eq!(csv, want);
     let sidecar = output::sidecar_path(&csv_path);
     assert_eq!(sidecar, dir.path().join("p-indexes.csv.json"));
@@ -95,7 +96,7 @@ fn the_window_exports_a_csv_file_with_its_sidecar() {
     }
     // Every tab's export has a sidecar describing exactly its CSV's columns.
     let opts = h.state_mut().view_options_mut().clone();
-    for tab in Tab::ALL {
+    for tab in View::ALL {
         let (csv, json) =
             suspension_window::views::tab_export(tab, &p, h.state().results(), &opts, None)
                 .unwrap_or_else(|e| panic!("{tab:?}: {e}"));
@@ -125,10 +126,10 @@ fn every_tab_exports_its_data_as_csv() {
     let p = h.state().project().clone();
     let n = p.variants.len();
     // The studies' CSV has a row per study point (this project has none; its own test).
-    for tab in Tab::ALL.into_iter().filter(|t| *t != Tab::Studies) {
+    for tab in View::ALL.into_iter().filter(|t| *t != View::Studies) {
         let csv = suspension_window::views::tab_csv(tab, &p, h.state().results()).expect("csv");
         let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
-        let rows = if tab == Tab::Tradeoff {
+        let rows = if tab == View::Tradeoff {
             p.settings.tradeoff.points
         } else {
             n
@@ -138,7 +139,7 @@ fn every_tab_exports_its_data_as_csv() {
         for l in &lines[1..] {
             assert_eq!(csv_fields(l), cols, "{tab:?}: {l}");
         }
-        if tab == Tab::Loops {
+        if tab == View::Loops {
             // Every variant's damper, in project order: the first is passive, one curve.
             let first = &p.variants[0];
             assert!(
@@ -147,7 +148,7 @@ fn every_tab_exports_its_data_as_csv() {
                 lines[1]
             );
         }
-        if tab != Tab::Tradeoff {
+        if tab != View::Tradeoff {
             for v in &p.variants {
                 assert!(csv.contains(&v.name), "{tab:?} lacks {}", v.name);
             }
@@ -178,10 +179,10 @@ fn cli_and_window_write_the_same_tables() {
     run_all_and_wait(&mut h);
     let r = h.state().results();
     for (tab, file) in [
-        (Tab::Indexes, "indexes.csv"),
-        (Tab::ComfortFr, "fr_alg1.csv"),
-        (Tab::Tradeoff, "tradeoff.csv"),
-        (Tab::Checks, "summary.csv"),
+        (View::Indexes, "indexes.csv"),
+        (View::ComfortFr, "fr_alg1.csv"),
+        (View::Tradeoff, "tradeoff.csv"),
+        (View::Checks, "summary.csv"),
     ] {
         let cli = std::fs::read_to_string(out.join(file)).expect("CLI file");
         let gui = suspension_window::views::tab_csv(tab, &p, r).expect("csv");
@@ -203,7 +204,7 @@ fn the_default_project_is_titled_by_its_name_and_ctrl_e_on_checks_says_there_is_
         "{}",
         h.state().title()
     );
-    open_tab(&mut h, Tab::Checks);
+    open_tab(&mut h, View::Checks);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::E);
     h.step();
     h.step();
@@ -259,7 +260,7 @@ fn a_figure_exports_from_the_results_with_the_hidden_variants_and_the_zoom() {
         ..Default::default()
     });
     run_all_and_wait(&mut h);
-    open_tab(&mut h, Tab::ComfortFr);
+    open_tab(&mut h, View::ComfortFr);
     // A legend click hides a variant; the figure leaves it out.
     let hidden = h.state().project().variants[3].name.clone();
     h.state_mut()

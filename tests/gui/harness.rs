@@ -10,7 +10,8 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use suspension_engine::pipeline::Analysis;
 use suspension_engine::project::{self, Damper, Project, examples};
-use suspension_window::commands::{Command, Tab};
+use suspension_print::figure::views::View;
+use suspension_window::commands::Command;
 use suspension_window::{Startup, WorkbenchApp};
 
 pub const SIZE: [f32; 2] = [1400.0, 860.0];
@@ -109,7 +110,7 @@ pub fn run_all_and_wait(h: &mut Harness<'_, WorkbenchApp>) {
     h.step();
 }
 
-pub fn open_tab(h: &mut Harness<'_, WorkbenchApp>, tab: Tab) {
+pub fn open_tab(h: &mut Harness<'_, WorkbenchApp>, tab: View) {
     h.get_by_label(tab.label()).click();
     h.step();
     h.step();

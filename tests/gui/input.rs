@@ -4,8 +4,9 @@
 use std::time::Duration;
 
 use egui_kittest::kittest::Queryable;
+use suspension_print::figure::views::View;
 use suspension_window::Startup;
-use suspension_window::commands::{Command, Edit, Tab};
+use suspension_window::commands::{Command, Edit};
 
 use crate::harness::{SIZE, coarse_project, harness_with, step_until, write_project};
 
@@ -17,9 +18,9 @@ fn a_click_takes_effect_in_the_frame_it_happens() {
         ..Default::default()
     });
     // A tab click draws the new tab in the same frame.
-    h.get_by_label(Tab::Indexes.label()).click();
+    h.get_by_label(View::Indexes.label()).click();
     h.step();
-    assert_eq!(h.state().tab(), Tab::Indexes);
+    assert_eq!(h.state().tab(), View::Indexes);
     assert!(
         h.query_by_label_contains("below 1 is better").is_some(),
         "the Indexes tab was not drawn in the frame of the click"

@@ -5,7 +5,8 @@
 use egui_kittest::kittest::Queryable;
 use suspension_engine::pipeline::Analysis;
 use suspension_engine::project;
-use suspension_window::commands::{Command, Edit, Tab};
+use suspension_print::figure::views::View;
+use suspension_window::commands::{Command, Edit};
 
 use crate::harness::{
     click_in_view, coarse_harness, iso_harness, open_tab, run_all_and_wait, select, type_into,
@@ -123,7 +124,7 @@ fn an_iso_test_added_in_the_editor_is_validated_and_runs_for_every_variant() {
         );
     }
     // The random-road tab shows the test's figures when it is chosen.
-    open_tab(&mut h, Tab::TimeNoise);
+    open_tab(&mut h, View::TimeRoad);
     let name = h.state().project().settings.iso_tests[0].name.clone();
     h.get_by_label(&name).click();
     h.step();
@@ -149,7 +150,7 @@ fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
     let mut h = iso_harness();
     run_all_and_wait(&mut h);
     let p = h.state().project().clone();
-    for tab in [Tab::TimeBump, Tab::TimeNoise] {
+    for tab in [View::TimeBump, View::TimeRoad] {
         open_tab(&mut h, tab);
         for text in [
             "stands in for the seat",
@@ -169,7 +170,7 @@ fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
         for (i, v) in p.variants.iter().enumerate() {
             let r = &h.state().results().variants[i];
             let t = match tab {
-                Tab::TimeBump => r.bump.clone().expect("bump result"),
+                View::TimeBump => r.bump.clone().expect("bump result"),
                 _ => std::sync::Arc::new(r.noise.as_ref().expect("noise result").test.clone()),
             };
             let c = t.summary.comfort;

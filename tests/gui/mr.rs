@@ -5,8 +5,8 @@ use std::time::Duration;
 
 use egui_kittest::kittest::Queryable;
 use suspension_engine::project::{self, Project};
+use suspension_print::figure::views::View;
 use suspension_window::Startup;
-use suspension_window::commands::Tab;
 
 use crate::harness::{
     click_in_view, coarse_harness, coarse_mr_project, harness_with, open_tab, run_all_and_wait,
@@ -111,7 +111,7 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
         ..Default::default()
     });
     select_variant(&mut h, "skyhook-mr-bw");
-    open_tab(&mut h, Tab::Loops);
+    open_tab(&mut h, View::Loops);
     run_all_and_wait(&mut h);
     wait_for_loops(&mut h, 4);
     // The Bouc-Wen loop test at 2.5 Hz, 1.5 cm (methods.md §12): peak |F| and ∮F dx per voltage.
@@ -152,7 +152,7 @@ fn the_damper_loops_tab_shows_the_selected_variant_s_loops_with_their_figures() 
     step_until(&mut h, Duration::from_secs(60), |a| !a.is_running());
     let opts = h.state_mut().view_options_mut().clone();
     let p = h.state().project().clone();
-    let csv = suspension_window::views::tab_csv_for(Tab::Loops, &p, h.state().results(), &opts)
+    let csv = suspension_window::views::tab_csv_for(View::Loops, &p, h.state().results(), &opts)
         .expect("csv");
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + 15 * suspension_engine::mr::LOOP_POINTS);

@@ -6,8 +6,9 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
 use suspension_engine::project::{self, Damper, Project};
+use suspension_print::figure::views::View;
 use suspension_window::Startup;
-use suspension_window::commands::{Command, Edit, Tab};
+use suspension_window::commands::{Command, Edit};
 
 use crate::harness::{
     coarse_project, harness_on, harness_with, open_tab, run_all_and_wait, started_since,
@@ -54,11 +55,11 @@ fn editing_one_variant_reruns_only_that_variant() {
     assert!(h.state().is_dirty());
     assert!(h.state().title().contains('*'));
     // Until it re-runs, its plots show the old result marked stale.
-    open_tab(&mut h, Tab::ComfortFr);
+    open_tab(&mut h, View::ComfortFr);
     assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
-    open_tab(&mut h, Tab::Indexes);
+    open_tab(&mut h, View::Indexes);
     assert_eq!(h.state().tab_output().stale, vec!["skyhook".to_string()]);
-    open_tab(&mut h, Tab::ComfortFr);
+    open_tab(&mut h, View::ComfortFr);
     let shown = &h.state().results().variants[i];
     assert!(
         shown.alg1.is_some() && shown.alg1_stale,
@@ -73,7 +74,7 @@ fn editing_one_variant_reruns_only_that_variant() {
         log.iter().all(|(name, _)| name == "skyhook"),
         "re-ran {log:?}"
     );
-    open_tab(&mut h, Tab::ComfortFr);
+    open_tab(&mut h, View::ComfortFr);
     assert!(h.state().tab_output().stale.is_empty());
 
     // Undo brings the old inputs back, whose results are still cached: nothing to run.

@@ -6,7 +6,7 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use suspension_engine::project::Project;
-use suspension_window::commands::Tab;
+use suspension_print::figure::views::View;
 use suspension_window::{Startup, WorkbenchApp};
 
 use crate::harness::{
@@ -63,9 +63,9 @@ fn snapshots_of_comfort_indexes_and_tradeoff() {
         .threshold(2.0)
         .max_failed_pixels(400);
     for (tab, name) in [
-        (Tab::ComfortFr, "comfort_fr"),
-        (Tab::Indexes, "indexes"),
-        (Tab::Tradeoff, "tradeoff"),
+        (View::ComfortFr, "comfort_fr"),
+        (View::Indexes, "indexes"),
+        (View::Tradeoff, "tradeoff"),
     ] {
         open_tab(&mut h, tab);
         h.state_mut().set_status("Run finished.");
@@ -76,7 +76,7 @@ fn snapshots_of_comfort_indexes_and_tradeoff() {
     }
 }
 
-fn small_snapshot(name: &str, tab: Tab) {
+fn small_snapshot(name: &str, tab: View) {
     let Some((mut h, _dir)) = snapshot_harness([1024.0, 700.0]) else {
         return;
     };
@@ -101,12 +101,12 @@ fn small_snapshot(name: &str, tab: Tab) {
 
 #[test]
 fn snapshot_of_the_checks_tab_at_1024_by_700() {
-    small_snapshot("checks_1024x700", Tab::Checks);
+    small_snapshot("checks_1024x700", View::Checks);
 }
 
 #[test]
 fn snapshot_of_the_indexes_tab_at_1024_by_700() {
-    small_snapshot("indexes_1024x700", Tab::Indexes);
+    small_snapshot("indexes_1024x700", View::Indexes);
 }
 
 #[test]
@@ -114,7 +114,7 @@ fn snapshot_of_the_spectra_tab_at_1024_by_700() {
     let Some((mut h, _dir)) = snapshot_harness_on([1024.0, 700.0], &coarse_iso_project()) else {
         return;
     };
-    open_tab(&mut h, Tab::Spectra);
+    open_tab(&mut h, View::Spectra);
     h.get_by_label("class C, 20 m/s").click();
     h.step();
     h.get_by_label("road PSD").click();
@@ -141,7 +141,7 @@ fn snapshot_of_the_time_plane_with_the_frontier_at_1024_by_700() {
     let Some((mut h, _dir)) = snapshot_harness_on([1024.0, 700.0], &bound_project()) else {
         return;
     };
-    open_tab(&mut h, Tab::Tradeoff);
+    open_tab(&mut h, View::Tradeoff);
     h.get_by_label("time Jc, Jrh with the optimal bound")
         .click();
     h.step();
@@ -167,7 +167,7 @@ fn snapshot_of_a_study_map_at_1024_by_700() {
     let Some((mut h, _dir)) = snapshot_harness_on([1024.0, 700.0], &study_project()) else {
         return;
     };
-    open_tab(&mut h, Tab::Studies);
+    open_tab(&mut h, View::Studies);
     h.state_mut().view_options_mut().study = 1;
     h.state_mut().set_status("Run finished.");
     h.remove_cursor();
@@ -185,7 +185,7 @@ fn snapshot_of_the_damper_loops_tab_at_1024_by_700() {
         return;
     };
     select_variant(&mut h, "skyhook-mr-bw");
-    open_tab(&mut h, Tab::Loops);
+    open_tab(&mut h, View::Loops);
     wait_for_loops(&mut h, 4);
     h.state_mut().set_status("Run finished.");
     h.remove_cursor();

@@ -4,7 +4,8 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use suspension_engine::pipeline::Analysis;
-use suspension_window::commands::{Command, Tab};
+use suspension_print::figure::views::View;
+use suspension_window::commands::Command;
 use suspension_window::{Startup, WorkbenchApp};
 
 use crate::harness::{
@@ -25,7 +26,7 @@ fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
     let studies = h.state().results().studies.clone();
     assert_eq!(studies.len(), 2);
     assert!(studies.iter().all(|s| s.complete()), "every point computed");
-    open_tab(&mut h, Tab::Studies);
+    open_tab(&mut h, View::Studies);
     let out = h.state().tab_output().clone();
     assert!(
         out.items.iter().any(|i| i.starts_with("J̃c")),
@@ -51,11 +52,11 @@ fn the_studies_tab_draws_curves_a_map_and_families_and_the_editor_edits_them() {
     assert!(h.query_by_label("Map of:").is_some());
     // The tab's CSV is study.csv: a row per point of both studies.
     let csv =
-        suspension_window::views::tab_csv(Tab::Studies, h.state().project(), h.state().results())
+        suspension_window::views::tab_csv(View::Studies, h.state().project(), h.state().results())
             .expect("csv");
     assert_eq!(csv.lines().count(), 1 + 3 + 6);
     // The one-parameter study is a family on the trade-off plane.
-    open_tab(&mut h, Tab::Tradeoff);
+    open_tab(&mut h, View::Tradeoff);
     let out = h.state().tab_output().clone();
     assert!(
         out.items.iter().any(|i| i == "study: alpha"),

@@ -5,8 +5,8 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use suspension_engine::project::Damper;
+use suspension_print::figure::views::View;
 use suspension_window::WorkbenchApp;
-use suspension_window::commands::Tab;
 
 use crate::harness::{
     coarse_harness, coarse_project, harness_on, iso_harness, open_tab, run_all_and_wait,
@@ -40,16 +40,16 @@ fn opens_runs_and_every_tab_shows_its_plot() {
         .map(|v| v.name.clone())
         .collect();
     // The Studies tab has its own test (this project has no study).
-    for tab in Tab::ALL.into_iter().filter(|t| *t != Tab::Studies) {
+    for tab in View::ALL.into_iter().filter(|t| *t != View::Studies) {
         open_tab(&mut h, tab);
         let out = h.state().tab_output().clone();
         assert!(!out.items.is_empty(), "{tab:?} drew nothing");
         assert!(out.stale.is_empty(), "{tab:?}: stale {:?}", out.stale);
         match tab {
-            Tab::Checks | Tab::Modes => {}
+            View::Checks | View::Modes => {}
             // The loops of the selected variant's damper (passive-cmin here): its
             // curves, not the variants.
-            Tab::Loops => {
+            View::Loops => {
                 assert!(out.rect.is_some(), "{tab:?} has no plot rect");
                 assert_eq!(
                     out.items,
@@ -57,7 +57,7 @@ fn opens_runs_and_every_tab_shows_its_plot() {
                     "{tab:?}"
                 );
             }
-            Tab::Tradeoff => {
+            View::Tradeoff => {
                 assert!(out.items.iter().any(|i| i == "passive sweep"));
                 for n in &names {
                     assert!(out.items.contains(n), "{tab:?} lacks {n}");
@@ -92,7 +92,7 @@ fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
     use suspension_window::views::spectra::rms_text;
     let mut h = iso_harness();
     run_all_and_wait(&mut h);
-    open_tab(&mut h, Tab::Spectra);
+    open_tab(&mut h, View::Spectra);
     let p = h.state().project().clone();
     let check = |h: &Harness<'_, WorkbenchApp>, test: Option<usize>, sig: usize| {
         let out = h.state().tab_output().clone();
@@ -130,7 +130,7 @@ fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
     );
     // Its data exports as the command line's psd.csv.
     let csv =
-        suspension_window::views::tab_csv(Tab::Spectra, &p, h.state().results()).expect("csv");
+        suspension_window::views::tab_csv(View::Spectra, &p, h.state().results()).expect("csv");
     assert!(
         csv.starts_with(
             "variant,test,f_hz,zdd_m2_per_s4_per_hz,wzdd_m2_per_s4_per_hz,zdeft_m2_per_hz,\
@@ -150,7 +150,7 @@ fn the_modes_tab_lists_body_and_wheel_hop_modes_of_every_variant() {
     let mut h = coarse_harness(false);
     // The modes come from the linear model: no run needed.
     h.step();
-    open_tab(&mut h, Tab::Modes);
+    open_tab(&mut h, View::Modes);
     for head in [
         "body f_n [Hz]",
         "body ζ [-]",
@@ -200,7 +200,7 @@ fn the_analytic_and_phase_toggles_add_their_curves_to_the_frequency_responses() 
     let mut h = coarse_harness(false);
     run_all_and_wait(&mut h);
     let p = h.state().project().clone();
-    for tab in [Tab::ComfortFr, Tab::RoadHoldingFr] {
+    for tab in [View::ComfortFr, View::RoadHoldingFr] {
         open_tab(&mut h, tab);
         let before = h.state().tab_output().clone();
         assert!(!before.items.iter().any(|i| i.contains("(analytic)")));

@@ -20,6 +20,7 @@ mod convert;
 mod draw;
 pub mod model;
 pub mod ticks;
+pub mod views;
 
 pub use build::{FR_OUTPUTS, INDEX_NAMES, MODES_HEADER, build, gain_y, signal_symbol, study_value};
 pub use convert::{DEJAVU_SANS, parse_svg, svg_to_pdf, svg_to_pixels, svg_to_png};

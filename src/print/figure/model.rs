@@ -140,7 +140,9 @@ pub struct Zoom {
     pub y: [f64; 2],
 }
 
-/// The view choices a figure carries over from the window (the defaults are the window's).
+/// The view choices of a figure: the window's view options (kept in its preferences but for
+/// the hidden variants, the zoom and the loops' variant) and what the figure carries over
+/// from them. The defaults are the window's.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct FigureView {
@@ -156,6 +158,15 @@ pub struct FigureView {
     pub show_zdef: bool,
     /// Signals of the time figures, by `analysis::timetest::Signal::ALL` index.
     pub time_signals: [bool; 9],
+    /// Road of the broad-band time view: 0 the random road, `j + 1` the ISO test `j`.
+    pub time_road: usize,
+    /// Test of the spectra view (as `time_road`).
+    pub spectra_test: usize,
+    /// The trade-off view shows the time indexes on the optimal bound's road (with the
+    /// bound and its frontier) instead of the chapter's frequency indexes.
+    pub time_plane: bool,
+    /// The study the studies view shows (index into the project's studies).
+    pub study: usize,
     /// Signal of the spectra figure, by `PSD_SIGNALS` index.
     pub spectra_signal: usize,
     /// Draw the road's PSD on the spectra figure.
@@ -164,11 +175,15 @@ pub struct FigureView {
     pub families: bool,
     /// Index mapped by a two-parameter study (0 J̃c, 1 J̃rh, 2 score, 3 Jc, 4 Jrh).
     pub study_index: usize,
-    /// Variants left out of every figure.
+    /// Variants left out of every figure (a legend click: not kept between sessions).
+    #[serde(skip)]
     pub hidden: BTreeSet<String>,
     /// Per panel (in the figure's order), the range shown; `None` fits the data.
+    #[serde(skip)]
     pub zoom: Vec<Option<Zoom>>,
-    /// The variant whose damper loops are drawn; `None`: the first MR damper shown.
+    /// The variant whose damper loops are drawn; `None`: the first MR damper shown (the
+    /// window's follows the project panel's selection).
+    #[serde(skip)]
     pub loops_variant: Option<String>,
 }
 
@@ -185,6 +200,10 @@ impl Default for FigureView {
             phase: false,
             show_zdef: false,
             time_signals,
+            time_road: 0,
+            spectra_test: 0,
+            time_plane: false,
+            study: 0,
             spectra_signal: 0,
             spectra_road: false,
             families: true,

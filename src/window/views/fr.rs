@@ -7,9 +7,10 @@ use egui_plot::{HoverPosition, Line, LineStyle, Plot, PlotPoints};
 
 use super::axes::{log_grid, log_tick, nice_grid, nice_tick};
 use super::{
-    LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, legend, plot_height, plot_id,
-    stale_banner, styled,
+    LEGEND_WIDTH, TabOutput, ViewCtx, empty_hint, legend, plot_height, plot_id, stale_banner,
+    styled,
 };
+use suspension_print::figure::FigureView;
 use suspension_print::figure::ticks::format_hz;
 use suspension_print::figure::{FR_OUTPUTS, gain_y};
 
@@ -40,7 +41,7 @@ const FR_ZDD: FrOutput = output(1);
 const FR_ZDEFT: FrOutput = output(2);
 const FR_ZDEF: FrOutput = output(3);
 
-fn fr_options(ui: &mut Ui, opts: &mut ViewOptions, extra: Option<&mut bool>) {
+fn fr_options(ui: &mut Ui, opts: &mut FigureView, extra: Option<&mut bool>) {
     ui.horizontal_wrapped(|ui| {
         ui.label("Gain:");
         ui.selectable_value(&mut opts.db, true, "dB")
@@ -74,7 +75,7 @@ fn fr_options(ui: &mut Ui, opts: &mut ViewOptions, extra: Option<&mut bool>) {
 }
 
 /// Names of the variants whose shown curves are stale.
-fn stale_names(cx: &ViewCtx, opts: &ViewOptions) -> Vec<String> {
+fn stale_names(cx: &ViewCtx, opts: &FigureView) -> Vec<String> {
     let mut out = Vec::new();
     for i in cx.drawn(opts) {
         let r = &cx.results.variants[i];
@@ -92,7 +93,7 @@ fn fr_plot(
     ui: &mut Ui,
     cx: &ViewCtx,
     out: &FrOutput,
-    opts: &ViewOptions,
+    opts: &FigureView,
     height: f32,
     to: &mut TabOutput,
 ) {
@@ -257,7 +258,7 @@ fn phase_plot(
     ui: &mut Ui,
     cx: &ViewCtx,
     out: &FrOutput,
-    opts: &ViewOptions,
+    opts: &FigureView,
     height: f32,
     link: egui::Id,
     to: &mut TabOutput,
@@ -364,7 +365,7 @@ fn phase_plot(
 }
 
 /// The frequency-response tab with `outputs` stacked, the legend beside them.
-fn fr_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, outputs: &[&FrOutput]) -> TabOutput {
+fn fr_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, outputs: &[&FrOutput]) -> TabOutput {
     let mut to = TabOutput {
         stale: stale_names(cx, opts),
         ..TabOutput::default()
@@ -399,12 +400,12 @@ fn fr_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, outputs: &[&FrOutpu
     to
 }
 
-pub fn comfort_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn comfort_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     fr_options(ui, opts, None);
     fr_tab(ui, cx, opts, &[&FR_Z, &FR_ZDD])
 }
 
-pub fn roadholding_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn roadholding_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let mut zdef = opts.show_zdef;
     fr_options(ui, opts, Some(&mut zdef));
     opts.show_zdef = zdef;

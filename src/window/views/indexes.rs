@@ -6,13 +6,13 @@ use egui_plot::{Bar, BarChart, GridInput, GridMark, HLine, LineStyle, Plot};
 
 use super::axes::{nice_grid, nice_tick};
 use super::{
-    LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, integrand_note, legend, plot_id,
-    styled,
+    LEGEND_WIDTH, TabOutput, ViewCtx, empty_hint, integrand_note, legend, plot_id, styled,
 };
+use suspension_print::figure::FigureView;
 
 use suspension_print::figure::INDEX_NAMES;
 
-pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let mut to = TabOutput::default();
     let rows: Vec<(String, Color32, [Option<f64>; 4], bool)> = cx
         .drawn(opts)
@@ -173,7 +173,7 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutp
 fn bound_table(
     ui: &mut Ui,
     cx: &ViewCtx,
-    opts: &ViewOptions,
+    opts: &FigureView,
     plane: &suspension_engine::pipeline::TimePlane,
 ) {
     ui.add_space(10.0);

@@ -9,11 +9,12 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{AxisHints, HoverPosition, Line, Plot, PlotPoints};
 
 use super::axes::{nice_grid, nice_tick};
-use super::{TabOutput, ViewCtx, ViewOptions, plot_height, plot_id};
+use super::{TabOutput, ViewCtx, plot_height, plot_id};
 use crate::commands::{Command, Edit};
 use suspension_engine::mr::{self, LOOP_DURATION_S};
 use suspension_engine::project::fields::{Field, FieldPath, num};
 use suspension_engine::project::{Damper, LoopTest, Project};
+use suspension_print::figure::FigureView;
 
 /// The variant the tab shows when none is selected: the first MR variant, else the first
 /// semi-active one, else the first.
@@ -26,7 +27,7 @@ pub fn default_variant(p: &Project) -> Option<usize> {
 
 /// The variant whose loops the tab (and its CSV) shows: the one named in the options (the
 /// tab's last), else the default.
-pub fn shown_variant(p: &Project, opts: &ViewOptions) -> Option<usize> {
+pub fn shown_variant(p: &Project, opts: &FigureView) -> Option<usize> {
     opts.loops_variant
         .as_ref()
         .and_then(|n| p.variants.iter().position(|v| &v.name == n))
@@ -58,7 +59,7 @@ fn legend_text(label: &str, lp: &mr::Loop) -> String {
     )
 }
 
-pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let p = cx.project;
     let mut to = TabOutput::default();
     // The variant selected in the project panel, else the tab's last one.

@@ -12,83 +12,13 @@ pub mod study;
 pub mod time;
 pub mod tradeoff;
 
-use std::collections::BTreeSet;
-
 use egui::{Color32, RichText, Ui};
 
-use super::commands::Tab;
 use suspension_engine::output;
 use suspension_engine::pipeline::RunResults;
 use suspension_engine::project::{Integrand, Project};
-
-/// Display options of the plots (persisted as preferences).
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
-pub struct ViewOptions {
-    /// Frequency gains in dB (`10·log10 F`) or linear (`sqrt F`).
-    pub db: bool,
-    /// Overlay Algorithm 2 (random road) on the frequency responses.
-    pub alg2: bool,
-    /// Signals shown in the time tabs, by `Signal::ALL` index.
-    pub time_signals: [bool; 9],
-    /// Also show the suspension deflection response in the road-holding tab.
-    pub show_zdef: bool,
-    /// Overlay the passive variants' analytic response `|H|` (dotted) on Algorithm 1.
-    pub analytic: bool,
-    /// A phase plot under each gain plot of the frequency-response tabs.
-    pub phase: bool,
-    /// Road of the random-road time tab: 0 the random road, `j + 1` the ISO test `j`.
-    pub time_road: usize,
-    /// Test of the Spectra tab (as `time_road`).
-    pub spectra_test: usize,
-    /// Signal of the Spectra tab, by `PSD_SIGNALS` index.
-    pub spectra_signal: usize,
-    /// Draw the road's PSD in the Spectra tab.
-    pub spectra_road: bool,
-    /// The trade-off tab shows the time indexes on the optimal bound's road (with the
-    /// bound and its frontier) instead of the chapter's frequency indexes.
-    pub time_plane: bool,
-    /// The study the Studies tab shows (index into the project's studies).
-    pub study: usize,
-    /// Index mapped by a two-parameter study, by `study::STUDY_INDEXES` index.
-    pub study_index: usize,
-    /// Draw the one-parameter studies as families on the trade-off plane.
-    pub families: bool,
-    /// Variants hidden from every plot by a legend click (a view setting, not the project's).
-    #[serde(skip)]
-    pub hidden: BTreeSet<String>,
-    /// The variant the damper loops tab showed last (it follows the project panel's
-    /// selection).
-    #[serde(skip)]
-    pub loops_variant: Option<String>,
-}
-
-impl Default for ViewOptions {
-    fn default() -> Self {
-        let mut time_signals = [false; 9];
-        time_signals[0] = true; // zr
-        time_signals[2] = true; // z''
-        time_signals[4] = true; // zdeft
-        ViewOptions {
-            db: true,
-            alg2: false,
-            time_signals,
-            show_zdef: false,
-            analytic: false,
-            phase: false,
-            time_road: 0,
-            spectra_test: 0,
-            spectra_signal: 0,
-            spectra_road: false,
-            time_plane: false,
-            study: 0,
-            study_index: 2,
-            families: true,
-            hidden: BTreeSet::new(),
-            loops_variant: None,
-        }
-    }
-}
+use suspension_print::figure::FigureView;
+use suspension_print::figure::views::{View, choice_of_road, road_of_choice};
 
 /// What one tab drew, for export, tests and the frame-time loop.
 #[derive(Clone, Debug, Default)]
@@ -126,7 +56,7 @@ pub struct ViewCtx<'a> {
 
 impl ViewCtx<'_> {
     /// Variants drawn: shown in plots and not hidden by a legend click, with their index.
-    pub fn drawn<'b>(&'b self, opts: &'b ViewOptions) -> impl Iterator<Item = usize> + 'b {
+    pub fn drawn<'b>(&'b self, opts: &'b FigureView) -> impl Iterator<Item = usize> + 'b {
         self.project
             .variants
             .iter()
@@ -198,23 +128,6 @@ pub fn integrand_note(p: &Project) -> String {
 
 use suspension_engine::pipeline::RoadTest;
 
-/// A selector's choice of road: 0 the random road, `j + 1` ISO test `j`.
-pub fn road_of_choice(p: &Project, k: usize) -> RoadTest {
-    if k > 0 && k - 1 < p.settings.iso_tests.len() {
-        RoadTest::Iso(k - 1)
-    } else {
-        RoadTest::Noise
-    }
-}
-
-/// The choice that selects `t` (see [`road_of_choice`]).
-pub fn choice_of_road(t: RoadTest) -> usize {
-    match t {
-        RoadTest::Noise => 0,
-        RoadTest::Iso(j) => j + 1,
-    }
-}
-
 /// What a test drives, as the window says it: the shaped noise with its level, or the
 /// ISO 8608 road.
 pub fn road_label(t: RoadTest, p: &Project) -> String {
@@ -229,7 +142,7 @@ pub fn road_label(t: RoadTest, p: &Project) -> String {
 }
 
 /// A row of buttons choosing the random road or one of the ISO tests; `choice` as in
-/// `ViewOptions::time_road`. Returns the test chosen.
+/// `FigureView::time_road`. Returns the test chosen.
 pub fn road_test_selector(ui: &mut Ui, p: &Project, choice: &mut usize) -> RoadTest {
     // The stored choice stays as it is when its test is gone (an undo brings it back); the
     // random road is shown meanwhile.
@@ -255,7 +168,7 @@ pub const LEGEND_WIDTH: f32 = 150.0;
 /// The legend of a tab, beside its plots (never over the data): one entry per variant of
 /// the project shown in plots; a click hides or shows the variant in every plot.
 /// Its rect joins the tab's plot rect, so a plot export carries the legend.
-pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutput) {
+pub fn legend(ui: &mut Ui, p: &Project, opts: &mut FigureView, to: &mut TabOutput) {
     legend_with(ui, p, opts, to, LEGEND_WIDTH, &|_| None);
 }
 
@@ -263,7 +176,7 @@ pub fn legend(ui: &mut Ui, p: &Project, opts: &mut ViewOptions, to: &mut TabOutp
 pub fn legend_with(
     ui: &mut Ui,
     p: &Project,
-    opts: &mut ViewOptions,
+    opts: &mut FigureView,
     to: &mut TabOutput,
     width: f32,
     extra: &dyn Fn(usize) -> Option<String>,
@@ -347,68 +260,42 @@ pub fn plot_height(available: f32, n: usize, chrome_per_plot: f32) -> f32 {
 }
 
 /// Draw `tab`.
-pub fn tab(ui: &mut Ui, tab: Tab, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn tab(ui: &mut Ui, tab: View, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     match tab {
-        Tab::ComfortFr => fr::comfort_tab(ui, cx, opts),
-        Tab::RoadHoldingFr => fr::roadholding_tab(ui, cx, opts),
-        Tab::TimeBump => time::time_tab(ui, cx, opts, time::Test::Bump),
-        Tab::TimeNoise => time::road_tab(ui, cx, opts),
-        Tab::Spectra => spectra::spectra_tab(ui, cx, opts),
-        Tab::Indexes => indexes::indexes_tab(ui, cx, opts),
-        Tab::Tradeoff => tradeoff::tradeoff_tab(ui, cx, opts),
-        Tab::Checks => checks::checks_tab(ui, cx),
-        Tab::Modes => modes::modes_tab(ui, cx),
-        Tab::Studies => study::studies_tab(ui, cx, opts),
-        Tab::Loops => loops::loops_tab(ui, cx, opts),
+        View::ComfortFr => fr::comfort_tab(ui, cx, opts),
+        View::RoadHoldingFr => fr::roadholding_tab(ui, cx, opts),
+        View::TimeBump => time::time_tab(ui, cx, opts, time::Test::Bump),
+        View::TimeRoad => time::road_tab(ui, cx, opts),
+        View::Spectra => spectra::spectra_tab(ui, cx, opts),
+        View::Indexes => indexes::indexes_tab(ui, cx, opts),
+        View::Tradeoff => tradeoff::tradeoff_tab(ui, cx, opts),
+        View::Checks => checks::checks_tab(ui, cx),
+        View::Modes => modes::modes_tab(ui, cx),
+        View::Studies => study::studies_tab(ui, cx, opts),
+        View::Loops => loops::loops_tab(ui, cx, opts),
     }
 }
 
 /// The data behind `tab` as CSV with the default view options (the random road in the
 /// random-road tab): the same tables (and bytes) the command line writes.
-pub fn tab_csv(tab: Tab, p: &Project, r: &RunResults) -> Result<String, String> {
-    tab_csv_for(tab, p, r, &ViewOptions::default())
+pub fn tab_csv(tab: View, p: &Project, r: &RunResults) -> Result<String, String> {
+    tab_csv_for(tab, p, r, &FigureView::default())
 }
 
 /// The data behind `tab` as shown with `opts`: the random-road tab exports the series of
 /// the road it shows (`noise.csv`, or the ISO test's `iso_<i>.csv` rows).
 pub fn tab_csv_for(
-    tab: Tab,
+    tab: View,
     p: &Project,
     r: &RunResults,
-    opts: &ViewOptions,
+    opts: &FigureView,
 ) -> Result<String, String> {
-    let name = tab_table(tab, p, r, opts);
+    let name = tab.table(p, r, opts);
     let file = output::file(&name).ok_or_else(|| format!("{name}: not a table"))?;
-    match file.render {
-        output::Render::Table(render) => render(p, r),
-        output::Render::Series(render) => render(p, r, series_of(tab, p, opts)),
-        output::Render::Meta => Err(format!("{name}: not a table")),
-    }
-}
-
-/// The time series a time tab shows.
-fn series_of(tab: Tab, p: &Project, opts: &ViewOptions) -> output::SeriesOf {
-    match (tab, road_of_choice(p, opts.time_road)) {
-        (Tab::TimeBump, _) => output::SeriesOf::Bump,
-        (_, RoadTest::Noise) => output::SeriesOf::Noise,
-        (_, RoadTest::Iso(j)) => output::SeriesOf::Iso(j),
-    }
-}
-
-/// The table `tab` exports with `opts`, by the name of the command line's file of the same
-/// table (`iso_<i>.csv` for an ISO test's series), or `loops.csv` for the damper loops.
-pub fn tab_table(tab: Tab, p: &Project, r: &RunResults, opts: &ViewOptions) -> String {
-    match tab {
-        Tab::ComfortFr | Tab::RoadHoldingFr => "fr_alg1.csv".into(),
-        Tab::TimeBump | Tab::TimeNoise => series_of(tab, p, opts).file_name(),
-        Tab::Spectra => "psd.csv".into(),
-        Tab::Indexes => "indexes.csv".into(),
-        Tab::Tradeoff if opts.time_plane && r.bound.is_some() => "time_plane.csv".into(),
-        Tab::Tradeoff => "tradeoff.csv".into(),
-        Tab::Checks => "summary.csv".into(),
-        Tab::Modes => "modes.csv".into(),
-        Tab::Studies => "study.csv".into(),
-        Tab::Loops => "loops.csv".into(),
+    match (file.render, tab.series(p, opts)) {
+        (output::Render::Table(render), _) => render(p, r),
+        (output::Render::Series(render), Some(of)) => render(p, r, of),
+        _ => Err(format!("{name}: not a table")),
     }
 }
 
@@ -416,21 +303,21 @@ pub fn tab_table(tab: Tab, p: &Project, r: &RunResults, opts: &ViewOptions) -> S
 /// (`output::sidecar_json`): the program, the project (`file`: its file, if any), the tab
 /// and table, what the view chose, the settings and every column's unit and meaning.
 pub fn tab_export(
-    tab: Tab,
+    tab: View,
     p: &Project,
     r: &RunResults,
-    opts: &ViewOptions,
+    opts: &FigureView,
     file: Option<&std::path::Path>,
 ) -> Result<(String, String), String> {
     let csv = tab_csv_for(tab, p, r, opts)?;
-    let table = tab_table(tab, p, r, opts);
+    let table = tab.table(p, r, opts);
     let view = match tab {
-        Tab::TimeNoise => {
+        View::TimeRoad => {
             let t = road_of_choice(p, opts.time_road);
             serde_json::json!({ "test": t.csv_name(p), "road": road_label(t, p) })
         }
-        Tab::TimeBump => serde_json::json!({ "test": "bump" }),
-        Tab::Loops => serde_json::json!({
+        View::TimeBump => serde_json::json!({ "test": "bump" }),
+        View::Loops => serde_json::json!({
             "variant": loops::shown_variant(p, opts).and_then(|i| p.variants.get(i)).map(|v| &v.name),
             "f_hz": p.settings.loops.f_hz,
             "amplitude_m": p.settings.loops.amplitude_m,

@@ -7,11 +7,12 @@ use egui_plot::{HoverPosition, Line, LineStyle, Plot, PlotPoints};
 
 use super::axes::{log_grid, log_tick, log_value_grid, log_value_tick};
 use super::{
-    TabOutput, ViewCtx, ViewOptions, empty_hint, legend_with, plot_height, plot_id,
-    road_test_selector, stale_banner, styled,
+    TabOutput, ViewCtx, empty_hint, legend_with, plot_height, plot_id, road_test_selector,
+    stale_banner, styled,
 };
 use suspension_engine::analysis::PSD_SIGNALS;
 use suspension_engine::project::Project;
+use suspension_print::figure::FigureView;
 use suspension_print::figure::ticks::format_hz;
 
 /// Legend column of this tab: wide enough for "name — 0.842 m/s² RMS".
@@ -50,7 +51,7 @@ fn log_points(f: &[f64], g: &[f64]) -> Vec<[f64; 2]> {
         .collect()
 }
 
-pub fn spectra_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn spectra_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let p = cx.project;
     let mut to = TabOutput::default();
     let test = road_test_selector(ui, p, &mut opts.spectra_test);

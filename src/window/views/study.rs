@@ -6,9 +6,10 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{HLine, Line, MarkerShape, Plot, PlotPoints, Points, Polygon, VLine};
 
 use super::axes::{log_grid, log_tick, nice_grid, nice_tick};
-use super::{TabOutput, ViewCtx, ViewOptions, color32, empty_hint, integrand_note, plot_id};
+use super::{TabOutput, ViewCtx, color32, empty_hint, integrand_note, plot_id};
 use suspension_engine::pipeline::StudyResults;
 use suspension_engine::project::fields::num;
+use suspension_print::figure::FigureView;
 
 /// The indexes a study can show, as (label, CSV name).
 pub const STUDY_INDEXES: [(&str, &str); 5] = [
@@ -78,7 +79,7 @@ fn diverging(v: f64, lo: f64, hi: f64) -> Color32 {
     Color32::from_rgb(r, g, b)
 }
 
-pub fn studies_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn studies_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let mut to = TabOutput::default();
     let p = cx.project;
     let studies = &cx.results.studies;

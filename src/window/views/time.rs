@@ -7,12 +7,13 @@ use egui_plot::{HoverPosition, Line, Plot, PlotMemory, PlotPoints, VLine};
 
 use super::axes::{nice_grid, nice_tick, thin_minmax};
 use super::{
-    LEGEND_WIDTH, RoadTest, TabOutput, ViewCtx, ViewOptions, empty_hint, legend, plot_height,
-    plot_id, road_test_selector, stale_banner, styled,
+    LEGEND_WIDTH, RoadTest, TabOutput, ViewCtx, empty_hint, legend, plot_height, plot_id,
+    road_test_selector, stale_banner, styled,
 };
 use suspension_engine::analysis::timetest::SUMMARY_SIGNALS;
 use suspension_engine::analysis::weighting::reactions;
 use suspension_engine::analysis::{Signal, TimeTest};
+use suspension_print::figure::FigureView;
 
 /// Which time test a tab shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -45,12 +46,12 @@ fn test_of<'a>(cx: &ViewCtx<'a>, i: usize, which: Test) -> Option<(&'a TimeTest,
 }
 
 /// The random-road tab: a road selector (the random road, each ISO test), then that test.
-pub fn road_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn road_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let road = road_test_selector(ui, cx.project, &mut opts.time_road);
     time_tab(ui, cx, opts, Test::Road(road))
 }
 
-pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) -> TabOutput {
+pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -> TabOutput {
     let mut to = TabOutput::default();
     ui.horizontal_wrapped(|ui| {
         ui.label("Signals:");
@@ -206,7 +207,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, which: Test) 
 
 /// ISO 2631-1 comfort figures of the weighted chassis acceleration, the comfort reactions,
 /// the tire-load figures and (on a road) the time indexes against the reference.
-fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
+fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &FigureView, which: Test) {
     let s = &cx.project.settings;
     let w = s.ride.weighting.id();
     let threshold = suspension_engine::project::fields::num(100.0 * s.ride.low_load_fraction);
@@ -336,7 +337,7 @@ fn comfort_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
 }
 
 /// Peak and RMS of each summary signal per variant (over the evaluated window).
-fn summary_table(ui: &mut Ui, cx: &ViewCtx, opts: &ViewOptions, which: Test) {
+fn summary_table(ui: &mut Ui, cx: &ViewCtx, opts: &FigureView, which: Test) {
     ui.label(RichText::new("Peak / RMS over the evaluated window").strong());
     egui::ScrollArea::horizontal()
         .id_salt(("time-summary", which))

@@ -6,9 +6,9 @@ use egui_plot::{HoverPosition, Line, MarkerShape, Plot, PlotPoint, PlotPoints, P
 
 use super::axes::{nice_grid, nice_tick};
 use super::{
-    LEGEND_WIDTH, TabOutput, ViewCtx, ViewOptions, empty_hint, integrand_note, legend, plot_id,
-    styled,
+    LEGEND_WIDTH, TabOutput, ViewCtx, empty_hint, integrand_note, legend, plot_id, styled,
 };
+use suspension_print::figure::FigureView;
 
 /// Light-to-dark ramp for the damping along the passive curve.
 fn damping_color(t: f64, dark_mode: bool) -> Color32 {
@@ -86,7 +86,7 @@ fn place_labels(pui: &mut egui_plot::PlotUi, labels: Vec<PointLabel>) {
 
 /// The chapter's plane of the frequency indexes, or (when the project has an optimal bound
 /// and the user picks it) the plane of the time indexes with the bound and its frontier.
-pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions) -> TabOutput {
+pub fn tradeoff_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let Some(plane) = &cx.results.bound else {
         return frequency_plane(ui, cx, opts, 0.0);
     };
@@ -188,7 +188,7 @@ fn hover_text(
     ))
 }
 
-fn frequency_plane(ui: &mut Ui, cx: &ViewCtx, opts: &mut ViewOptions, above: f32) -> TabOutput {
+fn frequency_plane(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, above: f32) -> TabOutput {
     let mut to = TabOutput::default();
     let p = cx.project;
     let Some(curve) = &cx.results.tradeoff else {
@@ -322,7 +322,7 @@ struct Family {
 
 /// The families of the one-parameter studies whose variant is drawn (none when switched
 /// off).
-fn family_lines(cx: &ViewCtx, opts: &ViewOptions) -> Vec<Family> {
+fn family_lines(cx: &ViewCtx, opts: &FigureView) -> Vec<Family> {
     if !opts.families {
         return Vec::new();
     }
@@ -359,7 +359,7 @@ fn family_lines(cx: &ViewCtx, opts: &ViewOptions) -> Vec<Family> {
 fn time_plane(
     ui: &mut Ui,
     cx: &ViewCtx,
-    opts: &mut ViewOptions,
+    opts: &mut FigureView,
     plane: &suspension_engine::pipeline::TimePlane,
 ) -> TabOutput {
     let mut to = TabOutput::default();
