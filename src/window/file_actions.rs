@@ -152,7 +152,7 @@ impl WorkbenchApp {
     fn view_stem(&self) -> String {
         self.prefs.tab.file_stem(
             &self.session.project,
-            &self.runs.results(),
+            self.runs.results(),
             &self.prefs.view,
         )
     }
