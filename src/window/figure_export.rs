@@ -7,11 +7,11 @@ use std::sync::mpsc::{Receiver, channel};
 
 use egui::{RichText, Ui};
 
-use super::views::{self, time};
+use super::views;
 use suspension_engine::pipeline::RunResults;
 use suspension_engine::project::Project;
 use suspension_print::figure::views::View;
-use suspension_print::figure::{self, FigureKind, FigureView, PrintStyle, Zoom};
+use suspension_print::figure::{self, FigureKind, FigureView, PrintStyle, Scale, Zoom};
 
 use suspension_print::figure::Format as FigureFormat;
 
@@ -52,77 +52,31 @@ pub fn kind_of(tab: View, p: &Project, r: &RunResults, opts: &FigureView) -> Opt
     tab.figure(p, r, opts)
 }
 
-/// The window's plots behind each panel of `kind`, in the figure's panel order: the plot's
-/// name and whether its x and y axes draw `log10` of the value.
-fn plots_of(kind: FigureKind, r: &RunResults, opts: &FigureView) -> Vec<(String, bool, bool)> {
-    let fr = |outs: &[usize]| {
-        outs.iter()
-            .flat_map(|o| {
-                let mut v = vec![(format!("fr-{o}"), true, false)];
-                if opts.phase {
-                    v.push((format!("fr-phase-{o}"), true, false));
-                }
-                v
-            })
-            .collect()
-    };
-    let time = |which: time::Test| {
-        suspension_engine::analysis::Signal::ALL
-            .iter()
-            .zip(opts.time_signals)
-            .filter(|(_, on)| *on)
-            .map(|(s, _)| (format!("time-{which:?}-{}", s.csv_name()), false, false))
-            .collect()
-    };
-    match kind {
-        FigureKind::ComfortFr => fr(&[0, 1]),
-        FigureKind::RoadHoldingFr if opts.show_zdef => fr(&[2, 3]),
-        FigureKind::RoadHoldingFr => fr(&[2]),
-        FigureKind::TimeBump => time(time::Test::Bump),
-        FigureKind::TimeRoad(t) => time(time::Test::Road(t)),
-        FigureKind::Spectra(_) => vec![(format!("spectra-{}", opts.spectra_signal), true, true)],
-        FigureKind::Indexes => vec![("indexes".into(), false, false)],
-        FigureKind::Tradeoff => vec![("tradeoff".into(), false, false)],
-        FigureKind::TimePlane => vec![("time-plane".into(), false, false)],
-        FigureKind::Checks | FigureKind::Modes => Vec::new(),
-        FigureKind::Study(k) => match r.studies.get(k) {
-            Some(st) if st.axes.len() == 1 => {
-                vec![("study-curves".into(), st.log.first() == Some(&true), false)]
-            }
-            Some(st) => vec![(
-                "study-map".into(),
-                st.log.first() == Some(&true),
-                st.log.get(1) == Some(&true),
-            )],
-            None => Vec::new(),
-        },
-        FigureKind::Loops => vec![
-            ("loops-velocity".into(), false, false),
-            ("loops-displacement".into(), false, false),
-        ],
-    }
-}
-
 /// What the window shows, as the figure module's view: toggles, hidden variants, the damper
 /// loops' variant and, with `zoom`, each plot's visible range (read from its plot memory,
 /// in data units).
 pub fn view_of(
     ctx: &egui::Context,
     kind: FigureKind,
+    p: &Project,
     r: &RunResults,
     opts: &FigureView,
     zoom: bool,
 ) -> FigureView {
     let zoom = if zoom {
-        plots_of(kind, r, opts)
-            .into_iter()
-            .map(|(name, x_log, y_log)| {
-                let m = egui_plot::PlotMemory::load(ctx, views::plot_id(&name))?;
+        // The painter's plot of each panel, on the panel's axis scales.
+        let fig = suspension_print::figure::build(kind, p, r, opts);
+        fig.panels
+            .iter()
+            .enumerate()
+            .map(|(i, panel)| {
+                let m = egui_plot::PlotMemory::load(ctx, views::paint::panel_plot_id(kind, i))?;
                 let b = m.bounds();
-                let un = |v: f64, log: bool| if log { 10f64.powf(v) } else { v };
+                let un = |v: f64, s: Scale| if s == Scale::Log10 { 10f64.powf(v) } else { v };
+                let (xs, ys) = (panel.x.scale, panel.y.scale);
                 let z = Zoom {
-                    x: [un(b.min()[0], x_log), un(b.max()[0], x_log)],
-                    y: [un(b.min()[1], y_log), un(b.max()[1], y_log)],
+                    x: [un(b.min()[0], xs), un(b.max()[0], xs)],
+                    y: [un(b.min()[1], ys), un(b.max()[1], ys)],
                 };
                 let ok =
                     z.x[0].is_finite() && z.x[1] > z.x[0] && z.y[0].is_finite() && z.y[1] > z.y[0];

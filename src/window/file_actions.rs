@@ -135,7 +135,8 @@ impl WorkbenchApp {
                 .and_then(|i| p.variants.get(i))
                 .map(|v| v.name.clone());
         }
-        let view = figure_export::view_of(&self.egui_ctx, kind, r, &opts, self.prefs.figure.zoom);
+        let view =
+            figure_export::view_of(&self.egui_ctx, kind, p, r, &opts, self.prefs.figure.zoom);
         Some(figure_export::FigureJob {
             kind,
             project: p.clone(),
@@ -150,11 +151,9 @@ impl WorkbenchApp {
     /// The stem of the files made of the shown view: its figure's slug, the command line's
     /// name for the same figure (`time-iso-1`).
     fn view_stem(&self) -> String {
-        self.prefs.tab.file_stem(
-            &self.session.project,
-            self.runs.results(),
-            &self.prefs.view,
-        )
+        self.prefs
+            .tab
+            .file_stem(&self.session.project, self.runs.results(), &self.prefs.view)
     }
 
     pub(super) fn figure_kind(&self) -> Option<suspension_print::figure::FigureKind> {

@@ -94,6 +94,8 @@ pub struct WorkbenchApp {
     runs: Runs,
     prefs: Prefs,
     queue: Vec<Command>,
+    /// The figure the shown view painted last (rebuilt when the results or the view change).
+    figures: std::cell::RefCell<views::paint::FigureCache>,
     /// The status line, messages, prompts and dialogs.
     shell: Shell,
     /// The PNG, figure and report exports.
@@ -138,6 +140,7 @@ impl WorkbenchApp {
             runs: Runs::new(cc.egui_ctx.clone()),
             prefs,
             queue: Vec::new(),
+            figures: Default::default(),
             shell: Shell::new("Ready. Press F5 to run every analysis."),
             exports: Exports::default(),
             egui_ctx: cc.egui_ctx.clone(),
@@ -586,6 +589,7 @@ impl WorkbenchApp {
             project: &self.session.project,
             results: &results,
             issues: &self.session.issues,
+            figures: &self.figures,
             selected_variant: self.session.selected_variant(),
             size,
         };

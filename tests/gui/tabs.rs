@@ -89,7 +89,7 @@ fn opens_runs_and_every_tab_shows_its_plot() {
 
 #[test]
 fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
-    use suspension_window::views::spectra::rms_text;
+    use suspension_print::figure::rms_text;
     let mut h = iso_harness();
     run_all_and_wait(&mut h);
     open_tab(&mut h, View::Spectra);
@@ -105,8 +105,9 @@ fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
             };
             let entry = format!("{} — {}", v.name, rms_text(sig, o.psd.band_rms(sig)));
             assert!(
-                out.items.contains(&entry),
-                "items lack {entry}: {:?}",
+                out.items.contains(&v.name),
+                "items lack {}: {:?}",
+                v.name,
                 out.items
             );
             assert!(h.query_by_label(&entry).is_some(), "legend lacks {entry:?}");
@@ -125,7 +126,11 @@ fn the_spectra_tab_shows_each_variants_psd_with_its_band_rms_in_the_legend() {
     check(&h, Some(0), 2);
     assert!(h.query_all_by_label_contains("mm RMS").count() > 0);
     assert!(
-        h.state().tab_output().items.iter().any(|i| i == "road zr"),
+        h.state()
+            .tab_output()
+            .items
+            .iter()
+            .any(|i| i.starts_with("road zr")),
         "no road PSD drawn"
     );
     // Its data exports as the command line's psd.csv.

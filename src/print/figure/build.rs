@@ -94,12 +94,20 @@ fn variant_series(
         marker_pt: MARKER_PT,
         marker_every: every(points.len()),
         points,
+        stale: false,
     }
+}
+
+/// [`variant_series`] of a result that is stale when `stale`.
+fn stale_if(mut s: Series, stale: bool) -> Series {
+    s.stale = stale;
+    s
 }
 
 fn variant_entry(p: &Project, i: usize, dash: Dash) -> LegendEntry {
     let v = &p.variants[i];
     LegendEntry {
+        variant: Some(i),
         name: v.name.clone(),
         colour: v.color,
         dash,
@@ -127,11 +135,13 @@ fn key_series(
         marker_pt: marker.map_or(MARKER_PT, |m| m.1),
         marker_every: 1,
         points,
+        stale: false,
     }
 }
 
 fn key_entry(name: &str, dash: Dash, colour: [u8; 3], marker: Option<Marker>) -> LegendEntry {
     LegendEntry {
+        variant: None,
         name: name.to_string(),
         colour,
         dash,
@@ -255,8 +265,8 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                     .filter_map(|q| gain_y(q.gain(est, o), view.db).map(|y| [q.f_hz, y]))
                     .collect();
                 if !pts.is_empty() {
-                    gain.series
-                        .push(variant_series(p, i, v.name.clone(), pts, Dash::Solid, 1.1));
+                    let s = variant_series(p, i, v.name.clone(), pts, Dash::Solid, 1.1);
+                    gain.series.push(stale_if(s, res.alg1_stale));
                 }
                 let kept: Vec<_> = points
                     .iter()
@@ -265,14 +275,9 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                 let deg = unwrapped_deg(kept.iter().map(|q| q.phase_rad[o].to_degrees()));
                 let pts: Vec<[f64; 2]> = kept.iter().zip(deg).map(|(q, d)| [q.f_hz, d]).collect();
                 if !pts.is_empty() {
-                    phase.series.push(variant_series(
-                        p,
-                        i,
-                        format!("{} phase", v.name),
-                        pts,
-                        Dash::Solid,
-                        1.1,
-                    ));
+                    let name = format!("{} phase", v.name);
+                    let s = variant_series(p, i, name, pts, Dash::Solid, 1.1);
+                    phase.series.push(stale_if(s, res.alg1_stale));
                 }
             }
             // A variant's overlay curve (no markers) of gains `g` over `f_hz`.
@@ -323,7 +328,7 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                 let c = &n.alg2;
                 if let Some(s) = overlay(&c.f_hz, &c.gain[o], "Algorithm 2", Dash::Dashed, 0.8) {
                     any_alg2 = true;
-                    gain.series.push(s);
+                    gain.series.push(stale_if(s, res.noise_stale));
                 }
             }
         }
@@ -365,15 +370,15 @@ fn display_scale(s: Signal) -> (f64, &'static str) {
 
 fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) -> Figure {
     let shown = drawn(p, view);
-    let tests: Vec<(usize, &analysis::TimeTest)> = shown
+    let tests: Vec<(usize, &analysis::TimeTest, bool)> = shown
         .iter()
         .filter_map(|&i| {
             let res = &r.variants[i];
-            let t = match road {
-                None => res.bump.as_deref(),
-                Some(t) => t.outcome(res).map(|(n, _)| &n.test),
+            let (t, stale) = match road {
+                None => res.bump.as_deref().map(|t| (t, res.bump_stale)),
+                Some(t) => t.outcome(res).map(|(n, stale)| (&n.test, stale)),
             }?;
-            Some((i, t))
+            Some((i, t, stale))
         })
         .collect();
     let (what, skip, duration) = match road {
@@ -427,17 +432,19 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
                 value: skip,
             });
         }
-        for (k, (i, t)) in tests.iter().enumerate() {
+        for (k, (i, t, stale)) in tests.iter().enumerate() {
             if *s == Signal::Zr && k > 0 {
                 break;
             }
+            // The whole record: the axis range frames the part shown (a window pans over
+            // the rest; a print figure clips to it).
             let ys = t.series.get(*s);
             let pts: Vec<[f64; 2]> = t
                 .series
                 .t_s
                 .iter()
                 .zip(ys)
-                .filter(|(x, _)| **x >= x_range[0] && **x <= x_range[1])
+                .filter(|(_, y)| y.is_finite())
                 .map(|(x, y)| [*x, y * scale])
                 .collect();
             if *s == Signal::Zr {
@@ -446,9 +453,8 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
                     .push(key_series("road zr", GREY, Dash::Solid, 0.9, None, pts));
             } else {
                 let name = p.variants[*i].name.clone();
-                panel
-                    .series
-                    .push(variant_series(p, *i, name, pts, Dash::Solid, 0.8));
+                let series = variant_series(p, *i, name, pts, Dash::Solid, 0.8);
+                panel.series.push(stale_if(series, *stale));
             }
         }
         f.panels.push(panel);
@@ -459,7 +465,7 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
     }
     f.legend = tests
         .iter()
-        .map(|(i, _)| variant_entry(p, *i, Dash::Solid))
+        .map(|(i, _, _)| variant_entry(p, *i, Dash::Solid))
         .collect();
     if view.time_signals[0] && !tests.is_empty() {
         f.legend
@@ -483,15 +489,26 @@ pub fn signal_symbol(s: Signal) -> &'static str {
     }
 }
 
+/// "0.842 m/s² RMS" or "3.51 mm RMS": the band RMS of `PSD_SIGNALS` entry `k` (deflections
+/// in mm).
+pub fn rms_text(k: usize, rms: f64) -> String {
+    use analysis::timetest::PSD_SIGNALS;
+    let (scale, unit) = match PSD_SIGNALS[k.min(PSD_SIGNALS.len() - 1)].2 {
+        "m" => (1e3, "mm"),
+        u => (1.0, u),
+    };
+    format!("{:.3} {unit} RMS", rms * scale)
+}
+
 fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Figure {
     use analysis::timetest::PSD_SIGNALS;
     let sig = view.spectra_signal.min(PSD_SIGNALS.len() - 1);
     let (_, label, unit) = PSD_SIGNALS[sig];
     let psd_unit = format!("{unit}²/Hz");
     let shown = drawn(p, view);
-    let outcomes: Vec<(usize, &analysis::timetest::NoiseOutcome)> = shown
+    let outcomes: Vec<(usize, &analysis::timetest::NoiseOutcome, bool)> = shown
         .iter()
-        .filter_map(|&i| test.outcome(&r.variants[i]).map(|(o, _)| (i, o)))
+        .filter_map(|&i| test.outcome(&r.variants[i]).map(|(o, stale)| (i, o, stale)))
         .collect();
     let n = &p.settings.noise;
     let mut f = figure(
@@ -516,7 +533,7 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
         Axis::log(format!("PSD [{psd_unit}]")),
     );
     if view.spectra_road
-        && let Some((_, o)) = outcomes.first()
+        && let Some((_, o, _)) = outcomes.first()
     {
         panel.series.push(key_series(
             "road zr [m²/Hz]",
@@ -532,7 +549,7 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
                 .collect(),
         ));
     }
-    for (i, o) in &outcomes {
+    for (i, o, stale) in &outcomes {
         let pts: Vec<[f64; 2]> = o
             .psd
             .f_hz
@@ -541,14 +558,21 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
             .map(|(f, y)| [*f, *y])
             .collect();
         let name = p.variants[*i].name.clone();
-        panel
-            .series
-            .push(variant_series(p, *i, name, pts, Dash::Solid, 0.9));
+        let series = variant_series(p, *i, name, pts, Dash::Solid, 0.9);
+        panel.series.push(stale_if(series, *stale));
     }
     f.panels.push(panel);
+    // Each variant's band RMS beside its name.
     f.legend = outcomes
         .iter()
-        .map(|(i, _)| variant_entry(p, *i, Dash::Solid))
+        .map(|(i, o, _)| LegendEntry {
+            name: format!(
+                "{} — {}",
+                p.variants[*i].name,
+                rms_text(sig, o.psd.band_rms(sig))
+            ),
+            ..variant_entry(p, *i, Dash::Solid)
+        })
         .collect();
     if view.spectra_road && !outcomes.is_empty() {
         f.legend
@@ -592,6 +616,8 @@ fn indexes(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
                     colour: p.variants[i].color,
                     marker: Some(Marker::of_variant(i)),
                     variant: Some(i),
+                    name: format!("{}: {}", p.variants[i].name, INDEX_NAMES[k]),
+                    stale: r.variants[i].indexes_stale,
                 });
             }
         }
@@ -1229,13 +1255,13 @@ fn loops(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
     let Some(v) = mr_variant else {
         return figure("Damper loops", format!("{}: no variant.", project_label(p)));
     };
-    let loops = p
+    let res = p
         .variants
         .iter()
         .position(|w| w.name == v.name)
-        .and_then(|i| r.variants.get(i))
-        .and_then(|res| res.loops.as_deref());
-    let Some(loops) = loops else {
+        .and_then(|i| r.variants.get(i));
+    let loops_stale = res.is_some_and(|res| res.loops_stale);
+    let Some(loops) = res.and_then(|res| res.loops.as_deref()) else {
         return figure(
             format!("Damper loops of '{}'", v.name),
             format!("{}: the damper loops have not been run.", project_label(p)),
@@ -1279,9 +1305,16 @@ fn loops(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         };
         let pts_v = close(&c.lp.x_dot, 1.0);
         let pts_x = close(&c.lp.x, 1e3);
+        // "0.75 V — peak 912.3 N, ∮F dx 47.82 J"
+        let name = format!(
+            "{} — peak {} N, ∮F dx {} J",
+            c.label,
+            num(c.lp.peak_force),
+            num(c.lp.energy_j)
+        );
         for (panel, pts) in [(&mut fv, pts_v), (&mut fx, pts_x)] {
             panel.series.push(Series {
-                name: c.label.clone(),
+                name: name.clone(),
                 variant: None,
                 colour,
                 dash: Dash::Solid,
@@ -1290,14 +1323,11 @@ fn loops(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
                 marker_pt: MARKER_PT,
                 marker_every: every(pts.len()),
                 points: pts,
+                stale: loops_stale,
             });
         }
-        f.legend.push(key_entry(
-            &format!("{} (peak {} N)", c.label, num((c.lp.peak_force).round())),
-            Dash::Solid,
-            colour,
-            Some(marker),
-        ));
+        f.legend
+            .push(key_entry(&name, Dash::Solid, colour, Some(marker)));
     }
     f.panels.push(fv);
     f.panels.push(fx);

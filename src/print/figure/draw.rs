@@ -393,8 +393,10 @@ fn label_of(a: &Axis, v: f64, step: f64) -> String {
 fn extent(p: &Panel) -> (Vec<f64>, Vec<f64>) {
     let mut xs = Vec::new();
     let mut ys = Vec::new();
+    // With an x range, the y axis fits what is inside it.
+    let in_x = |x: f64| p.x.range.is_none_or(|r| x >= r[0] && x <= r[1]);
     for s in &p.series {
-        for q in &s.points {
+        for q in s.points.iter().filter(|q| in_x(q[0])) {
             xs.push(q[0]);
             ys.push(q[1]);
         }
@@ -478,38 +480,6 @@ fn clip(points: &[[f64; 2]], x: [f64; 2], y: [f64; 2]) -> Vec<Vec<(f64, f64)>> {
     }
     if !cur.is_empty() {
         out.push(cur);
-    }
-    out
-}
-
-/// Long series thinned to the first, lowest, highest and last point of each of `columns`
-/// x columns (the drawn line is the same at print resolution).
-fn thin(points: Vec<[f64; 2]>, x: [f64; 2], columns: usize) -> Vec<[f64; 2]> {
-    if points.len() <= 4 * columns || columns == 0 {
-        return points;
-    }
-    let span = x[1] - x[0];
-    let col = |p: &[f64; 2]| (((p[0] - x[0]) / span * columns as f64).floor()) as i64;
-    let mut out = Vec::with_capacity(4 * columns + 8);
-    let mut k = 0;
-    while k < points.len() {
-        let c0 = col(&points[k]);
-        let mut j = k;
-        let (mut lo, mut hi) = (k, k);
-        while j < points.len() && col(&points[j]) == c0 {
-            if points[j][1] < points[lo][1] {
-                lo = j;
-            }
-            if points[j][1] > points[hi][1] {
-                hi = j;
-            }
-            j += 1;
-        }
-        let mut idx = vec![k, lo, hi, j - 1];
-        idx.sort_unstable();
-        idx.dedup();
-        out.extend(idx.into_iter().map(|i| points[i]));
-        k = j;
     }
     out
 }
@@ -864,7 +834,7 @@ fn draw_series(
     let colour = rgb(s.colour);
     let style = ShapeStyle::from(&colour).stroke_width(c.stroke(s.width_pt));
     if s.dash != Dash::None {
-        for piece in clip(&thin(pts.clone(), xr, cols), xr, yr) {
+        for piece in clip(&super::thin::thin_columns(&pts, xr, cols), xr, yr) {
             let px: Vec<(i32, i32)> = piece.iter().map(|(x, y)| to_px(*x, *y)).collect();
             draw_line(c, plot, px, s.dash, style)?;
         }

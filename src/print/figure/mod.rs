@@ -19,10 +19,13 @@ mod build;
 mod convert;
 mod draw;
 pub mod model;
+pub mod thin;
 pub mod ticks;
 pub mod views;
 
-pub use build::{FR_OUTPUTS, INDEX_NAMES, MODES_HEADER, build, gain_y, signal_symbol, study_value};
+pub use build::{
+    FR_OUTPUTS, INDEX_NAMES, MODES_HEADER, build, gain_y, rms_text, signal_symbol, study_value,
+};
 pub use convert::{DEJAVU_SANS, parse_svg, svg_to_pdf, svg_to_pixels, svg_to_png};
 pub use draw::{escape, heat_rgb, render_svg};
 pub use model::{

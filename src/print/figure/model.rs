@@ -338,6 +338,8 @@ pub struct Series {
     pub marker_every: usize,
     /// Points in data units.
     pub points: Vec<[f64; 2]>,
+    /// The result drawn comes from inputs that have changed since (the window fades it).
+    pub stale: bool,
 }
 
 /// A bar of a bar panel: category `category`, slot `slot` of `slots` side by side.
@@ -350,6 +352,10 @@ pub struct Bar {
     pub colour: [u8; 3],
     pub marker: Option<Marker>,
     pub variant: Option<usize>,
+    /// What the bar is ("skyhook: J̃c (freq.)").
+    pub name: String,
+    /// The value comes from inputs that have changed since (the window fades it).
+    pub stale: bool,
 }
 
 /// A cell of a heat map: a rectangle in data units with its value.
@@ -462,6 +468,8 @@ pub struct Table {
 #[derive(Clone, Debug, PartialEq)]
 pub struct LegendEntry {
     pub name: String,
+    /// The variant the entry stands for (a click on it in the window hides the variant).
+    pub variant: Option<usize>,
     pub colour: [u8; 3],
     pub dash: Dash,
     pub marker: Option<Marker>,

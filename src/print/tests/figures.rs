@@ -200,8 +200,10 @@ fn each_visible_variant_is_one_series_in_its_colour_and_a_hidden_one_is_absent()
                         "drawn while hidden"
                     }
                 );
+                // (A legend entry may add a figure after the name: "name — 0.84 m/s² RMS".)
+                let dash = format!("{} — ", v.name);
                 assert_eq!(
-                    t.iter().any(|x| x == &v.name),
+                    t.iter().any(|x| x == &v.name || x.starts_with(&dash)),
                     drawn,
                     "{kind:?}: legend of '{}'",
                     v.name

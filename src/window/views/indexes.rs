@@ -1,19 +1,14 @@
 //! The normalised indexes: grouped bars (one bar chart per variant, offset around each
 //! index) and the table, both from the engine's assembly.
 
+use super::{TabOutput, ViewCtx, empty_hint, figure_tab, integrand_note, styled};
 use egui::{Color32, RichText, Ui};
-use egui_plot::{Bar, BarChart, GridInput, GridMark, HLine, LineStyle, Plot};
-
-use super::axes::{nice_grid, nice_tick};
-use super::{
-    LEGEND_WIDTH, TabOutput, ViewCtx, empty_hint, integrand_note, legend, plot_id, styled,
-};
 use suspension_print::figure::FigureView;
+use suspension_print::figure::views::View;
 
 use suspension_print::figure::INDEX_NAMES;
 
 pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
-    let mut to = TabOutput::default();
     let rows: Vec<(String, Color32, [Option<f64>; 4], bool)> = cx
         .drawn(opts)
         .map(|i| {
@@ -34,7 +29,7 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutpu
             )
         })
         .collect();
-    to.stale = cx
+    let stale: Vec<String> = cx
         .drawn(opts)
         .filter(|i| cx.results.variants[*i].indexes_stale)
         .map(|i| cx.project.variants[i].name.clone())
@@ -59,78 +54,10 @@ pub fn indexes_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutpu
             ui,
             "indexes (they need Algorithm 1 and the random-road test of the reference too)",
         );
-        return to;
+        return TabOutput::default();
     }
-    let n = rows.len().max(1) as f64;
-    let width = 0.8 / n;
-    let h = (cx.size.y - 80.0 - 24.0 * (rows.len() as f32 + 1.0)).clamp(200.0, 520.0);
-    ui.horizontal_top(|ui| {
-        let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
-        let id = plot_id("indexes");
-        let section = ui.scope(|ui| {
-            Plot::new("indexes")
-                .id(id)
-                .width(w)
-                .height(h)
-                .x_axis_label("index")
-                .y_axis_label("index / reference [-]")
-                .x_grid_spacer(|input: GridInput| {
-                    (0..4)
-                        .filter(|k| {
-                            (*k as f64) >= input.bounds.0 - 0.5
-                                && (*k as f64) <= input.bounds.1 + 0.5
-                        })
-                        .map(|k| GridMark {
-                            value: k as f64,
-                            step_size: 1.0,
-                        })
-                        .collect()
-                })
-                .x_axis_formatter(|mark, _| {
-                    let k = mark.value.round();
-                    if (mark.value - k).abs() < 1e-6 && (0.0..4.0).contains(&k) {
-                        INDEX_NAMES[k as usize].to_string()
-                    } else {
-                        String::new()
-                    }
-                })
-                .include_y(0.0)
-                .include_y(1.2)
-                .y_grid_spacer(nice_grid)
-                .y_axis_formatter(nice_tick)
-                .show(ui, |pui| {
-                    pui.hline(
-                        HLine::new("reference = 1", 1.0)
-                            .color(Color32::GRAY)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                    for (j, (name, color, vals, _)) in rows.iter().enumerate() {
-                        let offset = (j as f64 - (n - 1.0) / 2.0) * width;
-                        let bars: Vec<Bar> = vals
-                            .iter()
-                            .enumerate()
-                            .filter_map(|(k, v)| {
-                                v.map(|v| {
-                                    Bar::new(k as f64 + offset, v)
-                                        .width(width * 0.9)
-                                        .name(format!("{name}: {}", INDEX_NAMES[k]))
-                                })
-                            })
-                            .collect();
-                        pui.bar_chart(
-                            BarChart::new(name.clone(), bars)
-                                .color(*color)
-                                .element_formatter(Box::new(|b, _| {
-                                    format!("{}\n{:.3}", b.name, b.value)
-                                })),
-                        );
-                    }
-                })
-        });
-        to.items.extend(rows.iter().map(|r| r.0.clone()));
-        to.grow(section.response.rect);
-        legend(ui, cx.project, opts, &mut to);
-    });
+    let mut to = figure_tab(ui, cx, opts, View::Indexes, false, "indexes");
+    to.stale = stale;
     ui.add_space(6.0);
     egui::ScrollArea::horizontal()
         .id_salt("index-table")

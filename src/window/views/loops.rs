@@ -5,16 +5,14 @@
 //! test of `settings.loops`, run, keyed and cached like every analysis); this view only
 //! draws them and edits the test's frequency and amplitude.
 
-use egui::{Color32, RichText, Ui};
-use egui_plot::{AxisHints, HoverPosition, Line, Plot, PlotPoints};
-
-use super::axes::{nice_grid, nice_tick};
-use super::{TabOutput, ViewCtx, plot_height, plot_id};
+use super::{TabOutput, ViewCtx, figure_tab};
 use crate::commands::{Command, Edit};
+use egui::{RichText, Ui};
 use suspension_engine::mr::{self, LOOP_DURATION_S};
 use suspension_engine::project::fields::{Field, FieldPath, num};
 use suspension_engine::project::{Damper, LoopTest, Project};
 use suspension_print::figure::FigureView;
+use suspension_print::figure::views::View;
 
 /// The variant the tab shows when none is selected: the first MR variant, else the first
 /// semi-active one, else the first.
@@ -32,31 +30,6 @@ pub fn shown_variant(p: &Project, opts: &FigureView) -> Option<usize> {
         .as_ref()
         .and_then(|n| p.variants.iter().position(|v| &v.name == n))
         .or_else(|| default_variant(p))
-}
-
-/// Colours of the curves, from the softest to the stiffest.
-const COLOURS: [Color32; 4] = [
-    Color32::from_rgb(31, 119, 180),
-    Color32::from_rgb(44, 160, 44),
-    Color32::from_rgb(255, 127, 14),
-    Color32::from_rgb(214, 39, 40),
-];
-
-fn colour(k: usize, n: usize) -> Color32 {
-    match n {
-        1 => Color32::from_rgb(127, 127, 127),
-        2 => COLOURS[if k == 0 { 0 } else { 3 }],
-        _ => COLOURS[k.min(3)],
-    }
-}
-
-/// "0.75 V — peak 911 N, ∮F dx 47.8 J".
-fn legend_text(label: &str, lp: &mr::Loop) -> String {
-    format!(
-        "{label} — peak {} N, ∮F dx {} J",
-        num(lp.peak_force),
-        num(lp.energy_j)
-    )
 }
 
 pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
@@ -119,10 +92,7 @@ pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput 
         ui.label(RichText::new("The damper loops are computed with the next run.").weak());
         return to;
     };
-    if res.loops_stale {
-        to.stale.push(v.name.clone());
-        super::stale_banner(ui, &to.stale);
-    }
+
     let how = match v.damper.mr() {
         Some(_) => format!(
             "{}: x = X·sin(2πft) from rest, the filtered voltage starting at the command \
@@ -148,74 +118,8 @@ pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput 
         );
         return to;
     }
-    let n = loops.curves.len();
-    let h = plot_height(cx.size.y - 110.0 - 20.0 * n as f32, 1, 30.0);
-    let w = ((cx.size.x - 24.0) / 2.0).max(200.0);
-    let r = ui.horizontal_top(|ui| {
-        for (name, x_label, scale, against) in [
-            ("loops-velocity", "velocity ẋ [m/s]", 1.0, 0),
-            ("loops-displacement", "displacement x [mm]", 1e3, 1),
-        ] {
-            let unit = if against == 0 { "m/s" } else { "mm" };
-            let section = ui.scope(|ui| {
-                Plot::new(name)
-                    .id(plot_id(name))
-                    .width(w)
-                    .height(h)
-                    // Narrow plots: labels closer than egui_plot's 60 points by default.
-                    .custom_x_axes(vec![
-                        AxisHints::new_x()
-                            .label(x_label)
-                            .formatter(nice_tick)
-                            .label_spacing(30.0..=45.0),
-                    ])
-                    .y_axis_label("force F [N]")
-                    .x_grid_spacer(nice_grid)
-                    .y_grid_spacer(nice_grid)
-                    .y_axis_formatter(nice_tick)
-                    .allow_double_click_reset(true)
-                    .label_formatter(move |pos: &HoverPosition| {
-                        let (name, q) = super::hovered(pos);
-                        Some(format!("{name}{:.4} {unit}\n{:.1} N", q.x, q.y))
-                    })
-                    .show(ui, |pui| {
-                        for (k, c) in loops.curves.iter().enumerate() {
-                            let xs = if against == 0 { &c.lp.x_dot } else { &c.lp.x };
-                            let mut pts: Vec<[f64; 2]> = xs
-                                .iter()
-                                .zip(&c.lp.force)
-                                .map(|(a, f)| [a * scale, *f])
-                                .collect();
-                            // Close the loop.
-                            if let Some(first) = pts.first().copied() {
-                                pts.push(first);
-                            }
-                            pui.line(
-                                Line::new(c.label.clone(), PlotPoints::from(pts))
-                                    .color(colour(k, n))
-                                    .width(1.6),
-                            );
-                        }
-                    });
-            });
-            to.grow(section.response.rect);
-        }
-    });
-    to.grow(r.response.rect);
-    let legend = ui.vertical(|ui| {
-        for (k, c) in loops.curves.iter().enumerate() {
-            ui.horizontal(|ui| {
-                let (rect, _) =
-                    ui.allocate_exact_size(egui::vec2(16.0, 10.0), egui::Sense::hover());
-                ui.painter().line_segment(
-                    [rect.left_center(), rect.right_center()],
-                    egui::Stroke::new(2.5, colour(k, n)),
-                );
-                ui.label(legend_text(&c.label, &c.lp));
-            });
-            to.items.push(legend_text(&c.label, &c.lp));
-        }
-    });
-    to.grow(legend.response.rect);
+    let commands = std::mem::take(&mut to.commands);
+    let mut to = figure_tab(ui, cx, opts, View::Loops, true, "damper loops");
+    to.commands = commands;
     to
 }

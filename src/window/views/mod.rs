@@ -7,6 +7,7 @@ pub mod fr;
 pub mod indexes;
 pub mod loops;
 pub mod modes;
+pub mod paint;
 pub mod spectra;
 pub mod study;
 pub mod time;
@@ -31,6 +32,8 @@ pub struct TabOutput {
     pub stale: Vec<String>,
     /// Edits the view's controls made (applied after the frame's drawing).
     pub commands: Vec<crate::commands::Command>,
+    /// Every series the figure painter drew, as drawn.
+    pub painted: Vec<paint::Painted>,
 }
 
 impl TabOutput {
@@ -45,9 +48,11 @@ impl TabOutput {
 /// What every view reads.
 pub struct ViewCtx<'a> {
     pub project: &'a Project,
-    pub results: &'a RunResults,
+    pub results: &'a std::sync::Arc<RunResults>,
     /// The project's validation issues (a view's fields show theirs).
     pub issues: &'a [suspension_engine::project::ValidationIssue],
+    /// The figure last built (views paint figures built once per change).
+    pub figures: &'a std::cell::RefCell<paint::FigureCache>,
     /// The variant selected in the project panel, if any.
     pub selected_variant: Option<usize>,
     /// Size of the visible central area (the tab scrolls when its content is larger).
@@ -333,4 +338,70 @@ pub fn tab_export(
         view,
     })?;
     Ok((csv, json))
+}
+
+/// A view drawn as its figure: the stale line (one row, always there, so the plots do not
+/// move when it fills), the figure of `view` painted with the legend, or the hint when
+/// there is nothing to draw yet. `above` is the height the view's controls took.
+pub fn figure_tab(
+    ui: &mut Ui,
+    cx: &ViewCtx,
+    opts: &mut FigureView,
+    view: View,
+    side_by_side: bool,
+    what: &str,
+) -> TabOutput {
+    let mut to = TabOutput::default();
+    let Some(kind) = view.figure(cx.project, cx.results, opts) else {
+        empty_hint(ui, what);
+        return to;
+    };
+    let fig = cx.figures.borrow_mut().get(cx, kind, opts);
+    let mut stale: Vec<String> = Vec::new();
+    for s in fig
+        .panels
+        .iter()
+        .flat_map(|p| &p.series)
+        .filter(|s| s.stale)
+    {
+        let name = s
+            .variant
+            .and_then(|i| cx.project.variants.get(i))
+            .map_or_else(|| s.name.clone(), |v| v.name.clone());
+        if !stale.contains(&name) {
+            stale.push(name);
+        }
+    }
+    to.stale = stale;
+    stale_row(ui, &to.stale);
+    let empty = fig.panels.iter().all(|p| {
+        p.series.iter().all(|s| s.points.is_empty()) && p.bars.is_empty() && p.heat.is_none()
+    }) && fig.table.is_none();
+    if empty {
+        empty_hint(ui, what);
+        return to;
+    }
+    let top = ui.cursor().top() - ui.max_rect().top();
+    // Side by side, the legend goes under the plots: room for its entries.
+    let under = if side_by_side {
+        20.0 * fig.legend.iter().filter(|e| e.variant.is_none()).count() as f32
+    } else {
+        0.0
+    };
+    let layout = paint::Layout {
+        side_by_side,
+        height: (cx.size.y - top - 30.0 - under).max(200.0),
+        legend: true,
+    };
+    paint::paint(ui, cx, &fig, kind, opts, layout, &mut to);
+    to
+}
+
+/// The stale line of a view: one row high whether or not anything is stale.
+pub fn stale_row(ui: &mut Ui, stale: &[String]) {
+    let h = ui.text_style_height(&egui::TextStyle::Body);
+    ui.allocate_ui(egui::vec2(ui.available_width(), h), |ui| {
+        ui.set_min_height(h);
+        stale_banner(ui, stale);
+    });
 }

@@ -2,18 +2,14 @@
 //! stacked on one time axis, thinned to the plot's pixel columns for the range in view, the
 //! peak/RMS table and the ISO 2631-1 comfort and tire-load table of every variant.
 
-use egui::{Color32, RichText, Ui};
-use egui_plot::{HoverPosition, Line, Plot, PlotMemory, PlotPoints, VLine};
+use egui::{RichText, Ui};
 
-use super::axes::{nice_grid, nice_tick, thin_minmax};
-use super::{
-    LEGEND_WIDTH, RoadTest, TabOutput, ViewCtx, empty_hint, legend, plot_height, plot_id,
-    road_test_selector, stale_banner, styled,
-};
+use super::{RoadTest, TabOutput, ViewCtx, figure_tab, road_test_selector, styled};
 use suspension_engine::analysis::timetest::SUMMARY_SIGNALS;
 use suspension_engine::analysis::weighting::reactions;
 use suspension_engine::analysis::{Signal, TimeTest};
 use suspension_print::figure::FigureView;
+use suspension_print::figure::views::View;
 
 /// Which time test a tab shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -52,7 +48,6 @@ pub fn road_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
 }
 
 pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -> TabOutput {
-    let mut to = TabOutput::default();
     ui.horizontal_wrapped(|ui| {
         ui.label("Signals:");
         for (k, s) in Signal::ALL.iter().enumerate() {
@@ -65,21 +60,6 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
         Test::Bump => (0.0, s.bump.duration_s),
         Test::Road(road) => road.window(cx.project),
     };
-    let series: Vec<(usize, &TimeTest, bool)> = cx
-        .drawn(opts)
-        .filter_map(|i| test_of(cx, i, which).map(|(t, st)| (i, t, st)))
-        .collect();
-    to.stale = series
-        .iter()
-        .filter(|s| s.2)
-        .map(|s| cx.project.variants[s.0].name.clone())
-        .collect();
-    stale_banner(ui, &to.stale);
-    let any = (0..cx.project.variants.len()).any(|i| test_of(cx, i, which).is_some());
-    if !any {
-        empty_hint(ui, "time response");
-        return to;
-    }
     if let Test::Road(road) = which {
         ui.label(
             RichText::new(format!(
@@ -97,107 +77,15 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
             .weak(),
         );
     }
-    let chosen: Vec<Signal> = Signal::ALL
-        .iter()
-        .zip(opts.time_signals)
-        .filter(|(_, on)| *on)
-        .map(|(s, _)| *s)
-        .collect();
-    if chosen.is_empty() {
+    if !opts.time_signals.iter().any(|on| *on) {
         ui.label("Choose at least one signal.");
-        return to;
+        return TabOutput::default();
     }
-    let (x0, x1) = match which {
-        Test::Bump => (0.0, duration),
-        Test::Road(_) => ((skip - 1.0).max(0.0), (skip + 4.0).min(duration)),
+    let view = match which {
+        Test::Bump => View::TimeBump,
+        Test::Road(_) => View::TimeRoad,
     };
-    let h = plot_height(cx.size.y - 220.0, chosen.len(), 26.0).min(320.0);
-    let link = egui::Id::unique(("time-link", which));
-    ui.horizontal_top(|ui| {
-        let w = (cx.size.x - LEGEND_WIDTH - 24.0).max(240.0);
-        ui.vertical(|ui| {
-            ui.set_width(w);
-            for sig in &chosen {
-                let sig = *sig;
-                let (scale, unit) = display_scale(sig);
-                let section = ui.scope(|ui| {
-                    ui.label(RichText::new(sig.label()).strong());
-                    let name = format!("time-{which:?}-{}", sig.csv_name());
-                    let id = plot_id(&name);
-                    // Thin for the range the plot showed last frame (or opens on).
-                    let (v0, v1) = PlotMemory::load(ui.ctx(), id)
-                        .map(|m| {
-                            let b = m.bounds();
-                            (b.min()[0], b.max()[0])
-                        })
-                        .unwrap_or((x0, x1));
-                    // Half the view either side is thinned too, so a pan shows data at once;
-                    // the thinned span is twice the view, hence twice the pixel columns.
-                    let columns = 2 * (w as usize).max(100);
-                    let pad = 0.5 * (v1 - v0);
-                    Plot::new(&name)
-                        .id(id)
-                        .height(h)
-                        .default_x_bounds(x0, x1)
-                        .x_axis_label("time [s]")
-                        .y_axis_label(format!("{} [{unit}]", symbol(sig)))
-                        .x_grid_spacer(nice_grid)
-                        .x_axis_formatter(nice_tick)
-                        .y_grid_spacer(nice_grid)
-                        .y_axis_formatter(nice_tick)
-                        .link_axis(link, [true, false])
-                        .link_cursor(link, [true, false])
-                        .label_formatter(move |pos: &HoverPosition| {
-                            let (name, p) = super::hovered(pos);
-                            Some(format!("{name}t = {:.4} s\n{:.4} {unit}", p.x, p.y))
-                        })
-                        .show(ui, |pui| {
-                            if skip > 0.0 {
-                                // A line, not a shaded box: a box spanning the y range would
-                                // feed the automatic bounds and grow them every frame.
-                                pui.vline(
-                                    VLine::new("end of the skipped transient", skip)
-                                        .color(Color32::GRAY)
-                                        .style(egui_plot::LineStyle::dashed_loose()),
-                                );
-                            }
-                            let road_once = sig == Signal::Zr;
-                            for (k, (i, test, stale)) in series.iter().enumerate() {
-                                if road_once && k > 0 {
-                                    break;
-                                }
-                                let v = &cx.project.variants[*i];
-                                let pts = thin_minmax(
-                                    &test.series.t_s,
-                                    test.series.get(sig),
-                                    v0 - pad,
-                                    v1 + pad,
-                                    columns,
-                                    scale,
-                                );
-                                let (label, color) = if road_once {
-                                    ("road".to_string(), Color32::GRAY)
-                                } else {
-                                    styled(&v.name, v.color, *stale)
-                                };
-                                pui.line(
-                                    Line::new(label, PlotPoints::from(pts))
-                                        .color(color)
-                                        .width(1.3),
-                                );
-                            }
-                        });
-                });
-                to.grow(section.response.rect);
-                to.items.extend(
-                    series
-                        .iter()
-                        .map(|s| format!("{} {}", cx.project.variants[s.0].name, sig.csv_name())),
-                );
-            }
-        });
-        legend(ui, cx.project, opts, &mut to);
-    });
+    let to = figure_tab(ui, cx, opts, view, false, "time response");
     ui.add_space(6.0);
     summary_table(ui, cx, opts, which);
     ui.add_space(6.0);

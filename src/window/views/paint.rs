@@ -1,0 +1,554 @@
+//! The window's painter of a figure: what `figure::build` made of the results (panels,
+//! axes, series with their dash and marker, bars, heat-map cells, reference lines, notes,
+//! tables, legend entries) drawn with egui_plot. The print painter draws the same figure
+//! as SVG, so the screen and the exported figure cannot disagree; a view adds only its
+//! controls.
+
+use std::sync::Arc;
+
+use egui::{Color32, RichText, Ui};
+use egui_plot::{
+    Bar, BarChart, HLine, HoverPosition, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints,
+    Points, Polygon, Text, VLine,
+};
+
+use super::axes::{log_grid, log_tick, log_value_grid, log_value_tick, nice_grid, nice_tick};
+use super::{LEGEND_WIDTH, TabOutput, ViewCtx, color32, legend_with, plot_id, stale_color};
+use suspension_engine::pipeline::RunResults;
+use suspension_print::figure::thin::thin_columns;
+use suspension_print::figure::{
+    Dash, Figure, FigureKind, FigureView, Marker, Panel, Scale, Series, build, heat_rgb,
+};
+
+/// How a figure is laid out on screen.
+#[derive(Clone, Copy, Debug)]
+pub struct Layout {
+    /// Panels side by side (the damper loops) instead of stacked.
+    pub side_by_side: bool,
+    /// Height left for the plots, points.
+    pub height: f32,
+    /// The legend beside the plots.
+    pub legend: bool,
+}
+
+/// What the painter drew of one series: enough for a test to hold it against the figure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Painted {
+    pub panel: usize,
+    pub name: String,
+    pub colour: [u8; 3],
+    pub dash: Dash,
+    pub stale: bool,
+    /// The points drawn (data units, after thinning to the plot's pixel columns).
+    pub points: Vec<[f64; 2]>,
+}
+
+/// The figure last built, by what it was built from: the results (a new `Arc` after every
+/// change of the project or the results), the figure kind and the view options.
+#[derive(Default)]
+pub struct FigureCache {
+    last: Option<(Arc<RunResults>, FigureKind, FigureView, Arc<Figure>)>,
+}
+
+impl FigureCache {
+    /// The figure `kind` of the context's results with `view` (zoom left out: the window's
+    /// zoom lives in the plots), built once per change.
+    pub fn get(&mut self, cx: &ViewCtx, kind: FigureKind, view: &FigureView) -> Arc<Figure> {
+        let mut view = view.clone();
+        view.zoom.clear();
+        if let Some((r, k, v, f)) = &self.last
+            && Arc::ptr_eq(r, cx.results)
+            && *k == kind
+            && *v == view
+        {
+            return f.clone();
+        }
+        let f = Arc::new(build(kind, cx.project, cx.results, &view));
+        self.last = Some((cx.results.clone(), kind, view, f.clone()));
+        f
+    }
+}
+
+/// The id of panel `i` of a figure `kind` (the *Figure…* export reads each plot's zoom by it).
+pub fn panel_plot_id(kind: FigureKind, i: usize) -> egui::Id {
+    plot_id(("figure", kind.slug(), i))
+}
+
+/// The unit of an axis label: what its last brackets hold ("frequency [Hz]" → "Hz").
+fn unit_of(label: &str) -> &str {
+    match (label.rfind('['), label.rfind(']')) {
+        (Some(a), Some(b)) if b > a => &label[a + 1..b],
+        _ => "",
+    }
+}
+
+fn to_plot(scale: Scale, v: f64) -> f64 {
+    match scale {
+        Scale::Linear => v,
+        Scale::Log10 => v.log10(),
+    }
+}
+
+fn from_plot(scale: Scale, v: f64) -> f64 {
+    match scale {
+        Scale::Linear => v,
+        Scale::Log10 => 10f64.powf(v),
+    }
+}
+
+fn shape_of(m: Marker) -> MarkerShape {
+    match m {
+        Marker::Circle => MarkerShape::Circle,
+        Marker::Square => MarkerShape::Square,
+        Marker::TriangleUp => MarkerShape::Up,
+        Marker::Diamond => MarkerShape::Diamond,
+        Marker::TriangleDown => MarkerShape::Down,
+        Marker::Cross => MarkerShape::Cross,
+        Marker::Plus => MarkerShape::Plus,
+        Marker::Pentagon | Marker::Star => MarkerShape::Asterisk,
+        Marker::TriangleLeft => MarkerShape::Left,
+        Marker::TriangleRight => MarkerShape::Right,
+    }
+}
+
+/// A series' colour on screen and its legend name, faded and marked when stale.
+fn look(s: &Series) -> (Color32, String) {
+    let c = color32(s.colour);
+    if s.stale {
+        (stale_color(c), format!("{} (stale)", s.name))
+    } else {
+        (c, s.name.clone())
+    }
+}
+
+/// A readable number for a hover read-out: four significant digits.
+fn readout(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor();
+    if !(-4.0..6.0).contains(&mag) {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3.0 - mag).max(0.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// Paint `fig` (the figure `kind` of the view), the variants' legend beside it (a click
+/// hides a variant everywhere: `opts.hidden`) with the figure's style keys under it.
+pub fn paint(
+    ui: &mut Ui,
+    cx: &ViewCtx,
+    fig: &Figure,
+    kind: FigureKind,
+    opts: &mut FigureView,
+    layout: Layout,
+    to: &mut TabOutput,
+) {
+    let n = fig.panels.len();
+    if n == 0 {
+        return;
+    }
+    // Panels side by side take the whole width; their legend goes under them.
+    let beside = layout.legend && !layout.side_by_side;
+    // A legend with a figure after each name ("skyhook — 0.842 m/s² RMS") is wider.
+    let wide = fig
+        .legend
+        .iter()
+        .any(|e| e.variant.is_some() && e.name.contains(" — "));
+    let legend_inner = if wide {
+        LEGEND_WIDTH + 50.0
+    } else {
+        LEGEND_WIDTH
+    };
+    let legend_w = if beside { legend_inner + 16.0 } else { 0.0 };
+
+    let width = (cx.size.x - legend_w - 12.0).max(240.0);
+    // Stacked panels share the x axis when they plot the same quantity (a gain and its
+    // phase, the signals of a time test): linked, with one y-axis width so the x values
+    // line up.
+    let same_x = fig
+        .panels
+        .windows(2)
+        .all(|w| w[0].x.label == w[1].x.label && w[0].x.scale == w[1].x.scale);
+    let link =
+        (!layout.side_by_side && n > 1 && same_x).then(|| egui::Id::unique(("link", kind.slug())));
+    let title_h = 22.0;
+    let total_weight: f64 = fig.panels.iter().map(|p| p.weight).sum::<f64>().max(1e-9);
+    let heights: Vec<f32> = fig
+        .panels
+        .iter()
+        .map(|p| {
+            if layout.side_by_side {
+                (layout.height - title_h).max(160.0)
+            } else {
+                let share = (p.weight / total_weight) as f32;
+                ((layout.height - title_h * n as f32) * share).max(150.0)
+            }
+        })
+        .collect();
+    let plot_w = if layout.side_by_side {
+        ((width - 12.0 * (n as f32 - 1.0)) / n as f32).max(200.0)
+    } else {
+        width
+    };
+    let r = ui.horizontal_top(|ui| {
+        let mut panels = |ui: &mut Ui| {
+            for (i, panel) in fig.panels.iter().enumerate() {
+                let section = ui.vertical(|ui| {
+                    ui.set_width(plot_w);
+                    // The y axis's title is set level beside the panel's title, not rotated
+                    // along the axis: egui's rotated text drops combining marks (the dots
+                    // of z̈), and a narrow plot keeps its width for the data.
+                    ui.horizontal(|ui| {
+                        if panel.title.is_empty() {
+                            ui.label(RichText::new(&panel.y.label).weak());
+                        } else {
+                            ui.label(RichText::new(&panel.title).strong());
+                            ui.label(RichText::new(format!("· {}", panel.y.label)).weak());
+                        }
+                    });
+                    paint_panel(ui, kind, i, panel, heights[i], plot_w, link, to);
+                });
+                to.grow(section.response.rect);
+            }
+        };
+        if layout.side_by_side {
+            ui.horizontal_top(|ui| panels(ui));
+        } else {
+            ui.vertical(|ui| {
+                ui.set_width(width);
+                panels(ui);
+            });
+        }
+        if beside {
+            ui.vertical(|ui| {
+                if !fig.legend.iter().any(|e| e.variant.is_some()) {
+                    style_keys(ui, fig);
+                    return;
+                }
+                // What the figure writes after a variant's name ("skyhook — 0.842 m/s² RMS").
+                let extra = |i: usize| {
+                    let v = cx.project.variants.get(i)?;
+                    let e = fig.legend.iter().find(|e| e.variant == Some(i))?;
+                    e.name
+                        .strip_prefix(&format!("{} — ", v.name))
+                        .map(str::to_string)
+                };
+                legend_with(ui, cx.project, opts, to, legend_inner, &extra);
+                style_keys(ui, fig);
+            });
+        }
+    });
+    to.grow(r.response.rect);
+    if layout.legend && !beside {
+        let r = ui.vertical(|ui| style_keys(ui, fig));
+        to.grow(r.response.rect);
+    }
+    if let Some(t) = &fig.table {
+        paint_table(ui, kind, t);
+    }
+}
+
+/// The figure's legend entries that stand for no variant (line styles, the road).
+fn style_keys(ui: &mut Ui, fig: &Figure) {
+    for e in fig.legend.iter().filter(|e| e.variant.is_none()) {
+        ui.horizontal(|ui| {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 10.0), egui::Sense::hover());
+            let c = color32(e.colour);
+            let y = rect.center().y;
+            let stroke = egui::Stroke::new(1.5, c);
+            match e.dash {
+                Dash::Solid => {
+                    ui.painter()
+                        .line_segment([rect.left_center(), rect.right_center()], stroke);
+                }
+                Dash::Dashed | Dash::Dotted => {
+                    let step = if e.dash == Dash::Dashed { 5.0 } else { 2.5 };
+                    let mut x = rect.left();
+                    while x < rect.right() {
+                        let end = (x + step * 0.6).min(rect.right());
+                        ui.painter()
+                            .line_segment([egui::pos2(x, y), egui::pos2(end, y)], stroke);
+                        x += step;
+                    }
+                }
+                Dash::None => {
+                    ui.painter().circle_stroke(rect.center(), 3.0, stroke);
+                }
+            }
+            ui.label(RichText::new(&e.name).small());
+        });
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn paint_panel(
+    ui: &mut Ui,
+    kind: FigureKind,
+    i: usize,
+    panel: &Panel,
+    height: f32,
+    width: f32,
+    link: Option<egui::Id>,
+    to: &mut TabOutput,
+) {
+    let (xs, ys) = (panel.x.scale, panel.y.scale);
+    let (x_unit, y_unit) = (
+        unit_of(&panel.x.label).to_string(),
+        unit_of(&panel.y.label).to_string(),
+    );
+    let categories = panel.x.categories.clone();
+    let mut plot = Plot::new(("figure", kind.slug(), i))
+        .id(panel_plot_id(kind, i))
+        .height(height)
+        .width(width)
+        .allow_double_click_reset(true)
+        .y_grid_spacer(if ys == Scale::Log10 {
+            log_value_grid
+        } else {
+            nice_grid
+        })
+        .y_axis_formatter(if ys == Scale::Log10 {
+            log_value_tick
+        } else {
+            nice_tick
+        })
+        .label_formatter(move |pos: &HoverPosition| {
+            let (name, p) = super::hovered(pos);
+            let (x, y) = (from_plot(xs, p.x), from_plot(ys, p.y));
+            let x_text = match categories.get(x.round().max(0.0) as usize) {
+                Some(c) if !categories.is_empty() => c.clone(),
+                _ => format!("{} {x_unit}", readout(x)),
+            };
+            Some(format!("{name}{x_text}\n{} {y_unit}", readout(y)))
+        });
+    // The x axis: its label, its ticks, and labels as close as 30 points (a narrow plot
+    // keeps its numbers).
+    let x_hints = egui_plot::AxisHints::new_x()
+        .label(panel.x.label.clone())
+        .label_spacing(30.0..=45.0);
+    if !panel.x.categories.is_empty() {
+        let names = panel.x.categories.clone();
+        plot = plot
+            .x_grid_spacer(|input| {
+                let (lo, hi) = input.bounds;
+                ((lo.ceil() as i64).max(0)..=(hi.floor() as i64))
+                    .map(|k| egui_plot::GridMark {
+                        value: k as f64,
+                        step_size: 1.0,
+                    })
+                    .collect()
+            })
+            .custom_x_axes(vec![x_hints.formatter(move |mark, _| {
+                let k = mark.value.round();
+                if (mark.value - k).abs() < 1e-9 && k >= 0.0 {
+                    names.get(k as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })]);
+    } else if xs == Scale::Log10 {
+        plot = plot
+            .x_grid_spacer(log_grid)
+            .custom_x_axes(vec![x_hints.formatter(log_tick)]);
+    } else {
+        plot = plot
+            .x_grid_spacer(nice_grid)
+            .custom_x_axes(vec![x_hints.formatter(nice_tick)]);
+    }
+    if let Some(r) = panel.x.range {
+        plot = plot.default_x_bounds(to_plot(xs, r[0]), to_plot(xs, r[1]));
+    }
+    if let Some(r) = panel.y.range {
+        plot = plot.default_y_bounds(to_plot(ys, r[0]), to_plot(ys, r[1]));
+    }
+    if let Some(link) = link {
+        plot = plot
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .y_axis_min_width(58.0);
+    }
+    let mut painted = Vec::new();
+    plot.show(ui, |pui| {
+        let bounds = pui.plot_bounds();
+        let columns = pui.response().rect.width().max(1.0) as usize;
+        // The visible x range in data units, and half of it either side (a pan shows data
+        // at once); twice the span, twice the columns.
+        let (lo, hi) = (bounds.min()[0], bounds.max()[0]);
+        let span = hi - lo;
+        let x_range = [
+            from_plot(xs, lo - span / 2.0),
+            from_plot(xs, hi + span / 2.0),
+        ];
+        if let Some(h) = &panel.heat {
+            for c in &h.cells {
+                let rgb = heat_rgb(h.centre, h.range, c.value);
+                let pts = vec![
+                    [to_plot(xs, c.x[0]), to_plot(ys, c.y[0])],
+                    [to_plot(xs, c.x[1]), to_plot(ys, c.y[0])],
+                    [to_plot(xs, c.x[1]), to_plot(ys, c.y[1])],
+                    [to_plot(xs, c.x[0]), to_plot(ys, c.y[1])],
+                ];
+                pui.polygon(
+                    Polygon::new(
+                        format!("{} = {}", h.label, readout(c.value)),
+                        PlotPoints::from(pts),
+                    )
+                    .fill_color(color32(rgb))
+                    .stroke(egui::Stroke::NONE),
+                );
+            }
+        }
+        if !panel.bars.is_empty() {
+            // One chart per slot (a variant), its bars side by side within each category.
+            let slots = panel.bars.iter().map(|b| b.slots).max().unwrap_or(1).max(1);
+            let w = 0.8 / slots as f64;
+            for slot in 0..slots {
+                let colour = |b: &suspension_print::figure::Bar| {
+                    let c = color32(b.colour);
+                    if b.stale { stale_color(c) } else { c }
+                };
+                let bars: Vec<Bar> = panel
+                    .bars
+                    .iter()
+                    .filter(|b| b.slot == slot && b.value.is_finite())
+                    .map(|b| {
+                        let x = b.category as f64 - 0.4 + w * (b.slot as f64 + 0.5);
+                        Bar::new(x, b.value)
+                            .width(w * 0.9)
+                            .fill(colour(b))
+                            .name(if b.stale {
+                                format!("{} (stale)", b.name)
+                            } else {
+                                b.name.clone()
+                            })
+                    })
+                    .collect();
+                if let Some(first) = panel.bars.iter().find(|b| b.slot == slot) {
+                    let name = first.name.split(':').next().unwrap_or_default().to_string();
+                    to.items.push(name.clone());
+                    pui.bar_chart(
+                        BarChart::new(name, bars)
+                            .color(colour(first))
+                            .element_formatter(Box::new(|b, _| {
+                                format!("{}\n{}", b.name, readout(b.value))
+                            })),
+                    );
+                }
+            }
+        }
+        for s in &panel.series {
+            let (colour, name) = look(s);
+            let pts = thin_columns(&s.points, x_range, 2 * columns);
+            let plotted: Vec<[f64; 2]> = pts
+                .iter()
+                .map(|p| [to_plot(xs, p[0]), to_plot(ys, p[1])])
+                .filter(|p| p[0].is_finite() && p[1].is_finite())
+                .collect();
+            let width = (s.width_pt * 1.6) as f32;
+            match s.dash {
+                Dash::None => {
+                    // A series without a marker only widens the axes (an index plot's 0
+                    // and 1.2).
+                    let radius = if s.marker.is_some() {
+                        (s.marker_pt * 1.6) as f32
+                    } else {
+                        0.0
+                    };
+                    pui.points(
+                        Points::new(name, PlotPoints::from(plotted))
+                            .shape(shape_of(s.marker.unwrap_or(Marker::Circle)))
+                            .filled(s.marker == Some(Marker::Star))
+                            .radius(radius)
+                            .color(colour),
+                    );
+                }
+                dash => {
+                    let style = match dash {
+                        Dash::Dashed => LineStyle::dashed_dense(),
+                        Dash::Dotted => LineStyle::dotted_dense(),
+                        _ => LineStyle::Solid,
+                    };
+                    pui.line(
+                        Line::new(name, PlotPoints::from(plotted))
+                            .color(colour)
+                            .width(width)
+                            .style(style),
+                    );
+                }
+            }
+            painted.push(Painted {
+                panel: i,
+                name: s.name.clone(),
+                colour: s.colour,
+                dash: s.dash,
+                stale: s.stale,
+                points: pts,
+            });
+        }
+        for l in &panel.lines {
+            let grey = Color32::from_gray(140);
+            if l.horizontal {
+                pui.hline(HLine::new(l.name.clone(), to_plot(ys, l.value)).color(grey));
+            } else {
+                pui.vline(VLine::new(l.name.clone(), to_plot(xs, l.value)).color(grey));
+            }
+        }
+        for note in &panel.notes {
+            let at = PlotPoint::new(to_plot(xs, note.at[0]), to_plot(ys, note.at[1]));
+            pui.text(
+                Text::new(note.text.clone(), at, RichText::new(&note.text).small())
+                    .anchor(egui::Align2::LEFT_BOTTOM),
+            );
+        }
+    });
+    for p in &painted {
+        if !to.items.contains(&p.name) {
+            to.items.push(p.name.clone());
+        }
+    }
+    to.painted.extend(painted);
+}
+
+/// A figure's table as a grid: its header bold, the cells it marks bold.
+fn paint_table(ui: &mut Ui, kind: FigureKind, t: &suspension_print::figure::Table) {
+    egui::ScrollArea::horizontal()
+        .id_salt(("figure-table", kind.slug()))
+        .show(ui, |ui| {
+            egui::Grid::new(("figure-table-grid", kind.slug()))
+                .striped(true)
+                .show(ui, |ui| {
+                    for h in &t.header {
+                        ui.label(RichText::new(h).strong());
+                    }
+                    ui.end_row();
+                    for (r, row) in t.rows.iter().enumerate() {
+                        for (c, cell) in row.iter().enumerate() {
+                            let mut text = RichText::new(cell).monospace();
+                            if t.bold.contains(&(r, c)) {
+                                text = text.strong().color(Color32::from_rgb(220, 80, 60));
+                            }
+                            ui.label(text);
+                        }
+                        ui.end_row();
+                    }
+                });
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{readout, unit_of};
+
+    #[test]
+    fn units_come_from_the_axis_label_and_read_outs_keep_four_digits() {
+        assert_eq!(unit_of("frequency [Hz]"), "Hz");
+        assert_eq!(unit_of("|z̈/zr|² [dB re 1 s⁻⁴]"), "dB re 1 s⁻⁴");
+        assert_eq!(unit_of("J̃c"), "");
+        assert_eq!(readout(1.234567), "1.235");
+        assert_eq!(readout(1234.567), "1235");
+        assert_eq!(readout(0.00123456), "0.001235");
+        assert_eq!(readout(-45.4531), "-45.45");
+    }
+}
