@@ -18,6 +18,7 @@ mod help;
 mod input;
 mod iso_roads;
 mod mr;
+mod painter;
 mod running;
 mod snapshots;
 mod studies;

@@ -9,7 +9,17 @@
 /// columns where the signal has them (a steep edge stays one continuous line). A series not
 /// sorted by x (a loop) is only thinned, not cut.
 pub fn thin_columns(points: &[[f64; 2]], x: [f64; 2], columns: usize) -> Vec<[f64; 2]> {
-    let sorted = points.windows(2).all(|w| w[0][0] <= w[1][0]);
+    thin_known(points, x, columns, is_sorted_by_x(points))
+}
+
+/// Whether the points' x never decreases (a time or frequency series; not a loop).
+pub fn is_sorted_by_x(points: &[[f64; 2]]) -> bool {
+    points.windows(2).all(|w| w[0][0] <= w[1][0])
+}
+
+/// [`thin_columns`] of points whose order is known (`sorted`: [`is_sorted_by_x`]), for a
+/// painter that thins the same series every frame.
+pub fn thin_known(points: &[[f64; 2]], x: [f64; 2], columns: usize, sorted: bool) -> Vec<[f64; 2]> {
     let (lo, hi) = if sorted && x[1] > x[0] {
         (
             points.partition_point(|p| p[0] < x[0]).saturating_sub(1),
@@ -20,7 +30,10 @@ pub fn thin_columns(points: &[[f64; 2]], x: [f64; 2], columns: usize) -> Vec<[f6
     };
     let points = &points[lo..hi.max(lo)];
     let span = x[1] - x[0];
-    if points.len() <= 4 * columns || columns == 0 || !(span > 0.0) {
+    if points.len() <= 4 * columns
+        || columns == 0
+        || span.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+    {
         return points.to_vec();
     }
     let col = |p: &[f64; 2]| ((p[0] - x[0]) / span * columns as f64).floor() as i64;

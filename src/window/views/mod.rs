@@ -356,7 +356,8 @@ pub fn figure_tab(
         empty_hint(ui, what);
         return to;
     };
-    let fig = cx.figures.borrow_mut().get(cx, kind, opts);
+    let built = cx.figures.borrow_mut().get(cx, kind, opts);
+    let fig = &*built.figure;
     let mut stale: Vec<String> = Vec::new();
     for s in fig
         .panels
@@ -393,7 +394,7 @@ pub fn figure_tab(
         height: (cx.size.y - top - 30.0 - under).max(200.0),
         legend: true,
     };
-    paint::paint(ui, cx, &fig, kind, opts, layout, &mut to);
+    paint::paint(ui, cx, &built, kind, opts, layout, &mut to);
     to
 }
 

@@ -15,7 +15,7 @@ use egui_plot::{
 use super::axes::{log_grid, log_tick, log_value_grid, log_value_tick, nice_grid, nice_tick};
 use super::{LEGEND_WIDTH, TabOutput, ViewCtx, color32, legend_with, plot_id, stale_color};
 use suspension_engine::pipeline::RunResults;
-use suspension_print::figure::thin::thin_columns;
+use suspension_print::figure::thin::{is_sorted_by_x, thin_known};
 use suspension_print::figure::{
     Dash, Figure, FigureKind, FigureView, Marker, Panel, Scale, Series, build, heat_rgb,
 };
@@ -47,25 +47,42 @@ pub struct Painted {
 /// change of the project or the results), the figure kind and the view options.
 #[derive(Default)]
 pub struct FigureCache {
-    last: Option<(Arc<RunResults>, FigureKind, FigureView, Arc<Figure>)>,
+    last: Option<(Arc<RunResults>, FigureKind, FigureView, Built)>,
+}
+
+/// A built figure and, per panel and series, whether its points are sorted by x (found
+/// once: the painter thins every frame).
+#[derive(Clone)]
+pub struct Built {
+    pub figure: Arc<Figure>,
+    pub sorted: Arc<Vec<Vec<bool>>>,
 }
 
 impl FigureCache {
     /// The figure `kind` of the context's results with `view` (zoom left out: the window's
     /// zoom lives in the plots), built once per change.
-    pub fn get(&mut self, cx: &ViewCtx, kind: FigureKind, view: &FigureView) -> Arc<Figure> {
+    pub fn get(&mut self, cx: &ViewCtx, kind: FigureKind, view: &FigureView) -> Built {
         let mut view = view.clone();
         view.zoom.clear();
-        if let Some((r, k, v, f)) = &self.last
+        if let Some((r, k, v, b)) = &self.last
             && Arc::ptr_eq(r, cx.results)
             && *k == kind
             && *v == view
         {
-            return f.clone();
+            return b.clone();
         }
-        let f = Arc::new(build(kind, cx.project, cx.results, &view));
-        self.last = Some((cx.results.clone(), kind, view, f.clone()));
-        f
+        let figure = build(kind, cx.project, cx.results, &view);
+        let sorted = figure
+            .panels
+            .iter()
+            .map(|p| p.series.iter().map(|s| is_sorted_by_x(&s.points)).collect())
+            .collect();
+        let b = Built {
+            figure: Arc::new(figure),
+            sorted: Arc::new(sorted),
+        };
+        self.last = Some((cx.results.clone(), kind, view, b.clone()));
+        b
     }
 }
 
@@ -139,12 +156,13 @@ fn readout(v: f64) -> String {
 pub fn paint(
     ui: &mut Ui,
     cx: &ViewCtx,
-    fig: &Figure,
+    built: &Built,
     kind: FigureKind,
     opts: &mut FigureView,
     layout: Layout,
     to: &mut TabOutput,
 ) {
+    let fig = &*built.figure;
     let n = fig.panels.len();
     if n == 0 {
         return;
@@ -208,7 +226,8 @@ pub fn paint(
                             ui.label(RichText::new(format!("· {}", panel.y.label)).weak());
                         }
                     });
-                    paint_panel(ui, kind, i, panel, heights[i], plot_w, link, to);
+                    let sorted = &built.sorted[i];
+                    paint_panel(ui, kind, i, panel, sorted, heights[i], plot_w, link, to);
                 });
                 to.grow(section.response.rect);
             }
@@ -288,6 +307,7 @@ fn paint_panel(
     kind: FigureKind,
     i: usize,
     panel: &Panel,
+    sorted: &[bool],
     height: f32,
     width: f32,
     link: Option<egui::Id>,
@@ -438,9 +458,9 @@ fn paint_panel(
                 }
             }
         }
-        for s in &panel.series {
+        for (s, &is_sorted) in panel.series.iter().zip(sorted) {
             let (colour, name) = look(s);
-            let pts = thin_columns(&s.points, x_range, 2 * columns);
+            let pts = thin_known(&s.points, x_range, 2 * columns, is_sorted);
             let plotted: Vec<[f64; 2]> = pts
                 .iter()
                 .map(|p| [to_plot(xs, p[0]), to_plot(ys, p[1])])
