@@ -96,6 +96,8 @@ pub struct WorkbenchApp {
     queue: Vec<Command>,
     /// The figure the shown view painted last (rebuilt when the results or the view change).
     figures: std::cell::RefCell<views::paint::FigureCache>,
+    /// Keep what the painter drew in the tab output ([`WorkbenchApp::record_painted`]).
+    record_painted: bool,
     /// The status line, messages, prompts and dialogs.
     shell: Shell,
     /// The PNG, figure and report exports.
@@ -141,6 +143,7 @@ impl WorkbenchApp {
             prefs,
             queue: Vec::new(),
             figures: Default::default(),
+            record_painted: false,
             shell: Shell::new("Ready. Press F5 to run every analysis."),
             exports: Exports::default(),
             egui_ctx: cc.egui_ctx.clone(),
@@ -218,6 +221,12 @@ impl WorkbenchApp {
     pub fn issues(&self) -> &[ValidationIssue] {
         &self.session.issues
     }
+    /// Keep a copy of every series the figure painter draws in the tab output (its
+    /// `painted`), for a test to hold against the figure.
+    pub fn record_painted(&mut self, on: bool) {
+        self.record_painted = on;
+    }
+
     pub fn view_options_mut(&mut self) -> &mut FigureView {
         &mut self.prefs.view
     }
@@ -590,6 +599,7 @@ impl WorkbenchApp {
             results: &results,
             issues: &self.session.issues,
             figures: &self.figures,
+            record: self.record_painted,
             selected_variant: self.session.selected_variant(),
             size,
         };

@@ -76,6 +76,7 @@ fn check_view(h: &mut Harness<'_, WorkbenchApp>, view: View) {
 #[test]
 fn every_painted_view_draws_exactly_its_figure_s_series() {
     let mut h = coarse_harness(false);
+    h.state_mut().record_painted(true);
     run_all_and_wait(&mut h);
     {
         let o = h.state_mut().view_options_mut();
@@ -118,6 +119,7 @@ fn an_iso_road_s_time_view_and_spectra_are_their_figures_too() {
         fresh_prefs: true,
         ..Default::default()
     });
+    h.state_mut().record_painted(true);
     run_all_and_wait(&mut h);
     h.state_mut().view_options_mut().time_road = 1;
     h.state_mut().view_options_mut().spectra_test = 1;

@@ -53,6 +53,9 @@ pub struct ViewCtx<'a> {
     pub issues: &'a [suspension_engine::project::ValidationIssue],
     /// The figure last built (views paint figures built once per change).
     pub figures: &'a std::cell::RefCell<paint::FigureCache>,
+    /// Keep a copy of every painted series in the tab's output (tests compare it with the
+    /// figure; off in normal use, where it would only cost time).
+    pub record: bool,
     /// The variant selected in the project panel, if any.
     pub selected_variant: Option<usize>,
     /// Size of the visible central area (the tab scrolls when its content is larger).
@@ -395,6 +398,9 @@ pub fn figure_tab(
         legend: true,
     };
     paint::paint(ui, cx, &built, kind, opts, layout, &mut to);
+    if !cx.record {
+        to.painted.clear();
+    }
     to
 }
 

@@ -227,7 +227,9 @@ pub fn paint(
                         }
                     });
                     let sorted = &built.sorted[i];
-                    paint_panel(ui, kind, i, panel, sorted, heights[i], plot_w, link, to);
+                    paint_panel(
+                        ui, kind, i, panel, sorted, cx.record, heights[i], plot_w, link, to,
+                    );
                 });
                 to.grow(section.response.rect);
             }
@@ -308,6 +310,7 @@ fn paint_panel(
     i: usize,
     panel: &Panel,
     sorted: &[bool],
+    record: bool,
     height: f32,
     width: f32,
     link: Option<egui::Id>,
@@ -461,11 +464,22 @@ fn paint_panel(
         for (s, &is_sorted) in panel.series.iter().zip(sorted) {
             let (colour, name) = look(s);
             let pts = thin_known(&s.points, x_range, 2 * columns, is_sorted);
-            let plotted: Vec<[f64; 2]> = pts
-                .iter()
-                .map(|p| [to_plot(xs, p[0]), to_plot(ys, p[1])])
-                .filter(|p| p[0].is_finite() && p[1].is_finite())
-                .collect();
+            painted.push(Painted {
+                panel: i,
+                name: s.name.clone(),
+                colour: s.colour,
+                dash: s.dash,
+                stale: s.stale,
+                points: if record { pts.clone() } else { Vec::new() },
+            });
+            let plotted: Vec<[f64; 2]> = if xs == Scale::Linear && ys == Scale::Linear {
+                pts
+            } else {
+                pts.iter()
+                    .map(|p| [to_plot(xs, p[0]), to_plot(ys, p[1])])
+                    .filter(|p| p[0].is_finite() && p[1].is_finite())
+                    .collect()
+            };
             let width = (s.width_pt * 1.6) as f32;
             match s.dash {
                 Dash::None => {
@@ -498,14 +512,6 @@ fn paint_panel(
                     );
                 }
             }
-            painted.push(Painted {
-                panel: i,
-                name: s.name.clone(),
-                colour: s.colour,
-                dash: s.dash,
-                stale: s.stale,
-                points: pts,
-            });
         }
         for l in &panel.lines {
             let grey = Color32::from_gray(140);
