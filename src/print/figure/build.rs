@@ -792,10 +792,14 @@ fn tradeoff(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
     for &i in &shown {
         let ix = &r.variants[i].indexes;
         if let (Some(x), Some(y)) = (ix.jt_comfort, ix.jt_roadholding) {
-            panel.series.push(plane_point(p, i, x, y));
+            let point = plane_point(p, i, x, y);
+            panel
+                .series
+                .push(stale_if(point, r.variants[i].indexes_stale));
             panel.notes.push(Note {
                 at: [x, y],
                 text: p.variants[i].name.clone(),
+                colour: p.variants[i].color,
             });
             f.legend.push(variant_entry(p, i, Dash::None));
         }
@@ -869,9 +873,19 @@ fn time_plane(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         ));
         for b in &plane.bound {
             if let Some(name) = analysis::bound::name_of(b.weight) {
+                // The named bounds as points of their own (hover and legend name them).
+                panel.series.push(key_series(
+                    name,
+                    BLACK,
+                    Dash::None,
+                    0.0,
+                    Some((Marker::Star, POINT_PT)),
+                    vec![[b.j_comfort, b.j_roadholding]],
+                ));
                 panel.notes.push(Note {
                     at: [b.j_comfort, b.j_roadholding],
                     text: name.to_string(),
+                    colour: BLACK,
                 });
             }
         }
@@ -884,6 +898,7 @@ fn time_plane(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
             panel.notes.push(Note {
                 at: [q.j_comfort, q.j_roadholding],
                 text: p.variants[i].name.clone(),
+                colour: p.variants[i].color,
             });
             f.legend.push(variant_entry(p, i, Dash::None));
         }

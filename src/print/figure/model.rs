@@ -389,6 +389,8 @@ pub struct RefLine {
 pub struct Note {
     pub at: [f64; 2],
     pub text: String,
+    /// The colour of what the note labels (a variant's; black for the others).
+    pub colour: [u8; 3],
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -128,9 +128,15 @@ fn shape_of(m: Marker) -> MarkerShape {
     }
 }
 
+/// A figure's colour on screen: the print black is the text colour (light on the dark
+/// theme).
+fn screen(rgb: [u8; 3], fg: Color32) -> Color32 {
+    if rgb == [0, 0, 0] { fg } else { color32(rgb) }
+}
+
 /// A series' colour on screen and its legend name, faded and marked when stale.
-fn look(s: &Series) -> (Color32, String) {
-    let c = color32(s.colour);
+fn look(s: &Series, fg: Color32) -> (Color32, String) {
+    let c = screen(s.colour, fg);
     if s.stale {
         (stale_color(c), format!("{} (stale)", s.name))
     } else {
@@ -298,7 +304,7 @@ fn style_keys(ui: &mut Ui, fig: &Figure) {
                     ui.painter().circle_stroke(rect.center(), 3.0, stroke);
                 }
             }
-            ui.label(RichText::new(&e.name).small());
+            ui.add(egui::Label::new(RichText::new(&e.name).small()).wrap());
         });
     }
 }
@@ -380,11 +386,33 @@ fn paint_panel(
             .x_grid_spacer(nice_grid)
             .custom_x_axes(vec![x_hints.formatter(nice_tick)]);
     }
-    if let Some(r) = panel.x.range {
-        plot = plot.default_x_bounds(to_plot(xs, r[0]), to_plot(xs, r[1]));
+    // The axes open on the figure's range, else on its data (5 % either side): never on
+    // the labels, which would widen the plot a little more every frame. When that framing
+    // changes (results coming in), the plot takes it; a zoom lasts until then, and a
+    // double-click returns to it.
+    let (fit_x, fit_y) = extent(panel);
+    let frame_x = panel
+        .x
+        .range
+        .map(|r| [to_plot(xs, r[0]), to_plot(xs, r[1])])
+        .or(fit_x);
+    let frame_y = panel
+        .y
+        .range
+        .map(|r| [to_plot(ys, r[0]), to_plot(ys, r[1])])
+        .or(fit_y);
+    if let Some(r) = frame_x {
+        plot = plot.default_x_bounds(r[0], r[1]);
     }
-    if let Some(r) = panel.y.range {
-        plot = plot.default_y_bounds(to_plot(ys, r[0]), to_plot(ys, r[1]));
+    if let Some(r) = frame_y {
+        plot = plot.default_y_bounds(r[0], r[1]);
+    }
+    let framing = [frame_x, frame_y];
+    let framing_id = panel_plot_id(kind, i).with("framing");
+    let framed_before: Option<[Option<[f64; 2]>; 2]> = ui.data(|d| d.get_temp(framing_id));
+    let reframe = framed_before.is_some() && framed_before != Some(framing);
+    if framed_before != Some(framing) {
+        ui.data_mut(|d| d.insert_temp(framing_id, framing));
     }
     if let Some(link) = link {
         plot = plot
@@ -393,7 +421,16 @@ fn paint_panel(
             .y_axis_min_width(58.0);
     }
     let mut painted = Vec::new();
+    let fg = ui.visuals().text_color();
     plot.show(ui, |pui| {
+        if reframe {
+            if let Some(r) = frame_x {
+                pui.set_plot_bounds_x(r[0]..=r[1]);
+            }
+            if let Some(r) = frame_y {
+                pui.set_plot_bounds_y(r[0]..=r[1]);
+            }
+        }
         let bounds = pui.plot_bounds();
         let columns = pui.response().rect.width().max(1.0) as usize;
         // The visible x range in data units, and half of it either side (a pan shows data
@@ -462,7 +499,7 @@ fn paint_panel(
             }
         }
         for (s, &is_sorted) in panel.series.iter().zip(sorted) {
-            let (colour, name) = look(s);
+            let (colour, name) = look(s, fg);
             let pts = thin_known(&s.points, x_range, 2 * columns, is_sorted);
             painted.push(Painted {
                 panel: i,
@@ -493,7 +530,7 @@ fn paint_panel(
                     pui.points(
                         Points::new(name, PlotPoints::from(plotted))
                             .shape(shape_of(s.marker.unwrap_or(Marker::Circle)))
-                            .filled(s.marker == Some(Marker::Star))
+                            .filled(true)
                             .radius(radius)
                             .color(colour),
                     );
@@ -504,6 +541,19 @@ fn paint_panel(
                         Dash::Dotted => LineStyle::dotted_dense(),
                         _ => LineStyle::Solid,
                     };
+                    // A key line marked at every point (the passive sweep's dampings).
+                    if let Some(m) = s
+                        .marker
+                        .filter(|_| s.marker_every == 1 && s.variant.is_none())
+                    {
+                        pui.points(
+                            Points::new(name.clone(), PlotPoints::from(plotted.clone()))
+                                .shape(shape_of(m))
+                                .filled(true)
+                                .radius((s.marker_pt * 1.4) as f32)
+                                .color(colour),
+                        );
+                    }
                     pui.line(
                         Line::new(name, PlotPoints::from(plotted))
                             .color(colour)
@@ -521,13 +571,17 @@ fn paint_panel(
                 pui.vline(VLine::new(l.name.clone(), to_plot(xs, l.value)).color(grey));
             }
         }
-        for note in &panel.notes {
-            let at = PlotPoint::new(to_plot(xs, note.at[0]), to_plot(ys, note.at[1]));
-            pui.text(
-                Text::new(note.text.clone(), at, RichText::new(&note.text).small())
-                    .anchor(egui::Align2::LEFT_BOTTOM),
-            );
-        }
+        let labels = panel
+            .notes
+            .iter()
+            .map(|n| PointLabel {
+                text: n.text.clone(),
+                color: screen(n.colour, fg),
+                at: PlotPoint::new(to_plot(xs, n.at[0]), to_plot(ys, n.at[1])),
+                size: 13.5,
+            })
+            .collect();
+        place_labels(pui, labels);
     });
     for p in &painted {
         if !to.items.contains(&p.name) {
@@ -535,6 +589,123 @@ fn paint_panel(
         }
     }
     to.painted.extend(painted);
+}
+
+/// The range of a panel's data on each axis in plot coordinates (log10 on a log axis),
+/// 5 % wider either side; within the x range only, when the panel has one, for y.
+fn extent(panel: &Panel) -> (Option<[f64; 2]>, Option<[f64; 2]>) {
+    let (xs, ys) = (panel.x.scale, panel.y.scale);
+    let in_x = |x: f64| panel.x.range.is_none_or(|r| x >= r[0] && x <= r[1]);
+    let mut x = [f64::INFINITY, f64::NEG_INFINITY];
+    let mut y = [f64::INFINITY, f64::NEG_INFINITY];
+    let add = |a: &mut [f64; 2], v: f64| {
+        if v.is_finite() {
+            a[0] = a[0].min(v);
+            a[1] = a[1].max(v);
+        }
+    };
+    for s in &panel.series {
+        for q in &s.points {
+            add(&mut x, to_plot(xs, q[0]));
+            if in_x(q[0]) {
+                add(&mut y, to_plot(ys, q[1]));
+            }
+        }
+    }
+    for b in &panel.bars {
+        add(&mut x, b.category as f64 - 0.5);
+        add(&mut x, b.category as f64 + 0.5);
+        add(&mut y, b.value);
+        add(&mut y, 0.0);
+    }
+    if let Some(h) = &panel.heat {
+        for c in &h.cells {
+            c.x.iter().for_each(|v| add(&mut x, to_plot(xs, *v)));
+            c.y.iter().for_each(|v| add(&mut y, to_plot(ys, *v)));
+        }
+    }
+    for l in &panel.lines {
+        if l.horizontal {
+            add(&mut y, to_plot(ys, l.value));
+        } else if in_x(l.value) {
+            add(&mut x, to_plot(xs, l.value));
+        }
+    }
+    let widen = |a: [f64; 2]| {
+        if !(a[0].is_finite() && a[1].is_finite()) {
+            return None;
+        }
+        let pad = if a[1] > a[0] {
+            0.05 * (a[1] - a[0])
+        } else {
+            0.5_f64.max(0.05 * a[0].abs())
+        };
+        Some([a[0] - pad, a[1] + pad])
+    };
+    (widen(x), widen(y))
+}
+
+/// A label of a point of a plane.
+struct PointLabel {
+    text: String,
+    color: Color32,
+    at: PlotPoint,
+    size: f32,
+}
+
+/// Place each label beside its point at the first of a few candidate positions (right
+/// below, right above, left below, left above, then further out) that stays inside the plot
+/// and overlaps neither a label already placed nor another point's marker, so clustered
+/// points stay readable.
+/// Box sizes are estimated in screen points from the font size.
+fn place_labels(pui: &mut egui_plot::PlotUi, labels: Vec<PointLabel>) {
+    let gap = 8.0_f32;
+    let markers: Vec<egui::Rect> = labels
+        .iter()
+        .map(|l| egui::Rect::from_center_size(pui.screen_from_plot(l.at), egui::vec2(12.0, 12.0)))
+        .collect();
+    let mut placed: Vec<egui::Rect> = Vec::new();
+    let frame = pui.response().rect;
+    for (i, l) in labels.into_iter().enumerate() {
+        let size = egui::vec2(0.62 * l.size * l.text.chars().count() as f32, 1.25 * l.size);
+        let p = pui.screen_from_plot(l.at);
+        let (w, h) = (size.x, size.y);
+        let candidates = [
+            egui::pos2(p.x + gap, p.y - 0.1 * h),
+            egui::pos2(p.x + gap, p.y - 0.9 * h),
+            egui::pos2(p.x - gap - w, p.y - 0.1 * h),
+            egui::pos2(p.x - gap - w, p.y - 0.9 * h),
+            egui::pos2(p.x + gap, p.y + 0.9 * h),
+            egui::pos2(p.x + gap, p.y - 1.9 * h),
+            egui::pos2(p.x - gap - w, p.y + 0.9 * h),
+            egui::pos2(p.x - gap - w, p.y - 1.9 * h),
+            egui::pos2(p.x - 0.5 * w, p.y + gap),
+            egui::pos2(p.x - 0.5 * w, p.y - gap - h),
+        ];
+        let free = |r: &egui::Rect| {
+            frame.contains_rect(*r)
+                && !placed.iter().any(|q| q.intersects(*r))
+                && !markers
+                    .iter()
+                    .enumerate()
+                    .any(|(j, m)| j != i && m.intersects(*r))
+        };
+        let rect = candidates
+            .iter()
+            .map(|c| egui::Rect::from_min_size(*c, size))
+            .find(|r| free(r))
+            .unwrap_or_else(|| egui::Rect::from_min_size(candidates[0], size));
+        placed.push(rect);
+        pui.text(
+            Text::new(
+                l.text.clone(),
+                pui.plot_from_screen(rect.min),
+                RichText::new(l.text).size(l.size),
+            )
+            .color(l.color)
+            .anchor(egui::Align2::LEFT_TOP),
+        );
+    }
 }
 
 /// A figure's table as a grid: its header bold, the cells it marks bold.
