@@ -91,6 +91,7 @@ fn every_painted_view_draws_exactly_its_figure_s_series() {
         View::TimeRoad,
         View::Spectra,
         View::Indexes,
+        View::Tradeoff,
         View::Loops,
     ] {
         check_view(&mut h, view);
@@ -110,6 +111,19 @@ fn every_painted_view_draws_exactly_its_figure_s_series() {
             .all(|s| !s.name.starts_with(&hidden)),
         "hidden variant painted"
     );
+}
+
+#[test]
+fn a_study_s_curves_are_their_figure_s_too() {
+    let mut h = harness_with(suspension_window::Startup {
+        project: Some(crate::harness::study_project()),
+        fresh_prefs: true,
+        ..Default::default()
+    });
+    h.state_mut().record_painted(true);
+    run_all_and_wait(&mut h);
+    check_view(&mut h, View::Studies);
+    check_view(&mut h, View::Tradeoff);
 }
 
 #[test]

@@ -926,7 +926,14 @@ fn checks(p: &Project, r: &RunResults) -> Figure {
     );
     let mut t = Table {
         header: [
-            "variant", "check", "measured", "limit", "unit", "margin", "result",
+            "variant",
+            "check",
+            "measured",
+            "limit",
+            "unit",
+            "margin",
+            "result",
+            "what is measured",
         ]
         .iter()
         .map(|s| s.to_string())
@@ -944,6 +951,7 @@ fn checks(p: &Project, r: &RunResults) -> Figure {
                 String::new(),
                 String::new(),
                 String::new(),
+                "needs Algorithm 1 or the time tests".into(),
             ]);
             continue;
         }
@@ -975,6 +983,7 @@ fn checks(p: &Project, r: &RunResults) -> Figure {
                     "-".into()
                 },
                 result.to_string(),
+                c.description.clone(),
             ]);
         }
     }

@@ -171,6 +171,9 @@ pub fn paint(
     let fig = &*built.figure;
     let n = fig.panels.len();
     if n == 0 {
+        if let Some(t) = &fig.table {
+            paint_table(ui, cx, kind, t, to);
+        }
         return;
     }
     // Panels side by side take the whole width; their legend goes under them.
@@ -232,6 +235,9 @@ pub fn paint(
                             ui.label(RichText::new(format!("· {}", panel.y.label)).weak());
                         }
                     });
+                    if let Some(h) = &panel.heat {
+                        heat_scale(ui, h);
+                    }
                     let sorted = &built.sorted[i];
                     paint_panel(
                         ui, kind, i, panel, sorted, cx.record, heights[i], plot_w, link, to,
@@ -273,8 +279,24 @@ pub fn paint(
         to.grow(r.response.rect);
     }
     if let Some(t) = &fig.table {
-        paint_table(ui, kind, t);
+        paint_table(ui, cx, kind, t, to);
     }
+}
+
+/// The colour scale of a heat map: swatches from its lowest through its centre to its
+/// highest value, each with its number.
+fn heat_scale(ui: &mut Ui, h: &suspension_print::figure::HeatMap) {
+    ui.horizontal(|ui| {
+        ui.label(RichText::new(format!("{}:", h.label)).small().weak());
+        let [lo, hi] = h.range;
+        for k in 0..=4 {
+            let v = lo + (hi - lo) * k as f64 / 4.0;
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(18.0, 10.0), egui::Sense::hover());
+            ui.painter()
+                .rect_filled(rect, 0.0, color32(heat_rgb(h.centre, h.range, v)));
+            ui.label(RichText::new(readout(v)).small());
+        }
+    });
 }
 
 /// The figure's legend entries that stand for no variant (line styles, the road).
@@ -442,6 +464,7 @@ fn paint_panel(
             from_plot(xs, hi + span / 2.0),
         ];
         if let Some(h) = &panel.heat {
+            to.items.push(format!("map: {}", h.label));
             for c in &h.cells {
                 let rgb = heat_rgb(h.centre, h.range, c.value);
                 let pts = vec![
@@ -522,10 +545,11 @@ fn paint_panel(
                 Dash::None => {
                     // A series without a marker only widens the axes (an index plot's 0
                     // and 1.2).
-                    let radius = if s.marker.is_some() {
-                        (s.marker_pt * 1.6) as f32
-                    } else {
-                        0.0
+                    let radius = match s.marker {
+                        None => 0.0,
+                        // A best point stands out.
+                        Some(Marker::Star) => (s.marker_pt * 4.0) as f32,
+                        Some(_) => (s.marker_pt * 1.6) as f32,
                     };
                     pui.points(
                         Points::new(name, PlotPoints::from(plotted))
@@ -708,30 +732,66 @@ fn place_labels(pui: &mut egui_plot::PlotUi, labels: Vec<PointLabel>) {
     }
 }
 
-/// A figure's table as a grid: its header bold, the cells it marks bold.
-fn paint_table(ui: &mut Ui, kind: FigureKind, t: &suspension_print::figure::Table) {
-    egui::ScrollArea::horizontal()
+/// A figure's table as a grid: its header bold, a variant's name in its colour, the cells
+/// the figure marks (a failed check) bold in red, a passed check green, a long last column
+/// cut with the whole text on hover. Each row is an item of the tab ("skyhook comfort").
+fn paint_table(
+    ui: &mut Ui,
+    cx: &ViewCtx,
+    kind: FigureKind,
+    t: &suspension_print::figure::Table,
+    to: &mut TabOutput,
+) {
+    let r = egui::ScrollArea::horizontal()
         .id_salt(("figure-table", kind.slug()))
         .show(ui, |ui| {
             egui::Grid::new(("figure-table-grid", kind.slug()))
                 .striped(true)
+                .num_columns(t.header.len())
+                .min_col_width(40.0)
                 .show(ui, |ui| {
                     for h in &t.header {
                         ui.label(RichText::new(h).strong());
                     }
                     ui.end_row();
+                    let mut variant = String::new();
                     for (r, row) in t.rows.iter().enumerate() {
+                        if !row.is_empty() && !row[0].is_empty() {
+                            variant = row[0].clone();
+                        }
                         for (c, cell) in row.iter().enumerate() {
-                            let mut text = RichText::new(cell).monospace();
-                            if t.bold.contains(&(r, c)) {
-                                text = text.strong().color(Color32::from_rgb(220, 80, 60));
+                            let colour = (c == 0)
+                                .then(|| cx.project.variants.iter().find(|v| &v.name == cell))
+                                .flatten()
+                                .map(|v| color32(v.color));
+                            let mut text = RichText::new(cell);
+                            if let Some(col) = colour {
+                                text = text.color(col);
+                            } else if c > 0 && cell.parse::<f64>().is_ok() {
+                                text = text.monospace();
                             }
-                            ui.label(text);
+                            if t.bold.contains(&(r, c)) {
+                                text = text.strong().color(Color32::from_rgb(220, 50, 40));
+                            } else if cell == "pass" {
+                                text = text.strong().color(Color32::from_rgb(40, 160, 60));
+                            } else if cell == "n/a" || cell == "-" || cell == "not run" {
+                                text = text.weak();
+                            }
+                            if c + 1 == row.len() && cell.chars().count() > 40 {
+                                ui.add(egui::Label::new(text.weak()).truncate())
+                                    .on_hover_text(cell);
+                            } else {
+                                ui.label(text);
+                            }
                         }
                         ui.end_row();
+                        let what = row.get(1).cloned().unwrap_or_default();
+                        to.items.push(format!("{variant} {what}"));
                     }
                 });
         });
+    // A table is not a plot: the plot PNG export stays for the plots.
+    let _ = r;
 }
 
 #[cfg(test)]
