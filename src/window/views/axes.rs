@@ -1,6 +1,6 @@
 //! Axis helpers shared by the plots: a log-frequency axis (egui_plot has none: the plots
-//! draw `log10(f)` with decade grid lines and frequency labels), 1-2-5 linear ticks, and
-//! min/max thinning of long series to the plot's pixel columns.
+//! draw `log10(f)` with decade grid lines and frequency labels) and 1-2-5 linear ticks. Long
+//! series are thinned by the figure's own `figure::thin`, which both painters use.
 
 use egui_plot::{GridInput, GridMark};
 
@@ -160,94 +160,3 @@ pub fn log_value_grid(input: GridInput) -> Vec<GridMark> {
         .collect()
 }
 
-/// Points of `(t, y)` for a plot `columns` pixels wide showing `t0..=t1`: the samples in the
-/// range (and one either side, so lines run to the edges), thinned to the minimum and
-/// maximum of each pixel column when there are more than two per column. The envelope of
-/// the signal is kept exactly; `t` must be sorted. Non-finite samples are dropped.
-pub fn thin_minmax(
-    t: &[f64],
-    y: &[f64],
-    t0: f64,
-    t1: f64,
-    columns: usize,
-    scale: f64,
-) -> Vec<[f64; 2]> {
-    let n = t.len().min(y.len());
-    if n == 0 || t1.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
-        return Vec::new();
-    }
-    let lo = t[..n].partition_point(|x| *x < t0).saturating_sub(1);
-    let hi = (t[..n].partition_point(|x| *x <= t1) + 1).min(n);
-    let columns = columns.max(1);
-    if hi <= lo {
-        return Vec::new();
-    }
-    if hi - lo <= 2 * columns {
-        return (lo..hi)
-            .filter(|&k| y[k].is_finite())
-            .map(|k| [t[k], y[k] * scale])
-            .collect();
-    }
-    let width = (t1 - t0) / columns as f64;
-    let column = |x: f64| ((x - t0) / width).floor().clamp(-1.0, columns as f64) as i64;
-    let mut out = Vec::with_capacity(2 * columns + 8);
-    let mut k = lo;
-    while k < hi {
-        let col = column(t[k]);
-        let (mut kmin, mut kmax) = (k, k);
-        while k < hi && column(t[k]) == col {
-            if y[k] < y[kmin] || !y[kmin].is_finite() {
-                kmin = k;
-            }
-            if y[k] > y[kmax] || !y[kmax].is_finite() {
-                kmax = k;
-            }
-            k += 1;
-        }
-        let (a, b) = if kmin <= kmax {
-            (kmin, kmax)
-        } else {
-            (kmax, kmin)
-        };
-        for j in [a, b] {
-            if y[j].is_finite() {
-                out.push([t[j], y[j] * scale]);
-            }
-        }
-        if a == b && y[a].is_finite() {
-            out.pop();
-        }
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::thin_minmax;
-
-    #[test]
-    fn thinning_keeps_the_envelope_of_every_pixel_column() {
-        let t: Vec<f64> = (0..100_000).map(|k| k as f64 * 1e-3).collect();
-        let y: Vec<f64> = t
-            .iter()
-            .map(|t| (t * 37.0).sin() + 0.1 * (t * 911.0).sin())
-            .collect();
-        let pts = thin_minmax(&t, &y, 10.0, 20.0, 500, 1.0);
-        assert!(pts.len() <= 2 * 500 + 4, "{} points", pts.len());
-        let inside: Vec<f64> = (10_000..=20_000).map(|k| y[k]).collect();
-        let max = inside.iter().copied().fold(f64::MIN, f64::max);
-        let min = inside.iter().copied().fold(f64::MAX, f64::min);
-        let tmax = pts.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
-        let tmin = pts.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
-        assert_eq!(tmax, max);
-        assert_eq!(tmin, min);
-        assert!(
-            pts.windows(2).all(|w| w[1][0] >= w[0][0]),
-            "time order kept"
-        );
-        // Few samples in view: every one of them, untouched.
-        let raw = thin_minmax(&t, &y, 10.0, 10.1, 500, 2.0);
-        assert!((101..=103).contains(&raw.len()), "{} points", raw.len());
-        assert!(raw.contains(&[t[10_050], 2.0 * y[10_050]]));
-    }
-}

@@ -260,13 +260,6 @@ pub fn hovered(pos: &egui_plot::HoverPosition) -> (String, egui_plot::PlotPoint)
     }
 }
 
-/// Plot heights that fill the view but never drop below a readable size (the central area
-/// scrolls instead).
-pub fn plot_height(available: f32, n: usize, chrome_per_plot: f32) -> f32 {
-    let n = n.max(1) as f32;
-    ((available - chrome_per_plot * n) / n).max(180.0)
-}
-
 /// Draw `tab`.
 pub fn tab(ui: &mut Ui, tab: View, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     match tab {
