@@ -154,6 +154,53 @@ fn table(html: &str, id: &str) -> Vec<Vec<String>> {
     rows
 }
 
+/// The table `id` of `html` with each cell read as its full value: its `title` (the whole
+/// number a cell shows rounded; a header's "csv name: meaning") up to the first ':' for a
+/// header, else the cell's text.
+fn table_values(html: &str, id: &str) -> Vec<Vec<String>> {
+    let shown = table(html, id);
+    let at = html.find(&format!("id=\"{id}\"")).expect("table");
+    let start = html[..at].rfind("<table").expect("<table");
+    let end = at + html[at..].find("</table>").expect("</table>");
+    let body = &html[start..end];
+    let mut titles: Vec<Vec<Option<String>>> = Vec::new();
+    for tr in body.split("<tr").skip(1) {
+        let tr = tr.split("</tr>").next().unwrap_or("");
+        let mut row = Vec::new();
+        let mut rest = tr;
+        while let Some(i) = [rest.find("<td"), rest.find("<th")]
+            .into_iter()
+            .flatten()
+            .min()
+        {
+            let open_end = i + rest[i..].find('>').expect("cell tag end");
+            let tag = &rest[i..open_end];
+            row.push(tag.find("title=\"").map(|k| {
+                let v = &tag[k + 7..];
+                v[..v.find('"').unwrap_or(v.len())].to_string()
+            }));
+            rest = &rest[open_end + 1..];
+        }
+        titles.push(row);
+    }
+    shown
+        .into_iter()
+        .zip(titles)
+        .enumerate()
+        .map(|(r, (cells, t))| {
+            cells
+                .into_iter()
+                .zip(t)
+                .map(|(text, title)| match title {
+                    Some(t) if r == 0 => t.split(':').next().unwrap_or("").to_string(),
+                    Some(t) if t.parse::<f64>().is_ok() => t,
+                    _ => text,
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// A CSV file as rows of cells, the header first.
 fn csv_rows(path: &Path) -> Vec<Vec<String>> {
     let text = read(path);
@@ -274,18 +321,38 @@ fn the_report_holds_every_section_and_figure_and_nothing_external() {
     let timings = table(html, "timing-table");
     assert!(timings.iter().any(|r| r[0] == "All jobs"), "{timings:?}");
     assert!(timings.iter().any(|r| r[1] == "alg1"), "{timings:?}");
+    // Only the analyses the project has (this one has no optimal bound).
+    let program = &html[html.find("<dt>Analyses</dt>").expect("analyses")..];
+    let program = &program[..program.find("</dd>").expect("dd")];
+    assert!(!program.contains("optimal bound"), "{program}");
 }
 
 #[test]
 fn the_index_table_equals_indexes_csv() {
     let f = fixture();
-    let from_report = table(&f.html, report::INDEX_TABLE_ID);
+    // Every value of the table is the file's (the whole number on hover), shown to four
+    // significant digits, headed as the window names the indexes.
+    let from_report = table_values(&f.html, report::INDEX_TABLE_ID);
     let from_run = csv_rows(&f.run.join("indexes.csv"));
     assert_eq!(from_report.len(), 1 + f.project.variants.len());
     assert_eq!(
         from_report, from_run,
         "the report's index table is not indexes.csv"
     );
+    let shown = table(&f.html, report::INDEX_TABLE_ID);
+    assert_eq!(shown[0][1], "J̃c (freq.)");
+    for (row, full) in shown.iter().zip(&from_run).skip(1) {
+        for (cell, value) in row.iter().zip(full) {
+            if let (Ok(a), Ok(b)) = (cell.parse::<f64>(), value.parse::<f64>()) {
+                assert!(
+                    (a - b).abs() <= 5e-4 * b.abs().max(1e-300),
+                    "{cell} shows {value}"
+                );
+                let digits = cell.chars().filter(|c| c.is_ascii_digit()).count();
+                assert!(digits <= 5, "{cell}: more than four significant digits");
+            }
+        }
+    }
     // The reference row is marked, and every normalised value below 1 is highlighted.
     let reference = &f.project.settings.reference;
     let rows: Vec<&str> = f
@@ -307,7 +374,7 @@ fn the_index_table_equals_indexes_csv() {
                 below += 1;
                 assert!(
                     f.html
-                        .contains(&format!("<td class=\"num below-one\" title=\"below 1: better than the reference\">{cell}</td>")),
+                        .contains(&format!("<td class=\"num below-one\" title=\"{cell}\">")),
                     "{cell} ({}) is not highlighted",
                     header[c]
                 );
@@ -507,7 +574,7 @@ fn a_headless_browser_reads_the_sections_figures_and_index_table() {
     assert_complete(&dom, f, "DOM");
     let kinds = FigureKind::all(&f.project, &f.results);
     assert!(dom.matches("<svg").count() >= kinds.len());
-    let from_dom = table(&dom, report::INDEX_TABLE_ID);
+    let from_dom = table_values(&dom, report::INDEX_TABLE_ID);
     let from_run = csv_rows(&f.run.join("indexes.csv"));
     assert_eq!(from_dom, from_run, "the browser's index table");
 }

@@ -335,4 +335,14 @@ fn the_report_exports_from_the_window_without_running_again() {
     let figures =
         suspension_print::figure::FigureKind::all(h.state().project(), h.state().results());
     assert_eq!(html.matches("<svg").count(), figures.len());
+    // No run of its own to time (not "All jobs 0.000 s"), and only the analyses this
+    // project has (no optimal bound, no studies).
+    assert!(html.contains("Not recorded"), "run times");
+    assert!(!html.contains("All jobs"), "a timing table of no run");
+    let program = &html[html.find("<dt>Analyses</dt>").expect("analyses")..];
+    let program = &program[..program.find("</dd>").expect("dd")];
+    assert!(
+        !program.contains("optimal bound") && !program.contains("parameter studies"),
+        "{program}"
+    );
 }

@@ -18,7 +18,7 @@ const STYLE: &str = r#"
 :root { color-scheme: light; }
 html { background: #fff; }
 body { font-family: "DejaVu Sans", "Helvetica Neue", Arial, sans-serif; font-size: 10.5pt;
-  line-height: 1.4; color: #000; background: #fff; max-width: 1120px; margin: 1.5em auto;
+  line-height: 1.4; color: #000; background: #fff; max-width: 180mm; margin: 1.5em auto;
   padding: 0 1em; }
 h1 { font-size: 1.7em; margin: 0.2em 0; }
 h2 { font-size: 1.3em; border-bottom: 1px solid #000; margin-top: 1.6em; padding-bottom: 0.1em; }
@@ -92,7 +92,7 @@ pub(super) fn document(
         escape(&title)
     );
     project_section(&mut out, project, source);
-    program_section(&mut out, meta);
+    program_section(&mut out, project, meta);
     vehicles_section(&mut out, project);
     variants_section(&mut out, project);
     settings_section(&mut out, project);
@@ -155,7 +155,44 @@ fn project_section(out: &mut String, p: &Project, source: Option<&Path>) {
     close(out);
 }
 
-fn program_section(out: &mut String, meta: &ReportMeta) {
+/// Whether the project has what analysis `a` runs on.
+fn applies(a: suspension_engine::pipeline::Analysis, p: &Project) -> bool {
+    use suspension_engine::pipeline::Analysis as A;
+    match a {
+        A::Bound => p.settings.optimal_bound.is_some(),
+        A::Study => !p.studies.is_empty(),
+        A::Iso => !p.settings.iso_tests.is_empty(),
+        _ => true,
+    }
+}
+
+/// A value as the report shows it in a results table: four significant digits (the whole
+/// value in the cell's tooltip, as the CSV file has it).
+fn readable(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor();
+    if !(-4.0..6.0).contains(&mag) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3.0 - mag).max(0.0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// The name the window gives an index column of `indexes.csv`.
+fn index_heading(column: &str) -> Option<&'static str> {
+    let names = crate::figure::INDEX_NAMES;
+    match column {
+        "jt_comfort" => Some(names[0]),
+        "jt_roadholding" => Some(names[1]),
+        "j_comfort" => Some(names[2]),
+        "j_roadholding" => Some(names[3]),
+        _ => None,
+    }
+}
+
+fn program_section(out: &mut String, p: &Project, meta: &ReportMeta) {
     open(out, "program", "Program");
     out.push_str("<dl class=\"meta\">");
     let _ = write!(
@@ -171,7 +208,14 @@ fn program_section(out: &mut String, meta: &ReportMeta) {
             escape(&utc(t))
         );
     }
-    let asked: Vec<&str> = meta.analyses.iter().map(|a| a.label()).collect();
+    // Only the analyses the project has: no optimal bound, studies or ISO tests listed
+    // for a project without them.
+    let asked: Vec<&str> = meta
+        .analyses
+        .iter()
+        .filter(|a| applies(**a, p))
+        .map(|a| a.label())
+        .collect();
     let _ = write!(
         out,
         "<dt>Analyses</dt><dd>{}</dd>",
@@ -781,9 +825,12 @@ fn indexes_section(out: &mut String, p: &Project, results: &RunResults) -> Resul
         header
             .iter()
             .map(|h| {
-                let c = Cell::new(h.as_str());
+                // Headed as the window names the indexes; the CSV name and meaning on hover.
+                let c = Cell::new(index_heading(h).unwrap_or(h.as_str()));
                 match described.iter().find(|d| &d.name == h) {
-                    Some(d) if d.name != "variant" => c.title(d.description.as_str()),
+                    Some(d) if d.name != "variant" => {
+                        c.title(format!("{}: {}", d.name, d.description))
+                    }
                     _ => c,
                 }
             })
@@ -799,16 +846,16 @@ fn indexes_section(out: &mut String, p: &Project, results: &RunResults) -> Resul
             .map(|(c, text)| {
                 let column = header.get(c).map_or("", String::as_str);
                 let value: Option<f64> = text.parse().ok();
-                let cell = if value.is_some() {
-                    Cell::num(text)
-                } else {
-                    Cell::new(text)
+                let cell = match value {
+                    Some(x) => Cell::num(readable(x)).title(text),
+                    None => Cell::new(text),
                 };
                 match value {
                     Some(x) if normalised(column) && x < 1.0 => {
                         below += 1;
+                        // (The title keeps the whole value; the note under the table says
+                        // what the highlight means.)
                         cell.class("below-one")
-                            .title("below 1: better than the reference")
                     }
                     _ => cell,
                 }
@@ -909,6 +956,15 @@ fn checks_section(out: &mut String, p: &Project, results: &RunResults) {
 
 fn timings_section(out: &mut String, results: &RunResults, meta: &ReportMeta) {
     open(out, "timings", "Run times");
+    if results.timings.is_empty() {
+        // Results the window computed over its edits: no one run to time.
+        out.push_str(
+            "<p>Not recorded: these results were computed in the window, edit by edit, not \
+             by one run (the command line's <code>report</code> times its run).</p>\n",
+        );
+        close(out);
+        return;
+    }
     let mut t = Table::new(vec![
         Cell::new("Analysis"),
         Cell::new("Id"),

@@ -159,4 +159,3 @@ pub fn log_value_grid(input: GridInput) -> Vec<GridMark> {
         })
         .collect()
 }
-
