@@ -94,7 +94,8 @@ pub fn panel_plot_id(kind: FigureKind, i: usize) -> egui::Id {
 /// The unit of an axis label: what its last brackets hold ("frequency [Hz]" → "Hz").
 fn unit_of(label: &str) -> &str {
     match (label.rfind('['), label.rfind(']')) {
-        (Some(a), Some(b)) if b > a => &label[a + 1..b],
+        // A dimensionless "[-]" reads as no unit.
+        (Some(a), Some(b)) if b > a && &label[a + 1..b] != "-" => &label[a + 1..b],
         _ => "",
     }
 }
@@ -803,6 +804,7 @@ mod tests {
         assert_eq!(unit_of("frequency [Hz]"), "Hz");
         assert_eq!(unit_of("|z̈/zr|² [dB re 1 s⁻⁴]"), "dB re 1 s⁻⁴");
         assert_eq!(unit_of("J̃c"), "");
+        assert_eq!(unit_of("comfort index J̃c [-]"), "");
         assert_eq!(readout(1.234567), "1.235");
         assert_eq!(readout(1234.567), "1235");
         assert_eq!(readout(0.00123456), "0.001235");
