@@ -118,8 +118,8 @@ fn strip_tags(html: &str) -> String {
     unescape(&out)
 }
 
-/// The rows (header first) of the table with id `id`, as cell texts.
-fn table(html: &str, id: &str) -> Vec<Vec<String>> {
+/// The cells of table `id` of `html`, row by row: each cell's text and its `title`.
+fn table_cells(html: &str, id: &str) -> Vec<Vec<(String, Option<String>)>> {
     let at = html
         .find(&format!("id=\"{id}\""))
         .unwrap_or_else(|| panic!("no table id=\"{id}\""));
@@ -137,6 +137,11 @@ fn table(html: &str, id: &str) -> Vec<Vec<String>> {
             .min()
         {
             let open_end = i + rest[i..].find('>').expect("cell tag end") + 1;
+            let tag = &rest[i..open_end];
+            let title = tag.find("title=\"").map(|k| {
+                let v = &tag[k + 7..];
+                v[..v.find('"').unwrap_or(v.len())].to_string()
+            });
             let close = open_end
                 + [
                     rest[open_end..].find("</td>"),
@@ -146,7 +151,7 @@ fn table(html: &str, id: &str) -> Vec<Vec<String>> {
                 .flatten()
                 .min()
                 .expect("cell end");
-            cells.push(strip_tags(&rest[open_end..close]));
+            cells.push((strip_tags(&rest[open_end..close]), title));
             rest = &rest[close + 5..];
         }
         rows.push(cells);
@@ -154,43 +159,23 @@ fn table(html: &str, id: &str) -> Vec<Vec<String>> {
     rows
 }
 
-/// The table `id` of `html` with each cell read as its full value: its `title` (the whole
-/// number a cell shows rounded; a header's "csv name: meaning") up to the first ':' for a
-/// header, else the cell's text.
-fn table_values(html: &str, id: &str) -> Vec<Vec<String>> {
-    let shown = table(html, id);
-    let at = html.find(&format!("id=\"{id}\"")).expect("table");
-    let start = html[..at].rfind("<table").expect("<table");
-    let end = at + html[at..].find("</table>").expect("</table>");
-    let body = &html[start..end];
-    let mut titles: Vec<Vec<Option<String>>> = Vec::new();
-    for tr in body.split("<tr").skip(1) {
-        let tr = tr.split("</tr>").next().unwrap_or("");
-        let mut row = Vec::new();
-        let mut rest = tr;
-        while let Some(i) = [rest.find("<td"), rest.find("<th")]
-            .into_iter()
-            .flatten()
-            .min()
-        {
-            let open_end = i + rest[i..].find('>').expect("cell tag end");
-            let tag = &rest[i..open_end];
-            row.push(tag.find("title=\"").map(|k| {
-                let v = &tag[k + 7..];
-                v[..v.find('"').unwrap_or(v.len())].to_string()
-            }));
-            rest = &rest[open_end + 1..];
-        }
-        titles.push(row);
-    }
-    shown
+/// The text of each cell of table `id` of `html`.
+fn table(html: &str, id: &str) -> Vec<Vec<String>> {
+    table_cells(html, id)
         .into_iter()
-        .zip(titles)
+        .map(|row| row.into_iter().map(|(text, _)| text).collect())
+        .collect()
+}
+
+/// The table `id` of `html` with each cell read as its full value: a number's `title` (the
+/// whole number a cell shows rounded), a header's `title` up to its ':' (the CSV name), else
+/// the cell's text.
+fn table_values(html: &str, id: &str) -> Vec<Vec<String>> {
+    table_cells(html, id)
+        .into_iter()
         .enumerate()
-        .map(|(r, (cells, t))| {
-            cells
-                .into_iter()
-                .zip(t)
+        .map(|(r, row)| {
+            row.into_iter()
                 .map(|(text, title)| match title {
                     Some(t) if r == 0 => t.split(':').next().unwrap_or("").to_string(),
                     Some(t) if t.parse::<f64>().is_ok() => t,

@@ -91,6 +91,20 @@ pub fn log_marks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     (major, light)
 }
 
+/// A value as a reader wants it in a read-out or a results table: four significant digits
+/// (an exponent below 1e-4 and from 1e6 on).
+pub fn four_digits(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor();
+    if !(-4.0..6.0).contains(&mag) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3.0 - mag).max(0.0) as usize;
+    format!("{x:.decimals$}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

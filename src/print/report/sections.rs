@@ -166,20 +166,6 @@ fn applies(a: suspension_engine::pipeline::Analysis, p: &Project) -> bool {
     }
 }
 
-/// A value as the report shows it in a results table: four significant digits (the whole
-/// value in the cell's tooltip, as the CSV file has it).
-fn readable(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let mag = x.abs().log10().floor();
-    if !(-4.0..6.0).contains(&mag) {
-        return format!("{x:.3e}");
-    }
-    let decimals = (3.0 - mag).max(0.0) as usize;
-    format!("{x:.decimals$}")
-}
-
 /// The name the window gives an index column of `indexes.csv`.
 fn index_heading(column: &str) -> Option<&'static str> {
     let names = crate::figure::INDEX_NAMES;
@@ -847,7 +833,7 @@ fn indexes_section(out: &mut String, p: &Project, results: &RunResults) -> Resul
                 let column = header.get(c).map_or("", String::as_str);
                 let value: Option<f64> = text.parse().ok();
                 let cell = match value {
-                    Some(x) => Cell::num(readable(x)).title(text),
+                    Some(x) => Cell::num(crate::figure::ticks::four_digits(x)).title(text),
                     None => Cell::new(text),
                 };
                 match value {

@@ -145,17 +145,9 @@ fn look(s: &Series, fg: Color32) -> (Color32, String) {
     }
 }
 
-/// A readable number for a hover read-out: four significant digits.
+/// A number in a hover read-out: four significant digits.
 fn readout(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let mag = v.abs().log10().floor();
-    if !(-4.0..6.0).contains(&mag) {
-        return format!("{v:.3e}");
-    }
-    let decimals = (3.0 - mag).max(0.0) as usize;
-    format!("{v:.decimals$}")
+    suspension_print::figure::ticks::four_digits(v)
 }
 
 /// Paint `fig` (the figure `kind` of the view), the variants' legend beside it (a click
