@@ -39,7 +39,7 @@ use session::Session;
 use state::{AfterConfirm, Exports, Shell};
 use suspension_engine::pipeline::Analysis;
 use suspension_print::figure::views::View;
-use views::{TabOutput, ViewCtx};
+use views::shared::{TabOutput, ViewCtx};
 
 use suspension_engine::project::{self, Project, ValidationIssue};
 
@@ -95,7 +95,7 @@ pub struct WorkbenchApp {
     prefs: Prefs,
     queue: Vec<Command>,
     /// The figure the shown view painted last (rebuilt when the results or the view change).
-    figures: std::cell::RefCell<views::paint::FigureCache>,
+    figures: std::cell::RefCell<views::shared::FigureCache>,
     /// Keep what the painter drew in the tab output ([`WorkbenchApp::record_painted`]).
     record_painted: bool,
     /// The status line, messages, prompts and dialogs.

@@ -1,7 +1,8 @@
 //! The normalised indexes: grouped bars (one bar chart per variant, offset around each
 //! index) and the table, both from the engine's assembly.
 
-use super::{TabOutput, ViewCtx, empty_hint, figure_tab, integrand_note, styled};
+use super::paint::figure_tab;
+use super::shared::{TabOutput, ViewCtx, empty_hint, integrand_note, styled};
 use egui::{Color32, RichText, Ui};
 use suspension_print::figure::FigureView;
 use suspension_print::figure::views::View;

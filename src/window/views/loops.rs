@@ -5,7 +5,8 @@
 //! test of `settings.loops`, run, keyed and cached like every analysis); this view only
 //! draws them and edits the test's frequency and amplitude.
 
-use super::{TabOutput, ViewCtx, figure_tab};
+use super::paint::figure_tab;
+use super::shared::{TabOutput, ViewCtx};
 use crate::commands::{Command, Edit};
 use egui::{RichText, Ui};
 use suspension_engine::mr::{self, LOOP_DURATION_S};
@@ -48,7 +49,7 @@ pub fn loops_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput 
         ui.label(
             RichText::new(&v.name)
                 .strong()
-                .color(super::color32(v.color)),
+                .color(super::shared::color32(v.color)),
         )
         .on_hover_text("Select a variant in the project panel to see its damper");
         ui.separator();

@@ -3,7 +3,8 @@
 
 use egui::{RichText, Ui};
 
-use super::{TabOutput, ViewCtx, figure_tab};
+use super::paint::figure_tab;
+use super::shared::{TabOutput, ViewCtx};
 use suspension_print::figure::FigureView;
 use suspension_print::figure::views::View;
 

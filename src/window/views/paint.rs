@@ -4,8 +4,6 @@
 //! as SVG, so the screen and the exported figure cannot disagree; a view adds only its
 //! controls.
 
-use std::sync::Arc;
-
 use egui::{Color32, RichText, Ui};
 use egui_plot::{
     Bar, BarChart, HLine, HoverPosition, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints,
@@ -13,11 +11,14 @@ use egui_plot::{
 };
 
 use super::axes::{log_grid, log_tick, log_value_grid, log_value_tick, nice_grid, nice_tick};
-use super::{LEGEND_WIDTH, TabOutput, ViewCtx, color32, legend_with, plot_id, stale_color};
-use suspension_engine::pipeline::RunResults;
-use suspension_print::figure::thin::{is_sorted_by_x, thin_known};
+use super::shared::{
+    Built, LEGEND_WIDTH, Painted, TabOutput, ViewCtx, color32, empty_hint, legend_with, plot_id,
+    stale_banner, stale_color,
+};
+use suspension_print::figure::thin::thin_known;
+use suspension_print::figure::views::View;
 use suspension_print::figure::{
-    Dash, Figure, FigureKind, FigureView, Marker, Panel, Scale, Series, build, heat_rgb,
+    Dash, Figure, FigureKind, FigureView, Marker, Panel, Scale, Series, heat_rgb,
 };
 
 /// How a figure is laid out on screen.
@@ -29,61 +30,6 @@ pub struct Layout {
     pub height: f32,
     /// The legend beside the plots.
     pub legend: bool,
-}
-
-/// What the painter drew of one series: enough for a test to hold it against the figure.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Painted {
-    pub panel: usize,
-    pub name: String,
-    pub colour: [u8; 3],
-    pub dash: Dash,
-    pub stale: bool,
-    /// The points drawn (data units, after thinning to the plot's pixel columns).
-    pub points: Vec<[f64; 2]>,
-}
-
-/// The figure last built, by what it was built from: the results (a new `Arc` after every
-/// change of the project or the results), the figure kind and the view options.
-#[derive(Default)]
-pub struct FigureCache {
-    last: Option<(Arc<RunResults>, FigureKind, FigureView, Built)>,
-}
-
-/// A built figure and, per panel and series, whether its points are sorted by x (found
-/// once: the painter thins every frame).
-#[derive(Clone)]
-pub struct Built {
-    pub figure: Arc<Figure>,
-    pub sorted: Arc<Vec<Vec<bool>>>,
-}
-
-impl FigureCache {
-    /// The figure `kind` of the context's results with `view` (zoom left out: the window's
-    /// zoom lives in the plots), built once per change.
-    pub fn get(&mut self, cx: &ViewCtx, kind: FigureKind, view: &FigureView) -> Built {
-        let mut view = view.clone();
-        view.zoom.clear();
-        if let Some((r, k, v, b)) = &self.last
-            && Arc::ptr_eq(r, cx.results)
-            && *k == kind
-            && *v == view
-        {
-            return b.clone();
-        }
-        let figure = build(kind, cx.project, cx.results, &view);
-        let sorted = figure
-            .panels
-            .iter()
-            .map(|p| p.series.iter().map(|s| is_sorted_by_x(&s.points)).collect())
-            .collect();
-        let b = Built {
-            figure: Arc::new(figure),
-            sorted: Arc::new(sorted),
-        };
-        self.last = Some((cx.results.clone(), kind, view, b.clone()));
-        b
-    }
 }
 
 /// The id of panel `i` of a figure `kind` (the *Figure…* export reads each plot's zoom by it).
@@ -359,7 +305,7 @@ fn paint_panel(
             nice_tick
         })
         .label_formatter(move |pos: &HoverPosition| {
-            let (name, p) = super::hovered(pos);
+            let (name, p) = super::shared::hovered(pos);
             let (x, y) = (from_plot(xs, p.x), from_plot(ys, p.y));
             let x_text = match categories.get(x.round().max(0.0) as usize) {
                 Some(c) if !categories.is_empty() => c.clone(),
@@ -785,6 +731,76 @@ fn paint_table(
         });
     // A table is not a plot: the plot PNG export stays for the plots.
     let _ = r;
+}
+
+/// A view drawn as its figure: the stale line (one row, always there, so the plots do not
+/// move when it fills), the figure of `view` painted with the legend, or the hint when
+/// there is nothing to draw yet. `above` is the height the view's controls took.
+pub fn figure_tab(
+    ui: &mut Ui,
+    cx: &ViewCtx,
+    opts: &mut FigureView,
+    view: View,
+    side_by_side: bool,
+    what: &str,
+) -> TabOutput {
+    let mut to = TabOutput::default();
+    let Some(kind) = view.figure(cx.project, cx.results, opts) else {
+        empty_hint(ui, what);
+        return to;
+    };
+    let built = cx.figures.borrow_mut().get(cx, kind, opts);
+    let fig = &*built.figure;
+    let mut stale: Vec<String> = Vec::new();
+    for s in fig
+        .panels
+        .iter()
+        .flat_map(|p| &p.series)
+        .filter(|s| s.stale)
+    {
+        let name = s
+            .variant
+            .and_then(|i| cx.project.variants.get(i))
+            .map_or_else(|| s.name.clone(), |v| v.name.clone());
+        if !stale.contains(&name) {
+            stale.push(name);
+        }
+    }
+    to.stale = stale;
+    stale_row(ui, &to.stale);
+    let empty = fig.panels.iter().all(|p| {
+        p.series.iter().all(|s| s.points.is_empty()) && p.bars.is_empty() && p.heat.is_none()
+    }) && fig.table.is_none();
+    if empty {
+        empty_hint(ui, what);
+        return to;
+    }
+    let top = ui.cursor().top() - ui.max_rect().top();
+    // Side by side, the legend goes under the plots: room for its entries.
+    let under = if side_by_side {
+        20.0 * fig.legend.iter().filter(|e| e.variant.is_none()).count() as f32
+    } else {
+        0.0
+    };
+    let layout = Layout {
+        side_by_side,
+        height: (cx.size.y - top - 30.0 - under).max(200.0),
+        legend: true,
+    };
+    paint(ui, cx, &built, kind, opts, layout, &mut to);
+    if !cx.record {
+        to.painted.clear();
+    }
+    to
+}
+
+/// The stale line of a view: one row high whether or not anything is stale.
+pub fn stale_row(ui: &mut Ui, stale: &[String]) {
+    let h = ui.text_style_height(&egui::TextStyle::Body);
+    ui.allocate_ui(egui::vec2(ui.available_width(), h), |ui| {
+        ui.set_min_height(h);
+        stale_banner(ui, stale);
+    });
 }
 
 #[cfg(test)]

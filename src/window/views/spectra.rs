@@ -4,7 +4,8 @@
 
 use egui::Ui;
 
-use super::{TabOutput, ViewCtx, figure_tab, road_test_selector};
+use super::paint::figure_tab;
+use super::shared::{TabOutput, ViewCtx, road_test_selector};
 use suspension_engine::analysis::PSD_SIGNALS;
 use suspension_engine::project::Project;
 use suspension_print::figure::FigureView;

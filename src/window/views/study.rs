@@ -4,7 +4,8 @@
 
 use egui::{RichText, Ui};
 
-use super::{TabOutput, ViewCtx, empty_hint, figure_tab, integrand_note};
+use super::paint::figure_tab;
+use super::shared::{TabOutput, ViewCtx, empty_hint, integrand_note};
 use suspension_engine::pipeline::StudyResults;
 use suspension_engine::project::fields::num;
 use suspension_print::figure::FigureView;

@@ -4,10 +4,12 @@
 
 use egui::{RichText, Ui};
 
-use super::{RoadTest, TabOutput, ViewCtx, figure_tab, road_test_selector, styled};
+use super::paint::figure_tab;
+use super::shared::{TabOutput, ViewCtx, road_test_selector, styled};
 use suspension_engine::analysis::timetest::SUMMARY_SIGNALS;
 use suspension_engine::analysis::weighting::reactions;
 use suspension_engine::analysis::{Signal, TimeTest};
+use suspension_engine::pipeline::RoadTest;
 use suspension_print::figure::FigureView;
 use suspension_print::figure::views::View;
 
@@ -65,7 +67,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
             RichText::new(format!(
                 "{}: {}.",
                 road.name(cx.project),
-                super::road_label(road, cx.project)
+                super::shared::road_label(road, cx.project)
             ))
             .strong(),
         );

@@ -5,7 +5,8 @@
 
 use egui::{RichText, Ui};
 
-use super::{TabOutput, ViewCtx, empty_hint, figure_tab, integrand_note};
+use super::paint::figure_tab;
+use super::shared::{TabOutput, ViewCtx, empty_hint, integrand_note};
 use suspension_print::figure::FigureView;
 use suspension_print::figure::views::View;
 
