@@ -162,7 +162,7 @@ fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
             "tire load RMS / static [%]",
         ] {
             assert!(
-                h.query_by_label_contains(text).is_some(),
+                h.query_all_by_label_contains(text).count() > 0,
                 "{tab:?} lacks {text:?}"
             );
         }
@@ -182,7 +182,9 @@ fn the_time_tabs_show_iso_2631_comfort_figures_and_reactions() {
                 v.name
             );
             assert!(
-                h.query_all_by_label(&format!("{:.3}", c.a_w)).count() > 0,
+                h.query_all_by_label(&suspension_print::figure::ticks::four_digits(c.a_w))
+                    .count()
+                    > 0,
                 "{tab:?}: {}'s a_w not shown",
                 v.name
             );

@@ -202,7 +202,7 @@ fn figure(title: impl Into<String>, caption: String) -> Figure {
         title: title.into(),
         caption,
         panels: Vec::new(),
-        table: None,
+        tables: Vec::new(),
         legend: Vec::new(),
     }
 }
@@ -471,7 +471,103 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
         f.legend
             .push(key_entry("road profile zr", Dash::Solid, GREY, None));
     }
+    f.tables = time_tables(p, r, road, &tests);
     f
+}
+
+/// The tables of a time test: peak and RMS of each summary signal, the ISO 2631-1 comfort
+/// figures of the weighted chassis acceleration with the comfort reactions, and the tire
+/// load (with the time indexes against the reference on a broad-band road); one row per
+/// variant drawn, four significant digits.
+fn time_tables(
+    p: &Project,
+    r: &RunResults,
+    road: Option<RoadTest>,
+    tests: &[(usize, &analysis::TimeTest, bool)],
+) -> Vec<Table> {
+    use super::ticks::four_digits as d4;
+    use analysis::timetest::SUMMARY_SIGNALS;
+    if tests.is_empty() {
+        return Vec::new();
+    }
+    let name = |i: usize| p.variants[i].name.clone();
+    let mut peaks = Table {
+        title: "Peak / RMS over the evaluated window".into(),
+        header: vec!["variant".into()],
+        ..Table::default()
+    };
+    for s in SUMMARY_SIGNALS {
+        let (_, unit) = display_scale(s);
+        peaks
+            .header
+            .push(format!("{} peak [{unit}]", signal_symbol(s)));
+        peaks
+            .header
+            .push(format!("{} RMS [{unit}]", signal_symbol(s)));
+    }
+    peaks
+        .header
+        .extend(["min Fn [N]".into(), "airborne [%]".into()]);
+    let w = p.settings.ride.weighting.id();
+    let mut comfort = Table {
+        title: format!("Ride: ISO 2631-1 comfort ({w})"),
+        header: [
+            "variant",
+            "a_w [m/s²]",
+            "crest",
+            "MTVV [m/s²]",
+            "VDV [m/s¹·⁷⁵]",
+            "reaction (ISO 2631-1 annex C)",
+        ]
+        .map(String::from)
+        .to_vec(),
+        ..Table::default()
+    };
+    let threshold = num(100.0 * p.settings.ride.low_load_fraction);
+    let mut tire = Table {
+        title: "Tire load".into(),
+        header: vec![
+            "variant".into(),
+            "tire load RMS / static [%]".into(),
+            format!("load ≤ {threshold} % [% of time]"),
+        ],
+        ..Table::default()
+    };
+    if road.is_some() {
+        tire.header.extend(["Jc [-]".into(), "Jrh [-]".into()]);
+    }
+    for (i, t, _) in tests {
+        let s = &t.summary;
+        let mut row = vec![name(*i)];
+        for (k, sig) in SUMMARY_SIGNALS.iter().enumerate() {
+            let (scale, _) = display_scale(*sig);
+            row.push(d4(s.peak[k] * scale));
+            row.push(d4(s.rms[k] * scale));
+        }
+        row.push(d4(s.min_fn_n));
+        row.push(d4(100.0 * s.lift_off_fraction()));
+        peaks.rows.push(row);
+        let c = &s.comfort;
+        comfort.rows.push(vec![
+            name(*i),
+            d4(c.a_w),
+            d4(c.crest),
+            d4(c.mtvv),
+            d4(c.vdv),
+            analysis::weighting::reactions(c.a_w).join("; "),
+        ]);
+        let mut row = vec![
+            name(*i),
+            d4(100.0 * s.tire_load_rms_ratio),
+            d4(100.0 * s.low_load_fraction()),
+        ];
+        if let Some(road) = road {
+            let (jc, jrh) = road.time_indexes(&r.variants[*i]);
+            row.extend([jc, jrh].map(|j| j.map_or("-".to_string(), d4)));
+        }
+        tire.rows.push(row);
+    }
+    vec![peaks, comfort, tire]
 }
 
 /// Symbol of a signal for axis titles (as the window writes it).
@@ -647,7 +743,65 @@ fn indexes(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         .collect();
     f.legend
         .push(key_entry("reference = 1", Dash::Dashed, BLACK, None));
+    f.tables = index_tables(p, r, &shown);
     f
+}
+
+/// The indexes as a table (four significant digits), and with an optimal bound the
+/// variants' and the named bounds' `Jc, Jrh` on the bound's road and window.
+fn index_tables(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Table> {
+    use super::ticks::four_digits as d4;
+    let cell = |x: Option<f64>| x.map_or("-".to_string(), d4);
+    let mut t = Table {
+        title: format!(
+            "Indexes against '{}' (below 1 is better)",
+            p.settings.reference
+        ),
+        header: std::iter::once("variant".to_string())
+            .chain(INDEX_NAMES.iter().map(|s| s.to_string()))
+            .collect(),
+        ..Table::default()
+    };
+    for &i in shown {
+        let ix = r.variants[i].indexes;
+        t.rows.push(vec![
+            p.variants[i].name.clone(),
+            cell(ix.jt_comfort),
+            cell(ix.jt_roadholding),
+            cell(ix.j_comfort),
+            cell(ix.j_roadholding),
+        ]);
+    }
+    let mut out = vec![t];
+    if let Some(plane) = &r.bound {
+        let mut b = Table {
+            title: format!(
+                "On the optimal bound's road: {}, window {}–{} s (the bounds are non-causal: limits, not controllers)",
+                plane.test,
+                num(plane.window_s.0),
+                num(plane.window_s.1)
+            ),
+            header: ["", "Jc (time)", "Jrh (time)"].map(String::from).to_vec(),
+            ..Table::default()
+        };
+        for &i in shown {
+            if let Some(q) = plane.variants.get(i).copied().flatten() {
+                b.rows.push(vec![
+                    p.variants[i].name.clone(),
+                    d4(q.j_comfort),
+                    d4(q.j_roadholding),
+                ]);
+            }
+        }
+        for (w, name) in analysis::bound::NAMED {
+            b.rows.push(match plane.named(w) {
+                Some(q) => vec![name.to_string(), d4(q.j_comfort), d4(q.j_roadholding)],
+                None => vec![name.to_string(), "not computed yet".into(), String::new()],
+            });
+        }
+        out.push(b);
+    }
+    out
 }
 
 /// Each one-parameter study of a drawn variant as its family on the plane: name, colour,
@@ -987,7 +1141,7 @@ fn checks(p: &Project, r: &RunResults) -> Figure {
             ]);
         }
     }
-    f.table = Some(t);
+    f.tables.push(t);
     f
 }
 
@@ -1034,7 +1188,7 @@ fn modes(p: &Project, r: &RunResults) -> Figure {
             ]);
         }
     }
-    f.table = Some(t);
+    f.tables.push(t);
     f
 }
 

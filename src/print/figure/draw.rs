@@ -198,9 +198,19 @@ pub fn render_svg(f: &Figure, style: &PrintStyle) -> Result<String, FigureError>
     };
     let caption = wrap(&c, &f.caption, inner, 0.9);
     let caption_h = caption.len() as f64 * c.line_height(0.9) + c.pt(2.0);
-    let table_h = f.table.as_ref().map_or(0.0, |t| {
-        (t.rows.len() + 1) as f64 * c.line_height(1.0) * 1.15 + c.pt(6.0)
-    });
+    let title_line = |t: &Table| {
+        if t.title.is_empty() {
+            0.0
+        } else {
+            c.line_height(1.0) + c.pt(2.0)
+        }
+    };
+    let table_hs: Vec<f64> = f
+        .tables
+        .iter()
+        .map(|t| title_line(t) + (t.rows.len() + 1) as f64 * c.line_height(1.0) * 1.15 + c.pt(6.0))
+        .collect();
+    let table_h: f64 = table_hs.iter().sum();
     let weights: f64 = f.panels.iter().map(|p| p.weight.max(0.1)).sum();
     let fixed = title_h + legend_h + caption_h + table_h + 2.0 * margin;
     let width_pt = c.width / UNITS_PER_PT;
@@ -239,10 +249,15 @@ pub fn render_svg(f: &Figure, style: &PrintStyle) -> Result<String, FigureError>
             draw_panel(&c, &area, p, y_area)?;
             y += h;
         }
-        if let Some(t) = &f.table {
-            let area = sub(&root, y, table_h, inner);
+        for (t, h) in f.tables.iter().zip(&table_hs) {
+            let head = title_line(t);
+            if head > 0.0 {
+                root.draw_text(&t.title, &c.text(1.0, true), (0, (y + c.pt(2.0)) as i32))
+                    .map_err(draw_err)?;
+            }
+            let area = sub(&root, y + head, h - head, inner);
             draw_table(&c, &area, t, inner)?;
-            y += table_h;
+            y += h;
         }
         if legend_h > 0.0 {
             let area = sub(&root, y + c.pt(3.0), legend_h, inner);

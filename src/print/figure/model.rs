@@ -460,6 +460,9 @@ impl Panel {
 /// A table of a figure (the checks, the modes): header, rows, and cells to emphasise.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Table {
+    /// What the table is ("Peak / RMS over the evaluated window"); empty for the only table
+    /// of a table figure (the figure's title says it).
+    pub title: String,
     pub header: Vec<String>,
     pub rows: Vec<Vec<String>>,
     /// `(row, column)` of cells drawn bold (a failed check, say).
@@ -485,7 +488,9 @@ pub struct Figure {
     /// One line under the figure: project, estimator, integrand, reference, line styles.
     pub caption: String,
     pub panels: Vec<Panel>,
-    pub table: Option<Table>,
+    /// Tables under the panels (the time tests' peak and ride figures, the indexes), or the
+    /// figure itself (the checks, the modes).
+    pub tables: Vec<Table>,
     pub legend: Vec<LegendEntry>,
 }
 

@@ -126,7 +126,7 @@ fn every_figure_of_the_book_study_is_valid_svg_with_its_labels_and_units() {
                     assert!(t.contains(&a.label), "{kind:?}: '{}' not drawn", a.label);
                 }
             }
-            if let Some(table) = &f.table {
+            for table in &f.tables {
                 for h in &table.header {
                     assert!(t.contains(h), "{kind:?}: header {h} not drawn");
                 }

@@ -110,8 +110,9 @@ pub fn paint(
     let fig = &*built.figure;
     let n = fig.panels.len();
     if n == 0 {
-        if let Some(t) = &fig.table {
-            paint_table(ui, cx, kind, t, to);
+        // A table figure (the checks, the modes): each row is an item of the tab.
+        for (k, t) in fig.tables.iter().enumerate() {
+            paint_table(ui, cx, (kind, k), t, Some(&mut *to));
         }
         return;
     }
@@ -217,8 +218,9 @@ pub fn paint(
         let r = ui.vertical(|ui| style_keys(ui, fig));
         to.grow(r.response.rect);
     }
-    if let Some(t) = &fig.table {
-        paint_table(ui, cx, kind, t, to);
+    for (k, t) in fig.tables.iter().enumerate() {
+        ui.add_space(6.0);
+        paint_table(ui, cx, (kind, k), t, None);
     }
 }
 
@@ -673,18 +675,22 @@ fn place_labels(pui: &mut egui_plot::PlotUi, labels: Vec<PointLabel>) {
 
 /// A figure's table as a grid: its header bold, a variant's name in its colour, the cells
 /// the figure marks (a failed check) bold in red, a passed check green, a long last column
-/// cut with the whole text on hover. Each row is an item of the tab ("skyhook comfort").
+/// cut with the whole text on hover. For a table figure (`items`), each row is an item of the
+/// tab ("skyhook comfort").
 fn paint_table(
     ui: &mut Ui,
     cx: &ViewCtx,
-    kind: FigureKind,
+    (kind, k): (FigureKind, usize),
     t: &suspension_print::figure::Table,
-    to: &mut TabOutput,
+    mut items: Option<&mut TabOutput>,
 ) {
+    if !t.title.is_empty() {
+        ui.label(RichText::new(&t.title).strong());
+    }
     let r = egui::ScrollArea::horizontal()
-        .id_salt(("figure-table", kind.slug()))
+        .id_salt(("figure-table", kind.slug(), k))
         .show(ui, |ui| {
-            egui::Grid::new(("figure-table-grid", kind.slug()))
+            egui::Grid::new(("figure-table-grid", kind.slug(), k))
                 .striped(true)
                 .num_columns(t.header.len())
                 .min_col_width(40.0)
@@ -724,8 +730,10 @@ fn paint_table(
                             }
                         }
                         ui.end_row();
-                        let what = row.get(1).cloned().unwrap_or_default();
-                        to.items.push(format!("{variant} {what}"));
+                        if let Some(to) = items.as_deref_mut() {
+                            let what = row.get(1).cloned().unwrap_or_default();
+                            to.items.push(format!("{variant} {what}"));
+                        }
                     }
                 });
         });
@@ -770,7 +778,7 @@ pub fn figure_tab(
     stale_row(ui, &to.stale);
     let empty = fig.panels.iter().all(|p| {
         p.series.iter().all(|s| s.points.is_empty()) && p.bars.is_empty() && p.heat.is_none()
-    }) && fig.table.is_none();
+    }) && fig.tables.is_empty();
     if empty {
         empty_hint(ui, what);
         return to;
