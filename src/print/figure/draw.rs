@@ -208,7 +208,7 @@ pub fn render_svg(f: &Figure, style: &PrintStyle) -> Result<String, FigureError>
     let table_hs: Vec<f64> = f
         .tables
         .iter()
-        .map(|t| title_line(t) + (t.rows.len() + 1) as f64 * c.line_height(1.0) * 1.15 + c.pt(6.0))
+        .map(|t| title_line(t) + table_height(&c, t, inner))
         .collect();
     let table_h: f64 = table_hs.iter().sum();
     let weights: f64 = f.panels.iter().map(|p| p.weight.max(0.1)).sum();
@@ -978,14 +978,13 @@ fn draw_legend(
     Ok(())
 }
 
-fn draw_table(c: &Ctx, area: &Area, t: &Table, width: f64) -> Result<(), FigureError> {
+/// The columns' widths of a table at full size, the padding between them, and the scale a
+/// table wider than `width` is drawn at.
+fn table_layout(c: &Ctx, t: &Table, width: f64) -> (Vec<f64>, f64, f64) {
     let ncol = t
         .header
         .len()
         .max(t.rows.iter().map(Vec::len).max().unwrap_or(0));
-    if ncol == 0 {
-        return Ok(());
-    }
     let pad = c.pt(6.0);
     let mut widths = vec![0.0f64; ncol];
     for (j, h) in t.header.iter().enumerate() {
@@ -998,7 +997,22 @@ fn draw_table(c: &Ctx, area: &Area, t: &Table, width: f64) -> Result<(), FigureE
     }
     let total: f64 = widths.iter().sum::<f64>() + pad * ncol as f64;
     // A table wider than the figure is drawn smaller.
-    let scale = (width / total).min(1.0);
+    (widths, pad, (width / total).min(1.0))
+}
+
+/// The height a table takes: its rows at the line height of its scale.
+fn table_height(c: &Ctx, t: &Table, width: f64) -> f64 {
+    let (_, _, scale) = table_layout(c, t, width);
+    (t.rows.len() + 1) as f64 * c.line_height(1.0) * 1.15 * scale.max(0.6) + c.pt(6.0)
+}
+
+fn draw_table(c: &Ctx, area: &Area, t: &Table, width: f64) -> Result<(), FigureError> {
+    let (widths, pad, scale) = table_layout(c, t, width);
+    let ncol = widths.len();
+    if ncol == 0 {
+        return Ok(());
+    }
+    let total: f64 = widths.iter().sum::<f64>() + pad * ncol as f64;
     let lh = c.line_height(1.0) * 1.15 * scale.max(0.6);
     let mid = plotters::style::text_anchor::Pos::new(
         plotters::style::text_anchor::HPos::Left,
