@@ -95,6 +95,7 @@ fn variant_series(
         marker_every: every(points.len()),
         points,
         stale: false,
+        point_labels: Vec::new(),
     }
 }
 
@@ -136,6 +137,7 @@ fn key_series(
         marker_every: 1,
         points,
         stale: false,
+        point_labels: Vec::new(),
     }
 }
 
@@ -835,16 +837,36 @@ fn families(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Family> {
 }
 
 /// The passive sweep on a plane (black, small dots) and its legend entry.
-fn passive_sweep(panel: &mut Panel, legend: &mut Vec<LegendEntry>, points: Vec<[f64; 2]>) {
+/// The passive sweep `(point, c)` on a plane: the points within [`near`] of `others`, each
+/// labelled with its damping.
+fn passive_sweep(
+    panel: &mut Panel,
+    legend: &mut Vec<LegendEntry>,
+    sweep: Vec<([f64; 2], f64)>,
+    others: &[[f64; 2]],
+) {
     let (name, marker) = ("passive sweep", Marker::Circle);
-    panel.series.push(key_series(
+    let (x_max, y_max) = near_limits(others);
+    let kept: Vec<([f64; 2], f64)> = sweep
+        .into_iter()
+        .filter(|(q, _)| q[0] <= x_max && q[1] <= y_max)
+        .collect();
+    if kept.is_empty() {
+        return;
+    }
+    let mut s = key_series(
         name,
         BLACK,
         Dash::Solid,
         0.9,
         Some((marker, 1.2)),
-        points,
-    ));
+        kept.iter().map(|k| k.0).collect(),
+    );
+    s.point_labels = kept
+        .iter()
+        .map(|(_, c)| format!("passive c = {} N·s/m", num(c.round())))
+        .collect();
+    panel.series.push(s);
     legend.push(key_entry(name, Dash::Solid, BLACK, Some(marker)));
 }
 
@@ -869,13 +891,19 @@ fn plane_point(p: &Project, i: usize, x: f64, y: f64) -> Series {
 /// extent (and the reference's 1) on both axes, so the variants are not squeezed into a
 /// corner by a sweep that reaches far out.
 fn near(sweep: Vec<[f64; 2]>, points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let (x_max, y_max) = near_limits(points);
+    sweep
+        .into_iter()
+        .filter(|q| q[0] <= x_max && q[1] <= y_max)
+        .collect()
+}
+
+/// The largest x and y [`near`] keeps beside `points`.
+fn near_limits(points: &[[f64; 2]]) -> (f64, f64) {
     let (x_max, y_max) = points
         .iter()
         .fold((1.0_f64, 1.0_f64), |(x, y), q| (x.max(q[0]), y.max(q[1])));
-    sweep
-        .into_iter()
-        .filter(|q| q[0] <= 1.5 * x_max && q[1] <= 1.5 * y_max)
-        .collect()
+    (1.5 * x_max, 1.5 * y_max)
 }
 
 fn tradeoff(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
@@ -912,12 +940,12 @@ fn tradeoff(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         })
         .collect();
     if let Some(curve) = &r.tradeoff {
-        let line: Vec<[f64; 2]> = curve
+        let line: Vec<([f64; 2], f64)> = curve
             .line()
             .iter()
-            .map(|q| [q.jt_comfort, q.jt_roadholding])
+            .map(|q| ([q.jt_comfort, q.jt_roadholding], q.c))
             .collect();
-        passive_sweep(&mut panel, &mut f.legend, near(line, &variant_pts));
+        passive_sweep(&mut panel, &mut f.legend, line, &variant_pts);
     }
     if view.families {
         for (name, colour, pts, best) in families(p, r, &shown) {
@@ -999,17 +1027,12 @@ fn time_plane(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         .map(|q| [q.j_comfort, q.j_roadholding])
         .collect();
     pts.extend(frontier.iter().copied());
-    let passive = near(
-        plane
-            .passive
-            .iter()
-            .map(|q| [q.j_comfort, q.j_roadholding])
-            .collect(),
-        &pts,
-    );
-    if !passive.is_empty() {
-        passive_sweep(&mut panel, &mut f.legend, passive);
-    }
+    let passive: Vec<([f64; 2], f64)> = plane
+        .passive
+        .iter()
+        .map(|q| ([q.j_comfort, q.j_roadholding], q.c))
+        .collect();
+    passive_sweep(&mut panel, &mut f.legend, passive, &pts);
     if !frontier.is_empty() {
         panel.series.push(key_series(
             "optimal bound frontier (non-causal)",
@@ -1502,6 +1525,7 @@ fn loops(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
                 marker_every: every(pts.len()),
                 points: pts,
                 stale: loops_stale,
+                point_labels: Vec::new(),
             });
         }
         f.legend

@@ -340,6 +340,9 @@ pub struct Series {
     pub points: Vec<[f64; 2]>,
     /// The result drawn comes from inputs that have changed since (the window fades it).
     pub stale: bool,
+    /// What each point is, when the points are of a swept quantity ("passive c = 1500
+    /// N·s/m"): the window's hover names the nearest; empty for most series.
+    pub point_labels: Vec<String>,
 }
 
 /// A bar of a bar panel: category `category`, slot `slot` of `slots` side by side.

@@ -291,6 +291,19 @@ fn paint_panel(
         unit_of(&panel.y.label).to_string(),
     );
     let categories = panel.x.categories.clone();
+    let labelled: Vec<(String, Vec<[f64; 2]>, Vec<String>)> = panel
+        .series
+        .iter()
+        .filter(|s| !s.point_labels.is_empty())
+        .map(|s| {
+            let pts = s
+                .points
+                .iter()
+                .map(|q| [to_plot(xs, q[0]), to_plot(ys, q[1])])
+                .collect();
+            (s.name.clone(), pts, s.point_labels.clone())
+        })
+        .collect();
     let mut plot = Plot::new(("figure", kind.slug(), i))
         .id(panel_plot_id(kind, i))
         .height(height)
@@ -307,7 +320,21 @@ fn paint_panel(
             nice_tick
         })
         .label_formatter(move |pos: &HoverPosition| {
-            let (name, p) = super::shared::hovered(pos);
+            let (mut name, p) = super::shared::hovered(pos);
+            // A series of a swept quantity names the point nearest the pointer.
+            if let Some((_, pts, labels)) =
+                labelled.iter().find(|(n, _, _)| name == format!("{n}\n"))
+            {
+                let nearest = pts
+                    .iter()
+                    .map(|q| (q[0] - p.x).powi(2) + (q[1] - p.y).powi(2))
+                    .enumerate()
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(k, _)| k);
+                if let Some(label) = nearest.and_then(|k| labels.get(k)) {
+                    name = format!("{label}\n");
+                }
+            }
             let (x, y) = (from_plot(xs, p.x), from_plot(ys, p.y));
             let x_text = match categories.get(x.round().max(0.0) as usize) {
                 Some(c) if !categories.is_empty() => c.clone(),
