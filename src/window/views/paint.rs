@@ -12,10 +12,11 @@ use egui_plot::{
 
 use super::axes::{log_grid, log_tick, log_value_grid, log_value_tick, nice_grid, nice_tick};
 use super::shared::{
-    Built, LEGEND_WIDTH, Painted, TabOutput, ViewCtx, color32, empty_hint, legend_with, plot_id,
-    stale_banner, stale_color,
+    Built, LEGEND_WIDTH, Painted, PanelFacts, TabOutput, ViewCtx, color32, empty_hint, from_plot,
+    legend_with, plot_id, stale_banner, stale_color, to_plot,
 };
 use suspension_print::figure::thin::thin_known;
+use suspension_print::figure::ticks::four_digits;
 use suspension_print::figure::views::View;
 use suspension_print::figure::{
     Dash, Figure, FigureKind, FigureView, Marker, Panel, Scale, Series, heat_rgb,
@@ -43,20 +44,6 @@ fn unit_of(label: &str) -> &str {
         // A dimensionless "[-]" reads as no unit.
         (Some(a), Some(b)) if b > a && &label[a + 1..b] != "-" => &label[a + 1..b],
         _ => "",
-    }
-}
-
-fn to_plot(scale: Scale, v: f64) -> f64 {
-    match scale {
-        Scale::Linear => v,
-        Scale::Log10 => v.log10(),
-    }
-}
-
-fn from_plot(scale: Scale, v: f64) -> f64 {
-    match scale {
-        Scale::Linear => v,
-        Scale::Log10 => 10f64.powf(v),
     }
 }
 
@@ -89,11 +76,6 @@ fn look(s: &Series, fg: Color32) -> (Color32, String) {
     } else {
         (c, s.name.clone())
     }
-}
-
-/// A number in a hover read-out: four significant digits.
-fn readout(v: f64) -> String {
-    suspension_print::figure::ticks::four_digits(v)
 }
 
 /// Paint `fig` (the figure `kind` of the view), the variants' legend beside it (a click
@@ -178,9 +160,9 @@ pub fn paint(
                     if let Some(h) = &panel.heat {
                         heat_scale(ui, h);
                     }
-                    let sorted = &built.sorted[i];
+                    let facts = &built.panels[i];
                     paint_panel(
-                        ui, kind, i, panel, sorted, cx.record, heights[i], plot_w, link, to,
+                        ui, kind, i, panel, facts, cx.record, heights[i], plot_w, link, to,
                     );
                 });
                 to.grow(section.response.rect);
@@ -235,7 +217,7 @@ fn heat_scale(ui: &mut Ui, h: &suspension_print::figure::HeatMap) {
             let (rect, _) = ui.allocate_exact_size(egui::vec2(18.0, 10.0), egui::Sense::hover());
             ui.painter()
                 .rect_filled(rect, 0.0, color32(heat_rgb(h.centre, h.range, v)));
-            ui.label(RichText::new(readout(v)).small());
+            ui.label(RichText::new(four_digits(v)).small());
         }
     });
 }
@@ -278,7 +260,7 @@ fn paint_panel(
     kind: FigureKind,
     i: usize,
     panel: &Panel,
-    sorted: &[bool],
+    facts: &PanelFacts,
     record: bool,
     height: f32,
     width: f32,
@@ -291,19 +273,7 @@ fn paint_panel(
         unit_of(&panel.y.label).to_string(),
     );
     let categories = panel.x.categories.clone();
-    let labelled: Vec<(String, Vec<[f64; 2]>, Vec<String>)> = panel
-        .series
-        .iter()
-        .filter(|s| !s.point_labels.is_empty())
-        .map(|s| {
-            let pts = s
-                .points
-                .iter()
-                .map(|q| [to_plot(xs, q[0]), to_plot(ys, q[1])])
-                .collect();
-            (s.name.clone(), pts, s.point_labels.clone())
-        })
-        .collect();
+    let labelled = &facts.labelled;
     let mut plot = Plot::new(("figure", kind.slug(), i))
         .id(panel_plot_id(kind, i))
         .height(height)
@@ -338,9 +308,9 @@ fn paint_panel(
             let (x, y) = (from_plot(xs, p.x), from_plot(ys, p.y));
             let x_text = match categories.get(x.round().max(0.0) as usize) {
                 Some(c) if !categories.is_empty() => c.clone(),
-                _ => format!("{} {x_unit}", readout(x)),
+                _ => format!("{} {x_unit}", four_digits(x)),
             };
-            Some(format!("{name}{x_text}\n{} {y_unit}", readout(y)))
+            Some(format!("{name}{x_text}\n{} {y_unit}", four_digits(y)))
         });
     // The x axis: its label, its ticks, and labels as close as 30 points (a narrow plot
     // keeps its numbers).
@@ -380,7 +350,7 @@ fn paint_panel(
     // the labels, which would widen the plot a little more every frame. When that framing
     // changes (results coming in), the plot takes it; a zoom lasts until then, and a
     // double-click returns to it.
-    let (fit_x, fit_y) = extent(panel);
+    let (fit_x, fit_y) = facts.fit;
     let frame_x = panel
         .x
         .range
@@ -443,7 +413,7 @@ fn paint_panel(
                 ];
                 pui.polygon(
                     Polygon::new(
-                        format!("{} = {}", h.label, readout(c.value)),
+                        format!("{} = {}", h.label, four_digits(c.value)),
                         PlotPoints::from(pts),
                     )
                     .fill_color(color32(rgb))
@@ -483,23 +453,25 @@ fn paint_panel(
                         BarChart::new(name, bars)
                             .color(colour(first))
                             .element_formatter(Box::new(|b, _| {
-                                format!("{}\n{}", b.name, readout(b.value))
+                                format!("{}\n{}", b.name, four_digits(b.value))
                             })),
                     );
                 }
             }
         }
-        for (s, &is_sorted) in panel.series.iter().zip(sorted) {
+        for (s, &is_sorted) in panel.series.iter().zip(&facts.sorted) {
             let (colour, name) = look(s, fg);
             let pts = thin_known(&s.points, x_range, 2 * columns, is_sorted);
-            painted.push(Painted {
-                panel: i,
-                name: s.name.clone(),
-                colour: s.colour,
-                dash: s.dash,
-                stale: s.stale,
-                points: if record { pts.clone() } else { Vec::new() },
-            });
+            if record {
+                painted.push(Painted {
+                    panel: i,
+                    name: s.name.clone(),
+                    colour: s.colour,
+                    dash: s.dash,
+                    stale: s.stale,
+                    points: pts.clone(),
+                });
+            }
             let plotted: Vec<[f64; 2]> = if xs == Scale::Linear && ys == Scale::Linear {
                 pts
             } else {
@@ -575,66 +547,12 @@ fn paint_panel(
             .collect();
         place_labels(pui, labels);
     });
-    for p in &painted {
-        if !to.items.contains(&p.name) {
-            to.items.push(p.name.clone());
+    for s in &panel.series {
+        if !to.items.contains(&s.name) {
+            to.items.push(s.name.clone());
         }
     }
     to.painted.extend(painted);
-}
-
-/// The range of a panel's data on each axis in plot coordinates (log10 on a log axis),
-/// 5 % wider either side; within the x range only, when the panel has one, for y.
-fn extent(panel: &Panel) -> (Option<[f64; 2]>, Option<[f64; 2]>) {
-    let (xs, ys) = (panel.x.scale, panel.y.scale);
-    let in_x = |x: f64| panel.x.range.is_none_or(|r| x >= r[0] && x <= r[1]);
-    let mut x = [f64::INFINITY, f64::NEG_INFINITY];
-    let mut y = [f64::INFINITY, f64::NEG_INFINITY];
-    let add = |a: &mut [f64; 2], v: f64| {
-        if v.is_finite() {
-            a[0] = a[0].min(v);
-            a[1] = a[1].max(v);
-        }
-    };
-    for s in &panel.series {
-        for q in &s.points {
-            add(&mut x, to_plot(xs, q[0]));
-            if in_x(q[0]) {
-                add(&mut y, to_plot(ys, q[1]));
-            }
-        }
-    }
-    for b in &panel.bars {
-        add(&mut x, b.category as f64 - 0.5);
-        add(&mut x, b.category as f64 + 0.5);
-        add(&mut y, b.value);
-        add(&mut y, 0.0);
-    }
-    if let Some(h) = &panel.heat {
-        for c in &h.cells {
-            c.x.iter().for_each(|v| add(&mut x, to_plot(xs, *v)));
-            c.y.iter().for_each(|v| add(&mut y, to_plot(ys, *v)));
-        }
-    }
-    for l in &panel.lines {
-        if l.horizontal {
-            add(&mut y, to_plot(ys, l.value));
-        } else if in_x(l.value) {
-            add(&mut x, to_plot(xs, l.value));
-        }
-    }
-    let widen = |a: [f64; 2]| {
-        if !(a[0].is_finite() && a[1].is_finite()) {
-            return None;
-        }
-        let pad = if a[1] > a[0] {
-            0.05 * (a[1] - a[0])
-        } else {
-            0.5_f64.max(0.05 * a[0].abs())
-        };
-        Some([a[0] - pad, a[1] + pad])
-    };
-    (widen(x), widen(y))
 }
 
 /// A label of a point of a plane.
@@ -823,9 +741,6 @@ pub fn figure_tab(
         legend: true,
     };
     paint(ui, cx, &built, kind, opts, layout, &mut to);
-    if !cx.record {
-        to.painted.clear();
-    }
     to
 }
 
@@ -840,7 +755,7 @@ pub fn stale_row(ui: &mut Ui, stale: &[String]) {
 
 #[cfg(test)]
 mod tests {
-    use super::{readout, unit_of};
+    use super::{four_digits, unit_of};
 
     #[test]
     fn units_come_from_the_axis_label_and_read_outs_keep_four_digits() {
@@ -848,9 +763,9 @@ mod tests {
         assert_eq!(unit_of("|z̈/zr|² [dB re 1 s⁻⁴]"), "dB re 1 s⁻⁴");
         assert_eq!(unit_of("J̃c"), "");
         assert_eq!(unit_of("comfort index J̃c [-]"), "");
-        assert_eq!(readout(1.234567), "1.235");
-        assert_eq!(readout(1234.567), "1235");
-        assert_eq!(readout(0.00123456), "0.001235");
-        assert_eq!(readout(-45.4531), "-45.45");
+        assert_eq!(four_digits(1.234567), "1.235");
+        assert_eq!(four_digits(1234.567), "1235");
+        assert_eq!(four_digits(0.00123456), "0.001235");
+        assert_eq!(four_digits(-45.4531), "-45.45");
     }
 }

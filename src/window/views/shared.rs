@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use egui::{Color32, RichText, Ui};
 use suspension_print::figure::thin::is_sorted_by_x;
-use suspension_print::figure::{Dash, Figure, FigureKind, build};
+use suspension_print::figure::{Dash, Figure, FigureKind, Panel, Scale, build};
 
 use suspension_engine::pipeline::RunResults;
 use suspension_engine::project::{Integrand, Project};
@@ -275,7 +275,45 @@ pub struct FigureCache {
 #[derive(Clone)]
 pub struct Built {
     pub figure: Arc<Figure>,
-    pub sorted: Arc<Vec<Vec<bool>>>,
+    /// Per panel, what the painter reads every frame, found once.
+    pub panels: Arc<Vec<PanelFacts>>,
+}
+
+/// What the painter needs of a panel every frame and the figure decides once: whether each
+/// series is sorted by x (so it is cut to the view before it is thinned), the data's range
+/// on each axis (what the plot opens on) and the series whose points carry labels, in plot
+/// coordinates.
+pub struct PanelFacts {
+    pub sorted: Vec<bool>,
+    pub fit: (Option<[f64; 2]>, Option<[f64; 2]>),
+    pub labelled: Vec<(String, Vec<[f64; 2]>, Vec<String>)>,
+}
+
+impl PanelFacts {
+    fn of(panel: &Panel) -> PanelFacts {
+        let (xs, ys) = (panel.x.scale, panel.y.scale);
+        PanelFacts {
+            sorted: panel
+                .series
+                .iter()
+                .map(|s| is_sorted_by_x(&s.points))
+                .collect(),
+            fit: extent(panel),
+            labelled: panel
+                .series
+                .iter()
+                .filter(|s| !s.point_labels.is_empty())
+                .map(|s| {
+                    let pts = s
+                        .points
+                        .iter()
+                        .map(|q| [to_plot(xs, q[0]), to_plot(ys, q[1])])
+                        .collect();
+                    (s.name.clone(), pts, s.point_labels.clone())
+                })
+                .collect(),
+        }
+    }
 }
 
 impl FigureCache {
@@ -292,16 +330,82 @@ impl FigureCache {
             return b.clone();
         }
         let figure = build(kind, cx.project, cx.results, &view);
-        let sorted = figure
-            .panels
-            .iter()
-            .map(|p| p.series.iter().map(|s| is_sorted_by_x(&s.points)).collect())
-            .collect();
+        let panels = figure.panels.iter().map(PanelFacts::of).collect();
         let b = Built {
             figure: Arc::new(figure),
-            sorted: Arc::new(sorted),
+            panels: Arc::new(panels),
         };
         self.last = Some((cx.results.clone(), kind, view, b.clone()));
         b
     }
+}
+
+/// A data value on a plot axis: its log10 on a log axis.
+pub fn to_plot(scale: Scale, v: f64) -> f64 {
+    match scale {
+        Scale::Linear => v,
+        Scale::Log10 => v.log10(),
+    }
+}
+
+/// A plot coordinate back in data units.
+pub fn from_plot(scale: Scale, v: f64) -> f64 {
+    match scale {
+        Scale::Linear => v,
+        Scale::Log10 => 10f64.powf(v),
+    }
+}
+
+/// The range of a panel's data on each axis in plot coordinates (log10 on a log axis),
+/// 5 % wider either side; within the x range only, when the panel has one, for y.
+fn extent(panel: &Panel) -> (Option<[f64; 2]>, Option<[f64; 2]>) {
+    let (xs, ys) = (panel.x.scale, panel.y.scale);
+    let in_x = |x: f64| panel.x.range.is_none_or(|r| x >= r[0] && x <= r[1]);
+    let mut x = [f64::INFINITY, f64::NEG_INFINITY];
+    let mut y = [f64::INFINITY, f64::NEG_INFINITY];
+    let add = |a: &mut [f64; 2], v: f64| {
+        if v.is_finite() {
+            a[0] = a[0].min(v);
+            a[1] = a[1].max(v);
+        }
+    };
+    for s in &panel.series {
+        for q in &s.points {
+            add(&mut x, to_plot(xs, q[0]));
+            if in_x(q[0]) {
+                add(&mut y, to_plot(ys, q[1]));
+            }
+        }
+    }
+    for b in &panel.bars {
+        add(&mut x, b.category as f64 - 0.5);
+        add(&mut x, b.category as f64 + 0.5);
+        add(&mut y, b.value);
+        add(&mut y, 0.0);
+    }
+    if let Some(h) = &panel.heat {
+        for c in &h.cells {
+            c.x.iter().for_each(|v| add(&mut x, to_plot(xs, *v)));
+            c.y.iter().for_each(|v| add(&mut y, to_plot(ys, *v)));
+        }
+    }
+    for l in &panel.lines {
+        if l.horizontal {
+            add(&mut y, to_plot(ys, l.value));
+        } else if in_x(l.value) {
+            add(&mut x, to_plot(xs, l.value));
+        }
+    }
+    let widen = |a: [f64; 2]| {
+        if !(a[0].is_finite() && a[1].is_finite()) {
+            return None;
+        }
+        let pad = if a[1] > a[0] {
+            0.05 * (a[1] - a[0])
+        } else {
+            0.5_f64.max(0.05 * a[0].abs())
+        };
+        Some([a[0] - pad, a[1] + pad])
+    };
+    (widen(x), widen(y))
 }
