@@ -1,9 +1,11 @@
 //! The window paints the figure the print path builds: for every view drawn by the figure
 //! painter, each series on screen is the figure's series of the same view state — its
 //! panel, name, colour, dash and staleness, and its points (all of them for a short series,
-//! a thinned selection in order for a long one) — and no series is missing or added.
+//! a thinned selection in order for a long one, exactly what the figure's own thinning
+//! keeps at the plot's width) — and no series is missing or added.
 
 use egui_kittest::Harness;
+use suspension_print::figure::thin::thin_columns;
 use suspension_print::figure::views::View;
 use suspension_print::figure::{Dash, build};
 use suspension_window::WorkbenchApp;
@@ -42,6 +44,12 @@ fn check_view(h: &mut Harness<'_, WorkbenchApp>, view: View) {
         assert_eq!(got.colour, want.colour, "{what}");
         assert_eq!(got.dash, want.dash, "{what}");
         assert_eq!(got.stale, want.stale, "{what}");
+        // Thinned to the plot's width by the figure's own thinning, nothing else.
+        assert_eq!(
+            got.points,
+            thin_columns(&want.points, got.x_range, got.columns),
+            "{what}: points"
+        );
         if want.points.len() <= 400 {
             // Too short to thin at any plot width: every point, as the figure has it.
             assert_eq!(got.points, want.points, "{what}");

@@ -766,13 +766,25 @@ fn index_tables(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Table> {
     };
     for &i in shown {
         let ix = r.variants[i].indexes;
-        t.rows.push(vec![
-            p.variants[i].name.clone(),
-            cell(ix.jt_comfort),
-            cell(ix.jt_roadholding),
-            cell(ix.j_comfort),
-            cell(ix.j_roadholding),
-        ]);
+        let values = [
+            ix.jt_comfort,
+            ix.jt_roadholding,
+            ix.j_comfort,
+            ix.j_roadholding,
+        ];
+        let row = t.rows.len();
+        t.better.extend(
+            values
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_some_and(|v| v < 1.0))
+                .map(|(c, _)| (row, c + 1)),
+        );
+        t.rows.push(
+            std::iter::once(p.variants[i].name.clone())
+                .chain(values.map(cell))
+                .collect(),
+        );
     }
     let mut out = vec![t];
     if let Some(plane) = &r.bound {
@@ -870,6 +882,9 @@ fn passive_sweep(
     legend.push(key_entry(name, Dash::Solid, BLACK, Some(marker)));
 }
 
+/// The colour of the passive landmarks' diamonds.
+const LANDMARK_GREY: [u8; 3] = [150, 150, 150];
+
 /// Marker radius of a variant's point on a plane, pt.
 const POINT_PT: f64 = 3.2;
 
@@ -946,6 +961,32 @@ fn tradeoff(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
             .map(|q| ([q.jt_comfort, q.jt_roadholding], q.c))
             .collect();
         passive_sweep(&mut panel, &mut f.legend, line, &variant_pts);
+        // The passive variants on the swept vehicle lie on the curve: a grey diamond behind
+        // each one's own marker says so.
+        let marks: Vec<[f64; 2]> = curve
+            .landmarks
+            .iter()
+            .filter(|l| shown.iter().any(|&i| p.variants[i].name == l.name))
+            .map(|l| [l.point.jt_comfort, l.point.jt_roadholding])
+            .collect();
+        if !marks.is_empty() {
+            let name = "passive landmarks";
+            let s = key_series(
+                name,
+                LANDMARK_GREY,
+                Dash::None,
+                0.0,
+                Some((Marker::Diamond, 1.8 * POINT_PT)),
+                marks,
+            );
+            panel.series.push(s);
+            f.legend.push(key_entry(
+                name,
+                Dash::None,
+                LANDMARK_GREY,
+                Some(Marker::Diamond),
+            ));
+        }
     }
     if view.families {
         for (name, colour, pts, best) in families(p, r, &shown) {

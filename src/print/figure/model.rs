@@ -470,6 +470,8 @@ pub struct Table {
     pub rows: Vec<Vec<String>>,
     /// `(row, column)` of cells drawn bold (a failed check, say).
     pub bold: Vec<(usize, usize)>,
+    /// `(row, column)` of cells that beat the reference (an index below 1), drawn green.
+    pub better: Vec<(usize, usize)>,
 }
 
 /// A legend entry: what a series or bar looks like and its name.

@@ -245,6 +245,20 @@ fn style_keys(ui: &mut Ui, fig: &Figure) {
                         x += step;
                     }
                 }
+                Dash::None if e.marker == Some(Marker::Diamond) => {
+                    let m = rect.center();
+                    let r = 4.0;
+                    ui.painter().add(egui::Shape::convex_polygon(
+                        vec![
+                            m + egui::vec2(0.0, -r),
+                            m + egui::vec2(r, 0.0),
+                            m + egui::vec2(0.0, r),
+                            m + egui::vec2(-r, 0.0),
+                        ],
+                        c,
+                        egui::Stroke::NONE,
+                    ));
+                }
                 Dash::None => {
                     ui.painter().circle_stroke(rect.center(), 3.0, stroke);
                 }
@@ -470,6 +484,8 @@ fn paint_panel(
                     dash: s.dash,
                     stale: s.stale,
                     points: pts.clone(),
+                    x_range,
+                    columns: 2 * columns,
                 });
             }
             let plotted: Vec<[f64; 2]> = if xs == Scale::Linear && ys == Scale::Linear {
@@ -662,7 +678,7 @@ fn paint_table(
                             }
                             if t.bold.contains(&(r, c)) {
                                 text = text.strong().color(Color32::from_rgb(220, 50, 40));
-                            } else if cell == "pass" {
+                            } else if cell == "pass" || t.better.contains(&(r, c)) {
                                 text = text.strong().color(Color32::from_rgb(40, 160, 60));
                             } else if cell == "n/a" || cell == "-" || cell == "not run" {
                                 text = text.weak();

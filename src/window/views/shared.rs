@@ -261,6 +261,9 @@ pub struct Painted {
     pub stale: bool,
     /// The points drawn (data units, after thinning to the plot's pixel columns).
     pub points: Vec<[f64; 2]>,
+    /// The x range and the number of columns the points were thinned to.
+    pub x_range: [f64; 2],
+    pub columns: usize,
 }
 
 /// The figure last built, by what it was built from: the results (a new `Arc` after every
