@@ -105,6 +105,7 @@ pub mod shard;
 // from the results.
 pub mod analysis;
 pub mod control;
+pub mod halfcar;
 pub mod lq;
 pub mod model;
 pub mod mr;

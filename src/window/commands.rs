@@ -194,6 +194,7 @@ impl Edit {
                         law: ControlLaw::Skyhook,
                         mr: None,
                     },
+                    rear_damper: None,
                 });
                 Ok(Some(Selection::Variant(p.variants.len() - 1)))
             }

@@ -16,6 +16,7 @@ pub fn new_project() -> Project {
             color: PALETTE[0],
             visible: true,
             damper: Damper::Passive { c: 1500.0 },
+            rear_damper: None,
         }],
         vehicles: vec![vehicle],
         settings: Settings::default(),

@@ -128,6 +128,7 @@ mod tests {
             stroke_max_m: 0.1,
             end_stop_n_per_m: None,
             tire_lift_off: false,
+            kind: crate::project::VehicleKind::Quarter,
         })
     }
 

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Format version written by this program. Older versions load through `project::migrate`.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 
 /// Standard gravity used for the tire normal load, m/s².
 pub(crate) const GRAVITY: f64 = 9.81;
@@ -55,6 +55,91 @@ pub struct Vehicle {
     /// Unilateral tire contact: the tire cannot pull the wheel towards the road.
     #[serde(default)]
     pub tire_lift_off: bool,
+    /// What kind of vehicle this is: a quarter car (the fields above are all of it) or a
+    /// half car (the fields above are its sprung mass and its front axle).
+    #[serde(default, skip_serializing_if = "VehicleKind::is_quarter")]
+    pub kind: VehicleKind,
+}
+
+/// The kinds of vehicle model.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum VehicleKind {
+    /// One corner: the sprung mass above one wheel.
+    #[default]
+    Quarter,
+    /// One side of a car: heave and pitch of the body on a front and a rear axle.
+    Half(HalfCar),
+}
+
+impl VehicleKind {
+    pub fn is_quarter(&self) -> bool {
+        matches!(self, VehicleKind::Quarter)
+    }
+}
+
+/// The half car's body and rear axle (halfcar.md). Axes follow ISO 8855: x forward, z up,
+/// pitch θ about y (to the left), positive nose down, so a body point `s` ahead of the
+/// centre of gravity moves by `z − s·θ`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HalfCar {
+    /// Pitch moment of inertia of the side's sprung mass about its centre of gravity, kg·m².
+    pub pitch_inertia_kg_m2: f64,
+    /// Distance from the centre of gravity forward to the front axle `a`, m.
+    pub a_m: f64,
+    /// Distance from the centre of gravity back to the rear axle `b`, m.
+    pub b_m: f64,
+    /// Position of the seat (the comfort point) ahead of the centre of gravity, m
+    /// (negative: behind it); within the wheelbase.
+    #[serde(default)]
+    pub seat_x_m: f64,
+    /// The rear axle (the vehicle's own axle fields are the front one).
+    pub rear: Axle,
+}
+
+/// One axle of a half car: the unsprung mass, the suspension and the tire of one corner.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axle {
+    /// Unsprung (wheel) mass, kg.
+    pub m_wheel_kg: f64,
+    /// Suspension spring stiffness, N/m.
+    pub k_spring_n_per_m: f64,
+    /// Vertical tire stiffness, N/m.
+    pub k_tire_n_per_m: f64,
+    /// Lower limit of the free stroke (negative: compression), m.
+    pub stroke_min_m: f64,
+    /// Upper limit of the free stroke (positive: extension), m.
+    pub stroke_max_m: f64,
+    /// End-stop stiffness outside the free stroke, N/m; `None`: no end-stop.
+    #[serde(default)]
+    pub end_stop_n_per_m: Option<f64>,
+    /// Unilateral tire contact.
+    #[serde(default)]
+    pub tire_lift_off: bool,
+}
+
+impl Vehicle {
+    /// The half car's body and rear axle, when this is a half car.
+    pub fn half(&self) -> Option<&HalfCar> {
+        match &self.kind {
+            VehicleKind::Half(h) => Some(h),
+            VehicleKind::Quarter => None,
+        }
+    }
+
+    /// The vehicle's front axle (a quarter car's only one) as an [`Axle`].
+    pub fn front_axle(&self) -> Axle {
+        Axle {
+            m_wheel_kg: self.m_wheel_kg,
+            k_spring_n_per_m: self.k_spring_n_per_m,
+            k_tire_n_per_m: self.k_tire_n_per_m,
+            stroke_min_m: self.stroke_min_m,
+            stroke_max_m: self.stroke_max_m,
+            end_stop_n_per_m: self.end_stop_n_per_m,
+            tire_lift_off: self.tire_lift_off,
+        }
+    }
 }
 
 /// One configuration under study: a vehicle, a damper and its control law.
@@ -71,6 +156,10 @@ pub struct Variant {
     #[serde(default = "default_true")]
     pub visible: bool,
     pub damper: Damper,
+    /// A half car's rear damper (`damper` is then the front one); `None`: the same damper
+    /// as the front. Not used by a quarter car.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rear_damper: Option<Damper>,
 }
 
 fn default_color() -> [u8; 3] {
@@ -432,6 +521,10 @@ pub struct Settings {
     pub budget: Option<WorkBudget>,
     /// The damper loop test: every variant's damper driven alone by a sine displacement.
     pub loops: LoopTest,
+    /// Driving speed `v` on the time-defined roads (sine, bump, shaped noise), m/s: a half
+    /// car's rear wheel meets the front wheel's road `(a+b)/v` later. An ISO 8608 test
+    /// uses its own speed.
+    pub speed_m_s: f64,
 }
 
 /// The damper loop test: the damper alone driven by `x = X·sin(2πft)`, its force against
@@ -492,6 +585,7 @@ impl Default for Settings {
             optimal_bound: None,
             budget: None,
             loops: LoopTest::default(),
+            speed_m_s: 20.0,
         }
     }
 }
@@ -871,6 +965,7 @@ impl Preset {
                 stroke_max_m: 0.06,
                 end_stop_n_per_m: None,
                 tire_lift_off: false,
+                kind: VehicleKind::Quarter,
             },
             Preset::Car => Vehicle {
                 name: "car".into(),
@@ -884,6 +979,7 @@ impl Preset {
                 stroke_max_m: 0.08,
                 end_stop_n_per_m: None,
                 tire_lift_off: false,
+                kind: VehicleKind::Quarter,
             },
         }
     }

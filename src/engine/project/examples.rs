@@ -191,6 +191,7 @@ fn book_variants(vehicle: &str, actuator_hz: Option<f64>) -> Vec<Variant> {
             color: palette_color(colour),
             visible: true,
             damper,
+            rear_damper: None,
         })
         .collect()
 }

@@ -397,6 +397,16 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
             newer.push((format!("`variants[{i}].damper.mr` is a field"), 4));
         }
     }
+    for (i, v) in p.vehicles.iter().enumerate() {
+        if !v.kind.is_quarter() {
+            newer.push((format!("`vehicles[{i}].kind` is a field"), 5));
+        }
+    }
+    for (i, v) in p.variants.iter().enumerate() {
+        if v.rear_damper.is_some() {
+            newer.push((format!("`variants[{i}].rear_damper` is a field"), 5));
+        }
+    }
     if let Some((what, since)) = newer.iter().find(|(_, since)| *since > version) {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),

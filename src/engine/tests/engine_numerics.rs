@@ -44,6 +44,7 @@ fn project_with(preset: Preset, dampers: &[(&str, Damper)]) -> Project {
                 color: [0, 0, 0],
                 visible: true,
                 damper: d.clone(),
+                rear_damper: None,
             })
             .collect(),
         vehicles: vec![vehicle],

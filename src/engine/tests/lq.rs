@@ -243,6 +243,7 @@ fn project_with(dampers: &[(&str, Damper)]) -> Project {
                 color: [0, 0, 0],
                 visible: true,
                 damper: d.clone(),
+                rear_damper: None,
             })
             .collect(),
         vehicles: vec![vehicle],

@@ -284,6 +284,7 @@ fn mr_project() -> Project {
             law,
             mr,
         },
+        rear_damper: None,
     };
     p.variants.push(semi(
         "skyhook-bw",

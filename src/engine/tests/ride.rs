@@ -80,6 +80,7 @@ fn car() -> (Project, Plant) {
         color: [0, 0, 0],
         visible: true,
         damper,
+        rear_damper: None,
     };
     let project = Project {
         version: suspension_engine::project::FORMAT_VERSION,

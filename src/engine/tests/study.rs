@@ -103,6 +103,7 @@ fn sh_la(alpha: f64, c_max: f64, name: &str) -> Variant {
             mr: None,
             law: ControlLaw::SkyhookLa { alpha, c_sky: None },
         },
+        rear_damper: None,
     }
 }
 
