@@ -11,6 +11,7 @@ fn main() {
                 "--study",
                 "--mr",
                 "--figures",
+                "--halfcar",
             ]
             .contains(&a.as_str())
         })

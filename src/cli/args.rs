@@ -56,6 +56,9 @@ pub(crate) enum Command {
         /// Only the print figures' timings (build and SVG, PDF, PNG of every figure).
         #[arg(long)]
         figures: bool,
+        /// Only the half car's figures (RK4 steps and Algorithm 1 against the quarter car).
+        #[arg(long)]
+        halfcar: bool,
     },
 }
 

@@ -440,6 +440,7 @@ pub struct Only {
     pub study: bool,
     pub mr: bool,
     pub figures: bool,
+    pub halfcar: bool,
 }
 
 /// The print figures of the default project (run once, on its own settings, or coarser
@@ -518,6 +519,10 @@ pub fn cmd_bench(quick: bool, only: Only) -> i32 {
         mr_benches(quick, &AtomicBool::new(false));
         return 0;
     }
+    if only.halfcar {
+        halfcar_benches(quick);
+        return 0;
+    }
     if study_only {
         study_assembly_bench();
         return if study_bench(&project, quick).is_some() {
@@ -583,6 +588,7 @@ pub fn cmd_bench(quick: bool, only: Only) -> i32 {
     study_assembly_bench();
     study_bench(&project, quick);
     mr_benches(quick, &cancel);
+    halfcar_benches(quick);
     if let Some(m) = model_named(&project, "passive-cnom") {
         let t = Instant::now();
         if runner::run_alg1(&project, &[&m], &|_| {}, &cancel).is_ok() {
@@ -617,4 +623,122 @@ pub fn cmd_bench(quick: bool, only: Only) -> i32 {
         say!("peak resident memory        {mb:>8.1} MB");
     }
     0
+}
+
+/// The half car of the published mid-size car against the quarter car of its front corner,
+/// per law: RK4 steps per second (a 2 Hz sine), and Algorithm 1 over the default grid
+/// (coarser with `quick`) on one thread, with the ratio of the two.
+fn halfcar_benches(quick: bool) {
+    use suspension_engine::halfcar::HalfPlant;
+    use suspension_engine::halfcar::response::alg1_point;
+    use suspension_engine::halfcar::sim::{HalfModel, HalfSimulator};
+    use suspension_engine::project::{ControlLaw, Damper, Settings, SineSweep, Variant};
+    let vehicle = examples::mid_size_car_side();
+    let Some(plant) = HalfPlant::new(&vehicle) else {
+        return;
+    };
+    let front = plant.corner_vehicle(0);
+    let dt = 1e-4;
+    let steps = if quick { 200_000 } else { 2_000_000 };
+    let sweep = SineSweep {
+        points: if quick { 8 } else { 30 },
+        ..SineSweep::default()
+    };
+    let mut settings = Settings {
+        dt_s: dt,
+        sine_sweep: sweep.clone(),
+        ..Settings::default()
+    };
+    settings.reference = "x".into();
+    let laws: [(&str, Option<ControlLaw>); 6] = [
+        ("passive", None),
+        ("skyhook", Some(ControlLaw::Skyhook)),
+        ("groundhook", Some(ControlLaw::Groundhook)),
+        ("add", Some(ControlLaw::Add)),
+        ("sh-add", Some(ControlLaw::ShAdd { f_cross_hz: None })),
+        ("pdd", Some(ControlLaw::Pdd)),
+    ];
+    let cancel = AtomicBool::new(false);
+    for (name, law) in laws {
+        let damper = match law {
+            None => Damper::Passive { c: 1400.0 },
+            Some(law) => Damper::SemiActive {
+                c_min: 300.0,
+                c_max: 4000.0,
+                actuator_hz: None,
+                controller_rate_hz: None,
+                mr: None,
+                law,
+            },
+        };
+        let variant = |v: &suspension_engine::project::Vehicle| Variant {
+            name: name.into(),
+            vehicle: v.name.clone(),
+            color: [0, 0, 0],
+            visible: true,
+            damper: damper.clone(),
+            rear_damper: None,
+        };
+        let project = |v: &suspension_engine::project::Vehicle| Project {
+            version: suspension_engine::project::FORMAT_VERSION,
+            name: String::new(),
+            description: String::new(),
+            vehicles: vec![v.clone()],
+            variants: vec![variant(v)],
+            settings: settings.clone(),
+            studies: Vec::new(),
+        };
+        let (hp, qp) = (project(&vehicle), project(&front));
+        let (Ok(half), Ok(quarter)) = (
+            HalfModel::new(&hp, &hp.variants[0]),
+            Model::new(&qp, &qp.variants[0]),
+        ) else {
+            say!("halfcar {name}: the models do not resolve");
+            continue;
+        };
+        let half_rate = (0..3)
+            .map(|_| {
+                let n = (1.0 / (2.0 * dt)).round() as u64;
+                let mut sim = HalfSimulator::new(&half, dt);
+                let mut road = SineRoad::new(0.01, n);
+                let t = Instant::now();
+                for _ in 0..steps {
+                    let (a, b, c) = road.advance();
+                    // The rear on the same sine (the stepping cost does not depend on it).
+                    sim.step([a, b, c], [a, b, c]);
+                }
+                black_box(sim.state());
+                steps as f64 / t.elapsed().as_secs_f64()
+            })
+            .fold(0.0, f64::max);
+        let quarter_rate = rk4_steps_per_second(&quarter, dt, steps);
+        say!(
+            "halfcar rk4 {name:<11} {:>7.2} M steps/s half, {:>7.2} quarter ({:.2}x the time)",
+            half_rate / 1e6,
+            quarter_rate / 1e6,
+            quarter_rate / half_rate
+        );
+        if name == "passive" {
+            // A passive quarter car's Algorithm 1 is exact LTI stepping: not comparable.
+            continue;
+        }
+        let grid = suspension_engine::analysis::alg1::sine_grid(&sweep);
+        let t = Instant::now();
+        for &f in &grid {
+            black_box(alg1_point(&half, &sweep, dt, 20.0, f, &cancel).ok());
+        }
+        let th = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        for &f in &grid {
+            black_box(
+                suspension_engine::analysis::alg1::alg1_point(&quarter, &settings, f, &cancel).ok(),
+            );
+        }
+        let tq = t.elapsed().as_secs_f64();
+        say!(
+            "halfcar alg1 {name:<10} {th:>7.3} s half, {tq:>7.3} s quarter ({:.2}x), {} points",
+            th / tq,
+            grid.len()
+        );
+    }
 }

@@ -56,6 +56,7 @@ pub fn run(args: &[String]) -> i32 {
             study,
             mr,
             figures,
+            halfcar,
         } => crate::cli::bench::cmd_bench(
             quick,
             crate::cli::bench::Only {
@@ -64,6 +65,7 @@ pub fn run(args: &[String]) -> i32 {
                 study,
                 mr,
                 figures,
+                halfcar,
             },
         ),
     }

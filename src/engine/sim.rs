@@ -123,6 +123,14 @@ impl Model {
     /// Resolve `variant` on `vehicle` (whatever vehicle its name says). Fails when its LQ
     /// law has no Riccati solution for the vehicle.
     pub(crate) fn on_vehicle(variant: &Variant, vehicle: &Vehicle) -> Result<Model, String> {
+        if vehicle.half().is_some() {
+            // A quarter-car model of a half car would be silently wrong.
+            return Err(format!(
+                "variant '{}': vehicle '{}' is a half car, which the run's analyses do not \
+                 take yet",
+                variant.name, vehicle.name
+            ));
+        }
         let plant = Plant::new(vehicle);
         let damper = match &variant.damper {
             Damper::Passive { c } => DamperModel::Passive { c: *c },

@@ -633,6 +633,35 @@ fn check_vehicle(c: &mut Checker, i: usize, v: &Vehicle) {
     if let Some(k_es) = v.end_stop_n_per_m {
         c.num(at(Field::EndStop), k_es);
     }
+    if let Some(h) = v.half() {
+        c.num(at(Field::PitchInertia), h.pitch_inertia_kg_m2);
+        let a_ok = c.num(at(Field::AxleA), h.a_m);
+        let b_ok = c.num(at(Field::AxleB), h.b_m);
+        if c.num(at(Field::SeatX), h.seat_x_m)
+            && a_ok
+            && b_ok
+            && !(-h.b_m..=h.a_m).contains(&h.seat_x_m)
+        {
+            c.at(
+                at(Field::SeatX),
+                format!(
+                    "must lie within the wheelbase, from −b = {} m to a = {} m, got {:?}",
+                    num(-h.b_m),
+                    num(h.a_m),
+                    h.seat_x_m
+                ),
+            );
+        }
+        let r = &h.rear;
+        c.num(at(Field::RearMWheel), r.m_wheel_kg);
+        c.num(at(Field::RearKSpring), r.k_spring_n_per_m);
+        c.num(at(Field::RearKTire), r.k_tire_n_per_m);
+        c.num(at(Field::RearStrokeMin), r.stroke_min_m);
+        c.num(at(Field::RearStrokeMax), r.stroke_max_m);
+        if let Some(k_es) = r.end_stop_n_per_m {
+            c.num(at(Field::RearEndStop), k_es);
+        }
+    }
 }
 
 /// The vehicle's parameters when they are all usable, for the checks derived from them.
@@ -711,8 +740,73 @@ fn check_variant(
     vehicle: Option<&Vehicle>,
     dt: Option<f64>,
 ) {
-    let at = |f| FieldPath::variant(i, f);
-    match &var.damper {
+    let half = vehicle.and_then(Vehicle::half).is_some();
+    if let Some(v) = vehicle.filter(|_| half) {
+        // The engine models a half car (halfcar.md) but the analyses of a run take quarter
+        // cars only so far.
+        c.push(
+            format!("variants[{i}].vehicle"),
+            format!(
+                "vehicle \"{}\" is a half car, which the analyses of a run do not take yet; \
+                 use a quarter-car vehicle",
+                v.name
+            ),
+        );
+    }
+    if var.rear_damper.is_some() && !half {
+        c.push(
+            format!("variants[{i}].rear_damper"),
+            "a quarter car has one damper: rear_damper is only for a half car; use None"
+                .to_string(),
+        );
+    }
+    if half {
+        for (damper, owner, name) in [
+            (Some(&var.damper), Owner::Variant(i), "damper"),
+            (
+                var.rear_damper.as_ref(),
+                Owner::RearDamper(i),
+                "rear_damper",
+            ),
+        ] {
+            match damper {
+                Some(Damper::SemiActive { mr: Some(_), .. }) => c.push(
+                    format!("variants[{i}].{name}.mr"),
+                    "a half car does not take an MR damper yet; use None".to_string(),
+                ),
+                Some(Damper::SemiActive {
+                    law: ControlLaw::Lq { .. },
+                    ..
+                }) => c.push(
+                    format!("variants[{i}].{name}.law"),
+                    "a half car does not take the LQ law yet; use a decentralised law \
+                     (Skyhook, Groundhook, Hybrid, Add, ShAdd, SkyhookLa, Pdd)"
+                        .to_string(),
+                ),
+                Some(d) => check_damper(c, owner, var, d, vehicle, dt),
+                None => {}
+            }
+        }
+        return;
+    }
+    check_damper(c, Owner::Variant(i), var, &var.damper, vehicle, dt);
+}
+
+/// A damper's fields at `owner` (a variant's damper or a half car's rear damper).
+fn check_damper(
+    c: &mut Checker,
+    owner: Owner,
+    var: &Variant,
+    damper: &Damper,
+    vehicle: Option<&Vehicle>,
+    dt: Option<f64>,
+) {
+    let at = |field| FieldPath { owner, field };
+    let i = match owner {
+        Owner::Variant(i) | Owner::RearDamper(i) => i,
+        _ => 0,
+    };
+    match damper {
         Damper::Passive { c: coef } => {
             if c.num(at(Field::C), *coef) {
                 check_damping_vs_dt(c, at(Field::C), *coef, vehicle, dt);
@@ -1038,6 +1132,7 @@ fn check_settings(
     );
     check_bump(c, &s.bump, dt);
     check_tradeoff(c, &s.tradeoff, used, dt);
+    c.num(FieldPath::settings(Field::SpeedMS), s.speed_m_s);
     c.num(FieldPath::settings(Field::LoopFHz), s.loops.f_hz);
     c.num(
         FieldPath::settings(Field::LoopAmplitude),

@@ -266,6 +266,10 @@ fn owner_label(p: &Project, path: FieldPath) -> String {
             .variants
             .get(i)
             .map_or_else(|| format!("variant {i}"), |v| format!("\"{}\"", v.name)),
+        Owner::RearDamper(i) => p.variants.get(i).map_or_else(
+            || format!("variant {i} (rear)"),
+            |v| format!("\"{}\" (rear damper)", v.name),
+        ),
         Owner::Settings => "settings".into(),
         Owner::IsoTest(i) | Owner::Road(RoadAt::IsoTest(i)) => format!("ISO test {}", i + 1),
         Owner::Road(RoadAt::Noise) => "random road".into(),

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use nalgebra::Complex;
 
 use super::HalfOutput;
-use super::sim::{HalfModel, HalfSample, Track, drive};
+use super::sim::{HalfModel, HalfSample, HalfSimulator, Track, drive};
 use crate::analysis::alg1::{settle_periods, steps_per_period};
 use crate::project::SineSweep;
 use crate::sim::SimError;
@@ -28,6 +28,11 @@ pub fn value(s: &HalfSample, model: &HalfModel, out: HalfOutput) -> f64 {
 /// Algorithm 1 of a half car at one frequency: the gain `|Y|/|Zr,f|` and phase of every
 /// output of [`HalfOutput::ALL`] from the excitation-frequency bin of exactly `P` periods
 /// after the settling ones, the step shrunk to divide the period.
+///
+/// The front road is `A·sin(ωt)` from rest, the rear the same `τ = (a+b)/v` later (flat
+/// before), both read off one rotating phasor `e^(jωt)` re-anchored on its exact phase every
+/// few hundred steps; the same phasor gives the DFT kernel. Nothing is sampled while the
+/// response settles.
 pub fn alg1_point(
     model: &HalfModel,
     sweep: &SineSweep,
@@ -40,26 +45,47 @@ pub fn alg1_point(
     let h = 1.0 / (f_hz * n as f64);
     let settle = settle_periods(sweep, f_hz) * n;
     let total = settle + sweep.periods as u64 * n;
-    let track = Track::Sine {
-        amplitude_m: sweep.amplitude_m,
-        f_hz,
+    let amp = sweep.amplitude_m;
+    let w = TAU * f_hz;
+    let tau = model.plant.delay_s(speed_m_s);
+    let behind = Complex::from_polar(1.0, -w * tau);
+    let half = Complex::from_polar(1.0, 0.5 * w * h);
+    // e^(jωt) at a step's start; its value at step k is re-anchored on the exact phase.
+    let anchor = |k: u64| Complex::from_polar(1.0, TAU * (k % n) as f64 / n as f64);
+    let heights = |p: Complex<f64>, t: f64| {
+        let front = if t > 0.0 { amp * p.im } else { 0.0 };
+        let rear = if t > tau { amp * (p * behind).im } else { 0.0 };
+        (front, rear)
     };
     let outs = HalfOutput::ALL;
     let mut bins = vec![Complex::new(0.0, 0.0); outs.len()];
     let mut road = Complex::new(0.0, 0.0);
-    let mut k = 0u64;
-    drive(model, &track, speed_m_s, h, total, cancel, |s| {
-        // Samples k = settle+1 … total: P whole periods.
-        if k > settle {
-            let e = Complex::from_polar(1.0, -TAU * f_hz * s.t);
-            road += e * s.zr[0];
+    let mut sim = HalfSimulator::new(model, h);
+    let mut p = Complex::new(1.0, 0.0);
+    for k in 0..total {
+        let t = k as f64 * h;
+        let pm = p * half;
+        let p1 = if (k + 1).is_multiple_of(256) {
+            anchor(k + 1)
+        } else {
+            pm * half
+        };
+        let (f0, r0) = heights(p, t);
+        let (fm, rm) = heights(pm, t + 0.5 * h);
+        let (f1, r1) = heights(p1, t + h);
+        sim.step([f0, fm, f1], [r0, rm, r1]);
+        sim.check(cancel)
+            .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
+        if k + 1 > settle {
+            let s = sim.sample([f1, r1]);
+            let e = p1.conj();
+            road += e * f1;
             for (b, &o) in bins.iter_mut().zip(&outs) {
-                *b += e * value(s, model, o);
+                *b += e * value(&s, model, o);
             }
         }
-        k += 1;
-    })
-    .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
+        p = p1;
+    }
     Ok(bins.into_iter().map(|b| b / road).collect())
 }
 

@@ -208,6 +208,19 @@ pub struct HalfSample {
     pub c: [f64; 2],
 }
 
+/// The RK4 step of the linear half car at fixed coefficients as the affine map it is:
+/// `x' = P·x + Q·[zr_f0, zr_fm, zr_f1, zr_r0, zr_rm, zr_r1]`, its columns built by applying
+/// the RK4 step itself to unit vectors (the same integrator, 14 columns of multiply-adds
+/// instead of four right-hand sides).
+struct StepMap {
+    c: [f64; 2],
+    cols: [[f64; 8]; 14],
+}
+
+/// Most coefficient pairs a simulator keeps maps for (a two-state law per corner has 4,
+/// the hybrid blend 16).
+const MAX_MAPS: usize = 16;
+
 /// A half car being simulated from static equilibrium at rest.
 pub struct HalfSimulator<'a> {
     model: &'a HalfModel,
@@ -218,6 +231,11 @@ pub struct HalfSimulator<'a> {
     c_ref: [f64; 2],
     ctrl_samples: [u64; 2],
     step: u64,
+    /// Whether the step is an affine map of the state (a linear plant, coefficients from a
+    /// finite set, no actuator lag), and the maps built so far.
+    mapped: bool,
+    maps: Vec<StepMap>,
+    current: Option<usize>,
 }
 
 /// Every how many steps `check` looks for cancellation and divergence.
@@ -226,6 +244,16 @@ const CHECK_EVERY: u64 = 4096;
 impl<'a> HalfSimulator<'a> {
     pub fn new(model: &'a HalfModel, dt: f64) -> HalfSimulator<'a> {
         let c = [model.dampers[0].initial(), model.dampers[1].initial()];
+        let finite = model.dampers.iter().all(|d| match d {
+            CornerDamper::Passive { .. } => true,
+            CornerDamper::SemiActive {
+                c_min,
+                c_max,
+                law,
+                actuator_rate,
+                ..
+            } => actuator_rate.is_none() && law.discrete_values(*c_min, *c_max).is_some(),
+        });
         HalfSimulator {
             model,
             dt,
@@ -234,7 +262,90 @@ impl<'a> HalfSimulator<'a> {
             c_ref: c,
             ctrl_samples: [0; 2],
             step: 0,
+            mapped: finite && model.plant.is_linear(),
+            maps: Vec::new(),
+            current: None,
         }
+    }
+
+    /// The map of the coefficients applied now, built on first use.
+    fn map_index(&mut self) -> Option<usize> {
+        if let Some(i) = self.current
+            && self.maps[i].c == self.c
+        {
+            return Some(i);
+        }
+        let i = match self.maps.iter().position(|m| m.c == self.c) {
+            Some(i) => i,
+            None if self.maps.len() < MAX_MAPS => {
+                let c = self.c;
+                let unit =
+                    |k: usize| -> [f64; 8] { std::array::from_fn(|j| (j == k) as u8 as f64) };
+                let road = |k: usize| -> ([f64; 3], [f64; 3]) {
+                    let mut f = [0.0; 3];
+                    let mut r = [0.0; 3];
+                    if k < 3 {
+                        f[k] = 1.0;
+                    } else {
+                        r[k - 3] = 1.0;
+                    }
+                    (f, r)
+                };
+                let cols = std::array::from_fn(|k| {
+                    if k < 8 {
+                        self.rk4(&unit(k), c, [0.0; 3], [0.0; 3]).0
+                    } else {
+                        let (f, r) = road(k - 8);
+                        self.rk4(&[0.0; 8], c, f, r).0
+                    }
+                });
+                self.maps.push(StepMap { c, cols });
+                self.maps.len() - 1
+            }
+            None => return None,
+        };
+        self.current = Some(i);
+        Some(i)
+    }
+
+    /// One RK4 step from `x` with the coefficients `c0` (moving towards `c_ref` at the
+    /// actuators' rates): the state and the coefficients at its end.
+    #[inline(always)]
+    fn rk4(
+        &self,
+        x: &[f64; 8],
+        c0: [f64; 2],
+        front: [f64; 3],
+        rear: [f64; 3],
+    ) -> ([f64; 8], [f64; 2]) {
+        let h = self.dt;
+        let rate = [0, 1].map(|i| match self.model.dampers[i] {
+            CornerDamper::SemiActive {
+                actuator_rate: Some(r),
+                ..
+            } => r,
+            _ => 0.0,
+        });
+        let cr = self.c_ref;
+        let dc = |c: [f64; 2]| [0, 1].map(|i| rate[i] * (cr[i] - c[i]));
+        let add = |x: &[f64; 8], k: &[f64; 8], s: f64| std::array::from_fn(|j| x[j] + s * k[j]);
+        let addc = |c: [f64; 2], d: [f64; 2], s: f64| [c[0] + s * d[0], c[1] + s * d[1]];
+        let road = |k: usize| [front[k], rear[k]];
+        let d1 = dc(c0);
+        let k1 = self.derivative(x, road(0), c0);
+        let c2 = addc(c0, d1, 0.5 * h);
+        let d2 = dc(c2);
+        let k2 = self.derivative(&add(x, &k1, 0.5 * h), road(1), c2);
+        let c3 = addc(c0, d2, 0.5 * h);
+        let d3 = dc(c3);
+        let k3 = self.derivative(&add(x, &k2, 0.5 * h), road(1), c3);
+        let c4 = addc(c0, d3, h);
+        let d4 = dc(c4);
+        let k4 = self.derivative(&add(x, &k3, h), road(2), c4);
+        (
+            std::array::from_fn(|j| x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])),
+            [0, 1].map(|i| c0[i] + h / 6.0 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i])),
+        )
     }
 
     pub fn time(&self) -> f64 {
@@ -305,35 +416,27 @@ impl<'a> HalfSimulator<'a> {
 
     /// Advance one step; `front` and `rear` are each road's height at the start, middle
     /// and end of the step.
+    #[inline]
     pub fn step(&mut self, front: [f64; 3], rear: [f64; 3]) {
         self.control([front[0], rear[0]]);
-        let h = self.dt;
-        let rate = [0, 1].map(|i| match self.model.dampers[i] {
-            CornerDamper::SemiActive {
-                actuator_rate: Some(r),
-                ..
-            } => r,
-            _ => 0.0,
-        });
-        let (x, c0, cr) = (self.x, self.c, self.c_ref);
-        let dc = |c: [f64; 2]| [0, 1].map(|i| rate[i] * (cr[i] - c[i]));
-        let add = |x: &[f64; 8], k: &[f64; 8], s: f64| std::array::from_fn(|j| x[j] + s * k[j]);
-        let addc = |c: [f64; 2], d: [f64; 2], s: f64| [c[0] + s * d[0], c[1] + s * d[1]];
-        let road = |k: usize| [front[k], rear[k]];
-        let d1 = dc(c0);
-        let k1 = self.derivative(&x, road(0), c0);
-        let c2 = addc(c0, d1, 0.5 * h);
-        let d2 = dc(c2);
-        let k2 = self.derivative(&add(&x, &k1, 0.5 * h), road(1), c2);
-        let c3 = addc(c0, d2, 0.5 * h);
-        let d3 = dc(c3);
-        let k3 = self.derivative(&add(&x, &k2, 0.5 * h), road(1), c3);
-        let c4 = addc(c0, d3, h);
-        let d4 = dc(c4);
-        let k4 = self.derivative(&add(&x, &k3, h), road(2), c4);
-        self.x =
-            std::array::from_fn(|j| x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]));
-        self.c = [0, 1].map(|i| c0[i] + h / 6.0 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]));
+        let mapped = if self.mapped { self.map_index() } else { None };
+        match mapped {
+            Some(i) => {
+                let m = &self.maps[i].cols;
+                let u = [front[0], front[1], front[2], rear[0], rear[1], rear[2]];
+                let mut y = [0.0; 8];
+                for (k, col) in m.iter().enumerate() {
+                    let v = if k < 8 { self.x[k] } else { u[k - 8] };
+                    for j in 0..8 {
+                        y[j] += col[j] * v;
+                    }
+                }
+                self.x = y;
+            }
+            None => {
+                (self.x, self.c) = self.rk4(&self.x, self.c, front, rear);
+            }
+        }
         self.step += 1;
     }
 

@@ -236,3 +236,37 @@ pub fn nonlinear_study() -> Project {
         studies: Vec::new(),
     }
 }
+
+/// One side of the published mid-size car (Mathematical Problems in Engineering 2023,
+/// article 6941084, Table 1) as a half car: half its sprung mass and pitch inertia, its axle
+/// distances, unsprung masses, springs and tires; the seat 0.3 m ahead of the centre of
+/// gravity. Its dampers are 1400 (front) and 1600 N·s/m (rear).
+pub fn mid_size_car_side() -> Vehicle {
+    Vehicle {
+        name: "mid-size car".into(),
+        description: "One side of the mid-size car of MPE 2023, article 6941084, Table 1.".into(),
+        m_body_kg: 1150.0 / 2.0,
+        m_wheel_kg: 30.2,
+        k_spring_n_per_m: 30_000.0,
+        k_tire_n_per_m: 181_000.0,
+        stroke_min_m: -0.08,
+        stroke_max_m: 0.08,
+        end_stop_n_per_m: None,
+        tire_lift_off: false,
+        kind: super::VehicleKind::Half(super::HalfCar {
+            pitch_inertia_kg_m2: 861.8 / 2.0,
+            a_m: 1.116,
+            b_m: 1.232,
+            seat_x_m: 0.3,
+            rear: super::Axle {
+                m_wheel_kg: 49.7,
+                k_spring_n_per_m: 32_500.0,
+                k_tire_n_per_m: 181_000.0,
+                stroke_min_m: -0.08,
+                stroke_max_m: 0.08,
+                end_stop_n_per_m: None,
+                tire_lift_off: false,
+            },
+        }),
+    }
+}

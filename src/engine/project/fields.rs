@@ -12,6 +12,10 @@ use super::limits::*;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Group {
     Vehicle,
+    /// A half car's body: pitch inertia, axle distances, seat.
+    HalfCar,
+    /// A half car's rear axle.
+    RearAxle,
     Damper,
     Law,
     Mr,
@@ -35,6 +39,9 @@ pub enum Group {
 pub enum Owner {
     Vehicle(usize),
     Variant(usize),
+    /// A half-car variant's rear damper, `variants[i].rear_damper` (its fields are the
+    /// variant's damper fields).
+    RearDamper(usize),
     Settings,
     /// `settings.iso_tests[i]`.
     IsoTest(usize),
@@ -116,6 +123,26 @@ field_table! {
         spec("Stroke limit (extension)", "m", Range::open_closed(0.0, MAX_STROKE_M), "Upper end of the free stroke zdef_max").shown("mm", 1e3).decimals(1).note(" (extension is positive: the free stroke must contain the static position 0)");
     EndStop: Vehicle, Vehicle, "end_stop_n_per_m",
         spec("End-stops", "N/m", Range::open_closed(0.0, MAX_END_STOP_N_PER_M), "Stiffness added outside the free stroke; off: linear spring").shown("kN/m", 1e-3).decimals(1).note(" when set (use None for no end-stop)");
+    PitchInertia: Vehicle, HalfCar, "kind.pitch_inertia_kg_m2",
+        spec("Pitch inertia I", "kg·m²", Range::closed(PITCH_INERTIA_KG_M2.0, PITCH_INERTIA_KG_M2.1), "Pitch moment of inertia of the side's sprung mass about its centre of gravity").decimals(1);
+    AxleA: Vehicle, HalfCar, "kind.a_m",
+        spec("Front axle a", "m", Range::closed(AXLE_DISTANCE_M.0, AXLE_DISTANCE_M.1), "Distance from the centre of gravity forward to the front axle").decimals(3);
+    AxleB: Vehicle, HalfCar, "kind.b_m",
+        spec("Rear axle b", "m", Range::closed(AXLE_DISTANCE_M.0, AXLE_DISTANCE_M.1), "Distance from the centre of gravity back to the rear axle").decimals(3);
+    SeatX: Vehicle, HalfCar, "kind.seat_x_m",
+        spec("Seat position", "m", Range::closed(-AXLE_DISTANCE_M.1, AXLE_DISTANCE_M.1), "Seat (comfort point) ahead of the centre of gravity, negative behind it").decimals(3).note(" (and within the wheelbase: from −b to a)");
+    RearMWheel: Vehicle, RearAxle, "kind.rear.m_wheel_kg",
+        spec("Rear unsprung mass", "kg", Range::closed(MASS_KG.0, MASS_KG.1), "Rear wheel, brake and moving part of the suspension").decimals(2);
+    RearKSpring: Vehicle, RearAxle, "kind.rear.k_spring_n_per_m",
+        spec("Rear spring stiffness", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Rear suspension spring rate at the wheel").shown("kN/m", 1e-3).decimals(2);
+    RearKTire: Vehicle, RearAxle, "kind.rear.k_tire_n_per_m",
+        spec("Rear tire stiffness", "N/m", Range::closed(STIFFNESS_N_PER_M.0, STIFFNESS_N_PER_M.1), "Vertical stiffness of the rear tire").shown("kN/m", 1e-3).decimals(1);
+    RearStrokeMin: Vehicle, RearAxle, "kind.rear.stroke_min_m",
+        spec("Rear stroke limit (compression)", "m", Range::closed_open(-MAX_STROKE_M, 0.0), "Lower end of the rear free stroke").shown("mm", 1e3).decimals(1).note(" (compression is negative: the free stroke must contain the static position 0)");
+    RearStrokeMax: Vehicle, RearAxle, "kind.rear.stroke_max_m",
+        spec("Rear stroke limit (extension)", "m", Range::open_closed(0.0, MAX_STROKE_M), "Upper end of the rear free stroke").shown("mm", 1e3).decimals(1).note(" (extension is positive: the free stroke must contain the static position 0)");
+    RearEndStop: Vehicle, RearAxle, "kind.rear.end_stop_n_per_m",
+        spec("Rear end-stops", "N/m", Range::open_closed(0.0, MAX_END_STOP_N_PER_M), "Stiffness added outside the rear free stroke; off: linear spring").shown("kN/m", 1e-3).decimals(1).note(" when set (use None for no end-stop)");
     C: Variant, Damper, "damper.c",
         spec("Damping c", NS, Range::closed(0.0, MAX_DAMPING_NS_PER_M), "Linear damping coefficient").decimals(0);
     CMin: Variant, Damper, "damper.c_min",
@@ -182,6 +209,8 @@ field_table! {
         spec("δ", "1/m", Range::closed(-MAX_MR_TANH_GAIN, MAX_MR_TANH_GAIN), "Displacement gain inside the tanh").decimals(2);
     MrEta: Variant, Mr, "damper.mr.model.eta",
         spec("η", "1/s", Range::open_closed(0.0, MAX_MR_ETA_PER_S), "Voltage lag: u' = −η·(u − v)").decimals(1);
+    SpeedMS: Settings, General, "speed_m_s",
+        spec("Driving speed", "m/s", Range::closed(SPEED_M_S.0, SPEED_M_S.1), "Driving speed on the sine, bump and shaped-noise roads: a half car's rear wheel follows the front (a+b)/v later").decimals(2);
     DtS: Settings, General, "dt_s",
         spec("Time step dt", "s", Range::closed(DT_S.0, DT_S.1), "Fixed RK4 step; must resolve wheel hop and controller switching").shown("ms", 1e3).decimals(4);
     ComfortBandHz: Settings, General, "comfort_band_hz",
@@ -309,7 +338,10 @@ impl FieldPath {
             let i: usize = index.parse().ok()?;
             match kind {
                 "vehicles" => (Owner::Vehicle(i), rest),
-                "variants" => (Owner::Variant(i), rest),
+                "variants" => match rest.strip_prefix("rear_") {
+                    Some(rear) => (Owner::RearDamper(i), rear),
+                    None => (Owner::Variant(i), rest),
+                },
                 _ => return None,
             }
         };
@@ -377,12 +409,33 @@ macro_rules! field_places {
                     StrokeMin => $($r)+ x.stroke_min_m,
                     StrokeMax => $($r)+ x.stroke_max_m,
                     EndStop => $($r)+ x.end_stop_n_per_m,
-                    _ => return None,
+                    f => {
+                        let super::VehicleKind::Half(h) = $($r)+ x.kind else {
+                            return None;
+                        };
+                        match f {
+                            PitchInertia => $($r)+ h.pitch_inertia_kg_m2,
+                            AxleA => $($r)+ h.a_m,
+                            AxleB => $($r)+ h.b_m,
+                            SeatX => $($r)+ h.seat_x_m,
+                            RearMWheel => $($r)+ h.rear.m_wheel_kg,
+                            RearKSpring => $($r)+ h.rear.k_spring_n_per_m,
+                            RearKTire => $($r)+ h.rear.k_tire_n_per_m,
+                            RearStrokeMin => $($r)+ h.rear.stroke_min_m,
+                            RearStrokeMax => $($r)+ h.rear.stroke_max_m,
+                            RearEndStop => $($r)+ h.rear.end_stop_n_per_m,
+                            _ => return None,
+                        }
+                    }
                 })
             }
-            Owner::Variant(i) => {
-                let x = $($r)+ *$p.variants.$get(i)?;
-                let slot: $($r)+ dyn Slot = match ($($r)+ x.damper, $self.field) {
+            Owner::Variant(_) | Owner::RearDamper(_) => {
+                let damper = match $self.owner {
+                    Owner::RearDamper(i) => $p.variants.$get(i)?.rear_damper.$opt()?,
+                    Owner::Variant(i) => $($r)+ $p.variants.$get(i)?.damper,
+                    _ => return None,
+                };
+                let slot: $($r)+ dyn Slot = match (damper, $self.field) {
                     (D::Passive { c }, C) => c,
                     (D::SemiActive { c_min, .. }, CMin) => c_min,
                     (D::SemiActive { c_max, .. }, CMax) => c_max,
@@ -457,6 +510,7 @@ macro_rules! field_places {
                     BoundTolerance => $($r)+ (*s.optimal_bound.$opt()?).tolerance,
                     LoopFHz => $($r)+ s.loops.f_hz,
                     LoopAmplitude => $($r)+ s.loops.amplitude_m,
+                    SpeedMS => $($r)+ s.speed_m_s,
                     _ => return None,
                 })
             }
@@ -539,7 +593,7 @@ enum Kind {
 fn kind_of(o: Owner) -> Kind {
     match o {
         Owner::Vehicle(_) => Kind::Vehicle,
-        Owner::Variant(_) => Kind::Variant,
+        Owner::Variant(_) | Owner::RearDamper(_) => Kind::Variant,
         Owner::Settings => Kind::Settings,
         Owner::IsoTest(_) => Kind::IsoTest,
         Owner::Road(_) => Kind::Road,
@@ -551,6 +605,7 @@ impl fmt::Display for FieldPath {
         match self.owner {
             Owner::Vehicle(i) => write!(f, "vehicles[{i}].{}", self.field.suffix()),
             Owner::Variant(i) => write!(f, "variants[{i}].{}", self.field.suffix()),
+            Owner::RearDamper(i) => write!(f, "variants[{i}].rear_{}", self.field.suffix()),
             Owner::Settings => write!(f, "settings.{}", self.field.suffix()),
             Owner::IsoTest(i) => write!(f, "settings.iso_tests[{i}].{}", self.field.suffix()),
             Owner::Road(RoadAt::Noise) => {

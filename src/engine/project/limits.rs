@@ -35,6 +35,12 @@ pub const TRADEOFF_POINTS: (usize, usize) = (2, 1000);
 pub(crate) const MASS_KG: (f64, f64) = (1e-3, 1e6);
 pub(crate) const STIFFNESS_N_PER_M: (f64, f64) = (1.0, 1e10);
 pub(crate) const MAX_STROKE_M: f64 = 10.0;
+/// A half car's pitch inertia of one side, kg·m².
+pub(crate) const PITCH_INERTIA_KG_M2: (f64, f64) = (1e-3, 1e7);
+/// A half car's distance from the centre of gravity to an axle, m.
+pub(crate) const AXLE_DISTANCE_M: (f64, f64) = (0.01, 20.0);
+/// The driving speed on time-defined roads, m/s.
+pub(crate) const SPEED_M_S: (f64, f64) = (0.1, 100.0);
 pub(crate) const MAX_END_STOP_N_PER_M: f64 = 1e12;
 pub(crate) const MAX_DAMPING_NS_PER_M: f64 = 1e7;
 pub(crate) const DT_S: (f64, f64) = (1e-7, 0.1);

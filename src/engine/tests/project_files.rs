@@ -233,12 +233,12 @@ fn broken_inputs_give_errors_that_name_the_field() {
         ),
         (
             "version 99",
-            edited("version: 4,", "version: 99,"),
+            edited("version: 5,", "version: 99,"),
             vec!["broken.ron", "newer version", "99"],
         ),
         (
             "version 0",
-            edited("version: 4,", "version: 0,"),
+            edited("version: 5,", "version: 0,"),
             vec!["broken.ron", "version 0 is not supported"],
         ),
         (
