@@ -629,9 +629,10 @@ pub fn cmd_bench(quick: bool, only: Only) -> i32 {
 /// per law: RK4 steps per second (a 2 Hz sine), and Algorithm 1 over the default grid
 /// (coarser with `quick`) on one thread, with the ratio of the two.
 fn halfcar_benches(quick: bool) {
+    use suspension_engine::analysis::half::HalfSimulator;
+    use suspension_engine::analysis::half::alg1_point;
     use suspension_engine::halfcar::HalfPlant;
-    use suspension_engine::halfcar::response::alg1_point;
-    use suspension_engine::halfcar::sim::{HalfModel, HalfSimulator};
+    use suspension_engine::halfcar::model::HalfModel;
     use suspension_engine::project::{ControlLaw, Damper, Settings, SineSweep, Variant};
     let vehicle = examples::mid_size_car_side();
     let Some(plant) = HalfPlant::new(&vehicle) else {

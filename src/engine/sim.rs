@@ -66,6 +66,10 @@ impl SimError {
     }
 }
 
+/// The measured cost of a half car's step in quarter-car steps (benchmarks.md, "The half
+/// car"), for the work estimates and the progress.
+pub(crate) const HALF_CAR_STEP_COST: f64 = 4.0;
+
 /// Damper of a resolved model.
 #[derive(Clone, Debug, PartialEq)]
 pub enum DamperModel {
@@ -91,8 +95,13 @@ pub enum DamperModel {
 #[derive(Clone, Debug)]
 pub struct Model {
     pub name: String,
+    /// The plant; of a half car, its front corner's quarter car.
     pub plant: Plant,
+    /// The damper; of a half car, the front one.
     pub damper: DamperModel,
+    /// The half car, when the variant's vehicle is one (halfcar.md): its simulations then
+    /// run on it, and `plant` and `damper` describe its front corner.
+    pub half: Option<Box<crate::halfcar::model::HalfModel>>,
 }
 
 impl Model {
@@ -123,15 +132,16 @@ impl Model {
     /// Resolve `variant` on `vehicle` (whatever vehicle its name says). Fails when its LQ
     /// law has no Riccati solution for the vehicle.
     pub(crate) fn on_vehicle(variant: &Variant, vehicle: &Vehicle) -> Result<Model, String> {
-        if vehicle.half().is_some() {
-            // A quarter-car model of a half car would be silently wrong.
-            return Err(format!(
-                "variant '{}': vehicle '{}' is a half car, which the run's analyses do not \
-                 take yet",
-                variant.name, vehicle.name
-            ));
-        }
-        let plant = Plant::new(vehicle);
+        let half = match crate::halfcar::HalfPlant::new(vehicle) {
+            Some(plant) => Some(Box::new(crate::halfcar::model::HalfModel::on_plant(
+                variant, plant,
+            )?)),
+            None => None,
+        };
+        let plant = match &half {
+            Some(h) => h.plant.corners[crate::halfcar::FRONT].clone(),
+            None => Plant::new(vehicle),
+        };
         let damper = match &variant.damper {
             Damper::Passive { c } => DamperModel::Passive { c: *c },
             Damper::SemiActive {
@@ -172,6 +182,7 @@ impl Model {
             name: variant.name.clone(),
             plant,
             damper,
+            half,
         })
     }
 
@@ -181,12 +192,33 @@ impl Model {
             name: name.to_string(),
             plant,
             damper: DamperModel::Passive { c },
+            half: None,
+        }
+    }
+
+    /// A passive model of `vehicle` with damping `c`; a half car gets `c` in front and
+    /// `rear_ratio·c` at the rear (the passive sweep scales both dampers together).
+    pub fn passive_on(name: &str, vehicle: &Vehicle, c: f64, rear_ratio: f64) -> Model {
+        match crate::halfcar::HalfPlant::new(vehicle) {
+            Some(plant) => Model {
+                name: name.to_string(),
+                plant: plant.corners[crate::halfcar::FRONT].clone(),
+                damper: DamperModel::Passive { c },
+                half: Some(Box::new(crate::halfcar::model::HalfModel::passive(
+                    name,
+                    plant,
+                    [c, rear_ratio * c],
+                ))),
+            },
+            None => Model::passive(name, Plant::new(vehicle), c),
         }
     }
 
     /// Passive damper on a linear plant: linear time-invariant.
     pub fn is_lti(&self) -> bool {
-        matches!(self.damper, DamperModel::Passive { .. }) && self.plant.is_linear()
+        self.half.is_none()
+            && matches!(self.damper, DamperModel::Passive { .. })
+            && self.plant.is_linear()
     }
 
     /// The MR damper, if the variant has one.
@@ -203,6 +235,7 @@ impl Model {
     pub(crate) fn work_per_step(&self, dt: f64) -> f64 {
         match self.mr() {
             Some(m) => m.base_substeps(dt) as f64 * mr::SUBSTEP_COST,
+            None if self.half.is_some() => HALF_CAR_STEP_COST,
             None => 1.0,
         }
     }
@@ -248,6 +281,39 @@ fn poly_step(model: &Model, dt: f64) -> Option<PolyStep> {
             Some(PolyStep::new(&model.plant, dt))
         }
         _ => None,
+    }
+}
+
+/// What the time tests step: a simulator driven by one road (a quarter car's, or a half
+/// car's front road with its rear road delayed), observed as a quarter car's [`Sample`].
+pub trait Stepper {
+    /// Advance one step; the road is `zr0` now, `zr_mid` half a step later, `zr1` at the
+    /// end of the step.
+    fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64);
+    /// Everything observable now, for road height `zr` (the `zr1` of the last step).
+    fn sample(&self, zr: f64) -> Sample;
+    /// Periodic housekeeping: cancellation, divergence.
+    fn check(&mut self, cancel: &AtomicBool) -> Result<(), SimError>;
+    /// Cancellation and divergence, now.
+    fn check_now(&self, cancel: &AtomicBool) -> Result<(), SimError>;
+}
+
+impl Stepper for Simulator<'_> {
+    #[inline(always)]
+    fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
+        Simulator::step(self, zr0, zr_mid, zr1)
+    }
+    #[inline(always)]
+    fn sample(&self, zr: f64) -> Sample {
+        Simulator::sample(self, zr)
+    }
+    #[inline(always)]
+    fn check(&mut self, cancel: &AtomicBool) -> Result<(), SimError> {
+        Simulator::check(self, cancel)
+    }
+    #[inline(always)]
+    fn check_now(&self, cancel: &AtomicBool) -> Result<(), SimError> {
+        Simulator::check_now(self, cancel)
     }
 }
 

@@ -197,6 +197,7 @@ pub fn validate(project: &Project) -> Vec<ValidationIssue> {
         );
     }
     check_settings(&mut c, s, &used, dt_check);
+    check_delays(&mut c, project, &used);
     if let Some(b) = &s.optimal_bound {
         check_optimal_bound(&mut c, project, b, dt);
     }
@@ -518,6 +519,22 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
             }
         }
     };
+    if let Some(v) = project.variants.iter().find(|v| {
+        project
+            .vehicle(&v.vehicle)
+            .is_some_and(|x| x.half().is_some())
+    }) {
+        c.push(
+            p.to_string(),
+            format!(
+                "the optimal bound and its time-index plane are computed on quarter cars, but \
+                 variant '{}' is on the half car '{}'; remove the bound (None) or the half-car \
+                 variants",
+                shown(&v.name),
+                shown(&v.vehicle)
+            ),
+        );
+    }
     if let Some(v) = variant
         && let Some(vehicle) = project.vehicle(&v.vehicle)
         && (vehicle.end_stop_n_per_m.is_some() || vehicle.tire_lift_off)
@@ -664,6 +681,55 @@ fn check_vehicle(c: &mut Checker, i: usize, v: &Vehicle) {
     }
 }
 
+/// Most integration steps a half car's rear wheel may lag behind the front (the front
+/// road's history it keeps: two values a step).
+pub(crate) const MAX_DELAY_STEPS: f64 = 1e7;
+
+/// The wheelbase delay of every half car a variant uses, at every speed a road is driven
+/// at, in integration steps: bounded, so the rear road's history stays small.
+fn check_delays(c: &mut Checker, project: &Project, used: &[(usize, &Vehicle)]) {
+    let s = &project.settings;
+    if !(s.dt_s.is_finite() && s.dt_s > 0.0) {
+        return;
+    }
+    let Some(l) = used
+        .iter()
+        .filter_map(|(_, v)| v.half())
+        .map(|h| h.a_m + h.b_m)
+        .filter(|l| l.is_finite())
+        .reduce(f64::max)
+    else {
+        return;
+    };
+    let mut speeds = vec![("settings.speed_m_s".to_string(), s.speed_m_s)];
+    if let Some(r) = &s.noise.iso_road {
+        speeds.push(("settings.noise.iso_road.speed_m_s".into(), r.speed_m_s));
+    }
+    for (j, t) in s.iso_tests.iter().enumerate() {
+        speeds.push((
+            format!("settings.iso_tests[{j}].road.speed_m_s"),
+            t.road.speed_m_s,
+        ));
+    }
+    for (path, v) in speeds {
+        if v.is_finite() && v > 0.0 && l / (v * s.dt_s) > MAX_DELAY_STEPS {
+            c.push(
+                path,
+                format!(
+                    "is too slow for the half car's wheelbase of {} m at dt_s = {}: the rear \
+                     wheel would lag {} steps behind the front (at most {}); drive at least \
+                     {} m/s",
+                    num(l),
+                    num(s.dt_s),
+                    num((l / (v * s.dt_s)).round()),
+                    num(MAX_DELAY_STEPS),
+                    num(l / (MAX_DELAY_STEPS * s.dt_s))
+                ),
+            );
+        }
+    }
+}
+
 /// The vehicle's parameters when they are all usable, for the checks derived from them.
 fn vehicle_ok(v: &Vehicle) -> bool {
     let pos = |x: f64| x.is_finite() && x > 0.0;
@@ -741,18 +807,6 @@ fn check_variant(
     dt: Option<f64>,
 ) {
     let half = vehicle.and_then(Vehicle::half).is_some();
-    if let Some(v) = vehicle.filter(|_| half) {
-        // The engine models a half car (halfcar.md) but the analyses of a run take quarter
-        // cars only so far.
-        c.push(
-            format!("variants[{i}].vehicle"),
-            format!(
-                "vehicle \"{}\" is a half car, which the analyses of a run do not take yet; \
-                 use a quarter-car vehicle",
-                v.name
-            ),
-        );
-    }
     if var.rear_damper.is_some() && !half {
         c.push(
             format!("variants[{i}].rear_damper"),

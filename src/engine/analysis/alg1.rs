@@ -58,11 +58,11 @@ pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
         let n = steps_per_period(settings.dt_s, f_hz);
         let steps = periods * n;
         match model.mr() {
-            Some(_) => {
+            None if model.half.is_none() => steps,
+            _ => {
                 let h = 1.0 / (f_hz * n as f64);
                 (steps as f64 * model.work_per_step(h)).round() as u64
             }
-            None => steps,
         }
     }
 }
@@ -72,7 +72,7 @@ pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
 /// Plain sums are enough here: every signal oscillates about the static equilibrium, so
 /// `Σy²/n - mean²` loses no significant digits. The road and the outputs are kept apart so
 /// that the four outputs update as one 4-wide vector.
-struct Window {
+pub(crate) struct Window {
     n: f64,
     /// Sum, sum of squares, cosine and sine sums of the road.
     road: [f64; 4],
@@ -83,7 +83,7 @@ struct Window {
 }
 
 impl Window {
-    fn new() -> Window {
+    pub(crate) fn new() -> Window {
         Window {
             n: 0.0,
             road: [0.0; 4],
@@ -97,7 +97,7 @@ impl Window {
     /// Road height `zr`, outputs `y = [z, z̈, zdeft, zdef]`; `(s, c)` the sine and cosine
     /// of the excitation phase.
     #[inline(always)]
-    fn push(&mut self, zr: f64, y: [f64; 4], s: f64, c: f64) {
+    pub(crate) fn push(&mut self, zr: f64, y: [f64; 4], s: f64, c: f64) {
         self.n += 1.0;
         self.road[0] += zr;
         self.road[1] += zr * zr;
@@ -111,7 +111,7 @@ impl Window {
         }
     }
 
-    fn point(&self, f_hz: f64) -> FrPoint {
+    pub(crate) fn point(&self, f_hz: f64) -> FrPoint {
         let var = |sum: f64, sumsq: f64| {
             let mean = sum / self.n;
             sumsq / self.n - mean * mean
@@ -153,8 +153,11 @@ pub fn alg1_point(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<FrPoint, SimError> {
-    let point = match model.damper {
-        DamperModel::Passive { c } if model.is_lti() => Ok(exact_point(model, c, settings, f_hz)),
+    let point = match (&model.half, &model.damper) {
+        (Some(half), _) => super::half::alg1_fr_point(half, settings, f_hz, cancel),
+        (None, DamperModel::Passive { c }) if model.is_lti() => {
+            Ok(exact_point(model, *c, settings, f_hz))
+        }
         _ => integrated_point(model, settings, f_hz, cancel),
     };
     point

@@ -19,6 +19,9 @@ pub struct LinearAnalytics {
     /// `H(j2πf)` of the passive linear model (end-stops and lift-off left out), on a
     /// log grid over the sweep's range; `None` for a semi-active damper.
     pub response: Option<AnalyticResponse>,
+    /// A half car's modes (heave, pitch, both wheel hops, with the body's node), by the
+    /// same labels as `modes`; empty for a quarter car.
+    pub half_modes: Vec<(&'static str, Vec<crate::halfcar::HalfMode>)>,
 }
 
 /// The analytic frequency response of the four outputs of `analysis::FR_OUTPUTS`.
@@ -31,12 +34,94 @@ pub struct AnalyticResponse {
     pub phase_rad: [Vec<f64>; 4],
 }
 
-/// The analytics of a variant with `damper` on `vehicle`; `sweep` gives the frequency range.
+/// The coefficients of a damper its modes are reported at: `c`, or `c_min` and `c_max`.
+fn damper_points(d: &Damper) -> Vec<(&'static str, f64)> {
+    match *d {
+        Damper::Passive { c } => vec![("c", c)],
+        Damper::SemiActive { c_min, c_max, .. } => vec![("c_min", c_min), ("c_max", c_max)],
+    }
+}
+
+/// A half car's analytics, on the front corner's channels as a run reports it (the body at
+/// the front axle, the comfort acceleration, the front tire and suspension deflections; the
+/// response to the front road with the rear `(a+b)/v` later): the modes at each damper's
+/// `c` (or `c_min`, `c_max`, both axles together), the heave mode as the body's and the
+/// front hop as the wheel's, and, with both dampers passive, `H(j2πf)`.
+fn half_analytics(
+    plant: &crate::halfcar::HalfPlant,
+    front: &Damper,
+    rear: &Damper,
+    sweep: &SineSweep,
+    speed_m_s: f64,
+) -> LinearAnalytics {
+    use crate::halfcar::{FRONT, HalfModeKind, HalfOutput};
+    let (f, r) = (damper_points(front), damper_points(rear));
+    let mut out = LinearAnalytics::default();
+    for (k, &(label, cf)) in f.iter().enumerate() {
+        let cr = r.get(k).or(r.first()).map_or(cf, |p| p.1);
+        let ms = crate::halfcar::modes(plant, [cf, cr]);
+        let pick = |kind: HalfModeKind| {
+            ms.iter().find(|m| m.kind == kind).map_or(
+                super::modes::Mode {
+                    f_n_hz: f64::NAN,
+                    zeta: f64::NAN,
+                },
+                |m| super::modes::Mode {
+                    f_n_hz: m.f_n_hz,
+                    zeta: m.zeta,
+                },
+            )
+        };
+        out.modes.push((
+            label,
+            Modes {
+                c: cf,
+                body: pick(HalfModeKind::Heave),
+                wheel_hop: pick(HalfModeKind::WheelHop(FRONT)),
+            },
+        ));
+        out.half_modes.push((label, ms));
+    }
+    if let (Damper::Passive { c: cf }, Damper::Passive { c: cr }) = (front, rear) {
+        let lin = plant.linear([*cf, *cr]);
+        let comfort = match plant.comfort_at {
+            crate::project::ComfortPoint::Seat => HalfOutput::SeatAcc,
+            crate::project::ComfortPoint::Heave => HalfOutput::HeaveAcc,
+        };
+        let outs = [
+            HalfOutput::Body(FRONT),
+            comfort,
+            HalfOutput::TireDeflection(FRONT),
+            HalfOutput::Deflection(FRONT),
+        ];
+        let mut resp = AnalyticResponse {
+            f_hz: log_grid(sweep.f_min_hz, sweep.f_max_hz, ANALYTIC_POINTS),
+            ..AnalyticResponse::default()
+        };
+        let tau = plant.delay_s(speed_m_s);
+        for &f in &resp.f_hz {
+            for (o, h) in lin.response(f, tau, &outs).into_iter().enumerate() {
+                resp.gain[o].push(h.norm_sqr());
+                resp.phase_rad[o].push(h.arg());
+            }
+        }
+        out.response = Some(resp);
+    }
+    out
+}
+
+/// The analytics of a variant with `damper` (and a half car's `rear` damper, `None`: the
+/// same) on `vehicle`; `sweep` gives the frequency range, `speed_m_s` a half car's delay.
 pub(crate) fn linear_analytics(
     vehicle: &Vehicle,
     damper: &Damper,
+    rear: Option<&Damper>,
     sweep: &SineSweep,
+    speed_m_s: f64,
 ) -> LinearAnalytics {
+    if let Some(half) = crate::halfcar::HalfPlant::new(vehicle) {
+        return half_analytics(&half, damper, rear.unwrap_or(damper), sweep, speed_m_s);
+    }
     let plant = Plant::new(vehicle);
     match *damper {
         Damper::Passive { c } => {
@@ -54,6 +139,7 @@ pub(crate) fn linear_analytics(
             LinearAnalytics {
                 modes: vec![("c", modes(&plant, c))],
                 response: Some(r),
+                half_modes: Vec::new(),
             }
         }
         Damper::SemiActive { c_min, c_max, .. } => LinearAnalytics {
@@ -62,6 +148,7 @@ pub(crate) fn linear_analytics(
                 ("c_max", modes(&plant, c_max)),
             ],
             response: None,
+            half_modes: Vec::new(),
         },
     }
 }

@@ -4,6 +4,7 @@
 pub mod alg1;
 pub mod bound;
 pub mod checks;
+pub mod half;
 pub mod indexes;
 pub mod linear;
 pub mod modes;

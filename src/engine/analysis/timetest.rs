@@ -8,7 +8,7 @@ use super::welch::StreamingWelch;
 use super::{Alg2Curve, Signal};
 use crate::project::{ComfortWeighting, Settings};
 use crate::road::{BroadbandRoad, bump_height};
-use crate::sim::{Model, Sample, SimError, Simulator};
+use crate::sim::{Model, Sample, SimError, Simulator, Stepper};
 
 /// Highest rate of the recorded (plotted and exported) time series, Hz.
 pub(crate) const OUTPUT_RATE_HZ: f64 = 1000.0;
@@ -441,9 +441,28 @@ fn bump_run(
     cancel: &AtomicBool,
 ) -> Result<TimeTest, SimError> {
     let dt = settings.dt_s;
+    match &model.half {
+        Some(half) => bump_steps(
+            super::half::HalfStepper::new(half, dt, settings.speed_m_s),
+            model,
+            settings,
+            rec,
+            cancel,
+        ),
+        None => bump_steps(Simulator::new(model, dt), model, settings, rec, cancel),
+    }
+}
+
+fn bump_steps<S: Stepper>(
+    mut sim: S,
+    model: &Model,
+    settings: &Settings,
+    rec: Recording,
+    cancel: &AtomicBool,
+) -> Result<TimeTest, SimError> {
+    let dt = settings.dt_s;
     let b = &settings.bump;
     let steps = (b.duration_s / dt).round() as u64;
-    let mut sim = Simulator::new(model, dt);
     let mut out = Recorder::new(&model.name, dt, steps, rec)?;
     let mut acc = SummaryAcc::new(model, settings, true);
     let mut weight = WeightingFilter::new(weighting_of(settings), dt);
@@ -474,8 +493,22 @@ pub fn noise_test(
     rec: Recording,
     cancel: &AtomicBool,
 ) -> Result<NoiseOutcome, SimError> {
-    broadband_run(model, road, settings.noise.skip_s, settings, rec, cancel)
-        .map_err(|e| e.during("the random-road test"))
+    // An ISO 8608 profile is driven at its own speed, the shaped noise at the project's.
+    let speed = settings
+        .noise
+        .iso_road
+        .as_ref()
+        .map_or(settings.speed_m_s, |r| r.speed_m_s);
+    broadband_run(
+        model,
+        road,
+        speed,
+        settings.noise.skip_s,
+        settings,
+        rec,
+        cancel,
+    )
+    .map_err(|e| e.during("the random-road test"))
 }
 
 /// ISO 8608 test `index` of `settings` on its road `road`.
@@ -491,11 +524,57 @@ pub fn iso_test(
         .iso_tests
         .get(index)
         .ok_or_else(|| SimError::Internal(format!("ISO test {index} is not in the project")))?;
-    broadband_run(model, road, test.skip_s, settings, rec, cancel)
-        .map_err(|e| e.during(&format!("the ISO 8608 test '{}'", test.name)))
+    broadband_run(
+        model,
+        road,
+        test.road.speed_m_s,
+        test.skip_s,
+        settings,
+        rec,
+        cancel,
+    )
+    .map_err(|e| e.during(&format!("the ISO 8608 test '{}'", test.name)))
 }
 
+/// `speed_m_s`: the speed the road is driven at (a half car's rear wheel follows the front
+/// `(a+b)/v` later).
+#[allow(clippy::too_many_arguments)]
 fn broadband_run(
+    model: &Model,
+    road: &BroadbandRoad,
+    speed_m_s: f64,
+    skip_s: f64,
+    settings: &Settings,
+    rec: Recording,
+    cancel: &AtomicBool,
+) -> Result<NoiseOutcome, SimError> {
+    let dt = road.dt();
+    match &model.half {
+        // An ISO 8608 road is driven at its own speed, the shaped noise at the project's.
+        Some(half) => broadband_steps(
+            super::half::HalfStepper::new(half, dt, speed_m_s),
+            model,
+            road,
+            skip_s,
+            settings,
+            rec,
+            cancel,
+        ),
+        None => broadband_steps(
+            Simulator::new(model, dt),
+            model,
+            road,
+            skip_s,
+            settings,
+            rec,
+            cancel,
+        ),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn broadband_steps<S: Stepper>(
+    mut sim: S,
     model: &Model,
     road: &BroadbandRoad,
     skip_s: f64,
@@ -509,7 +588,6 @@ fn broadband_run(
     let (len, bins) = welch_size(dt, settings);
     // [zr, z, z̈, zt]; the spectra of zdeft = zt - zr and zdef = z - zt follow from theirs.
     let mut welch = StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]);
-    let mut sim = Simulator::new(model, dt);
     let mut out = Recorder::new(&model.name, dt, steps, rec)?;
     let mut window = SummaryAcc::new(model, settings, true);
     let mut whole = SummaryAcc::new(model, settings, false);

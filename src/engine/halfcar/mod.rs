@@ -24,8 +24,7 @@
 //! laws resolve their parameters (SH-ADD's cross-over, PDD's stiffness) against it. When
 //! `I = M·a·b` the two corners do not couple at all and each is exactly that quarter car.
 
-pub mod response;
-pub mod sim;
+pub mod model;
 
 use nalgebra::{Complex, SMatrix, SVector};
 
@@ -45,6 +44,8 @@ pub type Vec8 = SVector<f64, 8>;
 pub enum HalfOutput {
     /// Heave displacement `z` of the centre of gravity, m.
     Heave,
+    /// Vertical displacement of the body over a corner's axle `z − s_i·θ`, m.
+    Body(usize),
     /// Heave acceleration `z̈`, m/s².
     HeaveAcc,
     /// Pitch acceleration `θ̈`, rad/s².
@@ -61,8 +62,10 @@ pub enum HalfOutput {
 
 impl HalfOutput {
     /// Every output, in the order the tables list them.
-    pub const ALL: [HalfOutput; 10] = [
+    pub const ALL: [HalfOutput; 12] = [
         HalfOutput::Heave,
+        HalfOutput::Body(FRONT),
+        HalfOutput::Body(REAR),
         HalfOutput::HeaveAcc,
         HalfOutput::PitchAcc,
         HalfOutput::SeatAcc,
@@ -78,6 +81,8 @@ impl HalfOutput {
     pub fn id(self) -> &'static str {
         match self {
             HalfOutput::Heave => "heave_m",
+            HalfOutput::Body(FRONT) => "body_front_m",
+            HalfOutput::Body(_) => "body_rear_m",
             HalfOutput::HeaveAcc => "heave_acc_m_s2",
             HalfOutput::PitchAcc => "pitch_acc_rad_s2",
             HalfOutput::SeatAcc => "seat_acc_m_s2",
@@ -94,6 +99,8 @@ impl HalfOutput {
     pub fn label(self) -> &'static str {
         match self {
             HalfOutput::Heave => "heave z",
+            HalfOutput::Body(FRONT) => "body over the front axle",
+            HalfOutput::Body(_) => "body over the rear axle",
             HalfOutput::HeaveAcc => "heave acceleration z̈",
             HalfOutput::PitchAcc => "pitch acceleration θ̈",
             HalfOutput::SeatAcc => "seat acceleration z̈s",
@@ -119,6 +126,8 @@ pub struct HalfPlant {
     pub b: f64,
     /// Seat position ahead of the centre of gravity, m.
     pub seat_x: f64,
+    /// Where the comfort acceleration is measured.
+    pub comfort_at: crate::project::ComfortPoint,
     /// The two corners as quarter cars (spring, tire, stroke, static load).
     pub corners: [Plant; 2],
 }
@@ -156,6 +165,7 @@ impl HalfPlant {
             a: half.a_m,
             b: half.b_m,
             seat_x: half.seat_x_m,
+            comfort_at: half.comfort_at,
             corners: [
                 Plant::new(&corner_vehicle("front", m_body * half.b_m / l, front)),
                 Plant::new(&corner_vehicle("rear", m_body * half.a_m / l, &half.rear)),
@@ -286,6 +296,10 @@ impl HalfLinear {
         let row = |r: usize| self.a.row(r).transpose();
         match out {
             HalfOutput::Heave => c[0] = 1.0,
+            HalfOutput::Body(i) => {
+                c[0] = 1.0;
+                c[1] = -p.arm(i);
+            }
             HalfOutput::HeaveAcc => c = row(4),
             HalfOutput::PitchAcc => c = row(5),
             HalfOutput::SeatAcc => c = row(4) - row(5) * p.seat_x,

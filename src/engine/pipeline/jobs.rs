@@ -2,7 +2,6 @@
 
 use crate::analysis::bound::{BoundPoint, Sums, Window};
 use crate::analysis::{self, FrPoint, NoiseOutcome, Recording, TimeTest};
-use crate::model::Plant;
 use crate::project::{Settings, Vehicle};
 use crate::sim::Model;
 use crate::sim::SimError;
@@ -36,6 +35,8 @@ pub enum Work {
     TradeoffPoint {
         vehicle: Arc<Vehicle>,
         c: f64,
+        /// A half car's rear damping over its front damping (both scaled together).
+        rear_ratio: f64,
         slot: usize,
     },
     /// A point of the time-index plane: a passive damping or a variant on the bound's road
@@ -201,8 +202,14 @@ impl Job {
                     Ok(Output::Loops(Arc::new(l)))
                 }
             }
-            Work::TradeoffPoint { vehicle, c, slot } => {
-                let model = Model::passive(&format!("passive c = {c:.0}"), Plant::new(vehicle), *c);
+            Work::TradeoffPoint {
+                vehicle,
+                c,
+                rear_ratio,
+                slot,
+            } => {
+                let model =
+                    Model::passive_on(&format!("passive c = {c:.0}"), vehicle, *c, *rear_ratio);
                 analysis::sine_grid(&s.sine_sweep)
                     .into_iter()
                     .map(|f| analysis::alg1_point(&model, s, f, cancel))

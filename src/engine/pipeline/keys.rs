@@ -91,12 +91,21 @@ pub fn key_of(
         ResultKind::Iso(_) => "Iso".to_string(),
         k => format!("{k:?}"),
     };
-    let text = format!(
+    let mut text = format!(
         "{tag}|{}|{}|{}",
         serde_json::to_string(&vehicle).unwrap_or_default(),
         serde_json::to_string(&variant.damper).unwrap_or_default(),
         settings_part.unwrap_or_default()
     );
+    if vehicle.half().is_some() {
+        // A half car also reads its rear damper and the speed of the time-defined roads
+        // (a quarter car's keys stay what they were).
+        text.push_str(&format!(
+            "|half|{}|{}",
+            serde_json::to_string(&variant.rear_damper).unwrap_or_default(),
+            s.speed_m_s
+        ));
+    }
     Some(ResultKey {
         kind,
         hash: fnv1a(text.as_bytes()),
@@ -126,6 +135,19 @@ pub(crate) fn tradeoff_variant(project: &Project) -> Option<usize> {
     reference_index(project).or((!project.variants.is_empty()).then_some(0))
 }
 
+/// A half car's passive sweep scales both dampers together: the rear damping is this
+/// ratio of the front's, the swept variant's own when both its dampers are passive, else 1.
+pub(crate) fn tradeoff_rear_ratio(v: &Variant) -> f64 {
+    match (&v.damper, v.rear_damper.as_ref().unwrap_or(&v.damper)) {
+        (crate::project::Damper::Passive { c: f }, crate::project::Damper::Passive { c: r })
+            if *f > 0.0 =>
+        {
+            r / f
+        }
+        _ => 1.0,
+    }
+}
+
 /// Key of the passive sweep: the swept vehicle (name excluded), the time step, the sine
 /// grid and the sweep. The sweep stores Algorithm 1 points, not energies, so estimator,
 /// integrand, bands and the reference damper (which only normalise it) leave it unchanged.
@@ -133,11 +155,14 @@ pub fn tradeoff_key(project: &Project) -> Option<ResultKey> {
     let s = &project.settings;
     let v = project.variants.get(tradeoff_variant(project)?)?;
     let vehicle = anonymous(project.vehicle(&v.vehicle)?);
-    let text = format!(
+    let mut text = format!(
         "Tradeoff|{}|{}",
         serde_json::to_string(&vehicle).unwrap_or_default(),
         serde_json::to_string(&(s.dt_s, &s.sine_sweep, &s.tradeoff)).unwrap_or_default()
     );
+    if vehicle.half().is_some() {
+        text.push_str(&format!("|{}|{}", tradeoff_rear_ratio(v), s.speed_m_s));
+    }
     Some(ResultKey {
         kind: ResultKind::Tradeoff,
         hash: fnv1a(text.as_bytes()),

@@ -112,8 +112,9 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
             .entry(key.hash)
             .or_insert_with(|| Sweep::new(grid));
         let vehicle = Arc::new(vehicle.clone());
+        let rear_ratio = super::keys::tradeoff_rear_ratio(&project.variants[vi]);
         let model_cost = |c: f64| {
-            let m = Model::passive("trade-off", Plant::new(&vehicle), c);
+            let m = Model::passive_on("trade-off", &vehicle, c, rear_ratio);
             analysis::sine_grid(&s.sine_sweep)
                 .iter()
                 .map(|f| analysis::alg1::cost_steps(&m, &s, *f) as f64)
@@ -129,6 +130,7 @@ pub fn plan(project: &Project, request: &Request, store: &mut ResultStore) -> Pl
                     work: Work::TradeoffPoint {
                         vehicle: vehicle.clone(),
                         c: *c,
+                        rear_ratio,
                         slot,
                     },
                     settings: s.clone(),

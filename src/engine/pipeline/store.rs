@@ -218,12 +218,19 @@ impl ResultStore {
     ) -> Option<Arc<LinearAnalytics>> {
         let vehicle = project.vehicle(&variant.vehicle)?;
         let sweep = &project.settings.sine_sweep;
-        let text = format!(
+        let mut text = format!(
             "{}|{}|{:?}",
             serde_json::to_string(&anonymous(vehicle)).unwrap_or_default(),
             serde_json::to_string(&variant.damper).unwrap_or_default(),
             (sweep.f_min_hz, sweep.f_max_hz)
         );
+        if vehicle.half().is_some() {
+            text.push_str(&format!(
+                "|{}|{}",
+                serde_json::to_string(&variant.rear_damper).unwrap_or_default(),
+                project.settings.speed_m_s
+            ));
+        }
         let key = fnv1a(text.as_bytes());
         let mut cache = self.linear.lock().unwrap_or_else(|e| e.into_inner());
         Some(
@@ -233,7 +240,9 @@ impl ResultStore {
                     Arc::new(analysis::linear::linear_analytics(
                         vehicle,
                         &variant.damper,
+                        variant.rear_damper.as_ref(),
                         sweep,
+                        project.settings.speed_m_s,
                     ))
                 })
                 .clone(),

@@ -95,6 +95,19 @@ pub struct HalfCar {
     pub seat_x_m: f64,
     /// The rear axle (the vehicle's own axle fields are the front one).
     pub rear: Axle,
+    /// Where the comfort figures and indexes measure the acceleration.
+    #[serde(default)]
+    pub comfort_at: ComfortPoint,
+}
+
+/// Where a half car's comfort acceleration is measured.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ComfortPoint {
+    /// The seat: `z̈ − seat_x·θ̈`.
+    #[default]
+    Seat,
+    /// The heave of the centre of gravity `z̈`.
+    Heave,
 }
 
 /// One axle of a half car: the unsprung mass, the suspension and the tire of one corner.

@@ -267,6 +267,7 @@ pub fn mid_size_car_side() -> Vehicle {
                 end_stop_n_per_m: None,
                 tire_lift_off: false,
             },
+            comfort_at: super::ComfortPoint::Seat,
         }),
     }
 }

@@ -9,8 +9,9 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::{Complex, DMatrix, DVector};
 use suspension_engine::analysis;
-use suspension_engine::halfcar::response::{alg1_point, rms};
-use suspension_engine::halfcar::sim::{HalfModel, Track};
+use suspension_engine::analysis::half::Track;
+use suspension_engine::analysis::half::{alg1_point, rms};
+use suspension_engine::halfcar::model::HalfModel;
 use suspension_engine::halfcar::{FRONT, HalfModeKind, HalfOutput, HalfPlant, REAR, modes};
 use suspension_engine::model::{LinearModel, Plant};
 use suspension_engine::project::{
@@ -46,6 +47,7 @@ fn published() -> (Vehicle, [f64; 2]) {
             end_stop_n_per_m: None,
             tire_lift_off: false,
         },
+        comfort_at: suspension_engine::project::ComfortPoint::Seat,
     });
     (v, [1400.0, 1600.0])
 }
@@ -115,6 +117,7 @@ impl Reference {
             .iter()
             .map(|o| match *o {
                 HalfOutput::Heave => q[0],
+                HalfOutput::Body(i) => q[0] + q[1] * self.g[i][1],
                 HalfOutput::HeaveAcc => acc(q[0]),
                 HalfOutput::PitchAcc => acc(q[1]),
                 HalfOutput::SeatAcc => acc(q[0] - q[1] * self.seat_x),
@@ -303,9 +306,9 @@ fn with_the_dynamic_index_one_each_corner_is_its_quarter_car() {
             // Quarter-car outputs: [z, z̈, zdeft, zdef].
             let qr = quarter.frequency_response(f);
             for (got, want, what) in [
-                (h[3], qr[1], "seat acceleration"),
-                (h[4], qr[3], "front deflection"),
-                (h[6], qr[2], "front tire deflection"),
+                (h[5], qr[1], "seat acceleration"),
+                (h[6], qr[3], "front deflection"),
+                (h[8], qr[2], "front tire deflection"),
             ] {
                 assert!(
                     (got - want).norm() < 1e-9 * want.norm(),
@@ -318,7 +321,7 @@ fn with_the_dynamic_index_one_each_corner_is_its_quarter_car() {
     let model = HalfModel::passive("decoupled", plant, c);
     let got = alg1_point(&model, &sweep(), 1e-4, 15.0, 1.3, &no_cancel()).expect("runs");
     let want = quarter.frequency_response(1.3)[1].norm();
-    assert!((db(got[3].norm()) - db(want)).abs() < 0.02);
+    assert!((db(got[5].norm()) - db(want)).abs() < 0.02);
 }
 
 #[test]
@@ -349,27 +352,27 @@ fn the_wheelbase_filter_notches_where_the_delay_says_and_vanish_at_infinite_spee
         let no_delay = lin.response(f_heave, 0.0, &HalfOutput::ALL);
         let notch = at(f_heave, tau);
         assert!(
-            notch[1].norm() < 1e-3 * no_delay[1].norm(),
+            notch[3].norm() < 1e-3 * no_delay[3].norm(),
             "heave at {f_heave} Hz, v = {speed}: {} against {} without the delay",
-            notch[1].norm(),
-            no_delay[1].norm()
+            notch[3].norm(),
+            no_delay[3].norm()
         );
         let pitch_notch = at(f_pitch, tau);
         let pitch_peak = at(f_heave, tau);
         assert!(
-            pitch_notch[2].norm() < 1e-3 * pitch_peak[2].norm(),
+            pitch_notch[4].norm() < 1e-3 * pitch_peak[4].norm(),
             "pitch at {f_pitch} Hz: {} against {} at {f_heave} Hz",
-            pitch_notch[2].norm(),
-            pitch_peak[2].norm()
+            pitch_notch[4].norm(),
+            pitch_peak[4].norm()
         );
     }
     // v → ∞: the same road under both wheels at once, no pitch at any frequency.
     for f in [0.5, 1.5, 5.0, 12.0] {
         let h = alg1_point(&model, &sweep(), 1e-4, 1e12, f, &no_cancel()).expect("runs");
         assert!(
-            h[2].norm() < 1e-6 * h[1].norm(),
+            h[4].norm() < 1e-6 * h[3].norm(),
             "pitch at {f} Hz with no delay: {}",
-            h[2].norm()
+            h[4].norm()
         );
     }
 }

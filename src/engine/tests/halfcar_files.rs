@@ -24,6 +24,7 @@ fn half_car_project() -> suspension_engine::Project {
             end_stop_n_per_m: None,
             tire_lift_off: false,
         },
+        comfort_at: suspension_engine::project::ComfortPoint::Seat,
     });
     p.variants[0].rear_damper = Some(Damper::Passive { c: 1600.0 });
     p
@@ -138,18 +139,113 @@ fn validation_names_each_half_car_field_and_its_range() {
 }
 
 #[test]
-fn a_run_refuses_a_half_car_variant_and_a_quarter_car_s_rear_damper() {
-    let p = half_car_project();
-    let at_vehicle = issues_at(&p, "variants[0].vehicle");
-    assert!(
-        at_vehicle.iter().any(|m| m.contains("half car")),
-        "{at_vehicle:?}"
-    );
+fn a_quarter_car_s_rear_damper_is_refused() {
     let mut q = book_study(Preset::MotorcycleFront);
     q.variants[2].rear_damper = Some(Damper::Passive { c: 1000.0 });
     let rear = issues_at(&q, "variants[2].rear_damper");
     assert!(rear.iter().any(|m| m.contains("one damper")), "{rear:?}");
-    // And the engine never builds a quarter-car model of a half car.
-    let err = suspension_engine::sim::Model::new(&p, &p.variants[0]).expect_err("refused");
-    assert!(err.contains("half car"), "{err}");
+}
+
+/// The book study's variants on one side of the published mid-size car, coarse.
+fn half_study() -> suspension_engine::Project {
+    let mut p = book_study(Preset::MotorcycleFront);
+    let mut v = suspension_engine::project::examples::mid_size_car_side();
+    v.name = p.vehicles[0].name.clone();
+    p.vehicles[0] = v;
+    for var in &mut p.variants {
+        if let Damper::Passive { c } = &mut var.damper {
+            // The book's motorcycle dampings on a car's corner: scale them.
+            *c *= 1.5;
+        }
+    }
+    p.settings.sine_sweep.points = 16;
+    p.settings.sine_sweep.f_min_hz = 0.5;
+    p.settings.sine_sweep.f_max_hz = 20.0;
+    p.settings.comfort_band_hz = 20.0;
+    p.settings.roadholding_band_hz = 20.0;
+    p.settings.noise.duration_s = 25.0;
+    p.settings.noise.skip_s = 2.0;
+    p.settings.tradeoff.points = 6;
+    p
+}
+
+#[test]
+fn a_half_car_project_validates_and_runs_through_the_pipeline() {
+    use std::sync::atomic::AtomicBool;
+    use suspension_engine::pipeline::Analysis;
+    let p = half_study();
+    let issues = validate(&p);
+    assert!(issues.is_empty(), "{issues:?}");
+    let analyses = [
+        Analysis::Alg1,
+        Analysis::Bump,
+        Analysis::Noise,
+        Analysis::Tradeoff,
+    ];
+    let r = suspension_engine::run_project(&p, &analyses, &|_| {}, &AtomicBool::new(false))
+        .unwrap_or_else(|e| panic!("{e}"));
+    for (v, res) in p.variants.iter().zip(&r.variants) {
+        assert!(res.errors.is_empty(), "{}: {:?}", v.name, res.errors);
+        assert_eq!(res.alg1.as_ref().map(Vec::len), Some(16), "{}", v.name);
+        assert!(res.bump.is_some() && res.noise.is_some(), "{}", v.name);
+        assert!(res.indexes.jt_comfort.is_some(), "{}", v.name);
+    }
+    // A passive variant's Algorithm 1 through the pipeline is its analytic response (the
+    // seat acceleration, the front tire) with the delay at the project's speed.
+    let i = p
+        .variants
+        .iter()
+        .position(|v| matches!(v.damper, Damper::Passive { .. }))
+        .expect("a passive variant");
+    let res = &r.variants[i];
+    let lin = res
+        .linear
+        .as_ref()
+        .and_then(|l| l.response.clone())
+        .expect("analytic");
+    let half = suspension_engine::halfcar::HalfPlant::new(&p.vehicles[0]).expect("half car");
+    let Damper::Passive { c } = p.variants[i].damper else {
+        unreachable!()
+    };
+    let direct = half.linear([c, c]);
+    for pt in res.alg1.as_ref().expect("alg1") {
+        let h = direct.response(
+            pt.f_hz,
+            half.delay_s(p.settings.speed_m_s),
+            &[
+                suspension_engine::halfcar::HalfOutput::SeatAcc,
+                suspension_engine::halfcar::HalfOutput::TireDeflection(0),
+            ],
+        );
+        for (o, hk) in [(1, h[0]), (2, h[1])] {
+            let db = 10.0 * (pt.first_harmonic[o] / hk.norm_sqr()).log10();
+            assert!(db.abs() < 0.02, "output {o} at {} Hz: {db} dB", pt.f_hz);
+        }
+    }
+    assert_eq!(lin.gain[1].len(), lin.f_hz.len());
+    // Half-car modes with the body's node are in the analytics.
+    let modes = &res.linear.as_ref().expect("linear").half_modes;
+    assert_eq!(modes.first().map(|m| m.1.len()), Some(4));
+    // The trade-off sweep runs on the half car.
+    assert!(r.tradeoff.as_ref().is_some_and(|t| t.points.len() == 6));
+}
+
+#[test]
+fn the_speed_moves_a_half_car_s_results_and_not_a_quarter_car_s() {
+    use suspension_engine::pipeline::keys::variant_key;
+    use suspension_engine::pipeline::kinds::ResultKind;
+    let p = half_study();
+    let mut faster = p.clone();
+    faster.settings.speed_m_s = 30.0;
+    assert_ne!(
+        variant_key(&p, 0, ResultKind::Alg1),
+        variant_key(&faster, 0, ResultKind::Alg1)
+    );
+    let q = book_study(Preset::MotorcycleFront);
+    let mut qf = q.clone();
+    qf.settings.speed_m_s = 30.0;
+    assert_eq!(
+        variant_key(&q, 0, ResultKind::Alg1),
+        variant_key(&qf, 0, ResultKind::Alg1)
+    );
 }

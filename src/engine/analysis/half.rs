@@ -1,124 +1,20 @@
-//! Time simulation of a half car: classical RK4 on the eight states, each corner's damper
-//! decided by its own law from its own corner's signals (decentralised control), the rear
-//! road the front's delayed by the wheelbase over the speed.
+//! Time simulation of a half car (halfcar.md): classical RK4 on the eight states (or its
+//! affine map at fixed coefficients), each corner's damper decided by its own law from its
+//! own corner's signals (decentralised control), the rear road the front's delayed by the
+//! wheelbase over the speed; and its Algorithm 1 and RMS values.
 
+use std::f64::consts::TAU;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::{FRONT, HalfPlant, REAR};
-use crate::control::{Law, Measurement};
-use crate::model::Plant;
-use crate::project::{BumpTest, Damper, Project, Variant};
+use nalgebra::Complex;
+
+use crate::analysis::alg1::{settle_periods, steps_per_period};
+use crate::control::Measurement;
+use crate::halfcar::HalfOutput;
+use crate::halfcar::model::{CornerDamper, HalfModel};
+use crate::project::{BumpTest, SineSweep};
 use crate::road::bump_height;
 use crate::sim::SimError;
-
-/// One corner's damper, resolved.
-#[derive(Clone, Debug, PartialEq)]
-pub enum CornerDamper {
-    Passive {
-        c: f64,
-    },
-    SemiActive {
-        c_min: f64,
-        c_max: f64,
-        law: Law,
-        /// `2π·f_act`, 1/s; `None`: the ideal damper.
-        actuator_rate: Option<f64>,
-        /// Controller sample period, s; `None`: every step.
-        controller_period_s: Option<f64>,
-    },
-}
-
-impl CornerDamper {
-    /// `damper` on the quarter car `corner` (its law's parameters resolved there).
-    /// Refuses what a half car does not have yet: an MR damper, the LQ law.
-    fn resolve(damper: &Damper, corner: &Plant, which: &str) -> Result<CornerDamper, String> {
-        Ok(match damper {
-            Damper::Passive { c } => CornerDamper::Passive { c: *c },
-            Damper::SemiActive { mr: Some(_), .. } => {
-                return Err(format!(
-                    "the {which} damper is an MR damper, which a half car does not take yet"
-                ));
-            }
-            Damper::SemiActive {
-                law: crate::project::ControlLaw::Lq { .. },
-                ..
-            } => {
-                return Err(format!(
-                    "the {which} damper's law is LQ, which a half car does not take yet"
-                ));
-            }
-            Damper::SemiActive {
-                c_min,
-                c_max,
-                actuator_hz,
-                controller_rate_hz,
-                law,
-                mr: None,
-            } => CornerDamper::SemiActive {
-                c_min: *c_min,
-                c_max: *c_max,
-                law: Law::resolve(law, corner, *c_min, *c_max)?,
-                actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
-                controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
-            },
-        })
-    }
-
-    /// The coefficient a damper starts with (`c_min` for a semi-active one).
-    fn initial(&self) -> f64 {
-        match *self {
-            CornerDamper::Passive { c } => c,
-            CornerDamper::SemiActive { c_min, .. } => c_min,
-        }
-    }
-}
-
-/// A half-car variant resolved against its project.
-#[derive(Clone, Debug)]
-pub struct HalfModel {
-    pub name: String,
-    pub plant: HalfPlant,
-    /// Front and rear damper.
-    pub dampers: [CornerDamper; 2],
-}
-
-impl HalfModel {
-    /// Resolve `variant` of `project`; fails when its vehicle is missing or is not a half
-    /// car, or a damper is one a half car does not take.
-    pub fn new(project: &Project, variant: &Variant) -> Result<HalfModel, String> {
-        let vehicle = project.vehicle(&variant.vehicle).ok_or_else(|| {
-            format!(
-                "variant '{}' uses vehicle '{}', which is not in the project",
-                variant.name, variant.vehicle
-            )
-        })?;
-        let plant = HalfPlant::new(vehicle).ok_or_else(|| {
-            format!(
-                "variant '{}': vehicle '{}' is a quarter car",
-                variant.name, variant.vehicle
-            )
-        })?;
-        let rear = variant.rear_damper.as_ref().unwrap_or(&variant.damper);
-        let front = CornerDamper::resolve(&variant.damper, &plant.corners[FRONT], "front")
-            .map_err(|e| format!("variant '{}': {e}", variant.name))?;
-        let rear = CornerDamper::resolve(rear, &plant.corners[REAR], "rear")
-            .map_err(|e| format!("variant '{}': {e}", variant.name))?;
-        Ok(HalfModel {
-            name: variant.name.clone(),
-            plant,
-            dampers: [front, rear],
-        })
-    }
-
-    /// A passive half car with damping `c` per corner.
-    pub fn passive(name: &str, plant: HalfPlant, c: [f64; 2]) -> HalfModel {
-        HalfModel {
-            name: name.to_string(),
-            plant,
-            dampers: c.map(|c| CornerDamper::Passive { c }),
-        }
-    }
-}
 
 /// The road under the front wheel as a function of time; the rear wheel reads it `delay`
 /// earlier.
@@ -468,6 +364,11 @@ impl<'a> HalfSimulator<'a> {
         if !self.step.is_multiple_of(CHECK_EVERY) {
             return Ok(());
         }
+        self.check_now(cancel)
+    }
+
+    /// Cancellation and divergence, now.
+    pub fn check_now(&self, cancel: &AtomicBool) -> Result<(), SimError> {
         if cancel.load(Ordering::Relaxed) {
             return Err(SimError::Cancelled);
         }
@@ -505,4 +406,278 @@ pub fn drive(
         each(&sim.sample(b));
     }
     Ok(())
+}
+
+/// The value of `out` in a sample (tire load as its change from the static load).
+pub fn value(s: &HalfSample, model: &HalfModel, out: HalfOutput) -> f64 {
+    match out {
+        HalfOutput::Heave => s.z,
+        HalfOutput::Body(i) => s.z - model.plant.arm(i) * s.theta,
+        HalfOutput::HeaveAcc => s.z_ddot,
+        HalfOutput::PitchAcc => s.theta_ddot,
+        HalfOutput::SeatAcc => s.seat_ddot,
+        HalfOutput::Deflection(i) => s.zdef[i],
+        HalfOutput::TireDeflection(i) => s.zdeft[i],
+        HalfOutput::TireLoad(i) => s.load[i] - model.plant.corners[i].static_load,
+    }
+}
+
+/// Algorithm 1 of a half car at one frequency: the gain `|Y|/|Zr,f|` and phase of every
+/// output of [`HalfOutput::ALL`] from the excitation-frequency bin of exactly `P` periods
+/// after the settling ones, the step shrunk to divide the period.
+///
+/// The front road is `A·sin(ωt)` from rest, the rear the same `τ = (a+b)/v` later (flat
+/// before), both read off one rotating phasor `e^(jωt)` re-anchored on its exact phase every
+/// few hundred steps; the same phasor gives the DFT kernel. Nothing is sampled while the
+/// response settles.
+pub fn alg1_point(
+    model: &HalfModel,
+    sweep: &SineSweep,
+    dt: f64,
+    speed_m_s: f64,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<Vec<Complex<f64>>, SimError> {
+    let n = steps_per_period(dt, f_hz);
+    let h = 1.0 / (f_hz * n as f64);
+    let settle = settle_periods(sweep, f_hz) * n;
+    let total = settle + sweep.periods as u64 * n;
+    let amp = sweep.amplitude_m;
+    let w = TAU * f_hz;
+    let tau = model.plant.delay_s(speed_m_s);
+    let behind = Complex::from_polar(1.0, -w * tau);
+    let half = Complex::from_polar(1.0, 0.5 * w * h);
+    // e^(jωt) at a step's start; its value at step k is re-anchored on the exact phase.
+    let anchor = |k: u64| Complex::from_polar(1.0, TAU * (k % n) as f64 / n as f64);
+    let heights = |p: Complex<f64>, t: f64| {
+        let front = if t > 0.0 { amp * p.im } else { 0.0 };
+        let rear = if t > tau { amp * (p * behind).im } else { 0.0 };
+        (front, rear)
+    };
+    let outs = HalfOutput::ALL;
+    let mut bins = vec![Complex::new(0.0, 0.0); outs.len()];
+    let mut road = Complex::new(0.0, 0.0);
+    let mut sim = HalfSimulator::new(model, h);
+    let mut p = Complex::new(1.0, 0.0);
+    for k in 0..total {
+        let t = k as f64 * h;
+        let pm = p * half;
+        let p1 = if (k + 1).is_multiple_of(256) {
+            anchor(k + 1)
+        } else {
+            pm * half
+        };
+        let (f0, r0) = heights(p, t);
+        let (fm, rm) = heights(pm, t + 0.5 * h);
+        let (f1, r1) = heights(p1, t + h);
+        sim.step([f0, fm, f1], [r0, rm, r1]);
+        sim.check(cancel)
+            .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
+        if k + 1 > settle {
+            let s = sim.sample([f1, r1]);
+            let e = p1.conj();
+            road += e * f1;
+            for (b, &o) in bins.iter_mut().zip(&outs) {
+                *b += e * value(&s, model, o);
+            }
+        }
+        p = p1;
+    }
+    Ok(bins.into_iter().map(|b| b / road).collect())
+}
+
+/// RMS of every output of [`HalfOutput::ALL`] over the samples with `t ≥ skip_s`, of a
+/// drive over `track`.
+pub fn rms(
+    model: &HalfModel,
+    track: &Track,
+    speed_m_s: f64,
+    dt: f64,
+    steps: u64,
+    skip_s: f64,
+    cancel: &AtomicBool,
+) -> Result<Vec<f64>, SimError> {
+    let outs = HalfOutput::ALL;
+    let mut sum = vec![0.0; outs.len()];
+    let mut sumsq = vec![0.0; outs.len()];
+    let mut n = 0.0;
+    drive(model, track, speed_m_s, dt, steps, cancel, |s| {
+        if s.t >= skip_s {
+            n += 1.0;
+            for (j, &o) in outs.iter().enumerate() {
+                let v = value(s, model, o);
+                sum[j] += v;
+                sumsq[j] += v * v;
+            }
+        }
+    })?;
+    Ok((0..outs.len())
+        .map(|j| (sumsq[j] / n - (sum[j] / n).powi(2)).max(0.0).sqrt())
+        .collect())
+}
+
+/// The acceleration the comfort figures read: the seat's or the heave's.
+#[inline(always)]
+fn comfort_acc(model: &HalfModel, s: &HalfSample) -> f64 {
+    match model.plant.comfort_at {
+        crate::project::ComfortPoint::Seat => s.seat_ddot,
+        crate::project::ComfortPoint::Heave => s.z_ddot,
+    }
+}
+
+/// A half car seen as the quarter car of its front corner, for the time tests and
+/// Algorithm 1 of a run: `z` and `ż` are the body's at the front axle, `zt` the front
+/// wheel, the force, coefficient and tire load the front corner's, and `z̈` the comfort
+/// acceleration (at the seat, or the heave's). The rear road is the front's `τ = (a+b)/v`
+/// earlier, interpolated linearly in the front road's history at half steps (flat before
+/// the road reaches the rear wheel).
+pub struct HalfStepper<'a> {
+    sim: HalfSimulator<'a>,
+    model: &'a HalfModel,
+    h: f64,
+    tau: f64,
+    /// Front road heights at `t = (first + j)·h/2`.
+    history: std::collections::VecDeque<f64>,
+    first: u64,
+    /// The rear road at the end of the last step.
+    rear: f64,
+}
+
+impl<'a> HalfStepper<'a> {
+    pub fn new(model: &'a HalfModel, h: f64, speed_m_s: f64) -> HalfStepper<'a> {
+        HalfStepper {
+            sim: HalfSimulator::new(model, h),
+            model,
+            h,
+            tau: model.plant.delay_s(speed_m_s),
+            history: std::collections::VecDeque::new(),
+            first: 0,
+            rear: 0.0,
+        }
+    }
+
+    /// The front road at time `t` from the history (0 before it starts).
+    #[inline]
+    fn front_at(&self, t: f64) -> f64 {
+        let p = t / (0.5 * self.h) - self.first as f64;
+        if p < 0.0 || self.history.is_empty() {
+            return 0.0;
+        }
+        let k = p.floor() as usize;
+        let frac = p - k as f64;
+        let n = self.history.len();
+        if k + 1 >= n {
+            return self.history[n - 1];
+        }
+        self.history[k] + frac * (self.history[k + 1] - self.history[k])
+    }
+}
+
+impl crate::sim::Stepper for HalfStepper<'_> {
+    #[inline]
+    fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
+        let t = self.sim.time();
+        if self.history.is_empty() {
+            self.history.push_back(zr0);
+        }
+        self.history.push_back(zr_mid);
+        self.history.push_back(zr1);
+        let rear = [t, t + 0.5 * self.h, t + self.h].map(|s| self.front_at(s - self.tau));
+        self.sim.step([zr0, zr_mid, zr1], rear);
+        self.rear = rear[2];
+        // Keep what the rear wheel still has to read.
+        let oldest = ((self.sim.time() - self.tau) / (0.5 * self.h)).floor() - 2.0;
+        while oldest > self.first as f64 && self.history.len() > 2 {
+            self.history.pop_front();
+            self.first += 1;
+        }
+    }
+
+    #[inline]
+    fn sample(&self, zr: f64) -> crate::sim::Sample {
+        let s = self.sim.sample([zr, self.rear]);
+        let x = self.sim.state();
+        let a = self.model.plant.a;
+        crate::sim::Sample {
+            t: s.t,
+            zr,
+            z: x[0] - a * x[1],
+            z_dot: x[4] - a * x[5],
+            z_ddot: comfort_acc(self.model, &s),
+            zt: x[2],
+            zt_dot: x[6],
+            force: s.force[0],
+            c: s.c[0],
+            normal_load: s.load[0],
+        }
+    }
+
+    fn check(&mut self, cancel: &AtomicBool) -> Result<(), SimError> {
+        self.sim.check(cancel)
+    }
+
+    fn check_now(&self, cancel: &AtomicBool) -> Result<(), SimError> {
+        self.sim.check_now(cancel)
+    }
+}
+
+/// Algorithm 1 of a half-car variant as a run reports it: the gains of the front corner's
+/// quarter-car outputs `[z, z̈, zdeft, zdef]` (the body at the front axle, the comfort
+/// acceleration, the front tire and suspension deflections) to the front road, the rear
+/// wheel on the same sine `(a+b)/v` later.
+pub fn alg1_fr_point(
+    model: &HalfModel,
+    settings: &crate::project::Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<super::FrPoint, SimError> {
+    let sweep = &settings.sine_sweep;
+    let n = steps_per_period(settings.dt_s, f_hz);
+    let h = 1.0 / (f_hz * n as f64);
+    let settle = settle_periods(sweep, f_hz) * n;
+    let total = settle + sweep.periods as u64 * n;
+    let amp = sweep.amplitude_m;
+    let w = TAU * f_hz;
+    let tau = model.plant.delay_s(settings.speed_m_s);
+    let behind = Complex::from_polar(1.0, -w * tau);
+    let half = Complex::from_polar(1.0, 0.5 * w * h);
+    let anchor = |k: u64| Complex::from_polar(1.0, TAU * (k % n) as f64 / n as f64);
+    let heights = |p: Complex<f64>, t: f64| {
+        let front = if t > 0.0 { amp * p.im } else { 0.0 };
+        let rear = if t > tau { amp * (p * behind).im } else { 0.0 };
+        (front, rear)
+    };
+    let a = model.plant.a;
+    let mut win = super::alg1::Window::new();
+    let mut sim = HalfSimulator::new(model, h);
+    let mut p = Complex::new(1.0, 0.0);
+    for k in 0..total {
+        let t = k as f64 * h;
+        let pm = p * half;
+        let p1 = if (k + 1).is_multiple_of(256) {
+            anchor(k + 1)
+        } else {
+            pm * half
+        };
+        let (f0, r0) = heights(p, t);
+        let (fm, rm) = heights(pm, t + 0.5 * h);
+        let (f1, r1) = heights(p1, t + h);
+        sim.step([f0, fm, f1], [r0, rm, r1]);
+        sim.check(cancel)
+            .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
+        if k + 1 > settle {
+            let s = sim.sample([f1, r1]);
+            let x = sim.state();
+            let y = [
+                x[0] - a * x[1],
+                comfort_acc(model, &s),
+                s.zdeft[0],
+                s.zdef[0],
+            ];
+            win.push(f1, y, p1.im, p1.re);
+        }
+        p = p1;
+    }
+    sim.check_now(cancel)?;
+    Ok(win.point(f_hz))
 }

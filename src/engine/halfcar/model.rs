@@ -1,0 +1,124 @@
+//! A half-car variant resolved against its project: the plant and a damper per axle.
+
+use super::{FRONT, HalfPlant, REAR};
+use crate::control::Law;
+use crate::model::Plant;
+use crate::project::{Damper, Project, Variant};
+
+/// One corner's damper, resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CornerDamper {
+    Passive {
+        c: f64,
+    },
+    SemiActive {
+        c_min: f64,
+        c_max: f64,
+        law: Law,
+        /// `2π·f_act`, 1/s; `None`: the ideal damper.
+        actuator_rate: Option<f64>,
+        /// Controller sample period, s; `None`: every step.
+        controller_period_s: Option<f64>,
+    },
+}
+
+impl CornerDamper {
+    /// `damper` on the quarter car `corner` (its law's parameters resolved there).
+    /// Refuses what a half car does not have yet: an MR damper, the LQ law.
+    pub(crate) fn resolve(
+        damper: &Damper,
+        corner: &Plant,
+        which: &str,
+    ) -> Result<CornerDamper, String> {
+        Ok(match damper {
+            Damper::Passive { c } => CornerDamper::Passive { c: *c },
+            Damper::SemiActive { mr: Some(_), .. } => {
+                return Err(format!(
+                    "the {which} damper is an MR damper, which a half car does not take yet"
+                ));
+            }
+            Damper::SemiActive {
+                law: crate::project::ControlLaw::Lq { .. },
+                ..
+            } => {
+                return Err(format!(
+                    "the {which} damper's law is LQ, which a half car does not take yet"
+                ));
+            }
+            Damper::SemiActive {
+                c_min,
+                c_max,
+                actuator_hz,
+                controller_rate_hz,
+                law,
+                mr: None,
+            } => CornerDamper::SemiActive {
+                c_min: *c_min,
+                c_max: *c_max,
+                law: Law::resolve(law, corner, *c_min, *c_max)?,
+                actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
+                controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
+            },
+        })
+    }
+
+    /// The coefficient a damper starts with (`c_min` for a semi-active one).
+    pub fn initial(&self) -> f64 {
+        match *self {
+            CornerDamper::Passive { c } => c,
+            CornerDamper::SemiActive { c_min, .. } => c_min,
+        }
+    }
+}
+
+/// A half-car variant resolved against its project.
+#[derive(Clone, Debug)]
+pub struct HalfModel {
+    pub name: String,
+    pub plant: HalfPlant,
+    /// Front and rear damper.
+    pub dampers: [CornerDamper; 2],
+}
+
+impl HalfModel {
+    /// Resolve `variant` of `project`; fails when its vehicle is missing or is not a half
+    /// car, or a damper is one a half car does not take.
+    pub fn new(project: &Project, variant: &Variant) -> Result<HalfModel, String> {
+        let vehicle = project.vehicle(&variant.vehicle).ok_or_else(|| {
+            format!(
+                "variant '{}' uses vehicle '{}', which is not in the project",
+                variant.name, variant.vehicle
+            )
+        })?;
+        let plant = HalfPlant::new(vehicle).ok_or_else(|| {
+            format!(
+                "variant '{}': vehicle '{}' is a quarter car",
+                variant.name, variant.vehicle
+            )
+        })?;
+        HalfModel::on_plant(variant, plant)
+    }
+
+    /// Resolve `variant`'s dampers on the half car `plant`.
+    pub fn on_plant(variant: &Variant, plant: HalfPlant) -> Result<HalfModel, String> {
+        let rear = variant.rear_damper.as_ref().unwrap_or(&variant.damper);
+        let front = CornerDamper::resolve(&variant.damper, &plant.corners[FRONT], "front")
+            .map_err(|e| format!("variant '{}': {e}", variant.name))?;
+        let rear = CornerDamper::resolve(rear, &plant.corners[REAR], "rear")
+            .map_err(|e| format!("variant '{}': {e}", variant.name))?;
+        Ok(HalfModel {
+            name: variant.name.clone(),
+            plant,
+            dampers: [front, rear],
+        })
+    }
+
+    /// A passive half car with damping `c` per corner.
+    pub fn passive(name: &str, plant: HalfPlant, c: [f64; 2]) -> HalfModel {
+        HalfModel {
+            name: name.to_string(),
+            plant,
+            dampers: c.map(|c| CornerDamper::Passive { c }),
+        }
+    }
+}
