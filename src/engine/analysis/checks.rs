@@ -89,7 +89,11 @@ pub fn checks(
         // With lift-off the load stops at zero, which cannot tell a wheel that just leaves
         // the road from one that flies: the margin is the load the tire spring would carry
         // at the largest tire deflection, relative to the static load.
-        let static_load = crate::model::Plant::new(vehicle).static_load;
+        // A half car's checks are its front corner's.
+        let static_load = crate::halfcar::HalfPlant::new(vehicle).map_or_else(
+            || crate::model::Plant::new(vehicle).static_load,
+            |h| h.corners[crate::halfcar::FRONT].static_load,
+        );
         let load_margin = time_tests
             .iter()
             .filter_map(|s| s.peak_of(crate::analysis::Signal::Zdeft))

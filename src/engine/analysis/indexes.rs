@@ -5,7 +5,6 @@ use std::sync::atomic::AtomicBool;
 
 use super::alg1::{alg1_point, sine_grid};
 use super::{FR_ZDD, FR_ZDEFT, FrPoint};
-use crate::model::Plant;
 use crate::project::study::log_grid;
 use crate::project::{Integrand, Settings, Vehicle};
 use crate::sim::{Model, SimError};
@@ -116,7 +115,7 @@ pub fn tradeoff_point(
     settings: &Settings,
     cancel: &AtomicBool,
 ) -> Result<(f64, f64), SimError> {
-    let model = Model::passive(&format!("passive c = {c:.0}"), Plant::new(vehicle), c);
+    let model = Model::passive_on(&format!("passive c = {c:.0}"), vehicle, c, 1.0);
     let points = sine_grid(&settings.sine_sweep)
         .into_iter()
         .map(|f| alg1_point(&model, settings, f, cancel))

@@ -1,7 +1,6 @@
 //! The work estimate of a run (integration steps and output bytes) and its budget.
 
 use crate::analysis;
-use crate::model::Plant;
 use crate::pipeline::keys::all_points;
 use crate::pipeline::keys::resolve;
 use crate::project::Project;
@@ -155,7 +154,12 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         && let Some(v) = tradeoff_variant(project).and_then(|i| project.variants.get(i))
         && let Some(vehicle) = project.vehicle(&v.vehicle)
     {
-        let m = Model::passive("trade-off", Plant::new(vehicle), s.tradeoff.c_low);
+        let m = Model::passive_on(
+            "trade-off",
+            vehicle,
+            s.tradeoff.c_low,
+            super::keys::tradeoff_rear_ratio(v),
+        );
         e.tradeoff_steps += s.tradeoff.points as f64 * alg1_steps(&m);
         e.output_bytes += s.tradeoff.points as f64 * row("", 3.0);
     }

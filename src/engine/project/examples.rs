@@ -32,8 +32,12 @@ pub const TUNING: &str = include_str!("../../../projects/tuning.ron");
 /// damper (modified Bouc-Wen model and its tanh fit).
 pub const MR_DAMPER: &str = include_str!("../../../projects/mr-damper.ron");
 
+/// One side of a published mid-size car as a half car (heave, pitch, the wheelbase delay,
+/// the seat): passive, skyhook, groundhook and ADD per axle.
+pub const HALF_CAR: &str = include_str!("../../../projects/half-car.ron");
+
 /// Every embedded example as `(file name, text)`.
-pub const ALL: [(&str, &str); 7] = [
+pub const ALL: [(&str, &str); 8] = [
     ("book-motorcycle.ron", BOOK_MOTORCYCLE),
     ("car.ron", CAR),
     ("nonlinear.ron", NONLINEAR),
@@ -41,6 +45,7 @@ pub const ALL: [(&str, &str); 7] = [
     ("optimal-bound.ron", OPTIMAL_BOUND),
     ("tuning.ron", TUNING),
     ("mr-damper.ron", MR_DAMPER),
+    ("half-car.ron", HALF_CAR),
 ];
 
 /// Ten distinct plot colours (the "tab10" palette), sRGB.
