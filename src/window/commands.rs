@@ -32,6 +32,8 @@ pub enum Edit {
     SetVariantColor(usize, [u8; 3]),
     SetVariantVisible(usize, bool),
     SetDamper(usize, Damper),
+    /// A half-car variant's rear damper; `None`: the same as the front.
+    SetRearDamper(usize, Option<Damper>),
     SetReference(String),
     AddVehicle(Preset),
     DuplicateVehicle(usize),
@@ -118,9 +120,11 @@ impl Edit {
     /// The variant an edit changes the inputs of, if one.
     pub fn variant(&self) -> Option<usize> {
         match self {
-            Edit::SetVariantVehicle(i, _) | Edit::SetDamper(i, _) => Some(*i),
+            Edit::SetVariantVehicle(i, _)
+            | Edit::SetDamper(i, _)
+            | Edit::SetRearDamper(i, _) => Some(*i),
             Edit::SetField { path, .. } => match path.owner {
-                Owner::Variant(i) => Some(i),
+                Owner::Variant(i) | Owner::RearDamper(i) => Some(i),
                 _ => None,
             },
             _ => None,
@@ -138,6 +142,7 @@ impl Edit {
             Edit::SetVariantColor(..) => "change colour".into(),
             Edit::SetVariantVisible(..) => "show/hide variant".into(),
             Edit::SetDamper(..) => "edit damper".into(),
+            Edit::SetRearDamper(..) => "edit rear damper".into(),
             Edit::SetReference(_) => "change reference".into(),
             Edit::AddVehicle(_) => "add vehicle".into(),
             Edit::DuplicateVehicle(_) => "duplicate vehicle".into(),
@@ -158,6 +163,7 @@ impl Edit {
             Edit::RenameVariant(i, _) => Some(format!("rename-variant-{i}")),
             Edit::SetVariantColor(i, _) => Some(format!("color-{i}")),
             Edit::SetDamper(i, _) => Some(format!("damper-{i}")),
+            Edit::SetRearDamper(i, _) => Some(format!("rear-damper-{i}")),
             Edit::RenameVehicle(i, _) => Some(format!("rename-vehicle-{i}")),
             Edit::SetVehicle(i, _) => Some(format!("vehicle-{i}")),
             Edit::SetSettings(_) => Some("settings".into()),
@@ -297,6 +303,13 @@ impl Edit {
                     return bad("variant");
                 };
                 v.damper = d;
+                Ok(None)
+            }
+            Edit::SetRearDamper(i, d) => {
+                let Some(v) = p.variants.get_mut(i) else {
+                    return bad("variant");
+                };
+                v.rear_damper = d;
                 Ok(None)
             }
             Edit::SetReference(name) => {

@@ -7,8 +7,9 @@ use super::commands::{Command, Edit, Selection};
 use super::widgets::{group_rows, issue_rows, leftover_issues, name_field, num_row, opt_row};
 use suspension_engine::project::fields::{Field, FieldPath, Group, Owner, RoadAt, num};
 use suspension_engine::project::{
-    ComfortWeighting, ControlLaw, Damper, Estimator, Integrand, IsoRoad, IsoTest, LqWeights,
-    MrDamper, MrModel, Preset, Project, RoadClass, ValidationIssue,
+    ComfortPoint, ComfortWeighting, ControlLaw, Damper, Estimator, HalfCar, Integrand, IsoRoad,
+    IsoTest, LqWeights, MrDamper, MrModel, Preset, Project, RoadClass, ValidationIssue, Vehicle,
+    VehicleKind,
 };
 
 /// The ISO 8608 convention the road fields use, said wherever a level is shown.
@@ -357,11 +358,70 @@ fn vehicle_editor(
                 .checkbox(&mut v.tire_lift_off, "unilateral contact")
                 .changed();
             ui.end_row();
+            let l = ui.label("Kind").on_hover_text(
+                "Quarter car: one corner. Half car: one side of a car in heave and pitch on a \
+                 front and a rear axle, the rear wheel on the front's road (a+b)/v later; the \
+                 fields above are then its sprung mass and front axle",
+            );
+            ui.horizontal(|ui| {
+                let half = v.half().is_some();
+                if ui.selectable_label(!half, "Quarter").labelled_by(l.id).clicked() && half {
+                    v.kind = VehicleKind::Quarter;
+                    ch = true;
+                }
+                if ui.selectable_label(half, "Half").clicked() && !half {
+                    v.kind = VehicleKind::Half(half_car_from(&v));
+                    ch = true;
+                }
+            });
+            ui.end_row();
+            if let VehicleKind::Half(h) = &mut v.kind {
+                ch |= group_rows(ui, p, issues, Owner::Vehicle(i), Group::HalfCar);
+                ui.label("Comfort at").on_hover_text(
+                    "Where the comfort figures and indexes read the acceleration",
+                );
+                ui.horizontal(|ui| {
+                    for (point, text) in [
+                        (ComfortPoint::Seat, "seat"),
+                        (ComfortPoint::Heave, "heave"),
+                    ] {
+                        if ui.selectable_label(h.comfort_at == point, text).clicked()
+                            && h.comfort_at != point
+                        {
+                            h.comfort_at = point;
+                            ch = true;
+                        }
+                    }
+                });
+                ui.end_row();
+                ch |= group_rows(ui, p, issues, Owner::Vehicle(i), Group::RearAxle);
+                ch |= opt_row(
+                    ui,
+                    issues,
+                    FieldPath::vehicle(i, Field::RearEndStop),
+                    1e6,
+                    &mut h.rear.end_stop_n_per_m,
+                );
+                ui.label("Rear tire lift-off")
+                    .on_hover_text("Unilateral contact of the rear tire");
+                ch |= ui
+                    .checkbox(&mut h.rear.tire_lift_off, "unilateral contact")
+                    .changed();
+                ui.end_row();
+            }
             if ch {
                 super::widgets::commit(ui, Edit::SetVehicle(i, Box::new(v)), out);
             }
         });
-    let body = (v0.k_spring_n_per_m * v0.k_tire_n_per_m
+    if let Some(half) = suspension_engine::halfcar::HalfPlant::new(v0) {
+        side_view(ui, &half);
+        half_modes_text(ui, &half);
+    }
+    let body = if v0.half().is_some() {
+        f64::NAN
+    } else {
+        1.0
+    } * (v0.k_spring_n_per_m * v0.k_tire_n_per_m
         / ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) * v0.m_body_kg))
         .sqrt()
         / (2.0 * std::f64::consts::PI);
@@ -389,9 +449,134 @@ fn vehicle_editor(
     leftover_issues(ui, issues, &pre, &vehicle_paths(&pre));
 }
 
+/// A half car made from a quarter car: its axle front and rear, a 2.5 m wheelbase with the
+/// centre of gravity in the middle, the pitch inertia `M·a·b` (the corners uncoupled) and the
+/// seat at the centre of gravity.
+fn half_car_from(v: &Vehicle) -> HalfCar {
+    let (a, b) = (1.25, 1.25);
+    HalfCar {
+        pitch_inertia_kg_m2: v.m_body_kg * a * b,
+        a_m: a,
+        b_m: b,
+        seat_x_m: 0.0,
+        rear: v.front_axle(),
+        comfort_at: ComfortPoint::Seat,
+    }
+}
+
+/// The half car from the side, drawn to its dimensions: the body between the axles, the
+/// centre of gravity, the wheels at a and −b, the seat (x forward to the right).
+fn side_view(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
+    // Within what the panel shows (a grid above may have made the content wider).
+    let width = (ui.clip_rect().right() - ui.cursor().left() - 8.0)
+        .min(ui.available_width())
+        .clamp(160.0, 420.0);
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 90.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let fg = ui.visuals().text_color();
+    let weak = ui.visuals().weak_text_color();
+    let l = (h.a + h.b).max(1e-3);
+    // 15 % margins either side of the wheelbase.
+    let scale = (rect.width() as f64 * 0.7 / l) as f32;
+    let x_of = |s: f64| rect.left() + rect.width() * 0.15 + ((s + h.b) as f32) * scale;
+    let ground = rect.bottom() - 6.0;
+    let r_wheel = 12.0_f32.min(0.18 * scale.max(1.0) * 1.0).max(6.0);
+    let axle_y = ground - r_wheel;
+    let body_y = axle_y - 30.0;
+    let stroke = egui::Stroke::new(1.5, fg);
+    painter.line_segment(
+        [egui::pos2(rect.left(), ground), egui::pos2(rect.right(), ground)],
+        egui::Stroke::new(1.0, weak),
+    );
+    let body = egui::Rect::from_min_max(
+        egui::pos2(x_of(-h.b) - 10.0, body_y - 10.0),
+        egui::pos2(x_of(h.a) + 10.0, body_y + 10.0),
+    );
+    painter.rect_stroke(body, 3.0, stroke, egui::StrokeKind::Middle);
+    for (s, name) in [(h.a, "a"), (-h.b, "b")] {
+        let x = x_of(s);
+        painter.circle_stroke(egui::pos2(x, axle_y), r_wheel, stroke);
+        // The suspension: a line from the body to the axle.
+        painter.line_segment([egui::pos2(x, body_y + 10.0), egui::pos2(x, axle_y)], stroke);
+        let text = format!("{name} = {} m", suspension_engine::project::fields::num(s.abs()));
+        let anchor = if s > 0.0 {
+            egui::Align2::RIGHT_BOTTOM
+        } else {
+            egui::Align2::LEFT_BOTTOM
+        };
+        let tx = if s > 0.0 { x - r_wheel - 4.0 } else { x + r_wheel + 4.0 };
+        painter.text(
+            egui::pos2(tx, ground - 2.0),
+            anchor,
+            text,
+            egui::FontId::proportional(11.0),
+            weak,
+        );
+    }
+    // The centre of gravity (a circle with a cross) and the seat (a filled triangle).
+    let cg = egui::pos2(x_of(0.0), body_y);
+    painter.circle_stroke(cg, 5.0, stroke);
+    painter.line_segment([cg - egui::vec2(5.0, 0.0), cg + egui::vec2(5.0, 0.0)], stroke);
+    painter.line_segment([cg - egui::vec2(0.0, 5.0), cg + egui::vec2(0.0, 5.0)], stroke);
+    let seat = egui::pos2(x_of(h.seat_x), body_y - 12.0);
+    let seat_colour = egui::Color32::from_rgb(220, 120, 30);
+    painter.add(egui::Shape::convex_polygon(
+        vec![seat, seat + egui::vec2(-6.0, -10.0), seat + egui::vec2(6.0, -10.0)],
+        seat_colour,
+        egui::Stroke::NONE,
+    ));
+    painter.text(
+        seat + egui::vec2(8.0, -10.0),
+        egui::Align2::LEFT_TOP,
+        "seat",
+        egui::FontId::proportional(11.0),
+        seat_colour,
+    );
+    painter.text(
+        egui::pos2(rect.right() - 2.0, rect.top()),
+        egui::Align2::RIGHT_TOP,
+        "front →",
+        egui::FontId::proportional(11.0),
+        weak,
+    );
+}
+
+/// The half car's modes at no damping, in one line each.
+fn half_modes_text(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
+    use suspension_engine::halfcar::{FRONT, HalfModeKind};
+    let ms = suspension_engine::halfcar::modes(h, [0.0, 0.0]);
+    let text: Vec<String> = ms
+        .iter()
+        .map(|m| {
+            let what = match m.kind {
+                HalfModeKind::Heave => "heave",
+                HalfModeKind::Pitch => "pitch",
+                HalfModeKind::WheelHop(FRONT) => "front hop",
+                HalfModeKind::WheelHop(_) => "rear hop",
+            };
+            match m.node_x_m {
+                Some(x) => format!("{what} {:.2} Hz (node {:+.2} m)", m.f_n_hz, x),
+                None => format!("{what} {:.1} Hz", m.f_n_hz),
+            }
+        })
+        .collect();
+    if !text.is_empty() {
+        ui.label(RichText::new(format!("Undamped modes: {}.", text.join(", "))).weak())
+            .on_hover_text(
+                "From the eigenvalues of the linear half car without damping; the node is \
+                 where the body does not move, ahead of the centre of gravity (+)",
+            );
+    }
+}
+
 fn vehicle_paths(pre: &str) -> Vec<String> {
     std::iter::once("name")
-        .chain(Field::of_group(Group::Vehicle).map(Field::suffix))
+        .chain(
+            Field::of_group(Group::Vehicle)
+                .chain(Field::of_group(Group::HalfCar))
+                .chain(Field::of_group(Group::RearAxle))
+                .map(Field::suffix),
+        )
         .map(|f| format!("{pre}.{f}"))
         .collect()
 }
@@ -463,15 +648,49 @@ fn variant_editor(
         ui.end_row();
         issue_rows(ui, issues, &format!("{pre}.vehicle"));
 
-        ui.label("Damper").on_hover_text("Passive: constant coefficient. Semi-active: c(t) in [c_min, c_max] set by a control law");
-        let is_passive = matches!(v0.damper, Damper::Passive { .. });
+        let half = p.vehicle(&v0.vehicle).and_then(|v| v.half()).is_some();
+        let front_label = if half { "Front damper" } else { "Damper" };
+        damper_rows(ui, p, issues, Owner::Variant(i), front_label, &v0.damper, &|d| Edit::SetDamper(i, d), out);
+        if half {
+            ui.label("Rear damper").on_hover_text("The rear axle's damper; its law reads the rear corner's own signals");
+            let mut own = v0.rear_damper.is_some();
+            if ui.checkbox(&mut own, "its own (off: as the front)").changed() {
+                let d = own.then(|| v0.damper.clone());
+                out.push(Command::Edit(Edit::SetRearDamper(i, d)));
+            }
+            ui.end_row();
+            issue_rows(ui, issues, &format!("{pre}.rear_damper"));
+            if let Some(rear) = &v0.rear_damper {
+                damper_rows(ui, p, issues, Owner::RearDamper(i), "Rear", rear, &|d| Edit::SetRearDamper(i, Some(d)), out);
+            }
+        }
+    });
+    leftover_issues(ui, issues, &pre, &paths);
+}
+
+/// The rows of one damper at `owner` (a variant's damper, or a half car's rear damper):
+/// passive or semi-active, its coefficients, lag and rate, law and parameters; `set` makes
+/// the edit that stores a changed damper.
+#[allow(clippy::too_many_arguments)]
+fn damper_rows(
+    ui: &mut Ui,
+    p: &Project,
+    issues: &[ValidationIssue],
+    owner: Owner,
+    label: &str,
+    damper: &Damper,
+    set: &dyn Fn(Damper) -> Edit,
+    out: &mut Vec<Command>,
+) {
+        ui.label(label).on_hover_text("Passive: constant coefficient. Semi-active: c(t) in [c_min, c_max] set by a control law");
+        let is_passive = matches!(damper, Damper::Passive { .. });
         ui.horizontal(|ui| {
             if ui.selectable_label(is_passive, "Passive").clicked() && !is_passive {
-                let c = v0.damper.bounds().map(|(a, b)| (a * b).sqrt()).unwrap_or(1500.0);
-                out.push(Command::Edit(Edit::SetDamper(i, Damper::Passive { c })));
+                let c = damper.bounds().map(|(a, b)| (a * b).sqrt()).unwrap_or(1500.0);
+                out.push(Command::Edit(set(Damper::Passive { c })));
             }
             if ui.selectable_label(!is_passive, "Semi-active").clicked() && is_passive {
-                out.push(Command::Edit(Edit::SetDamper(i, Damper::SemiActive {
+                out.push(Command::Edit(set(Damper::SemiActive {
                     c_min: 900.0,
                     c_max: 4300.0,
                     actuator_hz: None,
@@ -483,21 +702,21 @@ fn variant_editor(
         });
         ui.end_row();
 
-        let mut d = v0.damper.clone();
+        let mut d = damper.clone();
         let mut ch = false;
         // c, or c_min and c_max: the damper's coefficients from the field table.
-        ch |= group_rows(ui, p, issues, Owner::Variant(i), Group::Damper);
+        ch |= group_rows(ui, p, issues, owner, Group::Damper);
         match &mut d {
             Damper::Passive { .. } => {}
             Damper::SemiActive { c_max, actuator_hz, controller_rate_hz, law, mr, .. } => {
                 ch |= mr_model_row(ui, mr, actuator_hz);
                 if mr.is_none() {
                     // An MR damper has its own voltage lag instead.
-                    ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ActuatorHz), 20.0, actuator_hz);
+                    ch |= opt_row(ui, issues, FieldPath::of(owner, Field::ActuatorHz), 20.0, actuator_hz);
                 }
-                ch |= opt_row(ui, issues, FieldPath::variant(i, Field::ControllerRateHz), 1000.0, controller_rate_hz);
+                ch |= opt_row(ui, issues, FieldPath::of(owner, Field::ControllerRateHz), 1000.0, controller_rate_hz);
                 let l = ui.label("Control law").on_hover_text(law_tooltip(law));
-                egui::ComboBox::from_id_salt("variant-law")
+                egui::ComboBox::from_id_salt(("variant-law", owner))
                     .selected_text(law.label())
                     .width(200.0)
                     .show_ui(ui, |ui| {
@@ -516,7 +735,7 @@ fn variant_editor(
                     let shown = LqWeights { q_a: *q_a, q_d: *q_d, q_t: *q_t, r: *r };
                     let current = shown.preset_name().unwrap_or("custom");
                     let l = ui.label("LQ preset").on_hover_text("Set the four LQ weights at once");
-                    egui::ComboBox::from_id_salt("variant-lq-preset")
+                    egui::ComboBox::from_id_salt(("variant-lq-preset", owner))
                         .selected_text(current)
                         .show_ui(ui, |ui| {
                             for (name, w) in LqWeights::PRESETS {
@@ -533,27 +752,31 @@ fn variant_editor(
                     ui.end_row();
                 }
                 // The law's parameters (α, β, the LQ weights) from the field table.
-                ch |= group_rows(ui, p, issues, Owner::Variant(i), Group::Law);
+                ch |= group_rows(ui, p, issues, owner, Group::Law);
                 match law {
                     ControlLaw::SkyhookLa { c_sky, .. } => {
-                        ch |= opt_row(ui, issues, FieldPath::variant(i, Field::CSky), *c_max, c_sky);
+                        ch |= opt_row(ui, issues, FieldPath::of(owner, Field::CSky), *c_max, c_sky);
                     }
                     ControlLaw::ShAdd { f_cross_hz } => {
-                        ch |= opt_row(ui, issues, FieldPath::variant(i, Field::FCrossHz), 2.1, f_cross_hz);
+                        ch |= opt_row(ui, issues, FieldPath::of(owner, Field::FCrossHz), 2.1, f_cross_hz);
                     }
-                    ControlLaw::Lq { .. } => lq_gain_row(ui, p, v0),
+                    ControlLaw::Lq { .. } => {
+                        if let Owner::Variant(i) = owner && let Some(v0) = p.variants.get(i) {
+                            lq_gain_row(ui, p, v0);
+                        }
+                    }
                     _ => {}
                 }
                 if let Some(m) = mr {
-                    ch |= mr_rows(ui, p, issues, i, m);
+                    if let Owner::Variant(i) = owner {
+                        ch |= mr_rows(ui, p, issues, i, m);
+                    }
                 }
             }
         }
         if ch {
-            super::widgets::commit(ui, Edit::SetDamper(i, d), out);
+            super::widgets::commit(ui, set(d), out);
         }
-    });
-    leftover_issues(ui, issues, &pre, &paths);
 }
 
 /// What the damper of a semi-active variant is: the ideal `c(t)·żdef` or an MR damper.

@@ -179,6 +179,7 @@ pub(super) fn is_field_commit(c: &Command) -> bool {
         c,
         Command::Edit(
             Edit::SetDamper(..)
+                | Edit::SetRearDamper(..)
                 | Edit::SetField { .. }
                 | Edit::SetVehicle(..)
                 | Edit::SetSettings(_)

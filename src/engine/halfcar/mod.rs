@@ -391,44 +391,98 @@ pub fn modes(plant: &HalfPlant, c: [f64; 2]) -> Vec<HalfMode> {
     for pair in reals.chunks(2) {
         picked.push(pair[0]);
     }
-    let mut out: Vec<HalfMode> = picked
-        .into_iter()
-        .map(|l| {
-            // The eigenvector: the null space of (A − λI), by the inverse iteration from
-            // a fixed start (one solve of a slightly shifted system).
-            let shift = l + Complex::new(1e-9 * l.norm().max(1.0), 0.0);
-            let m = ac - SMatrix::<Complex<f64>, 8, 8>::identity() * shift;
-            let start = SVector::<Complex<f64>, 8>::from_element(Complex::new(1.0, 0.0));
-            let mut v = m.lu().solve(&start).unwrap_or(start);
-            for _ in 0..3 {
-                let n = v.norm();
+    // The eigenvector of each eigenvalue, by inverse iteration. A repeated eigenvalue (equal
+    // corners with I = M·a·b: heave and pitch at one frequency, both hops at another) has
+    // a plane of eigenvectors: its copies start from different unit states (heave, then
+    // pitch; front wheel, then rear wheel), so they come out as those motions.
+    let vector = |l: Complex<f64>, start: usize| {
+        let shift = l + Complex::new(1e-9 * l.norm().max(1.0), 0.0);
+        let m = ac - SMatrix::<Complex<f64>, 8, 8>::identity() * shift;
+        let mut v = SVector::<Complex<f64>, 8>::from_element(Complex::new(1e-8, 0.0));
+        v[start] = Complex::new(1.0, 0.0);
+        for _ in 0..4 {
+            v = m.lu().solve(&v).unwrap_or(v);
+            let n = v.norm();
+            if n > 0.0 && n.is_finite() {
                 v /= Complex::new(n, 0.0);
-                v = m.lu().solve(&v).unwrap_or(v);
             }
-            let (z, th) = (v[0], v[1]);
-            let (wf, wr) = (v[2].norm(), v[3].norm());
-            // Body motion at the axles against the wheels'.
-            let body_f = (z - th * plant.a).norm();
-            let body_r = (z + th * plant.b).norm();
-            let body = body_f.max(body_r);
-            let node = (th.norm() > 1e-12 * z.norm().max(1e-300)).then(|| (z / th).re);
-            let kind = if body >= wf.max(wr) {
-                match node {
-                    Some(x) if x <= plant.a && x >= -plant.b => HalfModeKind::Pitch,
-                    _ => HalfModeKind::Heave,
-                }
-            } else if wf >= wr {
-                HalfModeKind::WheelHop(FRONT)
+        }
+        v
+    };
+    struct Shape {
+        lambda: Complex<f64>,
+        /// Body motion at the axles against the wheels'.
+        body: f64,
+        front_wheel: f64,
+        rear_wheel: f64,
+        node: Option<f64>,
+    }
+    let shape = |l: Complex<f64>, start: usize| {
+        let v = vector(l, start);
+        let (z, th) = (v[0], v[1]);
+        Shape {
+            lambda: l,
+            body: (z - th * plant.a).norm().max((z + th * plant.b).norm()),
+            front_wheel: v[2].norm(),
+            rear_wheel: v[3].norm(),
+            node: (th.norm() > 1e-9 * z.norm()).then(|| (z / th).re),
+        }
+    };
+    let same = |x: Complex<f64>, y: Complex<f64>| (x - y).norm() <= 1e-7 * x.norm().max(1.0);
+    let mut shapes: Vec<Shape> = Vec::new();
+    for (k, &l) in picked.iter().enumerate() {
+        let copy = picked[..k].iter().filter(|&&e| same(e, l)).count();
+        let repeated = picked.iter().filter(|&&e| same(e, l)).count() > 1;
+        let first = shape(l, 0);
+        let body_like = first.body >= first.front_wheel.max(first.rear_wheel);
+        shapes.push(if !repeated {
+            first
+        } else if body_like {
+            shape(l, copy.min(1))
+        } else {
+            shape(l, 2 + copy.min(1))
+        });
+    }
+    // The two body modes are those where the body moves most against the wheels: of them
+    // the heave is the one whose node lies farther from the centre of gravity (outside
+    // the wheelbase, or none at all), the pitch the other; of the wheel hops, the front
+    // is the one where the front wheel moves more.
+    let mut order: Vec<usize> = (0..shapes.len()).collect();
+    let ratio = |s: &Shape| s.body / s.front_wheel.max(s.rear_wheel).max(1e-300);
+    order.sort_by(|&x, &y| ratio(&shapes[y]).total_cmp(&ratio(&shapes[x])));
+    let mut kinds = vec![HalfModeKind::Heave; shapes.len()];
+    let far = |s: &Shape| s.node.map_or(f64::INFINITY, f64::abs);
+    if let [b0, b1, rest @ ..] = order.as_slice() {
+        let (heave, pitch) = if far(&shapes[*b0]) >= far(&shapes[*b1]) {
+            (*b0, *b1)
+        } else {
+            (*b1, *b0)
+        };
+        kinds[heave] = HalfModeKind::Heave;
+        kinds[pitch] = HalfModeKind::Pitch;
+        if let [w0, w1] = rest {
+            let front_share = |s: &Shape| s.front_wheel / (s.front_wheel + s.rear_wheel).max(1e-300);
+            let (f, r) = if front_share(&shapes[*w0]) >= front_share(&shapes[*w1]) {
+                (*w0, *w1)
             } else {
-                HalfModeKind::WheelHop(REAR)
+                (*w1, *w0)
             };
+            kinds[f] = HalfModeKind::WheelHop(FRONT);
+            kinds[r] = HalfModeKind::WheelHop(REAR);
+        }
+    }
+    let mut out: Vec<HalfMode> = shapes
+        .iter()
+        .zip(kinds)
+        .map(|(s, kind)| {
+            let l = s.lambda;
             HalfMode {
                 kind,
                 f_n_hz: l.norm() / std::f64::consts::TAU,
                 zeta: -l.re / l.norm(),
                 lambda: l,
                 node_x_m: matches!(kind, HalfModeKind::Heave | HalfModeKind::Pitch)
-                    .then_some(node)
+                    .then_some(s.node)
                     .flatten(),
             }
         })

@@ -312,6 +312,10 @@ impl FieldPath {
         }
     }
 
+    pub fn of(owner: Owner, field: Field) -> FieldPath {
+        FieldPath { owner, field }
+    }
+
     pub fn settings(field: Field) -> FieldPath {
         FieldPath {
             owner: Owner::Settings,

@@ -580,3 +580,38 @@ fn a_decoupled_half_car_s_front_corner_under_skyhook_is_the_quarter_car_under_sk
         }
     }
 }
+
+#[test]
+fn a_symmetric_decoupled_car_s_repeated_modes_are_pure_heave_and_pure_pitch() {
+    // Equal axles, a = b and I = M·a·b: heave and pitch share one frequency, as do the two
+    // wheel hops. The modes must still come out as one of each, the heave without a node
+    // (or far away) and the pitch turning about the centre of gravity.
+    let (mut v, _) = published();
+    let front = v.front_axle();
+    let m = v.m_body_kg;
+    if let VehicleKind::Half(h) = &mut v.kind {
+        h.a_m = 1.2;
+        h.b_m = 1.2;
+        h.pitch_inertia_kg_m2 = m * 1.2 * 1.2;
+        h.rear = front;
+    }
+    let plant = HalfPlant::new(&v).expect("half car");
+    for c in [[0.0, 0.0], [1500.0, 1500.0]] {
+        let ms = modes(&plant, c);
+        let kinds: Vec<HalfModeKind> = ms.iter().map(|m| m.kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                HalfModeKind::Heave,
+                HalfModeKind::Pitch,
+                HalfModeKind::WheelHop(FRONT),
+                HalfModeKind::WheelHop(REAR)
+            ],
+            "c = {c:?}: {ms:?}"
+        );
+        assert!((ms[0].f_n_hz / ms[1].f_n_hz - 1.0).abs() < 1e-6);
+        assert!(ms[0].node_x_m.is_none_or(|x| x.abs() > 100.0), "{:?}", ms[0]);
+        let pitch_node = ms[1].node_x_m.expect("a pitch node");
+        assert!(pitch_node.abs() < 1e-3, "pitch node at {pitch_node} m");
+    }
+}

@@ -158,11 +158,73 @@ fn conventions(p: &Project) -> String {
         Integrand::VarianceGainSquared => "F²",
     };
     format!(
-        "estimator {:?}, frequency indexes integrate {integrand}, comfort on {}, reference '{}'",
+        "estimator {:?}, frequency indexes integrate {integrand}, comfort on {}, reference '{}'{}",
         p.settings.estimator,
         analysis::comfort_integrand(&p.settings),
-        p.settings.reference
+        p.settings.reference,
+        half_car_note(p)
     )
+}
+
+/// What a half car's curves are, when the project has one: its front corner (the body over
+/// the front axle, its tire and suspension), the comfort acceleration where it is read,
+/// the rear wheel on the same road the wheelbase over the speed later.
+fn half_car_note(p: &Project) -> String {
+    use suspension_engine::project::ComfortPoint;
+    let halves: Vec<String> = p
+        .vehicles
+        .iter()
+        .filter(|v| p.variants.iter().any(|x| x.vehicle == v.name))
+        .filter_map(|v| {
+            let h = v.half()?;
+            Some(format!(
+                "'{}' (comfort at the {}, the rear wheel {} s behind at {} m/s)",
+                v.name,
+                match h.comfort_at {
+                    ComfortPoint::Seat => "seat",
+                    ComfortPoint::Heave => "centre of gravity",
+                },
+                num((h.a_m + h.b_m) / p.settings.speed_m_s),
+                num(p.settings.speed_m_s)
+            ))
+        })
+        .collect();
+    if halves.is_empty() {
+        return String::new();
+    }
+    format!(
+        "; half car {}: its front corner's body, tire and suspension",
+        halves.join(", ")
+    )
+}
+
+/// Whether every drawn variant is on a half car (the panels then name its outputs).
+fn all_half(p: &Project, shown: &[usize]) -> bool {
+    !shown.is_empty()
+        && shown.iter().all(|&i| {
+            p.vehicle(&p.variants[i].vehicle)
+                .is_some_and(|v| v.half().is_some())
+        })
+}
+
+/// A frequency response panel's title for output `o`, in a half car's words when every
+/// drawn variant is one.
+fn fr_title(p: &Project, shown: &[usize], o: usize) -> &'static str {
+    if !all_half(p, shown) {
+        return FR_OUTPUTS[o].0;
+    }
+    let seat = shown.iter().all(|&i| {
+        p.vehicle(&p.variants[i].vehicle)
+            .and_then(|v| v.half())
+            .is_some_and(|h| h.comfort_at == suspension_engine::project::ComfortPoint::Seat)
+    });
+    match o {
+        0 => "Body over the front axle",
+        1 if seat => "Seat acceleration",
+        1 => "Heave acceleration",
+        2 => "Front tire deflection",
+        _ => "Front suspension deflection",
+    }
 }
 
 fn project_label(p: &Project) -> String {
@@ -245,7 +307,8 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
     let shown = drawn(p, view);
     let (mut any_alg2, mut any_analytic) = (false, false);
     for &o in outs {
-        let (name, ratio, db_label, lin_label) = FR_OUTPUTS[o];
+        let (_, ratio, db_label, lin_label) = FR_OUTPUTS[o];
+        let name = fr_title(p, &shown, o);
         let mut gain = Panel::new(
             name,
             Axis::log("frequency [Hz]"),
