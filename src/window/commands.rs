@@ -120,9 +120,9 @@ impl Edit {
     /// The variant an edit changes the inputs of, if one.
     pub fn variant(&self) -> Option<usize> {
         match self {
-            Edit::SetVariantVehicle(i, _)
-            | Edit::SetDamper(i, _)
-            | Edit::SetRearDamper(i, _) => Some(*i),
+            Edit::SetVariantVehicle(i, _) | Edit::SetDamper(i, _) | Edit::SetRearDamper(i, _) => {
+                Some(*i)
+            }
             Edit::SetField { path, .. } => match path.owner {
                 Owner::Variant(i) | Owner::RearDamper(i) => Some(i),
                 _ => None,

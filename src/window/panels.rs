@@ -365,7 +365,12 @@ fn vehicle_editor(
             );
             ui.horizontal(|ui| {
                 let half = v.half().is_some();
-                if ui.selectable_label(!half, "Quarter").labelled_by(l.id).clicked() && half {
+                if ui
+                    .selectable_label(!half, "Quarter")
+                    .labelled_by(l.id)
+                    .clicked()
+                    && half
+                {
                     v.kind = VehicleKind::Quarter;
                     ch = true;
                 }
@@ -377,14 +382,12 @@ fn vehicle_editor(
             ui.end_row();
             if let VehicleKind::Half(h) = &mut v.kind {
                 ch |= group_rows(ui, p, issues, Owner::Vehicle(i), Group::HalfCar);
-                ui.label("Comfort at").on_hover_text(
-                    "Where the comfort figures and indexes read the acceleration",
-                );
+                ui.label("Comfort at")
+                    .on_hover_text("Where the comfort figures and indexes read the acceleration");
                 ui.horizontal(|ui| {
-                    for (point, text) in [
-                        (ComfortPoint::Seat, "seat"),
-                        (ComfortPoint::Heave, "heave"),
-                    ] {
+                    for (point, text) in
+                        [(ComfortPoint::Seat, "seat"), (ComfortPoint::Heave, "heave")]
+                    {
                         if ui.selectable_label(h.comfort_at == point, text).clicked()
                             && h.comfort_at != point
                         {
@@ -417,13 +420,10 @@ fn vehicle_editor(
         side_view(ui, &half);
         half_modes_text(ui, &half);
     }
-    let body = if v0.half().is_some() {
-        f64::NAN
-    } else {
-        1.0
-    } * (v0.k_spring_n_per_m * v0.k_tire_n_per_m
-        / ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) * v0.m_body_kg))
-        .sqrt()
+    let body = if v0.half().is_some() { f64::NAN } else { 1.0 }
+        * (v0.k_spring_n_per_m * v0.k_tire_n_per_m
+            / ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) * v0.m_body_kg))
+            .sqrt()
         / (2.0 * std::f64::consts::PI);
     let hop = ((v0.k_spring_n_per_m + v0.k_tire_n_per_m) / v0.m_wheel_kg).sqrt()
         / (2.0 * std::f64::consts::PI);
@@ -485,7 +485,10 @@ fn side_view(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
     let body_y = axle_y - 30.0;
     let stroke = egui::Stroke::new(1.5, fg);
     painter.line_segment(
-        [egui::pos2(rect.left(), ground), egui::pos2(rect.right(), ground)],
+        [
+            egui::pos2(rect.left(), ground),
+            egui::pos2(rect.right(), ground),
+        ],
         egui::Stroke::new(1.0, weak),
     );
     let body = egui::Rect::from_min_max(
@@ -497,14 +500,24 @@ fn side_view(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
         let x = x_of(s);
         painter.circle_stroke(egui::pos2(x, axle_y), r_wheel, stroke);
         // The suspension: a line from the body to the axle.
-        painter.line_segment([egui::pos2(x, body_y + 10.0), egui::pos2(x, axle_y)], stroke);
-        let text = format!("{name} = {} m", suspension_engine::project::fields::num(s.abs()));
+        painter.line_segment(
+            [egui::pos2(x, body_y + 10.0), egui::pos2(x, axle_y)],
+            stroke,
+        );
+        let text = format!(
+            "{name} = {} m",
+            suspension_engine::project::fields::num(s.abs())
+        );
         let anchor = if s > 0.0 {
             egui::Align2::RIGHT_BOTTOM
         } else {
             egui::Align2::LEFT_BOTTOM
         };
-        let tx = if s > 0.0 { x - r_wheel - 4.0 } else { x + r_wheel + 4.0 };
+        let tx = if s > 0.0 {
+            x - r_wheel - 4.0
+        } else {
+            x + r_wheel + 4.0
+        };
         painter.text(
             egui::pos2(tx, ground - 2.0),
             anchor,
@@ -516,12 +529,22 @@ fn side_view(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
     // The centre of gravity (a circle with a cross) and the seat (a filled triangle).
     let cg = egui::pos2(x_of(0.0), body_y);
     painter.circle_stroke(cg, 5.0, stroke);
-    painter.line_segment([cg - egui::vec2(5.0, 0.0), cg + egui::vec2(5.0, 0.0)], stroke);
-    painter.line_segment([cg - egui::vec2(0.0, 5.0), cg + egui::vec2(0.0, 5.0)], stroke);
+    painter.line_segment(
+        [cg - egui::vec2(5.0, 0.0), cg + egui::vec2(5.0, 0.0)],
+        stroke,
+    );
+    painter.line_segment(
+        [cg - egui::vec2(0.0, 5.0), cg + egui::vec2(0.0, 5.0)],
+        stroke,
+    );
     let seat = egui::pos2(x_of(h.seat_x), body_y - 12.0);
     let seat_colour = egui::Color32::from_rgb(220, 120, 30);
     painter.add(egui::Shape::convex_polygon(
-        vec![seat, seat + egui::vec2(-6.0, -10.0), seat + egui::vec2(6.0, -10.0)],
+        vec![
+            seat,
+            seat + egui::vec2(-6.0, -10.0),
+            seat + egui::vec2(6.0, -10.0),
+        ],
         seat_colour,
         egui::Stroke::NONE,
     ));
@@ -625,46 +648,81 @@ fn variant_editor(
             .map(|f| FieldPath::variant(i, f).to_string()),
     );
     paths.push(pre.clone());
-    egui::Grid::new("variant-grid").num_columns(2).striped(true).show(ui, |ui| {
-        let l = ui.label("Name").on_hover_text("Unique name; plots, legends and CSV columns use it");
-        if let Some(name) = name_field(ui, egui::Id::unique(("variant-name", i)), &v0.name, l.id) {
-            out.push(Command::Edit(Edit::RenameVariant(i, name)));
-        }
-        ui.end_row();
-        issue_rows(ui, issues, &format!("{pre}.name"));
-
-        let l = ui.label("Vehicle").on_hover_text("Quarter-car parameters this variant uses");
-        egui::ComboBox::from_id_salt("variant-vehicle")
-            .selected_text(&v0.vehicle)
-            .show_ui(ui, |ui| {
-                for veh in &p.vehicles {
-                    if ui.selectable_label(veh.name == v0.vehicle, &veh.name).clicked() {
-                        out.push(Command::Edit(Edit::SetVariantVehicle(i, veh.name.clone())));
-                    }
-                }
-            })
-            .response
-            .labelled_by(l.id);
-        ui.end_row();
-        issue_rows(ui, issues, &format!("{pre}.vehicle"));
-
-        let half = p.vehicle(&v0.vehicle).and_then(|v| v.half()).is_some();
-        let front_label = if half { "Front damper" } else { "Damper" };
-        damper_rows(ui, p, issues, Owner::Variant(i), front_label, &v0.damper, &|d| Edit::SetDamper(i, d), out);
-        if half {
-            ui.label("Rear damper").on_hover_text("The rear axle's damper; its law reads the rear corner's own signals");
-            let mut own = v0.rear_damper.is_some();
-            if ui.checkbox(&mut own, "its own (off: as the front)").changed() {
-                let d = own.then(|| v0.damper.clone());
-                out.push(Command::Edit(Edit::SetRearDamper(i, d)));
+    egui::Grid::new("variant-grid")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            let l = ui
+                .label("Name")
+                .on_hover_text("Unique name; plots, legends and CSV columns use it");
+            if let Some(name) =
+                name_field(ui, egui::Id::unique(("variant-name", i)), &v0.name, l.id)
+            {
+                out.push(Command::Edit(Edit::RenameVariant(i, name)));
             }
             ui.end_row();
-            issue_rows(ui, issues, &format!("{pre}.rear_damper"));
-            if let Some(rear) = &v0.rear_damper {
-                damper_rows(ui, p, issues, Owner::RearDamper(i), "Rear", rear, &|d| Edit::SetRearDamper(i, Some(d)), out);
+            issue_rows(ui, issues, &format!("{pre}.name"));
+
+            let l = ui
+                .label("Vehicle")
+                .on_hover_text("Quarter-car parameters this variant uses");
+            egui::ComboBox::from_id_salt("variant-vehicle")
+                .selected_text(&v0.vehicle)
+                .show_ui(ui, |ui| {
+                    for veh in &p.vehicles {
+                        if ui
+                            .selectable_label(veh.name == v0.vehicle, &veh.name)
+                            .clicked()
+                        {
+                            out.push(Command::Edit(Edit::SetVariantVehicle(i, veh.name.clone())));
+                        }
+                    }
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            issue_rows(ui, issues, &format!("{pre}.vehicle"));
+
+            let half = p.vehicle(&v0.vehicle).and_then(|v| v.half()).is_some();
+            let front_label = if half { "Front damper" } else { "Damper" };
+            damper_rows(
+                ui,
+                p,
+                issues,
+                Owner::Variant(i),
+                front_label,
+                &v0.damper,
+                &|d| Edit::SetDamper(i, d),
+                out,
+            );
+            if half {
+                ui.label("Rear damper").on_hover_text(
+                    "The rear axle's damper; its law reads the rear corner's own signals",
+                );
+                let mut own = v0.rear_damper.is_some();
+                if ui
+                    .checkbox(&mut own, "its own (off: as the front)")
+                    .changed()
+                {
+                    let d = own.then(|| v0.damper.clone());
+                    out.push(Command::Edit(Edit::SetRearDamper(i, d)));
+                }
+                ui.end_row();
+                issue_rows(ui, issues, &format!("{pre}.rear_damper"));
+                if let Some(rear) = &v0.rear_damper {
+                    damper_rows(
+                        ui,
+                        p,
+                        issues,
+                        Owner::RearDamper(i),
+                        "Rear",
+                        rear,
+                        &|d| Edit::SetRearDamper(i, Some(d)),
+                        out,
+                    );
+                }
             }
-        }
-    });
+        });
     leftover_issues(ui, issues, &pre, &paths);
 }
 
@@ -682,48 +740,114 @@ fn damper_rows(
     set: &dyn Fn(Damper) -> Edit,
     out: &mut Vec<Command>,
 ) {
-        ui.label(label).on_hover_text("Passive: constant coefficient. Semi-active: c(t) in [c_min, c_max] set by a control law");
-        let is_passive = matches!(damper, Damper::Passive { .. });
-        ui.horizontal(|ui| {
-            if ui.selectable_label(is_passive, "Passive").clicked() && !is_passive {
-                let c = damper.bounds().map(|(a, b)| (a * b).sqrt()).unwrap_or(1500.0);
-                out.push(Command::Edit(set(Damper::Passive { c })));
-            }
-            if ui.selectable_label(!is_passive, "Semi-active").clicked() && is_passive {
-                out.push(Command::Edit(set(Damper::SemiActive {
-                    c_min: 900.0,
-                    c_max: 4300.0,
-                    actuator_hz: None,
-                    controller_rate_hz: None,
-                    law: ControlLaw::Skyhook,
-                    mr: None,
-                })));
-            }
-        });
-        ui.end_row();
+    ui.label(label).on_hover_text(
+        "Passive: constant coefficient. Semi-active: c(t) in [c_min, c_max] set by a control law",
+    );
+    let is_passive = matches!(damper, Damper::Passive { .. });
+    ui.horizontal(|ui| {
+        if ui.selectable_label(is_passive, "Passive").clicked() && !is_passive {
+            let c = damper
+                .bounds()
+                .map(|(a, b)| (a * b).sqrt())
+                .unwrap_or(1500.0);
+            out.push(Command::Edit(set(Damper::Passive { c })));
+        }
+        if ui.selectable_label(!is_passive, "Semi-active").clicked() && is_passive {
+            out.push(Command::Edit(set(Damper::SemiActive {
+                c_min: 900.0,
+                c_max: 4300.0,
+                actuator_hz: None,
+                controller_rate_hz: None,
+                law: ControlLaw::Skyhook,
+                mr: None,
+            })));
+        }
+    });
+    ui.end_row();
 
-        let mut d = damper.clone();
-        let mut ch = false;
-        // c, or c_min and c_max: the damper's coefficients from the field table.
-        ch |= group_rows(ui, p, issues, owner, Group::Damper);
-        match &mut d {
-            Damper::Passive { .. } => {}
-            Damper::SemiActive { c_max, actuator_hz, controller_rate_hz, law, mr, .. } => {
-                ch |= mr_model_row(ui, mr, actuator_hz);
-                if mr.is_none() {
-                    // An MR damper has its own voltage lag instead.
-                    ch |= opt_row(ui, issues, FieldPath::of(owner, Field::ActuatorHz), 20.0, actuator_hz);
-                }
-                ch |= opt_row(ui, issues, FieldPath::of(owner, Field::ControllerRateHz), 1000.0, controller_rate_hz);
-                let l = ui.label("Control law").on_hover_text(law_tooltip(law));
-                egui::ComboBox::from_id_salt(("variant-law", owner))
-                    .selected_text(law.label())
-                    .width(200.0)
+    let mut d = damper.clone();
+    let mut ch = false;
+    // c, or c_min and c_max: the damper's coefficients from the field table.
+    ch |= group_rows(ui, p, issues, owner, Group::Damper);
+    match &mut d {
+        Damper::Passive { .. } => {}
+        Damper::SemiActive {
+            c_max,
+            actuator_hz,
+            controller_rate_hz,
+            law,
+            mr,
+            ..
+        } => {
+            ch |= mr_model_row(ui, mr, actuator_hz);
+            if mr.is_none() {
+                // An MR damper has its own voltage lag instead.
+                ch |= opt_row(
+                    ui,
+                    issues,
+                    FieldPath::of(owner, Field::ActuatorHz),
+                    20.0,
+                    actuator_hz,
+                );
+            }
+            ch |= opt_row(
+                ui,
+                issues,
+                FieldPath::of(owner, Field::ControllerRateHz),
+                1000.0,
+                controller_rate_hz,
+            );
+            let l = ui.label("Control law").on_hover_text(law_tooltip(law));
+            egui::ComboBox::from_id_salt(("variant-law", owner))
+                .selected_text(law.label())
+                .width(200.0)
+                .show_ui(ui, |ui| {
+                    for l in ControlLaw::ALL {
+                        let selected = l.id() == law.id();
+                        if ui
+                            .selectable_label(selected, l.label())
+                            .on_hover_text(law_tooltip(&l))
+                            .clicked()
+                            && !selected
+                        {
+                            *law = l;
+                            ch = true;
+                        }
+                    }
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            if let ControlLaw::Lq { q_a, q_d, q_t, r } = law {
+                let shown = LqWeights {
+                    q_a: *q_a,
+                    q_d: *q_d,
+                    q_t: *q_t,
+                    r: *r,
+                };
+                let current = shown.preset_name().unwrap_or("custom");
+                let l = ui
+                    .label("LQ preset")
+                    .on_hover_text("Set the four LQ weights at once");
+                egui::ComboBox::from_id_salt(("variant-lq-preset", owner))
+                    .selected_text(current)
                     .show_ui(ui, |ui| {
-                        for l in ControlLaw::ALL {
-                            let selected = l.id() == law.id();
-                            if ui.selectable_label(selected, l.label()).on_hover_text(law_tooltip(&l)).clicked() && !selected {
-                                *law = l;
+                        for (name, w) in LqWeights::PRESETS {
+                            let selected = name == current;
+                            let tip = format!(
+                                "q_a = {}, q_d = {}, q_t = {}, r = {}",
+                                num(w.q_a),
+                                num(w.q_d),
+                                num(w.q_t),
+                                num(w.r)
+                            );
+                            if ui
+                                .selectable_label(selected, name)
+                                .on_hover_text(tip)
+                                .clicked()
+                                && !selected
+                            {
+                                (*q_a, *q_d, *q_t, *r) = (w.q_a, w.q_d, w.q_t, w.r);
                                 ch = true;
                             }
                         }
@@ -731,52 +855,41 @@ fn damper_rows(
                     .response
                     .labelled_by(l.id);
                 ui.end_row();
-                if let ControlLaw::Lq { q_a, q_d, q_t, r } = law {
-                    let shown = LqWeights { q_a: *q_a, q_d: *q_d, q_t: *q_t, r: *r };
-                    let current = shown.preset_name().unwrap_or("custom");
-                    let l = ui.label("LQ preset").on_hover_text("Set the four LQ weights at once");
-                    egui::ComboBox::from_id_salt(("variant-lq-preset", owner))
-                        .selected_text(current)
-                        .show_ui(ui, |ui| {
-                            for (name, w) in LqWeights::PRESETS {
-                                let selected = name == current;
-                                let tip = format!("q_a = {}, q_d = {}, q_t = {}, r = {}", num(w.q_a), num(w.q_d), num(w.q_t), num(w.r));
-                                if ui.selectable_label(selected, name).on_hover_text(tip).clicked() && !selected {
-                                    (*q_a, *q_d, *q_t, *r) = (w.q_a, w.q_d, w.q_t, w.r);
-                                    ch = true;
-                                }
-                            }
-                        })
-                        .response
-                        .labelled_by(l.id);
-                    ui.end_row();
+            }
+            // The law's parameters (α, β, the LQ weights) from the field table.
+            ch |= group_rows(ui, p, issues, owner, Group::Law);
+            match law {
+                ControlLaw::SkyhookLa { c_sky, .. } => {
+                    ch |= opt_row(ui, issues, FieldPath::of(owner, Field::CSky), *c_max, c_sky);
                 }
-                // The law's parameters (α, β, the LQ weights) from the field table.
-                ch |= group_rows(ui, p, issues, owner, Group::Law);
-                match law {
-                    ControlLaw::SkyhookLa { c_sky, .. } => {
-                        ch |= opt_row(ui, issues, FieldPath::of(owner, Field::CSky), *c_max, c_sky);
-                    }
-                    ControlLaw::ShAdd { f_cross_hz } => {
-                        ch |= opt_row(ui, issues, FieldPath::of(owner, Field::FCrossHz), 2.1, f_cross_hz);
-                    }
-                    ControlLaw::Lq { .. } => {
-                        if let Owner::Variant(i) = owner && let Some(v0) = p.variants.get(i) {
-                            lq_gain_row(ui, p, v0);
-                        }
-                    }
-                    _ => {}
+                ControlLaw::ShAdd { f_cross_hz } => {
+                    ch |= opt_row(
+                        ui,
+                        issues,
+                        FieldPath::of(owner, Field::FCrossHz),
+                        2.1,
+                        f_cross_hz,
+                    );
                 }
-                if let Some(m) = mr {
-                    if let Owner::Variant(i) = owner {
-                        ch |= mr_rows(ui, p, issues, i, m);
+                ControlLaw::Lq { .. } => {
+                    if let Owner::Variant(i) = owner
+                        && let Some(v0) = p.variants.get(i)
+                    {
+                        lq_gain_row(ui, p, v0);
                     }
+                }
+                _ => {}
+            }
+            if let Some(m) = mr {
+                if let Owner::Variant(i) = owner {
+                    ch |= mr_rows(ui, p, issues, i, m);
                 }
             }
         }
-        if ch {
-            super::widgets::commit(ui, set(d), out);
-        }
+    }
+    if ch {
+        super::widgets::commit(ui, set(d), out);
+    }
 }
 
 /// What the damper of a semi-active variant is: the ideal `c(t)·żdef` or an MR damper.

@@ -461,7 +461,8 @@ pub fn modes(plant: &HalfPlant, c: [f64; 2]) -> Vec<HalfMode> {
         kinds[heave] = HalfModeKind::Heave;
         kinds[pitch] = HalfModeKind::Pitch;
         if let [w0, w1] = rest {
-            let front_share = |s: &Shape| s.front_wheel / (s.front_wheel + s.rear_wheel).max(1e-300);
+            let front_share =
+                |s: &Shape| s.front_wheel / (s.front_wheel + s.rear_wheel).max(1e-300);
             let (f, r) = if front_share(&shapes[*w0]) >= front_share(&shapes[*w1]) {
                 (*w0, *w1)
             } else {

@@ -610,7 +610,11 @@ fn a_symmetric_decoupled_car_s_repeated_modes_are_pure_heave_and_pure_pitch() {
             "c = {c:?}: {ms:?}"
         );
         assert!((ms[0].f_n_hz / ms[1].f_n_hz - 1.0).abs() < 1e-6);
-        assert!(ms[0].node_x_m.is_none_or(|x| x.abs() > 100.0), "{:?}", ms[0]);
+        assert!(
+            ms[0].node_x_m.is_none_or(|x| x.abs() > 100.0),
+            "{:?}",
+            ms[0]
+        );
         let pitch_node = ms[1].node_x_m.expect("a pitch node");
         assert!(pitch_node.abs() < 1e-3, "pitch node at {pitch_node} m");
     }

@@ -207,6 +207,25 @@ fn all_half(p: &Project, shown: &[usize]) -> bool {
         })
 }
 
+/// A time panel's title for signal `s`, in a half car's words (its front corner, the
+/// comfort acceleration) when every drawn variant is one.
+fn time_title(p: &Project, shown: &[usize], s: Signal) -> String {
+    if !all_half(p, shown) {
+        return s.label().to_string();
+    }
+    match s {
+        Signal::Zr => "front road height zr".into(),
+        Signal::Z => "body over the front axle z".into(),
+        Signal::Zdd => format!("{} z̈", fr_title(p, shown, 1).to_lowercase()),
+        Signal::Zt => "front wheel zt".into(),
+        Signal::Zdeft => "front tire deflection zdeft".into(),
+        Signal::Zdef => "front suspension deflection zdef".into(),
+        Signal::Force => "front damper force Fd".into(),
+        Signal::C => "front damping coefficient c".into(),
+        Signal::Fn => "front tire normal load Fn".into(),
+    }
+}
+
 /// A frequency response panel's title for output `o`, in a half car's words when every
 /// drawn variant is one.
 fn fr_title(p: &Project, shown: &[usize], o: usize) -> &'static str {
@@ -460,7 +479,7 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
             Some(t) => format!("Time response: {}", t.name(p)),
         },
         format!(
-            "{}. Responses to {what}{}; road profile zr in grey.",
+            "{}. Responses to {what}{}; road profile zr in grey{}.",
             project_label(p),
             if skip > 0.0 {
                 format!(
@@ -471,7 +490,8 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
                 )
             } else {
                 String::new()
-            }
+            },
+            half_car_note(p)
         ),
     );
     // The window opens a broad-band road on the 5 s around the end of the transient.
@@ -485,7 +505,7 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
         }
         let (scale, unit) = display_scale(*s);
         let mut panel = Panel::new(
-            s.label(),
+            time_title(p, &shown, *s),
             Axis::linear("time [s]"),
             Axis::linear(format!("{} [{unit}]", signal_symbol(*s))),
         );
@@ -1284,8 +1304,13 @@ pub const MODES_HEADER: [&str; 7] = [
 ];
 
 fn modes(p: &Project, r: &RunResults) -> Figure {
+    let any_half = p.vehicles.iter().any(|v| v.half().is_some());
     let mut f = figure(
-        "Modes of the linear quarter car",
+        if any_half {
+            "Modes of the linear models"
+        } else {
+            "Modes of the linear quarter car"
+        },
         format!(
             "{}. Body and wheel-hop modes at a constant damping (a passive variant at its c, a semi-active one at c_min and c_max), from the eigenvalues of the state matrix; f_n = |λ|/2π.",
             project_label(p)
@@ -1316,6 +1341,68 @@ fn modes(p: &Project, r: &RunResults) -> Figure {
         }
     }
     f.tables.push(t);
+    // A half car's four modes: heave and pitch with the node (where the body does not
+    // move), both wheel hops.
+    let mut h = Table {
+        title:
+            "Half cars: heave, pitch (node ahead of the centre of gravity, m) and both wheel hops"
+                .into(),
+        header: [
+            "variant",
+            "at",
+            "heave f_n [Hz]",
+            "ζ",
+            "node [m]",
+            "pitch f_n [Hz]",
+            "ζ",
+            "node [m]",
+            "front hop [Hz]",
+            "ζ",
+            "rear hop [Hz]",
+            "ζ",
+        ]
+        .map(String::from)
+        .to_vec(),
+        ..Table::default()
+    };
+    for (i, v) in p.variants.iter().enumerate() {
+        let Some(lin) = r.variants.get(i).and_then(|x| x.linear.clone()) else {
+            continue;
+        };
+        for (k, (at, ms)) in lin.half_modes.iter().enumerate() {
+            use suspension_engine::halfcar::{FRONT, HalfModeKind, REAR};
+            let find = |kind| ms.iter().find(|m| m.kind == kind);
+            let mut row = vec![
+                if k == 0 {
+                    v.name.clone()
+                } else {
+                    String::new()
+                },
+                at.to_string(),
+            ];
+            for kind in [HalfModeKind::Heave, HalfModeKind::Pitch] {
+                let m = find(kind);
+                row.push(m.map_or("-".into(), |m| cell(m.f_n_hz, 3)));
+                row.push(m.map_or("-".into(), |m| cell(m.zeta, 3)));
+                row.push(
+                    m.and_then(|m| m.node_x_m)
+                        .map_or("none".into(), |x| cell(x, 2)),
+                );
+            }
+            for kind in [HalfModeKind::WheelHop(FRONT), HalfModeKind::WheelHop(REAR)] {
+                let m = find(kind);
+                row.push(m.map_or("-".into(), |m| cell(m.f_n_hz, 2)));
+                row.push(m.map_or("-".into(), |m| cell(m.zeta, 3)));
+            }
+            h.rows.push(row);
+        }
+    }
+    if !h.rows.is_empty() {
+        f.caption.push_str(
+            " A half car's modes are also listed with the body's node; its row above is the heave mode and the front hop.",
+        );
+        f.tables.push(h);
+    }
     f
 }
 
