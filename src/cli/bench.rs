@@ -630,7 +630,6 @@ pub fn cmd_bench(quick: bool, only: Only) -> i32 {
 /// (coarser with `quick`) on one thread, with the ratio of the two.
 fn halfcar_benches(quick: bool) {
     use suspension_engine::analysis::half::HalfSimulator;
-    use suspension_engine::analysis::half::alg1_point;
     use suspension_engine::halfcar::HalfPlant;
     use suspension_engine::halfcar::model::HalfModel;
     use suspension_engine::project::{ControlLaw, Damper, Settings, SineSweep, Variant};
@@ -724,9 +723,16 @@ fn halfcar_benches(quick: bool) {
             continue;
         }
         let grid = suspension_engine::analysis::alg1::sine_grid(&sweep);
+        // Algorithm 1 as a run computes it (the half car's front-corner outputs).
+        let Ok(half_run) = Model::new(&hp, &hp.variants[0]) else {
+            continue;
+        };
         let t = Instant::now();
         for &f in &grid {
-            black_box(alg1_point(&half, &sweep, dt, 20.0, f, &cancel).ok());
+            black_box(
+                suspension_engine::analysis::alg1::alg1_point(&half_run, &settings, f, &cancel)
+                    .ok(),
+            );
         }
         let th = t.elapsed().as_secs_f64();
         let t = Instant::now();

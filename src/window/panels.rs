@@ -880,10 +880,10 @@ fn damper_rows(
                 }
                 _ => {}
             }
-            if let Some(m) = mr {
-                if let Owner::Variant(i) = owner {
-                    ch |= mr_rows(ui, p, issues, i, m);
-                }
+            if let Some(m) = mr
+                && let Owner::Variant(i) = owner
+            {
+                ch |= mr_rows(ui, p, issues, i, m);
             }
         }
     }

@@ -111,6 +111,9 @@ pub struct HalfSample {
 struct StepMap {
     c: [f64; 2],
     cols: [[f64; 8]; 14],
+    /// The body's acceleration at each corner as a linear function of `[x; zr_f, zr_r]`
+    /// at these coefficients (what ADD's accelerometer reads), by corner.
+    acc: [[f64; 10]; 2],
 }
 
 /// Most coefficient pairs a simulator keeps maps for (a two-state law per corner has 4,
@@ -165,12 +168,19 @@ impl<'a> HalfSimulator<'a> {
     }
 
     /// The map of the coefficients applied now, built on first use.
+    #[inline(always)]
     fn map_index(&mut self) -> Option<usize> {
         if let Some(i) = self.current
             && self.maps[i].c == self.c
         {
             return Some(i);
         }
+        self.find_map()
+    }
+
+    /// [`map_index`](Self::map_index) when the coefficients changed: find or build it.
+    #[inline(never)]
+    fn find_map(&mut self) -> Option<usize> {
         let i = match self.maps.iter().position(|m| m.c == self.c) {
             Some(i) => i,
             None if self.maps.len() < MAX_MAPS => {
@@ -195,7 +205,24 @@ impl<'a> HalfSimulator<'a> {
                         self.rk4(&[0.0; 8], c, f, r).0
                     }
                 });
-                self.maps.push(StepMap { c, cols });
+                // The accelerations are linear in the state and the roads here: their
+                // coefficients from the right-hand side itself, at unit inputs.
+                let p = &self.model.plant;
+                let acc = [0, 1].map(|i| {
+                    let s = p.arm(i);
+                    std::array::from_fn(|k| {
+                        let (x, zr) = if k < 8 {
+                            (unit(k), [0.0; 2])
+                        } else {
+                            let mut zr = [0.0; 2];
+                            zr[k - 8] = 1.0;
+                            ([0.0; 8], zr)
+                        };
+                        let d = self.derivative(&x, zr, c);
+                        d[4] - s * d[5]
+                    })
+                });
+                self.maps.push(StepMap { c, cols, acc });
                 self.maps.len() - 1
             }
             None => return None,
@@ -254,6 +281,7 @@ impl<'a> HalfSimulator<'a> {
 
     /// The body's acceleration at corner `i` (heave and pitch at its arm) and the
     /// derivative, for the roads `zr` and the coefficients `c`.
+    #[inline(always)]
     fn derivative(&self, x: &[f64; 8], zr: [f64; 2], c: [f64; 2]) -> [f64; 8] {
         let p = &self.model.plant;
         let fd = [0, 1].map(|i| c[i] * p.deflection(x, i).1);
@@ -261,6 +289,7 @@ impl<'a> HalfSimulator<'a> {
     }
 
     /// The sampled controllers: each corner's law decides from its own corner.
+    #[inline(always)]
     fn control(&mut self, zr: [f64; 2]) {
         let p = &self.model.plant;
         let mut acc = None;
@@ -289,8 +318,25 @@ impl<'a> HalfSimulator<'a> {
             let s = p.arm(i);
             let (zdef, zdef_dot) = p.deflection(x, i);
             let z_ddot = if law.uses_acceleration() {
-                let d = *acc.get_or_insert_with(|| self.derivative(x, zr, self.c));
-                d[4] - s * d[5]
+                match self
+                    .current
+                    .map(|k| &self.maps[k])
+                    .filter(|m| m.c == self.c)
+                {
+                    // A linear plant at a tabulated coefficient pair: one dot product.
+                    Some(m) => {
+                        let row = &m.acc[i];
+                        let mut a = row[8] * zr[0] + row[9] * zr[1];
+                        for k in 0..8 {
+                            a += row[k] * x[k];
+                        }
+                        a
+                    }
+                    None => {
+                        let d = *acc.get_or_insert_with(|| self.derivative(x, zr, self.c));
+                        d[4] - s * d[5]
+                    }
+                }
             } else {
                 0.0
             };
@@ -312,7 +358,7 @@ impl<'a> HalfSimulator<'a> {
 
     /// Advance one step; `front` and `rear` are each road's height at the start, middle
     /// and end of the step.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, front: [f64; 3], rear: [f64; 3]) {
         self.control([front[0], rear[0]]);
         let mapped = if self.mapped { self.map_index() } else { None };
@@ -320,14 +366,21 @@ impl<'a> HalfSimulator<'a> {
             Some(i) => {
                 let m = &self.maps[i].cols;
                 let u = [front[0], front[1], front[2], rear[0], rear[1], rear[2]];
+                // The road terms and the state terms summed apart (neither waits for the
+                // other), each column a whole 8-wide update.
                 let mut y = [0.0; 8];
-                for (k, col) in m.iter().enumerate() {
-                    let v = if k < 8 { self.x[k] } else { u[k - 8] };
+                let mut r = [0.0; 8];
+                for (col, &v) in m[..8].iter().zip(&self.x) {
                     for j in 0..8 {
                         y[j] += col[j] * v;
                     }
                 }
-                self.x = y;
+                for (col, &v) in m[8..].iter().zip(&u) {
+                    for j in 0..8 {
+                        r[j] += col[j] * v;
+                    }
+                }
+                self.x = std::array::from_fn(|j| y[j] + r[j]);
             }
             None => {
                 (self.x, self.c) = self.rk4(&self.x, self.c, front, rear);
@@ -337,6 +390,7 @@ impl<'a> HalfSimulator<'a> {
     }
 
     /// Everything observable now, for the roads `zr` under the two wheels.
+    #[inline(always)]
     pub fn sample(&self, zr: [f64; 2]) -> HalfSample {
         let p = &self.model.plant;
         let x = &self.x;
@@ -626,6 +680,35 @@ impl crate::sim::Stepper for HalfStepper<'_> {
 /// acceleration, the front tire and suspension deflections) to the front road, the rear
 /// wheel on the same sine `(a+b)/v` later.
 pub fn alg1_fr_point(
+    model: &HalfModel,
+    settings: &crate::project::Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<super::FrPoint, SimError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { alg1_fr_point_avx2(model, settings, f_hz, cancel) };
+    }
+    alg1_fr_point_body(model, settings, f_hz, cancel)
+}
+
+/// The same loop compiled for AVX2 (the 8-wide updates of the step map in 256-bit
+/// vectors); Rust does not contract `a * b + c`, so the results are the baseline's bit for
+/// bit.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn alg1_fr_point_avx2(
+    model: &HalfModel,
+    settings: &crate::project::Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<super::FrPoint, SimError> {
+    alg1_fr_point_body(model, settings, f_hz, cancel)
+}
+
+#[inline(always)]
+fn alg1_fr_point_body(
     model: &HalfModel,
     settings: &crate::project::Settings,
     f_hz: f64,

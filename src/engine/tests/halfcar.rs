@@ -551,9 +551,11 @@ fn a_decoupled_half_car_s_front_corner_under_skyhook_is_the_quarter_car_under_sk
         damper: sky.clone(),
         rear_damper: None,
     };
-    let mut settings = Settings::default();
-    settings.sine_sweep = sweep();
-    settings.speed_m_s = 15.0;
+    let settings = Settings {
+        sine_sweep: sweep(),
+        speed_m_s: 15.0,
+        ..Settings::default()
+    };
     let project = Project {
         version: suspension_engine::project::FORMAT_VERSION,
         name: String::new(),
