@@ -14,6 +14,7 @@ mod bound;
 mod editing;
 mod exports;
 mod files;
+mod halfcar;
 mod help;
 mod input;
 mod iso_roads;
