@@ -492,6 +492,43 @@ pub fn alg1_point(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<Vec<Complex<f64>>, SimError> {
+    let outs = HalfOutput::ALL;
+    let mut bins = vec![Complex::new(0.0, 0.0); outs.len()];
+    let mut road = Complex::new(0.0, 0.0);
+    sine_drive(
+        model,
+        sweep,
+        dt,
+        speed_m_s,
+        f_hz,
+        cancel,
+        |sim, f1, r1, p1| {
+            let s = sim.sample([f1, r1]);
+            let e = p1.conj();
+            road += e * f1;
+            for (b, &o) in bins.iter_mut().zip(&outs) {
+                *b += e * value(&s, model, o);
+            }
+        },
+    )?;
+    Ok(bins.into_iter().map(|b| b / road).collect())
+}
+
+/// Algorithm 1's drive at `f_hz`: the front road `A·sin(ωt)` from rest, the rear the same
+/// `τ = (a+b)/v` later (flat before), both read off one rotating phasor `e^(jωt)`
+/// re-anchored on its exact phase every 256 steps; the step shrunk to divide the period.
+/// `record` sees the simulator after each of the last `P` periods' steps, with the front
+/// and rear road and the phasor at the step's end.
+#[inline(always)]
+fn sine_drive(
+    model: &HalfModel,
+    sweep: &SineSweep,
+    dt: f64,
+    speed_m_s: f64,
+    f_hz: f64,
+    cancel: &AtomicBool,
+    mut record: impl FnMut(&HalfSimulator, f64, f64, Complex<f64>),
+) -> Result<(), SimError> {
     let n = steps_per_period(dt, f_hz);
     let h = 1.0 / (f_hz * n as f64);
     let settle = settle_periods(sweep, f_hz) * n;
@@ -501,16 +538,12 @@ pub fn alg1_point(
     let tau = model.plant.delay_s(speed_m_s);
     let behind = Complex::from_polar(1.0, -w * tau);
     let half = Complex::from_polar(1.0, 0.5 * w * h);
-    // e^(jωt) at a step's start; its value at step k is re-anchored on the exact phase.
     let anchor = |k: u64| Complex::from_polar(1.0, TAU * (k % n) as f64 / n as f64);
     let heights = |p: Complex<f64>, t: f64| {
         let front = if t > 0.0 { amp * p.im } else { 0.0 };
         let rear = if t > tau { amp * (p * behind).im } else { 0.0 };
         (front, rear)
     };
-    let outs = HalfOutput::ALL;
-    let mut bins = vec![Complex::new(0.0, 0.0); outs.len()];
-    let mut road = Complex::new(0.0, 0.0);
     let mut sim = HalfSimulator::new(model, h);
     let mut p = Complex::new(1.0, 0.0);
     for k in 0..total {
@@ -528,16 +561,11 @@ pub fn alg1_point(
         sim.check(cancel)
             .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
         if k + 1 > settle {
-            let s = sim.sample([f1, r1]);
-            let e = p1.conj();
-            road += e * f1;
-            for (b, &o) in bins.iter_mut().zip(&outs) {
-                *b += e * value(&s, model, o);
-            }
+            record(&sim, f1, r1, p1);
         }
         p = p1;
     }
-    Ok(bins.into_iter().map(|b| b / road).collect())
+    sim.check_now(cancel)
 }
 
 /// RMS of every output of [`HalfOutput::ALL`] over the samples with `t ≥ skip_s`, of a
@@ -714,41 +742,16 @@ fn alg1_fr_point_body(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<super::FrPoint, SimError> {
-    let sweep = &settings.sine_sweep;
-    let n = steps_per_period(settings.dt_s, f_hz);
-    let h = 1.0 / (f_hz * n as f64);
-    let settle = settle_periods(sweep, f_hz) * n;
-    let total = settle + sweep.periods as u64 * n;
-    let amp = sweep.amplitude_m;
-    let w = TAU * f_hz;
-    let tau = model.plant.delay_s(settings.speed_m_s);
-    let behind = Complex::from_polar(1.0, -w * tau);
-    let half = Complex::from_polar(1.0, 0.5 * w * h);
-    let anchor = |k: u64| Complex::from_polar(1.0, TAU * (k % n) as f64 / n as f64);
-    let heights = |p: Complex<f64>, t: f64| {
-        let front = if t > 0.0 { amp * p.im } else { 0.0 };
-        let rear = if t > tau { amp * (p * behind).im } else { 0.0 };
-        (front, rear)
-    };
     let a = model.plant.a;
     let mut win = super::alg1::Window::new();
-    let mut sim = HalfSimulator::new(model, h);
-    let mut p = Complex::new(1.0, 0.0);
-    for k in 0..total {
-        let t = k as f64 * h;
-        let pm = p * half;
-        let p1 = if (k + 1).is_multiple_of(256) {
-            anchor(k + 1)
-        } else {
-            pm * half
-        };
-        let (f0, r0) = heights(p, t);
-        let (fm, rm) = heights(pm, t + 0.5 * h);
-        let (f1, r1) = heights(p1, t + h);
-        sim.step([f0, fm, f1], [r0, rm, r1]);
-        sim.check(cancel)
-            .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
-        if k + 1 > settle {
+    sine_drive(
+        model,
+        &settings.sine_sweep,
+        settings.dt_s,
+        settings.speed_m_s,
+        f_hz,
+        cancel,
+        |sim, f1, r1, p1| {
             let s = sim.sample([f1, r1]);
             let x = sim.state();
             let y = [
@@ -758,9 +761,7 @@ fn alg1_fr_point_body(
                 s.zdef[0],
             ];
             win.push(f1, y, p1.im, p1.re);
-        }
-        p = p1;
-    }
-    sim.check_now(cancel)?;
+        },
+    )?;
     Ok(win.point(f_hz))
 }
