@@ -21,6 +21,7 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::{SMatrix, SVector};
 
+use super::sweep::{Window, settle_periods, steps_per_period};
 use super::{FR_OUTPUTS, FrPoint};
 use crate::model::LinearModel;
 use crate::project::{Settings, SineSweep};
@@ -33,18 +34,6 @@ pub const EXACT_STEPS_PER_PERIOD: u64 = 64;
 /// The log-spaced frequency grid, Hz.
 pub fn sine_grid(s: &SineSweep) -> Vec<f64> {
     log_grid(s.f_min_hz, s.f_max_hz, s.points)
-}
-
-/// Whole settling periods at `f_hz`: at least `settle_min_periods` and at least
-/// `settle_min_s` seconds.
-pub(crate) fn settle_periods(s: &SineSweep, f_hz: f64) -> u64 {
-    let by_time = (s.settle_min_s * f_hz - 1e-9).ceil().max(0.0) as u64;
-    by_time.max(s.settle_min_periods as u64)
-}
-
-/// Integration steps per period at `f_hz` for a nominal step `dt`.
-pub(crate) fn steps_per_period(dt: f64, f_hz: f64) -> u64 {
-    ((1.0 / (f_hz * dt)) - 1e-9).ceil().max(1.0) as u64
 }
 
 /// Integration steps Algorithm 1 takes at `f_hz` (a cost estimate for scheduling; an MR
@@ -64,85 +53,6 @@ pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
                 (steps as f64 * model.work_per_step(h)).round() as u64
             }
         }
-    }
-}
-
-/// Running variance and excitation-bin DFT of the road and the four outputs.
-///
-/// Plain sums are enough here: every signal oscillates about the static equilibrium, so
-/// `Σy²/n - mean²` loses no significant digits. The road and the outputs are kept apart so
-/// that the four outputs update as one 4-wide vector.
-pub(crate) struct Window {
-    n: f64,
-    /// Sum, sum of squares, cosine and sine sums of the road.
-    road: [f64; 4],
-    sum: [f64; 4],
-    sumsq: [f64; 4],
-    re: [f64; 4],
-    im: [f64; 4],
-}
-
-impl Window {
-    pub(crate) fn new() -> Window {
-        Window {
-            n: 0.0,
-            road: [0.0; 4],
-            sum: [0.0; 4],
-            sumsq: [0.0; 4],
-            re: [0.0; 4],
-            im: [0.0; 4],
-        }
-    }
-
-    /// Road height `zr`, outputs `y = [z, z̈, zdeft, zdef]`; `(s, c)` the sine and cosine
-    /// of the excitation phase.
-    #[inline(always)]
-    pub(crate) fn push(&mut self, zr: f64, y: [f64; 4], s: f64, c: f64) {
-        self.n += 1.0;
-        self.road[0] += zr;
-        self.road[1] += zr * zr;
-        self.road[2] += zr * c;
-        self.road[3] -= zr * s;
-        for (i, yi) in y.into_iter().enumerate() {
-            self.sum[i] += yi;
-            self.sumsq[i] += yi * yi;
-            self.re[i] += yi * c;
-            self.im[i] -= yi * s;
-        }
-    }
-
-    pub(crate) fn point(&self, f_hz: f64) -> FrPoint {
-        let var = |sum: f64, sumsq: f64| {
-            let mean = sum / self.n;
-            sumsq / self.n - mean * mean
-        };
-        let road_var = var(self.road[0], self.road[1]);
-        let road_power = self.road[2] * self.road[2] + self.road[3] * self.road[3];
-        let mut variance_gain = [0.0; 4];
-        let mut first_harmonic = [0.0; 4];
-        let mut phase_rad = [0.0; 4];
-        let road_phase = self.road[3].atan2(self.road[2]);
-        for o in 0..FR_OUTPUTS.len() {
-            variance_gain[o] = var(self.sum[o], self.sumsq[o]) / road_var;
-            first_harmonic[o] = (self.re[o] * self.re[o] + self.im[o] * self.im[o]) / road_power;
-            phase_rad[o] = wrap_phase(self.im[o].atan2(self.re[o]) - road_phase);
-        }
-        FrPoint {
-            f_hz,
-            variance_gain,
-            first_harmonic,
-            phase_rad,
-        }
-    }
-}
-
-/// A phase difference brought into (−π, π].
-pub(crate) fn wrap_phase(p: f64) -> f64 {
-    let w = p - TAU * (p / TAU).round();
-    if w <= -std::f64::consts::PI {
-        w + TAU
-    } else {
-        w
     }
 }
 

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Complex;
 
-use crate::analysis::alg1::{settle_periods, steps_per_period};
+use crate::analysis::sweep::{Window, settle_periods, steps_per_period};
 use crate::control::Measurement;
 use crate::halfcar::HalfOutput;
 use crate::halfcar::model::{CornerDamper, HalfModel};
@@ -743,7 +743,7 @@ fn alg1_fr_point_body(
     cancel: &AtomicBool,
 ) -> Result<super::FrPoint, SimError> {
     let a = model.plant.a;
-    let mut win = super::alg1::Window::new();
+    let mut win = Window::new();
     sine_drive(
         model,
         &settings.sine_sweep,

@@ -8,6 +8,7 @@ pub mod half;
 pub mod indexes;
 pub mod linear;
 pub mod modes;
+pub(crate) mod sweep;
 pub mod timetest;
 pub mod weighting;
 pub mod welch;
