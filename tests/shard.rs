@@ -494,3 +494,28 @@ fn parameter_studies_merge_to_the_single_run() {
         );
     }
 }
+
+#[test]
+fn a_half_car_project_merges_to_the_single_run() {
+    // The shipped half car, coarse: Algorithm 1, the time tests on its delayed rear road,
+    // the passive sweep scaling both dampers, in 3 parts.
+    let dir = tempdir();
+    let mut b = suspension_engine::load_str(examples::HALF_CAR, "half-car.ron").expect("loads");
+    let s = &mut b.settings;
+    s.sine_sweep.points = 8;
+    s.noise.duration_s = 25.0;
+    s.noise.skip_s = 2.0;
+    s.tradeoff.points = 5;
+    for t in &mut s.iso_tests {
+        t.duration_s = 25.0;
+        t.skip_s = 2.0;
+    }
+    let project = save(&b, dir.path(), "half.ron");
+    let single = dir.path().join("single");
+    run(&project, &single, &[]);
+    let dirs = shards(&project, &dir.path().join("parts"), 3, &[]);
+    let merged = dir.path().join("merged");
+    let o = merge(&dirs, &merged);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_same_run(&single, &merged, "the half car in 3 parts");
+}

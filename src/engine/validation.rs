@@ -274,11 +274,17 @@ fn check_studies(c: &mut Checker, project: &Project) {
         for (a, axis) in study.axes.iter().enumerate() {
             let pa = format!("{p}.axes[{a}]");
             let allowed = || {
-                let list: Vec<String> = Parameter::all_for(base).iter().map(|x| x.path()).collect();
+                let list: Vec<String> = Parameter::all_for(base, project.vehicle(&base.vehicle))
+                    .iter()
+                    .map(|x| x.path())
+                    .collect();
                 list.join(", ")
             };
             match Parameter::parse(&axis.parameter) {
-                Some(param) if Parameter::all_for(base).contains(&param) => {
+                Some(param)
+                    if Parameter::all_for(base, project.vehicle(&base.vehicle))
+                        .contains(&param) =>
+                {
                     if seen.contains(&param) {
                         c.push(
                             format!("{pa}.parameter"),

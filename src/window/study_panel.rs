@@ -142,7 +142,9 @@ fn axis_rows(
     let mut ch = false;
     let path = format!("studies[{k}].axes[{a}]");
     let base = p.variant(&study.variant);
-    let params = base.map(Parameter::all_for).unwrap_or_default();
+    let params = base
+        .map(|v| Parameter::all_for(v, p.vehicle(&v.vehicle)))
+        .unwrap_or_default();
     let current = Parameter::parse(&axis.parameter);
     let (scale, unit) = current.map_or((1.0, ""), |q| {
         let s = q.field.spec();
@@ -244,7 +246,7 @@ fn new_study(p: &Project) -> Option<Study> {
     let taken = |n: &str| p.studies.iter().any(|s| s.name == n);
     let mut s = p.variants.iter().find_map(Study::family_of).or_else(|| {
         let v = p.variants.first()?;
-        let q = *Parameter::all_for(v).first()?;
+        let q = *Parameter::all_for(v, p.vehicle(&v.vehicle)).first()?;
         Some(Study {
             name: format!("{} study", v.name),
             variant: v.name.clone(),
@@ -358,7 +360,7 @@ pub fn studies_editor(
                                     {
                                         st.variant = v.name.clone();
                                         // Keep the parameters the new variant has.
-                                        let allowed = Parameter::all_for(v);
+                                        let allowed = Parameter::all_for(v, p.vehicle(&v.vehicle));
                                         for ax in &mut st.axes {
                                             if !Parameter::parse(&ax.parameter)
                                                 .is_some_and(|q| allowed.contains(&q))
@@ -412,7 +414,7 @@ pub fn studies_editor(
                             let used = Parameter::parse(&st.axes[0].parameter);
                             let second = p
                                 .variant(&st.variant)
-                                .map(Parameter::all_for)
+                                .map(|v| Parameter::all_for(v, p.vehicle(&v.vehicle)))
                                 .unwrap_or_default()
                                 .into_iter()
                                 .find(|q| Some(*q) != used);

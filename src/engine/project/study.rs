@@ -156,6 +156,8 @@ pub struct Parameter {
     pub field: Field,
     /// A field of the variant's vehicle (`vehicle.…`), not of the variant.
     pub of_vehicle: bool,
+    /// A field of a half-car variant's rear damper (`rear_damper.…`).
+    pub rear: bool,
 }
 
 impl Parameter {
@@ -169,6 +171,7 @@ impl Parameter {
         Some(Parameter {
             field: p.field,
             of_vehicle,
+            rear: matches!(p.owner, super::fields::Owner::RearDamper(_)),
         })
     }
 
@@ -176,9 +179,26 @@ impl Parameter {
     pub fn path(self) -> String {
         if self.of_vehicle {
             format!("vehicle.{}", self.field.suffix())
+        } else if self.rear {
+            format!("rear_{}", self.field.suffix())
         } else {
             self.field.suffix().to_string()
         }
+    }
+
+    /// The field in a project whose variant 0 and vehicle 0 are the study's.
+    fn in_probe(self) -> FieldPath {
+        use super::fields::Owner;
+        FieldPath::of(
+            if self.of_vehicle {
+                Owner::Vehicle(0)
+            } else if self.rear {
+                Owner::RearDamper(0)
+            } else {
+                Owner::Variant(0)
+            },
+            self.field,
+        )
     }
 
     /// "Sprung mass M" or "c_max", for axis labels.
@@ -189,30 +209,35 @@ impl Parameter {
     /// Every parameter a study of `variant` can sweep: its damper's and law's fields that
     /// it has, then its vehicle's (an optional field that is unset, such as an end-stop
     /// or a controller rate, can be swept: the study sets it).
-    pub fn all_for(variant: &Variant) -> Vec<Parameter> {
-        let mut probe = Project {
+    /// A half car's rear damper's fields and its vehicle's half-car fields count only when
+    /// the variant has them (on `vehicle`, when known).
+    pub fn all_for(variant: &Variant, vehicle: Option<&super::Vehicle>) -> Vec<Parameter> {
+        use super::fields::Owner;
+        let probe = Project {
             version: super::FORMAT_VERSION,
             name: String::new(),
             description: String::new(),
-            vehicles: vec![dummy_vehicle()],
+            vehicles: vec![vehicle.cloned().unwrap_or_else(dummy_vehicle)],
             variants: vec![variant.clone()],
             settings: Default::default(),
             studies: Vec::new(),
         };
         let mut out = Vec::new();
-        for path in FieldPath::all_of(super::fields::Owner::Variant(0)) {
-            if path.set(&mut probe, 1.0) {
-                out.push(Parameter {
-                    field: path.field,
-                    of_vehicle: false,
-                });
+        for (owner, of_vehicle, rear) in [
+            (Owner::Variant(0), false, false),
+            (Owner::RearDamper(0), false, true),
+            (Owner::Vehicle(0), true, false),
+        ] {
+            for path in FieldPath::all_of(owner) {
+                // A field the probe has (an unset optional one included: setting it on).
+                if path.set(&mut probe.clone(), 1.0) {
+                    out.push(Parameter {
+                        field: path.field,
+                        of_vehicle,
+                        rear,
+                    });
+                }
             }
-        }
-        for path in FieldPath::all_of(super::fields::Owner::Vehicle(0)) {
-            out.push(Parameter {
-                field: path.field,
-                of_vehicle: true,
-            });
         }
         out
     }
@@ -233,7 +258,12 @@ impl Parameter {
                 .variants
                 .iter()
                 .position(|v| v.name == variant.name)?;
-            FieldPath::variant(i, self.field).get(project)
+            let owner = if self.rear {
+                super::fields::Owner::RearDamper(i)
+            } else {
+                super::fields::Owner::Variant(i)
+            };
+            FieldPath::of(owner, self.field).get(project)
         }
     }
 
@@ -346,12 +376,7 @@ impl Study {
                 studies: Vec::new(),
             };
             for (a, (p, _)) in axes.iter().enumerate() {
-                let path = if p.of_vehicle {
-                    FieldPath::vehicle(0, p.field)
-                } else {
-                    FieldPath::variant(0, p.field)
-                };
-                if !path.set(&mut probe, values[a]) {
+                if !p.in_probe().set(&mut probe, values[a]) {
                     return Err(format!(
                         "axes[{a}].parameter: the variant '{}' ({}) has no '{}'",
                         base.name,

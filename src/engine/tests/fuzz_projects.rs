@@ -185,7 +185,7 @@ fn add_study(p: &mut Project, rng: &mut ChaCha8Rng) {
     else {
         return;
     };
-    let params = Parameter::all_for(&v);
+    let params = Parameter::all_for(&v, p.vehicle(&v.vehicle));
     let axis = |rng: &mut ChaCha8Rng| {
         let parameter = match rng.random_range(0..6) {
             0 => "damper.nothing".to_string(),

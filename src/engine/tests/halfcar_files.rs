@@ -249,3 +249,95 @@ fn the_speed_moves_a_half_car_s_results_and_not_a_quarter_car_s() {
         variant_key(&qf, 0, ResultKind::Alg1)
     );
 }
+
+#[test]
+fn a_study_sweeps_a_half_car_s_geometry_and_its_rear_damper() {
+    use std::sync::atomic::AtomicBool;
+    use suspension_engine::pipeline::Analysis;
+    use suspension_engine::project::{Study, StudyAxis, StudyValues};
+    let mut p = half_study();
+    let passive = p
+        .variants
+        .iter()
+        .position(|v| matches!(v.damper, Damper::Passive { .. }))
+        .expect("a passive variant");
+    let name = p.variants[passive].name.clone();
+    p.settings.reference = name.clone();
+    let Damper::Passive { c } = p.variants[passive].damper else {
+        unreachable!()
+    };
+    p.studies = vec![
+        Study {
+            name: "rear".into(),
+            variant: name.clone(),
+            axes: vec![StudyAxis {
+                parameter: "rear_damper.c".into(),
+                values: StudyValues::List(vec![c, 2.0 * c]),
+            }],
+            time_indexes: false,
+            comfort_weight: 0.5,
+        },
+        Study {
+            name: "seat".into(),
+            variant: name.clone(),
+            axes: vec![StudyAxis {
+                parameter: "vehicle.kind.seat_x_m".into(),
+                values: StudyValues::List(vec![-1.0, 0.3, 1.0]),
+            }],
+            time_indexes: false,
+            comfort_weight: 0.5,
+        },
+    ];
+    // The variant's rear damper is "as the front" (None): a rear_damper study needs one.
+    let issues = validate(&p);
+    assert!(
+        issues
+            .iter()
+            .any(|i| i.path == "studies[0].axes[0].parameter"),
+        "{issues:?}"
+    );
+    p.variants[passive].rear_damper = Some(Damper::Passive { c });
+    let issues = validate(&p);
+    assert!(issues.is_empty(), "{issues:?}");
+    let r = suspension_engine::run_project(
+        &p,
+        &[Analysis::Alg1, Analysis::Study],
+        &|_| {},
+        &AtomicBool::new(false),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let rear = &r.studies[0];
+    // The point at the variant's own rear damping is the variant: index 1 against itself.
+    let own = rear.points[0].indexes.jt_comfort.expect("computed");
+    assert!((own - 1.0).abs() < 1e-12, "{own}");
+    let stiffer = rear.points[1].indexes.jt_comfort.expect("computed");
+    assert!(
+        (stiffer - 1.0).abs() > 1e-3,
+        "a stiffer rear damper changed nothing"
+    );
+    // The seat moves the comfort acceleration: three different comfort indexes.
+    let seat: Vec<f64> = r.studies[1]
+        .points
+        .iter()
+        .map(|x| x.indexes.jt_comfort.expect("computed"))
+        .collect();
+    assert!(
+        (seat[0] - seat[1]).abs() > 1e-3 && (seat[1] - seat[2]).abs() > 1e-3,
+        "{seat:?}"
+    );
+    // The seat at 0.3 m is the variant's own: 1.
+    assert!((seat[1] - 1.0).abs() < 1e-12, "{seat:?}");
+    // A quarter car's variant has no half-car parameter to sweep.
+    let mut q = book_study(Preset::MotorcycleFront);
+    q.studies = vec![Study {
+        name: "a".into(),
+        variant: q.variants[0].name.clone(),
+        axes: vec![StudyAxis {
+            parameter: "vehicle.kind.a_m".into(),
+            values: StudyValues::List(vec![1.0, 2.0]),
+        }],
+        time_indexes: false,
+        comfort_weight: 0.5,
+    }];
+    assert!(!issues_at(&q, "studies[0].axes[0].parameter").is_empty());
+}
