@@ -139,8 +139,21 @@ impl Model {
             None => None,
         };
         let plant = match &half {
-            Some(h) => h.plant.corners[crate::halfcar::FRONT].clone(),
+            Some(h) => h.plant.corners[h.plant.corner].clone(),
             None => Plant::new(vehicle),
+        };
+        // A half car's reported corner's damper (the rear one when it reports the rear).
+        let reported;
+        let variant = match &half {
+            Some(h) if h.plant.corner == crate::halfcar::REAR => {
+                let mut v = variant.clone();
+                if let Some(rear) = &v.rear_damper {
+                    v.damper = rear.clone();
+                }
+                reported = v;
+                &reported
+            }
+            _ => variant,
         };
         let damper = match &variant.damper {
             Damper::Passive { c } => DamperModel::Passive { c: *c },

@@ -7,9 +7,9 @@ use super::commands::{Command, Edit, Selection};
 use super::widgets::{group_rows, issue_rows, leftover_issues, name_field, num_row, opt_row};
 use suspension_engine::project::fields::{Field, FieldPath, Group, Owner, RoadAt, num};
 use suspension_engine::project::{
-    ComfortPoint, ComfortWeighting, ControlLaw, Damper, Estimator, HalfCar, Integrand, IsoRoad,
-    IsoTest, LqWeights, MrDamper, MrModel, Preset, Project, RoadClass, ValidationIssue, Vehicle,
-    VehicleKind,
+    ComfortPoint, ComfortWeighting, ControlLaw, Corner, Damper, Estimator, HalfCar, Integrand,
+    IsoRoad, IsoTest, LqWeights, MrDamper, MrModel, Preset, Project, RoadClass, ValidationIssue,
+    Vehicle, VehicleKind,
 };
 
 /// The ISO 8608 convention the road fields use, said wherever a level is shown.
@@ -397,6 +397,23 @@ fn vehicle_editor(
                     }
                 });
                 ui.end_row();
+                ui.label("Reported corner").on_hover_text(
+                    "The corner whose body, wheel, tire, suspension and damper a run's \
+                     figures and tables show (both are always simulated)",
+                );
+                ui.horizontal(|ui| {
+                    for corner in [Corner::Front, Corner::Rear] {
+                        if ui
+                            .selectable_label(h.corner == corner, corner.label())
+                            .clicked()
+                            && h.corner != corner
+                        {
+                            h.corner = corner;
+                            ch = true;
+                        }
+                    }
+                });
+                ui.end_row();
                 ch |= group_rows(ui, p, issues, Owner::Vehicle(i), Group::RearAxle);
                 ch |= opt_row(
                     ui,
@@ -461,6 +478,7 @@ fn half_car_from(v: &Vehicle) -> HalfCar {
         seat_x_m: 0.0,
         rear: v.front_axle(),
         comfort_at: ComfortPoint::Seat,
+        corner: Corner::Front,
     }
 }
 

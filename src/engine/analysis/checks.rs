@@ -92,7 +92,7 @@ pub fn checks(
         // A half car's checks are its front corner's.
         let static_load = crate::halfcar::HalfPlant::new(vehicle).map_or_else(
             || crate::model::Plant::new(vehicle).static_load,
-            |h| h.corners[crate::halfcar::FRONT].static_load,
+            |h| h.corners[h.corner].static_load,
         );
         let load_margin = time_tests
             .iter()

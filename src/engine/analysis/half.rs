@@ -679,18 +679,19 @@ impl crate::sim::Stepper for HalfStepper<'_> {
     fn sample(&self, zr: f64) -> crate::sim::Sample {
         let s = self.sim.sample([zr, self.rear]);
         let x = self.sim.state();
-        let a = self.model.plant.a;
+        let i = self.model.plant.corner;
+        let arm = self.model.plant.arm(i);
         crate::sim::Sample {
             t: s.t,
-            zr,
-            z: x[0] - a * x[1],
-            z_dot: x[4] - a * x[5],
+            zr: s.zr[i],
+            z: x[0] - arm * x[1],
+            z_dot: x[4] - arm * x[5],
             z_ddot: comfort_acc(self.model, &s),
-            zt: x[2],
-            zt_dot: x[6],
-            force: s.force[0],
-            c: s.c[0],
-            normal_load: s.load[0],
+            zt: x[2 + i],
+            zt_dot: x[6 + i],
+            force: s.force[i],
+            c: s.c[i],
+            normal_load: s.load[i],
         }
     }
 
@@ -742,7 +743,8 @@ fn alg1_fr_point_body(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<super::FrPoint, SimError> {
-    let a = model.plant.a;
+    let i = model.plant.corner;
+    let arm = model.plant.arm(i);
     let mut win = Window::new();
     sine_drive(
         model,
@@ -755,10 +757,10 @@ fn alg1_fr_point_body(
             let s = sim.sample([f1, r1]);
             let x = sim.state();
             let y = [
-                x[0] - a * x[1],
+                x[0] - arm * x[1],
                 comfort_acc(model, &s),
-                s.zdeft[0],
-                s.zdef[0],
+                s.zdeft[i],
+                s.zdef[i],
             ];
             win.push(f1, y, p1.im, p1.re);
         },

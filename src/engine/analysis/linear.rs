@@ -54,7 +54,7 @@ fn half_analytics(
     sweep: &SineSweep,
     speed_m_s: f64,
 ) -> LinearAnalytics {
-    use crate::halfcar::{FRONT, HalfModeKind, HalfOutput};
+    use crate::halfcar::{HalfModeKind, HalfOutput};
     let (f, r) = (damper_points(front), damper_points(rear));
     let mut out = LinearAnalytics::default();
     for (k, &(label, cf)) in f.iter().enumerate() {
@@ -77,7 +77,7 @@ fn half_analytics(
             Modes {
                 c: cf,
                 body: pick(HalfModeKind::Heave),
-                wheel_hop: pick(HalfModeKind::WheelHop(FRONT)),
+                wheel_hop: pick(HalfModeKind::WheelHop(plant.corner)),
             },
         ));
         out.half_modes.push((label, ms));
@@ -88,11 +88,12 @@ fn half_analytics(
             crate::project::ComfortPoint::Seat => HalfOutput::SeatAcc,
             crate::project::ComfortPoint::Heave => HalfOutput::HeaveAcc,
         };
+        let i = plant.corner;
         let outs = [
-            HalfOutput::Body(FRONT),
+            HalfOutput::Body(i),
             comfort,
-            HalfOutput::TireDeflection(FRONT),
-            HalfOutput::Deflection(FRONT),
+            HalfOutput::TireDeflection(i),
+            HalfOutput::Deflection(i),
         ];
         let mut resp = AnalyticResponse {
             f_hz: log_grid(sweep.f_min_hz, sweep.f_max_hz, ANALYTIC_POINTS),

@@ -607,7 +607,9 @@ fn broadband_steps<S: Stepper>(
             e_zdd += p.z_ddot * p.z_ddot;
             e_wzdd += wzdd * wzdd;
             e_zdeft += p.zdeft() * p.zdeft();
-            welch.push([z1, p.z, p.z_ddot, p.zt]);
+            // The road under the reported wheel (a half car's rear road is the front's
+            // delayed: the same spectrum).
+            welch.push([p.zr, p.z, p.z_ddot, p.zt]);
         }
         out.offer(&p)?;
         sim.check(cancel)?;

@@ -128,6 +128,8 @@ pub struct HalfPlant {
     pub seat_x: f64,
     /// Where the comfort acceleration is measured.
     pub comfort_at: crate::project::ComfortPoint,
+    /// The corner a run reports (`FRONT` or `REAR`).
+    pub corner: usize,
     /// The two corners as quarter cars (spring, tire, stroke, static load).
     pub corners: [Plant; 2],
 }
@@ -166,6 +168,7 @@ impl HalfPlant {
             b: half.b_m,
             seat_x: half.seat_x_m,
             comfort_at: half.comfort_at,
+            corner: half.corner.index(),
             corners: [
                 Plant::new(&corner_vehicle("front", m_body * half.b_m / l, front)),
                 Plant::new(&corner_vehicle("rear", m_body * half.a_m / l, &half.rear)),

@@ -98,6 +98,36 @@ pub struct HalfCar {
     /// Where the comfort figures and indexes measure the acceleration.
     #[serde(default)]
     pub comfort_at: ComfortPoint,
+    /// Which corner a run reports (its body, wheel, tire, suspension and damper; the
+    /// comfort acceleration is `comfort_at`'s either way).
+    #[serde(default)]
+    pub corner: Corner,
+}
+
+/// A half car's corner.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Corner {
+    #[default]
+    Front,
+    Rear,
+}
+
+impl Corner {
+    /// The corner's index (`halfcar::FRONT` or `halfcar::REAR`).
+    pub fn index(self) -> usize {
+        match self {
+            Corner::Front => 0,
+            Corner::Rear => 1,
+        }
+    }
+
+    /// "front" or "rear".
+    pub fn label(self) -> &'static str {
+        match self {
+            Corner::Front => "front",
+            Corner::Rear => "rear",
+        }
+    }
 }
 
 /// Where a half car's comfort acceleration is measured.

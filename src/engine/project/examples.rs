@@ -273,6 +273,7 @@ pub fn mid_size_car_side() -> Vehicle {
                 tire_lift_off: false,
             },
             comfort_at: super::ComfortPoint::Seat,
+            corner: super::Corner::Front,
         }),
     }
 }

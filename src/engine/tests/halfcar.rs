@@ -48,6 +48,7 @@ fn published() -> (Vehicle, [f64; 2]) {
             tire_lift_off: false,
         },
         comfort_at: suspension_engine::project::ComfortPoint::Seat,
+        corner: suspension_engine::project::Corner::Front,
     });
     (v, [1400.0, 1600.0])
 }
@@ -619,5 +620,60 @@ fn a_symmetric_decoupled_car_s_repeated_modes_are_pure_heave_and_pure_pitch() {
         );
         let pitch_node = ms[1].node_x_m.expect("a pitch node");
         assert!(pitch_node.abs() < 1e-3, "pitch node at {pitch_node} m");
+    }
+}
+
+#[test]
+fn the_rear_corner_reported_is_the_rear_quarter_car_on_the_delayed_road() {
+    // I = M·a·b, the seat over the rear axle, the rear corner reported: Algorithm 1 as a
+    // run computes it is the rear quarter car's gain (the delay only turns the phase).
+    use suspension_engine::project::{Corner, Damper, Project, Settings, Variant};
+    let (mut v, c) = published();
+    let (m, a, b) = (v.m_body_kg, 1.116, 1.232);
+    if let VehicleKind::Half(h) = &mut v.kind {
+        h.pitch_inertia_kg_m2 = m * a * b;
+        h.seat_x_m = -b;
+        h.corner = Corner::Rear;
+    }
+    let rear = v.half().expect("half").rear.clone();
+    let mut q = v.clone();
+    q.kind = VehicleKind::Quarter;
+    q.m_body_kg = m * a / (a + b);
+    q.m_wheel_kg = rear.m_wheel_kg;
+    q.k_spring_n_per_m = rear.k_spring_n_per_m;
+    q.k_tire_n_per_m = rear.k_tire_n_per_m;
+    let quarter = LinearModel::new(&Plant::new(&q), c[1]);
+    let project = Project {
+        version: suspension_engine::project::FORMAT_VERSION,
+        name: String::new(),
+        description: String::new(),
+        vehicles: vec![v.clone()],
+        variants: vec![Variant {
+            name: "passive".into(),
+            vehicle: v.name.clone(),
+            color: [0, 0, 0],
+            visible: true,
+            damper: Damper::Passive { c: c[0] },
+            rear_damper: Some(Damper::Passive { c: c[1] }),
+        }],
+        settings: Settings {
+            sine_sweep: sweep(),
+            speed_m_s: 12.0,
+            ..Settings::default()
+        },
+        studies: Vec::new(),
+    };
+    let model = suspension_engine::sim::Model::new(&project, &project.variants[0]).expect("m");
+    assert_eq!(
+        model.plant.m_wheel, rear.m_wheel_kg,
+        "the rear corner's plant"
+    );
+    for f in [0.9, 1.6, 4.0, 10.0] {
+        let pt = analysis::alg1::alg1_point(&model, &project.settings, f, &no_cancel()).expect("a");
+        let h = quarter.frequency_response(f);
+        for o in 0..4 {
+            let e = 10.0 * (pt.first_harmonic[o] / h[o].norm_sqr()).log10();
+            assert!(e.abs() < 0.02, "output {o} at {f} Hz: {e} dB");
+        }
     }
 }

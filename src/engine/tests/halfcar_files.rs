@@ -25,6 +25,7 @@ fn half_car_project() -> suspension_engine::Project {
             tire_lift_off: false,
         },
         comfort_at: suspension_engine::project::ComfortPoint::Seat,
+        corner: suspension_engine::project::Corner::Front,
     });
     p.variants[0].rear_damper = Some(Damper::Passive { c: 1600.0 });
     p

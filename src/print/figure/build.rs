@@ -178,8 +178,9 @@ fn half_car_note(p: &Project) -> String {
         .filter_map(|v| {
             let h = v.half()?;
             Some(format!(
-                "'{}' (comfort at the {}, the rear wheel {} s behind at {} m/s)",
+                "'{}' (its {} corner, comfort at the {}, the rear wheel {} s behind at {} m/s)",
                 v.name,
+                h.corner.label(),
                 match h.comfort_at {
                     ComfortPoint::Seat => "seat",
                     ComfortPoint::Heave => "centre of gravity",
@@ -193,7 +194,7 @@ fn half_car_note(p: &Project) -> String {
         return String::new();
     }
     format!(
-        "; half car {}: its front corner's body, tire and suspension",
+        "; half car {}: the corner's body, wheel, tire and suspension",
         halves.join(", ")
     )
 }
@@ -213,36 +214,53 @@ fn time_title(p: &Project, shown: &[usize], s: Signal) -> String {
     if !all_half(p, shown) {
         return s.label().to_string();
     }
+    let corner = drawn_corner(p, shown).map_or("the reported", |c| c.label());
     match s {
-        Signal::Zr => "front road height zr".into(),
-        Signal::Z => "body over the front axle z".into(),
+        Signal::Zr => format!("road height zr under the {corner} wheel"),
+        Signal::Z => format!("body over the {corner} axle z"),
         Signal::Zdd => format!("{} z̈", fr_title(p, shown, 1).to_lowercase()),
-        Signal::Zt => "front wheel zt".into(),
-        Signal::Zdeft => "front tire deflection zdeft".into(),
-        Signal::Zdef => "front suspension deflection zdef".into(),
-        Signal::Force => "front damper force Fd".into(),
-        Signal::C => "front damping coefficient c".into(),
-        Signal::Fn => "front tire normal load Fn".into(),
+        Signal::Zt => format!("{corner} wheel zt"),
+        Signal::Zdeft => format!("{corner} tire deflection zdeft"),
+        Signal::Zdef => format!("{corner} suspension deflection zdef"),
+        Signal::Force => format!("{corner} damper force Fd"),
+        Signal::C => format!("{corner} damping coefficient c"),
+        Signal::Fn => format!("{corner} tire normal load Fn"),
     }
+}
+
+/// The corner every drawn half car reports, when they agree.
+fn drawn_corner(p: &Project, shown: &[usize]) -> Option<suspension_engine::project::Corner> {
+    let mut corners = shown.iter().filter_map(|&i| {
+        p.vehicle(&p.variants[i].vehicle)
+            .and_then(|v| v.half())
+            .map(|h| h.corner)
+    });
+    let first = corners.next()?;
+    corners.all(|c| c == first).then_some(first)
 }
 
 /// A frequency response panel's title for output `o`, in a half car's words when every
 /// drawn variant is one.
 fn fr_title(p: &Project, shown: &[usize], o: usize) -> &'static str {
+    use suspension_engine::project::Corner;
     if !all_half(p, shown) {
         return FR_OUTPUTS[o].0;
     }
+    let rear = drawn_corner(p, shown) == Some(Corner::Rear);
     let seat = shown.iter().all(|&i| {
         p.vehicle(&p.variants[i].vehicle)
             .and_then(|v| v.half())
             .is_some_and(|h| h.comfort_at == suspension_engine::project::ComfortPoint::Seat)
     });
-    match o {
-        0 => "Body over the front axle",
-        1 if seat => "Seat acceleration",
-        1 => "Heave acceleration",
-        2 => "Front tire deflection",
-        _ => "Front suspension deflection",
+    match (o, rear) {
+        (0, false) => "Body over the front axle",
+        (0, true) => "Body over the rear axle",
+        (1, _) if seat => "Seat acceleration",
+        (1, _) => "Heave acceleration",
+        (2, false) => "Front tire deflection",
+        (2, true) => "Rear tire deflection",
+        (_, false) => "Front suspension deflection",
+        (_, true) => "Rear suspension deflection",
     }
 }
 
