@@ -671,8 +671,8 @@ fn the_rear_corner_reported_is_the_rear_quarter_car_on_the_delayed_road() {
     for f in [0.9, 1.6, 4.0, 10.0] {
         let pt = analysis::alg1::alg1_point(&model, &project.settings, f, &no_cancel()).expect("a");
         let h = quarter.frequency_response(f);
-        for o in 0..4 {
-            let e = 10.0 * (pt.first_harmonic[o] / h[o].norm_sqr()).log10();
+        for (o, ho) in h.iter().enumerate() {
+            let e = 10.0 * (pt.first_harmonic[o] / ho.norm_sqr()).log10();
             assert!(e.abs() < 0.02, "output {o} at {f} Hz: {e} dB");
         }
     }
