@@ -126,7 +126,7 @@ const fn meta(name: &'static str) -> OutputFile {
 
 /// Every file the program writes, in the order a run writes its tables: the command line's
 /// tables and series, the window's `loops.csv`, and the command line's own files.
-pub const FILES: [OutputFile; 19] = [
+pub const FILES: [OutputFile; 20] = [
     table(
         "variants.csv",
         variants_columns,
@@ -161,6 +161,10 @@ pub const FILES: [OutputFile; 19] = [
     ),
     table("psd.csv", psd_columns, psd_csv, &[A::Noise, A::Iso]),
     table("modes.csv", modes_columns, modes_csv, &[]),
+    OutputFile {
+        only_if: Some(|p, _| p.vehicles.iter().any(|v| v.half().is_some())),
+        ..table("half_modes.csv", half_modes_columns, half_modes_csv, &[])
+    },
     OutputFile {
         only_if: Some(|_, r| r.bound.is_some()),
         ..table(

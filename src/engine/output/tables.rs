@@ -1158,6 +1158,58 @@ pub(crate) fn modes_csv(project: &Project, results: &RunResults) -> Result<Strin
     })
 }
 
+/// The columns of `half_modes.csv`.
+pub(crate) fn half_modes_columns() -> Vec<Column> {
+    vec![
+        col("variant", "text", "name of the variant (on a half car)"),
+        col(
+            "at",
+            "text",
+            "where the dampers are: c (passive) or c_min, c_max (semi-active, both axles)",
+        ),
+        col(
+            "mode",
+            "text",
+            "heave, pitch (body modes: node outside or within the wheelbase), front_hop, rear_hop",
+        ),
+        col("f_n_hz", "Hz", "undamped natural frequency |λ|/2π"),
+        col("zeta", "1", "damping ratio −Re λ/|λ|"),
+        col(
+            "node_x_m",
+            "m",
+            "where the body does not move, ahead of the centre of gravity (body modes; empty for a wheel hop or a pure heave)",
+        ),
+    ]
+}
+
+/// `half_modes.csv`: the four modes of every half-car variant's linear model, at its
+/// dampers' `c` or at `c_min` and `c_max`.
+pub(crate) fn half_modes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    use crate::halfcar::{FRONT, HalfModeKind};
+    render(|c| {
+        c.columns(&half_modes_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            for (at, ms) in r.linear.iter().flat_map(|l| &l.half_modes) {
+                for m in ms {
+                    c.text(&v.name)?;
+                    c.text(at)?;
+                    c.text(match m.kind {
+                        HalfModeKind::Heave => "heave",
+                        HalfModeKind::Pitch => "pitch",
+                        HalfModeKind::WheelHop(FRONT) => "front_hop",
+                        HalfModeKind::WheelHop(_) => "rear_hop",
+                    })?;
+                    c.num(Some(m.f_n_hz))?;
+                    c.num(Some(m.zeta))?;
+                    c.num(m.node_x_m)?;
+                    c.row_end()?;
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The columns of the loops' CSV (`loops.csv`).
 pub(crate) fn loops_columns() -> Vec<Column> {
     vec![
