@@ -42,6 +42,11 @@ fn base_projects() -> Vec<Project> {
         // MR dampers (Bouc-Wen and tanh): their parameters are fields of the table too.
         project::load_str(examples::MR_DAMPER, "mr-damper.ron").expect("mr-damper.ron"),
     ];
+    // The half car (its body, rear axle and rear damper are fields of the table too), two
+    // of its variants so that accepted mutants stay cheap.
+    let mut half = project::load_str(examples::HALF_CAR, "half-car.ron").expect("half-car.ron");
+    half.variants.truncate(3);
+    v.push(half);
     // The random-road test on an ISO 8608 profile with a custom level.
     let mut iso_noise = examples::default_project();
     iso_noise.settings.noise.iso_road = Some(project::IsoRoad {
@@ -83,6 +88,13 @@ fn mutate(p: &mut Project, rng: &mut ChaCha8Rng) {
     let owners: Vec<Owner> = (0..p.vehicles.len())
         .map(Owner::Vehicle)
         .chain((0..p.variants.len()).map(Owner::Variant))
+        .chain(
+            p.variants
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.rear_damper.is_some())
+                .map(|(i, _)| Owner::RearDamper(i)),
+        )
         .chain(std::iter::once(Owner::Settings))
         .chain((0..p.settings.iso_tests.len()).map(Owner::IsoTest))
         .chain((0..p.settings.iso_tests.len()).map(|i| Owner::Road(RoadAt::IsoTest(i))))
@@ -236,7 +248,7 @@ fn add_study(p: &mut Project, rng: &mut ChaCha8Rng) {
 fn generated_projects_never_panic_and_accepted_ones_finish() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let cancel = AtomicBool::new(false);
-    let (mut cases, mut accepted, mut ran, mut ran_mr) = (0, 0, 0, 0);
+    let (mut cases, mut accepted, mut ran, mut ran_mr, mut ran_half) = (0, 0, 0, 0, 0);
     for base in base_projects() {
         for k in 0..150 {
             let mut p = base.clone();
@@ -279,6 +291,7 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
             if within && est.steps() < 3e7 && k % 3 == 0 {
                 ran += 1;
                 ran_mr += usize::from(p.variants.iter().any(|v| v.damper.mr().is_some()));
+                ran_half += usize::from(p.vehicles.iter().any(|v| v.half().is_some()));
                 let r = std::panic::catch_unwind(|| {
                     runner::run_project(&p, &Analysis::ALL, &|_| {}, &cancel)
                 });
@@ -299,8 +312,11 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
             }
         }
     }
-    eprintln!("{cases} generated projects, {accepted} valid, {ran} run ({ran_mr} with MR dampers)");
-    assert_eq!(cases, 900);
+    eprintln!(
+        "{cases} generated projects, {accepted} valid, {ran} run ({ran_mr} with MR dampers, \
+         {ran_half} with half cars)"
+    );
+    assert_eq!(cases, 1050);
     assert!(
         accepted > 30,
         "only {accepted} of {cases} generated projects were valid"
@@ -309,5 +325,9 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
     assert!(
         ran_mr > 3,
         "only {ran_mr} accepted projects with MR dampers ran"
+    );
+    assert!(
+        ran_half > 3,
+        "only {ran_half} accepted projects with half cars ran"
     );
 }
