@@ -140,6 +140,56 @@ pub fn road_label(t: RoadTest, p: &Project) -> String {
     }
 }
 
+/// For every half car the project's variants use: which corner the run reports and where
+/// the comfort acceleration is read, as a row of buttons (a change is an edit of the
+/// vehicle, one undo step, and re-runs its variants). Nothing for a project of quarter cars.
+pub fn half_car_selector(ui: &mut Ui, p: &Project, out: &mut Vec<crate::commands::Command>) {
+    use crate::commands::{Command, Edit};
+    use suspension_engine::project::{ComfortPoint, Corner, VehicleKind};
+    for (i, v) in p.vehicles.iter().enumerate() {
+        let Some(h) = v.half() else {
+            continue;
+        };
+        if !p.variants.iter().any(|x| x.vehicle == v.name) {
+            continue;
+        }
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!("Half car \"{}\":", v.name)).on_hover_text(
+                "What the run reports of this half car: one corner's body, wheel, tire and \
+                 suspension, and the comfort acceleration at the seat or the heave \
+                 (both corners are always simulated; a change re-runs its variants)",
+            );
+            let mut set =
+                |ui: &mut Ui, corner: Corner, comfort: ComfortPoint, text: &str, on: bool| {
+                    if ui.selectable_label(on, text).clicked() && !on {
+                        let mut w = v.clone();
+                        if let VehicleKind::Half(x) = &mut w.kind {
+                            x.corner = corner;
+                            x.comfort_at = comfort;
+                        }
+                        out.push(Command::Edit(Edit::SetVehicle(i, Box::new(w))));
+                    }
+                };
+            for c in [Corner::Front, Corner::Rear] {
+                set(
+                    ui,
+                    c,
+                    h.comfort_at,
+                    &format!("{} corner", c.label()),
+                    h.corner == c,
+                );
+            }
+            ui.separator();
+            for (c, text) in [
+                (ComfortPoint::Seat, "comfort at the seat"),
+                (ComfortPoint::Heave, "comfort at the heave"),
+            ] {
+                set(ui, h.corner, c, text, h.comfort_at == c);
+            }
+        });
+    }
+}
+
 /// A row of buttons choosing the random road or one of the ISO tests; `choice` as in
 /// `FigureView::time_road`. Returns the test chosen.
 pub fn road_test_selector(ui: &mut Ui, p: &Project, choice: &mut usize) -> RoadTest {
