@@ -821,6 +821,7 @@ fn check_variant(
         );
     }
     if half {
+        let before = c.issues.len();
         for (damper, owner, name) in [
             (Some(&var.damper), Owner::Variant(i), "damper"),
             (
@@ -834,18 +835,28 @@ fn check_variant(
                     format!("variants[{i}].{name}.mr"),
                     "a half car does not take an MR damper yet; use None".to_string(),
                 ),
-                Some(Damper::SemiActive {
-                    law: ControlLaw::Lq { .. },
-                    ..
-                }) => c.push(
-                    format!("variants[{i}].{name}.law"),
-                    "a half car does not take the LQ law yet; use a decentralised law \
-                     (Skyhook, Groundhook, Hybrid, Add, ShAdd, SkyhookLa, Pdd)"
-                        .to_string(),
-                ),
                 Some(d) => check_damper(c, owner, var, d, vehicle, dt),
                 None => {}
             }
+        }
+        // The whole-state LQ law: both dampers or neither, and a Riccati solution.
+        let lq = |d: &Damper| {
+            matches!(
+                d,
+                Damper::SemiActive {
+                    law: ControlLaw::Lq { .. },
+                    ..
+                }
+            )
+        };
+        let rear = var.rear_damper.as_ref().unwrap_or(&var.damper);
+        if (lq(&var.damper) || lq(rear))
+            && let Some(plant) = vehicle.and_then(crate::halfcar::HalfPlant::new)
+            && vehicle.is_some_and(vehicle_ok)
+            && c.issues.len() == before
+            && let Err(e) = crate::halfcar::model::HalfModel::on_plant(var, plant)
+        {
+            c.push(format!("variants[{i}].damper.law"), e);
         }
         return;
     }
@@ -986,7 +997,19 @@ fn check_damper(
                     }
                 }
                 ControlLaw::Lq { q_a, q_d, q_t, r } => {
-                    check_lq(c, i, var, vehicle, [*q_a, *q_d, *q_t, *r]);
+                    if vehicle.is_some_and(|v| v.half().is_some()) {
+                        // A half car's LQ gain is its whole state's (checked by the caller).
+                        for (f, v) in [
+                            (Field::LqQa, *q_a),
+                            (Field::LqQd, *q_d),
+                            (Field::LqQt, *q_t),
+                            (Field::LqR, *r),
+                        ] {
+                            c.num(at(f), v);
+                        }
+                    } else {
+                        check_lq(c, i, var, vehicle, [*q_a, *q_d, *q_t, *r]);
+                    }
                 }
                 ControlLaw::Skyhook
                 | ControlLaw::Groundhook

@@ -104,6 +104,23 @@ pub struct HalfSample {
     pub c: [f64; 2],
 }
 
+/// The clipped coefficient of one corner's LQ force `u* = −row·x`: `u*/żdef` clamped to
+/// `[c_min, c_max]` when positive, `c_min` otherwise or when `|żdef|` is below
+/// [`crate::lq::LQ_MIN_DEFLECTION_RATE`] (a semi-active damper cannot push).
+#[inline(always)]
+fn lq_coefficient(row: &[f64; 8], x: &[f64; 8], zdef_dot: f64, c_min: f64, c_max: f64) -> f64 {
+    if zdef_dot.is_nan() || zdef_dot.abs() < crate::lq::LQ_MIN_DEFLECTION_RATE {
+        return c_min;
+    }
+    let u: f64 = -row.iter().zip(x).map(|(k, v)| k * v).sum::<f64>();
+    let c = u / zdef_dot;
+    if c > 0.0 {
+        c.max(c_min).min(c_max)
+    } else {
+        c_min
+    }
+}
+
 /// The RK4 step of the linear half car at fixed coefficients as the affine map it is:
 /// `x' = P·x + Q·[zr_f0, zr_fm, zr_f1, zr_r0, zr_rm, zr_r1]`, its columns built by applying
 /// the RK4 step itself to unit vectors (the same integrator, 14 columns of multiply-adds
@@ -300,6 +317,7 @@ impl<'a> HalfSimulator<'a> {
                 law,
                 actuator_rate,
                 controller_period_s,
+                lq_row,
             } = self.model.dampers[i]
             else {
                 continue;
@@ -348,7 +366,14 @@ impl<'a> HalfSimulator<'a> {
                 zdeft: x[2 + i] - zr[i],
                 z_ddot,
             };
-            let c_ref = law.decide(&m, c_min, c_max);
+            let c_ref = match &lq_row {
+                // The whole-state LQ force of this corner, clipped to what the damper can.
+                Some(row) => {
+                    let xs = crate::halfcar::lq::lq_state(p, x, zr);
+                    lq_coefficient(row, &xs, zdef_dot, c_min, c_max)
+                }
+                None => law.decide(&m, c_min, c_max),
+            };
             self.c_ref[i] = c_ref;
             if actuator_rate.is_none() {
                 self.c[i] = c_ref;

@@ -24,6 +24,7 @@
 //! laws resolve their parameters (SH-ADD's cross-over, PDD's stiffness) against it. When
 //! `I = M·a·b` the two corners do not couple at all and each is exactly that quarter car.
 
+pub mod lq;
 pub mod model;
 
 use nalgebra::{Complex, SMatrix, SVector};

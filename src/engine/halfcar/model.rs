@@ -19,12 +19,16 @@ pub enum CornerDamper {
         actuator_rate: Option<f64>,
         /// Controller sample period, s; `None`: every step.
         controller_period_s: Option<f64>,
+        /// The LQ law's gain row of this corner on the half car's whole state
+        /// ([`super::lq::lq_state`]); `None` for the other laws.
+        lq_row: Option<[f64; 8]>,
     },
 }
 
 impl CornerDamper {
-    /// `damper` on the quarter car `corner` (its law's parameters resolved there).
-    /// Refuses what a half car does not have yet: an MR damper, the LQ law.
+    /// `damper` on the quarter car `corner` (its law's parameters resolved there; the LQ
+    /// law's gain is the half car's, set by [`HalfModel::on_plant`]). Refuses what a half
+    /// car does not have yet: an MR damper.
     pub(crate) fn resolve(
         damper: &Damper,
         corner: &Plant,
@@ -38,14 +42,6 @@ impl CornerDamper {
                 ));
             }
             Damper::SemiActive {
-                law: crate::project::ControlLaw::Lq { .. },
-                ..
-            } => {
-                return Err(format!(
-                    "the {which} damper's law is LQ, which a half car does not take yet"
-                ));
-            }
-            Damper::SemiActive {
                 c_min,
                 c_max,
                 actuator_hz,
@@ -55,9 +51,14 @@ impl CornerDamper {
             } => CornerDamper::SemiActive {
                 c_min: *c_min,
                 c_max: *c_max,
-                law: Law::resolve(law, corner, *c_min, *c_max)?,
+                law: match law {
+                    // Its gain is the half car's whole-state one.
+                    crate::project::ControlLaw::Lq { .. } => Law::Lq { k: [0.0; 4] },
+                    _ => Law::resolve(law, corner, *c_min, *c_max)?,
+                },
                 actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
                 controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
+                lq_row: None,
             },
         })
     }
@@ -101,11 +102,43 @@ impl HalfModel {
 
     /// Resolve `variant`'s dampers on the half car `plant`.
     pub fn on_plant(variant: &Variant, plant: HalfPlant) -> Result<HalfModel, String> {
-        let rear = variant.rear_damper.as_ref().unwrap_or(&variant.damper);
-        let front = CornerDamper::resolve(&variant.damper, &plant.corners[FRONT], "front")
+        let rear_doc = variant.rear_damper.as_ref().unwrap_or(&variant.damper);
+        let mut front = CornerDamper::resolve(&variant.damper, &plant.corners[FRONT], "front")
             .map_err(|e| format!("variant '{}': {e}", variant.name))?;
-        let rear = CornerDamper::resolve(rear, &plant.corners[REAR], "rear")
+        let mut rear = CornerDamper::resolve(rear_doc, &plant.corners[REAR], "rear")
             .map_err(|e| format!("variant '{}': {e}", variant.name))?;
+        // The LQ law is one controller of the whole half car: both dampers or neither.
+        let weights = |d: &Damper| match d {
+            Damper::SemiActive {
+                law: crate::project::ControlLaw::Lq { q_a, q_d, q_t, r },
+                ..
+            } => Some(crate::project::LqWeights {
+                q_a: *q_a,
+                q_d: *q_d,
+                q_t: *q_t,
+                r: *r,
+            }),
+            _ => None,
+        };
+        match (weights(&variant.damper), weights(rear_doc)) {
+            (None, None) => {}
+            (Some(w), Some(_)) => {
+                let k = super::lq::half_lq_gain(&plant, &w)
+                    .map_err(|e| format!("variant '{}': LQ on the half car: {e}", variant.name))?;
+                for (d, row) in [(&mut front, k[FRONT]), (&mut rear, k[REAR])] {
+                    if let CornerDamper::SemiActive { lq_row, .. } = d {
+                        *lq_row = Some(row);
+                    }
+                }
+            }
+            _ => {
+                return Err(format!(
+                    "variant '{}': the LQ law controls the whole half car: both dampers take \
+                     it (the front's weights) or neither",
+                    variant.name
+                ));
+            }
+        }
         Ok(HalfModel {
             name: variant.name.clone(),
             plant,

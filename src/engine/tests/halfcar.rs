@@ -677,3 +677,47 @@ fn the_rear_corner_reported_is_the_rear_quarter_car_on_the_delayed_road() {
         }
     }
 }
+
+#[test]
+fn the_half_car_s_lq_gain_on_decoupled_corners_is_the_quarter_car_s() {
+    // I = M·a·b and the comfort at the front axle: the cost separates into the front
+    // quarter car's LQ problem and a rear one without an acceleration weight, so the front
+    // row of the half car's whole-state gain is the front quarter car's gain (on its own
+    // states, zero on the rear's).
+    use suspension_engine::lq::lq_gain;
+    use suspension_engine::project::LqWeights;
+    let (mut v, _) = published();
+    let (m, a, b) = (v.m_body_kg, 1.116, 1.232);
+    if let VehicleKind::Half(h) = &mut v.kind {
+        h.pitch_inertia_kg_m2 = m * a * b;
+        h.seat_x_m = a;
+    }
+    let plant = HalfPlant::new(&v).expect("half car");
+    let w = LqWeights {
+        q_a: 1.0,
+        q_d: 1e4,
+        q_t: 1e5,
+        r: 1e-6,
+    };
+    let k = suspension_engine::halfcar::lq::half_lq_gain(&plant, &w).expect("solves");
+    let mut q = v.clone();
+    q.kind = VehicleKind::Quarter;
+    q.m_body_kg = m * b / (a + b);
+    // The quarter car's state [zdef, ż, zdeft, żt]; the front corner's body velocity is
+    // ż − a·θ̇, so its ż gain appears on ż and, times −a, on θ̇.
+    let kq = lq_gain(&Plant::new(&q), &w).expect("quarter solves");
+    let front = k[FRONT];
+    let want = [kq[0], 0.0, kq[2], 0.0, kq[1], -a * kq[1], kq[3], 0.0];
+    let scale = kq.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
+    for (j, (g, w)) in front.iter().zip(want).enumerate() {
+        assert!(
+            (g - w).abs() < 1e-6 * scale,
+            "front gain {j}: half car {g}, quarter car {w}"
+        );
+    }
+    // The published car (coupled): a solution that stabilises it, and a law that runs.
+    let (v, _) = published();
+    let plant = HalfPlant::new(&v).expect("half car");
+    let k = suspension_engine::halfcar::lq::half_lq_gain(&plant, &w).expect("solves");
+    assert!(k.iter().flatten().all(|x| x.is_finite()));
+}
