@@ -335,6 +335,7 @@ mod tests {
             comfort: suspension_engine::analysis::weighting::ComfortMeter::new(1e-3).finish(),
             tire_load_rms_ratio: 0.2,
             low_load_s: 0.0,
+            pitch: None,
         };
         let mut o = NoiseOutcome {
             test: suspension_engine::analysis::TimeTest {

@@ -347,6 +347,8 @@ pub struct Sample {
     pub c: f64,
     /// Tire normal load, N.
     pub normal_load: f64,
+    /// A half car's pitch acceleration `θ̈`, rad/s² (0 for a quarter car).
+    pub rotation: f64,
 }
 
 impl Sample {
@@ -863,6 +865,7 @@ impl<'a> Simulator<'a> {
             force,
             c: self.c,
             normal_load: plant.normal_load(x[2] - zr),
+            rotation: 0.0,
         }
     }
 

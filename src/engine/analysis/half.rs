@@ -717,6 +717,7 @@ impl crate::sim::Stepper for HalfStepper<'_> {
             force: s.force[i],
             c: s.c[i],
             normal_load: s.load[i],
+            rotation: s.theta_ddot,
         }
     }
 

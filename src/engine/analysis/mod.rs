@@ -20,8 +20,8 @@ pub use indexes::{
     Indexes, TradeoffPoint, band_integral, frequency_energies, tradeoff_grid, tradeoff_point,
 };
 pub use timetest::{
-    NoiseOutcome, PSD_SIGNALS, Recording, ResponsePsd, SampleSink, TimeSeries, TimeSummary,
-    TimeTest, bump_test, iso_test, noise_test,
+    NoiseOutcome, PSD_SIGNALS, PitchFigures, Recording, ResponsePsd, SampleSink, TimeSeries,
+    TimeSummary, TimeTest, bump_test, iso_test, noise_test,
 };
 
 use crate::project::{Estimator, Settings};

@@ -191,6 +191,18 @@ pub struct TimeSummary {
     /// Time of the window with the tire load at or below `settings.ride.low_load_fraction`
     /// of the static load, s (at 0: the time off the road).
     pub low_load_s: f64,
+    /// A half car's pitch acceleration over the window; `None` for a quarter car.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch: Option<PitchFigures>,
+}
+
+/// A half car's pitch acceleration over a time test's window.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PitchFigures {
+    /// RMS of `θ̈`, rad/s².
+    pub rms_rad_s2: f64,
+    /// RMS of the ISO 2631-1 We-weighted `θ̈` (the rotational weighting), rad/s².
+    pub a_w_rad_s2: f64,
 }
 
 impl TimeSummary {
@@ -274,6 +286,9 @@ struct SummaryAcc {
     low_load: u64,
     /// The comfort figures (only for the accumulator of the evaluated window).
     meter: Option<ComfortMeter>,
+    /// A half car's pitch: its We filter and the sums of `θ̈²` and `(We·θ̈)²` (only with
+    /// the comfort figures).
+    pitch: Option<(WeightingFilter, f64, f64)>,
 }
 
 /// The ISO 2631-1 weighting the settings ask for.
@@ -294,6 +309,8 @@ impl SummaryAcc {
             load_sumsq: 0.0,
             low_load: 0,
             meter: comfort.then(|| ComfortMeter::new(settings.dt_s)),
+            pitch: (comfort && model.half.is_some())
+                .then(|| (WeightingFilter::new(Weighting::We, settings.dt_s), 0.0, 0.0)),
             peak: [0.0; 5],
             sumsq: [0.0; 5],
             n: 0,
@@ -311,6 +328,11 @@ impl SummaryAcc {
     fn push(&mut self, p: &Sample, weighted_zdd: f64) {
         if let Some(m) = &mut self.meter {
             m.push(weighted_zdd);
+        }
+        if let Some((we, sq, wsq)) = &mut self.pitch {
+            let w = we.process(p.rotation);
+            *sq += p.rotation * p.rotation;
+            *wsq += w * w;
         }
         let load = p.normal_load - self.static_load;
         self.load_sumsq += load * load;
@@ -361,6 +383,10 @@ impl SummaryAcc {
             ),
             tire_load_rms_ratio: (self.load_sumsq / n).sqrt() / self.static_load,
             low_load_s: self.low_load as f64 * dt,
+            pitch: self.pitch.as_ref().map(|(_, sq, wsq)| PitchFigures {
+                rms_rad_s2: (sq / n).sqrt(),
+                a_w_rad_s2: (wsq / n).sqrt(),
+            }),
         }
     }
 }

@@ -16,6 +16,8 @@ pub enum Weighting {
     Wk,
     /// Horizontal acceleration, seated (x and y axes).
     Wd,
+    /// Rotational acceleration, seated (roll, pitch, yaw).
+    We,
 }
 
 impl Weighting {
@@ -24,6 +26,7 @@ impl Weighting {
         match self {
             Weighting::Wk => "Wk (vertical)",
             Weighting::Wd => "Wd (horizontal)",
+            Weighting::We => "We (rotational)",
         }
     }
 
@@ -48,6 +51,14 @@ impl Weighting {
                 f2: 100.0,
                 f3: 2.0,
                 f4: 2.0,
+                q4: 0.63,
+                step: None,
+            },
+            Weighting::We => Params {
+                f1: 0.4,
+                f2: 100.0,
+                f3: 1.0,
+                f4: 1.0,
                 q4: 0.63,
                 step: None,
             },
@@ -444,8 +455,32 @@ mod tests {
     }
 
     #[test]
+    fn we_is_the_rotational_weighting_of_its_definition() {
+        // We written out here from ISO 2631-1's parameters (f1 = 0.4 Hz, f2 = 100 Hz,
+        // f3 = f4 = 1 Hz, Q4 = 0.63, no upward step): the band limits times
+        // (1 + s/ω3)/(1 + s/(Q4·ω4) + s²/ω4²).
+        for f in [0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 40.0] {
+            let s = Complex::new(0.0, TAU * f);
+            let w = |hz: f64| TAU * hz;
+            let high = s * s / (s * s + s * (SQRT_2 * w(0.4)) + w(0.4) * w(0.4));
+            let low = 1.0 / (1.0 + s * (SQRT_2 / w(100.0)) + s * s / (w(100.0) * w(100.0)));
+            let t = (1.0 + s / w(1.0)) / (1.0 + s / (0.63 * w(1.0)) + s * s / (w(1.0) * w(1.0)));
+            let want = high * low * t;
+            let got = response(Weighting::We, f);
+            assert!(
+                (got - want).norm() < 1e-12 * want.norm(),
+                "{f} Hz: {got} vs {want}"
+            );
+        }
+        // Above its 1 Hz corner it falls as 1/f (within 5 % between 10 and 50 Hz, where
+        // the 100 Hz band limit starts to bend it).
+        let r = response(Weighting::We, 10.0).norm() / response(Weighting::We, 50.0).norm();
+        assert!((r / 5.0 - 1.0).abs() < 0.05, "{r}");
+    }
+
+    #[test]
     fn digital_matches_analog() {
-        for w in [Weighting::Wk, Weighting::Wd] {
+        for w in [Weighting::Wk, Weighting::Wd, Weighting::We] {
             let fine = WeightingFilter::new(w, 1e-4);
             let coarse = WeightingFilter::new(w, 1e-3);
             assert!(fine.omitted_sections().is_empty() && coarse.omitted_sections().is_empty());

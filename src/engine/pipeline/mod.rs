@@ -181,6 +181,7 @@ mod tests {
             comfort: crate::analysis::weighting::ComfortMeter::new(1e-3).finish(),
             tire_load_rms_ratio: 0.0,
             low_load_s: 0.0,
+            pitch: None,
         };
         Arc::new(NoiseOutcome {
             test: TimeTest {

@@ -342,3 +342,62 @@ fn a_study_sweeps_a_half_car_s_geometry_and_its_rear_damper() {
     }];
     assert!(!issues_at(&q, "studies[0].axes[0].parameter").is_empty());
 }
+
+#[test]
+fn an_iso_test_reports_the_half_car_s_pitch_and_its_rotational_weighting() {
+    // Class B at 20 m/s, 120 s: the pitch RMS of the run's summary is ∫|H_θ̈|²G df with the
+    // delay, and its We-weighted RMS is ∫|We|²|H_θ̈|²G df (both within 3 %).
+    use std::sync::atomic::AtomicBool;
+    use suspension_engine::analysis::weighting::{Weighting, response};
+    use suspension_engine::halfcar::{HalfOutput, HalfPlant};
+    use suspension_engine::pipeline::Analysis;
+    use suspension_engine::project::{IsoRoad, IsoTest, RoadClass};
+    let mut p = half_study();
+    let i = p
+        .variants
+        .iter()
+        .position(|v| matches!(v.damper, Damper::Passive { .. }))
+        .expect("a passive variant");
+    p.variants[i].rear_damper = None;
+    p.settings.reference = p.variants[i].name.clone();
+    p.settings.iso_tests = vec![IsoTest {
+        name: "class B".into(),
+        road: IsoRoad {
+            class: RoadClass::B,
+            speed_m_s: 20.0,
+            ..IsoRoad::default()
+        },
+        duration_s: 120.0,
+        skip_s: 10.0,
+    }];
+    let r = suspension_engine::run_project(&p, &[Analysis::Iso], &|_| {}, &AtomicBool::new(false))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (outcome, _) = r.variants[i].iso[0].clone().expect("ran");
+    let pitch = outcome.test.summary.pitch.expect("a half car's pitch");
+    let Damper::Passive { c } = p.variants[i].damper else {
+        unreachable!()
+    };
+    let plant = HalfPlant::new(&p.vehicles[0]).expect("half car");
+    let lin = plant.linear([c, c]);
+    let (gd0, w) = RoadClass::B.level();
+    let g = |f: f64| gd0 * (f / 20.0 / 0.1).powf(-w) / 20.0;
+    let (l1, l2) = ((0.011_f64 * 20.0).ln(), (2.83_f64 * 20.0).ln());
+    let n = 20_000;
+    let (mut var, mut wvar) = (0.0, 0.0);
+    for k in 0..=n {
+        let f = (l1 + (l2 - l1) * k as f64 / n as f64).exp();
+        let wt = if k == 0 || k == n { 0.5 } else { 1.0 } * (l2 - l1) / n as f64 * f * g(f);
+        let h = lin.response(f, plant.delay_s(20.0), &[HalfOutput::PitchAcc])[0].norm_sqr();
+        var += wt * h;
+        wvar += wt * h * response(Weighting::We, f).norm_sqr();
+    }
+    for (got, want, what) in [
+        (pitch.rms_rad_s2, var.sqrt(), "pitch RMS"),
+        (pitch.a_w_rad_s2, wvar.sqrt(), "We-weighted pitch RMS"),
+    ] {
+        assert!(
+            (got / want - 1.0).abs() < 0.03,
+            "{what}: {got} rad/s² against ∫ = {want}"
+        );
+    }
+}

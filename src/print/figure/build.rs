@@ -639,6 +639,14 @@ fn time_tables(
     if road.is_some() {
         tire.header.extend(["Jc [-]".into(), "Jrh [-]".into()]);
     }
+    // A half car's pitch, with the ISO 2631-1 rotational weighting.
+    let mut pitch = Table {
+        title: "Half car: pitch acceleration (ISO 2631-1 We, rotational)".into(),
+        header: ["variant", "θ̈ RMS [rad/s²]", "We·θ̈ RMS [rad/s²]"]
+            .map(String::from)
+            .to_vec(),
+        ..Table::default()
+    };
     for (i, t, _) in tests {
         let s = &t.summary;
         let mut row = vec![name(*i)];
@@ -669,8 +677,17 @@ fn time_tables(
             row.extend([jc, jrh].map(|j| j.map_or("-".to_string(), d4)));
         }
         tire.rows.push(row);
+        if let Some(pf) = &s.pitch {
+            pitch
+                .rows
+                .push(vec![name(*i), d4(pf.rms_rad_s2), d4(pf.a_w_rad_s2)]);
+        }
     }
-    vec![peaks, comfort, tire]
+    let mut out = vec![peaks, comfort, tire];
+    if !pitch.rows.is_empty() {
+        out.push(pitch);
+    }
+    out
 }
 
 /// Symbol of a signal for axis titles (as the window writes it).
