@@ -95,24 +95,6 @@ impl HalfOutput {
             HalfOutput::TireLoad(_) => "tire_load_rear_n",
         }
     }
-
-    /// How a window names it ("pitch acceleration θ̈").
-    pub fn label(self) -> &'static str {
-        match self {
-            HalfOutput::Heave => "heave z",
-            HalfOutput::Body(FRONT) => "body over the front axle",
-            HalfOutput::Body(_) => "body over the rear axle",
-            HalfOutput::HeaveAcc => "heave acceleration z̈",
-            HalfOutput::PitchAcc => "pitch acceleration θ̈",
-            HalfOutput::SeatAcc => "seat acceleration z̈s",
-            HalfOutput::Deflection(FRONT) => "front deflection zdef,f",
-            HalfOutput::Deflection(_) => "rear deflection zdef,r",
-            HalfOutput::TireDeflection(FRONT) => "front tire deflection zdeft,f",
-            HalfOutput::TireDeflection(_) => "rear tire deflection zdeft,r",
-            HalfOutput::TireLoad(FRONT) => "front tire load ΔFz,f",
-            HalfOutput::TireLoad(_) => "rear tire load ΔFz,r",
-        }
-    }
 }
 
 /// A half car prepared for the inner loop.

@@ -14,9 +14,7 @@ use suspension_engine::analysis::half::{alg1_point, rms};
 use suspension_engine::halfcar::model::HalfModel;
 use suspension_engine::halfcar::{FRONT, HalfModeKind, HalfOutput, HalfPlant, REAR, modes};
 use suspension_engine::model::{LinearModel, Plant};
-use suspension_engine::project::{
-    Axle, HalfCar, IsoRoad, Preset, RoadClass, SineSweep, Vehicle, VehicleKind,
-};
+use suspension_engine::project::{IsoRoad, RoadClass, SineSweep, Vehicle, VehicleKind};
 use suspension_engine::road::BroadbandRoad;
 
 type C64 = Complex<f64>;
@@ -27,30 +25,10 @@ fn no_cancel() -> AtomicBool {
 
 /// The published mid-size car (MPE 2023, article 6941084, Table 1) as one side.
 fn published() -> (Vehicle, [f64; 2]) {
-    let mut v = Preset::Car.vehicle();
-    v.name = "mid-size car".into();
-    v.m_body_kg = 1150.0 / 2.0;
-    v.m_wheel_kg = 30.2;
-    v.k_spring_n_per_m = 30_000.0;
-    v.k_tire_n_per_m = 181_000.0;
-    v.kind = VehicleKind::Half(HalfCar {
-        pitch_inertia_kg_m2: 861.8 / 2.0,
-        a_m: 1.116,
-        b_m: 1.232,
-        seat_x_m: 0.3,
-        rear: Axle {
-            m_wheel_kg: 49.7,
-            k_spring_n_per_m: 32_500.0,
-            k_tire_n_per_m: 181_000.0,
-            stroke_min_m: -0.08,
-            stroke_max_m: 0.08,
-            end_stop_n_per_m: None,
-            tire_lift_off: false,
-        },
-        comfort_at: suspension_engine::project::ComfortPoint::Seat,
-        corner: suspension_engine::project::Corner::Front,
-    });
-    (v, [1400.0, 1600.0])
+    (
+        suspension_engine::project::examples::mid_size_car_side(),
+        [1400.0, 1600.0],
+    )
 }
 
 /// The second-order matrices of the half car written from its parameters.

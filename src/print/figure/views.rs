@@ -158,6 +158,15 @@ pub const VIEWS: [ViewSpec; 11] = [
 ];
 
 impl View {
+    /// Whether the view draws a half car's reported corner and comfort point (so its tab
+    /// offers to choose them).
+    pub fn shows_half_car_outputs(self) -> bool {
+        matches!(
+            self,
+            View::ComfortFr | View::RoadHoldingFr | View::TimeBump | View::TimeRoad | View::Spectra
+        )
+    }
+
     /// Every view, in tab order.
     pub const ALL: [View; 11] = {
         let mut all = [View::ComfortFr; 11];

@@ -5,7 +5,7 @@
 use egui::{RichText, Ui};
 
 use super::paint::figure_tab;
-use super::shared::{TabOutput, ViewCtx, half_car_selector};
+use super::shared::{TabOutput, ViewCtx};
 use suspension_print::figure::FigureView;
 use suspension_print::figure::views::View;
 
@@ -44,27 +44,19 @@ fn fr_options(ui: &mut Ui, opts: &mut FigureView, extra: Option<&mut bool>) {
 
 pub fn comfort_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     fr_options(ui, opts, None);
-    let mut commands = Vec::new();
-    half_car_selector(ui, cx.project, &mut commands);
-    let mut to = figure_tab(ui, cx, opts, View::ComfortFr, false, "frequency response");
-    to.commands.extend(commands);
-    to
+    figure_tab(ui, cx, opts, View::ComfortFr, false, "frequency response")
 }
 
 pub fn roadholding_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let mut zdef = opts.show_zdef;
     fr_options(ui, opts, Some(&mut zdef));
     opts.show_zdef = zdef;
-    let mut commands = Vec::new();
-    half_car_selector(ui, cx.project, &mut commands);
-    let mut to = figure_tab(
+    figure_tab(
         ui,
         cx,
         opts,
         View::RoadHoldingFr,
         false,
         "frequency response",
-    );
-    to.commands.extend(commands);
-    to
+    )
 }

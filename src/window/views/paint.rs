@@ -714,6 +714,9 @@ pub fn figure_tab(
     what: &str,
 ) -> TabOutput {
     let mut to = TabOutput::default();
+    if view.shows_half_car_outputs() {
+        super::shared::half_car_selector(ui, cx.project, &mut to.commands);
+    }
     let Some(kind) = view.figure(cx.project, cx.results, opts) else {
         empty_hint(ui, what);
         return to;

@@ -5,7 +5,7 @@
 use egui::Ui;
 
 use super::paint::figure_tab;
-use super::shared::{TabOutput, ViewCtx, half_car_selector, road_test_selector};
+use super::shared::{TabOutput, ViewCtx, road_test_selector};
 use suspension_engine::analysis::PSD_SIGNALS;
 use suspension_engine::project::Project;
 use suspension_print::figure::FigureView;
@@ -35,9 +35,5 @@ pub fn spectra_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutpu
         ui.checkbox(&mut opts.spectra_road, "road PSD")
             .on_hover_text("The road height's PSD zr, m²/Hz (dashed grey)");
     });
-    let mut commands = Vec::new();
-    half_car_selector(ui, p, &mut commands);
-    let mut to = figure_tab(ui, cx, opts, View::Spectra, false, "spectra");
-    to.commands.extend(commands);
-    to
+    figure_tab(ui, cx, opts, View::Spectra, false, "spectra")
 }

@@ -46,8 +46,6 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
                 .on_hover_text(format!("unit: {}", s.unit()));
         }
     });
-    let mut commands = Vec::new();
-    super::shared::half_car_selector(ui, cx.project, &mut commands);
     let s = &cx.project.settings;
     let (skip, duration) = match which {
         Test::Bump => (0.0, s.bump.duration_s),
@@ -78,8 +76,7 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
         Test::Bump => View::TimeBump,
         Test::Road(_) => View::TimeRoad,
     };
-    let mut to = figure_tab(ui, cx, opts, view, false, "time response");
-    to.commands.extend(commands);
+    let to = figure_tab(ui, cx, opts, view, false, "time response");
     ride_note(ui, cx, which);
     to
 }
