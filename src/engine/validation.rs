@@ -400,6 +400,7 @@ fn check_studies(c: &mut Checker, project: &Project) {
                 settings: Settings {
                     reference: base.name.clone(),
                     optimal_bound: None,
+                    speed_m_s: point.speed_m_s.unwrap_or(project.settings.speed_m_s),
                     ..project.settings.clone()
                 },
                 studies: Vec::new(),

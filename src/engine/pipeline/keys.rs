@@ -361,12 +361,13 @@ pub(crate) fn all_points(project: &Project) -> Vec<(usize, Vec<StudyPoint>)> {
 
 /// Every result key the studies of `project` use (kept by the store's pruning).
 pub(super) fn study_keys(project: &Project) -> Vec<u64> {
-    let s = &project.settings;
+    let s = std::sync::Arc::new(project.settings.clone());
     let mut out = Vec::new();
     for (k, pts) in all_points(project) {
         for p in &pts {
+            let s = p.settings(&s);
             for kind in point_kinds(&project.studies[k]) {
-                out.extend(key_of(s, &p.variant, &p.vehicle, kind).map(|k| k.hash));
+                out.extend(key_of(&s, &p.variant, &p.vehicle, kind).map(|k| k.hash));
             }
         }
     }

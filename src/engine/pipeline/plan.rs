@@ -422,7 +422,8 @@ pub(super) fn plan_studies(
             .map(|kind| (kind, Analysis::Study))
             .collect();
         for p in pts {
-            plan_variant_on(&p.variant, &p.vehicle, &groups, s, store, seen, out);
+            let s = p.settings(s);
+            plan_variant_on(&p.variant, &p.vehicle, &groups, &s, store, seen, out);
         }
     }
 }

@@ -490,17 +490,21 @@ pub(crate) fn placed(
     if let Some(p) = cache.get(&hash) {
         return p.clone();
     }
+    let shared = Arc::new(s.clone());
     let placed: Placed = st.points(project).map(|points| {
         points
             .into_iter()
-            .map(|p| PlacedPoint {
-                alg1: key_of(s, &p.variant, &p.vehicle, ResultKind::Alg1),
-                noise: st
-                    .time_indexes
-                    .then(|| key_of(s, &p.variant, &p.vehicle, ResultKind::Noise))
-                    .flatten(),
-                values: p.values,
-                at: p.at,
+            .map(|p| {
+                let s = p.settings(&shared);
+                PlacedPoint {
+                    alg1: key_of(&s, &p.variant, &p.vehicle, ResultKind::Alg1),
+                    noise: st
+                        .time_indexes
+                        .then(|| key_of(&s, &p.variant, &p.vehicle, ResultKind::Noise))
+                        .flatten(),
+                    values: p.values,
+                    at: p.at,
+                }
             })
             .collect()
     });

@@ -158,11 +158,17 @@ pub struct Parameter {
     pub of_vehicle: bool,
     /// A field of a half-car variant's rear damper (`rear_damper.…`).
     pub rear: bool,
+    /// The project's driving speed (`settings.speed_m_s`), which a half car's rear wheel
+    /// delay depends on: each point runs with its own speed.
+    pub of_settings: bool,
 }
 
 impl Parameter {
     /// The parameter a path names (`damper.law.alpha`, `vehicle.m_body_kg`).
     pub fn parse(path: &str) -> Option<Parameter> {
+        if path == SPEED_PATH {
+            return Some(Parameter::SPEED);
+        }
         let (of_vehicle, probe) = match path.strip_prefix("vehicle.") {
             Some(rest) => (true, format!("vehicles[0].{rest}")),
             None => (false, format!("variants[0].{path}")),
@@ -172,12 +178,23 @@ impl Parameter {
             field: p.field,
             of_vehicle,
             rear: matches!(p.owner, super::fields::Owner::RearDamper(_)),
+            of_settings: false,
         })
     }
 
+    /// The driving speed of the time-defined roads (a half car's wheelbase delay).
+    pub const SPEED: Parameter = Parameter {
+        field: Field::SpeedMS,
+        of_vehicle: false,
+        rear: false,
+        of_settings: true,
+    };
+
     /// The path as a study names it.
     pub fn path(self) -> String {
-        if self.of_vehicle {
+        if self.of_settings {
+            SPEED_PATH.to_string()
+        } else if self.of_vehicle {
             format!("vehicle.{}", self.field.suffix())
         } else if self.rear {
             format!("rear_{}", self.field.suffix())
@@ -190,7 +207,9 @@ impl Parameter {
     fn in_probe(self) -> FieldPath {
         use super::fields::Owner;
         FieldPath::of(
-            if self.of_vehicle {
+            if self.of_settings {
+                Owner::Settings
+            } else if self.of_vehicle {
                 Owner::Vehicle(0)
             } else if self.rear {
                 Owner::RearDamper(0)
@@ -235,9 +254,14 @@ impl Parameter {
                         field: path.field,
                         of_vehicle,
                         rear,
+                        of_settings: false,
                     });
                 }
             }
+        }
+        // The driving speed matters only to a half car (its rear wheel's delay).
+        if probe.vehicles[0].half().is_some() && vehicle.is_some() {
+            out.push(Parameter::SPEED);
         }
         out
     }
@@ -247,7 +271,9 @@ impl Parameter {
     /// The parameter's value in `variant` of `project` (or its vehicle); `None` for an
     /// unset optional field.
     pub fn current(self, project: &Project, variant: &Variant) -> Option<f64> {
-        if self.of_vehicle {
+        if self.of_settings {
+            FieldPath::settings(self.field).get(project)
+        } else if self.of_vehicle {
             let i = project
                 .vehicles
                 .iter()
@@ -293,8 +319,11 @@ fn dummy_vehicle() -> Vehicle {
     super::Preset::Car.vehicle()
 }
 
+/// The path a study names the driving speed by.
+pub const SPEED_PATH: &str = "settings.speed_m_s";
+
 /// One value of a study: the base variant with the study's parameters set, on its vehicle
-/// (a copy with the parameter set, for a vehicle parameter).
+/// (a copy with the parameter set, for a vehicle parameter), at its driving speed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudyPoint {
     /// The value of each axis.
@@ -303,6 +332,24 @@ pub struct StudyPoint {
     pub at: Vec<usize>,
     pub variant: Variant,
     pub vehicle: Vehicle,
+    /// The point's driving speed, when a study sweeps it (else the project's).
+    pub speed_m_s: Option<f64>,
+}
+
+impl StudyPoint {
+    /// The settings the point runs with: the project's, at the point's driving speed.
+    pub fn settings(
+        &self,
+        project: &std::sync::Arc<super::Settings>,
+    ) -> std::sync::Arc<super::Settings> {
+        match self.speed_m_s {
+            Some(v) if v != project.speed_m_s => std::sync::Arc::new(super::Settings {
+                speed_m_s: v,
+                ..(**project).clone()
+            }),
+            _ => project.clone(),
+        }
+    }
 }
 
 impl Study {
@@ -353,10 +400,18 @@ impl Study {
         for (a, axis) in self.axes.iter().enumerate() {
             let p = Parameter::parse(&axis.parameter).ok_or_else(|| {
                 format!(
-                    "axes[{a}].parameter: '{}' is not a parameter of a variant or vehicle",
+                    "axes[{a}].parameter: '{}' is not a parameter of a variant, its vehicle \
+                     or the driving speed ({SPEED_PATH})",
                     axis.parameter
                 )
             })?;
+            if p.of_settings && vehicle.half().is_none() {
+                return Err(format!(
+                    "axes[{a}].parameter: the driving speed sets a half car's rear wheel \
+                     delay; the vehicle '{}' of the variant '{}' is a quarter car",
+                    vehicle.name, base.name
+                ));
+            }
             axes.push((p, axis.values.values()));
         }
         if axes.iter().any(|a| a.1.is_empty()) {
@@ -372,7 +427,10 @@ impl Study {
                 description: String::new(),
                 vehicles: vec![vehicle.clone()],
                 variants: vec![base.clone()],
-                settings: Default::default(),
+                settings: super::Settings {
+                    speed_m_s: project.settings.speed_m_s,
+                    ..Default::default()
+                },
                 studies: Vec::new(),
             };
             for (a, (p, _)) in axes.iter().enumerate() {
@@ -390,11 +448,16 @@ impl Study {
                 return Err("internal: the study's probe lost its variant".into());
             };
             variant.name = point_name(&self.name, &axes, &values);
+            let speed_m_s = axes
+                .iter()
+                .any(|(p, _)| p.of_settings)
+                .then_some(probe.settings.speed_m_s);
             points.push(StudyPoint {
                 values,
                 at: at.clone(),
                 variant,
                 vehicle,
+                speed_m_s,
             });
             // Advance the last axis fastest.
             for a in (0..at.len()).rev() {

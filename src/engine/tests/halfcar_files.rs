@@ -401,3 +401,107 @@ fn an_iso_test_reports_the_half_car_s_pitch_and_its_rotational_weighting() {
         );
     }
 }
+
+#[test]
+fn a_study_sweeps_the_driving_speed_of_a_half_car() {
+    use std::sync::atomic::AtomicBool;
+    use suspension_engine::analysis::{FrPoint, frequency_energies, sine_grid};
+    use suspension_engine::halfcar::{HalfOutput, HalfPlant};
+    use suspension_engine::pipeline::Analysis;
+    use suspension_engine::project::{Study, StudyAxis, StudyValues};
+    let mut p = half_study();
+    let passive = p
+        .variants
+        .iter()
+        .position(|v| matches!(v.damper, Damper::Passive { .. }))
+        .expect("a passive variant");
+    let name = p.variants[passive].name.clone();
+    p.settings.reference = name.clone();
+    let Damper::Passive { c } = p.variants[passive].damper else {
+        unreachable!()
+    };
+    let speeds = [p.settings.speed_m_s, 8.0, 35.0];
+    p.studies = vec![Study {
+        name: "speed".into(),
+        variant: name.clone(),
+        axes: vec![StudyAxis {
+            parameter: "settings.speed_m_s".into(),
+            values: StudyValues::List(speeds.to_vec()),
+        }],
+        time_indexes: false,
+        comfort_weight: 0.5,
+    }];
+    let issues = validate(&p);
+    assert!(issues.is_empty(), "{issues:?}");
+    let r = suspension_engine::run_project(
+        &p,
+        &[Analysis::Alg1, Analysis::Study],
+        &|_| {},
+        &AtomicBool::new(false),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // The analytic energies of the passive half car with the delay at speed v (seat
+    // acceleration, front tire deflection), on the project's grid.
+    let half = HalfPlant::new(&p.vehicles[0]).expect("half car");
+    let lin = half.linear([c, c]);
+    let energies = |v: f64| {
+        let pts: Vec<FrPoint> = sine_grid(&p.settings.sine_sweep)
+            .into_iter()
+            .map(|f| {
+                let h = lin.response(
+                    f,
+                    half.delay_s(v),
+                    &[
+                        HalfOutput::Body(0),
+                        HalfOutput::SeatAcc,
+                        HalfOutput::TireDeflection(0),
+                        HalfOutput::Deflection(0),
+                    ],
+                );
+                let g = [0, 1, 2, 3].map(|k| h[k].norm_sqr());
+                FrPoint {
+                    f_hz: f,
+                    variance_gain: g,
+                    first_harmonic: g,
+                    phase_rad: [0.0; 4],
+                }
+            })
+            .collect();
+        frequency_energies(&pts, &p.settings)
+    };
+    let at_project = energies(speeds[0]);
+    let study = &r.studies[0];
+    for (k, &v) in speeds.iter().enumerate() {
+        let e = energies(v);
+        let ix = study.points[k].indexes;
+        let jc = ix.jt_comfort.expect("computed");
+        let jrh = ix.jt_roadholding.expect("computed");
+        let (wc, wr) = (e.0 / at_project.0, e.1 / at_project.1);
+        assert!(
+            (jc / wc - 1.0).abs() < 2e-3,
+            "{v} m/s: J̃c {jc} vs analytic {wc}"
+        );
+        assert!(
+            (jrh / wr - 1.0).abs() < 2e-3,
+            "{v} m/s: J̃rh {jrh} vs analytic {wr}"
+        );
+    }
+    // The speed moves the comfort index (the wheelbase filter moves).
+    let jc: Vec<f64> = study
+        .points
+        .iter()
+        .map(|x| x.indexes.jt_comfort.unwrap_or(0.0))
+        .collect();
+    assert!(
+        (jc[1] - jc[0]).abs() > 1e-2 && (jc[2] - jc[0]).abs() > 1e-2,
+        "{jc:?}"
+    );
+    // A quarter car has no wheelbase: its variants cannot sweep the speed.
+    let mut q = book_study(Preset::MotorcycleFront);
+    q.studies = p.studies.clone();
+    q.studies[0].variant = q.variants[0].name.clone();
+    assert!(!issues_at(&q, "studies[0].axes[0].parameter").is_empty());
+    // An out-of-range speed is refused at the axis's values.
+    p.studies[0].axes[0].values = StudyValues::List(vec![-1.0]);
+    assert!(!issues_at(&p, "studies[0].axes[0].values").is_empty());
+}
