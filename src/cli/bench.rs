@@ -727,21 +727,21 @@ fn halfcar_benches(quick: bool) {
         let Ok(half_run) = Model::new(&hp, &hp.variants[0]) else {
             continue;
         };
-        let t = Instant::now();
-        for &f in &grid {
-            black_box(
-                suspension_engine::analysis::alg1::alg1_point(&half_run, &settings, f, &cancel)
-                    .ok(),
-            );
+        // The best of three sweeps each, interleaved (the machine's drift hits both).
+        let sweep_time = |m: &Model| {
+            let t = Instant::now();
+            for &f in &grid {
+                black_box(
+                    suspension_engine::analysis::alg1::alg1_point(m, &settings, f, &cancel).ok(),
+                );
+            }
+            t.elapsed().as_secs_f64()
+        };
+        let (mut th, mut tq) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..3 {
+            th = th.min(sweep_time(&half_run));
+            tq = tq.min(sweep_time(&quarter));
         }
-        let th = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        for &f in &grid {
-            black_box(
-                suspension_engine::analysis::alg1::alg1_point(&quarter, &settings, f, &cancel).ok(),
-            );
-        }
-        let tq = t.elapsed().as_secs_f64();
         say!(
             "halfcar alg1 {name:<10} {th:>7.3} s half, {tq:>7.3} s quarter ({:.2}x), {} points",
             th / tq,

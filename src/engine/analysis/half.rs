@@ -128,9 +128,10 @@ fn lq_coefficient(row: &[f64; 8], x: &[f64; 8], zdef_dot: f64, c_min: f64, c_max
 struct StepMap {
     c: [f64; 2],
     cols: [[f64; 8]; 14],
-    /// The body's acceleration at each corner as a linear function of `[x; zr_f, zr_r]`
-    /// at these coefficients (what ADD's accelerometer reads), by corner.
-    acc: [[f64; 10]; 2],
+    /// The body's acceleration at each corner (what ADD's accelerometer reads), then the
+    /// comfort acceleration, each a linear function of `[x; zr_f, zr_r]` at these
+    /// coefficients.
+    acc: [[f64; 10]; 3],
 }
 
 /// Most coefficient pairs a simulator keeps maps for (a two-state law per corner has 4,
@@ -225,8 +226,8 @@ impl<'a> HalfSimulator<'a> {
                 // The accelerations are linear in the state and the roads here: their
                 // coefficients from the right-hand side itself, at unit inputs.
                 let p = &self.model.plant;
-                let acc = [0, 1].map(|i| {
-                    let s = p.arm(i);
+                let comfort_arm = comfort_arm(self.model);
+                let acc = [p.arm(0), p.arm(1), comfort_arm].map(|s| {
                     std::array::from_fn(|k| {
                         let (x, zr) = if k < 8 {
                             (unit(k), [0.0; 2])
@@ -342,14 +343,7 @@ impl<'a> HalfSimulator<'a> {
                     .filter(|m| m.c == self.c)
                 {
                     // A linear plant at a tabulated coefficient pair: one dot product.
-                    Some(m) => {
-                        let row = &m.acc[i];
-                        let mut a = row[8] * zr[0] + row[9] * zr[1];
-                        for k in 0..8 {
-                            a += row[k] * x[k];
-                        }
-                        a
-                    }
+                    Some(m) => linear_acc(&m.acc[i], x, zr),
                     None => {
                         let d = *acc.get_or_insert_with(|| self.derivative(x, zr, self.c));
                         d[4] - s * d[5]
@@ -412,6 +406,23 @@ impl<'a> HalfSimulator<'a> {
             }
         }
         self.step += 1;
+    }
+
+    /// The comfort acceleration now (the seat's or the heave's), for the roads `zr`: one
+    /// dot product on a tabulated step.
+    #[inline(always)]
+    pub fn comfort_acc(&self, zr: [f64; 2]) -> f64 {
+        match self
+            .current
+            .map(|k| &self.maps[k])
+            .filter(|m| m.c == self.c)
+        {
+            Some(m) => linear_acc(&m.acc[2], &self.x, zr),
+            None => {
+                let d = self.derivative(&self.x, zr, self.c);
+                d[4] - comfort_arm(self.model) * d[5]
+            }
+        }
     }
 
     /// Everything observable now, for the roads `zr` under the two wheels.
@@ -623,6 +634,26 @@ pub fn rms(
         .collect())
 }
 
+/// An acceleration linear in the state and the roads, `row·[x; zr_f, zr_r]`.
+#[inline(always)]
+fn linear_acc(row: &[f64; 10], x: &[f64; 8], zr: [f64; 2]) -> f64 {
+    let mut a = row[8] * zr[0] + row[9] * zr[1];
+    for k in 0..8 {
+        a += row[k] * x[k];
+    }
+    a
+}
+
+/// Where the comfort acceleration is read, ahead of the centre of gravity: the seat's
+/// position, or 0 for the heave.
+#[inline(always)]
+fn comfort_arm(model: &HalfModel) -> f64 {
+    match model.plant.comfort_at {
+        crate::project::ComfortPoint::Seat => model.plant.seat_x,
+        crate::project::ComfortPoint::Heave => 0.0,
+    }
+}
+
 /// The acceleration the comfort figures read: the seat's or the heave's.
 #[inline(always)]
 fn comfort_acc(model: &HalfModel, s: &HalfSample) -> f64 {
@@ -780,13 +811,13 @@ fn alg1_fr_point_body(
         f_hz,
         cancel,
         |sim, f1, r1, p1| {
-            let s = sim.sample([f1, r1]);
             let x = sim.state();
+            let zr = [f1, r1][i];
             let y = [
                 x[0] - arm * x[1],
-                comfort_acc(model, &s),
-                s.zdeft[i],
-                s.zdef[i],
+                sim.comfort_acc([f1, r1]),
+                x[2 + i] - zr,
+                x[0] - arm * x[1] - x[2 + i],
             ];
             win.push(f1, y, p1.im, p1.re);
         },

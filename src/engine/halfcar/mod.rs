@@ -115,6 +115,10 @@ pub struct HalfPlant {
     pub corner: usize,
     /// The two corners as quarter cars (spring, tire, stroke, static load).
     pub corners: [Plant; 2],
+    /// `1/M`, `1/I` and each wheel's `1/m_i` (the inner loop multiplies).
+    inv_m_body: f64,
+    inv_inertia: f64,
+    inv_m_wheel: [f64; 2],
 }
 
 /// A quarter car of one corner: `m_share` of the body over `axle`.
@@ -152,6 +156,9 @@ impl HalfPlant {
             seat_x: half.seat_x_m,
             comfort_at: half.comfort_at,
             corner: half.corner.index(),
+            inv_m_body: 1.0 / m_body,
+            inv_inertia: 1.0 / half.pitch_inertia_kg_m2,
+            inv_m_wheel: [1.0 / front.m_wheel_kg, 1.0 / half.rear.m_wheel_kg],
             corners: [
                 Plant::new(&corner_vehicle("front", m_body * half.b_m / l, front)),
                 Plant::new(&corner_vehicle("rear", m_body * half.a_m / l, &half.rear)),
@@ -208,15 +215,15 @@ impl HalfPlant {
             let p = &self.corners[i];
             let zdef = x[0] - self.arm(i) * x[1] - x[2 + i];
             fsus[i] = p.spring_force(zdef) + fd[i];
-            wheel[i] = (fsus[i] + p.tire_force(x[2 + i] - zr[i])) / p.m_wheel;
+            wheel[i] = (fsus[i] + p.tire_force(x[2 + i] - zr[i])) * self.inv_m_wheel[i];
         }
         [
             x[4],
             x[5],
             x[6],
             x[7],
-            -(fsus[0] + fsus[1]) / self.m_body,
-            (self.a * fsus[0] - self.b * fsus[1]) / self.inertia,
+            -(fsus[0] + fsus[1]) * self.inv_m_body,
+            (self.a * fsus[0] - self.b * fsus[1]) * self.inv_inertia,
             wheel[0],
             wheel[1],
         ]
