@@ -246,6 +246,13 @@ impl Model {
     /// count (a generic RK4 step of the plant): 1, or for an MR damper its sub-steps at
     /// their measured cost (see [`mr::SUBSTEP_COST`]).
     pub(crate) fn work_per_step(&self, dt: f64) -> f64 {
+        if let Some(h) = &self.half {
+            // Both corners sub-stepped together, as often as the stiffer MR damper needs;
+            // each MR damper's force at a quarter car's sub-step cost.
+            let mrs: Vec<_> = h.dampers.iter().filter_map(|d| d.mr()).collect();
+            let n = mrs.iter().map(|m| m.base_substeps(dt)).max().unwrap_or(1) as f64;
+            return n * (HALF_CAR_STEP_COST + mrs.len() as f64 * mr::SUBSTEP_COST);
+        }
         match self.mr() {
             Some(m) => m.base_substeps(dt) as f64 * mr::SUBSTEP_COST,
             None if self.half.is_some() => HALF_CAR_STEP_COST,

@@ -823,21 +823,21 @@ fn check_variant(
     }
     if half {
         let before = c.issues.len();
-        for (damper, owner, name) in [
-            (Some(&var.damper), Owner::Variant(i), "damper"),
+        // Each damper on its own corner's quarter car (the time step's limits and an MR
+        // damper's sub-steps depend on that corner's masses).
+        let plant = vehicle.and_then(crate::halfcar::HalfPlant::new);
+        let corner = |k: usize| plant.as_ref().map(|p| p.corner_vehicle(k));
+        for (damper, owner, k) in [
+            (Some(&var.damper), Owner::Variant(i), crate::halfcar::FRONT),
             (
                 var.rear_damper.as_ref(),
                 Owner::RearDamper(i),
-                "rear_damper",
+                crate::halfcar::REAR,
             ),
         ] {
-            match damper {
-                Some(Damper::SemiActive { mr: Some(_), .. }) => c.push(
-                    format!("variants[{i}].{name}.mr"),
-                    "a half car does not take an MR damper yet; use None".to_string(),
-                ),
-                Some(d) => check_damper(c, owner, var, d, vehicle, dt),
-                None => {}
+            if let Some(d) = damper {
+                let v = corner(k);
+                check_damper(c, owner, var, d, v.as_ref().or(vehicle), dt);
             }
         }
         // The whole-state LQ law: both dampers or neither, and a Riccati solution.
@@ -913,7 +913,7 @@ fn check_damper(
                 check_damping_vs_dt(c, max_at, *c_max, vehicle, dt);
             }
             if let Some(m) = mr {
-                check_mr(c, i, var, m, vehicle, dt);
+                check_mr(c, owner, var, m, vehicle, dt);
                 if min_ok && max_ok && c_min == c_max {
                     c.push_worded(
                         min_at,
@@ -1025,13 +1025,13 @@ fn check_damper(
 /// allow on the variant's vehicle (reported at `settings.dt_s`, naming the variant).
 fn check_mr(
     c: &mut Checker,
-    i: usize,
+    owner: Owner,
     var: &Variant,
     m: &MrDamper,
     vehicle: Option<&Vehicle>,
     dt: Option<f64>,
 ) {
-    let at = |f| FieldPath::variant(i, f);
+    let at = |field| FieldPath { owner, field };
     let mut ok = c.num(at(Field::MrVMax), m.v_max);
     let mut field = |c: &mut Checker, f: Field, v: f64| {
         ok &= c.num(at(f), v);
@@ -1095,12 +1095,18 @@ fn check_mr(
         let mut issue = ValidationIssue::at(
             FieldPath::settings(Field::DtS),
             format!(
-                "is too large for the MR damper ({}) of variant \"{}\" (variants[{i}]) on vehicle \
+                "is too large for the MR damper ({}) of variant \"{}\" ({}) on vehicle \
                  \"{}\": its states are sub-stepped at most {MAX_MR_SUBSTEPS} times per step, \
                  each sub-step at most {} s and resolving the damper's yield up to {} m/s, so \
                  dt_s must be in (0, {}] s, got {dt:?}",
                 m.model.label(),
                 shown(&var.name),
+                FieldPath {
+                    owner,
+                    field: Field::MrVMax
+                }
+                .to_string()
+                .trim_end_matches(".mr.v_max"),
                 shown(&v.name),
                 num(resolved.h_fixed),
                 num(MR_DESIGN_VELOCITY_M_S),

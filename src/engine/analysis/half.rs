@@ -153,6 +153,14 @@ pub struct HalfSimulator<'a> {
     mapped: bool,
     maps: Vec<StepMap>,
     current: Option<usize>,
+    /// The MR dampers' states `[y, z, u]` and command voltages per corner (unused at a
+    /// corner without one), their motion-independent sub-step counts, and the sub-steps
+    /// taken so far.
+    mr_states: [crate::mr::MrStates; 2],
+    volts: [f64; 2],
+    mr_base: [u32; 2],
+    has_mr: bool,
+    mr_substeps: u64,
 }
 
 /// Every how many steps `check` looks for cancellation and divergence.
@@ -168,8 +176,18 @@ impl<'a> HalfSimulator<'a> {
                 c_max,
                 law,
                 actuator_rate,
+                mr,
                 ..
-            } => actuator_rate.is_none() && law.discrete_values(*c_min, *c_max).is_some(),
+            } => {
+                actuator_rate.is_none()
+                    && mr.is_none()
+                    && law.discrete_values(*c_min, *c_max).is_some()
+            }
+        });
+        let mr_base = [0, 1].map(|i| {
+            model.dampers[i]
+                .mr()
+                .map_or(0, |m: &crate::mr::MrResolved| m.base_substeps(dt))
         });
         HalfSimulator {
             model,
@@ -182,6 +200,11 @@ impl<'a> HalfSimulator<'a> {
             mapped: finite && model.plant.is_linear(),
             maps: Vec::new(),
             current: None,
+            mr_states: [[0.0; 3]; 2],
+            volts: [0.0; 2],
+            mr_base,
+            has_mr: model.dampers.iter().any(|d| d.mr().is_some()),
+            mr_substeps: 0,
         }
     }
 
@@ -302,8 +325,129 @@ impl<'a> HalfSimulator<'a> {
     #[inline(always)]
     fn derivative(&self, x: &[f64; 8], zr: [f64; 2], c: [f64; 2]) -> [f64; 8] {
         let p = &self.model.plant;
-        let fd = [0, 1].map(|i| c[i] * p.deflection(x, i).1);
-        p.derivative(x, zr, fd)
+        p.derivative(x, zr, self.forces(x, c))
+    }
+
+    /// Each corner's damper force: `c·żdef`, or an MR damper's force in its states now.
+    #[inline(always)]
+    fn forces(&self, x: &[f64; 8], c: [f64; 2]) -> [f64; 2] {
+        let p = &self.model.plant;
+        [0, 1].map(|i| {
+            let (zdef, zdef_dot) = p.deflection(x, i);
+            match self.model.dampers[i].mr() {
+                Some(m) if self.has_mr => m.force(zdef, zdef_dot, &self.mr_states[i]),
+                _ => c[i] * zdef_dot,
+            }
+        })
+    }
+
+    /// One integration step with MR dampers: the plant, the dampers' states and any
+    /// lagging coefficient sub-stepped together by RK4, each road the parabola through its
+    /// start, middle and end values, the command voltages held; as many sub-steps as the
+    /// stiffer damper needs for its motion now.
+    #[inline(never)]
+    fn mr_step(&mut self, front: [f64; 3], rear: [f64; 3]) {
+        let p = &self.model.plant;
+        let mut n = 1u32;
+        for i in 0..2 {
+            if let Some(m) = self.model.dampers[i].mr() {
+                let (zdef, zdef_dot) = p.deflection(&self.x, i);
+                let v = m.velocity_scale(zdef, zdef_dot, &self.mr_states[i]);
+                n = n.max(m.substeps(self.dt, self.mr_base[i], v));
+            }
+        }
+        self.mr_substeps += n as u64;
+        // zr(τ) = r0 + b·τ + c·τ² over the step, τ ∈ [0, 1].
+        let quad = |r: [f64; 3]| {
+            let b = 4.0 * r[1] - 3.0 * r[0] - r[2];
+            let c = 2.0 * (r[0] + r[2]) - 4.0 * r[1];
+            move |tau: f64| r[0] + tau * (b + c * tau)
+        };
+        let (qf, qr) = (quad(front), quad(rear));
+        let h = self.dt / n as f64;
+        let inv = 1.0 / n as f64;
+        let mut start = [front[0], rear[0]];
+        for k in 0..n {
+            let (mid, end) = if n == 1 {
+                ([front[1], rear[1]], [front[2], rear[2]])
+            } else if k + 1 == n {
+                let t = (k as f64 + 0.5) * inv;
+                ([qf(t), qr(t)], [front[2], rear[2]])
+            } else {
+                let (t, t1) = ((k as f64 + 0.5) * inv, (k + 1) as f64 * inv);
+                ([qf(t), qr(t)], [qf(t1), qr(t1)])
+            };
+            self.mr_rk4(h, start, mid, end);
+            start = end;
+        }
+    }
+
+    /// One RK4 sub-step of length `h` with MR dampers, the roads at its start, middle and
+    /// end.
+    #[inline(always)]
+    fn mr_rk4(&mut self, h: f64, zr0: [f64; 2], zr_mid: [f64; 2], zr1: [f64; 2]) {
+        type Mr = crate::mr::MrStates;
+        let p = &self.model.plant;
+        let dampers = &self.model.dampers;
+        let rate = [0, 1].map(|i| match dampers[i] {
+            CornerDamper::SemiActive {
+                actuator_rate: Some(r),
+                ..
+            } => r,
+            _ => 0.0,
+        });
+        let (volts, c_ref) = (self.volts, self.c_ref);
+        let rhs = |x: &[f64; 8], s: &[Mr; 2], c: [f64; 2], zr: [f64; 2]| {
+            let mut ds = [[0.0; 3]; 2];
+            let fd = [0, 1].map(|i| {
+                let (zdef, zdef_dot) = p.deflection(x, i);
+                match dampers[i].mr() {
+                    Some(m) => {
+                        let (f, d) = m.force_and_rates(zdef, zdef_dot, &s[i], volts[i]);
+                        ds[i] = d;
+                        f
+                    }
+                    None => c[i] * zdef_dot,
+                }
+            });
+            let dc = [0, 1].map(|i| rate[i] * (c_ref[i] - c[i]));
+            (p.derivative(x, zr, fd), ds, dc)
+        };
+        let ax = |x: &[f64; 8], k: &[f64; 8], w: f64| -> [f64; 8] {
+            std::array::from_fn(|j| x[j] + w * k[j])
+        };
+        let as_ = |s: &[Mr; 2], k: &[Mr; 2], w: f64| -> [Mr; 2] {
+            [0, 1].map(|i| std::array::from_fn(|j| s[i][j] + w * k[i][j]))
+        };
+        let ac = |c: [f64; 2], d: [f64; 2], w: f64| [c[0] + w * d[0], c[1] + w * d[1]];
+        let (x, s, c) = (self.x, self.mr_states, self.c);
+        let (k1, l1, d1) = rhs(&x, &s, c, zr0);
+        let (k2, l2, d2) = rhs(
+            &ax(&x, &k1, 0.5 * h),
+            &as_(&s, &l1, 0.5 * h),
+            ac(c, d1, 0.5 * h),
+            zr_mid,
+        );
+        let (k3, l3, d3) = rhs(
+            &ax(&x, &k2, 0.5 * h),
+            &as_(&s, &l2, 0.5 * h),
+            ac(c, d2, 0.5 * h),
+            zr_mid,
+        );
+        let (k4, l4, d4) = rhs(&ax(&x, &k3, h), &as_(&s, &l3, h), ac(c, d3, h), zr1);
+        let w = h / 6.0;
+        self.x = std::array::from_fn(|j| x[j] + w * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]));
+        self.mr_states = [0, 1].map(|i| {
+            std::array::from_fn(|j| {
+                s[i][j] + w * (l1[i][j] + 2.0 * l2[i][j] + 2.0 * l3[i][j] + l4[i][j])
+            })
+        });
+        self.c = [0, 1].map(|i| c[i] + w * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]));
+    }
+
+    /// MR sub-steps taken so far (0 without an MR damper).
+    pub fn mr_substeps(&self) -> u64 {
+        self.mr_substeps
     }
 
     /// The sampled controllers: each corner's law decides from its own corner.
@@ -319,6 +463,7 @@ impl<'a> HalfSimulator<'a> {
                 actuator_rate,
                 controller_period_s,
                 lq_row,
+                ref mr,
             } = self.model.dampers[i]
             else {
                 continue;
@@ -372,6 +517,10 @@ impl<'a> HalfSimulator<'a> {
             if actuator_rate.is_none() {
                 self.c[i] = c_ref;
             }
+            if let Some(m) = mr {
+                // The law's coefficient commands the voltage (held over the step).
+                self.volts[i] = crate::mr::voltage(c_ref, c_min, c_max, m.v_max);
+            }
         }
     }
 
@@ -380,6 +529,11 @@ impl<'a> HalfSimulator<'a> {
     #[inline(always)]
     pub fn step(&mut self, front: [f64; 3], rear: [f64; 3]) {
         self.control([front[0], rear[0]]);
+        if self.has_mr {
+            self.mr_step(front, rear);
+            self.step += 1;
+            return;
+        }
         let mapped = if self.mapped { self.map_index() } else { None };
         match mapped {
             Some(i) => {
@@ -444,7 +598,7 @@ impl<'a> HalfSimulator<'a> {
             zdef,
             zdeft,
             load: [0, 1].map(|i| p.corners[i].normal_load(zdeft[i])),
-            force: [0, 1].map(|i| self.c[i] * p.deflection(x, i).1),
+            force: self.forces(x, self.c),
             c: self.c,
         }
     }
@@ -462,7 +616,13 @@ impl<'a> HalfSimulator<'a> {
         if cancel.load(Ordering::Relaxed) {
             return Err(SimError::Cancelled);
         }
-        if !self.x.iter().chain(&self.c).all(|v| v.is_finite()) {
+        if !self
+            .x
+            .iter()
+            .chain(&self.c)
+            .chain(self.mr_states.iter().flatten())
+            .all(|v| v.is_finite())
+        {
             return Err(SimError::Diverged {
                 variant: self.model.name.clone(),
                 t_s: self.time(),

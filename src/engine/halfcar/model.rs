@@ -22,13 +22,16 @@ pub enum CornerDamper {
         /// The LQ law's gain row of this corner on the half car's whole state
         /// ([`super::lq::lq_state`]); `None` for the other laws.
         lq_row: Option<[f64; 8]>,
+        /// An MR damper driven through the command mapping, resolved on this corner's
+        /// masses (its own voltage lag; then `actuator_rate` is `None`).
+        mr: Option<Box<crate::mr::MrResolved>>,
     },
 }
 
 impl CornerDamper {
     /// `damper` on the quarter car `corner` (its law's parameters resolved there; the LQ
-    /// law's gain is the half car's, set by [`HalfModel::on_plant`]). Refuses what a half
-    /// car does not have yet: an MR damper.
+    /// law's gain is the half car's, set by [`HalfModel::on_plant`]). An MR damper has its
+    /// own voltage lag: it refuses an actuator lag.
     pub(crate) fn resolve(
         damper: &Damper,
         corner: &Plant,
@@ -36,9 +39,14 @@ impl CornerDamper {
     ) -> Result<CornerDamper, String> {
         Ok(match damper {
             Damper::Passive { c } => CornerDamper::Passive { c: *c },
-            Damper::SemiActive { mr: Some(_), .. } => {
+            Damper::SemiActive {
+                mr: Some(_),
+                actuator_hz: Some(_),
+                ..
+            } => {
                 return Err(format!(
-                    "the {which} damper is an MR damper, which a half car does not take yet"
+                    "the {which} damper is an MR damper, which has its own voltage lag (η); \
+                     its actuator_hz must be None"
                 ));
             }
             Damper::SemiActive {
@@ -47,7 +55,7 @@ impl CornerDamper {
                 actuator_hz,
                 controller_rate_hz,
                 law,
-                mr: None,
+                mr,
             } => CornerDamper::SemiActive {
                 c_min: *c_min,
                 c_max: *c_max,
@@ -59,6 +67,9 @@ impl CornerDamper {
                 actuator_rate: actuator_hz.map(|f| std::f64::consts::TAU * f),
                 controller_period_s: controller_rate_hz.map(|f| 1.0 / f),
                 lq_row: None,
+                mr: mr
+                    .as_ref()
+                    .map(|d| Box::new(crate::mr::MrResolved::new(d, corner))),
             },
         })
     }
@@ -68,6 +79,14 @@ impl CornerDamper {
         match *self {
             CornerDamper::Passive { c } => c,
             CornerDamper::SemiActive { c_min, .. } => c_min,
+        }
+    }
+
+    /// The MR damper, if this corner has one.
+    pub fn mr(&self) -> Option<&crate::mr::MrResolved> {
+        match self {
+            CornerDamper::SemiActive { mr, .. } => mr.as_deref(),
+            CornerDamper::Passive { .. } => None,
         }
     }
 }

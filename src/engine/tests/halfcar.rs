@@ -699,3 +699,97 @@ fn the_half_car_s_lq_gain_on_decoupled_corners_is_the_quarter_car_s() {
     let k = suspension_engine::halfcar::lq::half_lq_gain(&plant, &w).expect("solves");
     assert!(k.iter().flatten().all(|x| x.is_finite()));
 }
+
+#[test]
+fn a_decoupled_half_car_s_mr_dampers_are_each_corner_s_quarter_car_mr_damper() {
+    // With I = M·a·b each corner is its quarter car, whatever the other corner's damper:
+    // an MR damper (Bouc-Wen in front, tanh at the rear, each under skyhook) on each corner
+    // of the half car must give, at each corner, what the quarter car's own MR simulator
+    // gives on that corner's quarter car (the seat over that corner's axle).
+    use suspension_engine::project::{
+        ControlLaw, Corner, Damper, MrDamper, Project, Settings, Variant,
+    };
+    let (mut v, _) = published();
+    let (m, a, b) = (v.m_body_kg, 1.116, 1.232);
+    if let VehicleKind::Half(h) = &mut v.kind {
+        h.pitch_inertia_kg_m2 = m * a * b;
+    }
+    let mr = |d: MrDamper| Damper::SemiActive {
+        c_min: 300.0,
+        c_max: 3000.0,
+        actuator_hz: None,
+        controller_rate_hz: None,
+        mr: Some(d),
+        law: ControlLaw::Skyhook,
+    };
+    let (front_mr, rear_mr) = (mr(MrDamper::bouc_wen()), mr(MrDamper::tanh()));
+    let settings = Settings {
+        sine_sweep: sweep(),
+        speed_m_s: 15.0,
+        reference: "quarter".into(),
+        ..Settings::default()
+    };
+    for (corner, seat, share, damper) in [
+        (Corner::Front, a, b / (a + b), &front_mr),
+        (Corner::Rear, -b, a / (a + b), &rear_mr),
+    ] {
+        let mut hv = v.clone();
+        if let VehicleKind::Half(h) = &mut hv.kind {
+            h.seat_x_m = seat;
+            h.corner = corner;
+        }
+        let axle = match corner {
+            Corner::Front => hv.front_axle(),
+            Corner::Rear => hv.half().expect("half").rear.clone(),
+        };
+        let mut q = hv.clone();
+        q.kind = VehicleKind::Quarter;
+        q.name = "corner".into();
+        q.m_body_kg = m * share;
+        q.m_wheel_kg = axle.m_wheel_kg;
+        q.k_spring_n_per_m = axle.k_spring_n_per_m;
+        q.k_tire_n_per_m = axle.k_tire_n_per_m;
+        let project = Project {
+            version: suspension_engine::project::FORMAT_VERSION,
+            name: String::new(),
+            description: String::new(),
+            vehicles: vec![hv.clone(), q.clone()],
+            variants: vec![
+                Variant {
+                    name: "half".into(),
+                    vehicle: hv.name.clone(),
+                    color: [0, 0, 0],
+                    visible: true,
+                    damper: front_mr.clone(),
+                    rear_damper: Some(rear_mr.clone()),
+                },
+                Variant {
+                    name: "quarter".into(),
+                    vehicle: q.name.clone(),
+                    color: [0, 0, 0],
+                    visible: true,
+                    damper: damper.clone(),
+                    rear_damper: None,
+                },
+            ],
+            settings: settings.clone(),
+            studies: Vec::new(),
+        };
+        let issues = suspension_engine::validate(&project);
+        assert!(issues.is_empty(), "{issues:?}");
+        let half = suspension_engine::sim::Model::new(&project, &project.variants[0]).expect("h");
+        let quarter =
+            suspension_engine::sim::Model::new(&project, &project.variants[1]).expect("q");
+        for f in [0.8, 1.5, 4.0, 11.0] {
+            let h = analysis::alg1::alg1_point(&half, &settings, f, &no_cancel()).expect("h");
+            let qp = analysis::alg1::alg1_point(&quarter, &settings, f, &no_cancel()).expect("q");
+            for o in 0..4 {
+                let e = 10.0 * (h.variance_gain[o] / qp.variance_gain[o]).log10();
+                assert!(
+                    e.abs() < 0.01,
+                    "{corner:?} corner, output {o} at {f} Hz: {e} dB from the quarter car"
+                );
+            }
+        }
+    }
+}
