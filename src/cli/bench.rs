@@ -650,13 +650,30 @@ fn halfcar_benches(quick: bool) {
         ..Settings::default()
     };
     settings.reference = "x".into();
-    let laws: [(&str, Option<ControlLaw>); 6] = [
+    let laws: [(&str, Option<ControlLaw>); 8] = [
         ("passive", None),
         ("skyhook", Some(ControlLaw::Skyhook)),
         ("groundhook", Some(ControlLaw::Groundhook)),
         ("add", Some(ControlLaw::Add)),
         ("sh-add", Some(ControlLaw::ShAdd { f_cross_hz: None })),
         ("pdd", Some(ControlLaw::Pdd)),
+        (
+            "sh-la",
+            Some(ControlLaw::SkyhookLa {
+                alpha: 0.5,
+                c_sky: None,
+            }),
+        ),
+        // The half-car example's weights (the half car's is one law of both dampers).
+        (
+            "lq",
+            Some(ControlLaw::Lq {
+                q_a: 1.0,
+                q_d: 1e4,
+                q_t: 1e6,
+                r: 1e-7,
+            }),
+        ),
     ];
     let cancel = AtomicBool::new(false);
     for (name, law) in laws {

@@ -172,17 +172,8 @@ impl<'a> HalfSimulator<'a> {
         let finite = model.dampers.iter().all(|d| match d {
             CornerDamper::Passive { .. } => true,
             CornerDamper::SemiActive {
-                c_min,
-                c_max,
-                law,
-                actuator_rate,
-                mr,
-                ..
-            } => {
-                actuator_rate.is_none()
-                    && mr.is_none()
-                    && law.discrete_values(*c_min, *c_max).is_some()
-            }
+                actuator_rate, mr, ..
+            } => actuator_rate.is_none() && mr.is_none(),
         });
         let mr_base = [0, 1].map(|i| {
             model.dampers[i]
@@ -219,12 +210,25 @@ impl<'a> HalfSimulator<'a> {
         self.find_map()
     }
 
+    /// Whether a step at the coefficients `c` is tabulated: every pair of a law with a
+    /// finite set of values; of a continuous law, only where both corners are saturated at
+    /// `c_min` or `c_max` (the clamp returns them exactly), the rest stepped by RK4.
+    #[inline(always)]
+    fn tabulated(&self, c: [f64; 2]) -> bool {
+        (0..2).all(|i| match &self.model.dampers[i] {
+            CornerDamper::Passive { .. } => true,
+            CornerDamper::SemiActive {
+                c_min, c_max, law, ..
+            } => law.discrete_values(*c_min, *c_max).is_some() || c[i] == *c_min || c[i] == *c_max,
+        })
+    }
+
     /// [`map_index`](Self::map_index) when the coefficients changed: find or build it.
     #[inline(never)]
     fn find_map(&mut self) -> Option<usize> {
         let i = match self.maps.iter().position(|m| m.c == self.c) {
             Some(i) => i,
-            None if self.maps.len() < MAX_MAPS => {
+            None if self.maps.len() < MAX_MAPS && self.tabulated(self.c) => {
                 let c = self.c;
                 let unit =
                     |k: usize| -> [f64; 8] { std::array::from_fn(|j| (j == k) as u8 as f64) };
