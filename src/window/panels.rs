@@ -584,6 +584,31 @@ fn side_view(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
 
 /// The half car's modes at no damping, in one line each.
 fn half_modes_text(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
+    // The modes (an 8×8 eigenproblem) are computed when the car changes, not every frame.
+    let key = [h.m_body, h.inertia, h.a, h.b]
+        .into_iter()
+        .chain(h.corners.iter().flat_map(|c| [c.m_wheel, c.k, c.kt]))
+        .fold(egui::Id::unique("half-car modes"), |id, v| {
+            id.with(v.to_bits())
+        });
+    let text = match ui.ctx().data(|d| d.get_temp::<std::sync::Arc<str>>(key)) {
+        Some(t) => t,
+        None => {
+            let t: std::sync::Arc<str> = half_modes_line(h).into();
+            ui.ctx().data_mut(|d| d.insert_temp(key, t.clone()));
+            t
+        }
+    };
+    if !text.is_empty() {
+        ui.label(RichText::new(&*text).weak()).on_hover_text(
+            "From the eigenvalues of the linear half car without damping; the node is \
+             where the body does not move, ahead of the centre of gravity (+)",
+        );
+    }
+}
+
+/// "Undamped modes: heave 1.23 Hz (node +3.40 m), …." (empty when there are none).
+fn half_modes_line(h: &suspension_engine::halfcar::HalfPlant) -> String {
     use suspension_engine::halfcar::{FRONT, HalfModeKind};
     let ms = suspension_engine::halfcar::modes(h, [0.0, 0.0]);
     let text: Vec<String> = ms
@@ -601,12 +626,10 @@ fn half_modes_text(ui: &mut Ui, h: &suspension_engine::halfcar::HalfPlant) {
             }
         })
         .collect();
-    if !text.is_empty() {
-        ui.label(RichText::new(format!("Undamped modes: {}.", text.join(", "))).weak())
-            .on_hover_text(
-                "From the eigenvalues of the linear half car without damping; the node is \
-                 where the body does not move, ahead of the centre of gravity (+)",
-            );
+    if text.is_empty() {
+        String::new()
+    } else {
+        format!("Undamped modes: {}.", text.join(", "))
     }
 }
 

@@ -722,6 +722,19 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
     let (_, label, unit) = PSD_SIGNALS[sig];
     let psd_unit = format!("{unit}²/Hz");
     let shown = drawn(p, view);
+    let half_label;
+    let label = if all_half(p, &shown) {
+        // A half car's spectra are of its comfort acceleration and its reported corner.
+        half_label = match sig {
+            0 => fr_title(p, &shown, 1).to_lowercase() + " z̈",
+            1 => format!("weighted {} W·z̈", fr_title(p, &shown, 1).to_lowercase()),
+            2 => fr_title(p, &shown, 2).to_lowercase() + " zdeft",
+            _ => fr_title(p, &shown, 3).to_lowercase() + " zdef",
+        };
+        half_label.as_str()
+    } else {
+        label
+    };
     let outcomes: Vec<(usize, &analysis::timetest::NoiseOutcome, bool)> = shown
         .iter()
         .filter_map(|&i| test.outcome(&r.variants[i]).map(|(o, stale)| (i, o, stale)))
