@@ -311,6 +311,7 @@ mod tests {
                 output: Output::Alg1Point {
                     slot,
                     point: point(x),
+                    half: None,
                 },
             })
             .collect();

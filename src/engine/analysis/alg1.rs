@@ -75,6 +75,23 @@ pub fn alg1_point(
         .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))
 }
 
+/// Algorithm 1 at `f_hz` with, of a half car, its other corner and its pitch ([`HalfFr`]).
+pub fn alg1_half_point(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<(FrPoint, Option<super::HalfFr>), SimError> {
+    let Some(half) = &model.half else {
+        return alg1_point(model, settings, f_hz, cancel).map(|p| (p, None));
+    };
+    let (point, extra) = super::half::alg1_fr_points(half, settings, f_hz, cancel)
+        .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
+    let point = finite_point(model, point)?;
+    let other = finite_point(model, extra.other)?;
+    Ok((point, Some(super::HalfFr { other, ..extra })))
+}
+
 /// Every gain of a point must be a finite number (a zero road variance, an overflow).
 fn finite_point(model: &Model, p: FrPoint) -> Result<FrPoint, SimError> {
     let gains = p.variance_gain.iter().chain(&p.first_harmonic);

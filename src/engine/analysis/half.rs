@@ -128,10 +128,10 @@ fn lq_coefficient(row: &[f64; 8], x: &[f64; 8], zdef_dot: f64, c_min: f64, c_max
 struct StepMap {
     c: [f64; 2],
     cols: [[f64; 8]; 14],
-    /// The body's acceleration at each corner (what ADD's accelerometer reads), then the
-    /// comfort acceleration, each a linear function of `[x; zr_f, zr_r]` at these
-    /// coefficients.
-    acc: [[f64; 10]; 3],
+    /// The body's acceleration at each corner (what ADD's accelerometer reads), the
+    /// comfort acceleration and the pitch acceleration, each a linear function of
+    /// `[x; zr_f, zr_r]` at these coefficients.
+    acc: [[f64; 10]; 4],
 }
 
 /// Most coefficient pairs a simulator keeps maps for (a two-state law per corner has 4,
@@ -254,7 +254,14 @@ impl<'a> HalfSimulator<'a> {
                 // coefficients from the right-hand side itself, at unit inputs.
                 let p = &self.model.plant;
                 let comfort_arm = comfort_arm(self.model);
-                let acc = [p.arm(0), p.arm(1), comfort_arm].map(|s| {
+                // (Heave weight, pitch weight) of each: the body at arm s is z̈ − s·θ̈.
+                let acc = [
+                    (1.0, -p.arm(0)),
+                    (1.0, -p.arm(1)),
+                    (1.0, -comfort_arm),
+                    (0.0, 1.0),
+                ]
+                .map(|(wz, wt)| {
                     std::array::from_fn(|k| {
                         let (x, zr) = if k < 8 {
                             (unit(k), [0.0; 2])
@@ -264,7 +271,7 @@ impl<'a> HalfSimulator<'a> {
                             ([0.0; 8], zr)
                         };
                         let d = self.derivative(&x, zr, c);
-                        d[4] - s * d[5]
+                        wz * d[4] + wt * d[5]
                     })
                 });
                 self.maps.push(StepMap { c, cols, acc });
@@ -566,19 +573,22 @@ impl<'a> HalfSimulator<'a> {
         self.step += 1;
     }
 
-    /// The comfort acceleration now (the seat's or the heave's), for the roads `zr`: one
-    /// dot product on a tabulated step.
+    /// The comfort acceleration now (the seat's or the heave's) and the pitch
+    /// acceleration, for the roads `zr`: two dot products on a tabulated step.
     #[inline(always)]
-    pub fn comfort_acc(&self, zr: [f64; 2]) -> f64 {
+    pub fn comfort_and_pitch_acc(&self, zr: [f64; 2]) -> (f64, f64) {
         match self
             .current
             .map(|k| &self.maps[k])
             .filter(|m| m.c == self.c)
         {
-            Some(m) => linear_acc(&m.acc[2], &self.x, zr),
+            Some(m) => (
+                linear_acc(&m.acc[2], &self.x, zr),
+                linear_acc(&m.acc[3], &self.x, zr),
+            ),
             None => {
                 let d = self.derivative(&self.x, zr, self.c);
-                d[4] - comfort_arm(self.model) * d[5]
+                (d[4] - comfort_arm(self.model) * d[5], d[5])
             }
         }
     }
@@ -935,6 +945,17 @@ pub fn alg1_fr_point(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<super::FrPoint, SimError> {
+    alg1_fr_points(model, settings, f_hz, cancel).map(|p| p.0)
+}
+
+/// [`alg1_fr_point`] with the other corner's outputs and the pitch acceleration's gain
+/// from the same simulation.
+pub fn alg1_fr_points(
+    model: &HalfModel,
+    settings: &crate::project::Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<(super::FrPoint, super::HalfFr), SimError> {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2 (checked just above).
@@ -953,7 +974,7 @@ fn alg1_fr_point_avx2(
     settings: &crate::project::Settings,
     f_hz: f64,
     cancel: &AtomicBool,
-) -> Result<super::FrPoint, SimError> {
+) -> Result<(super::FrPoint, super::HalfFr), SimError> {
     alg1_fr_point_body(model, settings, f_hz, cancel)
 }
 
@@ -963,10 +984,14 @@ fn alg1_fr_point_body(
     settings: &crate::project::Settings,
     f_hz: f64,
     cancel: &AtomicBool,
-) -> Result<super::FrPoint, SimError> {
+) -> Result<(super::FrPoint, super::HalfFr), SimError> {
     let i = model.plant.corner;
+    let o = 1 - i;
     let arm = model.plant.arm(i);
+    let other_arm = model.plant.arm(o);
     let mut win = Window::new();
+    // The other corner's outputs, the pitch acceleration in the comfort slot.
+    let mut more = Window::new();
     sine_drive(
         model,
         &settings.sine_sweep,
@@ -976,15 +1001,31 @@ fn alg1_fr_point_body(
         cancel,
         |sim, f1, r1, p1| {
             let x = sim.state();
-            let zr = [f1, r1][i];
+            let zr = [f1, r1];
+            let (comfort, pitch) = sim.comfort_and_pitch_acc(zr);
             let y = [
                 x[0] - arm * x[1],
-                sim.comfort_acc([f1, r1]),
-                x[2 + i] - zr,
+                comfort,
+                x[2 + i] - zr[i],
                 x[0] - arm * x[1] - x[2 + i],
             ];
             win.push(f1, y, p1.im, p1.re);
+            let y = [
+                x[0] - other_arm * x[1],
+                pitch,
+                x[2 + o] - zr[o],
+                x[0] - other_arm * x[1] - x[2 + o],
+            ];
+            more.push(f1, y, p1.im, p1.re);
         },
     )?;
-    Ok(win.point(f_hz))
+    let point = win.point(f_hz);
+    let m = more.point(f_hz);
+    let mut other = m;
+    // The comfort acceleration is the reported point's, whichever corner.
+    other.variance_gain[1] = point.variance_gain[1];
+    other.first_harmonic[1] = point.first_harmonic[1];
+    other.phase_rad[1] = point.phase_rad[1];
+    let pitch = [m.variance_gain[1], m.first_harmonic[1], m.phase_rad[1]];
+    Ok((point, super::HalfFr { other, pitch }))
 }

@@ -14,7 +14,7 @@ pub mod weighting;
 pub mod welch;
 
 use crate::road::{BroadbandRoad, NoiseRoad};
-pub use alg1::{alg1_point, sine_grid};
+pub use alg1::{alg1_half_point, alg1_point, sine_grid};
 pub use checks::{Check, checks};
 pub use indexes::{
     Indexes, TradeoffPoint, band_integral, frequency_energies, tradeoff_grid, tradeoff_point,
@@ -123,6 +123,29 @@ impl FrPoint {
         match estimator {
             Estimator::VarianceGain => self.variance_gain[output],
             Estimator::FirstHarmonic => self.first_harmonic[output],
+        }
+    }
+}
+
+/// A half car's further Algorithm 1 outputs at one frequency, to the front road: the corner
+/// a run does not report and the pitch acceleration.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct HalfFr {
+    /// The other corner as a quarter car's outputs `[z, z̈, zdeft, zdef]`: the body over
+    /// its axle, the comfort acceleration (the reported point's), its tire and its
+    /// suspension deflection.
+    pub other: FrPoint,
+    /// The pitch acceleration `θ̈/zr`, (rad/s²)/m: variance gain, first-harmonic gain and
+    /// phase (rad), as an [`FrPoint`]'s entries.
+    pub pitch: [f64; 3],
+}
+
+impl HalfFr {
+    /// `θ̈/zr`'s gain with the estimator.
+    pub fn pitch_gain(&self, estimator: Estimator) -> f64 {
+        match estimator {
+            Estimator::VarianceGain => self.pitch[0],
+            Estimator::FirstHarmonic => self.pitch[1],
         }
     }
 }

@@ -36,6 +36,9 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
     // Complete inputs of the indexes: (Algorithm 1 energies, stale), (time energies, stale).
     type Energies = Option<((f64, f64), bool)>;
     let mut freq: Vec<Energies> = vec![None; n];
+    // The tire deflection's Algorithm 1 energy per axle (front, rear) and whether the
+    // variant is a half car: a quarter car's one corner stands for both axles.
+    let mut axles: Vec<Option<([f64; 2], bool, bool)>> = vec![None; n];
     let mut time: Vec<Energies> = vec![None; n];
     let iso_count = s.iso_tests.len();
     let mut iso_time: Vec<Vec<Energies>> = vec![vec![None; n]; iso_count];
@@ -64,6 +67,7 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
             && let Some(c) = store.alg1.get(&key.hash)
         {
             r.alg1 = Some(c.available());
+            r.alg1_half = c.available_half().filter(|h| !h.is_empty());
             r.alg1_stale = stale;
             r.alg1_complete = !stale && c.complete();
         }
@@ -95,7 +99,25 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
             && let Some(c) = store.alg1.get(&h)
             && c.complete()
         {
-            freq[i] = Some((analysis::frequency_energies(&c.available(), s), stale));
+            let points = c.available();
+            let e = analysis::frequency_energies(&points, s);
+            freq[i] = Some((e, stale));
+            axles[i] = match (
+                c.available_half(),
+                project.vehicle(&v.vehicle).and_then(|x| x.half()),
+            ) {
+                (Some(extra), Some(h)) => {
+                    let other: Vec<_> = extra.iter().map(|x| x.other).collect();
+                    let e_other = analysis::frequency_energies(&other, s).1;
+                    let mut per = [e.1, e_other];
+                    if h.corner.index() == crate::halfcar::REAR {
+                        per.swap(0, 1);
+                    }
+                    Some((per, stale, true))
+                }
+                (None, None) => Some(([e.1, e.1], stale, false)),
+                _ => None,
+            };
         }
         for k in variant_kinds(project) {
             if let Some(key) = variant_key(project, i, k)
@@ -140,6 +162,16 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
                 .iter()
                 .map(|e| (pair(e, |e| e.0), pair(e, |e| e.1)))
                 .collect();
+            // A half car's road holding per axle and both axles together, each against
+            // the reference's same axle (a quarter-car reference's one corner for both).
+            if let (Some((e, sa, true)), Some((b, sb, _))) = (axles[i], axles[ri]) {
+                stale |= sa || sb;
+                r.half_roadholding = Some([
+                    ratio(Some(e[0]), Some(b[0])),
+                    ratio(Some(e[1]), Some(b[1])),
+                    ratio(Some(e[0] + e[1]), Some(b[0] + b[1])),
+                ]);
+            }
             r.indexes_stale = stale;
         }
         out.tradeoff = assemble_tradeoff(project, store, ri, &freq);

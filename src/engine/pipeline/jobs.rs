@@ -83,6 +83,9 @@ pub enum Output {
     Alg1Point {
         slot: usize,
         point: FrPoint,
+        /// A half car's other corner and pitch at the same frequency.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        half: Option<crate::analysis::HalfFr>,
     },
     Noise(Arc<NoiseOutcome>),
     Bump(Arc<TimeTest>),
@@ -176,8 +179,15 @@ impl Job {
     ) -> Result<JobOutput, JobError> {
         let s = &self.settings;
         let output = match &self.work {
-            Work::Alg1Point { model, f_hz, slot } => analysis::alg1_point(model, s, *f_hz, cancel)
-                .map(|point| Output::Alg1Point { slot: *slot, point }),
+            Work::Alg1Point { model, f_hz, slot } => {
+                analysis::alg1_half_point(model, s, *f_hz, cancel).map(|(point, half)| {
+                    Output::Alg1Point {
+                        slot: *slot,
+                        point,
+                        half,
+                    }
+                })
+            }
             Work::Noise { model } => roads
                 .get(s, RoadOf::Noise)
                 .map_err(SimError::Output)

@@ -83,6 +83,7 @@ mod tests {
                 output: Output::Alg1Point {
                     slot,
                     point: fake_point(f_hz, g),
+                    half: None,
                 },
             });
         }

@@ -15,6 +15,8 @@ use crate::project::study::Parameter;
 pub struct VariantResults {
     /// Algorithm 1 points computed so far, in frequency order.
     pub alg1: Option<Vec<FrPoint>>,
+    /// A half car's other corner and pitch at the same points as `alg1`.
+    pub alg1_half: Option<Vec<crate::analysis::HalfFr>>,
     pub alg1_stale: bool,
     /// Every point of the current inputs' curve is in.
     pub alg1_complete: bool,
@@ -33,6 +35,9 @@ pub struct VariantResults {
     pub linear: Option<Arc<LinearAnalytics>>,
     /// Normalised indexes against the reference (from complete results only).
     pub indexes: Indexes,
+    /// A half car's `J̃rh` of the front axle, the rear axle and both together (the sum of
+    /// the two tire deflections' energies), each against the reference's same axle.
+    pub half_roadholding: Option<[Option<f64>; 3]>,
     /// Some result the indexes use is stale (its own or the reference's).
     pub indexes_stale: bool,
     /// The chapter's checks, from the current inputs' results only.

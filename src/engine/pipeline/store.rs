@@ -21,6 +21,8 @@ use crate::analysis::bound::{BoundPoint, Sums};
 pub struct Curve {
     pub grid: Vec<f64>,
     pub points: Vec<Option<FrPoint>>,
+    /// A half car's other corner and pitch, by point.
+    pub half: Vec<Option<analysis::HalfFr>>,
     /// Its run was cancelled before it completed: not drawn (an older complete curve is,
     /// as stale) until it is planned again.
     pub abandoned: bool,
@@ -30,6 +32,7 @@ impl Curve {
     pub(crate) fn new(grid: Vec<f64>) -> Curve {
         Curve {
             points: vec![None; grid.len()],
+            half: vec![None; grid.len()],
             grid,
             abandoned: false,
         }
@@ -51,6 +54,17 @@ impl Curve {
     /// The computed points, in frequency order.
     pub fn available(&self) -> Vec<FrPoint> {
         self.points.iter().flatten().copied().collect()
+    }
+
+    /// A half car's other corner and pitch at the computed points, in frequency order
+    /// (`None` unless every computed point has them).
+    pub fn available_half(&self) -> Option<Vec<analysis::HalfFr>> {
+        self.points
+            .iter()
+            .zip(&self.half)
+            .filter(|(p, _)| p.is_some())
+            .map(|(_, h)| *h)
+            .collect()
     }
 }
 
@@ -123,12 +137,15 @@ impl ResultStore {
         } = out;
         let h = key.hash;
         match output {
-            Output::Alg1Point { slot, point } => {
+            Output::Alg1Point { slot, point, half } => {
                 let Some(c) = self.alg1.get_mut(&h) else {
                     return;
                 };
                 if let Some(p) = c.points.get_mut(slot) {
                     *p = Some(point);
+                }
+                if let Some(x) = c.half.get_mut(slot) {
+                    *x = half;
                 }
                 let (coarse, complete) = (c.coarse_done(), c.complete());
                 if let Some(name) = variant {

@@ -223,6 +223,39 @@ fn a_half_car_project_validates_and_runs_through_the_pipeline() {
             assert!(db.abs() < 0.02, "output {o} at {} Hz: {db} dB", pt.f_hz);
         }
     }
+    // The run's other corner (the rear) and the pitch, from the same simulations, are
+    // their analytic responses too.
+    let extra = res
+        .alg1_half
+        .as_ref()
+        .expect("a half car's other corner and pitch");
+    assert_eq!(extra.len(), res.alg1.as_ref().map_or(0, Vec::len));
+    for (pt, x) in res.alg1.as_ref().expect("alg1").iter().zip(extra) {
+        use suspension_engine::halfcar::HalfOutput as O;
+        let h = direct.response(
+            pt.f_hz,
+            half.delay_s(p.settings.speed_m_s),
+            &[
+                O::Body(1),
+                O::SeatAcc,
+                O::TireDeflection(1),
+                O::Deflection(1),
+                O::PitchAcc,
+            ],
+        );
+        for o in 0..4 {
+            let db = 10.0 * (x.other.first_harmonic[o] / h[o].norm_sqr()).log10();
+            assert!(
+                db.abs() < 0.02,
+                "rear output {o} at {} Hz: {db} dB",
+                pt.f_hz
+            );
+        }
+        let db = 10.0 * (x.pitch[1] / h[4].norm_sqr()).log10();
+        assert!(db.abs() < 0.02, "pitch at {} Hz: {db} dB", pt.f_hz);
+        let dphi = (x.pitch[2] - h[4].arg()).sin().abs();
+        assert!(dphi < 5e-3, "pitch phase at {} Hz", pt.f_hz);
+    }
     assert_eq!(lin.gain[1].len(), lin.f_hz.len());
     // Half-car modes with the body's node are in the analytics.
     let modes = &res.linear.as_ref().expect("linear").half_modes;
@@ -504,4 +537,74 @@ fn a_study_sweeps_the_driving_speed_of_a_half_car() {
     // An out-of-range speed is refused at the axis's values.
     p.studies[0].axes[0].values = StudyValues::List(vec![-1.0]);
     assert!(!issues_at(&p, "studies[0].axes[0].values").is_empty());
+}
+
+#[test]
+fn a_half_car_s_road_holding_per_axle_and_combined_are_its_analytic_energies() {
+    use std::sync::atomic::AtomicBool;
+    use suspension_engine::analysis::{FrPoint, frequency_energies, sine_grid};
+    use suspension_engine::halfcar::{HalfOutput, HalfPlant};
+    use suspension_engine::pipeline::Analysis;
+    let mut p = half_study();
+    let passive: Vec<(usize, f64)> = p
+        .variants
+        .iter()
+        .enumerate()
+        .filter_map(|(i, v)| match v.damper {
+            Damper::Passive { c } => Some((i, c)),
+            _ => None,
+        })
+        .collect();
+    assert!(passive.len() >= 2, "two passive variants");
+    let (ri, c_ref) = passive[0];
+    p.settings.reference = p.variants[ri].name.clone();
+    let r = suspension_engine::run_project(&p, &[Analysis::Alg1], &|_| {}, &AtomicBool::new(false))
+        .unwrap_or_else(|e| panic!("{e}"));
+    // Each axle's tire deflection energy of the passive half car, from its analytic
+    // response with the delay on the project's grid.
+    let half = HalfPlant::new(&p.vehicles[0]).expect("half car");
+    let energy = |c: f64, axle: usize| {
+        let lin = half.linear([c, c]);
+        let pts: Vec<FrPoint> = sine_grid(&p.settings.sine_sweep)
+            .into_iter()
+            .map(|f| {
+                let h = lin.response(
+                    f,
+                    half.delay_s(p.settings.speed_m_s),
+                    &[HalfOutput::TireDeflection(axle)],
+                );
+                let g = h[0].norm_sqr();
+                FrPoint {
+                    f_hz: f,
+                    variance_gain: [0.0, 0.0, g, 0.0],
+                    first_harmonic: [0.0, 0.0, g, 0.0],
+                    phase_rad: [0.0; 4],
+                }
+            })
+            .collect();
+        frequency_energies(&pts, &p.settings).1
+    };
+    for &(i, c) in &passive {
+        let got = r.variants[i].half_roadholding.expect("per axle");
+        let (f, rr) = (energy(c, 0), energy(c, 1));
+        let (fr, rrr) = (energy(c_ref, 0), energy(c_ref, 1));
+        let want = [f / fr, rr / rrr, (f + rr) / (fr + rrr)];
+        for k in 0..3 {
+            let g = got[k].expect("computed");
+            assert!(
+                (g / want[k] - 1.0).abs() < 2e-3,
+                "{}: axle {k}: {g} vs {}",
+                p.variants[i].name,
+                want[k]
+            );
+        }
+        // The front axle's is the run's own road-holding index (the front is reported).
+        let jrh = r.variants[i].indexes.jt_roadholding.expect("J̃rh");
+        assert!((got[0].unwrap_or(0.0) / jrh - 1.0).abs() < 1e-12);
+    }
+    // The passive variants differ at the rear too.
+    let (a, b) = (passive[0].0, passive[1].0);
+    let ra = r.variants[a].half_roadholding.expect("a")[1].unwrap_or(0.0);
+    let rb = r.variants[b].half_roadholding.expect("b")[1].unwrap_or(0.0);
+    assert!((ra - rb).abs() > 1e-3, "{ra} {rb}");
 }
