@@ -342,12 +342,14 @@ mod tests {
             test: suspension_engine::analysis::TimeTest {
                 series: Default::default(),
                 summary,
+                other: None,
             },
             alg2: Default::default(),
             psd: Default::default(),
             energy_zdd: f64::NAN,
             energy_wzdd: 1.0 / 7.0,
             energy_zdeft: 5e-324,
+            other: None,
         };
         o.alg2.f_hz = awkward.to_vec();
         o.psd.road = awkward.to_vec();

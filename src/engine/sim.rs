@@ -312,6 +312,16 @@ pub trait Stepper {
     fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64);
     /// Everything observable now, for road height `zr` (the `zr1` of the last step).
     fn sample(&self, zr: f64) -> Sample;
+    /// [`sample`](Self::sample) and, of a half car, its other corner's (as if it were
+    /// reported).
+    #[inline(always)]
+    fn samples(&self, zr: f64) -> (Sample, Option<Sample>) {
+        (self.sample(zr), None)
+    }
+    /// A half car's other corner as a quarter car (its static load and stroke).
+    fn other_plant(&self) -> Option<&Plant> {
+        None
+    }
     /// Periodic housekeeping: cancellation, divergence.
     fn check(&mut self, cancel: &AtomicBool) -> Result<(), SimError>;
     /// Cancellation and divergence, now.

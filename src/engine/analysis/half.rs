@@ -885,6 +885,29 @@ impl<'a> HalfStepper<'a> {
     }
 }
 
+impl HalfStepper<'_> {
+    /// Corner `i` of the half car's sample `s` as a quarter car's: the body over its axle,
+    /// the comfort acceleration, its wheel, damper and tire.
+    #[inline(always)]
+    fn corner_sample(&self, s: &HalfSample, i: usize) -> crate::sim::Sample {
+        let x = self.sim.state();
+        let arm = self.model.plant.arm(i);
+        crate::sim::Sample {
+            t: s.t,
+            zr: s.zr[i],
+            z: x[0] - arm * x[1],
+            z_dot: x[4] - arm * x[5],
+            z_ddot: comfort_acc(self.model, s),
+            zt: x[2 + i],
+            zt_dot: x[6 + i],
+            force: s.force[i],
+            c: s.c[i],
+            normal_load: s.load[i],
+            rotation: s.theta_ddot,
+        }
+    }
+}
+
 impl crate::sim::Stepper for HalfStepper<'_> {
     #[inline]
     fn step(&mut self, zr0: f64, zr_mid: f64, zr1: f64) {
@@ -908,22 +931,21 @@ impl crate::sim::Stepper for HalfStepper<'_> {
     #[inline]
     fn sample(&self, zr: f64) -> crate::sim::Sample {
         let s = self.sim.sample([zr, self.rear]);
-        let x = self.sim.state();
+        self.corner_sample(&s, self.model.plant.corner)
+    }
+
+    #[inline]
+    fn samples(&self, zr: f64) -> (crate::sim::Sample, Option<crate::sim::Sample>) {
+        let s = self.sim.sample([zr, self.rear]);
         let i = self.model.plant.corner;
-        let arm = self.model.plant.arm(i);
-        crate::sim::Sample {
-            t: s.t,
-            zr: s.zr[i],
-            z: x[0] - arm * x[1],
-            z_dot: x[4] - arm * x[5],
-            z_ddot: comfort_acc(self.model, &s),
-            zt: x[2 + i],
-            zt_dot: x[6 + i],
-            force: s.force[i],
-            c: s.c[i],
-            normal_load: s.load[i],
-            rotation: s.theta_ddot,
-        }
+        (
+            self.corner_sample(&s, i),
+            Some(self.corner_sample(&s, 1 - i)),
+        )
+    }
+
+    fn other_plant(&self) -> Option<&crate::model::Plant> {
+        self.model.plant.corners.get(1 - self.model.plant.corner)
     }
 
     fn check(&mut self, cancel: &AtomicBool) -> Result<(), SimError> {

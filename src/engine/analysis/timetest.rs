@@ -1,6 +1,7 @@
 //! Time tests (chapter §4.3): the bump and the broad-band random road. The random-road
 //! run also yields Algorithm 2 (Welch) and the energies of the time indexes `Jc`, `Jrh`.
 
+use crate::model::Plant;
 use std::sync::atomic::AtomicBool;
 
 use super::weighting::{ComfortFigures, ComfortMeter, Weighting, WeightingFilter};
@@ -301,15 +302,15 @@ pub(crate) fn weighting_of(settings: &Settings) -> Weighting {
 
 impl SummaryAcc {
     /// An accumulator of the figures of a window; `comfort` adds the ISO 2631-1 figures.
-    fn new(model: &Model, settings: &Settings, comfort: bool) -> SummaryAcc {
-        let static_load = model.plant.static_load;
+    fn new(plant: &Plant, half: bool, settings: &Settings, comfort: bool) -> SummaryAcc {
+        let static_load = plant.static_load;
         SummaryAcc {
             static_load,
             low_load_below: settings.ride.low_load_fraction * static_load,
             load_sumsq: 0.0,
             low_load: 0,
             meter: comfort.then(|| ComfortMeter::new(settings.dt_s)),
-            pitch: (comfort && model.half.is_some())
+            pitch: (comfort && half)
                 .then(|| (WeightingFilter::new(Weighting::We, settings.dt_s), 0.0, 0.0)),
             peak: [0.0; 5],
             sumsq: [0.0; 5],
@@ -319,7 +320,7 @@ impl SummaryAcc {
             end_stop: 0,
             zdef_min: f64::INFINITY,
             zdef_max: f64::NEG_INFINITY,
-            stroke: (model.plant.stroke_min, model.plant.stroke_max),
+            stroke: (plant.stroke_min, plant.stroke_max),
         }
     }
 
@@ -396,6 +397,9 @@ impl SummaryAcc {
 pub struct TimeTest {
     pub series: TimeSeries,
     pub summary: TimeSummary,
+    /// A half car's other corner, from the same simulation, as if it were reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub other: Option<Box<TimeTest>>,
 }
 
 /// A broad-band road test (the random road or an ISO 8608 profile): time test,
@@ -411,6 +415,10 @@ pub struct NoiseOutcome {
     pub energy_wzdd: f64,
     /// `∫ zdeft² dt` over the same window.
     pub energy_zdeft: f64,
+    /// A half car's other corner, from the same simulation, as if it were reported (its
+    /// own time test, Algorithm 2 to the road under its wheel, spectra and energies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub other: Option<Box<NoiseOutcome>>,
 }
 
 /// The responses whose spectra a broad-band test reports, in the order of
@@ -489,24 +497,80 @@ fn bump_steps<S: Stepper>(
     let dt = settings.dt_s;
     let b = &settings.bump;
     let steps = (b.duration_s / dt).round() as u64;
-    let mut out = Recorder::new(&model.name, dt, steps, rec)?;
-    let mut acc = SummaryAcc::new(model, settings, true);
-    let mut weight = WeightingFilter::new(weighting_of(settings), dt);
-    out.offer(&sim.sample(0.0))?;
+    let keep = rec.keep;
+    let half = model.half.is_some();
+    let mut main = BumpCorner::new(&model.name, &model.plant, half, dt, steps, rec, settings)?;
+    let mut other = match sim.other_plant() {
+        Some(plant) => Some(BumpCorner::new(
+            &format!("{} (other corner)", model.name),
+            plant,
+            half,
+            dt,
+            steps,
+            Recording { keep, sink: None },
+            settings,
+        )?),
+        None => None,
+    };
+    let (p, q) = sim.samples(0.0);
+    main.out.offer(&p)?;
+    if let (Some(o), Some(q)) = (&mut other, q) {
+        o.out.offer(&q)?;
+    }
     for k in 0..steps {
         let t = k as f64 * dt;
         let z1 = bump_height(b, t + dt);
         sim.step(bump_height(b, t), bump_height(b, t + 0.5 * dt), z1);
-        let p = sim.sample(z1);
-        acc.push(&p, weight.process(p.z_ddot));
-        out.offer(&p)?;
+        let (p, q) = sim.samples(z1);
+        main.push(&p)?;
+        if let (Some(o), Some(q)) = (&mut other, q) {
+            o.push(&q)?;
+        }
         sim.check(cancel)?;
     }
     sim.check_now(cancel)?;
-    Ok(TimeTest {
-        series: out.finish()?,
-        summary: acc.finish(dt),
-    })
+    let mut test = main.finish(dt)?;
+    test.other = other.map(|o| o.finish(dt)).transpose()?.map(Box::new);
+    Ok(test)
+}
+
+/// What the bump test accumulates of one corner.
+struct BumpCorner<'a> {
+    out: Recorder<'a>,
+    acc: SummaryAcc,
+    weight: WeightingFilter,
+}
+
+impl<'a> BumpCorner<'a> {
+    fn new(
+        name: &str,
+        plant: &Plant,
+        half: bool,
+        dt: f64,
+        steps: u64,
+        rec: Recording<'a>,
+        settings: &Settings,
+    ) -> Result<BumpCorner<'a>, SimError> {
+        Ok(BumpCorner {
+            out: Recorder::new(name, dt, steps, rec)?,
+            acc: SummaryAcc::new(plant, half, settings, true),
+            weight: WeightingFilter::new(weighting_of(settings), dt),
+        })
+    }
+
+    #[inline(always)]
+    fn push(&mut self, p: &Sample) -> Result<(), SimError> {
+        self.acc.push(p, self.weight.process(p.z_ddot));
+        self.out.offer(p)
+    }
+
+    fn finish(self, dt: f64) -> Result<TimeTest, SimError> {
+        Ok(TimeTest {
+            series: self.out.finish()?,
+            summary: self.acc.finish(dt),
+            other: None,
+        })
+    }
 }
 
 /// The broad-band random-road test on `road` (which must have been generated with
@@ -611,49 +675,115 @@ fn broadband_steps<S: Stepper>(
     let dt = road.dt();
     let steps = road.steps() as u64;
     let skip = ((skip_s / dt).round() as u64).min(steps);
-    let (len, bins) = welch_size(dt, settings);
-    // [zr, z, z̈, zt]; the spectra of zdeft = zt - zr and zdef = z - zt follow from theirs.
-    let mut welch = StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]);
-    let mut out = Recorder::new(&model.name, dt, steps, rec)?;
-    let mut window = SummaryAcc::new(model, settings, true);
-    let mut whole = SummaryAcc::new(model, settings, false);
-    let mut weight = WeightingFilter::new(weighting_of(settings), dt);
-    let (mut e_zdd, mut e_wzdd, mut e_zdeft) = (0.0, 0.0, 0.0);
+    let keep = rec.keep;
+    let half = model.half.is_some();
+    let mut main = BroadbandCorner::new(&model.name, &model.plant, half, steps, rec, settings, dt)?;
+    let mut other = match sim.other_plant() {
+        Some(plant) => Some(BroadbandCorner::new(
+            &format!("{} (other corner)", model.name),
+            plant,
+            half,
+            steps,
+            Recording { keep, sink: None },
+            settings,
+            dt,
+        )?),
+        None => None,
+    };
     let mut r = road.samples();
     let mut z0 = r.next().unwrap_or(0.0);
-    out.offer(&sim.sample(z0))?;
+    let (p, q) = sim.samples(z0);
+    main.out.offer(&p)?;
+    if let (Some(o), Some(q)) = (&mut other, q) {
+        o.out.offer(&q)?;
+    }
     for k in 0..steps as usize {
         let z1 = r.next().unwrap_or(z0);
         sim.step(z0, 0.5 * (z0 + z1), z1);
-        let p = sim.sample(z1);
-        let wzdd = weight.process(p.z_ddot);
-        whole.push(&p, wzdd);
-        if (k as u64) >= skip {
-            window.push(&p, wzdd);
-            e_zdd += p.z_ddot * p.z_ddot;
-            e_wzdd += wzdd * wzdd;
-            e_zdeft += p.zdeft() * p.zdeft();
-            // The road under the reported wheel (a half car's rear road is the front's
-            // delayed: the same spectrum).
-            welch.push([p.zr, p.z, p.z_ddot, p.zt]);
+        let (p, q) = sim.samples(z1);
+        let in_window = (k as u64) >= skip;
+        main.push(&p, in_window)?;
+        if let (Some(o), Some(q)) = (&mut other, q) {
+            o.push(&q, in_window)?;
         }
-        out.offer(&p)?;
         sim.check(cancel)?;
         z0 = z1;
     }
     sim.check_now(cancel)?;
-    let (alg2, psd) = welch_outputs(welch, dt, &weight);
-    Ok(NoiseOutcome {
-        test: TimeTest {
-            series: out.finish()?,
-            summary: window.finish(dt).with_safety_of(&whole.finish(dt)),
-        },
-        alg2,
-        psd,
-        energy_zdd: e_zdd * dt,
-        energy_wzdd: e_wzdd * dt,
-        energy_zdeft: e_zdeft * dt,
-    })
+    let mut outcome = main.finish(dt)?;
+    outcome.other = other.map(|o| o.finish(dt)).transpose()?.map(Box::new);
+    Ok(outcome)
+}
+
+/// What a broad-band test accumulates of one corner.
+struct BroadbandCorner<'a> {
+    /// `[zr, z, z̈, zt]`; the spectra of `zdeft = zt − zr` and `zdef = z − zt` follow
+    /// from theirs.
+    welch: StreamingWelch<4>,
+    out: Recorder<'a>,
+    window: SummaryAcc,
+    whole: SummaryAcc,
+    weight: WeightingFilter,
+    /// `Σ z̈²`, `Σ (W·z̈)²`, `Σ zdeft²` over the window.
+    sums: [f64; 3],
+}
+
+impl<'a> BroadbandCorner<'a> {
+    fn new(
+        name: &str,
+        plant: &Plant,
+        half: bool,
+        steps: u64,
+        rec: Recording<'a>,
+        settings: &Settings,
+        dt: f64,
+    ) -> Result<BroadbandCorner<'a>, SimError> {
+        let (len, bins) = welch_size(dt, settings);
+        Ok(BroadbandCorner {
+            welch: StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]),
+            out: Recorder::new(name, dt, steps, rec)?,
+            window: SummaryAcc::new(plant, half, settings, true),
+            whole: SummaryAcc::new(plant, half, settings, false),
+            weight: WeightingFilter::new(weighting_of(settings), dt),
+            sums: [0.0; 3],
+        })
+    }
+
+    #[inline(always)]
+    fn push(&mut self, p: &Sample, in_window: bool) -> Result<(), SimError> {
+        let wzdd = self.weight.process(p.z_ddot);
+        self.whole.push(p, wzdd);
+        if in_window {
+            self.window.push(p, wzdd);
+            self.sums[0] += p.z_ddot * p.z_ddot;
+            self.sums[1] += wzdd * wzdd;
+            self.sums[2] += p.zdeft() * p.zdeft();
+            // The road under this wheel (a half car's rear road is the front's delayed:
+            // the same spectrum).
+            self.welch.push([p.zr, p.z, p.z_ddot, p.zt]);
+        }
+        self.out.offer(p)
+    }
+
+    fn finish(self, dt: f64) -> Result<NoiseOutcome, SimError> {
+        let (alg2, psd) = welch_outputs(self.welch, dt, &self.weight);
+        Ok(NoiseOutcome {
+            test: TimeTest {
+                series: self.out.finish()?,
+                summary: self
+                    .window
+                    .finish(dt)
+                    .with_safety_of(&self.whole.finish(dt)),
+                other: None,
+            },
+            alg2,
+            psd,
+            energy_zdd: self.sums[0] * dt,
+            energy_wzdd: self.sums[1] * dt,
+            energy_zdeft: self.sums[2] * dt,
+            other: None,
+        })
+    }
 }
 
 /// Welch segment length and number of bins up to `f_max_hz`.

@@ -39,6 +39,8 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
     // The tire deflection's Algorithm 1 energy per axle (front, rear) and whether the
     // variant is a half car: a quarter car's one corner stands for both axles.
     let mut axles: Vec<Option<([f64; 2], bool, bool)>> = vec![None; n];
+    // The same of the random-road test.
+    let mut time_axles: Vec<Option<([f64; 2], bool, bool)>> = vec![None; n];
     let mut time: Vec<Energies> = vec![None; n];
     let iso_count = s.iso_tests.len();
     let mut iso_time: Vec<Vec<Energies>> = vec![vec![None; n]; iso_count];
@@ -77,6 +79,18 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
             r.noise = Some(o.clone());
             r.noise_stale = stale;
             time[i] = Some((time_energies(o), stale));
+            let e = o.energy_zdeft;
+            time_axles[i] = match (&o.other, project.vehicle(&v.vehicle).and_then(|x| x.half())) {
+                (Some(other), Some(h)) => {
+                    let mut per = [e, other.energy_zdeft];
+                    if h.corner.index() == crate::halfcar::REAR {
+                        per.swap(0, 1);
+                    }
+                    Some((per, stale, true))
+                }
+                (None, None) => Some(([e, e], stale, false)),
+                _ => None,
+            };
         }
         if let Some((key, stale)) = store.shown_key(project, i, ResultKind::Bump)
             && let Some(t) = store.bump.get(&key.hash)
@@ -164,13 +178,23 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
                 .collect();
             // A half car's road holding per axle and both axles together, each against
             // the reference's same axle (a quarter-car reference's one corner for both).
-            if let (Some((e, sa, true)), Some((b, sb, _))) = (axles[i], axles[ri]) {
-                stale |= sa || sb;
-                r.half_roadholding = Some([
-                    ratio(Some(e[0]), Some(b[0])),
-                    ratio(Some(e[1]), Some(b[1])),
-                    ratio(Some(e[0] + e[1]), Some(b[0] + b[1])),
-                ]);
+            let mut per_axle = |a: &[Option<([f64; 2], bool, bool)>]| match (a[i], a[ri]) {
+                (Some((e, sa, true)), Some((b, sb, _))) => {
+                    stale |= sa || sb;
+                    Some([
+                        ratio(Some(e[0]), Some(b[0])),
+                        ratio(Some(e[1]), Some(b[1])),
+                        ratio(Some(e[0] + e[1]), Some(b[0] + b[1])),
+                    ])
+                }
+                _ => None,
+            };
+            let (frequency, time) = (per_axle(&axles), per_axle(&time_axles));
+            if frequency.is_some() || time.is_some() {
+                r.half_roadholding = Some(super::results::AxleIndexes {
+                    frequency: frequency.unwrap_or_default(),
+                    time: time.unwrap_or_default(),
+                });
             }
             r.indexes_stale = stale;
         }

@@ -188,12 +188,14 @@ mod tests {
             test: TimeTest {
                 series: Default::default(),
                 summary: s,
+                other: None,
             },
             alg2: Default::default(),
             psd: Default::default(),
             energy_zdd: 0.0,
             energy_wzdd: 0.0,
             energy_zdeft: 0.0,
+            other: None,
         })
     }
 

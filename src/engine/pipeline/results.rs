@@ -35,9 +35,8 @@ pub struct VariantResults {
     pub linear: Option<Arc<LinearAnalytics>>,
     /// Normalised indexes against the reference (from complete results only).
     pub indexes: Indexes,
-    /// A half car's `J̃rh` of the front axle, the rear axle and both together (the sum of
-    /// the two tire deflections' energies), each against the reference's same axle.
-    pub half_roadholding: Option<[Option<f64>; 3]>,
+    /// A half car's road-holding indexes per axle and for both together.
+    pub half_roadholding: Option<AxleIndexes>,
     /// Some result the indexes use is stale (its own or the reference's).
     pub indexes_stale: bool,
     /// The chapter's checks, from the current inputs' results only.
@@ -65,6 +64,17 @@ impl VariantResults {
             || self.loops_stale
             || self.iso.iter().any(|r| matches!(r, Some((_, true))))
     }
+}
+
+/// A half car's road-holding indexes of the front axle, the rear axle and both together
+/// (the sum of the two tire deflections' energies), each against the reference's same
+/// axle (a quarter-car reference's one corner stands for both).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxleIndexes {
+    /// `J̃rh` from Algorithm 1: front, rear, both.
+    pub frequency: [Option<f64>; 3],
+    /// `Jrh` from the random-road test: front, rear, both.
+    pub time: [Option<f64>; 3],
 }
 
 /// A broad-band test of a project: the random road or ISO 8608 test `settings.iso_tests[j]`.

@@ -417,16 +417,47 @@ fn an_iso_test_reports_the_half_car_s_pitch_and_its_rotational_weighting() {
     let (l1, l2) = ((0.011_f64 * 20.0).ln(), (2.83_f64 * 20.0).ln());
     let n = 20_000;
     let (mut var, mut wvar) = (0.0, 0.0);
+    // The rear corner's (the run reports the front): tire and suspension deflection.
+    let mut rear = [0.0; 2];
     for k in 0..=n {
         let f = (l1 + (l2 - l1) * k as f64 / n as f64).exp();
         let wt = if k == 0 || k == n { 0.5 } else { 1.0 } * (l2 - l1) / n as f64 * f * g(f);
-        let h = lin.response(f, plant.delay_s(20.0), &[HalfOutput::PitchAcc])[0].norm_sqr();
+        let hs = lin.response(
+            f,
+            plant.delay_s(20.0),
+            &[
+                HalfOutput::PitchAcc,
+                HalfOutput::TireDeflection(1),
+                HalfOutput::Deflection(1),
+            ],
+        );
+        let h = hs[0].norm_sqr();
         var += wt * h;
         wvar += wt * h * response(Weighting::We, f).norm_sqr();
+        rear[0] += wt * hs[1].norm_sqr();
+        rear[1] += wt * hs[2].norm_sqr();
     }
+    let other = outcome.other.as_ref().expect("the rear corner");
+    let rms = |s| other.test.summary.rms_of(s).expect("an RMS");
+    use suspension_engine::analysis::Signal;
     for (got, want, what) in [
         (pitch.rms_rad_s2, var.sqrt(), "pitch RMS"),
         (pitch.a_w_rad_s2, wvar.sqrt(), "We-weighted pitch RMS"),
+        (
+            rms(Signal::Zdeft),
+            rear[0].sqrt(),
+            "rear tire deflection RMS",
+        ),
+        (
+            rms(Signal::Zdef),
+            rear[1].sqrt(),
+            "rear suspension deflection RMS",
+        ),
+        (
+            other.test.summary.pitch.expect("pitch").rms_rad_s2,
+            var.sqrt(),
+            "pitch RMS seen from the rear",
+        ),
     ] {
         assert!(
             (got / want - 1.0).abs() < 0.03,
@@ -558,8 +589,28 @@ fn a_half_car_s_road_holding_per_axle_and_combined_are_its_analytic_energies() {
     assert!(passive.len() >= 2, "two passive variants");
     let (ri, c_ref) = passive[0];
     p.settings.reference = p.variants[ri].name.clone();
-    let r = suspension_engine::run_project(&p, &[Analysis::Alg1], &|_| {}, &AtomicBool::new(false))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let r = suspension_engine::run_project(
+        &p,
+        &[Analysis::Alg1, Analysis::Noise],
+        &|_| {},
+        &AtomicBool::new(false),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // The random road's per axle: the front is the run's own Jrh, the rear the other
+    // corner's energy against the reference's rear.
+    let energies = |k: usize| {
+        let o = r.variants[k].noise.as_ref().expect("noise");
+        let other = o.other.as_ref().expect("the rear corner");
+        (o.energy_zdeft, other.energy_zdeft)
+    };
+    for &(i, _) in &passive {
+        let t = r.variants[i].half_roadholding.expect("per axle").time;
+        let ((f, rr), (fr, rrr)) = (energies(i), energies(ri));
+        let jrh = r.variants[i].indexes.j_roadholding.expect("Jrh");
+        assert!((t[0].unwrap_or(0.0) / jrh - 1.0).abs() < 1e-12);
+        assert!((t[1].unwrap_or(0.0) / (rr / rrr) - 1.0).abs() < 1e-12);
+        assert!((t[2].unwrap_or(0.0) / ((f + rr) / (fr + rrr)) - 1.0).abs() < 1e-12);
+    }
     // Each axle's tire deflection energy of the passive half car, from its analytic
     // response with the delay on the project's grid.
     let half = HalfPlant::new(&p.vehicles[0]).expect("half car");
@@ -585,7 +636,7 @@ fn a_half_car_s_road_holding_per_axle_and_combined_are_its_analytic_energies() {
         frequency_energies(&pts, &p.settings).1
     };
     for &(i, c) in &passive {
-        let got = r.variants[i].half_roadholding.expect("per axle");
+        let got = r.variants[i].half_roadholding.expect("per axle").frequency;
         let (f, rr) = (energy(c, 0), energy(c, 1));
         let (fr, rrr) = (energy(c_ref, 0), energy(c_ref, 1));
         let want = [f / fr, rr / rrr, (f + rr) / (fr + rrr)];
@@ -604,7 +655,7 @@ fn a_half_car_s_road_holding_per_axle_and_combined_are_its_analytic_energies() {
     }
     // The passive variants differ at the rear too.
     let (a, b) = (passive[0].0, passive[1].0);
-    let ra = r.variants[a].half_roadholding.expect("a")[1].unwrap_or(0.0);
-    let rb = r.variants[b].half_roadholding.expect("b")[1].unwrap_or(0.0);
+    let ra = r.variants[a].half_roadholding.expect("a").frequency[1].unwrap_or(0.0);
+    let rb = r.variants[b].half_roadholding.expect("b").frequency[1].unwrap_or(0.0);
     assert!((ra - rb).abs() > 1e-3, "{ra} {rb}");
 }
