@@ -398,8 +398,9 @@ fn vehicle_editor(
                 });
                 ui.end_row();
                 ui.label("Reported corner").on_hover_text(
-                    "The corner whose body, wheel, tire, suspension and damper a run's \
-                     figures and tables show (both are always simulated)",
+                    "The corner whose road holding, checks and tables a run reports as the \
+                     quarter car's (both are always simulated: the plots can show either, \
+                     and the indexes table has each axle's road holding)",
                 );
                 ui.horizontal(|ui| {
                     for corner in [Corner::Front, Corner::Rear] {

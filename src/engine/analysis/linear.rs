@@ -22,6 +22,10 @@ pub struct LinearAnalytics {
     /// A half car's modes (heave, pitch, both wheel hops, with the body's node), by the
     /// same labels as `modes`; empty for a quarter car.
     pub half_modes: Vec<(&'static str, Vec<crate::halfcar::HalfMode>)>,
+    /// A passive half car's response of the corner a run does not report (the same four
+    /// channels, the comfort acceleration the reported point's) and, in every channel's
+    /// place, of the pitch acceleration `θ̈/zr`; `None` otherwise.
+    pub half_response: Option<Box<[AnalyticResponse; 2]>>,
 }
 
 /// The analytic frequency response of the four outputs of `analysis::FR_OUTPUTS`.
@@ -88,25 +92,35 @@ fn half_analytics(
             crate::project::ComfortPoint::Seat => HalfOutput::SeatAcc,
             crate::project::ComfortPoint::Heave => HalfOutput::HeaveAcc,
         };
-        let i = plant.corner;
-        let outs = [
-            HalfOutput::Body(i),
-            comfort,
-            HalfOutput::TireDeflection(i),
-            HalfOutput::Deflection(i),
-        ];
-        let mut resp = AnalyticResponse {
-            f_hz: log_grid(sweep.f_min_hz, sweep.f_max_hz, ANALYTIC_POINTS),
-            ..AnalyticResponse::default()
-        };
         let tau = plant.delay_s(speed_m_s);
-        for &f in &resp.f_hz {
-            for (o, h) in lin.response(f, tau, &outs).into_iter().enumerate() {
-                resp.gain[o].push(h.norm_sqr());
-                resp.phase_rad[o].push(h.arg());
+        let response = |outs: [HalfOutput; 4]| {
+            let mut resp = AnalyticResponse {
+                f_hz: log_grid(sweep.f_min_hz, sweep.f_max_hz, ANALYTIC_POINTS),
+                ..AnalyticResponse::default()
+            };
+            for k in 0..resp.f_hz.len() {
+                let f = resp.f_hz[k];
+                for (o, h) in lin.response(f, tau, &outs).into_iter().enumerate() {
+                    resp.gain[o].push(h.norm_sqr());
+                    resp.phase_rad[o].push(h.arg());
+                }
             }
-        }
-        out.response = Some(resp);
+            resp
+        };
+        let corner = |i: usize| {
+            [
+                HalfOutput::Body(i),
+                comfort,
+                HalfOutput::TireDeflection(i),
+                HalfOutput::Deflection(i),
+            ]
+        };
+        let i = plant.corner;
+        out.response = Some(response(corner(i)));
+        out.half_response = Some(Box::new([
+            response(corner(1 - i)),
+            response([HalfOutput::PitchAcc; 4]),
+        ]));
     }
     out
 }
@@ -140,7 +154,7 @@ pub(crate) fn linear_analytics(
             LinearAnalytics {
                 modes: vec![("c", modes(&plant, c))],
                 response: Some(r),
-                half_modes: Vec::new(),
+                ..LinearAnalytics::default()
             }
         }
         Damper::SemiActive { c_min, c_max, .. } => LinearAnalytics {
@@ -148,8 +162,7 @@ pub(crate) fn linear_analytics(
                 ("c_min", modes(&plant, c_min)),
                 ("c_max", modes(&plant, c_max)),
             ],
-            response: None,
-            half_modes: Vec::new(),
+            ..LinearAnalytics::default()
         },
     }
 }

@@ -29,6 +29,10 @@ pub struct TimeSeries {
     pub t_s: Vec<f64>,
     /// One vector per `Signal::ALL` entry.
     pub signals: [Vec<f64>; 9],
+    /// A half car's pitch acceleration `θ̈`, rad/s², at the same times (empty for a
+    /// quarter car).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pitch: Vec<f64>,
 }
 
 impl TimeSeries {
@@ -85,6 +89,8 @@ struct Recorder<'a> {
     outputs: u64,
     series: TimeSeries,
     sink: Option<&'a mut dyn SampleSink>,
+    /// Keep the pitch acceleration too (a half car).
+    pitch: bool,
 }
 
 impl<'a> Recorder<'a> {
@@ -122,7 +128,14 @@ impl<'a> Recorder<'a> {
             outputs: 0,
             series,
             sink: rec.sink,
+            pitch: false,
         })
+    }
+
+    /// Also keep a half car's pitch acceleration.
+    fn with_pitch(mut self, on: bool) -> Self {
+        self.pitch = on;
+        self
     }
 
     /// Offer the sample after each step, and first the initial state (every `dec`-th one
@@ -147,6 +160,9 @@ impl<'a> Recorder<'a> {
         }
         if self.keep_every > 0 && self.outputs.is_multiple_of(self.keep_every) {
             self.series.push_values(p.t, values);
+            if self.pitch {
+                self.series.pitch.push(p.rotation);
+            }
         }
         self.outputs += 1;
         Ok(())
@@ -552,7 +568,7 @@ impl<'a> BumpCorner<'a> {
         settings: &Settings,
     ) -> Result<BumpCorner<'a>, SimError> {
         Ok(BumpCorner {
-            out: Recorder::new(name, dt, steps, rec)?,
+            out: Recorder::new(name, dt, steps, rec)?.with_pitch(half),
             acc: SummaryAcc::new(plant, half, settings, true),
             weight: WeightingFilter::new(weighting_of(settings), dt),
         })
@@ -741,7 +757,7 @@ impl<'a> BroadbandCorner<'a> {
         let (len, bins) = welch_size(dt, settings);
         Ok(BroadbandCorner {
             welch: StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]),
-            out: Recorder::new(name, dt, steps, rec)?,
+            out: Recorder::new(name, dt, steps, rec)?.with_pitch(half),
             window: SummaryAcc::new(plant, half, settings, true),
             whole: SummaryAcc::new(plant, half, settings, false),
             weight: WeightingFilter::new(weighting_of(settings), dt),

@@ -126,7 +126,7 @@ const fn meta(name: &'static str) -> OutputFile {
 
 /// Every file the program writes, in the order a run writes its tables: the command line's
 /// tables and series, the window's `loops.csv`, and the command line's own files.
-pub const FILES: [OutputFile; 20] = [
+pub const FILES: [OutputFile; 22] = [
     table(
         "variants.csv",
         variants_columns,
@@ -164,6 +164,24 @@ pub const FILES: [OutputFile; 20] = [
     OutputFile {
         only_if: Some(|p, _| p.vehicles.iter().any(|v| v.half().is_some())),
         ..table("half_modes.csv", half_modes_columns, half_modes_csv, &[])
+    },
+    OutputFile {
+        only_if: Some(|p, _| p.vehicles.iter().any(|v| v.half().is_some())),
+        ..table(
+            "half_fr_alg1.csv",
+            half_fr_alg1_columns,
+            half_fr_alg1_csv,
+            &[A::Alg1],
+        )
+    },
+    OutputFile {
+        only_if: Some(|p, _| p.vehicles.iter().any(|v| v.half().is_some())),
+        ..table(
+            "half_indexes.csv",
+            half_indexes_columns,
+            half_indexes_csv,
+            &[A::Alg1, A::Noise],
+        )
     },
     OutputFile {
         only_if: Some(|_, r| r.bound.is_some()),

@@ -302,6 +302,156 @@ pub fn fr_alg1_csv(project: &Project, results: &RunResults) -> Result<String, St
     })
 }
 
+/// The outputs of `half_fr_alg1.csv`: the other corner's, then the pitch acceleration.
+const HALF_FR_COLUMNS: [(&str, &str, &str); 4] = [
+    ("body", "1", "the body over the other corner's axle"),
+    ("zdeft", "1", "the other corner's tire deflection"),
+    ("zdef", "1", "the other corner's suspension deflection"),
+    (
+        "pitch_per_m2_s4",
+        "1/(m²·s⁴)",
+        "the pitch acceleration θ̈ (rad/s²)",
+    ),
+];
+
+/// The columns of `half_fr_alg1.csv`.
+pub(crate) fn half_fr_alg1_columns() -> Vec<Column> {
+    let mut v = vec![
+        col("variant", "text", "name of the variant (on a half car)"),
+        col(
+            "other_corner",
+            "text",
+            "front or rear: the corner the run does not report (fr_alg1.csv has the other)",
+        ),
+        col(
+            "f_hz",
+            "Hz",
+            "frequency of the sine road of Algorithm 1 (the front road)",
+        ),
+    ];
+    for (name, unit, what) in HALF_FR_COLUMNS {
+        v.push(col(
+            name,
+            unit,
+            &format!("variance gain var({what})/var(zr) (not dB)"),
+        ));
+    }
+    for (name, unit, what) in HALF_FR_COLUMNS {
+        let name = match name.split_once('_') {
+            Some((y, u)) => format!("{y}_h1_{u}"),
+            None => format!("{name}_h1"),
+        };
+        v.push(col(
+            &name,
+            unit,
+            &format!("first-harmonic gain |{what}|²/|zr|² (not dB)"),
+        ));
+    }
+    for (name, _, what) in HALF_FR_COLUMNS {
+        let y = name.split('_').next().unwrap_or(name);
+        v.push(col(
+            &format!("{y}_phase_deg"),
+            "deg",
+            &format!(
+                "phase of the first harmonic of {what} against the front road's, in (−180, 180]"
+            ),
+        ));
+    }
+    v
+}
+
+/// `half_fr_alg1.csv`: a half car's other corner and pitch acceleration at every point of
+/// Algorithm 1, from the same simulations as `fr_alg1.csv`.
+pub(crate) fn half_fr_alg1_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&half_fr_alg1_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            let Some(h) = project.vehicle(&v.vehicle).and_then(|x| x.half()) else {
+                continue;
+            };
+            let other = match h.corner {
+                crate::project::Corner::Front => "rear",
+                crate::project::Corner::Rear => "front",
+            };
+            for x in r.alg1_half.iter().flatten() {
+                let o = &x.other;
+                c.text(&v.name)?;
+                c.text(other)?;
+                c.num(Some(o.f_hz))?;
+                for g in [
+                    o.variance_gain[0],
+                    o.variance_gain[2],
+                    o.variance_gain[3],
+                    x.pitch[0],
+                    o.first_harmonic[0],
+                    o.first_harmonic[2],
+                    o.first_harmonic[3],
+                    x.pitch[1],
+                ] {
+                    c.num(Some(g))?;
+                }
+                for ph in [o.phase_rad[0], o.phase_rad[2], o.phase_rad[3], x.pitch[2]] {
+                    c.num(Some(ph.to_degrees()))?;
+                }
+                c.row_end()?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The columns of `half_indexes.csv`.
+pub(crate) fn half_indexes_columns() -> Vec<Column> {
+    let mut v = vec![col(
+        "variant",
+        "text",
+        "name of the variant (on a half car)",
+    )];
+    for (index, what) in [
+        ("jt_roadholding", "J̃rh (Algorithm 1)"),
+        ("j_roadholding", "Jrh (random road)"),
+    ] {
+        for (axle, how) in [
+            ("front", "of the front tire"),
+            ("rear", "of the rear tire"),
+            ("both", "of both tires' energies summed"),
+        ] {
+            v.push(col(
+                &format!("{index}_{axle}"),
+                "1",
+                &format!(
+                    "{what} {how} over the reference's same (a quarter-car reference's one tire for each axle)"
+                ),
+            ));
+        }
+    }
+    v.push(col(
+        "reference",
+        "text",
+        "the reference variant of the normalisation",
+    ));
+    v
+}
+
+/// `half_indexes.csv`: every half-car variant's road holding per axle and combined.
+pub(crate) fn half_indexes_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    render(|c| {
+        c.columns(&half_indexes_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            let Some(x) = r.half_roadholding else {
+                continue;
+            };
+            c.text(&v.name)?;
+            for y in x.frequency.into_iter().chain(x.time) {
+                c.num(y)?;
+            }
+            c.text(&project.settings.reference)?;
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
 /// The columns of `fr_alg2.csv`.
 pub(crate) fn fr_alg2_columns() -> Vec<Column> {
     let mut v = vec![

@@ -37,8 +37,8 @@ pub use keys::{
 pub use kinds::{Analysis, PER_VARIANT, ResultKind, RoadOf, variant_kinds};
 pub use plan::{Plan, Request, coarse_to_fine, plan};
 pub use results::{
-    Landmark, RoadTest, RunResults, StudyPointResult, StudyResults, TimePlane, TradeoffCurve,
-    VariantResults,
+    AxleIndexes, Landmark, RoadTest, RunResults, StudyPointResult, StudyResults, TimePlane,
+    TradeoffCurve, VariantResults,
 };
 pub use roads::Roads;
 pub use store::{BoundSet, Curve, PlaneSet, ResultStore, Sweep};

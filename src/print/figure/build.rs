@@ -199,6 +199,48 @@ fn half_car_note(p: &Project) -> String {
     )
 }
 
+/// Whether variant `i` is drawn with its half car's other corner: the view shows the
+/// corner its run does not report.
+fn swapped(p: &Project, view: &FigureView, i: usize) -> bool {
+    match (
+        view.corner,
+        p.vehicle(&p.variants[i].vehicle).and_then(|v| v.half()),
+    ) {
+        (Some(c), Some(h)) => c != h.corner,
+        _ => false,
+    }
+}
+
+/// The Algorithm 1 points variant `i` is drawn with: its run's, or its other corner's.
+fn fr_points(
+    p: &Project,
+    view: &FigureView,
+    i: usize,
+    res: &suspension_engine::pipeline::VariantResults,
+) -> Option<Vec<analysis::FrPoint>> {
+    if swapped(p, view, i) {
+        res.alg1_half
+            .as_ref()
+            .map(|h| h.iter().map(|x| x.other).collect())
+    } else {
+        res.alg1.clone()
+    }
+}
+
+/// The broad-band outcome variant `i` is drawn with: its run's, or its other corner's.
+fn corner_outcome<'a>(
+    p: &Project,
+    view: &FigureView,
+    i: usize,
+    o: &'a analysis::timetest::NoiseOutcome,
+) -> Option<&'a analysis::timetest::NoiseOutcome> {
+    if swapped(p, view, i) {
+        o.other.as_deref()
+    } else {
+        Some(o)
+    }
+}
+
 /// Whether every drawn variant is on a half car (the panels then name its outputs).
 fn all_half(p: &Project, shown: &[usize]) -> bool {
     !shown.is_empty()
@@ -210,15 +252,15 @@ fn all_half(p: &Project, shown: &[usize]) -> bool {
 
 /// A time panel's title for signal `s`, in a half car's words (its front corner, the
 /// comfort acceleration) when every drawn variant is one.
-fn time_title(p: &Project, shown: &[usize], s: Signal) -> String {
+fn time_title(p: &Project, view: &FigureView, shown: &[usize], s: Signal) -> String {
     if !all_half(p, shown) {
         return s.label().to_string();
     }
-    let corner = drawn_corner(p, shown).map_or("the reported", |c| c.label());
+    let corner = drawn_corner(p, view, shown).map_or("the reported", |c| c.label());
     match s {
         Signal::Zr => format!("road height zr under the {corner} wheel"),
         Signal::Z => format!("body over the {corner} axle z"),
-        Signal::Zdd => format!("{} z̈", fr_title(p, shown, 1).to_lowercase()),
+        Signal::Zdd => format!("{} z̈", fr_title(p, view, shown, 1).to_lowercase()),
         Signal::Zt => format!("{corner} wheel zt"),
         Signal::Zdeft => format!("{corner} tire deflection zdeft"),
         Signal::Zdef => format!("{corner} suspension deflection zdef"),
@@ -229,7 +271,14 @@ fn time_title(p: &Project, shown: &[usize], s: Signal) -> String {
 }
 
 /// The corner every drawn half car reports, when they agree.
-fn drawn_corner(p: &Project, shown: &[usize]) -> Option<suspension_engine::project::Corner> {
+fn drawn_corner(
+    p: &Project,
+    view: &FigureView,
+    shown: &[usize],
+) -> Option<suspension_engine::project::Corner> {
+    if view.corner.is_some() {
+        return view.corner;
+    }
     let mut corners = shown.iter().filter_map(|&i| {
         p.vehicle(&p.variants[i].vehicle)
             .and_then(|v| v.half())
@@ -241,12 +290,12 @@ fn drawn_corner(p: &Project, shown: &[usize]) -> Option<suspension_engine::proje
 
 /// A frequency response panel's title for output `o`, in a half car's words when every
 /// drawn variant is one.
-fn fr_title(p: &Project, shown: &[usize], o: usize) -> &'static str {
+fn fr_title(p: &Project, view: &FigureView, shown: &[usize], o: usize) -> &'static str {
     use suspension_engine::project::Corner;
     if !all_half(p, shown) {
         return FR_OUTPUTS[o].0;
     }
-    let rear = drawn_corner(p, shown) == Some(Corner::Rear);
+    let rear = drawn_corner(p, view, shown) == Some(Corner::Rear);
     let seat = shown.iter().all(|&i| {
         p.vehicle(&p.variants[i].vehicle)
             .and_then(|v| v.half())
@@ -345,7 +394,7 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
     let (mut any_alg2, mut any_analytic) = (false, false);
     for &o in outs {
         let (_, ratio, db_label, lin_label) = FR_OUTPUTS[o];
-        let name = fr_title(p, &shown, o);
+        let name = fr_title(p, view, &shown, o);
         let mut gain = Panel::new(
             name,
             Axis::log("frequency [Hz]"),
@@ -360,7 +409,8 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
         for &i in &shown {
             let v = &p.variants[i];
             let res = &r.variants[i];
-            if let Some(points) = &res.alg1 {
+            let swap = swapped(p, view, i);
+            if let Some(points) = &fr_points(p, view, i, res) {
                 let pts: Vec<[f64; 2]> = points
                     .iter()
                     .filter(|q| q.f_hz > 0.0)
@@ -395,8 +445,12 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                     ..variant_series(p, i, format!("{} ({what})", v.name), pts, dash, width)
                 })
             };
+            let analytic = res.linear.as_ref().and_then(|l| match swap {
+                false => l.response.as_ref(),
+                true => l.half_response.as_ref().map(|h| &h[0]),
+            });
             if view.analytic
-                && let Some(a) = res.linear.as_ref().and_then(|l| l.response.as_ref())
+                && let Some(a) = analytic
             {
                 if let Some(s) = overlay(&a.f_hz, &a.gain[o], "analytic", Dash::Dotted, 0.9) {
                     any_analytic = true;
@@ -425,7 +479,10 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                 }
             }
             if view.alg2
-                && let Some(n) = &res.noise
+                && let Some(n) = res
+                    .noise
+                    .as_deref()
+                    .and_then(|n| corner_outcome(p, view, i, n))
             {
                 let c = &n.alg2;
                 if let Some(s) = overlay(&c.f_hz, &c.gain[o], "Algorithm 2", Dash::Dashed, 0.8) {
@@ -438,6 +495,10 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
         if view.phase {
             f.panels.push(phase);
         }
+    }
+    // A half car's pitch acceleration, under the comfort panels.
+    if outs.contains(&1) {
+        pitch_fr_panels(&mut f, p, r, view, &shown, &mut any_analytic);
     }
     f.legend = shown
         .iter()
@@ -462,6 +523,101 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
     f
 }
 
+/// The pitch acceleration's gain (and phase) panels of the half-car variants drawn, when
+/// there are any: Algorithm 1 with markers, the analytic response dotted.
+fn pitch_fr_panels(
+    f: &mut Figure,
+    p: &Project,
+    r: &RunResults,
+    view: &FigureView,
+    shown: &[usize],
+    any_analytic: &mut bool,
+) {
+    let est = p.settings.estimator;
+    let halves: Vec<usize> = shown
+        .iter()
+        .copied()
+        .filter(|&i| r.variants[i].alg1_half.is_some())
+        .collect();
+    if halves.is_empty() {
+        return;
+    }
+    let mut gain = Panel::new(
+        "Pitch acceleration",
+        Axis::log("frequency [Hz]"),
+        Axis::linear(if view.db {
+            "|θ̈/zr|² [dB]"
+        } else {
+            "|θ̈/zr| [rad/s²/m]"
+        }),
+    );
+    let mut phase = Panel::new(
+        "Phase of θ̈/zr",
+        Axis::log("frequency [Hz]"),
+        Axis::linear("phase of θ̈/zr [°]"),
+    );
+    phase.weight = 0.6;
+    for &i in &halves {
+        let v = &p.variants[i];
+        let res = &r.variants[i];
+        let (Some(points), Some(extra)) = (&res.alg1, &res.alg1_half) else {
+            continue;
+        };
+        let pts: Vec<[f64; 2]> = points
+            .iter()
+            .zip(extra)
+            .filter(|(q, _)| q.f_hz > 0.0)
+            .filter_map(|(q, x)| gain_y(x.pitch_gain(est), view.db).map(|y| [q.f_hz, y]))
+            .collect();
+        if !pts.is_empty() {
+            let s = variant_series(p, i, v.name.clone(), pts, Dash::Solid, 1.1);
+            gain.series.push(stale_if(s, res.alg1_stale));
+        }
+        let kept: Vec<(f64, f64)> = points
+            .iter()
+            .zip(extra)
+            .filter(|(q, x)| q.f_hz > 0.0 && x.pitch[2].is_finite())
+            .map(|(q, x)| (q.f_hz, x.pitch[2].to_degrees()))
+            .collect();
+        let deg = unwrapped_deg(kept.iter().map(|k| k.1));
+        let pts: Vec<[f64; 2]> = kept.iter().zip(deg).map(|(k, d)| [k.0, d]).collect();
+        if !pts.is_empty() {
+            let s = variant_series(p, i, format!("{} phase", v.name), pts, Dash::Solid, 1.1);
+            phase.series.push(stale_if(s, res.alg1_stale));
+        }
+        if view.analytic
+            && let Some(h) = res.linear.as_ref().and_then(|l| l.half_response.as_ref())
+        {
+            let a = &h[1];
+            let pts: Vec<[f64; 2]> = a
+                .f_hz
+                .iter()
+                .zip(&a.gain[1])
+                .filter(|(f, _)| **f > 0.0)
+                .filter_map(|(f, g)| gain_y(*g, view.db).map(|y| [*f, y]))
+                .collect();
+            if !pts.is_empty() {
+                *any_analytic = true;
+                gain.series.push(Series {
+                    marker: None,
+                    ..variant_series(
+                        p,
+                        i,
+                        format!("{} (analytic)", v.name),
+                        pts,
+                        Dash::Dotted,
+                        0.9,
+                    )
+                });
+            }
+        }
+    }
+    f.panels.push(gain);
+    if view.phase {
+        f.panels.push(phase);
+    }
+}
+
 /// Display scale of a time signal: metres are shown in mm (as in the window).
 fn display_scale(s: Signal) -> (f64, &'static str) {
     match s.unit() {
@@ -480,6 +636,17 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
                 None => res.bump.as_deref().map(|t| (t, res.bump_stale)),
                 Some(t) => t.outcome(res).map(|(n, stale)| (&n.test, stale)),
             }?;
+            let t = if swapped(p, view, i) {
+                t.other.as_deref().or(match road {
+                    None => None,
+                    Some(test) => test
+                        .outcome(res)
+                        .and_then(|(n, _)| n.other.as_deref())
+                        .map(|o| &o.test),
+                })?
+            } else {
+                t
+            };
             Some((i, t, stale))
         })
         .collect();
@@ -523,7 +690,7 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
         }
         let (scale, unit) = display_scale(*s);
         let mut panel = Panel::new(
-            time_title(p, &shown, *s),
+            time_title(p, view, &shown, *s),
             Axis::linear("time [s]"),
             Axis::linear(format!("{} [{unit}]", signal_symbol(*s))),
         );
@@ -555,6 +722,38 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
                     .series
                     .push(key_series("road zr", GREY, Dash::Solid, 0.9, None, pts));
             } else {
+                let name = p.variants[*i].name.clone();
+                let series = variant_series(p, *i, name, pts, Dash::Solid, 0.8);
+                panel.series.push(stale_if(series, *stale));
+            }
+        }
+        f.panels.push(panel);
+    }
+    // A half car's pitch acceleration.
+    if view.time_pitch && tests.iter().any(|(_, t, _)| !t.series.pitch.is_empty()) {
+        let mut panel = Panel::new(
+            "pitch acceleration θ̈",
+            Axis::linear("time [s]"),
+            Axis::linear("θ̈ [rad/s²]"),
+        );
+        panel.x.range = Some(x_range);
+        if skip > 0.0 {
+            panel.lines.push(RefLine {
+                name: "end of the skipped transient".into(),
+                horizontal: false,
+                value: skip,
+            });
+        }
+        for (i, t, stale) in &tests {
+            let pts: Vec<[f64; 2]> = t
+                .series
+                .t_s
+                .iter()
+                .zip(&t.series.pitch)
+                .filter(|(_, y)| y.is_finite())
+                .map(|(x, y)| [*x, *y])
+                .collect();
+            if !pts.is_empty() {
                 let name = p.variants[*i].name.clone();
                 let series = variant_series(p, *i, name, pts, Dash::Solid, 0.8);
                 panel.series.push(stale_if(series, *stale));
@@ -726,10 +925,13 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
     let label = if all_half(p, &shown) {
         // A half car's spectra are of its comfort acceleration and its reported corner.
         half_label = match sig {
-            0 => fr_title(p, &shown, 1).to_lowercase() + " z̈",
-            1 => format!("weighted {} W·z̈", fr_title(p, &shown, 1).to_lowercase()),
-            2 => fr_title(p, &shown, 2).to_lowercase() + " zdeft",
-            _ => fr_title(p, &shown, 3).to_lowercase() + " zdef",
+            0 => fr_title(p, view, &shown, 1).to_lowercase() + " z̈",
+            1 => format!(
+                "weighted {} W·z̈",
+                fr_title(p, view, &shown, 1).to_lowercase()
+            ),
+            2 => fr_title(p, view, &shown, 2).to_lowercase() + " zdeft",
+            _ => fr_title(p, view, &shown, 3).to_lowercase() + " zdef",
         };
         half_label.as_str()
     } else {
@@ -737,7 +939,10 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
     };
     let outcomes: Vec<(usize, &analysis::timetest::NoiseOutcome, bool)> = shown
         .iter()
-        .filter_map(|&i| test.outcome(&r.variants[i]).map(|(o, stale)| (i, o, stale)))
+        .filter_map(|&i| {
+            let (o, stale) = test.outcome(&r.variants[i])?;
+            Some((i, corner_outcome(p, view, i, o)?, stale))
+        })
         .collect();
     let n = &p.settings.noise;
     let mut f = figure(
@@ -918,6 +1123,48 @@ fn index_tables(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Table> {
         );
     }
     let mut out = vec![t];
+    // A half car's road holding of each axle and of both together.
+    let halves: Vec<(usize, suspension_engine::pipeline::AxleIndexes)> = shown
+        .iter()
+        .filter_map(|&i| r.variants[i].half_roadholding.map(|x| (i, x)))
+        .collect();
+    if !halves.is_empty() {
+        let mut h = Table {
+            title: format!(
+                "Half car: road holding per axle against '{}' (each against the reference's same axle; both: the sum of the two tires' energies)",
+                p.settings.reference
+            ),
+            header: [
+                "variant",
+                "J̃rh front",
+                "J̃rh rear",
+                "J̃rh both",
+                "Jrh front",
+                "Jrh rear",
+                "Jrh both",
+            ]
+            .map(String::from)
+            .to_vec(),
+            ..Table::default()
+        };
+        for (i, x) in halves {
+            let values: Vec<Option<f64>> = x.frequency.into_iter().chain(x.time).collect();
+            let row = h.rows.len();
+            h.better.extend(
+                values
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| v.is_some_and(|v| v < 1.0))
+                    .map(|(c, _)| (row, c + 1)),
+            );
+            h.rows.push(
+                std::iter::once(p.variants[i].name.clone())
+                    .chain(values.into_iter().map(cell))
+                    .collect(),
+            );
+        }
+        out.push(h);
+    }
     if let Some(plane) = &r.bound {
         let mut b = Table {
             title: format!(

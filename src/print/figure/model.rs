@@ -175,6 +175,11 @@ pub struct FigureView {
     pub families: bool,
     /// Index mapped by a two-parameter study (0 J̃c, 1 J̃rh, 2 score, 3 Jc, 4 Jrh).
     pub study_index: usize,
+    /// The corner of every half car the frequency-response, time and spectra figures
+    /// show; `None`: each car's reported corner.
+    pub corner: Option<suspension_engine::project::Corner>,
+    /// The time figures add a half car's pitch acceleration.
+    pub time_pitch: bool,
     /// Variants left out of every figure (a legend click: not kept between sessions).
     #[serde(skip)]
     pub hidden: BTreeSet<String>,
@@ -208,6 +213,8 @@ impl Default for FigureView {
             spectra_road: false,
             families: true,
             study_index: 2,
+            corner: None,
+            time_pitch: true,
             hidden: BTreeSet::new(),
             zoom: Vec::new(),
             loops_variant: None,

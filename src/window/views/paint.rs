@@ -715,7 +715,7 @@ pub fn figure_tab(
 ) -> TabOutput {
     let mut to = TabOutput::default();
     if view.shows_half_car_outputs() {
-        super::shared::half_car_selector(ui, cx.project, &mut to.commands);
+        super::shared::half_car_selector(ui, cx.project, opts, &mut to.commands);
     }
     let Some(kind) = view.figure(cx.project, cx.results, opts) else {
         empty_hint(ui, what);

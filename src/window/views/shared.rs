@@ -140,54 +140,71 @@ pub fn road_label(t: RoadTest, p: &Project) -> String {
     }
 }
 
-/// For every half car the project's variants use: which corner the run reports and where
-/// the comfort acceleration is read, as a row of buttons (a change is an edit of the
-/// vehicle, one undo step, and re-runs its variants). Nothing for a project of quarter cars.
-pub fn half_car_selector(ui: &mut Ui, p: &Project, out: &mut Vec<crate::commands::Command>) {
+/// For the half cars the project's variants use: which corner the figures show (a view
+/// choice: both corners are in every run's results) and, per car, where the comfort
+/// acceleration is read (an edit of the vehicle, one undo step: the comfort indexes
+/// depend on it, so its variants re-run). Nothing for a project of quarter cars.
+pub fn half_car_selector(
+    ui: &mut Ui,
+    p: &Project,
+    opts: &mut FigureView,
+    out: &mut Vec<crate::commands::Command>,
+) {
     use crate::commands::{Command, Edit};
     use suspension_engine::project::{ComfortPoint, Corner, VehicleKind};
-    for (i, v) in p.vehicles.iter().enumerate() {
-        let Some(h) = v.half() else {
-            continue;
-        };
-        if !p.variants.iter().any(|x| x.vehicle == v.name) {
-            continue;
+    let halves: Vec<(usize, &suspension_engine::project::Vehicle)> = p
+        .vehicles
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.half().is_some() && p.variants.iter().any(|x| x.vehicle == v.name))
+        .collect();
+    let Some(first) = halves.first().and_then(|(_, v)| v.half()) else {
+        return;
+    };
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Half car: show").on_hover_text(
+            "The corner whose body, wheel, tire and suspension the plots show (both \
+             corners are simulated in every run: switching does not re-run). The indexes \
+             and checks are of each car's own corner (Vehicle → Reported corner).",
+        );
+        let shown = opts.corner.unwrap_or(first.corner);
+        for c in [Corner::Front, Corner::Rear] {
+            if ui
+                .selectable_label(shown == c, format!("{} corner", c.label()))
+                .clicked()
+            {
+                opts.corner = Some(c);
+            }
         }
-        ui.horizontal_wrapped(|ui| {
-            ui.label(format!("Half car \"{}\":", v.name)).on_hover_text(
-                "What the run reports of this half car: one corner's body, wheel, tire and \
-                 suspension, and the comfort acceleration at the seat or the heave \
-                 (both corners are always simulated; a change re-runs its variants)",
-            );
-            let mut set =
-                |ui: &mut Ui, corner: Corner, comfort: ComfortPoint, text: &str, on: bool| {
-                    if ui.selectable_label(on, text).clicked() && !on {
-                        let mut w = v.clone();
-                        if let VehicleKind::Half(x) = &mut w.kind {
-                            x.corner = corner;
-                            x.comfort_at = comfort;
-                        }
-                        out.push(Command::Edit(Edit::SetVehicle(i, Box::new(w))));
-                    }
-                };
-            for c in [Corner::Front, Corner::Rear] {
-                set(
-                    ui,
-                    c,
-                    h.comfort_at,
-                    &format!("{} corner", c.label()),
-                    h.corner == c,
-                );
-            }
+        for &(i, v) in &halves {
+            let Some(h) = v.half() else {
+                continue;
+            };
             ui.separator();
+            let who = if halves.len() > 1 {
+                format!("\"{}\": comfort at", v.name)
+            } else {
+                "comfort at".to_string()
+            };
+            ui.label(who).on_hover_text(
+                "Where the comfort acceleration is read (its curves, ISO 2631-1 and the \
+                 comfort indexes): an edit of the vehicle, which re-runs its variants",
+            );
             for (c, text) in [
-                (ComfortPoint::Seat, "comfort at the seat"),
-                (ComfortPoint::Heave, "comfort at the heave"),
+                (ComfortPoint::Seat, "the seat"),
+                (ComfortPoint::Heave, "the heave"),
             ] {
-                set(ui, h.corner, c, text, h.comfort_at == c);
+                let on = h.comfort_at == c;
+                if ui.selectable_label(on, text).clicked() && !on {
+                    let mut w = v.clone();
+                    if let VehicleKind::Half(x) = &mut w.kind {
+                        x.comfort_at = c;
+                    }
+                    out.push(Command::Edit(Edit::SetVehicle(i, Box::new(w))));
+                }
             }
-        });
-    }
+        }
+    });
 }
 
 /// A row of buttons choosing the random road or one of the ISO tests; `choice` as in

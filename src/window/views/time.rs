@@ -45,6 +45,10 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
             ui.toggle_value(&mut opts.time_signals[k], s.label())
                 .on_hover_text(format!("unit: {}", s.unit()));
         }
+        if cx.project.vehicles.iter().any(|v| v.half().is_some()) {
+            ui.toggle_value(&mut opts.time_pitch, "pitch acceleration θ̈")
+                .on_hover_text("a half car's, unit: rad/s²");
+        }
     });
     let s = &cx.project.settings;
     let (skip, duration) = match which {
