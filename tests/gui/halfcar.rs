@@ -6,7 +6,8 @@ use egui_kittest::kittest::Queryable;
 use suspension_engine::project::VehicleKind;
 use suspension_window::commands::{Command, Selection};
 
-use crate::harness::{coarse_harness, run_all_and_wait, select, type_into};
+use crate::harness::{coarse_harness, open_tab, run_all_and_wait, select, type_into};
+use suspension_print::figure::views::View;
 
 #[test]
 fn a_quarter_car_becomes_a_half_car_in_its_editor_and_runs() {
@@ -57,4 +58,20 @@ fn a_quarter_car_becomes_a_half_car_in_its_editor_and_runs() {
         .zip(&after)
         .any(|(a, b)| (a.variance_gain[1] / b.variance_gain[1] - 1.0).abs() > 1e-3);
     assert!(moved, "the speed did not change the half car's response");
+
+    // The plots show the rear corner without an edit or a run: both corners are in the
+    // results.
+    open_tab(&mut h, View::ComfortFr);
+    let (project, jobs) = (h.state().project().clone(), h.state().jobs_started().len());
+    h.get_by_label("rear corner").click();
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state_mut().view_options_mut().corner,
+        Some(suspension_engine::project::Corner::Rear)
+    );
+    assert_eq!(h.state().project(), &project, "a view choice, not an edit");
+    assert_eq!(h.state().jobs_started().len(), jobs, "nothing re-ran");
+    assert!(h.query_by_label("Body over the rear axle").is_some());
+    assert!(h.query_by_label("Pitch acceleration").is_some());
 }

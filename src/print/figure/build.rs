@@ -153,6 +153,12 @@ fn key_entry(name: &str, dash: Dash, colour: [u8; 3], marker: Option<Marker>) ->
 
 /// The conventions a normalised index depends on, as a caption says them.
 fn conventions(p: &Project) -> String {
+    conventions_showing(p, None)
+}
+
+/// [`conventions`] of a figure showing the half cars' corner `corner` (`None`: each car's
+/// reported one).
+fn conventions_showing(p: &Project, corner: Option<suspension_engine::project::Corner>) -> String {
     let integrand = match p.settings.integrand {
         Integrand::GainSquared => "F = |H|²",
         Integrand::VarianceGainSquared => "F²",
@@ -162,14 +168,14 @@ fn conventions(p: &Project) -> String {
         p.settings.estimator,
         analysis::comfort_integrand(&p.settings),
         p.settings.reference,
-        half_car_note(p)
+        half_car_note(p, corner)
     )
 }
 
 /// What a half car's curves are, when the project has one: its front corner (the body over
 /// the front axle, its tire and suspension), the comfort acceleration where it is read,
 /// the rear wheel on the same road the wheelbase over the speed later.
-fn half_car_note(p: &Project) -> String {
+fn half_car_note(p: &Project, corner: Option<suspension_engine::project::Corner>) -> String {
     use suspension_engine::project::ComfortPoint;
     let halves: Vec<String> = p
         .vehicles
@@ -180,7 +186,7 @@ fn half_car_note(p: &Project) -> String {
             Some(format!(
                 "'{}' (its {} corner, comfort at the {}, the rear wheel {} s behind at {} m/s)",
                 v.name,
-                h.corner.label(),
+                corner.unwrap_or(h.corner).label(),
                 match h.comfort_at {
                     ComfortPoint::Seat => "seat",
                     ComfortPoint::Heave => "centre of gravity",
@@ -387,7 +393,7 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
             } else {
                 ""
             },
-            conventions(p)
+            conventions_showing(p, view.corner)
         ),
     );
     let shown = drawn(p, view);
@@ -676,7 +682,7 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
             } else {
                 String::new()
             },
-            half_car_note(p)
+            half_car_note(p, view.corner)
         ),
     );
     // The window opens a broad-band road on the 5 s around the end of the transient.
@@ -1131,7 +1137,7 @@ fn index_tables(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Table> {
     if !halves.is_empty() {
         let mut h = Table {
             title: format!(
-                "Half car: road holding per axle against '{}' (each against the reference's same axle; both: the sum of the two tires' energies)",
+                "Road holding per axle against '{}' (both: the two tires summed)",
                 p.settings.reference
             ),
             header: [
