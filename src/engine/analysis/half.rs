@@ -175,7 +175,7 @@ impl<'a> HalfSimulator<'a> {
                 actuator_rate, mr, ..
             } => actuator_rate.is_none() && mr.is_none(),
         });
-        let mr_base = [0, 1].map(|i| {
+        let mr_base = pair(|i| {
             model.dampers[i]
                 .mr()
                 .map_or(0, |m: &crate::mr::MrResolved| m.base_substeps(dt))
@@ -294,7 +294,7 @@ impl<'a> HalfSimulator<'a> {
         rear: [f64; 3],
     ) -> ([f64; 8], [f64; 2]) {
         let h = self.dt;
-        let rate = [0, 1].map(|i| match self.model.dampers[i] {
+        let rate = pair(|i| match self.model.dampers[i] {
             CornerDamper::SemiActive {
                 actuator_rate: Some(r),
                 ..
@@ -302,7 +302,7 @@ impl<'a> HalfSimulator<'a> {
             _ => 0.0,
         });
         let cr = self.c_ref;
-        let dc = |c: [f64; 2]| [0, 1].map(|i| rate[i] * (cr[i] - c[i]));
+        let dc = |c: [f64; 2]| pair(|i| rate[i] * (cr[i] - c[i]));
         let add = |x: &[f64; 8], k: &[f64; 8], s: f64| std::array::from_fn(|j| x[j] + s * k[j]);
         let addc = |c: [f64; 2], d: [f64; 2], s: f64| [c[0] + s * d[0], c[1] + s * d[1]];
         let road = |k: usize| [front[k], rear[k]];
@@ -319,7 +319,7 @@ impl<'a> HalfSimulator<'a> {
         let k4 = self.derivative(&add(x, &k3, h), road(2), c4);
         (
             std::array::from_fn(|j| x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])),
-            [0, 1].map(|i| c0[i] + h / 6.0 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i])),
+            pair(|i| c0[i] + h / 6.0 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i])),
         )
     }
 
@@ -343,7 +343,7 @@ impl<'a> HalfSimulator<'a> {
     #[inline(always)]
     fn forces(&self, x: &[f64; 8], c: [f64; 2]) -> [f64; 2] {
         let p = &self.model.plant;
-        [0, 1].map(|i| {
+        pair(|i| {
             let (zdef, zdef_dot) = p.deflection(x, i);
             match self.model.dampers[i].mr() {
                 Some(m) if self.has_mr => m.force(zdef, zdef_dot, &self.mr_states[i]),
@@ -400,7 +400,7 @@ impl<'a> HalfSimulator<'a> {
         type Mr = crate::mr::MrStates;
         let p = &self.model.plant;
         let dampers = &self.model.dampers;
-        let rate = [0, 1].map(|i| match dampers[i] {
+        let rate = pair(|i| match dampers[i] {
             CornerDamper::SemiActive {
                 actuator_rate: Some(r),
                 ..
@@ -410,7 +410,7 @@ impl<'a> HalfSimulator<'a> {
         let (volts, c_ref) = (self.volts, self.c_ref);
         let rhs = |x: &[f64; 8], s: &[Mr; 2], c: [f64; 2], zr: [f64; 2]| {
             let mut ds = [[0.0; 3]; 2];
-            let fd = [0, 1].map(|i| {
+            let fd = pair(|i| {
                 let (zdef, zdef_dot) = p.deflection(x, i);
                 match dampers[i].mr() {
                     Some(m) => {
@@ -421,14 +421,14 @@ impl<'a> HalfSimulator<'a> {
                     None => c[i] * zdef_dot,
                 }
             });
-            let dc = [0, 1].map(|i| rate[i] * (c_ref[i] - c[i]));
+            let dc = pair(|i| rate[i] * (c_ref[i] - c[i]));
             (p.derivative(x, zr, fd), ds, dc)
         };
         let ax = |x: &[f64; 8], k: &[f64; 8], w: f64| -> [f64; 8] {
             std::array::from_fn(|j| x[j] + w * k[j])
         };
         let as_ = |s: &[Mr; 2], k: &[Mr; 2], w: f64| -> [Mr; 2] {
-            [0, 1].map(|i| std::array::from_fn(|j| s[i][j] + w * k[i][j]))
+            pair(|i| std::array::from_fn(|j| s[i][j] + w * k[i][j]))
         };
         let ac = |c: [f64; 2], d: [f64; 2], w: f64| [c[0] + w * d[0], c[1] + w * d[1]];
         let (x, s, c) = (self.x, self.mr_states, self.c);
@@ -448,12 +448,12 @@ impl<'a> HalfSimulator<'a> {
         let (k4, l4, d4) = rhs(&ax(&x, &k3, h), &as_(&s, &l3, h), ac(c, d3, h), zr1);
         let w = h / 6.0;
         self.x = std::array::from_fn(|j| x[j] + w * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]));
-        self.mr_states = [0, 1].map(|i| {
+        self.mr_states = pair(|i| {
             std::array::from_fn(|j| {
                 s[i][j] + w * (l1[i][j] + 2.0 * l2[i][j] + 2.0 * l3[i][j] + l4[i][j])
             })
         });
-        self.c = [0, 1].map(|i| c[i] + w * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]));
+        self.c = pair(|i| c[i] + w * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]));
     }
 
     /// MR sub-steps taken so far (0 without an MR damper).
@@ -599,8 +599,8 @@ impl<'a> HalfSimulator<'a> {
         let p = &self.model.plant;
         let x = &self.x;
         let d = self.derivative(x, zr, self.c);
-        let zdef = [0, 1].map(|i| p.deflection(x, i).0);
-        let zdeft = [0, 1].map(|i| x[2 + i] - zr[i]);
+        let zdef = pair(|i| p.deflection(x, i).0);
+        let zdeft = pair(|i| x[2 + i] - zr[i]);
         HalfSample {
             t: self.time(),
             zr,
@@ -611,7 +611,7 @@ impl<'a> HalfSimulator<'a> {
             seat_ddot: d[4] - p.seat_x * d[5],
             zdef,
             zdeft,
-            load: [0, 1].map(|i| p.corners[i].normal_load(zdeft[i])),
+            load: pair(|i| p.corners[i].normal_load(zdeft[i])),
             force: self.forces(x, self.c),
             c: self.c,
         }
@@ -806,6 +806,12 @@ pub fn rms(
     Ok((0..outs.len())
         .map(|j| (sumsq[j] / n - (sum[j] / n).powi(2)).max(0.0).sqrt())
         .collect())
+}
+
+/// `[f(0), f(1)]`: a value per corner (always inlined, unlike an array's `map`).
+#[inline(always)]
+fn pair<T>(mut f: impl FnMut(usize) -> T) -> [T; 2] {
+    [f(0), f(1)]
 }
 
 /// An acceleration linear in the state and the roads, `row·[x; zr_f, zr_r]`.
@@ -1011,9 +1017,9 @@ fn alg1_fr_point_body(
     let o = 1 - i;
     let arm = model.plant.arm(i);
     let other_arm = model.plant.arm(o);
-    let mut win = Window::new();
-    // The other corner's outputs, the pitch acceleration in the comfort slot.
-    let mut more = Window::new();
+    // The reported corner's outputs, then the other corner's with the pitch acceleration
+    // in the comfort slot: one 8-wide window.
+    let mut win = Window::<8>::new();
     sine_drive(
         model,
         &settings.sine_sweep,
@@ -1021,6 +1027,7 @@ fn alg1_fr_point_body(
         settings.speed_m_s,
         f_hz,
         cancel,
+        #[inline(always)]
         |sim, f1, r1, p1| {
             let x = sim.state();
             let zr = [f1, r1];
@@ -1030,19 +1037,23 @@ fn alg1_fr_point_body(
                 comfort,
                 x[2 + i] - zr[i],
                 x[0] - arm * x[1] - x[2 + i],
-            ];
-            win.push(f1, y, p1.im, p1.re);
-            let y = [
                 x[0] - other_arm * x[1],
                 pitch,
                 x[2 + o] - zr[o],
                 x[0] - other_arm * x[1] - x[2 + o],
             ];
-            more.push(f1, y, p1.im, p1.re);
+            win.push(f1, y, p1.im, p1.re);
         },
     )?;
-    let point = win.point(f_hz);
-    let m = more.point(f_hz);
+    let (vg, fh, ph) = win.gains();
+    let part = |k: usize| super::FrPoint {
+        f_hz,
+        variance_gain: std::array::from_fn(|j| vg[k + j]),
+        first_harmonic: std::array::from_fn(|j| fh[k + j]),
+        phase_rad: std::array::from_fn(|j| ph[k + j]),
+    };
+    let point = part(0);
+    let m = part(4);
     let mut other = m;
     // The comfort acceleration is the reported point's, whichever corner.
     other.variance_gain[1] = point.variance_gain[1];
