@@ -126,7 +126,7 @@ const fn meta(name: &'static str) -> OutputFile {
 
 /// Every file the program writes, in the order a run writes its tables: the command line's
 /// tables and series, the window's `loops.csv`, and the command line's own files.
-pub const FILES: [OutputFile; 22] = [
+pub const FILES: [OutputFile; 23] = [
     table(
         "variants.csv",
         variants_columns,
@@ -172,6 +172,15 @@ pub const FILES: [OutputFile; 22] = [
             half_fr_alg1_columns,
             half_fr_alg1_csv,
             &[A::Alg1],
+        )
+    },
+    OutputFile {
+        only_if: Some(|p, _| p.vehicles.iter().any(|v| v.half().is_some())),
+        ..table(
+            "half_summary.csv",
+            half_summary_columns,
+            half_summary_csv,
+            &[A::Bump, A::Noise, A::Iso],
         )
     },
     OutputFile {

@@ -400,6 +400,125 @@ pub(crate) fn half_fr_alg1_csv(project: &Project, results: &RunResults) -> Resul
     })
 }
 
+/// The columns of `half_summary.csv`.
+pub(crate) fn half_summary_columns() -> Vec<Column> {
+    use crate::analysis::timetest::SUMMARY_SIGNALS;
+    let mut v = vec![
+        col("variant", "text", "name of the variant (on a half car)"),
+        col("test", "text", "bump, noise or iso:<name>"),
+        col(
+            "corner",
+            "text",
+            "front or rear (both from the same simulation; the comfort acceleration is the reported point's)",
+        ),
+        col(
+            "reported",
+            "bool",
+            "whether this is the corner the run reports (summary.csv has it)",
+        ),
+    ];
+    for s in SUMMARY_SIGNALS {
+        let (name, unit) = signal_column(s);
+        v.push(col(
+            &format!("peak_{name}"),
+            unit,
+            &format!("largest |{}| over the evaluated window", s.label()),
+        ));
+        v.push(col(
+            &format!("rms_{name}"),
+            unit,
+            &format!("RMS of {} over the evaluated window", s.label()),
+        ));
+    }
+    v.extend([
+        col(
+            "min_fn_n",
+            "N",
+            "smallest tire normal load over the whole run",
+        ),
+        col(
+            "tire_load_rms_ratio",
+            "1",
+            "RMS of the dynamic tire load over the window, over the static load",
+        ),
+        col(
+            "a_w_m_per_s2",
+            "m/s²",
+            "ISO 2631-1 weighted RMS of the comfort acceleration over the window",
+        ),
+        col(
+            "pitch_rms_rad_per_s2",
+            "rad/s²",
+            "RMS of the pitch acceleration θ̈ over the window",
+        ),
+        col(
+            "pitch_we_rms_rad_per_s2",
+            "rad/s²",
+            "RMS of the ISO 2631-1 We-weighted (rotational) pitch acceleration over the window",
+        ),
+    ]);
+    v
+}
+
+/// `half_summary.csv`: every half-car variant's time tests, both corners side by side.
+pub(crate) fn half_summary_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    use crate::analysis::timetest::SUMMARY_SIGNALS;
+    use crate::pipeline::RoadTest;
+    render(|c| {
+        c.columns(&half_summary_columns())?;
+        for (v, r) in project.variants.iter().zip(&results.variants) {
+            let Some(h) = project.vehicle(&v.vehicle).and_then(|x| x.half()) else {
+                continue;
+            };
+            // Each test with its other corner's (a broad-band test keeps it in its outcome).
+            let mut tests: Vec<(String, &TimeTest, Option<&TimeTest>)> = Vec::new();
+            if let Some(b) = &r.bump {
+                tests.push(("bump".into(), b, b.other.as_deref()));
+            }
+            for t in RoadTest::all(project) {
+                if let Some((o, _)) = t.outcome(r) {
+                    let other = o.other.as_deref().map(|x| &x.test);
+                    tests.push((t.csv_name(project), &o.test, other));
+                }
+            }
+            for (name, t, other) in tests {
+                let corners = [
+                    (h.corner, true, Some(t)),
+                    (
+                        match h.corner {
+                            crate::project::Corner::Front => crate::project::Corner::Rear,
+                            crate::project::Corner::Rear => crate::project::Corner::Front,
+                        },
+                        false,
+                        other,
+                    ),
+                ];
+                for (corner, reported, test) in corners {
+                    let Some(test) = test else {
+                        continue;
+                    };
+                    let s = &test.summary;
+                    c.text(&v.name)?;
+                    c.text(&name)?;
+                    c.text(corner.label())?;
+                    c.text(if reported { "true" } else { "false" })?;
+                    for k in 0..SUMMARY_SIGNALS.len() {
+                        c.num(Some(s.peak[k]))?;
+                        c.num(Some(s.rms[k]))?;
+                    }
+                    c.num(Some(s.min_fn_n))?;
+                    c.num(Some(s.tire_load_rms_ratio))?;
+                    c.num(Some(s.comfort.a_w))?;
+                    c.num(s.pitch.map(|p| p.rms_rad_s2))?;
+                    c.num(s.pitch.map(|p| p.a_w_rad_s2))?;
+                    c.row_end()?;
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The columns of `half_indexes.csv`.
 pub(crate) fn half_indexes_columns() -> Vec<Column> {
     let mut v = vec![col(
