@@ -85,7 +85,7 @@ pub enum Output {
         point: FrPoint,
         /// A half car's other corner and pitch at the same frequency.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        half: Option<crate::analysis::HalfFr>,
+        half: Option<Box<crate::analysis::HalfFr>>,
     },
     Noise(Arc<NoiseOutcome>),
     Bump(Arc<TimeTest>),
@@ -184,7 +184,7 @@ impl Job {
                     Output::Alg1Point {
                         slot: *slot,
                         point,
-                        half,
+                        half: half.map(Box::new),
                     }
                 })
             }

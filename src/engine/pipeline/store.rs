@@ -145,7 +145,7 @@ impl ResultStore {
                     *p = Some(point);
                 }
                 if let Some(x) = c.half.get_mut(slot) {
-                    *x = half;
+                    *x = half.map(|h| *h);
                 }
                 let (coarse, complete) = (c.coarse_done(), c.complete());
                 if let Some(name) = variant {

@@ -243,8 +243,8 @@ fn a_half_car_project_validates_and_runs_through_the_pipeline() {
                 O::PitchAcc,
             ],
         );
-        for o in 0..4 {
-            let db = 10.0 * (x.other.first_harmonic[o] / h[o].norm_sqr()).log10();
+        for (o, ho) in h.iter().take(4).enumerate() {
+            let db = 10.0 * (x.other.first_harmonic[o] / ho.norm_sqr()).log10();
             assert!(
                 db.abs() < 0.02,
                 "rear output {o} at {} Hz: {db} dB",
