@@ -251,14 +251,22 @@ pub(crate) fn fr_alg1_columns() -> Vec<Column> {
         col("variant", "text", "name of the variant"),
         col("f_hz", "Hz", "frequency of the sine road of Algorithm 1"),
     ];
-    for (name, unit, what) in FR_GAIN_COLUMNS {
+    v.extend(gain_columns(&FR_GAIN_COLUMNS, "the road's"));
+    v
+}
+
+/// Algorithm 1's columns of `outputs` (name, unit, what): the variance gains, the
+/// first-harmonic gains, then their phases against `road`.
+fn gain_columns(outputs: &[(&'static str, &'static str, &'static str)], road: &str) -> Vec<Column> {
+    let mut v = Vec::new();
+    for (name, unit, what) in outputs {
         v.push(col(
             name,
             unit,
             &format!("variance gain var({what})/var(zr) (not dB)"),
         ));
     }
-    for (name, unit, what) in FR_GAIN_COLUMNS {
+    for (name, unit, what) in outputs {
         let name = match name.split_once('_') {
             Some((y, u)) => format!("{y}_h1_{u}"),
             None => format!("{name}_h1"),
@@ -269,12 +277,12 @@ pub(crate) fn fr_alg1_columns() -> Vec<Column> {
             &format!("first-harmonic gain |{what}|²/|zr|² (not dB)"),
         ));
     }
-    for (name, _, what) in FR_GAIN_COLUMNS {
+    for (name, _, what) in outputs {
         let y = name.split('_').next().unwrap_or(name);
         v.push(col(
             &format!("{y}_phase_deg"),
             "deg",
-            &format!("phase of the first harmonic of {what} against the road's, in (−180, 180]"),
+            &format!("phase of the first harmonic of {what} against {road}, in (−180, 180]"),
         ));
     }
     v
@@ -329,34 +337,7 @@ pub(crate) fn half_fr_alg1_columns() -> Vec<Column> {
             "frequency of the sine road of Algorithm 1 (the front road)",
         ),
     ];
-    for (name, unit, what) in HALF_FR_COLUMNS {
-        v.push(col(
-            name,
-            unit,
-            &format!("variance gain var({what})/var(zr) (not dB)"),
-        ));
-    }
-    for (name, unit, what) in HALF_FR_COLUMNS {
-        let name = match name.split_once('_') {
-            Some((y, u)) => format!("{y}_h1_{u}"),
-            None => format!("{name}_h1"),
-        };
-        v.push(col(
-            &name,
-            unit,
-            &format!("first-harmonic gain |{what}|²/|zr|² (not dB)"),
-        ));
-    }
-    for (name, _, what) in HALF_FR_COLUMNS {
-        let y = name.split('_').next().unwrap_or(name);
-        v.push(col(
-            &format!("{y}_phase_deg"),
-            "deg",
-            &format!(
-                "phase of the first harmonic of {what} against the front road's, in (−180, 180]"
-            ),
-        ));
-    }
+    v.extend(gain_columns(&HALF_FR_COLUMNS, "the front road's"));
     v
 }
 

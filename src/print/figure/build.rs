@@ -1093,9 +1093,30 @@ fn indexes(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
 
 /// The indexes as a table (four significant digits), and with an optimal bound the
 /// variants' and the named bounds' `Jc, Jrh` on the bound's road and window.
+/// A row of indexes after the variant's name, four significant digits (`-` when missing),
+/// each below 1 marked better.
+fn index_row(t: &mut Table, name: &str, values: &[Option<f64>]) {
+    let row = t.rows.len();
+    t.better.extend(
+        values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_some_and(|v| v < 1.0))
+            .map(|(c, _)| (row, c + 1)),
+    );
+    t.rows.push(
+        std::iter::once(name.to_string())
+            .chain(
+                values
+                    .iter()
+                    .map(|x| x.map_or("-".to_string(), super::ticks::four_digits)),
+            )
+            .collect(),
+    );
+}
+
 fn index_tables(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Table> {
     use super::ticks::four_digits as d4;
-    let cell = |x: Option<f64>| x.map_or("-".to_string(), d4);
     let mut t = Table {
         title: format!(
             "Indexes against '{}' (below 1 is better)",
@@ -1114,19 +1135,7 @@ fn index_tables(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Table> {
             ix.j_comfort,
             ix.j_roadholding,
         ];
-        let row = t.rows.len();
-        t.better.extend(
-            values
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| v.is_some_and(|v| v < 1.0))
-                .map(|(c, _)| (row, c + 1)),
-        );
-        t.rows.push(
-            std::iter::once(p.variants[i].name.clone())
-                .chain(values.map(cell))
-                .collect(),
-        );
+        index_row(&mut t, &p.variants[i].name, &values);
     }
     let mut out = vec![t];
     // A half car's road holding of each axle and of both together.
@@ -1155,19 +1164,7 @@ fn index_tables(p: &Project, r: &RunResults, shown: &[usize]) -> Vec<Table> {
         };
         for (i, x) in halves {
             let values: Vec<Option<f64>> = x.frequency.into_iter().chain(x.time).collect();
-            let row = h.rows.len();
-            h.better.extend(
-                values
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, v)| v.is_some_and(|v| v < 1.0))
-                    .map(|(c, _)| (row, c + 1)),
-            );
-            h.rows.push(
-                std::iter::once(p.variants[i].name.clone())
-                    .chain(values.into_iter().map(cell))
-                    .collect(),
-            );
+            index_row(&mut h, &p.variants[i].name, &values);
         }
         out.push(h);
     }
