@@ -46,7 +46,21 @@ fn base_projects() -> Vec<Project> {
     // of its variants so that accepted mutants stay cheap.
     let mut half = project::load_str(examples::HALF_CAR, "half-car.ron").expect("half-car.ron");
     half.variants.truncate(3);
+    // An MR damper per axle on the half car (Bouc-Wen in front, tanh at the rear).
+    let mut half_mr = half.clone();
+    let mr = |m: project::MrDamper| project::Damper::SemiActive {
+        c_min: 300.0,
+        c_max: 3000.0,
+        actuator_hz: None,
+        controller_rate_hz: None,
+        mr: Some(m),
+        law: project::ControlLaw::Skyhook,
+    };
+    half_mr.variants.truncate(2);
+    half_mr.variants[1].damper = mr(project::MrDamper::bouc_wen());
+    half_mr.variants[1].rear_damper = Some(mr(project::MrDamper::tanh()));
     v.push(half);
+    v.push(half_mr);
     // The random-road test on an ISO 8608 profile with a custom level.
     let mut iso_noise = examples::default_project();
     iso_noise.settings.noise.iso_road = Some(project::IsoRoad {
@@ -75,10 +89,21 @@ fn base_projects() -> Vec<Project> {
         // An MR step costs tens of ideal ones: fewer variants and no sweep below 1 Hz, so
         // that its accepted mutants are cheap enough to run.
         if p.variants.iter().any(|v| v.damper.mr().is_some()) {
-            p.variants.retain(|v| {
-                ["passive-cnom", "skyhook-mr-bw", "skyhook-mr-tanh"].contains(&v.name.as_str())
-            });
-            p.settings.sine_sweep.f_min_hz = 1.0;
+            if p.vehicles.iter().all(|v| v.half().is_none()) {
+                p.variants.retain(|v| {
+                    ["passive-cnom", "skyhook-mr-bw", "skyhook-mr-tanh"].contains(&v.name.as_str())
+                });
+            } else {
+                // Two MR dampers on a half car: no ISO roads, shorter tests.
+                p.settings.iso_tests.clear();
+                p.settings.sine_sweep.points = 2;
+                p.settings.sine_sweep.f_min_hz = 2.0;
+                p.settings.noise.duration_s = 2.5;
+                p.settings.noise.skip_s = 0.5;
+                p.settings.bump.duration_s = 0.7;
+                p.settings.tradeoff.points = 2;
+            }
+            p.settings.sine_sweep.f_min_hz = p.settings.sine_sweep.f_min_hz.max(1.0);
         }
     }
     v
@@ -249,6 +274,7 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let cancel = AtomicBool::new(false);
     let (mut cases, mut accepted, mut ran, mut ran_mr, mut ran_half) = (0, 0, 0, 0, 0);
+    let mut ran_half_mr = 0;
     for base in base_projects() {
         for k in 0..150 {
             let mut p = base.clone();
@@ -291,7 +317,14 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
             if within && est.steps() < 3e7 && k % 3 == 0 {
                 ran += 1;
                 ran_mr += usize::from(p.variants.iter().any(|v| v.damper.mr().is_some()));
-                ran_half += usize::from(p.vehicles.iter().any(|v| v.half().is_some()));
+                let half = p.vehicles.iter().any(|v| v.half().is_some());
+                ran_half += usize::from(half);
+                ran_half_mr += usize::from(
+                    half && p.variants.iter().any(|v| {
+                        v.damper.mr().is_some()
+                            || v.rear_damper.as_ref().is_some_and(|d| d.mr().is_some())
+                    }),
+                );
                 let r = std::panic::catch_unwind(|| {
                     runner::run_project(&p, &Analysis::ALL, &|_| {}, &cancel)
                 });
@@ -314,9 +347,10 @@ fn generated_projects_never_panic_and_accepted_ones_finish() {
     }
     eprintln!(
         "{cases} generated projects, {accepted} valid, {ran} run ({ran_mr} with MR dampers, \
-         {ran_half} with half cars)"
+         {ran_half} with half cars, {ran_half_mr} of them with MR dampers)"
     );
-    assert_eq!(cases, 1050);
+    assert_eq!(cases, 1200);
+    assert!(ran_half_mr > 0, "no accepted half car with MR dampers ran");
     assert!(
         accepted > 30,
         "only {accepted} of {cases} generated projects were valid"

@@ -659,3 +659,33 @@ fn a_half_car_s_road_holding_per_axle_and_combined_are_its_analytic_energies() {
     let rb = r.variants[b].half_roadholding.expect("b").frequency[1].unwrap_or(0.0);
     assert!((ra - rb).abs() > 1e-3, "{ra} {rb}");
 }
+
+#[test]
+fn the_half_car_example_takes_an_mr_damper_on_each_axle() {
+    use suspension_engine::project::{ControlLaw, MrDamper, examples};
+    let mut p = load_str(examples::HALF_CAR, "half-car.ron").expect("half-car.ron");
+    let mr = |m: MrDamper| Damper::SemiActive {
+        c_min: 300.0,
+        c_max: 3000.0,
+        actuator_hz: None,
+        controller_rate_hz: None,
+        mr: Some(m),
+        law: ControlLaw::Skyhook,
+    };
+    p.variants[1].damper = mr(MrDamper::bouc_wen());
+    p.variants[1].rear_damper = Some(mr(MrDamper::tanh()));
+    let issues = validate(&p);
+    assert!(issues.is_empty(), "{issues:?}");
+    // An actuator lag on an MR damper is refused at the rear damper's field.
+    let Some(Damper::SemiActive { actuator_hz, .. }) = &mut p.variants[1].rear_damper else {
+        unreachable!()
+    };
+    *actuator_hz = Some(20.0);
+    assert!(
+        validate(&p)
+            .iter()
+            .any(|i| i.path.starts_with("variants[1].rear_damper")),
+        "{:?}",
+        validate(&p)
+    );
+}
