@@ -244,6 +244,10 @@ impl View {
         match self.figure(p, r, fv) {
             Some(FigureKind::TimePlane) => "time_plane.csv",
             _ => match self {
+                // A half car's corner that the run does not report is in its own table.
+                View::ComfortFr | View::RoadHoldingFr if shows_other_corner(p, fv) => {
+                    "half_fr_alg1.csv"
+                }
                 View::ComfortFr | View::RoadHoldingFr => "fr_alg1.csv",
                 View::Spectra => "psd.csv",
                 View::Indexes => "indexes.csv",
@@ -309,4 +313,10 @@ mod tests {
             assert_eq!(View::of_digit(d).map(|v| v as usize + 1), Some(d as usize));
         }
     }
+}
+
+/// Whether the view shows every half car's other corner (the one its run does not report).
+fn shows_other_corner(p: &Project, fv: &FigureView) -> bool {
+    let mut halves = p.vehicles.iter().filter_map(|v| v.half()).peekable();
+    halves.peek().is_some() && fv.corner.is_some_and(|c| halves.all(|h| h.corner != c))
 }

@@ -348,3 +348,53 @@ fn bad_sizes_and_resolutions_are_refused_naming_the_setting() {
     assert!(e.contains("megapixels"), "{e}");
     assert!(figure::parse_svg("<svg").is_err());
 }
+
+#[test]
+fn a_half_car_s_figures_show_either_corner_and_the_pitch_from_one_run() {
+    use suspension_engine::project::Corner;
+    use suspension_print::figure::views::View;
+    let mut p = project::load_str(project::examples::HALF_CAR, "half-car.ron").expect("example");
+    p.variants.truncate(3);
+    p.settings.sine_sweep.points = 8;
+    let r = runner::run_project(&p, &[Analysis::Alg1], &|_| {}, &AtomicBool::new(false))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let gains = |f: &figure::Figure, title: &str, i: usize| -> Vec<f64> {
+        let panel = f
+            .panels
+            .iter()
+            .find(|q| q.title == title)
+            .unwrap_or_else(|| panic!("no panel '{title}'"));
+        let s = panel
+            .series
+            .iter()
+            .find(|s| s.variant == Some(i) && s.marker.is_some())
+            .expect("the variant's Algorithm 1 series");
+        s.points.iter().map(|q| q[1]).collect()
+    };
+    let db = |g: f64| 10.0 * g.log10();
+    let est = p.settings.estimator;
+    let mut view = FigureView::default();
+    let front = figure::build(FigureKind::ComfortFr, &p, &r, &view);
+    view.corner = Some(Corner::Rear);
+    let rear = figure::build(FigureKind::ComfortFr, &p, &r, &view);
+    for i in 0..p.variants.len() {
+        let res = &r.variants[i];
+        let (pts, extra) = (
+            res.alg1.as_ref().expect("alg1"),
+            res.alg1_half.as_ref().expect("half"),
+        );
+        // The front: the run's own points; the rear: the other corner's; the pitch from
+        // the same simulations, in both.
+        let want_front: Vec<f64> = pts.iter().map(|q| db(q.gain(est, 0))).collect();
+        let want_rear: Vec<f64> = extra.iter().map(|x| db(x.other.gain(est, 0))).collect();
+        let want_pitch: Vec<f64> = extra.iter().map(|x| db(x.pitch_gain(est))).collect();
+        assert_eq!(gains(&front, "Body over the front axle", i), want_front);
+        assert_eq!(gains(&rear, "Body over the rear axle", i), want_rear);
+        assert_eq!(gains(&front, "Pitch acceleration", i), want_pitch);
+        assert_eq!(gains(&rear, "Pitch acceleration", i), want_pitch);
+    }
+    // The view's CSV is the table of the corner it shows.
+    assert_eq!(View::ComfortFr.table(&p, &r, &view), "half_fr_alg1.csv");
+    view.corner = Some(Corner::Front);
+    assert_eq!(View::ComfortFr.table(&p, &r, &view), "fr_alg1.csv");
+}
