@@ -288,6 +288,12 @@ pub fn choice_of_road(t: RoadTest) -> usize {
     }
 }
 
+/// Whether the view shows every half car's other corner (the one its run does not report).
+fn shows_other_corner(p: &Project, fv: &FigureView) -> bool {
+    let mut halves = p.vehicles.iter().filter_map(|v| v.half()).peekable();
+    halves.peek().is_some() && fv.corner.is_some_and(|c| halves.all(|h| h.corner != c))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -313,10 +319,4 @@ mod tests {
             assert_eq!(View::of_digit(d).map(|v| v as usize + 1), Some(d as usize));
         }
     }
-}
-
-/// Whether the view shows every half car's other corner (the one its run does not report).
-fn shows_other_corner(p: &Project, fv: &FigureView) -> bool {
-    let mut halves = p.vehicles.iter().filter_map(|v| v.half()).peekable();
-    halves.peek().is_some() && fv.corner.is_some_and(|c| halves.all(|h| h.corner != c))
 }
