@@ -343,6 +343,7 @@ mod tests {
                 series: Default::default(),
                 summary,
                 other: None,
+                corner: None,
             },
             alg2: Default::default(),
             psd: Default::default(),

@@ -826,7 +826,17 @@ fn check_variant(
         // Each damper on its own corner's quarter car (the time step's limits and an MR
         // damper's sub-steps depend on that corner's masses).
         let plant = vehicle.and_then(crate::halfcar::HalfPlant::new);
-        let corner = |k: usize| plant.as_ref().map(|p| p.corner_vehicle(k));
+        let corner = |k: usize| {
+            plant.as_ref().map(|p| {
+                let mut c = p.corner_vehicle(k);
+                c.name = format!(
+                    "{}, its {} corner",
+                    vehicle.map_or("", |v| v.name.as_str()),
+                    ["front", "rear"][k]
+                );
+                c
+            })
+        };
         for (damper, owner, k) in [
             (Some(&var.damper), Owner::Variant(i), crate::halfcar::FRONT),
             (

@@ -85,10 +85,23 @@ pub fn alg1_half_point(
     let Some(half) = &model.half else {
         return alg1_point(model, settings, f_hz, cancel).map(|p| (p, None));
     };
-    let (point, extra) = super::half::alg1_fr_points(half, settings, f_hz, cancel)
-        .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
-    let point = finite_point(model, point)?;
-    let other = finite_point(model, extra.other)?;
+    let during = |e: SimError| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz"));
+    let (point, extra) =
+        super::half::alg1_fr_points(half, settings, f_hz, cancel).map_err(during)?;
+    let point = finite_point(model, point).map_err(during)?;
+    let other = finite_point(model, extra.other).map_err(|e| {
+        e.during(&format!(
+            "Algorithm 1 at {f_hz:.3} Hz, of the {} corner",
+            ["front", "rear"][extra.corner.min(1)]
+        ))
+    })?;
+    if !extra.pitch[..2].iter().all(|g| g.is_finite()) {
+        return Err(during(SimError::NotFinite {
+            variant: model.name.clone(),
+            what: "gain of the pitch acceleration".into(),
+            during: String::new(),
+        }));
+    }
     Ok((point, Some(super::HalfFr { other, ..extra })))
 }
 

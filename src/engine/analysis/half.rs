@@ -1014,6 +1014,7 @@ fn alg1_fr_point_body(
     cancel: &AtomicBool,
 ) -> Result<(super::FrPoint, super::HalfFr), SimError> {
     let i = model.plant.corner;
+    let corner = 1 - i;
     let o = 1 - i;
     let arm = model.plant.arm(i);
     let other_arm = model.plant.arm(o);
@@ -1060,5 +1061,12 @@ fn alg1_fr_point_body(
     other.first_harmonic[1] = point.first_harmonic[1];
     other.phase_rad[1] = point.phase_rad[1];
     let pitch = [m.variance_gain[1], m.first_harmonic[1], m.phase_rad[1]];
-    Ok((point, super::HalfFr { other, pitch }))
+    Ok((
+        point,
+        super::HalfFr {
+            other,
+            pitch,
+            corner,
+        },
+    ))
 }

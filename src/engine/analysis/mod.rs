@@ -138,6 +138,10 @@ pub struct HalfFr {
     /// The pitch acceleration `θ̈/zr`, (rad/s²)/m: variance gain, first-harmonic gain and
     /// phase (rad), as an [`FrPoint`]'s entries.
     pub pitch: [f64; 3],
+    /// Which corner `other` is (`halfcar::FRONT` or `REAR`): the result says it, since a
+    /// shown result may be of inputs that reported the other corner.
+    #[serde(default)]
+    pub corner: usize,
 }
 
 impl HalfFr {

@@ -416,6 +416,11 @@ pub struct TimeTest {
     /// A half car's other corner, from the same simulation, as if it were reported.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub other: Option<Box<TimeTest>>,
+    /// Of a half car, which corner the series and summary are of (`halfcar::FRONT` or
+    /// `REAR`): the result says it, since a shown result may be of inputs that reported
+    /// the other corner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner: Option<usize>,
 }
 
 /// A broad-band road test (the random road or an ISO 8608 profile): time test,
@@ -514,13 +519,21 @@ fn bump_steps<S: Stepper>(
     let b = &settings.bump;
     let steps = (b.duration_s / dt).round() as u64;
     let keep = rec.keep;
-    let half = model.half.is_some();
-    let mut main = BumpCorner::new(&model.name, &model.plant, half, dt, steps, rec, settings)?;
+    let reported = model.half.as_ref().map(|h| h.plant.corner);
+    let mut main = BumpCorner::new(
+        &model.name,
+        &model.plant,
+        reported,
+        dt,
+        steps,
+        rec,
+        settings,
+    )?;
     let mut other = match sim.other_plant() {
         Some(plant) => Some(BumpCorner::new(
             &format!("{} (other corner)", model.name),
             plant,
-            half,
+            reported.map(|i| 1 - i),
             dt,
             steps,
             Recording { keep, sink: None },
@@ -555,22 +568,26 @@ struct BumpCorner<'a> {
     out: Recorder<'a>,
     acc: SummaryAcc,
     weight: WeightingFilter,
+    /// A half car's corner.
+    corner: Option<usize>,
 }
 
 impl<'a> BumpCorner<'a> {
     fn new(
         name: &str,
         plant: &Plant,
-        half: bool,
+        corner: Option<usize>,
         dt: f64,
         steps: u64,
         rec: Recording<'a>,
         settings: &Settings,
     ) -> Result<BumpCorner<'a>, SimError> {
+        let half = corner.is_some();
         Ok(BumpCorner {
             out: Recorder::new(name, dt, steps, rec)?.with_pitch(half),
             acc: SummaryAcc::new(plant, half, settings, true),
             weight: WeightingFilter::new(weighting_of(settings), dt),
+            corner,
         })
     }
 
@@ -585,6 +602,7 @@ impl<'a> BumpCorner<'a> {
             series: self.out.finish()?,
             summary: self.acc.finish(dt),
             other: None,
+            corner: self.corner,
         })
     }
 }
@@ -692,13 +710,21 @@ fn broadband_steps<S: Stepper>(
     let steps = road.steps() as u64;
     let skip = ((skip_s / dt).round() as u64).min(steps);
     let keep = rec.keep;
-    let half = model.half.is_some();
-    let mut main = BroadbandCorner::new(&model.name, &model.plant, half, steps, rec, settings, dt)?;
+    let reported = model.half.as_ref().map(|h| h.plant.corner);
+    let mut main = BroadbandCorner::new(
+        &model.name,
+        &model.plant,
+        reported,
+        steps,
+        rec,
+        settings,
+        dt,
+    )?;
     let mut other = match sim.other_plant() {
         Some(plant) => Some(BroadbandCorner::new(
             &format!("{} (other corner)", model.name),
             plant,
-            half,
+            reported.map(|i| 1 - i),
             steps,
             Recording { keep, sink: None },
             settings,
@@ -742,18 +768,21 @@ struct BroadbandCorner<'a> {
     weight: WeightingFilter,
     /// `Σ z̈²`, `Σ (W·z̈)²`, `Σ zdeft²` over the window.
     sums: [f64; 3],
+    /// A half car's corner.
+    corner: Option<usize>,
 }
 
 impl<'a> BroadbandCorner<'a> {
     fn new(
         name: &str,
         plant: &Plant,
-        half: bool,
+        corner: Option<usize>,
         steps: u64,
         rec: Recording<'a>,
         settings: &Settings,
         dt: f64,
     ) -> Result<BroadbandCorner<'a>, SimError> {
+        let half = corner.is_some();
         let (len, bins) = welch_size(dt, settings);
         Ok(BroadbandCorner {
             welch: StreamingWelch::<4>::with_differences(len, bins, &[(3, 0), (1, 3)]),
@@ -762,6 +791,7 @@ impl<'a> BroadbandCorner<'a> {
             whole: SummaryAcc::new(plant, half, settings, false),
             weight: WeightingFilter::new(weighting_of(settings), dt),
             sums: [0.0; 3],
+            corner,
         })
     }
 
@@ -791,6 +821,7 @@ impl<'a> BroadbandCorner<'a> {
                     .finish(dt)
                     .with_safety_of(&self.whole.finish(dt)),
                 other: None,
+                corner: self.corner,
             },
             alg2,
             psd,

@@ -80,10 +80,11 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
             r.noise_stale = stale;
             time[i] = Some((time_energies(o), stale));
             let e = o.energy_zdeft;
-            time_axles[i] = match (&o.other, project.vehicle(&v.vehicle).and_then(|x| x.half())) {
-                (Some(other), Some(h)) => {
+            // By the corner the result is of (a stale one may report the other).
+            time_axles[i] = match (&o.other, o.test.corner) {
+                (Some(other), Some(reported)) => {
                     let mut per = [e, other.energy_zdeft];
-                    if h.corner.index() == crate::halfcar::REAR {
+                    if reported == crate::halfcar::REAR {
                         per.swap(0, 1);
                     }
                     Some((per, stale, true))
@@ -116,20 +117,21 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
             let points = c.available();
             let e = analysis::frequency_energies(&points, s);
             freq[i] = Some((e, stale));
-            axles[i] = match (
-                c.available_half(),
-                project.vehicle(&v.vehicle).and_then(|x| x.half()),
-            ) {
-                (Some(extra), Some(h)) => {
+            // By the corner the curve is of (a stale one may report the other).
+            let half = project
+                .vehicle(&v.vehicle)
+                .is_some_and(|x| x.half().is_some());
+            axles[i] = match (c.available_half().filter(|x| !x.is_empty()), half) {
+                (Some(extra), true) => {
                     let other: Vec<_> = extra.iter().map(|x| x.other).collect();
                     let e_other = analysis::frequency_energies(&other, s).1;
                     let mut per = [e.1, e_other];
-                    if h.corner.index() == crate::halfcar::REAR {
+                    if extra[0].corner == crate::halfcar::FRONT {
                         per.swap(0, 1);
                     }
                     Some((per, stale, true))
                 }
-                (None, None) => Some(([e.1, e.1], stale, false)),
+                (None, false) => Some(([e.1, e.1], stale, false)),
                 _ => None,
             };
         }

@@ -189,6 +189,7 @@ mod tests {
                 series: Default::default(),
                 summary: s,
                 other: None,
+                corner: None,
             },
             alg2: Default::default(),
             psd: Default::default(),

@@ -231,7 +231,17 @@ impl RunResults {
             if n.psd.psd.iter().flatten().any(|g| !g.is_finite()) {
                 return Some(format!("a spectrum of the {what}"));
             }
+            if n.test.series.pitch.iter().any(|g| !g.is_finite()) {
+                return Some(format!("the pitch acceleration of the {what}"));
+            }
             None
+        };
+        // A half car's other corner too.
+        let broadband = |n: &NoiseOutcome, what: &str| -> Option<String> {
+            broadband(n, what).or_else(|| {
+                let o = n.other.as_deref()?;
+                broadband(o, &format!("{what} (other corner)"))
+            })
         };
         for (v, r) in project.variants.iter().zip(&self.variants) {
             let who = &v.name;
@@ -253,7 +263,7 @@ impl RunResults {
                 }
             }
             if let Some(b) = &r.bump
-                && !summary_ok(b)
+                && (!summary_ok(b) || b.other.as_deref().is_some_and(|o| !summary_ok(o)))
             {
                 return Some(format!("variant '{who}': the bump summary"));
             }

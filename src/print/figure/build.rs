@@ -217,33 +217,36 @@ fn swapped(p: &Project, view: &FigureView, i: usize) -> bool {
     }
 }
 
-/// The Algorithm 1 points variant `i` is drawn with: its run's, or its other corner's.
+/// The Algorithm 1 points variant `i` is drawn with: of the corner the view shows, by the
+/// corner each result says it is of (a stale curve may report the other corner).
 fn fr_points(
-    p: &Project,
     view: &FigureView,
-    i: usize,
     res: &suspension_engine::pipeline::VariantResults,
 ) -> Option<Vec<analysis::FrPoint>> {
-    if swapped(p, view, i) {
-        res.alg1_half
-            .as_ref()
-            .map(|h| h.iter().map(|x| x.other).collect())
-    } else {
-        res.alg1.clone()
+    match (view.corner, &res.alg1_half) {
+        (Some(c), Some(h)) if h.first().is_some_and(|x| x.corner == c.index()) => {
+            Some(h.iter().map(|x| x.other).collect())
+        }
+        _ => res.alg1.clone(),
     }
 }
 
-/// The broad-band outcome variant `i` is drawn with: its run's, or its other corner's.
+/// A time test of the corner the view shows (by the corner it says it is of).
+fn corner_test<'a>(view: &FigureView, t: &'a analysis::TimeTest) -> Option<&'a analysis::TimeTest> {
+    match (view.corner, t.corner) {
+        (Some(c), Some(x)) if c.index() != x => t.other.as_deref(),
+        _ => Some(t),
+    }
+}
+
+/// The broad-band outcome of the corner the view shows (by the corner it says it is of).
 fn corner_outcome<'a>(
-    p: &Project,
     view: &FigureView,
-    i: usize,
     o: &'a analysis::timetest::NoiseOutcome,
 ) -> Option<&'a analysis::timetest::NoiseOutcome> {
-    if swapped(p, view, i) {
-        o.other.as_deref()
-    } else {
-        Some(o)
+    match (view.corner, o.test.corner) {
+        (Some(c), Some(x)) if c.index() != x => o.other.as_deref(),
+        _ => Some(o),
     }
 }
 
@@ -416,7 +419,7 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
             let v = &p.variants[i];
             let res = &r.variants[i];
             let swap = swapped(p, view, i);
-            if let Some(points) = &fr_points(p, view, i, res) {
+            if let Some(points) = &fr_points(view, res) {
                 let pts: Vec<[f64; 2]> = points
                     .iter()
                     .filter(|q| q.f_hz > 0.0)
@@ -485,10 +488,7 @@ fn fr(p: &Project, r: &RunResults, view: &FigureView, outs: &[usize], title: &st
                 }
             }
             if view.alg2
-                && let Some(n) = res
-                    .noise
-                    .as_deref()
-                    .and_then(|n| corner_outcome(p, view, i, n))
+                && let Some(n) = res.noise.as_deref().and_then(|n| corner_outcome(view, n))
             {
                 let c = &n.alg2;
                 if let Some(s) = overlay(&c.f_hz, &c.gain[o], "Algorithm 2", Dash::Dashed, 0.8) {
@@ -642,16 +642,12 @@ fn time(p: &Project, r: &RunResults, view: &FigureView, road: Option<RoadTest>) 
                 None => res.bump.as_deref().map(|t| (t, res.bump_stale)),
                 Some(t) => t.outcome(res).map(|(n, stale)| (&n.test, stale)),
             }?;
-            let t = if swapped(p, view, i) {
-                t.other.as_deref().or(match road {
-                    None => None,
-                    Some(test) => test
-                        .outcome(res)
-                        .and_then(|(n, _)| n.other.as_deref())
-                        .map(|o| &o.test),
-                })?
-            } else {
-                t
+            let t = match road {
+                None => corner_test(view, t)?,
+                Some(test) => {
+                    let (n, _) = test.outcome(res)?;
+                    &corner_outcome(view, n)?.test
+                }
             };
             Some((i, t, stale))
         })
@@ -947,7 +943,7 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
         .iter()
         .filter_map(|&i| {
             let (o, stale) = test.outcome(&r.variants[i])?;
-            Some((i, corner_outcome(p, view, i, o)?, stale))
+            Some((i, corner_outcome(view, o)?, stale))
         })
         .collect();
     let n = &p.settings.noise;

@@ -393,6 +393,22 @@ fn a_half_car_s_figures_show_either_corner_and_the_pitch_from_one_run() {
         assert_eq!(gains(&front, "Pitch acceleration", i), want_pitch);
         assert_eq!(gains(&rear, "Pitch acceleration", i), want_pitch);
     }
+    // Results shown while the car's reported corner has just changed (the window draws
+    // them, stale, until the re-run ends) are drawn by the corner they say they are of.
+    let mut edited = p.clone();
+    if let suspension_engine::project::VehicleKind::Half(h) = &mut edited.vehicles[0].kind {
+        h.corner = Corner::Rear;
+    }
+    let v = FigureView {
+        corner: Some(Corner::Front),
+        ..FigureView::default()
+    };
+    let stale_front = figure::build(FigureKind::ComfortFr, &edited, &r, &v);
+    for i in 0..p.variants.len() {
+        let pts = r.variants[i].alg1.as_ref().expect("alg1");
+        let want: Vec<f64> = pts.iter().map(|q| db(q.gain(est, 0))).collect();
+        assert_eq!(gains(&stale_front, "Body over the front axle", i), want);
+    }
     // The view's CSV is the table of the corner it shows.
     assert_eq!(View::ComfortFr.table(&p, &r, &view), "half_fr_alg1.csv");
     view.corner = Some(Corner::Front);
