@@ -98,12 +98,22 @@ pub fn key_of(
         settings_part.unwrap_or_default()
     );
     if vehicle.half().is_some() {
-        // A half car also reads its rear damper and the speed of the time-defined roads
-        // (a quarter car's keys stay what they were).
+        // A half car also reads its rear damper and, on the time-defined roads, the
+        // project's speed (an ISO 8608 road is driven at its own, already in the key; a
+        // quarter car's keys stay what they were).
+        let own_speed = match kind {
+            ResultKind::Iso(_) => true,
+            ResultKind::Noise => s.noise.iso_road.is_some(),
+            _ => false,
+        };
+        let speed = if own_speed {
+            String::new()
+        } else {
+            s.speed_m_s.to_string()
+        };
         text.push_str(&format!(
-            "|half|{}|{}",
+            "|half|{}|{speed}",
             serde_json::to_string(&variant.rear_damper).unwrap_or_default(),
-            s.speed_m_s
         ));
     }
     Some(ResultKey {

@@ -275,6 +275,28 @@ fn the_speed_moves_a_half_car_s_results_and_not_a_quarter_car_s() {
         variant_key(&p, 0, ResultKind::Alg1),
         variant_key(&faster, 0, ResultKind::Alg1)
     );
+    // An ISO 8608 road is driven at its own speed: the project's leaves its keys alone.
+    let mut iso = p.clone();
+    iso.settings.iso_tests = vec![suspension_engine::project::IsoTest {
+        name: "B".into(),
+        road: suspension_engine::project::IsoRoad::default(),
+        duration_s: 20.0,
+        skip_s: 2.0,
+    }];
+    iso.settings.noise.iso_road = Some(suspension_engine::project::IsoRoad::default());
+    let mut iso_faster = iso.clone();
+    iso_faster.settings.speed_m_s = 30.0;
+    for kind in [ResultKind::Iso(0), ResultKind::Noise] {
+        assert_eq!(
+            variant_key(&iso, 0, kind),
+            variant_key(&iso_faster, 0, kind),
+            "{kind:?}"
+        );
+    }
+    assert_ne!(
+        variant_key(&iso, 0, ResultKind::Bump),
+        variant_key(&iso_faster, 0, ResultKind::Bump)
+    );
     let q = book_study(Preset::MotorcycleFront);
     let mut qf = q.clone();
     qf.settings.speed_m_s = 30.0;
