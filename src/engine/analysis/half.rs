@@ -161,6 +161,8 @@ pub struct HalfSimulator<'a> {
     mr_base: [u32; 2],
     has_mr: bool,
     mr_substeps: u64,
+    /// Each corner's law commands a finite set of coefficients.
+    discrete: [bool; 2],
 }
 
 /// Every how many steps `check` looks for cancellation and divergence.
@@ -196,6 +198,12 @@ impl<'a> HalfSimulator<'a> {
             mr_base,
             has_mr: model.dampers.iter().any(|d| d.mr().is_some()),
             mr_substeps: 0,
+            discrete: pair(|i| match &model.dampers[i] {
+                CornerDamper::Passive { .. } => true,
+                CornerDamper::SemiActive {
+                    c_min, c_max, law, ..
+                } => law.discrete_values(*c_min, *c_max).is_some(),
+            }),
         }
     }
 
@@ -217,9 +225,9 @@ impl<'a> HalfSimulator<'a> {
     fn tabulated(&self, c: [f64; 2]) -> bool {
         (0..2).all(|i| match &self.model.dampers[i] {
             CornerDamper::Passive { .. } => true,
-            CornerDamper::SemiActive {
-                c_min, c_max, law, ..
-            } => law.discrete_values(*c_min, *c_max).is_some() || c[i] == *c_min || c[i] == *c_max,
+            CornerDamper::SemiActive { c_min, c_max, .. } => {
+                self.discrete[i] || c[i] == *c_min || c[i] == *c_max
+            }
         })
     }
 
@@ -345,9 +353,14 @@ impl<'a> HalfSimulator<'a> {
         let p = &self.model.plant;
         pair(|i| {
             let (zdef, zdef_dot) = p.deflection(x, i);
-            match self.model.dampers[i].mr() {
-                Some(m) if self.has_mr => m.force(zdef, zdef_dot, &self.mr_states[i]),
-                _ => c[i] * zdef_dot,
+            let mr = if self.has_mr {
+                self.model.dampers[i].mr()
+            } else {
+                None
+            };
+            match mr {
+                Some(m) => m.force(zdef, zdef_dot, &self.mr_states[i]),
+                None => c[i] * zdef_dot,
             }
         })
     }

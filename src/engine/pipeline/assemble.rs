@@ -20,6 +20,16 @@ use super::results::{Landmark, RunResults, TradeoffCurve, VariantResults};
 use super::store::ResultStore;
 use crate::analysis::bound::{self, Sums};
 
+/// `[front, rear]` of a half car's reported corner's value and its other corner's, the
+/// reported corner being `reported` (`halfcar::FRONT` or `REAR`).
+fn by_axle(reported_value: f64, other_value: f64, reported: usize) -> [f64; 2] {
+    if reported == crate::halfcar::REAR {
+        [other_value, reported_value]
+    } else {
+        [reported_value, other_value]
+    }
+}
+
 /// Turn what `store` holds for `project` into everything derived. Indexes are computed
 /// from complete Algorithm 1 curves and random-road tests only (the current inputs' or,
 /// failing that, the last complete ones, then marked stale); checks from the current
@@ -83,11 +93,7 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
             // By the corner the result is of (a stale one may report the other).
             time_axles[i] = match (&o.other, o.test.corner) {
                 (Some(other), Some(reported)) => {
-                    let mut per = [e, other.energy_zdeft];
-                    if reported == crate::halfcar::REAR {
-                        per.swap(0, 1);
-                    }
-                    Some((per, stale, true))
+                    Some((by_axle(e, other.energy_zdeft, reported), stale, true))
                 }
                 (None, None) => Some(([e, e], stale, false)),
                 _ => None,
@@ -125,11 +131,8 @@ pub fn assemble(project: &Project, store: &ResultStore) -> RunResults {
                 (Some(extra), true) => {
                     let other: Vec<_> = extra.iter().map(|x| x.other).collect();
                     let e_other = analysis::frequency_energies(&other, s).1;
-                    let mut per = [e.1, e_other];
-                    if extra[0].corner == crate::halfcar::FRONT {
-                        per.swap(0, 1);
-                    }
-                    Some((per, stale, true))
+                    let reported = 1 - extra[0].corner.min(1);
+                    Some((by_axle(e.1, e_other, reported), stale, true))
                 }
                 (None, false) => Some(([e.1, e.1], stale, false)),
                 _ => None,
