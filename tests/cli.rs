@@ -761,7 +761,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
         ),
         (
             "version 99",
-            Some(edited(&base, "version: 5,", "version: 99,")),
+            Some(edited(&base, "version: 6,", "version: 99,")),
             vec!["newer version", "99"],
         ),
     ];

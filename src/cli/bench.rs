@@ -169,10 +169,11 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
         c_max,
         reference,
         window,
-        options: Options {
-            max_iterations: 1000,
-            tolerance: 1e-5,
-        },
+        options: Options::of(
+            &suspension_engine::project::OptimalBound::default(),
+            &plant,
+            s.dt_s,
+        ),
     };
     let Ok(sums) = bound::reference_sums(&setup, &road, cancel) else {
         return;
@@ -215,19 +216,32 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
             1e9 * back / n
         );
     }
-    let c = vec![examples::C_NOM; road.steps()];
-    let t = Instant::now();
-    match bound::solve(&problem, &c, setup.options, cancel, &AtomicU64::new(0)) {
-        Ok(sol) => say!(
-            "bound balanced, {:.0} s road  {:>8.2} s ({} iterations, {} evaluations, {:.0} % \
-             of the window at c_min or c_max)",
-            s.noise.duration_s,
-            t.elapsed().as_secs_f64(),
-            sol.iterations,
-            sol.evaluations,
-            100.0 * sol.at_bounds
-        ),
-        Err(e) => say!("bound failed: {e}"),
+    let one_grid = Options {
+        coarsening: 1,
+        refine_iterations: 0,
+        ..setup.options
+    };
+    for (what, options) in [("one grid", one_grid), ("coarse to fine", setup.options)] {
+        let t = Instant::now();
+        match bound::solve_coarse_to_fine(
+            &problem,
+            &vec![examples::C_NOM; road.steps()],
+            options,
+            cancel,
+            &AtomicU64::new(0),
+        ) {
+            Ok(sol) => say!(
+                "bound balanced, {what:<14} {:>7.2} s ({:.0} s road; cost {:.6}, {} \
+                 iterations, {} evaluations, {:.0} % of the window at c_min or c_max)",
+                t.elapsed().as_secs_f64(),
+                s.noise.duration_s,
+                sol.cost,
+                sol.iterations,
+                sol.evaluations,
+                100.0 * sol.at_bounds
+            ),
+            Err(e) => say!("bound failed: {e}"),
+        }
     }
     p.settings.optimal_bound = Some(suspension_engine::project::OptimalBound {
         frontier_points: 11,

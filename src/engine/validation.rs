@@ -461,6 +461,12 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
         b.max_iterations as u64,
     );
     c.num(FieldPath::settings(Field::BoundTolerance), b.tolerance);
+    let coarsening = FieldPath::settings(Field::BoundCoarsening);
+    let coarsening_ok = c.int(coarsening, b.coarsening as u64);
+    c.int(
+        FieldPath::settings(Field::BoundFineIterations),
+        b.fine_iterations as u64,
+    );
     // The bound assumes the ideal damper `F = c·żdef`: not an MR variant.
     let semi_active = || {
         name_list(
@@ -596,6 +602,36 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
                 MAX_BOUND_STEPS * dt
             ),
         );
+    }
+    if coarsening_ok
+        && b.coarsening > 1
+        && let Some(v) = variant
+        && let Some(vehicle) = project.vehicle(&v.vehicle)
+        && vehicle.half().is_none()
+    {
+        let plant = crate::model::Plant::new(vehicle);
+        let f_hop = plant.wheel_hop_hz();
+        let most = 1.0 / (crate::analysis::bound::MIN_STEPS_PER_WHEEL_HOP * f_hop * dt);
+        let most = if most.is_finite() {
+            most.floor().max(1.0) as usize
+        } else {
+            1
+        };
+        if b.coarsening > most {
+            c.at(
+                coarsening,
+                format!(
+                    "must leave at least {} coarse steps per wheel-hop period: vehicle \"{}\" \
+                     has its wheel hop at {} Hz, so at dt_s = {dt:?} s the coarsening may be \
+                     at most {most} (0: automatic, {} here), got {}",
+                    crate::analysis::bound::MIN_STEPS_PER_WHEEL_HOP,
+                    shown(&vehicle.name),
+                    num(f_hop),
+                    crate::analysis::bound::auto_coarsening(&plant, dt),
+                    b.coarsening
+                ),
+            );
+        }
     }
     if let Some(skip) = skip {
         let start = skip.max(BOUND_END_MARGIN_S);

@@ -3,6 +3,7 @@
 use egui::{RichText, Ui};
 
 use super::widgets::{group_rows, issue_rows};
+use suspension_engine::analysis::bound::ACCURATE_FINE_ITERATIONS;
 use suspension_engine::project::fields::{Group, Owner};
 use suspension_engine::project::{BoundTest, OptimalBound, Project, Settings, ValidationIssue};
 
@@ -21,7 +22,7 @@ pub fn bound_settings(
             "The best damping sequence c(t) in [c_min, c_max] for w·Jc + (1 − w)·Jrh with the \
              whole road known in advance, for a sweep of the weight w. Non-causal: a limit for \
              every semi-active law with the same bounds, not a controller. Drawn on the \
-             trade-off tab's time-index plane; about a minute on two cores for 11 weights on \
+             trade-off tab's time-index plane; a few seconds on two cores for 11 weights on \
              a 60 s road.",
         )
         .changed()
@@ -90,6 +91,20 @@ pub fn bound_settings(
                 .labelled_by(l.id);
             ui.end_row();
             issue_rows(ui, issues, "settings.optimal_bound.variant");
+            ui.label("Accurate").on_hover_text(
+                "After the coarse optimisation, go on for up to 30 iterations on the \
+                 simulator's own grid (the reported costs within about 0.1 % of a fully \
+                 converged solve instead of 0.5 %; several times longer)",
+            );
+            let mut accurate = b.fine_iterations > 0;
+            if ui
+                .checkbox(&mut accurate, "refine on the simulator's grid")
+                .changed()
+            {
+                b.fine_iterations = if accurate { ACCURATE_FINE_ITERATIONS } else { 0 };
+                ch = true;
+            }
+            ui.end_row();
             ch |= group_rows(ui, p, issues, Owner::Settings, Group::Bound);
         });
     ui.label(

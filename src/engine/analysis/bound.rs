@@ -75,6 +75,28 @@ impl BoundRoad {
     pub fn steps(&self) -> usize {
         self.mid.len()
     }
+
+    /// The same road read by a step `m` times longer: `zr` every `m` samples and each
+    /// coarse step's middle from the fine road's own values at that time (a sample when
+    /// `m` is even, a step's middle when it is odd), so both grids drive the plant over
+    /// one road. `⌊N/m⌋` steps.
+    pub fn coarse(&self, m: usize) -> BoundRoad {
+        let m = m.max(1);
+        let n = self.steps() / m;
+        BoundRoad {
+            h: self.h * m as f64,
+            zr: (0..=n).map(|k| self.zr[k * m]).collect(),
+            mid: (0..n)
+                .map(|k| {
+                    if m.is_multiple_of(2) {
+                        self.zr[k * m + m / 2]
+                    } else {
+                        self.mid[k * m + m / 2]
+                    }
+                })
+                .collect(),
+        }
+    }
 }
 
 /// The samples the cost counts, `first..=last` (`1 ≤ first ≤ last ≤ N`).
@@ -108,6 +130,17 @@ impl Window {
     #[inline(always)]
     fn contains(&self, j: usize) -> bool {
         j >= self.first && j <= self.last
+    }
+
+    /// The samples of this window a grid `m` times coarser has (its sample `j` is this
+    /// grid's `j·m`); `None` when none.
+    pub fn coarse(&self, m: usize) -> Option<Window> {
+        let m = m.max(1);
+        let w = Window {
+            first: self.first.div_ceil(m).max(1),
+            last: self.last / m,
+        };
+        (w.first <= w.last).then_some(w)
     }
 
     /// `(start, end)` of the window, s.
@@ -500,13 +533,68 @@ impl StepTable {
     }
 }
 
-/// Stopping and effort settings of [`solve`].
+/// Coarse steps per wheel-hop period the automatic coarsening keeps (methods.md §13.2:
+/// at 140 a held coarse sequence costs within 0.2 % of the fine optimum on the book's
+/// motorcycle; at 70 up to 0.7 %).
+pub const STEPS_PER_WHEEL_HOP: f64 = 140.0;
+
+/// `fine_iterations` of the accurate setting (methods.md §13.2).
+pub const ACCURATE_FINE_ITERATIONS: usize = 30;
+
+/// Fewest coarse steps per wheel-hop period an explicit coarsening may leave.
+pub const MIN_STEPS_PER_WHEEL_HOP: f64 = 20.0;
+
+/// The coarsening [`STEPS_PER_WHEEL_HOP`] allows for `plant` stepped by `dt`: the largest
+/// `m` (at most 64) whose step `m·dt` still divides the wheel-hop period that finely, at
+/// least 1.
+pub fn auto_coarsening(plant: &Plant, dt: f64) -> usize {
+    let m = 1.0 / (STEPS_PER_WHEEL_HOP * plant.wheel_hop_hz() * dt);
+    if m.is_finite() {
+        (m.floor() as usize).clamp(1, 64)
+    } else {
+        1
+    }
+}
+
+/// Stopping and effort settings of [`solve`] and [`solve_coarse_to_fine`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     pub max_iterations: usize,
     /// Stop when the best cost fell by less than this fraction over the last thirty
     /// iterations.
     pub tolerance: f64,
+    /// Simulator steps per step of the grid the sequence is optimised on (1: the
+    /// simulator's own grid).
+    pub coarsening: usize,
+    /// Most iterations on the simulator's grid after the coarse solve (0: none, the held
+    /// coarse sequence is the answer).
+    pub refine_iterations: usize,
+}
+
+impl Options {
+    /// The settings of a project's bound on `plant` stepped by `dt`
+    /// (`coarsening: 0` resolved by [`auto_coarsening`]).
+    pub fn of(b: &crate::project::OptimalBound, plant: &Plant, dt: f64) -> Options {
+        Options {
+            max_iterations: b.max_iterations,
+            tolerance: b.tolerance,
+            coarsening: match b.coarsening {
+                0 => auto_coarsening(plant, dt),
+                m => m,
+            },
+            refine_iterations: b.fine_iterations,
+        }
+    }
+
+    /// Plain [`solve`] settings on one grid.
+    pub fn single(max_iterations: usize, tolerance: f64) -> Options {
+        Options {
+            max_iterations,
+            tolerance,
+            coarsening: 1,
+            refine_iterations: 0,
+        }
+    }
 }
 
 /// The optimised sequence and how the search went.
@@ -654,21 +742,112 @@ pub fn solve(
         }
     }
     let (f, sums, c) = (best, best_sums, best_c);
-    let w = problem.window;
-    let span = (hi - lo).max(f64::MIN_POSITIVE);
-    let steps = (w.first - 1..w.last.min(n)).len().max(1);
-    let at = c[(w.first - 1).min(n)..w.last.min(n)]
-        .iter()
-        .filter(|&&v| (v - lo) <= 1e-6 * span || (hi - v) <= 1e-6 * span)
-        .count();
     Ok(Solution {
         cost: f,
         sums,
         iterations,
         evaluations,
         converged,
-        at_bounds: at as f64 / steps as f64,
+        at_bounds: at_bounds(problem, &c),
         c,
+    })
+}
+
+/// Fraction of the window's steps of `c` at `c_min` or `c_max`.
+fn at_bounds(problem: &Problem, c: &[f64]) -> f64 {
+    let (lo, hi, w, n) = (problem.c_min, problem.c_max, problem.window, c.len());
+    let span = (hi - lo).max(f64::MIN_POSITIVE);
+    let steps = (w.first - 1..w.last.min(n)).len().max(1);
+    let at = c[(w.first - 1).min(n)..w.last.min(n)]
+        .iter()
+        .filter(|&&v| (v - lo) <= 1e-6 * span || (hi - v) <= 1e-6 * span)
+        .count();
+    at as f64 / steps as f64
+}
+
+/// Minimise the problem's cost from the constant `start`, coarse to fine: the sequence
+/// is optimised on a grid [`Options::coarsening`] times coarser (the road read there by
+/// [`BoundRoad::coarse`], the cost's sums taken at the coarse samples and scaled to the
+/// fine grid's), then held over each coarse step on the simulator's grid and costed there.
+/// A held sequence is a damping history the damper could follow, so its fine cost is an
+/// honest value of the bound, never below the fine optimum. With
+/// [`Options::refine_iterations`] the fine problem goes on from it for at most that many
+/// iterations. Iterations and evaluations count both grids'.
+pub fn solve_coarse_to_fine(
+    problem: &Problem,
+    start: &[f64],
+    options: Options,
+    cancel: &AtomicBool,
+    progress: &AtomicU64,
+) -> Result<Solution, SimError> {
+    let n = problem.steps();
+    let m = options.coarsening.max(1);
+    let coarse_road;
+    let coarse = match problem.window.coarse(m).filter(|_| m > 1) {
+        Some(window) => {
+            coarse_road = problem.road.coarse(m);
+            Some(Problem {
+                road: &coarse_road,
+                window,
+                a: problem.a * m as f64,
+                b: problem.b * m as f64,
+                ..*problem
+            })
+        }
+        None => None,
+    };
+    let Some(coarse) = coarse else {
+        let opts = Options {
+            max_iterations: options.max_iterations + options.refine_iterations,
+            ..options
+        };
+        return solve(problem, start, opts, cancel, progress);
+    };
+    if start.len() != n {
+        return Err(SimError::Internal(format!(
+            "the start has {} coefficients for {n} steps",
+            start.len()
+        )));
+    }
+    // The start read on the coarse grid: each coarse step's first fine coefficient.
+    let coarse_start: Vec<f64> = (0..coarse.steps()).map(|k| start[k * m]).collect();
+    let sol = solve(&coarse, &coarse_start, options, cancel, progress)?;
+    let last = sol
+        .c
+        .last()
+        .copied()
+        .unwrap_or(0.5 * (problem.c_min + problem.c_max));
+    let held: Vec<f64> = (0..n)
+        .map(|k| sol.c.get(k / m).copied().unwrap_or(last))
+        .collect();
+    if options.refine_iterations > 0 {
+        let fine = solve(
+            problem,
+            &held,
+            Options {
+                max_iterations: options.refine_iterations,
+                ..options
+            },
+            cancel,
+            progress,
+        )?;
+        return Ok(Solution {
+            iterations: sol.iterations + fine.iterations,
+            evaluations: sol.evaluations + fine.evaluations,
+            converged: sol.converged && fine.converged,
+            ..fine
+        });
+    }
+    let (cost, sums) = problem.evaluate(&held, None);
+    progress.fetch_add(problem.active_steps() as u64, Ordering::Relaxed);
+    Ok(Solution {
+        cost,
+        sums,
+        iterations: sol.iterations,
+        evaluations: sol.evaluations + 1,
+        converged: sol.converged,
+        at_bounds: at_bounds(problem, &held),
+        c: held,
     })
 }
 
@@ -741,54 +920,158 @@ pub fn reference_sums(
     Ok(Sums { zdd, zdeft })
 }
 
-/// The bound of weight `w` on `road` (started from the reference's coefficient when it
-/// is a passive damper inside the range, else from the middle of the range).
-pub(crate) fn bound_point(
+/// Most weights one warm-start chain solves (so a long frontier still runs on every core).
+pub const CHAIN: usize = 6;
+
+/// The frontier's weights (ascending, as [`weights`] gives them) in warm-start chains, by
+/// slot: those up to 0.5 from 0.5 down, those above from just above 0.5 up, each run cut
+/// into chains of at most [`CHAIN`], every chain starting (cold) at its end nearest 0.5.
+/// Without `warm` every weight is a chain of its own (each solved from the cold start).
+/// A pure function of the weights, so the answers never depend on the machine's cores.
+pub fn chains(weights: &[f64], warm: bool) -> Vec<Vec<usize>> {
+    let lower: Vec<usize> = (0..weights.len())
+        .rev()
+        .filter(|&i| weights[i] <= 0.5)
+        .collect();
+    let upper: Vec<usize> = (0..weights.len()).filter(|&i| weights[i] > 0.5).collect();
+    let length = if warm { CHAIN } else { 1 };
+    [lower, upper]
+        .iter()
+        .flat_map(|run| run.chunks(length).map(<[usize]>::to_vec))
+        .collect()
+}
+
+impl Options {
+    /// Whether a frontier's weights warm-start from each other: when the sequence is
+    /// optimised coarse to fine. On the simulator's own grid every weight starts cold, as
+    /// before the coarse grid existed (the single-grid solve is the reference the
+    /// coarse-to-fine answers are measured against).
+    pub fn warm_starts(&self) -> bool {
+        self.coarsening > 1
+    }
+}
+
+/// Relative slack of [`suspect`]'s comparisons: a held coarse sequence's fine cost is
+/// that close to the coarse optimum's, not closer.
+const GUARD_SLACK: f64 = 1e-3;
+
+/// Whether a warm-started point looks stuck in a worse basin (the problem is not convex):
+/// its cost above what a sequence solved before it in the chain gives at its weight (each
+/// solved point is a damping history, so `w·Jc + (1 − w)·Jrh` of it bounds the optimum),
+/// or, moving towards comfort, a higher `Jc` than the point before (towards road holding,
+/// a higher `Jrh`): the optimum's indexes move monotonically with the weight.
+pub fn suspect(solved: &[BoundPoint], p: &BoundPoint) -> bool {
+    let w = p.weight;
+    let best_known = solved
+        .iter()
+        .map(|q| w * q.j_comfort + (1.0 - w) * q.j_roadholding)
+        .fold(f64::INFINITY, f64::min);
+    if p.cost > best_known * (1.0 + GUARD_SLACK) {
+        return true;
+    }
+    solved.last().is_some_and(|q| {
+        (w > q.weight && p.j_comfort > q.j_comfort * (1.0 + GUARD_SLACK))
+            || (w < q.weight && p.j_roadholding > q.j_roadholding * (1.0 + GUARD_SLACK))
+    })
+}
+
+/// The bounds of the weights `chain` on `road`, in order: the first started from the
+/// reference's coefficient when it is a passive damper inside the range (else from the
+/// middle of the range), each next one from the sequence before it, falling back to that
+/// cold start when [`suspect`] finds the warm answer stuck (the lower of the two is kept).
+/// Each normalised by the reference on the same road and window.
+pub(crate) fn bound_chain(
     setup: &Setup,
     road: &BoundRoad,
-    w: f64,
+    chain: &[f64],
     cancel: &AtomicBool,
     progress: &AtomicU64,
-) -> Result<BoundPoint, SimError> {
+) -> Result<Vec<BoundPoint>, SimError> {
     let s = reference_sums(setup, road, cancel)?;
-    let problem = Problem {
-        plant: &setup.plant,
-        road,
-        window: setup.window,
-        c_min: setup.c_min,
-        c_max: setup.c_max,
-        a: w / s.zdd,
-        b: (1.0 - w) / s.zdeft,
-    };
     let start = match setup.reference.damper {
         crate::sim::DamperModel::Passive { c } => c.clamp(setup.c_min, setup.c_max),
         _ => 0.5 * (setup.c_min + setup.c_max),
     };
-    let sol = solve(
-        &problem,
-        &vec![start; problem.steps()],
-        setup.options,
-        cancel,
-        progress,
-    )?;
-    let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
-    Ok(BoundPoint {
-        weight: w,
-        j_comfort: jc,
-        j_roadholding: jrh,
-        cost: w * jc + (1.0 - w) * jrh,
-        iterations: sol.iterations,
-        evaluations: sol.evaluations,
-        converged: sol.converged,
-        at_bounds: sol.at_bounds,
-    })
+    let n = road.steps();
+    let point = |w: f64, sol: &Solution| {
+        let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
+        BoundPoint {
+            weight: w,
+            j_comfort: jc,
+            j_roadholding: jrh,
+            cost: w * jc + (1.0 - w) * jrh,
+            iterations: sol.iterations,
+            evaluations: sol.evaluations,
+            converged: sol.converged,
+            at_bounds: sol.at_bounds,
+        }
+    };
+    let mut solved: Vec<BoundPoint> = Vec::with_capacity(chain.len());
+    let mut previous: Option<Vec<f64>> = None;
+    for &w in chain {
+        let problem = Problem {
+            plant: &setup.plant,
+            road,
+            window: setup.window,
+            c_min: setup.c_min,
+            c_max: setup.c_max,
+            a: w / s.zdd,
+            b: (1.0 - w) / s.zdeft,
+        };
+        let cold =
+            || solve_coarse_to_fine(&problem, &vec![start; n], setup.options, cancel, progress);
+        let (sol, p) = match previous.take() {
+            None => {
+                let sol = cold()?;
+                let p = point(w, &sol);
+                (sol, p)
+            }
+            Some(c) => {
+                let warm = solve_coarse_to_fine(&problem, &c, setup.options, cancel, progress)?;
+                let p = point(w, &warm);
+                if suspect(&solved, &p) {
+                    let sol = cold()?;
+                    let q = point(w, &sol);
+                    let (iterations, evaluations) =
+                        (p.iterations + q.iterations, p.evaluations + q.evaluations);
+                    let (sol, p) = if q.cost <= p.cost {
+                        (sol, q)
+                    } else {
+                        (warm, p)
+                    };
+                    (
+                        sol,
+                        BoundPoint {
+                            iterations,
+                            evaluations,
+                            ..p
+                        },
+                    )
+                } else {
+                    (warm, p)
+                }
+            }
+        };
+        solved.push(p);
+        previous = Some(sol.c);
+    }
+    Ok(solved)
 }
 
 /// Upper estimate of the integration steps of one bound: the reference's run, then per
 /// iteration a forward and a backward pass (counted as three) and the line search's extra
-/// evaluations (about one in four iterations needs one).
+/// evaluations (about one in four iterations needs one), on the coarse grid; the held
+/// sequence's fine pass; and the fine iterations of the refinement.
 pub fn cost_steps(steps: usize, options: &Options) -> f64 {
-    steps as f64 * (1.0 + 4.0 * (options.max_iterations as f64 + 1.0))
+    let passes = |iterations: usize| 4.0 * (iterations as f64 + 1.0);
+    let n = steps as f64;
+    let m = options.coarsening.max(1) as f64;
+    let refine = if options.refine_iterations > 0 {
+        n * passes(options.refine_iterations)
+    } else {
+        n
+    };
+    n + n / m * passes(options.max_iterations) + refine
 }
 
 /// Iterations a bound typically takes to its tolerance (150–450 on the book's roads at

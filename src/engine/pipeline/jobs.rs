@@ -52,11 +52,12 @@ pub enum Work {
     },
     /// The damper loop test of a variant's damper.
     Loops { damper: Arc<crate::project::Damper> },
-    /// The optimal bound of one weight; `progress` counts its integration steps so far.
+    /// The optimal bounds of a warm-start chain of weights (`(slot, weight)`, in the
+    /// order solved; `slot` is the first's); `progress` counts its integration steps so far.
     BoundPoint {
         setup: Arc<analysis::bound::Setup>,
         road: RoadOf,
-        weight: f64,
+        chain: Vec<(usize, f64)>,
         slot: usize,
         progress: Arc<std::sync::atomic::AtomicU64>,
     },
@@ -103,9 +104,10 @@ pub enum Output {
         variant: Option<u64>,
         sums: Sums,
     },
+    /// A chain's bounds: its first slot, and every point with its slot.
     BoundPoint {
         slot: usize,
-        point: Arc<BoundPoint>,
+        points: Vec<(usize, Arc<BoundPoint>)>,
     },
     Loops(Arc<crate::mr::DamperLoops>),
 }
@@ -129,7 +131,7 @@ impl Job {
             Work::TradeoffPoint { c, .. } => format!("Trade-off · c = {c:.0} N·s/m"),
             Work::Iso { test, .. } => format!("ISO {} · {who}", self.iso_name(*test)),
             Work::PlanePoint { model, .. } => format!("Time-index plane · {}", model.name),
-            Work::BoundPoint { weight, .. } => format!("Optimal bound · w = {weight:.2}"),
+            Work::BoundPoint { chain, .. } => format!("Optimal bound · {}", weight_span(chain)),
             Work::Loops { .. } => format!("Damper loops · {who}"),
         }
     }
@@ -153,7 +155,7 @@ impl Job {
             Work::PlanePoint { model, .. } => {
                 format!("{}: on the optimal bound's road", model.name)
             }
-            Work::BoundPoint { weight, .. } => format!("optimal bound, weight {weight}"),
+            Work::BoundPoint { chain, .. } => format!("optimal bound, {}", weight_span(chain)),
             Work::Loops { .. } => format!("{who}: damper loops"),
         }
     }
@@ -247,16 +249,23 @@ impl Job {
             Work::BoundPoint {
                 setup,
                 road,
-                weight,
+                chain,
                 slot,
                 progress,
             } => roads
                 .bound_road(s, *road)
                 .map_err(SimError::Output)
-                .and_then(|r| run_bound_point(setup, &r, *weight, cancel, progress))
-                .map(|p| Output::BoundPoint {
+                .and_then(|r| {
+                    let weights: Vec<f64> = chain.iter().map(|(_, w)| *w).collect();
+                    run_bound_chain(setup, &r, &weights, cancel, progress)
+                })
+                .map(|points| Output::BoundPoint {
                     slot: *slot,
-                    point: Arc::new(p),
+                    points: chain
+                        .iter()
+                        .zip(points)
+                        .map(|((slot, _), p)| (*slot, Arc::new(p)))
+                        .collect(),
                 }),
         };
         output
@@ -305,14 +314,23 @@ pub(super) fn run_plane_point(
     Ok(Sums { zdd, zdeft })
 }
 
-/// Run one weight of the bound.
-pub(super) fn run_bound_point(
+/// Run one warm-start chain of the bound's weights.
+pub(super) fn run_bound_chain(
     setup: &bound::Setup,
     road: &analysis::bound::BoundRoad,
-    weight: f64,
+    weights: &[f64],
     cancel: &AtomicBool,
     progress: &AtomicU64,
-) -> Result<BoundPoint, SimError> {
+) -> Result<Vec<BoundPoint>, SimError> {
     setup.window.fits(road)?;
-    bound::bound_point(setup, road, weight, cancel, progress)
+    bound::bound_chain(setup, road, weights, cancel, progress)
+}
+
+/// "w = 0.50 → 0.00" (or "w = 1.00" for a chain of one), for labels.
+fn weight_span(chain: &[(usize, f64)]) -> String {
+    match (chain.first(), chain.last()) {
+        (Some((_, a)), Some((_, b))) if chain.len() > 1 => format!("w = {a:.2} → {b:.2}"),
+        (Some((_, a)), _) => format!("w = {a:.2}"),
+        _ => "no weight".into(),
+    }
 }

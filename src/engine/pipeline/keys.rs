@@ -202,6 +202,8 @@ pub struct Resolved<'a> {
     pub window: Window,
     /// "random road", "bump", "ISO 8608 'class C'".
     pub label: String,
+    /// The simulator's step, s.
+    pub dt: f64,
 }
 
 /// The variant whose vehicle and `[c_min, c_max]` the bound has: the named one, else the
@@ -263,16 +265,18 @@ pub fn resolve(project: &Project) -> Option<Resolved<'_>> {
         steps,
         window,
         label,
+        dt: s.dt_s,
     })
 }
 
 impl Resolved<'_> {
-    /// The optimisation's stopping settings.
+    /// The optimisation's settings, the automatic coarsening resolved for the vehicle.
     pub fn options(&self) -> bound::Options {
-        bound::Options {
-            max_iterations: self.settings.max_iterations,
-            tolerance: self.settings.tolerance,
-        }
+        bound::Options::of(
+            self.settings,
+            &crate::model::Plant::new(self.vehicle),
+            self.dt,
+        )
     }
 }
 
@@ -342,7 +346,13 @@ pub fn bound_key(project: &Project) -> Option<ResultKey> {
         serde_json::to_string(&anonymous(r.vehicle)).unwrap_or_default(),
         (r.c_min, r.c_max),
         variant_part(project, r.reference),
-        (b.frontier_points, b.max_iterations, b.tolerance)
+        (
+            b.frontier_points,
+            b.max_iterations,
+            b.tolerance,
+            b.coarsening,
+            b.fine_iterations
+        )
     );
     Some(ResultKey {
         kind: ResultKind::Bound,

@@ -263,17 +263,23 @@ pub(crate) fn plan_variant_on(
     }
 }
 
-/// The order the bound's weights start in: the named bounds (balanced first), then the
-/// rest of the frontier.
-pub(crate) fn start_order(weights: &[f64]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..weights.len()).collect();
-    let rank = |w: f64| match bound::name_of(w) {
-        Some(_) if w == 0.5 => 0,
-        Some(_) => 1,
-        None => 2,
+/// The bound's warm-start chains ([`bound::chains`]) in the order they start: the one
+/// with the balanced bound first, then those with the other named bounds, then the rest.
+pub(crate) fn start_order(weights: &[f64], warm: bool) -> Vec<Vec<usize>> {
+    let mut chains = bound::chains(weights, warm);
+    let rank = |chain: &Vec<usize>| {
+        chain
+            .iter()
+            .map(|&i| match bound::name_of(weights[i]) {
+                Some(_) if weights[i] == 0.5 => 0,
+                Some(_) => 1,
+                None => 2,
+            })
+            .min()
+            .unwrap_or(2)
     };
-    order.sort_by_key(|&i| rank(weights[i]));
-    order
+    chains.sort_by_key(rank);
+    chains
 }
 
 /// The jobs of the plane and of the bound that `store` lacks.
@@ -376,18 +382,20 @@ pub(super) fn plan_bound(
             weights,
         }
     });
-    for slot in start_order(&set.weights) {
-        if set.points[slot].is_some() {
+    // A chain is solved whole (each weight warm-starts from the one before), so it is
+    // planned whole when any of its weights is missing.
+    for chain in start_order(&set.weights, options.warm_starts()) {
+        if chain.iter().all(|&slot| set.points[slot].is_some()) {
             continue;
         }
         out.jobs.push(job(
             bkey,
-            bound::expected_steps(r.steps, &options),
+            chain.len() as f64 * bound::expected_steps(r.steps, &options),
             Work::BoundPoint {
                 setup: setup.clone(),
                 road: r.road,
-                weight: set.weights[slot],
-                slot,
+                chain: chain.iter().map(|&i| (i, set.weights[i])).collect(),
+                slot: chain[0],
                 progress: Arc::new(AtomicU64::new(0)),
             },
         ));

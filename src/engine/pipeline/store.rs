@@ -216,12 +216,14 @@ impl ResultStore {
                     self.last_plane = Some(h);
                 }
             }
-            Output::BoundPoint { slot, point } => {
-                if let Some(set) = self.bound.get_mut(&h)
-                    && let Some(p) = set.points.get_mut(slot)
-                {
-                    *p = Some(point);
-                    self.last_bound = Some(h);
+            Output::BoundPoint { points, .. } => {
+                if let Some(set) = self.bound.get_mut(&h) {
+                    for (slot, point) in points {
+                        if let Some(p) = set.points.get_mut(slot) {
+                            *p = Some(point);
+                            self.last_bound = Some(h);
+                        }
+                    }
                 }
             }
         }

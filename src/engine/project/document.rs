@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Format version written by this program. Older versions load through `project::migrate`.
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 
 /// Standard gravity used for the tire normal load, m/s².
 pub(crate) const GRAVITY: f64 = 9.81;
@@ -920,6 +920,13 @@ pub struct OptimalBound {
     pub max_iterations: usize,
     /// Stop when the best cost fell by less than this fraction over the last thirty iterations.
     pub tolerance: f64,
+    /// Simulator steps per step of the grid the damping sequence is optimised on; the
+    /// sequence is then held on the simulator's grid and costed there (1: optimise on the
+    /// simulator's grid itself; 0: automatic, fine enough for the wheel hop).
+    pub coarsening: usize,
+    /// Most iterations on the simulator's grid after the coarse optimisation (0: the held
+    /// coarse sequence is the answer; the accurate setting adds some).
+    pub fine_iterations: usize,
 }
 
 impl Default for OptimalBound {
@@ -929,7 +936,9 @@ impl Default for OptimalBound {
             variant: String::new(),
             frontier_points: 11,
             max_iterations: 1000,
-            tolerance: 1e-5,
+            tolerance: 1e-4,
+            coarsening: 0,
+            fine_iterations: 0,
         }
     }
 }

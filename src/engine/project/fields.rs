@@ -267,6 +267,10 @@ field_table! {
         spec("Iterations", "", Range::closed(BOUND_MAX_ITERATIONS.0 as f64, BOUND_MAX_ITERATIONS.1 as f64), "Most projected-gradient iterations per weight").integer();
     BoundTolerance: Settings, Bound, "optimal_bound.tolerance",
         spec("Tolerance", "", Range::closed(BOUND_TOLERANCE.0, BOUND_TOLERANCE.1), "Stop when the best cost fell by less than this fraction over the last thirty iterations");
+    BoundCoarsening: Settings, Bound, "optimal_bound.coarsening",
+        spec("Coarsening", "", Range::closed(BOUND_COARSENING.0 as f64, BOUND_COARSENING.1 as f64), "Simulator steps per step of the grid the damping sequence is optimised on; the sequence is then held and costed on the simulator's grid (0: automatic, 140 steps per wheel-hop period; 1: optimise on the simulator's grid)").integer();
+    BoundFineIterations: Settings, Bound, "optimal_bound.fine_iterations",
+        spec("Fine iterations", "", Range::closed(BOUND_FINE_ITERATIONS.0 as f64, BOUND_FINE_ITERATIONS.1 as f64), "Most iterations on the simulator's grid after the coarse optimisation (0: the held coarse sequence; the accurate setting)").integer();
     LoopFHz: Settings, Loops, "loops.f_hz",
         spec("Frequency f", "Hz", Range::closed(LOOP_F_HZ.0, LOOP_F_HZ.1), "Frequency of the imposed displacement x = X·sin(2πft)").decimals(2);
     LoopAmplitude: Settings, Loops, "loops.amplitude_m",
@@ -512,6 +516,8 @@ macro_rules! field_places {
                     BoundFrontierPoints => $($r)+ (*s.optimal_bound.$opt()?).frontier_points,
                     BoundMaxIterations => $($r)+ (*s.optimal_bound.$opt()?).max_iterations,
                     BoundTolerance => $($r)+ (*s.optimal_bound.$opt()?).tolerance,
+                    BoundCoarsening => $($r)+ (*s.optimal_bound.$opt()?).coarsening,
+                    BoundFineIterations => $($r)+ (*s.optimal_bound.$opt()?).fine_iterations,
                     LoopFHz => $($r)+ s.loops.f_hz,
                     LoopAmplitude => $($r)+ s.loops.amplitude_m,
                     SpeedMS => $($r)+ s.speed_m_s,

@@ -85,6 +85,16 @@ struct SettingsProbe {
     ride: Present,
     iso_tests: Present,
     noise: NoiseProbe,
+    optimal_bound: Option<BoundProbe>,
+}
+
+/// The optimal bound's fields whose absence an older file gives a meaning of its own.
+#[derive(Deserialize, Default)]
+#[serde(rename = "OptimalBound", default)]
+struct BoundProbe {
+    tolerance: Present,
+    coarsening: Present,
+    fine_iterations: Present,
 }
 
 #[derive(Deserialize, Default)]
@@ -339,8 +349,11 @@ pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
 ///
 /// Version 1 (the chapter's analyses) is version 2 without the ride fields
 /// (`settings.ride`, `settings.iso_tests`, `settings.noise.iso_road`), version 2 is
-/// version 3 without the optimal bound (`settings.optimal_bound`) and the `Lq` law, and
-/// version 3 is version 4 without parameter studies and MR dampers: every
+/// version 3 without the optimal bound (`settings.optimal_bound`) and the `Lq` law,
+/// version 3 is version 4 without parameter studies and MR dampers, version 4 is version 5
+/// without half cars, and version 5 is version 6 with the bound optimised on the
+/// simulator's own grid (`coarsening: 1`, `fine_iterations: 0`, `tolerance` 1e-5 when the
+/// file leaves it out): every
 /// later field an older file lacks has a default that reproduces what its version
 /// computed (unweighted indexes, no ISO test, the shaped noise road, no bound). So an older
 /// text parses with the current types, must not use anything its version did not have, and
@@ -360,9 +373,25 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
     // not do is use something its version did not have.
     let mut p = parse::<Project>(text).map_err(|e| parse_error_at(origin, text, &e))?;
     let mut newer: Vec<(String, u32)> = Vec::new();
+    // The text parsed as a whole, so the probe (which skips everything else) does.
+    let probe = parse::<NewerFieldsProbe>(text).unwrap_or_default();
+    if let (Some(b), Some(found)) = (&mut p.settings.optimal_bound, &probe.settings.optimal_bound) {
+        // Before version 6 the bound was optimised on the simulator's grid, to 1e-5.
+        for (field, used) in [
+            ("coarsening", found.coarsening.0),
+            ("fine_iterations", found.fine_iterations.0),
+        ] {
+            if used {
+                newer.push((format!("`settings.optimal_bound.{field}` is a field"), 6));
+            }
+        }
+        b.coarsening = 1;
+        b.fine_iterations = 0;
+        if !found.tolerance.0 {
+            b.tolerance = 1e-5;
+        }
+    }
     if version < 2 {
-        // The text parsed as a whole, so the probe (which skips everything else) does.
-        let probe = parse::<NewerFieldsProbe>(text).unwrap_or_default();
         let s = &probe.settings;
         for (field, used) in [
             ("settings.ride", s.ride.0),

@@ -87,6 +87,10 @@ pub(crate) const MAX_ISO_TESTS: usize = 50;
 pub(crate) const BOUND_FRONTIER_POINTS: (usize, usize) = (0, 101);
 pub(crate) const BOUND_MAX_ITERATIONS: (usize, usize) = (1, 10_000);
 pub(crate) const BOUND_TOLERANCE: (f64, f64) = (1e-12, 0.1);
+/// Range of `optimal_bound.coarsening` (0: automatic, from the wheel hop).
+pub(crate) const BOUND_COARSENING: (usize, usize) = (0, 64);
+/// Range of `optimal_bound.fine_iterations`.
+pub(crate) const BOUND_FINE_ITERATIONS: (usize, usize) = (0, 10_000);
 /// Longest record the optimal bound optimises over, steps: one optimisation keeps about 11
 /// numbers per step (the trajectory, the sequence, its gradient, the line search's trial
 /// and the best point), 92 MB here (105 s at dt = 0.1 ms); the window runs at most

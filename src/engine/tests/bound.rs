@@ -193,10 +193,7 @@ fn two_starting_points_reach_the_same_cost() {
     let w = Window::broadband(r.steps(), dt, 2.0).expect("a window");
     let model = Model::passive("ref", plant.clone(), 1500.0);
     let (sc, sr) = sums(&model, &road, w.first, w.last);
-    let options = Options {
-        max_iterations: 3000,
-        tolerance: 1e-6,
-    };
+    let options = Options::single(3000, 1e-6);
     for weight in [1.0, 0.5, 0.0] {
         let p = on_book_range(&plant, &r, w, weight / sc, (1.0 - weight) / sr);
         let solve = |c0: f64| {
@@ -228,7 +225,19 @@ fn two_starting_points_reach_the_same_cost() {
 
 #[test]
 fn the_bound_is_below_every_constant_damping_and_every_causal_law() {
-    let p = small_study();
+    // On the simulator's grid (automatic at this dt) and optimised on a grid twice as
+    // coarse, then held.
+    for coarsening in [0, 2] {
+        let mut p = small_study();
+        if let Some(b) = p.settings.optimal_bound.as_mut() {
+            b.coarsening = coarsening;
+        }
+        below_every_constant_damping_and_causal_law(&p);
+    }
+}
+
+fn below_every_constant_damping_and_causal_law(p: &Project) {
+    let p = p.clone();
     assert!(validate(&p).is_empty(), "{:?}", validate(&p));
     let results = runner::run_project(&p, &[Analysis::Bound], &|_| {}, &no()).expect("run");
     let plane = results.bound.expect("the bound's plane");
@@ -398,6 +407,169 @@ fn bound_settings_that_cannot_work_are_refused_with_the_field() {
         "settings.optimal_bound.frontier_points",
         "at least 2",
     );
+    // dt_s = 5e-4 and a 14.2 Hz wheel hop: 140 steps per period at m = 1, 20 at m = 7.
+    refused(
+        &|p| bound(p).coarsening = 8,
+        "settings.optimal_bound.coarsening",
+        "may be at most 7",
+    );
+    refused(
+        &|p| bound(p).coarsening = 65,
+        "settings.optimal_bound.coarsening",
+        "integer in",
+    );
+    let mut p = base.clone();
+    bound(&mut p).coarsening = 7;
+    assert!(validate(&p).is_empty(), "{:?}", validate(&p));
+}
+
+/// A project on a short random road at the simulator's step of the book (`dt = 1e-4`),
+/// with five frontier weights, `fine_iterations` after the coarse solve.
+fn short_road_frontier(fine_iterations: usize) -> Project {
+    let mut p = project::book_study(Preset::MotorcycleFront);
+    let s = &mut p.settings;
+    s.dt_s = 1e-4;
+    s.noise.duration_s = 9.0;
+    s.noise.skip_s = 2.0;
+    s.noise.welch_resolution_hz = 0.5;
+    s.tradeoff.points = 6;
+    s.optimal_bound = Some(OptimalBound {
+        frontier_points: 5,
+        fine_iterations,
+        ..OptimalBound::default()
+    });
+    p
+}
+
+#[test]
+fn coarse_to_fine_bounds_are_within_half_a_percent_of_the_converged_fine_solve() {
+    // The reference: each weight solved on the simulator's own grid to a tight tolerance,
+    // from c_nom, by the single-grid solver; the reference sums summed here.
+    let base = short_road_frontier(0);
+    let s = &base.settings;
+    let dt = s.dt_s;
+    let road = BroadbandRoad::Shaped(NoiseRoad::generate(&s.noise, dt));
+    let r = BoundRoad::broadband(&road);
+    let w = Window::broadband(r.steps(), dt, s.noise.skip_s).expect("a window");
+    let plant = Plant::new(&base.vehicles[0]);
+    let reference = Model::new(&base, base.reference_variant().expect("reference")).expect("m");
+    let (sc, sr) = sums(&reference, &road, w.first, w.last);
+    let converged = |weight: f64| {
+        let p = on_book_range(&plant, &r, w, weight / sc, (1.0 - weight) / sr);
+        let sol = bound::solve(
+            &p,
+            &vec![1500.0; r.steps()],
+            Options::single(20_000, 1e-7),
+            &no(),
+            &AtomicU64::new(0),
+        )
+        .expect("solved");
+        assert!(sol.converged, "w = {weight}");
+        sol.cost
+    };
+    let weights = bound::weights(5);
+    let optimum: Vec<f64> = weights.iter().map(|&w| converged(w)).collect();
+    for (fine, limit) in [(0, 5e-3), (30, 1e-3)] {
+        let p = short_road_frontier(fine);
+        assert!(validate(&p).is_empty(), "{:?}", validate(&p));
+        let results = runner::run_project(&p, &[Analysis::Bound], &|_| {}, &no()).expect("run");
+        let plane = results.bound.expect("the bound's plane");
+        assert_eq!(plane.bound.len(), weights.len());
+        for (b, (&weight, &opt)) in plane.bound.iter().zip(weights.iter().zip(&optimum)) {
+            assert_eq!(b.weight, weight);
+            let excess = b.cost / opt - 1.0;
+            // A held sequence is a damping history: not below the optimum (beyond the
+            // reference solve's own tolerance), and close above it.
+            assert!(
+                excess > -1e-4 && excess < limit,
+                "fine iterations {fine}, w = {weight}: {} against the converged {opt} \
+                 ({excess:+.2e})",
+                b.cost
+            );
+        }
+    }
+}
+
+#[test]
+fn the_coarse_road_is_the_fine_road_read_at_the_coarse_times() {
+    let b = project::BumpTest::default();
+    let dt = 1e-4;
+    let fine = BoundRoad::bump(&b, dt);
+    for m in [1, 2, 5, 8] {
+        let coarse = fine.coarse(m);
+        let h = m as f64 * dt;
+        assert!((coarse.h - h).abs() < 1e-15);
+        assert_eq!(coarse.steps(), fine.steps() / m);
+        for k in 0..coarse.steps() {
+            let t = k as f64 * h;
+            let at = |t: f64| suspension_engine::road::bump_height(&b, t);
+            assert!((coarse.zr[k] - at(t)).abs() < 1e-12, "m = {m}, k = {k}");
+            assert!(
+                (coarse.mid[k] - at(t + 0.5 * h)).abs() < 1e-12,
+                "m = {m}, k = {k}"
+            );
+        }
+    }
+    let w = Window { first: 7, last: 95 };
+    assert_eq!(w.coarse(5), Some(Window { first: 2, last: 19 }));
+    assert_eq!(w.coarse(1), Some(w));
+    assert_eq!(w.coarse(200), None);
+}
+
+#[test]
+fn the_frontier_chains_cover_every_weight_once_from_the_middle_out() {
+    for points in [0, 2, 5, 11, 101] {
+        let weights = bound::weights(points);
+        let chains = bound::chains(&weights, true);
+        let single = bound::chains(&weights, false);
+        assert!(single.iter().all(|c| c.len() == 1), "{single:?}");
+        assert_eq!(single.len(), weights.len());
+        let mut seen: Vec<usize> = chains.iter().flatten().copied().collect();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..weights.len()).collect::<Vec<_>>(), "{points}");
+        for c in &chains {
+            assert!(!c.is_empty() && c.len() <= bound::CHAIN);
+            // Each chain walks away from 0.5 one neighbour at a time.
+            let ws: Vec<f64> = c.iter().map(|&i| weights[i]).collect();
+            let d: Vec<f64> = ws.iter().map(|w| (w - 0.5).abs()).collect();
+            assert!(d.windows(2).all(|p| p[1] > p[0]), "{ws:?}");
+            assert!(c.windows(2).all(|p| p[0].abs_diff(p[1]) == 1), "{ws:?}");
+            assert!(ws.iter().all(|&w| w <= 0.5) || ws.iter().all(|&w| w > 0.5));
+        }
+    }
+    let eleven = bound::weights(11);
+    let firsts: Vec<f64> = bound::chains(&eleven, true)
+        .iter()
+        .map(|c| eleven[c[0]])
+        .collect();
+    assert_eq!(firsts, [0.5, 0.6]);
+}
+
+#[test]
+fn a_stuck_warm_start_is_suspected() {
+    let point = |weight: f64, jc: f64, jrh: f64| bound::BoundPoint {
+        weight,
+        j_comfort: jc,
+        j_roadholding: jrh,
+        cost: weight * jc + (1.0 - weight) * jrh,
+        iterations: 1,
+        evaluations: 1,
+        converged: true,
+        at_bounds: 1.0,
+    };
+    let before = [point(0.5, 0.66, 0.74), point(0.6, 0.63, 0.77)];
+    // Towards comfort Jc falls and Jrh rises, the cost below both known sequences': fine.
+    assert!(!bound::suspect(&before, &point(0.7, 0.61, 0.80)));
+    // Jc rose on the way to comfort.
+    assert!(bound::suspect(&before, &point(0.7, 0.64, 0.70)));
+    // Above what the sequence of w = 0.5 gives at w = 0.7 (0.7·0.66 + 0.3·0.74 = 0.684).
+    assert!(bound::suspect(&before, &point(0.7, 0.62, 0.86)));
+    // Towards road holding Jrh must not rise.
+    let down = [point(0.5, 0.66, 0.74)];
+    assert!(!bound::suspect(&down, &point(0.4, 0.70, 0.71)));
+    assert!(bound::suspect(&down, &point(0.4, 0.65, 0.75)));
+    // The first of a chain has nothing to compare with.
+    assert!(!bound::suspect(&[], &point(0.4, 0.9, 0.9)));
 }
 
 #[test]
@@ -416,10 +588,7 @@ fn a_cancelled_bound_stops() {
     let out = bound::solve(
         &p,
         &vec![1500.0; r.steps()],
-        Options {
-            max_iterations: 100,
-            tolerance: 1e-9,
-        },
+        Options::single(100, 1e-9),
         &cancel,
         &AtomicU64::new(0),
     );

@@ -233,12 +233,12 @@ fn broken_inputs_give_errors_that_name_the_field() {
         ),
         (
             "version 99",
-            edited("version: 5,", "version: 99,"),
+            edited("version: 6,", "version: 99,"),
             vec!["broken.ron", "newer version", "99"],
         ),
         (
             "version 0",
-            edited("version: 5,", "version: 0,"),
+            edited("version: 6,", "version: 0,"),
             vec!["broken.ron", "version 0 is not supported"],
         ),
         (
@@ -896,10 +896,67 @@ fn every_version_3_file_loads_as_the_shipped_example() {
         let shipped = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
             .join("projects")
             .join(name);
+        let mut example = load_file(&shipped).unwrap_or_else(|e| panic!("{e}"));
+        if let (Some(a), Some(b)) = (
+            example.settings.optimal_bound.as_mut(),
+            &p.settings.optimal_bound,
+        ) {
+            // Before version 6 the bound was optimised on the simulator's grid to 1e-5;
+            // the shipped example optimises coarse to fine to 1e-4.
+            assert_eq!((b.coarsening, b.fine_iterations, b.tolerance), (1, 0, 1e-5));
+            assert_eq!((a.coarsening, a.fine_iterations, a.tolerance), (0, 0, 1e-4));
+            (a.coarsening, a.tolerance) = (b.coarsening, b.tolerance);
+        }
         assert_eq!(
-            load_file(&shipped).unwrap_or_else(|e| panic!("{e}")),
-            p,
+            example, p,
             "{name}: the shipped example is the same project"
+        );
+    }
+}
+
+#[test]
+fn a_version_5_bound_keeps_its_single_grid_solve_and_may_not_use_version_6_fields() {
+    let shipped =
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join("projects/optimal-bound.ron");
+    let text = std::fs::read_to_string(shipped).expect("read");
+    // The shipped file as version 5 wrote it: without the version-6 fields, and here
+    // without a tolerance either.
+    let v5: String = text
+        .replacen("version: 6,", "version: 5,", 1)
+        .lines()
+        .filter(|l| {
+            let l = l.trim_start();
+            !(l.starts_with("coarsening:")
+                || l.starts_with("fine_iterations:")
+                || l.starts_with("tolerance:"))
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let p = load_str(&v5, "old.ron").unwrap_or_else(|e| panic!("{e}"));
+    let b = p.settings.optimal_bound.expect("the bound");
+    assert_eq!((b.coarsening, b.fine_iterations, b.tolerance), (1, 0, 1e-5));
+    assert_eq!(p.version, FORMAT_VERSION);
+    let stated = v5.replacen(
+        "frontier_points: 11,",
+        "frontier_points: 11, tolerance: 1e-3,",
+        1,
+    );
+    let p = load_str(&stated, "old.ron").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(p.settings.optimal_bound.map(|b| b.tolerance), Some(1e-3));
+    for field in ["coarsening: 4,", "fine_iterations: 30,"] {
+        let newer = v5.replacen(
+            "frontier_points: 11,",
+            &format!("frontier_points: 11, {field}"),
+            1,
+        );
+        let e = load_str(&newer, "old.ron").expect_err("a version-6 field in version 5");
+        let msg = e.to_string();
+        let name = field.split(':').next().unwrap_or_default();
+        assert!(
+            msg.contains(&format!("settings.optimal_bound.{name}"))
+                && msg.contains("version 6")
+                && msg.contains("declares version 5"),
+            "{msg}"
         );
     }
 }

@@ -620,6 +620,25 @@ fn settings_section(out: &mut String, p: &Project) {
                 rb.settings.max_iterations as f64,
             );
             ob.field("settings.", Field::BoundTolerance, rb.settings.tolerance);
+            ob.text(
+                "Coarsening",
+                format!(
+                    "{} ({})",
+                    rb.options().coarsening,
+                    if rb.settings.coarsening == 0 {
+                        "automatic"
+                    } else {
+                        "set"
+                    }
+                ),
+                "",
+                "settings.optimal_bound.coarsening",
+            );
+            ob.field(
+                "settings.",
+                Field::BoundFineIterations,
+                rb.settings.fine_iterations as f64,
+            );
             ob.write(out, "Optimal bound (non-causal: a limit, not a controller)");
         }
         None => out.push_str("<h3>Optimal bound</h3>\n<p>Not asked for.</p>\n"),
