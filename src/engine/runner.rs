@@ -116,8 +116,11 @@ pub fn run_alg1(
         total: jobs.len(),
         report,
     };
+    // One task per job (`with_max_len(1)`): rayon otherwise hands each thread a contiguous
+    // run of the list and the longest jobs, first in it, would share one thread.
     let points = jobs
         .par_iter()
+        .with_max_len(1)
         .map(|&(v, f)| {
             let p = analysis::alg1_point(models[v], s, grid[f], cancel);
             counter.tick(&models[v].name);
@@ -242,8 +245,11 @@ fn run_jobs(
             (counter, std::sync::Mutex::new(0.0))
         })
         .collect();
+    // One task per job (`with_max_len(1)`): rayon otherwise hands each thread a contiguous
+    // run of the list and the longest jobs, first in it, would share one thread.
     let outputs = jobs
         .par_iter()
+        .with_max_len(1)
         .map(|j| {
             let o = match (sink_for, &j.work) {
                 (Some(make), Work::Noise { .. } | Work::Bump { .. } | Work::Iso { .. }) => {
