@@ -1074,9 +1074,10 @@ pub fn cost_steps(steps: usize, options: &Options) -> f64 {
     n + n / m * passes(options.max_iterations) + refine
 }
 
-/// Iterations a bound typically takes to its tolerance (150–450 on the book's roads at
-/// the default tolerance): what progress bars expect, where budgets take the limit.
-pub(crate) const TYPICAL_ITERATIONS: usize = 300;
+/// Iterations a bound typically takes to its tolerance (90–310 on the book's 60 s road at
+/// the default tolerance, coarse to fine and warm-started; 250–720 on the simulator's grid
+/// to 1e-5): what progress bars expect, where budgets take the limit.
+pub(crate) const TYPICAL_ITERATIONS: usize = 200;
 
 /// The integration steps [`cost_steps`] expects at the typical iteration count.
 pub(crate) fn expected_steps(steps: usize, options: &Options) -> f64 {
