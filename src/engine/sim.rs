@@ -846,6 +846,15 @@ impl<'a> Simulator<'a> {
         }
     }
 
+    /// Everything the motion from now on depends on: `[z, ż, zt, żt, c, MR y, z, u]`
+    /// (without an MR damper its three are 0).
+    #[inline(always)]
+    pub fn motion_state(&self) -> [f64; 8] {
+        let [z, zd, zt, ztd] = self.x;
+        let m = self.mr.as_ref().map_or([0.0; 3], |r| r.states);
+        [z, zd, zt, ztd, self.c, m[0], m[1], m[2]]
+    }
+
     /// The MR damper's states `[y, z, u]` (`[0, 0, u]` for tanh), if the variant has one.
     pub fn mr_states(&self) -> Option<MrStates> {
         self.mr.as_ref().map(|r| r.states)

@@ -1514,6 +1514,7 @@ fn check_sine_sweep(c: &mut Checker, s: &SineSweep, dt: Option<f64>) -> Option<f
     let periods_ok = c.int(at(Field::SweepPeriods), u64::from(s.periods));
     let settle_p_ok = c.int(at(Field::SettleMinPeriods), u64::from(s.settle_min_periods));
     let settle_s_ok = c.num(at(Field::SettleMinS), s.settle_min_s);
+    c.num(at(Field::SteadyTolerance), s.steady_tolerance);
     if min_ok && max_ok && points_ok && periods_ok && settle_p_ok && settle_s_ok {
         let total = sweep_simulated_s(s);
         if total > MAX_SWEEP_SIMULATED_S {

@@ -21,7 +21,7 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::{SMatrix, SVector};
 
-use super::sweep::{Window, settle_periods, steps_per_period};
+use super::sweep::{Steady, Window, settle_periods, steps_per_period};
 use super::{FR_OUTPUTS, FrPoint};
 use crate::model::LinearModel;
 use crate::project::{Settings, SineSweep};
@@ -159,6 +159,9 @@ fn integrated_point_body(
     let h = 1.0 / (f_hz * n as f64);
     let mut sim = Simulator::new(model, h);
     let mut road = SineRoad::new(s.amplitude_m, n);
+    if s.steady_tolerance > 0.0 {
+        return steady_point(&mut sim, &mut road, s, n, f_hz, cancel);
+    }
     for _ in 0..settle_periods(s, f_hz) * n {
         let (z0, zm, z1) = road.advance();
         sim.step(z0, zm, z1);
@@ -175,6 +178,54 @@ fn integrated_point_body(
     }
     sim.check_now(cancel)?;
     Ok(w.point(f_hz))
+}
+
+/// Algorithm 1 with the steady-state rule (`steady_tolerance > 0`): the settling ends at
+/// the first period start where the response is steady ([`Steady`]), never later than the
+/// fixed rule's; the recording then goes period by period and, once a recorded period is
+/// steady too, the periods still to record are that period again (their sums added), so
+/// the window is still `P` periods.
+#[inline(always)]
+fn steady_point(
+    sim: &mut Simulator,
+    road: &mut SineRoad,
+    s: &SineSweep,
+    n: u64,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<FrPoint, SimError> {
+    let mut steady = Steady::new(s.steady_tolerance, sim.motion_state());
+    for _ in 0..settle_periods(s, f_hz) {
+        for _ in 0..n {
+            let (z0, zm, z1) = road.advance();
+            sim.step(z0, zm, z1);
+            steady.observe(&sim.motion_state());
+            sim.check(cancel)?;
+        }
+        if steady.period_end(sim.motion_state()) {
+            break;
+        }
+    }
+    let mut total = Window::new();
+    for done in 1..=s.periods as u64 {
+        let mut w = Window::new();
+        for _ in 0..n {
+            let (z0, zm, z1) = road.advance();
+            sim.step(z0, zm, z1);
+            let p = sim.sample(z1);
+            let (sn, cs) = road.phase();
+            w.push(z1, [p.z, p.z_ddot, p.zdeft(), p.zdef()], sn, cs);
+            steady.observe(&sim.motion_state());
+            sim.check(cancel)?;
+        }
+        total.add_times(&w, 1.0);
+        if steady.period_end(sim.motion_state()) {
+            total.add_times(&w, (s.periods as u64 - done) as f64);
+            break;
+        }
+    }
+    sim.check_now(cancel)?;
+    Ok(total.point(f_hz))
 }
 
 type Mat6 = SMatrix<f64, 6, 6>;

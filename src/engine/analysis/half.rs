@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Complex;
 
-use crate::analysis::sweep::{Window, settle_periods, steps_per_period};
+use crate::analysis::sweep::{Steady, Window, settle_periods, steps_per_period};
 use crate::control::Measurement;
 use crate::halfcar::HalfOutput;
 use crate::halfcar::model::{CornerDamper, HalfModel};
@@ -337,6 +337,18 @@ impl<'a> HalfSimulator<'a> {
 
     pub fn state(&self) -> [f64; 8] {
         self.x
+    }
+
+    /// Everything the motion from now on depends on: the eight states, both coefficients
+    /// and both corners' MR damper states (0 where a corner has none).
+    #[inline(always)]
+    pub fn motion_state(&self) -> [f64; 16] {
+        let mut m = [0.0; 16];
+        m[..8].copy_from_slice(&self.x);
+        m[8..10].copy_from_slice(&self.c);
+        m[10..13].copy_from_slice(&self.mr_states[0]);
+        m[13..16].copy_from_slice(&self.mr_states[1]);
+        m
     }
 
     /// The body's acceleration at corner `i` (heave and pitch at its arm) and the
@@ -715,47 +727,55 @@ pub fn alg1_point(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<Vec<Complex<f64>>, SimError> {
-    let outs = HalfOutput::ALL;
-    let mut bins = vec![Complex::new(0.0, 0.0); outs.len()];
-    let mut road = Complex::new(0.0, 0.0);
-    sine_drive(
-        model,
-        sweep,
-        dt,
-        speed_m_s,
-        f_hz,
-        cancel,
-        |sim, f1, r1, p1| {
-            let s = sim.sample([f1, r1]);
-            let e = p1.conj();
-            road += e * f1;
-            for (b, &o) in bins.iter_mut().zip(&outs) {
-                *b += e * value(&s, model, o);
-            }
-        },
-    )?;
+    const N: usize = HalfOutput::ALL.len();
+    let win = sine_drive::<N>(model, sweep, dt, speed_m_s, f_hz, cancel, |sim, zr| {
+        let s = sim.sample(zr);
+        HalfOutput::ALL.map(|o| value(&s, model, o))
+    })?;
+    let (bins, road) = win.bins();
     Ok(bins.into_iter().map(|b| b / road).collect())
 }
 
 /// Algorithm 1's drive at `f_hz`: the front road `A·sin(ωt)` from rest, the rear the same
 /// `τ = (a+b)/v` later (flat before), both read off one rotating phasor `e^(jωt)`
 /// re-anchored on its exact phase every 256 steps; the step shrunk to divide the period.
-/// `record` sees the simulator after each of the last `P` periods' steps, with the front
-/// and rear road and the phasor at the step's end.
+/// `outputs` reads the simulator after each step of the `P` recorded periods (with the
+/// front and rear road at the step's end) into the window returned. With the steady-state
+/// rule (`steady_tolerance > 0`) the settling ends, and the recording repeats its last
+/// period, once the response is steady ([`Steady`]), as in the quarter car's.
 #[inline(always)]
-fn sine_drive(
+fn sine_drive<const N: usize>(
     model: &HalfModel,
     sweep: &SineSweep,
     dt: f64,
     speed_m_s: f64,
     f_hz: f64,
     cancel: &AtomicBool,
-    mut record: impl FnMut(&HalfSimulator, f64, f64, Complex<f64>),
-) -> Result<(), SimError> {
+    outputs: impl FnMut(&HalfSimulator, [f64; 2]) -> [f64; N],
+) -> Result<Window<N>, SimError> {
+    if sweep.steady_tolerance > 0.0 {
+        sine_drive_loop::<N, true>(model, sweep, dt, speed_m_s, f_hz, cancel, outputs)
+    } else {
+        sine_drive_loop::<N, false>(model, sweep, dt, speed_m_s, f_hz, cancel, outputs)
+    }
+}
+
+/// [`sine_drive`]'s loop, one for each rule (the fixed rule's without a test of the other's).
+#[inline(always)]
+fn sine_drive_loop<const N: usize, const STEADY: bool>(
+    model: &HalfModel,
+    sweep: &SineSweep,
+    dt: f64,
+    speed_m_s: f64,
+    f_hz: f64,
+    cancel: &AtomicBool,
+    mut outputs: impl FnMut(&HalfSimulator, [f64; 2]) -> [f64; N],
+) -> Result<Window<N>, SimError> {
     let n = steps_per_period(dt, f_hz);
     let h = 1.0 / (f_hz * n as f64);
-    let settle = settle_periods(sweep, f_hz) * n;
-    let total = settle + sweep.periods as u64 * n;
+    let mut settle = settle_periods(sweep, f_hz) * n;
+    let periods = sweep.periods as u64;
+    let mut total = settle + periods * n;
     let amp = sweep.amplitude_m;
     let w = TAU * f_hz;
     let tau = model.plant.delay_s(speed_m_s);
@@ -768,8 +788,14 @@ fn sine_drive(
         (front, rear)
     };
     let mut sim = HalfSimulator::new(model, h);
+    let mut steady = Steady::new(sweep.steady_tolerance, sim.motion_state());
+    // Steps left in the period (the steady-state rule's period ends).
+    let mut left = n;
+    let mut win = Window::<N>::new();
+    let mut recorded = Window::<N>::new();
     let mut p = Complex::new(1.0, 0.0);
-    for k in 0..total {
+    let mut k = 0;
+    while k < total {
         let t = k as f64 * h;
         let pm = p * half;
         let p1 = if (k + 1).is_multiple_of(256) {
@@ -784,11 +810,37 @@ fn sine_drive(
         sim.check(cancel)
             .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))?;
         if k + 1 > settle {
-            record(&sim, f1, r1, p1);
+            let y = outputs(&sim, [f1, r1]);
+            win.push(f1, y, p1.im, p1.re);
         }
         p = p1;
+        k += 1;
+        if STEADY {
+            steady.observe(&sim.motion_state());
+            left -= 1;
+            if left == 0 {
+                left = n;
+                let is_steady = steady.period_end(sim.motion_state());
+                if k <= settle {
+                    if is_steady {
+                        // Settled: the recording starts now.
+                        settle = k;
+                        total = settle + periods * n;
+                    }
+                } else {
+                    recorded.add_times(&win, 1.0);
+                    if is_steady {
+                        let done = (k - settle) / n;
+                        recorded.add_times(&win, (periods - done) as f64);
+                        break;
+                    }
+                    win = Window::new();
+                }
+            }
+        }
     }
-    sim.check_now(cancel)
+    sim.check_now(cancel)?;
+    Ok(if STEADY { recorded } else { win })
 }
 
 /// RMS of every output of [`HalfOutput::ALL`] over the samples with `t ≥ skip_s`, of a
@@ -1033,8 +1085,7 @@ fn alg1_fr_point_body(
     let other_arm = model.plant.arm(o);
     // The reported corner's outputs, then the other corner's with the pitch acceleration
     // in the comfort slot: one 8-wide window.
-    let mut win = Window::<8>::new();
-    sine_drive(
+    let win = sine_drive::<8>(
         model,
         &settings.sine_sweep,
         settings.dt_s,
@@ -1042,11 +1093,10 @@ fn alg1_fr_point_body(
         f_hz,
         cancel,
         #[inline(always)]
-        |sim, f1, r1, p1| {
+        |sim, zr| {
             let x = sim.state();
-            let zr = [f1, r1];
             let (comfort, pitch) = sim.comfort_and_pitch_acc(zr);
-            let y = [
+            [
                 x[0] - arm * x[1],
                 comfort,
                 x[2 + i] - zr[i],
@@ -1055,8 +1105,7 @@ fn alg1_fr_point_body(
                 pitch,
                 x[2 + o] - zr[o],
                 x[0] - other_arm * x[1] - x[2 + o],
-            ];
-            win.push(f1, y, p1.im, p1.re);
+            ]
         },
     )?;
     let (vg, fh, ph) = win.gains();

@@ -63,6 +63,29 @@ impl<const N: usize> Window<N> {
         }
     }
 
+    /// Add `k` times the sums of `other` (a window of whole periods).
+    pub(crate) fn add_times(&mut self, other: &Window<N>, k: f64) {
+        self.n += k * other.n;
+        for i in 0..4 {
+            self.road[i] += k * other.road[i];
+        }
+        for i in 0..N {
+            self.sum[i] += k * other.sum[i];
+            self.sumsq[i] += k * other.sumsq[i];
+            self.re[i] += k * other.re[i];
+            self.im[i] += k * other.im[i];
+        }
+    }
+
+    /// The excitation-bin DFT sums `Σ y·e^(−jωt)` of every output and of the road.
+    pub(crate) fn bins(&self) -> ([nalgebra::Complex<f64>; N], nalgebra::Complex<f64>) {
+        let c = nalgebra::Complex::new;
+        (
+            std::array::from_fn(|i| c(self.re[i], self.im[i])),
+            c(self.road[2], self.road[3]),
+        )
+    }
+
     /// Per output: the variance gain, the first-harmonic gain and its phase.
     pub(crate) fn gains(&self) -> ([f64; N], [f64; N], [f64; N]) {
         let var = |sum: f64, sumsq: f64| {
@@ -103,5 +126,62 @@ pub(crate) fn wrap_phase(p: f64) -> f64 {
         w + TAU
     } else {
         w
+    }
+}
+
+/// Whether the response to a sine has become periodic: the state at successive period
+/// starts compared, each component against its own amplitude over the period (methods.md
+/// §5, the steady-state rule). With the period-to-period change `d_k` shrinking by
+/// `ρ = d_k/d_(k−1) < 1`, what is left of the transient is about `d_k·ρ/(1 − ρ)`: the
+/// response is steady when that is at most `tolerance`, or when `d_k` is at the level of
+/// rounding (`tolerance·1e-3`).
+pub(crate) struct Steady<const S: usize> {
+    tolerance: f64,
+    start: [f64; S],
+    amp: [f64; S],
+    last: Option<f64>,
+}
+
+impl<const S: usize> Steady<S> {
+    pub(crate) fn new(tolerance: f64, x: [f64; S]) -> Steady<S> {
+        Steady {
+            tolerance,
+            start: x,
+            amp: x.map(f64::abs),
+            last: None,
+        }
+    }
+
+    /// Every step's state, for the amplitudes.
+    #[inline(always)]
+    pub(crate) fn observe(&mut self, x: &[f64; S]) {
+        for i in 0..S {
+            self.amp[i] = self.amp[i].max(x[i].abs());
+        }
+    }
+
+    /// At the end of a period with state `x`: whether the response is steady. Starts the
+    /// next period.
+    pub(crate) fn period_end(&mut self, x: [f64; S]) -> bool {
+        let mut d = 0.0_f64;
+        for i in 0..S {
+            let change = (x[i] - self.start[i]).abs();
+            if change > 0.0 {
+                d = d.max(if self.amp[i] > 0.0 {
+                    change / self.amp[i]
+                } else {
+                    f64::INFINITY
+                });
+            }
+        }
+        let steady = d <= self.tolerance * 1e-3
+            || self.last.is_some_and(|last| {
+                let rho = d / last;
+                d <= self.tolerance && rho < 1.0 && d * rho / (1.0 - rho) <= self.tolerance
+            });
+        self.last = Some(d);
+        self.start = x;
+        self.amp = x.map(f64::abs);
+        steady
     }
 }

@@ -649,6 +649,11 @@ pub struct SineSweep {
     pub settle_min_periods: u32,
     /// …and at least this long, s (rounded up to whole periods).
     pub settle_min_s: f64,
+    /// The steady-state rule: end the settling, and the recording, once the state at
+    /// successive period starts agrees within this (relative to each state's amplitude;
+    /// what is left of the transient). 0: the fixed rule (settle as above, record every
+    /// period).
+    pub steady_tolerance: f64,
 }
 
 impl Default for SineSweep {
@@ -661,6 +666,7 @@ impl Default for SineSweep {
             periods: 10,
             settle_min_periods: 5,
             settle_min_s: 5.0,
+            steady_tolerance: super::limits::SWEEP_DEFAULT_STEADY_TOLERANCE,
         }
     }
 }

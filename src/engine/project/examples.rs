@@ -124,6 +124,7 @@ pub fn book_study(preset: Preset) -> Project {
 /// |----------------------------------|--------|---------|
 /// | `sine_sweep.points`              | 12     | 100     |
 /// | `sine_sweep.settle_min_s`        | 1 s    | 5 s     |
+/// | `sine_sweep.steady_tolerance`    | 0      | 1e-6    |
 /// | `noise.duration_s`               | 12 s   | 60 s    |
 /// | `noise.skip_s`                   | 2 s    | 10 s    |
 /// | `noise.welch_resolution_hz`      | 0.5 Hz | 0.1 Hz  |
@@ -151,6 +152,8 @@ pub fn coarse_book_study() -> Project {
     let s = &mut p.settings;
     s.sine_sweep.points = 12;
     s.sine_sweep.settle_min_s = 1.0;
+    // The fixed settling rule of the version-1 program whose tables the file keeps.
+    s.sine_sweep.steady_tolerance = 0.0;
     s.noise.duration_s = 12.0;
     s.noise.skip_s = 2.0;
     s.noise.welch_resolution_hz = 0.5;

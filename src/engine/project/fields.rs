@@ -231,6 +231,8 @@ field_table! {
         spec("Settling periods", "", Range::closed(0.0, SWEEP_MAX_SETTLE_PERIODS as f64), "The transient lasts at least this many periods...").integer();
     SettleMinS: Settings, SineSweep, "sine_sweep.settle_min_s",
         spec("Settling time", "s", Range::closed(0.0, SWEEP_MAX_SETTLE_S), "...and at least this long (rounded up to whole periods)").decimals(1);
+    SteadyTolerance: Settings, SineSweep, "sine_sweep.steady_tolerance",
+        spec("Steady tolerance", "", Range::closed(SWEEP_STEADY_TOLERANCE.0, SWEEP_STEADY_TOLERANCE.1), "End the settling, and repeat the last recorded period, once the state at successive period starts agrees within this (relative to each state's amplitude); 0: settle and record every period as above");
     NoiseDuration: Settings, Noise, "noise.duration_s",
         spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time of the broad-band test").decimals(1);
     NoiseSkip: Settings, Noise, "noise.skip_s",
@@ -498,6 +500,7 @@ macro_rules! field_places {
                     SweepPeriods => $($r)+ s.sine_sweep.periods,
                     SettleMinPeriods => $($r)+ s.sine_sweep.settle_min_periods,
                     SettleMinS => $($r)+ s.sine_sweep.settle_min_s,
+                    SteadyTolerance => $($r)+ s.sine_sweep.steady_tolerance,
                     NoiseDuration => $($r)+ s.noise.duration_s,
                     NoiseSkip => $($r)+ s.noise.skip_s,
                     NoiseRms => $($r)+ s.noise.rms_m,

@@ -85,7 +85,14 @@ struct SettingsProbe {
     ride: Present,
     iso_tests: Present,
     noise: NoiseProbe,
+    sine_sweep: SweepProbe,
     optimal_bound: Option<BoundProbe>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(rename = "SineSweep", default)]
+struct SweepProbe {
+    steady_tolerance: Present,
 }
 
 /// The optimal bound's fields whose absence an older file gives a meaning of its own.
@@ -351,9 +358,10 @@ pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
 /// (`settings.ride`, `settings.iso_tests`, `settings.noise.iso_road`), version 2 is
 /// version 3 without the optimal bound (`settings.optimal_bound`) and the `Lq` law,
 /// version 3 is version 4 without parameter studies and MR dampers, version 4 is version 5
-/// without half cars, and version 5 is version 6 with the bound optimised on the
-/// simulator's own grid (`coarsening: 1`, `fine_iterations: 0`, `tolerance` 1e-5 when the
-/// file leaves it out): every
+/// without half cars, and version 5 is version 6 with Algorithm 1's fixed settling rule
+/// (`steady_tolerance: 0`) and the bound optimised on the simulator's own grid
+/// (`coarsening: 1`, `fine_iterations: 0`, `tolerance` 1e-5 when the file leaves it out):
+/// every
 /// later field an older file lacks has a default that reproduces what its version
 /// computed (unweighted indexes, no ISO test, the shaped noise road, no bound). So an older
 /// text parses with the current types, must not use anything its version did not have, and
@@ -375,22 +383,6 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
     let mut newer: Vec<(String, u32)> = Vec::new();
     // The text parsed as a whole, so the probe (which skips everything else) does.
     let probe = parse::<NewerFieldsProbe>(text).unwrap_or_default();
-    if let (Some(b), Some(found)) = (&mut p.settings.optimal_bound, &probe.settings.optimal_bound) {
-        // Before version 6 the bound was optimised on the simulator's grid, to 1e-5.
-        for (field, used) in [
-            ("coarsening", found.coarsening.0),
-            ("fine_iterations", found.fine_iterations.0),
-        ] {
-            if used {
-                newer.push((format!("`settings.optimal_bound.{field}` is a field"), 6));
-            }
-        }
-        b.coarsening = 1;
-        b.fine_iterations = 0;
-        if !found.tolerance.0 {
-            b.tolerance = 1e-5;
-        }
-    }
     if version < 2 {
         let s = &probe.settings;
         for (field, used) in [
@@ -436,6 +428,30 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
             newer.push((format!("`variants[{i}].rear_damper` is a field"), 5));
         }
     }
+    if let (Some(b), Some(found)) = (&mut p.settings.optimal_bound, &probe.settings.optimal_bound) {
+        // Before version 6 the bound was optimised on the simulator's grid, to 1e-5.
+        for (field, used) in [
+            ("coarsening", found.coarsening.0),
+            ("fine_iterations", found.fine_iterations.0),
+        ] {
+            if used {
+                newer.push((format!("`settings.optimal_bound.{field}` is a field"), 6));
+            }
+        }
+        b.coarsening = 1;
+        b.fine_iterations = 0;
+        if !found.tolerance.0 {
+            b.tolerance = 1e-5;
+        }
+    }
+    // Before version 6 Algorithm 1 settled and recorded every period.
+    if probe.settings.sine_sweep.steady_tolerance.0 {
+        newer.push((
+            "`settings.sine_sweep.steady_tolerance` is a field".into(),
+            6,
+        ));
+    }
+    p.settings.sine_sweep.steady_tolerance = 0.0;
     if let Some((what, since)) = newer.iter().find(|(_, since)| *since > version) {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),

@@ -21,6 +21,10 @@ pub const SWEEP_POINTS: (usize, usize) = (2, 2000);
 pub(crate) const SWEEP_PERIODS: (u32, u32) = (1, 1000);
 pub(crate) const SWEEP_MAX_SETTLE_PERIODS: u32 = 10_000;
 pub(crate) const SWEEP_MAX_SETTLE_S: f64 = 600.0;
+/// Range of `sine_sweep.steady_tolerance` and its default (methods.md §5: every variant of
+/// every example project within 1e-4 dB of the fixed rule at 1e-6).
+pub(crate) const SWEEP_STEADY_TOLERANCE: (f64, f64) = (0.0, 1e-3);
+pub(crate) const SWEEP_DEFAULT_STEADY_TOLERANCE: f64 = 1e-6;
 pub(crate) const SWEEP_MAX_AMPLITUDE_M: f64 = 0.2;
 pub(crate) const NOISE_MAX_DURATION_S: f64 = 3600.0;
 pub(crate) const NOISE_WELCH_RESOLUTION_HZ: (f64, f64) = (0.01, 10.0);

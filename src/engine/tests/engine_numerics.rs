@@ -784,3 +784,101 @@ fn frequency_indexes_of_passive_variants_equal_the_analytic_band_integrals() {
     let short = trapezoid_with_edges(&grid, &y, 0.0, last_inside);
     assert!((full - short) / full > 1e-3, "{full} vs {short}");
 }
+
+/// The largest difference in dB between two sweeps' gains (both estimators, every output).
+fn worst_db(a: &[FrPoint], b: &[FrPoint]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(p, q)| {
+            assert_eq!(p.f_hz, q.f_hz);
+            (0..4).flat_map(move |o| {
+                [
+                    (db(p.variance_gain[o]) - db(q.variance_gain[o])).abs(),
+                    (db(p.first_harmonic[o]) - db(q.first_harmonic[o])).abs(),
+                ]
+            })
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_steady_state_rule_gives_the_fixed_rules_answers() {
+    // Every variant of both book studies (every law, both vehicles) on a 30-point grid:
+    // Algorithm 1 with the steady-state rule within 0.01 dB of the fixed rule at every
+    // frequency, and the frequency indexes within 1e-4 (relative).
+    for base in [
+        examples::default_project(),
+        examples::book_study(Preset::Car),
+    ] {
+        let mut steady = base.clone();
+        test_sweep(&mut steady.settings, 30);
+        steady.settings.sine_sweep.steady_tolerance = 1e-6;
+        let mut fixed = steady.clone();
+        fixed.settings.sine_sweep.steady_tolerance = 0.0;
+        let run = |p: &Project| {
+            runner::run_project(p, &[Analysis::Alg1], &|_| {}, &no_cancel()).expect("run")
+        };
+        let (a, b) = (run(&steady), run(&fixed));
+        for ((v, x), y) in base.variants.iter().zip(&a.variants).zip(&b.variants) {
+            let (pa, pb) = (
+                x.alg1.as_ref().expect("alg1"),
+                y.alg1.as_ref().expect("alg1"),
+            );
+            let d = worst_db(pa, pb);
+            assert!(d < 0.01, "{}: {d} dB", v.name);
+            for (i, j) in [
+                (x.indexes.jt_comfort, y.indexes.jt_comfort),
+                (x.indexes.jt_roadholding, y.indexes.jt_roadholding),
+            ] {
+                let (i, j) = (i.expect("index"), j.expect("index"));
+                assert!((i / j - 1.0).abs() < 1e-4, "{}: {i} against {j}", v.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_steady_state_rule_equals_the_analytic_response_and_never_records_more() {
+    // A linear semi-active damper (c_min = c_max) through the stepping loop: the steady
+    // rule reproduces |H|² like the fixed rule.
+    let mut p = project_with(
+        Preset::MotorcycleFront,
+        &[("lin", semi(1500.0, 1500.0, ControlLaw::Skyhook))],
+    );
+    test_sweep(&mut p.settings, 14);
+    p.settings.sine_sweep.f_min_hz = 0.3;
+    p.settings.sine_sweep.steady_tolerance = 1e-6;
+    let model = Model::new(&p, &p.variants[0]).expect("model");
+    let lin = LinearModel::new(&model.plant, 1500.0);
+    assert_matches_analytic(&sweep(&model, &p.settings), &lin, 0.02, "steady rule");
+    // A controller sampling at 7 Hz under a 3 Hz sine never repeats period to period
+    // exactly (7/3 samples per period): the rule never ends the settling or the recording
+    // early, so the answer is the fixed rule's (to the summation order).
+    let mut q = project_with(
+        Preset::MotorcycleFront,
+        &[(
+            "sampled",
+            Damper::SemiActive {
+                mr: None,
+                c_min: 900.0,
+                c_max: 4300.0,
+                actuator_hz: None,
+                controller_rate_hz: Some(7.0),
+                law: ControlLaw::Skyhook,
+            },
+        )],
+    );
+    q.settings.sine_sweep.steady_tolerance = 1e-6;
+    let model = Model::new(&q, &q.variants[0]).expect("model");
+    let steady = alg1_point(&model, &q.settings, 3.0, &no_cancel()).expect("sim");
+    q.settings.sine_sweep.steady_tolerance = 0.0;
+    let fixed = alg1_point(&model, &q.settings, 3.0, &no_cancel()).expect("sim");
+    for o in 0..4 {
+        for (a, b) in [
+            (steady.variance_gain[o], fixed.variance_gain[o]),
+            (steady.first_harmonic[o], fixed.first_harmonic[o]),
+        ] {
+            assert!((a / b - 1.0).abs() < 1e-9, "output {o}: {a} against {b}");
+        }
+    }
+}

@@ -66,16 +66,17 @@ fn an_older_file_with_a_half_car_is_refused_naming_the_version() {
         }
         other => panic!("refused, got {other:?}"),
     }
-    // Without the half car a version-4 file loads as it always did.
-    let old = to_ron_string(&book_study(Preset::MotorcycleFront)).replacen(
-        &format!("version: {FORMAT_VERSION}"),
-        "version: 4",
-        1,
-    );
-    assert_eq!(
-        load_str(&old, "v4").expect("migrates"),
-        book_study(Preset::MotorcycleFront)
-    );
+    // Without the half car (and the version-6 steady-state rule) a version-4 file loads as
+    // it always did: with the fixed settling rule.
+    let old: String = to_ron_string(&book_study(Preset::MotorcycleFront))
+        .replacen(&format!("version: {FORMAT_VERSION}"), "version: 4", 1)
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("steady_tolerance:"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let mut expected = book_study(Preset::MotorcycleFront);
+    expected.settings.sine_sweep.steady_tolerance = 0.0;
+    assert_eq!(load_str(&old, "v4").expect("migrates"), expected);
 }
 
 #[test]

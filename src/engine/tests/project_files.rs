@@ -593,11 +593,8 @@ fn every_version_1_file_loads_saves_as_the_current_version_and_reloads_equal() {
             .join("projects")
             .join(name);
         if shipped.exists() {
-            assert_eq!(
-                load_file(&shipped).unwrap_or_else(|e| panic!("{e}")),
-                p,
-                "{name}"
-            );
+            let example = load_file(&shipped).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(as_older_versions_compute(example, &p), p, "{name}");
         }
         let saved = dir.path().join(name);
         save_file(&p, &saved).unwrap_or_else(|e| panic!("{e}"));
@@ -638,6 +635,25 @@ fn a_version_1_file_using_a_newer_field_is_refused_naming_it() {
     assert!(e.to_string().contains("settings.ride"), "{e}");
 }
 
+/// The shipped example `example` as a file of an older format version computes it: with
+/// Algorithm 1's fixed settling rule and the bound on the simulator's grid (what `migrated`,
+/// the older file loaded, must say).
+fn as_older_versions_compute(mut example: Project, migrated: &Project) -> Project {
+    assert_eq!(migrated.settings.sine_sweep.steady_tolerance, 0.0);
+    example.settings.sine_sweep.steady_tolerance = 0.0;
+    if let (Some(a), Some(b)) = (
+        example.settings.optimal_bound.as_mut(),
+        &migrated.settings.optimal_bound,
+    ) {
+        // Before version 6 the bound was optimised on the simulator's grid to 1e-5; the
+        // shipped example optimises coarse to fine to 1e-4.
+        assert_eq!((b.coarsening, b.fine_iterations, b.tolerance), (1, 0, 1e-5));
+        assert_eq!((a.coarsening, a.fine_iterations, a.tolerance), (0, 0, 1e-4));
+        (a.coarsening, a.tolerance) = (b.coarsening, b.tolerance);
+    }
+    example
+}
+
 /// Every version-2 file kept under tests/data/v2 (the examples as version 2 wrote them).
 fn v2_files() -> Vec<std::path::PathBuf> {
     data_files(2)
@@ -665,8 +681,9 @@ fn every_version_2_file_loads_as_the_shipped_example_and_saves_as_the_current_ve
         let shipped = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
             .join("projects")
             .join(name);
+        let example = load_file(&shipped).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
-            load_file(&shipped).unwrap_or_else(|e| panic!("{e}")),
+            as_older_versions_compute(example, &p),
             p,
             "{name}: the shipped example is the same project"
         );
@@ -896,26 +913,17 @@ fn every_version_3_file_loads_as_the_shipped_example() {
         let shipped = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
             .join("projects")
             .join(name);
-        let mut example = load_file(&shipped).unwrap_or_else(|e| panic!("{e}"));
-        if let (Some(a), Some(b)) = (
-            example.settings.optimal_bound.as_mut(),
-            &p.settings.optimal_bound,
-        ) {
-            // Before version 6 the bound was optimised on the simulator's grid to 1e-5;
-            // the shipped example optimises coarse to fine to 1e-4.
-            assert_eq!((b.coarsening, b.fine_iterations, b.tolerance), (1, 0, 1e-5));
-            assert_eq!((a.coarsening, a.fine_iterations, a.tolerance), (0, 0, 1e-4));
-            (a.coarsening, a.tolerance) = (b.coarsening, b.tolerance);
-        }
+        let example = load_file(&shipped).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
-            example, p,
+            as_older_versions_compute(example, &p),
+            p,
             "{name}: the shipped example is the same project"
         );
     }
 }
 
 #[test]
-fn a_version_5_bound_keeps_its_single_grid_solve_and_may_not_use_version_6_fields() {
+fn a_version_5_file_keeps_its_methods_and_may_not_use_version_6_fields() {
     let shipped =
         Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join("projects/optimal-bound.ron");
     let text = std::fs::read_to_string(shipped).expect("read");
@@ -928,13 +936,15 @@ fn a_version_5_bound_keeps_its_single_grid_solve_and_may_not_use_version_6_field
             let l = l.trim_start();
             !(l.starts_with("coarsening:")
                 || l.starts_with("fine_iterations:")
-                || l.starts_with("tolerance:"))
+                || l.starts_with("tolerance:")
+                || l.starts_with("steady_tolerance:"))
         })
         .collect::<Vec<_>>()
         .join("\n");
     let p = load_str(&v5, "old.ron").unwrap_or_else(|e| panic!("{e}"));
     let b = p.settings.optimal_bound.expect("the bound");
     assert_eq!((b.coarsening, b.fine_iterations, b.tolerance), (1, 0, 1e-5));
+    assert_eq!(p.settings.sine_sweep.steady_tolerance, 0.0);
     assert_eq!(p.version, FORMAT_VERSION);
     let stated = v5.replacen(
         "frontier_points: 11,",
@@ -943,17 +953,22 @@ fn a_version_5_bound_keeps_its_single_grid_solve_and_may_not_use_version_6_field
     );
     let p = load_str(&stated, "old.ron").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(p.settings.optimal_bound.map(|b| b.tolerance), Some(1e-3));
-    for field in ["coarsening: 4,", "fine_iterations: 30,"] {
-        let newer = v5.replacen(
-            "frontier_points: 11,",
-            &format!("frontier_points: 11, {field}"),
-            1,
-        );
+    for (section, field) in [
+        ("optimal_bound", "coarsening: 4,"),
+        ("optimal_bound", "fine_iterations: 30,"),
+        ("sine_sweep", "steady_tolerance: 1e-6,"),
+    ] {
+        let at = if section == "sine_sweep" {
+            "settle_min_s: 5.0,"
+        } else {
+            "frontier_points: 11,"
+        };
+        let newer = v5.replacen(at, &format!("{at} {field}"), 1);
         let e = load_str(&newer, "old.ron").expect_err("a version-6 field in version 5");
         let msg = e.to_string();
         let name = field.split(':').next().unwrap_or_default();
         assert!(
-            msg.contains(&format!("settings.optimal_bound.{name}"))
+            msg.contains(&format!("settings.{section}.{name}"))
                 && msg.contains("version 6")
                 && msg.contains("declares version 5"),
             "{msg}"

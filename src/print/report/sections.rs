@@ -535,6 +535,7 @@ fn settings_section(out: &mut String, p: &Project) {
         f64::from(w.settle_min_periods),
     );
     a.field("settings.", Field::SettleMinS, w.settle_min_s);
+    a.field("settings.", Field::SteadyTolerance, w.steady_tolerance);
     let grid: Vec<String> = suspension_engine::analysis::sine_grid(w)
         .into_iter()
         .map(num)
