@@ -155,8 +155,8 @@ impl<const S: usize> Steady<S> {
     /// Every step's state, for the amplitudes.
     #[inline(always)]
     pub(crate) fn observe(&mut self, x: &[f64; S]) {
-        for i in 0..S {
-            self.amp[i] = self.amp[i].max(x[i].abs());
+        for (a, v) in self.amp.iter_mut().zip(x) {
+            *a = a.max(v.abs());
         }
     }
 
@@ -164,11 +164,11 @@ impl<const S: usize> Steady<S> {
     /// next period.
     pub(crate) fn period_end(&mut self, x: [f64; S]) -> bool {
         let mut d = 0.0_f64;
-        for i in 0..S {
-            let change = (x[i] - self.start[i]).abs();
+        for ((v, start), amp) in x.iter().zip(&self.start).zip(&self.amp) {
+            let change = (v - start).abs();
             if change > 0.0 {
-                d = d.max(if self.amp[i] > 0.0 {
-                    change / self.amp[i]
+                d = d.max(if *amp > 0.0 {
+                    change / amp
                 } else {
                     f64::INFINITY
                 });
