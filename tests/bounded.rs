@@ -169,8 +169,13 @@ fn long_time_tests_are_refused_above_the_budget_with_the_estimate() {
     assert!(text.contains("work estimate"), "{text}");
     let est =
         suspension_engine::pipeline::estimate(&p, &suspension_engine::pipeline::Analysis::ALL);
-    // 10 variants × 3.6e7 steps, plus the road's scaling pass.
-    assert!((est.noise_steps - 11.0 * 3.6e7).abs() < 1e3, "{est:?}");
+    // 10 variants × 3.6e7 steps, plus the road's scaling pass, each a time-test step.
+    let weight = 1.0 + suspension_engine::pipeline::budget::TIME_TEST_STEP_EXTRA;
+    assert!(
+        (est.noise_steps - 11.0 * 3.6e7 * weight).abs() < 1e3,
+        "{est:?}"
+    );
+    assert!(text.contains("time estimate: about"), "{text}");
     assert!(est.output_bytes > 5e9, "{est:?}");
     // Other analyses of the same project stay within the budget.
     let o = exec(&["check", ps, "--only", "alg1,bump"]);

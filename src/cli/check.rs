@@ -179,6 +179,13 @@ pub(crate) fn cmd_check(a: &CheckArgs) -> i32 {
         );
     }
     let budget = s.budget.unwrap_or_default();
+    let threads = rayon::current_num_threads();
+    say!(
+        "  time estimate: about {:.2} s on {threads} threads at the development machine's speed \
+         ({:.2} s with the CSV files a run writes)",
+        estimate.seconds(threads, false),
+        estimate.seconds(threads, true)
+    );
     say!(
         "  work estimate ({}): {}",
         analyses

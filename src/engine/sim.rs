@@ -70,6 +70,10 @@ impl SimError {
 /// car"), for the work estimates and the progress.
 pub(crate) const HALF_CAR_STEP_COST: f64 = 4.0;
 
+/// The measured cost of a whole RK4 step of a quarter car (end-stops, lift-off or a
+/// lagging coefficient) in tabulated steps (benchmarks.md, "The work estimate").
+pub(crate) const RK4_STEP_COST: f64 = 3.5;
+
 /// Damper of a resolved model.
 #[derive(Clone, Debug, PartialEq)]
 pub enum DamperModel {
@@ -256,8 +260,22 @@ impl Model {
         match self.mr() {
             Some(m) => m.base_substeps(dt) as f64 * mr::SUBSTEP_COST,
             None if self.half.is_some() => HALF_CAR_STEP_COST,
+            None if self.steps_by_rk4() => RK4_STEP_COST,
             None => 1.0,
         }
+    }
+
+    /// Whether every step is a whole RK4 step (end-stops or lift-off, or a lagging
+    /// coefficient), not a tabulated or polynomial map.
+    fn steps_by_rk4(&self) -> bool {
+        !self.plant.is_linear()
+            || matches!(
+                self.damper,
+                DamperModel::SemiActive {
+                    actuator_rate: Some(_),
+                    ..
+                }
+            )
     }
 }
 

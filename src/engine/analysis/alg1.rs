@@ -36,24 +36,109 @@ pub fn sine_grid(s: &SineSweep) -> Vec<f64> {
     log_grid(s.f_min_hz, s.f_max_hz, s.points)
 }
 
-/// Integration steps Algorithm 1 takes at `f_hz` (a cost estimate for scheduling; an MR
-/// damper's steps count their sub-steps, `Model::work_per_step`).
+/// Integration steps Algorithm 1 takes at `f_hz` (a cost estimate for scheduling and the
+/// budget; an MR damper's steps count their sub-steps, `Model::work_per_step`). Under the
+/// steady-state rule, the periods [`steady_periods`] expects.
 pub fn cost_steps(model: &Model, settings: &Settings, f_hz: f64) -> u64 {
     let s = &settings.sine_sweep;
-    let periods = settle_periods(s, f_hz) + s.periods as u64;
+    let periods =
+        steady_periods(model, s, f_hz).unwrap_or(settle_periods(s, f_hz) + s.periods as u64);
     if model.is_lti() {
-        s.periods as u64 * EXACT_STEPS_PER_PERIOD / 8 + 50
+        // The recorded steps of the six-state map (about one Algorithm 1 step each) and the
+        // matrix exponential and squarings (measured: about 360 more).
+        s.periods as u64 * EXACT_STEPS_PER_PERIOD + 360
     } else {
         let n = steps_per_period(settings.dt_s, f_hz);
         let steps = periods * n;
-        match model.mr() {
-            None if model.half.is_none() => steps,
-            _ => {
-                let h = 1.0 / (f_hz * n as f64);
-                (steps as f64 * model.work_per_step(h)).round() as u64
-            }
+        let h = 1.0 / (f_hz * n as f64);
+        match model.work_per_step(h) {
+            1.0 => steps,
+            w => (steps as f64 * w).round() as u64,
         }
     }
+}
+
+/// Periods (settling and recorded) the steady-state rule is expected to take at `f_hz`:
+/// the transient of the slowest mode of the linear model (`σ` the mean of its decay rates
+/// at `c_min` and at `c_max`; of a half car, of its eight states) decays by the tolerance
+/// in `ln(1/tol)/σ` seconds, then two
+/// periods show it steady and one is recorded; never more than the fixed rule's. `None`
+/// when the rule is off or not expected to end early: an MR damper (its hysteresis states
+/// settle slowly) or a sampled controller (its samples need not repeat period to period).
+pub fn steady_periods(model: &Model, s: &SineSweep, f_hz: f64) -> Option<u64> {
+    if s.steady_tolerance <= 0.0 || model.mr().is_some() {
+        return None;
+    }
+    let (c_lo, c_hi) = match &model.damper {
+        DamperModel::Passive { c } => (*c, *c),
+        DamperModel::SemiActive {
+            controller_period_s: Some(_),
+            ..
+        } => return None,
+        DamperModel::SemiActive { c_min, c_max, .. } => (*c_min, *c_max),
+    };
+    // A law spends its time at both ends: the mean of the two slowest decay rates.
+    let sigma = 0.5 * (slowest_decay(model, c_lo) + slowest_decay(model, c_hi));
+    let fixed = settle_periods(s, f_hz) + s.periods as u64;
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Some(fixed);
+    }
+    let settle =
+        (STEADY_DECAY_FRACTION * (1.0 / s.steady_tolerance).ln() / sigma * f_hz).ceil() + 2.0;
+    let record = 1.0_f64.min(s.periods as f64) + 1.0;
+    Some(((settle + record) as u64).min(fixed))
+}
+
+/// The fraction of `ln(1/tol)/σ` the steady-state rule's transients take to decay, measured
+/// (on the book studies' variants the rule stops at 0.6–0.85 of it: the transient from rest
+/// starts below the steady amplitude, and the laws damp harder than the mean mode).
+const STEADY_DECAY_FRACTION: f64 = 0.75;
+
+/// The slowest decay rate `min −Re λ` of the linear model at damping `c` (of a half car,
+/// both dampers at `c`), 1/s.
+fn slowest_decay(model: &Model, c: f64) -> f64 {
+    let slowest = |re: &mut dyn Iterator<Item = f64>| re.map(|r| -r).fold(f64::INFINITY, f64::min);
+    match &model.half {
+        Some(h) => slowest(
+            &mut h
+                .plant
+                .linear([c, c])
+                .a
+                .complex_eigenvalues()
+                .iter()
+                .map(|l| l.re),
+        ),
+        None => slowest(
+            &mut LinearModel::new(&model.plant, c)
+                .a
+                .complex_eigenvalues()
+                .iter()
+                .map(|l| l.re),
+        ),
+    }
+}
+
+/// [`alg1_point`] and the integration steps it took (what [`cost_steps`] estimates; the
+/// exact stepping of a passive linear variant counts none).
+pub fn alg1_point_counted(
+    model: &Model,
+    settings: &Settings,
+    f_hz: f64,
+    cancel: &AtomicBool,
+) -> Result<(FrPoint, u64), SimError> {
+    let before = STEPS_TAKEN.with(std::cell::Cell::get);
+    let p = alg1_point(model, settings, f_hz, cancel)?;
+    Ok((p, STEPS_TAKEN.with(std::cell::Cell::get) - before))
+}
+
+thread_local! {
+    /// Integration steps Algorithm 1 has taken on this thread (one addition per point).
+    static STEPS_TAKEN: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// Count `steps` of an Algorithm 1 point on this thread.
+pub(crate) fn count_steps(steps: u64) {
+    STEPS_TAKEN.with(|c| c.set(c.get() + steps));
 }
 
 /// Algorithm 1 at one frequency.
@@ -177,6 +262,7 @@ fn integrated_point_body(
         sim.check(cancel)?;
     }
     sim.check_now(cancel)?;
+    count_steps(sim.steps());
     Ok(w.point(f_hz))
 }
 
@@ -225,6 +311,7 @@ fn steady_point(
         }
     }
     sim.check_now(cancel)?;
+    count_steps(sim.steps());
     Ok(total.point(f_hz))
 }
 

@@ -840,6 +840,7 @@ fn sine_drive_loop<const N: usize, const STEADY: bool>(
         }
     }
     sim.check_now(cancel)?;
+    super::alg1::count_steps(k);
     Ok(if STEADY { recorded } else { win })
 }
 

@@ -24,7 +24,7 @@ pub struct WorkEstimate {
     pub bump_steps: f64,
     /// The ISO 8608 road tests.
     pub iso_steps: f64,
-    /// The optimal bound at its iteration limit, and its time-index plane.
+    /// The optimal bound at its typical iteration count, and its time-index plane.
     pub bound_steps: f64,
     /// The parameter studies' points.
     pub study_steps: f64,
@@ -32,6 +32,9 @@ pub struct WorkEstimate {
     pub loops_steps: f64,
     /// An upper estimate of the CSV output, bytes.
     pub output_bytes: f64,
+    /// Writing the time series' rows to CSV files, in Algorithm 1 steps (not in
+    /// [`WorkEstimate::steps`]: only a run that writes files does it).
+    pub write_steps: f64,
 }
 
 impl WorkEstimate {
@@ -49,9 +52,10 @@ impl WorkEstimate {
     /// "2.3e8 integration steps (Algorithm 1 2.0e8, …), about 120 MB of CSV".
     pub fn describe(&self) -> String {
         format!(
-            "{:.2e} integration steps (Algorithm 1 {:.2e}, trade-off {:.2e}, random road \
-             {:.2e}, bump {:.2e}, ISO roads {:.2e}, optimal bound {:.2e}, studies {:.2e}, \
-             damper loops {:.2e}), at most {:.0} MB of CSV output",
+            "{:.2e} integration steps, each kind weighted by its cost against an Algorithm 1 \
+             step (Algorithm 1 {:.2e}, trade-off {:.2e}, random road {:.2e}, bump {:.2e}, ISO \
+             roads {:.2e}, optimal bound {:.2e}, studies {:.2e}, damper loops {:.2e}), at most \
+             {:.0} MB of CSV output",
             self.steps(),
             self.alg1_steps,
             self.tradeoff_steps,
@@ -68,6 +72,32 @@ impl WorkEstimate {
 
 /// Characters a CSV number takes at most (`-1.2345678901234567e-300` and a separator).
 pub(crate) const CSV_NUMBER_BYTES: f64 = 25.0;
+
+/// What a time test (the random road, the bump, an ISO road, a study point's time
+/// indexes) adds to each of its steps — the ISO 2631-1 weighting, the streaming Welch
+/// estimates, the summaries — in Algorithm 1 steps (benchmarks.md, "The work estimate").
+pub const TIME_TEST_STEP_EXTRA: f64 = 7.0;
+
+/// What one row of a time series written to a CSV file costs, in Algorithm 1 steps
+/// (formatting ten numbers and the writes; benchmarks.md, "The work estimate").
+pub const TIME_ROW_WRITTEN_COST: f64 = 80.0;
+
+/// What one step of the optimal bound's passes costs, in Algorithm 1 steps (benchmarks.md,
+/// "The work estimate").
+pub const BOUND_STEP_COST: f64 = 1.0;
+
+/// An Algorithm 1 step on the 2-core development machine, ns (what `check` turns an
+/// estimate into a time with; benchmarks.md, "The work estimate").
+pub const NS_PER_STEP: f64 = 6.0;
+
+impl WorkEstimate {
+    /// About how long the run takes on `threads` threads at the development machine's
+    /// speed (the work divided evenly), s.
+    pub fn seconds(&self, threads: usize, with_output: bool) -> f64 {
+        let work = self.steps() + if with_output { self.write_steps } else { 0.0 };
+        work * NS_PER_STEP * 1e-9 / threads.max(1) as f64
+    }
+}
 
 /// The work of running `analyses` on every variant of `project` (variants whose model cannot
 /// be built count nothing; the validation reports them).
@@ -108,7 +138,9 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
             e.output_bytes += grid.len() as f64 * row(&v.name, 9.0);
         }
         // An MR damper's steps count their sub-steps.
-        let per_step = m.work_per_step(dt);
+        // A half car's time tests estimate both corners' spectra and summaries.
+        let corners = if m.half.is_some() { 2.0 } else { 1.0 };
+        let per_step = m.work_per_step(dt) + corners * TIME_TEST_STEP_EXTRA;
         if want(Analysis::Noise) || want(Analysis::Alg2) {
             e.noise_steps += time_steps(s.noise.duration_s) * per_step;
         }
@@ -117,18 +149,21 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
         }
         if want(Analysis::Noise) {
             e.output_bytes += out_rows(s.noise.duration_s) * row(&v.name, 10.0);
+            e.write_steps += out_rows(s.noise.duration_s) * TIME_ROW_WRITTEN_COST;
             e.output_bytes += welch_bins * row(&v.name, 6.0); // psd.csv
         }
         if want(Analysis::Iso) {
             for t in &s.iso_tests {
                 e.iso_steps += time_steps(t.duration_s) * per_step;
                 e.output_bytes += out_rows(t.duration_s) * row(&v.name, 10.0);
+                e.write_steps += out_rows(t.duration_s) * TIME_ROW_WRITTEN_COST;
                 e.output_bytes += welch_bins * row(&v.name, 6.0) + row(&v.name, 20.0);
             }
         }
         if want(Analysis::Bump) {
             e.bump_steps += time_steps(s.bump.duration_s) * per_step;
             e.output_bytes += out_rows(s.bump.duration_s) * row(&v.name, 10.0);
+            e.write_steps += out_rows(s.bump.duration_s) * TIME_ROW_WRITTEN_COST;
         }
         if want(Analysis::Loops) {
             e.loops_steps +=
@@ -139,7 +174,7 @@ pub fn estimate_request(project: &Project, request: &Request) -> WorkEstimate {
     }
     if e.noise_steps > 0.0 && s.noise.iso_road.is_none() {
         // The shaped road is generated once to find its scale.
-        e.noise_steps += time_steps(s.noise.duration_s);
+        e.noise_steps += time_steps(s.noise.duration_s) * (1.0 + TIME_TEST_STEP_EXTRA);
     }
     // The sweep is normalised by the reference's Algorithm 1, run for it when Algorithm 1
     // itself is not.
@@ -214,7 +249,8 @@ pub fn check_budget(
     Ok(())
 }
 
-/// The integration steps of the plane and the bound (the bound at its iteration limit).
+/// The integration steps of the plane and the bound (the bound at its typical iteration
+/// count, each of its pass steps weighted by [`BOUND_STEP_COST`]).
 pub(super) fn estimate_bound(project: &Project) -> f64 {
     let Some(r) = resolve(project) else {
         return 0.0;
@@ -228,7 +264,9 @@ pub(super) fn estimate_bound(project: &Project) -> f64 {
         .sum();
     let plane_points = project.settings.tradeoff.points as f64 + variant_steps;
     let weights = bound::weights(r.settings.frontier_points).len();
-    r.steps as f64 * plane_points + weights as f64 * bound::cost_steps(r.steps, &options)
+    // The plane's points are plain simulations summed; the bound at its typical iterations.
+    r.steps as f64 * plane_points
+        + weights as f64 * bound::expected_steps(r.steps, &options) * BOUND_STEP_COST
 }
 
 /// The integration steps of every study point (the reference's own results are counted
@@ -241,14 +279,15 @@ pub(super) fn estimate_studies(project: &Project) -> f64 {
     for (k, pts) in all_points(project) {
         let time = project.studies[k].time_indexes;
         for p in &pts {
-            if let Ok(m) = Model::on_vehicle(&p.variant, &p.vehicle) {
-                steps += grid
-                    .iter()
-                    .map(|&f| analysis::alg1::cost_steps(&m, s, f) as f64)
-                    .sum::<f64>();
-            }
+            let Ok(m) = Model::on_vehicle(&p.variant, &p.vehicle) else {
+                continue;
+            };
+            steps += grid
+                .iter()
+                .map(|&f| analysis::alg1::cost_steps(&m, s, f) as f64)
+                .sum::<f64>();
             if time {
-                steps += time_steps;
+                steps += time_steps * (m.work_per_step(s.dt_s) + TIME_TEST_STEP_EXTRA);
             }
         }
     }

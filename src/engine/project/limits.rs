@@ -61,7 +61,8 @@ pub(crate) const MAX_NAME_CHARS: usize = 64;
 pub(crate) const MAX_DESCRIPTION_CHARS: usize = 10_000;
 pub(crate) const MAX_VEHICLES: usize = 100;
 pub(crate) const MAX_VARIANTS: usize = 500;
-/// Default work budget of a run: about five minutes of integration on two cores.
+/// Default work budget of a run, in weighted steps: about two and a half minutes on two
+/// cores at the development machine's speed (`pipeline::budget::NS_PER_STEP`).
 pub(crate) const DEFAULT_MAX_STEPS: f64 = 5e10;
 /// Default budget of CSV output, MB.
 pub(crate) const DEFAULT_MAX_OUTPUT_MB: f64 = 2000.0;

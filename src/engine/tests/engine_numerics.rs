@@ -882,3 +882,56 @@ fn the_steady_state_rule_equals_the_analytic_response_and_never_records_more() {
         }
     }
 }
+
+#[test]
+fn the_work_estimate_of_algorithm_1_is_within_twice_the_steps_taken() {
+    // Every simulated variant of both book studies and of the half-car example. Under the
+    // fixed rule the estimate is the count (a half car's step weighted by its cost, the
+    // same for every step); under the steady-state rule it is an expectation from the
+    // slowest mode, and must be within 2x of the steps taken (in the same weight).
+    let half = suspension_engine::project::load_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../projects/half-car.ron"
+    )))
+    .expect("half-car.ron");
+    for base in [
+        examples::default_project(),
+        examples::book_study(Preset::Car),
+        half,
+    ] {
+        let run = |tolerance: f64, v: &Variant| {
+            let mut p = base.clone();
+            test_sweep(&mut p.settings, 20);
+            p.settings.sine_sweep.steady_tolerance = tolerance;
+            let m = Model::new(&p, v).expect("model");
+            let (mut estimated, mut taken) = (0.0, 0.0);
+            for f in analysis::sine_grid(&p.settings.sine_sweep) {
+                estimated += analysis::alg1::cost_steps(&m, &p.settings, f) as f64;
+                let (_, n) = analysis::alg1::alg1_point_counted(&m, &p.settings, f, &no_cancel())
+                    .expect("point");
+                taken += n as f64;
+            }
+            (estimated, taken, m.is_lti() && m.half.is_none())
+        };
+        for v in &base.variants {
+            let (e0, t0, exact) = run(0.0, v);
+            if exact {
+                continue;
+            }
+            let weight = e0 / t0;
+            assert!(
+                (weight - weight.round()).abs() < 1e-9 && weight >= 1.0,
+                "{}: fixed rule {e0} estimated against {t0} taken",
+                v.name
+            );
+            let (e, t, _) = run(1e-6, v);
+            let ratio = e / (t * weight);
+            assert!(
+                (0.5..=2.0).contains(&ratio),
+                "{} {}: the steady rule's estimate is {ratio} times the steps taken",
+                base.name,
+                v.name
+            );
+        }
+    }
+}
