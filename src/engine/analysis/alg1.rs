@@ -21,7 +21,7 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::{SMatrix, SVector};
 
-use super::sweep::{Steady, Window, settle_periods, steps_per_period};
+use super::sweep::{Steady, Window, count_steps, settle_periods, steps_per_period, steps_taken};
 use super::{FR_OUTPUTS, FrPoint};
 use crate::model::LinearModel;
 use crate::project::{Settings, SineSweep};
@@ -126,19 +126,9 @@ pub fn alg1_point_counted(
     f_hz: f64,
     cancel: &AtomicBool,
 ) -> Result<(FrPoint, u64), SimError> {
-    let before = STEPS_TAKEN.with(std::cell::Cell::get);
+    let before = steps_taken();
     let p = alg1_point(model, settings, f_hz, cancel)?;
-    Ok((p, STEPS_TAKEN.with(std::cell::Cell::get) - before))
-}
-
-thread_local! {
-    /// Integration steps Algorithm 1 has taken on this thread (one addition per point).
-    static STEPS_TAKEN: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-}
-
-/// Count `steps` of an Algorithm 1 point on this thread.
-pub(crate) fn count_steps(steps: u64) {
-    STEPS_TAKEN.with(|c| c.set(c.get() + steps));
+    Ok((p, steps_taken() - before))
 }
 
 /// Algorithm 1 at one frequency.

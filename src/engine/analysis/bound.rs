@@ -622,12 +622,7 @@ pub fn solve(
     progress: &AtomicU64,
 ) -> Result<Solution, SimError> {
     let n = problem.steps();
-    if start.len() != n {
-        return Err(SimError::Internal(format!(
-            "the start has {} coefficients for {n} steps",
-            start.len()
-        )));
-    }
+    check_start(start, n)?;
     let (lo, hi) = (problem.c_min, problem.c_max);
     let active = problem.active_steps() as u64;
     let cancelled = || cancel.load(Ordering::Relaxed);
@@ -753,6 +748,17 @@ pub fn solve(
     })
 }
 
+/// A start sequence must have one coefficient per step.
+fn check_start(start: &[f64], n: usize) -> Result<(), SimError> {
+    if start.len() != n {
+        return Err(SimError::Internal(format!(
+            "the start has {} coefficients for {n} steps",
+            start.len()
+        )));
+    }
+    Ok(())
+}
+
 /// Fraction of the window's steps of `c` at `c_min` or `c_max`.
 fn at_bounds(problem: &Problem, c: &[f64]) -> f64 {
     let (lo, hi, w, n) = (problem.c_min, problem.c_max, problem.window, c.len());
@@ -803,12 +809,7 @@ pub fn solve_coarse_to_fine(
         };
         return solve(problem, start, opts, cancel, progress);
     };
-    if start.len() != n {
-        return Err(SimError::Internal(format!(
-            "the start has {} coefficients for {n} steps",
-            start.len()
-        )));
-    }
+    check_start(start, n)?;
     // The start read on the coarse grid: each coarse step's first fine coefficient.
     let coarse_start: Vec<f64> = (0..coarse.steps()).map(|k| start[k * m]).collect();
     let sol = solve(&coarse, &coarse_start, options, cancel, progress)?;

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Complex;
 
-use crate::analysis::sweep::{Steady, Window, settle_periods, steps_per_period};
+use crate::analysis::sweep::{Steady, Window, count_steps, settle_periods, steps_per_period};
 use crate::control::Measurement;
 use crate::halfcar::HalfOutput;
 use crate::halfcar::model::{CornerDamper, HalfModel};
@@ -840,7 +840,7 @@ fn sine_drive_loop<const N: usize, const STEADY: bool>(
         }
     }
     sim.check_now(cancel)?;
-    super::alg1::count_steps(k);
+    count_steps(k);
     Ok(if STEADY { recorded } else { win })
 }
 

@@ -185,3 +185,18 @@ impl<const S: usize> Steady<S> {
         steady
     }
 }
+
+thread_local! {
+    /// Integration steps Algorithm 1 has taken on this thread (one addition per point).
+    static STEPS_TAKEN: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// Count `steps` of an Algorithm 1 point on this thread.
+pub(crate) fn count_steps(steps: u64) {
+    STEPS_TAKEN.with(|c| c.set(c.get() + steps));
+}
+
+/// The Algorithm 1 steps counted on this thread so far.
+pub(crate) fn steps_taken() -> u64 {
+    STEPS_TAKEN.with(std::cell::Cell::get)
+}
