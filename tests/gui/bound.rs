@@ -93,12 +93,36 @@ fn the_bound_settings_editor_turns_the_bound_on_and_a_run_can_cancel_it() {
         .clone()
         .expect("turned on");
     assert_eq!(b, project::OptimalBound::default());
-    for label in ["Bounds of", "Frontier weights", "Iterations", "Tolerance"] {
+    for label in [
+        "Bounds of",
+        "Frontier weights",
+        "Iterations",
+        "Tolerance",
+        "Coarsening",
+        "Fine iterations",
+    ] {
         assert!(
             h.query_all_by_label(label).next().is_some(),
             "no {label} row"
         );
     }
+    // The accurate setting: fine iterations after the coarse solve, and back.
+    click_in_view(&mut h, "refine on the simulator's grid");
+    let fine = |h: &egui_kittest::Harness<suspension_window::WorkbenchApp>| {
+        h.state()
+            .project()
+            .settings
+            .optimal_bound
+            .as_ref()
+            .map(|b| b.fine_iterations)
+    };
+    assert_eq!(
+        fine(&h),
+        Some(suspension_engine::analysis::bound::ACCURATE_FINE_ITERATIONS)
+    );
+    click_in_view(&mut h, "refine on the simulator's grid");
+    assert_eq!(fine(&h), Some(0));
+    click_in_view(&mut h, "refine on the simulator's grid");
     // Run all, and cancel while the bound's optimisations run: the run stops at once.
     h.get_by_label("Run all").click();
     h.step();
