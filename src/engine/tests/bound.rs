@@ -487,6 +487,30 @@ fn coarse_to_fine_bounds_are_within_half_a_percent_of_the_converged_fine_solve()
                 b.cost
             );
         }
+        if fine == 0 {
+            // The work estimate of the bound and its plane against the passes the solves
+            // made: per weight the reference's run, the held sequence's fine pass, and on
+            // the coarse grid every evaluation (the held one aside) and two per gradient.
+            let n = r.steps() as f64;
+            let m = bound::auto_coarsening(&plant, dt) as f64;
+            let plane_points = (p.settings.tradeoff.points + p.variants.len()) as f64;
+            let solves: f64 = plane
+                .bound
+                .iter()
+                .map(|b| {
+                    let passes = (b.evaluations - 1) as f64 + 2.0 * (b.iterations + 1) as f64;
+                    2.0 * n + n / m * passes
+                })
+                .sum();
+            let taken = n * plane_points + solves;
+            let estimated =
+                suspension_engine::pipeline::estimate(&p, &[Analysis::Bound]).bound_steps;
+            let ratio = estimated / taken;
+            assert!(
+                (0.5..=2.0).contains(&ratio),
+                "the bound's estimate is {ratio} times its steps ({estimated} against {taken})"
+            );
+        }
     }
 }
 
