@@ -865,12 +865,35 @@ impl<'a> Simulator<'a> {
     }
 
     /// Everything the motion from now on depends on: `[z, ż, zt, żt, c, MR y, z, u]`
-    /// (without an MR damper its three are 0).
+    /// (without an MR damper its three are 0). The coefficient is memory only when it lags,
+    /// is held between controller samples, or moves the acceleration the law reads next;
+    /// otherwise the law makes it afresh from the state each step, and it is left at 0 (a
+    /// switching law's coefficient at a period's start can flip on a state that has not).
     #[inline(always)]
     pub fn motion_state(&self) -> [f64; 8] {
         let [z, zd, zt, ztd] = self.x;
         let m = self.mr.as_ref().map_or([0.0; 3], |r| r.states);
-        [z, zd, zt, ztd, self.c, m[0], m[1], m[2]]
+        let c = if self.coefficient_is_memory() {
+            self.c
+        } else {
+            0.0
+        };
+        [z, zd, zt, ztd, c, m[0], m[1], m[2]]
+    }
+
+    #[inline(always)]
+    fn coefficient_is_memory(&self) -> bool {
+        match &self.model.damper {
+            DamperModel::Passive { .. } => false,
+            DamperModel::SemiActive {
+                law,
+                actuator_rate,
+                controller_period_s,
+                ..
+            } => {
+                actuator_rate.is_some() || controller_period_s.is_some() || law.uses_acceleration()
+            }
+        }
     }
 
     /// The MR damper's states `[y, z, u]` (`[0, 0, u]` for tanh), if the variant has one.

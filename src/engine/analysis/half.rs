@@ -340,12 +340,26 @@ impl<'a> HalfSimulator<'a> {
     }
 
     /// Everything the motion from now on depends on: the eight states, both coefficients
-    /// and both corners' MR damper states (0 where a corner has none).
+    /// where they are memory (as the quarter car's `Simulator::motion_state` says), and both
+    /// corners' MR damper states (0 where a corner has none).
     #[inline(always)]
     pub fn motion_state(&self) -> [f64; 16] {
         let mut m = [0.0; 16];
         m[..8].copy_from_slice(&self.x);
-        m[8..10].copy_from_slice(&self.c);
+        for i in 0..2 {
+            if let CornerDamper::SemiActive {
+                law,
+                actuator_rate,
+                controller_period_s,
+                ..
+            } = &self.model.dampers[i]
+                && (actuator_rate.is_some()
+                    || controller_period_s.is_some()
+                    || law.uses_acceleration())
+            {
+                m[8 + i] = self.c[i];
+            }
+        }
         m[10..13].copy_from_slice(&self.mr_states[0]);
         m[13..16].copy_from_slice(&self.mr_states[1]);
         m
