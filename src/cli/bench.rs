@@ -173,6 +173,7 @@ pub fn bound_benches(project: &Project, quick: bool, cancel: &AtomicBool) {
             &suspension_engine::project::OptimalBound::default(),
             &plant,
             s.dt_s,
+            c_max,
         ),
     };
     let Ok(sums) = bound::reference_sums(&setup, &road, cancel) else {

@@ -606,28 +606,25 @@ fn check_optimal_bound(c: &mut Checker, project: &Project, b: &OptimalBound, dt:
     if coarsening_ok
         && b.coarsening > 1
         && let Some(v) = variant
+        && let Some((_, c_max)) = v.damper.ideal_bounds()
         && let Some(vehicle) = project.vehicle(&v.vehicle)
         && vehicle.half().is_none()
     {
+        use crate::analysis::bound::{MIN_STEPS_PER_WHEEL_HOP, auto_coarsening, most_coarsening};
         let plant = crate::model::Plant::new(vehicle);
-        let f_hop = plant.wheel_hop_hz();
-        let most = 1.0 / (crate::analysis::bound::MIN_STEPS_PER_WHEEL_HOP * f_hop * dt);
-        let most = if most.is_finite() {
-            most.floor().max(1.0) as usize
-        } else {
-            1
-        };
+        let most = most_coarsening(&plant, dt, c_max, MIN_STEPS_PER_WHEEL_HOP);
         if b.coarsening > most {
             c.at(
                 coarsening,
                 format!(
-                    "must leave at least {} coarse steps per wheel-hop period: vehicle \"{}\" \
-                     has its wheel hop at {} Hz, so at dt_s = {dt:?} s the coarsening may be \
-                     at most {most} (0: automatic, {} here), got {}",
-                    crate::analysis::bound::MIN_STEPS_PER_WHEEL_HOP,
+                    "must leave at least {MIN_STEPS_PER_WHEEL_HOP} coarse steps per wheel-hop \
+                     period and resolve c_max = {} N·s/m as dt_s must: vehicle \"{}\" has its \
+                     wheel hop at {} Hz, so at dt_s = {dt:?} s the coarsening may be at most \
+                     {most} (0: automatic, {} here), got {}",
+                    num(c_max),
                     shown(&vehicle.name),
-                    num(f_hop),
-                    crate::analysis::bound::auto_coarsening(&plant, dt),
+                    num(plant.wheel_hop_hz()),
+                    auto_coarsening(&plant, dt, c_max),
                     b.coarsening
                 ),
             );

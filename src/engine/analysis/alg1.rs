@@ -69,6 +69,21 @@ pub fn steady_periods(model: &Model, s: &SineSweep, f_hz: f64) -> Option<u64> {
     if s.steady_tolerance <= 0.0 || model.mr().is_some() {
         return None;
     }
+    // A half car's rear damper on the same terms as its front one.
+    if let Some(h) = &model.half
+        && h.dampers.iter().any(|d| {
+            d.mr().is_some()
+                || matches!(
+                    d,
+                    crate::halfcar::model::CornerDamper::SemiActive {
+                        controller_period_s: Some(_),
+                        ..
+                    }
+                )
+        })
+    {
+        return None;
+    }
     let (c_lo, c_hi) = match &model.damper {
         DamperModel::Passive { c } => (*c, *c),
         DamperModel::SemiActive {

@@ -132,15 +132,17 @@ impl Window {
         j >= self.first && j <= self.last
     }
 
-    /// The samples of this window a grid `m` times coarser has (its sample `j` is this
-    /// grid's `j·m`); `None` when none.
-    pub fn coarse(&self, m: usize) -> Option<Window> {
+    /// The samples of a grid `m` times coarser (its sample `j` is this grid's `j·m`) that
+    /// cover this window: from the first at or after its start to the first at or after
+    /// its end (so the coarse coefficient held over the window's last steps is optimised
+    /// too), at most `steps`; `None` when no coarse sample falls inside the window.
+    pub fn coarse(&self, m: usize, steps: usize) -> Option<Window> {
         let m = m.max(1);
         let w = Window {
             first: self.first.div_ceil(m).max(1),
-            last: self.last / m,
+            last: self.last.div_ceil(m).min(steps),
         };
-        (w.first <= w.last).then_some(w)
+        (w.first <= w.last && w.first * m <= self.last).then_some(w)
     }
 
     /// `(start, end)` of the window, s.
@@ -544,16 +546,26 @@ pub const ACCURATE_FINE_ITERATIONS: usize = 30;
 /// Fewest coarse steps per wheel-hop period an explicit coarsening may leave.
 pub const MIN_STEPS_PER_WHEEL_HOP: f64 = 20.0;
 
-/// The coarsening [`STEPS_PER_WHEEL_HOP`] allows for `plant` stepped by `dt`: the largest
-/// `m` (at most 64) whose step `m·dt` still divides the wheel-hop period that finely, at
-/// least 1.
-pub fn auto_coarsening(plant: &Plant, dt: f64) -> usize {
-    let m = 1.0 / (STEPS_PER_WHEEL_HOP * plant.wheel_hop_hz() * dt);
-    if m.is_finite() {
-        (m.floor() as usize).clamp(1, 64)
+/// The largest coarsening (at least 1) whose step `m·dt` divides the wheel-hop period of
+/// `plant` into at least `steps_per_hop` steps and still resolves the damping up to `c_max`
+/// as the validation asks of the simulator's own step
+/// (`c_max·(1/m_w + 1/m_b)·m·dt ≤` [`crate::project::limits::MAX_DAMPING_RATE_TIMES_DT`]).
+pub fn most_coarsening(plant: &Plant, dt: f64, c_max: f64, steps_per_hop: f64) -> usize {
+    let by_hop = 1.0 / (steps_per_hop * plant.wheel_hop_hz() * dt);
+    let by_damping = crate::project::limits::MAX_DAMPING_RATE_TIMES_DT
+        / (c_max * (1.0 / plant.m_wheel + 1.0 / plant.m_body) * dt);
+    let m = by_hop.min(by_damping);
+    if m.is_finite() && m >= 1.0 {
+        m.floor().min(1e6) as usize
     } else {
         1
     }
+}
+
+/// The coarsening [`STEPS_PER_WHEEL_HOP`] allows for `plant` stepped by `dt` with dampings
+/// up to `c_max` ([`most_coarsening`]), at most 64.
+pub fn auto_coarsening(plant: &Plant, dt: f64, c_max: f64) -> usize {
+    most_coarsening(plant, dt, c_max, STEPS_PER_WHEEL_HOP).clamp(1, 64)
 }
 
 /// Stopping and effort settings of [`solve`] and [`solve_coarse_to_fine`].
@@ -572,14 +584,14 @@ pub struct Options {
 }
 
 impl Options {
-    /// The settings of a project's bound on `plant` stepped by `dt`
-    /// (`coarsening: 0` resolved by [`auto_coarsening`]).
-    pub fn of(b: &crate::project::OptimalBound, plant: &Plant, dt: f64) -> Options {
+    /// The settings of a project's bound on `plant` stepped by `dt`, dampings up to
+    /// `c_max` (`coarsening: 0` resolved by [`auto_coarsening`]).
+    pub fn of(b: &crate::project::OptimalBound, plant: &Plant, dt: f64, c_max: f64) -> Options {
         Options {
             max_iterations: b.max_iterations,
             tolerance: b.tolerance,
             coarsening: match b.coarsening {
-                0 => auto_coarsening(plant, dt),
+                0 => auto_coarsening(plant, dt, c_max),
                 m => m,
             },
             refine_iterations: b.fine_iterations,
@@ -788,20 +800,17 @@ pub fn solve_coarse_to_fine(
 ) -> Result<Solution, SimError> {
     let n = problem.steps();
     let m = options.coarsening.max(1);
-    let coarse_road;
-    let coarse = match problem.window.coarse(m).filter(|_| m > 1) {
-        Some(window) => {
-            coarse_road = problem.road.coarse(m);
-            Some(Problem {
-                road: &coarse_road,
-                window,
-                a: problem.a * m as f64,
-                b: problem.b * m as f64,
-                ..*problem
-            })
-        }
-        None => None,
-    };
+    let coarse_road = (m > 1).then(|| problem.road.coarse(m));
+    let coarse = coarse_road.as_ref().and_then(|road| {
+        let window = problem.window.coarse(m, road.steps())?;
+        Some(Problem {
+            road,
+            window,
+            a: problem.a * m as f64,
+            b: problem.b * m as f64,
+            ..*problem
+        })
+    });
     let Some(coarse) = coarse else {
         let opts = Options {
             max_iterations: options.max_iterations + options.refine_iterations,

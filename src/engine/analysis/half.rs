@@ -834,7 +834,10 @@ fn sine_drive_loop<const N: usize, const STEADY: bool>(
             left -= 1;
             if left == 0 {
                 left = n;
-                let is_steady = steady.period_end(sim.motion_state());
+                // Never steady before the rear wheel has met the road for a whole period
+                // (before that the motion state cannot tell the rear input is coming).
+                let is_steady =
+                    steady.period_end(sim.motion_state()) && k as f64 * h > tau + n as f64 * h;
                 if k <= settle {
                     if is_steady {
                         // Settled: the recording starts now.

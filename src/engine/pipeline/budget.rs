@@ -287,7 +287,8 @@ pub(super) fn estimate_studies(project: &Project) -> f64 {
                 .map(|&f| analysis::alg1::cost_steps(&m, s, f) as f64)
                 .sum::<f64>();
             if time {
-                steps += time_steps * (m.work_per_step(s.dt_s) + TIME_TEST_STEP_EXTRA);
+                let corners = if m.half.is_some() { 2.0 } else { 1.0 };
+                steps += time_steps * (m.work_per_step(s.dt_s) + corners * TIME_TEST_STEP_EXTRA);
             }
         }
     }

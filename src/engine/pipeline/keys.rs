@@ -276,6 +276,7 @@ impl Resolved<'_> {
             self.settings,
             &crate::model::Plant::new(self.vehicle),
             self.dt,
+            self.c_max,
         )
     }
 }

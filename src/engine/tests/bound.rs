@@ -418,6 +418,20 @@ fn bound_settings_that_cannot_work_are_refused_with_the_field() {
         "settings.optimal_bound.coarsening",
         "integer in",
     );
+    // A stiff c_max the coarse step could not resolve (20 000 N·s/m: m·dt·c·(1/m_w + 1/m_b)
+    // is 1.2 at m = 2).
+    refused(
+        &|p| {
+            bound(p).coarsening = 2;
+            for v in &mut p.variants {
+                if let Damper::SemiActive { c_max, .. } = &mut v.damper {
+                    *c_max = 20_000.0;
+                }
+            }
+        },
+        "settings.optimal_bound.coarsening",
+        "resolve c_max = 20000",
+    );
     let mut p = base.clone();
     bound(&mut p).coarsening = 7;
     assert!(validate(&p).is_empty(), "{:?}", validate(&p));
@@ -492,7 +506,7 @@ fn coarse_to_fine_bounds_are_within_half_a_percent_of_the_converged_fine_solve()
             // made: per weight the reference's run, the held sequence's fine pass, and on
             // the coarse grid every evaluation (the held one aside) and two per gradient.
             let n = r.steps() as f64;
-            let m = bound::auto_coarsening(&plant, dt) as f64;
+            let m = bound::auto_coarsening(&plant, dt, 4300.0) as f64;
             let plane_points = (p.settings.tradeoff.points + p.variants.len()) as f64;
             let solves: f64 = plane
                 .bound
@@ -535,9 +549,13 @@ fn the_coarse_road_is_the_fine_road_read_at_the_coarse_times() {
         }
     }
     let w = Window { first: 7, last: 95 };
-    assert_eq!(w.coarse(5), Some(Window { first: 2, last: 19 }));
-    assert_eq!(w.coarse(1), Some(w));
-    assert_eq!(w.coarse(200), None);
+    assert_eq!(w.coarse(5, 100), Some(Window { first: 2, last: 19 }));
+    // A window ending between coarse samples is covered to the next one, within the road.
+    let ragged = Window { first: 7, last: 96 };
+    assert_eq!(ragged.coarse(5, 100), Some(Window { first: 2, last: 20 }));
+    assert_eq!(ragged.coarse(5, 19), Some(Window { first: 2, last: 19 }));
+    assert_eq!(w.coarse(1, 1000), Some(w));
+    assert_eq!(w.coarse(200, 1000), None);
 }
 
 #[test]
