@@ -793,3 +793,41 @@ fn a_decoupled_half_car_s_mr_dampers_are_each_corner_s_quarter_car_mr_damper() {
         }
     }
 }
+
+#[test]
+fn the_steady_state_rule_waits_for_the_rear_wheel() {
+    // At 0.2 m/s the rear wheel meets the sine 11.7 s after the front; the front's transient
+    // has died out well before that. The steady-state rule must still settle past the
+    // rear's arrival (the fixed rule's 20 s do), so the answer is the response with the
+    // delay.
+    let (v, c) = published();
+    let plant = HalfPlant::new(&v).expect("half car");
+    let model = HalfModel::passive("passive", plant.clone(), c);
+    let r = reference(&v, c);
+    let speed = 0.2;
+    let tau = plant.delay_s(speed);
+    assert!(tau > 11.0);
+    let slow = SineSweep {
+        settle_min_s: 20.0,
+        steady_tolerance: 1e-6,
+        ..sweep()
+    };
+    for f in [2.0, 6.0] {
+        let got = alg1_point(&model, &slow, 1e-4, speed, f, &no_cancel()).expect("runs");
+        let want = r.response(f, tau);
+        for (j, o) in HalfOutput::ALL.iter().enumerate() {
+            let (g, w) = (got[j].norm(), want[j].norm());
+            if w < 1e-6 {
+                continue;
+            }
+            let e = (db(g) - db(w)).abs();
+            assert!(
+                e < 0.02,
+                "{} at {f} Hz: {} dB against {} dB",
+                o.id(),
+                db(g),
+                db(w)
+            );
+        }
+    }
+}
