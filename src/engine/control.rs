@@ -130,6 +130,14 @@ impl Law {
         matches!(self, Law::Add | Law::ShAdd { .. })
     }
 
+    /// Whether the coefficient applied now shapes the motion to come beyond the state (what
+    /// Algorithm 1's steady-state rule compares): when it `lags`, is held between controller
+    /// samples (`sampled`), or moves the acceleration this law reads next. Otherwise the law
+    /// makes it afresh from the state every step.
+    pub(crate) fn coefficient_is_memory(&self, lags: bool, sampled: bool) -> bool {
+        lags || sampled || self.uses_acceleration()
+    }
+
     /// Every coefficient the law can command, when that set is finite (the two-state laws
     /// and their blend), so the integrator can precompute one step per value. The values
     /// are computed with the same expressions as `decide`, so they compare equal exactly.

@@ -106,6 +106,9 @@ pub struct Model {
     /// The half car, when the variant's vehicle is one (halfcar.md): its simulations then
     /// run on it, and `plant` and `damper` describe its front corner.
     pub half: Option<Box<crate::halfcar::model::HalfModel>>,
+    /// The work estimate's decay rate of the slowest mode (`analysis::alg1::steady_periods`),
+    /// found once per model: every frequency of a sweep asks for it.
+    pub(crate) slowest_decay: std::sync::OnceLock<f64>,
 }
 
 impl Model {
@@ -200,6 +203,7 @@ impl Model {
             plant,
             damper,
             half,
+            slowest_decay: Default::default(),
         })
     }
 
@@ -210,6 +214,7 @@ impl Model {
             plant,
             damper: DamperModel::Passive { c },
             half: None,
+            slowest_decay: Default::default(),
         }
     }
 
@@ -226,6 +231,7 @@ impl Model {
                     plant,
                     [c, rear_ratio * c],
                 ))),
+                slowest_decay: Default::default(),
             },
             None => Model::passive(name, Plant::new(vehicle), c),
         }
@@ -890,9 +896,7 @@ impl<'a> Simulator<'a> {
                 actuator_rate,
                 controller_period_s,
                 ..
-            } => {
-                actuator_rate.is_some() || controller_period_s.is_some() || law.uses_acceleration()
-            }
+            } => law.coefficient_is_memory(actuator_rate.is_some(), controller_period_s.is_some()),
         }
     }
 

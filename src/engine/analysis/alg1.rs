@@ -93,7 +93,9 @@ pub fn steady_periods(model: &Model, s: &SineSweep, f_hz: f64) -> Option<u64> {
         DamperModel::SemiActive { c_min, c_max, .. } => (*c_min, *c_max),
     };
     // A law spends its time at both ends: the mean of the two slowest decay rates.
-    let sigma = 0.5 * (slowest_decay(model, c_lo) + slowest_decay(model, c_hi));
+    let sigma = *model
+        .slowest_decay
+        .get_or_init(|| 0.5 * (slowest_decay(model, c_lo) + slowest_decay(model, c_hi)));
     let fixed = settle_periods(s, f_hz) + s.periods as u64;
     if !(sigma.is_finite() && sigma > 0.0) {
         return Some(fixed);
@@ -105,8 +107,7 @@ pub fn steady_periods(model: &Model, s: &SineSweep, f_hz: f64) -> Option<u64> {
 }
 
 /// The fraction of `ln(1/tol)/σ` the steady-state rule's transients take to decay, measured
-/// (on the book studies' variants the rule stops at 0.6–0.85 of it: the transient from rest
-/// starts below the steady amplitude, and the laws damp harder than the mean mode).
+/// (on the book studies' semi-active variants the rule stopped at 0.6–0.85 of it).
 const STEADY_DECAY_FRACTION: f64 = 0.75;
 
 /// The slowest decay rate `min −Re λ` of the linear model at damping `c` (of a half car,

@@ -598,6 +598,14 @@ impl Options {
         }
     }
 
+    /// Whether a frontier's weights warm-start from each other ([`chains`]): when the
+    /// sequence is optimised coarse to fine. On the simulator's own grid every weight starts
+    /// cold, as before the coarse grid existed (the single-grid solve is the reference the
+    /// coarse-to-fine answers are measured against).
+    pub fn warm_starts(&self) -> bool {
+        self.coarsening > 1
+    }
+
     /// Plain [`solve`] settings on one grid.
     pub fn single(max_iterations: usize, tolerance: f64) -> Options {
         Options {
@@ -949,16 +957,6 @@ pub fn chains(weights: &[f64], warm: bool) -> Vec<Vec<usize>> {
         .iter()
         .flat_map(|run| run.chunks(length).map(<[usize]>::to_vec))
         .collect()
-}
-
-impl Options {
-    /// Whether a frontier's weights warm-start from each other: when the sequence is
-    /// optimised coarse to fine. On the simulator's own grid every weight starts cold, as
-    /// before the coarse grid existed (the single-grid solve is the reference the
-    /// coarse-to-fine answers are measured against).
-    pub fn warm_starts(&self) -> bool {
-        self.coarsening > 1
-    }
 }
 
 /// Relative slack of [`suspect`]'s comparisons: a held coarse sequence's fine cost is

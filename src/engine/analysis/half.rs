@@ -353,9 +353,7 @@ impl<'a> HalfSimulator<'a> {
                 controller_period_s,
                 ..
             } = &self.model.dampers[i]
-                && (actuator_rate.is_some()
-                    || controller_period_s.is_some()
-                    || law.uses_acceleration())
+                && law.coefficient_is_memory(actuator_rate.is_some(), controller_period_s.is_some())
             {
                 m[8 + i] = self.c[i];
             }
