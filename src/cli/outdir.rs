@@ -314,22 +314,35 @@ impl PartFiles {
             return Ok(None);
         }
         let path = self.path(job.key);
+        let owner = self.owner(job.key).unwrap_or_default();
         let file = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(Some(Box::new(PartSink {
-            rows: Some(TimeRows::new(BufWriter::with_capacity(1 << 16, file), None)),
+            rows: Some(TimeRows::new(
+                BufWriter::with_capacity(1 << 16, file),
+                owner,
+            )),
             path,
         })))
     }
 
-    /// Join the rows of `kind` in project order under one header into `dest`, each variant's
-    /// rows from its result's part with its name in the first column.
+    /// The variant whose name a part's rows carry: the first in the project with the
+    /// result `key`.
+    fn owner(&self, key: ResultKey) -> Option<&str> {
+        let slot = self.kinds.iter().position(|k| *k == key.kind)?;
+        self.variants
+            .iter()
+            .find(|(_, keys)| keys.get(slot).copied().flatten() == Some(key))
+            .map(|(name, _)| name.as_str())
+    }
+
+    /// Join the rows of `kind` in project order under one header into `dest`: each
+    /// variant's rows from its result's part, copied whole when they carry its name (the
+    /// part's owner), else with the owner's name replaced by the variant's.
     pub fn join(&self, kind: ResultKind, dest: &Path) -> Result<(), String> {
         let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-        let file = File::create(dest).map_err(|e| err(dest, e))?;
-        let mut out = BufWriter::with_capacity(1 << 20, file);
+        let mut out = File::create(dest).map_err(|e| err(dest, e))?;
         out.write_all(output::time_csv_header().as_bytes())
             .map_err(|e| err(dest, e))?;
-        let mut line = Vec::new();
         let slot = self.kinds.iter().position(|k| *k == kind);
         let key_of = |keys: &[Option<ResultKey>]| slot.and_then(|i| keys.get(i).copied().flatten());
         for (name, keys) in &self.variants {
@@ -341,28 +354,22 @@ impl PartFiles {
                 ));
             };
             let part = self.path(key);
-            let f = File::open(&part).map_err(|e| {
+            let mut f = File::open(&part).map_err(|e| {
                 format!(
                     "{}: the rows of variant '{name}' are missing: {e}",
                     dest.display()
                 )
             })?;
-            let cell = output::text(name);
-            let mut r = BufReader::with_capacity(1 << 20, f);
-            loop {
-                line.clear();
-                let n = r.read_until(b'\n', &mut line).map_err(|e| err(&part, e))?;
-                if n == 0 {
-                    break;
-                }
-                out.write_all(cell.as_bytes())
-                    .and_then(|()| out.write_all(b","))
-                    .and_then(|()| out.write_all(&line))
-                    .map_err(|e| err(dest, e))?;
+            let owner = self.owner(key).unwrap_or_default();
+            if owner == name {
+                // The kernel copies the bytes (`copy_file_range` on Linux).
+                std::io::copy(&mut f, &mut out).map_err(|e| err(dest, e))?;
+            } else {
+                renamed_rows(f, &part, owner, name, &mut out, dest)?;
             }
+            start_writeback(&out);
         }
-        let file = out.into_inner().map_err(|e| err(dest, e.into_error()))?;
-        file.sync_all().map_err(|e| err(dest, e))?;
+        out.sync_all().map_err(|e| err(dest, e))?;
         // The parts are not outputs: none is left in the folder put in place.
         for (_, keys) in &self.variants {
             if let Some(key) = key_of(keys).filter(|k| !self.sources.contains_key(k)) {
@@ -371,6 +378,54 @@ impl PartFiles {
         }
         Ok(())
     }
+}
+
+/// Start writing what `f` holds to the disk without waiting for it (Linux), so the sync
+/// at the end of a long file waits only for its last part.
+fn start_writeback(f: &File) {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: a valid open descriptor; the call only schedules writes of its pages.
+        unsafe {
+            libc::sync_file_range(f.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = f;
+}
+
+/// The rows of `part`, which start with `owner`'s cell, into `out` with `name`'s instead.
+fn renamed_rows(
+    f: File,
+    part: &Path,
+    owner: &str,
+    name: &str,
+    out: &mut File,
+    dest: &Path,
+) -> Result<(), String> {
+    let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let (from, to) = (output::variant_cell(owner), output::variant_cell(name));
+    let mut r = BufReader::with_capacity(1 << 20, f);
+    let mut w = BufWriter::with_capacity(1 << 20, out);
+    let mut line = Vec::new();
+    loop {
+        line.clear();
+        let n = r.read_until(b'\n', &mut line).map_err(|e| err(part, e))?;
+        if n == 0 {
+            break;
+        }
+        let Some(rest) = line.strip_prefix(from.as_bytes()) else {
+            return Err(format!(
+                "{}: a row does not start with variant '{owner}'",
+                part.display()
+            ));
+        };
+        w.write_all(to.as_bytes())
+            .and_then(|()| w.write_all(rest))
+            .map_err(|e| err(dest, e))?;
+    }
+    w.flush().map_err(|e| err(dest, e))
 }
 
 struct PartSink {
@@ -394,7 +449,7 @@ impl SampleSink for PartSink {
             .rows
             .take()
             .ok_or_else(|| format!("{shown}: already finished"))?;
-        let mut w = rows.into_inner().map_err(|e| format!("{shown}: {e}"))?;
+        let mut w = rows.into_inner();
         w.flush().map_err(|e| format!("{shown}: {e}"))
     }
 }

@@ -245,12 +245,15 @@ fn run_jobs(
             (counter, std::sync::Mutex::new(0.0))
         })
         .collect();
-    // One task per job (`with_max_len(1)`): rayon otherwise hands each thread a contiguous
-    // run of the list and the longest jobs, first in it, would share one thread.
-    let outputs = jobs
-        .par_iter()
-        .with_max_len(1)
-        .map(|j| {
+    // The threads take the jobs one by one in the list's order (the longest first), so the
+    // longest jobs are spread over every thread and a time series is complete, and joined,
+    // while the short jobs still run (a split of the list would give one thread the
+    // longest jobs one after another).
+    let mut outputs = jobs
+        .iter()
+        .enumerate()
+        .par_bridge()
+        .map(|(i, j)| {
             let o = match (sink_for, &j.work) {
                 (Some(make), Work::Noise { .. } | Work::Bump { .. } | Work::Iso { .. }) => {
                     match make(j) {
@@ -275,11 +278,13 @@ fn run_jobs(
                 let mut f = finished.lock().unwrap_or_else(|e| e.into_inner());
                 *f = f.max(t);
             }
-            o
+            (i, o)
         })
         .collect::<Vec<_>>();
+    outputs.sort_unstable_by_key(|o| o.0);
     let outputs = outputs
         .into_iter()
+        .map(|o| o.1)
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| match e.error {
             SimError::Cancelled => RunError::Sim(SimError::Cancelled),

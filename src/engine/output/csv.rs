@@ -5,17 +5,12 @@ use std::io::Write;
 /// A CSV writer with number formatting: cells are added one by one, `end` closes a row.
 pub struct Csv<W: Write> {
     w: csv::Writer<W>,
-    num: ryu::Buffer,
+    num: NumBuf,
 }
 
 impl<W: Write> Csv<W> {
     pub fn new(w: W) -> Csv<W> {
         Csv::with_quoting(w, csv::QuoteStyle::Necessary)
-    }
-
-    /// Rows of numbers only: no field can need quotes, so none is looked for.
-    pub(crate) fn numbers_only(w: W) -> Csv<W> {
-        Csv::with_quoting(w, csv::QuoteStyle::Never)
     }
 
     fn with_quoting(w: W, quote: csv::QuoteStyle) -> Csv<W> {
@@ -25,7 +20,7 @@ impl<W: Write> Csv<W> {
                 .has_headers(false)
                 .quote_style(quote)
                 .from_writer(w),
-            num: ryu::Buffer::new(),
+            num: NumBuf::new(),
         }
     }
 
@@ -38,7 +33,7 @@ impl<W: Write> Csv<W> {
     pub fn num(&mut self, v: Option<f64>) -> csv::Result<()> {
         match v {
             Some(x) if x.is_finite() => {
-                let text = num_text(&mut self.num, x);
+                let text = self.num.text(x);
                 self.w.write_field(text)
             }
             Some(x) => Err(csv::Error::from(std::io::Error::other(format!(
@@ -69,21 +64,96 @@ impl<W: Write> Csv<W> {
 }
 
 /// The text of a number as every CSV file writes it: the shortest decimal that reads back
-/// to the same `f64` (`ryu`: at most 17 significant digits, an exponent below 1e-5 and from
-/// 1e16 on, e.g. `1.5e-8`), without the `.0` of a whole number (`3`), and `0` for `-0`
-/// (the one value whose bits do not come back: `-0` reads as `0`). `x` must be finite.
-pub(crate) fn num_text(buf: &mut ryu::Buffer, x: f64) -> &str {
-    if x == 0.0 {
-        return "0";
-    }
-    let text = buf.format_finite(x);
-    text.strip_suffix(".0").unwrap_or(text)
+/// to the same `f64` (at most 17 significant digits, an exponent below 1e-5 and from 1e16
+/// on, e.g. `1.5e-8` and `1e16`), without the `.0` of a whole number (`3`), and `0` for `-0`
+/// (the one value whose bits do not come back: `-0` reads as `0`). The digits are `zmij`'s
+/// (the shortest round trip, the closest to the value among the shortest).
+pub(crate) struct NumBuf {
+    digits: zmij::Buffer,
+    /// A text with a positive exponent, its `+` dropped.
+    plain: [u8; 32],
 }
 
-/// [`num_text`] into a new string (`None` for a non-finite value).
+impl NumBuf {
+    pub(crate) fn new() -> NumBuf {
+        NumBuf {
+            digits: zmij::Buffer::new(),
+            plain: [0; 32],
+        }
+    }
+
+    /// The text of `x`, which must be finite.
+    pub(crate) fn text(&mut self, x: f64) -> &str {
+        if x == 0.0 {
+            return "0";
+        }
+        let NumBuf { digits, plain } = self;
+        let text = digits.format_finite(x);
+        let text = text.strip_suffix(".0").unwrap_or(text);
+        // Only a magnitude from 1e16 on has a positive exponent.
+        if x.abs() < 1e16 {
+            return text;
+        }
+        let Some(at) = text.find("e+") else {
+            return text;
+        };
+        let (mantissa, exponent) = (&text.as_bytes()[..=at], &text.as_bytes()[at + 2..]);
+        let n = mantissa.len() + exponent.len();
+        plain[..mantissa.len()].copy_from_slice(mantissa);
+        plain[mantissa.len()..n].copy_from_slice(exponent);
+        std::str::from_utf8(&plain[..n]).unwrap_or(text)
+    }
+}
+
+/// [`NumBuf::text`] into a new string (`None` for a non-finite value).
 pub fn format_num(x: f64) -> Option<String> {
-    x.is_finite()
-        .then(|| num_text(&mut ryu::Buffer::new(), x).to_string())
+    x.is_finite().then(|| NumBuf::new().text(x).to_string())
+}
+
+/// Rows of numbers only, written straight to `w`: the cells joined by commas, each row
+/// ended by a line feed, exactly as [`Csv`] writes them (no number needs quotes).
+pub struct NumberRows<W: Write> {
+    w: W,
+    num: NumBuf,
+    prefix: Vec<u8>,
+    line: Vec<u8>,
+}
+
+impl<W: Write> NumberRows<W> {
+    /// Every row starts with `prefix` (cells of text, written as the CSV writer writes
+    /// them, with their commas).
+    pub fn with_prefix(w: W, prefix: Vec<u8>) -> NumberRows<W> {
+        NumberRows {
+            w,
+            num: NumBuf::new(),
+            prefix,
+            line: Vec::with_capacity(256),
+        }
+    }
+
+    /// One row of finite numbers (a non-finite one is an error, nothing of the row
+    /// written).
+    pub fn row(&mut self, values: impl Iterator<Item = f64>) -> std::io::Result<()> {
+        self.line.clear();
+        self.line.extend_from_slice(&self.prefix);
+        for (i, x) in values.enumerate() {
+            if !x.is_finite() {
+                return Err(std::io::Error::other(format!(
+                    "a non-finite value ({x}) cannot be written"
+                )));
+            }
+            if i > 0 {
+                self.line.push(b',');
+            }
+            self.line.extend_from_slice(self.num.text(x).as_bytes());
+        }
+        self.line.push(b'\n');
+        self.w.write_all(&self.line)
+    }
+
+    pub fn into_inner(self) -> W {
+        self.w
+    }
 }
 
 /// One column of a CSV table: its header name, its unit and a one-line description.

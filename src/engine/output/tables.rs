@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use super::csv::{Column, Csv, col, render};
+use super::csv::{Column, Csv, NumberRows, col, render};
 use crate::analysis::{
     FR_OUTPUTS, NoiseOutcome, PSD_SIGNALS, SampleSink, Signal, TimeTest, timetest::SUMMARY_SIGNALS,
 };
@@ -952,38 +952,39 @@ pub fn time_csv_header() -> String {
     render(|c| c.columns(&time_columns())).unwrap_or_default()
 }
 
-/// Writes the rows of one variant's time series as its samples are produced (no header);
-/// without a variant name, the rows start at `t_s`.
+/// Writes the rows of one variant's time series as its samples are produced (no header),
+/// each row starting with the variant's name.
 pub struct TimeRows<W: Write> {
-    csv: Csv<W>,
-    variant: Option<String>,
+    rows: NumberRows<W>,
 }
 
 impl<W: Write> TimeRows<W> {
-    pub fn new(w: W, variant: Option<&str>) -> TimeRows<W> {
+    pub fn new(w: W, variant: &str) -> TimeRows<W> {
         TimeRows {
-            csv: match variant {
-                Some(_) => Csv::new(w),
-                None => Csv::numbers_only(w),
-            },
-            variant: variant.map(str::to_string),
+            rows: NumberRows::with_prefix(w, variant_cell(variant).into_bytes()),
         }
     }
 
-    pub fn row(&mut self, t: f64, values: &[f64]) -> csv::Result<()> {
-        if let Some(v) = &self.variant {
-            self.csv.text(v)?;
-        }
-        self.csv.num(Some(t))?;
-        for v in values {
-            self.csv.num(Some(*v))?;
-        }
-        self.csv.row_end()
+    pub fn row(&mut self, t: f64, values: &[f64]) -> std::io::Result<()> {
+        self.rows
+            .row(std::iter::once(t).chain(values.iter().copied()))
     }
 
-    pub fn into_inner(self) -> std::io::Result<W> {
-        self.csv.into_inner()
+    pub fn into_inner(self) -> W {
+        self.rows.into_inner()
     }
+}
+
+/// The first cell of a row of variant `name`'s time series with its comma, as the CSV
+/// writer puts it in a row (quoted when the name needs it).
+pub fn variant_cell(name: &str) -> String {
+    let row = render(|c| {
+        c.text(name)?;
+        c.text("")?;
+        c.row_end()
+    })
+    .unwrap_or_default();
+    row.trim_end_matches('\n').to_string()
 }
 
 impl<W: Write> SampleSink for TimeRows<W> {
@@ -1002,13 +1003,13 @@ pub(crate) fn time_csv(
     let mut out = time_csv_header().into_bytes();
     for (v, r) in project.variants.iter().zip(&results.variants) {
         if let Some(t) = pick(r) {
-            let mut rows = TimeRows::new(&mut out, Some(&v.name));
+            let mut rows = TimeRows::new(&mut out, &v.name);
             for (k, &time) in t.series.t_s.iter().enumerate() {
                 let values =
                     Signal::ALL.map(|s| t.series.get(s).get(k).copied().unwrap_or(f64::NAN));
                 rows.row(time, &values).map_err(|e| e.to_string())?;
             }
-            rows.into_inner().map_err(|e| e.to_string())?;
+            rows.into_inner();
         }
     }
     String::from_utf8(out).map_err(|e| e.to_string())
