@@ -519,3 +519,45 @@ fn a_half_car_project_merges_to_the_single_run() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_same_run(&single, &merged, "the half car in 3 parts");
 }
+
+/// Two variants with the same inputs share one time-test job and so one part, whose rows
+/// carry the first one's name: the second one's rows in `bump.csv` and `noise.csv` are the
+/// same rows under its own name (quoted, as it holds a comma and a quote), in a single run
+/// and in a merge of shards alike.
+#[test]
+fn a_twin_variant_shares_the_rows_of_its_twin_under_its_own_name() {
+    let mut project = project();
+    let first = project.variants[3].clone();
+    let mut twin = first.clone();
+    twin.name = "twin, \"of\" the fourth".into();
+    project.variants.push(twin.clone());
+    let dir = tempdir();
+    let path = save(&project, dir.path(), "twins.ron");
+    let single = dir.path().join("single");
+    run(&path, &single, &["--only", "bump,noise"]);
+    for file in ["bump.csv", "noise.csv"] {
+        let text = String::from_utf8(bytes(&single.join(file))).unwrap();
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        let of = |name: &str| -> Vec<Vec<String>> {
+            rows.iter()
+                .filter(|x| &x[0] == name)
+                .map(|x| x.iter().skip(1).map(str::to_string).collect())
+                .collect()
+        };
+        let (a, b) = (of(&first.name), of(&twin.name));
+        assert!(a.len() > 100, "{file}: {} rows of {}", a.len(), first.name);
+        assert_eq!(a, b, "{file}: the twin's rows");
+        let quoted = "\"twin, \"\"of\"\" the fourth\",";
+        assert_eq!(
+            text.lines().filter(|l| l.starts_with(quoted)).count(),
+            b.len(),
+            "{file}: the twin's name as the CSV writer quotes it"
+        );
+    }
+    let merged = dir.path().join("merged");
+    let dirs = shards(&path, &dir.path().join("parts"), 2, &["--only", "bump,noise"]);
+    let o = merge(&dirs, &merged);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_same_run(&single, &merged, "twins, 2 shards merged");
+}
