@@ -80,7 +80,7 @@ pub const TIME_TEST_STEP_EXTRA: f64 = 7.0;
 
 /// What one row of a time series written to a CSV file costs, in Algorithm 1 steps
 /// (formatting ten numbers and the writes; benchmarks.md, "The work estimate").
-pub const TIME_ROW_WRITTEN_COST: f64 = 80.0;
+pub const TIME_ROW_WRITTEN_COST: f64 = 65.0;
 
 /// What one step of the optimal bound's passes costs, in Algorithm 1 steps (benchmarks.md,
 /// "The work estimate").
