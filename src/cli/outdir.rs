@@ -230,8 +230,9 @@ fn remove_stale(parent: &Path, name: &str) {
 }
 
 /// One part file per time-test result in the staging folder. Variants whose time test has
-/// the same inputs share one job and so one part; the rows are written without the variant
-/// column, which the join adds for every variant.
+/// the same inputs share one job and so one part; its rows carry the name of the first of
+/// them (its owner), and the join copies the part whole for the owner and renames the rows
+/// for the others.
 pub struct PartFiles {
     dir: PathBuf,
     /// Name of each variant and the key of its result of each kind in `kinds` (`None`:
