@@ -556,7 +556,12 @@ fn a_twin_variant_shares_the_rows_of_its_twin_under_its_own_name() {
         );
     }
     let merged = dir.path().join("merged");
-    let dirs = shards(&path, &dir.path().join("parts"), 2, &["--only", "bump,noise"]);
+    let dirs = shards(
+        &path,
+        &dir.path().join("parts"),
+        2,
+        &["--only", "bump,noise"],
+    );
     let o = merge(&dirs, &merged);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_same_run(&single, &merged, "twins, 2 shards merged");
