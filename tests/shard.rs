@@ -2,8 +2,8 @@
 //! bytes as one run (every file but `timings.json`), whatever the order of the folders and
 //! the thread count, also for a subset of the analyses, with more parts than jobs and for the
 //! optimal bound. A set of shards that is not one whole plan — a part missing or given
-//! twice, from another project, another split, a damaged shard file or a part file gone — is
-//! refused (exit 2, a message naming the folder, nothing written).
+//! twice, from another project, another split, a damaged shard file or a part file gone or
+//! changed — is refused (exit 2, a message naming the folder, nothing written).
 
 mod common;
 
@@ -414,6 +414,23 @@ fn damaged_shards_are_refused_with_a_message_naming_the_file() {
         &["bytes, shard.ron says"],
         &out,
         "a part file cut short",
+    );
+    // One digit of a number changed, the length the same.
+    let o = with_part(&|p| {
+        let mut b = bytes(p);
+        let at = b.len() / 2 + b[b.len() / 2..]
+            .iter()
+            .position(|c| c.is_ascii_digit() && *c != b'9')
+            .unwrap_or_else(|| panic!("no digit in {}", p.display()));
+        b[at] += 1;
+        std::fs::write(p, &b).unwrap_or_else(|e| panic!("{e}"))
+    });
+    let name = part(&bad);
+    assert_refused(
+        &o,
+        &[&name, "do not match their checksum"],
+        &out,
+        "a digit of a part file changed",
     );
 }
 

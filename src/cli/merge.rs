@@ -4,7 +4,7 @@
 //! project, checks each shard holds exactly the outputs of its part, inserts them all into
 //! one result store, assembles and writes through the same code as `run`.
 
-use crate::cli::shard::SHARD_FILE;
+use crate::cli::shard::{SHARD_FILE, part_checksum};
 use std::collections::BTreeMap;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -224,7 +224,7 @@ pub(crate) fn cmd_merge(dirs: &[PathBuf], out_path: &Path) -> i32 {
 }
 
 /// That shard `file` of `dir` holds exactly the outputs of its part of `planned`, and the
-/// part files of its time-series jobs at the lengths it wrote them.
+/// part files of its time-series jobs as it wrote them (their lengths and checksums).
 pub(crate) fn check_part(
     dir: &Path,
     file: &ShardFile,
@@ -272,16 +272,24 @@ pub(crate) fn check_part(
         .map(|j| PartFiles::part_name(j.key))
         .collect();
     expected.sort();
-    let listed: Vec<&String> = file.parts.iter().map(|(name, _)| name).collect();
+    let listed: Vec<&String> = file.parts.iter().map(|(name, ..)| name).collect();
     if listed != expected.iter().collect::<Vec<_>>() {
         return Err(format!(
             "{shown}: {what} is damaged (its list of time-series parts is not its part's)"
         ));
     }
-    for (name, len) in &file.parts {
+    for (name, len, checksum) in &file.parts {
         let path = dir.join(name);
         match std::fs::metadata(&path) {
-            Ok(m) if m.len() == *len => {}
+            Ok(m) if m.len() == *len => {
+                if part_checksum(&path)? != *checksum {
+                    return Err(format!(
+                        "{}: its bytes do not match their checksum in {SHARD_FILE}; the shard \
+                         folder is damaged",
+                        path.display()
+                    ));
+                }
+            }
             Ok(m) => {
                 return Err(format!(
                     "{}: {} bytes, {SHARD_FILE} says {len}; the shard folder is damaged",

@@ -60,8 +60,9 @@ pub(crate) struct ShardFile {
     pub(crate) plan_jobs: usize,
     /// The project as it ran (its budget in its settings), as RON text.
     pub(crate) project: String,
-    /// The time-series part files of this part in the folder: name and length in bytes.
-    pub(crate) parts: Vec<(String, u64)>,
+    /// The time-series part files of this part in the folder: name, length in bytes and
+    /// CRC-32 of the bytes ([`part_checksum`]).
+    pub(crate) parts: Vec<(String, u64, String)>,
     /// FNV-1a (16 hex digits) of the outputs as compact RON.
     pub(crate) outputs_fnv1a: String,
     /// Every job output of this part, by job.
@@ -74,6 +75,23 @@ struct ShardHeader {
     pub(crate) format: String,
     pub(crate) format_version: u32,
     pub(crate) program_version: String,
+}
+
+/// The CRC-32 of a part file's bytes, 8 hex digits (any changed digit changes it).
+pub(crate) fn part_checksum(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let err = |e: std::io::Error| format!("{}: {e}", path.display());
+    let mut f = std::fs::File::open(path).map_err(err)?;
+    let mut hasher = crc32fast::Hasher::new();
+    let mut buf = vec![0u8; 1 << 20];
+    loop {
+        let n = f.read(&mut buf).map_err(err)?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+    }
+    Ok(format!("{:08x}", hasher.finalize()))
 }
 
 fn outputs_checksum(outputs: &[JobOutput]) -> Result<String, String> {
@@ -225,7 +243,7 @@ pub(crate) fn run_shard(
             let len = std::fs::metadata(&path)
                 .map_err(|e| format!("{}: {e}", path.display()))?
                 .len();
-            part_files.push((name, len));
+            part_files.push((name, len, part_checksum(&path)?));
         }
         part_files.sort();
         let text = project::try_to_ron_string(project)
