@@ -418,10 +418,11 @@ fn damaged_shards_are_refused_with_a_message_naming_the_file() {
     // One digit of a number changed, the length the same.
     let o = with_part(&|p| {
         let mut b = bytes(p);
-        let at = b.len() / 2 + b[b.len() / 2..]
-            .iter()
-            .position(|c| c.is_ascii_digit() && *c != b'9')
-            .unwrap_or_else(|| panic!("no digit in {}", p.display()));
+        let at = b.len() / 2
+            + b[b.len() / 2..]
+                .iter()
+                .position(|c| c.is_ascii_digit() && *c != b'9')
+                .unwrap_or_else(|| panic!("no digit in {}", p.display()));
         b[at] += 1;
         std::fs::write(p, &b).unwrap_or_else(|e| panic!("{e}"))
     });

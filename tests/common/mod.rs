@@ -1,7 +1,8 @@
 //! Helpers shared by the test targets that run the program as a real process (`mod common;`
-//! in `bounded.rs`, `cli.rs`, `csv.rs`, `report.rs` and `shard.rs`): temporary folders, the
-//! program binary with optional environment variables, its output as text, files read with
-//! their path in every panic message, and the repository's own folders.
+//! in `bounded.rs`, `cli.rs`, `cluster.rs`, `csv.rs`, `report.rs` and `shard.rs`):
+//! temporary folders, the program binary with optional environment variables, its output as
+//! text, files read with their path in every panic message, and the repository's own
+//! folders.
 //!
 //! Cargo builds `tests/common/mod.rs` as a module of each target that declares it, not as a
 //! test target of its own. Each target uses only a part of it, hence `dead_code` allowed.
