@@ -761,7 +761,7 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
         ),
         (
             "version 99",
-            Some(edited(&base, "version: 6,", "version: 99,")),
+            Some(edited(&base, "version: 7,", "version: 99,")),
             vec!["newer version", "99"],
         ),
     ];
@@ -1229,6 +1229,7 @@ fn iso_roads_run_alone_and_a_class_step_doubles_every_response() {
         "iso_2.csv",
         "comfort.csv",
         "psd.csv",
+        "roads.csv",
         "modes.csv",
         "run.json",
         "timings.json",
@@ -1237,6 +1238,22 @@ fn iso_roads_run_alone_and_a_class_step_doubles_every_response() {
     .map(|s| s.to_string())
     .collect();
     assert_eq!(files_in(&out), expected);
+    // Each road is fitted the class it was generated from, with waviness about 2.
+    let roads = Csv::load(&out.join("roads.csv"));
+    assert_eq!(roads.rows.len(), project.settings.iso_tests.len());
+    let fitted = roads.texts("iso_class");
+    let waviness = roads.nums("waviness");
+    for (k, t) in project.settings.iso_tests.iter().enumerate() {
+        let class = t.road.class.letter().map(String::from).unwrap_or_default();
+        assert_eq!(fitted[k], class, "{}: fitted {}", t.name, fitted[k]);
+        assert!(
+            (waviness[k] - 2.0).abs() < 0.3,
+            "{}: w = {}",
+            t.name,
+            waviness[k]
+        );
+        assert_eq!(roads.texts("source")[k], "generated");
+    }
     let comfort = Csv::load(&out.join("comfort.csv"));
     assert_eq!(comfort.rows.len(), 3 * project.variants.len());
     // Classes A, B, C differ by 4x in Gd(n0): the same phases, twice the amplitude. The

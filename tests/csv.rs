@@ -37,6 +37,7 @@ fn project() -> Project {
         },
         duration_s: 5.0,
         skip_s: 1.0,
+        profile: None,
     }];
     s.optimal_bound = Some(OptimalBound {
         test: BoundTest::RandomRoad,

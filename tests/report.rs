@@ -42,6 +42,7 @@ fn project() -> Project {
             },
             duration_s: 6.0,
             skip_s: 1.0,
+            profile: None,
         })
         .collect();
     p

@@ -33,6 +33,7 @@ fn project() -> Project {
             },
             duration_s: 6.0,
             skip_s: 1.0,
+            profile: None,
         })
         .collect();
     p
@@ -111,6 +112,7 @@ fn a_sharded_run_merged_equals_the_single_run_byte_for_byte() {
         "summary.csv",
         "comfort.csv",
         "psd.csv",
+        "roads.csv",
         "modes.csv",
         "loops.csv",
         "run.json",

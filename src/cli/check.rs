@@ -97,6 +97,32 @@ pub(crate) fn cmd_check(a: &CheckArgs) -> i32 {
         ),
     }
     for (j, t) in s.iso_tests.iter().enumerate() {
+        if let Some(spec) = &t.profile {
+            let read = suspension_engine::profile::load(spec, &project.settings.base_dir)
+                .map(|p| {
+                    format!(
+                        "{}, {:.1} m long, {} value(s) filled",
+                        p.what,
+                        p.length_m(),
+                        p.filled
+                    )
+                })
+                .unwrap_or_else(|e| e);
+            say!(
+                "  ISO test {j} '{}': {} ({read}), from {} m for {} m, {} s (skip {} s){}{}",
+                t.name,
+                t.road_label(),
+                spec.start_m,
+                t.road.speed_m_s * t.duration_s,
+                t.duration_s,
+                t.skip_s,
+                if spec.detrend { ", detrended" } else { "" },
+                spec.high_pass_m
+                    .map(|l| format!(", high-passed at {l} m"))
+                    .unwrap_or_default()
+            );
+            continue;
+        }
         let (gd, w) = t.road.class.level();
         let f = (
             t.road.n_min_cycles_per_m * t.road.speed_m_s,

@@ -118,3 +118,7 @@ pub mod fsutil;
 // Inside the engine: the ISO 8608 profile synthesis (a road of the project is generated
 // through `road`).
 mod iso8608;
+
+// Measured road profiles: CSV tables and OpenCRG files, read and driven over.
+pub mod crg;
+pub mod profile;

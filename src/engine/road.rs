@@ -175,6 +175,11 @@ impl NoiseRoad {
 pub enum BroadbandRoad {
     Shaped(NoiseRoad),
     Iso(crate::iso8608::IsoRoadRecord),
+    /// A measured profile driven at a speed: `zr(k·dt)` for `k = 0 … steps`.
+    Measured {
+        dt: f64,
+        samples: Vec<f64>,
+    },
 }
 
 /// The samples of a [`BroadbandRoad`], `steps() + 1` of them from `t = 0`.
@@ -205,6 +210,7 @@ impl BroadbandRoad {
         match self {
             BroadbandRoad::Shaped(r) => r.dt,
             BroadbandRoad::Iso(r) => r.dt,
+            BroadbandRoad::Measured { dt, .. } => *dt,
         }
     }
 
@@ -213,6 +219,7 @@ impl BroadbandRoad {
         match self {
             BroadbandRoad::Shaped(r) => r.steps(),
             BroadbandRoad::Iso(r) => r.steps(),
+            BroadbandRoad::Measured { samples, .. } => samples.len().saturating_sub(1),
         }
     }
 
@@ -220,6 +227,9 @@ impl BroadbandRoad {
         match self {
             BroadbandRoad::Shaped(r) => RoadSamples::Shaped(r.samples()),
             BroadbandRoad::Iso(r) => RoadSamples::Iso(Box::new(r.samples())),
+            BroadbandRoad::Measured { samples, .. } => {
+                RoadSamples::Iso(Box::new(samples.iter().copied()))
+            }
         }
     }
 }

@@ -1303,6 +1303,9 @@ fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
         }
         check_iso_window(c, i, t, s.noise.welch_resolution_hz);
         check_iso_road(c, RoadAt::IsoTest(i), &t.road, t.duration_s, dt);
+        if let Some(profile) = &t.profile {
+            check_profile(c, i, t, profile, s);
+        }
     }
     // The records are generated whole and kept while the run lasts: bound them together.
     if let Some(dt) = dt {
@@ -1327,6 +1330,90 @@ fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
                 ),
             );
         }
+    }
+}
+
+/// Largest cut-off wavelength of a measured profile's high-pass, m.
+pub const MAX_HIGH_PASS_M: f64 = 10_000.0;
+
+/// A measured profile: its fields, then the file read (every refusal with its line) and
+/// long enough for the drive.
+fn check_profile(
+    c: &mut Checker,
+    i: usize,
+    t: &IsoTest,
+    p: &crate::project::RoadProfile,
+    s: &Settings,
+) {
+    let at = format!("settings.iso_tests[{i}].profile");
+    let mut ok = true;
+    if p.file.trim().is_empty() {
+        c.push(
+            format!("{at}.file"),
+            "is empty: give the profile's file (a CSV table x_m,z_m or an OpenCRG .crg file),              relative to the project file's folder",
+        );
+        return;
+    }
+    if !(p.start_m.is_finite() && p.start_m >= 0.0) {
+        c.push(
+            format!("{at}.start_m"),
+            format!(
+                "must be a distance of 0 m or more along the profile, got {:?}",
+                p.start_m
+            ),
+        );
+        ok = false;
+    }
+    if !p.v_m.is_finite() {
+        c.push(
+            format!("{at}.v_m"),
+            format!("must be a finite position, m, got {:?}", p.v_m),
+        );
+        ok = false;
+    }
+    if let Some(l) = p.high_pass_m
+        && !(l > 0.0 && l <= MAX_HIGH_PASS_M)
+    {
+        c.push(
+            format!("{at}.high_pass_m"),
+            format!(
+                "must be a wavelength in (0, {MAX_HIGH_PASS_M}] m, or None for no high-pass,                  got {l:?}"
+            ),
+        );
+        ok = false;
+    }
+    let profile = match crate::profile::load(p, &s.base_dir) {
+        Ok(profile) => profile,
+        Err(e) => {
+            c.push(format!("{at}.file"), e);
+            return;
+        }
+    };
+    if profile.what.starts_with("CSV, track z_m") && p.track == crate::project::ProfileTrack::Right
+    {
+        c.push(
+            format!("{at}.track"),
+            format!("is Right, but {} has one track (z_m)", p.file),
+        );
+    }
+    let speed = t.road.speed_m_s;
+    if !(ok && speed.is_finite() && speed > 0.0 && t.duration_s.is_finite() && t.duration_s > 0.0) {
+        return;
+    }
+    let needed = p.start_m + speed * t.duration_s;
+    if needed > profile.length_m() * (1.0 + 1e-12) + 1e-9 {
+        c.push(
+            format!("{at}.start_m"),
+            format!(
+                "the drive needs {} m of profile (start_m = {} m, then {} m/s for {} s) but {}                  is {} m long: shorten the test, drive slower or start earlier",
+                num(needed),
+                num(p.start_m),
+                num(speed),
+                num(t.duration_s),
+                p.file,
+                num(profile.length_m())
+            ),
+        );
     }
 }
 

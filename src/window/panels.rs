@@ -1458,7 +1458,7 @@ fn iso_tests_editor(
         let p = format!("settings.iso_tests[{i}]");
         ui.separator();
         ui.horizontal(|ui| {
-            ui.label(RichText::new(format!("Test {}: {}", i + 1, t.road.label())).strong());
+            ui.label(RichText::new(format!("Test {}: {}", i + 1, t.road_label())).strong());
             if ui
                 .button("Remove")
                 .on_hover_text("Remove this ISO 8608 test")

@@ -193,6 +193,24 @@ pub fn noise_road(settings: &Settings) -> Result<BroadbandRoad, String> {
     }
 }
 
+/// The road of ISO test `test`: its measured profile driven at its speed, or the ISO 8608
+/// road generated over its duration, at step `dt`.
+pub fn test_road(
+    test: &crate::project::IsoTest,
+    base: &crate::project::BaseDir,
+    dt: f64,
+) -> Result<BroadbandRoad, String> {
+    match &test.profile {
+        None => iso_road(&test.road, test.duration_s, dt),
+        Some(spec) => {
+            let p = crate::profile::load(spec, base)?;
+            let steps = (test.duration_s / dt).round() as usize;
+            crate::profile::drive(&p, spec, test.road.speed_m_s, steps, dt)
+                .map(|samples| BroadbandRoad::Measured { dt, samples })
+        }
+    }
+}
+
 /// An ISO 8608 road recorded over `duration_s` at step `dt`.
 pub fn iso_road(
     road: &crate::project::IsoRoad,

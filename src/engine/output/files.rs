@@ -126,7 +126,7 @@ const fn meta(name: &'static str) -> OutputFile {
 
 /// Every file the program writes, in the order a run writes its tables: the command line's
 /// tables and series, the window's `loops.csv`, and the command line's own files.
-pub const FILES: [OutputFile; 23] = [
+pub const FILES: [OutputFile; 24] = [
     table(
         "variants.csv",
         variants_columns,
@@ -160,6 +160,10 @@ pub const FILES: [OutputFile; 23] = [
         &[A::Bump, A::Noise, A::Iso],
     ),
     table("psd.csv", psd_columns, psd_csv, &[A::Noise, A::Iso]),
+    OutputFile {
+        only_if: Some(|p, _| !p.settings.iso_tests.is_empty()),
+        ..table("roads.csv", roads_columns, roads_csv, &[A::Iso])
+    },
     table("modes.csv", modes_columns, modes_csv, &[]),
     OutputFile {
         only_if: Some(|p, _| p.vehicles.iter().any(|v| v.half().is_some())),
@@ -276,7 +280,7 @@ pub fn columns_of(name: &str) -> Option<Vec<Column>> {
 /// How the numbers of every CSV file are written (the `numbers` entry of `run.json` and of
 /// the sidecars).
 pub const NUMBERS_NOTE: &str = "SI units as each column's unit says; numbers in the shortest \
-    decimal that reads back to the same f64 (ryu: at most 17 significant digits, an exponent \
+    decimal that reads back to the same f64 (at most 17 significant digits, an exponent \
     below 1e-5 and from 1e16 on, no .0 on whole numbers, -0 written 0); counts as integers; an \
     empty field: not computed or not applicable";
 

@@ -1359,6 +1359,148 @@ pub(crate) fn psd_csv(project: &Project, results: &RunResults) -> Result<String,
     })
 }
 
+/// The columns of `roads.csv`.
+pub(crate) fn roads_columns() -> Vec<Column> {
+    vec![
+        col("test", "text", "the ISO test (its name)"),
+        col(
+            "road",
+            "text",
+            "its road: an ISO 8608 class or a measured profile, and the speed",
+        ),
+        col(
+            "source",
+            "text",
+            "generated (ISO 8608) or the profile's file as the project names it",
+        ),
+        col(
+            "read_as",
+            "text",
+            "what was read of a profile: the CSV track or the OpenCRG long section",
+        ),
+        col(
+            "content_fnv1a",
+            "text",
+            "FNV-1a hash (16 hex digits) of the profile file's bytes",
+        ),
+        col("profile_length_m", "m", "length of the profile in the file"),
+        col(
+            "filled",
+            "count",
+            "missing values of the profile filled by interpolation",
+        ),
+        col("speed_m_per_s", "m/s", "speed the road is driven at"),
+        col("driven_m", "m", "distance driven: speed × duration"),
+        col(
+            "rms_m",
+            "m",
+            "RMS height of the road over the spectra's band (0 to f_max)",
+        ),
+        col(
+            "gd_n0_m3",
+            "m³",
+            "fitted displacement PSD Gd(n0) at n0 = 0.1 cycles/m",
+        ),
+        col(
+            "waviness",
+            "1",
+            "fitted waviness w of Gd(n) = Gd(n0)·(n/n0)^(−w)",
+        ),
+        col(
+            "iso_class",
+            "text",
+            "the ISO 8608 class Gd(n0) falls in (A–H)",
+        ),
+        col(
+            "fit_n_from_cycles_per_m",
+            "cycles/m",
+            "lowest spatial frequency of the fit",
+        ),
+        col(
+            "fit_n_to_cycles_per_m",
+            "cycles/m",
+            "highest spatial frequency of the fit",
+        ),
+    ]
+}
+
+/// The ISO 8608 class fitted to ISO test `j`'s road: from the road's spectrum of the first
+/// variant that has the test (every variant drives the same road), over the standard's band
+/// of 0.011–2.83 cycles/m as far as the spectra reach.
+pub fn road_class_fit(
+    project: &Project,
+    results: &RunResults,
+    j: usize,
+) -> Option<(crate::profile::ClassFit, f64)> {
+    let t = project.settings.iso_tests.get(j)?;
+    let o = results
+        .variants
+        .iter()
+        .find_map(|r| RoadTest::Iso(j).outcome(r))?
+        .0;
+    let p = &o.psd;
+    let rms = (p.road.iter().sum::<f64>() * p.df()).sqrt();
+    let fit = crate::profile::fit_class(&p.f_hz, &p.road, t.road.speed_m_s, 0.011, 2.83)?;
+    Some((fit, rms))
+}
+
+/// `roads.csv`: every ISO test's road, its source and the ISO 8608 class fitted to its
+/// spectrum.
+pub(crate) fn roads_csv(project: &Project, results: &RunResults) -> Result<String, String> {
+    let s = &project.settings;
+    render(|c| {
+        c.columns(&roads_columns())?;
+        for (j, t) in s.iso_tests.iter().enumerate() {
+            c.text(&t.name)?;
+            c.text(&t.road_label())?;
+            let profile = t
+                .profile
+                .as_ref()
+                .and_then(|p| crate::profile::load(p, &s.base_dir).ok());
+            match (&t.profile, &profile) {
+                (Some(spec), Some(p)) => {
+                    c.text(&spec.file)?;
+                    c.text(&p.what)?;
+                    c.text(&format!("{:016x}", p.hash))?;
+                    c.num(Some(p.length_m()))?;
+                    c.int(p.filled as u64)?;
+                }
+                (Some(spec), None) => {
+                    c.text(&spec.file)?;
+                    for _ in 0..4 {
+                        c.text("")?;
+                    }
+                }
+                (None, _) => {
+                    c.text("generated")?;
+                    for _ in 0..4 {
+                        c.text("")?;
+                    }
+                }
+            }
+            c.num(Some(t.road.speed_m_s))?;
+            c.num(Some(t.road.speed_m_s * t.duration_s))?;
+            match road_class_fit(project, results, j) {
+                Some((fit, rms)) => {
+                    c.num(Some(rms))?;
+                    c.num(Some(fit.gd_n0_m3))?;
+                    c.num(Some(fit.waviness))?;
+                    c.text(&fit.class.to_string())?;
+                    c.num(Some(fit.n_from))?;
+                    c.num(Some(fit.n_to))?;
+                }
+                None => {
+                    for _ in 0..6 {
+                        c.text("")?;
+                    }
+                }
+            }
+            c.row_end()?;
+        }
+        Ok(())
+    })
+}
+
 /// The columns of `modes.csv`.
 pub(crate) fn modes_columns() -> Vec<Column> {
     vec![

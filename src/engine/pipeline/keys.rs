@@ -82,7 +82,18 @@ pub fn key_of(
             // The test's name is a label: renaming it keeps the result.
             let t = s.iso_tests.get(j)?;
             let welch = (s.noise.welch_resolution_hz, s.noise.f_max_hz);
-            serde_json::to_string(&(s.dt_s, &t.road, t.duration_s, t.skip_s, welch, ride))
+            match &t.profile {
+                None => {
+                    serde_json::to_string(&(s.dt_s, &t.road, t.duration_s, t.skip_s, welch, ride))
+                }
+                Some(_) => serde_json::to_string(&(
+                    s.dt_s,
+                    super::roads::test_identity(t, s),
+                    t.skip_s,
+                    welch,
+                    ride,
+                )),
+            }
         }
     };
     // An ISO test's result is keyed by what it is, not by its place in the list: adding,
@@ -291,9 +302,12 @@ pub(crate) fn road_part(project: &Project, r: &Resolved) -> String {
             None => serde_json::to_string(&(n.duration_s, n.rms_m, n.corner_hz, n.seed)),
             Some(road) => serde_json::to_string(&(n.duration_s, road)),
         },
-        RoadOf::Iso(j) => {
-            serde_json::to_string(&s.iso_tests.get(j).map(|t| (&t.road, t.duration_s)))
-        }
+        RoadOf::Iso(j) => match s.iso_tests.get(j) {
+            Some(t) if t.profile.is_some() => {
+                serde_json::to_string(&super::roads::test_identity(t, s))
+            }
+            t => serde_json::to_string(&t.map(|t| (&t.road, t.duration_s))),
+        },
         RoadOf::Bump => serde_json::to_string(&s.bump),
     };
     format!(

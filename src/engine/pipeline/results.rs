@@ -112,6 +112,11 @@ impl RoadTest {
 
     /// What the test drives: "shaped noise" or "ISO 8608 class C at 20 m/s".
     pub fn road_label(self, p: &Project) -> String {
+        if let RoadTest::Iso(j) = self
+            && let Some(t) = p.settings.iso_tests.get(j).filter(|t| t.profile.is_some())
+        {
+            return format!("measured {}", t.road_label());
+        }
         let iso = match self {
             RoadTest::Noise => p.settings.noise.iso_road.as_ref(),
             RoadTest::Iso(j) => p.settings.iso_tests.get(j).map(|t| &t.road),

@@ -33,11 +33,29 @@ pub(crate) fn road_key(settings: &Settings, of: RoadOf) -> u64 {
         },
         RoadOf::Iso(i) => serde_json::to_string(&(
             settings.dt_s,
-            settings.iso_tests.get(i).map(|t| (&t.road, t.duration_s)),
+            settings
+                .iso_tests
+                .get(i)
+                .map(|t| test_identity(t, settings)),
         )),
         RoadOf::Bump => serde_json::to_string(&("bump", settings.dt_s, &settings.bump)),
     };
     fnv1a(text.unwrap_or_default().as_bytes())
+}
+
+/// What an ISO test's road is made of: its generated road and duration, or its measured
+/// profile with the file's content hash (an edited file is another road), the speed and
+/// the duration.
+pub(crate) fn test_identity(t: &crate::project::IsoTest, settings: &Settings) -> String {
+    let text = match &t.profile {
+        None => serde_json::to_string(&(&t.road, t.duration_s)),
+        Some(p) => {
+            let hash = crate::profile::content_hash(p, &settings.base_dir)
+                .map_or_else(|e| format!("unreadable: {e}"), |h| format!("{h:016x}"));
+            serde_json::to_string(&(p, hash, t.road.speed_m_s, t.duration_s))
+        }
+    };
+    text.unwrap_or_default()
 }
 
 /// The cell of `key` in `map`, made on first use. The lock is held only to find the cell;
@@ -63,7 +81,7 @@ impl Roads {
                 let road = match of {
                     RoadOf::Noise => analysis::noise_road(settings),
                     RoadOf::Iso(i) => match settings.iso_tests.get(i) {
-                        Some(t) => analysis::iso_road(&t.road, t.duration_s, settings.dt_s),
+                        Some(t) => analysis::test_road(t, &settings.base_dir, settings.dt_s),
                         None => Err(format!("ISO test {i} is not in the project")),
                     },
                     RoadOf::Bump => Err("the bump is not a broad-band road".into()),

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Format version written by this program. Older versions load through `project::migrate`.
-pub const FORMAT_VERSION: u32 = 6;
+pub const FORMAT_VERSION: u32 = 7;
 
 /// Standard gravity used for the tire normal load, m/s².
 pub(crate) const GRAVITY: f64 = 9.81;
@@ -568,6 +568,9 @@ pub struct Settings {
     /// car's rear wheel meets the front wheel's road `(a+b)/v` later. An ISO 8608 test
     /// uses its own speed.
     pub speed_m_s: f64,
+    /// Where the measured road profiles' relative paths start (not written to the file).
+    #[serde(skip)]
+    pub base_dir: BaseDir,
 }
 
 /// The damper loop test: the damper alone driven by `x = X·sin(2πft)`, its force against
@@ -629,6 +632,7 @@ impl Default for Settings {
             budget: None,
             loops: LoopTest::default(),
             speed_m_s: 20.0,
+            base_dir: BaseDir::default(),
         }
     }
 }
@@ -809,14 +813,20 @@ impl IsoRoad {
     }
 }
 
-/// A time test on an ISO 8608 road: the random-road figures, spectra and ISO 2631-1
-/// comfort of every variant on that road.
+/// A time test on a road profile — an ISO 8608 road generated from its class, or a measured
+/// profile read from a file — : the random-road figures, spectra and ISO 2631-1 comfort of
+/// every variant on that road.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IsoTest {
     /// Label of the test (unique in the project).
     pub name: String,
+    /// The generated road; of a measured profile only `speed_m_s`, the speed it is driven
+    /// at, is read.
     pub road: IsoRoad,
+    /// A measured profile driven instead of the generated road; `None`: the ISO 8608 road.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<RoadProfile>,
     /// Simulated time, s (the profile's record length).
     pub duration_s: f64,
     /// Transient discarded before any figure, s.
@@ -828,8 +838,89 @@ impl Default for IsoTest {
         IsoTest {
             name: "class C, 20 m/s".into(),
             road: IsoRoad::default(),
+            profile: None,
             duration_s: 60.0,
             skip_s: 10.0,
+        }
+    }
+}
+
+impl IsoTest {
+    /// "class C at 20 m/s", or "profile roads/a9.csv at 25 m/s".
+    pub fn road_label(&self) -> String {
+        match &self.profile {
+            None => self.road.label(),
+            Some(p) => format!(
+                "profile {} at {} m/s",
+                p.file,
+                super::fields::num(self.road.speed_m_s)
+            ),
+        }
+    }
+}
+
+/// A measured road profile (methods.md §10.5): a distance/elevation table or an OpenCRG
+/// file, driven at the test's `road.speed_m_s`, resampled to the time step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RoadProfile {
+    /// The file: a CSV table (`x_m,z_m`, or `x_m,z_left_m,z_right_m`) or an OpenCRG file
+    /// (`.crg`), its path relative to the project file's folder (or absolute).
+    pub file: String,
+    /// A CSV table's track when it has two (`z_left_m`, `z_right_m`).
+    pub track: ProfileTrack,
+    /// An OpenCRG file's lateral position `v` of the long section driven, m (between two
+    /// long sections, interpolated).
+    pub v_m: f64,
+    /// Where the wheel starts, m along the profile from its first sample.
+    pub start_m: f64,
+    /// Remove the least-squares line of the driven section (grade and offset).
+    pub detrend: bool,
+    /// Cut-off wavelength of a zero-phase first-order high-pass, m; `None`: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub high_pass_m: Option<f64>,
+}
+
+impl Default for RoadProfile {
+    fn default() -> Self {
+        RoadProfile {
+            file: String::new(),
+            track: ProfileTrack::Left,
+            v_m: 0.0,
+            start_m: 0.0,
+            detrend: true,
+            high_pass_m: None,
+        }
+    }
+}
+
+/// The track of a two-track CSV profile.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ProfileTrack {
+    #[default]
+    Left,
+    Right,
+}
+
+/// The folder a project's relative paths (its measured road profiles) start from: the
+/// project file's, or the working folder for a project not read from a file. Not part of
+/// the document: two projects that differ only in it are equal.
+#[derive(Clone, Debug, Default)]
+pub struct BaseDir(pub Option<std::path::PathBuf>);
+
+impl PartialEq for BaseDir {
+    fn eq(&self, _: &BaseDir) -> bool {
+        true
+    }
+}
+
+impl BaseDir {
+    /// `file` resolved against this folder.
+    pub fn resolve(&self, file: &str) -> std::path::PathBuf {
+        let f = std::path::Path::new(file);
+        match &self.0 {
+            Some(dir) if f.is_relative() => dir.join(f),
+            _ => f.to_path_buf(),
         }
     }
 }

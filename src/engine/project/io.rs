@@ -360,7 +360,8 @@ pub fn load_str(text: &str, origin: &str) -> Result<Project, ProjectError> {
 /// version 3 is version 4 without parameter studies and MR dampers, version 4 is version 5
 /// without half cars, and version 5 is version 6 with Algorithm 1's fixed settling rule
 /// (`steady_tolerance: 0`) and the bound optimised on the simulator's own grid
-/// (`coarsening: 1`, `fine_iterations: 0`, `tolerance` 1e-5 when the file leaves it out):
+/// (`coarsening: 1`, `fine_iterations: 0`, `tolerance` 1e-5 when the file leaves it out),
+/// version 6 is version 7 without measured road profiles (`settings.iso_tests[i].profile`):
 /// every
 /// later field an older file lacks has a default that reproduces what its version
 /// computed (unweighted indexes, no ISO test, the shaped noise road, no bound). So an older
@@ -452,6 +453,11 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
         ));
     }
     p.settings.sine_sweep.steady_tolerance = 0.0;
+    for (j, t) in p.settings.iso_tests.iter().enumerate() {
+        if t.profile.is_some() {
+            newer.push((format!("`settings.iso_tests[{j}].profile` is a field"), 7));
+        }
+    }
     if let Some((what, since)) = newer.iter().find(|(_, since)| *since > version) {
         return Err(ProjectError::Parse {
             origin: origin.to_string(),
@@ -496,7 +502,9 @@ pub fn load_file(path: &Path) -> Result<Project, ProjectError> {
             ),
         ))
     })?;
-    load_str(&text, &path.display().to_string())
+    let mut p = load_str(&text, &path.display().to_string())?;
+    p.settings.base_dir = super::BaseDir(Some(crate::fsutil::parent_dir(path)));
+    Ok(p)
 }
 
 /// The formatting of saved files: 4-space indentation, no struct names, one field per line

@@ -283,6 +283,7 @@ fn the_speed_moves_a_half_car_s_results_and_not_a_quarter_car_s() {
         road: suspension_engine::project::IsoRoad::default(),
         duration_s: 20.0,
         skip_s: 2.0,
+        profile: None,
     }];
     iso.settings.noise.iso_road = Some(suspension_engine::project::IsoRoad::default());
     let mut iso_faster = iso.clone();
@@ -425,6 +426,7 @@ fn an_iso_test_reports_the_half_car_s_pitch_and_its_rotational_weighting() {
         },
         duration_s: 120.0,
         skip_s: 10.0,
+        profile: None,
     }];
     let r = suspension_engine::run_project(&p, &[Analysis::Iso], &|_| {}, &AtomicBool::new(false))
         .unwrap_or_else(|e| panic!("{e}"));

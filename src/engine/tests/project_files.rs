@@ -233,12 +233,12 @@ fn broken_inputs_give_errors_that_name_the_field() {
         ),
         (
             "version 99",
-            edited("version: 6,", "version: 99,"),
+            edited("version: 7,", "version: 99,"),
             vec!["broken.ron", "newer version", "99"],
         ),
         (
             "version 0",
-            edited("version: 6,", "version: 0,"),
+            edited("version: 7,", "version: 0,"),
             vec!["broken.ron", "version 0 is not supported"],
         ),
         (
@@ -930,7 +930,7 @@ fn a_version_5_file_keeps_its_methods_and_may_not_use_version_6_fields() {
     // The shipped file as version 5 wrote it: without the version-6 fields, and here
     // without a tolerance either.
     let v5: String = text
-        .replacen("version: 6,", "version: 5,", 1)
+        .replacen("version: 7,", "version: 5,", 1)
         .lines()
         .filter(|l| {
             let l = l.trim_start();

@@ -127,6 +127,7 @@ fn iso_run(class: RoadClass, v: f64, c: f64, duration: f64, skip: f64) -> (Noise
         },
         duration_s: duration,
         skip_s: skip,
+        profile: None,
     }];
     let issues = suspension_engine::validation::validate(&project);
     assert!(issues.is_empty(), "{issues:?}");

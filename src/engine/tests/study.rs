@@ -415,7 +415,7 @@ fn the_shipped_tuning_example_validates_and_a_version_3_file_cannot_hold_studies
     assert!(p.studies.len() >= 5);
     assert!(p.studies.iter().any(|s| s.axes.len() == 2));
     let text = std::fs::read_to_string(&path).expect("read");
-    let old = text.replacen("version: 6,", "version: 3,", 1);
+    let old = text.replacen("version: 7,", "version: 3,", 1);
     let e = project::load_str(&old, "old.ron").expect_err("studies in a version-3 file");
     assert!(
         e.to_string().contains("studies") && e.to_string().contains("version 4"),
