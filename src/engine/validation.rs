@@ -1354,33 +1354,14 @@ fn check_profile(
         );
         return;
     }
-    if !(p.start_m.is_finite() && p.start_m >= 0.0) {
-        c.push(
-            format!("{at}.start_m"),
-            format!(
-                "must be a distance of 0 m or more along the profile, got {:?}",
-                p.start_m
-            ),
-        );
-        ok = false;
-    }
-    if !p.v_m.is_finite() {
-        c.push(
-            format!("{at}.v_m"),
-            format!("must be a finite position, m, got {:?}", p.v_m),
-        );
-        ok = false;
-    }
-    if let Some(l) = p.high_pass_m
-        && !(l > 0.0 && l <= MAX_HIGH_PASS_M)
-    {
-        c.push(
-            format!("{at}.high_pass_m"),
-            format!(
-                "must be a wavelength in (0, {MAX_HIGH_PASS_M}] m, or None for no high-pass,                  got {l:?}"
-            ),
-        );
-        ok = false;
+    let at_field = |f| FieldPath {
+        owner: Owner::IsoTest(i),
+        field: f,
+    };
+    ok &= c.num(at_field(Field::ProfileStart), p.start_m);
+    ok &= c.num(at_field(Field::ProfileV), p.v_m);
+    if let Some(l) = p.high_pass_m {
+        ok &= c.num(at_field(Field::ProfileHighPass), l);
     }
     let profile = match crate::profile::load(p, &s.base_dir) {
         Ok(profile) => profile,

@@ -461,6 +461,8 @@ pub enum Command {
     ExportFigure,
     CopyFigure,
     ExportReport,
+    /// Ask for a measured road profile file for ISO test `i`.
+    ImportProfile(usize),
     ToggleTheme,
     /// Open the Help on the documents.
     ShowHelp,

@@ -35,7 +35,7 @@ impl WorkbenchApp {
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_else(|| slug(&self.session.project.name));
         let name = match purpose {
-            Purpose::Open => String::new(),
+            Purpose::Open | Purpose::ImportProfile(_) => String::new(),
             Purpose::SaveAs => format!("{stem}.ron"),
             Purpose::ExportWindowPng => format!("{stem}-window.png"),
             Purpose::ExportPlotPng => format!("{stem}-{}.png", self.view_stem()),
@@ -87,6 +87,11 @@ impl WorkbenchApp {
     }
 
     pub(super) fn save_to(&mut self, path: &Path) -> bool {
+        // Profiles named relative to the project keep pointing at the same files.
+        let dir = suspension_engine::fsutil::parent_dir(path);
+        if self.session.project.settings.base_dir.0.as_deref() != Some(dir.as_path()) {
+            self.session.project.relocate(&dir);
+        }
         match project::save_file(&self.session.project, path) {
             Ok(()) => {
                 self.session.saved_as(path);
@@ -254,7 +259,34 @@ impl WorkbenchApp {
             Purpose::ExportCsv => self.export_csv(&path),
             Purpose::ExportFigure(_) => self.export_figure(&path),
             Purpose::ExportReport => self.export_report(&path),
+            Purpose::ImportProfile(i) => self.import_profile(i, &path),
         }
+    }
+
+    /// Make `path` the measured profile of ISO test `i`, written relative to the project
+    /// file's folder when it is inside it.
+    fn import_profile(&mut self, i: usize, path: &Path) {
+        let mut s = self.session.project.settings.clone();
+        let Some(t) = s.iso_tests.get_mut(i) else {
+            return;
+        };
+        let base = self
+            .session
+            .path
+            .as_ref()
+            .map(|p| suspension_engine::fsutil::parent_dir(p))
+            .or_else(|| std::env::current_dir().ok());
+        let abs = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        let shown = base
+            .and_then(|b| b.canonicalize().ok())
+            .and_then(|b| abs.strip_prefix(&b).ok().map(Path::to_path_buf))
+            .unwrap_or(abs);
+        let profile = t.profile.get_or_insert_with(Default::default);
+        profile.file = shown.display().to_string();
+        self.shell.status = format!("ISO test {}: profile {}", i + 1, profile.file);
+        self.queue.push(super::commands::Command::Edit(
+            super::commands::Edit::SetSettings(Box::new(s)),
+        ));
     }
 
     pub(super) fn ask_path(&mut self, purpose: Purpose, ctx: &egui::Context) {

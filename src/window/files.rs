@@ -18,6 +18,8 @@ pub enum Purpose {
     ExportCsv,
     ExportFigure(suspension_print::figure::Format),
     ExportReport,
+    /// A measured road profile (CSV or OpenCRG) for ISO test `i`.
+    ImportProfile(usize),
 }
 
 impl Purpose {
@@ -30,6 +32,7 @@ impl Purpose {
             Purpose::ExportCsv => "Export plot data as CSV",
             Purpose::ExportFigure(_) => "Export figure",
             Purpose::ExportReport => "Export report as HTML",
+            Purpose::ImportProfile(_) => "Import a road profile (CSV or OpenCRG)",
         }
     }
 
@@ -40,11 +43,12 @@ impl Purpose {
             Purpose::ExportCsv => "csv",
             Purpose::ExportFigure(f) => f.extension(),
             Purpose::ExportReport => "html",
+            Purpose::ImportProfile(_) => "csv",
         }
     }
 
     fn saves(self) -> bool {
-        self != Purpose::Open
+        !matches!(self, Purpose::Open | Purpose::ImportProfile(_))
     }
 }
 
@@ -325,9 +329,11 @@ fn native_dialog(
     file_name: Option<String>,
 ) -> Option<PathBuf> {
     let ext = purpose.extension();
-    let mut d = rfd::FileDialog::new()
-        .set_title(purpose.title())
-        .add_filter(ext.to_uppercase(), &[ext]);
+    let mut d = rfd::FileDialog::new().set_title(purpose.title());
+    d = match purpose {
+        Purpose::ImportProfile(_) => d.add_filter("Road profile (CSV, OpenCRG)", &["csv", "crg"]),
+        _ => d.add_filter(ext.to_uppercase(), &[ext]),
+    };
     if let Some(dir) = dir.filter(|d| d.is_dir()) {
         d = d.set_directory(dir);
     }

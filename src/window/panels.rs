@@ -1260,7 +1260,7 @@ fn settings_editor(ui: &mut Ui, p: &Project, issues: &[ValidationIssue], out: &m
     egui::CollapsingHeader::new("ISO 8608 road tests")
         .default_open(true)
         .show(ui, |ui| {
-            ch |= iso_tests_editor(ui, p, issues, &mut s.iso_tests);
+            ch |= iso_tests_editor(ui, p, issues, &mut s.iso_tests, out);
         });
     egui::CollapsingHeader::new("Bump")
         .default_open(true)
@@ -1414,6 +1414,101 @@ fn road_rows(
     ch
 }
 
+/// Grid rows of ISO test `i`'s measured profile: the speed, the file (typed or browsed),
+/// the track, the detrending and the high-pass, and what was read of the file. Returns
+/// whether the user changed it.
+fn profile_rows(
+    ui: &mut Ui,
+    project: &Project,
+    issues: &[ValidationIssue],
+    i: usize,
+    prof: &mut suspension_engine::project::RoadProfile,
+    road: &mut IsoRoad,
+    out: &mut Vec<Command>,
+) -> bool {
+    use suspension_engine::project::ProfileTrack;
+    let p = format!("settings.iso_tests[{i}].profile");
+    let mut ch = num_row(
+        ui,
+        issues,
+        FieldPath {
+            owner: Owner::Road(RoadAt::IsoTest(i)),
+            field: Field::RoadSpeed,
+        },
+        &mut road.speed_m_s,
+    );
+    let l = ui.label("Profile file").on_hover_text(
+        "A CSV table (x_m,z_m, or x_m,z_left_m,z_right_m) or an OpenCRG file (.crg), \
+         relative to the project file's folder; Enter applies",
+    );
+    ui.horizontal(|ui| {
+        if let Some(f) = name_field(ui, egui::Id::unique(("profile-file", i)), &prof.file, l.id) {
+            prof.file = f;
+            ch = true;
+        }
+        if ui
+            .button("Browse…")
+            .on_hover_text("Choose the profile file")
+            .clicked()
+        {
+            out.push(Command::ImportProfile(i));
+        }
+    });
+    ui.end_row();
+    issue_rows(ui, issues, &format!("{p}.file"));
+    let l = ui
+        .label("Track")
+        .on_hover_text("Which elevation of a CSV table with two (z_left_m, z_right_m)");
+    egui::ComboBox::from_id_salt(("profile-track", i))
+        .selected_text(format!("{:?}", prof.track))
+        .show_ui(ui, |ui| {
+            for t in [ProfileTrack::Left, ProfileTrack::Right] {
+                ch |= ui
+                    .selectable_value(&mut prof.track, t, format!("{t:?}"))
+                    .changed();
+            }
+        })
+        .response
+        .labelled_by(l.id);
+    ui.end_row();
+    issue_rows(ui, issues, &format!("{p}.track"));
+    ui.label("Detrend")
+        .on_hover_text("Remove the least-squares line of the driven section (grade and offset)");
+    ch |= ui.checkbox(&mut prof.detrend, "remove the grade").changed();
+    ui.end_row();
+    ch |= opt_row(
+        ui,
+        issues,
+        FieldPath {
+            owner: Owner::IsoTest(i),
+            field: Field::ProfileHighPass,
+        },
+        100.0,
+        &mut prof.high_pass_m,
+    );
+    if !prof.file.trim().is_empty() {
+        ui.label("Read");
+        let text = match suspension_engine::profile::load(prof, &project.settings.base_dir) {
+            Ok(r) => RichText::new(format!(
+                "{}, {:.1} m long, {} points{}",
+                r.what,
+                r.length_m(),
+                r.x.len(),
+                if r.filled > 0 {
+                    format!(", {} missing value(s) filled", r.filled)
+                } else {
+                    String::new()
+                }
+            ))
+            .weak(),
+            Err(_) => RichText::new("not read (see the message above)").weak(),
+        };
+        ui.add(egui::Label::new(text.small()).wrap());
+        ui.end_row();
+    }
+    ch
+}
+
 /// A name for a new ISO test that no test of `tests` has.
 fn unique_test_name(tests: &[IsoTest], base: &str) -> String {
     let taken = |n: &str| tests.iter().any(|t| t.name == n);
@@ -1433,6 +1528,7 @@ fn iso_tests_editor(
     project: &Project,
     issues: &[ValidationIssue],
     tests: &mut Vec<IsoTest>,
+    out: &mut Vec<Command>,
 ) -> bool {
     let mut ch = false;
     ui.add(
@@ -1481,7 +1577,36 @@ fn iso_tests_editor(
                 }
                 ui.end_row();
                 issue_rows(ui, issues, &format!("{p}.name"));
-                ch |= road_rows(ui, project, issues, RoadAt::IsoTest(i), &mut t.road);
+                let l = ui.label("Road").on_hover_text(
+                    "An ISO 8608 road generated from its class, or a measured profile read \
+                     from a CSV table (x_m,z_m) or an OpenCRG file",
+                );
+                let mut measured = t.profile.is_some();
+                egui::ComboBox::from_id_salt(("road-source", i))
+                    .selected_text(if measured {
+                        "Measured profile"
+                    } else {
+                        "ISO 8608 (generated)"
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut measured, false, "ISO 8608 (generated)");
+                        ui.selectable_value(&mut measured, true, "Measured profile");
+                    })
+                    .response
+                    .labelled_by(l.id);
+                ui.end_row();
+                if measured != t.profile.is_some() {
+                    t.profile = measured.then(Default::default);
+                    ch = true;
+                }
+                match &mut t.profile {
+                    None => {
+                        ch |= road_rows(ui, project, issues, RoadAt::IsoTest(i), &mut t.road);
+                    }
+                    Some(prof) => {
+                        ch |= profile_rows(ui, project, issues, i, prof, &mut t.road, out);
+                    }
+                }
                 issue_rows(ui, issues, &format!("{p}.road"));
                 ch |= group_rows(ui, project, issues, Owner::IsoTest(i), Group::IsoTest);
                 issue_rows(ui, issues, &p);

@@ -116,6 +116,7 @@ impl WorkbenchApp {
                         self.shell.status = "Run cancelled; finished results are kept.".into();
                     }
                 }
+                Command::ImportProfile(i) => self.ask_path(Purpose::ImportProfile(i), ctx),
                 Command::ExportWindowPng => self.ask_path(Purpose::ExportWindowPng, ctx),
                 Command::ExportPlotPng => {
                     // Said before a path is asked for, not after.

@@ -247,3 +247,70 @@ fn a_refused_value_does_not_move_to_the_next_iso_test_when_one_is_removed() {
         "the removed test's refused value moved to the next"
     );
 }
+
+/// A measured profile from the editor: the road switched to *Measured profile*, the file
+/// typed key by key (an absolute path), what was read shown, the run on it, and the random
+/// road tab naming the file and the ISO 8608 class fitted to it.
+#[test]
+fn a_measured_profile_typed_in_the_editor_runs_and_its_class_is_shown() {
+    use suspension_window::commands::Selection;
+    // A class-C road of the shipped kind, as a CSV table 2 cm apart (12 s at 20 m/s).
+    let mut gen_p = crate::harness::coarse_iso_project();
+    let t = &gen_p.settings.iso_tests[0];
+    let road: Vec<f64> = suspension_engine::analysis::iso_road(&t.road, 12.0, 1e-3)
+        .expect("road")
+        .samples()
+        .collect();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("measured.csv");
+    let mut text = String::from("x_m,z_m\n");
+    for (k, z) in road.iter().enumerate() {
+        text += &format!("{},{}\n", 0.02 * k as f64, z + 120.0);
+    }
+    std::fs::write(&file, text).expect("write");
+    gen_p.settings.iso_tests[0].duration_s = 5.0;
+    let mut h = crate::harness::harness_with(suspension_window::Startup {
+        project: Some(gen_p),
+        fresh_prefs: true,
+        auto_run: Some(false),
+        ..Default::default()
+    });
+    select(&mut h, Selection::Settings);
+    click_in_view(&mut h, "Road");
+    h.get_by_label("Measured profile").click();
+    h.step();
+    h.step();
+    assert!(h.state().project().settings.iso_tests[0].profile.is_some());
+    assert!(
+        h.query_all_by_label_contains("give the profile's file")
+            .count()
+            > 0,
+        "the empty file is not refused at its field"
+    );
+    type_into(&mut h, "Profile file", &file.display().to_string());
+    h.key_press(egui::Key::Enter);
+    h.step();
+    h.step();
+    let spec = h.state().project().settings.iso_tests[0]
+        .profile
+        .clone()
+        .expect("a profile");
+    assert_eq!(spec.file, file.display().to_string());
+    assert!(h.state().issues().is_empty(), "{:?}", h.state().issues());
+    assert!(
+        h.query_all_by_label_contains("CSV, track z_m").count() > 0,
+        "what was read is not shown"
+    );
+    run_all_and_wait(&mut h);
+    open_tab(&mut h, View::TimeRoad);
+    let name = h.state().project().settings.iso_tests[0].name.clone();
+    h.get_by_label(&name).click();
+    h.step();
+    h.step();
+    assert!(
+        h.query_by_label_contains("measured profile").is_some()
+            && h.query_by_label_contains("fitted ISO 8608 class C")
+                .is_some(),
+        "the measured road and its class are not named"
+    );
+}

@@ -914,6 +914,32 @@ impl PartialEq for BaseDir {
     }
 }
 
+impl Project {
+    /// Move the project's relative paths (its measured profiles') to start from `dir`: a
+    /// file inside `dir` is named relative to it, any other by its absolute path; then
+    /// `dir` is the base. What a project saved into another folder does, so its profiles
+    /// are still found.
+    pub fn relocate(&mut self, dir: &std::path::Path) {
+        let s = &mut self.settings;
+        let dir_abs = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
+        for t in &mut s.iso_tests {
+            if let Some(p) = &mut t.profile
+                && !p.file.trim().is_empty()
+            {
+                let abs = s.base_dir.resolve(&p.file);
+                let abs = abs.canonicalize().unwrap_or(abs);
+                p.file = abs
+                    .strip_prefix(&dir_abs)
+                    .map(|r| r.to_path_buf())
+                    .unwrap_or(abs)
+                    .display()
+                    .to_string();
+            }
+        }
+        s.base_dir = BaseDir(Some(dir.to_path_buf()));
+    }
+}
+
 impl BaseDir {
     /// `file` resolved against this folder.
     pub fn resolve(&self, file: &str) -> std::path::PathBuf {

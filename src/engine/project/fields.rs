@@ -281,6 +281,12 @@ field_table! {
         spec("Duration T", "s", Range::open_closed(0.0, NOISE_MAX_DURATION_S), "Simulated time; also the profile's record length (resolution 1/T)").decimals(1);
     IsoSkip: IsoTest, IsoTest, "skip_s",
         spec("Skipped transient", "s", Range::at_least(0.0), "Discarded before any figure (less than the duration)").decimals(1);
+    ProfileStart: IsoTest, IsoTest, "profile.start_m",
+        spec("Start", "m", Range::at_least(0.0), "Where the wheel starts along the measured profile, from its first sample").decimals(2);
+    ProfileV: IsoTest, IsoTest, "profile.v_m",
+        spec("Lateral v", "m", Range::closed(-1000.0, 1000.0), "An OpenCRG file's lateral position of the long section driven (interpolated between two)").decimals(3);
+    ProfileHighPass: IsoTest, IsoTest, "profile.high_pass_m",
+        spec("High-pass λ", "m", Range::open_closed(0.0, crate::validation::MAX_HIGH_PASS_M), "Cut-off wavelength of a zero-phase first-order high-pass of the measured profile").decimals(1);
     RoadGdN0: Road, Road, "class.gd_n0_m3",
         spec("Gd(n0)", "m³", Range::open_closed(0.0, ROAD_MAX_GD_N0_M3), "Displacement PSD at n0 = 0.1 cycles/m, one-sided, m² per cycle/m (not the angular table)").shown("10⁻⁶ m³", 1e6).decimals(2);
     RoadWaviness: Road, Road, "class.waviness",
@@ -532,6 +538,9 @@ macro_rules! field_places {
                 Some(match $self.field {
                     IsoDuration => $($r)+ t.duration_s as $($r)+ dyn Slot,
                     IsoSkip => $($r)+ t.skip_s,
+                    ProfileStart => $($r)+ t.profile.$opt()?.start_m,
+                    ProfileV => $($r)+ t.profile.$opt()?.v_m,
+                    ProfileHighPass => $($r)+ t.profile.$opt()?.high_pass_m,
                     _ => return None,
                 })
             }
@@ -851,7 +860,7 @@ impl Field {
         use Field::*;
         matches!(
             self,
-            EndStop | ActuatorHz | ControllerRateHz | CSky | FCrossHz
+            EndStop | ActuatorHz | ControllerRateHz | CSky | FCrossHz | ProfileHighPass
         )
     }
 

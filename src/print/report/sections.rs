@@ -95,7 +95,7 @@ pub(super) fn document(
     program_section(&mut out, project, meta);
     vehicles_section(&mut out, project);
     variants_section(&mut out, project);
-    settings_section(&mut out, project);
+    settings_section(&mut out, project, results);
     figures_section(&mut out, figures);
     indexes_section(&mut out, project, results)?;
     checks_section(&mut out, project, results);
@@ -452,7 +452,7 @@ impl SettingRows {
     }
 }
 
-fn settings_section(out: &mut String, p: &Project) {
+fn settings_section(out: &mut String, p: &Project, results: &RunResults) {
     let s: &Settings = &p.settings;
     open(out, "settings", "Analysis settings and conventions");
     let _ = writeln!(
@@ -586,8 +586,73 @@ fn settings_section(out: &mut String, p: &Project) {
             i.text("Name", test.name.as_str(), "", &format!("{prefix}name"));
             i.field(&prefix, Field::IsoDuration, test.duration_s);
             i.field(&prefix, Field::IsoSkip, test.skip_s);
-            iso_road_rows(&mut i, &test.road, &format!("{prefix}road."));
-            i.write(out, &format!("ISO 8608 test {}: {}", j + 1, test.name));
+            match &test.profile {
+                None => iso_road_rows(&mut i, &test.road, &format!("{prefix}road.")),
+                Some(prof) => {
+                    let at = format!("{prefix}profile.");
+                    i.text(
+                        "Road",
+                        format!("measured profile {}", prof.file),
+                        "",
+                        &format!("{at}file"),
+                    );
+                    i.field(
+                        &format!("{prefix}road."),
+                        Field::RoadSpeed,
+                        test.road.speed_m_s,
+                    );
+                    i.field(&prefix, Field::ProfileStart, prof.start_m);
+                    i.field(&prefix, Field::ProfileV, prof.v_m);
+                    i.text(
+                        "Detrended",
+                        if prof.detrend { "yes" } else { "no" },
+                        "",
+                        &format!("{at}detrend"),
+                    );
+                    i.text(
+                        "High-pass",
+                        prof.high_pass_m
+                            .map_or("none".to_string(), |l| format!("{} m", number(l))),
+                        "",
+                        &format!("{at}high_pass_m"),
+                    );
+                    if let Ok(r) = suspension_engine::profile::load(prof, &s.base_dir) {
+                        i.text(
+                            "Read",
+                            format!(
+                                "{}, {} m, {} points, {} filled, FNV-1a {:016x}",
+                                r.what,
+                                number(r.length_m()),
+                                r.x.len(),
+                                r.filled,
+                                r.hash
+                            ),
+                            "",
+                            &format!("{at}file"),
+                        );
+                    }
+                }
+            }
+            if let Some((fit, rms)) = suspension_engine::output::road_class_fit(p, results, j) {
+                i.text(
+                    "Fitted class (roads.csv)",
+                    format!(
+                        "{}: Gd(n0) = {:.1}·10⁻⁶ m³, w = {:.2}, RMS {:.2} mm",
+                        fit.class,
+                        fit.gd_n0_m3 * 1e6,
+                        fit.waviness,
+                        rms * 1e3
+                    ),
+                    "",
+                    &format!("{prefix}road"),
+                );
+            }
+            let kind = if test.profile.is_some() {
+                "Measured road test"
+            } else {
+                "ISO 8608 test"
+            };
+            i.write(out, &format!("{kind} {}: {}", j + 1, test.name));
         }
     } else {
         out.push_str("<h3>ISO 8608 tests</h3>\n<p>None.</p>\n");

@@ -56,9 +56,27 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
         Test::Road(road) => road.window(cx.project),
     };
     if let Test::Road(road) = which {
+        // The ISO 8608 class fitted to the road's spectrum (roads.csv's).
+        let class = match road {
+            suspension_engine::pipeline::RoadTest::Iso(j) => {
+                suspension_engine::output::road_class_fit(cx.project, cx.results, j)
+                    .map(|(f, rms)| {
+                        format!(
+                            "; fitted ISO 8608 class {} (Gd(n0) = {:.1}·10⁻⁶ m³, w = {:.2}), \
+                             RMS {:.2} mm",
+                            f.class,
+                            f.gd_n0_m3 * 1e6,
+                            f.waviness,
+                            rms * 1e3
+                        )
+                    })
+                    .unwrap_or_default()
+            }
+            _ => String::new(),
+        };
         ui.label(
             RichText::new(format!(
-                "{}: {}.",
+                "{}: {}{class}.",
                 road.name(cx.project),
                 super::shared::road_label(road, cx.project)
             ))
