@@ -480,3 +480,42 @@ fn the_results_follow_the_files_content_and_an_older_file_may_not_name_one() {
         "{e}"
     );
 }
+
+/// A half car on the same two roads: the measured one gives the generated test's figures
+/// for both corners and the pitch, bit for bit (the rear wheel reads the same record the
+/// wheelbase over the speed later).
+#[test]
+fn a_half_car_on_the_csv_table_of_a_generated_record_gives_the_generated_figures() {
+    let mut p = project();
+    let car = examples::mid_size_car_side();
+    let name = car.name.clone();
+    p.vehicles.push(car);
+    for v in &mut p.variants {
+        v.vehicle = name.clone();
+    }
+    for v in &mut p.variants {
+        if let suspension_engine::project::Damper::SemiActive { c_min, c_max, .. } = &mut v.damper {
+            (*c_min, *c_max) = (300.0, 4000.0);
+        }
+    }
+    let road = generated_road(&p);
+    let (v, dt) = (20.0, p.settings.dt_s);
+    let mut text = String::from("x_m,z_m\n");
+    for (k, z) in road.iter().enumerate() {
+        text += &format!("{},{z}\n", (v * k as f64) * dt);
+    }
+    let dir = tempdir();
+    let file = write(dir.path(), "b.csv", text.as_bytes());
+    p.settings.iso_tests.push(measured(&file, false));
+    let r = run(&p);
+    for i in 0..p.variants.len() {
+        let (a, b) = (outcome(&r, i, 0), outcome(&r, i, 1));
+        assert!(a.other.is_some(), "the rear corner's figures");
+        assert_eq!(
+            serde_json::to_string(a).unwrap(),
+            serde_json::to_string(b).unwrap(),
+            "variant {}",
+            p.variants[i].name
+        );
+    }
+}
