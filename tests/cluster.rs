@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{BIN, bytes, exec, files_in, root, save, stderr, tempdir};
+use common::{BIN, assert_same_run, exec, files_in, root, save, stderr, tempdir};
 use suspension_engine::project::{Project, Study, StudyAxis, StudyValues, examples};
 
 /// A parameter study on the coarse book study: 6 points of skyhook-LA's α, with the
@@ -94,19 +94,6 @@ fn path_with_program() -> String {
 
 fn script(name: &str) -> PathBuf {
     root().join("assets").join("cluster").join(name)
-}
-
-/// The same set of files, every one but `timings.json` the same bytes.
-fn assert_same_run(single: &Path, merged: &Path, what: &str) {
-    let names = files_in(single);
-    assert_eq!(names, files_in(merged), "{what}: the file sets differ");
-    assert!(names.contains("study.csv") && names.contains("run.json"));
-    for name in names.iter().filter(|n| *n != "timings.json") {
-        assert!(
-            bytes(&single.join(name)) == bytes(&merged.join(name)),
-            "{what}: {name} differs"
-        );
-    }
 }
 
 /// `run PROJECT --out single` in `dir`.
@@ -373,6 +360,7 @@ fn a_slurm_job_array_and_its_merge_write_the_single_run() {
     assert!(merge_log.contains("wrote"), "{merge_log}");
     let single = single_run(&project, dir.path());
     assert_same_run(&single, &work.join("merged"), "the Slurm job array merged");
+    assert!(files_in(&single).contains("study.csv"));
     drop(daemons);
     eprintln!(
         "{WHAT}: cluster up in {up:.1} s, 3 parts and the merge in {ran:.1} s, \

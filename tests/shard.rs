@@ -11,7 +11,9 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use common::{bytes, exec, exec_env, files_in, json, save, shipped, stderr, tempdir};
+use common::{
+    assert_same_run, bytes, exec, exec_env, files_in, json, save, shipped, stderr, tempdir,
+};
 use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, examples, load_file};
 
 /// The shared coarse book study with 8 sweep points, a 6 s random road, 5 trade-off points
@@ -78,19 +80,6 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Output {
     args.extend(dirs.iter().map(PathBuf::as_path));
     args.extend([p("--out"), out]);
     exec(&args)
-}
-
-/// The same set of files, every one but `timings.json` the same bytes.
-fn assert_same_run(single: &Path, merged: &Path, what: &str) {
-    let names = files_in(single);
-    assert_eq!(names, files_in(merged), "{what}: the file sets differ");
-    assert!(names.contains("timings.json") && names.contains("run.json"));
-    for name in names.iter().filter(|n| *n != "timings.json") {
-        assert!(
-            bytes(&single.join(name)) == bytes(&merged.join(name)),
-            "{what}: {name} differs"
-        );
-    }
 }
 
 #[test]

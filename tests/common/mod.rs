@@ -93,3 +93,17 @@ pub fn save(project: &Project, dir: &Path, file: &str) -> PathBuf {
     save_file(project, &path).unwrap_or_else(|e| panic!("{e}"));
     path
 }
+
+/// Two output folders of one run: the same set of files, every one but `timings.json` the
+/// same bytes (a merged run against the single run).
+pub fn assert_same_run(single: &Path, merged: &Path, what: &str) {
+    let names = files_in(single);
+    assert_eq!(names, files_in(merged), "{what}: the file sets differ");
+    assert!(names.contains("timings.json") && names.contains("run.json"));
+    for name in names.iter().filter(|n| *n != "timings.json") {
+        assert!(
+            bytes(&single.join(name)) == bytes(&merged.join(name)),
+            "{what}: {name} differs"
+        );
+    }
+}

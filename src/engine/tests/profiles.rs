@@ -63,6 +63,17 @@ fn generated_road(p: &Project) -> Vec<f64> {
         .collect()
 }
 
+/// The generated test's road as a CSV table, one row per step at its speed (20 m/s):
+/// `x = (v·k)·dt`, the very distances the drive computes.
+fn generated_table(p: &Project) -> String {
+    let (v, dt) = (20.0, p.settings.dt_s);
+    let mut text = String::from("x_m,z_m\n");
+    for (k, z) in generated_road(p).iter().enumerate() {
+        text += &format!("{},{z}\n", (v * k as f64) * dt);
+    }
+    text
+}
+
 fn run(p: &Project) -> suspension_engine::RunResults {
     let issues = suspension_engine::validation::validate(p);
     assert!(issues.is_empty(), "{issues:?}");
@@ -91,14 +102,8 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
 #[test]
 fn a_csv_table_of_a_generated_record_gives_the_generated_tests_figures_exactly() {
     let mut p = project();
-    let road = generated_road(&p);
-    let (v, dt) = (20.0, p.settings.dt_s);
-    let mut text = String::from("x_m,z_m\n");
-    for (k, z) in road.iter().enumerate() {
-        text += &format!("{},{z}\n", (v * k as f64) * dt);
-    }
     let dir = tempdir();
-    let file = write(dir.path(), "b.csv", text.as_bytes());
+    let file = write(dir.path(), "b.csv", generated_table(&p).as_bytes());
     p.settings.iso_tests.push(measured(&file, false));
     let r = run(&p);
     for i in 0..p.variants.len() {
@@ -498,14 +503,8 @@ fn a_half_car_on_the_csv_table_of_a_generated_record_gives_the_generated_figures
             (*c_min, *c_max) = (300.0, 4000.0);
         }
     }
-    let road = generated_road(&p);
-    let (v, dt) = (20.0, p.settings.dt_s);
-    let mut text = String::from("x_m,z_m\n");
-    for (k, z) in road.iter().enumerate() {
-        text += &format!("{},{z}\n", (v * k as f64) * dt);
-    }
     let dir = tempdir();
-    let file = write(dir.path(), "b.csv", text.as_bytes());
+    let file = write(dir.path(), "b.csv", generated_table(&p).as_bytes());
     p.settings.iso_tests.push(measured(&file, false));
     let r = run(&p);
     for i in 0..p.variants.len() {
