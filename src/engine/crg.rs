@@ -6,11 +6,36 @@
 //!
 //! Stricter than the reference loader where it would guess: a section not closed by a `$`
 //! line, a cut-short record, a binary payload shorter than `REFERENCE_LINE_END_U` asks
-//! for, or a grid above [`crate::profile::MAX_GRID_VALUES`] is refused with its line. A text
+//! for, or a grid above [`MAX_GRID_VALUES`] is refused with its line. A text
 //! field holding `*` (or blank) is a missing value, as is a binary NaN; the profile reader
 //! fills short runs of them.
 
-use crate::profile::{MAX_GRID_VALUES, ReadError};
+/// Most values of an OpenCRG grid (cross sections × long sections).
+pub const MAX_GRID_VALUES: usize = 40_000_000;
+
+/// A refusal with the line (or binary record) it is about.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReadError {
+    /// "line 17", "record 3 (byte 1 024)", or empty for the file as a whole.
+    pub at: String,
+    pub message: String,
+}
+
+impl ReadError {
+    pub(crate) fn at_line(line: usize, message: impl Into<String>) -> ReadError {
+        ReadError {
+            at: format!("line {line}"),
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn whole(message: impl Into<String>) -> ReadError {
+        ReadError {
+            at: String::new(),
+            message: message.into(),
+        }
+    }
+}
 
 /// An OpenCRG grid: `z[i·nv + j]` at `u = u0 + i·du` along the reference line and
 /// `v[j]` across it (ascending), NaN where missing.

@@ -13,14 +13,13 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::SystemTime;
 
+pub use crate::crg::{MAX_GRID_VALUES, ReadError};
 use crate::project::{BaseDir, ProfileTrack, RoadProfile};
 
 /// Largest profile file read, bytes.
 pub const MAX_PROFILE_FILE_BYTES: u64 = 256 << 20;
 /// Most samples of one profile (a CSV table's rows, an OpenCRG grid's cross sections).
 pub const MAX_PROFILE_POINTS: usize = 20_000_000;
-/// Most values of an OpenCRG grid (cross sections × long sections).
-pub const MAX_GRID_VALUES: usize = 40_000_000;
 /// Largest spacing between two samples, m: coarser data cannot carry the wheel's input.
 pub const MAX_PROFILE_SPACING_M: f64 = 1.0;
 /// Smallest spacing between two samples, m.
@@ -54,30 +53,6 @@ impl Profile {
     /// The largest spacing between two samples, m.
     pub fn max_spacing_m(&self) -> f64 {
         self.x.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
-    }
-}
-
-/// A refusal with the line (or binary record) it is about.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ReadError {
-    /// "line 17", "record 3 (byte 1 024)", or empty for the file as a whole.
-    pub at: String,
-    pub message: String,
-}
-
-impl ReadError {
-    pub(crate) fn at_line(line: usize, message: impl Into<String>) -> ReadError {
-        ReadError {
-            at: format!("line {line}"),
-            message: message.into(),
-        }
-    }
-
-    pub(crate) fn whole(message: impl Into<String>) -> ReadError {
-        ReadError {
-            at: String::new(),
-            message: message.into(),
-        }
     }
 }
 
@@ -153,7 +128,7 @@ fn table_of(path: &Path, crg: bool) -> Result<(u64, Arc<Result<Table, ReadError>
             MAX_PROFILE_FILE_BYTES >> 20
         ));
     }
-    let hash = crate::pipeline::keys::fnv1a(&bytes);
+    let hash = crate::fsutil::fnv1a(&bytes);
     let table = Arc::new(if crg {
         crate::crg::parse(&bytes).map(Table::Crg)
     } else {

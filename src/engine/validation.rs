@@ -1333,9 +1333,6 @@ fn check_iso_tests(c: &mut Checker, s: &Settings, dt: Option<f64>) {
     }
 }
 
-/// Largest cut-off wavelength of a measured profile's high-pass, m.
-pub const MAX_HIGH_PASS_M: f64 = 10_000.0;
-
 /// A measured profile: its fields, then the file read (every refusal with its line) and
 /// long enough for the drive.
 fn check_profile(

@@ -16,16 +16,7 @@ pub struct ResultKey {
     pub hash: u64,
 }
 
-/// A stable 64-bit FNV-1a hash (the same on every run and build, unlike `DefaultHasher`
-/// across Rust versions).
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
-}
+pub use crate::fsutil::fnv1a;
 
 pub(crate) fn anonymous(v: &Vehicle) -> Vehicle {
     let mut v = v.clone();

@@ -8,7 +8,7 @@ use crate::road::BroadbandRoad;
 use std::collections::{HashMap, HashSet};
 use std::sync::{Arc, Mutex};
 
-use super::keys::fnv1a;
+use crate::fsutil::fnv1a;
 
 /// A generated road, or why it could not be generated.
 pub(crate) type RoadCell = Arc<std::sync::OnceLock<Result<Arc<BroadbandRoad>, String>>>;

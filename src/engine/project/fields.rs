@@ -286,7 +286,7 @@ field_table! {
     ProfileV: IsoTest, IsoTest, "profile.v_m",
         spec("Lateral v", "m", Range::closed(-1000.0, 1000.0), "An OpenCRG file's lateral position of the long section driven (interpolated between two)").decimals(3);
     ProfileHighPass: IsoTest, IsoTest, "profile.high_pass_m",
-        spec("High-pass λ", "m", Range::open_closed(0.0, crate::validation::MAX_HIGH_PASS_M), "Cut-off wavelength of a zero-phase first-order high-pass of the measured profile").decimals(1);
+        spec("High-pass λ", "m", Range::open_closed(0.0, MAX_HIGH_PASS_M), "Cut-off wavelength of a zero-phase first-order high-pass of the measured profile").decimals(1);
     RoadGdN0: Road, Road, "class.gd_n0_m3",
         spec("Gd(n0)", "m³", Range::open_closed(0.0, ROAD_MAX_GD_N0_M3), "Displacement PSD at n0 = 0.1 cycles/m, one-sided, m² per cycle/m (not the angular table)").shown("10⁻⁶ m³", 1e6).decimals(2);
     RoadWaviness: Road, Road, "class.waviness",

@@ -27,6 +27,8 @@ pub(crate) const SWEEP_STEADY_TOLERANCE: (f64, f64) = (0.0, 1e-3);
 pub(crate) const SWEEP_DEFAULT_STEADY_TOLERANCE: f64 = 1e-6;
 pub(crate) const SWEEP_MAX_AMPLITUDE_M: f64 = 0.2;
 pub(crate) const NOISE_MAX_DURATION_S: f64 = 3600.0;
+/// Largest cut-off wavelength of a measured profile's high-pass, m.
+pub const MAX_HIGH_PASS_M: f64 = 10_000.0;
 pub(crate) const NOISE_WELCH_RESOLUTION_HZ: (f64, f64) = (0.01, 10.0);
 pub(crate) const NOISE_MAX_RMS_M: f64 = 0.5;
 pub(crate) const NOISE_MAX_CORNER_HZ: f64 = 100.0;
