@@ -2,8 +2,9 @@
 //! file ([`crate::crg`]), read once per content, the track or long section a test drives
 //! taken out, and resampled to the time step at the test's speed.
 //!
-//! Files are read whole (at most [`MAX_PROFILE_FILE_BYTES`]) and cached by path, length and
-//! modification time: a test planned again on an unchanged file reads nothing; an edited
+//! A CSV table is parsed as it is read, an OpenCRG file read whole (either at most
+//! [`MAX_PROFILE_FILE_BYTES`]), and what was read is cached by path, length and modification
+//! time: a test planned again on an unchanged file reads nothing; an edited
 //! file is read again, and its content hash (part of every result key of the test) changes,
 //! so its results run again. Every refusal names the file and the line (or the byte offset
 //! of a binary record).
@@ -117,23 +118,47 @@ fn table_of(path: &Path, crg: bool) -> Result<(u64, Arc<Result<Table, ReadError>
             return Ok((c.hash, c.table.clone()));
         }
     }
-    let mut bytes = Vec::new();
     use std::io::Read;
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_PROFILE_FILE_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| format!("{shown}: {e}"))?;
-    if bytes.len() as u64 > MAX_PROFILE_FILE_BYTES {
-        return Err(format!(
+    let file = std::fs::File::open(path).map_err(|e| format!("{shown}: {e}"))?;
+    let too_large = || {
+        format!(
             "{shown}: larger than the {} MiB a profile file may be",
             MAX_PROFILE_FILE_BYTES >> 20
-        ));
-    }
-    let hash = crate::fsutil::fnv1a(&bytes);
-    let table = Arc::new(if crg {
-        crate::crg::parse(&bytes).map(Table::Crg)
+        )
+    };
+    let (hash, table) = if crg {
+        // An OpenCRG file is read whole (within the size limit): its binary records are
+        // addressed by offset.
+        let mut bytes = Vec::new();
+        file.take(MAX_PROFILE_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| format!("{shown}: {e}"))?;
+        if bytes.len() as u64 > MAX_PROFILE_FILE_BYTES {
+            return Err(too_large());
+        }
+        (
+            crate::fsutil::fnv1a(&bytes),
+            crate::crg::parse(&bytes).map(Table::Crg),
+        )
     } else {
-        parse_csv(&bytes).map(|(x, tracks)| Table::Csv { x, tracks })
-    });
+        // A CSV table is parsed as it is read, and hashed on the way.
+        let mut reader = HashingReader {
+            inner: std::io::BufReader::with_capacity(
+                1 << 16,
+                file.take(MAX_PROFILE_FILE_BYTES + 1),
+            ),
+            hash: crate::fsutil::Fnv1a::new(),
+            read: 0,
+        };
+        let table = parse_csv(&mut reader).map(|(x, tracks)| Table::Csv { x, tracks });
+        // What the parser left unread (after an error) still counts in the hash.
+        std::io::copy(&mut reader, &mut std::io::sink()).map_err(|e| format!("{shown}: {e}"))?;
+        if reader.read > MAX_PROFILE_FILE_BYTES {
+            return Err(too_large());
+        }
+        (reader.hash.finish(), table)
+    };
+    let table = Arc::new(table);
     let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
     let map = cache.get_or_insert_with(HashMap::new);
     // A few files at a time: forget the rest.
@@ -155,6 +180,22 @@ fn table_of(path: &Path, crg: bool) -> Result<(u64, Arc<Result<Table, ReadError>
         },
     );
     Ok((hash, table))
+}
+
+/// A reader that hashes what it reads.
+struct HashingReader<R> {
+    inner: R,
+    hash: crate::fsutil::Fnv1a,
+    read: u64,
+}
+
+impl<R: std::io::Read> std::io::Read for HashingReader<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.hash.update(&buf[..n]);
+        self.read += n as u64;
+        Ok(n)
+    }
 }
 
 /// The content hash of a test's profile file, for the result keys (an error message when it
@@ -253,7 +294,7 @@ fn fill_missing(x: &[f64], mut z: Vec<f64>) -> Result<(Vec<f64>, usize), String>
 /// m), then rows of finite numbers with `x` strictly increasing, spaced between
 /// [`MIN_PROFILE_SPACING_M`] and [`MAX_PROFILE_SPACING_M`]. Lines starting with `#` are
 /// comments.
-pub(crate) fn parse_csv(bytes: &[u8]) -> Result<(Vec<f64>, Tracks), ReadError> {
+pub(crate) fn parse_csv(bytes: impl std::io::Read) -> Result<(Vec<f64>, Tracks), ReadError> {
     let mut r = csv::ReaderBuilder::new()
         .has_headers(false)
         .comment(Some(b'#'))
@@ -556,11 +597,11 @@ mod tests {
 
     #[test]
     fn csv_rows_are_read_with_their_lines_in_every_refusal() {
-        let (x, t) = parse_csv(b"x_m,z_m\n0,0\n# a comment\n0.5,0.01\n1,0.02\n").unwrap();
+        let (x, t) = parse_csv(&b"x_m,z_m\n0,0\n# a comment\n0.5,0.01\n1,0.02\n"[..]).unwrap();
         assert_eq!(x, [0.0, 0.5, 1.0]);
         assert_eq!(t[0].0, "z_m");
         assert_eq!(t[0].1, [0.0, 0.01, 0.02]);
-        let (_, t) = parse_csv(b"x_m,z_left_m,z_right_m\n0,1,2\n0.1,3,4\n").unwrap();
+        let (_, t) = parse_csv(&b"x_m,z_left_m,z_right_m\n0,1,2\n0.1,3,4\n"[..]).unwrap();
         assert_eq!((t[0].1[1], t[1].1[1]), (3.0, 4.0));
         for (text, at, needle) in [
             (&b""[..], "", "no header"),

@@ -961,7 +961,21 @@ fn spectra(p: &Project, r: &RunResults, view: &FigureView, test: RoadTest) -> Fi
             } else {
                 ""
             }
-        ),
+        ) + &match test {
+            suspension_engine::pipeline::RoadTest::Iso(j) => {
+                suspension_engine::output::road_class_fit(p, r, j)
+                    .map(|(fit, _)| {
+                        format!(
+                            " The road is fitted ISO 8608 class {} (Gd(n0) = {}·10⁻⁶ m³, w = {}).",
+                            fit.class,
+                            num((fit.gd_n0_m3 * 1e7).round() / 10.0),
+                            num((fit.waviness * 100.0).round() / 100.0)
+                        )
+                    })
+                    .unwrap_or_default()
+            }
+            _ => String::new(),
+        },
     );
     let mut panel = Panel::new(
         label,
