@@ -139,22 +139,48 @@ fn field(z: f64, width: usize) -> String {
     s
 }
 
-/// An OpenCRG file of `rows` cross sections `du` apart, three long sections at
-/// v = −0.5, 0 and 0.5 m (the profile, its half and its negative), in `format`.
+/// An OpenCRG file of `rows` cross sections `du` apart, in `format`: three long sections at
+/// v = −0.5, 0 and 0.5 m (the profile's half, the profile and its negative) or, `wide`,
+/// nine at v = −1, −0.75, … 1 m (the profile times cos(4π·v): itself at 0, its negative at
+/// ±0.25 m), so that a text record (a reference-line channel first) wraps over two lines
+/// (`LRFI`) or three (`LDFI`).
 fn crg_file(format: &str, du: f64, mid: &[f64]) -> Vec<u8> {
+    crg_file_of(format, du, mid, false)
+}
+
+fn crg_file_of(format: &str, du: f64, mid: &[f64], wide: bool) -> Vec<u8> {
     let rows = mid.len();
+    let positions: Vec<f64> = if wide {
+        (0..9).map(|j| -1.0 + 0.25 * j as f64).collect()
+    } else {
+        vec![-0.5, 0.0, 0.5]
+    };
+    let factor = |v: f64| -> f64 {
+        if wide {
+            (4.0 * std::f64::consts::PI * v).cos().round()
+        } else {
+            [0.5, 1.0, -1.0][((v + 0.5) / 0.5).round() as usize]
+        }
+    };
     let mut head = format!(
         "$CT\nA class-B profile written for the tests\n$\n$ROAD_CRG\n\
          REFERENCE_LINE_START_U = 0.0\nREFERENCE_LINE_END_U = {}\n\
          REFERENCE_LINE_INCREMENT = {du}  ! metres\n$\n* a comment line\n$KD_Definition\n#:{format}\n\
-         D:reference line phi,rad\nD:long section at v = -0.500,m\n\
-         D:long section at v =  0.000,m\nD:long section at v =  0.500,m\n$\n",
+         D:reference line phi,rad\n",
         (rows - 1) as f64 * du
     );
+    for v in &positions {
+        head += &format!("D:long section at v = {v:6.3},m\n");
+    }
+    head += "$\n";
     head += &"$".repeat(72);
     head += "\n";
     let mut bytes = head.into_bytes();
-    let record = |i: usize| [0.0, 0.5 * mid[i], mid[i], -mid[i]];
+    let record = |i: usize| -> Vec<f64> {
+        std::iter::once(0.0)
+            .chain(positions.iter().map(|v| mid[i] * factor(*v)))
+            .collect()
+    };
     match format {
         "LRFI" | "LDFI" => {
             let (w, per) = if format == "LRFI" { (10, 8) } else { (20, 4) };
@@ -212,7 +238,7 @@ fn an_opencrg_class_b_profile_round_trips_in_every_format_to_its_rms_and_class()
         let file = write(
             dir.path(),
             &format!("b-{format}.crg"),
-            &crg_file(format, 0.02, &mid),
+            &crg_file_of(format, 0.02, &mid, true),
         );
         let spec = RoadProfile {
             file: file.display().to_string(),
@@ -233,7 +259,7 @@ fn an_opencrg_class_b_profile_round_trips_in_every_format_to_its_rms_and_class()
         // Halfway between the profile and its negative: nothing.
         let zero = suspension_engine::profile::load(
             &RoadProfile {
-                v_m: 0.25,
+                v_m: 0.125,
                 ..spec.clone()
             },
             &base,
