@@ -369,13 +369,14 @@ pub fn parse(bytes: &[u8]) -> Result<Grid, ReadError> {
                 "REFERENCE_LINE_END_U = {end_u} is before REFERENCE_LINE_START_U = {u0}"
             )));
         }
-        let nu = steps as usize + 1;
-        if (nu as f64) * (nc as f64) > MAX_GRID_VALUES as f64 {
+        if (steps.floor() + 1.0) * nc as f64 > MAX_GRID_VALUES as f64 {
             return Err(ReadError::whole(format!(
-                "the header claims {nu} cross sections of {nc} channels, more than the \
-                 {MAX_GRID_VALUES} grid values read"
+                "the header claims {} cross sections of {nc} channels, more than the \
+                 {MAX_GRID_VALUES} grid values read",
+                steps.floor() + 1.0
             )));
         }
+        let nu = steps as usize + 1;
         let size = if wide { 8 } else { 4 };
         let record = nc * size;
         let payload = &bytes[pos.min(bytes.len())..];

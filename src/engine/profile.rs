@@ -421,19 +421,17 @@ pub fn driven_span(p: &Profile, spec: &RoadProfile, speed: f64, duration: f64) -
     (from, from + speed * duration)
 }
 
-/// The road under the wheel at `t = k·dt`, `k = 0 … steps`: the profile at
-/// `x0 + start + v·t`, linearly interpolated, then detrended (the least-squares line
-/// removed) and high-passed (zero phase) as `spec` asks. `Err` when the profile is shorter
-/// than the drive.
-pub fn drive(
+/// That a drive of `steps` steps of `dt` at `speed` from `spec.start_m` stays on the
+/// profile (what [`drive`] needs, and what the validation checks with the same numbers).
+pub fn drive_fits(
     p: &Profile,
     spec: &RoadProfile,
     speed: f64,
     steps: usize,
     dt: f64,
-) -> Result<Vec<f64>, String> {
+) -> Result<(), String> {
     let duration = steps as f64 * dt;
-    let (from, to) = driven_span(p, spec, speed, duration);
+    let (_, to) = driven_span(p, spec, speed, duration);
     let last = p.x.last().copied().unwrap_or(0.0);
     if to > last + 1e-9 * last.abs().max(1.0) {
         return Err(format!(
@@ -447,6 +445,24 @@ pub fn drive(
             crate::project::fields::num(speed * duration + spec.start_m)
         ));
     }
+    Ok(())
+}
+
+/// The road under the wheel at `t = k·dt`, `k = 0 … steps`: the profile at
+/// `x0 + start + v·t`, linearly interpolated, then detrended (the least-squares line
+/// removed) and high-passed (zero phase) as `spec` asks. `Err` when the profile is shorter
+/// than the drive.
+pub fn drive(
+    p: &Profile,
+    spec: &RoadProfile,
+    speed: f64,
+    steps: usize,
+    dt: f64,
+) -> Result<Vec<f64>, String> {
+    drive_fits(p, spec, speed, steps, dt)?;
+    let duration = steps as f64 * dt;
+    let (from, _) = driven_span(p, spec, speed, duration);
+    let last = p.x.last().copied().unwrap_or(0.0);
     let mut out = Vec::with_capacity(steps + 1);
     let mut i = 0;
     for k in 0..=steps {

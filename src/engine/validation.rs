@@ -1378,12 +1378,22 @@ fn check_profile(
     if !(ok && speed.is_finite() && speed > 0.0 && t.duration_s.is_finite() && t.duration_s > 0.0) {
         return;
     }
-    let needed = p.start_m + speed * t.duration_s;
-    if needed > profile.length_m() * (1.0 + 1e-12) + 1e-9 {
+    let dt = s.dt_s;
+    if !(dt.is_finite() && dt > 0.0) {
+        return;
+    }
+    // The very numbers the run drives with.
+    let steps = (t.duration_s / dt).round();
+    if steps > MAX_ISO_RECORD_SAMPLES {
+        return;
+    }
+    if crate::profile::drive_fits(&profile, p, speed, steps as usize, dt).is_err() {
+        let needed = p.start_m + speed * steps * dt;
         c.push(
             format!("{at}.start_m"),
             format!(
-                "the drive needs {} m of profile (start_m = {} m, then {} m/s for {} s) but {}                  is {} m long: shorten the test, drive slower or start earlier",
+                "the drive needs {} m of profile (start_m = {} m, then {} m/s for {} s) but {} \
+                 is {} m long: shorten the test, drive slower or start earlier",
                 num(needed),
                 num(p.start_m),
                 num(speed),
