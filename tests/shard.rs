@@ -575,3 +575,32 @@ fn a_twin_variant_shares_the_rows_of_its_twin_under_its_own_name() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_same_run(&single, &merged, "twins, 2 shards merged");
 }
+
+/// A measured road profile named relative to the project file: every part reads it from
+/// the project's folder, and so does the merge, from another working folder; the merged
+/// folder is the single run's.
+#[test]
+fn a_relative_measured_profile_is_found_by_every_part_and_by_the_merge() {
+    let dir = tempdir();
+    let mut text = String::from("x_m,z_m\n");
+    for k in 0..=4000 {
+        let x = k as f64 * 0.05;
+        text += &format!("{x},{}\n", 0.01 * (0.9 * x).sin() + 0.002 * (7.3 * x).sin());
+    }
+    std::fs::write(dir.path().join("road.csv"), text).unwrap_or_else(|e| panic!("{e}"));
+    let mut p = project();
+    p.settings.iso_tests.truncate(1);
+    p.settings.iso_tests[0].profile = Some(suspension_engine::project::RoadProfile {
+        file: "road.csv".into(),
+        ..Default::default()
+    });
+    let project = save(&p, dir.path(), "book.ron");
+    let single = dir.path().join("single");
+    run(&project, &single, &["--only", "iso"]);
+    let dirs = shards(&project, &dir.path().join("parts"), 2, &["--only", "iso"]);
+    let merged = dir.path().join("merged");
+    let o = merge(&dirs, &merged);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_same_run(&single, &merged, "a relative profile, 2 shards merged");
+    assert!(files_in(&merged).contains("roads.csv"));
+}

@@ -79,6 +79,12 @@ pub(crate) fn read_shards(dirs: &[PathBuf]) -> Result<Shards, String> {
         }
         by_k.insert(file.shard, (dir.clone(), file));
     }
+    let base = suspension_engine::project::BaseDir(
+        by_k.values()
+            .next()
+            .and_then(|(_, f)| f.project_dir.as_ref())
+            .map(PathBuf::from),
+    );
     let Some((d0, n, text, analyses, _)) = first else {
         return Err("no shard folders given".into());
     };
@@ -100,7 +106,7 @@ pub(crate) fn read_shards(dirs: &[PathBuf]) -> Result<Shards, String> {
         return Err(format!("shard{s} {list} of {n} {are} missing"));
     }
     let origin = format!("{} (its project)", d0.join(SHARD_FILE).display());
-    let project = suspension_engine::validation::load_and_validate_str(&text, &origin)
+    let project = suspension_engine::validation::load_and_validate_str_at(&text, &origin, base)
         .map_err(|e| e.to_string())?;
     if project::to_ron_string(&project) != text {
         return Err(format!(

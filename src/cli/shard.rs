@@ -60,6 +60,10 @@ pub(crate) struct ShardFile {
     pub(crate) plan_jobs: usize,
     /// The project as it ran (its budget in its settings), as RON text.
     pub(crate) project: String,
+    /// The folder the project's relative paths (its measured profiles) start from, as the
+    /// part ran; the merge reads the profiles from there.
+    #[serde(default)]
+    pub(crate) project_dir: Option<String>,
     /// The time-series part files of this part in the folder: name, length in bytes and
     /// CRC-32 of the bytes ([`part_checksum`]).
     pub(crate) parts: Vec<(String, u64, String)>,
@@ -258,6 +262,12 @@ pub(crate) fn run_shard(
             plan_hash: format!("{:016x}", planned.hash),
             plan_jobs: planned.jobs.len(),
             project: text,
+            project_dir: project.settings.base_dir.0.as_ref().map(|d| {
+                d.canonicalize()
+                    .unwrap_or_else(|_| d.clone())
+                    .display()
+                    .to_string()
+            }),
             parts: part_files,
             outputs_fnv1a: outputs_checksum(&outputs)?,
             outputs,
@@ -391,6 +401,7 @@ mod tests {
             plan_hash: "0".into(),
             plan_jobs: 0,
             project: "(\n    name: \"x\",\n)\n".into(),
+            project_dir: Some("/a folder".into()),
             parts: vec![],
             outputs_fnv1a: outputs_checksum(&outputs).unwrap_or_default(),
             outputs,

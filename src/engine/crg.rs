@@ -77,7 +77,14 @@ impl Grid {
             .map(|i| {
                 let a = self.z[i * nv + j];
                 let b = self.z[i * nv + j1];
-                if f == 0.0 { a } else { a + f * (b - a) }
+                // On a long section, its value alone.
+                if f <= 0.0 {
+                    a
+                } else if f >= 1.0 {
+                    b
+                } else {
+                    a + f * (b - a)
+                }
             })
             .collect();
         Ok((x, z))
@@ -143,10 +150,18 @@ pub fn parse(bytes: &[u8]) -> Result<Grid, ReadError> {
         let text = String::from_utf8_lossy(raw);
         let line = text.trim_start();
         if section == Section::Comment {
-            if raw.first() == Some(&b'$') {
-                section = Section::None;
+            if raw.first() != Some(&b'$') {
+                continue;
             }
-            continue;
+            section = Section::None;
+            // A keyword line ends the comment and opens its own section.
+            let upper = line.to_ascii_uppercase();
+            if !["$ROAD_CRG", "$CT", "$KD_DEFINITION", "$$$$"]
+                .iter()
+                .any(|k| upper.starts_with(k))
+            {
+                continue;
+            }
         }
         if line.is_empty() || line.starts_with('*') {
             continue;
@@ -257,9 +272,14 @@ pub fn parse(bytes: &[u8]) -> Result<Grid, ReadError> {
     let format = format.ok_or_else(|| {
         ReadError::whole("no data format line (`#:KRBI`, `#:LRFI`, …) in `$KD_Definition`")
     })?;
-    if du.is_nan() || du <= 0.0 {
+    if du.is_nan()
+        || !(crate::profile::MIN_PROFILE_SPACING_M..=crate::profile::MAX_PROFILE_SPACING_M)
+            .contains(&du)
+    {
         return Err(ReadError::whole(format!(
-            "REFERENCE_LINE_INCREMENT = {du} must be above 0"
+            "REFERENCE_LINE_INCREMENT = {du} m: the cross sections must be {} to {} m apart",
+            crate::profile::MIN_PROFILE_SPACING_M,
+            crate::profile::MAX_PROFILE_SPACING_M
         )));
     }
     // The long sections, ascending in v, and the column each is read from.
@@ -311,11 +331,23 @@ pub fn parse(bytes: &[u8]) -> Result<Grid, ReadError> {
             line_no += 1;
             if row.is_empty() {
                 row_line = line_no;
-                if raw.iter().all(|b| b.is_ascii_whitespace()) && pos >= bytes.len() {
-                    break;
+                // Blank lines between records (a missing value is written with `*`).
+                if raw.iter().all(|b| b.is_ascii_whitespace()) {
+                    continue;
                 }
             }
             let want = (nc - row.len()).min(per_line);
+            if raw.len() > want * width
+                && !raw[want * width..].iter().all(|b| b.is_ascii_whitespace())
+            {
+                return Err(ReadError::at_line(
+                    line_no,
+                    format!(
+                        "more than the {want} value(s) of {width} characters the record has on \
+                         this line"
+                    ),
+                ));
+            }
             if raw.len() <= (want - 1) * width {
                 return Err(ReadError::at_line(
                     line_no,
@@ -426,8 +458,17 @@ pub fn parse(bytes: &[u8]) -> Result<Grid, ReadError> {
                     .map(|&(_, c)| value(&r[c * size..(c + 1) * size])),
             );
         }
-        // What follows the records can only be NaN padding.
+        // What follows the records can only be NaN padding, whole values of it.
         let rest = &payload[nu * record..];
+        if !rest.len().is_multiple_of(size) {
+            return Err(ReadError {
+                at: format!("byte {}", pos + nu * record + rest.len() / size * size),
+                message: format!(
+                    "{} stray byte(s) after the records: the data must end in whole values",
+                    rest.len() % size
+                ),
+            });
+        }
         if let Some(k) = rest.chunks_exact(size).position(|b| !value(b).is_nan()) {
             return Err(ReadError {
                 at: format!("byte {}", pos + nu * record + k * size),

@@ -25,6 +25,10 @@ pub const MAX_PROFILE_POINTS: usize = 20_000_000;
 pub const MAX_PROFILE_SPACING_M: f64 = 1.0;
 /// Smallest spacing between two samples, m.
 pub const MIN_PROFILE_SPACING_M: f64 = 1e-6;
+/// Most files whose content is kept read, and most values among them.
+const MAX_CACHED_FILES: usize = 64;
+const MAX_CACHED_VALUES: usize = 60_000_000;
+
 /// Longest run of missing values (OpenCRG `*` fields, NaN) filled by linear
 /// interpolation along the road; a longer run is refused.
 pub const MAX_MISSING_RUN: usize = 5;
@@ -36,6 +40,11 @@ pub struct Profile {
     pub z: Vec<f64>,
     /// Missing values filled by interpolation.
     pub filled: usize,
+    /// Missing values at the ends of the profile, left out of it.
+    pub trimmed: usize,
+    /// Elevation columns the file has (a CSV table's 1 or 2; an OpenCRG file's 1: its long
+    /// section).
+    pub tracks: usize,
     /// What was read: "CSV, track z_m", "OpenCRG KRBI, long section at v = 0 m".
     pub what: String,
     /// The content hash of the file (FNV-1a of its bytes).
@@ -94,7 +103,11 @@ pub fn is_crg(file: &str) -> bool {
 
 /// The parsed content of `path` and its content hash, from the cache when the file's
 /// length and modification time are those it was read at.
-fn table_of(path: &Path, crg: bool) -> Result<(u64, Arc<Result<Table, ReadError>>), String> {
+fn table_of(
+    path: &Path,
+    crg: bool,
+    relaxed: bool,
+) -> Result<(u64, Arc<Result<Table, ReadError>>), String> {
     let shown = path.display();
     let meta = std::fs::metadata(path).map_err(|e| format!("{shown}: {e}"))?;
     if !meta.is_file() {
@@ -111,7 +124,7 @@ fn table_of(path: &Path, crg: bool) -> Result<(u64, Arc<Result<Table, ReadError>
     {
         let cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(c) = cache.as_ref().and_then(|m| m.get(path))
-            && c.settled
+            && (c.settled || relaxed)
             && c.len == meta.len()
             && c.modified == modified
         {
@@ -161,9 +174,21 @@ fn table_of(path: &Path, crg: bool) -> Result<(u64, Arc<Result<Table, ReadError>
     let table = Arc::new(table);
     let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
     let map = cache.get_or_insert_with(HashMap::new);
-    // A few files at a time: forget the rest.
-    if map.len() >= 8 {
-        map.clear();
+    // At most a few files and MAX_CACHED_VALUES values at a time: forget others first.
+    map.remove(path);
+    let size = |t: &Arc<Result<Table, ReadError>>| match t.as_ref() {
+        Ok(Table::Csv { x, tracks }) => x.len() * (1 + tracks.len()),
+        Ok(Table::Crg(g)) => g.z.len(),
+        Err(_) => 0,
+    };
+    let mut total: usize = map.values().map(|c| size(&c.table)).sum::<usize>() + size(&table);
+    while (total > MAX_CACHED_VALUES || map.len() >= MAX_CACHED_FILES) && !map.is_empty() {
+        let Some(k) = map.keys().next().cloned() else {
+            break;
+        };
+        if let Some(c) = map.remove(&k) {
+            total -= size(&c.table);
+        }
     }
     map.insert(
         path.to_path_buf(),
@@ -202,31 +227,60 @@ impl<R: std::io::Read> std::io::Read for HashingReader<R> {
 /// cannot be read: the key then differs from any real one, and validation refuses it).
 pub fn content_hash(spec: &RoadProfile, base: &BaseDir) -> Result<u64, String> {
     let path = base.resolve(&spec.file);
-    table_of(&path, is_crg(&spec.file)).map(|(h, _)| h)
+    table_of(&path, is_crg(&spec.file), false).map(|(h, _)| h)
 }
 
 /// The profile `spec` names, read (or taken from the cache) and its track or long section
 /// taken out; errors name the file and the line.
 pub fn load(spec: &RoadProfile, base: &BaseDir) -> Result<Arc<Profile>, String> {
+    load_from(spec, base, false)
+}
+
+/// [`load`] for a display: a file modified in the last seconds is taken from the cache
+/// when its length and modification time are those it was read at (the runs and the
+/// validation read it again until its time is settled).
+pub fn load_for_display(spec: &RoadProfile, base: &BaseDir) -> Result<Arc<Profile>, String> {
+    load_from(spec, base, true)
+}
+
+type ProfileKey = (PathBuf, u64, ProfileTrack, u64);
+
+static PROFILES: Mutex<Option<HashMap<ProfileKey, Arc<Profile>>>> = Mutex::new(None);
+
+fn load_from(spec: &RoadProfile, base: &BaseDir, relaxed: bool) -> Result<Arc<Profile>, String> {
     if spec.file.trim().is_empty() {
         return Err("no file given".into());
     }
     let path = base.resolve(&spec.file);
-    let (hash, table) = table_of(&path, is_crg(&spec.file))?;
+    let (hash, table) = table_of(&path, is_crg(&spec.file), relaxed)?;
+    let key = (path.clone(), hash, spec.track, spec.v_m.to_bits());
+    if let Some(p) = PROFILES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .as_ref()
+        .and_then(|m| m.get(&key))
+    {
+        return Ok(p.clone());
+    }
     let shown = path.display();
     let table = match table.as_ref() {
         Ok(t) => t,
         Err(e) if e.at.is_empty() => return Err(format!("{shown}: {}", e.message)),
         Err(e) => return Err(format!("{shown}, {}: {}", e.at, e.message)),
     };
-    let (x, z, what) = match table {
+    let (x, z, what, tracks) = match table {
         Table::Csv { x, tracks } => {
             let (name, z) = match (tracks.len(), spec.track) {
                 (1, _) => &tracks[0],
                 (_, ProfileTrack::Left) => &tracks[0],
                 (_, ProfileTrack::Right) => &tracks[1],
             };
-            (x.clone(), z.clone(), format!("CSV, track {name}"))
+            (
+                x.clone(),
+                z.clone(),
+                format!("CSV, track {name}"),
+                tracks.len(),
+            )
         }
         Table::Crg(g) => {
             let (x, z) = g
@@ -240,22 +294,49 @@ pub fn load(spec: &RoadProfile, base: &BaseDir) -> Result<Arc<Profile>, String> 
                     g.format,
                     crate::project::fields::num(spec.v_m)
                 ),
+                1,
             )
         }
     };
-    let (z, filled) = fill_missing(&x, z).map_err(|m| format!("{shown}: {m}"))?;
-    Ok(Arc::new(Profile {
+    let (x, z, filled, trimmed) = fill_missing(x, z).map_err(|m| format!("{shown}: {m}"))?;
+    let profile = Arc::new(Profile {
         x,
         z,
         filled,
+        trimmed,
         what,
         hash,
-    }))
+        tracks,
+    });
+    let mut cache = PROFILES.lock().unwrap_or_else(|e| e.into_inner());
+    let map = cache.get_or_insert_with(HashMap::new);
+    if map.len() >= 16 {
+        map.clear();
+    }
+    map.insert(key, profile.clone());
+    Ok(profile)
 }
 
-/// Missing values (NaN) filled by linear interpolation between their neighbours along the
-/// road, where a run is at most [`MAX_MISSING_RUN`] long and has a value on both sides.
-fn fill_missing(x: &[f64], mut z: Vec<f64>) -> Result<(Vec<f64>, usize), String> {
+/// Missing values (NaN) at the ends of the profile left out of it, and those inside filled
+/// by linear interpolation between their neighbours along the road, where a run is at most
+/// [`MAX_MISSING_RUN`] long: the profile, the values filled and the values left out.
+fn fill_missing(
+    mut x: Vec<f64>,
+    mut z: Vec<f64>,
+) -> Result<(Vec<f64>, Vec<f64>, usize, usize), String> {
+    let first = z.iter().position(|v| !v.is_nan()).unwrap_or(z.len());
+    let last = z.iter().rposition(|v| !v.is_nan()).map_or(0, |k| k + 1);
+    if last < first + 2 {
+        return Err(format!(
+            "{} value(s) of the profile are missing: fewer than two remain",
+            z.iter().filter(|v| v.is_nan()).count()
+        ));
+    }
+    let trimmed = first + (z.len() - last);
+    x.truncate(last);
+    z.truncate(last);
+    x.drain(..first);
+    z.drain(..first);
     let mut filled = 0;
     let mut k = 0;
     while k < z.len() {
@@ -268,16 +349,11 @@ fn fill_missing(x: &[f64], mut z: Vec<f64>) -> Result<(Vec<f64>, usize), String>
             k += 1;
         }
         let run = k - start;
-        if start == 0 || k == z.len() || run > MAX_MISSING_RUN {
+        if run > MAX_MISSING_RUN {
             return Err(format!(
-                "{run} missing value(s) from x = {} m{}; at most {MAX_MISSING_RUN} in a row \
+                "{run} missing value(s) from x = {} m; at most {MAX_MISSING_RUN} in a row \
                  between two values are filled",
-                crate::project::fields::num(x[start]),
-                if start == 0 || k == z.len() {
-                    " at an end of the profile"
-                } else {
-                    ""
-                }
+                crate::project::fields::num(x[start])
             ));
         }
         let (x0, z0, x1, z1) = (x[start - 1], z[start - 1], x[k], z[k]);
@@ -286,7 +362,7 @@ fn fill_missing(x: &[f64], mut z: Vec<f64>) -> Result<(Vec<f64>, usize), String>
         }
         filled += run;
     }
-    Ok((z, filled))
+    Ok((x, z, filled, trimmed))
 }
 
 /// Parse a CSV profile: a header `x_m,z_m` or `x_m,z_left_m,z_right_m` (other names with
@@ -644,16 +720,29 @@ mod tests {
         let mut z: Vec<f64> = x.iter().map(|v| 2.0 * v).collect();
         z[3] = f64::NAN;
         z[4] = f64::NAN;
-        let (f, n) = fill_missing(&x, z.clone()).unwrap();
-        assert_eq!(n, 2);
+        let (_, f, n, t) = fill_missing(x.clone(), z.clone()).unwrap();
+        assert_eq!((n, t), (2, 0));
         assert!((f[3] - 0.6).abs() < 1e-12 && (f[4] - 0.8).abs() < 1e-12);
+        // At the ends: left out, the profile starting at the first value.
         z[0] = f64::NAN;
-        assert!(fill_missing(&x, z).unwrap_err().contains("an end"));
+        z[9] = f64::NAN;
+        let (xs, f, n, t) = fill_missing(x.clone(), z).unwrap();
+        assert_eq!((n, t, xs.len()), (2, 2, 8));
+        assert_eq!((xs[0], f[0]), (x[1], 0.2));
         let mut z = vec![1.0; 10];
         for v in &mut z[2..9] {
             *v = f64::NAN;
         }
-        assert!(fill_missing(&x, z).unwrap_err().contains("7 missing"));
+        assert!(
+            fill_missing(x.clone(), z)
+                .unwrap_err()
+                .contains("7 missing")
+        );
+        assert!(
+            fill_missing(x, vec![f64::NAN; 10])
+                .unwrap_err()
+                .contains("fewer than two")
+        );
     }
 
     #[test]
@@ -664,8 +753,10 @@ mod tests {
             x,
             z,
             filled: 0,
+            trimmed: 0,
             what: String::new(),
             hash: 0,
+            tracks: 1,
         };
         let spec = RoadProfile {
             start_m: 1.0,

@@ -175,10 +175,12 @@ impl NoiseRoad {
 pub enum BroadbandRoad {
     Shaped(NoiseRoad),
     Iso(crate::iso8608::IsoRoadRecord),
-    /// A measured profile driven at a speed: `zr(k·dt)` for `k = 0 … steps`.
+    /// A measured profile driven at a speed: `zr(k·dt)` for `k = 0 … steps`, and the
+    /// content hash of the file it was read from.
     Measured {
         dt: f64,
         samples: Vec<f64>,
+        hash: u64,
     },
 }
 

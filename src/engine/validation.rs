@@ -43,6 +43,18 @@ pub fn load_and_validate_str(
     check(project, origin)
 }
 
+/// [`load_and_validate_str`] of a project whose relative paths start from `base` (a
+/// project read back from a shard file, which names the folder its run started from).
+pub fn load_and_validate_str_at(
+    text: &str,
+    origin: &str,
+    base: crate::project::BaseDir,
+) -> Result<Project, crate::project::ProjectError> {
+    let mut project = crate::project::load_str(text, origin)?;
+    project.settings.base_dir = base;
+    check(project, origin)
+}
+
 fn check(project: Project, origin: &str) -> Result<Project, crate::project::ProjectError> {
     let issues = validate(&project);
     if issues.is_empty() {
@@ -1367,11 +1379,10 @@ fn check_profile(
             return;
         }
     };
-    if profile.what.starts_with("CSV, track z_m") && p.track == crate::project::ProfileTrack::Right
-    {
+    if profile.tracks == 1 && p.track == crate::project::ProfileTrack::Right {
         c.push(
             format!("{at}.track"),
-            format!("is Right, but {} has one track (z_m)", p.file),
+            format!("is Right, but {} has one track ({})", p.file, profile.what),
         );
     }
     let speed = t.road.speed_m_s;
@@ -1381,6 +1392,22 @@ fn check_profile(
     let dt = s.dt_s;
     if !(dt.is_finite() && dt > 0.0) {
         return;
+    }
+    // The high-pass's cut-off v/λ below a quarter of the sample rate.
+    if let Some(l) = p.high_pass_m
+        && l < 4.0 * speed * dt
+    {
+        c.push(
+            format!("{at}.high_pass_m"),
+            format!(
+                "puts the cut-off at {} Hz, above a quarter of the sample rate at dt_s = {}: \
+                 at {} m/s the wavelength must be at least {} m",
+                num(speed / l),
+                num(dt),
+                num(speed),
+                num(4.0 * speed * dt)
+            ),
+        );
     }
     // The very numbers the run drives with.
     let steps = (t.duration_s / dt).round();

@@ -1488,21 +1488,22 @@ fn profile_rows(
     );
     if !prof.file.trim().is_empty() {
         ui.label("Read");
-        let text = match suspension_engine::profile::load(prof, &project.settings.base_dir) {
-            Ok(r) => RichText::new(format!(
-                "{}, {:.1} m long, {} points{}",
-                r.what,
-                r.length_m(),
-                r.x.len(),
-                if r.filled > 0 {
-                    format!(", {} missing value(s) filled", r.filled)
-                } else {
-                    String::new()
-                }
-            ))
-            .weak(),
-            Err(_) => RichText::new("not read (see the message above)").weak(),
-        };
+        let text =
+            match suspension_engine::profile::load_for_display(prof, &project.settings.base_dir) {
+                Ok(r) => RichText::new(format!(
+                    "{}, {:.1} m long, {} points{}",
+                    r.what,
+                    r.length_m(),
+                    r.x.len(),
+                    if r.filled > 0 {
+                        format!(", {} missing value(s) filled", r.filled)
+                    } else {
+                        String::new()
+                    }
+                ))
+                .weak(),
+                Err(_) => RichText::new("not read (see the message above)").weak(),
+            };
         ui.add(egui::Label::new(text.small()).wrap());
         ui.end_row();
     }

@@ -205,8 +205,13 @@ pub fn test_road(
         Some(spec) => {
             let p = crate::profile::load(spec, base)?;
             let steps = (test.duration_s / dt).round() as usize;
-            crate::profile::drive(&p, spec, test.road.speed_m_s, steps, dt)
-                .map(|samples| BroadbandRoad::Measured { dt, samples })
+            crate::profile::drive(&p, spec, test.road.speed_m_s, steps, dt).map(|samples| {
+                BroadbandRoad::Measured {
+                    dt,
+                    samples,
+                    hash: p.hash,
+                }
+            })
         }
     }
 }

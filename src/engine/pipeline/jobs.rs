@@ -29,8 +29,13 @@ pub enum Work {
     Noise { model: Arc<Model> },
     /// The bump test of a variant.
     Bump { model: Arc<Model> },
-    /// ISO 8608 test `test` of a variant.
-    Iso { model: Arc<Model>, test: usize },
+    /// ISO 8608 test `test` of a variant; of a measured profile, the content hash of the
+    /// file when the job was planned (the run refuses a file changed since).
+    Iso {
+        model: Arc<Model>,
+        test: usize,
+        profile_hash: Option<u64>,
+    },
     /// One passive damping of the trade-off sweep: Algorithm 1 over the grid.
     TradeoffPoint {
         vehicle: Arc<Vehicle>,
@@ -195,9 +200,23 @@ impl Job {
                 .map_err(SimError::Output)
                 .and_then(|road| analysis::noise_test(model, &road, s, rec, cancel))
                 .map(|o| Output::Noise(Arc::new(o))),
-            Work::Iso { model, test } => roads
+            Work::Iso {
+                model,
+                test,
+                profile_hash,
+            } => roads
                 .get(s, RoadOf::Iso(*test))
                 .map_err(SimError::Output)
+                .and_then(|road| match (&*road, profile_hash) {
+                    (crate::road::BroadbandRoad::Measured { hash, .. }, Some(h)) if hash != h => {
+                        Err(SimError::Output(format!(
+                            "the profile file of ISO test '{}' changed after the run was planned; \
+                             run again",
+                            self.iso_name(*test)
+                        )))
+                    }
+                    _ => Ok(road),
+                })
                 .and_then(|road| analysis::iso_test(model, &road, s, *test, rec, cancel))
                 .map(|o| Output::Iso {
                     test: self.iso_name(*test).into(),

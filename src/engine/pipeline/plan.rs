@@ -242,7 +242,15 @@ pub(crate) fn plan_variant_on(
                     ResultKind::Bump => (s.bump.duration_s, Work::Bump { model }),
                     ResultKind::Iso(test) => (
                         s.iso_tests.get(test).map_or(0.0, |t| t.duration_s),
-                        Work::Iso { model, test },
+                        Work::Iso {
+                            model,
+                            test,
+                            profile_hash: s
+                                .iso_tests
+                                .get(test)
+                                .and_then(|t| t.profile.as_ref())
+                                .and_then(|p| crate::profile::content_hash(p, &s.base_dir).ok()),
+                        },
                     ),
                     _ => (s.noise.duration_s, Work::Noise { model }),
                 };

@@ -52,7 +52,12 @@ pub(crate) fn test_identity(t: &crate::project::IsoTest, settings: &Settings) ->
         Some(p) => {
             let hash = crate::profile::content_hash(p, &settings.base_dir)
                 .map_or_else(|e| format!("unreadable: {e}"), |h| format!("{h:016x}"));
-            serde_json::to_string(&(p, hash, t.road.speed_m_s, t.duration_s))
+            // Not the file's name: moved or renamed, the same content is the same road.
+            let spec = crate::project::RoadProfile {
+                file: String::new(),
+                ..p.clone()
+            };
+            serde_json::to_string(&(spec, hash, t.road.speed_m_s, t.duration_s))
         }
     };
     text.unwrap_or_default()

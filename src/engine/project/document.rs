@@ -927,7 +927,10 @@ impl Project {
                 && !p.file.trim().is_empty()
             {
                 let abs = s.base_dir.resolve(&p.file);
-                let abs = abs.canonicalize().unwrap_or(abs);
+                let abs = abs.canonicalize().unwrap_or_else(|_| {
+                    // A file not there (yet): absolute from the working folder.
+                    std::env::current_dir().map_or(abs.clone(), |cwd| cwd.join(&abs))
+                });
                 p.file = abs
                     .strip_prefix(&dir_abs)
                     .map(|r| r.to_path_buf())

@@ -544,3 +544,108 @@ fn a_half_car_on_the_csv_table_of_a_generated_record_gives_the_generated_figures
         );
     }
 }
+
+/// The edge cases a review found: the last long section read alone (its neighbour's
+/// missing values do not leak into it), a `$CT` block closed by the next section's keyword,
+/// values beyond a record's on its line, a spacing above a metre, stray bytes after binary
+/// records, the right track of a one-track table, a high-pass above the sample rate.
+#[test]
+fn the_edges_of_the_readers_are_read_or_refused_as_documented() {
+    let dir = tempdir();
+    let head = |code: &str, extra: &str| {
+        format!(
+            "$ROAD_CRG\nREFERENCE_LINE_END_U = 0.9\nREFERENCE_LINE_INCREMENT = 0.1\n{extra}$\n\
+             $KD_Definition\n#:{code}\nD:long section at v = -1.000,m\nD:long section at v = 1.000,m\n$\n$$$$\n"
+        )
+    };
+    // The right-hand section complete, the left one with seven missing values.
+    let mut text = head("LRFI", "");
+    for k in 0..10 {
+        let left = if (1..8).contains(&k) {
+            field(f64::NAN, 10)
+        } else {
+            field(0.0, 10)
+        };
+        text += &format!("{left}{}\n", field(0.001 * k as f64, 10));
+    }
+    let file = write(dir.path(), "edge.crg", text.as_bytes());
+    let spec = RoadProfile {
+        file: file.display().to_string(),
+        v_m: 1.0,
+        detrend: false,
+        ..RoadProfile::default()
+    };
+    let p = suspension_engine::profile::load(&spec, &Default::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(p.filled, 0);
+    assert!((p.z[9] - 0.009).abs() < 1e-9);
+    // A comment closed by `$ROAD_CRG`: its keys are read.
+    let ct = format!(
+        "$CT\nmeasured\n{}",
+        head("LRFI", "")
+            .replace("INCREMENT = 0.1", "INCREMENT = 0.5")
+            .replace("END_U = 0.9", "END_U = 4.5")
+    );
+    let mut t2 = ct.clone();
+    for _ in 0..10 {
+        t2 += &format!("{}{}\n", field(0.0, 10), field(0.0, 10));
+    }
+    let file = write(dir.path(), "ct.crg", t2.as_bytes());
+    let p = suspension_engine::profile::load(
+        &RoadProfile {
+            file: file.display().to_string(),
+            ..spec.clone()
+        },
+        &Default::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        (p.x[1] - 0.5).abs() < 1e-12,
+        "the increment was not read: {}",
+        p.x[1]
+    );
+    // Refusals.
+    let mut extra = head("LRFI", "");
+    for _ in 0..10 {
+        extra += &format!("{}{}{}\n", field(0.0, 10), field(0.0, 10), field(1.0, 10));
+    }
+    let m = refusal("extra.crg", extra.as_bytes());
+    assert!(
+        m.contains("line 11") && m.contains("more than the 2 value(s)"),
+        "{m}"
+    );
+    let wide = head("LRFI", "")
+        .replace("INCREMENT = 0.1", "INCREMENT = 50")
+        .replace("END_U = 0.9", "END_U = 450");
+    let m = refusal(
+        "wide.crg",
+        (wide + &format!("{}{}\n", field(0.0, 10), field(0.0, 10)).repeat(10)).as_bytes(),
+    );
+    assert!(m.contains("INCREMENT = 50"), "{m}");
+    let mut bin = head("KRBI", "").into_bytes();
+    for _ in 0..20 {
+        bin.extend_from_slice(&0.001f32.to_be_bytes());
+    }
+    bin.extend_from_slice(&[0x7f, 0xc0]);
+    let m = refusal("stray.crg", &bin);
+    assert!(m.contains("2 stray byte(s)"), "{m}");
+    // One track named otherwise than z_m, driven on the right: refused at the track.
+    let file = write(dir.path(), "h.csv", b"x_m,h_m\n0,0\n1,0\n");
+    let mut p = project();
+    p.settings.iso_tests = vec![measured(&file, true)];
+    let prof = p.settings.iso_tests[0].profile.as_mut().unwrap();
+    prof.track = suspension_engine::project::ProfileTrack::Right;
+    prof.high_pass_m = Some(1e-3);
+    let issues = suspension_engine::validation::validate(&p);
+    for (field, needle) in [
+        ("track", "one track"),
+        ("high_pass_m", "quarter of the sample rate"),
+    ] {
+        assert!(
+            issues.iter().any(
+                |i| i.path.ends_with(&format!("profile.{field}")) && i.message.contains(needle)
+            ),
+            "{field}: {issues:?}"
+        );
+    }
+}
