@@ -35,7 +35,17 @@ impl WorkbenchApp {
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_else(|| slug(&self.session.project.name));
         let name = match purpose {
-            Purpose::Open | Purpose::ImportProfile(_) => String::new(),
+            Purpose::Open => String::new(),
+            // The test's profile file, when it has one.
+            Purpose::ImportProfile(i) => self
+                .session
+                .project
+                .settings
+                .iso_tests
+                .get(i)
+                .and_then(|t| t.profile.as_ref())
+                .and_then(|p| Path::new(&p.file).file_name())
+                .map_or_else(|| "profile.csv".into(), |f| f.to_string_lossy().to_string()),
             Purpose::SaveAs => format!("{stem}.ron"),
             Purpose::ExportWindowPng => format!("{stem}-window.png"),
             Purpose::ExportPlotPng => format!("{stem}-{}.png", self.view_stem()),

@@ -47,6 +47,22 @@ impl Purpose {
         }
     }
 
+    /// The file extensions the in-app prompt lists.
+    pub fn listed_extensions(self) -> &'static [&'static str] {
+        match self {
+            Purpose::ImportProfile(_) => &["csv", "crg"],
+            p => match p.extension() {
+                "ron" => &["ron"],
+                "png" => &["png"],
+                "csv" => &["csv"],
+                "html" => &["html"],
+                "svg" => &["svg"],
+                "pdf" => &["pdf"],
+                _ => &[],
+            },
+        }
+    }
+
     fn saves(self) -> bool {
         !matches!(self, Purpose::Open | Purpose::ImportProfile(_))
     }
@@ -107,7 +123,7 @@ impl PathPrompt {
         if self.listed.as_ref() == Some(&self.dir) {
             return;
         }
-        let ext = self.purpose.extension();
+        let exts = self.purpose.listed_extensions();
         let mut entries: Vec<(String, bool)> = std::fs::read_dir(&self.dir)
             .map(|rd| {
                 rd.flatten()
@@ -119,7 +135,7 @@ impl PathPrompt {
                         let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
                         let matches = Path::new(&name)
                             .extension()
-                            .is_some_and(|x| x.eq_ignore_ascii_case(ext));
+                            .is_some_and(|x| exts.iter().any(|e| x.eq_ignore_ascii_case(e)));
                         (is_dir || matches).then_some((name, is_dir))
                     })
                     .collect()
@@ -166,6 +182,11 @@ impl Dialogs {
     }
 
     /// Ask for a path; the answer comes from `poll`.
+    /// The purpose a native dialog is open for, if one is.
+    pub fn pending(&self) -> Option<Purpose> {
+        self.pending
+    }
+
     pub fn request(&mut self, purpose: Purpose, suggested: &Path, ctx: &egui::Context) {
         if self.busy() {
             return;
@@ -241,7 +262,7 @@ impl Dialogs {
                         ui.label(
                             egui::RichText::new(format!(
                                 "(no folders or .{} files here)",
-                                prompt.purpose.extension()
+                                prompt.purpose.listed_extensions().join(" or .")
                             ))
                             .weak(),
                         );
@@ -309,7 +330,7 @@ impl Default for Dialogs {
 }
 
 fn with_extension(p: PathBuf, purpose: Purpose) -> PathBuf {
-    if purpose == Purpose::Open
+    if matches!(purpose, Purpose::Open | Purpose::ImportProfile(_))
         || p.extension()
             .is_some_and(|e| e.eq_ignore_ascii_case(purpose.extension()))
     {
@@ -361,5 +382,17 @@ mod tests {
             with_extension(PathBuf::from("plot"), Purpose::ExportPlotPng),
             PathBuf::from("plot.png")
         );
+        // A profile chosen is taken as it is, CSV or OpenCRG, and both are listed.
+        for f in ["roads/a9.crg", "roads/a9.csv", "roads/a9"] {
+            assert_eq!(
+                with_extension(PathBuf::from(f), Purpose::ImportProfile(0)),
+                PathBuf::from(f)
+            );
+        }
+        assert_eq!(
+            Purpose::ImportProfile(2).listed_extensions(),
+            &["csv", "crg"]
+        );
+        assert_eq!(Purpose::SaveAs.listed_extensions(), &["ron"]);
     }
 }

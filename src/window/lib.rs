@@ -416,8 +416,18 @@ impl WorkbenchApp {
             Purpose::ExportFigure(self.prefs.figure.format),
             Purpose::ExportReport,
         ];
-        let paths: Vec<(Purpose, PathBuf)> =
-            all.iter().map(|p| (*p, self.suggested_path(*p))).collect();
+        // A profile import names its test: the one a dialog is open for.
+        let import = self
+            .shell
+            .dialogs
+            .pending()
+            .filter(|p| matches!(p, Purpose::ImportProfile(_)));
+        let paths: Vec<(Purpose, PathBuf)> = all
+            .iter()
+            .copied()
+            .chain(import)
+            .map(|p| (p, self.suggested_path(p)))
+            .collect();
         let suggested = |p: Purpose| {
             paths
                 .iter()

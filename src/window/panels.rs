@@ -1442,16 +1442,17 @@ fn profile_rows(
          relative to the project file's folder; Enter applies",
     );
     ui.horizontal(|ui| {
-        if let Some(f) = name_field(ui, egui::Id::unique(("profile-file", i)), &prof.file, l.id) {
-            prof.file = f;
-            ch = true;
-        }
+        // The button first: the name field takes the rest of the row.
         if ui
             .button("Browse…")
             .on_hover_text("Choose the profile file")
             .clicked()
         {
             out.push(Command::ImportProfile(i));
+        }
+        if let Some(f) = name_field(ui, egui::Id::unique(("profile-file", i)), &prof.file, l.id) {
+            prof.file = f;
+            ch = true;
         }
     });
     ui.end_row();
