@@ -62,10 +62,9 @@ pub fn time_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView, which: Test) -
                 suspension_engine::output::road_class_fit(cx.project, cx.results, j)
                     .map(|(f, rms)| {
                         format!(
-                            "; fitted ISO 8608 class {} (Gd(n0) = {:.1}·10⁻⁶ m³, w = {:.2}), \
-                             RMS {:.2} mm",
+                            "; fitted ISO 8608 class {} (Gd(n0) = {} m³, w = {:.2}), RMS {:.2} mm",
                             f.class,
-                            f.gd_n0_m3 * 1e6,
+                            suspension_print::figure::ticks::four_digits(f.gd_n0_m3),
                             f.waviness,
                             rms * 1e3
                         )
