@@ -18,17 +18,12 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use common::{BIN, assert_same_run, exec, files_in, root, save, stderr, tempdir};
-use suspension_engine::project::{Project, Study, StudyAxis, StudyValues, examples};
+use suspension_engine::project::{Project, Study, StudyAxis, StudyValues};
 
 /// A parameter study on the coarse book study: 6 points of skyhook-LA's α, with the
 /// project's own analyses, in a few seconds.
 fn project() -> Project {
-    let mut p = examples::coarse_book_study();
-    let s = &mut p.settings;
-    s.sine_sweep.points = 8;
-    s.noise.duration_s = 6.0;
-    s.noise.skip_s = 1.0;
-    s.tradeoff.points = 5;
+    let mut p = common::small_book();
     p.studies = vec![Study {
         name: "alpha".into(),
         variant: "skyhook-la".into(),

@@ -15,7 +15,6 @@ use suspension_engine::output::{self, Column};
 use suspension_engine::pipeline::Analysis;
 use suspension_engine::project::{
     BoundTest, IsoRoad, IsoTest, OptimalBound, Project, RoadClass, Study, StudyAxis, StudyValues,
-    examples,
 };
 use suspension_engine::runner::{self};
 
@@ -23,12 +22,8 @@ use suspension_engine::runner::{self};
 /// one ISO 8608 road, a two-parameter study and the three named optimal bounds: every table
 /// a run writes, in seconds.
 fn project() -> Project {
-    let mut p = examples::coarse_book_study();
+    let mut p = common::small_book();
     let s = &mut p.settings;
-    s.sine_sweep.points = 8;
-    s.noise.duration_s = 6.0;
-    s.noise.skip_s = 1.0;
-    s.tradeoff.points = 5;
     s.iso_tests = vec![IsoTest {
         name: "class C".into(),
         road: IsoRoad {

@@ -19,12 +19,8 @@ use suspension_engine::project::{IsoRoad, IsoTest, Project, RoadClass, examples,
 /// The shared coarse book study with 8 sweep points, a 6 s random road, 5 trade-off points
 /// and two ISO 8608 roads: every kind of job output but the bound's, in about a second.
 fn project() -> Project {
-    let mut p = examples::coarse_book_study();
+    let mut p = common::small_book();
     let s = &mut p.settings;
-    s.sine_sweep.points = 8;
-    s.noise.duration_s = 6.0;
-    s.noise.skip_s = 1.0;
-    s.tradeoff.points = 5;
     s.iso_tests = [("class B", RoadClass::B), ("class D", RoadClass::D)]
         .into_iter()
         .map(|(name, class)| IsoTest {

@@ -47,19 +47,20 @@ impl Purpose {
         }
     }
 
-    /// The file extensions the in-app prompt lists.
-    pub fn listed_extensions(self) -> &'static [&'static str] {
+    /// Whether the in-app prompt lists a file of extension `ext`: the purpose's own, and
+    /// for a road profile both CSV and OpenCRG.
+    pub fn lists(self, ext: &str) -> bool {
         match self {
-            Purpose::ImportProfile(_) => &["csv", "crg"],
-            p => match p.extension() {
-                "ron" => &["ron"],
-                "png" => &["png"],
-                "csv" => &["csv"],
-                "html" => &["html"],
-                "svg" => &["svg"],
-                "pdf" => &["pdf"],
-                _ => &[],
-            },
+            Purpose::ImportProfile(_) => ["csv", "crg"].iter().any(|e| ext.eq_ignore_ascii_case(e)),
+            p => ext.eq_ignore_ascii_case(p.extension()),
+        }
+    }
+
+    /// The extensions [`Purpose::lists`] accepts, for the prompt's text.
+    fn listed_text(self) -> String {
+        match self {
+            Purpose::ImportProfile(_) => ".csv or .crg".into(),
+            p => format!(".{}", p.extension()),
         }
     }
 
@@ -123,7 +124,7 @@ impl PathPrompt {
         if self.listed.as_ref() == Some(&self.dir) {
             return;
         }
-        let exts = self.purpose.listed_extensions();
+        let purpose = self.purpose;
         let mut entries: Vec<(String, bool)> = std::fs::read_dir(&self.dir)
             .map(|rd| {
                 rd.flatten()
@@ -135,7 +136,7 @@ impl PathPrompt {
                         let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
                         let matches = Path::new(&name)
                             .extension()
-                            .is_some_and(|x| exts.iter().any(|e| x.eq_ignore_ascii_case(e)));
+                            .is_some_and(|x| purpose.lists(&x.to_string_lossy()));
                         (is_dir || matches).then_some((name, is_dir))
                     })
                     .collect()
@@ -261,8 +262,8 @@ impl Dialogs {
                     if prompt.entries.is_empty() {
                         ui.label(
                             egui::RichText::new(format!(
-                                "(no folders or .{} files here)",
-                                prompt.purpose.listed_extensions().join(" or .")
+                                "(no folders or {} files here)",
+                                prompt.purpose.listed_text()
                             ))
                             .weak(),
                         );
@@ -389,10 +390,8 @@ mod tests {
                 PathBuf::from(f)
             );
         }
-        assert_eq!(
-            Purpose::ImportProfile(2).listed_extensions(),
-            &["csv", "crg"]
-        );
-        assert_eq!(Purpose::SaveAs.listed_extensions(), &["ron"]);
+        assert!(Purpose::ImportProfile(2).lists("csv") && Purpose::ImportProfile(2).lists("CRG"));
+        assert!(!Purpose::ImportProfile(2).lists("ron"));
+        assert!(Purpose::SaveAs.lists("ron") && !Purpose::SaveAs.lists("csv"));
     }
 }

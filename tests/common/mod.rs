@@ -107,3 +107,15 @@ pub fn assert_same_run(single: &Path, merged: &Path, what: &str) {
         );
     }
 }
+
+/// The shared coarse book study with 8 sweep points, a 6 s random road (1 s skipped) and 5
+/// trade-off points: the base of the shard, cluster and CSV tests' projects.
+pub fn small_book() -> Project {
+    let mut p = suspension_engine::project::examples::coarse_book_study();
+    let s = &mut p.settings;
+    s.sine_sweep.points = 8;
+    s.noise.duration_s = 6.0;
+    s.noise.skip_s = 1.0;
+    s.tradeoff.points = 5;
+    p
+}

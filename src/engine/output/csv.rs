@@ -10,15 +10,11 @@ pub struct Csv<W: Write> {
 
 impl<W: Write> Csv<W> {
     pub fn new(w: W) -> Csv<W> {
-        Csv::with_quoting(w, csv::QuoteStyle::Necessary)
-    }
-
-    fn with_quoting(w: W, quote: csv::QuoteStyle) -> Csv<W> {
         Csv {
             w: csv::WriterBuilder::new()
                 .flexible(true)
                 .has_headers(false)
-                .quote_style(quote)
+                .quote_style(csv::QuoteStyle::Necessary)
                 .from_writer(w),
             num: NumBuf::new(),
         }
