@@ -281,6 +281,11 @@ fn run_jobs(
             (i, o)
         })
         .collect::<Vec<_>>();
+    // A cancelled bound group returns the weights it finished: a run cancelled while only
+    // such jobs were left is cancelled all the same.
+    if cancel.load(Ordering::Relaxed) {
+        return Err(RunError::Sim(SimError::Cancelled));
+    }
     outputs.sort_unstable_by_key(|o| o.0);
     let outputs = outputs
         .into_iter()

@@ -159,13 +159,13 @@ impl WorkbenchApp {
                 .on_hover_text("Re-run what changed after every edit");
             ui.separator();
             if let Some(p) = &self.runs.progress {
-                let left = p
-                    .time_left()
-                    .map(|d| format!(", about {} left", fmt_duration(d)))
-                    .unwrap_or_default();
+                let left = p.time_left().map_or_else(
+                    || ", estimating the time left".to_string(),
+                    |d| format!(", about {} left", fmt_duration(d)),
+                );
+                let now = p.running.label().unwrap_or_else(|| p.current.clone());
                 let text = format!(
-                    "{} - {:.0} % ({}/{} tasks){left}",
-                    p.current,
+                    "{now} - {:.0} % ({}/{} tasks){left}",
                     p.fraction() * 100.0,
                     p.tasks_done,
                     p.tasks_total

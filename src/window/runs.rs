@@ -20,6 +20,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
+use suspension_engine::analysis::bound::GroupProgress;
 use suspension_engine::pipeline::{
     self, Job, JobError, JobOutput, Plan, Request, ResultKey, ResultStore, Roads, RunResults,
 };
@@ -124,6 +125,8 @@ struct Envelope {
     slot: usize,
     outcome: Option<Outcome>,
     cost: f64,
+    /// The integration steps a bound's group took.
+    steps: Option<f64>,
     label: Arc<str>,
 }
 
@@ -138,39 +141,153 @@ pub struct RunProgress {
     pub tasks_done: usize,
     /// Analysis and variant of the last finished job, e.g. "Algorithm 1 · skyhook".
     pub current: String,
-    /// Long jobs that count their own steps (the optimal bound's), with their estimates:
-    /// what they have done counts before they finish. A finished job's counter reads
+    /// The jobs running now, as the workers report them.
+    pub running: Arc<Running>,
+    /// The optimal bound's groups, which count their own steps, with their estimates:
+    /// what they have done counts before they finish. A finished group's counter reads
     /// [`FINISHED`] (its whole estimate is then in `done_cost`).
-    pub partial: Vec<(Arc<AtomicU64>, f64)>,
+    pub partial: Vec<(Arc<GroupProgress>, f64)>,
+    /// The bound's groups finished in this run: the steps they took, and their estimates
+    /// (in `done_cost`).
+    pub bound_done_steps: f64,
+    pub bound_done_cost: f64,
 }
 
-/// A partial counter's value once its job has reported.
-pub const FINISHED: u64 = u64::MAX;
+/// The jobs running now: their ids, what each is computing and when it started.
+#[derive(Debug, Default)]
+pub struct Running {
+    jobs: Mutex<Vec<(u64, Job, Instant)>>,
+    next: AtomicU64,
+}
 
-impl RunProgress {
-    pub fn fraction(&self) -> f32 {
-        if self.total_cost <= 0.0 {
-            return 1.0;
+impl Running {
+    fn start(&self, job: &Job) -> u64 {
+        let id = self.next.fetch_add(1, Ordering::Relaxed);
+        if let Ok(mut j) = self.jobs.lock() {
+            j.push((id, job.clone(), Instant::now()));
         }
-        let partial: f64 = self
-            .partial
-            .iter()
-            .map(|(c, cost)| match c.load(Ordering::Relaxed) {
-                FINISHED => 0.0,
-                n => (n as f64).min(*cost),
-            })
-            .sum();
-        ((self.done_cost + partial) / self.total_cost).clamp(0.0, 1.0) as f32
+        id
     }
 
-    /// Estimated time left from the rate so far, weighted by the jobs' step counts.
+    fn end(&self, id: u64) {
+        if let Ok(mut j) = self.jobs.lock() {
+            j.retain(|(i, ..)| *i != id);
+        }
+    }
+
+    /// What is being computed now: the newest job of the window's pool and the bound's
+    /// group, e.g. "Algorithm 1 · skyhook · Optimal bound · w = 0.40 (2 of 5 in its group)".
+    pub fn label(&self) -> Option<String> {
+        let jobs = self.jobs.lock().ok()?;
+        let newest = |long: bool| {
+            jobs.iter()
+                .filter(|(_, j, _)| is_long(j) == long)
+                .max_by_key(|(_, _, t)| *t)
+                .map(|(_, j, _)| j.live_label())
+        };
+        let parts: Vec<String> = [newest(false), newest(true)]
+            .into_iter()
+            .flatten()
+            .collect();
+        (!parts.is_empty()).then(|| parts.join(" · "))
+    }
+}
+
+/// A group's step counter once it has reported.
+pub const FINISHED: u64 = u64::MAX;
+
+/// Seconds a run goes before its time left is estimated from the rates measured.
+const RATE_AFTER_S: f64 = 1.5;
+
+impl RunProgress {
+    /// Steps done and the (revised) work of the bound's groups still running: a group past
+    /// its estimate is taken to need a quarter more than it has done.
+    fn bound_live(&self) -> (f64, f64) {
+        let (mut done, mut work) = (0.0, 0.0);
+        for (g, cost) in &self.partial {
+            match g.steps.load(Ordering::Relaxed) {
+                FINISHED => {}
+                n => {
+                    let n = n as f64;
+                    done += n;
+                    work += cost.max(1.25 * n);
+                }
+            }
+        }
+        (done, work)
+    }
+
+    /// Share of the work done, never 1 while anything runs (an estimate that proved short
+    /// is revised upwards, not held at its end).
+    pub fn fraction(&self) -> f32 {
+        let (live_done, live_work) = self.bound_live();
+        let live_cost: f64 = self
+            .partial
+            .iter()
+            .filter(|(g, _)| g.steps.load(Ordering::Relaxed) != FINISHED)
+            .map(|(_, c)| c)
+            .sum();
+        let total = self.total_cost - live_cost + live_work;
+        if total <= 0.0 {
+            return 0.0;
+        }
+        ((self.done_cost + live_done) / total).clamp(0.0, 0.99) as f32
+    }
+
+    /// Time left from the rates measured so far, `None` in the first seconds. The window's
+    /// pool and the bound's run side by side, each at the rate it has shown: the answer is
+    /// the later of the two, and never less than the longest running group needs at the
+    /// rate of one thread.
     pub fn time_left(&self) -> Option<Duration> {
-        let f = self.fraction() as f64;
-        if f.is_nan() || f <= 0.02 {
+        let elapsed = self.started.elapsed().as_secs_f64();
+        if elapsed < RATE_AFTER_S {
             return None;
         }
-        let elapsed = self.started.elapsed().as_secs_f64();
-        Some(Duration::from_secs_f64(elapsed * (1.0 - f) / f))
+        let (live_done, live_work) = self.bound_live();
+        let live_cost: f64 = self
+            .partial
+            .iter()
+            .filter(|(g, _)| g.steps.load(Ordering::Relaxed) != FINISHED)
+            .map(|(_, c)| c)
+            .sum();
+        let bound_total: f64 = self.partial.iter().map(|(_, c)| c).sum();
+        // The window's pool: its estimated work against its measured rate.
+        let short_total = self.total_cost - bound_total;
+        let short_done = (self.done_cost - self.bound_done_cost).max(0.0);
+        let short_left = if short_total - short_done > 1.0 {
+            (short_done > 0.0).then(|| (short_total - short_done) * elapsed / short_done)?
+        } else {
+            0.0
+        };
+        // The bound's pool: steps done per second across its threads.
+        let bound_left = if live_cost > 0.0 {
+            let rate = (self.bound_done_steps + live_done) / elapsed;
+            if rate <= 0.0 {
+                return None;
+            }
+            let left = (live_work - live_done).max(0.0) / rate;
+            let threads = self
+                .partial
+                .iter()
+                .filter(|(g, _)| {
+                    let n = g.steps.load(Ordering::Relaxed);
+                    n != FINISHED && n > 0
+                })
+                .count()
+                .max(1) as f64;
+            let longest = self
+                .partial
+                .iter()
+                .filter_map(|(g, cost)| match g.steps.load(Ordering::Relaxed) {
+                    FINISHED => None,
+                    n => Some(cost.max(1.25 * n as f64) - n as f64),
+                })
+                .fold(0.0, f64::max);
+            left.max(longest * threads / rate)
+        } else {
+            0.0
+        };
+        Some(Duration::from_secs_f64(short_left.max(bound_left)))
     }
 }
 
@@ -231,6 +348,8 @@ pub struct Runs {
     names: Option<HashMap<ResultKey, Arc<str>>>,
     /// Results the current (or last) run computes, to report its failures only.
     run_keys: HashSet<ResultKey>,
+    /// The jobs running now (shared with the workers).
+    running: Arc<Running>,
     /// Every job started, as (variant, analysis), for tests and benchmarks.
     pub started_log: Vec<(Option<String>, pipeline::Analysis)>,
 }
@@ -254,6 +373,7 @@ impl Runs {
             needs_assembly: true,
             names: None,
             run_keys: HashSet::new(),
+            running: Arc::new(Running::default()),
             started_log: Vec::new(),
         }
     }
@@ -377,23 +497,27 @@ impl Runs {
         let kept_tasks: usize = self.batches.values().map(|b| b.outstanding).sum();
         let new_cost: f64 = jobs.iter().map(|j| j.cost_steps).sum();
         self.run_keys = wanted;
-        // Long jobs of the batches kept go on counting.
-        let partial: Vec<(Arc<AtomicU64>, f64)> = self
-            .progress
-            .take()
-            .map(|p| p.partial)
+        // Long jobs of the batches kept go on counting (from what they have done).
+        let old = self.progress.take();
+        let partial: Vec<(Arc<GroupProgress>, f64)> = old
+            .as_ref()
+            .map(|p| p.partial.clone())
             .unwrap_or_default()
             .into_iter()
-            .filter(|(c, _)| c.load(Ordering::Relaxed) != FINISHED)
+            .filter(|(c, _)| c.steps.load(Ordering::Relaxed) != FINISHED)
             .collect();
+        let running = old.map_or_else(|| self.running.clone(), |p| p.running);
         self.progress = Some(RunProgress {
             started: Instant::now(),
             total_cost: kept_cost + new_cost,
             done_cost: 0.0,
             tasks_total: kept_tasks + jobs.len(),
             tasks_done: 0,
-            current: "starting".into(),
+            current: "waiting for a worker".into(),
+            running,
             partial,
+            bound_done_steps: 0.0,
+            bound_done_cost: 0.0,
         });
         let n = jobs.len();
         let mut front = Vec::with_capacity(n);
@@ -457,6 +581,7 @@ impl Runs {
             let ctx = self.ctx.clone();
             let roads = self.roads.clone();
             let active = self.active.clone();
+            let running = self.running.clone();
             on.spawn(move || {
                 let Some(item) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
                     return;
@@ -474,6 +599,7 @@ impl Runs {
                     return;
                 }
                 active.fetch_add(1, Ordering::Relaxed);
+                let id = running.start(&job);
                 // A panic in a worker must neither abort the program nor leave the run
                 // waiting for a job that never reports.
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -491,15 +617,22 @@ impl Runs {
                     })
                 });
                 active.fetch_sub(1, Ordering::Relaxed);
-                if let pipeline::Work::BoundPoint { progress, .. } = &job.work {
-                    progress.store(FINISHED, Ordering::Relaxed);
-                }
+                running.end(id);
+                let steps = match &job.work {
+                    pipeline::Work::BoundPoint { progress, .. } => {
+                        Some(progress.steps.swap(FINISHED, Ordering::Relaxed) as f64)
+                    }
+                    _ => None,
+                };
+                // A cancelled bound group hands back the weights it finished: each is kept
+                // under its own key whatever became of the run.
+                let kept = matches!(&result, Ok(o) if matches!(o.output, pipeline::Output::BoundPoint { .. }));
                 let outcome = match result {
                     Ok(o) => Some(Outcome::Done(o)),
                     Err(e) if e.error == SimError::Cancelled => None,
                     Err(e) => Some(Outcome::Failed(e)),
                 };
-                if outcome.is_none() || cancel.load(Ordering::Relaxed) {
+                if outcome.is_none() || (cancel.load(Ordering::Relaxed) && !kept) {
                     return;
                 }
                 let _ = tx.send(Envelope {
@@ -508,6 +641,7 @@ impl Runs {
                     slot: slot_of(&job),
                     outcome,
                     cost,
+                    steps,
                     label,
                 });
                 // Results arrive by the hundred per second; drawing each one would take the
@@ -533,12 +667,23 @@ impl Runs {
         let was_running = self.is_running();
         let mut arrived = false;
         while let Ok(env) = self.rx.try_recv() {
+            let current = self
+                .batches
+                .get(&env.key)
+                .is_some_and(|b| b.id == env.batch);
+            if !current {
+                // The bound's weights of a cancelled run are kept (by their own key).
+                if let Some(Outcome::Done(o)) = env.outcome
+                    && matches!(o.output, pipeline::Output::BoundPoint { .. })
+                {
+                    self.store.insert(o);
+                    arrived = true;
+                }
+                continue;
+            }
             let Some(b) = self.batches.get_mut(&env.key) else {
                 continue;
             };
-            if b.id != env.batch {
-                continue;
-            }
             b.outstanding = b.outstanding.saturating_sub(1);
             b.cost_left -= env.cost;
             b.slots.remove(&env.slot);
@@ -547,6 +692,10 @@ impl Runs {
             }
             if let Some(p) = &mut self.progress {
                 p.done_cost += env.cost;
+                if let Some(steps) = env.steps {
+                    p.bound_done_steps += steps;
+                    p.bound_done_cost += env.cost;
+                }
                 p.tasks_done += 1;
                 p.current = env.label.to_string();
             }

@@ -906,6 +906,37 @@ pub struct BoundPoint {
     pub evaluations: usize,
     pub converged: bool,
     pub at_bounds: f64,
+    /// The optimal damping sequence, N·s/m, held over runs of `c_every` steps of the
+    /// simulator's grid: `c_k = c[k / c_every]` over every step of the road (the window's
+    /// and the margins'). See [`BoundPoint::sequence`].
+    #[serde(default)]
+    pub c: std::sync::Arc<[f64]>,
+    #[serde(default)]
+    pub c_every: usize,
+}
+
+impl BoundPoint {
+    /// The damping sequence on the simulator's grid, `steps` long (`None` when the point
+    /// holds none of that length).
+    pub fn sequence(&self, steps: usize) -> Option<Vec<f64>> {
+        let every = self.c_every.max(1);
+        (self.c.len() == steps.div_ceil(every) && steps > 0)
+            .then(|| (0..steps).map(|k| self.c[k / every]).collect())
+    }
+}
+
+/// `c` in runs of `every` equal values (the coarse grid's steps), or as it is when it
+/// does not hold so.
+fn held_runs(c: &[f64], every: usize) -> (std::sync::Arc<[f64]>, usize) {
+    let every = every.max(1);
+    let held = c
+        .chunks(every)
+        .all(|run| run.iter().all(|v| v.to_bits() == run[0].to_bits()));
+    if every > 1 && held {
+        (c.chunks(every).map(|run| run[0]).collect(), every)
+    } else {
+        (c.into(), 1)
+    }
 }
 
 /// What a bound job resolves from the project: the bound's plant and damper range, the
@@ -938,25 +969,48 @@ pub fn reference_sums(
     Ok(Sums { zdd, zdeft })
 }
 
-/// Most weights one warm-start chain solves (so a long frontier still runs on every core).
-pub const CHAIN: usize = 6;
+/// The named weight a frontier weight warm-starts from: the nearest of [`NAMED`] (ties
+/// go to 0.5). A named weight is its own anchor and starts cold. A pure function of the
+/// weight, so a weight's bound never depends on which other weights the frontier has, and
+/// a weight computed once is kept whatever the frontier's size.
+pub fn anchor_of(w: f64) -> f64 {
+    let mut best = 0.5;
+    for (a, _) in NAMED {
+        if (w - a).abs() < (w - best).abs() {
+            best = a;
+        }
+    }
+    best
+}
 
-/// The frontier's weights (ascending, as [`weights`] gives them) in warm-start chains, by
-/// slot: those up to 0.5 from 0.5 down, those above from just above 0.5 up, each run cut
-/// into chains of at most [`CHAIN`], every chain starting (cold) at its end nearest 0.5.
-/// Without `warm` every weight is a chain of its own (each solved from the cold start).
-/// A pure function of the weights, so the answers never depend on the machine's cores.
-pub fn chains(weights: &[f64], warm: bool) -> Vec<Vec<usize>> {
-    let lower: Vec<usize> = (0..weights.len())
-        .rev()
-        .filter(|&i| weights[i] <= 0.5)
-        .collect();
-    let upper: Vec<usize> = (0..weights.len()).filter(|&i| weights[i] > 0.5).collect();
-    let length = if warm { CHAIN } else { 1 };
-    [lower, upper]
-        .iter()
-        .flat_map(|run| run.chunks(length).map(<[usize]>::to_vec))
-        .collect()
+/// The frontier's weights (ascending, as [`weights`] gives them) grouped by their anchor
+/// ([`anchor_of`]): per anchor (0.5 first, then 0 and 1) the anchor and its other weights,
+/// nearest first. Without `warm` every weight is a group of its own, started cold (the
+/// named ones first).
+pub fn groups(weights: &[f64], warm: bool) -> Vec<(f64, Vec<f64>)> {
+    if !warm {
+        // The named bounds first (the balanced one leading), so they are drawn early.
+        let mut single: Vec<(f64, Vec<f64>)> = weights.iter().map(|&w| (w, vec![w])).collect();
+        single.sort_by_key(|(w, _)| match name_of(*w) {
+            Some(_) if *w == 0.5 => 0,
+            Some(_) => 1,
+            None => 2,
+        });
+        return single;
+    }
+    let mut out: Vec<(f64, Vec<f64>)> = Vec::new();
+    for a in [0.5, 0.0, 1.0] {
+        let mut members: Vec<f64> = weights
+            .iter()
+            .copied()
+            .filter(|&w| anchor_of(w) == a)
+            .collect();
+        members.sort_by(|x, y| (x - a).abs().total_cmp(&(y - a).abs()).then(x.total_cmp(y)));
+        if !members.is_empty() {
+            out.push((a, members));
+        }
+    }
+    out
 }
 
 /// Relative slack of [`suspect`]'s comparisons: a held coarse sequence's fine cost is
@@ -983,26 +1037,42 @@ pub fn suspect(solved: &[BoundPoint], p: &BoundPoint) -> bool {
     })
 }
 
-/// The bounds of the weights `chain` on `road`, in order: the first started from the
-/// reference's coefficient when it is a passive damper inside the range (else from the
-/// middle of the range), each next one from the sequence before it, falling back to that
-/// cold start when [`suspect`] finds the warm answer stuck (the lower of the two is kept).
-/// Each normalised by the reference on the same road and window.
-pub(crate) fn bound_chain(
+/// What a running group of weights has done, for progress read-outs: the integration
+/// steps of its solves, the weight being solved (its bits) and the weights finished.
+#[derive(Debug, Default)]
+pub struct GroupProgress {
+    pub steps: AtomicU64,
+    pub weight: AtomicU64,
+    pub finished: std::sync::atomic::AtomicUsize,
+}
+
+/// The bounds of the weights `members` (one group of [`groups`]) on `road`, in order. The
+/// group's anchor (its named weight, [`anchor_of`]) starts cold: from the reference's
+/// coefficient when it is a passive damper inside the range, else from the middle of the
+/// range. Every other weight starts from the anchor's sequence — `anchor` when it was
+/// solved before, else the anchor's solution in this group, which must then be the first
+/// member — and falls back to the cold start when [`suspect`] finds the warm answer stuck
+/// (the lower of the two is kept). Each normalised by the reference on the same road and
+/// window. Cancelled after some weights finished, the finished ones are returned (each is
+/// complete, and a pure function of its weight).
+pub(crate) fn bound_group(
     setup: &Setup,
     road: &BoundRoad,
-    chain: &[f64],
+    anchor: Option<&BoundPoint>,
+    members: &[f64],
     cancel: &AtomicBool,
-    progress: &AtomicU64,
+    group: &GroupProgress,
 ) -> Result<Vec<BoundPoint>, SimError> {
+    let progress = &group.steps;
     let s = reference_sums(setup, road, cancel)?;
     let start = match setup.reference.damper {
         crate::sim::DamperModel::Passive { c } => c.clamp(setup.c_min, setup.c_max),
         _ => 0.5 * (setup.c_min + setup.c_max),
     };
     let n = road.steps();
-    let point = |w: f64, sol: &Solution| {
+    let point = |w: f64, sol: Solution| {
         let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
+        let (c, c_every) = held_runs(&sol.c, setup.options.coarsening);
         BoundPoint {
             weight: w,
             j_comfort: jc,
@@ -1012,11 +1082,14 @@ pub(crate) fn bound_chain(
             evaluations: sol.evaluations,
             converged: sol.converged,
             at_bounds: sol.at_bounds,
+            c,
+            c_every,
         }
     };
-    let mut solved: Vec<BoundPoint> = Vec::with_capacity(chain.len());
-    let mut previous: Option<Vec<f64>> = None;
-    for &w in chain {
+    let mut solved: Vec<BoundPoint> = Vec::with_capacity(members.len());
+    let mut anchor: Option<BoundPoint> = anchor.cloned();
+    for &w in members {
+        group.weight.store(w.to_bits(), Ordering::Relaxed);
         let problem = Problem {
             plant: &setup.plant,
             road,
@@ -1028,40 +1101,40 @@ pub(crate) fn bound_chain(
         };
         let cold =
             || solve_coarse_to_fine(&problem, &vec![start; n], setup.options, cancel, progress);
-        let (sol, p) = match previous.take() {
-            None => {
-                let sol = cold()?;
-                let p = point(w, &sol);
-                (sol, p)
-            }
-            Some(c) => {
-                let warm = solve_coarse_to_fine(&problem, &c, setup.options, cancel, progress)?;
-                let p = point(w, &warm);
-                if suspect(&solved, &p) {
-                    let sol = cold()?;
-                    let q = point(w, &sol);
+        let warm = anchor
+            .as_ref()
+            .filter(|a| a.weight != w)
+            .and_then(|a| Some((a, a.sequence(n)?)));
+        let solution = match warm {
+            None => cold().map(|sol| point(w, sol)),
+            Some((a, c)) => solve_coarse_to_fine(&problem, &c, setup.options, cancel, progress)
+                .map(|warm| point(w, warm))
+                .and_then(|p| {
+                    if !suspect(std::slice::from_ref(a), &p) {
+                        return Ok(p);
+                    }
+                    let q = cold().map(|sol| point(w, sol))?;
                     let (iterations, evaluations) =
                         (p.iterations + q.iterations, p.evaluations + q.evaluations);
-                    let (sol, p) = if q.cost <= p.cost {
-                        (sol, q)
-                    } else {
-                        (warm, p)
-                    };
-                    (
-                        sol,
-                        BoundPoint {
-                            iterations,
-                            evaluations,
-                            ..p
-                        },
-                    )
-                } else {
-                    (warm, p)
-                }
-            }
+                    let best = if q.cost <= p.cost { q } else { p };
+                    Ok(BoundPoint {
+                        iterations,
+                        evaluations,
+                        ..best
+                    })
+                }),
         };
-        solved.push(p);
-        previous = Some(sol.c);
+        match solution {
+            Ok(p) => {
+                if anchor.is_none() {
+                    anchor = Some(p.clone());
+                }
+                solved.push(p);
+                group.finished.fetch_add(1, Ordering::Relaxed);
+            }
+            Err(SimError::Cancelled) if !solved.is_empty() => return Ok(solved),
+            Err(e) => return Err(e),
+        }
     }
     Ok(solved)
 }

@@ -292,7 +292,7 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
         store.plane.get(&h).is_some_and(|p| p.done() > 0)
     });
     let bound = pick(bound_key.hash, store.last_bound, &|h| {
-        store.bound.get(&h).is_some_and(|b| b.done() > 0)
+        store.bound.get(&h).is_some_and(|b| b.done(store) > 0)
     });
     let n = project.variants.len();
     let mut out = TimePlane {
@@ -357,10 +357,9 @@ pub(super) fn assemble_bound(project: &Project, store: &ResultStore) -> Option<T
     match bound.and_then(|(h, st)| Some((store.bound.get(&h)?, st))) {
         Some((set, st)) => {
             stale |= st;
-            complete &= !st && set.complete();
             out.weights = set.weights.len();
-            out.bound = set.points.iter().flatten().cloned().collect();
-            out.bound.sort_by(|a, b| a.weight.total_cmp(&b.weight));
+            out.bound = set.points(store);
+            complete &= !st && out.bound.len() == set.weights.len();
         }
         None => complete = false,
     }

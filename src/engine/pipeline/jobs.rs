@@ -14,7 +14,6 @@ use super::kinds::Analysis;
 use super::kinds::RoadOf;
 use super::roads::Roads;
 use crate::analysis::bound;
-use std::sync::atomic::AtomicU64;
 
 /// What one job computes.
 #[derive(Clone, Debug)]
@@ -57,14 +56,19 @@ pub enum Work {
     },
     /// The damper loop test of a variant's damper.
     Loops { damper: Arc<crate::project::Damper> },
-    /// The optimal bounds of a warm-start chain of weights (`(slot, weight)`, in the
-    /// order solved; `slot` is the first's); `progress` counts its integration steps so far.
+    /// The optimal bounds of one warm-start group of weights (`(slot, weight)`, in the
+    /// order solved; `slot` is the first's; see `bound::groups`): from `anchor`, the
+    /// group's named weight solved before, or else from the first weight, which is then the
+    /// anchor. `base` is the bound's [`super::keys::bound_base`]; `progress` counts the
+    /// integration steps done so far.
     BoundPoint {
         setup: Arc<analysis::bound::Setup>,
         road: RoadOf,
         chain: Vec<(usize, f64)>,
         slot: usize,
-        progress: Arc<std::sync::atomic::AtomicU64>,
+        base: u64,
+        anchor: Option<Arc<BoundPoint>>,
+        progress: Arc<bound::GroupProgress>,
     },
 }
 
@@ -109,9 +113,11 @@ pub enum Output {
         variant: Option<u64>,
         sums: Sums,
     },
-    /// A chain's bounds: its first slot, and every point with its slot.
+    /// A group's bounds: its first slot, the bound's base, and every point finished with
+    /// its slot (all of the group's, or those done before a cancel).
     BoundPoint {
         slot: usize,
+        base: u64,
         points: Vec<(usize, Arc<BoundPoint>)>,
     },
     Loops(Arc<crate::mr::DamperLoops>),
@@ -126,6 +132,30 @@ pub struct JobOutput {
 }
 
 impl Job {
+    /// What the job is computing at this moment: its [`Job::label`], and for a bound's
+    /// group the weight being solved and how many of the group are done.
+    pub fn live_label(&self) -> String {
+        match &self.work {
+            Work::BoundPoint {
+                chain, progress, ..
+            } => {
+                let w = f64::from_bits(progress.weight.load(std::sync::atomic::Ordering::Relaxed));
+                let done = progress.finished.load(std::sync::atomic::Ordering::Relaxed);
+                let w = chain
+                    .iter()
+                    .map(|c| c.1)
+                    .find(|&c| c == w)
+                    .unwrap_or(chain[0].1);
+                format!(
+                    "Optimal bound · w = {w:.2} ({} of {} in its group)",
+                    (done + 1).min(chain.len()),
+                    chain.len()
+                )
+            }
+            _ => self.label(),
+        }
+    }
+
     /// "Algorithm 1 · skyhook", for progress read-outs.
     pub fn label(&self) -> String {
         let who = self.variant.as_deref().unwrap_or("passive sweep");
@@ -270,16 +300,19 @@ impl Job {
                 road,
                 chain,
                 slot,
+                base,
+                anchor,
                 progress,
             } => roads
                 .bound_road(s, *road)
                 .map_err(SimError::Output)
                 .and_then(|r| {
                     let weights: Vec<f64> = chain.iter().map(|(_, w)| *w).collect();
-                    run_bound_chain(setup, &r, &weights, cancel, progress)
+                    run_bound_group(setup, &r, anchor.as_deref(), &weights, cancel, progress)
                 })
                 .map(|points| Output::BoundPoint {
                     slot: *slot,
+                    base: *base,
                     points: chain
                         .iter()
                         .zip(points)
@@ -333,16 +366,17 @@ pub(super) fn run_plane_point(
     Ok(Sums { zdd, zdeft })
 }
 
-/// Run one warm-start chain of the bound's weights.
-pub(super) fn run_bound_chain(
+/// Run one warm-start group of the bound's weights.
+pub(super) fn run_bound_group(
     setup: &bound::Setup,
     road: &analysis::bound::BoundRoad,
+    anchor: Option<&BoundPoint>,
     weights: &[f64],
     cancel: &AtomicBool,
-    progress: &AtomicU64,
+    progress: &bound::GroupProgress,
 ) -> Result<Vec<BoundPoint>, SimError> {
     setup.window.fits(road)?;
-    bound::bound_chain(setup, road, weights, cancel, progress)
+    bound::bound_group(setup, road, anchor, weights, cancel, progress)
 }
 
 /// "w = 0.50 → 0.00" (or "w = 1.00" for a chain of one), for labels.

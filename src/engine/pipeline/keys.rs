@@ -341,29 +341,50 @@ pub fn plane_key(project: &Project) -> Option<ResultKey> {
     })
 }
 
-/// Key of the bound: road, window, vehicle, range, the reference and the optimisation
-/// settings.
-pub fn bound_key(project: &Project) -> Option<ResultKey> {
-    let r = resolve(project)?;
+/// What every weight of the bound reads: road, window, vehicle, range, the reference and
+/// the optimisation settings (not the frontier's number of weights).
+fn bound_base_text(project: &Project, r: &Resolved) -> String {
     let b = r.settings;
-    let text = format!(
+    format!(
         "Bound|{}|{}|{:?}|{}|{:?}",
-        road_part(project, &r),
+        road_part(project, r),
         serde_json::to_string(&anonymous(r.vehicle)).unwrap_or_default(),
         (r.c_min, r.c_max),
         variant_part(project, r.reference),
         (
-            b.frontier_points,
             b.max_iterations,
             b.tolerance,
             b.coarsening,
             b.fine_iterations
         )
+    )
+}
+
+/// The base the bound's points are kept under: a weight's point is a pure function of it
+/// and the weight (`bound::anchor_of` makes the warm starts so), so every frontier on
+/// the same base shares them.
+pub fn bound_base(project: &Project) -> Option<u64> {
+    let r = resolve(project)?;
+    Some(fnv1a(bound_base_text(project, &r).as_bytes()))
+}
+
+/// Key of the bound's frontier: its base ([`bound_base`]) and number of weights.
+pub fn bound_key(project: &Project) -> Option<ResultKey> {
+    let r = resolve(project)?;
+    let text = format!(
+        "{}|{}",
+        bound_base_text(project, &r),
+        r.settings.frontier_points
     );
     Some(ResultKey {
         kind: ResultKind::Bound,
         hash: fnv1a(text.as_bytes()),
     })
+}
+
+/// The slot of weight `w` in the bound's result (a weight's own, the same in every frontier).
+pub fn weight_slot(w: f64) -> usize {
+    (w.clamp(0.0, 1.0) * 1e6).round() as usize
 }
 
 /// The kinds of result a study's points need.

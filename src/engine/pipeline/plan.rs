@@ -3,11 +3,11 @@
 use crate::analysis;
 use crate::model::Plant;
 use crate::pipeline::keys::all_points;
-use crate::pipeline::keys::bound_key;
 use crate::pipeline::keys::plane_key;
 use crate::pipeline::keys::point_kinds;
 use crate::pipeline::keys::resolve;
 use crate::pipeline::keys::variant_hash;
+use crate::pipeline::keys::{bound_base, bound_key, weight_slot};
 use crate::pipeline::store::BoundSet;
 use crate::pipeline::store::PlaneSet;
 use crate::project::{Project, Settings, Variant, Vehicle};
@@ -20,7 +20,6 @@ use super::keys::{ResultKey, key_of, reference_index, tradeoff_key, tradeoff_var
 use super::kinds::{Analysis, ResultKind};
 use super::store::{Curve, ResultStore, Sweep};
 use crate::analysis::bound::{self};
-use std::sync::atomic::AtomicU64;
 
 /// Which results a run should produce.
 #[derive(Clone, Debug, Default)]
@@ -271,25 +270,6 @@ pub(crate) fn plan_variant_on(
     }
 }
 
-/// The bound's warm-start chains ([`bound::chains`]) in the order they start: the one
-/// with the balanced bound first, then those with the other named bounds, then the rest.
-pub(crate) fn start_order(weights: &[f64], warm: bool) -> Vec<Vec<usize>> {
-    let mut chains = bound::chains(weights, warm);
-    let rank = |chain: &Vec<usize>| {
-        chain
-            .iter()
-            .map(|&i| match bound::name_of(weights[i]) {
-                Some(_) if weights[i] == 0.5 => 0,
-                Some(_) => 1,
-                None => 2,
-            })
-            .min()
-            .unwrap_or(2)
-    };
-    chains.sort_by_key(rank);
-    chains
-}
-
 /// The jobs of the plane and of the bound that `store` lacks.
 ///
 /// Only the variants of `variants` are simulated on the plane (the others are left out of
@@ -383,28 +363,43 @@ pub(super) fn plan_bound(
         window: r.window,
         options,
     });
-    let set = store.bound.entry(bkey.hash).or_insert_with(|| {
-        let weights = bound::weights(r.settings.frontier_points);
+    let Some(base) = bound_base(project) else {
+        return;
+    };
+    let weights = bound::weights(r.settings.frontier_points);
+    store.bound.insert(
+        bkey.hash,
         BoundSet {
-            points: vec![None; weights.len()],
-            weights,
-        }
-    });
-    // A chain is solved whole (each weight warm-starts from the one before), so it is
-    // planned whole when any of its weights is missing.
-    for chain in start_order(&set.weights, options.warm_starts()) {
-        if chain.iter().all(|&slot| set.points[slot].is_some()) {
+            weights: weights.clone(),
+            base,
+        },
+    );
+    let kept = store.bound_points.get(&base);
+    let known = |w: f64| kept.and_then(|k| k.get(&w.to_bits())).cloned();
+    // Each group's weights start from its anchor (solved first in the group's job when it
+    // is not kept); a weight kept is never solved again.
+    for (a, members) in bound::groups(&weights, options.warm_starts()) {
+        let anchor = known(a);
+        let todo: Vec<f64> = members
+            .iter()
+            .copied()
+            .filter(|&w| known(w).is_none())
+            .collect();
+        if todo.is_empty() {
             continue;
         }
+        let chain: Vec<(usize, f64)> = todo.iter().map(|&w| (weight_slot(w), w)).collect();
         out.jobs.push(job(
             bkey,
             chain.len() as f64 * bound::expected_steps(r.steps, &options),
             Work::BoundPoint {
                 setup: setup.clone(),
                 road: r.road,
-                chain: chain.iter().map(|&i| (i, set.weights[i])).collect(),
-                slot: chain[0],
-                progress: Arc::new(AtomicU64::new(0)),
+                slot: chain[0].0,
+                chain,
+                base,
+                anchor,
+                progress: Arc::new(bound::GroupProgress::default()),
             },
         ));
     }

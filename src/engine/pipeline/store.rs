@@ -104,7 +104,14 @@ pub struct ResultStore {
     pub iso: HashMap<u64, Arc<NoiseOutcome>>,
     pub tradeoff: HashMap<u64, Sweep>,
     pub plane: HashMap<u64, PlaneSet>,
+    /// The frontiers asked for, by bound key (weights and the base their points are kept
+    /// under).
     pub bound: HashMap<u64, BoundSet>,
+    /// The bound's points by base ([`crate::pipeline::keys::bound_base`]: everything a
+    /// weight's optimisation reads but the weight) and weight (its bits): shared by every
+    /// frontier on that base, so a changed number of weights or a cancelled run keeps every
+    /// weight finished.
+    pub bound_points: HashMap<u64, std::collections::BTreeMap<u64, Arc<BoundPoint>>>,
     pub errors: HashMap<ResultKey, String>,
     /// The linear model's modes and transfer functions per vehicle and damper (a pure
     /// function of them, computed on first use by the assembly).
@@ -216,14 +223,13 @@ impl ResultStore {
                     self.last_plane = Some(h);
                 }
             }
-            Output::BoundPoint { points, .. } => {
-                if let Some(set) = self.bound.get_mut(&h) {
-                    for (slot, point) in points {
-                        if let Some(p) = set.points.get_mut(slot) {
-                            *p = Some(point);
-                            self.last_bound = Some(h);
-                        }
-                    }
+            Output::BoundPoint { base, points, .. } => {
+                let kept = self.bound_points.entry(base).or_default();
+                for (_, point) in points {
+                    kept.insert(point.weight.to_bits(), point);
+                }
+                if self.bound.contains_key(&h) {
+                    self.last_bound = Some(h);
                 }
             }
         }
@@ -305,7 +311,10 @@ impl ResultStore {
             ResultKind::Iso(_) => self.iso.contains_key(&key.hash),
             ResultKind::Tradeoff => self.tradeoff.get(&key.hash).is_some_and(Sweep::complete),
             ResultKind::Plane => self.plane.get(&key.hash).is_some_and(PlaneSet::complete),
-            ResultKind::Bound => self.bound.get(&key.hash).is_some_and(BoundSet::complete),
+            ResultKind::Bound => self
+                .bound
+                .get(&key.hash)
+                .is_some_and(|set| set.done(self) == set.weights.len()),
         }
     }
 
@@ -367,9 +376,19 @@ impl ResultStore {
         for set in self.plane.values_mut() {
             set.prune(project);
         }
-        // A bound is a minute of work: only the current and the last shown are kept.
+        // A bound is a minute of work: only the current and the last shown are kept (their
+        // points, and the frontiers of the same bases).
         if self.bound.len() > 2 {
             self.bound.retain(|k, _| used.contains(k));
+        }
+        let bases: HashSet<u64> = self
+            .bound
+            .iter()
+            .filter(|(k, _)| used.contains(k))
+            .map(|(_, set)| set.base)
+            .collect();
+        if self.bound_points.len() > 2 {
+            self.bound_points.retain(|b, _| bases.contains(b));
         }
     }
 
@@ -464,20 +483,34 @@ impl PlaneSet {
     }
 }
 
-/// The bound's points being filled in, one per weight.
+/// A frontier asked for: its weights, ascending, and the base its points are kept under
+/// in [`ResultStore::bound_points`].
 #[derive(Clone, Debug)]
 pub struct BoundSet {
     pub weights: Vec<f64>,
-    pub points: Vec<Option<Arc<BoundPoint>>>,
+    pub base: u64,
 }
 
 impl BoundSet {
-    pub fn complete(&self) -> bool {
-        self.points.iter().all(Option::is_some)
+    /// The point of weight `w`, when computed.
+    pub fn point(&self, store: &ResultStore, w: f64) -> Option<Arc<BoundPoint>> {
+        store
+            .bound_points
+            .get(&self.base)?
+            .get(&w.to_bits())
+            .cloned()
     }
 
-    pub fn done(&self) -> usize {
-        self.points.iter().filter(|s| s.is_some()).count()
+    /// The frontier's points computed so far, weight rising.
+    pub fn points(&self, store: &ResultStore) -> Vec<Arc<BoundPoint>> {
+        self.weights
+            .iter()
+            .filter_map(|&w| self.point(store, w))
+            .collect()
+    }
+
+    pub fn done(&self, store: &ResultStore) -> usize {
+        self.points(store).len()
     }
 }
 

@@ -559,32 +559,45 @@ fn the_coarse_road_is_the_fine_road_read_at_the_coarse_times() {
 }
 
 #[test]
-fn the_frontier_chains_cover_every_weight_once_from_the_middle_out() {
+fn the_frontier_groups_cover_every_weight_once_each_from_its_nearest_named_bound() {
     for points in [0, 2, 5, 11, 101] {
         let weights = bound::weights(points);
-        let chains = bound::chains(&weights, true);
-        let single = bound::chains(&weights, false);
-        assert!(single.iter().all(|c| c.len() == 1), "{single:?}");
+        let groups = bound::groups(&weights, true);
+        let single = bound::groups(&weights, false);
+        assert!(single.iter().all(|(a, g)| g == &vec![*a]), "{single:?}");
+        assert!(
+            single
+                .iter()
+                .take(3)
+                .all(|(a, _)| bound::name_of(*a).is_some())
+        );
+        assert_eq!(single.first().map(|g| g.0), Some(0.5));
         assert_eq!(single.len(), weights.len());
-        let mut seen: Vec<usize> = chains.iter().flatten().copied().collect();
-        seen.sort_unstable();
-        assert_eq!(seen, (0..weights.len()).collect::<Vec<_>>(), "{points}");
-        for c in &chains {
-            assert!(!c.is_empty() && c.len() <= bound::CHAIN);
-            // Each chain walks away from 0.5 one neighbour at a time.
-            let ws: Vec<f64> = c.iter().map(|&i| weights[i]).collect();
-            let d: Vec<f64> = ws.iter().map(|w| (w - 0.5).abs()).collect();
-            assert!(d.windows(2).all(|p| p[1] > p[0]), "{ws:?}");
-            assert!(c.windows(2).all(|p| p[0].abs_diff(p[1]) == 1), "{ws:?}");
-            assert!(ws.iter().all(|&w| w <= 0.5) || ws.iter().all(|&w| w > 0.5));
+        let mut seen: Vec<f64> = groups.iter().flat_map(|(_, g)| g.clone()).collect();
+        seen.sort_by(f64::total_cmp);
+        assert_eq!(seen, weights, "{points}");
+        for (a, g) in &groups {
+            // The anchor is a named bound, the first of its group, and the nearest named
+            // bound of every member (ties to 0.5), members nearest first.
+            assert!(bound::name_of(*a).is_some(), "{a}");
+            assert_eq!(g[0], *a);
+            for &w in g {
+                for (n, _) in bound::NAMED {
+                    let closer = (w - n).abs() < (w - a).abs();
+                    let tie_away = (w - n).abs() == (w - a).abs() && *a != 0.5 && n == 0.5;
+                    assert!(!closer && !tie_away, "w = {w}: anchor {a}, named {n}");
+                }
+            }
+            let d: Vec<f64> = g.iter().map(|w| (w - a).abs()).collect();
+            assert!(d.windows(2).all(|p| p[1] >= p[0]), "{g:?}");
         }
     }
     let eleven = bound::weights(11);
-    let firsts: Vec<f64> = bound::chains(&eleven, true)
-        .iter()
-        .map(|c| eleven[c[0]])
-        .collect();
-    assert_eq!(firsts, [0.5, 0.6]);
+    let anchors: Vec<f64> = bound::groups(&eleven, true).iter().map(|g| g.0).collect();
+    assert_eq!(anchors, [0.5, 0.0, 1.0]);
+    assert_eq!(bound::anchor_of(0.25), 0.5);
+    assert_eq!(bound::anchor_of(0.2), 0.0);
+    assert_eq!(bound::anchor_of(0.8), 1.0);
 }
 
 #[test]
@@ -598,6 +611,8 @@ fn a_stuck_warm_start_is_suspected() {
         evaluations: 1,
         converged: true,
         at_bounds: 1.0,
+        c: Default::default(),
+        c_every: 1,
     };
     let before = [point(0.5, 0.66, 0.74), point(0.6, 0.63, 0.77)];
     // Towards comfort Jc falls and Jrh rises, the cost below both known sequences': fine.
@@ -638,4 +653,156 @@ fn a_cancelled_bound_stops() {
         out,
         Err(suspension_engine::sim::SimError::Cancelled)
     ));
+}
+
+/// The weights of the bound's jobs in `plan`, per job, and whether each starts from a kept
+/// anchor.
+fn bound_jobs(plan: &suspension_engine::pipeline::Plan) -> Vec<(Vec<f64>, bool)> {
+    plan.jobs
+        .iter()
+        .filter_map(|j| match &j.work {
+            suspension_engine::pipeline::Work::BoundPoint { chain, anchor, .. } => {
+                Some((chain.iter().map(|c| c.1).collect(), anchor.is_some()))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn finished_weights_are_kept_across_a_cancel_a_new_weight_count_and_a_law_edit() {
+    use suspension_engine::pipeline::{self, Output, Request, ResultStore, Roads, Work};
+    let mut p = small_study();
+    let b = p.settings.optimal_bound.as_mut().expect("a bound");
+    b.tolerance = OptimalBound::default().tolerance;
+    b.frontier_points = 11;
+    b.coarsening = 4;
+    let request = |p: &Project| Request::all(p, &[Analysis::Bound]);
+    let roads = Roads::default();
+    let job_of = |plan: &pipeline::Plan, first: f64| {
+        plan.jobs
+            .iter()
+            .find(|j| matches!(&j.work, Work::BoundPoint { chain, .. } if chain[0].1 == first))
+            .cloned()
+            .expect("the group's job")
+    };
+    let points_of = |o: &pipeline::JobOutput| match &o.output {
+        Output::BoundPoint { points, .. } => points.iter().map(|(_, p)| (**p).clone()).collect(),
+        _ => Vec::new(),
+    };
+
+    // The balanced bound alone (a frontier of the three named bounds, in a store of its
+    // own), and the integration steps it takes.
+    let mut alone = p.clone();
+    alone
+        .settings
+        .optimal_bound
+        .as_mut()
+        .expect("a bound")
+        .frontier_points = 0;
+    let mut own = ResultStore::default();
+    let plan = pipeline::plan(&alone, &request(&alone), &mut own);
+    assert_eq!(
+        bound_jobs(&plan),
+        [(vec![0.5], false), (vec![0.0], false), (vec![1.0], false)]
+    );
+    let job = job_of(&plan, 0.5);
+    let balanced = points_of(&job.run(&roads, &no()).expect("solved"));
+    let Work::BoundPoint { progress, .. } = &job.work else {
+        unreachable!()
+    };
+    let one_weight = progress.steps.load(std::sync::atomic::Ordering::Relaxed);
+    assert_eq!(balanced.len(), 1);
+
+    // The 11-weight frontier: three groups, each led by its named bound.
+    let mut store = ResultStore::default();
+    let plan = pipeline::plan(&p, &request(&p), &mut store);
+    let groups = bound_jobs(&plan);
+    assert_eq!(
+        groups,
+        [
+            (vec![0.5, 0.4, 0.6, 0.7, 0.3], false),
+            (vec![0.0, 0.1, 0.2], false),
+            (vec![1.0, 0.9, 0.8], false)
+        ]
+    );
+    // Cancelled while its second weight is being solved, the middle group hands back the
+    // weight it finished: the balanced bound, bit for bit the one solved alone.
+    let job = job_of(&plan, 0.5);
+    let cancel = AtomicBool::new(false);
+    let Work::BoundPoint { progress, .. } = &job.work else {
+        unreachable!()
+    };
+    let out = std::thread::scope(|scope| {
+        let run = scope.spawn(|| job.run(&roads, &cancel));
+        while progress.steps.load(std::sync::atomic::Ordering::Relaxed) <= one_weight
+            && !run.is_finished()
+        {
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+        cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        run.join().expect("no panic")
+    })
+    .expect("the finished weight, not an error");
+    assert_eq!(points_of(&out), balanced);
+    store.insert(out);
+    // Planned again, the group goes on from the kept balanced bound.
+    let plan = pipeline::plan(&p, &request(&p), &mut store);
+    assert_eq!(bound_jobs(&plan)[0], (vec![0.4, 0.6, 0.7, 0.3], true));
+    // The road-holding group runs to its end.
+    let out = job_of(&plan, 0.0).run(&roads, &no()).expect("solved");
+    assert_eq!(points_of(&out).len(), 3);
+    store.insert(out);
+
+    // Three weights instead of eleven: only the comfort bound is left to compute.
+    p.settings
+        .optimal_bound
+        .as_mut()
+        .expect("a bound")
+        .frontier_points = 3;
+    let plan = pipeline::plan(&p, &request(&p), &mut store);
+    assert_eq!(bound_jobs(&plan), [(vec![1.0], false)]);
+    let partial = pipeline::assemble(&p, &store).bound.expect("the plane");
+    let weights: Vec<f64> = partial.bound.iter().map(|b| b.weight).collect();
+    assert_eq!(weights, [0.0, 0.5], "both finished weights are shown");
+    // Editing a causal law re-runs its point on the plane, and no weight of the bound.
+    let i = p
+        .variants
+        .iter()
+        .position(|v| {
+            matches!(
+                &v.damper,
+                Damper::SemiActive {
+                    law: project::ControlLaw::SkyhookLa { .. },
+                    ..
+                }
+            )
+        })
+        .expect("a skyhook-la variant");
+    if let Damper::SemiActive {
+        law: project::ControlLaw::SkyhookLa { alpha, .. },
+        ..
+    } = &mut p.variants[i].damper
+    {
+        *alpha = 0.25;
+    }
+    let plan = pipeline::plan(&p, &request(&p), &mut store);
+    assert_eq!(bound_jobs(&plan), [(vec![1.0], false)]);
+
+    // A weight warm-started from the kept anchor is the weight its group gives in a run
+    // from nothing, bit for bit (a weight's bound is a function of the weight alone).
+    p.settings
+        .optimal_bound
+        .as_mut()
+        .expect("a bound")
+        .frontier_points = 11;
+    let mut fresh = ResultStore::default();
+    let plan = pipeline::plan(&p, &request(&p), &mut fresh);
+    let whole = points_of(&job_of(&plan, 0.5).run(&roads, &no()).expect("solved"));
+    let after = points_of(
+        &job_of(&pipeline::plan(&p, &request(&p), &mut store), 0.4)
+            .run(&roads, &no())
+            .expect("solved"),
+    );
+    assert_eq!(after[..], whole[1..]);
 }
