@@ -39,7 +39,7 @@ pub const SHARD_FILE: &str = "shard.ron";
 /// The first field of every shard file.
 const FORMAT: &str = "suspension-workbench shard";
 /// The layout of the shard file; a merge reads only its own.
-const FORMAT_VERSION: u32 = 2;
+const FORMAT_VERSION: u32 = 3;
 
 /// The shard file.
 #[derive(Debug, Serialize, Deserialize)]

@@ -271,6 +271,41 @@ impl WorkbenchApp {
                 Err(e) => self.shell.error = Some(("Could not copy the figure".into(), e)),
             }
         }
+        if let Some((path, why, n)) = self.shell.layout_warning.clone() {
+            let mut answer = None;
+            egui::Modal::new(egui::Id::unique("layout-warning")).show(ctx, |ui| {
+                ui.set_width(460.0);
+                ui.heading("The file's comments cannot be kept");
+                ui.label(format!(
+                    "{} cannot be laid out as it was ({why}). Saving writes it afresh, \
+                     without its {n} comment(s). Keep notes in the project's and the \
+                     variants' description fields to carry them in the file itself.",
+                    path.display()
+                ));
+                ui.horizontal(|ui| {
+                    if ui.button("Save without the comments").clicked() {
+                        answer = Some(true);
+                    }
+                    if ui.button("Cancel").clicked()
+                        || ui.input(|i| i.key_pressed(egui::Key::Escape))
+                    {
+                        answer = Some(false);
+                    }
+                });
+            });
+            match answer {
+                Some(true) => {
+                    self.shell.layout_warning = None;
+                    self.session.layout = None;
+                    self.save_to(&path);
+                }
+                Some(false) => {
+                    self.shell.layout_warning = None;
+                    self.shell.status = format!("Not saved: {} is unchanged.", path.display());
+                }
+                None => {}
+            }
+        }
         if let Some(a) = self.shell.confirm.clone() {
             let mut answer = None;
             egui::Modal::new(egui::Id::unique("confirm-unsaved")).show(ctx, |ui| {

@@ -15,18 +15,26 @@ use suspension_engine::project::{self, Project};
 
 impl WorkbenchApp {
     pub(super) fn suggested_path(&self, purpose: Purpose) -> PathBuf {
-        // The project's folder; for the embedded project, the folder of the file opened
-        // last, else the home folder (not the program's working directory).
+        // The folder last chosen for this purpose; else the project's folder; for the
+        // embedded project, `projects/` when the program runs from its repository (where
+        // the embedded file lives), else the working folder.
+        let project_dir = || {
+            self.session
+                .path
+                .as_ref()
+                .and_then(|p| p.parent().map(Path::to_path_buf))
+                .filter(|d| d.is_dir())
+                .or_else(embedded_project_dir)
+                .or_else(|| std::env::current_dir().ok())
+                .unwrap_or_default()
+        };
         let dir = self
-            .session
-            .path
-            .as_ref()
-            .or(self.prefs.recent.first())
-            .and_then(|p| p.parent().map(Path::to_path_buf))
+            .prefs
+            .last_dirs
+            .get(purpose.folder_key())
             .filter(|d| d.is_dir())
-            .or_else(|| std::env::var_os("HOME").map(PathBuf::from))
-            .or_else(|| std::env::current_dir().ok())
-            .unwrap_or_default();
+            .cloned()
+            .unwrap_or_else(project_dir);
         let stem = self
             .session
             .path
@@ -72,6 +80,8 @@ impl WorkbenchApp {
             Ok(p) => {
                 self.runs.reset_names();
                 self.session.replace(p, Some(path.to_path_buf()));
+                // The text as read: a save keeps its layout and comments.
+                self.session.layout = std::fs::read_to_string(path).ok().map(Into::into);
                 self.remember_recent(path);
                 self.shell.status = if self.session.issues.is_empty() {
                     format!("Opened {}.", path.display())
@@ -102,15 +112,38 @@ impl WorkbenchApp {
         if self.session.project.settings.base_dir.0.as_deref() != Some(dir.as_path()) {
             self.session.project.relocate(&dir);
         }
-        match project::save_file(&self.session.project, path) {
+        let laid_out =
+            match project::laid_out_text(&self.session.project, self.session.layout.as_deref()) {
+                Ok(t) => t,
+                Err(e) => {
+                    self.shell.error = Some(("Could not save the project".into(), e.to_string()));
+                    return false;
+                }
+            };
+        // A layout that cannot be kept: say so before the first save loses its comments.
+        if let Some(why) = &laid_out.note {
+            self.shell.layout_warning =
+                Some((path.to_path_buf(), why.clone(), laid_out.dropped.len()));
+            return false;
+        }
+        match suspension_engine::fsutil::write_bytes_atomic(path, laid_out.text.as_bytes()) {
             Ok(()) => {
-                self.session.saved_as(path);
+                self.session.saved_as(path, &laid_out.text);
                 self.remember_recent(path);
-                self.shell.status = format!("Saved {}.", path.display());
+                self.shell.status = match laid_out.dropped.len() {
+                    0 => format!("Saved {}.", path.display()),
+                    n => format!(
+                        "Saved {}; {n} comment(s) inside removed or replaced values left out.",
+                        path.display()
+                    ),
+                };
                 true
             }
             Err(e) => {
-                self.shell.error = Some(("Could not save the project".into(), e.to_string()));
+                self.shell.error = Some((
+                    "Could not save the project".into(),
+                    format!("{}: {e}", path.display()),
+                ));
                 false
             }
         }
@@ -241,6 +274,13 @@ impl WorkbenchApp {
     }
 
     pub(super) fn on_path_chosen(&mut self, purpose: Purpose, path: PathBuf) {
+        // The folder is where the next dialog of this kind starts.
+        if let Some(dir) = path.parent().filter(|d| d.is_dir()) {
+            let dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf());
+            self.prefs
+                .last_dirs
+                .insert(purpose.folder_key().into(), dir);
+        }
         match purpose {
             Purpose::Open => match self.shell.open_asked_with.take() {
                 Some(before) if before != self.session.project => {
@@ -388,4 +428,13 @@ impl WorkbenchApp {
             Err(e) => self.shell.error = Some(("Could not export".into(), e)),
         }
     }
+}
+
+/// The folder of the embedded project's file when the program runs from its repository:
+/// `projects/` of the working folder when it holds `book-motorcycle.ron`.
+fn embedded_project_dir() -> Option<PathBuf> {
+    let dir = std::env::current_dir().ok()?.join("projects");
+    dir.join("book-motorcycle.ron")
+        .is_file()
+        .then(|| std::path::absolute(&dir).unwrap_or(dir))
 }

@@ -64,6 +64,19 @@ impl Purpose {
         }
     }
 
+    /// The purposes that share a remembered folder: the project's files, each kind of
+    /// export, road profiles.
+    pub fn folder_key(self) -> &'static str {
+        match self {
+            Purpose::Open | Purpose::SaveAs => "project",
+            Purpose::ExportWindowPng | Purpose::ExportPlotPng => "png",
+            Purpose::ExportCsv => "csv",
+            Purpose::ExportFigure(_) => "figure",
+            Purpose::ExportReport => "report",
+            Purpose::ImportProfile(_) => "profile",
+        }
+    }
+
     fn saves(self) -> bool {
         !matches!(self, Purpose::Open | Purpose::ImportProfile(_))
     }

@@ -56,6 +56,8 @@ pub struct Prefs {
     pub figure: figure_export::FigureSettings,
     /// Frame build time in the status bar.
     pub show_frame_time: bool,
+    /// The folder last chosen in a file dialog, per purpose (`Purpose::folder_key`).
+    pub last_dirs: std::collections::BTreeMap<String, PathBuf>,
 }
 
 impl Default for Prefs {
@@ -68,6 +70,7 @@ impl Default for Prefs {
             view: FigureView::default(),
             figure: figure_export::FigureSettings::default(),
             show_frame_time: true,
+            last_dirs: Default::default(),
         }
     }
 }
@@ -134,11 +137,17 @@ impl WorkbenchApp {
         if let Some(a) = startup.auto_run {
             prefs.auto_run = a;
         }
+        let built_in = startup.project.is_none() && startup.path.is_none();
         let project = startup
             .project
             .unwrap_or_else(project::examples::default_project);
+        let mut session = Session::new(project);
+        if built_in {
+            // The embedded file's text: a Save As keeps its comments.
+            session.layout = Some(project::examples::BOOK_MOTORCYCLE.into());
+        }
         let mut app = WorkbenchApp {
-            session: Session::new(project),
+            session,
             runs: Runs::new(cc.egui_ctx.clone()),
             prefs,
             queue: Vec::new(),
@@ -169,6 +178,9 @@ impl WorkbenchApp {
         });
         if let Some(p) = startup.path {
             app.open_now(&p);
+        } else if built_in && app.prefs.auto_run {
+            // The built-in project runs at start, as an opened one does.
+            app.start_run(None);
         }
         app
     }

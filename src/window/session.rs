@@ -33,6 +33,8 @@ pub struct Session {
     changed_field: Option<FieldPath>,
     /// The variant whose inputs changed last (it runs first).
     pub last_edited: Option<usize>,
+    /// The file's text as loaded or last saved: a save keeps its layout and comments.
+    pub layout: Option<std::sync::Arc<str>>,
 }
 
 /// What an edit did.
@@ -65,6 +67,7 @@ impl Session {
             selection,
             changed_field: None,
             last_edited: None,
+            layout: None,
         }
     }
 
@@ -78,10 +81,11 @@ impl Session {
         self.project != self.saved
     }
 
-    /// The document was written to `path`.
-    pub fn saved_as(&mut self, path: &Path) {
+    /// The document was written to `path` as `text`.
+    pub fn saved_as(&mut self, path: &Path, text: &str) {
         self.saved = self.project.clone();
         self.path = Some(path.to_path_buf());
+        self.layout = Some(text.into());
     }
 
     /// The file name, or the project's name for a document that has no file yet.

@@ -32,6 +32,9 @@ pub(crate) struct Shell {
     pub(crate) dialogs: Dialogs,
     pub(crate) allow_close: bool,
     pub(crate) title: String,
+    /// A save asked for whose file's layout cannot be kept: the path, why, and how many
+    /// comments the plain text would lose (asked before anything is written).
+    pub(crate) layout_warning: Option<(std::path::PathBuf, String, usize)>,
     /// The help page open, if any.
     pub(crate) help: Option<HelpPage>,
     /// The documents' search, kept while Help is closed and opened again.
@@ -49,6 +52,7 @@ impl Shell {
             dialogs: Dialogs::new(),
             allow_close: false,
             title: String::new(),
+            layout_warning: None,
             help: None,
             help_docs: DocsView::default(),
         }

@@ -189,3 +189,121 @@ fn the_in_app_file_browser_lists_the_project_folder_and_opens_a_click() {
     h.run_steps(3);
     assert_eq!(h.state().project().name, "other");
 }
+
+/// Every comment of a RON text, as written.
+fn comments(text: &str) -> Vec<String> {
+    project::preserve::comments(text)
+}
+
+#[test]
+fn saving_an_opened_example_keeps_its_comments() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = project::examples::OPTIMAL_BOUND;
+    let path = dir.path().join("optimal-bound.ron");
+    std::fs::write(&path, text).expect("written");
+    let mut h = harness_on(&path);
+    h.state_mut()
+        .push(Command::Edit(Edit::SetVariantColor(0, [1, 2, 3])));
+    h.state_mut()
+        .push(Command::Edit(Edit::RenameVariant(1, "renamed".into())));
+    h.step();
+    h.state_mut().push(Command::Save);
+    h.step();
+    assert!(h.state().error_message().is_none());
+    assert!(!h.state().is_dirty());
+    let saved = std::fs::read_to_string(&path).expect("read back");
+    let kept = comments(&saved);
+    for c in comments(text) {
+        assert!(kept.contains(&c), "lost {c:?}");
+    }
+    assert_eq!(
+        &project::load_file(&path).expect("reloads"),
+        h.state().project()
+    );
+    // Saved again after another edit, still every comment.
+    h.state_mut()
+        .push(Command::Edit(Edit::SetVariantVisible(0, false)));
+    h.step();
+    h.state_mut().push(Command::Save);
+    h.step();
+    let again = std::fs::read_to_string(&path).expect("read back");
+    assert_eq!(comments(&again), kept);
+}
+
+#[test]
+fn the_built_in_project_runs_at_start_and_its_save_as_keeps_the_comments() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut h = harness_with(Startup {
+        fresh_prefs: true,
+        auto_run: Some(true),
+        ..Default::default()
+    });
+    assert!(h.state().is_running(), "the built-in project did not run");
+    h.state_mut().push(Command::Cancel);
+    h.step();
+    let path = dir.path().join("mine.ron");
+    h.state_mut().push(Command::SaveTo(path.clone()));
+    h.step();
+    let saved = std::fs::read_to_string(&path).expect("saved");
+    let kept = comments(&saved);
+    for c in comments(project::examples::BOOK_MOTORCYCLE) {
+        assert!(kept.contains(&c), "lost {c:?}");
+    }
+}
+
+#[test]
+fn dialogs_start_in_the_projects_folder_and_remember_the_last_folder_per_purpose() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The built-in project (run from the repository): the Open prompt lists `projects/`.
+    let mut h = harness_with(Startup {
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+    h.run_steps(3);
+    assert!(
+        h.query_by_label("optimal-bound.ron").is_some(),
+        "the Open prompt does not list projects/"
+    );
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+    // An opened project: its folder; an export folder chosen once is kept for that kind.
+    let first = write_project(dir.path(), "first.ron", &coarse_project());
+    let exports = dir.path().join("exports");
+    std::fs::create_dir(&exports).expect("folder");
+    std::fs::write(exports.join("old.csv"), "x\n").expect("file");
+    let mut h = harness_with(Startup {
+        path: Some(first),
+        fresh_prefs: true,
+        in_app_file_prompt: true,
+        ..Default::default()
+    });
+    h.state_mut().push(Command::ExportCsv);
+    h.run_steps(3);
+    assert!(
+        h.query_by_label("exports/").is_some(),
+        "not in the project's folder"
+    );
+    h.get_by_label("exports/").click();
+    h.run_steps(2);
+    h.get_by_label("OK").click();
+    h.run_steps(5);
+    assert!(
+        h.state().error_message().is_none(),
+        "{:?}",
+        h.state().error_message()
+    );
+    // The next CSV export opens in `exports/`; a project dialog still in the project's.
+    h.state_mut().push(Command::ExportCsv);
+    h.run_steps(3);
+    assert!(
+        h.query_by_label("old.csv").is_some(),
+        "the CSV folder was forgotten"
+    );
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+    h.state_mut().push(Command::SaveAs);
+    h.run_steps(3);
+    assert!(h.query_by_label("first.ron").is_some());
+}

@@ -534,16 +534,70 @@ pub fn try_to_ron_string(project: &Project) -> Result<String, ron::Error> {
 /// Write a project file atomically (`fsutil::write_atomic`): on error the previous file is
 /// untouched and no temporary file is left.
 pub fn save_file(project: &Project, path: &Path) -> Result<(), ProjectError> {
+    save_file_laid_out(project, path, None).map(|_| ())
+}
+
+/// The text a save of `project` writes when the file was `layout` (the text as loaded or
+/// last saved): the project's RON laid out like `layout`, its comments kept next to the
+/// values they describe ([`super::preserve`]); the comments that sat inside values now
+/// replaced or removed are listed. Without a layout, or when the layout cannot be read, or
+/// when the merge would not read back as `project`, the plain text (and every comment of
+/// the layout listed as dropped).
+pub fn laid_out_text(project: &Project, layout: Option<&str>) -> Result<LaidOut, ron::Error> {
+    let fresh = try_to_ron_string(project)?;
+    let Some(layout) = layout else {
+        return Ok(LaidOut {
+            text: fresh,
+            dropped: Vec::new(),
+            note: None,
+        });
+    };
+    let plain = |why: String| LaidOut {
+        text: fresh.clone(),
+        dropped: super::preserve::comments(layout),
+        note: Some(why),
+    };
+    Ok(match super::preserve::merge(layout, &fresh) {
+        Ok(m) => match load_str(&m.text, "the merged text") {
+            Ok(back) if back == *project => LaidOut {
+                text: m.text,
+                dropped: m.dropped,
+                note: None,
+            },
+            _ => plain("the file's layout could not be kept exactly".into()),
+        },
+        Err(e) => plain(e.to_string()),
+    })
+}
+
+/// What [`laid_out_text`] gives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LaidOut {
+    pub text: String,
+    /// Comments of the layout the text no longer has, as written.
+    pub dropped: Vec<String>,
+    /// Why the layout was not used at all, when it was not.
+    pub note: Option<String>,
+}
+
+/// [`save_file`] keeping the layout and comments of `layout` ([`laid_out_text`]). Returns
+/// what was written.
+pub fn save_file_laid_out(
+    project: &Project,
+    path: &Path,
+    layout: Option<&str>,
+) -> Result<LaidOut, ProjectError> {
     let io_err = |source: std::io::Error| ProjectError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let text = try_to_ron_string(project).map_err(|e| {
+    let out = laid_out_text(project, layout).map_err(|e| {
         io_err(std::io::Error::other(format!(
             "cannot write the project: {e}"
         )))
     })?;
-    crate::fsutil::write_bytes_atomic(path, text.as_bytes()).map_err(io_err)
+    crate::fsutil::write_bytes_atomic(path, out.text.as_bytes()).map_err(io_err)?;
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -975,3 +975,75 @@ fn a_version_5_file_keeps_its_methods_and_may_not_use_version_6_fields() {
         );
     }
 }
+
+/// Every comment of `text`, as written.
+fn comments_of(text: &str) -> Vec<String> {
+    suspension_engine::project::preserve::comments(text)
+}
+
+#[test]
+fn the_comments_of_every_example_survive_edits_a_save_and_a_reload() {
+    use suspension_engine::project::{Damper, laid_out_text, save_file_laid_out};
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (name, text) in suspension_engine::project::examples::ALL {
+        let original = load_str(text, name).expect("loads");
+        let comments = comments_of(text);
+        assert!(comments.len() > 5, "{name} has {} comments", comments.len());
+        // Unchanged, the file is written back with every comment (and the fields it
+        // leaves at their defaults written out).
+        let same = laid_out_text(&original, Some(text)).expect("writes");
+        assert!(same.dropped.is_empty(), "{name}: {:?}", same.dropped);
+        assert_eq!(load_str(&same.text, name).expect("reloads"), original);
+        let kept = comments_of(&same.text);
+        assert!(comments.iter().all(|c| kept.contains(c)), "{name}");
+        // Edited the way the window edits: a number, a name, a damper's value, a variant
+        // added and one removed, a setting.
+        let mut p = original.clone();
+        p.name.push_str(" (edited)");
+        p.settings.dt_s *= 0.5;
+        if let Some(v) = p.vehicles.first_mut() {
+            v.name.push('2');
+            let old = v.name.trim_end_matches('2').to_string();
+            for variant in &mut p.variants {
+                if variant.vehicle == old {
+                    variant.vehicle = v.name.clone();
+                }
+            }
+        }
+        if let Some(Damper::Passive { c }) = p.variants.first_mut().map(|v| &mut v.damper) {
+            *c += 1.0;
+        }
+        let mut added = p.variants[0].clone();
+        added.name = "added".into();
+        p.variants.push(added);
+        if p.variants.len() > 3 {
+            let last_but = p.variants.len() - 2;
+            if p.variants[last_but].name != p.settings.reference {
+                p.variants.remove(last_but);
+            }
+        }
+        let path = dir.path().join(name);
+        let out = save_file_laid_out(&p, &path, Some(text)).expect("saved");
+        assert_eq!(out.note, None, "{name}: {:?}", out.note);
+        let written = std::fs::read_to_string(&path).expect("read back");
+        assert_eq!(written, out.text);
+        // It reads back as the edited project…
+        let back = load_str(&written, name).expect("reloads");
+        assert_eq!(back, p, "{name}");
+        // …with every comment of the file, but those inside the removed variant.
+        let kept = comments_of(&written);
+        for c in &comments {
+            assert!(
+                kept.contains(c) || out.dropped.contains(c),
+                "{name}: the comment {c:?} was lost"
+            );
+        }
+        let removed = original.variants.len() + 1 - p.variants.len();
+        if removed == 0 {
+            assert!(out.dropped.is_empty(), "{name}: dropped {:?}", out.dropped);
+        }
+        // Saved again from what was written, nothing more is lost.
+        let again = laid_out_text(&back, Some(&written)).expect("writes");
+        assert_eq!(again.text, written, "{name}");
+    }
+}
