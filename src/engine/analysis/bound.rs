@@ -913,6 +913,53 @@ pub struct BoundPoint {
     pub c: std::sync::Arc<[f64]>,
     #[serde(default)]
     pub c_every: usize,
+    /// For a named bound ([`NAMED`]): its damping against time over the window with the
+    /// road and the suspension deflection's velocity it acts on.
+    #[serde(default)]
+    pub trace: Option<std::sync::Arc<BoundTrace>>,
+}
+
+/// Most samples of a [`BoundTrace`]: longer windows are sampled every few steps.
+pub const TRACE_SAMPLES: usize = 120_000;
+
+/// A bound's damping sequence over its window, sampled where the sequence may change (its
+/// held runs), with the road and the suspension deflection's velocity at those samples.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BoundTrace {
+    /// Time of each sample, s: the start of a step.
+    pub t_s: Vec<f64>,
+    /// The damping over the step starting there, N·s/m.
+    pub c: Vec<f64>,
+    /// Road height `zr`, m.
+    pub zr_m: Vec<f64>,
+    /// Suspension deflection velocity `żdef = ż − żt`, m/s (the state at the step's start).
+    pub zdef_dot_m_s: Vec<f64>,
+}
+
+impl Problem<'_> {
+    /// The trace of sequence `c` over the window: one forward pass, sampled every
+    /// `every` steps (or more, to stay within [`TRACE_SAMPLES`]).
+    pub fn trace(&self, c: &[f64], every: usize) -> BoundTrace {
+        let mut traj = Vec::new();
+        self.evaluate(c, Some(&mut traj));
+        let (first, last) = (
+            self.window.first,
+            self.window.last.min(traj.len().saturating_sub(1)),
+        );
+        let span = last.saturating_sub(first) + 1;
+        let stride = every.max(1) * span.div_ceil(TRACE_SAMPLES * every.max(1)).max(1);
+        let mut out = BoundTrace::default();
+        // Sample at the held runs' starts, so each sample's `c` holds until the next.
+        let start = first.div_ceil(every.max(1)) * every.max(1);
+        for k in (start..last.min(c.len())).step_by(stride) {
+            let x = traj[k];
+            out.t_s.push(k as f64 * self.road.h);
+            out.c.push(c[k]);
+            out.zr_m.push(self.road.zr[k]);
+            out.zdef_dot_m_s.push(x[1] - x[3]);
+        }
+        out
+    }
 }
 
 impl BoundPoint {
@@ -1073,6 +1120,18 @@ pub(crate) fn bound_group(
     let point = |w: f64, sol: Solution| {
         let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
         let (c, c_every) = held_runs(&sol.c, setup.options.coarsening);
+        let trace = name_of(w).map(|_| {
+            let problem = Problem {
+                plant: &setup.plant,
+                road,
+                window: setup.window,
+                c_min: setup.c_min,
+                c_max: setup.c_max,
+                a: w / s.zdd,
+                b: (1.0 - w) / s.zdeft,
+            };
+            std::sync::Arc::new(problem.trace(&sol.c, c_every))
+        });
         BoundPoint {
             weight: w,
             j_comfort: jc,
@@ -1084,6 +1143,7 @@ pub(crate) fn bound_group(
             at_bounds: sol.at_bounds,
             c,
             c_every,
+            trace,
         }
     };
     let mut solved: Vec<BoundPoint> = Vec::with_capacity(members.len());

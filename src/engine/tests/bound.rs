@@ -613,6 +613,7 @@ fn a_stuck_warm_start_is_suspected() {
         at_bounds: 1.0,
         c: Default::default(),
         c_every: 1,
+        trace: None,
     };
     let before = [point(0.5, 0.66, 0.74), point(0.6, 0.63, 0.77)];
     // Towards comfort Jc falls and Jrh rises, the cost below both known sequences': fine.
@@ -805,4 +806,45 @@ fn finished_weights_are_kept_across_a_cancel_a_new_weight_count_and_a_law_edit()
             .expect("solved"),
     );
     assert_eq!(after[..], whole[1..]);
+}
+
+#[test]
+fn a_bound_trace_is_the_simulators_response_to_the_same_damping() {
+    // A constant sequence traced by the bound's own pass against the time tests'
+    // simulator driven by the same road: the same żdef at the sampled steps, the samples
+    // inside the window, held runs' starts.
+    let plant = Plant::new(&Preset::MotorcycleFront.vehicle());
+    let (_, road) = shaped(8.0, 5e-4);
+    let r = BoundRoad::broadband(&road);
+    let window = Window::broadband(r.steps(), 5e-4, 2.0).expect("window");
+    let p = on_book_range(&plant, &r, window, 1.0, 1.0);
+    let c = vec![1500.0; r.steps()];
+    let every = 4;
+    let trace = p.trace(&c, every);
+    let model = Model::passive("c", plant.clone(), 1500.0);
+    let zr: Vec<f64> = road.samples().collect();
+    let mut sim = Simulator::new(&model, road.dt());
+    let mut at = std::collections::HashMap::new();
+    at.insert(0usize, 0.0);
+    for k in 0..r.steps() {
+        sim.step(zr[k], 0.5 * (zr[k] + zr[k + 1]), zr[k + 1]);
+        let s = sim.sample(zr[k + 1]);
+        at.insert(k + 1, s.z_dot - s.zt_dot);
+    }
+    assert!(trace.t_s.len() > 100);
+    for (i, &t) in trace.t_s.iter().enumerate() {
+        let k = (t / 5e-4).round() as usize;
+        assert!(
+            k >= window.first && k <= window.last && k % every == 0,
+            "k = {k}"
+        );
+        assert_eq!(trace.c[i], 1500.0);
+        assert_eq!(trace.zr_m[i], zr[k]);
+        let want = at[&k];
+        assert!(
+            (trace.zdef_dot_m_s[i] - want).abs() <= 1e-9 * want.abs().max(1e-3),
+            "k = {k}: {} against {want}",
+            trace.zdef_dot_m_s[i]
+        );
+    }
 }

@@ -340,6 +340,7 @@ pub fn build(kind: FigureKind, p: &Project, r: &RunResults, view: &FigureView) -
         FigureKind::Indexes => indexes(p, r, view),
         FigureKind::Tradeoff => tradeoff(p, r, view),
         FigureKind::TimePlane => time_plane(p, r, view),
+        FigureKind::Bound => bound_damping(p, r, view),
         FigureKind::Checks => checks(p, r),
         FigureKind::Modes => modes(p, r),
         FigureKind::Study(k) => study(p, r, view, k),
@@ -1419,6 +1420,176 @@ fn tradeoff(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         }
     }
     f.panels.push(panel);
+    f
+}
+
+/// Seconds of the bound's window the damping figure shows from its start.
+const BOUND_SHOWN_S: f64 = 2.0;
+
+/// Colours of the named bounds (comfort, balanced, road holding), in `NAMED` order.
+const NAMED_COLOURS: [[u8; 3]; 3] = [[31, 119, 180], BLACK, [214, 39, 40]];
+
+/// The optimal bound's damping c(t) between c_min and c_max, the road and the suspension
+/// deflection's velocity of the named bounds `view.bound_named` picks, over the bound's
+/// window; and every weight's optimisation as a table (iterations, convergence, share at
+/// the bounds, cost), so a real limit can be told from an optimiser that stopped.
+fn bound_damping(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
+    let Some(plane) = &r.bound else {
+        return figure(
+            "Optimal bound",
+            format!("{}: no optimal bound.", project_label(p)),
+        );
+    };
+    let mut f = figure(
+        "Optimal bound: damping against time",
+        format!(
+            "{}. The non-causal optimal damping c(t) in [{}, {}] N·s/m (of '{}') on the {}, window {}–{} s, with the road known in advance: the road zr, the suspension deflection velocity żdef = ż − żt it acts on, and every weight's optimisation (w on Jc; iterations, whether the stopping rule was met, the share of the window at c_min or c_max, the cost w·Jc + (1 − w)·Jrh against the reference '{}').",
+            project_label(p),
+            num(plane.c_min),
+            num(plane.c_max),
+            plane.bound_variant,
+            plane.test,
+            num(plane.window_s.0),
+            num(plane.window_s.1),
+            p.settings.reference,
+        ),
+    );
+    let mut damping = Panel::new(
+        "",
+        Axis::linear("time [s]"),
+        Axis::linear("damping c [N·s/m]"),
+    );
+    let mut road = Panel::new("", Axis::linear("time [s]"), Axis::linear("road zr [mm]"));
+    let mut rate = Panel::new(
+        "",
+        Axis::linear("time [s]"),
+        Axis::linear("deflection velocity żdef [m/s]"),
+    );
+    road.weight = 0.6;
+    rate.weight = 0.7;
+    for (name, value) in [("c_min", plane.c_min), ("c_max", plane.c_max)] {
+        damping.lines.push(RefLine {
+            name: name.into(),
+            horizontal: true,
+            value,
+        });
+    }
+    let mut road_drawn = false;
+    for (k, (w, name)) in analysis::bound::NAMED.iter().enumerate() {
+        if !view.bound_named[k] {
+            continue;
+        }
+        let Some(trace) = plane.named(*w).and_then(|b| b.trace.clone()) else {
+            continue;
+        };
+        let colour = NAMED_COLOURS[k];
+        // c holds over each step: drawn as steps.
+        let mut steps = Vec::with_capacity(2 * trace.c.len());
+        for (i, (&t, &c)) in trace.t_s.iter().zip(&trace.c).enumerate() {
+            steps.push([t, c]);
+            if let Some(&next) = trace.t_s.get(i + 1) {
+                steps.push([next, c]);
+            }
+        }
+        damping
+            .series
+            .push(key_series(*name, colour, Dash::Solid, 0.8, None, steps));
+        rate.series.push(key_series(
+            *name,
+            colour,
+            Dash::Solid,
+            0.8,
+            None,
+            trace
+                .t_s
+                .iter()
+                .zip(&trace.zdef_dot_m_s)
+                .map(|(&t, &v)| [t, v])
+                .collect(),
+        ));
+        f.legend.push(key_entry(name, Dash::Solid, colour, None));
+        if !road_drawn {
+            road_drawn = true;
+            road.series.push(key_series(
+                "road zr",
+                [110, 110, 110],
+                Dash::Solid,
+                0.8,
+                None,
+                trace
+                    .t_s
+                    .iter()
+                    .zip(&trace.zr_m)
+                    .map(|(&t, &z)| [t, 1e3 * z])
+                    .collect(),
+            ));
+        }
+    }
+    // A damping that switches many times a second reads only over a few seconds: the
+    // first two of the window are shown (the window's view zooms anywhere).
+    let shown = [
+        plane.window_s.0,
+        (plane.window_s.0 + BOUND_SHOWN_S).min(plane.window_s.1),
+    ];
+    let margin = 0.05 * (plane.c_max - plane.c_min);
+    damping.y.range = Some([plane.c_min - margin, plane.c_max + margin]);
+    for panel in [&mut damping, &mut road, &mut rate] {
+        panel.x.range = Some(shown);
+    }
+    f.caption.push_str(&format!(
+        " Shown: {}–{} s of the window.",
+        num(shown[0]),
+        num(shown[1])
+    ));
+    f.panels = vec![damping, road, rate];
+    let mut table = Table {
+        title: format!(
+            "Every weight's optimisation ({} of {} computed)",
+            plane.bound.len(),
+            plane.weights
+        ),
+        header: [
+            "w",
+            "bound",
+            "Jc",
+            "Jrh",
+            "cost",
+            "iterations",
+            "converged",
+            "at c_min or c_max",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        ..Table::default()
+    };
+    for (row, b) in plane.bound.iter().enumerate() {
+        if !b.converged {
+            table.bold.push((row, 6));
+        }
+        table.rows.push(vec![
+            format!("{:.2}", b.weight),
+            analysis::bound::name_of(b.weight)
+                .map(|n| {
+                    n.trim_start_matches("optimal bound ")
+                        .trim_matches(['(', ')'])
+                        .to_string()
+                })
+                .unwrap_or_default(),
+            format!("{:.4}", b.j_comfort),
+            format!("{:.4}", b.j_roadholding),
+            format!("{:.4}", b.cost),
+            b.iterations.to_string(),
+            if b.converged {
+                "yes"
+            } else {
+                "no: iteration limit"
+            }
+            .into(),
+            format!("{:.1} %", 100.0 * b.at_bounds),
+        ]);
+    }
+    f.tables.push(table);
     f
 }
 

@@ -41,6 +41,9 @@ pub enum FigureKind {
     Tradeoff,
     /// The time-index plane of the optimal bound: the frontier, the bounds, the variants.
     TimePlane,
+    /// The optimal bound's damping c(t) with the road and the deflection's velocity, and
+    /// the table of every weight's optimisation.
+    Bound,
     /// The chapter's checks as a table.
     Checks,
     /// The linear model's modes as a table.
@@ -65,6 +68,7 @@ impl FigureKind {
         v.push(FigureKind::Tradeoff);
         if r.bound.is_some() {
             v.push(FigureKind::TimePlane);
+            v.push(FigureKind::Bound);
         }
         v.push(FigureKind::Checks);
         v.push(FigureKind::Modes);
@@ -88,6 +92,7 @@ impl FigureKind {
             FigureKind::Indexes => "indexes".into(),
             FigureKind::Tradeoff => "tradeoff".into(),
             FigureKind::TimePlane => "time-plane".into(),
+            FigureKind::Bound => "optimal-bound".into(),
             FigureKind::Checks => "checks".into(),
             FigureKind::Modes => "modes".into(),
             FigureKind::Study(k) => format!("study-{}", k + 1),
@@ -180,6 +185,9 @@ pub struct FigureView {
     pub corner: Option<suspension_engine::project::Corner>,
     /// The time figures add a half car's pitch acceleration.
     pub time_pitch: bool,
+    /// The named bounds the optimal-bound figure draws, in `analysis::bound::NAMED` order
+    /// (comfort, balanced, road holding).
+    pub bound_named: [bool; 3],
     /// Variants left out of every figure (a legend click: not kept between sessions).
     #[serde(skip)]
     pub hidden: BTreeSet<String>,
@@ -215,6 +223,7 @@ impl Default for FigureView {
             study_index: 2,
             corner: None,
             time_pitch: true,
+            bound_named: [false, true, false],
             hidden: BTreeSet::new(),
             zoom: Vec::new(),
             loops_variant: None,

@@ -28,6 +28,8 @@ pub enum View {
     Modes,
     Studies,
     Loops,
+    /// The optimal bound's damping against time and every weight's optimisation.
+    Bound,
 }
 
 /// A control a view offers besides its plots.
@@ -59,6 +61,8 @@ pub enum Toggle {
     Study,
     /// The loop test's frequency and amplitude (project settings).
     LoopTest,
+    /// Which named optimal bounds are drawn.
+    BoundNamed,
 }
 
 /// One entry of the registry.
@@ -77,7 +81,7 @@ pub struct ViewSpec {
 use Toggle as T;
 
 /// Every view, in tab order.
-pub const VIEWS: [ViewSpec; 11] = [
+pub const VIEWS: [ViewSpec; 12] = [
     ViewSpec {
         view: View::ComfortFr,
         label: "Comfort FR",
@@ -155,6 +159,13 @@ pub const VIEWS: [ViewSpec; 11] = [
         digit: None,
         toggles: &[T::LoopTest],
     },
+    ViewSpec {
+        view: View::Bound,
+        label: "Optimal bound",
+        slug: "optimal-bound",
+        digit: None,
+        toggles: &[T::BoundNamed],
+    },
 ];
 
 impl View {
@@ -168,8 +179,8 @@ impl View {
     }
 
     /// Every view, in tab order.
-    pub const ALL: [View; 11] = {
-        let mut all = [View::ComfortFr; 11];
+    pub const ALL: [View; 12] = {
+        let mut all = [View::ComfortFr; 12];
         let mut i = 0;
         while i < VIEWS.len() {
             all[i] = VIEWS[i].view;
@@ -222,6 +233,8 @@ impl View {
             View::Studies if r.studies.is_empty() => return None,
             View::Studies => FigureKind::Study(fv.study.min(r.studies.len() - 1)),
             View::Loops => FigureKind::Loops,
+            View::Bound if r.bound.is_none() => return None,
+            View::Bound => FigureKind::Bound,
         })
     }
 
@@ -256,6 +269,7 @@ impl View {
                 View::Modes => "modes.csv",
                 View::Studies => "study.csv",
                 View::Loops => "loops.csv",
+                View::Bound => "frontier.csv",
                 View::TimeBump | View::TimeRoad => unreachable!("a time view has its series"),
             },
         }

@@ -2,6 +2,7 @@
 //! (`pipeline::RunResults`); they compute no index, ratio or landmark of their own.
 
 pub mod axes;
+pub mod bound;
 pub mod checks;
 pub mod fr;
 pub mod indexes;
@@ -38,6 +39,7 @@ pub fn tab(ui: &mut Ui, tab: View, cx: &ViewCtx, opts: &mut FigureView) -> TabOu
         View::Modes => modes::modes_tab(ui, cx),
         View::Studies => study::studies_tab(ui, cx, opts),
         View::Loops => loops::loops_tab(ui, cx, opts),
+        View::Bound => bound::bound_tab(ui, cx, opts),
     }
 }
 
