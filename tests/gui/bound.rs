@@ -74,6 +74,46 @@ fn the_trade_off_tab_shows_the_optimal_bound_and_its_frontier_on_the_time_plane(
     )
     .expect("csv");
     assert_eq!(csv.lines().filter(|l| l.starts_with("bound,")).count(), 5);
+
+    // The bound's own tab: the balanced bound's damping between c_min and c_max by
+    // default, the others on a click, and the weights' table as CSV.
+    open_tab(&mut h, View::Bound);
+    let items = h.state().tab_output().items.clone();
+    assert!(h.state().tab_output().rect.is_some(), "no plot rect");
+    for want in ["optimal bound (balanced)", "road zr"] {
+        assert!(items.iter().any(|i| i == want), "no {want} in {items:?}");
+    }
+    // The damping panel of the figure the tab paints has the c_min and c_max lines.
+    let opts = h.state_mut().view_options_mut().clone();
+    let (p, r) = (h.state().project().clone(), h.state().results().clone());
+    let kind = View::Bound
+        .figure(&p, &r, &opts)
+        .expect("the bound's figure");
+    let fig = suspension_print::figure::build(kind, &p, &r, &opts);
+    let lines: Vec<&str> = fig.panels[0]
+        .lines
+        .iter()
+        .map(|l| l.name.as_str())
+        .collect();
+    assert_eq!(lines, ["c_min", "c_max"]);
+    assert!(!items.iter().any(|i| i == "optimal bound (comfort)"));
+    assert!(
+        h.query_by_label_contains("5 of 5 weights computed")
+            .is_some()
+    );
+    h.get_by_label("(comfort)").click();
+    h.step();
+    h.step();
+    let items = h.state().tab_output().items.clone();
+    assert!(
+        items.iter().any(|i| i == "optimal bound (comfort)"),
+        "{items:?}"
+    );
+    let csv =
+        suspension_window::views::tab_csv(View::Bound, h.state().project(), h.state().results())
+            .expect("csv");
+    let rows = csv.lines().filter(|l| !l.starts_with('#')).count();
+    assert_eq!(rows, 1 + 5, "{csv}");
 }
 
 #[test]

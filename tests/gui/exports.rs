@@ -125,8 +125,12 @@ fn every_tab_exports_its_data_as_csv() {
     run_all_and_wait(&mut h);
     let p = h.state().project().clone();
     let n = p.variants.len();
-    // The studies' CSV has a row per study point (this project has none; its own test).
-    for tab in View::ALL.into_iter().filter(|t| *t != View::Studies) {
+    // The studies' CSV has a row per study point, the bound's a row per weight (this
+    // project has neither; their own tests).
+    for tab in View::ALL
+        .into_iter()
+        .filter(|t| !matches!(t, View::Studies | View::Bound))
+    {
         let csv = suspension_window::views::tab_csv(tab, &p, h.state().results()).expect("csv");
         let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
         let rows = if tab == View::Tradeoff {

@@ -39,8 +39,11 @@ fn opens_runs_and_every_tab_shows_its_plot() {
         .iter()
         .map(|v| v.name.clone())
         .collect();
-    // The Studies tab has its own test (this project has no study).
-    for tab in View::ALL.into_iter().filter(|t| *t != View::Studies) {
+    // The Studies and Optimal bound tabs have their own tests (this project has neither).
+    for tab in View::ALL
+        .into_iter()
+        .filter(|t| !matches!(t, View::Studies | View::Bound))
+    {
         open_tab(&mut h, tab);
         let out = h.state().tab_output().clone();
         assert!(!out.items.is_empty(), "{tab:?} drew nothing");
