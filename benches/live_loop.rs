@@ -57,7 +57,7 @@ fn main() {
     h.step();
     wait_idle(&mut h, Duration::from_secs(300));
     println!(
-        "whole book study in the window: {:.2} s ({} normal-priority worker(s) + 1 low-priority)",
+        "whole book study in the window: {:.2} s ({} worker(s) below the window's priority)",
         t.elapsed().as_secs_f64(),
         suspension_window::runs::worker_threads()
     );

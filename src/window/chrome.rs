@@ -175,7 +175,9 @@ impl WorkbenchApp {
                         .text(text)
                         .desired_width(ui.available_width() - 10.0),
                 );
-                ui.ctx().request_repaint_after(Duration::from_millis(200));
+                // At the pace the renderer sustains (frame_stats.rs), not faster.
+                ui.ctx()
+                    .request_repaint_after(self.frame_stats.pace.interval());
             } else {
                 let n = self.session.project.variants.len();
                 let fresh = self
@@ -204,19 +206,23 @@ impl WorkbenchApp {
             );
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 if self.prefs.show_frame_time {
-                    ui.label(
-                        RichText::new(format!(
-                            "frame {:.1} ms (max {:.0})",
-                            self.frame_stats.last_ms, self.frame_stats.max_ms
-                        ))
-                        .weak(),
-                    )
-                    .on_hover_text(
-                        "The last frame: building the interface, tessellating it and painting \
-                         it (recording and submitting the GPU work), as eframe measures it; the \
-                         window system's presentation is not included. Max over the last 60 \
-                         frames.",
-                    );
+                    let f = &self.frame_stats;
+                    let text = if f.measured() {
+                        format!("frame {:.0} ms (max {:.0})", f.typical_ms, f.max_ms)
+                    } else {
+                        format!("build {:.1} ms", f.build_ms)
+                    };
+                    ui.label(RichText::new(text).weak()).on_hover_text(format!(
+                        "The whole frame as you wait for it, measured from one frame's start \
+                         to the next's when the next follows at once: building the interface \
+                         ({:.1} ms in the last frame), tessellating, rasterising and \
+                         presenting it. Typical is the median of the last 15 such frames, max \
+                         the largest of the last 60. During runs the window redraws itself \
+                         at most every {} ms (four frames), so a click waits for at most one \
+                         frame before its own.",
+                        f.build_ms,
+                        f.pace.interval().as_millis()
+                    ));
                 }
                 if !self.session.issues.is_empty() {
                     ui.label(
@@ -447,7 +453,7 @@ fn help_page(ui: &mut Ui, page: HelpPage, p: &Project) {
                  Suspension Control Design for Vehicles, chapter 4.",
             );
             ui.label(format!(
-                "Simulations run on {} worker thread(s) plus one at the lowest priority.",
+                "Simulations run on {} worker thread(s) below the window's priority.",
                 runs::worker_threads()
             ));
         }

@@ -14,7 +14,7 @@ pub mod figure_export;
 mod file_actions;
 pub mod files;
 pub mod fonts;
-mod frame_stats;
+pub mod frame_stats;
 pub mod help;
 pub mod offscreen;
 pub mod panels;
@@ -146,9 +146,10 @@ impl WorkbenchApp {
             // The embedded file's text: a Save As keeps its comments.
             session.layout = Some(project::examples::BOOK_MOTORCYCLE.into());
         }
+        let frame_stats = frame_stats::FrameStats::default();
         let mut app = WorkbenchApp {
             session,
-            runs: Runs::new(cc.egui_ctx.clone()),
+            runs: Runs::new(cc.egui_ctx.clone(), frame_stats.pace.clone()),
             prefs,
             queue: Vec::new(),
             figures: Default::default(),
@@ -161,7 +162,7 @@ impl WorkbenchApp {
             run_started: None,
             auto_run_at: None,
             central_rect: egui::Rect::NOTHING,
-            frame_stats: frame_stats::FrameStats::default(),
+            frame_stats,
         };
         if startup.in_app_file_prompt {
             app.shell.dialogs.no_service = true;
@@ -668,17 +669,24 @@ impl eframe::App for WorkbenchApp {
     fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
         let t0 = Instant::now();
         let ctx = ui.ctx().clone();
-        // The integration's figure for the previous frame covers build, tessellation and
-        // painting; without one (tests), the build time of this frame stands in.
-        let last_whole = frame.info().cpu_usage.map(|s| s * 1e3);
+        // The whole frame as the user waits for it: from the previous frame's start when
+        // that frame asked for this one at once (frame_stats.rs).
+        if ctx.current_pass_index() == 0 {
+            self.frame_stats
+                .frame_starts(t0, ctx.requested_repaint_last_pass());
+        }
         // A diagnostic for measuring the window: one line per frame on stderr.
         if std::env::var_os("SW_FRAME_LOG").is_some() {
             static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
             let start = START.get_or_init(Instant::now);
             eprintln!(
-                "frame {:.3} s, last whole frame {:?} ms, running {}",
+                "frame {:.3} s, last whole frame {:.1} ms, build {:.1} ms, eframe cpu {:?} ms, \
+                 pace {} ms, running {}",
                 start.elapsed().as_secs_f64(),
-                last_whole,
+                self.frame_stats.last_ms,
+                self.frame_stats.build_ms,
+                frame.info().cpu_usage.map(|s| s * 1e3),
+                self.frame_stats.pace.interval().as_millis(),
                 self.runs.is_running()
             );
         }
@@ -720,8 +728,7 @@ impl eframe::App for WorkbenchApp {
         }
         self.exports.exporter.tick(&ctx);
         self.update_title(&ctx);
-        let ms = last_whole.unwrap_or_else(|| t0.elapsed().as_secs_f32() * 1e3);
-        self.frame_stats.record(ms);
+        self.frame_stats.built(t0.elapsed().as_secs_f32() * 1e3);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

@@ -1,14 +1,16 @@
 //! Runs: the engine's jobs scheduled on a worker pool, their outputs collected in the
 //! engine's result store, and the store assembled by the engine when outputs arrive.
 //!
-//! The pool has one thread per core, but the last of them runs at the lowest scheduling
-//! priority (Linux): the window's thread always wins the core it shares with that worker, so
-//! drawing and input keep a core while a run goes on, and the run still uses every core
-//! while the window is idle. Elsewhere the pool has one thread fewer than the cores. Jobs wait in one queue; the jobs
-//! of the newest run go to its front, so the variant just edited runs first even while an
-//! older run's long time tests are queued. The optimal bound's optimisations (tens of
-//! seconds each) have a queue and a pool of their own, every thread at the lowest priority:
-//! they use the cores the window's runs leave idle and never hold up an edit's results.
+//! The pool has one thread per core, each below the window's scheduling priority (Linux,
+//! nice 10): the window's thread and its renderer's (a software rasteriser's too) win
+//! every core they need for a frame, and the run has every core the rest of the time.
+//! With frames paced during runs (`frame_stats.rs`) a frame costs about what it costs with
+//! the machine idle, so a click or a keystroke shows within one or two frames. Jobs wait
+//! in one queue; the jobs of the newest run go to its front, so the variant just edited
+//! runs first even while an older run's long time tests are queued. The optimal bound's
+//! optimisations (seconds to minutes each) have a queue and a pool of their own, at the
+//! lowest priority (nice 19): they use the cores the window's runs leave idle and never
+//! hold up an edit's results.
 //! Work is grouped by the result it contributes to;
 //! each group (a batch) has its own cancel flag, which the engine checks inside its loops.
 //! A new run keeps the batches it still wants and cancels the rest; messages of a cancelled
@@ -27,42 +29,37 @@ use suspension_engine::pipeline::{
 use suspension_engine::project::Project;
 use suspension_engine::sim::SimError;
 
-/// Longest a result waits before the window redraws with it.
-const RESULT_REPAINT: Duration = Duration::from_millis(200);
+use crate::frame_stats::Pace;
 
 /// Results of one kind kept in the cache beyond those in use.
 const RESULTS_KEPT: usize = 40;
 
-/// Worker threads at normal priority: every core but one, at least one.
+/// Worker threads of the window's pool: one per core.
 pub fn worker_threads() -> usize {
-    cores().saturating_sub(1).max(1)
-}
-
-fn cores() -> usize {
     std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(2)
 }
 
-/// Whether the pool adds a lowest-priority worker on the window's core.
-fn idle_worker() -> bool {
-    cfg!(target_os = "linux") && cores() >= 2
-}
+/// The nice value of the window's workers: below the window (0), above the bound's (19).
+const WORKER_NICE: i32 = 10;
+/// The nice value of the bound's workers: the lowest priority.
+const BOUND_NICE: i32 = 19;
 
-/// Give the calling thread the lowest scheduling priority (nice 19).
+/// Lower the calling thread's scheduling priority to `nice`.
 #[cfg(target_os = "linux")]
-fn lowest_priority() {
+fn below_window(nice: i32) {
     // SAFETY: `gettid` has no preconditions; `setpriority` on our own thread id only
     // changes this thread's nice value and reports failure through its return value,
     // which is ignored (the worker then simply keeps the normal priority).
     unsafe {
         let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
-        libc::setpriority(libc::PRIO_PROCESS, tid, 19);
+        libc::setpriority(libc::PRIO_PROCESS, tid, nice);
     }
 }
 
 #[cfg(not(target_os = "linux"))]
-fn lowest_priority() {}
+fn below_window(_nice: i32) {}
 
 /// The pool of the long background jobs: one thread per core (at most
 /// `MAX_CONCURRENT_BOUNDS`, each holding its optimisation's memory), all at the lowest
@@ -71,9 +68,11 @@ fn long_pool() -> &'static rayon::ThreadPool {
     static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
     POOL.get_or_init(|| {
         rayon::ThreadPoolBuilder::new()
-            .num_threads(cores().min(suspension_engine::project::limits::MAX_CONCURRENT_BOUNDS))
+            .num_threads(
+                worker_threads().min(suspension_engine::project::limits::MAX_CONCURRENT_BOUNDS),
+            )
             .thread_name(|i| format!("bound-worker-{i}"))
-            .start_handler(|_| lowest_priority())
+            .start_handler(|_| below_window(BOUND_NICE))
             .build()
             .unwrap_or_else(|_| {
                 rayon::ThreadPoolBuilder::new()
@@ -93,16 +92,10 @@ fn is_long(job: &Job) -> bool {
 fn pool() -> &'static rayon::ThreadPool {
     static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
     POOL.get_or_init(|| {
-        let normal = worker_threads();
-        let n = normal + usize::from(idle_worker());
         rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
+            .num_threads(worker_threads())
             .thread_name(|i| format!("sim-worker-{i}"))
-            .start_handler(move |i| {
-                if i >= normal {
-                    lowest_priority();
-                }
-            })
+            .start_handler(|_| below_window(WORKER_NICE))
             .build()
             .unwrap_or_else(|_| {
                 // Building a pool only fails when threads cannot be spawned at all.
@@ -297,7 +290,7 @@ struct Batch {
     outstanding: usize,
     cost_left: f64,
     /// Jobs of the batch not finished yet, and of its coarse Algorithm 1 pass, counted down
-    /// by the workers: the job that completes either asks for a redraw at once.
+    /// by the workers: the job that completes either asks for its redraw sooner.
     left: Arc<AtomicUsize>,
     coarse_left: Arc<AtomicUsize>,
     /// Slots of the result its queued or running jobs fill.
@@ -352,10 +345,12 @@ pub struct Runs {
     running: Arc<Running>,
     /// Every job started, as (variant, analysis), for tests and benchmarks.
     pub started_log: Vec<(Option<String>, pipeline::Analysis)>,
+    /// The redraw pace the renderer sustains (frame_stats.rs).
+    pace: Arc<Pace>,
 }
 
 impl Runs {
-    pub fn new(ctx: egui::Context) -> Runs {
+    pub fn new(ctx: egui::Context, pace: Arc<Pace>) -> Runs {
         let (tx, rx) = channel();
         Runs {
             tx,
@@ -375,6 +370,7 @@ impl Runs {
             run_keys: HashSet::new(),
             running: Arc::new(Running::default()),
             started_log: Vec::new(),
+            pace,
         }
     }
 
@@ -582,6 +578,7 @@ impl Runs {
             let roads = self.roads.clone();
             let active = self.active.clone();
             let running = self.running.clone();
+            let pace = self.pace.clone();
             on.spawn(move || {
                 let Some(item) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
                     return;
@@ -644,18 +641,16 @@ impl Runs {
                     steps,
                     label,
                 });
-                // Results arrive by the hundred per second; drawing each one would take the
-                // CPU the simulations need (a software renderer spends tens of ms a frame).
-                // The job that completes a result or the coarse pass of a curve has it
-                // drawn at once; the others within RESULT_REPAINT.
+                // Results arrive by the hundred per second; drawing each one would keep the
+                // renderer busy (a software renderer spends a good part of a second a
+                // frame) and a click waiting behind it. The job that completes a result or
+                // the coarse pass of a curve has it drawn half the pace after the last
+                // frame, the others a whole pace after it (frame_stats.rs).
                 let last = left.fetch_sub(1, Ordering::Relaxed) == 1;
                 let coarse_done =
                     coarse_left.is_some_and(|c| c.fetch_sub(1, Ordering::Relaxed) == 1);
-                if last || coarse_done {
-                    ctx.request_repaint();
-                } else {
-                    ctx.request_repaint_after(RESULT_REPAINT);
-                }
+                let share = if last || coarse_done { 0.5 } else { 1.0 };
+                ctx.request_repaint_after(pace.delay(share));
             });
         }
         (n, problems)
