@@ -210,16 +210,20 @@ impl RunProgress {
         (done, work)
     }
 
+    /// The estimated work of the bound's groups still running.
+    fn live_cost(&self) -> f64 {
+        self.partial
+            .iter()
+            .filter(|(g, _)| g.steps.load(Ordering::Relaxed) != FINISHED)
+            .map(|(_, c)| c)
+            .sum()
+    }
+
     /// Share of the work done, never 1 while anything runs (an estimate that proved short
     /// is revised upwards, not held at its end).
     pub fn fraction(&self) -> f32 {
         let (live_done, live_work) = self.bound_live();
-        let live_cost: f64 = self
-            .partial
-            .iter()
-            .filter(|(g, _)| g.steps.load(Ordering::Relaxed) != FINISHED)
-            .map(|(_, c)| c)
-            .sum();
+        let live_cost = self.live_cost();
         let total = self.total_cost - live_cost + live_work;
         if total <= 0.0 {
             return 0.0;
@@ -237,12 +241,7 @@ impl RunProgress {
             return None;
         }
         let (live_done, live_work) = self.bound_live();
-        let live_cost: f64 = self
-            .partial
-            .iter()
-            .filter(|(g, _)| g.steps.load(Ordering::Relaxed) != FINISHED)
-            .map(|(_, c)| c)
-            .sum();
+        let live_cost = self.live_cost();
         let bound_total: f64 = self.partial.iter().map(|(_, c)| c).sum();
         // The window's pool: its estimated work against its measured rate.
         let short_total = self.total_cost - bound_total;

@@ -1117,21 +1117,20 @@ pub(crate) fn bound_group(
         _ => 0.5 * (setup.c_min + setup.c_max),
     };
     let n = road.steps();
+    // The problem of weight `w`: its cost is w·Jc + (1 − w)·Jrh against the reference.
+    let problem_of = |w: f64| Problem {
+        plant: &setup.plant,
+        road,
+        window: setup.window,
+        c_min: setup.c_min,
+        c_max: setup.c_max,
+        a: w / s.zdd,
+        b: (1.0 - w) / s.zdeft,
+    };
     let point = |w: f64, sol: Solution| {
         let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
         let (c, c_every) = held_runs(&sol.c, setup.options.coarsening);
-        let trace = name_of(w).map(|_| {
-            let problem = Problem {
-                plant: &setup.plant,
-                road,
-                window: setup.window,
-                c_min: setup.c_min,
-                c_max: setup.c_max,
-                a: w / s.zdd,
-                b: (1.0 - w) / s.zdeft,
-            };
-            std::sync::Arc::new(problem.trace(&sol.c, c_every))
-        });
+        let trace = name_of(w).map(|_| std::sync::Arc::new(problem_of(w).trace(&sol.c, c_every)));
         BoundPoint {
             weight: w,
             j_comfort: jc,
@@ -1150,15 +1149,7 @@ pub(crate) fn bound_group(
     let mut anchor: Option<BoundPoint> = anchor.cloned();
     for &w in members {
         group.weight.store(w.to_bits(), Ordering::Relaxed);
-        let problem = Problem {
-            plant: &setup.plant,
-            road,
-            window: setup.window,
-            c_min: setup.c_min,
-            c_max: setup.c_max,
-            a: w / s.zdd,
-            b: (1.0 - w) / s.zdeft,
-        };
+        let problem = problem_of(w);
         let cold =
             || solve_coarse_to_fine(&problem, &vec![start; n], setup.options, cancel, progress);
         let warm = anchor

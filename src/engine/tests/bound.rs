@@ -835,7 +835,7 @@ fn a_bound_trace_is_the_simulators_response_to_the_same_damping() {
     for (i, &t) in trace.t_s.iter().enumerate() {
         let k = (t / 5e-4).round() as usize;
         assert!(
-            k >= window.first && k <= window.last && k % every == 0,
+            k >= window.first && k <= window.last && k.is_multiple_of(every),
             "k = {k}"
         );
         assert_eq!(trace.c[i], 1500.0);

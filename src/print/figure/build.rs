@@ -1429,16 +1429,23 @@ const BOUND_SHOWN_S: f64 = 2.0;
 /// Colours of the named bounds (comfort, balanced, road holding), in `NAMED` order.
 const NAMED_COLOURS: [[u8; 3]; 3] = [[31, 119, 180], BLACK, [214, 39, 40]];
 
+/// Owned copies of a table's column names.
+fn strings(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| s.to_string()).collect()
+}
+
+/// The figure of a project run without an optimal bound.
+fn no_bound(p: &Project, title: &str) -> Figure {
+    figure(title, format!("{}: no optimal bound.", project_label(p)))
+}
+
 /// The optimal bound's damping c(t) between c_min and c_max, the road and the suspension
 /// deflection's velocity of the named bounds `view.bound_named` picks, over the bound's
 /// window; and every weight's optimisation as a table (iterations, convergence, share at
 /// the bounds, cost), so a real limit can be told from an optimiser that stopped.
 fn bound_damping(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
     let Some(plane) = &r.bound else {
-        return figure(
-            "Optimal bound",
-            format!("{}: no optimal bound.", project_label(p)),
-        );
+        return no_bound(p, "Optimal bound");
     };
     let mut f = figure(
         "Optimal bound: damping against time",
@@ -1548,7 +1555,7 @@ fn bound_damping(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
             plane.bound.len(),
             plane.weights
         ),
-        header: [
+        header: strings(&[
             "w",
             "bound",
             "Jc",
@@ -1557,10 +1564,7 @@ fn bound_damping(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
             "iterations",
             "converged",
             "at c_min or c_max",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
+        ]),
         ..Table::default()
     };
     for (row, b) in plane.bound.iter().enumerate() {
@@ -1596,10 +1600,7 @@ fn bound_damping(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
 fn time_plane(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
     let shown = drawn(p, view);
     let Some(plane) = &r.bound else {
-        return figure(
-            "Time-index plane",
-            format!("{}: no optimal bound.", project_label(p)),
-        );
+        return no_bound(p, "Time-index plane");
     };
     let mut f = figure(
         "Time-index plane and the optimal bound",
@@ -1705,7 +1706,7 @@ fn checks(p: &Project, r: &RunResults) -> Figure {
         ),
     );
     let mut t = Table {
-        header: [
+        header: strings(&[
             "variant",
             "check",
             "measured",
@@ -1714,10 +1715,7 @@ fn checks(p: &Project, r: &RunResults) -> Figure {
             "margin",
             "result",
             "what is measured",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
+        ]),
         ..Table::default()
     };
     for (i, v) in p.variants.iter().enumerate() {
