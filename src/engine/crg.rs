@@ -273,13 +273,14 @@ pub fn parse(bytes: &[u8]) -> Result<Grid, ReadError> {
         ReadError::whole("no data format line (`#:KRBI`, `#:LRFI`, …) in `$KD_Definition`")
     })?;
     if du.is_nan()
-        || !(crate::profile::MIN_PROFILE_SPACING_M..=crate::profile::MAX_PROFILE_SPACING_M)
+        || !(crate::project::limits::MIN_PROFILE_SPACING_M
+            ..=crate::project::limits::MAX_PROFILE_SPACING_M)
             .contains(&du)
     {
         return Err(ReadError::whole(format!(
             "REFERENCE_LINE_INCREMENT = {du} m: the cross sections must be {} to {} m apart",
-            crate::profile::MIN_PROFILE_SPACING_M,
-            crate::profile::MAX_PROFILE_SPACING_M
+            crate::project::limits::MIN_PROFILE_SPACING_M,
+            crate::project::limits::MAX_PROFILE_SPACING_M
         )));
     }
     // The long sections, ascending in v, and the column each is read from.

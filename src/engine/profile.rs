@@ -15,16 +15,13 @@ use std::sync::{Arc, Mutex};
 use std::time::SystemTime;
 
 pub use crate::crg::{MAX_GRID_VALUES, ReadError};
+use crate::project::limits::{MAX_PROFILE_SPACING_M, MIN_PROFILE_SPACING_M};
 use crate::project::{BaseDir, ProfileTrack, RoadProfile};
 
 /// Largest profile file read, bytes.
 pub const MAX_PROFILE_FILE_BYTES: u64 = 256 << 20;
 /// Most samples of one profile (a CSV table's rows, an OpenCRG grid's cross sections).
 pub const MAX_PROFILE_POINTS: usize = 20_000_000;
-/// Largest spacing between two samples, m: coarser data cannot carry the wheel's input.
-pub const MAX_PROFILE_SPACING_M: f64 = 1.0;
-/// Smallest spacing between two samples, m.
-pub const MIN_PROFILE_SPACING_M: f64 = 1e-6;
 /// Most files whose content is kept read, and most values among them.
 const MAX_CACHED_FILES: usize = 64;
 const MAX_CACHED_VALUES: usize = 60_000_000;

@@ -144,3 +144,8 @@ pub(crate) const MR_EXPONENT: (f64, f64) = (1.0, 4.0);
 pub(crate) const MAX_MR_ETA_PER_S: f64 = 1e5;
 pub(crate) const MAX_MR_YIELD_FORCE_N: f64 = 1e7;
 pub(crate) const MAX_MR_TANH_GAIN: f64 = 1e5;
+/// Largest spacing between two samples of a measured profile, m: coarser data cannot
+/// carry the wheel's input.
+pub const MAX_PROFILE_SPACING_M: f64 = 1.0;
+/// Smallest spacing between two samples of a measured profile, m.
+pub const MIN_PROFILE_SPACING_M: f64 = 1e-6;
