@@ -227,7 +227,8 @@ fn style_keys(ui: &mut Ui, fig: &Figure) {
     for e in fig.legend.iter().filter(|e| e.variant.is_none()) {
         ui.horizontal(|ui| {
             let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 10.0), egui::Sense::hover());
-            let c = color32(e.colour);
+            // Black in print is the text colour on screen, as for the series themselves.
+            let c = screen(e.colour, ui.visuals().text_color());
             let y = rect.center().y;
             let stroke = egui::Stroke::new(1.5, c);
             match e.dash {
