@@ -17,10 +17,21 @@ const TABLE_ROWS: f32 = 12.0;
 
 pub fn bound_tab(ui: &mut Ui, cx: &ViewCtx, opts: &mut FigureView) -> TabOutput {
     let Some(plane) = &cx.results.bound else {
-        empty_hint(
-            ui,
-            "optimal bound (turn it on in the project settings: Optimal bound)",
-        );
+        if cx.project.settings.optimal_bound.is_some() {
+            empty_hint(ui, "optimal bound");
+        } else {
+            ui.add_space(20.0);
+            ui.vertical_centered(|ui| {
+                ui.label(
+                    RichText::new(
+                        "This project asks for no optimal bound: turn it on under Analysis \
+                         settings → Optimal bound (non-causal limit).",
+                    )
+                    .weak()
+                    .size(16.0),
+                );
+            });
+        }
         return TabOutput::default();
     };
     let not_converged = plane.bound.iter().filter(|b| !b.converged).count();
