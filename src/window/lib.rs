@@ -741,6 +741,21 @@ impl eframe::App for WorkbenchApp {
     }
 }
 
+/// On a software renderer (a CPU adapter: llvmpipe, lavapipe, WARP) shapes are drawn
+/// without their anti-aliasing feather, which halves the triangles of every line and cuts
+/// a frame by a fifth to a third (plots the most); text keeps its smoothing. A GPU draws
+/// the feather for nothing and keeps it.
+fn economise_software_rendering(cc: &eframe::CreationContext<'_>) {
+    let software = cc
+        .wgpu_render_state
+        .as_ref()
+        .is_some_and(|rs| rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu);
+    // Set both ways: egui keeps its options with the window's state, so a session on a GPU
+    // after one on a software renderer gets its feather back.
+    cc.egui_ctx
+        .tessellation_options_mut(|o| o.feathering = !software);
+}
+
 /// Start the GUI on `path` (or the default project) and block until the window closes.
 pub fn run_native(path: Option<PathBuf>) -> eframe::Result {
     let options = eframe::NativeOptions {
@@ -755,6 +770,7 @@ pub fn run_native(path: Option<PathBuf>) -> eframe::Result {
         "Suspension Workbench",
         options,
         Box::new(move |cc| {
+            economise_software_rendering(cc);
             Ok(Box::new(WorkbenchApp::new(
                 cc,
                 Startup {
