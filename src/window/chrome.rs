@@ -303,10 +303,11 @@ impl WorkbenchApp {
                 Some(true) => {
                     self.shell.layout_warning = None;
                     self.session.layout = None;
-                    self.save_to(&path);
+                    self.save_then_continue(&path);
                 }
                 Some(false) => {
                     self.shell.layout_warning = None;
+                    self.shell.after_save = None;
                     self.shell.status = format!("Not saved: {} is unchanged.", path.display());
                 }
                 None => {}
@@ -340,9 +341,8 @@ impl WorkbenchApp {
                     self.shell.confirm = None;
                     match self.session.path.clone() {
                         Some(p) => {
-                            if self.save_to(&p) {
-                                self.continue_after_confirm(a);
-                            }
+                            self.shell.after_save = Some(a);
+                            self.save_then_continue(&p);
                         }
                         None => {
                             self.shell.after_save = Some(a);

@@ -76,12 +76,12 @@ impl WorkbenchApp {
 
     /// Load `path`, replacing the project; on failure show why and keep the project.
     pub(super) fn open_now(&mut self, path: &Path) {
-        match project::load_file(path) {
-            Ok(p) => {
+        match project::load_file_with_text(path) {
+            Ok((p, text)) => {
                 self.runs.reset_names();
                 self.session.replace(p, Some(path.to_path_buf()));
                 // The text as read: a save keeps its layout and comments.
-                self.session.layout = std::fs::read_to_string(path).ok().map(Into::into);
+                self.session.layout = Some(text.into());
                 self.remember_recent(path);
                 self.shell.status = if self.session.issues.is_empty() {
                     format!("Opened {}.", path.display())
@@ -103,6 +103,19 @@ impl WorkbenchApp {
                     path.display()
                 );
             }
+        }
+    }
+
+    /// Save to `path`, then do what waited for the save (`shell.after_save`: a close, an
+    /// open, a new project). A save that must first ask about the file's comments keeps it
+    /// waiting for the answer; a failed one drops it.
+    pub(super) fn save_then_continue(&mut self, path: &Path) {
+        if self.save_to(path) {
+            if let Some(next) = self.shell.after_save.take() {
+                self.continue_after_confirm(next);
+            }
+        } else if self.shell.layout_warning.is_none() {
+            self.shell.after_save = None;
         }
     }
 
@@ -288,13 +301,7 @@ impl WorkbenchApp {
                 }
                 _ => self.open_now(&path),
             },
-            Purpose::SaveAs => {
-                if self.save_to(&path)
-                    && let Some(next) = self.shell.after_save.take()
-                {
-                    self.continue_after_confirm(next);
-                }
-            }
+            Purpose::SaveAs => self.save_then_continue(&path),
             Purpose::ExportWindowPng => self.exports.pending_png = Some((path, purpose)),
             Purpose::ExportPlotPng => {
                 if self.tab_output.rect.is_none() {

@@ -170,6 +170,12 @@ struct Answer {
     elapsed: Duration,
 }
 
+/// A native dialog's answer ([`Dialogs::poll`]).
+pub enum Answered {
+    Chosen(Purpose, PathBuf),
+    NoService(Purpose),
+}
+
 pub struct Dialogs {
     tx: Sender<Answer>,
     rx: Receiver<Answer>,
@@ -196,11 +202,6 @@ impl Dialogs {
     }
 
     /// Ask for a path; the answer comes from `poll`.
-    /// The purpose a native dialog is open for, if one is.
-    pub fn pending(&self) -> Option<Purpose> {
-        self.pending
-    }
-
     pub fn request(&mut self, purpose: Purpose, suggested: &Path, ctx: &egui::Context) {
         if self.busy() {
             return;
@@ -231,20 +232,22 @@ impl Dialogs {
         });
     }
 
-    /// A chosen path, if one arrived. A dialog that returned nothing almost at once means
-    /// there is no dialog service: switch to the in-app prompt.
-    pub fn poll(&mut self, suggested: &dyn Fn(Purpose) -> PathBuf) -> Option<(Purpose, PathBuf)> {
+    /// What a native dialog answered, if it did. A dialog that returned nothing almost at
+    /// once means there is no dialog service: [`Answered::NoService`] asks the caller to
+    /// request the path again, which then opens the in-app prompt.
+    pub fn poll(&mut self) -> Option<Answered> {
         let answer = self.rx.try_recv().ok()?;
         self.pending = None;
         match answer.path {
-            Some(p) => Some((answer.purpose, with_extension(p, answer.purpose))),
-            None => {
-                if answer.elapsed < Duration::from_millis(400) {
-                    self.no_service = true;
-                    self.prompt = Some(PathPrompt::new(answer.purpose, &suggested(answer.purpose)));
-                }
-                None
+            Some(p) => Some(Answered::Chosen(
+                answer.purpose,
+                with_extension(p, answer.purpose),
+            )),
+            None if answer.elapsed < Duration::from_millis(400) => {
+                self.no_service = true;
+                Some(Answered::NoService(answer.purpose))
             }
+            None => None,
         }
     }
 

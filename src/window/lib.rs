@@ -420,36 +420,15 @@ impl WorkbenchApp {
                 ),
             };
         }
-        let all = [
-            Purpose::Open,
-            Purpose::SaveAs,
-            Purpose::ExportWindowPng,
-            Purpose::ExportPlotPng,
-            Purpose::ExportCsv,
-            Purpose::ExportFigure(self.prefs.figure.format),
-            Purpose::ExportReport,
-        ];
-        // A profile import names its test: the one a dialog is open for.
-        let import = self
-            .shell
-            .dialogs
-            .pending()
-            .filter(|p| matches!(p, Purpose::ImportProfile(_)));
-        let paths: Vec<(Purpose, PathBuf)> = all
-            .iter()
-            .copied()
-            .chain(import)
-            .map(|p| (p, self.suggested_path(p)))
-            .collect();
-        let suggested = |p: Purpose| {
-            paths
-                .iter()
-                .find(|(q, _)| *q == p)
-                .map(|(_, path)| path.clone())
-                .unwrap_or_default()
-        };
-        if let Some((purpose, path)) = self.shell.dialogs.poll(&suggested) {
-            self.on_path_chosen(purpose, path);
+        match self.shell.dialogs.poll() {
+            Some(files::Answered::Chosen(purpose, path)) => self.on_path_chosen(purpose, path),
+            // No dialog service: the in-app prompt, on the path suggested for the purpose.
+            Some(files::Answered::NoService(purpose)) => {
+                let suggested = self.suggested_path(purpose);
+                let ctx = self.egui_ctx.clone();
+                self.shell.dialogs.request(purpose, &suggested, &ctx);
+            }
+            None => {}
         }
         for r in self.exports.exporter.poll() {
             match r {
@@ -742,8 +721,8 @@ impl eframe::App for WorkbenchApp {
 }
 
 /// On a software renderer (a CPU adapter: llvmpipe, lavapipe, WARP) shapes are drawn
-/// without their anti-aliasing feather, which halves the triangles of every line and cuts
-/// a frame by a fifth to a third (plots the most); text keeps its smoothing. A GPU draws
+/// without their anti-aliasing feather, which draws every line with fewer triangles and cuts
+/// a frame by a tenth to a quarter (plots the most); text keeps its smoothing. A GPU draws
 /// the feather for nothing and keeps it.
 fn economise_software_rendering(cc: &eframe::CreationContext<'_>) {
     let software = cc

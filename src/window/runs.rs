@@ -501,7 +501,6 @@ impl Runs {
             .into_iter()
             .filter(|(c, _)| c.steps.load(Ordering::Relaxed) != FINISHED)
             .collect();
-        let running = old.map_or_else(|| self.running.clone(), |p| p.running);
         self.progress = Some(RunProgress {
             started: Instant::now(),
             total_cost: kept_cost + new_cost,
@@ -509,7 +508,7 @@ impl Runs {
             tasks_total: kept_tasks + jobs.len(),
             tasks_done: 0,
             current: "waiting for a worker".into(),
-            running,
+            running: self.running.clone(),
             partial,
             bound_done_steps: 0.0,
             bound_done_cost: 0.0,
@@ -661,22 +660,18 @@ impl Runs {
         let was_running = self.is_running();
         let mut arrived = false;
         while let Ok(env) = self.rx.try_recv() {
-            let current = self
-                .batches
-                .get(&env.key)
-                .is_some_and(|b| b.id == env.batch);
-            if !current {
-                // The bound's weights of a cancelled run are kept (by their own key).
-                if let Some(Outcome::Done(o)) = env.outcome
-                    && matches!(o.output, pipeline::Output::BoundPoint { .. })
-                {
-                    self.store.insert(o);
-                    arrived = true;
+            let b = match self.batches.get_mut(&env.key) {
+                Some(b) if b.id == env.batch => b,
+                _ => {
+                    // The bound's weights of a cancelled run are kept (by their own key).
+                    if let Some(Outcome::Done(o)) = env.outcome
+                        && matches!(o.output, pipeline::Output::BoundPoint { .. })
+                    {
+                        self.store.insert(o);
+                        arrived = true;
+                    }
+                    continue;
                 }
-                continue;
-            }
-            let Some(b) = self.batches.get_mut(&env.key) else {
-                continue;
             };
             b.outstanding = b.outstanding.saturating_sub(1);
             b.cost_left -= env.cost;

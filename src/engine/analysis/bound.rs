@@ -598,7 +598,7 @@ impl Options {
         }
     }
 
-    /// Whether a frontier's weights warm-start from each other ([`chains`]): when the
+    /// Whether a frontier's weights warm-start from their anchors ([`groups`]): when the
     /// sequence is optimised coarse to fine. On the simulator's own grid every weight starts
     /// cold, as before the coarse grid existed (the single-grid solve is the reference the
     /// coarse-to-fine answers are measured against).
@@ -1065,7 +1065,7 @@ pub fn groups(weights: &[f64], warm: bool) -> Vec<(f64, Vec<f64>)> {
 const GUARD_SLACK: f64 = 1e-3;
 
 /// Whether a warm-started point looks stuck in a worse basin (the problem is not convex):
-/// its cost above what a sequence solved before it in the chain gives at its weight (each
+/// its cost above what a sequence solved before it (its anchor's) gives at its weight (each
 /// solved point is a damping history, so `w·Jc + (1 − w)·Jrh` of it bounds the optimum),
 /// or, moving towards comfort, a higher `Jc` than the point before (towards road holding,
 /// a higher `Jrh`): the optimum's indexes move monotonically with the weight.
@@ -1117,20 +1117,10 @@ pub(crate) fn bound_group(
         _ => 0.5 * (setup.c_min + setup.c_max),
     };
     let n = road.steps();
-    // The problem of weight `w`: its cost is w·Jc + (1 − w)·Jrh against the reference.
-    let problem_of = |w: f64| Problem {
-        plant: &setup.plant,
-        road,
-        window: setup.window,
-        c_min: setup.c_min,
-        c_max: setup.c_max,
-        a: w / s.zdd,
-        b: (1.0 - w) / s.zdeft,
-    };
-    let point = |w: f64, sol: Solution| {
+    let point = |problem: &Problem, w: f64, sol: Solution| {
         let (jc, jrh) = (sol.sums.zdd / s.zdd, sol.sums.zdeft / s.zdeft);
         let (c, c_every) = held_runs(&sol.c, setup.options.coarsening);
-        let trace = name_of(w).map(|_| std::sync::Arc::new(problem_of(w).trace(&sol.c, c_every)));
+        let trace = name_of(w).map(|_| std::sync::Arc::new(problem.trace(&sol.c, c_every)));
         BoundPoint {
             weight: w,
             j_comfort: jc,
@@ -1149,7 +1139,16 @@ pub(crate) fn bound_group(
     let mut anchor: Option<BoundPoint> = anchor.cloned();
     for &w in members {
         group.weight.store(w.to_bits(), Ordering::Relaxed);
-        let problem = problem_of(w);
+        // Its cost is w·Jc + (1 − w)·Jrh against the reference.
+        let problem = Problem {
+            plant: &setup.plant,
+            road,
+            window: setup.window,
+            c_min: setup.c_min,
+            c_max: setup.c_max,
+            a: w / s.zdd,
+            b: (1.0 - w) / s.zdeft,
+        };
         let cold =
             || solve_coarse_to_fine(&problem, &vec![start; n], setup.options, cancel, progress);
         let warm = anchor
@@ -1157,14 +1156,14 @@ pub(crate) fn bound_group(
             .filter(|a| a.weight != w)
             .and_then(|a| Some((a, a.sequence(n)?)));
         let solution = match warm {
-            None => cold().map(|sol| point(w, sol)),
+            None => cold().map(|sol| point(&problem, w, sol)),
             Some((a, c)) => solve_coarse_to_fine(&problem, &c, setup.options, cancel, progress)
-                .map(|warm| point(w, warm))
+                .map(|warm| point(&problem, w, warm))
                 .and_then(|p| {
                     if !suspect(std::slice::from_ref(a), &p) {
                         return Ok(p);
                     }
-                    let q = cold().map(|sol| point(w, sol))?;
+                    let q = cold().map(|sol| point(&problem, w, sol))?;
                     let (iterations, evaluations) =
                         (p.iterations + q.iterations, p.evaluations + q.evaluations);
                     let best = if q.cost <= p.cost { q } else { p };

@@ -379,7 +379,7 @@ pub(super) fn run_bound_group(
     bound::bound_group(setup, road, anchor, weights, cancel, progress)
 }
 
-/// "w = 0.50 → 0.00" (or "w = 1.00" for a chain of one), for labels.
+/// "w = 0.50 → 0.00" (or "w = 1.00" for a group of one), for labels.
 fn weight_span(chain: &[(usize, f64)]) -> String {
     match (chain.first(), chain.last()) {
         (Some((_, a)), Some((_, b))) if chain.len() > 1 => format!("w = {a:.2} → {b:.2}"),

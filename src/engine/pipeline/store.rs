@@ -509,8 +509,15 @@ impl BoundSet {
             .collect()
     }
 
+    /// How many of the frontier's weights are computed.
     pub fn done(&self, store: &ResultStore) -> usize {
-        self.points(store).len()
+        let Some(kept) = store.bound_points.get(&self.base) else {
+            return 0;
+        };
+        self.weights
+            .iter()
+            .filter(|w| kept.contains_key(&w.to_bits()))
+            .count()
     }
 }
 

@@ -478,6 +478,11 @@ pub(crate) const MAX_PROJECT_FILE_BYTES: u64 = 4 << 20;
 /// Read and parse a project file (no validation). Files above
 /// [`MAX_PROJECT_FILE_BYTES`] are refused without being read whole.
 pub fn load_file(path: &Path) -> Result<Project, ProjectError> {
+    load_file_with_text(path).map(|(p, _)| p)
+}
+
+/// [`load_file`] and the text it read (a save lays the project out like it).
+pub fn load_file_with_text(path: &Path) -> Result<(Project, String), ProjectError> {
     let io_err = |source: std::io::Error| ProjectError::Io {
         path: path.to_path_buf(),
         source,
@@ -504,7 +509,7 @@ pub fn load_file(path: &Path) -> Result<Project, ProjectError> {
     })?;
     let mut p = load_str(&text, &path.display().to_string())?;
     p.settings.base_dir = super::BaseDir(Some(crate::fsutil::parent_dir(path)));
-    Ok(p)
+    Ok((p, text))
 }
 
 /// The formatting of saved files: 4-space indentation, no struct names, one field per line
@@ -552,10 +557,15 @@ pub fn laid_out_text(project: &Project, layout: Option<&str>) -> Result<LaidOut,
             note: None,
         });
     };
-    let plain = |why: String| LaidOut {
-        text: fresh.clone(),
-        dropped: super::preserve::comments(layout),
-        note: Some(why),
+    // A layout that cannot be kept costs its comments; without any there is nothing to
+    // ask about.
+    let plain = |why: String| {
+        let dropped = super::preserve::comments(layout);
+        LaidOut {
+            text: fresh.clone(),
+            note: (!dropped.is_empty()).then_some(why),
+            dropped,
+        }
     };
     Ok(match super::preserve::merge(layout, &fresh) {
         Ok(m) => match load_str(&m.text, "the merged text") {
@@ -576,7 +586,7 @@ pub struct LaidOut {
     pub text: String,
     /// Comments of the layout the text no longer has, as written.
     pub dropped: Vec<String>,
-    /// Why the layout was not used at all, when it was not.
+    /// Why the layout was not used at all, when it was not and that lost comments.
     pub note: Option<String>,
 }
 

@@ -1044,7 +1044,7 @@ fn indexes(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
         ),
     );
     let mut x = Axis::linear("index");
-    x.categories = INDEX_NAMES.iter().map(|s| s.to_string()).collect();
+    x.categories = strings(&INDEX_NAMES);
     let mut panel = Panel::new("", x, Axis::linear("index / reference [-]"));
     let slots = shown.len().max(1);
     for (slot, &i) in shown.iter().enumerate() {
@@ -1580,9 +1580,9 @@ fn bound_damping(p: &Project, r: &RunResults, view: &FigureView) -> Figure {
                         .to_string()
                 })
                 .unwrap_or_default(),
-            format!("{:.4}", b.j_comfort),
-            format!("{:.4}", b.j_roadholding),
-            format!("{:.4}", b.cost),
+            cell(b.j_comfort, 4),
+            cell(b.j_roadholding, 4),
+            cell(b.cost, 4),
             b.iterations.to_string(),
             if b.converged {
                 "yes"
@@ -1794,7 +1794,7 @@ fn modes(p: &Project, r: &RunResults) -> Figure {
         ),
     );
     let mut t = Table {
-        header: MODES_HEADER.iter().map(|s| s.to_string()).collect(),
+        header: strings(&MODES_HEADER),
         ..Table::default()
     };
     for (i, v) in p.variants.iter().enumerate() {
