@@ -498,11 +498,14 @@ fn on_a_class_b_road_at_20_m_s_the_delay_triples_the_pitch_and_lowers_the_heave(
 }
 
 #[test]
-fn a_decoupled_half_car_s_front_corner_under_skyhook_is_the_quarter_car_under_skyhook() {
+fn a_decoupled_half_car_s_front_corner_under_each_law_is_the_quarter_car_under_it() {
     // With I = M·a·b and the seat over the front axle, the front corner of the half car is
-    // its quarter car whatever the rear does: the decentralised skyhook of the half car's
-    // front damper (reading the body's velocity at the front axle) must give that quarter
-    // car's Algorithm 1 under the quarter car's own skyhook.
+    // its quarter car whatever the rear does: the decentralised law of the half car's
+    // front damper (reading the body's motion at the front axle) must give that quarter
+    // car's Algorithm 1 under the quarter car's own law. Skyhook is stepped by the
+    // tabulated maps of both cars; PDD and SH-LA between their limits by the half car's
+    // RK4 against the quarter car's polynomial step; LQ by the half car's whole-state
+    // gain (its front row the quarter car's on these corners) against the quarter car's.
     use suspension_engine::project::{ControlLaw, Damper, Project, Settings, Variant};
     let (mut v, _) = published();
     let (m, a, b) = (v.m_body_kg, 1.116, 1.232);
@@ -514,50 +517,68 @@ fn a_decoupled_half_car_s_front_corner_under_skyhook_is_the_quarter_car_under_sk
     q.kind = VehicleKind::Quarter;
     q.m_body_kg = m * b / (a + b);
     q.name = "front corner".into();
-    let sky = Damper::SemiActive {
-        c_min: 400.0,
-        c_max: 3500.0,
-        actuator_hz: None,
-        controller_rate_hz: None,
-        mr: None,
-        law: ControlLaw::Skyhook,
-    };
-    let variant = |name: &str, vehicle: &str| Variant {
-        name: name.into(),
-        vehicle: vehicle.into(),
-        color: [0, 0, 0],
-        visible: true,
-        damper: sky.clone(),
-        rear_damper: None,
-    };
-    let settings = Settings {
-        sine_sweep: sweep(),
-        speed_m_s: 15.0,
-        ..Settings::default()
-    };
-    let project = Project {
-        version: suspension_engine::project::FORMAT_VERSION,
-        name: String::new(),
-        description: String::new(),
-        vehicles: vec![v.clone(), q.clone()],
-        variants: vec![variant("half", &v.name), variant("quarter", &q.name)],
-        settings,
-        studies: Vec::new(),
-    };
-    let half = suspension_engine::sim::Model::new(&project, &project.variants[0]).expect("half");
-    let quarter =
-        suspension_engine::sim::Model::new(&project, &project.variants[1]).expect("quarter");
-    assert!(half.half.is_some() && quarter.half.is_none());
-    for f in [0.8, 1.5, 3.0, 9.0, 14.0] {
-        let h = analysis::alg1::alg1_point(&half, &project.settings, f, &no_cancel()).expect("h");
-        let qp =
-            analysis::alg1::alg1_point(&quarter, &project.settings, f, &no_cancel()).expect("q");
-        for o in 0..4 {
-            let (x, y) = (h.variance_gain[o], qp.variance_gain[o]);
-            assert!(
-                (x / y - 1.0).abs() < 1e-6,
-                "output {o} at {f} Hz: half car {x}, quarter car {y}"
-            );
+    let laws = [
+        ControlLaw::Skyhook,
+        ControlLaw::Pdd,
+        ControlLaw::SkyhookLa {
+            alpha: 0.5,
+            c_sky: None,
+        },
+        ControlLaw::Lq {
+            q_a: 1.0,
+            q_d: 1e4,
+            q_t: 1e5,
+            r: 1e-6,
+        },
+    ];
+    for law in laws {
+        let sky = Damper::SemiActive {
+            c_min: 400.0,
+            c_max: 3500.0,
+            actuator_hz: None,
+            controller_rate_hz: None,
+            mr: None,
+            law: law.clone(),
+        };
+        let variant = |name: &str, vehicle: &str| Variant {
+            name: name.into(),
+            vehicle: vehicle.into(),
+            color: [0, 0, 0],
+            visible: true,
+            damper: sky.clone(),
+            rear_damper: None,
+        };
+        let settings = Settings {
+            sine_sweep: sweep(),
+            speed_m_s: 15.0,
+            ..Settings::default()
+        };
+        let project = Project {
+            version: suspension_engine::project::FORMAT_VERSION,
+            name: String::new(),
+            description: String::new(),
+            vehicles: vec![v.clone(), q.clone()],
+            variants: vec![variant("half", &v.name), variant("quarter", &q.name)],
+            settings,
+            studies: Vec::new(),
+        };
+        let half =
+            suspension_engine::sim::Model::new(&project, &project.variants[0]).expect("half");
+        let quarter =
+            suspension_engine::sim::Model::new(&project, &project.variants[1]).expect("quarter");
+        assert!(half.half.is_some() && quarter.half.is_none());
+        for f in [0.8, 1.5, 3.0, 9.0, 14.0] {
+            let h =
+                analysis::alg1::alg1_point(&half, &project.settings, f, &no_cancel()).expect("h");
+            let qp = analysis::alg1::alg1_point(&quarter, &project.settings, f, &no_cancel())
+                .expect("q");
+            for o in 0..4 {
+                let (x, y) = (h.variance_gain[o], qp.variance_gain[o]);
+                assert!(
+                    (x / y - 1.0).abs() < 1e-6,
+                    "{law:?}, output {o} at {f} Hz: half car {x}, quarter car {y}"
+                );
+            }
         }
     }
 }
