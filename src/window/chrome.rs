@@ -159,19 +159,20 @@ impl WorkbenchApp {
                 .on_hover_text("Re-run what changed after every edit");
             ui.separator();
             if let Some(p) = &self.runs.progress {
-                let left = p.time_left().map_or_else(
+                let (fraction, time_left) = p.reading();
+                let left = time_left.map_or_else(
                     || ", estimating the time left".to_string(),
                     |d| format!(", about {} left", fmt_duration(d)),
                 );
                 let now = p.running.label().unwrap_or_else(|| p.current.clone());
                 let text = format!(
                     "{now} - {:.0} % ({}/{} tasks){left}",
-                    p.fraction() * 100.0,
+                    fraction * 100.0,
                     p.tasks_done,
                     p.tasks_total
                 );
                 ui.add(
-                    egui::ProgressBar::new(p.fraction())
+                    egui::ProgressBar::new(fraction)
                         .text(text)
                         .desired_width(ui.available_width() - 10.0),
                 );

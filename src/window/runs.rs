@@ -136,10 +136,10 @@ pub struct RunProgress {
     pub current: String,
     /// The jobs running now, as the workers report them.
     pub running: Arc<Running>,
-    /// The optimal bound's groups, which count their own steps, with their estimates:
-    /// what they have done counts before they finish. A finished group's counter reads
-    /// [`FINISHED`] (its whole estimate is then in `done_cost`).
-    pub partial: Vec<(Arc<GroupProgress>, f64)>,
+    /// The optimal bound's groups, which count their own steps, with their estimates and
+    /// the result each fills: what they have done counts before they finish. A finished
+    /// group's counter reads [`FINISHED`] (its whole estimate is then in `done_cost`).
+    pub partial: Vec<(ResultKey, Arc<GroupProgress>, f64)>,
     /// The bound's groups finished in this run: the steps they took, and their estimates
     /// (in `done_cost`).
     pub bound_done_steps: f64,
@@ -193,37 +193,38 @@ pub const FINISHED: u64 = u64::MAX;
 const RATE_AFTER_S: f64 = 1.5;
 
 impl RunProgress {
-    /// Steps done and the (revised) work of the bound's groups still running: a group past
-    /// its estimate is taken to need a quarter more than it has done.
-    fn bound_live(&self) -> (f64, f64) {
-        let (mut done, mut work) = (0.0, 0.0);
-        for (g, cost) in &self.partial {
-            match g.steps.load(Ordering::Relaxed) {
-                FINISHED => {}
-                n => {
-                    let n = n as f64;
-                    done += n;
-                    work += cost.max(1.25 * n);
-                }
-            }
-        }
-        (done, work)
-    }
-
-    /// The estimated work of the bound's groups still running.
-    fn live_cost(&self) -> f64 {
+    /// The bound's groups still running, read once: the steps each has done and its
+    /// estimate (one reading per frame, so that a group finishing meanwhile cannot count
+    /// in one figure and not in the other).
+    fn live_groups(&self) -> Vec<(f64, f64)> {
         self.partial
             .iter()
-            .filter(|(g, _)| g.steps.load(Ordering::Relaxed) != FINISHED)
-            .map(|(_, c)| c)
-            .sum()
+            .filter_map(|(_, g, cost)| match g.steps.load(Ordering::Relaxed) {
+                FINISHED => None,
+                n => Some((n as f64, *cost)),
+            })
+            .collect()
     }
 
-    /// Share of the work done, never 1 while anything runs (an estimate that proved short
-    /// is revised upwards, not held at its end).
-    pub fn fraction(&self) -> f32 {
-        let (live_done, live_work) = self.bound_live();
-        let live_cost = self.live_cost();
+    /// The share of the work done, never 1 while anything runs (an estimate that proved
+    /// short is revised upwards, not held at its end), and the time left from the rates
+    /// measured so far (`None` in the first seconds), from one reading of the counters.
+    pub fn reading(&self) -> (f32, Option<Duration>) {
+        let live = self.live_groups();
+        (self.fraction_of(&live), self.time_left_of(&live))
+    }
+
+    /// The steps done and the revised work of the live groups: a group past its estimate
+    /// is taken to need a quarter more than it has done.
+    fn bound_live(live: &[(f64, f64)]) -> (f64, f64) {
+        live.iter().fold((0.0, 0.0), |(done, work), &(n, cost)| {
+            (done + n, work + cost.max(1.25 * n))
+        })
+    }
+
+    fn fraction_of(&self, live: &[(f64, f64)]) -> f32 {
+        let (live_done, live_work) = Self::bound_live(live);
+        let live_cost: f64 = live.iter().map(|(_, c)| c).sum();
         let total = self.total_cost - live_cost + live_work;
         if total <= 0.0 {
             return 0.0;
@@ -231,18 +232,17 @@ impl RunProgress {
         ((self.done_cost + live_done) / total).clamp(0.0, 0.99) as f32
     }
 
-    /// Time left from the rates measured so far, `None` in the first seconds. The window's
-    /// pool and the bound's run side by side, each at the rate it has shown: the answer is
-    /// the later of the two, and never less than the longest running group needs at the
-    /// rate of one thread.
-    pub fn time_left(&self) -> Option<Duration> {
+    /// The window's pool and the bound's run side by side, each at the rate it has shown:
+    /// the answer is the later of the two, and never less than the longest running group
+    /// needs at the rate of one thread.
+    fn time_left_of(&self, live: &[(f64, f64)]) -> Option<Duration> {
         let elapsed = self.started.elapsed().as_secs_f64();
         if elapsed < RATE_AFTER_S {
             return None;
         }
-        let (live_done, live_work) = self.bound_live();
-        let live_cost = self.live_cost();
-        let bound_total: f64 = self.partial.iter().map(|(_, c)| c).sum();
+        let (live_done, live_work) = Self::bound_live(live);
+        let live_cost: f64 = live.iter().map(|(_, c)| c).sum();
+        let bound_total: f64 = self.partial.iter().map(|(_, _, c)| c).sum();
         // The window's pool: its estimated work against its measured rate.
         let short_total = self.total_cost - bound_total;
         let short_done = (self.done_cost - self.bound_done_cost).max(0.0);
@@ -258,22 +258,10 @@ impl RunProgress {
                 return None;
             }
             let left = (live_work - live_done).max(0.0) / rate;
-            let threads = self
-                .partial
+            let threads = live.iter().filter(|(n, _)| *n > 0.0).count().max(1) as f64;
+            let longest = live
                 .iter()
-                .filter(|(g, _)| {
-                    let n = g.steps.load(Ordering::Relaxed);
-                    n != FINISHED && n > 0
-                })
-                .count()
-                .max(1) as f64;
-            let longest = self
-                .partial
-                .iter()
-                .filter_map(|(g, cost)| match g.steps.load(Ordering::Relaxed) {
-                    FINISHED => None,
-                    n => Some(cost.max(1.25 * n as f64) - n as f64),
-                })
+                .map(|&(n, cost)| cost.max(1.25 * n) - n)
                 .fold(0.0, f64::max);
             left.max(longest * threads / rate)
         } else {
@@ -492,14 +480,17 @@ impl Runs {
         let kept_tasks: usize = self.batches.values().map(|b| b.outstanding).sum();
         let new_cost: f64 = jobs.iter().map(|j| j.cost_steps).sum();
         self.run_keys = wanted;
-        // Long jobs of the batches kept go on counting (from what they have done).
+        // Long jobs of the batches kept go on counting (from what they have done); those of
+        // batches cancelled above leave the count (their work left `total_cost` with them).
         let old = self.progress.take();
-        let partial: Vec<(Arc<GroupProgress>, f64)> = old
+        let partial: Vec<(ResultKey, Arc<GroupProgress>, f64)> = old
             .as_ref()
             .map(|p| p.partial.clone())
             .unwrap_or_default()
             .into_iter()
-            .filter(|(c, _)| c.steps.load(Ordering::Relaxed) != FINISHED)
+            .filter(|(key, c, _)| {
+                self.batches.contains_key(key) && c.steps.load(Ordering::Relaxed) != FINISHED
+            })
             .collect();
         self.progress = Some(RunProgress {
             started: Instant::now(),
@@ -543,7 +534,7 @@ impl Runs {
             if let pipeline::Work::BoundPoint { progress, .. } = &job.work
                 && let Some(p) = &mut self.progress
             {
-                p.partial.push((progress.clone(), job.cost_steps));
+                p.partial.push((job.key, progress.clone(), job.cost_steps));
             }
             front.push(Queued {
                 batch: batch.id,

@@ -31,10 +31,11 @@ fn the_time_left_of_a_bound_run_is_within_twice_the_real_one_after_a_fifth_of_it
             "the run did not end"
         );
         if let Some(p) = h.state().progress() {
+            let (fraction, time_left) = p.reading();
             seen.push((
                 start.elapsed().as_secs_f64(),
-                p.time_left().map(|d| d.as_secs_f64()),
-                p.fraction(),
+                time_left.map(|d| d.as_secs_f64()),
+                fraction,
                 p.running.label().unwrap_or_default(),
             ));
         }
