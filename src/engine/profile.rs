@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::SystemTime;
 
-pub use crate::crg::{MAX_GRID_VALUES, ReadError};
+use crate::crg::ReadError;
 use crate::project::limits::{MAX_PROFILE_SPACING_M, MIN_PROFILE_SPACING_M};
 use crate::project::{BaseDir, ProfileTrack, RoadProfile};
 

@@ -47,21 +47,26 @@ impl Purpose {
         }
     }
 
-    /// Whether the in-app prompt lists a file of extension `ext`: the purpose's own, and
-    /// for a road profile both CSV and OpenCRG.
-    pub fn lists(self, ext: &str) -> bool {
+    /// The extensions a file for this purpose may have: its own, and for a road profile
+    /// both CSV and OpenCRG (the first is what a typed name without one gets).
+    pub fn extensions(self) -> Vec<&'static str> {
         match self {
-            Purpose::ImportProfile(_) => ["csv", "crg"].iter().any(|e| ext.eq_ignore_ascii_case(e)),
-            p => ext.eq_ignore_ascii_case(p.extension()),
+            Purpose::ImportProfile(_) => vec!["csv", "crg"],
+            p => vec![p.extension()],
         }
+    }
+
+    /// Whether the in-app prompt lists a file of extension `ext`.
+    pub fn lists(self, ext: &str) -> bool {
+        self.extensions()
+            .iter()
+            .any(|e| ext.eq_ignore_ascii_case(e))
     }
 
     /// The extensions [`Purpose::lists`] accepts, for the prompt's text.
     fn listed_text(self) -> String {
-        match self {
-            Purpose::ImportProfile(_) => ".csv or .crg".into(),
-            p => format!(".{}", p.extension()),
-        }
+        let dotted: Vec<String> = self.extensions().iter().map(|e| format!(".{e}")).collect();
+        dotted.join(" or ")
     }
 
     /// The purposes that share a remembered folder: the project's files, each kind of
@@ -366,12 +371,12 @@ fn native_dialog(
     dir: Option<PathBuf>,
     file_name: Option<String>,
 ) -> Option<PathBuf> {
-    let ext = purpose.extension();
     let mut d = rfd::FileDialog::new().set_title(purpose.title());
-    d = match purpose {
-        Purpose::ImportProfile(_) => d.add_filter("Road profile (CSV, OpenCRG)", &["csv", "crg"]),
-        _ => d.add_filter(ext.to_uppercase(), &[ext]),
+    let name = match purpose {
+        Purpose::ImportProfile(_) => "Road profile (CSV, OpenCRG)".to_string(),
+        p => p.extension().to_uppercase(),
     };
+    d = d.add_filter(name, &purpose.extensions());
     if let Some(dir) = dir.filter(|d| d.is_dir()) {
         d = d.set_directory(dir);
     }

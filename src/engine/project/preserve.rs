@@ -1067,14 +1067,7 @@ mod tests {
 
     /// The text the program writes for `value`.
     fn pretty<T: Serialize>(value: &T) -> String {
-        let config = ron::ser::PrettyConfig::new()
-            .indentor("    ")
-            .struct_names(false)
-            .separate_tuple_members(false)
-            .enumerate_arrays(false)
-            .compact_arrays(false)
-            .escape_strings(false);
-        ron::ser::to_string_pretty(value, config).unwrap() + "\n"
+        ron::ser::to_string_pretty(value, crate::project::io::pretty_config()).unwrap() + "\n"
     }
 
     /// The structure of a text beyond `ron::Value` (which forgets struct and variant
