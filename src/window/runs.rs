@@ -136,14 +136,26 @@ pub struct RunProgress {
     pub current: String,
     /// The jobs running now, as the workers report them.
     pub running: Arc<Running>,
-    /// The optimal bound's groups, which count their own steps, with their estimates and
-    /// the result each fills: what they have done counts before they finish. A finished
-    /// group's counter reads [`FINISHED`] (its whole estimate is then in `done_cost`).
-    pub partial: Vec<(ResultKey, Arc<GroupProgress>, f64)>,
+    /// The optimal bound's groups, which count their own steps: what they have done
+    /// counts before they finish. A finished group's counter reads [`FINISHED`] (its whole
+    /// estimate is then in `done_cost`).
+    pub partial: Vec<BoundGroup>,
     /// The bound's groups finished in this run: the steps they took, and their estimates
     /// (in `done_cost`).
     pub bound_done_steps: f64,
     pub bound_done_cost: f64,
+}
+
+/// An optimal bound's group in a run's progress.
+#[derive(Clone, Debug)]
+pub struct BoundGroup {
+    /// The result it fills, its step counter and its estimate in steps.
+    key: ResultKey,
+    progress: Arc<GroupProgress>,
+    cost: f64,
+    /// Its counter when this run's progress started (a group carried over from an
+    /// earlier run has steps that this run's rate must not count).
+    at_start: f64,
 }
 
 /// The jobs running now: their ids, what each is computing and when it started.
@@ -168,6 +180,11 @@ impl Running {
         }
     }
 
+    /// How many jobs are running.
+    fn count(&self) -> usize {
+        self.jobs.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+
     /// What is being computed now: the newest job of the window's pool and the bound's
     /// group, e.g. "Algorithm 1 · skyhook · Optimal bound · w = 0.40 (2 of 5 in its group)".
     pub fn label(&self) -> Option<String> {
@@ -186,6 +203,14 @@ impl Running {
     }
 }
 
+/// A live group's counter as read for one frame: its steps, its estimate and its steps
+/// when the progress started.
+struct Live {
+    done: f64,
+    cost: f64,
+    at_start: f64,
+}
+
 /// A group's step counter once it has reported.
 pub const FINISHED: u64 = u64::MAX;
 
@@ -196,12 +221,16 @@ impl RunProgress {
     /// The bound's groups still running, read once: the steps each has done and its
     /// estimate (one reading per frame, so that a group finishing meanwhile cannot count
     /// in one figure and not in the other).
-    fn live_groups(&self) -> Vec<(f64, f64)> {
+    fn live_groups(&self) -> Vec<Live> {
         self.partial
             .iter()
-            .filter_map(|(_, g, cost)| match g.steps.load(Ordering::Relaxed) {
+            .filter_map(|g| match g.progress.steps.load(Ordering::Relaxed) {
                 FINISHED => None,
-                n => Some((n as f64, *cost)),
+                n => Some(Live {
+                    done: n as f64,
+                    cost: g.cost,
+                    at_start: g.at_start,
+                }),
             })
             .collect()
     }
@@ -216,15 +245,15 @@ impl RunProgress {
 
     /// The steps done and the revised work of the live groups: a group past its estimate
     /// is taken to need a quarter more than it has done.
-    fn bound_live(live: &[(f64, f64)]) -> (f64, f64) {
-        live.iter().fold((0.0, 0.0), |(done, work), &(n, cost)| {
-            (done + n, work + cost.max(1.25 * n))
+    fn bound_live(live: &[Live]) -> (f64, f64) {
+        live.iter().fold((0.0, 0.0), |(done, work), g| {
+            (done + g.done, work + g.cost.max(1.25 * g.done))
         })
     }
 
-    fn fraction_of(&self, live: &[(f64, f64)]) -> f32 {
+    fn fraction_of(&self, live: &[Live]) -> f32 {
         let (live_done, live_work) = Self::bound_live(live);
-        let live_cost: f64 = live.iter().map(|(_, c)| c).sum();
+        let live_cost: f64 = live.iter().map(|g| g.cost).sum();
         let total = self.total_cost - live_cost + live_work;
         if total <= 0.0 {
             return 0.0;
@@ -235,14 +264,14 @@ impl RunProgress {
     /// The window's pool and the bound's run side by side, each at the rate it has shown:
     /// the answer is the later of the two, and never less than the longest running group
     /// needs at the rate of one thread.
-    fn time_left_of(&self, live: &[(f64, f64)]) -> Option<Duration> {
+    fn time_left_of(&self, live: &[Live]) -> Option<Duration> {
         let elapsed = self.started.elapsed().as_secs_f64();
         if elapsed < RATE_AFTER_S {
             return None;
         }
         let (live_done, live_work) = Self::bound_live(live);
-        let live_cost: f64 = live.iter().map(|(_, c)| c).sum();
-        let bound_total: f64 = self.partial.iter().map(|(_, _, c)| c).sum();
+        let live_cost: f64 = live.iter().map(|g| g.cost).sum();
+        let bound_total: f64 = self.partial.iter().map(|g| g.cost).sum();
         // The window's pool: its estimated work against its measured rate.
         let short_total = self.total_cost - bound_total;
         let short_done = (self.done_cost - self.bound_done_cost).max(0.0);
@@ -253,15 +282,17 @@ impl RunProgress {
         };
         // The bound's pool: steps done per second across its threads.
         let bound_left = if live_cost > 0.0 {
-            let rate = (self.bound_done_steps + live_done) / elapsed;
+            // Only the steps taken since this progress started.
+            let since: f64 = live.iter().map(|g| g.done - g.at_start).sum();
+            let rate = (self.bound_done_steps + since) / elapsed;
             if rate <= 0.0 {
                 return None;
             }
             let left = (live_work - live_done).max(0.0) / rate;
-            let threads = live.iter().filter(|(n, _)| *n > 0.0).count().max(1) as f64;
+            let threads = live.iter().filter(|g| g.done > 0.0).count().max(1) as f64;
             let longest = live
                 .iter()
-                .map(|&(n, cost)| cost.max(1.25 * n) - n)
+                .map(|g| g.cost.max(1.25 * g.done) - g.done)
                 .fold(0.0, f64::max);
             left.max(longest * threads / rate)
         } else {
@@ -317,7 +348,6 @@ pub struct Runs {
     next_batch: u64,
     pub progress: Option<RunProgress>,
     ctx: egui::Context,
-    active: Arc<AtomicUsize>,
     roads: Arc<Roads>,
     /// Job outputs by result key.
     store: ResultStore,
@@ -348,7 +378,6 @@ impl Runs {
             next_batch: 0,
             progress: None,
             ctx,
-            active: Arc::new(AtomicUsize::new(0)),
             roads: Arc::new(Roads::default()),
             store: ResultStore::default(),
             assembled: Arc::new(RunResults::default()),
@@ -372,7 +401,7 @@ impl Runs {
 
     /// Worker jobs executing right now (a cancelled run's jobs leave within one check).
     pub fn active_workers(&self) -> usize {
-        self.active.load(Ordering::Relaxed)
+        self.running.count()
     }
 
     /// What the engine assembled for the project as last refreshed.
@@ -483,13 +512,18 @@ impl Runs {
         // Long jobs of the batches kept go on counting (from what they have done); those of
         // batches cancelled above leave the count (their work left `total_cost` with them).
         let old = self.progress.take();
-        let partial: Vec<(ResultKey, Arc<GroupProgress>, f64)> = old
+        let partial: Vec<BoundGroup> = old
             .as_ref()
             .map(|p| p.partial.clone())
             .unwrap_or_default()
             .into_iter()
-            .filter(|(key, c, _)| {
-                self.batches.contains_key(key) && c.steps.load(Ordering::Relaxed) != FINISHED
+            .filter_map(|g| match g.progress.steps.load(Ordering::Relaxed) {
+                FINISHED => None,
+                _ if !self.batches.contains_key(&g.key) => None,
+                n => Some(BoundGroup {
+                    at_start: n as f64,
+                    ..g
+                }),
             })
             .collect();
         self.progress = Some(RunProgress {
@@ -534,7 +568,12 @@ impl Runs {
             if let pipeline::Work::BoundPoint { progress, .. } = &job.work
                 && let Some(p) = &mut self.progress
             {
-                p.partial.push((job.key, progress.clone(), job.cost_steps));
+                p.partial.push(BoundGroup {
+                    key: job.key,
+                    progress: progress.clone(),
+                    cost: job.cost_steps,
+                    at_start: 0.0,
+                });
             }
             front.push(Queued {
                 batch: batch.id,
@@ -565,7 +604,6 @@ impl Runs {
             let tx = self.tx.clone();
             let ctx = self.ctx.clone();
             let roads = self.roads.clone();
-            let active = self.active.clone();
             let running = self.running.clone();
             let pace = self.pace.clone();
             on.spawn(move || {
@@ -584,7 +622,6 @@ impl Runs {
                 if cancel.load(Ordering::Relaxed) {
                     return;
                 }
-                active.fetch_add(1, Ordering::Relaxed);
                 let id = running.start(&job);
                 // A panic in a worker must neither abort the program nor leave the run
                 // waiting for a job that never reports.
@@ -602,7 +639,6 @@ impl Runs {
                         error: SimError::Internal(why),
                     })
                 });
-                active.fetch_sub(1, Ordering::Relaxed);
                 running.end(id);
                 let steps = match &job.work {
                     pipeline::Work::BoundPoint { progress, .. } => {
@@ -728,4 +764,44 @@ pub struct Poll {
     pub finished: bool,
     /// Failures of the run that just ended.
     pub failures: Vec<String>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bound's group carried over from an earlier run counts only the steps it took
+    /// since this run's progress started in the rate, and all of them in the share done:
+    /// 10 s in, 0.1 M of its 1 M steps taken in this run, an estimate of 2 M steps.
+    #[test]
+    fn a_carried_bound_group_s_earlier_steps_are_not_taken_for_this_run_s_rate() {
+        let started = Instant::now() - Duration::from_secs(10);
+        let progress = Arc::new(GroupProgress::default());
+        progress.steps.store(1_000_000, Ordering::Relaxed);
+        let p = RunProgress {
+            started,
+            total_cost: 2e6,
+            done_cost: 0.0,
+            tasks_total: 1,
+            tasks_done: 0,
+            current: String::new(),
+            running: Arc::new(Running::default()),
+            partial: vec![BoundGroup {
+                key: ResultKey {
+                    kind: pipeline::ResultKind::Bound,
+                    hash: 1,
+                },
+                progress,
+                cost: 2e6,
+                at_start: 900_000.0,
+            }],
+            bound_done_steps: 0.0,
+            bound_done_cost: 0.0,
+        };
+        let (fraction, left) = p.reading();
+        assert!((fraction - 0.5).abs() < 1e-6, "share done {fraction}");
+        // 1e4 steps/s over the 1 M steps left: 100 s (10 s if the earlier steps counted).
+        let left = left.expect("estimated after 10 s").as_secs_f64();
+        assert!((left - 100.0).abs() < 1.0, "time left {left} s");
+    }
 }
