@@ -59,8 +59,8 @@ pub enum Work {
     /// The optimal bounds of one warm-start group of weights (`(slot, weight)`, in the
     /// order solved; `slot` is the first's; see `bound::groups`): from `anchor`, the
     /// group's named weight solved before, or else from the first weight, which is then the
-    /// anchor. `base` is the bound's [`super::keys::bound_base`]; `progress` counts the
-    /// integration steps done so far.
+    /// anchor. `base` is the bound's base ([`super::keys::bound_key_and_base`]);
+    /// `progress` counts the integration steps done so far.
     BoundPoint {
         setup: Arc<analysis::bound::Setup>,
         road: RoadOf,

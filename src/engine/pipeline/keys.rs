@@ -360,26 +360,23 @@ fn bound_base_text(project: &Project, r: &Resolved) -> String {
     )
 }
 
-/// The base the bound's points are kept under: a weight's point is a pure function of it
-/// and the weight (`bound::anchor_of` makes the warm starts so), so every frontier on
-/// the same base shares them.
-pub fn bound_base(project: &Project) -> Option<u64> {
-    let r = resolve(project)?;
-    Some(fnv1a(bound_base_text(project, &r).as_bytes()))
+/// Key of the bound's frontier (its base and number of weights) and the base its points
+/// are kept under: a weight's point is a pure function of the base and the weight
+/// (`bound::anchor_of` makes the warm starts so), so every frontier on the same base
+/// shares them.
+pub(crate) fn bound_key_and_base(project: &Project, r: &Resolved) -> (ResultKey, u64) {
+    let base = bound_base_text(project, r);
+    let key = ResultKey {
+        kind: ResultKind::Bound,
+        hash: fnv1a(format!("{base}|{}", r.settings.frontier_points).as_bytes()),
+    };
+    (key, fnv1a(base.as_bytes()))
 }
 
-/// Key of the bound's frontier: its base ([`bound_base`]) and number of weights.
+/// Key of the bound's frontier ([`bound_key_and_base`]).
 pub fn bound_key(project: &Project) -> Option<ResultKey> {
     let r = resolve(project)?;
-    let text = format!(
-        "{}|{}",
-        bound_base_text(project, &r),
-        r.settings.frontier_points
-    );
-    Some(ResultKey {
-        kind: ResultKind::Bound,
-        hash: fnv1a(text.as_bytes()),
-    })
+    Some(bound_key_and_base(project, &r).0)
 }
 
 /// The slot of weight `w` in the bound's result (a weight's own, the same in every frontier).

@@ -31,9 +31,8 @@ pub use assemble::assemble;
 pub use budget::{WorkEstimate, budget_of, check_budget, estimate, estimate_request};
 pub use jobs::{Job, JobError, JobOutput, Output, PlanePoint, Work};
 pub use keys::{
-    Resolved, ResultKey, bound_base, bound_key, bound_variant, fnv1a, key_of, plane_key,
-    reference_index, resolve as resolve_bound, tradeoff_key, variant_hash, variant_key,
-    weight_slot,
+    Resolved, ResultKey, bound_key, bound_variant, fnv1a, key_of, plane_key, reference_index,
+    resolve as resolve_bound, tradeoff_key, variant_hash, variant_key, weight_slot,
 };
 pub use kinds::{Analysis, PER_VARIANT, ResultKind, RoadOf, variant_kinds};
 pub use plan::{Plan, Request, coarse_to_fine, plan};

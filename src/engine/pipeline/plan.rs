@@ -7,7 +7,7 @@ use crate::pipeline::keys::plane_key;
 use crate::pipeline::keys::point_kinds;
 use crate::pipeline::keys::resolve;
 use crate::pipeline::keys::variant_hash;
-use crate::pipeline::keys::{bound_base, bound_key, weight_slot};
+use crate::pipeline::keys::{bound_key_and_base, weight_slot};
 use crate::pipeline::store::BoundSet;
 use crate::pipeline::store::PlaneSet;
 use crate::project::{Project, Settings, Variant, Vehicle};
@@ -282,11 +282,10 @@ pub(super) fn plan_bound(
     store: &mut ResultStore,
     out: &mut Plan,
 ) {
-    let (Some(r), Some(plane), Some(bkey)) =
-        (resolve(project), plane_key(project), bound_key(project))
-    else {
+    let (Some(r), Some(plane)) = (resolve(project), plane_key(project)) else {
         return;
     };
+    let (bkey, base) = bound_key_and_base(project, &r);
     // A re-planned result reports only this run's failures.
     store.errors.remove(&plane);
     store.errors.remove(&bkey);
@@ -363,9 +362,6 @@ pub(super) fn plan_bound(
         window: r.window,
         options,
     });
-    let Some(base) = bound_base(project) else {
-        return;
-    };
     let weights = bound::weights(r.settings.frontier_points);
     store.bound.insert(
         bkey.hash,
