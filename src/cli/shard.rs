@@ -11,7 +11,8 @@
 //! checksum of the outputs; written last), the part files of its time-series jobs (the rows
 //! a run streams, [`PartFiles`]) and `timings.json`. The merge re-plans the project, checks
 //! each shard holds exactly the outputs of its part, inserts them all into one
-//! [`ResultStore`], assembles and writes through the same code as `run`.
+//! [`ResultStore`](suspension_engine::pipeline::ResultStore), assembles and writes through
+//! the same code as `run`.
 //!
 //! Nothing here knows what a job computes: any plan is partitioned and any job output is
 //! stored, so analyses added to the plan need no change here.
@@ -55,7 +56,8 @@ pub(crate) struct ShardFile {
     pub(crate) of: usize,
     /// The analyses run, by id, in the order given.
     pub(crate) analyses: Vec<String>,
-    /// [`plan_hash`] (16 hex digits) and the number of jobs of the whole plan.
+    /// [`plan_hash`](suspension_engine::shard::plan_hash) (16 hex digits) and the number of
+    /// jobs of the whole plan.
     pub(crate) plan_hash: String,
     pub(crate) plan_jobs: usize,
     /// The project as it ran (its budget in its settings), as RON text.

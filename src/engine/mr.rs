@@ -15,13 +15,13 @@
 //! project's step (1e-4 s) is badly off or unstable. Every integration step is therefore
 //! split into `n` equal RK4 sub-steps of the whole coupled system (plant and damper), the
 //! road interpolated inside the step by the parabola through its values at the start,
-//! middle and end. A sub-step is at most [`MR_BOUC_WEN_MAX_SUBSTEP_S`] (Bouc-Wen), short
+//! middle and end. A sub-step is at most `MR_BOUC_WEN_MAX_SUBSTEP_S` (Bouc-Wen), short
 //! against the damper's state-independent rates on the vehicle's masses
-//! ([`MR_RATE_TIMES_SUBSTEP`], [`MR_OMEGA_TIMES_SUBSTEP`]), and, for Bouc-Wen, short
+//! (`MR_RATE_TIMES_SUBSTEP`, `MR_OMEGA_TIMES_SUBSTEP`), and, for Bouc-Wen, short
 //! enough that the relative velocity at the start of the step moves the damper by at most
-//! [`MR_YIELD_FRACTION_PER_SUBSTEP`] of its yield displacement; at most
-//! [`MAX_MR_SUBSTEPS`] per step (the validation refuses a `dt_s` for which that does not
-//! resolve the yield at [`MR_DESIGN_VELOCITY_M_S`]). The tanh model is not stiff by itself,
+//! `MR_YIELD_FRACTION_PER_SUBSTEP` of its yield displacement; at most
+//! `MAX_MR_SUBSTEPS` per step (the validation refuses a `dt_s` for which that does not
+//! resolve the yield at `MR_DESIGN_VELOCITY_M_S`). The tanh model is not stiff by itself,
 //! but its slope at `ẋ = 0`, `c_va + c_vb·u + (f_ya + f_yb·u)·β` (4·10⁴ N·s/m at 2.25 V),
 //! against a 20 kg wheel is a decay rate of 2·10³ s⁻¹: the rate rule gives it sub-steps
 //! where the step is too long for that.
@@ -137,7 +137,7 @@ pub struct MrResolved {
     pub v_max: f64,
     /// Longest sub-step whatever the motion, s.
     pub h_fixed: f64,
-    /// Bouc-Wen: `n·A/z_sat`, 1/m (see [`BoucWenParams::yield_rate_per_m`]); 0 for tanh.
+    /// Bouc-Wen: `n·A/z_sat`, 1/m (see `BoucWenParams::yield_rate_per_m`); 0 for tanh.
     pub yield_rate_per_m: f64,
     /// Largest `|ẋ − ẏ|·h` as a fraction of the yield displacement (the tests halve it with
     /// `h_fixed` to check the sub-step's size does not matter).
@@ -560,7 +560,7 @@ pub(crate) fn loop_voltages(v_max: f64) -> [f64; 4] {
 }
 
 /// The loops of `damper` at `f_hz` and `amplitude_m`: an MR damper at the four
-/// [`loop_voltages`], an ideal semi-active damper at `c_min` and `c_max`, a passive one at
+/// `loop_voltages`, an ideal semi-active damper at `c_min` and `c_max`, a passive one at
 /// its `c`.
 pub fn damper_loops(damper: &Damper, f_hz: f64, amplitude_m: f64) -> DamperLoops {
     let num = crate::project::fields::num;

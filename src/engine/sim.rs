@@ -941,7 +941,7 @@ impl<'a> Simulator<'a> {
     }
 
     /// Periodic housekeeping for long loops: cancellation, divergence, and state components
-    /// below [`FLUSH_BELOW`] set to zero (a response decaying for minutes after a bump would
+    /// below `FLUSH_BELOW` set to zero (a response decaying for minutes after a bump would
     /// otherwise reach subnormal numbers, which the processor handles about a hundred times
     /// slower; at that size they are zero for every purpose).
     #[inline(always)]

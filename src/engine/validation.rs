@@ -807,14 +807,14 @@ pub fn fastest_mode_hz(v: &Vehicle) -> f64 {
     w2.sqrt() / (2.0 * PI)
 }
 
-/// Largest time step accepted for a vehicle, s: [`limits::STEPS_PER_FAST_PERIOD`] steps per
+/// Largest time step accepted for a vehicle, s: `limits::STEPS_PER_FAST_PERIOD` steps per
 /// period of its fastest mode.
 pub fn max_dt_for_vehicle(v: &Vehicle) -> f64 {
     1.0 / (STEPS_PER_FAST_PERIOD * fastest_mode_hz(v))
 }
 
 /// Largest damping coefficient accepted on a vehicle at time step `dt`, N·s/m (see
-/// [`limits::MAX_DAMPING_RATE_TIMES_DT`]).
+/// `limits::MAX_DAMPING_RATE_TIMES_DT`).
 pub fn max_damping_for(v: &Vehicle, dt: f64) -> f64 {
     MAX_DAMPING_RATE_TIMES_DT / ((1.0 / v.m_wheel_kg + 1.0 / v.m_body_kg) * dt)
 }

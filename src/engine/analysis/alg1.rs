@@ -166,7 +166,8 @@ pub fn alg1_point(
         .map_err(|e| e.during(&format!("Algorithm 1 at {f_hz:.3} Hz")))
 }
 
-/// Algorithm 1 at `f_hz` with, of a half car, its other corner and its pitch ([`HalfFr`]).
+/// Algorithm 1 at `f_hz` with, of a half car, its other corner and its pitch
+/// ([`HalfFr`](super::HalfFr)).
 pub fn alg1_half_point(
     model: &Model,
     settings: &Settings,

@@ -108,7 +108,7 @@ pub struct Window {
 
 impl Window {
     /// A broad-band test's window: after the test's own skipped transient and at least
-    /// [`END_MARGIN_S`], up to [`END_MARGIN_S`] before the end. `None` when nothing is left.
+    /// `END_MARGIN_S`, up to `END_MARGIN_S` before the end. `None` when nothing is left.
     pub fn broadband(steps: usize, h: f64, skip_s: f64) -> Option<Window> {
         let margin = (END_MARGIN_S / h).round() as usize;
         let skip = ((skip_s / h).round() as usize).max(margin);
@@ -549,7 +549,7 @@ pub const MIN_STEPS_PER_WHEEL_HOP: f64 = 20.0;
 /// The largest coarsening (at least 1) whose step `m·dt` divides the wheel-hop period of
 /// `plant` into at least `steps_per_hop` steps and still resolves the damping up to `c_max`
 /// as the validation asks of the simulator's own step
-/// (`c_max·(1/m_w + 1/m_b)·m·dt ≤` [`crate::project::limits::MAX_DAMPING_RATE_TIMES_DT`]).
+/// (`c_max·(1/m_w + 1/m_b)·m·dt ≤ crate::project::limits::MAX_DAMPING_RATE_TIMES_DT`).
 pub fn most_coarsening(plant: &Plant, dt: f64, c_max: f64, steps_per_hop: f64) -> usize {
     let by_hop = 1.0 / (steps_per_hop * plant.wheel_hop_hz() * dt);
     let by_damping = crate::project::limits::MAX_DAMPING_RATE_TIMES_DT

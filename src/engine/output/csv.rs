@@ -24,7 +24,7 @@ impl<W: Write> Csv<W> {
         self.w.write_field(s)
     }
 
-    /// A number ([`num_text`]); empty for `None` (not computed). A non-finite value is an
+    /// A number ([`format_num`]); empty for `None` (not computed). A non-finite value is an
     /// error: every number written is a number.
     pub fn num(&mut self, v: Option<f64>) -> csv::Result<()> {
         match v {
@@ -101,7 +101,7 @@ impl NumBuf {
     }
 }
 
-/// [`NumBuf::text`] into a new string (`None` for a non-finite value).
+/// `NumBuf::text` into a new string (`None` for a non-finite value).
 pub fn format_num(x: f64) -> Option<String> {
     x.is_finite().then(|| NumBuf::new().text(x).to_string())
 }

@@ -1,7 +1,7 @@
 //! CSV and JSON renderings of results (SI units, a header row, one row per sample).
 //!
 //! CSV is written by the `csv` crate (fields quoted when they hold a separator, a quote or
-//! a line break); numbers by [`NumBuf`]: the shortest decimal that reads back to the same
+//! a line break); numbers by `NumBuf`: the shortest decimal that reads back to the same
 //! value (`zmij`), `3` rather than `3.0`, `0` for both zeros, with an exponent for very
 //! small or large magnitudes (`1e-300`, not 300 digits). The same results always give the
 //! same bytes.

@@ -51,7 +51,7 @@ pub enum Work {
         window: Window,
         /// The passive damping's slot, or `passive dampings + variant index`.
         slot: usize,
-        /// A variant's [`variant_hash`].
+        /// A variant's [`variant_hash`](super::keys::variant_hash).
         variant: Option<u64>,
     },
     /// The damper loop test of a variant's damper.
@@ -59,7 +59,7 @@ pub enum Work {
     /// The optimal bounds of one warm-start group of weights (`(slot, weight)`, in the
     /// order solved; `slot` is the first's; see `bound::groups`): from `anchor`, the
     /// group's named weight solved before, or else from the first weight, which is then the
-    /// anchor. `base` is the bound's base ([`super::keys::bound_key_and_base`]);
+    /// anchor. `base` is the bound's base (`keys::bound_key_and_base`);
     /// `progress` counts the integration steps done so far.
     BoundPoint {
         setup: Arc<analysis::bound::Setup>,

@@ -373,7 +373,7 @@ pub(crate) fn bound_key_and_base(project: &Project, r: &Resolved) -> (ResultKey,
     (key, fnv1a(base.as_bytes()))
 }
 
-/// Key of the bound's frontier ([`bound_key_and_base`]).
+/// Key of the bound's frontier (`bound_key_and_base`).
 pub fn bound_key(project: &Project) -> Option<ResultKey> {
     let r = resolve(project)?;
     Some(bound_key_and_base(project, &r).0)

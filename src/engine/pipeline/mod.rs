@@ -3,9 +3,10 @@
 //! A run is planned as small jobs (one Algorithm 1 frequency of one variant, one time test,
 //! one passive damping of the trade-off sweep). Each job is a pure function of its inputs,
 //! carries the cache key of the result it contributes to and its work estimate in
-//! integration steps. Job outputs are collected in a [`ResultStore`]; [`assemble`] turns
-//! the store into everything derived — indexes against the reference, checks, the trade-off
-//! curve with its landmarks — and `output` renders that as CSV. The command line runs the
+//! integration steps. Job outputs are collected in a [`ResultStore`];
+//! [`assemble`](fn@assemble) turns the store into everything derived — indexes against the
+//! reference, checks, the trade-off curve with its landmarks — and `output` renders that as
+//! CSV. The command line runs the
 //! jobs of a plan on rayon and assembles once; the window schedules the same jobs on its
 //! worker pool and assembles whenever outputs arrive. Neither computes an index, a ratio or
 //! a landmark of its own.
@@ -13,9 +14,9 @@
 //! One file per role, each using only the ones before it: [`kinds`] (analyses and result
 //! kinds), [`keys`] (result keys: the hash of exactly the inputs of a result), [`roads`]
 //! (the generated roads a run shares), [`jobs`] (what a job computes and outputs),
-//! [`store`] (outputs collected by key), [`plan`] (the jobs a request needs), [`budget`]
-//! (the work estimate), [`results`] and [`assemble`] (everything derived). The optimal bound
-//! and the parameter studies have their part in each role.
+//! [`store`] (outputs collected by key), [`plan`](mod@plan) (the jobs a request needs),
+//! [`budget`] (the work estimate), [`results`] and [`assemble`](mod@assemble) (everything
+//! derived). The optimal bound and the parameter studies have their part in each role.
 
 pub mod assemble;
 pub mod budget;

@@ -107,7 +107,7 @@ pub struct ResultStore {
     /// The frontiers asked for, by bound key (weights and the base their points are kept
     /// under).
     pub bound: HashMap<u64, BoundSet>,
-    /// The bound's points by base ([`crate::pipeline::keys::bound_key_and_base`]:
+    /// The bound's points by base (`keys::bound_key_and_base`:
     /// everything a weight's optimisation reads but the weight) and weight (its bits):
     /// shared by every frontier on that base, so a changed number of weights or a cancelled
     /// run keeps every weight finished.

@@ -476,7 +476,7 @@ pub fn migrate(version: u32, text: &str, origin: &str) -> Result<Project, Projec
 pub(crate) const MAX_PROJECT_FILE_BYTES: u64 = 4 << 20;
 
 /// Read and parse a project file (no validation). Files above
-/// [`MAX_PROJECT_FILE_BYTES`] are refused without being read whole.
+/// `MAX_PROJECT_FILE_BYTES` are refused without being read whole.
 pub fn load_file(path: &Path) -> Result<Project, ProjectError> {
     load_file_with_text(path).map(|(p, _)| p)
 }

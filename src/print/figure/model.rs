@@ -501,7 +501,7 @@ pub struct LegendEntry {
     pub marker: Option<Marker>,
 }
 
-/// A figure as data: what [`render_svg`] draws.
+/// A figure as data: what [`render_svg`](super::render_svg) draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Figure {
     pub kind: FigureKind,

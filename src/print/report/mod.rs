@@ -25,8 +25,8 @@ use suspension_engine::pipeline::RunResults;
 use suspension_engine::project::Project;
 
 /// The report of `project` (read from `source`, if it came from a file) and its `results`:
-/// a complete HTML document. Draws every figure of [`FigureKind::all`] in `meta.style`;
-/// runs nothing.
+/// a complete HTML document. Draws every figure of
+/// [`FigureKind::all`](figure::FigureKind::all) in `meta.style`; runs nothing.
 pub fn html(
     project: &Project,
     source: Option<&Path>,
