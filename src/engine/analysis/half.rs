@@ -104,67 +104,15 @@ pub struct HalfSample {
     pub c: [f64; 2],
 }
 
-/// Both corners' LQ gain rows folded onto `[x; zr_f, zr_r]` (what
-/// [`crate::halfcar::lq::lq_state`] does to the state, done once to the gains), one pair
-/// per input: `u*_i = −Σ_j k[j][i]·v_j`.
-type LqRows = [[f64; 2]; 10];
-
-fn fold_lq_rows(model: &HalfModel) -> Option<LqRows> {
-    let rows: [Option<[f64; 8]>; 2] = pair(|i| match &model.dampers[i] {
-        CornerDamper::SemiActive { lq_row, .. } => *lq_row,
-        CornerDamper::Passive { .. } => None,
-    });
-    if rows.iter().all(Option::is_none) {
-        return None;
-    }
-    let (a, b) = (model.plant.a, model.plant.b);
-    let mut k = [[0.0; 2]; 10];
-    for (i, row) in rows.iter().enumerate() {
-        let Some(r) = row else { continue };
-        // lq_state = [x0 − a·x1 − x2, x0 + b·x1 − x3, x2 − zr_f, x3 − zr_r, x4, x5, x6, x7].
-        let folded = [
-            r[0] + r[1],
-            -a * r[0] + b * r[1],
-            -r[0] + r[2],
-            -r[1] + r[3],
-            r[4],
-            r[5],
-            r[6],
-            r[7],
-            -r[2],
-            -r[3],
-        ];
-        for j in 0..10 {
-            k[j][i] = folded[j];
-        }
-    }
-    Some(k)
-}
-
-/// Both corners' unclipped LQ forces `u*` for the state `x` on the roads `zr` (the two
-/// sums side by side, each in two halves).
-#[inline(always)]
-fn lq_forces(k: &LqRows, x: &[f64; 8], zr: [f64; 2]) -> [f64; 2] {
-    let v = [x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], zr[0], zr[1]];
-    let mut even = [0.0; 2];
-    let mut odd = [0.0; 2];
-    for j in 0..5 {
-        for i in 0..2 {
-            even[i] += k[2 * j][i] * v[2 * j];
-            odd[i] += k[2 * j + 1][i] * v[2 * j + 1];
-        }
-    }
-    [-(even[0] + odd[0]), -(even[1] + odd[1])]
-}
-
-/// The clipped coefficient of one corner's LQ force `u*`: `u*/żdef` clamped to
+/// The clipped coefficient of one corner's LQ force `u* = −row·x`: `u*/żdef` clamped to
 /// `[c_min, c_max]` when positive, `c_min` otherwise or when `|żdef|` is below
 /// [`crate::lq::LQ_MIN_DEFLECTION_RATE`] (a semi-active damper cannot push).
 #[inline(always)]
-fn lq_coefficient(u: f64, zdef_dot: f64, c_min: f64, c_max: f64) -> f64 {
+fn lq_coefficient(row: &[f64; 8], x: &[f64; 8], zdef_dot: f64, c_min: f64, c_max: f64) -> f64 {
     if zdef_dot.is_nan() || zdef_dot.abs() < crate::lq::LQ_MIN_DEFLECTION_RATE {
         return c_min;
     }
+    let u: f64 = -row.iter().zip(x).map(|(k, v)| k * v).sum::<f64>();
     let c = u / zdef_dot;
     if c > 0.0 {
         c.max(c_min).min(c_max)
@@ -215,12 +163,6 @@ pub struct HalfSimulator<'a> {
     mr_substeps: u64,
     /// Each corner's law commands a finite set of coefficients.
     discrete: [bool; 2],
-    /// The coefficients are held over a step (no actuator lag, no MR damper).
-    held: bool,
-    /// Each corner's coefficient is part of the motion state ([`Self::motion_state`]).
-    memory: [bool; 2],
-    /// The LQ law's gains folded onto the state and the roads, when a corner has it.
-    lq: Option<LqRows>,
 }
 
 /// Every how many steps `check` looks for cancellation and divergence.
@@ -262,18 +204,6 @@ impl<'a> HalfSimulator<'a> {
                     c_min, c_max, law, ..
                 } => law.discrete_values(*c_min, *c_max).is_some(),
             }),
-            memory: pair(|i| match &model.dampers[i] {
-                CornerDamper::Passive { .. } => false,
-                CornerDamper::SemiActive {
-                    law,
-                    actuator_rate,
-                    controller_period_s,
-                    ..
-                } => law
-                    .coefficient_is_memory(actuator_rate.is_some(), controller_period_s.is_some()),
-            }),
-            lq: fold_lq_rows(model),
-            held: finite,
         }
     }
 
@@ -304,13 +234,9 @@ impl<'a> HalfSimulator<'a> {
     /// [`map_index`](Self::map_index) when the coefficients changed: find or build it.
     #[inline(never)]
     fn find_map(&mut self) -> Option<usize> {
-        // Only a tabulated pair has a map (a continuous law between its limits has none).
-        if !self.tabulated(self.c) {
-            return None;
-        }
         let i = match self.maps.iter().position(|m| m.c == self.c) {
             Some(i) => i,
-            None if self.maps.len() < MAX_MAPS => {
+            None if self.maps.len() < MAX_MAPS && self.tabulated(self.c) => {
                 let c = self.c;
                 let unit =
                     |k: usize| -> [f64; 8] { std::array::from_fn(|j| (j == k) as u8 as f64) };
@@ -405,29 +331,6 @@ impl<'a> HalfSimulator<'a> {
         )
     }
 
-    /// One RK4 step from the state now with the coefficients held over it (no actuator
-    /// lag, no MR damper): [`rk4`](Self::rk4)'s arithmetic without the coefficients'
-    /// dynamics, which are zero there.
-    #[inline(always)]
-    fn rk4_held(&self, front: [f64; 3], rear: [f64; 3]) -> [f64; 8] {
-        let (h, x, c) = (self.dt, &self.x, self.c);
-        let p = &self.model.plant;
-        #[inline(always)]
-        fn f(p: &crate::halfcar::HalfPlant, c: [f64; 2], y: &[f64; 8], zr: [f64; 2]) -> [f64; 8] {
-            let fd = [c[0] * p.deflection(y, 0).1, c[1] * p.deflection(y, 1).1];
-            p.derivative(y, zr, fd)
-        }
-        #[inline(always)]
-        fn add(x: &[f64; 8], k: &[f64; 8], s: f64) -> [f64; 8] {
-            std::array::from_fn(|j| x[j] + s * k[j])
-        }
-        let k1 = f(p, c, x, [front[0], rear[0]]);
-        let k2 = f(p, c, &add(x, &k1, 0.5 * h), [front[1], rear[1]]);
-        let k3 = f(p, c, &add(x, &k2, 0.5 * h), [front[1], rear[1]]);
-        let k4 = f(p, c, &add(x, &k3, h), [front[2], rear[2]]);
-        std::array::from_fn(|j| x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]))
-    }
-
     pub fn time(&self) -> f64 {
         self.step as f64 * self.dt
     }
@@ -444,7 +347,14 @@ impl<'a> HalfSimulator<'a> {
         let mut m = [0.0; 16];
         m[..8].copy_from_slice(&self.x);
         for i in 0..2 {
-            if self.memory[i] {
+            if let CornerDamper::SemiActive {
+                law,
+                actuator_rate,
+                controller_period_s,
+                ..
+            } = &self.model.dampers[i]
+                && law.coefficient_is_memory(actuator_rate.is_some(), controller_period_s.is_some())
+            {
                 m[8 + i] = self.c[i];
             }
         }
@@ -593,7 +503,6 @@ impl<'a> HalfSimulator<'a> {
     fn control(&mut self, zr: [f64; 2]) {
         let p = &self.model.plant;
         let mut acc = None;
-        let mut lq_u = None;
         for i in 0..2 {
             let CornerDamper::SemiActive {
                 c_min,
@@ -644,13 +553,13 @@ impl<'a> HalfSimulator<'a> {
                 zdeft: x[2 + i] - zr[i],
                 z_ddot,
             };
-            let c_ref = match (lq_row, &self.lq) {
+            let c_ref = match &lq_row {
                 // The whole-state LQ force of this corner, clipped to what the damper can.
-                (Some(_), Some(k)) => {
-                    let u = *lq_u.get_or_insert_with(|| lq_forces(k, x, zr));
-                    lq_coefficient(u[i], zdef_dot, c_min, c_max)
+                Some(row) => {
+                    let xs = crate::halfcar::lq::lq_state(p, x, zr);
+                    lq_coefficient(row, &xs, zdef_dot, c_min, c_max)
                 }
-                _ => law.decide(&m, c_min, c_max),
+                None => law.decide(&m, c_min, c_max),
             };
             self.c_ref[i] = c_ref;
             if actuator_rate.is_none() {
@@ -693,9 +602,6 @@ impl<'a> HalfSimulator<'a> {
                     }
                 }
                 self.x = std::array::from_fn(|j| y[j] + r[j]);
-            }
-            None if self.held => {
-                self.x = self.rk4_held(front, rear);
             }
             None => {
                 (self.x, self.c) = self.rk4(&self.x, self.c, front, rear);
@@ -1241,81 +1147,4 @@ fn alg1_fr_point_body(
             corner,
         },
     ))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::project::{
-        ControlLaw, Damper, FORMAT_VERSION, Project, Settings, Variant, examples,
-    };
-
-    /// The LQ gains folded onto `[x; zr]` give each corner's force `−row·lq_state(x, zr)`
-    /// of the gain rows as solved, at states and roads of every sign and scale.
-    #[test]
-    fn the_folded_lq_gains_give_the_gain_rows_force_on_the_relative_state() {
-        let vehicle = examples::mid_size_car_side();
-        let damper = Damper::SemiActive {
-            c_min: 300.0,
-            c_max: 4000.0,
-            actuator_hz: None,
-            controller_rate_hz: None,
-            mr: None,
-            law: ControlLaw::Lq {
-                q_a: 1.0,
-                q_d: 1e4,
-                q_t: 1e6,
-                r: 1e-7,
-            },
-        };
-        let project = Project {
-            version: FORMAT_VERSION,
-            name: String::new(),
-            description: String::new(),
-            vehicles: vec![vehicle.clone()],
-            variants: vec![Variant {
-                name: "lq".into(),
-                vehicle: vehicle.name.clone(),
-                color: [0, 0, 0],
-                visible: true,
-                damper,
-                rear_damper: None,
-            }],
-            settings: Settings::default(),
-            studies: Vec::new(),
-        };
-        let model = HalfModel::new(&project, &project.variants[0]).expect("resolves");
-        let rows = pair(|i| match &model.dampers[i] {
-            CornerDamper::SemiActive {
-                lq_row: Some(r), ..
-            } => *r,
-            _ => panic!("corner {i} has no LQ gain"),
-        });
-        let folded = fold_lq_rows(&model).expect("folds");
-        // A deterministic spread of states: every component of either sign, 1e-4 to 1.
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
-        for _ in 0..200 {
-            let scale = 10f64.powf(-4.0 * next().abs());
-            let x: [f64; 8] = std::array::from_fn(|_| scale * next());
-            let zr = [scale * next(), scale * next()];
-            let rel = crate::halfcar::lq::lq_state(&model.plant, &x, zr);
-            let got = lq_forces(&folded, &x, zr);
-            for i in 0..2 {
-                let terms: Vec<f64> = rows[i].iter().zip(&rel).map(|(k, v)| k * v).collect();
-                let want = -terms.iter().sum::<f64>();
-                let size: f64 = terms.iter().map(|t| t.abs()).sum();
-                assert!(
-                    (got[i] - want).abs() <= 1e-12 * size,
-                    "corner {i}: {} against {want} (terms of size {size})",
-                    got[i]
-                );
-            }
-        }
-    }
 }
