@@ -203,12 +203,18 @@ impl Running {
     }
 }
 
-/// A live group's counter as read for one frame: its steps, its estimate and its steps
-/// when the progress started.
-struct Live {
+/// A live group as read for one frame: its steps now and the group.
+struct Live<'a> {
     done: f64,
+    group: &'a BoundGroup,
+}
+
+/// The live groups' sums for one frame: steps done, the revised work (a group past its
+/// estimate is taken to need a quarter more than it has done) and the estimates.
+struct LiveSums {
+    done: f64,
+    work: f64,
     cost: f64,
-    at_start: f64,
 }
 
 /// A group's step counter once it has reported.
@@ -221,15 +227,14 @@ impl RunProgress {
     /// The bound's groups still running, read once: the steps each has done and its
     /// estimate (one reading per frame, so that a group finishing meanwhile cannot count
     /// in one figure and not in the other).
-    fn live_groups(&self) -> Vec<Live> {
+    fn live_groups(&self) -> Vec<Live<'_>> {
         self.partial
             .iter()
             .filter_map(|g| match g.progress.steps.load(Ordering::Relaxed) {
                 FINISHED => None,
                 n => Some(Live {
                     done: n as f64,
-                    cost: g.cost,
-                    at_start: g.at_start,
+                    group: g,
                 }),
             })
             .collect()
@@ -240,37 +245,37 @@ impl RunProgress {
     /// measured so far (`None` in the first seconds), from one reading of the counters.
     pub fn reading(&self) -> (f32, Option<Duration>) {
         let live = self.live_groups();
-        (self.fraction_of(&live), self.time_left_of(&live))
+        let sums = live.iter().fold(
+            LiveSums {
+                done: 0.0,
+                work: 0.0,
+                cost: 0.0,
+            },
+            |s, g| LiveSums {
+                done: s.done + g.done,
+                work: s.work + g.group.cost.max(1.25 * g.done),
+                cost: s.cost + g.group.cost,
+            },
+        );
+        (self.fraction_of(&sums), self.time_left_of(&live, &sums))
     }
 
-    /// The steps done and the revised work of the live groups: a group past its estimate
-    /// is taken to need a quarter more than it has done.
-    fn bound_live(live: &[Live]) -> (f64, f64) {
-        live.iter().fold((0.0, 0.0), |(done, work), g| {
-            (done + g.done, work + g.cost.max(1.25 * g.done))
-        })
-    }
-
-    fn fraction_of(&self, live: &[Live]) -> f32 {
-        let (live_done, live_work) = Self::bound_live(live);
-        let live_cost: f64 = live.iter().map(|g| g.cost).sum();
-        let total = self.total_cost - live_cost + live_work;
+    fn fraction_of(&self, sums: &LiveSums) -> f32 {
+        let total = self.total_cost - sums.cost + sums.work;
         if total <= 0.0 {
             return 0.0;
         }
-        ((self.done_cost + live_done) / total).clamp(0.0, 0.99) as f32
+        ((self.done_cost + sums.done) / total).clamp(0.0, 0.99) as f32
     }
 
     /// The window's pool and the bound's run side by side, each at the rate it has shown:
     /// the answer is the later of the two, and never less than the longest running group
     /// needs at the rate of one thread.
-    fn time_left_of(&self, live: &[Live]) -> Option<Duration> {
+    fn time_left_of(&self, live: &[Live], sums: &LiveSums) -> Option<Duration> {
         let elapsed = self.started.elapsed().as_secs_f64();
         if elapsed < RATE_AFTER_S {
             return None;
         }
-        let (live_done, live_work) = Self::bound_live(live);
-        let live_cost: f64 = live.iter().map(|g| g.cost).sum();
         let bound_total: f64 = self.partial.iter().map(|g| g.cost).sum();
         // The window's pool: its estimated work against its measured rate.
         let short_total = self.total_cost - bound_total;
@@ -281,18 +286,18 @@ impl RunProgress {
             0.0
         };
         // The bound's pool: steps done per second across its threads.
-        let bound_left = if live_cost > 0.0 {
+        let bound_left = if sums.cost > 0.0 {
             // Only the steps taken since this progress started.
-            let since: f64 = live.iter().map(|g| g.done - g.at_start).sum();
+            let since: f64 = live.iter().map(|g| g.done - g.group.at_start).sum();
             let rate = (self.bound_done_steps + since) / elapsed;
             if rate <= 0.0 {
                 return None;
             }
-            let left = (live_work - live_done).max(0.0) / rate;
+            let left = (sums.work - sums.done).max(0.0) / rate;
             let threads = live.iter().filter(|g| g.done > 0.0).count().max(1) as f64;
             let longest = live
                 .iter()
-                .map(|g| g.cost.max(1.25 * g.done) - g.done)
+                .map(|g| g.group.cost.max(1.25 * g.done) - g.done)
                 .fold(0.0, f64::max);
             left.max(longest * threads / rate)
         } else {

@@ -511,12 +511,9 @@ impl BoundSet {
 
     /// How many of the frontier's weights are computed.
     pub fn done(&self, store: &ResultStore) -> usize {
-        let Some(kept) = store.bound_points.get(&self.base) else {
-            return 0;
-        };
         self.weights
             .iter()
-            .filter(|w| kept.contains_key(&w.to_bits()))
+            .filter(|&&w| self.point(store, w).is_some())
             .count()
     }
 }
